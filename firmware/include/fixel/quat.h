@@ -1,0 +1,20 @@
+/* Unit quaternions of Q16.16 for rotations: q = w + xi + yj + zk. */
+#ifndef FIXEL_QUAT_H
+#define FIXEL_QUAT_H
+
+#include "fixel/mat4.h"
+
+typedef struct { q16_t w, x, y, z; } q16_quat_t;
+
+q16_quat_t q16_quat_identity(void);
+q16_quat_t q16_quat_from_axis_angle(q16_vec3_t axis, q16_angle_t a);
+q16_quat_t q16_quat_mul(q16_quat_t a, q16_quat_t b);    /* a then... : a * b, b acts first */
+q16_quat_t q16_quat_conjugate(q16_quat_t q);
+q16_quat_t q16_quat_normalize(q16_quat_t q);
+q16_vec3_t q16_quat_rotate(q16_quat_t q, q16_vec3_t v);
+q16_quat_t q16_quat_nlerp(q16_quat_t a, q16_quat_t b, q16_t t);   /* shortest arc */
+q16_quat_t q16_quat_slerp(q16_quat_t a, q16_quat_t b, q16_t t);   /* shortest arc */
+void       q16_quat_to_mat4(q16_mat4_t *out, q16_quat_t q);
+q16_quat_t q16_quat_from_mat4(const q16_mat4_t *m);                /* upper 3x3 rotation */
+
+#endif
