@@ -27,5 +27,6 @@
 #include "fixel/vec.h"
 #include "fixel/mat4.h"
 #include "fixel/quat.h"
+#include "fixel/render.h"
 
 #endif

@@ -19,4 +19,160 @@
 #error "FXL_MUL64 must be 0 or 1"
 #endif
 
+/* FXL_TRIG_TABLE_BITS: sin/cos come from a quarter-wave table of 2^N + 2 Q2.30 entries with
+ * linear interpolation. Flash cost 4 * (2^N + 2) bytes; the interpolation error falls 4x
+ * per step (h^2/8 with h = pi/2^(N+1)):
+ *   6  264 B, within  6 ulp      7  520 B, within 2 ulp (1.8)
+ *   8 (default) 1032 B, within 1 ulp (0.81)   9  2056 B   10  4104 B, within 0.6 ulp
+ * The tests hold the default to 2 ulp and the others to the bound above. */
+#ifndef FXL_TRIG_TABLE_BITS
+#define FXL_TRIG_TABLE_BITS 8
+#endif
+#if FXL_TRIG_TABLE_BITS < 6 || FXL_TRIG_TABLE_BITS > 10
+#error "FXL_TRIG_TABLE_BITS must be 6..10"
+#endif
+
+/* FXL_RECIP_METHOD: how q16_recip forms 1/a.
+ *   0 (default) exact: q16_div(Q16_ONE, a), correctly rounded (a 32-bit divide plus a
+ *     16-step shift-subtract loop on cores without a divide instruction).
+ *   1 Newton-Raphson: a normalised 16-bit seed refined by two multiply-only steps; no divide
+ *     at all, within 1 ulp of the correctly rounded result. */
+#ifndef FXL_RECIP_METHOD
+#define FXL_RECIP_METHOD 0
+#endif
+#if FXL_RECIP_METHOD != 0 && FXL_RECIP_METHOD != 1
+#error "FXL_RECIP_METHOD must be 0 or 1"
+#endif
+
+/* ======================================================================== renderer
+ * Every switch below removes its code with #if (never a runtime flag): `make size` shows it. */
+
+/* FXL_DEPTH_BITS: depth buffer element.
+ *   16 (default) uint16_t per pixel: z_ndc in 65536 steps (analysis in firmware/render/DEPTH.md).
+ *   32 uint32_t per pixel: the full 30-bit interpolated z_ndc; twice the RAM.
+ *    0 no depth buffer: depth test and write are compiled out (painter's order only). */
+#ifndef FXL_DEPTH_BITS
+#define FXL_DEPTH_BITS 16
+#endif
+#if FXL_DEPTH_BITS != 0 && FXL_DEPTH_BITS != 16 && FXL_DEPTH_BITS != 32
+#error "FXL_DEPTH_BITS must be 0, 16 or 32"
+#endif
+
+/* FXL_TEXTURE: 1 (default) textured materials (RGB565, PAL8, GRAY8; nearest; repeat/clamp);
+ * 0 removes texturing (materials' texture pointers are ignored).
+ * FXL_TEXTURE_BILINEAR: 1 (default) bilinear filtering on request (4 texel reads per pixel);
+ * 0 removes it (bilinear textures sample nearest). Needs FXL_TEXTURE. */
+#ifndef FXL_TEXTURE
+#define FXL_TEXTURE 1
+#endif
+#ifndef FXL_TEXTURE_BILINEAR
+#define FXL_TEXTURE_BILINEAR FXL_TEXTURE
+#endif
+#if FXL_TEXTURE != 0 && FXL_TEXTURE != 1
+#error "FXL_TEXTURE must be 0 or 1"
+#endif
+#if FXL_TEXTURE_BILINEAR && !FXL_TEXTURE
+#error "FXL_TEXTURE_BILINEAR needs FXL_TEXTURE"
+#endif
+
+/* FXL_LIGHTING: 1 (default) per-vertex lighting (FXL_SHADE_LIT): ambient + directional
+ * diffuse via the normal matrix; a normalize per vertex. 0 removes it (LIT shades GOURAUD).
+ * FXL_SPECULAR: 1 (default) Blinn-Phong specular for materials with a specular colour
+ * (a second normalize and a power per vertex and light); needs FXL_LIGHTING.
+ * FXL_MAX_LIGHTS: directional lights used per frame (1..8, default 4). */
+#ifndef FXL_LIGHTING
+#define FXL_LIGHTING 1
+#endif
+#ifndef FXL_SPECULAR
+#define FXL_SPECULAR FXL_LIGHTING
+#endif
+#ifndef FXL_MAX_LIGHTS
+#define FXL_MAX_LIGHTS 4
+#endif
+#if FXL_SPECULAR && !FXL_LIGHTING
+#error "FXL_SPECULAR needs FXL_LIGHTING"
+#endif
+#if FXL_MAX_LIGHTS < 1 || FXL_MAX_LIGHTS > 8
+#error "FXL_MAX_LIGHTS must be 1..8"
+#endif
+
+/* Pixel formats: each 1 (default) compiles its span writer in; 0 removes it.
+ * At least one must stay. */
+#ifndef FXL_ENABLE_RGB565
+#define FXL_ENABLE_RGB565 1      /* both byte orders */
+#endif
+#ifndef FXL_ENABLE_RGB888
+#define FXL_ENABLE_RGB888 1
+#endif
+#ifndef FXL_ENABLE_GRAY8
+#define FXL_ENABLE_GRAY8 1
+#endif
+#ifndef FXL_ENABLE_GRAY4
+#define FXL_ENABLE_GRAY4 1
+#endif
+#ifndef FXL_ENABLE_MONO1
+#define FXL_ENABLE_MONO1 1
+#endif
+#if !FXL_ENABLE_RGB565 && !FXL_ENABLE_RGB888 && !FXL_ENABLE_GRAY8 && !FXL_ENABLE_GRAY4 && \
+    !FXL_ENABLE_MONO1
+#error "at least one FXL_ENABLE_<format> must be 1"
+#endif
+
+/* FXL_BANDS: 1 (default) the frame may be drawn in bands of band_rows rows (triangles binned
+ * by rows once per frame); 0 removes banding: band_rows must equal the height. */
+#ifndef FXL_BANDS
+#define FXL_BANDS 1
+#endif
+#if FXL_BANDS != 0 && FXL_BANDS != 1
+#error "FXL_BANDS must be 0 or 1"
+#endif
+
+/* FXL_SUBPIXEL_BITS: fraction bits of screen positions (0..8, default 4 = 1/16 px).
+ * Fewer bits snap vertices harder; more bits shrink the guard band (FXL_GUARD_PX). */
+#ifndef FXL_SUBPIXEL_BITS
+#define FXL_SUBPIXEL_BITS 4
+#endif
+#if FXL_SUBPIXEL_BITS < 0 || FXL_SUBPIXEL_BITS > 8
+#error "FXL_SUBPIXEL_BITS must be 0..8"
+#endif
+
+/* FXL_MAX_DIM: largest target width or height (default 2048). Screen positions must fit
+ * 2^21 subpixels: the guard band is FXL_GUARD_PX pixels beyond each screen edge, and
+ * triangles reaching past it are clipped exactly in clip space. */
+#ifndef FXL_MAX_DIM
+#define FXL_MAX_DIM 2048
+#endif
+#if FXL_MAX_DIM < 8 || FXL_MAX_DIM > 4096
+#error "FXL_MAX_DIM must be 8..4096"
+#endif
+#define FXL_GUARD_PX ((1L << (20 - FXL_SUBPIXEL_BITS)) - FXL_MAX_DIM)
+#if FXL_GUARD_PX < 2048
+#error "FXL_SUBPIXEL_BITS too large for FXL_MAX_DIM: the guard band would be < 2048 px"
+#endif
+
+/* FXL_SUBDIV_SPAN: pixels between exact perspective divisions in FXL_PERSP_SUBDIV mode
+ * (power of two, 4..64, default 16). */
+#ifndef FXL_SUBDIV_SPAN
+#define FXL_SUBDIV_SPAN 16
+#endif
+#if FXL_SUBDIV_SPAN != 4 && FXL_SUBDIV_SPAN != 8 && FXL_SUBDIV_SPAN != 16 && \
+    FXL_SUBDIV_SPAN != 32 && FXL_SUBDIV_SPAN != 64
+#error "FXL_SUBDIV_SPAN must be 4, 8, 16, 32 or 64"
+#endif
+
+/* FXL_DIRTY_MAX: dirty rectangles tracked per frame (1..16, default 8); geometry beyond the
+ * count is merged into the nearest rectangle. */
+#ifndef FXL_DIRTY_MAX
+#define FXL_DIRTY_MAX 8
+#endif
+#if FXL_DIRTY_MAX < 1 || FXL_DIRTY_MAX > 16
+#error "FXL_DIRTY_MAX must be 1..16"
+#endif
+
+/* FXL_OVERDRAW_COUNT: test hook. 1 counts draws per pixel into renderer.overdraw (a
+ * width*height byte array the test provides); 0 (default) removes it. */
+#ifndef FXL_OVERDRAW_COUNT
+#define FXL_OVERDRAW_COUNT 0
+#endif
+
 #endif
