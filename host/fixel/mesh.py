@@ -1,0 +1,490 @@
+"""Mesh input: load OBJ, STL and PLY through trimesh, validate, split, quantize to Q16.16.
+
+Everything here runs before a device is opened, so a bad file is refused whole and nothing is
+sent half-way. Errors are `InputError`s that name the file and say what is wrong with it.
+"""
+from __future__ import annotations
+
+import io
+import os
+import struct
+from dataclasses import dataclass, field, replace
+from pathlib import Path
+from typing import List, Optional, Sequence, Union
+
+import numpy as np
+
+from fixel.errors import InputError
+from fixel.matrix import Q16_ONE, q16_array
+
+#: uint16 indices address vertices 0..65535.
+MAX_VERTICES = 65536
+#: Largest |coordinate| accepted after fitting: Q16.16 holds +-32768, and the renderer
+#: needs headroom for its transforms, so anything near the edge is refused.
+MAX_COORD = 16384.0
+
+FORMATS = ("obj", "stl", "ply")
+
+
+@dataclass
+class Mesh:
+    """A triangle mesh in floating point, as read from a file or a scene."""
+
+    positions: np.ndarray  # (N, 3) float64
+    indices: np.ndarray  # (M, 3) int64
+    normals: Optional[np.ndarray] = None  # (N, 3) float64, per vertex
+    colors: Optional[np.ndarray] = None  # (N, 4) uint8 RGBA, per vertex
+    uvs: Optional[np.ndarray] = None  # (N, 2) float64
+    name: str = "mesh"
+    normals_computed: bool = False
+
+    @property
+    def vertex_count(self) -> int:
+        return int(self.positions.shape[0])
+
+    @property
+    def triangle_count(self) -> int:
+        return int(self.indices.shape[0])
+
+
+@dataclass(frozen=True)
+class Fit:
+    """The affine map applied before quantization: q = (p - centre) * scale."""
+
+    centre: tuple = (0.0, 0.0, 0.0)
+    scale: float = 1.0
+
+    def apply(self, positions: np.ndarray) -> np.ndarray:
+        return (positions - np.asarray(self.centre)) * self.scale
+
+    def describe(self) -> str:
+        c = ", ".join(f"{v:.6g}" for v in self.centre)
+        step = 1.0 / (Q16_ONE * self.scale)
+        return (f"centred on ({c}), scaled by {self.scale:.6g}; "
+                f"quantization step {step:.3g} in file units")
+
+    def model_matrix(self) -> np.ndarray:
+        """The matrix that maps the fitted mesh back to the file's own coordinates."""
+        m = np.eye(4) / self.scale
+        m[3, 3] = 1.0
+        m[:3, 3] = self.centre
+        return m
+
+
+IDENTITY_FIT = Fit()
+
+
+@dataclass
+class QuantizedMesh:
+    """A mesh ready for the wire or a C header: Q16.16 positions and normals, uint16 indices."""
+
+    positions: np.ndarray  # (N, 3) int32 Q16.16
+    normals: np.ndarray  # (N, 3) int32 Q16.16, unit length
+    indices: np.ndarray  # (M, 3) uint16
+    colors: Optional[np.ndarray] = None  # (N, 4) uint8
+    uvs: Optional[np.ndarray] = None  # (N, 2) int32 Q16.16
+    fit: Fit = field(default_factory=Fit)
+    name: str = "mesh"
+    normals_computed: bool = False
+
+    @property
+    def vertex_count(self) -> int:
+        return int(self.positions.shape[0])
+
+    @property
+    def triangle_count(self) -> int:
+        return int(self.indices.shape[0])
+
+    def bounds(self) -> tuple:
+        """(min, max) of the quantized positions, as Q16.16 int arrays."""
+        return self.positions.min(axis=0), self.positions.max(axis=0)
+
+    def bounding_radius(self) -> int:
+        """Radius in Q16.16 of a sphere at the origin that holds every vertex (rounded up)."""
+        p = self.positions.astype(np.float64)
+        return int(np.ceil(np.sqrt((p * p).sum(axis=1).max()))) if len(p) else 0
+
+
+# ---------------------------------------------------------------------------------------------
+# Validation
+
+def _where(name: str) -> str:
+    return f"{name}: " if name else ""
+
+
+def validate(mesh: Mesh, where: str = "") -> None:
+    """Raise InputError for anything the renderer cannot take. `where` prefixes every message."""
+    w = _where(where or mesh.name)
+    p = np.asarray(mesh.positions)
+    if p.ndim != 2 or p.shape[1] != 3:
+        raise InputError(f"{w}positions must be N x 3, got shape {p.shape}")
+    n = p.shape[0]
+    if n == 0:
+        raise InputError(f"{w}the mesh has no vertices (empty or unreadable file)")
+    bad = ~np.isfinite(p).all(axis=1)
+    if bad.any():
+        i = int(np.argmax(bad))
+        raise InputError(f"{w}vertex {i} has a non-finite coordinate {tuple(float(v) for v in p[i])}"
+                         f" ({int(bad.sum())} such vertices)")
+    t = np.asarray(mesh.indices)
+    if t.ndim != 2 or t.shape[1] != 3:
+        raise InputError(f"{w}indices must be M x 3 (triangles), got shape {t.shape}")
+    if t.shape[0] == 0:
+        raise InputError(f"{w}the mesh has no triangles")
+    if not np.issubdtype(t.dtype, np.integer):
+        if not np.all(np.isfinite(t)) or not np.all(np.equal(np.mod(t, 1), 0)):
+            raise InputError(f"{w}indices must be integers")
+    oob = (t < 0) | (t >= n)
+    if oob.any():
+        tri = int(np.argmax(oob.any(axis=1)))
+        idx = int(t[tri][oob[tri]][0])
+        raise InputError(f"{w}triangle {tri} refers to vertex {idx}, but there are only {n} vertices"
+                         f" (valid indices 0..{n - 1})")
+    for label, arr, width in (("normals", mesh.normals, 3), ("uvs", mesh.uvs, 2),
+                              ("colours", mesh.colors, None)):
+        if arr is None:
+            continue
+        a = np.asarray(arr)
+        if a.ndim != 2 or a.shape[0] != n or (width is not None and a.shape[1] != width):
+            raise InputError(f"{w}{label} must have one entry per vertex ({n}), got shape {a.shape}")
+        if label != "colours" and not np.isfinite(a).all():
+            i = int(np.argmax(~np.isfinite(a).all(axis=1)))
+            raise InputError(f"{w}{label} of vertex {i} are not finite")
+
+
+# ---------------------------------------------------------------------------------------------
+# Normals, fitting, splitting, quantizing
+
+def compute_normals(positions: np.ndarray, indices: np.ndarray) -> np.ndarray:
+    """Area-weighted per-vertex normals (CCW front faces); unused or degenerate vertices get +z."""
+    p = np.asarray(positions, dtype=np.float64)
+    t = np.asarray(indices, dtype=np.int64)
+    fn = np.cross(p[t[:, 1]] - p[t[:, 0]], p[t[:, 2]] - p[t[:, 0]])
+    vn = np.zeros_like(p)
+    for k in range(3):
+        np.add.at(vn, t[:, k], fn)
+    return _normalize(vn)
+
+
+def _normalize(v: np.ndarray) -> np.ndarray:
+    v = np.asarray(v, dtype=np.float64)
+    ln = np.linalg.norm(v, axis=1)
+    out = np.tile(np.array([0.0, 0.0, 1.0]), (len(v), 1))
+    ok = ln > 1e-300
+    out[ok] = v[ok] / ln[ok, None]
+    return out
+
+
+def auto_fit(mesh: Mesh, radius: float = 1.0) -> Fit:
+    """Centre the bounding box on the origin and scale its largest half-extent to `radius`."""
+    lo = mesh.positions.min(axis=0)
+    hi = mesh.positions.max(axis=0)
+    centre = (lo + hi) / 2.0
+    half = float((hi - lo).max()) / 2.0
+    s = radius / half if half > 0 else 1.0
+    return Fit(tuple(float(c) for c in centre), float(s))
+
+
+def split(mesh: Mesh, max_vertices: int = MAX_VERTICES) -> List[Mesh]:
+    """Split into parts of at most max_vertices vertices each, keeping triangles whole and in order."""
+    if max_vertices < 3:
+        raise ValueError("max_vertices must be at least 3")
+    if mesh.vertex_count <= max_vertices:
+        return [mesh]
+    parts: List[Mesh] = []
+    start = 0
+    tris = np.asarray(mesh.indices, dtype=np.int64)
+    while start < len(tris):
+        remap: dict = {}
+        end = start
+        while end < len(tris):
+            new = [v for v in dict.fromkeys(int(x) for x in tris[end]) if v not in remap]
+            if len(remap) + len(new) > max_vertices:
+                break
+            for v in new:
+                remap[v] = len(remap)
+            end += 1
+        used = np.fromiter(remap.keys(), dtype=np.int64, count=len(remap))
+        lut = np.full(mesh.vertex_count, -1, dtype=np.int64)
+        lut[used] = np.arange(len(used))
+        sub = lambda a: None if a is None else np.asarray(a)[used]  # noqa: E731
+        parts.append(Mesh(
+            positions=mesh.positions[used], indices=lut[tris[start:end]],
+            normals=sub(mesh.normals), colors=sub(mesh.colors), uvs=sub(mesh.uvs),
+            name=f"{mesh.name}.{len(parts)}", normals_computed=mesh.normals_computed))
+        start = end
+    return parts
+
+
+def quantize(mesh: Mesh, fit: Optional[Fit] = None) -> QuantizedMesh:
+    """Validate and quantize one mesh. fit=None centres and scales it automatically (auto_fit)."""
+    validate(mesh)
+    w = _where(mesh.name)
+    if mesh.vertex_count > MAX_VERTICES:
+        raise InputError(
+            f"{w}{mesh.vertex_count} vertices, but uint16 indices address at most {MAX_VERTICES}; "
+            f"split it into parts (fixel: --split) or simplify the mesh")
+    f = auto_fit(mesh) if fit is None else fit
+    p = f.apply(np.asarray(mesh.positions, dtype=np.float64))
+    if np.abs(p).max() > MAX_COORD:
+        raise InputError(
+            f"{w}coordinates reach {np.abs(p).max():.6g} after fitting, beyond the +-{MAX_COORD:g} "
+            f"Q16.16 can hold with headroom; let the tool fit the mesh (drop --no-fit) or scale it")
+    computed = mesh.normals is None
+    normals = compute_normals(mesh.positions, mesh.indices) if computed else _normalize(mesh.normals)
+    colors = None
+    if mesh.colors is not None:
+        c = np.asarray(mesh.colors)
+        if c.shape[1] == 3:
+            c = np.concatenate([c, np.full((len(c), 1), 255)], axis=1)
+        colors = np.clip(c, 0, 255).astype(np.uint8)
+    return QuantizedMesh(
+        positions=q16_array(p), normals=q16_array(normals),
+        indices=np.asarray(mesh.indices, dtype=np.int64).astype(np.uint16),
+        colors=colors, uvs=None if mesh.uvs is None else q16_array(mesh.uvs),
+        fit=f, name=mesh.name, normals_computed=computed or mesh.normals_computed)
+
+
+def prepare(mesh: Mesh, *, fit: Union[Fit, bool] = True, allow_split: bool = False,
+            max_vertices: int = MAX_VERTICES) -> List[QuantizedMesh]:
+    """Validate, fit, optionally split and quantize: everything, before any byte is sent.
+
+    fit=True fits the whole mesh once (all parts share one Fit); fit=False keeps file units.
+    """
+    validate(mesh)
+    f = auto_fit(mesh) if fit is True else (IDENTITY_FIT if fit is False else fit)
+    if mesh.vertex_count > max_vertices and not allow_split:
+        raise InputError(
+            f"{_where(mesh.name)}{mesh.vertex_count} vertices, more than the {max_vertices} that "
+            f"uint16 indices address; use --split to send it in parts, or simplify the mesh")
+    return [quantize(part, f) for part in split(mesh, max_vertices)]
+
+
+# ---------------------------------------------------------------------------------------------
+# Loading
+
+def _precheck_obj(data: bytes, name: str) -> None:
+    """Face indices of an OBJ, checked here since trimesh reports them only as an IndexError."""
+    nverts = 0
+    for line in data.splitlines():
+        s = line.strip()
+        if s.startswith(b"v ") or s.startswith(b"v\t"):
+            nverts += 1
+        elif s.startswith(b"f ") or s.startswith(b"f\t"):
+            for tok in s.split()[1:]:
+                ref = tok.split(b"/")[0]
+                try:
+                    i = int(ref)
+                except ValueError:
+                    raise InputError(f"{name}: face entry {tok.decode(errors='replace')!r} is not "
+                                     f"a vertex index") from None
+                idx = i - 1 if i > 0 else nverts + i
+                if i == 0 or idx < 0 or idx >= nverts:
+                    raise InputError(
+                        f"{name}: a face refers to vertex {i}, but only {nverts} vertices are "
+                        f"defined before it (OBJ indices start at 1)")
+
+
+def _precheck_stl(data: bytes, name: str) -> None:
+    if len(data) >= 84:
+        n = struct.unpack_from("<I", data, 80)[0]
+        if len(data) == 84 + 50 * n:
+            return
+    head = data[:512].lstrip()
+    if head[:5].lower() == b"solid" and b"facet" in data[:4096]:
+        if b"endsolid" not in data[-256:]:
+            raise InputError(f"{name}: ASCII STL without 'endsolid': the file is truncated")
+        return
+    if len(data) < 84:
+        raise InputError(f"{name}: {len(data)} bytes is too short for an STL file (truncated?)")
+    n = struct.unpack_from("<I", data, 80)[0]
+    raise InputError(f"{name}: binary STL header says {n} triangles ({84 + 50 * n} bytes), "
+                     f"but the file has {len(data)} bytes: truncated or corrupt")
+
+
+_PLY_TYPES = {"char": "b", "int8": "b", "uchar": "B", "uint8": "B", "short": "h", "int16": "h",
+              "ushort": "H", "uint16": "H", "int": "i", "int32": "i", "uint": "I", "uint32": "I",
+              "float": "f", "float32": "f", "double": "d", "float64": "d"}
+
+
+def _precheck_ply(data: bytes, name: str) -> None:
+    """Check that a PLY body holds every element its header declares (trimesh reads short files
+    without complaint and silently drops what is missing)."""
+    end = data.find(b"end_header")
+    if not data.startswith(b"ply") or end < 0:
+        raise InputError(f"{name}: not a PLY file, or its header is cut short (no end_header)")
+    nl = data.find(b"\n", end)
+    body = data[nl + 1:] if nl >= 0 else b""
+    fmt = ""
+    elements: list = []  # (name, count, [(kind, count_type, item_type)])
+    for raw in data[:end].decode("ascii", errors="replace").splitlines():
+        t = raw.split()
+        if not t:
+            continue
+        if t[0] == "format" and len(t) > 1:
+            fmt = t[1]
+        elif t[0] == "element" and len(t) == 3:
+            try:
+                elements.append((t[1], int(t[2]), []))
+            except ValueError:
+                raise InputError(f"{name}: bad PLY element line {raw!r}") from None
+        elif t[0] == "property" and elements:
+            props = elements[-1][2]
+            if len(t) >= 5 and t[1] == "list":
+                props.append(("list", t[2], t[3]))
+            elif len(t) >= 3:
+                props.append(("scalar", t[1], t[1]))
+    if fmt == "ascii":
+        rows = [ln for ln in body.splitlines() if ln.strip()]
+        need = sum(e[1] for e in elements)
+        if len(rows) < need:
+            raise InputError(f"{name}: the header declares {need} rows of data but the file has "
+                             f"{len(rows)}: truncated")
+        pos = 0
+        for ename, count, props in elements:
+            lists = [p for p in props if p[0] == "list"]
+            if lists and len(props) == 1:
+                for r in rows[pos:pos + count]:
+                    tok = r.split()
+                    if not tok or len(tok) != int(float(tok[0])) + 1:
+                        raise InputError(f"{name}: a {ename} row has the wrong number of entries: "
+                                         f"{r.decode(errors='replace')!r} (truncated?)")
+            pos += count
+        return
+    order = "<" if fmt == "binary_little_endian" else ">" if fmt == "binary_big_endian" else None
+    if order is None:
+        raise InputError(f"{name}: unknown PLY format {fmt!r}")
+    off = 0
+    for ename, count, props in elements:
+        try:
+            if all(p[0] == "scalar" for p in props):
+                off += count * struct.calcsize(order + "".join(_PLY_TYPES[p[1]] for p in props))
+                continue
+            for _ in range(count):
+                for kind, ctype, itype in props:
+                    if kind == "scalar":
+                        off += struct.calcsize(_PLY_TYPES[ctype])
+                    else:
+                        c = struct.unpack_from(order + _PLY_TYPES[ctype], body, off)[0]
+                        off += struct.calcsize(_PLY_TYPES[ctype]) + c * struct.calcsize(_PLY_TYPES[itype])
+        except KeyError as e:
+            raise InputError(f"{name}: unknown PLY property type {e}") from None
+        except struct.error:
+            off = len(body) + 1
+        if off > len(body):
+            raise InputError(f"{name}: the data ends inside element {ename!r} "
+                             f"({len(body)} bytes of data): truncated")
+
+
+def _detect_format(path: Path, fmt: Optional[str]) -> str:
+    f = (fmt or path.suffix.lstrip(".")).lower()
+    if f not in FORMATS:
+        raise InputError(f"{path}: unknown mesh format {f!r}; use one of {', '.join(FORMATS)}")
+    return f
+
+
+def load(path: Union[str, os.PathLike], fmt: Optional[str] = None) -> Mesh:
+    """Read a mesh file into a validated Mesh. Raises InputError naming the file."""
+    p = Path(path)
+    name = str(p)
+    kind = _detect_format(p, fmt)
+    try:
+        data = p.read_bytes()
+    except OSError as e:
+        raise InputError(f"{name}: cannot read: {e.strerror or e}") from None
+    return load_bytes(data, kind, name=name, label=p.stem)
+
+
+def load_bytes(data: bytes, kind: str, name: str = "mesh", label: Optional[str] = None) -> Mesh:
+    import trimesh  # heavy: imported only when a mesh is read
+
+    if not data.strip():
+        raise InputError(f"{name}: the file is empty")
+    if kind == "obj":
+        _precheck_obj(data, name)
+    elif kind == "stl":
+        _precheck_stl(data, name)
+    elif kind == "ply":
+        _precheck_ply(data, name)
+    try:
+        loaded = trimesh.load(io.BytesIO(data), file_type=kind, process=False)
+        # A file with several objects loads as a Scene: take its meshes with their transforms.
+        geoms = list(loaded.dump()) if isinstance(loaded, trimesh.Scene) else [loaded]
+        geoms = [g for g in geoms if isinstance(g, trimesh.Trimesh)]
+    except InputError:
+        raise
+    except IndexError as e:
+        raise InputError(f"{name}: a face refers to a vertex that does not exist ({e})") from None
+    except Exception as e:  # trimesh raises many types on malformed input
+        raise InputError(f"{name}: cannot parse as {kind.upper()}: {type(e).__name__}: {e}"
+                         f" (truncated or corrupt?)") from None
+    if not geoms and len(getattr(loaded, "vertices", ())) > 0:
+        raise InputError(f"{name}: {len(loaded.vertices)} vertices but no triangles")
+    if not geoms or sum(len(g.vertices) for g in geoms) == 0:
+        raise InputError(f"{name}: no vertices found (empty, truncated or not a {kind.upper()} file)")
+    pos_l, face_l, nrm_l, col_l, uv_l = [], [], [], [], []
+    base = 0
+    for g in geoms:
+        v = np.asarray(g.vertices, dtype=np.float64)
+        pos_l.append(v)
+        face_l.append(np.asarray(g.faces, dtype=np.int64).reshape(-1, 3) + base)
+        base += len(v)
+        cache = getattr(getattr(g, "_cache", None), "cache", {})
+        nrm_l.append(np.asarray(g.vertex_normals, dtype=np.float64) if "vertex_normals" in cache
+                     else None)
+        visual = getattr(g, "visual", None)
+        vkind = getattr(visual, "kind", None)
+        col_l.append(np.asarray(visual.vertex_colors, dtype=np.uint8) if vkind == "vertex" else None)
+        uv = getattr(visual, "uv", None) if vkind == "texture" else None
+        uv_l.append(np.asarray(uv, dtype=np.float64) if uv is not None and len(uv) == len(v)
+                    else None)
+    positions = np.concatenate(pos_l)
+    faces = np.concatenate(face_l)
+    if faces.size == 0:
+        raise InputError(f"{name}: {len(positions)} vertices but no triangles")
+    both = lambda items: np.concatenate(items) if all(i is not None for i in items) else None  # noqa: E731
+    normals, colors, uvs = both(nrm_l), both(col_l), both(uv_l)
+    mesh = Mesh(positions=positions, indices=faces, normals=normals, colors=colors, uvs=uvs,
+                name=label or name)
+    validate(mesh, where=name)
+    return mesh
+
+
+def from_arrays(positions: Sequence, indices: Sequence, *, normals: Optional[Sequence] = None,
+                colors: Optional[Sequence] = None, uvs: Optional[Sequence] = None,
+                name: str = "mesh") -> Mesh:
+    """A Mesh from plain lists (scene files, scripts); flat index lists are grouped in threes."""
+    try:
+        p = np.asarray(positions, dtype=np.float64).reshape(-1, 3)
+        t = np.asarray(indices, dtype=np.float64)
+        if t.size % 3:
+            raise InputError(f"{name}: {t.size} indices is not a whole number of triangles")
+        t = t.reshape(-1, 3)
+        if t.size and (not np.isfinite(t).all() or not np.all(t == np.floor(t))):
+            raise InputError(f"{name}: indices must be integers")
+        ti = t.astype(np.int64)
+        n = None if normals is None else np.asarray(normals, dtype=np.float64).reshape(-1, 3)
+        c = None if colors is None else _colors(colors, name)
+        u = None if uvs is None else np.asarray(uvs, dtype=np.float64).reshape(-1, 2)
+    except (ValueError, TypeError) as e:
+        raise InputError(f"{name}: {e}") from None
+    m = Mesh(positions=p, indices=ti, normals=n, colors=c, uvs=u, name=name)
+    validate(m)
+    return m
+
+
+def _colors(colors: Sequence, name: str) -> np.ndarray:
+    a = np.asarray(colors, dtype=np.float64)
+    if a.ndim == 1 and a.size % 3 == 0:
+        a = a.reshape(-1, 3)  # a flat list is RGB; RGBA must be nested
+    if a.ndim != 2 or a.shape[1] not in (3, 4):
+        raise InputError(f"{name}: colours must be [r, g, b] or [r, g, b, a] per vertex")
+    if not np.isfinite(a).all() or a.min() < 0 or a.max() > 255:
+        raise InputError(f"{name}: colour components must be 0..255")
+    if a.shape[1] == 3:
+        a = np.concatenate([a, np.full((len(a), 1), 255.0)], axis=1)
+    return a.astype(np.uint8)
+
+
+def with_name(mesh: Mesh, name: str) -> Mesh:
+    return replace(mesh, name=name)

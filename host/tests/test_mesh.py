@@ -1,0 +1,225 @@
+"""Mesh loading, validation, splitting and quantization."""
+from __future__ import annotations
+
+import math
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from fixel import mesh as fm
+from fixel.errors import InputError
+from meshgen import TETRA_F, TETRA_V, grid, stl_bytes, write_big_obj, write_obj, write_ply_ascii
+
+
+def test_obj_loads_and_fits(tmp_path: Path) -> None:
+    verts = [(10 + 2 * x, 20 + 2 * y, 30 + 2 * z) for x, y, z in TETRA_V]
+    m = fm.load(write_obj(tmp_path / "t.obj", verts, TETRA_F))
+    assert m.vertex_count == 4 and m.triangle_count == 4
+    (q,) = fm.prepare(m)
+    # bbox 10..12 on each axis: centre 11, half-extent 1 -> scale 1
+    assert q.fit.centre == (11.0, 11.0 + 10, 11.0 + 20)
+    assert q.fit.scale == pytest.approx(1.0)
+    assert q.positions.min() == -65536 and q.positions.max() == 65536
+    assert "scaled by 1" in q.fit.describe() and "centred on (11, 21, 31)" in q.fit.describe()
+    # fitted back through the model matrix gives the file coordinates again
+    back = (q.fit.model_matrix() @ np.c_[q.positions / 65536.0, np.ones(4)].T).T[:, :3]
+    assert np.allclose(back, verts)
+
+
+def test_fit_scales_small_mesh_up(tmp_path: Path) -> None:
+    verts = [(x * 1e-3, y * 1e-3, z * 1e-3) for x, y, z in TETRA_V]
+    (q,) = fm.prepare(fm.load(write_obj(tmp_path / "s.obj", verts, TETRA_F)))
+    assert q.fit.scale == pytest.approx(2000.0)
+    assert q.positions.max() == 65536
+
+
+def test_no_fit_keeps_file_units(tmp_path: Path) -> None:
+    (q,) = fm.prepare(fm.load(write_obj(tmp_path / "t.obj", TETRA_V, TETRA_F)), fit=False)
+    assert q.positions.tolist() == [[0, 0, 0], [65536, 0, 0], [0, 65536, 0], [0, 0, 65536]]
+
+
+def test_no_fit_refuses_huge_coordinates(tmp_path: Path) -> None:
+    verts = [(x * 1e6, y, z) for x, y, z in TETRA_V]
+    m = fm.load(write_obj(tmp_path / "h.obj", verts, TETRA_F))
+    with pytest.raises(InputError, match="Q16.16"):
+        fm.prepare(m, fit=False)
+    assert fm.prepare(m)[0].positions.max() == 65536  # fitting makes it usable
+
+
+def test_normals_computed_when_missing(tmp_path: Path) -> None:
+    verts, faces = grid(3)
+    (q,) = fm.prepare(fm.load(write_obj(tmp_path / "g.obj", verts, faces)))
+    assert q.normals_computed
+    # a CCW grid in z=0 faces +z
+    assert (q.normals == [0, 0, 65536]).all()
+
+
+def test_normals_from_file_kept(tmp_path: Path) -> None:
+    p = tmp_path / "n.obj"
+    p.write_text("v 0 0 0\nv 1 0 0\nv 0 1 0\nvn 1 0 0\nf 1//1 2//1 3//1\n")
+    (q,) = fm.prepare(fm.load(p))
+    assert not q.normals_computed
+    assert (q.normals == [65536, 0, 0]).all()
+
+
+def test_compute_normals_area_weighted() -> None:
+    p = np.array([[0, 0, 0], [1, 0, 0], [0, 1, 0], [0, 0, 1.0]])
+    n = fm.compute_normals(p, np.array(TETRA_F))
+    # the vertex at the origin touches three faces with normals -z, -y, -x of equal area
+    assert np.allclose(n[0], -np.ones(3) / math.sqrt(3))
+    assert np.allclose(np.linalg.norm(n, axis=1), 1.0)
+
+
+def test_stl_binary(tmp_path: Path) -> None:
+    p = tmp_path / "t.stl"
+    p.write_bytes(stl_bytes([((0, 0, 0), (1, 0, 0), (0, 1, 0)), ((0, 0, 0), (0, 1, 0), (-1, 0, 0))]))
+    m = fm.load(p)
+    assert m.triangle_count == 2
+    assert fm.prepare(m)[0].normals_computed
+
+
+def test_ply_with_colours(tmp_path: Path) -> None:
+    p = write_ply_ascii(tmp_path / "c.ply", TETRA_V, TETRA_F,
+                        colors=[(255, 0, 0), (0, 255, 0), (0, 0, 255), (9, 8, 7)])
+    (q,) = fm.prepare(fm.load(p))
+    assert q.colors is not None and q.colors[3].tolist() == [9, 8, 7, 255]
+
+
+def test_quantize_rounding() -> None:
+    m = fm.from_arrays([[0.5 / 65536, -0.5 / 65536, 1.0 / 3.0], [1, 0, 0], [0, 1, 0]], [0, 1, 2])
+    (q,) = fm.prepare(m, fit=False)
+    assert q.positions[0].tolist() == [1, -1, 21845]
+
+
+# --- bad files: each is refused with a message that names the file and the problem -----------
+
+def test_nan_refused(tmp_path: Path) -> None:
+    p = tmp_path / "nan.obj"
+    p.write_text("v 0 0 0\nv nan 0 0\nv 0 1 0\nf 1 2 3\n")
+    with pytest.raises(InputError, match=r"nan\.obj: vertex 1 has a non-finite coordinate"):
+        fm.load(p)
+
+
+def test_inf_in_ply_refused(tmp_path: Path) -> None:
+    p = write_ply_ascii(tmp_path / "inf.ply", [(0, 0, 0), (1, 0, 0), (0, float("inf"), 0)], [(0, 1, 2)])
+    with pytest.raises(InputError, match="vertex 2 has a non-finite"):
+        fm.load(p)
+
+
+@pytest.mark.parametrize("face", ["1 2 7", "1 2 -9", "0 1 2"])
+def test_obj_index_out_of_range(tmp_path: Path, face: str) -> None:
+    p = tmp_path / "oor.obj"
+    p.write_text(f"v 0 0 0\nv 1 0 0\nv 0 1 0\nf {face}\n")
+    with pytest.raises(InputError, match=r"oor\.obj: a face refers to vertex -?\d+, but only 3"):
+        fm.load(p)
+
+
+def test_ply_index_out_of_range(tmp_path: Path) -> None:
+    p = write_ply_ascii(tmp_path / "oor.ply", TETRA_V, [(0, 1, 9)])
+    with pytest.raises(InputError, match=r"oor\.ply: .*vertex"):
+        fm.load(p)
+
+
+def test_inline_index_out_of_range() -> None:
+    with pytest.raises(InputError, match="triangle 1 refers to vertex 5, but there are only 3"):
+        fm.from_arrays([[0, 0, 0], [1, 0, 0], [0, 1, 0]], [0, 1, 2, 0, 2, 5], name="inline")
+
+
+@pytest.mark.parametrize("ext", ["obj", "stl", "ply"])
+def test_empty_refused(tmp_path: Path, ext: str) -> None:
+    p = tmp_path / f"empty.{ext}"
+    p.write_bytes(b"")
+    with pytest.raises(InputError, match="empty"):
+        fm.load(p)
+
+
+def test_obj_without_faces_refused(tmp_path: Path) -> None:
+    p = tmp_path / "pts.obj"
+    p.write_text("v 0 0 0\nv 1 0 0\n")
+    with pytest.raises(InputError, match="no triangles"):
+        fm.load(p)
+
+
+@pytest.mark.parametrize("cut", [1, 30, 49, 60, 100])
+def test_truncated_stl(tmp_path: Path, cut: int) -> None:
+    data = stl_bytes([((0, 0, 0), (1, 0, 0), (0, 1, 0))] * 2)
+    p = tmp_path / "cut.stl"
+    p.write_bytes(data[:-cut])
+    with pytest.raises(InputError, match=r"cut\.stl: .*(truncated|too short)"):
+        fm.load(p)
+
+
+def test_truncated_ply(tmp_path: Path) -> None:
+    full = write_ply_ascii(tmp_path / "full.ply", TETRA_V, TETRA_F).read_bytes()
+    p = tmp_path / "cut.ply"
+    p.write_bytes(full[: len(full) - 12])
+    with pytest.raises(InputError, match=r"cut\.ply"):
+        fm.load(p)
+
+
+def test_truncated_ascii_stl(tmp_path: Path) -> None:
+    p = tmp_path / "a.stl"
+    p.write_text("solid x\nfacet normal 0 0 1\nouter loop\nvertex 0 0 0\nvertex 1 0 0\n")
+    with pytest.raises(InputError, match="truncated"):
+        fm.load(p)
+
+
+def test_unknown_format(tmp_path: Path) -> None:
+    p = tmp_path / "m.fbx"
+    p.write_text("x")
+    with pytest.raises(InputError, match="unknown mesh format 'fbx'"):
+        fm.load(p)
+
+
+def test_missing_file(tmp_path: Path) -> None:
+    with pytest.raises(InputError, match="cannot read"):
+        fm.load(tmp_path / "nope.obj")
+
+
+def test_100k_vertices_refused_or_split(tmp_path: Path) -> None:
+    m = fm.load(write_big_obj(tmp_path / "big.obj", 100_000))
+    assert m.vertex_count == 100_000
+    with pytest.raises(InputError, match=r"100000 vertices, more than the 65536 .* --split"):
+        fm.prepare(m)
+    parts = fm.prepare(m, allow_split=True)
+    assert len(parts) == 2
+    assert all(p.vertex_count <= fm.MAX_VERTICES for p in parts)
+    assert sum(p.triangle_count for p in parts) == m.triangle_count
+    assert all(p.fit == parts[0].fit for p in parts)  # one fit for the whole mesh
+
+
+def test_split_preserves_geometry() -> None:
+    verts, faces = grid(12)
+    m = fm.from_arrays(verts, [i for f in faces for i in f])
+    parts = fm.split(m, max_vertices=20)
+    assert len(parts) > 3 and all(p.vertex_count <= 20 for p in parts)
+    got = sorted(tuple(map(tuple, p.positions[p.indices].reshape(-1, 9).reshape(-1, 3, 3).tolist()))
+                 for p in parts for _ in [0])
+    tris = sorted(tuple(tuple(t) for t in m.positions[m.indices].tolist()))
+    flat = sorted(t for part in got for t in part)
+    assert flat == tris
+
+
+def _binary_ply(verts, faces) -> bytes:
+    import struct
+    head = ("ply\nformat binary_little_endian 1.0\n"
+            f"element vertex {len(verts)}\nproperty float x\nproperty float y\nproperty float z\n"
+            f"element face {len(faces)}\nproperty list uchar int vertex_indices\nend_header\n")
+    body = b"".join(struct.pack("<3f", *v) for v in verts)
+    body += b"".join(struct.pack("<B3i", 3, *f) for f in faces)
+    return head.encode() + body
+
+
+def test_binary_ply_loads(tmp_path: Path) -> None:
+    p = tmp_path / "b.ply"
+    p.write_bytes(_binary_ply(TETRA_V, TETRA_F))
+    assert fm.load(p).triangle_count == 4
+
+
+@pytest.mark.parametrize("cut", [1, 13, 20, 40])
+def test_truncated_binary_ply(tmp_path: Path, cut: int) -> None:
+    p = tmp_path / "cut.ply"
+    p.write_bytes(_binary_ply(TETRA_V, TETRA_F)[:-cut])
+    with pytest.raises(InputError, match=r"cut\.ply: .*truncated"):
+        fm.load(p)
