@@ -1,0 +1,42 @@
+/* Sections shared by the Cortex-M boards; each board's script defines MEMORY (FLASH, RAM)
+ * and then INCLUDEs this file. Symbols used by startup.c and newlib. */
+ENTRY(Reset_Handler)
+
+SECTIONS
+{
+    .text : {
+        KEEP(*(.isr_vector))
+        *(.text .text.*)
+        *(.rodata .rodata.*)
+        KEEP(*(.init)) KEEP(*(.fini))
+        . = ALIGN(4);
+        __preinit_array_start = .; KEEP(*(.preinit_array)) __preinit_array_end = .;
+        __init_array_start = .; KEEP(*(SORT(.init_array.*))) KEEP(*(.init_array)) __init_array_end = .;
+        __fini_array_start = .; KEEP(*(.fini_array)) __fini_array_end = .;
+        . = ALIGN(4);
+    } > FLASH
+    .ARM.exidx : { *(.ARM.exidx* .gnu.linkonce.armexidx.*) } > FLASH
+
+    .data : {
+        . = ALIGN(4);
+        __data_start = .;
+        *(.data .data.*)
+        . = ALIGN(4);
+        __data_end = .;
+    } > RAM AT > FLASH
+    __data_load = LOADADDR(.data);
+
+    .bss (NOLOAD) : {
+        . = ALIGN(4);
+        __bss_start__ = .;
+        *(.bss .bss.* COMMON)
+        . = ALIGN(4);
+        __bss_end__ = .;
+    } > RAM
+    . = ALIGN(8);
+    end = .;          /* newlib's heap starts here (tests only; firmware does not allocate) */
+    __heap_start = .;
+    __stack_top = ORIGIN(RAM) + LENGTH(RAM);
+    __heap_limit = __stack_top - BOARD_STACK_SIZE;
+    ASSERT(__heap_start <= __heap_limit, "RAM overflow: data + bss + stack do not fit")
+}

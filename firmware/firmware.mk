@@ -1,0 +1,108 @@
+# Cortex-M cross builds with arm-none-eabi-gcc.
+#
+# A variant is a CPU and an optimisation level: build/arm/<cpu>-<opt>/ holds its objects
+# (obj/<path>.o) and one static library per firmware part (libfxl_core.a, libfxl_render.a ...).
+#   cpu: m0 (ARMv6-M, no 64-bit multiply: FXL_MUL64=0), m3, m4 (soft float: the FPU is never used)
+#   opt: os (-Os), o2 (-O2)
+# Every variant uses -ffunction-sections -fdata-sections so that --gc-sections drops what a
+# program does not call; board ELFs link with ARM_LDFLAGS.
+#
+# Other fragments (boards, size, bench) define more variants with $(call fxl_arm_variant,...)
+# and link programs with $(call fxl_arm_libs,VARIANT,PARTS).
+
+ARM_PREFIX  ?= arm-none-eabi-
+ARM_CC      := $(ARM_PREFIX)gcc
+ARM_AR      := $(ARM_PREFIX)ar
+ARM_NM      := $(ARM_PREFIX)nm
+ARM_SIZE    := $(ARM_PREFIX)size
+ARM_OBJCOPY := $(ARM_PREFIX)objcopy
+QEMU_ARM    ?= qemu-system-arm
+
+ARM_CPUS := m0 m3 m4
+ARM_OPTS := os o2
+ARM_CPUFLAGS_m0 := -mcpu=cortex-m0 -mthumb -mfloat-abi=soft -DFXL_MUL64=0
+ARM_CPUFLAGS_m3 := -mcpu=cortex-m3 -mthumb -mfloat-abi=soft
+ARM_CPUFLAGS_m4 := -mcpu=cortex-m4 -mthumb -mfloat-abi=soft
+ARM_OPTFLAGS_os := -Os
+ARM_OPTFLAGS_o2 := -O2
+
+ARM_CFLAGS  := $(CSTD) -g -ffunction-sections -fdata-sections -fno-common
+ARM_LDFLAGS := -Wl,--gc-sections -Wl,--no-warn-rwx-segments
+
+# Firmware parts: name -> sources (the Makefile's wildcards).
+ARM_PARTS := core render proto drivers app
+ARM_SRCS_core    := $(CORE_SRCS)
+ARM_SRCS_render  := $(RENDER_SRCS)
+ARM_SRCS_proto   := $(PROTO_SRCS)
+ARM_SRCS_drivers := $(DRIVER_SRCS)
+ARM_SRCS_app     := $(APP_SRCS)
+# Parts that have sources yet.
+ARM_PARTS_PRESENT := $(foreach p,$(ARM_PARTS),$(if $(ARM_SRCS_$(p)),$(p)))
+
+# $(call fxl_arm_objs,VARIANT,SOURCES)
+fxl_arm_objs = $(patsubst %.c,$(BUILD)/arm/$(1)/obj/%.o,$(2))
+# $(call fxl_arm_lib,VARIANT,PART): path of one part's library
+fxl_arm_lib = $(BUILD)/arm/$(1)/libfxl_$(2).a
+# $(call fxl_arm_libs,VARIANT,PARTS): the libraries of those parts that have sources
+fxl_arm_libs = $(foreach p,$(filter $(ARM_PARTS_PRESENT),$(2)),$(call fxl_arm_lib,$(1),$(p)))
+
+# $(call fxl_arm_variant,VARIANT,FLAGS): object rule and part libraries for one variant.
+# ARM_EXTRA_CFLAGS may be set per target (target-specific variable).
+define fxl_arm_variant
+ARM_VFLAGS_$(1) := $(2)
+$(BUILD)/arm/$(1)/obj/%.o: %.c
+	@mkdir -p $$(@D)
+	$$(ARM_CC) $$(ARM_CFLAGS) $$(ARM_VFLAGS_$(1)) $$(INCLUDES) $$(ARM_EXTRA_CFLAGS) -MMD -MP -c $$< -o $$@
+$(BUILD)/arm/$(1)/obj/%.o: %.S
+	@mkdir -p $$(@D)
+	$$(ARM_CC) $$(ARM_VFLAGS_$(1)) $$(INCLUDES) -c $$< -o $$@
+$(foreach p,$(ARM_PARTS_PRESENT),$$(eval $$(call fxl_arm_part_lib,$(1),$(p))))
+endef
+define fxl_arm_part_lib
+$(call fxl_arm_lib,$(1),$(2)): $(call fxl_arm_objs,$(1),$(ARM_SRCS_$(2)))
+	@mkdir -p $$(@D)
+	@rm -f $$@
+	$$(ARM_AR) rcs $$@ $$^
+endef
+
+ARM_VARIANTS := $(foreach c,$(ARM_CPUS),$(foreach o,$(ARM_OPTS),$(c)-$(o)))
+$(foreach c,$(ARM_CPUS),$(foreach o,$(ARM_OPTS),\
+  $(eval $(call fxl_arm_variant,$(c)-$(o),$(ARM_CPUFLAGS_$(c)) $(ARM_OPTFLAGS_$(o))))))
+
+# Every part library in every variant.
+ARM_ALL_LIBS := $(foreach v,$(ARM_VARIANTS),$(call fxl_arm_libs,$(v),$(ARM_PARTS)))
+
+# All parts linked whole into one image (no --gc-sections), so that every helper any of
+# them calls is pulled out of libgcc and libc and shows in the image's symbol table.
+# Undefined hal functions are left unresolved: they belong to a board.
+define fxl_arm_whole
+$(BUILD)/arm/$(1)/fixel-whole.elf: $(call fxl_arm_libs,$(1),$(ARM_PARTS))
+	@mkdir -p $$(@D)
+	$$(ARM_CC) $$(ARM_VFLAGS_$(1)) -nostartfiles -Wl,-e,0 -Wl,--no-warn-rwx-segments \
+	  -Wl,--unresolved-symbols=ignore-all -Wl,--whole-archive $$^ -Wl,--no-whole-archive \
+	  -lm -lc -lgcc -o $$@
+endef
+$(foreach v,$(ARM_VARIANTS),$(eval $(call fxl_arm_whole,$(v))))
+ARM_WHOLE_ELFS := $(if $(ARM_PARTS_PRESENT),$(foreach v,$(ARM_VARIANTS),$(BUILD)/arm/$(v)/fixel-whole.elf))
+
+.PHONY: fw-libs
+FW_TARGETS += fw-libs
+fw-libs: $(ARM_ALL_LIBS)
+	@echo "fw-libs: built $(words $(ARM_ALL_LIBS)) libraries for $(ARM_VARIANTS) (parts: $(ARM_PARTS_PRESENT))"
+
+# No float or double helper in firmware code. The checker reads the symbol tables of every
+# part library, the whole-archive images and the board ELFs (BOARD_ELFS, from the board
+# fragments); it first proves that it does flag a file that uses float (tests/emu/float_canary.c).
+BOARD_ELFS ?=
+TEST_TARGETS += test-fw-nofloat
+NOFLOAT_CANARY := $(BUILD)/arm/m0-os/canary/float_canary.o
+$(NOFLOAT_CANARY): tests/emu/float_canary.c
+	@mkdir -p $(@D)
+	$(ARM_CC) $(ARM_CFLAGS) $(ARM_VFLAGS_m0-os) -c $< -o $@
+test-fw-nofloat: $(ARM_ALL_LIBS) $(ARM_WHOLE_ELFS) $(NOFLOAT_CANARY) fw-boards
+	@$(SUITE) test-fw-nofloat -- $(PYTHON) tests/emu/nofloat.py --nm $(ARM_NM) \
+	  --canary $(NOFLOAT_CANARY) $(ARM_ALL_LIBS) $(ARM_WHOLE_ELFS) $(BOARD_ELFS)
+
+# Board fragments add their ELFs to fw-boards (their rules come later in the include order).
+.PHONY: fw-boards
+FW_TARGETS += fw-boards

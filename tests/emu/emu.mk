@@ -1,0 +1,43 @@
+# The C unit tests of the math, built for Cortex-M and run under QEMU's lm3s6965evb with
+# semihosting (stdout and exit status): the same answers on the real instruction sets.
+#   m3: the M3 build at -O2 on the board's Cortex-M3
+#   m0: the M0 build at -Os (FXL_MUL64=0) with -cpu cortex-m0 (ARMv6-M: M3-only
+#       instructions fault, so the M0 build is really checked)
+QEMU_UNIT_SRCS := $(sort $(wildcard tests/unit/test_q16*.c tests/unit/test_vec*.c \
+                    tests/unit/test_mat4*.c tests/unit/test_quat*.c))
+QEMU_UNIT_CPUS := m3 m0
+QEMU_UNIT_VARIANT_m3 := m3-o2
+QEMU_UNIT_VARIANT_m0 := m0-os
+QEMU_UNIT_QEMUCPU_m3 := cortex-m3
+QEMU_UNIT_QEMUCPU_m0 := cortex-m0
+QEMU_UNIT_TIMEOUT ?= 240
+
+BOARD_COMMON := firmware/boards/common
+SEMIHOST_RT_SRCS := $(BOARD_COMMON)/startup.c $(BOARD_COMMON)/semihost.c $(BOARD_COMMON)/syscalls_test.c
+LM3S_LD := firmware/boards/lm3s6965evb/lm3s6965evb.ld
+QEMU_TEST_CFLAGS := -Itests/harness -Itests/unit -I$(BOARD_COMMON)
+
+# $(call qemu_unit_prog,CPU,TEST_SOURCE)
+define qemu_unit_prog
+$(BUILD)/arm/$(QEMU_UNIT_VARIANT_$(1))/qemu/$(basename $(notdir $(2))).elf: \
+    $(call fxl_arm_objs,$(QEMU_UNIT_VARIANT_$(1)),$(2) $(SEMIHOST_RT_SRCS)) \
+    $(call fxl_arm_libs,$(QEMU_UNIT_VARIANT_$(1)),core) $(LM3S_LD)
+	@mkdir -p $$(@D)
+	$$(ARM_CC) $$(ARM_VFLAGS_$(QEMU_UNIT_VARIANT_$(1))) -nostartfiles -L$(BOARD_COMMON) -T$(LM3S_LD) \
+	  $(ARM_LDFLAGS) $$(filter %.o %.a,$$^) -lm -lc -lgcc -o $$@
+QEMU_UNIT_ELFS_$(1) += $(BUILD)/arm/$(QEMU_UNIT_VARIANT_$(1))/qemu/$(basename $(notdir $(2))).elf
+endef
+$(foreach c,$(QEMU_UNIT_CPUS),$(foreach t,$(QEMU_UNIT_SRCS),$(eval $(call qemu_unit_prog,$(c),$(t)))))
+
+# Test sources and the runtime see the harness and board headers.
+$(foreach c,$(QEMU_UNIT_CPUS),$(eval \
+  $(call fxl_arm_objs,$(QEMU_UNIT_VARIANT_$(c)),$(QEMU_UNIT_SRCS) $(SEMIHOST_RT_SRCS)): \
+    ARM_EXTRA_CFLAGS += $(QEMU_TEST_CFLAGS)))
+
+.PHONY: test-qemu-unit
+TEST_TARGETS += test-qemu-unit
+test-qemu-unit: $(QEMU_UNIT_ELFS_m3) $(QEMU_UNIT_ELFS_m0)
+	@$(if $(QEMU_UNIT_SRCS),,echo "test-qemu-unit: no tests/unit/test_q16*.c yet: 0 passed, 1 failed"; exit 1)
+	@$(foreach c,$(QEMU_UNIT_CPUS),$(foreach e,$(QEMU_UNIT_ELFS_$(c)),\
+	  $(SUITE) test-qemu-unit.$(c).$(basename $(notdir $(e))) -- nice $(PYTHON) tests/emu/run_semihosted.py \
+	    --machine lm3s6965evb --cpu $(QEMU_UNIT_QEMUCPU_$(c)) --timeout $(QEMU_UNIT_TIMEOUT) $(e);))
