@@ -17,10 +17,10 @@ import numpy as np
 from fixel.errors import InputError
 from fixel.matrix import Q16_ONE, q16_array
 
-#: uint16 indices address vertices 0..65535.
-MAX_VERTICES = 65536
-#: Largest |coordinate| accepted after fitting: Q16.16 holds +-32768, and the renderer
-#: needs headroom for its transforms, so anything near the edge is refused.
+#: fxl_mesh_t (firmware/include/fixel/render.h) counts vertices and triangles in uint16_t.
+MAX_VERTICES = 65535
+MAX_TRIANGLES = 65535
+#: render.h: |position| < 16384 in object space (Q16.16 holds +-32768; the rest is headroom).
 MAX_COORD = 16384.0
 
 FORMATS = ("obj", "stl", "ply")
@@ -185,11 +185,13 @@ def auto_fit(mesh: Mesh, radius: float = 1.0) -> Fit:
     return Fit(tuple(float(c) for c in centre), float(s))
 
 
-def split(mesh: Mesh, max_vertices: int = MAX_VERTICES) -> List[Mesh]:
-    """Split into parts of at most max_vertices vertices each, keeping triangles whole and in order."""
-    if max_vertices < 3:
-        raise ValueError("max_vertices must be at least 3")
-    if mesh.vertex_count <= max_vertices:
+def split(mesh: Mesh, max_vertices: int = MAX_VERTICES,
+          max_triangles: int = MAX_TRIANGLES) -> List[Mesh]:
+    """Split into parts of at most max_vertices vertices and max_triangles triangles each,
+    keeping triangles whole and in order."""
+    if max_vertices < 3 or max_triangles < 1:
+        raise ValueError("max_vertices must be at least 3 and max_triangles at least 1")
+    if mesh.vertex_count <= max_vertices and mesh.triangle_count <= max_triangles:
         return [mesh]
     parts: List[Mesh] = []
     start = 0
@@ -197,7 +199,7 @@ def split(mesh: Mesh, max_vertices: int = MAX_VERTICES) -> List[Mesh]:
     while start < len(tris):
         remap: dict = {}
         end = start
-        while end < len(tris):
+        while end < len(tris) and end - start < max_triangles:
             new = [v for v in dict.fromkeys(int(x) for x in tris[end]) if v not in remap]
             if len(remap) + len(new) > max_vertices:
                 break
@@ -220,13 +222,14 @@ def quantize(mesh: Mesh, fit: Optional[Fit] = None) -> QuantizedMesh:
     """Validate and quantize one mesh. fit=None centres and scales it automatically (auto_fit)."""
     validate(mesh)
     w = _where(mesh.name)
-    if mesh.vertex_count > MAX_VERTICES:
+    if mesh.vertex_count > MAX_VERTICES or mesh.triangle_count > MAX_TRIANGLES:
         raise InputError(
-            f"{w}{mesh.vertex_count} vertices, but uint16 indices address at most {MAX_VERTICES}; "
-            f"split it into parts (fixel: --split) or simplify the mesh")
+            f"{w}{mesh.vertex_count} vertices and {mesh.triangle_count} triangles, but a mesh holds "
+            f"at most {MAX_VERTICES} of each (uint16); split it into parts (fixel: --split) or "
+            f"simplify the mesh")
     f = auto_fit(mesh) if fit is None else fit
     p = f.apply(np.asarray(mesh.positions, dtype=np.float64))
-    if np.abs(p).max() > MAX_COORD:
+    if np.abs(p).max() >= MAX_COORD:
         raise InputError(
             f"{w}coordinates reach {np.abs(p).max():.6g} after fitting, beyond the +-{MAX_COORD:g} "
             f"Q16.16 can hold with headroom; let the tool fit the mesh (drop --no-fit) or scale it")
@@ -253,10 +256,12 @@ def prepare(mesh: Mesh, *, fit: Union[Fit, bool] = True, allow_split: bool = Fal
     """
     validate(mesh)
     f = auto_fit(mesh) if fit is True else (IDENTITY_FIT if fit is False else fit)
-    if mesh.vertex_count > max_vertices and not allow_split:
+    too_many = mesh.vertex_count > max_vertices or mesh.triangle_count > MAX_TRIANGLES
+    if too_many and not allow_split:
         raise InputError(
-            f"{_where(mesh.name)}{mesh.vertex_count} vertices, more than the {max_vertices} that "
-            f"uint16 indices address; use --split to send it in parts, or simplify the mesh")
+            f"{_where(mesh.name)}{mesh.vertex_count} vertices and {mesh.triangle_count} triangles: "
+            f"a mesh holds at most {max_vertices} vertices and {MAX_TRIANGLES} triangles (uint16); "
+            f"use --split to send it in parts, or simplify the mesh")
     return [quantize(part, f) for part in split(mesh, max_vertices)]
 
 

@@ -180,11 +180,12 @@ def test_missing_file(tmp_path: Path) -> None:
 def test_100k_vertices_refused_or_split(tmp_path: Path) -> None:
     m = fm.load(write_big_obj(tmp_path / "big.obj", 100_000))
     assert m.vertex_count == 100_000
-    with pytest.raises(InputError, match=r"100000 vertices, more than the 65536 .* --split"):
+    with pytest.raises(InputError, match=r"100000 vertices and \d+ triangles: .* at most 65535 .*--split"):
         fm.prepare(m)
     parts = fm.prepare(m, allow_split=True)
-    assert len(parts) == 2
+    assert len(parts) >= 2
     assert all(p.vertex_count <= fm.MAX_VERTICES for p in parts)
+    assert all(p.triangle_count <= fm.MAX_TRIANGLES for p in parts)
     assert sum(p.triangle_count for p in parts) == m.triangle_count
     assert all(p.fit == parts[0].fit for p in parts)  # one fit for the whole mesh
 
@@ -192,8 +193,8 @@ def test_100k_vertices_refused_or_split(tmp_path: Path) -> None:
 def test_split_preserves_geometry() -> None:
     verts, faces = grid(12)
     m = fm.from_arrays(verts, [i for f in faces for i in f])
-    parts = fm.split(m, max_vertices=20)
-    assert len(parts) > 3 and all(p.vertex_count <= 20 for p in parts)
+    parts = fm.split(m, max_vertices=20, max_triangles=15)
+    assert len(parts) > 3 and all(p.vertex_count <= 20 and p.triangle_count <= 15 for p in parts)
     got = sorted(tuple(map(tuple, p.positions[p.indices].reshape(-1, 9).reshape(-1, 3, 3).tolist()))
                  for p in parts for _ in [0])
     tris = sorted(tuple(tuple(t) for t in m.positions[m.indices].tolist()))

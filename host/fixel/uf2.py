@@ -1,0 +1,215 @@
+"""UF2: the USB mass-storage flashing format (Microsoft's uf2 spec).
+
+Each 512-byte block: magic0 0x0A324655 "UF2\\n", magic1 0x9E5D5157, flags, target address,
+payload size, block number, block count, family id (or file size), 476 data bytes, and the
+final magic 0x0AB16F30. All little-endian.
+"""
+from __future__ import annotations
+
+import struct
+from dataclasses import dataclass, field
+from typing import Dict, Iterable, List, Optional, Tuple
+
+from fixel.errors import InputError, UsageError
+
+MAGIC0 = 0x0A324655
+MAGIC1 = 0x9E5D5157
+MAGIC_END = 0x0AB16F30
+BLOCK_SIZE = 512
+DATA_SIZE = 476
+PAYLOAD_SIZE = 256
+
+FLAG_NOT_MAIN_FLASH = 0x00000001
+FLAG_FILE_CONTAINER = 0x00001000
+FLAG_FAMILY_ID = 0x00002000
+FLAG_MD5 = 0x00004000
+FLAG_EXTENSIONS = 0x00008000
+
+FAMILIES: Dict[str, int] = {
+    "rp2040": 0xE48BFF56,
+    "samd21": 0x68ED2B88,
+    "samd51": 0x55114460,
+    "nrf52840": 0xADA52840,
+}
+#: Where each family's application usually starts (RP2040: XIP flash; SAMD: after the
+#: 8 KiB / 16 KiB UF2 bootloader; nRF52840: after the SoftDevice, Adafruit layout).
+DEFAULT_BASE: Dict[str, int] = {
+    "rp2040": 0x10000000,
+    "samd21": 0x00002000,
+    "samd51": 0x00004000,
+    "nrf52840": 0x00026000,
+}
+
+_HEAD = struct.Struct("<8I")
+
+
+def family_id(name_or_number: str) -> int:
+    """A family by name (rp2040, samd21, samd51, nrf52840) or as a number (0x...)."""
+    key = name_or_number.strip().lower()
+    if key in FAMILIES:
+        return FAMILIES[key]
+    try:
+        v = int(key, 0)
+    except ValueError:
+        raise UsageError(f"unknown UF2 family {name_or_number!r}; use one of "
+                         f"{', '.join(FAMILIES)} or a number like 0xe48bff56") from None
+    if not 0 <= v <= 0xFFFFFFFF:
+        raise UsageError(f"UF2 family id {name_or_number} does not fit in 32 bits")
+    return v
+
+
+def encode(data: bytes, base: int, family: Optional[int], payload_size: int = PAYLOAD_SIZE) -> bytes:
+    """Image bytes at address `base` as UF2 blocks of payload_size bytes (the last one padded
+    with 0x00 only up to its own length: each block carries exactly what it says)."""
+    if not 0 < payload_size <= DATA_SIZE or payload_size % 4:
+        raise UsageError(f"UF2 payload size must be a multiple of 4 in 4..{DATA_SIZE}")
+    if base % 4 or base < 0 or base + len(data) > 0x1_0000_0000:
+        raise UsageError(f"UF2 base address {base:#x} must be word aligned and the image must "
+                         f"end below 4 GiB")
+    if not data:
+        raise InputError("the firmware image is empty")
+    count = (len(data) + payload_size - 1) // payload_size
+    flags = FLAG_FAMILY_ID if family is not None else 0
+    out = bytearray()
+    for n in range(count):
+        chunk = data[n * payload_size:(n + 1) * payload_size]
+        chunk = chunk.ljust(payload_size, b"\0")
+        head = _HEAD.pack(MAGIC0, MAGIC1, flags, base + n * payload_size, payload_size, n, count,
+                          family if family is not None else 0)
+        out += head + chunk.ljust(DATA_SIZE, b"\0") + struct.pack("<I", MAGIC_END)
+    return bytes(out)
+
+
+@dataclass(frozen=True)
+class Block:
+    flags: int
+    address: int
+    payload: bytes
+    number: int
+    count: int
+    family: Optional[int]  # None without FLAG_FAMILY_ID
+
+    @property
+    def end(self) -> int:
+        return self.address + len(self.payload)
+
+
+def parse_block(raw: bytes) -> Optional[Block]:
+    """One 512-byte block, or None if it is not a valid UF2 block (bad magic or sizes)."""
+    if len(raw) != BLOCK_SIZE:
+        return None
+    m0, m1, flags, addr, size, num, count, fam = _HEAD.unpack_from(raw, 0)
+    (mend,) = struct.unpack_from("<I", raw, BLOCK_SIZE - 4)
+    if m0 != MAGIC0 or m1 != MAGIC1 or mend != MAGIC_END:
+        return None
+    if size > DATA_SIZE or count == 0 or num >= count:
+        return None
+    return Block(flags, addr, bytes(raw[32:32 + size]), num, count,
+                 fam if flags & FLAG_FAMILY_ID else None)
+
+
+@dataclass
+class Image:
+    """What a UF2 file writes to flash: contiguous segments, with a report of what was skipped."""
+
+    segments: List[Tuple[int, bytes]] = field(default_factory=list)
+    blocks: int = 0
+    duplicates: int = 0
+    foreign: int = 0
+    invalid: int = 0
+    missing: List[int] = field(default_factory=list)
+
+    @property
+    def base(self) -> int:
+        return self.segments[0][0] if self.segments else 0
+
+    def flat(self, fill: int = 0xFF) -> bytes:
+        """Every segment laid out from the lowest address, gaps filled (as erased flash)."""
+        if not self.segments:
+            return b""
+        lo = self.segments[0][0]
+        hi = max(a + len(d) for a, d in self.segments)
+        out = bytearray([fill]) * (hi - lo)
+        for a, d in self.segments:
+            out[a - lo:a - lo + len(d)] = d
+        return bytes(out)
+
+
+def decode(data: bytes, family: Optional[int] = None, strict: bool = False) -> Image:
+    """Read UF2 blocks in any order: repeated blocks are kept once (a repeat with other bytes
+    at the same address is an error), blocks of another family and non-flash blocks are
+    skipped, and invalid 512-byte blocks are counted and skipped. With strict, a missing
+    block number in the family's sequence is an error."""
+    if len(data) % BLOCK_SIZE:
+        raise InputError(f"UF2 data is {len(data)} bytes, not a whole number of {BLOCK_SIZE}-byte "
+                         f"blocks (truncated?)")
+    img = Image()
+    by_addr: Dict[int, bytes] = {}
+    seen_numbers: Dict[int, set] = {}
+    for off in range(0, len(data), BLOCK_SIZE):
+        b = parse_block(data[off:off + BLOCK_SIZE])
+        if b is None:
+            img.invalid += 1
+            continue
+        if b.flags & (FLAG_NOT_MAIN_FLASH | FLAG_FILE_CONTAINER):
+            img.foreign += 1
+            continue
+        if family is not None and b.family is not None and b.family != family:
+            img.foreign += 1
+            continue
+        img.blocks += 1
+        seen_numbers.setdefault(b.count, set()).add(b.number)
+        prev = by_addr.get(b.address)
+        if prev is not None:
+            if prev != b.payload:
+                raise InputError(f"UF2 blocks disagree about the data at {b.address:#010x}")
+            img.duplicates += 1
+            continue
+        by_addr[b.address] = b.payload
+    if not by_addr:
+        raise InputError("no UF2 blocks for this family" if family is not None
+                         else "no valid UF2 blocks found")
+    for count, nums in seen_numbers.items():
+        img.missing += sorted(set(range(count)) - nums)
+    if strict and img.missing:
+        raise InputError(f"UF2 blocks missing: numbers {img.missing[:8]}"
+                         f"{' ...' if len(img.missing) > 8 else ''}")
+    segs: List[Tuple[int, bytearray]] = []
+    last_end = None
+    for addr in sorted(by_addr):
+        payload = by_addr[addr]
+        if last_end is not None and addr < last_end:
+            raise InputError(f"UF2 blocks overlap at {addr:#010x}")
+        if segs and addr == last_end:
+            segs[-1][1].extend(payload)
+        else:
+            segs.append((addr, bytearray(payload)))
+        last_end = addr + len(payload)
+    img.segments = [(a, bytes(d)) for a, d in segs]
+    return img
+
+
+def convert_file(src: str, dst: str, family: str, base: Optional[int] = None) -> Tuple[int, int]:
+    """`fixel uf2`: returns (blocks written, family id)."""
+    fam = family_id(family)
+    if base is None:
+        key = family.strip().lower()
+        if key not in DEFAULT_BASE:
+            raise UsageError(f"give --base for family {family}: it has no default address")
+        base = DEFAULT_BASE[key]
+    try:
+        with open(src, "rb") as fh:
+            data = fh.read()
+    except OSError as e:
+        raise InputError(f"{src}: cannot read: {e.strerror or e}") from None
+    if src.endswith(".uf2") or data[:4] == struct.pack("<I", MAGIC0):
+        raise InputError(f"{src}: already a UF2 file; give the raw .bin image")
+    out = encode(data, base, fam)
+    with open(dst, "wb") as fh:
+        fh.write(out)
+    return len(out) // BLOCK_SIZE, fam
+
+
+def blocks(data: bytes) -> Iterable[Optional[Block]]:
+    for off in range(0, len(data) - BLOCK_SIZE + 1, BLOCK_SIZE):
+        yield parse_block(data[off:off + BLOCK_SIZE])

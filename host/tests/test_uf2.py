@@ -1,0 +1,108 @@
+"""UF2 writer and a reader that survives reordered, repeated and foreign blocks."""
+from __future__ import annotations
+
+import os
+import random
+import struct
+from pathlib import Path
+
+import pytest
+
+from fixel import uf2
+from fixel.errors import InputError, UsageError
+
+
+def _image(n: int = 1000, seed: int = 1) -> bytes:
+    return random.Random(seed).randbytes(n)
+
+
+def test_block_layout_by_hand() -> None:
+    data = _image(300)
+    out = uf2.encode(data, 0x10000000, uf2.FAMILIES["rp2040"])
+    assert len(out) == 2 * 512
+    for n in range(2):
+        blk = out[n * 512:(n + 1) * 512]
+        m0, m1, flags, addr, size, num, count, fam = struct.unpack_from("<8I", blk)
+        assert (m0, m1) == (0x0A324655, 0x9E5D5157)
+        assert struct.unpack_from("<I", blk, 508)[0] == 0x0AB16F30
+        assert flags == 0x2000 and fam == 0xE48BFF56
+        assert addr == 0x10000000 + 256 * n and size == 256 and num == n and count == 2
+    assert out[32:32 + 256] == data[:256]
+    assert out[512 + 32:512 + 32 + 44] == data[256:] and out[512 + 32 + 44:512 + 508] == bytes(508 - 32 - 44)
+
+
+@pytest.mark.parametrize("name,fid", [("rp2040", 0xE48BFF56), ("samd21", 0x68ED2B88),
+                                      ("samd51", 0x55114460), ("nrf52840", 0xADA52840),
+                                      ("0x12345678", 0x12345678)])
+def test_family_ids(name: str, fid: int) -> None:
+    assert uf2.family_id(name) == fid
+
+
+def test_unknown_family() -> None:
+    with pytest.raises(UsageError, match="unknown UF2 family"):
+        uf2.family_id("esp8266")
+
+
+def test_roundtrip() -> None:
+    data = _image(5000)
+    img = uf2.decode(uf2.encode(data, 0x2000, uf2.FAMILIES["samd21"]), uf2.FAMILIES["samd21"])
+    assert img.base == 0x2000 and len(img.segments) == 1
+    assert img.flat()[:len(data)] == data
+    assert img.missing == [] and img.duplicates == 0
+
+
+def test_reordered_duplicated_foreign_and_junk() -> None:
+    fam = uf2.FAMILIES["rp2040"]
+    data = _image(4096 + 100, seed=7)
+    good = uf2.encode(data, 0x10000000, fam)
+    blocks = [good[i:i + 512] for i in range(0, len(good), 512)]
+    other = uf2.encode(_image(2048, seed=9), 0x10000000, uf2.FAMILIES["samd51"])
+    foreign = [other[i:i + 512] for i in range(0, len(other), 512)]
+    junk = bytearray(blocks[0])
+    junk[0] ^= 0xFF  # bad magic
+    mixed = blocks + blocks[3:6] + foreign + [bytes(junk)]
+    random.Random(3).shuffle(mixed)
+    img = uf2.decode(b"".join(mixed), fam, strict=True)
+    assert img.flat()[:len(data)] == data
+    assert img.duplicates == 3 and img.foreign == len(foreign) and img.invalid == 1
+    # the foreign family alone gives its own image
+    assert uf2.decode(b"".join(mixed), uf2.FAMILIES["samd51"]).flat() == _image(2048, seed=9)
+
+
+def test_missing_block_reported() -> None:
+    fam = uf2.FAMILIES["rp2040"]
+    good = uf2.encode(_image(1024), 0x10000000, fam)
+    holed = good[:512] + good[1024:]
+    assert uf2.decode(holed, fam).missing == [1]
+    with pytest.raises(InputError, match="missing"):
+        uf2.decode(holed, fam, strict=True)
+
+
+def test_conflicting_duplicate_is_an_error() -> None:
+    fam = uf2.FAMILIES["rp2040"]
+    a = uf2.encode(_image(256, 1), 0x10000000, fam)
+    b = uf2.encode(_image(256, 2), 0x10000000, fam)
+    with pytest.raises(InputError, match="disagree"):
+        uf2.decode(a + b, fam)
+
+
+def test_truncated_file() -> None:
+    with pytest.raises(InputError, match="whole number"):
+        uf2.decode(uf2.encode(_image(600), 0, None)[:-1])
+
+
+def test_bad_arguments() -> None:
+    with pytest.raises(UsageError):
+        uf2.encode(b"x", 0x1001, None)
+    with pytest.raises(InputError):
+        uf2.encode(b"", 0, None)
+
+
+def test_convert_file(tmp_path: Path) -> None:
+    src = tmp_path / "fw.bin"
+    src.write_bytes(_image(777))
+    n, fam = uf2.convert_file(str(src), str(tmp_path / "fw.uf2"), "samd51", None)
+    assert n == 4 and fam == 0x55114460
+    img = uf2.decode((tmp_path / "fw.uf2").read_bytes(), fam)
+    assert img.base == 0x4000 and img.flat()[:777] == src.read_bytes()
+    assert os.path.getsize(tmp_path / "fw.uf2") == 4 * 512
