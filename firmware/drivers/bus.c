@@ -1,0 +1,69 @@
+/* The driver side of the hal_bus contract: busy flag, waiting and the flush-done notice. */
+#include "fixel/hal_bus.h"
+
+#include <stddef.h>
+
+void hal_bus_init(hal_bus_t *bus, const hal_bus_ops_t *ops, void *ctx)
+{
+    bus->ops = ops;
+    bus->ctx = ctx;
+    bus->busy = 0;
+    bus->notify = 0;
+    bus->on_done = NULL;
+    bus->on_done_user = NULL;
+}
+
+void hal_bus_set_done(hal_bus_t *bus, void (*on_done)(void *user), void *user)
+{
+    bus->on_done = on_done;
+    bus->on_done_user = user;
+}
+
+void hal_bus_ready(hal_bus_t *bus)
+{
+    bus->busy = 0;
+    if (bus->notify) {
+        bus->notify = 0;
+        if (bus->on_done)
+            bus->on_done(bus->on_done_user);
+    }
+}
+
+void hal_bus_wait(hal_bus_t *bus)
+{
+    while (bus->busy) {
+        if (bus->ops->idle)
+            bus->ops->idle(bus->ctx);
+    }
+}
+
+int hal_bus_cmd(hal_bus_t *bus, const uint8_t *bytes, uint32_t n)
+{
+    hal_bus_wait(bus);
+    return bus->ops->cmd(bus->ctx, bytes, n);
+}
+
+int hal_bus_data(hal_bus_t *bus, const uint8_t *bytes, uint32_t n, int last)
+{
+    int rc;
+    hal_bus_wait(bus);
+    if (n == 0) {
+        if (last && bus->on_done)
+            bus->on_done(bus->on_done_user);
+        return HAL_BUS_OK;
+    }
+    bus->notify = (uint8_t)(last != 0);
+    bus->busy = 1;
+    rc = bus->ops->data(bus->ctx, bytes, n);
+    if (rc != HAL_BUS_OK) {
+        /* The transfer never started: nothing will complete it, so complete it here. */
+        hal_bus_ready(bus);
+    }
+    return rc;
+}
+
+void hal_bus_delay_ms(hal_bus_t *bus, uint32_t ms)
+{
+    if (bus->ops->delay_ms)
+        bus->ops->delay_ms(bus->ctx, ms);
+}

@@ -1,0 +1,67 @@
+/* hal_bus: the contract between a display driver and the wire to its controller (SPI with a
+ * D/C# pin, I2C with control bytes, a parallel bus, a simulator's model).
+ *
+ * A driver speaks in two kinds of bytes: command bytes and data bytes. How the controller
+ * tells them apart is the bus's business (the D/C# GPIO on 4-wire SPI, the 0x00/0x40 control
+ * byte on I2C), so one driver serves every wiring.
+ *
+ * Data transfers may be asynchronous, LVGL style, so a bus can use DMA:
+ *   - ops->data() starts sending and may return at once; the bytes must stay untouched until
+ *     the bus calls hal_bus_ready() (from its DMA-complete interrupt, or before returning if it
+ *     is synchronous). The bus takes one data transfer at a time.
+ *   - ops->cmd() is short and blocking; a driver only calls it after hal_bus_wait().
+ * Drivers call the wrappers below, never the ops directly: they keep the busy flag and the
+ * completion notice ("flush ready") in one place.
+ *
+ * A bus implementation fills in hal_bus_ops_t and calls hal_bus_init(); see
+ * firmware/hal/README.md for a template.
+ */
+#ifndef FIXEL_HAL_BUS_H
+#define FIXEL_HAL_BUS_H
+
+#include <stdint.h>
+
+#define HAL_BUS_OK      0
+#define HAL_BUS_EIO    (-2)
+
+typedef struct hal_bus_ops {
+    /* Send n command bytes (D/C# low). Blocking. */
+    int (*cmd)(void *ctx, const uint8_t *bytes, uint32_t n);
+    /* Start sending n data bytes (D/C# high); call hal_bus_ready() when the buffer is free. */
+    int (*data)(void *ctx, const uint8_t *bytes, uint32_t n);
+    /* Sleep for ms milliseconds (reset and init sequences). NULL: no delay (simulators). */
+    void (*delay_ms)(void *ctx, uint32_t ms);
+    /* Called while a driver waits for a transfer to finish: service a polled DMA, or WFI.
+     * NULL: busy-wait on the flag that the completion interrupt clears. */
+    void (*idle)(void *ctx);
+} hal_bus_ops_t;
+
+typedef struct hal_bus {
+    const hal_bus_ops_t *ops;
+    void *ctx;
+    volatile uint8_t busy;      /* a data transfer is in flight */
+    volatile uint8_t notify;    /* call on_done when the transfer in flight completes */
+    void (*on_done)(void *user);/* a flush has completed: its pixels may be reused */
+    void *on_done_user;
+} hal_bus_t;
+
+/* Set up a bus object around an implementation. */
+void hal_bus_init(hal_bus_t *bus, const hal_bus_ops_t *ops, void *ctx);
+
+/* Who hears that a flush has completed (the renderer's flush-ready). NULL for nobody. */
+void hal_bus_set_done(hal_bus_t *bus, void (*on_done)(void *user), void *user);
+
+/* For bus implementations: the data transfer in flight has completed. Interrupt-safe. */
+void hal_bus_ready(hal_bus_t *bus);
+
+/* For drivers: wait until no data transfer is in flight. */
+void hal_bus_wait(hal_bus_t *bus);
+/* Send command bytes (waits for data in flight first). */
+int hal_bus_cmd(hal_bus_t *bus, const uint8_t *bytes, uint32_t n);
+/* Start a data transfer (waits for the previous one). last != 0: this transfer ends a flush,
+ * so on_done is called when it completes. n == 0 with last completes the flush at once. */
+int hal_bus_data(hal_bus_t *bus, const uint8_t *bytes, uint32_t n, int last);
+/* Sleep through the bus's delay hook (no-op when it has none). */
+void hal_bus_delay_ms(hal_bus_t *bus, uint32_t ms);
+
+#endif
