@@ -1,0 +1,97 @@
+"""USB DFU 1.1 download against a simulated device behind a fake pyusb backend."""
+from __future__ import annotations
+
+import random
+
+import pytest
+
+from fakeusb import DFU_ERROR, DFU_IDLE, ERR_VERIFY, DfuModel, FakeBackend, dfu_backend
+from fixel import dfu
+from fixel.errors import EXIT_IO, EXIT_NO_DEVICE, EXIT_VERIFY, NoDeviceError
+
+
+def _img(n: int, seed: int = 5) -> bytes:
+    return random.Random(seed).randbytes(n)
+
+
+def test_parse_functional_descriptor() -> None:
+    extra = bytes([9, 0x21, 0x0B, 0xE8, 0x03, 0x00, 0x08, 0x1A, 0x01])
+    f = dfu.parse_functional(extra)
+    assert f == dfu.Functional(0x0B, 1000, 2048, 0x011A)
+    assert dfu.parse_functional(b"") is None
+
+
+@pytest.mark.parametrize("size", [1, 63, 64, 65, 1000])
+def test_download_exact_image(size: int) -> None:
+    model = DfuModel(transfer_size=64, poll_ms=3)
+    image = _img(size)
+    blocks = dfu.flash(0x0483, 0xDF11, image, backend=dfu_backend(model))
+    assert bytes(model.memory) == image  # the device received exactly the image
+    assert blocks == (size + 63) // 64
+    assert model.manifested == 1 and model.state == DFU_IDLE
+    assert model.early_polls == 0  # the host slept bwPollTimeout in dfuDNBUSY
+    # each block: DNLOAD then GETSTATUS polls; the end is a zero-length DNLOAD
+    assert model.log.count("DNLOAD") == blocks + 1
+    assert "UPLOAD" in model.log  # read back for verification
+
+
+def test_host_that_ignores_poll_timeout_would_fail() -> None:
+    """The model is strict: polling during dfuDNBUSY without sleeping is caught."""
+    model = DfuModel(transfer_size=64, poll_ms=50)
+    with pytest.raises(dfu.DfuError, match="errSTALLEDPKT"):
+        dfu.flash(0x0483, 0xDF11, _img(200), backend=dfu_backend(model), sleep=lambda s: None)
+    assert model.early_polls >= 1
+    assert model.state == DFU_IDLE  # cleared after the failure
+
+
+def test_error_state_is_cleared_and_reported() -> None:
+    model = DfuModel(transfer_size=64, poll_ms=2, fail_block=3)
+    with pytest.raises(dfu.DfuError, match=r"errWRITE after block 3 .*CLRSTATUS") as ei:
+        dfu.flash(0x0483, 0xDF11, _img(640), backend=dfu_backend(model))
+    assert ei.value.exit_code == EXIT_IO
+    assert "CLRSTATUS" in model.log and model.state == DFU_IDLE
+    assert len(model.memory) == 3 * 64  # nothing after the failed block was sent
+    assert model.log[-1] == "CLRSTATUS"
+
+
+def test_verify_status_maps_to_exit_5() -> None:
+    model = DfuModel(transfer_size=64, poll_ms=1, fail_block=0, fail_status=ERR_VERIFY)
+    with pytest.raises(dfu.DfuVerifyError) as ei:
+        dfu.flash(0x0483, 0xDF11, _img(100), backend=dfu_backend(model))
+    assert ei.value.exit_code == EXIT_VERIFY
+
+
+def test_read_back_mismatch_fails_verification() -> None:
+    model = DfuModel(transfer_size=64, poll_ms=1, corrupt_upload=True)
+    with pytest.raises(dfu.DfuVerifyError, match="read back differs .* byte 0"):
+        dfu.flash(0x0483, 0xDF11, _img(100), backend=dfu_backend(model))
+
+
+def test_leftover_error_state_cleared_first() -> None:
+    model = DfuModel(transfer_size=32, poll_ms=1)
+    model.state, model.status = DFU_ERROR, 3
+    image = _img(100)
+    dfu.flash(0x0483, 0xDF11, image, backend=dfu_backend(model))
+    assert model.log[:2] == ["GETSTATUS", "CLRSTATUS"]
+    assert bytes(model.memory) == image
+
+
+def test_not_manifestation_tolerant() -> None:
+    model = DfuModel(transfer_size=64, poll_ms=1, attributes=0x01)
+    image = _img(300)
+    dfu.flash(0x0483, 0xDF11, image, backend=dfu_backend(model))
+    assert bytes(model.memory) == image and model.manifested == 1
+    assert "UPLOAD" not in model.log
+
+
+def test_no_device() -> None:
+    with pytest.raises(NoDeviceError, match="no USB device 1234:5678") as ei:
+        dfu.flash(0x1234, 0x5678, b"x", backend=FakeBackend([DfuModel()]))
+    assert ei.value.exit_code == EXIT_NO_DEVICE
+
+
+def test_device_without_dfu_interface() -> None:
+    model = DfuModel()
+    model.interfaces[0].bInterfaceClass = 0xFF
+    with pytest.raises(NoDeviceError, match="no DFU interface"):
+        dfu.flash(0x0483, 0xDF11, b"x", backend=dfu_backend(model))
