@@ -41,3 +41,10 @@ test-qemu-unit: $(QEMU_UNIT_ELFS_m3) $(QEMU_UNIT_ELFS_m0)
 	@$(foreach c,$(QEMU_UNIT_CPUS),$(foreach e,$(QEMU_UNIT_ELFS_$(c)),\
 	  $(SUITE) test-qemu-unit.$(c).$(basename $(notdir $(e))) -- nice $(PYTHON) tests/emu/run_semihosted.py \
 	    --machine lm3s6965evb --cpu $(QEMU_UNIT_QEMUCPU_$(c)) --timeout $(QEMU_UNIT_TIMEOUT) $(e);))
+
+# The instruction counter's own check: hand-written code with known counts.
+$(BUILD)/arm/probe/count_probe.elf: tests/emu/count_probe.S
+	@mkdir -p $(@D)
+	$(ARM_CC) -mcpu=cortex-m0 -mthumb -nostdlib -Wl,-e,probe_call -Wl,-Ttext=0x100 \
+	  -Wl,--no-warn-rwx-segments $< -o $@
+HOST_TEST_DEPS += $(BUILD)/arm/probe/count_probe.elf $(BENCH_MATH_ELFS)
