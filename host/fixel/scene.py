@@ -1,0 +1,577 @@
+"""Scene files: JSON (schema in host/SCENE.md) read into plain, validated dataclasses.
+
+Validation is strict and complete before anything is sent: an unknown key, a wrong type or a
+bad value is an InputError naming the file and the JSON path, e.g.
+    scene.json: objects[1].rotate: expected 3 numbers, got 2
+"""
+from __future__ import annotations
+
+import json
+import math
+import os
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any, Dict, List, Optional, Sequence, Tuple, Union
+
+import numpy as np
+
+from fixel import matrix as mx
+from fixel import mesh as fmesh
+from fixel.errors import InputError
+
+SCHEMA_VERSION = 1
+
+SHADE = {"flat": 0, "gouraud": 1, "lit": 2}
+CULL = {"none": 0, "back": 1, "front": 2}
+PERSP = {"exact": 0, "subdiv": 1, "affine": 2}
+FILTER = {"nearest": 0, "bilinear": 1}
+WRAP = {"repeat": 0, "clamp": 1}
+
+
+@dataclass
+class State:
+    """Per-object render state; maps onto render.h fxl_state_t and the SET_OBJECT fields."""
+
+    shade: int = SHADE["gouraud"]
+    cull: int = CULL["back"]
+    persp: int = PERSP["exact"]
+    depth_test: bool = True
+    depth_write: bool = True
+
+
+@dataclass
+class Texture:
+    name: str
+    path: Path
+    width: int
+    height: int
+    rgb: np.ndarray  # (h, w, 3) uint8
+    filter: int = 0
+    wrap: int = 0
+
+
+@dataclass
+class MeshEntry:
+    name: str
+    parts: List[fmesh.QuantizedMesh]
+    source: str  # file path or "inline"
+
+
+@dataclass
+class Object:
+    name: str
+    mesh: str
+    model: np.ndarray  # 4x4 float, applied to the mesh as quantized (fit included)
+    color: int = 0xFFFFFF
+    specular: int = 0
+    shininess: int = 16
+    texture: Optional[str] = None
+    visible: bool = True
+    state: State = field(default_factory=State)
+
+
+@dataclass
+class Projection:
+    kind: str  # "perspective", "orthographic" or "matrix"
+    fovy: float = 60.0
+    aspect: Optional[float] = None  # None: the display's width / height
+    near: float = 0.1
+    far: float = 100.0
+    left: float = -1.0
+    right: float = 1.0
+    bottom: float = -1.0
+    top: float = 1.0
+    m: Optional[np.ndarray] = None
+
+    def matrix(self, width: int, height: int) -> np.ndarray:
+        if self.kind == "matrix":
+            assert self.m is not None
+            return self.m
+        if self.kind == "orthographic":
+            return mx.ortho(self.left, self.right, self.bottom, self.top, self.near, self.far)
+        aspect = self.aspect if self.aspect is not None else width / float(height)
+        return mx.perspective(self.fovy, aspect, self.near, self.far)
+
+
+@dataclass
+class Light:
+    direction: Tuple[float, float, float]  # unit, world space, towards the light
+    color: int = 0xFFFFFF
+
+
+@dataclass
+class Scene:
+    path: Optional[Path]
+    meshes: Dict[str, MeshEntry]
+    objects: List[Object]
+    view: np.ndarray
+    projection: Projection
+    lights: List[Light]
+    textures: Dict[str, Texture]
+    clear: int = 0x000000
+    ambient: int = 0x202020
+    width: Optional[int] = None  # the panel the scene was made for, if stated
+    height: Optional[int] = None
+
+    def proj_matrix(self, width: int, height: int) -> np.ndarray:
+        return self.projection.matrix(width, height)
+
+    def device_meshes(self) -> List[Tuple[str, int, fmesh.QuantizedMesh]]:
+        """(mesh name, part index, part) in upload order; device mesh id = position in this list."""
+        return [(n, i, p) for n, e in self.meshes.items() for i, p in enumerate(e.parts)]
+
+    def device_objects(self) -> List[Tuple[Object, int]]:
+        """(object, device mesh id) per device object: a split mesh gives one per part."""
+        ids: Dict[Tuple[str, int], int] = {}
+        for k, (n, i, _) in enumerate(self.device_meshes()):
+            ids[(n, i)] = k
+        out = []
+        for o in self.objects:
+            for i in range(len(self.meshes[o.mesh].parts)):
+                out.append((o, ids[(o.mesh, i)]))
+        return out
+
+    def summary(self) -> str:
+        verts = sum(p.vertex_count for e in self.meshes.values() for p in e.parts)
+        tris = sum(p.triangle_count for e in self.meshes.values() for p in e.parts)
+        return (f"{len(self.meshes)} meshes ({verts} vertices, {tris} triangles), "
+                f"{len(self.objects)} objects, {len(self.lights)} lights")
+
+
+# ---------------------------------------------------------------------------------------------
+# A small strict reader: every access knows its JSON path.
+
+class _Node:
+    def __init__(self, value: Any, path: str, file: str) -> None:
+        self.v = value
+        self.path = path
+        self.file = file
+
+    def err(self, msg: str) -> InputError:
+        where = self.path or "(top level)"
+        return InputError(f"{self.file}: {where}: {msg}")
+
+    def child(self, key: Union[str, int]) -> "_Node":
+        if isinstance(key, int):
+            p = f"{self.path}[{key}]"
+            return _Node(self.v[key], p, self.file)
+        p = f"{self.path}.{key}" if self.path else key
+        return _Node(self.v[key], p, self.file)
+
+    def obj(self, allowed: Sequence[str]) -> Dict[str, "_Node"]:
+        if not isinstance(self.v, dict):
+            raise self.err(f"expected an object, got {_tname(self.v)}")
+        unknown = [k for k in self.v if k not in allowed]
+        if unknown:
+            raise self.err(f"unknown key {unknown[0]!r} (allowed: {', '.join(allowed)})")
+        return {k: self.child(k) for k in self.v}
+
+    def list(self) -> List["_Node"]:
+        if not isinstance(self.v, list):
+            raise self.err(f"expected a list, got {_tname(self.v)}")
+        return [self.child(i) for i in range(len(self.v))]
+
+    def num(self, lo: Optional[float] = None, hi: Optional[float] = None,
+            lo_open: bool = False) -> float:
+        if isinstance(self.v, bool) or not isinstance(self.v, (int, float)):
+            raise self.err(f"expected a number, got {_tname(self.v)}")
+        x = float(self.v)
+        if not math.isfinite(x):
+            raise self.err("expected a finite number")
+        if lo is not None and (x < lo or (lo_open and x == lo)):
+            raise self.err(f"must be {'>' if lo_open else '>='} {lo:g}, got {x:g}")
+        if hi is not None and x > hi:
+            raise self.err(f"must be <= {hi:g}, got {x:g}")
+        return x
+
+    def int(self, lo: int, hi: int) -> int:
+        x = self.num(lo, hi)
+        if x != int(x):
+            raise self.err(f"expected an integer, got {x:g}")
+        return int(x)
+
+    def bool(self) -> bool:
+        if not isinstance(self.v, bool):
+            raise self.err(f"expected true or false, got {_tname(self.v)}")
+        return self.v
+
+    def str(self) -> str:
+        if not isinstance(self.v, str):
+            raise self.err(f"expected a string, got {_tname(self.v)}")
+        return self.v
+
+    def vec(self, n: int) -> List[float]:
+        items = self.list()
+        if len(items) != n:
+            raise self.err(f"expected {n} numbers, got {len(items)}")
+        return [i.num() for i in items]
+
+    def enum(self, table: Dict[str, int]) -> int:
+        s = self.str()
+        if s not in table:
+            raise self.err(f"expected one of {', '.join(table)}, got {s!r}")
+        return table[s]
+
+    def color(self) -> int:
+        if isinstance(self.v, str):
+            s = self.v
+            if len(s) == 7 and s[0] == "#":
+                try:
+                    return int(s[1:], 16)
+                except ValueError:
+                    pass
+            raise self.err(f"expected a colour \"#rrggbb\" or [r, g, b] (0..255), got {s!r}")
+        items = self.list()
+        if len(items) != 3:
+            raise self.err(f"expected a colour [r, g, b] with 3 components, got {len(items)}")
+        r, g, b = (i.int(0, 255) for i in items)
+        return (r << 16) | (g << 8) | b
+
+    def matrix(self) -> np.ndarray:
+        """16 numbers column-major (as OpenGL), or 4 rows of 4 ([row][col], as written on paper)."""
+        items = self.list()
+        if len(items) == 4 and all(isinstance(i.v, list) for i in items):
+            rows = [i.vec(4) for i in items]
+            return np.asarray(rows, dtype=np.float64)
+        if len(items) != 16:
+            raise self.err(f"expected a 4x4 matrix: 16 numbers (column-major) or 4 rows of 4, "
+                           f"got {len(items)} entries")
+        return mx.from_column_major([i.num() for i in items])
+
+
+def _tname(v: Any) -> str:
+    return {dict: "an object", list: "a list", str: "a string", bool: "a boolean",
+            type(None): "null", int: "a number", float: "a number"}.get(type(v), type(v).__name__)
+
+
+# ---------------------------------------------------------------------------------------------
+
+TOP_KEYS = ("version", "display", "meshes", "textures", "objects", "camera", "projection",
+            "lights", "ambient", "clear", "state")
+
+
+def load(path: Union[str, os.PathLike]) -> Scene:
+    p = Path(path)
+    try:
+        text = p.read_text(encoding="utf-8")
+    except OSError as e:
+        raise InputError(f"{p}: cannot read: {e.strerror or e}") from None
+    except UnicodeDecodeError:
+        raise InputError(f"{p}: not UTF-8 text") from None
+    try:
+        data = json.loads(text)
+    except json.JSONDecodeError as e:
+        raise InputError(f"{p}: invalid JSON at line {e.lineno} column {e.colno}: {e.msg}") from None
+    return parse(data, base=p.parent, file=str(p))
+
+
+def parse(data: Any, base: Union[str, os.PathLike] = ".", file: str = "scene") -> Scene:
+    """Validate a decoded scene document. Relative file paths are relative to base."""
+    root = _Node(data, "", file)
+    top = root.obj(TOP_KEYS)
+    basep = Path(base)
+    if "version" in top and top["version"].int(0, 1 << 30) != SCHEMA_VERSION:
+        raise top["version"].err(f"this tool reads scene version {SCHEMA_VERSION}")
+    width = height = None
+    if "display" in top:
+        d = top["display"].obj(("width", "height"))
+        width = d["width"].int(1, 4096) if "width" in d else None
+        height = d["height"].int(1, 4096) if "height" in d else None
+    defaults = _state(top["state"], State()) if "state" in top else State()
+    textures = {}
+    if "textures" in top:
+        for k, node in _named(top["textures"]):
+            textures[k] = _texture(k, node, basep)
+    if "meshes" not in top:
+        raise root.err("a scene needs \"meshes\"")
+    meshes: Dict[str, MeshEntry] = {}
+    for k, node in _named(top["meshes"]):
+        meshes[k] = _mesh(k, node, basep)
+    if not meshes:
+        raise top["meshes"].err("no meshes")
+    if "objects" not in top:
+        raise root.err("a scene needs \"objects\"")
+    objects = [_object(i, n, meshes, textures, defaults) for i, n in enumerate(top["objects"].list())]
+    view = _camera(top["camera"]) if "camera" in top else mx.look_at((0, 0, 3), (0, 0, 0), (0, 1, 0))
+    proj = _projection(top["projection"]) if "projection" in top else Projection("perspective")
+    lights = [_light(n) for n in top["lights"].list()] if "lights" in top else []
+    clear = top["clear"].color() if "clear" in top else 0x000000
+    ambient = top["ambient"].color() if "ambient" in top else 0x202020
+    sc = Scene(path=Path(file) if file else None, meshes=meshes, objects=objects, view=view,
+               projection=proj, lights=lights, textures=textures, clear=clear, ambient=ambient,
+               width=width, height=height)
+    _check_q16(root, sc)
+    return sc
+
+
+def _named(node: _Node) -> List[Tuple[str, _Node]]:
+    if not isinstance(node.v, dict):
+        raise node.err(f"expected an object of named entries, got {_tname(node.v)}")
+    for k in node.v:
+        if not k or not isinstance(k, str):
+            raise node.err("names must be non-empty strings")
+    return [(k, node.child(k)) for k in node.v]
+
+
+def _state(node: _Node, base: State) -> State:
+    f = node.obj(("shade", "cull", "persp", "depth_test", "depth_write"))
+    return State(
+        shade=f["shade"].enum(SHADE) if "shade" in f else base.shade,
+        cull=f["cull"].enum(CULL) if "cull" in f else base.cull,
+        persp=f["persp"].enum(PERSP) if "persp" in f else base.persp,
+        depth_test=f["depth_test"].bool() if "depth_test" in f else base.depth_test,
+        depth_write=f["depth_write"].bool() if "depth_write" in f else base.depth_write)
+
+
+MESH_KEYS = ("file", "format", "fit", "split", "positions", "indices", "colors", "normals", "uvs")
+
+
+def _mesh(name: str, node: _Node, base: Path) -> MeshEntry:
+    f = node.obj(MESH_KEYS)
+    allow_split = f["split"].bool() if "split" in f else False
+    if "file" in f:
+        for k in ("positions", "indices", "colors", "normals", "uvs"):
+            if k in f:
+                raise f[k].err("give either \"file\" or inline data, not both")
+        rel = f["file"].str()
+        fp = (base / rel) if not os.path.isabs(rel) else Path(rel)
+        fmt_name = None
+        if "format" in f:
+            f["format"].enum({k: 0 for k in fmesh.FORMATS})
+            fmt_name = f["format"].str()
+        fit = f["fit"].bool() if "fit" in f else True
+        try:
+            m = fmesh.with_name(fmesh.load(fp, fmt_name), name)
+            parts = fmesh.prepare(m, fit=fit, allow_split=allow_split)
+        except InputError as e:
+            raise node.err(f"mesh file {rel}: {e}") from None
+        return MeshEntry(name, parts, str(fp))
+    if "format" in f:
+        raise f["format"].err("\"format\" goes with \"file\"")
+    for k in ("positions", "indices"):
+        if k not in f:
+            raise node.err(f"an inline mesh needs \"positions\" and \"indices\" (or a \"file\")")
+    positions = _rows(f["positions"], 3)
+    n = len(positions)
+    idx = _indices(f["indices"], n)
+    colors = None
+    if "colors" in f:
+        cl = f["colors"].list()
+        if len(cl) != n:
+            raise f["colors"].err(f"expected one colour per vertex ({n}), got {len(cl)}")
+        colors = [[(c >> 16) & 255, (c >> 8) & 255, c & 255] for c in (x.color() for x in cl)]
+    normals = _rows(f["normals"], 3, n) if "normals" in f else None
+    uvs = _rows(f["uvs"], 2, n) if "uvs" in f else None
+    fit = f["fit"].bool() if "fit" in f else False
+    try:
+        m = fmesh.from_arrays(positions, idx, normals=normals, colors=colors, uvs=uvs, name=name)
+        parts = fmesh.prepare(m, fit=fit, allow_split=allow_split)
+    except InputError as e:
+        raise node.err(str(e)) from None
+    return MeshEntry(name, parts, "inline")
+
+
+def _rows(node: _Node, width: int, count: Optional[int] = None) -> List[List[float]]:
+    items = node.list()
+    if count is not None and len(items) != count:
+        raise node.err(f"expected one entry per vertex ({count}), got {len(items)}")
+    if not items:
+        raise node.err("is empty")
+    return [i.vec(width) for i in items]
+
+
+def _indices(node: _Node, n: int) -> List[int]:
+    items = node.list()
+    flat: List[_Node] = []
+    for i in items:
+        if isinstance(i.v, list):
+            tri = i.list()
+            if len(tri) != 3:
+                raise i.err(f"a triangle has 3 indices, got {len(tri)}")
+            flat += tri
+        else:
+            flat.append(i)
+    if not flat:
+        raise node.err("no triangles")
+    if len(flat) % 3:
+        raise node.err(f"{len(flat)} indices is not a whole number of triangles")
+    out = []
+    for k, i in enumerate(flat):
+        v = i.num()
+        if v != int(v):
+            raise i.err(f"expected an integer vertex index, got {v:g}")
+        if not 0 <= v < n:
+            raise i.err(f"vertex index {int(v)} out of range: the mesh has {n} vertices "
+                        f"(triangle {k // 3})")
+        out.append(int(v))
+    return out
+
+
+def _texture(name: str, node: _Node, base: Path) -> Texture:
+    f = node.obj(("file", "filter", "wrap"))
+    if "file" not in f:
+        raise node.err("a texture needs \"file\" (a PNG)")
+    rel = f["file"].str()
+    fp = (base / rel) if not os.path.isabs(rel) else Path(rel)
+    try:
+        from PIL import Image
+
+        with Image.open(fp) as im:
+            if im.format != "PNG":
+                raise f["file"].err(f"{rel} is {im.format}, not PNG")
+            rgb = np.asarray(im.convert("RGB"), dtype=np.uint8)
+    except InputError:
+        raise
+    except OSError as e:
+        raise f["file"].err(f"cannot read PNG {rel}: {e}") from None
+    h, w = rgb.shape[:2]
+    for dim, label in ((w, "width"), (h, "height")):
+        if dim < 1 or dim > 1024 or dim & (dim - 1):
+            raise f["file"].err(f"{rel}: texture {label} {dim} must be a power of two, 1..1024")
+    return Texture(name, fp, w, h, rgb,
+                   f["filter"].enum(FILTER) if "filter" in f else 0,
+                   f["wrap"].enum(WRAP) if "wrap" in f else 0)
+
+
+OBJECT_KEYS = ("name", "mesh", "matrix", "translate", "rotate", "scale", "color", "specular",
+               "shininess", "texture", "visible", "state")
+
+
+def _object(i: int, node: _Node, meshes: Dict[str, MeshEntry], textures: Dict[str, Texture],
+            defaults: State) -> Object:
+    f = node.obj(OBJECT_KEYS)
+    if "mesh" not in f:
+        raise node.err("an object needs \"mesh\"")
+    mname = f["mesh"].str()
+    if mname not in meshes:
+        raise f["mesh"].err(f"no mesh named {mname!r} (meshes: {', '.join(meshes)})")
+    if "matrix" in f:
+        for k in ("translate", "rotate", "scale"):
+            if k in f:
+                raise f[k].err("give either \"matrix\" or translate/rotate/scale, not both")
+        model = f["matrix"].matrix()
+    else:
+        t = f["translate"].vec(3) if "translate" in f else [0.0, 0.0, 0.0]
+        r = _rotation(f["rotate"]) if "rotate" in f else np.eye(4)
+        if "scale" in f:
+            sn = f["scale"]
+            s = [sn.num()] * 3 if not isinstance(sn.v, list) else sn.vec(3)
+            if any(v == 0 for v in s):
+                raise sn.err("scale must not be zero")
+        else:
+            s = [1.0, 1.0, 1.0]
+        model = mx.translate(*t) @ r @ mx.scale(*s)
+    tex = None
+    if "texture" in f:
+        tex = f["texture"].str()
+        if tex not in textures:
+            raise f["texture"].err(f"no texture named {tex!r}")
+    return Object(
+        name=f["name"].str() if "name" in f else f"object{i}", mesh=mname, model=model,
+        color=f["color"].color() if "color" in f else 0xFFFFFF,
+        specular=f["specular"].color() if "specular" in f else 0,
+        shininess=f["shininess"].int(1, 255) if "shininess" in f else 16,
+        texture=tex, visible=f["visible"].bool() if "visible" in f else True,
+        state=_state(f["state"], defaults) if "state" in f else defaults)
+
+
+def _rotation(node: _Node) -> np.ndarray:
+    """[rx, ry, rz] Euler degrees (x first), or {"axis": [x, y, z], "angle": degrees}."""
+    if isinstance(node.v, dict):
+        f = node.obj(("axis", "angle"))
+        if "axis" not in f or "angle" not in f:
+            raise node.err("an axis rotation needs \"axis\" and \"angle\" (degrees)")
+        axis = f["axis"].vec(3)
+        if not any(axis):
+            raise f["axis"].err("axis must not be zero")
+        return mx.rotate(f["angle"].num(), axis)
+    return mx.rotate_xyz(*node.vec(3))
+
+
+def _camera(node: _Node) -> np.ndarray:
+    f = node.obj(("view", "eye", "target", "up"))
+    if "view" in f:
+        for k in ("eye", "target", "up"):
+            if k in f:
+                raise f[k].err("give either \"view\" or eye/target/up, not both")
+        return f["view"].matrix()
+    if "eye" not in f:
+        raise node.err("a camera needs \"view\" (4x4) or \"eye\" (with \"target\", \"up\")")
+    eye = f["eye"].vec(3)
+    target = f["target"].vec(3) if "target" in f else [0.0, 0.0, 0.0]
+    up = f["up"].vec(3) if "up" in f else [0.0, 1.0, 0.0]
+    try:
+        return mx.look_at(eye, target, up)
+    except ValueError as e:
+        raise node.err(str(e)) from None
+
+
+def _projection(node: _Node) -> Projection:
+    keys = ("type", "fovy", "aspect", "near", "far", "left", "right", "bottom", "top", "matrix")
+    f = node.obj(keys)
+    kind = f["type"].str() if "type" in f else ("matrix" if "matrix" in f else "perspective")
+    if kind == "matrix":
+        if "matrix" not in f:
+            raise node.err("type \"matrix\" needs \"matrix\"")
+        return Projection("matrix", m=f["matrix"].matrix())
+    if "matrix" in f:
+        raise f["matrix"].err("\"matrix\" goes with type \"matrix\"")
+    if kind == "perspective":
+        for k in ("left", "right", "bottom", "top"):
+            if k in f:
+                raise f[k].err("belongs to an orthographic projection")
+        p = Projection("perspective",
+                       fovy=f["fovy"].num(0, 180, lo_open=True) if "fovy" in f else 60.0,
+                       aspect=f["aspect"].num(0, None, lo_open=True) if "aspect" in f else None,
+                       near=f["near"].num(0, None, lo_open=True) if "near" in f else 0.1,
+                       far=f["far"].num() if "far" in f else 100.0)
+        if p.fovy >= 180:
+            raise f["fovy"].err("must be below 180 degrees")
+        if p.far <= p.near:
+            raise (f["far"] if "far" in f else node).err(f"far ({p.far:g}) must be greater than "
+                                                         f"near ({p.near:g})")
+        return p
+    if kind == "orthographic":
+        for k in ("fovy", "aspect"):
+            if k in f:
+                raise f[k].err("belongs to a perspective projection")
+        vals = {k: f[k].num() for k in ("left", "right", "bottom", "top", "near", "far") if k in f}
+        p = Projection("orthographic", **{**{"near": -10.0, "far": 10.0}, **vals})
+        for a, b in (("left", "right"), ("bottom", "top"), ("near", "far")):
+            if getattr(p, a) == getattr(p, b):
+                raise node.err(f"{a} and {b} are equal: the view volume is empty")
+        return p
+    raise f["type"].err(f"expected perspective, orthographic or matrix, got {kind!r}")
+
+
+def _light(node: _Node) -> Light:
+    f = node.obj(("direction", "color", "type"))
+    if "type" in f and f["type"].str() != "directional":
+        raise f["type"].err("only \"directional\" lights are supported")
+    if "direction" not in f:
+        raise node.err("a light needs \"direction\" (from the surface towards the light)")
+    d = np.asarray(f["direction"].vec(3))
+    n = float(np.linalg.norm(d))
+    if n == 0:
+        raise f["direction"].err("direction must not be zero")
+    d = d / n
+    return Light((float(d[0]), float(d[1]), float(d[2])),
+                 f["color"].color() if "color" in f else 0xFFFFFF)
+
+
+def _check_q16(root: _Node, sc: Scene) -> None:
+    """Every matrix must be representable in Q16.16 before the scene is accepted."""
+    for i, o in enumerate(sc.objects):
+        try:
+            mx.to_q16(o.model)
+        except ValueError as e:
+            raise InputError(f"{root.file}: objects[{i}]: model matrix: {e}") from None
+    try:
+        mx.to_q16(sc.view)
+    except ValueError as e:
+        raise InputError(f"{root.file}: camera: view matrix: {e}") from None
+    if sc.projection.kind == "matrix":
+        try:
+            mx.to_q16(sc.projection.matrix(1, 1))
+        except ValueError as e:
+            raise InputError(f"{root.file}: projection: {e}") from None

@@ -1,0 +1,197 @@
+"""Scene files: parsing, defaults, and strict errors that name the JSON path."""
+from __future__ import annotations
+
+import copy
+import json
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import pytest
+
+from fixel import matrix as mx
+from fixel import scene as fs
+from fixel.errors import InputError
+
+DATA = Path(__file__).parent / "data"
+
+
+def _basic() -> dict:
+    return json.loads((DATA / "scene_basic.json").read_text())
+
+
+def _parse(doc: Any) -> fs.Scene:
+    return fs.parse(doc, base=DATA, file="s.json")
+
+
+def test_basic_scene() -> None:
+    sc = fs.load(DATA / "scene_basic.json")
+    assert list(sc.meshes) == ["tri", "tetra"]
+    assert sc.width == 128 and sc.height == 64
+    tri = sc.meshes["tri"].parts[0]
+    assert tri.fit == fs.fmesh.IDENTITY_FIT  # inline meshes keep their units
+    assert tri.positions[0].tolist() == [mx.q16(-0.8), mx.q16(-0.6), 0]
+    assert tri.colors is not None and tri.colors[:, :3].tolist() == [[255, 0, 0], [0, 255, 0], [0, 0, 255]]
+    tetra = sc.meshes["tetra"].parts[0]
+    assert tetra.fit.scale == pytest.approx(2.0)  # files are fitted to [-1, 1] by default
+    o0, o1 = sc.objects
+    assert o0.name == "back" and o0.state.cull == fs.CULL["none"]
+    assert o1.name == "object1" and o1.state.shade == fs.SHADE["lit"] and o1.color == 0xC08040
+    assert np.allclose(o0.model, mx.translate(0, 0, -1))
+    expect = mx.translate(0.5, 0.2, 0) @ mx.rotate_xyz(20, 30, 0) @ mx.scale(0.5, 0.5, 0.5)
+    assert np.allclose(o1.model, expect)
+    assert np.allclose(sc.view, mx.look_at((0, 0, 3), (0, 0, 0), (0, 1, 0)))
+    assert np.allclose(sc.proj_matrix(128, 64), mx.perspective(50, 2.0, 0.5, 20))
+    assert sc.clear == 0x102030 and sc.ambient == 0x282828
+    assert sc.lights[0].color == 0xFFFFF0
+    assert np.isclose(np.linalg.norm(sc.lights[0].direction), 1.0)
+    assert [m for _, m in sc.device_objects()] == [0, 1]
+
+
+def test_defaults() -> None:
+    sc = _parse({"meshes": {"m": {"positions": [[0, 0, 0], [1, 0, 0], [0, 1, 0]], "indices": [0, 1, 2]}},
+                 "objects": [{"mesh": "m"}]})
+    assert np.allclose(sc.view, mx.look_at((0, 0, 3), (0, 0, 0), (0, 1, 0)))
+    assert np.allclose(sc.proj_matrix(320, 240), mx.perspective(60, 320 / 240, 0.1, 100))
+    assert sc.objects[0].state == fs.State() and sc.lights == []
+
+
+def test_matrix_forms_agree() -> None:
+    m = mx.translate(1, 2, 3) @ mx.rotate(30, (0, 1, 0))
+    col_major = m.T.reshape(16).tolist()
+    rows = m.tolist()
+    base = {"meshes": {"m": {"positions": [[0, 0, 0], [1, 0, 0], [0, 1, 0]], "indices": [0, 1, 2]}}}
+    a = _parse({**base, "objects": [{"mesh": "m", "matrix": col_major}]})
+    b = _parse({**base, "objects": [{"mesh": "m", "matrix": rows}]})
+    assert np.allclose(a.objects[0].model, m) and np.allclose(b.objects[0].model, m)
+
+
+def test_orthographic_and_view_matrix() -> None:
+    doc = _basic()
+    doc["projection"] = {"type": "orthographic", "left": -2, "right": 2, "bottom": -1, "top": 1,
+                         "near": -5, "far": 5}
+    doc["camera"] = {"view": np.eye(4).reshape(16).tolist()}
+    sc = _parse(doc)
+    assert np.allclose(sc.proj_matrix(1, 1), mx.ortho(-2, 2, -1, 1, -5, 5))
+    assert np.allclose(sc.view, np.eye(4))
+
+
+def test_axis_rotation_and_texture(tmp_path: Path) -> None:
+    from PIL import Image
+
+    Image.new("RGB", (8, 4), (10, 20, 30)).save(tmp_path / "t.png")
+    doc = _basic()
+    doc["meshes"]["tetra"]["file"] = str(DATA / "tetra.obj")
+    doc["textures"] = {"chk": {"file": "t.png", "filter": "bilinear", "wrap": "clamp"}}
+    doc["objects"][1]["rotate"] = {"axis": [0, 0, 1], "angle": 90}
+    doc["objects"][1]["texture"] = "chk"
+    sc = fs.parse(doc, base=tmp_path, file="s.json")
+    t = sc.textures["chk"]
+    assert (t.width, t.height, t.filter, t.wrap) == (8, 4, 1, 1)
+    assert t.rgb[0, 0].tolist() == [10, 20, 30]
+    assert np.allclose(sc.objects[1].model[:3, :3],
+                       (mx.rotate(90, (0, 0, 1)) @ mx.scale(0.5, 0.5, 0.5))[:3, :3])
+
+
+def _err(doc: Any, match: str) -> None:
+    with pytest.raises(InputError, match=match):
+        _parse(doc)
+
+
+def _mod(path: str, value: Any) -> dict:
+    """A copy of the basic scene with the entry at a dotted path (list indices as numbers) set."""
+    doc = copy.deepcopy(_basic())
+    keys = path.split(".")
+    node: Any = doc
+    for k in keys[:-1]:
+        node = node[int(k)] if isinstance(node, list) else node[k]
+    last = keys[-1]
+    if isinstance(node, list):
+        node[int(last)] = value
+    elif value is _DELETE:
+        del node[last]
+    else:
+        node[last] = value
+    return doc
+
+
+_DELETE = object()
+
+
+@pytest.mark.parametrize("path,value,match", [
+    ("objects.1.rotate", [1, 2], r"s\.json: objects\[1\]\.rotate: expected 3 numbers, got 2"),
+    ("objects.0.mesh", "nope", r"objects\[0\]\.mesh: no mesh named 'nope'"),
+    ("objects.0.colour", "#fff", r"objects\[0\]: unknown key 'colour'"),
+    ("objects.1.color", "#12345", r"objects\[1\]\.color: expected a colour"),
+    ("objects.1.color", [1, 2, 300], r"objects\[1\]\.color\[2\]: must be <= 255"),
+    ("objects.1.state", {"shade": "phong"}, r"objects\[1\]\.state\.shade: expected one of flat, gouraud, lit"),
+    ("objects.1.scale", 0, r"objects\[1\]\.scale: scale must not be zero"),
+    ("objects.1", {"mesh": "tri", "matrix": [1] * 15}, r"objects\[1\]\.matrix: expected a 4x4 matrix"),
+    ("objects.1.matrix", [1] * 16, r"objects\[1\]\.translate: give either \"matrix\" or translate"),
+    ("objects.0.translate", [0, "1", 0], r"objects\[0\]\.translate\[1\]: expected a number, got a string"),
+    ("meshes.tri.indices", [[0, 1, 3]], r"meshes\.tri\.indices\[0\]\[2\]: vertex index 3 out of range: the mesh has 3"),
+    ("meshes.tri.indices", [0, 1], r"meshes\.tri\.indices: 2 indices is not a whole number of triangles"),
+    ("meshes.tri.positions", [[0, 0, 0], [1, 0], [0, 1, 0]], r"meshes\.tri\.positions\[1\]: expected 3 numbers"),
+    ("meshes.tri.colors", ["#ff0000"], r"meshes\.tri\.colors: expected one colour per vertex \(3\), got 1"),
+    ("meshes.tetra.file", "missing.obj", r"meshes\.tetra: mesh file missing\.obj: .*cannot read"),
+    ("camera", {"eye": [0, 0, 3], "target": [0, 0, 3]}, r"camera: camera eye and target are the same point"),
+    ("camera", {"eye": [0, 0, 3], "view": [1] * 16}, r"camera\.eye: give either \"view\" or eye"),
+    ("projection", {"type": "perspective", "fovy": 0}, r"projection\.fovy: must be > 0"),
+    ("projection", {"type": "perspective", "near": 5, "far": 1}, r"projection\.far: far \(1\) must be greater than near \(5\)"),
+    ("projection", {"type": "fisheye"}, r"projection\.type: expected perspective, orthographic or matrix"),
+    ("projection", {"type": "orthographic", "left": 1, "right": 1}, r"projection: left and right are equal"),
+    ("lights", [{"direction": [0, 0, 0]}], r"lights\[0\]\.direction: direction must not be zero"),
+    ("lights", [{"color": "#ffffff"}], r"lights\[0\]: a light needs \"direction\""),
+    ("clear", "red", r"clear: expected a colour"),
+    ("version", 2, r"version: this tool reads scene version 1"),
+    ("objects.0.translate", [1e9, 0, 0], r"objects\[0\]: model matrix: .*Q16\.16 range"),
+    ("meshes.tri.positions", [[0, 0, 0], [float("nan"), 0, 0], [0, 1, 0]], r"meshes\.tri\.positions\[1\]\[0\]: expected a finite number"),
+    ("objects", {}, r"objects: expected a list, got an object"),
+])
+def test_errors_name_the_json_path(path: str, value: Any, match: str) -> None:
+    _err(_mod(path, value), match)
+
+
+def test_missing_sections() -> None:
+    _err({"objects": []}, r"s\.json: \(top level\): a scene needs \"meshes\"")
+    _err({"meshes": {"m": {"file": "tetra.obj"}}}, r"a scene needs \"objects\"")
+    _err({"meshes": {"m": {"positions": [[0, 0, 0]]}}, "objects": []}, r"meshes\.m: an inline mesh needs")
+    _err({"meshes": {}, "objects": [], "extra": 1}, r"unknown key 'extra'")
+
+
+def test_bad_texture(tmp_path: Path) -> None:
+    from PIL import Image
+
+    Image.new("RGB", (6, 4)).save(tmp_path / "npot.png")
+    (tmp_path / "junk.png").write_bytes(b"not a png")
+    for name, match in (("npot.png", r"textures\.t\.file: npot\.png: texture width 6 must be a power of two"),
+                        ("junk.png", r"textures\.t\.file: cannot read PNG junk\.png")):
+        doc = _basic()
+        doc["meshes"]["tetra"]["file"] = str(DATA / "tetra.obj")
+        doc["textures"] = {"t": {"file": name}}
+        with pytest.raises(InputError, match=match):
+            fs.parse(doc, base=tmp_path, file="s.json")
+
+
+def test_bad_json_file(tmp_path: Path) -> None:
+    p = tmp_path / "bad.json"
+    p.write_text('{"meshes": {,}}')
+    with pytest.raises(InputError, match=r"bad\.json: invalid JSON at line 1 column 13"):
+        fs.load(p)
+
+
+def test_split_mesh_gives_one_object_per_part(tmp_path: Path) -> None:
+    from meshgen import write_big_obj
+
+    write_big_obj(tmp_path / "big.obj", 70_000)
+    doc = {"meshes": {"big": {"file": "big.obj"}, "t": {"file": str(DATA / "tetra.obj")}},
+           "objects": [{"mesh": "t"}, {"mesh": "big"}]}
+    with pytest.raises(InputError, match=r"meshes\.big: .*--split"):
+        fs.parse(doc, base=tmp_path, file="s.json")
+    doc["meshes"]["big"]["split"] = True
+    sc = fs.parse(doc, base=tmp_path, file="s.json")
+    parts = len(sc.meshes["big"].parts)
+    assert parts >= 2
+    objs = sc.device_objects()
+    assert objs[0][1] == parts  # "t" is the last mesh uploaded
+    assert [m for _, m in objs[1:]] == list(range(parts))
