@@ -106,3 +106,35 @@ test-fw-nofloat: $(ARM_ALL_LIBS) $(ARM_WHOLE_ELFS) $(NOFLOAT_CANARY) fw-boards
 # Board fragments add their ELFs to fw-boards (their rules come later in the include order).
 .PHONY: fw-boards
 FW_TARGETS += fw-boards
+
+# Boards. Board fragments (firmware/boards/*/board.mk, included before this file) register
+# themselves; this file links them:
+#   FXL_BOARDS += NAME@VARIANT ...         e.g. lm3s6965evb@m3-os
+#   FXL_BOARD_SRCS_NAME, FXL_BOARD_LD_NAME, FXL_BOARD_INC_NAME (include directories)
+# Each becomes $(BUILD)/arm/VARIANT/boards/NAME.elf (and .bin, .map) from the board's own
+# sources, the shared Cortex-M startup and every firmware part library; BOARD_ELFS lists
+# them and `make fw` builds them.
+BOARD_COMMON_SRCS := firmware/boards/common/startup.c firmware/boards/common/systick.c \
+                     firmware/boards/common/semihost.c
+# $(call fxl_arm_board,NAME,VARIANT,SOURCES,LDSCRIPT,INCLUDE_DIRS)
+define fxl_arm_board
+$(BUILD)/arm/$(2)/boards/$(1).elf: $(call fxl_arm_objs,$(2),$(3) $(BOARD_COMMON_SRCS)) \
+    $(call fxl_arm_libs,$(2),app proto render drivers core) $(4)
+	@mkdir -p $$(@D)
+	$$(ARM_CC) $$(ARM_VFLAGS_$(2)) -nostartfiles -Lfirmware/boards/common -T$(4) $(ARM_LDFLAGS) \
+	  -Wl,-Map=$$(@:.elf=.map) $$(filter %.o,$$^) -Wl,--start-group \
+	  $$(filter %.a,$$^) -lc -lgcc -Wl,--end-group -o $$@
+$(BUILD)/arm/$(2)/boards/$(1).bin: $(BUILD)/arm/$(2)/boards/$(1).elf
+	$$(ARM_OBJCOPY) -O binary $$< $$@
+$(call fxl_arm_objs,$(2),$(3) $(BOARD_COMMON_SRCS)): \
+    ARM_EXTRA_CFLAGS += -Ifirmware/boards/common $(addprefix -I,$(5))
+BOARD_ELFS += $(BUILD)/arm/$(2)/boards/$(1).elf
+fw-boards: $(BUILD)/arm/$(2)/boards/$(1).elf $(BUILD)/arm/$(2)/boards/$(1).bin
+endef
+
+# Boards run the device loop: they are linked once firmware/app has it.
+FXL_APP_LOOP_READY := $(if $(shell grep -ls 'fxl_app_poll' $(APP_SRCS) /dev/null),1)
+ifeq ($(FXL_APP_LOOP_READY),1)
+$(foreach b,$(FXL_BOARDS),$(eval $(call fxl_arm_board,$(word 1,$(subst @, ,$(b))),$(word 2,$(subst @, ,$(b))),$(FXL_BOARD_SRCS_$(word 1,$(subst @, ,$(b)))),$(FXL_BOARD_LD_$(word 1,$(subst @, ,$(b)))),$(FXL_BOARD_INC_$(word 1,$(subst @, ,$(b)))))))
+HOST_TEST_DEPS += $(BOARD_ELFS)
+endif

@@ -12,6 +12,11 @@
 #define SYST_RVR BOARD_REG32(0xE000E014u)
 #define SYST_CVR BOARD_REG32(0xE000E018u)
 
+/* NVIC: enable external interrupt n (0..31). */
+#define NVIC_ISER0 BOARD_REG32(0xE000E100u)
+static inline void board_irq_enable(unsigned n) { NVIC_ISER0 = 1u << n; }
+static inline void board_irq_on(void) { __asm__ volatile("cpsie i" ::: "memory"); }
+
 /* Starts SysTick on the core clock, free running over 24 bits with its interrupt counting
  * wraps, so board_cycles() is a 32-bit count of core clock cycles (under QEMU with -icount,
  * of instructions times a fixed factor). */

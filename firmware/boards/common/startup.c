@@ -17,6 +17,14 @@ void SysTick_Handler(void) __attribute__((weak, alias("Default_Handler")));
 void NMI_Handler(void) __attribute__((weak, alias("Default_Handler")));
 void SVC_Handler(void) __attribute__((weak, alias("Default_Handler")));
 void PendSV_Handler(void) __attribute__((weak, alias("Default_Handler")));
+void IRQ0_Handler(void) __attribute__((weak, alias("Default_Handler")));
+void IRQ1_Handler(void) __attribute__((weak, alias("Default_Handler")));
+void IRQ2_Handler(void) __attribute__((weak, alias("Default_Handler")));
+void IRQ3_Handler(void) __attribute__((weak, alias("Default_Handler")));
+void IRQ4_Handler(void) __attribute__((weak, alias("Default_Handler")));
+void IRQ5_Handler(void) __attribute__((weak, alias("Default_Handler")));
+void IRQ6_Handler(void) __attribute__((weak, alias("Default_Handler")));
+void IRQ7_Handler(void) __attribute__((weak, alias("Default_Handler")));
 /* Called when main returns; a board may override it (the test runner exits QEMU). */
 void board_main_returned(int code) __attribute__((weak));
 
@@ -34,9 +42,9 @@ const board_vector_t board_vectors[16 + 8] = {
     Default_Handler, 0,                                 /* DebugMon, reserved */
     PendSV_Handler,
     SysTick_Handler,
-    /* The first external interrupts; unused, but a stray one lands in Default_Handler. */
-    Default_Handler, Default_Handler, Default_Handler, Default_Handler,
-    Default_Handler, Default_Handler, Default_Handler, Default_Handler,
+    /* The first external interrupts: a board defines IRQn_Handler for those it enables. */
+    IRQ0_Handler, IRQ1_Handler, IRQ2_Handler, IRQ3_Handler,
+    IRQ4_Handler, IRQ5_Handler, IRQ6_Handler, IRQ7_Handler,
 };
 
 void Reset_Handler(void)

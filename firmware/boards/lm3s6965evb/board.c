@@ -1,0 +1,178 @@
+/* Fixel on the Stellaris LM3S6965 EVB (QEMU -M lm3s6965evb, Cortex-M3, or -cpu cortex-m0 for
+ * the M0 build): the shared device loop (firmware/app) over a register-level hal:
+ *   link   UART0 (PL011) with an RX interrupt into a ring buffer,
+ *   clock  SysTick at the core clock (stage times in STATS; exact instruction counts under
+ *          QEMU -icount shift=0: one tick is 80 instructions at 12.5 MHz),
+ *   panel  the SSD0323 128x64 4-bit OLED on SSI0 (PL022) with D/C# on PC7. */
+#include <stddef.h>
+#include <stdint.h>
+
+#include "board.h"
+#include "fixel/app.h"
+#include "fixel/hal_bus.h"
+#include "oled.h"
+#include "uart_ring.h"
+
+/* ------------------------------------------------------------------ UART0 link */
+static board_ring_t uart_rx;
+
+void IRQ5_Handler(void)
+{
+    while (!(UART_FR & UART_FR_RXFE)) {
+        if (board_ring_full(&uart_rx)) {
+            UART_IMSC = 0;                 /* hold the rest in the FIFO: back-pressure */
+            return;
+        }
+        uint32_t d = UART_DR;
+        if (d & UART_DR_OE)
+            uart_rx.lost++;
+        board_ring_put(&uart_rx, (uint8_t)d);
+    }
+    UART_ICR = UART_INT_RX | UART_INT_RT;
+}
+
+static size_t link_read(void *ctx, uint8_t *buf, size_t n)
+{
+    (void)ctx;
+    size_t k = board_ring_read(&uart_rx, buf, n);
+    if (!board_ring_full(&uart_rx))
+        UART_IMSC = UART_INT_RX | UART_INT_RT;
+    return k;
+}
+
+static size_t link_write(void *ctx, const uint8_t *buf, size_t n)
+{
+    (void)ctx;
+    for (size_t i = 0; i < n; i++) {
+        while (UART_FR & UART_FR_TXFF) {
+        }
+        UART_DR = buf[i];
+    }
+    return n;
+}
+
+static uint32_t link_lost(void *ctx)
+{
+    (void)ctx;
+    return uart_rx.lost;
+}
+
+static void uart_init(void)
+{
+    SYSCTL_RCGC1 |= 1u;                    /* UART0 clock */
+    SYSCTL_RCGC2 |= 1u;                    /* GPIOA: PA0/PA1 are U0RX/U0TX */
+    GPIO_AFSEL(GPIOA_BASE) |= 0x03u;
+    GPIO_DEN(GPIOA_BASE) |= 0x03u;
+    UART_CR = 0;
+    UART_IBRD = 6;                         /* 115200 baud at 12.5 MHz: 6 + 51/64 */
+    UART_FBRD = 51;
+    UART_LCRH = 0x70;                      /* 8N1, FIFOs on */
+    UART_IFLS = 0;                         /* RX interrupt at 1/8 full, timeout for the rest */
+    UART_IMSC = UART_INT_RX | UART_INT_RT;
+    UART_CR = 0x301;                       /* RX, TX, UART enable */
+    board_irq_enable(UART0_IRQ);
+}
+
+/* ------------------------------------------------------------------ SSI0 bus to the OLED */
+static hal_bus_t oled_bus;
+
+static void ssi_send(const uint8_t *bytes, uint32_t n)
+{
+    for (uint32_t i = 0; i < n; i++) {
+        while (!(SSI_SR & SSI_SR_TNF)) {
+        }
+        SSI_DR = bytes[i];
+        while (!(SSI_SR & SSI_SR_RNE)) {
+        }
+        (void)SSI_DR;                      /* drain RX: the PL022 stalls when it is full */
+    }
+}
+
+static int bus_cmd(void *ctx, const uint8_t *bytes, uint32_t n)
+{
+    (void)ctx;
+    GPIOC_PC7 = 0;                         /* D/C# low: command */
+    ssi_send(bytes, n);
+    return HAL_BUS_OK;
+}
+
+static int bus_data(void *ctx, const uint8_t *bytes, uint32_t n)
+{
+    GPIOC_PC7 = 0x80u;                     /* D/C# high: data */
+    ssi_send(bytes, n);
+    hal_bus_ready((hal_bus_t *)ctx);       /* synchronous: the buffer is free again */
+    return HAL_BUS_OK;
+}
+
+static const hal_bus_ops_t ssi_bus_ops = {bus_cmd, bus_data, NULL, NULL};
+
+static void ssi_init(void)
+{
+    SYSCTL_RCGC1 |= 1u << 4;               /* SSI0 clock */
+    SYSCTL_RCGC2 |= (1u << 0) | (1u << 2); /* GPIOA (SSI pins PA2-PA5), GPIOC (D/C#) */
+    GPIO_AFSEL(GPIOA_BASE) |= 0x3Cu;
+    GPIO_DEN(GPIOA_BASE) |= 0x3Cu;
+    GPIO_DIR(GPIOC_BASE) |= 0x80u;
+    GPIO_DEN(GPIOC_BASE) |= 0x80u;
+    SSI_CR1 = 0;
+    SSI_CPSR = 2;
+    SSI_CR0 = 0xC7u;                       /* SPI mode 3, 8-bit frames */
+    SSI_CR1 = 2;                           /* enable, master */
+    hal_bus_init(&oled_bus, &ssi_bus_ops, &oled_bus);
+}
+
+/* ------------------------------------------------------------------ clock */
+static uint32_t clock_ticks(void *ctx)
+{
+    (void)ctx;
+    return board_cycles();
+}
+
+/* ------------------------------------------------------------------ the loop */
+/* Everything the device loop needs, sized for 64 KB of RAM (checked at start-up). */
+#define APP_MEM_BYTES (44u * 1024u)
+static uint8_t app_mem[APP_MEM_BYTES] __attribute__((aligned(8)));
+static fxl_app_t app;
+static board_oled_t oled;
+
+int main(void)
+{
+    board_systick_start();
+    uart_init();
+    ssi_init();
+    board_oled_init(&oled, &oled_bus);
+    board_irq_on();
+
+    fxl_app_config_t cfg;
+    fxl_app_config_defaults(&cfg);
+    cfg.link.read = link_read;
+    cfg.link.write = link_write;
+    cfg.link.lost = link_lost;
+    cfg.link.rx_capacity = BOARD_RING_BYTES + UART_FIFO_BYTES;
+    cfg.clock.ticks = clock_ticks;
+    cfg.clock.hz = LM3S_CPU_HZ;
+    cfg.panel.width = OLED_WIDTH;
+    cfg.panel.height = OLED_HEIGHT;
+    cfg.panel.format = FXL_FMT_GRAY4;
+    cfg.panel.band_rows = 8;
+    cfg.panel.flush = board_oled_flush;
+    cfg.panel.flush_user = &oled;
+    cfg.max_payload = 1024;
+    cfg.max_meshes = 4;
+    cfg.max_objects = 8;
+    cfg.max_vertices = 512;
+    cfg.vert_cap = 640;
+    cfg.tri_cap = 640;
+    cfg.mesh_bytes = 12u * 1024u;
+    cfg.session_seed = (uint16_t)(board_cycles() ^ 0x5A17u);
+
+    size_t need = fxl_app_mem_bytes(&cfg);
+    if (need == 0 || need > sizeof app_mem || fxl_app_init(&app, &cfg, app_mem, sizeof app_mem) != FXL_OK) {
+        static const char msg[] = "fixel: device loop does not fit\r\n";
+        link_write(NULL, (const uint8_t *)msg, sizeof msg - 1);
+        for (;;) {
+        }
+    }
+    for (;;)
+        fxl_app_poll(&app);
+}
