@@ -1,0 +1,115 @@
+"""`fixel convert`: the C header compiles with the project's flags and holds the quantized mesh."""
+from __future__ import annotations
+
+import subprocess
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from conftest import REPO, require_tool
+from fixel import header, mesh as fm
+from meshgen import TETRA_F, TETRA_V, write_obj
+
+CFLAGS = ["-std=c99", "-Wall", "-Wextra", "-Werror", "-pedantic", f"-I{REPO / 'firmware/include'}"]
+
+DUMP_C = r"""
+#include <stdio.h>
+#define FIXEL_MESH_IMPLEMENTATION
+#include "mesh.h"
+static void dump(const fxl_mesh_t *m) {
+    unsigned i;
+    printf("%u %u\n", (unsigned)m->vertex_count, (unsigned)m->tri_count);
+    for (i = 0; i < m->vertex_count; i++)
+        printf("%ld %ld %ld %ld %ld %ld %lu\n", (long)m->positions[i].x, (long)m->positions[i].y,
+               (long)m->positions[i].z, (long)m->normals[i].x, (long)m->normals[i].y,
+               (long)m->normals[i].z, m->colors ? (unsigned long)m->colors[i] : 0ul);
+    for (i = 0; i < 3u * m->tri_count; i++) printf("%u\n", (unsigned)m->indices[i]);
+    printf("%ld %ld %ld %ld\n", (long)m->bound_center.x, (long)m->bound_center.y,
+           (long)m->bound_center.z, (long)m->bound_radius);
+}
+int main(void) {
+#ifdef PARTS
+    unsigned k;
+    for (k = 0; k < PARTS; k++) dump(big_meshes[k]);
+#else
+    dump(&mesh_mesh);
+#endif
+    return 0;
+}
+"""
+
+
+def _compile_run(tmp: Path, hdr: str, defines: list) -> str:
+    cc = require_tool("cc")
+    (tmp / "mesh.h").write_text(hdr)
+    (tmp / "dump.c").write_text(DUMP_C)
+    exe = tmp / "dump"
+    r = subprocess.run([cc, *CFLAGS, *defines, f"-I{tmp}", str(tmp / "dump.c"), "-o", str(exe)],
+                       capture_output=True, text=True, timeout=60)
+    assert r.returncode == 0, r.stderr
+    return subprocess.run([str(exe)], capture_output=True, text=True, timeout=10, check=True).stdout
+
+
+def _expect(q: fm.QuantizedMesh) -> list:
+    lines = [f"{q.vertex_count} {q.triangle_count}"]
+    cols = q.colors if q.colors is not None else np.zeros((q.vertex_count, 4), dtype=np.uint8)
+    for p, n, c in zip(q.positions.tolist(), q.normals.tolist(), cols.tolist()):
+        lines.append(" ".join(str(v) for v in p + n) + f" {(c[0] << 16) | (c[1] << 8) | c[2]}")
+    lines += [str(i) for i in q.indices.reshape(-1).tolist()]
+    return lines
+
+
+def _check_bounds(q: fm.QuantizedMesh, line: str) -> None:
+    cx, cy, cz, r = (int(v) for v in line.split())
+    d = q.positions.astype(np.int64) - np.array([cx, cy, cz])
+    assert int((d * d).sum(axis=1).max()) <= r * r  # covers every vertex
+    lo, hi = q.bounds()
+    assert [cx, cy, cz] == ((lo.astype(np.int64) + hi) // 2).tolist()
+
+
+def test_header_round_trip(tmp_path: Path) -> None:
+    m = fm.from_arrays(TETRA_V, [i for f in TETRA_F for i in f],
+                       colors=[[255, 0, 0], [0, 255, 0], [0, 0, 255], [1, 2, 3]], name="t")
+    (q,) = fm.prepare(m)
+    text = header.render([q], "mesh", source="t.obj")
+    assert "extern const fxl_mesh_t mesh_mesh;" in text
+    out = _compile_run(tmp_path, text, []).splitlines()
+    assert out[:-1] == _expect(q)
+    _check_bounds(q, out[-1])
+
+
+def test_header_without_implementation_is_declarations_only(tmp_path: Path) -> None:
+    cc = require_tool("cc")
+    (q,) = fm.prepare(fm.load(write_obj(tmp_path / "t.obj", TETRA_V, TETRA_F)))
+    (tmp_path / "mesh.h").write_text(header.render([q], "mesh"))
+    (tmp_path / "use.c").write_text('#include "mesh.h"\nconst fxl_mesh_t *get(void) { return &mesh_mesh; }\n')
+    r = subprocess.run([cc, *CFLAGS, f"-I{tmp_path}", "-c", str(tmp_path / "use.c"), "-o",
+                        str(tmp_path / "use.o")], capture_output=True, text=True, timeout=60)
+    assert r.returncode == 0, r.stderr
+    nm = subprocess.run(["nm", str(tmp_path / "use.o")], capture_output=True, text=True).stdout
+    assert "U mesh_mesh" in nm  # referenced, not defined
+
+
+def test_split_header(tmp_path: Path) -> None:
+    from meshgen import grid
+
+    verts, faces = grid(6)
+    m = fm.from_arrays(verts, [i for f in faces for i in f], name="big")
+    parts = [fm.quantize(p, fm.auto_fit(m)) for p in fm.split(m, max_vertices=16)]
+    assert len(parts) > 1
+    text = header.render(parts, "big")
+    assert f"#define BIG_MESH_COUNT {len(parts)}u" in text
+    out = _compile_run(tmp_path, text, [f"-DPARTS={len(parts)}"]).splitlines()
+    pos = 0
+    for q in parts:
+        exp = _expect(q)
+        assert out[pos:pos + len(exp)] == exp
+        _check_bounds(q, out[pos + len(exp)])
+        pos += len(exp) + 1
+    assert pos == len(out)
+
+
+@pytest.mark.parametrize("text,ident", [("mesh", "mesh"), ("My-Mesh.v2", "my_mesh_v2"), ("3d", "m_3d"), ("", "mesh")])
+def test_identifiers(text: str, ident: str) -> None:
+    assert header.c_identifier(text) == ident
