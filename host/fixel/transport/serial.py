@@ -1,0 +1,78 @@
+"""Serial transport through pyserial's serial_for_url: ttys, ptys, socket://, rfc2217://, loop://."""
+from __future__ import annotations
+
+import select
+import time
+from typing import Any, Optional
+
+from ..errors import LinkIOError, NoDeviceError
+from . import Transport, register
+
+try:
+    import serial as _pyserial
+except ImportError:  # pragma: no cover - pyserial is a dependency
+    _pyserial = None  # type: ignore[assignment]
+
+
+class SerialTransport(Transport):
+    IS_AVAILABLE = _pyserial is not None
+    UNAVAILABLE_REASON = "pyserial is not installed (pip install pyserial)"
+
+    def __init__(self, url: str, baudrate: int = 921600, exclusive: bool = True) -> None:
+        if _pyserial is None:
+            raise NoDeviceError(self.UNAVAILABLE_REASON)
+        self.url = url
+        kwargs: dict[str, Any] = {"baudrate": baudrate, "timeout": 0}
+        if "://" not in url:
+            kwargs["exclusive"] = exclusive
+        try:
+            self._port: Optional[Any] = _pyserial.serial_for_url(url, **kwargs)
+        except (OSError, ValueError, _pyserial.SerialException) as exc:
+            raise NoDeviceError(f"cannot open {url}: {exc}") from exc
+
+    def _port_or_raise(self) -> Any:
+        if self._port is None:
+            raise LinkIOError(f"{self.url}: port is closed")
+        return self._port
+
+    def read(self, n: int, timeout: float) -> bytes:
+        # The port stays at timeout 0 (changing pyserial's timeout reconfigures the tty on
+        # every call); waiting for the first byte is a select() on its descriptor.
+        port = self._port_or_raise()
+        deadline = time.monotonic() + max(0.0, timeout)
+        try:
+            while True:
+                data = bytes(port.read(n))
+                if data:
+                    return data
+                left = deadline - time.monotonic()
+                if left <= 0:
+                    return b""
+                try:
+                    select.select([port.fileno()], [], [], left)
+                except (AttributeError, NotImplementedError, ValueError):
+                    time.sleep(min(left, 0.001))
+        except (OSError, _pyserial.SerialException) as exc:
+            raise LinkIOError(f"{self.url}: read failed: {exc}") from exc
+
+    def write(self, data: bytes) -> None:
+        port = self._port_or_raise()
+        try:
+            port.write(data)
+        except (OSError, _pyserial.SerialException) as exc:
+            raise LinkIOError(f"{self.url}: write failed: {exc}") from exc
+
+    def close(self) -> None:
+        if self._port is not None:
+            try:
+                self._port.close()
+            finally:
+                self._port = None
+
+
+def _open(url: str) -> Transport:
+    return SerialTransport(url)
+
+
+for _scheme in ("serial", "socket", "rfc2217", "loop", "spy"):
+    register(_scheme, _open)
