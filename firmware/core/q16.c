@@ -188,6 +188,39 @@ q16_t q16_recip(q16_t a)
 {
     return q16_div(Q16_ONE, a);
 }
+#else
+q16_t q16_recip(q16_t a)
+{
+    uint32_t ua = fxl__uabs32(a), d, x;
+    unsigned lz;
+    int64_t r;
+    uint64_t q;
+    int i;
+    if (ua <= 1u)
+        return a < 0 ? Q16_MIN : Q16_MAX;   /* 0 as q16_div; 1/(+-2^-16) is out of range */
+    /* d = ua normalised to [2^31, 2^32), i.e. D = d / 2^32 in [1/2, 1); x = 1/D in Q2.30. */
+    lz = fxl__clz32(ua);
+    d = ua << lz;
+    /* Linear seed 48/17 - 32/17 D (relative error <= 1/17), then three Newton steps
+     * x += x (1 - D x), each squaring the error: 17^-8 is below the 2^-30 resolution. */
+    x = 3031741621u - (uint32_t)(fxl__umul64(2021161081u, d) >> 32);
+    for (i = 0; i < 3; i++) {
+        int64_t e62 = ((int64_t)1 << 62) - (int64_t)fxl__umul64(d, x);   /* 1 - D x, Q62 */
+        int32_t e31 = (int32_t)fxl__asr64(e62, 31);
+        uint32_t dx = (uint32_t)(fxl__umul64(x, fxl__uabs32(e31)) >> 31);
+        x = e31 < 0 ? x - dx : x + dx;
+    }
+    /* 1/a in raw units is 2^32 / ua = x * 2^lz / 2^30. */
+    q = lz >= 30 ? (uint64_t)x << (lz - 30) : ((uint64_t)x + (1u << (29 - lz))) >> (30 - lz);
+    /* The estimate is within a few units; the exact remainder 2^32 - q ua (a multiply, no
+     * divide) moves it to the correctly rounded value, so both methods agree bit for bit. */
+    r = ((int64_t)1 << 32) - (int64_t)fxl__umul64((uint32_t)q, ua);   /* q < 2^32 since ua >= 2 */
+    while (r >= (int64_t)ua - r) { q++; r -= ua; }
+    while (-r > (int64_t)ua + r) { q--; r += ua; }
+    if (a < 0)
+        return q > 0x80000000u ? Q16_MIN : fxl__s32(0u - (uint32_t)q);
+    return q > (uint64_t)INT32_MAX ? Q16_MAX : (q16_t)q;
+}
 #endif
 
 uint32_t fxl__isqrt64(uint64_t n, uint64_t *rem)
@@ -218,6 +251,23 @@ q16_t q16_sqrt(q16_t a)
     /* sqrt(n) >= r + 1/2  <=>  n >= r^2 + r + 1/4  <=>  n - r^2 > r for integers; an exact
      * half never occurs, so there is no tie to break. */
     return (q16_t)(r + (rem > r));
+}
+
+q16_t q16_rsqrt(q16_t a)
+{
+    uint32_t ua = (uint32_t)a, s, q, rem32;
+    uint64_t rem;
+    unsigned b, t;
+    if (a <= 0)
+        return Q16_MAX;
+    /* Scale by an even power 2^t (t = 2e) into [2^62, 2^64): s = floor(sqrt) then has 32
+     * bits, and 1/sqrt(a) in raw units, 2^24 / sqrt(ua), is 2^(24 + e) / s to 2^-31. */
+    b = 32 - fxl__clz32(ua);
+    t = (64 - b) & ~1u;
+    s = fxl__isqrt64((uint64_t)ua << t, &rem);
+    q = fxl__udiv64_32(1u << (t / 2 - 8), 0, s, &rem32);   /* 2^(24 + t/2) / s */
+    q += rem32 >= s - rem32;
+    return (q16_t)q;
 }
 
 q16_t q16_abs(q16_t a)
@@ -254,4 +304,36 @@ q16_t fxl__sum_round_sat(const int64_t *p, int n)
         return Q16_MIN;
     s = hi * 4 + (int64_t)lo;
     return q16_round64_sat(s);
+}
+
+int fxl__ratio(int64_t n, int sh, int64_t d, q16_t *out)
+{
+    uint64_t ud = fxl__uabs64(d), un = fxl__uabs64(n);
+    unsigned j = fxl__bits64(ud), bn;
+    int neg = (n < 0) != (d < 0);
+    int64_t dd, m;
+    if (n == 0) {
+        *out = 0;
+        return 0;
+    }
+    /* d to below 2^31 (rounded), moving the dropped scale into the exponent. */
+    j = j > 31 ? j - 31 : 0;
+    if (j)
+        ud = (ud + ((uint64_t)1 << (j - 1))) >> j;
+    sh -= (int)j;
+    dd = (int64_t)ud;
+    bn = fxl__bits64(un);
+    if (sh >= 0) {
+        /* |n| 2^sh >= 2^62 over |d| < 2^31 is at least 2^31: out of range. */
+        if (bn + (unsigned)sh > 62) {
+            *out = neg ? Q16_MIN : Q16_MAX;
+            return 1;
+        }
+        m = (int64_t)(un << sh);
+    } else if (-sh >= 63) {
+        m = 0;
+    } else {
+        m = (int64_t)((un + ((uint64_t)1 << (-sh - 1))) >> -sh);
+    }
+    return fxl__div_round(neg ? -m : m, dd, out);
 }

@@ -74,6 +74,19 @@ uint32_t fxl__isqrt64(uint64_t n, uint64_t *rem);
  * Returns 1 when it saturated. */
 int fxl__div_round(int64_t n, int64_t d, q16_t *out);
 
+/* round(n * 2^sh / d) saturated (sh of either sign, d != 0), returning 1 when it saturated.
+ * d is first rounded to 31 bits, so the quotient is good to about 2^-30 relative: the tool
+ * for ratios of wide intermediate values such as cofactors over determinants. */
+int fxl__ratio(int64_t n, int sh, int64_t d, q16_t *out);
+
+/* Number of significant bits of v (0 for 0). */
+static inline unsigned fxl__bits64(uint64_t v)
+{
+    unsigned b = 0;
+    while (v) { b++; v >>= 1; }
+    return b;
+}
+
 /* round(sum(p[i]) / 2^16) saturated, for n <= 4 exact 32x32 products (|p| <= 2^62):
  * summed in quarters so that no partial sum can overflow. */
 q16_t fxl__sum_round_sat(const int64_t *p, int n);

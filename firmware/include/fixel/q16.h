@@ -40,8 +40,9 @@ int32_t q16_floor_int(q16_t a);   /* floor(a) */
 int32_t q16_round_int(q16_t a);   /* nearest, ties away from zero */
 int32_t q16_ceil_int(q16_t a);
 
-/* Add and sub: exact and cannot wrap while |a|, |b| < 2^30 (16384.0). The _sat forms
- * saturate to [Q16_MIN, Q16_MAX] for any input. */
+/* Add and sub: exact and cannot wrap while |a|, |b| < 2^30 (16384.0), or in general while
+ * the true result is in range; outside it they are undefined (UBSan traps in the tests).
+ * The _sat forms saturate to [Q16_MIN, Q16_MAX] for any input. */
 q16_t q16_add(q16_t a, q16_t b);
 q16_t q16_sub(q16_t a, q16_t b);
 q16_t q16_add_sat(q16_t a, q16_t b);
@@ -53,26 +54,28 @@ q16_t q16_mul(q16_t a, q16_t b);
 q16_t q16_mul_sat(q16_t a, q16_t b);
 
 /* Divide, correctly rounded. Saturates when the quotient is out of range; divide-by-zero
- * saturates to Q16_MAX for a >= 0 and Q16_MIN for a < 0. q16_recip(a) = q16_div(Q16_ONE, a). */
+ * saturates to Q16_MAX for a >= 0 (0/0 included) and Q16_MIN for a < 0.
+ * q16_recip(a) = q16_div(Q16_ONE, a), bit for bit in both FXL_RECIP_METHOD modes. */
 q16_t q16_div(q16_t a, q16_t b);
 q16_t q16_recip(q16_t a);
 
-/* Square root, correctly rounded; a < 0 gives 0. q16_rsqrt(a) = 1/sqrt(a) within 1 ulp;
- * a <= 0 gives Q16_MAX. */
+/* Square root, correctly rounded; a < 0 gives 0. q16_rsqrt(a) = 1/sqrt(a) within 1 ulp
+ * (at most 256.0, for a = 2^-16); a <= 0 gives Q16_MAX. */
 q16_t q16_sqrt(q16_t a);
 q16_t q16_rsqrt(q16_t a);
 
-/* Trig on binary angles, within 2 ulp of the exact value. */
+/* Trig on binary angles, within 2 ulp of the exact value (FXL_TRIG_TABLE_BITS >= 7; the
+ * default 8 is within 1 ulp). sin(-a) = -sin(a) and sin(half turn - a) = sin(a) exactly. */
 q16_t q16_sin(q16_angle_t a);
 q16_t q16_cos(q16_angle_t a);
 void  q16_sincos(q16_angle_t a, q16_t *s, q16_t *c);
 /* atan2 in radians (Q16.16, in [-pi, pi]) within 4 ulp; atan2(0, 0) = 0. */
 q16_t q16_atan2(q16_t y, q16_t x);
-/* Radians (Q16.16) to binary angle and back. */
+/* Radians (Q16.16) to binary angle (modulo one turn) and back (to [-pi, pi)). */
 q16_angle_t q16_angle_from_rad(q16_t rad);
 q16_t       q16_angle_to_rad(q16_angle_t a);
 
-/* a + (b - a) * t, t in [0, 1], rounded once. */
+/* a + (b - a) * t, t in [0, 1], rounded once (saturates; b - a is formed in 64 bits). */
 q16_t q16_lerp(q16_t a, q16_t b, q16_t t);
 
 q16_t q16_abs(q16_t a);   /* saturates Q16_MIN to Q16_MAX */
