@@ -1,0 +1,140 @@
+/* MIPI DCS window + RAMWR flush, shared by the ST7789 and ILI9341 drivers. */
+#include "fixel/drivers/dcs.h"
+
+#include <stddef.h>
+
+uint32_t dcs_scratch_bytes(uint16_t width)
+{
+    return 2u * 2u * (uint32_t)width;
+}
+
+int dcs_setup(dcs_panel_t *p, hal_bus_t *bus, const dcs_config_t *cfg)
+{
+    p->bus = bus;
+    p->cfg = *cfg;
+    p->bytes_sent = 0;
+    p->flushes = 0;
+    p->rejected = 0;
+    if (bus == NULL || cfg->width == 0 || cfg->height == 0)
+        return HAL_BUS_EIO;
+    if (cfg->format != FXL_FMT_RGB565_BE && cfg->format != FXL_FMT_RGB565_LE)
+        return HAL_BUS_EIO;
+    if (cfg->format == FXL_FMT_RGB565_LE &&
+        (cfg->scratch == NULL || cfg->scratch_bytes < 8u))
+        return HAL_BUS_EIO;
+    return HAL_BUS_OK;
+}
+
+int dcs_command(dcs_panel_t *p, uint8_t cmd, const uint8_t *params, uint32_t n)
+{
+    int rc = hal_bus_cmd(p->bus, &cmd, 1);
+    p->bytes_sent += 1u + n;
+    if (rc == HAL_BUS_OK && n > 0) {
+        rc = hal_bus_data(p->bus, params, n, 0);
+        hal_bus_wait(p->bus); /* params may live on the caller's stack */
+    }
+    return rc;
+}
+
+int dcs_run_table(dcs_panel_t *p, const uint8_t *t)
+{
+    while (!(t[0] == 0 && t[1] == 0xFFu)) {
+        int rc = dcs_command(p, t[0], t + 2, t[1]);
+        if (rc != HAL_BUS_OK)
+            return rc;
+        if (t[2 + t[1]])
+            hal_bus_delay_ms(p->bus, t[2 + t[1]]);
+        t += 3 + t[1];
+    }
+    return HAL_BUS_OK;
+}
+
+static void put_range(uint8_t *q, uint32_t a, uint32_t b)
+{
+    q[0] = (uint8_t)(a >> 8);
+    q[1] = (uint8_t)a;
+    q[2] = (uint8_t)(b >> 8);
+    q[3] = (uint8_t)b;
+}
+
+int dcs_flush_start(dcs_panel_t *p, const fxl_rect_t *rect, const uint8_t *pixels, uint32_t stride)
+{
+    static const uint8_t caset = DCS_CASET, raset = DCS_RASET, ramwr = DCS_RAMWR;
+    hal_bus_t *bus = p->bus;
+    int32_t x0 = rect->x, y0 = rect->y, x1 = (int32_t)rect->x + rect->w,
+            y1 = (int32_t)rect->y + rect->h;
+    uint32_t w, h, row_bytes, r;
+    int rc;
+
+    if (x0 < 0) x0 = 0;
+    if (y0 < 0) y0 = 0;
+    if (x1 > p->cfg.width) x1 = p->cfg.width;
+    if (y1 > p->cfg.height) y1 = p->cfg.height;
+    if (pixels == NULL || x1 <= x0 || y1 <= y0) {
+        p->rejected += (pixels == NULL);
+        return hal_bus_data(bus, NULL, 0, 1);
+    }
+    pixels += (uint32_t)(y0 - rect->y) * stride + (uint32_t)(x0 - rect->x) * 2u;
+    w = (uint32_t)(x1 - x0);
+    h = (uint32_t)(y1 - y0);
+    row_bytes = w * 2u;
+    if (stride < row_bytes && h > 1) {
+        p->rejected++;
+        return hal_bus_data(bus, NULL, 0, 1);
+    }
+
+    /* The parameter buffer is reused: hal_bus_cmd waits for the previous transfer. */
+    if ((rc = hal_bus_cmd(bus, &caset, 1)) != HAL_BUS_OK)
+        return rc;
+    put_range(p->param, (uint32_t)x0 + p->cfg.col_offset, (uint32_t)x1 - 1u + p->cfg.col_offset);
+    if ((rc = hal_bus_data(bus, p->param, 4, 0)) != HAL_BUS_OK)
+        return rc;
+    if ((rc = hal_bus_cmd(bus, &raset, 1)) != HAL_BUS_OK)
+        return rc;
+    put_range(p->param + 4, (uint32_t)y0 + p->cfg.row_offset, (uint32_t)y1 - 1u + p->cfg.row_offset);
+    if ((rc = hal_bus_data(bus, p->param + 4, 4, 0)) != HAL_BUS_OK)
+        return rc;
+    if ((rc = hal_bus_cmd(bus, &ramwr, 1)) != HAL_BUS_OK)
+        return rc;
+    p->bytes_sent += 11u + row_bytes * h;
+    p->flushes++;
+
+    if (p->cfg.format == FXL_FMT_RGB565_BE) {
+        if (stride == row_bytes || h == 1)
+            return hal_bus_data(bus, pixels, row_bytes * h, 1);
+        for (r = 0; r < h; r++)
+            if ((rc = hal_bus_data(bus, pixels + r * stride, row_bytes, r + 1 == h)) != HAL_BUS_OK)
+                return rc;
+        return HAL_BUS_OK;
+    } else {
+        /* Little-endian band: swap bytes into one half of the scratch while the bus sends
+         * the other half. */
+        uint32_t half = (p->cfg.scratch_bytes / 2u) & ~1u, k = 0;
+        for (r = 0; r < h; r++) {
+            const uint8_t *src = pixels + r * stride;
+            uint32_t done = 0;
+            while (done < row_bytes) {
+                uint8_t *dst = p->cfg.scratch + (k & 1u) * half;
+                uint32_t n = row_bytes - done < half ? row_bytes - done : half, i;
+                /* The transfer before last used this half; hal_bus_data below waited for
+                 * it when the previous transfer started, so this half is free. */
+                for (i = 0; i < n; i += 2) {
+                    dst[i] = src[done + i + 1];
+                    dst[i + 1] = src[done + i];
+                }
+                done += n;
+                if ((rc = hal_bus_data(bus, dst, n, r + 1 == h && done == row_bytes)) != HAL_BUS_OK)
+                    return rc;
+                k++;
+            }
+        }
+        return HAL_BUS_OK;
+    }
+}
+
+void dcs_flush(void *user, const fxl_rect_t *rect, const uint8_t *pixels, uint32_t stride)
+{
+    dcs_panel_t *p = (dcs_panel_t *)user;
+    (void)dcs_flush_start(p, rect, pixels, stride);
+    hal_bus_wait(p->bus);
+}

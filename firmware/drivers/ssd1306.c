@@ -1,0 +1,88 @@
+/* SSD1306 monochrome OLED, page addressing mode. */
+#include "fixel/drivers/ssd1306.h"
+
+#include <stddef.h>
+
+int ssd1306_init(ssd1306_t *oled, hal_bus_t *bus, uint16_t width, uint16_t height)
+{
+    uint8_t seq[] = {
+        0xAE,             /* display off */
+        0xD5, 0x80,       /* clock divide / oscillator */
+        0xA8, 0x3F,       /* multiplex ratio: height - 1 */
+        0xD3, 0x00,       /* display offset */
+        0x40,             /* start line 0 */
+        0x8D, 0x14,       /* charge pump on */
+        0x20, 0x02,       /* page addressing mode */
+        0xA1,             /* segment remap: column 127 -> SEG0 */
+        0xC8,             /* COM scan from COM[N-1] */
+        0xDA, 0x12,       /* COM pins: alternative (0x02 for 128x32) */
+        0x81, 0xCF,       /* contrast */
+        0xD9, 0xF1,       /* precharge */
+        0xDB, 0x40,       /* VCOMH deselect level */
+        0xA4,             /* display follows RAM */
+        0xA6,             /* normal (not inverted) */
+        0xAF};            /* display on */
+    oled->bus = bus;
+    oled->width = width;
+    oled->height = height;
+    oled->bytes_sent = 0;
+    oled->flushes = 0;
+    oled->rejected = 0;
+    if (bus == NULL || width == 0 || width > 128 || (height != 64 && height != 32))
+        return HAL_BUS_EIO;
+    seq[4] = (uint8_t)(height - 1u);
+    seq[15] = height == 64 ? 0x12 : 0x02;
+    oled->bytes_sent += sizeof seq;
+    /* SSD1306 takes command parameters as command bytes too. */
+    return hal_bus_cmd(bus, seq, sizeof seq);
+}
+
+int ssd1306_flush_start(ssd1306_t *oled, const fxl_rect_t *rect, const uint8_t *pixels,
+                        uint32_t stride)
+{
+    hal_bus_t *bus = oled->bus;
+    int32_t x0 = rect->x, x1 = (int32_t)rect->x + rect->w;
+    int32_t p0, p1, p;
+    int rc;
+
+    if (pixels == NULL || rect->y < 0 || rect->y % 8 != 0 || rect->h <= 0 ||
+        (rect->h % 8 != 0 && rect->y + rect->h != oled->height) || rect->w <= 0) {
+        oled->rejected++;
+        return hal_bus_data(bus, NULL, 0, 1);
+    }
+    if (x0 < 0) {
+        pixels += -x0;
+        x0 = 0;
+    }
+    if (x1 > oled->width)
+        x1 = oled->width;
+    p0 = rect->y / 8;
+    p1 = (rect->y + rect->h + 7) / 8;
+    if (p1 > oled->height / 8)
+        p1 = oled->height / 8;
+    if (x1 <= x0 || p1 <= p0)
+        return hal_bus_data(bus, NULL, 0, 1);
+    oled->flushes++;
+    for (p = p0; p < p1; p++) {
+        /* hal_bus_cmd waits for the previous page's data, so cmd[] can be reused. */
+        hal_bus_wait(bus);
+        oled->cmd[0] = (uint8_t)(0xB0u + (uint32_t)p);
+        oled->cmd[1] = (uint8_t)(x0 & 15);
+        oled->cmd[2] = (uint8_t)(0x10 | (x0 >> 4));
+        if ((rc = hal_bus_cmd(bus, oled->cmd, 3)) != HAL_BUS_OK)
+            return rc;
+        oled->bytes_sent += 3u + (uint32_t)(x1 - x0);
+        rc = hal_bus_data(bus, pixels + (uint32_t)(p - p0) * stride, (uint32_t)(x1 - x0),
+                          p + 1 == p1);
+        if (rc != HAL_BUS_OK)
+            return rc;
+    }
+    return HAL_BUS_OK;
+}
+
+void ssd1306_flush(void *user, const fxl_rect_t *rect, const uint8_t *pixels, uint32_t stride)
+{
+    ssd1306_t *oled = (ssd1306_t *)user;
+    (void)ssd1306_flush_start(oled, rect, pixels, stride);
+    hal_bus_wait(oled->bus);
+}

@@ -1,0 +1,399 @@
+/* Panel drivers against controller models: the model's RAM must equal the framebuffer, and
+ * a dirty-rectangle flush must send exactly the bytes of its window. */
+#include "fxt.h"
+#include "fake_bus.h"
+#include "panel_models.h"
+
+#include "fixel/drivers/ili9341.h"
+#include "fixel/drivers/ssd0323.h"
+#include "fixel/drivers/ssd1306.h"
+#include "fixel/drivers/st7789.h"
+
+static uint8_t fb[320 * 320 * 2];
+static uint8_t band[320 * 320 * 2];
+static uint32_t rng = 1;
+
+static uint8_t rnd(void)
+{
+    rng = rng * 1103515245u + 12345u;
+    return (uint8_t)(rng >> 16);
+}
+
+static void fill_random(uint32_t n)
+{
+    uint32_t i;
+    for (i = 0; i < n; i++)
+        fb[i] = rnd();
+}
+
+/* Copies the rows [y, y + h) of a framebuffer with row_bytes per row into the band buffer
+ * (as the renderer would have drawn them) and flushes rect; the band is scribbled over when
+ * flush returns, so a driver that kept sending from it afterwards would be caught.
+ * first_byte: offset of the rectangle's first pixel within a row. */
+static void flush_rect(fxl_flush_fn flush, void *user, fxl_rect_t r, uint32_t row_bytes,
+                       uint32_t first_byte, uint32_t src_row)
+{
+    uint32_t rows = (uint32_t)r.h;
+    memcpy(band, fb + src_row * row_bytes, rows * row_bytes);
+    flush(user, &r, band + first_byte, row_bytes);
+    memset(band, 0xEE, rows * row_bytes);
+}
+
+/* ------------------------------------------------------------------ DCS panels */
+
+static int dcs_ram_matches(const dcs_model_t *m, const dcs_panel_t *p, uint32_t *bad_x, uint32_t *bad_y)
+{
+    uint32_t x, y;
+    for (y = 0; y < p->cfg.height; y++)
+        for (x = 0; x < p->cfg.width; x++) {
+            const uint8_t *px = fb + (y * p->cfg.width + x) * 2u;
+            uint16_t want = p->cfg.format == FXL_FMT_RGB565_BE ? (uint16_t)(px[0] << 8 | px[1])
+                                                               : (uint16_t)(px[1] << 8 | px[0]);
+            int idx = dcs_model_ram_index(m, x + p->cfg.col_offset, y + p->cfg.row_offset);
+            if (idx < 0 || m->ram[idx] != want) {
+                *bad_x = x;
+                *bad_y = y;
+                return 0;
+            }
+        }
+    return 1;
+}
+
+static void dcs_full_frame(dcs_panel_t *p, fake_bus_t *bus, fxl_flush_fn flush, uint32_t band_rows)
+{
+    uint32_t y, rb = p->cfg.width * 2u, expect = 0;
+    fake_bus_reset_counts(bus);
+    for (y = 0; y < p->cfg.height; y += band_rows) {
+        uint32_t rows = p->cfg.height - y < band_rows ? p->cfg.height - y : band_rows;
+        fxl_rect_t r;
+        r.x = 0; r.y = (int16_t)y; r.w = (int16_t)p->cfg.width; r.h = (int16_t)rows;
+        flush_rect(flush, p, r, rb, 0, y);
+        expect += 3u + 8u + rb * rows;
+    }
+    FXT_CHECK_EQ_I(bus->cmd_bytes + bus->data_bytes, expect);
+}
+
+static void test_st7789_init_sequence(void)
+{
+    static dcs_model_t m;
+    fake_bus_t bus;
+    st7789_t lcd;
+    st7789_config_t cfg;
+    dcs_model_init(&m, 240, 320);
+    fake_bus_init(&bus, &m, dcs_model_cmd, dcs_model_data, dcs_model_delay, 0);
+    st7789_config_240x240(&cfg);
+    FXT_CHECK_EQ_I(st7789_init(&lcd, &bus.bus, &cfg), HAL_BUS_OK);
+    FXT_CHECK_MSG(m.errors == 0, "model: %s", m.last_error);
+    FXT_CHECK_EQ_I(m.asleep, 0);
+    FXT_CHECK_EQ_I(m.display_on, 1);
+    FXT_CHECK_EQ_I(m.colmod, 0x55);
+    FXT_CHECK_EQ_I(m.inverted, 1);
+    FXT_CHECK_EQ_I(m.madctl, 0);
+    FXT_CHECK(bus.delays_ms >= 270);
+}
+
+static void test_st7789_init_without_delays_is_caught(void)
+{
+    static dcs_model_t m;
+    fake_bus_t bus;
+    st7789_t lcd;
+    st7789_config_t cfg;
+    dcs_model_init(&m, 240, 320);
+    /* a bus whose delay hook does nothing: the model sees SLPOUT right after SWRESET */
+    fake_bus_init(&bus, &m, dcs_model_cmd, dcs_model_data, NULL, 0);
+    st7789_config_240x240(&cfg);
+    FXT_CHECK_EQ_I(st7789_init(&lcd, &bus.bus, &cfg), HAL_BUS_OK);
+    FXT_CHECK(m.errors > 0);
+}
+
+static void test_st7789_frame_in_bands(void)
+{
+    static dcs_model_t m;
+    fake_bus_t bus;
+    st7789_t lcd;
+    st7789_config_t cfg;
+    uint32_t bx = 0, by = 0;
+    dcs_model_init(&m, 240, 320);
+    fake_bus_init(&bus, &m, dcs_model_cmd, dcs_model_data, dcs_model_delay, 0);
+    st7789_config_240x240(&cfg);
+    FXT_CHECK_EQ_I(st7789_init(&lcd, &bus.bus, &cfg), HAL_BUS_OK);
+    fill_random(240 * 240 * 2);
+    dcs_full_frame(&lcd, &bus, st7789_flush, 16);
+    FXT_CHECK_MSG(dcs_ram_matches(&m, &lcd, &bx, &by), "pixel (%u, %u) differs", bx, by);
+    FXT_CHECK_MSG(m.errors == 0, "model: %s", m.last_error);
+    FXT_CHECK_EQ_I(bus.done_calls, 15); /* one flush-done per band */
+}
+
+static void test_st7789_dirty_rects_exact_bytes_async(void)
+{
+    static dcs_model_t m;
+    fake_bus_t bus;
+    st7789_t lcd;
+    st7789_config_t cfg;
+    uint32_t bx = 0, by = 0, i, expect = 0, rb = 240 * 2;
+    /* {x, y, w, h} and the part that is on the panel */
+    static const int16_t rects[][4] = {{10, 20, 31, 17}, {200, 300, 40, 20}, {0, 0, 1, 1},
+                                       {239, 5, 1, 9}, {230, 310, 30, 30}, {-5, 100, 12, 3}};
+    static const int16_t onscreen[][2] = {{31, 17}, {40, 20}, {1, 1}, {1, 9}, {10, 10}, {7, 3}};
+    dcs_model_init(&m, 240, 320);
+    fake_bus_init(&bus, &m, dcs_model_cmd, dcs_model_data, dcs_model_delay, 1);
+    st7789_config_240x320(&cfg);
+    FXT_CHECK_EQ_I(st7789_init(&lcd, &bus.bus, &cfg), HAL_BUS_OK);
+    fill_random(240 * 320 * 2);
+    dcs_full_frame(&lcd, &bus, st7789_flush, 40);
+    FXT_CHECK_MSG(dcs_ram_matches(&m, &lcd, &bx, &by), "full frame: pixel (%u, %u)", bx, by);
+
+    fake_bus_reset_counts(&bus);
+    for (i = 0; i < sizeof rects / sizeof rects[0]; i++) {
+        fxl_rect_t r;
+        int32_t y, x;
+        int32_t y0 = rects[i][1] < 0 ? 0 : rects[i][1];
+        r.x = rects[i][0]; r.y = rects[i][1]; r.w = rects[i][2]; r.h = rects[i][3];
+        /* change the pixels inside the rectangle (on the panel) only */
+        for (y = y0; y < r.y + r.h && y < 320; y++)
+            for (x = r.x < 0 ? 0 : r.x; x < r.x + r.w && x < 240; x++) {
+                fb[(y * 240 + x) * 2] = rnd();
+                fb[(y * 240 + x) * 2 + 1] = rnd();
+            }
+        /* the band starts at the rectangle's first on-screen row; pixels -> its first pixel,
+         * which for a rectangle starting left of the panel lies before the row: point at
+         * x = 0 and shift the rectangle accordingly */
+        {
+            fxl_rect_t rr = r;
+            int32_t rows = onscreen[i][1];
+            if (rr.x < 0) { rr.w = (int16_t)(rr.w + rr.x); rr.x = 0; }
+            rr.y = (int16_t)y0;
+            rr.h = (int16_t)rows;
+            flush_rect(st7789_flush, &lcd, rr, rb, (uint32_t)rr.x * 2u, (uint32_t)y0);
+        }
+        expect += 11u + (uint32_t)onscreen[i][0] * (uint32_t)onscreen[i][1] * 2u;
+    }
+    FXT_CHECK_EQ_I(bus.cmd_bytes + bus.data_bytes, expect);
+    FXT_CHECK_MSG(dcs_ram_matches(&m, &lcd, &bx, &by), "dirty: pixel (%u, %u)", bx, by);
+    FXT_CHECK_MSG(m.errors == 0, "model: %s", m.last_error);
+}
+
+static void test_st7789_little_endian_band_via_scratch_async(void)
+{
+    static dcs_model_t m;
+    static uint8_t scratch[240 * 4];
+    fake_bus_t bus;
+    st7789_t lcd;
+    st7789_config_t cfg;
+    uint32_t bx = 0, by = 0;
+    dcs_model_init(&m, 240, 320);
+    fake_bus_init(&bus, &m, dcs_model_cmd, dcs_model_data, dcs_model_delay, 1);
+    st7789_config_240x240(&cfg);
+    cfg.format = FXL_FMT_RGB565_LE;
+    cfg.scratch = scratch;
+    cfg.scratch_bytes = 100; /* smaller than a row: rows go out in several pieces */
+    FXT_CHECK(dcs_scratch_bytes(240) == sizeof scratch);
+    FXT_CHECK_EQ_I(st7789_init(&lcd, &bus.bus, &cfg), HAL_BUS_OK);
+    fill_random(240 * 240 * 2);
+    dcs_full_frame(&lcd, &bus, st7789_flush, 24);
+    FXT_CHECK_MSG(dcs_ram_matches(&m, &lcd, &bx, &by), "pixel (%u, %u)", bx, by);
+    FXT_CHECK_MSG(m.errors == 0, "model: %s", m.last_error);
+}
+
+static void test_st7789_mirrored_240x240_uses_row_offset(void)
+{
+    static dcs_model_t m;
+    fake_bus_t bus;
+    st7789_t lcd;
+    st7789_config_t cfg;
+    uint32_t x, y, bad = 0;
+    dcs_model_init(&m, 240, 320);
+    fake_bus_init(&bus, &m, dcs_model_cmd, dcs_model_data, dcs_model_delay, 0);
+    st7789_config_240x240(&cfg);
+    cfg.madctl = DCS_MADCTL_MY | DCS_MADCTL_MX; /* rotated 180 degrees */
+    cfg.row_offset = 80;
+    FXT_CHECK_EQ_I(st7789_init(&lcd, &bus.bus, &cfg), HAL_BUS_OK);
+    fill_random(240 * 240 * 2);
+    dcs_full_frame(&lcd, &bus, st7789_flush, 60);
+    /* independent of the model's mapping: logical (x, y + 80) lands at RAM column 239 - x,
+     * row 319 - (y + 80), i.e. the visible 240 rows of a 240x240 glass wired to rows 0..239 */
+    for (y = 0; y < 240; y++)
+        for (x = 0; x < 240; x++) {
+            const uint8_t *px = fb + (y * 240 + x) * 2u;
+            if (m.ram[(319u - (y + 80u)) * 240u + (239u - x)] != (uint16_t)(px[0] << 8 | px[1]))
+                bad++;
+        }
+    FXT_CHECK_EQ_I(bad, 0);
+    FXT_CHECK_MSG(m.errors == 0, "model: %s", m.last_error);
+}
+
+static void test_ili9341_landscape(void)
+{
+    static dcs_model_t m;
+    fake_bus_t bus;
+    ili9341_t lcd;
+    ili9341_config_t cfg;
+    uint32_t x, y, bad = 0, bx = 0, by = 0;
+    dcs_model_init(&m, 240, 320);
+    fake_bus_init(&bus, &m, dcs_model_cmd, dcs_model_data, dcs_model_delay, 1);
+    ili9341_config_320x240(&cfg);
+    FXT_CHECK_EQ_I(ili9341_init(&lcd, &bus.bus, &cfg), HAL_BUS_OK);
+    FXT_CHECK_EQ_I(m.madctl, DCS_MADCTL_MV | DCS_MADCTL_BGR);
+    FXT_CHECK_EQ_I(m.colmod, 0x55);
+    FXT_CHECK_EQ_I(m.display_on, 1);
+    fill_random(320 * 240 * 2);
+    dcs_full_frame(&lcd, &bus, ili9341_flush, 16);
+    FXT_CHECK_MSG(dcs_ram_matches(&m, &lcd, &bx, &by), "pixel (%u, %u)", bx, by);
+    /* MV: screen x runs along RAM rows, screen y along RAM columns */
+    for (y = 0; y < 240; y++)
+        for (x = 0; x < 320; x++) {
+            const uint8_t *px = fb + (y * 320 + x) * 2u;
+            if (m.ram[x * 240u + y] != (uint16_t)(px[0] << 8 | px[1]))
+                bad++;
+        }
+    FXT_CHECK_EQ_I(bad, 0);
+    FXT_CHECK_MSG(m.errors == 0, "model: %s", m.last_error);
+}
+
+/* ------------------------------------------------------------------ SSD1306 */
+
+static int ssd1306_matches(const ssd1306_model_t *m)
+{
+    return memcmp(m->ram, fb, 8 * 128) == 0;
+}
+
+static void ssd1306_case(int async)
+{
+    static ssd1306_model_t m;
+    fake_bus_t bus;
+    ssd1306_t oled;
+    uint32_t p, expect = 0, i;
+    static const int16_t rects[][4] = {{0, 8, 128, 16}, {5, 40, 17, 8}, {120, 56, 20, 8}};
+    ssd1306_model_init(&m);
+    fake_bus_init(&bus, &m, ssd1306_model_cmd, ssd1306_model_data, ssd1306_model_delay, async);
+    FXT_CHECK_EQ_I(ssd1306_init(&oled, &bus.bus, 128, 64), HAL_BUS_OK);
+    FXT_CHECK_EQ_I(m.display_on, 1);
+    FXT_CHECK_EQ_I(m.charge_pump, 1);
+    FXT_CHECK_EQ_I(m.mode, 2);
+    fill_random(8 * 128);
+    fake_bus_reset_counts(&bus);
+    for (p = 0; p < 8; p += 2) { /* bands of 16 rows = 2 pages */
+        fxl_rect_t r = {0, 0, 128, 16};
+        r.y = (int16_t)(p * 8);
+        flush_rect(ssd1306_flush, &oled, r, 128, 0, p);
+        expect += 2u * (3u + 128u);
+    }
+    FXT_CHECK_EQ_I(bus.cmd_bytes + bus.data_bytes, expect);
+    FXT_CHECK(ssd1306_matches(&m));
+
+    fake_bus_reset_counts(&bus);
+    expect = 0;
+    for (i = 0; i < sizeof rects / sizeof rects[0]; i++) {
+        fxl_rect_t r;
+        uint32_t pages, w, x, pg;
+        r.x = rects[i][0]; r.y = rects[i][1]; r.w = rects[i][2]; r.h = rects[i][3];
+        w = (uint32_t)(r.x + r.w > 128 ? 128 - r.x : r.w);
+        pages = (uint32_t)r.h / 8u;
+        for (pg = 0; pg < pages; pg++)
+            for (x = 0; x < w; x++)
+                fb[((uint32_t)r.y / 8u + pg) * 128u + (uint32_t)r.x + x] = rnd();
+        flush_rect(ssd1306_flush, &oled, r, 128, (uint32_t)r.x, (uint32_t)r.y / 8u);
+        expect += pages * (3u + w);
+    }
+    FXT_CHECK_EQ_I(bus.cmd_bytes + bus.data_bytes, expect);
+    FXT_CHECK(ssd1306_matches(&m));
+    FXT_CHECK_MSG(m.errors == 0, "model: %s", m.last_error);
+}
+
+static void test_ssd1306_frame_and_dirty_rects(void) { ssd1306_case(0); }
+static void test_ssd1306_frame_and_dirty_rects_async(void) { ssd1306_case(1); }
+
+static void test_ssd1306_rejects_rect_off_page(void)
+{
+    static ssd1306_model_t m;
+    fake_bus_t bus;
+    ssd1306_t oled;
+    fxl_rect_t r = {0, 3, 10, 8};
+    ssd1306_model_init(&m);
+    fake_bus_init(&bus, &m, ssd1306_model_cmd, ssd1306_model_data, ssd1306_model_delay, 0);
+    FXT_CHECK_EQ_I(ssd1306_init(&oled, &bus.bus, 128, 64), HAL_BUS_OK);
+    fake_bus_reset_counts(&bus);
+    ssd1306_flush(&oled, &r, band, 128);
+    FXT_CHECK_EQ_I(bus.cmd_bytes + bus.data_bytes, 0);
+    FXT_CHECK_EQ_I(oled.rejected, 1);
+    FXT_CHECK_EQ_I(bus.done_calls, 1); /* the flush still completes */
+}
+
+/* ------------------------------------------------------------------ SSD0323 */
+
+static int ssd0323_matches(const ssd0323_model_t *m, uint32_t *bad)
+{
+    uint32_t i;
+    for (i = 0; i < 64u * 64u; i++)
+        if (m->ram[i] != fb[i]) {
+            *bad = i;
+            return 0;
+        }
+    return 1;
+}
+
+static void ssd0323_case(int async)
+{
+    static ssd0323_model_t m;
+    fake_bus_t bus;
+    ssd0323_t oled;
+    uint32_t y, expect = 0, i, bad = 0;
+    /* odd left and right edges widen to whole bytes */
+    static const int16_t rects[][4] = {{5, 3, 10, 7}, {0, 0, 128, 1}, {127, 63, 1, 1},
+                                       {64, 10, 2, 30}, {33, 40, 94, 24}};
+    ssd0323_model_init(&m);
+    fake_bus_init(&bus, &m, ssd0323_model_cmd, ssd0323_model_data, ssd0323_model_delay, async);
+    FXT_CHECK_EQ_I(ssd0323_init(&oled, &bus.bus), HAL_BUS_OK);
+    FXT_CHECK_EQ_I(m.display_on, 1);
+    for (i = 64 * 64; i < 80 * 64; i++) /* the rows below the glass were cleared */
+        if (m.ram[i] != 0) bad++;
+    FXT_CHECK_EQ_I(bad, 0);
+    fill_random(64 * 64);
+    fake_bus_reset_counts(&bus);
+    for (y = 0; y < 64; y += 8) {
+        fxl_rect_t r = {0, 0, 128, 8};
+        r.y = (int16_t)y;
+        flush_rect(ssd0323_flush, &oled, r, 64, 0, y);
+        expect += 6u + 64u * 8u;
+    }
+    FXT_CHECK_EQ_I(bus.cmd_bytes + bus.data_bytes, expect);
+    FXT_CHECK_MSG(ssd0323_matches(&m, &bad), "byte %u differs", bad);
+
+    fake_bus_reset_counts(&bus);
+    expect = 0;
+    for (i = 0; i < sizeof rects / sizeof rects[0]; i++) {
+        fxl_rect_t r;
+        uint32_t c0, c1, yy, c;
+        r.x = rects[i][0]; r.y = rects[i][1]; r.w = rects[i][2]; r.h = rects[i][3];
+        c0 = (uint32_t)r.x / 2u;
+        c1 = (uint32_t)(r.x + r.w - 1) / 2u;
+        for (yy = (uint32_t)r.y; yy < (uint32_t)(r.y + r.h); yy++)
+            for (c = c0; c <= c1; c++)
+                fb[yy * 64u + c] = rnd();
+        flush_rect(ssd0323_flush, &oled, r, 64, c0, (uint32_t)r.y);
+        expect += 6u + (c1 - c0 + 1u) * (uint32_t)r.h;
+    }
+    FXT_CHECK_EQ_I(bus.cmd_bytes + bus.data_bytes, expect);
+    FXT_CHECK_MSG(ssd0323_matches(&m, &bad), "byte %u differs", bad);
+    FXT_CHECK_MSG(m.errors == 0, "model: %s", m.last_error);
+}
+
+static void test_ssd0323_frame_and_dirty_rects(void) { ssd0323_case(0); }
+static void test_ssd0323_frame_and_dirty_rects_async(void) { ssd0323_case(1); }
+
+int main(void)
+{
+    FXT_RUN(test_st7789_init_sequence);
+    FXT_RUN(test_st7789_init_without_delays_is_caught);
+    FXT_RUN(test_st7789_frame_in_bands);
+    FXT_RUN(test_st7789_dirty_rects_exact_bytes_async);
+    FXT_RUN(test_st7789_little_endian_band_via_scratch_async);
+    FXT_RUN(test_st7789_mirrored_240x240_uses_row_offset);
+    FXT_RUN(test_ili9341_landscape);
+    FXT_RUN(test_ssd1306_frame_and_dirty_rects);
+    FXT_RUN(test_ssd1306_frame_and_dirty_rects_async);
+    FXT_RUN(test_ssd1306_rejects_rect_off_page);
+    FXT_RUN(test_ssd0323_frame_and_dirty_rects);
+    FXT_RUN(test_ssd0323_frame_and_dirty_rects_async);
+    return fxt_done("drivers");
+}
