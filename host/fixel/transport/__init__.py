@@ -71,6 +71,8 @@ def open_transport(url: str) -> Transport:
 def _register_builtin() -> None:
     from . import serial as _serial  # noqa: F401  (registers "serial", "socket", ...)
     from . import sim as _sim  # noqa: F401  (registers "sim")
+    from . import hid as _hid  # noqa: F401  (registers "hid"; import-guarded inside)
+    from . import usb as _usb  # noqa: F401  (registers "usb"; import-guarded inside)
 
 
 _register_builtin()

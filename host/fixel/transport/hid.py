@@ -1,0 +1,136 @@
+"""USB HID transport through hidapi: the byte stream in 64-byte reports.
+
+Each report carries one length byte and up to 63 bytes of stream data:
+    report id 0 | length n (1..63) | n data bytes | zero padding to 64
+so a write is 65 bytes (hidapi takes the report id first) and a read returns the 64-byte
+report without its id. Reads always pass a timeout: hidapi's timeout 0 would block forever.
+
+URLs: hid://VID:PID (hex), hid://VID:PID?serial=SN, hid:///dev/hidraw3 (a hidapi path).
+"""
+from __future__ import annotations
+
+from typing import Any, Callable, Optional
+from urllib.parse import parse_qs, urlsplit
+
+from ..errors import LinkIOError, NoDeviceError, UsageError
+from . import Transport, register
+
+try:
+    import hid as _hid
+except ImportError as _e:  # pragma: no cover - depends on the environment
+    _hid = None
+    _WHY = f"hidapi is not installed ({_e}); pip install 'fixel[hid]'"
+else:
+    _WHY = ""
+
+REPORT_BYTES = 64
+DATA_BYTES = REPORT_BYTES - 1
+REPORT_ID = 0
+
+
+def encode_reports(data: bytes) -> list:
+    """Stream bytes as 65-byte hidapi writes (report id, length, data, padding)."""
+    out = []
+    for off in range(0, len(data), DATA_BYTES):
+        chunk = data[off:off + DATA_BYTES]
+        out.append(bytes([REPORT_ID, len(chunk)]) + chunk + bytes(DATA_BYTES - len(chunk)))
+    return out
+
+
+def decode_report(report: bytes) -> bytes:
+    """The stream bytes of one received 64-byte report; raises ValueError on a bad length."""
+    if not report:
+        return b""
+    n = report[0]
+    if n > DATA_BYTES or n + 1 > len(report):
+        raise ValueError(f"HID report length byte {n} does not fit a {len(report)}-byte report")
+    return bytes(report[1:1 + n])
+
+
+def parse_url(url: str) -> dict:
+    """hid://1209:0001?serial=X -> {"vid", "pid", "serial"}; hid:///dev/hidraw0 -> {"path"}."""
+    u = urlsplit(url)
+    if u.scheme != "hid":
+        raise UsageError(f"not a hid:// URL: {url!r}")
+    q = {k: v[-1] for k, v in parse_qs(u.query).items()}
+    if u.netloc:
+        from ..usbutil import parse_vid_pid
+
+        vid, pid = parse_vid_pid(u.netloc)
+        return {"vid": vid, "pid": pid, "serial": q.get("serial")}
+    if u.path:
+        return {"path": u.path}
+    raise UsageError(f"hid URL needs VID:PID or a path: {url!r}")
+
+
+class HidTransport(Transport):
+    IS_AVAILABLE = _hid is not None
+    UNAVAILABLE_REASON = _WHY
+
+    def __init__(self, url: str, device_factory: Optional[Callable[[], Any]] = None) -> None:
+        """device_factory makes an object with hidapi's device API (tests pass a fake)."""
+        self.url = url
+        where = parse_url(url)
+        if device_factory is None:
+            if _hid is None:
+                raise NoDeviceError(f"{url}: {self.UNAVAILABLE_REASON}")
+            device_factory = _hid.device
+        self._buf = bytearray()
+        self.bad_reports = 0
+        self._dev: Optional[Any] = device_factory()
+        try:
+            if "path" in where:
+                self._dev.open_path(where["path"].encode())
+            else:
+                self._dev.open(where["vid"], where["pid"], where["serial"])
+        except (OSError, IOError, ValueError) as exc:
+            self._dev = None
+            raise NoDeviceError(f"cannot open HID device {url}: {exc} (is it plugged in, and "
+                                f"does a udev rule give you access to /dev/hidraw*?)") from None
+
+    def _device(self) -> Any:
+        if self._dev is None:
+            raise LinkIOError(f"{self.url}: closed")
+        return self._dev
+
+    def write(self, data: bytes) -> None:
+        dev = self._device()
+        for rep in encode_reports(bytes(data)):
+            try:
+                n = dev.write(rep)
+            except (OSError, IOError, ValueError) as exc:
+                raise LinkIOError(f"{self.url}: HID write failed: {exc}") from None
+            if n is not None and n < 0:
+                raise LinkIOError(f"{self.url}: HID write failed (device gone?)")
+
+    def read(self, n: int, timeout: float) -> bytes:
+        dev = self._device()
+        if not self._buf:
+            # Never 0: hidapi treats a zero timeout as "block forever".
+            ms = max(1, int(round(timeout * 1000)))
+            try:
+                rep = dev.read(REPORT_BYTES, ms)
+            except (OSError, IOError, ValueError) as exc:
+                raise LinkIOError(f"{self.url}: HID read failed: {exc}") from None
+            if rep:
+                try:
+                    self._buf += decode_report(bytes(rep))
+                except ValueError:
+                    self.bad_reports += 1  # framing above recovers; count it for diagnosis
+        out = bytes(self._buf[:n])
+        del self._buf[:n]
+        return out
+
+    def close(self) -> None:
+        if self._dev is not None:
+            try:
+                self._dev.close()
+            finally:
+                self._dev = None
+
+
+def _open(url: str) -> Transport:
+    return HidTransport(url)
+
+
+register("hid", _open)

@@ -1,0 +1,137 @@
+"""USB bulk transport through pyusb: the byte stream over a pair of bulk endpoints.
+
+URL: usb://VID:PID[?interface=N&in=0x81&out=0x01] (hex VID:PID). Without endpoints, the
+first interface with a bulk IN and a bulk OUT endpoint is used (vendor class 0xFF first).
+The system libusb is used when pyusb finds it, else the one libusb-package ships.
+"""
+from __future__ import annotations
+
+from typing import Any, Optional
+from urllib.parse import parse_qs, urlsplit
+
+from ..errors import LinkIOError, NoDeviceError, UsageError
+from ..usbutil import HAVE_PYUSB, explain, find_device, parse_vid_pid
+from . import Transport, register
+
+if HAVE_PYUSB:
+    import usb.core
+    import usb.util
+
+BULK = 0x02
+
+
+def parse_url(url: str) -> dict:
+    u = urlsplit(url)
+    if u.scheme != "usb" or not u.netloc:
+        raise UsageError(f"expected usb://VID:PID[?interface=N&in=0x81&out=0x01], got {url!r}")
+    vid, pid = parse_vid_pid(u.netloc)
+    q = {k: v[-1] for k, v in parse_qs(u.query).items()}
+    unknown = set(q) - {"interface", "in", "out"}
+    if unknown:
+        raise UsageError(f"{url}: unknown option {sorted(unknown)[0]!r}")
+    try:
+        return {"vid": vid, "pid": pid,
+                "interface": int(q["interface"], 0) if "interface" in q else None,
+                "in": int(q["in"], 0) if "in" in q else None,
+                "out": int(q["out"], 0) if "out" in q else None}
+    except ValueError:
+        raise UsageError(f"{url}: interface and endpoints are numbers") from None
+
+
+class UsbTransport(Transport):
+    IS_AVAILABLE = HAVE_PYUSB
+    UNAVAILABLE_REASON = "" if HAVE_PYUSB else "pyusb is not installed; pip install 'fixel[usb]'"
+
+    def __init__(self, url: str, backend: Any = None, timeout_ms: int = 2000) -> None:
+        if not HAVE_PYUSB:
+            raise NoDeviceError(f"{url}: {self.UNAVAILABLE_REASON}")
+        self.url = url
+        self.timeout_ms = timeout_ms
+        o = parse_url(url)
+        self._dev: Optional[Any] = find_device(o["vid"], o["pid"], backend)
+        self._buf = bytearray()
+        try:
+            self._setup(o)
+        except usb.core.USBError as exc:
+            self._dev = None
+            raise NoDeviceError(f"cannot use USB device {url}: {explain(exc)}") from None
+
+    def _setup(self, o: dict) -> None:
+        dev = self._dev
+        try:
+            cfg = dev.get_active_configuration()
+        except usb.core.USBError:
+            cfg = None
+        if cfg is None:
+            dev.set_configuration()
+            cfg = dev.get_active_configuration()
+        candidates = sorted(cfg, key=lambda i: i.bInterfaceClass != 0xFF)
+        for intf in candidates:
+            if o["interface"] is not None and intf.bInterfaceNumber != o["interface"]:
+                continue
+            eps = list(intf)
+            ep_in = next((e for e in eps if (o["in"] is None or e.bEndpointAddress == o["in"])
+                          and e.bEndpointAddress & 0x80 and e.bmAttributes & 3 == BULK), None)
+            ep_out = next((e for e in eps if (o["out"] is None or e.bEndpointAddress == o["out"])
+                           and not e.bEndpointAddress & 0x80 and e.bmAttributes & 3 == BULK), None)
+            if ep_in is None or ep_out is None:
+                continue
+            self.interface = intf.bInterfaceNumber
+            try:
+                if dev.is_kernel_driver_active(self.interface):
+                    dev.detach_kernel_driver(self.interface)
+            except (NotImplementedError, usb.core.USBError):
+                pass
+            usb.util.claim_interface(dev, self.interface)
+            self.ep_in = ep_in.bEndpointAddress
+            self.ep_out = ep_out.bEndpointAddress
+            self.packet = max(8, ep_in.wMaxPacketSize)
+            return
+        raise NoDeviceError(f"{self.url}: no interface with bulk IN and OUT endpoints")
+
+    def _device(self) -> Any:
+        if self._dev is None:
+            raise LinkIOError(f"{self.url}: closed")
+        return self._dev
+
+    def write(self, data: bytes) -> None:
+        dev = self._device()
+        view = bytes(data)
+        while view:
+            try:
+                n = dev.write(self.ep_out, view, self.timeout_ms)
+            except usb.core.USBTimeoutError:
+                raise LinkIOError(f"{self.url}: USB write timed out") from None
+            except usb.core.USBError as exc:
+                raise LinkIOError(f"{self.url}: USB write failed: {explain(exc)}") from None
+            view = view[n:]
+
+    def read(self, n: int, timeout: float) -> bytes:
+        dev = self._device()
+        if not self._buf:
+            # Whole packets only: a read shorter than wMaxPacketSize overflows on a full packet.
+            size = max(self.packet, (n + self.packet - 1) // self.packet * self.packet)
+            try:
+                got = dev.read(self.ep_in, size, max(1, int(round(timeout * 1000))))
+            except usb.core.USBTimeoutError:
+                return b""
+            except usb.core.USBError as exc:
+                raise LinkIOError(f"{self.url}: USB read failed: {explain(exc)}") from None
+            self._buf += bytes(got)
+        out = bytes(self._buf[:n])
+        del self._buf[:n]
+        return out
+
+    def close(self) -> None:
+        if self._dev is not None:
+            try:
+                usb.util.dispose_resources(self._dev)
+            finally:
+                self._dev = None
+
+
+def _open(url: str) -> Transport:
+    return UsbTransport(url)
+
+
+register("usb", _open)

@@ -1,0 +1,139 @@
+"""HID and USB bulk transports over fake devices bridged to a TCP echo peer."""
+from __future__ import annotations
+
+import random
+import time
+from typing import Iterator
+
+import pytest
+
+from fakeusb import FakeBackend
+from fixel.errors import LinkIOError, NoDeviceError, UsageError
+from fixel.transport import hid as thid
+from fixel.transport import usb as tusb
+from usbbridge import BulkBridge, EchoServer, FakeHid
+
+
+@pytest.fixture
+def echo() -> Iterator[EchoServer]:
+    e = EchoServer()
+    yield e
+    e.close()
+
+
+def _read_exactly(t, n: int, timeout: float = 5.0) -> bytes:
+    out = bytearray()
+    end = time.monotonic() + timeout
+    while len(out) < n and time.monotonic() < end:
+        out += t.read(n - len(out), 0.2)
+    return bytes(out)
+
+
+def test_report_codec() -> None:
+    reps = thid.encode_reports(bytes(range(100)))
+    assert [len(r) for r in reps] == [65, 65]
+    assert reps[0][:2] == bytes([0, 63]) and reps[1][:2] == bytes([0, 37])
+    assert b"".join(thid.decode_report(r[1:]) for r in reps) == bytes(range(100))
+    with pytest.raises(ValueError):
+        thid.decode_report(bytes([64]) + bytes(63))
+
+
+@pytest.mark.parametrize("url,expect", [
+    ("hid://1209:0001", {"vid": 0x1209, "pid": 1, "serial": None}),
+    ("hid://1209:00a1?serial=X9", {"vid": 0x1209, "pid": 0xA1, "serial": "X9"}),
+    ("hid:///dev/hidraw3", {"path": "/dev/hidraw3"}),
+])
+def test_hid_urls(url: str, expect: dict) -> None:
+    assert thid.parse_url(url) == expect
+
+
+def test_bad_urls() -> None:
+    with pytest.raises(UsageError):
+        thid.parse_url("hid://zz:1")
+    with pytest.raises(UsageError):
+        tusb.parse_url("usb://1209:0001?speed=9")
+
+
+def test_hid_loopback(echo: EchoServer) -> None:
+    fake = FakeHid(echo.addr)
+    t = thid.HidTransport("hid://1209:0001", device_factory=lambda: fake)
+    rng = random.Random(4)
+    for n in (1, 62, 63, 64, 127, 1000):
+        data = rng.randbytes(n)
+        t.write(data)
+        assert _read_exactly(t, n) == data
+    assert t.read(10, 0.0) == b""  # a zero timeout still waits a bounded time
+    assert min(fake.reads) >= 1
+    t.close()
+    t.close()
+    with pytest.raises(LinkIOError):
+        t.write(b"x")
+
+
+def test_hid_missing_device(echo: EchoServer) -> None:
+    with pytest.raises(NoDeviceError, match="cannot open HID device"):
+        thid.HidTransport("hid://1209:0002", device_factory=lambda: FakeHid(echo.addr))
+
+
+def test_usb_loopback(echo: EchoServer) -> None:
+    dev = BulkBridge(echo.addr)
+    be = FakeBackend([dev])
+    t = tusb.UsbTransport("usb://1209:0001", backend=be)
+    assert (t.ep_in, t.ep_out, t.interface) == (0x81, 0x01, 0)
+    assert be.claimed == [0]
+    rng = random.Random(5)
+    for n in (1, 63, 64, 65, 700, 5000):
+        data = rng.randbytes(n)
+        t.write(data)
+        assert _read_exactly(t, n) == data
+    assert t.read(5, 0.05) == b""  # timeout, not an error
+    assert all(s % 64 == 0 for s in dev.read_sizes)
+    t.close()
+    dev.close()
+
+
+def test_usb_no_device() -> None:
+    with pytest.raises(NoDeviceError, match="no USB device 1209:0001"):
+        tusb.UsbTransport("usb://1209:0001", backend=FakeBackend([]))
+
+
+def test_usb_no_bulk_interface(echo: EchoServer) -> None:
+    dev = BulkBridge(echo.addr)
+    dev.endpoints = {0: dev.endpoints[0][:1]}
+    dev.interfaces[0].bNumEndpoints = 1
+    with pytest.raises(NoDeviceError, match="no interface with bulk IN and OUT"):
+        tusb.UsbTransport("usb://1209:0001", backend=FakeBackend([dev]))
+
+
+GUARD_SCRIPT = r"""
+import sys
+sys.modules[{mod!r}] = None  # the import fails as if the library were not installed
+from fixel.errors import NoDeviceError
+from fixel.transport import open_transport, hid, usb  # hid and usb are registered by the package itself
+print("available", hid.HidTransport.IS_AVAILABLE, usb.UsbTransport.IS_AVAILABLE)
+try:
+    open_transport({url!r})
+except NoDeviceError as e:
+    print("refused:", e)
+t = open_transport("loop://")
+t.write(b"ok")
+print("loop", t.read(2, 1.0))
+"""
+
+
+@pytest.mark.parametrize("mod,url,avail,why", [
+    ("hid", "hid://1209:0001", "False True", "hidapi is not installed"),
+    ("usb", "usb://1209:0001", "True False", "pyusb is not installed"),
+])
+def test_import_guard(mod: str, url: str, avail: str, why: str) -> None:
+    """A missing library disables its transport with a clear message and nothing else."""
+    import subprocess
+    import sys
+
+    r = subprocess.run([sys.executable, "-c", GUARD_SCRIPT.format(mod=mod, url=url)],
+                       capture_output=True, text=True, timeout=60)
+    assert r.returncode == 0, r.stderr
+    lines = r.stdout.splitlines()
+    assert lines[0] == f"available {avail}"
+    assert lines[1].startswith("refused:") and why in lines[1]
+    assert lines[2] == "loop b'ok'"
