@@ -12,6 +12,11 @@
 #define SYST_RVR BOARD_REG32(0xE000E014u)
 #define SYST_CVR BOARD_REG32(0xE000E018u)
 
+/* A vector table entry. The shared table (startup.c) holds the 16 system vectors and the
+ * first 8 interrupts (IRQn_Handler, weak); a board needing more places a further array in
+ * section .isr_vector.ext, which the linker puts right after it. */
+typedef void (*board_vector_t)(void);
+
 /* NVIC: enable external interrupt n (0..31). */
 #define NVIC_ISER0 BOARD_REG32(0xE000E100u)
 static inline void board_irq_enable(unsigned n) { NVIC_ISER0 = 1u << n; }

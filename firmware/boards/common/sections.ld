@@ -6,6 +6,7 @@ SECTIONS
 {
     .text : {
         KEEP(*(.isr_vector))
+        KEEP(*(.isr_vector.ext))   /* a board's further interrupt vectors */
         *(.text .text.*)
         *(.rodata .rodata.*)
         KEEP(*(.init)) KEEP(*(.fini))

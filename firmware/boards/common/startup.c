@@ -28,8 +28,6 @@ void IRQ7_Handler(void) __attribute__((weak, alias("Default_Handler")));
 /* Called when main returns; a board may override it (the test runner exits QEMU). */
 void board_main_returned(int code) __attribute__((weak));
 
-typedef void (*board_vector_t)(void);
-
 __attribute__((section(".isr_vector"), used))
 const board_vector_t board_vectors[16 + 8] = {
     (board_vector_t)(uintptr_t)__stack_top,

@@ -50,6 +50,8 @@ void *_sbrk(int incr)
 void _exit(int code)
 {
     board_semihost_exit(code);
+    for (;;) {
+    }
 }
 
 /* Returning from main: flush stdio and end the run with main's status. */

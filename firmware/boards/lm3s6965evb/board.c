@@ -3,14 +3,15 @@
  *   link   UART0 (PL011) with an RX interrupt into a ring buffer,
  *   clock  SysTick at the core clock (stage times in STATS; exact instruction counts under
  *          QEMU -icount shift=0: one tick is 80 instructions at 12.5 MHz),
- *   panel  the SSD0323 128x64 4-bit OLED on SSI0 (PL022) with D/C# on PC7. */
+ *   panel  the SSD0323 128x64 4-bit OLED on SSI0 (PL022) with D/C# on PC7, through the
+ *          shared driver firmware/drivers/ssd0323.c. */
 #include <stddef.h>
 #include <stdint.h>
 
 #include "board.h"
 #include "fixel/app.h"
 #include "fixel/hal_bus.h"
-#include "oled.h"
+#include "fixel/drivers/ssd0323.h"
 #include "uart_ring.h"
 
 /* ------------------------------------------------------------------ UART0 link */
@@ -133,14 +134,14 @@ static uint32_t clock_ticks(void *ctx)
 #define APP_MEM_BYTES (44u * 1024u)
 static uint8_t app_mem[APP_MEM_BYTES] __attribute__((aligned(8)));
 static fxl_app_t app;
-static board_oled_t oled;
+static ssd0323_t oled;
 
 int main(void)
 {
     board_systick_start();
     uart_init();
     ssi_init();
-    board_oled_init(&oled, &oled_bus);
+    ssd0323_init(&oled, &oled_bus);
     board_irq_on();
 
     fxl_app_config_t cfg;
@@ -155,7 +156,7 @@ int main(void)
     cfg.panel.height = OLED_HEIGHT;
     cfg.panel.format = FXL_FMT_GRAY4;
     cfg.panel.band_rows = 8;
-    cfg.panel.flush = board_oled_flush;
+    cfg.panel.flush = ssd0323_flush;
     cfg.panel.flush_user = &oled;
     cfg.max_payload = 1024;
     cfg.max_meshes = 4;

@@ -1,0 +1,250 @@
+/* Fixel on an STM32F103C8 "Blue Pill" with a 240x240 ST7789 IPS module: register level, no
+ * vendor SDK. It cannot run under QEMU (no STM32F103 machine with this wiring), so it is
+ * built and size-checked in CI; everything above this hal is the code that runs on the
+ * emulated boards. Wiring and flashing: README.md.
+ *   clock  HSE 8 MHz -> PLL x9 = 72 MHz, SysTick counts core cycles
+ *   link   USART1 (PA9 TX, PA10 RX), 115200 8N1, RX interrupt into a ring buffer
+ *   panel  SPI1 (PA5 SCK, PA7 MOSI) mode 3 at 36 MHz, D/C# PA3, RES PA2, CS PA4 */
+#include <stddef.h>
+#include <stdint.h>
+
+#include "cortexm.h"
+#include "fixel/app.h"
+#include "fixel/drivers/st7789.h"
+#include "fixel/hal_bus.h"
+#include "uart_ring.h"
+
+#define CPU_HZ 72000000u
+
+#define RCC_BASE   0x40021000u
+#define RCC_CR     BOARD_REG32(RCC_BASE + 0x00u)
+#define RCC_CFGR   BOARD_REG32(RCC_BASE + 0x04u)
+#define RCC_APB2ENR BOARD_REG32(RCC_BASE + 0x18u)
+#define FLASH_ACR  BOARD_REG32(0x40022000u)
+
+#define GPIOA_BASE 0x40010800u
+#define GPIOA_CRL  BOARD_REG32(GPIOA_BASE + 0x00u)
+#define GPIOA_CRH  BOARD_REG32(GPIOA_BASE + 0x04u)
+#define GPIOA_BSRR BOARD_REG32(GPIOA_BASE + 0x10u)
+
+#define USART1_BASE 0x40013800u
+#define USART1_SR  BOARD_REG32(USART1_BASE + 0x00u)
+#define USART1_DR  BOARD_REG32(USART1_BASE + 0x04u)
+#define USART1_BRR BOARD_REG32(USART1_BASE + 0x08u)
+#define USART1_CR1 BOARD_REG32(USART1_BASE + 0x0Cu)
+#define USART_SR_ORE  (1u << 3)
+#define USART_SR_RXNE (1u << 5)
+#define USART_SR_TXE  (1u << 7)
+#define USART_CR1_RE   (1u << 2)
+#define USART_CR1_TE   (1u << 3)
+#define USART_CR1_RXNEIE (1u << 5)
+#define USART_CR1_UE   (1u << 13)
+#define USART1_IRQ 37u
+
+#define SPI1_BASE 0x40013000u
+#define SPI1_CR1  BOARD_REG32(SPI1_BASE + 0x00u)
+#define SPI1_SR   BOARD_REG32(SPI1_BASE + 0x08u)
+#define SPI1_DR   BOARD_REG32(SPI1_BASE + 0x0Cu)
+#define SPI_SR_TXE  (1u << 1)
+#define SPI_SR_BSY  (1u << 7)
+
+#define PIN_RES 2u
+#define PIN_DC  3u
+#define PIN_CS  4u
+#define PIN_SET(p) (GPIOA_BSRR = 1u << (p))
+#define PIN_CLR(p) (GPIOA_BSRR = 1u << ((p) + 16u))
+
+/* The USART1 interrupt is number 37: past the shared vector table's first eight, so this
+ * board appends its own entries (section .isr_vector_ext follows .isr_vector). */
+void USART1_IRQHandler(void);
+void Default_Handler(void);
+__attribute__((section(".isr_vector.ext"), used))
+const board_vector_t bluepill_ext_vectors[USART1_IRQ + 1u - 8u] = {
+    [USART1_IRQ - 8u] = USART1_IRQHandler,
+};
+
+/* ------------------------------------------------------------------ clock */
+static void clock_init(void)
+{
+    RCC_CR |= 1u << 16;                        /* HSEON */
+    while (!(RCC_CR & (1u << 17))) {           /* HSERDY */
+    }
+    FLASH_ACR = 0x12u;                         /* prefetch, two wait states for 72 MHz */
+    RCC_CFGR = (7u << 18) | (1u << 16) | (4u << 8);   /* PLL x9 from HSE, APB1 = HCLK/2 */
+    RCC_CR |= 1u << 24;                        /* PLLON */
+    while (!(RCC_CR & (1u << 25))) {           /* PLLRDY */
+    }
+    RCC_CFGR |= 2u;                            /* SYSCLK = PLL */
+    while ((RCC_CFGR & 0xCu) != 0x8u) {
+    }
+    RCC_APB2ENR |= (1u << 2) | (1u << 12) | (1u << 14);   /* GPIOA, SPI1, USART1 */
+}
+
+static uint32_t clock_ticks(void *ctx)
+{
+    (void)ctx;
+    return board_cycles();
+}
+
+/* ------------------------------------------------------------------ USART1 link */
+static board_ring_t uart_rx;
+
+void USART1_IRQHandler(void)
+{
+    uint32_t sr = USART1_SR;
+    if (!(sr & USART_SR_RXNE))
+        return;
+    if (board_ring_full(&uart_rx)) {
+        USART1_CR1 &= ~USART_CR1_RXNEIE;       /* leave the byte: the next read takes it */
+        return;
+    }
+    if (sr & USART_SR_ORE)
+        uart_rx.lost++;
+    board_ring_put(&uart_rx, (uint8_t)USART1_DR);
+}
+
+static size_t link_read(void *ctx, uint8_t *buf, size_t n)
+{
+    (void)ctx;
+    size_t k = board_ring_read(&uart_rx, buf, n);
+    if (!board_ring_full(&uart_rx))
+        USART1_CR1 |= USART_CR1_RXNEIE;
+    return k;
+}
+
+static size_t link_write(void *ctx, const uint8_t *buf, size_t n)
+{
+    (void)ctx;
+    for (size_t i = 0; i < n; i++) {
+        while (!(USART1_SR & USART_SR_TXE)) {
+        }
+        USART1_DR = buf[i];
+    }
+    return n;
+}
+
+static uint32_t link_lost(void *ctx)
+{
+    (void)ctx;
+    return uart_rx.lost;
+}
+
+/* ------------------------------------------------------------------ SPI1 bus */
+static hal_bus_t lcd_bus;
+
+static void spi_send(const uint8_t *bytes, uint32_t n)
+{
+    for (uint32_t i = 0; i < n; i++) {
+        while (!(SPI1_SR & SPI_SR_TXE)) {
+        }
+        SPI1_DR = bytes[i];
+    }
+    while (SPI1_SR & SPI_SR_BSY) {             /* last bit out before D/C# changes */
+    }
+}
+
+static int bus_cmd(void *ctx, const uint8_t *bytes, uint32_t n)
+{
+    (void)ctx;
+    PIN_CLR(PIN_CS);
+    PIN_CLR(PIN_DC);
+    spi_send(bytes, n);
+    PIN_SET(PIN_CS);
+    return HAL_BUS_OK;
+}
+
+static int bus_data(void *ctx, const uint8_t *bytes, uint32_t n)
+{
+    PIN_CLR(PIN_CS);
+    PIN_SET(PIN_DC);
+    spi_send(bytes, n);
+    PIN_SET(PIN_CS);
+    hal_bus_ready((hal_bus_t *)ctx);           /* polled: done when it returns */
+    return HAL_BUS_OK;
+}
+
+static void bus_delay_ms(void *ctx, uint32_t ms)
+{
+    (void)ctx;
+    uint32_t start = board_cycles();
+    while (board_cycles() - start < ms * (CPU_HZ / 1000u)) {
+    }
+}
+
+static const hal_bus_ops_t spi_bus_ops = {bus_cmd, bus_data, bus_delay_ms, NULL};
+
+static void gpio_spi_uart_init(void)
+{
+    /* PA2 RES, PA3 D/C#, PA4 CS: push-pull outputs 50 MHz; PA5 SCK, PA7 MOSI: alternate
+     * function push-pull 50 MHz; PA6 (MISO) unused, input. */
+    GPIOA_CRL = (GPIOA_CRL & 0x000000FFu) | 0xB4B33300u;
+    /* PA9 USART1 TX: alternate push-pull; PA10 RX: floating input. */
+    GPIOA_CRH = (GPIOA_CRH & ~0x00000FF0u) | 0x000004B0u;
+    PIN_SET(PIN_CS);
+    PIN_SET(PIN_DC);
+    SPI1_CR1 = (1u << 9) | (1u << 8) | (1u << 2) | (0u << 3) | (1u << 1) | (1u << 0); /* SSM SSI MSTR f/2 CPOL CPHA */
+    SPI1_CR1 |= 1u << 6;                       /* SPE */
+    USART1_BRR = CPU_HZ / 115200u;             /* 625: 115200 baud */
+    USART1_CR1 = USART_CR1_UE | USART_CR1_TE | USART_CR1_RE | USART_CR1_RXNEIE;
+    BOARD_REG32(0xE000E100u + 4u * (USART1_IRQ / 32u)) = 1u << (USART1_IRQ % 32u);
+    hal_bus_init(&lcd_bus, &spi_bus_ops, &lcd_bus);
+    /* Hardware reset of the panel. */
+    PIN_CLR(PIN_RES);
+    bus_delay_ms(NULL, 10);
+    PIN_SET(PIN_RES);
+    bus_delay_ms(NULL, 120);
+}
+
+/* ------------------------------------------------------------------ the loop */
+/* 20 KB of RAM: 240-pixel bands of 4 rows (RGB565 1920 B, 16-bit depth 1920 B), small
+ * scene limits. The size of what fxl_app_init carves out is checked at start-up. */
+#define APP_MEM_BYTES (13u * 1024u)
+static uint8_t app_mem[APP_MEM_BYTES] __attribute__((aligned(8)));
+static fxl_app_t app;
+static st7789_t lcd;
+
+int main(void)
+{
+    clock_init();
+    board_systick_start();
+    gpio_spi_uart_init();
+    st7789_config_t lcd_cfg;
+    st7789_config_240x240(&lcd_cfg);
+    lcd_cfg.format = FXL_FMT_RGB565_BE;        /* straight from the band, no conversion */
+    st7789_init(&lcd, &lcd_bus, &lcd_cfg);
+    board_irq_on();
+
+    fxl_app_config_t cfg;
+    fxl_app_config_defaults(&cfg);
+    cfg.link.read = link_read;
+    cfg.link.write = link_write;
+    cfg.link.lost = link_lost;
+    cfg.link.rx_capacity = BOARD_RING_BYTES;
+    cfg.clock.ticks = clock_ticks;
+    cfg.clock.hz = CPU_HZ;
+    cfg.panel.width = 240;
+    cfg.panel.height = 240;
+    cfg.panel.format = FXL_FMT_RGB565_BE;
+    cfg.panel.band_rows = 4;
+    cfg.panel.flush = st7789_flush;
+    cfg.panel.flush_user = &lcd;
+    cfg.max_payload = 256;
+    cfg.max_meshes = 2;
+    cfg.max_objects = 4;
+    cfg.max_vertices = 96;
+    cfg.vert_cap = 96;
+    cfg.tri_cap = 128;
+    cfg.mesh_bytes = 3072;
+    cfg.session_seed = (uint16_t)board_cycles();
+
+    size_t need = fxl_app_mem_bytes(&cfg);
+    if (need == 0 || need > sizeof app_mem ||
+        fxl_app_init(&app, &cfg, app_mem, sizeof app_mem) != FXL_OK) {
+        static const char msg[] = "fixel: device loop does not fit\r\n";
+        link_write(NULL, (const uint8_t *)msg, sizeof msg - 1);
+        for (;;) {
+        }
+    }
+    for (;;)
+        fxl_app_poll(&app);
+}

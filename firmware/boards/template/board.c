@@ -1,0 +1,103 @@
+/* Template of a Fixel board port: copy this folder, fill in every function marked PORT, and
+ * register the board in its board.mk. Everything above the hal (protocol, scene store,
+ * renderer, panel drivers) is shared and already tested; a port is only this file, a
+ * linker script and the build line.
+ *
+ * What a port provides:
+ *   link   bytes in and out (a UART, USB CDC): link_read never blocks, link_write may;
+ *          rx_capacity is what the receive path holds between two polls (ring + FIFO), which
+ *          is the protocol's credit window.
+ *   clock  a free-running 32-bit tick counter and its rate (SysTick: board_cycles()).
+ *   bus    command and data bytes to the panel controller (SPI with D/C#, I2C, parallel);
+ *          data may be asynchronous (DMA) if the bus calls hal_bus_ready() when done.
+ *   panel  a driver from firmware/drivers/ (ssd0323, ssd1306, st7789, ili9341) bound to the
+ *          bus, and the panel's size, format and band height.
+ * The lm3s6965evb and mps2-an385 folders are complete examples that run under QEMU. */
+#include <stddef.h>
+#include <stdint.h>
+
+#include "cortexm.h"
+#include "fixel/app.h"
+#include "fixel/hal_bus.h"
+
+/* ------------------------------------------------------------------ link (PORT) */
+static size_t link_read(void *ctx, uint8_t *buf, size_t n)
+{
+    (void)ctx; (void)buf; (void)n;
+    return 0;          /* PORT: copy received bytes from the RX ring buffer */
+}
+
+static size_t link_write(void *ctx, const uint8_t *buf, size_t n)
+{
+    (void)ctx; (void)buf;
+    return n;          /* PORT: send each byte (wait for the TX FIFO) */
+}
+
+/* ------------------------------------------------------------------ panel bus (PORT) */
+static hal_bus_t panel_bus;
+
+static int bus_cmd(void *ctx, const uint8_t *bytes, uint32_t n)
+{
+    (void)ctx; (void)bytes; (void)n;
+    return HAL_BUS_OK; /* PORT: D/C# low, send the bytes, wait until sent */
+}
+
+static int bus_data(void *ctx, const uint8_t *bytes, uint32_t n)
+{
+    (void)bytes; (void)n;
+    /* PORT: D/C# high, send (or start a DMA and call hal_bus_ready from its interrupt) */
+    hal_bus_ready((hal_bus_t *)ctx);
+    return HAL_BUS_OK;
+}
+
+static const hal_bus_ops_t bus_ops = {bus_cmd, bus_data, NULL, NULL};
+
+static void panel_flush(void *user, const fxl_rect_t *rect, const uint8_t *pixels,
+                        uint32_t stride)
+{
+    /* PORT: call the panel driver's flush (st7789_flush, ssd1306_flush, ...) */
+    (void)user; (void)rect; (void)pixels; (void)stride;
+}
+
+static uint32_t clock_ticks(void *ctx)
+{
+    (void)ctx;
+    return board_cycles();
+}
+
+/* ------------------------------------------------------------------ the loop */
+#define APP_MEM_BYTES (16u * 1024u)   /* PORT: what the board's RAM allows */
+static uint8_t app_mem[APP_MEM_BYTES] __attribute__((aligned(8)));
+static fxl_app_t app;
+
+int main(void)
+{
+    board_systick_start();
+    hal_bus_init(&panel_bus, &bus_ops, &panel_bus);   /* PORT: clocks, pins, UART, SPI first */
+
+    fxl_app_config_t cfg;
+    fxl_app_config_defaults(&cfg);
+    cfg.link.read = link_read;
+    cfg.link.write = link_write;
+    cfg.link.rx_capacity = 16;            /* PORT */
+    cfg.clock.ticks = clock_ticks;
+    cfg.clock.hz = 16000000u;             /* PORT: core clock */
+    cfg.panel.width = 128;                /* PORT: panel */
+    cfg.panel.height = 64;
+    cfg.panel.format = FXL_FMT_MONO1;
+    cfg.panel.band_rows = 8;
+    cfg.panel.flush = panel_flush;
+    cfg.max_meshes = 2;                   /* PORT: limits that fit APP_MEM_BYTES */
+    cfg.max_objects = 4;
+    cfg.max_vertices = 128;
+    cfg.vert_cap = 160;
+    cfg.tri_cap = 160;
+    cfg.mesh_bytes = 4096;
+    cfg.session_seed = (uint16_t)board_cycles();
+    if (fxl_app_init(&app, &cfg, app_mem, sizeof app_mem) != FXL_OK) {
+        for (;;) {
+        }
+    }
+    for (;;)
+        fxl_app_poll(&app);
+}
