@@ -11,3 +11,8 @@ test-reflect: $(BUILD)/o2/test_reflect $(BUILD)/san/test_reflect
 test-ray: $(BUILD)/o2/test_ray $(BUILD)/san/test_ray
 	@$(SUITE) test-ray.o2 -- $(BUILD)/o2/test_ray
 	@$(SUITE) test-ray.san -- $(BUILD)/san/test_ray
+$(eval $(call fxl_prog,test_skin,tests/unit/test_skin.c $(PIPE_CORE)))
+TEST_TARGETS += test-skin
+test-skin: $(BUILD)/o2/test_skin $(BUILD)/san/test_skin
+	@$(SUITE) test-skin.o2 -- $(BUILD)/o2/test_skin
+	@$(SUITE) test-skin.san -- $(BUILD)/san/test_skin

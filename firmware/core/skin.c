@@ -1,0 +1,233 @@
+/* Linear blend skinning and bone hierarchies (see skin.h). */
+#include "fixel/skin.h"
+
+const char *fxl_skin_status_str(int status)
+{
+    switch (status) {
+    case FXL_SKIN_OK:          return "ok";
+    case FXL_SKIN_ERR_ARG:     return "invalid argument";
+    case FXL_SKIN_ERR_WEIGHTS: return "skin weights do not sum to one";
+    case FXL_SKIN_ERR_BONE:    return "bone index out of range";
+    case FXL_SKIN_ERR_PARENT:  return "parent bone index out of range";
+    case FXL_SKIN_ERR_CYCLE:   return "cycle in the bone hierarchy";
+    case FXL_SKIN_ERR_COUNT:   return "too many bones";
+    default:                   return "unknown status";
+    }
+}
+
+/* Shared by both loaders: w are weights out of full (255 or 65535). */
+static int skin_load(fxl_skin_weights_t *out, const uint8_t bone[4], const uint32_t w[4],
+                     uint32_t full, uint8_t bone_count)
+{
+    uint32_t sum = 0, q[4], qsum = 0;
+    uint8_t b[4];
+    unsigned i, j, n = 0, big = 0;
+    for (i = 0; i < 4; i++) {
+        sum += w[i];
+        if (w[i] != 0 && bone[i] >= bone_count)
+            return FXL_SKIN_ERR_BONE;
+    }
+    if (sum == 0 || sum + 2 < full || sum > full + 2)
+        return FXL_SKIN_ERR_WEIGHTS;
+    /* Rescale to Q0.16 (sum 65536) rounding each, then give the residual (at most +-2) to
+     * the largest weight, so the sum is exact. */
+    for (i = 0; i < 4; i++) {
+        q[i] = (uint32_t)(((uint64_t)w[i] * 65536u + sum / 2) / sum);
+        qsum += q[i];
+        if (q[i] > q[big])
+            big = i;
+    }
+    q[big] = q[big] + 65536u - qsum;   /* qsum is within 2 of 65536 and q[big] >= 16384 */
+    /* Sort the nonzero slots by weight, largest first (stable, four entries). */
+    for (i = 0; i < 4; i++)
+        b[i] = bone[i];
+    for (i = 1; i < 4; i++) {
+        for (j = i; j > 0 && q[j] > q[j - 1]; j--) {
+            uint32_t tq = q[j]; uint8_t tb = b[j];
+            q[j] = q[j - 1]; b[j] = b[j - 1];
+            q[j - 1] = tq; b[j - 1] = tb;
+        }
+    }
+    for (i = 0; i < 4; i++) {
+        if (q[i] != 0)
+            n = i + 1;
+        else
+            b[i] = 0;
+    }
+    for (i = 0; i < 4; i++)
+        out->bone[i] = b[i];
+    for (i = 0; i < 3; i++)
+        out->w[i] = (uint16_t)q[i + 1];   /* each <= 32768: not the largest of four */
+    out->count = (uint8_t)n;
+    out->pad = 0;
+    return FXL_SKIN_OK;
+}
+
+int fxl_skin_load_u8(fxl_skin_weights_t *out, const uint8_t bone[4], const uint8_t w[4],
+                     uint8_t bone_count)
+{
+    uint32_t ww[4];
+    unsigned i;
+    if (!out || !bone || !w)
+        return FXL_SKIN_ERR_ARG;
+    for (i = 0; i < 4; i++)
+        ww[i] = w[i];
+    return skin_load(out, bone, ww, 255u, bone_count);
+}
+
+int fxl_skin_load_u16(fxl_skin_weights_t *out, const uint8_t bone[4], const uint16_t w[4],
+                      uint8_t bone_count)
+{
+    uint32_t ww[4];
+    unsigned i;
+    if (!out || !bone || !w)
+        return FXL_SKIN_ERR_ARG;
+    for (i = 0; i < 4; i++)
+        ww[i] = w[i];
+    return skin_load(out, bone, ww, 65535u, bone_count);
+}
+
+uint32_t fxl_skin_weight(const fxl_skin_weights_t *w, unsigned k)
+{
+    if (k == 0)
+        return 65536u - w->w[0] - w->w[1] - w->w[2];
+    return k < 4 ? w->w[k - 1] : 0u;
+}
+
+static q16_t skin_round(int64_t v)   /* Q32 -> Q16, nearest, ties away from zero, saturated */
+{
+    uint64_t m = ((v < 0 ? 0u - (uint64_t)v : (uint64_t)v) + 0x8000u) >> 16;
+    if (v < 0)
+        return m > (uint64_t)INT32_MAX + 1 ? Q16_MIN : (q16_t)(0 - (int64_t)m);
+    return m > (uint64_t)INT32_MAX ? Q16_MAX : (q16_t)m;
+}
+
+void fxl_skin_blend(q16_mat4_t *out, const q16_mat4_t *bones, const fxl_skin_weights_t *w)
+{
+    /* Weights are <= 65536 and sum to 65536, so each entry's sum of products is bounded by
+     * the largest |M| entry times 2^16: no wrap. */
+    int32_t wk[4];
+    const q16_t *m[4];
+    unsigned n = w->count ? w->count : 1, k, e;
+    for (k = 0; k < n; k++) {
+        wk[k] = (int32_t)fxl_skin_weight(w, k);
+        m[k] = bones[w->bone[k]].m;
+    }
+    for (e = 0; e < 16; e++) {
+        int64_t acc;
+        if ((e & 3) == 3)
+            continue;
+        acc = 0;
+        for (k = 0; k < n; k++)
+            acc += q16_mul64(wk[k], m[k][e]);
+        out->m[e] = skin_round(acc);
+    }
+    out->m[3] = 0;
+    out->m[7] = 0;
+    out->m[11] = 0;
+    out->m[15] = Q16_ONE;
+}
+
+q16_vec3_t fxl_skin_vertex(const q16_mat4_t *bones, const fxl_skin_weights_t *w, q16_vec3_t p,
+                           const q16_vec3_t *n, q16_vec3_t *n_out)
+{
+    q16_mat4_t blended;
+    const q16_mat4_t *m;
+    if (w->count <= 1) {
+        m = &bones[w->bone[0]];
+    } else {
+        fxl_skin_blend(&blended, bones, w);
+        m = &blended;
+    }
+    if (n && n_out)
+        *n_out = q16_vec3_normalize(q16_mat4_transform_dir(m, *n));
+    return q16_mat4_transform_point(m, p);
+}
+
+int fxl_skin_check(const fxl_skin_t *skin)
+{
+    uint32_t i;
+    unsigned k;
+    if (!skin || !skin->weights || !skin->bones || skin->bone_count == 0)
+        return FXL_SKIN_ERR_ARG;
+    for (i = 0; i < skin->vertex_count; i++) {
+        const fxl_skin_weights_t *w = &skin->weights[i];
+        if (w->count > 4)
+            return FXL_SKIN_ERR_ARG;
+        if ((uint32_t)w->w[0] + w->w[1] + w->w[2] > 65536u)
+            return FXL_SKIN_ERR_WEIGHTS;
+        for (k = 0; k < (w->count ? w->count : 1u); k++)
+            if (w->bone[k] >= skin->bone_count)
+                return FXL_SKIN_ERR_BONE;
+    }
+    return FXL_SKIN_OK;
+}
+
+/* ---------------------------------------------------------------- hierarchy */
+int fxl_skel_init(fxl_skeleton_t *s, const int8_t *parent, uint8_t count,
+                  const q16_mat4_t *inv_bind)
+{
+    uint8_t depth[FXL_SKIN_MAX_BONES];
+    unsigned i, d, n = 0, maxd = 0;
+    if (!s || !parent || count == 0)
+        return FXL_SKIN_ERR_ARG;
+    if (count > FXL_SKIN_MAX_BONES)
+        return FXL_SKIN_ERR_COUNT;
+    for (i = 0; i < count; i++)
+        if (parent[i] < -1 || parent[i] >= (int)count)
+            return FXL_SKIN_ERR_PARENT;
+    /* Depth of each bone by walking up; more than count steps means a cycle. */
+    for (i = 0; i < count; i++) {
+        int b = (int)i;
+        d = 0;
+        while (parent[b] >= 0) {
+            b = parent[b];
+            if (++d >= count)
+                return FXL_SKIN_ERR_CYCLE;
+        }
+        depth[i] = (uint8_t)d;
+        if (d > maxd)
+            maxd = d;
+    }
+    /* Order by depth: every parent comes before its children. */
+    for (d = 0; d <= maxd; d++)
+        for (i = 0; i < count; i++)
+            if (depth[i] == d)
+                s->order[n++] = (uint8_t)i;
+    s->parent = parent;
+    s->inv_bind = inv_bind;
+    s->count = count;
+    return FXL_SKIN_OK;
+}
+
+void fxl_pose_to_mat4(q16_mat4_t *out, const fxl_pose_t *pose)
+{
+    q16_quat_to_mat4(out, pose->rot);
+    out->m[12] = pose->pos.x;
+    out->m[13] = pose->pos.y;
+    out->m[14] = pose->pos.z;
+}
+
+void fxl_skel_compose(const fxl_skeleton_t *s, const fxl_pose_t *local, q16_mat4_t *world,
+                      q16_mat4_t *skin)
+{
+    q16_mat4_t *wm = world ? world : skin;
+    unsigned k;
+    for (k = 0; k < s->count; k++) {
+        unsigned i = s->order[k];
+        q16_mat4_t l;
+        fxl_pose_to_mat4(&l, &local[i]);
+        if (s->parent[i] < 0)
+            wm[i] = l;
+        else
+            q16_mat4_mul(&wm[i], &wm[s->parent[i]], &l);
+    }
+    if (!skin)
+        return;
+    for (k = 0; k < s->count; k++) {
+        if (s->inv_bind)
+            q16_mat4_mul(&skin[k], &wm[k], &s->inv_bind[k]);
+        else if (wm != skin)
+            skin[k] = wm[k];
+    }
+}
