@@ -30,7 +30,7 @@ typedef struct flash_ram {
     long erases, programs;
 } flash_ram_t;
 
-static uint32_t flash_ram_rand(flash_ram_t *f)
+static inline uint32_t flash_ram_rand(flash_ram_t *f)
 {
     f->seed = f->seed * 1103515245u + 12345u;
     return f->seed >> 8;
@@ -137,7 +137,7 @@ static void flash_ram_init(flash_ram_t *f, hal_flash_t *hal, uint32_t page_size,
     hal->read = flash_ram_read;
 }
 
-static void flash_ram_power_on(flash_ram_t *f)
+static inline void flash_ram_power_on(flash_ram_t *f)
 {
     f->dead = 0;
     f->ops = 0;
