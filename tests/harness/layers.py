@@ -43,7 +43,7 @@ HEADER_LAYER = {
     "fixel_config.h": "math", "q16.h": "math", "vec.h": "math", "mat4.h": "math",
     "quat.h": "math", "ray.h": "math", "skin.h": "math", "anim.h": "math",
     "fixel.h": "render", "render.h": "render", "pick.h": "render",
-    "proto.h": "proto", "app.h": "app", "boot.h": "app",
+    "proto.h": "proto", "app.h": "app", "boot.h": "app", "boot_proto.h": "app",
 }
 
 
@@ -91,7 +91,10 @@ def check(path: Path) -> list[str]:
             elif hl not in allowed:
                 errors.append(f"{rel}: layer {layer} may not include {inc} (layer {hl})")
         elif kind == '"':
-            if not (own_dir / inc).exists() and not (FW / "include" / inc).exists():
+            search = [own_dir, FW / "include"]
+            if layer == "boards":
+                search.append(FW / "boards" / "common")  # the ports' shared Cortex-M helpers
+            if not any((d / inc).exists() for d in search):
                 errors.append(f"{rel}: includes {inc}, which is not beside it")
         elif inc not in LIBC[layer] and layer != "boards":
             errors.append(f"{rel}: layer {layer} may not include <{inc}>")
