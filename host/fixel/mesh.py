@@ -37,6 +37,7 @@ class Mesh:
     uvs: Optional[np.ndarray] = None  # (N, 2) float64
     name: str = "mesh"
     normals_computed: bool = False
+    source: str = ""  # the file it came from, for messages
 
     @property
     def vertex_count(self) -> int:
@@ -45,6 +46,10 @@ class Mesh:
     @property
     def triangle_count(self) -> int:
         return int(self.indices.shape[0])
+
+    @property
+    def label(self) -> str:
+        return self.source or self.name
 
 
 @dataclass(frozen=True)
@@ -114,7 +119,7 @@ def _where(name: str) -> str:
 
 def validate(mesh: Mesh, where: str = "") -> None:
     """Raise InputError for anything the renderer cannot take. `where` prefixes every message."""
-    w = _where(where or mesh.name)
+    w = _where(where or mesh.label)
     p = np.asarray(mesh.positions)
     if p.ndim != 2 or p.shape[1] != 3:
         raise InputError(f"{w}positions must be N x 3, got shape {p.shape}")
@@ -213,7 +218,8 @@ def split(mesh: Mesh, max_vertices: int = MAX_VERTICES,
         parts.append(Mesh(
             positions=mesh.positions[used], indices=lut[tris[start:end]],
             normals=sub(mesh.normals), colors=sub(mesh.colors), uvs=sub(mesh.uvs),
-            name=f"{mesh.name}.{len(parts)}", normals_computed=mesh.normals_computed))
+            name=f"{mesh.name}.{len(parts)}", normals_computed=mesh.normals_computed,
+            source=mesh.source))
         start = end
     return parts
 
@@ -221,7 +227,7 @@ def split(mesh: Mesh, max_vertices: int = MAX_VERTICES,
 def quantize(mesh: Mesh, fit: Optional[Fit] = None) -> QuantizedMesh:
     """Validate and quantize one mesh. fit=None centres and scales it automatically (auto_fit)."""
     validate(mesh)
-    w = _where(mesh.name)
+    w = _where(mesh.label)
     if mesh.vertex_count > MAX_VERTICES or mesh.triangle_count > MAX_TRIANGLES:
         raise InputError(
             f"{w}{mesh.vertex_count} vertices and {mesh.triangle_count} triangles, but a mesh holds "
@@ -259,7 +265,7 @@ def prepare(mesh: Mesh, *, fit: Union[Fit, bool] = True, allow_split: bool = Fal
     too_many = mesh.vertex_count > max_vertices or mesh.triangle_count > MAX_TRIANGLES
     if too_many and not allow_split:
         raise InputError(
-            f"{_where(mesh.name)}{mesh.vertex_count} vertices and {mesh.triangle_count} triangles: "
+            f"{_where(mesh.label)}{mesh.vertex_count} vertices and {mesh.triangle_count} triangles: "
             f"a mesh holds at most {max_vertices} vertices and {MAX_TRIANGLES} triangles (uint16); "
             f"use --split to send it in parts, or simplify the mesh")
     return [quantize(part, f) for part in split(mesh, max_vertices)]
@@ -450,7 +456,7 @@ def load_bytes(data: bytes, kind: str, name: str = "mesh", label: Optional[str] 
     both = lambda items: np.concatenate(items) if all(i is not None for i in items) else None  # noqa: E731
     normals, colors, uvs = both(nrm_l), both(col_l), both(uv_l)
     mesh = Mesh(positions=positions, indices=faces, normals=normals, colors=colors, uvs=uvs,
-                name=label or name)
+                name=label or name, source=name)
     validate(mesh, where=name)
     return mesh
 

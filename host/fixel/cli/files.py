@@ -1,0 +1,108 @@
+"""Commands that work on files and the host only: ports, convert, uf2."""
+from __future__ import annotations
+
+import argparse
+import sys
+from pathlib import Path
+
+from fixel import header, mesh, ports, uf2
+from fixel.cli import command, note
+from fixel.errors import InputError, UsageError
+
+
+def _ports_args(p: argparse.ArgumentParser) -> None:
+    p.add_argument("--all", action="store_true", help="also ports without a USB id")
+
+
+@command("ports", help="list serial ports with their USB VID:PID", args=_ports_args)
+def cmd_ports(args: argparse.Namespace) -> int:
+    """List serial ports with VID:PID, marking Fixel boards and known USB-serial bridges.
+    The port that `--port` auto-detection would pick is marked with '*'."""
+    found = ports.list_ports()
+    ids = ports.fixel_ids()
+    try:
+        chosen = ports.choose(None, {}, found)
+    except Exception:
+        chosen = None
+    shown = [p for p in found if args.all or p.vid is not None]
+    if not shown:
+        note(args, "no serial ports with a USB id found" + ("" if args.all else " (--all lists every port)"))
+        return 0
+    for p in shown:
+        mark = "*" if p.device == chosen else " "
+        kind = p.kind(ids)
+        extra = f"  serial={p.serial_number}" if p.serial_number else ""
+        print(f"{mark} {p.device:<20} {p.vid_pid:<10} {kind or '-':<18} {p.description}{extra}")
+    return 0
+
+
+def _mesh_args(p: argparse.ArgumentParser) -> None:
+    p.add_argument("mesh", help="OBJ, STL or PLY file")
+    p.add_argument("--format", choices=mesh.FORMATS, help="file format (default: from the extension)")
+    p.add_argument("--no-fit", action="store_true",
+                   help="keep the file's units (default: centre the mesh and scale it to [-1, 1])")
+    p.add_argument("--split", action="store_true",
+                   help="split a mesh over 65535 vertices or triangles into parts instead of refusing it")
+
+
+def load_mesh(args: argparse.Namespace) -> list:
+    """Read, validate, fit and quantize the mesh argument; reports what was done."""
+    m = mesh.load(args.mesh, args.format)
+    parts = mesh.prepare(m, fit=not args.no_fit, allow_split=args.split)
+    note(args, f"{args.mesh}: {m.vertex_count} vertices, {m.triangle_count} triangles"
+               f"{f' in {len(parts)} parts' if len(parts) > 1 else ''}; "
+               f"normals {'computed' if parts[0].normals_computed else 'from the file'}")
+    note(args, f"{args.mesh}: {parts[0].fit.describe()}")
+    return parts
+
+
+def _convert_args(p: argparse.ArgumentParser) -> None:
+    _mesh_args(p)
+    p.add_argument("-o", "--output", required=True, help="C header to write (mesh.h)")
+    p.add_argument("--name", help="C identifier prefix (default: from the output file name)")
+
+
+@command("convert", help="write a mesh as a C header (fxl_mesh_t) for firmware", args=_convert_args)
+def cmd_convert(args: argparse.Namespace) -> int:
+    """Quantize a mesh to Q16.16 and write it as a C header holding an fxl_mesh_t
+    (firmware/include/fixel/render.h). Define FIXEL_MESH_IMPLEMENTATION in one C file before
+    including it."""
+    parts = load_mesh(args)
+    if not args.output.endswith(".h"):
+        raise UsageError(f"-o {args.output}: the output is a C header; name it *.h")
+    ident = header.write(parts, args.output, args.name, source=Path(args.mesh).name)
+    note(args, f"wrote {args.output}: {ident}_mesh{'es' if len(parts) > 1 else ''}")
+    return 0
+
+
+def _uf2_args(p: argparse.ArgumentParser) -> None:
+    p.add_argument("image", help="raw firmware image (.bin), or a .uf2 with --info")
+    p.add_argument("--family", default="rp2040",
+                   help=f"UF2 family: {', '.join(uf2.FAMILIES)} or a number (default rp2040)")
+    p.add_argument("--base", type=lambda s: int(s, 0), default=None,
+                   help="flash address of the image (default: the family's usual start, "
+                        "rp2040 0x10000000)")
+    p.add_argument("-o", "--output", help="UF2 file to write")
+    p.add_argument("--info", action="store_true", help="describe a UF2 file instead")
+
+
+@command("uf2", help="convert a firmware image to UF2 (256-byte payloads)", args=_uf2_args)
+def cmd_uf2(args: argparse.Namespace) -> int:
+    """Write IMAGE as UF2 blocks with the family id flag set, for drag-and-drop flashing."""
+    if args.info:
+        try:
+            data = Path(args.image).read_bytes()
+        except OSError as e:
+            raise InputError(f"{args.image}: cannot read: {e.strerror}") from None
+        fam = uf2.family_id(args.family) if args.family else None
+        img = uf2.decode(data, fam)
+        for addr, seg in img.segments:
+            print(f"{addr:#010x}..{addr + len(seg):#010x}  {len(seg)} bytes")
+        print(f"{img.blocks} blocks, {img.duplicates} repeated, {img.foreign} of other families, "
+              f"{img.invalid} invalid, {len(img.missing)} missing")
+        return 0
+    if not args.output:
+        raise UsageError("give -o FILE.uf2")
+    n, fam = uf2.convert_file(args.image, args.output, args.family, args.base)
+    note(args, f"wrote {args.output}: {n} blocks, family {fam:#010x}")
+    return 0

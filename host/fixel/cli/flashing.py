@@ -1,0 +1,60 @@
+"""`fixel flash`: over USB DFU 1.1 (--dfu VID:PID), or over the Fixel protocol's bootloader."""
+from __future__ import annotations
+
+import argparse
+import importlib
+from pathlib import Path
+
+from fixel import dfu
+from fixel.cli import command, note
+from fixel.cli.progress import progress
+from fixel.errors import InputError, UsageError
+from fixel.usbutil import parse_vid_pid
+
+
+def _flash_args(p: argparse.ArgumentParser) -> None:
+    p.add_argument("image", help="firmware image (.bin)")
+    p.add_argument("--dfu", metavar="VID:PID", help="flash a USB DFU 1.1 device (hex ids)")
+    p.add_argument("--no-verify", action="store_true",
+                   help="skip reading the image back (DFU devices that can upload)")
+
+
+def read_image(path: str) -> bytes:
+    try:
+        data = Path(path).read_bytes()
+    except OSError as e:
+        raise InputError(f"{path}: cannot read: {e.strerror or e}") from None
+    if not data:
+        raise InputError(f"{path}: the image is empty")
+    return data
+
+
+@command("flash", help="flash firmware over the Fixel bootloader, or USB DFU with --dfu",
+         args=_flash_args, device=True)
+def cmd_flash(args: argparse.Namespace) -> int:
+    """Flash IMAGE. With --dfu VID:PID, through USB DFU 1.1 (pyusb and libusb; the image is
+    read back when the device supports upload). Otherwise through the Fixel protocol's
+    bootloader on --port, verified by hash on the device."""
+    image = read_image(args.image)
+    if args.dfu:
+        vid, pid = parse_vid_pid(args.dfu)
+        if args.port:
+            raise UsageError("--dfu and --port exclude each other")
+        with progress(args, len(image), "dfu") as bar:
+            blocks = dfu.flash(vid, pid, image, verify=not args.no_verify, progress=bar.update)
+        note(args, f"flashed {len(image)} bytes in {blocks} blocks to {vid:04x}:{pid:04x}")
+        return 0
+    return flash_protocol(args, image)
+
+
+def flash_protocol(args: argparse.Namespace, image: bytes) -> int:
+    """The protocol path lives in fixel.flash (the bootloader's host side)."""
+    try:
+        mod = importlib.import_module("fixel.flash")
+    except ImportError:
+        raise UsageError("flashing over the Fixel protocol is not available in this build "
+                         "(no fixel.flash); use --dfu VID:PID for DFU devices") from None
+    run = getattr(mod, "cli_flash", None)
+    if run is None:
+        raise UsageError("fixel.flash has no cli_flash(args, image) entry point")
+    return int(run(args, image) or 0)

@@ -1,0 +1,135 @@
+"""CLI commands that need no board: convert, uf2, flash --dfu, ports; exit codes for bad input."""
+from __future__ import annotations
+
+import random
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+from fakeusb import DfuModel, FakeBackend
+from fixel import uf2
+from fixel.cli import COMMANDS, build_parser, main
+from meshgen import TETRA_F, TETRA_V, stl_bytes, write_big_obj, write_obj
+
+DATA = Path(__file__).parent / "data"
+
+
+def run_cli(*argv: str) -> int:
+    return main(list(argv))
+
+
+def test_every_command_has_help(capsys: pytest.CaptureFixture) -> None:
+    build_parser()
+    for name in COMMANDS:
+        assert run_cli(name, "--help") == 0
+        out = capsys.readouterr().out
+        assert out.startswith(f"usage: fixel {name}")
+    assert run_cli("--help") == 0
+
+
+def test_usage_errors_exit_2(capsys: pytest.CaptureFixture) -> None:
+    assert run_cli() == 2
+    assert run_cli("nonsense") == 2
+    assert run_cli("uf2") == 2  # missing argument
+    assert run_cli("convert", str(DATA / "tetra.obj")) == 2  # -o is required
+
+
+def test_console_script_entry_point(tmp_path: Path) -> None:
+    exe = Path(sys.executable).parent / "fixel"
+    r = subprocess.run([str(exe), "convert", str(DATA / "tetra.obj"), "-o", str(tmp_path / "m.h")],
+                       capture_output=True, text=True, timeout=60)
+    assert r.returncode == 0, r.stderr
+    assert "centred on (0.5, 0.5, 0.5), scaled by 2" in r.stderr  # the fit is reported
+    assert "extern const fxl_mesh_t m_mesh;" in (tmp_path / "m.h").read_text()
+
+
+def test_convert_split_and_no_fit(tmp_path: Path, capsys: pytest.CaptureFixture) -> None:
+    big = write_big_obj(tmp_path / "big.obj", 70_000)
+    assert run_cli("convert", str(big), "-o", str(tmp_path / "big.h")) == 2
+    assert "--split" in capsys.readouterr().err
+    assert not (tmp_path / "big.h").exists()
+    assert run_cli("-q", "convert", str(big), "--split", "-o", str(tmp_path / "big.h")) == 0
+    assert "#define BIG_MESH_COUNT 3u" in (tmp_path / "big.h").read_text()
+    assert run_cli("convert", str(DATA / "tetra.obj"), "--no-fit", "-o", str(tmp_path / "t.h")) == 0
+    assert "{ 65536, 0, 0 }" in (tmp_path / "t.h").read_text()
+
+
+BAD = {
+    "nan.obj": lambda p: p.write_text("v 0 0 0\nv nan 0 0\nv 0 1 0\nf 1 2 3\n"),
+    "oor.obj": lambda p: p.write_text("v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 9\n"),
+    "empty.stl": lambda p: p.write_bytes(b""),
+    "cut.stl": lambda p: p.write_bytes(stl_bytes([((0, 0, 0), (1, 0, 0), (0, 1, 0))] * 3)[:-20]),
+    "big.obj": lambda p: write_big_obj(p, 100_000),
+}
+MESSAGES = {"nan.obj": "non-finite", "oor.obj": "refers to vertex 9", "empty.stl": "empty",
+            "cut.stl": "truncated", "big.obj": "100000 vertices"}
+
+
+@pytest.mark.parametrize("name", sorted(BAD))
+def test_bad_mesh_convert(tmp_path: Path, capsys: pytest.CaptureFixture, name: str) -> None:
+    p = tmp_path / name
+    BAD[name](p)
+    out = tmp_path / "out.h"
+    assert run_cli("convert", str(p), "-o", str(out)) == 2
+    err = capsys.readouterr().err
+    assert f"fixel: error: {p}" in err and MESSAGES[name] in err
+    assert not out.exists()  # nothing written half-way
+
+
+def test_uf2_command(tmp_path: Path) -> None:
+    img = random.Random(2).randbytes(3000)
+    (tmp_path / "fw.bin").write_bytes(img)
+    out = tmp_path / "fw.uf2"
+    assert run_cli("uf2", str(tmp_path / "fw.bin"), "--family", "rp2040", "-o", str(out)) == 0
+    data = out.read_bytes()
+    assert len(data) == 12 * 512
+    dec = uf2.decode(data, 0xE48BFF56)
+    assert dec.base == 0x10000000 and dec.flat()[:3000] == img
+    assert run_cli("uf2", str(tmp_path / "fw.bin"), "--family", "nrf52840", "--base", "0x27000",
+                   "-o", str(out)) == 0
+    assert uf2.decode(out.read_bytes(), 0xADA52840).base == 0x27000
+    assert run_cli("uf2", str(tmp_path / "fw.bin"), "--family", "z80", "-o", str(out)) == 2
+    assert run_cli("uf2", str(tmp_path / "missing.bin"), "-o", str(out)) == 2
+
+
+def test_uf2_info(tmp_path: Path, capsys: pytest.CaptureFixture) -> None:
+    data = uf2.encode(bytes(600), 0x2000, uf2.FAMILIES["samd21"])
+    (tmp_path / "a.uf2").write_bytes(data + data[:512])
+    assert run_cli("uf2", "--info", "--family", "samd21", str(tmp_path / "a.uf2")) == 0
+    out = capsys.readouterr().out
+    assert "0x00002000..0x00002300" in out and "1 repeated" in out
+
+
+@pytest.fixture
+def dfu_device(monkeypatch: pytest.MonkeyPatch) -> DfuModel:
+    import fixel.usbutil
+
+    model = DfuModel(transfer_size=128, poll_ms=2)
+    monkeypatch.setattr(fixel.usbutil, "default_backend", lambda: FakeBackend([model]))
+    return model
+
+
+def test_flash_dfu_command(tmp_path: Path, dfu_device: DfuModel) -> None:
+    img = random.Random(3).randbytes(1000)
+    (tmp_path / "fw.bin").write_bytes(img)
+    assert run_cli("flash", "--dfu", "0483:df11", str(tmp_path / "fw.bin")) == 0
+    assert bytes(dfu_device.memory) == img
+
+
+def test_flash_dfu_failures(tmp_path: Path, dfu_device: DfuModel, capsys: pytest.CaptureFixture) -> None:
+    (tmp_path / "fw.bin").write_bytes(bytes(500))
+    assert run_cli("flash", "--dfu", "1234:5678", str(tmp_path / "fw.bin")) == 3
+    assert "no USB device 1234:5678" in capsys.readouterr().err
+    dfu_device.fail_block = 1
+    assert run_cli("flash", "--dfu", "0483:df11", str(tmp_path / "fw.bin")) == 4
+    assert "errWRITE" in capsys.readouterr().err
+    dfu_device.fail_block, dfu_device.corrupt_upload = None, True
+    assert run_cli("flash", "--dfu", "0483:df11", str(tmp_path / "fw.bin")) == 5
+    assert "read back differs" in capsys.readouterr().err
+    assert run_cli("flash", "--dfu", "0483", str(tmp_path / "fw.bin")) == 2
+
+
+def test_ports_command(capsys: pytest.CaptureFixture) -> None:
+    assert run_cli("ports", "--all") == 0
