@@ -138,3 +138,61 @@ ifeq ($(FXL_APP_LOOP_READY),1)
 $(foreach b,$(FXL_BOARDS),$(eval $(call fxl_arm_board,$(word 1,$(subst @, ,$(b))),$(word 2,$(subst @, ,$(b))),$(FXL_BOARD_SRCS_$(word 1,$(subst @, ,$(b)))),$(FXL_BOARD_LD_$(word 1,$(subst @, ,$(b)))),$(FXL_BOARD_INC_$(word 1,$(subst @, ,$(b)))))))
 HOST_TEST_DEPS += $(BOARD_ELFS)
 endif
+
+# ------------------------------------------------------------------ make size
+# Renderer configurations for Cortex-M0 at -Os (the compile-time switches of fixel_config.h),
+# each linked into tests/emu/size_probe.c with --gc-sections:
+#   minimal  flat-shaded MONO1, no depth
+#   typical  Gouraud, 16-bit depth, RGB565
+#   full     typical + textures and lighting
+#   gray4    typical's switches with GRAY4 instead of RGB565: the RAM goal's 128x64 GRAY4
+#            target in 8-row bands with 16-bit depth and 256 post-transform vertices
+# and, to show that a disabled feature costs no code, the render library with one feature
+# switched on over typical / minimal (tex, lit, depth).
+SIZE_FMT_OFF := -DFXL_ENABLE_RGB565=0 -DFXL_ENABLE_RGB888=0 -DFXL_ENABLE_GRAY8=0 \
+                -DFXL_ENABLE_GRAY4=0 -DFXL_ENABLE_MONO1=0
+SIZE_CFG_minimal := -DFXL_DEPTH_BITS=0 -DFXL_TEXTURE=0 -DFXL_LIGHTING=0 $(SIZE_FMT_OFF) \
+                    -UFXL_ENABLE_MONO1 -DFXL_ENABLE_MONO1=1
+SIZE_CFG_typical := -DFXL_DEPTH_BITS=16 -DFXL_TEXTURE=0 -DFXL_LIGHTING=0 $(SIZE_FMT_OFF) \
+                    -UFXL_ENABLE_RGB565 -DFXL_ENABLE_RGB565=1
+SIZE_CFG_full    := -DFXL_DEPTH_BITS=16 -DFXL_TEXTURE=1 -DFXL_LIGHTING=1 $(SIZE_FMT_OFF) \
+                    -UFXL_ENABLE_RGB565 -DFXL_ENABLE_RGB565=1
+SIZE_CFG_gray4   := -DFXL_DEPTH_BITS=16 -DFXL_TEXTURE=0 -DFXL_LIGHTING=0 $(SIZE_FMT_OFF) \
+                    -UFXL_ENABLE_GRAY4 -DFXL_ENABLE_GRAY4=1
+SIZE_CFG_typical+tex   := $(SIZE_CFG_typical) -UFXL_TEXTURE -DFXL_TEXTURE=1
+SIZE_CFG_typical+lit   := $(SIZE_CFG_typical) -UFXL_LIGHTING -DFXL_LIGHTING=1
+SIZE_CFG_minimal+depth := $(SIZE_CFG_minimal) -UFXL_DEPTH_BITS -DFXL_DEPTH_BITS=16
+SIZE_PROBE_minimal := -DSIZE_FMT=5 -DSIZE_DEPTH=0 -DSIZE_SHADE=0 -DSIZE_TEXTURE=0
+SIZE_PROBE_typical := -DSIZE_FMT=1 -DSIZE_DEPTH=1 -DSIZE_SHADE=1 -DSIZE_TEXTURE=0
+SIZE_PROBE_full    := -DSIZE_FMT=1 -DSIZE_DEPTH=1 -DSIZE_SHADE=2 -DSIZE_TEXTURE=1
+SIZE_PROBE_gray4   := -DSIZE_FMT=4 -DSIZE_DEPTH=1 -DSIZE_SHADE=1 -DSIZE_TEXTURE=0
+SIZE_CONFIGS  := minimal typical full gray4
+SIZE_FEATURES := typical+tex typical+lit minimal+depth
+
+$(foreach c,$(SIZE_CONFIGS) $(SIZE_FEATURES),\
+  $(eval $(call fxl_arm_variant,m0-os-$(c),$(ARM_CPUFLAGS_m0) -Os $(SIZE_CFG_$(c)))))
+
+define fxl_size_probe
+$(BUILD)/arm/m0-os-$(1)/size_probe.elf: $(BUILD)/arm/m0-os-$(1)/obj/tests/emu/size_probe.o \
+    $(call fxl_arm_objs,m0-os-$(1),$(BOARD_COMMON_SRCS)) $(call fxl_arm_libs,m0-os-$(1),render core) \
+    firmware/boards/lm3s6965evb/lm3s6965evb.ld
+	$$(ARM_CC) $$(ARM_VFLAGS_m0-os-$(1)) -nostartfiles -Lfirmware/boards/common \
+	  -Tfirmware/boards/lm3s6965evb/lm3s6965evb.ld $(ARM_LDFLAGS) -Wl,-Map=$$(@:.elf=.map) \
+	  $$(filter %.o,$$^) -Wl,--start-group $$(filter %.a,$$^) -lc -lgcc -Wl,--end-group -o $$@
+$(BUILD)/arm/m0-os-$(1)/obj/tests/emu/size_probe.o: ARM_EXTRA_CFLAGS += $(SIZE_PROBE_$(1))
+endef
+$(foreach c,$(SIZE_CONFIGS),$(eval $(call fxl_size_probe,$(c))))
+SIZE_PROBES := $(foreach c,$(SIZE_CONFIGS),$(BUILD)/arm/m0-os-$(c)/size_probe.elf)
+SIZE_LIBS := $(foreach c,$(SIZE_CONFIGS) $(SIZE_FEATURES),$(call fxl_arm_libs,m0-os-$(c),render))
+SIZE_ARGS = --size $(ARM_SIZE) --nm $(ARM_NM) --build $(BUILD) \
+  --configs $(SIZE_CONFIGS) --features $(SIZE_FEATURES)
+
+.PHONY: size-report
+SIZE_TARGETS += size-report
+size-report: $(SIZE_PROBES) $(SIZE_LIBS) fw-boards
+	@$(PYTHON) tests/emu/size_report.py $(SIZE_ARGS) --boards $(BOARD_ELFS) --json $(BUILD)/size/size.json
+
+# The goals for Cortex-M0 at -Os, checked in `make test`.
+TEST_TARGETS += test-fw-size
+test-fw-size: $(SIZE_PROBES) $(SIZE_LIBS)
+	@$(SUITE) test-fw-size -- $(PYTHON) tests/emu/size_report.py $(SIZE_ARGS) --check
