@@ -9,7 +9,7 @@
  * one frame, clears and flush callback included (the callback only counts bytes unless
  * --ppm asks for the image).
  *
- * Options: --scene NAME --size WxH --format rgb565|rgb888 --band ROWS --persp exact|subdiv|affine
+ * Options: --list (scene names) --scene NAME --size WxH --format rgb565|rgb888 --band ROWS --persp exact|subdiv|affine
  *   --cull none|back|front --shade flat|gouraud|lit --depth 0|1 --texture 0 --move --float
  *   --warm N --wall N (repeat the measured frame N times, print the median ns) --ppm FILE
  *   --verts FILE (screen positions: renderer and exact double projection, one vertex a line)
@@ -145,6 +145,11 @@ int main(int argc, char **argv)
     for (i = 1; i < argc; i++) {
         const char *a = argv[i], *v = i + 1 < argc ? argv[i + 1] : NULL;
         int takes = 1;
+        if (strcmp(a, "--list") == 0) {
+            for (i = 0; i < bench_scene_count; i++)
+                printf("%s\n", bench_scene_names[i]);
+            return 0;
+        }
         if (strcmp(a, "--move") == 0) { opts[BO_MOVE] = 1; takes = 0; }
         else if (strcmp(a, "--float") == 0) { opts[BO_FLOAT] = 1; takes = 0; }
         else if (!v) { fprintf(stderr, "render_bench: %s needs a value\n", a); return 2; }
@@ -222,12 +227,13 @@ int main(int argc, char **argv)
                "\"tris_culled_frustum\": %u, \"tris_clipped\": %u, \"tris_dropped\": %u, "
                "\"tris_binned\": %u, \"tris_drawn\": %u, \"pixels_tested\": %u, \"pixels_written\": %u, "
                "\"pixels_cleared\": %u, \"bytes_flushed\": %u, \"flush_calls\": %u, \"bands\": %u, "
-               "\"dirty_count\": %u}",
+               "\"dirty_count\": %u}, \"checksum\": %u",
                st->objects_drawn, st->objects_culled, st->vertices_transformed, st->tris_in,
                st->tris_culled_backface, st->tris_culled_zero_area, st->tris_culled_frustum,
                st->tris_clipped, st->tris_dropped, st->tris_binned, st->tris_drawn,
                st->pixels_tested, st->pixels_written, st->pixels_cleared, st->bytes_flushed,
-               st->flush_calls, st->bands, (unsigned)bench_renderer()->dirty_count);
+               st->flush_calls, st->bands, (unsigned)bench_renderer()->dirty_count,
+               (unsigned)bench_checksum());
     printf("}\n");
     free(times);
     return rc == 0 ? 0 : 1;

@@ -10,14 +10,19 @@
  * is entered. */
 #include "../bench_common.h"
 
+#include <string.h>
+
 int32_t bench_args[BO_COUNT] = { 0, 320, 240, FXL_FMT_RGB565_BE, 0, -1, -1, -1, -1, -1, 0, 0,
                                  0, 0, 0, 0 };
 volatile uint32_t bench_ticks;
 volatile int32_t bench_profile;
+/* The last frame's fxl_stats_t (all of its fields are uint32_t), copied after each frame. */
+uint32_t bench_stats[sizeof(fxl_stats_t) / 4];
 
 int arm_setup(void);
 int arm_frame(int n);
 uint32_t arm_checksum(void);
+void arm_invalidate(void);
 uint32_t arm_clock(void *user);
 
 uint32_t arm_clock(void *user)
@@ -36,7 +41,14 @@ int arm_setup(void)
 
 int arm_frame(int n)
 {
-    return bench_frame(n);
+    int rc = bench_frame(n);
+    memcpy(bench_stats, &bench_renderer()->stats, sizeof bench_stats);
+    return rc;
+}
+
+void arm_invalidate(void)
+{
+    bench_invalidate();
 }
 
 uint32_t arm_checksum(void)

@@ -2,7 +2,8 @@
  * bss in one 16 MB region, no startup code. mcount.py loads the segments, zeroes bss and calls
  * functions directly, so no vector table or C runtime initialisation is needed. */
 MEMORY { RAM (rwx) : ORIGIN = 0x10000000, LENGTH = 16M }
-ENTRY(bench_setup)
+ENTRY(arm_setup)
+EXTERN(arm_frame arm_checksum arm_invalidate arm_clock bench_args bench_ticks bench_profile bench_stats)
 SECTIONS
 {
     .text : { *(.text .text.*) *(.rodata .rodata.*) . = ALIGN(8); } > RAM

@@ -1,0 +1,23 @@
+# The renderer benchmarks (tests/bench/run_bench.py) and the report that merges every
+# benchmark's results (tests/bench/report.py):
+#   make bench          every BENCH_TARGETS entry, then the report:
+#                       tests/bench/results.json, tests/bench/RESULTS.md, tests/bench/*.png
+#   make bench-render   only the renderer part: tests/bench/render_results.json
+#   make bench-report   only the report, from the results files already there
+# The renderer part builds its own configurations into build/bench/ (host: cc -O2; Cortex-M:
+# arm-none-eabi-gcc -O2, counted under unicorn), runs callgrind on fxl_render_frame and
+# compares images against the double reference. BENCH_JOBS sets its parallelism.
+BENCH_JOBS ?= 2
+
+.PHONY: bench-render bench-report
+BENCH_TARGETS += bench-render
+bench-render: $(VENV_STAMP)
+	nice $(VPY) tests/bench/run_bench.py --out tests/bench/render_results.json --jobs $(BENCH_JOBS)
+
+# `bench` (Makefile) has every BENCH_TARGETS entry as a prerequisite; this recipe runs after
+# all of them, so the report sees every results file of this run.
+bench:
+	$(VPY) tests/bench/report.py
+
+bench-report: $(VENV_STAMP)
+	$(VPY) tests/bench/report.py

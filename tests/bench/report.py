@@ -1,0 +1,478 @@
+#!/usr/bin/env python3
+"""Merges every benchmark's results into tests/bench/results.json and writes
+tests/bench/RESULTS.md with the tables and tests/bench/*.png plots (matplotlib).
+
+    report.py [--dir tests/bench]
+
+Inputs (each optional; a missing one is named in RESULTS.md):
+  tests/bench/render_results.json   renderer (run_bench.py)
+  tests/bench/math_results.json     math micro-benchmark (bench_math.py)
+  tests/bench/link_results.json     link throughput (bench_link.py)
+  tests/bench/anim_results.json     skinning and picking
+  build/stress/stress.json          numerical stress tests (stability summary)
+"""
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+import time
+from pathlib import Path
+from typing import Any, Optional
+
+ROOT = Path(__file__).resolve().parents[2]
+
+M0_HZ = 48e6
+M4_HZ = 168e6
+SPI_HZ = 62.5e6
+
+
+def load(p: Path) -> Optional[Any]:
+    try:
+        return json.loads(p.read_text())
+    except (OSError, ValueError):
+        return None
+
+
+def mi(n: Optional[float]) -> str:
+    """Instructions in millions, 3 significant digits."""
+    if n is None:
+        return "-"
+    return f"{n / 1e6:.3g} M"
+
+
+def num(v: Any, nd: int = 2) -> str:
+    if v is None:
+        return "-"
+    if isinstance(v, bool):
+        return "yes" if v else "no"
+    if isinstance(v, int):
+        return f"{v:,}"
+    if isinstance(v, float):
+        return f"{v:.{nd}f}"
+    return str(v)
+
+
+def pf(ok: Optional[bool]) -> str:
+    return "-" if ok is None else ("**pass**" if ok else "**FAIL**")
+
+
+def table(head: list[str], rows: list[list[Any]], align: Optional[str] = None) -> str:
+    al = align or ("l" + "r" * (len(head) - 1))
+    sep = ["---:" if a == "r" else "---" for a in al]
+    out = ["| " + " | ".join(head) + " |", "| " + " | ".join(sep) + " |"]
+    for r in rows:
+        out.append("| " + " | ".join(str(c) for c in r) + " |")
+    return "\n".join(out)
+
+
+def xfer_ms(w: int, h: int, bpp: int = 16, hz: float = SPI_HZ) -> float:
+    return w * h * bpp / hz * 1e3
+
+
+def pareto(points: list[tuple[float, float]]) -> list[int]:
+    """Indices of points not dominated (lower cost and lower error both better)."""
+    front = []
+    for i, (c, e) in enumerate(points):
+        dom = any((c2 <= c and e2 <= e) and (c2 < c or e2 < e) for j, (c2, e2) in enumerate(points) if j != i)
+        if not dom:
+            front.append(i)
+    return front
+
+
+class Report:
+    def __init__(self, d: Path) -> None:
+        self.dir = d
+        self.md: list[str] = []
+        self.plots: list[str] = []
+        self.render = load(d / "render_results.json")
+        self.math = load(d / "math_results.json")
+        self.link = load(d / "link_results.json")
+        self.anim = load(d / "anim_results.json")
+        self.stress = load(ROOT / "build" / "stress" / "stress.json")
+        self.headline: list[list[Any]] = []
+        self.default_front: dict[str, Any] = {}
+
+    def h(self, s: str) -> None:
+        self.md.append(s)
+
+    # ------------------------------------------------------------------ renderer parts
+    def method(self) -> None:
+        m = (self.render or {}).get("meta", {})
+        self.h("## How it was measured\n")
+        self.h(f"- Commit `{m.get('commit', '?')}`{' (with uncommitted changes)' if m.get('tree_dirty') else ''}, "
+               f"{m.get('date_utc', '?')}, on {m.get('machine', {}).get('cpu', '?')} "
+               f"({m.get('machine', {}).get('cores', '?')} cores, {m.get('machine', {}).get('system', '?')}).")
+        self.h(f"- Host: `{m.get('host_cc', '?')}`, flags `{m.get('host_cflags', '?')}`; "
+               f"`{m.get('valgrind', '?')}`.")
+        self.h(f"- Cortex-M: `{m.get('arm_cc', '?')}`, flags `{m.get('arm_cflags', '?')}` plus per core: "
+               + "; ".join(f"{k} `{v}`" for k, v in m.get("arm_cpu_flags", {}).items())
+               + f"; counted with unicorn {m.get('unicorn', '?')} (tests/emu/ucount.py).")
+        self.h(f"- Default configuration: " + ", ".join(f"`{k}={v}`" for k, v in m.get("default_knobs", {}).items())
+               + ", perspective exact, RGB565 (big-endian, as sent to SPI panels), one full-height band.")
+        self.h("- **Host instructions per frame**: callgrind on the frame function "
+               f"`{m.get('frame_function', 'fxl_render_frame')}` (the float baseline: `fxf_render_frame`), "
+               "with counts zeroed just before the measured frame, so the total is exactly one frame: "
+               "clears, all stages and the flush callback (which only counts bytes). To reproduce a row:\n\n"
+               "  ```sh\n  make bench-render   # builds build/bench/host/<config>/render_bench\n"
+               "  valgrind --tool=callgrind --toggle-collect=fxl_render_frame \\\n"
+               "      build/bench/host/d16-r0-sp4-t8/render_bench --scene large12 --size 320x240\n  ```\n")
+        self.h("- **Wall time**: the same program natively (`--wall 15`), median of the frames; the machine "
+               "is shared, so wall times are indicative only.")
+        self.h("- **Cortex-M0/M3/M4 instructions per frame**: exact counts under unicorn of one `arm_frame()` "
+               "call of `build/bench/arm/<cpu>/<config>/bench.elf` (`tests/bench/arm/`), callees and libgcc "
+               "helpers included; the image is checked to be the same as on the host (checksum). "
+               "Instructions, not cycles: on a Cortex-M0 loads and stores take 2 cycles and taken branches 3.")
+        self.h("- **Error**: the frame rendered as RGB888 against the double-precision reference rasterizer "
+               "of `tests/ref/` (GL conventions): PSNR over the whole frame; mismatch = covered pixels "
+               "differing by more than 2 levels in a channel, raw and after allowing 1-pixel edge shifts "
+               "(a pixel is excused when a reference pixel within 1 px matches it); vertex error = distance "
+               "between the renderer's screen positions and the exact double projection of the same "
+               "Q16.16 inputs (in px).")
+        notes = (self.render or {}).get("notes", [])
+        if notes:
+            self.h("\nNotes from this run:\n")
+            for n in notes:
+                self.h(f"- {n}")
+        self.h("")
+
+    def scenes(self) -> None:
+        rows = (self.render or {}).get("scenes")
+        if not rows:
+            self.h("## Scenes\n\nNot measured in this run.\n")
+            return
+        self.h("## Scenes at 128x64, 240x240 and 320x240 (default configuration)\n")
+        self.h(table(["scene", "size", "host instr/frame", "wall ms", "pixels written", "vertex err max px",
+                      "vertex err mean px", "mismatch %", "mismatch % (edges allowed)", "PSNR dB"],
+                     [[r["scene"], f"{r['w']}x{r['h']}", mi(r["host_instr"]), num(r.get("wall_ms"), 3),
+                       num((r.get("stats") or {}).get("pixels_written")),
+                       num(r.get("vert_err_max_px"), 4), num(r.get("vert_err_mean_px"), 4),
+                       num(r.get("mismatch_pct"), 3), num(r.get("mismatch_edge_pct"), 3), num(r.get("psnr_db"), 1)]
+                      for r in rows]))
+        self.h("")
+
+    def goals(self) -> None:
+        g = (self.render or {}).get("goals")
+        if not g:
+            return
+        self.h("## Speed goals (host instructions per frame, 320x240, depth + Gouraud, clears included)\n")
+        self.h(table(["goal", "limit", "peer", "Fixel", "result"],
+                     [[x["goal"], mi(x["limit"]), mi(x["peer"]), mi(x["host_instr"]), pf(x["pass"])] for x in g]))
+        self.h("")
+        for x in g:
+            self.headline.append([x["goal"], f"<= {mi(x['limit'])} host instr (peer {mi(x['peer'])})",
+                                  mi(x["host_instr"]), pf(x["pass"])])
+
+    def grid(self) -> None:
+        rows = (self.render or {}).get("grid")
+        if not rows:
+            self.h("## Run time against error\n\nNot measured in this run.\n")
+            return
+        import matplotlib
+        matplotlib.use("Agg")
+        import matplotlib.pyplot as plt
+        self.h("## Run time against error\n")
+        self.h("Every scene at 320x240 with subpixel bits 0/2/4/6/8 x depth 16/32 x perspective exact/span-16/affine, "
+               "plus the sin/cos table at 6 and 10 bits and the Newton-Raphson reciprocal (each from the default). "
+               "Cortex-M counts are for the points that change one knob from the default. "
+               "`*` marks the default; `F` marks points on the Pareto front of host instructions against "
+               "the error measure of the plot.\n")
+        has_img = any(r.get("psnr_db") is not None for r in rows)
+        err_key = "mismatch_edge_pct" if has_img else "vert_err_mean_px"
+        err_name = "mismatch % (edges allowed)" if has_img else "mean vertex error (px)"
+        scenes = sorted({r["scene"] for r in rows})
+        for s in scenes:
+            rs = [r for r in rows if r["scene"] == s]
+            pts = [(r["host_instr"], r.get(err_key) or 0.0) for r in rs]
+            front = set(pareto(pts))
+            # With image error, also the vertex error: a point is on the front if it is on either.
+            if has_img:
+                front2 = set(pareto([(r["host_instr"], r.get("vert_err_mean_px") or 0.0) for r in rs]))
+            else:
+                front2 = set()
+            d = [i for i, r in enumerate(rs) if r.get("default")]
+            on = bool(d) and (d[0] in front or d[0] in front2)
+            self.default_front[s] = {"on_front": on, "error": err_name}
+            fig, ax = plt.subplots(figsize=(6.4, 4.2))
+            for i, r in enumerate(rs):
+                c = {"exact": "tab:blue", "span-16": "tab:orange", "affine": "tab:green"}[r["persp"]]
+                mk = "o" if r["knobs"].get("FXL_DEPTH_BITS") == 16 else "s"
+                ax.scatter(r["host_instr"] / 1e6, pts[i][1], c=c, marker=mk, s=28 if i not in front else 48,
+                           edgecolors="k" if i in front else "none")
+                if r.get("default"):
+                    ax.annotate("default", (r["host_instr"] / 1e6, pts[i][1]), textcoords="offset points",
+                                xytext=(6, 6), fontsize=8)
+            fr = sorted(front, key=lambda i: pts[i][0])
+            ax.plot([pts[i][0] / 1e6 for i in fr], [pts[i][1] for i in fr], "k--", lw=0.8)
+            ax.set_xlabel("host instructions per frame (M, callgrind)")
+            ax.set_ylabel(err_name)
+            ax.set_title(f"{s} at 320x240: blue exact, orange span-16, green affine; o depth16, s depth32",
+                         fontsize=8)
+            fig.tight_layout()
+            name = f"pareto_{s}.png"
+            fig.savefig(self.dir / name, dpi=110)
+            plt.close(fig)
+            self.plots.append(name)
+            self.h(f"### {s}\n\n![{s}]({name})\n")
+            self.h(f"Default on the Pareto front: **{'yes' if on else 'no'}**.\n")
+            rs_sorted = sorted(range(len(rs)), key=lambda i: rs[i]["host_instr"])
+            self.h(table(["subpixel", "depth", "persp", "trig bits", "recip", "host instr", "M0 instr", "M3 instr",
+                          "vertex err mean px", "vertex err max px", "mismatch %", "mismatch % (edges)", "PSNR dB", ""],
+                         [[rs[i]["knobs"]["FXL_SUBPIXEL_BITS"], rs[i]["knobs"]["FXL_DEPTH_BITS"], rs[i]["persp"],
+                           rs[i]["knobs"]["FXL_TRIG_TABLE_BITS"], ["exact", "NR"][rs[i]["knobs"]["FXL_RECIP_METHOD"]],
+                           mi(rs[i]["host_instr"]), mi(rs[i].get("m0_instr")), mi(rs[i].get("m3_instr")),
+                           num(rs[i].get("vert_err_mean_px"), 4), num(rs[i].get("vert_err_max_px"), 4),
+                           num(rs[i].get("mismatch_pct"), 3), num(rs[i].get("mismatch_edge_pct"), 3),
+                           num(rs[i].get("psnr_db"), 1),
+                           ("*" if rs[i].get("default") else "") + ("F" if (i in front or i in front2) else "")]
+                          for i in rs_sorted]))
+            self.h("")
+        allon = all(v["on_front"] for v in self.default_front.values())
+        self.headline.append(["default configuration on the Pareto front (instructions vs error)",
+                              "every grid scene", ", ".join(f"{k}: {'yes' if v['on_front'] else 'no'}"
+                                                            for k, v in self.default_front.items()),
+                              pf(allon)])
+
+    def floats(self) -> None:
+        rows = (self.render or {}).get("float")
+        if not rows:
+            return
+        self.h("## Fixed point against float\n")
+        self.h("The float baseline is **not** Fixel built with float: it is a float implementation of the "
+               "same pipeline stages in `tests/bench/float/` (vertex transform with per-vertex diffuse "
+               "lighting, near-plane clipping, perspective division, viewport, backface culling, scanline "
+               "setup with the top-left rule, perspective-correct Gouraud spans with a 16-bit depth buffer "
+               "into RGB565; no bands, dirty rectangles or textures), timed with `fxf_render_frame`. "
+               "Soft-float on the Cortex-M0 (`-mfloat-abi=soft`, libgcc helpers), the FPU on the Cortex-M4F "
+               "(`-mfpu=fpv4-sp-d16 -mfloat-abi=hard`); Fixel on the M4 is the same fixed-point code "
+               "(it uses no float). 240x240, default configuration.\n")
+        self.h(table(["scene", "host fixed", "host float", "M0 fixed", "M0 soft-float", "M0 float/fixed",
+                      "M4 fixed", "M4F float", "M4F float/fixed", "wall fixed ms", "wall float ms"],
+                     [[r["scene"], mi(r["host_fixed"]), mi(r["host_float"]), mi(r["m0_fixed"]), mi(r["m0_float"]),
+                       f"{r['m0_float'] / r['m0_fixed']:.2f}x", mi(r["m4_fixed"]), mi(r["m4f_float"]),
+                       f"{r['m4f_float'] / r['m4_fixed']:.2f}x", num(r["wall_fixed_ms"], 3), num(r["wall_float_ms"], 3)]
+                      for r in rows]))
+        self.h("")
+        ratios = [r["m0_float"] / r["m0_fixed"] for r in rows]
+        self.headline.append(["Cortex-M0: soft-float baseline / Fixel instructions", ", ".join(r["scene"] for r in rows),
+                              ", ".join(f"{x:.1f}x" for x in ratios), "-"])
+
+    def features(self) -> None:
+        rows = (self.render or {}).get("features")
+        if not rows:
+            return
+        self.h("## Per-feature cost\n")
+        self.h("`build` rows: the default build with the feature compiled in but unused by the scene, against a "
+               "build with the switch at 0; the goal is < 1% (host and Cortex-M0). `runtime` rows: the cost of "
+               "using the feature (on minus off, relative to off). 320x240.\n")
+        self.h(table(["feature", "kind", "scene", "what", "host on", "host off", "host %", "M0 on", "M0 off", "M0 %", "< 1%"],
+                     [[r["feature"], r["kind"], r["scene"], r["note"], mi(r["host_on"]), mi(r["host_off"]),
+                       f"{r['host_pct']:+.2f}", mi(r["m0_on"]), mi(r["m0_off"]), f"{r['m0_pct']:+.2f}", pf(r["pass"])]
+                      for r in rows]))
+        self.h("")
+        b = [r for r in rows if r["kind"] == "build"]
+        if b:
+            self.headline.append(["disabled feature costs < 1% against a build without it",
+                                  ", ".join(r["feature"].split(" (")[0] for r in b),
+                                  "max " + f"{max(max(abs(r['host_pct']), abs(r['m0_pct'])) for r in b):.2f}%",
+                                  pf(all(r["pass"] for r in b))])
+
+    def dirty(self) -> None:
+        d = (self.render or {}).get("dirty")
+        if not d:
+            return
+        self.h("## Small moving object over a static 320x240 background (dirty rectangles)\n")
+        self.h("Scene `move`: a small cube moving a few pixels per frame over the cleared background. "
+               "The frame (second frame, the cube moved) against a full redraw of the same scene "
+               "(`fxl_renderer_invalidate`). Bytes are what the flush callback received.\n")
+        self.h(table(["measure", "moving frame", "full redraw", "ratio", "goal", "result"],
+                     [["host instructions", mi(d["host_frame"]), mi(d["host_full"]), f"{d['cost_pct']:.2f}%", "<= 10%",
+                       pf(d["cost_pct"] <= 10)],
+                      ["Cortex-M0 instructions", mi(d["m0_frame"]), mi(d["m0_full"]), f"{d['m0_cost_pct']:.2f}%", "<= 10%",
+                       pf(d["m0_cost_pct"] <= 10)],
+                      ["bytes flushed", num(d["bytes_frame"]), num(d["bytes_full"]), f"{d['bytes_pct']:.2f}%", "<= 10%",
+                       pf(d["bytes_pct"] <= 10)]]))
+        self.h("")
+        self.headline.append(["small moving object, 320x240: frame cost and bytes vs full redraw", "<= 10% each",
+                              f"{d['cost_pct']:.1f}% host, {d['m0_cost_pct']:.1f}% M0, {d['bytes_pct']:.1f}% bytes",
+                              pf(d["pass"])])
+
+    def bands(self) -> None:
+        rows = (self.render or {}).get("bands")
+        if not rows:
+            return
+        self.h("## Bands\n")
+        self.h("Band heights 1, 8, 16, 32 rows against one full-height band (320x240); goal: 8-row bands add <= 15%.\n")
+        self.h(table(["scene", "band rows", "host instr", "host +%", "M0 instr", "M0 +%"],
+                     [[r["scene"], r["band"], mi(r["host_instr"]), f"{r['host_pct']:+.1f}", mi(r["m0_instr"]),
+                       f"{r['m0_pct']:+.1f}"] for r in rows]))
+        self.h("")
+        b8 = [r for r in rows if r["band"] == 8]
+        if b8:
+            worst = max(max(r["host_pct"], r["m0_pct"]) for r in b8)
+            self.headline.append(["8-row bands against the full frame", "<= +15%", f"{worst:+.1f}% (worst)",
+                                  pf(worst <= 15)])
+
+    def fps(self) -> None:
+        rows = (self.render or {}).get("fps")
+        if not rows:
+            return
+        xm = xfer_ms(240, 240)
+        self.h("## Frames per second on real chips (estimate)\n")
+        self.h(f"From exact instruction counts at 240x240, assuming one instruction per cycle (an upper bound: "
+               f"loads, stores and taken branches take more on a Cortex-M0). Panel transfer: 240x240 RGB565 at "
+               f"62.5 MHz SPI = {xm:.1f} ms per full frame ({1e3 / xm:.0f} FPS at most). "
+               "'serial' adds the transfer to the render time; 'overlapped' assumes DMA sends one band "
+               "while the next is drawn (FPS = min of the two rates).\n")
+        out = []
+        for r in rows:
+            t0 = r["m0_instr"] / M0_HZ * 1e3
+            t4 = r["m4_instr"] / M4_HZ * 1e3
+            out.append([r["scene"], mi(r["m0_instr"]), f"{t0:.1f}", f"{1e3 / t0:.1f}", f"{1e3 / (t0 + xm):.1f}",
+                        f"{min(1e3 / t0, 1e3 / xm):.1f}",
+                        mi(r["m4_instr"]), f"{t4:.2f}", f"{1e3 / t4:.1f}", f"{1e3 / (t4 + xm):.1f}",
+                        f"{min(1e3 / t4, 1e3 / xm):.1f}"])
+        self.h(table(["scene", "M0 instr", "M0 48 MHz ms", "FPS", "FPS serial", "FPS overlapped",
+                      "M4 instr", "M4 168 MHz ms", "FPS", "FPS serial", "FPS overlapped"], out))
+        self.h("")
+
+    def goal1000(self) -> None:
+        g = (self.render or {}).get("goal1000")
+        if not g:
+            return
+        self.h("## Goal: a lit, Gouraud-shaded, depth-tested 1,000-triangle scene at 240x240 in <= 1.6 M Cortex-M0 instructions\n")
+        self.h(f"Scene `lit1000` (four overlapping spheres of 250 triangles, one directional light plus ambient, "
+               f"back-face culling): **{mi(g['m0_instr'])}** Cortex-M0 instructions per frame, "
+               f"{pf(g['pass'])} ({g['m0_instr'] / g['limit'] * 100:.0f}% of the budget; "
+               f"{M0_HZ / g['m0_instr']:.1f} FPS at 48 MHz and 1 instruction per cycle). Cortex-M3: {mi(g['m3_instr'])}.\n")
+        st = g["m0_stages"]
+        tot = sum(st.values()) or 1
+        names = {"time_transform": "object culling, vertex transform, lighting",
+                 "time_setup": "clipping, triangle culling, binning",
+                 "time_raster": "clears and spans", "time_flush": "flush callback"}
+        self.h("Per stage (the renderer's stage clock fed with the exact instruction count):\n")
+        self.h(table(["stage", "what", "M0 instr", "share", "M3 instr"],
+                     [[k.replace("time_", ""), names[k], mi(v), f"{100.0 * v / tot:.0f}%", mi(g["m3_stages"][k])]
+                      for k, v in st.items()]))
+        s = g.get("stats", {})
+        self.h(f"\nWork: {num(s.get('vertices_transformed'))} vertices, {num(s.get('tris_in'))} triangles in, "
+               f"{num(s.get('tris_culled_backface'))} back faces culled, {num(s.get('tris_binned'))} binned, "
+               f"{num(s.get('pixels_tested'))} pixels tested, {num(s.get('pixels_written'))} written, "
+               f"{num(s.get('pixels_cleared'))} cleared.\n")
+        prof = g.get("host_profile", {}).get("functions", {})
+        if prof:
+            self.h("Host profile (callgrind, exclusive instructions per function, top 15):\n")
+            self.h(table(["function", "host instr"], [[f"`{k}`", num(v)] for k, v in prof.items()]))
+            self.h("")
+        self.headline.append(["lit Gouraud depth-tested 1,000 triangles at 240x240 on Cortex-M0", "<= 1.6 M instr",
+                              mi(g["m0_instr"]), pf(g["pass"])])
+
+    def same(self) -> None:
+        s = (self.render or {}).get("arm_matches_host")
+        if s:
+            self.h(f"Cortex-M images equal the host image (lit1000, 240x240, checksum of the colour buffer): "
+                   f"**{'yes' if s['same'] else 'NO'}**.\n")
+
+    # ------------------------------------------------------------------ other benchmarks
+    def math_part(self) -> None:
+        self.h("## Math micro-benchmark\n")
+        if not self.math:
+            self.h("`tests/bench/math_results.json` is missing.\n")
+            return
+        self.h("From `tests/bench/math_results.json` (tests/bench/bench_math.py; details in [MATH.md](MATH.md)); "
+               f"{self.math.get('method', '')}. Mean instructions per call at -O2.\n")
+        res = self.math.get("results", {})
+        ops = sorted({op for v in res.values() for op in v})
+        cols = [v for v in ("m0-o2", "m3-o2") if v in res]
+        rows = []
+        for op in ops:
+            row = [op]
+            for v in cols:
+                e = res[v].get(op, {})
+                row += [num(e.get("q16", {}).get("mean"), 1), num(e.get("float", {}).get("mean"), 1)]
+            rows.append(row)
+        head = ["operation"] + [f"{v} {k}" for v in cols for k in ("Q16.16", "soft-float")]
+        self.h(table(head, rows))
+        self.h("")
+
+    def generic(self, title: str, data: Optional[Any], src: str) -> None:
+        self.h(f"## {title}\n")
+        if data is None:
+            self.h(f"`{src}` is missing: not measured in this run.\n")
+            return
+        self.h(f"From `{src}`.\n")
+        rows: list[list[Any]] = []
+
+        def walk(o: Any, path: str) -> None:
+            if len(rows) >= 60:
+                return
+            if isinstance(o, dict):
+                for k, v in o.items():
+                    walk(v, f"{path}.{k}" if path else str(k))
+            elif isinstance(o, list):
+                if o and all(not isinstance(x, (dict, list)) for x in o) and len(o) <= 8:
+                    rows.append([path, ", ".join(num(x, 4) for x in o)])
+                else:
+                    for i, v in enumerate(o[:20]):
+                        walk(v, f"{path}[{i}]")
+            else:
+                rows.append([path, num(o, 4)])
+        walk(data, "")
+        self.h(table(["measure", "value"], rows, "ll"))
+        self.h("")
+
+    # ------------------------------------------------------------------ output
+    def write(self) -> None:
+        body = self.md
+        self.md = []
+        self.h("# Fixel benchmark results\n")
+        self.h("Generated by `make bench` (tests/bench/report.py) from the results files; all figures are "
+               "also in [results.json](results.json). How each table was measured is in "
+               "[How it was measured](#how-it-was-measured).\n")
+        self.h("## Headline\n")
+        self.h(table(["measure", "goal", "Fixel", "result"], self.headline, "llll"))
+        self.h("")
+        self.md += body
+        (self.dir / "RESULTS.md").write_text("\n".join(self.md) + "\n")
+        merged = {"generated_utc": time.strftime("%Y-%m-%dT%H:%M:%SZ", time.gmtime()),
+                  "render": self.render, "math": self.math, "link": self.link, "anim": self.anim,
+                  "stress": self.stress, "default_on_pareto_front": self.default_front,
+                  "headline": self.headline, "plots": self.plots}
+        (self.dir / "results.json").write_text(json.dumps(merged, indent=1) + "\n")
+
+    def run(self) -> None:
+        if self.render is None:
+            self.h("`tests/bench/render_results.json` is missing: run `make bench-render`.\n")
+        self.goals()
+        self.goal1000()
+        self.scenes()
+        self.grid()
+        self.floats()
+        self.features()
+        self.dirty()
+        self.bands()
+        self.fps()
+        self.same()
+        self.math_part()
+        self.generic("Link throughput", self.link, "tests/bench/link_results.json")
+        self.generic("Skinning and picking", self.anim, "tests/bench/anim_results.json")
+        self.stability()
+        self.method()
+        self.write()
+
+    def stability(self) -> None:
+        self.generic("Stability (numerical stress tests)", self.stress, "build/stress/stress.json")
+
+
+def main() -> int:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--dir", default=str(ROOT / "tests" / "bench"))
+    a = ap.parse_args()
+    r = Report(Path(a.dir))
+    r.run()
+    print(f"report: wrote {Path(a.dir) / 'RESULTS.md'}, results.json and {len(r.plots)} plots")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

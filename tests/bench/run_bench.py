@@ -1,0 +1,730 @@
+#!/usr/bin/env python3
+"""The renderer benchmark driver: builds each configuration, measures it and writes
+tests/bench/render_results.json (report.py turns it into RESULTS.md and the plots).
+
+    run_bench.py [--out tests/bench/render_results.json] [--jobs 2] [--quick]
+
+What it measures, and how (every row of RESULTS.md names its method):
+  host instructions  valgrind --tool=callgrind --toggle-collect=fxl_render_frame on
+                     build/bench/host/<cfg>/render_bench (counts zeroed just before the
+                     measured frame, so the total is one frame: clears and flush included)
+  wall time          the same program natively, median of N frames (--wall N)
+  Cortex-M counts    build/bench/arm/<cpu>/<cfg>/bench.elf under unicorn (tests/emu/ucount.py):
+                     every instruction of one arm_frame() call, callees and libgcc included
+  error              render_bench --format rgb888 --ppm against the double reference
+                     rasterizer (tests/ref/) on the same scene: PSNR, mismatch % (> 2 levels
+                     in a channel) of covered pixels raw and after allowing 1-pixel edge
+                     shifts; vertex error = distance of the renderer's screen positions
+                     from the exact double projection of the same Q16.16 inputs
+Compile-time knobs are -D flags (fixel_config.h); runtime knobs (perspective mode, culling,
+shading, depth on/off, bands) are render_bench options.
+"""
+from __future__ import annotations
+
+import argparse
+import concurrent.futures as cf
+import hashlib
+import json
+import os
+import platform
+import struct
+import subprocess
+import sys
+import tempfile
+import time
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any, Optional
+
+import numpy as np
+
+ROOT = Path(__file__).resolve().parents[2]
+BENCH = ROOT / "tests" / "bench"
+sys.path.insert(0, str(ROOT / "tests" / "emu"))
+
+CC = os.environ.get("CC", "cc")
+ARM_CC = "arm-none-eabi-gcc"
+CSTD = "-std=c99 -Wall -Wextra -Werror -pedantic"
+HOST_FLAGS = f"{CSTD} -O2 -g"
+ARM_FLAGS = f"{CSTD} -O2 -g -ffunction-sections -fdata-sections -fno-common -fno-math-errno"
+ARM_CPU_FLAGS = {
+    "m0": "-mcpu=cortex-m0 -mthumb -mfloat-abi=soft -DFXL_MUL64=0",
+    "m3": "-mcpu=cortex-m3 -mthumb -mfloat-abi=soft",
+    "m4": "-mcpu=cortex-m4 -mthumb -mfloat-abi=soft",
+    "m4f": "-mcpu=cortex-m4 -mthumb -mfpu=fpv4-sp-d16 -mfloat-abi=hard",
+}
+UC_CPU = {"m0": "m0", "m3": "m3", "m4": "m4", "m4f": "m4"}
+FRAME_FN = "fxl_render_frame"
+FLOAT_FN = "fxf_render_frame"
+
+DEFAULT_KNOBS = {"FXL_SUBPIXEL_BITS": 4, "FXL_DEPTH_BITS": 16, "FXL_TRIG_TABLE_BITS": 8,
+                 "FXL_RECIP_METHOD": 0}
+PERSP = ["exact", "subdiv", "affine"]
+PERSP_LABEL = {"exact": "exact", "subdiv": "span-16", "affine": "affine"}
+FMT = {"rgb565le": 0, "rgb565": 1, "rgb888": 2}
+CULL = {"none": 0, "back": 1, "front": 2}
+SHADE = {"flat": 0, "gouraud": 1, "lit": 2}
+RES = [(128, 64), (240, 240), (320, 240)]
+
+# Option indices of bench_common.h (BO_*).
+BO = {"scene": 0, "w": 1, "h": 2, "format": 3, "band": 4, "persp": 5, "cull": 6, "shade": 7,
+      "depth": 8, "texture": 9, "move": 10, "float": 11}
+
+
+def log(msg: str) -> None:
+    print(f"[bench {time.strftime('%H:%M:%S')}] {msg}", flush=True)
+
+
+def sh(cmd: list[str], **kw: Any) -> subprocess.CompletedProcess:
+    return subprocess.run(cmd, cwd=ROOT, capture_output=True, text=True, **kw)
+
+
+# ------------------------------------------------------------------------- sources, builds
+def wild(pattern: str) -> list[str]:
+    return sorted(str(p.relative_to(ROOT)) for p in ROOT.glob(pattern))
+
+
+def lib_sources() -> list[str]:
+    return wild("firmware/core/*.c") + wild("firmware/render/*.c")
+
+
+def bench_sources() -> list[str]:
+    return ["tests/bench/bench_common.c", "tests/bench/bench_scenes.c", "tests/bench/float/fxf.c"]
+
+
+def knob_flags(knobs: dict[str, int]) -> list[str]:
+    return [f"-D{k}={v}" for k, v in sorted(knobs.items())]
+
+
+def cfg_name(knobs: dict[str, int]) -> str:
+    short = {"FXL_SUBPIXEL_BITS": "sp", "FXL_DEPTH_BITS": "d", "FXL_TRIG_TABLE_BITS": "t",
+             "FXL_RECIP_METHOD": "r"}
+    parts = []
+    for k, v in sorted(knobs.items()):
+        parts.append(f"{short.get(k, k.replace('FXL_', '').lower())}{v}")
+    return "-".join(parts)
+
+
+def _digest(cmd: list[str], sources: list[str]) -> str:
+    h = hashlib.sha256(" ".join(cmd).encode())
+    files = set(sources) | set(wild("firmware/include/fixel/*.h")) | set(wild("firmware/render/*.h")) \
+        | set(wild("firmware/core/*.h")) | set(wild("tests/bench/*.h")) | set(wild("tests/bench/float/*.h"))
+    for f in sorted(files):
+        h.update(f.encode())
+        h.update((ROOT / f).read_bytes())
+    return h.hexdigest()
+
+
+def _build(out: Path, cmd: list[str], sources: list[str]) -> Path:
+    out.parent.mkdir(parents=True, exist_ok=True)
+    stamp = out.with_suffix(out.suffix + ".sha")
+    digest = _digest(cmd, sources)
+    if out.exists() and stamp.exists() and stamp.read_text() == digest:
+        return out
+    r = sh(cmd)
+    if r.returncode != 0:
+        raise RuntimeError(f"build failed: {' '.join(cmd)}\n{r.stderr[-3000:]}")
+    stamp.write_text(digest)
+    return out
+
+
+def host_cmd(knobs: dict[str, int]) -> tuple[Path, list[str], list[str]]:
+    out = ROOT / "build" / "bench" / "host" / cfg_name(knobs) / "render_bench"
+    srcs = lib_sources() + bench_sources() + ["tests/bench/render_bench.c"]
+    cmd = [CC] + HOST_FLAGS.split() + ["-Ifirmware/include", "-Itests/bench"] + knob_flags(knobs) \
+        + srcs + ["-lm", "-o", str(out)]
+    return out, cmd, srcs
+
+
+def arm_cmd(knobs: dict[str, int], cpu: str) -> tuple[Path, list[str], list[str]]:
+    out = ROOT / "build" / "bench" / "arm" / cpu / cfg_name(knobs) / "bench.elf"
+    srcs = lib_sources() + bench_sources() + ["tests/bench/arm/arm_bench.c"]
+    cmd = [ARM_CC] + ARM_FLAGS.split() + ARM_CPU_FLAGS[cpu].split() + ["-Ifirmware/include"] \
+        + knob_flags(knobs) + srcs + ["-nostartfiles", "-Ttests/bench/arm/bench.ld",
+                                      "-Wl,--gc-sections", "-Wl,--no-warn-rwx-segments",
+                                      "--specs=nosys.specs", "-lm", "-lc", "-lgcc", "-o", str(out)]
+    return out, cmd, srcs
+
+
+def build_all(jobs: int, host: list[dict[str, int]], arm: list[tuple[dict[str, int], str]]) -> None:
+    todo = [host_cmd(k) for k in host] + [arm_cmd(k, c) for k, c in arm]
+    seen: set[Path] = set()
+    uniq = []
+    for t in todo:
+        if t[0] not in seen:
+            seen.add(t[0])
+            uniq.append(t)
+    with cf.ThreadPoolExecutor(jobs) as ex:
+        for f in cf.as_completed([ex.submit(_build, *t) for t in uniq]):
+            f.result()
+
+
+# ------------------------------------------------------------------------- runs
+@dataclass(frozen=True)
+class Run:
+    scene: str
+    w: int = 320
+    h: int = 240
+    knobs: tuple = tuple(sorted(DEFAULT_KNOBS.items()))
+    fmt: str = "rgb565"
+    band: int = 0
+    persp: Optional[str] = None
+    cull: Optional[str] = None
+    shade: Optional[str] = None
+    depth: Optional[int] = None
+    texture: Optional[int] = None
+    move: bool = False
+    flt: bool = False
+
+    def kd(self) -> dict[str, int]:
+        return dict(self.knobs)
+
+    def args(self) -> list[str]:
+        a = ["--scene", self.scene, "--size", f"{self.w}x{self.h}", "--format", self.fmt]
+        if self.band:
+            a += ["--band", str(self.band)]
+        for k in ("persp", "cull", "shade"):
+            v = getattr(self, k)
+            if v is not None:
+                a += [f"--{k}", v]
+        if self.depth is not None:
+            a += ["--depth", str(self.depth)]
+        if self.texture is not None:
+            a += ["--texture", str(self.texture)]
+        if self.move:
+            a.append("--move")
+        if self.flt:
+            a.append("--float")
+        return a
+
+    def opts(self) -> list[int]:
+        o = [-1] * 16
+        o[BO["scene"]] = SCENES.index(self.scene)
+        o[BO["w"]], o[BO["h"]] = self.w, self.h
+        o[BO["format"]] = FMT[self.fmt]
+        o[BO["band"]] = self.band
+        o[BO["persp"]] = PERSP.index(self.persp) if self.persp else -1
+        o[BO["cull"]] = CULL[self.cull] if self.cull else -1
+        o[BO["shade"]] = SHADE[self.shade] if self.shade else -1
+        o[BO["depth"]] = -1 if self.depth is None else self.depth
+        o[BO["texture"]] = -1 if self.texture is None else self.texture
+        o[BO["move"]] = int(self.move)
+        o[BO["float"]] = int(self.flt)
+        return o
+
+    def with_(self, **kw: Any) -> "Run":
+        d = {k: getattr(self, k) for k in self.__dataclass_fields__}
+        d.update(kw)
+        return Run(**d)
+
+
+SCENES: list[str] = []
+
+
+def knobs_t(**over: int) -> tuple:
+    k = dict(DEFAULT_KNOBS)
+    k.update(over)
+    return tuple(sorted(k.items()))
+
+
+def callgrind(run: Run) -> dict[str, Any]:
+    exe = host_cmd(run.kd())[0]
+    fn = FLOAT_FN if run.flt else FRAME_FN
+    with tempfile.TemporaryDirectory() as td:
+        cg = Path(td) / "cg.out"
+        cmd = ["valgrind", "--tool=callgrind", f"--toggle-collect={fn}",
+               f"--callgrind-out-file={cg}", str(exe)] + run.args()
+        r = sh(cmd)
+        if r.returncode != 0:
+            raise RuntimeError(f"{' '.join(cmd)} failed:\n{r.stdout}\n{r.stderr[-2000:]}")
+        total = None
+        for line in cg.read_text().splitlines():
+            if line.startswith("summary:") or line.startswith("totals:"):
+                total = int(line.split()[1])
+        out = json.loads(r.stdout.strip().splitlines()[-1])
+        out["host_instr"] = total
+        out["callgrind_cmd"] = "valgrind --tool=callgrind --toggle-collect=%s %s %s" % (
+            fn, exe.relative_to(ROOT), " ".join(run.args()))
+        return out
+
+
+def callgrind_profile(run: Run) -> dict[str, int]:
+    """Exclusive instructions per source file inside the frame function."""
+    exe = host_cmd(run.kd())[0]
+    with tempfile.TemporaryDirectory() as td:
+        cg = Path(td) / "cg.out"
+        sh(["valgrind", "--tool=callgrind", f"--toggle-collect={FRAME_FN}",
+            f"--callgrind-out-file={cg}", str(exe)] + run.args())
+        r = sh(["callgrind_annotate", "--inclusive=no", "--threshold=100", str(cg)])
+    per_file: dict[str, int] = {}
+    per_fn: dict[str, int] = {}
+    for line in r.stdout.splitlines():
+        parts = line.split()
+        if len(parts) < 2 or not parts[0].replace(",", "").isdigit() or ":" not in line:
+            continue
+        n = int(parts[0].replace(",", ""))
+        loc = [p for p in parts[1:] if ":" in p]
+        if not loc:
+            continue
+        fname, _, func = loc[0].rpartition(":")
+        fname = fname.replace(str(ROOT) + "/", "")
+        per_file[fname] = per_file.get(fname, 0) + n
+        per_fn[func] = per_fn.get(func, 0) + n
+    return {"files": per_file, "functions": dict(sorted(per_fn.items(), key=lambda x: -x[1])[:15])}
+
+
+def native(run: Run, extra: list[str]) -> dict[str, Any]:
+    exe = host_cmd(run.kd())[0]
+    r = sh(["nice", str(exe)] + run.args() + extra)
+    if r.returncode != 0:
+        raise RuntimeError(f"{exe} {' '.join(run.args() + extra)} failed: {r.stdout} {r.stderr}")
+    return json.loads(r.stdout.strip().splitlines()[-1])
+
+
+def arm_count(run: Run, cpu: str, profile: bool = False, frames: int = 1) -> dict[str, Any]:
+    """Runs in a worker process (unicorn holds the GIL in its hooks)."""
+    elf = arm_cmd(run.kd(), cpu)[0]
+    cmd = [sys.executable, str(Path(__file__)), "--count-worker", str(elf), UC_CPU[cpu],
+           json.dumps(run.opts()), str(int(profile)), str(frames)]
+    r = sh(cmd)
+    if r.returncode != 0:
+        raise RuntimeError(f"count worker failed: {r.stderr[-2000:]}")
+    return json.loads(r.stdout.strip().splitlines()[-1])
+
+
+STATS_FIELDS = ["objects_drawn", "objects_culled", "vertices_transformed", "tris_in",
+                "tris_culled_backface", "tris_culled_zero_area", "tris_culled_frustum",
+                "tris_clipped", "tris_dropped", "tris_binned", "tris_drawn", "pixels_tested",
+                "pixels_written", "pixels_cleared", "bytes_flushed", "flush_calls", "bands",
+                "time_transform", "time_setup", "time_raster", "time_flush"]
+
+
+def count_worker(elf: str, cpu: str, opts: list[int], profile: int, frames: int) -> None:
+    from ucount import CortexM
+    from unicorn import UC_HOOK_BLOCK
+    emu = CortexM(elf, cpu=cpu, flash=(0x10000000, 0x1000000), ram=(0x20000000, 0x100000))
+    emu.uc.mem_write(emu.symbols["bench_args"], struct.pack("<16i", *opts))
+    emu.uc.mem_write(emu.symbols["bench_profile"], struct.pack("<i", profile))
+    if profile:
+        ticks = emu.symbols["bench_ticks"]
+        clk = emu.symbols["arm_clock"]
+
+        def on_clock(uc: Any, addr: int, size: int, _u: Any) -> None:
+            uc.mem_write(ticks, struct.pack("<I", emu._count & 0xFFFFFFFF))
+        emu.uc.hook_add(UC_HOOK_BLOCK, on_clock, begin=clk, end=clk)
+    rc, _ = emu.call("arm_setup", limit=500_000_000)
+    if rc != 0:
+        raise SystemExit(f"arm_setup returned {rc - (1 << 32) if rc & 0x80000000 else rc}")
+    counts = []
+    for n in range(frames):
+        if n == frames - 1 and not opts[BO["move"]] and not opts[BO["float"]]:
+            emu.call("arm_invalidate")   # the measured frame is a full redraw, as on the host
+        rc, cnt = emu.call("arm_frame", n, limit=4_000_000_000)
+        counts.append(cnt)
+    ck, _ = emu.call("arm_checksum")
+    st = struct.unpack("<%dI" % len(STATS_FIELDS),
+                       bytes(emu.uc.mem_read(emu.symbols["bench_stats"], 4 * len(STATS_FIELDS))))
+    print(json.dumps({"status": rc - (1 << 32) if rc & 0x80000000 else rc, "instr": counts[-1],
+                      "frames": counts, "checksum": ck, "stats": dict(zip(STATS_FIELDS, st))}))
+
+
+# ------------------------------------------------------------------------- error
+def read_ppm(path: Path) -> np.ndarray:
+    data = path.read_bytes()
+    parts = data.split(maxsplit=4)
+    w, h = int(parts[1]), int(parts[2])
+    return np.frombuffer(parts[4][: w * h * 3], dtype=np.uint8).reshape(h, w, 3)
+
+
+def image_error(ours: np.ndarray, ref: np.ndarray, clear: Optional[np.ndarray] = None) -> dict[str, float]:
+    a = ours.astype(np.int32)
+    b = ref.astype(np.int32)
+    diff = np.abs(a - b).max(axis=2)
+    bg = b[0, 0] if clear is None else clear
+    covered = (np.abs(b - bg).max(axis=2) > 0) | (np.abs(a - bg).max(axis=2) > 0)
+    bad = diff > 2
+    # 1-pixel edge allowance: a pixel is excused when a reference pixel within 1 px matches it.
+    h, w = diff.shape
+    pad = np.pad(b, ((1, 1), (1, 1), (0, 0)), mode="edge")
+    excused = np.zeros_like(bad)
+    for dy in (-1, 0, 1):
+        for dx in (-1, 0, 1):
+            nb = pad[1 + dy:1 + dy + h, 1 + dx:1 + dx + w]
+            excused |= np.abs(a - nb).max(axis=2) <= 2
+    ncov = int(covered.sum())
+    mse = float(((a - b) ** 2).mean())
+    psnr = 99.0 if mse == 0 else 10 * np.log10(255.0 ** 2 / mse)
+    return {"covered_px": ncov,
+            "mismatch_pct": 100.0 * float((bad & covered).sum()) / max(ncov, 1),
+            "mismatch_edge_pct": 100.0 * float((bad & covered & ~excused).sum()) / max(ncov, 1),
+            "psnr_db": round(psnr, 2)}
+
+
+class Reference:
+    """Reference images from the double rasterizer of tests/ref/, through ref_bench."""
+
+    def __init__(self) -> None:
+        self.exe: Optional[Path] = None
+        self.reason = ""
+        self.cache: dict[tuple, np.ndarray] = {}
+
+    def build(self) -> None:
+        refs = wild("tests/ref/*.c")
+        if not refs or not (BENCH / "ref_bench.c").exists():
+            self.reason = "no double reference rasterizer in tests/ref/ yet"
+            return
+        out = ROOT / "build" / "bench" / "host" / "ref" / "ref_bench"
+        srcs = wild("firmware/core/*.c") + wild("firmware/render/*.c") + refs + bench_sources() \
+            + ["tests/bench/ref_bench.c"]
+        cmd = [CC] + HOST_FLAGS.split() + ["-Ifirmware/include", "-Itests/bench", "-Itests"] \
+            + srcs + ["-lm", "-o", str(out)]
+        try:
+            _build(out, cmd, srcs)
+            self.exe = out
+        except RuntimeError as e:
+            self.reason = f"ref_bench did not build: {str(e)[-300:]}"
+
+    def image(self, run: Run) -> Optional[np.ndarray]:
+        if self.exe is None:
+            return None
+        key = (run.scene, run.w, run.h, run.persp, run.cull, run.shade, run.depth, run.texture)
+        if key not in self.cache:
+            with tempfile.TemporaryDirectory() as td:
+                p = Path(td) / "ref.ppm"
+                a = [x for x in run.with_(fmt="rgb888").args() if x != "--float"]
+                r = sh([str(self.exe)] + a + ["--ppm", str(p)])
+                if r.returncode != 0:
+                    raise RuntimeError(f"ref_bench failed: {r.stdout} {r.stderr}")
+                self.cache[key] = read_ppm(p)
+        return self.cache[key]
+
+
+def error_of(run: Run, ref: Reference) -> dict[str, Any]:
+    with tempfile.TemporaryDirectory() as td:
+        p = Path(td) / "img.ppm"
+        out = native(run.with_(fmt="rgb888"), ["--ppm", str(p)])
+        ours = read_ppm(p)
+    e: dict[str, Any] = {"vert_err_max_px": out.get("vert_err_max_px"),
+                         "vert_err_mean_px": out.get("vert_err_mean_px")}
+    r = ref.image(run)
+    if r is not None:
+        e.update(image_error(ours, r))
+    return e
+
+
+# ------------------------------------------------------------------------- meta
+def meta() -> dict[str, Any]:
+    def first(cmd: list[str]) -> str:
+        try:
+            return sh(cmd).stdout.splitlines()[0].strip()
+        except Exception:
+            return "unavailable"
+    commit = first(["git", "rev-parse", "HEAD"])
+    dirty = bool(sh(["git", "status", "--porcelain", "--", "firmware", "tests/bench"]).stdout.strip())
+    cpu = "unknown"
+    try:
+        for line in Path("/proc/cpuinfo").read_text().splitlines():
+            if line.startswith("model name"):
+                cpu = line.split(":", 1)[1].strip()
+                break
+    except OSError:
+        pass
+    import unicorn
+    return {
+        "commit": commit, "tree_dirty": dirty,
+        "date_utc": time.strftime("%Y-%m-%dT%H:%M:%SZ", time.gmtime()),
+        "host_cc": first([CC, "--version"]), "host_cflags": HOST_FLAGS,
+        "arm_cc": first([ARM_CC, "--version"]), "arm_cflags": ARM_FLAGS,
+        "arm_cpu_flags": ARM_CPU_FLAGS,
+        "valgrind": first(["valgrind", "--version"]), "unicorn": unicorn.__version__,
+        "machine": {"cpu": cpu, "cores": os.cpu_count(), "system": platform.platform()},
+        "frame_function": FRAME_FN, "float_frame_function": FLOAT_FN,
+        "default_knobs": DEFAULT_KNOBS,
+    }
+
+
+# ------------------------------------------------------------------------- the suite
+class Suite:
+    def __init__(self, jobs: int, quick: bool) -> None:
+        self.jobs = jobs
+        self.quick = quick
+        self.ref = Reference()
+        self.res: dict[str, Any] = {"meta": meta(), "notes": []}
+        self.pool = cf.ThreadPoolExecutor(jobs)
+
+    def note(self, s: str) -> None:
+        log(s)
+        self.res["notes"].append(s)
+
+    def par(self, fn: Any, items: list) -> list:
+        return list(self.pool.map(fn, items))
+
+    # -- scene table: every scene at every resolution, default configuration
+    def scene_table(self, scenes: list[str]) -> None:
+        runs = [Run(s, w, h) for s in scenes for (w, h) in RES]
+
+        def one(run: Run) -> dict[str, Any]:
+            cg = callgrind(run)
+            wt = native(run, ["--wall", "15" if not self.quick else "3"])
+            row = {"scene": run.scene, "w": run.w, "h": run.h, "host_instr": cg["host_instr"],
+                   "wall_ms": wt["wall_ns_median"] / 1e6, "stats": cg.get("stats"),
+                   "checksum": cg.get("checksum"), "cmd": cg["callgrind_cmd"]}
+            row.update(error_of(run, self.ref))
+            return row
+        self.res["scenes"] = self.par(one, runs)
+
+    # -- the speed goals of the renderer issue
+    def goals(self) -> None:
+        rows = {(r["scene"], r["w"], r["h"]): r for r in self.res.get("scenes", [])}
+        g = []
+        for scene, limit, peer, what in [("large12", 1.0e6, 3.4e6, "12 large triangles covering half of 320x240, depth + Gouraud, clears included"),
+                                         ("tris8000", 4.0e6, 15e6, "8,000 triangles at 320x240, depth + Gouraud, clears included")]:
+            r = rows.get((scene, 320, 240))
+            if r:
+                g.append({"goal": what, "scene": scene, "limit": limit, "peer": peer,
+                          "host_instr": r["host_instr"], "pass": r["host_instr"] <= limit,
+                          "covered_px": (r.get("stats") or {}).get("pixels_written")})
+        self.res["goals"] = g
+
+    # -- run time against error
+    def grid(self, scenes: list[str], mcu_scenes: list[str]) -> None:
+        pts = []
+        for sp in [0, 2, 4, 6, 8]:
+            for d in [16, 32]:
+                for p in PERSP:
+                    pts.append((knobs_t(FXL_SUBPIXEL_BITS=sp, FXL_DEPTH_BITS=d), p))
+        for t in [6, 10]:
+            pts.append((knobs_t(FXL_TRIG_TABLE_BITS=t), "exact"))
+        pts.append((knobs_t(FXL_RECIP_METHOD=1), "exact"))
+        default = (knobs_t(), "exact")
+
+        def one_knob(pt: tuple) -> bool:
+            k, p = dict(pt[0]), pt[1]
+            diff = sum(1 for kk in DEFAULT_KNOBS if k[kk] != DEFAULT_KNOBS[kk]) + (p != "exact")
+            return diff <= 1
+        runs = [(pt, Run(s, knobs=pt[0], persp=pt[1])) for pt in pts for s in scenes]
+
+        def one(item: tuple) -> dict[str, Any]:
+            pt, run = item
+            cg = callgrind(run)
+            row = {"knobs": dict(pt[0]), "persp": PERSP_LABEL[pt[1]], "scene": run.scene,
+                   "w": run.w, "h": run.h, "host_instr": cg["host_instr"],
+                   "default": pt == default, "one_knob": one_knob(pt)}
+            row.update(error_of(run, self.ref))
+            return row
+        rows = self.par(one, runs)
+        # Cortex-M exact counts for the points that move one knob from the default.
+        mrun = [(i, cpu) for i, (pt, run) in enumerate(runs) if one_knob(pt) and run.scene in mcu_scenes
+                for cpu in ("m0", "m3")]
+        counts = self.par(lambda ic: arm_count(runs[ic[0]][1], ic[1]), mrun)
+        for (i, cpu), c in zip(mrun, counts):
+            rows[i][f"{cpu}_instr"] = c["instr"]
+        self.res["grid"] = rows
+
+    # -- fixed against float
+    def float_vs_fixed(self, scenes: list[str]) -> None:
+        out = []
+        for s in scenes:
+            fx = Run(s, 240, 240)
+            fl = fx.with_(flt=True)
+            jobs = [("host_fixed", lambda: callgrind(fx)["host_instr"]),
+                    ("host_float", lambda: callgrind(fl)["host_instr"]),
+                    ("m0_fixed", lambda: arm_count(fx, "m0")["instr"]),
+                    ("m0_float", lambda: arm_count(fl, "m0")["instr"]),
+                    ("m4_fixed", lambda: arm_count(fx, "m4")["instr"]),
+                    ("m4f_float", lambda: arm_count(fl, "m4f")["instr"])]
+            vals = self.par(lambda j: j[1](), jobs)
+            row = {"scene": s, "w": 240, "h": 240}
+            row.update({j[0]: v for j, v in zip(jobs, vals)})
+            row["wall_fixed_ms"] = native(fx, ["--wall", "9"])["wall_ns_median"] / 1e6
+            row["wall_float_ms"] = native(fl, ["--wall", "9"])["wall_ns_median"] / 1e6
+            out.append(row)
+        self.res["float"] = out
+
+    # -- per-feature cost
+    def features(self) -> None:
+        rows = []
+        base = knobs_t()
+
+        def pair(name: str, scene: str, on: Run, off: Run, kind: str, note: str) -> None:
+            rows.append({"feature": name, "scene": scene, "kind": kind, "on": on, "off": off, "note": note})
+        # Compile-time switches: a build with the feature vs one without, on a scene that does
+        # not use it (the "disabled feature costs < 1%" check).
+        pair("depth (FXL_DEPTH_BITS=0)", "large12", Run("large12", depth=0),
+             Run("large12", knobs=knobs_t(FXL_DEPTH_BITS=0), depth=0), "build",
+             "depth test off at run time vs compiled out")
+        pair("lighting (FXL_LIGHTING=0)", "tris8000", Run("tris8000"),
+             Run("tris8000", knobs=base + (("FXL_LIGHTING", 0),)), "build",
+             "Gouraud scene, lighting compiled in vs out")
+        pair("specular (FXL_SPECULAR=0)", "lit1000", Run("lit1000"),
+             Run("lit1000", knobs=base + (("FXL_SPECULAR", 0),)), "build",
+             "diffuse-only lit scene, specular compiled in vs out")
+        pair("texture (FXL_TEXTURE=0)", "tris8000", Run("tris8000"),
+             Run("tris8000", knobs=base + (("FXL_TEXTURE", 0),)), "build",
+             "untextured scene, texturing compiled in vs out")
+        pair("bands (FXL_BANDS=0)", "tris8000", Run("tris8000"),
+             Run("tris8000", knobs=base + (("FXL_BANDS", 0),)), "build",
+             "full-height band, banding compiled in vs out")
+        # Run-time costs of each feature when used.
+        pair("depth test", "large12", Run("large12"), Run("large12", depth=0), "runtime", "on vs off")
+        pair("lighting", "lit1000", Run("lit1000"), Run("lit1000", shade="gouraud"), "runtime",
+             "lit vs Gouraud")
+        pair("perspective correction", "large12", Run("large12"), Run("large12", persp="affine"),
+             "runtime", "exact vs affine")
+        pair("perspective span-16", "large12", Run("large12", persp="subdiv"),
+             Run("large12", persp="affine"), "runtime", "span-16 vs affine")
+        pair("backface culling", "lit1000", Run("lit1000"), Run("lit1000", cull="none"), "runtime",
+             "cull back vs none (negative: culling saves work)")
+        flat = [r["on"] for r in rows] + [r["off"] for r in rows]
+        cg = dict(zip(flat, self.par(lambda r: callgrind(r)["host_instr"], flat)))
+        m0 = dict(zip(flat, self.par(lambda r: arm_count(r, "m0")["instr"], flat)))
+        out = []
+        for r in rows:
+            on_h, off_h = cg[r["on"]], cg[r["off"]]
+            on_m, off_m = m0[r["on"]], m0[r["off"]]
+            out.append({"feature": r["feature"], "scene": r["scene"], "kind": r["kind"], "note": r["note"],
+                        "host_on": on_h, "host_off": off_h, "host_pct": 100.0 * (on_h - off_h) / off_h,
+                        "m0_on": on_m, "m0_off": off_m, "m0_pct": 100.0 * (on_m - off_m) / off_m,
+                        "pass": (abs(100.0 * (on_h - off_h) / off_h) < 1.0 and abs(100.0 * (on_m - off_m) / off_m) < 1.0)
+                        if r["kind"] == "build" else None})
+        self.res["features"] = out
+
+    # -- small moving object: dirty rectangles
+    def dirty(self) -> None:
+        mv = Run("move", move=True)
+        full = Run("move")      # invalidated before the measured frame: a full redraw
+        cg_mv, cg_full = self.par(callgrind, [mv, full])
+        m0_mv, m0_full = self.par(lambda r: arm_count(r, "m0", frames=2), [mv, full])
+        res = {"w": 320, "h": 240,
+               "host_frame": cg_mv["host_instr"], "host_full": cg_full["host_instr"],
+               "m0_frame": m0_mv["instr"], "m0_full": m0_full["instr"],
+               "bytes_frame": cg_mv["flushed_bytes"], "bytes_full": cg_full["flushed_bytes"],
+               "dirty_rects": (cg_mv.get("stats") or {}).get("dirty_count")}
+        res["cost_pct"] = 100.0 * res["host_frame"] / res["host_full"]
+        res["m0_cost_pct"] = 100.0 * res["m0_frame"] / res["m0_full"]
+        res["bytes_pct"] = 100.0 * res["bytes_frame"] / max(res["bytes_full"], 1)
+        res["pass"] = res["cost_pct"] <= 10 and res["bytes_pct"] <= 10 and res["m0_cost_pct"] <= 10
+        self.res["dirty"] = res
+
+    # -- bands
+    def bands(self, scenes: list[str]) -> None:
+        rows = []
+        for s in scenes:
+            runs = [Run(s, band=b) for b in (0, 1, 8, 16, 32)]
+            cg = self.par(callgrind, runs)
+            m0 = self.par(lambda r: arm_count(r, "m0")["instr"], runs)
+            full = cg[0]
+            for b, c, m in zip((0, 1, 8, 16, 32), cg, m0):
+                rows.append({"scene": s, "band": b or 240, "host_instr": c["host_instr"], "m0_instr": m,
+                             "host_pct": 100.0 * (c["host_instr"] - full["host_instr"]) / full["host_instr"],
+                             "m0_pct": 100.0 * (m - m0[0]) / m0[0],
+                             "same_image": c.get("checksum") == full.get("checksum") if b in (0, 240) else None})
+        self.res["bands"] = rows
+
+    # -- FPS table: Cortex-M0 and M4 counts at 240x240
+    def fps(self, scenes: list[str]) -> None:
+        runs = [Run(s, 240, 240) for s in scenes]
+        m0 = self.par(lambda r: arm_count(r, "m0")["instr"], runs)
+        m4 = self.par(lambda r: arm_count(r, "m4")["instr"], runs)
+        self.res["fps"] = [{"scene": s, "w": 240, "h": 240, "m0_instr": a, "m4_instr": b}
+                           for s, a, b in zip(scenes, m0, m4)]
+
+    # -- the 1,000-triangle goal with a per-stage profile
+    def goal_1000(self) -> None:
+        run = Run("lit1000", 240, 240)
+        c = arm_count(run, "m0", profile=True)
+        m3 = arm_count(run, "m3", profile=True)
+        prof = callgrind_profile(run)
+        self.res["goal1000"] = {"scene": "lit1000", "w": 240, "h": 240, "m0_instr": c["instr"],
+                                "limit": 1.6e6, "pass": c["instr"] <= 1.6e6,
+                                "m0_stages": {k: c["stats"][k] for k in ("time_transform", "time_setup", "time_raster", "time_flush")},
+                                "m3_instr": m3["instr"],
+                                "m3_stages": {k: m3["stats"][k] for k in ("time_transform", "time_setup", "time_raster", "time_flush")},
+                                "stats": c["stats"], "host_profile": prof}
+
+    def check_same_image(self) -> None:
+        """The Cortex-M image must render what the host renders (same checksum)."""
+        run = Run("lit1000", 240, 240)
+        host = native(run, [])
+        m0 = arm_count(run, "m0")
+        m3 = arm_count(run, "m3")
+        ok = host.get("checksum") == m0["checksum"] == m3["checksum"]
+        self.res["arm_matches_host"] = {"scene": "lit1000", "host": host.get("checksum"),
+                                        "m0": m0["checksum"], "m3": m3["checksum"], "same": ok}
+        if not ok:
+            self.note("WARNING: the Cortex-M image differs from the host image for lit1000")
+
+
+def main() -> int:
+    ap = argparse.ArgumentParser(description="Fixel renderer benchmarks")
+    ap.add_argument("--out", default=str(BENCH / "render_results.json"))
+    ap.add_argument("--jobs", type=int, default=2)
+    ap.add_argument("--quick", action="store_true", help="fewer scenes and repetitions")
+    ap.add_argument("--count-worker", nargs=5, metavar=("ELF", "CPU", "OPTS", "PROFILE", "FRAMES"))
+    ap.add_argument("--only", default="", help="comma list of parts to run")
+    a = ap.parse_args()
+    if a.count_worker:
+        elf, cpu, opts, prof, frames = a.count_worker
+        count_worker(elf, cpu, json.loads(opts), int(prof), int(frames))
+        return 0
+    t0 = time.time()
+    s = Suite(a.jobs, a.quick)
+    extra = [k for k in ("FXL_LIGHTING", "FXL_SPECULAR", "FXL_TEXTURE", "FXL_BANDS")]
+    host_cfgs = [dict(knobs_t(FXL_SUBPIXEL_BITS=sp, FXL_DEPTH_BITS=d)) for sp in (0, 2, 4, 6, 8) for d in (16, 32)]
+    host_cfgs += [dict(knobs_t(FXL_TRIG_TABLE_BITS=6)), dict(knobs_t(FXL_TRIG_TABLE_BITS=10)),
+                  dict(knobs_t(FXL_RECIP_METHOD=1)), dict(knobs_t(FXL_DEPTH_BITS=0))]
+    host_cfgs += [dict(knobs_t() + ((k, 0),)) for k in extra]
+    arm_cfgs = [(dict(knobs_t()), c) for c in ("m0", "m3", "m4", "m4f")]
+    arm_cfgs += [(dict(knobs_t(FXL_SUBPIXEL_BITS=sp)), c) for sp in (0, 2, 6, 8) for c in ("m0", "m3")]
+    arm_cfgs += [(dict(knobs_t(FXL_DEPTH_BITS=32)), c) for c in ("m0", "m3")]
+    arm_cfgs += [(dict(knobs_t(FXL_TRIG_TABLE_BITS=t)), c) for t in (6, 10) for c in ("m0", "m3")]
+    arm_cfgs += [(dict(knobs_t(FXL_RECIP_METHOD=1)), c) for c in ("m0", "m3")]
+    arm_cfgs += [(dict(knobs_t(FXL_DEPTH_BITS=0)), "m0")] + [(dict(knobs_t() + ((k, 0),)), "m0") for k in extra]
+    log(f"building {len(host_cfgs)} host and {len(arm_cfgs)} Cortex-M configurations")
+    build_all(a.jobs, host_cfgs, arm_cfgs)
+    s.ref.build()
+    if s.ref.exe is None:
+        s.note(f"image error not measured: {s.ref.reason}")
+    exe = host_cmd(dict(knobs_t()))[0]
+    SCENES[:] = sh([str(exe), "--list"]).stdout.split()
+    table_scenes = [x for x in SCENES if x != "move"]
+    grid_scenes = [x for x in ("large12", "lit1000", "tris8000", "textured", "heightfield") if x in SCENES]
+    if a.quick:
+        grid_scenes = grid_scenes[:2]
+    parts = a.only.split(",") if a.only else ["scenes", "grid", "float", "features", "dirty", "bands",
+                                              "fps", "goal1000", "same"]
+    steps = [("scenes", lambda: (s.scene_table(table_scenes), s.goals())),
+             ("grid", lambda: s.grid(grid_scenes, [x for x in grid_scenes if x != "tris8000"])),
+             ("float", lambda: s.float_vs_fixed([x for x in ("large12", "lit1000", "move") if x in SCENES])),
+             ("features", s.features),
+             ("dirty", s.dirty),
+             ("bands", lambda: s.bands(["large12", "tris8000"])),
+             ("fps", lambda: s.fps(table_scenes)),
+             ("goal1000", s.goal_1000),
+             ("same", s.check_same_image)]
+    for name, fn in steps:
+        if name not in parts:
+            continue
+        t = time.time()
+        log(f"{name} ...")
+        try:
+            fn()
+        except Exception as e:   # one failing part must not lose the others
+            s.note(f"part {name} failed: {type(e).__name__}: {str(e)[-800:]}")
+        log(f"{name} done in {time.time() - t:.0f} s")
+    s.res["seconds"] = round(time.time() - t0, 1)
+    s.pool.shutdown()
+
+    def enc(o: Any) -> Any:
+        if isinstance(o, (np.integer,)):
+            return int(o)
+        if isinstance(o, (np.floating,)):
+            return float(o)
+        raise TypeError(type(o))
+    Path(a.out).write_text(json.dumps(s.res, indent=1, default=enc) + "\n")
+    log(f"wrote {a.out} in {s.res['seconds']} s")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
