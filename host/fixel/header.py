@@ -28,18 +28,25 @@ def c_identifier(text: str) -> str:
     return s.lower()
 
 
+def _isqrt(n: int) -> int:
+    import math
+
+    return math.isqrt(n)
+
+
 def bounds(q: QuantizedMesh) -> tuple:
-    """Bounding sphere as fxl_mesh_compute_bounds defines it: the box centre, and a radius
-    that covers every vertex (rounded up, in Q16.16)."""
-    lo = q.positions.min(axis=0).astype(np.int64)
-    hi = q.positions.max(axis=0).astype(np.int64)
-    centre = (lo + hi) // 2  # floor, as an arithmetic shift of the int64 sum
-    d = q.positions.astype(np.int64) - centre
-    r2 = int((d * d).sum(axis=1).max())
-    r = int(np.floor(np.sqrt(float(r2))))
-    while r * r < r2:
-        r += 1
-    return tuple(int(c) for c in centre), r
+    """Bounding sphere exactly as fxl_mesh_compute_bounds (firmware/render/pipeline.c) computes
+    it: the box centre (sum / 2 truncated toward zero, as C division), and a radius rounded up
+    from the largest squared distance, each square shifted right by 2 before summing."""
+    lo = [int(v) for v in q.positions.min(axis=0)]
+    hi = [int(v) for v in q.positions.max(axis=0)]
+    centre = [(a + b) // 2 if (a + b) >= 0 else -((-(a + b)) // 2) for a, b in zip(lo, hi)]
+    best = 0
+    for p in q.positions.tolist():
+        d2 = sum(((int(p[k]) - centre[k]) ** 2) >> 2 for k in range(3))
+        best = max(best, d2)
+    r = min(_isqrt(best) * 2 + 2, 2**31 - 1)
+    return tuple(centre), r
 
 
 def _rows(items: Sequence[str], per_line: int, indent: str = "    ") -> str:

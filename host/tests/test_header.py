@@ -65,7 +65,43 @@ def _check_bounds(q: fm.QuantizedMesh, line: str) -> None:
     d = q.positions.astype(np.int64) - np.array([cx, cy, cz])
     assert int((d * d).sum(axis=1).max()) <= r * r  # covers every vertex
     lo, hi = q.bounds()
-    assert [cx, cy, cz] == ((lo.astype(np.int64) + hi) // 2).tolist()
+    mid = (lo.astype(np.int64) + hi).tolist()
+    assert [cx, cy, cz] == [int(v / 2) for v in mid]  # box centre, C division
+
+
+BOUNDS_C = r"""
+#include <stdio.h>
+#define FIXEL_MESH_IMPLEMENTATION
+#include "mesh.h"
+int main(void) {
+    fxl_mesh_t m = mesh_mesh;
+    fxl_mesh_compute_bounds(&m);
+    printf("%ld %ld %ld %ld\n", (long)m.bound_center.x, (long)m.bound_center.y,
+           (long)m.bound_center.z, (long)m.bound_radius);
+    printf("%ld %ld %ld %ld\n", (long)mesh_mesh.bound_center.x, (long)mesh_mesh.bound_center.y,
+           (long)mesh_mesh.bound_center.z, (long)mesh_mesh.bound_radius);
+    return 0;
+}
+"""
+
+
+def test_bounds_equal_the_renderers(tmp_path: Path) -> None:
+    """The header's bounding sphere is what fxl_mesh_compute_bounds computes on the device."""
+    cc = require_tool("cc")
+    srcs = sorted(str(p) for p in (REPO / "firmware/render").glob("*.c")) + \
+        sorted(str(p) for p in (REPO / "firmware/core").glob("*.c"))
+    # an asymmetric mesh with negative odd box sums, so rounding differences would show
+    m = fm.from_arrays([[-1.3, 0.1, -0.7], [0.2, -0.9, 0.33], [0.9, 0.6, -0.1], [-0.2, 0.7, 0.9]],
+                       [0, 1, 2, 0, 2, 3], name="m")
+    (q,) = fm.prepare(m, fit=False)
+    (tmp_path / "mesh.h").write_text(header.render([q], "mesh"))
+    (tmp_path / "b.c").write_text(BOUNDS_C)
+    r = subprocess.run([cc, *CFLAGS, "-O1", f"-I{tmp_path}", str(tmp_path / "b.c"), *srcs, "-lm",
+                        "-o", str(tmp_path / "b")], capture_output=True, text=True, timeout=120)
+    assert r.returncode == 0, r.stderr
+    got = subprocess.run([str(tmp_path / "b")], capture_output=True, text=True, timeout=10,
+                         check=True).stdout.splitlines()
+    assert got[0] == got[1]
 
 
 def test_header_round_trip(tmp_path: Path) -> None:
