@@ -1,0 +1,277 @@
+"""Firmware upload through the Fixel bootloader (messages 0x40-0x45, fixel/boot_proto.h).
+
+    with open_transport("sim://?flash=/tmp/fl.bin") as t:
+        link = BootLink(t)
+        result = flash_image(link, Path("fw.bin").read_bytes(), progress=print)
+
+The image goes into the flash slot that is not bootable, in offset-addressed chunks; the
+device answers every chunk with the next offset it expects, so an interrupted upload (a
+power cut, a lost link) resumes where flash holds complete pages (IMAGE_BEGIN of the same
+image returns that offset). The device then hashes what it wrote (IMAGE_VERIFY, SHA-256 by
+default, or CRC-32); only a verified image can be committed, and the old image stays
+bootable until the commit. A mismatch raises VerifyError (exit code 5).
+
+BootLink is a stop-and-wait client of the device loop: one request in flight, retransmitted
+on timeout with the same sequence number (the device answers a duplicate with its cached
+reply). That costs one round trip per chunk, which flash programming takes anyway.
+"""
+from __future__ import annotations
+
+import hashlib
+import struct
+import time
+import zlib
+from dataclasses import dataclass
+from typing import Callable, Optional
+
+from . import protocol as P
+from .errors import FixelError, LinkIOError, LinkTimeout, UsageError, VerifyError
+from .transport import Transport
+
+IMAGE_BEGIN, IMAGE_WRITE, IMAGE_STATUS = 0x40, 0x41, 0x42
+IMAGE_VERIFY, IMAGE_COMMIT, REBOOT = 0x43, 0x44, 0x45
+
+HASH_CRC32, HASH_SHA256 = 1, 2
+HASH_NAMES = {"crc32": HASH_CRC32, "sha256": HASH_SHA256}
+
+# fxl_boot_status_t
+STATUS_NAMES = {
+    0: "ok", 1: "no upload in progress", 2: "not the next offset", 3: "image too large",
+    4: "image built for another board", 5: "unknown hash type", 6: "misaligned write",
+    7: "image incomplete", 8: "hash of the written image does not match",
+    9: "image not verified", 10: "flash failure", 11: "flash too small for the layout",
+    12: "malformed request",
+}
+ST_OK, ST_EOFFSET, ST_EVERIFY = 0, 2, 8
+
+F_ACTIVE, F_SESSION, F_VERIFIED = 1, 2, 4
+
+ProgressFn = Callable[[int], None]
+
+
+class BootError(FixelError):
+    """The bootloader refused a request; .status is its fxl_boot_status_t."""
+
+    def __init__(self, what: str, status: int) -> None:
+        super().__init__(f"{what}: {STATUS_NAMES.get(status, f'status {status}')}")
+        self.status = status
+
+
+def image_hash(image: bytes, hash_type: int) -> bytes:
+    """The hash the device computes over the written image (CRC-32 as 4 bytes LE)."""
+    if hash_type == HASH_SHA256:
+        return hashlib.sha256(image).digest()
+    if hash_type == HASH_CRC32:
+        return struct.pack("<I", zlib.crc32(image) & 0xFFFFFFFF)
+    raise UsageError(f"unknown hash type {hash_type}")
+
+
+@dataclass
+class BootStatus:
+    """IMAGE_STATUS: the bootable image and the upload in progress."""
+
+    has_active: bool
+    has_session: bool
+    session_verified: bool
+    active_slot: int
+    active_hash_type: int
+    session_hash_type: int
+    board_id: int
+    slot_size: int
+    active_seq: int
+    active_size: int
+    next_offset: int
+    session_size: int
+    page_size: int
+    active_hash: bytes
+    session_hash: bytes
+
+    @classmethod
+    def unpack(cls, p: bytes) -> "BootStatus":
+        if len(p) != 96:
+            raise P.ProtocolError(P.E_LENGTH, f"IMAGE_STATUS reply of {len(p)} bytes, expected 96")
+        flags, slot, aht, sht = p[0], p[1], p[2], p[3]
+        board, slot_size, seq, asize, nxt, ssize, page = struct.unpack_from("<7I", p, 4)
+        ahl = 32 if aht == HASH_SHA256 else 4
+        shl = 32 if sht == HASH_SHA256 else 4
+        return cls(bool(flags & F_ACTIVE), bool(flags & F_SESSION), bool(flags & F_VERIFIED),
+                   slot, aht, sht, board, slot_size, seq, asize, nxt, ssize, page,
+                   bytes(p[32:32 + ahl]), bytes(p[64:64 + shl]))
+
+    def active_is(self, image: bytes) -> bool:
+        """True when the bootable image is exactly this one."""
+        return (self.has_active and self.active_size == len(image)
+                and self.active_hash == image_hash(image, self.active_hash_type))
+
+
+class BootLink:
+    """Stop-and-wait requests to a device loop over a byte-stream transport."""
+
+    def __init__(self, transport: Transport, timeout: float = 2.0, retries: int = 4) -> None:
+        self.t = transport
+        self.timeout = timeout
+        self.retries = retries
+        self.reader = P.FrameReader()
+        self.session = 0
+        self.seq = 0
+        self.max_payload = P.DEFAULT_PAYLOAD
+        self.info: Optional[P.HelloInfo] = None
+        self._pending: list = []
+
+    def _frames(self, deadline: float):
+        while True:
+            while self._pending:
+                yield self._pending.pop(0)
+            left = deadline - time.monotonic()
+            if left <= 0:
+                return
+            data = self.t.read(4096, min(left, 0.2))
+            if data:
+                self._pending.extend(self.reader.feed(data))
+
+    def hello(self, max_payload: int = 1024) -> P.HelloInfo:
+        """Solicits HELLO_INFO (retrying: bytes sent before the host opened are lost)."""
+        req = P.Frame(P.HELLO, P.Hello(0, max_payload).pack()).encode()
+        for _ in range(self.retries + 1):
+            self.t.write(req)
+            for f in self._frames(time.monotonic() + self.timeout):
+                if f.type == P.HELLO_INFO:
+                    info = P.HelloInfo.unpack(f.payload)
+                    self.info = info
+                    self.session = f.session
+                    self.seq = f.ack
+                    self.max_payload = info.max_payload
+                    return info
+        raise LinkTimeout("no HELLO_INFO from the device (is it running and on this port?)")
+
+    def request(self, typ: int, payload: bytes = b"", want_reply: bool = True,
+                timeout: Optional[float] = None) -> bytes:
+        """Sends one sequenced request; returns the reply payload (b"" for an ACK when
+        want_reply is False). Raises P.ProtocolError for an ERROR reply."""
+        if self.info is None:
+            self.hello()
+        seq = self.seq & 0xFFFF
+        frame = P.Frame(typ, payload, self.session, seq).encode()
+        wait = timeout if timeout is not None else self.timeout
+        for _ in range(self.retries + 1):
+            self.t.write(frame)
+            for f in self._frames(time.monotonic() + wait):
+                if f.type == (typ | P.REPLY) and f.seq == seq:
+                    self.seq = seq + 1
+                    return f.payload
+                if f.type == P.ERROR and f.seq == seq:
+                    err = P.ErrorReply.unpack(f.payload)
+                    if err.code == P.E_SESSION:
+                        raise LinkIOError("the device was reset during the request (session changed)")
+                    self.seq = seq + 1
+                    raise P.ProtocolError(err.code, f"{P.type_name(typ)}: {err.message}")
+                if f.type == P.ACK and not want_reply and P.seq_before(seq, f.ack):
+                    self.seq = seq + 1
+                    return b""
+        raise LinkTimeout(f"no answer to {P.type_name(typ)} (seq {seq}) after {self.retries + 1} tries")
+
+
+def _result(what: str, payload: bytes) -> "tuple[int, int]":
+    if len(payload) != 8:
+        raise P.ProtocolError(P.E_LENGTH, f"{what} reply of {len(payload)} bytes, expected 8")
+    return payload[0], struct.unpack_from("<I", payload, 4)[0]
+
+
+def status(link: BootLink) -> BootStatus:
+    return BootStatus.unpack(link.request(IMAGE_STATUS))
+
+
+@dataclass
+class FlashResult:
+    size: int
+    resumed_from: int       # 0 for a fresh upload
+    bytes_sent: int
+    chunks: int
+    status: BootStatus      # after the commit
+
+
+def flash_image(link: BootLink, image: bytes, hash_name: str = "sha256",
+                board_id: Optional[int] = None, chunk: Optional[int] = None,
+                progress: Optional[ProgressFn] = None, reboot: bool = False,
+                stop_after: Optional[int] = None) -> FlashResult:
+    """Uploads, verifies and commits image. board_id None: the device's own (IMAGE_STATUS).
+    progress(n) is called with the bytes each chunk adds (resumed bytes count at once).
+    stop_after: stop once at least this many bytes are written (tests of resume)."""
+    if not image:
+        raise UsageError("the image is empty")
+    if hash_name not in HASH_NAMES:
+        raise UsageError(f"hash must be one of {', '.join(HASH_NAMES)}")
+    htype = HASH_NAMES[hash_name]
+    digest = image_hash(image, htype)
+    st = status(link)
+    board = st.board_id if board_id is None else board_id
+    if len(image) > st.slot_size:
+        raise UsageError(f"image of {len(image)} bytes does not fit a {st.slot_size}-byte slot")
+    begin = struct.pack("<IIB3x", len(image), board, htype) + digest
+    code, nxt = _result("IMAGE_BEGIN", link.request(IMAGE_BEGIN, begin))
+    if code != ST_OK:
+        raise BootError("IMAGE_BEGIN", code)
+    resumed = nxt
+    if progress and nxt:
+        progress(nxt)
+    size = chunk or max(8, (link.max_payload - 4) // 8 * 8)
+    off, sent, chunks = nxt, 0, 0
+    while off < len(image):
+        if stop_after is not None and off >= stop_after:
+            raise LinkIOError(f"stopped at offset {off} as asked")
+        piece = image[off:off + size]
+        code, nxt = _result("IMAGE_WRITE", link.request(IMAGE_WRITE, struct.pack("<I", off) + piece))
+        if code == ST_EOFFSET and nxt <= len(image):
+            if progress and nxt > off:
+                progress(nxt - off)
+            off = nxt  # resynchronise on the device's next offset
+            continue
+        if code != ST_OK:
+            raise BootError(f"IMAGE_WRITE at {off}", code)
+        if progress:
+            progress(nxt - off)
+        sent += len(piece)
+        chunks += 1
+        off = nxt
+    # Hashing the image takes the device a while: give it time in proportion.
+    vtimeout = link.timeout + len(image) / 200_000
+    code, _ = _result("IMAGE_VERIFY", link.request(IMAGE_VERIFY, timeout=vtimeout))
+    if code == ST_EVERIFY:
+        raise VerifyError(f"the device's {hash_name} of the {len(image)} bytes it wrote does "
+                          "not match the image; it stays unbootable and the old image boots")
+    if code != ST_OK:
+        raise BootError("IMAGE_VERIFY", code)
+    code, _ = _result("IMAGE_COMMIT", link.request(IMAGE_COMMIT, timeout=vtimeout))
+    if code != ST_OK:
+        raise BootError("IMAGE_COMMIT", code)
+    after = status(link)
+    if not after.active_is(image):
+        raise VerifyError("after the commit the device reports another bootable image")
+    if reboot:
+        link.request(REBOOT, struct.pack("<I", 0), want_reply=False)
+    return FlashResult(len(image), resumed, sent, chunks, after)
+
+
+def cli_flash(args: object, image: bytes) -> int:
+    """`fixel flash IMAGE --port URL [--hash crc32|sha256] [--no-reboot]`."""
+    from .cli import note
+    from .cli.progress import progress as bar_for
+    from .ports import choose
+    from .transport import open_transport
+
+    url = choose(getattr(args, "port", None))
+    timeout = float(getattr(args, "timeout", 2.0) or 2.0)
+    hash_name = getattr(args, "hash", None) or "sha256"
+    with open_transport(url) as t:
+        link = BootLink(t, timeout=timeout)
+        info = link.hello()
+        if not info.features & P.FEAT_BOOT:
+            raise UsageError(f"the device on {url} has no bootloader (HELLO_INFO features "
+                             f"0x{info.features:x})")
+        with bar_for(args, len(image), "flash") as bar:
+            res = flash_image(link, image, hash_name=hash_name, progress=bar.update,
+                              reboot=not getattr(args, "no_reboot", False))
+    how = f"resumed at {res.resumed_from}" if res.resumed_from else "fresh upload"
+    note(args, f"flashed {res.size} bytes ({how}), {hash_name} verified on the device, "
+               f"committed as image {res.status.active_seq} in slot {'AB'[res.status.active_slot]}")
+    return 0
