@@ -88,7 +88,9 @@ int main(void) {
 def test_bounds_equal_the_renderers(tmp_path: Path) -> None:
     """The header's bounding sphere is what fxl_mesh_compute_bounds computes on the device."""
     cc = require_tool("cc")
-    srcs = sorted(str(p) for p in (REPO / "firmware/render").glob("*.c")) + \
+    # Only the file that defines the function, and the math core; unreferenced code is
+    # dropped at link time, so the rest of the renderer does not take part in this test.
+    srcs = [str(REPO / "firmware/render/pipeline.c")] + \
         sorted(str(p) for p in (REPO / "firmware/core").glob("*.c"))
     # an asymmetric mesh with negative odd box sums, so rounding differences would show
     m = fm.from_arrays([[-1.3, 0.1, -0.7], [0.2, -0.9, 0.33], [0.9, 0.6, -0.1], [-0.2, 0.7, 0.9]],
@@ -96,8 +98,17 @@ def test_bounds_equal_the_renderers(tmp_path: Path) -> None:
     (q,) = fm.prepare(m, fit=False)
     (tmp_path / "mesh.h").write_text(header.render([q], "mesh"))
     (tmp_path / "b.c").write_text(BOUNDS_C)
-    r = subprocess.run([cc, *CFLAGS, "-O1", f"-I{tmp_path}", str(tmp_path / "b.c"), *srcs, "-lm",
-                        "-o", str(tmp_path / "b")], capture_output=True, text=True, timeout=120)
+    objs = []
+    for i, src in enumerate([str(tmp_path / "b.c"), *srcs]):
+        obj = tmp_path / f"o{i}.o"
+        flags = CFLAGS if i == 0 else [f"-I{REPO / 'firmware/include'}", "-std=c99", "-w"]
+        r = subprocess.run([cc, *flags, "-O1", "-ffunction-sections", "-fdata-sections",
+                            f"-I{tmp_path}", f"-I{REPO / 'firmware/render'}", "-c", src, "-o", str(obj)],
+                           capture_output=True, text=True, timeout=120)
+        assert r.returncode == 0, r.stderr
+        objs.append(str(obj))
+    r = subprocess.run([cc, *objs, "-Wl,--gc-sections", "-lm", "-o", str(tmp_path / "b")],
+                       capture_output=True, text=True, timeout=60)
     assert r.returncode == 0, r.stderr
     got = subprocess.run([str(tmp_path / "b")], capture_output=True, text=True, timeout=10,
                          check=True).stdout.splitlines()
