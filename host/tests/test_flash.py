@@ -1,0 +1,211 @@
+"""`fixel flash` end to end against the simulator's bootloader and its file-backed flash,
+including power loss: the simulator is killed at random points of an upload (between
+requests, and inside a flash erase or program), the old image must still be the bootable one
+after every restart, and the upload must resume and finish."""
+from __future__ import annotations
+
+import os
+import random
+import signal
+from pathlib import Path
+from typing import Optional
+
+import pytest
+
+from conftest import require
+from fixel import flash as F
+from fixel.errors import EXIT_VERIFY, LinkIOError
+from fixel.transport.serial import SerialTransport
+from fixel.transport.sim import SimProcess, sim_binary
+
+
+def _image(seed: int, n: int) -> bytes:
+    return random.Random(seed).randbytes(n)
+
+
+class Board:
+    """A simulator process with a flash file; restartable, like power cycling a board."""
+
+    def __init__(self, flash_file: Path, cut_after: Optional[int] = None) -> None:
+        env_key = "FIXEL_SIM_FLASH_CUT"
+        old = os.environ.get(env_key)
+        if cut_after is not None:
+            os.environ[env_key] = str(cut_after)
+        try:
+            self.sim = SimProcess({"flash": str(flash_file)})
+        finally:
+            if cut_after is not None:
+                if old is None:
+                    os.environ.pop(env_key, None)
+                else:
+                    os.environ[env_key] = old
+        self.t = SerialTransport(self.sim.path, exclusive=False)
+        self.link = F.BootLink(self.t, timeout=2.0)
+        self.link.hello()
+
+    def kill(self) -> None:
+        if self.sim.alive():
+            self.sim.signal(signal.SIGKILL)
+        self.sim.proc.wait(timeout=5)
+
+    def close(self) -> None:
+        try:
+            self.t.close()
+        finally:
+            self.sim.stop()
+
+
+@pytest.fixture
+def sim_ready() -> None:
+    require(sim_binary().exists(), f"simulator not built: {sim_binary()}")
+
+
+@pytest.fixture
+def flash_file(tmp_path: Path) -> Path:
+    return tmp_path / "flash.bin"
+
+
+def test_fresh_flash_then_update_survives_restart(sim_ready: None, flash_file: Path) -> None:
+    a, b = _image(1, 23_456), _image(2, 30_001)
+    board = Board(flash_file)
+    try:
+        st = F.status(board.link)
+        assert not st.has_active and not st.has_session
+        assert st.page_size == 1024 and st.slot_size >= len(b)
+        seen = []
+        res = F.flash_image(board.link, a, progress=seen.append)
+        assert res.resumed_from == 0 and sum(seen) == len(a)
+        assert res.status.active_is(a) and res.status.active_seq == 1
+    finally:
+        board.close()
+    board = Board(flash_file)  # power cycle: the image is still there
+    try:
+        st = F.status(board.link)
+        assert st.active_is(a) and not st.active_is(b)
+        res = F.flash_image(board.link, b, hash_name="crc32")
+        assert res.status.active_is(b) and res.status.active_seq == 2
+        assert res.status.active_slot != st.active_slot
+    finally:
+        board.close()
+    board = Board(flash_file)
+    try:
+        assert F.status(board.link).active_is(b)
+    finally:
+        board.close()
+
+
+def test_power_loss_during_upload_keeps_old_image_and_resumes(sim_ready: None, flash_file: Path) -> None:
+    old, new = _image(3, 20_000), _image(4, 41_000)
+    board = Board(flash_file)
+    try:
+        F.flash_image(board.link, old)
+    finally:
+        board.close()
+
+    rng = random.Random(1234)
+    resumed_offsets = []
+    kills = 0
+    # 4 kills between requests at random offsets, then 3 cuts inside a flash operation
+    plan = [("kill", rng.randrange(1, len(new))) for _ in range(4)]
+    plan += [("cut", rng.randrange(3, 60)) for _ in range(3)]
+    for how, where in plan:
+        board = Board(flash_file, cut_after=where if how == "cut" else None)
+        try:
+            st = F.status(board.link)
+            assert st.active_is(old), f"after {kills} power cuts the old image must boot"
+
+            def killer(n: int, _state: dict = {"done": 0}) -> None:
+                _state["done"] += n
+                if how == "kill" and _state["done"] >= where:
+                    board.kill()
+
+            with pytest.raises((LinkIOError, OSError)):
+                F.flash_image(board.link, new, progress=killer)
+            kills += 1
+        finally:
+            board.close()
+        board = Board(flash_file)
+        try:
+            st = F.status(board.link)
+            assert st.active_is(old), f"{how} at {where}: the old image no longer boots"
+            if st.has_session:
+                assert st.next_offset % st.page_size == 0 or st.next_offset == len(new)
+                resumed_offsets.append(st.next_offset)
+        finally:
+            board.close()
+    assert kills == len(plan)
+    assert any(o > 0 for o in resumed_offsets), "no cut ever left a resumable upload"
+
+    board = Board(flash_file)
+    try:
+        before = F.status(board.link)
+        res = F.flash_image(board.link, new)
+        assert res.resumed_from == before.next_offset
+        assert res.resumed_from > 0
+        assert res.bytes_sent == len(new) - res.resumed_from
+        assert res.status.active_is(new)
+    finally:
+        board.close()
+    board = Board(flash_file)
+    try:
+        assert F.status(board.link).active_is(new)
+    finally:
+        board.close()
+
+
+def test_device_rejects_image_whose_hash_does_not_match(sim_ready: None, flash_file: Path) -> None:
+    good, bad = _image(5, 9_000), _image(6, 9_000)
+    board = Board(flash_file)
+    try:
+        F.flash_image(board.link, good)
+        link = board.link
+        import struct
+        begin = struct.pack("<IIB3x", len(bad), F.status(link).board_id, F.HASH_SHA256)
+        begin += F.image_hash(good[:-1] + b"\x00", F.HASH_SHA256)  # promises other bytes
+        code, nxt = F._result("BEGIN", link.request(F.IMAGE_BEGIN, begin))
+        assert code == 0 and nxt == 0
+        off = 0
+        while off < len(bad):
+            code, off = F._result("WRITE", link.request(F.IMAGE_WRITE, struct.pack("<I", off) + bad[off:off + 512]))
+            assert code == 0
+        code, _ = F._result("VERIFY", link.request(F.IMAGE_VERIFY))
+        assert code == F.ST_EVERIFY
+        code, _ = F._result("COMMIT", link.request(F.IMAGE_COMMIT))
+        assert code != 0
+        assert F.status(link).active_is(good)
+    finally:
+        board.close()
+
+
+def test_cli_flash_progress_and_exit_code_5(sim_ready: None, flash_file: Path, tmp_path: Path,
+                                            monkeypatch: pytest.MonkeyPatch,
+                                            capfd: pytest.CaptureFixture[str]) -> None:
+    from fixel.cli import main
+
+    fw = tmp_path / "fw.bin"
+    image = _image(7, 12_345)
+    fw.write_bytes(image)
+    url = f"sim://?flash={flash_file}"
+    monkeypatch.setenv("FIXEL_PROGRESS", "1")
+    assert main(["flash", str(fw), "--port", url]) == 0
+    err = capfd.readouterr().err
+    assert "flash" in err and "12.1k/12.1k" in err  # the tqdm bar reached the end
+
+    board = Board(flash_file)
+    try:
+        assert F.status(board.link).active_is(image)
+    finally:
+        board.close()
+
+    # The host's hash disagrees with the bytes sent: the device's verify fails -> exit 5.
+    other = _image(8, 5_000)
+    fw.write_bytes(other)
+    real = F.image_hash
+    monkeypatch.setattr(F, "image_hash", lambda data, t: real(data + b"!", t))
+    assert main(["flash", str(fw), "--port", url]) == EXIT_VERIFY
+    monkeypatch.setattr(F, "image_hash", real)
+    board = Board(flash_file)
+    try:
+        assert F.status(board.link).active_is(image), "a failed verify must leave the old image"
+    finally:
+        board.close()

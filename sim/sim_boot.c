@@ -1,0 +1,47 @@
+/* The bootloader in the simulator (see sim_boot.h). */
+#include "sim_boot.h"
+
+#include <stdio.h>
+#include <string.h>
+
+int sim_boot_attach(sim_boot_t *sb, fxl_app_t *app, const char *path)
+{
+    int rc;
+    memset(sb, 0, sizeof *sb);
+    if (sim_flash_file_open(&sb->file, &sb->flash, path, SIM_FLASH_PAGE_SIZE, SIM_FLASH_PAGE_COUNT) != 0)
+        return -1;
+    rc = fxl_boot_open(&sb->boot, &sb->flash, SIM_BOARD_ID);
+    if (rc != FXL_BOOT_OK) {
+        fprintf(stderr, "fixel-sim: bootloader cannot use %s (status %d)\n", path, rc);
+        sim_flash_file_close(&sb->file);
+        return -1;
+    }
+    sb->proto.boot = &sb->boot;
+    sb->proto.reboot_requested = 0;
+    if (fxl_app_add_handler(app, PROTO_BOOT_FIRST, PROTO_BOOT_LAST, fxl_boot_handler, &sb->proto,
+                            PROTO_FEAT_BOOT) != FXL_OK) {
+        fprintf(stderr, "fixel-sim: cannot add the bootloader handler\n");
+        sim_flash_file_close(&sb->file);
+        return -1;
+    }
+    sb->open = 1;
+    return 0;
+}
+
+void sim_boot_poll(sim_boot_t *sb, fxl_app_t *app)
+{
+    if (!sb->open || !sb->proto.reboot_requested)
+        return;
+    sb->proto.reboot_requested = 0;
+    sb->boots++;
+    /* A reset: the bootable image is chosen again from flash, the host sees a new session. */
+    (void)fxl_boot_open(&sb->boot, &sb->flash, SIM_BOARD_ID);
+    fxl_app_restart(app, (uint16_t)(0x5A00u + sb->boots));
+}
+
+void sim_boot_close(sim_boot_t *sb)
+{
+    if (sb->open)
+        sim_flash_file_close(&sb->file);
+    sb->open = 0;
+}
