@@ -470,3 +470,34 @@ def q16(x: float) -> int:
 def seq_before(a: int, b: int) -> bool:
     d = (a - b) & 0xFFFF
     return d >= 0x8000
+
+
+# ---------------------------------------------------------------------------- mesh blob
+MESH_HAS_COLORS, MESH_HAS_NORMALS, MESH_HAS_UVS = 1, 2, 4
+
+
+def mesh_blob(positions: Sequence[Sequence[int]], indices: Sequence[Sequence[int]],
+              colors: Optional[Sequence[int]] = None,
+              normals: Optional[Sequence[Sequence[int]]] = None,
+              uvs: Optional[Sequence[Sequence[int]]] = None) -> bytes:
+    """The kind-1 mesh blob MESH_CREATE/WRITE upload (PROTOCOL.md): header <HHHH (vertex count,
+    triangle count, flags, 0), then positions (3 x q16 per vertex), colours (u32 0x00RRGGBB),
+    normals (3 x q16), uvs (2 x q16) and the uint16 indices, all little-endian."""
+    vc, tc = len(positions), len(indices)
+    if not 1 <= vc <= 0xFFFF or not 1 <= tc <= 0xFFFF:
+        raise ProtocolError(E_MESH, f"mesh needs 1..65535 vertices and triangles, has {vc} and {tc}")
+    flags = (MESH_HAS_COLORS if colors is not None else 0) | (MESH_HAS_NORMALS if normals is not None else 0) \
+        | (MESH_HAS_UVS if uvs is not None else 0)
+    out = bytearray(struct.pack("<HHHH", vc, tc, flags, 0))
+    out += b"".join(struct.pack("<3i", *p) for p in positions)
+    if colors is not None:
+        out += b"".join(struct.pack("<I", c & 0xFFFFFF) for c in colors)
+    if normals is not None:
+        out += b"".join(struct.pack("<3i", *n) for n in normals)
+    if uvs is not None:
+        out += b"".join(struct.pack("<2i", *t) for t in uvs)
+    for tri in indices:
+        if any(not 0 <= i < vc for i in tri):
+            raise ProtocolError(E_MESH, f"triangle {tuple(tri)} indexes past {vc} vertices")
+        out += struct.pack("<3H", *tri)
+    return bytes(out)

@@ -130,7 +130,11 @@ typedef struct fxl_app {
     fxl_tri_t *tris;
     uint8_t *band;
     void *depth;
-    fxl_renderer_t renderer;
+    fxl_renderer_t renderer;    /* draws to the panel (dirty rectangles) */
+    fxl_renderer_t rb_renderer; /* READBACK: same buffers, full redraw, flush into the reply */
+    proto_error_t last_error;   /* for LAST_ERROR */
+    char errmsg[PROTO_MAX_MSG + 1];
+    uint16_t last_error_seq;
     fxl_camera_t camera;
     fxl_light_t lights[FXL_MAX_LIGHTS];
     uint8_t light_on[FXL_MAX_LIGHTS];

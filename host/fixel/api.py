@@ -1,0 +1,368 @@
+"""fixel.api: drive a Fixel board (or the simulator) from Python.
+
+    from fixel.api import Device
+    with Device.connect("sim://?width=160&height=120") as dev:
+        dev.upload_mesh(0, quantized_mesh)          # fixel.mesh.QuantizedMesh, or a blob
+        dev.set_object(0, mesh_id=0, color=0xFF8000)
+        dev.set_camera(view, proj)                   # 4x4 float arrays (fixel.matrix)
+        dev.set_matrix(0, model)
+        dev.draw()
+        image = dev.capture()                        # numpy (H, W, 3) uint8
+        dev.capture_png("out.png")
+        print(dev.stats())
+
+Every call is one or a few protocol requests (PROTOCOL.md). A device reset in the middle is
+survived: the link says HELLO again, the scene this Device had set up (meshes, objects,
+matrices, camera, lights, state) is sent again, and the interrupted call resumes; an upload
+resumes from MESH_STATUS. Errors: DeviceError (the device rejected a request: code and
+message), LinkTimeout / LinkIOError (exit code 4), NoDeviceError (3), VerifyError (5).
+"""
+from __future__ import annotations
+
+import struct
+from dataclasses import dataclass
+from typing import Any, Callable, Dict, List, Optional, Sequence, Tuple, TypeVar, Union
+
+import numpy as np
+
+from . import protocol as P
+from .errors import LinkIOError, VerifyError
+from .link import DeviceError, DeviceReset, Link
+from .transport import Transport, open_transport
+
+__all__ = ["Device", "DeviceError", "DeviceReset", "MeshUpload"]
+
+T = TypeVar("T")
+Matrix = Union[np.ndarray, Sequence[Sequence[float]]]
+ProgressFn = Callable[[int, int], None]
+
+
+def _matrix_q16(m: Union[Matrix, Sequence[int]], q16: bool = False) -> List[int]:
+    if q16:
+        vals = [int(v) for v in m]  # type: ignore[union-attr]
+        if len(vals) != 16:
+            raise ValueError("a q16 matrix is 16 integers, column-major")
+        return vals
+    arr = np.asarray(m, dtype=np.float64)
+    if arr.shape != (4, 4):
+        raise ValueError(f"expected a 4x4 matrix, got shape {arr.shape}")
+    if not np.all(np.isfinite(arr)):
+        raise ValueError("matrix has non-finite values")
+    return [P.q16(float(v)) for v in arr.T.reshape(16)]
+
+
+def _rgb(c: Union[int, Sequence[int]]) -> int:
+    if isinstance(c, int):
+        return c & 0xFFFFFF
+    r, g, b = (int(v) for v in c[:3])
+    return (r << 16) | (g << 8) | b
+
+
+def blob_from_mesh(mesh: Any) -> bytes:
+    """A kind-1 blob from a fixel.mesh.QuantizedMesh (positions/normals q16, uint16 indices,
+    optional RGBA colours and q16 uvs)."""
+    positions = np.asarray(mesh.positions, dtype=np.int64).tolist()
+    indices = np.asarray(mesh.indices, dtype=np.int64).tolist()
+    normals = getattr(mesh, "normals", None)
+    colors = getattr(mesh, "colors", None)
+    uvs = getattr(mesh, "uvs", None)
+    packed_colors = None
+    if colors is not None:
+        c = np.asarray(colors, dtype=np.int64)
+        packed_colors = ((c[:, 0] << 16) | (c[:, 1] << 8) | c[:, 2]).tolist()
+    return P.mesh_blob(positions, indices, packed_colors,
+                       None if normals is None else np.asarray(normals, dtype=np.int64).tolist(),
+                       None if uvs is None else np.asarray(uvs, dtype=np.int64).tolist())
+
+
+@dataclass
+class MeshUpload:
+    mesh_id: int
+    size: int
+    crc: int
+    resumed_from: int = 0
+    retries: int = 0
+
+
+class Device:
+    """A connected board. Use Device.connect(url); close() (or `with`) releases the port."""
+
+    def __init__(self, transport: Transport, *, restore: bool = True, max_payload: int = P.MAX_PAYLOAD,
+                 connect_timeout: float = 5.0, on_send: Optional[Callable[[bytes], None]] = None) -> None:
+        self.transport = transport
+        self.link = Link(transport, max_payload=max_payload, connect_timeout=connect_timeout,
+                         on_send=on_send)
+        self.restore = restore
+        self.resets_seen = 0
+        # what this Device set up, to send again after a device reset
+        self._meshes: Dict[int, bytes] = {}
+        self._objects: Dict[int, bytes] = {}
+        self._matrices: Dict[int, bytes] = {}
+        self._camera: Optional[bytes] = None
+        self._lights: Dict[int, bytes] = {}
+        self._state: Dict[int, int] = {}
+        self.info = self.link.connect()
+
+    @classmethod
+    def connect(cls, url: str, **kwargs: Any) -> "Device":
+        transport = open_transport(url)
+        try:
+            return cls(transport, **kwargs)
+        except BaseException:
+            transport.close()
+            raise
+
+    def close(self) -> None:
+        self.transport.close()
+
+    def __enter__(self) -> "Device":
+        return self
+
+    def __exit__(self, *exc: object) -> None:
+        self.close()
+
+    # ------------------------------------------------------------------ link plumbing
+    def hello(self) -> P.HelloInfo:
+        """Says HELLO again (info refreshed)."""
+        self.info = self.link.connect()
+        return self.info
+
+    @property
+    def width(self) -> int:
+        return self.info.width
+
+    @property
+    def height(self) -> int:
+        return self.info.height
+
+    def _resilient(self, fn: Callable[[], T], attempts: int = 3) -> T:
+        for attempt in range(attempts):
+            try:
+                return fn()
+            except DeviceReset:
+                if attempt == attempts - 1:
+                    raise
+                self._after_reset()
+        raise AssertionError("unreachable")
+
+    def _after_reset(self) -> None:
+        self.resets_seen += 1
+        self.info = self.link.connect()
+        if not self.restore:
+            raise LinkIOError("device was reset and restore=False: its scene is gone")
+        for mesh_id, blob in self._meshes.items():
+            self._upload(mesh_id, blob, None, MeshUpload(mesh_id, len(blob), P.crc32(blob)))
+        for payload in self._objects.values():
+            self.link.send(P.SET_OBJECT, payload)
+        for payload in self._matrices.values():
+            self.link.send(P.SET_MATRIX, payload)
+        if self._camera is not None:
+            self.link.send(P.SET_CAMERA, self._camera)
+        for payload in self._lights.values():
+            self.link.send(P.SET_LIGHT, payload)
+        if self._state:
+            self.link.send(P.SET_STATE, P.pack_state(sorted(self._state.items())))
+        self.link.flush()
+
+    def _command(self, typ: int, payload: bytes, *, work: float = 0.0, wait: bool = False) -> None:
+        def run() -> None:
+            self.link.send(typ, payload, work=work)
+            if wait:
+                self.link.flush()
+        self._resilient(run)
+
+    def _query(self, typ: int, payload: bytes = b"", *, work: float = 0.0) -> P.Frame:
+        def run() -> P.Frame:
+            frame = self.link.send(typ, payload, reply=True, work=work)
+            assert frame is not None
+            return frame
+        return self._resilient(run)
+
+    def sync(self) -> None:
+        """Waits until the device has applied everything sent so far."""
+        self._resilient(self.link.flush)
+
+    # ------------------------------------------------------------------ meshes
+    def mesh_status(self, mesh_id: int) -> P.MeshStatus:
+        return P.MeshStatus.unpack(self._query(P.MESH_STATUS, P.MeshId(mesh_id).pack()).payload)
+
+    def upload_mesh(self, mesh_id: int, mesh: Any, progress: Optional[ProgressFn] = None) -> MeshUpload:
+        """Uploads a mesh (a QuantizedMesh or a kind-1 blob) in chunks and commits it. An upload
+        that was interrupted (host or device gone) resumes where MESH_STATUS says."""
+        blob = mesh if isinstance(mesh, (bytes, bytearray)) else blob_from_mesh(mesh)
+        blob = bytes(blob)
+        if len(blob) > self.info.mesh_memory:
+            raise LinkIOError(f"mesh of {len(blob)} bytes exceeds the device's mesh memory "
+                              f"({self.info.mesh_memory} bytes)")
+        result = MeshUpload(mesh_id, len(blob), P.crc32(blob))
+
+        def run() -> MeshUpload:
+            return self._upload(mesh_id, blob, progress, result)
+        self._resilient(run)
+        self._meshes[mesh_id] = blob
+        return result
+
+    def _upload(self, mesh_id: int, blob: bytes, progress: Optional[ProgressFn], result: MeshUpload) -> MeshUpload:
+        status = self.mesh_status(mesh_id) if self.link.info else None
+        start = 0
+        if (status is not None and status.state in (P.MESH_UPLOADING, P.MESH_READY_UPLOADING)
+                and status.size == result.size and status.crc == result.crc):
+            start = status.next_offset  # resume
+        else:
+            self.link.send(P.MESH_CREATE, P.MeshCreate(mesh_id, P.MESH_KIND_TRIS, 0, result.size, result.crc).pack())
+        result.resumed_from = start
+        chunk = self.link.max_payload - 6
+        offset = start
+        while offset < len(blob):
+            data = blob[offset:offset + chunk]
+            self.link.send(P.MESH_WRITE, P.MeshWrite(mesh_id, offset, data).pack())
+            offset += len(data)
+            if progress is not None:
+                progress(offset, len(blob))
+        # verifying the CRC costs the device a pass over the blob
+        self.link.send(P.MESH_COMMIT, P.MeshId(mesh_id).pack(), work=len(blob) * 2e-7)
+        self.link.flush()
+        return result
+
+    def delete_mesh(self, mesh_id: int) -> None:
+        self._command(P.MESH_DELETE, P.MeshId(mesh_id).pack(), wait=True)
+        self._meshes.pop(mesh_id, None)
+
+    # ------------------------------------------------------------------ scene
+    def set_object(self, object_id: int, mesh_id: int, *, visible: bool = True,
+                   color: Union[int, Sequence[int]] = 0xFFFFFF, specular: Union[int, Sequence[int]] = 0,
+                   shininess: int = 16, shade: int = 0, cull: int = 1, persp: int = 0,
+                   depth_test: bool = True, depth_write: bool = True) -> None:
+        """Binds object_id to a committed mesh with a material (render.h fxl_material_t:
+        shade 0 flat, 1 gouraud, 2 lit; cull 0 none, 1 back, 2 front)."""
+        payload = P.SetObject(object_id, mesh_id, P.OBJ_VISIBLE if visible else 0, _rgb(color), _rgb(specular),
+                              shininess, shade, cull, persp, int(depth_test), int(depth_write)).pack()
+        self._command(P.SET_OBJECT, payload)
+        self._objects[object_id] = payload
+
+    def set_matrix(self, object_id: int, model: Union[Matrix, Sequence[int]], *, q16: bool = False) -> None:
+        """Sets an object's model matrix: a 4x4 float array (row-major as numpy writes it), or with
+        q16=True 16 Q16.16 integers column-major. Pipelined: returns before the device applies it."""
+        payload = P.SetMatrix(object_id, 0, _matrix_q16(model, q16)).pack()
+        self._command(P.SET_MATRIX, payload)
+        self._matrices[object_id] = payload
+
+    def set_camera(self, view: Matrix, proj: Matrix, *, q16: bool = False) -> None:
+        payload = P.SetCamera(_matrix_q16(view, q16), _matrix_q16(proj, q16)).pack()
+        self._command(P.SET_CAMERA, payload)
+        self._camera = payload
+
+    def set_light(self, index: int, direction: Optional[Sequence[float]] = (0.0, 0.0, 1.0),
+                  color: Union[int, Sequence[int]] = 0xFFFFFF) -> None:
+        """A directional light (direction towards the light, normalised here); None turns it off."""
+        if direction is None:
+            payload = P.SetLight(index, P.LIGHT_OFF, 0, [0, 0, 0], 0).pack()
+        else:
+            d = np.asarray(direction, dtype=np.float64)
+            n = float(np.linalg.norm(d))
+            if not np.isfinite(n) or n == 0:
+                raise ValueError("light direction must be a finite non-zero vector")
+            payload = P.SetLight(index, P.LIGHT_DIRECTIONAL, 0, [P.q16(float(v)) for v in d / n], _rgb(color)).pack()
+        self._command(P.SET_LIGHT, payload)
+        self._lights[index] = payload
+
+    def set_state(self, *, clear_color: Optional[Union[int, Sequence[int]]] = None,
+                  ambient: Optional[Union[int, Sequence[int]]] = None, full_redraw: bool = False) -> None:
+        pairs: List[Tuple[int, int]] = []
+        if clear_color is not None:
+            pairs.append((P.STATE_CLEAR_RGB, _rgb(clear_color)))
+        if ambient is not None:
+            pairs.append((P.STATE_AMBIENT_RGB, _rgb(ambient)))
+        if full_redraw:
+            pairs.append((P.STATE_FULL_REDRAW, 1))
+        if not pairs:
+            return
+        self._command(P.SET_STATE, P.pack_state(pairs))
+        for k, v in pairs:
+            if k != P.STATE_FULL_REDRAW:
+                self._state[k] = v
+
+    def _frame_work(self) -> float:
+        return self.info.width * self.info.height * 1e-6 + 0.05
+
+    def draw(self, wait: bool = True) -> None:
+        """Renders and flushes a frame; with wait=True returns once the device has drawn it."""
+        self._command(P.DRAW_FRAME, P.U32(0).pack(), work=self._frame_work(), wait=wait)
+
+    def reset(self) -> None:
+        """Clears the device's scene (meshes, objects, camera, lights, state, counters)."""
+        self._command(P.RESET, P.U32(0).pack(), wait=True)
+        self._meshes.clear()
+        self._objects.clear()
+        self._matrices.clear()
+        self._camera = None
+        self._lights.clear()
+        self._state.clear()
+
+    # ------------------------------------------------------------------ reading back
+    def readback(self, x: int = 0, y: int = 0, w: Optional[int] = None, h: Optional[int] = None) -> np.ndarray:
+        """The rectangle as an (h, w, 3) uint8 RGB array, in as many READBACK requests as the
+        payload limit needs (each re-renders the current scene on the device)."""
+        w = self.info.width - x if w is None else w
+        h = self.info.height - y if h is None else h
+        if w <= 0 or h <= 0 or x < 0 or y < 0 or x + w > self.info.width or y + h > self.info.height:
+            raise ValueError(f"rectangle {x},{y} {w}x{h} is outside the {self.info.width}x{self.info.height} panel")
+        out = np.zeros((h, w, 3), dtype=np.uint8)
+        room = self.link.max_payload - 12
+        cols = min(w, room // 3)
+        rows = max(1, room // (3 * cols))
+        for ty in range(0, h, rows):
+            th = min(rows, h - ty)
+            for tx in range(0, w, cols):
+                tw = min(cols, w - tx)
+                req = P.Readback(x + tx, y + ty, tw, th, P.PIX_RGB888).pack()
+                frame = self._query(P.READBACK, req, work=self._frame_work())
+                head = P.Readback.unpack(frame.payload[:12])
+                if (head.x, head.y, head.w, head.h) != (x + tx, y + ty, tw, th) or len(frame.payload) != 12 + 3 * tw * th:
+                    raise VerifyError(f"READBACK answered {head} with {len(frame.payload)} bytes")
+                out[ty:ty + th, tx:tx + tw] = np.frombuffer(frame.payload[12:], dtype=np.uint8).reshape(th, tw, 3)
+        return out
+
+    def capture(self) -> np.ndarray:
+        """The whole panel as (height, width, 3) uint8 RGB."""
+        return self.readback()
+
+    def capture_png(self, path: str) -> None:
+        from PIL import Image
+        Image.fromarray(self.capture(), "RGB").save(path)
+
+    def stats(self) -> Dict[str, int]:
+        """STATS: per-stage counters since boot or reset (PROTOCOL.md lists them); times are in
+        ticks of info.clock_hz."""
+        return P.unpack_stats(self._query(P.STATS).payload)
+
+
+def write_ppm(path: str, image: np.ndarray) -> None:
+    h, w, _ = image.shape
+    with open(path, "wb") as f:
+        f.write(f"P6\n{w} {h}\n255\n".encode())
+        f.write(np.ascontiguousarray(image, dtype=np.uint8).tobytes())
+
+
+def read_ppm(path: str) -> np.ndarray:
+    """A binary (P6, maxval 255) PPM as (h, w, 3) uint8."""
+    data = open(path, "rb").read()
+    fields: List[bytes] = []
+    i = 0
+    while len(fields) < 4:
+        while i < len(data) and data[i:i + 1].isspace():
+            i += 1
+        if data[i:i + 1] == b"#":
+            while i < len(data) and data[i:i + 1] != b"\n":
+                i += 1
+            continue
+        j = i
+        while j < len(data) and not data[j:j + 1].isspace():
+            j += 1
+        fields.append(data[i:j])
+        i = j
+    if fields[0] != b"P6" or fields[3] != b"255":
+        raise ValueError(f"{path}: not a binary 8-bit PPM")
+    w, h = int(fields[1]), int(fields[2])
+    pixels = data[i + 1:i + 1 + w * h * 3]
+    return np.frombuffer(pixels, dtype=np.uint8).reshape(h, w, 3)

@@ -1,0 +1,293 @@
+"""The reliable link over a byte-stream transport (PROTOCOL.md, "Link").
+
+- connect(): HELLO, repeated until answered (a port opened late loses earlier bytes). The
+  answer gives the session, the next sequence number, the credit window and the limits.
+- send(): every request gets the next 16-bit sequence number (wrapping). At most
+  `window` wire bytes are unacknowledged at once: the device's real receive buffer.
+- ACKs are cumulative. A request not acknowledged within the retransmission timeout is sent
+  again, with every later one (go-back-N). The timeout adapts to the measured round trip
+  (SRTT + 4 RTTVAR, as TCP) plus the work a request asks for (drawing, reading back), so a
+  slow device is waited for rather than flooded.
+- The device answers a duplicate without applying it again.
+- A frame from another session means the device was reset: DeviceReset is raised, and the
+  caller says HELLO again (connect()) and resumes.
+"""
+from __future__ import annotations
+
+import struct
+import time
+from collections import OrderedDict
+from dataclasses import dataclass
+from typing import Callable, Dict, List, Optional
+
+from . import protocol as P
+from .errors import FixelError, LinkIOError, LinkTimeout
+from .transport import Transport
+
+
+class DeviceError(FixelError):
+    """The device rejected a request: .code (proto_err_t), .request (type name), .seq."""
+
+    def __init__(self, code: int, req_type: int, seq: int, message: str) -> None:
+        name = P.ERROR_NAMES.get(code, f"error {code}")
+        super().__init__(f"device rejected {P.type_name(req_type)} (seq {seq}): {message} [{name}]")
+        self.code = code
+        self.req_type = req_type
+        self.seq = seq
+        self.device_message = message
+
+
+class DeviceReset(LinkIOError):
+    """The device answered from a new session: it was reset, and its scene is gone."""
+
+    def __init__(self, old: int, new: int) -> None:
+        super().__init__(f"device reset: session {old:04x} is now {new:04x}")
+        self.old_session = old
+        self.new_session = new
+
+
+@dataclass
+class _Pending:
+    seq: int
+    type: int
+    wire: bytes
+    sent: float
+    deadline: float
+    work: float
+    tries: int = 1
+
+
+@dataclass
+class LinkStats:
+    frames_sent: int = 0
+    bytes_sent: int = 0
+    retransmits: int = 0
+    frames_received: int = 0
+    bad_frames: int = 0
+    hellos: int = 0
+
+
+class Link:
+    def __init__(self, transport: Transport, *, max_payload: int = P.MAX_PAYLOAD,
+                 hello_interval: float = 0.25, connect_timeout: float = 5.0,
+                 min_rto: float = 0.05, initial_rto: float = 1.0, max_tries: int = 12,
+                 on_send: Optional[Callable[[bytes], None]] = None) -> None:
+        self.transport = transport
+        self.want_payload = max_payload
+        self.hello_interval = hello_interval
+        self.connect_timeout = connect_timeout
+        self.min_rto = min_rto
+        self.initial_rto = initial_rto
+        self.max_tries = max_tries
+        self.on_send = on_send
+        self.reader = P.FrameReader()
+        self.info: Optional[P.HelloInfo] = None
+        self.session = 0
+        self.next_seq = 0
+        self.window = 0
+        self.max_payload = P.DEFAULT_PAYLOAD
+        self.stats = LinkStats()
+        self._unacked: "OrderedDict[int, _Pending]" = OrderedDict()
+        self._in_flight = 0
+        self._replies: Dict[int, P.Frame] = {}
+        self._errors: Dict[int, P.ErrorReply] = {}
+        self._raised: set[int] = set()
+        self._device_errors = 0
+        self._srtt: Optional[float] = None
+        self._rttvar = 0.0
+        self._hello_info: Optional[P.Frame] = None
+
+    # ------------------------------------------------------------------ connection
+    def connect(self) -> P.HelloInfo:
+        """Says HELLO until the device answers; resets the window to the device's state."""
+        hello = P.Frame(P.HELLO, P.Hello(0, self.want_payload).pack()).encode()
+        deadline = time.monotonic() + self.connect_timeout
+        self._hello_info = None
+        while True:
+            self._write(b"\x00" + hello)
+            self.stats.hellos += 1
+            until = min(deadline, time.monotonic() + self.hello_interval)
+            while time.monotonic() < until and self._hello_info is None:
+                self._pump(until - time.monotonic(), allow_reset=False)
+            if self._hello_info is not None:
+                break
+            if time.monotonic() >= deadline:
+                raise LinkTimeout(f"no HELLO answer within {self.connect_timeout:.1f} s: is a Fixel "
+                                  "device on this port?")
+        frame = self._hello_info
+        info = P.HelloInfo.unpack(frame.payload)
+        if info.proto_version != P.VERSION:
+            raise LinkIOError(f"device speaks protocol {info.proto_version}, this host {P.VERSION}")
+        self.info = info
+        self.session = frame.session
+        self.next_seq = frame.ack
+        self.window = info.rx_window
+        self.max_payload = min(info.max_payload, self.want_payload)
+        # the largest frame must fit the window, or nothing could ever be sent
+        while self.max_payload > P.DEFAULT_PAYLOAD and P.wire_bytes(self.max_payload) + 1 > self.window:
+            self.max_payload //= 2
+        self._unacked.clear()
+        self._in_flight = 0
+        self._replies.clear()
+        self._errors.clear()
+        self._raised.clear()
+        self._device_errors = 0
+        return info
+
+    # ------------------------------------------------------------------ sending
+    def send(self, typ: int, payload: bytes = b"", *, reply: bool = False, work: float = 0.0,
+             timeout: Optional[float] = None) -> Optional[P.Frame]:
+        """Sends one request. Blocks while the credit window is full. With reply=True waits for
+        the answer (a reply frame) and returns it; otherwise returns once it is queued.
+        work: seconds of device work this request asks for, added to its timeout."""
+        if self.info is None:
+            raise LinkIOError("link not connected: call connect() first")
+        if len(payload) > self.max_payload:
+            raise LinkIOError(f"{P.type_name(typ)} payload of {len(payload)} bytes > {self.max_payload}")
+        self._raise_errors()
+        seq = self.next_seq
+        wire = b"\x00" + P.Frame(typ, payload, self.session, seq).encode()
+        if len(wire) > self.window:
+            raise LinkIOError(f"frame of {len(wire)} bytes cannot fit the device window of {self.window}")
+        while self._in_flight + len(wire) > self.window:
+            self._pump(0.05)
+            self._raise_errors()
+        self.next_seq = (seq + 1) & 0xFFFF
+        now = time.monotonic()
+        self._unacked[seq] = _Pending(seq, typ, wire, now, now + self._rto() + work, work)
+        self._in_flight += len(wire)
+        self._write(wire)
+        self.stats.frames_sent += 1
+        if not reply:
+            return None
+        return self.wait_reply(seq, timeout)
+
+    def wait_reply(self, seq: int, timeout: Optional[float] = None) -> P.Frame:
+        limit = None if timeout is None else time.monotonic() + timeout
+        while seq not in self._replies:
+            if seq in self._errors:
+                self._raise_errors()
+            if limit is not None and time.monotonic() > limit:
+                raise LinkTimeout(f"no reply to seq {seq} within {timeout:.1f} s")
+            self._pump(0.05)
+        self._raise_errors()
+        return self._replies.pop(seq)
+
+    def flush(self, timeout: Optional[float] = None) -> None:
+        """Waits until every request sent so far is acknowledged; raises a DeviceError for any
+        that failed."""
+        limit = None if timeout is None else time.monotonic() + timeout
+        while self._unacked:
+            if limit is not None and time.monotonic() > limit:
+                raise LinkTimeout("requests still unacknowledged")
+            self._pump(0.05)
+            self._raise_errors()
+        self._raise_errors()
+
+    @property
+    def in_flight(self) -> int:
+        return self._in_flight
+
+    # ------------------------------------------------------------------ internals
+    def _rto(self) -> float:
+        if self._srtt is None:
+            return self.initial_rto
+        return max(self.min_rto, self._srtt + 4.0 * self._rttvar)
+
+    def _write(self, data: bytes) -> None:
+        if self.on_send is not None:
+            self.on_send(data)
+        self.transport.write(data)
+        self.stats.bytes_sent += len(data)
+
+    def _raise_errors(self) -> None:
+        for seq, err in list(self._errors.items()):
+            if seq not in self._raised:
+                self._raised.add(seq)
+                raise DeviceError(err.code, err.req_type, seq, err.message)
+        if self._device_errors > len(self._raised):
+            # the device counted an error whose ERROR frame never arrived: ask for it
+            self._device_errors = len(self._raised)
+            last = self.send(P.LAST_ERROR, b"", reply=False)
+            del last
+            frame = self._await_type(P.ERROR)
+            err = P.ErrorReply.unpack(frame.payload)
+            self._raised.add(frame.seq)
+            raise DeviceError(err.code, err.req_type, frame.seq, err.message + " (report was lost)")
+
+    def _await_type(self, typ: int) -> P.Frame:
+        seq = (self.next_seq - 1) & 0xFFFF
+        while seq not in self._replies and seq not in self._errors:
+            self._pump(0.05)
+        if seq in self._errors:
+            err = self._errors.pop(seq)
+            return P.Frame(P.ERROR, err.pack(), self.session, seq)
+        return self._replies.pop(seq)
+
+    def _pump(self, timeout: float, allow_reset: bool = True) -> None:
+        data = self.transport.read(65536, max(0.0, timeout))
+        if data:
+            before = self.reader.bad_frames
+            for frame in self.reader.feed(data):
+                self.stats.frames_received += 1
+                self._on_frame(frame, allow_reset)
+            self.stats.bad_frames += self.reader.bad_frames - before
+        self._retransmit_due()
+
+    def _on_frame(self, f: P.Frame, allow_reset: bool) -> None:
+        if f.type == P.HELLO_INFO:
+            self._hello_info = f
+            return
+        if not allow_reset or self.info is None:
+            return  # before HELLO is answered, nothing else matters
+        if f.session != self.session or (f.type == P.ERROR and f.payload[:1] == bytes([P.E_SESSION])):
+            raise DeviceReset(self.session, f.session)
+        self._ack(f.ack)
+        if f.type == P.ACK:
+            if len(f.payload) == 2:
+                (count,) = struct.unpack("<H", f.payload)
+                self._device_errors = max(self._device_errors, count)
+        elif f.type == P.ERROR:
+            err = P.ErrorReply.unpack(f.payload)
+            if f.seq != 0xFFFF:
+                self._errors.setdefault(f.seq, err)
+        elif f.type & P.REPLY:
+            self._replies[f.seq] = f
+
+    def _ack(self, ack: int) -> None:
+        now = time.monotonic()
+        while self._unacked:
+            seq, pend = next(iter(self._unacked.items()))
+            if not P.seq_before(seq, ack):
+                break
+            del self._unacked[seq]
+            self._in_flight -= len(pend.wire)
+            if pend.tries == 1:  # Karn: only first transmissions give an RTT sample
+                sample = max(0.0, now - pend.sent - pend.work)
+                if self._srtt is None:
+                    self._srtt, self._rttvar = sample, sample / 2
+                else:
+                    self._rttvar = 0.75 * self._rttvar + 0.25 * abs(self._srtt - sample)
+                    self._srtt = 0.875 * self._srtt + 0.125 * sample
+
+    def _retransmit_due(self) -> None:
+        if not self._unacked:
+            return
+        first = next(iter(self._unacked.values()))
+        now = time.monotonic()
+        if now < first.deadline:
+            return
+        if first.tries >= self.max_tries:
+            raise LinkTimeout(f"{P.type_name(first.type)} (seq {first.seq}) not acknowledged after "
+                              f"{first.tries} tries: the device stopped answering")
+        # go-back-N: the device dropped everything after the lost frame
+        backoff = min(8.0, 2.0 ** (first.tries - 1))
+        for pend in self._unacked.values():
+            pend.tries += 1
+            pend.sent = now
+            pend.deadline = now + self._rto() * backoff + pend.work
+            self._write(pend.wire)
+            self.stats.retransmits += 1
+
+    def pending_seqs(self) -> List[int]:
+        return list(self._unacked)

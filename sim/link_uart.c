@@ -1,0 +1,232 @@
+/* The UART model over a pty or socket fd (see sim_link.h). */
+#define _POSIX_C_SOURCE 200809L
+#include <errno.h>
+#include <poll.h>
+#include <stdlib.h>
+#include <string.h>
+#include <sys/socket.h>
+#include <time.h>
+#include <unistd.h>
+
+#include "sim_link.h"
+
+void sim_link_tcp_setup(int fd);
+
+double sim_now(void)
+{
+    struct timespec ts;
+    clock_gettime(CLOCK_MONOTONIC, &ts);
+    return (double)ts.tv_sec + (double)ts.tv_nsec * 1e-9;
+}
+
+static void sleep_us(uint32_t us)
+{
+    struct timespec ts;
+    ts.tv_sec = us / 1000000u;
+    ts.tv_nsec = (long)(us % 1000000u) * 1000L;
+    nanosleep(&ts, NULL);
+}
+
+/* TCP: take a waiting host when there is none. */
+static void accept_host(sim_link_t *l)
+{
+    if (l->fd >= 0 || l->listen_fd < 0)
+        return;
+    {
+        struct pollfd p;
+        p.fd = l->listen_fd;
+        p.events = POLLIN;
+        if (poll(&p, 1, 0) <= 0)
+            return;
+    }
+    l->fd = accept(l->listen_fd, NULL, NULL);
+    if (l->fd >= 0)
+        sim_link_tcp_setup(l->fd);
+    l->hup = 0;
+}
+
+static void host_gone(sim_link_t *l)
+{
+    if (l->listen_fd >= 0 && l->fd >= 0) {
+        close(l->fd);
+        l->fd = -1;
+    }
+    l->hup = 1;
+}
+
+uint32_t sim_link_pump(sim_link_t *l)
+{
+    uint8_t buf[4096];
+    size_t want = sizeof buf;
+    ssize_t n, i;
+    double now = sim_now();
+    accept_host(l);
+    if (l->fd < 0)
+        return 0;
+    if (l->rate) {
+        /* the wire delivers at most rate bytes/s; an idle wire saves up at most 2 ms of it */
+        double cap = (double)l->rate * 0.002 + 64.0;
+        l->budget += (now - l->last_t) * (double)l->rate;
+        if (l->budget > cap)
+            l->budget = cap;
+        if (l->budget < 1.0) {
+            l->last_t = now;
+            return 0;
+        }
+        if ((double)want > l->budget)
+            want = (size_t)l->budget;
+    }
+    l->last_t = now;
+    n = read(l->fd, buf, want);
+    if (n == 0 && l->listen_fd >= 0) {
+        host_gone(l);
+        return 0;
+    }
+    if (n < 0) {
+        if (errno == EIO)
+            l->hup = 1; /* pty: no host has the slave open */
+        return 0;
+    }
+    if (l->rate)
+        l->budget -= (double)n;
+    for (i = 0; i < n; i++) {
+        uint8_t b = buf[i];
+        l->rx_total++;
+        if (l->flip_every && l->rx_total % l->flip_every == 0)
+            b ^= (uint8_t)(1u << (l->rx_total / l->flip_every % 8u));
+        if (l->record)
+            fputc(b, l->record);
+        if (l->count == l->cap) {
+            l->lost++;
+            continue;
+        }
+        l->ring[(l->head + l->count) % l->cap] = b;
+        l->count++;
+    }
+    if (l->record)
+        fflush(l->record);
+    return (uint32_t)n;
+}
+
+void sim_link_wait(sim_link_t *l, int ms)
+{
+    struct pollfd p[2];
+    int n = 0;
+    if (l->fd >= 0) {
+        p[n].fd = l->fd;
+        p[n].events = POLLIN;
+        n++;
+    }
+    if (l->listen_fd >= 0 && l->fd < 0) {
+        p[n].fd = l->listen_fd;
+        p[n].events = POLLIN;
+        n++;
+    }
+    if (l->rate && l->fd >= 0) {
+        /* throttled: come back when the wire has delivered more */
+        if (ms > 1)
+            ms = 1;
+    }
+    if (n == 0 || (l->hup && l->listen_fd < 0)) {
+        /* a pty whose host has gone: poll() would report POLLHUP at once, so just sleep */
+        sleep_us((uint32_t)ms * 1000u);
+        l->hup = 0;
+        return;
+    }
+    poll(p, (nfds_t)n, ms);
+}
+
+static size_t link_read(void *ctx, uint8_t *buf, size_t n)
+{
+    sim_link_t *l = (sim_link_t *)ctx;
+    size_t got = 0;
+    int frame_end = 0;
+    if (l->count == 0)
+        sim_link_pump(l);
+    while (got < n && l->count) {
+        uint8_t b = l->ring[l->head];
+        l->head = (l->head + 1u) % l->cap;
+        l->count--;
+        buf[got++] = b;
+        if (b == 0 && l->delay_us) {
+            frame_end = 1;
+            break; /* a slow device: one frame at a time, then the delay */
+        }
+    }
+    if (frame_end)
+        sleep_us(l->delay_us);
+    return got;
+}
+
+static size_t link_write(void *ctx, const uint8_t *buf, size_t n)
+{
+    sim_link_t *l = (sim_link_t *)ctx;
+    size_t done = 0;
+    int stalls = 0;
+    l->tx_frames++;
+    if (l->fd < 0)
+        return 0;
+    if (l->drop_every && l->tx_frames % l->drop_every == 0)
+        return n; /* lost on the wire */
+    while (done < n) {
+        ssize_t w = write(l->fd, buf + done, n - done);
+        if (w > 0) {
+            done += (size_t)w;
+            continue;
+        }
+        if (w < 0 && (errno == EAGAIN || errno == EWOULDBLOCK || errno == EINTR)) {
+            struct pollfd p;
+            p.fd = l->fd;
+            p.events = POLLOUT;
+            /* the host is not reading: give it a while, then drop like an unread UART */
+            if (poll(&p, 1, 100) <= 0 && ++stalls > 20)
+                break;
+            /* keep receiving meanwhile so the host is never blocked on us */
+            sim_link_pump(l);
+            continue;
+        }
+        if (l->listen_fd >= 0)
+            host_gone(l);
+        break;
+    }
+    return done;
+}
+
+static uint32_t link_lost(void *ctx)
+{
+    return ((sim_link_t *)ctx)->lost;
+}
+
+int sim_link_init(sim_link_t *l, uint32_t rx_capacity, hal_link_t *hal)
+{
+    if (rx_capacity == 0)
+        return -1;
+    l->ring = (uint8_t *)malloc(rx_capacity);
+    if (!l->ring)
+        return -1;
+    l->cap = rx_capacity;
+    l->head = l->count = 0;
+    l->lost = 0;
+    l->budget = 0;
+    l->last_t = sim_now();
+    hal->ctx = l;
+    hal->read = link_read;
+    hal->write = link_write;
+    hal->lost = link_lost;
+    hal->rx_capacity = rx_capacity;
+    return 0;
+}
+
+void sim_link_close(sim_link_t *l)
+{
+    if (l->fd >= 0)
+        close(l->fd);
+    if (l->listen_fd >= 0)
+        close(l->listen_fd);
+    l->fd = l->listen_fd = -1;
+    free(l->ring);
+    l->ring = NULL;
+    if (l->record)
+        fclose(l->record);
+    l->record = NULL;
+}

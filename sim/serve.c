@@ -1,0 +1,334 @@
+/* fixel-sim serve: the simulator as a board. firmware/app's device loop, unchanged, over the
+ * sim hal (sim_link.h: pty or TCP with a UART model; sim_clock.h; a virtual panel that keeps
+ * what the flush callback sends, as a real display would).
+ *
+ * fixel-sim play FILE -o OUT.ppm: the same loop fed a recorded host->device stream (the scene
+ * format is the wire format); the panel after the stream is written as a PPM. */
+#define _POSIX_C_SOURCE 200809L
+#include <signal.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <time.h>
+#include <unistd.h>
+
+#include "fixel/app.h"
+#include "serve.h"
+#include "sim_clock.h"
+#include "sim_link.h"
+
+typedef struct sim_opts {
+    int use_pty;
+    const char *tcp;
+    int width, height, band_rows;
+    int format;
+    uint32_t rxbuf, rate, delay_us, flip_every, drop_every;
+    uint32_t max_payload, mesh_bytes, reset_after;
+    const char *record;
+    const char *out;
+    const char *input;
+} sim_opts_t;
+
+typedef struct sim_panel {
+    fxl_app_t *app;
+    int width, height, format;
+    uint32_t *fb;  /* 0xRRGGBB per pixel: what the panel shows */
+} sim_panel_t;
+
+static volatile sig_atomic_t g_stop, g_reset;
+
+static void on_term(int sig) { (void)sig; g_stop = 1; }
+static void on_usr1(int sig) { (void)sig; g_reset = 1; }
+
+static int parse_format(const char *s)
+{
+    static const char *names[] = {"rgb565", "rgb565be", "rgb888", "gray8", "gray4", "mono1"};
+    int i;
+    for (i = 0; i < FXL_FMT_COUNT; i++)
+        if (strcmp(s, names[i]) == 0)
+            return i;
+    return -1;
+}
+
+static void usage(const char *cmd)
+{
+    if (strcmp(cmd, "play") == 0) {
+        fprintf(stderr,
+                "usage: fixel-sim play STREAM -o OUT.ppm [panel options]\n"
+                "  Runs a recorded host->device byte stream through the device loop and writes\n"
+                "  the panel (what the last DRAW_FRAME flushed) as a binary PPM.\n");
+    } else {
+        fprintf(stderr,
+                "usage: fixel-sim serve (--pty | --tcp HOST:PORT) [options]\n"
+                "  --pty                 serve on a new pty; its path is the first line printed\n"
+                "  --tcp HOST:PORT       serve on TCP (one host at a time)\n");
+    }
+    fprintf(stderr,
+            "  --width N --height N  panel size (default 160 x 120)\n"
+            "  --format F            rgb565 rgb565be rgb888 gray8 gray4 mono1 (default rgb565)\n"
+            "  --band-rows N         rows rendered at once (default 16)\n"
+            "  --max-payload N       largest frame payload, 256..4096 (default 1024)\n"
+            "  --mesh-bytes N        mesh store (default 262144)\n"
+            "  --rxbuf N             receive buffer bytes = the credit window (default 4096)\n"
+            "  --rate N              link byte rate, bytes/s (0 = unthrottled; 921600 baud = 92160)\n"
+            "  --delay-us N          processing delay per received frame (a slow device)\n"
+            "  --flip-every N        flip one bit of every Nth byte received\n"
+            "  --drop-every N        drop every Nth frame the device sends (lost ACKs)\n"
+            "  --reset-after N       reset the device (new session) once, after N frames\n"
+            "  --record FILE         write every byte received to FILE\n"
+            "  SIGUSR1 resets the device (new session, empty scene); SIGTERM stops.\n");
+}
+
+static int parse(int argc, char **argv, sim_opts_t *o)
+{
+    int i;
+    memset(o, 0, sizeof *o);
+    o->width = 160;
+    o->height = 120;
+    o->band_rows = 16;
+    o->format = FXL_FMT_RGB565_LE;
+    o->rxbuf = 4096;
+    o->max_payload = 1024;
+    o->mesh_bytes = 262144;
+    for (i = 1; i < argc; i++) {
+        const char *a = argv[i], *v = i + 1 < argc ? argv[i + 1] : NULL;
+        long n = v ? strtol(v, NULL, 10) : 0;
+        if (strcmp(a, "--pty") == 0) { o->use_pty = 1; continue; }
+        if (strcmp(a, "-h") == 0 || strcmp(a, "--help") == 0) { usage(argv[0]); exit(0); }
+        if (a[0] != '-') {
+            if (o->input) { fprintf(stderr, "fixel-sim %s: unexpected %s\n", argv[0], a); return -1; }
+            o->input = a;
+            continue;
+        }
+        if (!v) { fprintf(stderr, "fixel-sim %s: %s needs a value\n", argv[0], a); return -1; }
+        i++;
+        if (strcmp(a, "--tcp") == 0) o->tcp = v;
+        else if (strcmp(a, "--width") == 0) o->width = (int)n;
+        else if (strcmp(a, "--height") == 0) o->height = (int)n;
+        else if (strcmp(a, "--band-rows") == 0) o->band_rows = (int)n;
+        else if (strcmp(a, "--format") == 0) o->format = parse_format(v);
+        else if (strcmp(a, "--rxbuf") == 0) o->rxbuf = (uint32_t)n;
+        else if (strcmp(a, "--rate") == 0) o->rate = (uint32_t)n;
+        else if (strcmp(a, "--delay-us") == 0) o->delay_us = (uint32_t)n;
+        else if (strcmp(a, "--flip-every") == 0) o->flip_every = (uint32_t)n;
+        else if (strcmp(a, "--drop-every") == 0) o->drop_every = (uint32_t)n;
+        else if (strcmp(a, "--max-payload") == 0) o->max_payload = (uint32_t)n;
+        else if (strcmp(a, "--mesh-bytes") == 0) o->mesh_bytes = (uint32_t)n;
+        else if (strcmp(a, "--reset-after") == 0) o->reset_after = (uint32_t)n;
+        else if (strcmp(a, "--record") == 0) o->record = v;
+        else if (strcmp(a, "-o") == 0 || strcmp(a, "--out") == 0) o->out = v;
+        else { fprintf(stderr, "fixel-sim %s: unknown option %s\n", argv[0], a); usage(argv[0]); return -1; }
+    }
+    if (o->format < 0) { fprintf(stderr, "fixel-sim: unknown --format\n"); return -1; }
+    if (o->width < 1 || o->height < 1 || o->width > FXL_MAX_DIM || o->height > FXL_MAX_DIM) {
+        fprintf(stderr, "fixel-sim: panel size out of range\n");
+        return -1;
+    }
+    if (o->band_rows < 1 || o->band_rows > o->height)
+        o->band_rows = o->height;
+    if (o->format == FXL_FMT_MONO1 && o->band_rows % 8 && o->band_rows != o->height)
+        o->band_rows = (o->band_rows + 7) / 8 * 8;
+    return 0;
+}
+
+/* The virtual panel: keeps each flushed rectangle, read from the band the loop rendered. */
+static void panel_flush(void *user, const fxl_rect_t *rect, const uint8_t *pixels, uint32_t stride)
+{
+    sim_panel_t *p = (sim_panel_t *)user;
+    int band_y0 = rect->y / p->app->cfg.panel.band_rows * p->app->cfg.panel.band_rows;
+    int x, y;
+    (void)pixels;
+    (void)stride;
+    for (y = rect->y; y < rect->y + rect->h; y++)
+        for (x = rect->x; x < rect->x + rect->w; x++)
+            p->fb[(size_t)y * (size_t)p->width + (size_t)x] =
+                fxl_get_pixel(p->app->band, (uint16_t)p->width, (fxl_format_t)p->format, x, y - band_y0);
+}
+
+static int write_ppm(const sim_panel_t *p, const char *path)
+{
+    FILE *f = fopen(path, "wb");
+    size_t i, n = (size_t)p->width * (size_t)p->height;
+    if (!f) {
+        perror(path);
+        return -1;
+    }
+    fprintf(f, "P6\n%d %d\n255\n", p->width, p->height);
+    for (i = 0; i < n; i++) {
+        uint8_t rgb[3] = {FXL_RED(p->fb[i]), FXL_GREEN(p->fb[i]), FXL_BLUE(p->fb[i])};
+        fwrite(rgb, 1, 3, f);
+    }
+    return fclose(f) == 0 ? 0 : -1;
+}
+
+static uint16_t seed_now(void)
+{
+    struct timespec ts;
+    clock_gettime(CLOCK_MONOTONIC, &ts);
+    return (uint16_t)((uint32_t)ts.tv_nsec ^ (uint32_t)getpid() ^ (uint32_t)ts.tv_sec);
+}
+
+/* Builds the app for the options; mem and fb are allocated here (the simulator is a host
+ * program; the loop itself never allocates). */
+static int make_app(const sim_opts_t *o, fxl_app_t *app, const hal_link_t *link, sim_panel_t *panel,
+                    void **mem, int replay)
+{
+    fxl_app_config_t cfg;
+    size_t bytes;
+    int rc;
+    fxl_app_config_defaults(&cfg);
+    cfg.link = *link;
+    sim_clock_init(&cfg.clock);
+    cfg.panel.width = (uint16_t)o->width;
+    cfg.panel.height = (uint16_t)o->height;
+    cfg.panel.format = (uint8_t)o->format;
+    cfg.panel.band_rows = (uint16_t)o->band_rows;
+    cfg.panel.flush = panel_flush;
+    cfg.panel.flush_user = panel;
+    cfg.max_payload = (uint16_t)o->max_payload;
+    cfg.max_meshes = 32;
+    cfg.max_objects = 64;
+    cfg.max_vertices = 65535;
+    cfg.vert_cap = 131072;
+    cfg.tri_cap = 131072;
+    cfg.mesh_bytes = o->mesh_bytes;
+    cfg.session_seed = seed_now();
+    cfg.replay = (uint8_t)replay;
+    bytes = fxl_app_mem_bytes(&cfg);
+    if (bytes == 0) {
+        fprintf(stderr, "fixel-sim: invalid configuration (max payload 256..4096?)\n");
+        return -1;
+    }
+    *mem = malloc(bytes);
+    panel->app = app;
+    panel->width = o->width;
+    panel->height = o->height;
+    panel->format = o->format;
+    panel->fb = (uint32_t *)calloc((size_t)o->width * (size_t)o->height, sizeof(uint32_t));
+    if (!*mem || !panel->fb)
+        return -1;
+    rc = fxl_app_init(app, &cfg, *mem, bytes);
+    if (rc != FXL_OK) {
+        fprintf(stderr, "fixel-sim: device loop init failed: %s\n", fxl_status_str(rc));
+        return -1;
+    }
+    return 0;
+}
+
+int fxl_sim_serve_main(int argc, char **argv)
+{
+    sim_opts_t o;
+    sim_link_t link;
+    hal_link_t hal;
+    static fxl_app_t app;
+    sim_panel_t panel;
+    void *mem = NULL;
+    char path[256];
+    uint32_t frames = 0;
+    int reset_done = 0;
+    if (parse(argc, argv, &o) != 0)
+        return 2;
+    if (!o.use_pty && !o.tcp) {
+        usage(argv[0]);
+        return 2;
+    }
+    memset(&link, 0, sizeof link);
+    link.fd = link.listen_fd = -1;
+    if (o.use_pty) {
+        if (sim_link_open_pty(&link, path, sizeof path) != 0)
+            return 3;
+    } else {
+        char host[128];
+        const char *colon = strrchr(o.tcp, ':');
+        size_t hl = colon ? (size_t)(colon - o.tcp) : 0;
+        if (!colon || hl == 0 || hl >= sizeof host) {
+            fprintf(stderr, "fixel-sim serve: --tcp wants HOST:PORT\n");
+            return 2;
+        }
+        memcpy(host, o.tcp, hl);
+        host[hl] = 0;
+        if (sim_link_open_tcp(&link, host, atoi(colon + 1)) != 0)
+            return 3;
+        snprintf(path, sizeof path, "socket://%s", o.tcp);
+    }
+    link.rate = o.rate;
+    link.delay_us = o.delay_us;
+    link.flip_every = o.flip_every;
+    link.drop_every = o.drop_every;
+    if (o.record && !(link.record = fopen(o.record, "wb"))) {
+        perror(o.record);
+        return 2;
+    }
+    if (sim_link_init(&link, o.rxbuf, &hal) != 0 || make_app(&o, &app, &hal, &panel, &mem, 0) != 0)
+        return 3;
+    signal(SIGTERM, on_term);
+    signal(SIGINT, on_term);
+    signal(SIGUSR1, on_usr1);
+    signal(SIGPIPE, SIG_IGN);
+    printf("%s\n", path);
+    fflush(stdout);
+    while (!g_stop) {
+        uint32_t moved;
+        int handled;
+        if (g_reset || (o.reset_after && !reset_done && frames >= o.reset_after)) {
+            g_reset = 0;
+            reset_done = 1;
+            link.count = 0; /* a reset loses what the UART held */
+            fxl_app_restart(&app, (uint16_t)(fxl_app_session(&app) + seed_now()));
+            fprintf(stderr, "fixel-sim: device reset, session %04x\n", fxl_app_session(&app));
+        }
+        moved = sim_link_pump(&link);
+        handled = fxl_app_poll(&app);
+        frames += (uint32_t)handled;
+        if (!moved && !handled && link.count == 0)
+            sim_link_wait(&link, 20);
+    }
+    sim_link_close(&link);
+    free(mem);
+    free(panel.fb);
+    return 0;
+}
+
+/* A link for play: input comes through fxl_app_feed, replies go nowhere. */
+static size_t null_read(void *ctx, uint8_t *buf, size_t n) { (void)ctx; (void)buf; (void)n; return 0; }
+static size_t null_write(void *ctx, const uint8_t *buf, size_t n) { (void)ctx; (void)buf; return n; }
+
+int fxl_sim_play_main(int argc, char **argv)
+{
+    sim_opts_t o;
+    hal_link_t hal;
+    static fxl_app_t app;
+    sim_panel_t panel;
+    void *mem = NULL;
+    uint8_t buf[4096];
+    size_t n;
+    FILE *f;
+    int rc;
+    if (parse(argc, argv, &o) != 0)
+        return 2;
+    if (!o.input || !o.out) {
+        usage("play");
+        return 2;
+    }
+    memset(&hal, 0, sizeof hal);
+    hal.read = null_read;
+    hal.write = null_write;
+    hal.rx_capacity = o.rxbuf;
+    if (make_app(&o, &app, &hal, &panel, &mem, 1) != 0)
+        return 3;
+    f = fopen(o.input, "rb");
+    if (!f) {
+        perror(o.input);
+        return 2;
+    }
+    while ((n = fread(buf, 1, sizeof buf, f)) > 0)
+        fxl_app_feed(&app, buf, n);
+    fclose(f);
+    rc = write_ppm(&panel, o.out) == 0 ? 0 : 4;
+    if (app.stats[PROTO_STAT_ERRORS_SENT])
+        fprintf(stderr, "fixel-sim play: %u request(s) of the stream failed (last: %s)\n",
+                (unsigned)app.stats[PROTO_STAT_ERRORS_SENT], app.last_error.msg);
+    free(mem);
+    free(panel.fb);
+    return rc;
+}
