@@ -14,6 +14,7 @@
 
 #include "fixel/app.h"
 #include "serve.h"
+#include "sim_boot.h"
 #include "sim_clock.h"
 #include "sim_link.h"
 
@@ -25,6 +26,7 @@ typedef struct sim_opts {
     uint32_t rxbuf, rate, delay_us, flip_every, drop_every;
     uint32_t max_payload, mesh_bytes, reset_after;
     const char *record;
+    const char *flash;
     const char *out;
     const char *input;
 } sim_opts_t;
@@ -76,6 +78,7 @@ static void usage(const char *cmd)
             "  --drop-every N        drop every Nth frame the device sends (lost ACKs)\n"
             "  --reset-after N       reset the device (new session) once, after N frames\n"
             "  --record FILE         write every byte received to FILE\n"
+            "  --flash FILE          bootloader flash kept in FILE (IMAGE_* messages, REBOOT)\n"
             "  SIGUSR1 resets the device (new session, empty scene); SIGTERM stops.\n");
 }
 
@@ -116,6 +119,7 @@ static int parse(int argc, char **argv, sim_opts_t *o)
         else if (strcmp(a, "--mesh-bytes") == 0) o->mesh_bytes = (uint32_t)n;
         else if (strcmp(a, "--reset-after") == 0) o->reset_after = (uint32_t)n;
         else if (strcmp(a, "--record") == 0) o->record = v;
+        else if (strcmp(a, "--flash") == 0) o->flash = v;
         else if (strcmp(a, "-o") == 0 || strcmp(a, "--out") == 0) o->out = v;
         else { fprintf(stderr, "fixel-sim %s: unknown option %s\n", argv[0], a); usage(argv[0]); return -1; }
     }
@@ -221,6 +225,7 @@ int fxl_sim_serve_main(int argc, char **argv)
     sim_link_t link;
     hal_link_t hal;
     static fxl_app_t app;
+    static sim_boot_t boot;
     sim_panel_t panel;
     void *mem = NULL;
     char path[256];
@@ -261,6 +266,8 @@ int fxl_sim_serve_main(int argc, char **argv)
     }
     if (sim_link_init(&link, o.rxbuf, &hal) != 0 || make_app(&o, &app, &hal, &panel, &mem, 0) != 0)
         return 3;
+    if (o.flash && sim_boot_attach(&boot, &app, o.flash) != 0)
+        return 3;
     signal(SIGTERM, on_term);
     signal(SIGINT, on_term);
     signal(SIGUSR1, on_usr1);
@@ -279,11 +286,13 @@ int fxl_sim_serve_main(int argc, char **argv)
         }
         moved = sim_link_pump(&link);
         handled = fxl_app_poll(&app);
+        sim_boot_poll(&boot, &app);
         frames += (uint32_t)handled;
         if (!moved && !handled && link.count == 0)
             sim_link_wait(&link, 20);
     }
     sim_link_close(&link);
+    sim_boot_close(&boot);
     free(mem);
     free(panel.fb);
     return 0;

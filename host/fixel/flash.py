@@ -11,21 +11,20 @@ image returns that offset). The device then hashes what it wrote (IMAGE_VERIFY, 
 default, or CRC-32); only a verified image can be committed, and the old image stays
 bootable until the commit. A mismatch raises VerifyError (exit code 5).
 
-BootLink is a stop-and-wait client of the device loop: one request in flight, retransmitted
-on timeout with the same sequence number (the device answers a duplicate with its cached
-reply). That costs one round trip per chunk, which flash programming takes anyway.
+BootLink sends the requests over fixel.link (sequence numbers, retransmission, the device's
+cached reply for a duplicate), one at a time.
 """
 from __future__ import annotations
 
 import hashlib
 import struct
-import time
 import zlib
 from dataclasses import dataclass
 from typing import Callable, Optional
 
 from . import protocol as P
-from .errors import FixelError, LinkIOError, LinkTimeout, UsageError, VerifyError
+from .errors import FixelError, LinkIOError, UsageError, VerifyError
+from .link import Link
 from .transport import Transport
 
 IMAGE_BEGIN, IMAGE_WRITE, IMAGE_STATUS = 0x40, 0x41, 0x42
@@ -105,70 +104,36 @@ class BootStatus:
 
 
 class BootLink:
-    """Stop-and-wait requests to a device loop over a byte-stream transport."""
+    """Bootloader requests over fixel.link's reliable link, one at a time: each IMAGE_WRITE
+    waits for its reply (the next offset), which the flash programming takes anyway."""
 
-    def __init__(self, transport: Transport, timeout: float = 2.0, retries: int = 4) -> None:
-        self.t = transport
+    def __init__(self, transport: Transport, timeout: float = 2.0, max_payload: int = 1024) -> None:
+        self.link = Link(transport, max_payload=max_payload)
         self.timeout = timeout
-        self.retries = retries
-        self.reader = P.FrameReader()
-        self.session = 0
-        self.seq = 0
-        self.max_payload = P.DEFAULT_PAYLOAD
         self.info: Optional[P.HelloInfo] = None
-        self._pending: list = []
 
-    def _frames(self, deadline: float):
-        while True:
-            while self._pending:
-                yield self._pending.pop(0)
-            left = deadline - time.monotonic()
-            if left <= 0:
-                return
-            data = self.t.read(4096, min(left, 0.2))
-            if data:
-                self._pending.extend(self.reader.feed(data))
+    @property
+    def max_payload(self) -> int:
+        return self.link.max_payload
 
-    def hello(self, max_payload: int = 1024) -> P.HelloInfo:
-        """Solicits HELLO_INFO (retrying: bytes sent before the host opened are lost)."""
-        req = P.Frame(P.HELLO, P.Hello(0, max_payload).pack()).encode()
-        for _ in range(self.retries + 1):
-            self.t.write(req)
-            for f in self._frames(time.monotonic() + self.timeout):
-                if f.type == P.HELLO_INFO:
-                    info = P.HelloInfo.unpack(f.payload)
-                    self.info = info
-                    self.session = f.session
-                    self.seq = f.ack
-                    self.max_payload = info.max_payload
-                    return info
-        raise LinkTimeout("no HELLO_INFO from the device (is it running and on this port?)")
+    def hello(self) -> P.HelloInfo:
+        """HELLO until answered (bytes sent before the host opened the port are lost)."""
+        self.info = self.link.connect()
+        return self.info
 
     def request(self, typ: int, payload: bytes = b"", want_reply: bool = True,
-                timeout: Optional[float] = None) -> bytes:
-        """Sends one sequenced request; returns the reply payload (b"" for an ACK when
-        want_reply is False). Raises P.ProtocolError for an ERROR reply."""
+                timeout: Optional[float] = None, work: float = 0.0) -> bytes:
+        """Sends one request; returns the reply payload, or b"" once acknowledged when
+        want_reply is False. A rejected request raises fixel.link.DeviceError."""
         if self.info is None:
             self.hello()
-        seq = self.seq & 0xFFFF
-        frame = P.Frame(typ, payload, self.session, seq).encode()
-        wait = timeout if timeout is not None else self.timeout
-        for _ in range(self.retries + 1):
-            self.t.write(frame)
-            for f in self._frames(time.monotonic() + wait):
-                if f.type == (typ | P.REPLY) and f.seq == seq:
-                    self.seq = seq + 1
-                    return f.payload
-                if f.type == P.ERROR and f.seq == seq:
-                    err = P.ErrorReply.unpack(f.payload)
-                    if err.code == P.E_SESSION:
-                        raise LinkIOError("the device was reset during the request (session changed)")
-                    self.seq = seq + 1
-                    raise P.ProtocolError(err.code, f"{P.type_name(typ)}: {err.message}")
-                if f.type == P.ACK and not want_reply and P.seq_before(seq, f.ack):
-                    self.seq = seq + 1
-                    return b""
-        raise LinkTimeout(f"no answer to {P.type_name(typ)} (seq {seq}) after {self.retries + 1} tries")
+        wait = (timeout if timeout is not None else self.timeout) + work
+        frame = self.link.send(typ, payload, reply=want_reply, work=work, timeout=wait)
+        if not want_reply:
+            self.link.flush(timeout=wait)
+            return b""
+        assert frame is not None
+        return frame.payload
 
 
 def _result(what: str, payload: bytes) -> "tuple[int, int]":
@@ -234,14 +199,14 @@ def flash_image(link: BootLink, image: bytes, hash_name: str = "sha256",
         chunks += 1
         off = nxt
     # Hashing the image takes the device a while: give it time in proportion.
-    vtimeout = link.timeout + len(image) / 200_000
-    code, _ = _result("IMAGE_VERIFY", link.request(IMAGE_VERIFY, timeout=vtimeout))
+    work = len(image) / 200_000
+    code, _ = _result("IMAGE_VERIFY", link.request(IMAGE_VERIFY, work=work))
     if code == ST_EVERIFY:
         raise VerifyError(f"the device's {hash_name} of the {len(image)} bytes it wrote does "
                           "not match the image; it stays unbootable and the old image boots")
     if code != ST_OK:
         raise BootError("IMAGE_VERIFY", code)
-    code, _ = _result("IMAGE_COMMIT", link.request(IMAGE_COMMIT, timeout=vtimeout))
+    code, _ = _result("IMAGE_COMMIT", link.request(IMAGE_COMMIT, work=work))
     if code != ST_OK:
         raise BootError("IMAGE_COMMIT", code)
     after = status(link)

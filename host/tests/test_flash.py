@@ -105,9 +105,10 @@ def test_power_loss_during_upload_keeps_old_image_and_resumes(sim_ready: None, f
     rng = random.Random(1234)
     resumed_offsets = []
     kills = 0
-    # 4 kills between requests at random offsets, then 3 cuts inside a flash operation
-    plan = [("kill", rng.randrange(1, len(new))) for _ in range(4)]
-    plan += [("cut", rng.randrange(3, 60)) for _ in range(3)]
+    # 3 cuts inside a flash erase or program (the n-th since the simulator started; an
+    # upload of 41 pages takes about 125), then 4 kills between requests at random offsets
+    plan = [("cut", rng.randrange(3, 40)) for _ in range(3)]
+    plan += [("kill", rng.randrange(1, len(new))) for _ in range(4)]
     for how, where in plan:
         board = Board(flash_file, cut_after=where if how == "cut" else None)
         try:
