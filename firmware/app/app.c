@@ -163,7 +163,8 @@ int fxl_app_init(fxl_app_t *app, const fxl_app_config_t *cfg, void *mem, size_t 
 
 void fxl_app_restart(fxl_app_t *app, uint16_t session_seed)
 {
-    app->session = next_session(session_seed);
+    uint16_t old = app->session, s = next_session((uint16_t)(session_seed + old));
+    app->session = s == old ? next_session(s) : s; /* a reset always shows as a new session */
     app->rx_next = 0;
     app->rx_started = 0;
     app->max_payload = PROTO_DEFAULT_PAYLOAD;

@@ -1,0 +1,651 @@
+/* The device loop against a fake link: HELLO, uploads with duplicates and gaps, atomic commit,
+ * validation of every request kind (error code, and the state unchanged), sequence wraparound,
+ * sessions, readback against a direct render, added handlers. */
+#include <string.h>
+
+#include "fxt.h"
+#include "fixel/app.h"
+
+/* ------------------------------------------------------------------ fake link */
+static uint8_t out_buf[1 << 20];
+static size_t out_len;
+static uint32_t fake_lost;
+
+static size_t fake_read(void *ctx, uint8_t *buf, size_t n) { (void)ctx; (void)buf; (void)n; return 0; }
+static size_t fake_write(void *ctx, const uint8_t *buf, size_t n)
+{
+    (void)ctx;
+    if (out_len + n <= sizeof out_buf) {
+        memcpy(out_buf + out_len, buf, n);
+        out_len += n;
+    }
+    return n;
+}
+static uint32_t fake_lost_fn(void *ctx) { (void)ctx; return fake_lost; }
+
+#define W 48
+#define H 32
+static uint8_t mem[4u << 20];
+static fxl_app_t app;
+static uint16_t seq;
+static uint32_t frame_fb[W * H];
+static int flushes;
+
+static void fb_flush(void *user, const fxl_rect_t *r, const uint8_t *px, uint32_t stride)
+{
+    int x, y;
+    (void)user;
+    for (y = 0; y < r->h; y++)
+        for (x = 0; x < r->w; x++) {
+            const uint8_t *p = px + (size_t)y * stride + 2u * (size_t)x;
+            uint16_t v = (uint16_t)(p[0] | (p[1] << 8));
+            frame_fb[(r->y + y) * W + r->x + x] = v;
+        }
+    flushes++;
+}
+
+static void setup(uint16_t band_rows)
+{
+    fxl_app_config_t cfg;
+    fxl_app_config_defaults(&cfg);
+    cfg.link.read = fake_read;
+    cfg.link.write = fake_write;
+    cfg.link.lost = fake_lost_fn;
+    cfg.link.rx_capacity = 2048;
+    cfg.panel.width = W;
+    cfg.panel.height = H;
+    cfg.panel.format = FXL_FMT_RGB565_LE;
+    cfg.panel.band_rows = band_rows;
+    cfg.panel.flush = fb_flush;
+    cfg.max_payload = 512;
+    cfg.mesh_bytes = 4096;
+    cfg.max_meshes = 4;
+    cfg.max_objects = 4;
+    cfg.session_seed = 77;
+    FXT_CHECK(fxl_app_mem_bytes(&cfg) <= sizeof mem);
+    FXT_CHECK_EQ_I(fxl_app_init(&app, &cfg, mem, sizeof mem), FXL_OK);
+    out_len = 0;
+    seq = 0;
+}
+
+/* Parsed device output */
+typedef struct { proto_header_t h; uint8_t payload[PROTO_MAX_PAYLOAD]; } frame_t;
+static frame_t frames[64];
+static int nframes;
+
+static void collect(void)
+{
+    static uint8_t rxb[PROTO_WIRE_BYTES(PROTO_MAX_PAYLOAD)];
+    proto_rx_t rx;
+    size_t pos = 0, used;
+    nframes = 0;
+    proto_rx_init(&rx, rxb, sizeof rxb);
+    while (pos < out_len) {
+        proto_rx_event_t ev = proto_rx_feed(&rx, out_buf + pos, out_len - pos, &used);
+        pos += used;
+        if (ev == PROTO_RX_FRAME) {
+            const uint8_t *p;
+            proto_header_t h;
+            if (proto_frame_decode(rx.buf, rx.len, &h, &p) == PROTO_OK && nframes < 64) {
+                frames[nframes].h = h;
+                memcpy(frames[nframes].payload, p, h.length);
+                nframes++;
+            }
+            proto_rx_reset(&rx);
+        }
+    }
+    out_len = 0;
+}
+
+/* Sends one frame with an explicit seq and session; returns the last device frame. */
+static frame_t *xfer_raw(uint8_t type, uint16_t s, uint16_t session, const uint8_t *p, size_t n)
+{
+    static uint8_t wire[PROTO_WIRE_BYTES(PROTO_MAX_PAYLOAD)];
+    proto_header_t h;
+    size_t w;
+    h.version = PROTO_VERSION;
+    h.type = type;
+    h.session = session;
+    h.seq = s;
+    h.ack = 0;
+    w = proto_frame_encode(&h, p, n, wire, sizeof wire);
+    fxl_app_feed(&app, wire, w);
+    collect();
+    return nframes ? &frames[nframes - 1] : NULL;
+}
+
+
+/* HELLO negotiates the payload maximum (512 here; 256 before it). */
+static void hello(void)
+{
+    uint8_t p[PROTO_HELLO_BYTES];
+    proto_hello_t h;
+    h.host_features = 0;
+    h.max_payload = 4096;
+    h.reserved = 0;
+    proto_encode_hello(&h, p, sizeof p);
+    xfer_raw(PROTO_HELLO, 0, 0, p, sizeof p);
+}
+
+static frame_t *xfer(uint8_t type, const uint8_t *p, size_t n)
+{
+    return xfer_raw(type, seq++, fxl_app_session(&app), p, n);
+}
+
+static int err_of(const frame_t *f)
+{
+    return f && f->h.type == PROTO_ERROR ? f->payload[0] : 0;
+}
+
+static int acked(const frame_t *f)
+{
+    return f && f->h.type == PROTO_ACK && f->h.ack == seq;
+}
+
+/* ------------------------------------------------------------------ scene helpers */
+static size_t tri_blob(uint8_t *b, int32_t z, uint16_t bad_index)
+{
+    /* one triangle covering the left half of the screen, CCW, 3 vertices, colours */
+    static const int32_t pos[9] = {-65536, -65536, 0, 65536, -65536, 0, -65536, 65536, 0};
+    static const uint32_t col[3] = {0xFF0000, 0x00FF00, 0x0000FF};
+    uint16_t idx[3] = {0, 1, 2};
+    size_t at = 8;
+    int i;
+    if (bad_index)
+        idx[2] = bad_index;
+    proto_put16(b, 3);
+    proto_put16(b + 2, 1);
+    proto_put16(b + 4, 1);
+    proto_put16(b + 6, 0);
+    for (i = 0; i < 9; i++, at += 4)
+        proto_put32(b + at, (uint32_t)(i % 3 == 2 ? z : pos[i]));
+    for (i = 0; i < 3; i++, at += 4)
+        proto_put32(b + at, col[i]);
+    for (i = 0; i < 3; i++, at += 2)
+        proto_put16(b + at, idx[i]);
+    return at;
+}
+
+static frame_t *create(uint16_t id, uint32_t size, uint32_t crc)
+{
+    uint8_t p[PROTO_MESH_CREATE_BYTES];
+    proto_mesh_create_t c;
+    c.mesh_id = id;
+    c.kind = PROTO_MESH_KIND_TRIS;
+    c.flags = 0;
+    c.size = size;
+    c.crc = crc;
+    proto_encode_mesh_create(&c, p, sizeof p);
+    return xfer(PROTO_MESH_CREATE, p, sizeof p);
+}
+
+static frame_t *write_chunk(uint16_t id, uint32_t off, const uint8_t *d, uint16_t n)
+{
+    static uint8_t p[PROTO_MAX_PAYLOAD];
+    proto_mesh_write_t w;
+    w.mesh_id = id;
+    w.offset = off;
+    w.data = d;
+    w.len = n;
+    return xfer(PROTO_MESH_WRITE, p, proto_encode_mesh_write(&w, p, sizeof p));
+}
+
+static frame_t *id_msg(uint8_t type, uint16_t id)
+{
+    uint8_t p[2];
+    proto_put16(p, id);
+    return xfer(type, p, 2);
+}
+
+static proto_mesh_status_t status(uint16_t id)
+{
+    proto_mesh_status_t st;
+    frame_t *f = id_msg(PROTO_MESH_STATUS, id);
+    memset(&st, 0, sizeof st);
+    FXT_CHECK(f && f->h.type == (PROTO_MESH_STATUS | PROTO_REPLY));
+    if (f)
+        proto_decode_mesh_status(f->payload, f->h.length, &st);
+    return st;
+}
+
+static void upload(uint16_t id, const uint8_t *blob, size_t n)
+{
+    size_t off;
+    FXT_CHECK(acked(create(id, (uint32_t)n, proto_crc32(0, blob, n))));
+    for (off = 0; off < n; off += 16) {
+        uint16_t len = (uint16_t)(n - off < 16 ? n - off : 16);
+        FXT_CHECK(acked(write_chunk(id, (uint32_t)off, blob + off, len)));
+    }
+    FXT_CHECK(acked(id_msg(PROTO_MESH_COMMIT, id)));
+}
+
+static frame_t *set_object(uint16_t obj, uint16_t mesh)
+{
+    uint8_t p[PROTO_SET_OBJECT_BYTES];
+    proto_set_object_t o;
+    memset(&o, 0, sizeof o);
+    o.object_id = obj;
+    o.mesh_id = mesh;
+    o.flags = PROTO_OBJ_VISIBLE;
+    o.color = 0xFFFFFF;
+    o.shininess = 8;
+    o.shade = FXL_SHADE_GOURAUD;
+    o.cull = FXL_CULL_NONE;
+    o.texture_id = PROTO_NO_TEXTURE;
+    proto_encode_set_object(&o, p, sizeof p);
+    return xfer(PROTO_SET_OBJECT, p, sizeof p);
+}
+
+static frame_t *set_matrix(uint16_t obj, int32_t tx)
+{
+    uint8_t p[PROTO_SET_MATRIX_BYTES];
+    proto_set_matrix_t m;
+    int i;
+    memset(&m, 0, sizeof m);
+    m.object_id = obj;
+    for (i = 0; i < 4; i++)
+        m.m[i * 5] = 65536;
+    m.m[12] = tx;
+    proto_encode_set_matrix(&m, p, sizeof p);
+    return xfer(PROTO_SET_MATRIX, p, sizeof p);
+}
+
+static frame_t *draw(void)
+{
+    uint8_t p[4] = {0, 0, 0, 0};
+    return xfer(PROTO_DRAW_FRAME, p, 4);
+}
+
+static int readback(uint16_t x, uint16_t y, uint16_t w, uint16_t h, uint8_t *rgb)
+{
+    uint8_t p[PROTO_READBACK_BYTES];
+    proto_readback_t rb;
+    frame_t *f;
+    memset(&rb, 0, sizeof rb);
+    rb.x = x;
+    rb.y = y;
+    rb.w = w;
+    rb.h = h;
+    rb.format = PROTO_PIX_RGB888;
+    proto_encode_readback(&rb, p, sizeof p);
+    f = xfer(PROTO_READBACK, p, sizeof p);
+    if (!f || f->h.type != (PROTO_READBACK | PROTO_REPLY) || f->h.length != 12u + 3u * w * h)
+        return err_of(f) ? -err_of(f) : -100;
+    memcpy(rgb, f->payload + 12, 3u * w * h);
+    return 0;
+}
+
+/* ------------------------------------------------------------------ tests */
+static void test_hello(void)
+{
+    uint8_t p[PROTO_HELLO_BYTES];
+    proto_hello_t h;
+    proto_hello_info_t info;
+    frame_t *f;
+    setup(8);
+    h.host_features = 0;
+    h.max_payload = 4096;
+    h.reserved = 0;
+    proto_encode_hello(&h, p, sizeof p);
+    f = xfer_raw(PROTO_HELLO, 0, 0, p, sizeof p);
+    FXT_CHECK(f && f->h.type == PROTO_HELLO_INFO);
+    if (!f)
+        return;
+    FXT_CHECK_EQ_I(proto_decode_hello_info(f->payload, f->h.length, &info), PROTO_OK);
+    FXT_CHECK_EQ_I(info.max_payload, 512); /* min(4096 wished, 512 configured) */
+    FXT_CHECK_EQ_I(info.rx_window, 2048);
+    FXT_CHECK_EQ_I(info.width, W);
+    FXT_CHECK_EQ_I(info.height, H);
+    FXT_CHECK_EQ_I(info.session, fxl_app_session(&app));
+    FXT_CHECK_EQ_I(f->h.session, fxl_app_session(&app));
+    FXT_CHECK(fxl_app_session(&app) != 0);
+    FXT_CHECK_EQ_I(f->h.ack, 0);
+    FXT_CHECK_EQ_I(info.mesh_memory, 4096);
+    FXT_CHECK_EQ_I(info.mesh_free, 4096);
+    /* a short HELLO is an error, not a crash */
+    f = xfer_raw(PROTO_HELLO, 0, 0, p, 3);
+    FXT_CHECK_EQ_I(err_of(f), PROTO_E_LENGTH);
+}
+
+static void test_upload_duplicates_and_gaps(void)
+{
+    uint8_t blob[256];
+    size_t n;
+    proto_mesh_status_t st;
+    frame_t *f;
+    setup(8);
+    n = tri_blob(blob, 0, 0);
+    FXT_CHECK(acked(create(1, (uint32_t)n, proto_crc32(0, blob, n))));
+    FXT_CHECK(acked(write_chunk(1, 0, blob, 20)));
+    /* the same frame again (same seq): re-acked, not applied */
+    seq--;
+    f = write_chunk(1, 0, blob, 20);
+    FXT_CHECK(f && f->h.type == PROTO_ACK);
+    FXT_CHECK_EQ_I(fxl_app_stats(&app)[PROTO_STAT_RX_DUPLICATES], 1);
+    st = status(1);
+    FXT_CHECK_EQ_I(st.state, PROTO_MESH_UPLOADING);
+    FXT_CHECK_EQ_I(st.next_offset, 20);
+    /* a frame from the future (one lost before it): dropped, the ACK says where to resume */
+    seq++;
+    f = write_chunk(1, 20, blob + 20, 20);
+    FXT_CHECK(f && f->h.type == PROTO_ACK && f->h.ack == (uint16_t)(seq - 2));
+    FXT_CHECK_EQ_I(fxl_app_stats(&app)[PROTO_STAT_RX_OUT_OF_ORDER], 1);
+    seq -= 2;
+    st = status(1);
+    FXT_CHECK_EQ_I(st.next_offset, 20);
+    /* a duplicate of a query gets its reply again */
+    seq--;
+    f = id_msg(PROTO_MESH_STATUS, 1);
+    FXT_CHECK(f && f->h.type == (PROTO_MESH_STATUS | PROTO_REPLY));
+    /* wrong offset: error, state unchanged */
+    f = write_chunk(1, 10, blob, 10);
+    FXT_CHECK_EQ_I(err_of(f), PROTO_E_OFFSET);
+    /* commit of an incomplete upload */
+    FXT_CHECK_EQ_I(err_of(id_msg(PROTO_MESH_COMMIT, 1)), PROTO_E_STATE);
+    FXT_CHECK(acked(write_chunk(1, 20, blob + 20, (uint16_t)(n - 20))));
+    /* a write past the end */
+    FXT_CHECK_EQ_I(err_of(write_chunk(1, (uint32_t)n, blob, 4)), PROTO_E_OFFSET);
+    FXT_CHECK(fxl_app_mesh(&app, 1) == NULL);
+    FXT_CHECK(acked(id_msg(PROTO_MESH_COMMIT, 1)));
+    FXT_CHECK(fxl_app_mesh(&app, 1) != NULL);
+    FXT_CHECK_EQ_I(fxl_app_mesh(&app, 1)->tri_count, 1);
+    st = status(1);
+    FXT_CHECK_EQ_I(st.state, PROTO_MESH_READY);
+    FXT_CHECK_EQ_I(st.committed_size, n);
+    /* a re-CREATE of the same upload after commit starts a new one; identical CREATE while
+     * uploading keeps the progress (resume) */
+    FXT_CHECK(acked(create(2, (uint32_t)n, 1234)));
+    FXT_CHECK(acked(write_chunk(2, 0, blob, 8)));
+    FXT_CHECK(acked(create(2, (uint32_t)n, 1234)));
+    FXT_CHECK_EQ_I(status(2).next_offset, 8);
+    FXT_CHECK(acked(create(2, (uint32_t)n, 999)));
+    FXT_CHECK_EQ_I(status(2).next_offset, 0);
+}
+
+static void test_validation_keeps_state(void)
+{
+    uint8_t blob[256], p[8];
+    size_t n;
+    frame_t *f;
+    setup(8);
+    hello();
+    n = tri_blob(blob, 0, 0);
+    upload(0, blob, n);
+    FXT_CHECK(acked(set_object(0, 0)));
+    /* ids out of range, unknown objects and meshes */
+    FXT_CHECK_EQ_I(err_of(set_object(9, 0)), PROTO_E_RANGE);
+    FXT_CHECK_EQ_I(err_of(set_object(1, 9)), PROTO_E_RANGE);
+    FXT_CHECK_EQ_I(err_of(set_object(1, 3)), PROTO_E_NO_MESH);
+    FXT_CHECK_EQ_I(err_of(set_matrix(2, 0)), PROTO_E_NO_OBJECT);
+    FXT_CHECK_EQ_I(err_of(set_matrix(200, 0)), PROTO_E_RANGE);
+    FXT_CHECK_EQ_I(err_of(id_msg(PROTO_MESH_STATUS, 77)), PROTO_E_RANGE);
+    FXT_CHECK_EQ_I(err_of(id_msg(PROTO_MESH_DELETE, 3)), PROTO_E_NO_MESH);
+    /* sizes over the limits */
+    FXT_CHECK_EQ_I(err_of(create(1, 1u << 20, 0)), PROTO_E_NO_MEMORY);
+    FXT_CHECK_EQ_I(err_of(create(1, 4040, 0)), PROTO_E_NO_MEMORY); /* mesh 0 holds 64 of 4096 */
+    /* malformed lengths */
+    FXT_CHECK_EQ_I(err_of(xfer(PROTO_SET_MATRIX, p, 8)), PROTO_E_LENGTH);
+    FXT_CHECK_EQ_I(err_of(xfer(PROTO_SET_STATE, p, 7)), PROTO_E_LENGTH);
+    FXT_CHECK_EQ_I(err_of(xfer(PROTO_NOP, p, 1)), PROTO_E_LENGTH);
+    FXT_CHECK_EQ_I(err_of(xfer(PROTO_DRAW_FRAME, p, 0)), PROTO_E_LENGTH);
+    FXT_CHECK_EQ_I(err_of(xfer(0x3E, p, 0)), PROTO_E_TYPE);
+    FXT_CHECK_EQ_I(err_of(xfer(0x45, p, 0)), PROTO_E_TYPE); /* no bootloader handler added */
+    /* bad state key: nothing of the message applied */
+    proto_put16(p, PROTO_STATE_CLEAR_RGB);
+    proto_put16(p + 2, 0);
+    proto_put32(p + 4, 0x123456);
+    FXT_CHECK(acked(xfer(PROTO_SET_STATE, p, 8)));
+    proto_put32(p + 4, 0x01000000);
+    FXT_CHECK_EQ_I(err_of(xfer(PROTO_SET_STATE, p, 8)), PROTO_E_ARG);
+    FXT_CHECK_EQ_I(app.clear_color, 0x123456);
+    /* CRC mismatch and bad contents at commit: rejected, the committed mesh stays */
+    FXT_CHECK(acked(create(0, (uint32_t)n, 42)));
+    FXT_CHECK(acked(write_chunk(0, 0, blob, (uint16_t)n)));
+    FXT_CHECK_EQ_I(err_of(id_msg(PROTO_MESH_COMMIT, 0)), PROTO_E_CRC);
+    n = tri_blob(blob, 0, 7); /* index 7 >= 3 vertices */
+    FXT_CHECK(acked(create(0, (uint32_t)n, proto_crc32(0, blob, n))));
+    FXT_CHECK(acked(write_chunk(0, 0, blob, (uint16_t)n)));
+    f = id_msg(PROTO_MESH_COMMIT, 0);
+    FXT_CHECK_EQ_I(err_of(f), PROTO_E_MESH);
+    FXT_CHECK(f && strstr((const char *)f->payload + 4, "index") != NULL);
+    FXT_CHECK(fxl_app_mesh(&app, 0) != NULL && fxl_app_mesh(&app, 0)->indices[2] == 2);
+    /* every ERROR is counted in the ACKs, so a lost ERROR frame is still noticed */
+    f = xfer(PROTO_NOP, p, 0);
+    FXT_CHECK(f && f->h.type == PROTO_ACK && proto_get16(f->payload) == app.error_count);
+    FXT_CHECK(app.error_count >= 15);
+    /* LAST_ERROR repeats the last one */
+    f = xfer(PROTO_LAST_ERROR, p, 0);
+    FXT_CHECK_EQ_I(err_of(f), PROTO_E_MESH);
+    FXT_CHECK(acked(draw()));
+}
+
+static void test_half_upload_never_renders(void)
+{
+    uint8_t blob[256], a[W * H * 3], b[W * H * 3];
+    size_t n;
+    setup(8);
+    hello();
+    n = tri_blob(blob, 0, 0);
+    upload(0, blob, n);
+    FXT_CHECK(acked(set_object(0, 0)));
+    FXT_CHECK(acked(draw()));
+    FXT_CHECK_EQ_I(readback(0, 0, W, 3, a), 0); /* 3 rows: fits 512 bytes */
+    /* a replacement (moved triangle) half uploaded: the old mesh still draws */
+    n = tri_blob(blob, 0, 0);
+    proto_put32(blob + 8, (uint32_t)(int32_t)-32768); /* move vertex 0 */
+    FXT_CHECK(acked(create(0, (uint32_t)n, proto_crc32(0, blob, n))));
+    FXT_CHECK(acked(write_chunk(0, 0, blob, 16)));
+    FXT_CHECK_EQ_I(status(0).state, PROTO_MESH_READY_UPLOADING);
+    FXT_CHECK(acked(draw()));
+    FXT_CHECK_EQ_I(readback(0, 0, W, 3, b), 0);
+    FXT_CHECK(memcmp(a, b, sizeof a / H * 3) == 0);
+    FXT_CHECK(acked(write_chunk(0, 16, blob + 16, (uint16_t)(n - 16))));
+    FXT_CHECK(acked(id_msg(PROTO_MESH_COMMIT, 0)));
+    FXT_CHECK_EQ_I(readback(0, 0, W, 3, b), 0);
+    FXT_CHECK(memcmp(a, b, sizeof a / H * 3) != 0);
+}
+
+/* READBACK re-renders band by band; it must equal a direct full-frame render of the same scene
+ * (the renderer's own result, independent of the loop's band bookkeeping). */
+static void test_readback_matches_direct_render(void)
+{
+    static uint8_t rgb[W * H * 3], tile[512];
+    static uint8_t color[W * H * 2];
+    static fxl_vertex_t verts[64];
+    static fxl_tri_t tris[64];
+    uint8_t blob[256];
+    size_t n;
+    int x, y, bad = 0;
+    uint16_t ty;
+    fxl_renderer_t r;
+    fxl_target_t t;
+    fxl_scene_t scene;
+    setup(5); /* bands that do not divide the height */
+    hello();
+    n = tri_blob(blob, 0, 0);
+    upload(0, blob, n);
+    FXT_CHECK(acked(set_object(0, 0)));
+    FXT_CHECK(acked(set_matrix(0, 20000)));
+    for (ty = 0; ty < H; ty += 3) {
+        uint16_t th = (uint16_t)(H - ty < 3 ? H - ty : 3);
+        FXT_CHECK_EQ_I(readback(0, ty, W, th, tile), 0);
+        memcpy(rgb + (size_t)ty * W * 3, tile, (size_t)th * W * 3);
+    }
+    /* a rectangle in the middle agrees with the rows */
+    FXT_CHECK_EQ_I(readback(7, 9, 11, 13, tile), 0);
+    for (y = 0; y < 13; y++)
+        if (memcmp(tile + y * 33, rgb + ((9 + y) * W + 7) * 3, 33) != 0)
+            bad++;
+    FXT_CHECK_EQ_I(bad, 0);
+    /* direct render, full-height band */
+    memset(&t, 0, sizeof t);
+    t.width = W;
+    t.height = H;
+    t.format = FXL_FMT_RGB565_LE;
+    t.band_rows = H;
+    t.color = color;
+    t.depth = NULL;
+    FXT_CHECK_EQ_I(fxl_renderer_init(&r, &t, verts, 64, tris, 64), FXL_OK);
+    memset(&scene, 0, sizeof scene);
+    scene.objects = app.draw_list;
+    {
+        fxl_object_t obj;
+        obj.mesh = fxl_app_mesh(&app, 0);
+        obj.model = app.objects[0].model;
+        obj.material = &app.objects[0].material;
+        app.objects[0].material.state.depth_test = 0;
+        app.objects[0].material.state.depth_write = 0;
+        scene.objects = &obj;
+        scene.object_count = 1;
+        q16_mat4_identity(&scene.camera.view);
+        q16_mat4_identity(&scene.camera.proj);
+        FXT_CHECK_EQ_I(fxl_render_frame(&r, &scene), FXL_OK);
+    }
+    for (y = 0; y < H; y++)
+        for (x = 0; x < W; x++) {
+            fxl_color_t c = fxl_get_pixel(color, W, FXL_FMT_RGB565_LE, x, y);
+            const uint8_t *p = rgb + (y * W + x) * 3;
+            if (p[0] != FXL_RED(c) || p[1] != FXL_GREEN(c) || p[2] != FXL_BLUE(c))
+                bad++;
+        }
+    FXT_CHECK_EQ_I(bad, 0);
+    /* and the panel got the same frame through the flush callback of DRAW_FRAME */
+    FXT_CHECK(acked(draw()));
+    for (y = 0; y < H; y++)
+        for (x = 0; x < W; x++) {
+            uint16_t v = (uint16_t)(color[(y * W + x) * 2] | (color[(y * W + x) * 2 + 1] << 8));
+            if (frame_fb[y * W + x] != v)
+                bad++;
+        }
+    FXT_CHECK_EQ_I(bad, 0);
+    /* the triangle is there at all (the test can fail): some pixels are not the clear colour */
+    for (x = 0, n = 0; x < W * H * 3; x++)
+        n += rgb[x] != 0;
+    FXT_CHECK(n > 100);
+    /* readback out of the panel or over the payload */
+    FXT_CHECK_EQ_I(readback(40, 0, 9, 1, tile), -PROTO_E_RANGE);
+    FXT_CHECK_EQ_I(readback(0, 0, W, H, tile), -PROTO_E_TOO_LARGE);
+}
+
+static void test_sessions_and_wraparound(void)
+{
+    uint8_t blob[256];
+    uint32_t i;
+    frame_t *f;
+    uint16_t old;
+    setup(8);
+    /* 70000 requests: the 16-bit sequence wraps, nothing is lost or doubled */
+    for (i = 0; i < 70000u; i++) {
+        f = xfer(PROTO_NOP, NULL, 0);
+        if (!acked(f)) {
+            FXT_CHECK_MSG(0, "NOP %u not acked", (unsigned)i);
+            break;
+        }
+    }
+    FXT_CHECK_EQ_I(fxl_app_stats(&app)[PROTO_STAT_RX_DUPLICATES], 0);
+    seq--; /* a duplicate across the wrap is still a duplicate */
+    f = xfer(PROTO_NOP, NULL, 0);
+    FXT_CHECK_EQ_I(fxl_app_stats(&app)[PROTO_STAT_RX_DUPLICATES], 1);
+    /* a reset: new session; old-session frames are refused, not applied */
+    tri_blob(blob, 0, 0);
+    old = fxl_app_session(&app);
+    fxl_app_restart(&app, 77);
+    FXT_CHECK(fxl_app_session(&app) != old);
+    f = xfer_raw(PROTO_MESH_CREATE, 0, old, blob, PROTO_MESH_CREATE_BYTES);
+    FXT_CHECK_EQ_I(err_of(f), PROTO_E_SESSION);
+    FXT_CHECK(f && f->h.session == fxl_app_session(&app));
+    FXT_CHECK_EQ_I(app.rx_next, 0);
+    /* wrong version, oversize, garbage: answered or dropped, state unchanged */
+    {
+        static uint8_t wire[64], big[PROTO_WIRE_BYTES(600)], bigp[600], junk[40];
+        proto_header_t h;
+        size_t w;
+        h.version = 9;
+        h.type = PROTO_NOP;
+        h.session = fxl_app_session(&app);
+        h.seq = 0;
+        h.ack = 0;
+        w = proto_frame_encode(&h, NULL, 0, wire, sizeof wire);
+        fxl_app_feed(&app, wire, w);
+        collect();
+        FXT_CHECK(nframes == 1 && err_of(&frames[0]) == PROTO_E_VERSION);
+        h.version = PROTO_VERSION;
+        memset(bigp, 0x11, sizeof bigp);
+        w = proto_frame_encode(&h, bigp, sizeof bigp, big, sizeof big);
+        FXT_CHECK(w > 0);
+        fxl_app_feed(&app, big, w);
+        collect();
+        FXT_CHECK(nframes == 1 && err_of(&frames[0]) == PROTO_E_TOO_LARGE);
+        memset(junk, 0xA5, sizeof junk);
+        junk[20] = 0;
+        fxl_app_feed(&app, junk, sizeof junk);
+        collect();
+        FXT_CHECK_EQ_I(app.rx_next, 0);
+        FXT_CHECK(fxl_app_stats(&app)[PROTO_STAT_RX_BAD_FRAMES] >= 1);
+    }
+}
+
+static int handler_calls;
+static proto_err_t anim_handler(void *user, fxl_app_t *a, const proto_header_t *h,
+                                const uint8_t *payload, fxl_app_reply_t *reply)
+{
+    (void)user;
+    (void)a;
+    (void)payload;
+    handler_calls++;
+    if (h->length == 1) {
+        reply->msg = "bad pick";
+        return PROTO_E_ARG;
+    }
+    reply->payload[0] = 42;
+    reply->len = 1;
+    return PROTO_OK;
+}
+
+static void test_handlers(void)
+{
+    uint8_t p[2] = {0, 0};
+    frame_t *f;
+    setup(8);
+    FXT_CHECK_EQ_I(fxl_app_add_handler(&app, PROTO_ANIM_FIRST, PROTO_ANIM_LAST, anim_handler, NULL,
+                                       PROTO_FEAT_ANIM), FXL_OK);
+    FXT_CHECK_EQ_I(fxl_app_add_handler(&app, 0x55, 0x58, anim_handler, NULL, 0), FXL_ERR_ARG);
+    FXT_CHECK_EQ_I(fxl_app_add_handler(&app, 0x10, 0x12, anim_handler, NULL, 0), FXL_ERR_ARG);
+    f = xfer(0x51, p, 2);
+    FXT_CHECK(f && f->h.type == (0x51 | PROTO_REPLY) && f->payload[0] == 42);
+    seq--;
+    f = xfer(0x51, p, 2); /* duplicate: the cached reply, the handler not called again */
+    FXT_CHECK(f && f->h.type == (0x51 | PROTO_REPLY));
+    FXT_CHECK_EQ_I(handler_calls, 1);
+    FXT_CHECK_EQ_I(err_of(xfer(0x52, p, 1)), PROTO_E_ARG);
+    FXT_CHECK(app.features & PROTO_FEAT_ANIM);
+}
+
+static void test_config_errors(void)
+{
+    fxl_app_config_t cfg;
+    fxl_app_config_defaults(&cfg);
+    FXT_CHECK_EQ_I(fxl_app_mem_bytes(&cfg), 0); /* no panel */
+    cfg.link.read = fake_read;
+    cfg.link.write = fake_write;
+    cfg.panel.width = 16;
+    cfg.panel.height = 16;
+    cfg.panel.band_rows = 4;
+    FXT_CHECK(fxl_app_mem_bytes(&cfg) > 0);
+    FXT_CHECK_EQ_I(fxl_app_init(&app, &cfg, mem, 100), FXL_ERR_SIZE);
+    cfg.max_payload = 100;
+    FXT_CHECK_EQ_I(fxl_app_init(&app, &cfg, mem, sizeof mem), FXL_ERR_ARG);
+}
+
+int main(void)
+{
+    FXT_RUN(test_hello);
+    FXT_RUN(test_upload_duplicates_and_gaps);
+    FXT_RUN(test_validation_keeps_state);
+    FXT_RUN(test_half_upload_never_renders);
+    FXT_RUN(test_readback_matches_direct_render);
+    FXT_RUN(test_sessions_and_wraparound);
+    FXT_RUN(test_handlers);
+    FXT_RUN(test_config_errors);
+    return fxt_done("app");
+}
