@@ -82,9 +82,13 @@ def test_fresh_flash_then_update_survives_restart(sim_ready: None, flash_file: P
     try:
         st = F.status(board.link)
         assert st.active_is(a) and not st.active_is(b)
-        res = F.flash_image(board.link, b, hash_name="crc32")
+        session = board.link.link.session
+        res = F.flash_image(board.link, b, hash_name="crc32", reboot=True)
         assert res.status.active_is(b) and res.status.active_seq == 2
         assert res.status.active_slot != st.active_slot
+        board.link.hello()  # REBOOT: the device comes back with a new session
+        assert board.link.link.session != session
+        assert F.status(board.link).active_is(b)
     finally:
         board.close()
     board = Board(flash_file)
@@ -203,7 +207,7 @@ def test_cli_flash_progress_and_exit_code_5(sim_ready: None, flash_file: Path, t
     fw.write_bytes(other)
     real = F.image_hash
     monkeypatch.setattr(F, "image_hash", lambda data, t: real(data + b"!", t))
-    assert main(["flash", str(fw), "--port", url]) == EXIT_VERIFY
+    assert main(["flash", str(fw), "--port", url, "--hash", "crc32", "--no-reboot"]) == EXIT_VERIFY
     monkeypatch.setattr(F, "image_hash", real)
     board = Board(flash_file)
     try:
