@@ -214,3 +214,26 @@ def test_cli_flash_progress_and_exit_code_5(sim_ready: None, flash_file: Path, t
         assert F.status(board.link).active_is(image), "a failed verify must leave the old image"
     finally:
         board.close()
+
+
+def test_cli_refuses_device_without_bootloader_and_oversized_image(
+        sim_ready: None, flash_file: Path, tmp_path: Path,
+        capfd: pytest.CaptureFixture[str]) -> None:
+    from fixel.cli import main
+    from fixel.errors import EXIT_USAGE
+
+    fw = tmp_path / "fw.bin"
+    fw.write_bytes(_image(9, 1000))
+    # a simulator started without --flash has no bootloader: HELLO_INFO says so
+    assert main(["flash", str(fw), "--port", "sim://", "--quiet"]) == EXIT_USAGE
+    assert "has no bootloader" in capfd.readouterr().err
+    # an image larger than a slot is refused before anything is written
+    fw.write_bytes(_image(10, 200_000))
+    assert main(["flash", str(fw), "--port", f"sim://?flash={flash_file}", "--quiet"]) == EXIT_USAGE
+    assert "does not fit" in capfd.readouterr().err
+    board = Board(flash_file)
+    try:
+        st = F.status(board.link)
+        assert not st.has_active and not st.has_session
+    finally:
+        board.close()
