@@ -575,3 +575,68 @@ def _check_q16(root: _Node, sc: Scene) -> None:
             mx.to_q16(sc.projection.matrix(1, 1))
         except ValueError as e:
             raise InputError(f"{root.file}: projection: {e}") from None
+
+
+# ---------------------------------------------------------------------------------------------
+# Sending a scene to a device (fixel.api.Device or anything with its methods)
+
+def blob_size(q: fmesh.QuantizedMesh) -> int:
+    """Bytes of a mesh's kind-1 blob (PROTOCOL.md): header, positions, colours, normals, uvs,
+    indices."""
+    per_vertex = 12 + 12 + (4 if q.colors is not None else 0) + (8 if q.uvs is not None else 0)
+    return 8 + q.vertex_count * per_vertex + 6 * q.triangle_count
+
+
+def blob_sizes(sc: Scene) -> List[int]:
+    """Bytes of each device mesh's blob, in upload order."""
+    return [blob_size(q) for _, _, q in sc.device_meshes()]
+
+
+def check_limits(sc: Scene, info: Any, where: str = "scene") -> None:
+    """Refuse, before anything is sent, a scene the connected device cannot hold (HELLO_INFO)."""
+    from fixel.errors import UsageError
+
+    meshes = sc.device_meshes()
+    objects = sc.device_objects()
+    problems = []
+    if getattr(info, "max_meshes", 0) and len(meshes) > info.max_meshes:
+        problems.append(f"{len(meshes)} meshes, the device holds {info.max_meshes}")
+    if getattr(info, "max_objects", 0) and len(objects) > info.max_objects:
+        problems.append(f"{len(objects)} objects, the device holds {info.max_objects}")
+    if len(sc.lights) > getattr(info, "max_lights", len(sc.lights)):
+        problems.append(f"{len(sc.lights)} lights, the device has {info.max_lights}")
+    maxv = getattr(info, "max_vertices", 0)
+    for name, part, q in meshes:
+        if maxv and q.vertex_count > maxv:
+            problems.append(f"mesh {name!r} part {part} has {q.vertex_count} vertices, the device "
+                            f"takes {maxv} per mesh")
+    total = sum(blob_sizes(sc))
+    mem = getattr(info, "mesh_memory", 0)
+    if mem and total > mem:
+        problems.append(f"meshes need {total} bytes, the device has {mem} bytes of mesh memory")
+    if problems:
+        raise UsageError(f"{where}: too large for this device: " + "; ".join(problems))
+
+
+def send(sc: Scene, dev: Any, progress: Optional[Any] = None) -> None:
+    """Reset the device's scene, then upload meshes and set objects, camera, lights and state.
+    `progress(n)` is called with the bytes of mesh data sent since the last call."""
+    dev.reset()
+    for mesh_id, (_, _, q) in enumerate(sc.device_meshes()):
+        sent = [0]
+
+        def step(offset: int, total: int, sent: List[int] = sent) -> None:
+            if progress is not None:
+                progress(offset - sent[0])
+            sent[0] = offset
+        dev.upload_mesh(mesh_id, q, progress=step)
+    for object_id, (o, mesh_id) in enumerate(sc.device_objects()):
+        dev.set_object(object_id, mesh_id, visible=o.visible, color=o.color, specular=o.specular,
+                       shininess=o.shininess, shade=o.state.shade, cull=o.state.cull,
+                       persp=o.state.persp, depth_test=o.state.depth_test,
+                       depth_write=o.state.depth_write)
+        dev.set_matrix(object_id, o.model)
+    dev.set_camera(sc.view, sc.proj_matrix(dev.width, dev.height))
+    for i, light in enumerate(sc.lights):
+        dev.set_light(i, light.direction, light.color)
+    dev.set_state(clear_color=sc.clear, ambient=sc.ambient, full_redraw=True)

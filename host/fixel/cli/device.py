@@ -1,2 +1,328 @@
 """Commands that talk to a board or the simulator: info, render, stream, capture, stats."""
 from __future__ import annotations
+
+import argparse
+import json
+import sys
+import time
+from pathlib import Path
+from typing import Any, List, Optional
+
+import numpy as np
+
+from fixel import matrix as mx
+from fixel import ports
+from fixel import scene as fscene
+from fixel.cli import command, note
+from fixel.cli.files import _mesh_args, load_mesh
+from fixel.cli.progress import progress
+from fixel.errors import UsageError
+
+PIXEL_FORMATS = ["RGB565_LE", "RGB565_BE", "RGB888", "GRAY8", "GRAY4", "MONO1"]
+FEATURES = ["depth", "lighting", "texture", "bands", "boot", "anim"]
+IMAGE_TYPES = (".png", ".ppm")
+
+
+def connect(args: argparse.Namespace, url: Optional[str] = None) -> Any:
+    """Open the device the arguments name (--port, FIXEL_PORT, or auto-detection)."""
+    from fixel.api import Device
+
+    target = url or ports.choose(getattr(args, "port", None))
+    return Device.connect(target, connect_timeout=max(0.5, float(getattr(args, "timeout", 2.0))))
+
+
+def check_image_path(path: str) -> None:
+    if Path(path).suffix.lower() not in IMAGE_TYPES:
+        raise UsageError(f"-o {path}: write a .png or a .ppm file")
+    parent = Path(path).resolve().parent
+    if not parent.is_dir():
+        raise UsageError(f"-o {path}: directory {parent} does not exist")
+
+
+def save_image(path: str, image: np.ndarray) -> None:
+    from fixel.api import write_ppm
+
+    if path.lower().endswith(".ppm"):
+        write_ppm(path, image)
+    else:
+        from PIL import Image
+
+        Image.fromarray(np.ascontiguousarray(image, dtype=np.uint8), "RGB").save(path)
+
+
+# ------------------------------------------------------------------------------ info
+
+def _json_arg(p: argparse.ArgumentParser) -> None:
+    p.add_argument("--json", action="store_true", help="print JSON")
+
+
+def describe_info(info: Any) -> List[str]:
+    fmt = PIXEL_FORMATS[info.pixel_format] if info.pixel_format < len(PIXEL_FORMATS) else str(info.pixel_format)
+    feats = [n for i, n in enumerate(FEATURES) if info.features & (1 << i)] or ["none"]
+    fw = info.fw_version
+    return [
+        f"display      {info.width}x{info.height} {fmt}"
+        + (f", {info.band_rows}-row bands" if info.band_rows and info.band_rows < info.height else ""),
+        f"firmware     {fw >> 16}.{(fw >> 8) & 255}.{fw & 255}, protocol {info.proto_version}",
+        f"features     {', '.join(feats)}",
+        f"link         payload {info.max_payload} B, receive window {info.rx_window} B, "
+        f"session {info.session:04x}",
+        f"mesh memory  {info.mesh_memory} B ({info.mesh_free} B free)",
+        f"limits       {info.max_meshes} meshes, {info.max_objects} objects, {info.max_vertices} "
+        f"vertices per mesh, {info.max_lights} lights",
+        f"clock        {info.clock_hz} Hz (unit of stage times)",
+    ]
+
+
+@command("info", help="show what the board reports about itself (HELLO)", args=_json_arg,
+         device=True)
+def cmd_info(args: argparse.Namespace) -> int:
+    """Connect and print the board's HELLO_INFO: display, pixel format, memory, limits,
+    features and firmware version."""
+    with connect(args) as dev:
+        info = dev.info
+    if args.json:
+        from dataclasses import asdict
+
+        print(json.dumps(asdict(info), indent=2))
+    else:
+        print("\n".join(describe_info(info)))
+    return 0
+
+
+# ------------------------------------------------------------------------------ render
+
+def _render_args(p: argparse.ArgumentParser) -> None:
+    p.add_argument("scene", help="scene file (JSON, see host/SCENE.md)")
+    p.add_argument("-o", "--output", required=True, help="image to write: .png or .ppm")
+    p.add_argument("--sim", action="store_true",
+                   help="start a simulator with the scene's display size instead of using a board")
+
+
+def sim_url(sc: fscene.Scene) -> str:
+    q = []
+    if sc.width:
+        q.append(f"width={sc.width}")
+    if sc.height:
+        q.append(f"height={sc.height}")
+    return "sim://" + ("?" + "&".join(q) if q else "")
+
+
+def send_scene(args: argparse.Namespace, dev: Any, sc: fscene.Scene, label: str) -> None:
+    fscene.check_limits(sc, dev.info, label)
+    if any(o.texture for o in sc.objects):
+        note(args, f"{label}: textures are not sent (the protocol has no texture upload yet); "
+                   f"textured objects are drawn untextured")
+    total = sum(fscene.blob_sizes(sc))
+    with progress(args, total, "meshes") as bar:
+        fscene.send(sc, dev, progress=bar.update)
+
+
+@command("render", help="stream a scene to the board or the simulator and capture the frame",
+         args=_render_args, device=True)
+def cmd_render(args: argparse.Namespace) -> int:
+    """Load and validate SCENE, send it (meshes, objects, camera, lights, state), draw one
+    frame and write what the device shows to OUTPUT (PNG or PPM). Nothing is sent unless the
+    whole scene is valid and fits the device."""
+    check_image_path(args.output)
+    sc = fscene.load(args.scene)  # every error is found here, before a device is opened
+    if args.sim and args.port:
+        raise UsageError("--sim and --port exclude each other")
+    note(args, f"{args.scene}: {sc.summary()}")
+    with connect(args, sim_url(sc) if args.sim else None) as dev:
+        send_scene(args, dev, sc, args.scene)
+        dev.draw()
+        image = dev.capture()
+    save_image(args.output, image)
+    note(args, f"wrote {args.output} ({image.shape[1]}x{image.shape[0]})")
+    return 0
+
+
+# ------------------------------------------------------------------------------ stream
+
+def _stream_args(p: argparse.ArgumentParser) -> None:
+    _mesh_args(p)
+    p.add_argument("--spin", action="store_true", help="rotate the mesh about the y axis")
+    p.add_argument("--rate", type=float, default=60.0, help="target frames per second (default 60; 0: as fast as the link allows)")
+    p.add_argument("--speed", type=float, default=90.0, help="spin speed in degrees per second (default 90)")
+    p.add_argument("--seconds", type=float, default=None, help="stop after this long (default: until Ctrl-C)")
+    p.add_argument("--frames", type=int, default=None, help="stop after this many frames")
+    p.add_argument("--no-draw", action="store_true", help="stream matrices only, without DRAW_FRAME")
+    p.add_argument("--color", default="#ffc060", help="object colour (#rrggbb) when the mesh has none")
+    p.add_argument("--sim", action="store_true", help="start a simulator instead of using a board")
+
+
+def _parse_color(text: str) -> int:
+    s = text.lstrip("#")
+    try:
+        if len(s) != 6:
+            raise ValueError
+        return int(s, 16)
+    except ValueError:
+        raise UsageError(f"--color {text}: expected #rrggbb") from None
+
+
+class RateLine:
+    """The live 'fps / matrices per second / throughput' line on stderr."""
+
+    def __init__(self, enabled: bool) -> None:
+        self.enabled = enabled
+        self.t0 = self.t_last = time.monotonic()
+        self.frames_last = 0
+        self.bytes_last = 0
+        self.text = ""
+
+    def update(self, frames: int, matrices: int, link_bytes: int, force: bool = False) -> None:
+        now = time.monotonic()
+        if not force and now - self.t_last < 0.5:
+            return
+        dt = max(1e-9, now - self.t_last)
+        fps = (frames - self.frames_last) / dt
+        kbs = (link_bytes - self.bytes_last) / dt / 1024.0
+        self.text = (f"frames {frames}  {fps:7.1f} fps  {matrices / max(1e-9, now - self.t0):7.1f} "
+                     f"matrices/s  {kbs:8.1f} KiB/s to the device")
+        if self.enabled:
+            sys.stderr.write("\r" + self.text)
+            sys.stderr.flush()
+        self.t_last, self.frames_last, self.bytes_last = now, frames, link_bytes
+
+    def close(self) -> None:
+        if self.enabled and self.text:
+            sys.stderr.write("\n")
+
+
+@command("stream", help="upload a mesh once, then stream matrices at a target rate (--spin)",
+         args=_stream_args, device=True)
+def cmd_stream(args: argparse.Namespace) -> int:
+    """Upload MESH once, then send its model matrix (and DRAW_FRAME) at --rate frames per
+    second, showing frames per second, matrix updates per second and link throughput."""
+    parts = load_mesh(args)  # validated in full before the device is opened
+    color = _parse_color(args.color)
+    if args.rate < 0:
+        raise UsageError("--rate must be >= 0")
+    if args.sim and args.port:
+        raise UsageError("--sim and --port exclude each other")
+    with connect(args, "sim://" if args.sim else None) as dev:
+        info = dev.info
+        if len(parts) > max(1, info.max_meshes) or any(p.vertex_count > info.max_vertices > 0 for p in parts):
+            raise UsageError(f"{args.mesh}: {len(parts)} meshes of up to "
+                             f"{max(p.vertex_count for p in parts)} vertices do not fit this device "
+                             f"({info.max_meshes} meshes, {info.max_vertices} vertices each)")
+        lit = bool(info.features & 2)
+        dev.reset()
+        total = sum(fscene.blob_size(p) for p in parts)
+        if total > info.mesh_memory:
+            raise UsageError(f"{args.mesh}: {total} bytes of mesh data, the device has "
+                             f"{info.mesh_memory} bytes of mesh memory")
+        with progress(args, total, "upload") as bar:
+            for k, q in enumerate(parts):
+                last = [0]
+
+                def step(off: int, tot: int, last: List[int] = last) -> None:
+                    bar.update(off - last[0])
+                    last[0] = off
+                dev.upload_mesh(k, q, progress=step)
+        for k, q in enumerate(parts):
+            shade = fscene.SHADE["lit"] if lit else (fscene.SHADE["gouraud"] if q.colors is not None
+                                                     else fscene.SHADE["flat"])
+            dev.set_object(k, k, color=color, shade=shade)
+        dev.set_camera(mx.look_at((0, 0.6, 3.2), (0, 0, 0), (0, 1, 0)),
+                       mx.perspective(45.0, dev.width / float(dev.height), 0.5, 20.0))
+        if lit:
+            dev.set_light(0, (0.4, 0.6, 1.0), 0xFFFFFF)
+            dev.set_state(clear_color=0x101018, ambient=0x303030, full_redraw=True)
+        else:
+            dev.set_state(clear_color=0x101018, full_redraw=True)
+        line = RateLine(enabled=not args.quiet)
+        frames = matrices = 0
+        t0 = time.monotonic()
+        period = 1.0 / args.rate if args.rate > 0 else 0.0
+        bytes0 = dev.link.stats.bytes_sent
+        try:
+            while True:
+                now = time.monotonic() - t0
+                if args.seconds is not None and now >= args.seconds:
+                    break
+                if args.frames is not None and frames >= args.frames:
+                    break
+                angle = args.speed * now if args.spin else 0.0
+                model = mx.rotate(angle, (0, 1, 0)) @ mx.rotate(15.0, (1, 0, 0))
+                for k in range(len(parts)):
+                    dev.set_matrix(k, model)
+                    matrices += 1
+                if not args.no_draw:
+                    dev.draw(wait=False)
+                frames += 1
+                line.update(frames, matrices, dev.link.stats.bytes_sent - bytes0)
+                if period:
+                    delay = t0 + frames * period - time.monotonic()
+                    if delay > 0:
+                        time.sleep(delay)
+        except KeyboardInterrupt:
+            pass
+        dev.sync()
+        line.update(frames, matrices, dev.link.stats.bytes_sent - bytes0, force=True)
+        line.close()
+        elapsed = time.monotonic() - t0
+    note(args, f"streamed {frames} frames, {matrices} matrices in {elapsed:.2f} s "
+               f"({frames / max(elapsed, 1e-9):.1f} fps)")
+    return 0
+
+
+# ------------------------------------------------------------------------------ capture, stats
+
+def _capture_args(p: argparse.ArgumentParser) -> None:
+    p.add_argument("-o", "--output", required=True, help="image to write: .png or .ppm")
+    p.add_argument("--rect", help="X,Y,W,H: only this rectangle")
+
+
+@command("capture", help="read the framebuffer back to a PNG or PPM", args=_capture_args,
+         device=True)
+def cmd_capture(args: argparse.Namespace) -> int:
+    """READBACK the board's current frame (or --rect) into OUTPUT."""
+    check_image_path(args.output)
+    rect = None
+    if args.rect:
+        try:
+            rect = [int(v) for v in args.rect.split(",")]
+            if len(rect) != 4:
+                raise ValueError
+        except ValueError:
+            raise UsageError(f"--rect {args.rect}: expected X,Y,W,H") from None
+    with connect(args) as dev:
+        if rect is not None:
+            x, y, w, h = rect
+            if w <= 0 or h <= 0 or x < 0 or y < 0 or x + w > dev.width or y + h > dev.height:
+                raise UsageError(f"--rect {args.rect}: outside the {dev.width}x{dev.height} panel")
+            image = dev.readback(x, y, w, h)
+        else:
+            image = dev.capture()
+    save_image(args.output, image)
+    note(args, f"wrote {args.output} ({image.shape[1]}x{image.shape[0]})")
+    return 0
+
+
+STAGES = ("t_transform", "t_setup", "t_raster", "t_flush")
+
+
+@command("stats", help="per-stage counters and times of the board", args=_json_arg, device=True)
+def cmd_stats(args: argparse.Namespace) -> int:
+    """STATS: totals since boot or RESET: objects and triangles per culling reason, pixels,
+    bytes flushed, link counters, and stage times in the board's clock."""
+    with connect(args) as dev:
+        stats = dev.stats()
+        hz = dev.info.clock_hz
+    if args.json:
+        print(json.dumps({"clock_hz": hz, **stats}, indent=2))
+        return 0
+    frames = stats.get("frames", 0)
+    width = max(len(k) for k in stats)
+    for k, v in stats.items():
+        extra = ""
+        if k in STAGES and hz:
+            ms = v * 1000.0 / hz
+            extra = f"  ({ms:.3f} ms" + (f", {ms / frames:.3f} ms/frame)" if frames else ")")
+        print(f"{k:<{width}}  {v:>12}{extra}")
+    return 0
+
+
