@@ -107,13 +107,26 @@ void q16_mat4_rotate_axis(q16_mat4_t *out, q16_vec3_t axis, q16_angle_t a)
 
 int q16_mat4_look_at(q16_mat4_t *out, q16_vec3_t eye, q16_vec3_t target, q16_vec3_t up)
 {
-    q16_vec3_t f, s, u;
+    q16_vec3_t d = q16_vec3_sub(target, eye), f, s, u;
+    int64_t w[3];
+    q16_t sv[3], uv[3], um;
+    unsigned k;
     q16_mat4_identity(out);
-    f = q16_vec3_normalize(q16_vec3_sub(target, eye));
+    f = q16_vec3_normalize(d);
     if (f.x == 0 && f.y == 0 && f.z == 0)
         return -1;
-    /* Normalising up first keeps the cross product within range for any up vector. */
-    s = q16_vec3_normalize(q16_vec3_cross(f, q16_vec3_normalize(up)));
+    /* s from the exact cross product of the unrounded direction and up, normalised once:
+     * rounding f first would tilt s by f's error over sin(f, up). up is only scaled, by an
+     * exact shift, to 29 bits so that the products and their difference fit 64 bits. */
+    um = q16_max(q16_abs(up.x), q16_max(q16_abs(up.y), q16_abs(up.z)));
+    k = 32 - fxl__clz32((uint32_t)um);
+    k = k > 29 ? k - 29 : 0;
+    uv[0] = fxl__asr32(up.x, k); uv[1] = fxl__asr32(up.y, k); uv[2] = fxl__asr32(up.z, k);
+    w[0] = q16_mul64(d.y, uv[2]) - q16_mul64(d.z, uv[1]);
+    w[1] = q16_mul64(d.z, uv[0]) - q16_mul64(d.x, uv[2]);
+    w[2] = q16_mul64(d.x, uv[1]) - q16_mul64(d.y, uv[0]);
+    fxl__normalize64(w, sv, 3);
+    s = q16_vec3(sv[0], sv[1], sv[2]);
     if (s.x == 0 && s.y == 0 && s.z == 0)
         return -1;
     u = q16_vec3_cross(s, f);
@@ -235,36 +248,77 @@ static int64_t fxl__det2(q16_t a, q16_t b, q16_t c, q16_t d)
     return fxl__s64((uint64_t)q16_mul64(a, b) - (uint64_t)q16_mul64(c, d));
 }
 
-/* Shift k that brings the largest |v[i]| below 2^30, so that products with q16 values
- * (|x| < 2^30) and sums of a few of them stay inside 64 bits. */
-static unsigned fxl__norm_shift(const int64_t *v, int n)
+/* Signed 128-bit values for determinants: a cofactor sum of products of exact 2x2 minors
+ * (61 bits each) needs ~125 bits, and keeping all of them means an inverse is limited only
+ * by its final rounding, whatever the spread of magnitudes in the matrix (a translation of
+ * 100 beside a scale of 0.01). Two's complement in two words. */
+typedef struct { uint64_t hi, lo; } fxl__w128;
+
+static fxl__w128 fxl__w_neg(fxl__w128 a)
 {
-    uint64_t m = 0;
-    unsigned b;
-    int i;
-    for (i = 0; i < n; i++)
-        if (fxl__uabs64(v[i]) > m)
-            m = fxl__uabs64(v[i]);
-    b = fxl__bits64(m);
-    return b > 30 ? b - 30 : 0;
+    fxl__w128 r;
+    r.lo = ~a.lo + 1u;
+    r.hi = ~a.hi + (r.lo == 0);
+    return r;
 }
 
-static void fxl__shift_all(int64_t *v, int n, unsigned k)
+static fxl__w128 fxl__w_add(fxl__w128 a, fxl__w128 b)
 {
-    int i;
-    if (k)
-        for (i = 0; i < n; i++)
-            v[i] = fxl__asr64(v[i] + ((int64_t)1 << (k - 1)), k);
+    fxl__w128 r;
+    r.lo = a.lo + b.lo;
+    r.hi = a.hi + b.hi + (r.lo < a.lo);
+    return r;
 }
 
-/* Inverse of the upper 3x3 of a into inv[row][col]. The cofactors are exact (Q32), scaled
- * together to 30 bits; the determinant of the scaled cofactors is then exact, and each
- * entry is one ratio, so the result is good to ~2^-30 before its final rounding. */
-static int fxl__inv3(const q16_mat4_t *a, q16_t inv[3][3])
+/* a * b exactly, from four 32x32 products (no 64-bit multiply routine). */
+static fxl__w128 fxl__w_mul(int64_t a, int64_t b)
 {
-    int64_t c[9], det = 0;   /* c[r * 3 + col]: cofactor of element (r, col) */
-    unsigned k;
-    int r, col, bad = 0;
+    uint64_t ua = fxl__uabs64(a), ub = fxl__uabs64(b);
+    uint32_t a0 = (uint32_t)ua, a1 = (uint32_t)(ua >> 32), b0 = (uint32_t)ub, b1 = (uint32_t)(ub >> 32);
+    uint64_t p00 = fxl__umul64(a0, b0), p01 = fxl__umul64(a0, b1);
+    uint64_t p10 = fxl__umul64(a1, b0), p11 = fxl__umul64(a1, b1);
+    uint64_t mid = (p00 >> 32) + (uint32_t)p01 + (uint32_t)p10;
+    fxl__w128 r;
+    r.lo = (mid << 32) | (uint32_t)p00;
+    r.hi = p11 + (p01 >> 32) + (p10 >> 32) + (mid >> 32);
+    return ((a < 0) != (b < 0)) ? fxl__w_neg(r) : r;
+}
+
+/* v = t * 2^e with |t| < 2^62: the leading bits for a ratio. */
+static int64_t fxl__w_top(fxl__w128 v, int *e)
+{
+    int neg = (v.hi >> 63) != 0;
+    fxl__w128 m = neg ? fxl__w_neg(v) : v;
+    unsigned len = m.hi ? 64 + fxl__bits64(m.hi) : fxl__bits64(m.lo), j = len > 62 ? len - 62 : 0;
+    uint64_t t;
+    if (j == 0)
+        t = m.lo;
+    else if (j < 64)
+        t = (m.lo >> j) | (m.hi << (64 - j));
+    else
+        t = m.hi >> (j - 64);
+    *e = (int)j;
+    return neg ? -(int64_t)t : (int64_t)t;
+}
+
+static int fxl__w_is_zero(fxl__w128 v)
+{
+    return v.hi == 0 && v.lo == 0;
+}
+
+/* round(n * 2^sh / d) saturated, for wide n and d. */
+static int fxl__w_ratio(fxl__w128 n, int sh, fxl__w128 d, q16_t *out)
+{
+    int en, ed;
+    int64_t tn = fxl__w_top(n, &en), td = fxl__w_top(d, &ed);
+    return fxl__ratio(tn, sh + en - ed, td, out);
+}
+
+/* Exact cofactors of the upper 3x3 of a, c[r * 3 + col] for element (r, col), Q32, and
+ * the exact determinant (Q48). Returns -1 when it is zero. */
+static int fxl__cof3(const q16_mat4_t *a, int64_t c[9], fxl__w128 *det)
+{
+    int col;
 #define A(r_, c_) E(a, r_, c_)
     c[0] = fxl__det2(A(1, 1), A(2, 2), A(1, 2), A(2, 1));
     c[1] = fxl__det2(A(1, 2), A(2, 0), A(1, 0), A(2, 2));
@@ -275,43 +329,54 @@ static int fxl__inv3(const q16_mat4_t *a, q16_t inv[3][3])
     c[6] = fxl__det2(A(0, 1), A(1, 2), A(0, 2), A(1, 1));
     c[7] = fxl__det2(A(0, 2), A(1, 0), A(0, 0), A(1, 2));
     c[8] = fxl__det2(A(0, 0), A(1, 1), A(0, 1), A(1, 0));
-    k = fxl__norm_shift(c, 9);
-    fxl__shift_all(c, 9, k);
+    det->hi = det->lo = 0;
     for (col = 0; col < 3; col++)
-        det += q16_mul64(A(0, col), (int32_t)c[col]);
+        *det = fxl__w_add(*det, fxl__w_mul(A(0, col), c[col]));
 #undef A
-    if (det == 0)
-        return -1;
-    /* inverse = adj / det with adj[r][col] = cofactor (col, r); c / det carries 2^-16, so
-     * the raw q16 value is c * 2^32 / det. */
+    return fxl__w_is_zero(*det) ? -1 : 0;
+}
+
+/* inv[r][col] = adj / det with adj (r, col) = cofactor (col, r): Q32 over Q48, so the raw
+ * q16 value is c * 2^32 / det. */
+static int fxl__inv3(const int64_t c[9], fxl__w128 det, q16_t inv[3][3])
+{
+    int r, col, bad = 0;
     for (r = 0; r < 3; r++)
-        for (col = 0; col < 3; col++)
-            bad |= fxl__ratio(c[col * 3 + r], 32, det, &inv[r][col]);
+        for (col = 0; col < 3; col++) {
+            fxl__w128 n;
+            n.lo = (uint64_t)c[col * 3 + r];
+            n.hi = c[col * 3 + r] < 0 ? ~(uint64_t)0 : 0;
+            bad |= fxl__w_ratio(n, 32, det, &inv[r][col]);
+        }
     return bad ? -1 : 0;
 }
 
 int q16_mat4_inverse_affine(q16_mat4_t *out, const q16_mat4_t *a)
 {
+    int64_t c[9];
+    fxl__w128 det;
     q16_t inv[3][3];
     q16_mat4_t t;
-    int r, c;
-    if (fxl__inv3(a, inv) != 0) {
+    int r, col, bad = 0;
+    if (fxl__cof3(a, c, &det) != 0 || fxl__inv3(c, det, inv) != 0) {
         q16_mat4_identity(out);
         return -1;
     }
     q16_mat4_identity(&t);
     for (r = 0; r < 3; r++) {
-        int64_t p[3];
-        for (c = 0; c < 3; c++) {
-            E(&t, r, c) = inv[r][c];
-            p[c] = -q16_mul64(inv[r][c], E(a, c, 3));
+        /* translation -inv * t from the exact cofactors (Q32 * Q16 over Q48: raw = -n 2^16 /
+         * det); rounding inv first would multiply its half-ulp errors by |t|. */
+        fxl__w128 n;
+        n.hi = n.lo = 0;
+        for (col = 0; col < 3; col++) {
+            E(&t, r, col) = inv[r][col];
+            n = fxl__w_add(n, fxl__w_mul(c[col * 3 + r], E(a, col, 3)));
         }
-        /* translation: -inv3 * t, summed exactly and rounded once */
-        E(&t, r, 3) = fxl__sum_round_sat(p, 3);
-        if (E(&t, r, 3) == Q16_MAX || E(&t, r, 3) == Q16_MIN) {
-            q16_mat4_identity(out);
-            return -1;
-        }
+        bad |= fxl__w_ratio(fxl__w_neg(n), 16, det, &E(&t, r, 3));
+    }
+    if (bad) {
+        q16_mat4_identity(out);
+        return -1;
     }
     *out = t;
     return 0;
@@ -319,11 +384,12 @@ int q16_mat4_inverse_affine(q16_mat4_t *out, const q16_mat4_t *a)
 
 int q16_mat4_normal_matrix(q16_mat4_t *out, const q16_mat4_t *a)
 {
+    int64_t cof[9];
+    fxl__w128 det;
     q16_t inv[3][3];
     int r, c;
-    int rc = fxl__inv3(a, inv);
     q16_mat4_identity(out);
-    if (rc != 0)
+    if (fxl__cof3(a, cof, &det) != 0 || fxl__inv3(cof, det, inv) != 0)
         return -1;
     for (r = 0; r < 3; r++)
         for (c = 0; c < 3; c++)
@@ -331,17 +397,23 @@ int q16_mat4_normal_matrix(q16_mat4_t *out, const q16_mat4_t *a)
     return 0;
 }
 
+/* sum of x_i * y_i for three q16 entries and exact minors */
+static fxl__w128 fxl__w_dot3(int32_t x0, int64_t y0, int32_t x1, int64_t y1, int32_t x2, int64_t y2)
+{
+    return fxl__w_add(fxl__w_add(fxl__w_mul(x0, y0), fxl__w_mul(x1, y1)), fxl__w_mul(x2, y2));
+}
+
 int q16_mat4_inverse(q16_mat4_t *out, const q16_mat4_t *a)
 {
-    /* Laplace expansion by 2x2 minors of the top two rows (s) and the bottom two (c). Each
-     * group is exact, then scaled to 30 bits on its own; every cofactor is a sum of three
-     * q16 * minor products of one group, and the determinant a sum of six s * c products. */
-    int64_t s[6], c[6], det, n[16];
-    unsigned ks, kc;
+    /* Laplace expansion by the exact 2x2 minors of the top two rows (s) and of the bottom
+     * two (c), all sums kept exact in 128 bits: det is Q64, each cofactor Q48, and the raw
+     * q16 entry is cofactor * 2^32 / det, one ratio rounded once. */
+    int64_t s[6], c[6];
+    fxl__w128 det, n[16];
     q16_mat4_t t;
     int i, bad = 0;
 #define A(r_, c_) E(a, r_, c_)
-#define P(x_, y_) q16_mul64((x_), (int32_t)(y_))
+#define W(x_, y_) fxl__w_mul((x_), (y_))
     s[0] = fxl__det2(A(0, 0), A(1, 1), A(1, 0), A(0, 1));
     s[1] = fxl__det2(A(0, 0), A(1, 2), A(1, 0), A(0, 2));
     s[2] = fxl__det2(A(0, 0), A(1, 3), A(1, 0), A(0, 3));
@@ -354,43 +426,34 @@ int q16_mat4_inverse(q16_mat4_t *out, const q16_mat4_t *a)
     c[2] = fxl__det2(A(2, 0), A(3, 3), A(3, 0), A(2, 3));
     c[1] = fxl__det2(A(2, 0), A(3, 2), A(3, 0), A(2, 2));
     c[0] = fxl__det2(A(2, 0), A(3, 1), A(3, 0), A(2, 1));
-    ks = fxl__norm_shift(s, 6);
-    kc = fxl__norm_shift(c, 6);
-    fxl__shift_all(s, 6, ks);
-    fxl__shift_all(c, 6, kc);
-    det = P(s[0], c[5]) - P(s[1], c[4]) + P(s[2], c[3]) + P(s[3], c[2]) - P(s[4], c[1])
-        + P(s[5], c[0]);
-    if (det == 0) {
+    det = fxl__w_add(fxl__w_add(W(s[0], c[5]), fxl__w_neg(W(s[1], c[4]))),
+                     fxl__w_add(W(s[2], c[3]), W(s[3], c[2])));
+    det = fxl__w_add(det, fxl__w_add(fxl__w_neg(W(s[4], c[1])), W(s[5], c[0])));
+    if (fxl__w_is_zero(det)) {
         q16_mat4_identity(out);
         return -1;
     }
-    /* n[r * 4 + col]: numerator of inverse element (r, col); s and c are below 2^30 and so
-     * are the entries in range, so these sums of three products stay below 2^62. */
-    n[0]  =  P(A(1, 1), c[5]) - P(A(1, 2), c[4]) + P(A(1, 3), c[3]);
-    n[1]  = -P(A(0, 1), c[5]) + P(A(0, 2), c[4]) - P(A(0, 3), c[3]);
-    n[2]  =  P(A(3, 1), s[5]) - P(A(3, 2), s[4]) + P(A(3, 3), s[3]);
-    n[3]  = -P(A(2, 1), s[5]) + P(A(2, 2), s[4]) - P(A(2, 3), s[3]);
-    n[4]  = -P(A(1, 0), c[5]) + P(A(1, 2), c[2]) - P(A(1, 3), c[1]);
-    n[5]  =  P(A(0, 0), c[5]) - P(A(0, 2), c[2]) + P(A(0, 3), c[1]);
-    n[6]  = -P(A(3, 0), s[5]) + P(A(3, 2), s[2]) - P(A(3, 3), s[1]);
-    n[7]  =  P(A(2, 0), s[5]) - P(A(2, 2), s[2]) + P(A(2, 3), s[1]);
-    n[8]  =  P(A(1, 0), c[4]) - P(A(1, 1), c[2]) + P(A(1, 3), c[0]);
-    n[9]  = -P(A(0, 0), c[4]) + P(A(0, 1), c[2]) - P(A(0, 3), c[0]);
-    n[10] =  P(A(3, 0), s[4]) - P(A(3, 1), s[2]) + P(A(3, 3), s[0]);
-    n[11] = -P(A(2, 0), s[4]) + P(A(2, 1), s[2]) - P(A(2, 3), s[0]);
-    n[12] = -P(A(1, 0), c[3]) + P(A(1, 1), c[1]) - P(A(1, 2), c[0]);
-    n[13] =  P(A(0, 0), c[3]) - P(A(0, 1), c[1]) + P(A(0, 2), c[0]);
-    n[14] = -P(A(3, 0), s[3]) + P(A(3, 1), s[1]) - P(A(3, 2), s[0]);
-    n[15] =  P(A(2, 0), s[3]) - P(A(2, 1), s[1]) + P(A(2, 2), s[0]);
-#undef P
+    /* n[r * 4 + col]: cofactor numerator of inverse element (r, col). */
+    n[0]  = fxl__w_dot3( A(1, 1), c[5], -A(1, 2), c[4],  A(1, 3), c[3]);
+    n[1]  = fxl__w_dot3(-A(0, 1), c[5],  A(0, 2), c[4], -A(0, 3), c[3]);
+    n[2]  = fxl__w_dot3( A(3, 1), s[5], -A(3, 2), s[4],  A(3, 3), s[3]);
+    n[3]  = fxl__w_dot3(-A(2, 1), s[5],  A(2, 2), s[4], -A(2, 3), s[3]);
+    n[4]  = fxl__w_dot3(-A(1, 0), c[5],  A(1, 2), c[2], -A(1, 3), c[1]);
+    n[5]  = fxl__w_dot3( A(0, 0), c[5], -A(0, 2), c[2],  A(0, 3), c[1]);
+    n[6]  = fxl__w_dot3(-A(3, 0), s[5],  A(3, 2), s[2], -A(3, 3), s[1]);
+    n[7]  = fxl__w_dot3( A(2, 0), s[5], -A(2, 2), s[2],  A(2, 3), s[1]);
+    n[8]  = fxl__w_dot3( A(1, 0), c[4], -A(1, 1), c[2],  A(1, 3), c[0]);
+    n[9]  = fxl__w_dot3(-A(0, 0), c[4],  A(0, 1), c[2], -A(0, 3), c[0]);
+    n[10] = fxl__w_dot3( A(3, 0), s[4], -A(3, 1), s[2],  A(3, 3), s[0]);
+    n[11] = fxl__w_dot3(-A(2, 0), s[4],  A(2, 1), s[2], -A(2, 3), s[0]);
+    n[12] = fxl__w_dot3(-A(1, 0), c[3],  A(1, 1), c[1], -A(1, 2), c[0]);
+    n[13] = fxl__w_dot3( A(0, 0), c[3], -A(0, 1), c[1],  A(0, 2), c[0]);
+    n[14] = fxl__w_dot3(-A(3, 0), s[3],  A(3, 1), s[1], -A(3, 2), s[0]);
+    n[15] = fxl__w_dot3( A(2, 0), s[3], -A(2, 1), s[1],  A(2, 2), s[0]);
+#undef W
 #undef A
-    /* Real scales: minors are Q32 / 2^k, so det is Q64 / 2^(ks + kc) and a numerator built
-     * from c is Q48 / 2^kc (from s: / 2^ks). The raw q16 ratio is n 2^(32 - k_other) / det. */
-    for (i = 0; i < 16; i++) {
-        int r = i / 4, col = i % 4;
-        unsigned k = (col < 2) ? ks : kc;
-        bad |= fxl__ratio(n[i], 32 - (int)k, det, &E(&t, r, col));
-    }
+    for (i = 0; i < 16; i++)
+        bad |= fxl__w_ratio(n[i], 32, det, &E(&t, i / 4, i % 4));
     if (bad) {
         q16_mat4_identity(out);
         return -1;

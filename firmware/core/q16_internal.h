@@ -87,6 +87,9 @@ static inline unsigned fxl__bits64(uint64_t v)
     return b;
 }
 
+/* Unit vector (q16) in the direction of the n <= 4 wide components in[]; zero stays zero. */
+void fxl__normalize64(const int64_t *in, q16_t *out, int n);
+
 /* round(sum(p[i]) / 2^16) saturated, for n <= 4 exact 32x32 products (|p| <= 2^62):
  * summed in quarters so that no partial sum can overflow. */
 q16_t fxl__sum_round_sat(const int64_t *p, int n);

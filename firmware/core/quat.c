@@ -140,29 +140,50 @@ void q16_quat_to_mat4(q16_mat4_t *out, q16_quat_t q)
     E(out, 2, 2) = Q16_ONE - fxl__two_sum(q.x, q.x, q.y, q.y);
 }
 
+/* sqrt(v) / 2, correctly rounded: sqrt(v 2^14) in raw units, so that the halving does not
+ * round a second time. */
+static q16_t fxl__half_sqrt(q16_t v)
+{
+    uint64_t rem;
+    uint32_t r;
+    if (v <= 0)
+        return 0;
+    r = fxl__isqrt64((uint64_t)(uint32_t)v << 14, &rem);
+    return (q16_t)(r + (rem > r));
+}
+
 q16_quat_t q16_quat_from_mat4(const q16_mat4_t *m)
 {
-    /* Shepperd: take the square root of the largest of 4w^2, 4x^2, 4y^2, 4z^2, so the
-     * divisor S is at least 1 and the other three come from well-conditioned differences. */
-    q16_t m00 = E(m, 0, 0), m11 = E(m, 1, 1), m22 = E(m, 2, 2), S;
+    /* Shepperd: the largest of |w|, |x|, |y|, |z| comes from a square root (it is at least
+     * 1/2, so dividing by four times it is well conditioned) and the other three from sums
+     * and differences of the off-diagonal pairs. For a matrix that is not exactly
+     * orthogonal the four branches differ slightly; the largest component is the most
+     * accurate choice. */
+    q16_t m00 = E(m, 0, 0), m11 = E(m, 1, 1), m22 = E(m, 2, 2), h, d;
     q16_t tr = m00 + m11 + m22;
     q16_quat_t q;
-    if (tr > 0) {
-        S = 2 * q16_sqrt(tr + Q16_ONE);
-        q = fxl__quat(S / 4, q16_div(E(m, 2, 1) - E(m, 1, 2), S),
-                      q16_div(E(m, 0, 2) - E(m, 2, 0), S), q16_div(E(m, 1, 0) - E(m, 0, 1), S));
-    } else if (m00 > m11 && m00 > m22) {
-        S = 2 * q16_sqrt(Q16_ONE + m00 - m11 - m22);
-        q = fxl__quat(q16_div(E(m, 2, 1) - E(m, 1, 2), S), S / 4,
-                      q16_div(E(m, 0, 1) + E(m, 1, 0), S), q16_div(E(m, 0, 2) + E(m, 2, 0), S));
-    } else if (m11 > m22) {
-        S = 2 * q16_sqrt(Q16_ONE + m11 - m00 - m22);
-        q = fxl__quat(q16_div(E(m, 0, 2) - E(m, 2, 0), S), q16_div(E(m, 0, 1) + E(m, 1, 0), S),
-                      S / 4, q16_div(E(m, 1, 2) + E(m, 2, 1), S));
+    /* 1 + tr, 1 + m00 - m11 - m22 ... are 4w^2, 4x^2, ...: the largest of tr, m00, m11, m22
+     * picks the largest component. */
+    if (tr >= m00 && tr >= m11 && tr >= m22) {
+        h = fxl__half_sqrt(Q16_ONE + tr);
+        d = 4 * h;
+        q = fxl__quat(h, q16_div(E(m, 2, 1) - E(m, 1, 2), d),
+                      q16_div(E(m, 0, 2) - E(m, 2, 0), d), q16_div(E(m, 1, 0) - E(m, 0, 1), d));
+    } else if (m00 >= m11 && m00 >= m22) {
+        h = fxl__half_sqrt(Q16_ONE + m00 - m11 - m22);
+        d = 4 * h;
+        q = fxl__quat(q16_div(E(m, 2, 1) - E(m, 1, 2), d), h,
+                      q16_div(E(m, 0, 1) + E(m, 1, 0), d), q16_div(E(m, 0, 2) + E(m, 2, 0), d));
+    } else if (m11 >= m22) {
+        h = fxl__half_sqrt(Q16_ONE + m11 - m00 - m22);
+        d = 4 * h;
+        q = fxl__quat(q16_div(E(m, 0, 2) - E(m, 2, 0), d), q16_div(E(m, 0, 1) + E(m, 1, 0), d),
+                      h, q16_div(E(m, 1, 2) + E(m, 2, 1), d));
     } else {
-        S = 2 * q16_sqrt(Q16_ONE + m22 - m00 - m11);
-        q = fxl__quat(q16_div(E(m, 1, 0) - E(m, 0, 1), S), q16_div(E(m, 0, 2) + E(m, 2, 0), S),
-                      q16_div(E(m, 1, 2) + E(m, 2, 1), S), S / 4);
+        h = fxl__half_sqrt(Q16_ONE + m22 - m00 - m11);
+        d = 4 * h;
+        q = fxl__quat(q16_div(E(m, 1, 0) - E(m, 0, 1), d), q16_div(E(m, 0, 2) + E(m, 2, 0), d),
+                      q16_div(E(m, 1, 2) + E(m, 2, 1), d), h);
     }
     return q16_quat_normalize(q);
 }

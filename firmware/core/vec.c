@@ -86,6 +86,24 @@ static void fxl__normalize(const q16_t *in, q16_t *out, int n)
     }
 }
 
+void fxl__normalize64(const int64_t *in, q16_t *out, int n)
+{
+    /* Exact right shift to 30 bits loses at most 2^-30 of the direction; fxl__normalize
+     * then scales back up as it needs. */
+    uint64_t m = 0;
+    q16_t t[4];
+    unsigned b, k;
+    int i;
+    for (i = 0; i < n; i++)
+        if (fxl__uabs64(in[i]) > m)
+            m = fxl__uabs64(in[i]);
+    b = fxl__bits64(m);
+    k = b > 30 ? b - 30 : 0;
+    for (i = 0; i < n; i++)
+        t[i] = (q16_t)fxl__asr64(in[i], k);
+    fxl__normalize(t, out, n);
+}
+
 q16_vec3_t q16_vec3_normalize(q16_vec3_t a)
 {
     q16_t in[3], out[3];

@@ -1,10 +1,10 @@
 # Unit tests of the math core (firmware/core): accuracy against double and exact integer
 # references, in every host configuration. Each program prints its accuracy table and a
-# digest of its results; test-math.same checks that the digests of the FXL_MUL64=0 and
-# FXL_RECIP_METHOD=1 builds equal the default build's, i.e. identical results.
-MATH_TESTS := test_q16
+# digest of its results; test-math.same.* check that the digests of the FXL_MUL64=0 and
+# FXL_RECIP_METHOD=1 builds equal the default build's, i.e. identical results. The
+# non-default trig table sizes run test_q16 against their own documented bounds.
+MATH_TESTS := test_q16 test_vec test_mat4 test_quat
 MATH_TEST_CFGS := $(TEST_CONFIGS) nomul64
-MATH_DIGEST_CFGS := nomul64 recip1
 MATH_TRIG_CFGS := trig6 trig7 trig10 recip1
 
 $(foreach t,$(MATH_TESTS),$(eval $(call fxl_prog,$(t),tests/unit/$(t).c $(CORE_SRCS))))
@@ -24,5 +24,5 @@ test-math: $(MATH_PROGS)
 	@$(foreach c,$(MATH_TEST_CFGS),$(foreach t,$(MATH_TESTS),\
 	  $(SUITE) test-math.$(c).$(t) -- $(BUILD)/$(c)/$(t);))
 	@$(foreach c,$(MATH_TRIG_CFGS),$(SUITE) test-math.$(c).test_q16 -- $(BUILD)/$(c)/test_q16;)
-	@$(SUITE) test-math.same -- tests/unit/math_same.sh $(BUILD)/o2 \
-	  $(foreach c,$(MATH_DIGEST_CFGS),$(BUILD)/$(c)) -- $(MATH_TESTS)
+	@$(SUITE) test-math.same.nomul64 -- tests/unit/math_same.sh $(BUILD)/o2 $(BUILD)/nomul64 -- $(MATH_TESTS)
+	@$(SUITE) test-math.same.recip1 -- tests/unit/math_same.sh $(BUILD)/o2 $(BUILD)/recip1 -- test_q16

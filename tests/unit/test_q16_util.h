@@ -15,7 +15,7 @@
  * double under QEMU) use fewer so that every test stays within seconds. */
 #ifndef TQ_ITERS
 #if defined(__arm__)
-#define TQ_ITERS 20000L
+#define TQ_ITERS 50000L
 #else
 #define TQ_ITERS 1000000L
 #endif
@@ -132,6 +132,13 @@ static inline void tq_err(tq_row *r, double got_raw, double ref_raw)
         r->max_err = e;
     r->samples++;
 }
+/* The largest error over n compared values (a matrix's entries, say). */
+static inline void tq_err_n(tq_row *r, double err, long n)
+{
+    if (err > r->max_err)
+        r->max_err = err;
+    r->samples += n;
+}
 /* Checks the row's bound and exactness; call once at the end of the test filling it. */
 static inline void tq_row_check(const tq_row *r)
 {
@@ -145,11 +152,11 @@ static inline void tq_print_table(const char *title)
 {
     int i;
     printf("\n%s: maximum error in units of 2^-16 (ulp) against double\n", title);
-    printf("  %-28s %10s %12s %8s  %s\n", "function", "samples", "max err ulp", "bound",
+    printf("  %-30s %10s %12s %8s  %s\n", "function", "values", "max err ulp", "bound",
            "exact rounding");
     for (i = 0; i < tq_nrows; i++) {
         const tq_row *r = &tq_rows[i];
-        printf("  %-28s %10ld %12.4f %8.2f  %s\n", r->name, r->samples, r->max_err, r->bound,
+        printf("  %-30s %10ld %12.4f %8.2f  %s\n", r->name, r->samples, r->max_err, r->bound,
                r->exact ? (r->mismatches ? "MISMATCH" : "yes (== integer reference)") : "-");
     }
     printf("  config: FXL_MUL64=%d FXL_TRIG_TABLE_BITS=%d FXL_RECIP_METHOD=%d\n\n", FXL_MUL64,
