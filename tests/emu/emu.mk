@@ -15,7 +15,10 @@ QEMU_UNIT_TIMEOUT ?= 240
 BOARD_COMMON := firmware/boards/common
 SEMIHOST_RT_SRCS := $(BOARD_COMMON)/startup.c $(BOARD_COMMON)/semihost.c $(BOARD_COMMON)/syscalls_test.c
 LM3S_LD := firmware/boards/lm3s6965evb/lm3s6965evb.ld
-QEMU_TEST_CFLAGS := -Itests/harness -Itests/unit -I$(BOARD_COMMON)
+# The same number of random inputs on the target and in the host reference build below, so
+# that their result digests can be compared.
+QEMU_TQ_ITERS := 20000L
+QEMU_TEST_CFLAGS := -Itests/harness -Itests/unit -I$(BOARD_COMMON) -DTQ_ITERS=$(QEMU_TQ_ITERS)
 
 # $(call qemu_unit_prog,CPU,TEST_SOURCE)
 define qemu_unit_prog
@@ -41,6 +44,19 @@ test-qemu-unit: $(QEMU_UNIT_ELFS_m3) $(QEMU_UNIT_ELFS_m0)
 	@$(foreach c,$(QEMU_UNIT_CPUS),$(foreach e,$(QEMU_UNIT_ELFS_$(c)),\
 	  $(SUITE) test-qemu-unit.$(c).$(basename $(notdir $(e))) -- nice $(PYTHON) tests/emu/run_semihosted.py \
 	    --machine lm3s6965evb --cpu $(QEMU_UNIT_QEMUCPU_$(c)) --timeout $(QEMU_UNIT_TIMEOUT) $(e);))
+	@$(SUITE) test-qemu-unit.digest -- $(PYTHON) tests/emu/digest_check.py --logs $(BUILD)/logs \
+	  --cpus $(QEMU_UNIT_CPUS) --prefix test-qemu-unit --host $(QEMU_DIGEST_HOST)
+
+# Host builds of the same tests with the same input count: every result digest printed on the
+# Cortex-M0 and M3 must equal the host's, i.e. the same answers bit for bit. test_mat4 is left
+# out while its inputs depend on the unspecified order in which function arguments are
+# evaluated (x86-64 and ARM GCC differ), which changes its inputs, not its results.
+QEMU_DIGEST_TESTS := $(filter-out test_mat4,$(basename $(notdir $(QEMU_UNIT_SRCS))))
+QEMU_DIGEST_HOST := $(foreach t,$(QEMU_DIGEST_TESTS),$(BUILD)/emuref/$(t))
+$(BUILD)/emuref/%: tests/unit/%.c $(CORE_SRCS)
+	@mkdir -p $(@D)
+	$(CC) $(CFLAGS_o2) $(INCLUDES) -Itests/harness -Itests/unit -DTQ_ITERS=$(QEMU_TQ_ITERS) $^ -lm -o $@
+test-qemu-unit: $(QEMU_DIGEST_HOST)
 
 # The instruction counter's own check: hand-written code with known counts.
 $(BUILD)/arm/probe/count_probe.elf: tests/emu/count_probe.S
