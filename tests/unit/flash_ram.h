@@ -12,11 +12,15 @@
 #define FLASH_RAM_H
 
 #include <stdint.h>
+#include <stdio.h>
+#include <stdlib.h>
 #include <string.h>
 
 #include "fixel/hal_flash.h"
 
+#ifndef FLASH_RAM_MAX
 #define FLASH_RAM_MAX (64u * 1024u)
+#endif
 
 typedef struct flash_ram {
     uint8_t mem[FLASH_RAM_MAX];
@@ -121,6 +125,11 @@ static int flash_ram_read(void *ctx, uint32_t addr, uint8_t *out, uint32_t len)
 static void flash_ram_init(flash_ram_t *f, hal_flash_t *hal, uint32_t page_size,
                            uint32_t page_count, uint32_t align)
 {
+    if ((uint64_t)page_size * page_count > FLASH_RAM_MAX) {
+        printf("flash_ram: %u x %u bytes exceed FLASH_RAM_MAX\n", (unsigned)page_count,
+               (unsigned)page_size);
+        exit(1);
+    }
     memset(f, 0, sizeof *f);
     memset(f->mem, 0xFF, sizeof f->mem);
     f->page_size = page_size;

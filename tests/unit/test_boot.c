@@ -8,6 +8,9 @@
 
 static flash_ram_t fr;
 static hal_flash_t fl;
+static uint8_t snapshot[FLASH_RAM_MAX], snap_prog[FLASH_RAM_MAX];
+/* Image buffers shared by the tests (this program also runs on a 64 KB board under QEMU). */
+static uint8_t a[5000], c[5000];
 
 /* An image of n pseudo-random bytes (seeded), with its hash. */
 static void make_image(uint8_t *buf, uint32_t n, uint32_t seed, uint8_t type, fxl_boot_image_t *img)
@@ -90,7 +93,7 @@ static void test_sha256_vectors(void)
     static const char *mil = "cdc76e5c9914fb9281a1c7e284d73e67f1809a48a497200e046d39ccc7112cd0";
     const char *msg2 = "abcdbcdecdefdefgefghfghighijhijkijkljklmklmnlmnomnopnopq";
     fxl_sha256_t s;
-    uint8_t h[32], a[1001];
+    uint8_t h[32], buf[1001];
     char hex[65];
     int i;
 
@@ -111,10 +114,10 @@ static void test_sha256_vectors(void)
     hexhash(h, hex);
     FXT_CHECK_MSG(strcmp(hex, empty) == 0, "empty -> %s", hex);
 
-    memset(a, 'a', sizeof a);
+    memset(buf, 'a', sizeof buf);
     fxl_sha256_init(&s);
     for (i = 0; i < 1000; i++) /* a million 'a' in uneven pieces */
-        fxl_sha256_update(&s, a, i % 2 ? 999 : 1001);
+        fxl_sha256_update(&s, buf, i % 2 ? 999 : 1001);
     fxl_sha256_final(&s, h);
     hexhash(h, hex);
     FXT_CHECK_MSG(strcmp(hex, mil) == 0, "million a -> %s", hex);
@@ -135,7 +138,7 @@ static void test_layout_rejects_small_flash(void)
     fxl_boot_t b;
     flash_ram_init(&fr, &fl, 256, 4, 4);
     FXT_CHECK_EQ_I(fxl_boot_open(&b, &fl, BOARD), FXL_BOOT_ELAYOUT);
-    flash_ram_init(&fr, &fl, 128, 250, 8); /* too many slot pages for the marks on one page */
+    flash_ram_init(&fr, &fl, 128, 20, 8); /* 8 slot pages: their marks do not fit one page */
     FXT_CHECK_EQ_I(fxl_boot_open(&b, &fl, BOARD), FXL_BOOT_ELAYOUT);
     flash_ram_init(&fr, &fl, 256, 35, 3);
     FXT_CHECK_EQ_I(fxl_boot_open(&b, &fl, BOARD), FXL_BOOT_ELAYOUT);
@@ -143,7 +146,6 @@ static void test_layout_rejects_small_flash(void)
 
 static void test_fresh_then_two_updates(void)
 {
-    static uint8_t a[3000], c[3500];
     fxl_boot_image_t ia, ic;
     fxl_boot_t b;
     fxl_boot_info_t info;
@@ -154,7 +156,7 @@ static void test_fresh_then_two_updates(void)
     fxl_boot_info(&b, &info);
     FXT_CHECK_EQ_I(info.slot_size, 16 * 256);
 
-    make_image(a, sizeof a, 1, FXL_BOOT_HASH_SHA256, &ia);
+    make_image(a, 3000, 1, FXL_BOOT_HASH_SHA256, &ia);
     FXT_CHECK_EQ_I(full_update(&b, a, &ia, 100), FXL_BOOT_OK);
     FXT_CHECK(active_is(&b, &ia, a));
     FXT_CHECK_EQ_I(b.active_slot, 0);
@@ -163,7 +165,7 @@ static void test_fresh_then_two_updates(void)
     FXT_CHECK_EQ_I(b.active_seq, 1);
     FXT_CHECK_EQ_I(b.have_session, 0);
 
-    make_image(c, sizeof c, 2, FXL_BOOT_HASH_CRC32, &ic);
+    make_image(c, 3500, 2, FXL_BOOT_HASH_CRC32, &ic);
     FXT_CHECK_EQ_I(full_update(&b, c, &ic, 256), FXL_BOOT_OK);
     FXT_CHECK_EQ_I(fxl_boot_open(&b, &fl, BOARD), FXL_BOOT_OK);
     FXT_CHECK(active_is(&b, &ic, c));
@@ -181,14 +183,13 @@ static void test_fresh_then_two_updates(void)
 
 static void test_bad_requests(void)
 {
-    static uint8_t a[1000], big[5000];
     fxl_boot_image_t ia, ib;
     fxl_boot_t b;
     uint32_t next;
 
     flash_ram_init(&fr, &fl, 256, 35, 4);
     FXT_CHECK_EQ_I(fxl_boot_open(&b, &fl, BOARD), FXL_BOOT_OK);
-    make_image(a, sizeof a, 7, FXL_BOOT_HASH_SHA256, &ia);
+    make_image(a, 1000, 7, FXL_BOOT_HASH_SHA256, &ia);
 
     FXT_CHECK_EQ_I(fxl_boot_write(&b, 0, a, 16, &next), FXL_BOOT_ENOSESSION);
     FXT_CHECK_EQ_I(fxl_boot_verify(&b), FXL_BOOT_ENOSESSION);
@@ -200,7 +201,7 @@ static void test_bad_requests(void)
     FXT_CHECK_EQ_I(fxl_boot_begin(&b, &ib, &next), FXL_BOOT_EHASHTYPE);
     ib = ia; ib.size = 0;
     FXT_CHECK_EQ_I(fxl_boot_begin(&b, &ib, &next), FXL_BOOT_EARG);
-    make_image(big, sizeof big, 8, FXL_BOOT_HASH_CRC32, &ib);
+    make_image(c, 5000, 8, FXL_BOOT_HASH_CRC32, &ib);
     FXT_CHECK_EQ_I(fxl_boot_begin(&b, &ib, &next), FXL_BOOT_ETOOBIG);
 
     FXT_CHECK_EQ_I(fxl_boot_begin(&b, &ia, &next), FXL_BOOT_OK);
@@ -225,17 +226,16 @@ static void test_bad_requests(void)
 
 static void test_wrong_hash_is_never_bootable(void)
 {
-    static uint8_t a[2000], c[2000];
     fxl_boot_image_t ia, ic;
     fxl_boot_t b;
     uint32_t next;
 
     flash_ram_init(&fr, &fl, 256, 35, 4);
     FXT_CHECK_EQ_I(fxl_boot_open(&b, &fl, BOARD), FXL_BOOT_OK);
-    make_image(a, sizeof a, 3, FXL_BOOT_HASH_SHA256, &ia);
+    make_image(a, 2000, 3, FXL_BOOT_HASH_SHA256, &ia);
     FXT_CHECK_EQ_I(full_update(&b, a, &ia, 128), FXL_BOOT_OK);
 
-    make_image(c, sizeof c, 4, FXL_BOOT_HASH_SHA256, &ic);
+    make_image(c, 2000, 4, FXL_BOOT_HASH_SHA256, &ic);
     c[1234] ^= 0x10; /* the data sent differs from what the header promised */
     FXT_CHECK_EQ_I(fxl_boot_begin(&b, &ic, &next), FXL_BOOT_OK);
     FXT_CHECK_EQ_I(upload_from(&b, c, ic.size, 0, 128), FXL_BOOT_OK);
@@ -252,15 +252,14 @@ static void test_wrong_hash_is_never_bootable(void)
 
 static void test_corrupt_active_falls_back(void)
 {
-    static uint8_t a[2000], c[2100];
     fxl_boot_image_t ia, ic;
     fxl_boot_t b;
     uint32_t addr, size;
 
     flash_ram_init(&fr, &fl, 256, 35, 4);
     FXT_CHECK_EQ_I(fxl_boot_open(&b, &fl, BOARD), FXL_BOOT_OK);
-    make_image(a, sizeof a, 5, FXL_BOOT_HASH_CRC32, &ia);
-    make_image(c, sizeof c, 6, FXL_BOOT_HASH_CRC32, &ic);
+    make_image(a, 2000, 5, FXL_BOOT_HASH_CRC32, &ia);
+    make_image(c, 2100, 6, FXL_BOOT_HASH_CRC32, &ic);
     FXT_CHECK_EQ_I(full_update(&b, a, &ia, 200), FXL_BOOT_OK);
     FXT_CHECK_EQ_I(full_update(&b, c, &ic, 200), FXL_BOOT_OK);
     FXT_CHECK(active_is(&b, &ic, c));
@@ -273,14 +272,13 @@ static void test_corrupt_active_falls_back(void)
 
 static void test_resume_after_reset(void)
 {
-    static uint8_t a[3000];
     fxl_boot_image_t ia;
     fxl_boot_t b;
     uint32_t next;
 
     flash_ram_init(&fr, &fl, 256, 35, 4);
     FXT_CHECK_EQ_I(fxl_boot_open(&b, &fl, BOARD), FXL_BOOT_OK);
-    make_image(a, sizeof a, 9, FXL_BOOT_HASH_SHA256, &ia);
+    make_image(a, 3000, 9, FXL_BOOT_HASH_SHA256, &ia);
     FXT_CHECK_EQ_I(fxl_boot_begin(&b, &ia, &next), FXL_BOOT_OK);
     FXT_CHECK_EQ_I(fxl_boot_write(&b, 0, a, 1100, &next), FXL_BOOT_OK);
     FXT_CHECK_EQ_I(fxl_boot_open(&b, &fl, BOARD), FXL_BOOT_OK); /* reset */
@@ -303,8 +301,6 @@ static void test_resume_after_reset(void)
 static void power_loss_sweep(uint32_t page, uint32_t pages, uint32_t align, uint32_t chunk,
                              uint8_t type)
 {
-    static uint8_t a[4000], c[4000];
-    static uint8_t snapshot[FLASH_RAM_MAX], snap_prog[FLASH_RAM_MAX];
     fxl_boot_image_t ia, ic;
     fxl_boot_t b;
     long total, k, commit_ops = -1;
