@@ -4,6 +4,7 @@
 #include "fake_bus.h"
 #include "panel_models.h"
 
+#include "fixel/drivers/i2c_bus.h"
 #include "fixel/drivers/ili9341.h"
 #include "fixel/drivers/ssd0323.h"
 #include "fixel/drivers/ssd1306.h"
@@ -319,6 +320,63 @@ static void test_ssd1306_rejects_rect_off_page(void)
     FXT_CHECK_EQ_I(bus.done_calls, 1); /* the flush still completes */
 }
 
+/* An I2C wire into the SSD1306 model: each transaction is START, address byte (write), the
+ * control byte, the payload, as the SSD1306 datasheet (8.1.5) frames it; a decoder routes
+ * the payload by the control byte's D/C# bit. Bytes on the wire are counted. */
+typedef struct i2c_wire {
+    ssd1306_model_t *m;
+    uint32_t wire_bytes, transactions, bad;
+} i2c_wire_t;
+
+static int i2c_wire_write(void *ctx, uint8_t addr7, uint8_t control, const uint8_t *p, uint32_t n)
+{
+    i2c_wire_t *w = (i2c_wire_t *)ctx;
+    uint32_t i;
+    w->transactions++;
+    w->wire_bytes += 2u + n;
+    if (addr7 != 0x3C || (control & 0xBFu) != 0) { /* Co = 0: a stream of one kind */
+        w->bad++;
+        return -1;
+    }
+    for (i = 0; i < n; i++) {
+        if (control & 0x40u)
+            ssd1306_model_data(w->m, p[i]);
+        else
+            ssd1306_model_cmd(w->m, p[i]);
+    }
+    return 0;
+}
+
+static void test_ssd1306_over_i2c(void)
+{
+    static ssd1306_model_t m;
+    i2c_wire_t wire = {&m, 0, 0, 0};
+    i2c_bus_t i2c;
+    ssd1306_t oled;
+    uint32_t p, before;
+    fxl_rect_t r = {40, 16, 30, 16};
+    ssd1306_model_init(&m);
+    i2c_bus_init(&i2c, i2c_wire_write, &wire, 0x3C);
+    FXT_CHECK_EQ_I(ssd1306_init(&oled, &i2c.bus, 128, 64), HAL_BUS_OK);
+    FXT_CHECK_EQ_I(m.display_on, 1);
+    fill_random(8 * 128);
+    for (p = 0; p < 8; p++) {
+        fxl_rect_t band_r = {0, 0, 128, 8};
+        band_r.y = (int16_t)(p * 8);
+        flush_rect(ssd1306_flush, &oled, band_r, 128, 0, p);
+    }
+    FXT_CHECK(ssd1306_matches(&m));
+    /* a dirty rectangle of two pages: per page one command and one data transaction */
+    for (p = 2; p < 4; p++)
+        memset(fb + p * 128 + 40, (int)rnd(), 30);
+    before = wire.wire_bytes;
+    flush_rect(ssd1306_flush, &oled, r, 128, 40, 2);
+    FXT_CHECK_EQ_I(wire.wire_bytes - before, 2u * ((2u + 3u) + (2u + 30u)));
+    FXT_CHECK(ssd1306_matches(&m));
+    FXT_CHECK_EQ_I(wire.bad, 0);
+    FXT_CHECK_MSG(m.errors == 0, "model: %s", m.last_error);
+}
+
 /* ------------------------------------------------------------------ SSD0323 */
 
 static int ssd0323_matches(const ssd0323_model_t *m, uint32_t *bad)
@@ -393,6 +451,7 @@ int main(void)
     FXT_RUN(test_ssd1306_frame_and_dirty_rects);
     FXT_RUN(test_ssd1306_frame_and_dirty_rects_async);
     FXT_RUN(test_ssd1306_rejects_rect_off_page);
+    FXT_RUN(test_ssd1306_over_i2c);
     FXT_RUN(test_ssd0323_frame_and_dirty_rects);
     FXT_RUN(test_ssd0323_frame_and_dirty_rects_async);
     return fxt_done("drivers");
