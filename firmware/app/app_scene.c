@@ -26,6 +26,78 @@ static proto_err_t fail(fxl_app_t *app, fxl_app_reply_t *reply, proto_err_t code
     return code;
 }
 
+/* The renderer's stated ranges (render.h): positions and view-space coordinates below 16384.
+ * The loop enforces them on what the host sends, so no request can drive the renderer out of
+ * its range: matrices are affine with a 3x3 part below 256.0 and a translation below 16384.0
+ * (projections: every entry below 256.0 in magnitude, except the last row's w terms), light
+ * directions are at most unit length per component, and DRAW_FRAME checks each object's
+ * bounding sphere in view space. */
+#define LIM_LINEAR ((int32_t)1 << 24)   /* 256.0 */
+#define LIM_RANGE  ((int32_t)1 << 30)   /* 16384.0 */
+
+static int32_t iabs32(int32_t v) { return v < 0 ? (v == INT32_MIN ? INT32_MAX : -v) : v; }
+
+static int affine_ok(const int32_t *m)
+{
+    int c, r;
+    for (c = 0; c < 3; c++)
+        for (r = 0; r < 3; r++)
+            if (iabs32(m[c * 4 + r]) >= LIM_LINEAR)
+                return 0;
+    for (r = 0; r < 3; r++)
+        if (iabs32(m[12 + r]) >= LIM_RANGE)
+            return 0;
+    return m[3] == 0 && m[7] == 0 && m[11] == 0 && m[15] == 65536;
+}
+
+static int proj_ok(const int32_t *m)
+{
+    int i;
+    for (i = 0; i < 16; i++)
+        if (iabs32(m[i]) >= LIM_LINEAR)
+            return 0;
+    return 1;
+}
+
+/* Is the object's bounding sphere, after model and view, inside |coordinate| < 16384? In 64 bits:
+ * each factor is below 2^24 (linear) or 2^30 (translation), so no product or sum overflows. */
+static int object_in_range(const fxl_mesh_t *mesh, const q16_mat4_t *model, const q16_mat4_t *view)
+{
+    int64_t mv[12], c[3], rad;
+    int r, k;
+    for (r = 0; r < 3; r++) {
+        for (k = 0; k < 4; k++) {
+            int64_t acc = 0;
+            int j;
+            for (j = 0; j < 3; j++)
+                acc += (int64_t)view->m[j * 4 + r] * model->m[k * 4 + j];
+            acc /= 65536;
+            if (k == 3)
+                acc += view->m[12 + r];
+            mv[k * 3 + r] = acc;
+        }
+    }
+    for (k = 0; k < 12; k++)
+        if ((k < 9 && (mv[k] >= LIM_LINEAR || mv[k] <= -LIM_LINEAR)) ||
+            (k >= 9 && (mv[k] >= LIM_RANGE || mv[k] <= -LIM_RANGE)))
+            return 0;
+    rad = 0;
+    for (r = 0; r < 3; r++) {
+        int64_t row = 0;
+        c[r] = ((int64_t)mv[r] * mesh->bound_center.x + (int64_t)mv[3 + r] * mesh->bound_center.y +
+                (int64_t)mv[6 + r] * mesh->bound_center.z) / 65536 + mv[9 + r];
+        for (k = 0; k < 3; k++)
+            row += mv[k * 3 + r] < 0 ? -mv[k * 3 + r] : mv[k * 3 + r];
+        if (row > rad)
+            rad = row;
+    }
+    rad = rad * mesh->bound_radius / 65536;
+    for (r = 0; r < 3; r++)
+        if ((c[r] < 0 ? -c[r] : c[r]) + rad >= LIM_RANGE)
+            return 0;
+    return 1;
+}
+
 static void default_material(fxl_material_t *mat)
 {
     memset(mat, 0, sizeof *mat);
@@ -364,6 +436,8 @@ static proto_err_t set_matrix(fxl_app_t *app, const uint8_t *p, size_t n, fxl_ap
         return fail(app, reply, PROTO_E_RANGE, "object id must be below ", app->cfg.max_objects, "");
     if (!app->objects[m.object_id].used)
         return fail(app, reply, PROTO_E_NO_OBJECT, "unknown object id ", m.object_id, "");
+    if (!affine_ok(m.m))
+        return fail(app, reply, PROTO_E_ARG, "model matrix not affine or out of range", 0, NULL);
     memcpy(app->objects[m.object_id].model.m, m.m, sizeof m.m);
     return PROTO_OK;
 }
@@ -373,6 +447,10 @@ static proto_err_t set_camera(fxl_app_t *app, const uint8_t *p, size_t n, fxl_ap
     proto_set_camera_t c;
     if (proto_decode_set_camera(p, n, &c) != PROTO_OK)
         return fail(app, reply, PROTO_E_LENGTH, "SET_CAMERA payload must be 128 bytes", 0, NULL);
+    if (!affine_ok(c.view))
+        return fail(app, reply, PROTO_E_ARG, "view matrix not affine or out of range", 0, NULL);
+    if (!proj_ok(c.proj))
+        return fail(app, reply, PROTO_E_ARG, "projection entry out of range (|x| < 256)", 0, NULL);
     memcpy(app->camera.view.m, c.view, sizeof c.view);
     memcpy(app->camera.proj.m, c.proj, sizeof c.proj);
     return PROTO_OK;
@@ -385,8 +463,9 @@ static proto_err_t set_light(fxl_app_t *app, const uint8_t *p, size_t n, fxl_app
         return fail(app, reply, PROTO_E_LENGTH, "SET_LIGHT payload must be 20 bytes", 0, NULL);
     if (l.index >= FXL_MAX_LIGHTS)
         return fail(app, reply, PROTO_E_RANGE, "light index must be below ", FXL_MAX_LIGHTS, "");
-    if (l.kind > PROTO_LIGHT_DIRECTIONAL || l.rgb > 0xFFFFFFu)
-        return fail(app, reply, PROTO_E_ARG, "light kind or colour out of range", 0, NULL);
+    if (l.kind > PROTO_LIGHT_DIRECTIONAL || l.rgb > 0xFFFFFFu || iabs32(l.dir[0]) > 65536 ||
+        iabs32(l.dir[1]) > 65536 || iabs32(l.dir[2]) > 65536)
+        return fail(app, reply, PROTO_E_ARG, "light kind, colour or direction out of range", 0, NULL);
     app->lights[l.index].dir.x = l.dir[0];
     app->lights[l.index].dir.y = l.dir[1];
     app->lights[l.index].dir.z = l.dir[2];
@@ -421,14 +500,19 @@ static proto_err_t set_state(fxl_app_t *app, const uint8_t *p, size_t n, fxl_app
 }
 
 /* ------------------------------------------------------------------ drawing */
-static void build_scene(fxl_app_t *app, fxl_scene_t *scene, fxl_light_t *lights)
+/* Returns the number of objects left out because they would leave the renderer's range. */
+static uint16_t build_scene(fxl_app_t *app, fxl_scene_t *scene, fxl_light_t *lights)
 {
-    uint16_t i, count = 0;
+    uint16_t i, count = 0, skipped = 0;
     uint8_t nl = 0, k;
     for (i = 0; i < app->cfg.max_objects; i++) {
         const fxl_app_object_t *o = &app->objects[i];
         if (!o->used || !o->visible || !app->meshes[o->mesh_id].ready)
             continue;
+        if (!object_in_range(&app->meshes[o->mesh_id].mesh, &o->model, &app->camera.view)) {
+            skipped++;
+            continue;
+        }
         app->draw_list[count].mesh = &app->meshes[o->mesh_id].mesh;
         app->draw_list[count].model = o->model;
         app->draw_list[count].material = &o->material;
@@ -445,6 +529,7 @@ static void build_scene(fxl_app_t *app, fxl_scene_t *scene, fxl_light_t *lights)
     scene->light_count = nl;
     scene->ambient = app->ambient;
     scene->clear_color = app->clear_color;
+    return skipped;
 }
 
 static void add_stats(fxl_app_t *app, const fxl_stats_t *s)
@@ -474,16 +559,18 @@ int fxl_app_draw(fxl_app_t *app)
     fxl_scene_t scene;
     fxl_light_t lights[FXL_MAX_LIGHTS];
     int rc;
-    build_scene(app, &scene, lights);
+    uint16_t skipped = build_scene(app, &scene, lights);
     rc = fxl_render_frame(&app->renderer, &scene);
     add_stats(app, &app->renderer.stats);
-    return rc;
+    return rc == FXL_OK && skipped ? FXL_ERR_ARG : rc;
 }
 
 static proto_err_t render_status(fxl_app_t *app, int rc, fxl_app_reply_t *reply)
 {
     if (rc == FXL_OK)
         return PROTO_OK;
+    if (rc == FXL_ERR_ARG)
+        return fail(app, reply, PROTO_E_ARG, "frame drawn without objects outside the range 16384", 0, NULL);
     if (rc == FXL_ERR_VERTS_FULL || rc == FXL_ERR_TRIS_FULL)
         return fail(app, reply, PROTO_E_NO_MEMORY, "frame drawn without some triangles: ",
                     (uint32_t)-rc, " (buffer full)");

@@ -378,6 +378,10 @@ static void test_validation_keeps_state(void)
     FXT_CHECK_EQ_I(err_of(set_object(1, 3)), PROTO_E_NO_MESH);
     FXT_CHECK_EQ_I(err_of(set_matrix(2, 0)), PROTO_E_NO_OBJECT);
     FXT_CHECK_EQ_I(err_of(set_matrix(200, 0)), PROTO_E_RANGE);
+    /* matrices outside the renderer's stated range are refused, the old one stays */
+    FXT_CHECK(acked(set_matrix(0, 65536)));
+    FXT_CHECK_EQ_I(err_of(set_matrix(0, (int32_t)1 << 30)), PROTO_E_ARG);
+    FXT_CHECK_EQ_I(app.objects[0].model.m[12], 65536);
     FXT_CHECK_EQ_I(err_of(id_msg(PROTO_MESH_STATUS, 77)), PROTO_E_RANGE);
     FXT_CHECK_EQ_I(err_of(id_msg(PROTO_MESH_DELETE, 3)), PROTO_E_NO_MESH);
     /* sizes over the limits */
