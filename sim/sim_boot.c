@@ -25,18 +25,25 @@ int sim_boot_attach(sim_boot_t *sb, fxl_app_t *app, const char *path)
         return -1;
     }
     sb->open = 1;
+    sb->session = fxl_app_session(app);
     return 0;
 }
 
 void sim_boot_poll(sim_boot_t *sb, fxl_app_t *app)
 {
-    if (!sb->open || !sb->proto.reboot_requested)
+    if (!sb->open)
         return;
-    sb->proto.reboot_requested = 0;
-    sb->boots++;
-    /* A reset: the bootable image is chosen again from flash, the host sees a new session. */
-    (void)fxl_boot_open(&sb->boot, &sb->flash, SIM_BOARD_ID);
-    fxl_app_restart(app, (uint16_t)(0x5A00u + sb->boots));
+    if (sb->proto.reboot_requested) {
+        sb->proto.reboot_requested = 0;
+        sb->boots++;
+        fxl_app_restart(app, (uint16_t)(0x5A00u + sb->boots));
+    }
+    if (fxl_app_session(app) != sb->session) {
+        /* A reset (REBOOT, or one the simulator injected): what the bootloader knows is
+         * read again from flash, as after power on; the host sees a new session. */
+        (void)fxl_boot_open(&sb->boot, &sb->flash, SIM_BOARD_ID);
+        sb->session = fxl_app_session(app);
+    }
 }
 
 void sim_boot_close(sim_boot_t *sb)

@@ -19,13 +19,15 @@ typedef struct sim_boot {
     fxl_boot_proto_t proto;
     int open;
     uint16_t boots;
+    uint16_t session;   /* the device loop's session when the flash was last read */
 } sim_boot_t;
 
 /* Opens the flash file (created erased if missing) and adds the bootloader handler to app.
  * Returns 0, or -1 with a message on stderr. */
 int sim_boot_attach(sim_boot_t *sb, fxl_app_t *app, const char *path);
 
-/* Call after each fxl_app_poll: carries out a requested REBOOT. */
+/* Call after each fxl_app_poll: carries out a requested REBOOT, and after any reset of the
+ * device loop (a new session) reads the bootloader's state from flash again. */
 void sim_boot_poll(sim_boot_t *sb, fxl_app_t *app);
 
 void sim_boot_close(sim_boot_t *sb);

@@ -24,7 +24,7 @@ from typing import Callable, Optional
 
 from . import protocol as P
 from .errors import FixelError, LinkIOError, UsageError, VerifyError
-from .link import Link
+from .link import DeviceReset, Link
 from .transport import Transport
 
 IMAGE_BEGIN, IMAGE_WRITE, IMAGE_STATUS = 0x40, 0x41, 0x42
@@ -146,6 +146,21 @@ def status(link: BootLink) -> BootStatus:
     return BootStatus.unpack(link.request(IMAGE_STATUS))
 
 
+class _Monotonic:
+    """Turns absolute offsets into progress increments, never counting a byte twice (a
+    resumed upload reports its resumed part once, across device resets too)."""
+
+    def __init__(self, progress: Optional[ProgressFn]) -> None:
+        self.progress = progress
+        self.done = 0
+
+    def at(self, offset: int) -> None:
+        if offset > self.done:
+            if self.progress:
+                self.progress(offset - self.done)
+            self.done = offset
+
+
 @dataclass
 class FlashResult:
     size: int
@@ -157,7 +172,7 @@ class FlashResult:
 
 def flash_image(link: BootLink, image: bytes, hash_name: str = "sha256",
                 board_id: Optional[int] = None, chunk: Optional[int] = None,
-                progress: Optional[ProgressFn] = None, reboot: bool = False,
+                progress: "Optional[ProgressFn | _Monotonic]" = None, reboot: bool = False,
                 stop_after: Optional[int] = None) -> FlashResult:
     """Uploads, verifies and commits image. board_id None: the device's own (IMAGE_STATUS).
     progress(n) is called with the bytes each chunk adds (resumed bytes count at once).
@@ -177,8 +192,8 @@ def flash_image(link: BootLink, image: bytes, hash_name: str = "sha256",
     if code != ST_OK:
         raise BootError("IMAGE_BEGIN", code)
     resumed = nxt
-    if progress and nxt:
-        progress(nxt)
+    bar = progress if isinstance(progress, _Monotonic) else _Monotonic(progress)
+    bar.at(nxt)
     size = chunk or max(8, (link.max_payload - 4) // 8 * 8)
     off, sent, chunks = nxt, 0, 0
     while off < len(image):
@@ -187,14 +202,12 @@ def flash_image(link: BootLink, image: bytes, hash_name: str = "sha256",
         piece = image[off:off + size]
         code, nxt = _result("IMAGE_WRITE", link.request(IMAGE_WRITE, struct.pack("<I", off) + piece))
         if code == ST_EOFFSET and nxt <= len(image):
-            if progress and nxt > off:
-                progress(nxt - off)
+            bar.at(nxt)
             off = nxt  # resynchronise on the device's next offset
             continue
         if code != ST_OK:
             raise BootError(f"IMAGE_WRITE at {off}", code)
-        if progress:
-            progress(nxt - off)
+        bar.at(nxt)
         sent += len(piece)
         chunks += 1
         off = nxt
@@ -217,6 +230,20 @@ def flash_image(link: BootLink, image: bytes, hash_name: str = "sha256",
     return FlashResult(len(image), resumed, sent, chunks, after)
 
 
+def flash_resuming(link: BootLink, image: bytes, resets: int = 3, **kw: object) -> FlashResult:
+    """flash_image, carrying on after the device resets mid-upload (a brown-out, a watchdog):
+    HELLO again and resume from the offset the device reports. At most `resets` times."""
+    bar = _Monotonic(kw.pop("progress", None))  # type: ignore[arg-type]
+    for attempt in range(resets + 1):
+        try:
+            return flash_image(link, image, progress=bar, **kw)  # type: ignore[arg-type]
+        except DeviceReset:
+            if attempt == resets:
+                raise
+            link.hello()
+    raise AssertionError("unreachable")
+
+
 def cli_flash(args: object, image: bytes) -> int:
     """`fixel flash IMAGE --port URL [--hash crc32|sha256] [--no-reboot]`."""
     from .cli import note
@@ -234,8 +261,8 @@ def cli_flash(args: object, image: bytes) -> int:
             raise UsageError(f"the device on {url} has no bootloader (HELLO_INFO features "
                              f"0x{info.features:x})")
         with bar_for(args, len(image), "flash") as bar:
-            res = flash_image(link, image, hash_name=hash_name, progress=bar.update,
-                              reboot=not getattr(args, "no_reboot", False))
+            res = flash_resuming(link, image, hash_name=hash_name, progress=bar.update,
+                                 reboot=not getattr(args, "no_reboot", False))
     how = f"resumed at {res.resumed_from}" if res.resumed_from else "fresh upload"
     note(args, f"flashed {res.size} bytes ({how}), {hash_name} verified on the device, "
                f"committed as image {res.status.active_seq} in slot {'AB'[res.status.active_slot]}")

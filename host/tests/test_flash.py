@@ -237,3 +237,23 @@ def test_cli_refuses_device_without_bootloader_and_oversized_image(
         assert not st.has_active and not st.has_session
     finally:
         board.close()
+
+
+def test_cli_flash_carries_on_after_a_device_reset(sim_ready: None, flash_file: Path,
+                                                   tmp_path: Path,
+                                                   capfd: pytest.CaptureFixture[str]) -> None:
+    from fixel.cli import main
+
+    fw = tmp_path / "fw.bin"
+    image = _image(11, 41_000)
+    fw.write_bytes(image)
+    # the simulated board resets itself once, 20 frames into the upload (a brown-out)
+    url = f"sim://?flash={flash_file}&reset-after=20"
+    assert main(["flash", str(fw), "--port", url, "--no-reboot"]) == 0
+    err = capfd.readouterr().err
+    assert "resumed at" in err and "resumed at 0" not in err
+    board = Board(flash_file)
+    try:
+        assert F.status(board.link).active_is(image)
+    finally:
+        board.close()
