@@ -1,0 +1,120 @@
+"""Device commands against the simulator: render, info, capture, stats, stream, and limits."""
+from __future__ import annotations
+
+import json
+from pathlib import Path
+from typing import Iterator
+
+import numpy as np
+import pytest
+
+from fixel import scene as fs
+from fixel.api import Device, read_ppm
+from fixel.cli import main
+from simserver import SimServer
+
+DATA = Path(__file__).parent / "data"
+SCENE = DATA / "scene_basic.json"
+
+
+@pytest.fixture
+def sim() -> Iterator[SimServer]:
+    with SimServer(["--width", "128", "--height", "64"]) as s:
+        yield s
+
+
+def _png(path: Path) -> np.ndarray:
+    from PIL import Image
+
+    return np.asarray(Image.open(path).convert("RGB"))
+
+
+def test_render_png_and_ppm_agree_with_the_library(tmp_path: Path, sim: SimServer) -> None:
+    assert main(["-q", "render", str(SCENE), "-o", str(tmp_path / "a.png"), "--port", sim.url]) == 0
+    assert main(["-q", "render", str(SCENE), "-o", str(tmp_path / "a.ppm"), "--port", sim.url]) == 0
+    png, ppm = _png(tmp_path / "a.png"), read_ppm(str(tmp_path / "a.ppm"))
+    assert png.shape == (64, 128, 3) and np.array_equal(png, ppm)
+    # the same scene sent through the library gives the same frame
+    sc = fs.load(SCENE)
+    with Device.connect(sim.url) as dev:
+        fs.send(sc, dev)
+        dev.draw()
+        lib = dev.capture()
+    assert np.array_equal(lib, png)
+    # not a blank frame: the clear colour (0x102030 in RGB565) in the corner, geometry inside
+    corner = png[0, 0].astype(int)
+    assert abs(corner[0] - 0x10) <= 8 and abs(corner[1] - 0x20) <= 4 and abs(corner[2] - 0x30) <= 8
+    assert (np.abs(png.astype(int) - corner).sum(axis=2) > 30).sum() > 100
+
+
+def test_render_sim_flag(tmp_path: Path) -> None:
+    from fixel.transport.sim import sim_binary
+    from conftest import require
+
+    require(sim_binary().exists(), "simulator not built")
+    assert main(["-q", "render", str(SCENE), "--sim", "-o", str(tmp_path / "s.png")]) == 0
+    assert _png(tmp_path / "s.png").shape == (64, 128, 3)  # display size taken from the scene
+
+
+def test_capture_and_stats_after_render(tmp_path: Path, sim: SimServer,
+                                        capsys: pytest.CaptureFixture) -> None:
+    assert main(["-q", "render", str(SCENE), "-o", str(tmp_path / "r.png"), "--port", sim.url]) == 0
+    assert main(["-q", "capture", "-o", str(tmp_path / "c.png"), "--port", sim.url]) == 0
+    assert np.array_equal(_png(tmp_path / "c.png"), _png(tmp_path / "r.png"))
+    assert main(["-q", "capture", "--rect", "10,5,20,7", "-o", str(tmp_path / "part.ppm"),
+                 "--port", sim.url]) == 0
+    assert np.array_equal(read_ppm(str(tmp_path / "part.ppm")), _png(tmp_path / "r.png")[5:12, 10:30])
+    assert main(["-q", "capture", "--rect", "100,0,50,5", "-o", str(tmp_path / "x.png"),
+                 "--port", sim.url]) == 2
+    capsys.readouterr()
+    assert main(["stats", "--json", "--port", sim.url]) == 0
+    stats = json.loads(capsys.readouterr().out)
+    assert stats["frames"] >= 1 and stats["tris_in"] >= 5 and stats["clock_hz"] > 0
+    assert main(["stats", "--port", sim.url]) == 0
+    out = capsys.readouterr().out
+    assert "t_raster" in out and "ms" in out
+
+
+def test_info(sim: SimServer, capsys: pytest.CaptureFixture) -> None:
+    assert main(["info", "--port", sim.url]) == 0
+    assert "display      128x64 RGB565_LE" in capsys.readouterr().out
+    assert main(["info", "--json", "--port", sim.url]) == 0
+    info = json.loads(capsys.readouterr().out)
+    assert (info["width"], info["height"]) == (128, 64)
+
+
+def test_port_from_environment(sim: SimServer, monkeypatch: pytest.MonkeyPatch,
+                               capsys: pytest.CaptureFixture) -> None:
+    monkeypatch.setenv("FIXEL_PORT", sim.url)
+    assert main(["info"]) == 0
+    assert "128x64" in capsys.readouterr().out
+
+
+def test_stream_spin(sim: SimServer, capsys: pytest.CaptureFixture) -> None:
+    assert main(["stream", str(DATA / "tetra.obj"), "--spin", "--frames", "40", "--rate", "200",
+                 "--port", sim.url]) == 0
+    err = capsys.readouterr().err
+    assert "fps" in err and "matrices/s" in err and "KiB/s" in err
+    assert "streamed 40 frames, 40 matrices" in err
+    assert main(["stats", "--json", "--port", sim.url]) == 0
+    assert json.loads(capsys.readouterr().out)["frames"] == 40
+
+
+def test_scene_too_large_for_device(tmp_path: Path, capsys: pytest.CaptureFixture) -> None:
+    with SimServer(["--mesh-bytes", "100"]) as small:
+        with Device.connect(small.url) as dev:
+            free = dev.info.mesh_free
+        assert main(["render", str(SCENE), "-o", str(tmp_path / "o.png"), "--port", small.url]) == 2
+        assert "too large for this device" in capsys.readouterr().err
+        with Device.connect(small.url) as dev:
+            stats = dev.stats()
+            # nothing of the scene reached it: no mesh stored, nothing drawn, no error sent
+            assert dev.info.mesh_free == free
+            assert stats["frames"] == 0 and stats["errors_sent"] == 0
+
+
+def test_device_gone_exit_3(tmp_path: Path, capsys: pytest.CaptureFixture) -> None:
+    with SimServer() as s:
+        url = s.url
+    assert main(["info", "--port", url, "--timeout", "0.5"]) == 3  # nothing listens any more
+    assert "cannot open" in capsys.readouterr().err
