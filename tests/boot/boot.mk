@@ -34,3 +34,17 @@ test-boot-qemu: $(BOOT_QEMU_ELFS)
 	@$(foreach v,$(BOOT_QEMU_VARIANTS),$(SUITE) test-boot-qemu.$(v) -- nice $(PYTHON) \
 	  tests/emu/run_semihosted.py --machine lm3s6965evb --cpu $(BOOT_QEMU_CPU_$(v)) \
 	  --timeout 240 $(BUILD)/arm/$(v)/qemu-boot/test_boot.elf;)
+
+# libFuzzer on the bootloader handler with power cuts (tests/boot/fuzz_boot.c), bounded.
+FUZZ_BOOT_SRCS := tests/boot/fuzz_boot.c firmware/app/boot_proto.c firmware/app/boot.c firmware/app/boot_hash.c
+FUZZ_BOOT_SECONDS ?= 10
+$(BUILD)/fuzz/fuzz_boot: $(FUZZ_BOOT_SRCS) tests/unit/flash_ram.h $(wildcard firmware/include/fixel/*.h)
+	@mkdir -p $(@D)
+	@if command -v $(FUZZ_CC) >/dev/null; then \
+	  $(FUZZ_CC) -std=c99 -O1 -g -fsanitize=fuzzer,address,undefined -fno-sanitize-recover=all \
+	    $(INCLUDES) -Itests/unit $(FUZZ_BOOT_SRCS) -o $@; \
+	else echo "fuzz: $(FUZZ_CC) not found" >&2; fi
+TEST_TARGETS += test-fuzz-boot
+test-fuzz-boot: $(BUILD)/fuzz/fuzz_boot
+	@mkdir -p $(BUILD)/fuzz/corpus_boot_seed
+	@$(SUITE) test-fuzz-boot -- tests/fuzz/run_fuzz.sh $(BUILD)/fuzz/fuzz_boot $(BUILD)/fuzz/corpus_boot_seed $(BUILD)/fuzz/corpus_boot $(FUZZ_BOOT_SECONDS)
