@@ -90,7 +90,9 @@ class FakeBackend(usb.backend.IBackend):
         return dev
 
     def close_device(self, dev_handle):  # type: ignore[override]
-        pass
+        close = getattr(dev_handle, "close", None)
+        if close is not None:
+            close()
 
     def set_configuration(self, dev_handle, config_value):  # type: ignore[override]
         self.configured = config_value
