@@ -131,7 +131,7 @@ static uint32_t clock_ticks(void *ctx)
 
 /* ------------------------------------------------------------------ the loop */
 /* Everything the device loop needs, sized for 64 KB of RAM (checked at start-up). */
-#define APP_MEM_BYTES (44u * 1024u)
+#define APP_MEM_BYTES (54u * 1024u)
 static uint8_t app_mem[APP_MEM_BYTES] __attribute__((aligned(8)));
 static fxl_app_t app;
 static ssd0323_t oled;
@@ -161,17 +161,20 @@ int main(void)
     cfg.max_payload = 1024;
     cfg.max_meshes = 4;
     cfg.max_objects = 8;
-    cfg.max_vertices = 512;
-    cfg.vert_cap = 640;
-    cfg.tri_cap = 640;
+    cfg.max_vertices = 384;
+    cfg.vert_cap = 448;
+    cfg.tri_cap = 384;
     cfg.mesh_bytes = 12u * 1024u;
     cfg.session_seed = (uint16_t)(board_cycles() ^ 0x5A17u);
 
     size_t need = fxl_app_mem_bytes(&cfg);
     if (need == 0 || need > sizeof app_mem || fxl_app_init(&app, &cfg, app_mem, sizeof app_mem) != FXL_OK) {
+        /* Say why to whoever talks to the board, each time it sends something. */
         static const char msg[] = "fixel: device loop does not fit\r\n";
-        link_write(NULL, (const uint8_t *)msg, sizeof msg - 1);
         for (;;) {
+            uint8_t b;
+            if (link_read(NULL, &b, 1))
+                link_write(NULL, (const uint8_t *)msg, sizeof msg - 1);
         }
     }
     for (;;)

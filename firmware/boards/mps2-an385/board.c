@@ -146,9 +146,12 @@ int main(void)
     size_t need = fxl_app_mem_bytes(&cfg);
     if (need == 0 || need > sizeof app_mem ||
         fxl_app_init(&app, &cfg, app_mem, sizeof app_mem) != FXL_OK) {
+        /* Say why to whoever talks to the board, each time it sends something. */
         static const char msg[] = "fixel: device loop does not fit\r\n";
-        link_write(NULL, (const uint8_t *)msg, sizeof msg - 1);
         for (;;) {
+            uint8_t b;
+            if (link_read(NULL, &b, 1))
+                link_write(NULL, (const uint8_t *)msg, sizeof msg - 1);
         }
     }
     for (;;)
