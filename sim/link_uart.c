@@ -54,41 +54,10 @@ static void host_gone(sim_link_t *l)
     l->hup = 1;
 }
 
-uint32_t sim_link_pump(sim_link_t *l)
+/* Bytes of buf[0..n) arrive at the UART: faults, recording, the ring or an overrun. */
+static void arrive(sim_link_t *l, const uint8_t *buf, size_t n)
 {
-    uint8_t buf[4096];
-    size_t want = sizeof buf;
-    ssize_t n, i;
-    double now = sim_now();
-    accept_host(l);
-    if (l->fd < 0)
-        return 0;
-    if (l->rate) {
-        /* the wire delivers at most rate bytes/s; an idle wire saves up at most 2 ms of it */
-        double cap = (double)l->rate * 0.002 + 64.0;
-        l->budget += (now - l->last_t) * (double)l->rate;
-        if (l->budget > cap)
-            l->budget = cap;
-        if (l->budget < 1.0) {
-            l->last_t = now;
-            return 0;
-        }
-        if ((double)want > l->budget)
-            want = (size_t)l->budget;
-    }
-    l->last_t = now;
-    n = read(l->fd, buf, want);
-    if (n == 0 && l->listen_fd >= 0) {
-        host_gone(l);
-        return 0;
-    }
-    if (n < 0) {
-        if (errno == EIO)
-            l->hup = 1; /* pty: no host has the slave open */
-        return 0;
-    }
-    if (l->rate)
-        l->budget -= (double)n;
+    size_t i;
     for (i = 0; i < n; i++) {
         uint8_t b = buf[i];
         l->rx_total++;
@@ -103,9 +72,54 @@ uint32_t sim_link_pump(sim_link_t *l)
         l->ring[(l->head + l->count) % l->cap] = b;
         l->count++;
     }
-    if (l->record)
+}
+
+/* The wire delivers at most rate bytes/s, whatever the device is doing meanwhile (a UART
+ * receives while the CPU is busy): the allowance grows with time while bytes are waiting, and
+ * is reset when the wire runs dry (an idle wire saves nothing up). */
+uint32_t sim_link_pump(sim_link_t *l)
+{
+    uint8_t buf[4096];
+    uint32_t moved = 0;
+    double now = sim_now();
+    accept_host(l);
+    if (l->fd < 0)
+        return 0;
+    if (l->rate)
+        l->budget += (now - l->last_t) * (double)l->rate;
+    l->last_t = now;
+    while (moved < (1u << 16)) {
+        size_t want = sizeof buf;
+        ssize_t n;
+        if (l->rate) {
+            if (l->budget < 1.0)
+                break;
+            if ((double)want > l->budget)
+                want = (size_t)l->budget;
+        }
+        n = read(l->fd, buf, want);
+        if (n == 0 && l->listen_fd >= 0) {
+            host_gone(l);
+            break;
+        }
+        if (n <= 0) {
+            if (n < 0 && errno == EIO)
+                l->hup = 1; /* pty: no host has the slave open */
+            l->budget = 0;
+            break;
+        }
+        arrive(l, buf, (size_t)n);
+        moved += (uint32_t)n;
+        if (l->rate)
+            l->budget -= (double)n;
+        if ((size_t)n < want) {
+            l->budget = 0;
+            break;
+        }
+    }
+    if (l->record && moved)
         fflush(l->record);
-    return (uint32_t)n;
+    return moved;
 }
 
 void sim_link_wait(sim_link_t *l, int ms)

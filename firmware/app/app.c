@@ -265,7 +265,7 @@ static void send_error_counted(fxl_app_t *app, uint16_t seq, uint8_t req_type, p
     proto_error_t *e = &app->last_error;
     e->code = (uint8_t)code;
     e->req_type = req_type;
-    e->reserved = 0;
+    e->reserved = counted ? 0u : PROTO_ERROR_FRAME;
     for (i = 0; i < PROTO_MAX_MSG && msg && msg[i]; i++)
         e->msg[i] = msg[i];
     e->msg[i] = 0;

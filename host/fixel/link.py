@@ -249,7 +249,9 @@ class Link:
                 self._device_errors = max(self._device_errors, count)
         elif f.type == P.ERROR:
             err = P.ErrorReply.unpack(f.payload)
-            if f.seq != 0xFFFF:
+            # only errors about requests this link sent recently; others answer frames that
+            # were not ours (noise that decoded, a previous host's leftovers)
+            if not (err.reserved & P.ERROR_FRAME) and 0 < ((self.next_seq - f.seq) & 0xFFFF) <= 16384:
                 self._errors.setdefault(f.seq, err)
         elif f.type & P.REPLY:
             self._replies[f.seq] = f

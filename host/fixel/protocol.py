@@ -73,6 +73,7 @@ ERROR_NAMES: Dict[int, str] = {
     E_OVERRUN: "receive overrun",
 }
 
+ERROR_FRAME = 1  # ERROR flag: about a frame as a whole, not a request of this session
 FEAT_DEPTH, FEAT_LIGHTING, FEAT_TEXTURE, FEAT_BANDS, FEAT_BOOT, FEAT_ANIM = (1 << i for i in range(6))
 
 MESH_KIND_TRIS = 1

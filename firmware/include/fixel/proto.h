@@ -210,10 +210,14 @@ typedef struct proto_hello_info {   /* HELLO_INFO; header.session = session, hea
     uint32_t mesh_free;             /* largest free block of the mesh store now */
 } proto_hello_info_t;
 
+/* ERROR flag: the error is about a frame as a whole (oversize, wrong version, bad length, wrong
+ * session), not about a request of this session; it is not counted in the ACKs' error count. */
+#define PROTO_ERROR_FRAME 1u
+
 typedef struct proto_error {        /* ERROR; header.seq = the failed request's seq */
     uint8_t code;                   /* proto_err_t */
     uint8_t req_type;
-    uint16_t reserved;
+    uint16_t reserved;              /* flags: PROTO_ERROR_FRAME */
     char msg[PROTO_MAX_MSG + 1];    /* NUL-terminated, at most PROTO_MAX_MSG chars on the wire */
 } proto_error_t;
 

@@ -1,0 +1,253 @@
+"""Fault tests: the link through fixel.transport.fault (garbage, truncation, bit flips,
+drops, duplicates, reordering, lost ACKs, disconnects) and through the simulator's own
+switches (bit flips on the wire, dropped device frames, a slow device, a reset mid-upload).
+Each ends with the device state checked: the frame the device draws equals a fault-free
+reference, meshes are committed with the right CRC, and STATS shows DRAW_FRAME applied exactly
+as often as it was asked for (nothing applied twice, nothing lost)."""
+from __future__ import annotations
+
+import struct
+import time
+from pathlib import Path
+from typing import Dict, Iterator, List, Optional
+
+import numpy as np
+import pytest
+
+from conftest import require
+from fixel import protocol as P
+from fixel.api import Device
+from fixel.errors import LinkIOError
+from fixel.link import DeviceError
+from fixel.transport.fault import Faults, FaultTransport
+from fixel.transport.serial import SerialTransport
+from fixel.transport.sim import SimProcess, sim_binary
+from test_e2e import build_scene, cube_blob
+
+
+def grid_blob(n: int = 40) -> bytes:
+    pos = [[P.q16(x / n - 0.5), P.q16(y / n - 0.5), P.q16(((x * 7 + y * 3) % 11) / 50)]
+           for y in range(n) for x in range(n)]
+    idx = []
+    for y in range(n - 1):
+        for x in range(n - 1):
+            a = y * n + x
+            idx += [(a, a + 1, a + n + 1), (a, a + n + 1, a + n)]
+    return P.mesh_blob(pos, idx, [(i * 2654435761) & 0xFFFFFF for i in range(n * n)])
+
+
+class Sim:
+    def __init__(self, **opts: str) -> None:
+        require(sim_binary().exists(), f"simulator not built: {sim_binary()}")
+        base = {"width": "160", "height": "120"}
+        base.update(opts)
+        self.proc = SimProcess(base)
+        self.path = self.proc.path
+
+    def device(self, faults: Optional[Faults] = None, **kw: object) -> Device:
+        t = SerialTransport(self.path, exclusive=False)
+        if faults is not None:
+            t = FaultTransport(t, faults)  # type: ignore[assignment]
+        return Device(t, **kw)  # type: ignore[arg-type]
+
+    def stop(self) -> None:
+        self.proc.stop()
+
+
+@pytest.fixture
+def sim() -> Iterator[Sim]:
+    s = Sim()
+    yield s
+    s.stop()
+
+
+@pytest.fixture(scope="module")
+def reference() -> np.ndarray:
+    s = Sim()
+    try:
+        with s.device() as dev:
+            build_scene(dev)
+            return dev.capture()
+    finally:
+        s.stop()
+
+
+def check_device(dev: Device, reference: np.ndarray, draws: int = 1) -> Dict[str, int]:
+    """The device holds the right scene: same frame, mesh committed with the right CRC, and the
+    scene was drawn exactly `draws` times. Checked over a fault-free path where possible."""
+    if isinstance(dev.transport, FaultTransport):
+        dev.transport.enabled = False
+    assert np.array_equal(dev.capture(), reference)
+    st = dev.mesh_status(0)
+    assert st.state == P.MESH_READY and st.crc == P.crc32(cube_blob())
+    stats = dev.stats()
+    assert stats["frames"] == draws, stats
+    return stats
+
+
+FAULTS = {
+    "garbage": Faults(garbage=0.3, seed=2),
+    "truncated": Faults(truncate=0.15, seed=3),
+    "flipped_bits": Faults(flip=0.15, seed=4),
+    "dropped": Faults(drop=0.15, seed=5),
+    "duplicated": Faults(duplicate=0.3, seed=6),
+    "reordered": Faults(reorder=0.25, seed=7),
+    "lost_acks": Faults(drop_rx=0.2, seed=8),
+    "everything": Faults(garbage=0.05, truncate=0.05, flip=0.05, drop=0.05, duplicate=0.05,
+                         reorder=0.05, drop_rx=0.05, seed=9),
+}
+
+
+@pytest.mark.parametrize("name", sorted(FAULTS))
+def test_link_survives(name: str, sim: Sim, reference: np.ndarray) -> None:
+    with sim.device(FAULTS[name]) as dev:
+        build_scene(dev)
+        assert np.array_equal(dev.capture(), reference)  # read back through the faults too
+        counts = dev.transport.counts  # type: ignore[attr-defined]
+        assert counts.frames_out > 0
+        stats = check_device(dev, reference)
+    if name in ("dropped", "truncated", "flipped_bits", "lost_acks"):
+        assert dev.link.stats.retransmits > 0
+    if name == "duplicated":
+        assert stats["rx_duplicates"] > 0
+    if name in ("truncated", "flipped_bits"):
+        assert stats["rx_bad_frames"] > 0
+
+
+def raw_frame(version: int, typ: int, session: int, seq: int, payload: bytes, length: Optional[int] = None) -> bytes:
+    head = struct.pack("<BBHHHH", version, typ, session, seq, 0, len(payload) if length is None else length)
+    raw = head + payload
+    return b"\x00" + P.cobs_encode(raw + struct.pack("<I", P.crc32(raw))) + b"\x00"
+
+
+def test_malformed_frames_are_refused(sim: Sim, reference: np.ndarray) -> None:
+    with sim.device() as dev:
+        build_scene(dev)
+        far = (dev.link.next_seq + 30000) & 0xFFFF
+        s = dev.link.session
+        t = dev.transport
+        t.write(raw_frame(1, P.MESH_WRITE, s, far, bytes(3000)))          # oversize
+        t.write(b"\x00\x00\x00\x00")                                      # zero-length frames
+        t.write(raw_frame(7, P.NOP, s, far, b""))                         # wrong version
+        t.write(raw_frame(1, P.SET_MATRIX, s, far, bytes(68), length=60))  # length disagrees
+        t.write(raw_frame(1, P.SET_MATRIX, s, far, bytes(68))[:-9] + b"\x00")  # truncated
+        t.write(b"\x00" + bytes(range(1, 200)) + b"\x00")                 # garbage
+        dev.sync()
+        stats = check_device(dev, reference)
+        assert stats["rx_oversize"] == 1
+        assert stats["rx_bad_frames"] >= 2
+        assert stats["errors_sent"] >= 3  # oversize, version, length: answered with a code
+        assert stats["rx_out_of_order"] == 0  # none of them was taken for a request
+
+
+def test_validation_errors_reach_the_caller(sim: Sim, reference: np.ndarray) -> None:
+    with sim.device() as dev:
+        build_scene(dev)
+        with pytest.raises(DeviceError) as err:
+            dev.set_matrix(99, np.eye(4))
+            dev.sync()
+        assert err.value.code == P.E_RANGE and "object id" in str(err.value)
+        with pytest.raises(DeviceError) as err:
+            dev.set_matrix(5, np.eye(4))
+            dev.sync()
+        assert err.value.code == P.E_NO_OBJECT
+        with pytest.raises(DeviceError) as err:
+            dev.upload_mesh(1, b"\x01" * (dev.info.mesh_memory // 2 + 16))
+            dev.upload_mesh(2, b"\x01" * (dev.info.mesh_memory // 2 + 16))
+        assert err.value.code in (P.E_MESH, P.E_NO_MEMORY)
+        with pytest.raises(DeviceError) as err:
+            dev.link.send(P.SET_CAMERA, bytes(100))
+            dev.sync()
+        assert err.value.code == P.E_LENGTH
+        check_device(dev, reference)
+
+
+def test_sequence_wraparound(sim: Sim, reference: np.ndarray) -> None:
+    with sim.device() as dev:
+        build_scene(dev)
+        start = dev.link.next_seq
+        m = P.SetMatrix(0, 0, [P.q16(1) if i % 5 == 0 else 0 for i in range(16)]).pack()
+        for _ in range(66000):
+            dev.link.send(P.NOP)
+        dev.sync()
+        assert dev.link.next_seq == (start + 66000) & 0xFFFF
+        dev.link.send(P.SET_MATRIX, m)
+        build_scene(dev)
+        stats = check_device(dev, reference, draws=2)
+        assert stats["rx_duplicates"] == 0 and stats["rx_out_of_order"] == 0
+
+
+def test_credits_match_a_slow_device() -> None:
+    s = Sim(rxbuf="1024", rate="92160", **{"delay-us": "2000"})
+    try:
+        blob = grid_blob(30)
+        with s.device() as dev:
+            assert dev.info.rx_window == 1024
+            t0 = time.monotonic()
+            dev.upload_mesh(3, blob)
+            took = time.monotonic() - t0
+            stats = dev.stats()
+            assert dev.mesh_status(3).crc == P.crc32(blob)
+        frames = -(-len(blob) // (dev.link.max_payload - 6))
+        assert stats["rx_overruns"] == 0
+        assert took >= frames * 0.002  # the device really was slow
+        # a host that ignores the credits overruns the same device
+        with s.device() as dev:
+            dev.link.window = 16384
+            for _ in range(120):
+                dev.link.send(P.SET_MATRIX, bytes(68))
+            time.sleep(1.0)
+            dev.link.window = 1024
+            try:
+                dev.sync()
+            except (DeviceError, LinkIOError):
+                pass
+            dev.link.connect()
+            assert dev.stats()["rx_overruns"] > 0
+    finally:
+        s.stop()
+
+
+def test_host_disconnect_mid_upload_then_resume(sim: Sim) -> None:
+    blob = grid_blob(40)
+    with pytest.raises(LinkIOError):
+        with sim.device(Faults(disconnect_after=len(blob) // 2)) as dev:
+            dev.upload_mesh(2, blob)
+    with sim.device() as dev:
+        st = dev.mesh_status(2)
+        assert st.state == P.MESH_UPLOADING and 0 < st.next_offset < len(blob)
+        result = dev.upload_mesh(2, blob)
+        assert result.resumed_from == st.next_offset
+        st = dev.mesh_status(2)
+        assert st.state == P.MESH_READY and st.crc == P.crc32(blob) and st.committed_size == len(blob)
+
+
+def test_device_reset_mid_upload(reference: np.ndarray) -> None:
+    s = Sim(**{"reset-after": "30"})
+    try:
+        blob = grid_blob(40)
+        with s.device() as dev:
+            build_scene(dev)
+            first = dev.link.session
+            dev.upload_mesh(2, blob)
+            assert dev.resets_seen == 1 and dev.link.session != first
+            st = dev.mesh_status(2)
+            assert st.state == P.MESH_READY and st.crc == P.crc32(blob)
+            # the scene set up before the reset was sent again
+            assert np.array_equal(dev.capture(), reference)
+            assert dev.mesh_status(0).crc == P.crc32(cube_blob())
+    finally:
+        s.stop()
+
+
+def test_simulator_wire_faults(reference: np.ndarray) -> None:
+    s = Sim(**{"flip-every": "700", "drop-every": "9"})
+    try:
+        with s.device() as dev:
+            build_scene(dev)
+            assert np.array_equal(dev.capture(), reference)
+            stats = dev.stats()
+            assert stats["rx_bad_frames"] > 0 and stats["frames"] == 1
+            assert dev.link.stats.retransmits > 0
+    finally:
+        s.stop()
