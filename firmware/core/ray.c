@@ -1,6 +1,14 @@
 /* Ray intersections in Q16.16 with exact 64-bit products (see ray.h for the ranges). */
 #include "fixel/ray.h"
 
+/* Exact 32x32 -> 64 products: inline where the core multiplies in one instruction, the
+ * library's limb multiply where it has no 64-bit multiply (FXL_MUL64 = 0, Cortex-M0). */
+#if FXL_MUL64
+#define RAY_MUL(a, b) ((int64_t)(a) * (int64_t)(b))
+#else
+#define RAY_MUL(a, b) q16_mul64((a), (b))
+#endif
+
 static uint64_t ray_uabs(int64_t v)
 {
     return v < 0 ? 0u - (uint64_t)v : (uint64_t)v;
@@ -45,6 +53,11 @@ static int ray_div_q16(int64_t num, int64_t den, q16_t *out)
     return 1;
 }
 
+int q16_ratio64(int64_t num, int64_t den, q16_t *out)
+{
+    return ray_div_q16(num, den, out);
+}
+
 static q16_t ray_sat(int64_t v)
 {
     return v > Q16_MAX ? Q16_MAX : v < Q16_MIN ? Q16_MIN : (q16_t)v;
@@ -64,16 +77,16 @@ static q16_t ray_comp(q16_vec3_t v, unsigned k)
 q16_vec3_t q16_ray_at(const q16_ray_t *r, q16_t t)
 {
     q16_vec3_t p;
-    p.x = ray_sat((int64_t)r->o.x + ray_round16(q16_mul64(r->d.x, t)));
-    p.y = ray_sat((int64_t)r->o.y + ray_round16(q16_mul64(r->d.y, t)));
-    p.z = ray_sat((int64_t)r->o.z + ray_round16(q16_mul64(r->d.z, t)));
+    p.x = ray_sat((int64_t)r->o.x + ray_round16(RAY_MUL(r->d.x, t)));
+    p.y = ray_sat((int64_t)r->o.y + ray_round16(RAY_MUL(r->d.y, t)));
+    p.z = ray_sat((int64_t)r->o.z + ray_round16(RAY_MUL(r->d.z, t)));
     return p;
 }
 
 static int64_t ray_dot64(q16_vec3_t a, q16_vec3_t b)
 {
     /* |a_i|, |b_i| < 2^30 (raw) by the ranges of ray.h: each product < 2^60. */
-    return q16_mul64(a.x, b.x) + q16_mul64(a.y, b.y) + q16_mul64(a.z, b.z);
+    return RAY_MUL(a.x, b.x) + RAY_MUL(a.y, b.y) + RAY_MUL(a.z, b.z);
 }
 
 static int ray_in_range(q16_vec3_t v, q16_t lim)
@@ -91,7 +104,7 @@ int q16_ray_plane(const q16_ray_t *r, q16_vec3_t n, q16_vec3_t p0, q16_t *t)
         || !ray_in_range(n, lim))
         return 0;
     w = q16_vec3_sub(p0, r->o);   /* |w_i| < 2^31 raw */
-    num = q16_mul64(n.x, w.x) + q16_mul64(n.y, w.y) + q16_mul64(n.z, w.z);
+    num = RAY_MUL(n.x, w.x) + RAY_MUL(n.y, w.y) + RAY_MUL(n.z, w.z);
     den = ray_dot64(n, r->d);
     /* Q32 tolerance: 2^-17 (|n|_1 + |d|_1) is (|n|_1 + |d|_1)_raw / 2 in Q32 units. */
     l1 = ray_uabs(n.x) + ray_uabs(n.y) + ray_uabs(n.z)
@@ -152,7 +165,7 @@ static int32_t ray_ratio30(q16_t a, q16_t b)
 /* round(s z / 2^30): the sheared offset of a vertex, |s| <= 2^30, |z| < 2^29. */
 static q16_t ray_shear(int32_t s, q16_t z)
 {
-    int64_t v = q16_mul64(s, z);
+    int64_t v = RAY_MUL(s, z);
     uint64_t m = (ray_uabs(v) + ((uint64_t)1 << 29)) >> 30;
     return v < 0 ? -(q16_t)m : (q16_t)m;
 }
@@ -206,9 +219,9 @@ int q16_ray_triangle(const q16_ray_prep_t *p, q16_vec3_t a, q16_vec3_t b, q16_ve
     by = ray_comp(B, p->ky) - ray_shear(p->sy, bz);
     cx = ray_comp(C, p->kx) - ray_shear(p->sx, cz);
     cy = ray_comp(C, p->ky) - ray_shear(p->sy, cz);
-    U = q16_mul64(cx, by) - q16_mul64(cy, bx);
-    V = q16_mul64(ax, cy) - q16_mul64(ay, cx);
-    W = q16_mul64(bx, ay) - q16_mul64(by, ax);
+    U = RAY_MUL(cx, by) - RAY_MUL(cy, bx);
+    V = RAY_MUL(ax, cy) - RAY_MUL(ay, cx);
+    W = RAY_MUL(bx, ay) - RAY_MUL(by, ax);
     if ((U < 0 || V < 0 || W < 0) && (U > 0 || V > 0 || W > 0))
         return 0;
     det = U + V + W;          /* same signs, each < 2^61: no wrap */
@@ -232,8 +245,8 @@ int q16_ray_triangle(const q16_ray_prep_t *p, q16_vec3_t a, q16_vec3_t b, q16_ve
     if (d3 == 0)
         return 0;
     /* t = sum(U z) / (det d_kz): with the sheared ray z = t d_kz. */
-    num = q16_mul64(u3, az) + q16_mul64(v3, bz) + q16_mul64(w3, cz);
-    den = q16_mul64(d3, p->dz);
+    num = RAY_MUL(u3, az) + RAY_MUL(v3, bz) + RAY_MUL(w3, cz);
+    den = RAY_MUL(d3, p->dz);
     if (num != 0 && (num < 0) != (den < 0))
         return 0;             /* behind the origin */
     if (!ray_div_q16(num, den, &t) || t >= t_max)

@@ -1,6 +1,13 @@
 /* Linear blend skinning and bone hierarchies (see skin.h). */
 #include "fixel/skin.h"
 
+/* Exact 32x32 -> 64 products (see ray.c). */
+#if FXL_MUL64
+#define SKIN_MUL(a, b) ((int64_t)(a) * (int64_t)(b))
+#else
+#define SKIN_MUL(a, b) q16_mul64((a), (b))
+#endif
+
 const char *fxl_skin_status_str(int status)
 {
     switch (status) {
@@ -119,7 +126,7 @@ void fxl_skin_blend(q16_mat4_t *out, const q16_mat4_t *bones, const fxl_skin_wei
             continue;
         acc = 0;
         for (k = 0; k < n; k++)
-            acc += q16_mul64(wk[k], m[k][e]);
+            acc += SKIN_MUL(wk[k], m[k][e]);
         out->m[e] = skin_round(acc);
     }
     out->m[3] = 0;

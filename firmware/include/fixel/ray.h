@@ -23,6 +23,11 @@ typedef struct { q16_vec3_t o, d; } q16_ray_t;
 #define FXL_RAY_PARALLEL_K 16
 #endif
 
+/* *out = num / den as q16 (round to nearest, ties away from zero) for two 64-bit integers
+ * with the same scale (Q32 / Q32, Q16 / Q16, ...). Returns 0 when den is 0 or the quotient
+ * is not representable (|q| >= 32768); *out is then unchanged. */
+int q16_ratio64(int64_t num, int64_t den, q16_t *out);
+
 /* o + t d, each component rounded once and saturated. */
 q16_vec3_t q16_ray_at(const q16_ray_t *r, q16_t t);
 

@@ -23,6 +23,7 @@
 #include <stdint.h>
 #include "fixel/fixel_config.h"
 #include "fixel/mat4.h"
+#include "fixel/skin.h"
 
 /* ------------------------------------------------------------------ status codes */
 #define FXL_OK               0
@@ -113,10 +114,20 @@ typedef enum { FXL_CULL_NONE = 0, FXL_CULL_BACK = 1, FXL_CULL_FRONT = 2 } fxl_cu
 typedef enum {
     FXL_SHADE_FLAT    = 0, /* one colour: the material colour */
     FXL_SHADE_GOURAUD = 1, /* per-vertex colours interpolated (material colour without them) */
-    FXL_SHADE_LIT     = 2  /* per-vertex lighting (ambient + diffuse max(0, n.l), optional
+    FXL_SHADE_LIT     = 2, /* per-vertex lighting (ambient + diffuse max(0, n.l), optional
                             * Blinn-Phong specular) of the vertex or material colour, then
                             * interpolated; needs normals and FXL_LIGHTING */
+    FXL_SHADE_ENVMAP  = 3  /* sphere-map environment mapping: colours as FXL_SHADE_GOURAUD,
+                            * texture coordinates generated per vertex from the eye-space
+                            * reflection vector (fxl_envmap_sphere_uv), for a textured
+                            * material whose texture is a sphere map; needs normals */
 } fxl_shade_t;
+
+/* Sphere-map coordinates (as GL_SPHERE_MAP, v = 0 at the top row) of a vertex at eye-space
+ * position eye_pos with unit eye-space normal eye_normal: r = reflect(eye_pos / |eye_pos|,
+ * n), m = 2 sqrt(rx^2 + ry^2 + (rz + 1)^2), u = 1/2 + rx / m, v = 1/2 - ry / m, in [0, 1]. */
+void fxl_envmap_sphere_uv(q16_vec3_t eye_pos, q16_vec3_t eye_normal, q16_t *u, q16_t *v);
+
 typedef enum {
     FXL_PERSP_EXACT  = 0,  /* per-pixel 1/(1/w): every attribute perspective-correct */
     FXL_PERSP_SUBDIV = 1,  /* exact every FXL_SUBDIV_SPAN pixels, linear in between */
@@ -143,6 +154,10 @@ typedef struct {
     const fxl_mesh_t     *mesh;
     q16_mat4_t            model;     /* object to world */
     const fxl_material_t *material;
+    const fxl_skin_t     *skin;      /* NULL for a rigid mesh; else positions and normals are
+                                      * skinned (skin.h) as they are transformed, straight
+                                      * into the post-transform buffer. Its weights must
+                                      * cover the mesh's vertices (fxl_skin_check). */
 } fxl_object_t;
 
 typedef struct {
