@@ -60,7 +60,7 @@ void q16_mat4_scale(q16_mat4_t *out, q16_t x, q16_t y, q16_t z)
 void q16_mat4_rotate_x(q16_mat4_t *out, q16_angle_t a)
 {
     q16_t s, c;
-    q16_sincos(a, &s, &c);
+    fxl__sincos_unit(a, &s, &c);
     q16_mat4_identity(out);
     E(out, 1, 1) = c; E(out, 1, 2) = -s;
     E(out, 2, 1) = s; E(out, 2, 2) = c;
@@ -69,7 +69,7 @@ void q16_mat4_rotate_x(q16_mat4_t *out, q16_angle_t a)
 void q16_mat4_rotate_y(q16_mat4_t *out, q16_angle_t a)
 {
     q16_t s, c;
-    q16_sincos(a, &s, &c);
+    fxl__sincos_unit(a, &s, &c);
     q16_mat4_identity(out);
     E(out, 0, 0) = c;  E(out, 0, 2) = s;
     E(out, 2, 0) = -s; E(out, 2, 2) = c;
@@ -78,7 +78,7 @@ void q16_mat4_rotate_y(q16_mat4_t *out, q16_angle_t a)
 void q16_mat4_rotate_z(q16_mat4_t *out, q16_angle_t a)
 {
     q16_t s, c;
-    q16_sincos(a, &s, &c);
+    fxl__sincos_unit(a, &s, &c);
     q16_mat4_identity(out);
     E(out, 0, 0) = c; E(out, 0, 1) = -s;
     E(out, 1, 0) = s; E(out, 1, 1) = c;
@@ -91,7 +91,7 @@ void q16_mat4_rotate_axis(q16_mat4_t *out, q16_vec3_t axis, q16_angle_t a)
     q16_mat4_identity(out);
     if (x == 0 && y == 0 && z == 0)
         return;
-    q16_sincos(a, &s, &c);
+    fxl__sincos_unit(a, &s, &c);
     t = Q16_ONE - c;
     /* Rodrigues: c I + s [n]x + (1 - c) n n^T; every term is at most 2 in magnitude. */
     E(out, 0, 0) = q16_mul(q16_mul(t, x), x) + c;

@@ -90,6 +90,11 @@ static inline unsigned fxl__bits64(uint64_t v)
 /* Unit vector (q16) in the direction of the n <= 4 wide components in[]; zero stays zero. */
 void fxl__normalize64(const int64_t *in, q16_t *out, int n);
 
+/* sin and cos of a, scaled together so that s^2 + c^2 is 1 to within rounding: each alone
+ * is within the trig bound, but a rotation built from a pair whose norm is off by an ulp
+ * scales what it rotates, and repeated rotations compound that. */
+void fxl__sincos_unit(q16_angle_t a, q16_t *s, q16_t *c);
+
 /* round(sum(p[i]) / 2^16) saturated, for n <= 4 exact 32x32 products (|p| <= 2^62):
  * summed in quarters so that no partial sum can overflow. */
 q16_t fxl__sum_round_sat(const int64_t *p, int n);

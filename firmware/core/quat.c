@@ -24,7 +24,7 @@ q16_quat_t q16_quat_from_axis_angle(q16_vec3_t axis, q16_angle_t a)
         return q16_quat_identity();
     /* Half of the binary angle: a turn of 2^32 halves to 2^31, i.e. q and -q both arise for
      * the same rotation, which is fine. */
-    q16_sincos(a >> 1, &s, &c);
+    fxl__sincos_unit(a >> 1, &s, &c);
     return fxl__quat(c, q16_mul(n.x, s), q16_mul(n.y, s), q16_mul(n.z, s));
 }
 

@@ -24,6 +24,8 @@ q16_t q16_sin(q16_angle_t a)
     if (q & 1u)
         p = 0x40000000u - p;
     v = (int32_t)(((uint32_t)fxl__sin_quarter(p) + 0x2000u) >> 14);
+    if (v > Q16_ONE)   /* the raised nodes (trig_table.py) must not push |sin| past 1 */
+        v = Q16_ONE;
     return q & 2u ? -v : v;
 }
 
@@ -36,6 +38,17 @@ void q16_sincos(q16_angle_t a, q16_t *s, q16_t *c)
 {
     *s = q16_sin(a);
     *c = q16_sin(a + Q16_TURN_QUARTER);
+}
+
+void fxl__sincos_unit(q16_angle_t a, q16_t *s, q16_t *c)
+{
+    int64_t v[2];
+    q16_t o[2];
+    v[0] = q16_sin(a);
+    v[1] = q16_sin(a + Q16_TURN_QUARTER);
+    fxl__normalize64(v, o, 2);
+    *s = o[0];
+    *c = o[1];
 }
 
 q16_t q16_atan2(q16_t y, q16_t x)

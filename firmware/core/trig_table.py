@@ -12,9 +12,14 @@ ONE30 = 1 << 30
 
 def sin_table(bits: int) -> list[int]:
     n = 1 << bits
+    h = (math.pi / 2) / n
+    # A chord of the concave quarter sine lies below the arc by up to h^2/8 sin(x) at a
+    # segment's middle. Raising each node by half of that, h^2/16 sin(x_i), centres the
+    # interpolation error on zero and halves its maximum (sin(0) stays exact; the library
+    # clamps at 1.0, so the peak stays exact too).
     # n + 2 entries: the odd quadrants mirror the position to (0, 2^30], whose last segment
     # starts at index n and needs entry n + 1 for its (zero-width) interpolation.
-    return [round(math.sin(i * (math.pi / 2) / n) * ONE30) for i in range(n + 2)]
+    return [round((math.sin(i * h) + h * h / 16 * math.sin(i * h)) * ONE30) for i in range(n + 2)]
 
 
 def emit(name: str, values: list[int]) -> None:

@@ -247,9 +247,10 @@ static double tq_turn_rad(uint32_t a) { return (double)a * (2.0 * TQ_PI / 429496
 static double tq_trig_bound(void)
 {
     switch (FXL_TRIG_TABLE_BITS) {
-    case 6: return 6.0;
-    case 7: return 2.0;
-    default: return FXL_TRIG_TABLE_BITS == 8 ? 1.0 : 0.75;
+    case 6: return 3.5;
+    case 7: return 1.5;
+    case 8: return 0.75;
+    default: return 0.6;
     }
 }
 

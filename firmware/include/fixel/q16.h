@@ -65,7 +65,8 @@ q16_t q16_sqrt(q16_t a);
 q16_t q16_rsqrt(q16_t a);
 
 /* Trig on binary angles, within 2 ulp of the exact value (FXL_TRIG_TABLE_BITS >= 7; the
- * default 8 is within 1 ulp). sin(-a) = -sin(a) and sin(half turn - a) = sin(a) exactly. */
+ * default 8 is within 0.75 ulp). sin(-a) = -sin(a), sin(half turn - a) = sin(a) and
+ * |sin| <= 1 exactly. */
 q16_t q16_sin(q16_angle_t a);
 q16_t q16_cos(q16_angle_t a);
 void  q16_sincos(q16_angle_t a, q16_t *s, q16_t *c);
