@@ -20,11 +20,11 @@
 #endif
 
 /* FXL_TRIG_TABLE_BITS: sin/cos come from a quarter-wave table of 2^N + 2 Q2.30 entries with
- * linear interpolation. Flash cost 4 * (2^N + 2) bytes; the interpolation error falls 4x
- * per step (h^2/8 with h = pi/2^(N+1)):
- *   6  264 B, within  6 ulp      7  520 B, within 2 ulp (1.8)
- *   8 (default) 1032 B, within 1 ulp (0.81)   9  2056 B   10  4104 B, within 0.6 ulp
- * The tests hold the default to 2 ulp and the others to the bound above. */
+ * linear interpolation, nodes raised to centre the chord error (trig_table.py). Flash cost
+ * 4 * (2^N + 2) bytes; the interpolation error falls 4x per step (h^2/16, h = pi/2^(N+1)),
+ * on top of the final half-ulp rounding. Bounds the tests hold each size to (measured max):
+ *   6   264 B  3.5 ulp (2.97)      7   520 B  1.5 ulp (1.12)
+ *   8  1032 B  0.75 ulp (0.65), the default      9  2056 B, 10  4104 B  0.6 ulp (0.54, 0.51) */
 #ifndef FXL_TRIG_TABLE_BITS
 #define FXL_TRIG_TABLE_BITS 8
 #endif
@@ -35,8 +35,9 @@
 /* FXL_RECIP_METHOD: how q16_recip forms 1/a.
  *   0 (default) exact: q16_div(Q16_ONE, a), correctly rounded (a 32-bit divide plus a
  *     16-step shift-subtract loop on cores without a divide instruction).
- *   1 Newton-Raphson: a normalised 16-bit seed refined by two multiply-only steps; no divide
- *     at all, within 1 ulp of the correctly rounded result. */
+ *   1 Newton-Raphson: a linear seed on the normalised divisor, three multiply-only steps
+ *     and an exact remainder check that fixes the last unit: no divide instruction or
+ *     routine at all, and the same correctly rounded result as mode 0. */
 #ifndef FXL_RECIP_METHOD
 #define FXL_RECIP_METHOD 0
 #endif
