@@ -118,3 +118,12 @@ def test_device_gone_exit_3(tmp_path: Path, capsys: pytest.CaptureFixture) -> No
         url = s.url
     assert main(["info", "--port", url, "--timeout", "0.5"]) == 3  # nothing listens any more
     assert "cannot open" in capsys.readouterr().err
+
+
+def test_progress_bar_on_upload(tmp_path: Path, sim: SimServer, monkeypatch: pytest.MonkeyPatch,
+                                capsys: pytest.CaptureFixture) -> None:
+    monkeypatch.setenv("FIXEL_PROGRESS", "1")  # show it although stderr is not a terminal
+    assert main(["render", str(SCENE), "-o", str(tmp_path / "p.png"), "--port", sim.url]) == 0
+    err = capsys.readouterr().err
+    total = sum(fs.blob_sizes(fs.load(SCENE)))
+    assert "meshes: 100%" in err and f"/{total}" in err.replace(".00", "")

@@ -95,3 +95,34 @@ def test_device_without_dfu_interface() -> None:
     model.interfaces[0].bInterfaceClass = 0xFF
     with pytest.raises(NoDeviceError, match="no DFU interface"):
         dfu.flash(0x0483, 0xDF11, b"x", backend=dfu_backend(model))
+
+
+def test_backend_falls_back_to_libusb_package(monkeypatch: pytest.MonkeyPatch) -> None:
+    """Without a system libusb, the backend comes from libusb-package."""
+    import libusb_package
+    import usb.backend.libusb1
+
+    from fixel import usbutil
+
+    monkeypatch.setattr(usb.backend.libusb1, "get_backend", lambda *a, **k: None)
+    sentinel = object()
+    monkeypatch.setattr(libusb_package, "get_libusb1_backend", lambda: sentinel)
+    assert usbutil.default_backend() is sentinel
+    monkeypatch.setattr(libusb_package, "get_libusb1_backend", lambda: None)
+    with pytest.raises(NoDeviceError, match="no libusb backend found"):
+        usbutil.find_device(1, 2)
+
+
+def test_real_backend_loads() -> None:
+    from fixel import usbutil
+
+    assert usbutil.default_backend() is not None
+
+
+@pytest.mark.parametrize("code,words", [(13, "udev rule"), (16, "resource busy"), (19, "went away")])
+def test_usb_errors_explained(code: int, words: str) -> None:
+    import usb.core
+
+    from fixel.usbutil import explain
+
+    assert words in explain(usb.core.USBError("x", errno=code))
