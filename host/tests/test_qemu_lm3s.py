@@ -5,6 +5,7 @@ the simulator's GRAY4 render of the same scene, pixel for pixel."""
 from __future__ import annotations
 
 import json
+import os
 import subprocess
 import sys
 from pathlib import Path
@@ -21,7 +22,7 @@ BUILDS = {
     "m3": (BUILD / "arm" / "m3-os" / "boards" / "lm3s6965evb.elf", None),
     "m0": (BUILD / "arm" / "m0-os" / "boards" / "lm3s6965evb.elf", "cortex-m0"),
 }
-SIM = BUILD / "o2" / "fixel-sim"
+SIM = Path(os.environ.get("FIXEL_SIM", BUILD / "o2" / "fixel-sim"))
 W, H = 128, 64
 
 
@@ -105,13 +106,14 @@ def test_panel_equals_simulator(which: str, tmp_path: Path, sim_levels: np.ndarr
 
 def test_stage_times_are_instruction_counts(tmp_path: Path) -> None:
     """With -icount shift=0 SysTick advances once per 80 instructions (12.5 MHz), so a stage
-    time in STATS is that stage's instruction count in units of 80, to within the one tick
-    that the counter's phase at the stage's start decides. Two boots rendering the same
-    frame agree to that tick; the host's timing (when bytes arrive) does not enter."""
+    time in STATS is that stage's instruction count in units of 80. A stage is timed over
+    several intervals (one per band: 8 here), each read to within the tick that the
+    counter's phase decides, so two boots rendering the same frame agree to 8 ticks; the
+    host's timing (when bytes arrive) does not enter. Without -icount they would not."""
     runs = [_run_scene("m3", tmp_path, icount=True, readback=False)[2] for _ in range(2)]
     stages = ("t_transform", "t_setup", "t_raster", "t_flush")
     for s in stages:
         assert runs[0][s] > 10, f"{s} not measured: {runs[0][s]}"
-        assert abs(runs[0][s] - runs[1][s]) <= 1, f"{s}: {runs[0][s]} then {runs[1][s]} ticks"
+        assert abs(runs[0][s] - runs[1][s]) <= H // 8, f"{s}: {runs[0][s]} then {runs[1][s]} ticks"
     # The frame's stages add up to less than the whole session ran (sanity of the unit).
     assert sum(runs[0][s] for s in stages) * 80 < 50_000_000

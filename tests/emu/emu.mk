@@ -64,3 +64,14 @@ $(BUILD)/arm/probe/count_probe.elf: tests/emu/count_probe.S
 	$(ARM_CC) -mcpu=cortex-m0 -mthumb -nostdlib -Wl,-e,probe_call -Wl,-Ttext=0x100 \
 	  -Wl,--no-warn-rwx-segments $< -o $@
 HOST_TEST_DEPS += $(BUILD)/arm/probe/count_probe.elf $(BENCH_MATH_ELFS)
+
+# Each board's device-loop limits fit the memory it reserves (host build, per board).
+BOARD_MEM_BOARDS := lm3s6965evb mps2-an385 bluepill-st7789
+FW_ALL_SRCS := $(APP_SRCS) $(PROTO_SRCS) $(RENDER_SRCS) $(DRIVER_SRCS) $(CORE_SRCS)
+$(BUILD)/emuref/board_mem_%: tests/emu/test_board_mem.c firmware/boards/%/board_cfg.h $(FW_ALL_SRCS)
+	@mkdir -p $(@D)
+	$(CC) $(CFLAGS_o2) $(INCLUDES) -Itests/harness -Ifirmware/boards/$* $< $(FW_ALL_SRCS) -lm -o $@
+.PHONY: test-board-mem
+TEST_TARGETS += test-board-mem
+test-board-mem: $(foreach b,$(BOARD_MEM_BOARDS),$(BUILD)/emuref/board_mem_$(b))
+	@$(foreach b,$(BOARD_MEM_BOARDS),$(SUITE) test-board-mem.$(b) -- $(BUILD)/emuref/board_mem_$(b);)

@@ -9,6 +9,7 @@
 #include <stdint.h>
 
 #include "cortexm.h"
+#include "board_cfg.h"
 #include "fixel/app.h"
 #include "fixel/drivers/st7789.h"
 #include "fixel/hal_bus.h"
@@ -198,7 +199,7 @@ static void gpio_spi_uart_init(void)
 /* ------------------------------------------------------------------ the loop */
 /* 20 KB of RAM: 240-pixel bands of 4 rows (RGB565 1920 B, 16-bit depth 1920 B), small
  * scene limits. The size of what fxl_app_init carves out is checked at start-up. */
-#define APP_MEM_BYTES (13u * 1024u)
+#define APP_MEM_BYTES BOARD_APP_MEM_BYTES
 static uint8_t app_mem[APP_MEM_BYTES] __attribute__((aligned(8)));
 static fxl_app_t app;
 static st7789_t lcd;
@@ -222,19 +223,9 @@ int main(void)
     cfg.link.rx_capacity = BOARD_RING_BYTES;
     cfg.clock.ticks = clock_ticks;
     cfg.clock.hz = CPU_HZ;
-    cfg.panel.width = 240;
-    cfg.panel.height = 240;
-    cfg.panel.format = FXL_FMT_RGB565_BE;
-    cfg.panel.band_rows = 4;
+    board_app_limits(&cfg);
     cfg.panel.flush = st7789_flush;
     cfg.panel.flush_user = &lcd;
-    cfg.max_payload = 256;
-    cfg.max_meshes = 2;
-    cfg.max_objects = 4;
-    cfg.max_vertices = 96;
-    cfg.vert_cap = 96;
-    cfg.tri_cap = 128;
-    cfg.mesh_bytes = 3072;
     cfg.session_seed = (uint16_t)board_cycles();
 
     size_t need = fxl_app_mem_bytes(&cfg);

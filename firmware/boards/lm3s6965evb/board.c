@@ -9,6 +9,7 @@
 #include <stdint.h>
 
 #include "board.h"
+#include "board_cfg.h"
 #include "fixel/app.h"
 #include "fixel/hal_bus.h"
 #include "fixel/drivers/ssd0323.h"
@@ -131,7 +132,7 @@ static uint32_t clock_ticks(void *ctx)
 
 /* ------------------------------------------------------------------ the loop */
 /* Everything the device loop needs, sized for 64 KB of RAM (checked at start-up). */
-#define APP_MEM_BYTES (54u * 1024u)
+#define APP_MEM_BYTES BOARD_APP_MEM_BYTES
 static uint8_t app_mem[APP_MEM_BYTES] __attribute__((aligned(8)));
 static fxl_app_t app;
 static ssd0323_t oled;
@@ -152,19 +153,9 @@ int main(void)
     cfg.link.rx_capacity = BOARD_RING_BYTES + UART_FIFO_BYTES;
     cfg.clock.ticks = clock_ticks;
     cfg.clock.hz = LM3S_CPU_HZ;
-    cfg.panel.width = OLED_WIDTH;
-    cfg.panel.height = OLED_HEIGHT;
-    cfg.panel.format = FXL_FMT_GRAY4;
-    cfg.panel.band_rows = 8;
+    board_app_limits(&cfg);
     cfg.panel.flush = ssd0323_flush;
     cfg.panel.flush_user = &oled;
-    cfg.max_payload = 1024;
-    cfg.max_meshes = 4;
-    cfg.max_objects = 8;
-    cfg.max_vertices = 384;
-    cfg.vert_cap = 448;
-    cfg.tri_cap = 384;
-    cfg.mesh_bytes = 12u * 1024u;
     cfg.session_seed = (uint16_t)(board_cycles() ^ 0x5A17u);
 
     size_t need = fxl_app_mem_bytes(&cfg);

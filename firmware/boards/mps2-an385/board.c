@@ -9,6 +9,7 @@
 #include <stdint.h>
 
 #include "cortexm.h"
+#include "board_cfg.h"
 #include "fixel/app.h"
 #include "uart_ring.h"
 
@@ -110,7 +111,7 @@ static uint32_t clock_ticks(void *ctx)
 }
 
 /* ------------------------------------------------------------------ the loop */
-#define APP_MEM_BYTES (1024u * 1024u)
+#define APP_MEM_BYTES BOARD_APP_MEM_BYTES
 static uint8_t app_mem[APP_MEM_BYTES] __attribute__((aligned(8)));
 static fxl_app_t app;
 
@@ -128,19 +129,9 @@ int main(void)
     cfg.link.rx_capacity = BOARD_RING_BYTES + 1u;   /* ring + the UART's one-byte buffer */
     cfg.clock.ticks = clock_ticks;
     cfg.clock.hz = AN385_CPU_HZ;
-    cfg.panel.width = FB_W;
-    cfg.panel.height = FB_H;
-    cfg.panel.format = FXL_FMT_RGB565_LE;
-    cfg.panel.band_rows = 16;
+    board_app_limits(&cfg);
     cfg.panel.flush = fb_flush;
     cfg.panel.flush_user = NULL;
-    cfg.max_payload = 4096;
-    cfg.max_meshes = 16;
-    cfg.max_objects = 32;
-    cfg.max_vertices = 8192;
-    cfg.vert_cap = 16384;
-    cfg.tri_cap = 16384;
-    cfg.mesh_bytes = 512u * 1024u;
     cfg.session_seed = (uint16_t)(board_cycles() ^ 0xA385u);
 
     size_t need = fxl_app_mem_bytes(&cfg);
