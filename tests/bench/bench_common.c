@@ -2,6 +2,7 @@
 #include "bench_common.h"
 #include "bench_scenes.h"
 #include "float/fxf.h"
+#include "scenes/scenes.h"
 
 #include <string.h>
 
@@ -35,8 +36,30 @@ static fxf_vert_t g_fverts[MAX_VERTS];
 static fxf_frame_t g_fframe;
 static int g_fobj_count;
 
-const char *const bench_scene_names[] = { "large12", "tris8000", "lit1000", "move" };
-const int bench_scene_count = 4;
+/* The scene set of tests/scenes first (frame 0, the golden pose), then the scenes generated
+ * for the benchmark goals (bench_scenes.c). */
+static scene_buf_t g_sb;
+const char *const bench_scene_names[] = { "cube", "spheres", "fan48", "needles", "heightfield",
+                                          "textured", "big12", "far", "demo",
+                                          "large12", "tris8000", "lit1000", "move" };
+const int bench_scene_count = 13;
+#define N_SET 9
+
+static int build_scene(int idx, uint16_t w, uint16_t h)
+{
+    if (idx < 0 || idx >= bench_scene_count)
+        return -1;
+    if (idx < N_SET) {
+        int which = scene_find(bench_scene_names[idx]);
+        if (which < 0 || scene_build(&g_sb, which, w, h, 0) != 0)
+            return -1;
+        g_scene = g_sb.scene;
+        return 0;
+    }
+    return bench_scenes_build(idx - N_SET, w, h, &g_scene);
+}
+
+int bench_scene_is_move(int idx) { return idx == N_SET + 3; }
 
 int bench_scene_index(const char *name)
 {
@@ -201,7 +224,7 @@ int bench_init(const int32_t *opts)
     memcpy(g_opts, opts, sizeof g_opts);
     if (g_opts[BO_W] < 1 || g_opts[BO_W] > BENCH_MAX_W || g_opts[BO_H] < 1 || g_opts[BO_H] > BENCH_MAX_H)
         return -100;
-    if (bench_scenes_build((int)g_opts[BO_SCENE], (uint16_t)g_opts[BO_W], (uint16_t)g_opts[BO_H], &g_scene) != 0)
+    if (build_scene((int)g_opts[BO_SCENE], (uint16_t)g_opts[BO_W], (uint16_t)g_opts[BO_H]) != 0)
         return -101;
     apply_opts();
     if (g_opts[BO_FLOAT])
@@ -222,7 +245,7 @@ int bench_init(const int32_t *opts)
 int bench_frame(int n)
 {
     g_flushed = 0;
-    if (g_opts[BO_MOVE])
+    if (g_opts[BO_MOVE] && bench_scene_is_move((int)g_opts[BO_SCENE]))
         bench_scenes_move(&g_scene, n), apply_opts();
     if (g_opts[BO_FLOAT]) {
         if (g_opts[BO_MOVE]) {

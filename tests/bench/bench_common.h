@@ -31,6 +31,8 @@ enum {
 extern const char *const bench_scene_names[];
 extern const int bench_scene_count;
 int bench_scene_index(const char *name);
+/* 1 for the scene whose object moves from frame to frame ("move"). */
+int bench_scene_is_move(int idx);
 
 void bench_default_opts(int32_t *opts);
 /* Builds the scene and the renderer; returns 0 or a negative status. */

@@ -52,8 +52,8 @@ static void build_large12(fxl_scene_t *s, uint16_t w, uint16_t h)
     const q16_t d = Q16(4.0);
     q16_t half_h = q16_mul(d, Q16(0.577350269));
     q16_t half_w = q16_mul(half_h, q16_div(q16_from_int(w), q16_from_int(h)));
-    /* A rectangle of 1/2 the screen area: each side scaled by sqrt(1/2). */
-    q16_t rw = q16_mul(half_w, Q16(0.707106781)), rh = q16_mul(half_h, Q16(0.707106781));
+    /* Each side scaled by sqrt(1/2), enlarged 2.6% for the tilt: 1/2 of the screen is covered. */
+    q16_t rw = q16_mul(half_w, Q16(0.7253)), rh = q16_mul(half_h, Q16(0.7253));
     int i, j, n = 0, t = 0;
     for (j = 0; j <= 2; j++)
         for (i = 0; i <= 3; i++) {

@@ -12,10 +12,12 @@
  * Options: --list (scene names) --scene NAME --size WxH --format rgb565|rgb888 --band ROWS --persp exact|subdiv|affine
  *   --cull none|back|front --shade flat|gouraud|lit --depth 0|1 --texture 0 --move --float
  *   --warm N --wall N (repeat the measured frame N times, print the median ns) --ppm FILE
- *   --verts FILE (screen positions: renderer and exact double projection, one vertex a line)
+ *   --verts FILE (screen positions: renderer and double reference, one vertex a line)
+ *   --ref-ppm FILE (the same scene from the double reference rasterizer, tests/ref)
  * Prints one JSON object: the status, the frame's statistics and the vertex error. */
 #define _POSIX_C_SOURCE 199309L
 #include "bench_common.h"
+#include "ref/ref_fxl.h"
 
 #include <math.h>
 #include <stdio.h>
@@ -59,67 +61,70 @@ static void write_ppm(const char *path, const uint8_t *img, int w, int h)
     fclose(f);
 }
 
-/* Exact projection in double of the same Q16.16 inputs, GL viewport, screen y down. */
-static void mat_d(double *o, const q16_mat4_t *m)
+/* Vertices of object o start at some index of the renderer's vertex buffer: objects are
+ * stored in order, but culled objects take no room and clipping appends new vertices after
+ * each object. Finds the start at or after `from` whose first projectable vertices agree with
+ * the reference within 1 px; -1 when there is none (the object was culled). */
+static int64_t find_base(const ref_scene_t *rs, int o, const fxl_mesh_t *m, uint32_t from,
+                         double sub)
 {
-    int i;
-    for (i = 0; i < 16; i++)
-        o[i] = m->m[i] / 65536.0;
-}
-static void mul_d(double *o, const double *a, const double *b)
-{
-    double t[16];
-    int r, c;
-    for (c = 0; c < 4; c++)
-        for (r = 0; r < 4; r++)
-            t[c * 4 + r] = a[r] * b[c * 4] + a[4 + r] * b[c * 4 + 1] + a[8 + r] * b[c * 4 + 2] +
-                           a[12 + r] * b[c * 4 + 3];
-    memcpy(o, t, sizeof t);
+    const fxl_renderer_t *r = bench_renderer();
+    uint32_t b;
+    for (b = from; b + m->vertex_count <= r->vert_cap && b <= from + 4096u; b++) {
+        int i, ok = 1, tried = 0;
+        for (i = 0; i < m->vertex_count && tried < 4; i++) {
+            double sx, sy;
+            const fxl_vertex_t *v = &r->verts[b + (uint32_t)i];
+            if (!ref_project(rs, o, i, r->target.width, r->target.height, &sx, &sy) ||
+                fabs(sx) > 4.0 * r->target.width || fabs(sy) > 4.0 * r->target.height)
+                continue;
+            tried++;
+            if (fabs(v->sx / sub - sx) > 1.0 || fabs(v->sy / sub - sy) > 1.0) {
+                ok = 0;
+                break;
+            }
+        }
+        if (ok && tried > 0)
+            return b;
+    }
+    return -1;
 }
 
-/* Compares every transformed mesh vertex that lies in front of the near plane and within the
- * guard band with its exact position. */
-static void vertex_error(const char *path, double *maxe, double *meane, int *count)
+/* Compares every transformed mesh vertex with its position from the double reference
+ * (ref_project: the same Q16.16 inputs in double), skipping vertices that the reference
+ * puts behind the near plane or beyond the far plane and those more than one screen size
+ * outside the viewport (the renderer clips those in clip space instead of snapping them). */
+static void vertex_error(const ref_scene_t *rs, const char *path, double *maxe, double *meane,
+                         int *count)
 {
     const fxl_renderer_t *r = bench_renderer();
     const fxl_scene_t *s = bench_scene();
-    double vp[16], pv[16], mvp[16];
-    uint32_t base = 0;
+    uint32_t next = 0;
     int o, i, n = 0;
     double sum = 0, mx = 0, sub = (double)(1 << FXL_SUBPIXEL_BITS);
     FILE *f = path ? fopen(path, "w") : NULL;
-    mat_d(pv, &s->camera.proj);
-    mat_d(vp, &s->camera.view);
-    mul_d(pv, pv, vp);
     for (o = 0; o < s->object_count; o++) {
         const fxl_mesh_t *m = s->objects[o].mesh;
-        double md[16];
-        mat_d(md, &s->objects[o].model);
-        mul_d(mvp, pv, md);
-        for (i = 0; i < m->vertex_count && base + (uint32_t)i < r->vert_cap; i++) {
-            const fxl_vertex_t *v = &r->verts[base + (uint32_t)i];
-            double x = m->positions[i].x / 65536.0, y = m->positions[i].y / 65536.0,
-                   z = m->positions[i].z / 65536.0;
-            double cx = mvp[0] * x + mvp[4] * y + mvp[8] * z + mvp[12];
-            double cy = mvp[1] * x + mvp[5] * y + mvp[9] * z + mvp[13];
-            double cz = mvp[2] * x + mvp[6] * y + mvp[10] * z + mvp[14];
-            double cw = mvp[3] * x + mvp[7] * y + mvp[11] * z + mvp[15];
+        int64_t base = find_base(rs, o, m, next, sub);
+        if (base < 0)
+            continue;
+        for (i = 0; i < m->vertex_count; i++) {
+            const fxl_vertex_t *v = &r->verts[base + i];
             double sx, sy, e;
-            if (cz < -cw || cw <= 0)
+            if (!ref_project(rs, o, i, r->target.width, r->target.height, &sx, &sy))
                 continue;
-            sx = (cx / cw + 1.0) * 0.5 * r->target.width;
-            sy = (1.0 - cy / cw) * 0.5 * r->target.height;
-            if (fabs(sx) > 4096 || fabs(sy) > 4096)
+            if (sx < -(double)r->target.width || sx > 2.0 * r->target.width ||
+                sy < -(double)r->target.height || sy > 2.0 * r->target.height)
                 continue;
             e = hypot(v->sx / sub - sx, v->sy / sub - sy);
             if (f)
-                fprintf(f, "%.6f %.6f %.6f %.6f\n", v->sx / sub, v->sy / sub, sx, sy);
+                fprintf(f, "%d %d %.6f %.6f %.6f %.6f\n", o, i, v->sx / sub, v->sy / sub, sx, sy);
             sum += e;
             if (e > mx)
                 mx = e;
             n++;
         }
-        base += m->vertex_count;
+        next = (uint32_t)base + m->vertex_count;
     }
     if (f)
         fclose(f);
@@ -135,7 +140,8 @@ int main(int argc, char **argv)
     static const char *const cull[] = { "none", "back", "front" };
     static const char *const shade[] = { "flat", "gouraud", "lit" };
     int32_t opts[BO_COUNT];
-    const char *ppm = NULL, *verts = NULL;
+    const char *ppm = NULL, *verts = NULL, *ref_ppm = NULL;
+    ref_fxl_t ref;
     int warm = 0, wall = 0, i, rc, frame = 0;
     double *times = NULL, vmax = 0, vmean = 0;
     int vcount = 0;
@@ -171,6 +177,7 @@ int main(int argc, char **argv)
         else if (strcmp(a, "--wall") == 0) wall = atoi(v);
         else if (strcmp(a, "--ppm") == 0) ppm = v;
         else if (strcmp(a, "--verts") == 0) verts = v;
+        else if (strcmp(a, "--ref-ppm") == 0) ref_ppm = v;
         else { fprintf(stderr, "render_bench: unknown option %s\n", a); return 2; }
         i += takes;
     }
@@ -212,14 +219,24 @@ int main(int argc, char **argv)
         }
         qsort(times, (size_t)wall, sizeof(double), cmp_d);
     }
+    if (ref_from_fxl(&ref, bench_scene()) != 0) {
+        fprintf(stderr, "render_bench: reference scene out of memory\n");
+        return 1;
+    }
     if (!opts[BO_FLOAT])
-        vertex_error(verts, &vmax, &vmean, &vcount);
+        vertex_error(&ref.scene, verts, &vmax, &vmean, &vcount);
+    if (ref_ppm) {
+        static uint8_t img[BENCH_MAX_W * BENCH_MAX_H * 3];
+        ref_render(&ref.scene, (int)opts[BO_W], (int)opts[BO_H], img, NULL);
+        write_ppm(ref_ppm, img, (int)opts[BO_W], (int)opts[BO_H]);
+    }
+    ref_fxl_free(&ref);
     st = &bench_renderer()->stats;
     printf("{\"status\": %d, \"scene\": \"%s\", \"w\": %d, \"h\": %d, \"subpixel_bits\": %d, "
-           "\"depth_bits\": %d, \"flushed_bytes\": %u, \"wall_ns_median\": %.0f, \"wall_runs\": %d, "
+           "\"depth_bits\": %d, \"clear_color\": %u, \"flushed_bytes\": %u, \"wall_ns_median\": %.0f, \"wall_runs\": %d, "
            "\"vert_err_max_px\": %.6f, \"vert_err_mean_px\": %.6f, \"verts_compared\": %d",
            rc, bench_scene_names[opts[BO_SCENE]], (int)opts[BO_W], (int)opts[BO_H],
-           FXL_SUBPIXEL_BITS, FXL_DEPTH_BITS, bench_flushed_bytes(),
+           FXL_SUBPIXEL_BITS, FXL_DEPTH_BITS, (unsigned)bench_scene()->clear_color, bench_flushed_bytes(),
            wall > 0 ? times[wall / 2] : 0.0, wall, vmax, vmean, vcount);
     if (!opts[BO_FLOAT])
         printf(", \"stats\": {\"objects_drawn\": %u, \"objects_culled\": %u, \"vertices_transformed\": %u, "

@@ -80,8 +80,32 @@ def sh(cmd: list[str], **kw: Any) -> subprocess.CompletedProcess:
 
 
 # ------------------------------------------------------------------------- sources, builds
+# Firmware, scene and reference sources come from SRC: the working tree (default) or, with
+# --src head, a copy of the last commit (build/bench/src), so that work in progress in the
+# tree cannot break a run and the results belong to the recorded commit. The benchmark's own
+# files (tests/bench) always come from the working tree.
+SRC = ROOT
+
+
 def wild(pattern: str) -> list[str]:
-    return sorted(str(p.relative_to(ROOT)) for p in ROOT.glob(pattern))
+    return sorted(str(p.relative_to(ROOT)) for p in SRC.glob(pattern))
+
+
+def use_head() -> None:
+    global SRC
+    dst = ROOT / "build" / "bench" / "src"
+    if dst.exists():
+        subprocess.run(["rm", "-rf", str(dst)], check=True)
+    dst.mkdir(parents=True)
+    arch = subprocess.run(["git", "archive", "HEAD", "firmware", "tests"], cwd=ROOT, check=True,
+                          capture_output=True).stdout
+    subprocess.run(["tar", "-x", "-C", str(dst)], input=arch, check=True)
+    SRC = dst
+
+
+def inc() -> list[str]:
+    return [f"-I{(SRC / 'firmware' / 'include').relative_to(ROOT)}", "-Itests/bench",
+            f"-I{(SRC / 'tests').relative_to(ROOT)}"]
 
 
 def lib_sources() -> list[str]:
@@ -89,7 +113,8 @@ def lib_sources() -> list[str]:
 
 
 def bench_sources() -> list[str]:
-    return ["tests/bench/bench_common.c", "tests/bench/bench_scenes.c", "tests/bench/float/fxf.c"]
+    return ["tests/bench/bench_common.c", "tests/bench/bench_scenes.c", "tests/bench/float/fxf.c"] \
+        + wild("tests/scenes/*.c")
 
 
 def knob_flags(knobs: dict[str, int]) -> list[str]:
@@ -108,7 +133,8 @@ def cfg_name(knobs: dict[str, int]) -> str:
 def _digest(cmd: list[str], sources: list[str]) -> str:
     h = hashlib.sha256(" ".join(cmd).encode())
     files = set(sources) | set(wild("firmware/include/fixel/*.h")) | set(wild("firmware/render/*.h")) \
-        | set(wild("firmware/core/*.h")) | set(wild("tests/bench/*.h")) | set(wild("tests/bench/float/*.h"))
+        | set(wild("firmware/core/*.h")) | set(wild("tests/ref/*.h")) | set(wild("tests/scenes/*.h")) \
+        | {"tests/bench/bench_common.h", "tests/bench/bench_scenes.h", "tests/bench/float/fxf.h"}
     for f in sorted(files):
         h.update(f.encode())
         h.update((ROOT / f).read_bytes())
@@ -130,23 +156,23 @@ def _build(out: Path, cmd: list[str], sources: list[str]) -> Path:
 
 def host_cmd(knobs: dict[str, int]) -> tuple[Path, list[str], list[str]]:
     out = ROOT / "build" / "bench" / "host" / cfg_name(knobs) / "render_bench"
-    srcs = lib_sources() + bench_sources() + ["tests/bench/render_bench.c"]
-    cmd = [CC] + HOST_FLAGS.split() + ["-Ifirmware/include", "-Itests/bench"] + knob_flags(knobs) \
-        + srcs + ["-lm", "-o", str(out)]
+    srcs = lib_sources() + bench_sources() + wild("tests/ref/*.c") + ["tests/bench/render_bench.c"]
+    cmd = [CC] + HOST_FLAGS.split() + inc() + knob_flags(knobs) + srcs + ["-lm", "-o", str(out)]
     return out, cmd, srcs
 
 
 def arm_cmd(knobs: dict[str, int], cpu: str) -> tuple[Path, list[str], list[str]]:
     out = ROOT / "build" / "bench" / "arm" / cpu / cfg_name(knobs) / "bench.elf"
     srcs = lib_sources() + bench_sources() + ["tests/bench/arm/arm_bench.c"]
-    cmd = [ARM_CC] + ARM_FLAGS.split() + ARM_CPU_FLAGS[cpu].split() + ["-Ifirmware/include"] \
+    cmd = [ARM_CC] + ARM_FLAGS.split() + ARM_CPU_FLAGS[cpu].split() + inc() \
         + knob_flags(knobs) + srcs + ["-nostartfiles", "-Ttests/bench/arm/bench.ld",
                                       "-Wl,--gc-sections", "-Wl,--no-warn-rwx-segments",
                                       "--specs=nosys.specs", "-lm", "-lc", "-lgcc", "-o", str(out)]
     return out, cmd, srcs
 
 
-def build_all(jobs: int, host: list[dict[str, int]], arm: list[tuple[dict[str, int], str]]) -> None:
+def build_all(jobs: int, host: list[dict[str, int]], arm: list[tuple[dict[str, int], str]]) -> list[str]:
+    """Builds every configuration; returns the failures (the runs that need them fail too)."""
     todo = [host_cmd(k) for k in host] + [arm_cmd(k, c) for k, c in arm]
     seen: set[Path] = set()
     uniq = []
@@ -154,9 +180,15 @@ def build_all(jobs: int, host: list[dict[str, int]], arm: list[tuple[dict[str, i
         if t[0] not in seen:
             seen.add(t[0])
             uniq.append(t)
+    failed = []
     with cf.ThreadPoolExecutor(jobs) as ex:
-        for f in cf.as_completed([ex.submit(_build, *t) for t in uniq]):
-            f.result()
+        futs = {ex.submit(_build, *t): t for t in uniq}
+        for f in cf.as_completed(futs):
+            try:
+                f.result()
+            except RuntimeError as e:
+                failed.append(f"{futs[f][0].relative_to(ROOT)}: {str(e)[-600:]}")
+    return failed
 
 
 # ------------------------------------------------------------------------- runs
@@ -300,40 +332,79 @@ STATS_FIELDS = ["objects_drawn", "objects_culled", "vertices_transformed", "tris
 
 
 def count_worker(elf: str, cpu: str, opts: list[int], profile: int, frames: int) -> None:
-    from ucount import CortexM
+    """Counts frames of one configuration; with profile, also the instructions per function
+    (exclusive) of the measured frame and the renderer's stage clock (stats.time)."""
+    import bisect
+    from elftools.elf.elffile import ELFFile
+    from ucount import CortexM, thumb_instruction_count
     from unicorn import UC_HOOK_BLOCK
     emu = CortexM(elf, cpu=cpu, flash=(0x10000000, 0x1000000), ram=(0x20000000, 0x100000))
     emu.uc.mem_write(emu.symbols["bench_args"], struct.pack("<16i", *opts))
     emu.uc.mem_write(emu.symbols["bench_profile"], struct.pack("<i", profile))
+    per_fn: dict[str, int] = {}
+    state = {"on": False}
     if profile:
         ticks = emu.symbols["bench_ticks"]
         clk = emu.symbols["arm_clock"]
+        syms = []
+        with open(elf, "rb") as fh:
+            for sym in ELFFile(fh).get_section_by_name(".symtab").iter_symbols():
+                if sym["st_info"]["type"] == "STT_FUNC" and sym["st_value"]:
+                    syms.append((sym["st_value"] & ~1, sym.name))
+        syms.sort()
+        starts = [x[0] for x in syms]
+        blocks: dict[tuple[int, int], tuple[str, int]] = {}
 
-        def on_clock(uc: Any, addr: int, size: int, _u: Any) -> None:
-            uc.mem_write(ticks, struct.pack("<I", emu._count & 0xFFFFFFFF))
-        emu.uc.hook_add(UC_HOOK_BLOCK, on_clock, begin=clk, end=clk)
-    rc, _ = emu.call("arm_setup", limit=500_000_000)
+        def on_block(uc: Any, addr: int, size: int, _u: Any) -> None:
+            if addr == clk:   # the stage clock reads the running count
+                uc.mem_write(ticks, struct.pack("<I", emu._count & 0xFFFFFFFF))
+            if not state["on"]:
+                return
+            b = blocks.get((addr, size))
+            if b is None:
+                i = bisect.bisect_right(starts, addr) - 1
+                b = (syms[i][1] if i >= 0 else "?", thumb_instruction_count(bytes(uc.mem_read(addr, size))))
+                blocks[(addr, size)] = b
+            per_fn[b[0]] = per_fn.get(b[0], 0) + b[1]
+        # Hooks must exist before the first block is translated (unicorn caches blocks).
+        emu.uc.hook_add(UC_HOOK_BLOCK, on_block)
+    rc, _ = emu.call("arm_setup", limit=2_000_000_000)
     if rc != 0:
         raise SystemExit(f"arm_setup returned {rc - (1 << 32) if rc & 0x80000000 else rc}")
     counts = []
     for n in range(frames):
         if n == frames - 1 and not opts[BO["move"]] and not opts[BO["float"]]:
             emu.call("arm_invalidate")   # the measured frame is a full redraw, as on the host
+        if profile and n == frames - 1:
+            state["on"] = True
         rc, cnt = emu.call("arm_frame", n, limit=4_000_000_000)
+        state["on"] = False
         counts.append(cnt)
     ck, _ = emu.call("arm_checksum")
     st = struct.unpack("<%dI" % len(STATS_FIELDS),
                        bytes(emu.uc.mem_read(emu.symbols["bench_stats"], 4 * len(STATS_FIELDS))))
-    print(json.dumps({"status": rc - (1 << 32) if rc & 0x80000000 else rc, "instr": counts[-1],
-                      "frames": counts, "checksum": ck, "stats": dict(zip(STATS_FIELDS, st))}))
+    out = {"status": rc - (1 << 32) if rc & 0x80000000 else rc, "instr": counts[-1],
+           "frames": counts, "checksum": ck, "stats": dict(zip(STATS_FIELDS, st))}
+    if profile:
+        out["functions"] = dict(sorted(per_fn.items(), key=lambda x: -x[1])[:25])
+    print(json.dumps(out))
 
 
 # ------------------------------------------------------------------------- error
 def read_ppm(path: Path) -> np.ndarray:
     data = path.read_bytes()
-    parts = data.split(maxsplit=4)
-    w, h = int(parts[1]), int(parts[2])
-    return np.frombuffer(parts[4][: w * h * 3], dtype=np.uint8).reshape(h, w, 3)
+    fields: list[bytes] = []
+    i = 0
+    while len(fields) < 4:          # P6, width, height, maxval; one whitespace byte follows
+        while data[i:i + 1].isspace():
+            i += 1
+        j = i
+        while not data[j:j + 1].isspace():
+            j += 1
+        fields.append(data[i:j])
+        i = j
+    w, h = int(fields[1]), int(fields[2])
+    return np.frombuffer(data[i + 1:i + 1 + w * h * 3], dtype=np.uint8).reshape(h, w, 3)
 
 
 def image_error(ours: np.ndarray, ref: np.ndarray, clear: Optional[np.ndarray] = None) -> dict[str, float]:
@@ -357,45 +428,26 @@ def image_error(ours: np.ndarray, ref: np.ndarray, clear: Optional[np.ndarray] =
     return {"covered_px": ncov,
             "mismatch_pct": 100.0 * float((bad & covered).sum()) / max(ncov, 1),
             "mismatch_edge_pct": 100.0 * float((bad & covered & ~excused).sum()) / max(ncov, 1),
-            "psnr_db": round(psnr, 2)}
+            "psnr_db": round(float(psnr), 2)}
 
 
 class Reference:
-    """Reference images from the double rasterizer of tests/ref/, through ref_bench."""
+    """Reference images from the double rasterizer of tests/ref/ (render_bench --ref-ppm of
+    the default build: the reference does not depend on the renderer's knobs)."""
 
     def __init__(self) -> None:
-        self.exe: Optional[Path] = None
-        self.reason = ""
-        self.cache: dict[tuple, np.ndarray] = {}
+        self.cache: dict[tuple, tuple[np.ndarray, np.ndarray]] = {}
 
-    def build(self) -> None:
-        refs = wild("tests/ref/*.c")
-        if not refs or not (BENCH / "ref_bench.c").exists():
-            self.reason = "no double reference rasterizer in tests/ref/ yet"
-            return
-        out = ROOT / "build" / "bench" / "host" / "ref" / "ref_bench"
-        srcs = wild("firmware/core/*.c") + wild("firmware/render/*.c") + refs + bench_sources() \
-            + ["tests/bench/ref_bench.c"]
-        cmd = [CC] + HOST_FLAGS.split() + ["-Ifirmware/include", "-Itests/bench", "-Itests"] \
-            + srcs + ["-lm", "-o", str(out)]
-        try:
-            _build(out, cmd, srcs)
-            self.exe = out
-        except RuntimeError as e:
-            self.reason = f"ref_bench did not build: {str(e)[-300:]}"
-
-    def image(self, run: Run) -> Optional[np.ndarray]:
-        if self.exe is None:
-            return None
-        key = (run.scene, run.w, run.h, run.persp, run.cull, run.shade, run.depth, run.texture)
+    def image(self, run: Run) -> tuple[np.ndarray, np.ndarray]:
+        key = (run.scene, run.w, run.h, run.cull, run.shade, run.depth, run.texture)
         if key not in self.cache:
             with tempfile.TemporaryDirectory() as td:
                 p = Path(td) / "ref.ppm"
-                a = [x for x in run.with_(fmt="rgb888").args() if x != "--float"]
-                r = sh([str(self.exe)] + a + ["--ppm", str(p)])
-                if r.returncode != 0:
-                    raise RuntimeError(f"ref_bench failed: {r.stdout} {r.stderr}")
-                self.cache[key] = read_ppm(p)
+                base = Run(run.scene, run.w, run.h, fmt="rgb888", cull=run.cull, shade=run.shade,
+                           depth=run.depth, texture=run.texture)
+                out = native(base, ["--ref-ppm", str(p)])
+                c = int(out["clear_color"])
+                self.cache[key] = (read_ppm(p), np.array([c >> 16, (c >> 8) & 255, c & 255]))
         return self.cache[key]
 
 
@@ -406,9 +458,8 @@ def error_of(run: Run, ref: Reference) -> dict[str, Any]:
         ours = read_ppm(p)
     e: dict[str, Any] = {"vert_err_max_px": out.get("vert_err_max_px"),
                          "vert_err_mean_px": out.get("vert_err_mean_px")}
-    r = ref.image(run)
-    if r is not None:
-        e.update(image_error(ours, r))
+    r, clear = ref.image(run)
+    e.update(image_error(ours, r, clear))
     return e
 
 
@@ -457,7 +508,14 @@ class Suite:
         self.res["notes"].append(s)
 
     def par(self, fn: Any, items: list) -> list:
-        return list(self.pool.map(fn, items))
+        """fn over items on the pool; a failing item gives None and a note."""
+        def safe(x: Any) -> Any:
+            try:
+                return fn(x)
+            except Exception as e:
+                self.note(f"a measurement failed ({type(e).__name__}): {str(e)[-400:]}")
+                return None
+        return list(self.pool.map(safe, items))
 
     # -- scene table: every scene at every resolution, default configuration
     def scene_table(self, scenes: list[str]) -> None:
@@ -662,13 +720,18 @@ def main() -> int:
     ap.add_argument("--quick", action="store_true", help="fewer scenes and repetitions")
     ap.add_argument("--count-worker", nargs=5, metavar=("ELF", "CPU", "OPTS", "PROFILE", "FRAMES"))
     ap.add_argument("--only", default="", help="comma list of parts to run")
+    ap.add_argument("--src", choices=("tree", "head"), default="tree",
+                    help="firmware and reference sources: the working tree or the last commit")
     a = ap.parse_args()
     if a.count_worker:
         elf, cpu, opts, prof, frames = a.count_worker
         count_worker(elf, cpu, json.loads(opts), int(prof), int(frames))
         return 0
     t0 = time.time()
+    if a.src == "head":
+        use_head()
     s = Suite(a.jobs, a.quick)
+    s.res["meta"]["sources"] = "last commit (git archive HEAD)" if a.src == "head" else "working tree"
     extra = [k for k in ("FXL_LIGHTING", "FXL_SPECULAR", "FXL_TEXTURE", "FXL_BANDS")]
     host_cfgs = [dict(knobs_t(FXL_SUBPIXEL_BITS=sp, FXL_DEPTH_BITS=d)) for sp in (0, 2, 4, 6, 8) for d in (16, 32)]
     host_cfgs += [dict(knobs_t(FXL_TRIG_TABLE_BITS=6)), dict(knobs_t(FXL_TRIG_TABLE_BITS=10)),
@@ -681,16 +744,15 @@ def main() -> int:
     arm_cfgs += [(dict(knobs_t(FXL_RECIP_METHOD=1)), c) for c in ("m0", "m3")]
     arm_cfgs += [(dict(knobs_t(FXL_DEPTH_BITS=0)), "m0")] + [(dict(knobs_t() + ((k, 0),)), "m0") for k in extra]
     log(f"building {len(host_cfgs)} host and {len(arm_cfgs)} Cortex-M configurations")
-    build_all(a.jobs, host_cfgs, arm_cfgs)
-    s.ref.build()
-    if s.ref.exe is None:
-        s.note(f"image error not measured: {s.ref.reason}")
+    for f in build_all(a.jobs, host_cfgs, arm_cfgs):
+        s.note(f"build failed: {f}")
     exe = host_cmd(dict(knobs_t()))[0]
     SCENES[:] = sh([str(exe), "--list"]).stdout.split()
     table_scenes = [x for x in SCENES if x != "move"]
     grid_scenes = [x for x in ("large12", "lit1000", "tris8000", "textured", "heightfield") if x in SCENES]
     if a.quick:
         grid_scenes = grid_scenes[:2]
+        table_scenes = [x for x in ("cube", "big12", "large12", "lit1000") if x in SCENES]
     parts = a.only.split(",") if a.only else ["scenes", "grid", "float", "features", "dirty", "bands",
                                               "fps", "goal1000", "same"]
     steps = [("scenes", lambda: (s.scene_table(table_scenes), s.goals())),
