@@ -70,7 +70,7 @@ class LinkStats:
 class Link:
     def __init__(self, transport: Transport, *, max_payload: int = P.MAX_PAYLOAD,
                  hello_interval: float = 0.25, connect_timeout: float = 5.0,
-                 min_rto: float = 0.05, initial_rto: float = 1.0, max_tries: int = 12,
+                 min_rto: float = 0.25, initial_rto: float = 1.0, max_tries: int = 12,
                  on_send: Optional[Callable[[bytes], None]] = None) -> None:
         self.transport = transport
         self.want_payload = max_payload
@@ -96,6 +96,9 @@ class Link:
         self._srtt: Optional[float] = None
         self._rttvar = 0.0
         self._hello_info: Optional[P.Frame] = None
+        self._last_ack = -1
+        self._dup_acks = 0
+        self._fast_for = -1
 
     # ------------------------------------------------------------------ connection
     def connect(self) -> P.HelloInfo:
@@ -244,6 +247,7 @@ class Link:
             raise DeviceReset(self.session, f.session)
         self._ack(f.ack)
         if f.type == P.ACK:
+            self._dup_ack(f.ack)
             if len(f.payload) == 2:
                 (count,) = struct.unpack("<H", f.payload)
                 self._device_errors = max(self._device_errors, count)
@@ -272,12 +276,26 @@ class Link:
                     self._rttvar = 0.75 * self._rttvar + 0.25 * abs(self._srtt - sample)
                     self._srtt = 0.875 * self._srtt + 0.125 * sample
 
-    def _retransmit_due(self) -> None:
+    def _dup_ack(self, ack: int) -> None:
+        """Fast retransmit: the device answers each frame that arrives after a gap with an ACK
+        that does not move; the second such ACK means the frame at `ack` was lost, so it and
+        everything after it go again now rather than after the timeout (once per gap)."""
+        if ack != self._last_ack:
+            self._last_ack, self._dup_acks = ack, 0
+            return
+        self._dup_acks += 1
+        if self._dup_acks >= 2 and self._unacked and self._fast_for != ack:
+            first = next(iter(self._unacked.values()))
+            if first.seq == ack:
+                self._fast_for = ack
+                self._retransmit_due(force=True)
+
+    def _retransmit_due(self, force: bool = False) -> None:
         if not self._unacked:
             return
         first = next(iter(self._unacked.values()))
         now = time.monotonic()
-        if now < first.deadline:
+        if now < first.deadline and not force:
             return
         if first.tries >= self.max_tries:
             raise LinkTimeout(f"{P.type_name(first.type)} (seq {first.seq}) not acknowledged after "
