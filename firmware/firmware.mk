@@ -169,8 +169,12 @@ SIZE_PROBE_gray4   := -DSIZE_FMT=4 -DSIZE_DEPTH=1 -DSIZE_SHADE=1 -DSIZE_TEXTURE=
 SIZE_CONFIGS  := minimal typical full gray4
 SIZE_FEATURES := typical+tex typical+lit minimal+depth
 
+# Code that a switched-off feature leaves unused is reported as a warning here, not an error,
+# so that the sizes can still be measured; the warnings are printed.
+SIZE_WFLAGS := -Wno-error=unused-function -Wno-error=unused-variable -Wno-error=unused-parameter \
+               -Wno-error=unused-but-set-variable
 $(foreach c,$(SIZE_CONFIGS) $(SIZE_FEATURES),\
-  $(eval $(call fxl_arm_variant,m0-os-$(c),$(ARM_CPUFLAGS_m0) -Os $(SIZE_CFG_$(c)))))
+  $(eval $(call fxl_arm_variant,m0-os-$(c),$(ARM_CPUFLAGS_m0) -Os $(SIZE_WFLAGS) $(SIZE_CFG_$(c)))))
 
 define fxl_size_probe
 $(BUILD)/arm/m0-os-$(1)/size_probe.elf: $(BUILD)/arm/m0-os-$(1)/obj/tests/emu/size_probe.o \
