@@ -21,3 +21,13 @@ bench:
 
 bench-report: $(VENV_STAMP)
 	$(VPY) tests/bench/report.py
+
+# The stability summary reads the math core's stress figures (tests/stress/math_stress.mk
+# builds the program); run it here too so that `make bench` alone produces them.
+ifneq ($(wildcard tests/stress/stress_math.c),)
+BENCH_TARGETS += bench-stability
+.PHONY: bench-stability
+bench-stability: $(BUILD)/o2/stress_math
+	@mkdir -p $(BUILD)/stress
+	$(BUILD)/o2/stress_math $(BUILD)/stress/stress.json o2 > $(BUILD)/stress/stress.log
+endif

@@ -28,10 +28,18 @@ SPI_HZ = 62.5e6
 
 
 def load(p: Path) -> Optional[Any]:
+    """A JSON file, or a file of JSON lines (returned as a list)."""
     try:
-        return json.loads(p.read_text())
-    except (OSError, ValueError):
+        text = p.read_text()
+    except OSError:
         return None
+    try:
+        return json.loads(text)
+    except ValueError:
+        try:
+            return [json.loads(line) for line in text.splitlines() if line.strip()]
+        except ValueError:
+            return None
 
 
 def mi(n: Optional[float]) -> str:
@@ -461,7 +469,68 @@ class Report:
         self.write()
 
     def stability(self) -> None:
-        self.generic("Stability (numerical stress tests)", self.stress, "build/stress/stress.json")
+        self.h("## Stability (numerical stress tests)\n")
+        st = self.stress if isinstance(self.stress, list) else None
+        if not st:
+            self.h("`build/stress/stress.json` is missing (`make bench` runs tests/stress/stress_math "
+                   "to write it).\n")
+        else:
+            self.h("From `build/stress/stress.json`, written by `build/o2/stress_math` "
+                   "(tests/stress/stress_math.c, the math core's stress test).\n")
+            rot = [r for r in st if r.get("test") in ("matrix_rotations", "quat_rotations")]
+            if rot:
+                self.h("**Drift against re-normalization** (incremental rotations by a small angle):\n")
+                rows = []
+                for r in rot:
+                    if r["test"] == "matrix_rotations":
+                        rows.append(["matrix, orthonormality error", num(r.get("steps")), num(r.get("angle_deg"), 2),
+                                     f"{r.get('orth_err_plain', 0):.3g}", f"{r.get('orth_err_renorm', 0):.3g} "
+                                     f"(peak {r.get('orth_err_renorm_peak', 0):.3g})", num(r.get("renorm_every")),
+                                     f"{r.get('bound', 0):.3g}"])
+                    else:
+                        rows.append(["quaternion, norm error", num(r.get("steps")), num(r.get("angle_deg"), 2),
+                                     f"{r.get('norm_err_plain', 0):.3g}", f"{r.get('norm_err_renorm', 0):.3g} "
+                                     f"(worst {r.get('norm_err_renorm_worst', 0):.3g})", num(r.get("renorm_every")),
+                                     f"{r.get('bound', 0):.3g}"])
+                self.h(table(["quantity", "steps", "step deg", "without renormalization", "with renormalization",
+                              "renormalized every", "bound"], rows))
+                self.h("")
+            nm = [r for r in st if r.get("test") == "normals_nonuniform_scale"]
+            for r in nm:
+                self.h(f"**Normal-matrix error** under scale {r.get('scale')}: over {num(r.get('pairs'))} "
+                       f"tangent/normal pairs, max |n'.t'| = {r.get('max_dot_inverse_transpose', 0):.3g} with the "
+                       f"inverse transpose (bound {r.get('bound', 0):.3g}) against "
+                       f"{r.get('max_dot_naive', 0):.3g} when normals are transformed by the model matrix "
+                       f"({100 * r.get('naive_fraction_beyond_bound', 0):.2f}% beyond the bound).\n")
+            pr = [r for r in st if r.get("test") == "perspective_range"]
+            if pr:
+                self.h("**Projection over near:far ratios** (error of z_ndc at the near and far planes, "
+                       "Q16.16 matrix against double):\n")
+                self.h(table(["near", "far", "ratio", "z_ndc error at near", "at far", "bound"],
+                             [[num(r.get("near"), 3), num(r.get("far"), 1), f"1:{r.get('ratio'):g}",
+                               f"{r.get('ndc_near_err', 0):.3g}", f"{r.get('ndc_far_err', 0):.3g}",
+                               f"{r.get('bound', 0):.3g}"] for r in pr]))
+                self.h("")
+            sat = [r for r in st if r.get("test") == "saturation"]
+            if sat:
+                self.h("Saturation near the range limit: " + ", ".join(
+                    f"`{r.get('function')}` {num(r.get('wrong_or_wrapped'))} wrong of {num(r.get('inputs'))}"
+                    for r in sat) + ".\n")
+        self.h("**Depth-buffer resolution** (computed, not measured): the buffer stores z_ndc, linear in "
+               "screen space, in 2^16 steps (16-bit) or 2^30 steps (32-bit: the full interpolated value). "
+               "A step at eye distance z is dz = (f - n) z^2 / (2^bits f n) (with z_ndc spanning 2); "
+               "relative to the distance at the far plane that is (f - n) / (2^bits n).\n")
+        rows = []
+        for ratio in (10, 100, 1000, 10000, 100000):
+            n, f = 1.0, float(ratio)
+            row = [f"1:{ratio}"]
+            for bits in (16, 30):
+                mid = 2 * n * f / (n + f)   # where z_ndc = 0, half of the depth steps lie nearer
+                row += [f"{(f - n) * mid * mid / (2 ** bits * f * n) / mid:.2e}", f"{(f - n) / (2 ** bits * n):.2e}"]
+            rows.append(row)
+        self.h(table(["near:far", "16-bit dz/z at z_ndc=0", "16-bit dz/z at far", "32-bit dz/z at z_ndc=0",
+                      "32-bit dz/z at far"], rows))
+        self.h("")
 
 
 def main() -> int:
