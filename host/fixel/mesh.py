@@ -7,6 +7,7 @@ from __future__ import annotations
 
 import io
 import os
+import re
 import struct
 from dataclasses import dataclass, field, replace
 from pathlib import Path
@@ -199,19 +200,23 @@ def split(mesh: Mesh, max_vertices: int = MAX_VERTICES,
     if mesh.vertex_count <= max_vertices and mesh.triangle_count <= max_triangles:
         return [mesh]
     parts: List[Mesh] = []
-    start = 0
     tris = np.asarray(mesh.indices, dtype=np.int64)
+    start = 0
     while start < len(tris):
-        remap: dict = {}
-        end = start
-        while end < len(tris) and end - start < max_triangles:
-            new = [v for v in dict.fromkeys(int(x) for x in tris[end]) if v not in remap]
-            if len(remap) + len(new) > max_vertices:
-                break
-            for v in new:
-                remap[v] = len(remap)
-            end += 1
-        used = np.fromiter(remap.keys(), dtype=np.int64, count=len(remap))
+        # The longest run of triangles from `start` whose distinct vertices fit: the count of
+        # distinct vertices only grows with the run, so a binary search finds it.
+        lo, hi = start + 1, min(len(tris), start + max_triangles)
+        if len(np.unique(tris[start:hi])) > max_vertices:
+            while lo < hi:
+                mid = (lo + hi + 1) // 2
+                if len(np.unique(tris[start:mid])) <= max_vertices:
+                    lo = mid
+                else:
+                    hi = mid - 1
+        else:
+            lo = hi
+        end = lo
+        used = np.unique(tris[start:end])
         lut = np.full(mesh.vertex_count, -1, dtype=np.int64)
         lut[used] = np.arange(len(used))
         sub = lambda a: None if a is None else np.asarray(a)[used]  # noqa: E731
@@ -274,18 +279,43 @@ def prepare(mesh: Mesh, *, fit: Union[Fit, bool] = True, allow_split: bool = Fal
 # ---------------------------------------------------------------------------------------------
 # Loading
 
+_OBJ_V = re.compile(rb"^[ \t]*v[ \t]", re.M)
+_OBJ_F = re.compile(rb"^[ \t]*f[ \t]+([^\r\n#]*)", re.M)
+_OBJ_REF = re.compile(rb"(?<![/\w-])(-?\d+)")
+_OBJ_BAD = re.compile(rb"[^\s\d/\-]")
+
+
 def _precheck_obj(data: bytes, name: str) -> None:
     """Face indices of an OBJ, checked here since trimesh reports them only as an IndexError."""
+    faces = b"\n".join(_OBJ_F.findall(data))
+    bad = _OBJ_BAD.search(faces)
+    if bad:
+        tok = faces[max(0, bad.start() - 8):bad.end() + 8].split()
+        raise InputError(f"{name}: face entry {b' '.join(tok).decode(errors='replace')!r} is not "
+                         f"a vertex index")
+    if b"-" in faces:
+        _precheck_obj_relative(data, name)
+        return
+    nverts = len(_OBJ_V.findall(data))
+    refs = np.array([int(r) for r in _OBJ_REF.findall(faces)], dtype=np.int64)
+    if refs.size and (refs.min() < 1 or refs.max() > nverts):
+        i = int(refs.min()) if refs.min() < 1 else int(refs.max())
+        raise InputError(f"{name}: a face refers to vertex {i}, but only {nverts} vertices are "
+                         f"defined (OBJ indices start at 1)")
+
+
+def _precheck_obj_relative(data: bytes, name: str) -> None:
+    """The slow path for files with negative (relative) indices: they count back from the
+    vertices defined so far."""
     nverts = 0
     for line in data.splitlines():
         s = line.strip()
         if s.startswith(b"v ") or s.startswith(b"v\t"):
             nverts += 1
         elif s.startswith(b"f ") or s.startswith(b"f\t"):
-            for tok in s.split()[1:]:
-                ref = tok.split(b"/")[0]
+            for tok in s.split(b"#")[0].split()[1:]:
                 try:
-                    i = int(ref)
+                    i = int(tok.split(b"/")[0])
                 except ValueError:
                     raise InputError(f"{name}: face entry {tok.decode(errors='replace')!r} is not "
                                      f"a vertex index") from None

@@ -126,3 +126,11 @@ def test_usb_errors_explained(code: int, words: str) -> None:
     from fixel.usbutil import explain
 
     assert words in explain(usb.core.USBError("x", errno=code))
+
+
+def test_device_in_application_mode_is_refused() -> None:
+    model = DfuModel()
+    model.state = 0  # appIDLE: the runtime interface, not the bootloader
+    with pytest.raises(dfu.DfuError, match="appIDLE"):
+        dfu.flash(0x0483, 0xDF11, b"abc", backend=dfu_backend(model))
+    assert "DNLOAD" not in model.log

@@ -129,6 +129,12 @@ def cmd_render(args: argparse.Namespace) -> int:
     if args.sim and args.port:
         raise UsageError("--sim and --port exclude each other")
     note(args, f"{args.scene}: {sc.summary()}")
+    for name, entry in sc.meshes.items():
+        part = entry.parts[0]
+        if part.fit != fscene.fmesh.IDENTITY_FIT:
+            note(args, f"  mesh {name}: {part.fit.describe()}")
+        if part.normals_computed:
+            note(args, f"  mesh {name}: normals computed (the mesh has none)")
     with connect(args, sim_url(sc) if args.sim else None) as dev:
         send_scene(args, dev, sc, args.scene)
         dev.draw()
