@@ -137,19 +137,18 @@
 #error "FXL_SUBPIXEL_BITS must be 0..8"
 #endif
 
-/* FXL_MAX_DIM: largest target width or height (default 2048). Screen positions must fit
- * 2^21 subpixels: the guard band is FXL_GUARD_PX pixels beyond each screen edge, and
- * triangles reaching past it are clipped exactly in clip space. */
+/* FXL_MAX_DIM: largest target width or height (default 2048, at most 4096). Every screen
+ * position the rasterizer sees lies within 8192 px of the origin: the guard band reaches
+ * FXL_GUARD_PX = 8192 - FXL_MAX_DIM pixels beyond the screen edges, and triangles reaching
+ * past it are clipped exactly in clip space. With FXL_SUBPIXEL_BITS <= 8 coordinates then
+ * fit 2^21 subpixels, which bounds every product in setup to 64 bits (firmware/render). */
 #ifndef FXL_MAX_DIM
 #define FXL_MAX_DIM 2048
 #endif
 #if FXL_MAX_DIM < 8 || FXL_MAX_DIM > 4096
 #error "FXL_MAX_DIM must be 8..4096"
 #endif
-#define FXL_GUARD_PX ((1L << (20 - FXL_SUBPIXEL_BITS)) - FXL_MAX_DIM)
-#if FXL_GUARD_PX < 2048
-#error "FXL_SUBPIXEL_BITS too large for FXL_MAX_DIM: the guard band would be < 2048 px"
-#endif
+#define FXL_GUARD_PX (8192 - FXL_MAX_DIM)
 
 /* FXL_SUBDIV_SPAN: pixels between exact perspective divisions in FXL_PERSP_SUBDIV mode
  * (power of two, 4..64, default 16). */

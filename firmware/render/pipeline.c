@@ -1,0 +1,1044 @@
+/* The frame: object culling, vertex transform and lighting, clipping, triangle culling and
+ * binning, then bands with dirty rectangles and the flush callback. */
+#include "render_int.h"
+
+#define FXL__POLY_MAX 9   /* a triangle clipped by 6 planes */
+
+/* ------------------------------------------------------------------ small math */
+static uint32_t fxl__isqrt64(uint64_t n)
+{
+    uint64_t r = 0, bit = (uint64_t)1 << 62;
+    while (bit > n)
+        bit >>= 2;
+    while (bit) {
+        if (n >= r + bit) {
+            n -= r + bit;
+            r = (r >> 1) + bit;
+        } else {
+            r >>= 1;
+        }
+        bit >>= 2;
+    }
+    return (uint32_t)r;
+}
+
+/* Row r of m applied to (x, y, z, 1) with 30 fraction bits. Products are Q32 < 2^62; they
+ * are summed as Q30 (< 2^60 each), so the sum cannot overflow. */
+static inline int64_t fxl__row30(const q16_t *m, int r, q16_t x, q16_t y, q16_t z)
+{
+    return fxl__asr64((int64_t)m[r] * x, 2) + fxl__asr64((int64_t)m[4 + r] * y, 2) +
+           fxl__asr64((int64_t)m[8 + r] * z, 2) + (int64_t)m[12 + r] * 16384;
+}
+/* The same rounded once to q16, saturated. */
+static inline q16_t fxl__row(const q16_t *m, int r, q16_t x, q16_t y, q16_t z)
+{
+    return fxl__sat32(fxl__asr64(fxl__row30(m, r, x, y, z) + 8192, 14));
+}
+/* Q30 to Q24, saturated to |v| < 2^39 (the q16 range). */
+static inline int64_t fxl__q24(int64_t v30)
+{
+    int64_t v = fxl__asr64(v30 + 32, 6);
+    return v > ((int64_t)1 << 39) ? ((int64_t)1 << 39) : v < -((int64_t)1 << 39) ? -((int64_t)1 << 39) : v;
+}
+
+/* ------------------------------------------------------------------ init */
+int fxl_renderer_init(fxl_renderer_t *r, const fxl_target_t *target,
+                      fxl_vertex_t *verts, uint32_t vert_cap, fxl_tri_t *tris, uint32_t tri_cap)
+{
+    if (!r || !target || !verts || !tris || vert_cap == 0 || tri_cap == 0 || !target->color)
+        return FXL_ERR_ARG;
+    if (target->width == 0 || target->height == 0 || target->width > FXL_MAX_DIM ||
+        target->height > FXL_MAX_DIM || target->band_rows == 0 ||
+        target->band_rows > target->height)
+        return FXL_ERR_SIZE;
+    if (target->format >= FXL_FMT_COUNT || !fxl_format_enabled((fxl_format_t)target->format))
+        return FXL_ERR_FORMAT;
+    if (target->format == FXL_FMT_MONO1 && target->band_rows % 8 != 0 &&
+        target->band_rows != target->height)
+        return FXL_ERR_SIZE;
+#if !FXL_BANDS
+    if (target->band_rows != target->height)
+        return FXL_ERR_SIZE;
+#endif
+    if (tri_cap > 0xFFFFFFF0u)
+        tri_cap = 0xFFFFFFF0u;
+    memset(r, 0, sizeof *r);
+    r->target = *target;
+    r->verts = verts;
+    r->vert_cap = vert_cap;
+    r->tris = tris;
+    r->tri_cap = tri_cap;
+    r->full_redraw = 1;
+    return FXL_OK;
+}
+
+void fxl_renderer_set_clock(fxl_renderer_t *r, fxl_clock_fn clock, void *user)
+{
+    r->clock = clock;
+    r->clock_user = user;
+}
+
+void fxl_renderer_invalidate(fxl_renderer_t *r)
+{
+    r->full_redraw = 1;
+}
+
+uint32_t fxl_scene_vertex_count(const fxl_scene_t *scene)
+{
+    uint32_t n = 0, i;
+    if (!scene || !scene->objects)
+        return 0;
+    for (i = 0; i < scene->object_count; i++)
+        if (scene->objects[i].mesh)
+            n += scene->objects[i].mesh->vertex_count;
+    return n;
+}
+
+uint32_t fxl_scene_tri_count(const fxl_scene_t *scene)
+{
+    uint32_t n = 0, i;
+    if (!scene || !scene->objects)
+        return 0;
+    for (i = 0; i < scene->object_count; i++)
+        if (scene->objects[i].mesh)
+            n += scene->objects[i].mesh->tri_count;
+    return n;
+}
+
+void fxl_mesh_compute_bounds(fxl_mesh_t *mesh)
+{
+    q16_t lo[3], hi[3];
+    uint64_t best = 0;
+    uint32_t i;
+    int k;
+    if (!mesh || !mesh->positions || mesh->vertex_count == 0) {
+        if (mesh) {
+            mesh->bound_center = q16_vec3(0, 0, 0);
+            mesh->bound_radius = 0;
+        }
+        return;
+    }
+    lo[0] = hi[0] = mesh->positions[0].x;
+    lo[1] = hi[1] = mesh->positions[0].y;
+    lo[2] = hi[2] = mesh->positions[0].z;
+    for (i = 1; i < mesh->vertex_count; i++) {
+        const q16_vec3_t *p = &mesh->positions[i];
+        q16_t c[3];
+        c[0] = p->x; c[1] = p->y; c[2] = p->z;
+        for (k = 0; k < 3; k++) {
+            if (c[k] < lo[k]) lo[k] = c[k];
+            if (c[k] > hi[k]) hi[k] = c[k];
+        }
+    }
+    mesh->bound_center.x = (q16_t)(((int64_t)lo[0] + hi[0]) / 2);
+    mesh->bound_center.y = (q16_t)(((int64_t)lo[1] + hi[1]) / 2);
+    mesh->bound_center.z = (q16_t)(((int64_t)lo[2] + hi[2]) / 2);
+    for (i = 0; i < mesh->vertex_count; i++) {
+        const q16_vec3_t *p = &mesh->positions[i];
+        int64_t dx = (int64_t)p->x - mesh->bound_center.x;
+        int64_t dy = (int64_t)p->y - mesh->bound_center.y;
+        int64_t dz = (int64_t)p->z - mesh->bound_center.z;
+        /* |d| < 2^32: squares < 2^64 only when summed unsigned, sum fits uint64 by 1/4 */
+        uint64_t d2 = ((uint64_t)(dx * dx) >> 2) + ((uint64_t)(dy * dy) >> 2) + ((uint64_t)(dz * dz) >> 2);
+        if (d2 > best)
+            best = d2;
+    }
+    {
+        uint64_t rr = (uint64_t)fxl__isqrt64(best) * 2u + 2u;   /* round up */
+        mesh->bound_radius = rr > (uint64_t)INT32_MAX ? INT32_MAX : (q16_t)rr;
+    }
+}
+
+/* ------------------------------------------------------------------ frame state */
+typedef struct {
+    fxl_renderer_t *r;
+    const fxl_scene_t *scene;
+    uint32_t vert_used, tri_used;
+    int status;
+    int64_t gw, gh;            /* W + 2 G, H + 2 G */
+    fxl_rect_t obj_rect;       /* pixel bbox of the current object's triangles */
+    int obj_rect_empty;
+    uint16_t obj;
+    const fxl_material_t *mat;
+#if FXL_BANDS
+    uint32_t pend_head, pend_tail;
+#endif
+    uint32_t head, tail;       /* all binned triangles in order (FXL_BANDS 0: the draw list) */
+#if FXL_LIGHTING
+    q16_vec3_t light_dir[FXL_MAX_LIGHTS];   /* view space, unit */
+    q16_t      light_rgb[FXL_MAX_LIGHTS][3];/* Q16 fraction of 1.0 */
+    q16_t      ambient_rgb[3];
+    int        nlights;
+#endif
+} fxl__frame_t;
+
+#define FXL__NIL 0xFFFFFFFFu
+
+static uint8_t fxl__outcode(const fxl__frame_t *f, q16_t x, q16_t y, q16_t z, q16_t w)
+{
+    uint8_t c = 0;
+    int64_t W = f->r->target.width, H = f->r->target.height;
+    int64_t ax = x < 0 ? -(int64_t)x : x, ay = y < 0 ? -(int64_t)y : y;
+    if (x < -(int64_t)w) c |= FXL__OC_LEFT;
+    if (x > w) c |= FXL__OC_RIGHT;
+    if (y < -(int64_t)w) c |= FXL__OC_BOTTOM;
+    if (y > w) c |= FXL__OC_TOP;
+    if (z < -(int64_t)w) c |= FXL__OC_NEAR;
+    if (z > w) c |= FXL__OC_FAR;
+    if (ax * W > (int64_t)w * f->gw || ay * H > (int64_t)w * f->gh)
+        c |= FXL__OC_GUARD;
+    return c;
+}
+
+/* Screen position and depth of a vertex inside near, far and the guard band, from clip
+ * x, y, w with 24 fraction bits (|x24| < 2^39: products with W S < 2^20 stay < 2^59) and the
+ * q16 z, w of the vertex. */
+static void fxl__project24(const fxl__frame_t *f, fxl_vertex_t *v, int64_t x24, int64_t y24,
+                           int64_t w24)
+{
+    int64_t W = f->r->target.width, H = f->r->target.height;
+    int64_t w = w24 > 0 ? w24 : 1, w16 = v->cw > 0 ? v->cw : 1;
+    int64_t lo = -(int64_t)FXL_GUARD_PX * FXL__S;
+    int64_t hx = (W + FXL_GUARD_PX) * FXL__S, hy = (H + FXL_GUARD_PX) * FXL__S;
+    int64_t nx = x24 * (W * FXL__S), ny = y24 * (H * FXL__S);
+    int64_t sx, sy, sz;
+    int64_t d = 2 * w;
+    sx = (W * FXL__S) / 2 + (nx >= 0 ? (nx + w) / d : -((-nx + w) / d));
+    sy = (H * FXL__S) / 2 - (ny >= 0 ? (ny + w) / d : -((-ny + w) / d));
+    sx = sx < lo ? lo : sx > hx ? hx : sx;
+    sy = sy < lo ? lo : sy > hy ? hy : sy;
+    /* z_ndc = z / w in [-1, 1]: Z = Z_MIN + (z_ndc + 1) / 2 * Z_RANGE. z * Z_RANGE < 2^61. */
+    sz = FXL__Z_MIN + FXL__Z_RANGE / 2 + ((int64_t)v->cz * (FXL__Z_RANGE / 2)) / w16;
+    sz = sz < FXL__Z_MIN ? FXL__Z_MIN : sz > FXL__Z_MIN + FXL__Z_RANGE ? FXL__Z_MIN + FXL__Z_RANGE : sz;
+    v->sx = (int32_t)sx;
+    v->sy = (int32_t)sy;
+    v->sz = (int32_t)sz;
+}
+
+static void fxl__project(const fxl__frame_t *f, fxl_vertex_t *v)
+{
+    fxl__project24(f, v, (int64_t)v->cx * 256, (int64_t)v->cy * 256, (int64_t)v->cw * 256);
+}
+
+/* ------------------------------------------------------------------ lighting */
+#if FXL_LIGHTING
+/* n scaled so its largest component is about 2^22 (any positive scale: it is normalised). */
+static q16_vec3_t fxl__normalize64(int64_t x, int64_t y, int64_t z)
+{
+    uint64_t m = 0, a;
+    int b, s;
+    a = x < 0 ? (uint64_t)-x : (uint64_t)x; if (a > m) m = a;
+    a = y < 0 ? (uint64_t)-y : (uint64_t)y; if (a > m) m = a;
+    a = z < 0 ? (uint64_t)-z : (uint64_t)z; if (a > m) m = a;
+    if (m == 0)
+        return q16_vec3(0, 0, 0);
+    b = fxl__bitlen64(m);
+    s = b - 23;
+    if (s > 0) {
+        x = fxl__asr64(x, (unsigned)s); y = fxl__asr64(y, (unsigned)s); z = fxl__asr64(z, (unsigned)s);
+    } else if (s < 0) {
+        x *= (int64_t)1 << -s; y *= (int64_t)1 << -s; z *= (int64_t)1 << -s;
+    }
+    return q16_vec3_normalize(q16_vec3((q16_t)x, (q16_t)y, (q16_t)z));
+}
+
+static q16_t fxl__powi(q16_t b, unsigned e)
+{
+    q16_t r = Q16_ONE;
+    while (e) {
+        if (e & 1u)
+            r = q16_mul(r, b);
+        b = q16_mul(b, b);
+        e >>= 1;
+    }
+    return r;
+}
+#endif
+
+/* ------------------------------------------------------------------ binning */
+static void fxl__rect_add(fxl_rect_t *list, uint8_t *count, fxl_rect_t a);
+
+static void fxl__emit(fxl__frame_t *f, uint32_t i0, uint32_t i1, uint32_t i2)
+{
+    fxl_renderer_t *r = f->r;
+    const fxl_vertex_t *a = &r->verts[i0], *b = &r->verts[i1], *c = &r->verts[i2];
+    int64_t area = ((int64_t)b->sx - a->sx) * ((int64_t)c->sy - a->sy) -
+                   ((int64_t)c->sx - a->sx) * ((int64_t)b->sy - a->sy);
+    uint32_t v[3], tmp;
+    int64_t ymin, ymax, xmin, xmax;
+    int32_t y0, y1, x0, x1;
+    fxl_tri_t *t;
+    int front;
+    if (area == 0) {
+        r->stats.tris_culled_zero_area++;
+        return;
+    }
+    front = area < 0;   /* counter-clockwise in NDC (y up) is clockwise on screen */
+    if ((f->mat->state.cull == FXL_CULL_BACK && !front) ||
+        (f->mat->state.cull == FXL_CULL_FRONT && front)) {
+        r->stats.tris_culled_backface++;
+        return;
+    }
+    v[0] = i0; v[1] = i1; v[2] = i2;
+    if (r->verts[v[1]].sy < r->verts[v[0]].sy) { tmp = v[0]; v[0] = v[1]; v[1] = tmp; }
+    if (r->verts[v[2]].sy < r->verts[v[1]].sy) { tmp = v[1]; v[1] = v[2]; v[2] = tmp; }
+    if (r->verts[v[1]].sy < r->verts[v[0]].sy) { tmp = v[0]; v[0] = v[1]; v[1] = tmp; }
+    ymin = (int64_t)r->verts[v[0]].sy * FXL__K;
+    ymax = (int64_t)r->verts[v[2]].sy * FXL__K;
+    xmin = xmax = (int64_t)a->sx;
+    if (b->sx < xmin) xmin = b->sx;
+    if (c->sx < xmin) xmin = c->sx;
+    if (b->sx > xmax) xmax = b->sx;
+    if (c->sx > xmax) xmax = c->sx;
+    xmin *= FXL__K;
+    xmax *= FXL__K;
+    /* Rows whose centre is in [ymin, ymax), columns whose centre is in [xmin, xmax). */
+    y0 = (int32_t)fxl__ceil_div(ymin - FXL__HI, FXL__SI);
+    y1 = (int32_t)fxl__ceil_div(ymax - FXL__HI, FXL__SI);
+    x0 = (int32_t)fxl__ceil_div(xmin - FXL__HI, FXL__SI);
+    x1 = (int32_t)fxl__ceil_div(xmax - FXL__HI, FXL__SI);
+    if (y0 < 0) y0 = 0;
+    if (x0 < 0) x0 = 0;
+    if (y1 > r->target.height) y1 = r->target.height;
+    if (x1 > r->target.width) x1 = r->target.width;
+    if (y0 >= y1 || x0 >= x1) {
+        r->stats.tris_culled_zero_area++;
+        return;
+    }
+    if (f->tri_used >= r->tri_cap) {
+        r->stats.tris_dropped++;
+        f->status = FXL_ERR_TRIS_FULL;
+        return;
+    }
+    t = &r->tris[f->tri_used];
+    t->v[0] = v[0]; t->v[1] = v[1]; t->v[2] = v[2];
+    t->obj = f->obj;
+    t->y0 = (int16_t)y0; t->y1 = (int16_t)y1;
+    t->x0 = (int16_t)x0; t->x1 = (int16_t)x1;
+    t->next = FXL__NIL;
+    t->next_active = FXL__NIL;
+    t->band_last = (uint16_t)((y1 - 1) / r->target.band_rows);
+    if (f->tail == FXL__NIL)
+        f->head = f->tri_used;
+    else
+        r->tris[f->tail].next = f->tri_used;
+    f->tail = f->tri_used;
+    f->tri_used++;
+    r->stats.tris_binned++;
+    if (f->obj_rect_empty) {
+        f->obj_rect.x = (int16_t)x0; f->obj_rect.y = (int16_t)y0;
+        f->obj_rect.w = (int16_t)(x1 - x0); f->obj_rect.h = (int16_t)(y1 - y0);
+        f->obj_rect_empty = 0;
+    } else {
+        int rx1 = f->obj_rect.x + f->obj_rect.w, ry1 = f->obj_rect.y + f->obj_rect.h;
+        if (x0 < f->obj_rect.x) f->obj_rect.x = (int16_t)x0;
+        if (y0 < f->obj_rect.y) f->obj_rect.y = (int16_t)y0;
+        if (x1 > rx1) rx1 = x1;
+        if (y1 > ry1) ry1 = y1;
+        f->obj_rect.w = (int16_t)(rx1 - f->obj_rect.x);
+        f->obj_rect.h = (int16_t)(ry1 - f->obj_rect.y);
+    }
+}
+
+/* ------------------------------------------------------------------ clipping */
+/* Signed distance to clip plane p (>= 0 inside), exact in 64 bits: |terms| < 2^49. */
+static int64_t fxl__plane_dist(const fxl__frame_t *f, int p, const fxl_vertex_t *v)
+{
+    int64_t W = f->r->target.width, H = f->r->target.height;
+    switch (p) {
+    case 0: return (int64_t)v->cz + v->cw;                  /* near: z >= -w */
+    case 1: return (int64_t)v->cw - v->cz;                  /* far:  z <= w */
+    case 2: return (int64_t)v->cw * f->gw + (int64_t)v->cx * W;   /* guard left */
+    case 3: return (int64_t)v->cw * f->gw - (int64_t)v->cx * W;   /* guard right */
+    case 4: return (int64_t)v->cw * f->gh + (int64_t)v->cy * H;   /* guard bottom */
+    default: return (int64_t)v->cw * f->gh - (int64_t)v->cy * H;  /* guard top */
+    }
+}
+
+static int32_t fxl__lerp30(int32_t a, int32_t b, int64_t t)
+{
+    int64_t d = (int64_t)b - a;             /* < 2^32; t <= 2^30: product < 2^62 */
+    return fxl__sat32((int64_t)a + fxl__asr64(d * t + (1 << 29), 30));
+}
+
+/* New vertex on the segment from inside vertex a (da >= 0) to outside b (db < 0). Always
+ * computed from the inside end, so an edge shared by two triangles clips identically. */
+static int fxl__intersect(fxl__frame_t *f, uint32_t ia, uint32_t ib, int64_t da, int64_t db,
+                          uint32_t *out)
+{
+    fxl_renderer_t *r = f->r;
+    fxl_vertex_t *a = &r->verts[ia], *b = &r->verts[ib], *n;
+    int64_t num = da, den = da - db, t;
+    if (f->vert_used >= r->vert_cap)
+        return -1;
+    while (den >= ((int64_t)1 << 32)) {
+        num >>= 1;
+        den >>= 1;
+    }
+    t = den > 0 ? (num << 30) / den : 0;   /* num <= den < 2^32 */
+    n = &r->verts[f->vert_used];
+    n->cx = fxl__lerp30(a->cx, b->cx, t);
+    n->cy = fxl__lerp30(a->cy, b->cy, t);
+    n->cz = fxl__lerp30(a->cz, b->cz, t);
+    n->cw = fxl__lerp30(a->cw, b->cw, t);
+    n->u = fxl__lerp30(a->u, b->u, t);
+    n->v = fxl__lerp30(a->v, b->v, t);
+    n->r = (uint16_t)fxl__lerp30(a->r, b->r, t);
+    n->g = (uint16_t)fxl__lerp30(a->g, b->g, t);
+    n->b = (uint16_t)fxl__lerp30(a->b, b->b, t);
+    n->clip = fxl__outcode(f, n->cx, n->cy, n->cz, n->cw);
+    n->pad = 0;
+    *out = f->vert_used++;
+    return 0;
+}
+
+static void fxl__clip_tri(fxl__frame_t *f, uint32_t i0, uint32_t i1, uint32_t i2)
+{
+    fxl_renderer_t *r = f->r;
+    uint32_t buf[2][FXL__POLY_MAX + 3];
+    int n = 3, p, k, cur = 0;
+    uint32_t first_new = f->vert_used;
+    buf[0][0] = i0; buf[0][1] = i1; buf[0][2] = i2;
+    for (p = 0; p < 6 && n >= 3; p++) {
+        static const uint8_t bits[6] = { FXL__OC_NEAR, FXL__OC_FAR, FXL__OC_GUARD,
+                                         FXL__OC_GUARD, FXL__OC_GUARD, FXL__OC_GUARD };
+        uint32_t *in = buf[cur], *out = buf[cur ^ 1];
+        int64_t d[FXL__POLY_MAX + 3];
+        int m = 0, any_out = 0;
+        uint8_t or_code = 0;
+        for (k = 0; k < n; k++)
+            or_code |= r->verts[in[k]].clip;
+        if (!(or_code & bits[p]))
+            continue;
+        for (k = 0; k < n; k++) {
+            d[k] = fxl__plane_dist(f, p, &r->verts[in[k]]);
+            if (d[k] < 0)
+                any_out = 1;
+        }
+        if (!any_out)
+            continue;
+        for (k = 0; k < n; k++) {
+            int k2 = k + 1 == n ? 0 : k + 1;
+            uint32_t nv;
+            if (d[k] >= 0)
+                out[m++] = in[k];
+            if ((d[k] >= 0) != (d[k2] >= 0)) {
+                int rc = d[k] >= 0 ? fxl__intersect(f, in[k], in[k2], d[k], d[k2], &nv)
+                                   : fxl__intersect(f, in[k2], in[k], d[k2], d[k], &nv);
+                if (rc != 0) {
+                    r->stats.tris_dropped++;
+                    f->status = FXL_ERR_VERTS_FULL;
+                    return;
+                }
+                out[m++] = nv;
+            }
+        }
+        n = m;
+        cur ^= 1;
+    }
+    if (n < 3)
+        return;
+    for (k = (int)first_new; k < (int)f->vert_used; k++)
+        fxl__project(f, &r->verts[k]);
+    for (k = 1; k + 1 < n; k++)
+        fxl__emit(f, buf[cur][0], buf[cur][k], buf[cur][k + 1]);
+}
+
+/* ------------------------------------------------------------------ objects */
+static int fxl__sphere_culled(const fxl__frame_t *f, const q16_mat4_t *vp, const fxl_object_t *o)
+{
+    const q16_t *M = o->model.m;
+    const fxl_mesh_t *mesh = o->mesh;
+    q16_t cx = fxl__row(M, 0, mesh->bound_center.x, mesh->bound_center.y, mesh->bound_center.z);
+    q16_t cy = fxl__row(M, 1, mesh->bound_center.x, mesh->bound_center.y, mesh->bound_center.z);
+    q16_t cz = fxl__row(M, 2, mesh->bound_center.x, mesh->bound_center.y, mesh->bound_center.z);
+    uint64_t scale2 = 0;
+    uint32_t scale;
+    uint64_t rad;
+    int c, p;
+    (void)f;
+    for (c = 0; c < 3; c++) {
+        uint64_t s = 0;
+        int k;
+        for (k = 0; k < 3; k++)
+            s += (uint64_t)((int64_t)M[c * 4 + k] * M[c * 4 + k]) >> 2;
+        if (s > scale2)
+            scale2 = s;
+    }
+    scale = fxl__isqrt64(scale2);                           /* Q15 */
+    rad = ((uint64_t)(uint32_t)mesh->bound_radius * scale) >> 15;   /* Q16, < 2^48 */
+    rad += 2;
+    if (rad > ((uint64_t)1 << 40))
+        rad = (uint64_t)1 << 40;
+    /* Planes row3 +- row_i of VP in world space, (a, b, c, d) Q16, halved so that every
+     * product below stays under 2^62. */
+    for (p = 0; p < 6; p++) {
+        int i = p >> 1, sgn = (p & 1) ? -1 : 1;
+        int64_t a = fxl__asr64((int64_t)vp->m[3] + sgn * (int64_t)vp->m[i], 1);
+        int64_t b = fxl__asr64((int64_t)vp->m[7] + sgn * (int64_t)vp->m[4 + i], 1);
+        int64_t cc = fxl__asr64((int64_t)vp->m[11] + sgn * (int64_t)vp->m[8 + i], 1);
+        int64_t d = fxl__asr64((int64_t)vp->m[15] + sgn * (int64_t)vp->m[12 + i], 1);
+        /* dist in Q15 (of the halved plane): terms < 2^46 */
+        int64_t dist = fxl__asr64(a * cx, 17) + fxl__asr64(b * cy, 17) + fxl__asr64(cc * cz, 17) +
+                       fxl__asr64(d, 1);
+        uint64_t n2 = (uint64_t)(a * a) + (uint64_t)(b * b) + (uint64_t)(cc * cc);   /* < 2^64 */
+        uint64_t nrm = fxl__isqrt64(n2);                    /* Q15 of the halved plane */
+        uint64_t lim;
+        if (nrm > ((uint64_t)1 << 36))
+            nrm = (uint64_t)1 << 36;
+        lim = (rad >> 8) * (nrm >> 8);                      /* Q(16 + 15 - 16) = Q15 */
+        if (dist < 0 && (uint64_t)(-dist) > lim + 1)
+            return 1;
+    }
+    return 0;
+}
+
+static void fxl__do_object(fxl__frame_t *f, const q16_mat4_t *view, const q16_mat4_t *vp,
+                           const fxl_object_t *o)
+{
+    fxl_renderer_t *r = f->r;
+    const fxl_mesh_t *mesh = o->mesh;
+    const fxl_material_t *mat = o->material;
+    q16_mat4_t mvp;
+    uint32_t base, i, nv = mesh->vertex_count;
+    int shade = mat->state.shade;
+#if FXL_LIGHTING
+    q16_mat4_t mv;
+    int64_t cof[9];
+    int cof_shift = 0;
+    int32_t nm[9];
+#endif
+    q16_t mr = (q16_t)FXL_RED(mat->color) << 8, mg = (q16_t)FXL_GREEN(mat->color) << 8,
+          mb = (q16_t)FXL_BLUE(mat->color) << 8;
+
+    if (f->vert_used + nv > r->vert_cap || f->vert_used + nv < f->vert_used) {
+        r->stats.tris_dropped += mesh->tri_count;
+        f->status = FXL_ERR_VERTS_FULL;
+        return;
+    }
+    q16_mat4_mul(&mvp, vp, &o->model);
+#if FXL_LIGHTING
+    if (shade == FXL_SHADE_LIT && mesh->normals) {
+        /* Normal matrix up to a positive scale: the cofactor matrix of the upper 3x3 of
+         * view * model (= det * inverse transpose), sign-corrected, exact in Q32. */
+        const q16_t *a;
+        int64_t det, big = 0;
+        q16_mat4_mul(&mv, view, &o->model);
+        a = mv.m;
+#define A_(rr, cc) ((int64_t)a[(cc) * 4 + (rr)])
+        for (i = 0; i < 9; i++) {
+            int rr = (int)i / 3, cc = (int)i % 3;
+            int r1 = (rr + 1) % 3, r2 = (rr + 2) % 3, c1 = (cc + 1) % 3, c2 = (cc + 2) % 3;
+            cof[i] = fxl__asr64(A_(r1, c1) * A_(r2, c2), 2) - fxl__asr64(A_(r1, c2) * A_(r2, c1), 2);
+        }
+        for (i = 0; i < 9; i++) {
+            int64_t m = cof[i] < 0 ? -cof[i] : cof[i];
+            if (m > big)
+                big = m;
+        }
+        while ((big >> cof_shift) >= ((int64_t)1 << 30))
+            cof_shift++;
+        for (i = 0; i < 9; i++)
+            nm[i] = (int32_t)fxl__asr64(cof[i], (unsigned)cof_shift);
+        /* sign of det = row 0 . cofactors of row 0; terms < 2^61 after the shift */
+        det = fxl__asr64(A_(0, 0) * nm[0], 2) + fxl__asr64(A_(0, 1) * nm[1], 2) +
+              fxl__asr64(A_(0, 2) * nm[2], 2);
+#undef A_
+        if (det < 0)
+            for (i = 0; i < 9; i++)
+                nm[i] = -nm[i];
+    }
+#else
+    (void)view;
+#endif
+    base = f->vert_used;
+    for (i = 0; i < nv; i++) {
+        fxl_vertex_t *v = &r->verts[base + i];
+        q16_vec3_t p = mesh->positions[i];
+        int64_t x30 = fxl__row30(mvp.m, 0, p.x, p.y, p.z);
+        int64_t y30 = fxl__row30(mvp.m, 1, p.x, p.y, p.z);
+        int64_t w30 = fxl__row30(mvp.m, 3, p.x, p.y, p.z);
+        v->cx = fxl__sat32(fxl__asr64(x30 + 8192, 14));
+        v->cy = fxl__sat32(fxl__asr64(y30 + 8192, 14));
+        v->cz = fxl__row(mvp.m, 2, p.x, p.y, p.z);
+        v->cw = fxl__sat32(fxl__asr64(w30 + 8192, 14));
+        v->clip = fxl__outcode(f, v->cx, v->cy, v->cz, v->cw);
+        v->pad = 0;
+        if (!(v->clip & FXL__OC_CLIP))
+            fxl__project24(f, v, fxl__q24(x30), fxl__q24(y30), fxl__q24(w30));
+        else
+            v->sx = v->sy = v->sz = 0;
+        if (mesh->uvs) {
+            v->u = mesh->uvs[i].u;
+            v->v = mesh->uvs[i].v;
+        } else {
+            v->u = v->v = 0;
+        }
+        {
+            q16_t cr = mr, cg = mg, cb = mb;
+            if (shade != FXL_SHADE_FLAT && mesh->colors) {
+                fxl_color_t c = mesh->colors[i];
+                cr = (q16_t)FXL_RED(c) << 8; cg = (q16_t)FXL_GREEN(c) << 8; cb = (q16_t)FXL_BLUE(c) << 8;
+            }
+#if FXL_LIGHTING
+            if (shade == FXL_SHADE_LIT && mesh->normals) {
+                q16_vec3_t n0 = mesh->normals[i], n;
+                int64_t lr = f->ambient_rgb[0], lg = f->ambient_rgb[1], lb = f->ambient_rgb[2];
+                int64_t sr = 0, sg = 0, sb = 0;
+                int k;
+#if FXL_SPECULAR
+                q16_vec3_t eye = q16_vec3(0, 0, 0);
+                int have_eye = 0;
+#endif
+                /* nm is row-major: nm[r * 3 + c] = cofactor of element (r, c). */
+                n = fxl__normalize64((int64_t)nm[0] * n0.x + (int64_t)nm[1] * n0.y + (int64_t)nm[2] * n0.z,
+                                     (int64_t)nm[3] * n0.x + (int64_t)nm[4] * n0.y + (int64_t)nm[5] * n0.z,
+                                     (int64_t)nm[6] * n0.x + (int64_t)nm[7] * n0.y + (int64_t)nm[8] * n0.z);
+                for (k = 0; k < f->nlights; k++) {
+                    q16_t nl = q16_vec3_dot(n, f->light_dir[k]);
+                    if (nl <= 0)
+                        continue;
+                    lr += ((int64_t)nl * f->light_rgb[k][0]) >> 16;
+                    lg += ((int64_t)nl * f->light_rgb[k][1]) >> 16;
+                    lb += ((int64_t)nl * f->light_rgb[k][2]) >> 16;
+#if FXL_SPECULAR
+                    if (mat->specular) {
+                        q16_vec3_t h;
+                        q16_t nh, s;
+                        if (!have_eye) {
+                            q16_t px = fxl__row(mv.m, 0, p.x, p.y, p.z);
+                            q16_t py = fxl__row(mv.m, 1, p.x, p.y, p.z);
+                            q16_t pz = fxl__row(mv.m, 2, p.x, p.y, p.z);
+                            eye = fxl__normalize64(-(int64_t)px, -(int64_t)py, -(int64_t)pz);
+                            have_eye = 1;
+                        }
+                        h = fxl__normalize64((int64_t)eye.x + f->light_dir[k].x,
+                                             (int64_t)eye.y + f->light_dir[k].y,
+                                             (int64_t)eye.z + f->light_dir[k].z);
+                        nh = q16_vec3_dot(n, h);
+                        if (nh > 0) {
+                            s = fxl__powi(nh, mat->shininess ? mat->shininess : 1u);
+                            sr += ((int64_t)s * f->light_rgb[k][0]) >> 16;
+                            sg += ((int64_t)s * f->light_rgb[k][1]) >> 16;
+                            sb += ((int64_t)s * f->light_rgb[k][2]) >> 16;
+                        }
+                    }
+#endif
+                }
+                /* colour 8.8 * light Q16 -> 8.8, plus specular colour * s. */
+                lr = ((int64_t)cr * lr) >> 16;
+                lg = ((int64_t)cg * lg) >> 16;
+                lb = ((int64_t)cb * lb) >> 16;
+                lr += (sr * FXL_RED(mat->specular)) >> 8;
+                lg += (sg * FXL_GREEN(mat->specular)) >> 8;
+                lb += (sb * FXL_BLUE(mat->specular)) >> 8;
+                cr = (q16_t)(lr > 0xFF00 ? 0xFF00 : lr);
+                cg = (q16_t)(lg > 0xFF00 ? 0xFF00 : lg);
+                cb = (q16_t)(lb > 0xFF00 ? 0xFF00 : lb);
+            }
+#endif
+            v->r = (uint16_t)cr; v->g = (uint16_t)cg; v->b = (uint16_t)cb;
+        }
+    }
+    f->vert_used += nv;
+    r->stats.vertices_transformed += nv;
+}
+
+static void fxl__do_tris(fxl__frame_t *f, const fxl_object_t *o, uint32_t base)
+{
+    fxl_renderer_t *r = f->r;
+    const fxl_mesh_t *mesh = o->mesh;
+    uint32_t t;
+    for (t = 0; t < mesh->tri_count; t++) {
+        uint32_t a = mesh->indices[3 * t], b = mesh->indices[3 * t + 1], c = mesh->indices[3 * t + 2];
+        uint8_t ca, cb, cc;
+        if (a >= mesh->vertex_count || b >= mesh->vertex_count || c >= mesh->vertex_count) {
+            f->status = FXL_ERR_MESH;
+            r->stats.tris_dropped++;
+            continue;
+        }
+        a += base; b += base; c += base;
+        ca = r->verts[a].clip; cb = r->verts[b].clip; cc = r->verts[c].clip;
+        if (ca & cb & cc & FXL__OC_FRUSTUM) {
+            r->stats.tris_culled_frustum++;
+            continue;
+        }
+        if ((ca | cb | cc) & FXL__OC_CLIP) {
+            r->stats.tris_clipped++;
+            fxl__clip_tri(f, a, b, c);
+        } else {
+            fxl__emit(f, a, b, c);
+        }
+    }
+}
+
+/* ------------------------------------------------------------------ rectangles */
+static int fxl__rect_empty(fxl_rect_t a) { return a.w <= 0 || a.h <= 0; }
+static fxl_rect_t fxl__rect_union(fxl_rect_t a, fxl_rect_t b)
+{
+    fxl_rect_t u;
+    int x1 = a.x + a.w > b.x + b.w ? a.x + a.w : b.x + b.w;
+    int y1 = a.y + a.h > b.y + b.h ? a.y + a.h : b.y + b.h;
+    u.x = a.x < b.x ? a.x : b.x;
+    u.y = a.y < b.y ? a.y : b.y;
+    u.w = (int16_t)(x1 - u.x);
+    u.h = (int16_t)(y1 - u.y);
+    return u;
+}
+static int fxl__rect_overlap(fxl_rect_t a, fxl_rect_t b)
+{
+    return a.x < b.x + b.w && b.x < a.x + a.w && a.y < b.y + b.h && b.y < a.y + a.h;
+}
+static int32_t fxl__area(fxl_rect_t a) { return (int32_t)a.w * a.h; }
+
+/* Adds a rectangle, keeping the list disjoint and at most FXL_DIRTY_MAX long. */
+static void fxl__rect_add(fxl_rect_t *list, uint8_t *count, fxl_rect_t a)
+{
+    int i, merged = 1;
+    if (fxl__rect_empty(a))
+        return;
+    while (merged) {
+        merged = 0;
+        for (i = 0; i < *count; i++) {
+            if (fxl__rect_overlap(list[i], a)) {
+                a = fxl__rect_union(a, list[i]);
+                list[i] = list[--*count];
+                merged = 1;
+                break;
+            }
+        }
+    }
+    if (*count < FXL_DIRTY_MAX) {
+        list[(*count)++] = a;
+        return;
+    }
+    {
+        int best = 0;
+        int32_t cost = INT32_MAX;
+        fxl_rect_t u;
+        for (i = 0; i < *count; i++) {
+            int32_t c = fxl__area(fxl__rect_union(list[i], a)) - fxl__area(list[i]);
+            if (c < cost) { cost = c; best = i; }
+        }
+        u = fxl__rect_union(list[best], a);
+        list[best] = list[--*count];
+        fxl__rect_add(list, count, u);
+    }
+}
+
+/* ------------------------------------------------------------------ bands */
+#if FXL_BANDS
+/* Stable merge sort of the pending list by first band (key = y0 / band_rows). */
+static uint32_t fxl__sort_pending(fxl_tri_t *tris, uint32_t head, uint16_t rows)
+{
+    uint32_t insize = 1;
+    if (head == FXL__NIL)
+        return head;
+    for (;;) {
+        uint32_t p = head, tail = FXL__NIL, nmerges = 0;
+        head = FXL__NIL;
+        while (p != FXL__NIL) {
+            uint32_t q = p, psize = 0, qsize = insize, e;
+            nmerges++;
+            while (psize < insize && q != FXL__NIL) { psize++; q = tris[q].next; }
+            while (psize > 0 || (qsize > 0 && q != FXL__NIL)) {
+                if (psize == 0) { e = q; q = tris[q].next; qsize--; }
+                else if (qsize == 0 || q == FXL__NIL) { e = p; p = tris[p].next; psize--; }
+                else if (tris[p].y0 / rows <= tris[q].y0 / rows) { e = p; p = tris[p].next; psize--; }
+                else { e = q; q = tris[q].next; qsize--; }
+                if (tail == FXL__NIL) head = e; else tris[tail].next = e;
+                tail = e;
+            }
+            p = q;
+        }
+        tris[tail].next = FXL__NIL;
+        if (nmerges <= 1)
+            return head;
+        insize *= 2;
+    }
+}
+#endif
+
+static void fxl__flush(fxl_renderer_t *r, const fxl__region_t *rg)
+{
+    const fxl_target_t *t = &r->target;
+    fxl_rect_t rect;
+    const uint8_t *px;
+    uint32_t row = rg->y0 - rg->band_y0, bytes;
+    uint32_t t0 = 0;
+    rect.x = (int16_t)rg->x0;
+    rect.y = (int16_t)rg->y0;
+    rect.w = (int16_t)(rg->x1 - rg->x0);
+    rect.h = (int16_t)(rg->y1 - rg->y0);
+    switch (t->format) {
+    case FXL_FMT_MONO1:
+        px = rg->color + (row >> 3) * rg->stride + (uint32_t)rg->x0;
+        bytes = (uint32_t)rect.w * (((uint32_t)rect.h + 7u) / 8u);
+        break;
+    case FXL_FMT_GRAY4:
+        px = rg->color + row * rg->stride + (uint32_t)rg->x0 / 2u;
+        bytes = ((uint32_t)rect.w + 1u) / 2u * (uint32_t)rect.h;
+        break;
+    default: {
+        uint32_t bpp = fxl_row_bytes(1, (fxl_format_t)t->format);
+        px = rg->color + row * rg->stride + (uint32_t)rg->x0 * bpp;
+        bytes = bpp * (uint32_t)rect.w * (uint32_t)rect.h;
+        break;
+    }
+    }
+    r->stats.bytes_flushed += bytes;
+    r->stats.flush_calls++;
+    if (!t->flush)
+        return;
+    if (r->clock)
+        t0 = r->clock(r->clock_user);
+    t->flush(t->flush_user, &rect, px, rg->stride);
+    if (r->clock)
+        r->stats.time[FXL_STAGE_FLUSH] += r->clock(r->clock_user) - t0;
+}
+
+static int fxl__check_scene(const fxl_scene_t *s)
+{
+    uint32_t i;
+    if (s->object_count && !s->objects)
+        return FXL_ERR_ARG;
+    if (s->light_count && !s->lights)
+        return FXL_ERR_ARG;
+    for (i = 0; i < s->object_count; i++) {
+        const fxl_object_t *o = &s->objects[i];
+        if (!o->mesh || !o->material)
+            return FXL_ERR_ARG;
+        if (o->mesh->tri_count && (!o->mesh->indices || !o->mesh->positions))
+            return FXL_ERR_MESH;
+        if (o->mesh->vertex_count && !o->mesh->positions)
+            return FXL_ERR_MESH;
+        if (o->material->state.cull > FXL_CULL_FRONT || o->material->state.shade > FXL_SHADE_LIT ||
+            o->material->state.persp > FXL_PERSP_AFFINE)
+            return FXL_ERR_ARG;
+    }
+    return FXL_OK;
+}
+
+static int fxl__check_texture(const fxl_texture_t *t)
+{
+    if (!t->texels || t->width == 0 || t->height == 0 || t->width > 1024 || t->height > 1024 ||
+        (t->width & (t->width - 1)) || (t->height & (t->height - 1)) || t->format > FXL_TEX_GRAY8 ||
+        (t->format == FXL_TEX_PAL8 && (!t->palette || t->palette_count == 0)))
+        return FXL_ERR_TEXTURE;
+    return FXL_OK;
+}
+
+int fxl_render_frame(fxl_renderer_t *r, const fxl_scene_t *scene)
+{
+    fxl__frame_t f;
+    const fxl_target_t *tg;
+    q16_mat4_t vp;
+    uint32_t i, t0 = 0, t1;
+    int need_depth = 0, rc;
+    fxl_rect_t cur[FXL_DIRTY_MAX];
+    uint8_t ncur = 0;
+    uint32_t nbands, b;
+
+    if (!r || !scene)
+        return FXL_ERR_ARG;
+    rc = fxl__check_scene(scene);
+    if (rc != FXL_OK)
+        return rc;
+    tg = &r->target;
+    memset(&r->stats, 0, sizeof r->stats);
+    memset(&f, 0, sizeof f);
+    f.r = r;
+    f.scene = scene;
+    f.status = FXL_OK;
+    f.head = f.tail = FXL__NIL;
+    f.gw = (int64_t)tg->width + 2 * (int64_t)FXL_GUARD_PX;
+    f.gh = (int64_t)tg->height + 2 * (int64_t)FXL_GUARD_PX;
+    if (r->clock)
+        t0 = r->clock(r->clock_user);
+
+    q16_mat4_mul(&vp, &scene->camera.proj, &scene->camera.view);
+#if FXL_LIGHTING
+    f.nlights = scene->light_count < FXL_MAX_LIGHTS ? scene->light_count : FXL_MAX_LIGHTS;
+    for (i = 0; i < (uint32_t)f.nlights; i++) {
+        const fxl_light_t *L = &scene->lights[i];
+        const q16_t *V = scene->camera.view.m;
+        /* the view's rotation applied to the direction (Q30, translation removed) */
+        int64_t x = fxl__row30(V, 0, L->dir.x, L->dir.y, L->dir.z) - (int64_t)V[12] * 16384;
+        int64_t y = fxl__row30(V, 1, L->dir.x, L->dir.y, L->dir.z) - (int64_t)V[13] * 16384;
+        int64_t z = fxl__row30(V, 2, L->dir.x, L->dir.y, L->dir.z) - (int64_t)V[14] * 16384;
+        f.light_dir[i] = fxl__normalize64(x, y, z);
+        f.light_rgb[i][0] = (q16_t)(FXL_RED(L->color) * 65536u / 255u);
+        f.light_rgb[i][1] = (q16_t)(FXL_GREEN(L->color) * 65536u / 255u);
+        f.light_rgb[i][2] = (q16_t)(FXL_BLUE(L->color) * 65536u / 255u);
+    }
+    f.ambient_rgb[0] = (q16_t)(FXL_RED(scene->ambient) * 65536u / 255u);
+    f.ambient_rgb[1] = (q16_t)(FXL_GREEN(scene->ambient) * 65536u / 255u);
+    f.ambient_rgb[2] = (q16_t)(FXL_BLUE(scene->ambient) * 65536u / 255u);
+#endif
+
+    for (i = 0; i < scene->object_count; i++) {
+        const fxl_object_t *o = &scene->objects[i];
+        uint32_t base;
+#if FXL_TEXTURE
+        if (o->material->texture && fxl__check_texture(o->material->texture) != FXL_OK) {
+            f.status = FXL_ERR_TEXTURE;
+            r->stats.tris_dropped += o->mesh->tri_count;
+            continue;
+        }
+#endif
+        if (o->mesh->tri_count == 0 || o->mesh->vertex_count == 0)
+            continue;
+        if (fxl__sphere_culled(&f, &vp, o)) {
+            r->stats.objects_culled++;
+            continue;
+        }
+        r->stats.objects_drawn++;
+        r->stats.tris_in += o->mesh->tri_count;
+        f.obj = (uint16_t)i;
+        f.mat = o->material;
+        base = f.vert_used;
+        fxl__do_object(&f, &scene->camera.view, &vp, o);
+        if (f.vert_used == base)
+            continue;   /* buffer full */
+        if (r->clock) {
+            t1 = r->clock(r->clock_user);
+            r->stats.time[FXL_STAGE_TRANSFORM] += t1 - t0;
+            t0 = t1;
+        }
+        f.obj_rect_empty = 1;
+        fxl__do_tris(&f, o, base);
+        if (!f.obj_rect_empty) {
+            fxl__rect_add(cur, &ncur, f.obj_rect);
+            if (o->material->state.depth_test || o->material->state.depth_write)
+                need_depth = 1;
+        }
+        if (r->clock) {
+            t1 = r->clock(r->clock_user);
+            r->stats.time[FXL_STAGE_SETUP] += t1 - t0;
+            t0 = t1;
+        }
+    }
+#if FXL_DEPTH_BITS
+    if (need_depth && !tg->depth && f.status == FXL_OK)
+        f.status = FXL_ERR_NO_DEPTH;
+#else
+    if (need_depth && f.status == FXL_OK)
+        f.status = FXL_ERR_NO_DEPTH;
+#endif
+
+    /* Dirty rectangles: this frame's geometry plus last frame's, aligned to the format. */
+    {
+        fxl_rect_t all[2 * FXL_DIRTY_MAX];
+        uint8_t nall = 0, k;
+        r->dirty_count = 0;
+        if (r->full_redraw || r->prev_clear != scene->clear_color) {
+            fxl_rect_t s;
+            s.x = 0; s.y = 0; s.w = (int16_t)tg->width; s.h = (int16_t)tg->height;
+            r->dirty[0] = s;
+            r->dirty_count = 1;
+        } else {
+            for (k = 0; k < ncur; k++) all[nall++] = cur[k];
+            for (k = 0; k < r->prev_count; k++) all[nall++] = r->prev[k];
+            for (k = 0; k < nall; k++) {
+                fxl_rect_t a = all[k];
+                int x1 = a.x + a.w, y1 = a.y + a.h;
+                if (tg->format == FXL_FMT_MONO1) {
+                    a.y = (int16_t)(a.y & ~7);
+                    y1 = (y1 + 7) & ~7;
+                    if (y1 > tg->height) y1 = tg->height;
+                    a.h = (int16_t)(y1 - a.y);
+                } else if (tg->format == FXL_FMT_GRAY4) {
+                    a.x = (int16_t)(a.x & ~1);
+                    x1 = (x1 + 1) & ~1;
+                    if (x1 > tg->width) x1 = tg->width;
+                    a.w = (int16_t)(x1 - a.x);
+                }
+                fxl__rect_add(r->dirty, &r->dirty_count, a);
+            }
+        }
+        memcpy(r->prev, cur, sizeof cur[0] * ncur);
+        r->prev_count = ncur;
+        r->full_redraw = 0;
+        r->prev_clear = scene->clear_color;
+    }
+
+    /* Bands. */
+#if FXL_BANDS
+    nbands = ((uint32_t)tg->height + tg->band_rows - 1u) / tg->band_rows;
+    f.pend_head = fxl__sort_pending(r->tris, f.head, tg->band_rows);
+    f.head = FXL__NIL;   /* now the active list, linked by next_active */
+#else
+    nbands = 1;
+#endif
+    for (b = 0; b < nbands; b++) {
+        fxl__region_t rg;
+        int by0 = (int)(b * tg->band_rows), by1 = by0 + tg->band_rows;
+        uint8_t d;
+        if (by1 > tg->height)
+            by1 = tg->height;
+#if FXL_BANDS
+        {
+            /* Drop finished triangles, then merge the ones starting here (index order). */
+            uint32_t *link = &f.head, m = FXL__NIL, mt = FXL__NIL, a, p;
+            while (*link != FXL__NIL) {
+                if (r->tris[*link].band_last < b)
+                    *link = r->tris[*link].next_active;
+                else
+                    link = &r->tris[*link].next_active;
+            }
+            a = f.head;
+            p = f.pend_head;
+            while (p != FXL__NIL && (uint32_t)(r->tris[p].y0 / tg->band_rows) == b) {
+                uint32_t pn = r->tris[p].next;
+                while (a != FXL__NIL && a < p) {
+                    uint32_t an = r->tris[a].next_active;
+                    if (mt == FXL__NIL) m = a; else r->tris[mt].next_active = a;
+                    mt = a;
+                    a = an;
+                }
+                if (mt == FXL__NIL) m = p; else r->tris[mt].next_active = p;
+                mt = p;
+                p = pn;
+            }
+            f.pend_head = p;
+            if (mt == FXL__NIL) m = a; else r->tris[mt].next_active = a;
+            f.head = m;
+        }
+#endif
+        r->stats.bands++;
+        rg.scene = scene;
+        rg.r = r;
+        rg.color = tg->color;
+        rg.depth = tg->depth;
+        rg.stride = fxl_row_bytes(tg->width, (fxl_format_t)tg->format);
+        rg.band_y0 = by0;
+        rg.width = tg->width;
+        rg.format = tg->format;
+        for (d = 0; d < r->dirty_count; d++) {
+            fxl_rect_t dr = r->dirty[d];
+            uint32_t ti;
+            rg.x0 = dr.x;
+            rg.x1 = dr.x + dr.w;
+            rg.y0 = dr.y > by0 ? dr.y : by0;
+            rg.y1 = dr.y + dr.h < by1 ? dr.y + dr.h : by1;
+            if (rg.y0 >= rg.y1)
+                continue;
+            fxl__clear_region(&rg, scene->clear_color, need_depth);
+#if FXL_BANDS
+            for (ti = f.head; ti != FXL__NIL; ti = r->tris[ti].next_active)
+                fxl__raster_tri(&rg, &r->tris[ti]);
+#else
+            for (ti = f.head; ti != FXL__NIL; ti = r->tris[ti].next)
+                fxl__raster_tri(&rg, &r->tris[ti]);
+#endif
+            if (r->clock) {
+                t1 = r->clock(r->clock_user);
+                r->stats.time[FXL_STAGE_RASTER] += t1 - t0;
+            }
+            fxl__flush(r, &rg);
+            if (r->clock)
+                t0 = r->clock(r->clock_user);
+        }
+    }
+    return f.status;
+}

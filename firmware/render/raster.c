@@ -1,0 +1,616 @@
+/* Triangle setup and span filling.
+ *
+ * COVERAGE. Vertices are integers in units of 1/(K S) px (S = 2^FXL_SUBPIXEL_BITS; K = 2 when
+ * S = 1 so that pixel centres, at +0.5, are integers too). Row py is covered from the first
+ * pixel whose centre is at or right of the left edge to the last one strictly left of the
+ * right edge, and rows whose centre is at or below the top vertex and strictly above the
+ * bottom vertex: the top-left rule. Each edge is walked by an exact integer DDA
+ * (x = ceil(num / den), remainder kept), so two triangles sharing an edge agree on every row
+ * and no pixel is drawn twice or missed. The DDA is started exactly at the first row drawn,
+ * which makes the result independent of where a band or dirty rectangle begins.
+ *
+ * ATTRIBUTES. Depth, colour, texture coordinates and (for perspective correction) q = w_min/w
+ * are planes over the triangle. At the start of each row the plane is evaluated exactly at
+ * the row's first pixel on screen, x = max(left edge, 0), from normalised barycentric weights
+ * (Q30); along the row the value steps by the per-pixel gradient. Every pixel's value thus
+ * depends only on the triangle and the pixel, never on the band or region being drawn.
+ * Stepping error is below 2^11 units after 2048 px: colours carry a bias of half a level
+ * (2^15 of 2^16, which also makes the final truncation round to nearest) and depth margins
+ * of 2^12, so neither can leave its range.
+ *
+ * PERSPECTIVE. Exact mode interpolates A q and q and divides per pixel (one reciprocal, one
+ * multiply per attribute). Subdivision mode does so every FXL_SUBDIV_SPAN pixels (segments
+ * aligned to the row's on-screen start) and steps linearly between. Triangles whose three w
+ * are equal take the affine path in every mode: it is then exact.
+ */
+#include "render_int.h"
+
+#if defined(__GNUC__)
+#define FXL__INLINE static inline __attribute__((always_inline))
+#else
+#define FXL__INLINE static inline
+#endif
+
+
+enum { A_Z = 0, A_R, A_G, A_B, A_U, A_V, A_Q, A_COUNT };
+
+typedef struct {
+    int32_t x, err, q, r, den;
+} fxl__edge_t;
+
+/* Per-span inputs of the kernels. Accumulators are unsigned: the arithmetic wraps instead of
+ * overflowing for pathological (saturated) gradients; ranges above keep normal ones exact. */
+typedef struct {
+    uint8_t *row;            /* colour row (page for MONO1) */
+    void *drow;              /* depth row, or NULL */
+    const fxl_texture_t *tex;
+    uint32_t a[A_COUNT];     /* values at the first pixel */
+    uint32_t d[A_COUNT];     /* per-pixel steps */
+    uint8_t depth_test, depth_write;
+    uint32_t written;
+#if FXL_OVERDRAW_COUNT
+    uint8_t *overdraw;       /* row of the overdraw counters */
+#endif
+} fxl__span_t;
+
+typedef void (*fxl__kernel_fn)(fxl__span_t *s, int x, int y, int n);
+
+/* ------------------------------------------------------------------ textures */
+#if FXL_TEXTURE
+static fxl_color_t fxl__texel(const fxl_texture_t *t, uint32_t tx, uint32_t ty)
+{
+    uint32_t i = ty * t->width + tx;
+    switch (t->format) {
+    case FXL_TEX_RGB565: {
+        unsigned v = ((const uint16_t *)t->texels)[i];
+        unsigned r = (v >> 11) & 31u, g = (v >> 5) & 63u, b = v & 31u;
+        return FXL_RGB((r << 3) | (r >> 2), (g << 2) | (g >> 4), (b << 3) | (b >> 2));
+    }
+    case FXL_TEX_PAL8: {
+        unsigned k = ((const uint8_t *)t->texels)[i];
+        return t->palette[k < t->palette_count ? k : 0];
+    }
+    default: {
+        unsigned v = ((const uint8_t *)t->texels)[i];
+        return FXL_RGB(v, v, v);
+    }
+    }
+}
+
+static uint32_t fxl__tc(int32_t c, uint32_t size, int clamp)
+{
+    if (clamp)
+        return c < 0 ? 0u : (uint32_t)c >= size ? size - 1u : (uint32_t)c;
+    return (uint32_t)c & (size - 1u);
+}
+
+/* u, v in texels with 16 fraction bits. */
+static fxl_color_t fxl__sample(const fxl_texture_t *t, int32_t u, int32_t v)
+{
+    int clamp = t->wrap == FXL_WRAP_CLAMP;
+#if FXL_TEXTURE_BILINEAR
+    if (t->filter == FXL_FILTER_BILINEAR) {
+        int32_t uu = u - 0x8000, vv = v - 0x8000;   /* |u|, |v| <= 2^30: no overflow */
+        int32_t ix = fxl__asr32(uu, 16), iy = fxl__asr32(vv, 16);
+        uint32_t fx = ((uint32_t)uu >> 8) & 0xFFu, fy = ((uint32_t)vv >> 8) & 0xFFu;
+        uint32_t x0 = fxl__tc(ix, t->width, clamp), x1 = fxl__tc(ix + 1, t->width, clamp);
+        uint32_t y0 = fxl__tc(iy, t->height, clamp), y1 = fxl__tc(iy + 1, t->height, clamp);
+        fxl_color_t c00 = fxl__texel(t, x0, y0), c10 = fxl__texel(t, x1, y0);
+        fxl_color_t c01 = fxl__texel(t, x0, y1), c11 = fxl__texel(t, x1, y1);
+        uint32_t w00 = (256u - fx) * (256u - fy), w10 = fx * (256u - fy);
+        uint32_t w01 = (256u - fx) * fy, w11 = fx * fy;
+        uint32_t out = 0;
+        int sh;
+        for (sh = 0; sh <= 16; sh += 8) {
+            uint32_t ch = ((c00 >> sh) & 255u) * w00 + ((c10 >> sh) & 255u) * w10 +
+                          ((c01 >> sh) & 255u) * w01 + ((c11 >> sh) & 255u) * w11;
+            out |= ((ch + 32768u) >> 16) << sh;
+        }
+        return out;
+    }
+#endif
+    return fxl__texel(t, fxl__tc(fxl__asr32(u, 16), t->width, clamp),
+                      fxl__tc(fxl__asr32(v, 16), t->height, clamp));
+}
+
+/* round(a * b / 255) for a, b <= 255. */
+FXL__INLINE unsigned fxl__mul255(unsigned a, unsigned b)
+{
+    unsigned x = a * b + 128u;
+    return (x + (x >> 8)) >> 8;
+}
+#endif
+
+/* ------------------------------------------------------------------ pixel writers */
+FXL__INLINE void fxl__put(uint8_t *row, int x, int y, unsigned r, unsigned g, unsigned b,
+                          const int fmt)
+{
+    unsigned v;
+    switch (fmt) {
+    case FXL_FMT_RGB565_LE:
+        v = ((r & 0xF8u) << 8) | ((g & 0xFCu) << 3) | (b >> 3);
+        row[2 * x] = (uint8_t)v;
+        row[2 * x + 1] = (uint8_t)(v >> 8);
+        break;
+    case FXL_FMT_RGB565_BE:
+        v = ((r & 0xF8u) << 8) | ((g & 0xFCu) << 3) | (b >> 3);
+        row[2 * x] = (uint8_t)(v >> 8);
+        row[2 * x + 1] = (uint8_t)v;
+        break;
+    case FXL_FMT_RGB888:
+        row[3 * x] = (uint8_t)r;
+        row[3 * x + 1] = (uint8_t)g;
+        row[3 * x + 2] = (uint8_t)b;
+        break;
+    case FXL_FMT_GRAY8:
+        row[x] = (uint8_t)fxl__luma(r, g, b);
+        break;
+    case FXL_FMT_GRAY4: {
+        uint8_t *p = row + (x >> 1);
+        v = fxl__luma(r, g, b) >> 4;
+        *p = (x & 1) ? (uint8_t)((*p & 0xF0u) | v) : (uint8_t)((*p & 0x0Fu) | (v << 4));
+        break;
+    }
+    default: { /* MONO1: row points at the page */
+        unsigned bit = 1u << (y & 7);
+        if (fxl__luma(r, g, b) >= fxl__dither(x, y))
+            row[x] = (uint8_t)(row[x] | bit);
+        else
+            row[x] = (uint8_t)(row[x] & ~bit);
+        break;
+    }
+    }
+}
+
+/* Depth of an accumulator as stored. */
+#if FXL_DEPTH_BITS == 16
+typedef uint16_t fxl__depth_t;
+#define FXL__ZSTORE(z) ((fxl__depth_t)((z) >> 14))
+#else
+typedef uint32_t fxl__depth_t;
+#define FXL__ZSTORE(z) ((fxl__depth_t)(z))
+#endif
+
+/* ------------------------------------------------------------------ kernels */
+/* Affine kernel: attributes step linearly. mode 0 affine, 1 perspective exact. */
+FXL__INLINE void fxl__kernel(fxl__span_t *s, int x, int y, int n, const int fmt,
+                             const int depth, const int tex, const int exact)
+{
+    uint8_t *row = s->row;
+    uint32_t z = s->a[A_Z], dz = s->d[A_Z];
+    uint32_t c0 = s->a[A_R], c1 = s->a[A_G], c2 = s->a[A_B];
+    uint32_t d0 = s->d[A_R], d1 = s->d[A_G], d2 = s->d[A_B];
+    uint32_t u = s->a[A_U], v = s->a[A_V], du = s->d[A_U], dv = s->d[A_V];
+    uint32_t q = s->a[A_Q], dq = s->d[A_Q];
+    uint32_t written = 0;
+    int end = x + n;
+#if FXL_DEPTH_BITS
+    fxl__depth_t *drow = (fxl__depth_t *)s->drow;
+#endif
+    (void)u; (void)v; (void)du; (void)dv; (void)q; (void)dq; (void)tex; (void)depth;
+    for (; x < end; x++) {
+        unsigned r, g, b;
+#if FXL_DEPTH_BITS
+        if (depth) {
+            fxl__depth_t zz = FXL__ZSTORE(z);
+            if (s->depth_test && zz >= drow[x])
+                goto next;
+            if (s->depth_write)
+                drow[x] = zz;
+        }
+#endif
+        if (exact) {
+            /* q in Q28, clamped to >= 2^14 (a w ratio of 16384 within one triangle):
+             * inv = w / w_min in Q18 <= 2^32; |A q| <= 2^30, so products < 2^62. */
+            int32_t qq = fxl__s32(q);
+            uint64_t inv;
+            int64_t t;
+            if (qq < (1 << 14))
+                qq = 1 << 14;
+            inv = ((uint64_t)1 << 46) / (uint64_t)qq;
+            t = (int64_t)fxl__s32(c0) * (int64_t)inv;
+            r = t <= 0 ? 0u : (unsigned)((t >> 18) > 0xFFFFFF ? 255 : (t >> 34) & 0xFF);
+            t = (int64_t)fxl__s32(c1) * (int64_t)inv;
+            g = t <= 0 ? 0u : (unsigned)((t >> 18) > 0xFFFFFF ? 255 : (t >> 34) & 0xFF);
+            t = (int64_t)fxl__s32(c2) * (int64_t)inv;
+            b = t <= 0 ? 0u : (unsigned)((t >> 18) > 0xFFFFFF ? 255 : (t >> 34) & 0xFF);
+#if FXL_TEXTURE
+            if (tex) {
+                int32_t uu = fxl__sat32(fxl__asr64((int64_t)fxl__s32(u) * (int64_t)inv, 18));
+                int32_t vv = fxl__sat32(fxl__asr64((int64_t)fxl__s32(v) * (int64_t)inv, 18));
+                fxl_color_t tc;
+                uu = uu > (1 << 30) ? (1 << 30) : uu < -(1 << 30) ? -(1 << 30) : uu;
+                vv = vv > (1 << 30) ? (1 << 30) : vv < -(1 << 30) ? -(1 << 30) : vv;
+                tc = fxl__sample(s->tex, uu, vv);
+                r = fxl__mul255(r, FXL_RED(tc));
+                g = fxl__mul255(g, FXL_GREEN(tc));
+                b = fxl__mul255(b, FXL_BLUE(tc));
+            }
+#endif
+        } else {
+            r = (c0 >> 16) & 0xFFu;
+            g = (c1 >> 16) & 0xFFu;
+            b = (c2 >> 16) & 0xFFu;
+#if FXL_TEXTURE
+            if (tex) {
+                int32_t uu = fxl__s32(u), vv = fxl__s32(v);
+                fxl_color_t tc;
+                uu = uu > (1 << 30) ? (1 << 30) : uu < -(1 << 30) ? -(1 << 30) : uu;
+                vv = vv > (1 << 30) ? (1 << 30) : vv < -(1 << 30) ? -(1 << 30) : vv;
+                tc = fxl__sample(s->tex, uu, vv);
+                r = fxl__mul255(r, FXL_RED(tc));
+                g = fxl__mul255(g, FXL_GREEN(tc));
+                b = fxl__mul255(b, FXL_BLUE(tc));
+            }
+#endif
+        }
+        fxl__put(row, x, y, r, g, b, fmt);
+#if FXL_OVERDRAW_COUNT
+        if (s->overdraw)
+            s->overdraw[x]++;
+#endif
+        written++;
+#if FXL_DEPTH_BITS
+    next:
+#endif
+        z += dz;
+        c0 += d0; c1 += d1; c2 += d2;
+        if (tex) { u += du; v += dv; }
+        if (exact) q += dq;
+    }
+    s->written += written;
+}
+
+#define FXL__KDEF(name, fmt, depth, tex, exact) \
+    static void name(fxl__span_t *s, int x, int y, int n) \
+    { fxl__kernel(s, x, y, n, fmt, depth, tex, exact); }
+
+#if FXL_DEPTH_BITS
+#define FXL__KDEF_D(base, fmt, tex, exact) \
+    FXL__KDEF(base##_n, fmt, 0, tex, exact) FXL__KDEF(base##_d, fmt, 1, tex, exact)
+#define FXL__KROW_D(base) base##_n, base##_d
+#else
+#define FXL__KDEF_D(base, fmt, tex, exact) FXL__KDEF(base##_n, fmt, 0, tex, exact)
+#define FXL__KROW_D(base) base##_n, base##_n
+#endif
+#if FXL_TEXTURE
+#define FXL__KDEF_T(base, fmt, exact) \
+    FXL__KDEF_D(base##_u, fmt, 0, exact) FXL__KDEF_D(base##_t, fmt, 1, exact)
+#define FXL__KROW_T(base) { FXL__KROW_D(base##_u) }, { FXL__KROW_D(base##_t) }
+#else
+#define FXL__KDEF_T(base, fmt, exact) FXL__KDEF_D(base##_u, fmt, 0, exact)
+#define FXL__KROW_T(base) { FXL__KROW_D(base##_u) }, { FXL__KROW_D(base##_u) }
+#endif
+#define FXL__KDEF_F(base, fmt) FXL__KDEF_T(base##_a, fmt, 0) FXL__KDEF_T(base##_e, fmt, 1)
+#define FXL__KROW_F(base) { { FXL__KROW_T(base##_a) }, { FXL__KROW_T(base##_e) } }
+#define FXL__KNONE { { { 0, 0 }, { 0, 0 } }, { { 0, 0 }, { 0, 0 } } }
+
+#if FXL_ENABLE_RGB565
+FXL__KDEF_F(fxl__k565le, FXL_FMT_RGB565_LE)
+FXL__KDEF_F(fxl__k565be, FXL_FMT_RGB565_BE)
+#define FXL__K565LE FXL__KROW_F(fxl__k565le)
+#define FXL__K565BE FXL__KROW_F(fxl__k565be)
+#else
+#define FXL__K565LE FXL__KNONE
+#define FXL__K565BE FXL__KNONE
+#endif
+#if FXL_ENABLE_RGB888
+FXL__KDEF_F(fxl__k888, FXL_FMT_RGB888)
+#define FXL__K888 FXL__KROW_F(fxl__k888)
+#else
+#define FXL__K888 FXL__KNONE
+#endif
+#if FXL_ENABLE_GRAY8
+FXL__KDEF_F(fxl__kg8, FXL_FMT_GRAY8)
+#define FXL__KG8 FXL__KROW_F(fxl__kg8)
+#else
+#define FXL__KG8 FXL__KNONE
+#endif
+#if FXL_ENABLE_GRAY4
+FXL__KDEF_F(fxl__kg4, FXL_FMT_GRAY4)
+#define FXL__KG4 FXL__KROW_F(fxl__kg4)
+#else
+#define FXL__KG4 FXL__KNONE
+#endif
+#if FXL_ENABLE_MONO1
+FXL__KDEF_F(fxl__km1, FXL_FMT_MONO1)
+#define FXL__KM1 FXL__KROW_F(fxl__km1)
+#else
+#define FXL__KM1 FXL__KNONE
+#endif
+
+/* [format][exact][textured][depth] */
+static const fxl__kernel_fn fxl__kernels[FXL_FMT_COUNT][2][2][2] = {
+    FXL__K565LE, FXL__K565BE, FXL__K888, FXL__KG8, FXL__KG4, FXL__KM1
+};
+
+/* ------------------------------------------------------------------ setup */
+static void fxl__edge_init(fxl__edge_t *e, int64_t x0, int64_t y0, int64_t x1, int64_t y1,
+                           int py)
+{
+    int64_t dy = y1 - y0, dx = x1 - x0;        /* 0 < dy < 2^22, |dx| < 2^22 */
+    int64_t den = FXL__SI * dy;                /* < 2^30 */
+    int64_t yc = (int64_t)py * FXL__SI + FXL__HI;
+    int64_t num = (x0 - FXL__HI) * dy + (yc - y0) * dx;   /* < 2^45 */
+    int64_t q = fxl__ceil_div(num, den);
+    int64_t step = FXL__SI * dx, sq;
+    e->x = (int32_t)q;                         /* within the guard band: |q| < 2^14 */
+    e->err = (int32_t)(q * den - num);
+    e->den = (int32_t)den;
+    sq = step / den;
+    if (sq * den > step)
+        sq--;
+    e->q = (int32_t)sq;
+    e->r = (int32_t)(step - sq * den);
+}
+
+static inline void fxl__edge_step(fxl__edge_t *e)
+{
+    e->x += e->q;
+    e->err -= e->r;
+    if (e->err < 0) {
+        e->x++;
+        e->err += e->den;
+    }
+}
+
+typedef struct {
+    int64_t X[3], Y[3];
+    int64_t cross;                 /* oriented doubled area, sign folded into sgn */
+    int sgn;
+    int shift;                     /* normalisation of |cross| to < 2^31 */
+    uint64_t inv;                  /* 2^61 / (|cross| >> shift) */
+    int32_t val[3][A_COUNT];       /* vertex values */
+    int32_t gx[A_COUNT];           /* per-pixel steps */
+    uint8_t live[A_COUNT];         /* attribute varies */
+} fxl__setup_t;
+
+/* Attribute values at pixel (px, py) of the triangle, for the live attributes. */
+static void fxl__eval(const fxl__setup_t *st, int px, int py, uint32_t *out)
+{
+    int64_t xc = (int64_t)px * FXL__SI + FXL__HI, yc = (int64_t)py * FXL__SI + FXL__HI;
+    int64_t ex = xc - st->X[0], ey = yc - st->Y[0];
+    int64_t e1 = (ex * (st->Y[2] - st->Y[0]) - (st->X[2] - st->X[0]) * ey) * st->sgn;
+    int64_t e2 = ((st->X[1] - st->X[0]) * ey - ex * (st->Y[1] - st->Y[0])) * st->sgn;
+    int64_t amax = (int64_t)(fxl__asr64(st->cross, (unsigned)st->shift));
+    int64_t w1, w2;
+    int i;
+    e1 = fxl__asr64(e1, (unsigned)st->shift);
+    e2 = fxl__asr64(e2, (unsigned)st->shift);
+    e1 = e1 < 0 ? 0 : e1 > amax ? amax : e1;
+    e2 = e2 < 0 ? 0 : e2 > amax ? amax : e2;
+    w1 = (int64_t)(((uint64_t)e1 * st->inv) >> 31);     /* Q30, <= 2^30 */
+    w2 = (int64_t)(((uint64_t)e2 * st->inv) >> 31);
+    for (i = 0; i < A_COUNT; i++) {
+        if (!st->live[i]) {
+            out[i] = (uint32_t)st->val[0][i];
+            continue;
+        }
+        {
+            int64_t d1 = (int64_t)st->val[1][i] - st->val[0][i];   /* |d| < 2^31 */
+            int64_t d2 = (int64_t)st->val[2][i] - st->val[0][i];
+            int64_t v = st->val[0][i] + fxl__asr64(d1 * w1 + d2 * w2 + (1 << 29), 30);
+            out[i] = (uint32_t)fxl__sat32(v);
+        }
+    }
+}
+
+static int32_t fxl__clamp30(int64_t v)
+{
+    return v > (1L << 30) ? (int32_t)(1L << 30) : v < -(1L << 30) ? -(int32_t)(1L << 30) : (int32_t)v;
+}
+
+void fxl__raster_tri(fxl__region_t *rg, const fxl_tri_t *t)
+{
+    const fxl_vertex_t *vv[3];
+    const fxl_object_t *obj = &rg->scene->objects[t->obj];
+    const fxl_material_t *m = obj->material;
+    fxl__setup_t st;
+    fxl__span_t sp;
+    fxl__edge_t el, er;
+    fxl__kernel_fn kern;
+    int ys = t->y0 > rg->y0 ? t->y0 : rg->y0;
+    int ye = t->y1 < rg->y1 ? t->y1 : rg->y1;
+    int i, k, py, exact = 0, subdiv = 0, textured = 0, use_depth = 0, long_left;
+    int64_t ybreak;
+    uint64_t acr;
+    if (ys >= ye || t->x1 <= rg->x0 || t->x0 >= rg->x1)
+        return;
+    for (i = 0; i < 3; i++) {
+        vv[i] = &rg->r->verts[t->v[i]];
+        st.X[i] = (int64_t)vv[i]->sx * FXL__K;
+        st.Y[i] = (int64_t)vv[i]->sy * FXL__K;
+    }
+    st.cross = (st.X[1] - st.X[0]) * (st.Y[2] - st.Y[0]) - (st.X[2] - st.X[0]) * (st.Y[1] - st.Y[0]);
+    if (st.cross == 0)
+        return;
+    st.sgn = st.cross > 0 ? 1 : -1;
+    acr = st.cross > 0 ? (uint64_t)st.cross : (uint64_t)-st.cross;
+    st.cross = (int64_t)acr;
+    k = fxl__bitlen64(acr);
+    st.shift = k > 31 ? k - 31 : 0;
+    st.inv = ((uint64_t)1 << 61) / (acr >> st.shift);
+    long_left = st.sgn > 0;   /* v1 right of the long edge v0 -> v2 */
+
+#if FXL_DEPTH_BITS
+    use_depth = rg->depth != NULL && (m->state.depth_test || m->state.depth_write);
+#endif
+#if FXL_TEXTURE
+    textured = m->texture != NULL;
+#endif
+    sp.tex = textured ? m->texture : NULL;
+    if (m->state.persp != FXL_PERSP_AFFINE &&
+        (vv[0]->cw != vv[1]->cw || vv[0]->cw != vv[2]->cw) && (textured || m->state.shade != FXL_SHADE_FLAT)) {
+        if (m->state.persp == FXL_PERSP_EXACT)
+            exact = 1;
+        else
+            subdiv = 1;
+    }
+
+    /* Vertex values. */
+    {
+        int32_t wmin = vv[0]->cw;
+        int32_t q[3];
+        for (i = 1; i < 3; i++)
+            if (vv[i]->cw < wmin)
+                wmin = vv[i]->cw;
+        for (i = 0; i < 3; i++) {
+            const fxl_vertex_t *p = vv[i];
+            int32_t c[3];
+            q[i] = (exact || subdiv) ? (int32_t)(((int64_t)wmin << 28) / (p->cw > 0 ? p->cw : 1))
+                                     : (1 << 28);
+            st.val[i][A_Z] = p->sz;
+            if (m->state.shade == FXL_SHADE_FLAT) {
+                c[0] = FXL_RED(m->color) << 16;
+                c[1] = FXL_GREEN(m->color) << 16;
+                c[2] = FXL_BLUE(m->color) << 16;
+            } else {
+                c[0] = (int32_t)p->r << 8;
+                c[1] = (int32_t)p->g << 8;
+                c[2] = (int32_t)p->b << 8;
+            }
+            for (k = 0; k < 3; k++) {
+                int32_t cc = c[k] > (255 << 16) ? (255 << 16) : c[k];
+                cc += (int32_t)FXL__C_BIAS;
+                st.val[i][A_R + k] = (exact || subdiv) ? (int32_t)(((int64_t)cc * q[i]) >> 28) : cc;
+            }
+#if FXL_TEXTURE
+            if (textured) {
+                int64_t tu = fxl__clamp30((int64_t)p->u * m->texture->width);
+                int64_t tv = fxl__clamp30((int64_t)p->v * m->texture->height);
+                if (exact || subdiv) {
+                    tu = fxl__asr64(tu * q[i], 28);
+                    tv = fxl__asr64(tv * q[i], 28);
+                }
+                st.val[i][A_U] = (int32_t)tu;
+                st.val[i][A_V] = (int32_t)tv;
+            } else
+#endif
+            {
+                st.val[i][A_U] = 0;
+                st.val[i][A_V] = 0;
+            }
+            st.val[i][A_Q] = q[i];
+        }
+    }
+    for (k = 0; k < A_COUNT; k++) {
+        int64_t d1 = (int64_t)st.val[1][k] - st.val[0][k], d2 = (int64_t)st.val[2][k] - st.val[0][k];
+        st.live[k] = (uint8_t)(d1 != 0 || d2 != 0);
+        st.gx[k] = 0;
+        if (st.live[k]) {
+            int64_t num = d1 * (st.Y[2] - st.Y[0]) - d2 * (st.Y[1] - st.Y[0]);   /* < 2^54 */
+            int64_t g = (num * FXL__SI) / (st.cross * st.sgn);                  /* < 2^62 */
+            st.gx[k] = fxl__sat32(g);
+        }
+    }
+    if (!use_depth)
+        st.live[A_Z] = 0;
+    if (!textured)
+        st.live[A_U] = st.live[A_V] = 0;
+
+    kern = fxl__kernels[rg->format][exact][textured][use_depth];
+    if (!kern)
+        return;
+    sp.depth_test = m->state.depth_test;
+    sp.depth_write = m->state.depth_write;
+    sp.written = 0;
+    for (k = 0; k < A_COUNT; k++)
+        sp.d[k] = (uint32_t)st.gx[k];
+
+    /* Edges: the long one v0 -> v2, the short ones v0 -> v1 then v1 -> v2. */
+    ybreak = st.Y[1];
+    {
+        fxl__edge_t *elong = long_left ? &el : &er, *eshort = long_left ? &er : &el;
+        int64_t yc0 = (int64_t)ys * FXL__SI + FXL__HI;
+        fxl__edge_init(elong, st.X[0], st.Y[0], st.X[2], st.Y[2], ys);
+        if (yc0 < ybreak)
+            fxl__edge_init(eshort, st.X[0], st.Y[0], st.X[1], st.Y[1], ys);
+        else
+            fxl__edge_init(eshort, st.X[1], st.Y[1], st.X[2], st.Y[2], ys);
+        for (py = ys; py < ye; py++) {
+            int64_t yc = (int64_t)py * FXL__SI + FXL__HI;
+            int xl, xr, xe, xs, xend;
+            if (py > ys) {
+                fxl__edge_step(elong);
+                if (yc >= ybreak && yc - FXL__SI < ybreak)
+                    fxl__edge_init(eshort, st.X[1], st.Y[1], st.X[2], st.Y[2], py);
+                else
+                    fxl__edge_step(eshort);
+            }
+            xl = el.x;
+            xr = er.x;
+            xs = xl > rg->x0 ? xl : rg->x0;
+            xend = xr < rg->x1 ? xr : rg->x1;
+            if (xs >= xend)
+                continue;
+            xe = xl > 0 ? xl : 0;
+            {
+                uint32_t base[A_COUNT];
+                uint32_t off = (uint32_t)(xs - xe);
+                int rowy = py - rg->band_y0;
+                fxl__eval(&st, xe, py, base);
+                for (k = 0; k < A_COUNT; k++)
+                    sp.a[k] = base[k] + off * sp.d[k];
+                if (rg->format == FXL_FMT_MONO1)
+                    sp.row = rg->color + (uint32_t)(rowy >> 3) * rg->stride;
+                else
+                    sp.row = rg->color + (uint32_t)rowy * rg->stride;
+#if FXL_DEPTH_BITS
+                sp.drow = use_depth ? (void *)((fxl__depth_t *)rg->depth + (uint32_t)rowy * rg->width)
+                                    : NULL;
+#else
+                sp.drow = NULL;
+#endif
+#if FXL_OVERDRAW_COUNT
+                sp.overdraw = rg->r->overdraw ? rg->r->overdraw + (uint32_t)py * rg->width : NULL;
+#endif
+                rg->r->stats.pixels_tested += (uint32_t)(xend - xs);
+                if (!subdiv) {
+                    kern(&sp, xs, py, xend - xs);
+                } else {
+                    /* Segments [xe + j L, xe + (j + 1) L): exact values at both ends. */
+                    int x = xs;
+                    while (x < xend) {
+                        int seg0 = xe + ((x - xe) / FXL_SUBDIV_SPAN) * FXL_SUBDIV_SPAN;
+                        int seg1 = seg0 + FXL_SUBDIV_SPAN;
+                        int last = seg1 < xr ? seg1 : xr - 1;
+                        int len = last - seg0;
+                        int runend = seg1 < xend ? seg1 : xend;
+                        uint32_t pa[A_COUNT], pb[A_COUNT];
+                        uint32_t saved[A_COUNT];
+                        int32_t qa, qb;
+                        uint64_t ia, ib;
+                        for (k = 0; k < A_COUNT; k++) {
+                            pa[k] = base[k] + (uint32_t)(seg0 - xe) * sp.d[k];
+                            pb[k] = base[k] + (uint32_t)(last - xe) * sp.d[k];
+                        }
+                        qa = fxl__s32(pa[A_Q]);
+                        qb = fxl__s32(pb[A_Q]);
+                        qa = qa < (1 << 14) ? (1 << 14) : qa;
+                        qb = qb < (1 << 14) ? (1 << 14) : qb;
+                        ia = ((uint64_t)1 << 46) / (uint64_t)qa;
+                        ib = ((uint64_t)1 << 46) / (uint64_t)qb;
+                        for (k = A_R; k <= A_V; k++) {
+                            int64_t va = fxl__asr64((int64_t)fxl__s32(pa[k]) * (int64_t)ia, 18);
+                            int64_t vb = fxl__asr64((int64_t)fxl__s32(pb[k]) * (int64_t)ib, 18);
+                            int64_t lo = k <= A_B ? 0 : -(1L << 30);
+                            int64_t hi = k <= A_B ? (255L << 16) + FXL__C_BIAS : (1L << 30);
+                            va = va < lo ? lo : va > hi ? hi : va;
+                            vb = vb < lo ? lo : vb > hi ? hi : vb;
+                            saved[k] = sp.d[k];
+                            sp.d[k] = len > 0 ? (uint32_t)(int32_t)((vb - va) / len) : 0u;
+                            sp.a[k] = (uint32_t)(int32_t)va + (uint32_t)(x - seg0) * sp.d[k];
+                        }
+                        sp.a[A_Z] = pa[A_Z] + (uint32_t)(x - seg0) * sp.d[A_Z];
+                        kern(&sp, x, py, runend - x);
+                        for (k = A_R; k <= A_V; k++)
+                            sp.d[k] = saved[k];
+                        x = runend;
+                    }
+                }
+            }
+        }
+    }
+    rg->r->stats.pixels_written += sp.written;
+    rg->r->stats.tris_drawn++;
+}

@@ -1,0 +1,105 @@
+/* Internals of the renderer, shared by the files of firmware/render only.
+ *
+ * RANGES (the reason no product below can overflow):
+ *   clip coordinates      q16, saturated at transform time;
+ *   screen positions      |X|, |Y| <= 8192 px = 2^(13 + SB) subpixels (SB = FXL_SUBPIXEL_BITS
+ *                         <= 8): guaranteed by the guard-band clip, so differences < 2^22 and
+ *                         the doubled triangle area < 2^44;
+ *   depth Z               [2^12, 2^30 - 2^12] (z_ndc -1..1), margins absorb stepping error;
+ *   colours               8.16 in [2^15, 255 * 2^16 + 2^15] (bias 1/2 level, see raster.c);
+ *   edge DDA              denominators S * dY < 2^30 fit int32;
+ *   gradients             (dA1 dY2 - dA2 dY1) S with |dA| < 2^31, |dY| < 2^22: < 2^62.
+ */
+#ifndef FXL__RENDER_INT_H
+#define FXL__RENDER_INT_H
+
+#include <stdint.h>
+#include <string.h>
+#include "fixel/render.h"
+
+#define FXL__SB   FXL_SUBPIXEL_BITS
+#define FXL__S    (1L << FXL__SB)
+/* Internal units: 1/(K S) px, with K = 2 when S = 1 so that pixel centres are integers. */
+#define FXL__K    (FXL__SB == 0 ? 2 : 1)
+#define FXL__SI   ((int64_t)FXL__S * FXL__K)
+#define FXL__HI   (FXL__SI / 2)
+
+/* Outcode bits of a clip-space vertex. */
+#define FXL__OC_LEFT   0x01u  /* x < -w */
+#define FXL__OC_RIGHT  0x02u  /* x >  w */
+#define FXL__OC_BOTTOM 0x04u  /* y < -w */
+#define FXL__OC_TOP    0x08u  /* y >  w */
+#define FXL__OC_NEAR   0x10u  /* z < -w, or w <= 0 */
+#define FXL__OC_FAR    0x20u  /* z >  w */
+#define FXL__OC_GUARD  0x40u  /* outside the guard band in x or y */
+#define FXL__OC_FRUSTUM 0x3Fu
+#define FXL__OC_CLIP   (FXL__OC_NEAR | FXL__OC_FAR | FXL__OC_GUARD)
+
+#define FXL__Z_MIN   (1L << 12)
+#define FXL__Z_RANGE ((1L << 30) - (1L << 13))
+#define FXL__C_BIAS  (1L << 15)   /* half a level: the final floor rounds */
+
+/* Floor shift without relying on implementation-defined right shifts of negatives. */
+static inline int32_t fxl__asr32(int32_t v, unsigned s)
+{
+    return v < 0 ? ~(int32_t)((uint32_t)~v >> s) : (int32_t)((uint32_t)v >> s);
+}
+static inline int64_t fxl__asr64(int64_t v, unsigned s)
+{
+    return v < 0 ? ~(int64_t)((uint64_t)~v >> s) : (int64_t)((uint64_t)v >> s);
+}
+static inline int32_t fxl__sat32(int64_t v)
+{
+    return v > INT32_MAX ? INT32_MAX : v < INT32_MIN ? INT32_MIN : (int32_t)v;
+}
+/* Two's-complement view of an unsigned accumulator. */
+static inline int32_t fxl__s32(uint32_t u)
+{
+    return u > (uint32_t)INT32_MAX ? -(int32_t)(~u) - 1 : (int32_t)u;
+}
+/* ceil(n / d) for d > 0. */
+static inline int64_t fxl__ceil_div(int64_t n, int64_t d)
+{
+    int64_t q = n / d;
+    if (q * d < n)
+        q++;
+    return q;
+}
+static inline int fxl__bitlen64(uint64_t v)
+{
+    int n = 0;
+    while (v) { v >>= 1; n++; }
+    return n;
+}
+
+/* A region of the current band being drawn: pixels [x0, x1) x [y0, y1), all within the
+ * band, plus the band's buffers. */
+typedef struct {
+    const fxl_scene_t *scene;
+    fxl_renderer_t *r;
+    uint8_t *color;
+    void    *depth;
+    uint32_t stride;       /* colour bytes per row (per page for MONO1) */
+    int band_y0;
+    int x0, x1, y0, y1;
+    uint16_t width;
+    uint8_t format;
+} fxl__region_t;
+
+/* raster.c: draws one binned triangle clipped to the region. */
+void fxl__raster_tri(fxl__region_t *rg, const fxl_tri_t *t);
+
+/* format.c: clears the region to the clear colour and far depth. */
+void fxl__clear_region(fxl__region_t *rg, fxl_color_t c, int with_depth);
+/* MONO1 ordered-dither threshold at screen (x, y): lit when luma >= threshold. */
+static inline unsigned fxl__dither(int x, int y)
+{
+    static const uint8_t bayer[16] = { 0, 8, 2, 10, 12, 4, 14, 6, 3, 11, 1, 9, 15, 7, 13, 5 };
+    return (unsigned)bayer[((y & 3) << 2) | (x & 3)] * 16u + 8u;
+}
+static inline unsigned fxl__luma(unsigned r, unsigned g, unsigned b)
+{
+    return (77u * r + 150u * g + 29u * b) >> 8;
+}
+
+#endif

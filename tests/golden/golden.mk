@@ -1,0 +1,41 @@
+# Renderer tests: reference comparisons and coverage (tests/unit/test_render.c), golden
+# images (tests/golden), the raster fuzz (tests/fuzz/fuzz_raster.c).
+#
+# These programs compile the renderer from source with test-only options (the overdraw
+# counter hook, FXL_OVERDRAW_COUNT=1), so they do not share objects with the library build.
+
+RT_INC   := $(INCLUDES) -Itests/harness -Itests/ref -Itests/scenes -Itests/golden
+RT_LIB   := tests/golden/gutil.c tests/ref/ref.c tests/ref/ref_fxl.c tests/scenes/scenes.c \
+            $(RENDER_SRCS) $(CORE_SRCS)
+RT_HDRS  := $(wildcard firmware/include/fixel/*.h firmware/render/*.h tests/ref/*.h \
+            tests/scenes/*.h tests/golden/*.h tests/harness/fxt.h)
+
+# $(call rt_prog,NAME,MAIN_SOURCES,EXTRA_FLAGS)
+define rt_prog_cfg
+$(BUILD)/$(3)/$(1): $(2) $(RT_LIB) $(RT_HDRS)
+	@mkdir -p $$(@D)
+	$$(CC) $$(CFLAGS_$(3)) $(RT_INC) $(4) $(2) $(RT_LIB) $$(LDFLAGS_$(3)) -lm -o $$@
+endef
+rt_prog = $(foreach c,$(TEST_CONFIGS),$(eval $(call rt_prog_cfg,$(1),$(2),$(c),$(3))))
+
+$(call rt_prog,test_render,tests/unit/test_render.c,-DFXL_OVERDRAW_COUNT=1)
+$(call rt_prog,test_golden,tests/golden/test_golden.c,)
+$(call rt_prog,test_render_d32,tests/unit/test_render.c,-DFXL_OVERDRAW_COUNT=1 -DFXL_DEPTH_BITS=32 -DFXL_SUBPIXEL_BITS=8)
+$(call rt_prog,fuzz_raster,tests/fuzz/fuzz_raster.c,)
+
+TEST_TARGETS += test-render test-golden test-fuzz-raster
+test-render: $(BUILD)/o2/test_render $(BUILD)/san/test_render $(BUILD)/o2/test_render_d32
+	@$(SUITE) test-render.o2 -- $(BUILD)/o2/test_render
+	@$(SUITE) test-render.san -- $(BUILD)/san/test_render
+	@$(SUITE) test-render.d32-sub8 -- $(BUILD)/o2/test_render_d32
+
+test-golden: $(BUILD)/o2/test_golden $(BUILD)/san/test_golden
+	@$(SUITE) test-golden.o2 -- $(BUILD)/o2/test_golden tests/golden $(BUILD)/golden
+	@$(SUITE) test-golden.san -- $(BUILD)/san/test_golden tests/golden $(BUILD)/golden
+
+test-fuzz-raster: $(BUILD)/san/fuzz_raster
+	@$(SUITE) test-fuzz-raster.san -- $(BUILD)/san/fuzz_raster 400
+
+.PHONY: golden-record test-render test-golden test-fuzz-raster
+golden-record: $(BUILD)/o2/test_golden
+	$(BUILD)/o2/test_golden tests/golden $(BUILD)/golden --record

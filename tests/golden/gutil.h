@@ -1,0 +1,48 @@
+/* Helpers of the renderer tests: render a scene into a full-frame image through bands and
+ * the flush callback (with guard bytes around every buffer), PPM I/O, image comparison. */
+#ifndef GUTIL_H
+#define GUTIL_H
+
+#include <stdint.h>
+#include "fixel/fixel.h"
+
+typedef struct {
+    int w, h;
+    fxl_format_t fmt;
+    uint16_t band_rows;
+    uint8_t *frame;          /* full frame in the target format (fxl_band_bytes(w, h, fmt)) */
+    fxl_renderer_t r;
+    fxl_vertex_t *verts;
+    fxl_tri_t *tris;
+    uint8_t *color_raw, *depth_raw;   /* band buffers with guard bytes */
+    uint32_t color_bytes, depth_bytes;
+    uint32_t flushed_bytes, flush_calls;
+    int flush_bad;           /* a flush outside the screen or misaligned */
+    uint8_t *overdraw;       /* w * h, when FXL_OVERDRAW_COUNT */
+} gu_target_t;
+
+#define GU_GUARD 64
+
+/* Sets up a target (malloc); band_rows 0 = full height. Returns fxl_renderer_init's code. */
+int  gu_open(gu_target_t *t, int w, int h, fxl_format_t fmt, int band_rows,
+             uint32_t vert_cap, uint32_t tri_cap);
+void gu_close(gu_target_t *t);
+/* 1 if every guard byte is intact. */
+int  gu_guards_ok(const gu_target_t *t);
+int  gu_render(gu_target_t *t, const fxl_scene_t *s);
+/* RGB888 copy of the frame (any format, via fxl_get_pixel). */
+void gu_to_rgb(const gu_target_t *t, uint8_t *rgb);
+
+int  gu_write_ppm(const char *path, const uint8_t *rgb, int w, int h);
+/* Returns malloc'd rgb, or NULL. */
+uint8_t *gu_read_ppm(const char *path, int *w, int *h);
+
+/* Pixels of a that differ from b by more than tol in a channel, where also no pixel of b
+ * in the 3x3 neighbourhood is within tol (the 1-pixel edge allowance). */
+int  gu_count_bad(const uint8_t *a, const uint8_t *b, int w, int h, int tol);
+/* Pixels differing from the clear colour in either image. */
+int  gu_count_covered(const uint8_t *a, const uint8_t *b, int w, int h, const uint8_t clear[3]);
+/* diff image: black where equal, red scaled by the difference otherwise. */
+void gu_diff_image(const uint8_t *a, const uint8_t *b, int w, int h, uint8_t *out);
+
+#endif

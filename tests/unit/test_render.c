@@ -1,0 +1,506 @@
+/* Renderer tests against the double-precision reference (tests/ref), plus coverage, bands,
+ * formats, dirty rectangles and argument checks. Built with FXL_OVERDRAW_COUNT=1. */
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "fxt.h"
+#include "gutil.h"
+#include "ref_fxl.h"
+#include "scenes.h"
+
+static scene_buf_t sb;
+
+/* Renders scene `which` with Fixel (RGB888, full frame) and the reference; returns the
+ * number of bad pixels and sets *covered. */
+static int compare_scene(int which, int w, int h, int *covered, int *status)
+{
+    gu_target_t t;
+    ref_fxl_t rf;
+    uint8_t *a = malloc((size_t)w * h * 3), *b = malloc((size_t)w * h * 3);
+    uint8_t clear[3];
+    int bad;
+    scene_build(&sb, which, w, h, 0);
+    gu_open(&t, w, h, FXL_FMT_RGB888, 0, scene_vert_cap(&sb), scene_tri_cap(&sb));
+    *status = gu_render(&t, &sb.scene);
+    gu_to_rgb(&t, a);
+    FXT_CHECK(gu_guards_ok(&t));
+    ref_from_fxl(&rf, &sb.scene);
+    ref_render(&rf.scene, w, h, b, NULL);
+    clear[0] = FXL_RED(sb.scene.clear_color);
+    clear[1] = FXL_GREEN(sb.scene.clear_color);
+    clear[2] = FXL_BLUE(sb.scene.clear_color);
+    bad = gu_count_bad(a, b, w, h, 2);
+    *covered = gu_count_covered(a, b, w, h, clear);
+    ref_fxl_free(&rf);
+    gu_close(&t);
+    free(a);
+    free(b);
+    return bad;
+}
+
+static void check_vs_ref(int which, int w, int h)
+{
+    int covered, status, bad = compare_scene(which, w, h, &covered, &status);
+    FXT_CHECK_EQ_I(status, FXL_OK);
+    FXT_CHECK_MSG(covered > 0, "%s: nothing drawn", scene_name(which));
+    FXT_CHECK_MSG(bad * 1000 <= covered, "%s %dx%d: %d of %d covered pixels differ by more than 2 levels",
+                  scene_name(which), w, h, bad, covered);
+}
+
+static void test_ref_cube(void)        { check_vs_ref(SCENE_CUBE, 320, 240); }
+static void test_ref_spheres(void)     { check_vs_ref(SCENE_SPHERES, 320, 240); }
+static void test_ref_fans(void)        { check_vs_ref(SCENE_FAN48, 320, 240); check_vs_ref(SCENE_NEEDLES, 320, 240); }
+static void test_ref_heightfield(void) { check_vs_ref(SCENE_HEIGHTFIELD, 320, 240); }
+static void test_ref_textured(void)    { check_vs_ref(SCENE_TEXTURED, 320, 240); }
+static void test_ref_big12(void)       { check_vs_ref(SCENE_BIG12, 320, 240); }
+static void test_ref_demo(void)        { check_vs_ref(SCENE_DEMO, 320, 240); }
+
+/* Geometry ~10^4 px off screen and through the near plane, at three sizes. */
+static void test_ref_far_geometry(void)
+{
+    check_vs_ref(SCENE_FAR, 128, 64);
+    check_vs_ref(SCENE_FAR, 320, 240);
+    check_vs_ref(SCENE_FAR, 1024, 768);
+}
+
+/* The reference must be able to tell a wrong image: a mirrored render fails the metric. */
+static void test_metric_detects_flip(void)
+{
+    int w = 320, h = 240, x, y, bad;
+    gu_target_t t;
+    ref_fxl_t rf;
+    uint8_t *a = malloc((size_t)w * h * 3), *b = malloc((size_t)w * h * 3), *m = malloc((size_t)w * h * 3);
+    scene_build(&sb, SCENE_DEMO, w, h, 0);
+    gu_open(&t, w, h, FXL_FMT_RGB888, 0, scene_vert_cap(&sb), scene_tri_cap(&sb));
+    gu_render(&t, &sb.scene);
+    gu_to_rgb(&t, a);
+    for (y = 0; y < h; y++)
+        for (x = 0; x < w; x++)
+            memcpy(m + (y * w + x) * 3, a + (y * w + (w - 1 - x)) * 3, 3);
+    ref_from_fxl(&rf, &sb.scene);
+    ref_render(&rf.scene, w, h, b, NULL);
+    bad = gu_count_bad(m, b, w, h, 2);
+    FXT_CHECK_MSG(bad > w * h / 20, "mirrored image only %d bad pixels", bad);
+    /* swapped channels too */
+    for (x = 0; x < w * h; x++) { uint8_t s = a[3 * x]; a[3 * x] = a[3 * x + 2]; a[3 * x + 2] = s; }
+    bad = gu_count_bad(a, b, w, h, 2);
+    FXT_CHECK_MSG(bad > w * h / 20, "channel-swapped image only %d bad pixels", bad);
+    ref_fxl_free(&rf);
+    gu_close(&t);
+    free(a); free(b); free(m);
+}
+
+/* Vertex screen positions within 1/16 px of the reference's. */
+static void test_vertex_positions(void)
+{
+    static const int scenes[] = { SCENE_CUBE, SCENE_SPHERES, SCENE_DEMO, SCENE_HEIGHTFIELD };
+    int si, w = 320, h = 240;
+    for (si = 0; si < 4; si++) {
+        gu_target_t t;
+        ref_fxl_t rf;
+        int o, checked = 0;
+        double worst = 0;
+        scene_build(&sb, scenes[si], w, h, 0);
+        gu_open(&t, w, h, FXL_FMT_RGB888, 0, scene_vert_cap(&sb), scene_tri_cap(&sb));
+        gu_render(&t, &sb.scene);
+        ref_from_fxl(&rf, &sb.scene);
+        {
+            uint32_t base = 0;
+            for (o = 0; o < sb.scene.object_count; o++) {
+                int i, n = sb.scene.objects[o].mesh->vertex_count;
+                for (i = 0; i < n; i++) {
+                    double rx, ry;
+                    const fxl_vertex_t *v = &t.verts[base + (uint32_t)i];
+                    if (!ref_project(&rf.scene, o, i, w, h, &rx, &ry) || fabs(rx) > 4000 || fabs(ry) > 4000)
+                        continue;
+                    /* Clip coordinates are q16 from a q16 composite matrix: its rounding
+                     * (2^-17 per element) over |p| ~ 10 units is ~0.1 px divided by w near
+                     * a 5 cm near plane, so positions are held to 1/16 px from w >= 0.5. */
+                    if ((v->clip & 0x70) || v->cw < Q16(0.5))
+                        continue;
+                    {
+                        double dx = v->sx / (double)(1 << FXL_SUBPIXEL_BITS) - rx;
+                        double dy = v->sy / (double)(1 << FXL_SUBPIXEL_BITS) - ry;
+                        double d = fabs(dx) > fabs(dy) ? fabs(dx) : fabs(dy);
+                        if (d > worst) worst = d;
+                        checked++;
+                    }
+                }
+                base += (uint32_t)n;   /* objects are all drawn in these scenes */
+            }
+        }
+        FXT_CHECK_MSG(checked > 8, "%s: only %d vertices checked", scene_name(scenes[si]), checked);
+        FXT_CHECK_MSG(worst <= 1.0 / 16, "%s: vertex off by %.4f px", scene_name(scenes[si]), worst);
+        ref_fxl_free(&rf);
+        gu_close(&t);
+    }
+}
+
+/* Point strictly inside polygon (x[i], y[i]) by at least eps (distance to every edge). */
+static int inside_poly(const double *x, const double *y, int n, double px, double py, double eps)
+{
+    int i, j, c = 0;
+    for (i = 0, j = n - 1; i < n; j = i++) {
+        double ex = x[i] - x[j], ey = y[i] - y[j], len = sqrt(ex * ex + ey * ey);
+        double t = ((px - x[j]) * ex + (py - y[j]) * ey) / (len * len), qx, qy;
+        if (t < 0) t = 0;
+        if (t > 1) t = 1;
+        qx = x[j] + t * ex - px; qy = y[j] + t * ey - py;
+        if (sqrt(qx * qx + qy * qy) < eps)
+            return 0;
+        if (((y[i] > py) != (y[j] > py)) && (px < (x[j] - x[i]) * (py - y[i]) / (y[j] - y[i]) + x[i]))
+            c = !c;
+    }
+    return c;
+}
+
+/* Fans: every pixel centre inside the fan drawn exactly once, none anywhere twice. */
+static void check_fan(int which, int band_rows)
+{
+    int w = 320, h = 240, x, y, twice = 0, missed = 0, inside = 0, i, n;
+    gu_target_t t;
+    double px[128], py[128];
+    const fxl_mesh_t *m;
+    scene_build(&sb, which, w, h, 0);
+    gu_open(&t, w, h, FXL_FMT_RGB565_BE, band_rows, scene_vert_cap(&sb), scene_tri_cap(&sb));
+    FXT_CHECK_EQ_I(gu_render(&t, &sb.scene), FXL_OK);
+    m = sb.scene.objects[0].mesh;
+    /* outline of the fan in the renderer's own snapped screen positions */
+    n = 0;
+    if (which == SCENE_FAN48) {
+        for (i = 0; i < m->tri_count; i++) {
+            const fxl_vertex_t *v = &t.verts[m->indices[3 * i + 1]];
+            px[n] = v->sx / (double)(1 << FXL_SUBPIXEL_BITS);
+            py[n++] = v->sy / (double)(1 << FXL_SUBPIXEL_BITS);
+        }
+    } else {
+        const fxl_vertex_t *c = &t.verts[m->indices[0]];
+        px[n] = c->sx / (double)(1 << FXL_SUBPIXEL_BITS);
+        py[n++] = c->sy / (double)(1 << FXL_SUBPIXEL_BITS);
+        for (i = 0; i <= m->tri_count; i++) {
+            const fxl_vertex_t *v = &t.verts[i < m->tri_count ? m->indices[3 * i + 1] : m->indices[3 * (i - 1) + 2]];
+            px[n] = v->sx / (double)(1 << FXL_SUBPIXEL_BITS);
+            py[n++] = v->sy / (double)(1 << FXL_SUBPIXEL_BITS);
+        }
+    }
+    for (y = 0; y < h; y++)
+        for (x = 0; x < w; x++) {
+            uint8_t c = t.overdraw[y * w + x];
+            if (c > 1)
+                twice++;
+            if (inside_poly(px, py, n, x + 0.5, y + 0.5, 1e-3)) {
+                inside++;
+                if (c == 0)
+                    missed++;
+            }
+        }
+    FXT_CHECK_MSG(inside > 500, "%s: only %d pixels inside", scene_name(which), inside);
+    FXT_CHECK_MSG(twice == 0, "%s: %d pixels drawn twice", scene_name(which), twice);
+    FXT_CHECK_MSG(missed == 0, "%s: %d of %d inside pixels uncovered", scene_name(which), missed, inside);
+    FXT_CHECK(gu_guards_ok(&t));
+    gu_close(&t);
+}
+
+static void test_fan48_exact_coverage(void)  { check_fan(SCENE_FAN48, 0); check_fan(SCENE_FAN48, 7); }
+static void test_needles_exact_coverage(void) { check_fan(SCENE_NEEDLES, 0); check_fan(SCENE_NEEDLES, 3); }
+
+/* The overdraw counter works: two overlapping objects count twice. */
+static void test_overdraw_counter_counts(void)
+{
+    int w = 320, h = 240, i, twice = 0;
+    gu_target_t t;
+    scene_build(&sb, SCENE_FAN48, w, h, 0);
+    sb.materials[0].state.depth_test = 0;
+    sb.objects[1] = sb.objects[0];
+    sb.scene.object_count = 2;
+    gu_open(&t, w, h, FXL_FMT_RGB565_BE, 0, scene_vert_cap(&sb) * 2, scene_tri_cap(&sb) * 2);
+    gu_render(&t, &sb.scene);
+    for (i = 0; i < w * h; i++)
+        twice += t.overdraw[i] == 2;
+    FXT_CHECK(twice > 1000);
+    gu_close(&t);
+}
+
+/* Heightfield from a low camera: near-plane clipping happened; no hole where the reference
+ * is covered all around. */
+static void test_heightfield_no_holes(void)
+{
+    int w = 320, h = 240, x, y, holes = 0, checked = 0;
+    gu_target_t t;
+    ref_fxl_t rf;
+    uint8_t *b = malloc((size_t)w * h * 3), *cov = malloc((size_t)w * h);
+    scene_build(&sb, SCENE_HEIGHTFIELD, w, h, 0);
+    gu_open(&t, w, h, FXL_FMT_RGB888, 16, scene_vert_cap(&sb), scene_tri_cap(&sb));
+    FXT_CHECK_EQ_I(gu_render(&t, &sb.scene), FXL_OK);
+    FXT_CHECK_MSG(t.r.stats.tris_clipped > 0, "no triangle crossed the near plane");
+    ref_from_fxl(&rf, &sb.scene);
+    ref_render(&rf.scene, w, h, b, cov);
+    for (y = 1; y < h - 1; y++)
+        for (x = 1; x < w - 1; x++) {
+            int dx, dy, all = 1;
+            for (dy = -1; dy <= 1; dy++)
+                for (dx = -1; dx <= 1; dx++)
+                    if (!cov[(y + dy) * w + x + dx])
+                        all = 0;
+            if (!all)
+                continue;
+            checked++;
+            if (t.overdraw[y * w + x] == 0)
+                holes++;
+        }
+    FXT_CHECK(checked > w * h / 3);
+    FXT_CHECK_MSG(holes == 0, "%d holes", holes);
+    ref_fxl_free(&rf);
+    gu_close(&t);
+    free(b); free(cov);
+}
+
+/* Bands: bit-identical to the full-frame render for every band height, in every format. */
+static void test_bands_bit_identical(void)
+{
+    static const int heights[] = { 1, 2, 3, 8, 16, 32, 0 };
+    static const int scenes[] = { SCENE_DEMO, SCENE_HEIGHTFIELD, SCENE_TEXTURED };
+    int f, si, hi, w = 200, h = 120;
+    for (si = 0; si < 3; si++) {
+        scene_build(&sb, scenes[si], w, h, 0);
+        for (f = 0; f < FXL_FMT_COUNT; f++) {
+            gu_target_t full, t;
+            uint32_t bytes = fxl_band_bytes((uint16_t)w, (uint16_t)h, (fxl_format_t)f);
+            gu_open(&full, w, h, (fxl_format_t)f, 0, scene_vert_cap(&sb), scene_tri_cap(&sb));
+            FXT_CHECK_EQ_I(gu_render(&full, &sb.scene), FXL_OK);
+            for (hi = 0; hi < 7; hi++) {
+                int rows = heights[hi];
+                if (f == FXL_FMT_MONO1 && rows % 8)
+                    continue;
+                FXT_CHECK_EQ_I(gu_open(&t, w, h, (fxl_format_t)f, rows, scene_vert_cap(&sb), scene_tri_cap(&sb)), FXL_OK);
+                FXT_CHECK_EQ_I(gu_render(&t, &sb.scene), FXL_OK);
+                FXT_CHECK_MSG(memcmp(full.frame, t.frame, bytes) == 0, "%s format %d band rows %d differs",
+                              scene_name(scenes[si]), f, rows);
+                FXT_CHECK(!t.flush_bad);
+                FXT_CHECK(gu_guards_ok(&t));
+                FXT_CHECK_EQ_I(t.flushed_bytes, bytes);
+                FXT_CHECK_EQ_I(t.r.stats.bands, rows ? (h + rows - 1) / rows : 1);
+                gu_close(&t);
+            }
+            gu_close(&full);
+        }
+    }
+}
+
+/* Every format is the RGB888 render packed: the span writers agree with fxl_put_pixel. */
+static void test_formats_agree(void)
+{
+    int f, x, y, w = 160, h = 96;
+    gu_target_t rgb, t;
+    scene_build(&sb, SCENE_DEMO, w, h, 0);
+    gu_open(&rgb, w, h, FXL_FMT_RGB888, 0, scene_vert_cap(&sb), scene_tri_cap(&sb));
+    gu_render(&rgb, &sb.scene);
+    for (f = 0; f < FXL_FMT_COUNT; f++) {
+        uint32_t bytes = fxl_band_bytes((uint16_t)w, (uint16_t)h, (fxl_format_t)f);
+        uint8_t *exp = calloc(bytes, 1);
+        int lit = 0;
+        for (y = 0; y < h; y++)
+            for (x = 0; x < w; x++) {
+                fxl_color_t c = fxl_get_pixel(rgb.frame, (uint16_t)w, FXL_FMT_RGB888, x, y);
+                fxl_put_pixel(exp, (uint16_t)w, (fxl_format_t)f, x, y, c);
+            }
+        gu_open(&t, w, h, (fxl_format_t)f, 0, scene_vert_cap(&sb), scene_tri_cap(&sb));
+        gu_render(&t, &sb.scene);
+        FXT_CHECK_MSG(memcmp(exp, t.frame, bytes) == 0, "format %d differs from packed RGB888", f);
+        for (x = 0; x < (int)bytes; x++)
+            lit += t.frame[x] != 0;
+        FXT_CHECK(lit > (int)bytes / 4);
+        gu_close(&t);
+        free(exp);
+    }
+    gu_close(&rgb);
+}
+
+static void test_format_layouts(void)
+{
+    uint8_t b[64];
+    FXT_CHECK_EQ_I(fxl_row_bytes(320, FXL_FMT_RGB565_LE), 640);
+    FXT_CHECK_EQ_I(fxl_row_bytes(320, FXL_FMT_RGB888), 960);
+    FXT_CHECK_EQ_I(fxl_row_bytes(5, FXL_FMT_GRAY4), 3);
+    FXT_CHECK_EQ_I(fxl_band_bytes(128, 64, FXL_FMT_MONO1), 1024);
+    FXT_CHECK_EQ_I(fxl_band_bytes(128, 9, FXL_FMT_MONO1), 256);
+    FXT_CHECK_EQ_I(fxl_depth_band_bytes(320, 16), 320u * 16u * (FXL_DEPTH_BITS / 8u));
+    memset(b, 0, sizeof b);
+    fxl_put_pixel(b, 4, FXL_FMT_RGB565_LE, 1, 0, FXL_RGB(255, 0, 0));
+    FXT_CHECK(b[2] == 0x00 && b[3] == 0xF8);
+    fxl_put_pixel(b, 4, FXL_FMT_RGB565_BE, 2, 0, FXL_RGB(0, 0, 255));
+    FXT_CHECK(b[4] == 0x00 && b[5] == 0x1F);
+    memset(b, 0, sizeof b);
+    fxl_put_pixel(b, 4, FXL_FMT_GRAY4, 0, 0, FXL_RGB(255, 255, 255));
+    FXT_CHECK_EQ_I(b[0], 0xF0);   /* left pixel in the high nibble */
+    memset(b, 0, sizeof b);
+    fxl_put_pixel(b, 8, FXL_FMT_MONO1, 3, 5, FXL_RGB(255, 255, 255));
+    FXT_CHECK_EQ_I(b[3], 1 << 5); /* page 0, column 3, bit = row */
+}
+
+/* Dirty rectangles: a moving object; untouched regions are not flushed, and the panel
+ * content assembled from the flushes equals a full render of the new frame. */
+static void test_dirty_rects(void)
+{
+    int w = 320, h = 240, rc;
+    gu_target_t t, full;
+    uint32_t bytes = fxl_band_bytes((uint16_t)w, (uint16_t)h, FXL_FMT_RGB565_LE), dirty = 0;
+    uint32_t cleared;
+    int i;
+    scene_build(&sb, SCENE_CUBE, w, h, 0);
+    gu_open(&t, w, h, FXL_FMT_RGB565_LE, 16, scene_vert_cap(&sb), scene_tri_cap(&sb));
+    FXT_CHECK_EQ_I(gu_render(&t, &sb.scene), FXL_OK);
+    FXT_CHECK_EQ_I(t.flushed_bytes, bytes);          /* first frame: everything */
+    /* frame 1: the cube turned a little */
+    scene_build(&sb, SCENE_CUBE, w, h, 1);
+    rc = gu_render(&t, &sb.scene);
+    FXT_CHECK_EQ_I(rc, FXL_OK);
+    FXT_CHECK(t.r.dirty_count >= 1);
+    for (i = 0; i < t.r.dirty_count; i++)
+        dirty += (uint32_t)t.r.dirty[i].w * (uint32_t)t.r.dirty[i].h * 2u;
+    FXT_CHECK_EQ_I(t.flushed_bytes, dirty);
+    FXT_CHECK_MSG(t.flushed_bytes < bytes / 2, "flushed %u of %u", t.flushed_bytes, bytes);
+    cleared = t.r.stats.pixels_cleared;
+    FXT_CHECK_EQ_I(cleared * 2u, dirty);
+    gu_open(&full, w, h, FXL_FMT_RGB565_LE, 0, scene_vert_cap(&sb), scene_tri_cap(&sb));
+    gu_render(&full, &sb.scene);
+    FXT_CHECK(memcmp(full.frame, t.frame, bytes) == 0);
+    /* an empty scene after that clears only where the cube was, then nothing at all */
+    sb.scene.object_count = 0;
+    gu_render(&t, &sb.scene);
+    FXT_CHECK(t.flushed_bytes > 0 && t.flushed_bytes < bytes / 2);
+    gu_render(&t, &sb.scene);
+    FXT_CHECK_EQ_I(t.flushed_bytes, 0);
+    FXT_CHECK_EQ_I(t.r.stats.pixels_cleared, 0);
+    /* invalidate: everything again */
+    fxl_renderer_invalidate(&t.r);
+    gu_render(&t, &sb.scene);
+    FXT_CHECK_EQ_I(t.flushed_bytes, bytes);
+    gu_close(&full);
+    gu_close(&t);
+}
+
+/* Perspective modes: subdivision stays within the reference metric; affine differs on the
+ * tilted textured floor (so the modes really are different code). */
+static void test_perspective_modes(void)
+{
+    int w = 320, h = 240, k, bad[3], covered = 0;
+    for (k = 0; k < 3; k++) {
+        gu_target_t t;
+        ref_fxl_t rf;
+        uint8_t *a = malloc((size_t)w * h * 3), *b = malloc((size_t)w * h * 3), clear[3] = { 20, 30, 60 };
+        int o;
+        scene_build(&sb, SCENE_TEXTURED, w, h, 0);
+        for (o = 0; o < sb.scene.object_count; o++)
+            sb.materials[o].state.persp = (uint8_t)k;
+        gu_open(&t, w, h, FXL_FMT_RGB888, 0, scene_vert_cap(&sb), scene_tri_cap(&sb));
+        gu_render(&t, &sb.scene);
+        gu_to_rgb(&t, a);
+        ref_from_fxl(&rf, &sb.scene);
+        ref_render(&rf.scene, w, h, b, NULL);
+        bad[k] = gu_count_bad(a, b, w, h, 2);
+        covered = gu_count_covered(a, b, w, h, clear);
+        ref_fxl_free(&rf);
+        gu_close(&t);
+        free(a); free(b);
+    }
+    FXT_CHECK_MSG(bad[FXL_PERSP_EXACT] * 1000 <= covered, "exact: %d bad", bad[0]);
+    FXT_CHECK_MSG(bad[FXL_PERSP_SUBDIV] * 200 <= covered, "subdiv: %d bad of %d", bad[1], covered);
+    FXT_CHECK_MSG(bad[FXL_PERSP_AFFINE] > bad[FXL_PERSP_SUBDIV] * 3, "affine %d vs subdiv %d", bad[2], bad[1]);
+}
+
+/* Statistics: the cube shows 2 faces from this camera (8 triangles culled). */
+static void test_stats(void)
+{
+    gu_target_t t;
+    scene_build(&sb, SCENE_CUBE, 320, 240, 0);
+    gu_open(&t, 320, 240, FXL_FMT_RGB565_LE, 0, scene_vert_cap(&sb), scene_tri_cap(&sb));
+    gu_render(&t, &sb.scene);
+    FXT_CHECK_EQ_I(t.r.stats.vertices_transformed, 24);
+    FXT_CHECK_EQ_I(t.r.stats.tris_in, 12);
+    FXT_CHECK_EQ_I(t.r.stats.tris_culled_backface, 8);
+    FXT_CHECK_EQ_I(t.r.stats.tris_binned, 4);
+    FXT_CHECK(t.r.stats.pixels_written > 5000);
+    FXT_CHECK_EQ_I(t.r.stats.bytes_flushed, 320u * 240u * 2u);
+    /* move the cube behind the camera: culled by its bounding sphere */
+    sb.objects[0].model.m[14] = Q16(10.0);
+    gu_render(&t, &sb.scene);
+    FXT_CHECK_EQ_I(t.r.stats.objects_culled, 1);
+    FXT_CHECK_EQ_I(t.r.stats.vertices_transformed, 0);
+    gu_close(&t);
+}
+
+static void test_bad_arguments(void)
+{
+    fxl_renderer_t r;
+    fxl_target_t tg;
+    fxl_vertex_t v[4];
+    fxl_tri_t tr[4];
+    uint8_t buf[64];
+    memset(&tg, 0, sizeof tg);
+    tg.width = 8; tg.height = 8; tg.band_rows = 8; tg.color = buf; tg.format = FXL_FMT_GRAY4;
+    FXT_CHECK_EQ_I(fxl_renderer_init(NULL, &tg, v, 4, tr, 4), FXL_ERR_ARG);
+    FXT_CHECK_EQ_I(fxl_renderer_init(&r, &tg, NULL, 4, tr, 4), FXL_ERR_ARG);
+    tg.band_rows = 9;
+    FXT_CHECK_EQ_I(fxl_renderer_init(&r, &tg, v, 4, tr, 4), FXL_ERR_SIZE);
+    tg.band_rows = 4; tg.format = FXL_FMT_MONO1;
+    FXT_CHECK_EQ_I(fxl_renderer_init(&r, &tg, v, 4, tr, 4), FXL_ERR_SIZE);
+    tg.format = 99;
+    FXT_CHECK_EQ_I(fxl_renderer_init(&r, &tg, v, 4, tr, 4), FXL_ERR_FORMAT);
+    tg.format = FXL_FMT_GRAY8;
+    FXT_CHECK_EQ_I(fxl_renderer_init(&r, &tg, v, 4, tr, 4), FXL_OK);
+    FXT_CHECK_EQ_I(fxl_render_frame(&r, NULL), FXL_ERR_ARG);
+    /* too small vertex buffer: an error, no crash, nothing written out of bounds */
+    scene_build(&sb, SCENE_CUBE, 8, 8, 0);
+    FXT_CHECK_EQ_I(fxl_render_frame(&r, &sb.scene), FXL_ERR_VERTS_FULL);
+    FXT_CHECK(strlen(fxl_status_str(FXL_ERR_VERTS_FULL)) > 0);
+    /* bad index */
+    {
+        gu_target_t t;
+        uint16_t idx[3] = { 0, 1, 77 };
+        scene_build(&sb, SCENE_CUBE, 64, 64, 0);
+        sb.meshes[0].indices = idx;
+        sb.meshes[0].tri_count = 1;
+        gu_open(&t, 64, 64, FXL_FMT_RGB888, 0, scene_vert_cap(&sb), scene_tri_cap(&sb));
+        FXT_CHECK_EQ_I(gu_render(&t, &sb.scene), FXL_ERR_MESH);
+        gu_close(&t);
+    }
+    /* too small triangle buffer */
+    {
+        gu_target_t t;
+        scene_build(&sb, SCENE_SPHERES, 64, 64, 0);
+        gu_open(&t, 64, 64, FXL_FMT_RGB888, 0, scene_vert_cap(&sb), 10);
+        FXT_CHECK_EQ_I(gu_render(&t, &sb.scene), FXL_ERR_TRIS_FULL);
+        FXT_CHECK(t.r.stats.tris_dropped > 0);
+        FXT_CHECK(gu_guards_ok(&t));
+        gu_close(&t);
+    }
+}
+
+int main(void)
+{
+    FXT_RUN(test_format_layouts);
+    FXT_RUN(test_bad_arguments);
+    FXT_RUN(test_vertex_positions);
+    FXT_RUN(test_ref_cube);
+    FXT_RUN(test_ref_spheres);
+    FXT_RUN(test_ref_fans);
+    FXT_RUN(test_ref_heightfield);
+    FXT_RUN(test_ref_textured);
+    FXT_RUN(test_ref_big12);
+    FXT_RUN(test_ref_demo);
+    FXT_RUN(test_ref_far_geometry);
+    FXT_RUN(test_metric_detects_flip);
+    FXT_RUN(test_fan48_exact_coverage);
+    FXT_RUN(test_needles_exact_coverage);
+    FXT_RUN(test_overdraw_counter_counts);
+    FXT_RUN(test_heightfield_no_holes);
+    FXT_RUN(test_bands_bit_identical);
+    FXT_RUN(test_formats_agree);
+    FXT_RUN(test_dirty_rects);
+    FXT_RUN(test_perspective_modes);
+    FXT_RUN(test_stats);
+    return fxt_done("render");
+}
