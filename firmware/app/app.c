@@ -75,13 +75,14 @@ static int make_layout(const fxl_app_config_t *c, layout_t *l)
 void fxl_app_config_defaults(fxl_app_config_t *cfg)
 {
     memset(cfg, 0, sizeof *cfg);
+    /* small enough for a 64 KB board: about 36 KB with a 128x64 GRAY4 panel in 16-row bands */
     cfg->max_payload = PROTO_DEFAULT_PAYLOAD;
-    cfg->max_meshes = 8;
-    cfg->max_objects = 16;
-    cfg->max_vertices = 1024;
-    cfg->vert_cap = 2048;
-    cfg->tri_cap = 2048;
-    cfg->mesh_bytes = 32768;
+    cfg->max_meshes = 4;
+    cfg->max_objects = 8;
+    cfg->max_vertices = 256;
+    cfg->vert_cap = 256;
+    cfg->tri_cap = 256;
+    cfg->mesh_bytes = 8192;
     cfg->session_seed = 1;
 }
 
