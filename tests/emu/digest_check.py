@@ -1,11 +1,12 @@
 #!/usr/bin/env python3
 """The math gives the same answers on Cortex-M as on the host, bit for bit.
 
-    digest_check.py --logs build/logs --prefix test-qemu-unit --cpus m3 m0 --host PROG...
+    digest_check.py --out DIR_m3 DIR_m0 --cpus m3 m0 --host PROG...
 
 Each math test prints "digest HEX", a hash of every result it computed. For each host
 program (built with the same input count as the target builds) this runs it, then reads the
-digest the same test printed under QEMU from LOGS/PREFIX.CPU.NAME.log, and compares them.
+digest the same test printed under QEMU from OUTDIR/NAME.out (run_semihosted.py --out; one
+directory per cpu, in the order of --cpus), and compares them.
 """
 from __future__ import annotations
 
@@ -20,8 +21,7 @@ DIGEST = re.compile(r"^digest ([0-9a-f]+)\s*$", re.M)
 
 def main() -> int:
     ap = argparse.ArgumentParser()
-    ap.add_argument("--logs", required=True)
-    ap.add_argument("--prefix", required=True)
+    ap.add_argument("--out", nargs="+", required=True)
     ap.add_argument("--cpus", nargs="+", required=True)
     ap.add_argument("--host", nargs="*", default=[])
     args = ap.parse_args()
@@ -38,8 +38,8 @@ def main() -> int:
             failed += 1
             continue
         want = m.group(1)
-        for cpu in args.cpus:
-            log = Path(args.logs) / f"{args.prefix}.{cpu}.{name}.log"
+        for cpu, outdir in zip(args.cpus, args.out):
+            log = Path(outdir) / f"{name}.out"
             got_m = DIGEST.search(log.read_text(errors="replace")) if log.exists() else None
             if got_m and got_m.group(1) == want:
                 print(f"ok {name} on {cpu}: digest {want} equals the host's")

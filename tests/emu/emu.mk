@@ -43,9 +43,10 @@ test-qemu-unit: $(QEMU_UNIT_ELFS_m3) $(QEMU_UNIT_ELFS_m0)
 	@$(if $(QEMU_UNIT_SRCS),,echo "test-qemu-unit: no tests/unit/test_q16*.c yet: 0 passed, 1 failed"; exit 1)
 	@$(foreach c,$(QEMU_UNIT_CPUS),$(foreach e,$(QEMU_UNIT_ELFS_$(c)),\
 	  $(SUITE) test-qemu-unit.$(c).$(basename $(notdir $(e))) -- nice $(PYTHON) tests/emu/run_semihosted.py \
-	    --machine lm3s6965evb --cpu $(QEMU_UNIT_QEMUCPU_$(c)) --timeout $(QEMU_UNIT_TIMEOUT) $(e);))
-	@$(SUITE) test-qemu-unit.digest -- $(PYTHON) tests/emu/digest_check.py --logs $(BUILD)/logs \
-	  --cpus $(QEMU_UNIT_CPUS) --prefix test-qemu-unit --host $(QEMU_DIGEST_HOST)
+	    --machine lm3s6965evb --cpu $(QEMU_UNIT_QEMUCPU_$(c)) --timeout $(QEMU_UNIT_TIMEOUT) \
+	    --out $(e:.elf=.out) $(e);))
+	@$(SUITE) test-qemu-unit.digest -- $(PYTHON) tests/emu/digest_check.py --cpus $(QEMU_UNIT_CPUS) \
+	  --out $(foreach c,$(QEMU_UNIT_CPUS),$(BUILD)/arm/$(QEMU_UNIT_VARIANT_$(c))/qemu) --host $(QEMU_DIGEST_HOST)
 
 # Host builds of the same tests with the same input count: every result digest printed on the
 # Cortex-M0 and M3 must equal the host's, i.e. the same answers bit for bit. test_mat4 is left

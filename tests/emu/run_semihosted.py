@@ -25,9 +25,12 @@ def main() -> int:
     ap.add_argument("--timeout", type=float, default=120.0)
     ap.add_argument("--icount", action="store_true")
     ap.add_argument("--name", default=None, help="suite name for the skip line")
+    ap.add_argument("--out", default=None, help="also write the program's output to this file")
     ap.add_argument("elf")
     args = ap.parse_args()
     name = args.name or Path(args.elf).stem
+    if args.out:
+        Path(args.out).unlink(missing_ok=True)   # never leave a previous run's output behind
     try:
         rc, out = run_semihosted(args.elf, machine=args.machine, cpu=args.cpu,
                                  timeout=args.timeout, icount=args.icount)
@@ -39,6 +42,8 @@ def main() -> int:
         print(f"{name}: 0 passed, 0 failed, 1 skipped")
         return 0
     sys.stdout.write(out)
+    if args.out:
+        Path(args.out).write_text(out)
     if rc == 124:
         print(f"{name}: timed out after {args.timeout:.0f} s under QEMU")
     elif rc != 0:

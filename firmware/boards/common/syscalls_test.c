@@ -18,6 +18,10 @@ int _isatty(int fd);
 void *_sbrk(int incr);
 void _exit(int code);
 int _kill(int pid, int sig);
+int _open(const char *path, int flags, ...);
+int _unlink(const char *path);
+int _link(const char *old, const char *new_path);
+int _gettimeofday(void *tv, void *tz);
 int _getpid(void);
 
 int _write(int fd, const char *buf, int len)
@@ -34,6 +38,11 @@ int _fstat(int fd, struct stat *st) { (void)fd; st->st_mode = S_IFCHR; return 0;
 int _isatty(int fd) { (void)fd; return 1; }
 int _kill(int pid, int sig) { (void)pid; (void)sig; errno = EINVAL; return -1; }
 int _getpid(void) { return 1; }
+/* No file system on the target: opening a file fails cleanly (fopen returns NULL). */
+int _open(const char *path, int flags, ...) { (void)path; (void)flags; errno = ENOSYS; return -1; }
+int _unlink(const char *path) { (void)path; errno = ENOSYS; return -1; }
+int _link(const char *old, const char *new_path) { (void)old; (void)new_path; errno = ENOSYS; return -1; }
+int _gettimeofday(void *tv, void *tz) { (void)tv; (void)tz; errno = ENOSYS; return -1; }
 
 void *_sbrk(int incr)
 {
