@@ -563,8 +563,9 @@ static void test_orthonormalize(void)
     tq_row_check(r);
 }
 
-int main(void)
+int main(int argc, char **argv)
 {
+    tq_json_path = argc > 1 ? argv[1] : NULL;
     tq_seed(0x5EED0003u);
     FXT_RUN(test_transform);
     FXT_RUN(test_mul_transpose);

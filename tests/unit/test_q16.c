@@ -353,8 +353,9 @@ static void test_lerp(void)
     tq_row_check(r);
 }
 
-int main(void)
+int main(int argc, char **argv)
 {
+    tq_json_path = argc > 1 ? argv[1] : NULL;
     tq_seed(0x5EED0001u);
     FXT_RUN(test_conversions);
     FXT_RUN(test_add_sub_minmax);

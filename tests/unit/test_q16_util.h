@@ -148,9 +148,24 @@ static inline void tq_row_check(const tq_row *r)
                   r->name, r->mismatches);
     FXT_CHECK_MSG(r->samples >= TQ_ITERS, "%s: only %ld samples", r->name, r->samples);
 }
+/* Where tq_print_table also writes its rows as JSON lines (main's argv[1]), or NULL. */
+static const char *tq_json_path;
+
 static inline void tq_print_table(const char *title)
 {
     int i;
+    FILE *js = tq_json_path ? fopen(tq_json_path, "w") : NULL;
+    if (tq_json_path && !js)
+        FXT_CHECK_MSG(0, "cannot write %s", tq_json_path);
+    for (i = 0; js && i < tq_nrows; i++)
+        fprintf(js, "{\"table\": \"%s\", \"function\": \"%s\", \"values\": %ld, \"max_err_ulp\": %.6f, "
+                "\"bound_ulp\": %.4f, \"exact\": %s, \"mismatches\": %ld, \"mul64\": %d, "
+                "\"trig_table_bits\": %d, \"recip_method\": %d}\n", title, tq_rows[i].name,
+                tq_rows[i].samples, tq_rows[i].max_err, tq_rows[i].bound,
+                tq_rows[i].exact ? "true" : "false", tq_rows[i].mismatches, FXL_MUL64,
+                FXL_TRIG_TABLE_BITS, FXL_RECIP_METHOD);
+    if (js)
+        fclose(js);
     printf("\n%s: maximum error in units of 2^-16 (ulp) against double\n", title);
     printf("  %-30s %10s %12s %8s  %s\n", "function", "values", "max err ulp", "bound",
            "exact rounding");

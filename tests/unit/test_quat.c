@@ -284,8 +284,9 @@ static void test_interp(void)
     tq_row_check(rl);
 }
 
-int main(void)
+int main(int argc, char **argv)
 {
+    tq_json_path = argc > 1 ? argv[1] : NULL;
     tq_seed(0x5EED0004u);
     FXT_RUN(test_axis_angle_normalize);
     FXT_RUN(test_mul_conjugate);

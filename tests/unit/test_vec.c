@@ -226,8 +226,9 @@ static void test_linear(void)
     }
 }
 
-int main(void)
+int main(int argc, char **argv)
 {
+    tq_json_path = argc > 1 ? argv[1] : NULL;
     tq_seed(0x5EED0002u);
     FXT_RUN(test_dot_cross);
     FXT_RUN(test_length);
