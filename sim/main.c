@@ -1,0 +1,40 @@
+/* fixel-sim: the host simulator. One binary, one subcommand per task:
+ *   fixel-sim render ...   render the demo or a test scene to a PPM (render_cli.c)
+ * Subcommands live in their own files; add one with a line in the table below. */
+#include <stdio.h>
+#include <string.h>
+
+#include "render_cli.h"
+
+typedef struct {
+    const char *name;
+    int (*run)(int argc, char **argv);   /* argv[0] is the subcommand */
+    const char *help;
+} fxl_sim_cmd_t;
+
+static const fxl_sim_cmd_t commands[] = {
+    { "render", fxl_sim_render_main, "render the demo or a scene to a PPM (--demo, --scene NAME)" },
+};
+
+static int usage(FILE *f)
+{
+    size_t i;
+    fprintf(f, "usage: fixel-sim COMMAND [ARGS]\ncommands:\n");
+    for (i = 0; i < sizeof commands / sizeof commands[0]; i++)
+        fprintf(f, "  %-8s %s\n", commands[i].name, commands[i].help);
+    return f == stdout ? 0 : 2;
+}
+
+int main(int argc, char **argv)
+{
+    size_t i;
+    if (argc < 2)
+        return usage(stderr);
+    if (strcmp(argv[1], "-h") == 0 || strcmp(argv[1], "--help") == 0 || strcmp(argv[1], "help") == 0)
+        return usage(stdout);
+    for (i = 0; i < sizeof commands / sizeof commands[0]; i++)
+        if (strcmp(argv[1], commands[i].name) == 0)
+            return commands[i].run(argc - 1, argv + 1);
+    fprintf(stderr, "fixel-sim: unknown command '%s'\n", argv[1]);
+    return usage(stderr);
+}

@@ -1,0 +1,11 @@
+/* PPM (P6) output of the simulator's panel images. */
+#ifndef FXL_SIM_PPM_H
+#define FXL_SIM_PPM_H
+
+#include <stdint.h>
+
+/* Writes w x h RGB888 pixels (rows top first). Returns 0, or -1 when the file cannot be
+ * written. */
+int fxl_sim_write_ppm(const char *path, const uint8_t *rgb, int w, int h);
+
+#endif

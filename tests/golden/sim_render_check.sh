@@ -1,0 +1,23 @@
+#!/usr/bin/env bash
+# fixel-sim render checks: the demo at the golden size equals tests/golden/demo_rgb888.ppm
+# byte for byte, every format and band height renders, and bad arguments fail cleanly.
+#   sim_render_check.sh FIXEL_SIM OUTDIR
+set -u
+sim=$1; out=$2; pass=0; fail=0
+ok()  { pass=$((pass + 1)); echo "ok $1"; }
+bad() { fail=$((fail + 1)); echo "not ok $1"; }
+if "$sim" render --demo --width 160 --height 120 -o "$out/demo160.ppm" && cmp -s "$out/demo160.ppm" tests/golden/demo_rgb888.ppm; then
+    ok demo_equals_golden; else bad demo_equals_golden; fi
+if "$sim" render --demo --width 160 --height 120 --bands 7 -o "$out/demo160b.ppm" && cmp -s "$out/demo160b.ppm" tests/golden/demo_rgb888.ppm; then
+    ok demo_banded_equals_golden; else bad demo_banded_equals_golden; fi
+for f in rgb565le rgb565be rgb888 gray8 gray4 mono1; do
+    if "$sim" render --scene cube --format $f --width 128 --height 64 --bands 16 -o "$out/cube_$f.ppm" &&
+       [ "$(head -c 2 "$out/cube_$f.ppm")" = "P6" ] && [ "$(wc -c < "$out/cube_$f.ppm")" -eq $((128 * 64 * 3 + 14)) ]; then
+        ok "format_$f"; else bad "format_$f"; fi
+done
+"$sim" render --scene nosuch -o "$out/x.ppm" 2>/dev/null; [ $? -eq 2 ] && ok unknown_scene_rejected || bad unknown_scene_rejected
+"$sim" render --demo --width 0 -o "$out/x.ppm" 2>/dev/null; [ $? -eq 2 ] && ok bad_width_rejected || bad bad_width_rejected
+"$sim" render --demo -o /nonexistent/dir/x.ppm 2>/dev/null; [ $? -eq 1 ] && ok unwritable_output_fails || bad unwritable_output_fails
+"$sim" nosuchcommand 2>/dev/null; [ $? -eq 2 ] && ok unknown_command_rejected || bad unknown_command_rejected
+echo "sim-render: $pass passed, $fail failed"
+[ "$fail" -eq 0 ]
