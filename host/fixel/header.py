@@ -13,7 +13,6 @@ from __future__ import annotations
 import re
 from typing import List, Optional, Sequence
 
-import numpy as np
 
 from fixel.mesh import QuantizedMesh
 

@@ -11,7 +11,7 @@ from typing import Iterator, List
 import pytest
 
 from fixel.cli import main
-from meshgen import TETRA_F, TETRA_V, stl_bytes, write_big_obj, write_ply_ascii
+from meshgen import TETRA_V, stl_bytes, write_big_obj, write_ply_ascii
 
 
 class Listener:

@@ -11,7 +11,7 @@ import pytest
 from fakeusb import DfuModel, FakeBackend
 from fixel import uf2
 from fixel.cli import COMMANDS, build_parser, main
-from meshgen import TETRA_F, TETRA_V, stl_bytes, write_big_obj, write_obj
+from meshgen import stl_bytes, write_big_obj
 
 DATA = Path(__file__).parent / "data"
 

@@ -4,23 +4,27 @@ and fixel.dfu.
 Commands live in a table. To add one, write a function in one of COMMAND_MODULES (or a new
 module listed there) and register it:
 
-    @command("pick", help="which object is under pixel X, Y")
-    def cmd_pick(args: argparse.Namespace) -> int:
-        ...
-    cmd_pick.arguments = lambda p: (p.add_argument("x", type=int), p.add_argument("y", type=int))
+    def _pick_args(p: argparse.ArgumentParser) -> None:
+        p.add_argument("x", type=int)
+        p.add_argument("y", type=int)
 
-or pass `args=` to @command. Each command gets the parsed arguments and returns an exit code;
-it raises fixel.errors exceptions for failures, which main() maps to exit codes once:
+    @command("pick", help="which object is under pixel X, Y", args=_pick_args, device=True)
+    def cmd_pick(args: argparse.Namespace) -> int:
+        with connect(args) as dev:      # fixel.cli.device.connect: --port, FIXEL_PORT, VID:PID
+            ...
+        return 0
+
+device=True adds --port and --timeout. Each command gets the parsed arguments and returns an
+exit code; it raises fixel.errors exceptions for failures, which main() maps to exit codes once:
 0 ok, 2 usage (and invalid input files), 3 no device, 4 I/O error or timeout, 5 verification.
 """
 from __future__ import annotations
 
 import argparse
 import importlib
-import os
 import sys
 from dataclasses import dataclass
-from typing import Callable, Dict, List, Optional, Sequence
+from typing import Callable, Dict, List, NoReturn, Optional, Sequence
 
 from fixel import errors
 
@@ -62,7 +66,7 @@ def add_device_options(p: argparse.ArgumentParser) -> None:
 
 
 class _Parser(argparse.ArgumentParser):
-    def error(self, message: str) -> "NoReturn":  # type: ignore[name-defined]  # noqa: F821
+    def error(self, message: str) -> NoReturn:
         self.print_usage(sys.stderr)
         self.exit(errors.EXIT_USAGE, f"{self.prog}: error: {message}\n")
 
