@@ -127,3 +127,20 @@ def test_progress_bar_on_upload(tmp_path: Path, sim: SimServer, monkeypatch: pyt
     err = capsys.readouterr().err
     total = sum(fs.blob_sizes(fs.load(SCENE)))
     assert "meshes: 100%" in err and f"/{total}" in err.replace(".00", "")
+
+
+def test_recorded_stream_plays_back_to_the_same_frame(tmp_path: Path, sim: SimServer) -> None:
+    """The scene sent to a board and the scene as a file are the same bytes: `fixel-sim play`
+    of what `render --record` wrote gives the frame the board returned."""
+    import subprocess
+
+    from fixel.transport.sim import sim_binary
+
+    rec = tmp_path / "scene.fxs"
+    assert main(["-q", "render", str(SCENE), "--record", str(rec), "-o", str(tmp_path / "live.ppm"),
+                 "--port", sim.url]) == 0
+    assert rec.stat().st_size > 500
+    subprocess.run([str(sim_binary()), "play", str(rec), "-o", str(tmp_path / "play.ppm"),
+                    "--width", "128", "--height", "64"], check=True, timeout=60,
+                   capture_output=True)
+    assert np.array_equal(read_ppm(str(tmp_path / "live.ppm")), read_ppm(str(tmp_path / "play.ppm")))

@@ -23,12 +23,14 @@ FEATURES = ["depth", "lighting", "texture", "bands", "boot", "anim"]
 IMAGE_TYPES = (".png", ".ppm")
 
 
-def connect(args: argparse.Namespace, url: Optional[str] = None) -> Any:
+def connect(args: argparse.Namespace, url: Optional[str] = None,
+            on_send: Optional[Any] = None) -> Any:
     """Open the device the arguments name (--port, FIXEL_PORT, or auto-detection)."""
     from fixel.api import Device
 
     target = url or ports.choose(getattr(args, "port", None))
-    return Device.connect(target, connect_timeout=max(0.5, float(getattr(args, "timeout", 2.0))))
+    return Device.connect(target, connect_timeout=max(0.5, float(getattr(args, "timeout", 2.0))),
+                          on_send=on_send)
 
 
 def check_image_path(path: str) -> None:
@@ -97,6 +99,9 @@ def _render_args(p: argparse.ArgumentParser) -> None:
     p.add_argument("-o", "--output", required=True, help="image to write: .png or .ppm")
     p.add_argument("--sim", action="store_true",
                    help="start a simulator with the scene's display size instead of using a board")
+    p.add_argument("--record", metavar="FILE",
+                   help="also write every byte sent to the device: `fixel-sim play FILE -o out.ppm` "
+                        "renders the same frame again")
 
 
 def sim_url(sc: fscene.Scene) -> str:
@@ -135,10 +140,21 @@ def cmd_render(args: argparse.Namespace) -> int:
             note(args, f"  mesh {name}: {part.fit.describe()}")
         if part.normals_computed:
             note(args, f"  mesh {name}: normals computed (the mesh has none)")
-    with connect(args, sim_url(sc) if args.sim else None) as dev:
-        send_scene(args, dev, sc, args.scene)
-        dev.draw()
-        image = dev.capture()
+    record = None
+    if args.record:
+        try:
+            record = open(args.record, "wb")
+        except OSError as e:
+            raise UsageError(f"--record {args.record}: {e.strerror or e}") from None
+    try:
+        with connect(args, sim_url(sc) if args.sim else None,
+                     on_send=record.write if record else None) as dev:
+            send_scene(args, dev, sc, args.scene)
+            dev.draw()
+            image = dev.capture()
+    finally:
+        if record:
+            record.close()
     save_image(args.output, image)
     note(args, f"wrote {args.output} ({image.shape[1]}x{image.shape[0]})")
     return 0
