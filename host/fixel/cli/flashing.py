@@ -17,10 +17,6 @@ def _flash_args(p: argparse.ArgumentParser) -> None:
     p.add_argument("--dfu", metavar="VID:PID", help="flash a USB DFU 1.1 device (hex ids)")
     p.add_argument("--no-verify", action="store_true",
                    help="skip reading the image back (DFU devices that can upload)")
-    p.add_argument("--hash", choices=("sha256", "crc32"), default="sha256",
-                   help="bootloader path: how the device verifies the image (default sha256)")
-    p.add_argument("--no-reboot", action="store_true",
-                   help="bootloader path: commit the image but do not reboot into it")
     p.add_argument("--hash", choices=["sha256", "crc32"], default="sha256",
                    help="hash the bootloader verifies the image by (default sha256)")
     p.add_argument("--no-reboot", action="store_true",
