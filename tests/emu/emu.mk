@@ -76,3 +76,18 @@ $(BUILD)/emuref/board_mem_%: tests/emu/test_board_mem.c firmware/boards/%/board_
 TEST_TARGETS += test-board-mem
 test-board-mem: $(foreach b,$(BOARD_MEM_BOARDS),$(BUILD)/emuref/board_mem_$(b))
 	@$(foreach b,$(BOARD_MEM_BOARDS),$(SUITE) test-board-mem.$(b) -- $(BUILD)/emuref/board_mem_$(b);)
+
+# The QEMU end-to-end tests (host/tests/test_qemu_*.py) compare with the simulator.
+ifneq ($(wildcard sim/*.mk),)
+HOST_TEST_DEPS += $(BUILD)/o2/fixel-sim
+endif
+
+# SysTick under -icount measures instructions: a timed loop of known length.
+ICOUNT_PROBE_SRCS := tests/emu/icount_probe.c tests/emu/count_probe.S $(SEMIHOST_RT_SRCS) \
+                     $(BOARD_COMMON)/systick.c
+$(BUILD)/arm/m3-os/emu/icount_probe.elf: $(call fxl_arm_objs,m3-os,$(ICOUNT_PROBE_SRCS:.S=.c)) $(LM3S_LD)
+	@mkdir -p $(@D)
+	$(ARM_CC) $(ARM_VFLAGS_m3-os) -nostartfiles -L$(BOARD_COMMON) -T$(LM3S_LD) $(ARM_LDFLAGS) \
+	  $(filter %.o,$^) -lc -lgcc -o $@
+$(call fxl_arm_objs,m3-os,tests/emu/icount_probe.c): ARM_EXTRA_CFLAGS += -I$(BOARD_COMMON)
+HOST_TEST_DEPS += $(BUILD)/arm/m3-os/emu/icount_probe.elf

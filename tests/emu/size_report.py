@@ -58,8 +58,9 @@ def origin(path: str) -> str:
 INPUT = re.compile(r"^\s+(\S+)?\s+0x([0-9a-fA-F]+)\s+0x([0-9a-fA-F]+)\s+(\S+)\s*$")
 
 
-def flash_by_origin(map_path: Path) -> dict[str, int]:
-    """Sums input sections placed in the flash output sections, by the file they came from."""
+def flash_by_origin(map_path: Path, by_file: bool = False) -> dict[str, int]:
+    """Sums input sections placed in the flash output sections, by where they came from
+    (render, core, libgcc, libc, probe), or with by_file by archive member."""
     totals: dict[str, int] = {}
     out_section = None
     pending = None
@@ -90,7 +91,7 @@ def flash_by_origin(map_path: Path) -> dict[str, int]:
         size = int(m.group(3), 16)
         if size == 0:
             continue
-        key = origin(m.group(4))
+        key = Path(m.group(4)).name if by_file else origin(m.group(4))
         totals[key] = totals.get(key, 0) + size
     return totals
 
@@ -154,6 +155,10 @@ def main() -> int:
         buf_text = ", ".join(f"{k[5:]} {v}" for k, v in bufs.items() if v)
         print(f"{cfg:9} {by.get('render', 0):7} {by.get('core', 0):6} {by.get('libgcc', 0):7} "
               f"{code:7} {by.get('libc', 0):6} {by.get('probe', 0):6} {flash:7} {ram:7}   {buf_text}")
+        files = flash_by_origin(elf.with_suffix(".map"), by_file=True)
+        top = sorted(((v, k) for k, v in files.items() if "libfxl_" in k), reverse=True)[:6]
+        doc["configs"][cfg]["flash_by_object"] = {k: v for v, k in top}
+        print(f"{'':9} largest: " + ", ".join(f"{k.split('(')[-1].rstrip(')')} {v}" for v, k in top))
 
     if args.features:
         print("\nA feature switched off costs no code: render library (text + data) with and "
