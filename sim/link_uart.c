@@ -193,7 +193,7 @@ static size_t link_write(void *ctx, const uint8_t *buf, size_t n)
             p.fd = l->fd;
             p.events = POLLOUT;
             /* the host is not reading: give it a while, then drop like an unread UART */
-            if (poll(&p, 1, 100) <= 0 && ++stalls > 20)
+            if (poll(&p, 1, 100) <= 0 && ++stalls >= 2)
                 break;
             /* keep receiving meanwhile so the host is never blocked on us */
             sim_link_pump(l);

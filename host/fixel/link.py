@@ -243,8 +243,10 @@ class Link:
             return
         if not allow_reset or self.info is None:
             return  # before HELLO is answered, nothing else matters
-        if f.session != self.session or (f.type == P.ERROR and f.payload[:1] == bytes([P.E_SESSION])):
+        if f.session != self.session:
             raise DeviceReset(self.session, f.session)
+        if f.type == P.ERROR and f.payload[:1] == bytes([P.E_SESSION]):
+            return  # a late answer to a frame of the session before this one: already handled
         self._ack(f.ack)
         if f.type == P.ACK:
             self._dup_ack(f.ack)
