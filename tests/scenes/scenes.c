@@ -190,7 +190,8 @@ static void textures(scene_buf_t *sb)
         for (x = 0; x < 64; x++) {
             /* checker with a colour ramp and an 'F' glyph in the top-left cell */
             int chk = ((x >> 3) ^ (y >> 3)) & 1;
-            unsigned r = chk ? 31u : (unsigned)(x >> 1), g = chk ? (unsigned)(y) : 8u, b = chk ? 6u : 28u;
+            unsigned r = chk ? 26u : 10u + (unsigned)(x >> 3), g = chk ? 46u + (unsigned)(y >> 3) : 26u,
+                     b = chk ? 18u : 21u;
             int fx = x - 1, fy = y - 1;
             if (fx >= 0 && fx < 6 && fy >= 0 && fy < 7 && (fx == 0 || fy == 0 || (fy == 3 && fx < 4))) {
                 r = 31; g = 63; b = 0;
@@ -428,8 +429,8 @@ int scene_build(scene_buf_t *sb, int which, int w, int h, int frame)
         /* textured (palette) cube, rotated, sunk into the floor */
         o = box(sb, FXL_RGB(255, 255, 255), FXL_SHADE_GOURAUD, 0.7, 0.7, 0.7, 1);
         sb->materials[o].texture = &sb->textures[1];
-        model_matrix(&sb->objects[o].model, 1.1, 0.45, -0.6, 35 + 30 * t, 12, 1.0);
-        /* Gouraud pyramid piercing the cube */
+        model_matrix(&sb->objects[o].model, 0.7, 0.45, -0.9, 35 + 30 * t, 12, 1.0);
+        /* Gouraud pyramid piercing the cube's right side */
         o = begin(sb, 0, FXL_SHADE_GOURAUD);
         k = vtx(sb, o, 0, 1.6, 0, 0, 1, 0, FXL_RGB(255, 255, 80), 0, 0);
         vtx(sb, o, -0.8, 0, 0.6, 0, 1, 0, FXL_RGB(255, 40, 40), 0, 0);
@@ -440,10 +441,12 @@ int scene_build(scene_buf_t *sb, int which, int w, int h, int frame)
         tri(sb, o, k, k + 3, k + 1);
         tri(sb, o, k + 1, k + 3, k + 2);
         end(sb, o);
-        model_matrix(&sb->objects[o].model, 0.5, 0.0, -0.2, -15, 0, 1.1);
-        /* lit flat-ish slab behind, at a distance */
-        o = box(sb, FXL_RGB(90, 200, 170), FXL_SHADE_LIT, 2.2, 0.25, 0.2, 0);
-        model_matrix(&sb->objects[o].model, 0.8, 1.9, -4.5, -20, 5, 1.0);
+        model_matrix(&sb->objects[o].model, 1.6, 0.0, -0.5, -15, 0, 1.1);
+        /* lit slab behind, at a distance, crossing the sphere's shadow side */
+        o = box(sb, FXL_RGB(120, 220, 190), FXL_SHADE_LIT, 1.8, 0.35, 0.25, 0);
+        sb->materials[o].specular = FXL_RGB(120, 120, 120);
+        sb->materials[o].shininess = 12;
+        model_matrix(&sb->objects[o].model, -0.2, 1.3, -3.6, 28, 8, 1.0);
         break;
     }
     return 0;
