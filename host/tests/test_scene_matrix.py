@@ -1,0 +1,60 @@
+"""Matrix helpers used by scenes: GL conventions checked on hand-computed values."""
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from fixel import matrix as mx
+
+
+def _apply(m: np.ndarray, p: tuple) -> np.ndarray:
+    v = m @ np.array([*p, 1.0])
+    return v[:3] / v[3]
+
+
+def test_perspective_by_hand() -> None:
+    m = mx.perspective(90.0, 2.0, 1.0, 3.0)
+    # f = 1/tan(45) = 1; [f/aspect, f, (f+n)/(n-f), 2fn/(n-f)] = [0.5, 1, -2, -3]
+    assert np.allclose(m, [[0.5, 0, 0, 0], [0, 1, 0, 0], [0, 0, -2, -3], [0, 0, -1, 0]])
+    assert np.allclose(_apply(m, (0, 0, -1))[2], -1.0)  # near plane -> NDC z -1
+    assert np.allclose(_apply(m, (0, 0, -3))[2], 1.0)  # far plane -> +1
+
+
+def test_ortho_corners() -> None:
+    m = mx.ortho(-4, 2, -1, 3, 1, 5)
+    assert np.allclose(_apply(m, (-4, -1, -1)), (-1, -1, -1))
+    assert np.allclose(_apply(m, (2, 3, -5)), (1, 1, 1))
+
+
+def test_look_at() -> None:
+    assert np.allclose(mx.look_at((0, 0, 5), (0, 0, 0), (0, 1, 0)), mx.translate(0, 0, -5))
+    v = mx.look_at((5, 0, 0), (0, 0, 0), (0, 1, 0))
+    assert np.allclose(_apply(v, (5, 0, 0)), (0, 0, 0))  # the eye is the origin
+    assert np.allclose(_apply(v, (0, 0, 0)), (0, 0, -5))  # the target is straight ahead (-z)
+    assert np.allclose(_apply(v, (5, 1, 0)), (0, 1, 0))  # up stays up
+    assert np.allclose(_apply(v, (5, 0, -1)), (1, 0, 0))  # looking down -x, -z world is right
+    with pytest.raises(ValueError):
+        mx.look_at((0, 0, 0), (0, 0, 0), (0, 1, 0))
+    with pytest.raises(ValueError):
+        mx.look_at((0, 0, 1), (0, 0, 0), (0, 0, 1))
+
+
+def test_rotations_are_counter_clockwise() -> None:
+    assert np.allclose(_apply(mx.rotate(90, (0, 0, 1)), (1, 0, 0)), (0, 1, 0))
+    assert np.allclose(_apply(mx.rotate(90, (1, 0, 0)), (0, 1, 0)), (0, 0, 1))
+    assert np.allclose(_apply(mx.rotate(90, (0, 1, 0)), (0, 0, 1)), (1, 0, 0))
+    # Euler xyz: x first, then y: x-axis rotation leaves +x alone, then y turns it to -z
+    assert np.allclose(_apply(mx.rotate_xyz(90, 90, 0), (1, 0, 0)), (0, 0, -1))
+    t = mx.trs((1, 2, 3), (0, 0, 90), (2, 2, 2))
+    assert np.allclose(_apply(t, (1, 0, 0)), (1, 4, 3))  # scale, rotate, then translate
+
+
+def test_q16_quantization() -> None:
+    assert mx.q16(1.0) == 65536 and mx.q16(-0.5 / 65536) == -1 and mx.q16(0.4 / 65536) == 0
+    assert mx.to_q16(mx.translate(1, 2, -3))[12:15] == [65536, 131072, -196608]  # column-major
+    assert mx.to_q16(np.eye(4))[0::5] == [65536] * 4
+    with pytest.raises(ValueError, match="Q16.16 range"):
+        mx.q16(40000.0)
+    with pytest.raises(ValueError, match="non-finite"):
+        mx.q16(float("nan"))
+    assert np.allclose(mx.from_column_major(np.arange(16.0)), np.arange(16.0).reshape(4, 4).T)
