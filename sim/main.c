@@ -5,6 +5,7 @@
 #include <string.h>
 
 #include "render_cli.h"
+#include "serve.h"
 
 typedef struct {
     const char *name;
@@ -13,7 +14,9 @@ typedef struct {
 } fxl_sim_cmd_t;
 
 static const fxl_sim_cmd_t commands[] = {
-    { "render", fxl_sim_render_main, "render the demo or a scene to a PPM (--demo, --scene NAME)" },
+    { "render", fxl_sim_render_main, "render the demo or a scene to a PPM (--demo, --scene NAME), or a recorded stream: render FILE" },
+    { "serve",  fxl_sim_serve_main,  "be a board: serve the protocol on a pty (--pty) or TCP (--tcp HOST:PORT)" },
+    { "play",   fxl_sim_play_main,   "render a recorded host->device stream: play FILE -o out.ppm" },
 };
 
 static int usage(FILE *f)

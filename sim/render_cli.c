@@ -5,6 +5,7 @@
  * Draws through the renderer's band buffers and flush callback, exactly as a board does,
  * into a frame image; gray and mono formats are expanded to RGB for the PPM. */
 #include "render_cli.h"
+#include "serve.h"
 
 #include <stdio.h>
 #include <stdlib.h>
@@ -88,6 +89,8 @@ int fxl_sim_render_main(int argc, char **argv)
     fxl_vertex_t *verts;
     fxl_tri_t *tris;
     uint8_t *color, *depth, *rgb;
+    if (argc > 1 && argv[1][0] != '-') /* render FILE: a recorded protocol stream (serve.c) */
+        return fxl_sim_play_main(argc, argv);
     for (i = 1; i < argc; i++) {
         const char *a = argv[i], *v = i + 1 < argc ? argv[i + 1] : NULL;
         if (strcmp(a, "--demo") == 0) {
