@@ -53,7 +53,7 @@ def pty_sim(sim_exe: Path, tmp_path: Path) -> Iterator[SimProcess]:
 
 
 def play(sim_exe: Path, stream: Path, out: Path) -> np.ndarray:
-    r = subprocess.run([str(sim_exe), "play", str(stream), "-o", str(out), "--width", "160", "--height", "120"],
+    r = subprocess.run([str(sim_exe), "render", str(stream), "-o", str(out), "--width", "160", "--height", "120"],
                        capture_output=True, text=True, timeout=60)
     assert r.returncode == 0, r.stderr
     return read_ppm(str(out))
@@ -75,7 +75,7 @@ def test_pty_upload_draw_capture_matches_play(pty_sim: SimProcess, sim_exe: Path
     assert status.state == P.MESH_READY and status.crc == P.crc32(cube_blob())
     pty_sim.stop()  # flushes and closes the recording
     played = play(sim_exe, tmp_path / "stream.fxs", tmp_path / "played.ppm")
-    assert np.array_equal(played, image), "capture differs from fixel-sim play of the same stream"
+    assert np.array_equal(played, image), "capture differs from fixel-sim render of the same stream"
 
 
 def test_capture_png_and_rectangles(pty_sim: SimProcess, tmp_path: Path) -> None:
