@@ -13,6 +13,7 @@
 #include <unistd.h>
 
 #include "fixel/app.h"
+#include "fixel/app_anim.h"
 #include "serve.h"
 #include "sim_boot.h"
 #include "sim_clock.h"
@@ -46,6 +47,8 @@ static int parse_format(const char *s)
 {
     static const char *names[] = {"rgb565", "rgb565be", "rgb888", "gray8", "gray4", "mono1"};
     int i;
+    if (strcmp(s, "rgb565le") == 0)
+        return FXL_FMT_RGB565_LE;
     for (i = 0; i < FXL_FMT_COUNT; i++)
         if (strcmp(s, names[i]) == 0)
             return i;
@@ -56,7 +59,7 @@ static void usage(const char *cmd)
 {
     if (strcmp(cmd, "play") == 0) {
         fprintf(stderr,
-                "usage: fixel-sim play STREAM -o OUT.ppm [panel options]\n"
+                "usage: fixel-sim play STREAM [-o OUT.ppm] [panel options]   (also: render STREAM)\n"
                 "  Runs a recorded host->device byte stream through the device loop and writes\n"
                 "  the panel (what the last DRAW_FRAME flushed) as a binary PPM.\n");
     } else {
@@ -174,6 +177,8 @@ static uint16_t seed_now(void)
 
 /* Builds the app for the options; mem and fb are allocated here (the simulator is a host
  * program; the loop itself never allocates). */
+static fxl_app_anim_t g_anim;
+
 static int make_app(const sim_opts_t *o, fxl_app_t *app, const hal_link_t *link, sim_panel_t *panel,
                     void **mem, int replay)
 {
@@ -214,6 +219,11 @@ static int make_app(const sim_opts_t *o, fxl_app_t *app, const hal_link_t *link,
     rc = fxl_app_init(app, &cfg, *mem, bytes);
     if (rc != FXL_OK) {
         fprintf(stderr, "fixel-sim: device loop init failed: %s\n", fxl_status_str(rc));
+        return -1;
+    }
+    /* skinned animation and picking: messages 0x50-0x5F */
+    if (fxl_app_anim_attach(&g_anim, app) != FXL_OK) {
+        fprintf(stderr, "fixel-sim: cannot add the animation handler\n");
         return -1;
     }
     return 0;
@@ -315,7 +325,9 @@ int fxl_sim_play_main(int argc, char **argv)
     int rc;
     if (parse(argc, argv, &o) != 0)
         return 2;
-    if (!o.input || !o.out) {
+    if (!o.out)
+        o.out = "out.ppm";
+    if (!o.input) {
         usage("play");
         return 2;
     }

@@ -516,6 +516,7 @@ static uint16_t build_scene(fxl_app_t *app, fxl_scene_t *scene, fxl_light_t *lig
         app->draw_list[count].mesh = &app->meshes[o->mesh_id].mesh;
         app->draw_list[count].model = o->model;
         app->draw_list[count].material = &o->material;
+        app->draw_list[count].skin = o->skin;
         count++;
     }
     for (k = 0; k < FXL_MAX_LIGHTS; k++)

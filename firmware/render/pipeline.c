@@ -518,7 +518,7 @@ static void fxl__do_object(fxl__frame_t *f, const q16_mat4_t *view, const q16_ma
     }
     q16_mat4_mul(&mvp, vp, &o->model);
 #if FXL_LIGHTING
-    if (shade == FXL_SHADE_LIT && mesh->normals) {
+    if ((shade == FXL_SHADE_LIT || shade == FXL_SHADE_ENVMAP) && mesh->normals) {
         /* Normal matrix up to a positive scale: the cofactor matrix of the upper 3x3 of
          * view * model (= det * inverse transpose), sign-corrected, exact in Q32. */
         const q16_t *a;
@@ -555,9 +555,15 @@ static void fxl__do_object(fxl__frame_t *f, const q16_mat4_t *view, const q16_ma
     for (i = 0; i < nv; i++) {
         fxl_vertex_t *v = &r->verts[base + i];
         q16_vec3_t p = mesh->positions[i];
-        int64_t x30 = fxl__row30(mvp.m, 0, p.x, p.y, p.z);
-        int64_t y30 = fxl__row30(mvp.m, 1, p.x, p.y, p.z);
-        int64_t w30 = fxl__row30(mvp.m, 3, p.x, p.y, p.z);
+        q16_vec3_t n_in = mesh->normals ? mesh->normals[i] : q16_vec3(0, 0, 0);
+        int64_t x30, y30, w30;
+        /* A skinned vertex is blended here, straight into the post-transform buffer. */
+        if (o->skin)
+            p = fxl_skin_vertex(o->skin->bones, &o->skin->weights[i], p,
+                                mesh->normals ? &n_in : NULL, &n_in);
+        x30 = fxl__row30(mvp.m, 0, p.x, p.y, p.z);
+        y30 = fxl__row30(mvp.m, 1, p.x, p.y, p.z);
+        w30 = fxl__row30(mvp.m, 3, p.x, p.y, p.z);
         v->cx = fxl__sat32(fxl__asr64(x30 + 8192, 14));
         v->cy = fxl__sat32(fxl__asr64(y30 + 8192, 14));
         v->cz = fxl__row(mvp.m, 2, p.x, p.y, p.z);
@@ -574,6 +580,18 @@ static void fxl__do_object(fxl__frame_t *f, const q16_mat4_t *view, const q16_ma
         } else {
             v->u = v->v = 0;
         }
+#if FXL_LIGHTING
+        if (shade == FXL_SHADE_ENVMAP && mesh->normals) {
+            /* sphere map: texture coordinates from the eye-space reflection vector */
+            q16_vec3_t ep = q16_vec3(fxl__row(mv.m, 0, p.x, p.y, p.z), fxl__row(mv.m, 1, p.x, p.y, p.z),
+                                     fxl__row(mv.m, 2, p.x, p.y, p.z));
+            q16_vec3_t en = fxl__normalize64(
+                (int64_t)nm[0] * n_in.x + (int64_t)nm[1] * n_in.y + (int64_t)nm[2] * n_in.z,
+                (int64_t)nm[3] * n_in.x + (int64_t)nm[4] * n_in.y + (int64_t)nm[5] * n_in.z,
+                (int64_t)nm[6] * n_in.x + (int64_t)nm[7] * n_in.y + (int64_t)nm[8] * n_in.z);
+            fxl_envmap_sphere_uv(ep, en, &v->u, &v->v);
+        }
+#endif
         {
             q16_t cr = mr, cg = mg, cb = mb;
             if (shade != FXL_SHADE_FLAT && mesh->colors) {
@@ -582,7 +600,7 @@ static void fxl__do_object(fxl__frame_t *f, const q16_mat4_t *view, const q16_ma
             }
 #if FXL_LIGHTING
             if (shade == FXL_SHADE_LIT && mesh->normals) {
-                q16_vec3_t n0 = mesh->normals[i], n;
+                q16_vec3_t n0 = n_in, n;
                 int64_t lr = f->ambient_rgb[0], lg = f->ambient_rgb[1], lb = f->ambient_rgb[2];
                 int64_t sr = 0, sg = 0, sb = 0;
                 int k;
@@ -812,7 +830,10 @@ static int fxl__check_scene(const fxl_scene_t *s)
             return FXL_ERR_MESH;
         if (o->mesh->vertex_count && !o->mesh->positions)
             return FXL_ERR_MESH;
-        if (o->material->state.cull > FXL_CULL_FRONT || o->material->state.shade > FXL_SHADE_LIT ||
+        if (o->skin && (!o->skin->weights || !o->skin->bones ||
+                        o->skin->vertex_count < o->mesh->vertex_count))
+            return FXL_ERR_MESH;
+        if (o->material->state.cull > FXL_CULL_FRONT || o->material->state.shade > FXL_SHADE_ENVMAP ||
             o->material->state.persp > FXL_PERSP_AFFINE)
             return FXL_ERR_ARG;
     }
@@ -888,7 +909,8 @@ int fxl_render_frame(fxl_renderer_t *r, const fxl_scene_t *scene)
 #endif
         if (o->mesh->tri_count == 0 || o->mesh->vertex_count == 0)
             continue;
-        if (fxl__sphere_culled(&f, &vp, o)) {
+        /* a skinned pose may leave the bind-pose bound */
+        if (!o->skin && fxl__sphere_culled(&f, &vp, o)) {
             r->stats.objects_culled++;
             continue;
         }

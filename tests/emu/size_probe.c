@@ -72,6 +72,7 @@ int main(void)
     fxl_object_t obj;
     obj.mesh = &mesh;
     obj.material = &mat;
+    obj.skin = NULL;
     q16_mat4_translate(&obj.model, 0, 0, -Q16(3.0));
     fxl_light_t light = {{0, 0, Q16_ONE}, 0xFFFFFFu};
     fxl_scene_t scene;

@@ -44,6 +44,7 @@ HEADER_LAYER = {
     "quat.h": "math", "ray.h": "math", "skin.h": "math", "anim.h": "math",
     "fixel.h": "render", "render.h": "render", "pick.h": "render",
     "proto.h": "proto", "app.h": "app", "boot.h": "app", "boot_proto.h": "app",
+    "app_anim.h": "app",
 }
 
 

@@ -497,6 +497,7 @@ static void test_readback_matches_direct_render(void)
         obj.mesh = fxl_app_mesh(&app, 0);
         obj.model = app.objects[0].model;
         obj.material = &app.objects[0].material;
+        obj.skin = NULL;
         app.objects[0].material.state.depth_test = 0;
         app.objects[0].material.state.depth_write = 0;
         scene.objects = &obj;

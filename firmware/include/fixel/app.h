@@ -95,6 +95,7 @@ typedef struct fxl_app_object {
     uint16_t mesh_id;
     q16_mat4_t model;
     fxl_material_t material;
+    const fxl_skin_t *skin;     /* set by the animation handler (app_anim.h) while complete */
 } fxl_app_object_t;
 
 typedef struct fxl_app_handler {
