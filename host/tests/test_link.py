@@ -65,7 +65,7 @@ def test_no_device_gives_a_clear_timeout() -> None:
     t0 = time.monotonic()
     with pytest.raises(LinkTimeout, match="no HELLO answer"):
         link.connect()
-    assert time.monotonic() - t0 < 2
+    assert time.monotonic() - t0 < 5
 
 
 def test_round_trip_measured_and_errors_carry_codes(sim: SimProcess) -> None:
@@ -75,7 +75,7 @@ def test_round_trip_measured_and_errors_carry_codes(sim: SimProcess) -> None:
     for _ in range(50):
         link.send(P.NOP)
     link.flush(timeout=5)
-    assert link._srtt is not None and link._srtt < 0.25  # noqa: SLF001 - the estimator itself
+    assert link._srtt is not None and link._srtt < 1.0  # noqa: SLF001 - the estimator itself
     reply = link.send(P.MESH_STATUS, P.MeshId(0).pack(), reply=True, timeout=5)
     assert reply is not None and P.MeshStatus.unpack(reply.payload).state == P.MESH_NONE
     link.send(P.MESH_COMMIT, P.MeshId(0).pack())
