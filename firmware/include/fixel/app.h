@@ -150,8 +150,9 @@ typedef struct fxl_app {
     uint8_t rb_bpp;
 } fxl_app_t;
 
-/* Fills cfg with defaults: 256-byte payloads, 8 meshes, 16 objects, 1024 vertices per mesh,
- * 2048 post-transform vertices, 2048 triangles, 32 KiB mesh store, no link, no panel. */
+/* Fills cfg with defaults sized for a 64 KB board: 256-byte payloads, 4 meshes, 8 objects,
+ * 256 vertices per mesh, 256 post-transform vertices, 256 triangles, 8 KiB mesh store, no link,
+ * no panel (about 36 KB of memory with a 128x64 GRAY4 panel in 16-row bands). */
 void fxl_app_config_defaults(fxl_app_config_t *cfg);
 
 /* Bytes of memory fxl_app_init needs for cfg; 0 when cfg is invalid. */
