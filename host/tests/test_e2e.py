@@ -122,3 +122,21 @@ def test_sim_url_starts_and_stops_the_simulator(sim_exe: Path) -> None:
         sim = dev.transport.sim  # type: ignore[attr-defined]
         assert sim.alive()
     assert not sim.alive()
+
+
+@pytest.mark.parametrize("fmt", ["rgb565be", "rgb888", "gray8", "gray4", "mono1"])
+def test_every_panel_format_host_recording(fmt: str, sim_exe: Path, tmp_path: Path) -> None:
+    """The stream recorded on the host side (the bytes fixel.api sent, retransmissions and all)
+    renders to the frame the device returned, for every pixel format (sub-byte ones included)."""
+    sent = bytearray()
+    with Device.connect(f"sim://?width=160&height=120&format={fmt}&band-rows=16", on_send=sent.extend) as dev:
+        build_scene(dev)
+        image = dev.capture()
+    stream = tmp_path / f"{fmt}.fxs"
+    stream.write_bytes(bytes(sent))
+    r = subprocess.run([str(sim_exe), "render", str(stream), "-o", str(tmp_path / "o.ppm"), "--width", "160",
+                        "--height", "120", "--format", fmt, "--band-rows", "16"],
+                       capture_output=True, text=True, timeout=60)
+    assert r.returncode == 0, r.stderr
+    assert np.array_equal(read_ppm(str(tmp_path / "o.ppm")), image)
+    assert len(np.unique(image.reshape(-1, 3), axis=0)) >= 2
