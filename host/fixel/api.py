@@ -39,7 +39,7 @@ ProgressFn = Callable[[int, int], None]
 
 def _matrix_q16(m: Union[Matrix, Sequence[int]], q16: bool = False) -> List[int]:
     if q16:
-        vals = [int(v) for v in m]  # type: ignore[union-attr]
+        vals = [int(v) for v in np.asarray(m, dtype=np.int64).reshape(-1)]
         if len(vals) != 16:
             raise ValueError("a q16 matrix is 16 integers, column-major")
         return vals
