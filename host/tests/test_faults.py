@@ -251,3 +251,23 @@ def test_simulator_wire_faults(reference: np.ndarray) -> None:
             assert dev.link.stats.retransmits > 0
     finally:
         s.stop()
+
+
+def test_device_gone_fails_clearly(sim: Sim) -> None:
+    """The board unplugged (the simulator killed) mid-upload: a LinkIOError, not a hang."""
+    blob = grid_blob(40)
+    dev = sim.device()
+    sent = [0]
+
+    def kill_half_way(offset: int, total: int) -> None:
+        sent[0] = offset
+        if offset > total // 3 and sim.proc.alive():
+            sim.proc.proc.kill()
+            sim.proc.proc.wait()
+
+    t0 = time.monotonic()
+    with pytest.raises(LinkIOError):
+        dev.upload_mesh(2, blob, progress=kill_half_way)
+    assert time.monotonic() - t0 < 60
+    assert 0 < sent[0] < len(blob)
+    dev.close()
