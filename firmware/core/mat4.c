@@ -17,16 +17,16 @@ void q16_mat4_identity(q16_mat4_t *out)
  * keeps the behaviour defined (the value is then meaningless, not undefined). */
 static q16_t fxl__row_dot(const q16_t *m, int r, q16_t x, q16_t y, q16_t z, q16_t w)
 {
-    uint64_t s = (uint64_t)q16_mul64(m[r], x) + (uint64_t)q16_mul64(m[4 + r], y)
-               + (uint64_t)q16_mul64(m[8 + r], z) + (uint64_t)q16_mul64(m[12 + r], w);
+    uint64_t s = (uint64_t)fxl__mul64(m[r], x) + (uint64_t)fxl__mul64(m[4 + r], y)
+               + (uint64_t)fxl__mul64(m[8 + r], z) + (uint64_t)fxl__mul64(m[12 + r], w);
     return q16_round64_sat(fxl__s64(s));
 }
 
 /* Same with w = 1: the translation enters unmultiplied, as an exact shifted term. */
 static q16_t fxl__row_point(const q16_t *m, int r, q16_t x, q16_t y, q16_t z)
 {
-    uint64_t s = (uint64_t)q16_mul64(m[r], x) + (uint64_t)q16_mul64(m[4 + r], y)
-               + (uint64_t)q16_mul64(m[8 + r], z) + ((uint64_t)(int64_t)m[12 + r] << 16);
+    uint64_t s = (uint64_t)fxl__mul64(m[r], x) + (uint64_t)fxl__mul64(m[4 + r], y)
+               + (uint64_t)fxl__mul64(m[8 + r], z) + ((uint64_t)(int64_t)m[12 + r] << 16);
     return q16_round64_sat(fxl__s64(s));
 }
 
@@ -122,9 +122,9 @@ int q16_mat4_look_at(q16_mat4_t *out, q16_vec3_t eye, q16_vec3_t target, q16_vec
     k = 32 - fxl__clz32((uint32_t)um);
     k = k > 29 ? k - 29 : 0;
     uv[0] = fxl__asr32(up.x, k); uv[1] = fxl__asr32(up.y, k); uv[2] = fxl__asr32(up.z, k);
-    w[0] = q16_mul64(d.y, uv[2]) - q16_mul64(d.z, uv[1]);
-    w[1] = q16_mul64(d.z, uv[0]) - q16_mul64(d.x, uv[2]);
-    w[2] = q16_mul64(d.x, uv[1]) - q16_mul64(d.y, uv[0]);
+    w[0] = fxl__mul64(d.y, uv[2]) - fxl__mul64(d.z, uv[1]);
+    w[1] = fxl__mul64(d.z, uv[0]) - fxl__mul64(d.x, uv[2]);
+    w[2] = fxl__mul64(d.x, uv[1]) - fxl__mul64(d.y, uv[0]);
     fxl__normalize64(w, sv, 3);
     s = q16_vec3(sv[0], sv[1], sv[2]);
     if (s.x == 0 && s.y == 0 && s.z == 0)
@@ -155,7 +155,7 @@ int q16_mat4_perspective(q16_mat4_t *out, q16_angle_t fovy, q16_t aspect, q16_t 
     /* (f + n) / (n - f) and 2 f n / (n - f) straight from the raw values in 64 bits: near
      * and far of any size in range give no intermediate overflow. */
     bad |= fxl__div_round(fxl__shl64(fa + n, 16), n - fa, &a22);
-    bad |= fxl__div_round(fxl__shl64(q16_mul64(znear, zfar), 1), n - fa, &a23);
+    bad |= fxl__div_round(fxl__shl64(fxl__mul64(znear, zfar), 1), n - fa, &a23);
     if (bad || f == Q16_MAX)
         return -1;
     out->m[0] = sx;
@@ -245,7 +245,7 @@ q16_vec4_t q16_mat4_transform_point4(const q16_mat4_t *m, q16_vec3_t p)
  * The unsigned difference keeps larger inputs defined. */
 static int64_t fxl__det2(q16_t a, q16_t b, q16_t c, q16_t d)
 {
-    return fxl__s64((uint64_t)q16_mul64(a, b) - (uint64_t)q16_mul64(c, d));
+    return fxl__s64((uint64_t)fxl__mul64(a, b) - (uint64_t)fxl__mul64(c, d));
 }
 
 /* Signed 128-bit values for determinants: a cofactor sum of products of exact 2x2 minors

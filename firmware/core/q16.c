@@ -45,27 +45,9 @@ q16_t q16_sub_sat(q16_t a, q16_t b)
     return s > Q16_MAX ? Q16_MAX : s < Q16_MIN ? Q16_MIN : (q16_t)s;
 }
 
-uint64_t fxl__umul64(uint32_t a, uint32_t b)
+#if !FXL_MUL64
+int64_t fxl__mul64_limbs(int32_t a, int32_t b)
 {
-#if FXL_MUL64
-    return (uint64_t)a * b;
-#else
-    /* Four 16x16 -> 32 products; the middle sum can carry into bit 32 of itself. */
-    uint32_t al = a & 0xFFFFu, ah = a >> 16, bl = b & 0xFFFFu, bh = b >> 16;
-    uint32_t ll = al * bl, lh = al * bh, hl = ah * bl, hh = ah * bh;
-    uint32_t mid = lh + hl;
-    uint32_t midc = mid < lh;
-    uint32_t lo = ll + (mid << 16);
-    uint32_t hi = hh + (mid >> 16) + (midc << 16) + (lo < ll);
-    return ((uint64_t)hi << 32) | lo;
-#endif
-}
-
-int64_t q16_mul64(int32_t a, int32_t b)
-{
-#if FXL_MUL64
-    return (int64_t)a * b;
-#else
     /* Signed from unsigned: a = ua - 2^32 [a < 0], so a*b = ua*ub - 2^32 (ub [a<0] + ua [b<0])
      * modulo 2^64, which only touches the high word. */
     uint32_t ua = (uint32_t)a, ub = (uint32_t)b;
@@ -76,7 +58,12 @@ int64_t q16_mul64(int32_t a, int32_t b)
     if (b < 0)
         hi -= ua;
     return fxl__s64(((uint64_t)hi << 32) | lo);
+}
 #endif
+
+int64_t q16_mul64(int32_t a, int32_t b)
+{
+    return fxl__mul64(a, b);
 }
 
 q16_t q16_round64_sat(int64_t v)
@@ -91,14 +78,14 @@ q16_t q16_round64_sat(int64_t v)
 
 q16_t q16_mul(q16_t a, q16_t b)
 {
-    int64_t p = q16_mul64(a, b);
+    int64_t p = fxl__mul64(a, b);
     /* The caller guarantees the result fits, so only the narrowing remains. */
     return fxl__s32((uint32_t)(uint64_t)fxl__asr64(p + (p < 0 ? 0x7FFF : 0x8000), 16));
 }
 
 q16_t q16_mul_sat(q16_t a, q16_t b)
 {
-    return q16_round64_sat(q16_mul64(a, b));
+    return q16_round64_sat(fxl__mul64(a, b));
 }
 
 uint32_t fxl__udiv64_32(uint32_t hi, uint32_t lo, uint32_t d, uint32_t *rem)
@@ -243,11 +230,33 @@ uint32_t fxl__isqrt64(uint64_t n, uint64_t *rem)
 
 q16_t q16_sqrt(q16_t a)
 {
-    uint64_t rem;
-    uint32_t r;
+    /* Digit by digit on n = a * 2^16, two bits of n per result bit. The remainder stays
+     * below 2r + 1 < 2^25, so everything is 32-bit even though n has 47 bits: the 16 low
+     * bits of n are zero and only shift in as zero pairs. */
+    uint32_t ua = (uint32_t)a, r = 0, rem = 0, trial;
+    int i;
     if (a <= 0)
         return 0;
-    r = fxl__isqrt64((uint64_t)(uint32_t)a << 16, &rem);
+    /* start at the highest non-zero pair of a (pair i of n is bits 2i - 16 .. 2i - 15 of a) */
+    i = (int)((31 - fxl__clz32(ua)) / 2) + 8;
+    for (; i >= 8; i--) {
+        rem = (rem << 2) | ((ua >> (2 * i - 16)) & 3u);
+        trial = (r << 2) | 1u;
+        r <<= 1;
+        if (rem >= trial) {
+            rem -= trial;
+            r |= 1u;
+        }
+    }
+    for (; i >= 0; i--) {
+        rem <<= 2;
+        trial = (r << 2) | 1u;
+        r <<= 1;
+        if (rem >= trial) {
+            rem -= trial;
+            r |= 1u;
+        }
+    }
     /* sqrt(n) >= r + 1/2  <=>  n >= r^2 + r + 1/4  <=>  n - r^2 > r for integers; an exact
      * half never occurs, so there is no tie to break. */
     return (q16_t)(r + (rem > r));

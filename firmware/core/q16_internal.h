@@ -60,8 +60,39 @@ static inline unsigned fxl__clz32(uint32_t v)
     return n;
 }
 
-/* Unsigned 32x32 -> 64. */
-uint64_t fxl__umul64(uint32_t a, uint32_t b);
+/* 32x32 -> 64 products (FXL_MUL64 selects how), inline so that the matrix and vector loops
+ * pay no call per product; q16_mul64 is the public name of the signed one. */
+static inline uint64_t fxl__umul64(uint32_t a, uint32_t b)
+{
+#if FXL_MUL64
+    return (uint64_t)a * b;
+#else
+    /* Four 16x16 -> 32 products; the middle sum can carry into bit 32 of itself. */
+    uint32_t al = a & 0xFFFFu, ah = a >> 16, bl = b & 0xFFFFu, bh = b >> 16;
+    uint32_t ll = al * bl, lh = al * bh, hl = ah * bl, hh = ah * bh;
+    uint32_t mid = lh + hl;
+    uint32_t midc = mid < lh;
+    uint32_t lo = ll + (mid << 16);
+    uint32_t hi = hh + (mid >> 16) + (midc << 16) + (lo < ll);
+    return ((uint64_t)hi << 32) | lo;
+#endif
+}
+
+#if FXL_MUL64
+static inline int64_t fxl__mul64(int32_t a, int32_t b)
+{
+    return (int64_t)a * b;
+}
+#else
+/* Out of line on purpose: inlined into the matrix loops, the limb multiply runs out of the
+ * M0's eight low registers and spills, costing more than the call. */
+int64_t fxl__mul64_limbs(int32_t a, int32_t b);
+static inline int64_t fxl__mul64(int32_t a, int32_t b)
+{
+    return fxl__mul64_limbs(a, b);
+}
+#endif
+
 
 /* (hi:lo) / d for hi < d (so the quotient fits 32 bits), remainder in *rem. Exact; a
  * 32-step shift-subtract loop unless hi == 0, so no 64-bit divide routine is needed. */

@@ -32,17 +32,17 @@ q16_quat_t q16_quat_mul(q16_quat_t a, q16_quat_t b)
 {
     int64_t p[4];
     q16_quat_t r;
-    p[0] = q16_mul64(a.w, b.w); p[1] = -q16_mul64(a.x, b.x);
-    p[2] = -q16_mul64(a.y, b.y); p[3] = -q16_mul64(a.z, b.z);
+    p[0] = fxl__mul64(a.w, b.w); p[1] = -fxl__mul64(a.x, b.x);
+    p[2] = -fxl__mul64(a.y, b.y); p[3] = -fxl__mul64(a.z, b.z);
     r.w = fxl__sum_round_sat(p, 4);
-    p[0] = q16_mul64(a.w, b.x); p[1] = q16_mul64(a.x, b.w);
-    p[2] = q16_mul64(a.y, b.z); p[3] = -q16_mul64(a.z, b.y);
+    p[0] = fxl__mul64(a.w, b.x); p[1] = fxl__mul64(a.x, b.w);
+    p[2] = fxl__mul64(a.y, b.z); p[3] = -fxl__mul64(a.z, b.y);
     r.x = fxl__sum_round_sat(p, 4);
-    p[0] = q16_mul64(a.w, b.y); p[1] = -q16_mul64(a.x, b.z);
-    p[2] = q16_mul64(a.y, b.w); p[3] = q16_mul64(a.z, b.x);
+    p[0] = fxl__mul64(a.w, b.y); p[1] = -fxl__mul64(a.x, b.z);
+    p[2] = fxl__mul64(a.y, b.w); p[3] = fxl__mul64(a.z, b.x);
     r.y = fxl__sum_round_sat(p, 4);
-    p[0] = q16_mul64(a.w, b.z); p[1] = q16_mul64(a.x, b.y);
-    p[2] = -q16_mul64(a.y, b.x); p[3] = q16_mul64(a.z, b.w);
+    p[0] = fxl__mul64(a.w, b.z); p[1] = fxl__mul64(a.x, b.y);
+    p[2] = -fxl__mul64(a.y, b.x); p[3] = fxl__mul64(a.z, b.w);
     r.z = fxl__sum_round_sat(p, 4);
     return r;
 }
@@ -109,10 +109,10 @@ q16_quat_t q16_quat_slerp(q16_quat_t a, q16_quat_t b, q16_t t)
     {
         int64_t p[2];
         q16_quat_t r;
-        p[0] = q16_mul64(wa, a.w); p[1] = q16_mul64(wb, b.w); r.w = fxl__sum_round_sat(p, 2);
-        p[0] = q16_mul64(wa, a.x); p[1] = q16_mul64(wb, b.x); r.x = fxl__sum_round_sat(p, 2);
-        p[0] = q16_mul64(wa, a.y); p[1] = q16_mul64(wb, b.y); r.y = fxl__sum_round_sat(p, 2);
-        p[0] = q16_mul64(wa, a.z); p[1] = q16_mul64(wb, b.z); r.z = fxl__sum_round_sat(p, 2);
+        p[0] = fxl__mul64(wa, a.w); p[1] = fxl__mul64(wb, b.w); r.w = fxl__sum_round_sat(p, 2);
+        p[0] = fxl__mul64(wa, a.x); p[1] = fxl__mul64(wb, b.x); r.x = fxl__sum_round_sat(p, 2);
+        p[0] = fxl__mul64(wa, a.y); p[1] = fxl__mul64(wb, b.y); r.y = fxl__sum_round_sat(p, 2);
+        p[0] = fxl__mul64(wa, a.z); p[1] = fxl__mul64(wb, b.z); r.z = fxl__sum_round_sat(p, 2);
         return q16_quat_normalize(r);
     }
 }
@@ -121,8 +121,8 @@ q16_quat_t q16_quat_slerp(q16_quat_t a, q16_quat_t b, q16_t t)
 static q16_t fxl__two_sum(q16_t p, q16_t q, q16_t r, q16_t s)
 {
     int64_t v[2];
-    v[0] = fxl__shl64(q16_mul64(p, q), 1);
-    v[1] = fxl__shl64(q16_mul64(r, s), 1);
+    v[0] = fxl__shl64(fxl__mul64(p, q), 1);
+    v[1] = fxl__shl64(fxl__mul64(r, s), 1);
     return fxl__sum_round_sat(v, 2);
 }
 

@@ -12,7 +12,7 @@ static int32_t fxl__sin_quarter(uint32_t p)
     uint32_t i = p >> FXL__SEG_SHIFT;
     int32_t f = (int32_t)(p & ((1u << FXL__SEG_SHIFT) - 1));
     int32_t t0 = fxl__sin_tab[i], d = fxl__sin_tab[i + 1] - t0;
-    return t0 + (int32_t)fxl__asr64(q16_mul64(d, f) + ((int64_t)1 << (FXL__SEG_SHIFT - 1)),
+    return t0 + (int32_t)fxl__asr64(fxl__mul64(d, f) + ((int64_t)1 << (FXL__SEG_SHIFT - 1)),
                                     FXL__SEG_SHIFT);
 }
 
@@ -93,13 +93,13 @@ q16_t q16_atan2(q16_t y, q16_t x)
 q16_angle_t q16_angle_from_rad(q16_t rad)
 {
     /* 2^32 / (2 pi) per radian = 10430.378... per raw unit; the constant is that times 2^17. */
-    int64_t p = q16_mul64(rad, 1367130551);
+    int64_t p = fxl__mul64(rad, 1367130551);
     return (q16_angle_t)(uint64_t)fxl__asr64(p + (1 << 16), 17);
 }
 
 q16_t q16_angle_to_rad(q16_angle_t a)
 {
     /* Signed turn fraction times 2 pi, i.e. raw = s * 2 pi / 2^16; constant 2 pi * 2^28. */
-    int64_t p = q16_mul64(fxl__s32(a), 1686629713);
+    int64_t p = fxl__mul64(fxl__s32(a), 1686629713);
     return (q16_t)fxl__asr64(p + ((int64_t)1 << 43), 44);
 }

@@ -20,9 +20,9 @@ q16_vec3_t q16_vec3_scale(q16_vec3_t a, q16_t s)
 q16_t q16_vec3_dot(q16_vec3_t a, q16_vec3_t b)
 {
     int64_t p[3];
-    p[0] = q16_mul64(a.x, b.x);
-    p[1] = q16_mul64(a.y, b.y);
-    p[2] = q16_mul64(a.z, b.z);
+    p[0] = fxl__mul64(a.x, b.x);
+    p[1] = fxl__mul64(a.y, b.y);
+    p[2] = fxl__mul64(a.z, b.z);
     return fxl__sum_round_sat(p, 3);
 }
 
@@ -30,9 +30,9 @@ q16_vec3_t q16_vec3_cross(q16_vec3_t a, q16_vec3_t b)
 {
     int64_t p[2];
     q16_vec3_t r;
-    p[0] = q16_mul64(a.y, b.z); p[1] = -q16_mul64(a.z, b.y); r.x = fxl__sum_round_sat(p, 2);
-    p[0] = q16_mul64(a.z, b.x); p[1] = -q16_mul64(a.x, b.z); r.y = fxl__sum_round_sat(p, 2);
-    p[0] = q16_mul64(a.x, b.y); p[1] = -q16_mul64(a.y, b.x); r.z = fxl__sum_round_sat(p, 2);
+    p[0] = fxl__mul64(a.y, b.z); p[1] = -fxl__mul64(a.z, b.y); r.x = fxl__sum_round_sat(p, 2);
+    p[0] = fxl__mul64(a.z, b.x); p[1] = -fxl__mul64(a.x, b.z); r.y = fxl__sum_round_sat(p, 2);
+    p[0] = fxl__mul64(a.x, b.y); p[1] = -fxl__mul64(a.y, b.x); r.z = fxl__sum_round_sat(p, 2);
     return r;
 }
 
@@ -139,10 +139,10 @@ q16_vec4_t q16_vec4_scale(q16_vec4_t a, q16_t s)
 q16_t q16_vec4_dot(q16_vec4_t a, q16_vec4_t b)
 {
     int64_t p[4];
-    p[0] = q16_mul64(a.x, b.x);
-    p[1] = q16_mul64(a.y, b.y);
-    p[2] = q16_mul64(a.z, b.z);
-    p[3] = q16_mul64(a.w, b.w);
+    p[0] = fxl__mul64(a.x, b.x);
+    p[1] = fxl__mul64(a.y, b.y);
+    p[2] = fxl__mul64(a.z, b.z);
+    p[3] = fxl__mul64(a.w, b.w);
     return fxl__sum_round_sat(p, 4);
 }
 
