@@ -271,3 +271,34 @@ def test_device_gone_fails_clearly(sim: Sim) -> None:
     assert time.monotonic() - t0 < 60
     assert 0 < sent[0] < len(blob)
     dev.close()
+
+
+def test_tcp_host_reconnects_and_resumes() -> None:
+    """Over TCP the simulator serves one host at a time and keeps its state for the next."""
+    import subprocess
+
+    from test_e2e import free_port
+
+    require(sim_binary().exists(), f"simulator not built: {sim_binary()}")
+    port = free_port()
+    proc = subprocess.Popen([str(sim_binary()), "serve", "--tcp", f"127.0.0.1:{port}"],
+                            stdout=subprocess.PIPE, text=True)
+    try:
+        assert proc.stdout is not None and proc.stdout.readline().startswith("socket://")
+        url = f"socket://127.0.0.1:{port}"
+        blob = grid_blob(40)
+        with pytest.raises(LinkIOError):
+            dev = Device(FaultTransport(SerialTransport(url), Faults(disconnect_after=len(blob) // 3)))
+            try:
+                dev.upload_mesh(5, blob)
+            finally:
+                dev.close()
+        with Device.connect(url) as dev:
+            result = dev.upload_mesh(5, blob)
+            assert result.resumed_from > 0
+            assert dev.mesh_status(5).crc == P.crc32(blob)
+    finally:
+        proc.terminate()
+        proc.wait(timeout=5)
+        if proc.stdout:
+            proc.stdout.close()
