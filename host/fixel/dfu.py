@@ -93,11 +93,12 @@ class DfuDevice:
     """One DFU interface of a pyusb device, with its requests as methods."""
 
     def __init__(self, dev: Any, interface: int = 0, functional: Optional[Functional] = None,
-                 timeout_ms: int = 2000) -> None:
+                 timeout_ms: int = 2000, runtime: bool = False) -> None:
         self.dev = dev
         self.interface = interface
         self.functional = functional or Functional()
         self.timeout_ms = timeout_ms
+        self.runtime = runtime  # interface protocol 1: the application's DFU runtime interface
 
     @classmethod
     def open(cls, dev: Any, alt: Optional[int] = None) -> "DfuDevice":
@@ -117,7 +118,7 @@ class DfuDevice:
                 if alt is not None and intf.bAlternateSetting != alt:
                     continue
                 func = parse_functional(bytes(intf.extra_descriptors)) or Functional()
-                d = cls(dev, intf.bInterfaceNumber, func)
+                d = cls(dev, intf.bInterfaceNumber, func, runtime=intf.bInterfaceProtocol == 1)
                 if intf.bAlternateSetting:
                     dev.set_interface_altsetting(intf.bInterfaceNumber, intf.bAlternateSetting)
                 return d
@@ -268,16 +269,44 @@ class DfuDevice:
         return bytes(out[:length])
 
 
+def detach(vid: int, pid: int, d: DfuDevice, backend: Any = None, dfu_pid: Optional[int] = None,
+           wait_s: float = 5.0, sleep: Callable[[float], None] = time.sleep) -> DfuDevice:
+    """From the application's runtime interface into the DFU bootloader: DETACH, a USB reset
+    unless the device detaches itself (bitWillDetach), then wait for it to enumerate again in
+    DFU mode (as dfu_pid when the bootloader has its own product id)."""
+    d.detach(min(d.functional.detach_timeout_ms or 1000, 0xFFFF))
+    if not d.functional.attributes & ATTR_WILL_DETACH:
+        try:
+            d.dev.reset()
+        except Exception:
+            pass  # the device may already be gone: that is the point
+    end = time.monotonic() + wait_s
+    last: BaseException = NoDeviceError("not found")
+    while time.monotonic() < end:
+        try:
+            nd = DfuDevice.open(find_device(vid, dfu_pid if dfu_pid is not None else pid, backend))
+            if not nd.runtime:
+                return nd
+        except (NoDeviceError, DfuError) as e:
+            last = e
+        sleep(0.1)
+    raise NoDeviceError(f"the device did not come back in DFU mode within {wait_s:g} s after "
+                        f"DETACH ({last})")
+
+
 def flash(vid: int, pid: int, image: bytes, *, backend: Any = None, verify: bool = True,
-          progress: Optional[Callable[[int], None]] = None,
+          progress: Optional[Callable[[int], None]] = None, dfu_pid: Optional[int] = None,
           sleep: Callable[[float], None] = time.sleep) -> int:
     """`fixel flash --dfu VID:PID`: download the image, read it back when the device can upload.
-    Returns the number of blocks sent."""
+    A device still running its application is detached into DFU mode first. Returns the number
+    of blocks sent."""
     require_pyusb()
     if not image:
         raise DfuError("the firmware image is empty")
     dev = find_device(vid, pid, backend)
     d = DfuDevice.open(dev)
+    if d.runtime:
+        d = detach(vid, pid, d, backend, dfu_pid, sleep=sleep)
     blocks = d.download(image, progress=progress, sleep=sleep)
     if verify and d.functional.attributes & ATTR_CAN_UPLOAD and \
             d.functional.attributes & ATTR_MANIFEST_TOLERANT:

@@ -134,11 +134,16 @@ class FakeBackend(usb.backend.IBackend):
     def clear_halt(self, dev_handle, ep):  # type: ignore[override]
         pass
 
+    def reset_device(self, dev_handle):  # type: ignore[override]
+        reset = getattr(dev_handle, "usb_reset", None)
+        if reset is not None:
+            reset()
+
 
 # ------------------------------------------------------------------------------------------
 # USB DFU 1.1 device model
 
-APP_IDLE, DFU_IDLE, DNLOAD_SYNC, DNBUSY, DNLOAD_IDLE = 0, 2, 3, 4, 5
+APP_IDLE, APP_DETACH, DFU_IDLE, DNLOAD_SYNC, DNBUSY, DNLOAD_IDLE = 0, 1, 2, 3, 4, 5
 MANIFEST_SYNC, MANIFEST, MANIFEST_WAIT_RESET, UPLOAD_IDLE, DFU_ERROR = 6, 7, 8, 9, 10
 OK, ERR_WRITE, ERR_VERIFY, ERR_NOTDONE, ERR_STALLEDPKT = 0, 3, 7, 9, 15
 
@@ -167,6 +172,7 @@ class DfuModel(FakeDevice):
     manifested: int = 0
     log: List[str] = field(default_factory=list)
     early_polls: int = 0
+    runtime: bool = False  # starts in the application, with a DFU runtime interface
 
     vid = 0x0483
     pid = 0xDF11
@@ -176,9 +182,18 @@ class DfuModel(FakeDevice):
                       self.transfer_size >> 8, 0x10, 0x01])
         self.interfaces = [Desc(bLength=9, bDescriptorType=4, bInterfaceNumber=0,
                                 bAlternateSetting=0, bNumEndpoints=0, bInterfaceClass=0xFE,
-                                bInterfaceSubClass=1, bInterfaceProtocol=2, iInterface=0,
-                                extra_descriptors=list(func))]
+                                bInterfaceSubClass=1, bInterfaceProtocol=1 if self.runtime else 2,
+                                iInterface=0, extra_descriptors=list(func))]
         self.endpoints = {}
+        if self.runtime:
+            self.state = APP_IDLE
+
+    def usb_reset(self) -> None:
+        """A bus reset: after DETACH the device enumerates again as its DFU bootloader."""
+        self.log.append("RESET")
+        if self.state == APP_DETACH:
+            self.state = DFU_IDLE
+            self.interfaces[0].bInterfaceProtocol = 2
 
     def _error(self, status: int) -> usb.core.USBError:
         self.state, self.status = DFU_ERROR, status
@@ -193,6 +208,13 @@ class DfuModel(FakeDevice):
                 raise self._error(ERR_STALLEDPKT)
             self.state = DNLOAD_SYNC
             self._program()
+        if req == 0:  # DETACH
+            if self.state != APP_IDLE:
+                raise self._error(ERR_STALLEDPKT)
+            self.state = APP_DETACH
+            return b""
+        if self.state in (APP_IDLE, APP_DETACH) and req not in (3, 5):
+            raise stall()  # the runtime interface knows only DETACH, GETSTATUS, GETSTATE
         if req == 3:  # GETSTATUS
             return self._get_status()
         if req == 5:  # GETSTATE

@@ -133,3 +133,14 @@ def test_flash_dfu_failures(tmp_path: Path, dfu_device: DfuModel, capsys: pytest
 
 def test_ports_command(capsys: pytest.CaptureFixture) -> None:
     assert run_cli("ports", "--all") == 0
+
+
+def test_flash_dfu_detaches_a_running_device(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
+    import fixel.usbutil
+
+    model = DfuModel(transfer_size=128, poll_ms=1, runtime=True)
+    monkeypatch.setattr(fixel.usbutil, "default_backend", lambda: FakeBackend([model]))
+    img = random.Random(8).randbytes(700)
+    (tmp_path / "fw.bin").write_bytes(img)
+    assert run_cli("-q", "flash", "--dfu", "0483:df11", "--dfu-pid", "df11", str(tmp_path / "fw.bin")) == 0
+    assert "DETACH" in model.log and bytes(model.memory) == img

@@ -128,9 +128,27 @@ def test_usb_errors_explained(code: int, words: str) -> None:
     assert words in explain(usb.core.USBError("x", errno=code))
 
 
-def test_device_in_application_mode_is_refused() -> None:
-    model = DfuModel()
-    model.state = 0  # appIDLE: the runtime interface, not the bootloader
-    with pytest.raises(dfu.DfuError, match="appIDLE"):
-        dfu.flash(0x0483, 0xDF11, b"abc", backend=dfu_backend(model))
+def test_runtime_device_is_detached_first() -> None:
+    """A device running its application: DETACH, USB reset, then the download in DFU mode."""
+    model = DfuModel(transfer_size=64, poll_ms=1, runtime=True)
+    image = _img(300)
+    dfu.flash(0x0483, 0xDF11, image, backend=dfu_backend(model))
+    assert model.log.index("DETACH") < model.log.index("RESET") < model.log.index("DNLOAD")
+    assert bytes(model.memory) == image
+
+
+def test_device_that_does_not_come_back() -> None:
+    model = DfuModel(runtime=True)
+    model.usb_reset = lambda: None  # type: ignore[method-assign]  # stays in the application
+    with pytest.raises(NoDeviceError, match="did not come back in DFU mode"):
+        dfu.detach(0x0483, 0xDF11, dfu.DfuDevice.open(
+            dfu.find_device(0x0483, 0xDF11, dfu_backend(model))), dfu_backend(model), wait_s=0.3)
     assert "DNLOAD" not in model.log
+
+
+def test_to_idle_refuses_application_mode() -> None:
+    model = DfuModel()
+    model.state = 0  # appIDLE reported by a DFU-mode interface: something is wrong
+    d = dfu.DfuDevice.open(dfu.find_device(0x0483, 0xDF11, dfu_backend(model)))
+    with pytest.raises(dfu.DfuError, match="appIDLE"):
+        d.to_idle()

@@ -17,6 +17,9 @@ def _flash_args(p: argparse.ArgumentParser) -> None:
     p.add_argument("--dfu", metavar="VID:PID", help="flash a USB DFU 1.1 device (hex ids)")
     p.add_argument("--no-verify", action="store_true",
                    help="skip reading the image back (DFU devices that can upload)")
+    p.add_argument("--dfu-pid", type=lambda s: int(s, 16), metavar="PID",
+                   help="product id (hex) the DFU bootloader enumerates with after DETACH, when "
+                        "it differs from the application's")
     p.add_argument("--hash", choices=["sha256", "crc32"], default="sha256",
                    help="hash the bootloader verifies the image by (default sha256)")
     p.add_argument("--no-reboot", action="store_true",
@@ -36,8 +39,9 @@ def read_image(path: str) -> bytes:
 @command("flash", help="flash firmware over the Fixel bootloader, or USB DFU with --dfu",
          args=_flash_args, device=True)
 def cmd_flash(args: argparse.Namespace) -> int:
-    """Flash IMAGE. With --dfu VID:PID, through USB DFU 1.1 (pyusb and libusb; the image is
-    read back when the device supports upload). Otherwise through the Fixel protocol's
+    """Flash IMAGE. With --dfu VID:PID, through USB DFU 1.1 (pyusb and libusb; a device still
+    running its application is sent DETACH and reset into its bootloader; the image is read
+    back when the device supports upload). Otherwise through the Fixel protocol's
     bootloader on --port, verified by hash on the device."""
     image = read_image(args.image)
     if args.dfu:
@@ -45,7 +49,8 @@ def cmd_flash(args: argparse.Namespace) -> int:
         if args.port:
             raise UsageError("--dfu and --port exclude each other")
         with progress(args, len(image), "dfu") as bar:
-            blocks = dfu.flash(vid, pid, image, verify=not args.no_verify, progress=bar.update)
+            blocks = dfu.flash(vid, pid, image, verify=not args.no_verify, progress=bar.update,
+                               dfu_pid=args.dfu_pid)
         note(args, f"flashed {len(image)} bytes in {blocks} blocks to {vid:04x}:{pid:04x}")
         return 0
     return flash_protocol(args, image)
