@@ -6,3 +6,24 @@ TEST_TARGETS += test-pick
 test-pick: $(BUILD)/o2/test_pick $(BUILD)/san/test_pick
 	@$(SUITE) test-pick.o2 -- $(BUILD)/o2/test_pick
 	@$(SUITE) test-pick.san -- $(BUILD)/san/test_pick
+
+# On the renderer's golden scenes (tests/scenes), compiled from source like the golden tests.
+PICK_GOLDEN_SRCS := tests/unit/test_pick_golden.c tests/scenes/scenes.c tests/ref/ref.c tests/ref/ref_fxl.c \
+                    $(RENDER_SRCS) $(CORE_SRCS)
+define pick_golden_cfg
+$(BUILD)/$(1)/test_pick_golden: $(PICK_GOLDEN_SRCS) $(wildcard firmware/include/fixel/*.h tests/scenes/*.h tests/ref/*.h)
+	@mkdir -p $$(@D)
+	$$(CC) $$(CFLAGS_$(1)) $(INCLUDES) -Itests/harness -Itests/scenes -Itests/ref $(PICK_GOLDEN_SRCS) $$(LDFLAGS_$(1)) -lm -o $$@
+endef
+$(foreach c,$(TEST_CONFIGS),$(eval $(call pick_golden_cfg,$(c))))
+TEST_TARGETS += test-pick-golden
+test-pick-golden: $(BUILD)/o2/test_pick_golden $(BUILD)/san/test_pick_golden
+	@$(SUITE) test-pick-golden.o2 -- $(BUILD)/o2/test_pick_golden
+	@$(SUITE) test-pick-golden.san -- $(BUILD)/san/test_pick_golden
+
+# The animation and picking messages through the device loop (fake link).
+$(eval $(call fxl_prog,test_app_anim,tests/unit/test_app_anim.c $(APP_SRCS) $(PROTO_SRCS) $(RENDER_SRCS) $(CORE_SRCS)))
+TEST_TARGETS += test-app-anim
+test-app-anim: $(BUILD)/o2/test_app_anim $(BUILD)/san/test_app_anim
+	@$(SUITE) test-app-anim.o2 -- $(BUILD)/o2/test_app_anim
+	@$(SUITE) test-app-anim.san -- $(BUILD)/san/test_app_anim

@@ -1,0 +1,475 @@
+/* The animation and picking messages (0x50-0x54, fixel/app_anim.h) through the device loop
+ * against a fake link: skeleton, bind, weight and bone messages with their checks (a cycle, a
+ * parent or bone index out of range, weights not summing to one: ERROR replies that name the
+ * problem, and nothing changes), a skinned arm bent by SET_BONES drawn where the bones put it,
+ * and PICK answering with the object under a pixel before and after the bend. */
+#include <string.h>
+
+#include "fxt.h"
+#include "fixel/app_anim.h"
+
+/* ------------------------------------------------------------------ fake link */
+static uint8_t out_buf[1 << 20];
+static size_t out_len;
+static uint32_t fake_lost;
+
+static size_t fake_read(void *ctx, uint8_t *buf, size_t n) { (void)ctx; (void)buf; (void)n; return 0; }
+static size_t fake_write(void *ctx, const uint8_t *buf, size_t n)
+{
+    (void)ctx;
+    if (out_len + n <= sizeof out_buf) {
+        memcpy(out_buf + out_len, buf, n);
+        out_len += n;
+    }
+    return n;
+}
+static uint32_t fake_lost_fn(void *ctx) { (void)ctx; return fake_lost; }
+
+#define W 64
+#define H 48
+static uint8_t mem[4u << 20];
+static fxl_app_t app;
+static fxl_app_anim_t anim;
+static uint16_t seq;
+static uint32_t frame_fb[W * H];
+static int flushes;
+
+static void fb_flush(void *user, const fxl_rect_t *r, const uint8_t *px, uint32_t stride)
+{
+    int x, y;
+    (void)user;
+    for (y = 0; y < r->h; y++)
+        for (x = 0; x < r->w; x++) {
+            const uint8_t *p = px + (size_t)y * stride + 2u * (size_t)x;
+            uint16_t v = (uint16_t)(p[0] | (p[1] << 8));
+            frame_fb[(r->y + y) * W + r->x + x] = v;
+        }
+    flushes++;
+}
+
+static void setup(uint16_t band_rows)
+{
+    fxl_app_config_t cfg;
+    fxl_app_config_defaults(&cfg);
+    cfg.link.read = fake_read;
+    cfg.link.write = fake_write;
+    cfg.link.lost = fake_lost_fn;
+    cfg.link.rx_capacity = 2048;
+    cfg.panel.width = W;
+    cfg.panel.height = H;
+    cfg.panel.format = FXL_FMT_RGB565_LE;
+    cfg.panel.band_rows = band_rows;
+    cfg.panel.flush = fb_flush;
+    cfg.max_payload = 512;
+    cfg.mesh_bytes = 16384;
+    cfg.max_meshes = 4;
+    cfg.max_objects = 4;
+    cfg.session_seed = 77;
+    FXT_CHECK(fxl_app_mem_bytes(&cfg) <= sizeof mem);
+    FXT_CHECK_EQ_I(fxl_app_init(&app, &cfg, mem, sizeof mem), FXL_OK);
+    FXT_CHECK_EQ_I(fxl_app_anim_attach(&anim, &app), FXL_OK);
+    out_len = 0;
+    seq = 0;
+}
+
+/* Parsed device output */
+typedef struct { proto_header_t h; uint8_t payload[PROTO_MAX_PAYLOAD]; } frame_t;
+static frame_t frames[64];
+static int nframes;
+
+static void collect(void)
+{
+    static uint8_t rxb[PROTO_WIRE_BYTES(PROTO_MAX_PAYLOAD)];
+    proto_rx_t rx;
+    size_t pos = 0, used;
+    nframes = 0;
+    proto_rx_init(&rx, rxb, sizeof rxb);
+    while (pos < out_len) {
+        proto_rx_event_t ev = proto_rx_feed(&rx, out_buf + pos, out_len - pos, &used);
+        pos += used;
+        if (ev == PROTO_RX_FRAME) {
+            const uint8_t *p;
+            proto_header_t h;
+            if (proto_frame_decode(rx.buf, rx.len, &h, &p) == PROTO_OK && nframes < 64) {
+                frames[nframes].h = h;
+                memcpy(frames[nframes].payload, p, h.length);
+                nframes++;
+            }
+            proto_rx_reset(&rx);
+        }
+    }
+    out_len = 0;
+}
+
+/* Sends one frame with an explicit seq and session; returns the last device frame. */
+static frame_t *xfer_raw(uint8_t type, uint16_t s, uint16_t session, const uint8_t *p, size_t n)
+{
+    static uint8_t wire[PROTO_WIRE_BYTES(PROTO_MAX_PAYLOAD)];
+    proto_header_t h;
+    size_t w;
+    h.version = PROTO_VERSION;
+    h.type = type;
+    h.session = session;
+    h.seq = s;
+    h.ack = 0;
+    w = proto_frame_encode(&h, p, n, wire, sizeof wire);
+    fxl_app_feed(&app, wire, w);
+    collect();
+    return nframes ? &frames[nframes - 1] : NULL;
+}
+
+
+/* HELLO negotiates the payload maximum (512 here; 256 before it). */
+static void hello(void)
+{
+    uint8_t p[PROTO_HELLO_BYTES];
+    proto_hello_t h;
+    h.host_features = 0;
+    h.max_payload = 4096;
+    h.reserved = 0;
+    proto_encode_hello(&h, p, sizeof p);
+    xfer_raw(PROTO_HELLO, 0, 0, p, sizeof p);
+}
+
+static frame_t *xfer(uint8_t type, const uint8_t *p, size_t n)
+{
+    return xfer_raw(type, seq++, fxl_app_session(&app), p, n);
+}
+
+static int err_of(const frame_t *f)
+{
+    return f && f->h.type == PROTO_ERROR ? f->payload[0] : 0;
+}
+
+static int acked(const frame_t *f)
+{
+    return f && f->h.type == PROTO_ACK && f->h.ack == seq;
+}
+
+/* ------------------------------------------------------------------ scene helpers */
+
+static frame_t *create(uint16_t id, uint32_t size, uint32_t crc)
+{
+    uint8_t p[PROTO_MESH_CREATE_BYTES];
+    proto_mesh_create_t c;
+    c.mesh_id = id;
+    c.kind = PROTO_MESH_KIND_TRIS;
+    c.flags = 0;
+    c.size = size;
+    c.crc = crc;
+    proto_encode_mesh_create(&c, p, sizeof p);
+    return xfer(PROTO_MESH_CREATE, p, sizeof p);
+}
+
+static frame_t *write_chunk(uint16_t id, uint32_t off, const uint8_t *d, uint16_t n)
+{
+    static uint8_t p[PROTO_MAX_PAYLOAD];
+    proto_mesh_write_t w;
+    w.mesh_id = id;
+    w.offset = off;
+    w.data = d;
+    w.len = n;
+    return xfer(PROTO_MESH_WRITE, p, proto_encode_mesh_write(&w, p, sizeof p));
+}
+
+static frame_t *id_msg(uint8_t type, uint16_t id)
+{
+    uint8_t p[2];
+    proto_put16(p, id);
+    return xfer(type, p, 2);
+}
+
+
+static void upload(uint16_t id, const uint8_t *blob, size_t n)
+{
+    size_t off;
+    FXT_CHECK(acked(create(id, (uint32_t)n, proto_crc32(0, blob, n))));
+    for (off = 0; off < n; off += 16) {
+        uint16_t len = (uint16_t)(n - off < 16 ? n - off : 16);
+        FXT_CHECK(acked(write_chunk(id, (uint32_t)off, blob + off, len)));
+    }
+    FXT_CHECK(acked(id_msg(PROTO_MESH_COMMIT, id)));
+}
+
+static frame_t *set_object(uint16_t obj, uint16_t mesh)
+{
+    uint8_t p[PROTO_SET_OBJECT_BYTES];
+    proto_set_object_t o;
+    memset(&o, 0, sizeof o);
+    o.object_id = obj;
+    o.mesh_id = mesh;
+    o.flags = PROTO_OBJ_VISIBLE;
+    o.color = 0xFFFFFF;
+    o.shininess = 8;
+    o.shade = FXL_SHADE_FLAT;
+    o.cull = FXL_CULL_NONE;
+    o.texture_id = PROTO_NO_TEXTURE;
+    proto_encode_set_object(&o, p, sizeof p);
+    return xfer(PROTO_SET_OBJECT, p, sizeof p);
+}
+
+
+static frame_t *draw(void)
+{
+    uint8_t p[4] = {0, 0, 0, 0};
+    return xfer(PROTO_DRAW_FRAME, p, 4);
+}
+
+
+/* ------------------------------------------------------------------ the arm */
+/* A strip along x from -1.5 to 1.5, 0.3 high, in 12 segments: bone 0 holds x < 0, bone 1
+ * x > 0, blended over the middle segment. Seen by an orthographic camera, 16 px per unit,
+ * (0, 0) at the centre of the 64 x 48 panel. */
+#define SEGS 12
+#define NV ((SEGS + 1) * 2)
+#define NT (SEGS * 2)
+
+static size_t arm_blob(uint8_t *b)
+{
+    size_t at = 8;
+    int i;
+    proto_put16(b, NV);
+    proto_put16(b + 2, NT);
+    proto_put16(b + 4, 0);
+    proto_put16(b + 6, 0);
+    for (i = 0; i <= SEGS; i++) {
+        int32_t x = -98304 + i * 16384;   /* -1.5 + i * 0.25 */
+        proto_put32(b + at, (uint32_t)x); proto_put32(b + at + 4, (uint32_t)-9830); proto_put32(b + at + 8, 0);
+        proto_put32(b + at + 12, (uint32_t)x); proto_put32(b + at + 16, 9830); proto_put32(b + at + 20, 0);
+        at += 24;
+    }
+    for (i = 0; i < SEGS; i++) {
+        int a = 2 * i;
+        proto_put16(b + at, (uint16_t)a); proto_put16(b + at + 2, (uint16_t)(a + 2)); proto_put16(b + at + 4, (uint16_t)(a + 3));
+        proto_put16(b + at + 6, (uint16_t)a); proto_put16(b + at + 8, (uint16_t)(a + 3)); proto_put16(b + at + 10, (uint16_t)(a + 1));
+        at += 12;
+    }
+    return at;
+}
+
+static frame_t *set_camera_ortho(void)
+{
+    uint8_t p[PROTO_SET_CAMERA_BYTES];
+    proto_set_camera_t c;
+    q16_mat4_t v, pr;
+    q16_mat4_translate(&v, 0, 0, -Q16(5));
+    q16_mat4_ortho(&pr, -Q16(2), Q16(2), -Q16(1.5), Q16(1.5), Q16(1), Q16(10));
+    memcpy(c.view, v.m, sizeof c.view);
+    memcpy(c.proj, pr.m, sizeof c.proj);
+    proto_encode_set_camera(&c, p, sizeof p);
+    return xfer(PROTO_SET_CAMERA, p, sizeof p);
+}
+
+static frame_t *skeleton(uint16_t obj, int n, const int8_t *parents)
+{
+    uint8_t p[4 + 64];
+    proto_put16(p, obj);
+    p[2] = (uint8_t)n;
+    p[3] = 0;
+    memcpy(p + 4, parents, (size_t)n);
+    return xfer(PROTO_SET_SKELETON, p, 4u + (size_t)n);
+}
+
+/* Weights of vertex v: bone 0 left of the middle, bone 1 right, half and half at x = 0. */
+static void arm_weights(int v, uint8_t bone[4], uint8_t w[4])
+{
+    int seg = v / 2;
+    memset(bone, 0, 4);
+    memset(w, 0, 4);
+    bone[1] = 1;
+    if (seg < SEGS / 2) w[0] = 255;
+    else if (seg > SEGS / 2) w[1] = 255;
+    else { w[0] = 128; w[1] = 127; }
+}
+
+static frame_t *weights_msg(uint16_t obj, uint16_t first, uint16_t count, int bad_vertex, int bad_kind)
+{
+    static uint8_t p[8 + 8 * NV];
+    int i;
+    proto_put16(p, obj);
+    p[2] = 0;
+    p[3] = 0;
+    proto_put16(p + 4, first);
+    proto_put16(p + 6, count);
+    for (i = 0; i < count; i++) {
+        uint8_t *q = p + 8 + 8 * i;
+        arm_weights(first + i, q, q + 4);
+        if (first + i == bad_vertex) {
+            if (bad_kind == 0) q[4] = (uint8_t)(q[4] ? q[4] - 20 : 0), q[5] = (uint8_t)(q[5] ? q[5] - 20 : 0);
+            else { q[2] = 9; q[6] = 10; q[4] = (uint8_t)(q[4] ? q[4] - 10 : 0); q[5] = (uint8_t)(q[5] ? q[5] - 10 : 0); }
+        }
+    }
+    return xfer(PROTO_SET_WEIGHTS, p, 8u + 8u * count);
+}
+
+static frame_t *bones_msg(int angle_deg)
+{
+    /* bone 0 at the origin, bone 1 at the joint (x = 0) rotated about z */
+    uint8_t p[8 + 2 * 28];
+    q16_quat_t q = q16_quat_from_axis_angle(q16_vec3(0, 0, Q16_ONE),
+                                            (q16_angle_t)(int64_t)((double)angle_deg / 360.0 * 4294967296.0));
+    int32_t vals[2][7] = { { Q16_ONE, 0, 0, 0, 0, 0, 0 }, { 0, 0, 0, 0, 0, 0, 0 } };
+    int b, k;
+    vals[1][0] = q.w; vals[1][1] = q.x; vals[1][2] = q.y; vals[1][3] = q.z;
+    proto_put16(p, 0);
+    p[2] = 0; p[3] = 2; p[4] = 0; p[5] = p[6] = p[7] = 0;
+    for (b = 0; b < 2; b++)
+        for (k = 0; k < 7; k++)
+            proto_put32(p + 8 + 28 * b + 4 * k, (uint32_t)vals[b][k]);
+    return xfer(PROTO_SET_BONES, p, sizeof p);
+}
+
+static frame_t *pick_msg(uint16_t x, uint16_t y, int16_t *obj)
+{
+    uint8_t p[8];
+    frame_t *f;
+    proto_put16(p, x);
+    proto_put16(p + 2, y);
+    proto_put32(p + 4, 0);
+    f = xfer(PROTO_PICK, p, 8);
+    *obj = -2;
+    if (f && f->h.type == PROTO_PICK_REPLY && f->h.length == PROTO_PICK_REPLY_BYTES)
+        *obj = (int16_t)proto_get16(f->payload);
+    return f;
+}
+
+static int err_text_has(const frame_t *f, const char *s)
+{
+    proto_error_t e;
+    return f && f->h.type == PROTO_ERROR && proto_decode_error(f->payload, f->h.length, &e) == PROTO_OK
+        && strstr(e.msg, s) != NULL;
+}
+
+/* pixel of world point (x, y) */
+static int px(double x) { return (int)(32 + x * 16); }
+static int py(double y) { return (int)(24 - y * 16); }
+
+static uint32_t pixel_at(int x, int y) { return frame_fb[y * W + x]; }
+
+static void scene_up(void)
+{
+    static uint8_t blob[8 + 24 * (SEGS + 1) + 12 * SEGS];
+    size_t n;
+    setup(48);
+    hello();
+    n = arm_blob(blob);
+    upload(0, blob, n);
+    FXT_CHECK(acked(set_object(0, 0)));
+    FXT_CHECK(acked(set_camera_ortho()));
+}
+
+static void test_errors(void)
+{
+    static const int8_t cyc[3] = { -1, 2, 1 }, range[2] = { -1, 5 }, ok[2] = { -1, 0 };
+    frame_t *f;
+    scene_up();
+    f = skeleton(0, 3, cyc);
+    FXT_CHECK_EQ_I(err_of(f), PROTO_E_ARG);
+    FXT_CHECK(err_text_has(f, "cycle"));
+    f = skeleton(0, 2, range);
+    FXT_CHECK_EQ_I(err_of(f), PROTO_E_ARG);
+    FXT_CHECK(err_text_has(f, "parent"));
+    FXT_CHECK_EQ_I(err_of(skeleton(3, 2, ok)), PROTO_E_NO_OBJECT);
+    /* weights before any skeleton */
+    FXT_CHECK_EQ_I(err_of(weights_msg(0, 0, 4, -1, 0)), PROTO_E_STATE);
+    FXT_CHECK(acked(skeleton(0, 2, ok)));
+    /* vertex 5 sums to 215 / 255: refused, naming the vertex; nothing stored */
+    f = weights_msg(0, 0, NV, 5, 0);
+    FXT_CHECK_EQ_I(err_of(f), PROTO_E_ARG);
+    FXT_CHECK(err_text_has(f, "do not sum to one: vertex 5"));
+    FXT_CHECK(app.objects[0].skin == NULL);
+    /* vertex 7 names bone 9 of 2 */
+    f = weights_msg(0, 0, NV, 7, 1);
+    FXT_CHECK_EQ_I(err_of(f), PROTO_E_ARG);
+    FXT_CHECK(err_text_has(f, "bone index out of range: vertex 7"));
+    /* out of order, out of range, bad length */
+    FXT_CHECK_EQ_I(err_of(weights_msg(0, 4, 2, -1, 0)), PROTO_E_OFFSET);
+    FXT_CHECK_EQ_I(err_of(weights_msg(0, NV - 1, 2, -1, 0)), PROTO_E_RANGE);
+    {
+        uint8_t p[9] = { 0 };
+        FXT_CHECK_EQ_I(err_of(xfer(PROTO_SET_WEIGHTS, p, 9)), PROTO_E_LENGTH);
+        FXT_CHECK_EQ_I(err_of(xfer(PROTO_PICK, p, 7)), PROTO_E_LENGTH);
+        FXT_CHECK_EQ_I(err_of(xfer(0x5F, p, 0)), PROTO_E_TYPE);
+    }
+    /* a rotation that is not unit */
+    {
+        uint8_t p[8 + 3 * 28];
+        memset(p, 0, sizeof p);
+        p[3] = 1;
+        proto_put32(p + 8, (uint32_t)Q16(0.5));
+        FXT_CHECK_EQ_I(err_of(xfer(PROTO_SET_BONES, p, 8 + 28)), PROTO_E_ARG);
+        FXT_CHECK_EQ_I(err_of(xfer(PROTO_SET_BONES, p, 8 + 29)), PROTO_E_LENGTH);
+        p[3] = 3;   /* bones past the count */
+        FXT_CHECK_EQ_I(err_of(xfer(PROTO_SET_BONES, p, 8 + 3 * 28)), PROTO_E_RANGE);
+    }
+    /* PICK outside the panel */
+    {
+        int16_t o;
+        FXT_CHECK_EQ_I(err_of(pick_msg(W, 0, &o)), PROTO_E_RANGE);
+    }
+}
+
+static void test_bend_draw_and_pick(void)
+{
+    static const int8_t ok[2] = { -1, 0 };
+    int16_t obj;
+    uint32_t bg;
+    scene_up();
+    FXT_CHECK(acked(skeleton(0, 2, ok)));
+    /* weights in two messages */
+    FXT_CHECK(acked(weights_msg(0, 0, 10, -1, 0)));
+    FXT_CHECK(app.objects[0].skin == NULL);   /* not complete yet: drawn rigid */
+    FXT_CHECK(acked(weights_msg(0, 10, NV - 10, -1, 0)));
+    FXT_CHECK(app.objects[0].skin != NULL);
+    /* rest pose: a horizontal bar */
+    FXT_CHECK(acked(bones_msg(0)));
+    FXT_CHECK(acked(draw()));
+    bg = pixel_at(0, 0);
+    FXT_CHECK(pixel_at(px(1.0), py(0)) != bg);
+    FXT_CHECK(pixel_at(px(0), py(1.0)) == bg);
+    pick_msg((uint16_t)px(1.0), (uint16_t)py(0), &obj);
+    FXT_CHECK_EQ_I(obj, 0);
+    pick_msg((uint16_t)px(0), (uint16_t)py(1.0), &obj);
+    FXT_CHECK_EQ_I(obj, -1);
+    /* bend bone 1 by 90 degrees: the right half now points up */
+    FXT_CHECK(acked(bones_msg(90)));
+    FXT_CHECK(acked(draw()));
+    FXT_CHECK(pixel_at(px(1.0), py(0)) == bg);
+    FXT_CHECK(pixel_at(px(0), py(1.0)) != bg);
+    FXT_CHECK(pixel_at(px(-1.0), py(0)) != bg);   /* bone 0 stays */
+    pick_msg((uint16_t)px(1.0), (uint16_t)py(0), &obj);
+    FXT_CHECK_EQ_I(obj, -1);
+    pick_msg((uint16_t)px(0), (uint16_t)py(1.0), &obj);
+    FXT_CHECK_EQ_I(obj, 0);
+    /* matrices directly (mode 1): bone 1 moved up by 0.5 */
+    {
+        uint8_t p[8 + 2 * 48];
+        static const int at[12] = { 0, 1, 2, 4, 5, 6, 8, 9, 10, 12, 13, 14 };
+        int b, k;
+        memset(p, 0, sizeof p);
+        p[3] = 2;
+        p[4] = 1;
+        for (b = 0; b < 2; b++) {
+            q16_mat4_t m;
+            q16_mat4_translate(&m, 0, b ? Q16(0.5) : 0, 0);
+            for (k = 0; k < 12; k++)
+                proto_put32(p + 8 + 48 * b + 4 * k, (uint32_t)m.m[at[k]]);
+        }
+        FXT_CHECK(acked(xfer(PROTO_SET_BONES, p, sizeof p)));
+        FXT_CHECK(acked(draw()));
+        FXT_CHECK(pixel_at(px(1.0), py(0.5)) != bg);
+        FXT_CHECK(pixel_at(px(1.0), py(-0.05)) == bg);
+        pick_msg((uint16_t)px(1.0), (uint16_t)py(0.5), &obj);
+        FXT_CHECK_EQ_I(obj, 0);
+    }
+    /* a new skeleton forgets the weights: rigid again */
+    FXT_CHECK(acked(skeleton(0, 2, ok)));
+    FXT_CHECK(app.objects[0].skin == NULL);
+}
+
+int main(void)
+{
+    FXT_RUN(test_errors);
+    FXT_RUN(test_bend_draw_and_pick);
+    return fxt_done("app-anim");
+}
