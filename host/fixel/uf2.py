@@ -213,3 +213,97 @@ def convert_file(src: str, dst: str, family: str, base: Optional[int] = None) ->
 def blocks(data: bytes) -> Iterable[Optional[Block]]:
     for off in range(0, len(data) - BLOCK_SIZE + 1, BLOCK_SIZE):
         yield parse_block(data[off:off + BLOCK_SIZE])
+
+
+# ---------------------------------------------------------------------------------------------
+# UF2 bootloader volumes: a USB drive whose root holds INFO_UF2.TXT; copying a .uf2 file onto
+# it flashes the board.
+
+@dataclass(frozen=True)
+class Volume:
+    path: str
+    info: Dict[str, str]
+
+    @property
+    def board(self) -> str:
+        return self.info.get("Board-ID") or self.info.get("Model") or "?"
+
+
+def read_info(text: str) -> Dict[str, str]:
+    """INFO_UF2.TXT: 'Key: value' lines (UF2 Bootloader v3.0, Model: ..., Board-ID: ...)."""
+    out: Dict[str, str] = {}
+    for line in text.splitlines():
+        if ":" in line:
+            k, v = line.split(":", 1)
+            out[k.strip()] = v.strip()
+        elif line.strip():
+            out.setdefault("Bootloader", line.strip())
+    return out
+
+
+def volume_roots() -> List[str]:
+    """Where removable drives are mounted; FIXEL_UF2_ROOTS (os.pathsep-separated) overrides."""
+    import getpass
+    import os
+
+    env = os.environ.get("FIXEL_UF2_ROOTS")
+    if env:
+        return [r for r in env.split(os.pathsep) if r]
+    try:
+        user = getpass.getuser()
+    except Exception:
+        user = ""
+    return [f"/media/{user}", f"/run/media/{user}", "/media", "/Volumes", "/mnt"]
+
+
+def find_volumes(roots: Optional[Iterable[str]] = None) -> List[Volume]:
+    """Mounted UF2 bootloader volumes under the roots (their direct children)."""
+    import os
+
+    found: List[Volume] = []
+    seen = set()
+    for root in roots if roots is not None else volume_roots():
+        try:
+            entries = sorted(os.listdir(root))
+        except OSError:
+            continue
+        for e in entries:
+            d = os.path.join(root, e)
+            info = os.path.join(d, "INFO_UF2.TXT")
+            if d in seen or not os.path.isfile(info):
+                continue
+            seen.add(d)
+            try:
+                with open(info, encoding="utf-8", errors="replace") as fh:
+                    found.append(Volume(d, read_info(fh.read())))
+            except OSError:
+                continue
+    return found
+
+
+def deploy(uf2_data: bytes, volume: Optional[str] = None, name: str = "fixel.uf2") -> str:
+    """Copy UF2 data onto a bootloader volume (the one found, or `volume`); returns the path.
+    The board flashes and usually resets as the file is closed."""
+    import os
+
+    from fixel.errors import NoDeviceError
+
+    if volume is None:
+        vols = find_volumes()
+        if not vols:
+            raise NoDeviceError("no UF2 bootloader volume (a drive with INFO_UF2.TXT) is mounted; "
+                                "double-tap reset or hold BOOTSEL while plugging the board in")
+        if len(vols) > 1:
+            raise UsageError("several UF2 volumes: " + ", ".join(f"{v.path} ({v.board})" for v in vols)
+                             + "; choose one with --volume DIR")
+        volume = vols[0].path
+    if not os.path.isfile(os.path.join(volume, "INFO_UF2.TXT")):
+        raise NoDeviceError(f"{volume} is not a UF2 bootloader volume (no INFO_UF2.TXT)")
+    if len(uf2_data) % BLOCK_SIZE or parse_block(uf2_data[:BLOCK_SIZE]) is None:
+        raise InputError("not UF2 data")
+    dst = os.path.join(volume, name)
+    with open(dst, "wb") as fh:
+        fh.write(uf2_data)
+        fh.flush()
+        os.fsync(fh.fileno())
+    return dst

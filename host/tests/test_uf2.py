@@ -106,3 +106,41 @@ def test_convert_file(tmp_path: Path) -> None:
     img = uf2.decode((tmp_path / "fw.uf2").read_bytes(), fam)
     assert img.base == 0x4000 and img.flat()[:777] == src.read_bytes()
     assert os.path.getsize(tmp_path / "fw.uf2") == 4 * 512
+
+
+def _volume(root: Path, name: str, board: str) -> Path:
+    v = root / name
+    v.mkdir(parents=True)
+    (v / "INFO_UF2.TXT").write_text(f"UF2 Bootloader v3.0\nModel: Raspberry Pi RP2\nBoard-ID: {board}\n")
+    return v
+
+
+def test_find_volumes(tmp_path: Path) -> None:
+    _volume(tmp_path, "RPI-RP2", "RPI-RP2")
+    (tmp_path / "USBSTICK").mkdir()
+    vols = uf2.find_volumes([str(tmp_path), str(tmp_path / "missing")])
+    assert [Path(v.path).name for v in vols] == ["RPI-RP2"]
+    assert vols[0].board == "RPI-RP2" and vols[0].info["Bootloader"] == "UF2 Bootloader v3.0"
+
+
+def test_flash_uf2_to_volume(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
+    from fixel.cli import main
+
+    vol = _volume(tmp_path / "media", "RPI-RP2", "RPI-RP2")
+    monkeypatch.setenv("FIXEL_UF2_ROOTS", str(tmp_path / "media"))
+    img = _image(1000, seed=11)
+    (tmp_path / "fw.bin").write_bytes(img)
+    assert main(["-q", "flash", "--uf2", "--family", "rp2040", str(tmp_path / "fw.bin")]) == 0
+    copied = uf2.decode((vol / "fixel.uf2").read_bytes(), uf2.FAMILIES["rp2040"])
+    assert copied.base == 0x10000000 and copied.flat()[:1000] == img
+    # a .uf2 file is copied as it is, to an explicit volume
+    (tmp_path / "fw.uf2").write_bytes(uf2.encode(img, 0x2000, uf2.FAMILIES["samd21"]))
+    assert main(["-q", "flash", "--volume", str(vol), str(tmp_path / "fw.uf2")]) == 0
+    assert (vol / "fixel.uf2").read_bytes() == (tmp_path / "fw.uf2").read_bytes()
+    # none or two volumes: exit 3 and 2
+    monkeypatch.setenv("FIXEL_UF2_ROOTS", str(tmp_path / "nothing"))
+    assert main(["-q", "flash", "--uf2", str(tmp_path / "fw.bin")]) == 3
+    _volume(tmp_path / "media", "OTHER", "SAMD21")
+    monkeypatch.setenv("FIXEL_UF2_ROOTS", str(tmp_path / "media"))
+    assert main(["-q", "flash", "--uf2", str(tmp_path / "fw.bin")]) == 2
+    assert main(["-q", "flash", "--uf2", "--volume", str(tmp_path), str(tmp_path / "fw.bin")]) == 3

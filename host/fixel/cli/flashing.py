@@ -5,7 +5,7 @@ import argparse
 import importlib
 from pathlib import Path
 
-from fixel import dfu
+from fixel import dfu, uf2
 from fixel.cli import command, note
 from fixel.cli.progress import progress
 from fixel.errors import InputError, UsageError
@@ -17,6 +17,14 @@ def _flash_args(p: argparse.ArgumentParser) -> None:
     p.add_argument("--dfu", metavar="VID:PID", help="flash a USB DFU 1.1 device (hex ids)")
     p.add_argument("--no-verify", action="store_true",
                    help="skip reading the image back (DFU devices that can upload)")
+    p.add_argument("--uf2", action="store_true",
+                   help="copy the image as UF2 onto the mounted UF2 bootloader drive (the one "
+                        "with INFO_UF2.TXT, or --volume)")
+    p.add_argument("--volume", metavar="DIR", help="--uf2: the bootloader drive's mount point")
+    p.add_argument("--family", default="rp2040",
+                   help="--uf2 with a .bin image: UF2 family (default rp2040)")
+    p.add_argument("--base", type=lambda s: int(s, 0), default=None,
+                   help="--uf2 with a .bin image: flash address (default: the family's start)")
     p.add_argument("--dfu-pid", type=lambda s: int(s, 16), metavar="PID",
                    help="product id (hex) the DFU bootloader enumerates with after DETACH, when "
                         "it differs from the application's")
@@ -44,6 +52,10 @@ def cmd_flash(args: argparse.Namespace) -> int:
     back when the device supports upload). Otherwise through the Fixel protocol's
     bootloader on --port, verified by hash on the device."""
     image = read_image(args.image)
+    if args.uf2 or args.volume:
+        if args.dfu or args.port:
+            raise UsageError("--uf2 excludes --dfu and --port")
+        return flash_uf2(args, image)
     if args.dfu:
         vid, pid = parse_vid_pid(args.dfu)
         if args.port:
@@ -54,6 +66,23 @@ def cmd_flash(args: argparse.Namespace) -> int:
         note(args, f"flashed {len(image)} bytes in {blocks} blocks to {vid:04x}:{pid:04x}")
         return 0
     return flash_protocol(args, image)
+
+
+def flash_uf2(args: argparse.Namespace, image: bytes) -> int:
+    """Copy a UF2 file (or a .bin converted on the way) onto the bootloader's drive."""
+    if uf2.parse_block(image[:uf2.BLOCK_SIZE]) is not None:
+        data = image
+    else:
+        fam = uf2.family_id(args.family)
+        base = args.base
+        if base is None:
+            base = uf2.DEFAULT_BASE.get(args.family.strip().lower())
+            if base is None:
+                raise UsageError(f"give --base for family {args.family}")
+        data = uf2.encode(image, base, fam)
+    dst = uf2.deploy(data, args.volume)
+    note(args, f"copied {len(data) // uf2.BLOCK_SIZE} UF2 blocks to {dst}")
+    return 0
 
 
 def flash_protocol(args: argparse.Namespace, image: bytes) -> int:
