@@ -91,7 +91,9 @@ class Link:
         self._in_flight = 0
         self._replies: Dict[int, P.Frame] = {}
         self._errors: Dict[int, P.ErrorReply] = {}
-        self._raised: set[int] = set()
+        # seqs whose ERROR was raised (recent ones only: a re-sent ERROR is not raised twice)
+        self._raised: "OrderedDict[int, None]" = OrderedDict()
+        self._errors_seen = 0
         self._device_errors = 0
         self._srtt: Optional[float] = None
         self._rttvar = 0.0
@@ -134,6 +136,7 @@ class Link:
         self._replies.clear()
         self._errors.clear()
         self._raised.clear()
+        self._errors_seen = 0
         self._device_errors = 0
         return info
 
@@ -203,20 +206,27 @@ class Link:
         self.transport.write(data)
         self.stats.bytes_sent += len(data)
 
+    def _mark_raised(self, seq: int) -> None:
+        self._raised[seq] = None
+        self._errors_seen += 1
+        while len(self._raised) > 1024:
+            self._raised.popitem(last=False)
+
     def _raise_errors(self) -> None:
         for seq, err in list(self._errors.items()):
-            if seq not in self._raised:
-                self._raised.add(seq)
-                raise DeviceError(err.code, err.req_type, seq, err.message)
-        if self._device_errors > len(self._raised):
-            # the device counted an error whose ERROR frame never arrived: ask for it
-            self._device_errors = len(self._raised)
-            last = self.send(P.LAST_ERROR, b"", reply=False)
-            del last
+            del self._errors[seq]
+            self._mark_raised(seq)
+            raise DeviceError(err.code, err.req_type, seq, err.message)
+        if self._device_errors > self._errors_seen:
+            # the device counted errors whose ERROR frames never arrived: ask for the last one
+            lost = self._device_errors - self._errors_seen
+            self._errors_seen = self._device_errors
+            self.send(P.LAST_ERROR, b"", reply=False)
             frame = self._await_type(P.ERROR)
             err = P.ErrorReply.unpack(frame.payload)
-            self._raised.add(frame.seq)
-            raise DeviceError(err.code, err.req_type, frame.seq, err.message + " (report was lost)")
+            self._raised[frame.seq] = None
+            raise DeviceError(err.code, err.req_type, frame.seq,
+                              f"{err.message} ({lost} error report(s) lost on the way; this is the last)")
 
     def _await_type(self, typ: int) -> P.Frame:
         seq = (self.next_seq - 1) & 0xFFFF
@@ -257,7 +267,8 @@ class Link:
             err = P.ErrorReply.unpack(f.payload)
             # only errors about requests this link sent recently; others answer frames that
             # were not ours (noise that decoded, a previous host's leftovers)
-            if not (err.reserved & P.ERROR_FRAME) and 0 < ((self.next_seq - f.seq) & 0xFFFF) <= 16384:
+            if (not (err.reserved & P.ERROR_FRAME) and f.seq not in self._raised
+                    and 0 < ((self.next_seq - f.seq) & 0xFFFF) <= 16384):
                 self._errors.setdefault(f.seq, err)
         elif f.type & P.REPLY:
             self._replies[f.seq] = f

@@ -302,3 +302,41 @@ def test_tcp_host_reconnects_and_resumes() -> None:
         proc.wait(timeout=5)
         if proc.stdout:
             proc.stdout.close()
+
+
+class DropFirstError(SerialTransport):
+    """Loses the first ERROR frame the device sends (and only that)."""
+
+    dropped = 0
+    _buf = b""
+
+    def read(self, n: int, timeout: float) -> bytes:
+        data = self._buf + super().read(n, timeout)
+        out = b""
+        while self.dropped == 0 and b"\x00" in data:
+            frame, data = data.split(b"\x00", 1)
+            try:
+                if frame and P.decode_frame(frame).type == P.ERROR:
+                    self.dropped = 1
+                    continue
+            except P.ProtocolError:
+                pass
+            out += frame + b"\x00"
+        if self.dropped == 0:
+            self._buf = data
+            return out
+        self._buf = b""
+        return out + data
+
+
+def test_lost_error_report_is_still_raised(sim: Sim) -> None:
+    with Device(DropFirstError(sim.path, exclusive=False)) as dev:
+        dev.upload_mesh(0, cube_blob())
+        dev.set_matrix(7, np.eye(4))  # object 7 was never set up: E_NO_OBJECT, report lost
+        dev.link.send(P.NOP)
+        with pytest.raises(DeviceError) as err:
+            dev.sync()
+        assert err.value.code == P.E_NO_OBJECT and "lost" in str(err.value)
+        assert dev.transport.dropped == 1  # type: ignore[attr-defined]
+        dev.link.send(P.NOP)
+        dev.sync()  # and nothing more is raised
