@@ -97,3 +97,22 @@ def choose(port: Optional[str] = None, env: Optional[Dict[str, str]] = None,
                          f"choose one with --port or {ENV_PORT}")
     raise NoDeviceError(f"no Fixel device found (serial ports: {listing}); connect a board, "
                         f"or give --port (a tty, socket://HOST:PORT, sim://) or {ENV_PORT}")
+
+
+def list_hid(ids: Optional[Dict[Tuple[int, int], str]] = None) -> List[Tuple[str, str]]:
+    """Fixel boards on USB HID as (URL, description); empty when hidapi is missing."""
+    try:
+        import hid
+    except ImportError:
+        return []
+    out = []
+    for (vid, pid), name in (ids if ids is not None else fixel_ids()).items():
+        try:
+            devs = hid.enumerate(vid, pid)
+        except Exception:
+            continue
+        for d in devs:
+            serial = d.get("serial_number") or ""
+            url = f"hid://{vid:04x}:{pid:04x}" + (f"?serial={serial}" if serial else "")
+            out.append((url, f"{name} {d.get('product_string') or ''}".strip()))
+    return out

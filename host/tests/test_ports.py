@@ -39,3 +39,18 @@ def test_extra_ids_from_env() -> None:
 
 def test_list_ports_runs() -> None:
     assert all(isinstance(p, ports.PortInfo) for p in ports.list_ports())
+
+
+def test_hid_boards_listed(monkeypatch: pytest.MonkeyPatch, capsys: pytest.CaptureFixture) -> None:
+    import hid
+
+    from fixel.cli import main
+
+    monkeypatch.setattr(hid, "enumerate", lambda vid=0, pid=0: [
+        {"serial_number": "F1", "product_string": "Fixel HID"}] if (vid, pid) == (0x1209, 1) else [])
+    assert ports.list_hid() == [("hid://1209:0001?serial=F1", "Fixel Fixel HID")]
+    monkeypatch.setattr(ports, "list_ports", lambda: [CP])
+    assert main(["ports"]) == 0
+    out = capsys.readouterr().out
+    assert "* /dev/ttyUSB0" in out and "10c4:ea60" in out and "CP210x" in out
+    assert "hid://1209:0001?serial=F1" in out

@@ -24,7 +24,8 @@ def cmd_ports(args: argparse.Namespace) -> int:
     except Exception:
         chosen = None
     shown = [p for p in found if args.all or p.vid is not None]
-    if not shown:
+    hids = ports.list_hid(ids)
+    if not shown and not hids:
         note(args, "no serial ports with a USB id found" + ("" if args.all else " (--all lists every port)"))
         return 0
     for p in shown:
@@ -32,6 +33,8 @@ def cmd_ports(args: argparse.Namespace) -> int:
         kind = p.kind(ids)
         extra = f"  serial={p.serial_number}" if p.serial_number else ""
         print(f"{mark} {p.device:<20} {p.vid_pid:<10} {kind or '-':<18} {p.description}{extra}")
+    for url, desc in hids:
+        print(f"  {url:<31} {desc}  (use --port {url})")
     return 0
 
 
