@@ -91,3 +91,10 @@ $(BUILD)/arm/m3-os/emu/icount_probe.elf: $(call fxl_arm_objs,m3-os,$(ICOUNT_PROB
 	  $(filter %.o,$^) -lc -lgcc -o $@
 $(call fxl_arm_objs,m3-os,tests/emu/icount_probe.c): ARM_EXTRA_CFLAGS += -I$(BOARD_COMMON)
 HOST_TEST_DEPS += $(BUILD)/arm/m3-os/emu/icount_probe.elf
+
+# Per-stage instruction counts of the board firmware under QEMU -icount (make bench).
+.PHONY: bench-stages
+BENCH_TARGETS += bench-stages
+bench-stages: $(VENV_STAMP) fw-boards
+	$(VPY) tests/emu/bench_stages.py --build $(BUILD) --json tests/emu/stage_results.json \
+	  --md tests/emu/STAGES.md
