@@ -137,3 +137,14 @@ def test_import_guard(mod: str, url: str, avail: str, why: str) -> None:
     assert lines[0] == f"available {avail}"
     assert lines[1].startswith("refused:") and why in lines[1]
     assert lines[2] == "loop b'ok'"
+
+
+@pytest.mark.parametrize("url,words", [("hid://1209:0fff", "cannot open HID device"),
+                                       ("usb://1209:0fff", "no USB device 1209:0fff")])
+def test_real_libraries_report_a_missing_board(url: str, words: str,
+                                               capsys: pytest.CaptureFixture) -> None:
+    """Through the real hidapi and libusb: no such board is exit code 3 with a clear message."""
+    from fixel.cli import main
+
+    assert main(["info", "--port", url]) == 3
+    assert words in capsys.readouterr().err
