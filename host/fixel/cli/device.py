@@ -172,6 +172,10 @@ def _stream_args(p: argparse.ArgumentParser) -> None:
     p.add_argument("--no-draw", action="store_true", help="stream matrices only, without DRAW_FRAME")
     p.add_argument("--color", default="#ffc060", help="object colour (#rrggbb) when the mesh has none")
     p.add_argument("--sim", action="store_true", help="start a simulator instead of using a board")
+    p.add_argument("--anim", action="store_true",
+                   help="MESH is a rig (glTF with a skin and an animation, or animation JSON): "
+                        "play its animation with SET_BONES (fixel.cli.anim)")
+    p.add_argument("--anim-speed", type=float, default=1.0, help="animation time scale (default 1)")
 
 
 def _parse_color(text: str) -> int:
@@ -194,15 +198,18 @@ class RateLine:
         self.bytes_last = 0
         self.text = ""
 
-    def update(self, frames: int, matrices: int, link_bytes: int, force: bool = False) -> None:
+    def update(self, frames: int, matrices: int, link_bytes: int, final: bool = False) -> None:
+        """Every half second: rates over the last interval; final: averages over the run."""
         now = time.monotonic()
-        if not force and now - self.t_last < 0.5:
+        if not final and now - self.t_last < 0.5:
             return
-        dt = max(1e-9, now - self.t_last)
-        fps = (frames - self.frames_last) / dt
-        kbs = (link_bytes - self.bytes_last) / dt / 1024.0
-        self.text = (f"frames {frames}  {fps:7.1f} fps  {matrices / max(1e-9, now - self.t0):7.1f} "
-                     f"matrices/s  {kbs:8.1f} KiB/s to the device")
+        if final:
+            dt, df, db = max(1e-9, now - self.t0), frames, link_bytes
+        else:
+            dt, df, db = max(1e-9, now - self.t_last), frames - self.frames_last, link_bytes - self.bytes_last
+        self.text = (f"frames {frames}  {df / dt:7.1f} fps  {matrices / max(1e-9, now - self.t0):7.1f} "
+                     f"matrices/s  {db / dt / 1024.0:8.1f} KiB/s to the device"
+                     f"{'  (average)' if final else ''}")
         if self.enabled:
             sys.stderr.write("\r" + self.text)
             sys.stderr.flush()
@@ -218,6 +225,9 @@ class RateLine:
 def cmd_stream(args: argparse.Namespace) -> int:
     """Upload MESH once, then send its model matrix (and DRAW_FRAME) at --rate frames per
     second, showing frames per second, matrix updates per second and link throughput."""
+    if getattr(args, "anim", False):
+        from fixel.cli.anim import stream_anim
+        return stream_anim(args)
     parts = load_mesh(args)  # validated in full before the device is opened
     color = _parse_color(args.color)
     if args.rate < 0:
@@ -283,7 +293,7 @@ def cmd_stream(args: argparse.Namespace) -> int:
         except KeyboardInterrupt:
             pass
         dev.sync()
-        line.update(frames, matrices, dev.link.stats.bytes_sent - bytes0, force=True)
+        line.update(frames, matrices, dev.link.stats.bytes_sent - bytes0, final=True)
         line.close()
         elapsed = time.monotonic() - t0
     note(args, f"streamed {frames} frames, {matrices} matrices in {elapsed:.2f} s "
