@@ -152,3 +152,14 @@ def test_to_idle_refuses_application_mode() -> None:
     d = dfu.DfuDevice.open(dfu.find_device(0x0483, 0xDF11, dfu_backend(model)))
     with pytest.raises(dfu.DfuError, match="appIDLE"):
         d.to_idle()
+
+
+def test_get_state_and_abort() -> None:
+    model = DfuModel(transfer_size=64, poll_ms=1)
+    d = dfu.DfuDevice.open(dfu.find_device(0x0483, 0xDF11, dfu_backend(model)))
+    assert d.get_state() == DFU_IDLE
+    d.dnload(0, b"x" * 10)
+    d.wait((5,), "after block 0", 2.0)  # dfuDNLOAD-IDLE
+    assert d.get_state() == 5
+    d.abort()  # an unfinished download is abandoned, back to dfuIDLE
+    assert d.get_state() == DFU_IDLE and model.manifested == 0

@@ -148,3 +148,23 @@ def test_real_libraries_report_a_missing_board(url: str, words: str,
 
     assert main(["info", "--port", url]) == 3
     assert words in capsys.readouterr().err
+
+
+def test_hid_bad_report_is_counted_and_skipped() -> None:
+    reports = [list(bytes([3]) + b"abc" + bytes(60)), list(bytes([99]) + bytes(63)),
+               list(bytes([2]) + b"de" + bytes(61))]
+
+    class Dev:
+        def open(self, *a: object) -> None:
+            pass
+
+        def read(self, n: int, timeout_ms: int) -> list:
+            assert timeout_ms > 0
+            return reports.pop(0) if reports else []
+
+        def close(self) -> None:
+            pass
+
+    t = thid.HidTransport("hid://1209:0001", device_factory=Dev)
+    got = b"".join(t.read(64, 0.01) for _ in range(4))
+    assert got == b"abcde" and t.bad_reports == 1
