@@ -37,7 +37,7 @@ def test_download_exact_image(size: int) -> None:
 
 def test_host_that_ignores_poll_timeout_would_fail() -> None:
     """The model is strict: polling during dfuDNBUSY without sleeping is caught."""
-    model = DfuModel(transfer_size=64, poll_ms=50)
+    model = DfuModel(transfer_size=64, poll_ms=500)  # long: an instant re-poll is always early
     with pytest.raises(dfu.DfuError, match="errSTALLEDPKT"):
         dfu.flash(0x0483, 0xDF11, _img(200), backend=dfu_backend(model), sleep=lambda s: None)
     assert model.early_polls >= 1
