@@ -198,8 +198,11 @@ class RateLine:
         self.bytes_last = 0
         self.text = ""
 
-    def update(self, frames: int, matrices: int, link_bytes: int, final: bool = False) -> None:
-        """Every half second: rates over the last interval; final: averages over the run."""
+    def update(self, frames: int, matrices: int, link_bytes: int, final: bool = False,
+               force: bool = False) -> None:
+        """Every half second: rates over the last interval; final (or force): averages over
+        the run, printed at once."""
+        final = final or force
         now = time.monotonic()
         if not final and now - self.t_last < 0.5:
             return
