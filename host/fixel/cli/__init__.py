@@ -44,7 +44,8 @@ class Command:
 
 COMMANDS: Dict[str, Command] = {}
 #: Modules whose @command functions make up the CLI, in --help order.
-COMMAND_MODULES: List[str] = ["fixel.cli.files", "fixel.cli.device", "fixel.cli.flashing"]
+COMMAND_MODULES: List[str] = ["fixel.cli.files", "fixel.cli.device", "fixel.cli.flashing",
+                              "fixel.cli.anim"]
 
 
 def command(name: str, help: str, args: Optional[ArgsFn] = None, device: bool = False,

@@ -1,0 +1,563 @@
+"""Skeletal animation on the host: rigs from glTF (pygltflib) or an animation JSON file,
+checked and normalized before anything is sent, sampled per frame and streamed to a device.
+
+A rig is a mesh, a skeleton (a parent index per bone and the inverse bind matrices), the skin
+(up to four (bone, weight) pairs per vertex) and keyframe tracks (time, rotation, translation
+per bone). Conventions are the device's (firmware/include/fixel/skin.h): a bone's local pose
+is T(translation) R(rotation) relative to its parent, the skin matrix of bone i is
+world_i * inverse_bind_i, and a skinned vertex is sum_i w_i M_i p.
+
+Validation raises AnimError (an InputError: exit code 2 in the CLI) naming the file and the
+problem: weights that do not sum to one, a bone index out of range, a cycle in the hierarchy.
+The device checks the same things again and answers with an ERROR frame.
+
+The wire messages (0x50-0x54) are described in firmware/include/fixel/app_anim.h.
+"""
+from __future__ import annotations
+
+import base64
+import json
+import math
+import os
+import struct
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any, Dict, Iterator, List, Optional, Sequence, Tuple, Union
+
+import numpy as np
+
+from fixel import mesh as fmesh
+from fixel.errors import InputError
+from fixel.matrix import Q16_ONE, q16_array
+
+SET_SKELETON, SET_BIND, SET_WEIGHTS, SET_BONES, PICK = 0x50, 0x51, 0x52, 0x53, 0x54
+MAX_BONES = 32          # FXL_SKIN_MAX_BONES of the default firmware build
+WEIGHT_TOLERANCE = 2e-3  # |sum - 1| accepted before normalization (glTF asks for 2e-7 * n)
+
+
+class AnimError(InputError):
+    """A rig that cannot be used: says which file and why."""
+
+
+# --------------------------------------------------------------------------------- model
+
+@dataclass
+class Skeleton:
+    parents: List[int]                 # -1 for a root
+    inverse_bind: np.ndarray           # (n, 4, 4) float64
+    names: List[str] = field(default_factory=list)
+    rest: Optional[np.ndarray] = None  # (n, 7): w x y z tx ty tz local rest poses
+
+    @property
+    def bone_count(self) -> int:
+        return len(self.parents)
+
+
+@dataclass
+class Skin:
+    joints: np.ndarray   # (V, 4) int64 bone indices
+    weights: np.ndarray  # (V, 4) float64, summing to one per vertex
+
+
+@dataclass
+class Track:
+    times: np.ndarray         # (K,) seconds, strictly increasing
+    rotations: np.ndarray     # (K, 4) unit quaternions w x y z
+    translations: np.ndarray  # (K, 3)
+
+
+@dataclass
+class Animation:
+    tracks: List[Track]       # one per bone
+    duration: float
+
+    def sample(self, t: float, loop: bool = True) -> np.ndarray:
+        """Local poses (n, 7) at time t: slerp between keys, lerp of translations."""
+        if loop and self.duration > 0:
+            t = math.fmod(t, self.duration)
+            if t < 0:
+                t += self.duration
+        return np.array([_sample_track(tr, t) for tr in self.tracks])
+
+
+@dataclass
+class Rig:
+    mesh: fmesh.Mesh
+    skeleton: Skeleton
+    skin: Skin
+    animation: Optional[Animation]
+    source: str = ""
+
+
+def _where(source: str) -> str:
+    return f"{source}: " if source else ""
+
+
+# --------------------------------------------------------------------------------- checks
+
+def check_hierarchy(parents: Sequence[int], source: str = "") -> None:
+    """Parent indices in range (-1 or a bone) and no cycle; else AnimError naming the bones."""
+    n = len(parents)
+    w = _where(source)
+    if n == 0:
+        raise AnimError(f"{w}the skeleton has no bones")
+    if n > MAX_BONES:
+        raise AnimError(f"{w}{n} bones, but a device skeleton holds at most {MAX_BONES}")
+    for i, p in enumerate(parents):
+        if not isinstance(p, (int, np.integer)) or p < -1 or p >= n:
+            raise AnimError(f"{w}bone {i}: parent index {p} out of range (-1 for a root, or 0..{n - 1})")
+    for i in range(n):
+        seen = [i]
+        b = parents[i]
+        while b >= 0:
+            if b in seen:
+                loop = seen[seen.index(b):] + [b]
+                raise AnimError(f"{w}cycle in the bone hierarchy: {' -> '.join(str(x) for x in loop)}")
+            seen.append(b)
+            b = parents[b]
+
+
+def check_skin(joints: np.ndarray, weights: np.ndarray, bone_count: int, source: str = "",
+               tolerance: float = WEIGHT_TOLERANCE) -> None:
+    """Weights finite, non-negative, summing to one within tolerance; bone indices with a
+    nonzero weight below bone_count. AnimError names the first bad vertex."""
+    w = _where(source)
+    if joints.shape != weights.shape or joints.ndim != 2 or joints.shape[1] != 4:
+        raise AnimError(f"{w}joints and weights must both be (vertices, 4), got "
+                        f"{joints.shape} and {weights.shape}")
+    bad = np.where(~np.isfinite(weights).all(axis=1) | (weights < 0).any(axis=1))[0]
+    if len(bad):
+        v = int(bad[0])
+        raise AnimError(f"{w}vertex {v}: weights {weights[v].tolist()} must be finite and >= 0")
+    used = weights > 0
+    out = np.where((used & ((joints < 0) | (joints >= bone_count))).any(axis=1))[0]
+    if len(out):
+        v = int(out[0])
+        j = int(joints[v][used[v] & ((joints[v] < 0) | (joints[v] >= bone_count))][0])
+        raise AnimError(f"{w}vertex {v}: bone index {j} out of range (the skeleton has "
+                        f"{bone_count} bones)")
+    sums = weights.sum(axis=1)
+    off = np.where(np.abs(sums - 1.0) > tolerance)[0]
+    if len(off):
+        v = int(off[0])
+        raise AnimError(f"{w}vertex {v}: skin weights sum to {sums[v]:.6g}, not 1 "
+                        f"(tolerance {tolerance:g}); {len(off)} vertices are off")
+
+
+def quantize_weights(weights: np.ndarray, full: int = 255) -> np.ndarray:
+    """Weights (V, 4) summing to one -> integers summing to exactly `full` per vertex
+    (largest remainder), as the device's loader expects (255 for u8, 65535 for u16)."""
+    w = np.asarray(weights, dtype=np.float64)
+    w = w / w.sum(axis=1, keepdims=True)
+    scaled = w * full
+    q = np.floor(scaled).astype(np.int64)
+    short = full - q.sum(axis=1)
+    order = np.argsort(-(scaled - q), axis=1, kind="stable")
+    for v in np.where(short > 0)[0]:
+        q[v, order[v, :short[v]]] += 1
+    return q
+
+
+# --------------------------------------------------------------------------------- math
+
+def quat_normalize(q: np.ndarray) -> np.ndarray:
+    return q / np.linalg.norm(q)
+
+
+def quat_slerp(a: np.ndarray, b: np.ndarray, t: float) -> np.ndarray:
+    d = float(np.dot(a, b))
+    if d < 0:
+        b, d = -b, -d
+    if d > 0.9995:
+        return quat_normalize(a + (b - a) * t)
+    th = math.acos(min(1.0, d))
+    s = math.sin(th)
+    return (math.sin((1 - t) * th) * a + math.sin(t * th) * b) / s
+
+
+def quat_matrix(q: Sequence[float]) -> np.ndarray:
+    w, x, y, z = quat_normalize(np.asarray(q, dtype=np.float64))
+    return np.array([
+        [1 - 2 * (y * y + z * z), 2 * (x * y - w * z), 2 * (x * z + w * y)],
+        [2 * (x * y + w * z), 1 - 2 * (x * x + z * z), 2 * (y * z - w * x)],
+        [2 * (x * z - w * y), 2 * (y * z + w * x), 1 - 2 * (x * x + y * y)]])
+
+
+def quat_axis_angle(axis: Sequence[float], degrees: float) -> np.ndarray:
+    a = np.asarray(axis, dtype=np.float64)
+    a = a / np.linalg.norm(a)
+    h = math.radians(degrees) / 2
+    return np.array([math.cos(h), *(a * math.sin(h))])
+
+
+def pose_matrix(pose: Sequence[float]) -> np.ndarray:
+    m = np.eye(4)
+    m[:3, :3] = quat_matrix(pose[:4])
+    m[:3, 3] = pose[4:7]
+    return m
+
+
+def order(parents: Sequence[int]) -> List[int]:
+    """Bones root to leaf (parents first)."""
+    depth = []
+    for i in range(len(parents)):
+        d, b = 0, parents[i]
+        while b >= 0:
+            d, b = d + 1, parents[b]
+        depth.append(d)
+    return sorted(range(len(parents)), key=lambda i: (depth[i], i))
+
+
+def compose(skeleton: Skeleton, poses: np.ndarray) -> np.ndarray:
+    """Skin matrices (n, 4, 4): world_i = world_parent * local_i, then times inverse bind."""
+    n = skeleton.bone_count
+    world = np.zeros((n, 4, 4))
+    for i in order(skeleton.parents):
+        local = pose_matrix(poses[i])
+        p = skeleton.parents[i]
+        world[i] = local if p < 0 else world[p] @ local
+    return world @ skeleton.inverse_bind
+
+
+def skin_positions(rig: Rig, skin_matrices: np.ndarray) -> np.ndarray:
+    """The double reference of the device's skinning: sum_i w_i M_i p."""
+    p = np.concatenate([rig.mesh.positions, np.ones((rig.mesh.vertex_count, 1))], axis=1)
+    out = np.zeros((rig.mesh.vertex_count, 3))
+    for k in range(4):
+        m = skin_matrices[rig.skin.joints[:, k].clip(0, rig.skeleton.bone_count - 1)]
+        out += rig.skin.weights[:, k:k + 1] * np.einsum("vij,vj->vi", m, p)[:, :3]
+    return out
+
+
+def _sample_track(tr: Track, t: float) -> np.ndarray:
+    k = tr.times
+    if len(k) == 1 or t <= k[0]:
+        return np.concatenate([tr.rotations[0], tr.translations[0]])
+    if t >= k[-1]:
+        return np.concatenate([tr.rotations[-1], tr.translations[-1]])
+    i = int(np.searchsorted(k, t, side="right")) - 1
+    f = (t - k[i]) / (k[i + 1] - k[i])
+    q = quat_slerp(tr.rotations[i], tr.rotations[i + 1], f)
+    p = tr.translations[i] + (tr.translations[i + 1] - tr.translations[i]) * f
+    return np.concatenate([q, p])
+
+
+def _check_tracks(anim: Animation, n: int, source: str) -> None:
+    w = _where(source)
+    if len(anim.tracks) != n:
+        raise AnimError(f"{w}{len(anim.tracks)} tracks for {n} bones")
+    for i, tr in enumerate(anim.tracks):
+        if len(tr.times) == 0:
+            raise AnimError(f"{w}bone {i}: a track without keys")
+        if len(tr.times) > 1 and not np.all(np.diff(tr.times) > 0):
+            raise AnimError(f"{w}bone {i}: key times must increase strictly")
+        norms = np.linalg.norm(tr.rotations, axis=1)
+        if not np.all(np.isfinite(norms)) or np.any(norms < 1e-6):
+            raise AnimError(f"{w}bone {i}: a rotation key is zero or not finite")
+        tr.rotations = tr.rotations / norms[:, None]
+
+
+def validate(rig: Rig) -> Rig:
+    """All checks of a rig; returns it with weights normalized to sum to one."""
+    src = rig.source
+    check_hierarchy(rig.skeleton.parents, src)
+    n = rig.skeleton.bone_count
+    if rig.skeleton.inverse_bind.shape != (n, 4, 4):
+        raise AnimError(f"{_where(src)}{rig.skeleton.inverse_bind.shape[0]} inverse bind "
+                        f"matrices for {n} bones")
+    if rig.skin.joints.shape[0] != rig.mesh.vertex_count:
+        raise AnimError(f"{_where(src)}skin weights for {rig.skin.joints.shape[0]} vertices, "
+                        f"the mesh has {rig.mesh.vertex_count}")
+    check_skin(rig.skin.joints, rig.skin.weights, n, src)
+    rig.skin.weights = rig.skin.weights / rig.skin.weights.sum(axis=1, keepdims=True)
+    if rig.animation is not None:
+        _check_tracks(rig.animation, n, src)
+    return rig
+
+
+# --------------------------------------------------------------------------------- loading
+
+def load(path: Union[str, os.PathLike]) -> Rig:
+    """A rig from a .gltf / .glb file or an animation JSON file (host/ANIM.md)."""
+    p = Path(path)
+    if not p.exists():
+        raise AnimError(f"{p}: no such file")
+    if p.suffix.lower() in (".gltf", ".glb"):
+        return load_gltf(p)
+    if p.suffix.lower() == ".json":
+        try:
+            data = json.loads(p.read_text())
+        except (OSError, ValueError) as e:
+            raise AnimError(f"{p}: {e}") from None
+        return from_json(data, str(p))
+    raise AnimError(f"{p}: not a rig file (.gltf, .glb or .json)")
+
+
+def from_json(data: Any, source: str = "anim.json") -> Rig:
+    """The animation JSON format:
+    {"mesh": {"positions": [[x,y,z],...], "indices": [[a,b,c],...]},
+     "bones": [{"parent": -1, "bind": [16 numbers, column-major] | "bind_translate": [x,y,z]}],
+     "skin": {"joints": [[j0..j3],...], "weights": [[w0..w3],...]},
+     "animation": {"duration": s, "tracks": [{"bone": i, "keys": [{"time": t,
+         "rotate": [ax, ay, az, degrees] | "quat": [w,x,y,z], "translate": [x,y,z]}]}]}}"""
+    w = _where(source)
+    try:
+        m = data["mesh"]
+        mesh = fmesh.from_arrays(m["positions"], m["indices"], normals=m.get("normals"),
+                                 name=source)
+        bones = data["bones"]
+        parents = [int(b.get("parent", -1)) for b in bones]
+        ibind = []
+        for b in bones:
+            if "bind" in b:
+                ibind.append(np.asarray(b["bind"], dtype=np.float64).reshape(4, 4).T)
+            else:
+                t = b.get("bind_translate", [0, 0, 0])
+                mm = np.eye(4)
+                mm[:3, 3] = -np.asarray(t, dtype=np.float64)
+                ibind.append(mm)
+        sk = data["skin"]
+        joints = np.asarray(sk["joints"], dtype=np.int64).reshape(-1, 4)
+        weights = np.asarray(sk["weights"], dtype=np.float64).reshape(-1, 4)
+        anim = None
+        if "animation" in data:
+            a = data["animation"]
+            tracks = [Track(np.zeros(1), np.array([[1.0, 0, 0, 0]]), np.zeros((1, 3)))
+                      for _ in bones]
+            rest = [b.get("translate", [0, 0, 0]) for b in bones]
+            for i in range(len(bones)):
+                tracks[i].translations = np.asarray([rest[i]], dtype=np.float64)
+            for tr in a["tracks"]:
+                i = int(tr["bone"])
+                if not 0 <= i < len(bones):
+                    raise AnimError(f"{w}animation track for bone {i}: no such bone")
+                times, rots, poss = [], [], []
+                for k in tr["keys"]:
+                    times.append(float(k["time"]))
+                    if "quat" in k:
+                        rots.append(np.asarray(k["quat"], dtype=np.float64))
+                    else:
+                        r = k.get("rotate", [0, 0, 1, 0])
+                        rots.append(quat_axis_angle(r[:3], float(r[3])))
+                    poss.append(np.asarray(k.get("translate", rest[i]), dtype=np.float64))
+                tracks[i] = Track(np.asarray(times), np.asarray(rots), np.asarray(poss))
+            dur = float(a.get("duration", max(float(t.times[-1]) for t in tracks)))
+            anim = Animation(tracks, dur)
+    except AnimError:
+        raise
+    except (KeyError, TypeError, ValueError, IndexError) as e:
+        raise AnimError(f"{w}malformed animation JSON: {e!r}") from None
+    rig = Rig(mesh, Skeleton(parents, np.asarray(ibind)), Skin(joints, weights), anim, source)
+    return validate(rig)
+
+
+_GLTF_COMPONENTS = {5120: "b", 5121: "B", 5122: "h", 5123: "H", 5125: "I", 5126: "f"}
+_GLTF_SIZES = {"SCALAR": 1, "VEC2": 2, "VEC3": 3, "VEC4": 4, "MAT4": 16}
+
+
+def _gltf_buffers(gltf: Any, path: Path) -> List[bytes]:
+    out = []
+    for i, b in enumerate(gltf.buffers):
+        uri = b.uri
+        if uri is None:
+            blob = gltf.binary_blob()
+            if blob is None:
+                raise AnimError(f"{path}: buffer {i} has no data")
+            out.append(bytes(blob))
+        elif uri.startswith("data:"):
+            out.append(base64.b64decode(uri.split(",", 1)[1]))
+        else:
+            try:
+                out.append((path.parent / uri).read_bytes())
+            except OSError as e:
+                raise AnimError(f"{path}: buffer {i} ({uri}): {e}") from None
+    return out
+
+
+def _gltf_accessor(gltf: Any, buffers: List[bytes], index: int, path: Path) -> np.ndarray:
+    acc = gltf.accessors[index]
+    if acc.bufferView is None:
+        return np.zeros((acc.count, _GLTF_SIZES[acc.type]))
+    view = gltf.bufferViews[acc.bufferView]
+    fmt = _GLTF_COMPONENTS.get(acc.componentType)
+    if fmt is None or acc.type not in _GLTF_SIZES:
+        raise AnimError(f"{path}: accessor {index}: unsupported type {acc.type}/{acc.componentType}")
+    n = _GLTF_SIZES[acc.type]
+    item = struct.calcsize("<" + fmt) * n
+    stride = view.byteStride or item
+    data = buffers[view.buffer]
+    start = (view.byteOffset or 0) + (acc.byteOffset or 0)
+    if start + stride * (acc.count - 1) + item > len(data):
+        raise AnimError(f"{path}: accessor {index} runs past the end of its buffer")
+    rows = [struct.unpack_from("<" + fmt * n, data, start + stride * k) for k in range(acc.count)]
+    a = np.asarray(rows, dtype=np.float64).reshape(acc.count, n)
+    if acc.normalized and fmt in "BH":
+        a = a / (255.0 if fmt == "B" else 65535.0)
+    return a
+
+
+def load_gltf(path: Union[str, os.PathLike]) -> Rig:
+    """The first skinned mesh of a glTF file, its skin and its first animation (rotation and
+    translation channels of the joints; LINEAR or STEP). Joint scales must be one."""
+    try:
+        import pygltflib
+    except ImportError:  # pragma: no cover - in the test dependencies
+        raise AnimError("pygltflib is needed to read glTF files (pip install pygltflib)") from None
+    path = Path(path)
+    try:
+        gltf = pygltflib.GLTF2().load(str(path))
+    except Exception as e:  # pygltflib raises many kinds on a bad file
+        raise AnimError(f"{path}: cannot read glTF: {e}") from None
+    if gltf is None:
+        raise AnimError(f"{path}: cannot read glTF")
+    buffers = _gltf_buffers(gltf, path)
+    node_i = next((i for i, nd in enumerate(gltf.nodes) if nd.skin is not None and nd.mesh is not None), None)
+    if node_i is None:
+        raise AnimError(f"{path}: no skinned mesh (a node with both mesh and skin)")
+    node = gltf.nodes[node_i]
+    skin = gltf.skins[node.skin]
+    joints_nodes = list(skin.joints)
+    prim = gltf.meshes[node.mesh].primitives[0]
+    attrs = prim.attributes
+    if attrs.JOINTS_0 is None or attrs.WEIGHTS_0 is None:
+        raise AnimError(f"{path}: the skinned mesh has no JOINTS_0 / WEIGHTS_0")
+    acc = lambda i: _gltf_accessor(gltf, buffers, i, path)  # noqa: E731
+    pos = acc(attrs.POSITION)
+    nrm = acc(attrs.NORMAL) if attrs.NORMAL is not None else None
+    idx = acc(prim.indices).reshape(-1, 3) if prim.indices is not None else np.arange(len(pos)).reshape(-1, 3)
+    mesh = fmesh.from_arrays(pos, idx, normals=nrm, name=str(path))
+    joints = acc(attrs.JOINTS_0).astype(np.int64)
+    weights = acc(attrs.WEIGHTS_0)
+    n = len(joints_nodes)
+    parent_of = {}
+    for i, nd in enumerate(gltf.nodes):
+        for c in nd.children or []:
+            parent_of[c] = i
+    parents = [joints_nodes.index(parent_of[j]) if parent_of.get(j) in joints_nodes else -1
+               for j in joints_nodes]
+    if skin.inverseBindMatrices is not None:
+        ib = acc(skin.inverseBindMatrices).reshape(-1, 4, 4).transpose(0, 2, 1)
+    else:
+        ib = np.tile(np.eye(4), (n, 1, 1))
+    rest = []
+    for j in joints_nodes:
+        nd = gltf.nodes[j]
+        if nd.matrix is not None and not np.allclose(nd.matrix, np.eye(4).T.reshape(16)):
+            raise AnimError(f"{path}: joint node {j} uses a matrix; only rotation/translation are supported")
+        if nd.scale is not None and not np.allclose(nd.scale, 1.0, atol=1e-6):
+            raise AnimError(f"{path}: joint node {j} is scaled {nd.scale}; bones take rotation "
+                            f"and translation only")
+        r = nd.rotation or [0, 0, 0, 1]          # glTF: x y z w
+        t = nd.translation or [0, 0, 0]
+        rest.append([r[3], r[0], r[1], r[2], *t])
+    rest_a = np.asarray(rest, dtype=np.float64)
+    anim = None
+    if gltf.animations:
+        a = gltf.animations[0]
+        tracks = [Track(np.zeros(1), rest_a[i:i + 1, :4].copy(), rest_a[i:i + 1, 4:].copy())
+                  for i in range(n)]
+        rot_keys: Dict[int, Tuple[np.ndarray, np.ndarray]] = {}
+        pos_keys: Dict[int, Tuple[np.ndarray, np.ndarray]] = {}
+        for ch in a.channels:
+            if ch.target.node not in joints_nodes or ch.target.path not in ("rotation", "translation"):
+                if ch.target.path == "scale" and ch.target.node in joints_nodes:
+                    raise AnimError(f"{path}: animation scales joint node {ch.target.node}; "
+                                    f"bones take rotation and translation only")
+                continue
+            s = a.samplers[ch.sampler]
+            if (s.interpolation or "LINEAR") not in ("LINEAR", "STEP"):
+                raise AnimError(f"{path}: sampler interpolation {s.interpolation} is not supported")
+            times = acc(s.input).reshape(-1)
+            vals = acc(s.output)
+            b = joints_nodes.index(ch.target.node)
+            if ch.target.path == "rotation":
+                rot_keys[b] = (times, vals[:, [3, 0, 1, 2]])
+            else:
+                pos_keys[b] = (times, vals)
+        for b in range(n):
+            times = sorted(set(rot_keys.get(b, (np.zeros(0),))[0].tolist())
+                           | set(pos_keys.get(b, (np.zeros(0),))[0].tolist()))
+            if not times:
+                continue
+            tr_r = Track(*rot_keys[b], np.zeros((len(rot_keys[b][0]), 3))) if b in rot_keys else None
+            tr_p = Track(pos_keys[b][0], np.tile([1.0, 0, 0, 0], (len(pos_keys[b][0]), 1)), pos_keys[b][1]) if b in pos_keys else None
+            rots, poss = [], []
+            for t in times:
+                rots.append(_sample_track(tr_r, t)[:4] if tr_r else rest_a[b, :4])
+                poss.append(_sample_track(tr_p, t)[4:] if tr_p else rest_a[b, 4:])
+            tracks[b] = Track(np.asarray(times), np.asarray(rots), np.asarray(poss))
+        dur = max(float(t.times[-1]) for t in tracks)
+        anim = Animation(tracks, dur)
+    names = [gltf.nodes[j].name or f"joint{j}" for j in joints_nodes]
+    rig = Rig(mesh, Skeleton(parents, ib, names, rest_a), Skin(joints, weights), anim, str(path))
+    return validate(rig)
+
+
+# --------------------------------------------------------------------------------- wire
+
+def _affine12(m: np.ndarray) -> List[int]:
+    """Upper 3x4 of a 4x4 in column-major order, as q16."""
+    cols = [m[:3, c] for c in range(4)]
+    return [int(v) for v in q16_array(np.concatenate(cols))]
+
+
+def pack_skeleton(object_id: int, parents: Sequence[int]) -> bytes:
+    return struct.pack("<HBB", object_id, len(parents), 0) + struct.pack(f"<{len(parents)}b", *parents)
+
+
+def pack_bind(object_id: int, first: int, mats: np.ndarray) -> bytes:
+    body = b"".join(struct.pack("<12i", *_affine12(m)) for m in mats)
+    return struct.pack("<HBB", object_id, first, len(mats)) + body
+
+
+def pack_weights(object_id: int, first: int, joints: np.ndarray, weights_q: np.ndarray,
+                 fmt: int = 0) -> bytes:
+    """weights_q: integers summing to 255 (fmt 0) or 65535 (fmt 1) per vertex."""
+    rows = []
+    for j, w in zip(joints, weights_q):
+        jj = [int(x) if ww else 0 for x, ww in zip(j, w)]
+        rows.append(struct.pack("<4B", *jj) + struct.pack("<4B" if fmt == 0 else "<4H", *[int(x) for x in w]))
+    return struct.pack("<HBBHH", object_id, fmt, 0, first, len(rows)) + b"".join(rows)
+
+
+def pack_poses(object_id: int, first: int, poses: np.ndarray) -> bytes:
+    body = b""
+    for p in poses:
+        q = quat_normalize(np.asarray(p[:4], dtype=np.float64))
+        body += struct.pack("<7i", *[int(v) for v in q16_array(np.concatenate([q, p[4:7]]))])
+    return struct.pack("<HBBBBBB", object_id, first, len(poses), 0, 0, 0, 0) + body
+
+
+def pack_matrices(object_id: int, first: int, mats: np.ndarray) -> bytes:
+    body = b"".join(struct.pack("<12i", *_affine12(m)) for m in mats)
+    return struct.pack("<HBBBBBB", object_id, first, len(mats), 1, 0, 0, 0) + body
+
+
+def _chunks(count: int, per: int, head: int, max_payload: int) -> Iterator[Tuple[int, int]]:
+    step = max(1, (max_payload - head) // per)
+    for first in range(0, count, step):
+        yield first, min(step, count - first)
+
+
+def upload(dev: Any, object_id: int, rig: Rig, fmt: int = 0) -> None:
+    """Sends the skeleton, the inverse bind matrices and the weights of object_id (which
+    must already be bound to the rig's mesh). A device error raises fixel.link.DeviceError."""
+    mp = int(getattr(dev.info, "max_payload", 256))
+    sk = rig.skeleton
+    dev._command(SET_SKELETON, pack_skeleton(object_id, sk.parents), wait=True)
+    for first, n in _chunks(sk.bone_count, 48, 4, mp):
+        dev._command(SET_BIND, pack_bind(object_id, first, sk.inverse_bind[first:first + n]), wait=True)
+    wq = quantize_weights(rig.skin.weights, 255 if fmt == 0 else 65535)
+    per = 8 if fmt == 0 else 12
+    for first, n in _chunks(rig.mesh.vertex_count, per, 8, mp):
+        dev._command(SET_WEIGHTS, pack_weights(object_id, first, rig.skin.joints[first:first + n],
+                                               wq[first:first + n], fmt), wait=True)
+
+
+def send_pose(dev: Any, object_id: int, poses: np.ndarray, wait: bool = False) -> None:
+    """Local poses (n, 7) of every bone; the device composes the hierarchy on the last one."""
+    mp = int(getattr(dev.info, "max_payload", 256))
+    chunks = list(_chunks(len(poses), 28, 8, mp))
+    for k, (first, n) in enumerate(chunks):
+        dev._command(SET_BONES, pack_poses(object_id, first, poses[first:first + n]),
+                     wait=wait and k == len(chunks) - 1)

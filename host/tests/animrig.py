@@ -1,0 +1,121 @@
+"""Rigs for the animation tests: a bent strip ("arm") of bones along +x, as a glTF file
+(written with pygltflib) or as animation JSON."""
+from __future__ import annotations
+
+import base64
+import json
+import math
+import struct
+from pathlib import Path
+from typing import Any, Dict, List, Optional
+
+import numpy as np
+
+BONE_LEN = 1.0
+
+
+def arm_arrays(bones: int = 3, segs_per_bone: int = 4):
+    """Positions (x from 0 to bones, y +-0.1), triangles, joints and weights (a blend of the two
+    nearest bones around each joint)."""
+    n = bones * segs_per_bone
+    pos, joints, weights = [], [], []
+    for i in range(n + 1):
+        x = i * bones * BONE_LEN / n
+        b = min(int(x / BONE_LEN), bones - 1)
+        f = x / BONE_LEN - b
+        for y in (-0.1, 0.1):
+            pos.append([x, y, 0.0])
+            if f < 0.25 and b > 0:
+                w = 0.5 + 2 * f
+                joints.append([b, b - 1, 0, 0])
+                weights.append([w, 1 - w, 0, 0])
+            else:
+                joints.append([b, 0, 0, 0])
+                weights.append([1.0, 0, 0, 0])
+    tris = []
+    for i in range(n):
+        a = 2 * i
+        tris += [[a, a + 2, a + 3], [a, a + 3, a + 1]]
+    return (np.asarray(pos), np.asarray(tris), np.asarray(joints), np.asarray(weights))
+
+
+def arm_json(bones: int = 3, parents: Optional[List[int]] = None,
+             weights: Optional[np.ndarray] = None, joints: Optional[np.ndarray] = None) -> Dict[str, Any]:
+    pos, tris, j, w = arm_arrays(bones)
+    if weights is not None:
+        w = weights
+    if joints is not None:
+        j = joints
+    par = parents if parents is not None else [-1] + list(range(bones - 1))
+    return {
+        "mesh": {"positions": pos.tolist(), "indices": tris.tolist()},
+        "bones": [{"parent": par[i], "bind_translate": [i * BONE_LEN, 0, 0],
+                   "translate": [BONE_LEN if i else 0, 0, 0]} for i in range(bones)],
+        "skin": {"joints": j.tolist(), "weights": w.tolist()},
+        "animation": {"duration": 2.0, "tracks": [
+            {"bone": i, "keys": [{"time": 0, "rotate": [0, 0, 1, 0]},
+                                 {"time": 1, "rotate": [0, 0, 1, 30]},
+                                 {"time": 2, "rotate": [0, 0, 1, 0]}]}
+            for i in range(1, bones)]},
+    }
+
+
+def write_gltf(path: Path, bones: int = 3, weights: Optional[np.ndarray] = None) -> Path:
+    """A glTF 2.0 file with one skinned mesh, its joints as a node chain and one animation
+    rotating every joint but the root about z from 0 to 90 degrees over 2 s."""
+    import pygltflib as g
+
+    pos, tris, joints, w = arm_arrays(bones)
+    if weights is not None:
+        w = weights
+    blobs: List[bytes] = []
+    views, accs = [], []
+
+    def add(data: np.ndarray, ctype: int, typ: str, fmt: str, minmax: bool = False) -> int:
+        raw = data.astype(fmt).tobytes()
+        off = sum(len(b) for b in blobs)
+        blobs.append(raw + b"\0" * (-len(raw) % 4))
+        views.append(g.BufferView(buffer=0, byteOffset=off, byteLength=len(raw)))
+        a = g.Accessor(bufferView=len(views) - 1, componentType=ctype, count=len(data), type=typ)
+        if minmax:
+            a.min = np.atleast_1d(data.min(axis=0)).tolist()
+            a.max = np.atleast_1d(data.max(axis=0)).tolist()
+        accs.append(a)
+        return len(accs) - 1
+
+    a_pos = add(pos, g.FLOAT, g.VEC3, "<f4", True)
+    a_idx = add(tris.reshape(-1), g.UNSIGNED_SHORT, g.SCALAR, "<u2")
+    a_j = add(joints, g.UNSIGNED_BYTE, g.VEC4, "u1")
+    a_w = add(w, g.FLOAT, g.VEC4, "<f4")
+    ib = np.stack([np.eye(4) for _ in range(bones)])
+    for i in range(bones):
+        ib[i][:3, 3] = [-i * BONE_LEN, 0, 0]
+    a_ib = add(ib.transpose(0, 2, 1).reshape(bones, 16), g.FLOAT, g.MAT4, "<f4")
+    times = np.array([0.0, 2.0])
+    a_t = add(times, g.FLOAT, g.SCALAR, "<f4", True)
+    q90 = [0, 0, math.sin(math.pi / 4), math.cos(math.pi / 4)]          # x y z w
+    a_r = add(np.array([[0, 0, 0, 1], q90]), g.FLOAT, g.VEC4, "<f4")
+    nodes = [g.Node(mesh=0, skin=0)]
+    for i in range(bones):
+        nodes.append(g.Node(name=f"bone{i}", translation=[BONE_LEN if i else 0.0, 0.0, 0.0],
+                            children=[len(nodes) + 1] if i + 1 < bones else []))
+    joint_nodes = list(range(1, bones + 1))
+    anim = g.Animation(samplers=[g.AnimationSampler(input=a_t, output=a_r, interpolation="LINEAR")],
+                       channels=[g.AnimationChannel(sampler=0, target=g.AnimationChannelTarget(node=n, path="rotation"))
+                                 for n in joint_nodes[1:]])
+    data = b"".join(blobs)
+    gl = g.GLTF2(
+        scene=0, scenes=[g.Scene(nodes=[0, 1])], nodes=nodes,
+        meshes=[g.Mesh(primitives=[g.Primitive(attributes=g.Attributes(POSITION=a_pos, JOINTS_0=a_j, WEIGHTS_0=a_w),
+                                               indices=a_idx)])],
+        skins=[g.Skin(joints=joint_nodes, inverseBindMatrices=a_ib)],
+        animations=[anim], accessors=accs, bufferViews=views,
+        buffers=[g.Buffer(byteLength=len(data),
+                          uri="data:application/octet-stream;base64," + base64.b64encode(data).decode())])
+    gl.save(str(path))
+    return path
+
+
+def write_json(path: Path, data: Dict[str, Any]) -> Path:
+    path.write_text(json.dumps(data))
+    return path

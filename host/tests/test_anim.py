@@ -1,0 +1,121 @@
+"""fixel.anim: glTF and JSON rigs, their checks, weight normalization, sampling, skinning
+against an analytic pose, and the wire messages; `fixel stream --anim` refuses a bad rig
+before it opens any device."""
+from __future__ import annotations
+
+import math
+import struct
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from animrig import BONE_LEN, arm_arrays, arm_json, write_gltf, write_json
+from fixel import anim as fa
+from fixel.cli import main
+
+
+def test_gltf_rig_loads(tmp_path: Path) -> None:
+    rig = fa.load(write_gltf(tmp_path / "arm.gltf"))
+    assert rig.skeleton.parents == [-1, 0, 1]
+    assert rig.mesh.vertex_count == 26
+    np.testing.assert_allclose(rig.skin.weights.sum(axis=1), 1.0)
+    np.testing.assert_allclose(rig.skeleton.inverse_bind[2][:3, 3], [-2 * BONE_LEN, 0, 0])
+    assert rig.animation is not None and rig.animation.duration == pytest.approx(2.0)
+    # halfway: 45 degrees about z for bones 1 and 2; the root keeps its rest pose
+    p = rig.animation.sample(1.0)
+    np.testing.assert_allclose(p[1][:4], [math.cos(math.pi / 8), 0, 0, math.sin(math.pi / 8)], atol=1e-6)
+    np.testing.assert_allclose(p[0][:4], [1, 0, 0, 0], atol=1e-9)
+    np.testing.assert_allclose(p[2][4:], [BONE_LEN, 0, 0], atol=1e-6)
+
+
+def test_skinned_positions_follow_the_bones(tmp_path: Path) -> None:
+    rig = fa.load(write_gltf(tmp_path / "arm.gltf"))
+    poses = rig.animation.sample(2.0 - 1e-9, loop=False)        # 90 degrees at each joint
+    out = fa.skin_positions(rig, fa.compose(rig.skeleton, poses))
+    # the tip vertex (x = 3, y = -0.1), (1, -0.1) from bone 2's joint: joint 1 at (1, 0),
+    # joint 2 at (1, 1), bone 2 turned half a turn, so the tip is (1, 1) + (-1, 0.1)
+    tip = int(np.argmax(rig.mesh.positions[:, 0] - rig.mesh.positions[:, 1]))
+    np.testing.assert_allclose(out[tip], [0.0, 1.1, 0.0], atol=1e-5)
+    # rest pose: positions unchanged
+    rest = fa.skin_positions(rig, fa.compose(rig.skeleton, rig.animation.sample(0.0)))
+    np.testing.assert_allclose(rest, rig.mesh.positions, atol=1e-9)
+
+
+def test_json_rig_and_loop_time(tmp_path: Path) -> None:
+    rig = fa.load(write_json(tmp_path / "arm.json", arm_json(4)))
+    assert rig.skeleton.parents == [-1, 0, 1, 2]
+    a = rig.animation.sample(0.5)
+    b = rig.animation.sample(0.5 + 2.0 * 1000)   # a thousand loops later: the same pose
+    np.testing.assert_allclose(a, b, atol=1e-9)
+
+
+def test_weights_not_summing_to_one(tmp_path: Path) -> None:
+    pos, tris, j, w = arm_arrays(3)
+    w = w.copy()
+    w[7] *= 0.9
+    with pytest.raises(fa.AnimError, match=r"vertex 7: skin weights sum to 0\.9, not 1"):
+        fa.load(write_json(tmp_path / "bad.json", arm_json(3, weights=w)))
+    with pytest.raises(fa.AnimError, match=r"arm\.gltf: vertex 7: skin weights sum to 0\.9"):
+        fa.load(write_gltf(tmp_path / "arm.gltf", weights=w))
+    w[7] = [1.2, -0.2, 0, 0]
+    with pytest.raises(fa.AnimError, match=r"vertex 7: weights .* must be finite and >= 0"):
+        fa.load(write_json(tmp_path / "neg.json", arm_json(3, weights=w)))
+
+
+def test_bone_index_out_of_range(tmp_path: Path) -> None:
+    pos, tris, j, w = arm_arrays(3)
+    j = j.copy()
+    j[4] = [5, 0, 0, 0]
+    with pytest.raises(fa.AnimError, match=r"vertex 4: bone index 5 out of range \(the skeleton has 3 bones\)"):
+        fa.load(write_json(tmp_path / "bad.json", arm_json(3, joints=j)))
+    # an unused slot (weight 0) may hold anything
+    j[4] = [j[4][0] if False else 0, 9, 0, 0]
+    fa.check_skin(j, w, 3)
+
+
+def test_cycles_and_parents(tmp_path: Path) -> None:
+    with pytest.raises(fa.AnimError, match=r"cycle in the bone hierarchy: 1 -> 2 -> 1"):
+        fa.load(write_json(tmp_path / "c.json", arm_json(3, parents=[-1, 2, 1])))
+    with pytest.raises(fa.AnimError, match=r"bone 2: parent index 7 out of range"):
+        fa.check_hierarchy([-1, 0, 7])
+    with pytest.raises(fa.AnimError, match="cycle"):
+        fa.check_hierarchy([0])          # its own parent
+    with pytest.raises(fa.AnimError, match="at most 32"):
+        fa.check_hierarchy([-1] * 33)
+    fa.check_hierarchy([2, 0, -1, 2])    # any order is fine without a cycle
+    assert fa.order([2, 0, -1, 2]) == [2, 0, 3, 1]
+
+
+def test_quantized_weights_sum_exactly() -> None:
+    rng = np.random.default_rng(7)
+    w = rng.random((2000, 4)) * (rng.random((2000, 4)) > 0.3)
+    w[w.sum(axis=1) == 0, 0] = 1
+    w /= w.sum(axis=1, keepdims=True)
+    for full in (255, 65535):
+        q = fa.quantize_weights(w, full)
+        assert (q.sum(axis=1) == full).all() and (q >= 0).all()
+        assert np.abs(q / full - w).max() <= 1.0 / full + 1e-12
+
+
+def test_wire_messages() -> None:
+    sk = fa.pack_skeleton(3, [-1, 0, 0])
+    assert sk == struct.pack("<HBB3b", 3, 3, 0, -1, 0, 0)
+    m = np.eye(4)
+    m[:3, 3] = [1.5, -2, 0.25]
+    b = fa.pack_bind(1, 2, np.array([m]))
+    vals = struct.unpack("<HBB12i", b)
+    assert vals[:3] == (1, 2, 1) and vals[3:] == (65536, 0, 0, 0, 65536, 0, 0, 0, 65536, 98304, -131072, 16384)
+    w = fa.pack_weights(0, 10, np.array([[1, 2, 0, 0]]), np.array([[200, 55, 0, 0]]))
+    assert w == struct.pack("<HBBHH", 0, 0, 0, 10, 1) + bytes([1, 2, 0, 0, 200, 55, 0, 0])
+    p = fa.pack_poses(0, 0, np.array([[2.0, 0, 0, 0, 1, 2, 3]]))   # quaternion renormalized
+    assert struct.unpack("<HBBBBBB7i", p)[7:] == (65536, 0, 0, 0, 65536, 131072, 196608)
+    # chunks fit the payload
+    assert list(fa._chunks(10, 28, 8, 64)) == [(0, 2), (2, 2), (4, 2), (6, 2), (8, 2)]
+
+
+def test_cli_refuses_bad_rig_before_any_device(tmp_path: Path, capsys: pytest.CaptureFixture) -> None:
+    bad = write_json(tmp_path / "cyc.json", arm_json(3, parents=[-1, 2, 1]))
+    code = main(["stream", "--anim", str(bad), "--port", "socket://127.0.0.1:9", "--frames", "1"])
+    assert code == 2
+    assert "cycle in the bone hierarchy" in capsys.readouterr().err
