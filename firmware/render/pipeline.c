@@ -222,11 +222,15 @@ static void fxl__project(const fxl__frame_t *f, fxl_vertex_t *v)
 
 /* ------------------------------------------------------------------ lighting */
 #if FXL_LIGHTING
-/* n scaled so its largest component is about 2^22 (any positive scale: it is normalised). */
+/* Unit vector along (x, y, z) (any scale), within 2^-16 per component. The vector is scaled
+ * so its largest component is in [2^22, 2^23): the squared length then fits 2^48, its integer
+ * square root (Newton, from a power-of-two seed above it) 2^24, and c * 2^16 / |v| is exact
+ * to rounding. The zero vector stays zero. */
 static q16_vec3_t fxl__normalize64(int64_t x, int64_t y, int64_t z)
 {
-    uint64_t m = 0, a;
+    uint64_t m = 0, a, s2, rt, nx;
     int b, s;
+    q16_vec3_t o;
     a = x < 0 ? (uint64_t)-x : (uint64_t)x; if (a > m) m = a;
     a = y < 0 ? (uint64_t)-y : (uint64_t)y; if (a > m) m = a;
     a = z < 0 ? (uint64_t)-z : (uint64_t)z; if (a > m) m = a;
@@ -239,7 +243,27 @@ static q16_vec3_t fxl__normalize64(int64_t x, int64_t y, int64_t z)
     } else if (s < 0) {
         x *= (int64_t)1 << -s; y *= (int64_t)1 << -s; z *= (int64_t)1 << -s;
     }
-    return q16_vec3_normalize(q16_vec3((q16_t)x, (q16_t)y, (q16_t)z));
+    s2 = (uint64_t)(x * x) + (uint64_t)(y * y) + (uint64_t)(z * z);
+    rt = (uint64_t)1 << ((fxl__bitlen64(s2) + 1) / 2);
+    for (;;) {
+        nx = (rt + s2 / rt) / 2;
+        if (nx >= rt)
+            break;
+        rt = nx;
+    }
+    if (rt == 0)
+        rt = 1;
+    o.x = (q16_t)((x * 65536 + (x >= 0 ? (int64_t)rt / 2 : -(int64_t)rt / 2)) / (int64_t)rt);
+    o.y = (q16_t)((y * 65536 + (y >= 0 ? (int64_t)rt / 2 : -(int64_t)rt / 2)) / (int64_t)rt);
+    o.z = (q16_t)((z * 65536 + (z >= 0 ? (int64_t)rt / 2 : -(int64_t)rt / 2)) / (int64_t)rt);
+    return o;
+}
+
+/* Dot product of two unit vectors (|components| <= 2^16 + 2): exact, then rounded. */
+static inline q16_t fxl__dot_unit(q16_vec3_t a, q16_vec3_t b)
+{
+    int64_t d = (int64_t)a.x * b.x + (int64_t)a.y * b.y + (int64_t)a.z * b.z;
+    return (q16_t)fxl__asr64(d + 32768, 16);
 }
 
 static q16_t fxl__powi(q16_t b, unsigned e)
@@ -613,7 +637,7 @@ static void fxl__do_object(fxl__frame_t *f, const q16_mat4_t *view, const q16_ma
                                      (int64_t)nm[3] * n0.x + (int64_t)nm[4] * n0.y + (int64_t)nm[5] * n0.z,
                                      (int64_t)nm[6] * n0.x + (int64_t)nm[7] * n0.y + (int64_t)nm[8] * n0.z);
                 for (k = 0; k < f->nlights; k++) {
-                    q16_t nl = q16_vec3_dot(n, f->light_dir[k]);
+                    q16_t nl = fxl__dot_unit(n, f->light_dir[k]);
                     if (nl <= 0)
                         continue;
                     lr += ((int64_t)nl * f->light_rgb[k][0]) >> 16;
@@ -633,7 +657,7 @@ static void fxl__do_object(fxl__frame_t *f, const q16_mat4_t *view, const q16_ma
                         h = fxl__normalize64((int64_t)eye.x + f->light_dir[k].x,
                                              (int64_t)eye.y + f->light_dir[k].y,
                                              (int64_t)eye.z + f->light_dir[k].z);
-                        nh = q16_vec3_dot(n, h);
+                        nh = fxl__dot_unit(n, h);
                         if (nh > 0) {
                             s = fxl__powi(nh, mat->shininess ? mat->shininess : 1u);
                             sr += ((int64_t)s * f->light_rgb[k][0]) >> 16;
@@ -987,7 +1011,7 @@ int fxl_render_frame(fxl_renderer_t *r, const fxl_scene_t *scene)
     /* Bands. */
 #if FXL_BANDS
     nbands = ((uint32_t)tg->height + tg->band_rows - 1u) / tg->band_rows;
-    f.pend_head = fxl__sort_pending(r->tris, f.head, tg->band_rows);
+    f.pend_head = nbands > 1 ? fxl__sort_pending(r->tris, f.head, tg->band_rows) : f.head;
     f.head = FXL__NIL;   /* now the active list, linked by next_active */
 #else
     nbands = 1;

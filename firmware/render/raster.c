@@ -184,6 +184,8 @@ FXL__INLINE void fxl__kernel(fxl__span_t *s, int x, int y, int n, const int fmt,
     uint32_t q = s->a[A_Q], dq = s->d[A_Q];
     uint32_t written = 0;
     int end = x + n;
+    /* depth 1: test and write (the common case, flags constant); 2: as the state says */
+    const int dtest = depth == 1 || s->depth_test, dwrite = depth == 1 || s->depth_write;
 #if FXL_DEPTH_BITS
     fxl__depth_t *drow = (fxl__depth_t *)s->drow;
 #endif
@@ -193,9 +195,9 @@ FXL__INLINE void fxl__kernel(fxl__span_t *s, int x, int y, int n, const int fmt,
 #if FXL_DEPTH_BITS
         if (depth) {
             fxl__depth_t zz = FXL__ZSTORE(z);
-            if (s->depth_test && zz >= drow[x])
+            if (dtest && zz >= drow[x])
                 goto next;
-            if (s->depth_write)
+            if (dwrite)
                 drow[x] = zz;
         }
 #endif
@@ -227,6 +229,17 @@ FXL__INLINE void fxl__kernel(fxl__span_t *s, int x, int y, int n, const int fmt,
                 b = fxl__mul255(b, FXL_BLUE(tc));
             }
 #endif
+        } else if ((fmt == FXL_FMT_RGB565_LE || fmt == FXL_FMT_RGB565_BE) && !tex) {
+            /* straight from the accumulators: the same bits as packing (c >> 16) & 0xFF */
+            unsigned v565 = ((c0 >> 8) & 0xF800u) | ((c1 >> 13) & 0x07E0u) | ((c2 >> 19) & 0x001Fu);
+            if (fmt == FXL_FMT_RGB565_LE) {
+                row[2 * x] = (uint8_t)v565;
+                row[2 * x + 1] = (uint8_t)(v565 >> 8);
+            } else {
+                row[2 * x] = (uint8_t)(v565 >> 8);
+                row[2 * x + 1] = (uint8_t)v565;
+            }
+            goto written;
         } else {
             r = (c0 >> 16) & 0xFFu;
             g = (c1 >> 16) & 0xFFu;
@@ -245,6 +258,7 @@ FXL__INLINE void fxl__kernel(fxl__span_t *s, int x, int y, int n, const int fmt,
 #endif
         }
         fxl__put(row, x, y, r, g, b, fmt);
+    written:
 #if FXL_OVERDRAW_COUNT
         if (s->overdraw)
             s->overdraw[x]++;
@@ -267,11 +281,12 @@ FXL__INLINE void fxl__kernel(fxl__span_t *s, int x, int y, int n, const int fmt,
 
 #if FXL_DEPTH_BITS
 #define FXL__KDEF_D(base, fmt, tex, exact) \
-    FXL__KDEF(base##_n, fmt, 0, tex, exact) FXL__KDEF(base##_d, fmt, 1, tex, exact)
-#define FXL__KROW_D(base) base##_n, base##_d
+    FXL__KDEF(base##_n, fmt, 0, tex, exact) FXL__KDEF(base##_d, fmt, 1, tex, exact) \
+    FXL__KDEF(base##_g, fmt, 2, tex, exact)
+#define FXL__KROW_D(base) base##_n, base##_d, base##_g
 #else
 #define FXL__KDEF_D(base, fmt, tex, exact) FXL__KDEF(base##_n, fmt, 0, tex, exact)
-#define FXL__KROW_D(base) base##_n, base##_n
+#define FXL__KROW_D(base) base##_n, base##_n, base##_n
 #endif
 #if FXL_TEXTURE
 #define FXL__KDEF_T(base, fmt, exact) \
@@ -283,7 +298,7 @@ FXL__INLINE void fxl__kernel(fxl__span_t *s, int x, int y, int n, const int fmt,
 #endif
 #define FXL__KDEF_F(base, fmt) FXL__KDEF_T(base##_a, fmt, 0) FXL__KDEF_T(base##_e, fmt, 1)
 #define FXL__KROW_F(base) { { FXL__KROW_T(base##_a) }, { FXL__KROW_T(base##_e) } }
-#define FXL__KNONE { { { 0, 0 }, { 0, 0 } }, { { 0, 0 }, { 0, 0 } } }
+#define FXL__KNONE { { { 0, 0, 0 }, { 0, 0, 0 } }, { { 0, 0, 0 }, { 0, 0, 0 } } }
 
 #if FXL_ENABLE_RGB565
 FXL__KDEF_F(fxl__k565le, FXL_FMT_RGB565_LE)
@@ -319,8 +334,8 @@ FXL__KDEF_F(fxl__km1, FXL_FMT_MONO1)
 #define FXL__KM1 FXL__KNONE
 #endif
 
-/* [format][exact][textured][depth] */
-static const fxl__kernel_fn fxl__kernels[FXL_FMT_COUNT][2][2][2] = {
+/* [format][exact][textured][depth: none, test+write, as the state says] */
+static const fxl__kernel_fn fxl__kernels[FXL_FMT_COUNT][2][2][3] = {
     FXL__K565LE, FXL__K565BE, FXL__K888, FXL__KG8, FXL__KG4, FXL__KM1
 };
 
@@ -354,45 +369,32 @@ static inline void fxl__edge_step(fxl__edge_t *e)
     }
 }
 
+/* Gradient fraction bits beyond an attribute's own units, per internal subpixel unit. */
+#define FXL__GF 16
+
 typedef struct {
     int64_t X[3], Y[3];
-    int64_t cross;                 /* oriented doubled area, sign folded into sgn */
-    int sgn;
-    int shift;                     /* normalisation of |cross| to < 2^31 */
-    uint64_t inv;                  /* 2^61 / (|cross| >> shift) */
-    int32_t val[3][A_COUNT];       /* vertex values */
+    int64_t cross;                 /* |doubled area| in internal units */
+    int sgn;                       /* sign of the oriented area */
+    int32_t val[3][A_COUNT];       /* vertex values, |v| <= 2^30 */
+    int64_t gsx[A_COUNT], gsy[A_COUNT];   /* d/dX, d/dY per internal unit, FXL__GF bits */
     int32_t gx[A_COUNT];           /* per-pixel steps */
     uint8_t live[A_COUNT];         /* attribute varies */
 } fxl__setup_t;
 
-/* Attribute values at pixel (px, py) of the triangle, for the live attributes. */
-static void fxl__eval(const fxl__setup_t *st, int px, int py, uint32_t *out)
+/* round(num * 2^GF / den) for den > 0 without overflow: |num| < 2^55, den < 2^45. Gradients
+ * beyond 2^46 per unit (slivers under a subpixel wide) saturate there. */
+static int64_t fxl__grad(int64_t num, int64_t den)
 {
-    int64_t xc = (int64_t)px * FXL__SI + FXL__HI, yc = (int64_t)py * FXL__SI + FXL__HI;
-    int64_t ex = xc - st->X[0], ey = yc - st->Y[0];
-    int64_t e1 = (ex * (st->Y[2] - st->Y[0]) - (st->X[2] - st->X[0]) * ey) * st->sgn;
-    int64_t e2 = ((st->X[1] - st->X[0]) * ey - ex * (st->Y[1] - st->Y[0])) * st->sgn;
-    int64_t amax = (int64_t)(fxl__asr64(st->cross, (unsigned)st->shift));
-    int64_t w1, w2;
-    int i;
-    e1 = fxl__asr64(e1, (unsigned)st->shift);
-    e2 = fxl__asr64(e2, (unsigned)st->shift);
-    e1 = e1 < 0 ? 0 : e1 > amax ? amax : e1;
-    e2 = e2 < 0 ? 0 : e2 > amax ? amax : e2;
-    w1 = (int64_t)(((uint64_t)e1 * st->inv) >> 31);     /* Q30, <= 2^30 */
-    w2 = (int64_t)(((uint64_t)e2 * st->inv) >> 31);
-    for (i = 0; i < A_COUNT; i++) {
-        if (!st->live[i]) {
-            out[i] = (uint32_t)st->val[0][i];
-            continue;
-        }
-        {
-            int64_t d1 = (int64_t)st->val[1][i] - st->val[0][i];   /* |d| < 2^31 */
-            int64_t d2 = (int64_t)st->val[2][i] - st->val[0][i];
-            int64_t v = st->val[0][i] + fxl__asr64(d1 * w1 + d2 * w2 + (1 << 29), 30);
-            out[i] = (uint32_t)fxl__sat32(v);
-        }
-    }
+    int64_t q, r;
+    const int64_t lim = (int64_t)1 << (46 - FXL__GF);
+    if (num < ((int64_t)1 << 46) && num > -((int64_t)1 << 46))   /* one division */
+        return (num * ((int64_t)1 << FXL__GF) + (num >= 0 ? den / 2 : -den / 2)) / den;
+    q = num / den;
+    r = num % den;
+    if (q >= lim || q <= -lim)
+        return q > 0 ? ((int64_t)1 << 46) : -((int64_t)1 << 46);
+    return q * ((int64_t)1 << FXL__GF) + (r * ((int64_t)1 << FXL__GF) + (r >= 0 ? den / 2 : -den / 2)) / den;
 }
 
 static int32_t fxl__clamp30(int64_t v)
@@ -411,7 +413,8 @@ void fxl__raster_tri(fxl__region_t *rg, const fxl_tri_t *t)
     fxl__kernel_fn kern;
     int ys = t->y0 > rg->y0 ? t->y0 : rg->y0;
     int ye = t->y1 < rg->y1 ? t->y1 : rg->y1;
-    int i, k, py, exact = 0, subdiv = 0, textured = 0, use_depth = 0, long_left;
+    int i, k, py, exact = 0, subdiv = 0, textured = 0, use_depth = 0, long_left, nlive;
+    int li[A_COUNT];
     int64_t ybreak;
     uint64_t acr;
     if (ys >= ye || t->x1 <= rg->x0 || t->x0 >= rg->x1)
@@ -427,9 +430,6 @@ void fxl__raster_tri(fxl__region_t *rg, const fxl_tri_t *t)
     st.sgn = st.cross > 0 ? 1 : -1;
     acr = st.cross > 0 ? (uint64_t)st.cross : (uint64_t)-st.cross;
     st.cross = (int64_t)acr;
-    k = fxl__bitlen64(acr);
-    st.shift = k > 31 ? k - 31 : 0;
-    st.inv = ((uint64_t)1 << 61) / (acr >> st.shift);
     long_left = st.sgn > 0;   /* v1 right of the long edge v0 -> v2 */
 
 #if FXL_DEPTH_BITS
@@ -441,10 +441,54 @@ void fxl__raster_tri(fxl__region_t *rg, const fxl_tri_t *t)
     sp.tex = textured ? m->texture : NULL;
     if (m->state.persp != FXL_PERSP_AFFINE &&
         (vv[0]->cw != vv[1]->cw || vv[0]->cw != vv[2]->cw) && (textured || m->state.shade != FXL_SHADE_FLAT)) {
-        if (m->state.persp == FXL_PERSP_EXACT)
-            exact = 1;
-        else
-            subdiv = 1;
+        /* Screen-linear interpolation is within e = (r - 1) R / 4 of the perspective-correct
+         * value, r = w_max / w_min, R = the attribute's range over the triangle (the weights
+         * 1/w_i / sum differ from the affine ones by at most (r - 1) / 2 in sum). When that
+         * is below 1/8 colour level and 1/16 texel, the triangle is drawn affine: the result
+         * is the perspective-correct one to within the output's quantization. */
+        int32_t wmin = vv[0]->cw, wmax = vv[0]->cw;
+        int64_t rc = 0, rt = 0;
+        for (i = 1; i < 3; i++) {
+            if (vv[i]->cw < wmin) wmin = vv[i]->cw;
+            if (vv[i]->cw > wmax) wmax = vv[i]->cw;
+        }
+        if (m->state.shade != FXL_SHADE_FLAT) {
+            for (k = 0; k < 3; k++) {
+                int32_t lo = 0xFFFF, hi = 0;
+                for (i = 0; i < 3; i++) {
+                    int32_t c = k == 0 ? vv[i]->r : k == 1 ? vv[i]->g : vv[i]->b;
+                    if (c < lo) lo = c;
+                    if (c > hi) hi = c;
+                }
+                if (((int64_t)hi - lo + 255) >> 8 > rc)
+                    rc = ((int64_t)hi - lo + 255) >> 8;
+            }
+        }
+#if FXL_TEXTURE
+        if (textured) {
+            int64_t lo[2], hi[2];
+            lo[0] = hi[0] = vv[0]->u;
+            lo[1] = hi[1] = vv[0]->v;
+            for (i = 1; i < 3; i++) {
+                if (vv[i]->u < lo[0]) lo[0] = vv[i]->u;
+                if (vv[i]->u > hi[0]) hi[0] = vv[i]->u;
+                if (vv[i]->v < lo[1]) lo[1] = vv[i]->v;
+                if (vv[i]->v > hi[1]) hi[1] = vv[i]->v;
+            }
+            rt = (((hi[0] - lo[0]) * m->texture->width) >> 16) + 1;
+            if ((((hi[1] - lo[1]) * m->texture->height) >> 16) + 1 > rt)
+                rt = (((hi[1] - lo[1]) * m->texture->height) >> 16) + 1;
+        }
+#endif
+        if (2 * rc < 4 * rt)
+            rc = 2 * rt;
+        /* (w_max - w_min) 2 R <= w_min; 2^32 * 2^16 at most */
+        if (wmin <= 0 || ((int64_t)wmax - wmin) * 2 * rc > (int64_t)wmin) {
+            if (m->state.persp == FXL_PERSP_EXACT)
+                exact = 1;
+            else
+                subdiv = 1;
+        }
     }
 
     /* Vertex values. */
@@ -497,10 +541,14 @@ void fxl__raster_tri(fxl__region_t *rg, const fxl_tri_t *t)
         int64_t d1 = (int64_t)st.val[1][k] - st.val[0][k], d2 = (int64_t)st.val[2][k] - st.val[0][k];
         st.live[k] = (uint8_t)(d1 != 0 || d2 != 0);
         st.gx[k] = 0;
+        st.gsx[k] = st.gsy[k] = 0;
         if (st.live[k]) {
-            int64_t num = d1 * (st.Y[2] - st.Y[0]) - d2 * (st.Y[1] - st.Y[0]);   /* < 2^54 */
-            int64_t g = (num * FXL__SI) / (st.cross * st.sgn);                  /* < 2^62 */
-            st.gx[k] = fxl__sat32(g);
+            /* |d| < 2^31, |dX|, |dY| < 2^23: numerators < 2^55 */
+            int64_t nx = (d1 * (st.Y[2] - st.Y[0]) - d2 * (st.Y[1] - st.Y[0])) * st.sgn;
+            int64_t ny = (d2 * (st.X[1] - st.X[0]) - d1 * (st.X[2] - st.X[0])) * st.sgn;
+            st.gsx[k] = fxl__grad(nx, st.cross);
+            st.gsy[k] = fxl__grad(ny, st.cross);
+            st.gx[k] = fxl__sat32(fxl__asr64(st.gsx[k] * FXL__SI + ((int64_t)1 << (FXL__GF - 1)), FXL__GF));
         }
     }
     if (!use_depth)
@@ -508,18 +556,36 @@ void fxl__raster_tri(fxl__region_t *rg, const fxl_tri_t *t)
     if (!textured)
         st.live[A_U] = st.live[A_V] = 0;
 
-    kern = fxl__kernels[rg->format][exact][textured][use_depth];
+    kern = fxl__kernels[rg->format][exact][textured]
+                       [!use_depth ? 0 : m->state.depth_test && m->state.depth_write ? 1 : 2];
     if (!kern)
         return;
     sp.depth_test = m->state.depth_test;
     sp.depth_write = m->state.depth_write;
     sp.written = 0;
-    for (k = 0; k < A_COUNT; k++)
+    nlive = 0;
+    for (k = 0; k < A_COUNT; k++) {
         sp.d[k] = (uint32_t)st.gx[k];
+        sp.a[k] = (uint32_t)st.val[0][k];
+        if (st.live[k])
+            li[nlive++] = k;
+    }
 
     /* Edges: the long one v0 -> v2, the short ones v0 -> v1 then v1 -> v2. */
     ybreak = st.Y[1];
     {
+        /* Planes from vertex 0, in modular (uint64) arithmetic: the value at a covered pixel
+         * is in range, so its residue is the value itself. */
+        uint64_t rowacc[A_COUNT], rowstep[A_COUNT];
+        uint32_t base[A_COUNT];
+        int64_t yc0r = (int64_t)ys * FXL__SI + FXL__HI - st.Y[0];
+        for (i = 0; i < nlive; i++) {
+            k = li[i];
+            rowacc[k] = ((uint64_t)(int64_t)st.val[0][k] << FXL__GF) + (uint64_t)st.gsy[k] * (uint64_t)yc0r;
+            rowstep[k] = (uint64_t)st.gsy[k] * (uint64_t)FXL__SI;
+        }
+        for (k = 0; k < A_COUNT; k++)
+            base[k] = (uint32_t)st.val[0][k];
         fxl__edge_t *elong = long_left ? &el : &er, *eshort = long_left ? &er : &el;
         int64_t yc0 = (int64_t)ys * FXL__SI + FXL__HI;
         fxl__edge_init(elong, st.X[0], st.Y[0], st.X[2], st.Y[2], ys);
@@ -531,6 +597,8 @@ void fxl__raster_tri(fxl__region_t *rg, const fxl_tri_t *t)
             int64_t yc = (int64_t)py * FXL__SI + FXL__HI;
             int xl, xr, xe, xs, xend;
             if (py > ys) {
+                for (i = 0; i < nlive; i++)
+                    rowacc[li[i]] += rowstep[li[i]];
                 fxl__edge_step(elong);
                 if (yc >= ybreak && yc - FXL__SI < ybreak)
                     fxl__edge_init(eshort, st.X[1], st.Y[1], st.X[2], st.Y[2], py);
@@ -545,12 +613,17 @@ void fxl__raster_tri(fxl__region_t *rg, const fxl_tri_t *t)
                 continue;
             xe = xl > 0 ? xl : 0;
             {
-                uint32_t base[A_COUNT];
                 uint32_t off = (uint32_t)(xs - xe);
                 int rowy = py - rg->band_y0;
-                fxl__eval(&st, xe, py, base);
-                for (k = 0; k < A_COUNT; k++)
+                uint64_t dxe = (uint64_t)((int64_t)xe * FXL__SI + FXL__HI - st.X[0]);
+                for (i = 0; i < nlive; i++) {
+                    uint64_t v;
+                    k = li[i];
+                    v = rowacc[k] + (uint64_t)st.gsx[k] * dxe + ((uint64_t)1 << (FXL__GF - 1));
+                    /* bits GF..GF+31: the low word of the floor shift, either sign */
+                    base[k] = (uint32_t)(v >> FXL__GF);
                     sp.a[k] = base[k] + off * sp.d[k];
+                }
                 if (rg->format == FXL_FMT_MONO1)
                     sp.row = rg->color + (uint32_t)(rowy >> 3) * rg->stride;
                 else

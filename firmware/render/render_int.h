@@ -68,8 +68,13 @@ static inline int64_t fxl__ceil_div(int64_t n, int64_t d)
 static inline int fxl__bitlen64(uint64_t v)
 {
     int n = 0;
-    while (v) { v >>= 1; n++; }
-    return n;
+    if (v >> 32) { v >>= 32; n += 32; }
+    if (v >> 16) { v >>= 16; n += 16; }
+    if (v >> 8)  { v >>= 8;  n += 8; }
+    if (v >> 4)  { v >>= 4;  n += 4; }
+    if (v >> 2)  { v >>= 2;  n += 2; }
+    if (v >> 1)  { v >>= 1;  n += 1; }
+    return n + (int)v;
 }
 
 /* A region of the current band being drawn: pixels [x0, x1) x [y0, y1), all within the

@@ -8,7 +8,8 @@
 #define PI 3.14159265358979323846
 
 static const char *const names[SCENE_COUNT] = {
-    "cube", "spheres", "fan48", "needles", "heightfield", "textured", "big12", "far", "demo"
+    "cube", "spheres", "fan48", "needles", "heightfield", "textured", "big12", "far", "demo",
+    "spheres_gouraud", "big12_tilted"
 };
 
 const char *scene_name(int which)
@@ -261,6 +262,7 @@ int scene_build(scene_buf_t *sb, int which, int w, int h, int frame)
         model_matrix(&sb->objects[o].model, 0.1, 0, 0, 25 + 40 * t, 10 + 15 * t, 1.0);
         break;
     case SCENE_SPHERES:
+    case SCENE_SPHERES_GOURAUD:
         lights(sb, 2);
         camera(sb, w, h, 55, 0.5, 40, 0.4, 1.8, 5.6, 0, -0.2, 0);
         for (i = 0; i < 20; i++) {
@@ -268,7 +270,7 @@ int scene_build(scene_buf_t *sb, int which, int w, int h, int frame)
             double y = 0.3 * sin(i * 0.9 + t);
             fxl_color_t c = rgb(0.4 + 0.6 * ((i * 37) % 11) / 10.0, 0.3 + 0.7 * ((i * 53) % 7) / 6.0,
                                 0.3 + 0.7 * ((i * 29) % 5) / 4.0);
-            o = sphere(sb, c, FXL_SHADE_LIT, 0.55, 20, 11);
+            o = sphere(sb, c, which == SCENE_SPHERES ? FXL_SHADE_LIT : FXL_SHADE_GOURAUD, 0.55, 20, 11);
             if (i % 3 == 0) {
                 sb->materials[o].specular = FXL_RGB(200, 200, 200);
                 sb->materials[o].shininess = 24;
@@ -355,6 +357,26 @@ int scene_build(scene_buf_t *sb, int which, int w, int h, int frame)
         break;
     }
     case SCENE_BIG12: {
+        /* 6 camera-facing quads (12 triangles) tiling the middle half of the screen, each at
+         * its own depth, with a slight overlap where neighbours meet. */
+        double hw = 3.0 * tan(30 * PI / 180) * w / h, hh = 3.0 * tan(30 * PI / 180) * 0.5;
+        camera(sb, w, h, 60, 0.5, 20, 0, 0, 3, 0, 0, 0);
+        o = begin(sb, 0, FXL_SHADE_GOURAUD);
+        sb->materials[o].state.cull = FXL_CULL_NONE;
+        for (i = 0; i < 6; i++) {
+            double z = -0.3 * (i % 3), sc = (3.0 - z) / 3.0;   /* same screen size at depth z */
+            double x0 = (-hw + 2 * hw * i / 6 - 0.02) * sc, x1 = (-hw + 2 * hw * (i + 1) / 6 + 0.02) * sc;
+            k = vtx(sb, o, x0, -hh * sc, z, 0, 0, 1, rgb(0.1 + 0.13 * i, 0.9 - 0.1 * i, 0.3), 0, 0);
+            vtx(sb, o, x1, -hh * sc, z, 0, 0, 1, rgb(0.2 + 0.12 * i, 0.8 - 0.1 * i, 0.5), 0, 0);
+            vtx(sb, o, x1, hh * sc, z, 0, 0, 1, rgb(0.9 - 0.1 * i, 0.3 + 0.1 * i, 0.95 - 0.1 * i), 0, 0);
+            vtx(sb, o, x0, hh * sc, z, 0, 0, 1, rgb(0.8 - 0.1 * i, 0.2 + 0.1 * i, 0.85 - 0.1 * i), 0, 0);
+            tri(sb, o, k, k + 1, k + 2);
+            tri(sb, o, k, k + 2, k + 3);
+        }
+        end(sb, o);
+        break;
+    }
+    case SCENE_BIG12_TILTED: {
         /* A slightly folded strip of 6 quads across the middle half of the screen. */
         camera(sb, w, h, 60, 0.5, 20, 0, 0, 3, 0, 0, 0);
         o = begin(sb, 0, FXL_SHADE_GOURAUD);

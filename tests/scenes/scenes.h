@@ -20,10 +20,13 @@ enum {
     SCENE_HEIGHTFIELD,   /* 40x40 heightfield from a low camera, crossing the near plane */
     SCENE_TEXTURED,      /* textured floor and walls (RGB565 repeat, PAL8 clamp, GRAY8
                           * bilinear), perspective-correct */
-    SCENE_BIG12,         /* 12 large Gouraud triangles covering about half the screen */
+    SCENE_BIG12,         /* 12 large Gouraud triangles facing the camera at six depths,
+                          * covering half the screen (depth test, some overlap) */
     SCENE_FAR,           /* huge triangles reaching ~10^4 px off screen and through the
                           * near plane */
     SCENE_DEMO,          /* the demo: lit, textured and Gouraud geometry, intersecting */
+    SCENE_SPHERES_GOURAUD, /* the 20 spheres (8000 triangles) with vertex colours, unlit */
+    SCENE_BIG12_TILTED,  /* the 12 large triangles folded in depth (perspective-correct) */
     SCENE_COUNT
 };
 
