@@ -109,7 +109,7 @@ def test_stage_times_are_instruction_counts(tmp_path: Path) -> None:
     time in STATS is that stage's instruction count in units of 80. A stage is timed over
     several intervals (one per band: 8 here), each read to within the tick that the
     counter's phase decides, so two boots rendering the same frame agree to 8 ticks; the
-    host's timing (when bytes arrive) does not enter. Without -icount they would not."""
+    host's timing (when bytes arrive) does not enter."""
     runs = [_run_scene("m3", tmp_path, icount=True, readback=False)[2] for _ in range(2)]
     stages = ("t_transform", "t_setup", "t_raster", "t_flush")
     for s in stages:
