@@ -88,6 +88,8 @@ def _run_scene(which: str, tmp_path: Path, icount: bool = False,
         assert cli.returncode == 0, cli.stderr
         cli_stats = json.loads(cli.stdout)
         assert cli_stats["clock_hz"] == hz == 12_500_000
+        for stage in ("t_transform", "t_setup", "t_raster", "t_flush"):
+            assert cli_stats[stage] >= stats[stage] > 0, stage
     return panel, back, stats, json.dumps(cli_stats)
 
 
