@@ -245,7 +245,8 @@ def quantize(mesh: Mesh, fit: Optional[Fit] = None) -> QuantizedMesh:
             f"{w}coordinates reach {np.abs(p).max():.6g} after fitting, beyond the +-{MAX_COORD:g} "
             f"Q16.16 can hold with headroom; let the tool fit the mesh (drop --no-fit) or scale it")
     computed = mesh.normals is None
-    normals = compute_normals(mesh.positions, mesh.indices) if computed else _normalize(mesh.normals)
+    normals = (compute_normals(mesh.positions, mesh.indices) if mesh.normals is None
+               else _normalize(mesh.normals))
     colors = None
     if mesh.colors is not None:
         c = np.asarray(mesh.colors)
@@ -475,7 +476,8 @@ def load_bytes(data: bytes, kind: str, name: str = "mesh", label: Optional[str] 
                      else None)
         visual = getattr(g, "visual", None)
         vkind = getattr(visual, "kind", None)
-        col_l.append(np.asarray(visual.vertex_colors, dtype=np.uint8) if vkind == "vertex" else None)
+        col_l.append(np.asarray(getattr(visual, "vertex_colors"), dtype=np.uint8)
+                     if vkind == "vertex" else None)
         uv = getattr(visual, "uv", None) if vkind == "texture" else None
         uv_l.append(np.asarray(uv, dtype=np.float64) if uv is not None and len(uv) == len(v)
                     else None)

@@ -8,7 +8,7 @@ from __future__ import annotations
 
 import os
 from dataclasses import dataclass
-from typing import Dict, List, Optional, Sequence, Tuple
+from typing import Dict, List, Mapping, Optional, Sequence, Tuple
 
 from fixel.errors import NoDeviceError, UsageError
 
@@ -47,7 +47,7 @@ class PortInfo:
         return BRIDGE_IDS.get(key, "")  # type: ignore[arg-type]
 
 
-def fixel_ids(env: Optional[Dict[str, str]] = None) -> Dict[Tuple[int, int], str]:
+def fixel_ids(env: Optional[Mapping[str, str]] = None) -> Dict[Tuple[int, int], str]:
     from fixel.usbutil import parse_vid_pid
 
     ids = dict(FIXEL_IDS)
@@ -71,7 +71,7 @@ def list_ports() -> List[PortInfo]:
     return sorted(out, key=lambda p: p.device)
 
 
-def choose(port: Optional[str] = None, env: Optional[Dict[str, str]] = None,
+def choose(port: Optional[str] = None, env: Optional[Mapping[str, str]] = None,
            ports: Optional[Sequence[PortInfo]] = None) -> str:
     """The URL to connect to: --port, else $FIXEL_PORT, else auto-detection by VID:PID."""
     if port:

@@ -166,7 +166,7 @@ class _Node:
             raise self.err(f"unknown key {unknown[0]!r} (allowed: {', '.join(allowed)})")
         return {k: self.child(k) for k in self.v}
 
-    def list(self) -> List["_Node"]:
+    def items(self) -> List["_Node"]:
         if not isinstance(self.v, list):
             raise self.err(f"expected a list, got {_tname(self.v)}")
         return [self.child(i) for i in range(len(self.v))]
@@ -184,30 +184,30 @@ class _Node:
             raise self.err(f"must be <= {hi:g}, got {x:g}")
         return x
 
-    def int(self, lo: int, hi: int) -> int:
+    def integer(self, lo: int, hi: int) -> int:
         x = self.num(lo, hi)
         if x != int(x):
             raise self.err(f"expected an integer, got {x:g}")
         return int(x)
 
-    def bool(self) -> bool:
+    def flag(self) -> bool:
         if not isinstance(self.v, bool):
             raise self.err(f"expected true or false, got {_tname(self.v)}")
         return self.v
 
-    def str(self) -> str:
+    def text(self) -> str:
         if not isinstance(self.v, str):
             raise self.err(f"expected a string, got {_tname(self.v)}")
         return self.v
 
     def vec(self, n: int) -> List[float]:
-        items = self.list()
+        items = self.items()
         if len(items) != n:
             raise self.err(f"expected {n} numbers, got {len(items)}")
         return [i.num() for i in items]
 
     def enum(self, table: Dict[str, int]) -> int:
-        s = self.str()
+        s = self.text()
         if s not in table:
             raise self.err(f"expected one of {', '.join(table)}, got {s!r}")
         return table[s]
@@ -221,15 +221,15 @@ class _Node:
                 except ValueError:
                     pass
             raise self.err(f"expected a colour \"#rrggbb\" or [r, g, b] (0..255), got {s!r}")
-        items = self.list()
+        items = self.items()
         if len(items) != 3:
             raise self.err(f"expected a colour [r, g, b] with 3 components, got {len(items)}")
-        r, g, b = (i.int(0, 255) for i in items)
+        r, g, b = (i.integer(0, 255) for i in items)
         return (r << 16) | (g << 8) | b
 
     def matrix(self) -> np.ndarray:
         """16 numbers column-major (as OpenGL), or 4 rows of 4 ([row][col], as written on paper)."""
-        items = self.list()
+        items = self.items()
         if len(items) == 4 and all(isinstance(i.v, list) for i in items):
             rows = [i.vec(4) for i in items]
             return np.asarray(rows, dtype=np.float64)
@@ -270,13 +270,13 @@ def parse(data: Any, base: Union[str, os.PathLike] = ".", file: str = "scene") -
     root = _Node(data, "", file)
     top = root.obj(TOP_KEYS)
     basep = Path(base)
-    if "version" in top and top["version"].int(0, 1 << 30) != SCHEMA_VERSION:
+    if "version" in top and top["version"].integer(0, 1 << 30) != SCHEMA_VERSION:
         raise top["version"].err(f"this tool reads scene version {SCHEMA_VERSION}")
     width = height = None
     if "display" in top:
         d = top["display"].obj(("width", "height"))
-        width = d["width"].int(1, 4096) if "width" in d else None
-        height = d["height"].int(1, 4096) if "height" in d else None
+        width = d["width"].integer(1, 4096) if "width" in d else None
+        height = d["height"].integer(1, 4096) if "height" in d else None
     defaults = _state(top["state"], State()) if "state" in top else State()
     textures = {}
     if "textures" in top:
@@ -291,10 +291,10 @@ def parse(data: Any, base: Union[str, os.PathLike] = ".", file: str = "scene") -
         raise top["meshes"].err("no meshes")
     if "objects" not in top:
         raise root.err("a scene needs \"objects\"")
-    objects = [_object(i, n, meshes, textures, defaults) for i, n in enumerate(top["objects"].list())]
+    objects = [_object(i, n, meshes, textures, defaults) for i, n in enumerate(top["objects"].items())]
     view = _camera(top["camera"]) if "camera" in top else mx.look_at((0, 0, 3), (0, 0, 0), (0, 1, 0))
     proj = _projection(top["projection"]) if "projection" in top else Projection("perspective")
-    lights = [_light(n) for n in top["lights"].list()] if "lights" in top else []
+    lights = [_light(n) for n in top["lights"].items()] if "lights" in top else []
     clear = top["clear"].color() if "clear" in top else 0x000000
     ambient = top["ambient"].color() if "ambient" in top else 0x202020
     sc = Scene(path=Path(file) if file else None, meshes=meshes, objects=objects, view=view,
@@ -319,8 +319,8 @@ def _state(node: _Node, base: State) -> State:
         shade=f["shade"].enum(SHADE) if "shade" in f else base.shade,
         cull=f["cull"].enum(CULL) if "cull" in f else base.cull,
         persp=f["persp"].enum(PERSP) if "persp" in f else base.persp,
-        depth_test=f["depth_test"].bool() if "depth_test" in f else base.depth_test,
-        depth_write=f["depth_write"].bool() if "depth_write" in f else base.depth_write)
+        depth_test=f["depth_test"].flag() if "depth_test" in f else base.depth_test,
+        depth_write=f["depth_write"].flag() if "depth_write" in f else base.depth_write)
 
 
 MESH_KEYS = ("file", "format", "fit", "split", "positions", "indices", "colors", "normals", "uvs")
@@ -328,18 +328,18 @@ MESH_KEYS = ("file", "format", "fit", "split", "positions", "indices", "colors",
 
 def _mesh(name: str, node: _Node, base: Path) -> MeshEntry:
     f = node.obj(MESH_KEYS)
-    allow_split = f["split"].bool() if "split" in f else False
+    allow_split = f["split"].flag() if "split" in f else False
     if "file" in f:
         for k in ("positions", "indices", "colors", "normals", "uvs"):
             if k in f:
                 raise f[k].err("give either \"file\" or inline data, not both")
-        rel = f["file"].str()
+        rel = f["file"].text()
         fp = (base / rel) if not os.path.isabs(rel) else Path(rel)
         fmt_name = None
         if "format" in f:
             f["format"].enum({k: 0 for k in fmesh.FORMATS})
-            fmt_name = f["format"].str()
-        fit = f["fit"].bool() if "fit" in f else True
+            fmt_name = f["format"].text()
+        fit = f["fit"].flag() if "fit" in f else True
         try:
             m = fmesh.with_name(fmesh.load(fp, fmt_name), name)
             parts = fmesh.prepare(m, fit=fit, allow_split=allow_split)
@@ -356,13 +356,13 @@ def _mesh(name: str, node: _Node, base: Path) -> MeshEntry:
     idx = _indices(f["indices"], n)
     colors = None
     if "colors" in f:
-        cl = f["colors"].list()
+        cl = f["colors"].items()
         if len(cl) != n:
             raise f["colors"].err(f"expected one colour per vertex ({n}), got {len(cl)}")
         colors = [[(c >> 16) & 255, (c >> 8) & 255, c & 255] for c in (x.color() for x in cl)]
     normals = _rows(f["normals"], 3, n) if "normals" in f else None
     uvs = _rows(f["uvs"], 2, n) if "uvs" in f else None
-    fit = f["fit"].bool() if "fit" in f else False
+    fit = f["fit"].flag() if "fit" in f else False
     try:
         m = fmesh.from_arrays(positions, idx, normals=normals, colors=colors, uvs=uvs, name=name)
         parts = fmesh.prepare(m, fit=fit, allow_split=allow_split)
@@ -372,7 +372,7 @@ def _mesh(name: str, node: _Node, base: Path) -> MeshEntry:
 
 
 def _rows(node: _Node, width: int, count: Optional[int] = None) -> List[List[float]]:
-    items = node.list()
+    items = node.items()
     if count is not None and len(items) != count:
         raise node.err(f"expected one entry per vertex ({count}), got {len(items)}")
     if not items:
@@ -381,11 +381,11 @@ def _rows(node: _Node, width: int, count: Optional[int] = None) -> List[List[flo
 
 
 def _indices(node: _Node, n: int) -> List[int]:
-    items = node.list()
+    items = node.items()
     flat: List[_Node] = []
     for i in items:
         if isinstance(i.v, list):
-            tri = i.list()
+            tri = i.items()
             if len(tri) != 3:
                 raise i.err(f"a triangle has 3 indices, got {len(tri)}")
             flat += tri
@@ -411,7 +411,7 @@ def _texture(name: str, node: _Node, base: Path) -> Texture:
     f = node.obj(("file", "filter", "wrap"))
     if "file" not in f:
         raise node.err("a texture needs \"file\" (a PNG)")
-    rel = f["file"].str()
+    rel = f["file"].text()
     fp = (base / rel) if not os.path.isabs(rel) else Path(rel)
     try:
         from PIL import Image
@@ -442,7 +442,7 @@ def _object(i: int, node: _Node, meshes: Dict[str, MeshEntry], textures: Dict[st
     f = node.obj(OBJECT_KEYS)
     if "mesh" not in f:
         raise node.err("an object needs \"mesh\"")
-    mname = f["mesh"].str()
+    mname = f["mesh"].text()
     if mname not in meshes:
         raise f["mesh"].err(f"no mesh named {mname!r} (meshes: {', '.join(meshes)})")
     if "matrix" in f:
@@ -463,15 +463,15 @@ def _object(i: int, node: _Node, meshes: Dict[str, MeshEntry], textures: Dict[st
         model = mx.translate(*t) @ r @ mx.scale(*s)
     tex = None
     if "texture" in f:
-        tex = f["texture"].str()
+        tex = f["texture"].text()
         if tex not in textures:
             raise f["texture"].err(f"no texture named {tex!r}")
     return Object(
-        name=f["name"].str() if "name" in f else f"object{i}", mesh=mname, model=model,
+        name=f["name"].text() if "name" in f else f"object{i}", mesh=mname, model=model,
         color=f["color"].color() if "color" in f else 0xFFFFFF,
         specular=f["specular"].color() if "specular" in f else 0,
-        shininess=f["shininess"].int(1, 255) if "shininess" in f else 16,
-        texture=tex, visible=f["visible"].bool() if "visible" in f else True,
+        shininess=f["shininess"].integer(1, 255) if "shininess" in f else 16,
+        texture=tex, visible=f["visible"].flag() if "visible" in f else True,
         state=_state(f["state"], defaults) if "state" in f else defaults)
 
 
@@ -509,7 +509,7 @@ def _camera(node: _Node) -> np.ndarray:
 def _projection(node: _Node) -> Projection:
     keys = ("type", "fovy", "aspect", "near", "far", "left", "right", "bottom", "top", "matrix")
     f = node.obj(keys)
-    kind = f["type"].str() if "type" in f else ("matrix" if "matrix" in f else "perspective")
+    kind = f["type"].text() if "type" in f else ("matrix" if "matrix" in f else "perspective")
     if kind == "matrix":
         if "matrix" not in f:
             raise node.err("type \"matrix\" needs \"matrix\"")
@@ -535,8 +535,11 @@ def _projection(node: _Node) -> Projection:
         for k in ("fovy", "aspect"):
             if k in f:
                 raise f[k].err("belongs to a perspective projection")
-        vals = {k: f[k].num() for k in ("left", "right", "bottom", "top", "near", "far") if k in f}
-        p = Projection("orthographic", **{**{"near": -10.0, "far": 10.0}, **vals})
+        def get(k: str, default: float) -> float:
+            return f[k].num() if k in f else default
+        p = Projection("orthographic", left=get("left", -1.0), right=get("right", 1.0),
+                       bottom=get("bottom", -1.0), top=get("top", 1.0), near=get("near", -10.0),
+                       far=get("far", 10.0))
         for a, b in (("left", "right"), ("bottom", "top"), ("near", "far")):
             if getattr(p, a) == getattr(p, b):
                 raise node.err(f"{a} and {b} are equal: the view volume is empty")
@@ -546,7 +549,7 @@ def _projection(node: _Node) -> Projection:
 
 def _light(node: _Node) -> Light:
     f = node.obj(("direction", "color", "type"))
-    if "type" in f and f["type"].str() != "directional":
+    if "type" in f and f["type"].text() != "directional":
         raise f["type"].err("only \"directional\" lights are supported")
     if "direction" not in f:
         raise node.err("a light needs \"direction\" (from the surface towards the light)")

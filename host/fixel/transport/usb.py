@@ -57,7 +57,7 @@ class UsbTransport(Transport):
             raise NoDeviceError(f"cannot use USB device {url}: {explain(exc)}") from None
 
     def _setup(self, o: dict) -> None:
-        dev = self._dev
+        dev = self._device()
         try:
             cfg = dev.get_active_configuration()
         except usb.core.USBError:
