@@ -144,3 +144,14 @@ def test_flash_dfu_detaches_a_running_device(tmp_path: Path, monkeypatch: pytest
     (tmp_path / "fw.bin").write_bytes(img)
     assert run_cli("-q", "flash", "--dfu", "0483:df11", "--dfu-pid", "df11", str(tmp_path / "fw.bin")) == 0
     assert "DETACH" in model.log and bytes(model.memory) == img
+
+
+def test_check_command(tmp_path: Path, capsys: pytest.CaptureFixture) -> None:
+    assert run_cli("check", str(DATA / "scene_basic.json")) == 0
+    assert "ok: 2 meshes (7 vertices, 5 triangles), 2 objects, 1 lights" in capsys.readouterr().out
+    assert run_cli("check", str(DATA / "tetra.obj")) == 0
+    assert "ok: 4 vertices, 4 triangles" in capsys.readouterr().out
+    bad = tmp_path / "s.json"
+    bad.write_text('{"meshes": {"m": {"file": "nope.obj"}}, "objects": []}')
+    assert run_cli("check", str(bad)) == 2
+    assert "meshes.m: mesh file nope.obj" in capsys.readouterr().err

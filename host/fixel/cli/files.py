@@ -108,3 +108,25 @@ def cmd_uf2(args: argparse.Namespace) -> int:
     n, fam = uf2.convert_file(args.image, args.output, args.family, args.base)
     note(args, f"wrote {args.output}: {n} blocks, family {fam:#010x}")
     return 0
+
+
+def _check_args(p: argparse.ArgumentParser) -> None:
+    p.add_argument("file", help="a scene (.json) or a mesh (OBJ, STL, PLY)")
+    p.add_argument("--split", action="store_true", help="meshes: accept one that needs splitting")
+
+
+@command("check", help="validate a scene or mesh file without a device", args=_check_args)
+def cmd_check(args: argparse.Namespace) -> int:
+    """Read and validate FILE exactly as render, stream and convert would (exit 2 with the
+    reason when it is not usable), and summarize it."""
+    from fixel import scene as fscene
+
+    if args.file.lower().endswith(".json"):
+        sc = fscene.load(args.file)
+        print(f"{args.file}: ok: {sc.summary()}, {sum(fscene.blob_sizes(sc))} bytes of mesh data")
+        return 0
+    m = mesh.load(args.file)
+    parts = mesh.prepare(m, allow_split=args.split)
+    print(f"{args.file}: ok: {m.vertex_count} vertices, {m.triangle_count} triangles"
+          f"{f' in {len(parts)} parts' if len(parts) > 1 else ''}; {parts[0].fit.describe()}")
+    return 0
