@@ -6,7 +6,8 @@
 Each math test prints "digest HEX", a hash of every result it computed. For each host
 program (built with the same input count as the target builds) this runs it, then reads the
 digest the same test printed under QEMU from OUTDIR/NAME.out (run_semihosted.py --out; one
-directory per cpu, in the order of --cpus), and compares them.
+directory per cpu, in the order of --cpus), and compares them. Tests given with --cross have
+no host reference; their digests on the cpus must agree with each other.
 """
 from __future__ import annotations
 
@@ -24,8 +25,23 @@ def main() -> int:
     ap.add_argument("--out", nargs="+", required=True)
     ap.add_argument("--cpus", nargs="+", required=True)
     ap.add_argument("--host", nargs="*", default=[])
+    ap.add_argument("--cross", nargs="*", default=[],
+                    help="tests without a host reference: the cpus must agree with each other")
     args = ap.parse_args()
     passed = failed = 0
+    for name in args.cross:
+        got = {}
+        for cpu, outdir in zip(args.cpus, args.out):
+            log = Path(outdir) / f"{name}.out"
+            m = DIGEST.search(log.read_text(errors="replace")) if log.exists() else None
+            got[cpu] = m.group(1) if m else None
+        values = set(got.values())
+        if None not in values and len(values) == 1:
+            print(f"ok {name}: digest {values.pop()} on {', '.join(got)}")
+            passed += 1
+        else:
+            print(f"not ok {name}: digests differ between cpus: {got}")
+            failed += 1
     if not args.host:
         print("not ok: no host reference programs")
         failed += 1

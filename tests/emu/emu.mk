@@ -46,12 +46,14 @@ test-qemu-unit: $(QEMU_UNIT_ELFS_m3) $(QEMU_UNIT_ELFS_m0)
 	    --machine lm3s6965evb --cpu $(QEMU_UNIT_QEMUCPU_$(c)) --timeout $(QEMU_UNIT_TIMEOUT) \
 	    --out $(e:.elf=.out) $(e);))
 	@$(SUITE) test-qemu-unit.digest -- $(PYTHON) tests/emu/digest_check.py --cpus $(QEMU_UNIT_CPUS) \
-	  --out $(foreach c,$(QEMU_UNIT_CPUS),$(BUILD)/arm/$(QEMU_UNIT_VARIANT_$(c))/qemu) --host $(QEMU_DIGEST_HOST)
+	  --out $(foreach c,$(QEMU_UNIT_CPUS),$(BUILD)/arm/$(QEMU_UNIT_VARIANT_$(c))/qemu) --host $(QEMU_DIGEST_HOST) \
+	  --cross $(filter-out $(QEMU_DIGEST_TESTS),$(basename $(notdir $(QEMU_UNIT_SRCS))))
 
 # Host builds of the same tests with the same input count: every result digest printed on the
 # Cortex-M0 and M3 must equal the host's, i.e. the same answers bit for bit. test_mat4 is left
 # out while its inputs depend on the unspecified order in which function arguments are
-# evaluated (x86-64 and ARM GCC differ), which changes its inputs, not its results.
+# evaluated (x86-64 and ARM GCC differ), which changes its inputs, not its results; its M0
+# and M3 digests must still agree with each other (--cross).
 QEMU_DIGEST_TESTS := $(filter-out test_mat4,$(basename $(notdir $(QEMU_UNIT_SRCS))))
 QEMU_DIGEST_HOST := $(foreach t,$(QEMU_DIGEST_TESTS),$(BUILD)/emuref/$(t))
 $(BUILD)/emuref/%: tests/unit/%.c $(CORE_SRCS)
