@@ -100,3 +100,4 @@ BENCH_TARGETS += bench-stages
 bench-stages: $(VENV_STAMP) fw-boards
 	$(VPY) tests/emu/bench_stages.py --build $(BUILD) --json tests/emu/stage_results.json \
 	  --md tests/emu/STAGES.md
+HOST_TEST_DEPS += $(BUILD)/arm/m3-o2/qemu/test_q16.elf $(BUILD)/arm/m0-os/qemu/test_q16.elf
