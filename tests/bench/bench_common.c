@@ -18,7 +18,7 @@ static fxl_tri_t g_tris[MAX_TRIS];
 static fxl_renderer_t g_r;
 static fxl_scene_t g_scene;           /* as built */
 static fxl_scene_t g_run;             /* with the options applied */
-static fxl_object_t g_objs[MAX_OBJS];
+static fxl_object_t g_objs[2 * MAX_OBJS];
 static fxl_material_t g_mats[MAX_OBJS];
 static int32_t g_opts[BO_COUNT];
 static int g_capture;
@@ -82,6 +82,7 @@ void bench_default_opts(int32_t *o)
     o[BO_BAND] = 0;
     o[BO_MOVE] = 0;
     o[BO_FLOAT] = 0;
+    o[BO_GHOSTS] = 0;
 }
 
 /* Counts bytes; copies the band into the full-frame RGB888 image only when capturing, so
@@ -129,6 +130,20 @@ static void apply_opts(void)
         }
         if (g_opts[BO_TEXTURE] == 0) g_mats[i].texture = NULL;
         g_objs[i].material = &g_mats[i];
+    }
+    if (g_opts[BO_GHOSTS] > 0) {
+        /* Behind the camera: translate by 60 units along the view direction's opposite
+         * (the camera's +z axis in world space, the third row of the view matrix). */
+        int n = g_run.object_count;
+        const q16_mat4_t *v = &g_run.camera.view;
+        q16_t bx = Q16_M(*v, 2, 0) * 60, by = Q16_M(*v, 2, 1) * 60, bz = Q16_M(*v, 2, 2) * 60;
+        for (i = 0; i < n; i++) {
+            q16_mat4_t t;
+            g_objs[n + i] = g_objs[i];
+            q16_mat4_translate(&t, bx, by, bz);
+            q16_mat4_mul(&g_objs[n + i].model, &t, &g_objs[i].model);
+        }
+        g_run.object_count = (uint16_t)(2 * n);
     }
     g_run.objects = g_objs;
 }

@@ -25,6 +25,8 @@ enum {
     BO_TEXTURE,       /* 0 = drop textures, -1 = scene */
     BO_MOVE,          /* 1: small moving object mode (frame n places the object at step n) */
     BO_FLOAT,         /* 1: the float baseline instead of Fixel */
+    BO_GHOSTS,        /* 1: add a copy of every object 60 units behind the camera (their
+                       * bounding spheres are outside the frustum: object culling cost) */
     BO_COUNT = 16
 };
 

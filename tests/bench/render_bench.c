@@ -11,6 +11,7 @@
  *
  * Options: --list (scene names) --scene NAME --size WxH --format rgb565|rgb888 --band ROWS --persp exact|subdiv|affine
  *   --cull none|back|front --shade flat|gouraud|lit --depth 0|1 --texture 0 --move --float
+ *   --ghosts (a copy of every object behind the camera, culled by its bounding sphere)
  *   --warm N --wall N (repeat the measured frame N times, print the median ns) --ppm FILE
  *   --verts FILE (screen positions: renderer and double reference, one vertex a line)
  *   --ref-ppm FILE (the same scene from the double reference rasterizer, tests/ref)
@@ -157,6 +158,7 @@ int main(int argc, char **argv)
             return 0;
         }
         if (strcmp(a, "--move") == 0) { opts[BO_MOVE] = 1; takes = 0; }
+        else if (strcmp(a, "--ghosts") == 0) { opts[BO_GHOSTS] = 1; takes = 0; }
         else if (strcmp(a, "--float") == 0) { opts[BO_FLOAT] = 1; takes = 0; }
         else if (!v) { fprintf(stderr, "render_bench: %s needs a value\n", a); return 2; }
         else if (strcmp(a, "--scene") == 0) {

@@ -78,11 +78,13 @@ def xfer_ms(w: int, h: int, bpp: int = 16, hz: float = SPI_HZ) -> float:
     return w * h * bpp / hz * 1e3
 
 
-def pareto(points: list[tuple[float, float]]) -> list[int]:
-    """Indices of points not dominated (lower cost and lower error both better)."""
+def pareto(points: list[tuple[float, ...]]) -> list[int]:
+    """Indices of the points no other point dominates (lower is better in every coordinate;
+    dominated = another point is no worse anywhere and better somewhere)."""
     front = []
-    for i, (c, e) in enumerate(points):
-        dom = any((c2 <= c and e2 <= e) and (c2 < c or e2 < e) for j, (c2, e2) in enumerate(points) if j != i)
+    for i, p in enumerate(points):
+        dom = any(all(b <= a for a, b in zip(p, q)) and any(b < a for a, b in zip(p, q))
+                  for j, q in enumerate(points) if j != i)
         if not dom:
             front.append(i)
     return front
@@ -183,8 +185,10 @@ class Report:
         self.h("Every scene at 320x240 with subpixel bits 0/2/4/6/8 x depth 16/32 x perspective exact/span-16/affine, "
                "plus the sin/cos table at 6 and 10 bits and the Newton-Raphson reciprocal (each from the default). "
                "Cortex-M counts are for the points that change one knob from the default. "
-               "`*` marks the default; `F` marks points on the Pareto front of host instructions against "
-               "the error measure of the plot.\n")
+               "`*` marks the default; `F` marks points on the Pareto front: no other point has fewer or equal "
+               "host instructions and no worse vertex error (mean and max), mismatch and PSNR, and is better "
+               "in one of them. The plot shows instructions against one error measure; the dashed line is "
+               "the front of that projection.\n")
         has_img = any(r.get("psnr_db") is not None for r in rows)
         err_key = "mismatch_edge_pct" if has_img else "vert_err_mean_px"
         err_name = "mismatch % (edges allowed)" if has_img else "mean vertex error (px)"
@@ -192,15 +196,23 @@ class Report:
         for s in scenes:
             rs = [r for r in rows if r["scene"] == s]
             pts = [(r["host_instr"], r.get(err_key) or 0.0) for r in rs]
+            # On the front: not dominated in (host instructions, every error measure), so a
+            # configuration that is cheaper but worse in any error does not push another off.
+            full = [(r["host_instr"], r.get("vert_err_mean_px") or 0.0, r.get("vert_err_max_px") or 0.0,
+                     r.get("mismatch_edge_pct") or 0.0, -(r.get("psnr_db") or 0.0)) for r in rs]
             front = set(pareto(pts))
-            # With image error, also the vertex error: a point is on the front if it is on either.
-            if has_img:
-                front2 = set(pareto([(r["host_instr"], r.get("vert_err_mean_px") or 0.0) for r in rs]))
-            else:
-                front2 = set()
+            front2 = set(pareto(full))
             d = [i for i, r in enumerate(rs) if r.get("default")]
-            on = bool(d) and (d[0] in front or d[0] in front2)
-            self.default_front[s] = {"on_front": on, "error": err_name}
+            on = bool(d) and d[0] in front2
+            dominators = []
+            if d and not on:
+                p0 = full[d[0]]
+                dominators = [i for i, q in enumerate(full) if i != d[0] and all(b <= a for a, b in zip(p0, q))
+                              and any(b < a for a, b in zip(p0, q))]
+            self.default_front[s] = {"on_front": on, "error": "host instructions vs vertex error (mean, max), "
+                                     "mismatch % (edges allowed) and PSNR",
+                                     "dominated_by": [{"knobs": rs[i]["knobs"], "persp": rs[i]["persp"]}
+                                                      for i in dominators]}
             fig, ax = plt.subplots(figsize=(6.4, 4.2))
             for i, r in enumerate(rs):
                 c = {"exact": "tab:blue", "span-16": "tab:orange", "affine": "tab:green"}[r["persp"]]
@@ -222,7 +234,11 @@ class Report:
             plt.close(fig)
             self.plots.append(name)
             self.h(f"### {s}\n\n![{s}]({name})\n")
-            self.h(f"Default on the Pareto front: **{'yes' if on else 'no'}**.\n")
+            self.h(f"Default on the Pareto front (instructions against every error measure): **{'yes' if on else 'no'}**"
+                   + ("" if on else " — dominated by " + "; ".join(
+                       f"subpixel {x['knobs']['FXL_SUBPIXEL_BITS']}, depth {x['knobs']['FXL_DEPTH_BITS']}, "
+                       f"{x['persp']}, trig {x['knobs']['FXL_TRIG_TABLE_BITS']}, recip {x['knobs']['FXL_RECIP_METHOD']}"
+                       for x in self.default_front[s]["dominated_by"][:4])) + ".\n")
             rs_sorted = sorted(range(len(rs)), key=lambda i: rs[i]["host_instr"])
             self.h(table(["subpixel", "depth", "persp", "trig bits", "recip", "host instr", "M0 instr", "M3 instr",
                           "vertex err mean px", "vertex err max px", "mismatch %", "mismatch % (edges)", "PSNR dB", ""],
@@ -232,7 +248,7 @@ class Report:
                            num(rs[i].get("vert_err_mean_px"), 4), num(rs[i].get("vert_err_max_px"), 4),
                            num(rs[i].get("mismatch_pct"), 3), num(rs[i].get("mismatch_edge_pct"), 3),
                            num(rs[i].get("psnr_db"), 1),
-                           ("*" if rs[i].get("default") else "") + ("F" if (i in front or i in front2) else "")]
+                           ("*" if rs[i].get("default") else "") + ("F" if i in front2 else "")]
                           for i in rs_sorted]))
             self.h("")
         allon = all(v["on_front"] for v in self.default_front.values())
@@ -367,6 +383,16 @@ class Report:
                f"{num(s.get('tris_culled_backface'))} back faces culled, {num(s.get('tris_binned'))} binned, "
                f"{num(s.get('pixels_tested'))} pixels tested, {num(s.get('pixels_written'))} written, "
                f"{num(s.get('pixels_cleared'))} cleared.\n")
+        mf = g.get("m0_functions", {})
+        if mf:
+            helpers = {k: v for k, v in mf.items() if k.startswith("__")}
+            self.h("Where the Cortex-M0 instructions go (exclusive instructions per function in the measured "
+                   "frame, top 25; names starting with `__` are libgcc helpers: 64-bit multiply `__muldi3`, "
+                   "64-bit divide `__udivmoddi4`/`__divdi3`, ...):\n")
+            self.h(table(["function", "M0 instr", "share"],
+                         [[f"`{k}`", num(v), f"{100.0 * v / g['m0_instr']:.1f}%"] for k, v in mf.items()]))
+            self.h(f"\nlibgcc helpers among these: {mi(sum(helpers.values()))} "
+                   f"({100.0 * sum(helpers.values()) / g['m0_instr']:.0f}% of the frame).\n")
         prof = g.get("host_profile", {}).get("functions", {})
         if prof:
             self.h("Host profile (callgrind, exclusive instructions per function, top 15):\n")

@@ -45,8 +45,8 @@ sys.path.insert(0, str(ROOT / "tests" / "emu"))
 CC = os.environ.get("CC", "cc")
 ARM_CC = "arm-none-eabi-gcc"
 CSTD = "-std=c99 -Wall -Wextra -Werror -pedantic"
-HOST_FLAGS = f"{CSTD} -O2 -g"
-ARM_FLAGS = f"{CSTD} -O2 -g -ffunction-sections -fdata-sections -fno-common -fno-math-errno"
+HOST_FLAGS = f"{CSTD} -O2"
+ARM_FLAGS = f"{CSTD} -O2 -ffunction-sections -fdata-sections -fno-common -fno-math-errno"
 ARM_CPU_FLAGS = {
     "m0": "-mcpu=cortex-m0 -mthumb -mfloat-abi=soft -DFXL_MUL64=0",
     "m3": "-mcpu=cortex-m3 -mthumb -mfloat-abi=soft",
@@ -68,7 +68,7 @@ RES = [(128, 64), (240, 240), (320, 240)]
 
 # Option indices of bench_common.h (BO_*).
 BO = {"scene": 0, "w": 1, "h": 2, "format": 3, "band": 4, "persp": 5, "cull": 6, "shade": 7,
-      "depth": 8, "texture": 9, "move": 10, "float": 11}
+      "depth": 8, "texture": 9, "move": 10, "float": 11, "ghosts": 12}
 
 
 def log(msg: str) -> None:
@@ -130,64 +130,114 @@ def cfg_name(knobs: dict[str, int]) -> str:
     return "-".join(parts)
 
 
-def _digest(cmd: list[str], sources: list[str]) -> str:
-    h = hashlib.sha256(" ".join(cmd).encode())
-    files = set(sources) | set(wild("firmware/include/fixel/*.h")) | set(wild("firmware/render/*.h")) \
-        | set(wild("firmware/core/*.h")) | set(wild("tests/ref/*.h")) | set(wild("tests/scenes/*.h")) \
-        | {"tests/bench/bench_common.h", "tests/bench/bench_scenes.h", "tests/bench/float/fxf.h"}
-    for f in sorted(files):
-        h.update(f.encode())
-        h.update((ROOT / f).read_bytes())
-    return h.hexdigest()
+_HDR_DIGEST: Optional[str] = None
 
 
-def _build(out: Path, cmd: list[str], sources: list[str]) -> Path:
-    out.parent.mkdir(parents=True, exist_ok=True)
-    stamp = out.with_suffix(out.suffix + ".sha")
-    digest = _digest(cmd, sources)
-    if out.exists() and stamp.exists() and stamp.read_text() == digest:
-        return out
-    r = sh(cmd)
+def _headers_digest() -> str:
+    global _HDR_DIGEST
+    if _HDR_DIGEST is None:
+        h = hashlib.sha256()
+        files = set(wild("firmware/include/fixel/*.h")) | set(wild("firmware/render/*.h")) \
+            | set(wild("firmware/core/*.h")) | set(wild("tests/ref/*.h")) | set(wild("tests/scenes/*.h")) \
+            | {"tests/bench/bench_common.h", "tests/bench/bench_scenes.h", "tests/bench/float/fxf.h"}
+        for f in sorted(files):
+            h.update(f.encode())
+            h.update((ROOT / f).read_bytes())
+        _HDR_DIGEST = h.hexdigest()
+    return _HDR_DIGEST
+
+
+# Which knobs a source file depends on: the math core only on its own, the scene set, the
+# reference and the float baseline on none, so their objects are shared between configurations.
+CORE_KNOBS = {"FXL_MUL64", "FXL_RECIP_METHOD", "FXL_TRIG_TABLE_BITS"}
+
+
+def file_knobs(src: str, knobs: dict[str, int]) -> dict[str, int]:
+    if any(x in src for x in ("tests/scenes/", "tests/ref/", "tests/bench/float/")):
+        return {}
+    if "firmware/core/" in src:
+        return {k: v for k, v in knobs.items() if k in CORE_KNOBS}
+    return knobs
+
+
+@dataclass
+class Target:
+    out: Path
+    objs: list[tuple[Path, list[str]]]      # (object, compile command)
+    link: list[str]
+    equivalent: list[str]                   # the same program as one compiler command
+
+
+def _target(kind: str, knobs: dict[str, int], cpu: str = "host") -> Target:
+    if kind == "host":
+        out = ROOT / "build" / "bench" / "host" / cfg_name(knobs) / "render_bench"
+        srcs = lib_sources() + bench_sources() + wild("tests/ref/*.c") + ["tests/bench/render_bench.c"]
+        cc, flags, libs = CC, HOST_FLAGS.split(), ["-lm"]
+    else:
+        out = ROOT / "build" / "bench" / "arm" / cpu / cfg_name(knobs) / "bench.elf"
+        srcs = lib_sources() + bench_sources() + ["tests/bench/arm/arm_bench.c"]
+        cc, flags = ARM_CC, ARM_FLAGS.split() + ARM_CPU_FLAGS[cpu].split()
+        libs = ["-nostartfiles", "-Ttests/bench/arm/bench.ld", "-Wl,--gc-sections",
+                "-Wl,--no-warn-rwx-segments", "--specs=nosys.specs", "-lm", "-lc", "-lgcc"]
+    objs = []
+    for src in srcs:
+        cmd = [cc] + flags + inc() + knob_flags(file_knobs(src, knobs))
+        h = hashlib.sha256((" ".join(cmd) + src + _headers_digest()).encode())
+        h.update((ROOT / src).read_bytes())
+        obj = ROOT / "build" / "bench" / "obj" / (kind if kind == "host" else cpu) / (h.hexdigest()[:24] + ".o")
+        objs.append((obj, cmd + ["-c", src, "-o", str(obj)]))
+    link = [cc] + flags + [str(o) for o, _ in objs] + libs + ["-o", str(out)]
+    equivalent = [cc] + flags + inc() + knob_flags(knobs) + srcs + libs + ["-o", str(out.relative_to(ROOT))]
+    return Target(out, objs, link, equivalent)
+
+
+def host_cmd(knobs: dict[str, int]) -> Target:
+    return _target("host", knobs)
+
+
+def arm_cmd(knobs: dict[str, int], cpu: str) -> Target:
+    return _target("arm", knobs, cpu)
+
+
+def _compile(obj: Path, cmd: list[str]) -> None:
+    if obj.exists():
+        return
+    obj.parent.mkdir(parents=True, exist_ok=True)
+    tmp = obj.with_suffix(".tmp.o")
+    r = sh(cmd[:-1] + [str(tmp)])
     if r.returncode != 0:
-        raise RuntimeError(f"build failed: {' '.join(cmd)}\n{r.stderr[-3000:]}")
-    stamp.write_text(digest)
-    return out
-
-
-def host_cmd(knobs: dict[str, int]) -> tuple[Path, list[str], list[str]]:
-    out = ROOT / "build" / "bench" / "host" / cfg_name(knobs) / "render_bench"
-    srcs = lib_sources() + bench_sources() + wild("tests/ref/*.c") + ["tests/bench/render_bench.c"]
-    cmd = [CC] + HOST_FLAGS.split() + inc() + knob_flags(knobs) + srcs + ["-lm", "-o", str(out)]
-    return out, cmd, srcs
-
-
-def arm_cmd(knobs: dict[str, int], cpu: str) -> tuple[Path, list[str], list[str]]:
-    out = ROOT / "build" / "bench" / "arm" / cpu / cfg_name(knobs) / "bench.elf"
-    srcs = lib_sources() + bench_sources() + ["tests/bench/arm/arm_bench.c"]
-    cmd = [ARM_CC] + ARM_FLAGS.split() + ARM_CPU_FLAGS[cpu].split() + inc() \
-        + knob_flags(knobs) + srcs + ["-nostartfiles", "-Ttests/bench/arm/bench.ld",
-                                      "-Wl,--gc-sections", "-Wl,--no-warn-rwx-segments",
-                                      "--specs=nosys.specs", "-lm", "-lc", "-lgcc", "-o", str(out)]
-    return out, cmd, srcs
+        raise RuntimeError(f"{' '.join(cmd)}\n{r.stderr[-2000:]}")
+    tmp.rename(obj)
 
 
 def build_all(jobs: int, host: list[dict[str, int]], arm: list[tuple[dict[str, int], str]]) -> list[str]:
-    """Builds every configuration; returns the failures (the runs that need them fail too)."""
-    todo = [host_cmd(k) for k in host] + [arm_cmd(k, c) for k, c in arm]
-    seen: set[Path] = set()
-    uniq = []
-    for t in todo:
-        if t[0] not in seen:
-            seen.add(t[0])
-            uniq.append(t)
-    failed = []
+    """Builds every configuration: each distinct object once (objects are keyed by their
+    source, flags and headers), then the links. Returns the failures; the runs that need a
+    failed program fail too and are noted."""
+    targets = {t.out: t for t in [host_cmd(k) for k in host] + [arm_cmd(k, c) for k, c in arm]}
+    objs: dict[Path, list[str]] = {}
+    for t in targets.values():
+        for o, c in t.objs:
+            objs.setdefault(o, c)
+    failed_objs: dict[Path, str] = {}
     with cf.ThreadPoolExecutor(jobs) as ex:
-        futs = {ex.submit(_build, *t): t for t in uniq}
+        futs = {ex.submit(_compile, o, c): o for o, c in objs.items()}
         for f in cf.as_completed(futs):
             try:
                 f.result()
             except RuntimeError as e:
-                failed.append(f"{futs[f][0].relative_to(ROOT)}: {str(e)[-600:]}")
+                failed_objs[futs[f]] = str(e)[-700:]
+    failed = []
+    for t in targets.values():
+        t.out.unlink(missing_ok=True)     # never measure a program left from an earlier run
+        bad = [failed_objs[o] for o, _ in t.objs if o in failed_objs]
+        if bad:
+            failed.append(f"{t.out.relative_to(ROOT)}: {bad[0]}")
+            continue
+        t.out.parent.mkdir(parents=True, exist_ok=True)
+        r = sh(t.link)
+        if r.returncode != 0:
+            failed.append(f"{t.out.relative_to(ROOT)}: link: {r.stderr[-700:]}")
     return failed
 
 
@@ -207,6 +257,7 @@ class Run:
     texture: Optional[int] = None
     move: bool = False
     flt: bool = False
+    ghosts: bool = False
 
     def kd(self) -> dict[str, int]:
         return dict(self.knobs)
@@ -227,6 +278,8 @@ class Run:
             a.append("--move")
         if self.flt:
             a.append("--float")
+        if self.ghosts:
+            a.append("--ghosts")
         return a
 
     def opts(self) -> list[int]:
@@ -242,6 +295,7 @@ class Run:
         o[BO["texture"]] = -1 if self.texture is None else self.texture
         o[BO["move"]] = int(self.move)
         o[BO["float"]] = int(self.flt)
+        o[BO["ghosts"]] = int(self.ghosts)
         return o
 
     def with_(self, **kw: Any) -> "Run":
@@ -259,8 +313,14 @@ def knobs_t(**over: int) -> tuple:
     return tuple(sorted(k.items()))
 
 
+def need(p: Path) -> Path:
+    if not p.exists():
+        raise RuntimeError(f"{p.relative_to(ROOT)} was not built (see the build failures)")
+    return p
+
+
 def callgrind(run: Run) -> dict[str, Any]:
-    exe = host_cmd(run.kd())[0]
+    exe = need(host_cmd(run.kd()).out)
     fn = FLOAT_FN if run.flt else FRAME_FN
     with tempfile.TemporaryDirectory() as td:
         cg = Path(td) / "cg.out"
@@ -282,7 +342,7 @@ def callgrind(run: Run) -> dict[str, Any]:
 
 def callgrind_profile(run: Run) -> dict[str, int]:
     """Exclusive instructions per source file inside the frame function."""
-    exe = host_cmd(run.kd())[0]
+    exe = host_cmd(run.kd()).out
     with tempfile.TemporaryDirectory() as td:
         cg = Path(td) / "cg.out"
         sh(["valgrind", "--tool=callgrind", f"--toggle-collect={FRAME_FN}",
@@ -306,7 +366,7 @@ def callgrind_profile(run: Run) -> dict[str, int]:
 
 
 def native(run: Run, extra: list[str]) -> dict[str, Any]:
-    exe = host_cmd(run.kd())[0]
+    exe = need(host_cmd(run.kd()).out)
     r = sh(["nice", str(exe)] + run.args() + extra)
     if r.returncode != 0:
         raise RuntimeError(f"{exe} {' '.join(run.args() + extra)} failed: {r.stdout} {r.stderr}")
@@ -315,9 +375,9 @@ def native(run: Run, extra: list[str]) -> dict[str, Any]:
 
 def arm_count(run: Run, cpu: str, profile: bool = False, frames: int = 1) -> dict[str, Any]:
     """Runs in a worker process (unicorn holds the GIL in its hooks)."""
-    elf = arm_cmd(run.kd(), cpu)[0]
+    elf = need(arm_cmd(run.kd(), cpu).out)
     cmd = [sys.executable, str(Path(__file__)), "--count-worker", str(elf), UC_CPU[cpu],
-           json.dumps(run.opts()), str(int(profile)), str(frames)]
+           json.dumps(run.opts()), str(int(profile)), str(frames)] + (["--fast", FAST[0]] if FAST else [])
     r = sh(cmd)
     if r.returncode != 0:
         raise RuntimeError(f"count worker failed: {r.stderr[-2000:]}")
@@ -331,14 +391,69 @@ STATS_FIELDS = ["objects_drawn", "objects_culled", "vertices_transformed", "tris
                 "time_transform", "time_setup", "time_raster", "time_flush"]
 
 
-def count_worker(elf: str, cpu: str, opts: list[int], profile: int, frames: int) -> None:
+UCFAST_SO = ROOT / "build" / "bench" / "ucfast.so"
+FAST: list[str] = []          # the native counter's path once it is checked
+
+
+def build_ucfast() -> Optional[str]:
+    """The native block counter (tests/bench/ucfast.c); None when it does not build."""
+    r = sh([CC, "-O2", "-shared", "-fPIC", "tests/bench/ucfast.c", "-o", str(UCFAST_SO)])
+    return None if r.returncode else str(UCFAST_SO)
+
+
+class FastCount:
+    """Counts with ucfast_block instead of ucount.py's Python hook (same decoding)."""
+
+    def __init__(self, emu: Any, so: str) -> None:
+        import ctypes
+        from unicorn import UC_HOOK_BLOCK
+        from unicorn.unicorn_py3.unicorn import uclib
+        from unicorn.unicorn_py3.arch.types import uc_hook_h
+        self.lib = ctypes.CDLL(so)
+        self.lib.ucfast_init.restype = ctypes.c_void_p
+        self.lib.ucfast_init.argtypes = [ctypes.c_void_p]
+        self.lib.ucfast_count.restype = ctypes.c_uint64
+        ctx = self.lib.ucfast_init(ctypes.cast(uclib.uc_mem_read, ctypes.c_void_p))
+        self.h = uc_hook_h()
+        fn = ctypes.cast(self.lib.ucfast_block, ctypes.c_void_p)
+        if uclib.uc_hook_add(emu.uc._uch, ctypes.byref(self.h), UC_HOOK_BLOCK, fn,
+                             ctypes.c_void_p(ctx), 1, 0) != 0:
+            raise RuntimeError("uc_hook_add failed")
+        self.emu = emu
+
+    def call(self, name: str, *args: int, limit: int = 50_000_000) -> tuple[int, int]:
+        self.lib.ucfast_reset()
+        rc, _ = self.emu.call(name, *args, limit=limit)
+        return rc, int(self.lib.ucfast_count())
+
+
+def make_emu(elf: str, cpu: str, fast: Optional[str]) -> tuple[Any, Any]:
+    """tests/emu/ucount.py's CortexM for the flat benchmark image; with fast, its Python block
+    hook is left out and the native counter does the counting."""
+    from ucount import CortexM
+    from unicorn import Uc
+    mem = {"flash": (0x10000000, 0x1000000), "ram": (0x20000000, 0x100000)}
+    if not fast:
+        emu = CortexM(elf, cpu=cpu, **mem)
+        return emu, emu
+    orig = Uc.hook_add
+    Uc.hook_add = lambda self, *a, **k: 0          # type: ignore[method-assign]
+    try:
+        emu = CortexM(elf, cpu=cpu, **mem)
+    finally:
+        Uc.hook_add = orig                          # type: ignore[method-assign]
+    return emu, FastCount(emu, fast)
+
+
+def count_worker(elf: str, cpu: str, opts: list[int], profile: int, frames: int,
+                 fast: Optional[str] = None) -> None:
     """Counts frames of one configuration; with profile, also the instructions per function
     (exclusive) of the measured frame and the renderer's stage clock (stats.time)."""
     import bisect
     from elftools.elf.elffile import ELFFile
-    from ucount import CortexM, thumb_instruction_count
+    from ucount import thumb_instruction_count
     from unicorn import UC_HOOK_BLOCK
-    emu = CortexM(elf, cpu=cpu, flash=(0x10000000, 0x1000000), ram=(0x20000000, 0x100000))
+    emu, counter = make_emu(elf, cpu, None if profile else fast)
     emu.uc.mem_write(emu.symbols["bench_args"], struct.pack("<16i", *opts))
     emu.uc.mem_write(emu.symbols["bench_profile"], struct.pack("<i", profile))
     per_fn: dict[str, int] = {}
@@ -368,16 +483,16 @@ def count_worker(elf: str, cpu: str, opts: list[int], profile: int, frames: int)
             per_fn[b[0]] = per_fn.get(b[0], 0) + b[1]
         # Hooks must exist before the first block is translated (unicorn caches blocks).
         emu.uc.hook_add(UC_HOOK_BLOCK, on_block)
-    rc, _ = emu.call("arm_setup", limit=2_000_000_000)
+    rc, _ = counter.call("arm_setup", limit=2_000_000_000)
     if rc != 0:
         raise SystemExit(f"arm_setup returned {rc - (1 << 32) if rc & 0x80000000 else rc}")
     counts = []
     for n in range(frames):
         if n == frames - 1 and not opts[BO["move"]] and not opts[BO["float"]]:
-            emu.call("arm_invalidate")   # the measured frame is a full redraw, as on the host
+            counter.call("arm_invalidate")   # the measured frame is a full redraw, as on the host
         if profile and n == frames - 1:
             state["on"] = True
-        rc, cnt = emu.call("arm_frame", n, limit=4_000_000_000)
+        rc, cnt = counter.call("arm_frame", n, limit=4_000_000_000)
         state["on"] = False
         counts.append(cnt)
     ck, _ = emu.call("arm_checksum")
@@ -504,8 +619,9 @@ class Suite:
         self.pool = cf.ThreadPoolExecutor(jobs)
 
     def note(self, s: str) -> None:
-        log(s)
-        self.res["notes"].append(s)
+        if s not in self.res["notes"]:
+            log(s)
+            self.res["notes"].append(s)
 
     def par(self, fn: Any, items: list) -> list:
         """fn over items on the pool; a failing item gives None and a note."""
@@ -633,6 +749,8 @@ class Suite:
              Run("large12", persp="affine"), "runtime", "span-16 vs affine")
         pair("backface culling", "lit1000", Run("lit1000"), Run("lit1000", cull="none"), "runtime",
              "cull back vs none (negative: culling saves work)")
+        pair("object culling (bounding sphere)", "lit1000", Run("lit1000", ghosts=True), Run("lit1000"),
+             "runtime", "4 more spheres (1,000 triangles) behind the camera vs without them")
         flat = [r["on"] for r in rows] + [r["off"] for r in rows]
         cg = dict(zip(flat, self.par(lambda r: callgrind(r)["host_instr"], flat)))
         m0 = dict(zip(flat, self.par(lambda r: arm_count(r, "m0")["instr"], flat)))
@@ -698,7 +816,31 @@ class Suite:
                                 "m0_stages": {k: c["stats"][k] for k in ("time_transform", "time_setup", "time_raster", "time_flush")},
                                 "m3_instr": m3["instr"],
                                 "m3_stages": {k: m3["stats"][k] for k in ("time_transform", "time_setup", "time_raster", "time_flush")},
-                                "stats": c["stats"], "host_profile": prof}
+                                "stats": c["stats"], "host_profile": prof,
+                                "m0_functions": c.get("functions", {})}
+
+    def check_counter(self) -> None:
+        """Uses the native block counter only if it counts exactly what ucount.py counts."""
+        so = build_ucfast()
+        if not so:
+            self.note("native block counter did not build: Cortex-M counts use ucount.py's Python hook")
+            return
+        run = Run("large12", 128, 64)
+        try:
+            slow = arm_count(run, "m0")
+            FAST[:] = [so]
+            fast = arm_count(run, "m0")
+        except Exception as e:
+            FAST.clear()
+            self.note(f"native block counter failed ({e}); using ucount.py's Python hook")
+            return
+        if slow["frames"] != fast["frames"] or slow["checksum"] != fast["checksum"]:
+            FAST.clear()
+            self.note(f"native block counter disagrees with ucount.py ({fast['frames']} vs {slow['frames']}); "
+                      "using ucount.py's Python hook")
+        else:
+            self.res["meta"]["counter"] = (f"tests/bench/ucfast.c native block hook, checked equal to "
+                                           f"tests/emu/ucount.py on large12 128x64 M0 ({slow['instr']} instructions)")
 
     def check_same_image(self) -> None:
         """The Cortex-M image must render what the host renders (same checksum)."""
@@ -719,13 +861,14 @@ def main() -> int:
     ap.add_argument("--jobs", type=int, default=2)
     ap.add_argument("--quick", action="store_true", help="fewer scenes and repetitions")
     ap.add_argument("--count-worker", nargs=5, metavar=("ELF", "CPU", "OPTS", "PROFILE", "FRAMES"))
+    ap.add_argument("--fast", help="native block counter (with --count-worker)")
     ap.add_argument("--only", default="", help="comma list of parts to run")
     ap.add_argument("--src", choices=("tree", "head"), default="tree",
                     help="firmware and reference sources: the working tree or the last commit")
     a = ap.parse_args()
     if a.count_worker:
         elf, cpu, opts, prof, frames = a.count_worker
-        count_worker(elf, cpu, json.loads(opts), int(prof), int(frames))
+        count_worker(elf, cpu, json.loads(opts), int(prof), int(frames), a.fast)
         return 0
     t0 = time.time()
     if a.src == "head":
@@ -746,8 +889,9 @@ def main() -> int:
     log(f"building {len(host_cfgs)} host and {len(arm_cfgs)} Cortex-M configurations")
     for f in build_all(a.jobs, host_cfgs, arm_cfgs):
         s.note(f"build failed: {f}")
-    exe = host_cmd(dict(knobs_t()))[0]
+    exe = host_cmd(dict(knobs_t())).out
     SCENES[:] = sh([str(exe), "--list"]).stdout.split()
+    s.check_counter()
     table_scenes = [x for x in SCENES if x != "move"]
     grid_scenes = [x for x in ("large12", "lit1000", "tris8000", "textured", "heightfield") if x in SCENES]
     if a.quick:

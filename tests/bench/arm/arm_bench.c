@@ -13,7 +13,7 @@
 #include <string.h>
 
 int32_t bench_args[BO_COUNT] = { 0, 320, 240, FXL_FMT_RGB565_BE, 0, -1, -1, -1, -1, -1, 0, 0,
-                                 0, 0, 0, 0 };
+                                 0, 0, 0, 0 };   /* bench_default_opts(), scene 0 */
 volatile uint32_t bench_ticks;
 volatile int32_t bench_profile;
 /* The last frame's fxl_stats_t (all of its fields are uint32_t), copied after each frame. */
