@@ -135,6 +135,7 @@ fxl_color_t fxl_get_pixel(const uint8_t *band, uint16_t width, fxl_format_t fmt,
     }
 }
 
+#if FXL_ENABLE_RGB565
 /* Fills n pixels of one row with a 2-byte pattern (a, b) starting at p. */
 static void fxl__fill2(uint8_t *p, int n, uint8_t a, uint8_t b)
 {
@@ -148,12 +149,18 @@ static void fxl__fill2(uint8_t *p, int n, uint8_t a, uint8_t b)
         p[2 * i + 1] = b;
     }
 }
+#endif
 
 void fxl__clear_region(fxl__region_t *rg, fxl_color_t c, int with_depth)
 {
     unsigned r = FXL_RED(c), g = FXL_GREEN(c), b = FXL_BLUE(c);
-    int y, x, w = rg->x1 - rg->x0;
+    int y, w = rg->x1 - rg->x0;
+#if FXL_ENABLE_RGB565 || FXL_ENABLE_GRAY4
     unsigned v;
+#endif
+#if FXL_ENABLE_RGB888 || FXL_ENABLE_MONO1
+    int x;
+#endif
     if (w <= 0 || rg->y1 <= rg->y0)
         return;
     rg->r->stats.pixels_cleared += (uint32_t)w * (uint32_t)(rg->y1 - rg->y0);

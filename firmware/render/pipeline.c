@@ -266,6 +266,7 @@ static inline q16_t fxl__dot_unit(q16_vec3_t a, q16_vec3_t b)
     return (q16_t)fxl__asr64(d + 32768, 16);
 }
 
+#if FXL_SPECULAR
 static q16_t fxl__powi(q16_t b, unsigned e)
 {
     q16_t r = Q16_ONE;
@@ -277,6 +278,7 @@ static q16_t fxl__powi(q16_t b, unsigned e)
     }
     return r;
 }
+#endif
 #endif
 
 /* ------------------------------------------------------------------ binning */
@@ -864,6 +866,7 @@ static int fxl__check_scene(const fxl_scene_t *s)
     return FXL_OK;
 }
 
+#if FXL_TEXTURE
 static int fxl__check_texture(const fxl_texture_t *t)
 {
     if (!t->texels || t->width == 0 || t->height == 0 || t->width > 1024 || t->height > 1024 ||
@@ -872,6 +875,7 @@ static int fxl__check_texture(const fxl_texture_t *t)
         return FXL_ERR_TEXTURE;
     return FXL_OK;
 }
+#endif
 
 int fxl_render_frame(fxl_renderer_t *r, const fxl_scene_t *scene)
 {

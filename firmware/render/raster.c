@@ -184,8 +184,10 @@ FXL__INLINE void fxl__kernel(fxl__span_t *s, int x, int y, int n, const int fmt,
     uint32_t q = s->a[A_Q], dq = s->d[A_Q];
     uint32_t written = 0;
     int end = x + n;
+#if FXL_DEPTH_BITS
     /* depth 1: test and write (the common case, flags constant); 2: as the state says */
     const int dtest = depth == 1 || s->depth_test, dwrite = depth == 1 || s->depth_write;
+#endif
 #if FXL_DEPTH_BITS
     fxl__depth_t *drow = (fxl__depth_t *)s->drow;
 #endif
@@ -397,10 +399,12 @@ static int64_t fxl__grad(int64_t num, int64_t den)
     return q * ((int64_t)1 << FXL__GF) + (r * ((int64_t)1 << FXL__GF) + (r >= 0 ? den / 2 : -den / 2)) / den;
 }
 
+#if FXL_TEXTURE
 static int32_t fxl__clamp30(int64_t v)
 {
     return v > (1L << 30) ? (int32_t)(1L << 30) : v < -(1L << 30) ? -(int32_t)(1L << 30) : (int32_t)v;
 }
+#endif
 
 void fxl__raster_tri(fxl__region_t *rg, const fxl_tri_t *t)
 {

@@ -22,12 +22,17 @@ $(call rt_prog,test_render,tests/unit/test_render.c,-DFXL_OVERDRAW_COUNT=1)
 $(call rt_prog,test_golden,tests/golden/test_golden.c,)
 $(call rt_prog,test_render_d32,tests/unit/test_render.c,-DFXL_OVERDRAW_COUNT=1 -DFXL_DEPTH_BITS=32 -DFXL_SUBPIXEL_BITS=8)
 $(call rt_prog,fuzz_raster,tests/fuzz/fuzz_raster.c,)
+RT_MIN_FLAGS := -DFXL_DEPTH_BITS=0 -DFXL_TEXTURE=0 -DFXL_LIGHTING=0 -DFXL_BANDS=0 \
+                -DFXL_ENABLE_RGB888=0 -DFXL_ENABLE_GRAY8=0 -DFXL_ENABLE_GRAY4=0 -DFXL_ENABLE_MONO1=0
+$(call rt_prog,test_render_min,tests/unit/test_render_min.c,$(RT_MIN_FLAGS))
 
 TEST_TARGETS += test-render test-golden test-fuzz-raster
-test-render: $(BUILD)/o2/test_render $(BUILD)/san/test_render $(BUILD)/o2/test_render_d32
+test-render: $(BUILD)/o2/test_render $(BUILD)/san/test_render $(BUILD)/o2/test_render_d32 \
+             $(BUILD)/san/test_render_min
 	@$(SUITE) test-render.o2 -- $(BUILD)/o2/test_render
 	@$(SUITE) test-render.san -- $(BUILD)/san/test_render
 	@$(SUITE) test-render.d32-sub8 -- $(BUILD)/o2/test_render_d32
+	@$(SUITE) test-render.min -- $(BUILD)/san/test_render_min
 
 test-golden: $(BUILD)/o2/test_golden $(BUILD)/san/test_golden
 	@$(SUITE) test-golden.o2 -- $(BUILD)/o2/test_golden tests/golden $(BUILD)/golden
