@@ -88,7 +88,6 @@ class Board:
 
     def start(self) -> "Board":
         args = _base_args(self.elf, self.machine, self.cpu, self.icount)
-        args[args.index("-monitor") + 1] = "none"
         args += ["-serial", f"tcp:127.0.0.1:{self.port},server=on,wait=on,nodelay=on",
                  "-qmp", f"unix:{self.qmp_path},server=on,wait=off"]
         if self.semihosting:
