@@ -3,13 +3,16 @@
 #   m3: the M3 build at -O2 on the board's Cortex-M3
 #   m0: the M0 build at -Os (FXL_MUL64=0) with -cpu cortex-m0 (ARMv6-M: M3-only
 #       instructions fault, so the M0 build is really checked)
+#   m4: the M4 build at -Os (soft float) with -cpu cortex-m4
 QEMU_UNIT_SRCS := $(sort $(wildcard tests/unit/test_q16*.c tests/unit/test_vec*.c \
                     tests/unit/test_mat4*.c tests/unit/test_quat*.c))
-QEMU_UNIT_CPUS := m3 m0
+QEMU_UNIT_CPUS := m3 m0 m4
 QEMU_UNIT_VARIANT_m3 := m3-o2
 QEMU_UNIT_VARIANT_m0 := m0-os
+QEMU_UNIT_VARIANT_m4 := m4-os
 QEMU_UNIT_QEMUCPU_m3 := cortex-m3
 QEMU_UNIT_QEMUCPU_m0 := cortex-m0
+QEMU_UNIT_QEMUCPU_m4 := cortex-m4
 QEMU_UNIT_TIMEOUT ?= 240
 
 BOARD_COMMON := firmware/boards/common
@@ -39,7 +42,7 @@ $(foreach c,$(QEMU_UNIT_CPUS),$(eval \
 
 .PHONY: test-qemu-unit
 TEST_TARGETS += test-qemu-unit
-test-qemu-unit: $(QEMU_UNIT_ELFS_m3) $(QEMU_UNIT_ELFS_m0)
+test-qemu-unit: $(foreach c,$(QEMU_UNIT_CPUS),$(QEMU_UNIT_ELFS_$(c)))
 	@$(if $(QEMU_UNIT_SRCS),,echo "test-qemu-unit: no tests/unit/test_q16*.c yet: 0 passed, 1 failed"; exit 1)
 	@$(foreach c,$(QEMU_UNIT_CPUS),$(foreach e,$(QEMU_UNIT_ELFS_$(c)),\
 	  $(SUITE) test-qemu-unit.$(c).$(basename $(notdir $(e))) -- nice $(PYTHON) tests/emu/run_semihosted.py \
