@@ -158,6 +158,9 @@ int fxl_app_init(fxl_app_t *app, const fxl_app_config_t *cfg, void *mem, size_t 
 #if FXL_LIGHTING
     app->features |= PROTO_FEAT_LIGHTING;
 #endif
+#if FXL_TEXTURE
+    app->features |= PROTO_FEAT_TEXTURE;
+#endif
     fxl_app_restart(app, cfg->session_seed);
     return FXL_OK;
 }

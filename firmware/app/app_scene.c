@@ -245,6 +245,39 @@ static proto_err_t parse_mesh(fxl_app_t *app, const uint8_t *blob, uint32_t size
     return PROTO_OK;
 }
 
+/* Checks a kind-2 blob (a texture, layout in PROTOCOL.md) and builds the renderer's view. */
+#define TEX_HEADER_BYTES 12u
+static proto_err_t parse_texture(fxl_app_t *app, const uint8_t *blob, uint32_t size, fxl_texture_t *t,
+                                 fxl_app_reply_t *reply)
+{
+    uint32_t w, h, fmt, pc, need;
+    if (size < TEX_HEADER_BYTES)
+        return fail(app, reply, PROTO_E_MESH, "texture blob shorter than its header", 0, NULL);
+    w = proto_get16(blob);
+    h = proto_get16(blob + 2);
+    fmt = blob[4];
+    pc = proto_get16(blob + 8);
+    if (w == 0 || h == 0 || w > 1024 || h > 1024 || (w & (w - 1)) || (h & (h - 1)))
+        return fail(app, reply, PROTO_E_MESH, "texture sides must be powers of two up to 1024", 0, NULL);
+    if (fmt > FXL_TEX_GRAY8 || blob[5] > FXL_FILTER_BILINEAR || blob[6] > FXL_WRAP_CLAMP)
+        return fail(app, reply, PROTO_E_MESH, "texture format, filter or wrap out of range", 0, NULL);
+    if ((fmt == FXL_TEX_PAL8) != (pc > 0) || pc > 256)
+        return fail(app, reply, PROTO_E_MESH, "palette of 1..256 entries for PAL8 only", 0, NULL);
+    need = TEX_HEADER_BYTES + 4u * pc + w * h * (fmt == FXL_TEX_RGB565 ? 2u : 1u);
+    if (need != size)
+        return fail(app, reply, PROTO_E_MESH, "texture layout needs ", need, " bytes");
+    memset(t, 0, sizeof *t);
+    t->width = (uint16_t)w;
+    t->height = (uint16_t)h;
+    t->format = (uint8_t)fmt;
+    t->filter = blob[5];
+    t->wrap = blob[6];
+    t->palette_count = (uint16_t)pc;
+    t->palette = pc ? (const fxl_color_t *)(const void *)(blob + TEX_HEADER_BYTES) : NULL;
+    t->texels = blob + TEX_HEADER_BYTES + 4u * pc;
+    return PROTO_OK;
+}
+
 static proto_err_t mesh_id_ok(fxl_app_t *app, uint16_t id, fxl_app_reply_t *reply)
 {
     if (id >= app->cfg.max_meshes)
@@ -262,7 +295,7 @@ static proto_err_t mesh_create(fxl_app_t *app, const uint8_t *p, size_t n, fxl_a
         return fail(app, reply, PROTO_E_LENGTH, "MESH_CREATE payload must be 12 bytes", 0, NULL);
     if ((err = mesh_id_ok(app, c.mesh_id, reply)) != PROTO_OK)
         return err;
-    if (c.kind != PROTO_MESH_KIND_TRIS || c.flags != 0)
+    if ((c.kind != PROTO_MESH_KIND_TRIS && c.kind != PROTO_MESH_KIND_TEXTURE) || c.flags != 0)
         return fail(app, reply, PROTO_E_ARG, "unknown mesh kind ", c.kind, "");
     if (c.size < MESH_HEADER_BYTES)
         return fail(app, reply, PROTO_E_ARG, "mesh size below the header size", 0, NULL);
@@ -321,7 +354,7 @@ static proto_err_t mesh_status(fxl_app_t *app, const uint8_t *p, size_t n, fxl_a
     st.mesh_id = id;
     st.state = m->uploading ? (m->ready ? PROTO_MESH_READY_UPLOADING : PROTO_MESH_UPLOADING)
                             : (m->ready ? PROTO_MESH_READY : PROTO_MESH_NONE);
-    st.kind = m->uploading ? m->up_kind : (m->ready ? PROTO_MESH_KIND_TRIS : 0u);
+    st.kind = m->uploading ? m->up_kind : (m->ready ? m->kind : 0u);
     st.size = m->uploading ? m->up_size : (m->ready ? m->size : 0u);
     st.next_offset = m->uploading ? m->up_next : 0u;
     st.crc = m->uploading ? m->up_crc : (m->ready ? m->crc : 0u);
@@ -336,6 +369,7 @@ static proto_err_t mesh_commit(fxl_app_t *app, const uint8_t *p, size_t n, fxl_a
     proto_err_t err;
     fxl_app_mesh_t *m;
     fxl_mesh_t mesh;
+    fxl_texture_t tex;
     uint32_t crc;
     if (proto_decode_mesh_id(p, n, &id) != PROTO_OK)
         return fail(app, reply, PROTO_E_LENGTH, "MESH_COMMIT payload must be 2 bytes", 0, NULL);
@@ -351,7 +385,12 @@ static proto_err_t mesh_commit(fxl_app_t *app, const uint8_t *p, size_t n, fxl_a
         m->uploading = 0; /* the data is wrong: start again from MESH_CREATE */
         return fail(app, reply, PROTO_E_CRC, "CRC-32 of the mesh disagrees with MESH_CREATE", 0, NULL);
     }
-    err = parse_mesh(app, app->arena + m->up_off, m->up_size, &mesh, reply);
+    memset(&tex, 0, sizeof tex);
+    memset(&mesh, 0, sizeof mesh);
+    if (m->up_kind == PROTO_MESH_KIND_TEXTURE)
+        err = parse_texture(app, app->arena + m->up_off, m->up_size, &tex, reply);
+    else
+        err = parse_mesh(app, app->arena + m->up_off, m->up_size, &mesh, reply);
     if (err != PROTO_OK) {
         m->uploading = 0;
         return err;
@@ -360,7 +399,9 @@ static proto_err_t mesh_commit(fxl_app_t *app, const uint8_t *p, size_t n, fxl_a
     m->off = m->up_off;
     m->size = m->up_size;
     m->crc = m->up_crc;
+    m->kind = m->up_kind;
     m->mesh = mesh;
+    m->texture = tex;
     m->ready = 1;
     m->uploading = 0;
     return PROTO_OK;
@@ -382,7 +423,8 @@ static proto_err_t mesh_delete(fxl_app_t *app, const uint8_t *p, size_t n, fxl_a
 
 const fxl_mesh_t *fxl_app_mesh(const fxl_app_t *app, uint16_t mesh_id)
 {
-    if (mesh_id >= app->cfg.max_meshes || !app->meshes[mesh_id].ready)
+    if (mesh_id >= app->cfg.max_meshes || !app->meshes[mesh_id].ready ||
+        app->meshes[mesh_id].kind != PROTO_MESH_KIND_TRIS)
         return NULL;
     return &app->meshes[mesh_id].mesh;
 }
@@ -399,14 +441,22 @@ static proto_err_t set_object(fxl_app_t *app, const uint8_t *p, size_t n, fxl_ap
         return fail(app, reply, PROTO_E_RANGE, "object id must be below ", app->cfg.max_objects, "");
     if ((err = mesh_id_ok(app, o.mesh_id, reply)) != PROTO_OK)
         return err;
-    if (!app->meshes[o.mesh_id].ready)
-        return fail(app, reply, PROTO_E_NO_MESH, "mesh not committed: id ", o.mesh_id, "");
+    if (!app->meshes[o.mesh_id].ready || app->meshes[o.mesh_id].kind != PROTO_MESH_KIND_TRIS)
+        return fail(app, reply, PROTO_E_NO_MESH, "no committed triangle mesh with id ", o.mesh_id, "");
     if (o.shade > FXL_SHADE_LIT || o.cull > FXL_CULL_FRONT || o.persp > FXL_PERSP_AFFINE ||
         o.depth_test > 1 || o.depth_write > 1 || (o.flags & ~(uint32_t)PROTO_OBJ_VISIBLE) ||
         o.color > 0xFFFFFFu || o.specular > 0xFFFFFFu)
         return fail(app, reply, PROTO_E_ARG, "material field out of range", 0, NULL);
-    if (o.texture_id != PROTO_NO_TEXTURE)
-        return fail(app, reply, PROTO_E_ARG, "textures are not supported over the link", 0, NULL);
+    if (o.texture_id != PROTO_NO_TEXTURE) {
+#if FXL_TEXTURE
+        if (o.texture_id >= app->cfg.max_meshes)
+            return fail(app, reply, PROTO_E_RANGE, "texture id must be below ", app->cfg.max_meshes, "");
+        if (!app->meshes[o.texture_id].ready || app->meshes[o.texture_id].kind != PROTO_MESH_KIND_TEXTURE)
+            return fail(app, reply, PROTO_E_NO_MESH, "no committed texture with id ", o.texture_id, "");
+#else
+        return fail(app, reply, PROTO_E_ARG, "textures are compiled out (FXL_TEXTURE 0)", 0, NULL);
+#endif
+    }
     if ((o.depth_test || o.depth_write) && !app->depth)
         return fail(app, reply, PROTO_E_ARG, "this device has no depth buffer", 0, NULL);
     obj = &app->objects[o.object_id];
@@ -415,6 +465,7 @@ static proto_err_t set_object(fxl_app_t *app, const uint8_t *p, size_t n, fxl_ap
     obj->used = 1;
     obj->visible = (uint8_t)(o.flags & PROTO_OBJ_VISIBLE);
     obj->mesh_id = o.mesh_id;
+    obj->texture_id = o.texture_id;
     default_material(&obj->material);
     obj->material.color = o.color;
     obj->material.specular = o.specular;
@@ -506,9 +557,14 @@ static uint16_t build_scene(fxl_app_t *app, fxl_scene_t *scene, fxl_light_t *lig
     uint16_t i, count = 0, skipped = 0;
     uint8_t nl = 0, k;
     for (i = 0; i < app->cfg.max_objects; i++) {
-        const fxl_app_object_t *o = &app->objects[i];
-        if (!o->used || !o->visible || !app->meshes[o->mesh_id].ready)
+        fxl_app_object_t *o = &app->objects[i];
+        if (!o->used || !o->visible || !app->meshes[o->mesh_id].ready ||
+            app->meshes[o->mesh_id].kind != PROTO_MESH_KIND_TRIS)
             continue;
+        /* a texture deleted or replaced by a mesh since SET_OBJECT: drawn untextured */
+        o->material.texture = o->texture_id < app->cfg.max_meshes && app->meshes[o->texture_id].ready &&
+                              app->meshes[o->texture_id].kind == PROTO_MESH_KIND_TEXTURE
+                                  ? &app->meshes[o->texture_id].texture : NULL;
         if (!object_in_range(&app->meshes[o->mesh_id].mesh, &o->model, &app->camera.view)) {
             skipped++;
             continue;

@@ -82,6 +82,7 @@ class MeshUpload:
     crc: int
     resumed_from: int = 0
     retries: int = 0
+    kind: int = P.MESH_KIND_TRIS
 
 
 class Device:
@@ -95,7 +96,7 @@ class Device:
         self.restore = restore
         self.resets_seen = 0
         # what this Device set up, to send again after a device reset
-        self._meshes: Dict[int, bytes] = {}
+        self._meshes: Dict[int, Tuple[bytes, int]] = {}
         self._objects: Dict[int, bytes] = {}
         self._matrices: Dict[int, bytes] = {}
         self._camera: Optional[bytes] = None
@@ -150,8 +151,8 @@ class Device:
         self.info = self.link.connect()
         if not self.restore:
             raise LinkIOError("device was reset and restore=False: its scene is gone")
-        for mesh_id, blob in self._meshes.items():
-            self._upload(mesh_id, blob, None, MeshUpload(mesh_id, len(blob), P.crc32(blob)))
+        for mesh_id, (blob, kind) in self._meshes.items():
+            self._upload(mesh_id, blob, None, MeshUpload(mesh_id, len(blob), P.crc32(blob), kind=kind))
         for payload in self._objects.values():
             self.link.send(P.SET_OBJECT, payload)
         for payload in self._matrices.values():
@@ -186,7 +187,8 @@ class Device:
     def mesh_status(self, mesh_id: int) -> P.MeshStatus:
         return P.MeshStatus.unpack(self._query(P.MESH_STATUS, P.MeshId(mesh_id).pack()).payload)
 
-    def upload_mesh(self, mesh_id: int, mesh: Any, progress: Optional[ProgressFn] = None) -> MeshUpload:
+    def upload_mesh(self, mesh_id: int, mesh: Any, progress: Optional[ProgressFn] = None,
+                    kind: int = P.MESH_KIND_TRIS) -> MeshUpload:
         """Uploads a mesh (a QuantizedMesh or a kind-1 blob) in chunks and commits it. An upload
         that was interrupted (host or device gone) resumes where MESH_STATUS says."""
         blob = mesh if isinstance(mesh, (bytes, bytearray)) else blob_from_mesh(mesh)
@@ -194,22 +196,22 @@ class Device:
         if len(blob) > self.info.mesh_memory:
             raise LinkIOError(f"mesh of {len(blob)} bytes exceeds the device's mesh memory "
                               f"({self.info.mesh_memory} bytes)")
-        result = MeshUpload(mesh_id, len(blob), P.crc32(blob))
+        result = MeshUpload(mesh_id, len(blob), P.crc32(blob), kind=kind)
 
         def run() -> MeshUpload:
             return self._upload(mesh_id, blob, progress, result)
         self._resilient(run)
-        self._meshes[mesh_id] = blob
+        self._meshes[mesh_id] = (blob, kind)
         return result
 
     def _upload(self, mesh_id: int, blob: bytes, progress: Optional[ProgressFn], result: MeshUpload) -> MeshUpload:
         status = self.mesh_status(mesh_id) if self.link.info else None
         start = 0
         if (status is not None and status.state in (P.MESH_UPLOADING, P.MESH_READY_UPLOADING)
-                and status.size == result.size and status.crc == result.crc):
+                and status.size == result.size and status.crc == result.crc and status.kind == result.kind):
             start = status.next_offset  # resume
         else:
-            self.link.send(P.MESH_CREATE, P.MeshCreate(mesh_id, P.MESH_KIND_TRIS, 0, result.size, result.crc).pack())
+            self.link.send(P.MESH_CREATE, P.MeshCreate(mesh_id, result.kind, 0, result.size, result.crc).pack())
         result.resumed_from = start
         chunk = self.link.max_payload - 6
         offset = start
@@ -224,6 +226,20 @@ class Device:
         self.link.flush()
         return result
 
+    def upload_texture(self, texture_id: int, image: Any, *, filter: int = 0, wrap: int = 0,
+                       progress: Optional[ProgressFn] = None) -> MeshUpload:
+        """Uploads an RGB image ((h, w, 3) uint8 array, or a PIL image) as an RGB565 texture.
+        Textures share the id space of meshes (texture_id < info.max_meshes); sides are powers
+        of two up to 1024. Objects use it through set_object(..., texture=texture_id)."""
+        arr = np.asarray(image.convert("RGB") if hasattr(image, "convert") else image, dtype=np.uint8)
+        if arr.ndim != 3 or arr.shape[2] != 3:
+            raise ValueError(f"a texture is an (h, w, 3) RGB image, got shape {arr.shape}")
+        r, g, b = (arr[..., i].astype(np.uint16) for i in range(3))
+        texels = ((r >> 3) << 11) | ((g >> 2) << 5) | (b >> 3)
+        blob = P.texture_blob(arr.shape[1], arr.shape[0], P.TEX_RGB565, texels.astype("<u2").tobytes(),
+                              filter=filter, wrap=wrap)
+        return self.upload_mesh(texture_id, blob, progress, kind=P.MESH_KIND_TEXTURE)
+
     def delete_mesh(self, mesh_id: int) -> None:
         self._command(P.MESH_DELETE, P.MeshId(mesh_id).pack(), wait=True)
         self._meshes.pop(mesh_id, None)
@@ -232,11 +248,13 @@ class Device:
     def set_object(self, object_id: int, mesh_id: int, *, visible: bool = True,
                    color: Union[int, Sequence[int]] = 0xFFFFFF, specular: Union[int, Sequence[int]] = 0,
                    shininess: int = 16, shade: int = 0, cull: int = 1, persp: int = 0,
-                   depth_test: bool = True, depth_write: bool = True) -> None:
+                   depth_test: bool = True, depth_write: bool = True, texture: Optional[int] = None) -> None:
         """Binds object_id to a committed mesh with a material (render.h fxl_material_t:
-        shade 0 flat, 1 gouraud, 2 lit; cull 0 none, 1 back, 2 front)."""
+        shade 0 flat, 1 gouraud, 2 lit; cull 0 none, 1 back, 2 front; texture: the id of an
+        uploaded texture, which modulates the colour through the mesh's uvs)."""
         payload = P.SetObject(object_id, mesh_id, P.OBJ_VISIBLE if visible else 0, _rgb(color), _rgb(specular),
-                              shininess, shade, cull, persp, int(depth_test), int(depth_write)).pack()
+                              shininess, shade, cull, persp, int(depth_test), int(depth_write),
+                              P.NO_TEXTURE if texture is None else texture).pack()
         self._command(P.SET_OBJECT, payload)
         self._objects[object_id] = payload
 

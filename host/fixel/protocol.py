@@ -77,6 +77,8 @@ ERROR_FRAME = 1  # ERROR flag: about a frame as a whole, not a request of this s
 FEAT_DEPTH, FEAT_LIGHTING, FEAT_TEXTURE, FEAT_BANDS, FEAT_BOOT, FEAT_ANIM = (1 << i for i in range(6))
 
 MESH_KIND_TRIS = 1
+MESH_KIND_TEXTURE = 2
+TEX_RGB565, TEX_PAL8, TEX_GRAY8 = 0, 1, 2
 MESH_NONE, MESH_UPLOADING, MESH_READY, MESH_READY_UPLOADING = 0, 1, 2, 3
 OBJ_VISIBLE = 1
 NO_TEXTURE = 0xFFFF
@@ -502,3 +504,21 @@ def mesh_blob(positions: Sequence[Sequence[int]], indices: Sequence[Sequence[int
             raise ProtocolError(E_MESH, f"triangle {tuple(tri)} indexes past {vc} vertices")
         out += struct.pack("<3H", *tri)
     return bytes(out)
+
+
+def texture_blob(width: int, height: int, fmt: int, texels: bytes, palette: Optional[Sequence[int]] = None,
+                 filter: int = 0, wrap: int = 0) -> bytes:
+    """The kind-2 (texture) blob: header <HHBBBBHH (width, height, format, filter, wrap, 0,
+    palette count, 0), the palette (u32 0x00RRGGBB, PAL8 only), then the texels row by row from
+    the top: RGB565 as u16, PAL8 and GRAY8 one byte each."""
+    for side in (width, height):
+        if not 1 <= side <= 1024 or side & (side - 1):
+            raise ProtocolError(E_MESH, f"texture side {side} is not a power of two in 1..1024")
+    pal = list(palette or [])
+    if (fmt == TEX_PAL8) != bool(pal) or len(pal) > 256:
+        raise ProtocolError(E_MESH, "a palette of 1..256 entries goes with PAL8 textures only")
+    per = 2 if fmt == TEX_RGB565 else 1
+    if len(texels) != width * height * per:
+        raise ProtocolError(E_MESH, f"{len(texels)} texel bytes for {width}x{height}, expected {width * height * per}")
+    head = struct.pack("<HHBBBBHH", width, height, fmt, filter, wrap, 0, len(pal), 0)
+    return head + b"".join(struct.pack("<I", c & 0xFFFFFF) for c in pal) + bytes(texels)

@@ -140,3 +140,36 @@ def test_every_panel_format_host_recording(fmt: str, sim_exe: Path, tmp_path: Pa
     assert r.returncode == 0, r.stderr
     assert np.array_equal(read_ppm(str(tmp_path / "o.ppm")), image)
     assert len(np.unique(image.reshape(-1, 3), axis=0)) >= 2
+
+
+def test_textured_quad(sim_exe: Path, tmp_path: Path) -> None:
+    """A texture uploaded over the link is sampled with the mesh's uvs: the four texels of a 2x2
+    texture land in the four quadrants of a full-screen quad (v = 0 is the top row)."""
+    q = P.q16
+    quad = P.mesh_blob([[q(-1), q(-1), 0], [q(1), q(-1), 0], [q(1), q(1), 0], [q(-1), q(1), 0]],
+                       [(0, 1, 2), (0, 2, 3)], uvs=[[0, q(1)], [q(1), q(1)], [q(1), 0], [0, 0]])
+    tex = np.array([[[255, 0, 0], [0, 255, 0]], [[0, 0, 255], [255, 255, 255]]], dtype=np.uint8)
+    with Device.connect(f"sim://?width=64&height=48&record={tmp_path / 's.fxs'}") as dev:
+        dev.upload_mesh(0, quad)
+        dev.upload_texture(1, tex)
+        assert dev.mesh_status(1).kind == P.MESH_KIND_TEXTURE
+        with pytest.raises(Exception, match="no committed triangle mesh"):
+            dev.set_object(0, 1)
+            dev.sync()
+        with pytest.raises(Exception, match="no committed texture"):
+            dev.set_object(0, 0, texture=0)
+            dev.sync()
+        with pytest.raises(Exception, match="powers of two"):
+            bad = bytearray(P.texture_blob(4, 2, P.TEX_RGB565, bytes(16)))
+            bad[0] = 3  # width 3
+            dev.upload_mesh(2, bytes(bad[:-2]), kind=P.MESH_KIND_TEXTURE)
+        dev.set_object(0, 0, texture=1, cull=0, depth_test=False, depth_write=False)
+        dev.draw()
+        img = dev.capture()
+        sim = dev.transport.sim  # type: ignore[attr-defined]
+    assert tuple(img[5, 5]) == (255, 0, 0) and tuple(img[5, 58]) == (0, 255, 0)
+    assert tuple(img[42, 5]) == (0, 0, 255) and tuple(img[42, 58]) == (255, 255, 255)
+    assert not sim.alive()
+    r = subprocess.run([str(sim_exe), "render", str(tmp_path / "s.fxs"), "-o", str(tmp_path / "t.ppm"),
+                        "--width", "64", "--height", "48"], capture_output=True, text=True, timeout=60)
+    assert np.array_equal(read_ppm(str(tmp_path / "t.ppm")), img), r.stderr

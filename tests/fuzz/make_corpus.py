@@ -41,6 +41,19 @@ def main() -> None:
         rec(P.RESET, P.U32(0).pack()),
     ])
     (out / "scene").write_bytes(b"\x00" + scene)
+    tex = P.texture_blob(2, 2, P.TEX_PAL8, bytes([0, 1, 1, 0]), [0xFF0000, 0x00FF00])
+    (out / "texture").write_bytes(b"\x00" + b"".join([
+        rec(P.MESH_CREATE, P.MeshCreate(0, 1, 0, len(blob), P.crc32(blob)).pack()),
+        rec(P.MESH_WRITE, P.MeshWrite(0, 0, blob).pack()),
+        rec(P.MESH_COMMIT, P.MeshId(0).pack()),
+        rec(P.MESH_CREATE, P.MeshCreate(1, 2, 0, len(tex), P.crc32(tex)).pack()),
+        rec(P.MESH_WRITE, P.MeshWrite(1, 0, tex).pack()),
+        rec(P.MESH_COMMIT, P.MeshId(1).pack()),
+        rec(P.SET_OBJECT, P.SetObject(0, 0, 1, 0xFFFFFF, 0, 8, 1, 0, 0, 0, 0, 1).pack()),
+        rec(P.DRAW_FRAME, P.U32(0).pack()),
+        rec(P.MESH_DELETE, P.MeshId(1).pack()),
+        rec(P.DRAW_FRAME, P.U32(0).pack()),
+    ]))
     (out / "faults").write_bytes(b"\x00" + rec(P.NOP, b"", 1) + rec(P.SET_MATRIX, bytes(68), 8)
                                  + rec(0, b"\x13\x00garbage\x00", 16) + rec(P.LAST_ERROR, b""))
     stream = b"".join(P.Frame(P.NOP, b"", 0, s).encode() for s in range(3))

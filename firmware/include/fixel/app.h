@@ -86,13 +86,16 @@ typedef struct fxl_app_mesh {
     uint8_t up_kind;
     uint32_t up_off, up_size, up_next, up_crc;   /* upload: arena range, next offset, CRC */
     uint32_t off, size, crc;                     /* committed: arena range and CRC */
-    fxl_mesh_t mesh;            /* views into the arena, valid when ready */
+    uint8_t kind;               /* committed: PROTO_MESH_KIND_TRIS or _TEXTURE */
+    fxl_mesh_t mesh;            /* views into the arena, valid when ready (kind TRIS) */
+    fxl_texture_t texture;      /* likewise (kind TEXTURE) */
 } fxl_app_mesh_t;
 
 typedef struct fxl_app_object {
     uint8_t used;
     uint8_t visible;
     uint16_t mesh_id;
+    uint16_t texture_id;        /* PROTO_NO_TEXTURE, or a committed texture's id */
     q16_mat4_t model;
     fxl_material_t material;
     const fxl_skin_t *skin;     /* set by the animation handler (app_anim.h) while complete */

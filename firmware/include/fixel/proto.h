@@ -222,7 +222,8 @@ typedef struct proto_error {        /* ERROR; header.seq = the failed request's 
 } proto_error_t;
 
 /* Mesh kinds (MESH_CREATE.kind); the blob layout of each is in PROTOCOL.md. */
-#define PROTO_MESH_KIND_TRIS  1u
+#define PROTO_MESH_KIND_TRIS     1u
+#define PROTO_MESH_KIND_TEXTURE  2u   /* textures share the id space of meshes */
 
 typedef struct proto_mesh_create {
     uint16_t mesh_id;
@@ -271,7 +272,7 @@ typedef struct proto_set_object {
     uint8_t cull;                   /* fxl_cull_t */
     uint8_t persp;                  /* fxl_persp_t */
     uint8_t depth_test, depth_write;/* 0 or 1 */
-    uint16_t texture_id;            /* PROTO_NO_TEXTURE (textures: reserved) */
+    uint16_t texture_id;            /* PROTO_NO_TEXTURE, or the id of a committed texture */
 } proto_set_object_t;
 
 typedef struct proto_set_matrix {
