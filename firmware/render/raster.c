@@ -541,24 +541,30 @@ void fxl__raster_tri(fxl__region_t *rg, const fxl_tri_t *t)
             st.val[i][A_Q] = q[i];
         }
     }
-    for (k = 0; k < A_COUNT; k++) {
-        int64_t d1 = (int64_t)st.val[1][k] - st.val[0][k], d2 = (int64_t)st.val[2][k] - st.val[0][k];
-        st.live[k] = (uint8_t)(d1 != 0 || d2 != 0);
-        st.gx[k] = 0;
-        st.gsx[k] = st.gsy[k] = 0;
-        if (st.live[k]) {
-            /* |d| < 2^31, |dX|, |dY| < 2^23: numerators < 2^55 */
-            int64_t nx = (d1 * (st.Y[2] - st.Y[0]) - d2 * (st.Y[1] - st.Y[0])) * st.sgn;
-            int64_t ny = (d2 * (st.X[1] - st.X[0]) - d1 * (st.X[2] - st.X[0])) * st.sgn;
-            st.gsx[k] = fxl__grad(nx, st.cross);
-            st.gsy[k] = fxl__grad(ny, st.cross);
-            st.gx[k] = fxl__sat32(fxl__asr64(st.gsx[k] * FXL__SI + ((int64_t)1 << (FXL__GF - 1)), FXL__GF));
+    {
+        int64_t dy2 = (st.Y[2] - st.Y[0]) * st.sgn, dy1 = (st.Y[1] - st.Y[0]) * st.sgn;
+        int64_t dx1 = (st.X[1] - st.X[0]) * st.sgn, dx2 = (st.X[2] - st.X[0]) * st.sgn;
+        for (k = 0; k < A_COUNT; k++) {
+            int64_t d1 = (int64_t)st.val[1][k] - st.val[0][k], d2 = (int64_t)st.val[2][k] - st.val[0][k];
+            int wanted = k == A_Z ? use_depth : (k == A_U || k == A_V) ? textured : 1;
+            st.live[k] = (uint8_t)(wanted && (d1 != 0 || d2 != 0));
+            st.gx[k] = 0;
+            st.gsx[k] = st.gsy[k] = 0;
+            if (st.live[k]) {
+                /* |d| < 2^31, |dX|, |dY| < 2^23: numerators < 2^55 */
+                int64_t nx = d1 * dy2 - d2 * dy1, ny = d2 * dx1 - d1 * dx2;
+                const int64_t fast = (int64_t)1 << 46, c = st.cross;
+                if (nx < fast && nx > -fast && ny < fast && ny > -fast) {   /* one division each */
+                    st.gsx[k] = (nx * ((int64_t)1 << FXL__GF) + (nx >= 0 ? c / 2 : -c / 2)) / c;
+                    st.gsy[k] = (ny * ((int64_t)1 << FXL__GF) + (ny >= 0 ? c / 2 : -c / 2)) / c;
+                } else {
+                    st.gsx[k] = fxl__grad(nx, c);
+                    st.gsy[k] = fxl__grad(ny, c);
+                }
+                st.gx[k] = fxl__sat32(fxl__asr64(st.gsx[k] * FXL__SI + ((int64_t)1 << (FXL__GF - 1)), FXL__GF));
+            }
         }
     }
-    if (!use_depth)
-        st.live[A_Z] = 0;
-    if (!textured)
-        st.live[A_U] = st.live[A_V] = 0;
 
     kern = fxl__kernels[rg->format][exact][textured]
                        [!use_depth ? 0 : m->state.depth_test && m->state.depth_write ? 1 : 2];

@@ -39,14 +39,18 @@
 #define FXL__Z_RANGE ((1L << 30) - (1L << 13))
 #define FXL__C_BIAS  (1L << 15)   /* half a level: the final floor rounds */
 
-/* Floor shift without relying on implementation-defined right shifts of negatives. */
+/* Floor shifts. A right shift of a negative value is implementation-defined in C99; every
+ * compiler Fixel targets (gcc, clang, arm-none-eabi-gcc) shifts arithmetically, and the
+ * typedef below refuses to compile where the constant evaluation says otherwise. The plain
+ * shift is one instruction; the portable form costs a branch in the hot setup paths. */
+typedef char fxl__asr_is_arithmetic[((-1L >> 1) == -1L && (-8 >> 1) == -4) ? 1 : -1];
 static inline int32_t fxl__asr32(int32_t v, unsigned s)
 {
-    return v < 0 ? ~(int32_t)((uint32_t)~v >> s) : (int32_t)((uint32_t)v >> s);
+    return v >> s;
 }
 static inline int64_t fxl__asr64(int64_t v, unsigned s)
 {
-    return v < 0 ? ~(int64_t)((uint64_t)~v >> s) : (int64_t)((uint64_t)v >> s);
+    return v >> s;
 }
 static inline int32_t fxl__sat32(int64_t v)
 {
