@@ -24,7 +24,7 @@ q16_t q16_sin(q16_angle_t a)
     if (q & 1u)
         p = 0x40000000u - p;
     v = (int32_t)(((uint32_t)fxl__sin_quarter(p) + 0x2000u) >> 14);
-    if (v > Q16_ONE)   /* the raised nodes (trig_table.py) must not push |sin| past 1 */
+    if (v > Q16_ONE)   /* the raised nodes (tests/unit/gen_trig_table.py) must not push |sin| past 1 */
         v = Q16_ONE;
     return q & 2u ? -v : v;
 }

@@ -29,5 +29,6 @@ test-math: $(MATH_PROGS)
 	@$(foreach c,$(MATH_TRIG_CFGS),$(SUITE) test-math.$(c).test_q16 -- $(BUILD)/$(c)/test_q16 \
 	  $(BUILD)/accuracy/test_q16.$(c).json;)
 	@$(SUITE) test-math.same.san -- tests/unit/math_same.sh $(BUILD)/o2 $(BUILD)/san -- $(MATH_TESTS)
+	@PYTHON=$(PYTHON) $(SUITE) test-math.table -- tests/unit/math_table.sh
 	@$(SUITE) test-math.same.nomul64 -- tests/unit/math_same.sh $(BUILD)/o2 $(BUILD)/nomul64 -- $(MATH_TESTS)
 	@$(SUITE) test-math.same.recip1 -- tests/unit/math_same.sh $(BUILD)/o2 $(BUILD)/recip1 -- test_q16

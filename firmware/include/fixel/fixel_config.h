@@ -20,9 +20,10 @@
 #endif
 
 /* FXL_TRIG_TABLE_BITS: sin/cos come from a quarter-wave table of 2^N + 2 Q2.30 entries with
- * linear interpolation, nodes raised to centre the chord error (trig_table.py). Flash cost
- * 4 * (2^N + 2) bytes; the interpolation error falls 4x per step (h^2/16, h = pi/2^(N+1)),
- * on top of the final half-ulp rounding. Bounds the tests hold each size to (measured max):
+ * linear interpolation, nodes raised to centre the chord error (tests/unit/gen_trig_table.py).
+ * Flash cost 4 * (2^N + 2) bytes; the interpolation error falls 4x per step (h^2/16 with
+ * h = pi/2^(N+1)), on top of the final half-ulp rounding. Bounds the tests hold each size to
+ * (measured max):
  *   6   264 B  3.5 ulp (2.97)      7   520 B  1.5 ulp (1.12)
  *   8  1032 B  0.75 ulp (0.65), the default      9  2056 B, 10  4104 B  0.6 ulp (0.54, 0.51) */
 #ifndef FXL_TRIG_TABLE_BITS
