@@ -152,6 +152,11 @@ class Report:
             self.h("## Scenes\n\nNot measured in this run.\n")
             return
         self.h("## Scenes at 128x64, 240x240 and 320x240 (default configuration)\n")
+        self.h("Measured: host instructions with callgrind on `fxl_render_frame` (`render_bench --scene S "
+               "--size WxH`, default build; each row's exact command is in render_results.json, key `cmd`); "
+               "wall time natively, median of 15 full redraws; error against the double reference at RGB888 "
+               "(see [How it was measured](#how-it-was-measured)). The first nine scenes are the scene set of "
+               "`tests/scenes/`, the last three are made for the goals (`tests/bench/bench_scenes.c`).\n")
         self.h(table(["scene", "size", "host instr/frame", "wall ms", "pixels written", "vertex err max px",
                       "vertex err mean px", "mismatch %", "mismatch % (edges allowed)", "PSNR dB"],
                      [[r["scene"], f"{r['w']}x{r['h']}", mi(r["host_instr"]), num(r.get("wall_ms"), 3),
@@ -166,6 +171,8 @@ class Report:
         if not g:
             return
         self.h("## Speed goals (host instructions per frame, 320x240, depth + Gouraud, clears included)\n")
+        self.h("Measured: callgrind on `fxl_render_frame`, one full redraw (clears, every stage, flush), "
+               "default build, RGB565. The peer figures are the goals' comparison numbers, not measured here.\n")
         self.h(table(["goal", "limit", "peer", "Fixel", "result"],
                      [[x["goal"], mi(x["limit"]), mi(x["peer"]), mi(x["host_instr"]), pf(x["pass"])] for x in g]))
         self.h("")
@@ -286,7 +293,8 @@ class Report:
         if not rows:
             return
         self.h("## Per-feature cost\n")
-        self.h("`build` rows: the default build with the feature compiled in but unused by the scene, against a "
+        self.h("Measured: callgrind on `fxl_render_frame` and Cortex-M0 counts under unicorn, full redraws. "
+               "`build` rows: the default build with the feature compiled in but unused by the scene, against a "
                "build with the switch at 0; the goal is < 1% (host and Cortex-M0). `runtime` rows: the cost of "
                "using the feature (on minus off, relative to off). 320x240.\n")
         self.h(table(["feature", "kind", "scene", "what", "host on", "host off", "host %", "M0 on", "M0 off", "M0 %", "< 1%"],
@@ -326,10 +334,13 @@ class Report:
         if not rows:
             return
         self.h("## Bands\n")
-        self.h("Band heights 1, 8, 16, 32 rows against one full-height band (320x240); goal: 8-row bands add <= 15%.\n")
-        self.h(table(["scene", "band rows", "host instr", "host +%", "M0 instr", "M0 +%"],
-                     [[r["scene"], r["band"], mi(r["host_instr"]), f"{r['host_pct']:+.1f}", mi(r["m0_instr"]),
-                       f"{r['m0_pct']:+.1f}"] for r in rows]))
+        self.h("Band heights 1, 8, 16, 32 rows against one full-height band (320x240); goal: 8-row bands add <= 15%. "
+               "Measured: callgrind (`render_bench --band N`) and Cortex-M0 counts under unicorn; the image "
+               "column compares the frame the flush callback delivered with the full-frame one, pixel for pixel.\n")
+        self.h(table(["scene", "band rows", "bands", "host instr", "host +%", "M0 instr", "M0 +%",
+                      "image equals the full-frame one"],
+                     [[r["scene"], r["band"], num(r.get("bands_drawn")), mi(r["host_instr"]), f"{r['host_pct']:+.1f}",
+                       mi(r["m0_instr"]), f"{r['m0_pct']:+.1f}", num(r.get("same_image"))] for r in rows]))
         self.h("")
         b8 = [r for r in rows if r["band"] == 8]
         if b8:
@@ -429,6 +440,36 @@ class Report:
         self.h(table(head, rows))
         self.h("")
 
+    def link_part(self) -> None:
+        d = self.link
+        if not isinstance(d, dict) or not isinstance(d.get("results"), dict):
+            self.generic("Link throughput", d, "tests/bench/link_results.json")
+            return
+        self.h("## Link throughput\n")
+        self.h(f"From `tests/bench/link_results.json` (tests/bench/bench_link.py). {d.get('method', '')}\n")
+        self.h(table(["link", "mesh upload bytes/s", "share of the raw rate", "matrix updates/s", "retransmits",
+                      "device overruns"],
+                     [[k, num(v.get("upload_bytes_per_s"), 0), f"{100 * v.get('upload_share_of_raw', 0):.1f}%"
+                       if v.get("rate_bytes_per_s") else "-", num(v.get("matrix_updates_per_s"), 0),
+                       num(v.get("retransmits"), 0), num(v.get("device_overruns"), 0)]
+                      for k, v in d["results"].items()]))
+        self.h("")
+        for k, v in (d.get("goals") or {}).items():
+            self.headline.append([f"link: {k}", "", "", pf(bool(v))])
+
+    def anim_part(self) -> None:
+        d = self.anim
+        if not isinstance(d, dict) or not isinstance(d.get("instructions"), dict):
+            self.generic("Skinning and picking", d, "tests/bench/anim_results.json")
+            return
+        self.h("## Skinning and picking\n")
+        self.h("From `tests/bench/anim_results.json` (tests/bench/bench_anim.py; details in [ANIM.md](ANIM.md)), "
+               "instructions per call. " + str(d.get("method", "")).replace("Method: ", "") + "\n")
+        cols = list(d["instructions"].keys())
+        ops = list(next(iter(d["instructions"].values())).keys())
+        self.h(table(["operation"] + cols, [[op] + [num(d["instructions"][c].get(op), 0) for c in cols] for op in ops]))
+        self.h("")
+
     def generic(self, title: str, data: Optional[Any], src: str) -> None:
         self.h(f"## {title}\n")
         if data is None:
@@ -488,8 +529,8 @@ class Report:
         self.fps()
         self.same()
         self.math_part()
-        self.generic("Link throughput", self.link, "tests/bench/link_results.json")
-        self.generic("Skinning and picking", self.anim, "tests/bench/anim_results.json")
+        self.link_part()
+        self.anim_part()
         self.stability()
         self.method()
         self.write()

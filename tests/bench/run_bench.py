@@ -566,6 +566,14 @@ class Reference:
         return self.cache[key]
 
 
+def image_of(run: Run) -> np.ndarray:
+    """The frame as the flush callback delivered it (read back through fxl_get_pixel)."""
+    with tempfile.TemporaryDirectory() as td:
+        p = Path(td) / "img.ppm"
+        native(run, ["--ppm", str(p)])
+        return read_ppm(p)
+
+
 def error_of(run: Run, ref: Reference) -> dict[str, Any]:
     with tempfile.TemporaryDirectory() as td:
         p = Path(td) / "img.ppm"
@@ -651,8 +659,11 @@ class Suite:
     def goals(self) -> None:
         rows = {(r["scene"], r["w"], r["h"]): r for r in self.res.get("scenes", [])}
         g = []
-        for scene, limit, peer, what in [("large12", 1.0e6, 3.4e6, "12 large triangles covering half of 320x240, depth + Gouraud, clears included"),
-                                         ("tris8000", 4.0e6, 15e6, "8,000 triangles at 320x240, depth + Gouraud, clears included")]:
+        for scene, limit, peer, what in [
+                ("large12", 1.0e6, 3.4e6, "12 large triangles covering half of 320x240, depth + Gouraud (large12)"),
+                ("big12", 1.0e6, 3.4e6, "12 large triangles covering about half of 320x240, depth + Gouraud (scene set: big12)"),
+                ("tris8000", 4.0e6, 15e6, "8,000 triangles at 320x240, depth + Gouraud (tris8000)"),
+                ("spheres", 4.0e6, 15e6, "8,000 triangles at 320x240, depth + lit (scene set: spheres, more work than the goal asks)")]:
             r = rows.get((scene, 320, 240))
             if r:
                 g.append({"goal": what, "scene": scene, "limit": limit, "peer": peer,
@@ -786,15 +797,21 @@ class Suite:
     def bands(self, scenes: list[str]) -> None:
         rows = []
         for s in scenes:
-            runs = [Run(s, band=b) for b in (0, 1, 8, 16, 32)]
+            bands = (0, 1, 8, 16, 32)
+            runs = [Run(s, band=b) for b in bands]
             cg = self.par(callgrind, runs)
             m0 = self.par(lambda r: arm_count(r, "m0")["instr"], runs)
-            full = cg[0]
-            for b, c, m in zip((0, 1, 8, 16, 32), cg, m0):
+            imgs = self.par(image_of, runs)
+            if cg[0] is None or m0[0] is None:
+                continue
+            for b, c, m, im in zip(bands, cg, m0, imgs):
+                if c is None or m is None:
+                    continue
                 rows.append({"scene": s, "band": b or 240, "host_instr": c["host_instr"], "m0_instr": m,
-                             "host_pct": 100.0 * (c["host_instr"] - full["host_instr"]) / full["host_instr"],
+                             "host_pct": 100.0 * (c["host_instr"] - cg[0]["host_instr"]) / cg[0]["host_instr"],
                              "m0_pct": 100.0 * (m - m0[0]) / m0[0],
-                             "same_image": c.get("checksum") == full.get("checksum") if b in (0, 240) else None})
+                             "bands_drawn": (c.get("stats") or {}).get("bands"),
+                             "same_image": None if im is None or imgs[0] is None else bool((im == imgs[0]).all())})
         self.res["bands"] = rows
 
     # -- FPS table: Cortex-M0 and M4 counts at 240x240
