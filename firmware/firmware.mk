@@ -132,13 +132,6 @@ BOARD_ELFS += $(BUILD)/arm/$(2)/boards/$(1).elf
 fw-boards: $(BUILD)/arm/$(2)/boards/$(1).elf $(BUILD)/arm/$(2)/boards/$(1).bin
 endef
 
-# Boards run the device loop: they are linked once firmware/app has it.
-FXL_APP_LOOP_READY := $(if $(shell grep -ls 'fxl_app_poll' $(APP_SRCS) /dev/null),1)
-ifeq ($(FXL_APP_LOOP_READY),1)
-$(foreach b,$(FXL_BOARDS),$(eval $(call fxl_arm_board,$(word 1,$(subst @, ,$(b))),$(word 2,$(subst @, ,$(b))),$(FXL_BOARD_SRCS_$(word 1,$(subst @, ,$(b)))),$(FXL_BOARD_LD_$(word 1,$(subst @, ,$(b)))),$(FXL_BOARD_INC_$(word 1,$(subst @, ,$(b)))))))
-HOST_TEST_DEPS += $(BOARD_ELFS)
-endif
-
 # ------------------------------------------------------------------ make size
 # Renderer configurations for Cortex-M0 at -Os (the compile-time switches of fixel_config.h),
 # each linked into tests/emu/size_probe.c with --gc-sections:
@@ -200,3 +193,16 @@ size-report: $(SIZE_PROBES) $(SIZE_LIBS) fw-boards
 TEST_TARGETS += test-fw-size
 test-fw-size: $(SIZE_PROBES) $(SIZE_LIBS)
 	@$(SUITE) test-fw-size -- $(PYTHON) tests/emu/size_report.py $(SIZE_ARGS) --check
+
+# Board variants with a renderer configuration: m3-os-typical is Cortex-M3 -Os with the
+# typical switches (Gouraud, 16-bit depth, RGB565 only; no textures or lighting), for boards
+# with 64 KB of flash.
+$(eval $(call fxl_arm_variant,m3-os-typical,$(ARM_CPUFLAGS_m3) -Os $(SIZE_WFLAGS) $(SIZE_CFG_typical)))
+
+# Boards run the device loop: they are linked once firmware/app has it.
+FXL_APP_LOOP_READY := $(if $(shell grep -ls 'fxl_app_poll' $(APP_SRCS) /dev/null),1)
+ifeq ($(FXL_APP_LOOP_READY),1)
+$(foreach b,$(FXL_BOARDS),$(eval $(call fxl_arm_board,$(word 1,$(subst @, ,$(b))),$(word 2,$(subst @, ,$(b))),$(FXL_BOARD_SRCS_$(word 1,$(subst @, ,$(b)))),$(FXL_BOARD_LD_$(word 1,$(subst @, ,$(b)))),$(FXL_BOARD_INC_$(word 1,$(subst @, ,$(b)))))))
+HOST_TEST_DEPS += $(BOARD_ELFS)
+endif
+
