@@ -6,11 +6,11 @@
 # test_q16 against their own documented bounds. The accuracy tables also go to
 # build/accuracy/<test>.<cfg>.json as JSON lines.
 MATH_TESTS := test_q16 test_vec test_mat4 test_quat
-MATH_TEST_CFGS := $(TEST_CONFIGS) nomul64
+MATH_TEST_CFGS := $(TEST_CONFIGS) nomul64 sannomul64
 MATH_TRIG_CFGS := trig6 trig7 trig10 recip1
 
 $(foreach t,$(MATH_TESTS),$(eval $(call fxl_prog,$(t),tests/unit/$(t).c $(CORE_SRCS))))
-$(foreach t,$(MATH_TESTS),$(call core_prog,$(t),tests/unit/$(t).c $(CORE_SRCS),nomul64))
+$(foreach t,$(MATH_TESTS),$(call core_prog,$(t),tests/unit/$(t).c $(CORE_SRCS),nomul64 sannomul64))
 $(call core_prog,test_q16,tests/unit/test_q16.c $(CORE_SRCS),$(MATH_TRIG_CFGS))
 
 MATH_ALL_CFGS := $(sort $(MATH_TEST_CFGS) $(MATH_TRIG_CFGS))
