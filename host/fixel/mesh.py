@@ -253,10 +253,14 @@ def quantize(mesh: Mesh, fit: Optional[Fit] = None) -> QuantizedMesh:
         if c.shape[1] == 3:
             c = np.concatenate([c, np.full((len(c), 1), 255)], axis=1)
         colors = np.clip(c, 0, 255).astype(np.uint8)
+    try:
+        uvs = None if mesh.uvs is None else q16_array(mesh.uvs)
+    except ValueError as e:
+        raise InputError(f"{w}texture coordinates: {e}") from None
     return QuantizedMesh(
         positions=q16_array(p), normals=q16_array(normals),
         indices=np.asarray(mesh.indices, dtype=np.int64).astype(np.uint16),
-        colors=colors, uvs=None if mesh.uvs is None else q16_array(mesh.uvs),
+        colors=colors, uvs=uvs,
         fit=f, name=mesh.name, normals_computed=computed or mesh.normals_computed)
 
 

@@ -224,3 +224,10 @@ def test_truncated_binary_ply(tmp_path: Path, cut: int) -> None:
     p.write_bytes(_binary_ply(TETRA_V, TETRA_F)[:-cut])
     with pytest.raises(InputError, match=r"cut\.ply: .*truncated"):
         fm.load(p)
+
+
+def test_uvs_out_of_q16_range() -> None:
+    m = fm.from_arrays([[0, 0, 0], [1, 0, 0], [0, 1, 0]], [0, 1, 2], uvs=[[0, 0], [1e6, 0], [0, 1]],
+                       name="uv")
+    with pytest.raises(InputError, match="uv: texture coordinates: .*Q16.16 range"):
+        fm.prepare(m)
