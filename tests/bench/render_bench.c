@@ -235,11 +235,11 @@ int main(int argc, char **argv)
     ref_fxl_free(&ref);
     st = &bench_renderer()->stats;
     printf("{\"status\": %d, \"scene\": \"%s\", \"w\": %d, \"h\": %d, \"subpixel_bits\": %d, "
-           "\"depth_bits\": %d, \"clear_color\": %u, \"flushed_bytes\": %u, \"wall_ns_median\": %.0f, \"wall_runs\": %d, "
+           "\"depth_bits\": %d, \"clear_color\": %u, \"flushed_bytes\": %u, \"wall_ns_median\": %.0f, \"wall_ns_min\": %.0f, \"wall_runs\": %d, "
            "\"vert_err_max_px\": %.6f, \"vert_err_mean_px\": %.6f, \"verts_compared\": %d",
            rc, bench_scene_names[opts[BO_SCENE]], (int)opts[BO_W], (int)opts[BO_H],
            FXL_SUBPIXEL_BITS, FXL_DEPTH_BITS, (unsigned)bench_scene()->clear_color, bench_flushed_bytes(),
-           wall > 0 ? times[wall / 2] : 0.0, wall, vmax, vmean, vcount);
+           wall > 0 ? times[wall / 2] : 0.0, wall > 0 ? times[0] : 0.0, wall, vmax, vmean, vcount);
     if (!opts[BO_FLOAT])
         printf(", \"stats\": {\"objects_drawn\": %u, \"objects_culled\": %u, \"vertices_transformed\": %u, "
                "\"tris_in\": %u, \"tris_culled_backface\": %u, \"tris_culled_zero_area\": %u, "

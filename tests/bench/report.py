@@ -78,16 +78,24 @@ def xfer_ms(w: int, h: int, bpp: int = 16, hz: float = SPI_HZ) -> float:
     return w * h * bpp / hz * 1e3
 
 
-def pareto(points: list[tuple[float, ...]]) -> list[int]:
-    """Indices of the points no other point dominates (lower is better in every coordinate;
-    dominated = another point is no worse anywhere and better somewhere)."""
-    front = []
-    for i, p in enumerate(points):
-        dom = any(all(b <= a for a, b in zip(p, q)) and any(b < a for a, b in zip(p, q))
-                  for j, q in enumerate(points) if j != i)
-        if not dom:
-            front.append(i)
-    return front
+COST_TIE = 0.005   # instruction counts within 0.5% count as equal cost
+
+
+def dominates(q: tuple[float, ...], p: tuple[float, ...], tie: float = COST_TIE) -> bool:
+    """q dominates p (lower is better everywhere; coordinate 0 is the cost, where counts within
+    `tie` of each other are equal): q is no worse anywhere and better somewhere."""
+    cq, cp = q[0], p[0]
+    cost_le = cq <= cp * (1 + tie)
+    cost_lt = cq < cp * (1 - tie)
+    err_le = all(b <= a for a, b in zip(p[1:], q[1:]))
+    err_lt = any(b < a for a, b in zip(p[1:], q[1:]))
+    return cost_le and err_le and (cost_lt or err_lt)
+
+
+def pareto(points: list[tuple[float, ...]], tie: float = COST_TIE) -> list[int]:
+    """Indices of the points no other point dominates."""
+    return [i for i, p in enumerate(points)
+            if not any(dominates(q, p, tie) for j, q in enumerate(points) if j != i)]
 
 
 class Report:
@@ -102,6 +110,7 @@ class Report:
         self.stress = load(ROOT / "build" / "stress" / "stress.json")
         self.headline: list[list[Any]] = []
         self.default_front: dict[str, Any] = {}
+        self.recommend: list[dict[str, Any]] = []
 
     def h(self, s: str) -> None:
         self.md.append(s)
@@ -157,9 +166,10 @@ class Report:
                "wall time natively, median of 15 full redraws; error against the double reference at RGB888 "
                "(see [How it was measured](#how-it-was-measured)). The first nine scenes are the scene set of "
                "`tests/scenes/`, the last three are made for the goals (`tests/bench/bench_scenes.c`).\n")
-        self.h(table(["scene", "size", "host instr/frame", "wall ms", "pixels written", "vertex err max px",
+        self.h(table(["scene", "size", "host instr/frame", "wall ms (median)", "wall ms (min)", "pixels written", "vertex err max px",
                       "vertex err mean px", "mismatch %", "mismatch % (edges allowed)", "PSNR dB"],
                      [[r["scene"], f"{r['w']}x{r['h']}", mi(r["host_instr"]), num(r.get("wall_ms"), 3),
+                       num(r.get("wall_min_ms"), 3),
                        num((r.get("stats") or {}).get("pixels_written")),
                        num(r.get("vert_err_max_px"), 4), num(r.get("vert_err_mean_px"), 4),
                        num(r.get("mismatch_pct"), 3), num(r.get("mismatch_edge_pct"), 3), num(r.get("psnr_db"), 1)]
@@ -193,8 +203,8 @@ class Report:
                "plus the sin/cos table at 6 and 10 bits and the Newton-Raphson reciprocal (each from the default). "
                "Cortex-M counts are for the points that change one knob from the default. "
                "`*` marks the default; `F` marks points on the Pareto front: no other point has fewer or equal "
-               "host instructions and no worse vertex error (mean and max), mismatch and PSNR, and is better "
-               "in one of them. The plot shows instructions against one error measure; the dashed line is "
+               "host instructions (counts within 0.5% are equal) and no worse vertex error (mean and max), "
+               "mismatch and PSNR, and is better in one of them. The plot shows instructions against one error measure; the dashed line is "
                "the front of that projection.\n")
         has_img = any(r.get("psnr_db") is not None for r in rows)
         err_key = "mismatch_edge_pct" if has_img else "vert_err_mean_px"
@@ -214,27 +224,37 @@ class Report:
             dominators = []
             if d and not on:
                 p0 = full[d[0]]
-                dominators = [i for i, q in enumerate(full) if i != d[0] and all(b <= a for a, b in zip(p0, q))
-                              and any(b < a for a, b in zip(p0, q))]
+                dominators = [i for i, q in enumerate(full) if i != d[0] and dominates(q, p0)]
             self.default_front[s] = {"on_front": on, "error": "host instructions vs vertex error (mean, max), "
                                      "mismatch % (edges allowed) and PSNR",
                                      "dominated_by": [{"knobs": rs[i]["knobs"], "persp": rs[i]["persp"]}
                                                       for i in dominators]}
-            fig, ax = plt.subplots(figsize=(6.4, 4.2))
-            for i, r in enumerate(rs):
-                c = {"exact": "tab:blue", "span-16": "tab:orange", "affine": "tab:green"}[r["persp"]]
-                mk = "o" if r["knobs"].get("FXL_DEPTH_BITS") == 16 else "s"
-                ax.scatter(r["host_instr"] / 1e6, pts[i][1], c=c, marker=mk, s=28 if i not in front else 48,
-                           edgecolors="k" if i in front else "none")
-                if r.get("default"):
-                    ax.annotate("default", (r["host_instr"] / 1e6, pts[i][1]), textcoords="offset points",
-                                xytext=(6, 6), fontsize=8)
-            fr = sorted(front, key=lambda i: pts[i][0])
-            ax.plot([pts[i][0] / 1e6 for i in fr], [pts[i][1] for i in fr], "k--", lw=0.8)
-            ax.set_xlabel("host instructions per frame (M, callgrind)")
-            ax.set_ylabel(err_name)
-            ax.set_title(f"{s} at 320x240: blue exact, orange span-16, green affine; o depth16, s depth32",
-                         fontsize=8)
+            fig, axes = plt.subplots(1, 2, figsize=(10, 4.2))
+            panels = [("PSNR dB against the double reference (higher is better)",
+                       [r.get("psnr_db") or 0.0 for r in rs], False),
+                      ("mean vertex error px (lower is better)", [r.get("vert_err_mean_px") or 0.0 for r in rs], True)]
+            for ax, (label, ys, logy) in zip(axes, panels):
+                for i, r in enumerate(rs):
+                    c = {"exact": "tab:blue", "span-16": "tab:orange", "affine": "tab:green"}[r["persp"]]
+                    mk = "o" if r["knobs"].get("FXL_DEPTH_BITS") == 16 else "s"
+                    onf = i in front2
+                    ax.scatter(r["host_instr"] / 1e6, ys[i], c=c, marker=mk, s=46 if onf else 22,
+                               edgecolors="k" if onf else "none", zorder=3)
+                    if r.get("default"):
+                        ax.scatter(r["host_instr"] / 1e6, ys[i], marker="*", s=220, facecolors="none",
+                                   edgecolors="red", zorder=4)
+                        ax.annotate("default", (r["host_instr"] / 1e6, ys[i]), textcoords="offset points",
+                                    xytext=(8, 6), fontsize=8, color="red")
+                    if r["persp"] == "exact" and r["knobs"].get("FXL_DEPTH_BITS") == 16 and r.get("one_knob", True):
+                        ax.annotate(f"sp{r['knobs']['FXL_SUBPIXEL_BITS']}", (r["host_instr"] / 1e6, ys[i]),
+                                    textcoords="offset points", xytext=(-14, -11), fontsize=6)
+                if logy:
+                    ax.set_yscale("log")
+                ax.set_xlabel("host instructions per frame (M, callgrind)")
+                ax.set_ylabel(label)
+                ax.grid(alpha=0.3)
+            fig.suptitle(f"{s} at 320x240: blue exact, orange span-16, green affine perspective; o depth 16, "
+                         f"s depth 32; black edge = Pareto front (all measures); sp = subpixel bits", fontsize=8)
             fig.tight_layout()
             name = f"pareto_{s}.png"
             fig.savefig(self.dir / name, dpi=110)
@@ -258,6 +278,36 @@ class Report:
                            ("*" if rs[i].get("default") else "") + ("F" if i in front2 else "")]
                           for i in rs_sorted]))
             self.h("")
+        # Configurations that dominate the default in every grid scene: the candidates for a new default.
+        keyset = None
+        for v in self.default_front.values():
+            keys = {json.dumps([x["knobs"], x["persp"]], sort_keys=True) for x in v["dominated_by"]}
+            keyset = keys if keyset is None else keyset & keys
+        cands = [json.loads(k) for k in sorted(keyset or [])]
+        by_cost = []
+        for k, p in cands:
+            tot = sum(r["host_instr"] for r in rows if r["knobs"] == k and r["persp"] == p)
+            by_cost.append((tot, k, p))
+        by_cost.sort(key=lambda x: x[0])
+        self.recommend = [{"knobs": k, "persp": p, "host_instr_sum": t} for t, k, p in by_cost]
+        if not all(v["on_front"] for v in self.default_front.values()):
+            self.h("### The default and the front\n")
+            if by_cost:
+                best = by_cost[0]
+                self.h("The default is not on the front in every scene. Configurations that dominate it in "
+                       "**every** grid scene (host instructions at most 0.5% above the default's, no worse in any "
+                       "error measure, better in one), cheapest first:\n")
+                self.h(table(["subpixel", "depth", "persp", "trig bits", "recip", "host instr, sum over the grid scenes"],
+                             [[k["FXL_SUBPIXEL_BITS"], k["FXL_DEPTH_BITS"], p, k["FXL_TRIG_TABLE_BITS"],
+                               ["exact", "NR"][k["FXL_RECIP_METHOD"]], mi(t)] for t, k, p in by_cost]))
+                self.h(f"\nRecommended default: subpixel bits {best[1]['FXL_SUBPIXEL_BITS']}, depth "
+                       f"{best[1]['FXL_DEPTH_BITS']}, perspective {best[2]} (trig {best[1]['FXL_TRIG_TABLE_BITS']}, "
+                       f"reciprocal {['exact', 'Newton-Raphson'][best[1]['FXL_RECIP_METHOD']]}). More subpixel bits "
+                       "shrink the guard band (FXL_GUARD_PX = 2^(20 - bits) - FXL_MAX_DIM), so more triangles are "
+                       "clipped exactly in clip space; the scenes here include near-plane and off-screen geometry.\n")
+            else:
+                self.h("The default is not on the front in every scene, and no single configuration dominates "
+                       "it in all of them; the per-scene tables name the points that dominate it.\n")
         allon = all(v["on_front"] for v in self.default_front.values())
         self.headline.append(["default configuration on the Pareto front (instructions vs error)",
                               "every grid scene", ", ".join(f"{k}: {'yes' if v['on_front'] else 'no'}"
@@ -323,8 +373,18 @@ class Report:
                       ["Cortex-M0 instructions", mi(d["m0_frame"]), mi(d["m0_full"]), f"{d['m0_cost_pct']:.2f}%", "<= 10%",
                        pf(d["m0_cost_pct"] <= 10)],
                       ["bytes flushed", num(d["bytes_frame"]), num(d["bytes_full"]), f"{d['bytes_pct']:.2f}%", "<= 10%",
-                       pf(d["bytes_pct"] <= 10)]]))
+                       pf(d["bytes_pct"] <= 10)]]
+                     + [[f"pixels {k}", num((d.get("stats_frame") or {}).get(f"pixels_{k}")),
+                         num((d.get("stats_full") or {}).get(f"pixels_{k}")), "", "", ""]
+                        for k in ("cleared", "tested", "written") if d.get("stats_frame")]))
         self.h("")
+        sf = d.get("stats_frame") or {}
+        if sf and d["cost_pct"] > 10:
+            self.h(f"What the moving frame still costs: it clears {num(sf.get('pixels_cleared'))} pixels instead of "
+                   f"{num((d.get('stats_full') or {}).get('pixels_cleared'))}, so the skipped region costs nothing; "
+                   f"the rest is the cube itself ({num(sf.get('tris_drawn'))} triangles, "
+                   f"{num(sf.get('pixels_written'))} pixels) and the per-frame work, which is more than 10% of a "
+                   "redraw whose clear is cheap.\n")
         self.headline.append(["small moving object, 320x240: frame cost and bytes vs full redraw", "<= 10% each",
                               f"{d['cost_pct']:.1f}% host, {d['m0_cost_pct']:.1f}% M0, {d['bytes_pct']:.1f}% bytes",
                               pf(d["pass"])])
@@ -404,6 +464,14 @@ class Report:
                          [[f"`{k}`", num(v), f"{100.0 * v / g['m0_instr']:.1f}%"] for k, v in mf.items()]))
             self.h(f"\nlibgcc helpers among these: {mi(sum(helpers.values()))} "
                    f"({100.0 * sum(helpers.values()) / g['m0_instr']:.0f}% of the frame).\n")
+            if not g["pass"]:
+                big = max(st, key=lambda k: st[k])
+                self.h(f"Where the rest goes: the goal is missed by {mi(g['m0_instr'] - g['limit'])}. The largest "
+                       f"stage is {big.replace('time_', '')} ({100.0 * st[big] / tot:.0f}%); "
+                       f"{100.0 * sum(helpers.values()) / g['m0_instr']:.0f}% of all instructions are libgcc's 64-bit "
+                       "multiply and divide helpers, which the Cortex-M0 needs for every 64-bit product and "
+                       "quotient (it has no SMULL and no divide instruction). The per-feature table shows the "
+                       "perspective-correct interpolation (a division per pixel) as the largest single cost.\n")
         prof = g.get("host_profile", {}).get("functions", {})
         if prof:
             self.h("Host profile (callgrind, exclusive instructions per function, top 15):\n")
@@ -512,6 +580,7 @@ class Report:
         merged = {"generated_utc": time.strftime("%Y-%m-%dT%H:%M:%SZ", time.gmtime()),
                   "render": self.render, "math": self.math, "link": self.link, "anim": self.anim,
                   "stress": self.stress, "default_on_pareto_front": self.default_front,
+                  "default_candidates": self.recommend,
                   "headline": self.headline, "plots": self.plots}
         (self.dir / "results.json").write_text(json.dumps(merged, indent=1) + "\n")
 

@@ -649,7 +649,8 @@ class Suite:
             cg = callgrind(run)
             wt = native(run, ["--wall", "15" if not self.quick else "3"])
             row = {"scene": run.scene, "w": run.w, "h": run.h, "host_instr": cg["host_instr"],
-                   "wall_ms": wt["wall_ns_median"] / 1e6, "stats": cg.get("stats"),
+                   "wall_ms": wt["wall_ns_median"] / 1e6, "wall_min_ms": wt.get("wall_ns_min", 0) / 1e6,
+                   "stats": cg.get("stats"),
                    "checksum": cg.get("checksum"), "cmd": cg["callgrind_cmd"]}
             row.update(error_of(run, self.ref))
             return row
@@ -786,7 +787,8 @@ class Suite:
                "host_frame": cg_mv["host_instr"], "host_full": cg_full["host_instr"],
                "m0_frame": m0_mv["instr"], "m0_full": m0_full["instr"],
                "bytes_frame": cg_mv["flushed_bytes"], "bytes_full": cg_full["flushed_bytes"],
-               "dirty_rects": (cg_mv.get("stats") or {}).get("dirty_count")}
+               "dirty_rects": (cg_mv.get("stats") or {}).get("dirty_count"),
+               "stats_frame": cg_mv.get("stats"), "stats_full": cg_full.get("stats")}
         res["cost_pct"] = 100.0 * res["host_frame"] / res["host_full"]
         res["m0_cost_pct"] = 100.0 * res["m0_frame"] / res["m0_full"]
         res["bytes_pct"] = 100.0 * res["bytes_frame"] / max(res["bytes_full"], 1)
@@ -936,6 +938,13 @@ def main() -> int:
             s.note(f"part {name} failed: {type(e).__name__}: {str(e)[-800:]}")
         log(f"{name} done in {time.time() - t:.0f} s")
     s.res["seconds"] = round(time.time() - t0, 1)
+    import resource
+    ru_self, ru_ch = resource.getrusage(resource.RUSAGE_SELF), resource.getrusage(resource.RUSAGE_CHILDREN)
+    s.res["cpu_seconds"] = round(ru_self.ru_utime + ru_self.ru_stime + ru_ch.ru_utime + ru_ch.ru_stime, 1)
+    try:
+        s.res["load_average"] = os.getloadavg()
+    except OSError:
+        pass
     s.pool.shutdown()
 
     def enc(o: Any) -> Any:
