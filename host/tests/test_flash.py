@@ -257,3 +257,21 @@ def test_cli_flash_carries_on_after_a_device_reset(sim_ready: None, flash_file: 
         assert F.status(board.link).active_is(image)
     finally:
         board.close()
+
+
+def test_flash_over_a_noisy_link(sim_ready: None, flash_file: Path) -> None:
+    """Bit flips on the way in and lost frames on the way out: the link retransmits, the device
+    answers a repeated IMAGE_WRITE from its cached reply without writing twice, and the
+    image still verifies on the device."""
+    image = _image(12, 12_000)
+    sim = SimProcess({"flash": str(flash_file), "flip-every": "4001", "drop-every": "10"})
+    t = SerialTransport(sim.path, exclusive=False)
+    try:
+        link = F.BootLink(t, timeout=2.0)
+        link.hello()
+        res = F.flash_image(link, image)
+        assert res.status.active_is(image)
+        assert link.link.stats.retransmits > 0
+    finally:
+        t.close()
+        sim.stop()
