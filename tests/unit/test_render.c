@@ -479,6 +479,57 @@ static void test_bad_arguments(void)
     }
 }
 
+/* The optional clock fills the stage time slots (a fake tick counter here). */
+static uint32_t fake_ticks;
+static uint32_t fake_clock(void *user)
+{
+    (void)user;
+    return fake_ticks += 7;
+}
+
+static void test_stage_clock(void)
+{
+    gu_target_t t;
+    int k;
+    scene_build(&sb, SCENE_DEMO, 160, 120, 0);
+    gu_open(&t, 160, 120, FXL_FMT_RGB565_LE, 16, scene_vert_cap(&sb), scene_tri_cap(&sb));
+    gu_render(&t, &sb.scene);
+    for (k = 0; k < FXL_STAGE_COUNT; k++)
+        FXT_CHECK_EQ_I(t.r.stats.time[k], 0);            /* no clock: no times */
+    fxl_renderer_set_clock(&t.r, fake_clock, NULL);
+    fxl_renderer_invalidate(&t.r);
+    gu_render(&t, &sb.scene);
+    for (k = 0; k < FXL_STAGE_COUNT; k++)
+        FXT_CHECK_MSG(t.r.stats.time[k] > 0, "stage %d has no time", k);
+    gu_close(&t);
+}
+
+/* Two renderers (two displays) interleaved give the images each gives alone: no state is
+ * shared between them. */
+static void test_two_renderers(void)
+{
+    static scene_buf_t sb2;
+    gu_target_t a, b, a1, b1;
+    int f;
+    scene_build(&sb, SCENE_DEMO, 160, 120, 0);
+    scene_build(&sb2, SCENE_CUBE, 128, 64, 0);
+    gu_open(&a, 160, 120, FXL_FMT_RGB565_BE, 8, scene_vert_cap(&sb), scene_tri_cap(&sb));
+    gu_open(&b, 128, 64, FXL_FMT_MONO1, 16, scene_vert_cap(&sb2), scene_tri_cap(&sb2));
+    for (f = 0; f < 3; f++) {
+        scene_build(&sb, SCENE_DEMO, 160, 120, f);
+        scene_build(&sb2, SCENE_CUBE, 128, 64, f);
+        FXT_CHECK_EQ_I(gu_render(&a, &sb.scene), FXL_OK);
+        FXT_CHECK_EQ_I(gu_render(&b, &sb2.scene), FXL_OK);
+    }
+    gu_open(&a1, 160, 120, FXL_FMT_RGB565_BE, 0, scene_vert_cap(&sb), scene_tri_cap(&sb));
+    gu_open(&b1, 128, 64, FXL_FMT_MONO1, 0, scene_vert_cap(&sb2), scene_tri_cap(&sb2));
+    gu_render(&a1, &sb.scene);
+    gu_render(&b1, &sb2.scene);
+    FXT_CHECK(memcmp(a.frame, a1.frame, fxl_band_bytes(160, 120, FXL_FMT_RGB565_BE)) == 0);
+    FXT_CHECK(memcmp(b.frame, b1.frame, fxl_band_bytes(128, 64, FXL_FMT_MONO1)) == 0);
+    gu_close(&a); gu_close(&b); gu_close(&a1); gu_close(&b1);
+}
+
 int main(void)
 {
     FXT_RUN(test_format_layouts);
@@ -502,5 +553,7 @@ int main(void)
     FXT_RUN(test_dirty_rects);
     FXT_RUN(test_perspective_modes);
     FXT_RUN(test_stats);
+    FXT_RUN(test_stage_clock);
+    FXT_RUN(test_two_renderers);
     return fxt_done("render");
 }
