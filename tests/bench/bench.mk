@@ -6,13 +6,17 @@
 #   make bench-report   only the report, from the results files already there
 # The renderer part builds its own configurations into build/bench/ (host: cc -O2; Cortex-M:
 # arm-none-eabi-gcc -O2, counted under unicorn), runs callgrind on fxl_render_frame and
-# compares images against the double reference. BENCH_JOBS sets its parallelism.
+# compares images against the double reference. BENCH_JOBS sets its parallelism;
+# BENCH_SRC=head builds the firmware, scene and reference sources of the last commit instead
+# of the working tree (results.json records which).
 BENCH_JOBS ?= 2
+BENCH_SRC ?= tree
 
 .PHONY: bench-render bench-report
 BENCH_TARGETS += bench-render
 bench-render: $(VENV_STAMP)
-	nice $(VPY) tests/bench/run_bench.py --out tests/bench/render_results.json --jobs $(BENCH_JOBS)
+	nice $(VPY) tests/bench/run_bench.py --out tests/bench/render_results.json --jobs $(BENCH_JOBS) \
+	  --src $(BENCH_SRC)
 
 # `bench` (Makefile) has every BENCH_TARGETS entry as a prerequisite; this recipe runs after
 # all of them, so the report sees every results file of this run.

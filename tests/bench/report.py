@@ -136,6 +136,14 @@ class Report:
                "  ```sh\n  make bench-render   # builds build/bench/host/<config>/render_bench\n"
                "  valgrind --tool=callgrind --toggle-collect=fxl_render_frame \\\n"
                "      build/bench/host/d16-r0-sp4-t8/render_bench --scene large12 --size 320x240\n  ```\n")
+        if m.get("build_host_default"):
+            self.h(f"- The default host program as one compiler command (run_bench.py builds the same objects "
+                   f"once per configuration and links them): `{m['build_host_default']}`; the Cortex-M0 image: "
+                   f"`{m.get('build_m0_default', '')}`.")
+        if (self.render or {}).get("cpu_seconds"):
+            self.h(f"- This run of `run_bench.py` took {self.render.get('seconds')} s wall and "
+                   f"{self.render.get('cpu_seconds')} s of CPU (all processes; load average at the end "
+                   f"{', '.join(f'{x:.1f}' for x in self.render.get('load_average', []))}).")
         self.h("- **Wall time**: the same program natively (`--wall 15`), median of the frames; the machine "
                "is shared, so wall times are indicative only.")
         self.h("- **Cortex-M0/M3/M4 instructions per frame**: exact counts under unicorn of one `arm_frame()` "
@@ -326,12 +334,16 @@ class Report:
                "into RGB565; no bands, dirty rectangles or textures), timed with `fxf_render_frame`. "
                "Soft-float on the Cortex-M0 (`-mfloat-abi=soft`, libgcc helpers), the FPU on the Cortex-M4F "
                "(`-mfpu=fpv4-sp-d16 -mfloat-abi=hard`); Fixel on the M4 is the same fixed-point code "
-               "(it uses no float). 240x240, default configuration.\n")
+               "(it uses no float). 240x240, default configuration. PSNR: each image against the double "
+               "reference (the float baseline writes RGB565, so its PSNR includes that quantization; Fixel's is "
+               "measured at RGB888).\n")
         self.h(table(["scene", "host fixed", "host float", "M0 fixed", "M0 soft-float", "M0 float/fixed",
-                      "M4 fixed", "M4F float", "M4F float/fixed", "wall fixed ms", "wall float ms"],
+                      "M4 fixed", "M4F float", "M4F float/fixed", "wall fixed ms", "wall float ms",
+                      "PSNR fixed dB", "PSNR float dB"],
                      [[r["scene"], mi(r["host_fixed"]), mi(r["host_float"]), mi(r["m0_fixed"]), mi(r["m0_float"]),
                        f"{r['m0_float'] / r['m0_fixed']:.2f}x", mi(r["m4_fixed"]), mi(r["m4f_float"]),
-                       f"{r['m4f_float'] / r['m4_fixed']:.2f}x", num(r["wall_fixed_ms"], 3), num(r["wall_float_ms"], 3)]
+                       f"{r['m4f_float'] / r['m4_fixed']:.2f}x", num(r["wall_fixed_ms"], 3), num(r["wall_float_ms"], 3),
+                       num(r.get("psnr_fixed"), 1), num(r.get("psnr_float"), 1)]
                       for r in rows]))
         self.h("")
         ratios = [r["m0_float"] / r["m0_fixed"] for r in rows]
@@ -352,6 +364,9 @@ class Report:
                        f"{r['host_pct']:+.2f}", mi(r["m0_on"]), mi(r["m0_off"]), f"{r['m0_pct']:+.2f}", pf(r["pass"])]
                       for r in rows]))
         self.h("")
+        self.h("Perspective correction, backface/object culling and dirty rectangles have no compile-time "
+               "switch (fixel_config.h), so for them only the run-time cost is shown. A `build` row compares "
+               "two different binaries, so part of a difference can be code placement and inlining.\n")
         b = [r for r in rows if r["kind"] == "build"]
         if b:
             self.headline.append(["disabled feature costs < 1% against a build without it",
@@ -578,6 +593,7 @@ class Report:
         self.md += body
         (self.dir / "RESULTS.md").write_text("\n".join(self.md) + "\n")
         merged = {"generated_utc": time.strftime("%Y-%m-%dT%H:%M:%SZ", time.gmtime()),
+                  "meta": (self.render or {}).get("meta"),
                   "render": self.render, "math": self.math, "link": self.link, "anim": self.anim,
                   "stress": self.stress, "default_on_pareto_front": self.default_front,
                   "default_candidates": self.recommend,

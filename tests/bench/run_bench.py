@@ -724,6 +724,10 @@ class Suite:
             row.update({j[0]: v for j, v in zip(jobs, vals)})
             row["wall_fixed_ms"] = native(fx, ["--wall", "9"])["wall_ns_median"] / 1e6
             row["wall_float_ms"] = native(fl, ["--wall", "9"])["wall_ns_median"] / 1e6
+            # Both against the double reference, so the baseline is seen to draw the same scene.
+            ref, clear = self.ref.image(fx)
+            row["psnr_fixed"] = image_error(image_of(fx.with_(fmt="rgb888")), ref, clear)["psnr_db"]
+            row["psnr_float"] = image_error(image_of(fl), ref, clear)["psnr_db"]
             out.append(row)
         self.res["float"] = out
 
@@ -909,6 +913,8 @@ def main() -> int:
     for f in build_all(a.jobs, host_cfgs, arm_cfgs):
         s.note(f"build failed: {f}")
     exe = host_cmd(dict(knobs_t())).out
+    s.res["meta"]["build_host_default"] = " ".join(host_cmd(dict(knobs_t())).equivalent)
+    s.res["meta"]["build_m0_default"] = " ".join(arm_cmd(dict(knobs_t()), "m0").equivalent)
     SCENES[:] = sh([str(exe), "--list"]).stdout.split()
     s.check_counter()
     table_scenes = [x for x in SCENES if x != "move"]
