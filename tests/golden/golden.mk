@@ -22,6 +22,7 @@ $(call rt_prog,test_render,tests/unit/test_render.c,-DFXL_OVERDRAW_COUNT=1)
 $(call rt_prog,test_golden,tests/golden/test_golden.c,)
 $(call rt_prog,test_render_d32,tests/unit/test_render.c,-DFXL_OVERDRAW_COUNT=1 -DFXL_DEPTH_BITS=32 -DFXL_SUBPIXEL_BITS=8)
 $(call rt_prog,fuzz_raster,tests/fuzz/fuzz_raster.c,)
+$(call rt_prog,fuzz_raster_sub0,tests/fuzz/fuzz_raster.c,-DFXL_SUBPIXEL_BITS=0 -DFXL_DEPTH_BITS=32)
 RT_MIN_FLAGS := -DFXL_DEPTH_BITS=0 -DFXL_TEXTURE=0 -DFXL_LIGHTING=0 -DFXL_BANDS=0 \
                 -DFXL_ENABLE_RGB888=0 -DFXL_ENABLE_GRAY8=0 -DFXL_ENABLE_GRAY4=0 -DFXL_ENABLE_MONO1=0
 $(call rt_prog,test_render_min,tests/unit/test_render_min.c,$(RT_MIN_FLAGS))
@@ -38,8 +39,9 @@ test-golden: $(BUILD)/o2/test_golden $(BUILD)/san/test_golden
 	@$(SUITE) test-golden.o2 -- $(BUILD)/o2/test_golden tests/golden $(BUILD)/golden
 	@$(SUITE) test-golden.san -- $(BUILD)/san/test_golden tests/golden $(BUILD)/golden
 
-test-fuzz-raster: $(BUILD)/san/fuzz_raster
+test-fuzz-raster: $(BUILD)/san/fuzz_raster $(BUILD)/san/fuzz_raster_sub0
 	@$(SUITE) test-fuzz-raster.san -- $(BUILD)/san/fuzz_raster 400
+	@$(SUITE) test-fuzz-raster.sub0-d32 -- $(BUILD)/san/fuzz_raster_sub0 300 7
 
 .PHONY: golden-record test-render test-golden test-fuzz-raster
 golden-record: $(BUILD)/o2/test_golden
