@@ -135,8 +135,8 @@ void fxl_skin_blend(q16_mat4_t *out, const q16_mat4_t *bones, const fxl_skin_wei
     out->m[15] = Q16_ONE;
 }
 
-q16_vec3_t fxl_skin_vertex(const q16_mat4_t *bones, const fxl_skin_weights_t *w, q16_vec3_t p,
-                           const q16_vec3_t *n, q16_vec3_t *n_out)
+q16_vec3_t fxl_skin_vertex_raw(const q16_mat4_t *bones, const fxl_skin_weights_t *w,
+                               q16_vec3_t p, const q16_vec3_t *n, q16_vec3_t *n_out)
 {
     q16_mat4_t blended;
     const q16_mat4_t *m;
@@ -147,8 +147,17 @@ q16_vec3_t fxl_skin_vertex(const q16_mat4_t *bones, const fxl_skin_weights_t *w,
         m = &blended;
     }
     if (n && n_out)
-        *n_out = q16_vec3_normalize(q16_mat4_transform_dir(m, *n));
+        *n_out = q16_mat4_transform_dir(m, *n);
     return q16_mat4_transform_point(m, p);
+}
+
+q16_vec3_t fxl_skin_vertex(const q16_mat4_t *bones, const fxl_skin_weights_t *w, q16_vec3_t p,
+                           const q16_vec3_t *n, q16_vec3_t *n_out)
+{
+    q16_vec3_t r = fxl_skin_vertex_raw(bones, w, p, n, n_out);
+    if (n && n_out)
+        *n_out = q16_vec3_normalize(*n_out);
+    return r;
 }
 
 int fxl_skin_check(const fxl_skin_t *skin)

@@ -584,9 +584,9 @@ static void fxl__do_object(fxl__frame_t *f, const q16_mat4_t *view, const q16_ma
         q16_vec3_t n_in = mesh->normals ? mesh->normals[i] : q16_vec3(0, 0, 0);
         int64_t x30, y30, w30;
         /* A skinned vertex is blended here, straight into the post-transform buffer. */
-        if (o->skin)
-            p = fxl_skin_vertex(o->skin->bones, &o->skin->weights[i], p,
-                                mesh->normals ? &n_in : NULL, &n_in);
+        if (o->skin)   /* the normal is normalized after the normal matrix below */
+            p = fxl_skin_vertex_raw(o->skin->bones, &o->skin->weights[i], p,
+                                    mesh->normals ? &n_in : NULL, &n_in);
         x30 = fxl__row30(mvp.m, 0, p.x, p.y, p.z);
         y30 = fxl__row30(mvp.m, 1, p.x, p.y, p.z);
         w30 = fxl__row30(mvp.m, 3, p.x, p.y, p.z);

@@ -3,12 +3,15 @@
 and per pick on a 1000-triangle scene (10 spheres of 100 triangles) with and without
 bounding-sphere rejection; on the host (valgrind callgrind, --toggle-collect on the measured
 function) and on Cortex-M0 / M3 (unicorn, exact instruction counts, tests/emu/ucount.py).
+"skin" is position and normal through the blended matrix as the renderer's vertex stage calls
+it (fxl_skin_vertex_raw: the renderer normalizes the normal after its normal matrix);
+"skin + unit normal" adds the renormalization (fxl_skin_vertex).
 
 Method: each figure is (count of the measured call over N items - count over 0 items) / N,
 so the call and loop setup are left out. A pick is one fxl_pick call as for one touch (ray
 from the inverse view-projection, every object's inverse model matrix, sphere tests,
-triangles); "prepared" picks share one fxl_pick_prepare. Skinning is fxl_skin_vertex with a
-normal (position, blended normal, renormalization). The code is tests/bench/bench_anim_target.c.
+triangles); "prepared" picks share one fxl_pick_prepare. The code is
+tests/bench/bench_anim_target.c.
 
     bench_anim.py --host build/o2/bench_anim_host --json OUT.json --md OUT.md \
         --variant m0-os build/arm/m0-os/bench/bench_anim.elf "-mcpu=cortex-m0 ..." ...
@@ -29,9 +32,12 @@ sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "emu"))
 N_SKIN = 64
 N_PICK = 16
 ROWS = [
-    ("skin, 1 bone", "bench_skin", "skin", 1, N_SKIN, "per vertex"),
-    ("skin, 2 bones", "bench_skin", "skin", 2, N_SKIN, "per vertex"),
-    ("skin, 4 bones", "bench_skin", "skin", 4, N_SKIN, "per vertex"),
+    ("skin, 1 bone", "bench_skin_raw", "skinr", 1, N_SKIN, "per vertex"),
+    ("skin, 2 bones", "bench_skin_raw", "skinr", 2, N_SKIN, "per vertex"),
+    ("skin, 4 bones", "bench_skin_raw", "skinr", 4, N_SKIN, "per vertex"),
+    ("skin + unit normal, 1 bone", "bench_skin", "skin", 1, N_SKIN, "per vertex"),
+    ("skin + unit normal, 2 bones", "bench_skin", "skin", 2, N_SKIN, "per vertex"),
+    ("skin + unit normal, 4 bones", "bench_skin", "skin", 4, N_SKIN, "per vertex"),
     ("pick, sphere rejection", "bench_pick", "pick", 0, N_PICK, "per pick"),
     ("pick, no rejection", "bench_pick", "pick", 1, N_PICK, "per pick"),
     ("pick prepared, sphere rejection", "bench_pick_prepared", "pickp", 0, N_PICK, "per pick"),

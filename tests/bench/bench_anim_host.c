@@ -1,6 +1,6 @@
 /* Host driver of the skinning and picking benchmark: runs one measured call so that
  * callgrind (--toggle-collect=bench_skin etc.) counts it.
- *   bench_anim_host skin BONES N | pick FLAGS N | pickp FLAGS N */
+ *   bench_anim_host skin BONES N | skinr BONES N | pick FLAGS N | pickp FLAGS N */
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -8,6 +8,7 @@
 
 int bench_anim_setup(void);
 uint32_t bench_skin(uint32_t bones, uint32_t n);
+uint32_t bench_skin_raw(uint32_t bones, uint32_t n);
 uint32_t bench_pick(uint32_t flags, uint32_t n);
 uint32_t bench_pick_prepared(uint32_t flags, uint32_t n);
 
@@ -23,6 +24,8 @@ int main(int argc, char **argv)
     bench_anim_setup();
     if (strcmp(argv[1], "skin") == 0)
         r = bench_skin(a, n);
+    else if (strcmp(argv[1], "skinr") == 0)
+        r = bench_skin_raw(a, n);
     else if (strcmp(argv[1], "pick") == 0)
         r = bench_pick(a, n);
     else if (strcmp(argv[1], "pickp") == 0)

@@ -3,8 +3,10 @@
  * functions by name). Integer-only setup, so every build measures the same data.
  *
  *   bench_anim_setup()             builds the data below; returns a checksum
- *   bench_skin(bones, n)           skins n vertices (position and normal) with 1, 2 or 4
- *                                  bones per vertex
+ *   bench_skin(bones, n)           skins n vertices (position and unit normal) with 1, 2 or
+ *                                  4 bones per vertex
+ *   bench_skin_raw(bones, n)       the same as the renderer's vertex stage calls it (the
+ *                                  normal is normalized later, after the normal matrix)
  *   bench_pick(flags, n)           n one-shot picks (fxl_pick: inverse view-projection and
  *                                  object inverses included, as for one touch) on a scene of
  *                                  10 spheres, 1000 triangles; flags 1 = no sphere rejection
@@ -135,6 +137,18 @@ uint32_t bench_skin(uint32_t bones, uint32_t n)
     uint32_t i, sum = 0;
     for (i = 0; i < n && i < BA_NV; i++) {
         ba_out_p[i] = fxl_skin_vertex(ba_bones, &w[i], ba_pos[i], &ba_nrm[i], &ba_out_n[i]);
+        sum += (uint32_t)ba_out_p[i].x ^ (uint32_t)ba_out_n[i].y;
+    }
+    return sum;
+}
+
+/* As the renderer skins: the normal is renormalized later, after the normal matrix. */
+uint32_t bench_skin_raw(uint32_t bones, uint32_t n)
+{
+    const fxl_skin_weights_t *w = ba_w[bones >= 4 ? 2 : bones >= 2 ? 1 : 0];
+    uint32_t i, sum = 0;
+    for (i = 0; i < n && i < BA_NV; i++) {
+        ba_out_p[i] = fxl_skin_vertex_raw(ba_bones, &w[i], ba_pos[i], &ba_nrm[i], &ba_out_n[i]);
         sum += (uint32_t)ba_out_p[i].x ^ (uint32_t)ba_out_n[i].y;
     }
     return sum;

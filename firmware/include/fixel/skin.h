@@ -63,6 +63,10 @@ void fxl_skin_blend(q16_mat4_t *out, const q16_mat4_t *bones, const fxl_skin_wei
  * of the blended matrix, renormalized. One bone skips the blend. */
 q16_vec3_t fxl_skin_vertex(const q16_mat4_t *bones, const fxl_skin_weights_t *w, q16_vec3_t p,
                            const q16_vec3_t *n, q16_vec3_t *n_out);
+/* As fxl_skin_vertex, but the normal is left as the linear part makes it (not unit): for a
+ * caller that normalizes anyway, as the renderer does after its normal matrix. */
+q16_vec3_t fxl_skin_vertex_raw(const q16_mat4_t *bones, const fxl_skin_weights_t *w,
+                               q16_vec3_t p, const q16_vec3_t *n, q16_vec3_t *n_out);
 
 /* What the renderer needs to skin a mesh as it transforms it: one weights entry per mesh
  * vertex and the current skin matrices (bone_count of them). */
