@@ -108,8 +108,11 @@ static int pick_mirrored(const q16_mat4_t *m)
 
 static q16_vec3_t pick_vertex(const fxl_object_t *o, uint16_t i)
 {
+#if FXL_SKINNING
     if (o->skin)
-        return fxl_skin_vertex(o->skin->bones, &o->skin->weights[i], o->mesh->positions[i], NULL, NULL);
+        return fxl_skin_vertex_raw(o->skin->bones, &o->skin->weights[i], o->mesh->positions[i],
+                                   NULL, NULL);
+#endif
     return o->mesh->positions[i];
 }
 
@@ -132,9 +135,14 @@ static void pick_core(const fxl_scene_t *scene, const q16_mat4_t *vp, const q16_
         if (!mesh || !mesh->positions || !mesh->indices)
             continue;
         skinned = o->skin != NULL;
+#if FXL_SKINNING
         if (skinned && (o->skin->vertex_count < mesh->vertex_count || !o->skin->bones
                         || !o->skin->weights))
             continue;
+#else
+        if (skinned)
+            continue;
+#endif
         if (objs) {
             po = &objs[i];
         } else {

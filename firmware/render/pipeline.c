@@ -584,9 +584,11 @@ static void fxl__do_object(fxl__frame_t *f, const q16_mat4_t *view, const q16_ma
         q16_vec3_t n_in = mesh->normals ? mesh->normals[i] : q16_vec3(0, 0, 0);
         int64_t x30, y30, w30;
         /* A skinned vertex is blended here, straight into the post-transform buffer. */
+#if FXL_SKINNING
         if (o->skin)   /* the normal is normalized after the normal matrix below */
             p = fxl_skin_vertex_raw(o->skin->bones, &o->skin->weights[i], p,
                                     mesh->normals ? &n_in : NULL, &n_in);
+#endif
         x30 = fxl__row30(mvp.m, 0, p.x, p.y, p.z);
         y30 = fxl__row30(mvp.m, 1, p.x, p.y, p.z);
         w30 = fxl__row30(mvp.m, 3, p.x, p.y, p.z);
@@ -856,9 +858,14 @@ static int fxl__check_scene(const fxl_scene_t *s)
             return FXL_ERR_MESH;
         if (o->mesh->vertex_count && !o->mesh->positions)
             return FXL_ERR_MESH;
+#if FXL_SKINNING
         if (o->skin && (!o->skin->weights || !o->skin->bones ||
                         o->skin->vertex_count < o->mesh->vertex_count))
             return FXL_ERR_MESH;
+#else
+        if (o->skin)
+            return FXL_ERR_ARG;   /* skinning compiled out (FXL_SKINNING 0) */
+#endif
         if (o->material->state.cull > FXL_CULL_FRONT || o->material->state.shade > FXL_SHADE_ENVMAP ||
             o->material->state.persp > FXL_PERSP_AFFINE)
             return FXL_ERR_ARG;

@@ -417,8 +417,7 @@ void fxl__raster_tri(fxl__region_t *rg, const fxl_tri_t *t)
     fxl__kernel_fn kern;
     int ys = t->y0 > rg->y0 ? t->y0 : rg->y0;
     int ye = t->y1 < rg->y1 ? t->y1 : rg->y1;
-    int i, k, py, exact = 0, subdiv = 0, textured = 0, use_depth = 0, long_left, nlive;
-    int li[A_COUNT];
+    int i, k, py, exact = 0, subdiv = 0, textured = 0, use_depth = 0, long_left;
     int64_t ybreak;
     uint64_t acr;
     if (ys >= ye || t->x1 <= rg->x0 || t->x0 >= rg->x1)
@@ -573,12 +572,9 @@ void fxl__raster_tri(fxl__region_t *rg, const fxl_tri_t *t)
     sp.depth_test = m->state.depth_test;
     sp.depth_write = m->state.depth_write;
     sp.written = 0;
-    nlive = 0;
     for (k = 0; k < A_COUNT; k++) {
         sp.d[k] = (uint32_t)st.gx[k];
         sp.a[k] = (uint32_t)st.val[0][k];
-        if (st.live[k])
-            li[nlive++] = k;
     }
 
     /* Edges: the long one v0 -> v2, the short ones v0 -> v1 then v1 -> v2. */
@@ -589,13 +585,13 @@ void fxl__raster_tri(fxl__region_t *rg, const fxl_tri_t *t)
         uint64_t rowacc[A_COUNT], rowstep[A_COUNT];
         uint32_t base[A_COUNT];
         int64_t yc0r = (int64_t)ys * FXL__SI + FXL__HI - st.Y[0];
-        for (i = 0; i < nlive; i++) {
-            k = li[i];
+        /* depth and colour always (a constant one has zero gradients), u, v, q when used */
+        const int kend = (textured || exact || subdiv) ? A_COUNT : A_U;
+        for (k = 0; k < A_COUNT; k++) {
             rowacc[k] = ((uint64_t)(int64_t)st.val[0][k] << FXL__GF) + (uint64_t)st.gsy[k] * (uint64_t)yc0r;
             rowstep[k] = (uint64_t)st.gsy[k] * (uint64_t)FXL__SI;
-        }
-        for (k = 0; k < A_COUNT; k++)
             base[k] = (uint32_t)st.val[0][k];
+        }
         fxl__edge_t *elong = long_left ? &el : &er, *eshort = long_left ? &er : &el;
         int64_t yc0 = (int64_t)ys * FXL__SI + FXL__HI;
         fxl__edge_init(elong, st.X[0], st.Y[0], st.X[2], st.Y[2], ys);
@@ -607,8 +603,12 @@ void fxl__raster_tri(fxl__region_t *rg, const fxl_tri_t *t)
             int64_t yc = (int64_t)py * FXL__SI + FXL__HI;
             int xl, xr, xe, xs, xend;
             if (py > ys) {
-                for (i = 0; i < nlive; i++)
-                    rowacc[li[i]] += rowstep[li[i]];
+                rowacc[A_Z] += rowstep[A_Z];
+                rowacc[A_R] += rowstep[A_R];
+                rowacc[A_G] += rowstep[A_G];
+                rowacc[A_B] += rowstep[A_B];
+                for (k = A_U; k < kend; k++)
+                    rowacc[k] += rowstep[k];
                 fxl__edge_step(elong);
                 if (yc >= ybreak && yc - FXL__SI < ybreak)
                     fxl__edge_init(eshort, st.X[1], st.Y[1], st.X[2], st.Y[2], py);
@@ -626,14 +626,17 @@ void fxl__raster_tri(fxl__region_t *rg, const fxl_tri_t *t)
                 uint32_t off = (uint32_t)(xs - xe);
                 int rowy = py - rg->band_y0;
                 uint64_t dxe = (uint64_t)((int64_t)xe * FXL__SI + FXL__HI - st.X[0]);
-                for (i = 0; i < nlive; i++) {
-                    uint64_t v;
-                    k = li[i];
-                    v = rowacc[k] + (uint64_t)st.gsx[k] * dxe + ((uint64_t)1 << (FXL__GF - 1));
-                    /* bits GF..GF+31: the low word of the floor shift, either sign */
-                    base[k] = (uint32_t)(v >> FXL__GF);
-                    sp.a[k] = base[k] + off * sp.d[k];
-                }
+                /* bits GF..GF+31 of the sum: the low word of the floor shift, either sign */
+#define FXL__ROWV(k) do { \
+        base[k] = (uint32_t)((rowacc[k] + (uint64_t)st.gsx[k] * dxe + ((uint64_t)1 << (FXL__GF - 1))) >> FXL__GF); \
+        sp.a[k] = base[k] + off * sp.d[k]; } while (0)
+                FXL__ROWV(A_Z);
+                FXL__ROWV(A_R);
+                FXL__ROWV(A_G);
+                FXL__ROWV(A_B);
+                for (k = A_U; k < kend; k++)
+                    FXL__ROWV(k);
+#undef FXL__ROWV
                 if (rg->format == FXL_FMT_MONO1)
                     sp.row = rg->color + (uint32_t)(rowy >> 3) * rg->stride;
                 else
