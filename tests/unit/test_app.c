@@ -590,6 +590,83 @@ static void test_sessions_and_wraparound(void)
     }
 }
 
+/* Textures: kind-2 uploads checked at commit, bound by SET_OBJECT, dropped when deleted. */
+static frame_t *set_object_tex(uint16_t obj, uint16_t mesh, uint16_t tex)
+{
+    uint8_t p[PROTO_SET_OBJECT_BYTES];
+    proto_set_object_t o;
+    memset(&o, 0, sizeof o);
+    o.object_id = obj;
+    o.mesh_id = mesh;
+    o.flags = PROTO_OBJ_VISIBLE;
+    o.color = 0xFFFFFF;
+    o.shininess = 8;
+    o.texture_id = tex;
+    proto_encode_set_object(&o, p, sizeof p);
+    return xfer(PROTO_SET_OBJECT, p, sizeof p);
+}
+
+static void upload_kind(uint16_t id, uint8_t kind, const uint8_t *blob, size_t n, int expect_err)
+{
+    uint8_t p[PROTO_MESH_CREATE_BYTES];
+    proto_mesh_create_t c;
+    c.mesh_id = id;
+    c.kind = kind;
+    c.flags = 0;
+    c.size = (uint32_t)n;
+    c.crc = proto_crc32(0, blob, n);
+    proto_encode_mesh_create(&c, p, sizeof p);
+    FXT_CHECK(acked(xfer(PROTO_MESH_CREATE, p, sizeof p)));
+    FXT_CHECK(acked(write_chunk(id, 0, blob, (uint16_t)n)));
+    FXT_CHECK_EQ_I(err_of(id_msg(PROTO_MESH_COMMIT, id)), expect_err);
+}
+
+static void test_textures(void)
+{
+    uint8_t mesh[256], tex[12 + 8 + 4];
+    size_t n;
+    setup(8);
+    hello();
+    n = tri_blob(mesh, 0, 0);
+    upload(0, mesh, n);
+    /* 2x2 PAL8 with a 2-entry palette */
+    memset(tex, 0, sizeof tex);
+    proto_put16(tex, 2);
+    proto_put16(tex + 2, 2);
+    tex[4] = FXL_TEX_PAL8;
+    proto_put16(tex + 8, 2);
+    proto_put32(tex + 12, 0xFF0000);
+    proto_put32(tex + 16, 0x00FF00);
+    tex[20] = 0;
+    tex[21] = 1;
+    tex[22] = 1;
+    tex[23] = 0;
+    upload_kind(1, PROTO_MESH_KIND_TEXTURE, tex, sizeof tex, 0);
+    FXT_CHECK_EQ_I(status(1).kind, PROTO_MESH_KIND_TEXTURE);
+    FXT_CHECK(fxl_app_mesh(&app, 1) == NULL); /* not a triangle mesh */
+    /* bad textures: side not a power of two, palette without PAL8, wrong size */
+    proto_put16(tex, 3);
+    upload_kind(2, PROTO_MESH_KIND_TEXTURE, tex, sizeof tex, PROTO_E_MESH);
+    proto_put16(tex, 2);
+    tex[4] = FXL_TEX_GRAY8;
+    upload_kind(2, PROTO_MESH_KIND_TEXTURE, tex, sizeof tex, PROTO_E_MESH);
+    tex[4] = FXL_TEX_PAL8;
+    upload_kind(2, PROTO_MESH_KIND_TEXTURE, tex, sizeof tex - 1, PROTO_E_MESH);
+    FXT_CHECK_EQ_I(status(2).state, PROTO_MESH_NONE);
+    /* binding: a texture is no mesh, a mesh is no texture */
+    FXT_CHECK_EQ_I(err_of(set_object_tex(0, 1, PROTO_NO_TEXTURE)), PROTO_E_NO_MESH);
+    FXT_CHECK_EQ_I(err_of(set_object_tex(0, 0, 0)), PROTO_E_NO_MESH);
+    FXT_CHECK_EQ_I(err_of(set_object_tex(0, 0, 9)), PROTO_E_RANGE);
+    FXT_CHECK(acked(set_object_tex(0, 0, 1)));
+    FXT_CHECK(acked(draw()));
+    FXT_CHECK(app.objects[0].material.texture == &app.meshes[1].texture);
+    FXT_CHECK_EQ_I(app.meshes[1].texture.width, 2);
+    /* deleted: the object is drawn untextured, nothing dangles */
+    FXT_CHECK(acked(id_msg(PROTO_MESH_DELETE, 1)));
+    FXT_CHECK(acked(draw()));
+    FXT_CHECK(app.objects[0].material.texture == NULL);
+}
+
 static int handler_calls;
 static proto_err_t anim_handler(void *user, fxl_app_t *a, const proto_header_t *h,
                                 const uint8_t *payload, fxl_app_reply_t *reply)
@@ -650,6 +727,7 @@ int main(void)
     FXT_RUN(test_half_upload_never_renders);
     FXT_RUN(test_readback_matches_direct_render);
     FXT_RUN(test_sessions_and_wraparound);
+    FXT_RUN(test_textures);
     FXT_RUN(test_handlers);
     FXT_RUN(test_config_errors);
     return fxt_done("app");
