@@ -22,6 +22,18 @@
 #error "FXL_SKIN_MAX_BONES must be 1..127"
 #endif
 
+/* FXL_SKINNING: the renderer's and the picker's skinned-object path.
+ *   1 (default) objects with a skin are blended vertex by vertex as they are transformed;
+ *   0 the path is compiled out (no skinning code in a renderer build) and an object with a
+ *     skin is refused by fxl_render_frame (FXL_ERR_ARG) and never hit by fxl_pick.
+ * The functions below stay available either way. */
+#ifndef FXL_SKINNING
+#define FXL_SKINNING 1
+#endif
+#if FXL_SKINNING != 0 && FXL_SKINNING != 1
+#error "FXL_SKINNING must be 0 or 1"
+#endif
+
 #define FXL_SKIN_INFLUENCES 4
 
 /* Status codes (distinct from the renderer's). */
