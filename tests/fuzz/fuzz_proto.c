@@ -1,7 +1,7 @@
 /* libFuzzer harness: the whole device loop (frame receiver, decoder, sequence logic, every
  * message handler, rendering and readback) fed through a fake link.
  *
- * Input: byte 0 selects the mode.
+ * Input: byte 0 selects the mode (bit 0) and the panel's pixel format (the rest, modulo 6).
  *   odd:  the rest is a raw byte stream for the loop (garbage, COBS, CRC failures).
  *   even: the rest is records [flags u8][type u8][len u16 LE][payload], each encoded by the
  *         harness as a valid frame of the current session with the next sequence number, so
@@ -33,7 +33,7 @@ static void flush_cb(void *user, const fxl_rect_t *r, const uint8_t *px, uint32_
         sink_last ^= px[0] ^ px[(size_t)(r->h - 1) * stride];
 }
 
-static void setup(void)
+static void setup(uint8_t fmt)
 {
     fxl_app_config_t cfg;
     fxl_app_config_defaults(&cfg);
@@ -42,8 +42,8 @@ static void setup(void)
     cfg.link.rx_capacity = 1024;
     cfg.panel.width = 40;
     cfg.panel.height = 24;
-    cfg.panel.format = FXL_FMT_RGB565_LE;
-    cfg.panel.band_rows = 7;
+    cfg.panel.format = (uint8_t)(fmt % FXL_FMT_COUNT);
+    cfg.panel.band_rows = cfg.panel.format == FXL_FMT_MONO1 ? 8 : 7;
     cfg.panel.flush = flush_cb;
     cfg.max_payload = 1024;
     cfg.max_meshes = 3;
@@ -62,9 +62,9 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
     static uint8_t wire[PROTO_WIRE_BYTES(PROTO_MAX_PAYLOAD)];
     uint16_t seq = 0;
     size_t at = 1;
-    setup();
     if (size == 0)
         return 0;
+    setup((uint8_t)(data[0] >> 1)); /* the panel's pixel format: bits 1.. of byte 0 */
     if (data[0] & 1) {
         fxl_app_feed(&app, data + 1, size - 1);
         return 0;

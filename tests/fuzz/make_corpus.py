@@ -41,6 +41,8 @@ def main() -> None:
         rec(P.RESET, P.U32(0).pack()),
     ])
     (out / "scene").write_bytes(b"\x00" + scene)
+    (out / "scene_gray4").write_bytes(bytes([4 << 1]) + scene)  # byte 0: mode 0, format 4
+    (out / "scene_mono1").write_bytes(bytes([5 << 1]) + scene)
     tex = P.texture_blob(2, 2, P.TEX_PAL8, bytes([0, 1, 1, 0]), [0xFF0000, 0x00FF00])
     (out / "texture").write_bytes(b"\x00" + b"".join([
         rec(P.MESH_CREATE, P.MeshCreate(0, 1, 0, len(blob), P.crc32(blob)).pack()),
