@@ -519,6 +519,50 @@ static int fxl__sphere_culled(const fxl__frame_t *f, const q16_mat4_t *vp, const
     return 0;
 }
 
+/* proj * view * model with 24 fraction bits (the q16 product loses up to 2^-17 per element,
+ * which near a 5 cm near plane moves a vertex by ~0.1 px). out[c * 4 + r] as the q16
+ * matrices. Returns 0 when an element of the linear part or w row reaches 128 (or the
+ * model's last row is not affine enough for the bounds below): then the q16 product is used.
+ * Bounds: q24 elements < 2^31 times q16 < 2^31 keep every product under 2^62. */
+static int fxl__mvp24(const q16_mat4_t *P, const q16_mat4_t *V, const q16_mat4_t *M, int64_t *out)
+{
+    int64_t pv[16];
+    int r, c, k;
+    const int64_t lim = (int64_t)1 << 31;
+    for (c = 0; c < 4; c++)
+        for (r = 0; r < 4; r++) {
+            int64_t sum = 0;
+            for (k = 0; k < 4; k++)
+                sum += fxl__asr64((int64_t)P->m[k * 4 + r] * V->m[c * 4 + k], 2);   /* Q30 */
+            pv[c * 4 + r] = fxl__asr64(sum + 32, 6);                                /* Q24 */
+            if (c < 3 && (pv[c * 4 + r] >= lim || pv[c * 4 + r] <= -lim))
+                return 0;
+            if (c == 3 && (pv[c * 4 + r] >= ((int64_t)1 << 40) || pv[c * 4 + r] <= -((int64_t)1 << 40)))
+                return 0;
+        }
+    if (M->m[3] != 0 || M->m[7] != 0 || M->m[11] != 0 || M->m[15] > (2 << 16) || M->m[15] < -(2 << 16))
+        return 0;
+    for (c = 0; c < 4; c++)
+        for (r = 0; r < 4; r++) {
+            int64_t sum = 0;
+            for (k = 0; k < 4; k++)
+                sum += fxl__asr64(pv[k * 4 + r] * M->m[c * 4 + k], 2);   /* Q38, terms < 2^60 */
+            out[c * 4 + r] = fxl__asr64(sum + 8192, 14);                 /* Q24 */
+            if (c < 3 && (out[c * 4 + r] >= lim || out[c * 4 + r] <= -lim))
+                return 0;
+            if (c == 3 && (out[c * 4 + r] >= ((int64_t)1 << 40) || out[c * 4 + r] <= -((int64_t)1 << 40)))
+                return 0;
+        }
+    return 1;
+}
+
+/* Row r of a q24 matrix applied to (x, y, z, 1), with 30 fraction bits (terms < 2^52). */
+static inline int64_t fxl__row30_24(const int64_t *m, int r, q16_t x, q16_t y, q16_t z)
+{
+    return fxl__asr64(m[r] * x, 10) + fxl__asr64(m[4 + r] * y, 10) + fxl__asr64(m[8 + r] * z, 10) +
+           m[12 + r] * 64;
+}
+
 static void fxl__do_object(fxl__frame_t *f, const q16_mat4_t *view, const q16_mat4_t *vp,
                            const fxl_object_t *o)
 {
@@ -526,6 +570,8 @@ static void fxl__do_object(fxl__frame_t *f, const q16_mat4_t *view, const q16_ma
     const fxl_mesh_t *mesh = o->mesh;
     const fxl_material_t *mat = o->material;
     q16_mat4_t mvp;
+    int64_t mvp24[16];
+    int hp;
     uint32_t base, i, nv = mesh->vertex_count;
     int shade = mat->state.shade;
 #if FXL_LIGHTING
@@ -543,6 +589,7 @@ static void fxl__do_object(fxl__frame_t *f, const q16_mat4_t *view, const q16_ma
         return;
     }
     q16_mat4_mul(&mvp, vp, &o->model);
+    hp = fxl__mvp24(&f->scene->camera.proj, view, &o->model, mvp24);
 #if FXL_LIGHTING
     if ((shade == FXL_SHADE_LIT || shade == FXL_SHADE_ENVMAP) && mesh->normals) {
         /* Normal matrix up to a positive scale: the cofactor matrix of the upper 3x3 of
@@ -589,12 +636,19 @@ static void fxl__do_object(fxl__frame_t *f, const q16_mat4_t *view, const q16_ma
             p = fxl_skin_vertex_raw(o->skin->bones, &o->skin->weights[i], p,
                                     mesh->normals ? &n_in : NULL, &n_in);
 #endif
-        x30 = fxl__row30(mvp.m, 0, p.x, p.y, p.z);
-        y30 = fxl__row30(mvp.m, 1, p.x, p.y, p.z);
-        w30 = fxl__row30(mvp.m, 3, p.x, p.y, p.z);
+        if (hp) {
+            x30 = fxl__row30_24(mvp24, 0, p.x, p.y, p.z);
+            y30 = fxl__row30_24(mvp24, 1, p.x, p.y, p.z);
+            w30 = fxl__row30_24(mvp24, 3, p.x, p.y, p.z);
+            v->cz = fxl__sat32(fxl__asr64(fxl__row30_24(mvp24, 2, p.x, p.y, p.z) + 8192, 14));
+        } else {
+            x30 = fxl__row30(mvp.m, 0, p.x, p.y, p.z);
+            y30 = fxl__row30(mvp.m, 1, p.x, p.y, p.z);
+            w30 = fxl__row30(mvp.m, 3, p.x, p.y, p.z);
+            v->cz = fxl__row(mvp.m, 2, p.x, p.y, p.z);
+        }
         v->cx = fxl__sat32(fxl__asr64(x30 + 8192, 14));
         v->cy = fxl__sat32(fxl__asr64(y30 + 8192, 14));
-        v->cz = fxl__row(mvp.m, 2, p.x, p.y, p.z);
         v->cw = fxl__sat32(fxl__asr64(w30 + 8192, 14));
         v->clip = fxl__outcode(f, v->cx, v->cy, v->cz, v->cw);
         v->pad = 0;

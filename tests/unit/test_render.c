@@ -115,10 +115,7 @@ static void test_vertex_positions(void)
                     const fxl_vertex_t *v = &t.verts[base + (uint32_t)i];
                     if (!ref_project(&rf.scene, o, i, w, h, &rx, &ry) || fabs(rx) > 4000 || fabs(ry) > 4000)
                         continue;
-                    /* Clip coordinates are q16 from a q16 composite matrix: its rounding
-                     * (2^-17 per element) over |p| ~ 10 units is ~0.1 px divided by w near
-                     * a 5 cm near plane, so positions are held to 1/16 px from w >= 0.5. */
-                    if ((v->clip & 0x70) || v->cw < Q16(0.5))
+                    if (v->clip & 0x70)
                         continue;
                     {
                         double dx = v->sx / (double)(1 << FXL_SUBPIXEL_BITS) - rx;
