@@ -712,10 +712,16 @@ static void fxl__do_object(fxl__frame_t *f, const q16_mat4_t *view, const q16_ma
                             eye = fxl__normalize64(-(int64_t)px, -(int64_t)py, -(int64_t)pz);
                             have_eye = 1;
                         }
+#if FXL_SPECULAR_PHONG
+                        /* Phong: the light's direction reflected about n, against the eye */
+                        h = q16_vec3_reflect(q16_vec3_neg(f->light_dir[k]), n);
+                        nh = fxl__dot_unit(h, eye);
+#else
                         h = fxl__normalize64((int64_t)eye.x + f->light_dir[k].x,
                                              (int64_t)eye.y + f->light_dir[k].y,
                                              (int64_t)eye.z + f->light_dir[k].z);
                         nh = fxl__dot_unit(n, h);
+#endif
                         if (nh > 0) {
                             s = fxl__powi(nh, mat->shininess ? mat->shininess : 1u);
                             sr += ((int64_t)s * f->light_rgb[k][0]) >> 16;

@@ -27,3 +27,16 @@ TEST_TARGETS += test-app-anim
 test-app-anim: $(BUILD)/o2/test_app_anim $(BUILD)/san/test_app_anim
 	@$(SUITE) test-app-anim.o2 -- $(BUILD)/o2/test_app_anim
 	@$(SUITE) test-app-anim.san -- $(BUILD)/san/test_app_anim
+
+# Phong specular with q16_vec3_reflect (FXL_SPECULAR_PHONG=1, renderer built from source).
+PHONG_SRCS := tests/unit/test_phong.c $(RENDER_SRCS) $(CORE_SRCS)
+define phong_cfg
+$(BUILD)/$(1)/test_phong: $(PHONG_SRCS) $(wildcard firmware/include/fixel/*.h firmware/render/*.h)
+	@mkdir -p $$(@D)
+	$$(CC) $$(CFLAGS_$(1)) $(INCLUDES) -Itests/harness -DFXL_SPECULAR_PHONG=1 $(PHONG_SRCS) $$(LDFLAGS_$(1)) -lm -o $$@
+endef
+$(foreach c,$(TEST_CONFIGS),$(eval $(call phong_cfg,$(c))))
+TEST_TARGETS += test-phong
+test-phong: $(BUILD)/o2/test_phong $(BUILD)/san/test_phong
+	@$(SUITE) test-phong.o2 -- $(BUILD)/o2/test_phong
+	@$(SUITE) test-phong.san -- $(BUILD)/san/test_phong

@@ -25,6 +25,17 @@
 #include "fixel/mat4.h"
 #include "fixel/skin.h"
 
+/* FXL_SPECULAR_PHONG: the specular model of FXL_SHADE_LIT.
+ *   0 (default) Blinn-Phong, (n.h)^shininess with the half vector h of light and eye;
+ *   1 Phong, (r.e)^shininess with r = reflect(-l, n) (q16_vec3_reflect) and e towards the eye:
+ *     the same cost, a tighter highlight for the same exponent. */
+#ifndef FXL_SPECULAR_PHONG
+#define FXL_SPECULAR_PHONG 0
+#endif
+#if FXL_SPECULAR_PHONG != 0 && FXL_SPECULAR_PHONG != 1
+#error "FXL_SPECULAR_PHONG must be 0 or 1"
+#endif
+
 /* ------------------------------------------------------------------ status codes */
 #define FXL_OK               0
 #define FXL_ERR_ARG         -1   /* NULL pointer, zero size, bad enum value */
