@@ -108,7 +108,7 @@ def main() -> int:
     except (OSError, IndexError):
         commit, cc = "", ""
     doc = {
-        "method": __doc__.split("\n\n")[1].replace("\n", " "),
+        "method": " ".join(__doc__.split("\n\n")[0:2]).replace("\n", " "),
         "machine": platform.platform(), "compiler": cc, "host_cflags": args.cflags,
         "arm_cflags": args.arm_cflags, "variants": {n: f for n, _e, f in args.variant},
         "commit": commit, "n_skin": N_SKIN, "n_pick": N_PICK,
