@@ -131,6 +131,17 @@ class Scene:
                 out.append((o, ids[(o.mesh, i)]))
         return out
 
+    def device_textures(self) -> List[Tuple[Texture, int]]:
+        """(texture, device id) of each texture an object uses, in the order of `textures`.
+        Textures share the device's id space with meshes: their ids follow the mesh ids."""
+        used = {o.texture for o in self.objects if o.texture is not None}
+        first = len(self.device_meshes())
+        names = [n for n in self.textures if n in used]
+        return [(self.textures[n], first + i) for i, n in enumerate(names)]
+
+    def texture_ids(self) -> Dict[str, int]:
+        return {t.name: tid for t, tid in self.device_textures()}
+
     def summary(self) -> str:
         verts = sum(p.vertex_count for e in self.meshes.values() for p in e.parts)
         tris = sum(p.triangle_count for e in self.meshes.values() for p in e.parts)
@@ -590,9 +601,15 @@ def blob_size(q: fmesh.QuantizedMesh) -> int:
     return 8 + q.vertex_count * per_vertex + 6 * q.triangle_count
 
 
+def texture_blob_size(t: Texture) -> int:
+    """Bytes of a texture's kind-2 blob as fixel.api.Device.upload_texture sends it (RGB565)."""
+    return 12 + 2 * t.width * t.height
+
+
 def blob_sizes(sc: Scene) -> List[int]:
-    """Bytes of each device mesh's blob, in upload order."""
-    return [blob_size(q) for _, _, q in sc.device_meshes()]
+    """Bytes of each device blob in upload order: the meshes, then the textures objects use."""
+    return ([blob_size(q) for _, _, q in sc.device_meshes()]
+            + [texture_blob_size(t) for t, _ in sc.device_textures()])
 
 
 def check_limits(sc: Scene, info: Any, where: str = "scene") -> None:
@@ -602,8 +619,13 @@ def check_limits(sc: Scene, info: Any, where: str = "scene") -> None:
     meshes = sc.device_meshes()
     objects = sc.device_objects()
     problems = []
-    if getattr(info, "max_meshes", 0) and len(meshes) > info.max_meshes:
-        problems.append(f"{len(meshes)} meshes, the device holds {info.max_meshes}")
+    textures = sc.device_textures()
+    if getattr(info, "max_meshes", 0) and len(meshes) + len(textures) > info.max_meshes:
+        what = f"{len(meshes)} meshes" + (f" and {len(textures)} textures" if textures else "")
+        problems.append(f"{what}, the device holds {info.max_meshes} (meshes and textures share ids)")
+    features = getattr(info, "features", None)
+    if textures and features is not None and not features & (1 << 2):
+        problems.append("the scene has textures, the device has no texture support")
     if getattr(info, "max_objects", 0) and len(objects) > info.max_objects:
         problems.append(f"{len(objects)} objects, the device holds {info.max_objects}")
     if len(sc.lights) > getattr(info, "max_lights", len(sc.lights)):
@@ -616,28 +638,37 @@ def check_limits(sc: Scene, info: Any, where: str = "scene") -> None:
     total = sum(blob_sizes(sc))
     mem = getattr(info, "mesh_memory", 0)
     if mem and total > mem:
-        problems.append(f"meshes need {total} bytes, the device has {mem} bytes of mesh memory")
+        problems.append(f"meshes{' and textures' if textures else ''} need {total} bytes, the "
+                        f"device has {mem} bytes of mesh memory")
     if problems:
         raise UsageError(f"{where}: too large for this device: " + "; ".join(problems))
 
 
 def send(sc: Scene, dev: Any, progress: Optional[Any] = None) -> None:
-    """Reset the device's scene, then upload meshes and set objects, camera, lights and state.
-    `progress(n)` is called with the bytes of mesh data sent since the last call."""
+    """Reset the device's scene, then upload meshes and the textures objects use (ids after the
+    meshes', Scene.device_textures), and set objects (bound to their textures), camera, lights
+    and state. `progress(n)` is called with the bytes of blob data sent since the last call."""
     dev.reset()
-    for mesh_id, (_, _, q) in enumerate(sc.device_meshes()):
+
+    def stepper() -> Any:
         sent = [0]
 
-        def step(offset: int, total: int, sent: List[int] = sent) -> None:
+        def step(offset: int, total: int) -> None:
             if progress is not None:
                 progress(offset - sent[0])
             sent[0] = offset
-        dev.upload_mesh(mesh_id, q, progress=step)
+        return step
+    for mesh_id, (_, _, q) in enumerate(sc.device_meshes()):
+        dev.upload_mesh(mesh_id, q, progress=stepper())
+    for tex, tex_id in sc.device_textures():
+        dev.upload_texture(tex_id, tex.rgb, filter=tex.filter, wrap=tex.wrap, progress=stepper())
+    tex_ids = sc.texture_ids()
     for object_id, (o, mesh_id) in enumerate(sc.device_objects()):
         dev.set_object(object_id, mesh_id, visible=o.visible, color=o.color, specular=o.specular,
                        shininess=o.shininess, shade=o.state.shade, cull=o.state.cull,
                        persp=o.state.persp, depth_test=o.state.depth_test,
-                       depth_write=o.state.depth_write)
+                       depth_write=o.state.depth_write,
+                       texture=None if o.texture is None else tex_ids[o.texture])
         dev.set_matrix(object_id, o.model)
     dev.set_camera(sc.view, sc.proj_matrix(dev.width, dev.height))
     for i, light in enumerate(sc.lights):

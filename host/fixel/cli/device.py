@@ -115,11 +115,8 @@ def sim_url(sc: fscene.Scene) -> str:
 
 def send_scene(args: argparse.Namespace, dev: Any, sc: fscene.Scene, label: str) -> None:
     fscene.check_limits(sc, dev.info, label)
-    if any(o.texture for o in sc.objects):
-        note(args, f"{label}: textures are not sent (the protocol has no texture upload yet); "
-                   f"textured objects are drawn untextured")
     total = sum(fscene.blob_sizes(sc))
-    with progress(args, total, "meshes") as bar:
+    with progress(args, total, "meshes" + (" and textures" if sc.device_textures() else "")) as bar:
         fscene.send(sc, dev, progress=bar.update)
 
 
