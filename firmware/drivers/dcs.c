@@ -25,6 +25,18 @@ int dcs_setup(dcs_panel_t *p, hal_bus_t *bus, const dcs_config_t *cfg)
     return HAL_BUS_OK;
 }
 
+int dcs_init(dcs_panel_t *p, hal_bus_t *bus, const dcs_config_t *cfg, uint8_t *table,
+             uint32_t madctl_at, uint32_t inv_at)
+{
+    if (dcs_setup(p, bus, cfg) != HAL_BUS_OK)
+        return HAL_BUS_EIO;
+    if ((uint32_t)cfg->width + cfg->col_offset > 320u || (uint32_t)cfg->height + cfg->row_offset > 320u)
+        return HAL_BUS_EIO;
+    table[madctl_at] = cfg->madctl;
+    table[inv_at] = cfg->invert ? DCS_INVON : DCS_INVOFF;
+    return dcs_run_table(p, table);
+}
+
 int dcs_command(dcs_panel_t *p, uint8_t cmd, const uint8_t *params, uint32_t n)
 {
     int rc = hal_bus_cmd(p->bus, &cmd, 1);

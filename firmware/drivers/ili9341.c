@@ -39,13 +39,7 @@ int ili9341_init(ili9341_t *lcd, hal_bus_t *bus, const ili9341_config_t *cfg)
         DCS_INVOFF, 0, 0,
         DCS_DISPON, 0, 20,
         0, 0xFF};
-    if (dcs_setup(lcd, bus, cfg) != HAL_BUS_OK)
-        return HAL_BUS_EIO;
-    if ((uint32_t)cfg->width + cfg->col_offset > 320u || (uint32_t)cfg->height + cfg->row_offset > 320u)
-        return HAL_BUS_EIO;
-    seq[22] = cfg->madctl;
-    seq[46] = cfg->invert ? DCS_INVON : DCS_INVOFF;
-    return dcs_run_table(lcd, seq);
+    return dcs_init(lcd, bus, cfg, seq, 22, 46);
 }
 
 void ili9341_flush(void *user, const fxl_rect_t *rect, const uint8_t *pixels, uint32_t stride)

@@ -31,13 +31,7 @@ int st7789_init(st7789_t *lcd, hal_bus_t *bus, const st7789_config_t *cfg)
         DCS_NORON, 0, 10,
         DCS_DISPON, 0, 20,
         0, 0xFF};
-    if (dcs_setup(lcd, bus, cfg) != HAL_BUS_OK)
-        return HAL_BUS_EIO;
-    if ((uint32_t)cfg->width + cfg->col_offset > 320u || (uint32_t)cfg->height + cfg->row_offset > 320u)
-        return HAL_BUS_EIO;
-    seq[12] = cfg->madctl;
-    seq[14] = cfg->invert ? DCS_INVON : DCS_INVOFF;
-    return dcs_run_table(lcd, seq);
+    return dcs_init(lcd, bus, cfg, seq, 12, 14);
 }
 
 void st7789_flush(void *user, const fxl_rect_t *rect, const uint8_t *pixels, uint32_t stride)

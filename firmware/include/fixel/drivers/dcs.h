@@ -80,4 +80,10 @@ int dcs_run_table(dcs_panel_t *p, const uint8_t *table);
 /* Common checks and state set-up. */
 int dcs_setup(dcs_panel_t *p, hal_bus_t *bus, const dcs_config_t *cfg);
 
+/* A driver's init: dcs_setup, then the visible area checked against the controller RAM
+ * (at most 320 addresses each way), then table (dcs_run_table) run with cfg->madctl
+ * written at table[madctl_at] and INVON or INVOFF (cfg->invert) at table[inv_at]. */
+int dcs_init(dcs_panel_t *p, hal_bus_t *bus, const dcs_config_t *cfg, uint8_t *table,
+             uint32_t madctl_at, uint32_t inv_at);
+
 #endif
