@@ -9,6 +9,7 @@
 #include <stdint.h>
 
 #include "board.h"
+#include "board_app.h"
 #include "board_cfg.h"
 #include "fixel/app.h"
 #include "fixel/hal_bus.h"
@@ -158,16 +159,5 @@ int main(void)
     cfg.panel.flush_user = &oled;
     cfg.session_seed = (uint16_t)(board_cycles() ^ 0x5A17u);
 
-    size_t need = fxl_app_mem_bytes(&cfg);
-    if (need == 0 || need > sizeof app_mem || fxl_app_init(&app, &cfg, app_mem, sizeof app_mem) != FXL_OK) {
-        /* Say why to whoever talks to the board, each time it sends something. */
-        static const char msg[] = "fixel: device loop does not fit\r\n";
-        for (;;) {
-            uint8_t b;
-            if (link_read(NULL, &b, 1))
-                link_write(NULL, (const uint8_t *)msg, sizeof msg - 1);
-        }
-    }
-    for (;;)
-        fxl_app_poll(&app);
+    board_run_app(&app, &cfg, app_mem, sizeof app_mem);
 }

@@ -1,0 +1,17 @@
+/* The end of every board's main(): the device loop started over the board's configuration
+ * and polled for ever. */
+#ifndef BOARD_APP_H
+#define BOARD_APP_H
+
+#include <stddef.h>
+#include <stdint.h>
+
+#include "fixel/app.h"
+
+/* Starts app over cfg in mem (mem_bytes, 8-byte aligned) and polls it for ever. When the
+ * device loop does not fit (fxl_app_mem_bytes is 0 or over mem_bytes, or fxl_app_init fails)
+ * it answers each byte the link receives with "fixel: device loop does not fit\r\n" instead,
+ * so that whoever talks to the board is told why. Never returns. */
+void board_run_app(fxl_app_t *app, const fxl_app_config_t *cfg, uint8_t *mem, size_t mem_bytes);
+
+#endif
