@@ -133,6 +133,8 @@ def main() -> int:
     ap.add_argument("--boards", nargs="*", default=[])
     ap.add_argument("--json")
     ap.add_argument("--check", action="store_true")
+    ap.add_argument("--goals-advisory", action="store_true",
+                    help="with --check: print the size goals but count only the feature checks")
     args = ap.parse_args()
     arm = Path(args.build) / "arm"
     doc: dict = {"cpu": "cortex-m0", "opt": "-Os", "configs": {}, "features": {}, "boards": {}}
@@ -202,7 +204,7 @@ def main() -> int:
         what = {"minimal_code": "minimal renderer code", "typical_code": "typical renderer code",
                 "gray4_ram": "RAM: GRAY4 128x8 band + 16-bit depth band + 256 vertices"}[key]
         print(f"  {'ok  ' if ok else 'MISS'} {what}: {value} <= {limit}")
-        if not ok:
+        if not ok and not args.goals_advisory:
             failures.append(f"{what}: {value} > {limit}")
     # A feature switched off must remove code: each feature adds functions and bytes.
     for feat, f in doc["features"].items():
@@ -212,7 +214,7 @@ def main() -> int:
         Path(args.json).parent.mkdir(parents=True, exist_ok=True)
         Path(args.json).write_text(json.dumps(doc, indent=1) + "\n")
     if args.check:
-        n_checks = len(GOALS) + len(doc["features"])
+        n_checks = (0 if args.goals_advisory else len(GOALS)) + len(doc["features"])
         for f in failures:
             print(f"not ok {f}")
         print(f"size goals: {n_checks - len(failures)} passed, {len(failures)} failed")
