@@ -2,7 +2,8 @@
 # benchmark's results (tests/bench/report.py):
 #   make bench          every BENCH_TARGETS entry, then the report:
 #                       tests/bench/results.json, tests/bench/RESULTS.md, tests/bench/*.png
-#   make bench-render   only the renderer part: tests/bench/render_results.json
+#   make bench-render   only the renderer part: tests/bench/render_results.json (and the report
+#                       from whatever results files are there)
 #   make bench-report   only the report, from the results files already there
 # The renderer part builds its own configurations into build/bench/ (host: cc -O2; Cortex-M:
 # arm-none-eabi-gcc -O2, counted under unicorn), runs callgrind on fxl_render_frame and
@@ -17,6 +18,7 @@ BENCH_TARGETS += bench-render
 bench-render: $(VENV_STAMP)
 	nice $(VPY) tests/bench/run_bench.py --out tests/bench/render_results.json --jobs $(BENCH_JOBS) \
 	  --src $(BENCH_SRC)
+	$(VPY) tests/bench/report.py
 
 # `bench` (Makefile) has every BENCH_TARGETS entry as a prerequisite; this recipe runs after
 # all of them, so the report sees every results file of this run.

@@ -9,6 +9,7 @@ Inputs (each optional; a missing one is named in RESULTS.md):
   tests/bench/math_results.json     math micro-benchmark (bench_math.py)
   tests/bench/link_results.json     link throughput (bench_link.py)
   tests/bench/anim_results.json     skinning and picking
+  tests/emu/stage_results.json      board firmware per stage under QEMU -icount
   build/stress/stress.json          numerical stress tests (stability summary)
 """
 from __future__ import annotations
@@ -108,6 +109,7 @@ class Report:
         self.link = load(d / "link_results.json")
         self.anim = load(d / "anim_results.json")
         self.stress = load(ROOT / "build" / "stress" / "stress.json")
+        self.stages = load(ROOT / "tests" / "emu" / "stage_results.json")
         self.headline: list[list[Any]] = []
         self.default_front: dict[str, Any] = {}
         self.recommend: list[dict[str, Any]] = []
@@ -192,7 +194,8 @@ class Report:
         self.h("Measured: callgrind on `fxl_render_frame`, one full redraw (clears, every stage, flush), "
                "default build, RGB565. The peer figures are the goals' comparison numbers, not measured here.\n")
         self.h(table(["goal", "limit", "peer", "Fixel", "result"],
-                     [[x["goal"], mi(x["limit"]), mi(x["peer"]), mi(x["host_instr"]), pf(x["pass"])] for x in g]))
+                     [[x["goal"], mi(x["limit"]), mi(x["peer"]), mi(x["host_instr"]), pf(x["pass"])] for x in g],
+                     "lrrrl"))
         self.h("")
         for x in g:
             self.headline.append([x["goal"], f"<= {mi(x['limit'])} host instr (peer {mi(x['peer'])})",
@@ -362,7 +365,7 @@ class Report:
         self.h(table(["feature", "kind", "scene", "what", "host on", "host off", "host %", "M0 on", "M0 off", "M0 %", "< 1%"],
                      [[r["feature"], r["kind"], r["scene"], r["note"], mi(r["host_on"]), mi(r["host_off"]),
                        f"{r['host_pct']:+.2f}", mi(r["m0_on"]), mi(r["m0_off"]), f"{r['m0_pct']:+.2f}", pf(r["pass"])]
-                      for r in rows]))
+                      for r in rows], "llllrrrrrrl"))
         self.h("")
         self.h("Perspective correction, backface/object culling and dirty rectangles have no compile-time "
                "switch (fixel_config.h), so for them only the run-time cost is shown. A `build` row compares "
@@ -523,6 +526,26 @@ class Report:
         self.h(table(head, rows))
         self.h("")
 
+    def stages_part(self) -> None:
+        d = self.stages
+        if not isinstance(d, dict) or not isinstance(d.get("boards"), dict):
+            self.generic("Board firmware per stage under QEMU", d, "tests/emu/stage_results.json")
+            return
+        self.h("## Board firmware per stage under QEMU\n")
+        self.h("From `tests/emu/stage_results.json` (tests/emu/bench_stages.py, details in "
+               "[STAGES.md](../emu/STAGES.md)): the unchanged board firmware under "
+               f"`qemu-system-arm -icount`, {d.get('method', '')}; instructions per frame after the first "
+               f"(mean of {d.get('frames', '?')} dirty-rectangle frames of a small moving scene).\n")
+        rows = []
+        for name, b in d["boards"].items():
+            pf_ = b.get("per_frame", {})
+            rows.append([name, b.get("panel", ""), num(pf_.get("t_transform")), num(pf_.get("t_setup")),
+                         num(pf_.get("t_raster")), num(pf_.get("t_flush")), num(sum(pf_.values())),
+                         num(b.get("pixels_written_per_frame")), num(b.get("bytes_flushed_per_frame"))])
+        self.h(table(["board", "panel", "transform", "setup", "raster", "flush", "total", "pixels written",
+                      "bytes flushed"], rows))
+        self.h("")
+
     def link_part(self) -> None:
         d = self.link
         if not isinstance(d, dict) or not isinstance(d.get("results"), dict):
@@ -595,6 +618,7 @@ class Report:
         merged = {"generated_utc": time.strftime("%Y-%m-%dT%H:%M:%SZ", time.gmtime()),
                   "meta": (self.render or {}).get("meta"),
                   "render": self.render, "math": self.math, "link": self.link, "anim": self.anim,
+                  "board_stages": self.stages,
                   "stress": self.stress, "default_on_pareto_front": self.default_front,
                   "default_candidates": self.recommend,
                   "headline": self.headline, "plots": self.plots}
@@ -614,6 +638,7 @@ class Report:
         self.fps()
         self.same()
         self.math_part()
+        self.stages_part()
         self.link_part()
         self.anim_part()
         self.stability()
