@@ -189,7 +189,7 @@ SIZE_TARGETS += size-report
 size-report: $(SIZE_PROBES) $(SIZE_LIBS) fw-boards
 	@$(PYTHON) tests/emu/size_report.py $(SIZE_ARGS) --boards $(BOARD_ELFS) --json $(BUILD)/size/size.json
 
-# The goals for Cortex-M0 at -Os, checked in `make test`.
+# The goals for Cortex-M0 at -Os, reported in `make test` and `make size`.
 TEST_TARGETS += test-fw-size
 # The size goals (minimal <= 6 KB, typical <= 14 KB, GRAY4 RAM <= 8 KB) are not met yet: the
 # suite prints them as MISS and fails only when a feature switch stops removing its code.
