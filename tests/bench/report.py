@@ -350,8 +350,13 @@ class Report:
                       for r in rows]))
         self.h("")
         ratios = [r["m0_float"] / r["m0_fixed"] for r in rows]
-        self.headline.append(["Cortex-M0: soft-float baseline / Fixel instructions", ", ".join(r["scene"] for r in rows),
+        self.headline.append(["Cortex-M0: instructions of the soft-float baseline / Fixel (above 1: Fixel is faster)",
+                              ", ".join(r["scene"] for r in rows) + " at 240x240",
                               ", ".join(f"{x:.1f}x" for x in ratios), "-"])
+        r4 = [r["m4f_float"] / r["m4_fixed"] for r in rows]
+        self.headline.append(["Cortex-M4F: instructions of the FPU float baseline / Fixel (below 1: float is faster)",
+                              ", ".join(r["scene"] for r in rows) + " at 240x240",
+                              ", ".join(f"{x:.2f}x" for x in r4), "-"])
 
     def features(self) -> None:
         rows = (self.render or {}).get("features")
