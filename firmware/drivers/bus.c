@@ -67,3 +67,16 @@ void hal_bus_delay_ms(hal_bus_t *bus, uint32_t ms)
     if (bus->ops->delay_ms)
         bus->ops->delay_ms(bus->ctx, ms);
 }
+
+int hal_bus_data_rows(hal_bus_t *bus, const uint8_t *rows, uint32_t row_bytes, uint32_t h,
+                      uint32_t stride)
+{
+    uint32_t r;
+    int rc;
+    if (stride == row_bytes || h == 1)
+        return hal_bus_data(bus, rows, row_bytes * h, 1);
+    for (r = 0; r < h; r++)
+        if ((rc = hal_bus_data(bus, rows + r * stride, row_bytes, r + 1 == h)) != HAL_BUS_OK)
+            return rc;
+    return HAL_BUS_OK;
+}

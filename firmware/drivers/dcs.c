@@ -112,12 +112,7 @@ int dcs_flush_start(dcs_panel_t *p, const fxl_rect_t *rect, const uint8_t *pixel
     p->flushes++;
 
     if (p->cfg.format == FXL_FMT_RGB565_BE) {
-        if (stride == row_bytes || h == 1)
-            return hal_bus_data(bus, pixels, row_bytes * h, 1);
-        for (r = 0; r < h; r++)
-            if ((rc = hal_bus_data(bus, pixels + r * stride, row_bytes, r + 1 == h)) != HAL_BUS_OK)
-                return rc;
-        return HAL_BUS_OK;
+        return hal_bus_data_rows(bus, pixels, row_bytes, h, stride);
     } else {
         /* Little-endian band: swap bytes into one half of the scratch while the bus sends
          * the other half. */

@@ -53,7 +53,7 @@ int ssd0323_flush_start(ssd0323_t *oled, const fxl_rect_t *rect, const uint8_t *
     hal_bus_t *bus = oled->bus;
     int32_t x0 = rect->x, y0 = rect->y, x1 = (int32_t)rect->x + rect->w,
             y1 = (int32_t)rect->y + rect->h;
-    uint32_t c0, c1, n, h, r;
+    uint32_t c0, c1, n, h;
     int rc;
 
     if (pixels == NULL) {
@@ -87,12 +87,7 @@ int ssd0323_flush_start(ssd0323_t *oled, const fxl_rect_t *rect, const uint8_t *
         return rc;
     oled->bytes_sent += 6u + n * h;
     oled->flushes++;
-    if (stride == n || h == 1)
-        return hal_bus_data(bus, pixels, n * h, 1);
-    for (r = 0; r < h; r++)
-        if ((rc = hal_bus_data(bus, pixels + r * stride, n, r + 1 == h)) != HAL_BUS_OK)
-            return rc;
-    return HAL_BUS_OK;
+    return hal_bus_data_rows(bus, pixels, n, h, stride);
 }
 
 void ssd0323_flush(void *user, const fxl_rect_t *rect, const uint8_t *pixels, uint32_t stride)
