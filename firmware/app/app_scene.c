@@ -644,12 +644,57 @@ static proto_err_t draw_frame(fxl_app_t *app, const uint8_t *p, size_t n, fxl_ap
     return render_status(app, fxl_app_draw(app), reply);
 }
 
+/* Bytes of a w x h rectangle in READBACK format `format` on a panel of format `panel`: RGB888
+ * 3 a pixel; native: the rectangle packed as a w-wide buffer of the panel's format (render.h:
+ * GRAY4 rows padded to a byte, MONO1 in pages of 8 rows). 0 for an unknown format. */
+static uint32_t readback_bytes(uint8_t format, uint8_t panel, uint16_t w, uint16_t h)
+{
+    if (format == PROTO_PIX_RGB888)
+        return 3u * w * h;
+    if (format == PROTO_PIX_NATIVE)
+        return fxl_band_bytes(w, h, (fxl_format_t)panel);
+    return 0;
+}
+
+/* Copies the stored bits of band pixel (x, by) to pixel (ox, oy) of a buffer of width ow in the
+ * same format; out starts zeroed (GRAY4 and MONO1 are OR-ed in). */
+static void copy_native(const uint8_t *band, uint16_t width, fxl_format_t fmt, int x, int by,
+                        uint8_t *out, uint16_t ow, int ox, int oy)
+{
+    uint32_t is = fxl_row_bytes(width, fmt), os = fxl_row_bytes(ow, fmt);
+    unsigned v;
+    switch (fmt) {
+    case FXL_FMT_RGB565_LE: case FXL_FMT_RGB565_BE:
+        memcpy(out + (uint32_t)oy * os + 2u * (uint32_t)ox, band + (uint32_t)by * is + 2u * (uint32_t)x, 2);
+        break;
+    case FXL_FMT_RGB888:
+        memcpy(out + (uint32_t)oy * os + 3u * (uint32_t)ox, band + (uint32_t)by * is + 3u * (uint32_t)x, 3);
+        break;
+    case FXL_FMT_GRAY8:
+        out[(uint32_t)oy * os + (uint32_t)ox] = band[(uint32_t)by * is + (uint32_t)x];
+        break;
+    case FXL_FMT_GRAY4:
+        v = band[(uint32_t)by * is + (uint32_t)x / 2u];
+        v = (x & 1) ? (v & 15u) : (v >> 4);
+        out[(uint32_t)oy * os + (uint32_t)ox / 2u] |= (uint8_t)((ox & 1) ? v : v << 4);
+        break;
+    case FXL_FMT_MONO1:
+        v = (band[(uint32_t)(by >> 3) * is + (uint32_t)x] >> (by & 7)) & 1u;
+        out[(uint32_t)(oy >> 3) * os + (uint32_t)ox] |= (uint8_t)(v << (oy & 7));
+        break;
+    default:
+        break;
+    }
+}
+
 /* Flush callback of the READBACK renderer: copies the part of each band rectangle that falls in
- * the requested rectangle, as RGB888. Band row 0 is panel row (y / band_rows) * band_rows. */
+ * the requested rectangle, as RGB888 or in the panel's own format (the bits as stored). Band
+ * row 0 is panel row (y / band_rows) * band_rows. */
 void fxl__readback_flush(void *user, const fxl_rect_t *rect, const uint8_t *pixels, uint32_t stride)
 {
     fxl_app_t *app = (fxl_app_t *)user;
     const proto_readback_t *rb = &app->rb;
+    fxl_format_t fmt = (fxl_format_t)app->cfg.panel.format;
     int x0 = rect->x > rb->x ? rect->x : rb->x;
     int y0 = rect->y > rb->y ? rect->y : rb->y;
     int x1 = rect->x + rect->w < rb->x + rb->w ? rect->x + rect->w : rb->x + rb->w;
@@ -660,12 +705,16 @@ void fxl__readback_flush(void *user, const fxl_rect_t *rect, const uint8_t *pixe
     (void)stride;
     for (y = y0; y < y1; y++)
         for (x = x0; x < x1; x++) {
-            fxl_color_t c = fxl_get_pixel(app->band, app->cfg.panel.width,
-                                          (fxl_format_t)app->cfg.panel.format, x, y - band_y0);
-            uint8_t *o = app->rb_out + 3u * ((size_t)(y - rb->y) * rb->w + (size_t)(x - rb->x));
-            o[0] = FXL_RED(c);
-            o[1] = FXL_GREEN(c);
-            o[2] = FXL_BLUE(c);
+            if (rb->format == PROTO_PIX_NATIVE) {
+                copy_native(app->band, app->cfg.panel.width, fmt, x, y - band_y0, app->rb_out, rb->w,
+                            x - rb->x, y - rb->y);
+            } else {
+                fxl_color_t c = fxl_get_pixel(app->band, app->cfg.panel.width, fmt, x, y - band_y0);
+                uint8_t *o = app->rb_out + 3u * ((size_t)(y - rb->y) * rb->w + (size_t)(x - rb->x));
+                o[0] = FXL_RED(c);
+                o[1] = FXL_GREEN(c);
+                o[2] = FXL_BLUE(c);
+            }
         }
 }
 
@@ -681,9 +730,9 @@ static proto_err_t readback(fxl_app_t *app, const uint8_t *p, size_t n, fxl_app_
     if (rb.w == 0 || rb.h == 0 || rb.x >= app->cfg.panel.width || rb.y >= app->cfg.panel.height ||
         rb.w > app->cfg.panel.width - rb.x || rb.h > app->cfg.panel.height - rb.y)
         return fail(app, reply, PROTO_E_RANGE, "rectangle outside the panel", 0, NULL);
-    if (rb.format != PROTO_PIX_RGB888)
-        return fail(app, reply, PROTO_E_ARG, "READBACK supports format 1 (RGB888)", 0, NULL);
-    bytes = 3u * rb.w * rb.h;
+    if (rb.format != PROTO_PIX_RGB888 && rb.format != PROTO_PIX_NATIVE)
+        return fail(app, reply, PROTO_E_ARG, "READBACK format must be 0 (native) or 1 (RGB888)", 0, NULL);
+    bytes = readback_bytes(rb.format, app->cfg.panel.format, rb.w, rb.h);
     if (bytes > app->max_payload - PROTO_READBACK_BYTES)
         return fail(app, reply, PROTO_E_TOO_LARGE, "rectangle over the payload: max bytes ",
                     app->max_payload - PROTO_READBACK_BYTES, "");

@@ -21,7 +21,7 @@ from __future__ import annotations
 
 import struct
 from dataclasses import dataclass
-from typing import Any, Callable, Dict, List, Optional, Sequence, Tuple, TypeVar, Union
+from typing import Any, Callable, Dict, List, Literal, Optional, Sequence, Tuple, TypeVar, Union, overload
 
 import numpy as np
 
@@ -30,7 +30,61 @@ from .errors import LinkIOError, VerifyError
 from .link import DeviceError, DeviceReset, Link
 from .transport import Transport, open_transport
 
-__all__ = ["Device", "DeviceError", "DeviceReset", "MeshUpload"]
+__all__ = ["Device", "DeviceError", "DeviceReset", "MeshUpload", "NativeImage", "PIXEL_FORMATS"]
+
+# render.h fxl_format_t, by value (HELLO_INFO.pixel_format)
+PIXEL_FORMATS = ("RGB565_LE", "RGB565_BE", "RGB888", "GRAY8", "GRAY4", "MONO1")
+FMT_RGB565_LE, FMT_RGB565_BE, FMT_RGB888, FMT_GRAY8, FMT_GRAY4, FMT_MONO1 = range(6)
+# how a format packs a rectangle (PROTOCOL.md READBACK): a grid of units of rows x cols pixels,
+# bytes each; RGB888 READBACK (format 1) is the (1, 1, 3) grid whatever the panel
+_UNITS = {FMT_RGB565_LE: (1, 1, 2), FMT_RGB565_BE: (1, 1, 2), FMT_RGB888: (1, 1, 3),
+          FMT_GRAY8: (1, 1, 1), FMT_GRAY4: (1, 2, 1), FMT_MONO1: (8, 1, 1)}
+
+
+def native_bytes(fmt: int, w: int, h: int) -> int:
+    """Bytes of a w x h rectangle packed in panel format fmt."""
+    ur, uc, bpu = _UNITS[fmt]
+    return -(-h // ur) * -(-w // uc) * bpu
+
+
+@dataclass
+class NativeImage:
+    """A rectangle in the panel's own pixel format (render.h fxl_format_t), packed as a buffer
+    `width` pixels wide: RGB565 2 bytes a pixel in the panel's byte order, GRAY8 1, GRAY4 two a
+    byte (high nibble left, rows padded to a byte), MONO1 in pages of 8 rows (byte [page * width
+    + x], bit n = row 8 * page + n, 1 = lit)."""
+    data: bytes
+    format: int
+    width: int
+    height: int
+
+    @property
+    def format_name(self) -> str:
+        return PIXEL_FORMATS[self.format] if 0 <= self.format < len(PIXEL_FORMATS) else str(self.format)
+
+    def to_rgb(self) -> np.ndarray:
+        """(height, width, 3) uint8, expanded as the device expands it for RGB888 READBACK."""
+        w, h, fmt = self.width, self.height, self.format
+        b = np.frombuffer(self.data, dtype=np.uint8)
+        if fmt in (FMT_RGB565_LE, FMT_RGB565_BE):
+            v = b.view("<u2" if fmt == FMT_RGB565_LE else ">u2").reshape(h, w).astype(np.uint16)
+            r, g, bl = (v >> 11) & 31, (v >> 5) & 63, v & 31
+            out = np.stack([(r << 3) | (r >> 2), (g << 2) | (g >> 4), (bl << 3) | (bl >> 2)], axis=-1)
+            return out.astype(np.uint8)
+        if fmt == FMT_RGB888:
+            return b.reshape(h, w, 3).copy()
+        if fmt == FMT_GRAY8:
+            gray = b.reshape(h, w)
+        elif fmt == FMT_GRAY4:
+            rows = b.reshape(h, -(-w // 2))
+            gray = (np.stack([rows >> 4, rows & 15], axis=-1).reshape(h, -1)[:, :w] * 17).astype(np.uint8)
+        elif fmt == FMT_MONO1:
+            pages = b.reshape(-(-h // 8), w)
+            bits = (pages[:, None, :] >> np.arange(8, dtype=np.uint8)[None, :, None]) & 1
+            gray = (bits.reshape(-1, w)[:h] * 255).astype(np.uint8)
+        else:
+            raise ValueError(f"unknown pixel format {fmt}")
+        return np.repeat(gray[:, :, None], 3, axis=2)
 
 T = TypeVar("T")
 Matrix = Union[np.ndarray, Sequence[Sequence[float]]]
@@ -318,27 +372,55 @@ class Device:
         self._state.clear()
 
     # ------------------------------------------------------------------ reading back
-    def readback(self, x: int = 0, y: int = 0, w: Optional[int] = None, h: Optional[int] = None) -> np.ndarray:
-        """The rectangle as an (h, w, 3) uint8 RGB array, in as many READBACK requests as the
-        payload limit needs (each re-renders the current scene on the device)."""
+    @overload
+    def readback(self, x: int = ..., y: int = ..., w: Optional[int] = ..., h: Optional[int] = ..., *,
+                 native: Literal[False] = ...) -> np.ndarray: ...
+
+    @overload
+    def readback(self, x: int = ..., y: int = ..., w: Optional[int] = ..., h: Optional[int] = ..., *,
+                 native: Literal[True]) -> NativeImage: ...
+
+    def readback(self, x: int = 0, y: int = 0, w: Optional[int] = None, h: Optional[int] = None, *,
+                 native: bool = False) -> Union[np.ndarray, NativeImage]:
+        """The rectangle as an (h, w, 3) uint8 RGB array or, with native=True, as a NativeImage:
+        the bytes in the panel's own format (HELLO_INFO.pixel_format) plus that format. Read in
+        as many READBACK requests as the payload limit needs (each re-renders the current scene
+        on the device)."""
         w = self.info.width - x if w is None else w
         h = self.info.height - y if h is None else h
         if w <= 0 or h <= 0 or x < 0 or y < 0 or x + w > self.info.width or y + h > self.info.height:
             raise ValueError(f"rectangle {x},{y} {w}x{h} is outside the {self.info.width}x{self.info.height} panel")
-        out = np.zeros((h, w, 3), dtype=np.uint8)
+        if not native:
+            grid = self._read_grid(x, y, w, h, P.PIX_RGB888, _UNITS[FMT_RGB888])
+            return grid.reshape(h, w, 3)
+        fmt = self.info.pixel_format
+        if fmt not in _UNITS:
+            raise VerifyError(f"the device announces an unknown pixel format {fmt}")
+        grid = self._read_grid(x, y, w, h, P.PIX_NATIVE, _UNITS[fmt])
+        return NativeImage(grid.tobytes(), fmt, w, h)
+
+    def _read_grid(self, x: int, y: int, w: int, h: int, pix: int, unit: Tuple[int, int, int]) -> np.ndarray:
+        """The rectangle as its byte grid (rows of units x unit bytes), read in tiles whose
+        corners fall on unit boundaries, so that the tiles' packed bytes line up."""
+        ur, uc, bpu = unit
+        gw, gh = -(-w // uc), -(-h // ur)
+        out = np.zeros((gh, gw * bpu), dtype=np.uint8)
         room = self.link.max_payload - 12
-        cols = min(w, room // 3)
-        rows = max(1, room // (3 * cols))
-        for ty in range(0, h, rows):
-            th = min(rows, h - ty)
-            for tx in range(0, w, cols):
-                tw = min(cols, w - tx)
-                req = P.Readback(x + tx, y + ty, tw, th, P.PIX_RGB888).pack()
+        cols_u = min(gw, room // bpu)
+        rows_u = max(1, room // (bpu * cols_u))
+        for gy in range(0, gh, rows_u):
+            ty, th = gy * ur, min(rows_u * ur, h - gy * ur)
+            for gx in range(0, gw, cols_u):
+                tx, tw = gx * uc, min(cols_u * uc, w - gx * uc)
+                req = P.Readback(x + tx, y + ty, tw, th, pix).pack()
                 frame = self._query(P.READBACK, req, work=self._frame_work())
                 head = P.Readback.unpack(frame.payload[:12])
-                if (head.x, head.y, head.w, head.h) != (x + tx, y + ty, tw, th) or len(frame.payload) != 12 + 3 * tw * th:
+                tgw, tgh = -(-tw // uc), -(-th // ur)
+                if ((head.x, head.y, head.w, head.h, head.format) != (x + tx, y + ty, tw, th, pix)
+                        or len(frame.payload) != 12 + tgw * tgh * bpu):
                     raise VerifyError(f"READBACK answered {head} with {len(frame.payload)} bytes")
-                out[ty:ty + th, tx:tx + tw] = np.frombuffer(frame.payload[12:], dtype=np.uint8).reshape(th, tw, 3)
+                tile = np.frombuffer(frame.payload[12:], dtype=np.uint8).reshape(tgh, tgw * bpu)
+                out[gy:gy + tgh, gx * bpu:(gx + tgw) * bpu] = tile
         return out
 
     def capture(self) -> np.ndarray:

@@ -44,7 +44,7 @@ static void fb_flush(void *user, const fxl_rect_t *r, const uint8_t *px, uint32_
     flushes++;
 }
 
-static void setup(uint16_t band_rows)
+static void setup_panel(uint16_t band_rows, fxl_format_t format, fxl_flush_fn flush)
 {
     fxl_app_config_t cfg;
     fxl_app_config_defaults(&cfg);
@@ -54,9 +54,9 @@ static void setup(uint16_t band_rows)
     cfg.link.rx_capacity = 2048;
     cfg.panel.width = W;
     cfg.panel.height = H;
-    cfg.panel.format = FXL_FMT_RGB565_LE;
+    cfg.panel.format = (uint8_t)format;
     cfg.panel.band_rows = band_rows;
-    cfg.panel.flush = fb_flush;
+    cfg.panel.flush = flush;
     cfg.max_payload = 512;
     cfg.mesh_bytes = 4096;
     cfg.max_meshes = 4;
@@ -66,6 +66,11 @@ static void setup(uint16_t band_rows)
     FXT_CHECK_EQ_I(fxl_app_init(&app, &cfg, mem, sizeof mem), FXL_OK);
     out_len = 0;
     seq = 0;
+}
+
+static void setup(uint16_t band_rows)
+{
+    setup_panel(band_rows, FXL_FMT_RGB565_LE, fb_flush);
 }
 
 /* Parsed device output */
@@ -273,6 +278,77 @@ static int readback(uint16_t x, uint16_t y, uint16_t w, uint16_t h, uint8_t *rgb
         return err_of(f) ? -err_of(f) : -100;
     memcpy(rgb, f->payload + 12, 3u * w * h);
     return 0;
+}
+
+/* READBACK in the panel's own format (PROTO_PIX_NATIVE): the reply's pixel bytes, or -code. */
+static int readback_native(uint16_t x, uint16_t y, uint16_t w, uint16_t h, uint8_t *out, size_t expect)
+{
+    uint8_t p[PROTO_READBACK_BYTES];
+    proto_readback_t rb;
+    frame_t *f;
+    memset(&rb, 0, sizeof rb);
+    rb.x = x;
+    rb.y = y;
+    rb.w = w;
+    rb.h = h;
+    rb.format = PROTO_PIX_NATIVE;
+    proto_encode_readback(&rb, p, sizeof p);
+    f = xfer(PROTO_READBACK, p, sizeof p);
+    if (!f || f->h.type != (PROTO_READBACK | PROTO_REPLY))
+        return err_of(f) ? -err_of(f) : -100;
+    if (f->h.length != 12u + expect || f->payload[8] != PROTO_PIX_NATIVE)
+        return -101;
+    memcpy(out, f->payload + 12, expect);
+    return 0;
+}
+
+/* What a native-format panel received through DRAW_FRAME's flushes: the stored bits of each
+ * pixel (RGB565: the two bytes in wire order as p[0] | p[1] << 8; GRAY8 the byte; GRAY4 the
+ * nibble; MONO1 the bit), read straight from the flushed band by the layout render.h states. */
+static uint16_t panel_raw[H][W];
+static fxl_format_t panel_fmt;
+
+static void raw_flush(void *user, const fxl_rect_t *r, const uint8_t *px, uint32_t stride)
+{
+    int x, y;
+    (void)user;
+    for (y = r->y; y < r->y + r->h; y++)
+        for (x = r->x; x < r->x + r->w; x++) {
+            const uint8_t *row = px + (size_t)(y - r->y) * stride;
+            uint16_t v = 0;
+            switch (panel_fmt) {
+            case FXL_FMT_RGB565_LE: case FXL_FMT_RGB565_BE:
+                v = (uint16_t)(row[2 * (x - r->x)] | (row[2 * (x - r->x) + 1] << 8));
+                break;
+            case FXL_FMT_GRAY8: v = row[x - r->x]; break;
+            case FXL_FMT_GRAY4: {
+                uint8_t b = px[(size_t)(y - r->y) * stride + (size_t)(x / 2 - r->x / 2)];
+                v = (uint16_t)((x & 1) ? (b & 15u) : (b >> 4));
+                break;
+            }
+            case FXL_FMT_MONO1:
+                v = (uint16_t)((px[(size_t)((y >> 3) - (r->y >> 3)) * stride + (size_t)(x - r->x)] >> (y & 7)) & 1u);
+                break;
+            default: break;
+            }
+            panel_raw[y][x] = v;
+        }
+}
+
+/* Pixel (x, y) of a native READBACK reply of width w, unpacked by the layout PROTOCOL.md gives. */
+static uint16_t native_at(const uint8_t *b, fxl_format_t fmt, uint16_t w, int x, int y)
+{
+    switch (fmt) {
+    case FXL_FMT_RGB565_LE: case FXL_FMT_RGB565_BE:
+        return (uint16_t)(b[(y * w + x) * 2] | (b[(y * w + x) * 2 + 1] << 8));
+    case FXL_FMT_GRAY8: return b[y * w + x];
+    case FXL_FMT_GRAY4: {
+        uint8_t v = b[y * ((w + 1) / 2) + x / 2];
+        return (uint16_t)((x & 1) ? (v & 15u) : (v >> 4));
+    }
+    case FXL_FMT_MONO1: return (uint16_t)((b[(y / 8) * w + x] >> (y % 8)) & 1u);
+    default: return 0xFFFF;
+    }
 }
 
 /* ------------------------------------------------------------------ tests */
@@ -703,6 +779,77 @@ static void test_handlers(void)
     FXT_CHECK(app.features & PROTO_FEAT_ANIM);
 }
 
+/* READBACK format 0 returns the panel's pixels as stored, in every panel format: equal to what
+ * DRAW_FRAME flushed to the panel, for the full panel and for an odd rectangle, and equal in
+ * colour to the RGB888 READBACK of the same rectangle. */
+static void test_readback_native_formats(void)
+{
+    static const fxl_format_t fmts[] = {FXL_FMT_RGB565_LE, FXL_FMT_RGB565_BE, FXL_FMT_GRAY8,
+                                        FXL_FMT_GRAY4, FXL_FMT_MONO1};
+    static const uint16_t rect[4] = {3, 5, 11, 13};   /* odd x, y, w, h */
+    static uint8_t nat[512], rgb[512];
+    uint8_t blob[256];
+    size_t n, f;
+    for (f = 0; f < sizeof fmts / sizeof fmts[0]; f++) {
+        fxl_format_t fmt = fmts[f];
+        uint16_t rows = 1, ty, distinct = 0, first = 0;
+        int x, y, bad = 0, bad_rgb = 0;
+        uint32_t bytes;
+        while (rows < H && fxl_band_bytes(W, (uint16_t)(rows + 1), fmt) <= 512 - PROTO_READBACK_BYTES)
+            rows++;   /* rows one reply holds */
+        panel_fmt = fmt;
+        memset(panel_raw, 0xFF, sizeof panel_raw);
+        setup_panel(8, fmt, raw_flush);
+        hello();
+        n = tri_blob(blob, 0, 0);
+        upload(0, blob, n);
+        FXT_CHECK(acked(set_object(0, 0)));
+        FXT_CHECK(acked(set_matrix(0, 20000)));
+        FXT_CHECK(acked(draw()));
+        /* the whole panel in strips */
+        for (ty = 0; ty < H; ty = (uint16_t)(ty + rows)) {
+            uint16_t th = (uint16_t)(H - ty < rows ? H - ty : rows);
+            bytes = fxl_band_bytes(W, th, fmt);
+            FXT_CHECK_EQ_I(readback_native(0, ty, W, th, nat, bytes), 0);
+            for (y = 0; y < th; y++)
+                for (x = 0; x < W; x++) {
+                    uint16_t v = native_at(nat, fmt, W, x, y);
+                    if (v != panel_raw[ty + y][x])
+                        bad++;
+                    if (!ty && !x && !y)
+                        first = v;
+                    else if (v != first)
+                        distinct = 1;
+                }
+        }
+        FXT_CHECK_MSG(bad == 0, "native READBACK differs from the panel");
+        FXT_CHECK_MSG(distinct, "a blank frame proves nothing");
+        /* an odd rectangle, against the panel and against RGB888 */
+        bytes = fxl_band_bytes(rect[2], rect[3], fmt);
+        FXT_CHECK_EQ_I(readback_native(rect[0], rect[1], rect[2], rect[3], nat, bytes), 0);
+        FXT_CHECK_EQ_I(readback(rect[0], rect[1], rect[2], rect[3], rgb), 0);
+        bad = 0;
+        for (y = 0; y < rect[3]; y++)
+            for (x = 0; x < rect[2]; x++) {
+                fxl_color_t c = fxl_get_pixel(nat, rect[2], fmt, x, y);
+                const uint8_t *p = rgb + (y * rect[2] + x) * 3;
+                if (native_at(nat, fmt, rect[2], x, y) != panel_raw[rect[1] + y][rect[0] + x])
+                    bad++;
+                if (p[0] != FXL_RED(c) || p[1] != FXL_GREEN(c) || p[2] != FXL_BLUE(c))
+                    bad_rgb++;
+            }
+        FXT_CHECK_EQ_I(bad, 0);
+        FXT_CHECK_EQ_I(bad_rgb, 0);
+        /* bounds: the payload limit counts native bytes; unknown formats are refused */
+        FXT_CHECK_EQ_I(readback_native(0, 0, W, H, nat, fxl_band_bytes(W, H, fmt)),
+                       fxl_band_bytes(W, H, fmt) > 512 - PROTO_READBACK_BYTES ? -PROTO_E_TOO_LARGE : 0);
+        {
+            uint8_t p[PROTO_READBACK_BYTES] = {0, 0, 0, 0, 1, 0, 1, 0, 2, 0, 0, 0};
+            FXT_CHECK_EQ_I(err_of(xfer(PROTO_READBACK, p, sizeof p)), PROTO_E_ARG);
+        }
+    }
+}
+
 static void test_config_errors(void)
 {
     fxl_app_config_t cfg;
@@ -726,6 +873,7 @@ int main(void)
     FXT_RUN(test_validation_keeps_state);
     FXT_RUN(test_half_upload_never_renders);
     FXT_RUN(test_readback_matches_direct_render);
+    FXT_RUN(test_readback_native_formats);
     FXT_RUN(test_sessions_and_wraparound);
     FXT_RUN(test_textures);
     FXT_RUN(test_handlers);

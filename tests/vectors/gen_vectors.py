@@ -55,6 +55,7 @@ def valid() -> list[tuple[str, P.Frame]]:
                                                         (P.STATE_AMBIENT_RGB, 0x404040)]), 0x1234, 2)),
         ("draw_frame", P.Frame(P.DRAW_FRAME, P.U32(0).pack(), 0x1234, 3)),
         ("readback", P.Frame(P.READBACK, P.Readback(0, 8, 160, 4, P.PIX_RGB888).pack(), 0x1234, 4)),
+        ("readback_native", P.Frame(P.READBACK, P.Readback(3, 5, 11, 13, P.PIX_NATIVE).pack(), 0x1234, 4)),
         ("stats", P.Frame(P.STATS, b"", 0x1234, 5)),
         ("reset", P.Frame(P.RESET, P.U32(0).pack(), 0x1234, 6)),
     ]

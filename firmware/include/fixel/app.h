@@ -21,8 +21,9 @@
  * fxl_app_mem_bytes() says how large it must be. Nothing allocates.
  *
  * READBACK: the loop keeps no full framebuffer (a 64 KB board cannot), so READBACK renders the
- * current scene again band by band and copies out the requested rows. Between DRAW_FRAME and
- * READBACK with no scene change in between, that is exactly what the panel shows.
+ * current scene again band by band and copies out the requested rows, as RGB888 or in the
+ * panel's own format (the bits as stored, packed for the rectangle: PROTOCOL.md). Between
+ * DRAW_FRAME and READBACK with no scene change in between, that is exactly what the panel shows.
  */
 #ifndef FIXEL_APP_H
 #define FIXEL_APP_H
