@@ -14,6 +14,7 @@ from urllib.parse import parse_qs, urlsplit
 
 from ..errors import LinkIOError, NoDeviceError, UsageError
 from . import Transport, register
+from .packet import PacketTransport
 
 try:
     import hid as _hid
@@ -63,7 +64,7 @@ def parse_url(url: str) -> dict:
     raise UsageError(f"hid URL needs VID:PID or a path: {url!r}")
 
 
-class HidTransport(Transport):
+class HidTransport(PacketTransport):
     IS_AVAILABLE = _hid is not None
     UNAVAILABLE_REASON = _WHY
 
@@ -88,11 +89,6 @@ class HidTransport(Transport):
             raise NoDeviceError(f"cannot open HID device {url}: {exc} (is it plugged in, and "
                                 f"does a udev rule give you access to /dev/hidraw*?)") from None
 
-    def _device(self) -> Any:
-        if self._dev is None:
-            raise LinkIOError(f"{self.url}: closed")
-        return self._dev
-
     def write(self, data: bytes) -> None:
         dev = self._device()
         for rep in encode_reports(bytes(data)):
@@ -103,30 +99,21 @@ class HidTransport(Transport):
             if n is not None and n < 0:
                 raise LinkIOError(f"{self.url}: HID write failed (device gone?)")
 
-    def read(self, n: int, timeout: float) -> bytes:
-        dev = self._device()
-        if not self._buf:
-            # Never 0: hidapi treats a zero timeout as "block forever".
-            ms = max(1, int(round(timeout * 1000)))
+    def _fill(self, dev: Any, n: int, timeout: float) -> None:
+        # Never 0: hidapi treats a zero timeout as "block forever".
+        ms = max(1, int(round(timeout * 1000)))
+        try:
+            rep = dev.read(REPORT_BYTES, ms)
+        except (OSError, IOError, ValueError) as exc:
+            raise LinkIOError(f"{self.url}: HID read failed: {exc}") from None
+        if rep:
             try:
-                rep = dev.read(REPORT_BYTES, ms)
-            except (OSError, IOError, ValueError) as exc:
-                raise LinkIOError(f"{self.url}: HID read failed: {exc}") from None
-            if rep:
-                try:
-                    self._buf += decode_report(bytes(rep))
-                except ValueError:
-                    self.bad_reports += 1  # framing above recovers; count it for diagnosis
-        out = bytes(self._buf[:n])
-        del self._buf[:n]
-        return out
+                self._buf += decode_report(bytes(rep))
+            except ValueError:
+                self.bad_reports += 1  # framing above recovers; count it for diagnosis
 
-    def close(self) -> None:
-        if self._dev is not None:
-            try:
-                self._dev.close()
-            finally:
-                self._dev = None
+    def _release(self, dev: Any) -> None:
+        dev.close()
 
 
 def _open(url: str) -> Transport:

@@ -12,6 +12,7 @@ from urllib.parse import parse_qs, urlsplit
 from ..errors import LinkIOError, NoDeviceError, UsageError
 from ..usbutil import HAVE_PYUSB, explain, find_device, parse_vid_pid
 from . import Transport, register
+from .packet import PacketTransport
 
 if HAVE_PYUSB:
     import usb.core
@@ -38,7 +39,7 @@ def parse_url(url: str) -> dict:
         raise UsageError(f"{url}: interface and endpoints are numbers") from None
 
 
-class UsbTransport(Transport):
+class UsbTransport(PacketTransport):
     IS_AVAILABLE = HAVE_PYUSB
     UNAVAILABLE_REASON = "" if HAVE_PYUSB else "pyusb is not installed; pip install 'fixel[usb]'"
 
@@ -89,11 +90,6 @@ class UsbTransport(Transport):
             return
         raise NoDeviceError(f"{self.url}: no interface with bulk IN and OUT endpoints")
 
-    def _device(self) -> Any:
-        if self._dev is None:
-            raise LinkIOError(f"{self.url}: closed")
-        return self._dev
-
     def write(self, data: bytes) -> None:
         dev = self._device()
         view = bytes(data)
@@ -106,28 +102,19 @@ class UsbTransport(Transport):
                 raise LinkIOError(f"{self.url}: USB write failed: {explain(exc)}") from None
             view = view[n:]
 
-    def read(self, n: int, timeout: float) -> bytes:
-        dev = self._device()
-        if not self._buf:
-            # Whole packets only: a read shorter than wMaxPacketSize overflows on a full packet.
-            size = max(self.packet, (n + self.packet - 1) // self.packet * self.packet)
-            try:
-                got = dev.read(self.ep_in, size, max(1, int(round(timeout * 1000))))
-            except usb.core.USBTimeoutError:
-                return b""
-            except usb.core.USBError as exc:
-                raise LinkIOError(f"{self.url}: USB read failed: {explain(exc)}") from None
-            self._buf += bytes(got)
-        out = bytes(self._buf[:n])
-        del self._buf[:n]
-        return out
+    def _fill(self, dev: Any, n: int, timeout: float) -> None:
+        # Whole packets only: a read shorter than wMaxPacketSize overflows on a full packet.
+        size = max(self.packet, (n + self.packet - 1) // self.packet * self.packet)
+        try:
+            got = dev.read(self.ep_in, size, max(1, int(round(timeout * 1000))))
+        except usb.core.USBTimeoutError:
+            return
+        except usb.core.USBError as exc:
+            raise LinkIOError(f"{self.url}: USB read failed: {explain(exc)}") from None
+        self._buf += bytes(got)
 
-    def close(self) -> None:
-        if self._dev is not None:
-            try:
-                usb.util.dispose_resources(self._dev)
-            finally:
-                self._dev = None
+    def _release(self, dev: Any) -> None:
+        usb.util.dispose_resources(dev)
 
 
 def _open(url: str) -> Transport:
