@@ -172,18 +172,49 @@ static size_t link_read(void *ctx, uint8_t *buf, size_t n)
     return got;
 }
 
+/* Throttled transmit: books the next `chunk` bytes on the wire after what is already on it,
+ * and waits (receiving meanwhile) until their last byte would have arrived at the host; only
+ * then are they handed over. A wire that was idle saves nothing up. */
+static void tx_wait(sim_link_t *l, size_t chunk)
+{
+    double now = sim_now();
+    if (l->tx_t < now)
+        l->tx_t = now;
+    l->tx_t += (double)chunk / (double)l->rate;
+    while (now < l->tx_t) {
+        double left = l->tx_t - now;
+        sleep_us(left > 0.001 ? 1000u : (uint32_t)(left * 1e6) + 1u);
+        sim_link_pump(l);
+        now = sim_now();
+    }
+}
+
 static size_t link_write(void *ctx, const uint8_t *buf, size_t n)
 {
     sim_link_t *l = (sim_link_t *)ctx;
-    size_t done = 0;
+    size_t done = 0, booked = 0;
     int stalls = 0;
+    /* rate set: bytes go out in slices of about 1 ms of wire time */
+    size_t slice = l->rate ? (l->rate / 1000u ? l->rate / 1000u : 1u) : n;
     l->tx_frames++;
     if (l->fd < 0)
         return 0;
-    if (l->drop_every && l->tx_frames % l->drop_every == 0)
-        return n; /* lost on the wire */
+    if (l->drop_every && l->tx_frames % l->drop_every == 0) {
+        if (l->rate)
+            tx_wait(l, n); /* lost on the wire, after taking its time there */
+        return n;
+    }
     while (done < n) {
-        ssize_t w = write(l->fd, buf + done, n - done);
+        size_t want = n - done;
+        ssize_t w;
+        if (l->rate) {
+            if (booked == done) {
+                booked = done + (want < slice ? want : slice);
+                tx_wait(l, booked - done);
+            }
+            want = booked - done;
+        }
+        w = write(l->fd, buf + done, want);
         if (w > 0) {
             done += (size_t)w;
             continue;

@@ -75,7 +75,7 @@ static void usage(const char *cmd)
             "  --max-payload N       largest frame payload, 256..4096 (default 1024)\n"
             "  --mesh-bytes N        mesh store (default 262144)\n"
             "  --rxbuf N             receive buffer bytes = the credit window (default 4096)\n"
-            "  --rate N              link byte rate, bytes/s (0 = unthrottled; 921600 baud = 92160)\n"
+            "  --rate N              link byte rate each way, bytes/s (0 = unthrottled; 921600 baud = 92160)\n"
             "  --delay-us N          processing delay per received frame (a slow device)\n"
             "  --flip-every N        flip one bit of every Nth byte received\n"
             "  --drop-every N        drop every Nth frame the device sends (lost ACKs)\n"

@@ -1,7 +1,9 @@
 /* The simulator's link hal: a pty or a TCP socket, with the behaviour of a real UART modelled
  * on top (a pty moves bytes as fast as the host writes them and buffers ~14 KB on its own):
  *   - a receive ring of rx_capacity bytes, and bytes that find it full are lost (overrun);
- *   - a byte rate (bytes/s, 0 = unthrottled) at which the wire delivers into the ring;
+ *   - a byte rate (bytes/s, 0 = unthrottled) at which the wire delivers into the ring, and
+ *     at which it carries what the device sends (a write returns once its last byte would
+ *     have left the UART, as a blocking UART driver does; reception goes on meanwhile);
  *   - fault switches: flip one bit of every Nth byte received, drop every Nth frame sent,
  *     a processing delay per received frame (a slow device).
  * Everything received can also be recorded to a file (the scene stream `play` renders). */
@@ -22,6 +24,7 @@ typedef struct sim_link {
     uint32_t rate;          /* bytes/s, 0 = unthrottled */
     double budget;          /* bytes the wire may still deliver now */
     double last_t;
+    double tx_t;            /* when the transmit wire is free again (rate set) */
     uint32_t flip_every, drop_every, delay_us;
     uint32_t rx_total, tx_frames;
     FILE *record;
