@@ -172,10 +172,68 @@ typedef uint32_t fxl__depth_t;
 #endif
 
 /* ------------------------------------------------------------------ kernels */
+/* RGB565 without texture or per-pixel division, the common case. The colour accumulators are
+ * kept shifted left by 8 bits: the sums of the shifted values modulo 2^32 hold bits 0..23 of
+ * the plain sums exactly (carries only move upwards), and RGB565 reads only bits 16..23
+ * (19..23 of red and blue, 18..23 of green), which now sit at the top of each word: the same
+ * pixels as the generic kernel, with fewer shifts and masks. Pixels written are counted as
+ * n minus those that fail the depth test. */
+FXL__INLINE void fxl__kernel565(fxl__span_t *s, int x, int n, const int be, const int depth)
+{
+    uint8_t *p = s->row + 2 * x;
+    uint32_t c0 = s->a[A_R] << 8, c1 = s->a[A_G] << 8, c2 = s->a[A_B] << 8;
+    uint32_t d0 = s->d[A_R] << 8, d1 = s->d[A_G] << 8, d2 = s->d[A_B] << 8;
+    uint32_t skipped = 0;
+    int i;
+#if FXL_DEPTH_BITS
+    uint32_t z = s->a[A_Z], dz = s->d[A_Z];
+    fxl__depth_t *dp = depth ? (fxl__depth_t *)s->drow + x : NULL;
+    const int dtest = depth == 1 || s->depth_test, dwrite = depth == 1 || s->depth_write;
+#endif
+    (void)depth;
+    for (i = 0; i < n; i++) {
+        unsigned v565;
+#if FXL_DEPTH_BITS
+        if (depth) {
+            fxl__depth_t zz = FXL__ZSTORE(z);
+            z += dz;
+            if (dtest && zz >= dp[i]) {
+                skipped++;
+                goto next;
+            }
+            if (dwrite)
+                dp[i] = zz;
+        }
+#endif
+        v565 = ((c0 >> 16) & 0xF800u) | ((c1 >> 21) & 0x07E0u) | (c2 >> 27);
+        if (be) {
+            p[2 * i] = (uint8_t)(v565 >> 8);
+            p[2 * i + 1] = (uint8_t)v565;
+        } else {
+            p[2 * i] = (uint8_t)v565;
+            p[2 * i + 1] = (uint8_t)(v565 >> 8);
+        }
+#if FXL_OVERDRAW_COUNT
+        if (s->overdraw)
+            s->overdraw[x + i]++;
+#endif
+#if FXL_DEPTH_BITS
+    next:
+#endif
+        c0 += d0; c1 += d1; c2 += d2;
+    }
+    s->written += (uint32_t)n - skipped;
+}
+
 /* Affine kernel: attributes step linearly. mode 0 affine, 1 perspective exact. */
 FXL__INLINE void fxl__kernel(fxl__span_t *s, int x, int y, int n, const int fmt,
                              const int depth, const int tex, const int exact)
 {
+    if ((fmt == FXL_FMT_RGB565_LE || fmt == FXL_FMT_RGB565_BE) && !tex && !exact) {
+        fxl__kernel565(s, x, n, fmt == FXL_FMT_RGB565_BE, depth);
+        return;
+    }
+    {
     uint8_t *row = s->row;
     uint32_t z = s->a[A_Z], dz = s->d[A_Z];
     uint32_t c0 = s->a[A_R], c1 = s->a[A_G], c2 = s->a[A_B];
@@ -275,6 +333,7 @@ FXL__INLINE void fxl__kernel(fxl__span_t *s, int x, int y, int n, const int fmt,
         if (exact) q += dq;
     }
     s->written += written;
+    }
 }
 
 #define FXL__KDEF(name, fmt, depth, tex, exact) \
