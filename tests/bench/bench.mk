@@ -37,3 +37,19 @@ bench-stability: $(BUILD)/o2/stress_math
 	@mkdir -p $(BUILD)/stress
 	$(BUILD)/o2/stress_math $(BUILD)/stress/stress.json o2 > $(BUILD)/stress/stress.log
 endif
+
+# The benchmark's own machinery is tested in `make test`: image metrics and the Pareto test on
+# known inputs, and render_bench (o2 and san) with the reference and the float baseline.
+RENDER_BENCH_SRCS := tests/bench/render_bench.c tests/bench/bench_common.c tests/bench/bench_scenes.c \
+                     tests/bench/float/fxf.c $(wildcard tests/scenes/*.c) $(wildcard tests/ref/*.c) \
+                     $(CORE_SRCS) $(RENDER_SRCS)
+$(eval $(call fxl_prog,render_bench,$(RENDER_BENCH_SRCS)))
+$(foreach c,$(TEST_CONFIGS),$(eval $(call fxl_objs,$(c),tests/bench/render_bench.c \
+  tests/bench/bench_common.c tests/bench/bench_scenes.c tests/bench/float/fxf.c): \
+  EXTRA_CFLAGS += -Itests/bench -Itests))
+
+.PHONY: test-bench
+TEST_TARGETS += test-bench
+test-bench: $(VENV_STAMP) $(BUILD)/o2/render_bench $(BUILD)/san/render_bench
+	@$(SUITE) test-bench.o2 -- $(VPY) tests/bench/smoke.py $(BUILD)/o2/render_bench
+	@$(SUITE) test-bench.san -- $(VPY) tests/bench/smoke.py $(BUILD)/san/render_bench

@@ -190,11 +190,13 @@ int main(int argc, char **argv)
     }
     if (opts[BO_MOVE] && warm < 1)
         warm = 1;
+    /* Capture from the first frame: with dirty rectangles a later frame only delivers what
+     * changed, and the image is assembled from every flush. */
+    bench_set_capture(ppm != NULL);
     for (i = 0; i < warm; i++)
         bench_frame(frame++);
     if (!opts[BO_MOVE] && !opts[BO_FLOAT])
         bench_invalidate();
-    bench_set_capture(ppm != NULL);
     CALLGRIND_ZERO_STATS;
     rc = bench_frame(frame);
     CALLGRIND_STOP_INSTRUMENTATION;

@@ -1,0 +1,93 @@
+#!/usr/bin/env python3
+"""Checks of the benchmark's own machinery (make test-bench), so that a broken benchmark
+cannot report numbers: the image metrics and the Pareto test on known inputs, and
+render_bench (with the float baseline and the reference) on every scene at 128x64.
+
+    smoke.py RENDER_BENCH
+
+Prints "test-bench: N passed, N failed".
+"""
+from __future__ import annotations
+
+import json
+import subprocess
+import sys
+import tempfile
+from pathlib import Path
+
+import numpy as np
+
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+from report import dominates, pareto  # noqa: E402
+from run_bench import image_error, read_ppm  # noqa: E402
+
+passed = failed = 0
+
+
+def check(ok: bool, what: str) -> None:
+    global passed, failed
+    if ok:
+        passed += 1
+    else:
+        failed += 1
+        print(f"  FAIL {what}")
+
+
+def metrics() -> None:
+    rng = np.random.default_rng(1)
+    ref = np.zeros((40, 60, 3), dtype=np.uint8)
+    ref[10:30, 10:50] = rng.integers(0, 255, (20, 40, 3), dtype=np.uint8)
+    e = image_error(ref.copy(), ref, np.array([0, 0, 0]))
+    check(e["mismatch_pct"] == 0 and e["psnr_db"] == 99.0 and e["covered_px"] == 800,
+          f"identical images: {e}")
+    shifted = np.roll(ref, 1, axis=1)
+    e = image_error(shifted, ref, np.array([0, 0, 0]))
+    check(e["mismatch_pct"] > 50 and e["mismatch_edge_pct"] < e["mismatch_pct"],
+          f"a 1-px shift is a mismatch that the edge allowance forgives in part: {e}")
+    wrong = ref.copy()
+    wrong[20, 20] = 255 - wrong[20, 20]
+    e = image_error(wrong, ref, np.array([0, 0, 0]))
+    check(0 < e["mismatch_edge_pct"] < 1 and e["psnr_db"] < 99, f"one wrong pixel counts: {e}")
+    # Pareto: cost first; counts within 0.5% tie.
+    pts = [(100.0, 1.0), (90.0, 2.0), (100.2, 0.5), (120.0, 0.5), (95.0, 2.0)]
+    check(sorted(pareto(pts)) == [1, 2], f"pareto front {pareto(pts)}")
+    check(dominates((100.3, 0.9), (100.0, 1.0)) and not dominates((101.0, 0.9), (100.0, 1.0)),
+          "cost tie of 0.5%")
+
+
+def program(exe: str) -> None:
+    scenes = subprocess.run([exe, "--list"], capture_output=True, text=True, check=True).stdout.split()
+    check(len(scenes) >= 4, f"scenes: {scenes}")
+    with tempfile.TemporaryDirectory() as td:
+        for s in scenes:
+            ours, ref = Path(td) / "a.ppm", Path(td) / "r.ppm"
+            r = subprocess.run([exe, "--scene", s, "--size", "128x64", "--format", "rgb888", "--ppm", str(ours),
+                                "--ref-ppm", str(ref)] + (["--move"] if s == "move" else []),
+                               capture_output=True, text=True)
+            check(r.returncode == 0, f"{s}: render_bench exit {r.returncode} {r.stderr[-300:]}")
+            if r.returncode != 0:
+                continue
+            out = json.loads(r.stdout.strip().splitlines()[-1])
+            c = out["clear_color"]
+            e = image_error(read_ppm(ours), read_ppm(ref), np.array([c >> 16, (c >> 8) & 255, c & 255]))
+            # The benchmark compares what it should: Fixel's frame is close to the reference's.
+            check(e["psnr_db"] > 25 and out["verts_compared"] > 0, f"{s}: Fixel against the reference {e}")
+            if s in ("large12", "lit1000", "cube"):
+                fl = Path(td) / "f.ppm"
+                r = subprocess.run([exe, "--scene", s, "--size", "128x64", "--float", "--ppm", str(fl)],
+                                   capture_output=True, text=True)
+                check(r.returncode == 0, f"{s}: float baseline exit {r.returncode}")
+                if r.returncode == 0:
+                    e = image_error(read_ppm(fl), read_ppm(ref), np.array([c >> 16, (c >> 8) & 255, c & 255]))
+                    check(e["psnr_db"] > 25, f"{s}: float baseline against the reference {e}")
+
+
+def main() -> int:
+    metrics()
+    program(sys.argv[1])
+    print(f"test-bench: {passed} passed, {failed} failed")
+    return 1 if failed else 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
