@@ -476,7 +476,7 @@ void fxl__raster_tri(fxl__region_t *rg, const fxl_tri_t *t)
     fxl__kernel_fn kern;
     int ys = t->y0 > rg->y0 ? t->y0 : rg->y0;
     int ye = t->y1 < rg->y1 ? t->y1 : rg->y1;
-    int i, k, py, exact = 0, subdiv = 0, textured = 0, use_depth = 0, long_left;
+    int i, k, kend, py, exact = 0, subdiv = 0, textured = 0, use_depth = 0, long_left;
     int64_t ybreak;
     uint64_t acr;
     if (ys >= ye || t->x1 <= rg->x0 || t->x0 >= rg->x1)
@@ -599,10 +599,16 @@ void fxl__raster_tri(fxl__region_t *rg, const fxl_tri_t *t)
             st.val[i][A_Q] = q[i];
         }
     }
+    /* depth and colour always (a constant one has zero gradients), u, v, q when used */
+    kend = (textured || exact || subdiv) ? A_COUNT : A_U;
     {
         int64_t dy2 = (st.Y[2] - st.Y[0]) * st.sgn, dy1 = (st.Y[1] - st.Y[0]) * st.sgn;
         int64_t dx1 = (st.X[1] - st.X[0]) * st.sgn, dx2 = (st.X[2] - st.X[0]) * st.sgn;
-        for (k = 0; k < A_COUNT; k++) {
+        for (k = kend; k < A_COUNT; k++) {   /* unused: zero steps, never read otherwise */
+            st.live[k] = 0;
+            st.gx[k] = 0;
+        }
+        for (k = 0; k < kend; k++) {
             int64_t d1 = (int64_t)st.val[1][k] - st.val[0][k], d2 = (int64_t)st.val[2][k] - st.val[0][k];
             int wanted = k == A_Z ? use_depth : (k == A_U || k == A_V) ? textured : 1;
             st.live[k] = (uint8_t)(wanted && (d1 != 0 || d2 != 0));
@@ -644,10 +650,10 @@ void fxl__raster_tri(fxl__region_t *rg, const fxl_tri_t *t)
         uint64_t rowacc[A_COUNT], rowstep[A_COUNT];
         uint32_t base[A_COUNT];
         int64_t yc0r = (int64_t)ys * FXL__SI + FXL__HI - st.Y[0];
-        /* depth and colour always (a constant one has zero gradients), u, v, q when used */
-        const int kend = (textured || exact || subdiv) ? A_COUNT : A_U;
-        for (k = 0; k < A_COUNT; k++) {
-            rowacc[k] = ((uint64_t)(int64_t)st.val[0][k] << FXL__GF) + (uint64_t)st.gsy[k] * (uint64_t)yc0r;
+        for (k = 0; k < kend; k++) {
+            /* with the rounding half of the final shift added once here */
+            rowacc[k] = ((uint64_t)(int64_t)st.val[0][k] << FXL__GF) + (uint64_t)st.gsy[k] * (uint64_t)yc0r +
+                        ((uint64_t)1 << (FXL__GF - 1));
             rowstep[k] = (uint64_t)st.gsy[k] * (uint64_t)FXL__SI;
             base[k] = (uint32_t)st.val[0][k];
         }
@@ -686,9 +692,7 @@ void fxl__raster_tri(fxl__region_t *rg, const fxl_tri_t *t)
                 int rowy = py - rg->band_y0;
                 uint64_t dxe = (uint64_t)((int64_t)xe * FXL__SI + FXL__HI - st.X[0]);
                 /* bits GF..GF+31 of the sum: the low word of the floor shift, either sign */
-#define FXL__ROWV(k) do { \
-        base[k] = (uint32_t)((rowacc[k] + (uint64_t)st.gsx[k] * dxe + ((uint64_t)1 << (FXL__GF - 1))) >> FXL__GF); \
-        sp.a[k] = base[k] + off * sp.d[k]; } while (0)
+#define FXL__ROWV(k) (sp.a[k] = (uint32_t)((rowacc[k] + (uint64_t)st.gsx[k] * dxe) >> FXL__GF))
                 FXL__ROWV(A_Z);
                 FXL__ROWV(A_R);
                 FXL__ROWV(A_G);
@@ -696,6 +700,12 @@ void fxl__raster_tri(fxl__region_t *rg, const fxl_tri_t *t)
                 for (k = A_U; k < kend; k++)
                     FXL__ROWV(k);
 #undef FXL__ROWV
+                if (subdiv)
+                    for (k = 0; k < A_COUNT; k++)
+                        base[k] = sp.a[k];
+                if (off)   /* the region starts right of the row's first pixel on screen */
+                    for (k = 0; k < kend; k++)
+                        sp.a[k] += off * sp.d[k];
                 if (rg->format == FXL_FMT_MONO1)
                     sp.row = rg->color + (uint32_t)(rowy >> 3) * rg->stride;
                 else
