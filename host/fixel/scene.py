@@ -145,8 +145,10 @@ class Scene:
     def summary(self) -> str:
         verts = sum(p.vertex_count for e in self.meshes.values() for p in e.parts)
         tris = sum(p.triangle_count for e in self.meshes.values() for p in e.parts)
+        tex = len(self.device_textures())
         return (f"{len(self.meshes)} meshes ({verts} vertices, {tris} triangles), "
-                f"{len(self.objects)} objects, {len(self.lights)} lights")
+                f"{len(self.objects)} objects, {len(self.lights)} lights"
+                + (f", {tex} textures" if tex else ""))
 
 
 # ---------------------------------------------------------------------------------------------

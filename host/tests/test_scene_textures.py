@@ -79,6 +79,7 @@ def test_scene_texture_ids_follow_the_meshes(tmp_path: Path) -> None:
     # only the texture an object uses is sent, with the first id after the meshes'
     assert [(t.name, tid) for t, tid in sc.device_textures()] == [("checker", 1)]
     assert fs.blob_sizes(sc)[-1] == 12 + 2 * 16
+    assert sc.summary().endswith(", 1 textures")
 
 
 def test_scene_textures_over_the_device_limits(tmp_path: Path) -> None:

@@ -35,6 +35,7 @@ def main() -> None:
         rec(P.SET_STATE, P.pack_state([(1, 0x203040), (2, 0x101010)])),
         rec(P.DRAW_FRAME, P.U32(0).pack()),
         rec(P.READBACK, P.Readback(0, 0, 40, 2, 1).pack()),
+        rec(P.READBACK, P.Readback(3, 1, 7, 5, 0).pack()),  # native format, odd rectangle
         rec(P.STATS, b""),
         rec(P.SET_MATRIX, P.SetMatrix(0, 0, ident).pack(), 2),
         rec(P.MESH_WRITE, P.MeshWrite(0, 0, blob[:8]).pack(), 4),

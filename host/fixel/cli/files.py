@@ -123,7 +123,8 @@ def cmd_check(args: argparse.Namespace) -> int:
 
     if args.file.lower().endswith(".json"):
         sc = fscene.load(args.file)
-        print(f"{args.file}: ok: {sc.summary()}, {sum(fscene.blob_sizes(sc))} bytes of mesh data")
+        what = "mesh and texture data" if sc.device_textures() else "mesh data"
+        print(f"{args.file}: ok: {sc.summary()}, {sum(fscene.blob_sizes(sc))} bytes of {what}")
         return 0
     m = mesh.load(args.file)
     parts = mesh.prepare(m, allow_split=args.split)
