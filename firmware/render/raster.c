@@ -430,6 +430,15 @@ static inline void fxl__edge_step(fxl__edge_t *e)
     }
 }
 
+/* max - min of three vertex colour channels (0..0xFFFF each) */
+FXL__INLINE int32_t fxl__span3(int32_t a, int32_t b, int32_t c)
+{
+    int32_t lo = a < b ? a : b, hi = a < b ? b : a;
+    lo = c < lo ? c : lo;
+    hi = c > hi ? c : hi;
+    return hi - lo;
+}
+
 /* Gradient fraction bits beyond an attribute's own units, per internal subpixel unit. */
 #define FXL__GF 16
 
@@ -478,6 +487,9 @@ void fxl__raster_tri(fxl__region_t *rg, const fxl_tri_t *t)
     int ye = t->y1 < rg->y1 ? t->y1 : rg->y1;
     int i, k, kend, py, exact = 0, subdiv = 0, textured = 0, use_depth = 0, long_left;
     int64_t ybreak;
+#if FXL_ENABLE_RGB565 && FXL_DEPTH_BITS
+    int inl;
+#endif
     uint64_t acr;
     if (ys >= ye || t->x1 <= rg->x0 || t->x0 >= rg->x1)
         return;
@@ -515,16 +527,12 @@ void fxl__raster_tri(fxl__region_t *rg, const fxl_tri_t *t)
             if (vv[i]->cw > wmax) wmax = vv[i]->cw;
         }
         if (m->state.shade != FXL_SHADE_FLAT) {
-            for (k = 0; k < 3; k++) {
-                int32_t lo = 0xFFFF, hi = 0;
-                for (i = 0; i < 3; i++) {
-                    int32_t c = k == 0 ? vv[i]->r : k == 1 ? vv[i]->g : vv[i]->b;
-                    if (c < lo) lo = c;
-                    if (c > hi) hi = c;
-                }
-                if (((int64_t)hi - lo + 255) >> 8 > rc)
-                    rc = ((int64_t)hi - lo + 255) >> 8;
-            }
+            int32_t sr = fxl__span3(vv[0]->r, vv[1]->r, vv[2]->r);
+            int32_t sg = fxl__span3(vv[0]->g, vv[1]->g, vv[2]->g);
+            int32_t sb = fxl__span3(vv[0]->b, vv[1]->b, vv[2]->b);
+            if (sg > sr) sr = sg;
+            if (sb > sr) sr = sb;
+            rc = ((int64_t)sr + 255) >> 8;   /* the largest channel range, in levels rounded up */
         }
 #if FXL_TEXTURE
         if (textured) {
@@ -634,6 +642,10 @@ void fxl__raster_tri(fxl__region_t *rg, const fxl_tri_t *t)
                        [!use_depth ? 0 : m->state.depth_test && m->state.depth_write ? 1 : 2];
     if (!kern)
         return;
+#if FXL_ENABLE_RGB565 && FXL_DEPTH_BITS
+    inl = exact || textured || !use_depth || !m->state.depth_test || !m->state.depth_write ? 0 :
+          rg->format == FXL_FMT_RGB565_BE ? 1 : rg->format == FXL_FMT_RGB565_LE ? 2 : 0;
+#endif
     sp.depth_test = m->state.depth_test;
     sp.depth_write = m->state.depth_write;
     sp.written = 0;
@@ -721,6 +733,14 @@ void fxl__raster_tri(fxl__region_t *rg, const fxl_tri_t *t)
 #endif
                 rg->r->stats.pixels_tested += (uint32_t)(xend - xs);
                 if (!subdiv) {
+#if FXL_ENABLE_RGB565 && FXL_DEPTH_BITS
+                    /* the common kernels inline: no call per row */
+                    if (inl == 1)
+                        fxl__kernel565(&sp, xs, xend - xs, 1, 1);
+                    else if (inl == 2)
+                        fxl__kernel565(&sp, xs, xend - xs, 0, 1);
+                    else
+#endif
                     kern(&sp, xs, py, xend - xs);
                 } else {
                     /* Segments [xe + j L, xe + (j + 1) L): exact values at both ends. */
