@@ -21,6 +21,14 @@ import time
 from pathlib import Path
 from typing import Any, Optional
 
+
+def default_dir(meta: dict) -> str:
+    """The build folder of the default configuration, named as run_bench.py names it."""
+    k = meta.get("default_knobs", {})
+    return (f"d{k.get('FXL_DEPTH_BITS', 16)}-r{k.get('FXL_RECIP_METHOD', 0)}"
+            f"-sp{k.get('FXL_SUBPIXEL_BITS', 4)}-t{k.get('FXL_TRIG_TABLE_BITS', 8)}")
+
+
 ROOT = Path(__file__).resolve().parents[2]
 
 M0_HZ = 48e6
@@ -137,7 +145,7 @@ class Report:
                "clears, all stages and the flush callback (which only counts bytes). To reproduce a row:\n\n"
                "  ```sh\n  make bench-render   # builds build/bench/host/<config>/render_bench\n"
                "  valgrind --tool=callgrind --toggle-collect=fxl_render_frame \\\n"
-               "      build/bench/host/d16-r0-sp4-t8/render_bench --scene large12 --size 320x240\n  ```\n")
+               f"      build/bench/host/{default_dir(m)}/render_bench --scene large12 --size 320x240\n  ```\n")
         if m.get("build_host_default"):
             self.h(f"- The default host program as one compiler command (run_bench.py builds the same objects "
                    f"once per configuration and links them): `{m['build_host_default']}`; the Cortex-M0 image: "

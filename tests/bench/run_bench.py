@@ -27,6 +27,7 @@ import hashlib
 import json
 import os
 import platform
+import re
 import struct
 import subprocess
 import sys
@@ -57,8 +58,20 @@ UC_CPU = {"m0": "m0", "m3": "m3", "m4": "m4", "m4f": "m4"}
 FRAME_FN = "fxl_render_frame"
 FLOAT_FN = "fxf_render_frame"
 
-DEFAULT_KNOBS = {"FXL_SUBPIXEL_BITS": 4, "FXL_DEPTH_BITS": 16, "FXL_TRIG_TABLE_BITS": 8,
-                 "FXL_RECIP_METHOD": 0}
+def config_defaults(names: tuple[str, ...]) -> dict[str, int]:
+    """The defaults of fixel_config.h, so the grid's default point is the shipped one."""
+    text = (ROOT / "firmware/include/fixel/fixel_config.h").read_text()
+    out = {}
+    for name in names:
+        m = re.search(rf"^#define {name} (\d+)\s*$", text, re.M)
+        if not m:
+            raise SystemExit(f"run_bench: no default for {name} in fixel_config.h")
+        out[name] = int(m.group(1))
+    return out
+
+
+DEFAULT_KNOBS = config_defaults(("FXL_SUBPIXEL_BITS", "FXL_DEPTH_BITS", "FXL_TRIG_TABLE_BITS",
+                                 "FXL_RECIP_METHOD"))
 PERSP = ["exact", "subdiv", "affine"]
 PERSP_LABEL = {"exact": "exact", "subdiv": "span-16", "affine": "affine"}
 FMT = {"rgb565le": 0, "rgb565": 1, "rgb888": 2}
@@ -904,7 +917,8 @@ def main() -> int:
                   dict(knobs_t(FXL_RECIP_METHOD=1)), dict(knobs_t(FXL_DEPTH_BITS=0))]
     host_cfgs += [dict(knobs_t() + ((k, 0),)) for k in extra]
     arm_cfgs = [(dict(knobs_t()), c) for c in ("m0", "m3", "m4", "m4f")]
-    arm_cfgs += [(dict(knobs_t(FXL_SUBPIXEL_BITS=sp)), c) for sp in (0, 2, 6, 8) for c in ("m0", "m3")]
+    arm_cfgs += [(dict(knobs_t(FXL_SUBPIXEL_BITS=sp)), c) for sp in (0, 2, 4, 6, 8)
+                 if sp != DEFAULT_KNOBS["FXL_SUBPIXEL_BITS"] for c in ("m0", "m3")]
     arm_cfgs += [(dict(knobs_t(FXL_DEPTH_BITS=32)), c) for c in ("m0", "m3")]
     arm_cfgs += [(dict(knobs_t(FXL_TRIG_TABLE_BITS=t)), c) for t in (6, 10) for c in ("m0", "m3")]
     arm_cfgs += [(dict(knobs_t(FXL_RECIP_METHOD=1)), c) for c in ("m0", "m3")]
