@@ -585,8 +585,15 @@ void fxl__raster_tri(fxl__region_t *rg, const fxl_tri_t *t)
             }
             for (k = 0; k < 3; k++) {
                 int32_t cc = c[k] > (255 << 16) ? (255 << 16) : c[k];
-                cc += (int32_t)FXL__C_BIAS;
-                st.val[i][A_R + k] = (exact || subdiv) ? (int32_t)(((int64_t)cc * q[i]) >> 28) : cc;
+                c[k] = cc + (int32_t)FXL__C_BIAS;
+            }
+            if (exact || subdiv) {
+                for (k = 0; k < 3; k++)
+                    st.val[i][A_R + k] = (int32_t)(((int64_t)c[k] * q[i]) >> 28);
+            } else {
+                st.val[i][A_R] = c[0];
+                st.val[i][A_G] = c[1];
+                st.val[i][A_B] = c[2];
             }
 #if FXL_TEXTURE
             if (textured) {
@@ -612,6 +619,7 @@ void fxl__raster_tri(fxl__region_t *rg, const fxl_tri_t *t)
     {
         int64_t dy2 = (st.Y[2] - st.Y[0]) * st.sgn, dy1 = (st.Y[1] - st.Y[0]) * st.sgn;
         int64_t dx1 = (st.X[1] - st.X[0]) * st.sgn, dx2 = (st.X[2] - st.X[0]) * st.sgn;
+        const int64_t half = st.cross / 2;
         for (k = kend; k < A_COUNT; k++) {   /* unused: zero steps, never read otherwise */
             st.live[k] = 0;
             st.gx[k] = 0;
@@ -627,8 +635,8 @@ void fxl__raster_tri(fxl__region_t *rg, const fxl_tri_t *t)
                 int64_t nx = d1 * dy2 - d2 * dy1, ny = d2 * dx1 - d1 * dx2;
                 const int64_t fast = (int64_t)1 << 46, c = st.cross;
                 if (nx < fast && nx > -fast && ny < fast && ny > -fast) {   /* one division each */
-                    st.gsx[k] = (nx * ((int64_t)1 << FXL__GF) + (nx >= 0 ? c / 2 : -c / 2)) / c;
-                    st.gsy[k] = (ny * ((int64_t)1 << FXL__GF) + (ny >= 0 ? c / 2 : -c / 2)) / c;
+                    st.gsx[k] = (nx * ((int64_t)1 << FXL__GF) + (nx >= 0 ? half : -half)) / c;
+                    st.gsy[k] = (ny * ((int64_t)1 << FXL__GF) + (ny >= 0 ? half : -half)) / c;
                 } else {
                     st.gsx[k] = fxl__grad(nx, c);
                     st.gsy[k] = fxl__grad(ny, c);
