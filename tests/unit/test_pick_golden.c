@@ -2,7 +2,7 @@
  * is drawn with a distinct flat colour per object (its geometry, matrices, culling and depth
  * state unchanged), so the frame is an object-id image; then every pixel is picked. A pixel
  * may disagree only within 1 px of an edge of the id image (silhouettes, intersection
- * curves), and at most 0.1 % of the pixels may disagree (see check() for the one allowance). */
+ * curves), and at most 0.1 % of the pixels may disagree. */
 #include <stdlib.h>
 #include "fxt.h"
 #include "fixel/pick.h"
@@ -109,10 +109,8 @@ static void check(int which, int w, int h)
            sb.scene.object_count, covered, differ, 100.0 * differ / (w * h), inner, differ_both);
     FXT_CHECK_EQ_I(unknown, 0);
     FXT_CHECK_EQ_I(inner, 0);
-    /* At most 0.1 % may differ from the rasterizer; beyond that, only pixels where the pick
-     * agrees with the double reference (the rasterizer's snapped vertices put a pixel centre
-     * on the other side of a nearly axis-parallel edge), and never more than 0.2 %. */
-    FXT_CHECK_MSG(differ * 1000 <= w * h || (differ_both * 1000 <= w * h && differ * 500 <= w * h),
+    /* At most 0.1 % may differ from the rasterizer. */
+    FXT_CHECK_MSG(differ * 1000 <= w * h,
                   "%s: %d of %d pixels differ (%d also from the reference)", scene_name(which), differ,
                   w * h, differ_both);
     FXT_CHECK(covered > 0);

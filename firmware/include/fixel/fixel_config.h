@@ -129,10 +129,13 @@
 #error "FXL_BANDS must be 0 or 1"
 #endif
 
-/* FXL_SUBPIXEL_BITS: fraction bits of screen positions (0..8, default 4 = 1/16 px).
- * Fewer bits snap vertices harder; more bits shrink the guard band (FXL_GUARD_PX). */
+/* FXL_SUBPIXEL_BITS: fraction bits of screen positions (0..8, default 6 = 1/64 px).
+ * Fewer bits snap vertices harder. The default is the point of `make bench`'s grid that lies
+ * on the instructions-against-error front in every scene: 6 bits cost within 0.5 % of 4 bits
+ * and are never less accurate (4 bits mismatch 13.8 % of the dense 8,000-triangle scene at
+ * 128x64); picking then agrees with the rasterizer within 0.1 % on every golden scene. */
 #ifndef FXL_SUBPIXEL_BITS
-#define FXL_SUBPIXEL_BITS 4
+#define FXL_SUBPIXEL_BITS 6
 #endif
 #if FXL_SUBPIXEL_BITS < 0 || FXL_SUBPIXEL_BITS > 8
 #error "FXL_SUBPIXEL_BITS must be 0..8"
