@@ -129,13 +129,13 @@
 #error "FXL_BANDS must be 0 or 1"
 #endif
 
-/* FXL_SUBPIXEL_BITS: fraction bits of screen positions (0..8, default 6 = 1/64 px).
- * Fewer bits snap vertices harder. The default is the point of `make bench`'s grid that lies
- * on the instructions-against-error front in every scene: 6 bits cost within 0.5 % of 4 bits
- * and are never less accurate (4 bits mismatch 13.8 % of the dense 8,000-triangle scene at
- * 128x64); picking then agrees with the rasterizer within 0.1 % on every golden scene. */
+/* FXL_SUBPIXEL_BITS: fraction bits of screen positions (0..8, default 8 = 1/256 px).
+ * Fewer bits snap vertices harder; more bits shrink the guard band (FXL_GUARD_PX). The
+ * default is the point of `make bench`'s grid that dominates the others in every scene:
+ * the bits cost no instructions within 0.5 %, and 4 bits mismatch 13.8 % of the dense
+ * 8,000-triangle scene at 128x64 where 8 bits mismatch none. */
 #ifndef FXL_SUBPIXEL_BITS
-#define FXL_SUBPIXEL_BITS 6
+#define FXL_SUBPIXEL_BITS 8
 #endif
 #if FXL_SUBPIXEL_BITS < 0 || FXL_SUBPIXEL_BITS > 8
 #error "FXL_SUBPIXEL_BITS must be 0..8"
