@@ -409,11 +409,10 @@ static int fxl__intersect(fxl__frame_t *f, uint32_t ia, uint32_t ib, int64_t da,
     n->cw = fxl__lerp30(a->cw, b->cw, t);
     n->u = fxl__lerp30(a->u, b->u, t);
     n->v = fxl__lerp30(a->v, b->v, t);
-    n->r = (uint16_t)fxl__lerp30(a->r, b->r, t);
-    n->g = (uint16_t)fxl__lerp30(a->g, b->g, t);
-    n->b = (uint16_t)fxl__lerp30(a->b, b->b, t);
+    n->r = (uint8_t)fxl__lerp30(a->r, b->r, t);
+    n->g = (uint8_t)fxl__lerp30(a->g, b->g, t);
+    n->b = (uint8_t)fxl__lerp30(a->b, b->b, t);
     n->clip = fxl__outcode(f, n->cx, n->cy, n->cz, n->cw);
-    n->pad = 0;
     *out = f->vert_used++;
     return 0;
 }
@@ -651,7 +650,6 @@ static void fxl__do_object(fxl__frame_t *f, const q16_mat4_t *view, const q16_ma
         v->cy = fxl__sat32(fxl__asr64(y30 + 8192, 14));
         v->cw = fxl__sat32(fxl__asr64(w30 + 8192, 14));
         v->clip = fxl__outcode(f, v->cx, v->cy, v->cz, v->cw);
-        v->pad = 0;
         if (!(v->clip & FXL__OC_CLIP))
             fxl__project24(f, v, fxl__q24(x30), fxl__q24(y30), fxl__q24(w30));
         else
@@ -743,7 +741,10 @@ static void fxl__do_object(fxl__frame_t *f, const q16_mat4_t *view, const q16_ma
                 cb = (q16_t)(lb > 0xFF00 ? 0xFF00 : lb);
             }
 #endif
-            v->r = (uint16_t)cr; v->g = (uint16_t)cg; v->b = (uint16_t)cb;
+            /* 8.8 (at most 0xFF00) rounded to the nearest level */
+            v->r = (uint8_t)((cr + 0x80) >> 8);
+            v->g = (uint8_t)((cg + 0x80) >> 8);
+            v->b = (uint8_t)((cb + 0x80) >> 8);
         }
     }
     f->vert_used += nv;

@@ -532,7 +532,7 @@ void fxl__raster_tri(fxl__region_t *rg, const fxl_tri_t *t)
             int32_t sb = fxl__span3(vv[0]->b, vv[1]->b, vv[2]->b);
             if (sg > sr) sr = sg;
             if (sb > sr) sr = sb;
-            rc = ((int64_t)sr + 255) >> 8;   /* the largest channel range, in levels rounded up */
+            rc = sr;   /* the largest channel range, in levels */
         }
 #if FXL_TEXTURE
         if (textured) {
@@ -579,9 +579,9 @@ void fxl__raster_tri(fxl__region_t *rg, const fxl_tri_t *t)
                 c[1] = FXL_GREEN(m->color) << 16;
                 c[2] = FXL_BLUE(m->color) << 16;
             } else {
-                c[0] = (int32_t)p->r << 8;
-                c[1] = (int32_t)p->g << 8;
-                c[2] = (int32_t)p->b << 8;
+                c[0] = (int32_t)p->r << 16;
+                c[1] = (int32_t)p->g << 16;
+                c[2] = (int32_t)p->b << 16;
             }
             for (k = 0; k < 3; k++) {
                 int32_t cc = c[k] > (255 << 16) ? (255 << 16) : c[k];

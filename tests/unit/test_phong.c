@@ -122,7 +122,7 @@ static void test_phong_vertices(void)
         blinn_want = 120 * (20 / 255.0 + fmax(0, nl)) + 255 * blinn;
         want = fmin(255, want);
         blinn_want = fmin(255, blinn_want);
-        worst = fmax(worst, fabs(verts[i].r / 256.0 - want));
+        worst = fmax(worst, fabs((double)verts[i].r - want));
         if (fabs(want - blinn_want) > 8)
             discriminating++;
     }

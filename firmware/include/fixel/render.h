@@ -201,9 +201,8 @@ typedef struct {
     int32_t sx, sy;           /* screen position, FXL_SUBPIXEL_BITS fraction bits */
     int32_t sz;               /* depth z_ndc mapped to [0, 2^30] (near..far) */
     q16_t   u, v;             /* texture coordinates */
-    uint16_t r, g, b;         /* shaded colour, 8.8 fixed point, 0..255.996 */
+    uint8_t r, g, b;          /* shaded colour, rounded to 0..255 */
     uint8_t clip;             /* outcode (internal) */
-    uint8_t pad;
 } fxl_vertex_t;
 
 /* One binned triangle (internal layout; the caller only provides the array). */
