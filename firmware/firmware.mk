@@ -134,7 +134,9 @@ endef
 
 # ------------------------------------------------------------------ make size
 # Renderer configurations for Cortex-M0 at -Os (the compile-time switches of fixel_config.h),
-# each linked into tests/emu/size_probe.c with --gc-sections:
+# each linked twice with --gc-sections: size_entry.elf, the renderer code that the goals count
+# (what fxl_renderer_init and fxl_render_frame reach), and size_probe.elf, a whole program
+# (tests/emu/size_probe.c) for flash and RAM:
 #   minimal  flat-shaded MONO1, no depth
 #   typical  Gouraud, 16-bit depth, RGB565
 #   full     typical + textures and lighting
@@ -177,9 +179,20 @@ $(BUILD)/arm/m0-os-$(1)/size_probe.elf: $(BUILD)/arm/m0-os-$(1)/obj/tests/emu/si
 	  -Tfirmware/boards/lm3s6965evb/lm3s6965evb.ld $(ARM_LDFLAGS) -Wl,-Map=$$(@:.elf=.map) \
 	  $$(filter %.o,$$^) -Wl,--start-group $$(filter %.a,$$^) -lc -lgcc -Wl,--end-group -o $$@
 $(BUILD)/arm/m0-os-$(1)/obj/tests/emu/size_probe.o: ARM_EXTRA_CFLAGS += $(SIZE_PROBE_$(1))
+# Renderer code, by definition: the renderer's entry points fxl_renderer_init and
+# fxl_render_frame are the only roots of this link (no probe, no startup), so --gc-sections
+# keeps exactly the render, core, libgcc and libc code they reach. The probe's own scene setup
+# (camera, model matrix, mesh bounds) is in size_probe.elf only and is reported separately.
+$(BUILD)/arm/m0-os-$(1)/size_entry.elf: $(call fxl_arm_libs,m0-os-$(1),render core) \
+    firmware/boards/lm3s6965evb/lm3s6965evb.ld
+	$$(ARM_CC) $$(ARM_VFLAGS_m0-os-$(1)) -nostartfiles -Lfirmware/boards/common \
+	  -Tfirmware/boards/lm3s6965evb/lm3s6965evb.ld $(ARM_LDFLAGS) -Wl,-Map=$$(@:.elf=.map) \
+	  -Wl,-e,fxl_render_frame -Wl,-u,fxl_renderer_init \
+	  -Wl,--start-group $$(filter %.a,$$^) -lc -lgcc -Wl,--end-group -o $$@
 endef
 $(foreach c,$(SIZE_CONFIGS),$(eval $(call fxl_size_probe,$(c))))
-SIZE_PROBES := $(foreach c,$(SIZE_CONFIGS),$(BUILD)/arm/m0-os-$(c)/size_probe.elf)
+SIZE_PROBES := $(foreach c,$(SIZE_CONFIGS),$(BUILD)/arm/m0-os-$(c)/size_probe.elf \
+                 $(BUILD)/arm/m0-os-$(c)/size_entry.elf)
 SIZE_LIBS := $(foreach c,$(SIZE_CONFIGS) $(SIZE_FEATURES),$(call fxl_arm_libs,m0-os-$(c),render))
 SIZE_ARGS = --size $(ARM_SIZE) --nm $(ARM_NM) --build $(BUILD) \
   --configs $(SIZE_CONFIGS) --features $(SIZE_FEATURES)

@@ -4,13 +4,21 @@
     size_report.py --build build --configs minimal typical full gray4 \
         --features typical+tex typical+lit minimal+depth --boards ELF... [--json F] [--check]
 
-For each configuration it reads build/arm/m0-os-<cfg>/size_probe.elf and its linker map
-(tests/emu/size_probe.c linked with --gc-sections) and splits the flash by where it came
-from: the render library, the math core, libgcc helpers, libc, the probe and startup.
-"Renderer code" is render + core + libgcc: what the renderer costs a firmware. RAM is the
-probe's buffers, read from the symbol table. For each feature (cfg+feature) it compares the
-render library with the feature compiled in and out and lists the functions that only exist
-with it. --check compares with the goals for Cortex-M0 at -Os and exits non-zero on a miss.
+"Renderer code" is the code that the renderer's entry points need: build/arm/m0-os-<cfg>/
+size_entry.elf links the render and core libraries, libgcc and libc with fxl_renderer_init and
+fxl_render_frame as the only roots (-e / -u, --gc-sections; no probe, no startup), so it holds
+exactly the functions and tables reachable from those two calls. Its flash (text + rodata +
+data), split by origin (render library, math core, libgcc helpers, libc), is the renderer
+code that the goals count.
+
+build/arm/m0-os-<cfg>/size_probe.elf (tests/emu/size_probe.c: one scene rendered into a
+128x64 target in 8-row bands, also --gc-sections) is a whole program: its flash is reported
+too, and what it holds beyond the renderer code is listed: the probe's scene setup (camera
+projection, model matrix, mesh bounds: code a firmware with a precomputed camera does not
+need), main, the flush stub and startup. RAM is the probe's buffers, read from the symbol
+table. For each feature (cfg+feature) it compares the render library with the feature
+compiled in and out and lists the functions that only exist with it. --check compares with
+the goals for Cortex-M0 at -Os and exits non-zero on a miss.
 """
 from __future__ import annotations
 
@@ -105,6 +113,16 @@ def symbol_sizes(nm: str, elf: Path) -> dict[str, int]:
     return out
 
 
+def code_symbols(nm: str, elf: Path) -> dict[str, int]:
+    """Sizes of the functions and read-only objects (tables) of a linked image."""
+    out = {}
+    for line in run(nm, "-S", "--defined-only", str(elf)).splitlines():
+        parts = line.split()
+        if len(parts) == 4 and parts[2] in "TtRr":
+            out[parts[3]] = int(parts[1], 16)
+    return out
+
+
 def lib_text(size_tool: str, lib: Path) -> int:
     total = 0
     for line in run(size_tool, "-t", str(lib)).splitlines():
@@ -139,28 +157,45 @@ def main() -> int:
     arm = Path(args.build) / "arm"
     doc: dict = {"cpu": "cortex-m0", "opt": "-Os", "configs": {}, "features": {}, "boards": {}}
 
-    print("Renderer configurations, Cortex-M0 -Os (tests/emu/size_probe.c, --gc-sections)")
-    print(f"{'config':9} {'render':>7} {'core':>6} {'libgcc':>7} {'= code':>7} {'libc':>6} "
-          f"{'probe':>6} {'flash':>7} {'RAM':>7}   buffers (bytes)")
+    print("Renderer configurations, Cortex-M0 -Os, --gc-sections. Renderer code = what "
+          "fxl_renderer_init and")
+    print("fxl_render_frame reach: a link with those two as the only roots (size_entry.elf); "
+          "probe flash = the")
+    print("whole probe program (tests/emu/size_probe.c), whose scene setup, main and startup "
+          "are not renderer code.")
+    print(f"{'config':9} {'render':>7} {'core':>6} {'libgcc':>7} {'libc':>6} {'= code':>7} "
+          f"{'setup':>6} {'probe':>6} {'flash':>7} {'RAM':>7}   buffers (bytes)")
     for cfg in args.configs:
         elf = arm / f"m0-os-{cfg}" / "size_probe.elf"
+        entry = arm / f"m0-os-{cfg}" / "size_entry.elf"
         secs = section_sizes(args.size, elf)
         by = flash_by_origin(elf.with_suffix(".map"))
+        ent = flash_by_origin(entry.with_suffix(".map"))
         syms = symbol_sizes(args.nm, elf)
-        code = by.get("render", 0) + by.get("core", 0) + by.get("libgcc", 0)
+        code = sum(ent.get(k, 0) for k in ("render", "core", "libgcc", "libc"))
+        # Library code in the probe program that the entry points do not reach: scene setup.
+        setup = sum(by.get(k, 0) - ent.get(k, 0) for k in ("render", "core", "libgcc", "libc"))
+        probe_syms, entry_syms = code_symbols(args.nm, elf), code_symbols(args.nm, entry)
+        setup_fns = sorted(((v, k) for k, v in probe_syms.items() if k not in entry_syms), reverse=True)
         flash = sum(secs.get(s, 0) for s in FLASH_SECTIONS)
         ram = sum(secs.get(s, 0) for s in RAM_SECTIONS)
         bufs = {k: syms.get(k, 0) for k in ("size_band_color", "size_band_depth", "size_verts",
                                             "size_tris", "size_renderer")}
-        doc["configs"][cfg] = {"flash_by_origin": by, "renderer_code": code, "flash": flash,
-                               "ram": ram, "buffers": bufs}
+        doc["configs"][cfg] = {"code_by_origin": ent, "renderer_code": code,
+                               "probe_flash_by_origin": by, "scene_setup_code": setup,
+                               "probe_only_symbols": {k: v for v, k in setup_fns},
+                               "flash": flash, "ram": ram, "buffers": bufs}
         buf_text = ", ".join(f"{k[5:]} {v}" for k, v in bufs.items() if v)
-        print(f"{cfg:9} {by.get('render', 0):7} {by.get('core', 0):6} {by.get('libgcc', 0):7} "
-              f"{code:7} {by.get('libc', 0):6} {by.get('probe', 0):6} {flash:7} {ram:7}   {buf_text}")
-        files = flash_by_origin(elf.with_suffix(".map"), by_file=True)
+        print(f"{cfg:9} {ent.get('render', 0):7} {ent.get('core', 0):6} {ent.get('libgcc', 0):7} "
+              f"{ent.get('libc', 0):6} {code:7} {setup:6} {by.get('probe', 0):6} {flash:7} {ram:7}"
+              f"   {buf_text}")
+        files = flash_by_origin(entry.with_suffix(".map"), by_file=True)
         top = sorted(((v, k) for k, v in files.items() if "libfxl_" in k), reverse=True)[:6]
-        doc["configs"][cfg]["flash_by_object"] = {k: v for v, k in top}
-        print(f"{'':9} largest: " + ", ".join(f"{k.split('(')[-1].rstrip(')')} {v}" for v, k in top))
+        doc["configs"][cfg]["code_by_object"] = {k: v for v, k in top}
+        print(f"{'':9} code, largest: "
+              + ", ".join(f"{k.split('(')[-1].rstrip(')')} {v}" for v, k in top))
+        print(f"{'':9} in the probe program only: " + ", ".join(f"{k} {v}" for v, k in setup_fns[:8])
+              + (" ..." if len(setup_fns) > 8 else ""))
 
     if args.features:
         print("\nA feature switched off costs no code: render library (text + data) with and "
