@@ -53,11 +53,10 @@ test-qemu-unit: $(foreach c,$(QEMU_UNIT_CPUS),$(QEMU_UNIT_ELFS_$(c)))
 	  --cross $(filter-out $(QEMU_DIGEST_TESTS),$(basename $(notdir $(QEMU_UNIT_SRCS))))
 
 # Host builds of the same tests with the same input count: every result digest printed on the
-# Cortex-M0 and M3 must equal the host's, i.e. the same answers bit for bit. test_mat4 is left
-# out while its inputs depend on the unspecified order in which function arguments are
-# evaluated (x86-64 and ARM GCC differ), which changes its inputs, not its results; its M0
-# and M3 digests must still agree with each other (--cross).
-QEMU_DIGEST_TESTS := $(filter-out test_mat4,$(basename $(notdir $(QEMU_UNIT_SRCS))))
+# Cortex-M0 and M3 must equal the host's, i.e. the same answers bit for bit. The tests draw
+# one random number per statement, so their inputs do not depend on the unspecified order in
+# which function arguments are evaluated.
+QEMU_DIGEST_TESTS := $(basename $(notdir $(QEMU_UNIT_SRCS)))
 QEMU_DIGEST_HOST := $(foreach t,$(QEMU_DIGEST_TESTS),$(BUILD)/emuref/$(t))
 $(BUILD)/emuref/%: tests/unit/%.c $(CORE_SRCS)
 	@mkdir -p $(@D)

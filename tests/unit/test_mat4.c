@@ -273,7 +273,10 @@ static void test_projections(void)
     q16_mat4_t m;
     for (i = 0; i < TQ_ITERS / 8; i++) {
         /* fovy 10..170 degrees, aspect 0.25..4, near 0.01..10, far up to 10^4 near */
-        double fd = 10 + 160 * fabs(tq_unit()), asp = ldexp(1.0, (int)(tq_next() % 5) - 2) * (1 + 0.5 * fabs(tq_unit()));
+        /* one random draw per statement: the order of draws is then the same everywhere */
+        double fd = 10 + 160 * fabs(tq_unit());
+        double asp = ldexp(1.0, (int)(tq_next() % 5) - 2);
+        asp *= 1 + 0.5 * fabs(tq_unit());
         double n = 0.01 + 10 * fabs(tq_unit()), f = n * (1.5 + 1e4 * fabs(tq_unit()));
         q16_angle_t fov = (q16_angle_t)(fd / 360.0 * 4294967296.0);
         q16_t qa = (q16_t)(asp * 65536), qn = (q16_t)(n * 65536), qf = (q16_t)(f * 65536);
@@ -407,11 +410,22 @@ static void test_look_at(void)
 static void tm_rand_affine(q16_mat4_t *m, int projective)
 {
     q16_mat4_t r, s, t;
-    q16_mat4_rotate_axis(&r, q16_vec3(tq_range(Q16_ONE), tq_range(Q16_ONE), tq_range(Q16_ONE) + 1), tq_u32());
-    q16_mat4_scale(&s, (q16_t)(ldexp(1.0, (int)(tq_next() % 7) - 3) * 65536 * (1 + fabs(tq_unit()))),
-                   (q16_t)(ldexp(1.0, (int)(tq_next() % 7) - 3) * 65536 * (1 + fabs(tq_unit()))),
-                   (q16_t)(ldexp(1.0, (int)(tq_next() % 7) - 3) * 65536 * (1 + fabs(tq_unit()))));
-    q16_mat4_translate(&t, tq_range(Q16_ONE * 100), tq_range(Q16_ONE * 100), tq_range(Q16_ONE * 100));
+    q16_t a[3], sc[3], tr[3];
+    q16_angle_t ang;
+    int k;
+    /* one random draw per statement (argument evaluation order is unspecified) */
+    for (k = 0; k < 3; k++)
+        a[k] = tq_range(Q16_ONE);
+    ang = tq_u32();
+    for (k = 0; k < 3; k++) {
+        double e = ldexp(1.0, (int)(tq_next() % 7) - 3);
+        sc[k] = (q16_t)(e * 65536 * (1 + fabs(tq_unit())));
+    }
+    for (k = 0; k < 3; k++)
+        tr[k] = tq_range(Q16_ONE * 100);
+    q16_mat4_rotate_axis(&r, q16_vec3(a[0], a[1], a[2] + 1), ang);
+    q16_mat4_scale(&s, sc[0], sc[1], sc[2]);
+    q16_mat4_translate(&t, tr[0], tr[1], tr[2]);
     q16_mat4_mul(m, &r, &s);
     q16_mat4_mul(m, &t, m);
     if (projective) {
@@ -546,7 +560,9 @@ static void test_orthonormalize(void)
         q16_vec3_t x0;
         int k;
         double dotx;
-        q16_mat4_rotate_axis(&m, q16_vec3(tq_range(Q16_ONE), tq_range(Q16_ONE), Q16_ONE), tq_u32());
+        q16_t ax = tq_range(Q16_ONE), ay = tq_range(Q16_ONE);
+        q16_angle_t ang = tq_u32();
+        q16_mat4_rotate_axis(&m, q16_vec3(ax, ay, Q16_ONE), ang);
         for (k = 0; k < 11; k++)     /* perturb by up to ~2% */
             if (k % 4 != 3)
                 m.m[k] += tq_range(1300);

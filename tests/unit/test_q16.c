@@ -83,7 +83,10 @@ static void test_mul64_round64(void)
         p = (int64_t)a * b;
         FXT_CHECK_EQ_I(q16_mul64(a, b), p);
         tq_mix(q16_mul64(a, b));
-        v = (int64_t)((uint64_t)tq_next() >> (tq_next() % 64));
+        {
+            uint64_t bits = tq_next();   /* one random draw per statement */
+            v = (int64_t)(bits >> (tq_next() % 64));
+        }
         if (tq_next() & 1)
             v = -v;
         FXT_CHECK_EQ_I(q16_round64_sat(v), tq_sat(tq_round_shift(v, 16)));

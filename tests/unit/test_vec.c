@@ -44,7 +44,8 @@ static q16_vec3_t tv_v3(void)
 /* A vector of random direction and random magnitude 2^-16 .. 2^15. */
 static q16_vec3_t tv_dir3(double *x, double *y, double *z)
 {
-    double s = ldexp(1.0, (int)(tq_next() % 31)) * (0.5 + 0.5 * fabs(tq_unit()));
+    double s = ldexp(1.0, (int)(tq_next() % 31));
+    s *= 0.5 + 0.5 * fabs(tq_unit());
     *x = tq_unit() * s;
     *y = tq_unit() * s;
     *z = tq_unit() * s;
@@ -201,8 +202,9 @@ static void test_linear(void)
 {
     long i;
     for (i = 0; i < TQ_ITERS / 4; i++) {
-        q16_vec3_t a = q16_vec3(tq_range(1 << 29), tq_range(1 << 29), tq_range(1 << 29));
-        q16_vec3_t b = q16_vec3(tq_range(1 << 29), tq_range(1 << 29), tq_range(1 << 29));
+        q16_vec3_t a, b;
+        a.x = tq_range(1 << 29); a.y = tq_range(1 << 29); a.z = tq_range(1 << 29);
+        b.x = tq_range(1 << 29); b.y = tq_range(1 << 29); b.z = tq_range(1 << 29);
         q16_t s = tq_range(Q16_ONE * 2), t = tq_range(Q16_ONE);
         q16_vec3_t r = q16_vec3_add(a, b);
         FXT_CHECK(r.x == a.x + b.x && r.y == a.y + b.y && r.z == a.z + b.z);
