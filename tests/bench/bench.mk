@@ -5,6 +5,8 @@
 #   make bench-render   only the renderer part: tests/bench/render_results.json (and the report
 #                       from whatever results files are there)
 #   make bench-report   only the report, from the results files already there
+# Both end with tests/bench/fill_readme.py: README.md's bench and math tables are copied from
+# RESULTS.md ("## Headline") and MATH.md ("## -O2").
 # The renderer part builds its own configurations into build/bench/ (host: cc -O2; Cortex-M:
 # arm-none-eabi-gcc -O2, counted under unicorn), runs callgrind on fxl_render_frame and
 # compares images against the double reference. BENCH_JOBS sets its parallelism;
@@ -24,9 +26,11 @@ bench-render: $(VENV_STAMP)
 # all of them, so the report sees every results file of this run.
 bench:
 	$(VPY) tests/bench/report.py
+	$(VPY) tests/bench/fill_readme.py
 
 bench-report: $(VENV_STAMP)
 	$(VPY) tests/bench/report.py
+	$(VPY) tests/bench/fill_readme.py
 
 # The stability summary reads the math core's stress figures (tests/stress/math_stress.mk
 # builds the program); run it here too so that `make bench` alone produces them.
