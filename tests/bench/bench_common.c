@@ -41,8 +41,8 @@ static int g_fobj_count;
 static scene_buf_t g_sb;
 const char *const bench_scene_names[] = { "cube", "spheres", "fan48", "needles", "heightfield",
                                           "textured", "big12", "far", "demo",
-                                          "large12", "tris8000", "lit1000", "move" };
-const int bench_scene_count = 13;
+                                          "large12", "tris8000", "lit1000", "move", "moveclear" };
+const int bench_scene_count = 14;
 #define N_SET 9
 
 static int build_scene(int idx, uint16_t w, uint16_t h)
@@ -59,7 +59,7 @@ static int build_scene(int idx, uint16_t w, uint16_t h)
     return bench_scenes_build(idx - N_SET, w, h, &g_scene);
 }
 
-int bench_scene_is_move(int idx) { return idx == N_SET + 3; }
+int bench_scene_is_move(int idx) { return idx == N_SET + 3 || idx == N_SET + 4; }
 
 int bench_scene_index(const char *name)
 {
@@ -264,9 +264,10 @@ int bench_frame(int n)
         bench_scenes_move(&g_scene, n), apply_opts();
     if (g_opts[BO_FLOAT]) {
         if (g_opts[BO_MOVE]) {
-            int k;
-            for (k = 0; k < 16; k++)
-                g_fobj[0].model[k] = q2f(g_run.objects[0].model.m[k]);
+            int k, o;
+            for (o = 0; o < g_fobj_count; o++)
+                for (k = 0; k < 16; k++)
+                    g_fobj[o].model[k] = q2f(g_run.objects[o].model.m[k]);
         }
         return fxf_render_frame(&g_fframe, g_fobj, g_fobj_count) < 0 ? -1 : 0;
     }

@@ -5,8 +5,11 @@
  *   tris8000  8,000 Gouraud triangles, depth-tested: a rolling 100 x 40 grid filling the view
  *   lit1000   1,000 lit (diffuse + ambient) Gouraud triangles, depth-tested, back-face culled:
  *             four overlapping spheres of 250 triangles
- *   move      a small lit cube (about 1/20 of the screen width) over a cleared 320x240
- *             background; frame n moves it by a few pixels (dirty-rectangle benchmark) */
+ *   move      the small-moving-object benchmark: a static background that covers the whole
+ *             screen with real geometry (a shaded floor of 240 and a back wall of 144 Gouraud
+ *             triangles, depth-tested) and a small Gouraud cube (about 1/20 of the screen
+ *             width) in front of it; frame n moves the cube by a few pixels
+ *   moveclear the same cube over the cleared background (no background geometry) */
 #include "bench_scenes.h"
 
 #include <string.h>
@@ -209,34 +212,118 @@ static const uint16_t cube_i[36] = {
     5, 1, 2, 5, 2, 6,   7, 6, 2, 7, 2, 3,   0, 1, 5, 0, 5, 4,
 };
 static uint16_t g_w, g_h;
+static int g_cube;   /* index of the moving cube in g_obj */
 
-static void build_move(fxl_scene_t *s, uint16_t w, uint16_t h)
+#define FLOOR_NX 12
+#define FLOOR_NZ 10
+#define WALL_NX 12
+#define WALL_NY 6
+#define BG_WALL_Z (-Q16(12.0))
+
+/* An nx x ny grid of quads from corner o along edges ex and ey (2 triangles a quad,
+ * counter-clockwise seen from the side ex x ey points to); per-vertex colours alternate between
+ * two tints and darken with the step k (distance), so Gouraud shading varies across every
+ * triangle. Returns the number of vertices used. */
+static int grid(q16_vec3_t *pos, fxl_color_t *col, uint16_t *idx, int nx, int ny, q16_vec3_t o,
+                q16_vec3_t ex, q16_vec3_t ey, fxl_color_t a, fxl_color_t b, int dark_along_y)
 {
-    int k;
-    for (k = 0; k < 8; k++) {
-        g_pos[k] = cube_v[k];
-        g_col[k] = hue((uint32_t)k);
+    int i, j, n = 0, t = 0;
+    for (j = 0; j <= ny; j++)
+        for (i = 0; i <= nx; i++) {
+            fxl_color_t c = ((i + j) & 1) ? a : b;
+            int k = dark_along_y ? j : 0;
+            uint32_t f = (uint32_t)(256 - k * 12);   /* brightness, /256 */
+            pos[n].x = o.x + (q16_t)(((int64_t)ex.x * i) / nx) + (q16_t)(((int64_t)ey.x * j) / ny);
+            pos[n].y = o.y + (q16_t)(((int64_t)ex.y * i) / nx) + (q16_t)(((int64_t)ey.y * j) / ny);
+            pos[n].z = o.z + (q16_t)(((int64_t)ex.z * i) / nx) + (q16_t)(((int64_t)ey.z * j) / ny);
+            col[n] = FXL_RGB(FXL_RED(c) * f / 256u, FXL_GREEN(c) * f / 256u, FXL_BLUE(c) * f / 256u);
+            n++;
+        }
+    for (j = 0; j < ny; j++)
+        for (i = 0; i < nx; i++) {
+            uint16_t p = (uint16_t)(j * (nx + 1) + i), q = (uint16_t)(p + 1),
+                     r = (uint16_t)(p + nx + 1), e = (uint16_t)(r + 1);
+            idx[t++] = p; idx[t++] = q; idx[t++] = e;
+            idx[t++] = p; idx[t++] = e; idx[t++] = r;
+        }
+    return n;
+}
+
+static void cube_object(int k, int v0)
+{
+    int i;
+    for (i = 0; i < 8; i++) {
+        g_pos[v0 + i] = cube_v[i];
+        g_col[v0 + i] = hue((uint32_t)i);
     }
-    memset(&g_mesh[0], 0, sizeof g_mesh[0]);
-    g_mesh[0].positions = g_pos;
-    g_mesh[0].colors = g_col;
-    g_mesh[0].indices = cube_i;
-    g_mesh[0].vertex_count = 8;
-    g_mesh[0].tri_count = 12;
-    fxl_mesh_compute_bounds(&g_mesh[0]);
-    g_mat[0].color = 0xFFFFFFu;
-    g_mat[0].state = depth_gouraud;
-    g_mat[0].state.cull = FXL_CULL_BACK;
-    g_obj[0].mesh = &g_mesh[0];
-    g_obj[0].material = &g_mat[0];
-    s->objects = g_obj;
-    s->object_count = 1;
-    s->clear_color = 0x203040u;
+    memset(&g_mesh[k], 0, sizeof g_mesh[k]);
+    g_mesh[k].positions = &g_pos[v0];
+    g_mesh[k].colors = &g_col[v0];
+    g_mesh[k].indices = cube_i;
+    g_mesh[k].vertex_count = 8;
+    g_mesh[k].tri_count = 12;
+    fxl_mesh_compute_bounds(&g_mesh[k]);
+    g_mat[k].color = 0xFFFFFFu;
+    g_mat[k].state = depth_gouraud;
+    g_mat[k].state.cull = FXL_CULL_BACK;
+    g_obj[k].mesh = &g_mesh[k];
+    g_obj[k].material = &g_mat[k];
+    g_cube = k;
+}
+
+static void move_camera(fxl_scene_t *s, uint16_t w, uint16_t h)
+{
     q16_mat4_identity(&s->camera.view);
     q16_mat4_perspective(&s->camera.proj, Q16_DEG(60), q16_div(q16_from_int(w), q16_from_int(h)),
                          Q16(0.5), Q16(100.0));
     g_w = w;
     g_h = h;
+}
+
+/* The cube alone over the cleared background. */
+static void build_moveclear(fxl_scene_t *s, uint16_t w, uint16_t h)
+{
+    cube_object(0, 0);
+    s->objects = g_obj;
+    s->object_count = 1;
+    s->clear_color = 0x203040u;
+    move_camera(s, w, h);
+    bench_scenes_move(s, 0);
+}
+
+/* Floor (y = -1, z from -1 to the wall) and back wall (z = -12, up to y = 8), both 22 units
+ * wide: with fovy 60 and the camera at the origin they cover every pixel of a 4:3 (or
+ * squarer) screen; the cube moves between them at z = -8. Objects: floor, wall, cube. */
+static void build_move(fxl_scene_t *s, uint16_t w, uint16_t h)
+{
+    int t, n0, n1;
+    uint16_t *fi = g_idx, *wi = g_idx + 6 * FLOOR_NX * FLOOR_NZ;
+    n0 = grid(g_pos, g_col, fi, FLOOR_NX, FLOOR_NZ, q16_vec3(-Q16(11.0), -Q16_ONE, -Q16(1.0)),
+              q16_vec3(Q16(22.0), 0, 0), q16_vec3(0, 0, BG_WALL_Z + Q16(1.0)),
+              0x8C7A5Au, 0x6E6048u, 1);
+    n1 = grid(g_pos + n0, g_col + n0, wi, WALL_NX, WALL_NY,
+              q16_vec3(-Q16(11.0), -Q16_ONE, BG_WALL_Z), q16_vec3(Q16(22.0), 0, 0),
+              q16_vec3(0, Q16(9.0), 0), 0x5A7896u, 0x4A6480u, 0);
+    for (t = 0; t < 2; t++) {
+        memset(&g_mesh[t], 0, sizeof g_mesh[t]);
+        g_mesh[t].positions = t ? g_pos + n0 : g_pos;
+        g_mesh[t].colors = t ? g_col + n0 : g_col;
+        g_mesh[t].indices = t ? wi : fi;
+        g_mesh[t].vertex_count = (uint16_t)(t ? n1 : n0);
+        g_mesh[t].tri_count = (uint16_t)(t ? 2 * WALL_NX * WALL_NY : 2 * FLOOR_NX * FLOOR_NZ);
+        fxl_mesh_compute_bounds(&g_mesh[t]);
+        g_mat[t].color = 0xFFFFFFu;
+        g_mat[t].state = depth_gouraud;
+        g_mat[t].state.cull = FXL_CULL_BACK;
+        q16_mat4_identity(&g_obj[t].model);
+        g_obj[t].mesh = &g_mesh[t];
+        g_obj[t].material = &g_mat[t];
+    }
+    cube_object(2, n0 + n1);
+    s->objects = g_obj;
+    s->object_count = 3;
+    s->clear_color = 0x203040u;
+    move_camera(s, w, h);
     bench_scenes_move(s, 0);
 }
 
@@ -245,18 +332,19 @@ static void build_move(fxl_scene_t *s, uint16_t w, uint16_t h)
 void bench_scenes_move(fxl_scene_t *s, int n)
 {
     q16_mat4_t r, sc;
+    fxl_object_t *o = &g_obj[g_cube];
     (void)s;
-    q16_mat4_translate(&g_obj[0].model, (q16_t)(Q16(-2.0) + n * Q16(0.04)), Q16(0.5), Q16(-8.0));
+    q16_mat4_translate(&o->model, (q16_t)(Q16(-2.0) + n * Q16(0.04)), Q16(0.5), Q16(-8.0));
     q16_mat4_rotate_y(&r, (q16_angle_t)(0x20000000u + (uint32_t)n * 0x01000000u));
-    q16_mat4_mul(&g_obj[0].model, &g_obj[0].model, &r);
+    q16_mat4_mul(&o->model, &o->model, &r);
     q16_mat4_rotate_x(&r, Q16_DEG(25));
-    q16_mat4_mul(&g_obj[0].model, &g_obj[0].model, &r);
+    q16_mat4_mul(&o->model, &o->model, &r);
     q16_mat4_scale(&sc, Q16(0.25), Q16(0.25), Q16(0.25));
-    q16_mat4_mul(&g_obj[0].model, &g_obj[0].model, &sc);
+    q16_mat4_mul(&o->model, &o->model, &sc);
 }
 
-const char *const bench_gen_names[] = { "large12", "tris8000", "lit1000", "move" };
-const int bench_gen_count = 4;
+const char *const bench_gen_names[] = { "large12", "tris8000", "lit1000", "move", "moveclear" };
+const int bench_gen_count = 5;
 
 int bench_scenes_build(int idx, uint16_t w, uint16_t h, fxl_scene_t *s)
 {
@@ -268,6 +356,7 @@ int bench_scenes_build(int idx, uint16_t w, uint16_t h, fxl_scene_t *s)
     case 1: build_tris8000(s, w, h); return 0;
     case 2: build_lit1000(s, w, h); return 0;
     case 3: build_move(s, w, h); return 0;
+    case 4: build_moveclear(s, w, h); return 0;
     default: return -1;
     }
 }

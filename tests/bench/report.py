@@ -391,32 +391,107 @@ class Report:
                                   pf(all(r["pass"] for r in b))])
 
     def dirty(self) -> None:
-        d = (self.render or {}).get("dirty")
-        if not d:
+        rend = self.render or {}
+        rows = rend.get("dirty_rows") or ([rend["dirty"]] if rend.get("dirty") else [])
+        if not rows:
             return
+        what = {"move": "static background (floor + wall, 384 Gouraud triangles, depth-tested, covering "
+                        "the screen) + small cube",
+                "moveclear": "the same cube over the cleared background (no background geometry)"}
         self.h("## Small moving object over a static 320x240 background (dirty rectangles)\n")
-        self.h("Scene `move`: a small cube moving a few pixels per frame over the cleared background. "
-               "The frame (second frame, the cube moved) against a full redraw of the same scene "
-               "(`fxl_renderer_invalidate`). Bytes are what the flush callback received.\n")
-        self.h(table(["measure", "moving frame", "full redraw", "ratio", "goal", "result"],
-                     [["host instructions", mi(d["host_frame"]), mi(d["host_full"]), f"{d['cost_pct']:.2f}%", "<= 10%",
-                       pf(d["cost_pct"] <= 10)],
-                      ["Cortex-M0 instructions", mi(d["m0_frame"]), mi(d["m0_full"]), f"{d['m0_cost_pct']:.2f}%", "<= 10%",
-                       pf(d["m0_cost_pct"] <= 10)],
-                      ["bytes flushed", num(d["bytes_frame"]), num(d["bytes_full"]), f"{d['bytes_pct']:.2f}%", "<= 10%",
-                       pf(d["bytes_pct"] <= 10)]]
-                     + [[f"pixels {k}", num((d.get("stats_frame") or {}).get(f"pixels_{k}")),
-                         num((d.get("stats_full") or {}).get(f"pixels_{k}")), "", "", ""]
-                        for k in ("cleared", "tested", "written") if d.get("stats_frame")]))
+        self.h("Goal (issue 6): with a small moving object over a static 320x240 background, a frame costs "
+               "<= 10% of a full redraw and flushes <= 10% of the bytes. Scene `move` is that case: a floor "
+               "and a back wall (240 + 144 Gouraud triangles, depth-tested) cover every pixel, and a cube of "
+               "about 16 px moves about 2.5 px per frame in front of them (`tests/bench/bench_scenes.c`). "
+               "Scene `moveclear` is the same cube over the cleared background, where a full redraw is "
+               "little more than a clear. Measured: the second frame (the cube moved since the first) against "
+               "a full redraw of the same frame (`fxl_renderer_invalidate` first), host instructions with "
+               "callgrind (`render_bench --scene move --move`, and without `--move` for the full redraw), "
+               "Cortex-M0 exact counts under unicorn; bytes are what the flush callback received.\n")
+        body = []
+        for d in rows:
+            sf, sfull = d.get("stats_frame") or {}, d.get("stats_full") or {}
+            body.append([f"`{d.get('scene', 'move')}`: {what.get(d.get('scene', 'move'), '')}",
+                         mi(d["host_frame"]), mi(d["host_full"]), f"{d['cost_pct']:.1f}%",
+                         mi(d["m0_frame"]), mi(d["m0_full"]), f"{d['m0_cost_pct']:.1f}%",
+                         num(d["bytes_frame"]), num(d["bytes_full"]), f"{d['bytes_pct']:.1f}%",
+                         num(sf.get("pixels_cleared")), num(sf.get("dirty_count")), pf(d["pass"])])
+        self.h(table(["scene", "host frame", "host full", "host %", "M0 frame", "M0 full", "M0 %",
+                      "bytes frame", "bytes full", "bytes %", "pixels cleared (frame)", "dirty rects",
+                      "result (<= 10% each)"], body, "lrrrrrrrrrrrl"))
         self.h("")
-        sf = d.get("stats_frame") or {}
-        if sf and d["cost_pct"] > 10:
-            self.h(f"What the moving frame still costs: it clears {num(sf.get('pixels_cleared'))} pixels instead of "
-                   f"{num((d.get('stats_full') or {}).get('pixels_cleared'))}, so the skipped region costs nothing; "
-                   f"the rest is the cube itself ({num(sf.get('tris_drawn'))} triangles, "
-                   f"{num(sf.get('pixels_written'))} pixels) and the per-frame work, which is more than 10% of a "
-                   "redraw whose clear is cheap.\n")
-        self.headline.append(["small moving object, 320x240: frame cost and bytes vs full redraw", "<= 10% each",
+        d = rows[0]
+        sf, sfull = d.get("stats_frame") or {}, d.get("stats_full") or {}
+        m0s, m0full = d.get("m0_stats_frame") or {}, d.get("m0_stats_full") or {}
+        stages = ("time_transform", "time_setup", "time_raster", "time_flush")
+        names = {"time_transform": "transform (object culling, vertices)", "time_setup":
+                 "setup (clipping, culling, binning)", "time_raster": "raster (clears and spans)",
+                 "time_flush": "flush callback"}
+        if m0s and all(k in m0s for k in stages):
+            self.h(f"Where the `{d.get('scene')}` frames go on Cortex-M0 (the renderer's stage clock fed with the "
+                   "exact count), share of the full redraw:\n")
+            self.h(table(["stage", "moving frame M0", "full redraw M0", "share of the full redraw"],
+                         [[names[k], mi(m0s[k]), mi(m0full.get(k)),
+                           f"{100.0 * m0s[k] / max(d['m0_full'], 1):.1f}%"] for k in stages]))
+            self.h("")
+        fns = [("host, moving frame", d.get("host_functions_frame") or {}),
+               ("Cortex-M0, moving frame", d.get("m0_functions_frame") or {})]
+        for label, f in fns:
+            if f:
+                top = list(f.items())[:10]
+                self.h(f"Per function ({label}, exclusive instructions, top {len(top)}): "
+                       + ", ".join(f"`{k}` {v:,}" for k, v in top) + ".\n")
+        full_px = sfull.get("pixels_cleared") or 0
+        if sf and full_px and d["cost_pct"] > 10:
+            clear_row = next((r for r in rows if r.get("scene") == "moveclear"), None)
+            tr = (m0s.get("time_transform", 0) + m0s.get("time_setup", 0)) if m0s else None
+            if sf.get("pixels_cleared", 0) >= full_px:
+                self.h(f"What the moving frame still pays for: everything. Its dirty rectangles cover the whole "
+                       f"screen ({num(sf.get('pixels_cleared'))} of {num(full_px)} pixels cleared, "
+                       f"{num(sf.get('pixels_written'))} written), because the renderer marks every drawn "
+                       "object's screen rectangle dirty in every frame (this frame's and the last frame's), "
+                       "whether the object changed or not, and the static floor and wall cover the screen. "
+                       "So the frame is a full redraw, and the raster of the background dominates it.\n")
+            else:
+                self.h(f"What the moving frame still pays for: it clears {num(sf.get('pixels_cleared'))} of "
+                       f"{num(full_px)} pixels; the rest is transforming and setting up every object and "
+                       "drawing the dirty rectangles.\n")
+            est = ""
+            if tr is not None and d["m0_full"]:
+                est = (f" With that change the frame would still transform, clip and bin every object "
+                       f"(measured above: {mi(tr)} on Cortex-M0, {100.0 * tr / d['m0_full']:.1f}% of the full "
+                       "redraw)")
+                cm = (clear_row or {}).get("m0_stats_frame") or {}
+                if clear_row and cm.get("time_raster") is not None and m0full.get("time_raster"):
+                    cf = clear_row.get("stats_frame") or {}
+                    frac = (cf.get("pixels_cleared") or 0) / full_px
+                    bg = m0full["time_raster"] * frac
+                    total = tr + cm["time_raster"] + bg
+                    est += (f" and draw only the cube's old and new rectangles ({num(cf.get('pixels_cleared'))} "
+                            f"pixels in `moveclear`, {100.0 * frac:.2f}% of the screen, "
+                            f"{num(clear_row.get('bytes_frame'))} bytes flushed, "
+                            f"{100.0 * (clear_row.get('bytes_frame') or 0) / max(d['bytes_full'], 1):.1f}% of the "
+                            "bytes). Estimate, not a measurement: transform and setup as measured + the cube's "
+                            f"raster in `moveclear` ({mi(cm['time_raster'])}) + the background's share of the full "
+                            f"raster for that area ({mi(bg)}) = {mi(total)}, about "
+                            f"{100.0 * total / d['m0_full']:.0f}% of the full redraw on Cortex-M0, under the goal")
+                est += (". Reusing the transformed vertices and triangle records of unchanged objects "
+                        "(skipping their transform and setup) would remove most of the remaining fixed part.")
+            self.h("What the renderer needs for the goal (fxl_render_frame, pipeline.c): per-object change "
+                   "tracking. It must remember, per object, last frame's screen rectangle and what it was "
+                   "drawn from (mesh, material and skin pointers, model matrix), and build the dirty set from "
+                   "the old and new rectangles of the objects that changed, appeared or disappeared only; "
+                   "a change of the camera, lights, ambient, clear colour or object count still redraws "
+                   "everything. Triangles of unchanged objects that overlap a dirty rectangle are still "
+                   "drawn clipped to it (as now), so the image stays the same as a full redraw." + est + "\n")
+        mc = next((r for r in rows if r.get("scene") == "moveclear"), None)
+        if mc:
+            self.h(f"`moveclear` ({mc['cost_pct']:.0f}% host, {mc['m0_cost_pct']:.0f}% M0) is not the goal's case: "
+                   "its full redraw is a clear of the screen plus the cube, and its moving frame still draws the "
+                   "cube and clears its old and new rectangles, so the ratio compares the cube's own cost with a "
+                   "clear. Its byte count shows what the dirty rectangles flush when nothing else is dirty.\n")
+        self.headline.append(["small moving object over a static 320x240 background (move): frame cost and "
+                              "bytes vs full redraw", "<= 10% each",
                               f"{d['cost_pct']:.1f}% host, {d['m0_cost_pct']:.1f}% M0, {d['bytes_pct']:.1f}% bytes",
                               pf(d["pass"])])
 

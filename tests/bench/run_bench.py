@@ -373,6 +373,10 @@ def callgrind_profile(run: Run) -> dict[str, int]:
             continue
         fname, _, func = loc[0].rpartition(":")
         fname = fname.replace(str(ROOT) + "/", "")
+        # Frames outside the measured call (the toggle leaves their totals wrapped): not part
+        # of the frame, so not part of its profile.
+        if func in ("main", "bench_frame") or func.startswith(("(below", "__libc_start", "0x")):
+            continue
         per_file[fname] = per_file.get(fname, 0) + n
         per_fn[func] = per_fn.get(func, 0) + n
     return {"files": per_file, "functions": dict(sorted(per_fn.items(), key=lambda x: -x[1])[:15])}
@@ -796,21 +800,38 @@ class Suite:
 
     # -- small moving object: dirty rectangles
     def dirty(self) -> None:
-        mv = Run("move", move=True)
-        full = Run("move")      # invalidated before the measured frame: a full redraw
-        cg_mv, cg_full = self.par(callgrind, [mv, full])
-        m0_mv, m0_full = self.par(lambda r: arm_count(r, "m0", frames=2), [mv, full])
-        res = {"w": 320, "h": 240,
-               "host_frame": cg_mv["host_instr"], "host_full": cg_full["host_instr"],
-               "m0_frame": m0_mv["instr"], "m0_full": m0_full["instr"],
-               "bytes_frame": cg_mv["flushed_bytes"], "bytes_full": cg_full["flushed_bytes"],
-               "dirty_rects": (cg_mv.get("stats") or {}).get("dirty_count"),
-               "stats_frame": cg_mv.get("stats"), "stats_full": cg_full.get("stats")}
-        res["cost_pct"] = 100.0 * res["host_frame"] / res["host_full"]
-        res["m0_cost_pct"] = 100.0 * res["m0_frame"] / res["m0_full"]
-        res["bytes_pct"] = 100.0 * res["bytes_frame"] / max(res["bytes_full"], 1)
-        res["pass"] = res["cost_pct"] <= 10 and res["bytes_pct"] <= 10 and res["m0_cost_pct"] <= 10
-        self.res["dirty"] = res
+        """The moving frame (frame 1: the cube moved from where frame 0 drew it) against a full
+        redraw of the same frame (fxl_renderer_invalidate first), for "move" (a static
+        background of real geometry covering the screen, the issue's case) and "moveclear"
+        (the cube over the cleared background). Cortex-M0 with the stage clock and the
+        instructions per function; host with callgrind, per function too."""
+        rows = []
+        for scene in ("move", "moveclear"):
+            if scene not in SCENES:
+                continue
+            mv, full = Run(scene, move=True), Run(scene)
+            cg_mv, cg_full = self.par(callgrind, [mv, full])
+            m0_mv, m0_full = self.par(lambda r: arm_count(r, "m0", profile=True, frames=2), [mv, full])
+            prof_mv, prof_full = self.par(callgrind_profile, [mv, full])
+            res = {"scene": scene, "w": 320, "h": 240,
+                   "host_frame": cg_mv["host_instr"], "host_full": cg_full["host_instr"],
+                   "m0_frame": m0_mv["instr"], "m0_full": m0_full["instr"],
+                   "bytes_frame": cg_mv["flushed_bytes"], "bytes_full": cg_full["flushed_bytes"],
+                   "dirty_rects": (cg_mv.get("stats") or {}).get("dirty_count"),
+                   "stats_frame": cg_mv.get("stats"), "stats_full": cg_full.get("stats"),
+                   "m0_stats_frame": m0_mv.get("stats"), "m0_stats_full": m0_full.get("stats"),
+                   "m0_functions_frame": m0_mv.get("functions"), "m0_functions_full": m0_full.get("functions"),
+                   "host_functions_frame": prof_mv.get("functions"),
+                   "host_functions_full": prof_full.get("functions"),
+                   "callgrind_cmd": cg_mv.get("callgrind_cmd"), "callgrind_cmd_full": cg_full.get("callgrind_cmd")}
+            res["cost_pct"] = 100.0 * res["host_frame"] / res["host_full"]
+            res["m0_cost_pct"] = 100.0 * res["m0_frame"] / res["m0_full"]
+            res["bytes_pct"] = 100.0 * res["bytes_frame"] / max(res["bytes_full"], 1)
+            res["pass"] = res["cost_pct"] <= 10 and res["bytes_pct"] <= 10 and res["m0_cost_pct"] <= 10
+            rows.append(res)
+        self.res["dirty_rows"] = rows
+        if rows:
+            self.res["dirty"] = rows[0]     # the issue's case ("move")
 
     # -- bands
     def bands(self, scenes: list[str]) -> None:
@@ -931,7 +952,7 @@ def main() -> int:
     s.res["meta"]["build_m0_default"] = " ".join(arm_cmd(dict(knobs_t()), "m0").equivalent)
     SCENES[:] = sh([str(exe), "--list"]).stdout.split()
     s.check_counter()
-    table_scenes = [x for x in SCENES if x != "move"]
+    table_scenes = [x for x in SCENES if x not in ("move", "moveclear")]
     grid_scenes = [x for x in ("large12", "lit1000", "tris8000", "textured", "heightfield") if x in SCENES]
     if a.quick:
         grid_scenes = grid_scenes[:2]

@@ -62,7 +62,7 @@ def program(exe: str) -> None:
         for s in scenes:
             ours, ref = Path(td) / "a.ppm", Path(td) / "r.ppm"
             r = subprocess.run([exe, "--scene", s, "--size", "128x64", "--format", "rgb888", "--ppm", str(ours),
-                                "--ref-ppm", str(ref)] + (["--move"] if s == "move" else []),
+                                "--ref-ppm", str(ref)] + (["--move"] if s in ("move", "moveclear") else []),
                                capture_output=True, text=True)
             check(r.returncode == 0, f"{s}: render_bench exit {r.returncode} {r.stderr[-300:]}")
             if r.returncode != 0:
