@@ -380,13 +380,28 @@ class Report:
                        f"{r['host_pct']:+.2f}", mi(r["m0_on"]), mi(r["m0_off"]), f"{r['m0_pct']:+.2f}", pf(r["pass"])]
                       for r in rows], "llllrrrrrrl"))
         self.h("")
-        self.h("Perspective correction, backface/object culling and dirty rectangles have no compile-time "
-               "switch (fixel_config.h), so for them only the run-time cost is shown. A `build` row compares "
-               "two different binaries, so part of a difference can be code placement and inlining.\n")
+        self.h("Perspective correction, the kinds of culling (back-face, front-face, object bounding sphere; "
+               "triangles outside the frustum are rejected by their outcodes, which the clipper needs anyway) "
+               "and dirty rectangles have no compile-time switch (fixel_config.h), so there is no build "
+               "without them to compare with; for them the table shows the run-time cost of using them. The "
+               "perspective modes are separate span kernels (`fxl__k<format>_<a|e|s>_...`) chosen once per "
+               "triangle, so a scene drawn affine runs no perspective code.\n")
+        self.h("How robust the `build` rows are: instruction counts are exact and repeatable (callgrind and "
+               "unicorn count executed instructions; the same binary gives the same count every run, and "
+               "code placement or alignment does not change it, only cycles). A `build` row compares two "
+               "binaries, so a difference is real executed code, but the compiler may inline or schedule "
+               "the two differently; where it lands is shown per function (host, exclusive instructions, "
+               "with minus without):\n")
         b = [r for r in rows if r["kind"] == "build"]
+        if b and any(r.get("host_fn_delta") for r in b):
+            self.h(table(["feature", "scene", "host difference", "largest differences per function"],
+                         [[r["feature"], r["scene"], f"{r['host_on'] - r['host_off']:+,}",
+                           ", ".join(f"`{k}` {v:+,}" for k, v in (r.get("host_fn_delta") or {}).items()) or "-"]
+                          for r in b], "llrl"))
+            self.h("")
         if b:
             self.headline.append(["disabled feature costs < 1% against a build without it",
-                                  ", ".join(r["feature"].split(" (")[0] for r in b),
+                                  ", ".join(dict.fromkeys(r["feature"].split(" (")[0] for r in b)),
                                   "max " + f"{max(max(abs(r['host_pct']), abs(r['m0_pct'])) for r in b):.2f}%",
                                   pf(all(r["pass"] for r in b))])
 

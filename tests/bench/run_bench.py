@@ -353,8 +353,9 @@ def callgrind(run: Run) -> dict[str, Any]:
         return out
 
 
-def callgrind_profile(run: Run) -> dict[str, int]:
-    """Exclusive instructions per source file inside the frame function."""
+def callgrind_profile(run: Run, top: int = 15) -> dict[str, Any]:
+    """Exclusive instructions per source file and per function (the top ones) inside the frame
+    function."""
     exe = host_cmd(run.kd()).out
     with tempfile.TemporaryDirectory() as td:
         cg = Path(td) / "cg.out"
@@ -379,7 +380,7 @@ def callgrind_profile(run: Run) -> dict[str, int]:
             continue
         per_file[fname] = per_file.get(fname, 0) + n
         per_fn[func] = per_fn.get(func, 0) + n
-    return {"files": per_file, "functions": dict(sorted(per_fn.items(), key=lambda x: -x[1])[:15])}
+    return {"files": per_file, "functions": dict(sorted(per_fn.items(), key=lambda x: -x[1])[:top])}
 
 
 def native(run: Run, extra: list[str]) -> dict[str, Any]:
@@ -760,18 +761,24 @@ class Suite:
         pair("depth (FXL_DEPTH_BITS=0)", "large12", Run("large12", depth=0),
              Run("large12", knobs=knobs_t(FXL_DEPTH_BITS=0), depth=0), "build",
              "depth test off at run time vs compiled out")
-        pair("lighting (FXL_LIGHTING=0)", "tris8000", Run("tris8000"),
-             Run("tris8000", knobs=base + (("FXL_LIGHTING", 0),)), "build",
-             "Gouraud scene, lighting compiled in vs out")
+        pair("depth (FXL_DEPTH_BITS=0)", "tris8000", Run("tris8000", depth=0),
+             Run("tris8000", knobs=knobs_t(FXL_DEPTH_BITS=0), depth=0), "build",
+             "depth test off at run time vs compiled out")
+        for scene in ("tris8000", "large12"):
+            pair("lighting (FXL_LIGHTING=0)", scene, Run(scene),
+                 Run(scene, knobs=base + (("FXL_LIGHTING", 0),)), "build",
+                 "Gouraud scene, lighting compiled in vs out")
         pair("specular (FXL_SPECULAR=0)", "lit1000", Run("lit1000"),
              Run("lit1000", knobs=base + (("FXL_SPECULAR", 0),)), "build",
              "diffuse-only lit scene, specular compiled in vs out")
-        pair("texture (FXL_TEXTURE=0)", "tris8000", Run("tris8000"),
-             Run("tris8000", knobs=base + (("FXL_TEXTURE", 0),)), "build",
-             "untextured scene, texturing compiled in vs out")
-        pair("bands (FXL_BANDS=0)", "tris8000", Run("tris8000"),
-             Run("tris8000", knobs=base + (("FXL_BANDS", 0),)), "build",
-             "full-height band, banding compiled in vs out")
+        for scene in ("tris8000", "large12", "lit1000"):
+            pair("texture (FXL_TEXTURE=0)", scene, Run(scene),
+                 Run(scene, knobs=base + (("FXL_TEXTURE", 0),)), "build",
+                 "untextured scene, texturing compiled in vs out")
+        for scene in ("tris8000", "large12"):
+            pair("bands (FXL_BANDS=0)", scene, Run(scene),
+                 Run(scene, knobs=base + (("FXL_BANDS", 0),)), "build",
+                 "full-height band, banding compiled in vs out")
         # Run-time costs of each feature when used.
         pair("depth test", "large12", Run("large12"), Run("large12", depth=0), "runtime", "on vs off")
         pair("lighting", "lit1000", Run("lit1000"), Run("lit1000", shade="gouraud"), "runtime",
@@ -782,20 +789,34 @@ class Suite:
              Run("large12", persp="affine"), "runtime", "span-16 vs affine")
         pair("backface culling", "lit1000", Run("lit1000"), Run("lit1000", cull="none"), "runtime",
              "cull back vs none (negative: culling saves work)")
+        pair("front-face culling", "lit1000", Run("lit1000", cull="front"), Run("lit1000", cull="none"),
+             "runtime", "cull front vs none (negative: culling saves work)")
         pair("object culling (bounding sphere)", "lit1000", Run("lit1000", ghosts=True), Run("lit1000"),
              "runtime", "4 more spheres (1,000 triangles) behind the camera vs without them")
-        flat = [r["on"] for r in rows] + [r["off"] for r in rows]
+        pair("dirty rectangles", "moveclear", Run("moveclear", move=True), Run("moveclear"), "runtime",
+             "moving frame (only the cube's rectangles redrawn) vs full redraw (negative: saves work)")
+        flat = list(dict.fromkeys([r["on"] for r in rows] + [r["off"] for r in rows]))
         cg = dict(zip(flat, self.par(lambda r: callgrind(r)["host_instr"], flat)))
-        m0 = dict(zip(flat, self.par(lambda r: arm_count(r, "m0")["instr"], flat)))
+        m0 = dict(zip(flat, self.par(lambda r: arm_count(r, "m0", frames=2 if r.move else 1)["instr"], flat)))
+        # For the build rows: where the difference is, per function (host, exclusive).
+        bflat = list(dict.fromkeys([r["on"] for r in rows if r["kind"] == "build"]
+                                   + [r["off"] for r in rows if r["kind"] == "build"]))
+        prof = dict(zip(bflat, self.par(lambda r: callgrind_profile(r, top=10000)["functions"], bflat)))
         out = []
         for r in rows:
             on_h, off_h = cg[r["on"]], cg[r["off"]]
             on_m, off_m = m0[r["on"]], m0[r["off"]]
-            out.append({"feature": r["feature"], "scene": r["scene"], "kind": r["kind"], "note": r["note"],
-                        "host_on": on_h, "host_off": off_h, "host_pct": 100.0 * (on_h - off_h) / off_h,
-                        "m0_on": on_m, "m0_off": off_m, "m0_pct": 100.0 * (on_m - off_m) / off_m,
-                        "pass": (abs(100.0 * (on_h - off_h) / off_h) < 1.0 and abs(100.0 * (on_m - off_m) / off_m) < 1.0)
-                        if r["kind"] == "build" else None})
+            row = {"feature": r["feature"], "scene": r["scene"], "kind": r["kind"], "note": r["note"],
+                   "host_on": on_h, "host_off": off_h, "host_pct": 100.0 * (on_h - off_h) / off_h,
+                   "m0_on": on_m, "m0_off": off_m, "m0_pct": 100.0 * (on_m - off_m) / off_m,
+                   "pass": (abs(100.0 * (on_h - off_h) / off_h) < 1.0 and abs(100.0 * (on_m - off_m) / off_m) < 1.0)
+                   if r["kind"] == "build" else None}
+            if r["kind"] == "build":
+                a, b = prof.get(r["on"]) or {}, prof.get(r["off"]) or {}
+                deltas = sorted(((a.get(k, 0) - b.get(k, 0), k) for k in set(a) | set(b)),
+                                key=lambda x: -abs(x[0]))
+                row["host_fn_delta"] = {k: v for v, k in deltas[:4] if v}
+            out.append(row)
         self.res["features"] = out
 
     # -- small moving object: dirty rectangles
