@@ -23,6 +23,7 @@
  * aligned to the row's on-screen start) and steps linearly between. Triangles whose three w
  * are equal take the affine path in every mode: it is then exact.
  */
+#include <stddef.h>
 #include "render_int.h"
 
 #if defined(__GNUC__)
@@ -172,56 +173,107 @@ typedef uint32_t fxl__depth_t;
 #endif
 
 /* ------------------------------------------------------------------ kernels */
-/* RGB565 without texture or per-pixel division, the common case. The colour accumulators are
- * kept shifted left by 8 bits: the sums of the shifted values modulo 2^32 hold bits 0..23 of
- * the plain sums exactly (carries only move upwards), and RGB565 reads only bits 16..23
- * (19..23 of red and blue, 18..23 of green), which now sit at the top of each word: the same
- * pixels as the generic kernel, with fewer shifts and masks. Pixels written are counted as
- * n minus those that fail the depth test. */
+/* One RGB565 pixel in the target's byte order: a single 16-bit store where the compiler says
+ * the host's byte order and unaligned 16-bit stores are allowed, two byte stores otherwise. */
+#if defined(__BYTE_ORDER__) && defined(__ORDER_LITTLE_ENDIAN__) && \
+    (defined(__x86_64__) || defined(__i386__) || defined(__aarch64__) || defined(__ARM_FEATURE_UNALIGNED))
+#if __BYTE_ORDER__ == __ORDER_LITTLE_ENDIAN__
+#define FXL__HOST_BE 0
+#elif __BYTE_ORDER__ == __ORDER_BIG_ENDIAN__
+#define FXL__HOST_BE 1
+#endif
+#endif
+FXL__INLINE void fxl__store565(uint8_t *p, unsigned v, const int be)
+{
+#ifdef FXL__HOST_BE
+    uint16_t w = (uint16_t)v;
+    if (be != FXL__HOST_BE)
+        w = (uint16_t)((w >> 8) | (w << 8));   /* one rotate */
+    memcpy(p, &w, 2);
+#else
+    p[0] = (uint8_t)(be ? v >> 8 : v);
+    p[1] = (uint8_t)(be ? v : v >> 8);
+#endif
+}
+
+/* RGB565 without texture, the common case. The colour accumulators are kept shifted left by
+ * 8 bits: the sums of the shifted values modulo 2^32 hold bits 0..23 of the plain sums
+ * exactly (carries only move upwards), and RGB565 reads only bits 16..23 (19..23 of red and
+ * blue, 18..23 of green), which now sit at the top of each word: the same pixels as the
+ * generic kernel, packed by shifts alone (no mask constants). On x86 and AArch64 one index
+ * runs from -n up to 0 against the row ends (one add and branch per pixel); elsewhere (the
+ * Cortex-M0 has few registers and no scaled index) the pointers step. Pixels written are
+ * counted as n minus those that fail the depth test. n >= 1. */
+#if defined(__x86_64__) || defined(__i386__) || defined(__aarch64__)
+#define FXL__INDEXED 1
+#else
+#define FXL__INDEXED 0
+#endif
 FXL__INLINE void fxl__kernel565(fxl__span_t *s, int x, int n, const int be, const int depth)
 {
-    uint8_t *p = s->row + 2 * x;
     uint32_t c0 = s->a[A_R] << 8, c1 = s->a[A_G] << 8, c2 = s->a[A_B] << 8;
-    uint32_t d0 = s->d[A_R] << 8, d1 = s->d[A_G] << 8, d2 = s->d[A_B] << 8;
+    const uint32_t d0 = s->d[A_R] << 8, d1 = s->d[A_G] << 8, d2 = s->d[A_B] << 8;
     uint32_t skipped = 0;
-    int i;
+#if FXL__INDEXED
+    uint8_t *p = s->row + 2 * (x + n);
+    ptrdiff_t i = -(ptrdiff_t)n;
+#define FXL__PX(a, k) (a)[k]
+#else
+    uint8_t *p = s->row + 2 * x, *pend = p + 2 * n;
+#define FXL__PX(a, k) *(a)
+#endif
 #if FXL_DEPTH_BITS
-    uint32_t z = s->a[A_Z], dz = s->d[A_Z];
+    uint32_t z = s->a[A_Z];
+    const uint32_t dz = s->d[A_Z];
+#if FXL__INDEXED
+    fxl__depth_t *dp = depth ? (fxl__depth_t *)s->drow + x + n : NULL;
+#else
     fxl__depth_t *dp = depth ? (fxl__depth_t *)s->drow + x : NULL;
+#endif
     const int dtest = depth == 1 || s->depth_test, dwrite = depth == 1 || s->depth_write;
 #endif
+#if FXL_OVERDRAW_COUNT
+    uint8_t *od = s->overdraw ? s->overdraw + x + (FXL__INDEXED ? n : 0) : NULL;
+#endif
     (void)depth;
-    for (i = 0; i < n; i++) {
-        unsigned v565;
+    do {
 #if FXL_DEPTH_BITS
         if (depth) {
             fxl__depth_t zz = FXL__ZSTORE(z);
             z += dz;
-            if (dtest && zz >= dp[i]) {
+            if (dtest && zz >= FXL__PX(dp, i)) {
                 skipped++;
                 goto next;
             }
             if (dwrite)
-                dp[i] = zz;
+                FXL__PX(dp, i) = zz;
         }
 #endif
-        v565 = ((c0 >> 16) & 0xF800u) | ((c1 >> 21) & 0x07E0u) | (c2 >> 27);
-        if (be) {
-            p[2 * i] = (uint8_t)(v565 >> 8);
-            p[2 * i + 1] = (uint8_t)v565;
-        } else {
-            p[2 * i] = (uint8_t)v565;
-            p[2 * i + 1] = (uint8_t)(v565 >> 8);
-        }
+        fxl__store565(&FXL__PX(p, 2 * i),
+                      ((c0 >> 27) << 11) | ((c1 >> 26) << 5) | (c2 >> 27), be);
 #if FXL_OVERDRAW_COUNT
-        if (s->overdraw)
-            s->overdraw[x + i]++;
+        if (od)
+            FXL__PX(od, i)++;
 #endif
 #if FXL_DEPTH_BITS
     next:
 #endif
         c0 += d0; c1 += d1; c2 += d2;
-    }
+#if FXL__INDEXED
+    } while (++i < 0);
+#else
+#if FXL_DEPTH_BITS
+        if (depth)
+            dp++;
+#endif
+#if FXL_OVERDRAW_COUNT
+        if (od)
+            od++;
+#endif
+        p += 2;
+    } while (p != pend);
+#endif
+#undef FXL__PX
     s->written += (uint32_t)n - skipped;
 }
 
