@@ -468,11 +468,17 @@ class Report:
                        "whether the object changed or not, and the static floor and wall cover the screen. "
                        "So the frame is a full redraw, and the raster of the background dominates it.\n")
             else:
+                share = (f" (transform and setup {mi(tr)}, {100.0 * tr / max(d['m0_full'], 1):.1f}% of the full "
+                         "redraw on Cortex-M0; raster "
+                         f"{mi(m0s.get('time_raster'))}, {100.0 * m0s.get('time_raster', 0) / max(d['m0_full'], 1):.1f}%)"
+                         if tr is not None else "")
                 self.h(f"What the moving frame still pays for: it clears {num(sf.get('pixels_cleared'))} of "
                        f"{num(full_px)} pixels; the rest is transforming and setting up every object and "
-                       "drawing the dirty rectangles.\n")
+                       f"drawing the dirty rectangles{share}. Reusing the transformed vertices and triangle "
+                       "records of unchanged objects would remove the fixed part.\n")
             est = ""
-            if tr is not None and d["m0_full"]:
+            full_dirty = sf.get("pixels_cleared", 0) >= full_px
+            if tr is not None and d["m0_full"] and full_dirty:
                 est = (f" With that change the frame would still transform, clip and bin every object "
                        f"(measured above: {mi(tr)} on Cortex-M0, {100.0 * tr / d['m0_full']:.1f}% of the full "
                        "redraw)")
@@ -492,13 +498,14 @@ class Report:
                             f"{100.0 * total / d['m0_full']:.0f}% of the full redraw on Cortex-M0, under the goal")
                 est += (". Reusing the transformed vertices and triangle records of unchanged objects "
                         "(skipping their transform and setup) would remove most of the remaining fixed part.")
-            self.h("What the renderer needs for the goal (fxl_render_frame, pipeline.c): per-object change "
-                   "tracking. It must remember, per object, last frame's screen rectangle and what it was "
-                   "drawn from (mesh, material and skin pointers, model matrix), and build the dirty set from "
-                   "the old and new rectangles of the objects that changed, appeared or disappeared only; "
-                   "a change of the camera, lights, ambient, clear colour or object count still redraws "
-                   "everything. Triangles of unchanged objects that overlap a dirty rectangle are still "
-                   "drawn clipped to it (as now), so the image stays the same as a full redraw." + est + "\n")
+            if full_dirty:
+                self.h("What the renderer needs for the goal (fxl_render_frame, pipeline.c): per-object change "
+                       "tracking. It must remember, per object, last frame's screen rectangle and what it was "
+                       "drawn from (mesh, material and skin pointers, model matrix), and build the dirty set from "
+                       "the old and new rectangles of the objects that changed, appeared or disappeared only; "
+                       "a change of the camera, lights, ambient, clear colour or object count still redraws "
+                       "everything. Triangles of unchanged objects that overlap a dirty rectangle are still "
+                       "drawn clipped to it (as now), so the image stays the same as a full redraw." + est + "\n")
         mc = next((r for r in rows if r.get("scene") == "moveclear"), None)
         if mc:
             self.h(f"`moveclear` ({mc['cost_pct']:.0f}% host, {mc['m0_cost_pct']:.0f}% M0) is not the goal's case: "
