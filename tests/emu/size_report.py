@@ -194,6 +194,10 @@ def main() -> int:
         doc["configs"][cfg]["code_by_object"] = {k: v for v, k in top}
         print(f"{'':9} code, largest: "
               + ", ".join(f"{k.split('(')[-1].rstrip(')')} {v}" for v, k in top))
+        big = sorted(((v, k) for k, v in entry_syms.items()), reverse=True)
+        doc["configs"][cfg]["code_symbols"] = {k: v for v, k in big}
+        print(f"{'':9} code, largest functions and tables: "
+              + ", ".join(f"{k} {v}" for v, k in big[:6]))
         print(f"{'':9} in the probe program only: " + ", ".join(f"{k} {v}" for v, k in setup_fns[:8])
               + (" ..." if len(setup_fns) > 8 else ""))
 
