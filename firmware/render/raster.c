@@ -453,23 +453,43 @@ static const fxl__kernel_fn fxl__kernels[FXL_FMT_COUNT][2][2][3] = {
 };
 
 /* ------------------------------------------------------------------ setup */
-static void fxl__edge_init(fxl__edge_t *e, int64_t x0, int64_t y0, int64_t x1, int64_t y1,
+/* log2 of the internal units per pixel (FXL__SI is a power of two) */
+#define FXL__LSI (FXL__SB == 0 ? 1 : FXL__SB)
+
+/* The edge (x0, y0) -> (x1, y1), y0 < y1, at the centre of row py, which lies in
+ * [y0, y1): x = ceil(num / den) with num = (x0 - HI) dy + (yc - y0) dx, den = SI dy.
+ * Writing x0 - HI = b SI + f (0 <= f < SI), num = b den + f dy + (yc - y0) dx, so
+ * x = b + ceil(n' / den) with n' = f dy + (yc - y0) dx and the remainder is that of n'.
+ * 0 <= yc - y0 < dy; when dy, |dx| < 2^15, |n'| < 2^8 2^15 + 2^30 < 2^31 (32-bit path),
+ * otherwise |n'| < 2^30 + 2^44. The step SI dx / den always fits 32 bits (< 2^30). */
+static void fxl__edge_init(fxl__edge_t *e, int32_t x0, int32_t y0, int32_t x1, int32_t y1,
                            int py)
 {
-    int64_t dy = y1 - y0, dx = x1 - x0;        /* 0 < dy < 2^22, |dx| < 2^22 */
-    int64_t den = FXL__SI * dy;                /* < 2^30 */
-    int64_t yc = (int64_t)py * FXL__SI + FXL__HI;
-    int64_t num = (x0 - FXL__HI) * dy + (yc - y0) * dx;   /* < 2^45 */
-    int64_t q = fxl__ceil_div(num, den);
-    int64_t step = FXL__SI * dx, sq;
-    e->x = (int32_t)q;                         /* within the guard band: |q| < 2^14 */
-    e->err = (int32_t)(q * den - num);
-    e->den = (int32_t)den;
+    int32_t dy = y1 - y0, dx = x1 - x0;        /* 0 < dy < 2^22, |dx| < 2^22 */
+    int32_t den = (int32_t)FXL__SI * dy;       /* < 2^30 */
+    int32_t yr = py * (int32_t)FXL__SI + (int32_t)FXL__HI - y0;   /* 0 <= yr < dy */
+    int32_t xh = x0 - (int32_t)FXL__HI;
+    int32_t b = fxl__asr32(xh, FXL__LSI), f = xh - b * (int32_t)FXL__SI;
+    int32_t step = (int32_t)FXL__SI * dx, sq, q;
+    if (dy < (1 << 15) && dx < (1 << 15) && dx > -(1 << 15)) {
+        int32_t n = f * dy + yr * dx;
+        q = n / den;
+        if (q * den < n)
+            q++;
+        e->err = q * den - n;
+    } else {
+        int64_t n = (int64_t)f * dy + (int64_t)yr * dx;
+        int64_t q64 = fxl__ceil_div(n, den);
+        q = (int32_t)q64;                      /* |q| < 2^15: within the guard band */
+        e->err = (int32_t)(q64 * den - n);
+    }
+    e->x = b + q;
+    e->den = den;
     sq = step / den;
     if (sq * den > step)
         sq--;
-    e->q = (int32_t)sq;
-    e->r = (int32_t)(step - sq * den);
+    e->q = sq;
+    e->r = step - sq * den;
 }
 
 static inline void fxl__edge_step(fxl__edge_t *e)
@@ -493,16 +513,6 @@ FXL__INLINE int32_t fxl__span3(int32_t a, int32_t b, int32_t c)
 
 /* Gradient fraction bits beyond an attribute's own units, per internal subpixel unit. */
 #define FXL__GF 16
-
-typedef struct {
-    int64_t X[3], Y[3];
-    int64_t cross;                 /* |doubled area| in internal units */
-    int sgn;                       /* sign of the oriented area */
-    int32_t val[3][A_COUNT];       /* vertex values, |v| <= 2^30 */
-    int64_t gsx[A_COUNT], gsy[A_COUNT];   /* d/dX, d/dY per internal unit, FXL__GF bits */
-    int32_t gx[A_COUNT];           /* per-pixel steps */
-    uint8_t live[A_COUNT];         /* attribute varies */
-} fxl__setup_t;
 
 /* round(num * 2^GF / den) for den > 0 without overflow: |num| < 2^55, den < 2^45. Gradients
  * beyond 2^46 per unit (slivers under a subpixel wide) saturate there. */
@@ -531,32 +541,39 @@ void fxl__raster_tri(fxl__region_t *rg, const fxl_tri_t *t)
     const fxl_vertex_t *vv[3];
     const fxl_object_t *obj = &rg->scene->objects[t->obj];
     const fxl_material_t *m = obj->material;
-    fxl__setup_t st;
+    int32_t X[3], Y[3];
+    int32_t val[3][A_COUNT];       /* vertex values, |v| <= 2^30 */
+    int64_t cross;
+    int sgn;
     fxl__span_t sp;
     fxl__edge_t el, er;
     fxl__kernel_fn kern;
     int ys = t->y0 > rg->y0 ? t->y0 : rg->y0;
     int ye = t->y1 < rg->y1 ? t->y1 : rg->y1;
     int i, k, kend, py, exact = 0, subdiv = 0, textured = 0, use_depth = 0, long_left;
-    int64_t ybreak;
+    int pybreak;
+    /* Planes in modular (uint64) arithmetic, GF fraction bits: the value at pixel (px, py)
+     * is bits GF..GF+31 of pc + pgx px + pgy py (the rounding half is in pc). At a covered
+     * pixel the value is in range, so its residue is the value itself. */
+    uint64_t pc[A_COUNT], pgx[A_COUNT], pgy[A_COUNT];
+    uint32_t base[A_COUNT], tested = 0;
 #if FXL_ENABLE_RGB565 && FXL_DEPTH_BITS
     int inl;
 #endif
-    uint64_t acr;
     if (ys >= ye || t->x1 <= rg->x0 || t->x0 >= rg->x1)
         return;
     for (i = 0; i < 3; i++) {
         vv[i] = &rg->r->verts[t->v[i]];
-        st.X[i] = (int64_t)vv[i]->sx * FXL__K;
-        st.Y[i] = (int64_t)vv[i]->sy * FXL__K;
+        X[i] = vv[i]->sx * (int32_t)FXL__K;    /* |X|, |Y| <= 2^21 */
+        Y[i] = vv[i]->sy * (int32_t)FXL__K;
     }
-    st.cross = (st.X[1] - st.X[0]) * (st.Y[2] - st.Y[0]) - (st.X[2] - st.X[0]) * (st.Y[1] - st.Y[0]);
-    if (st.cross == 0)
+    cross = (int64_t)(X[1] - X[0]) * (Y[2] - Y[0]) - (int64_t)(X[2] - X[0]) * (Y[1] - Y[0]);
+    if (cross == 0)
         return;
-    st.sgn = st.cross > 0 ? 1 : -1;
-    acr = st.cross > 0 ? (uint64_t)st.cross : (uint64_t)-st.cross;
-    st.cross = (int64_t)acr;
-    long_left = st.sgn > 0;   /* v1 right of the long edge v0 -> v2 */
+    sgn = cross > 0 ? 1 : -1;
+    if (cross < 0)
+        cross = -cross;
+    long_left = sgn > 0;   /* v1 right of the long edge v0 -> v2 */
 
 #if FXL_DEPTH_BITS
     use_depth = rg->depth != NULL && (m->state.depth_test || m->state.depth_write);
@@ -625,27 +642,24 @@ void fxl__raster_tri(fxl__region_t *rg, const fxl_tri_t *t)
             int32_t c[3];
             q[i] = (exact || subdiv) ? (int32_t)(((int64_t)wmin << 28) / (p->cw > 0 ? p->cw : 1))
                                      : (1 << 28);
-            st.val[i][A_Z] = p->sz;
+            val[i][A_Z] = p->sz;
+            /* levels 0..255: 8.16 plus the bias, within [2^15, 255 * 2^16 + 2^15] */
             if (m->state.shade == FXL_SHADE_FLAT) {
-                c[0] = FXL_RED(m->color) << 16;
-                c[1] = FXL_GREEN(m->color) << 16;
-                c[2] = FXL_BLUE(m->color) << 16;
+                c[0] = ((int32_t)FXL_RED(m->color) << 16) + (int32_t)FXL__C_BIAS;
+                c[1] = ((int32_t)FXL_GREEN(m->color) << 16) + (int32_t)FXL__C_BIAS;
+                c[2] = ((int32_t)FXL_BLUE(m->color) << 16) + (int32_t)FXL__C_BIAS;
             } else {
-                c[0] = (int32_t)p->r << 16;
-                c[1] = (int32_t)p->g << 16;
-                c[2] = (int32_t)p->b << 16;
-            }
-            for (k = 0; k < 3; k++) {
-                int32_t cc = c[k] > (255 << 16) ? (255 << 16) : c[k];
-                c[k] = cc + (int32_t)FXL__C_BIAS;
+                c[0] = ((int32_t)p->r << 16) + (int32_t)FXL__C_BIAS;
+                c[1] = ((int32_t)p->g << 16) + (int32_t)FXL__C_BIAS;
+                c[2] = ((int32_t)p->b << 16) + (int32_t)FXL__C_BIAS;
             }
             if (exact || subdiv) {
                 for (k = 0; k < 3; k++)
-                    st.val[i][A_R + k] = (int32_t)(((int64_t)c[k] * q[i]) >> 28);
+                    val[i][A_R + k] = (int32_t)(((int64_t)c[k] * q[i]) >> 28);
             } else {
-                st.val[i][A_R] = c[0];
-                st.val[i][A_G] = c[1];
-                st.val[i][A_B] = c[2];
+                val[i][A_R] = c[0];
+                val[i][A_G] = c[1];
+                val[i][A_B] = c[2];
             }
 #if FXL_TEXTURE
             if (textured) {
@@ -655,46 +669,60 @@ void fxl__raster_tri(fxl__region_t *rg, const fxl_tri_t *t)
                     tu = fxl__asr64(tu * q[i], 28);
                     tv = fxl__asr64(tv * q[i], 28);
                 }
-                st.val[i][A_U] = (int32_t)tu;
-                st.val[i][A_V] = (int32_t)tv;
+                val[i][A_U] = (int32_t)tu;
+                val[i][A_V] = (int32_t)tv;
             } else
 #endif
             {
-                st.val[i][A_U] = 0;
-                st.val[i][A_V] = 0;
+                val[i][A_U] = 0;
+                val[i][A_V] = 0;
             }
-            st.val[i][A_Q] = q[i];
+            val[i][A_Q] = q[i];
         }
     }
     /* depth and colour always (a constant one has zero gradients), u, v, q when used */
     kend = (textured || exact || subdiv) ? A_COUNT : A_U;
     {
-        int64_t dy2 = (st.Y[2] - st.Y[0]) * st.sgn, dy1 = (st.Y[1] - st.Y[0]) * st.sgn;
-        int64_t dx1 = (st.X[1] - st.X[0]) * st.sgn, dx2 = (st.X[2] - st.X[0]) * st.sgn;
-        const int64_t half = st.cross / 2;
-        for (k = kend; k < A_COUNT; k++) {   /* unused: zero steps, never read otherwise */
-            st.live[k] = 0;
-            st.gx[k] = 0;
-        }
-        for (k = 0; k < kend; k++) {
-            int64_t d1 = (int64_t)st.val[1][k] - st.val[0][k], d2 = (int64_t)st.val[2][k] - st.val[0][k];
+        int64_t dy2 = (int64_t)(Y[2] - Y[0]) * sgn, dy1 = (int64_t)(Y[1] - Y[0]) * sgn;
+        int64_t dx1 = (int64_t)(X[1] - X[0]) * sgn, dx2 = (int64_t)(X[2] - X[0]) * sgn;
+        const int64_t half = cross / 2;
+        /* HI - X0, HI - Y0 as modular multipliers */
+        const uint64_t ox = (uint64_t)(int64_t)((int32_t)FXL__HI - X[0]);
+        const uint64_t oy = (uint64_t)(int64_t)((int32_t)FXL__HI - Y[0]);
+        for (k = 0; k < A_COUNT; k++) {
+            int64_t d1, d2, gsx, gsy;
             int wanted = k == A_Z ? use_depth : (k == A_U || k == A_V) ? textured : 1;
-            st.live[k] = (uint8_t)(wanted && (d1 != 0 || d2 != 0));
-            st.gx[k] = 0;
-            st.gsx[k] = st.gsy[k] = 0;
-            if (st.live[k]) {
+            sp.a[k] = (uint32_t)val[0][k];
+            sp.d[k] = 0;
+            base[k] = (uint32_t)val[0][k];
+            if (k >= kend)
+                continue;
+            d1 = (int64_t)val[1][k] - val[0][k];
+            d2 = (int64_t)val[2][k] - val[0][k];
+            if (!wanted || (d1 == 0 && d2 == 0)) {   /* constant: a[] keeps vertex 0's value */
+                pc[k] = ((uint64_t)(int64_t)val[0][k] << FXL__GF) + ((uint64_t)1 << (FXL__GF - 1));
+                pgx[k] = pgy[k] = 0;
+                continue;
+            }
+            {
                 /* |d| < 2^31, |dX|, |dY| < 2^23: numerators < 2^55 */
                 int64_t nx = d1 * dy2 - d2 * dy1, ny = d2 * dx1 - d1 * dx2;
-                const int64_t fast = (int64_t)1 << 46, c = st.cross;
+                const int64_t fast = (int64_t)1 << 46;
                 if (nx < fast && nx > -fast && ny < fast && ny > -fast) {   /* one division each */
-                    st.gsx[k] = (nx * ((int64_t)1 << FXL__GF) + (nx >= 0 ? half : -half)) / c;
-                    st.gsy[k] = (ny * ((int64_t)1 << FXL__GF) + (ny >= 0 ? half : -half)) / c;
+                    gsx = (nx * ((int64_t)1 << FXL__GF) + (nx >= 0 ? half : -half)) / cross;
+                    gsy = (ny * ((int64_t)1 << FXL__GF) + (ny >= 0 ? half : -half)) / cross;
                 } else {
-                    st.gsx[k] = fxl__grad(nx, c);
-                    st.gsy[k] = fxl__grad(ny, c);
+                    gsx = fxl__grad(nx, cross);
+                    gsy = fxl__grad(ny, cross);
                 }
-                st.gx[k] = fxl__sat32(fxl__asr64(st.gsx[k] * FXL__SI + ((int64_t)1 << (FXL__GF - 1)), FXL__GF));
             }
+            sp.d[k] = (uint32_t)fxl__sat32(fxl__asr64(gsx * FXL__SI + ((int64_t)1 << (FXL__GF - 1)), FXL__GF));
+            /* the plane through vertex 0 at pixel centres: value(px, py) =
+             * v0 + gsx (px SI + HI - X0) + gsy (py SI + HI - Y0), with the rounding half */
+            pgx[k] = (uint64_t)gsx * (uint64_t)FXL__SI;
+            pgy[k] = (uint64_t)gsy * (uint64_t)FXL__SI;
+            pc[k] = ((uint64_t)(int64_t)val[0][k] << FXL__GF) + ((uint64_t)1 << (FXL__GF - 1)) +
+                    (uint64_t)gsx * ox + (uint64_t)gsy * oy;
         }
     }
 
@@ -709,48 +737,65 @@ void fxl__raster_tri(fxl__region_t *rg, const fxl_tri_t *t)
     sp.depth_test = m->state.depth_test;
     sp.depth_write = m->state.depth_write;
     sp.written = 0;
-    for (k = 0; k < A_COUNT; k++) {
-        sp.d[k] = (uint32_t)st.gx[k];
-        sp.a[k] = (uint32_t)st.val[0][k];
-    }
 
-    /* Edges: the long one v0 -> v2, the short ones v0 -> v1 then v1 -> v2. */
-    ybreak = st.Y[1];
+    /* Edges: the long one v0 -> v2, the short ones v0 -> v1 then v1 -> v2, the lower one from
+     * the first row whose centre is at or below v1 (row pybreak). */
+    pybreak = (int)fxl__asr32(Y[1] - (int32_t)FXL__HI + (int32_t)FXL__SI - 1, FXL__LSI);
     {
-        /* Planes from vertex 0, in modular (uint64) arithmetic: the value at a covered pixel
-         * is in range, so its residue is the value itself. */
-        uint64_t rowacc[A_COUNT], rowstep[A_COUNT];
-        uint32_t base[A_COUNT];
-        int64_t yc0r = (int64_t)ys * FXL__SI + FXL__HI - st.Y[0];
-        for (k = 0; k < kend; k++) {
-            /* with the rounding half of the final shift added once here */
-            rowacc[k] = ((uint64_t)(int64_t)st.val[0][k] << FXL__GF) + (uint64_t)st.gsy[k] * (uint64_t)yc0r +
-                        ((uint64_t)1 << (FXL__GF - 1));
-            rowstep[k] = (uint64_t)st.gsy[k] * (uint64_t)FXL__SI;
-            base[k] = (uint32_t)st.val[0][k];
-        }
         fxl__edge_t *elong = long_left ? &el : &er, *eshort = long_left ? &er : &el;
-        int64_t yc0 = (int64_t)ys * FXL__SI + FXL__HI;
-        fxl__edge_init(elong, st.X[0], st.Y[0], st.X[2], st.Y[2], ys);
-        if (yc0 < ybreak)
-            fxl__edge_init(eshort, st.X[0], st.Y[0], st.X[1], st.Y[1], ys);
+#if FXL__WIDE
+        /* the plane evaluated at each drawn row's start: two products per attribute */
+#define FXL__ROWV(k) (sp.a[k] = (uint32_t)((pc[k] + pgy[k] * upy + pgx[k] * uxe) >> FXL__GF))
+#else
+        /* acc: the plane at (el.x, py), kept by additions only (no 64-bit product per row):
+         * from row to row the left edge moves by el.q or el.q + 1 pixels, so acc gains st0
+         * or st1; exact in modular arithmetic, so the same bits as the products. */
+        uint64_t acc[A_COUNT], st0[A_COUNT], st1[A_COUNT];
+#define FXL__LEFT_SET(row) \
+        for (k = 0; k < kend; k++) { \
+            acc[k] = pc[k] + pgy[k] * (uint64_t)(int64_t)(row) + pgx[k] * (uint64_t)(int64_t)el.x; \
+            st0[k] = pgy[k] + pgx[k] * (uint64_t)(int64_t)el.q; \
+            st1[k] = st0[k] + pgx[k]; \
+        }
+#define FXL__ROWV(k) (sp.a[k] = (uint32_t)((xe == xl ? acc[k] : acc[k] + pgx[k] * uxl) >> FXL__GF))
+#endif
+        fxl__edge_init(elong, X[0], Y[0], X[2], Y[2], ys);
+        if (ys < pybreak)
+            fxl__edge_init(eshort, X[0], Y[0], X[1], Y[1], ys);
         else
-            fxl__edge_init(eshort, st.X[1], st.Y[1], st.X[2], st.Y[2], ys);
+            fxl__edge_init(eshort, X[1], Y[1], X[2], Y[2], ys);
+#if !FXL__WIDE
+        FXL__LEFT_SET(ys)
+#endif
         for (py = ys; py < ye; py++) {
-            int64_t yc = (int64_t)py * FXL__SI + FXL__HI;
             int xl, xr, xe, xs, xend;
             if (py > ys) {
-                rowacc[A_Z] += rowstep[A_Z];
-                rowacc[A_R] += rowstep[A_R];
-                rowacc[A_G] += rowstep[A_G];
-                rowacc[A_B] += rowstep[A_B];
-                for (k = A_U; k < kend; k++)
-                    rowacc[k] += rowstep[k];
+#if !FXL__WIDE
+                int32_t xprev = el.x;
+#endif
                 fxl__edge_step(elong);
-                if (yc >= ybreak && yc - FXL__SI < ybreak)
-                    fxl__edge_init(eshort, st.X[1], st.Y[1], st.X[2], st.Y[2], py);
-                else
+                if (py == pybreak) {
+                    fxl__edge_init(eshort, X[1], Y[1], X[2], Y[2], py);
+#if !FXL__WIDE
+                    if (!long_left) {   /* the left edge starts again */
+                        FXL__LEFT_SET(py)
+                        goto stepped;
+                    }
+#endif
+                } else
                     fxl__edge_step(eshort);
+#if !FXL__WIDE
+                {
+                    const uint64_t *stp = el.x - xprev == el.q ? st0 : st1;
+                    acc[A_Z] += stp[A_Z];
+                    acc[A_R] += stp[A_R];
+                    acc[A_G] += stp[A_G];
+                    acc[A_B] += stp[A_B];
+                    for (k = A_U; k < kend; k++)
+                        acc[k] += stp[k];
+                }
+            stepped:;
+#endif
             }
             xl = el.x;
             xr = er.x;
@@ -762,9 +807,12 @@ void fxl__raster_tri(fxl__region_t *rg, const fxl_tri_t *t)
             {
                 uint32_t off = (uint32_t)(xs - xe);
                 int rowy = py - rg->band_y0;
-                uint64_t dxe = (uint64_t)((int64_t)xe * FXL__SI + FXL__HI - st.X[0]);
+#if FXL__WIDE
+                const uint64_t upy = (uint64_t)(int64_t)py, uxe = (uint64_t)(int64_t)xe;
+#else
+                const uint64_t uxl = (uint64_t)(int64_t)(xe - xl);   /* xl < 0: the plane at 0 */
+#endif
                 /* bits GF..GF+31 of the sum: the low word of the floor shift, either sign */
-#define FXL__ROWV(k) (sp.a[k] = (uint32_t)((rowacc[k] + (uint64_t)st.gsx[k] * dxe) >> FXL__GF))
                 FXL__ROWV(A_Z);
                 FXL__ROWV(A_R);
                 FXL__ROWV(A_G);
@@ -772,6 +820,7 @@ void fxl__raster_tri(fxl__region_t *rg, const fxl_tri_t *t)
                 for (k = A_U; k < kend; k++)
                     FXL__ROWV(k);
 #undef FXL__ROWV
+#undef FXL__LEFT_SET
                 if (subdiv)
                     for (k = 0; k < A_COUNT; k++)
                         base[k] = sp.a[k];
@@ -791,7 +840,7 @@ void fxl__raster_tri(fxl__region_t *rg, const fxl_tri_t *t)
 #if FXL_OVERDRAW_COUNT
                 sp.overdraw = rg->r->overdraw ? rg->r->overdraw + (uint32_t)py * rg->width : NULL;
 #endif
-                rg->r->stats.pixels_tested += (uint32_t)(xend - xs);
+                tested += (uint32_t)(xend - xs);
                 if (!subdiv) {
 #if FXL_ENABLE_RGB565 && FXL_DEPTH_BITS
                     /* the common kernels inline: no call per row */
@@ -846,6 +895,7 @@ void fxl__raster_tri(fxl__region_t *rg, const fxl_tri_t *t)
             }
         }
     }
+    rg->r->stats.pixels_tested += tested;
     rg->r->stats.pixels_written += sp.written;
     rg->r->stats.tris_drawn++;
 }

@@ -24,6 +24,19 @@
 #define FXL__SI   ((int64_t)FXL__S * FXL__K)
 #define FXL__HI   (FXL__SI / 2)
 
+/* FXL__WIDE: 1 where the CPU has 64-bit words, so that a 64-bit product or quotient is one
+ * instruction; 0 on 32-bit cores, where each is a library call (the Cortex-M0 has neither a
+ * long multiply nor a divider). The raster setup then evaluates attribute planes by
+ * additions from row to row instead of products per row, and divides by the doubled area
+ * through its reciprocal (raster.c: fxl__rcp_t). Both forms give the same bits. */
+#ifndef FXL__WIDE
+#if UINTPTR_MAX > 0xFFFFFFFFu
+#define FXL__WIDE 1
+#else
+#define FXL__WIDE 0
+#endif
+#endif
+
 /* Outcode bits of a clip-space vertex. */
 #define FXL__OC_LEFT   0x01u  /* x < -w */
 #define FXL__OC_RIGHT  0x02u  /* x >  w */
