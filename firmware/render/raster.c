@@ -277,140 +277,12 @@ FXL__INLINE void fxl__kernel565(fxl__span_t *s, int x, int n, const int be, cons
     s->written += (uint32_t)n - skipped;
 }
 
-/* floor(2^46 / q) for 2^14 <= q < 2^31: w / w_min in Q18, at most 2^32. With FXL_MUL64 = 0
- * (cores whose 64-bit divide and multiply are library calls) by shift-subtract in 32-bit
- * registers: with b = bitlen(q), the dividend's bits above 47 - b give the remainder 2^(b-1)
- * < q (a power of two q is exact at once), then one step per remaining quotient bit; r < q
- * < 2^31, so 2r never overflows. Bit for bit the quotient of the 64-bit division. */
-FXL__INLINE uint64_t fxl__recip46(uint32_t q)
-{
-#if FXL_MUL64
-    return ((uint64_t)1 << 46) / q;
-#else
-    uint32_t r, quo = 0;
-    int b = 0, i;
-    if (q >> 16) { b = 16; }
-    if (q >> (b + 8)) b += 8;
-    if (q >> (b + 4)) b += 4;
-    if (q >> (b + 2)) b += 2;
-    if (q >> (b + 1)) b += 1;
-    b += 1;                        /* bitlen(q), 15..31 */
-    r = 1u << (b - 1);
-    if (r == q)
-        return (uint64_t)1 << (47 - b);
-    for (i = 47 - b; i > 0; i--) {
-        r <<= 1;
-        quo <<= 1;
-        if (r >= q) {
-            r -= q;
-            quo |= 1u;
-        }
-    }
-    return quo;
-#endif
-}
-
-/* (A q) * inv for |A q| < 2^31, inv <= 2^32: four 16x16 products when FXL_MUL64 = 0. */
-FXL__INLINE int64_t fxl__pmul(uint32_t c, uint64_t inv)
-{
-#if FXL_MUL64
-    return (int64_t)fxl__s32(c) * (int64_t)inv;
-#else
-    int32_t sc = fxl__s32(c);
-    uint32_t a = sc < 0 ? 0u - (uint32_t)sc : (uint32_t)sc, b = (uint32_t)inv;
-    uint64_t m;
-    if (inv >> 32)                 /* inv = 2^32 */
-        return (int64_t)sc * ((int64_t)1 << 32);
-    {
-        uint32_t al = a & 0xFFFFu, ah = a >> 16, bl = b & 0xFFFFu, bh = b >> 16;
-        uint32_t ll = al * bl, lh = al * bh, hl = ah * bl, hh = ah * bh;
-        uint32_t mid = lh + hl, midc = mid < lh;
-        uint32_t lo = ll + (mid << 16);
-        uint32_t hi = hh + (mid >> 16) + (midc << 16) + (lo < ll);
-        m = ((uint64_t)hi << 32) | lo;
-    }
-    return sc < 0 ? -(int64_t)m : (int64_t)m;   /* m <= 2^63 - 2^32: no overflow */
-#endif
-}
-
-/* One RGB565 channel level of the perspective-exact value: t = (A q) * inv, A = t >> 18 in
- * 8.16, clamped to [0, 255] levels (t < 2^42 is A < 2^24); the generic kernel's values. */
-FXL__INLINE unsigned fxl__persp8(uint32_t c, uint64_t inv)
-{
-    int64_t t = fxl__pmul(c, inv);
-    return t <= 0 ? 0u : t >= ((int64_t)1 << 42) ? 255u : (unsigned)(t >> 34);
-}
-
-/* RGB565 perspective exact without texture: the generic exact kernel's pixels (one reciprocal
- * per pixel drawn, none for a pixel the depth test rejects), packed and stored as above. */
-FXL__INLINE void fxl__kernel565p(fxl__span_t *s, int x, int n, const int be, const int depth)
-{
-    uint8_t *p = s->row + 2 * x;
-    uint32_t c0 = s->a[A_R], c1 = s->a[A_G], c2 = s->a[A_B], q = s->a[A_Q];
-    const uint32_t d0 = s->d[A_R], d1 = s->d[A_G], d2 = s->d[A_B], dq = s->d[A_Q];
-    uint32_t skipped = 0;
-    int i;
-#if FXL_DEPTH_BITS
-    uint32_t z = s->a[A_Z];
-    const uint32_t dz = s->d[A_Z];
-    fxl__depth_t *dp = depth ? (fxl__depth_t *)s->drow + x : NULL;
-    const int dtest = depth == 1 || s->depth_test, dwrite = depth == 1 || s->depth_write;
-#endif
-    (void)depth;
-    for (i = 0; i < n; i++) {
-        int32_t qq;
-        uint64_t inv;
-#if FXL_DEPTH_BITS
-        if (depth) {
-            fxl__depth_t zz = FXL__ZSTORE(z);
-            z += dz;
-            if (dtest && zz >= dp[i]) {
-                skipped++;
-                goto next;
-            }
-            if (dwrite)
-                dp[i] = zz;
-        }
-#endif
-        /* q in Q28, clamped to >= 2^14 (a w ratio of 16384 within one triangle):
-         * inv = w / w_min in Q18 <= 2^32; |A q| <= 2^30, so products < 2^62. */
-        qq = fxl__s32(q);
-        if (qq < (1 << 14))
-            qq = 1 << 14;
-        inv = fxl__recip46((uint32_t)qq);
-        {
-            int64_t t0 = fxl__pmul(c0, inv), t1 = fxl__pmul(c1, inv), t2 = fxl__pmul(c2, inv);
-            unsigned v565;
-            if (((uint64_t)t0 | (uint64_t)t1 | (uint64_t)t2) < ((uint64_t)1 << 42))
-                /* all three in [0, 2^42): the levels are t >> 34, their top bits t >> 37, 36 */
-                v565 = (unsigned)(((uint64_t)t0 >> 37) << 11 | ((uint64_t)t1 >> 36) << 5 |
-                                  ((uint64_t)t2 >> 37));
-            else
-                v565 = ((fxl__persp8(c0, inv) >> 3) << 11) | ((fxl__persp8(c1, inv) >> 2) << 5) |
-                       (fxl__persp8(c2, inv) >> 3);
-            fxl__store565(p + 2 * i, v565, be);
-        }
-#if FXL_OVERDRAW_COUNT
-        if (s->overdraw)
-            s->overdraw[x + i]++;
-#endif
-#if FXL_DEPTH_BITS
-    next:
-#endif
-        c0 += d0; c1 += d1; c2 += d2; q += dq;
-    }
-    s->written += (uint32_t)n - skipped;
-}
-
 /* Affine kernel: attributes step linearly. mode 0 affine, 1 perspective exact. */
 FXL__INLINE void fxl__kernel(fxl__span_t *s, int x, int y, int n, const int fmt,
                              const int depth, const int tex, const int exact)
 {
-    if ((fmt == FXL_FMT_RGB565_LE || fmt == FXL_FMT_RGB565_BE) && !tex) {
-        if (exact)
-            fxl__kernel565p(s, x, n, fmt == FXL_FMT_RGB565_BE, depth);
-        else
-            fxl__kernel565(s, x, n, fmt == FXL_FMT_RGB565_BE, depth);
+    if ((fmt == FXL_FMT_RGB565_LE || fmt == FXL_FMT_RGB565_BE) && !tex && !exact) {
+        fxl__kernel565(s, x, n, fmt == FXL_FMT_RGB565_BE, depth);
         return;
     }
     {
@@ -449,17 +321,17 @@ FXL__INLINE void fxl__kernel(fxl__span_t *s, int x, int y, int n, const int fmt,
             int64_t t;
             if (qq < (1 << 14))
                 qq = 1 << 14;
-            inv = fxl__recip46((uint32_t)qq);
-            t = fxl__pmul(c0, inv);
+            inv = ((uint64_t)1 << 46) / (uint64_t)qq;
+            t = (int64_t)fxl__s32(c0) * (int64_t)inv;
             r = t <= 0 ? 0u : (unsigned)((t >> 18) > 0xFFFFFF ? 255 : (t >> 34) & 0xFF);
-            t = fxl__pmul(c1, inv);
+            t = (int64_t)fxl__s32(c1) * (int64_t)inv;
             g = t <= 0 ? 0u : (unsigned)((t >> 18) > 0xFFFFFF ? 255 : (t >> 34) & 0xFF);
-            t = fxl__pmul(c2, inv);
+            t = (int64_t)fxl__s32(c2) * (int64_t)inv;
             b = t <= 0 ? 0u : (unsigned)((t >> 18) > 0xFFFFFF ? 255 : (t >> 34) & 0xFF);
 #if FXL_TEXTURE
             if (tex) {
-                int32_t uu = fxl__sat32(fxl__asr64(fxl__pmul(u, inv), 18));
-                int32_t vv = fxl__sat32(fxl__asr64(fxl__pmul(v, inv), 18));
+                int32_t uu = fxl__sat32(fxl__asr64((int64_t)fxl__s32(u) * (int64_t)inv, 18));
+                int32_t vv = fxl__sat32(fxl__asr64((int64_t)fxl__s32(v) * (int64_t)inv, 18));
                 fxl_color_t tc;
                 uu = uu > (1 << 30) ? (1 << 30) : uu < -(1 << 30) ? -(1 << 30) : uu;
                 vv = vv > (1 << 30) ? (1 << 30) : vv < -(1 << 30) ? -(1 << 30) : vv;
@@ -586,7 +458,8 @@ static const fxl__kernel_fn fxl__kernels[FXL_FMT_COUNT][2][2][3] = {
 
 /* The edge (x0, y0) -> (x1, y1), y0 < y1, at the centre of row py, which lies in
  * [y0, y1): x = ceil(num / den) with num = (x0 - HI) dy + (yc - y0) dx, den = SI dy.
- * Writing x0 - HI = b SI + f (0 <= f < SI), num = b den + f dy + (yc - y0) dx, so
+ * On 64-bit hosts num (< 2^45) is divided as it is. On 32-bit cores, writing
+ * x0 - HI = b SI + f (0 <= f < SI), num = b den + f dy + (yc - y0) dx, so
  * x = b + ceil(n' / den) with n' = f dy + (yc - y0) dx and the remainder is that of n'.
  * 0 <= yc - y0 < dy; when dy, |dx| < 2^15, |n'| < 2^8 2^15 + 2^30 < 2^31 (32-bit path),
  * otherwise |n'| < 2^30 + 2^44. The step SI dx / den always fits 32 bits (< 2^30). */
@@ -597,21 +470,32 @@ static void fxl__edge_init(fxl__edge_t *e, int32_t x0, int32_t y0, int32_t x1, i
     int32_t den = (int32_t)FXL__SI * dy;       /* < 2^30 */
     int32_t yr = py * (int32_t)FXL__SI + (int32_t)FXL__HI - y0;   /* 0 <= yr < dy */
     int32_t xh = x0 - (int32_t)FXL__HI;
-    int32_t b = fxl__asr32(xh, FXL__LSI), f = xh - b * (int32_t)FXL__SI;
-    int32_t step = (int32_t)FXL__SI * dx, sq, q;
-    if (dy < (1 << 15) && dx < (1 << 15) && dx > -(1 << 15)) {
-        int32_t n = f * dy + yr * dx;
-        q = n / den;
-        if (q * den < n)
-            q++;
-        e->err = q * den - n;
-    } else {
-        int64_t n = (int64_t)f * dy + (int64_t)yr * dx;
-        int64_t q64 = fxl__ceil_div(n, den);
-        q = (int32_t)q64;                      /* |q| < 2^15: within the guard band */
-        e->err = (int32_t)(q64 * den - n);
+    int32_t step = (int32_t)FXL__SI * dx, sq;
+#if FXL__WIDE
+    {
+        int64_t n = (int64_t)xh * dy + (int64_t)yr * dx;   /* < 2^45 */
+        int64_t q = fxl__ceil_div(n, den);
+        e->x = (int32_t)q;                     /* within the guard band: |q| < 2^14 */
+        e->err = (int32_t)(q * den - n);
     }
-    e->x = b + q;
+#else
+    {
+        int32_t b = fxl__asr32(xh, FXL__LSI), f = xh - b * (int32_t)FXL__SI, q;
+        if (dy < (1 << 15) && dx < (1 << 15) && dx > -(1 << 15)) {
+            int32_t n = f * dy + yr * dx;
+            q = n / den;
+            if (q * den < n)
+                q++;
+            e->err = q * den - n;
+        } else {
+            int64_t n = (int64_t)f * dy + (int64_t)yr * dx;
+            int64_t q64 = fxl__ceil_div(n, den);
+            q = (int32_t)q64;                  /* |q| < 2^15: within the guard band */
+            e->err = (int32_t)(q64 * den - n);
+        }
+        e->x = b + q;
+    }
+#endif
     e->den = den;
     sq = step / den;
     if (sq * den > step)
@@ -657,11 +541,109 @@ static int64_t fxl__grad(int64_t num, int64_t den)
     return q * ((int64_t)1 << FXL__GF) + (r * ((int64_t)1 << FXL__GF) + (r >= 0 ? den / 2 : -den / 2)) / den;
 }
 
+#if !FXL__WIDE
+/* 32x32 -> 64 product. The Cortex-M0 has no long multiply: four 16x16 products there. */
+static uint64_t fxl__mulu32(uint32_t a, uint32_t b)
+{
+#if FXL_MUL64 && !defined(__ARM_ARCH_6M__)
+    return (uint64_t)a * b;
+#else
+    uint32_t al = a & 0xFFFFu, ah = a >> 16, bl = b & 0xFFFFu, bh = b >> 16;
+    uint32_t ll = al * bl, lh = al * bh, hl = ah * bl, hh = ah * bh;
+    uint32_t mid = lh + hl, midc = mid < lh;
+    uint32_t lo = ll + (mid << 16);
+    uint32_t hi = hh + (mid >> 16) + (midc << 16) + (lo < ll);
+    return ((uint64_t)hi << 32) | lo;
+#endif
+}
+
+/* a b for |a|, |b| < 2^31 through the unsigned product */
+static int64_t fxl__muls32(int32_t a, int32_t b)
+{
+    uint32_t ua = a < 0 ? 0u - (uint32_t)a : (uint32_t)a, ub = b < 0 ? 0u - (uint32_t)b : (uint32_t)b;
+    int64_t p = (int64_t)fxl__mulu32(ua, ub);   /* < 2^62 */
+    return (a < 0) != (b < 0) ? -p : p;
+}
+
+/* Division by one divisor c (0 < c < 2^32) through its reciprocal (Moller and Granlund,
+ * "Improved division by invariant integers", 2011, algorithm 4): d = c 2^s normalised to
+ * bit 31, v = floor((2^64 - 1) / d) - 2^32. Each 32-bit quotient digit then costs one
+ * 32x32 -> 64 product and two corrections; the quotients are exact. */
+typedef struct {
+    uint32_t d, v;
+    unsigned s;
+} fxl__rcp_t;
+
+static void fxl__rcp_init(fxl__rcp_t *r, uint32_t c)
+{
+    uint32_t d = c, hi, lo = 0xFFFFFFFFu, q = 0;
+    unsigned s = 0;
+    int i;
+    if (!(d & 0xFFFF0000u)) { d <<= 16; s += 16; }
+    if (!(d & 0xFF000000u)) { d <<= 8; s += 8; }
+    if (!(d & 0xF0000000u)) { d <<= 4; s += 4; }
+    if (!(d & 0xC0000000u)) { d <<= 2; s += 2; }
+    if (!(d & 0x80000000u)) { d <<= 1; s += 1; }
+    /* (~d : 2^32 - 1) / d, ~d < d: shift and subtract, the remainder below d */
+    hi = ~d;
+    for (i = 0; i < 32; i++) {
+        uint32_t top = hi >> 31;
+        hi = (hi << 1) | (lo >> 31);
+        lo <<= 1;
+        q <<= 1;
+        if (top || hi >= d) {
+            hi -= d;
+            q |= 1u;
+        }
+    }
+    r->d = d;
+    r->v = q;
+    r->s = s;
+}
+
+/* (u1 : u0) / d for u1 < d: the quotient digit, the remainder in *rem. */
+static uint32_t fxl__div21(uint32_t u1, uint32_t u0, const fxl__rcp_t *r, uint32_t *rem)
+{
+    uint64_t p = fxl__mulu32(r->v, u1) + (((uint64_t)u1 << 32) | u0);   /* modulo 2^64 */
+    uint32_t q1 = (uint32_t)(p >> 32) + 1u, q0 = (uint32_t)p;
+    uint32_t rr = u0 - q1 * r->d;
+    if (rr > q0) {
+        q1--;
+        rr += r->d;
+    }
+    if (rr >= r->d) {
+        q1++;
+        rr -= r->d;
+    }
+    *rem = rr;
+    return q1;
+}
+
+/* floor(n / c) for n < 2^63: n 2^s has at most 95 bits, its top word below d. */
+static uint64_t fxl__rcp_div(uint64_t n, const fxl__rcp_t *r)
+{
+    uint32_t n2 = r->s ? (uint32_t)(n >> (64 - r->s)) : 0u;
+    uint64_t m = n << r->s;
+    uint32_t rem, q1, q0;
+    q1 = fxl__div21(n2, (uint32_t)(m >> 32), r, &rem);
+    q0 = fxl__div21(rem, (uint32_t)m, r, &rem);
+    return ((uint64_t)q1 << 32) | q0;
+}
+#endif
+
 #if FXL_TEXTURE
 static int32_t fxl__clamp30(int64_t v)
 {
     return v > (1L << 30) ? (int32_t)(1L << 30) : v < -(1L << 30) ? -(int32_t)(1L << 30) : (int32_t)v;
 }
+#endif
+
+/* The common RGB565 depth kernels inlined into the row loop (no call per row), except when
+ * optimising for size: the two copies would double their code. */
+#if FXL_ENABLE_RGB565 && FXL_DEPTH_BITS && !defined(__OPTIMIZE_SIZE__)
+#define FXL__INLINE_565 1
+#else
+#define FXL__INLINE_565 0
 #endif
 
 void fxl__raster_tri(fxl__region_t *rg, const fxl_tri_t *t)
@@ -684,8 +666,12 @@ void fxl__raster_tri(fxl__region_t *rg, const fxl_tri_t *t)
      * is bits GF..GF+31 of pc + pgx px + pgy py (the rounding half is in pc). At a covered
      * pixel the value is in range, so its residue is the value itself. */
     uint64_t pc[A_COUNT], pgx[A_COUNT], pgy[A_COUNT];
+#if !FXL__WIDE
+    uint64_t gs[2][A_COUNT];       /* gsx, gsy of the attributes that vary (bits of vary) */
+    unsigned vary = 0;
+#endif
     uint32_t base[A_COUNT], tested = 0;
-#if FXL_ENABLE_RGB565 && FXL_DEPTH_BITS
+#if FXL__INLINE_565
     int inl;
 #endif
     if (ys >= ye || t->x1 <= rg->x0 || t->x0 >= rg->x1)
@@ -768,8 +754,8 @@ void fxl__raster_tri(fxl__region_t *rg, const fxl_tri_t *t)
         for (i = 0; i < 3; i++) {
             const fxl_vertex_t *p = vv[i];
             int32_t c[3];
-            q[i] = (exact || subdiv) ? (int32_t)(((int64_t)wmin << 28) / (p->cw > 0 ? p->cw : 1))
-                                     : (1 << 28);
+            q[i] = !(exact || subdiv) || (p->cw == wmin && wmin > 0) ? (1 << 28) :
+                   (int32_t)(((int64_t)wmin << 28) / (p->cw > 0 ? p->cw : 1));
             val[i][A_Z] = p->sz;
             /* levels 0..255: 8.16 plus the bias, within [2^15, 255 * 2^16 + 2^15] */
             if (m->state.shade == FXL_SHADE_FLAT) {
@@ -814,9 +800,18 @@ void fxl__raster_tri(fxl__region_t *rg, const fxl_tri_t *t)
         int64_t dy2 = (int64_t)(Y[2] - Y[0]) * sgn, dy1 = (int64_t)(Y[1] - Y[0]) * sgn;
         int64_t dx1 = (int64_t)(X[1] - X[0]) * sgn, dx2 = (int64_t)(X[2] - X[0]) * sgn;
         const int64_t half = cross / 2;
+#if !FXL__WIDE
+        /* the doubled area below 2^32 (triangles under ~32,000 px at 8 subpixel bits): one
+         * reciprocal, then each gradient without a 64-bit division */
+        const int small = cross < ((int64_t)1 << 32);
+        int have_rcp = 0;
+        fxl__rcp_t rcp;
+#endif
+#if FXL__WIDE
         /* HI - X0, HI - Y0 as modular multipliers */
         const uint64_t ox = (uint64_t)(int64_t)((int32_t)FXL__HI - X[0]);
         const uint64_t oy = (uint64_t)(int64_t)((int32_t)FXL__HI - Y[0]);
+#endif
         for (k = 0; k < A_COUNT; k++) {
             int64_t d1, d2, gsx, gsy;
             int wanted = k == A_Z ? use_depth : (k == A_U || k == A_V) ? textured : 1;
@@ -834,11 +829,36 @@ void fxl__raster_tri(fxl__region_t *rg, const fxl_tri_t *t)
             }
             {
                 /* |d| < 2^31, |dX|, |dY| < 2^23: numerators < 2^55 */
-                int64_t nx = d1 * dy2 - d2 * dy1, ny = d2 * dx1 - d1 * dx2;
+                int64_t nx, ny;
                 const int64_t fast = (int64_t)1 << 46;
+#if !FXL__WIDE
+                if (d1 == (int32_t)d1 && d2 == (int32_t)d2) {   /* 32x32 products, no library call */
+                    nx = fxl__muls32((int32_t)d1, (int32_t)dy2) - fxl__muls32((int32_t)d2, (int32_t)dy1);
+                    ny = fxl__muls32((int32_t)d2, (int32_t)dx1) - fxl__muls32((int32_t)d1, (int32_t)dx2);
+                } else
+#endif
+                {
+                    nx = d1 * dy2 - d2 * dy1;
+                    ny = d2 * dx1 - d1 * dx2;
+                }
                 if (nx < fast && nx > -fast && ny < fast && ny > -fast) {   /* one division each */
-                    gsx = (nx * ((int64_t)1 << FXL__GF) + (nx >= 0 ? half : -half)) / cross;
-                    gsy = (ny * ((int64_t)1 << FXL__GF) + (ny >= 0 ? half : -half)) / cross;
+#if !FXL__WIDE
+                    if (small) {   /* |n| 2^GF + half < 2^62: floor through the reciprocal */
+                        uint64_t qx, qy;
+                        if (!have_rcp) {
+                            fxl__rcp_init(&rcp, (uint32_t)cross);
+                            have_rcp = 1;
+                        }
+                        qx = fxl__rcp_div(((uint64_t)(nx >= 0 ? nx : -nx) << FXL__GF) + (uint64_t)half, &rcp);
+                        qy = fxl__rcp_div(((uint64_t)(ny >= 0 ? ny : -ny) << FXL__GF) + (uint64_t)half, &rcp);
+                        gsx = nx >= 0 ? (int64_t)qx : -(int64_t)qx;
+                        gsy = ny >= 0 ? (int64_t)qy : -(int64_t)qy;
+                    } else
+#endif
+                    {
+                        gsx = (nx * ((int64_t)1 << FXL__GF) + (nx >= 0 ? half : -half)) / cross;
+                        gsy = (ny * ((int64_t)1 << FXL__GF) + (ny >= 0 ? half : -half)) / cross;
+                    }
                 } else {
                     gsx = fxl__grad(nx, cross);
                     gsy = fxl__grad(ny, cross);
@@ -849,8 +869,15 @@ void fxl__raster_tri(fxl__region_t *rg, const fxl_tri_t *t)
              * v0 + gsx (px SI + HI - X0) + gsy (py SI + HI - Y0), with the rounding half */
             pgx[k] = (uint64_t)gsx * (uint64_t)FXL__SI;
             pgy[k] = (uint64_t)gsy * (uint64_t)FXL__SI;
+#if FXL__WIDE
             pc[k] = ((uint64_t)(int64_t)val[0][k] << FXL__GF) + ((uint64_t)1 << (FXL__GF - 1)) +
                     (uint64_t)gsx * ox + (uint64_t)gsy * oy;
+#else   /* the offsets from vertex 0 are applied where the left edge starts (the left edge's start) */
+            pc[k] = ((uint64_t)(int64_t)val[0][k] << FXL__GF) + ((uint64_t)1 << (FXL__GF - 1));
+            gs[0][k] = (uint64_t)gsx;
+            gs[1][k] = (uint64_t)gsy;
+            vary |= 1u << k;
+#endif
         }
     }
 
@@ -858,7 +885,7 @@ void fxl__raster_tri(fxl__region_t *rg, const fxl_tri_t *t)
                        [!use_depth ? 0 : m->state.depth_test && m->state.depth_write ? 1 : 2];
     if (!kern)
         return;
-#if FXL_ENABLE_RGB565 && FXL_DEPTH_BITS
+#if FXL__INLINE_565
     inl = exact || textured || !use_depth || !m->state.depth_test || !m->state.depth_write ? 0 :
           rg->format == FXL_FMT_RGB565_BE ? 1 : rg->format == FXL_FMT_RGB565_LE ? 2 : 0;
 #endif
@@ -879,12 +906,7 @@ void fxl__raster_tri(fxl__region_t *rg, const fxl_tri_t *t)
          * from row to row the left edge moves by el.q or el.q + 1 pixels, so acc gains st0
          * or st1; exact in modular arithmetic, so the same bits as the products. */
         uint64_t acc[A_COUNT], st0[A_COUNT], st1[A_COUNT];
-#define FXL__LEFT_SET(row) \
-        for (k = 0; k < kend; k++) { \
-            acc[k] = pc[k] + pgy[k] * (uint64_t)(int64_t)(row) + pgx[k] * (uint64_t)(int64_t)el.x; \
-            st0[k] = pgy[k] + pgx[k] * (uint64_t)(int64_t)el.q; \
-            st1[k] = st0[k] + pgx[k]; \
-        }
+        int setl = 1;   /* the left edge (re)starts at this row: acc from the products */
 #define FXL__ROWV(k) (sp.a[k] = (uint32_t)((xe == xl ? acc[k] : acc[k] + pgx[k] * uxl) >> FXL__GF))
 #endif
         fxl__edge_init(elong, X[0], Y[0], X[2], Y[2], ys);
@@ -892,9 +914,6 @@ void fxl__raster_tri(fxl__region_t *rg, const fxl_tri_t *t)
             fxl__edge_init(eshort, X[0], Y[0], X[1], Y[1], ys);
         else
             fxl__edge_init(eshort, X[1], Y[1], X[2], Y[2], ys);
-#if !FXL__WIDE
-        FXL__LEFT_SET(ys)
-#endif
         for (py = ys; py < ye; py++) {
             int xl, xr, xe, xs, xend;
             if (py > ys) {
@@ -905,26 +924,34 @@ void fxl__raster_tri(fxl__region_t *rg, const fxl_tri_t *t)
                 if (py == pybreak) {
                     fxl__edge_init(eshort, X[1], Y[1], X[2], Y[2], py);
 #if !FXL__WIDE
-                    if (!long_left) {   /* the left edge starts again */
-                        FXL__LEFT_SET(py)
-                        goto stepped;
-                    }
+                    setl = !long_left;   /* the left edge starts again */
 #endif
                 } else
                     fxl__edge_step(eshort);
 #if !FXL__WIDE
-                {
+                if (!setl) {
                     const uint64_t *stp = el.x - xprev == el.q ? st0 : st1;
-                    acc[A_Z] += stp[A_Z];
-                    acc[A_R] += stp[A_R];
-                    acc[A_G] += stp[A_G];
-                    acc[A_B] += stp[A_B];
-                    for (k = A_U; k < kend; k++)
+                    for (k = 0; k < kend; k++)
                         acc[k] += stp[k];
                 }
-            stepped:;
 #endif
             }
+#if !FXL__WIDE
+            if (setl) {
+                /* el.x SI + HI - X0 and py SI + HI - Y0 < 2^24, el.q SI < 2^31 in magnitude */
+                for (k = 0; k < kend; k++) {
+                    acc[k] = pc[k];
+                    st0[k] = st1[k] = 0;
+                    if (vary & (1u << k)) {
+                        acc[k] += gs[0][k] * (uint64_t)(int64_t)(el.x * (int32_t)FXL__SI + (int32_t)FXL__HI - X[0]) +
+                                  gs[1][k] * (uint64_t)(int64_t)(py * (int32_t)FXL__SI + (int32_t)FXL__HI - Y[0]);
+                        st0[k] = pgy[k] + gs[0][k] * (uint64_t)(int64_t)(el.q * (int32_t)FXL__SI);
+                        st1[k] = st0[k] + pgx[k];
+                    }
+                }
+                setl = 0;
+            }
+#endif
             xl = el.x;
             xr = er.x;
             xs = xl > rg->x0 ? xl : rg->x0;
@@ -948,7 +975,6 @@ void fxl__raster_tri(fxl__region_t *rg, const fxl_tri_t *t)
                 for (k = A_U; k < kend; k++)
                     FXL__ROWV(k);
 #undef FXL__ROWV
-#undef FXL__LEFT_SET
                 if (subdiv)
                     for (k = 0; k < A_COUNT; k++)
                         base[k] = sp.a[k];
@@ -970,7 +996,7 @@ void fxl__raster_tri(fxl__region_t *rg, const fxl_tri_t *t)
 #endif
                 tested += (uint32_t)(xend - xs);
                 if (!subdiv) {
-#if FXL_ENABLE_RGB565 && FXL_DEPTH_BITS
+#if FXL__INLINE_565
                     /* the common kernels inline: no call per row */
                     if (inl == 1)
                         fxl__kernel565(&sp, xs, xend - xs, 1, 1);

@@ -7,7 +7,15 @@
  *                         the doubled triangle area < 2^44;
  *   depth Z               [2^12, 2^30 - 2^12] (z_ndc -1..1), margins absorb stepping error;
  *   colours               8.16 in [2^15, 255 * 2^16 + 2^15] (bias 1/2 level, see raster.c);
- *   edge DDA              denominators S * dY < 2^30 fit int32;
+ *   edge DDA              denominators S * dY < 2^30 fit int32, steps S * dX < 2^30 too; on
+ *                         32-bit cores the start is split at the pixel grid, x0 - HI = b S + f:
+ *                         f dY + (yc - y0) dX < 2^31 when dY, |dX| < 2^15 (64 bits otherwise);
+ *   planes                modular uint64 with 16 fraction bits (raster.c); on 32-bit cores
+ *                         the start at the left edge multiplies by el.x S + HI - X0 and
+ *                         y S + HI - Y0 (< 2^24) and el.q S (< 2^31);
+ *   reciprocal division   doubled areas below 2^32 divide |n| 2^16 + area / 2 < 2^62 exactly
+ *                         through one reciprocal (fxl__rcp_t), 32-bit numerator products when
+ *                         the attribute differences fit int32;
  *   gradients             (dA1 dY2 - dA2 dY1) S with |dA| < 2^31, |dY| < 2^22: < 2^62.
  */
 #ifndef FXL__RENDER_INT_H
