@@ -541,7 +541,15 @@ static int64_t fxl__grad(int64_t num, int64_t den)
     return q * ((int64_t)1 << FXL__GF) + (r * ((int64_t)1 << FXL__GF) + (r >= 0 ? den / 2 : -den / 2)) / den;
 }
 
-#if !FXL__WIDE
+/* Gradients through the reciprocal of the doubled area: on 32-bit cores, unless optimising
+ * for size (the plain 64-bit divisions are less code). */
+#if !FXL__WIDE && !defined(__OPTIMIZE_SIZE__)
+#define FXL__RCP 1
+#else
+#define FXL__RCP 0
+#endif
+
+#if FXL__RCP
 /* 32x32 -> 64 product. The Cortex-M0 has no long multiply: four 16x16 products there. */
 static uint64_t fxl__mulu32(uint32_t a, uint32_t b)
 {
@@ -661,7 +669,7 @@ void fxl__raster_tri(fxl__region_t *rg, const fxl_tri_t *t)
     int ys = t->y0 > rg->y0 ? t->y0 : rg->y0;
     int ye = t->y1 < rg->y1 ? t->y1 : rg->y1;
     int i, k, kend, py, exact = 0, subdiv = 0, textured = 0, use_depth = 0, long_left;
-    int pybreak;
+    int pybreak, ku;
     /* Planes in modular (uint64) arithmetic, GF fraction bits: the value at pixel (px, py)
      * is bits GF..GF+31 of pc + pgx px + pgy py (the rounding half is in pc). At a covered
      * pixel the value is in range, so its residue is the value itself. */
@@ -796,11 +804,14 @@ void fxl__raster_tri(fxl__region_t *rg, const fxl_tri_t *t)
     }
     /* depth and colour always (a constant one has zero gradients), u, v, q when used */
     kend = (textured || exact || subdiv) ? A_COUNT : A_U;
+    /* per row beyond depth and colour: u, v when textured (all for subdivision, which
+     * rewrites a[]), q when perspective */
+    ku = (textured || subdiv) ? A_U : A_Q;
     {
         int64_t dy2 = (int64_t)(Y[2] - Y[0]) * sgn, dy1 = (int64_t)(Y[1] - Y[0]) * sgn;
         int64_t dx1 = (int64_t)(X[1] - X[0]) * sgn, dx2 = (int64_t)(X[2] - X[0]) * sgn;
         const int64_t half = cross / 2;
-#if !FXL__WIDE
+#if FXL__RCP
         /* the doubled area below 2^32 (triangles under ~32,000 px at 8 subpixel bits): one
          * reciprocal, then each gradient without a 64-bit division */
         const int small = cross < ((int64_t)1 << 32);
@@ -812,26 +823,29 @@ void fxl__raster_tri(fxl__region_t *rg, const fxl_tri_t *t)
         const uint64_t ox = (uint64_t)(int64_t)((int32_t)FXL__HI - X[0]);
         const uint64_t oy = (uint64_t)(int64_t)((int32_t)FXL__HI - Y[0]);
 #endif
-        for (k = 0; k < A_COUNT; k++) {
-            int64_t d1, d2, gsx, gsy;
-            int wanted = k == A_Z ? use_depth : (k == A_U || k == A_V) ? textured : 1;
+        /* the attributes that may vary: flat colours are constant unless scaled by q */
+        const unsigned want = (use_depth ? 1u << A_Z : 0u) |
+                              (m->state.shade != FXL_SHADE_FLAT || exact || subdiv ? 7u << A_R : 0u) |
+                              (textured ? 3u << A_U : 0u) | (exact || subdiv ? 1u << A_Q : 0u);
+        for (k = 0; k < A_COUNT; k++) {   /* constant until shown otherwise: a[] keeps v0's value */
             sp.a[k] = (uint32_t)val[0][k];
             sp.d[k] = 0;
-            base[k] = (uint32_t)val[0][k];
-            if (k >= kend)
+        }
+        for (k = 0; k < kend; k++) {
+            int64_t d1, d2, gsx, gsy;
+            pc[k] = ((uint64_t)(int64_t)val[0][k] << FXL__GF) + ((uint64_t)1 << (FXL__GF - 1));
+            pgx[k] = pgy[k] = 0;
+            if (!(want & (1u << k)))
                 continue;
             d1 = (int64_t)val[1][k] - val[0][k];
             d2 = (int64_t)val[2][k] - val[0][k];
-            if (!wanted || (d1 == 0 && d2 == 0)) {   /* constant: a[] keeps vertex 0's value */
-                pc[k] = ((uint64_t)(int64_t)val[0][k] << FXL__GF) + ((uint64_t)1 << (FXL__GF - 1));
-                pgx[k] = pgy[k] = 0;
+            if (d1 == 0 && d2 == 0)
                 continue;
-            }
             {
                 /* |d| < 2^31, |dX|, |dY| < 2^23: numerators < 2^55 */
                 int64_t nx, ny;
                 const int64_t fast = (int64_t)1 << 46;
-#if !FXL__WIDE
+#if FXL__RCP
                 if (d1 == (int32_t)d1 && d2 == (int32_t)d2) {   /* 32x32 products, no library call */
                     nx = fxl__muls32((int32_t)d1, (int32_t)dy2) - fxl__muls32((int32_t)d2, (int32_t)dy1);
                     ny = fxl__muls32((int32_t)d2, (int32_t)dx1) - fxl__muls32((int32_t)d1, (int32_t)dx2);
@@ -842,7 +856,7 @@ void fxl__raster_tri(fxl__region_t *rg, const fxl_tri_t *t)
                     ny = d2 * dx1 - d1 * dx2;
                 }
                 if (nx < fast && nx > -fast && ny < fast && ny > -fast) {   /* one division each */
-#if !FXL__WIDE
+#if FXL__RCP
                     if (small) {   /* |n| 2^GF + half < 2^62: floor through the reciprocal */
                         uint64_t qx, qy;
                         if (!have_rcp) {
@@ -870,10 +884,8 @@ void fxl__raster_tri(fxl__region_t *rg, const fxl_tri_t *t)
             pgx[k] = (uint64_t)gsx * (uint64_t)FXL__SI;
             pgy[k] = (uint64_t)gsy * (uint64_t)FXL__SI;
 #if FXL__WIDE
-            pc[k] = ((uint64_t)(int64_t)val[0][k] << FXL__GF) + ((uint64_t)1 << (FXL__GF - 1)) +
-                    (uint64_t)gsx * ox + (uint64_t)gsy * oy;
-#else   /* the offsets from vertex 0 are applied where the left edge starts (the left edge's start) */
-            pc[k] = ((uint64_t)(int64_t)val[0][k] << FXL__GF) + ((uint64_t)1 << (FXL__GF - 1));
+            pc[k] += (uint64_t)gsx * ox + (uint64_t)gsy * oy;
+#else   /* the offsets from vertex 0 are applied where the left edge starts */
             gs[0][k] = (uint64_t)gsx;
             gs[1][k] = (uint64_t)gsy;
             vary |= 1u << k;
@@ -972,7 +984,7 @@ void fxl__raster_tri(fxl__region_t *rg, const fxl_tri_t *t)
                 FXL__ROWV(A_R);
                 FXL__ROWV(A_G);
                 FXL__ROWV(A_B);
-                for (k = A_U; k < kend; k++)
+                for (k = ku; k < kend; k++)
                     FXL__ROWV(k);
 #undef FXL__ROWV
                 if (subdiv)
