@@ -404,6 +404,8 @@ static proto_err_t mesh_commit(fxl_app_t *app, const uint8_t *p, size_t n, fxl_a
     m->texture = tex;
     m->ready = 1;
     m->uploading = 0;
+    /* objects may use this slot: the renderer sees pointers, not the data behind them */
+    fxl_renderer_invalidate(&app->renderer);
     return PROTO_OK;
 }
 
@@ -418,6 +420,7 @@ static proto_err_t mesh_delete(fxl_app_t *app, const uint8_t *p, size_t n, fxl_a
     if (!app->meshes[id].ready && !app->meshes[id].uploading)
         return fail(app, reply, PROTO_E_NO_MESH, "no mesh with id ", id, "");
     memset(&app->meshes[id], 0, sizeof app->meshes[id]);
+    fxl_renderer_invalidate(&app->renderer);
     return PROTO_OK;
 }
 

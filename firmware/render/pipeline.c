@@ -833,6 +833,127 @@ static void fxl__rect_add(fxl_rect_t *list, uint8_t *count, fxl_rect_t a)
     }
 }
 
+/* A rectangle made dirty this frame, aligned to the format's pixel packing (GRAY4: pairs of
+ * columns; MONO1: pages of 8 rows). */
+static void fxl__dirty_add(fxl_renderer_t *r, fxl_rect_t a)
+{
+    const fxl_target_t *tg = &r->target;
+    int x1 = a.x + a.w, y1 = a.y + a.h;
+    if (fxl__rect_empty(a))
+        return;
+    if (tg->format == FXL_FMT_MONO1) {
+        a.y = (int16_t)(a.y & ~7);
+        y1 = (y1 + 7) & ~7;
+        if (y1 > tg->height) y1 = tg->height;
+        a.h = (int16_t)(y1 - a.y);
+    } else if (tg->format == FXL_FMT_GRAY4) {
+        a.x = (int16_t)(a.x & ~1);
+        x1 = (x1 + 1) & ~1;
+        if (x1 > tg->width) x1 = tg->width;
+        a.w = (int16_t)(x1 - a.x);
+    }
+    fxl__rect_add(r->dirty, &r->dirty_count, a);
+}
+
+#if FXL_TRACK_OBJECTS
+/* ------------------------------------------------------------------ change tracking */
+/* Two independent 32-bit hashes of everything an object's pixels depend on, except data the
+ * scene points to (vertex data, texels, palettes: fxl_renderer_invalidate after changing
+ * those in place). Two lanes of 32 bits: a changed object goes unnoticed with probability
+ * about 2^-64 per frame. */
+typedef struct { uint32_t a, b; } fxl__sig_t;
+
+static void fxl__sig_u32(fxl__sig_t *h, uint32_t v)
+{
+    h->a = (h->a ^ v) * 0x01000193u;          /* FNV-1a prime, a word at a time */
+    h->b = (h->b + v) * 0x9E3779B1u;          /* golden-ratio multiplier, then a fold */
+    h->b ^= h->b >> 15;
+}
+static void fxl__sig_ptr(fxl__sig_t *h, const void *p)
+{
+    uintptr_t u = (uintptr_t)p;
+    fxl__sig_u32(h, (uint32_t)u);
+    if (sizeof u > 4)
+        fxl__sig_u32(h, (uint32_t)((u >> 16) >> 16));
+}
+static void fxl__sig_q16s(fxl__sig_t *h, const q16_t *v, unsigned n)
+{
+    unsigned k;
+    for (k = 0; k < n; k++)
+        fxl__sig_u32(h, (uint32_t)v[k]);
+}
+static void fxl__sig_vec3(fxl__sig_t *h, q16_vec3_t v)
+{
+    fxl__sig_u32(h, (uint32_t)v.x);
+    fxl__sig_u32(h, (uint32_t)v.y);
+    fxl__sig_u32(h, (uint32_t)v.z);
+}
+
+/* The camera, lights and ambient: the seed of every object's hash. */
+static fxl__sig_t fxl__sig_scene(const fxl_scene_t *s)
+{
+    fxl__sig_t h = { 0x811C9DC5u, 0x2545F491u };
+    unsigned k, nl = s->light_count < FXL_MAX_LIGHTS ? s->light_count : FXL_MAX_LIGHTS;
+    fxl__sig_q16s(&h, s->camera.view.m, 16);
+    fxl__sig_q16s(&h, s->camera.proj.m, 16);
+    fxl__sig_u32(&h, nl);
+    for (k = 0; k < nl; k++) {
+        fxl__sig_vec3(&h, s->lights[k].dir);
+        fxl__sig_u32(&h, s->lights[k].color);
+    }
+    fxl__sig_u32(&h, s->ambient);
+    return h;
+}
+
+static fxl__sig_t fxl__sig_object(fxl__sig_t h, const fxl_object_t *o)
+{
+    const fxl_mesh_t *m = o->mesh;
+    const fxl_material_t *mt = o->material;
+    fxl__sig_ptr(&h, m);
+    fxl__sig_ptr(&h, m->positions);
+    fxl__sig_ptr(&h, m->colors);
+    fxl__sig_ptr(&h, m->normals);
+    fxl__sig_ptr(&h, m->uvs);
+    fxl__sig_ptr(&h, m->indices);
+    fxl__sig_u32(&h, (uint32_t)m->vertex_count << 16 | m->tri_count);
+    fxl__sig_vec3(&h, m->bound_center);
+    fxl__sig_u32(&h, (uint32_t)m->bound_radius);
+    fxl__sig_q16s(&h, o->model.m, 16);
+    fxl__sig_ptr(&h, mt);
+    fxl__sig_u32(&h, mt->color);
+    fxl__sig_u32(&h, mt->specular);
+    fxl__sig_u32(&h, (uint32_t)mt->shininess << 24 | (uint32_t)mt->state.depth_test << 16 |
+                         (uint32_t)mt->state.depth_write << 12 | (uint32_t)mt->state.cull << 8 |
+                         (uint32_t)mt->state.shade << 4 | mt->state.persp);
+    fxl__sig_ptr(&h, mt->texture);
+    if (mt->texture) {
+        const fxl_texture_t *t = mt->texture;
+        fxl__sig_ptr(&h, t->texels);
+        fxl__sig_ptr(&h, t->palette);
+        fxl__sig_u32(&h, (uint32_t)t->width << 16 | t->height);
+        fxl__sig_u32(&h, (uint32_t)t->palette_count << 16 | (uint32_t)t->format << 8 |
+                             (uint32_t)t->filter << 4 | t->wrap);
+    }
+    return h;
+}
+
+/* Object i of this frame, with its pixels rect (empty if none): when it is new, changed,
+ * skinned or the frame redraws everything, both its old and its new pixels are dirty. */
+static void fxl__track(fxl_renderer_t *r, uint32_t i, const fxl_object_t *o, fxl__sig_t sig,
+                       fxl_rect_t rect)
+{
+    int known = i < r->track_count;
+    if (!known || o->skin || sig.a != r->track[i].sig[0] || sig.b != r->track[i].sig[1]) {
+        fxl__dirty_add(r, rect);
+        if (known)
+            fxl__dirty_add(r, r->track[i].rect);
+    }
+    r->track[i].sig[0] = sig.a;
+    r->track[i].sig[1] = sig.b;
+    r->track[i].rect = rect;
+}
+#endif
+
 /* ------------------------------------------------------------------ bands */
 #if FXL_BANDS
 /* Stable merge sort of the pending list by first band (key = y0 / band_rows). */
@@ -955,6 +1076,9 @@ int fxl_render_frame(fxl_renderer_t *r, const fxl_scene_t *scene)
     fxl_rect_t cur[FXL_DIRTY_MAX];
     uint8_t ncur = 0;
     uint32_t nbands, b;
+#if FXL_TRACK_OBJECTS
+    fxl__sig_t gsig;
+#endif
 
     if (!r || !scene)
         return FXL_ERR_ARG;
@@ -993,48 +1117,62 @@ int fxl_render_frame(fxl_renderer_t *r, const fxl_scene_t *scene)
     f.ambient_rgb[2] = (q16_t)(FXL_BLUE(scene->ambient) * 65536u / 255u);
 #endif
 
+#if FXL_TRACK_OBJECTS
+    gsig = fxl__sig_scene(scene);
+#endif
+    r->dirty_count = 0;
     for (i = 0; i < scene->object_count; i++) {
         const fxl_object_t *o = &scene->objects[i];
         uint32_t base;
+        fxl_rect_t orect = { 0, 0, 0, 0 };   /* the object's pixels this frame */
+        do {
 #if FXL_TEXTURE
-        if (o->material->texture && fxl__check_texture(o->material->texture) != FXL_OK) {
-            f.status = FXL_ERR_TEXTURE;
-            r->stats.tris_dropped += o->mesh->tri_count;
+            if (o->material->texture && fxl__check_texture(o->material->texture) != FXL_OK) {
+                f.status = FXL_ERR_TEXTURE;
+                r->stats.tris_dropped += o->mesh->tri_count;
+                break;
+            }
+#endif
+            if (o->mesh->tri_count == 0 || o->mesh->vertex_count == 0)
+                break;
+            /* a skinned pose may leave the bind-pose bound */
+            if (!o->skin && fxl__sphere_culled(&f, &vp, o)) {
+                r->stats.objects_culled++;
+                break;
+            }
+            r->stats.objects_drawn++;
+            r->stats.tris_in += o->mesh->tri_count;
+            f.obj = (uint16_t)i;
+            f.mat = o->material;
+            base = f.vert_used;
+            fxl__do_object(&f, &scene->camera.view, &vp, o);
+            if (f.vert_used == base)
+                break;   /* buffer full */
+            if (r->clock) {
+                t1 = r->clock(r->clock_user);
+                r->stats.time[FXL_STAGE_TRANSFORM] += t1 - t0;
+                t0 = t1;
+            }
+            f.obj_rect_empty = 1;
+            fxl__do_tris(&f, o, base);
+            if (!f.obj_rect_empty) {
+                orect = f.obj_rect;
+                if (o->material->state.depth_test || o->material->state.depth_write)
+                    need_depth = 1;
+            }
+            if (r->clock) {
+                t1 = r->clock(r->clock_user);
+                r->stats.time[FXL_STAGE_SETUP] += t1 - t0;
+                t0 = t1;
+            }
+        } while (0);
+#if FXL_TRACK_OBJECTS
+        if (i < FXL_TRACK_OBJECTS) {
+            fxl__track(r, i, o, fxl__sig_object(gsig, o), orect);
             continue;
         }
 #endif
-        if (o->mesh->tri_count == 0 || o->mesh->vertex_count == 0)
-            continue;
-        /* a skinned pose may leave the bind-pose bound */
-        if (!o->skin && fxl__sphere_culled(&f, &vp, o)) {
-            r->stats.objects_culled++;
-            continue;
-        }
-        r->stats.objects_drawn++;
-        r->stats.tris_in += o->mesh->tri_count;
-        f.obj = (uint16_t)i;
-        f.mat = o->material;
-        base = f.vert_used;
-        fxl__do_object(&f, &scene->camera.view, &vp, o);
-        if (f.vert_used == base)
-            continue;   /* buffer full */
-        if (r->clock) {
-            t1 = r->clock(r->clock_user);
-            r->stats.time[FXL_STAGE_TRANSFORM] += t1 - t0;
-            t0 = t1;
-        }
-        f.obj_rect_empty = 1;
-        fxl__do_tris(&f, o, base);
-        if (!f.obj_rect_empty) {
-            fxl__rect_add(cur, &ncur, f.obj_rect);
-            if (o->material->state.depth_test || o->material->state.depth_write)
-                need_depth = 1;
-        }
-        if (r->clock) {
-            t1 = r->clock(r->clock_user);
-            r->stats.time[FXL_STAGE_SETUP] += t1 - t0;
-            t0 = t1;
-        }
+        fxl__rect_add(cur, &ncur, orect);   /* untracked: dirty this frame and the next */
     }
 #if FXL_DEPTH_BITS
     if (need_depth && !tg->depth && f.status == FXL_OK)
@@ -1044,39 +1182,32 @@ int fxl_render_frame(fxl_renderer_t *r, const fxl_scene_t *scene)
         f.status = FXL_ERR_NO_DEPTH;
 #endif
 
-    /* Dirty rectangles: this frame's geometry plus last frame's, aligned to the format. */
+    /* Dirty rectangles: the old and new pixels of the tracked objects that changed (added
+     * above), this frame's and last frame's pixels of the untracked ones, and the last
+     * pixels of tracked objects that are gone. */
     {
-        fxl_rect_t all[2 * FXL_DIRTY_MAX];
-        uint8_t nall = 0, k;
-        r->dirty_count = 0;
+        uint8_t k;
+#if FXL_TRACK_OBJECTS
+        uint32_t tracked = scene->object_count < FXL_TRACK_OBJECTS ? scene->object_count
+                                                                   : FXL_TRACK_OBJECTS;
+        for (i = tracked; i < r->track_count; i++)
+            fxl__dirty_add(r, r->track[i].rect);
+        r->track_count = (uint8_t)tracked;
+#endif
+        for (k = 0; k < ncur; k++)
+            fxl__dirty_add(r, cur[k]);
+        for (k = 0; k < r->prev_count; k++)
+            fxl__dirty_add(r, r->prev[k]);
         if (r->full_redraw || r->prev_clear != scene->clear_color) {
             fxl_rect_t s;
             s.x = 0; s.y = 0; s.w = (int16_t)tg->width; s.h = (int16_t)tg->height;
             r->dirty[0] = s;
             r->dirty_count = 1;
-        } else {
-            for (k = 0; k < ncur; k++) all[nall++] = cur[k];
-            for (k = 0; k < r->prev_count; k++) all[nall++] = r->prev[k];
-            for (k = 0; k < nall; k++) {
-                fxl_rect_t a = all[k];
-                int x1 = a.x + a.w, y1 = a.y + a.h;
-                if (tg->format == FXL_FMT_MONO1) {
-                    a.y = (int16_t)(a.y & ~7);
-                    y1 = (y1 + 7) & ~7;
-                    if (y1 > tg->height) y1 = tg->height;
-                    a.h = (int16_t)(y1 - a.y);
-                } else if (tg->format == FXL_FMT_GRAY4) {
-                    a.x = (int16_t)(a.x & ~1);
-                    x1 = (x1 + 1) & ~1;
-                    if (x1 > tg->width) x1 = tg->width;
-                    a.w = (int16_t)(x1 - a.x);
-                }
-                fxl__rect_add(r->dirty, &r->dirty_count, a);
-            }
         }
         memcpy(r->prev, cur, sizeof cur[0] * ncur);
         r->prev_count = ncur;
-        r->full_redraw = 0;
+        /* a frame that left something out is redrawn whole next time */
+        r->full_redraw = f.status != FXL_OK;
         r->prev_clear = scene->clear_color;
     }
 

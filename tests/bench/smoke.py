@@ -82,9 +82,32 @@ def program(exe: str) -> None:
                     check(e["psnr_db"] > 25, f"{s}: float baseline against the reference {e}")
 
 
+def move_background(exe: str) -> None:
+    """The small-moving-object scene is the issue's case only if its static background covers
+    every pixel at 320x240 (no pixel left at the clear colour) and the moving cube is small."""
+    with tempfile.TemporaryDirectory() as td:
+        img = Path(td) / "m.ppm"
+        r = subprocess.run([exe, "--scene", "move", "--size", "320x240", "--format", "rgb888", "--ppm", str(img)],
+                           capture_output=True, text=True)
+        check(r.returncode == 0, f"move: render_bench exit {r.returncode} {r.stderr[-300:]}")
+        if r.returncode != 0:
+            return
+        out = json.loads(r.stdout.strip().splitlines()[-1])
+        c = out["clear_color"]
+        im = read_ppm(img)
+        bare = int((im == np.array([c >> 16, (c >> 8) & 255, c & 255])).all(axis=2).sum())
+        check(bare == 0, f"move: the background leaves {bare} pixels at the clear colour")
+        r = subprocess.run([exe, "--scene", "moveclear", "--size", "320x240", "--move"],
+                           capture_output=True, text=True)
+        st = json.loads(r.stdout.strip().splitlines()[-1]).get("stats", {}) if r.returncode == 0 else {}
+        check(0 < st.get("pixels_written", 0) < 320 * 240 // 100,
+              f"move: the moving cube is small (under 1% of the screen): {st.get('pixels_written')}")
+
+
 def main() -> int:
     metrics()
     program(sys.argv[1])
+    move_background(sys.argv[1])
     print(f"test-bench: {passed} passed, {failed} failed")
     return 1 if failed else 0
 

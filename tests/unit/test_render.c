@@ -337,6 +337,66 @@ static void test_format_layouts(void)
     FXT_CHECK_EQ_I(b[3], 1 << 5); /* page 0, column 3, bit = row */
 }
 
+/* The panel assembled from t's flushes equals a fresh full render of the scene. */
+static int same_as_full_render(const gu_target_t *t, const fxl_scene_t *scene)
+{
+    gu_target_t full;
+    int same;
+    gu_open(&full, t->w, t->h, t->fmt, 0, scene_vert_cap(&sb), scene_tri_cap(&sb));
+    gu_render(&full, scene);
+    same = memcmp(full.frame, t->frame, fxl_band_bytes((uint16_t)t->w, (uint16_t)t->h, t->fmt)) == 0;
+    gu_close(&full);
+    return same;
+}
+
+/* Change tracking (FXL_TRACK_OBJECTS): an unchanged frame clears, draws and flushes nothing;
+ * one object moved dirties only its old and new pixels; an in-place material change, a
+ * removed object and a camera move are all seen. After each frame the panel equals a fresh
+ * full render. */
+static void test_dirty_tracking(void)
+{
+    int w = 320, h = 240;
+    gu_target_t t;
+    uint32_t bytes = fxl_band_bytes((uint16_t)w, (uint16_t)h, FXL_FMT_RGB565_LE);
+    fxl_material_t *mat;
+    scene_build(&sb, SCENE_DEMO, w, h, 0);
+    FXT_CHECK(sb.scene.object_count >= 3 && sb.scene.object_count <= FXL_TRACK_OBJECTS);
+    gu_open(&t, w, h, FXL_FMT_RGB565_LE, 16, scene_vert_cap(&sb), scene_tri_cap(&sb));
+    FXT_CHECK_EQ_I(gu_render(&t, &sb.scene), FXL_OK);
+    FXT_CHECK_EQ_I(t.flushed_bytes, bytes);
+    /* nothing changed */
+    FXT_CHECK_EQ_I(gu_render(&t, &sb.scene), FXL_OK);
+    FXT_CHECK_EQ_I(t.flushed_bytes, 0);
+    FXT_CHECK_EQ_I(t.r.stats.pixels_cleared, 0);
+    FXT_CHECK_EQ_I(t.r.stats.pixels_tested, 0);
+    /* one object (not the floor) moved a little */
+    sb.objects[1].model.m[12] += Q16(0.05);
+    FXT_CHECK_EQ_I(gu_render(&t, &sb.scene), FXL_OK);
+    FXT_CHECK_MSG(t.flushed_bytes > 0 && t.flushed_bytes < bytes / 3, "moved: flushed %u of %u",
+                  t.flushed_bytes, bytes);
+    FXT_CHECK(same_as_full_render(&t, &sb.scene));
+    /* a material changed in place */
+    mat = (fxl_material_t *)sb.objects[2].material;
+    mat->color ^= 0x00FF00u;
+    mat->state.shade = FXL_SHADE_FLAT;
+    FXT_CHECK_EQ_I(gu_render(&t, &sb.scene), FXL_OK);
+    FXT_CHECK(t.flushed_bytes > 0 && t.flushed_bytes < bytes);
+    FXT_CHECK(same_as_full_render(&t, &sb.scene));
+    /* the last object removed */
+    sb.scene.object_count--;
+    FXT_CHECK_EQ_I(gu_render(&t, &sb.scene), FXL_OK);
+    FXT_CHECK(t.flushed_bytes > 0 && t.flushed_bytes < bytes);
+    FXT_CHECK(same_as_full_render(&t, &sb.scene));
+    /* the camera moved: every object is redrawn */
+    sb.scene.camera.view.m[12] += Q16(0.02);
+    FXT_CHECK_EQ_I(gu_render(&t, &sb.scene), FXL_OK);
+    FXT_CHECK(t.flushed_bytes > bytes / 3);
+    FXT_CHECK(same_as_full_render(&t, &sb.scene));
+    FXT_CHECK_EQ_I(gu_render(&t, &sb.scene), FXL_OK);
+    FXT_CHECK_EQ_I(t.flushed_bytes, 0);
+    gu_close(&t);
+}
+
 /* Dirty rectangles: a moving object; untouched regions are not flushed, and the panel
  * content assembled from the flushes equals a full render of the new frame. */
 static void test_dirty_rects(void)
@@ -548,6 +608,7 @@ int main(void)
     FXT_RUN(test_bands_bit_identical);
     FXT_RUN(test_formats_agree);
     FXT_RUN(test_dirty_rects);
+    FXT_RUN(test_dirty_tracking);
     FXT_RUN(test_perspective_modes);
     FXT_RUN(test_stats);
     FXT_RUN(test_stage_clock);

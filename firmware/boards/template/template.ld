@@ -1,7 +1,9 @@
-/* PORT: the board's flash and RAM. */
+/* PORT: the board's flash and RAM. The template links the whole device loop with the default
+ * configuration (every format, textures, lighting, the bootloader), about 65 KB at -Os on a
+ * Cortex-M0: a part with 64 KB of flash needs a smaller fixel_config.h (see `make size`). */
 MEMORY
 {
-    FLASH (rx)  : ORIGIN = 0x08000000, LENGTH = 64K
+    FLASH (rx)  : ORIGIN = 0x08000000, LENGTH = 128K
     RAM   (rwx) : ORIGIN = 0x20000000, LENGTH = 20K
 }
 BOARD_STACK_SIZE = 2K;

@@ -173,6 +173,19 @@
 #error "FXL_DIRTY_MAX must be 1..16"
 #endif
 
+/* FXL_TRACK_OBJECTS: objects whose state the renderer remembers from frame to frame (0..255,
+ * default 8). An object among the first FXL_TRACK_OBJECTS of the scene whose mesh, model
+ * matrix and material are unchanged (and camera, lights and ambient too) makes no region
+ * dirty: only the regions of objects that moved, changed, appeared or vanished are cleared,
+ * redrawn and flushed. Objects past that count, and skinned objects, are dirty every frame.
+ * 16 bytes of fxl_renderer_t per tracked object; 0 turns the tracking off. */
+#ifndef FXL_TRACK_OBJECTS
+#define FXL_TRACK_OBJECTS 8
+#endif
+#if FXL_TRACK_OBJECTS < 0 || FXL_TRACK_OBJECTS > 255
+#error "FXL_TRACK_OBJECTS must be 0..255"
+#endif
+
 /* FXL_OVERDRAW_COUNT: test hook. 1 counts draws per pixel into renderer.overdraw (a
  * width*height byte array the test provides); 0 (default) removes it. */
 #ifndef FXL_OVERDRAW_COUNT

@@ -285,8 +285,15 @@ typedef struct {
     fxl_stats_t stats;
 
     /* internal */
-    fxl_rect_t prev[FXL_DIRTY_MAX];   /* last frame's geometry rectangles */
+    fxl_rect_t prev[FXL_DIRTY_MAX];   /* last frame's rectangles of untracked objects */
     uint8_t    prev_count;
+#if FXL_TRACK_OBJECTS
+    uint8_t    track_count;           /* objects tracked last frame */
+    struct {
+        uint32_t sig[2];              /* two 32-bit hashes of the object's frame state */
+        fxl_rect_t rect;              /* its pixels last frame (empty: none) */
+    } track[FXL_TRACK_OBJECTS];
+#endif
     uint8_t    full_redraw;
     fxl_color_t prev_clear;
 #if FXL_OVERDRAW_COUNT
@@ -301,7 +308,9 @@ int fxl_renderer_init(fxl_renderer_t *r, const fxl_target_t *target,
                       fxl_tri_t *tris, uint32_t tri_cap);
 /* Sets the optional clock for stats.time (NULL to disable). */
 void fxl_renderer_set_clock(fxl_renderer_t *r, fxl_clock_fn clock, void *user);
-/* The next frame clears, draws and flushes the whole screen. */
+/* The next frame clears, draws and flushes the whole screen. Call it after changing, in
+ * place, data the scene points to: vertex data of a mesh, texels or a palette (a changed
+ * model matrix, material, mesh or texture struct, camera, light or ambient is seen). */
 void fxl_renderer_invalidate(fxl_renderer_t *r);
 
 /* Renders one frame of scene into r's target. Returns FXL_OK, or an error: argument and
