@@ -277,12 +277,140 @@ FXL__INLINE void fxl__kernel565(fxl__span_t *s, int x, int n, const int be, cons
     s->written += (uint32_t)n - skipped;
 }
 
+/* floor(2^46 / q) for 2^14 <= q < 2^31: w / w_min in Q18, at most 2^32. With FXL_MUL64 = 0
+ * (cores whose 64-bit divide and multiply are library calls) by shift-subtract in 32-bit
+ * registers: with b = bitlen(q), the dividend's bits above 47 - b give the remainder 2^(b-1)
+ * < q (a power of two q is exact at once), then one step per remaining quotient bit; r < q
+ * < 2^31, so 2r never overflows. Bit for bit the quotient of the 64-bit division. */
+FXL__INLINE uint64_t fxl__recip46(uint32_t q)
+{
+#if FXL_MUL64
+    return ((uint64_t)1 << 46) / q;
+#else
+    uint32_t r, quo = 0;
+    int b = 0, i;
+    if (q >> 16) { b = 16; }
+    if (q >> (b + 8)) b += 8;
+    if (q >> (b + 4)) b += 4;
+    if (q >> (b + 2)) b += 2;
+    if (q >> (b + 1)) b += 1;
+    b += 1;                        /* bitlen(q), 15..31 */
+    r = 1u << (b - 1);
+    if (r == q)
+        return (uint64_t)1 << (47 - b);
+    for (i = 47 - b; i > 0; i--) {
+        r <<= 1;
+        quo <<= 1;
+        if (r >= q) {
+            r -= q;
+            quo |= 1u;
+        }
+    }
+    return quo;
+#endif
+}
+
+/* (A q) * inv for |A q| < 2^31, inv <= 2^32: four 16x16 products when FXL_MUL64 = 0. */
+FXL__INLINE int64_t fxl__pmul(uint32_t c, uint64_t inv)
+{
+#if FXL_MUL64
+    return (int64_t)fxl__s32(c) * (int64_t)inv;
+#else
+    int32_t sc = fxl__s32(c);
+    uint32_t a = sc < 0 ? 0u - (uint32_t)sc : (uint32_t)sc, b = (uint32_t)inv;
+    uint64_t m;
+    if (inv >> 32)                 /* inv = 2^32 */
+        return (int64_t)sc * ((int64_t)1 << 32);
+    {
+        uint32_t al = a & 0xFFFFu, ah = a >> 16, bl = b & 0xFFFFu, bh = b >> 16;
+        uint32_t ll = al * bl, lh = al * bh, hl = ah * bl, hh = ah * bh;
+        uint32_t mid = lh + hl, midc = mid < lh;
+        uint32_t lo = ll + (mid << 16);
+        uint32_t hi = hh + (mid >> 16) + (midc << 16) + (lo < ll);
+        m = ((uint64_t)hi << 32) | lo;
+    }
+    return sc < 0 ? -(int64_t)m : (int64_t)m;   /* m <= 2^63 - 2^32: no overflow */
+#endif
+}
+
+/* One RGB565 channel level of the perspective-exact value: t = (A q) * inv, A = t >> 18 in
+ * 8.16, clamped to [0, 255] levels (t < 2^42 is A < 2^24); the generic kernel's values. */
+FXL__INLINE unsigned fxl__persp8(uint32_t c, uint64_t inv)
+{
+    int64_t t = fxl__pmul(c, inv);
+    return t <= 0 ? 0u : t >= ((int64_t)1 << 42) ? 255u : (unsigned)(t >> 34);
+}
+
+/* RGB565 perspective exact without texture: the generic exact kernel's pixels (one reciprocal
+ * per pixel drawn, none for a pixel the depth test rejects), packed and stored as above. */
+FXL__INLINE void fxl__kernel565p(fxl__span_t *s, int x, int n, const int be, const int depth)
+{
+    uint8_t *p = s->row + 2 * x;
+    uint32_t c0 = s->a[A_R], c1 = s->a[A_G], c2 = s->a[A_B], q = s->a[A_Q];
+    const uint32_t d0 = s->d[A_R], d1 = s->d[A_G], d2 = s->d[A_B], dq = s->d[A_Q];
+    uint32_t skipped = 0;
+    int i;
+#if FXL_DEPTH_BITS
+    uint32_t z = s->a[A_Z];
+    const uint32_t dz = s->d[A_Z];
+    fxl__depth_t *dp = depth ? (fxl__depth_t *)s->drow + x : NULL;
+    const int dtest = depth == 1 || s->depth_test, dwrite = depth == 1 || s->depth_write;
+#endif
+    (void)depth;
+    for (i = 0; i < n; i++) {
+        int32_t qq;
+        uint64_t inv;
+#if FXL_DEPTH_BITS
+        if (depth) {
+            fxl__depth_t zz = FXL__ZSTORE(z);
+            z += dz;
+            if (dtest && zz >= dp[i]) {
+                skipped++;
+                goto next;
+            }
+            if (dwrite)
+                dp[i] = zz;
+        }
+#endif
+        /* q in Q28, clamped to >= 2^14 (a w ratio of 16384 within one triangle):
+         * inv = w / w_min in Q18 <= 2^32; |A q| <= 2^30, so products < 2^62. */
+        qq = fxl__s32(q);
+        if (qq < (1 << 14))
+            qq = 1 << 14;
+        inv = fxl__recip46((uint32_t)qq);
+        {
+            int64_t t0 = fxl__pmul(c0, inv), t1 = fxl__pmul(c1, inv), t2 = fxl__pmul(c2, inv);
+            unsigned v565;
+            if (((uint64_t)t0 | (uint64_t)t1 | (uint64_t)t2) < ((uint64_t)1 << 42))
+                /* all three in [0, 2^42): the levels are t >> 34, their top bits t >> 37, 36 */
+                v565 = (unsigned)(((uint64_t)t0 >> 37) << 11 | ((uint64_t)t1 >> 36) << 5 |
+                                  ((uint64_t)t2 >> 37));
+            else
+                v565 = ((fxl__persp8(c0, inv) >> 3) << 11) | ((fxl__persp8(c1, inv) >> 2) << 5) |
+                       (fxl__persp8(c2, inv) >> 3);
+            fxl__store565(p + 2 * i, v565, be);
+        }
+#if FXL_OVERDRAW_COUNT
+        if (s->overdraw)
+            s->overdraw[x + i]++;
+#endif
+#if FXL_DEPTH_BITS
+    next:
+#endif
+        c0 += d0; c1 += d1; c2 += d2; q += dq;
+    }
+    s->written += (uint32_t)n - skipped;
+}
+
 /* Affine kernel: attributes step linearly. mode 0 affine, 1 perspective exact. */
 FXL__INLINE void fxl__kernel(fxl__span_t *s, int x, int y, int n, const int fmt,
                              const int depth, const int tex, const int exact)
 {
-    if ((fmt == FXL_FMT_RGB565_LE || fmt == FXL_FMT_RGB565_BE) && !tex && !exact) {
-        fxl__kernel565(s, x, n, fmt == FXL_FMT_RGB565_BE, depth);
+    if ((fmt == FXL_FMT_RGB565_LE || fmt == FXL_FMT_RGB565_BE) && !tex) {
+        if (exact)
+            fxl__kernel565p(s, x, n, fmt == FXL_FMT_RGB565_BE, depth);
+        else
+            fxl__kernel565(s, x, n, fmt == FXL_FMT_RGB565_BE, depth);
         return;
     }
     {
@@ -321,17 +449,17 @@ FXL__INLINE void fxl__kernel(fxl__span_t *s, int x, int y, int n, const int fmt,
             int64_t t;
             if (qq < (1 << 14))
                 qq = 1 << 14;
-            inv = ((uint64_t)1 << 46) / (uint64_t)qq;
-            t = (int64_t)fxl__s32(c0) * (int64_t)inv;
+            inv = fxl__recip46((uint32_t)qq);
+            t = fxl__pmul(c0, inv);
             r = t <= 0 ? 0u : (unsigned)((t >> 18) > 0xFFFFFF ? 255 : (t >> 34) & 0xFF);
-            t = (int64_t)fxl__s32(c1) * (int64_t)inv;
+            t = fxl__pmul(c1, inv);
             g = t <= 0 ? 0u : (unsigned)((t >> 18) > 0xFFFFFF ? 255 : (t >> 34) & 0xFF);
-            t = (int64_t)fxl__s32(c2) * (int64_t)inv;
+            t = fxl__pmul(c2, inv);
             b = t <= 0 ? 0u : (unsigned)((t >> 18) > 0xFFFFFF ? 255 : (t >> 34) & 0xFF);
 #if FXL_TEXTURE
             if (tex) {
-                int32_t uu = fxl__sat32(fxl__asr64((int64_t)fxl__s32(u) * (int64_t)inv, 18));
-                int32_t vv = fxl__sat32(fxl__asr64((int64_t)fxl__s32(v) * (int64_t)inv, 18));
+                int32_t uu = fxl__sat32(fxl__asr64(fxl__pmul(u, inv), 18));
+                int32_t vv = fxl__sat32(fxl__asr64(fxl__pmul(v, inv), 18));
                 fxl_color_t tc;
                 uu = uu > (1 << 30) ? (1 << 30) : uu < -(1 << 30) ? -(1 << 30) : uu;
                 vv = vv > (1 << 30) ? (1 << 30) : vv < -(1 << 30) ? -(1 << 30) : vv;
@@ -453,6 +581,15 @@ static const fxl__kernel_fn fxl__kernels[FXL_FMT_COUNT][2][2][3] = {
 };
 
 /* ------------------------------------------------------------------ setup */
+/* log2 of the internal units per pixel (FXL__SI is a power of two) */
+#define FXL__LSI (FXL__SB == 0 ? 1 : FXL__SB)
+
+/* The edge (x0, y0) -> (x1, y1), y0 < y1, at the centre of row py, which lies in
+ * [y0, y1): x = ceil(num / den) with num = (x0 - HI) dy + (yc - y0) dx, den = SI dy.
+ * Writing x0 - HI = b SI + f (0 <= f < SI), num = b den + f dy + (yc - y0) dx, so
+ * x = b + ceil(n' / den) with n' = f dy + (yc - y0) dx and the remainder is that of n'.
+ * 0 <= yc - y0 < dy; when dy, |dx| < 2^15, |n'| < 2^8 2^15 + 2^30 < 2^31 (32-bit path),
+ * otherwise |n'| < 2^30 + 2^44. The step SI dx / den always fits 32 bits (< 2^30). */
 /* log2 of the internal units per pixel (FXL__SI is a power of two) */
 #define FXL__LSI (FXL__SB == 0 ? 1 : FXL__SB)
 
