@@ -136,19 +136,54 @@ fxl_color_t fxl_get_pixel(const uint8_t *band, uint16_t width, fxl_format_t fmt,
 }
 
 #if FXL_ENABLE_RGB565
-/* Fills n pixels of one row with a 2-byte pattern (a, b) starting at p. */
+/* Fills n 2-byte pixels from p with the bytes (a, b): memset when they are equal, else up to
+ * a 4-byte boundary by bytes, then 32-bit stores of the replicated pattern (four per loop
+ * turn), then the tail. The word is assembled from the bytes as they lie in memory, so the
+ * result does not depend on the byte order. */
 static void fxl__fill2(uint8_t *p, int n, uint8_t a, uint8_t b)
 {
-    int i;
+    union { uint32_t w; uint8_t c[4]; } pat;
+    uint32_t *w;
+    int k, nw;
     if (a == b) {
         memset(p, a, (size_t)n * 2u);
         return;
     }
-    for (i = 0; i < n; i++) {
-        p[2 * i] = a;
-        p[2 * i + 1] = b;
+    if ((uintptr_t)p & 1u) {                   /* odd address: bytes */
+        for (k = 0; k < n; k++) {
+            p[2 * k] = a;
+            p[2 * k + 1] = b;
+        }
+        return;
+    }
+    if (n > 0 && ((uintptr_t)p & 2u)) {
+        p[0] = a;
+        p[1] = b;
+        p += 2;
+        n--;
+    }
+    pat.c[0] = a; pat.c[1] = b; pat.c[2] = a; pat.c[3] = b;
+    w = (uint32_t *)(void *)p;                  /* 4-byte aligned here */
+    nw = n / 2;
+    for (k = 0; k + 4 <= nw; k += 4) {
+        w[k] = pat.w; w[k + 1] = pat.w; w[k + 2] = pat.w; w[k + 3] = pat.w;
+    }
+    for (; k < nw; k++)
+        w[k] = pat.w;
+    if (n & 1) {
+        p[4 * nw] = a;
+        p[4 * nw + 1] = b;
     }
 }
+#endif
+
+/* Rows after the first: a copy of the first row where the C library's memcpy is faster than
+ * a word loop (64-bit hosts), the fill again elsewhere (32-bit cores: one store per 4 bytes
+ * against a load and a store). */
+#if UINTPTR_MAX > 0xFFFFFFFFu
+#define FXL__CLEAR_COPY 1
+#else
+#define FXL__CLEAR_COPY 0
 #endif
 
 void fxl__clear_region(fxl__region_t *rg, fxl_color_t c, int with_depth)
@@ -167,7 +202,8 @@ void fxl__clear_region(fxl__region_t *rg, fxl_color_t c, int with_depth)
     for (y = rg->y0; y < rg->y1; y++) {
         uint8_t *row = rg->color + (uint32_t)(y - rg->band_y0) * rg->stride;
         /* Colour formats: fill the first row, copy it to the others. */
-        if (y > rg->y0 && (rg->format == FXL_FMT_RGB565_LE || rg->format == FXL_FMT_RGB565_BE ||
+        if (y > rg->y0 && ((FXL__CLEAR_COPY && (rg->format == FXL_FMT_RGB565_LE ||
+                                                rg->format == FXL_FMT_RGB565_BE)) ||
                            rg->format == FXL_FMT_RGB888)) {
             uint32_t bpp = rg->format == FXL_FMT_RGB888 ? 3u : 2u;
             memcpy(row + bpp * (uint32_t)rg->x0,
