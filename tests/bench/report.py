@@ -506,6 +506,15 @@ class Report:
                        "a change of the camera, lights, ambient, clear colour or object count still redraws "
                        "everything. Triangles of unchanged objects that overlap a dirty rectangle are still "
                        "drawn clipped to it (as now), so the image stays the same as a full redraw." + est + "\n")
+        if sf and full_px and d["cost_pct"] <= 10 and m0s and all(k in m0s for k in stages):
+            tr = m0s["time_transform"] + m0s["time_setup"]
+            self.h(f"What the moving frame pays for: only the cube's old and new pixels are cleared, drawn and "
+                   f"flushed ({num(sf.get('pixels_cleared'))} of {num(full_px)} pixels cleared, "
+                   f"{num(d['bytes_frame'])} bytes); every object is still transformed, clipped and binned "
+                   f"({mi(tr)} on Cortex-M0, {100.0 * tr / max(d['m0_full'], 1):.1f}% of the full redraw), and the "
+                   f"raster of the dirty rectangles is {mi(m0s['time_raster'])} "
+                   f"({100.0 * m0s['time_raster'] / max(d['m0_full'], 1):.1f}%). Reusing the transformed vertices "
+                   "and triangle records of unchanged objects would remove most of the fixed part.\n")
         mc = next((r for r in rows if r.get("scene") == "moveclear"), None)
         if mc:
             self.h(f"`moveclear` ({mc['cost_pct']:.0f}% host, {mc['m0_cost_pct']:.0f}% M0) is not the goal's case: "
