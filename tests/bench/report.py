@@ -382,8 +382,10 @@ class Report:
         self.h("")
         self.h("Perspective correction, the kinds of culling (back-face, front-face, object bounding sphere; "
                "triangles outside the frustum are rejected by their outcodes, which the clipper needs anyway) "
-               "and dirty rectangles have no compile-time switch (fixel_config.h), so there is no build "
-               "without them to compare with; for them the table shows the run-time cost of using them. The "
+               "and the dirty rectangles themselves have no compile-time switch (fixel_config.h), so there is "
+               "no build without them to compare with; for them the table shows the run-time cost of using "
+               "them (the dirty rectangles' per-object change tracking has one, FXL_TRACK_OBJECTS, and is a "
+               "`build` row). The "
                "perspective modes are separate span kernels (`fxl__k<format>_<a|e|s>_...`) chosen once per "
                "triangle, so a scene drawn affine runs no perspective code.\n")
         self.h("How robust the `build` rows are: instruction counts are exact and repeatable (callgrind and "

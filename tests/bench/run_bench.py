@@ -779,6 +779,10 @@ class Suite:
             pair("bands (FXL_BANDS=0)", scene, Run(scene),
                  Run(scene, knobs=base + (("FXL_BANDS", 0),)), "build",
                  "full-height band, banding compiled in vs out")
+        for scene in ("lit1000", "tris8000"):
+            pair("change tracking (FXL_TRACK_OBJECTS=0)", scene, Run(scene),
+                 Run(scene, knobs=base + (("FXL_TRACK_OBJECTS", 0),)), "build",
+                 "full redraw, per-object change tracking of the dirty rectangles compiled in vs out")
         # Run-time costs of each feature when used.
         pair("depth test", "large12", Run("large12"), Run("large12", depth=0), "runtime", "on vs off")
         pair("lighting", "lit1000", Run("lit1000"), Run("lit1000", shade="gouraud"), "runtime",
@@ -793,8 +797,8 @@ class Suite:
              "runtime", "cull front vs none (negative: culling saves work)")
         pair("object culling (bounding sphere)", "lit1000", Run("lit1000", ghosts=True), Run("lit1000"),
              "runtime", "4 more spheres (1,000 triangles) behind the camera vs without them")
-        pair("dirty rectangles", "moveclear", Run("moveclear", move=True), Run("moveclear"), "runtime",
-             "moving frame (only the cube's rectangles redrawn) vs full redraw (negative: saves work)")
+        pair("dirty rectangles", "move", Run("move", move=True), Run("move"), "runtime",
+             "moving frame (only the cube's old and new pixels redrawn) vs full redraw (negative: saves work)")
         flat = list(dict.fromkeys([r["on"] for r in rows] + [r["off"] for r in rows]))
         cg = dict(zip(flat, self.par(lambda r: callgrind(r)["host_instr"], flat)))
         m0 = dict(zip(flat, self.par(lambda r: arm_count(r, "m0", frames=2 if r.move else 1)["instr"], flat)))
@@ -953,7 +957,7 @@ def main() -> int:
         use_head()
     s = Suite(a.jobs, a.quick)
     s.res["meta"]["sources"] = "last commit (git archive HEAD)" if a.src == "head" else "working tree"
-    extra = [k for k in ("FXL_LIGHTING", "FXL_SPECULAR", "FXL_TEXTURE", "FXL_BANDS")]
+    extra = [k for k in ("FXL_LIGHTING", "FXL_SPECULAR", "FXL_TEXTURE", "FXL_BANDS", "FXL_TRACK_OBJECTS")]
     host_cfgs = [dict(knobs_t(FXL_SUBPIXEL_BITS=sp, FXL_DEPTH_BITS=d)) for sp in (0, 2, 4, 6, 8) for d in (16, 32)]
     host_cfgs += [dict(knobs_t(FXL_TRIG_TABLE_BITS=6)), dict(knobs_t(FXL_TRIG_TABLE_BITS=10)),
                   dict(knobs_t(FXL_RECIP_METHOD=1)), dict(knobs_t(FXL_DEPTH_BITS=0))]
