@@ -3,6 +3,20 @@
 #include "render_int.h"
 
 #define FXL__POLY_MAX 9   /* a triangle clipped by 6 planes */
+#define FXL__SIB (FXL__SB == 0 ? 1 : FXL__SB)   /* FXL__SI = 2^FXL__SIB */
+typedef char fxl__si_check[FXL__SI == (1L << FXL__SIB) ? 1 : -1];
+
+/* Forced inlining for the vertex loop's helpers, except in builds for size (-Os), where
+ * one shared copy is smaller. */
+#if defined(__GNUC__) && !defined(__OPTIMIZE_SIZE__)
+#define FXL__INLINE static inline __attribute__((always_inline))
+#else
+#define FXL__INLINE static inline
+#endif
+
+/* The post-transform vertex: screen (or clip) x, y, z, clip w, colour and outcode, plus u, v
+ * with textures (render.h): 20 bytes, 28 with FXL_TEXTURE. */
+typedef char fxl__vertex_size_check[sizeof(fxl_vertex_t) == 20u + (FXL_TEXTURE ? 8u : 0u) ? 1 : -1];
 
 /* ------------------------------------------------------------------ small math */
 static uint32_t fxl__isqrt64(uint64_t n)
@@ -105,41 +119,40 @@ uint32_t fxl_scene_tri_count(const fxl_scene_t *scene)
     return n;
 }
 
+static q16_t fxl__comp(const q16_vec3_t *p, int k)
+{
+    return k == 0 ? p->x : k == 1 ? p->y : p->z;
+}
+
 void fxl_mesh_compute_bounds(fxl_mesh_t *mesh)
 {
-    q16_t lo[3], hi[3];
+    q16_t lo[3], hi[3], c[3];
     uint64_t best = 0;
     uint32_t i;
     int k;
-    if (!mesh || !mesh->positions || mesh->vertex_count == 0) {
-        if (mesh) {
-            mesh->bound_center = q16_vec3(0, 0, 0);
-            mesh->bound_radius = 0;
-        }
+    if (!mesh)
         return;
-    }
-    lo[0] = hi[0] = mesh->positions[0].x;
-    lo[1] = hi[1] = mesh->positions[0].y;
-    lo[2] = hi[2] = mesh->positions[0].z;
-    for (i = 1; i < mesh->vertex_count; i++) {
-        const q16_vec3_t *p = &mesh->positions[i];
-        q16_t c[3];
-        c[0] = p->x; c[1] = p->y; c[2] = p->z;
-        for (k = 0; k < 3; k++) {
-            if (c[k] < lo[k]) lo[k] = c[k];
-            if (c[k] > hi[k]) hi[k] = c[k];
+    mesh->bound_center = q16_vec3(0, 0, 0);
+    mesh->bound_radius = 0;
+    if (!mesh->positions || mesh->vertex_count == 0)
+        return;
+    for (k = 0; k < 3; k++) {
+        lo[k] = hi[k] = fxl__comp(&mesh->positions[0], k);
+        for (i = 1; i < mesh->vertex_count; i++) {
+            q16_t v = fxl__comp(&mesh->positions[i], k);
+            if (v < lo[k]) lo[k] = v;
+            if (v > hi[k]) hi[k] = v;
         }
+        c[k] = (q16_t)(((int64_t)lo[k] + hi[k]) / 2);
     }
-    mesh->bound_center.x = (q16_t)(((int64_t)lo[0] + hi[0]) / 2);
-    mesh->bound_center.y = (q16_t)(((int64_t)lo[1] + hi[1]) / 2);
-    mesh->bound_center.z = (q16_t)(((int64_t)lo[2] + hi[2]) / 2);
+    mesh->bound_center = q16_vec3(c[0], c[1], c[2]);
     for (i = 0; i < mesh->vertex_count; i++) {
-        const q16_vec3_t *p = &mesh->positions[i];
-        int64_t dx = (int64_t)p->x - mesh->bound_center.x;
-        int64_t dy = (int64_t)p->y - mesh->bound_center.y;
-        int64_t dz = (int64_t)p->z - mesh->bound_center.z;
         /* |d| < 2^32: squares < 2^64 only when summed unsigned, sum fits uint64 by 1/4 */
-        uint64_t d2 = ((uint64_t)(dx * dx) >> 2) + ((uint64_t)(dy * dy) >> 2) + ((uint64_t)(dz * dz) >> 2);
+        uint64_t d2 = 0;
+        for (k = 0; k < 3; k++) {
+            int64_t d = (int64_t)fxl__comp(&mesh->positions[i], k) - c[k];
+            d2 += (uint64_t)(d * d) >> 2;
+        }
         if (d2 > best)
             best = d2;
     }
@@ -150,6 +163,13 @@ void fxl_mesh_compute_bounds(fxl_mesh_t *mesh)
 }
 
 /* ------------------------------------------------------------------ frame state */
+/* An object's vertex transform: proj * view * model in q24 (hp = 1, fxl__mvp24) or q16. */
+typedef struct {
+    int hp;
+    int64_t mvp24[16];
+    q16_mat4_t mvp;
+} fxl__xfm_t;
+
 typedef struct {
     fxl_renderer_t *r;
     const fxl_scene_t *scene;
@@ -170,31 +190,43 @@ typedef struct {
     q16_t      ambient_rgb[3];
     int        nlights;
 #endif
+    /* the current object's transform (fxl__do_object), which the clipper replays */
+    const fxl_object_t *o;
+    uint32_t base;             /* its first vertex in the buffer */
+    fxl__xfm_t xm;
 } fxl__frame_t;
+
+/* Clip coordinates x, y, z, w (q16) of a vertex. */
+typedef q16_t fxl__clip4_t[4];
 
 #define FXL__NIL 0xFFFFFFFFu
 
 static uint8_t fxl__outcode(const fxl__frame_t *f, q16_t x, q16_t y, q16_t z, q16_t w)
 {
     uint8_t c = 0;
-    int64_t W = f->r->target.width, H = f->r->target.height;
-    int64_t ax = x < 0 ? -(int64_t)x : x, ay = y < 0 ? -(int64_t)y : y;
-    if (x < -(int64_t)w) c |= FXL__OC_LEFT;
+    int64_t nw = -(int64_t)w;
+    if (x < nw) c |= FXL__OC_LEFT;
     if (x > w) c |= FXL__OC_RIGHT;
-    if (y < -(int64_t)w) c |= FXL__OC_BOTTOM;
+    if (y < nw) c |= FXL__OC_BOTTOM;
     if (y > w) c |= FXL__OC_TOP;
-    if (z < -(int64_t)w) c |= FXL__OC_NEAR;
+    if (z < nw) c |= FXL__OC_NEAR;
     if (z > w) c |= FXL__OC_FAR;
-    if (ax * W > (int64_t)w * f->gw || ay * H > (int64_t)w * f->gh)
+    /* Guard band |x| W > w (W + 2 G): only possible outside x = +-w (w > 0 and |x| <= w give
+     * |x| W <= w W; w < 0 always sets LEFT or RIGHT), so most vertices skip the products. */
+    if ((c & (FXL__OC_LEFT | FXL__OC_RIGHT)) &&
+        (x < 0 ? -(int64_t)x : x) * f->r->target.width > (int64_t)w * f->gw)
+        c |= FXL__OC_GUARD;
+    if ((c & (FXL__OC_BOTTOM | FXL__OC_TOP)) &&
+        (y < 0 ? -(int64_t)y : y) * f->r->target.height > (int64_t)w * f->gh)
         c |= FXL__OC_GUARD;
     return c;
 }
 
 /* Screen position and depth of a vertex inside near, far and the guard band, from clip
- * x, y, w with 24 fraction bits (|x24| < 2^39: products with W S < 2^20 stay < 2^59) and the
- * q16 z, w of the vertex. */
+ * x, y, w with 24 fraction bits (|x24| < 2^39: products with W S < 2^20 stay < 2^59), the
+ * q16 clip z and the q16 w of the vertex (v->cw). Overwrites sx, sy, sz. */
 static void fxl__project24(const fxl__frame_t *f, fxl_vertex_t *v, int64_t x24, int64_t y24,
-                           int64_t w24)
+                           int64_t w24, q16_t cz)
 {
     int64_t W = f->r->target.width, H = f->r->target.height;
     int64_t w = w24 > 0 ? w24 : 1, w16 = v->cw > 0 ? v->cw : 1;
@@ -208,16 +240,17 @@ static void fxl__project24(const fxl__frame_t *f, fxl_vertex_t *v, int64_t x24, 
     sx = sx < lo ? lo : sx > hx ? hx : sx;
     sy = sy < lo ? lo : sy > hy ? hy : sy;
     /* z_ndc = z / w in [-1, 1]: Z = Z_MIN + (z_ndc + 1) / 2 * Z_RANGE. z * Z_RANGE < 2^61. */
-    sz = FXL__Z_MIN + FXL__Z_RANGE / 2 + ((int64_t)v->cz * (FXL__Z_RANGE / 2)) / w16;
+    sz = FXL__Z_MIN + FXL__Z_RANGE / 2 + ((int64_t)cz * (FXL__Z_RANGE / 2)) / w16;
     sz = sz < FXL__Z_MIN ? FXL__Z_MIN : sz > FXL__Z_MIN + FXL__Z_RANGE ? FXL__Z_MIN + FXL__Z_RANGE : sz;
     v->sx = (int32_t)sx;
     v->sy = (int32_t)sy;
     v->sz = (int32_t)sz;
 }
 
+/* A vertex made by clipping: from its clip coordinates (held in sx, sy, sz, cw). */
 static void fxl__project(const fxl__frame_t *f, fxl_vertex_t *v)
 {
-    fxl__project24(f, v, (int64_t)v->cx * 256, (int64_t)v->cy * 256, (int64_t)v->cw * 256);
+    fxl__project24(f, v, (int64_t)v->sx * 256, (int64_t)v->sy * 256, (int64_t)v->cw * 256, v->sz);
 }
 
 /* ------------------------------------------------------------------ lighting */
@@ -291,8 +324,7 @@ static void fxl__emit(fxl__frame_t *f, uint32_t i0, uint32_t i1, uint32_t i2)
     int64_t area = ((int64_t)b->sx - a->sx) * ((int64_t)c->sy - a->sy) -
                    ((int64_t)c->sx - a->sx) * ((int64_t)b->sy - a->sy);
     uint32_t v[3], tmp;
-    int64_t ymin, ymax, xmin, xmax;
-    int32_t y0, y1, x0, x1;
+    int32_t xmin, xmax, y0, y1, x0, x1;
     fxl_tri_t *t;
     int front;
     if (area == 0) {
@@ -309,20 +341,18 @@ static void fxl__emit(fxl__frame_t *f, uint32_t i0, uint32_t i1, uint32_t i2)
     if (r->verts[v[1]].sy < r->verts[v[0]].sy) { tmp = v[0]; v[0] = v[1]; v[1] = tmp; }
     if (r->verts[v[2]].sy < r->verts[v[1]].sy) { tmp = v[1]; v[1] = v[2]; v[2] = tmp; }
     if (r->verts[v[1]].sy < r->verts[v[0]].sy) { tmp = v[0]; v[0] = v[1]; v[1] = tmp; }
-    ymin = (int64_t)r->verts[v[0]].sy * FXL__K;
-    ymax = (int64_t)r->verts[v[2]].sy * FXL__K;
-    xmin = xmax = (int64_t)a->sx;
+    xmin = xmax = a->sx;
     if (b->sx < xmin) xmin = b->sx;
     if (c->sx < xmin) xmin = c->sx;
     if (b->sx > xmax) xmax = b->sx;
     if (c->sx > xmax) xmax = c->sx;
-    xmin *= FXL__K;
-    xmax *= FXL__K;
-    /* Rows whose centre is in [ymin, ymax), columns whose centre is in [xmin, xmax). */
-    y0 = (int32_t)fxl__ceil_div(ymin - FXL__HI, FXL__SI);
-    y1 = (int32_t)fxl__ceil_div(ymax - FXL__HI, FXL__SI);
-    x0 = (int32_t)fxl__ceil_div(xmin - FXL__HI, FXL__SI);
-    x1 = (int32_t)fxl__ceil_div(xmax - FXL__HI, FXL__SI);
+    /* Rows whose centre is in [ymin, ymax), columns whose centre is in [xmin, xmax), in
+     * internal units (|value| < 2^23, so 32 bits): ceil((t - HI) / SI) with SI = 2^SIB is
+     * (t - HI + SI - 1) >> SIB = (t + HI - 1) >> SIB. */
+    y0 = fxl__asr32(r->verts[v[0]].sy * FXL__K + (int32_t)FXL__HI - 1, FXL__SIB);
+    y1 = fxl__asr32(r->verts[v[2]].sy * FXL__K + (int32_t)FXL__HI - 1, FXL__SIB);
+    x0 = fxl__asr32(xmin * FXL__K + (int32_t)FXL__HI - 1, FXL__SIB);
+    x1 = fxl__asr32(xmax * FXL__K + (int32_t)FXL__HI - 1, FXL__SIB);
     if (y0 < 0) y0 = 0;
     if (x0 < 0) x0 = 0;
     if (y1 > r->target.height) y1 = r->target.height;
@@ -367,17 +397,75 @@ static void fxl__emit(fxl__frame_t *f, uint32_t i0, uint32_t i1, uint32_t i2)
 }
 
 /* ------------------------------------------------------------------ clipping */
+/* Row r of a q24 matrix applied to (x, y, z, 1), with 30 fraction bits (terms < 2^52). */
+static inline int64_t fxl__row30_24(const int64_t *m, int r, q16_t x, q16_t y, q16_t z)
+{
+    return fxl__asr64(m[r] * x, 10) + fxl__asr64(m[4 + r] * y, 10) + fxl__asr64(m[8 + r] * z, 10) +
+           m[12 + r] * 64;
+}
+
+/* Clip coordinates of object-space point p under the current object's transform: x, y, w
+ * with 30 fraction bits (for the screen projection) and all four rounded once to q16 (c).
+ * Every vertex of the object takes this path, and the clipper replays it: the clip
+ * coordinates it rebuilds for a vertex are exactly the ones the vertex had. */
+FXL__INLINE void fxl__xform(const fxl__xfm_t *xm, q16_vec3_t p, int64_t *x30, int64_t *y30,
+                            int64_t *w30, q16_t *c)
+{
+    if (xm->hp) {
+        *x30 = fxl__row30_24(xm->mvp24, 0, p.x, p.y, p.z);
+        *y30 = fxl__row30_24(xm->mvp24, 1, p.x, p.y, p.z);
+        *w30 = fxl__row30_24(xm->mvp24, 3, p.x, p.y, p.z);
+        c[2] = fxl__sat32(fxl__asr64(fxl__row30_24(xm->mvp24, 2, p.x, p.y, p.z) + 8192, 14));
+    } else {
+        *x30 = fxl__row30(xm->mvp.m, 0, p.x, p.y, p.z);
+        *y30 = fxl__row30(xm->mvp.m, 1, p.x, p.y, p.z);
+        *w30 = fxl__row30(xm->mvp.m, 3, p.x, p.y, p.z);
+        c[2] = fxl__row(xm->mvp.m, 2, p.x, p.y, p.z);
+    }
+    c[0] = fxl__sat32(fxl__asr64(*x30 + 8192, 14));
+    c[1] = fxl__sat32(fxl__asr64(*y30 + 8192, 14));
+    c[3] = fxl__sat32(fxl__asr64(*w30 + 8192, 14));
+}
+
+/* Clip coordinates of mesh vertex i of the current object, skinned as fxl__do_object
+ * skins it (the position does not depend on the normal). */
+static void fxl__clip_coords(const fxl__frame_t *f, uint32_t i, q16_t *c)
+{
+    int64_t x30, y30, w30;
+    q16_vec3_t p = f->o->mesh->positions[i];
+#if FXL_SKINNING
+    if (f->o->skin)
+        p = fxl_skin_vertex_raw(f->o->skin->bones, &f->o->skin->weights[i], p, NULL, NULL);
+#endif
+    fxl__xform(&f->xm, p, &x30, &y30, &w30, c);
+}
+
+/* Clip coordinates of polygon vertex idx: one of the triangle's own vertices (i3, their
+ * coordinates in own) or a vertex made by clipping, which holds them itself. */
+static const q16_t *fxl__poly_coords(const fxl__frame_t *f, uint32_t idx, const uint32_t *i3,
+                                     const fxl__clip4_t *own, q16_t *tmp)
+{
+    const fxl_vertex_t *v;
+    if (idx == i3[0]) return own[0];
+    if (idx == i3[1]) return own[1];
+    if (idx == i3[2]) return own[2];
+    v = &f->r->verts[idx];
+    tmp[0] = v->sx; tmp[1] = v->sy; tmp[2] = v->sz; tmp[3] = v->cw;
+    return tmp;
+}
+
+
 /* Signed distance to clip plane p (>= 0 inside), exact in 64 bits: |terms| < 2^49. */
-static int64_t fxl__plane_dist(const fxl__frame_t *f, int p, const fxl_vertex_t *v)
+static int64_t fxl__plane_dist(const fxl__frame_t *f, int p, const q16_t *c)
 {
     int64_t W = f->r->target.width, H = f->r->target.height;
     switch (p) {
-    case 0: return (int64_t)v->cz + v->cw;                  /* near: z >= -w */
-    case 1: return (int64_t)v->cw - v->cz;                  /* far:  z <= w */
-    case 2: return (int64_t)v->cw * f->gw + (int64_t)v->cx * W;   /* guard left */
-    case 3: return (int64_t)v->cw * f->gw - (int64_t)v->cx * W;   /* guard right */
-    case 4: return (int64_t)v->cw * f->gh + (int64_t)v->cy * H;   /* guard bottom */
-    default: return (int64_t)v->cw * f->gh - (int64_t)v->cy * H;  /* guard top */
+    case 0: return (int64_t)c[2] + c[3];                    /* near: z >= -w */
+    case 1: return (int64_t)c[3] - c[2];                    /* far:  z <= w */
+    case 2: return (int64_t)c[3] * f->gw + (int64_t)c[0] * W;     /* guard left */
+    case 3: return (int64_t)c[3] * f->gw - (int64_t)c[0] * W;     /* guard right */
+    case 4: return (int64_t)c[3] * f->gh + (int64_t)c[1] * H;     /* guard bottom */
+    default: return (int64_t)c[3] * f->gh - (int64_t)c[1] * H;    /* guard top */
     }
 }
 
@@ -389,8 +477,8 @@ static int32_t fxl__lerp30(int32_t a, int32_t b, int64_t t)
 
 /* New vertex on the segment from inside vertex a (da >= 0) to outside b (db < 0). Always
  * computed from the inside end, so an edge shared by two triangles clips identically. */
-static int fxl__intersect(fxl__frame_t *f, uint32_t ia, uint32_t ib, int64_t da, int64_t db,
-                          uint32_t *out)
+static int fxl__intersect(fxl__frame_t *f, uint32_t ia, uint32_t ib, const q16_t *ca,
+                          const q16_t *cb, int64_t da, int64_t db, uint32_t *out)
 {
     fxl_renderer_t *r = f->r;
     fxl_vertex_t *a = &r->verts[ia], *b = &r->verts[ib], *n;
@@ -403,16 +491,19 @@ static int fxl__intersect(fxl__frame_t *f, uint32_t ia, uint32_t ib, int64_t da,
     }
     t = den > 0 ? (num << 30) / den : 0;   /* num <= den < 2^32 */
     n = &r->verts[f->vert_used];
-    n->cx = fxl__lerp30(a->cx, b->cx, t);
-    n->cy = fxl__lerp30(a->cy, b->cy, t);
-    n->cz = fxl__lerp30(a->cz, b->cz, t);
-    n->cw = fxl__lerp30(a->cw, b->cw, t);
+    /* until fxl__clip_tri projects it, the new vertex keeps its clip x, y, z in sx, sy, sz */
+    n->sx = fxl__lerp30(ca[0], cb[0], t);
+    n->sy = fxl__lerp30(ca[1], cb[1], t);
+    n->sz = fxl__lerp30(ca[2], cb[2], t);
+    n->cw = fxl__lerp30(ca[3], cb[3], t);
+#if FXL_TEXTURE
     n->u = fxl__lerp30(a->u, b->u, t);
     n->v = fxl__lerp30(a->v, b->v, t);
+#endif
     n->r = (uint8_t)fxl__lerp30(a->r, b->r, t);
     n->g = (uint8_t)fxl__lerp30(a->g, b->g, t);
     n->b = (uint8_t)fxl__lerp30(a->b, b->b, t);
-    n->clip = fxl__outcode(f, n->cx, n->cy, n->cz, n->cw);
+    n->clip = fxl__outcode(f, n->sx, n->sy, n->sz, n->cw);
     *out = f->vert_used++;
     return 0;
 }
@@ -422,7 +513,17 @@ static void fxl__clip_tri(fxl__frame_t *f, uint32_t i0, uint32_t i1, uint32_t i2
     fxl_renderer_t *r = f->r;
     uint32_t buf[2][FXL__POLY_MAX + 3];
     int n = 3, p, k, cur = 0;
-    uint32_t first_new = f->vert_used;
+    uint32_t first_new = f->vert_used, i3[3];
+    fxl__clip4_t own[3];
+    i3[0] = i0; i3[1] = i1; i3[2] = i2;
+    for (k = 0; k < 3; k++) {
+        const fxl_vertex_t *v = &r->verts[i3[k]];
+        if (v->clip & FXL__OC_CLIP) {
+            own[k][0] = v->sx; own[k][1] = v->sy; own[k][2] = v->sz; own[k][3] = v->cw;
+        } else {
+            fxl__clip_coords(f, i3[k] - f->base, own[k]);   /* sx, sy, sz are screen values */
+        }
+    }
     buf[0][0] = i0; buf[0][1] = i1; buf[0][2] = i2;
     for (p = 0; p < 6 && n >= 3; p++) {
         static const uint8_t bits[6] = { FXL__OC_NEAR, FXL__OC_FAR, FXL__OC_GUARD,
@@ -436,7 +537,8 @@ static void fxl__clip_tri(fxl__frame_t *f, uint32_t i0, uint32_t i1, uint32_t i2
         if (!(or_code & bits[p]))
             continue;
         for (k = 0; k < n; k++) {
-            d[k] = fxl__plane_dist(f, p, &r->verts[in[k]]);
+            q16_t tmp[4];
+            d[k] = fxl__plane_dist(f, p, fxl__poly_coords(f, in[k], i3, (const fxl__clip4_t *)own, tmp));
             if (d[k] < 0)
                 any_out = 1;
         }
@@ -448,8 +550,11 @@ static void fxl__clip_tri(fxl__frame_t *f, uint32_t i0, uint32_t i1, uint32_t i2
             if (d[k] >= 0)
                 out[m++] = in[k];
             if ((d[k] >= 0) != (d[k2] >= 0)) {
-                int rc = d[k] >= 0 ? fxl__intersect(f, in[k], in[k2], d[k], d[k2], &nv)
-                                   : fxl__intersect(f, in[k2], in[k], d[k2], d[k], &nv);
+                q16_t t1[4], t2[4];
+                const q16_t *c1 = fxl__poly_coords(f, in[k], i3, (const fxl__clip4_t *)own, t1);
+                const q16_t *c2 = fxl__poly_coords(f, in[k2], i3, (const fxl__clip4_t *)own, t2);
+                int rc = d[k] >= 0 ? fxl__intersect(f, in[k], in[k2], c1, c2, d[k], d[k2], &nv)
+                                   : fxl__intersect(f, in[k2], in[k], c2, c1, d[k2], d[k], &nv);
                 if (rc != 0) {
                     r->stats.tris_dropped++;
                     f->status = FXL_ERR_VERTS_FULL;
@@ -555,12 +660,130 @@ static int fxl__mvp24(const q16_mat4_t *P, const q16_mat4_t *V, const q16_mat4_t
     return 1;
 }
 
-/* Row r of a q24 matrix applied to (x, y, z, 1), with 30 fraction bits (terms < 2^52). */
-static inline int64_t fxl__row30_24(const int64_t *m, int r, q16_t x, q16_t y, q16_t z)
+#if FXL_LIGHTING
+/* How an object's normals reach view space. General: nm is the cofactor matrix of the upper
+ * 3x3 A of view * model (row-major, = det A * inverse transpose, sign-corrected, scaled to
+ * |elements| < 2^30), and each transformed normal is normalized. Fast (A = s R with R
+ * orthogonal: a rotation, maybe mirrored, times a uniform scale): the inverse transpose is
+ * A / s^2, so n_view = (A / s) n is already unit for a unit n; n14 holds A / s in Q14 and a
+ * normal costs 9 32-bit products: |n14 elements| <= 2^14 (1 + 2^-13) and |n| <= 2^16 (1 +
+ * 2^-13) bound each product by 2^30 (1 + 2^-12), and a row's sum by |row| |n| (Cauchy-
+ * Schwarz) < 2^31. */
+typedef struct {
+    int32_t nm[9];
+    int32_t n14[9];
+    int fast;
+} fxl__nrm_t;
+
+/* Gram-matrix tolerance of the fast path: |a_i . a_j - s^2 delta_ij| <= s^2 2^-14 for the
+ * columns a_i of A. With the unit test below (|n|^2 within 2^-13) and the Q14 rounding of
+ * A / s, |n_view| is within 2^-12 of 1: n.l is off by less than 1/30 colour level. */
+static void fxl__normal_fast(fxl__nrm_t *nt, const q16_t *a)
 {
-    return fxl__asr64(m[r] * x, 10) + fxl__asr64(m[4 + r] * y, 10) + fxl__asr64(m[8 + r] * z, 10) +
-           m[12 + r] * 64;
+    int64_t g[3][3], lim, s, s2;
+    int i, j, k;
+    nt->fast = 0;
+    for (k = 0; k < 12; k++)
+        if ((k & 3) != 3 && (a[k] >= (1 << 24) || a[k] <= -(1 << 24)))
+            return;   /* an element >= 256: the Gram sums below would exceed 2^50 */
+    for (i = 0; i < 3; i++)
+        for (j = 0; j < 3; j++)   /* Q32, |terms| < 2^48 */
+            g[i][j] = (int64_t)a[i * 4] * a[j * 4] + (int64_t)a[i * 4 + 1] * a[j * 4 + 1] +
+                      (int64_t)a[i * 4 + 2] * a[j * 4 + 2];
+    s2 = g[0][0];
+    if (s2 < ((int64_t)1 << 24))
+        return;   /* scale below 1/16: too few bits for the tolerance */
+    lim = s2 >> 14;
+    for (i = 0; i < 3; i++)
+        for (j = 0; j < 3; j++) {
+            int64_t e = g[i][j] - (i == j ? s2 : 0);
+            if (e > lim || e < -lim)
+                return;
+        }
+    s = (int64_t)fxl__isqrt64((uint64_t)s2);   /* Q16, >= 2^12 */
+    s = ((int64_t)1 << 44) / s;                 /* 2^28 / s in Q16, < 2^32 */
+    for (i = 0; i < 3; i++)
+        for (j = 0; j < 3; j++)   /* row i, column j: A(i, j) = a[j * 4 + i]; < 2^56 */
+            nt->n14[i * 3 + j] = (int32_t)fxl__asr64((int64_t)a[j * 4 + i] * s + ((int64_t)1 << 29), 30);
+    nt->fast = 1;
 }
+
+/* nm n normalized (|terms| < 2^61). */
+static q16_vec3_t fxl__normal_slow(const int32_t *nm, q16_vec3_t n)
+{
+    int64_t e[3];
+    int k;
+    for (k = 0; k < 3; k++, nm += 3)
+        e[k] = (int64_t)nm[0] * n.x + (int64_t)nm[1] * n.y + (int64_t)nm[2] * n.z;
+    return fxl__normalize64(e[0], e[1], e[2]);
+}
+
+/* The view-space unit normal of object normal n. */
+FXL__INLINE q16_vec3_t fxl__eye_normal(const fxl__nrm_t *nt, q16_vec3_t n)
+{
+    const int32_t *m;
+    uint32_t ax = n.x < 0 ? 0u - (uint32_t)n.x : (uint32_t)n.x;
+    uint32_t ay = n.y < 0 ? 0u - (uint32_t)n.y : (uint32_t)n.y;
+    uint32_t az = n.z < 0 ? 0u - (uint32_t)n.z : (uint32_t)n.z;
+    if (nt->fast && (ax | ay | az) < (1u << 17)) {
+        /* |n|^2 in Q28 from the components in Q14 (each < 2^15: the sum fits 32 bits),
+         * within 2^-13 of 1 (the Q14 truncation only makes the test stricter) */
+        uint32_t d2 = (ax >> 2) * (ax >> 2) + (ay >> 2) * (ay >> 2) + (az >> 2) * (az >> 2);
+        if (d2 - ((1u << 28) - (1u << 15)) <= (1u << 16)) {
+            q16_vec3_t o;
+            m = nt->n14;
+            o.x = fxl__asr32(m[0] * n.x + m[1] * n.y + m[2] * n.z + 8192, 14);
+            o.y = fxl__asr32(m[3] * n.x + m[4] * n.y + m[5] * n.z + 8192, 14);
+            o.z = fxl__asr32(m[6] * n.x + m[7] * n.y + m[8] * n.z + 8192, 14);
+            return o;
+        }
+    }
+    return fxl__normal_slow(nt->nm, n);
+}
+
+#if FXL_SPECULAR
+/* The specular term of a lit vertex at object point p with view-space unit normal n, added
+ * to the 8.8 colour (lr, lg, lb): per light that reaches the vertex (n.l > 0), (n.h)^shininess
+ * (or (r.e)^shininess, FXL_SPECULAR_PHONG) times the light and the specular colour. Out of
+ * the vertex loop: a material without specular never comes here. */
+static void fxl__specular(const fxl__frame_t *f, const q16_mat4_t *mv, const fxl_material_t *mat,
+                          q16_vec3_t p, q16_vec3_t n, int64_t *l)
+{
+    int64_t sa[3] = { 0, 0, 0 };
+    q16_vec3_t eye = q16_vec3(0, 0, 0);
+    int have_eye = 0, k, ch;
+    for (k = 0; k < f->nlights; k++) {
+        q16_vec3_t h;
+        q16_t nh, s;
+        if (fxl__dot_unit(n, f->light_dir[k]) <= 0)
+            continue;
+        if (!have_eye) {
+            q16_t px = fxl__row(mv->m, 0, p.x, p.y, p.z);
+            q16_t py = fxl__row(mv->m, 1, p.x, p.y, p.z);
+            q16_t pz = fxl__row(mv->m, 2, p.x, p.y, p.z);
+            eye = fxl__normalize64(-(int64_t)px, -(int64_t)py, -(int64_t)pz);
+            have_eye = 1;
+        }
+#if FXL_SPECULAR_PHONG
+        /* Phong: the light's direction reflected about n, against the eye */
+        h = q16_vec3_reflect(q16_vec3_neg(f->light_dir[k]), n);
+        nh = fxl__dot_unit(h, eye);
+#else
+        h = fxl__normalize64((int64_t)eye.x + f->light_dir[k].x, (int64_t)eye.y + f->light_dir[k].y,
+                             (int64_t)eye.z + f->light_dir[k].z);
+        nh = fxl__dot_unit(n, h);
+#endif
+        if (nh > 0) {
+            s = fxl__powi(nh, mat->shininess ? mat->shininess : 1u);
+            for (ch = 0; ch < 3; ch++)
+                sa[ch] += ((int64_t)s * f->light_rgb[k][ch]) >> 16;
+        }
+    }
+    for (ch = 0; ch < 3; ch++)   /* specular channel ch: bits 16, 8, 0 of the colour */
+        l[ch] += (sa[ch] * (int64_t)((mat->specular >> (16 - 8 * ch)) & 0xFFu)) >> 8;
+}
+#endif
+#endif
 
 static void fxl__do_object(fxl__frame_t *f, const q16_mat4_t *view, const q16_mat4_t *vp,
                            const fxl_object_t *o)
@@ -568,16 +791,27 @@ static void fxl__do_object(fxl__frame_t *f, const q16_mat4_t *view, const q16_ma
     fxl_renderer_t *r = f->r;
     const fxl_mesh_t *mesh = o->mesh;
     const fxl_material_t *mat = o->material;
-    q16_mat4_t mvp;
-    int64_t mvp24[16];
-    int hp;
+    fxl__xfm_t xm;
     uint32_t base, i, nv = mesh->vertex_count;
-    int shade = mat->state.shade;
+    const int shade = mat->state.shade;
+    const q16_vec3_t *normals = mesh->normals;
+    const fxl_color_t *colors = shade != FXL_SHADE_FLAT ? mesh->colors : NULL;
+#if FXL_SKINNING
+    const fxl_skin_t *skin = o->skin;
+#endif
+#if FXL_TEXTURE
+    const fxl_uv_t *uvs = mesh->uvs;
+#endif
 #if FXL_LIGHTING
     q16_mat4_t mv;
-    int64_t cof[9];
-    int cof_shift = 0;
-    int32_t nm[9];
+    fxl__nrm_t nt;
+    const int lit = shade == FXL_SHADE_LIT && normals;
+#if FXL_SPECULAR
+    const int spec = lit && mat->specular != 0;
+#endif
+#if FXL_TEXTURE
+    const int envmap = shade == FXL_SHADE_ENVMAP && normals;
+#endif
 #endif
     q16_t mr = (q16_t)FXL_RED(mat->color) << 8, mg = (q16_t)FXL_GREEN(mat->color) << 8,
           mb = (q16_t)FXL_BLUE(mat->color) << 8;
@@ -587,14 +821,19 @@ static void fxl__do_object(fxl__frame_t *f, const q16_mat4_t *view, const q16_ma
         f->status = FXL_ERR_VERTS_FULL;
         return;
     }
-    q16_mat4_mul(&mvp, vp, &o->model);
-    hp = fxl__mvp24(&f->scene->camera.proj, view, &o->model, mvp24);
+    q16_mat4_mul(&xm.mvp, vp, &o->model);
+    xm.hp = fxl__mvp24(&f->scene->camera.proj, view, &o->model, xm.mvp24);
+    f->xm = xm;   /* for the clipper; the loop below reads the local copy */
+    f->o = o;
+    f->base = f->vert_used;
 #if FXL_LIGHTING
-    if ((shade == FXL_SHADE_LIT || shade == FXL_SHADE_ENVMAP) && mesh->normals) {
+    nt.fast = 0;
+    if ((shade == FXL_SHADE_LIT || shade == FXL_SHADE_ENVMAP) && normals) {
         /* Normal matrix up to a positive scale: the cofactor matrix of the upper 3x3 of
          * view * model (= det * inverse transpose), sign-corrected, exact in Q32. */
         const q16_t *a;
-        int64_t det, big = 0;
+        int64_t det, big = 0, cof[9];
+        int cof_shift = 0;
         q16_mat4_mul(&mv, view, &o->model);
         a = mv.m;
 #define A_(rr, cc) ((int64_t)a[(cc) * 4 + (rr)])
@@ -611,141 +850,103 @@ static void fxl__do_object(fxl__frame_t *f, const q16_mat4_t *view, const q16_ma
         while ((big >> cof_shift) >= ((int64_t)1 << 30))
             cof_shift++;
         for (i = 0; i < 9; i++)
-            nm[i] = (int32_t)fxl__asr64(cof[i], (unsigned)cof_shift);
+            nt.nm[i] = (int32_t)fxl__asr64(cof[i], (unsigned)cof_shift);
         /* sign of det = row 0 . cofactors of row 0; terms < 2^61 after the shift */
-        det = fxl__asr64(A_(0, 0) * nm[0], 2) + fxl__asr64(A_(0, 1) * nm[1], 2) +
-              fxl__asr64(A_(0, 2) * nm[2], 2);
+        det = fxl__asr64(A_(0, 0) * nt.nm[0], 2) + fxl__asr64(A_(0, 1) * nt.nm[1], 2) +
+              fxl__asr64(A_(0, 2) * nt.nm[2], 2);
 #undef A_
         if (det < 0)
             for (i = 0; i < 9; i++)
-                nm[i] = -nm[i];
+                nt.nm[i] = -nt.nm[i];
+#if FXL_SKINNING
+        if (!skin)   /* skinned normals are blended, not unit: always normalized */
+#endif
+            fxl__normal_fast(&nt, a);
     }
 #else
     (void)view;
+    (void)normals;
 #endif
-    base = f->vert_used;
+    base = f->base;
     for (i = 0; i < nv; i++) {
         fxl_vertex_t *v = &r->verts[base + i];
         q16_vec3_t p = mesh->positions[i];
-        q16_vec3_t n_in = mesh->normals ? mesh->normals[i] : q16_vec3(0, 0, 0);
         int64_t x30, y30, w30;
+        q16_t c[4], cr = mr, cg = mg, cb = mb;
+#if FXL_LIGHTING
+        q16_vec3_t n_in = normals ? normals[i] : q16_vec3(0, 0, 0);
+#endif
         /* A skinned vertex is blended here, straight into the post-transform buffer. */
 #if FXL_SKINNING
-        if (o->skin)   /* the normal is normalized after the normal matrix below */
-            p = fxl_skin_vertex_raw(o->skin->bones, &o->skin->weights[i], p,
-                                    mesh->normals ? &n_in : NULL, &n_in);
+        if (skin) {   /* the normal is normalized after the normal matrix below */
+#if FXL_LIGHTING
+            p = fxl_skin_vertex_raw(skin->bones, &skin->weights[i], p, normals ? &n_in : NULL, &n_in);
+#else
+            p = fxl_skin_vertex_raw(skin->bones, &skin->weights[i], p, NULL, NULL);
 #endif
-        if (hp) {
-            x30 = fxl__row30_24(mvp24, 0, p.x, p.y, p.z);
-            y30 = fxl__row30_24(mvp24, 1, p.x, p.y, p.z);
-            w30 = fxl__row30_24(mvp24, 3, p.x, p.y, p.z);
-            v->cz = fxl__sat32(fxl__asr64(fxl__row30_24(mvp24, 2, p.x, p.y, p.z) + 8192, 14));
-        } else {
-            x30 = fxl__row30(mvp.m, 0, p.x, p.y, p.z);
-            y30 = fxl__row30(mvp.m, 1, p.x, p.y, p.z);
-            w30 = fxl__row30(mvp.m, 3, p.x, p.y, p.z);
-            v->cz = fxl__row(mvp.m, 2, p.x, p.y, p.z);
         }
-        v->cx = fxl__sat32(fxl__asr64(x30 + 8192, 14));
-        v->cy = fxl__sat32(fxl__asr64(y30 + 8192, 14));
-        v->cw = fxl__sat32(fxl__asr64(w30 + 8192, 14));
-        v->clip = fxl__outcode(f, v->cx, v->cy, v->cz, v->cw);
-        if (!(v->clip & FXL__OC_CLIP))
-            fxl__project24(f, v, fxl__q24(x30), fxl__q24(y30), fxl__q24(w30));
-        else
-            v->sx = v->sy = v->sz = 0;
-        if (mesh->uvs) {
-            v->u = mesh->uvs[i].u;
-            v->v = mesh->uvs[i].v;
+#endif
+        fxl__xform(&xm, p, &x30, &y30, &w30, c);
+        v->cw = c[3];
+        v->clip = fxl__outcode(f, c[0], c[1], c[2], c[3]);
+        if (!(v->clip & FXL__OC_CLIP)) {
+            fxl__project24(f, v, fxl__q24(x30), fxl__q24(y30), fxl__q24(w30), c[2]);
+        } else {
+            v->sx = c[0];   /* never drawn: keeps its clip coordinates for the clipper */
+            v->sy = c[1];
+            v->sz = c[2];
+        }
+#if FXL_TEXTURE
+        if (uvs) {
+            v->u = uvs[i].u;
+            v->v = uvs[i].v;
         } else {
             v->u = v->v = 0;
         }
 #if FXL_LIGHTING
-        if (shade == FXL_SHADE_ENVMAP && mesh->normals) {
+        if (envmap) {
             /* sphere map: texture coordinates from the eye-space reflection vector */
             q16_vec3_t ep = q16_vec3(fxl__row(mv.m, 0, p.x, p.y, p.z), fxl__row(mv.m, 1, p.x, p.y, p.z),
                                      fxl__row(mv.m, 2, p.x, p.y, p.z));
-            q16_vec3_t en = fxl__normalize64(
-                (int64_t)nm[0] * n_in.x + (int64_t)nm[1] * n_in.y + (int64_t)nm[2] * n_in.z,
-                (int64_t)nm[3] * n_in.x + (int64_t)nm[4] * n_in.y + (int64_t)nm[5] * n_in.z,
-                (int64_t)nm[6] * n_in.x + (int64_t)nm[7] * n_in.y + (int64_t)nm[8] * n_in.z);
-            fxl_envmap_sphere_uv(ep, en, &v->u, &v->v);
+            fxl_envmap_sphere_uv(ep, fxl__eye_normal(&nt, n_in), &v->u, &v->v);
         }
 #endif
-        {
-            q16_t cr = mr, cg = mg, cb = mb;
-            if (shade != FXL_SHADE_FLAT && mesh->colors) {
-                fxl_color_t c = mesh->colors[i];
-                cr = (q16_t)FXL_RED(c) << 8; cg = (q16_t)FXL_GREEN(c) << 8; cb = (q16_t)FXL_BLUE(c) << 8;
-            }
+#endif
+        if (colors) {
+            fxl_color_t cc = colors[i];
+            cr = (q16_t)FXL_RED(cc) << 8; cg = (q16_t)FXL_GREEN(cc) << 8; cb = (q16_t)FXL_BLUE(cc) << 8;
+        }
 #if FXL_LIGHTING
-            if (shade == FXL_SHADE_LIT && mesh->normals) {
-                q16_vec3_t n0 = n_in, n;
-                int64_t lr = f->ambient_rgb[0], lg = f->ambient_rgb[1], lb = f->ambient_rgb[2];
-                int64_t sr = 0, sg = 0, sb = 0;
-                int k;
-#if FXL_SPECULAR
-                q16_vec3_t eye = q16_vec3(0, 0, 0);
-                int have_eye = 0;
-#endif
-                /* nm is row-major: nm[r * 3 + c] = cofactor of element (r, c). */
-                n = fxl__normalize64((int64_t)nm[0] * n0.x + (int64_t)nm[1] * n0.y + (int64_t)nm[2] * n0.z,
-                                     (int64_t)nm[3] * n0.x + (int64_t)nm[4] * n0.y + (int64_t)nm[5] * n0.z,
-                                     (int64_t)nm[6] * n0.x + (int64_t)nm[7] * n0.y + (int64_t)nm[8] * n0.z);
-                for (k = 0; k < f->nlights; k++) {
-                    q16_t nl = fxl__dot_unit(n, f->light_dir[k]);
-                    if (nl <= 0)
-                        continue;
-                    lr += ((int64_t)nl * f->light_rgb[k][0]) >> 16;
-                    lg += ((int64_t)nl * f->light_rgb[k][1]) >> 16;
-                    lb += ((int64_t)nl * f->light_rgb[k][2]) >> 16;
-#if FXL_SPECULAR
-                    if (mat->specular) {
-                        q16_vec3_t h;
-                        q16_t nh, s;
-                        if (!have_eye) {
-                            q16_t px = fxl__row(mv.m, 0, p.x, p.y, p.z);
-                            q16_t py = fxl__row(mv.m, 1, p.x, p.y, p.z);
-                            q16_t pz = fxl__row(mv.m, 2, p.x, p.y, p.z);
-                            eye = fxl__normalize64(-(int64_t)px, -(int64_t)py, -(int64_t)pz);
-                            have_eye = 1;
-                        }
-#if FXL_SPECULAR_PHONG
-                        /* Phong: the light's direction reflected about n, against the eye */
-                        h = q16_vec3_reflect(q16_vec3_neg(f->light_dir[k]), n);
-                        nh = fxl__dot_unit(h, eye);
-#else
-                        h = fxl__normalize64((int64_t)eye.x + f->light_dir[k].x,
-                                             (int64_t)eye.y + f->light_dir[k].y,
-                                             (int64_t)eye.z + f->light_dir[k].z);
-                        nh = fxl__dot_unit(n, h);
-#endif
-                        if (nh > 0) {
-                            s = fxl__powi(nh, mat->shininess ? mat->shininess : 1u);
-                            sr += ((int64_t)s * f->light_rgb[k][0]) >> 16;
-                            sg += ((int64_t)s * f->light_rgb[k][1]) >> 16;
-                            sb += ((int64_t)s * f->light_rgb[k][2]) >> 16;
-                        }
-                    }
-#endif
-                }
-                /* colour 8.8 * light Q16 -> 8.8, plus specular colour * s. */
-                lr = ((int64_t)cr * lr) >> 16;
-                lg = ((int64_t)cg * lg) >> 16;
-                lb = ((int64_t)cb * lb) >> 16;
-                lr += (sr * FXL_RED(mat->specular)) >> 8;
-                lg += (sg * FXL_GREEN(mat->specular)) >> 8;
-                lb += (sb * FXL_BLUE(mat->specular)) >> 8;
-                cr = (q16_t)(lr > 0xFF00 ? 0xFF00 : lr);
-                cg = (q16_t)(lg > 0xFF00 ? 0xFF00 : lg);
-                cb = (q16_t)(lb > 0xFF00 ? 0xFF00 : lb);
+        if (lit) {
+            q16_vec3_t n = fxl__eye_normal(&nt, n_in);
+            int64_t l[3];
+            int k;
+            l[0] = f->ambient_rgb[0]; l[1] = f->ambient_rgb[1]; l[2] = f->ambient_rgb[2];
+            for (k = 0; k < f->nlights; k++) {
+                q16_t nl = fxl__dot_unit(n, f->light_dir[k]);
+                if (nl <= 0)
+                    continue;
+                l[0] += ((int64_t)nl * f->light_rgb[k][0]) >> 16;
+                l[1] += ((int64_t)nl * f->light_rgb[k][1]) >> 16;
+                l[2] += ((int64_t)nl * f->light_rgb[k][2]) >> 16;
             }
+            /* colour 8.8 * light Q16 -> 8.8, plus specular colour * s. */
+            l[0] = ((int64_t)cr * l[0]) >> 16;
+            l[1] = ((int64_t)cg * l[1]) >> 16;
+            l[2] = ((int64_t)cb * l[2]) >> 16;
+#if FXL_SPECULAR
+            if (spec)
+                fxl__specular(f, &mv, mat, p, n, l);
 #endif
-            /* 8.8 (at most 0xFF00) rounded to the nearest level */
-            v->r = (uint8_t)((cr + 0x80) >> 8);
-            v->g = (uint8_t)((cg + 0x80) >> 8);
-            v->b = (uint8_t)((cb + 0x80) >> 8);
+            cr = (q16_t)(l[0] > 0xFF00 ? 0xFF00 : l[0]);
+            cg = (q16_t)(l[1] > 0xFF00 ? 0xFF00 : l[1]);
+            cb = (q16_t)(l[2] > 0xFF00 ? 0xFF00 : l[2]);
         }
+#endif
+        /* 8.8 (at most 0xFF00) rounded to the nearest level */
+        v->r = (uint8_t)((cr + 0x80) >> 8);
+        v->g = (uint8_t)((cg + 0x80) >> 8);
+        v->b = (uint8_t)((cb + 0x80) >> 8);
     }
     f->vert_used += nv;
     r->stats.vertices_transformed += nv;

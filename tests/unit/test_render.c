@@ -489,6 +489,12 @@ static void test_stats(void)
     gu_close(&t);
 }
 
+/* The post-transform vertex stays small: 20 bytes, plus u, v (8) when textures are in. */
+static void test_vertex_size(void)
+{
+    FXT_CHECK_EQ_I((int)sizeof(fxl_vertex_t), FXL_TEXTURE ? 28 : 20);
+}
+
 static void test_bad_arguments(void)
 {
     fxl_renderer_t r;
@@ -590,6 +596,7 @@ static void test_two_renderers(void)
 int main(void)
 {
     FXT_RUN(test_format_layouts);
+    FXT_RUN(test_vertex_size);
     FXT_RUN(test_bad_arguments);
     FXT_RUN(test_vertex_positions);
     FXT_RUN(test_ref_cube);

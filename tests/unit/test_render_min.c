@@ -51,8 +51,16 @@ static void test_draws_without_depth(void)
     gu_close(&t);
 }
 
+/* Without textures the post-transform vertex is 20 bytes: 256 of them are 5 KB. */
+static void test_vertex_size(void)
+{
+    FXT_CHECK_EQ_I((int)sizeof(fxl_vertex_t), 20);
+    FXT_CHECK_EQ_I((int)sizeof(fxl_vertex_t[256]), 5120);
+}
+
 int main(void)
 {
+    FXT_RUN(test_vertex_size);
     FXT_RUN(test_disabled_features_refused);
     FXT_RUN(test_draws_without_depth);
     return fxt_done("render-min");

@@ -195,12 +195,19 @@ typedef struct {
 /* ------------------------------------------------------------------ caller work buffers */
 /* One post-transform vertex. The caller provides an array: fxl_scene_vertex_count(scene)
  * entries for the mesh vertices plus a reserve for vertices made by clipping (each clipped
- * triangle needs at most 6; FXL_CLIP_RESERVE_DEFAULT is a reasonable start). */
+ * triangle needs at most 6; FXL_CLIP_RESERVE_DEFAULT is a reasonable start).
+ * 20 bytes, 28 with FXL_TEXTURE (the check in pipeline.c keeps it so). A vertex inside the
+ * near and far planes and the guard band holds its screen position and depth in sx, sy, sz;
+ * one outside (clip & FXL__OC_CLIP, render_int.h) is never drawn and holds its clip-space
+ * x, y, z there instead. The clipper rebuilds the clip coordinates of the inside vertices of
+ * a clipped triangle from the mesh, exactly as they were first computed. */
 typedef struct {
-    q16_t   cx, cy, cz, cw;   /* clip space */
-    int32_t sx, sy;           /* screen position, FXL_SUBPIXEL_BITS fraction bits */
-    int32_t sz;               /* depth z_ndc mapped to [0, 2^30] (near..far) */
+    int32_t sx, sy;           /* screen position, FXL_SUBPIXEL_BITS fraction bits (or clip x, y) */
+    int32_t sz;               /* depth z_ndc mapped to [0, 2^30] (near..far) (or clip z) */
+    q16_t   cw;               /* clip-space w */
+#if FXL_TEXTURE
     q16_t   u, v;             /* texture coordinates */
+#endif
     uint8_t r, g, b;          /* shaded colour, rounded to 0..255 */
     uint8_t clip;             /* outcode (internal) */
 } fxl_vertex_t;
