@@ -151,9 +151,19 @@ def main() -> int:
     ap.add_argument("--boards", nargs="*", default=[])
     ap.add_argument("--json")
     ap.add_argument("--check", action="store_true")
-    ap.add_argument("--goals-advisory", action="store_true",
-                    help="with --check: print the size goals but count only the feature checks")
+    ap.add_argument("--goals-advisory", nargs="*", metavar="GOAL", default=None,
+                    help="with --check: print these goals (" + ", ".join(GOALS) + "; all when none "
+                         "is named) but do not count them; the others are checked")
     args = ap.parse_args()
+    if args.goals_advisory is None:
+        advisory: set[str] = set()
+    elif not args.goals_advisory:
+        advisory = set(GOALS)
+    else:
+        advisory = set(args.goals_advisory)
+        unknown = advisory - set(GOALS)
+        if unknown:
+            ap.error(f"unknown goal(s) {', '.join(sorted(unknown))}; goals: {', '.join(GOALS)}")
     arm = Path(args.build) / "arm"
     doc: dict = {"cpu": "cortex-m0", "opt": "-Os", "configs": {}, "features": {}, "boards": {}}
 
@@ -242,8 +252,9 @@ def main() -> int:
         ok = value <= limit
         what = {"minimal_code": "minimal renderer code", "typical_code": "typical renderer code",
                 "gray4_ram": "RAM: GRAY4 128x8 band + 16-bit depth band + 256 vertices"}[key]
-        print(f"  {'ok  ' if ok else 'MISS'} {what}: {value} <= {limit}")
-        if not ok and not args.goals_advisory:
+        print(f"  {'ok  ' if ok else 'MISS'} {what}: {value} <= {limit}"
+              + ("  (not counted yet)" if key in advisory else ""))
+        if not ok and key not in advisory:
             failures.append(f"{what}: {value} > {limit}")
     # A feature switched off must remove code: each feature adds functions and bytes.
     for feat, f in doc["features"].items():
@@ -253,7 +264,7 @@ def main() -> int:
         Path(args.json).parent.mkdir(parents=True, exist_ok=True)
         Path(args.json).write_text(json.dumps(doc, indent=1) + "\n")
     if args.check:
-        n_checks = (0 if args.goals_advisory else len(GOALS)) + len(doc["features"])
+        n_checks = len([k for k in GOALS if k not in advisory]) + len(doc["features"])
         for f in failures:
             print(f"not ok {f}")
         print(f"size goals: {n_checks - len(failures)} passed, {len(failures)} failed")
