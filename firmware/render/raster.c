@@ -298,14 +298,13 @@ FXL__INLINE uint64_t fxl__recip46(uint32_t q)
     r = 1u << (b - 1);
     if (r == q)
         return (uint64_t)1 << (47 - b);
-    for (i = 47 - b; i > 0; i--) {
-        r <<= 1;
-        quo <<= 1;
-        if (r >= q) {
-            r -= q;
-            quo |= 1u;
-        }
+#define FXL__RSTEP() do { r <<= 1; quo <<= 1; if (r >= q) { r -= q; quo |= 1u; } } while (0)
+    for (i = 47 - b; i >= 4; i -= 4) {   /* four quotient bits per loop turn */
+        FXL__RSTEP(); FXL__RSTEP(); FXL__RSTEP(); FXL__RSTEP();
     }
+    for (; i > 0; i--)
+        FXL__RSTEP();
+#undef FXL__RSTEP
     return quo;
 #endif
 }
