@@ -143,7 +143,7 @@ fxl_color_t fxl_get_pixel(const uint8_t *band, uint16_t width, fxl_format_t fmt,
 static void fxl__fill2(uint8_t *p, int n, uint8_t a, uint8_t b)
 {
     union { uint32_t w; uint8_t c[4]; } pat;
-    uint32_t *w;
+    uint8_t *w;
     int k, nw;
     if (a == b) {
         memset(p, a, (size_t)n * 2u);
@@ -163,13 +163,22 @@ static void fxl__fill2(uint8_t *p, int n, uint8_t a, uint8_t b)
         n--;
     }
     pat.c[0] = a; pat.c[1] = b; pat.c[2] = a; pat.c[3] = b;
-    w = (uint32_t *)(void *)p;                  /* 4-byte aligned here */
+    /* 4-byte aligned here. The words are stored with memcpy, which is what C allows into a
+     * byte buffer; told the alignment, gcc and clang make each one a single word store. */
+#if defined(__GNUC__)
+    w = (uint8_t *)__builtin_assume_aligned(p, 4);
+#else
+    w = p;
+#endif
     nw = n / 2;
     for (k = 0; k + 4 <= nw; k += 4) {
-        w[k] = pat.w; w[k + 1] = pat.w; w[k + 2] = pat.w; w[k + 3] = pat.w;
+        memcpy(w + 4 * k, &pat.w, 4);
+        memcpy(w + 4 * k + 4, &pat.w, 4);
+        memcpy(w + 4 * k + 8, &pat.w, 4);
+        memcpy(w + 4 * k + 12, &pat.w, 4);
     }
     for (; k < nw; k++)
-        w[k] = pat.w;
+        memcpy(w + 4 * k, &pat.w, 4);
     if (n & 1) {
         p[4 * nw] = a;
         p[4 * nw + 1] = b;
