@@ -718,18 +718,12 @@ typedef struct {
     unsigned s;
 } fxl__rcp_t;
 
-static void fxl__rcp_init(fxl__rcp_t *r, uint32_t c)
+/* (hi : lo) / d for hi < d, so that the quotient fits 32 bits: shift and subtract, the
+ * remainder below d (one carry bit is all the extra precision the comparison needs). */
+static uint32_t fxl__div64_32(uint32_t hi, uint32_t lo, uint32_t d)
 {
-    uint32_t d = c, hi, lo = 0xFFFFFFFFu, q = 0;
-    unsigned s = 0;
+    uint32_t q = 0;
     int i;
-    if (!(d & 0xFFFF0000u)) { d <<= 16; s += 16; }
-    if (!(d & 0xFF000000u)) { d <<= 8; s += 8; }
-    if (!(d & 0xF0000000u)) { d <<= 4; s += 4; }
-    if (!(d & 0xC0000000u)) { d <<= 2; s += 2; }
-    if (!(d & 0x80000000u)) { d <<= 1; s += 1; }
-    /* (~d : 2^32 - 1) / d, ~d < d: shift and subtract, the remainder below d */
-    hi = ~d;
     for (i = 0; i < 32; i++) {
         uint32_t top = hi >> 31;
         hi = (hi << 1) | (lo >> 31);
@@ -740,8 +734,20 @@ static void fxl__rcp_init(fxl__rcp_t *r, uint32_t c)
             q |= 1u;
         }
     }
+    return q;
+}
+
+static void fxl__rcp_init(fxl__rcp_t *r, uint32_t c)
+{
+    uint32_t d = c;
+    unsigned s = 0;
+    if (!(d & 0xFFFF0000u)) { d <<= 16; s += 16; }
+    if (!(d & 0xFF000000u)) { d <<= 8; s += 8; }
+    if (!(d & 0xF0000000u)) { d <<= 4; s += 4; }
+    if (!(d & 0xC0000000u)) { d <<= 2; s += 2; }
+    if (!(d & 0x80000000u)) { d <<= 1; s += 1; }
     r->d = d;
-    r->v = q;
+    r->v = fxl__div64_32(~d, 0xFFFFFFFFu, d);   /* (~d : 2^32 - 1) / d, ~d < d */
     r->s = s;
 }
 
@@ -898,8 +904,14 @@ void fxl__raster_tri(fxl__region_t *rg, const fxl_tri_t *t)
         for (i = 0; i < 3; i++) {
             const fxl_vertex_t *p = vv[i];
             int32_t c[3];
-            q[i] = !(exact || subdiv) || (p->cw == wmin && wmin > 0) ? (1 << 28) :
-                   (int32_t)(((int64_t)wmin << 28) / (p->cw > 0 ? p->cw : 1));
+            if (!(exact || subdiv) || (p->cw == wmin && wmin > 0))
+                q[i] = 1 << 28;
+#if FXL__RCP
+            else if (wmin > 0)   /* 0 < wmin <= cw: wmin 2^28 / cw < 2^32 without a 64-bit division */
+                q[i] = (int32_t)fxl__div64_32((uint32_t)wmin >> 4, (uint32_t)wmin << 28, (uint32_t)p->cw);
+#endif
+            else
+                q[i] = (int32_t)(((int64_t)wmin << 28) / (p->cw > 0 ? p->cw : 1));
             val[i][A_Z] = p->sz;
             /* levels 0..255: 8.16 plus the bias, within [2^15, 255 * 2^16 + 2^15] */
             if (m->state.shade == FXL_SHADE_FLAT) {
