@@ -1157,8 +1157,8 @@ static void fxl__track(fxl_renderer_t *r, uint32_t i, const fxl_object_t *o, fxl
 
 /* ------------------------------------------------------------------ bands */
 #if FXL_BANDS
-/* Stable merge sort of the pending list by first band (key = y0 / band_rows). */
-static uint32_t fxl__sort_pending(fxl_tri_t *tris, uint32_t head, uint16_t rows)
+/* Stable merge sort of a list by first band (key = y0 / band_rows). */
+static uint32_t fxl__msort_band(fxl_tri_t *tris, uint32_t head, uint16_t rows)
 {
     uint32_t insize = 1;
     if (head == FXL__NIL)
@@ -1185,6 +1185,49 @@ static uint32_t fxl__sort_pending(fxl_tri_t *tris, uint32_t head, uint16_t rows)
             return head;
         insize *= 2;
     }
+}
+
+/* The pending list in order of first band, stable: distributed by first band into
+ * FXL__BUCKETS lists (one pass, in list order), each bucket sorted by band when it holds more
+ * than one band, then concatenated. With at most FXL__BUCKETS bands (240 rows in 8-row
+ * bands) no comparison is made at all. */
+#define FXL__BUCKETS 32u
+static uint32_t fxl__sort_pending(fxl_tri_t *tris, uint32_t head, uint16_t rows, uint32_t nbands)
+{
+    uint32_t bh[FXL__BUCKETS], bt[FXL__BUCKETS];
+    uint32_t per = (nbands + FXL__BUCKETS - 1u) / FXL__BUCKETS, p, k, out = FXL__NIL, tail = FXL__NIL;
+    for (k = 0; k < FXL__BUCKETS; k++)
+        bh[k] = bt[k] = FXL__NIL;
+    for (p = head; p != FXL__NIL;) {
+        uint32_t n = tris[p].next;
+        uint32_t band = tris[p].y0 > 0 ? (uint32_t)tris[p].y0 / rows : 0u;
+        k = band / per;
+        if (k >= FXL__BUCKETS)
+            k = FXL__BUCKETS - 1u;   /* not reached: y0 < height */
+        tris[p].next = FXL__NIL;
+        if (bt[k] == FXL__NIL)
+            bh[k] = p;
+        else
+            tris[bt[k]].next = p;
+        bt[k] = p;
+        p = n;
+    }
+    for (k = 0; k < FXL__BUCKETS; k++) {
+        uint32_t h = bh[k];
+        if (h == FXL__NIL)
+            continue;
+        if (per > 1u) {
+            h = fxl__msort_band(tris, h, rows);
+            for (bt[k] = h; tris[bt[k]].next != FXL__NIL; bt[k] = tris[bt[k]].next)
+                ;
+        }
+        if (tail == FXL__NIL)
+            out = h;
+        else
+            tris[tail].next = h;
+        tail = bt[k];
+    }
+    return out;
 }
 #endif
 
@@ -1415,7 +1458,7 @@ int fxl_render_frame(fxl_renderer_t *r, const fxl_scene_t *scene)
     /* Bands. */
 #if FXL_BANDS
     nbands = ((uint32_t)tg->height + tg->band_rows - 1u) / tg->band_rows;
-    f.pend_head = nbands > 1 ? fxl__sort_pending(r->tris, f.head, tg->band_rows) : f.head;
+    f.pend_head = nbands > 1 ? fxl__sort_pending(r->tris, f.head, tg->band_rows, nbands) : f.head;
     f.head = FXL__NIL;   /* now the active list, linked by next_active */
 #else
     nbands = 1;
