@@ -796,7 +796,8 @@ static int32_t fxl__clamp30(int64_t v)
 #define FXL__INLINE_565 0
 #endif
 
-void fxl__raster_tri(fxl__region_t *rg, const fxl_tri_t *t)
+/* tex_on is a constant at each call: 0 compiles a copy without any texture code. */
+FXL__INLINE void fxl__raster_tri_body(fxl__region_t *rg, const fxl_tri_t *t, const int tex_on)
 {
     const fxl_vertex_t *vv[3];
     const fxl_object_t *obj = &rg->scene->objects[t->obj];
@@ -843,7 +844,9 @@ void fxl__raster_tri(fxl__region_t *rg, const fxl_tri_t *t)
     use_depth = rg->depth != NULL && (m->state.depth_test || m->state.depth_write);
 #endif
 #if FXL_TEXTURE
-    textured = m->texture != NULL;
+    textured = tex_on && m->texture != NULL;
+#else
+    (void)tex_on;
 #endif
     sp.tex = textured ? m->texture : NULL;
     if (m->state.persp != FXL_PERSP_AFFINE &&
@@ -1212,4 +1215,18 @@ void fxl__raster_tri(fxl__region_t *rg, const fxl_tri_t *t)
     rg->r->stats.pixels_tested += tested;
     rg->r->stats.pixels_written += sp.written;
     rg->r->stats.tris_drawn++;
+}
+
+void fxl__raster_tri(fxl__region_t *rg, const fxl_tri_t *t)
+{
+#if FXL_TEXTURE && !defined(__OPTIMIZE_SIZE__)
+    /* Untextured triangles take a copy compiled without the texture code, so that a build
+     * with textures costs an untextured scene nothing measurable (-Os keeps one copy). */
+    if (rg->scene->objects[t->obj].material->texture)
+        fxl__raster_tri_body(rg, t, 1);
+    else
+        fxl__raster_tri_body(rg, t, 0);
+#else
+    fxl__raster_tri_body(rg, t, 1);
+#endif
 }
