@@ -26,6 +26,17 @@
 #include <stddef.h>
 #include "render_int.h"
 
+/* Compact span kernels when optimising for size: one kernel for every enabled format, with
+ * the byte order, depth mode, texturing and perspective mode read at run time (the -O2 builds
+ * keep one specialised copy per combination). The pixels are the same. */
+#ifndef FXL__COMPACT_KERNELS
+#if defined(__OPTIMIZE_SIZE__)
+#define FXL__COMPACT_KERNELS 1
+#else
+#define FXL__COMPACT_KERNELS 0
+#endif
+#endif
+
 #if defined(__GNUC__)
 #define FXL__INLINE static inline __attribute__((always_inline))
 #else
@@ -48,6 +59,9 @@ typedef struct {
     uint32_t a[A_COUNT];     /* values at the first pixel */
     uint32_t d[A_COUNT];     /* per-pixel steps */
     uint8_t depth_test, depth_write;
+#if FXL__COMPACT_KERNELS
+    uint8_t kfmt, kexact;    /* format and perspective mode of the compact kernel */
+#endif
     uint32_t written;
 #if FXL_OVERDRAW_COUNT
     uint8_t *overdraw;       /* row of the overdraw counters */
@@ -515,6 +529,129 @@ FXL__INLINE void fxl__kernel(fxl__span_t *s, int x, int y, int n, const int fmt,
     }
 }
 
+#if FXL__COMPACT_KERNELS
+/* The generic kernel's pixels with everything read at run time: the depth row is NULL unless
+ * the triangle uses depth, and then the state's test and write flags say what it does (the
+ * same as depth modes 1 and 2); the texture is NULL unless textured. */
+static void fxl__kcompact(fxl__span_t *s, int x, int y, int n)
+{
+    uint8_t *row = s->row;
+    const int fmt = s->kfmt, exact = s->kexact;
+    uint32_t c0 = s->a[A_R], c1 = s->a[A_G], c2 = s->a[A_B];
+    const uint32_t d0 = s->d[A_R], d1 = s->d[A_G], d2 = s->d[A_B];
+    uint32_t q = s->a[A_Q];
+    const uint32_t dq = s->d[A_Q];
+#if FXL_TEXTURE
+    uint32_t u = s->a[A_U], v = s->a[A_V];
+    const uint32_t du = s->d[A_U], dv = s->d[A_V];
+#endif
+#if FXL_DEPTH_BITS
+    uint32_t z = s->a[A_Z];
+    const uint32_t dz = s->d[A_Z];
+    fxl__depth_t *drow = (fxl__depth_t *)s->drow;
+    const int dtest = s->depth_test, dwrite = s->depth_write;
+#endif
+    uint32_t written = 0;
+    const int end = x + n;
+    for (; x < end; x++) {
+        unsigned r, g, b;
+        int k;
+        uint64_t inv = 0;
+#if FXL_DEPTH_BITS
+        if (drow) {
+            fxl__depth_t zz = FXL__ZSTORE(z);
+            if (dtest && zz >= drow[x])
+                goto next;
+            if (dwrite)
+                drow[x] = zz;
+        }
+#endif
+        if (exact) {
+            /* q in Q28, clamped to >= 2^14: as in the generic kernel */
+            int32_t qq = fxl__s32(q);
+            if (qq < (1 << 14))
+                qq = 1 << 14;
+            inv = fxl__recip46((uint32_t)qq);
+        }
+        {
+            unsigned ch[3];
+            const uint32_t cc[3] = { c0, c1, c2 };
+            for (k = 0; k < 3; k++) {
+                if (exact) {
+                    int64_t t = fxl__pmul(cc[k], inv);
+                    ch[k] = t <= 0 ? 0u : (unsigned)((t >> 18) > 0xFFFFFF ? 255 : (t >> 34) & 0xFF);
+                } else {
+                    ch[k] = (cc[k] >> 16) & 0xFFu;
+                }
+            }
+            r = ch[0]; g = ch[1]; b = ch[2];
+        }
+#if FXL_TEXTURE
+        if (s->tex) {
+            int32_t uu, vv;
+            fxl_color_t tc;
+            if (exact) {
+                uu = fxl__sat32(fxl__asr64(fxl__pmul(u, inv), 18));
+                vv = fxl__sat32(fxl__asr64(fxl__pmul(v, inv), 18));
+            } else {
+                uu = fxl__s32(u);
+                vv = fxl__s32(v);
+            }
+            uu = uu > (1 << 30) ? (1 << 30) : uu < -(1 << 30) ? -(1 << 30) : uu;
+            vv = vv > (1 << 30) ? (1 << 30) : vv < -(1 << 30) ? -(1 << 30) : vv;
+            tc = fxl__sample(s->tex, uu, vv);
+            r = fxl__mul255(r, FXL_RED(tc));
+            g = fxl__mul255(g, FXL_GREEN(tc));
+            b = fxl__mul255(b, FXL_BLUE(tc));
+        }
+#endif
+        switch (fmt) {
+#if FXL_ENABLE_RGB565
+        case FXL_FMT_RGB565_LE: fxl__put(row, x, y, r, g, b, FXL_FMT_RGB565_LE); break;
+        case FXL_FMT_RGB565_BE: fxl__put(row, x, y, r, g, b, FXL_FMT_RGB565_BE); break;
+#endif
+#if FXL_ENABLE_RGB888
+        case FXL_FMT_RGB888: fxl__put(row, x, y, r, g, b, FXL_FMT_RGB888); break;
+#endif
+#if FXL_ENABLE_GRAY8
+        case FXL_FMT_GRAY8: fxl__put(row, x, y, r, g, b, FXL_FMT_GRAY8); break;
+#endif
+#if FXL_ENABLE_GRAY4
+        case FXL_FMT_GRAY4: fxl__put(row, x, y, r, g, b, FXL_FMT_GRAY4); break;
+#endif
+#if FXL_ENABLE_MONO1
+        case FXL_FMT_MONO1: fxl__put(row, x, y, r, g, b, FXL_FMT_MONO1); break;
+#endif
+        default: break;
+        }
+#if FXL_OVERDRAW_COUNT
+        if (s->overdraw)
+            s->overdraw[x]++;
+#endif
+        written++;
+#if FXL_DEPTH_BITS
+    next:
+        z += dz;
+#endif
+        c0 += d0; c1 += d1; c2 += d2;
+#if FXL_TEXTURE
+        u += du; v += dv;
+#endif
+        q += dq;
+    }
+    s->written += written;
+}
+
+/* [format][exact]: the table's entries, which say the compact kernel's format and mode */
+#define FXL__KDEF_F(base, fmt) \
+    static void base##_a(fxl__span_t *s, int x, int y, int n) \
+    { s->kfmt = (uint8_t)(fmt); s->kexact = 0; fxl__kcompact(s, x, y, n); } \
+    static void base##_e(fxl__span_t *s, int x, int y, int n) \
+    { s->kfmt = (uint8_t)(fmt); s->kexact = 1; fxl__kcompact(s, x, y, n); }
+#define FXL__KROW_C(k) { { k, k, k }, { k, k, k } }
+#define FXL__KROW_F(base) { FXL__KROW_C(base##_a), FXL__KROW_C(base##_e) }
+#define FXL__KNONE { { { 0, 0, 0 }, { 0, 0, 0 } }, { { 0, 0, 0 }, { 0, 0, 0 } } }
+#else
 #define FXL__KDEF(name, fmt, depth, tex, exact) \
     static void name(fxl__span_t *s, int x, int y, int n) \
     { fxl__kernel(s, x, y, n, fmt, depth, tex, exact); }
@@ -539,6 +676,7 @@ FXL__INLINE void fxl__kernel(fxl__span_t *s, int x, int y, int n, const int fmt,
 #define FXL__KDEF_F(base, fmt) FXL__KDEF_T(base##_a, fmt, 0) FXL__KDEF_T(base##_e, fmt, 1)
 #define FXL__KROW_F(base) { { FXL__KROW_T(base##_a) }, { FXL__KROW_T(base##_e) } }
 #define FXL__KNONE { { { 0, 0, 0 }, { 0, 0, 0 } }, { { 0, 0, 0 }, { 0, 0, 0 } } }
+#endif
 
 #if FXL_ENABLE_RGB565
 FXL__KDEF_F(fxl__k565le, FXL_FMT_RGB565_LE)
