@@ -13,6 +13,13 @@ typedef char fxl__si_check[FXL__SI == (1L << FXL__SIB) ? 1 : -1];
 #else
 #define FXL__INLINE static inline
 #endif
+/* Outcodes and the projection are inlined into the vertex loop on 64-bit hosts only: on
+ * 32-bit cores their 64-bit arithmetic spills the loop's registers (measured slower). */
+#if FXL__WIDE
+#define FXL__INLINE_WIDE FXL__INLINE
+#else
+#define FXL__INLINE_WIDE static
+#endif
 
 /* The post-transform vertex: screen (or clip) x, y, z, clip w, colour and outcode, plus u, v
  * with textures (render.h): 20 bytes, 28 with FXL_TEXTURE. */
@@ -201,7 +208,7 @@ typedef q16_t fxl__clip4_t[4];
 
 #define FXL__NIL 0xFFFFFFFFu
 
-static uint8_t fxl__outcode(const fxl__frame_t *f, q16_t x, q16_t y, q16_t z, q16_t w)
+FXL__INLINE_WIDE uint8_t fxl__outcode(const fxl__frame_t *f, q16_t x, q16_t y, q16_t z, q16_t w)
 {
     uint8_t c = 0;
     int64_t nw = -(int64_t)w;
@@ -225,8 +232,8 @@ static uint8_t fxl__outcode(const fxl__frame_t *f, q16_t x, q16_t y, q16_t z, q1
 /* Screen position and depth of a vertex inside near, far and the guard band, from clip
  * x, y, w with 24 fraction bits (|x24| < 2^39: products with W S < 2^20 stay < 2^59), the
  * q16 clip z and the q16 w of the vertex (v->cw). Overwrites sx, sy, sz. */
-static void fxl__project24(const fxl__frame_t *f, fxl_vertex_t *v, int64_t x24, int64_t y24,
-                           int64_t w24, q16_t cz)
+FXL__INLINE_WIDE void fxl__project24(const fxl__frame_t *f, fxl_vertex_t *v, int64_t x24, int64_t y24,
+                            int64_t w24, q16_t cz)
 {
     int64_t W = f->r->target.width, H = f->r->target.height;
     int64_t w = w24 > 0 ? w24 : 1, w16 = v->cw > 0 ? v->cw : 1;
