@@ -60,7 +60,7 @@ typedef struct {
     uint32_t d[A_COUNT];     /* per-pixel steps */
     uint8_t depth_test, depth_write;
 #if FXL__COMPACT_KERNELS
-    uint8_t kfmt, kexact;    /* format and perspective mode of the compact kernel */
+    uint8_t kmode;           /* compact kernel: format | FXL__KM_EXACT | FXL__KM_DEPTH */
 #endif
     uint32_t written;
 #if FXL_OVERDRAW_COUNT
@@ -530,13 +530,16 @@ FXL__INLINE void fxl__kernel(fxl__span_t *s, int x, int y, int n, const int fmt,
 }
 
 #if FXL__COMPACT_KERNELS
-/* The generic kernel's pixels with everything read at run time: the depth row is NULL unless
- * the triangle uses depth, and then the state's test and write flags say what it does (the
- * same as depth modes 1 and 2); the texture is NULL unless textured. */
+/* The generic kernel's pixels with everything read at run time: format and perspective mode
+ * from s->kmode; with FXL__KM_DEPTH the state's test and write flags say what the depth does
+ * (the same as depth modes 1 and 2); the texture is NULL unless textured. */
+#define FXL__KM_EXACT 16u
+#define FXL__KM_DEPTH 32u
 static void fxl__kcompact(fxl__span_t *s, int x, int y, int n)
 {
     uint8_t *row = s->row;
-    const int fmt = s->kfmt, exact = s->kexact;
+    const unsigned mode = s->kmode;
+    const int fmt = (int)(mode & 15u), exact = (mode & FXL__KM_EXACT) != 0;
     uint32_t c0 = s->a[A_R], c1 = s->a[A_G], c2 = s->a[A_B];
     const uint32_t d0 = s->d[A_R], d1 = s->d[A_G], d2 = s->d[A_B];
     uint32_t q = s->a[A_Q];
@@ -548,7 +551,7 @@ static void fxl__kcompact(fxl__span_t *s, int x, int y, int n)
 #if FXL_DEPTH_BITS
     uint32_t z = s->a[A_Z];
     const uint32_t dz = s->d[A_Z];
-    fxl__depth_t *drow = (fxl__depth_t *)s->drow;
+    fxl__depth_t *drow = (mode & FXL__KM_DEPTH) ? (fxl__depth_t *)s->drow : NULL;
     const int dtest = s->depth_test, dwrite = s->depth_write;
 #endif
     uint32_t written = 0;
@@ -642,13 +645,21 @@ static void fxl__kcompact(fxl__span_t *s, int x, int y, int n)
     s->written += written;
 }
 
-/* [format][exact]: the table's entries, which say the compact kernel's format and mode */
+/* The table's entries, which tell the compact kernel the format and mode: affine or exact
+ * (_a, _e), without or with depth (_n, _d; the texture is told by s->tex). */
+#define FXL__KDEF_C(name, mode) \
+    static void name(fxl__span_t *s, int x, int y, int n) \
+    { s->kmode = (uint8_t)(mode); fxl__kcompact(s, x, y, n); }
+#if FXL_DEPTH_BITS
+#define FXL__KDEF_CD(base, mode) \
+    FXL__KDEF_C(base##_n, mode) FXL__KDEF_C(base##_d, (mode) | FXL__KM_DEPTH)
+#define FXL__KROW_C(base) { { base##_n, base##_d, base##_d }, { base##_n, base##_d, base##_d } }
+#else
+#define FXL__KDEF_CD(base, mode) FXL__KDEF_C(base##_n, mode)
+#define FXL__KROW_C(base) { { base##_n, base##_n, base##_n }, { base##_n, base##_n, base##_n } }
+#endif
 #define FXL__KDEF_F(base, fmt) \
-    static void base##_a(fxl__span_t *s, int x, int y, int n) \
-    { s->kfmt = (uint8_t)(fmt); s->kexact = 0; fxl__kcompact(s, x, y, n); } \
-    static void base##_e(fxl__span_t *s, int x, int y, int n) \
-    { s->kfmt = (uint8_t)(fmt); s->kexact = 1; fxl__kcompact(s, x, y, n); }
-#define FXL__KROW_C(k) { { k, k, k }, { k, k, k } }
+    FXL__KDEF_CD(base##_a, (unsigned)(fmt)) FXL__KDEF_CD(base##_e, (unsigned)(fmt) | FXL__KM_EXACT)
 #define FXL__KROW_F(base) { FXL__KROW_C(base##_a), FXL__KROW_C(base##_e) }
 #define FXL__KNONE { { { 0, 0, 0 }, { 0, 0, 0 } }, { { 0, 0, 0 }, { 0, 0, 0 } } }
 #else
