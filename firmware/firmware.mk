@@ -144,8 +144,9 @@ endef
 #            target in 8-row bands with 16-bit depth and 256 post-transform vertices
 # and, to show that a disabled feature costs no code, the render library with one feature
 # switched on over typical / minimal (tex, lit, depth).
+# Skinning (issue 7's skeletal animation) is in none of the three: FXL_SKINNING=0.
 SIZE_FMT_OFF := -DFXL_ENABLE_RGB565=0 -DFXL_ENABLE_RGB888=0 -DFXL_ENABLE_GRAY8=0 \
-                -DFXL_ENABLE_GRAY4=0 -DFXL_ENABLE_MONO1=0
+                -DFXL_ENABLE_GRAY4=0 -DFXL_ENABLE_MONO1=0 -DFXL_SKINNING=0
 SIZE_CFG_minimal := -DFXL_DEPTH_BITS=0 -DFXL_TEXTURE=0 -DFXL_LIGHTING=0 $(SIZE_FMT_OFF) \
                     -UFXL_ENABLE_MONO1 -DFXL_ENABLE_MONO1=1
 SIZE_CFG_typical := -DFXL_DEPTH_BITS=16 -DFXL_TEXTURE=0 -DFXL_LIGHTING=0 $(SIZE_FMT_OFF) \
