@@ -535,96 +535,106 @@ FXL__INLINE void fxl__kernel(fxl__span_t *s, int x, int y, int n, const int fmt,
  * (the same as depth modes 1 and 2); the texture is NULL unless textured. */
 #define FXL__KM_EXACT 16u
 #define FXL__KM_DEPTH 32u
+#if defined(__GNUC__)
+#define FXL__NOINLINE static __attribute__((noinline))
+#else
+#define FXL__NOINLINE static
+#endif
+/* The exact mode's per-pixel values out of line, so that the span loop keeps few values live:
+ * the reciprocal of q (Q28, clamped to >= 2^14: as in the generic kernel) and one channel
+ * level (t = (A q) * inv clamped to [0, 255] levels). */
+FXL__NOINLINE uint64_t fxl__kinv(uint32_t q)
+{
+    int32_t qq = fxl__s32(q);
+    return fxl__recip46((uint32_t)(qq < (1 << 14) ? (1 << 14) : qq));
+}
+FXL__NOINLINE unsigned fxl__klevel(uint32_t c, uint64_t inv)
+{
+    int64_t t = fxl__pmul(c, inv);
+    return t <= 0 ? 0u : (unsigned)((t >> 18) > 0xFFFFFF ? 255 : (t >> 34) & 0xFF);
+}
+#if FXL_TEXTURE
+/* Texture sample modulating r, g, b (u, v: the accumulators, divided by q when exact). */
+FXL__NOINLINE void fxl__ktex(const fxl__span_t *s, uint32_t u, uint32_t v, int exact,
+                             uint64_t inv, unsigned *rgb)
+{
+    int32_t uu, vv;
+    fxl_color_t tc;
+    if (exact) {
+        uu = fxl__sat32(fxl__asr64(fxl__pmul(u, inv), 18));
+        vv = fxl__sat32(fxl__asr64(fxl__pmul(v, inv), 18));
+    } else {
+        uu = fxl__s32(u);
+        vv = fxl__s32(v);
+    }
+    uu = uu > (1 << 30) ? (1 << 30) : uu < -(1 << 30) ? -(1 << 30) : uu;
+    vv = vv > (1 << 30) ? (1 << 30) : vv < -(1 << 30) ? -(1 << 30) : vv;
+    tc = fxl__sample(s->tex, uu, vv);
+    rgb[0] = fxl__mul255(rgb[0], FXL_RED(tc));
+    rgb[1] = fxl__mul255(rgb[1], FXL_GREEN(tc));
+    rgb[2] = fxl__mul255(rgb[2], FXL_BLUE(tc));
+}
+#endif
 static void fxl__kcompact(fxl__span_t *s, int x, int y, int n)
 {
     uint8_t *row = s->row;
     const unsigned mode = s->kmode;
     const int fmt = (int)(mode & 15u), exact = (mode & FXL__KM_EXACT) != 0;
-    uint32_t c0 = s->a[A_R], c1 = s->a[A_G], c2 = s->a[A_B];
-    const uint32_t d0 = s->d[A_R], d1 = s->d[A_G], d2 = s->d[A_B];
-    uint32_t q = s->a[A_Q];
-    const uint32_t dq = s->d[A_Q];
+    uint32_t c0 = s->a[A_R], c1 = s->a[A_G], c2 = s->a[A_B], q = s->a[A_Q];
 #if FXL_TEXTURE
     uint32_t u = s->a[A_U], v = s->a[A_V];
-    const uint32_t du = s->d[A_U], dv = s->d[A_V];
 #endif
 #if FXL_DEPTH_BITS
     uint32_t z = s->a[A_Z];
-    const uint32_t dz = s->d[A_Z];
     fxl__depth_t *drow = (mode & FXL__KM_DEPTH) ? (fxl__depth_t *)s->drow : NULL;
-    const int dtest = s->depth_test, dwrite = s->depth_write;
 #endif
     uint32_t written = 0;
     const int end = x + n;
     for (; x < end; x++) {
-        unsigned r, g, b;
-        int k;
+        unsigned rgb[3];
         uint64_t inv = 0;
 #if FXL_DEPTH_BITS
         if (drow) {
             fxl__depth_t zz = FXL__ZSTORE(z);
-            if (dtest && zz >= drow[x])
+            if (s->depth_test && zz >= drow[x])
                 goto next;
-            if (dwrite)
+            if (s->depth_write)
                 drow[x] = zz;
         }
 #endif
         if (exact) {
-            /* q in Q28, clamped to >= 2^14: as in the generic kernel */
-            int32_t qq = fxl__s32(q);
-            if (qq < (1 << 14))
-                qq = 1 << 14;
-            inv = fxl__recip46((uint32_t)qq);
-        }
-        {
-            unsigned ch[3];
-            const uint32_t cc[3] = { c0, c1, c2 };
-            for (k = 0; k < 3; k++) {
-                if (exact) {
-                    int64_t t = fxl__pmul(cc[k], inv);
-                    ch[k] = t <= 0 ? 0u : (unsigned)((t >> 18) > 0xFFFFFF ? 255 : (t >> 34) & 0xFF);
-                } else {
-                    ch[k] = (cc[k] >> 16) & 0xFFu;
-                }
-            }
-            r = ch[0]; g = ch[1]; b = ch[2];
+            inv = fxl__kinv(q);
+            rgb[0] = fxl__klevel(c0, inv);
+            rgb[1] = fxl__klevel(c1, inv);
+            rgb[2] = fxl__klevel(c2, inv);
+        } else {
+            rgb[0] = (c0 >> 16) & 0xFFu;
+            rgb[1] = (c1 >> 16) & 0xFFu;
+            rgb[2] = (c2 >> 16) & 0xFFu;
         }
 #if FXL_TEXTURE
-        if (s->tex) {
-            int32_t uu, vv;
-            fxl_color_t tc;
-            if (exact) {
-                uu = fxl__sat32(fxl__asr64(fxl__pmul(u, inv), 18));
-                vv = fxl__sat32(fxl__asr64(fxl__pmul(v, inv), 18));
-            } else {
-                uu = fxl__s32(u);
-                vv = fxl__s32(v);
-            }
-            uu = uu > (1 << 30) ? (1 << 30) : uu < -(1 << 30) ? -(1 << 30) : uu;
-            vv = vv > (1 << 30) ? (1 << 30) : vv < -(1 << 30) ? -(1 << 30) : vv;
-            tc = fxl__sample(s->tex, uu, vv);
-            r = fxl__mul255(r, FXL_RED(tc));
-            g = fxl__mul255(g, FXL_GREEN(tc));
-            b = fxl__mul255(b, FXL_BLUE(tc));
-        }
+        if (s->tex)
+            fxl__ktex(s, u, v, exact, inv, rgb);
 #endif
         switch (fmt) {
+#define FXL__KPUT(f) case f: fxl__put(row, x, y, rgb[0], rgb[1], rgb[2], f); break;
 #if FXL_ENABLE_RGB565
-        case FXL_FMT_RGB565_LE: fxl__put(row, x, y, r, g, b, FXL_FMT_RGB565_LE); break;
-        case FXL_FMT_RGB565_BE: fxl__put(row, x, y, r, g, b, FXL_FMT_RGB565_BE); break;
+        FXL__KPUT(FXL_FMT_RGB565_LE)
+        FXL__KPUT(FXL_FMT_RGB565_BE)
 #endif
 #if FXL_ENABLE_RGB888
-        case FXL_FMT_RGB888: fxl__put(row, x, y, r, g, b, FXL_FMT_RGB888); break;
+        FXL__KPUT(FXL_FMT_RGB888)
 #endif
 #if FXL_ENABLE_GRAY8
-        case FXL_FMT_GRAY8: fxl__put(row, x, y, r, g, b, FXL_FMT_GRAY8); break;
+        FXL__KPUT(FXL_FMT_GRAY8)
 #endif
 #if FXL_ENABLE_GRAY4
-        case FXL_FMT_GRAY4: fxl__put(row, x, y, r, g, b, FXL_FMT_GRAY4); break;
+        FXL__KPUT(FXL_FMT_GRAY4)
 #endif
 #if FXL_ENABLE_MONO1
-        case FXL_FMT_MONO1: fxl__put(row, x, y, r, g, b, FXL_FMT_MONO1); break;
+        FXL__KPUT(FXL_FMT_MONO1)
 #endif
+#undef FXL__KPUT
         default: break;
         }
 #if FXL_OVERDRAW_COUNT
@@ -634,13 +644,13 @@ static void fxl__kcompact(fxl__span_t *s, int x, int y, int n)
         written++;
 #if FXL_DEPTH_BITS
     next:
-        z += dz;
+        z += s->d[A_Z];
 #endif
-        c0 += d0; c1 += d1; c2 += d2;
+        c0 += s->d[A_R]; c1 += s->d[A_G]; c2 += s->d[A_B];
 #if FXL_TEXTURE
-        u += du; v += dv;
+        u += s->d[A_U]; v += s->d[A_V];
 #endif
-        q += dq;
+        q += s->d[A_Q];
     }
     s->written += written;
 }
