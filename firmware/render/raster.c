@@ -955,8 +955,10 @@ static int32_t fxl__clamp30(int64_t v)
 #define FXL__INLINE_565 0
 #endif
 
-/* tex_on is a constant at each call: 0 compiles a copy without any texture code. */
-FXL__INLINE void fxl__raster_tri_body(fxl__region_t *rg, const fxl_tri_t *t, const int tex_on)
+/* tex_on and depth_on are constants at each call: 0 compiles a copy without any texture or
+ * depth code. */
+FXL__INLINE void fxl__raster_tri_body(fxl__region_t *rg, const fxl_tri_t *t, const int tex_on,
+                                      const int depth_on)
 {
     const fxl_vertex_t *vv[3];
     const fxl_object_t *obj = &rg->scene->objects[t->obj];
@@ -999,8 +1001,11 @@ FXL__INLINE void fxl__raster_tri_body(fxl__region_t *rg, const fxl_tri_t *t, con
         cross = -cross;
     long_left = sgn > 0;   /* v1 right of the long edge v0 -> v2 */
 
+#if !FXL_DEPTH_BITS
+    (void)depth_on;
+#endif
 #if FXL_DEPTH_BITS
-    use_depth = rg->depth != NULL && (m->state.depth_test || m->state.depth_write);
+    use_depth = depth_on && rg->depth != NULL && (m->state.depth_test || m->state.depth_write);
 #endif
 #if FXL_TEXTURE
     textured = tex_on && m->texture != NULL;
@@ -1378,14 +1383,18 @@ FXL__INLINE void fxl__raster_tri_body(fxl__region_t *rg, const fxl_tri_t *t, con
 
 void fxl__raster_tri(fxl__region_t *rg, const fxl_tri_t *t)
 {
-#if FXL_TEXTURE && !defined(__OPTIMIZE_SIZE__)
-    /* Untextured triangles take a copy compiled without the texture code, so that a build
-     * with textures costs an untextured scene nothing measurable (-Os keeps one copy). */
-    if (rg->scene->objects[t->obj].material->texture)
-        fxl__raster_tri_body(rg, t, 1);
+#if (FXL_TEXTURE || FXL_DEPTH_BITS) && !defined(__OPTIMIZE_SIZE__)
+    /* Triangles without texture, and those without depth as well, take copies compiled
+     * without that code, so that a build with a feature costs a scene that does not use it
+     * nothing measurable (-Os keeps one copy). */
+    const fxl_material_t *m = rg->scene->objects[t->obj].material;
+    if (FXL_TEXTURE && m->texture)
+        fxl__raster_tri_body(rg, t, 1, 1);
+    else if (!FXL_DEPTH_BITS || (rg->depth && (m->state.depth_test || m->state.depth_write)))
+        fxl__raster_tri_body(rg, t, 0, 1);
     else
-        fxl__raster_tri_body(rg, t, 0);
+        fxl__raster_tri_body(rg, t, 0, 0);
 #else
-    fxl__raster_tri_body(rg, t, 1);
+    fxl__raster_tri_body(rg, t, 1, 1);
 #endif
 }
