@@ -222,8 +222,9 @@ class Report:
                "plus the sin/cos table at 6 and 10 bits and the Newton-Raphson reciprocal (each from the default). "
                "Cortex-M counts are for the points that change one knob from the default. "
                "`*` marks the default; `F` marks points on the Pareto front: no other point has fewer or equal "
-               "host instructions (counts within 0.5% are equal) and no worse vertex error (mean and max), "
-               "mismatch and PSNR, and is better in one of them. The plot shows instructions against one error measure; the dashed line is "
+               "host instructions (counts within 0.5% are equal), no more depth-buffer memory (2 or 4 bytes "
+               "a pixel: 32-bit depth buys precision that these error measures do not see, at twice the "
+               "memory) and no worse vertex error (mean and max), mismatch and PSNR, and is better in one of them. The plot shows instructions against one error measure; the dashed line is "
                "the front of that projection.\n")
         has_img = any(r.get("psnr_db") is not None for r in rows)
         err_key = "mismatch_edge_pct" if has_img else "vert_err_mean_px"
@@ -234,8 +235,11 @@ class Report:
             pts = [(r["host_instr"], r.get(err_key) or 0.0) for r in rs]
             # On the front: not dominated in (host instructions, every error measure), so a
             # configuration that is cheaper but worse in any error does not push another off.
+            # Depth-buffer bytes per pixel are a cost too: 32-bit depth doubles that memory for a
+            # precision none of the image measures sees, so it cannot dominate 16-bit depth.
             full = [(r["host_instr"], r.get("vert_err_mean_px") or 0.0, r.get("vert_err_max_px") or 0.0,
-                     r.get("mismatch_edge_pct") or 0.0, -(r.get("psnr_db") or 0.0)) for r in rs]
+                     r.get("mismatch_edge_pct") or 0.0, -(r.get("psnr_db") or 0.0),
+                     (r["knobs"].get("FXL_DEPTH_BITS") or 16) / 8.0) for r in rs]
             front = set(pareto(pts))
             front2 = set(pareto(full))
             d = [i for i, r in enumerate(rs) if r.get("default")]
@@ -244,8 +248,8 @@ class Report:
             if d and not on:
                 p0 = full[d[0]]
                 dominators = [i for i, q in enumerate(full) if i != d[0] and dominates(q, p0)]
-            self.default_front[s] = {"on_front": on, "error": "host instructions vs vertex error (mean, max), "
-                                     "mismatch % (edges allowed) and PSNR",
+            self.default_front[s] = {"on_front": on, "error": "host instructions and depth-buffer bytes vs vertex error "
+                                     "(mean, max), mismatch % (edges allowed) and PSNR",
                                      "dominated_by": [{"knobs": rs[i]["knobs"], "persp": rs[i]["persp"]}
                                                       for i in dominators]}
             fig, axes = plt.subplots(1, 2, figsize=(10, 4.2))
@@ -280,7 +284,7 @@ class Report:
             plt.close(fig)
             self.plots.append(name)
             self.h(f"### {s}\n\n![{s}]({name})\n")
-            self.h(f"Default on the Pareto front (instructions against every error measure): **{'yes' if on else 'no'}**"
+            self.h(f"Default on the Pareto front (instructions and depth memory against every error measure): **{'yes' if on else 'no'}**"
                    + ("" if on else " — dominated by " + "; ".join(
                        f"subpixel {x['knobs']['FXL_SUBPIXEL_BITS']}, depth {x['knobs']['FXL_DEPTH_BITS']}, "
                        f"{x['persp']}, trig {x['knobs']['FXL_TRIG_TABLE_BITS']}, recip {x['knobs']['FXL_RECIP_METHOD']}"
@@ -328,7 +332,7 @@ class Report:
                 self.h("The default is not on the front in every scene, and no single configuration dominates "
                        "it in all of them; the per-scene tables name the points that dominate it.\n")
         allon = all(v["on_front"] for v in self.default_front.values())
-        self.headline.append(["default configuration on the Pareto front (instructions vs error)",
+        self.headline.append(["default configuration on the Pareto front (instructions and depth memory vs error)",
                               "every grid scene", ", ".join(f"{k}: {'yes' if v['on_front'] else 'no'}"
                                                             for k, v in self.default_front.items()),
                               pf(allon)])
