@@ -173,19 +173,24 @@ static frame_t *draw(void)
     return xfer(PROTO_DRAW_FRAME, p, 4);
 }
 
-static int readback(uint16_t x, uint16_t y, uint16_t w, uint16_t h, uint8_t *rgb)
+/* Sends READBACK of the rectangle in the given pixel format; the reply frame (or NULL). */
+static frame_t *readback_req(uint16_t x, uint16_t y, uint16_t w, uint16_t h, uint8_t format)
 {
     uint8_t p[PROTO_READBACK_BYTES];
     proto_readback_t rb;
-    frame_t *f;
     memset(&rb, 0, sizeof rb);
     rb.x = x;
     rb.y = y;
     rb.w = w;
     rb.h = h;
-    rb.format = PROTO_PIX_RGB888;
+    rb.format = format;
     proto_encode_readback(&rb, p, sizeof p);
-    f = xfer(PROTO_READBACK, p, sizeof p);
+    return xfer(PROTO_READBACK, p, sizeof p);
+}
+
+static int readback(uint16_t x, uint16_t y, uint16_t w, uint16_t h, uint8_t *rgb)
+{
+    frame_t *f = readback_req(x, y, w, h, PROTO_PIX_RGB888);
     if (!f || f->h.type != (PROTO_READBACK | PROTO_REPLY) || f->h.length != 12u + 3u * w * h)
         return err_of(f) ? -err_of(f) : -100;
     memcpy(rgb, f->payload + 12, 3u * w * h);
@@ -195,17 +200,7 @@ static int readback(uint16_t x, uint16_t y, uint16_t w, uint16_t h, uint8_t *rgb
 /* READBACK in the panel's own format (PROTO_PIX_NATIVE): the reply's pixel bytes, or -code. */
 static int readback_native(uint16_t x, uint16_t y, uint16_t w, uint16_t h, uint8_t *out, size_t expect)
 {
-    uint8_t p[PROTO_READBACK_BYTES];
-    proto_readback_t rb;
-    frame_t *f;
-    memset(&rb, 0, sizeof rb);
-    rb.x = x;
-    rb.y = y;
-    rb.w = w;
-    rb.h = h;
-    rb.format = PROTO_PIX_NATIVE;
-    proto_encode_readback(&rb, p, sizeof p);
-    f = xfer(PROTO_READBACK, p, sizeof p);
+    frame_t *f = readback_req(x, y, w, h, PROTO_PIX_NATIVE);
     if (!f || f->h.type != (PROTO_READBACK | PROTO_REPLY))
         return err_of(f) ? -err_of(f) : -100;
     if (f->h.length != 12u + expect || f->payload[8] != PROTO_PIX_NATIVE)
