@@ -61,13 +61,10 @@ def program(exe: str) -> None:
     with tempfile.TemporaryDirectory() as td:
         for s in scenes:
             ours, ref = Path(td) / "a.ppm", Path(td) / "r.ppm"
-            r = subprocess.run([exe, "--scene", s, "--size", "128x64", "--format", "rgb888", "--ppm", str(ours),
-                                "--ref-ppm", str(ref)] + (["--move"] if s in ("move", "moveclear") else []),
-                               capture_output=True, text=True)
-            check(r.returncode == 0, f"{s}: render_bench exit {r.returncode} {r.stderr[-300:]}")
-            if r.returncode != 0:
+            out = run_json(exe, ["--scene", s, "--size", "128x64", "--format", "rgb888", "--ppm", str(ours),
+                                 "--ref-ppm", str(ref)] + (["--move"] if s in ("move", "moveclear") else []), s)
+            if out is None:
                 continue
-            out = json.loads(r.stdout.strip().splitlines()[-1])
             c = out["clear_color"]
             e = image_error(read_ppm(ours), read_ppm(ref), np.array([c >> 16, (c >> 8) & 255, c & 255]))
             # The benchmark compares what it should: Fixel's frame is close to the reference's.
@@ -82,24 +79,30 @@ def program(exe: str) -> None:
                     check(e["psnr_db"] > 25, f"{s}: float baseline against the reference {e}")
 
 
+def run_json(exe: str, args: list[str], what: str) -> dict | None:
+    """Runs render_bench with args; its last output line (JSON), or None after a failed check."""
+    r = subprocess.run([exe] + args, capture_output=True, text=True)
+    check(r.returncode == 0, f"{what}: render_bench exit {r.returncode} {r.stderr[-300:]}")
+    if r.returncode != 0:
+        return None
+    return json.loads(r.stdout.strip().splitlines()[-1])
+
+
 def move_background(exe: str) -> None:
     """The small-moving-object scene is the issue's case only if its static background covers
     every pixel at 320x240 (no pixel left at the clear colour) and the moving cube is small."""
     with tempfile.TemporaryDirectory() as td:
         img = Path(td) / "m.ppm"
-        r = subprocess.run([exe, "--scene", "move", "--size", "320x240", "--format", "rgb888", "--ppm", str(img)],
-                           capture_output=True, text=True)
-        check(r.returncode == 0, f"move: render_bench exit {r.returncode} {r.stderr[-300:]}")
-        if r.returncode != 0:
+        out = run_json(exe, ["--scene", "move", "--size", "320x240", "--format", "rgb888", "--ppm", str(img)],
+                       "move")
+        if out is None:
             return
-        out = json.loads(r.stdout.strip().splitlines()[-1])
         c = out["clear_color"]
         im = read_ppm(img)
         bare = int((im == np.array([c >> 16, (c >> 8) & 255, c & 255])).all(axis=2).sum())
         check(bare == 0, f"move: the background leaves {bare} pixels at the clear colour")
-        r = subprocess.run([exe, "--scene", "moveclear", "--size", "320x240", "--move"],
-                           capture_output=True, text=True)
-        st = json.loads(r.stdout.strip().splitlines()[-1]).get("stats", {}) if r.returncode == 0 else {}
+        moving = run_json(exe, ["--scene", "moveclear", "--size", "320x240", "--move"], "moveclear")
+        st = moving.get("stats", {}) if moving else {}
         check(0 < st.get("pixels_written", 0) < 320 * 240 // 100,
               f"move: the moving cube is small (under 1% of the screen): {st.get('pixels_written')}")
 
