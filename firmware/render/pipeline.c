@@ -802,7 +802,7 @@ static void fxl__do_object(fxl__frame_t *f, const q16_mat4_t *view, const q16_ma
     uint32_t base, i, nv = mesh->vertex_count;
     const int shade = mat->state.shade;
     const q16_vec3_t *normals = mesh->normals;
-    const fxl_color_t *colors = shade != FXL_SHADE_FLAT ? mesh->colors : NULL;
+    const fxl_color_t *colors = FXL_GOURAUD && shade != FXL_SHADE_FLAT ? mesh->colors : NULL;
 #if FXL_SKINNING
     const fxl_skin_t *skin = o->skin;
 #endif

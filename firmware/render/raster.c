@@ -579,7 +579,7 @@ static void fxl__kcompact(fxl__span_t *s, int x, int y, int n)
 {
     uint8_t *row = s->row;
     const unsigned mode = s->kmode;
-    const int fmt = (int)(mode & 15u), exact = (mode & FXL__KM_EXACT) != 0;
+    const int fmt = (int)(mode & 15u), exact = FXL__PERSP && (mode & FXL__KM_EXACT) != 0;
     uint32_t c0 = s->a[A_R], c1 = s->a[A_G], c2 = s->a[A_B], q = s->a[A_Q];
 #if FXL_TEXTURE
     uint32_t u = s->a[A_U], v = s->a[A_V];
@@ -668,9 +668,14 @@ static void fxl__kcompact(fxl__span_t *s, int x, int y, int n)
 #define FXL__KDEF_CD(base, mode) FXL__KDEF_C(base##_n, mode)
 #define FXL__KROW_C(base) { { base##_n, base##_n, base##_n }, { base##_n, base##_n, base##_n } }
 #endif
+#if FXL__PERSP
 #define FXL__KDEF_F(base, fmt) \
     FXL__KDEF_CD(base##_a, (unsigned)(fmt)) FXL__KDEF_CD(base##_e, (unsigned)(fmt) | FXL__KM_EXACT)
 #define FXL__KROW_F(base) { FXL__KROW_C(base##_a), FXL__KROW_C(base##_e) }
+#else   /* nothing is interpolated that perspective could correct */
+#define FXL__KDEF_F(base, fmt) FXL__KDEF_CD(base##_a, (unsigned)(fmt))
+#define FXL__KROW_F(base) { FXL__KROW_C(base##_a), FXL__KROW_C(base##_a) }
+#endif
 #define FXL__KNONE { { { 0, 0, 0 }, { 0, 0, 0 } }, { { 0, 0, 0 }, { 0, 0, 0 } } }
 #else
 #define FXL__KDEF(name, fmt, depth, tex, exact) \
@@ -694,8 +699,13 @@ static void fxl__kcompact(fxl__span_t *s, int x, int y, int n)
 #define FXL__KDEF_T(base, fmt, exact) FXL__KDEF_D(base##_u, fmt, 0, exact)
 #define FXL__KROW_T(base) { FXL__KROW_D(base##_u) }, { FXL__KROW_D(base##_u) }
 #endif
+#if FXL__PERSP
 #define FXL__KDEF_F(base, fmt) FXL__KDEF_T(base##_a, fmt, 0) FXL__KDEF_T(base##_e, fmt, 1)
 #define FXL__KROW_F(base) { { FXL__KROW_T(base##_a) }, { FXL__KROW_T(base##_e) } }
+#else   /* nothing is interpolated that perspective could correct */
+#define FXL__KDEF_F(base, fmt) FXL__KDEF_T(base##_a, fmt, 0)
+#define FXL__KROW_F(base) { { FXL__KROW_T(base##_a) }, { FXL__KROW_T(base##_a) } }
+#endif
 #define FXL__KNONE { { { 0, 0, 0 }, { 0, 0, 0 } }, { { 0, 0, 0 }, { 0, 0, 0 } } }
 #endif
 
@@ -1014,7 +1024,7 @@ FXL__INLINE void fxl__raster_tri_body(fxl__region_t *rg, const fxl_tri_t *t, con
 #endif
     sp.tex = textured ? m->texture : NULL;
     if (m->state.persp != FXL_PERSP_AFFINE &&
-        (vv[0]->cw != vv[1]->cw || vv[0]->cw != vv[2]->cw) && (textured || m->state.shade != FXL_SHADE_FLAT)) {
+        (vv[0]->cw != vv[1]->cw || vv[0]->cw != vv[2]->cw) && (textured || FXL__SMOOTH(m))) {
         /* Screen-linear interpolation is within e = (r - 1) R / 4 of the perspective-correct
          * value, r = w_max / w_min, R = the attribute's range over the triangle (the weights
          * 1/w_i / sum differ from the affine ones by at most (r - 1) / 2 in sum). When that
@@ -1026,7 +1036,7 @@ FXL__INLINE void fxl__raster_tri_body(fxl__region_t *rg, const fxl_tri_t *t, con
             if (vv[i]->cw < wmin) wmin = vv[i]->cw;
             if (vv[i]->cw > wmax) wmax = vv[i]->cw;
         }
-        if (m->state.shade != FXL_SHADE_FLAT) {
+        if (FXL__SMOOTH(m)) {
             int32_t sr = fxl__span3(vv[0]->r, vv[1]->r, vv[2]->r);
             int32_t sg = fxl__span3(vv[0]->g, vv[1]->g, vv[2]->g);
             int32_t sb = fxl__span3(vv[0]->b, vv[1]->b, vv[2]->b);
@@ -1081,7 +1091,7 @@ FXL__INLINE void fxl__raster_tri_body(fxl__region_t *rg, const fxl_tri_t *t, con
                 q[i] = (int32_t)(((int64_t)wmin << 28) / (p->cw > 0 ? p->cw : 1));
             val[i][A_Z] = p->sz;
             /* levels 0..255: 8.16 plus the bias, within [2^15, 255 * 2^16 + 2^15] */
-            if (m->state.shade == FXL_SHADE_FLAT) {
+            if (!FXL__SMOOTH(m)) {
                 c[0] = ((int32_t)FXL_RED(m->color) << 16) + (int32_t)FXL__C_BIAS;
                 c[1] = ((int32_t)FXL_GREEN(m->color) << 16) + (int32_t)FXL__C_BIAS;
                 c[2] = ((int32_t)FXL_BLUE(m->color) << 16) + (int32_t)FXL__C_BIAS;
@@ -1140,7 +1150,7 @@ FXL__INLINE void fxl__raster_tri_body(fxl__region_t *rg, const fxl_tri_t *t, con
 #endif
         /* the attributes that may vary: flat colours are constant unless scaled by q */
         const unsigned want = (use_depth ? 1u << A_Z : 0u) |
-                              (m->state.shade != FXL_SHADE_FLAT || exact || subdiv ? 7u << A_R : 0u) |
+                              (FXL__SMOOTH(m) || exact || subdiv ? 7u << A_R : 0u) |
                               (textured ? 3u << A_U : 0u) | (exact || subdiv ? 1u << A_Q : 0u);
         for (k = 0; k < A_COUNT; k++) {   /* constant until shown otherwise: a[] keeps v0's value */
             sp.a[k] = (uint32_t)val[0][k];

@@ -56,6 +56,12 @@
 #define FXL__OC_FRUSTUM 0x3Fu
 #define FXL__OC_CLIP   (FXL__OC_NEAR | FXL__OC_FAR | FXL__OC_GUARD)
 
+/* A material whose vertex colours are interpolated (not FXL_SHADE_FLAT); never with
+ * FXL_GOURAUD 0, which draws every triangle flat. */
+#define FXL__SMOOTH(mat) (FXL_GOURAUD && (mat)->state.shade != FXL_SHADE_FLAT)
+/* Perspective correction only changes interpolated values: colours and texture coordinates. */
+#define FXL__PERSP (FXL_GOURAUD || FXL_TEXTURE)
+
 #define FXL__Z_MIN   (1L << 12)
 #define FXL__Z_RANGE ((1L << 30) - (1L << 13))
 #define FXL__C_BIAS  (1L << 15)   /* half a level: the final floor rounds */

@@ -1,5 +1,5 @@
 /* The program `make size` links for each renderer configuration: one scene rendered into a
- * 128x64 target in 8-row bands, using only what that configuration offers. It never runs;
+ * 128x64 target in 8-row bands (one band with FXL_BANDS 0), using only what that configuration offers. It never runs;
  * its linked size (with --gc-sections) is what a firmware pays for the renderer. The
  * configuration comes from -D flags (tests/emu/size.mk):
  *   SIZE_FMT      target format (fxl_format_t)
@@ -15,7 +15,11 @@
 
 #define W 128
 #define H 64
+#if FXL_BANDS
 #define BAND 8
+#else
+#define BAND H   /* one band: the whole frame */
+#endif
 #define VERTS 256
 #define TRIS 256
 

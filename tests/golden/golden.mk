@@ -26,14 +26,24 @@ $(call rt_prog,fuzz_raster_sub0,tests/fuzz/fuzz_raster.c,-DFXL_SUBPIXEL_BITS=0 -
 RT_MIN_FLAGS := -DFXL_DEPTH_BITS=0 -DFXL_TEXTURE=0 -DFXL_LIGHTING=0 -DFXL_BANDS=0 \
                 -DFXL_ENABLE_RGB888=0 -DFXL_ENABLE_GRAY8=0 -DFXL_ENABLE_GRAY4=0 -DFXL_ENABLE_MONO1=0
 $(call rt_prog,test_render_min,tests/unit/test_render_min.c,$(RT_MIN_FLAGS))
+# Flat-only (FXL_GOURAUD=0), and that with the rest of `make size`'s minimal switches (no
+# depth, one band, one dirty rectangle, no change tracking; MONO1 plus RGB888 to compare).
+RT_FLAT_FLAGS := -DFXL_GOURAUD=0 -DFXL_LIGHTING=0
+RT_MINFLAT_FLAGS := $(RT_FLAT_FLAGS) -DFXL_DEPTH_BITS=0 -DFXL_TEXTURE=0 -DFXL_BANDS=0 \
+                    -DFXL_DIRTY_MAX=1 -DFXL_TRACK_OBJECTS=0 -DFXL_ENABLE_RGB565=0 \
+                    -DFXL_ENABLE_GRAY8=0 -DFXL_ENABLE_GRAY4=0
+$(call rt_prog,test_render_flat,tests/unit/test_render_flat.c,$(RT_FLAT_FLAGS))
+$(call rt_prog,test_render_min_flat,tests/unit/test_render_flat.c,$(RT_MINFLAT_FLAGS))
 
 TEST_TARGETS += test-render test-golden test-fuzz-raster
 test-render: $(BUILD)/o2/test_render $(BUILD)/san/test_render $(BUILD)/o2/test_render_d32 \
-             $(BUILD)/san/test_render_min
+             $(BUILD)/san/test_render_min $(BUILD)/san/test_render_flat $(BUILD)/san/test_render_min_flat
 	@$(SUITE) test-render.o2 -- $(BUILD)/o2/test_render
 	@$(SUITE) test-render.san -- $(BUILD)/san/test_render
 	@$(SUITE) test-render.d32-sub8 -- $(BUILD)/o2/test_render_d32
 	@$(SUITE) test-render.min -- $(BUILD)/san/test_render_min
+	@$(SUITE) test-render.flat -- $(BUILD)/san/test_render_flat
+	@$(SUITE) test-render.min-flat -- $(BUILD)/san/test_render_min_flat
 
 test-golden: $(BUILD)/o2/test_golden $(BUILD)/san/test_golden
 	@$(SUITE) test-golden.o2 -- $(BUILD)/o2/test_golden tests/golden $(BUILD)/golden

@@ -77,19 +77,35 @@
 #error "FXL_TEXTURE_BILINEAR needs FXL_TEXTURE"
 #endif
 
+/* FXL_GOURAUD: 1 (default) interpolated vertex colours (FXL_SHADE_GOURAUD, and the colours
+ * FXL_SHADE_LIT computes); 0 removes them: every triangle is drawn flat in its material's
+ * colour (GOURAUD and LIT shade FLAT). Without depth and textures a triangle then has no
+ * attribute planes at all: no gradient divisions, no perspective correction (which only
+ * matters for interpolated values), no colour interpolation in the clipper. */
+#ifndef FXL_GOURAUD
+#define FXL_GOURAUD 1
+#endif
+#if FXL_GOURAUD != 0 && FXL_GOURAUD != 1
+#error "FXL_GOURAUD must be 0 or 1"
+#endif
+
 /* FXL_LIGHTING: 1 (default) per-vertex lighting (FXL_SHADE_LIT): ambient + directional
  * diffuse via the normal matrix; a normalize per vertex. 0 removes it (LIT shades GOURAUD).
+ * Needs FXL_GOURAUD (its default).
  * FXL_SPECULAR: 1 (default) Blinn-Phong specular for materials with a specular colour
  * (a second normalize and a power per vertex and light); needs FXL_LIGHTING.
  * FXL_MAX_LIGHTS: directional lights used per frame (1..8, default 4). */
 #ifndef FXL_LIGHTING
-#define FXL_LIGHTING 1
+#define FXL_LIGHTING FXL_GOURAUD
 #endif
 #ifndef FXL_SPECULAR
 #define FXL_SPECULAR FXL_LIGHTING
 #endif
 #ifndef FXL_MAX_LIGHTS
 #define FXL_MAX_LIGHTS 4
+#endif
+#if FXL_LIGHTING && !FXL_GOURAUD
+#error "FXL_LIGHTING needs FXL_GOURAUD (lit colours are interpolated)"
 #endif
 #if FXL_SPECULAR && !FXL_LIGHTING
 #error "FXL_SPECULAR needs FXL_LIGHTING"

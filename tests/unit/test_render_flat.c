@@ -1,0 +1,145 @@
+/* The renderer built flat-only (FXL_GOURAUD=0, so FXL_LIGHTING=0; see golden.mk): every
+ * material is drawn flat in its own colour, whatever its shade. Against the double reference
+ * with the materials made flat, and with FXL_DEPTH_BITS=0 and the minimal switches also in
+ * the minimal configuration (test_render_min_flat: MONO1 as `make size` builds it). */
+#include <stdlib.h>
+#include <string.h>
+
+#include "fxt.h"
+#include "gutil.h"
+#include "ref_fxl.h"
+#include "scenes.h"
+
+#if FXL_GOURAUD || FXL_LIGHTING
+#error "test_render_flat expects FXL_GOURAUD=0 (golden.mk)"
+#endif
+
+static scene_buf_t sb;
+
+/* Material k flat in a colour of its own (the scenes' Gouraud materials are often black,
+ * their colour being in the vertices). */
+static void make_flat(int which, int w, int h, int flat)
+{
+    int k;
+    scene_build(&sb, which, w, h, 0);
+    for (k = 0; k < sb.scene.object_count; k++) {
+        fxl_material_t *m = &sb.materials[k];
+        if (m->color == 0)
+            m->color = FXL_RGB(60 + 37 * k % 190, 230 - 53 * k % 170, 90 + 71 * k % 160);
+        if (flat)
+            m->state.shade = FXL_SHADE_FLAT;
+#if !FXL_DEPTH_BITS
+        m->state.depth_test = m->state.depth_write = 0;   /* painter's order */
+#endif
+    }
+}
+
+/* Renders into RGB888 (band_rows 0: full height, as FXL_BANDS may be 0) */
+static void render(fxl_format_t fmt, int w, int h, uint8_t *rgb, int *status)
+{
+    gu_target_t t;
+    FXT_CHECK_EQ_I(gu_open(&t, w, h, fmt, 0, scene_vert_cap(&sb), scene_tri_cap(&sb)), FXL_OK);
+    *status = gu_render(&t, &sb.scene);
+    FXT_CHECK(gu_guards_ok(&t));
+    gu_to_rgb(&t, rgb);
+    gu_close(&t);
+}
+
+#if FXL_ENABLE_RGB888
+static void check_vs_ref(int which, int w, int h)
+{
+    uint8_t *a = malloc((size_t)w * h * 3), *b = malloc((size_t)w * h * 3);
+    uint8_t clear[3];
+    ref_fxl_t rf;
+    int status, bad, covered;
+    make_flat(which, w, h, 1);
+    render(FXL_FMT_RGB888, w, h, a, &status);
+    FXT_CHECK_EQ_I(status, FXL_OK);
+    ref_from_fxl(&rf, &sb.scene);
+    ref_render(&rf.scene, w, h, b, NULL);
+    clear[0] = FXL_RED(sb.scene.clear_color);
+    clear[1] = FXL_GREEN(sb.scene.clear_color);
+    clear[2] = FXL_BLUE(sb.scene.clear_color);
+    bad = gu_count_bad(a, b, w, h, 2);
+    covered = gu_count_covered(a, b, w, h, clear);
+    FXT_CHECK_MSG(covered > 0, "%s: nothing drawn", scene_name(which));
+    FXT_CHECK_MSG(bad * 1000 <= covered, "%s %dx%d flat: %d of %d covered pixels differ by more than 2 levels",
+                  scene_name(which), w, h, bad, covered);
+    ref_fxl_free(&rf);
+    free(a);
+    free(b);
+}
+
+static void test_ref_flat(void)
+{
+    /* without depth: scenes whose triangles do not overlap (a convex, culled cube, a fan) */
+    check_vs_ref(SCENE_CUBE, 320, 240);
+    check_vs_ref(SCENE_CUBE, 128, 64);
+    check_vs_ref(SCENE_FAN48, 320, 240);
+#if FXL_DEPTH_BITS
+    check_vs_ref(SCENE_SPHERES, 320, 240);
+    check_vs_ref(SCENE_HEIGHTFIELD, 320, 240);
+    check_vs_ref(SCENE_BIG12_TILTED, 320, 240);
+    check_vs_ref(SCENE_FAR, 128, 64);
+    check_vs_ref(SCENE_FAR, 320, 240);
+#if FXL_TEXTURE
+    check_vs_ref(SCENE_TEXTURED, 320, 240);
+    check_vs_ref(SCENE_DEMO, 320, 240);
+#endif
+#endif
+}
+#endif
+
+/* Gouraud and lit materials are drawn exactly as flat ones: the same pixels. */
+static void check_shades_flat(int which, fxl_format_t fmt, int w, int h)
+{
+    uint8_t *a = malloc((size_t)w * h * 3), *b = malloc((size_t)w * h * 3);
+    int sa, sf;
+    make_flat(which, w, h, 0);
+    render(fmt, w, h, a, &sa);
+    make_flat(which, w, h, 1);
+    render(fmt, w, h, b, &sf);
+    FXT_CHECK_EQ_I(sa, sf);
+    FXT_CHECK_MSG(memcmp(a, b, (size_t)w * h * 3) == 0, "%s: shaded materials not drawn flat",
+                  scene_name(which));
+    free(a);
+    free(b);
+}
+
+static void test_shades_draw_flat(void)
+{
+    check_shades_flat(SCENE_CUBE, fxl_format_enabled(FXL_FMT_MONO1) ? FXL_FMT_MONO1 : FXL_FMT_RGB565_LE,
+                      128, 64);
+#if FXL_ENABLE_RGB888
+    check_shades_flat(SCENE_SPHERES, FXL_FMT_RGB888, 320, 240);
+    check_shades_flat(SCENE_BIG12_TILTED, FXL_FMT_RGB888, 320, 240);
+#endif
+}
+
+#if FXL_ENABLE_MONO1
+/* MONO1 128x64, the minimal configuration's target: the flat cube is drawn (dithered). */
+static void test_mono1_draws(void)
+{
+    int w = 128, h = 64, i, lit = 0, status;
+    uint8_t *a = malloc((size_t)w * h * 3);
+    make_flat(SCENE_CUBE, w, h, 1);
+    render(FXL_FMT_MONO1, w, h, a, &status);
+    FXT_CHECK_EQ_I(status, FXL_OK);
+    for (i = 0; i < w * h; i++)
+        lit += a[3 * i] != 0;
+    FXT_CHECK_MSG(lit > 200, "MONO1 cube: %d pixels set", lit);
+    free(a);
+}
+#endif
+
+int main(void)
+{
+#if FXL_ENABLE_RGB888
+    FXT_RUN(test_ref_flat);
+#endif
+    FXT_RUN(test_shades_draw_flat);
+#if FXL_ENABLE_MONO1
+    FXT_RUN(test_mono1_draws);
+#endif
+    return fxt_done("render-flat");
+}
