@@ -242,12 +242,12 @@ FXL__INLINE_WIDE void fxl__project24(const fxl__frame_t *f, fxl_vertex_t *v, int
     int64_t nx = x24 * (W * FXL__S), ny = y24 * (H * FXL__S);
     int64_t sx, sy, sz;
     int64_t d = 2 * w;
-    sx = (W * FXL__S) / 2 + (nx >= 0 ? (nx + w) / d : -((-nx + w) / d));
-    sy = (H * FXL__S) / 2 - (ny >= 0 ? (ny + w) / d : -((-ny + w) / d));
+    sx = (W * FXL__S) / 2 + (nx >= 0 ? FXL__SDIV64(nx + w, d) : -FXL__SDIV64(-nx + w, d));
+    sy = (H * FXL__S) / 2 - (ny >= 0 ? FXL__SDIV64(ny + w, d) : -FXL__SDIV64(-ny + w, d));
     sx = sx < lo ? lo : sx > hx ? hx : sx;
     sy = sy < lo ? lo : sy > hy ? hy : sy;
     /* z_ndc = z / w in [-1, 1]: Z = Z_MIN + (z_ndc + 1) / 2 * Z_RANGE. z * Z_RANGE < 2^61. */
-    sz = FXL__Z_MIN + FXL__Z_RANGE / 2 + ((int64_t)cz * (FXL__Z_RANGE / 2)) / w16;
+    sz = FXL__Z_MIN + FXL__Z_RANGE / 2 + FXL__SDIV64((int64_t)cz * (FXL__Z_RANGE / 2), w16);
     sz = sz < FXL__Z_MIN ? FXL__Z_MIN : sz > FXL__Z_MIN + FXL__Z_RANGE ? FXL__Z_MIN + FXL__Z_RANGE : sz;
     v->sx = (int32_t)sx;
     v->sy = (int32_t)sy;
@@ -286,16 +286,16 @@ static q16_vec3_t fxl__normalize64(int64_t x, int64_t y, int64_t z)
     s2 = (uint64_t)(x * x) + (uint64_t)(y * y) + (uint64_t)(z * z);
     rt = (uint64_t)1 << ((fxl__bitlen64(s2) + 1) / 2);
     for (;;) {
-        nx = (rt + s2 / rt) / 2;
+        nx = (rt + FXL__UDIV64(s2, rt)) / 2;
         if (nx >= rt)
             break;
         rt = nx;
     }
     if (rt == 0)
         rt = 1;
-    o.x = (q16_t)((x * 65536 + (x >= 0 ? (int64_t)rt / 2 : -(int64_t)rt / 2)) / (int64_t)rt);
-    o.y = (q16_t)((y * 65536 + (y >= 0 ? (int64_t)rt / 2 : -(int64_t)rt / 2)) / (int64_t)rt);
-    o.z = (q16_t)((z * 65536 + (z >= 0 ? (int64_t)rt / 2 : -(int64_t)rt / 2)) / (int64_t)rt);
+    o.x = (q16_t)FXL__SDIV64(x * 65536 + (x >= 0 ? (int64_t)rt / 2 : -(int64_t)rt / 2), rt);
+    o.y = (q16_t)FXL__SDIV64(y * 65536 + (y >= 0 ? (int64_t)rt / 2 : -(int64_t)rt / 2), rt);
+    o.z = (q16_t)FXL__SDIV64(z * 65536 + (z >= 0 ? (int64_t)rt / 2 : -(int64_t)rt / 2), rt);
     return o;
 }
 
@@ -496,7 +496,7 @@ static int fxl__intersect(fxl__frame_t *f, uint32_t ia, uint32_t ib, const q16_t
         num >>= 1;
         den >>= 1;
     }
-    t = den > 0 ? (num << 30) / den : 0;   /* num <= den < 2^32 */
+    t = den > 0 ? FXL__SDIV64(num << 30, den) : 0;   /* num <= den < 2^32 */
     n = &r->verts[f->vert_used];
     /* until fxl__clip_tri projects it, the new vertex keeps its clip x, y, z in sx, sy, sz */
     n->sx = fxl__lerp30(ca[0], cb[0], t);
@@ -708,7 +708,7 @@ static void fxl__normal_fast(fxl__nrm_t *nt, const q16_t *a)
                 return;
         }
     s = (int64_t)fxl__isqrt64((uint64_t)s2);   /* Q16, >= 2^12 */
-    s = ((int64_t)1 << 44) / s;                 /* 2^28 / s in Q16, < 2^32 */
+    s = FXL__SDIV64((int64_t)1 << 44, s);       /* 2^28 / s in Q16, < 2^32 */
     for (i = 0; i < 3; i++)
         for (j = 0; j < 3; j++)   /* row i, column j: A(i, j) = a[j * 4 + i]; < 2^56 */
             nt->n14[i * 3 + j] = (int32_t)fxl__asr64((int64_t)a[j * 4 + i] * s + ((int64_t)1 << 29), 30);

@@ -838,12 +838,12 @@ static int64_t fxl__grad(int64_t num, int64_t den)
     int64_t q, r;
     const int64_t lim = (int64_t)1 << (46 - FXL__GF);
     if (num < ((int64_t)1 << 46) && num > -((int64_t)1 << 46))   /* one division */
-        return (num * ((int64_t)1 << FXL__GF) + (num >= 0 ? den / 2 : -den / 2)) / den;
-    q = num / den;
-    r = num % den;
+        return FXL__SDIV64(num * ((int64_t)1 << FXL__GF) + (num >= 0 ? den / 2 : -den / 2), den);
+    q = FXL__SDIV64(num, den);
+    r = num - q * den;
     if (q >= lim || q <= -lim)
         return q > 0 ? ((int64_t)1 << 46) : -((int64_t)1 << 46);
-    return q * ((int64_t)1 << FXL__GF) + (r * ((int64_t)1 << FXL__GF) + (r >= 0 ? den / 2 : -den / 2)) / den;
+    return q * ((int64_t)1 << FXL__GF) + FXL__SDIV64(r * ((int64_t)1 << FXL__GF) + (r >= 0 ? den / 2 : -den / 2), den);
 }
 
 /* Gradients through the reciprocal of the doubled area: on 32-bit cores, unless optimising
@@ -1088,7 +1088,7 @@ FXL__INLINE void fxl__raster_tri_body(fxl__region_t *rg, const fxl_tri_t *t, con
                 q[i] = (int32_t)fxl__div64_32((uint32_t)wmin >> 4, (uint32_t)wmin << 28, (uint32_t)p->cw);
 #endif
             else
-                q[i] = (int32_t)(((int64_t)wmin << 28) / (p->cw > 0 ? p->cw : 1));
+                q[i] = (int32_t)FXL__SDIV64((int64_t)wmin << 28, p->cw > 0 ? p->cw : 1);
             val[i][A_Z] = p->sz;
             /* levels 0..255: 8.16 plus the bias, within [2^15, 255 * 2^16 + 2^15] */
             if (!FXL__SMOOTH(m)) {
@@ -1195,8 +1195,8 @@ FXL__INLINE void fxl__raster_tri_body(fxl__region_t *rg, const fxl_tri_t *t, con
                     } else
 #endif
                     {
-                        gsx = (nx * ((int64_t)1 << FXL__GF) + (nx >= 0 ? half : -half)) / cross;
-                        gsy = (ny * ((int64_t)1 << FXL__GF) + (ny >= 0 ? half : -half)) / cross;
+                        gsx = FXL__SDIV64(nx * ((int64_t)1 << FXL__GF) + (nx >= 0 ? half : -half), cross);
+                        gsy = FXL__SDIV64(ny * ((int64_t)1 << FXL__GF) + (ny >= 0 ? half : -half), cross);
                     }
                 } else {
                     gsx = fxl__grad(nx, cross);
@@ -1363,8 +1363,8 @@ FXL__INLINE void fxl__raster_tri_body(fxl__region_t *rg, const fxl_tri_t *t, con
                         qb = fxl__s32(pb[A_Q]);
                         qa = qa < (1 << 14) ? (1 << 14) : qa;
                         qb = qb < (1 << 14) ? (1 << 14) : qb;
-                        ia = ((uint64_t)1 << 46) / (uint64_t)qa;
-                        ib = ((uint64_t)1 << 46) / (uint64_t)qb;
+                        ia = FXL__UDIV64((uint64_t)1 << 46, qa);
+                        ib = FXL__UDIV64((uint64_t)1 << 46, qb);
                         for (k = A_R; k <= A_V; k++) {
                             int64_t va = fxl__asr64((int64_t)fxl__s32(pa[k]) * (int64_t)ia, 18);
                             int64_t vb = fxl__asr64((int64_t)fxl__s32(pb[k]) * (int64_t)ib, 18);
@@ -1373,7 +1373,7 @@ FXL__INLINE void fxl__raster_tri_body(fxl__region_t *rg, const fxl_tri_t *t, con
                             va = va < lo ? lo : va > hi ? hi : va;
                             vb = vb < lo ? lo : vb > hi ? hi : vb;
                             saved[k] = sp.d[k];
-                            sp.d[k] = len > 0 ? (uint32_t)(int32_t)((vb - va) / len) : 0u;
+                            sp.d[k] = len > 0 ? (uint32_t)(int32_t)FXL__SDIV64(vb - va, len) : 0u;
                             sp.a[k] = (uint32_t)(int32_t)va + (uint32_t)(x - seg0) * sp.d[k];
                         }
                         sp.a[A_Z] = pa[A_Z] + (uint32_t)(x - seg0) * sp.d[A_Z];

@@ -45,6 +45,27 @@
 #endif
 #endif
 
+/* FXL__SDIV64 / FXL__UDIV64: C's 64-bit `/`, except in builds optimised for size on 32-bit
+ * cores (FXL__SMALL_DIV 1), where they call the short shift-subtract loop of divide.c instead
+ * of the toolchain's 64-bit division routines (about 1 KB of code on the Cortex-M0). The same
+ * quotients. */
+#ifndef FXL__SMALL_DIV
+#if !FXL__WIDE && defined(__OPTIMIZE_SIZE__)
+#define FXL__SMALL_DIV 1
+#else
+#define FXL__SMALL_DIV 0
+#endif
+#endif
+#if FXL__SMALL_DIV
+uint64_t fxl__udiv64(uint64_t n, uint64_t d);
+int64_t fxl__sdiv64(int64_t n, int64_t d);
+#define FXL__UDIV64(n, d) fxl__udiv64((uint64_t)(n), (uint64_t)(d))
+#define FXL__SDIV64(n, d) fxl__sdiv64((int64_t)(n), (int64_t)(d))
+#else
+#define FXL__UDIV64(n, d) ((uint64_t)(n) / (uint64_t)(d))
+#define FXL__SDIV64(n, d) ((int64_t)(n) / (int64_t)(d))
+#endif
+
 /* Outcode bits of a clip-space vertex. */
 #define FXL__OC_LEFT   0x01u  /* x < -w */
 #define FXL__OC_RIGHT  0x02u  /* x >  w */
@@ -91,7 +112,7 @@ static inline int32_t fxl__s32(uint32_t u)
 /* ceil(n / d) for d > 0. */
 static inline int64_t fxl__ceil_div(int64_t n, int64_t d)
 {
-    int64_t q = n / d;
+    int64_t q = FXL__SDIV64(n, d);
     if (q * d < n)
         q++;
     return q;

@@ -32,6 +32,9 @@ RT_FLAT_FLAGS := -DFXL_GOURAUD=0 -DFXL_LIGHTING=0
 RT_MINFLAT_FLAGS := $(RT_FLAT_FLAGS) -DFXL_DEPTH_BITS=0 -DFXL_TEXTURE=0 -DFXL_BANDS=0 \
                     -DFXL_DIRTY_MAX=1 -DFXL_TRACK_OBJECTS=0 -DFXL_ENABLE_RGB565=0 \
                     -DFXL_ENABLE_GRAY8=0 -DFXL_ENABLE_GRAY4=0
+# The -Os code paths of 32-bit cores built on the host: the short 64-bit division (divide.c)
+# must give the goldens bit for bit.
+$(call rt_prog,test_golden_smalldiv,tests/golden/test_golden.c,-DFXL__SMALL_DIV=1)
 $(call rt_prog,test_render_flat,tests/unit/test_render_flat.c,$(RT_FLAT_FLAGS))
 $(call rt_prog,test_render_min_flat,tests/unit/test_render_flat.c,$(RT_MINFLAT_FLAGS))
 
@@ -45,9 +48,10 @@ test-render: $(BUILD)/o2/test_render $(BUILD)/san/test_render $(BUILD)/o2/test_r
 	@$(SUITE) test-render.flat -- $(BUILD)/san/test_render_flat
 	@$(SUITE) test-render.min-flat -- $(BUILD)/san/test_render_min_flat
 
-test-golden: $(BUILD)/o2/test_golden $(BUILD)/san/test_golden
+test-golden: $(BUILD)/o2/test_golden $(BUILD)/san/test_golden $(BUILD)/san/test_golden_smalldiv
 	@$(SUITE) test-golden.o2 -- $(BUILD)/o2/test_golden tests/golden $(BUILD)/golden
 	@$(SUITE) test-golden.san -- $(BUILD)/san/test_golden tests/golden $(BUILD)/golden
+	@$(SUITE) test-golden.smalldiv -- $(BUILD)/san/test_golden_smalldiv tests/golden $(BUILD)/golden
 
 test-fuzz-raster: $(BUILD)/san/fuzz_raster $(BUILD)/san/fuzz_raster_sub0
 	@$(SUITE) test-fuzz-raster.san -- $(BUILD)/san/fuzz_raster 400
