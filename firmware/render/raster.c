@@ -768,8 +768,8 @@ static const fxl__kernel_fn fxl__kernels[FXL_FMT_COUNT][2][2][3] = {
  * x = b + ceil(n' / den) with n' = f dy + (yc - y0) dx and the remainder is that of n'.
  * 0 <= yc - y0 < dy; when dy, |dx| < 2^15, |n'| < 2^8 2^15 + 2^30 < 2^31 (32-bit path),
  * otherwise |n'| < 2^30 + 2^44. The step SI dx / den always fits 32 bits (< 2^30). */
-static void fxl__edge_init(fxl__edge_t *e, int32_t x0, int32_t y0, int32_t x1, int32_t y1,
-                           int py)
+FXL__INLINE void fxl__edge_set(fxl__edge_t *e, int32_t x0, int32_t y0, int32_t x1, int32_t y1,
+                              int py)
 {
     int32_t dy = y1 - y0, dx = x1 - x0;        /* 0 < dy < 2^22, |dx| < 2^22 */
     int32_t den = (int32_t)FXL__SI * dy;       /* < 2^30 */
@@ -807,6 +807,12 @@ static void fxl__edge_init(fxl__edge_t *e, int32_t x0, int32_t y0, int32_t x1, i
         sq--;
     e->q = sq;
     e->r = step - sq * den;
+}
+
+static void fxl__edge_init(fxl__edge_t *e, int32_t x0, int32_t y0, int32_t x1, int32_t y1,
+                           int py)
+{
+    fxl__edge_set(e, x0, y0, x1, y1, py);
 }
 
 static inline void fxl__edge_step(fxl__edge_t *e)
@@ -1391,19 +1397,298 @@ FXL__INLINE void fxl__raster_tri_body(fxl__region_t *rg, const fxl_tri_t *t, con
     rg->r->stats.tris_drawn++;
 }
 
+/* ------------------------------------------------------------------ small triangles */
+/* Triangles whose vertex coordinates differ by less than 2^14 internal units in x and y (64 px
+ * at 8 subpixel bits), untextured and not subdivided, take a set-up of their own (-O2 only):
+ * the general body's values, bit for bit, in straight-line code. The doubled area is below
+ * 2^29 and every edge fits the 32-bit DDA start; attribute differences are below 2^30, so a
+ * gradient numerator is below 2^45 and always takes the single division; the plane of each
+ * attribute is built once, without the arrays, loops and range checks of the general body. */
+#if !defined(__OPTIMIZE_SIZE__) && FXL__WIDE
+#define FXL__SMALL 1
+#else
+#define FXL__SMALL 0
+#endif
+
+#if FXL__SMALL
+#define FXL__SMALL_LIM ((int32_t)1 << 14)
+
+/* One attribute's plane as the general body builds it (gsx, gsy rounded half away from zero;
+ * the plane through vertex 0 at pixel centres, with the rounding half), from the vertex values
+ * a0, a1, a2 (|a1 - a0|, |a2 - a0| <= 2^30). The value at pixel (px, py) is bits GF..GF+31 of
+ * c + gy py + gx px (modulo 2^64). */
+typedef struct {
+    uint64_t c, gx, gy;
+} fxl__splane_t;
+
+FXL__INLINE uint32_t fxl__splane(fxl__splane_t *p, int32_t a0, int32_t a1, int32_t a2,
+                                 int32_t dx1, int32_t dy1, int32_t dx2, int32_t dy2,
+                                 int64_t cross, int64_t half, uint64_t ox, uint64_t oy)
+{
+    int32_t d1 = a1 - a0, d2 = a2 - a0;
+    int64_t nx = (int64_t)d1 * dy2 - (int64_t)d2 * dy1;   /* < 2^45 */
+    int64_t ny = (int64_t)d2 * dx1 - (int64_t)d1 * dx2;
+    int64_t gsx = (nx * ((int64_t)1 << FXL__GF) + (nx >= 0 ? half : -half)) / cross;
+    int64_t gsy = (ny * ((int64_t)1 << FXL__GF) + (ny >= 0 ? half : -half)) / cross;
+    p->gx = (uint64_t)gsx * (uint64_t)FXL__SI;
+    p->gy = (uint64_t)gsy * (uint64_t)FXL__SI;
+    p->c = ((uint64_t)(int64_t)a0 << FXL__GF) + ((uint64_t)1 << (FXL__GF - 1)) +
+           (uint64_t)gsx * ox + (uint64_t)gsy * oy;
+    /* the step (gsx SI + 2^(GF-1)) >> GF of the general body, saturated as there, without
+     * the product: SI divides 2^(GF-1), and |gsx| (up to 2^61 for slivers with no pixel
+     * centre) cannot overflow this way */
+    return (uint32_t)fxl__sat32(fxl__asr64(gsx + ((int64_t)1 << (FXL__GF - 1 - FXL__LSI)), FXL__GF - FXL__LSI));
+}
+
+/* Returns 0 when the triangle is not one for this path (nothing done), 1 when it is drawn.
+ * The caller has checked the row and column ranges against the region. */
+FXL__INLINE int fxl__raster_small(fxl__region_t *rg, const fxl_tri_t *t, const fxl_material_t *m,
+                                  const int depth_on)
+{
+    const fxl_vertex_t *v0 = &rg->r->verts[t->v[0]], *v1 = &rg->r->verts[t->v[1]],
+                       *v2 = &rg->r->verts[t->v[2]];
+    const int32_t X0 = v0->sx * (int32_t)FXL__K, Y0 = v0->sy * (int32_t)FXL__K;
+    const int32_t X1 = v1->sx * (int32_t)FXL__K, Y1 = v1->sy * (int32_t)FXL__K;
+    const int32_t X2 = v2->sx * (int32_t)FXL__K, Y2 = v2->sy * (int32_t)FXL__K;
+    int32_t dx1 = X1 - X0, dy1 = Y1 - Y0, dx2 = X2 - X0, dy2 = Y2 - Y0;
+    int32_t cross;
+    int exact = 0, use_depth = 0, flat = m->state.shade == FXL_SHADE_FLAT, long_left, py, pybreak;
+    const int ys = t->y0 > rg->y0 ? t->y0 : rg->y0;
+    const int ye = t->y1 < rg->y1 ? t->y1 : rg->y1;
+    int32_t q1 = 1 << 28, q2 = 1 << 28, q0 = 1 << 28;
+    int32_t c0[3], c1[3], c2[3];
+    fxl__splane_t pz, pr, pg, pb, pq;
+    fxl__span_t sp;
+    fxl__edge_t el, er, *elong, *eshort;
+    fxl__kernel_fn kern;
+    uint32_t tested = 0;
+#if FXL__INLINE_565
+    int inl;
+#endif
+    /* |d| <= 2^14 for the four differences: products <= 2^28, the doubled area < 2^29 */
+    if (((dx1 ^ (dx1 >> 31)) | (dy1 ^ (dy1 >> 31)) | (dx2 ^ (dx2 >> 31)) | (dy2 ^ (dy2 >> 31))) >=
+        FXL__SMALL_LIM)
+        return 0;
+    cross = dx1 * dy2 - dx2 * dy1;
+    if (cross == 0)
+        return 1;
+    if (m->state.persp != FXL_PERSP_AFFINE && !flat &&
+        (v0->cw != v1->cw || v0->cw != v2->cw)) {
+        /* the general body's bound (textures aside) */
+        int32_t wmin = v0->cw, wmax = v0->cw, sr, sg, sb;
+        if (v1->cw < wmin) wmin = v1->cw;
+        if (v1->cw > wmax) wmax = v1->cw;
+        if (v2->cw < wmin) wmin = v2->cw;
+        if (v2->cw > wmax) wmax = v2->cw;
+        sr = fxl__span3(v0->r, v1->r, v2->r);
+        sg = fxl__span3(v0->g, v1->g, v2->g);
+        sb = fxl__span3(v0->b, v1->b, v2->b);
+        if (sg > sr) sr = sg;
+        if (sb > sr) sr = sb;
+        if (wmin <= 0 || ((int64_t)wmax - wmin) * 2 * sr > (int64_t)wmin) {
+            if (m->state.persp != FXL_PERSP_EXACT || wmin <= 0)
+                return 0;   /* subdivision, or a w the general body handles */
+            exact = 1;
+            /* q = w_min / w in Q28, 1 at the vertex of least w */
+            if (v0->cw != wmin)
+                q0 = (int32_t)(((int64_t)wmin << 28) / v0->cw);
+            if (v1->cw != wmin)
+                q1 = (int32_t)(((int64_t)wmin << 28) / v1->cw);
+            if (v2->cw != wmin)
+                q2 = (int32_t)(((int64_t)wmin << 28) / v2->cw);
+        }
+    }
+#if FXL_DEPTH_BITS
+    use_depth = depth_on && rg->depth != NULL && (m->state.depth_test || m->state.depth_write);
+#else
+    (void)depth_on;
+#endif
+    /* levels 0..255: 8.16 plus the bias */
+    if (flat) {
+        c0[0] = ((int32_t)FXL_RED(m->color) << 16) + (int32_t)FXL__C_BIAS;
+        c0[1] = ((int32_t)FXL_GREEN(m->color) << 16) + (int32_t)FXL__C_BIAS;
+        c0[2] = ((int32_t)FXL_BLUE(m->color) << 16) + (int32_t)FXL__C_BIAS;
+    } else {
+        c0[0] = ((int32_t)v0->r << 16) + (int32_t)FXL__C_BIAS;
+        c0[1] = ((int32_t)v0->g << 16) + (int32_t)FXL__C_BIAS;
+        c0[2] = ((int32_t)v0->b << 16) + (int32_t)FXL__C_BIAS;
+        c1[0] = ((int32_t)v1->r << 16) + (int32_t)FXL__C_BIAS;
+        c1[1] = ((int32_t)v1->g << 16) + (int32_t)FXL__C_BIAS;
+        c1[2] = ((int32_t)v1->b << 16) + (int32_t)FXL__C_BIAS;
+        c2[0] = ((int32_t)v2->r << 16) + (int32_t)FXL__C_BIAS;
+        c2[1] = ((int32_t)v2->g << 16) + (int32_t)FXL__C_BIAS;
+        c2[2] = ((int32_t)v2->b << 16) + (int32_t)FXL__C_BIAS;
+        if (exact) {   /* colours scaled by q: c q >> 28 < 2^24 */
+            int k;
+            for (k = 0; k < 3; k++) {
+                c0[k] = (int32_t)(((int64_t)c0[k] * q0) >> 28);
+                c1[k] = (int32_t)(((int64_t)c1[k] * q1) >> 28);
+                c2[k] = (int32_t)(((int64_t)c2[k] * q2) >> 28);
+            }
+        }
+    }
+    long_left = cross > 0;
+    if (cross < 0) {   /* the general body's sign: differences times sgn, the area positive */
+        cross = -cross;
+        dx1 = -dx1; dy1 = -dy1; dx2 = -dx2; dy2 = -dy2;
+    }
+    /* Planes of the attributes in use: depth when tested or written, colour unless flat (a
+     * flat colour is constant: flat is never exact), q when exact. */
+    {
+        const int64_t half = cross / 2;
+        const uint64_t ox = (uint64_t)(int64_t)((int32_t)FXL__HI - X0);
+        const uint64_t oy = (uint64_t)(int64_t)((int32_t)FXL__HI - Y0);
+        sp.d[A_U] = sp.d[A_V] = sp.d[A_Q] = 0;
+        sp.a[A_U] = sp.a[A_V] = 0;
+        sp.a[A_Q] = (uint32_t)q0;
+        sp.a[A_Z] = (uint32_t)v0->sz;
+        sp.d[A_Z] = 0;
+        if (use_depth)
+            sp.d[A_Z] = fxl__splane(&pz, v0->sz, v1->sz, v2->sz, dx1, dy1, dx2, dy2, cross, half, ox, oy);
+        else
+            pz.c = pz.gx = pz.gy = 0;
+        if (!flat) {
+            sp.d[A_R] = fxl__splane(&pr, c0[0], c1[0], c2[0], dx1, dy1, dx2, dy2, cross, half, ox, oy);
+            sp.d[A_G] = fxl__splane(&pg, c0[1], c1[1], c2[1], dx1, dy1, dx2, dy2, cross, half, ox, oy);
+            sp.d[A_B] = fxl__splane(&pb, c0[2], c1[2], c2[2], dx1, dy1, dx2, dy2, cross, half, ox, oy);
+        } else {
+            pr.c = pr.gx = pr.gy = 0;
+            pg = pb = pr;
+            sp.d[A_R] = sp.d[A_G] = sp.d[A_B] = 0;
+            sp.a[A_R] = (uint32_t)c0[0];
+            sp.a[A_G] = (uint32_t)c0[1];
+            sp.a[A_B] = (uint32_t)c0[2];
+        }
+        if (exact)
+            sp.d[A_Q] = fxl__splane(&pq, q0, q1, q2, dx1, dy1, dx2, dy2, cross, half, ox, oy);
+        else
+            pq.c = pq.gx = pq.gy = 0;
+    }
+    sp.tex = NULL;
+    kern = fxl__kernels[rg->format][exact][0]
+                       [!use_depth ? 0 : m->state.depth_test && m->state.depth_write ? 1 : 2];
+    if (!kern)
+        return 1;
+#if FXL__INLINE_565
+    inl = exact || !use_depth || !m->state.depth_test || !m->state.depth_write ? 0 :
+          rg->format == FXL_FMT_RGB565_BE ? 1 : rg->format == FXL_FMT_RGB565_LE ? 2 : 0;
+#endif
+    sp.depth_test = m->state.depth_test;
+    sp.depth_write = m->state.depth_write;
+    sp.written = 0;
+
+    /* the general body's edges: the long one v0 -> v2, the short ones v0 -> v1, then v1 -> v2
+     * from the first row whose centre is at or below v1 (row pybreak) */
+    pybreak = (int)fxl__asr32(Y1 - (int32_t)FXL__HI + (int32_t)FXL__SI - 1, FXL__LSI);
+    elong = long_left ? &el : &er;
+    eshort = long_left ? &er : &el;
+    fxl__edge_set(elong, X0, Y0, X2, Y2, ys);
+    if (ys < pybreak)
+        fxl__edge_set(eshort, X0, Y0, X1, Y1, ys);
+    else
+        fxl__edge_set(eshort, X1, Y1, X2, Y2, ys);
+    {
+        /* the region's fields, which the kernel calls could otherwise make the loop reload */
+        const int rx0 = rg->x0, rx1 = rg->x1, mono = rg->format == FXL_FMT_MONO1;
+        const uint32_t stride = rg->stride;
+        uint8_t *const color = rg->color;
+        const int band_y0 = rg->band_y0;
+#if FXL_DEPTH_BITS
+        fxl__depth_t *const depth = use_depth ? (fxl__depth_t *)rg->depth : NULL;
+        const uint32_t width = rg->width;
+#endif
+        for (py = ys; py < ye; py++) {
+            int xl, xr, xe, xs, xend, rowy, n;
+            if (py > ys) {
+                fxl__edge_step(elong);
+                if (py == pybreak)
+                    fxl__edge_set(eshort, X1, Y1, X2, Y2, py);
+                else
+                    fxl__edge_step(eshort);
+            }
+            xl = el.x;
+            xr = er.x;
+            xs = xl > rx0 ? xl : rx0;
+            xend = xr < rx1 ? xr : rx1;
+            if (xs >= xend)
+                continue;
+            xe = xl > 0 ? xl : 0;
+            {
+                const uint64_t upy = (uint64_t)(int64_t)py, uxe = (uint64_t)(int64_t)xe;
+#define FXL__SROW(k, p) (sp.a[k] = (uint32_t)(((p).c + (p).gy * upy + (p).gx * uxe) >> FXL__GF))
+                if (use_depth)
+                    FXL__SROW(A_Z, pz);
+                if (!flat) {
+                    FXL__SROW(A_R, pr);
+                    FXL__SROW(A_G, pg);
+                    FXL__SROW(A_B, pb);
+                }
+                if (exact)
+                    FXL__SROW(A_Q, pq);
+#undef FXL__SROW
+                if (xs != xe) {   /* the region starts right of the row's first pixel on screen */
+                    const uint32_t off = (uint32_t)(xs - xe);
+                    int k;
+                    for (k = 0; k < A_U; k++)
+                        sp.a[k] += off * sp.d[k];
+                    sp.a[A_Q] += off * sp.d[A_Q];
+                }
+            }
+            rowy = py - band_y0;
+            sp.row = color + (uint32_t)(mono ? rowy >> 3 : rowy) * stride;
+#if FXL_DEPTH_BITS
+            sp.drow = depth ? (void *)(depth + (uint32_t)rowy * width) : NULL;
+#else
+            sp.drow = NULL;
+#endif
+#if FXL_OVERDRAW_COUNT
+            sp.overdraw = rg->r->overdraw ? rg->r->overdraw + (uint32_t)py * rg->width : NULL;
+#endif
+            n = xend - xs;
+            tested += (uint32_t)n;
+#if FXL__INLINE_565
+            if (inl == 1)
+                fxl__kernel565(&sp, xs, n, 1, 1);
+            else if (inl == 2)
+                fxl__kernel565(&sp, xs, n, 0, 1);
+            else
+#endif
+            kern(&sp, xs, py, n);
+        }
+    }
+    rg->r->stats.pixels_tested += tested;
+    rg->r->stats.pixels_written += sp.written;
+    rg->r->stats.tris_drawn++;
+    return 1;
+}
+#endif
+
 void fxl__raster_tri(fxl__region_t *rg, const fxl_tri_t *t)
 {
-#if (FXL_TEXTURE || FXL_DEPTH_BITS) && !defined(__OPTIMIZE_SIZE__)
+#if !defined(__OPTIMIZE_SIZE__)
     /* Triangles without texture, and those without depth as well, take copies compiled
      * without that code, so that a build with a feature costs a scene that does not use it
-     * nothing measurable (-Os keeps one copy). */
+     * nothing measurable (-Os keeps one copy); small ones of those take their own set-up. */
     const fxl_material_t *m = rg->scene->objects[t->obj].material;
     if (FXL_TEXTURE && m->texture)
         fxl__raster_tri_body(rg, t, 1, 1);
-    else if (!FXL_DEPTH_BITS || (rg->depth && (m->state.depth_test || m->state.depth_write)))
-        fxl__raster_tri_body(rg, t, 0, 1);
-    else
-        fxl__raster_tri_body(rg, t, 0, 0);
+    else {
+#if FXL__SMALL
+        if (t->y0 >= rg->y1 || t->y1 <= rg->y0 || t->x1 <= rg->x0 || t->x0 >= rg->x1)
+            return;
+#endif
+        if (!FXL_DEPTH_BITS || (rg->depth && (m->state.depth_test || m->state.depth_write))) {
+#if FXL__SMALL
+            if (!fxl__raster_small(rg, t, m, 1))
+#endif
+                fxl__raster_tri_body(rg, t, 0, 1);
+        } else {
+#if FXL__SMALL
+            if (!fxl__raster_small(rg, t, m, 0))
+#endif
+                fxl__raster_tri_body(rg, t, 0, 0);
+        }
+    }
 #else
     fxl__raster_tri_body(rg, t, 1, 1);
 #endif
