@@ -380,7 +380,7 @@ static void fxl__emit(fxl__frame_t *f, uint32_t i0, uint32_t i1, uint32_t i2)
     t->x0 = (int16_t)x0; t->x1 = (int16_t)x1;
     t->next = FXL__NIL;
     t->next_active = FXL__NIL;
-    t->band_last = (uint16_t)((y1 - 1) / r->target.band_rows);
+    t->band_last = (uint16_t)FXL__SDIV32(y1 - 1, r->target.band_rows);
     if (f->tail == FXL__NIL)
         f->head = f->tri_used;
     else
@@ -1180,7 +1180,7 @@ static uint32_t fxl__msort_band(fxl_tri_t *tris, uint32_t head, uint16_t rows)
             while (psize > 0 || (qsize > 0 && q != FXL__NIL)) {
                 if (psize == 0) { e = q; q = tris[q].next; qsize--; }
                 else if (qsize == 0 || q == FXL__NIL) { e = p; p = tris[p].next; psize--; }
-                else if (tris[p].y0 / rows <= tris[q].y0 / rows) { e = p; p = tris[p].next; psize--; }
+                else if (FXL__SDIV32(tris[p].y0, rows) <= FXL__SDIV32(tris[q].y0, rows)) { e = p; p = tris[p].next; psize--; }
                 else { e = q; q = tris[q].next; qsize--; }
                 if (tail == FXL__NIL) head = e; else tris[tail].next = e;
                 tail = e;
@@ -1207,8 +1207,8 @@ static uint32_t fxl__sort_pending(fxl_tri_t *tris, uint32_t head, uint16_t rows,
         bh[k] = bt[k] = FXL__NIL;
     for (p = head; p != FXL__NIL;) {
         uint32_t n = tris[p].next;
-        uint32_t band = tris[p].y0 > 0 ? (uint32_t)tris[p].y0 / rows : 0u;
-        k = band / per;
+        uint32_t band = tris[p].y0 > 0 ? FXL__UDIV32(tris[p].y0, rows) : 0u;
+        k = FXL__UDIV32(band, per);
         if (k >= FXL__BUCKETS)
             k = FXL__BUCKETS - 1u;   /* not reached: y0 < height */
         tris[p].next = FXL__NIL;
@@ -1464,7 +1464,7 @@ int fxl_render_frame(fxl_renderer_t *r, const fxl_scene_t *scene)
 
     /* Bands. */
 #if FXL_BANDS
-    nbands = ((uint32_t)tg->height + tg->band_rows - 1u) / tg->band_rows;
+    nbands = FXL__UDIV32((uint32_t)tg->height + tg->band_rows - 1u, tg->band_rows);
     f.pend_head = nbands > 1 ? fxl__sort_pending(r->tris, f.head, tg->band_rows, nbands) : f.head;
     f.head = FXL__NIL;   /* now the active list, linked by next_active */
 #else
@@ -1488,7 +1488,7 @@ int fxl_render_frame(fxl_renderer_t *r, const fxl_scene_t *scene)
             }
             a = f.head;
             p = f.pend_head;
-            while (p != FXL__NIL && (uint32_t)(r->tris[p].y0 / tg->band_rows) == b) {
+            while (p != FXL__NIL && (uint32_t)FXL__SDIV32(r->tris[p].y0, tg->band_rows) == b) {
                 uint32_t pn = r->tris[p].next;
                 while (a != FXL__NIL && a < p) {
                     uint32_t an = r->tris[a].next_active;

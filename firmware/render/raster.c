@@ -788,7 +788,7 @@ FXL__INLINE void fxl__edge_set(fxl__edge_t *e, int32_t x0, int32_t y0, int32_t x
         int32_t b = fxl__asr32(xh, FXL__LSI), f = xh - b * (int32_t)FXL__SI, q;
         if (dy < (1 << 15) && dx < (1 << 15) && dx > -(1 << 15)) {
             int32_t n = f * dy + yr * dx;
-            q = n / den;
+            q = FXL__SDIV32(n, den);
             if (q * den < n)
                 q++;
             e->err = q * den - n;
@@ -802,7 +802,7 @@ FXL__INLINE void fxl__edge_set(fxl__edge_t *e, int32_t x0, int32_t y0, int32_t x
     }
 #endif
     e->den = den;
-    sq = step / den;
+    sq = FXL__SDIV32(step, den);
     if (sq * den > step)
         sq--;
     e->q = sq;

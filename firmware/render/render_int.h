@@ -45,10 +45,10 @@
 #endif
 #endif
 
-/* FXL__SDIV64 / FXL__UDIV64: C's 64-bit `/`, except in builds optimised for size on 32-bit
- * cores (FXL__SMALL_DIV 1), where they call the short shift-subtract loop of divide.c instead
- * of the toolchain's 64-bit division routines (about 1 KB of code on the Cortex-M0). The same
- * quotients. */
+/* FXL__SDIV64, FXL__UDIV64, FXL__SDIV32, FXL__UDIV32: C's `/`, except in builds optimised
+ * for size on 32-bit cores (FXL__SMALL_DIV 1), where they call the short shift-subtract loops
+ * of divide.c instead of the toolchain's division routines (about 1.8 KB of code on the
+ * Cortex-M0). The same quotients. */
 #ifndef FXL__SMALL_DIV
 #if !FXL__WIDE && defined(__OPTIMIZE_SIZE__)
 #define FXL__SMALL_DIV 1
@@ -59,11 +59,17 @@
 #if FXL__SMALL_DIV
 uint64_t fxl__udiv64(uint64_t n, uint64_t d);
 int64_t fxl__sdiv64(int64_t n, int64_t d);
+uint32_t fxl__udiv32(uint32_t n, uint32_t d);
+int32_t fxl__sdiv32(int32_t n, int32_t d);
 #define FXL__UDIV64(n, d) fxl__udiv64((uint64_t)(n), (uint64_t)(d))
 #define FXL__SDIV64(n, d) fxl__sdiv64((int64_t)(n), (int64_t)(d))
+#define FXL__UDIV32(n, d) fxl__udiv32((uint32_t)(n), (uint32_t)(d))
+#define FXL__SDIV32(n, d) fxl__sdiv32((int32_t)(n), (int32_t)(d))
 #else
 #define FXL__UDIV64(n, d) ((uint64_t)(n) / (uint64_t)(d))
 #define FXL__SDIV64(n, d) ((int64_t)(n) / (int64_t)(d))
+#define FXL__UDIV32(n, d) ((uint32_t)(n) / (uint32_t)(d))
+#define FXL__SDIV32(n, d) ((int32_t)(n) / (int32_t)(d))
 #endif
 
 /* Outcode bits of a clip-space vertex. */

@@ -32,21 +32,26 @@ RT_FLAT_FLAGS := -DFXL_GOURAUD=0 -DFXL_LIGHTING=0
 RT_MINFLAT_FLAGS := $(RT_FLAT_FLAGS) -DFXL_DEPTH_BITS=0 -DFXL_TEXTURE=0 -DFXL_BANDS=0 \
                     -DFXL_DIRTY_MAX=1 -DFXL_TRACK_OBJECTS=0 -DFXL_ENABLE_RGB565=0 \
                     -DFXL_ENABLE_GRAY8=0 -DFXL_ENABLE_GRAY4=0
-# The -Os code paths of 32-bit cores built on the host: the short 64-bit division (divide.c)
-# must give the goldens bit for bit.
+# The -Os code paths of 32-bit cores built on the host: the short divisions (divide.c) must
+# give C's quotients, the goldens bit for bit and the reference comparisons.
 $(call rt_prog,test_golden_smalldiv,tests/golden/test_golden.c,-DFXL__SMALL_DIV=1)
+$(call rt_prog,test_render_smalldiv,tests/unit/test_render.c,-DFXL_OVERDRAW_COUNT=1 -DFXL__SMALL_DIV=1)
+$(call rt_prog,test_divide,tests/unit/test_divide.c,-DFXL__SMALL_DIV=1)
 $(call rt_prog,test_render_flat,tests/unit/test_render_flat.c,$(RT_FLAT_FLAGS))
 $(call rt_prog,test_render_min_flat,tests/unit/test_render_flat.c,$(RT_MINFLAT_FLAGS))
 
 TEST_TARGETS += test-render test-golden test-fuzz-raster
 test-render: $(BUILD)/o2/test_render $(BUILD)/san/test_render $(BUILD)/o2/test_render_d32 \
-             $(BUILD)/san/test_render_min $(BUILD)/san/test_render_flat $(BUILD)/san/test_render_min_flat
+             $(BUILD)/san/test_render_min $(BUILD)/san/test_render_flat $(BUILD)/san/test_render_min_flat \
+             $(BUILD)/o2/test_render_smalldiv $(BUILD)/san/test_divide
 	@$(SUITE) test-render.o2 -- $(BUILD)/o2/test_render
 	@$(SUITE) test-render.san -- $(BUILD)/san/test_render
 	@$(SUITE) test-render.d32-sub8 -- $(BUILD)/o2/test_render_d32
 	@$(SUITE) test-render.min -- $(BUILD)/san/test_render_min
 	@$(SUITE) test-render.flat -- $(BUILD)/san/test_render_flat
 	@$(SUITE) test-render.min-flat -- $(BUILD)/san/test_render_min_flat
+	@$(SUITE) test-render.smalldiv -- $(BUILD)/o2/test_render_smalldiv
+	@$(SUITE) test-render.divide -- $(BUILD)/san/test_divide
 
 test-golden: $(BUILD)/o2/test_golden $(BUILD)/san/test_golden $(BUILD)/san/test_golden_smalldiv
 	@$(SUITE) test-golden.o2 -- $(BUILD)/o2/test_golden tests/golden $(BUILD)/golden
