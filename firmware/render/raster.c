@@ -1452,7 +1452,7 @@ FXL__INLINE int fxl__raster_small(fxl__region_t *rg, const fxl_tri_t *t, const f
     const int32_t X2 = v2->sx * (int32_t)FXL__K, Y2 = v2->sy * (int32_t)FXL__K;
     int32_t dx1 = X1 - X0, dy1 = Y1 - Y0, dx2 = X2 - X0, dy2 = Y2 - Y0;
     int32_t cross;
-    int exact = 0, use_depth = 0, flat = m->state.shade == FXL_SHADE_FLAT, long_left, py, pybreak;
+    int exact = 0, use_depth = 0, flat = !FXL__SMOOTH(m), long_left, py, pybreak;
     const int ys = t->y0 > rg->y0 ? t->y0 : rg->y0;
     const int ye = t->y1 < rg->y1 ? t->y1 : rg->y1;
     int32_t q1 = 1 << 28, q2 = 1 << 28, q0 = 1 << 28;
