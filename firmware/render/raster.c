@@ -655,28 +655,12 @@ static void fxl__kcompact(fxl__span_t *s, int x, int y, int n)
     s->written += written;
 }
 
-/* The table's entries, which tell the compact kernel the format and mode: affine or exact
- * (_a, _e), without or with depth (_n, _d; the texture is told by s->tex). */
-#define FXL__KDEF_C(name, mode) \
-    static void name(fxl__span_t *s, int x, int y, int n) \
-    { s->kmode = (uint8_t)(mode); fxl__kcompact(s, x, y, n); }
-#if FXL_DEPTH_BITS
-#define FXL__KDEF_CD(base, mode) \
-    FXL__KDEF_C(base##_n, mode) FXL__KDEF_C(base##_d, (mode) | FXL__KM_DEPTH)
-#define FXL__KROW_C(base) { { base##_n, base##_d, base##_d }, { base##_n, base##_d, base##_d } }
-#else
-#define FXL__KDEF_CD(base, mode) FXL__KDEF_C(base##_n, mode)
-#define FXL__KROW_C(base) { { base##_n, base##_n, base##_n }, { base##_n, base##_n, base##_n } }
-#endif
-#if FXL__PERSP
-#define FXL__KDEF_F(base, fmt) \
-    FXL__KDEF_CD(base##_a, (unsigned)(fmt)) FXL__KDEF_CD(base##_e, (unsigned)(fmt) | FXL__KM_EXACT)
-#define FXL__KROW_F(base) { FXL__KROW_C(base##_a), FXL__KROW_C(base##_e) }
-#else   /* nothing is interpolated that perspective could correct */
-#define FXL__KDEF_F(base, fmt) FXL__KDEF_CD(base##_a, (unsigned)(fmt))
-#define FXL__KROW_F(base) { FXL__KROW_C(base##_a), FXL__KROW_C(base##_a) }
-#endif
-#define FXL__KNONE { { { 0, 0, 0 }, { 0, 0, 0 } }, { { 0, 0, 0 }, { 0, 0, 0 } } }
+/* The kernel of a triangle: the compact kernel, told the format and mode in the span (the
+ * texture by s->tex); no table and no entry functions. */
+#define FXL__KSELECT(sp, fmt, exact, tex, dmode) \
+    ((sp)->kmode = (uint8_t)((unsigned)(fmt) | ((exact) ? FXL__KM_EXACT : 0u) | \
+                             ((dmode) ? FXL__KM_DEPTH : 0u)), (void)(tex), fxl__kcompact)
+#define FXL__KDEF_F(base, fmt)
 #else
 #define FXL__KDEF(name, fmt, depth, tex, exact) \
     static void name(fxl__span_t *s, int x, int y, int n) \
@@ -743,10 +727,13 @@ FXL__KDEF_F(fxl__km1, FXL_FMT_MONO1)
 #define FXL__KM1 FXL__KNONE
 #endif
 
+#if !FXL__COMPACT_KERNELS
 /* [format][exact][textured][depth: none, test+write, as the state says] */
 static const fxl__kernel_fn fxl__kernels[FXL_FMT_COUNT][2][2][3] = {
     FXL__K565LE, FXL__K565BE, FXL__K888, FXL__KG8, FXL__KG4, FXL__KM1
 };
+#define FXL__KSELECT(sp, fmt, exact, tex, dmode) fxl__kernels[fmt][exact][tex][dmode]
+#endif
 
 /* ------------------------------------------------------------------ setup */
 /* log2 of the internal units per pixel (FXL__SI is a power of two) */
@@ -1224,8 +1211,8 @@ FXL__INLINE void fxl__raster_tri_body(fxl__region_t *rg, const fxl_tri_t *t, con
         }
     }
 
-    kern = fxl__kernels[rg->format][exact][textured]
-                       [!use_depth ? 0 : m->state.depth_test && m->state.depth_write ? 1 : 2];
+    kern = FXL__KSELECT(&sp, rg->format, exact, textured,
+                        !use_depth ? 0 : m->state.depth_test && m->state.depth_write ? 1 : 2);
     if (!kern)
         return;
 #if FXL__INLINE_565
@@ -1565,8 +1552,8 @@ FXL__INLINE int fxl__raster_small(fxl__region_t *rg, const fxl_tri_t *t, const f
             pq.c = pq.gx = pq.gy = 0;
     }
     sp.tex = NULL;
-    kern = fxl__kernels[rg->format][exact][0]
-                       [!use_depth ? 0 : m->state.depth_test && m->state.depth_write ? 1 : 2];
+    kern = FXL__KSELECT(&sp, rg->format, exact, 0,
+                        !use_depth ? 0 : m->state.depth_test && m->state.depth_write ? 1 : 2);
     if (!kern)
         return 1;
 #if FXL__INLINE_565

@@ -33,9 +33,10 @@ RT_MINFLAT_FLAGS := $(RT_FLAT_FLAGS) -DFXL_DEPTH_BITS=0 -DFXL_TEXTURE=0 -DFXL_BA
                     -DFXL_DIRTY_MAX=1 -DFXL_TRACK_OBJECTS=0 -DFXL_ENABLE_RGB565=0 \
                     -DFXL_ENABLE_GRAY8=0 -DFXL_ENABLE_GRAY4=0
 # The -Os code paths of 32-bit cores built on the host: the short divisions (divide.c) must
-# give C's quotients, the goldens bit for bit and the reference comparisons.
-$(call rt_prog,test_golden_smalldiv,tests/golden/test_golden.c,-DFXL__SMALL_DIV=1)
-$(call rt_prog,test_render_smalldiv,tests/unit/test_render.c,-DFXL_OVERDRAW_COUNT=1 -DFXL__SMALL_DIV=1)
+# give C's quotients, and with the compact span kernel (FXL__COMPACT_KERNELS) the goldens bit
+# for bit and the reference comparisons.
+$(call rt_prog,test_golden_smalldiv,tests/golden/test_golden.c,-DFXL__SMALL_DIV=1 -DFXL__COMPACT_KERNELS=1)
+$(call rt_prog,test_render_smalldiv,tests/unit/test_render.c,-DFXL_OVERDRAW_COUNT=1 -DFXL__SMALL_DIV=1 -DFXL__COMPACT_KERNELS=1)
 $(call rt_prog,test_divide,tests/unit/test_divide.c,-DFXL__SMALL_DIV=1)
 $(call rt_prog,test_render_flat,tests/unit/test_render_flat.c,$(RT_FLAT_FLAGS))
 $(call rt_prog,test_render_min_flat,tests/unit/test_render_flat.c,$(RT_MINFLAT_FLAGS))
