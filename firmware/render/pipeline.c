@@ -13,6 +13,13 @@ typedef char fxl__si_check[FXL__SI == (1L << FXL__SIB) ? 1 : -1];
 #else
 #define FXL__INLINE static inline
 #endif
+/* FXL__FAST: the vertex loop's fast path and the binning inlined into the triangle loop, in
+ * builds for speed; builds for size (-Os) keep one general copy of each. */
+#if defined(__OPTIMIZE_SIZE__)
+#define FXL__FAST 0
+#else
+#define FXL__FAST 1
+#endif
 /* Outcodes and the projection are inlined into the vertex loop on 64-bit hosts only: on
  * 32-bit cores their 64-bit arithmetic spills the loop's registers (measured slower). */
 #if FXL__WIDE
@@ -60,6 +67,12 @@ static inline int64_t fxl__q24(int64_t v30)
 {
     int64_t v = fxl__asr64(v30 + 32, 6);
     return v > ((int64_t)1 << 39) ? ((int64_t)1 << 39) : v < -((int64_t)1 << 39) ? -((int64_t)1 << 39) : v;
+}
+
+/* Q30 to q16, rounded once and saturated. */
+static inline q16_t fxl__clip16(int64_t v30)
+{
+    return fxl__sat32(fxl__asr64(v30 + 8192, 14));
 }
 
 /* ------------------------------------------------------------------ init */
@@ -170,6 +183,30 @@ void fxl_mesh_compute_bounds(fxl_mesh_t *mesh)
 }
 
 /* ------------------------------------------------------------------ frame state */
+/* floor(y / d) for 0 <= y < 2^12 and 1 <= d <= 2^12 (rows and band heights: FXL_MAX_DIM
+ * <= 4096) as (y m) >> s with s = 12 + bitlen(d), m = ceil(2^s / d): m d = 2^s + e with
+ * 0 <= e < d < 2^(s - 12), so y m / 2^s = y / d + y e / (d 2^s) and y e < 2^s keeps the
+ * excess below 1 / d, under the distance from y / d to the next integer: the floor is exact.
+ * m <= 2^13 + 1, so y m < 2^26: a 32-bit product instead of a division per triangle. */
+typedef struct { uint32_t m; uint32_t s; } fxl__udiv_t;
+
+static void fxl__udiv_init(fxl__udiv_t *dv, uint32_t d)
+{
+    dv->s = 12u + (uint32_t)fxl__bitlen64(d);
+    dv->m = FXL__UDIV32((1u << dv->s) + d - 1u, d);
+}
+static inline uint32_t fxl__udiv(const fxl__udiv_t *dv, uint32_t y)
+{
+    return (y * dv->m) >> dv->s;
+}
+
+/* Binned triangles are kept in FXL__BUCKETS lists by first band (one list without bands). */
+#if FXL_BANDS
+#define FXL__BUCKETS 32u
+#else
+#define FXL__BUCKETS 1u
+#endif
+
 /* An object's vertex transform: proj * view * model in q24 (hp = 1, fxl__mvp24) or q16. */
 typedef struct {
     int hp;
@@ -183,14 +220,15 @@ typedef struct {
     uint32_t vert_used, tri_used;
     int status;
     int64_t gw, gh;            /* W + 2 G, H + 2 G */
-    fxl_rect_t obj_rect;       /* pixel bbox of the current object's triangles */
-    int obj_rect_empty;
+    int32_t bx0, by0, bx1, by1;   /* pixel bbox of the current object's triangles (bx0 > bx1: none) */
     uint16_t obj;
+    uint8_t drop_neg, drop_pos;   /* the cull mode: drop triangles of negative / positive area */
     const fxl_material_t *mat;
-#if FXL_BANDS
-    uint32_t pend_head, pend_tail;
-#endif
-    uint32_t head, tail;       /* all binned triangles in order (FXL_BANDS 0: the draw list) */
+    fxl__udiv_t band_div;      /* y / band_rows */
+    fxl__udiv_t bucket_div;    /* y / (band_rows * per): the bucket of a first row */
+    uint32_t per;              /* bands per bucket */
+    /* binned triangles by first band, each bucket in submission order (linked by next) */
+    uint32_t bh[FXL__BUCKETS], bt[FXL__BUCKETS];
 #if FXL_LIGHTING
     q16_vec3_t light_dir[FXL_MAX_LIGHTS];   /* view space, unit */
     q16_t      light_rgb[FXL_MAX_LIGHTS][3];/* Q16 fraction of 1.0 */
@@ -260,8 +298,68 @@ static void fxl__project(const fxl__frame_t *f, fxl_vertex_t *v)
     fxl__project24(f, v, (int64_t)v->sx * 256, (int64_t)v->sy * 256, (int64_t)v->cw * 256, v->sz);
 }
 
+/* The vertex loop's fast path (fxl__do_object) takes q30 clip coordinates v in [-2^44, 2^44)
+ * (|clip coordinate| < 16384; one test: (v + 2^44) >> 45 == 0 for all four): then the q16
+ * rounding (v + 2^13) >> 14 lies within +-2^30 and the q24 one (v + 32) >> 6 within +-2^38,
+ * so neither saturates, as fxl__clip16 and fxl__q24 would. */
+#define FXL__FAST30 ((int64_t)1 << 44)
+
+/* The projection's per-frame constants. */
+typedef struct {
+    int64_t ws, hs;            /* W S, H S */
+    int64_t lo, hx, hy;        /* the guard band's screen bounds, in subpixels */
+} fxl__pconst_t;
+
+static void fxl__pconst(const fxl__frame_t *f, fxl__pconst_t *pc)
+{
+    pc->ws = (int64_t)f->r->target.width * FXL__S;
+    pc->hs = (int64_t)f->r->target.height * FXL__S;
+    pc->lo = -(int64_t)FXL_GUARD_PX * FXL__S;
+    pc->hx = ((int64_t)f->r->target.width + FXL_GUARD_PX) * FXL__S;
+    pc->hy = ((int64_t)f->r->target.height + FXL_GUARD_PX) * FXL__S;
+}
+
+/* fxl__project24 for a vertex inside near, far and the guard band whose values did not
+ * saturate (|x24|, |y24|, |w24| < 2^39): the same screen position, and the same depth without
+ * its clamp, since -cw <= cz <= cw (no NEAR or FAR bit; so cw >= 0, and cz = 0 when cw = 0)
+ * keeps cz (Z_RANGE / 2) / cw within +-Z_RANGE / 2. */
+FXL__INLINE_WIDE void fxl__project_fast(fxl_vertex_t *v, int64_t x24, int64_t y24, int64_t w24,
+                                        q16_t cz, q16_t cw, const fxl__pconst_t *pc)
+{
+    int64_t w = w24 > 0 ? w24 : 1, d = 2 * w;
+    int64_t nx = x24 * pc->ws, ny = y24 * pc->hs, sx, sy;
+    sx = pc->ws / 2 + (nx >= 0 ? FXL__SDIV64(nx + w, d) : -FXL__SDIV64(-nx + w, d));
+    sy = pc->hs / 2 - (ny >= 0 ? FXL__SDIV64(ny + w, d) : -FXL__SDIV64(-ny + w, d));
+    sx = sx < pc->lo ? pc->lo : sx > pc->hx ? pc->hx : sx;
+    sy = sy < pc->lo ? pc->lo : sy > pc->hy ? pc->hy : sy;
+    v->sx = (int32_t)sx;
+    v->sy = (int32_t)sy;
+    v->sz = (int32_t)(FXL__Z_MIN + FXL__Z_RANGE / 2 +
+                      FXL__SDIV64((int64_t)cz * (FXL__Z_RANGE / 2), cw > 0 ? cw : 1));
+}
+
+/* Any vertex, from its q30 clip coordinates o: outcode, clip w, and the screen position and
+ * depth, or (outside near, far or the guard band) its q16 clip x, y, z. */
+static void fxl__vertex_general(const fxl__frame_t *f, fxl_vertex_t *v, const int64_t *o)
+{
+    q16_t c[4];
+    int k;
+    for (k = 0; k < 4; k++)
+        c[k] = fxl__clip16(o[k]);
+    v->cw = c[3];
+    v->clip = fxl__outcode(f, c[0], c[1], c[2], c[3]);
+    if (!(v->clip & FXL__OC_CLIP)) {
+        fxl__project24(f, v, fxl__q24(o[0]), fxl__q24(o[1]), fxl__q24(o[3]), c[2]);
+    } else {
+        v->sx = c[0];   /* never drawn: keeps its clip coordinates for the clipper */
+        v->sy = c[1];
+        v->sz = c[2];
+    }
+}
+
 /* ------------------------------------------------------------------ lighting */
 #if FXL_LIGHTING
+static const q16_vec3_t fxl__zero3 = { 0, 0, 0 };
 /* Unit vector along (x, y, z) (any scale), within 2^-16 per component. The vector is scaled
  * so its largest component is in [2^22, 2^23): the squared length then fits 2^48, its integer
  * square root (Newton, from a power-of-two seed above it) 2^24, and c * 2^16 / |v| is exact
@@ -322,42 +420,40 @@ static q16_t fxl__powi(q16_t b, unsigned e)
 #endif
 
 /* ------------------------------------------------------------------ binning */
-static void fxl__rect_add(fxl_rect_t *list, uint8_t *count, fxl_rect_t a);
-
-static void fxl__emit(fxl__frame_t *f, uint32_t i0, uint32_t i1, uint32_t i2)
+/* Zero-area and backface culling, the triangle's row and column range, and its record in
+ * the bucket of its first band. a, b, c are vertices i0, i1, i2 of the buffer, projected:
+ * |sx|, |sy| <= 2^21, so differences fit 32 bits and the doubled area 2^44. */
+FXL__INLINE void fxl__emit_v(fxl__frame_t *f, const fxl_vertex_t *a, const fxl_vertex_t *b,
+                             const fxl_vertex_t *c, uint32_t i0, uint32_t i1, uint32_t i2)
 {
     fxl_renderer_t *r = f->r;
-    const fxl_vertex_t *a = &r->verts[i0], *b = &r->verts[i1], *c = &r->verts[i2];
-    int64_t area = ((int64_t)b->sx - a->sx) * ((int64_t)c->sy - a->sy) -
-                   ((int64_t)c->sx - a->sx) * ((int64_t)b->sy - a->sy);
-    uint32_t v[3], tmp;
-    int32_t xmin, xmax, y0, y1, x0, x1;
+    int32_t ax = a->sx, ay = a->sy, bx = b->sx, by = b->sy, cx = c->sx, cy = c->sy;
+    int64_t area = (int64_t)(bx - ax) * (cy - ay) - (int64_t)(cx - ax) * (by - ay);
+    uint32_t tmp, k, n;
+    int32_t t32, xmin, xmax, y0, y1, x0, x1;
     fxl_tri_t *t;
-    int front;
     if (area == 0) {
         r->stats.tris_culled_zero_area++;
         return;
     }
-    front = area < 0;   /* counter-clockwise in NDC (y up) is clockwise on screen */
-    if ((f->mat->state.cull == FXL_CULL_BACK && !front) ||
-        (f->mat->state.cull == FXL_CULL_FRONT && front)) {
+    /* area < 0: counter-clockwise in NDC (y up), clockwise on screen: front */
+    if (area < 0 ? f->drop_neg : f->drop_pos) {
         r->stats.tris_culled_backface++;
         return;
     }
-    v[0] = i0; v[1] = i1; v[2] = i2;
-    if (r->verts[v[1]].sy < r->verts[v[0]].sy) { tmp = v[0]; v[0] = v[1]; v[1] = tmp; }
-    if (r->verts[v[2]].sy < r->verts[v[1]].sy) { tmp = v[1]; v[1] = v[2]; v[2] = tmp; }
-    if (r->verts[v[1]].sy < r->verts[v[0]].sy) { tmp = v[0]; v[0] = v[1]; v[1] = tmp; }
-    xmin = xmax = a->sx;
-    if (b->sx < xmin) xmin = b->sx;
-    if (c->sx < xmin) xmin = c->sx;
-    if (b->sx > xmax) xmax = b->sx;
-    if (c->sx > xmax) xmax = c->sx;
+    /* vertices by screen y (a stable sorting network on (y, index)) */
+    if (by < ay) { t32 = ay; ay = by; by = t32; tmp = i0; i0 = i1; i1 = tmp; }
+    if (cy < by) { t32 = by; by = cy; cy = t32; tmp = i1; i1 = i2; i2 = tmp; }
+    if (by < ay) { t32 = ay; ay = by; by = t32; tmp = i0; i0 = i1; i1 = tmp; }
+    xmin = ax < bx ? ax : bx;
+    xmax = ax < bx ? bx : ax;
+    if (cx < xmin) xmin = cx;
+    if (cx > xmax) xmax = cx;
     /* Rows whose centre is in [ymin, ymax), columns whose centre is in [xmin, xmax), in
      * internal units (|value| < 2^23, so 32 bits): ceil((t - HI) / SI) with SI = 2^SIB is
      * (t - HI + SI - 1) >> SIB = (t + HI - 1) >> SIB. */
-    y0 = fxl__asr32(r->verts[v[0]].sy * FXL__K + (int32_t)FXL__HI - 1, FXL__SIB);
-    y1 = fxl__asr32(r->verts[v[2]].sy * FXL__K + (int32_t)FXL__HI - 1, FXL__SIB);
+    y0 = fxl__asr32(ay * FXL__K + (int32_t)FXL__HI - 1, FXL__SIB);
+    y1 = fxl__asr32(cy * FXL__K + (int32_t)FXL__HI - 1, FXL__SIB);
     x0 = fxl__asr32(xmin * FXL__K + (int32_t)FXL__HI - 1, FXL__SIB);
     x1 = fxl__asr32(xmax * FXL__K + (int32_t)FXL__HI - 1, FXL__SIB);
     if (y0 < 0) y0 = 0;
@@ -368,39 +464,38 @@ static void fxl__emit(fxl__frame_t *f, uint32_t i0, uint32_t i1, uint32_t i2)
         r->stats.tris_culled_zero_area++;
         return;
     }
-    if (f->tri_used >= r->tri_cap) {
+    n = f->tri_used;
+    if (n >= r->tri_cap) {
         r->stats.tris_dropped++;
         f->status = FXL_ERR_TRIS_FULL;
         return;
     }
-    t = &r->tris[f->tri_used];
-    t->v[0] = v[0]; t->v[1] = v[1]; t->v[2] = v[2];
+    t = &r->tris[n];
+    t->v[0] = i0; t->v[1] = i1; t->v[2] = i2;
     t->obj = f->obj;
     t->y0 = (int16_t)y0; t->y1 = (int16_t)y1;
     t->x0 = (int16_t)x0; t->x1 = (int16_t)x1;
-    t->next = FXL__NIL;
-    t->next_active = FXL__NIL;
-    t->band_last = (uint16_t)FXL__SDIV32(y1 - 1, r->target.band_rows);
-    if (f->tail == FXL__NIL)
-        f->head = f->tri_used;
+    t->band_last = (uint16_t)fxl__udiv(&f->band_div, (uint32_t)y1 - 1u);
+    /* appended to its bucket; the bucket's last link is set when the bands begin */
+    k = fxl__udiv(&f->bucket_div, (uint32_t)y0);
+    if (f->bt[k] == FXL__NIL)
+        f->bh[k] = n;
     else
-        r->tris[f->tail].next = f->tri_used;
-    f->tail = f->tri_used;
-    f->tri_used++;
+        r->tris[f->bt[k]].next = n;
+    f->bt[k] = n;
+    f->tri_used = n + 1u;
     r->stats.tris_binned++;
-    if (f->obj_rect_empty) {
-        f->obj_rect.x = (int16_t)x0; f->obj_rect.y = (int16_t)y0;
-        f->obj_rect.w = (int16_t)(x1 - x0); f->obj_rect.h = (int16_t)(y1 - y0);
-        f->obj_rect_empty = 0;
-    } else {
-        int rx1 = f->obj_rect.x + f->obj_rect.w, ry1 = f->obj_rect.y + f->obj_rect.h;
-        if (x0 < f->obj_rect.x) f->obj_rect.x = (int16_t)x0;
-        if (y0 < f->obj_rect.y) f->obj_rect.y = (int16_t)y0;
-        if (x1 > rx1) rx1 = x1;
-        if (y1 > ry1) ry1 = y1;
-        f->obj_rect.w = (int16_t)(rx1 - f->obj_rect.x);
-        f->obj_rect.h = (int16_t)(ry1 - f->obj_rect.y);
-    }
+    if (x0 < f->bx0) f->bx0 = x0;
+    if (y0 < f->by0) f->by0 = y0;
+    if (x1 > f->bx1) f->bx1 = x1;
+    if (y1 > f->by1) f->by1 = y1;
+}
+
+/* The same for buffer indices (the clipper's polygons). */
+static void fxl__emit(fxl__frame_t *f, uint32_t i0, uint32_t i1, uint32_t i2)
+{
+    const fxl_vertex_t *v = f->r->verts;
+    fxl__emit_v(f, &v[i0], &v[i1], &v[i2], i0, i1, i2);
 }
 
 /* ------------------------------------------------------------------ clipping */
@@ -411,40 +506,36 @@ static inline int64_t fxl__row30_24(const int64_t *m, int r, q16_t x, q16_t y, q
            m[12 + r] * 64;
 }
 
-/* Clip coordinates of object-space point p under the current object's transform: x, y, w
- * with 30 fraction bits (for the screen projection) and all four rounded once to q16 (c).
- * Every vertex of the object takes this path, and the clipper replays it: the clip
- * coordinates it rebuilds for a vertex are exactly the ones the vertex had. */
-FXL__INLINE void fxl__xform(const fxl__xfm_t *xm, q16_vec3_t p, int64_t *x30, int64_t *y30,
-                            int64_t *w30, q16_t *c)
+/* Clip coordinates x, y, z, w of object-space point p under the current object's transform,
+ * with 30 fraction bits (o[0..3]); fxl__clip16 rounds them once to q16. Every vertex of the
+ * object takes this path, and the clipper replays it: the clip coordinates it rebuilds for a
+ * vertex are exactly the ones the vertex had. */
+FXL__INLINE void fxl__xform(const fxl__xfm_t *xm, q16_vec3_t p, int64_t *o)
 {
+    int k;
     if (xm->hp) {
-        *x30 = fxl__row30_24(xm->mvp24, 0, p.x, p.y, p.z);
-        *y30 = fxl__row30_24(xm->mvp24, 1, p.x, p.y, p.z);
-        *w30 = fxl__row30_24(xm->mvp24, 3, p.x, p.y, p.z);
-        c[2] = fxl__sat32(fxl__asr64(fxl__row30_24(xm->mvp24, 2, p.x, p.y, p.z) + 8192, 14));
+        for (k = 0; k < 4; k++)
+            o[k] = fxl__row30_24(xm->mvp24, k, p.x, p.y, p.z);
     } else {
-        *x30 = fxl__row30(xm->mvp.m, 0, p.x, p.y, p.z);
-        *y30 = fxl__row30(xm->mvp.m, 1, p.x, p.y, p.z);
-        *w30 = fxl__row30(xm->mvp.m, 3, p.x, p.y, p.z);
-        c[2] = fxl__row(xm->mvp.m, 2, p.x, p.y, p.z);
+        for (k = 0; k < 4; k++)
+            o[k] = fxl__row30(xm->mvp.m, k, p.x, p.y, p.z);
     }
-    c[0] = fxl__sat32(fxl__asr64(*x30 + 8192, 14));
-    c[1] = fxl__sat32(fxl__asr64(*y30 + 8192, 14));
-    c[3] = fxl__sat32(fxl__asr64(*w30 + 8192, 14));
 }
 
 /* Clip coordinates of mesh vertex i of the current object, skinned as fxl__do_object
  * skins it (the position does not depend on the normal). */
 static void fxl__clip_coords(const fxl__frame_t *f, uint32_t i, q16_t *c)
 {
-    int64_t x30, y30, w30;
+    int64_t o[4];
+    int k;
     q16_vec3_t p = f->o->mesh->positions[i];
 #if FXL_SKINNING
     if (f->o->skin)
         p = fxl_skin_vertex_raw(f->o->skin->bones, &f->o->skin->weights[i], p, NULL, NULL);
 #endif
-    fxl__xform(&f->xm, p, &x30, &y30, &w30, c);
+    fxl__xform(&f->xm, p, o);
+    for (k = 0; k < 4; k++)
+        c[k] = fxl__clip16(o[k]);
 }
 
 /* Clip coordinates of polygon vertex idx: one of the triangle's own vertices (i3, their
@@ -504,8 +595,10 @@ static int fxl__intersect(fxl__frame_t *f, uint32_t ia, uint32_t ib, const q16_t
     n->sz = fxl__lerp30(ca[2], cb[2], t);
     n->cw = fxl__lerp30(ca[3], cb[3], t);
 #if FXL_TEXTURE
-    n->u = fxl__lerp30(a->u, b->u, t);
-    n->v = fxl__lerp30(a->v, b->v, t);
+    if (f->mat->texture) {   /* only a textured material sets and reads u, v */
+        n->u = fxl__lerp30(a->u, b->u, t);
+        n->v = fxl__lerp30(a->v, b->v, t);
+    }
 #endif
     n->r = (uint8_t)fxl__lerp30(a->r, b->r, t);
     n->g = (uint8_t)fxl__lerp30(a->g, b->g, t);
@@ -817,11 +910,17 @@ static void fxl__do_object(fxl__frame_t *f, const q16_mat4_t *view, const q16_ma
     const int spec = lit && mat->specular != 0;
 #endif
 #if FXL_TEXTURE
-    const int envmap = shade == FXL_SHADE_ENVMAP && normals;
+    /* sphere-map coordinates only matter to a textured material */
+    const int envmap = shade == FXL_SHADE_ENVMAP && normals && mat->texture;
+    const int need_n = lit || envmap;
+#else
+    const int need_n = lit;
 #endif
 #endif
-    q16_t mr = (q16_t)FXL_RED(mat->color) << 8, mg = (q16_t)FXL_GREEN(mat->color) << 8,
-          mb = (q16_t)FXL_BLUE(mat->color) << 8;
+#if FXL_TEXTURE
+    const int want_uv = mat->texture != NULL;
+#endif
+    fxl__pconst_t pc;
 
     if (f->vert_used + nv > r->vert_cap || f->vert_used + nv < f->vert_used) {
         r->stats.tris_dropped += mesh->tri_count;
@@ -874,60 +973,72 @@ static void fxl__do_object(fxl__frame_t *f, const q16_mat4_t *view, const q16_ma
     (void)view;
     (void)normals;
 #endif
+    fxl__pconst(f, &pc);
     base = f->base;
     for (i = 0; i < nv; i++) {
         fxl_vertex_t *v = &r->verts[base + i];
         q16_vec3_t p = mesh->positions[i];
-        int64_t x30, y30, w30;
-        q16_t c[4], cr = mr, cg = mg, cb = mb;
+        int64_t o4[4];
+        fxl_color_t cc = colors ? colors[i] : mat->color;
 #if FXL_LIGHTING
-        q16_vec3_t n_in = normals ? normals[i] : q16_vec3(0, 0, 0);
+        q16_vec3_t n_in = need_n ? normals[i] : fxl__zero3;
 #endif
         /* A skinned vertex is blended here, straight into the post-transform buffer. */
 #if FXL_SKINNING
         if (skin) {   /* the normal is normalized after the normal matrix below */
 #if FXL_LIGHTING
-            p = fxl_skin_vertex_raw(skin->bones, &skin->weights[i], p, normals ? &n_in : NULL, &n_in);
+            p = fxl_skin_vertex_raw(skin->bones, &skin->weights[i], p, need_n ? &n_in : NULL,
+                                    need_n ? &n_in : NULL);
 #else
             p = fxl_skin_vertex_raw(skin->bones, &skin->weights[i], p, NULL, NULL);
 #endif
         }
 #endif
-        fxl__xform(&xm, p, &x30, &y30, &w30, c);
-        v->cw = c[3];
-        v->clip = fxl__outcode(f, c[0], c[1], c[2], c[3]);
-        if (!(v->clip & FXL__OC_CLIP)) {
-            fxl__project24(f, v, fxl__q24(x30), fxl__q24(y30), fxl__q24(w30), c[2]);
+        fxl__xform(&xm, p, o4);
+        /* Common case: no saturation (FXL__FAST30); anything else takes fxl__vertex_general, which computes the same
+         * values the long way. */
+        if (FXL__FAST && (((uint64_t)(o4[0] + FXL__FAST30) | (uint64_t)(o4[1] + FXL__FAST30) |
+              (uint64_t)(o4[2] + FXL__FAST30) | (uint64_t)(o4[3] + FXL__FAST30)) >> 45) == 0) {
+            int32_t cx = (int32_t)fxl__asr64(o4[0] + 8192, 14), cy = (int32_t)fxl__asr64(o4[1] + 8192, 14);
+            int32_t cz = (int32_t)fxl__asr64(o4[2] + 8192, 14), cw = (int32_t)fxl__asr64(o4[3] + 8192, 14);
+            uint8_t oc = fxl__outcode(f, cx, cy, cz, cw);
+            v->cw = cw;
+            v->clip = oc;
+            if (!(oc & FXL__OC_CLIP)) {
+                fxl__project_fast(v, fxl__asr64(o4[0] + 32, 6), fxl__asr64(o4[1] + 32, 6),
+                                  fxl__asr64(o4[3] + 32, 6), cz, cw, &pc);
+            } else {
+                v->sx = cx;   /* never drawn: keeps its clip coordinates for the clipper */
+                v->sy = cy;
+                v->sz = cz;
+            }
         } else {
-            v->sx = c[0];   /* never drawn: keeps its clip coordinates for the clipper */
-            v->sy = c[1];
-            v->sz = c[2];
+            fxl__vertex_general(f, v, o4);
         }
 #if FXL_TEXTURE
-        if (uvs) {
-            v->u = uvs[i].u;
-            v->v = uvs[i].v;
-        } else {
-            v->u = v->v = 0;
-        }
+        if (want_uv) {   /* only a textured material reads u, v */
+            if (uvs) {
+                v->u = uvs[i].u;
+                v->v = uvs[i].v;
+            } else {
+                v->u = v->v = 0;
+            }
 #if FXL_LIGHTING
-        if (envmap) {
-            /* sphere map: texture coordinates from the eye-space reflection vector */
-            q16_vec3_t ep = q16_vec3(fxl__row(mv.m, 0, p.x, p.y, p.z), fxl__row(mv.m, 1, p.x, p.y, p.z),
-                                     fxl__row(mv.m, 2, p.x, p.y, p.z));
-            fxl_envmap_sphere_uv(ep, fxl__eye_normal(&nt, n_in), &v->u, &v->v);
+            if (envmap) {
+                /* sphere map: texture coordinates from the eye-space reflection vector */
+                q16_vec3_t ep = q16_vec3(fxl__row(mv.m, 0, p.x, p.y, p.z), fxl__row(mv.m, 1, p.x, p.y, p.z),
+                                         fxl__row(mv.m, 2, p.x, p.y, p.z));
+                fxl_envmap_sphere_uv(ep, fxl__eye_normal(&nt, n_in), &v->u, &v->v);
+            }
+#endif
         }
 #endif
-#endif
-        if (colors) {
-            fxl_color_t cc = colors[i];
-            cr = (q16_t)FXL_RED(cc) << 8; cg = (q16_t)FXL_GREEN(cc) << 8; cb = (q16_t)FXL_BLUE(cc) << 8;
-        }
 #if FXL_LIGHTING
         if (lit) {
             q16_vec3_t n = fxl__eye_normal(&nt, n_in);
             int64_t l[3];
             int k;
+            q16_t cr = (q16_t)FXL_RED(cc) << 8, cg = (q16_t)FXL_GREEN(cc) << 8, cb = (q16_t)FXL_BLUE(cc) << 8;
             l[0] = f->ambient_rgb[0]; l[1] = f->ambient_rgb[1]; l[2] = f->ambient_rgb[2];
             for (k = 0; k < f->nlights; k++) {
                 q16_t nl = fxl__dot_unit(n, f->light_dir[k]);
@@ -948,12 +1059,16 @@ static void fxl__do_object(fxl__frame_t *f, const q16_mat4_t *view, const q16_ma
             cr = (q16_t)(l[0] > 0xFF00 ? 0xFF00 : l[0]);
             cg = (q16_t)(l[1] > 0xFF00 ? 0xFF00 : l[1]);
             cb = (q16_t)(l[2] > 0xFF00 ? 0xFF00 : l[2]);
+            /* 8.8 (at most 0xFF00) rounded to the nearest level */
+            v->r = (uint8_t)((cr + 0x80) >> 8);
+            v->g = (uint8_t)((cg + 0x80) >> 8);
+            v->b = (uint8_t)((cb + 0x80) >> 8);
+            continue;
         }
 #endif
-        /* 8.8 (at most 0xFF00) rounded to the nearest level */
-        v->r = (uint8_t)((cr + 0x80) >> 8);
-        v->g = (uint8_t)((cg + 0x80) >> 8);
-        v->b = (uint8_t)((cb + 0x80) >> 8);
+        v->r = FXL_RED(cc);
+        v->g = FXL_GREEN(cc);
+        v->b = FXL_BLUE(cc);
     }
     f->vert_used += nv;
     r->stats.vertices_transformed += nv;
@@ -963,27 +1078,39 @@ static void fxl__do_tris(fxl__frame_t *f, const fxl_object_t *o, uint32_t base)
 {
     fxl_renderer_t *r = f->r;
     const fxl_mesh_t *mesh = o->mesh;
+    const fxl_vertex_t *vb = r->verts + base;
+    const uint16_t *ix = mesh->indices;
+    const uint32_t nvc = mesh->vertex_count, ntri = mesh->tri_count;
     uint32_t t;
-    for (t = 0; t < mesh->tri_count; t++) {
-        uint32_t a = mesh->indices[3 * t], b = mesh->indices[3 * t + 1], c = mesh->indices[3 * t + 2];
-        uint8_t ca, cb, cc;
-        if (a >= mesh->vertex_count || b >= mesh->vertex_count || c >= mesh->vertex_count) {
+    f->drop_neg = o->material->state.cull == FXL_CULL_FRONT;
+    f->drop_pos = o->material->state.cull == FXL_CULL_BACK;
+    for (t = 0; t < ntri; t++, ix += 3) {
+        uint32_t a = ix[0], b = ix[1], c = ix[2];
+        const fxl_vertex_t *va, *vv, *vc;
+        unsigned ca, cb, cc;
+        if (a >= nvc || b >= nvc || c >= nvc) {
             f->status = FXL_ERR_MESH;
             r->stats.tris_dropped++;
             continue;
         }
-        a += base; b += base; c += base;
-        ca = r->verts[a].clip; cb = r->verts[b].clip; cc = r->verts[c].clip;
-        if (ca & cb & cc & FXL__OC_FRUSTUM) {
-            r->stats.tris_culled_frustum++;
-            continue;
+        va = vb + a; vv = vb + b; vc = vb + c;
+        ca = va->clip; cb = vv->clip; cc = vc->clip;
+        if ((ca | cb | cc) != 0) {   /* else the common case: all inside the frustum */
+            if (ca & cb & cc & FXL__OC_FRUSTUM) {
+                r->stats.tris_culled_frustum++;
+                continue;
+            }
+            if ((ca | cb | cc) & FXL__OC_CLIP) {
+                r->stats.tris_clipped++;
+                fxl__clip_tri(f, a + base, b + base, c + base);
+                continue;
+            }
         }
-        if ((ca | cb | cc) & FXL__OC_CLIP) {
-            r->stats.tris_clipped++;
-            fxl__clip_tri(f, a, b, c);
-        } else {
-            fxl__emit(f, a, b, c);
-        }
+#if FXL__FAST
+        fxl__emit_v(f, va, vv, vc, a + base, b + base, c + base);
+#else
+        fxl__emit(f, a + base, b + base, c + base);
+#endif
     }
 }
 
@@ -1164,8 +1291,9 @@ static void fxl__track(fxl_renderer_t *r, uint32_t i, const fxl_object_t *o, fxl
 
 /* ------------------------------------------------------------------ bands */
 #if FXL_BANDS
-/* Stable merge sort of a list by first band (key = y0 / band_rows). */
-static uint32_t fxl__msort_band(fxl_tri_t *tris, uint32_t head, uint16_t rows)
+/* Stable merge sort of a list by first band (key = y0 / band_rows), for buckets of more
+ * than one band. */
+static uint32_t fxl__msort_band(fxl_tri_t *tris, uint32_t head, const fxl__udiv_t *bd)
 {
     uint32_t insize = 1;
     if (head == FXL__NIL)
@@ -1180,7 +1308,9 @@ static uint32_t fxl__msort_band(fxl_tri_t *tris, uint32_t head, uint16_t rows)
             while (psize > 0 || (qsize > 0 && q != FXL__NIL)) {
                 if (psize == 0) { e = q; q = tris[q].next; qsize--; }
                 else if (qsize == 0 || q == FXL__NIL) { e = p; p = tris[p].next; psize--; }
-                else if (FXL__SDIV32(tris[p].y0, rows) <= FXL__SDIV32(tris[q].y0, rows)) { e = p; p = tris[p].next; psize--; }
+                else if (fxl__udiv(bd, (uint32_t)tris[p].y0) <= fxl__udiv(bd, (uint32_t)tris[q].y0)) {
+                    e = p; p = tris[p].next; psize--;
+                }
                 else { e = q; q = tris[q].next; qsize--; }
                 if (tail == FXL__NIL) head = e; else tris[tail].next = e;
                 tail = e;
@@ -1192,49 +1322,6 @@ static uint32_t fxl__msort_band(fxl_tri_t *tris, uint32_t head, uint16_t rows)
             return head;
         insize *= 2;
     }
-}
-
-/* The pending list in order of first band, stable: distributed by first band into
- * FXL__BUCKETS lists (one pass, in list order), each bucket sorted by band when it holds more
- * than one band, then concatenated. With at most FXL__BUCKETS bands (240 rows in 8-row
- * bands) no comparison is made at all. */
-#define FXL__BUCKETS 32u
-static uint32_t fxl__sort_pending(fxl_tri_t *tris, uint32_t head, uint16_t rows, uint32_t nbands)
-{
-    uint32_t bh[FXL__BUCKETS], bt[FXL__BUCKETS];
-    uint32_t per = (nbands + FXL__BUCKETS - 1u) / FXL__BUCKETS, p, k, out = FXL__NIL, tail = FXL__NIL;
-    for (k = 0; k < FXL__BUCKETS; k++)
-        bh[k] = bt[k] = FXL__NIL;
-    for (p = head; p != FXL__NIL;) {
-        uint32_t n = tris[p].next;
-        uint32_t band = tris[p].y0 > 0 ? FXL__UDIV32(tris[p].y0, rows) : 0u;
-        k = FXL__UDIV32(band, per);
-        if (k >= FXL__BUCKETS)
-            k = FXL__BUCKETS - 1u;   /* not reached: y0 < height */
-        tris[p].next = FXL__NIL;
-        if (bt[k] == FXL__NIL)
-            bh[k] = p;
-        else
-            tris[bt[k]].next = p;
-        bt[k] = p;
-        p = n;
-    }
-    for (k = 0; k < FXL__BUCKETS; k++) {
-        uint32_t h = bh[k];
-        if (h == FXL__NIL)
-            continue;
-        if (per > 1u) {
-            h = fxl__msort_band(tris, h, rows);
-            for (bt[k] = h; tris[bt[k]].next != FXL__NIL; bt[k] = tris[bt[k]].next)
-                ;
-        }
-        if (tail == FXL__NIL)
-            out = h;
-        else
-            tris[tail].next = h;
-        tail = bt[k];
-    }
-    return out;
 }
 #endif
 
@@ -1342,7 +1429,23 @@ int fxl_render_frame(fxl_renderer_t *r, const fxl_scene_t *scene)
     f.r = r;
     f.scene = scene;
     f.status = FXL_OK;
-    f.head = f.tail = FXL__NIL;
+    for (i = 0; i < FXL__BUCKETS; i++)
+        f.bh[i] = f.bt[i] = FXL__NIL;
+#if FXL_BANDS
+    nbands = FXL__UDIV32((uint32_t)tg->height + tg->band_rows - 1u, tg->band_rows);
+    f.per = (nbands + FXL__BUCKETS - 1u) / FXL__BUCKETS;
+    fxl__udiv_init(&f.band_div, tg->band_rows);
+    /* band_rows * per <= 4096: per > 1 only with more than 32 bands, band_rows < height / 32 */
+    if (nbands > 1)
+        fxl__udiv_init(&f.bucket_div, (uint32_t)tg->band_rows * f.per);
+    else
+        f.bucket_div.m = 0;   /* one bucket */
+#else
+    nbands = 1;
+    f.per = 1;
+    fxl__udiv_init(&f.band_div, tg->band_rows);
+    f.bucket_div.m = 0;
+#endif
     f.gw = (int64_t)tg->width + 2 * (int64_t)FXL_GUARD_PX;
     f.gh = (int64_t)tg->height + 2 * (int64_t)FXL_GUARD_PX;
     if (r->clock)
@@ -1404,10 +1507,12 @@ int fxl_render_frame(fxl_renderer_t *r, const fxl_scene_t *scene)
                 r->stats.time[FXL_STAGE_TRANSFORM] += t1 - t0;
                 t0 = t1;
             }
-            f.obj_rect_empty = 1;
+            f.bx0 = f.by0 = INT32_MAX;
+            f.bx1 = f.by1 = INT32_MIN;
             fxl__do_tris(&f, o, base);
-            if (!f.obj_rect_empty) {
-                orect = f.obj_rect;
+            if (f.bx0 <= f.bx1) {
+                orect.x = (int16_t)f.bx0; orect.y = (int16_t)f.by0;
+                orect.w = (int16_t)(f.bx1 - f.bx0); orect.h = (int16_t)(f.by1 - f.by0);
                 if (o->material->state.depth_test || o->material->state.depth_write)
                     need_depth = 1;
             }
@@ -1462,13 +1567,19 @@ int fxl_render_frame(fxl_renderer_t *r, const fxl_scene_t *scene)
         r->prev_clear = scene->clear_color;
     }
 
-    /* Bands. */
+    /* Bands: the active list (linked by next, in submission order) holds the triangles
+     * whose rows meet the band; it is rebuilt at each band by one merge of the surviving
+     * ones with those that start there. */
+    for (i = 0; i < FXL__BUCKETS; i++)
+        if (f.bt[i] != FXL__NIL)
+            r->tris[f.bt[i]].next = FXL__NIL;
+    {
+    uint32_t head = f.bh[0];
 #if FXL_BANDS
-    nbands = FXL__UDIV32((uint32_t)tg->height + tg->band_rows - 1u, tg->band_rows);
-    f.pend_head = nbands > 1 ? fxl__sort_pending(r->tris, f.head, tg->band_rows, nbands) : f.head;
-    f.head = FXL__NIL;   /* now the active list, linked by next_active */
-#else
-    nbands = 1;
+    uint32_t pend = FXL__NIL;   /* the rest of the current bucket */
+    uint32_t bucket = 0, next_bucket = 0;
+    if (nbands > 1)
+        head = FXL__NIL;
 #endif
     for (b = 0; b < nbands; b++) {
         fxl__region_t rg;
@@ -1477,32 +1588,40 @@ int fxl_render_frame(fxl_renderer_t *r, const fxl_scene_t *scene)
         if (by1 > tg->height)
             by1 = tg->height;
 #if FXL_BANDS
-        {
-            /* Drop finished triangles, then merge the ones starting here (index order). */
-            uint32_t *link = &f.head, m = FXL__NIL, mt = FXL__NIL, a, p;
-            while (*link != FXL__NIL) {
-                if (r->tris[*link].band_last < b)
-                    *link = r->tris[*link].next_active;
-                else
-                    link = &r->tris[*link].next_active;
+        if (nbands > 1) {
+            /* One walk: drop the triangles that ended in the last band, merge in (by index,
+             * which is submission order) the ones whose first band is this one. */
+            fxl_tri_t *tris = r->tris;
+            uint32_t *tail = &head, a = head;
+            if (f.per == 1u)
+                pend = f.bh[b];
+            else if (b == next_bucket) {   /* its first band */
+                pend = fxl__msort_band(tris, f.bh[bucket++], &f.band_div);
+                next_bucket += f.per;
             }
-            a = f.head;
-            p = f.pend_head;
-            while (p != FXL__NIL && (uint32_t)FXL__SDIV32(r->tris[p].y0, tg->band_rows) == b) {
-                uint32_t pn = r->tris[p].next;
-                while (a != FXL__NIL && a < p) {
-                    uint32_t an = r->tris[a].next_active;
-                    if (mt == FXL__NIL) m = a; else r->tris[mt].next_active = a;
-                    mt = a;
+            while (pend != FXL__NIL &&
+                   (f.per == 1u || fxl__udiv(&f.band_div, (uint32_t)tris[pend].y0) == b)) {
+                while (a != FXL__NIL && a < pend) {
+                    uint32_t an = tris[a].next;
+                    if (tris[a].band_last >= b) {
+                        *tail = a;
+                        tail = &tris[a].next;
+                    }
                     a = an;
                 }
-                if (mt == FXL__NIL) m = p; else r->tris[mt].next_active = p;
-                mt = p;
-                p = pn;
+                *tail = pend;
+                tail = &tris[pend].next;
+                pend = tris[pend].next;
             }
-            f.pend_head = p;
-            if (mt == FXL__NIL) m = a; else r->tris[mt].next_active = a;
-            f.head = m;
+            while (a != FXL__NIL) {
+                uint32_t an = tris[a].next;
+                if (tris[a].band_last >= b) {
+                    *tail = a;
+                    tail = &tris[a].next;
+                }
+                a = an;
+            }
+            *tail = FXL__NIL;
         }
 #endif
         r->stats.bands++;
@@ -1524,13 +1643,8 @@ int fxl_render_frame(fxl_renderer_t *r, const fxl_scene_t *scene)
             if (rg.y0 >= rg.y1)
                 continue;
             fxl__clear_region(&rg, scene->clear_color, need_depth);
-#if FXL_BANDS
-            for (ti = f.head; ti != FXL__NIL; ti = r->tris[ti].next_active)
+            for (ti = head; ti != FXL__NIL; ti = r->tris[ti].next)
                 fxl__raster_tri(&rg, &r->tris[ti]);
-#else
-            for (ti = f.head; ti != FXL__NIL; ti = r->tris[ti].next)
-                fxl__raster_tri(&rg, &r->tris[ti]);
-#endif
             if (r->clock) {
                 t1 = r->clock(r->clock_user);
                 r->stats.time[FXL_STAGE_RASTER] += t1 - t0;
@@ -1539,6 +1653,7 @@ int fxl_render_frame(fxl_renderer_t *r, const fxl_scene_t *scene)
             if (r->clock)
                 t0 = r->clock(r->clock_user);
         }
+    }
     }
     return f.status;
 }

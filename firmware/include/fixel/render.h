@@ -215,8 +215,7 @@ typedef struct {
 /* One binned triangle (internal layout; the caller only provides the array). */
 typedef struct {
     uint32_t v[3];            /* indices into the vertex buffer, screen order top first */
-    uint32_t next;            /* bin link */
-    uint32_t next_active;
+    uint32_t next;            /* bin link, then the active list of the band being drawn */
     uint16_t obj;             /* object index in the scene */
     int16_t  y0, y1;          /* pixel rows [y0, y1) */
     int16_t  x0, x1;          /* pixel columns [x0, x1) */
