@@ -59,6 +59,9 @@ typedef struct {
     uint32_t a[A_COUNT];     /* values at the first pixel */
     uint32_t d[A_COUNT];     /* per-pixel steps */
     uint8_t depth_test, depth_write;
+#if FXL__WIDE
+    uint64_t pst[2];         /* RGB565 steps in pairs (fxl__span_prep565) */
+#endif
 #if FXL__COMPACT_KERNELS
     uint8_t kmode;           /* compact kernel: format | FXL__KM_EXACT | FXL__KM_DEPTH */
 #endif
@@ -223,7 +226,7 @@ FXL__INLINE void fxl__store565(uint8_t *p, unsigned v, const int be)
 #else
 #define FXL__INDEXED 0
 #endif
-FXL__INLINE void fxl__kernel565(fxl__span_t *s, int x, int n, const int be, const int depth)
+FXL__INLINE void fxl__kernel565n(fxl__span_t *s, int x, int n, const int be, const int depth)
 {
     uint32_t c0 = s->a[A_R] << 8, c1 = s->a[A_G] << 8, c2 = s->a[A_B] << 8;
     const uint32_t d0 = s->d[A_R] << 8, d1 = s->d[A_G] << 8, d2 = s->d[A_B] << 8;
@@ -289,6 +292,188 @@ FXL__INLINE void fxl__kernel565(fxl__span_t *s, int x, int n, const int be, cons
 #endif
 #undef FXL__PX
     s->written += (uint32_t)n - skipped;
+}
+
+
+/* On 64-bit hosts with the index form: two accumulators in each 64-bit register, red above
+ * green and blue above depth (its stored bits), one add stepping both. For a low word v that
+ * takes the values v + k dv, k = 0..n-1 (dv read as signed), the 64-bit sum holds the low word
+ * exactly and no carry or borrow reaches the high word as long as every v + k dv lies in
+ * [0, 2^32); the sum being linear in k, both ends in range prove it for the whole span. Then
+ * both halves are bit for bit the 32-bit accumulators of fxl__kernel565n; otherwise (only
+ * pathological, saturated gradients leave the range) the span takes that loop. The pixel:
+ * the top 5 bits of red (bits 59..63) and 6 of green (26..31) masked, green moved under red by
+ * one product with 1 + 2^10 + 2^27 (green's copies land at 26..31, 36..41 and 53..58, red's
+ * above bit 63 but the first: nothing overlaps, so no carries; the 2^10 term only keeps the
+ * constant a multiply instead of a shift and an add), the eleven bits 53..63 then shifted
+ * down to 5..15; blue is the top 5 bits of its word. Two pixels per loop turn, the second's
+ * values one step on from the first's. */
+#if FXL__WIDE && FXL__INDEXED
+#define FXL__PAIRED 1
+#else
+#define FXL__PAIRED 0
+#endif
+#if FXL__PAIRED
+FXL__INLINE int fxl__fits32(uint32_t v, uint32_t dv, int n)
+{
+    int64_t e = (int64_t)v + (int64_t)(n - 1) * fxl__s32(dv);   /* |.| < 2^32 + 2^47 */
+    return ((uint64_t)e >> 32) == 0;
+}
+/* A pair's step: the high word's step above the low word's signed one, modulo 2^64. */
+FXL__INLINE uint64_t fxl__pair_step(uint32_t dhi, uint32_t dlo)
+{
+    return ((uint64_t)dhi << 32) + (uint64_t)(int64_t)fxl__s32(dlo);
+}
+/* FXL__KEEP64: the value in a 64-bit register as it is (gcc otherwise forms its low word
+ * by a 32-bit add of its own, which takes one more register in the loop). */
+#if defined(__GNUC__)
+#define FXL__UNLIKELY(c) __builtin_expect(!!(c), 0)
+#define FXL__KEEP64(v) __asm__("" : "+r"(v))
+#else
+#define FXL__UNLIKELY(c) (c)
+#define FXL__KEEP64(v) (void)0
+#endif
+#define FXL__RG565(rg) ((unsigned)((((rg) & UINT64_C(0xF8000000FC000000)) * UINT64_C(0x8000401)) >> 48))
+#if FXL_OVERDRAW_COUNT
+#define FXL__ODINC(j) do { if (od) od[j]++; } while (0)
+#else
+#define FXL__ODINC(j) (void)0
+#endif
+/* One pixel with depth: test, write, colour from the pairs rg, zb. */
+#define FXL__PX565D(rg, zb, j) do { \
+        fxl__depth_t zz_ = FXL__ZSTORE((uint32_t)(zb)); \
+        if (FXL__UNLIKELY(dtest && zz_ >= dp[j])) { \
+            skipped++; \
+        } else { \
+            if (dwrite) \
+                dp[j] = zz_; \
+            fxl__store565(&p[2 * (j)], FXL__RG565(rg) | (unsigned)((zb) >> 59), be); \
+            FXL__ODINC(j); \
+        } \
+    } while (0)
+
+FXL__INLINE void fxl__kernel565w(fxl__span_t *s, int x, int n, const int be, const int depth,
+                                 const uint64_t drg, const uint64_t dzb)
+{
+    const uint32_t g = s->a[A_G] << 8, dg = (uint32_t)drg;
+    const ptrdiff_t e = (ptrdiff_t)x + n;
+    uint64_t rg;
+    uint8_t *p;
+    ptrdiff_t i;
+#if FXL_OVERDRAW_COUNT
+    uint8_t *od = s->overdraw ? s->overdraw + e : NULL;
+#endif
+#if FXL_DEPTH_BITS
+    if (depth) {
+        const uint32_t z = s->a[A_Z], dz = (uint32_t)dzb;
+        uint64_t zb, drg2, dzb2;
+        fxl__depth_t *dp;
+        const int dtest = depth == 1 || s->depth_test, dwrite = depth == 1 || s->depth_write;
+        uint32_t skipped = 0;
+        if (!fxl__fits32(g, dg, n) || !fxl__fits32(z, dz, n)) {
+            fxl__kernel565n(s, x, n, be, depth);
+            return;
+        }
+        rg = ((uint64_t)(s->a[A_R] << 8) << 32) | g;
+        zb = ((uint64_t)(s->a[A_B] << 8) << 32) | z;
+        drg2 = 2 * drg;
+        dzb2 = 2 * dzb;
+        p = s->row + 2 * e;
+        dp = (fxl__depth_t *)s->drow + e;
+        i = -(ptrdiff_t)n;
+        /* two pixels per loop turn, the second's values formed from the first's; an odd
+         * span enters at the second */
+        if (n & 1) {
+            FXL__PX565D(rg, zb, i);
+            rg += drg;
+            zb += dzb;
+            if (++i == 0)
+                goto done;
+        }
+        do {
+            uint64_t zb1 = zb + dzb;
+            FXL__KEEP64(zb1);
+            FXL__PX565D(rg, zb, i);
+            FXL__PX565D(rg + drg, zb1, i + 1);
+            rg += drg2;
+            zb += dzb2;
+            i += 2;
+        } while (i < 0);
+    done:
+        s->written += (uint32_t)n - skipped;
+        return;
+    }
+#endif
+    {
+        uint32_t b = s->a[A_B] << 8;
+        const uint32_t db = s->d[A_B] << 8;
+        (void)depth;
+        (void)dzb;
+        if (!fxl__fits32(g, dg, n)) {
+            fxl__kernel565n(s, x, n, be, depth);
+            return;
+        }
+        rg = ((uint64_t)(s->a[A_R] << 8) << 32) | g;
+        p = s->row + 2 * e;
+        i = -(ptrdiff_t)n;
+        do {
+            fxl__store565(&p[2 * i], FXL__RG565(rg) | (b >> 27), be);
+#if FXL_OVERDRAW_COUNT
+            if (od)
+                od[i]++;
+#endif
+            rg += drg;
+            b += db;
+        } while (++i < 0);
+        s->written += (uint32_t)n;
+    }
+}
+/* Short spans (small triangles) in the 32-bit loop: forming and checking the pairs costs
+ * more than they save there. */
+#define FXL__PAIR_MIN 16
+FXL__INLINE void fxl__kernel565(fxl__span_t *s, int x, int n, const int be, const int depth)
+{
+    if (n < FXL__PAIR_MIN)
+        fxl__kernel565n(s, x, n, be, depth);
+    else
+        fxl__kernel565w(s, x, n, be, depth, fxl__pair_step(s->d[A_R] << 8, s->d[A_G] << 8),
+                        depth ? fxl__pair_step(s->d[A_B] << 8, s->d[A_Z]) : 0u);
+}
+#else
+#define fxl__kernel565 fxl__kernel565n
+#endif
+
+/* The row loop's RGB565 kernel with depth test and write: the steps in pairs are formed
+ * once per triangle (fxl__span_prep565, after the steps are final), not once per row. On
+ * 64-bit hosts it is called out of line: inlined into the row loop, its values do not all
+ * stay in registers (two of the steps were reloaded from the stack per pixel pair). */
+FXL__INLINE void fxl__span_prep565(fxl__span_t *s)
+{
+#if FXL__PAIRED
+    s->pst[0] = fxl__pair_step(s->d[A_R] << 8, s->d[A_G] << 8);
+    s->pst[1] = fxl__pair_step(s->d[A_B] << 8, s->d[A_Z]);
+#else
+    (void)s;
+#endif
+}
+#if FXL__PAIRED
+#if defined(__GNUC__)
+#define FXL__OUTLINE static __attribute__((noinline))
+#else
+#define FXL__OUTLINE static
+#endif
+#define FXL__KR(be) \
+    FXL__OUTLINE void fxl__k565r_##be(fxl__span_t *s, int x, int n) \
+    { fxl__kernel565w(s, x, n, be, 1, s->pst[0], s->pst[1]); }
+FXL__KR(0) FXL__KR(1)
+#endif
+FXL__INLINE void fxl__kernel565r(fxl__span_t *s, int x, int n, const int be)
+{
+#if FXL__PAIRED
+    (be ? fxl__k565r_1 : fxl__k565r_0)(s, x, n);
+#else
+    fxl__kernel565n(s, x, n, be, 1);
+#endif
 }
 
 /* floor(2^46 / q) for 2^14 <= q < 2^31: w / w_min in Q18, at most 2^32. With FXL_MUL64 = 0
@@ -1218,6 +1403,8 @@ FXL__INLINE void fxl__raster_tri_body(fxl__region_t *rg, const fxl_tri_t *t, con
 #if FXL__INLINE_565
     inl = exact || textured || !use_depth || !m->state.depth_test || !m->state.depth_write ? 0 :
           rg->format == FXL_FMT_RGB565_BE ? 1 : rg->format == FXL_FMT_RGB565_LE ? 2 : 0;
+    if (inl)
+        fxl__span_prep565(&sp);
 #endif
     sp.depth_test = m->state.depth_test;
     sp.depth_write = m->state.depth_write;
@@ -1327,11 +1514,12 @@ FXL__INLINE void fxl__raster_tri_body(fxl__region_t *rg, const fxl_tri_t *t, con
                 tested += (uint32_t)(xend - xs);
                 if (!subdiv) {
 #if FXL__INLINE_565
-                    /* the common kernels inline: no call per row */
+                    /* the common kernels: inline on 32-bit cores (no call per row), on
+                     * 64-bit hosts out of line with their steps prepared per triangle */
                     if (inl == 1)
-                        fxl__kernel565(&sp, xs, xend - xs, 1, 1);
+                        fxl__kernel565r(&sp, xs, xend - xs, 1);
                     else if (inl == 2)
-                        fxl__kernel565(&sp, xs, xend - xs, 0, 1);
+                        fxl__kernel565r(&sp, xs, xend - xs, 0);
                     else
 #endif
                     kern(&sp, xs, py, xend - xs);
