@@ -1597,12 +1597,12 @@ typedef struct {
 } fxl__splane_t;
 
 FXL__INLINE uint32_t fxl__splane(fxl__splane_t *p, int32_t a0, int32_t a1, int32_t a2,
-                                 int32_t dx1, int32_t dy1, int32_t dx2, int32_t dy2,
+                                 int64_t dx1, int64_t dy1, int64_t dx2, int64_t dy2,
                                  int64_t cross, int64_t half, uint64_t ox, uint64_t oy)
 {
-    int32_t d1 = a1 - a0, d2 = a2 - a0;
-    int64_t nx = (int64_t)d1 * dy2 - (int64_t)d2 * dy1;   /* < 2^45 */
-    int64_t ny = (int64_t)d2 * dx1 - (int64_t)d1 * dx2;
+    int64_t d1 = a1 - a0, d2 = a2 - a0;
+    int64_t nx = d1 * dy2 - d2 * dy1;   /* < 2^45 */
+    int64_t ny = d2 * dx1 - d1 * dx2;
     int64_t gsx = (nx * ((int64_t)1 << FXL__GF) + (nx >= 0 ? half : -half)) / cross;
     int64_t gsy = (ny * ((int64_t)1 << FXL__GF) + (ny >= 0 ? half : -half)) / cross;
     p->gx = (uint64_t)gsx * (uint64_t)FXL__SI;
@@ -1711,6 +1711,7 @@ FXL__INLINE int fxl__raster_small(fxl__region_t *rg, const fxl_tri_t *t, const f
      * flat colour is constant: flat is never exact), q when exact. */
     {
         const int64_t half = cross / 2;
+        const int64_t ex1 = dx1, ey1 = dy1, ex2 = dx2, ey2 = dy2;
         const uint64_t ox = (uint64_t)(int64_t)((int32_t)FXL__HI - X0);
         const uint64_t oy = (uint64_t)(int64_t)((int32_t)FXL__HI - Y0);
         sp.d[A_U] = sp.d[A_V] = sp.d[A_Q] = 0;
@@ -1719,13 +1720,13 @@ FXL__INLINE int fxl__raster_small(fxl__region_t *rg, const fxl_tri_t *t, const f
         sp.a[A_Z] = (uint32_t)v0->sz;
         sp.d[A_Z] = 0;
         if (use_depth)
-            sp.d[A_Z] = fxl__splane(&pz, v0->sz, v1->sz, v2->sz, dx1, dy1, dx2, dy2, cross, half, ox, oy);
+            sp.d[A_Z] = fxl__splane(&pz, v0->sz, v1->sz, v2->sz, ex1, ey1, ex2, ey2, cross, half, ox, oy);
         else
             pz.c = pz.gx = pz.gy = 0;
         if (!flat) {
-            sp.d[A_R] = fxl__splane(&pr, c0[0], c1[0], c2[0], dx1, dy1, dx2, dy2, cross, half, ox, oy);
-            sp.d[A_G] = fxl__splane(&pg, c0[1], c1[1], c2[1], dx1, dy1, dx2, dy2, cross, half, ox, oy);
-            sp.d[A_B] = fxl__splane(&pb, c0[2], c1[2], c2[2], dx1, dy1, dx2, dy2, cross, half, ox, oy);
+            sp.d[A_R] = fxl__splane(&pr, c0[0], c1[0], c2[0], ex1, ey1, ex2, ey2, cross, half, ox, oy);
+            sp.d[A_G] = fxl__splane(&pg, c0[1], c1[1], c2[1], ex1, ey1, ex2, ey2, cross, half, ox, oy);
+            sp.d[A_B] = fxl__splane(&pb, c0[2], c1[2], c2[2], ex1, ey1, ex2, ey2, cross, half, ox, oy);
         } else {
             pr.c = pr.gx = pr.gy = 0;
             pg = pb = pr;
@@ -1735,7 +1736,7 @@ FXL__INLINE int fxl__raster_small(fxl__region_t *rg, const fxl_tri_t *t, const f
             sp.a[A_B] = (uint32_t)c0[2];
         }
         if (exact)
-            sp.d[A_Q] = fxl__splane(&pq, q0, q1, q2, dx1, dy1, dx2, dy2, cross, half, ox, oy);
+            sp.d[A_Q] = fxl__splane(&pq, q0, q1, q2, ex1, ey1, ex2, ey2, cross, half, ox, oy);
         else
             pq.c = pq.gx = pq.gy = 0;
     }
@@ -1768,13 +1769,21 @@ FXL__INLINE int fxl__raster_small(fxl__region_t *rg, const fxl_tri_t *t, const f
         const uint32_t stride = rg->stride;
         uint8_t *const color = rg->color;
         const int band_y0 = rg->band_y0;
+        /* row pointers of row py, stepped from row to row (MONO1: its page, from py) */
+        uint8_t *crow = mono ? color : color + (uint32_t)(ys - band_y0) * stride;
+        const uint32_t cstep = mono ? 0u : stride;
 #if FXL_DEPTH_BITS
-        fxl__depth_t *const depth = use_depth ? (fxl__depth_t *)rg->depth : NULL;
+        fxl__depth_t *drow = use_depth ? (fxl__depth_t *)rg->depth + (uint32_t)(ys - band_y0) * rg->width : NULL;
         const uint32_t width = rg->width;
 #endif
         for (py = ys; py < ye; py++) {
-            int xl, xr, xe, xs, xend, rowy, n;
+            int xl, xr, xe, xs, xend, n;
             if (py > ys) {
+                crow += cstep;
+#if FXL_DEPTH_BITS
+                if (drow)
+                    drow += width;
+#endif
                 fxl__edge_step(elong);
                 if (py == pybreak)
                     fxl__edge_set(eshort, X1, Y1, X2, Y2, py);
@@ -1809,10 +1818,9 @@ FXL__INLINE int fxl__raster_small(fxl__region_t *rg, const fxl_tri_t *t, const f
                     sp.a[A_Q] += off * sp.d[A_Q];
                 }
             }
-            rowy = py - band_y0;
-            sp.row = color + (uint32_t)(mono ? rowy >> 3 : rowy) * stride;
+            sp.row = mono ? color + (uint32_t)((py - band_y0) >> 3) * stride : crow;
 #if FXL_DEPTH_BITS
-            sp.drow = depth ? (void *)(depth + (uint32_t)rowy * width) : NULL;
+            sp.drow = drow;
 #else
             sp.drow = NULL;
 #endif
