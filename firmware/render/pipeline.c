@@ -280,13 +280,24 @@ FXL__INLINE_WIDE void fxl__project24(const fxl__frame_t *f, fxl_vertex_t *v, int
     int64_t nx = x24 * (W * FXL__S), ny = y24 * (H * FXL__S);
     int64_t sx, sy, sz;
     int64_t d = 2 * w;
+#if FXL__SMALL_DIV   /* the same roundings (half away from zero), one division each */
+    sx = (W * FXL__S) / 2 + FXL__SDIV64(nx + (nx >= 0 ? w : -w), d);
+    sy = (H * FXL__S) / 2 - FXL__SDIV64(ny + (ny >= 0 ? w : -w), d);
+#else
     sx = (W * FXL__S) / 2 + (nx >= 0 ? FXL__SDIV64(nx + w, d) : -FXL__SDIV64(-nx + w, d));
     sy = (H * FXL__S) / 2 - (ny >= 0 ? FXL__SDIV64(ny + w, d) : -FXL__SDIV64(-ny + w, d));
+#endif
     sx = sx < lo ? lo : sx > hx ? hx : sx;
     sy = sy < lo ? lo : sy > hy ? hy : sy;
     /* z_ndc = z / w in [-1, 1]: Z = Z_MIN + (z_ndc + 1) / 2 * Z_RANGE. z * Z_RANGE < 2^61. */
+#if FXL_DEPTH_BITS
     sz = FXL__Z_MIN + FXL__Z_RANGE / 2 + FXL__SDIV64((int64_t)cz * (FXL__Z_RANGE / 2), w16);
     sz = sz < FXL__Z_MIN ? FXL__Z_MIN : sz > FXL__Z_MIN + FXL__Z_RANGE ? FXL__Z_MIN + FXL__Z_RANGE : sz;
+#else   /* no depth buffer: screen depth is never read */
+    (void)cz;
+    (void)w16;
+    sz = 0;
+#endif
     v->sx = (int32_t)sx;
     v->sy = (int32_t)sy;
     v->sz = (int32_t)sz;
@@ -557,6 +568,12 @@ static const q16_t *fxl__poly_coords(const fxl__frame_t *f, uint32_t idx, const 
 static int64_t fxl__plane_dist(const fxl__frame_t *f, int p, const q16_t *c)
 {
     int64_t W = f->r->target.width, H = f->r->target.height;
+#if defined(__OPTIMIZE_SIZE__)
+    /* the same sums with one pair of products: w ws +- c[axis] s */
+    int64_t ws = p < 2 ? 1 : p < 4 ? f->gw : f->gh, s = p < 2 ? 1 : p < 4 ? W : H;
+    int64_t t = (int64_t)c[p < 2 ? 2 : p < 4 ? 0 : 1] * s;
+    return (int64_t)c[3] * ws + ((p & 1) ? -t : t);
+#else
     switch (p) {
     case 0: return (int64_t)c[2] + c[3];                    /* near: z >= -w */
     case 1: return (int64_t)c[3] - c[2];                    /* far:  z <= w */
@@ -565,6 +582,7 @@ static int64_t fxl__plane_dist(const fxl__frame_t *f, int p, const q16_t *c)
     case 4: return (int64_t)c[3] * f->gh + (int64_t)c[1] * H;     /* guard bottom */
     default: return (int64_t)c[3] * f->gh - (int64_t)c[1] * H;    /* guard top */
     }
+#endif
 }
 
 static int32_t fxl__lerp30(int32_t a, int32_t b, int64_t t)
@@ -723,6 +741,27 @@ static int fxl__sphere_culled(const fxl__frame_t *f, const q16_mat4_t *vp, const
     return 0;
 }
 
+/* out = a * b (column-major 4x4, a with 64-bit elements): each product shifted right by 2,
+ * each sum rounded and shifted right by sh. Returns 0 when an element of the linear part or
+ * w row reaches 2^31 or one of the translation 2^40. */
+static int fxl__mm24(const int64_t *a, const q16_t *b, int64_t *out, unsigned sh)
+{
+    int r, c, k;
+    const int64_t lim = (int64_t)1 << 31;
+    for (c = 0; c < 4; c++)
+        for (r = 0; r < 4; r++) {
+            int64_t sum = 0;
+            for (k = 0; k < 4; k++)
+                sum += fxl__asr64(a[k * 4 + r] * b[c * 4 + k], 2);
+            out[c * 4 + r] = fxl__asr64(sum + ((int64_t)1 << (sh - 1)), sh);
+            if (c < 3 && (out[c * 4 + r] >= lim || out[c * 4 + r] <= -lim))
+                return 0;
+            if (c == 3 && (out[c * 4 + r] >= ((int64_t)1 << 40) || out[c * 4 + r] <= -((int64_t)1 << 40)))
+                return 0;
+        }
+    return 1;
+}
+
 /* proj * view * model with 24 fraction bits (the q16 product loses up to 2^-17 per element,
  * which near a 5 cm near plane moves a vertex by ~0.1 px). out[c * 4 + r] as the q16
  * matrices. Returns 0 when an element of the linear part or w row reaches 128 (or the
@@ -730,34 +769,15 @@ static int fxl__sphere_culled(const fxl__frame_t *f, const q16_mat4_t *vp, const
  * Bounds: q24 elements < 2^31 times q16 < 2^31 keep every product under 2^62. */
 static int fxl__mvp24(const q16_mat4_t *P, const q16_mat4_t *V, const q16_mat4_t *M, int64_t *out)
 {
-    int64_t pv[16];
-    int r, c, k;
-    const int64_t lim = (int64_t)1 << 31;
-    for (c = 0; c < 4; c++)
-        for (r = 0; r < 4; r++) {
-            int64_t sum = 0;
-            for (k = 0; k < 4; k++)
-                sum += fxl__asr64((int64_t)P->m[k * 4 + r] * V->m[c * 4 + k], 2);   /* Q30 */
-            pv[c * 4 + r] = fxl__asr64(sum + 32, 6);                                /* Q24 */
-            if (c < 3 && (pv[c * 4 + r] >= lim || pv[c * 4 + r] <= -lim))
-                return 0;
-            if (c == 3 && (pv[c * 4 + r] >= ((int64_t)1 << 40) || pv[c * 4 + r] <= -((int64_t)1 << 40)))
-                return 0;
-        }
+    int64_t p[16], pv[16];
+    int k;
+    for (k = 0; k < 16; k++)
+        p[k] = P->m[k];
+    if (!fxl__mm24(p, V->m, pv, 6))   /* Q30 sums to Q24 */
+        return 0;
     if (M->m[3] != 0 || M->m[7] != 0 || M->m[11] != 0 || M->m[15] > (2 << 16) || M->m[15] < -(2 << 16))
         return 0;
-    for (c = 0; c < 4; c++)
-        for (r = 0; r < 4; r++) {
-            int64_t sum = 0;
-            for (k = 0; k < 4; k++)
-                sum += fxl__asr64(pv[k * 4 + r] * M->m[c * 4 + k], 2);   /* Q38, terms < 2^60 */
-            out[c * 4 + r] = fxl__asr64(sum + 8192, 14);                 /* Q24 */
-            if (c < 3 && (out[c * 4 + r] >= lim || out[c * 4 + r] <= -lim))
-                return 0;
-            if (c == 3 && (out[c * 4 + r] >= ((int64_t)1 << 40) || out[c * 4 + r] <= -((int64_t)1 << 40)))
-                return 0;
-        }
-    return 1;
+    return fxl__mm24(pv, M->m, out, 14);   /* Q38 sums (terms < 2^60) to Q24 */
 }
 
 #if FXL_LIGHTING
@@ -1176,12 +1196,12 @@ static void fxl__dirty_add(fxl_renderer_t *r, fxl_rect_t a)
     int x1 = a.x + a.w, y1 = a.y + a.h;
     if (fxl__rect_empty(a))
         return;
-    if (tg->format == FXL_FMT_MONO1) {
+    if (FXL__FMT_IS(tg->format, FXL_FMT_MONO1, FXL_ENABLE_MONO1)) {
         a.y = (int16_t)(a.y & ~7);
         y1 = (y1 + 7) & ~7;
         if (y1 > tg->height) y1 = tg->height;
         a.h = (int16_t)(y1 - a.y);
-    } else if (tg->format == FXL_FMT_GRAY4) {
+    } else if (FXL__FMT_IS(tg->format, FXL_FMT_GRAY4, FXL_ENABLE_GRAY4)) {
         a.x = (int16_t)(a.x & ~1);
         x1 = (x1 + 1) & ~1;
         if (x1 > tg->width) x1 = tg->width;
@@ -1325,6 +1345,21 @@ static uint32_t fxl__msort_band(fxl_tri_t *tris, uint32_t head, const fxl__udiv_
 }
 #endif
 
+/* The stage clock, when there is one (0 otherwise). */
+static uint32_t fxl__now(const fxl_renderer_t *r)
+{
+    return r->clock ? r->clock(r->clock_user) : 0u;
+}
+/* Adds the time since *t0 to a stage and restarts the count at now (with a clock). */
+static void fxl__lap(fxl_renderer_t *r, uint32_t *t0, int stage)
+{
+    if (r->clock) {
+        uint32_t t1 = r->clock(r->clock_user);
+        r->stats.time[stage] += t1 - *t0;
+        *t0 = t1;
+    }
+}
+
 static void fxl__flush(fxl_renderer_t *r, const fxl__region_t *rg)
 {
     const fxl_target_t *t = &r->target;
@@ -1336,31 +1371,24 @@ static void fxl__flush(fxl_renderer_t *r, const fxl__region_t *rg)
     rect.y = (int16_t)rg->y0;
     rect.w = (int16_t)(rg->x1 - rg->x0);
     rect.h = (int16_t)(rg->y1 - rg->y0);
-    switch (t->format) {
-    case FXL_FMT_MONO1:
+    if (FXL__FMT_IS(t->format, FXL_FMT_MONO1, FXL_ENABLE_MONO1)) {
         px = rg->color + (row >> 3) * rg->stride + (uint32_t)rg->x0;
         bytes = (uint32_t)rect.w * (((uint32_t)rect.h + 7u) / 8u);
-        break;
-    case FXL_FMT_GRAY4:
+    } else if (FXL__FMT_IS(t->format, FXL_FMT_GRAY4, FXL_ENABLE_GRAY4)) {
         px = rg->color + row * rg->stride + (uint32_t)rg->x0 / 2u;
         bytes = ((uint32_t)rect.w + 1u) / 2u * (uint32_t)rect.h;
-        break;
-    default: {
+    } else {
         uint32_t bpp = fxl_row_bytes(1, (fxl_format_t)t->format);
         px = rg->color + row * rg->stride + (uint32_t)rg->x0 * bpp;
         bytes = bpp * (uint32_t)rect.w * (uint32_t)rect.h;
-        break;
-    }
     }
     r->stats.bytes_flushed += bytes;
     r->stats.flush_calls++;
     if (!t->flush)
         return;
-    if (r->clock)
-        t0 = r->clock(r->clock_user);
+    t0 = fxl__now(r);
     t->flush(t->flush_user, &rect, px, rg->stride);
-    if (r->clock)
-        r->stats.time[FXL_STAGE_FLUSH] += r->clock(r->clock_user) - t0;
+    fxl__lap(r, &t0, FXL_STAGE_FLUSH);
 }
 
 static int fxl__check_scene(const fxl_scene_t *s)
@@ -1409,7 +1437,7 @@ int fxl_render_frame(fxl_renderer_t *r, const fxl_scene_t *scene)
     fxl__frame_t f;
     const fxl_target_t *tg;
     q16_mat4_t vp;
-    uint32_t i, t0 = 0, t1;
+    uint32_t i, t0;
     int need_depth = 0, rc;
     fxl_rect_t cur[FXL_DIRTY_MAX];
     uint8_t ncur = 0;
@@ -1448,8 +1476,7 @@ int fxl_render_frame(fxl_renderer_t *r, const fxl_scene_t *scene)
 #endif
     f.gw = (int64_t)tg->width + 2 * (int64_t)FXL_GUARD_PX;
     f.gh = (int64_t)tg->height + 2 * (int64_t)FXL_GUARD_PX;
-    if (r->clock)
-        t0 = r->clock(r->clock_user);
+    t0 = fxl__now(r);
 
     q16_mat4_mul(&vp, &scene->camera.proj, &scene->camera.view);
 #if FXL_LIGHTING
@@ -1502,11 +1529,7 @@ int fxl_render_frame(fxl_renderer_t *r, const fxl_scene_t *scene)
             fxl__do_object(&f, &scene->camera.view, &vp, o);
             if (f.vert_used == base)
                 break;   /* buffer full */
-            if (r->clock) {
-                t1 = r->clock(r->clock_user);
-                r->stats.time[FXL_STAGE_TRANSFORM] += t1 - t0;
-                t0 = t1;
-            }
+            fxl__lap(r, &t0, FXL_STAGE_TRANSFORM);
             f.bx0 = f.by0 = INT32_MAX;
             f.bx1 = f.by1 = INT32_MIN;
             fxl__do_tris(&f, o, base);
@@ -1516,11 +1539,7 @@ int fxl_render_frame(fxl_renderer_t *r, const fxl_scene_t *scene)
                 if (o->material->state.depth_test || o->material->state.depth_write)
                     need_depth = 1;
             }
-            if (r->clock) {
-                t1 = r->clock(r->clock_user);
-                r->stats.time[FXL_STAGE_SETUP] += t1 - t0;
-                t0 = t1;
-            }
+            fxl__lap(r, &t0, FXL_STAGE_SETUP);
         } while (0);
 #if FXL_TRACK_OBJECTS
         if (i < FXL_TRACK_OBJECTS) {
@@ -1645,13 +1664,9 @@ int fxl_render_frame(fxl_renderer_t *r, const fxl_scene_t *scene)
             fxl__clear_region(&rg, scene->clear_color, need_depth);
             for (ti = head; ti != FXL__NIL; ti = r->tris[ti].next)
                 fxl__raster_tri(&rg, &r->tris[ti]);
-            if (r->clock) {
-                t1 = r->clock(r->clock_user);
-                r->stats.time[FXL_STAGE_RASTER] += t1 - t0;
-            }
+            fxl__lap(r, &t0, FXL_STAGE_RASTER);
             fxl__flush(r, &rg);
-            if (r->clock)
-                t0 = r->clock(r->clock_user);
+            t0 = fxl__now(r);
         }
     }
     }

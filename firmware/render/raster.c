@@ -1498,7 +1498,7 @@ FXL__INLINE void fxl__raster_tri_body(fxl__region_t *rg, const fxl_tri_t *t, con
                 if (off)   /* the region starts right of the row's first pixel on screen */
                     for (k = 0; k < kend; k++)
                         sp.a[k] += off * sp.d[k];
-                if (rg->format == FXL_FMT_MONO1)
+                if (FXL__FMT_IS(rg->format, FXL_FMT_MONO1, FXL_ENABLE_MONO1))
                     sp.row = rg->color + (uint32_t)(rowy >> 3) * rg->stride;
                 else
                     sp.row = rg->color + (uint32_t)rowy * rg->stride;

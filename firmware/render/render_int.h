@@ -86,6 +86,12 @@ int32_t fxl__sdiv32(int32_t n, int32_t d);
 /* A material whose vertex colours are interpolated (not FXL_SHADE_FLAT); never with
  * FXL_GOURAUD 0, which draws every triangle flat. */
 #define FXL__SMOOTH(mat) (FXL_GOURAUD && (mat)->state.shade != FXL_SHADE_FLAT)
+/* The target's format fmtv is f, whose FXL_ENABLE_<format> is en: a constant 0 when f is
+ * compiled out and 1 when it is the only format compiled in (fxl_renderer_init refuses the
+ * others), so that code for the formats not built is left out. */
+#define FXL__NFMT (FXL_ENABLE_RGB565 + FXL_ENABLE_RGB888 + FXL_ENABLE_GRAY8 + FXL_ENABLE_GRAY4 + \
+                   FXL_ENABLE_MONO1)
+#define FXL__FMT_IS(fmtv, f, en) ((en) && (FXL__NFMT == 1 || (fmtv) == (f)))
 /* Perspective correction only changes interpolated values: colours and texture coordinates. */
 #define FXL__PERSP (FXL_GOURAUD || FXL_TEXTURE)
 
