@@ -1147,15 +1147,24 @@ static fxl_rect_t fxl__rect_union(fxl_rect_t a, fxl_rect_t b)
     u.h = (int16_t)(y1 - u.y);
     return u;
 }
+#if FXL_DIRTY_MAX > 1
 static int fxl__rect_overlap(fxl_rect_t a, fxl_rect_t b)
 {
     return a.x < b.x + b.w && b.x < a.x + a.w && a.y < b.y + b.h && b.y < a.y + a.h;
 }
 static int32_t fxl__area(fxl_rect_t a) { return (int32_t)a.w * a.h; }
+#endif
 
 /* Adds a rectangle, keeping the list disjoint and at most FXL_DIRTY_MAX long. */
 static void fxl__rect_add(fxl_rect_t *list, uint8_t *count, fxl_rect_t a)
 {
+#if FXL_DIRTY_MAX == 1
+    /* one rectangle: the general merging below always ends in the union */
+    if (fxl__rect_empty(a))
+        return;
+    list[0] = *count ? fxl__rect_union(list[0], a) : a;
+    *count = 1;
+#else
     int i, merged = 1;
     if (fxl__rect_empty(a))
         return;
@@ -1186,6 +1195,7 @@ static void fxl__rect_add(fxl_rect_t *list, uint8_t *count, fxl_rect_t a)
         list[best] = list[--*count];
         fxl__rect_add(list, count, u);
     }
+#endif
 }
 
 /* A rectangle made dirty this frame, aligned to the format's pixel packing (GRAY4: pairs of

@@ -18,10 +18,10 @@ static scene_buf_t sb;
 
 /* Material k flat in a colour of its own (the scenes' Gouraud materials are often black,
  * their colour being in the vertices). */
-static void make_flat(int which, int w, int h, int flat)
+static void make_flat_frame(int which, int w, int h, int frame, int flat)
 {
     int k;
-    scene_build(&sb, which, w, h, 0);
+    scene_build(&sb, which, w, h, frame);
     for (k = 0; k < sb.scene.object_count; k++) {
         fxl_material_t *m = &sb.materials[k];
         if (m->color == 0)
@@ -32,6 +32,10 @@ static void make_flat(int which, int w, int h, int flat)
         m->state.depth_test = m->state.depth_write = 0;   /* painter's order */
 #endif
     }
+}
+static void make_flat(int which, int w, int h, int flat)
+{
+    make_flat_frame(which, w, h, 0, flat);
 }
 
 /* Renders into RGB888 (band_rows 0: full height, as FXL_BANDS may be 0) */
@@ -132,12 +136,36 @@ static void test_mono1_draws(void)
 }
 #endif
 
+/* A partial redraw (the cube turned: only the dirty rectangles are cleared, drawn and
+ * flushed) equals a full one; with FXL_DIRTY_MAX 1 in one rectangle. */
+static void test_partial_redraw(void)
+{
+    int w = 128, h = 64;
+    fxl_format_t fmt = fxl_format_enabled(FXL_FMT_MONO1) ? FXL_FMT_MONO1 : FXL_FMT_RGB565_LE;
+    uint32_t bytes = fxl_band_bytes((uint16_t)w, (uint16_t)h, fmt);
+    gu_target_t t, full;
+    make_flat(SCENE_CUBE, w, h, 1);
+    FXT_CHECK_EQ_I(gu_open(&t, w, h, fmt, 0, scene_vert_cap(&sb), scene_tri_cap(&sb)), FXL_OK);
+    FXT_CHECK_EQ_I(gu_render(&t, &sb.scene), FXL_OK);
+    FXT_CHECK_EQ_I(t.flushed_bytes, bytes);
+    make_flat_frame(SCENE_CUBE, w, h, 1, 1);   /* frame 1: turned a little */
+    FXT_CHECK_EQ_I(gu_render(&t, &sb.scene), FXL_OK);
+    FXT_CHECK(t.r.dirty_count >= 1 && t.r.dirty_count <= FXL_DIRTY_MAX);
+    FXT_CHECK_MSG(t.flushed_bytes < bytes, "flushed %u of %u", t.flushed_bytes, bytes);
+    FXT_CHECK_EQ_I(gu_open(&full, w, h, fmt, 0, scene_vert_cap(&sb), scene_tri_cap(&sb)), FXL_OK);
+    FXT_CHECK_EQ_I(gu_render(&full, &sb.scene), FXL_OK);
+    FXT_CHECK(memcmp(full.frame, t.frame, bytes) == 0);
+    gu_close(&full);
+    gu_close(&t);
+}
+
 int main(void)
 {
 #if FXL_ENABLE_RGB888
     FXT_RUN(test_ref_flat);
 #endif
     FXT_RUN(test_shades_draw_flat);
+    FXT_RUN(test_partial_redraw);
 #if FXL_ENABLE_MONO1
     FXT_RUN(test_mono1_draws);
 #endif
