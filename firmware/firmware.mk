@@ -143,7 +143,7 @@ endef
 #   gray4    typical's switches with GRAY4 instead of RGB565: the RAM goal's 128x64 GRAY4
 #            target in 8-row bands with 16-bit depth and 256 post-transform vertices
 # and, to show that a disabled feature costs no code, the render library with one feature
-# switched on over typical / minimal (tex, lit, depth, gouraud, track).
+# switched on over typical / minimal (tex, lit, depth, gouraud, track, cull).
 # Skinning (issue 7's skeletal animation) is in none of the three: FXL_SKINNING=0.
 SIZE_FMT_OFF := -DFXL_ENABLE_RGB565=0 -DFXL_ENABLE_RGB888=0 -DFXL_ENABLE_GRAY8=0 \
                 -DFXL_ENABLE_GRAY4=0 -DFXL_ENABLE_MONO1=0 -DFXL_SKINNING=0
@@ -152,9 +152,12 @@ SIZE_FMT_OFF := -DFXL_ENABLE_RGB565=0 -DFXL_ENABLE_RGB888=0 -DFXL_ENABLE_GRAY8=0
 # (FXL_BANDS=0: no binning of triangles by band) into one dirty rectangle (FXL_DIRTY_MAX=1:
 # the bounding box of what changed; a panel this small gains little from flushing several)
 # without change tracking (FXL_TRACK_OBJECTS=0: the object signatures cost more code than
-# flushing a whole 1 KB frame costs time).
+# flushing a whole 1 KB frame costs time) and without the objects' bounding-sphere test
+# (FXL_CULL_OBJECTS=0: the same pixels; a scene for a panel this small has few objects, whose
+# triangles are still culled one by one).
 SIZE_CFG_minimal := -DFXL_DEPTH_BITS=0 -DFXL_TEXTURE=0 -DFXL_LIGHTING=0 -DFXL_GOURAUD=0 \
-                    -DFXL_BANDS=0 -DFXL_DIRTY_MAX=1 -DFXL_TRACK_OBJECTS=0 $(SIZE_FMT_OFF) \
+                    -DFXL_BANDS=0 -DFXL_DIRTY_MAX=1 -DFXL_TRACK_OBJECTS=0 -DFXL_CULL_OBJECTS=0 \
+                    $(SIZE_FMT_OFF) \
                     -UFXL_ENABLE_MONO1 -DFXL_ENABLE_MONO1=1
 SIZE_CFG_typical := -DFXL_DEPTH_BITS=16 -DFXL_TEXTURE=0 -DFXL_LIGHTING=0 $(SIZE_FMT_OFF) \
                     -UFXL_ENABLE_RGB565 -DFXL_ENABLE_RGB565=1
@@ -167,12 +170,13 @@ SIZE_CFG_typical+lit   := $(SIZE_CFG_typical) -UFXL_LIGHTING -DFXL_LIGHTING=1
 SIZE_CFG_minimal+depth := $(SIZE_CFG_minimal) -UFXL_DEPTH_BITS -DFXL_DEPTH_BITS=16
 SIZE_CFG_minimal+gouraud := $(SIZE_CFG_minimal) -UFXL_GOURAUD -DFXL_GOURAUD=1
 SIZE_CFG_minimal+track := $(SIZE_CFG_minimal) -UFXL_TRACK_OBJECTS -DFXL_TRACK_OBJECTS=8
+SIZE_CFG_minimal+cull := $(SIZE_CFG_minimal) -UFXL_CULL_OBJECTS -DFXL_CULL_OBJECTS=1
 SIZE_PROBE_minimal := -DSIZE_FMT=5 -DSIZE_DEPTH=0 -DSIZE_SHADE=0 -DSIZE_TEXTURE=0
 SIZE_PROBE_typical := -DSIZE_FMT=1 -DSIZE_DEPTH=1 -DSIZE_SHADE=1 -DSIZE_TEXTURE=0
 SIZE_PROBE_full    := -DSIZE_FMT=1 -DSIZE_DEPTH=1 -DSIZE_SHADE=2 -DSIZE_TEXTURE=1
 SIZE_PROBE_gray4   := -DSIZE_FMT=4 -DSIZE_DEPTH=1 -DSIZE_SHADE=1 -DSIZE_TEXTURE=0
 SIZE_CONFIGS  := minimal typical full gray4
-SIZE_FEATURES := typical+tex typical+lit minimal+depth minimal+gouraud minimal+track
+SIZE_FEATURES := typical+tex typical+lit minimal+depth minimal+gouraud minimal+track minimal+cull
 
 # Code that a switched-off feature leaves unused is reported as a warning here, not an error,
 # so that the sizes can still be measured; the warnings are printed.

@@ -693,6 +693,7 @@ static void fxl__clip_tri(fxl__frame_t *f, uint32_t i0, uint32_t i1, uint32_t i2
 }
 
 /* ------------------------------------------------------------------ objects */
+#if FXL_CULL_OBJECTS
 static int fxl__sphere_culled(const fxl__frame_t *f, const q16_mat4_t *vp, const fxl_object_t *o)
 {
     const q16_t *M = o->model.m;
@@ -740,6 +741,7 @@ static int fxl__sphere_culled(const fxl__frame_t *f, const q16_mat4_t *vp, const
     }
     return 0;
 }
+#endif
 
 /* out = a * b (column-major 4x4, a with 64-bit elements): each product shifted right by 2,
  * each sum rounded and shifted right by sh. Returns 0 when an element of the linear part or
@@ -1526,11 +1528,13 @@ int fxl_render_frame(fxl_renderer_t *r, const fxl_scene_t *scene)
 #endif
             if (o->mesh->tri_count == 0 || o->mesh->vertex_count == 0)
                 break;
+#if FXL_CULL_OBJECTS
             /* a skinned pose may leave the bind-pose bound */
             if (!o->skin && fxl__sphere_culled(&f, &vp, o)) {
                 r->stats.objects_culled++;
                 break;
             }
+#endif
             r->stats.objects_drawn++;
             r->stats.tris_in += o->mesh->tri_count;
             f.obj = (uint16_t)i;

@@ -27,11 +27,12 @@ RT_MIN_FLAGS := -DFXL_DEPTH_BITS=0 -DFXL_TEXTURE=0 -DFXL_LIGHTING=0 -DFXL_BANDS=
                 -DFXL_ENABLE_RGB888=0 -DFXL_ENABLE_GRAY8=0 -DFXL_ENABLE_GRAY4=0 -DFXL_ENABLE_MONO1=0
 $(call rt_prog,test_render_min,tests/unit/test_render_min.c,$(RT_MIN_FLAGS))
 # Flat-only (FXL_GOURAUD=0), and that with the rest of `make size`'s minimal switches (no
-# depth, one band, one dirty rectangle, no change tracking; MONO1 plus RGB888 to compare).
+# depth, one band, one dirty rectangle, no change tracking, no object culling; MONO1 plus
+# RGB888 to compare).
 RT_FLAT_FLAGS := -DFXL_GOURAUD=0 -DFXL_LIGHTING=0
 RT_MINFLAT_FLAGS := $(RT_FLAT_FLAGS) -DFXL_DEPTH_BITS=0 -DFXL_TEXTURE=0 -DFXL_BANDS=0 \
-                    -DFXL_DIRTY_MAX=1 -DFXL_TRACK_OBJECTS=0 -DFXL_ENABLE_RGB565=0 \
-                    -DFXL_ENABLE_GRAY8=0 -DFXL_ENABLE_GRAY4=0
+                    -DFXL_DIRTY_MAX=1 -DFXL_TRACK_OBJECTS=0 -DFXL_CULL_OBJECTS=0 \
+                    -DFXL_ENABLE_RGB565=0 -DFXL_ENABLE_GRAY8=0 -DFXL_ENABLE_GRAY4=0
 # The -Os code paths of 32-bit cores built on the host: the short divisions (divide.c) must
 # give C's quotients, and with the compact span kernel (FXL__COMPACT_KERNELS) the goldens bit
 # for bit and the reference comparisons.

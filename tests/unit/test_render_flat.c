@@ -1,7 +1,8 @@
 /* The renderer built flat-only (FXL_GOURAUD=0, so FXL_LIGHTING=0; see golden.mk): every
  * material is drawn flat in its own colour, whatever its shade. Against the double reference
- * with the materials made flat, and with FXL_DEPTH_BITS=0 and the minimal switches also in
- * the minimal configuration (test_render_min_flat: MONO1 as `make size` builds it). */
+ * with the materials made flat; also built with the rest of `make size`'s minimal switches
+ * (test_render_min_flat: no depth, one band, one dirty rectangle, no change tracking, no
+ * object culling; MONO1 as the minimal configuration draws it, RGB888 to compare). */
 #include <stdlib.h>
 #include <string.h>
 
@@ -159,6 +160,23 @@ static void test_partial_redraw(void)
     gu_close(&t);
 }
 
+/* The cube moved behind the camera: culled by its bounding sphere, or with FXL_CULL_OBJECTS
+ * 0 transformed and then culled triangle by triangle; nothing drawn either way. */
+static void test_object_behind(void)
+{
+    gu_target_t t;
+    fxl_format_t fmt = fxl_format_enabled(FXL_FMT_MONO1) ? FXL_FMT_MONO1 : FXL_FMT_RGB565_LE;
+    make_flat(SCENE_CUBE, 128, 64, 1);
+    sb.objects[0].model.m[14] = Q16(10.0);
+    FXT_CHECK_EQ_I(gu_open(&t, 128, 64, fmt, 0, scene_vert_cap(&sb), scene_tri_cap(&sb)), FXL_OK);
+    FXT_CHECK_EQ_I(gu_render(&t, &sb.scene), FXL_OK);
+    FXT_CHECK_EQ_I(t.r.stats.objects_culled, FXL_CULL_OBJECTS ? 1 : 0);
+    FXT_CHECK_EQ_I(t.r.stats.vertices_transformed, FXL_CULL_OBJECTS ? 0 : 24);
+    FXT_CHECK_EQ_I(t.r.stats.tris_binned, 0);
+    FXT_CHECK_EQ_I(t.r.stats.pixels_written, 0);
+    gu_close(&t);
+}
+
 int main(void)
 {
 #if FXL_ENABLE_RGB888
@@ -166,6 +184,7 @@ int main(void)
 #endif
     FXT_RUN(test_shades_draw_flat);
     FXT_RUN(test_partial_redraw);
+    FXT_RUN(test_object_behind);
 #if FXL_ENABLE_MONO1
     FXT_RUN(test_mono1_draws);
 #endif

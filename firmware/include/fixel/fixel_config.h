@@ -180,6 +180,17 @@
 #error "FXL_SUBDIV_SPAN must be 4, 8, 16, 32 or 64"
 #endif
 
+/* FXL_CULL_OBJECTS: 1 (default) an object whose bounding sphere lies outside the view
+ * frustum is skipped before its vertices are transformed (stats.objects_culled); 0 removes
+ * the test: every object is transformed and its triangles are culled one by one, which gives
+ * the same pixels in more time (for scenes of a few objects that are mostly in view). */
+#ifndef FXL_CULL_OBJECTS
+#define FXL_CULL_OBJECTS 1
+#endif
+#if FXL_CULL_OBJECTS != 0 && FXL_CULL_OBJECTS != 1
+#error "FXL_CULL_OBJECTS must be 0 or 1"
+#endif
+
 /* FXL_DIRTY_MAX: dirty rectangles tracked per frame (1..16, default 8); geometry beyond the
  * count is merged into the nearest rectangle. */
 #ifndef FXL_DIRTY_MAX
