@@ -1306,7 +1306,7 @@ FXL__INLINE void fxl__raster_tri_body(fxl__region_t *rg, const fxl_tri_t *t, con
         }
     }
     /* depth and colour always (a constant one has zero gradients), u, v, q when used */
-    kend = (textured || exact || subdiv) ? A_COUNT : A_U;
+    kend = !FXL__PLANES ? 0 : (textured || exact || subdiv) ? A_COUNT : A_U;
     /* per row beyond depth and colour: u, v when textured (all for subdivision, which
      * rewrites a[]), q when perspective */
     ku = (textured || subdiv) ? A_U : A_Q;
@@ -1485,10 +1485,12 @@ FXL__INLINE void fxl__raster_tri_body(fxl__region_t *rg, const fxl_tri_t *t, con
                 const uint64_t uxl = (uint64_t)(int64_t)(xe - xl);   /* xl < 0: the plane at 0 */
 #endif
                 /* bits GF..GF+31 of the sum: the low word of the floor shift, either sign */
-                FXL__ROWV(A_Z);
-                FXL__ROWV(A_R);
-                FXL__ROWV(A_G);
-                FXL__ROWV(A_B);
+                if (FXL__PLANES) {   /* otherwise a[] keeps the constant values */
+                    FXL__ROWV(A_Z);
+                    FXL__ROWV(A_R);
+                    FXL__ROWV(A_G);
+                    FXL__ROWV(A_B);
+                }
                 for (k = ku; k < kend; k++)
                     FXL__ROWV(k);
 #undef FXL__ROWV

@@ -94,6 +94,9 @@ int32_t fxl__sdiv32(int32_t n, int32_t d);
 #define FXL__FMT_IS(fmtv, f, en) ((en) && (FXL__NFMT == 1 || (fmtv) == (f)))
 /* Perspective correction only changes interpolated values: colours and texture coordinates. */
 #define FXL__PERSP (FXL_GOURAUD || FXL_TEXTURE)
+/* Some attribute can vary over a triangle (depth, colour or texture coordinates): without
+ * any, every pixel of a triangle takes its material colour and no plane is set up. */
+#define FXL__PLANES (FXL_GOURAUD || FXL_TEXTURE || FXL_DEPTH_BITS)
 
 #define FXL__Z_MIN   (1L << 12)
 #define FXL__Z_RANGE ((1L << 30) - (1L << 13))
