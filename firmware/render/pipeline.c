@@ -33,6 +33,15 @@ typedef char fxl__si_check[FXL__SI == (1L << FXL__SIB) ? 1 : -1];
 typedef char fxl__vertex_size_check[sizeof(fxl_vertex_t) == 20u + (FXL_TEXTURE ? 8u : 0u) ? 1 : -1];
 
 /* ------------------------------------------------------------------ small math */
+/* a b for 32-bit a, b: the compiler's product where a 64-bit multiply is one instruction, the
+ * core's limb product (q16_mul64: four 16x16 products) where it is a library call for 64x64
+ * operands (FXL_MUL64 0, Cortex-M0). The same value. */
+#if FXL_MUL64
+#define FXL__MUL32(a, b) ((int64_t)(int32_t)(a) * (int32_t)(b))
+#else
+#define FXL__MUL32(a, b) q16_mul64((int32_t)(a), (int32_t)(b))
+#endif
+
 static uint32_t fxl__isqrt64(uint64_t n)
 {
     uint64_t r = 0, bit = (uint64_t)1 << 62;
@@ -54,8 +63,8 @@ static uint32_t fxl__isqrt64(uint64_t n)
  * are summed as Q30 (< 2^60 each), so the sum cannot overflow. */
 static inline int64_t fxl__row30(const q16_t *m, int r, q16_t x, q16_t y, q16_t z)
 {
-    return fxl__asr64((int64_t)m[r] * x, 2) + fxl__asr64((int64_t)m[4 + r] * y, 2) +
-           fxl__asr64((int64_t)m[8 + r] * z, 2) + (int64_t)m[12 + r] * 16384;
+    return fxl__asr64(FXL__MUL32(m[r], x), 2) + fxl__asr64(FXL__MUL32(m[4 + r], y), 2) +
+           fxl__asr64(FXL__MUL32(m[8 + r], z), 2) + (int64_t)m[12 + r] * 16384;
 }
 /* The same rounded once to q16, saturated. */
 static inline q16_t fxl__row(const q16_t *m, int r, q16_t x, q16_t y, q16_t z)
@@ -346,7 +355,7 @@ FXL__INLINE_WIDE void fxl__project_fast(fxl_vertex_t *v, int64_t x24, int64_t y2
     v->sx = (int32_t)sx;
     v->sy = (int32_t)sy;
     v->sz = (int32_t)(FXL__Z_MIN + FXL__Z_RANGE / 2 +
-                      FXL__SDIV64((int64_t)cz * (FXL__Z_RANGE / 2), cw > 0 ? cw : 1));
+                      FXL__SDIV64(FXL__MUL32(cz, FXL__Z_RANGE / 2), cw > 0 ? cw : 1));
 }
 
 /* Any vertex, from its q30 clip coordinates o: outcode, clip w, and the screen position and
@@ -411,7 +420,7 @@ static q16_vec3_t fxl__normalize64(int64_t x, int64_t y, int64_t z)
 /* Dot product of two unit vectors (|components| <= 2^16 + 2): exact, then rounded. */
 static inline q16_t fxl__dot_unit(q16_vec3_t a, q16_vec3_t b)
 {
-    int64_t d = (int64_t)a.x * b.x + (int64_t)a.y * b.y + (int64_t)a.z * b.z;
+    int64_t d = FXL__MUL32(a.x, b.x) + FXL__MUL32(a.y, b.y) + FXL__MUL32(a.z, b.z);
     return (q16_t)fxl__asr64(d + 32768, 16);
 }
 
@@ -513,8 +522,9 @@ static void fxl__emit(fxl__frame_t *f, uint32_t i0, uint32_t i1, uint32_t i2)
 /* Row r of a q24 matrix applied to (x, y, z, 1), with 30 fraction bits (terms < 2^52). */
 static inline int64_t fxl__row30_24(const int64_t *m, int r, q16_t x, q16_t y, q16_t z)
 {
-    return fxl__asr64(m[r] * x, 10) + fxl__asr64(m[4 + r] * y, 10) + fxl__asr64(m[8 + r] * z, 10) +
-           m[12 + r] * 64;
+    /* the linear part is below 2^31 (fxl__mvp24): 32x32 products */
+    return fxl__asr64(FXL__MUL32(m[r], x), 10) + fxl__asr64(FXL__MUL32(m[4 + r], y), 10) +
+           fxl__asr64(FXL__MUL32(m[8 + r], z), 10) + m[12 + r] * 64;
 }
 
 /* Clip coordinates x, y, z, w of object-space point p under the current object's transform,
@@ -1066,14 +1076,15 @@ static void fxl__do_object(fxl__frame_t *f, const q16_mat4_t *view, const q16_ma
                 q16_t nl = fxl__dot_unit(n, f->light_dir[k]);
                 if (nl <= 0)
                     continue;
-                l[0] += ((int64_t)nl * f->light_rgb[k][0]) >> 16;
-                l[1] += ((int64_t)nl * f->light_rgb[k][1]) >> 16;
-                l[2] += ((int64_t)nl * f->light_rgb[k][2]) >> 16;
+                l[0] += FXL__MUL32(nl, f->light_rgb[k][0]) >> 16;
+                l[1] += FXL__MUL32(nl, f->light_rgb[k][1]) >> 16;
+                l[2] += FXL__MUL32(nl, f->light_rgb[k][2]) >> 16;
             }
-            /* colour 8.8 * light Q16 -> 8.8, plus specular colour * s. */
-            l[0] = ((int64_t)cr * l[0]) >> 16;
-            l[1] = ((int64_t)cg * l[1]) >> 16;
-            l[2] = ((int64_t)cb * l[2]) >> 16;
+            /* colour 8.8 * light Q16 -> 8.8, plus specular colour * s; l < (1 + lights) 2^16
+             * fits 32 bits */
+            l[0] = FXL__MUL32(cr, l[0]) >> 16;
+            l[1] = FXL__MUL32(cg, l[1]) >> 16;
+            l[2] = FXL__MUL32(cb, l[2]) >> 16;
 #if FXL_SPECULAR
             if (spec)
                 fxl__specular(f, &mv, mat, p, n, l);
