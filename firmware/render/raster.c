@@ -39,8 +39,10 @@
 
 #if defined(__GNUC__)
 #define FXL__INLINE static inline __attribute__((always_inline))
+#define FXL__NOINLINE static __attribute__((noinline))
 #else
 #define FXL__INLINE static inline
+#define FXL__NOINLINE static
 #endif
 
 
@@ -457,13 +459,8 @@ FXL__INLINE void fxl__span_prep565(fxl__span_t *s)
 #endif
 }
 #if FXL__PAIRED
-#if defined(__GNUC__)
-#define FXL__OUTLINE static __attribute__((noinline))
-#else
-#define FXL__OUTLINE static
-#endif
 #define FXL__KR(be) \
-    FXL__OUTLINE void fxl__k565r_##be(fxl__span_t *s, int x, int n) \
+    FXL__NOINLINE void fxl__k565r_##be(fxl__span_t *s, int x, int n) \
     { fxl__kernel565w(s, x, n, be, 1, s->pst[0], s->pst[1]); }
 FXL__KR(0) FXL__KR(1)
 #endif
@@ -508,6 +505,90 @@ FXL__INLINE uint64_t fxl__recip46(uint32_t q)
 #endif
 }
 
+/* 32-bit cores (unless optimising for size): the exact mode's reciprocal from a table and one
+ * Newton step, its products in 32 bits, for the pixels whose values allow it (nearly all). */
+#if !FXL__WIDE && !defined(__OPTIMIZE_SIZE__)
+#define FXL__RTAB 1
+#else
+#define FXL__RTAB 0
+#endif
+#if FXL__RTAB
+/* fxl__rtab[j] = round(2^46 / (2^30 + (j + 1/2) 2^22)): 2^46 / D for D in [2^30, 2^31) by the
+ * 8 bits below its leading one, within 2^-9, in (2^15, 2^16). 512 bytes of flash. */
+static const uint16_t fxl__rtab[256] = {
+    65408, 65154, 64902, 64652, 64404, 64158, 63913, 63671, 63430, 63191, 62954, 62719,
+    62485, 62253, 62023, 61795, 61568, 61343, 61119, 60897, 60677, 60458, 60241, 60026,
+    59812, 59599, 59388, 59179, 58971, 58764, 58559, 58356, 58153, 57952, 57753, 57555,
+    57358, 57163, 56968, 56776, 56584, 56394, 56205, 56017, 55831, 55646, 55462, 55279,
+    55098, 54917, 54738, 54560, 54383, 54207, 54033, 53859, 53687, 53516, 53346, 53177,
+    53009, 52842, 52676, 52511, 52347, 52184, 52022, 51862, 51702, 51543, 51385, 51228,
+    51072, 50917, 50763, 50610, 50458, 50306, 50156, 50007, 49858, 49710, 49563, 49417,
+    49272, 49128, 48985, 48842, 48700, 48559, 48419, 48280, 48141, 48003, 47867, 47730,
+    47595, 47460, 47326, 47193, 47061, 46929, 46798, 46668, 46539, 46410, 46282, 46155,
+    46028, 45902, 45777, 45652, 45528, 45405, 45283, 45161, 45040, 44919, 44799, 44680,
+    44561, 44443, 44326, 44209, 44093, 43977, 43862, 43748, 43634, 43521, 43408, 43296,
+    43185, 43074, 42963, 42854, 42744, 42636, 42528, 42420, 42313, 42207, 42101, 41996,
+    41891, 41786, 41683, 41579, 41476, 41374, 41272, 41171, 41070, 40970, 40870, 40771,
+    40672, 40574, 40476, 40378, 40281, 40185, 40089, 39993, 39898, 39804, 39709, 39616,
+    39522, 39429, 39337, 39245, 39153, 39062, 38971, 38881, 38791, 38702, 38613, 38524,
+    38436, 38348, 38260, 38173, 38087, 38000, 37915, 37829, 37744, 37659, 37575, 37491,
+    37407, 37324, 37241, 37159, 37077, 36995, 36914, 36833, 36752, 36672, 36592, 36512,
+    36433, 36354, 36275, 36197, 36119, 36041, 35964, 35887, 35810, 35734, 35658, 35583,
+    35507, 35432, 35358, 35283, 35209, 35136, 35062, 34989, 34916, 34844, 34771, 34700,
+    34628, 34557, 34486, 34415, 34344, 34274, 34204, 34135, 34065, 33996, 33928, 33859,
+    33791, 33723, 33655, 33588, 33521, 33454, 33387, 33321, 33255, 33189, 33124, 33059,
+    32994, 32929, 32864, 32800,
+};
+
+/* floor(2^46 / q) for 2^15 <= q < 2^30, bit for bit the quotient of the division, without one.
+ * b = bitlen(q) (16..30), D = q 2^(31-b) in [2^30, 2^31), T = fxl__rtab[...] ~ 2^46 / D. One
+ * Newton step: E = 2^31 - D T / 2^15 (|E| < 2^22: the table's error times 2^31; both products
+ * 16 x 16 bits), Y = T 2^15 + T (E >> 7) / 2^9 ~ 2^61 / D (|T (E >> 7)| < 2^31) within about
+ * 2^-17. inv = Y >> (b - 16) is then within about 2^(30-b) + 1 of the quotient, so the remainder
+ * r = 2^46 - inv q is below 2^31 in magnitude and exact from the low words of the products
+ * (2^46 = 0 modulo 2^32). Its quotient estimate k = (r >> 16) (Y >> 15) / 2^(b-1) (error below
+ * one) and at most three single steps (r < 0: inv - 1; r >= q: inv + 1) make inv the quotient
+ * and r its remainder. tests/unit/test_kernels.c checks it against the division for every q. */
+FXL__INLINE uint32_t fxl__recip46t(uint32_t q)
+{
+    unsigned b = 15;
+    uint32_t d, t, inv, r;
+    int32_t e, y, k;
+    if (q >> (b + 7)) b += 8;
+    if (q >> (b + 3)) b += 4;
+    if (q >> (b + 1)) b += 2;
+    if (q >> b) b += 1;
+    d = q << (31 - b);
+    t = fxl__rtab[(d >> 22) & 255u];
+    e = fxl__s32(0x80000000u - (d >> 15) * t - (((d & 0x7FFFu) * t) >> 15));
+    y = (int32_t)(t << 15) + fxl__asr32((int32_t)t * fxl__asr32(e, 7), 9);
+    inv = (uint32_t)y >> (b - 16);
+    r = 0u - inv * q;
+    k = fxl__asr32(fxl__asr32(fxl__s32(r), 16) * fxl__asr32(y, 15), b - 1);
+    inv += (uint32_t)k;
+    r -= (uint32_t)k * q;
+    while (fxl__s32(r) < 0) {
+        inv--;
+        r += q;
+    }
+    while (r >= q) {
+        inv++;
+        r -= q;
+    }
+    return inv;
+}
+
+/* floor(c inv / 2^16) for 0 <= c < 4 q, inv = floor(2^46 / q): t = c inv < 2^48. With
+ * inv = ih 2^16 + il and c = ch 2^16 + cl, floor(t / 2^16) = c ih + ch il + floor(cl il / 2^16),
+ * every term and partial sum below 2^32: three 32-bit products. */
+FXL__INLINE uint32_t fxl__pmul16(uint32_t c, uint32_t ih, uint32_t il)
+{
+    return c * ih + (c >> 16) * il + (((c & 0xFFFFu) * il) >> 16);
+}
+/* A channel level from floor(t / 2^16): t >= 2^42 is 255 */
+#define FXL__LVL16(u) ((u) >= (1u << 26) ? 255u : (u) >> 18)
+#endif
+
 /* (A q) * inv for |A q| < 2^31, inv <= 2^32: four 16x16 products when FXL_MUL64 = 0. */
 FXL__INLINE int64_t fxl__pmul(uint32_t c, uint64_t inv)
 {
@@ -539,6 +620,22 @@ FXL__INLINE unsigned fxl__persp8(uint32_t c, uint64_t inv)
     return t <= 0 ? 0u : t >= ((int64_t)1 << 42) ? 255u : (unsigned)(t >> 34);
 }
 
+#if FXL__RTAB
+/* The RGB565 pixel of the perspective-exact values A q of the three channels and q (clamped),
+ * the generic way: out of line, since on these cores it is the rare case (fewer values live
+ * in the span loop). */
+FXL__NOINLINE unsigned fxl__persp565_slow(uint32_t c0, uint32_t c1, uint32_t c2, int32_t qq)
+{
+    const uint64_t inv = fxl__recip46((uint32_t)qq);
+    const int64_t t0 = fxl__pmul(c0, inv), t1 = fxl__pmul(c1, inv), t2 = fxl__pmul(c2, inv);
+    if (((uint64_t)t0 | (uint64_t)t1 | (uint64_t)t2) < ((uint64_t)1 << 42))
+        return (unsigned)(((uint64_t)t0 >> 37) << 11 | ((uint64_t)t1 >> 36) << 5 |
+                          ((uint64_t)t2 >> 37));
+    return ((fxl__persp8(c0, inv) >> 3) << 11) | ((fxl__persp8(c1, inv) >> 2) << 5) |
+           (fxl__persp8(c2, inv) >> 3);
+}
+#endif
+
 /* RGB565 perspective exact without texture: the generic exact kernel's pixels (one reciprocal
  * per pixel drawn, none for a pixel the depth test rejects), packed and stored as above. */
 FXL__INLINE void fxl__kernel565p(fxl__span_t *s, int x, int n, const int be, const int depth)
@@ -557,7 +654,6 @@ FXL__INLINE void fxl__kernel565p(fxl__span_t *s, int x, int n, const int be, con
     (void)depth;
     for (i = 0; i < n; i++) {
         int32_t qq;
-        uint64_t inv;
 #if FXL_DEPTH_BITS
         if (depth) {
             fxl__depth_t zz = FXL__ZSTORE(z);
@@ -575,8 +671,25 @@ FXL__INLINE void fxl__kernel565p(fxl__span_t *s, int x, int n, const int be, con
         qq = fxl__s32(q);
         if (qq < (1 << 14))
             qq = 1 << 14;
-        inv = fxl__recip46((uint32_t)qq);
+#if FXL__RTAB
+        /* q in [2^15, 2^29) and every A q in [0, 4 q) (so not negative): t = A q inv < 2^48 */
+        if ((uint32_t)qq - (1u << 15) < (1u << 29) - (1u << 15) && ((c0 | c1 | c2) >> 2) < (uint32_t)qq) {
+            const uint32_t iv = fxl__recip46t((uint32_t)qq), ih = iv >> 16, il = iv & 0xFFFFu;
+            const uint32_t u0 = fxl__pmul16(c0, ih, il), u1 = fxl__pmul16(c1, ih, il);
+            const uint32_t u2 = fxl__pmul16(c2, ih, il);
+            unsigned v565;
+            if ((u0 | u1 | u2) < (1u << 26))   /* t < 2^42: the top bits of t >> 34 */
+                v565 = ((u0 >> 21) << 11) | ((u1 >> 20) << 5) | (u2 >> 21);
+            else
+                v565 = ((FXL__LVL16(u0) >> 3) << 11) | ((FXL__LVL16(u1) >> 2) << 5) | (FXL__LVL16(u2) >> 3);
+            fxl__store565(p + 2 * i, v565, be);
+        } else
+#endif
         {
+#if FXL__RTAB
+            fxl__store565(p + 2 * i, fxl__persp565_slow(c0, c1, c2, qq), be);
+#else
+            const uint64_t inv = fxl__recip46((uint32_t)qq);
             int64_t t0 = fxl__pmul(c0, inv), t1 = fxl__pmul(c1, inv), t2 = fxl__pmul(c2, inv);
             unsigned v565;
             if (((uint64_t)t0 | (uint64_t)t1 | (uint64_t)t2) < ((uint64_t)1 << 42))
@@ -587,6 +700,7 @@ FXL__INLINE void fxl__kernel565p(fxl__span_t *s, int x, int n, const int be, con
                 v565 = ((fxl__persp8(c0, inv) >> 3) << 11) | ((fxl__persp8(c1, inv) >> 2) << 5) |
                        (fxl__persp8(c2, inv) >> 3);
             fxl__store565(p + 2 * i, v565, be);
+#endif
         }
 #if FXL_OVERDRAW_COUNT
         if (s->overdraw)
@@ -720,11 +834,6 @@ FXL__INLINE void fxl__kernel(fxl__span_t *s, int x, int y, int n, const int fmt,
  * (the same as depth modes 1 and 2); the texture is NULL unless textured. */
 #define FXL__KM_EXACT 16u
 #define FXL__KM_DEPTH 32u
-#if defined(__GNUC__)
-#define FXL__NOINLINE static __attribute__((noinline))
-#else
-#define FXL__NOINLINE static
-#endif
 /* The exact mode's per-pixel values out of line, so that the span loop keeps few values live:
  * the reciprocal of q (Q28, clamped to >= 2^14: as in the generic kernel) and one channel
  * level (t = (A q) * inv clamped to [0, 255] levels). */

@@ -114,10 +114,129 @@ static void test_kernel565_pairs(void)
 }
 #endif
 
+/* The exact mode's RGB565 pixel computed independently: 64-bit division and products. */
+static unsigned ref_level(uint32_t c, int32_t qq)
+{
+    int64_t t = (int64_t)fxl__s32(c) * (int64_t)(((uint64_t)1 << 46) / (uint64_t)qq);
+    return t <= 0 ? 0u : t >= ((int64_t)1 << 42) ? 255u : (unsigned)(t >> 34);
+}
+
+#if FXL_ENABLE_RGB565
+/* The perspective-exact RGB565 kernel (on 32-bit cores: the table reciprocal and 32-bit
+ * products for most pixels) against the pixels of the plain formula. */
+static void test_kernel565_exact(void)
+{
+    static uint8_t row[2 * (SPAN_MAX + ROW_PAD)], want[2 * (SPAN_MAX + ROW_PAD)];
+    static fxl__depth_t dep[SPAN_MAX + ROW_PAD], wdep[SPAN_MAX + ROW_PAD];
+    int it, mism = 0;
+    for (it = 0; it < 20000; it++) {
+        fxl__span_t s;
+        int n = 1 + (int)(rnd() % 64u), x = (int)(rnd() % 4u), k, be = (int)(rnd() & 1u);
+        int depth = FXL_DEPTH_BITS ? (int)(rnd() % 3u) : 0;
+        uint32_t written, skipped = 0;
+        rnd_span(&s, n);
+        if (rnd() % 4u) {   /* perspective-like: q in (2^14, 2^28], A q = A q / 2^28 for A in range */
+            uint32_t q0 = (1u << 14) + rnd() % (1u << 28), q1 = (1u << 14) + rnd() % (1u << 28);
+            s.a[A_Q] = q0;
+            s.d[A_Q] = n > 1 ? (uint32_t)(((int64_t)q1 - q0) / (n - 1)) : 0u;
+            for (k = A_R; k <= A_B; k++) {
+                uint32_t a0 = (1u << 15) + rnd() % (255u << 16), a1 = (1u << 15) + rnd() % (255u << 16);
+                uint32_t e0 = (uint32_t)(((uint64_t)a0 * q0) >> 28), e1 = (uint32_t)(((uint64_t)a1 * q1) >> 28);
+                s.a[k] = e0 + (rnd() % 3u == 0 ? rnd() % 64u : 0u);
+                s.d[k] = n > 1 ? (uint32_t)(((int64_t)e1 - e0) / (n - 1)) : 0u;
+            }
+        }
+        for (k = 0; k < (int)(sizeof row); k++)
+            row[k] = want[k] = (uint8_t)rnd();
+        for (k = 0; k < SPAN_MAX + ROW_PAD; k++)
+            dep[k] = wdep[k] = (fxl__depth_t)((rnd() & 1u) ? rnd() : 0xFFFFFFFFu);
+        s.row = row;
+        s.drow = dep;
+        s.written = 0;
+        /* the reference */
+        for (k = 0; k < n; k++) {
+            uint32_t c0 = s.a[A_R] + (uint32_t)k * s.d[A_R], c1 = s.a[A_G] + (uint32_t)k * s.d[A_G];
+            uint32_t c2 = s.a[A_B] + (uint32_t)k * s.d[A_B], q = s.a[A_Q] + (uint32_t)k * s.d[A_Q];
+            int32_t qq = fxl__s32(q) < (1 << 14) ? (1 << 14) : fxl__s32(q);
+            unsigned v;
+#if FXL_DEPTH_BITS
+            if (depth) {
+                fxl__depth_t zz = FXL__ZSTORE(s.a[A_Z] + (uint32_t)k * s.d[A_Z]);
+                if ((depth == 1 || s.depth_test) && zz >= wdep[x + k]) {
+                    skipped++;
+                    continue;
+                }
+                if (depth == 1 || s.depth_write)
+                    wdep[x + k] = zz;
+            }
+#endif
+            v = ((ref_level(c0, qq) >> 3) << 11) | ((ref_level(c1, qq) >> 2) << 5) | (ref_level(c2, qq) >> 3);
+            want[2 * (x + k)] = (uint8_t)(be ? v >> 8 : v);
+            want[2 * (x + k) + 1] = (uint8_t)(be ? v : v >> 8);
+        }
+        written = (uint32_t)n - skipped;
+        switch (depth * 2 + be) {
+        case 0: fxl__kernel565p(&s, x, n, 0, 0); break;
+        case 1: fxl__kernel565p(&s, x, n, 1, 0); break;
+#if FXL_DEPTH_BITS
+        case 2: fxl__kernel565p(&s, x, n, 0, 1); break;
+        case 3: fxl__kernel565p(&s, x, n, 1, 1); break;
+        case 4: fxl__kernel565p(&s, x, n, 0, 2); break;
+        default: fxl__kernel565p(&s, x, n, 1, 2); break;
+#else
+        default: break;
+#endif
+        }
+        if (memcmp(row, want, sizeof row) || memcmp(dep, wdep, sizeof dep) || s.written != written) {
+            if (mism++ < 5)
+                FXT_CHECK_MSG(0, "span %d: n %d depth %d q %08x dq %08x", it, n, depth,
+                              (unsigned)s.a[A_Q], (unsigned)s.d[A_Q]);
+        }
+    }
+    FXT_CHECK_EQ_I(mism, 0);
+}
+#endif
+
+#if FXL__RTAB
+/* The table reciprocal against the division: every 7th q of its range (every 61st under the
+ * sanitizers; every q with FXL_EXHAUSTIVE=1 in the environment, about 20 s), and the 32-bit
+ * products against the 64-bit ones. */
+static void test_recip_table(void)
+{
+#if defined(__SANITIZE_ADDRESS__)
+    uint32_t stride = 61;
+#else
+    uint32_t stride = 7;
+#endif
+    uint32_t q, bad = 0;
+    int it;
+    if (getenv("FXL_EXHAUSTIVE") && strcmp(getenv("FXL_EXHAUSTIVE"), "1") == 0)
+        stride = 1;
+    for (q = 1u << 15; q < (1u << 30); q += stride) {
+        if (fxl__recip46t(q) != (uint32_t)(((uint64_t)1 << 46) / q) && bad++ < 5)
+            FXT_CHECK_MSG(0, "q %u: %u", (unsigned)q, (unsigned)fxl__recip46t(q));
+    }
+    FXT_CHECK_EQ_I(bad, 0);
+    for (it = 0; it < 1000000; it++) {
+        uint32_t qq = (1u << 15) + rnd() % ((1u << 29) - (1u << 15));
+        uint32_t c = (uint32_t)(((uint64_t)rnd() * (4u * (uint64_t)qq)) >> 32);
+        uint32_t iv = (uint32_t)(((uint64_t)1 << 46) / qq);
+        uint64_t t = (uint64_t)c * iv;
+        if (fxl__pmul16(c, iv >> 16, iv & 0xFFFFu) != (uint32_t)(t >> 16) && bad++ < 5)
+            FXT_CHECK_MSG(0, "c %u q %u", (unsigned)c, (unsigned)qq);
+    }
+    FXT_CHECK_EQ_I(bad, 0);
+}
+#endif
+
 int main(void)
 {
 #if FXL_ENABLE_RGB565
     FXT_RUN(test_kernel565_pairs);
+    FXT_RUN(test_kernel565_exact);
+#endif
+#if FXL__RTAB
+    FXT_RUN(test_recip_table);
 #endif
     return fxt_done("kernels");
 }
