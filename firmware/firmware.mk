@@ -143,7 +143,7 @@ endef
 #   gray4    typical's switches with GRAY4 instead of RGB565: the RAM goal's 128x64 GRAY4
 #            target in 8-row bands with 16-bit depth and 256 post-transform vertices
 # and, to show that a disabled feature costs no code, the render library with one feature
-# switched on over typical / minimal (tex, lit, depth, gouraud, track, cull).
+# switched on over typical / minimal (tex, lit, depth, gouraud, track, cull; clip over minimal-noclip).
 # Skinning (issue 7's skeletal animation) is in none of the three: FXL_SKINNING=0.
 SIZE_FMT_OFF := -DFXL_ENABLE_RGB565=0 -DFXL_ENABLE_RGB888=0 -DFXL_ENABLE_GRAY8=0 \
                 -DFXL_ENABLE_GRAY4=0 -DFXL_ENABLE_MONO1=0 -DFXL_SKINNING=0
@@ -159,6 +159,10 @@ SIZE_CFG_minimal := -DFXL_DEPTH_BITS=0 -DFXL_TEXTURE=0 -DFXL_LIGHTING=0 -DFXL_GO
                     -DFXL_BANDS=0 -DFXL_DIRTY_MAX=1 -DFXL_TRACK_OBJECTS=0 -DFXL_CULL_OBJECTS=0 \
                     $(SIZE_FMT_OFF) \
                     -UFXL_ENABLE_MONO1 -DFXL_ENABLE_MONO1=1
+# minimal-noclip: minimal without the clipper (FXL_CLIP=0: a triangle that crosses the near or
+# far plane or the guard band is not drawn), for scenes kept in front of the camera. It draws
+# less than minimal, so the minimal goal is not counted on it; shown for comparison.
+SIZE_CFG_minimal-noclip := $(SIZE_CFG_minimal) -DFXL_CLIP=0
 SIZE_CFG_typical := -DFXL_DEPTH_BITS=16 -DFXL_TEXTURE=0 -DFXL_LIGHTING=0 $(SIZE_FMT_OFF) \
                     -UFXL_ENABLE_RGB565 -DFXL_ENABLE_RGB565=1
 SIZE_CFG_full    := -DFXL_DEPTH_BITS=16 -DFXL_TEXTURE=1 -DFXL_LIGHTING=1 $(SIZE_FMT_OFF) \
@@ -171,12 +175,15 @@ SIZE_CFG_minimal+depth := $(SIZE_CFG_minimal) -UFXL_DEPTH_BITS -DFXL_DEPTH_BITS=
 SIZE_CFG_minimal+gouraud := $(SIZE_CFG_minimal) -UFXL_GOURAUD -DFXL_GOURAUD=1
 SIZE_CFG_minimal+track := $(SIZE_CFG_minimal) -UFXL_TRACK_OBJECTS -DFXL_TRACK_OBJECTS=8
 SIZE_CFG_minimal+cull := $(SIZE_CFG_minimal) -UFXL_CULL_OBJECTS -DFXL_CULL_OBJECTS=1
+SIZE_CFG_minimal-noclip+clip := $(SIZE_CFG_minimal-noclip) -UFXL_CLIP -DFXL_CLIP=1
 SIZE_PROBE_minimal := -DSIZE_FMT=5 -DSIZE_DEPTH=0 -DSIZE_SHADE=0 -DSIZE_TEXTURE=0
+SIZE_PROBE_minimal-noclip := $(SIZE_PROBE_minimal)
 SIZE_PROBE_typical := -DSIZE_FMT=1 -DSIZE_DEPTH=1 -DSIZE_SHADE=1 -DSIZE_TEXTURE=0
 SIZE_PROBE_full    := -DSIZE_FMT=1 -DSIZE_DEPTH=1 -DSIZE_SHADE=2 -DSIZE_TEXTURE=1
 SIZE_PROBE_gray4   := -DSIZE_FMT=4 -DSIZE_DEPTH=1 -DSIZE_SHADE=1 -DSIZE_TEXTURE=0
-SIZE_CONFIGS  := minimal typical full gray4
-SIZE_FEATURES := typical+tex typical+lit minimal+depth minimal+gouraud minimal+track minimal+cull
+SIZE_CONFIGS  := minimal typical full gray4 minimal-noclip
+SIZE_FEATURES := typical+tex typical+lit minimal+depth minimal+gouraud minimal+track minimal+cull \
+                 minimal-noclip+clip
 
 # Code that a switched-off feature leaves unused is reported as a warning here, not an error,
 # so that the sizes can still be measured; the warnings are printed.

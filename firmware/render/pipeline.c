@@ -312,11 +312,13 @@ FXL__INLINE_WIDE void fxl__project24(const fxl__frame_t *f, fxl_vertex_t *v, int
     v->sz = (int32_t)sz;
 }
 
+#if FXL_CLIP
 /* A vertex made by clipping: from its clip coordinates (held in sx, sy, sz, cw). */
 static void fxl__project(const fxl__frame_t *f, fxl_vertex_t *v)
 {
     fxl__project24(f, v, (int64_t)v->sx * 256, (int64_t)v->sy * 256, (int64_t)v->cw * 256, v->sz);
 }
+#endif
 
 /* The vertex loop's fast path (fxl__do_object) takes q30 clip coordinates v in [-2^44, 2^44)
  * (|clip coordinate| < 16384; one test: (v + 2^44) >> 45 == 0 for all four): then the q16
@@ -511,12 +513,14 @@ FXL__INLINE void fxl__emit_v(fxl__frame_t *f, const fxl_vertex_t *a, const fxl_v
     if (y1 > f->by1) f->by1 = y1;
 }
 
+#if FXL_CLIP || !FXL__FAST
 /* The same for buffer indices (the clipper's polygons). */
 static void fxl__emit(fxl__frame_t *f, uint32_t i0, uint32_t i1, uint32_t i2)
 {
     const fxl_vertex_t *v = f->r->verts;
     fxl__emit_v(f, &v[i0], &v[i1], &v[i2], i0, i1, i2);
 }
+#endif
 
 /* ------------------------------------------------------------------ clipping */
 /* Row r of a q24 matrix applied to (x, y, z, 1), with 30 fraction bits (terms < 2^52). */
@@ -543,6 +547,7 @@ FXL__INLINE void fxl__xform(const fxl__xfm_t *xm, q16_vec3_t p, int64_t *o)
     }
 }
 
+#if FXL_CLIP
 /* Clip coordinates of mesh vertex i of the current object, skinned as fxl__do_object
  * skins it (the position does not depend on the normal). */
 static void fxl__clip_coords(const fxl__frame_t *f, uint32_t i, q16_t *c)
@@ -701,6 +706,7 @@ static void fxl__clip_tri(fxl__frame_t *f, uint32_t i0, uint32_t i1, uint32_t i2
     for (k = 1; k + 1 < n; k++)
         fxl__emit(f, buf[cur][0], buf[cur][k], buf[cur][k + 1]);
 }
+#endif
 
 /* ------------------------------------------------------------------ objects */
 #if FXL_CULL_OBJECTS
@@ -1134,8 +1140,12 @@ static void fxl__do_tris(fxl__frame_t *f, const fxl_object_t *o, uint32_t base)
                 continue;
             }
             if ((ca | cb | cc) & FXL__OC_CLIP) {
+#if FXL_CLIP
                 r->stats.tris_clipped++;
                 fxl__clip_tri(f, a + base, b + base, c + base);
+#else
+                r->stats.tris_culled_frustum++;   /* would need clipping: not drawn */
+#endif
                 continue;
             }
         }

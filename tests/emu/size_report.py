@@ -173,7 +173,8 @@ def main() -> int:
           "probe flash = the")
     print("whole probe program (tests/emu/size_probe.c), whose scene setup, main and startup "
           "are not renderer code.")
-    print(f"{'config':9} {'render':>7} {'core':>6} {'libgcc':>7} {'libc':>6} {'= code':>7} "
+    cw = max([9] + [len(c) for c in args.configs])
+    print(f"{'config':{cw}} {'render':>7} {'core':>6} {'libgcc':>7} {'libc':>6} {'= code':>7} "
           f"{'setup':>6} {'probe':>6} {'flash':>7} {'RAM':>7}   buffers (bytes)")
     for cfg in args.configs:
         elf = arm / f"m0-os-{cfg}" / "size_probe.elf"
@@ -196,19 +197,19 @@ def main() -> int:
                                "probe_only_symbols": {k: v for v, k in setup_fns},
                                "flash": flash, "ram": ram, "buffers": bufs}
         buf_text = ", ".join(f"{k[5:]} {v}" for k, v in bufs.items() if v)
-        print(f"{cfg:9} {ent.get('render', 0):7} {ent.get('core', 0):6} {ent.get('libgcc', 0):7} "
+        print(f"{cfg:{cw}} {ent.get('render', 0):7} {ent.get('core', 0):6} {ent.get('libgcc', 0):7} "
               f"{ent.get('libc', 0):6} {code:7} {setup:6} {by.get('probe', 0):6} {flash:7} {ram:7}"
               f"   {buf_text}")
         files = flash_by_origin(entry.with_suffix(".map"), by_file=True)
         top = sorted(((v, k) for k, v in files.items() if "libfxl_" in k), reverse=True)[:6]
         doc["configs"][cfg]["code_by_object"] = {k: v for v, k in top}
-        print(f"{'':9} code, largest: "
+        print(f"{'':{cw}} code, largest: "
               + ", ".join(f"{k.split('(')[-1].rstrip(')')} {v}" for v, k in top))
         big = sorted(((v, k) for k, v in entry_syms.items()), reverse=True)
         doc["configs"][cfg]["code_symbols"] = {k: v for v, k in big}
-        print(f"{'':9} code, largest functions and tables: "
+        print(f"{'':{cw}} code, largest functions and tables: "
               + ", ".join(f"{k} {v}" for v, k in big[:6]))
-        print(f"{'':9} in the probe program only: " + ", ".join(f"{k} {v}" for v, k in setup_fns[:8])
+        print(f"{'':{cw}} in the probe program only: " + ", ".join(f"{k} {v}" for v, k in setup_fns[:8])
               + (" ..." if len(setup_fns) > 8 else ""))
 
     if args.features:

@@ -41,10 +41,11 @@ $(call rt_prog,test_render_smalldiv,tests/unit/test_render.c,-DFXL_OVERDRAW_COUN
 $(call rt_prog,test_divide,tests/unit/test_divide.c,-DFXL__SMALL_DIV=1)
 $(call rt_prog,test_render_flat,tests/unit/test_render_flat.c,$(RT_FLAT_FLAGS))
 $(call rt_prog,test_render_min_flat,tests/unit/test_render_flat.c,$(RT_MINFLAT_FLAGS))
+$(call rt_prog,test_render_noclip,tests/unit/test_render_flat.c,$(RT_MINFLAT_FLAGS) -DFXL_CLIP=0)
 
 TEST_TARGETS += test-render test-golden test-fuzz-raster
 test-render: $(BUILD)/o2/test_render $(BUILD)/san/test_render $(BUILD)/o2/test_render_d32 \
-             $(BUILD)/san/test_render_min $(BUILD)/san/test_render_flat $(BUILD)/san/test_render_min_flat \
+             $(BUILD)/san/test_render_min $(BUILD)/san/test_render_flat $(BUILD)/san/test_render_min_flat $(BUILD)/san/test_render_noclip \
              $(BUILD)/o2/test_render_smalldiv $(BUILD)/san/test_divide
 	@$(SUITE) test-render.o2 -- $(BUILD)/o2/test_render
 	@$(SUITE) test-render.san -- $(BUILD)/san/test_render
@@ -52,6 +53,7 @@ test-render: $(BUILD)/o2/test_render $(BUILD)/san/test_render $(BUILD)/o2/test_r
 	@$(SUITE) test-render.min -- $(BUILD)/san/test_render_min
 	@$(SUITE) test-render.flat -- $(BUILD)/san/test_render_flat
 	@$(SUITE) test-render.min-flat -- $(BUILD)/san/test_render_min_flat
+	@$(SUITE) test-render.noclip -- $(BUILD)/san/test_render_noclip
 	@$(SUITE) test-render.smalldiv -- $(BUILD)/o2/test_render_smalldiv
 	@$(SUITE) test-render.divide -- $(BUILD)/san/test_divide
 

@@ -2,7 +2,8 @@
  * material is drawn flat in its own colour, whatever its shade. Against the double reference
  * with the materials made flat; also built with the rest of `make size`'s minimal switches
  * (test_render_min_flat: no depth, one band, one dirty rectangle, no change tracking, no
- * object culling; MONO1 as the minimal configuration draws it, RGB888 to compare). */
+ * object culling; MONO1 as the minimal configuration draws it, RGB888 to compare), and that
+ * without the clipper (test_render_noclip, FXL_CLIP 0). */
 #include <stdlib.h>
 #include <string.h>
 
@@ -85,8 +86,10 @@ static void test_ref_flat(void)
     check_vs_ref(SCENE_SPHERES, 320, 240);
     check_vs_ref(SCENE_HEIGHTFIELD, 320, 240);
     check_vs_ref(SCENE_BIG12_TILTED, 320, 240);
+#if FXL_CLIP
     check_vs_ref(SCENE_FAR, 128, 64);
     check_vs_ref(SCENE_FAR, 320, 240);
+#endif
 #if FXL_TEXTURE
     check_vs_ref(SCENE_TEXTURED, 320, 240);
     check_vs_ref(SCENE_DEMO, 320, 240);
@@ -177,10 +180,50 @@ static void test_object_behind(void)
     gu_close(&t);
 }
 
+#if FXL_ENABLE_RGB888
+/* Geometry through the near plane and far off screen: with the clipper the reference's image;
+ * without it (FXL_CLIP 0) the triangles that need clipping are not drawn (here: all of them),
+ * and every pixel drawn is still the reference's. */
+static void test_clip_or_drop(void)
+{
+    int w = 320, h = 240, i, drawn = 0, wrong = 0, status;
+    uint8_t *a = malloc((size_t)w * h * 3), *b = malloc((size_t)w * h * 3), clear[3];
+    ref_fxl_t rf;
+    gu_target_t t;
+    make_flat(SCENE_FAR, w, h, 1);
+    FXT_CHECK_EQ_I(gu_open(&t, w, h, FXL_FMT_RGB888, 0, scene_vert_cap(&sb), scene_tri_cap(&sb)), FXL_OK);
+    status = gu_render(&t, &sb.scene);
+    FXT_CHECK_EQ_I(status, FXL_OK);
+    gu_to_rgb(&t, a);
+    FXT_CHECK_EQ_I(t.r.stats.tris_clipped > 0, FXL_CLIP);
+    ref_from_fxl(&rf, &sb.scene);
+    ref_render(&rf.scene, w, h, b, NULL);
+    clear[0] = FXL_RED(sb.scene.clear_color);
+    clear[1] = FXL_GREEN(sb.scene.clear_color);
+    clear[2] = FXL_BLUE(sb.scene.clear_color);
+    if (FXL_CLIP)
+        FXT_CHECK(gu_count_bad(a, b, w, h, 2) * 1000 <= gu_count_covered(a, b, w, h, clear));
+    for (i = 0; i < w * h; i++) {
+        const uint8_t *p = a + 3 * i, *q = b + 3 * i;
+        if (p[0] == clear[0] && p[1] == clear[1] && p[2] == clear[2])
+            continue;
+        drawn++;
+        wrong += abs(p[0] - q[0]) > 2 || abs(p[1] - q[1]) > 2 || abs(p[2] - q[2]) > 2;
+    }
+    FXT_CHECK(FXL_CLIP ? drawn > 0 : t.r.stats.tris_culled_frustum > 0);
+    FXT_CHECK_MSG(wrong * 100 <= drawn, "%d of %d drawn pixels not the reference's", wrong, drawn);
+    ref_fxl_free(&rf);
+    gu_close(&t);
+    free(a);
+    free(b);
+}
+#endif
+
 int main(void)
 {
 #if FXL_ENABLE_RGB888
     FXT_RUN(test_ref_flat);
+    FXT_RUN(test_clip_or_drop);
 #endif
     FXT_RUN(test_shades_draw_flat);
     FXT_RUN(test_partial_redraw);

@@ -180,6 +180,19 @@
 #error "FXL_SUBDIV_SPAN must be 4, 8, 16, 32 or 64"
 #endif
 
+/* FXL_CLIP: 1 (default) a triangle crossing the near or far plane or the guard band (a vertex
+ * beyond FXL_GUARD_PX of the screen) is clipped exactly in clip space. 0 removes the clipper:
+ * such a triangle is not drawn (counted in stats.tris_culled_frustum), as renderers without
+ * a clipper do (small3dlib's S3L_NEAR_CROSS_STRATEGY 0). Fine for scenes kept in front of
+ * the camera (an object on a small panel); geometry reaching behind the camera loses whole
+ * triangles. */
+#ifndef FXL_CLIP
+#define FXL_CLIP 1
+#endif
+#if FXL_CLIP != 0 && FXL_CLIP != 1
+#error "FXL_CLIP must be 0 or 1"
+#endif
+
 /* FXL_CULL_OBJECTS: 1 (default) an object whose bounding sphere lies outside the view
  * frustum is skipped before its vertices are transformed (stats.objects_culled); 0 removes
  * the test: every object is transformed and its triangles are culled one by one, which gives
