@@ -549,15 +549,10 @@ static const uint16_t fxl__rtab[256] = {
  * (2^46 = 0 modulo 2^32). Its quotient estimate k = (r >> 16) (Y >> 15) / 2^(b-1) (error below
  * one) and at most three single steps (r < 0: inv - 1; r >= q: inv + 1) make inv the quotient
  * and r its remainder. tests/unit/test_kernels.c checks it against the division for every q. */
-FXL__INLINE uint32_t fxl__recip46t(uint32_t q)
+FXL__INLINE uint32_t fxl__recip46b(uint32_t q, unsigned b)   /* b = bitlen(q) */
 {
-    unsigned b = 15;
     uint32_t d, t, inv, r;
     int32_t e, y, k;
-    if (q >> (b + 7)) b += 8;
-    if (q >> (b + 3)) b += 4;
-    if (q >> (b + 1)) b += 2;
-    if (q >> b) b += 1;
     d = q << (31 - b);
     t = fxl__rtab[(d >> 22) & 255u];
     e = fxl__s32(0x80000000u - (d >> 15) * t - (((d & 0x7FFFu) * t) >> 15));
@@ -576,6 +571,15 @@ FXL__INLINE uint32_t fxl__recip46t(uint32_t q)
         r -= q;
     }
     return inv;
+}
+FXL__INLINE uint32_t fxl__recip46t(uint32_t q)
+{
+    unsigned b = 15;
+    if (q >> (b + 7)) b += 8;
+    if (q >> (b + 3)) b += 4;
+    if (q >> (b + 1)) b += 2;
+    if (q >> b) b += 1;
+    return fxl__recip46b(q, b);
 }
 
 /* floor(c inv / 2^16) for 0 <= c < 4 q, inv = floor(2^46 / q): t = c inv < 2^48. With
@@ -645,6 +649,9 @@ FXL__INLINE void fxl__kernel565p(fxl__span_t *s, int x, int n, const int be, con
     const uint32_t d0 = s->d[A_R], d1 = s->d[A_G], d2 = s->d[A_B], dq = s->d[A_Q];
     uint32_t skipped = 0;
     int i;
+#if FXL__RTAB
+    unsigned qb = 28;   /* bitlen(q) of the last pixel on the fast path */
+#endif
 #if FXL_DEPTH_BITS
     uint32_t z = s->a[A_Z];
     const uint32_t dz = s->d[A_Z];
@@ -668,27 +675,38 @@ FXL__INLINE void fxl__kernel565p(fxl__span_t *s, int x, int n, const int be, con
 #endif
         /* q in Q28, clamped to >= 2^14 (a w ratio of 16384 within one triangle):
          * inv = w / w_min in Q18 <= 2^32; |A q| <= 2^30, so products < 2^62. */
-        qq = fxl__s32(q);
-        if (qq < (1 << 14))
-            qq = 1 << 14;
 #if FXL__RTAB
-        /* q in [2^15, 2^29) and every A q in [0, 4 q) (so not negative): t = A q inv < 2^48 */
-        if ((uint32_t)qq - (1u << 15) < (1u << 29) - (1u << 15) && ((c0 | c1 | c2) >> 2) < (uint32_t)qq) {
-            const uint32_t iv = fxl__recip46t((uint32_t)qq), ih = iv >> 16, il = iv & 0xFFFFu;
-            const uint32_t u0 = fxl__pmul16(c0, ih, il), u1 = fxl__pmul16(c1, ih, il);
-            const uint32_t u2 = fxl__pmul16(c2, ih, il);
+        /* fast: q in [2^15, 2^29) (no clamp) and every A q in [0, 4 q) (so not negative):
+         * t = A q inv < 2^48. bitlen(q) from the last pixel's: q changes little. */
+        if (q - (1u << 15) < (1u << 29) - (1u << 15) && ((c0 | c1 | c2) >> 2) < q) {
+            uint32_t iv, ih, il, u0, u1, u2;
             unsigned v565;
+            while (q >> qb)
+                qb++;
+            while (!(q >> (qb - 1)))
+                qb--;
+            iv = fxl__recip46b(q, qb);
+            ih = iv >> 16;
+            il = iv & 0xFFFFu;
+            u0 = fxl__pmul16(c0, ih, il);
+            u1 = fxl__pmul16(c1, ih, il);
+            u2 = fxl__pmul16(c2, ih, il);
             if ((u0 | u1 | u2) < (1u << 26))   /* t < 2^42: the top bits of t >> 34 */
                 v565 = ((u0 >> 21) << 11) | ((u1 >> 20) << 5) | (u2 >> 21);
             else
                 v565 = ((FXL__LVL16(u0) >> 3) << 11) | ((FXL__LVL16(u1) >> 2) << 5) | (FXL__LVL16(u2) >> 3);
             fxl__store565(p + 2 * i, v565, be);
-        } else
-#endif
-        {
-#if FXL__RTAB
+        } else {
+            qq = fxl__s32(q);
+            if (qq < (1 << 14))
+                qq = 1 << 14;
             fxl__store565(p + 2 * i, fxl__persp565_slow(c0, c1, c2, qq), be);
+        }
 #else
+        qq = fxl__s32(q);
+        if (qq < (1 << 14))
+            qq = 1 << 14;
+        {
             const uint64_t inv = fxl__recip46((uint32_t)qq);
             int64_t t0 = fxl__pmul(c0, inv), t1 = fxl__pmul(c1, inv), t2 = fxl__pmul(c2, inv);
             unsigned v565;
@@ -700,8 +718,8 @@ FXL__INLINE void fxl__kernel565p(fxl__span_t *s, int x, int n, const int be, con
                 v565 = ((fxl__persp8(c0, inv) >> 3) << 11) | ((fxl__persp8(c1, inv) >> 2) << 5) |
                        (fxl__persp8(c2, inv) >> 3);
             fxl__store565(p + 2 * i, v565, be);
-#endif
         }
+#endif
 #if FXL_OVERDRAW_COUNT
         if (s->overdraw)
             s->overdraw[x + i]++;
