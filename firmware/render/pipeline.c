@@ -1039,7 +1039,10 @@ static void fxl__do_object(fxl__frame_t *f, const q16_mat4_t *view, const q16_ma
               (uint64_t)(o4[2] + FXL__FAST30) | (uint64_t)(o4[3] + FXL__FAST30)) >> 45) == 0) {
             int32_t cx = (int32_t)fxl__asr64(o4[0] + 8192, 14), cy = (int32_t)fxl__asr64(o4[1] + 8192, 14);
             int32_t cz = (int32_t)fxl__asr64(o4[2] + 8192, 14), cw = (int32_t)fxl__asr64(o4[3] + 8192, 14);
-            uint8_t oc = fxl__outcode(f, cx, cy, cz, cw);
+            /* inside the x, y, z = +-w box (cw within +-2^30 here, so -cw fits): outcode 0
+             * without the guard-band test */
+            uint8_t oc = cx >= -cw && cx <= cw && cy >= -cw && cy <= cw && cz >= -cw && cz <= cw
+                             ? 0u : fxl__outcode(f, cx, cy, cz, cw);
             v->cw = cw;
             v->clip = oc;
             if (!(oc & FXL__OC_CLIP)) {
