@@ -6,27 +6,33 @@
 #include "render_int.h"
 
 #if FXL__SMALL_DIV
-/* floor(n / d) for d > 0: restoring division, one quotient bit per turn shifted into n as
- * the dividend's bits leave it (a dividend below 2^32 starts 32 bits later). r < d < 2^64
- * and r 2 + 1 may need 65 bits: the bit shifted out of r (top) says r 2 + 1 >= d. */
+/* floor(n / d) for d > 0: the divisor is first shifted up to the dividend (by bytes, then by
+ * bits; d 2^s <= n < d 2^(s+1), or d 2^s has its top bit set), then restoring division
+ * produces the s + 1 quotient bits, one per turn: as many turns as the quotient has bits. */
 uint64_t fxl__udiv64(uint64_t n, uint64_t d)
 {
-    uint64_t r = 0;
-    int i = 64;
-    if (!(n >> 32)) {
-        n <<= 32;
-        i = 32;
+    uint64_t q = 0;
+    int s = 0;
+    if (n < d)
+        return 0;
+    while (d < ((uint64_t)1 << 56) && (d << 8) <= n) {
+        d <<= 8;
+        s += 8;
     }
-    while (i-- > 0) {
-        uint64_t top = r >> 63;
-        r = (r << 1) | (n >> 63);
-        n <<= 1;
-        if (top || r >= d) {
-            r -= d;
-            n |= 1u;
+    while (d < ((uint64_t)1 << 63) && (d << 1) <= n) {
+        d <<= 1;
+        s++;
+    }
+    for (;;) {
+        q <<= 1;
+        if (n >= d) {
+            n -= d;
+            q |= 1u;
         }
+        if (s-- == 0)
+            return q;
+        d >>= 1;
     }
-    return n;
 }
 
 /* n / d truncated toward zero, d != 0, the quotient representable (not INT64_MIN / -1). */
@@ -43,18 +49,28 @@ int64_t fxl__sdiv64(int64_t n, int64_t d)
 /* The same for 32 bits (replacing __aeabi_idiv and __aeabi_uidiv, about 700 bytes). */
 uint32_t fxl__udiv32(uint32_t n, uint32_t d)
 {
-    uint32_t r = 0;
-    int i;
-    for (i = 0; i < 32; i++) {
-        uint32_t top = r >> 31;
-        r = (r << 1) | (n >> 31);
-        n <<= 1;
-        if (top || r >= d) {
-            r -= d;
-            n |= 1u;
-        }
+    uint32_t q = 0;
+    int s = 0;
+    if (n < d)
+        return 0;
+    while (d < (1u << 24) && (d << 8) <= n) {
+        d <<= 8;
+        s += 8;
     }
-    return n;
+    while (d < (1u << 31) && (d << 1) <= n) {
+        d <<= 1;
+        s++;
+    }
+    for (;;) {
+        q <<= 1;
+        if (n >= d) {
+            n -= d;
+            q |= 1u;
+        }
+        if (s-- == 0)
+            return q;
+        d >>= 1;
+    }
 }
 
 int32_t fxl__sdiv32(int32_t n, int32_t d)

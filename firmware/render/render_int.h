@@ -46,11 +46,12 @@
 #endif
 
 /* FXL__SDIV64, FXL__UDIV64, FXL__SDIV32, FXL__UDIV32: C's `/`, except in builds optimised
- * for size on 32-bit cores (FXL__SMALL_DIV 1), where they call the short shift-subtract loops
- * of divide.c instead of the toolchain's division routines (about 1.8 KB of code on the
- * Cortex-M0). The same quotients. */
+ * for size on 32-bit cores without a divide instruction (FXL__SMALL_DIV 1: the Cortex-M0),
+ * where they call the short shift-subtract loops of divide.c instead of the toolchain's
+ * division routines (about 1.8 KB of code there). The same quotients, more instructions: a
+ * core with a divider (Cortex-M3, M4) keeps its own. */
 #ifndef FXL__SMALL_DIV
-#if !FXL__WIDE && defined(__OPTIMIZE_SIZE__)
+#if !FXL__WIDE && defined(__OPTIMIZE_SIZE__) && !defined(__ARM_FEATURE_IDIV)
 #define FXL__SMALL_DIV 1
 #else
 #define FXL__SMALL_DIV 0
