@@ -1249,7 +1249,11 @@ static uint64_t fxl__rcp_div(uint64_t n, const fxl__rcp_t *r)
     uint32_t n2 = r->s ? (uint32_t)(n >> (64 - r->s)) : 0u;
     uint64_t m = n << r->s;
     uint32_t rem, q1, q0;
-    q1 = fxl__div21(n2, (uint32_t)(m >> 32), r, &rem);
+    if (!n2 && (uint32_t)(m >> 32) < r->d) {   /* a quotient below 2^32: one digit */
+        q1 = 0;
+        rem = (uint32_t)(m >> 32);
+    } else
+        q1 = fxl__div21(n2, (uint32_t)(m >> 32), r, &rem);
     q0 = fxl__div21(rem, (uint32_t)m, r, &rem);
     return ((uint64_t)q1 << 32) | q0;
 }
@@ -1707,8 +1711,13 @@ FXL__INLINE void fxl__raster_tri_body(fxl__region_t *rg, const fxl_tri_t *t, con
  * the general body's values, bit for bit, in straight-line code. The doubled area is below
  * 2^29 and every edge fits the 32-bit DDA start; attribute differences are below 2^30, so a
  * gradient numerator is below 2^45 and always takes the single division; the plane of each
- * attribute is built once, without the arrays, loops and range checks of the general body. */
-#if !defined(__OPTIMIZE_SIZE__) && FXL__WIDE
+ * attribute is built once, without the arrays, loops and range checks of the general body.
+ * On 32-bit cores (FXL__WIDE 0) the same planes come from 32-bit products only: numerators
+ * from 30 x 15-bit products, the quotients through the area's reciprocal as there, the row
+ * planes by additions and, where an edge starts, by 64 x 15-bit products built from three
+ * 32-bit ones (the offsets from vertex 0 of a pixel on an edge and of a row's centre are below
+ * 2^14 + SI in magnitude, an edge's offset left of the screen below 2^13 px). */
+#if !defined(__OPTIMIZE_SIZE__)
 #define FXL__SMALL 1
 #else
 #define FXL__SMALL 0
@@ -1717,6 +1726,7 @@ FXL__INLINE void fxl__raster_tri_body(fxl__region_t *rg, const fxl_tri_t *t, con
 #if FXL__SMALL
 #define FXL__SMALL_LIM ((int32_t)1 << 14)
 
+#if FXL__WIDE
 /* One attribute's plane as the general body builds it (gsx, gsy rounded half away from zero;
  * the plane through vertex 0 at pixel centres, with the rounding half), from the vertex values
  * a0, a1, a2 (|a1 - a0|, |a2 - a0| <= 2^30). The value at pixel (px, py) is bits GF..GF+31 of
@@ -1742,6 +1752,91 @@ FXL__INLINE uint32_t fxl__splane(fxl__splane_t *p, int32_t a0, int32_t a1, int32
      * the product: SI divides 2^(GF-1), and |gsx| (up to 2^61 for slivers with no pixel
      * centre) cannot overflow this way */
     return (uint32_t)fxl__sat32(fxl__asr64(gsx + ((int64_t)1 << (FXL__GF - 1 - FXL__LSI)), FXL__GF - FXL__LSI));
+}
+
+#else
+/* One attribute's plane as the general body builds it on 32-bit cores: gsx, gsy (sx, sy) rounded
+ * half away from zero through the reciprocal of the doubled area, c = the value at vertex 0
+ * with the rounding half, gx, gy = gsx SI, gsy SI; the value at pixel (px, py) is bits
+ * GF..GF+31 of c + gsx (px SI + HI - X0) + gsy (py SI + HI - Y0) (modulo 2^64). acc holds it
+ * at the left edge's pixel of the current row, st what acc gains when that edge moves by its
+ * quotient step (st + gx for one pixel more). */
+typedef struct {
+    uint64_t c, gx, gy, sx, sy, acc, st;
+} fxl__splane_t;
+
+/* a b exactly for |a| <= 2^30, |b| < 2^15: two 32-bit products */
+FXL__INLINE int64_t fxl__mul30x15(int32_t a, int32_t b)
+{
+    int32_t hi = fxl__asr32(a, 16) * b;              /* |.| < 2^14 2^15 */
+    int32_t lo = (int32_t)((uint32_t)a & 0xFFFFu) * b;   /* |.| < 2^16 2^15 */
+    return (int64_t)(((uint64_t)(int64_t)hi << 16) + (uint64_t)(int64_t)lo);
+}
+
+/* g m modulo 2^64 for |m| < 2^15: three 32-bit products */
+FXL__INLINE uint64_t fxl__mulm15(uint64_t g, int32_t m)
+{
+    uint32_t lo = (uint32_t)g, hi = (uint32_t)(g >> 32);
+    int32_t ph = (int32_t)(lo >> 16) * m, pl = (int32_t)(lo & 0xFFFFu) * m;
+    return ((uint64_t)(hi * (uint32_t)m) << 32) + ((uint64_t)(int64_t)ph << 16) + (uint64_t)(int64_t)pl;
+}
+
+FXL__INLINE uint32_t fxl__splane(fxl__splane_t *p, int32_t a0, int32_t a1, int32_t a2,
+                                 int32_t dx1, int32_t dy1, int32_t dx2, int32_t dy2,
+                                 const fxl__rcp_t *rcp, uint64_t half)
+{
+    int32_t d1 = a1 - a0, d2 = a2 - a0;
+    int64_t gsx = 0, gsy = 0;
+    if (d1 | d2) {   /* a constant attribute has zero gradients (half < the area) */
+        int64_t nx = fxl__mul30x15(d1, dy2) - fxl__mul30x15(d2, dy1);   /* < 2^45 */
+        int64_t ny = fxl__mul30x15(d2, dx1) - fxl__mul30x15(d1, dx2);
+        /* |n| 2^GF + half < 2^62: floor through the reciprocal, the sign applied after */
+        uint64_t qx = fxl__rcp_div(((uint64_t)(nx >= 0 ? nx : -nx) << FXL__GF) + half, rcp);
+        uint64_t qy = fxl__rcp_div(((uint64_t)(ny >= 0 ? ny : -ny) << FXL__GF) + half, rcp);
+        gsx = nx >= 0 ? (int64_t)qx : -(int64_t)qx;
+        gsy = ny >= 0 ? (int64_t)qy : -(int64_t)qy;
+    }
+    p->sx = (uint64_t)gsx;
+    p->sy = (uint64_t)gsy;
+    p->gx = (uint64_t)gsx << FXL__LSI;
+    p->gy = (uint64_t)gsy << FXL__LSI;
+    p->c = ((uint64_t)(int64_t)a0 << FXL__GF) + ((uint64_t)1 << (FXL__GF - 1));
+    return (uint32_t)fxl__sat32(fxl__asr64(gsx + ((int64_t)1 << (FXL__GF - 1 - FXL__LSI)), FXL__GF - FXL__LSI));
+}
+#endif
+
+/* The general body's perspective bound (w_max - w_min) 2 R > w_min for 0 < w_min <= w_max, R
+ * <= 255: in 32 bits when the difference is below 2^22. */
+FXL__INLINE int fxl__wbound(int32_t wmin, int32_t wmax, int32_t sr)
+{
+#if FXL__WIDE
+    return ((int64_t)wmax - wmin) * 2 * sr > (int64_t)wmin;
+#else
+    uint32_t dw = (uint32_t)wmax - (uint32_t)wmin, k = 2u * (uint32_t)sr;
+    return dw < (1u << 22) ? dw * k > (uint32_t)wmin : (uint64_t)dw * k > (uint64_t)(uint32_t)wmin;
+#endif
+}
+
+/* q = w_min 2^28 / w for 0 < w_min < w (the general body's quotient) */
+FXL__INLINE int32_t fxl__qdiv(int32_t wmin, int32_t w)
+{
+#if FXL__WIDE
+    return (int32_t)(((int64_t)wmin << 28) / w);
+#else
+    return (int32_t)fxl__div64_32((uint32_t)wmin >> 4, (uint32_t)wmin << 28, (uint32_t)w);
+#endif
+}
+
+/* c q >> 28 for a colour c = (2 L + 1) 2^15 (level L <= 255 with its bias) and 0 < q <= 2^28:
+ * floor((2 L + 1) q / 2^13) from q's two parts on 32-bit cores, each product below 2^24. */
+FXL__INLINE int32_t fxl__cq(int32_t c, int32_t q)
+{
+#if FXL__WIDE
+    return (int32_t)(((int64_t)c * q) >> 28);
+#else
+    uint32_t l = (uint32_t)c >> 15, uq = (uint32_t)q;
+    return (int32_t)(l * (uq >> 13) + ((l * (uq & 0x1FFFu)) >> 13));
+#endif
 }
 
 /* Returns 0 when the triangle is not one for this path (nothing done), 1 when it is drawn.
@@ -1789,17 +1884,17 @@ FXL__INLINE int fxl__raster_small(fxl__region_t *rg, const fxl_tri_t *t, const f
         sb = fxl__span3(v0->b, v1->b, v2->b);
         if (sg > sr) sr = sg;
         if (sb > sr) sr = sb;
-        if (wmin <= 0 || ((int64_t)wmax - wmin) * 2 * sr > (int64_t)wmin) {
+        if (wmin <= 0 || fxl__wbound(wmin, wmax, sr)) {
             if (m->state.persp != FXL_PERSP_EXACT || wmin <= 0)
                 return 0;   /* subdivision, or a w the general body handles */
             exact = 1;
             /* q = w_min / w in Q28, 1 at the vertex of least w */
             if (v0->cw != wmin)
-                q0 = (int32_t)(((int64_t)wmin << 28) / v0->cw);
+                q0 = fxl__qdiv(wmin, v0->cw);
             if (v1->cw != wmin)
-                q1 = (int32_t)(((int64_t)wmin << 28) / v1->cw);
+                q1 = fxl__qdiv(wmin, v1->cw);
             if (v2->cw != wmin)
-                q2 = (int32_t)(((int64_t)wmin << 28) / v2->cw);
+                q2 = fxl__qdiv(wmin, v2->cw);
         }
     }
 #if FXL_DEPTH_BITS
@@ -1825,9 +1920,9 @@ FXL__INLINE int fxl__raster_small(fxl__region_t *rg, const fxl_tri_t *t, const f
         if (exact) {   /* colours scaled by q: c q >> 28 < 2^24 */
             int k;
             for (k = 0; k < 3; k++) {
-                c0[k] = (int32_t)(((int64_t)c0[k] * q0) >> 28);
-                c1[k] = (int32_t)(((int64_t)c1[k] * q1) >> 28);
-                c2[k] = (int32_t)(((int64_t)c2[k] * q2) >> 28);
+                c0[k] = fxl__cq(c0[k], q0);
+                c1[k] = fxl__cq(c1[k], q1);
+                c2[k] = fxl__cq(c2[k], q2);
             }
         }
     }
@@ -1838,6 +1933,7 @@ FXL__INLINE int fxl__raster_small(fxl__region_t *rg, const fxl_tri_t *t, const f
     }
     /* Planes of the attributes in use: depth when tested or written, colour unless flat (a
      * flat colour is constant: flat is never exact), q when exact. */
+#if FXL__WIDE
     {
         const int64_t half = cross / 2;
         const int64_t ex1 = dx1, ey1 = dy1, ex2 = dx2, ey2 = dy2;
@@ -1869,13 +1965,49 @@ FXL__INLINE int fxl__raster_small(fxl__region_t *rg, const fxl_tri_t *t, const f
         else
             pq.c = pq.gx = pq.gy = 0;
     }
+#else
+    {
+        const uint64_t half = (uint64_t)(cross / 2);
+        const int32_t ex1 = dx1, ey1 = dy1, ex2 = dx2, ey2 = dy2;
+        fxl__rcp_t rcp = { 0, 0, 0 };
+        if (use_depth || !flat)
+            fxl__rcp_init(&rcp, (uint32_t)cross);
+        sp.d[A_U] = sp.d[A_V] = sp.d[A_Q] = 0;
+        sp.a[A_U] = sp.a[A_V] = 0;
+        sp.a[A_Q] = (uint32_t)q0;
+        sp.a[A_Z] = (uint32_t)v0->sz;
+        sp.d[A_Z] = 0;
+        if (use_depth)
+            sp.d[A_Z] = fxl__splane(&pz, v0->sz, v1->sz, v2->sz, ex1, ey1, ex2, ey2, &rcp, half);
+        else
+            pz.c = pz.gx = pz.gy = pz.sx = pz.sy = pz.acc = pz.st = 0;
+        if (!flat) {
+            sp.d[A_R] = fxl__splane(&pr, c0[0], c1[0], c2[0], ex1, ey1, ex2, ey2, &rcp, half);
+            sp.d[A_G] = fxl__splane(&pg, c0[1], c1[1], c2[1], ex1, ey1, ex2, ey2, &rcp, half);
+            sp.d[A_B] = fxl__splane(&pb, c0[2], c1[2], c2[2], ex1, ey1, ex2, ey2, &rcp, half);
+        } else {
+            pr.c = pr.gx = pr.gy = pr.sx = pr.sy = pr.acc = pr.st = 0;
+            pg = pb = pr;
+            sp.d[A_R] = sp.d[A_G] = sp.d[A_B] = 0;
+            sp.a[A_R] = (uint32_t)c0[0];
+            sp.a[A_G] = (uint32_t)c0[1];
+            sp.a[A_B] = (uint32_t)c0[2];
+        }
+        if (exact)
+            sp.d[A_Q] = fxl__splane(&pq, q0, q1, q2, ex1, ey1, ex2, ey2, &rcp, half);
+        else
+            pq.c = pq.gx = pq.gy = pq.sx = pq.sy = pq.acc = pq.st = 0;
+    }
+#endif
     sp.tex = NULL;
     kern = FXL__KSELECT(&sp, rg->format, exact, 0,
                         !use_depth ? 0 : m->state.depth_test && m->state.depth_write ? 1 : 2);
     if (!kern)
         return 1;
 #if FXL__INLINE_565
-    inl = exact || !use_depth || !m->state.depth_test || !m->state.depth_write ? 0 :
+    /* on 32-bit cores the kernels are called: inlined here, with the set-up's values live,
+     * their loop spilled (big12 at 128x64 measured +8% on the Cortex-M0) */
+    inl = !FXL__WIDE || exact || !use_depth || !m->state.depth_test || !m->state.depth_write ? 0 :
           rg->format == FXL_FMT_RGB565_BE ? 1 : rg->format == FXL_FMT_RGB565_LE ? 2 : 0;
 #endif
     sp.depth_test = m->state.depth_test;
@@ -1905,28 +2037,89 @@ FXL__INLINE int fxl__raster_small(fxl__region_t *rg, const fxl_tri_t *t, const f
         fxl__depth_t *drow = use_depth ? (fxl__depth_t *)rg->depth + (uint32_t)(ys - band_y0) * rg->width : NULL;
         const uint32_t width = rg->width;
 #endif
+#if !FXL__WIDE
+        int restart = 1;   /* the left edge (re)starts at this row: acc from the products */
+/* OP(k, plane) for each plane in use */
+#define FXL__SALL(OP) do { \
+        if (use_depth) OP(A_Z, pz); \
+        if (!flat) { OP(A_R, pr); OP(A_G, pg); OP(A_B, pb); } \
+        if (exact) OP(A_Q, pq); \
+    } while (0)
+#define FXL__SACC(k, p) ((p).acc += (p).st)
+#define FXL__SACC1(k, p) ((p).acc += (p).gx)
+#endif
         for (py = ys; py < ye; py++) {
-            int xl, xr, xe, xs, xend, n;
+            int xl, xr, xs, xend, n;
             if (py > ys) {
                 crow += cstep;
 #if FXL_DEPTH_BITS
                 if (drow)
                     drow += width;
 #endif
+#if FXL__WIDE
                 fxl__edge_step(elong);
                 if (py == pybreak)
                     fxl__edge_set(eshort, X1, Y1, X2, Y2, py);
                 else
                     fxl__edge_step(eshort);
+#else
+                if (py == pybreak && long_left)
+                    fxl__edge_set(&er, X1, Y1, X2, Y2, py);
+                else
+                    fxl__edge_step(&er);
+                if (py == pybreak && !long_left) {
+                    fxl__edge_set(&el, X1, Y1, X2, Y2, py);
+                    restart = 1;
+                } else {
+                    /* the left edge steps by q or q + 1 pixels: acc gains st or st + gx */
+                    el.x += el.q;
+                    el.err -= el.r;
+                    FXL__SALL(FXL__SACC);
+                    if (el.err < 0) {
+                        el.x++;
+                        el.err += el.den;
+                        FXL__SALL(FXL__SACC1);
+                    }
+                }
+#endif
             }
+#if !FXL__WIDE
+            if (restart) {   /* every multiplier below 2^15 in magnitude (see above) */
+                const int32_t mx = el.x * (int32_t)FXL__SI + (int32_t)FXL__HI - X0;
+                const int32_t my = py * (int32_t)FXL__SI + (int32_t)FXL__HI - Y0;
+                /* the edge's step: below 2^15 unless the edge is flatter than 1/64 (it is
+                 * then never stepped far; the 64-bit product) */
+                const int32_t mq = el.q * (int32_t)FXL__SI;
+                const int qsmall = mq < (1 << 15) && mq > -(1 << 15);
+#define FXL__SSET(k, p) ((p).acc = (p).c + fxl__mulm15((p).sx, mx) + fxl__mulm15((p).sy, my), \
+                         (p).st = (p).gy + (qsmall ? fxl__mulm15((p).sx, mq) : (p).sx * (uint64_t)(int64_t)mq))
+                FXL__SALL(FXL__SSET);
+#undef FXL__SSET
+                restart = 0;
+            }
+#endif
             xl = el.x;
             xr = er.x;
             xs = xl > rx0 ? xl : rx0;
             xend = xr < rx1 ? xr : rx1;
             if (xs >= xend)
                 continue;
-            xe = xl > 0 ? xl : 0;
+#if !FXL__WIDE
+            if (xs == xl) {   /* the row starts at the edge: acc is its value there */
+#define FXL__SROW(k, p) (sp.a[k] = (uint32_t)((p).acc >> FXL__GF))
+                FXL__SALL(FXL__SROW);
+#undef FXL__SROW
+            } else {   /* the region starts right of it: from the row's first pixel on screen */
+                const int xe = xl > 0 ? xl : 0;
+                const uint32_t off = (uint32_t)(xs - xe);
+                const int32_t dxe = xe - xl;   /* < 2^14: the guard band */
+#define FXL__SROW(k, p) (sp.a[k] = (uint32_t)(((p).acc + fxl__mulm15((p).gx, dxe)) >> FXL__GF) + off * sp.d[k])
+                FXL__SALL(FXL__SROW);
+#undef FXL__SROW
+            }
+#else
             {
+                const int xe = xl > 0 ? xl : 0;
                 const uint64_t upy = (uint64_t)(int64_t)py, uxe = (uint64_t)(int64_t)xe;
 #define FXL__SROW(k, p) (sp.a[k] = (uint32_t)(((p).c + (p).gy * upy + (p).gx * uxe) >> FXL__GF))
                 if (use_depth)
@@ -1947,6 +2140,7 @@ FXL__INLINE int fxl__raster_small(fxl__region_t *rg, const fxl_tri_t *t, const f
                     sp.a[A_Q] += off * sp.d[A_Q];
                 }
             }
+#endif
             sp.row = mono ? color + (uint32_t)((py - band_y0) >> 3) * stride : crow;
 #if FXL_DEPTH_BITS
             sp.drow = drow;
@@ -1967,23 +2161,63 @@ FXL__INLINE int fxl__raster_small(fxl__region_t *rg, const fxl_tri_t *t, const f
 #endif
             kern(&sp, xs, py, n);
         }
+#if !FXL__WIDE
+#undef FXL__SALL
+#undef FXL__SACC
+#undef FXL__SACC1
+#endif
     }
     rg->r->stats.pixels_tested += tested;
     rg->r->stats.pixels_written += sp.written;
     rg->r->stats.tris_drawn++;
     return 1;
 }
+
+/* On 32-bit cores out of line, one copy with depth and one without, so that the general
+ * body's inlined span loop keeps its registers (inlined, big12 measured +10% on the
+ * Cortex-M0); 64-bit hosts measured better inline. */
+#if !FXL__WIDE && defined(__GNUC__)
+#define FXL__SMALL_CALL static __attribute__((noinline)) int
+#else
+#define FXL__SMALL_CALL FXL__INLINE int
+#endif
+FXL__SMALL_CALL fxl__raster_small_d(fxl__region_t *rg, const fxl_tri_t *t, const fxl_material_t *m)
+{
+    return fxl__raster_small(rg, t, m, 1);
+}
+FXL__SMALL_CALL fxl__raster_small_n(fxl__region_t *rg, const fxl_tri_t *t, const fxl_material_t *m)
+{
+    return fxl__raster_small(rg, t, m, 0);
+}
+/* and so are the general body's copies there */
+#if !FXL__WIDE && defined(__GNUC__)
+#define FXL__BODY_CALL static __attribute__((noinline)) void
+#else
+#define FXL__BODY_CALL FXL__INLINE void
+#endif
+FXL__BODY_CALL fxl__raster_tri_t(fxl__region_t *rg, const fxl_tri_t *t)
+{
+    fxl__raster_tri_body(rg, t, 1, 1);
+}
+FXL__BODY_CALL fxl__raster_tri_d(fxl__region_t *rg, const fxl_tri_t *t)
+{
+    fxl__raster_tri_body(rg, t, 0, 1);
+}
+FXL__BODY_CALL fxl__raster_tri_n(fxl__region_t *rg, const fxl_tri_t *t)
+{
+    fxl__raster_tri_body(rg, t, 0, 0);
+}
 #endif
 
 void fxl__raster_tri(fxl__region_t *rg, const fxl_tri_t *t)
 {
-#if !defined(__OPTIMIZE_SIZE__)
+#if FXL__SMALL   /* -O2 */
     /* Triangles without texture, and those without depth as well, take copies compiled
      * without that code, so that a build with a feature costs a scene that does not use it
      * nothing measurable (-Os keeps one copy); small ones of those take their own set-up. */
     const fxl_material_t *m = rg->scene->objects[t->obj].material;
     if (FXL_TEXTURE && m->texture)
-        fxl__raster_tri_body(rg, t, 1, 1);
+        fxl__raster_tri_t(rg, t);
     else {
 #if FXL__SMALL
         if (t->y0 >= rg->y1 || t->y1 <= rg->y0 || t->x1 <= rg->x0 || t->x0 >= rg->x1)
@@ -1991,14 +2225,14 @@ void fxl__raster_tri(fxl__region_t *rg, const fxl_tri_t *t)
 #endif
         if (!FXL_DEPTH_BITS || (rg->depth && (m->state.depth_test || m->state.depth_write))) {
 #if FXL__SMALL
-            if (!fxl__raster_small(rg, t, m, 1))
+            if (!fxl__raster_small_d(rg, t, m))
 #endif
-                fxl__raster_tri_body(rg, t, 0, 1);
+                fxl__raster_tri_d(rg, t);
         } else {
 #if FXL__SMALL
-            if (!fxl__raster_small(rg, t, m, 0))
+            if (!fxl__raster_small_n(rg, t, m))
 #endif
-                fxl__raster_tri_body(rg, t, 0, 0);
+                fxl__raster_tri_n(rg, t);
         }
     }
 #else

@@ -16,7 +16,9 @@
  *   reciprocal division   doubled areas below 2^32 divide |n| 2^16 + area / 2 < 2^62 exactly
  *                         through one reciprocal (fxl__rcp_t), 32-bit numerator products when
  *                         the attribute differences fit int32;
- *   gradients             (dA1 dY2 - dA2 dY1) S with |dA| < 2^31, |dY| < 2^22: < 2^62.
+ *   gradients             (dA1 dY2 - dA2 dY1) S with |dA| < 2^31, |dY| < 2^22: < 2^62;
+ *   small triangles       (raster.c: fxl__raster_small) vertex differences <= 2^14 units:
+ *                         doubled area < 2^29, numerators < 2^45, plane multipliers < 2^15.
  */
 #ifndef FXL__RENDER_INT_H
 #define FXL__RENDER_INT_H
