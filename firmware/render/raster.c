@@ -1211,6 +1211,30 @@ static uint32_t fxl__div64_32(uint32_t hi, uint32_t lo, uint32_t d)
     return q;
 }
 
+/* (~d : 2^32 - 1) / d for d >= 2^31 (~d < d): fxl__div64_32's loop for this dividend, whose
+ * low word shifts in a one at every step. With the remainder h < d, a step subtracts d exactly
+ * when 2 h + 1 >= d, and the new remainder is 2 h + 1 - d or 2 h + 1. Here g = h + 1 (1 <= g
+ * <= d, starting at 2^32 - d): a step subtracts when g > d / 2 (rounded down), and the new
+ * g = 2 g - d or 2 g lies in 1..d, so it is exact modulo 2^32. Four steps a turn. */
+static uint32_t fxl__rcp_v(uint32_t d)
+{
+    const uint32_t half = d >> 1;
+    uint32_t g = 0u - d, q = 0;
+    int i;
+#define FXL__RCP_STEP() do { \
+        if (g > half) { g = g * 2u - d; q = q * 2u + 1u; } \
+        else { g *= 2u; q *= 2u; } \
+    } while (0)
+    for (i = 0; i < 8; i++) {
+        FXL__RCP_STEP();
+        FXL__RCP_STEP();
+        FXL__RCP_STEP();
+        FXL__RCP_STEP();
+    }
+#undef FXL__RCP_STEP
+    return q;
+}
+
 static void fxl__rcp_init(fxl__rcp_t *r, uint32_t c)
 {
     uint32_t d = c;
@@ -1221,7 +1245,7 @@ static void fxl__rcp_init(fxl__rcp_t *r, uint32_t c)
     if (!(d & 0xC0000000u)) { d <<= 2; s += 2; }
     if (!(d & 0x80000000u)) { d <<= 1; s += 1; }
     r->d = d;
-    r->v = fxl__div64_32(~d, 0xFFFFFFFFu, d);   /* (~d : 2^32 - 1) / d, ~d < d */
+    r->v = fxl__rcp_v(d);
     r->s = s;
 }
 
