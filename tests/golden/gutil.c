@@ -177,6 +177,13 @@ int gu_count_bad(const uint8_t *a, const uint8_t *b, int w, int h, int tol)
     return bad;
 }
 
+void gu_color_bytes(fxl_color_t c, uint8_t out[3])
+{
+    out[0] = (uint8_t)FXL_RED(c);
+    out[1] = (uint8_t)FXL_GREEN(c);
+    out[2] = (uint8_t)FXL_BLUE(c);
+}
+
 int gu_count_covered(const uint8_t *a, const uint8_t *b, int w, int h, const uint8_t clear[3])
 {
     int i, n = 0;

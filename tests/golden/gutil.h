@@ -40,6 +40,9 @@ uint8_t *gu_read_ppm(const char *path, int *w, int *h);
 /* Pixels of a that differ from b by more than tol in a channel, where also no pixel of b
  * in the 3x3 neighbourhood is within tol (the 1-pixel edge allowance). */
 int  gu_count_bad(const uint8_t *a, const uint8_t *b, int w, int h, int tol);
+/* The three RGB888 bytes of a colour, as gu_to_rgb writes them (e.g. the clear colour for
+ * gu_count_covered). */
+void gu_color_bytes(fxl_color_t c, uint8_t out[3]);
 /* Pixels differing from the clear colour in either image. */
 int  gu_count_covered(const uint8_t *a, const uint8_t *b, int w, int h, const uint8_t clear[3]);
 /* diff image: black where equal, red scaled by the difference otherwise. */

@@ -59,9 +59,7 @@ static void run_golden(const golden_t *g)
         int bad, cov;
         ref_from_fxl(&rf, &sb.scene);
         ref_render(&rf.scene, g->w, g->h, ref, NULL);
-        clear[0] = FXL_RED(sb.scene.clear_color);
-        clear[1] = FXL_GREEN(sb.scene.clear_color);
-        clear[2] = FXL_BLUE(sb.scene.clear_color);
+        gu_color_bytes(sb.scene.clear_color, clear);
         bad = gu_count_bad(img, ref, g->w, g->h, 2);
         cov = gu_count_covered(img, ref, g->w, g->h, clear);
         /* 0.5% here: at these small sizes edges and texel boundaries are several times more

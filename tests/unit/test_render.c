@@ -28,9 +28,7 @@ static int compare_scene(int which, int w, int h, int *covered, int *status)
     FXT_CHECK(gu_guards_ok(&t));
     ref_from_fxl(&rf, &sb.scene);
     ref_render(&rf.scene, w, h, b, NULL);
-    clear[0] = FXL_RED(sb.scene.clear_color);
-    clear[1] = FXL_GREEN(sb.scene.clear_color);
-    clear[2] = FXL_BLUE(sb.scene.clear_color);
+    gu_color_bytes(sb.scene.clear_color, clear);
     bad = gu_count_bad(a, b, w, h, 2);
     *covered = gu_count_covered(a, b, w, h, clear);
     ref_fxl_free(&rf);

@@ -63,9 +63,7 @@ static void check_vs_ref(int which, int w, int h)
     FXT_CHECK_EQ_I(status, FXL_OK);
     ref_from_fxl(&rf, &sb.scene);
     ref_render(&rf.scene, w, h, b, NULL);
-    clear[0] = FXL_RED(sb.scene.clear_color);
-    clear[1] = FXL_GREEN(sb.scene.clear_color);
-    clear[2] = FXL_BLUE(sb.scene.clear_color);
+    gu_color_bytes(sb.scene.clear_color, clear);
     bad = gu_count_bad(a, b, w, h, 2);
     covered = gu_count_covered(a, b, w, h, clear);
     FXT_CHECK_MSG(covered > 0, "%s: nothing drawn", scene_name(which));
@@ -198,9 +196,7 @@ static void test_clip_or_drop(void)
     FXT_CHECK_EQ_I(t.r.stats.tris_clipped > 0, FXL_CLIP);
     ref_from_fxl(&rf, &sb.scene);
     ref_render(&rf.scene, w, h, b, NULL);
-    clear[0] = FXL_RED(sb.scene.clear_color);
-    clear[1] = FXL_GREEN(sb.scene.clear_color);
-    clear[2] = FXL_BLUE(sb.scene.clear_color);
+    gu_color_bytes(sb.scene.clear_color, clear);
     if (FXL_CLIP)
         FXT_CHECK(gu_count_bad(a, b, w, h, 2) * 1000 <= gu_count_covered(a, b, w, h, clear));
     for (i = 0; i < w * h; i++) {
