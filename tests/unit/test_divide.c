@@ -3,20 +3,14 @@
 #include <stdint.h>
 
 #include "fxt.h"
+#include "test_q16_util.h"
 #include "../../firmware/render/render_int.h"
 
 #if !FXL__SMALL_DIV
 #error "test_divide expects -DFXL__SMALL_DIV=1"
 #endif
 
-static uint64_t seed = 88172645463325252u;
-static uint64_t rnd(void)
-{
-    seed ^= seed << 13;
-    seed ^= seed >> 7;
-    seed ^= seed << 17;
-    return seed;
-}
+#define rnd tq_next   /* the math tests' fixed-seed generator */
 
 static void test_div64(void)
 {
