@@ -15,6 +15,8 @@ import sys
 from pathlib import Path
 
 COUNT = re.compile(r"(\d+) (passed|failed|skipped|errors?|xfailed|xpassed)")
+# The lines that name a failed test: pytest's short summary and the C harness's FAIL line.
+FAILED_LINE = re.compile(r"^(FAILED |ERROR |\s*FAIL )")
 
 
 def suite_counts(log: Path) -> dict[str, int]:
@@ -29,6 +31,17 @@ def suite_counts(log: Path) -> dict[str, int]:
                     counts[key] += int(n)
             break
     return counts
+
+
+def failed_lines(log: Path, limit: int = 8) -> list[str]:
+    """The first lines of a log that name a failed test, cut to 160 characters each."""
+    found = []
+    for line in log.read_text(errors="replace").splitlines():
+        if FAILED_LINE.match(line):
+            found.append(line.strip()[:160])
+            if len(found) == limit:
+                break
+    return found
 
 
 def main() -> int:
@@ -59,6 +72,14 @@ def main() -> int:
     for name, c, rc in rows:
         state = "ok" if c["failed"] == 0 else ("NOT RUN (build failed?)" if rc == -1 else "FAILED")
         print(f"  {name:32s} {c['passed']:6d} passed {c['failed']:4d} failed {c['skipped']:4d} skipped  {state}")
+    # which tests failed, last but one, so that the tail of a CI log names them
+    for name, c, rc in rows:
+        if c["failed"]:
+            log = logdir / f"{name}.log"
+            detail = failed_lines(log) if log.exists() else []
+            print(f"failed in {name}:" + ("" if detail else " (no test named; see its log)"))
+            for d in detail:
+                print(f"    {d}")
     line = f"{total['passed']} passed, {total['failed']} failed"
     if total["skipped"]:
         line += f", {total['skipped']} skipped"
