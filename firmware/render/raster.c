@@ -640,9 +640,152 @@ FXL__NOINLINE unsigned fxl__persp565_slow(uint32_t c0, uint32_t c1, uint32_t c2,
 }
 #endif
 
+/* RGB565 perspective exact on 64-bit hosts, for spans whose values need no clamp: q in
+ * (2^14, 2^31) and every channel's A q in [0, q / 16) at both ends. The exact values a + k d
+ * (d read as signed) being linear in k, both ends in range prove it for every pixel; they then
+ * equal the wrapped 32-bit accumulators of the generic loop, q needs no clamp and inv =
+ * floor(2^46 / q) < 2^32, and t = A q inv <= A q 2^46 / q < 2^42 is in [0, 2^42): the level is
+ * t >> 34 with no clamp, the pixel (t0 >> 37, t1 >> 36, t2 >> 37) as in fxl__kernel565p. Those
+ * come as the high words of 64 x 64-bit products: the accumulators are kept shifted left by
+ * 27, 28 and 27 bits (A q < 2^27, so below 2^55), and floor(A q 2^27 inv / 2^64) = t >> 37.
+ * q is the low word of a 64-bit pair with the depth above it (fxl__kernel565w's pairs: q's
+ * range keeps the low word from carrying), one add stepping both. Other spans, and spans
+ * under FXL__PX64_MIN pixels (the range test costs more than it saves there), take the
+ * generic loop. */
+#if FXL__PAIRED && defined(__SIZEOF_INT128__)
+#define FXL__PX64 1
+#else
+#define FXL__PX64 0
+#endif
+#if FXL__PX64
+__extension__ typedef unsigned __int128 fxl__u128;
+#define FXL__PX64_MIN 8
+/* the accumulator a + (n - 1) d at the span's last pixel, as an integer: |.| < 2^32 + 2^44 */
+FXL__INLINE int64_t fxl__last(uint32_t a, uint32_t d, int n)
+{
+    return (int64_t)a + (int64_t)(n - 1) * fxl__s32(d);
+}
+FXL__INLINE int fxl__px64_fits(const fxl__span_t *s, int n)
+{
+    const int64_t q0 = s->a[A_Q], q1 = fxl__last(s->a[A_Q], s->d[A_Q], n);
+    const uint64_t lo = (1u << 14) + 1u, span = (UINT64_C(1) << 31) - lo;
+    int k;
+    if ((uint64_t)q0 - lo >= span || (uint64_t)q1 - lo >= span)
+        return 0;
+    for (k = A_R; k <= A_B; k++) {   /* 0 <= c < q / 16; a negative end fails as unsigned */
+        const int64_t c1 = fxl__last(s->a[k], s->d[k], n);
+        if (((uint64_t)s->a[k] << 4) >= (uint64_t)q0 || ((uint64_t)c1 << 4) >= (uint64_t)q1)
+            return 0;
+    }
+    return 1;
+}
+/* floor(a b / 2^64) */
+FXL__INLINE unsigned fxl__mulhi(uint64_t a, uint64_t b)
+{
+    return (unsigned)(((fxl__u128)a * b) >> 64);
+}
+/* floor(2^46 / q) for 2^14 < q < 2^32 (below 2^32): on x86-64 the 32-bit divide of
+ * 2^14 2^32 by q, which reads q as the low word of its register (C's 64-bit one would first
+ * copy it to a register of its own, and keep 2^46 in another); FXL__DIVL 0 (a test build):
+ * C's division */
+#ifndef FXL__DIVL
+#if defined(__GNUC__) && defined(__x86_64__)
+#define FXL__DIVL 1
+#else
+#define FXL__DIVL 0
+#endif
+#endif
+FXL__INLINE uint64_t fxl__recip46w(uint32_t q)
+{
+#if FXL__DIVL
+    uint64_t quo;   /* the 32-bit divide clears the high word */
+    uint32_t rem;
+    __asm__("xorl %k0, %k0\n\tmovl $0x4000, %k1\n\tdivl %k2" : "=&a"(quo), "=&d"(rem) : "r"(q) : "cc");
+    (void)rem;
+    return quo;
+#else
+    return (UINT64_C(1) << 46) / q;
+#endif
+}
+FXL__INLINE uint64_t fxl__sstep(uint32_t d, int sh)   /* a signed step shifted left, mod 2^64 */
+{
+    return (uint64_t)(int64_t)fxl__s32(d) << sh;
+}
+/* One pixel, then every accumulator one step on: depth test and write, colour. */
+#if FXL_DEPTH_BITS
+#define FXL__PXE_Z(j, k) do { \
+        if (depth) { \
+            const fxl__depth_t zz_ = FXL__ZSTORE((uint32_t)(zq >> 32)); \
+            if (FXL__UNLIKELY(dtest && zz_ >= dp[j])) { \
+                skipped++; \
+                goto next##k; \
+            } \
+            if (dwrite) \
+                dp[j] = zz_; \
+        } \
+    } while (0)
+#define FXL__PXE_NEXT(k) next##k:
+#else
+#define FXL__PXE_Z(j, k) (void)0
+#define FXL__PXE_NEXT(k)
+#endif
+#define FXL__PXE(j, k) do { \
+        uint64_t inv_; \
+        FXL__PXE_Z(j, k); \
+        inv_ = fxl__recip46w((uint32_t)zq); \
+        fxl__store565(&p[2 * (j)], (fxl__mulhi(c0, inv_) << 11) | (fxl__mulhi(c1, inv_) << 5) | \
+                                   fxl__mulhi(c2, inv_), be); \
+        FXL__ODINC(j); \
+        FXL__PXE_NEXT(k) \
+        c0 += d0; c1 += d1; c2 += d2; zq += dzq; \
+    } while (0)
+FXL__INLINE void fxl__kernel565x(fxl__span_t *s, int x, int n, const int be, const int depth)
+{
+    const ptrdiff_t e = (ptrdiff_t)x + n;
+    uint8_t *p = s->row + 2 * e;
+    uint64_t c0 = (uint64_t)s->a[A_R] << 27, c1 = (uint64_t)s->a[A_G] << 28;
+    uint64_t c2 = (uint64_t)s->a[A_B] << 27;
+    const uint64_t d0 = fxl__sstep(s->d[A_R], 27), d1 = fxl__sstep(s->d[A_G], 28);
+    const uint64_t d2 = fxl__sstep(s->d[A_B], 27);
+    uint64_t zq = ((uint64_t)s->a[A_Z] << 32) | s->a[A_Q];
+    const uint64_t dzq = fxl__pair_step(s->d[A_Z], s->d[A_Q]);
+    uint32_t skipped = 0;
+    ptrdiff_t i = -(ptrdiff_t)n;
+#if FXL_DEPTH_BITS
+    fxl__depth_t *dp = depth ? (fxl__depth_t *)s->drow + e : NULL;
+    const int dtest = depth == 1 || s->depth_test, dwrite = depth == 1 || s->depth_write;
+#endif
+#if FXL_OVERDRAW_COUNT
+    uint8_t *od = s->overdraw ? s->overdraw + e : NULL;
+#endif
+    (void)depth;
+    do {
+        FXL__PXE(i, 0);
+    } while (++i < 0);
+    s->written += (uint32_t)n - skipped;
+}
+/* out of line: the generic loop's code stays as it is for the spans that remain there */
+#define FXL__KX(be, depth) \
+    FXL__NOINLINE void fxl__k565x_##be##depth(fxl__span_t *s, int x, int n) \
+    { fxl__kernel565x(s, x, n, be, depth); }
+FXL__KX(0, 0) FXL__KX(1, 0)
+#if FXL_DEPTH_BITS
+FXL__KX(0, 1) FXL__KX(1, 1) FXL__KX(0, 2) FXL__KX(1, 2)
+static void (*const fxl__k565x[2][3])(fxl__span_t *, int, int) = {
+    { fxl__k565x_00, fxl__k565x_01, fxl__k565x_02 }, { fxl__k565x_10, fxl__k565x_11, fxl__k565x_12 }
+};
+#else
+static void (*const fxl__k565x[2][1])(fxl__span_t *, int, int) = { { fxl__k565x_00 }, { fxl__k565x_10 } };
+#endif
+#undef FXL__KX
+#undef FXL__PXE
+#undef FXL__PXE_Z
+#undef FXL__PXE_NEXT
+#endif
+
 /* RGB565 perspective exact without texture: the generic exact kernel's pixels (one reciprocal
  * per pixel drawn, none for a pixel the depth test rejects), packed and stored as above. */
-FXL__INLINE void fxl__kernel565p(fxl__span_t *s, int x, int n, const int be, const int depth)
+FXL__INLINE void fxl__kernel565g(fxl__span_t *s, int x, int n, const int be, const int depth)
 {
     uint8_t *p = s->row + 2 * x;
     uint32_t c0 = s->a[A_R], c1 = s->a[A_G], c2 = s->a[A_B], q = s->a[A_Q];
@@ -730,6 +873,35 @@ FXL__INLINE void fxl__kernel565p(fxl__span_t *s, int x, int n, const int be, con
         c0 += d0; c1 += d1; c2 += d2; q += dq;
     }
     s->written += (uint32_t)n - skipped;
+}
+
+#if FXL__PX64
+/* On 64-bit hosts both loops out of line, so that the span takes the test alone before the
+ * one it needs (tail calls: no saved registers for the test) */
+#define FXL__KG(be, depth) \
+    FXL__NOINLINE void fxl__k565g_##be##depth(fxl__span_t *s, int x, int n) \
+    { fxl__kernel565g(s, x, n, be, depth); }
+FXL__KG(0, 0) FXL__KG(1, 0)
+#if FXL_DEPTH_BITS
+FXL__KG(0, 1) FXL__KG(1, 1) FXL__KG(0, 2) FXL__KG(1, 2)
+static void (*const fxl__k565g[2][3])(fxl__span_t *, int, int) = {
+    { fxl__k565g_00, fxl__k565g_01, fxl__k565g_02 }, { fxl__k565g_10, fxl__k565g_11, fxl__k565g_12 }
+};
+#else
+static void (*const fxl__k565g[2][1])(fxl__span_t *, int, int) = { { fxl__k565g_00 }, { fxl__k565g_10 } };
+#endif
+#undef FXL__KG
+#endif
+FXL__INLINE void fxl__kernel565p(fxl__span_t *s, int x, int n, const int be, const int depth)
+{
+#if FXL__PX64
+    if (n >= FXL__PX64_MIN && fxl__px64_fits(s, n))
+        fxl__k565x[be][depth](s, x, n);
+    else
+        fxl__k565g[be][depth](s, x, n);
+#else
+    fxl__kernel565g(s, x, n, be, depth);
+#endif
 }
 
 /* Affine kernel: attributes step linearly. mode 0 affine, 1 perspective exact. */

@@ -123,29 +123,49 @@ static unsigned ref_level(uint32_t c, int32_t qq)
 
 #if FXL_ENABLE_RGB565
 /* The perspective-exact RGB565 kernel (on 32-bit cores: the table reciprocal and 32-bit
- * products for most pixels) against the pixels of the plain formula. */
+ * products for most pixels; on 64-bit hosts the loop without clamps for the spans that
+ * fxl__px64_fits admits) against the pixels of the plain formula, on spans up to SPAN_MAX
+ * pixels, some with q near 2^14 and channels at the q / 16 bound at either end. */
 static void test_kernel565_exact(void)
 {
     static uint8_t row[2 * (SPAN_MAX + ROW_PAD)], want[2 * (SPAN_MAX + ROW_PAD)];
     static fxl__depth_t dep[SPAN_MAX + ROW_PAD], wdep[SPAN_MAX + ROW_PAD];
     int it, mism = 0;
-    for (it = 0; it < 20000; it++) {
+#if FXL__PX64
+    int fast = 0;
+#endif
+    for (it = 0; it < 40000; it++) {
         fxl__span_t s;
-        int n = 1 + (int)(rnd() % 64u), x = (int)(rnd() % 4u), k, be = (int)(rnd() & 1u);
+        int n = 1 + (int)(rnd() % ((it & 1) ? 64u : (unsigned)SPAN_MAX)), x = (int)(rnd() % 4u);
+        int k, be = (int)(rnd() & 1u);
         int depth = FXL_DEPTH_BITS ? (int)(rnd() % 3u) : 0;
         uint32_t written, skipped = 0;
         rnd_span(&s, n);
         if (rnd() % 4u) {   /* perspective-like: q in (2^14, 2^28], A q = A q / 2^28 for A in range */
             uint32_t q0 = (1u << 14) + rnd() % (1u << 28), q1 = (1u << 14) + rnd() % (1u << 28);
+            int edge = (int)(rnd() % 8u);
+            if (edge == 1)   /* q near its lower bound 2^14 at one end */
+                q0 = (1u << 14) - 2u + rnd() % 5u;
+            else if (edge == 2)
+                q1 = (1u << 14) - 2u + rnd() % 5u;
             s.a[A_Q] = q0;
             s.d[A_Q] = n > 1 ? (uint32_t)(((int64_t)q1 - q0) / (n - 1)) : 0u;
             for (k = A_R; k <= A_B; k++) {
                 uint32_t a0 = (1u << 15) + rnd() % (255u << 16), a1 = (1u << 15) + rnd() % (255u << 16);
                 uint32_t e0 = (uint32_t)(((uint64_t)a0 * q0) >> 28), e1 = (uint32_t)(((uint64_t)a1 * q1) >> 28);
+                if (edge == 3 && rnd() % 2u)   /* at the q / 16 bound (just in, on it, or past) */
+                    e0 = (q0 >> 4) - 2u + rnd() % 4u;
+                else if (edge == 4 && rnd() % 2u)
+                    e1 = (q1 >> 4) - 2u + rnd() % 4u;
+                else if (edge == 5 && rnd() % 2u)   /* at 0, or just below at the far end */
+                    e1 = rnd() % 3u;
                 s.a[k] = e0 + (rnd() % 3u == 0 ? rnd() % 64u : 0u);
-                s.d[k] = n > 1 ? (uint32_t)(((int64_t)e1 - e0) / (n - 1)) : 0u;
+                s.d[k] = n > 1 ? (uint32_t)(((int64_t)e1 - s.a[k]) / (n - 1)) - (edge == 5 ? rnd() % 2u : 0u) : 0u;
             }
         }
+#if FXL__PX64
+        fast += n >= FXL__PX64_MIN && fxl__px64_fits(&s, n);
+#endif
         for (k = 0; k < (int)(sizeof row); k++)
             row[k] = want[k] = (uint8_t)rnd();
         for (k = 0; k < SPAN_MAX + ROW_PAD; k++)
@@ -194,6 +214,9 @@ static void test_kernel565_exact(void)
         }
     }
     FXT_CHECK_EQ_I(mism, 0);
+#if FXL__PX64
+    FXT_CHECK_MSG(fast > 10000, "spans on the 64-bit loop: %d", fast);
+#endif
 }
 #endif
 
