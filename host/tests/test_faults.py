@@ -177,10 +177,11 @@ def test_sequence_wraparound(sim: Sim, reference: np.ndarray) -> None:
         assert stats["rx_duplicates"] == 0 and stats["rx_out_of_order"] == 0
 
 
-def test_credits_match_a_slow_device() -> None:
+def _slow_upload(blob: bytes) -> tuple[Sim, int, float, Dict[str, int], int]:
+    """One upload to a fresh slow device: (its simulator, host retransmissions, seconds, STATS,
+    the link's payload per frame)."""
     s = Sim(rxbuf="1024", rate="92160", **{"delay-us": "2000"})
     try:
-        blob = grid_blob(30)
         with s.device() as dev:
             assert dev.info.rx_window == 1024
             t0 = time.monotonic()
@@ -188,7 +189,28 @@ def test_credits_match_a_slow_device() -> None:
             took = time.monotonic() - t0
             stats = dev.stats()
             assert dev.mesh_status(3).crc == P.crc32(blob)
-        frames = -(-len(blob) // (dev.link.max_payload - 6))
+            return s, dev.link.stats.retransmits, took, stats, dev.link.max_payload
+    except BaseException:
+        s.stop()
+        raise
+
+
+def test_credits_match_a_slow_device() -> None:
+    blob = grid_blob(30)
+    # A host that keeps to the credits never overruns the device's buffer. The one exception is
+    # a retransmission: when the machine stalls the simulator for longer than the timeout, the
+    # host cannot tell the stall from a loss and sends the window again while the first copy
+    # still fills the buffer. Such a run proves nothing either way, so it is run again (on a
+    # fresh device), up to three times; a run without retransmissions must show no overrun.
+    for _ in range(3):
+        s, retransmits, took, stats, payload = _slow_upload(blob)
+        if retransmits == 0:
+            break
+        s.stop()
+    else:
+        pytest.fail("every upload to the slow device timed out and was retransmitted")
+    try:
+        frames = -(-len(blob) // (payload - 6))
         assert stats["rx_overruns"] == 0
         assert took >= frames * 0.002  # the device really was slow
         # a host that ignores the credits overruns the same device
