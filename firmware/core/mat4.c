@@ -34,11 +34,23 @@ void q16_mat4_mul(q16_mat4_t *out, const q16_mat4_t *a, const q16_mat4_t *b)
 {
     q16_mat4_t t;
     int r, c;
+#if defined(__OPTIMIZE_SIZE__)
+    volatile q16_t *o = out->m;
+    int k;
+#endif
     for (c = 0; c < 4; c++)
         for (r = 0; r < 4; r++)
             t.m[c * 4 + r] = fxl__row_dot(a->m, r, b->m[c * 4], b->m[c * 4 + 1],
                                           b->m[c * 4 + 2], b->m[c * 4 + 3]);
+#if defined(__OPTIMIZE_SIZE__)
+    /* Built for size, copied out one element at a time: `*out = t` or a plain loop is
+     * compiled into a call to memcpy (140 bytes of libc on the Cortex-M0, which Fixel's
+     * smallest renderer configuration has no other use for); volatile stores keep a loop. */
+    for (k = 0; k < 16; k++)
+        o[k] = t.m[k];
+#else
     *out = t;
+#endif
 }
 
 void q16_mat4_translate(q16_mat4_t *out, q16_t x, q16_t y, q16_t z)

@@ -211,9 +211,9 @@ void fxl__clear_region(fxl__region_t *rg, fxl_color_t c, int with_depth)
     for (y = rg->y0; y < rg->y1; y++) {
         uint8_t *row = rg->color + (uint32_t)(y - rg->band_y0) * rg->stride;
         /* Colour formats: fill the first row, copy it to the others. */
-        if (y > rg->y0 && ((FXL__CLEAR_COPY && (rg->format == FXL_FMT_RGB565_LE ||
-                                                rg->format == FXL_FMT_RGB565_BE)) ||
-                           rg->format == FXL_FMT_RGB888)) {
+        if (y > rg->y0 && ((FXL__CLEAR_COPY && (FXL__FMT_IS(rg->format, FXL_FMT_RGB565_LE, FXL_ENABLE_RGB565) ||
+                                                FXL__FMT_IS(rg->format, FXL_FMT_RGB565_BE, FXL_ENABLE_RGB565))) ||
+                           FXL__FMT_IS(rg->format, FXL_FMT_RGB888, FXL_ENABLE_RGB888))) {
             uint32_t bpp = rg->format == FXL_FMT_RGB888 ? 3u : 2u;
             memcpy(row + bpp * (uint32_t)rg->x0,
                    rg->color + (uint32_t)(rg->y0 - rg->band_y0) * rg->stride + bpp * (uint32_t)rg->x0,

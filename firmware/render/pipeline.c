@@ -85,6 +85,21 @@ static inline q16_t fxl__clip16(int64_t v30)
 }
 
 /* ------------------------------------------------------------------ init */
+/* Zeroes n bytes: memset, except in builds for size, where a plain loop would be compiled
+ * into a call to memset too (gcc's -ftree-loop-distribute-patterns), and memset is 166 bytes
+ * of libc on the Cortex-M0 that the minimal configuration needs for nothing else: volatile
+ * stores keep it a loop. */
+static void fxl__zero(void *p, size_t n)
+{
+#if defined(__OPTIMIZE_SIZE__)
+    volatile unsigned char *b = (volatile unsigned char *)p;
+    while (n--)
+        *b++ = 0;
+#else
+    memset(p, 0, n);
+#endif
+}
+
 int fxl_renderer_init(fxl_renderer_t *r, const fxl_target_t *target,
                       fxl_vertex_t *verts, uint32_t vert_cap, fxl_tri_t *tris, uint32_t tri_cap)
 {
@@ -105,7 +120,7 @@ int fxl_renderer_init(fxl_renderer_t *r, const fxl_target_t *target,
 #endif
     if (tri_cap > 0xFFFFFFF0u)
         tri_cap = 0xFFFFFFF0u;
-    memset(r, 0, sizeof *r);
+    fxl__zero(r, sizeof *r);
     r->target = *target;
     r->verts = verts;
     r->vert_cap = vert_cap;
@@ -929,7 +944,10 @@ static void fxl__do_object(fxl__frame_t *f, const q16_mat4_t *view, const q16_ma
     fxl_renderer_t *r = f->r;
     const fxl_mesh_t *mesh = o->mesh;
     const fxl_material_t *mat = o->material;
-    fxl__xfm_t xm;
+#if FXL__FAST
+    fxl__xfm_t xl;
+#endif
+    const fxl__xfm_t *xm;
     uint32_t base, i, nv = mesh->vertex_count;
     const int shade = mat->state.shade;
     const q16_vec3_t *normals = mesh->normals;
@@ -965,9 +983,16 @@ static void fxl__do_object(fxl__frame_t *f, const q16_mat4_t *view, const q16_ma
         f->status = FXL_ERR_VERTS_FULL;
         return;
     }
-    q16_mat4_mul(&xm.mvp, vp, &o->model);
-    xm.hp = fxl__mvp24(&f->scene->camera.proj, view, &o->model, xm.mvp24);
-    f->xm = xm;   /* for the clipper; the loop below reads the local copy */
+#if FXL__FAST
+    q16_mat4_mul(&xl.mvp, vp, &o->model);
+    xl.hp = fxl__mvp24(&f->scene->camera.proj, view, &o->model, xl.mvp24);
+    f->xm = xl;   /* for the clipper; the loop below reads the local copy */
+    xm = &xl;
+#else
+    q16_mat4_mul(&f->xm.mvp, vp, &o->model);   /* f->xm: for the clipper */
+    f->xm.hp = fxl__mvp24(&f->scene->camera.proj, view, &o->model, f->xm.mvp24);
+    xm = &f->xm;  /* no copy: in builds for size, a call to memcpy */
+#endif
     f->o = o;
     f->base = f->vert_used;
 #if FXL_LIGHTING
@@ -1032,7 +1057,7 @@ static void fxl__do_object(fxl__frame_t *f, const q16_mat4_t *view, const q16_ma
 #endif
         }
 #endif
-        fxl__xform(&xm, p, o4);
+        fxl__xform(xm, p, o4);
         /* Common case: no saturation (FXL__FAST30); anything else takes fxl__vertex_general, which computes the same
          * values the long way. */
         if (FXL__FAST && (((uint64_t)(o4[0] + FXL__FAST30) | (uint64_t)(o4[1] + FXL__FAST30) |
@@ -1188,7 +1213,12 @@ static void fxl__rect_add(fxl_rect_t *list, uint8_t *count, fxl_rect_t a)
     /* one rectangle: the general merging below always ends in the union */
     if (fxl__rect_empty(a))
         return;
-    list[0] = *count ? fxl__rect_union(list[0], a) : a;
+    if (*count)
+        a = fxl__rect_union(list[0], a);
+    list[0].x = a.x;   /* field by field: no call to memcpy */
+    list[0].y = a.y;
+    list[0].w = a.w;
+    list[0].h = a.h;
     *count = 1;
 #else
     int i, merged = 1;
@@ -1488,10 +1518,11 @@ int fxl_render_frame(fxl_renderer_t *r, const fxl_scene_t *scene)
     if (rc != FXL_OK)
         return rc;
     tg = &r->target;
-    memset(&r->stats, 0, sizeof r->stats);
-    memset(&f, 0, sizeof f);
+    fxl__zero(&r->stats, sizeof r->stats);
+    /* every other field of f is set before it is read */
     f.r = r;
     f.scene = scene;
+    f.vert_used = f.tri_used = 0;
     f.status = FXL_OK;
     for (i = 0; i < FXL__BUCKETS; i++)
         f.bh[i] = f.bt[i] = FXL__NIL;
@@ -1503,12 +1534,12 @@ int fxl_render_frame(fxl_renderer_t *r, const fxl_scene_t *scene)
     if (nbands > 1)
         fxl__udiv_init(&f.bucket_div, (uint32_t)tg->band_rows * f.per);
     else
-        f.bucket_div.m = 0;   /* one bucket */
+        f.bucket_div.m = f.bucket_div.s = 0;   /* one bucket */
 #else
     nbands = 1;
     f.per = 1;
     fxl__udiv_init(&f.band_div, tg->band_rows);
-    f.bucket_div.m = 0;
+    f.bucket_div.m = f.bucket_div.s = 0;
 #endif
     f.gw = (int64_t)tg->width + 2 * (int64_t)FXL_GUARD_PX;
     f.gh = (int64_t)tg->height + 2 * (int64_t)FXL_GUARD_PX;
@@ -1541,7 +1572,8 @@ int fxl_render_frame(fxl_renderer_t *r, const fxl_scene_t *scene)
     for (i = 0; i < scene->object_count; i++) {
         const fxl_object_t *o = &scene->objects[i];
         uint32_t base;
-        fxl_rect_t orect = { 0, 0, 0, 0 };   /* the object's pixels this frame */
+        fxl_rect_t orect;   /* the object's pixels this frame */
+        orect.x = orect.y = orect.w = orect.h = 0;   /* field by field: no call to memset */
         do {
 #if FXL_TEXTURE
             if (o->material->texture && fxl__check_texture(o->material->texture) != FXL_OK) {
@@ -1617,7 +1649,12 @@ int fxl_render_frame(fxl_renderer_t *r, const fxl_scene_t *scene)
             r->dirty[0] = s;
             r->dirty_count = 1;
         }
+#if FXL_DIRTY_MAX == 1
+        if (ncur)
+            r->prev[0] = cur[0];   /* no call to memcpy */
+#else
         memcpy(r->prev, cur, sizeof cur[0] * ncur);
+#endif
         r->prev_count = ncur;
         /* a frame that left something out is redrawn whole next time */
         r->full_redraw = f.status != FXL_OK;

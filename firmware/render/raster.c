@@ -1657,10 +1657,18 @@ FXL__INLINE void fxl__raster_tri_body(fxl__region_t *rg, const fxl_tri_t *t, con
         const unsigned want = (use_depth ? 1u << A_Z : 0u) |
                               (FXL__SMOOTH(m) || exact || subdiv ? 7u << A_R : 0u) |
                               (textured ? 3u << A_U : 0u) | (exact || subdiv ? 1u << A_Q : 0u);
+#if defined(__OPTIMIZE_SIZE__)
+        for (k = 0; k < A_COUNT; k++)   /* constant until shown otherwise: a[] keeps v0's value */
+            sp.a[k] = (uint32_t)val[0][k];
+        /* no loop: a loop of zero stores is compiled into a call to memset, 166 bytes of libc
+         * on the Cortex-M0 that the minimal configuration has no other use for */
+        sp.d[A_Z] = sp.d[A_R] = sp.d[A_G] = sp.d[A_B] = sp.d[A_U] = sp.d[A_V] = sp.d[A_Q] = 0;
+#else
         for (k = 0; k < A_COUNT; k++) {   /* constant until shown otherwise: a[] keeps v0's value */
             sp.a[k] = (uint32_t)val[0][k];
             sp.d[k] = 0;
         }
+#endif
         for (k = 0; k < kend; k++) {
             int64_t d1, d2, gsx, gsy;
             pc[k] = ((uint64_t)(int64_t)val[0][k] << FXL__GF) + ((uint64_t)1 << (FXL__GF - 1));
