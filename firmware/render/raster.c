@@ -624,7 +624,13 @@ FXL__INLINE unsigned fxl__persp8(uint32_t c, uint64_t inv)
     return t <= 0 ? 0u : t >= ((int64_t)1 << 42) ? 255u : (unsigned)(t >> 34);
 }
 
-#if FXL__RTAB
+/* FXL__PX64: the perspective-exact RGB565 loops of 64-bit hosts (below) */
+#if FXL__PAIRED && defined(__SIZEOF_INT128__)
+#define FXL__PX64 1
+#else
+#define FXL__PX64 0
+#endif
+#if FXL__RTAB || FXL__PX64
 /* The RGB565 pixel of the perspective-exact values A q of the three channels and q (clamped),
  * the generic way: out of line, since on these cores it is the rare case (fewer values live
  * in the span loop). */
@@ -650,13 +656,8 @@ FXL__NOINLINE unsigned fxl__persp565_slow(uint32_t c0, uint32_t c1, uint32_t c2,
  * 27, 28 and 27 bits (A q < 2^27, so below 2^55), and floor(A q 2^27 inv / 2^64) = t >> 37.
  * q is the low word of a 64-bit pair with the depth above it (fxl__kernel565w's pairs: q's
  * range keeps the low word from carrying), one add stepping both. Other spans, and spans
- * under FXL__PX64_MIN pixels (the range test costs more than it saves there), take the
- * generic loop. */
-#if FXL__PAIRED && defined(__SIZEOF_INT128__)
-#define FXL__PX64 1
-#else
-#define FXL__PX64 0
-#endif
+ * under FXL__PX64_MIN pixels (the range test costs more than it saves there), take
+ * fxl__kernel565h. */
 #if FXL__PX64
 __extension__ typedef unsigned __int128 fxl__u128;
 #define FXL__PX64_MIN 8
@@ -667,17 +668,13 @@ FXL__INLINE int64_t fxl__last(uint32_t a, uint32_t d, int n)
 }
 FXL__INLINE int fxl__px64_fits(const fxl__span_t *s, int n)
 {
-    const int64_t q0 = s->a[A_Q], q1 = fxl__last(s->a[A_Q], s->d[A_Q], n);
+    const uint64_t q0 = s->a[A_Q], q1 = (uint64_t)fxl__last(s->a[A_Q], s->d[A_Q], n);
     const uint64_t lo = (1u << 14) + 1u, span = (UINT64_C(1) << 31) - lo;
-    int k;
-    if ((uint64_t)q0 - lo >= span || (uint64_t)q1 - lo >= span)
-        return 0;
-    for (k = A_R; k <= A_B; k++) {   /* 0 <= c < q / 16; a negative end fails as unsigned */
-        const int64_t c1 = fxl__last(s->a[k], s->d[k], n);
-        if (((uint64_t)s->a[k] << 4) >= (uint64_t)q0 || ((uint64_t)c1 << 4) >= (uint64_t)q1)
-            return 0;
-    }
-    return 1;
+    /* 0 <= c < q / 16 at both ends; a negative end fails as unsigned */
+#define FXL__FITS(k) (((uint64_t)s->a[k] << 4) < q0 && \
+                      ((uint64_t)fxl__last(s->a[k], s->d[k], n) << 4) < q1)
+    return q0 - lo < span && q1 - lo < span && FXL__FITS(A_R) && FXL__FITS(A_G) && FXL__FITS(A_B);
+#undef FXL__FITS
 }
 /* floor(a b / 2^64) */
 FXL__INLINE unsigned fxl__mulhi(uint64_t a, uint64_t b)
@@ -764,10 +761,22 @@ FXL__INLINE void fxl__kernel565x(fxl__span_t *s, int x, int n, const int be, con
     } while (++i < 0);
     s->written += (uint32_t)n - skipped;
 }
-/* out of line: the generic loop's code stays as it is for the spans that remain there */
+static void fxl__k565g_00(fxl__span_t *s, int x, int n);
+static void fxl__k565g_10(fxl__span_t *s, int x, int n);
+#if FXL_DEPTH_BITS
+static void fxl__k565g_01(fxl__span_t *s, int x, int n);
+static void fxl__k565g_11(fxl__span_t *s, int x, int n);
+static void fxl__k565g_02(fxl__span_t *s, int x, int n);
+static void fxl__k565g_12(fxl__span_t *s, int x, int n);
+#endif
 #define FXL__KX(be, depth) \
     FXL__NOINLINE void fxl__k565x_##be##depth(fxl__span_t *s, int x, int n) \
-    { fxl__kernel565x(s, x, n, be, depth); }
+    { \
+        if (fxl__px64_fits(s, n)) \
+            fxl__kernel565x(s, x, n, be, depth); \
+        else \
+            fxl__k565g_##be##depth(s, x, n); \
+    }
 FXL__KX(0, 0) FXL__KX(1, 0)
 #if FXL_DEPTH_BITS
 FXL__KX(0, 1) FXL__KX(1, 1) FXL__KX(0, 2) FXL__KX(1, 2)
@@ -781,6 +790,65 @@ static void (*const fxl__k565x[2][1])(fxl__span_t *, int, int) = { { fxl__k565x_
 #undef FXL__PXE
 #undef FXL__PXE_Z
 #undef FXL__PXE_NEXT
+
+/* The other spans on 64-bit hosts, any values: the generic loop's pixels, with the common
+ * case first. q in (2^14, 2^31) needs no clamp and has inv = floor(2^46 / q) in [2^15, 2^32)
+ * (one 32-bit divide); the products c inv of the accumulators read as unsigned are then below
+ * 2^64, and equal to the signed ones when c < 2^31, while a c of 2^31 or more (negative as
+ * signed) gives at least 2^46: so all three below 2^42 are the generic loop's in-range values,
+ * and the rest (and other q) take fxl__persp565_slow. One index against the row ends. */
+FXL__INLINE void fxl__kernel565h(fxl__span_t *s, int x, int n, const int be, const int depth)
+{
+    const ptrdiff_t e = (ptrdiff_t)x + n;
+    uint8_t *p = s->row + 2 * e;
+    uint32_t c0 = s->a[A_R], c1 = s->a[A_G], c2 = s->a[A_B], q = s->a[A_Q];
+    const uint32_t d0 = s->d[A_R], d1 = s->d[A_G], d2 = s->d[A_B], dq = s->d[A_Q];
+    uint32_t skipped = 0;
+    ptrdiff_t i = -(ptrdiff_t)n;
+#if FXL_DEPTH_BITS
+    uint32_t z = s->a[A_Z];
+    const uint32_t dz = s->d[A_Z];
+    fxl__depth_t *dp = depth ? (fxl__depth_t *)s->drow + e : NULL;
+    const int dtest = depth == 1 || s->depth_test, dwrite = depth == 1 || s->depth_write;
+#endif
+#if FXL_OVERDRAW_COUNT
+    uint8_t *od = s->overdraw ? s->overdraw + e : NULL;
+#endif
+    (void)depth;
+    do {
+        unsigned v565;
+#if FXL_DEPTH_BITS
+        if (depth) {
+            const fxl__depth_t zz = FXL__ZSTORE(z);
+            z += dz;
+            if (dtest && zz >= dp[i]) {
+                skipped++;
+                goto next;
+            }
+            if (dwrite)
+                dp[i] = zz;
+        }
+#endif
+        if (q - ((1u << 14) + 1u) < (1u << 31) - ((1u << 14) + 1u)) {
+            const uint64_t inv = fxl__recip46w(q);
+            const uint64_t t0 = c0 * inv, t1 = c1 * inv, t2 = c2 * inv;
+            if ((t0 | t1 | t2) < (UINT64_C(1) << 42))
+                v565 = (unsigned)(((t0 >> 37) << 11) | ((t1 >> 36) << 5) | (t2 >> 37));
+            else
+                v565 = fxl__persp565_slow(c0, c1, c2, fxl__s32(q));
+        } else {
+            const int32_t qq = fxl__s32(q);
+            v565 = fxl__persp565_slow(c0, c1, c2, qq < (1 << 14) ? (1 << 14) : qq);
+        }
+        fxl__store565(&p[2 * i], v565, be);
+        FXL__ODINC(i);
+#if FXL_DEPTH_BITS
+    next:
+#endif
+        c0 += d0; c1 += d1; c2 += d2; q += dq;
+    } while (++i < 0);
+    s->written += (uint32_t)n - skipped;
+}
 #endif
 
 /* RGB565 perspective exact without texture: the generic exact kernel's pixels (one reciprocal
@@ -876,11 +944,12 @@ FXL__INLINE void fxl__kernel565g(fxl__span_t *s, int x, int n, const int be, con
 }
 
 #if FXL__PX64
-/* On 64-bit hosts both loops out of line, so that the span takes the test alone before the
- * one it needs (tail calls: no saved registers for the test) */
+/* On 64-bit hosts both loops out of line, so that a span takes the length test alone before
+ * the one it needs (tail calls: no saved registers for the test); the long-span loop's
+ * function tests the ranges and hands failing spans to the other. */
 #define FXL__KG(be, depth) \
     FXL__NOINLINE void fxl__k565g_##be##depth(fxl__span_t *s, int x, int n) \
-    { fxl__kernel565g(s, x, n, be, depth); }
+    { fxl__kernel565h(s, x, n, be, depth); }
 FXL__KG(0, 0) FXL__KG(1, 0)
 #if FXL_DEPTH_BITS
 FXL__KG(0, 1) FXL__KG(1, 1) FXL__KG(0, 2) FXL__KG(1, 2)
@@ -895,7 +964,7 @@ static void (*const fxl__k565g[2][1])(fxl__span_t *, int, int) = { { fxl__k565g_
 FXL__INLINE void fxl__kernel565p(fxl__span_t *s, int x, int n, const int be, const int depth)
 {
 #if FXL__PX64
-    if (n >= FXL__PX64_MIN && fxl__px64_fits(s, n))
+    if (n >= FXL__PX64_MIN)
         fxl__k565x[be][depth](s, x, n);
     else
         fxl__k565g[be][depth](s, x, n);
