@@ -20,6 +20,9 @@ typedef char fxl__si_check[FXL__SI == (1L << FXL__SIB) ? 1 : -1];
 #else
 #define FXL__FAST 1
 #endif
+/* FXL__PLAIN: objects whose vertices need neither normals, skinning nor texture coordinates
+ * take a vertex loop of their own (fxl__verts_plain), in builds for speed on 64-bit hosts. */
+#define FXL__PLAIN (FXL__FAST && FXL__WIDE)
 /* Outcodes and the projection are inlined into the vertex loop on 64-bit hosts only: on
  * 32-bit cores their 64-bit arithmetic spills the loop's registers (measured slower). */
 #if FXL__WIDE
@@ -252,7 +255,8 @@ typedef struct {
     fxl__udiv_t bucket_div;    /* y / (band_rows * per): the bucket of a first row */
     uint32_t per;              /* bands per bucket */
     /* binned triangles by first band, each bucket in submission order (linked by next) */
-    uint32_t bh[FXL__BUCKETS], bt[FXL__BUCKETS];
+    uint32_t bh[FXL__BUCKETS];
+    uint32_t *bt[FXL__BUCKETS];   /* each bucket's last link: &bh[k] or its last record's next */
 #if FXL_LIGHTING
     q16_vec3_t light_dir[FXL_MAX_LIGHTS];   /* view space, unit */
     q16_t      light_rgb[FXL_MAX_LIGHTS][3];/* Q16 fraction of 1.0 */
@@ -394,6 +398,82 @@ static void fxl__vertex_general(const fxl__frame_t *f, fxl_vertex_t *v, const in
     }
 }
 
+/* Row r of a q24 matrix applied to (x, y, z, 1), with 30 fraction bits (terms < 2^52). */
+static inline int64_t fxl__row30_24(const int64_t *m, int r, q16_t x, q16_t y, q16_t z)
+{
+    /* the linear part is below 2^31 (fxl__mvp24): 32x32 products */
+    return fxl__asr64(FXL__MUL32(m[r], x), 10) + fxl__asr64(FXL__MUL32(m[4 + r], y), 10) +
+           fxl__asr64(FXL__MUL32(m[8 + r], z), 10) + m[12 + r] * 64;
+}
+
+/* Clip coordinates x, y, z, w of object-space point p under the current object's transform,
+ * with 30 fraction bits (o[0..3]); fxl__clip16 rounds them once to q16. Every vertex of the
+ * object takes this path, and the clipper replays it: the clip coordinates it rebuilds for a
+ * vertex are exactly the ones the vertex had. */
+FXL__INLINE void fxl__xform(const fxl__xfm_t *xm, q16_vec3_t p, int64_t *o)
+{
+    int k;
+    if (xm->hp) {
+        for (k = 0; k < 4; k++)
+            o[k] = fxl__row30_24(xm->mvp24, k, p.x, p.y, p.z);
+    } else {
+        for (k = 0; k < 4; k++)
+            o[k] = fxl__row30(xm->mvp.m, k, p.x, p.y, p.z);
+    }
+}
+
+#if FXL__PLAIN
+/* One vertex from its q30 clip coordinates o0..o3: the fast path when none saturates
+ * (FXL__FAST30), else fxl__vertex_general. Screen position and depth, outcode and clip w. */
+FXL__INLINE void fxl__vertex_q30(const fxl__frame_t *f, fxl_vertex_t *v, int64_t o0, int64_t o1,
+                                 int64_t o2, int64_t o3, const fxl__pconst_t *pc)
+{
+    if ((((uint64_t)(o0 + FXL__FAST30) | (uint64_t)(o1 + FXL__FAST30) | (uint64_t)(o2 + FXL__FAST30) |
+          (uint64_t)(o3 + FXL__FAST30)) >> 45) == 0) {
+        int32_t cx = (int32_t)fxl__asr64(o0 + 8192, 14), cy = (int32_t)fxl__asr64(o1 + 8192, 14);
+        int32_t cz = (int32_t)fxl__asr64(o2 + 8192, 14), cw = (int32_t)fxl__asr64(o3 + 8192, 14);
+        /* inside the x, y, z = +-w box (cw within +-2^30 here, so -cw fits): outcode 0
+         * without the guard-band test */
+        uint8_t oc = cx >= -cw && cx <= cw && cy >= -cw && cy <= cw && cz >= -cw && cz <= cw
+                         ? 0u : fxl__outcode(f, cx, cy, cz, cw);
+        v->cw = cw;
+        v->clip = oc;
+        if (!(oc & FXL__OC_CLIP)) {
+            fxl__project_fast(v, fxl__asr64(o0 + 32, 6), fxl__asr64(o1 + 32, 6),
+                              fxl__asr64(o3 + 32, 6), cz, cw, pc);
+        } else {
+            v->sx = cx;   /* never drawn: keeps its clip coordinates for the clipper */
+            v->sy = cy;
+            v->sz = cz;
+        }
+    } else {
+        int64_t o[4];
+        o[0] = o0; o[1] = o1; o[2] = o2; o[3] = o3;
+        fxl__vertex_general(f, v, o);
+    }
+}
+
+/* The vertex loop of an object that needs neither normals, skinning nor texture coordinates,
+ * under the q24 transform (xm->hp): the general loop's values with its per-vertex tests and
+ * most of its live state gone. */
+static void fxl__verts_plain(const fxl__frame_t *f, const int64_t *m, const q16_vec3_t *pos,
+                             const fxl_color_t *colors, fxl_color_t c0, fxl_vertex_t *v, uint32_t nv)
+{
+    fxl__pconst_t pc;
+    uint32_t i;
+    fxl__pconst(f, &pc);
+    for (i = 0; i < nv; i++, v++) {
+        q16_t x = pos[i].x, y = pos[i].y, z = pos[i].z;
+        fxl_color_t cc = colors ? colors[i] : c0;
+        fxl__vertex_q30(f, v, fxl__row30_24(m, 0, x, y, z), fxl__row30_24(m, 1, x, y, z),
+                        fxl__row30_24(m, 2, x, y, z), fxl__row30_24(m, 3, x, y, z), &pc);
+        v->r = FXL_RED(cc);
+        v->g = FXL_GREEN(cc);
+        v->b = FXL_BLUE(cc);
+    }
+}
+#endif
+
 /* ------------------------------------------------------------------ lighting */
 #if FXL_LIGHTING
 static const q16_vec3_t fxl__zero3 = { 0, 0, 0 };
@@ -513,13 +593,11 @@ FXL__INLINE void fxl__emit_v(fxl__frame_t *f, const fxl_vertex_t *a, const fxl_v
     t->y0 = (int16_t)y0; t->y1 = (int16_t)y1;
     t->x0 = (int16_t)x0; t->x1 = (int16_t)x1;
     t->band_last = (uint16_t)fxl__udiv(&f->band_div, (uint32_t)y1 - 1u);
-    /* appended to its bucket; the bucket's last link is set when the bands begin */
+    /* appended to its bucket (one store through the bucket's last link); the list's end is
+     * set when the bands begin */
     k = fxl__udiv(&f->bucket_div, (uint32_t)y0);
-    if (f->bt[k] == FXL__NIL)
-        f->bh[k] = n;
-    else
-        r->tris[f->bt[k]].next = n;
-    f->bt[k] = n;
+    *f->bt[k] = n;
+    f->bt[k] = &t->next;
     f->tri_used = n + 1u;
     r->stats.tris_binned++;
     if (x0 < f->bx0) f->bx0 = x0;
@@ -538,30 +616,6 @@ static void fxl__emit(fxl__frame_t *f, uint32_t i0, uint32_t i1, uint32_t i2)
 #endif
 
 /* ------------------------------------------------------------------ clipping */
-/* Row r of a q24 matrix applied to (x, y, z, 1), with 30 fraction bits (terms < 2^52). */
-static inline int64_t fxl__row30_24(const int64_t *m, int r, q16_t x, q16_t y, q16_t z)
-{
-    /* the linear part is below 2^31 (fxl__mvp24): 32x32 products */
-    return fxl__asr64(FXL__MUL32(m[r], x), 10) + fxl__asr64(FXL__MUL32(m[4 + r], y), 10) +
-           fxl__asr64(FXL__MUL32(m[8 + r], z), 10) + m[12 + r] * 64;
-}
-
-/* Clip coordinates x, y, z, w of object-space point p under the current object's transform,
- * with 30 fraction bits (o[0..3]); fxl__clip16 rounds them once to q16. Every vertex of the
- * object takes this path, and the clipper replays it: the clip coordinates it rebuilds for a
- * vertex are exactly the ones the vertex had. */
-FXL__INLINE void fxl__xform(const fxl__xfm_t *xm, q16_vec3_t p, int64_t *o)
-{
-    int k;
-    if (xm->hp) {
-        for (k = 0; k < 4; k++)
-            o[k] = fxl__row30_24(xm->mvp24, k, p.x, p.y, p.z);
-    } else {
-        for (k = 0; k < 4; k++)
-            o[k] = fxl__row30(xm->mvp.m, k, p.x, p.y, p.z);
-    }
-}
-
 #if FXL_CLIP
 /* Clip coordinates of mesh vertex i of the current object, skinned as fxl__do_object
  * skins it (the position does not depend on the normal). */
@@ -1036,8 +1090,25 @@ static void fxl__do_object(fxl__frame_t *f, const q16_mat4_t *view, const q16_ma
     (void)view;
     (void)normals;
 #endif
-    fxl__pconst(f, &pc);
     base = f->base;
+#if FXL__PLAIN
+#if FXL_SKINNING
+    if (!skin)
+#endif
+#if FXL_LIGHTING
+    if (!need_n)
+#endif
+#if FXL_TEXTURE
+    if (!want_uv)
+#endif
+    if (xm->hp) {
+        fxl__verts_plain(f, xm->mvp24, mesh->positions, colors, mat->color, &r->verts[base], nv);
+        f->vert_used += nv;
+        r->stats.vertices_transformed += nv;
+        return;
+    }
+#endif
+    fxl__pconst(f, &pc);
     for (i = 0; i < nv; i++) {
         fxl_vertex_t *v = &r->verts[base + i];
         q16_vec3_t p = mesh->positions[i];
@@ -1411,6 +1482,79 @@ static uint32_t fxl__msort_band(fxl_tri_t *tris, uint32_t head, const fxl__udiv_
 }
 #endif
 
+#if FXL_BANDS
+/* The triangles that may start in band nb (> 0 bands so far: the rest of the current bucket;
+ * a bucket of several bands is sorted by band when its first band is reached). */
+static uint32_t fxl__band_pend(fxl__frame_t *f, uint32_t *pend, uint32_t *bucket, uint32_t *next_bucket,
+                               uint32_t nb)
+{
+    if (f->per == 1u)
+        return f->bh[nb];
+    if (nb == *next_bucket) {   /* its first band */
+        *pend = fxl__msort_band(f->r->tris, f->bh[(*bucket)++], &f->band_div);
+        *next_bucket += f->per;
+    }
+    return *pend;
+}
+
+/* One walk per band: draws band b's list (head, in submission order) into rg when draw is
+ * set, and returns band b + 1's: without the triangles whose last band is b, with those of
+ * list p whose first band is b + 1 merged in by index (submission order). *pend is left with
+ * the rest of p (buckets of several bands; with one band per bucket, per1, all of p joins).
+ * FXL__NIL, the end of a list, is above every index. */
+FXL__INLINE uint32_t fxl__band_walk(const fxl__frame_t *f, fxl__region_t *rg, uint32_t head, uint32_t p,
+                                    uint32_t *pend, uint32_t b, const int draw, const int per1)
+{
+    fxl_tri_t *tris = f->r->tris;
+    uint32_t a = head, rest = FXL__NIL, *tail = &head;
+    const uint32_t nb = b + 1u;
+    if (!per1 && p != FXL__NIL && fxl__udiv(&f->band_div, (uint32_t)tris[p].y0) != nb) {
+        rest = p;
+        p = FXL__NIL;
+    }
+    for (;;) {
+        while (p < a) {   /* the joining triangles before a */
+            *tail = p;
+            tail = &tris[p].next;
+            p = tris[p].next;
+            if (!per1 && p != FXL__NIL && fxl__udiv(&f->band_div, (uint32_t)tris[p].y0) != nb) {
+                rest = p;
+                p = FXL__NIL;
+            }
+        }
+        if (a == FXL__NIL)
+            break;
+        {
+            fxl_tri_t *t = &tris[a];
+            if (t->band_last > b) {   /* stays: linked before it is drawn, its next kept */
+                *tail = a;
+                tail = &t->next;
+            }
+            if (draw)
+                fxl__raster_tri(rg, t);
+            a = t->next;   /* not changed by the drawing nor, yet, by the linking */
+        }
+    }
+    *tail = FXL__NIL;
+    *pend = rest;
+    return head;
+}
+
+static uint32_t fxl__band_next(const fxl__frame_t *f, fxl__region_t *rg, uint32_t head, uint32_t p,
+                               uint32_t *pend, uint32_t b)
+{
+#if !FXL__FAST   /* one copy, which never draws (the bands draw their lists themselves) */
+    (void)rg;
+    return fxl__band_walk(f, NULL, head, p, pend, b, 0, f->per == 1u);
+#endif
+    if (f->per != 1u)
+        return fxl__band_walk(f, rg, head, p, pend, b, rg != NULL, 0);
+    if (rg)
+        return fxl__band_walk(f, rg, head, p, pend, b, 1, 1);
+    return fxl__band_walk(f, rg, head, p, pend, b, 0, 1);
+}
+#endif
+
 /* The stage clock, when there is one (0 otherwise). */
 static uint32_t fxl__now(const fxl_renderer_t *r)
 {
@@ -1525,7 +1669,7 @@ int fxl_render_frame(fxl_renderer_t *r, const fxl_scene_t *scene)
     f.vert_used = f.tri_used = 0;
     f.status = FXL_OK;
     for (i = 0; i < FXL__BUCKETS; i++)
-        f.bh[i] = f.bt[i] = FXL__NIL;
+        f.bt[i] = &f.bh[i];
 #if FXL_BANDS
     nbands = FXL__UDIV32((uint32_t)tg->height + tg->band_rows - 1u, tg->band_rows);
     f.per = (nbands + FXL__BUCKETS - 1u) / FXL__BUCKETS;
@@ -1665,59 +1809,23 @@ int fxl_render_frame(fxl_renderer_t *r, const fxl_scene_t *scene)
      * whose rows meet the band; it is rebuilt at each band by one merge of the surviving
      * ones with those that start there. */
     for (i = 0; i < FXL__BUCKETS; i++)
-        if (f.bt[i] != FXL__NIL)
-            r->tris[f.bt[i]].next = FXL__NIL;
+        *f.bt[i] = FXL__NIL;
     {
     uint32_t head = f.bh[0];
 #if FXL_BANDS
     uint32_t pend = FXL__NIL;   /* the rest of the current bucket */
     uint32_t bucket = 0, next_bucket = 0;
-    if (nbands > 1)
-        head = FXL__NIL;
+    if (nbands > 1)   /* band 0's list: the ones whose first band is 0 */
+        head = fxl__band_next(&f, NULL, FXL__NIL, fxl__band_pend(&f, &pend, &bucket, &next_bucket, 0),
+                              &pend, UINT32_MAX);
 #endif
     for (b = 0; b < nbands; b++) {
         fxl__region_t rg;
         int by0 = (int)(b * tg->band_rows), by1 = by0 + tg->band_rows;
-        uint8_t d;
+        uint8_t d, last = 0;
+        int drawn = 0;
         if (by1 > tg->height)
             by1 = tg->height;
-#if FXL_BANDS
-        if (nbands > 1) {
-            /* One walk: drop the triangles that ended in the last band, merge in (by index,
-             * which is submission order) the ones whose first band is this one. */
-            fxl_tri_t *tris = r->tris;
-            uint32_t *tail = &head, a = head;
-            if (f.per == 1u)
-                pend = f.bh[b];
-            else if (b == next_bucket) {   /* its first band */
-                pend = fxl__msort_band(tris, f.bh[bucket++], &f.band_div);
-                next_bucket += f.per;
-            }
-            while (pend != FXL__NIL &&
-                   (f.per == 1u || fxl__udiv(&f.band_div, (uint32_t)tris[pend].y0) == b)) {
-                while (a != FXL__NIL && a < pend) {
-                    uint32_t an = tris[a].next;
-                    if (tris[a].band_last >= b) {
-                        *tail = a;
-                        tail = &tris[a].next;
-                    }
-                    a = an;
-                }
-                *tail = pend;
-                tail = &tris[pend].next;
-                pend = tris[pend].next;
-            }
-            while (a != FXL__NIL) {
-                uint32_t an = tris[a].next;
-                if (tris[a].band_last >= b) {
-                    *tail = a;
-                    tail = &tris[a].next;
-                }
-                a = an;
-            }
-            *tail = FXL__NIL;
-        }
-#endif
         r->stats.bands++;
         rg.scene = scene;
         rg.r = r;
@@ -1727,6 +1835,13 @@ int fxl_render_frame(fxl_renderer_t *r, const fxl_scene_t *scene)
         rg.band_y0 = by0;
         rg.width = tg->width;
         rg.format = tg->format;
+#if FXL_BANDS && FXL__FAST
+        for (d = 0; d < r->dirty_count; d++)   /* the last rectangle that meets the band */
+            if (r->dirty[d].y < by1 && r->dirty[d].y + r->dirty[d].h > by0)
+                last = d;
+#else
+        (void)last;
+#endif
         for (d = 0; d < r->dirty_count; d++) {
             fxl_rect_t dr = r->dirty[d];
             uint32_t ti;
@@ -1737,12 +1852,29 @@ int fxl_render_frame(fxl_renderer_t *r, const fxl_scene_t *scene)
             if (rg.y0 >= rg.y1)
                 continue;
             fxl__clear_region(&rg, scene->clear_color, need_depth);
-            for (ti = head; ti != FXL__NIL; ti = r->tris[ti].next)
-                fxl__raster_tri(&rg, &r->tris[ti]);
+#if FXL_BANDS && FXL__FAST
+            if (d == last && b + 1u < nbands) {
+                /* the band's last rectangle: drawn by the walk that makes the next band's list */
+                head = fxl__band_next(&f, &rg, head,
+                                      fxl__band_pend(&f, &pend, &bucket, &next_bucket, b + 1u), &pend, b);
+                drawn = 1;
+            } else
+#endif
+            {
+                for (ti = head; ti != FXL__NIL; ti = r->tris[ti].next)
+                    fxl__raster_tri(&rg, &r->tris[ti]);
+            }
             fxl__lap(r, &t0, FXL_STAGE_RASTER);
             fxl__flush(r, &rg);
             t0 = fxl__now(r);
         }
+#if FXL_BANDS
+        if (!drawn && b + 1u < nbands)   /* nothing drawn in this band: the list moves on alone */
+            head = fxl__band_next(&f, NULL, head,
+                                  fxl__band_pend(&f, &pend, &bucket, &next_bucket, b + 1u), &pend, b);
+#else
+        (void)drawn;
+#endif
     }
     }
     return f.status;
