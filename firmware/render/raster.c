@@ -25,6 +25,19 @@
  */
 #include <stddef.h>
 #include "render_int.h"
+/* FXL__PX64V: the long exact RGB565 spans two pixels at a time in SSE2 registers (x86-64,
+ * where SSE2 is always there; fxl__kernel565v); 0 (a test build, and other 64-bit hosts):
+ * one pixel at a time in 64-bit registers */
+#ifndef FXL__PX64V
+#if defined(__GNUC__) && defined(__x86_64__) && defined(__SSE2__) && UINTPTR_MAX > 0xFFFFFFFFu
+#define FXL__PX64V 1
+#else
+#define FXL__PX64V 0
+#endif
+#endif
+#if FXL__PX64V
+#include <emmintrin.h>
+#endif
 
 /* Compact span kernels when optimising for size: one kernel for every enabled format, with
  * the byte order, depth mode, texturing and perspective mode read at run time (the -O2 builds
@@ -736,6 +749,157 @@ FXL__INLINE uint64_t fxl__sstep(uint32_t d, int sh)   /* a signed step shifted l
         FXL__PXE_NEXT(k) \
         c0 += d0; c1 += d1; c2 += d2; zq += dzq; \
     } while (0)
+#if FXL__PX64V
+/* The long spans of fxl__kernel565x on x86-64 with SSE2, two pixels at a time: the same
+ * divides, and the channel products of both pixels in the two 64-bit lanes of one SSE2
+ * register each (the 32 x 32-bit products t = A q inv of both, exact: both factors below
+ * 2^32), shifted and packed there, the two RGB565 values stored as one 32-bit word when
+ * both pass the depth test. Values as in fxl__kernel565x (the same range test admits the
+ * span: the exact A q, below 2^27, in each lane, stepped by 64-bit adds, and inv < 2^32). */
+/* w: the RGB565 values of the pixels of q:depth pairs zqa, zqb (lanes 0 and 1 of c0..c2),
+ * the first in the low 16 bits, each in the target's byte order */
+#define FXL__V565W(w, zqa, zqb) do { \
+        __m128i iv_, v_; \
+        iv_ = _mm_unpacklo_epi64(_mm_cvtsi64_si128((long long)fxl__recip46w((uint32_t)(zqa))), \
+                                 _mm_cvtsi64_si128((long long)fxl__recip46w((uint32_t)(zqb)))); \
+        v_ = _mm_or_si128(_mm_or_si128( \
+                 _mm_slli_epi64(_mm_srli_epi64(_mm_mul_epu32(c0, iv_), 37), 11), \
+                 _mm_slli_epi64(_mm_srli_epi64(_mm_mul_epu32(c1, iv_), 36), 5)), \
+                 _mm_srli_epi64(_mm_mul_epu32(c2, iv_), 37)); \
+        v_ = _mm_shufflelo_epi16(_mm_shuffle_epi32(v_, 0x08), 0x08); \
+        (w) = (uint32_t)_mm_cvtsi128_si32(v_); \
+        if (be) {   /* each value's two bytes swapped */ \
+            (w) = __builtin_bswap32(w); \
+            (w) = ((w) >> 16) | ((w) << 16); \
+        } \
+    } while (0)
+#if FXL_DEPTH_BITS
+/* A pair of which one pixel or both fail the depth test (tested against dp[0], dp[1]):
+ * each on its own; returns how many failed. Out of line: the span loop keeps its values in
+ * registers. */
+FXL__NOINLINE uint32_t fxl__v565_pair(uint8_t *p, fxl__depth_t *dp, uint64_t zq, uint64_t zqb,
+                                      __m128i c0, __m128i c1, __m128i c2, int be, int dwrite,
+                                      uint8_t *od)
+{
+    const fxl__depth_t za = FXL__ZSTORE((uint32_t)(zq >> 32));
+    const fxl__depth_t zb = FXL__ZSTORE((uint32_t)(zqb >> 32));
+    const int oka = za < dp[0], okb = zb < dp[1];
+    uint32_t w;
+    if (dwrite) {
+        if (oka)
+            dp[0] = za;
+        if (okb)
+            dp[1] = zb;
+    }
+    FXL__V565W(w, zq, zqb);
+    if (oka)
+        memcpy(p, &w, 2);
+    if (okb)
+        memcpy(p + 2, (const uint8_t *)&w + 2, 2);
+    if (od) {
+        od[0] = (uint8_t)(od[0] + oka);
+        od[1] = (uint8_t)(od[1] + okb);
+    }
+    return (uint32_t)(2 - oka - okb);
+}
+#endif
+FXL__INLINE void fxl__kernel565v(fxl__span_t *s, int x, int n, const int be, const int depth)
+{
+    const ptrdiff_t e = (ptrdiff_t)x + n;
+    uint8_t *p = s->row + 2 * e;
+    const int64_t d0 = fxl__s32(s->d[A_R]), d1 = fxl__s32(s->d[A_G]), d2 = fxl__s32(s->d[A_B]);
+    /* lane 0: the pair's first pixel, lane 1 the second */
+    __m128i c0 = _mm_set_epi64x((int64_t)s->a[A_R] + d0, (int64_t)s->a[A_R]);
+    __m128i c1 = _mm_set_epi64x((int64_t)s->a[A_G] + d1, (int64_t)s->a[A_G]);
+    __m128i c2 = _mm_set_epi64x((int64_t)s->a[A_B] + d2, (int64_t)s->a[A_B]);
+    const __m128i dd0 = _mm_set1_epi64x(2 * d0), dd1 = _mm_set1_epi64x(2 * d1);
+    const __m128i dd2 = _mm_set1_epi64x(2 * d2);
+    uint64_t zq = ((uint64_t)s->a[A_Z] << 32) | s->a[A_Q], zqb;
+    const uint64_t dzq = fxl__pair_step(s->d[A_Z], s->d[A_Q]), dzq2 = 2 * dzq;
+    uint32_t skipped = 0;
+    ptrdiff_t i = -(ptrdiff_t)n;
+#if FXL_DEPTH_BITS
+    fxl__depth_t *dp = depth ? (fxl__depth_t *)s->drow + e : NULL;
+    const int dtest = depth == 1 || s->depth_test, dwrite = depth == 1 || s->depth_write;
+#endif
+#if FXL_OVERDRAW_COUNT
+    uint8_t *od = s->overdraw ? s->overdraw + e : NULL;
+#endif
+    (void)depth;
+    if (n & 1) {   /* an odd span: its first pixel alone (lane 0), then one step on */
+        int ok = 1;
+        uint64_t inv;
+        __m128i iv, v;
+#if FXL_DEPTH_BITS
+        if (depth) {
+            const fxl__depth_t zz = FXL__ZSTORE((uint32_t)(zq >> 32));
+            if (dtest)
+                ok = zz < dp[i];
+            if (ok && dwrite)
+                dp[i] = zz;
+        }
+#endif
+        if (ok) {
+            inv = fxl__recip46w((uint32_t)zq);
+            iv = _mm_cvtsi64_si128((long long)inv);
+            v = _mm_or_si128(_mm_or_si128(
+                    _mm_slli_epi64(_mm_srli_epi64(_mm_mul_epu32(c0, iv), 37), 11),
+                    _mm_slli_epi64(_mm_srli_epi64(_mm_mul_epu32(c1, iv), 36), 5)),
+                    _mm_srli_epi64(_mm_mul_epu32(c2, iv), 37));
+            fxl__store565(&p[2 * i], (unsigned)_mm_cvtsi128_si32(v), be);
+            FXL__ODINC(i);
+        } else
+            skipped++;
+        {
+            const __m128i h0 = _mm_set1_epi64x(d0), h1 = _mm_set1_epi64x(d1), h2 = _mm_set1_epi64x(d2);
+            c0 = _mm_add_epi64(c0, h0);
+            c1 = _mm_add_epi64(c1, h1);
+            c2 = _mm_add_epi64(c2, h2);
+        }
+        zq += dzq;
+        if (++i == 0)
+            goto done;
+    }
+    zqb = zq + dzq;
+    do {
+        uint32_t w;
+#if FXL_DEPTH_BITS
+        if (depth) {
+            const fxl__depth_t za = FXL__ZSTORE((uint32_t)(zq >> 32));
+            const fxl__depth_t zb = FXL__ZSTORE((uint32_t)(zqb >> 32));
+            if (FXL__UNLIKELY(dtest && (za >= dp[i] || zb >= dp[i + 1]))) {
+                skipped += fxl__v565_pair(p + 2 * i, dp + i, zq, zqb, c0, c1, c2, be, dwrite,
+#if FXL_OVERDRAW_COUNT
+                                          od ? od + i : NULL);
+#else
+                                          NULL);
+#endif
+                goto step;
+            }
+            if (dwrite) {
+                dp[i] = za;
+                dp[i + 1] = zb;
+            }
+        }
+#endif
+        FXL__V565W(w, zq, zqb);
+        memcpy(&p[2 * i], &w, 4);
+        FXL__ODINC(i);
+        FXL__ODINC(i + 1);
+#if FXL_DEPTH_BITS
+    step:
+#endif
+        c0 = _mm_add_epi64(c0, dd0);
+        c1 = _mm_add_epi64(c1, dd1);
+        c2 = _mm_add_epi64(c2, dd2);
+        zq += dzq2;
+        zqb += dzq2;
+        i += 2;
+    } while (i < 0);
+done:
+    s->written += (uint32_t)n - skipped;
+}
+#endif
 FXL__INLINE void fxl__kernel565x(fxl__span_t *s, int x, int n, const int be, const int depth)
 {
     const ptrdiff_t e = (ptrdiff_t)x + n;
@@ -761,6 +925,11 @@ FXL__INLINE void fxl__kernel565x(fxl__span_t *s, int x, int n, const int be, con
     } while (++i < 0);
     s->written += (uint32_t)n - skipped;
 }
+#if FXL__PX64V
+#define FXL__K565X fxl__kernel565v
+#else
+#define FXL__K565X fxl__kernel565x
+#endif
 static void fxl__k565g_00(fxl__span_t *s, int x, int n);
 static void fxl__k565g_10(fxl__span_t *s, int x, int n);
 #if FXL_DEPTH_BITS
@@ -773,7 +942,7 @@ static void fxl__k565g_12(fxl__span_t *s, int x, int n);
     FXL__NOINLINE void fxl__k565x_##be##depth(fxl__span_t *s, int x, int n) \
     { \
         if (fxl__px64_fits(s, n)) \
-            fxl__kernel565x(s, x, n, be, depth); \
+            FXL__K565X(s, x, n, be, depth); \
         else \
             fxl__k565g_##be##depth(s, x, n); \
     }

@@ -7,8 +7,9 @@ $(BUILD)/$(1)/test_kernels$(3): tests/unit/test_kernels.c firmware/render/raster
 endef
 $(foreach c,$(TEST_CONFIGS),$(eval $(call kernels_cfg,$(c),,)))
 $(eval $(call kernels_cfg,o2,-DFXL_DEPTH_BITS=32,_d32))
-# The 64-bit hosts' exact loop with C's division in place of the x86-64 32-bit divide.
-$(eval $(call kernels_cfg,o2,-DFXL__DIVL=0,_divc))
+# The 64-bit hosts' exact loop with C's division in place of the x86-64 32-bit divide, and
+# one pixel at a time in 64-bit registers instead of two in SSE2 registers (as on AArch64).
+$(eval $(call kernels_cfg,o2,-DFXL__DIVL=0 -DFXL__PX64V=0,_divc))
 # The 32-bit cores' kernels (FXL__WIDE=0, FXL_MUL64=0 as on the Cortex-M0) on the host.
 $(foreach c,$(TEST_CONFIGS),$(eval $(call kernels_cfg,$(c),-DFXL__WIDE=0 -DFXL_MUL64=0,_w32)))
 TEST_TARGETS += test-kernels
