@@ -633,20 +633,11 @@ static void fxl__clip_coords(const fxl__frame_t *f, uint32_t i, q16_t *c)
         c[k] = fxl__clip16(o[k]);
 }
 
-/* Clip coordinates of polygon vertex idx: one of the triangle's own vertices (i3, their
- * coordinates in own) or a vertex made by clipping, which holds them itself. */
-static const q16_t *fxl__poly_coords(const fxl__frame_t *f, uint32_t idx, const uint32_t *i3,
-                                     const fxl__clip4_t *own, q16_t *tmp)
-{
-    const fxl_vertex_t *v;
-    if (idx == i3[0]) return own[0];
-    if (idx == i3[1]) return own[1];
-    if (idx == i3[2]) return own[2];
-    v = &f->r->verts[idx];
-    tmp[0] = v->sx; tmp[1] = v->sy; tmp[2] = v->sz; tmp[3] = v->cw;
-    return tmp;
-}
-
+/* A vertex of the polygon being clipped: its clip coordinates and its index in the buffer. */
+typedef struct {
+    q16_t c[4];
+    uint32_t i;
+} fxl__pv_t;
 
 /* Signed distance to clip plane p (>= 0 inside), exact in 64 bits: |terms| < 2^49. */
 static int64_t fxl__plane_dist(const fxl__frame_t *f, int p, const q16_t *c)
@@ -669,20 +660,25 @@ static int64_t fxl__plane_dist(const fxl__frame_t *f, int p, const q16_t *c)
 #endif
 }
 
+/* Built for size, one copy for every coordinate and attribute (gcc would inline it at each). */
+#if defined(__GNUC__) && defined(__OPTIMIZE_SIZE__)
+__attribute__((noinline))
+#endif
 static int32_t fxl__lerp30(int32_t a, int32_t b, int64_t t)
 {
     int64_t d = (int64_t)b - a;             /* < 2^32; t <= 2^30: product < 2^62 */
     return fxl__sat32((int64_t)a + fxl__asr64(d * t + (1 << 29), 30));
 }
 
-/* New vertex on the segment from inside vertex a (da >= 0) to outside b (db < 0). Always
+/* New vertex o on the segment from inside vertex a (da >= 0) to outside b (db < 0). Always
  * computed from the inside end, so an edge shared by two triangles clips identically. */
-static int fxl__intersect(fxl__frame_t *f, uint32_t ia, uint32_t ib, const q16_t *ca,
-                          const q16_t *cb, int64_t da, int64_t db, uint32_t *out)
+static int fxl__intersect(fxl__frame_t *f, const fxl__pv_t *a, const fxl__pv_t *b, int64_t da,
+                          int64_t db, fxl__pv_t *o)
 {
     fxl_renderer_t *r = f->r;
-    fxl_vertex_t *a = &r->verts[ia], *b = &r->verts[ib], *n;
+    fxl_vertex_t *n;
     int64_t num = da, den = da - db, t;
+    int k;
     if (f->vert_used >= r->vert_cap)
         return -1;
     while (den >= ((int64_t)1 << 32)) {
@@ -690,79 +686,72 @@ static int fxl__intersect(fxl__frame_t *f, uint32_t ia, uint32_t ib, const q16_t
         den >>= 1;
     }
     t = den > 0 ? FXL__SDIV64(num << 30, den) : 0;   /* num <= den < 2^32 */
+    for (k = 0; k < 4; k++)
+        o->c[k] = fxl__lerp30(a->c[k], b->c[k], t);
     n = &r->verts[f->vert_used];
-    /* until fxl__clip_tri projects it, the new vertex keeps its clip x, y, z in sx, sy, sz */
-    n->sx = fxl__lerp30(ca[0], cb[0], t);
-    n->sy = fxl__lerp30(ca[1], cb[1], t);
-    n->sz = fxl__lerp30(ca[2], cb[2], t);
-    n->cw = fxl__lerp30(ca[3], cb[3], t);
+    /* until fxl__clip_tri projects it, the new vertex keeps its clip x, y, z in sx, sy, sz;
+     * its outcode is not needed (the planes are tested by distance) */
+    n->sx = o->c[0];
+    n->sy = o->c[1];
+    n->sz = o->c[2];
+    n->cw = o->c[3];
 #if FXL_TEXTURE
     if (f->mat->texture) {   /* only a textured material sets and reads u, v */
-        n->u = fxl__lerp30(a->u, b->u, t);
-        n->v = fxl__lerp30(a->v, b->v, t);
+        n->u = fxl__lerp30(r->verts[a->i].u, r->verts[b->i].u, t);
+        n->v = fxl__lerp30(r->verts[a->i].v, r->verts[b->i].v, t);
     }
 #endif
-    n->r = (uint8_t)fxl__lerp30(a->r, b->r, t);
-    n->g = (uint8_t)fxl__lerp30(a->g, b->g, t);
-    n->b = (uint8_t)fxl__lerp30(a->b, b->b, t);
-    n->clip = fxl__outcode(f, n->sx, n->sy, n->sz, n->cw);
-    *out = f->vert_used++;
+#if FXL_GOURAUD   /* else every triangle is drawn in its material's colour */
+    n->r = (uint8_t)fxl__lerp30(r->verts[a->i].r, r->verts[b->i].r, t);
+    n->g = (uint8_t)fxl__lerp30(r->verts[a->i].g, r->verts[b->i].g, t);
+    n->b = (uint8_t)fxl__lerp30(r->verts[a->i].b, r->verts[b->i].b, t);
+#endif
+    o->i = f->vert_used++;
     return 0;
 }
 
+/* The triangle clipped against near, far and the four guard-band planes in turn (a plane no
+ * vertex is outside leaves the polygon as it is), then drawn as a fan. */
 static void fxl__clip_tri(fxl__frame_t *f, uint32_t i0, uint32_t i1, uint32_t i2)
 {
     fxl_renderer_t *r = f->r;
-    uint32_t buf[2][FXL__POLY_MAX + 3];
+    fxl__pv_t pv[2][FXL__POLY_MAX + 3];
+    int64_t d[FXL__POLY_MAX + 3];
     int n = 3, p, k, cur = 0;
-    uint32_t first_new = f->vert_used, i3[3];
-    fxl__clip4_t own[3];
-    i3[0] = i0; i3[1] = i1; i3[2] = i2;
+    uint32_t first_new = f->vert_used;
+    pv[0][0].i = i0;
+    pv[0][1].i = i1;
+    pv[0][2].i = i2;
     for (k = 0; k < 3; k++) {
-        const fxl_vertex_t *v = &r->verts[i3[k]];
+        fxl__pv_t *q = &pv[0][k];
+        const fxl_vertex_t *v = &r->verts[q->i];
         if (v->clip & FXL__OC_CLIP) {
-            own[k][0] = v->sx; own[k][1] = v->sy; own[k][2] = v->sz; own[k][3] = v->cw;
+            q->c[0] = v->sx; q->c[1] = v->sy; q->c[2] = v->sz; q->c[3] = v->cw;
         } else {
-            fxl__clip_coords(f, i3[k] - f->base, own[k]);   /* sx, sy, sz are screen values */
+            fxl__clip_coords(f, q->i - f->base, q->c);   /* sx, sy, sz are screen values */
         }
     }
-    buf[0][0] = i0; buf[0][1] = i1; buf[0][2] = i2;
     for (p = 0; p < 6 && n >= 3; p++) {
-        static const uint8_t bits[6] = { FXL__OC_NEAR, FXL__OC_FAR, FXL__OC_GUARD,
-                                         FXL__OC_GUARD, FXL__OC_GUARD, FXL__OC_GUARD };
-        uint32_t *in = buf[cur], *out = buf[cur ^ 1];
-        int64_t d[FXL__POLY_MAX + 3];
+        const fxl__pv_t *in = pv[cur];
+        fxl__pv_t *out = pv[cur ^ 1];
         int m = 0, any_out = 0;
-        uint8_t or_code = 0;
-        for (k = 0; k < n; k++)
-            or_code |= r->verts[in[k]].clip;
-        if (!(or_code & bits[p]))
-            continue;
         for (k = 0; k < n; k++) {
-            q16_t tmp[4];
-            d[k] = fxl__plane_dist(f, p, fxl__poly_coords(f, in[k], i3, (const fxl__clip4_t *)own, tmp));
-            if (d[k] < 0)
-                any_out = 1;
+            d[k] = fxl__plane_dist(f, p, in[k].c);
+            any_out |= d[k] < 0;
         }
         if (!any_out)
             continue;
         for (k = 0; k < n; k++) {
             int k2 = k + 1 == n ? 0 : k + 1;
-            uint32_t nv;
             if (d[k] >= 0)
                 out[m++] = in[k];
             if ((d[k] >= 0) != (d[k2] >= 0)) {
-                q16_t t1[4], t2[4];
-                const q16_t *c1 = fxl__poly_coords(f, in[k], i3, (const fxl__clip4_t *)own, t1);
-                const q16_t *c2 = fxl__poly_coords(f, in[k2], i3, (const fxl__clip4_t *)own, t2);
-                int rc = d[k] >= 0 ? fxl__intersect(f, in[k], in[k2], c1, c2, d[k], d[k2], &nv)
-                                   : fxl__intersect(f, in[k2], in[k], c2, c1, d[k2], d[k], &nv);
-                if (rc != 0) {
+                int a = d[k] >= 0 ? k : k2, b = d[k] >= 0 ? k2 : k;
+                if (fxl__intersect(f, &in[a], &in[b], d[a], d[b], &out[m++]) != 0) {
                     r->stats.tris_dropped++;
                     f->status = FXL_ERR_VERTS_FULL;
                     return;
                 }
-                out[m++] = nv;
             }
         }
         n = m;
@@ -773,7 +762,7 @@ static void fxl__clip_tri(fxl__frame_t *f, uint32_t i0, uint32_t i1, uint32_t i2
     for (k = (int)first_new; k < (int)f->vert_used; k++)
         fxl__project(f, &r->verts[k]);
     for (k = 1; k + 1 < n; k++)
-        fxl__emit(f, buf[cur][0], buf[cur][k], buf[cur][k + 1]);
+        fxl__emit(f, pv[cur][0].i, pv[cur][k].i, pv[cur][k + 1].i);
 }
 #endif
 
