@@ -673,7 +673,7 @@ FXL__NOINLINE unsigned fxl__persp565_slow(uint32_t c0, uint32_t c1, uint32_t c2,
  * fxl__kernel565h. */
 #if FXL__PX64
 __extension__ typedef unsigned __int128 fxl__u128;
-#define FXL__PX64_MIN 8
+#define FXL__PX64_MIN 6
 /* the accumulator a + (n - 1) d at the span's last pixel, as an integer: |.| < 2^32 + 2^44 */
 FXL__INLINE int64_t fxl__last(uint32_t a, uint32_t d, int n)
 {
@@ -971,12 +971,10 @@ FXL__INLINE void fxl__kernel565h(fxl__span_t *s, int x, int n, const int be, con
     const ptrdiff_t e = (ptrdiff_t)x + n;
     uint8_t *p = s->row + 2 * e;
     uint32_t c0 = s->a[A_R], c1 = s->a[A_G], c2 = s->a[A_B], q = s->a[A_Q];
-    const uint32_t d0 = s->d[A_R], d1 = s->d[A_G], d2 = s->d[A_B], dq = s->d[A_Q];
     uint32_t skipped = 0;
     ptrdiff_t i = -(ptrdiff_t)n;
 #if FXL_DEPTH_BITS
     uint32_t z = s->a[A_Z];
-    const uint32_t dz = s->d[A_Z];
     fxl__depth_t *dp = depth ? (fxl__depth_t *)s->drow + e : NULL;
     const int dtest = depth == 1 || s->depth_test, dwrite = depth == 1 || s->depth_write;
 #endif
@@ -989,7 +987,7 @@ FXL__INLINE void fxl__kernel565h(fxl__span_t *s, int x, int n, const int be, con
 #if FXL_DEPTH_BITS
         if (depth) {
             const fxl__depth_t zz = FXL__ZSTORE(z);
-            z += dz;
+            z += s->d[A_Z];
             if (dtest && zz >= dp[i]) {
                 skipped++;
                 goto next;
@@ -1001,7 +999,7 @@ FXL__INLINE void fxl__kernel565h(fxl__span_t *s, int x, int n, const int be, con
         if (q - ((1u << 14) + 1u) < (1u << 31) - ((1u << 14) + 1u)) {
             const uint64_t inv = fxl__recip46w(q);
             const uint64_t t0 = c0 * inv, t1 = c1 * inv, t2 = c2 * inv;
-            if ((t0 | t1 | t2) < (UINT64_C(1) << 42))
+            if (!((t0 | t1 | t2) >> 42))
                 v565 = (unsigned)(((t0 >> 37) << 11) | ((t1 >> 36) << 5) | (t2 >> 37));
             else
                 v565 = fxl__persp565_slow(c0, c1, c2, fxl__s32(q));
@@ -1014,7 +1012,7 @@ FXL__INLINE void fxl__kernel565h(fxl__span_t *s, int x, int n, const int be, con
 #if FXL_DEPTH_BITS
     next:
 #endif
-        c0 += d0; c1 += d1; c2 += d2; q += dq;
+        c0 += s->d[A_R]; c1 += s->d[A_G]; c2 += s->d[A_B]; q += s->d[A_Q];
     } while (++i < 0);
     s->written += (uint32_t)n - skipped;
 }
