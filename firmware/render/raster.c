@@ -2166,35 +2166,7 @@ FXL__INLINE void fxl__raster_tri_body(fxl__region_t *rg, const fxl_tri_t *t, con
 #if FXL__SMALL
 #define FXL__SMALL_LIM ((int32_t)1 << 14)
 
-#if FXL__WIDE
-/* One attribute's plane as the general body builds it (gsx, gsy rounded half away from zero;
- * the plane through vertex 0 at pixel centres, with the rounding half), from the vertex values
- * a0, a1, a2 (|a1 - a0|, |a2 - a0| <= 2^30). The value at pixel (px, py) is bits GF..GF+31 of
- * c + gy py + gx px (modulo 2^64). */
-typedef struct {
-    uint64_t c, gx, gy;
-} fxl__splane_t;
-
-FXL__INLINE uint32_t fxl__splane(fxl__splane_t *p, int32_t a0, int32_t a1, int32_t a2,
-                                 int64_t dx1, int64_t dy1, int64_t dx2, int64_t dy2,
-                                 int64_t cross, int64_t half, uint64_t ox, uint64_t oy)
-{
-    int64_t d1 = a1 - a0, d2 = a2 - a0;
-    int64_t nx = d1 * dy2 - d2 * dy1;   /* < 2^45 */
-    int64_t ny = d2 * dx1 - d1 * dx2;
-    int64_t gsx = (nx * ((int64_t)1 << FXL__GF) + (nx >= 0 ? half : -half)) / cross;
-    int64_t gsy = (ny * ((int64_t)1 << FXL__GF) + (ny >= 0 ? half : -half)) / cross;
-    p->gx = (uint64_t)gsx * (uint64_t)FXL__SI;
-    p->gy = (uint64_t)gsy * (uint64_t)FXL__SI;
-    p->c = ((uint64_t)(int64_t)a0 << FXL__GF) + ((uint64_t)1 << (FXL__GF - 1)) +
-           (uint64_t)gsx * ox + (uint64_t)gsy * oy;
-    /* the step (gsx SI + 2^(GF-1)) >> GF of the general body, saturated as there, without
-     * the product: SI divides 2^(GF-1), and |gsx| (up to 2^61 for slivers with no pixel
-     * centre) cannot overflow this way */
-    return (uint32_t)fxl__sat32(fxl__asr64(gsx + ((int64_t)1 << (FXL__GF - 1 - FXL__LSI)), FXL__GF - FXL__LSI));
-}
-
-#else
+#if !FXL__WIDE
 /* One attribute's plane as the general body builds it on 32-bit cores: gsx, gsy (sx, sy) rounded
  * half away from zero through the reciprocal of the doubled area, c = the value at vertex 0
  * with the rounding half, gx, gy = gsx SI, gsy SI; the value at pixel (px, py) is bits
@@ -2279,6 +2251,393 @@ FXL__INLINE int32_t fxl__cq(int32_t c, int32_t q)
 #endif
 }
 
+#if FXL__WIDE
+/* 64-bit hosts. The planes are built where the triangle's first non-empty row starts (a
+ * triangle that covers no pixel centre builds none), attributes that do not vary over the
+ * triangle get none, and the rows are walked by a copy of the row loop per combination of
+ * planes and kernel (fxl__srows): each plane is kept at the left edge's pixel of the row and
+ * stepped by additions as the edge moves (what the general body computes by products per row,
+ * the same bits: modular arithmetic), the RGB565 kernels inlined. */
+typedef struct {
+    fxl__region_t *rg;
+    fxl__kernel_fn kern;
+    fxl__edge_t el, er;              /* at row py */
+    int32_t X1, Y1, X2, Y2;          /* the lower short edge, from row pybreak */
+    int py, ye, pybreak, long_left;
+    uint8_t depth_test, depth_write;
+#if FXL__COMPACT_KERNELS
+    uint8_t kmode;                   /* FXL__KSELECT's */
+#endif
+    /* the plane of attribute k: its value at (el.x, py) is bits GF..GF+31 of acc[k]; gx, gy
+     * its gradients per pixel, modulo 2^64 */
+    uint64_t acc[A_COUNT], gx[A_COUNT], gy[A_COUNT];
+    uint32_t a[A_COUNT], d[A_COUNT]; /* values of the constant attributes; steps per pixel */
+} fxl__srow_t;
+
+/* One attribute's plane as the general body builds it: gsx, gsy rounded half away from zero
+ * (numerators below 2^45), the value at pixel centre (px, py) v0 + gsx (px SI + HI - X0) +
+ * gsy (py SI + HI - Y0) with the rounding half, here at the row's left edge pixel (mx, my: its
+ * offsets from vertex 0). A constant attribute has zero gradients there (half < the area). */
+FXL__INLINE void fxl__wplane(fxl__srow_t *w, const int k, int32_t a0, int32_t a1, int32_t a2,
+                             int64_t dx1, int64_t dy1, int64_t dx2, int64_t dy2, int64_t cross,
+                             int64_t half, uint64_t mx, uint64_t my)
+{
+    const int64_t d1 = (int64_t)a1 - a0, d2 = (int64_t)a2 - a0;
+    const uint64_t base = ((uint64_t)(int64_t)a0 << FXL__GF) + ((uint64_t)1 << (FXL__GF - 1));
+    if (d1 == 0 && d2 == 0) {
+        w->acc[k] = base;
+        w->gx[k] = w->gy[k] = 0;
+        w->d[k] = 0;
+    } else {
+        const int64_t nx = d1 * dy2 - d2 * dy1, ny = d2 * dx1 - d1 * dx2;   /* < 2^45 */
+        const int64_t gsx = (nx * ((int64_t)1 << FXL__GF) + (nx >= 0 ? half : -half)) / cross;
+        const int64_t gsy = (ny * ((int64_t)1 << FXL__GF) + (ny >= 0 ? half : -half)) / cross;
+        w->gx[k] = (uint64_t)gsx * (uint64_t)FXL__SI;
+        w->gy[k] = (uint64_t)gsy * (uint64_t)FXL__SI;
+        w->acc[k] = base + (uint64_t)gsx * mx + (uint64_t)gsy * my;
+        /* the step (gsx SI + 2^(GF-1)) >> GF of the general body, saturated as there, without
+         * the product: SI divides 2^(GF-1), and |gsx| (up to 2^61 for slivers with no pixel
+         * centre) cannot overflow this way */
+        w->d[k] = (uint32_t)fxl__sat32(fxl__asr64(gsx + ((int64_t)1 << (FXL__GF - 1 - FXL__LSI)),
+                                                  FXL__GF - FXL__LSI));
+    }
+}
+
+/* The rows py..ye-1 of a small triangle from its first non-empty row. depth: the depth plane
+ * is in use; vc: the colour planes; ex: q (the exact kernels); inl: the RGB565 kernel with
+ * depth test and write inlined, 1 big-endian, 2 little-endian, 0 the kernel called. */
+FXL__INLINE void fxl__srows(const fxl__srow_t *w, const int depth, const int vc, const int ex,
+                            const int inl)
+{
+    fxl__region_t *const rg = w->rg;
+    fxl__edge_t el = w->el, er = w->er;
+    int py = w->py;
+    const int ye = w->ye, pybreak = w->pybreak, long_left = w->long_left;
+    const int rx0 = rg->x0, rx1 = rg->x1;
+    const int mono = !inl && FXL__FMT_IS(rg->format, FXL_FMT_MONO1, FXL_ENABLE_MONO1);
+    const uint32_t stride = rg->stride;
+    uint8_t *const color = rg->color;
+    const int band_y0 = rg->band_y0;
+    /* row pointers of row py, stepped from row to row (MONO1: its page, from py) */
+    uint8_t *crow = mono ? color : color + (uint32_t)(py - band_y0) * stride;
+    const uint32_t cstep = mono ? 0u : stride;
+#if FXL_DEPTH_BITS
+    fxl__depth_t *drow = depth ? (fxl__depth_t *)rg->depth + (uint32_t)(py - band_y0) * rg->width : NULL;
+    const uint32_t width = rg->width;
+#endif
+    uint64_t acc[A_COUNT], st[A_COUNT], gx[A_COUNT], gy[A_COUNT];
+    fxl__span_t sp;
+    uint32_t tested = 0;
+    int k;
+    for (k = 0; k < A_COUNT; k++) {
+        sp.a[k] = w->a[k];
+        sp.d[k] = w->d[k];
+    }
+    if (!vc)   /* constants the kernel can see */
+        sp.d[A_R] = sp.d[A_G] = sp.d[A_B] = 0;
+    sp.tex = NULL;
+    sp.depth_test = w->depth_test;
+    sp.depth_write = w->depth_write;
+    sp.written = 0;
+#if FXL__COMPACT_KERNELS
+    sp.kmode = w->kmode;
+#endif
+/* OP(k) for each plane in use */
+#define FXL__WALL(OP) do { \
+        if (depth) OP(A_Z); \
+        if (vc) { OP(A_R); OP(A_G); OP(A_B); } \
+        if (ex) OP(A_Q); \
+    } while (0)
+    /* st: what acc gains when the left edge steps by its quotient (st + gx for one more) */
+#define FXL__WINIT(k) (acc[k] = w->acc[k], gx[k] = w->gx[k], gy[k] = w->gy[k], \
+                       st[k] = gy[k] + gx[k] * (uint64_t)(int64_t)el.q)
+    FXL__WALL(FXL__WINIT);
+#undef FXL__WINIT
+    for (;;) {
+        const int xl = el.x;
+        const int xs = xl > rx0 ? xl : rx0, xend = er.x < rx1 ? er.x : rx1;
+        if (xs < xend) {
+            const int n = xend - xs;
+            /* the plane at the row's first pixel on screen, x = max(xl, 0), then stepped to
+             * the region's first pixel */
+#define FXL__WOFF(k) (sp.a[k] += off * sp.d[k])
+            if (xl >= 0) {
+#define FXL__WA(k) (sp.a[k] = (uint32_t)(acc[k] >> FXL__GF))
+                FXL__WALL(FXL__WA);
+#undef FXL__WA
+                if (xs != xl) {
+                    const uint32_t off = (uint32_t)(xs - xl);
+                    FXL__WALL(FXL__WOFF);
+                }
+            } else {
+                const uint64_t m0 = (uint64_t)(int64_t)-xl;   /* < 2^14: the guard band */
+#define FXL__WA(k) (sp.a[k] = (uint32_t)((acc[k] + gx[k] * m0) >> FXL__GF))
+                FXL__WALL(FXL__WA);
+#undef FXL__WA
+                if (xs != 0) {
+                    const uint32_t off = (uint32_t)xs;
+                    FXL__WALL(FXL__WOFF);
+                }
+            }
+#undef FXL__WOFF
+            sp.row = mono ? color + (uint32_t)((py - band_y0) >> 3) * stride : crow;
+#if FXL_DEPTH_BITS
+            sp.drow = drow;
+#else
+            sp.drow = NULL;
+#endif
+#if FXL_OVERDRAW_COUNT
+            sp.overdraw = rg->r->overdraw ? rg->r->overdraw + (uint32_t)py * rg->width : NULL;
+#endif
+            tested += (uint32_t)n;
+#if FXL__INLINE_565
+            if (inl == 1)
+                fxl__kernel565(&sp, xs, n, 1, 1);
+            else if (inl == 2)
+                fxl__kernel565(&sp, xs, n, 0, 1);
+            else
+#endif
+            w->kern(&sp, xs, py, n);
+        }
+        if (++py >= ye)
+            break;
+        crow += cstep;
+#if FXL_DEPTH_BITS
+        if (depth)
+            drow += width;
+#endif
+        /* the edges: the long one steps, the short one starts again at row pybreak */
+        if (long_left || py != pybreak) {
+            if (!long_left)
+                fxl__edge_step(&er);
+            else if (py == pybreak)
+                fxl__edge_set(&er, w->X1, w->Y1, w->X2, w->Y2, py);
+            else
+                fxl__edge_step(&er);
+            /* the left edge steps by q or q + 1 pixels: acc gains st or st + gx */
+            el.x += el.q;
+            el.err -= el.r;
+#define FXL__WST(k) (acc[k] += st[k])
+            FXL__WALL(FXL__WST);
+#undef FXL__WST
+            if (el.err < 0) {
+                el.x++;
+                el.err += el.den;
+#define FXL__WST(k) (acc[k] += gx[k])
+                FXL__WALL(FXL__WST);
+#undef FXL__WST
+            }
+        } else {   /* the left edge starts again: acc moves by one row and the edge's jump */
+            const int32_t x0 = el.x;
+            uint64_t jump;
+            fxl__edge_step(&er);
+            fxl__edge_set(&el, w->X1, w->Y1, w->X2, w->Y2, py);
+            jump = (uint64_t)(int64_t)(el.x - x0);
+#define FXL__WST(k) (acc[k] += gy[k] + gx[k] * jump, st[k] = gy[k] + gx[k] * (uint64_t)(int64_t)el.q)
+            FXL__WALL(FXL__WST);
+#undef FXL__WST
+        }
+    }
+#undef FXL__WALL
+    rg->r->stats.pixels_tested += tested;
+    rg->r->stats.pixels_written += sp.written;
+    rg->r->stats.tris_drawn++;
+}
+
+#define FXL__SROWS(name, depth, vc, ex, inl) \
+    FXL__NOINLINE void name(const fxl__srow_t *w) { fxl__srows(w, depth, vc, ex, inl); }
+#if FXL_DEPTH_BITS
+FXL__SROWS(fxl__srows_d, 1, 0, 0, 0)
+FXL__SROWS(fxl__srows_dc, 1, 1, 0, 0)
+FXL__SROWS(fxl__srows_dce, 1, 1, 1, 0)
+#if FXL__INLINE_565
+FXL__SROWS(fxl__srows_d1, 1, 0, 0, 1)
+FXL__SROWS(fxl__srows_d2, 1, 0, 0, 2)
+FXL__SROWS(fxl__srows_dc1, 1, 1, 0, 1)
+FXL__SROWS(fxl__srows_dc2, 1, 1, 0, 2)
+#endif
+#endif
+FXL__SROWS(fxl__srows_n, 0, 0, 0, 0)
+FXL__SROWS(fxl__srows_nc, 0, 1, 0, 0)
+FXL__SROWS(fxl__srows_nce, 0, 1, 1, 0)
+#undef FXL__SROWS
+
+/* Returns 0 when the triangle is not one for this path (nothing done), 1 when it is drawn.
+ * The caller has checked the row and column ranges against the region. */
+FXL__INLINE int fxl__raster_small(fxl__region_t *rg, const fxl_tri_t *t, const fxl_material_t *m,
+                                  const int depth_on)
+{
+    const fxl_vertex_t *v0 = &rg->r->verts[t->v[0]], *v1 = &rg->r->verts[t->v[1]],
+                       *v2 = &rg->r->verts[t->v[2]];
+    const int32_t X0 = v0->sx * (int32_t)FXL__K, Y0 = v0->sy * (int32_t)FXL__K;
+    const int32_t X1 = v1->sx * (int32_t)FXL__K, Y1 = v1->sy * (int32_t)FXL__K;
+    const int32_t X2 = v2->sx * (int32_t)FXL__K, Y2 = v2->sy * (int32_t)FXL__K;
+    int32_t dx1 = X1 - X0, dy1 = Y1 - Y0, dx2 = X2 - X0, dy2 = Y2 - Y0;
+    int32_t cross;
+    int exact = 0, use_depth = 0, flat = !FXL__SMOOTH(m), uni, vc = 0, inl = 0;
+    const int ys = t->y0 > rg->y0 ? t->y0 : rg->y0;
+    int32_t q1 = 1 << 28, q2 = 1 << 28, q0 = 1 << 28;
+    fxl__srow_t w;
+    fxl__edge_t *elong, *eshort;
+    /* |d| <= 2^14 for the four differences: products <= 2^28, the doubled area < 2^29 */
+    if (((dx1 ^ (dx1 >> 31)) | (dy1 ^ (dy1 >> 31)) | (dx2 ^ (dx2 >> 31)) | (dy2 ^ (dy2 >> 31))) >=
+        FXL__SMALL_LIM)
+        return 0;
+    cross = dx1 * dy2 - dx2 * dy1;
+    if (cross == 0)
+        return 1;
+    /* one colour at the three vertices: constant colour planes, and a colour range of 0 in the
+     * perspective bound */
+    uni = flat || (v0->r == v1->r && v0->r == v2->r && v0->g == v1->g && v0->g == v2->g &&
+                   v0->b == v1->b && v0->b == v2->b);
+    if (m->state.persp != FXL_PERSP_AFFINE && !flat &&
+        (v0->cw != v1->cw || v0->cw != v2->cw)) {
+        /* the general body's bound (textures aside) */
+        int32_t wmin = v0->cw, wmax = v0->cw, sr = 0, sg, sb;
+        if (v1->cw < wmin) wmin = v1->cw;
+        if (v1->cw > wmax) wmax = v1->cw;
+        if (v2->cw < wmin) wmin = v2->cw;
+        if (v2->cw > wmax) wmax = v2->cw;
+        if (!uni) {
+            sr = fxl__span3(v0->r, v1->r, v2->r);
+            sg = fxl__span3(v0->g, v1->g, v2->g);
+            sb = fxl__span3(v0->b, v1->b, v2->b);
+            if (sg > sr) sr = sg;
+            if (sb > sr) sr = sb;
+        }
+        if (wmin <= 0 || (!uni && fxl__wbound(wmin, wmax, sr))) {
+            if (m->state.persp != FXL_PERSP_EXACT || wmin <= 0)
+                return 0;   /* subdivision, or a w the general body handles */
+            exact = 1;
+            /* q = w_min / w in Q28, 1 at the vertex of least w */
+            if (v0->cw != wmin)
+                q0 = fxl__qdiv(wmin, v0->cw);
+            if (v1->cw != wmin)
+                q1 = fxl__qdiv(wmin, v1->cw);
+            if (v2->cw != wmin)
+                q2 = fxl__qdiv(wmin, v2->cw);
+        }
+    }
+#if FXL_DEPTH_BITS
+    use_depth = depth_on && rg->depth != NULL && (m->state.depth_test || m->state.depth_write);
+#else
+    (void)depth_on;
+#endif
+#if FXL__INLINE_565
+    inl = exact || !use_depth || !m->state.depth_test || !m->state.depth_write ? 0 :
+          rg->format == FXL_FMT_RGB565_BE ? 1 : rg->format == FXL_FMT_RGB565_LE ? 2 : 0;
+#endif
+    if (!inl) {
+        w.kern = FXL__KSELECT(&w, rg->format, exact, 0,
+                              !use_depth ? 0 : m->state.depth_test && m->state.depth_write ? 1 : 2);
+        if (!w.kern)
+            return 1;
+    }
+    w.rg = rg;
+    w.ye = t->y1 < rg->y1 ? t->y1 : rg->y1;
+    w.long_left = cross > 0;
+    if (cross < 0) {   /* the general body's sign: differences times sgn, the area positive */
+        cross = -cross;
+        dx1 = -dx1; dy1 = -dy1; dx2 = -dx2; dy2 = -dy2;
+    }
+    /* the general body's edges: the long one v0 -> v2, the short ones v0 -> v1, then v1 -> v2
+     * from the first row whose centre is at or below v1 (row pybreak) */
+    w.pybreak = (int)fxl__asr32(Y1 - (int32_t)FXL__HI + (int32_t)FXL__SI - 1, FXL__LSI);
+    w.X1 = X1; w.Y1 = Y1; w.X2 = X2; w.Y2 = Y2;
+    elong = w.long_left ? &w.el : &w.er;
+    eshort = w.long_left ? &w.er : &w.el;
+    fxl__edge_set(elong, X0, Y0, X2, Y2, ys);
+    if (ys < w.pybreak)
+        fxl__edge_set(eshort, X0, Y0, X1, Y1, ys);
+    else
+        fxl__edge_set(eshort, X1, Y1, X2, Y2, ys);
+    /* the first row with a pixel in the region: nothing is set up for a triangle without one */
+    for (w.py = ys;;) {
+        int xs, xend;
+        if (w.py >= w.ye) {
+            rg->r->stats.tris_drawn++;
+            return 1;
+        }
+        xs = w.el.x > rg->x0 ? w.el.x : rg->x0;
+        xend = w.er.x < rg->x1 ? w.er.x : rg->x1;
+        if (xs < xend)
+            break;
+        if (++w.py < w.ye) {
+            fxl__edge_step(elong);
+            if (w.py == w.pybreak)
+                fxl__edge_set(eshort, X1, Y1, X2, Y2, w.py);
+            else
+                fxl__edge_step(eshort);
+        }
+    }
+    w.depth_test = m->state.depth_test;
+    w.depth_write = m->state.depth_write;
+    w.a[A_U] = w.a[A_V] = 0;
+    w.d[A_U] = w.d[A_V] = w.d[A_Q] = w.d[A_Z] = 0;
+    w.a[A_Q] = (uint32_t)q0;
+    w.a[A_Z] = (uint32_t)v0->sz;
+    {
+        /* planes at the left edge's pixel of row py: its centre's offsets from vertex 0 */
+        const uint64_t mx = (uint64_t)(int64_t)(w.el.x * (int32_t)FXL__SI + (int32_t)FXL__HI - X0);
+        const uint64_t my = (uint64_t)(int64_t)(w.py * (int32_t)FXL__SI + (int32_t)FXL__HI - Y0);
+        const int64_t half = cross / 2;
+        if (use_depth)
+            fxl__wplane(&w, A_Z, v0->sz, v1->sz, v2->sz, dx1, dy1, dx2, dy2, cross, half, mx, my);
+        /* levels 0..255: 8.16 plus the bias */
+        if (flat) {
+            w.a[A_R] = ((uint32_t)FXL_RED(m->color) << 16) + (uint32_t)FXL__C_BIAS;
+            w.a[A_G] = ((uint32_t)FXL_GREEN(m->color) << 16) + (uint32_t)FXL__C_BIAS;
+            w.a[A_B] = ((uint32_t)FXL_BLUE(m->color) << 16) + (uint32_t)FXL__C_BIAS;
+            w.d[A_R] = w.d[A_G] = w.d[A_B] = 0;
+        } else if (uni) {   /* never exact (a colour range of 0): constant planes */
+            w.a[A_R] = ((uint32_t)v0->r << 16) + (uint32_t)FXL__C_BIAS;
+            w.a[A_G] = ((uint32_t)v0->g << 16) + (uint32_t)FXL__C_BIAS;
+            w.a[A_B] = ((uint32_t)v0->b << 16) + (uint32_t)FXL__C_BIAS;
+            w.d[A_R] = w.d[A_G] = w.d[A_B] = 0;
+        } else {
+            int32_t c0[3], c1[3], c2[3];
+            c0[0] = ((int32_t)v0->r << 16) + (int32_t)FXL__C_BIAS;
+            c0[1] = ((int32_t)v0->g << 16) + (int32_t)FXL__C_BIAS;
+            c0[2] = ((int32_t)v0->b << 16) + (int32_t)FXL__C_BIAS;
+            c1[0] = ((int32_t)v1->r << 16) + (int32_t)FXL__C_BIAS;
+            c1[1] = ((int32_t)v1->g << 16) + (int32_t)FXL__C_BIAS;
+            c1[2] = ((int32_t)v1->b << 16) + (int32_t)FXL__C_BIAS;
+            c2[0] = ((int32_t)v2->r << 16) + (int32_t)FXL__C_BIAS;
+            c2[1] = ((int32_t)v2->g << 16) + (int32_t)FXL__C_BIAS;
+            c2[2] = ((int32_t)v2->b << 16) + (int32_t)FXL__C_BIAS;
+            if (exact) {   /* colours scaled by q: c q >> 28 < 2^24 */
+                int k;
+                for (k = 0; k < 3; k++) {
+                    c0[k] = fxl__cq(c0[k], q0);
+                    c1[k] = fxl__cq(c1[k], q1);
+                    c2[k] = fxl__cq(c2[k], q2);
+                }
+            }
+            vc = 1;   /* a channel that does not vary gets zero gradients */
+            fxl__wplane(&w, A_R, c0[0], c1[0], c2[0], dx1, dy1, dx2, dy2, cross, half, mx, my);
+            fxl__wplane(&w, A_G, c0[1], c1[1], c2[1], dx1, dy1, dx2, dy2, cross, half, mx, my);
+            fxl__wplane(&w, A_B, c0[2], c1[2], c2[2], dx1, dy1, dx2, dy2, cross, half, mx, my);
+        }
+        if (exact)
+            fxl__wplane(&w, A_Q, q0, q1, q2, dx1, dy1, dx2, dy2, cross, half, mx, my);
+    }
+#if FXL_DEPTH_BITS
+    if (use_depth) {
+#if FXL__INLINE_565
+        if (inl == 1)
+            (vc ? fxl__srows_dc1 : fxl__srows_d1)(&w);
+        else if (inl == 2)
+            (vc ? fxl__srows_dc2 : fxl__srows_d2)(&w);
+        else
+#endif
+        (exact ? fxl__srows_dce : vc ? fxl__srows_dc : fxl__srows_d)(&w);
+    } else
+#endif
+    (exact ? fxl__srows_nce : vc ? fxl__srows_nc : fxl__srows_n)(&w);
+    return 1;
+}
+
+#else
 /* Returns 0 when the triangle is not one for this path (nothing done), 1 when it is drawn.
  * The caller has checked the row and column ranges against the region. */
 FXL__INLINE int fxl__raster_small(fxl__region_t *rg, const fxl_tri_t *t, const fxl_material_t *m,
@@ -2373,39 +2732,6 @@ FXL__INLINE int fxl__raster_small(fxl__region_t *rg, const fxl_tri_t *t, const f
     }
     /* Planes of the attributes in use: depth when tested or written, colour unless flat (a
      * flat colour is constant: flat is never exact), q when exact. */
-#if FXL__WIDE
-    {
-        const int64_t half = cross / 2;
-        const int64_t ex1 = dx1, ey1 = dy1, ex2 = dx2, ey2 = dy2;
-        const uint64_t ox = (uint64_t)(int64_t)((int32_t)FXL__HI - X0);
-        const uint64_t oy = (uint64_t)(int64_t)((int32_t)FXL__HI - Y0);
-        sp.d[A_U] = sp.d[A_V] = sp.d[A_Q] = 0;
-        sp.a[A_U] = sp.a[A_V] = 0;
-        sp.a[A_Q] = (uint32_t)q0;
-        sp.a[A_Z] = (uint32_t)v0->sz;
-        sp.d[A_Z] = 0;
-        if (use_depth)
-            sp.d[A_Z] = fxl__splane(&pz, v0->sz, v1->sz, v2->sz, ex1, ey1, ex2, ey2, cross, half, ox, oy);
-        else
-            pz.c = pz.gx = pz.gy = 0;
-        if (!flat) {
-            sp.d[A_R] = fxl__splane(&pr, c0[0], c1[0], c2[0], ex1, ey1, ex2, ey2, cross, half, ox, oy);
-            sp.d[A_G] = fxl__splane(&pg, c0[1], c1[1], c2[1], ex1, ey1, ex2, ey2, cross, half, ox, oy);
-            sp.d[A_B] = fxl__splane(&pb, c0[2], c1[2], c2[2], ex1, ey1, ex2, ey2, cross, half, ox, oy);
-        } else {
-            pr.c = pr.gx = pr.gy = 0;
-            pg = pb = pr;
-            sp.d[A_R] = sp.d[A_G] = sp.d[A_B] = 0;
-            sp.a[A_R] = (uint32_t)c0[0];
-            sp.a[A_G] = (uint32_t)c0[1];
-            sp.a[A_B] = (uint32_t)c0[2];
-        }
-        if (exact)
-            sp.d[A_Q] = fxl__splane(&pq, q0, q1, q2, ex1, ey1, ex2, ey2, cross, half, ox, oy);
-        else
-            pq.c = pq.gx = pq.gy = 0;
-    }
-#else
     {
         const uint64_t half = (uint64_t)(cross / 2);
         const int32_t ex1 = dx1, ey1 = dy1, ex2 = dx2, ey2 = dy2;
@@ -2438,7 +2764,6 @@ FXL__INLINE int fxl__raster_small(fxl__region_t *rg, const fxl_tri_t *t, const f
         else
             pq.c = pq.gx = pq.gy = pq.sx = pq.sy = pq.acc = pq.st = 0;
     }
-#endif
     sp.tex = NULL;
     kern = FXL__KSELECT(&sp, rg->format, exact, 0,
                         !use_depth ? 0 : m->state.depth_test && m->state.depth_write ? 1 : 2);
@@ -2477,7 +2802,6 @@ FXL__INLINE int fxl__raster_small(fxl__region_t *rg, const fxl_tri_t *t, const f
         fxl__depth_t *drow = use_depth ? (fxl__depth_t *)rg->depth + (uint32_t)(ys - band_y0) * rg->width : NULL;
         const uint32_t width = rg->width;
 #endif
-#if !FXL__WIDE
         int restart = 1;   /* the left edge (re)starts at this row: acc from the products */
 /* OP(k, plane) for each plane in use */
 #define FXL__SALL(OP) do { \
@@ -2487,7 +2811,6 @@ FXL__INLINE int fxl__raster_small(fxl__region_t *rg, const fxl_tri_t *t, const f
     } while (0)
 #define FXL__SACC(k, p) ((p).acc += (p).st)
 #define FXL__SACC1(k, p) ((p).acc += (p).gx)
-#endif
         for (py = ys; py < ye; py++) {
             int xl, xr, xs, xend, n;
             if (py > ys) {
@@ -2496,13 +2819,6 @@ FXL__INLINE int fxl__raster_small(fxl__region_t *rg, const fxl_tri_t *t, const f
                 if (drow)
                     drow += width;
 #endif
-#if FXL__WIDE
-                fxl__edge_step(elong);
-                if (py == pybreak)
-                    fxl__edge_set(eshort, X1, Y1, X2, Y2, py);
-                else
-                    fxl__edge_step(eshort);
-#else
                 if (py == pybreak && long_left)
                     fxl__edge_set(&er, X1, Y1, X2, Y2, py);
                 else
@@ -2521,9 +2837,7 @@ FXL__INLINE int fxl__raster_small(fxl__region_t *rg, const fxl_tri_t *t, const f
                         FXL__SALL(FXL__SACC1);
                     }
                 }
-#endif
             }
-#if !FXL__WIDE
             if (restart) {   /* every multiplier below 2^15 in magnitude (see above) */
                 const int32_t mx = el.x * (int32_t)FXL__SI + (int32_t)FXL__HI - X0;
                 const int32_t my = py * (int32_t)FXL__SI + (int32_t)FXL__HI - Y0;
@@ -2537,14 +2851,12 @@ FXL__INLINE int fxl__raster_small(fxl__region_t *rg, const fxl_tri_t *t, const f
 #undef FXL__SSET
                 restart = 0;
             }
-#endif
             xl = el.x;
             xr = er.x;
             xs = xl > rx0 ? xl : rx0;
             xend = xr < rx1 ? xr : rx1;
             if (xs >= xend)
                 continue;
-#if !FXL__WIDE
             if (xs == xl) {   /* the row starts at the edge: acc is its value there */
 #define FXL__SROW(k, p) (sp.a[k] = (uint32_t)((p).acc >> FXL__GF))
                 FXL__SALL(FXL__SROW);
@@ -2557,30 +2869,6 @@ FXL__INLINE int fxl__raster_small(fxl__region_t *rg, const fxl_tri_t *t, const f
                 FXL__SALL(FXL__SROW);
 #undef FXL__SROW
             }
-#else
-            {
-                const int xe = xl > 0 ? xl : 0;
-                const uint64_t upy = (uint64_t)(int64_t)py, uxe = (uint64_t)(int64_t)xe;
-#define FXL__SROW(k, p) (sp.a[k] = (uint32_t)(((p).c + (p).gy * upy + (p).gx * uxe) >> FXL__GF))
-                if (use_depth)
-                    FXL__SROW(A_Z, pz);
-                if (!flat) {
-                    FXL__SROW(A_R, pr);
-                    FXL__SROW(A_G, pg);
-                    FXL__SROW(A_B, pb);
-                }
-                if (exact)
-                    FXL__SROW(A_Q, pq);
-#undef FXL__SROW
-                if (xs != xe) {   /* the region starts right of the row's first pixel on screen */
-                    const uint32_t off = (uint32_t)(xs - xe);
-                    int k;
-                    for (k = 0; k < A_U; k++)
-                        sp.a[k] += off * sp.d[k];
-                    sp.a[A_Q] += off * sp.d[A_Q];
-                }
-            }
-#endif
             sp.row = mono ? color + (uint32_t)((py - band_y0) >> 3) * stride : crow;
 #if FXL_DEPTH_BITS
             sp.drow = drow;
@@ -2601,17 +2889,16 @@ FXL__INLINE int fxl__raster_small(fxl__region_t *rg, const fxl_tri_t *t, const f
 #endif
             kern(&sp, xs, py, n);
         }
-#if !FXL__WIDE
 #undef FXL__SALL
 #undef FXL__SACC
 #undef FXL__SACC1
-#endif
     }
     rg->r->stats.pixels_tested += tested;
     rg->r->stats.pixels_written += sp.written;
     rg->r->stats.tris_drawn++;
     return 1;
 }
+#endif
 
 /* On 32-bit cores out of line, one copy with depth and one without, so that the general
  * body's inlined span loop keeps its registers (inlined, big12 measured +10% on the
