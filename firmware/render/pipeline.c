@@ -217,11 +217,13 @@ void fxl_mesh_compute_bounds(fxl_mesh_t *mesh)
  * m <= 2^13 + 1, so y m < 2^26: a 32-bit product instead of a division per triangle. */
 typedef struct { uint32_t m; uint32_t s; } fxl__udiv_t;
 
+#if FXL_BANDS   /* one band has no use for it */
 static void fxl__udiv_init(fxl__udiv_t *dv, uint32_t d)
 {
     dv->s = 12u + (uint32_t)fxl__bitlen64(d);
     dv->m = FXL__UDIV32((1u << dv->s) + d - 1u, d);
 }
+#endif
 static inline uint32_t fxl__udiv(const fxl__udiv_t *dv, uint32_t y)
 {
     return (y * dv->m) >> dv->s;
@@ -413,6 +415,19 @@ static inline int64_t fxl__row30_24(const int64_t *m, int r, q16_t x, q16_t y, q
 FXL__INLINE void fxl__xform(const fxl__xfm_t *xm, q16_vec3_t p, int64_t *o)
 {
     int k;
+#if !FXL__FAST
+    /* Built for size, one loop for both: the q16 composite is stored in mvp24 as well (its
+     * linear part as it is, its translation times 2^8; fxl__do_object), and its products are
+     * shifted by 2 instead of 10, which gives fxl__row30's sums exactly. */
+    const unsigned sh = xm->hp ? 10u : 2u;
+    const q16_t pv[3] = { p.x, p.y, p.z };
+    int j;
+    for (k = 0; k < 4; k++) {
+        o[k] = xm->mvp24[12 + k] * 64;
+        for (j = 0; j < 3; j++)
+            o[k] += fxl__asr64(FXL__MUL32(xm->mvp24[4 * j + k], pv[j]), sh);
+    }
+#else
     if (xm->hp) {
         for (k = 0; k < 4; k++)
             o[k] = fxl__row30_24(xm->mvp24, k, p.x, p.y, p.z);
@@ -420,6 +435,7 @@ FXL__INLINE void fxl__xform(const fxl__xfm_t *xm, q16_vec3_t p, int64_t *o)
         for (k = 0; k < 4; k++)
             o[k] = fxl__row30(xm->mvp.m, k, p.x, p.y, p.z);
     }
+#endif
 }
 
 #if FXL__PLAIN
@@ -592,10 +608,15 @@ FXL__INLINE void fxl__emit_v(fxl__frame_t *f, const fxl_vertex_t *a, const fxl_v
     t->obj = f->obj;
     t->y0 = (int16_t)y0; t->y1 = (int16_t)y1;
     t->x0 = (int16_t)x0; t->x1 = (int16_t)x1;
-    t->band_last = (uint16_t)fxl__udiv(&f->band_div, (uint32_t)y1 - 1u);
     /* appended to its bucket (one store through the bucket's last link); the list's end is
      * set when the bands begin */
+#if FXL_BANDS
+    t->band_last = (uint16_t)fxl__udiv(&f->band_div, (uint32_t)y1 - 1u);
     k = fxl__udiv(&f->bucket_div, (uint32_t)y0);
+#else
+    t->band_last = 0;   /* one band, one bucket */
+    k = 0;
+#endif
     *f->bt[k] = n;
     f->bt[k] = &t->next;
     f->tri_used = n + 1u;
@@ -1034,6 +1055,9 @@ static void fxl__do_object(fxl__frame_t *f, const q16_mat4_t *view, const q16_ma
 #else
     q16_mat4_mul(&f->xm.mvp, vp, &o->model);   /* f->xm: for the clipper */
     f->xm.hp = fxl__mvp24(&f->scene->camera.proj, view, &o->model, f->xm.mvp24);
+    if (!f->xm.hp)   /* the q16 composite where fxl__xform reads it */
+        for (i = 0; i < 16; i++)
+            f->xm.mvp24[i] = (int64_t)f->xm.mvp.m[i] * (i < 12 ? 1 : 256);
     xm = &f->xm;  /* no copy: in builds for size, a call to memcpy */
 #endif
     f->o = o;
@@ -1669,10 +1693,8 @@ int fxl_render_frame(fxl_renderer_t *r, const fxl_scene_t *scene)
     else
         f.bucket_div.m = f.bucket_div.s = 0;   /* one bucket */
 #else
-    nbands = 1;
+    nbands = 1;   /* band_div and bucket_div are not used */
     f.per = 1;
-    fxl__udiv_init(&f.band_div, tg->band_rows);
-    f.bucket_div.m = f.bucket_div.s = 0;
 #endif
     f.gw = (int64_t)tg->width + 2 * (int64_t)FXL_GUARD_PX;
     f.gh = (int64_t)tg->height + 2 * (int64_t)FXL_GUARD_PX;
