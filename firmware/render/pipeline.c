@@ -276,6 +276,30 @@ typedef q16_t fxl__clip4_t[4];
 
 #define FXL__NIL 0xFFFFFFFFu
 
+#if FXL_CLIP || defined(__OPTIMIZE_SIZE__)
+/* Signed distance to clip plane p (>= 0 inside), exact in 64 bits: |terms| < 2^49. Planes
+ * 0..5: near, far, guard band left, right, bottom, top. */
+static int64_t fxl__plane_dist(const fxl__frame_t *f, int p, const q16_t *c)
+{
+    int64_t W = f->r->target.width, H = f->r->target.height;
+#if defined(__OPTIMIZE_SIZE__)
+    /* the same sums with one pair of products: w ws +- c[axis] s */
+    int64_t ws = p < 2 ? 1 : p < 4 ? f->gw : f->gh, s = p < 2 ? 1 : p < 4 ? W : H;
+    int64_t t = (int64_t)c[p < 2 ? 2 : p < 4 ? 0 : 1] * s;
+    return (int64_t)c[3] * ws + ((p & 1) ? -t : t);
+#else
+    switch (p) {
+    case 0: return (int64_t)c[2] + c[3];                    /* near: z >= -w */
+    case 1: return (int64_t)c[3] - c[2];                    /* far:  z <= w */
+    case 2: return (int64_t)c[3] * f->gw + (int64_t)c[0] * W;     /* guard left */
+    case 3: return (int64_t)c[3] * f->gw - (int64_t)c[0] * W;     /* guard right */
+    case 4: return (int64_t)c[3] * f->gh + (int64_t)c[1] * H;     /* guard bottom */
+    default: return (int64_t)c[3] * f->gh - (int64_t)c[1] * H;    /* guard top */
+    }
+#endif
+}
+#endif
+
 FXL__INLINE_WIDE uint8_t fxl__outcode(const fxl__frame_t *f, q16_t x, q16_t y, q16_t z, q16_t w)
 {
     uint8_t c = 0;
@@ -288,12 +312,26 @@ FXL__INLINE_WIDE uint8_t fxl__outcode(const fxl__frame_t *f, q16_t x, q16_t y, q
     if (z > w) c |= FXL__OC_FAR;
     /* Guard band |x| W > w (W + 2 G): only possible outside x = +-w (w > 0 and |x| <= w give
      * |x| W <= w W; w < 0 always sets LEFT or RIGHT), so most vertices skip the products. */
+#if defined(__OPTIMIZE_SIZE__)
+    {
+        /* the clipper's plane distances: outside x = +-w, |x| W > w (W + 2 G) exactly when the
+         * left or the right guard plane's distance is negative (x >= 0: the right one; a
+         * negative left one then means w < 0, which makes the right one negative too) */
+        const q16_t cc[4] = { x, y, z, w };
+        int p;
+        for (p = 2; p < 6; p++)
+            if ((c & (p < 4 ? FXL__OC_LEFT | FXL__OC_RIGHT : FXL__OC_BOTTOM | FXL__OC_TOP)) &&
+                fxl__plane_dist(f, p, cc) < 0)
+                c |= FXL__OC_GUARD;
+    }
+#else
     if ((c & (FXL__OC_LEFT | FXL__OC_RIGHT)) &&
         (x < 0 ? -(int64_t)x : x) * f->r->target.width > (int64_t)w * f->gw)
         c |= FXL__OC_GUARD;
     if ((c & (FXL__OC_BOTTOM | FXL__OC_TOP)) &&
         (y < 0 ? -(int64_t)y : y) * f->r->target.height > (int64_t)w * f->gh)
         c |= FXL__OC_GUARD;
+#endif
     return c;
 }
 
@@ -659,27 +697,6 @@ typedef struct {
     q16_t c[4];
     uint32_t i;
 } fxl__pv_t;
-
-/* Signed distance to clip plane p (>= 0 inside), exact in 64 bits: |terms| < 2^49. */
-static int64_t fxl__plane_dist(const fxl__frame_t *f, int p, const q16_t *c)
-{
-    int64_t W = f->r->target.width, H = f->r->target.height;
-#if defined(__OPTIMIZE_SIZE__)
-    /* the same sums with one pair of products: w ws +- c[axis] s */
-    int64_t ws = p < 2 ? 1 : p < 4 ? f->gw : f->gh, s = p < 2 ? 1 : p < 4 ? W : H;
-    int64_t t = (int64_t)c[p < 2 ? 2 : p < 4 ? 0 : 1] * s;
-    return (int64_t)c[3] * ws + ((p & 1) ? -t : t);
-#else
-    switch (p) {
-    case 0: return (int64_t)c[2] + c[3];                    /* near: z >= -w */
-    case 1: return (int64_t)c[3] - c[2];                    /* far:  z <= w */
-    case 2: return (int64_t)c[3] * f->gw + (int64_t)c[0] * W;     /* guard left */
-    case 3: return (int64_t)c[3] * f->gw - (int64_t)c[0] * W;     /* guard right */
-    case 4: return (int64_t)c[3] * f->gh + (int64_t)c[1] * H;     /* guard bottom */
-    default: return (int64_t)c[3] * f->gh - (int64_t)c[1] * H;    /* guard top */
-    }
-#endif
-}
 
 /* Built for size, one copy for every coordinate and attribute (gcc would inline it at each). */
 #if defined(__GNUC__) && defined(__OPTIMIZE_SIZE__)
