@@ -26,17 +26,16 @@
 #include <stddef.h>
 #include "render_int.h"
 /* FXL__PX64V: the long exact RGB565 spans two pixels at a time in SSE2 registers (x86-64,
- * where SSE2 is always there; fxl__kernel565v); 0 (a test build, and other 64-bit hosts):
- * one pixel at a time in 64-bit registers */
+ * where SSE2 is always there; fxl__kernel565v), through gcc's vector types and SSE2
+ * builtins (the renderer includes no intrinsics header); 0 (a test build, and other 64-bit
+ * hosts): one pixel at a time in 64-bit registers */
 #ifndef FXL__PX64V
-#if defined(__GNUC__) && defined(__x86_64__) && defined(__SSE2__) && UINTPTR_MAX > 0xFFFFFFFFu
+#if defined(__GNUC__) && !defined(__clang__) && defined(__x86_64__) && defined(__SSE2__) && \
+    UINTPTR_MAX > 0xFFFFFFFFu
 #define FXL__PX64V 1
 #else
 #define FXL__PX64V 0
 #endif
-#endif
-#if FXL__PX64V
-#include <emmintrin.h>
 #endif
 
 /* Compact span kernels when optimising for size: one kernel for every enabled format, with
@@ -756,18 +755,27 @@ FXL__INLINE uint64_t fxl__sstep(uint32_t d, int sh)   /* a signed step shifted l
  * 2^32), shifted and packed there, the two RGB565 values stored as one 32-bit word when
  * both pass the depth test. Values as in fxl__kernel565x (the same range test admits the
  * span: the exact A q, below 2^27, in each lane, stepped by 64-bit adds, and inv < 2^32). */
+typedef unsigned long long fxl__v2du __attribute__((vector_size(16)));   /* two 64-bit lanes */
+typedef int fxl__v4si __attribute__((vector_size(16)));
+typedef short fxl__v8hi __attribute__((vector_size(16)));
+/* the products of the lanes' low 32-bit words (pmuludq) */
+FXL__INLINE fxl__v2du fxl__mulv(fxl__v2du a, fxl__v2du b)
+{
+    return (fxl__v2du)__builtin_ia32_pmuludq128((fxl__v4si)a, (fxl__v4si)b);
+}
+/* the low 16 bits of lane 0 and of lane 1 side by side in a 32-bit word (pshufd, pshuflw) */
+FXL__INLINE uint32_t fxl__pack16v(fxl__v2du v)
+{
+    const fxl__v4si d = __builtin_ia32_pshufd((fxl__v4si)v, 0x08);
+    return (uint32_t)((fxl__v4si)__builtin_ia32_pshuflw((fxl__v8hi)d, 0x08))[0];
+}
 /* w: the RGB565 values of the pixels of q:depth pairs zqa, zqb (lanes 0 and 1 of c0..c2),
  * the first in the low 16 bits, each in the target's byte order */
 #define FXL__V565W(w, zqa, zqb) do { \
-        __m128i iv_, v_; \
-        iv_ = _mm_unpacklo_epi64(_mm_cvtsi64_si128((long long)fxl__recip46w((uint32_t)(zqa))), \
-                                 _mm_cvtsi64_si128((long long)fxl__recip46w((uint32_t)(zqb)))); \
-        v_ = _mm_or_si128(_mm_or_si128( \
-                 _mm_slli_epi64(_mm_srli_epi64(_mm_mul_epu32(c0, iv_), 37), 11), \
-                 _mm_slli_epi64(_mm_srli_epi64(_mm_mul_epu32(c1, iv_), 36), 5)), \
-                 _mm_srli_epi64(_mm_mul_epu32(c2, iv_), 37)); \
-        v_ = _mm_shufflelo_epi16(_mm_shuffle_epi32(v_, 0x08), 0x08); \
-        (w) = (uint32_t)_mm_cvtsi128_si32(v_); \
+        const fxl__v2du iv_ = { fxl__recip46w((uint32_t)(zqa)), fxl__recip46w((uint32_t)(zqb)) }; \
+        const fxl__v2du v_ = ((fxl__mulv(c0, iv_) >> 37) << 11) | \
+                             ((fxl__mulv(c1, iv_) >> 36) << 5) | (fxl__mulv(c2, iv_) >> 37); \
+        (w) = fxl__pack16v(v_); \
         if (be) {   /* each value's two bytes swapped */ \
             (w) = __builtin_bswap32(w); \
             (w) = ((w) >> 16) | ((w) << 16); \
@@ -778,7 +786,7 @@ FXL__INLINE uint64_t fxl__sstep(uint32_t d, int sh)   /* a signed step shifted l
  * each on its own; returns how many failed. Out of line: the span loop keeps its values in
  * registers. */
 FXL__NOINLINE uint32_t fxl__v565_pair(uint8_t *p, fxl__depth_t *dp, uint64_t zq, uint64_t zqb,
-                                      __m128i c0, __m128i c1, __m128i c2, int be, int dwrite,
+                                      fxl__v2du c0, fxl__v2du c1, fxl__v2du c2, int be, int dwrite,
                                       uint8_t *od)
 {
     const fxl__depth_t za = FXL__ZSTORE((uint32_t)(zq >> 32));
@@ -809,11 +817,12 @@ FXL__INLINE void fxl__kernel565v(fxl__span_t *s, int x, int n, const int be, con
     uint8_t *p = s->row + 2 * e;
     const int64_t d0 = fxl__s32(s->d[A_R]), d1 = fxl__s32(s->d[A_G]), d2 = fxl__s32(s->d[A_B]);
     /* lane 0: the pair's first pixel, lane 1 the second */
-    __m128i c0 = _mm_set_epi64x((int64_t)s->a[A_R] + d0, (int64_t)s->a[A_R]);
-    __m128i c1 = _mm_set_epi64x((int64_t)s->a[A_G] + d1, (int64_t)s->a[A_G]);
-    __m128i c2 = _mm_set_epi64x((int64_t)s->a[A_B] + d2, (int64_t)s->a[A_B]);
-    const __m128i dd0 = _mm_set1_epi64x(2 * d0), dd1 = _mm_set1_epi64x(2 * d1);
-    const __m128i dd2 = _mm_set1_epi64x(2 * d2);
+    fxl__v2du c0 = { s->a[A_R], (uint64_t)((int64_t)s->a[A_R] + d0) };
+    fxl__v2du c1 = { s->a[A_G], (uint64_t)((int64_t)s->a[A_G] + d1) };
+    fxl__v2du c2 = { s->a[A_B], (uint64_t)((int64_t)s->a[A_B] + d2) };
+    const fxl__v2du dd0 = { (uint64_t)(2 * d0), (uint64_t)(2 * d0) };
+    const fxl__v2du dd1 = { (uint64_t)(2 * d1), (uint64_t)(2 * d1) };
+    const fxl__v2du dd2 = { (uint64_t)(2 * d2), (uint64_t)(2 * d2) };
     uint64_t zq = ((uint64_t)s->a[A_Z] << 32) | s->a[A_Q], zqb;
     const uint64_t dzq = fxl__pair_step(s->d[A_Z], s->d[A_Q]), dzq2 = 2 * dzq;
     uint32_t skipped = 0;
@@ -829,7 +838,7 @@ FXL__INLINE void fxl__kernel565v(fxl__span_t *s, int x, int n, const int be, con
     if (n & 1) {   /* an odd span: its first pixel alone (lane 0), then one step on */
         int ok = 1;
         uint64_t inv;
-        __m128i iv, v;
+        fxl__v2du iv, v;
 #if FXL_DEPTH_BITS
         if (depth) {
             const fxl__depth_t zz = FXL__ZSTORE((uint32_t)(zq >> 32));
@@ -841,20 +850,19 @@ FXL__INLINE void fxl__kernel565v(fxl__span_t *s, int x, int n, const int be, con
 #endif
         if (ok) {
             inv = fxl__recip46w((uint32_t)zq);
-            iv = _mm_cvtsi64_si128((long long)inv);
-            v = _mm_or_si128(_mm_or_si128(
-                    _mm_slli_epi64(_mm_srli_epi64(_mm_mul_epu32(c0, iv), 37), 11),
-                    _mm_slli_epi64(_mm_srli_epi64(_mm_mul_epu32(c1, iv), 36), 5)),
-                    _mm_srli_epi64(_mm_mul_epu32(c2, iv), 37));
-            fxl__store565(&p[2 * i], (unsigned)_mm_cvtsi128_si32(v), be);
+            iv = (fxl__v2du){ inv, 0 };
+            v = ((fxl__mulv(c0, iv) >> 37) << 11) | ((fxl__mulv(c1, iv) >> 36) << 5) |
+                (fxl__mulv(c2, iv) >> 37);
+            fxl__store565(&p[2 * i], (unsigned)v[0], be);
             FXL__ODINC(i);
         } else
             skipped++;
         {
-            const __m128i h0 = _mm_set1_epi64x(d0), h1 = _mm_set1_epi64x(d1), h2 = _mm_set1_epi64x(d2);
-            c0 = _mm_add_epi64(c0, h0);
-            c1 = _mm_add_epi64(c1, h1);
-            c2 = _mm_add_epi64(c2, h2);
+            const fxl__v2du h0 = { (uint64_t)d0, (uint64_t)d0 }, h1 = { (uint64_t)d1, (uint64_t)d1 };
+            const fxl__v2du h2 = { (uint64_t)d2, (uint64_t)d2 };
+            c0 += h0;
+            c1 += h1;
+            c2 += h2;
         }
         zq += dzq;
         if (++i == 0)
@@ -889,9 +897,9 @@ FXL__INLINE void fxl__kernel565v(fxl__span_t *s, int x, int n, const int be, con
 #if FXL_DEPTH_BITS
     step:
 #endif
-        c0 = _mm_add_epi64(c0, dd0);
-        c1 = _mm_add_epi64(c1, dd1);
-        c2 = _mm_add_epi64(c2, dd2);
+        c0 += dd0;
+        c1 += dd1;
+        c2 += dd2;
         zq += dzq2;
         zqb += dzq2;
         i += 2;
