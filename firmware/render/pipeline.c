@@ -419,6 +419,23 @@ FXL__INLINE_WIDE void fxl__project_fast(fxl_vertex_t *v, int64_t x24, int64_t y2
                       FXL__SDIV64(FXL__MUL32(cz, FXL__Z_RANGE / 2), cw > 0 ? cw : 1));
 }
 
+/* fxl__project_fast for a vertex inside the x, y, z = +-w box whose q16 w is at least 2^10
+ * (FXL__IN_W, w >= 1/64): w24 = round(w30 / 2^6) is then above 2^18 - 2^7 - 1, and x24, y24
+ * (the q24 roundings of the same q30 values as the q16 ones in the box) are within w24 + 258,
+ * so |x24 / w24| < 1 + 2^-9: the screen position lies within W S 2^-10 + 1 subpixels (4 px,
+ * FXL_MAX_DIM <= 4096) of the screen, inside the guard band (FXL_GUARD_PX >= 4096), and
+ * w24, cw > 0. The same values without the clamps and the tests of w. */
+#define FXL__IN_W 1024
+FXL__INLINE_WIDE void fxl__project_in(fxl_vertex_t *v, int64_t x24, int64_t y24, int64_t w24,
+                                      q16_t cz, q16_t cw, const fxl__pconst_t *pc)
+{
+    int64_t d = 2 * w24;
+    int64_t nx = x24 * pc->ws, ny = y24 * pc->hs;
+    v->sx = (int32_t)(pc->ws / 2 + (nx >= 0 ? FXL__SDIV64(nx + w24, d) : -FXL__SDIV64(-nx + w24, d)));
+    v->sy = (int32_t)(pc->hs / 2 - (ny >= 0 ? FXL__SDIV64(ny + w24, d) : -FXL__SDIV64(-ny + w24, d)));
+    v->sz = (int32_t)(FXL__Z_MIN + FXL__Z_RANGE / 2 + FXL__SDIV64(FXL__MUL32(cz, FXL__Z_RANGE / 2), cw));
+}
+
 /* Any vertex, from its q30 clip coordinates o: outcode, clip w, and the screen position and
  * depth, or (outside near, far or the guard band) its q16 clip x, y, z. */
 static void fxl__vertex_general(const fxl__frame_t *f, fxl_vertex_t *v, const int64_t *o)
@@ -488,17 +505,23 @@ FXL__INLINE void fxl__vertex_q30(const fxl__frame_t *f, fxl_vertex_t *v, int64_t
         int32_t cz = (int32_t)fxl__asr64(o2 + 8192, 14), cw = (int32_t)fxl__asr64(o3 + 8192, 14);
         /* inside the x, y, z = +-w box (cw within +-2^30 here, so -cw fits): outcode 0
          * without the guard-band test */
-        uint8_t oc = cx >= -cw && cx <= cw && cy >= -cw && cy <= cw && cz >= -cw && cz <= cw
-                         ? 0u : fxl__outcode(f, cx, cy, cz, cw);
+        const int in = cx >= -cw && cx <= cw && cy >= -cw && cy <= cw && cz >= -cw && cz <= cw;
         v->cw = cw;
-        v->clip = oc;
-        if (!(oc & FXL__OC_CLIP)) {
-            fxl__project_fast(v, fxl__asr64(o0 + 32, 6), fxl__asr64(o1 + 32, 6),
-                              fxl__asr64(o3 + 32, 6), cz, cw, pc);
+        if (in && cw >= FXL__IN_W) {
+            v->clip = 0;
+            fxl__project_in(v, fxl__asr64(o0 + 32, 6), fxl__asr64(o1 + 32, 6),
+                            fxl__asr64(o3 + 32, 6), cz, cw, pc);
         } else {
-            v->sx = cx;   /* never drawn: keeps its clip coordinates for the clipper */
-            v->sy = cy;
-            v->sz = cz;
+            uint8_t oc = in ? 0u : fxl__outcode(f, cx, cy, cz, cw);
+            v->clip = oc;
+            if (!(oc & FXL__OC_CLIP)) {
+                fxl__project_fast(v, fxl__asr64(o0 + 32, 6), fxl__asr64(o1 + 32, 6),
+                                  fxl__asr64(o3 + 32, 6), cz, cw, pc);
+            } else {
+                v->sx = cx;   /* never drawn: keeps its clip coordinates for the clipper */
+                v->sy = cy;
+                v->sz = cz;
+            }
         }
     } else {
         int64_t o[4];
@@ -1167,11 +1190,14 @@ static void fxl__do_object(fxl__frame_t *f, const q16_mat4_t *view, const q16_ma
             int32_t cz = (int32_t)fxl__asr64(o4[2] + 8192, 14), cw = (int32_t)fxl__asr64(o4[3] + 8192, 14);
             /* inside the x, y, z = +-w box (cw within +-2^30 here, so -cw fits): outcode 0
              * without the guard-band test */
-            uint8_t oc = cx >= -cw && cx <= cw && cy >= -cw && cy <= cw && cz >= -cw && cz <= cw
-                             ? 0u : fxl__outcode(f, cx, cy, cz, cw);
+            const int in = cx >= -cw && cx <= cw && cy >= -cw && cy <= cw && cz >= -cw && cz <= cw;
+            uint8_t oc = in ? 0u : fxl__outcode(f, cx, cy, cz, cw);
             v->cw = cw;
             v->clip = oc;
-            if (!(oc & FXL__OC_CLIP)) {
+            if (in && cw >= FXL__IN_W) {
+                fxl__project_in(v, fxl__asr64(o4[0] + 32, 6), fxl__asr64(o4[1] + 32, 6),
+                                fxl__asr64(o4[3] + 32, 6), cz, cw, &pc);
+            } else if (!(oc & FXL__OC_CLIP)) {
                 fxl__project_fast(v, fxl__asr64(o4[0] + 32, 6), fxl__asr64(o4[1] + 32, 6),
                                   fxl__asr64(o4[3] + 32, 6), cz, cw, &pc);
             } else {
@@ -1242,6 +1268,9 @@ static void fxl__do_object(fxl__frame_t *f, const q16_mat4_t *view, const q16_ma
     r->stats.vertices_transformed += nv;
 }
 
+#if defined(__GNUC__) && !defined(__OPTIMIZE_SIZE__)
+__attribute__((noinline))   /* out of fxl_render_frame: its registers for its own loop */
+#endif
 static void fxl__do_tris(fxl__frame_t *f, const fxl_object_t *o, uint32_t base)
 {
     fxl_renderer_t *r = f->r;
