@@ -1840,10 +1840,18 @@ int fxl_render_frame(fxl_renderer_t *r, const fxl_scene_t *scene)
             fxl__dirty_add(r, r->track[i].rect);
         r->track_count = (uint8_t)tracked;
 #endif
+#if FXL_DIRTY_MAX == 1   /* at most one of each: no loops */
+        if (ncur)
+            fxl__dirty_add(r, cur[0]);
+        if (r->prev_count)
+            fxl__dirty_add(r, r->prev[0]);
+        (void)k;
+#else
         for (k = 0; k < ncur; k++)
             fxl__dirty_add(r, cur[k]);
         for (k = 0; k < r->prev_count; k++)
             fxl__dirty_add(r, r->prev[k]);
+#endif
         if (r->full_redraw || r->prev_clear != scene->clear_color) {
             fxl_rect_t s;
             s.x = 0; s.y = 0; s.w = (int16_t)tg->width; s.h = (int16_t)tg->height;

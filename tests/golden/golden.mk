@@ -42,11 +42,17 @@ $(call rt_prog,test_divide,tests/unit/test_divide.c,-DFXL__SMALL_DIV=1)
 $(call rt_prog,test_render_flat,tests/unit/test_render_flat.c,$(RT_FLAT_FLAGS))
 $(call rt_prog,test_render_min_flat,tests/unit/test_render_flat.c,$(RT_MINFLAT_FLAGS))
 $(call rt_prog,test_render_noclip,tests/unit/test_render_flat.c,$(RT_MINFLAT_FLAGS) -DFXL_CLIP=0)
+# The code built for size (`__OPTIMIZE_SIZE__`: the compact kernel and clipper paths, the
+# transform loop, the outcode from the plane distances) with the short divisions, as the
+# Cortex-M0 -Os build has them: the minimal switches against the reference, the goldens
+# bit for bit.
+$(call rt_prog,test_render_min_flat_os,tests/unit/test_render_flat.c,$(RT_MINFLAT_FLAGS) -Os -DFXL__SMALL_DIV=1)
+$(call rt_prog,test_golden_os,tests/golden/test_golden.c,-Os -DFXL__SMALL_DIV=1)
 
 TEST_TARGETS += test-render test-golden test-fuzz-raster
 test-render: $(BUILD)/o2/test_render $(BUILD)/san/test_render $(BUILD)/o2/test_render_d32 \
              $(BUILD)/san/test_render_min $(BUILD)/san/test_render_flat $(BUILD)/san/test_render_min_flat $(BUILD)/san/test_render_noclip \
-             $(BUILD)/o2/test_render_smalldiv $(BUILD)/san/test_divide
+             $(BUILD)/o2/test_render_smalldiv $(BUILD)/san/test_divide $(BUILD)/san/test_render_min_flat_os
 	@$(SUITE) test-render.o2 -- $(BUILD)/o2/test_render
 	@$(SUITE) test-render.san -- $(BUILD)/san/test_render
 	@$(SUITE) test-render.d32-sub8 -- $(BUILD)/o2/test_render_d32
@@ -54,13 +60,16 @@ test-render: $(BUILD)/o2/test_render $(BUILD)/san/test_render $(BUILD)/o2/test_r
 	@$(SUITE) test-render.flat -- $(BUILD)/san/test_render_flat
 	@$(SUITE) test-render.min-flat -- $(BUILD)/san/test_render_min_flat
 	@$(SUITE) test-render.noclip -- $(BUILD)/san/test_render_noclip
+	@$(SUITE) test-render.min-flat-os -- $(BUILD)/san/test_render_min_flat_os
 	@$(SUITE) test-render.smalldiv -- $(BUILD)/o2/test_render_smalldiv
 	@$(SUITE) test-render.divide -- $(BUILD)/san/test_divide
 
-test-golden: $(BUILD)/o2/test_golden $(BUILD)/san/test_golden $(BUILD)/san/test_golden_smalldiv
+test-golden: $(BUILD)/o2/test_golden $(BUILD)/san/test_golden $(BUILD)/san/test_golden_smalldiv \
+             $(BUILD)/san/test_golden_os
 	@$(SUITE) test-golden.o2 -- $(BUILD)/o2/test_golden tests/golden $(BUILD)/golden
 	@$(SUITE) test-golden.san -- $(BUILD)/san/test_golden tests/golden $(BUILD)/golden
 	@$(SUITE) test-golden.smalldiv -- $(BUILD)/san/test_golden_smalldiv tests/golden $(BUILD)/golden
+	@$(SUITE) test-golden.os -- $(BUILD)/san/test_golden_os tests/golden $(BUILD)/golden
 
 test-fuzz-raster: $(BUILD)/san/fuzz_raster $(BUILD)/san/fuzz_raster_sub0
 	@$(SUITE) test-fuzz-raster.san -- $(BUILD)/san/fuzz_raster 400
