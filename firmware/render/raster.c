@@ -25,18 +25,6 @@
  */
 #include <stddef.h>
 #include "render_int.h"
-/* FXL__PX64V: the long exact RGB565 spans two pixels at a time in SSE2 registers (x86-64,
- * where SSE2 is always there; fxl__kernel565v), through gcc's vector types and SSE2
- * builtins (the renderer includes no intrinsics header); 0 (a test build, and other 64-bit
- * hosts): one pixel at a time in 64-bit registers */
-#ifndef FXL__PX64V
-#if defined(__GNUC__) && !defined(__clang__) && defined(__x86_64__) && defined(__SSE2__) && \
-    UINTPTR_MAX > 0xFFFFFFFFu
-#define FXL__PX64V 1
-#else
-#define FXL__PX64V 0
-#endif
-#endif
 
 /* Compact span kernels when optimising for size: one kernel for every enabled format, with
  * the byte order, depth mode, texturing and perspective mode read at run time (the -O2 builds
@@ -693,28 +681,10 @@ FXL__INLINE unsigned fxl__mulhi(uint64_t a, uint64_t b)
 {
     return (unsigned)(((fxl__u128)a * b) >> 64);
 }
-/* floor(2^46 / q) for 2^14 < q < 2^32 (below 2^32): on x86-64 the 32-bit divide of
- * 2^14 2^32 by q, which reads q as the low word of its register (C's 64-bit one would first
- * copy it to a register of its own, and keep 2^46 in another); FXL__DIVL 0 (a test build):
- * C's division */
-#ifndef FXL__DIVL
-#if defined(__GNUC__) && defined(__x86_64__)
-#define FXL__DIVL 1
-#else
-#define FXL__DIVL 0
-#endif
-#endif
+/* floor(2^46 / q) for 2^14 < q < 2^32 (below 2^32) */
 FXL__INLINE uint64_t fxl__recip46w(uint32_t q)
 {
-#if FXL__DIVL
-    uint64_t quo;   /* the 32-bit divide clears the high word */
-    uint32_t rem;
-    __asm__("xorl %k0, %k0\n\tmovl $0x4000, %k1\n\tdivl %k2" : "=&a"(quo), "=&d"(rem) : "r"(q) : "cc");
-    (void)rem;
-    return quo;
-#else
     return (UINT64_C(1) << 46) / q;
-#endif
 }
 FXL__INLINE uint64_t fxl__sstep(uint32_t d, int sh)   /* a signed step shifted left, mod 2^64 */
 {
@@ -748,166 +718,6 @@ FXL__INLINE uint64_t fxl__sstep(uint32_t d, int sh)   /* a signed step shifted l
         FXL__PXE_NEXT(k) \
         c0 += d0; c1 += d1; c2 += d2; zq += dzq; \
     } while (0)
-#if FXL__PX64V
-/* The long spans of fxl__kernel565x on x86-64 with SSE2, two pixels at a time: the same
- * divides, and the channel products of both pixels in the two 64-bit lanes of one SSE2
- * register each (the 32 x 32-bit products t = A q inv of both, exact: both factors below
- * 2^32), shifted and packed there, the two RGB565 values stored as one 32-bit word when
- * both pass the depth test. Values as in fxl__kernel565x (the same range test admits the
- * span: the exact A q, below 2^27, in each lane, stepped by 64-bit adds, and inv < 2^32). */
-typedef unsigned long long fxl__v2du __attribute__((vector_size(16)));   /* two 64-bit lanes */
-typedef int fxl__v4si __attribute__((vector_size(16)));
-typedef short fxl__v8hi __attribute__((vector_size(16)));
-/* the products of the lanes' low 32-bit words (pmuludq) */
-FXL__INLINE fxl__v2du fxl__mulv(fxl__v2du a, fxl__v2du b)
-{
-    return (fxl__v2du)__builtin_ia32_pmuludq128((fxl__v4si)a, (fxl__v4si)b);
-}
-/* the low 16 bits of lane 0 and of lane 1 side by side in a 32-bit word (pshufd, pshuflw) */
-FXL__INLINE uint32_t fxl__pack16v(fxl__v2du v)
-{
-    const fxl__v4si d = __builtin_ia32_pshufd((fxl__v4si)v, 0x08);
-    return (uint32_t)((fxl__v4si)__builtin_ia32_pshuflw((fxl__v8hi)d, 0x08))[0];
-}
-/* w: the RGB565 values of the pixels of q:depth pairs zqa, zqb (lanes 0 and 1 of c0..c2),
- * the first in the low 16 bits, each in the target's byte order */
-#define FXL__V565W(w, zqa, zqb) do { \
-        const fxl__v2du iv_ = { fxl__recip46w((uint32_t)(zqa)), fxl__recip46w((uint32_t)(zqb)) }; \
-        const fxl__v2du v_ = ((fxl__mulv(c0, iv_) >> 37) << 11) | \
-                             ((fxl__mulv(c1, iv_) >> 36) << 5) | (fxl__mulv(c2, iv_) >> 37); \
-        (w) = fxl__pack16v(v_); \
-        if (be) {   /* each value's two bytes swapped */ \
-            (w) = __builtin_bswap32(w); \
-            (w) = ((w) >> 16) | ((w) << 16); \
-        } \
-    } while (0)
-#if FXL_DEPTH_BITS
-/* A pair of which one pixel or both fail the depth test (tested against dp[0], dp[1]):
- * each on its own; returns how many failed. Out of line: the span loop keeps its values in
- * registers. */
-FXL__NOINLINE uint32_t fxl__v565_pair(uint8_t *p, fxl__depth_t *dp, uint64_t zq, uint64_t zqb,
-                                      fxl__v2du c0, fxl__v2du c1, fxl__v2du c2, int be, int dwrite,
-                                      uint8_t *od)
-{
-    const fxl__depth_t za = FXL__ZSTORE((uint32_t)(zq >> 32));
-    const fxl__depth_t zb = FXL__ZSTORE((uint32_t)(zqb >> 32));
-    const int oka = za < dp[0], okb = zb < dp[1];
-    uint32_t w;
-    if (dwrite) {
-        if (oka)
-            dp[0] = za;
-        if (okb)
-            dp[1] = zb;
-    }
-    FXL__V565W(w, zq, zqb);
-    if (oka)
-        memcpy(p, &w, 2);
-    if (okb)
-        memcpy(p + 2, (const uint8_t *)&w + 2, 2);
-    if (od) {
-        od[0] = (uint8_t)(od[0] + oka);
-        od[1] = (uint8_t)(od[1] + okb);
-    }
-    return (uint32_t)(2 - oka - okb);
-}
-#endif
-FXL__INLINE void fxl__kernel565v(fxl__span_t *s, int x, int n, const int be, const int depth)
-{
-    const ptrdiff_t e = (ptrdiff_t)x + n;
-    uint8_t *p = s->row + 2 * e;
-    const int64_t d0 = fxl__s32(s->d[A_R]), d1 = fxl__s32(s->d[A_G]), d2 = fxl__s32(s->d[A_B]);
-    /* lane 0: the pair's first pixel, lane 1 the second */
-    fxl__v2du c0 = { s->a[A_R], (uint64_t)((int64_t)s->a[A_R] + d0) };
-    fxl__v2du c1 = { s->a[A_G], (uint64_t)((int64_t)s->a[A_G] + d1) };
-    fxl__v2du c2 = { s->a[A_B], (uint64_t)((int64_t)s->a[A_B] + d2) };
-    const fxl__v2du dd0 = { (uint64_t)(2 * d0), (uint64_t)(2 * d0) };
-    const fxl__v2du dd1 = { (uint64_t)(2 * d1), (uint64_t)(2 * d1) };
-    const fxl__v2du dd2 = { (uint64_t)(2 * d2), (uint64_t)(2 * d2) };
-    uint64_t zq = ((uint64_t)s->a[A_Z] << 32) | s->a[A_Q], zqb;
-    const uint64_t dzq = fxl__pair_step(s->d[A_Z], s->d[A_Q]), dzq2 = 2 * dzq;
-    uint32_t skipped = 0;
-    ptrdiff_t i = -(ptrdiff_t)n;
-#if FXL_DEPTH_BITS
-    fxl__depth_t *dp = depth ? (fxl__depth_t *)s->drow + e : NULL;
-    const int dtest = depth == 1 || s->depth_test, dwrite = depth == 1 || s->depth_write;
-#endif
-#if FXL_OVERDRAW_COUNT
-    uint8_t *od = s->overdraw ? s->overdraw + e : NULL;
-#endif
-    (void)depth;
-    if (n & 1) {   /* an odd span: its first pixel alone (lane 0), then one step on */
-        int ok = 1;
-        uint64_t inv;
-        fxl__v2du iv, v;
-#if FXL_DEPTH_BITS
-        if (depth) {
-            const fxl__depth_t zz = FXL__ZSTORE((uint32_t)(zq >> 32));
-            if (dtest)
-                ok = zz < dp[i];
-            if (ok && dwrite)
-                dp[i] = zz;
-        }
-#endif
-        if (ok) {
-            inv = fxl__recip46w((uint32_t)zq);
-            iv = (fxl__v2du){ inv, 0 };
-            v = ((fxl__mulv(c0, iv) >> 37) << 11) | ((fxl__mulv(c1, iv) >> 36) << 5) |
-                (fxl__mulv(c2, iv) >> 37);
-            fxl__store565(&p[2 * i], (unsigned)v[0], be);
-            FXL__ODINC(i);
-        } else
-            skipped++;
-        {
-            const fxl__v2du h0 = { (uint64_t)d0, (uint64_t)d0 }, h1 = { (uint64_t)d1, (uint64_t)d1 };
-            const fxl__v2du h2 = { (uint64_t)d2, (uint64_t)d2 };
-            c0 += h0;
-            c1 += h1;
-            c2 += h2;
-        }
-        zq += dzq;
-        if (++i == 0)
-            goto done;
-    }
-    zqb = zq + dzq;
-    do {
-        uint32_t w;
-#if FXL_DEPTH_BITS
-        if (depth) {
-            const fxl__depth_t za = FXL__ZSTORE((uint32_t)(zq >> 32));
-            const fxl__depth_t zb = FXL__ZSTORE((uint32_t)(zqb >> 32));
-            if (FXL__UNLIKELY(dtest && (za >= dp[i] || zb >= dp[i + 1]))) {
-                skipped += fxl__v565_pair(p + 2 * i, dp + i, zq, zqb, c0, c1, c2, be, dwrite,
-#if FXL_OVERDRAW_COUNT
-                                          od ? od + i : NULL);
-#else
-                                          NULL);
-#endif
-                goto step;
-            }
-            if (dwrite) {
-                dp[i] = za;
-                dp[i + 1] = zb;
-            }
-        }
-#endif
-        FXL__V565W(w, zq, zqb);
-        memcpy(&p[2 * i], &w, 4);
-        FXL__ODINC(i);
-        FXL__ODINC(i + 1);
-#if FXL_DEPTH_BITS
-    step:
-#endif
-        c0 += dd0;
-        c1 += dd1;
-        c2 += dd2;
-        zq += dzq2;
-        zqb += dzq2;
-        i += 2;
-    } while (i < 0);
-done:
-    s->written += (uint32_t)n - skipped;
-}
-#endif
 FXL__INLINE void fxl__kernel565x(fxl__span_t *s, int x, int n, const int be, const int depth)
 {
     const ptrdiff_t e = (ptrdiff_t)x + n;
@@ -933,11 +743,7 @@ FXL__INLINE void fxl__kernel565x(fxl__span_t *s, int x, int n, const int be, con
     } while (++i < 0);
     s->written += (uint32_t)n - skipped;
 }
-#if FXL__PX64V
-#define FXL__K565X fxl__kernel565v
-#else
 #define FXL__K565X fxl__kernel565x
-#endif
 static void fxl__k565g_00(fxl__span_t *s, int x, int n);
 static void fxl__k565g_10(fxl__span_t *s, int x, int n);
 #if FXL_DEPTH_BITS

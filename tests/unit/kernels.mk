@@ -7,18 +7,14 @@ $(BUILD)/$(1)/test_kernels$(3): tests/unit/test_kernels.c firmware/render/raster
 endef
 $(foreach c,$(TEST_CONFIGS),$(eval $(call kernels_cfg,$(c),,)))
 $(eval $(call kernels_cfg,o2,-DFXL_DEPTH_BITS=32,_d32))
-# The 64-bit hosts' exact loop with C's division in place of the x86-64 32-bit divide, and
-# one pixel at a time in 64-bit registers instead of two in SSE2 registers (as on AArch64).
-$(eval $(call kernels_cfg,o2,-DFXL__DIVL=0 -DFXL__PX64V=0,_divc))
 # The 32-bit cores' kernels (FXL__WIDE=0, FXL_MUL64=0 as on the Cortex-M0) on the host.
 $(foreach c,$(TEST_CONFIGS),$(eval $(call kernels_cfg,$(c),-DFXL__WIDE=0 -DFXL_MUL64=0,_w32)))
 TEST_TARGETS += test-kernels
 test-kernels: $(BUILD)/o2/test_kernels $(BUILD)/san/test_kernels $(BUILD)/o2/test_kernels_d32 \
-              $(BUILD)/o2/test_kernels_divc $(BUILD)/o2/test_kernels_w32 $(BUILD)/san/test_kernels_w32
+              $(BUILD)/o2/test_kernels_w32 $(BUILD)/san/test_kernels_w32
 	@$(SUITE) test-kernels.o2 -- $(BUILD)/o2/test_kernels
 	@$(SUITE) test-kernels.san -- $(BUILD)/san/test_kernels
 	@$(SUITE) test-kernels.d32 -- $(BUILD)/o2/test_kernels_d32
-	@$(SUITE) test-kernels.divc -- $(BUILD)/o2/test_kernels_divc
 	@$(SUITE) test-kernels.w32 -- $(BUILD)/o2/test_kernels_w32
 	@$(SUITE) test-kernels.w32-san -- $(BUILD)/san/test_kernels_w32
 .PHONY: test-kernels
