@@ -447,7 +447,14 @@ static void fxl__vertex_general(const fxl__frame_t *f, fxl_vertex_t *v, const in
     v->cw = c[3];
     v->clip = fxl__outcode(f, c[0], c[1], c[2], c[3]);
     if (!(v->clip & FXL__OC_CLIP)) {
+#if defined(__OPTIMIZE_SIZE__)
+        int64_t q[3];   /* x, y, w in q24, one copy of the saturation */
+        for (k = 0; k < 3; k++)
+            q[k] = fxl__q24(o[k == 2 ? 3 : k]);
+        fxl__project24(f, v, q[0], q[1], q[2], c[2]);
+#else
         fxl__project24(f, v, fxl__q24(o[0]), fxl__q24(o[1]), fxl__q24(o[3]), c[2]);
+#endif
     } else {
         v->sx = c[0];   /* never drawn: keeps its clip coordinates for the clipper */
         v->sy = c[1];
@@ -1260,9 +1267,13 @@ static void fxl__do_object(fxl__frame_t *f, const q16_mat4_t *view, const q16_ma
             continue;
         }
 #endif
+#if FXL_GOURAUD   /* else no triangle reads a vertex colour */
         v->r = FXL_RED(cc);
         v->g = FXL_GREEN(cc);
         v->b = FXL_BLUE(cc);
+#else
+        (void)cc;
+#endif
     }
     f->vert_used += nv;
     r->stats.vertices_transformed += nv;
