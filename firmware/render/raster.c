@@ -1299,10 +1299,25 @@ FXL__INLINE void fxl__edge_set(fxl__edge_t *e, int32_t x0, int32_t y0, int32_t x
     int32_t step = (int32_t)FXL__SI * dx, sq;
 #if FXL__WIDE
     {
-        int64_t n = (int64_t)xh * dy + (int64_t)yr * dx;   /* < 2^45 */
-        int64_t q = fxl__ceil_div(n, den);
-        e->x = (int32_t)q;                     /* within the guard band: |q| < 2^14 */
-        e->err = (int32_t)(q * den - n);
+        /* the quotients rounded up and down from C's (toward zero) and its remainder */
+        const int64_t n = (int64_t)xh * dy + (int64_t)yr * dx;   /* < 2^45 */
+        int64_t q = n / den, rm = n % den;     /* |q| < 2^14: within the guard band */
+        if (rm > 0) {
+            q++;
+            rm -= den;
+        }
+        e->x = (int32_t)q;
+        e->err = (int32_t)-rm;                 /* q den - n, in [0, den) */
+        e->den = den;
+        sq = step / den;
+        rm = step % den;
+        if (rm < 0) {
+            sq--;
+            rm += den;
+        }
+        e->q = sq;
+        e->r = (int32_t)rm;                    /* step - sq den, in [0, den) */
+        return;
     }
 #else
     {
@@ -2119,14 +2134,15 @@ FXL__INLINE void fxl__wplane(fxl__srow_t *w, const int k, int32_t a0, int32_t a1
 
 /* The rows py..ye-1 of a small triangle from its first non-empty row. depth: the depth plane
  * is in use; vc: the colour planes; ex: q (the exact kernels); inl: the RGB565 kernel with
- * depth test and write inlined, 1 big-endian, 2 little-endian, 0 the kernel called. */
+ * depth test and write inlined, 1 big-endian, 2 little-endian (3, 4: the exact ones), 0 the
+ * kernel called. */
 FXL__INLINE void fxl__srows(const fxl__srow_t *w, const int depth, const int vc, const int ex,
                             const int inl)
 {
     fxl__region_t *const rg = w->rg;
     fxl__edge_t el = w->el, er = w->er;
     int py = w->py;
-    const int ye = w->ye, pybreak = w->pybreak, long_left = w->long_left;
+    /* w's other fields are read where they are used (kept in w, not copied) */
     const int rx0 = rg->x0, rx1 = rg->x1;
     const int mono = !inl && FXL__FMT_IS(rg->format, FXL_FMT_MONO1, FXL_ENABLE_MONO1);
     const uint32_t stride = rg->stride;
@@ -2139,16 +2155,27 @@ FXL__INLINE void fxl__srows(const fxl__srow_t *w, const int depth, const int vc,
     fxl__depth_t *drow = depth ? (fxl__depth_t *)rg->depth + (uint32_t)(py - band_y0) * rg->width : NULL;
     const uint32_t width = rg->width;
 #endif
-    uint64_t acc[A_COUNT], st[A_COUNT], gx[A_COUNT], gy[A_COUNT];
+    uint64_t acc[A_COUNT], st[A_COUNT];
+    const uint64_t *const gx = w->gx, *const gy = w->gy;
     fxl__span_t sp;
     uint32_t tested = 0;
-    int k;
-    for (k = 0; k < A_COUNT; k++) {
-        sp.a[k] = w->a[k];
-        sp.d[k] = w->d[k];
-    }
-    if (!vc)   /* constants the kernel can see */
+    /* the constants, zero steps where the kernel can see them */
+    sp.a[A_U] = sp.a[A_V] = 0;
+    sp.d[A_U] = sp.d[A_V] = 0;
+    sp.a[A_Z] = w->a[A_Z];
+    sp.d[A_Z] = depth ? w->d[A_Z] : 0u;
+    if (vc) {
+        sp.d[A_R] = w->d[A_R];
+        sp.d[A_G] = w->d[A_G];
+        sp.d[A_B] = w->d[A_B];
+    } else {
+        sp.a[A_R] = w->a[A_R];
+        sp.a[A_G] = w->a[A_G];
+        sp.a[A_B] = w->a[A_B];
         sp.d[A_R] = sp.d[A_G] = sp.d[A_B] = 0;
+    }
+    sp.a[A_Q] = w->a[A_Q];
+    sp.d[A_Q] = ex ? w->d[A_Q] : 0u;
     sp.tex = NULL;
     sp.depth_test = w->depth_test;
     sp.depth_write = w->depth_write;
@@ -2163,8 +2190,7 @@ FXL__INLINE void fxl__srows(const fxl__srow_t *w, const int depth, const int vc,
         if (ex) OP(A_Q); \
     } while (0)
     /* st: what acc gains when the left edge steps by its quotient (st + gx for one more) */
-#define FXL__WINIT(k) (acc[k] = w->acc[k], gx[k] = w->gx[k], gy[k] = w->gy[k], \
-                       st[k] = gy[k] + gx[k] * (uint64_t)(int64_t)el.q)
+#define FXL__WINIT(k) (acc[k] = w->acc[k], st[k] = gy[k] + gx[k] * (uint64_t)(int64_t)el.q)
     FXL__WALL(FXL__WINIT);
 #undef FXL__WINIT
     for (;;) {
@@ -2209,11 +2235,15 @@ FXL__INLINE void fxl__srows(const fxl__srow_t *w, const int depth, const int vc,
                 fxl__kernel565(&sp, xs, n, 1, 1);
             else if (inl == 2)
                 fxl__kernel565(&sp, xs, n, 0, 1);
+            else if (inl == 3)
+                fxl__kernel565p(&sp, xs, n, 1, 1);
+            else if (inl == 4)
+                fxl__kernel565p(&sp, xs, n, 0, 1);
             else
 #endif
             w->kern(&sp, xs, py, n);
         }
-        if (++py >= ye)
+        if (++py >= w->ye)
             break;
         crow += cstep;
 #if FXL_DEPTH_BITS
@@ -2221,10 +2251,10 @@ FXL__INLINE void fxl__srows(const fxl__srow_t *w, const int depth, const int vc,
             drow += width;
 #endif
         /* the edges: the long one steps, the short one starts again at row pybreak */
-        if (long_left || py != pybreak) {
-            if (!long_left)
+        if (w->long_left || py != w->pybreak) {
+            if (!w->long_left)
                 fxl__edge_step(&er);
-            else if (py == pybreak)
+            else if (py == w->pybreak)
                 fxl__edge_set(&er, w->X1, w->Y1, w->X2, w->Y2, py);
             else
                 fxl__edge_step(&er);
@@ -2269,6 +2299,8 @@ FXL__SROWS(fxl__srows_d1, 1, 0, 0, 1)
 FXL__SROWS(fxl__srows_d2, 1, 0, 0, 2)
 FXL__SROWS(fxl__srows_dc1, 1, 1, 0, 1)
 FXL__SROWS(fxl__srows_dc2, 1, 1, 0, 2)
+FXL__SROWS(fxl__srows_dce3, 1, 1, 1, 3)
+FXL__SROWS(fxl__srows_dce4, 1, 1, 1, 4)
 #endif
 #endif
 FXL__SROWS(fxl__srows_n, 0, 0, 0, 0)
@@ -2294,8 +2326,8 @@ FXL__INLINE int fxl__raster_small(fxl__region_t *rg, const fxl_tri_t *t, const f
     fxl__srow_t w;
     fxl__edge_t *elong, *eshort;
     /* |d| <= 2^14 for the four differences: products <= 2^28, the doubled area < 2^29 */
-    if (((dx1 ^ (dx1 >> 31)) | (dy1 ^ (dy1 >> 31)) | (dx2 ^ (dx2 >> 31)) | (dy2 ^ (dy2 >> 31))) >=
-        FXL__SMALL_LIM)
+    if (((uint32_t)(dx1 + FXL__SMALL_LIM) | (uint32_t)(dy1 + FXL__SMALL_LIM) |   /* d + 2^14 < 2^15 */
+         (uint32_t)(dx2 + FXL__SMALL_LIM) | (uint32_t)(dy2 + FXL__SMALL_LIM)) >= 2u * (uint32_t)FXL__SMALL_LIM)
         return 0;
     cross = dx1 * dy2 - dx2 * dy1;
     if (cross == 0)
@@ -2338,8 +2370,10 @@ FXL__INLINE int fxl__raster_small(fxl__region_t *rg, const fxl_tri_t *t, const f
     (void)depth_on;
 #endif
 #if FXL__INLINE_565
-    inl = exact || !use_depth || !m->state.depth_test || !m->state.depth_write ? 0 :
+    inl = !use_depth || !m->state.depth_test || !m->state.depth_write ? 0 :
           rg->format == FXL_FMT_RGB565_BE ? 1 : rg->format == FXL_FMT_RGB565_LE ? 2 : 0;
+    if (inl && exact)
+        inl += 2;
 #endif
     if (!inl) {
         w.kern = FXL__KSELECT(&w, rg->format, exact, 0,
@@ -2442,6 +2476,8 @@ FXL__INLINE int fxl__raster_small(fxl__region_t *rg, const fxl_tri_t *t, const f
             (vc ? fxl__srows_dc1 : fxl__srows_d1)(&w);
         else if (inl == 2)
             (vc ? fxl__srows_dc2 : fxl__srows_d2)(&w);
+        else if (inl)
+            (inl == 3 ? fxl__srows_dce3 : fxl__srows_dce4)(&w);
         else
 #endif
         (exact ? fxl__srows_dce : vc ? fxl__srows_dc : fxl__srows_d)(&w);
