@@ -228,7 +228,17 @@ def test_credits_match_a_slow_device() -> None:
             except (DeviceError, LinkIOError):
                 pass
             dev.link.connect()
-            assert dev.stats()["rx_overruns"] > 0
+            # the refused SET_MATRIX requests (there is no object 0) are reported, some late:
+            # each report is raised once, then STATS answers
+            for _ in range(200):
+                try:
+                    overruns = dev.stats()["rx_overruns"]
+                    break
+                except DeviceError as err:
+                    assert err.code == P.E_NO_OBJECT, err
+            else:
+                pytest.fail("STATS kept failing after the flood")
+            assert overruns > 0
     finally:
         s.stop()
 
