@@ -2068,6 +2068,41 @@ FXL__INLINE int32_t fxl__qdiv(int32_t wmin, int32_t w)
 #endif
 }
 
+/* The small set-ups' perspective bound (the general body's, textures aside): -1 when the
+ * triangle is for the general body (subdivision, or a w <= 0), 1 when it is drawn exact, with
+ * q = w_min / w in Q28 (1 at the vertex of least w) in q0..q2, 0 when affine is exact enough
+ * (q stays 1). uni: one colour at the three vertices, so a colour range of 0. */
+FXL__INLINE int fxl__small_persp(const fxl_material_t *m, const fxl_vertex_t *v0,
+                                 const fxl_vertex_t *v1, const fxl_vertex_t *v2, const int flat,
+                                 const int uni, int32_t *q0, int32_t *q1, int32_t *q2)
+{
+    int32_t wmin = v0->cw, wmax = v0->cw, sr = 0, sg, sb;
+    if (m->state.persp == FXL_PERSP_AFFINE || flat || (v0->cw == v1->cw && v0->cw == v2->cw))
+        return 0;
+    if (v1->cw < wmin) wmin = v1->cw;
+    if (v1->cw > wmax) wmax = v1->cw;
+    if (v2->cw < wmin) wmin = v2->cw;
+    if (v2->cw > wmax) wmax = v2->cw;
+    if (!uni) {
+        sr = fxl__span3(v0->r, v1->r, v2->r);
+        sg = fxl__span3(v0->g, v1->g, v2->g);
+        sb = fxl__span3(v0->b, v1->b, v2->b);
+        if (sg > sr) sr = sg;
+        if (sb > sr) sr = sb;
+    }
+    if (wmin > 0 && (uni || !fxl__wbound(wmin, wmax, sr)))
+        return 0;
+    if (m->state.persp != FXL_PERSP_EXACT || wmin <= 0)
+        return -1;
+    if (v0->cw != wmin)
+        *q0 = fxl__qdiv(wmin, v0->cw);
+    if (v1->cw != wmin)
+        *q1 = fxl__qdiv(wmin, v1->cw);
+    if (v2->cw != wmin)
+        *q2 = fxl__qdiv(wmin, v2->cw);
+    return 1;
+}
+
 /* c q >> 28 for a colour c = (2 L + 1) 2^15 (level L <= 255 with its bias) and 0 < q <= 2^28:
  * floor((2 L + 1) q / 2^13) from q's two parts on 32-bit cores, each product below 2^24. */
 FXL__INLINE int32_t fxl__cq(int32_t c, int32_t q)
@@ -2336,34 +2371,9 @@ FXL__INLINE int fxl__raster_small(fxl__region_t *rg, const fxl_tri_t *t, const f
      * perspective bound */
     uni = flat || (v0->r == v1->r && v0->r == v2->r && v0->g == v1->g && v0->g == v2->g &&
                    v0->b == v1->b && v0->b == v2->b);
-    if (m->state.persp != FXL_PERSP_AFFINE && !flat &&
-        (v0->cw != v1->cw || v0->cw != v2->cw)) {
-        /* the general body's bound (textures aside) */
-        int32_t wmin = v0->cw, wmax = v0->cw, sr = 0, sg, sb;
-        if (v1->cw < wmin) wmin = v1->cw;
-        if (v1->cw > wmax) wmax = v1->cw;
-        if (v2->cw < wmin) wmin = v2->cw;
-        if (v2->cw > wmax) wmax = v2->cw;
-        if (!uni) {
-            sr = fxl__span3(v0->r, v1->r, v2->r);
-            sg = fxl__span3(v0->g, v1->g, v2->g);
-            sb = fxl__span3(v0->b, v1->b, v2->b);
-            if (sg > sr) sr = sg;
-            if (sb > sr) sr = sb;
-        }
-        if (wmin <= 0 || (!uni && fxl__wbound(wmin, wmax, sr))) {
-            if (m->state.persp != FXL_PERSP_EXACT || wmin <= 0)
-                return 0;   /* subdivision, or a w the general body handles */
-            exact = 1;
-            /* q = w_min / w in Q28, 1 at the vertex of least w */
-            if (v0->cw != wmin)
-                q0 = fxl__qdiv(wmin, v0->cw);
-            if (v1->cw != wmin)
-                q1 = fxl__qdiv(wmin, v1->cw);
-            if (v2->cw != wmin)
-                q2 = fxl__qdiv(wmin, v2->cw);
-        }
-    }
+    exact = fxl__small_persp(m, v0, v1, v2, flat, uni, &q0, &q1, &q2);
+    if (exact < 0)
+        return 0;   /* subdivision, or a w the general body handles */
 #if FXL_DEPTH_BITS
     use_depth = depth_on && rg->depth != NULL && (m->state.depth_test || m->state.depth_write);
 #else
@@ -2520,32 +2530,9 @@ FXL__INLINE int fxl__raster_small(fxl__region_t *rg, const fxl_tri_t *t, const f
     cross = dx1 * dy2 - dx2 * dy1;
     if (cross == 0)
         return 1;
-    if (m->state.persp != FXL_PERSP_AFFINE && !flat &&
-        (v0->cw != v1->cw || v0->cw != v2->cw)) {
-        /* the general body's bound (textures aside) */
-        int32_t wmin = v0->cw, wmax = v0->cw, sr, sg, sb;
-        if (v1->cw < wmin) wmin = v1->cw;
-        if (v1->cw > wmax) wmax = v1->cw;
-        if (v2->cw < wmin) wmin = v2->cw;
-        if (v2->cw > wmax) wmax = v2->cw;
-        sr = fxl__span3(v0->r, v1->r, v2->r);
-        sg = fxl__span3(v0->g, v1->g, v2->g);
-        sb = fxl__span3(v0->b, v1->b, v2->b);
-        if (sg > sr) sr = sg;
-        if (sb > sr) sr = sb;
-        if (wmin <= 0 || fxl__wbound(wmin, wmax, sr)) {
-            if (m->state.persp != FXL_PERSP_EXACT || wmin <= 0)
-                return 0;   /* subdivision, or a w the general body handles */
-            exact = 1;
-            /* q = w_min / w in Q28, 1 at the vertex of least w */
-            if (v0->cw != wmin)
-                q0 = fxl__qdiv(wmin, v0->cw);
-            if (v1->cw != wmin)
-                q1 = fxl__qdiv(wmin, v1->cw);
-            if (v2->cw != wmin)
-                q2 = fxl__qdiv(wmin, v2->cw);
-        }
-    }
+    exact = fxl__small_persp(m, v0, v1, v2, flat, 0, &q0, &q1, &q2);
+    if (exact < 0)
+        return 0;   /* subdivision, or a w the general body handles */
 #if FXL_DEPTH_BITS
     use_depth = depth_on && rg->depth != NULL && (m->state.depth_test || m->state.depth_write);
 #else
