@@ -2167,6 +2167,21 @@ FXL__INLINE void fxl__wplane(fxl__srow_t *w, const int k, int32_t a0, int32_t a1
     }
 }
 
+/* The three vertices have one colour: r, g, b (and clip after them, masked off) compared as
+ * one 32-bit word each. */
+typedef char fxl__rgb_adjacent[offsetof(fxl_vertex_t, clip) == offsetof(fxl_vertex_t, r) + 3 ? 1 : -1];
+FXL__INLINE int fxl__rgb_same(const fxl_vertex_t *v0, const fxl_vertex_t *v1,
+                              const fxl_vertex_t *v2)
+{
+    static const uint8_t mb[4] = { 0xFF, 0xFF, 0xFF, 0 };
+    uint32_t mask, c0, c1, c2;
+    memcpy(&mask, mb, 4);
+    memcpy(&c0, &v0->r, 4);
+    memcpy(&c1, &v1->r, 4);
+    memcpy(&c2, &v2->r, 4);
+    return (((c0 ^ c1) | (c0 ^ c2)) & mask) == 0;
+}
+
 /* The rows py..ye-1 of a small triangle from its first non-empty row. depth: the depth plane
  * is in use; vc: the colour planes; ex: q (the exact kernels); inl: the RGB565 kernel with
  * depth test and write inlined, 1 big-endian, 2 little-endian (3, 4: the exact ones), 0 the
@@ -2266,7 +2281,11 @@ FXL__INLINE void fxl__srows(const fxl__srow_t *w, const int depth, const int vc,
 #endif
             tested += (uint32_t)n;
 #if FXL__INLINE_565
-            if (inl == 1)
+            if (inl == 1 && !vc)   /* one colour: the pairs would gain nothing */
+                fxl__kernel565n(&sp, xs, n, 1, 1);
+            else if (inl == 2 && !vc)
+                fxl__kernel565n(&sp, xs, n, 0, 1);
+            else if (inl == 1)
                 fxl__kernel565(&sp, xs, n, 1, 1);
             else if (inl == 2)
                 fxl__kernel565(&sp, xs, n, 0, 1);
@@ -2286,13 +2305,11 @@ FXL__INLINE void fxl__srows(const fxl__srow_t *w, const int depth, const int vc,
             drow += width;
 #endif
         /* the edges: the long one steps, the short one starts again at row pybreak */
-        if (w->long_left || py != w->pybreak) {
-            if (!w->long_left)
+        if (py != w->pybreak || w->long_left) {
+            if (py != w->pybreak)
                 fxl__edge_step(&er);
-            else if (py == w->pybreak)
-                fxl__edge_set(&er, w->X1, w->Y1, w->X2, w->Y2, py);
             else
-                fxl__edge_step(&er);
+                fxl__edge_set(&er, w->X1, w->Y1, w->X2, w->Y2, py);
             /* the left edge steps by q or q + 1 pixels: acc gains st or st + gx */
             el.x += el.q;
             el.err -= el.r;
@@ -2369,8 +2386,7 @@ FXL__INLINE int fxl__raster_small(fxl__region_t *rg, const fxl_tri_t *t, const f
         return 1;
     /* one colour at the three vertices: constant colour planes, and a colour range of 0 in the
      * perspective bound */
-    uni = flat || (v0->r == v1->r && v0->r == v2->r && v0->g == v1->g && v0->g == v2->g &&
-                   v0->b == v1->b && v0->b == v2->b);
+    uni = flat || fxl__rgb_same(v0, v1, v2);
     exact = fxl__small_persp(m, v0, v1, v2, flat, uni, &q0, &q1, &q2);
     if (exact < 0)
         return 0;   /* subdivision, or a w the general body handles */
@@ -2453,28 +2469,17 @@ FXL__INLINE int fxl__raster_small(fxl__region_t *rg, const fxl_tri_t *t, const f
             w.a[A_B] = ((uint32_t)v0->b << 16) + (uint32_t)FXL__C_BIAS;
             w.d[A_R] = w.d[A_G] = w.d[A_B] = 0;
         } else {
-            int32_t c0[3], c1[3], c2[3];
-            c0[0] = ((int32_t)v0->r << 16) + (int32_t)FXL__C_BIAS;
-            c0[1] = ((int32_t)v0->g << 16) + (int32_t)FXL__C_BIAS;
-            c0[2] = ((int32_t)v0->b << 16) + (int32_t)FXL__C_BIAS;
-            c1[0] = ((int32_t)v1->r << 16) + (int32_t)FXL__C_BIAS;
-            c1[1] = ((int32_t)v1->g << 16) + (int32_t)FXL__C_BIAS;
-            c1[2] = ((int32_t)v1->b << 16) + (int32_t)FXL__C_BIAS;
-            c2[0] = ((int32_t)v2->r << 16) + (int32_t)FXL__C_BIAS;
-            c2[1] = ((int32_t)v2->g << 16) + (int32_t)FXL__C_BIAS;
-            c2[2] = ((int32_t)v2->b << 16) + (int32_t)FXL__C_BIAS;
-            if (exact) {   /* colours scaled by q: c q >> 28 < 2^24 */
-                int k;
-                for (k = 0; k < 3; k++) {
-                    c0[k] = fxl__cq(c0[k], q0);
-                    c1[k] = fxl__cq(c1[k], q1);
-                    c2[k] = fxl__cq(c2[k], q2);
-                }
-            }
+            /* colours scaled by q when exact: c q >> 28 < 2^24 */
+#define FXL__WC(v, ch, q) (exact ? fxl__cq(((int32_t)(v)->ch << 16) + (int32_t)FXL__C_BIAS, q) : \
+                                   ((int32_t)(v)->ch << 16) + (int32_t)FXL__C_BIAS)
             vc = 1;   /* a channel that does not vary gets zero gradients */
-            fxl__wplane(&w, A_R, c0[0], c1[0], c2[0], dx1, dy1, dx2, dy2, cross, half, mx, my);
-            fxl__wplane(&w, A_G, c0[1], c1[1], c2[1], dx1, dy1, dx2, dy2, cross, half, mx, my);
-            fxl__wplane(&w, A_B, c0[2], c1[2], c2[2], dx1, dy1, dx2, dy2, cross, half, mx, my);
+            fxl__wplane(&w, A_R, FXL__WC(v0, r, q0), FXL__WC(v1, r, q1), FXL__WC(v2, r, q2),
+                        dx1, dy1, dx2, dy2, cross, half, mx, my);
+            fxl__wplane(&w, A_G, FXL__WC(v0, g, q0), FXL__WC(v1, g, q1), FXL__WC(v2, g, q2),
+                        dx1, dy1, dx2, dy2, cross, half, mx, my);
+            fxl__wplane(&w, A_B, FXL__WC(v0, b, q0), FXL__WC(v1, b, q1), FXL__WC(v2, b, q2),
+                        dx1, dy1, dx2, dy2, cross, half, mx, my);
+#undef FXL__WC
         }
         if (exact)
             fxl__wplane(&w, A_Q, q0, q1, q2, dx1, dy1, dx2, dy2, cross, half, mx, my);
