@@ -502,25 +502,30 @@ FXL__INLINE void fxl__xform(const fxl__xfm_t *xm, q16_vec3_t p, int64_t *o)
 
 #if FXL__PLAIN
 /* One vertex from its q30 clip coordinates o0..o3: the fast path when none saturates
- * (FXL__FAST30), else fxl__vertex_general. Screen position and depth, outcode and clip w. */
-FXL__INLINE void fxl__vertex_q30(const fxl__frame_t *f, fxl_vertex_t *v, int64_t o0, int64_t o1,
-                                 int64_t o2, int64_t o3, const fxl__pconst_t *pc)
+ * (FXL__FAST30), else fxl__vertex_general. Screen position and depth and clip w; returns the
+ * outcode, which the caller stores (beside the colour: one store). */
+FXL__INLINE unsigned fxl__vertex_q30(const fxl__frame_t *f, fxl_vertex_t *v, int64_t o0, int64_t o1,
+                                     int64_t o2, int64_t o3, const fxl__pconst_t *pc)
 {
     if ((((uint64_t)(o0 + FXL__FAST30) | (uint64_t)(o1 + FXL__FAST30) | (uint64_t)(o2 + FXL__FAST30) |
           (uint64_t)(o3 + FXL__FAST30)) >> 45) == 0) {
         int32_t cx = (int32_t)fxl__asr64(o0 + 8192, 14), cy = (int32_t)fxl__asr64(o1 + 8192, 14);
         int32_t cz = (int32_t)fxl__asr64(o2 + 8192, 14), cw = (int32_t)fxl__asr64(o3 + 8192, 14);
-        /* inside the x, y, z = +-w box (cw within +-2^30 here, so -cw fits): outcode 0
-         * without the guard-band test */
-        const int in = cx >= -cw && cx <= cw && cy >= -cw && cy <= cw && cz >= -cw && cz <= cw;
+        /* Inside the x, y, z = +-w box with w >= FXL__IN_W: for 2^10 <= cw <= 2^30 and
+         * |c| <= 2^30, c + cw read as uint32 is in [0, 2 cw] exactly when -cw <= c <= cw
+         * (a negative sum wraps above 2^31 >= 2 cw). */
+        const uint32_t uw = (uint32_t)cw, w2 = 2u * uw;
         v->cw = cw;
-        if (in && cw >= FXL__IN_W) {
-            v->clip = 0;
+        if (cw >= FXL__IN_W && (uint32_t)cx + uw <= w2 && (uint32_t)cy + uw <= w2 &&
+            (uint32_t)cz + uw <= w2) {
             fxl__project_in(v, fxl__asr64(o0 + 32, 6), fxl__asr64(o1 + 32, 6),
                             fxl__asr64(o3 + 32, 6), cz, cw, pc);
+            return 0u;
         } else {
-            uint8_t oc = in ? 0u : fxl__outcode(f, cx, cy, cz, cw);
-            v->clip = oc;
+            /* inside the box (cw within +-2^30 here, so -cw fits): outcode 0 without the
+             * guard-band test */
+            const int in = cx >= -cw && cx <= cw && cy >= -cw && cy <= cw && cz >= -cw && cz <= cw;
+            unsigned oc = in ? 0u : fxl__outcode(f, cx, cy, cz, cw);
             if (!(oc & FXL__OC_CLIP)) {
                 fxl__project_fast(v, fxl__asr64(o0 + 32, 6), fxl__asr64(o1 + 32, 6),
                                   fxl__asr64(o3 + 32, 6), cz, cw, pc);
@@ -529,32 +534,55 @@ FXL__INLINE void fxl__vertex_q30(const fxl__frame_t *f, fxl_vertex_t *v, int64_t
                 v->sy = cy;
                 v->sz = cz;
             }
+            return oc;
         }
     } else {
         int64_t o[4];
         o[0] = o0; o[1] = o1; o[2] = o2; o[3] = o3;
         fxl__vertex_general(f, v, o);
+        return v->clip;
     }
 }
 
-/* The vertex loop of an object that needs neither normals, skinning nor texture coordinates,
- * under the q24 transform (xm->hp): the general loop's values with its per-vertex tests and
- * most of its live state gone. */
-static void fxl__verts_plain(const fxl__frame_t *f, const int64_t *m, const q16_vec3_t *pos,
-                             const fxl_color_t *colors, fxl_color_t c0, fxl_vertex_t *v, uint32_t nv)
+/* The loop of fxl__verts_plain, for per-vertex colours (percolor: colors) or one colour (c0).
+ * Colour and outcode are stored last, side by side: on little-endian hosts with gcc or
+ * clang as one word (r, g, b, clip at increasing addresses: a byte swap of c << 8). */
+FXL__INLINE void fxl__verts_plain_loop(const fxl__frame_t *f, const int64_t *m, const q16_vec3_t *pos,
+                                       const fxl_color_t *colors, fxl_color_t c0, fxl_vertex_t *v,
+                                       uint32_t nv, const int percolor)
 {
     fxl__pconst_t pc;
     uint32_t i;
     fxl__pconst(f, &pc);
     for (i = 0; i < nv; i++, v++) {
         q16_t x = pos[i].x, y = pos[i].y, z = pos[i].z;
-        fxl_color_t cc = colors ? colors[i] : c0;
-        fxl__vertex_q30(f, v, fxl__row30_24(m, 0, x, y, z), fxl__row30_24(m, 1, x, y, z),
-                        fxl__row30_24(m, 2, x, y, z), fxl__row30_24(m, 3, x, y, z), &pc);
+        fxl_color_t cc = percolor ? colors[i] : c0;
+        unsigned oc = fxl__vertex_q30(f, v, fxl__row30_24(m, 0, x, y, z), fxl__row30_24(m, 1, x, y, z),
+                                      fxl__row30_24(m, 2, x, y, z), fxl__row30_24(m, 3, x, y, z), &pc);
+#if defined(__GNUC__) && defined(__BYTE_ORDER__) && __BYTE_ORDER__ == __ORDER_LITTLE_ENDIAN__
+        {
+            uint32_t wd = __builtin_bswap32((uint32_t)cc << 8) | ((uint32_t)oc << 24);
+            memcpy(&v->r, &wd, 4);
+        }
+#else
         v->r = FXL_RED(cc);
         v->g = FXL_GREEN(cc);
         v->b = FXL_BLUE(cc);
+        v->clip = (uint8_t)oc;
+#endif
     }
+}
+
+/* The vertex loop of an object that needs neither normals, skinning nor texture coordinates,
+ * under the q24 transform (xm->hp): the general loop's values with its per-vertex tests and
+ * most of its live state gone. */
+FXL__INLINE void fxl__verts_plain(const fxl__frame_t *f, const int64_t *m, const q16_vec3_t *pos,
+                                  const fxl_color_t *colors, fxl_color_t c0, fxl_vertex_t *v, uint32_t nv)
+{
+    if (colors)
+        fxl__verts_plain_loop(f, m, pos, colors, c0, v, nv, 1);
+    else
+        fxl__verts_plain_loop(f, m, pos, colors, c0, v, nv, 0);
 }
 #endif
 
