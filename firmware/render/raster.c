@@ -2289,6 +2289,12 @@ FXL__INLINE void fxl__srows(const fxl__srow_t *w, const int depth, const int vc,
                 fxl__kernel565(&sp, xs, n, 1, 1);
             else if (inl == 2)
                 fxl__kernel565(&sp, xs, n, 0, 1);
+#if FXL__PX64
+            else if (inl == 3 && n == 1)   /* one pixel: the short loop's, inline */
+                fxl__kernel565h(&sp, xs, 1, 1, 1);
+            else if (inl == 4 && n == 1)
+                fxl__kernel565h(&sp, xs, 1, 0, 1);
+#endif
             else if (inl == 3)
                 fxl__kernel565p(&sp, xs, n, 1, 1);
             else if (inl == 4)
