@@ -300,9 +300,23 @@ static int64_t fxl__plane_dist(const fxl__frame_t *f, int p, const q16_t *c)
 }
 #endif
 
+/* The outcode's bits in the order its -Os loop sets them. */
+typedef char fxl__oc_check[FXL__OC_LEFT == 1 && FXL__OC_RIGHT == 2 && FXL__OC_BOTTOM == 4 &&
+                           FXL__OC_TOP == 8 && FXL__OC_NEAR == 16 && FXL__OC_FAR == 32 ? 1 : -1];
+
 FXL__INLINE_WIDE uint8_t fxl__outcode(const fxl__frame_t *f, q16_t x, q16_t y, q16_t z, q16_t w)
 {
     uint8_t c = 0;
+#if defined(__OPTIMIZE_SIZE__)
+    /* Built for size: one loop over x, y, z (LEFT, RIGHT, BOTTOM, TOP, NEAR, FAR are bits 0..5)
+     * in 32 bits: a < -w exactly when a <= ~w (= -w - 1, which always fits). */
+    const q16_t cc[4] = { x, y, z, w };
+    int p;
+    for (p = 0; p < 3; p++) {
+        if (cc[p] <= ~w) c |= (uint8_t)(FXL__OC_LEFT << 2 * p);
+        if (cc[p] > w) c |= (uint8_t)(FXL__OC_RIGHT << 2 * p);
+    }
+#else
     int64_t nw = -(int64_t)w;
     if (x < nw) c |= FXL__OC_LEFT;
     if (x > w) c |= FXL__OC_RIGHT;
@@ -310,6 +324,7 @@ FXL__INLINE_WIDE uint8_t fxl__outcode(const fxl__frame_t *f, q16_t x, q16_t y, q
     if (y > w) c |= FXL__OC_TOP;
     if (z < nw) c |= FXL__OC_NEAR;
     if (z > w) c |= FXL__OC_FAR;
+#endif
     /* Guard band |x| W > w (W + 2 G): only possible outside x = +-w (w > 0 and |x| <= w give
      * |x| W <= w W; w < 0 always sets LEFT or RIGHT), so most vertices skip the products. */
 #if defined(__OPTIMIZE_SIZE__)
@@ -317,10 +332,8 @@ FXL__INLINE_WIDE uint8_t fxl__outcode(const fxl__frame_t *f, q16_t x, q16_t y, q
         /* the clipper's plane distances: outside x = +-w, |x| W > w (W + 2 G) exactly when the
          * left or the right guard plane's distance is negative (x >= 0: the right one; a
          * negative left one then means w < 0, which makes the right one negative too) */
-        const q16_t cc[4] = { x, y, z, w };
-        int p;
         for (p = 2; p < 6; p++)
-            if ((c & (p < 4 ? FXL__OC_LEFT | FXL__OC_RIGHT : FXL__OC_BOTTOM | FXL__OC_TOP)) &&
+            if ((c & (3u << ((p - 2) & 2))) &&   /* LEFT | RIGHT, then BOTTOM | TOP */
                 fxl__plane_dist(f, p, cc) < 0)
                 c |= FXL__OC_GUARD;
     }
@@ -335,6 +348,38 @@ FXL__INLINE_WIDE uint8_t fxl__outcode(const fxl__frame_t *f, q16_t x, q16_t y, q
     return c;
 }
 
+#if defined(__OPTIMIZE_SIZE__)
+/* Screen position and depth of a vertex inside near, far and the guard band, from clip
+ * x, y, w with 24 fraction bits (q[0..2]; |q| < 2^39: products with W S < 2^20 stay < 2^59),
+ * the q16 clip z and the q16 w of the vertex (v->cw). Overwrites sx, sy, sz. Built for size,
+ * x and y through one copy of the rounding and the clamp: y's quotient is subtracted, and
+ * negating it is negating its numerator (the division truncates and the rounding offset
+ * follows the numerator's sign, so both are odd in it): the same values as below. */
+static void fxl__project24(const fxl__frame_t *f, fxl_vertex_t *v, const int64_t *q, q16_t cz)
+{
+    int64_t w = q[2] > 0 ? q[2] : 1, w16 = v->cw > 0 ? v->cw : 1;
+    int32_t s[2];
+    int64_t sz;
+    int k;
+    for (k = 0; k < 2; k++) {
+        int64_t ds = (int64_t)(k ? f->r->target.height : f->r->target.width) * FXL__S;
+        int64_t n = (k ? -q[1] : q[0]) * ds, hi = ds + (int64_t)FXL_GUARD_PX * FXL__S;
+        int64_t t = ds / 2 + FXL__SDIV64(n + (n >= 0 ? w : -w), 2 * w);
+        s[k] = (int32_t)(t < -(int64_t)FXL_GUARD_PX * FXL__S ? -(int64_t)FXL_GUARD_PX * FXL__S : t > hi ? hi : t);
+    }
+#if FXL_DEPTH_BITS
+    sz = FXL__Z_MIN + FXL__Z_RANGE / 2 + FXL__SDIV64((int64_t)cz * (FXL__Z_RANGE / 2), w16);
+    sz = sz < FXL__Z_MIN ? FXL__Z_MIN : sz > FXL__Z_MIN + FXL__Z_RANGE ? FXL__Z_MIN + FXL__Z_RANGE : sz;
+#else   /* no depth buffer: screen depth is never read */
+    (void)cz;
+    (void)w16;
+    sz = 0;
+#endif
+    v->sx = s[0];
+    v->sy = s[1];
+    v->sz = (int32_t)sz;
+}
+#else
 /* Screen position and depth of a vertex inside near, far and the guard band, from clip
  * x, y, w with 24 fraction bits (|x24| < 2^39: products with W S < 2^20 stay < 2^59), the
  * q16 clip z and the q16 w of the vertex (v->cw). Overwrites sx, sy, sz. */
@@ -370,12 +415,18 @@ FXL__INLINE_WIDE void fxl__project24(const fxl__frame_t *f, fxl_vertex_t *v, int
     v->sy = (int32_t)sy;
     v->sz = (int32_t)sz;
 }
+#endif
 
 #if FXL_CLIP
 /* A vertex made by clipping: from its clip coordinates (held in sx, sy, sz, cw). */
 static void fxl__project(const fxl__frame_t *f, fxl_vertex_t *v)
 {
+#if defined(__OPTIMIZE_SIZE__)
+    const int64_t q[3] = { (int64_t)v->sx * 256, (int64_t)v->sy * 256, (int64_t)v->cw * 256 };
+    fxl__project24(f, v, q, v->sz);
+#else
     fxl__project24(f, v, (int64_t)v->sx * 256, (int64_t)v->sy * 256, (int64_t)v->cw * 256, v->sz);
+#endif
 }
 #endif
 
@@ -438,12 +489,19 @@ FXL__INLINE_WIDE void fxl__project_in(fxl_vertex_t *v, int64_t x24, int64_t y24,
 
 /* Any vertex, from its q30 clip coordinates o: outcode, clip w, and the screen position and
  * depth, or (outside near, far or the guard band) its q16 clip x, y, z. */
+#if defined(__OPTIMIZE_SIZE__)
+/* Built for size, c holds o rounded to q16 (fxl__clip_p, shared with the clipper). */
+static void fxl__vertex_general(const fxl__frame_t *f, fxl_vertex_t *v, const int64_t *o, const q16_t *c)
+{
+    int k;
+#else
 static void fxl__vertex_general(const fxl__frame_t *f, fxl_vertex_t *v, const int64_t *o)
 {
     q16_t c[4];
     int k;
     for (k = 0; k < 4; k++)
         c[k] = fxl__clip16(o[k]);
+#endif
     v->cw = c[3];
     v->clip = fxl__outcode(f, c[0], c[1], c[2], c[3]);
     if (!(v->clip & FXL__OC_CLIP)) {
@@ -451,7 +509,7 @@ static void fxl__vertex_general(const fxl__frame_t *f, fxl_vertex_t *v, const in
         int64_t q[3];   /* x, y, w in q24, one copy of the saturation */
         for (k = 0; k < 3; k++)
             q[k] = fxl__q24(o[k == 2 ? 3 : k]);
-        fxl__project24(f, v, q[0], q[1], q[2], c[2]);
+        fxl__project24(f, v, q, c[2]);
 #else
         fxl__project24(f, v, fxl__q24(o[0]), fxl__q24(o[1]), fxl__q24(o[3]), c[2]);
 #endif
@@ -499,6 +557,18 @@ FXL__INLINE void fxl__xform(const fxl__xfm_t *xm, q16_vec3_t p, int64_t *o)
     }
 #endif
 }
+
+#if defined(__OPTIMIZE_SIZE__)
+/* Built for size, one copy of the transform and the q16 rounding for the vertex loop and the
+ * clipper: object point p's clip coordinates, q30 in o and q16 in c. */
+static void fxl__clip_p(const fxl__frame_t *f, q16_vec3_t p, int64_t *o, q16_t *c)
+{
+    int k;
+    fxl__xform(&f->xm, p, o);
+    for (k = 0; k < 4; k++)
+        c[k] = fxl__clip16(o[k]);
+}
+#endif
 
 #if FXL__PLAIN
 /* One vertex from its q30 clip coordinates o0..o3: the fast path when none saturates
@@ -745,9 +815,14 @@ static void fxl__clip_coords(const fxl__frame_t *f, uint32_t i, q16_t *c)
     if (f->o->skin)
         p = fxl_skin_vertex_raw(f->o->skin->bones, &f->o->skin->weights[i], p, NULL, NULL);
 #endif
+#if defined(__OPTIMIZE_SIZE__)
+    (void)k;
+    fxl__clip_p(f, p, o, c);
+#else
     fxl__xform(&f->xm, p, o);
     for (k = 0; k < 4; k++)
         c[k] = fxl__clip16(o[k]);
+#endif
 }
 
 /* A vertex of the polygon being clipped: its clip coordinates and its index in the buffer. */
@@ -820,12 +895,18 @@ static void fxl__clip_tri(fxl__frame_t *f, uint32_t i0, uint32_t i1, uint32_t i2
     pv[0][2].i = i2;
     for (k = 0; k < 3; k++) {
         fxl__pv_t *q = &pv[0][k];
+#if defined(__OPTIMIZE_SIZE__)
+        /* built for size, every vertex's rebuilt: a vertex with a CLIP bit holds the same
+         * values (fxl__vertex_general stored them from the same fxl__clip_p) */
+        fxl__clip_coords(f, q->i - f->base, q->c);
+#else
         const fxl_vertex_t *v = &r->verts[q->i];
         if (v->clip & FXL__OC_CLIP) {
             q->c[0] = v->sx; q->c[1] = v->sy; q->c[2] = v->sz; q->c[3] = v->cw;
         } else {
             fxl__clip_coords(f, q->i - f->base, q->c);   /* sx, sy, sz are screen values */
         }
+#endif
     }
     for (p = 0; p < 6 && n >= 3; p++) {
         const fxl__pv_t *in = pv[cur];
@@ -835,8 +916,12 @@ static void fxl__clip_tri(fxl__frame_t *f, uint32_t i0, uint32_t i1, uint32_t i2
             d[k] = fxl__plane_dist(f, p, in[k].c);
             any_out |= d[k] < 0;
         }
+#if !defined(__OPTIMIZE_SIZE__)   /* built for size, the copy below leaves it as it is */
         if (!any_out)
             continue;
+#else
+        (void)any_out;
+#endif
         for (k = 0; k < n; k++) {
             int k2 = k + 1 == n ? 0 : k + 1;
             if (d[k] >= 0)
@@ -1201,6 +1286,9 @@ static void fxl__do_object(fxl__frame_t *f, const q16_mat4_t *view, const q16_ma
         fxl_vertex_t *v = &r->verts[base + i];
         q16_vec3_t p = mesh->positions[i];
         int64_t o4[4];
+#if defined(__OPTIMIZE_SIZE__)
+        q16_t c4[4];
+#endif
         fxl_color_t cc = colors ? colors[i] : mat->color;
 #if FXL_LIGHTING
         q16_vec3_t n_in = need_n ? normals[i] : fxl__zero3;
@@ -1216,7 +1304,12 @@ static void fxl__do_object(fxl__frame_t *f, const q16_mat4_t *view, const q16_ma
 #endif
         }
 #endif
+#if defined(__OPTIMIZE_SIZE__)   /* xm is f->xm here */
+        (void)xm;
+        fxl__clip_p(f, p, o4, c4);
+#else
         fxl__xform(xm, p, o4);
+#endif
         /* Common case: no saturation (FXL__FAST30); anything else takes fxl__vertex_general, which computes the same
          * values the long way. */
         if (FXL__FAST && (((uint64_t)(o4[0] + FXL__FAST30) | (uint64_t)(o4[1] + FXL__FAST30) |
@@ -1241,7 +1334,11 @@ static void fxl__do_object(fxl__frame_t *f, const q16_mat4_t *view, const q16_ma
                 v->sz = cz;
             }
         } else {
+#if defined(__OPTIMIZE_SIZE__)
+            fxl__vertex_general(f, v, o4, c4);
+#else
             fxl__vertex_general(f, v, o4);
+#endif
         }
 #if FXL_TEXTURE
         if (want_uv) {   /* only a textured material reads u, v */
@@ -1356,6 +1453,7 @@ static void fxl__do_tris(fxl__frame_t *f, const fxl_object_t *o, uint32_t base)
 
 /* ------------------------------------------------------------------ rectangles */
 static int fxl__rect_empty(fxl_rect_t a) { return a.w <= 0 || a.h <= 0; }
+#if FXL_DIRTY_MAX > 1
 static fxl_rect_t fxl__rect_union(fxl_rect_t a, fxl_rect_t b)
 {
     fxl_rect_t u;
@@ -1367,7 +1465,6 @@ static fxl_rect_t fxl__rect_union(fxl_rect_t a, fxl_rect_t b)
     u.h = (int16_t)(y1 - u.y);
     return u;
 }
-#if FXL_DIRTY_MAX > 1
 static int fxl__rect_overlap(fxl_rect_t a, fxl_rect_t b)
 {
     return a.x < b.x + b.w && b.x < a.x + a.w && a.y < b.y + b.h && b.y < a.y + a.h;
@@ -1375,21 +1472,34 @@ static int fxl__rect_overlap(fxl_rect_t a, fxl_rect_t b)
 static int32_t fxl__area(fxl_rect_t a) { return (int32_t)a.w * a.h; }
 #endif
 
+#if FXL_DIRTY_MAX == 1
+/* One rectangle: the general merging below always ends in the union (stored field by field:
+ * no call to memcpy). a by address: no copy of it to take apart. */
+static void fxl__rect_add1(fxl_rect_t *list, uint8_t *count, const fxl_rect_t *a)
+{
+    int x0 = a->x, y0 = a->y, x1 = a->x + a->w, y1 = a->y + a->h;
+    if (a->w <= 0 || a->h <= 0)
+        return;
+    if (*count) {
+        if (list->x < x0) x0 = list->x;
+        if (list->y < y0) y0 = list->y;
+        if (list->x + list->w > x1) x1 = list->x + list->w;
+        if (list->y + list->h > y1) y1 = list->y + list->h;
+    }
+    list->x = (int16_t)x0;
+    list->y = (int16_t)y0;
+    list->w = (int16_t)(x1 - x0);
+    list->h = (int16_t)(y1 - y0);
+    *count = 1;
+}
+static inline void fxl__rect_add(fxl_rect_t *list, uint8_t *count, fxl_rect_t a)
+{
+    fxl__rect_add1(list, count, &a);
+}
+#else
 /* Adds a rectangle, keeping the list disjoint and at most FXL_DIRTY_MAX long. */
 static void fxl__rect_add(fxl_rect_t *list, uint8_t *count, fxl_rect_t a)
 {
-#if FXL_DIRTY_MAX == 1
-    /* one rectangle: the general merging below always ends in the union */
-    if (fxl__rect_empty(a))
-        return;
-    if (*count)
-        a = fxl__rect_union(list[0], a);
-    list[0].x = a.x;   /* field by field: no call to memcpy */
-    list[0].y = a.y;
-    list[0].w = a.w;
-    list[0].h = a.h;
-    *count = 1;
-#else
     int i, merged = 1;
     if (fxl__rect_empty(a))
         return;
@@ -1420,8 +1530,8 @@ static void fxl__rect_add(fxl_rect_t *list, uint8_t *count, fxl_rect_t a)
         list[best] = list[--*count];
         fxl__rect_add(list, count, u);
     }
-#endif
 }
+#endif
 
 /* A rectangle made dirty this frame, aligned to the format's pixel packing (GRAY4: pairs of
  * columns; MONO1: pages of 8 rows). */
@@ -1699,6 +1809,9 @@ static void fxl__flush(fxl_renderer_t *r, const fxl__region_t *rg)
     fxl__lap(r, &t0, FXL_STAGE_FLUSH);
 }
 
+#if defined(__GNUC__) && defined(__OPTIMIZE_SIZE__)
+__attribute__((noinline))   /* built for size: its own returns, not long branches out of the frame */
+#endif
 static int fxl__check_scene(const fxl_scene_t *s)
 {
     uint32_t i;
