@@ -1730,8 +1730,17 @@ FXL__INLINE uint32_t fxl__band_walk(const fxl__frame_t *f, fxl__region_t *rg, ui
                 p = FXL__NIL;
             }
         }
+#if FXL__WIDE
+        /* p >= a here, and p == a only when both lists have ended (no triangle is in both):
+         * on 64-bit hosts the comparison that ended the joins decides it (one instruction
+         * less per triangle and band; on the Cortex-M0 it saved nothing and took 4 bytes more
+         * at -Os) */
+        if (p == a)
+            break;
+#else
         if (a == FXL__NIL)
             break;
+#endif
         {
             fxl_tri_t *t = &tris[a];
             if (t->band_last > b) {   /* stays: linked before it is drawn, its next kept */
