@@ -2125,7 +2125,7 @@ FXL__INLINE int32_t fxl__cq(int32_t c, int32_t q)
 typedef struct {
     fxl__region_t *rg;
     fxl__kernel_fn kern;
-    fxl__edge_t el, er;              /* at row py */
+    fxl__edge_t el, er;              /* at row py (the rows step them) */
     int32_t X1, Y1, X2, Y2;          /* the lower short edge, from row pybreak */
     int py, ye, pybreak, long_left;
     uint8_t depth_test, depth_write;
@@ -2186,13 +2186,14 @@ FXL__INLINE int fxl__rgb_same(const fxl_vertex_t *v0, const fxl_vertex_t *v1,
  * is in use; vc: the colour planes; ex: q (the exact kernels); inl: the RGB565 kernel with
  * depth test and write inlined, 1 big-endian, 2 little-endian (3, 4: the exact ones), 0 the
  * kernel called. */
-FXL__INLINE void fxl__srows(const fxl__srow_t *w, const int depth, const int vc, const int ex,
+FXL__INLINE void fxl__srows(fxl__srow_t *w, const int depth, const int vc, const int ex,
                             const int inl)
 {
     fxl__region_t *const rg = w->rg;
-    fxl__edge_t el = w->el, er = w->er;
+    /* the edges stepped in place (local copies measured slower: spilled); w's other fields
+     * are read where they are used (kept in w, not copied) */
+    fxl__edge_t *const el = &w->el, *const er = &w->er;
     int py = w->py;
-    /* w's other fields are read where they are used (kept in w, not copied) */
     const int rx0 = rg->x0, rx1 = rg->x1;
     const int mono = !inl && FXL__FMT_IS(rg->format, FXL_FMT_MONO1, FXL_ENABLE_MONO1);
     const uint32_t stride = rg->stride;
@@ -2240,12 +2241,12 @@ FXL__INLINE void fxl__srows(const fxl__srow_t *w, const int depth, const int vc,
         if (ex) OP(A_Q); \
     } while (0)
     /* st: what acc gains when the left edge steps by its quotient (st + gx for one more) */
-#define FXL__WINIT(k) (acc[k] = w->acc[k], st[k] = gy[k] + gx[k] * (uint64_t)(int64_t)el.q)
+#define FXL__WINIT(k) (acc[k] = w->acc[k], st[k] = gy[k] + gx[k] * (uint64_t)(int64_t)el->q)
     FXL__WALL(FXL__WINIT);
 #undef FXL__WINIT
     for (;;) {
-        const int xl = el.x;
-        const int xs = xl > rx0 ? xl : rx0, xend = er.x < rx1 ? er.x : rx1;
+        const int xl = el->x;
+        const int xs = xl > rx0 ? xl : rx0, xend = er->x < rx1 ? er->x : rx1;
         if (xs < xend) {
             const int n = xend - xs;
             /* the plane at the row's first pixel on screen, x = max(xl, 0), then stepped to
@@ -2313,29 +2314,29 @@ FXL__INLINE void fxl__srows(const fxl__srow_t *w, const int depth, const int vc,
         /* the edges: the long one steps, the short one starts again at row pybreak */
         if (py != w->pybreak || w->long_left) {
             if (py != w->pybreak)
-                fxl__edge_step(&er);
+                fxl__edge_step(er);
             else
-                fxl__edge_set(&er, w->X1, w->Y1, w->X2, w->Y2, py);
+                fxl__edge_set(er, w->X1, w->Y1, w->X2, w->Y2, py);
             /* the left edge steps by q or q + 1 pixels: acc gains st or st + gx */
-            el.x += el.q;
-            el.err -= el.r;
+            el->x += el->q;
+            el->err -= el->r;
 #define FXL__WST(k) (acc[k] += st[k])
             FXL__WALL(FXL__WST);
 #undef FXL__WST
-            if (el.err < 0) {
-                el.x++;
-                el.err += el.den;
+            if (el->err < 0) {
+                el->x++;
+                el->err += el->den;
 #define FXL__WST(k) (acc[k] += gx[k])
                 FXL__WALL(FXL__WST);
 #undef FXL__WST
             }
         } else {   /* the left edge starts again: acc moves by one row and the edge's jump */
-            const int32_t x0 = el.x;
+            const int32_t x0 = el->x;
             uint64_t jump;
-            fxl__edge_step(&er);
-            fxl__edge_set(&el, w->X1, w->Y1, w->X2, w->Y2, py);
-            jump = (uint64_t)(int64_t)(el.x - x0);
-#define FXL__WST(k) (acc[k] += gy[k] + gx[k] * jump, st[k] = gy[k] + gx[k] * (uint64_t)(int64_t)el.q)
+            fxl__edge_step(er);
+            fxl__edge_set(el, w->X1, w->Y1, w->X2, w->Y2, py);
+            jump = (uint64_t)(int64_t)(el->x - x0);
+#define FXL__WST(k) (acc[k] += gy[k] + gx[k] * jump, st[k] = gy[k] + gx[k] * (uint64_t)(int64_t)el->q)
             FXL__WALL(FXL__WST);
 #undef FXL__WST
         }
@@ -2347,7 +2348,7 @@ FXL__INLINE void fxl__srows(const fxl__srow_t *w, const int depth, const int vc,
 }
 
 #define FXL__SROWS(name, depth, vc, ex, inl) \
-    FXL__NOINLINE void name(const fxl__srow_t *w) { fxl__srows(w, depth, vc, ex, inl); }
+    FXL__NOINLINE void name(fxl__srow_t *w) { fxl__srows(w, depth, vc, ex, inl); }
 #if FXL_DEPTH_BITS
 FXL__SROWS(fxl__srows_d, 1, 0, 0, 0)
 FXL__SROWS(fxl__srows_dc, 1, 1, 0, 0)
@@ -2460,7 +2461,7 @@ FXL__INLINE int fxl__raster_small(fxl__region_t *rg, const fxl_tri_t *t, const f
         /* planes at the left edge's pixel of row py: its centre's offsets from vertex 0 */
         const uint64_t mx = (uint64_t)(int64_t)(w.el.x * (int32_t)FXL__SI + (int32_t)FXL__HI - X0);
         const uint64_t my = (uint64_t)(int64_t)(w.py * (int32_t)FXL__SI + (int32_t)FXL__HI - Y0);
-        const int64_t half = cross / 2;
+        const int64_t half = (int64_t)((uint32_t)cross >> 1);   /* cross / 2: cross > 0 here */
         if (use_depth)
             fxl__wplane(&w, A_Z, v0->sz, v1->sz, v2->sz, dx1, dy1, dx2, dy2, cross, half, mx, my);
         /* levels 0..255: 8.16 plus the bias */
