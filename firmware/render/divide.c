@@ -1,8 +1,9 @@
 /* Division in few instructions, for builds optimised for size on 32-bit cores
  * (FXL__SMALL_DIV, render_int.h): the toolchain's division routines (on the Cortex-M0
  * __aeabi_ldivmod and __aeabi_uldivmod with __udivmoddi4, about 1 KB, and __aeabi_idiv and
- * __aeabi_uidiv, unrolled, about 700 bytes) are replaced by shift-subtract loops. The
- * quotients are the same as C's `/` (truncated toward zero). */
+ * __aeabi_uidiv, unrolled, about 700 bytes) are replaced by one shift-subtract loop, which
+ * the 32-bit divisions (FXL__UDIV32, FXL__SDIV32) call too. The quotients are the same as
+ * C's `/` (truncated toward zero). */
 #include "render_int.h"
 
 #if FXL__SMALL_DIV
@@ -46,42 +47,6 @@ int64_t fxl__sdiv64(int64_t n, int64_t d)
     return (int64_t)q;
 }
 
-/* The same for 32 bits (replacing __aeabi_idiv and __aeabi_uidiv, about 700 bytes). */
-uint32_t fxl__udiv32(uint32_t n, uint32_t d)
-{
-    uint32_t q = 0;
-    int s = 0;
-    if (n < d)
-        return 0;
-    while (d < (1u << 24) && (d << 8) <= n) {
-        d <<= 8;
-        s += 8;
-    }
-    while (d < (1u << 31) && (d << 1) <= n) {
-        d <<= 1;
-        s++;
-    }
-    for (;;) {
-        q <<= 1;
-        if (n >= d) {
-            n -= d;
-            q |= 1u;
-        }
-        if (s-- == 0)
-            return q;
-        d >>= 1;
-    }
-}
-
-int32_t fxl__sdiv32(int32_t n, int32_t d)
-{
-    uint32_t un = n < 0 ? 0u - (uint32_t)n : (uint32_t)n;
-    uint32_t ud = d < 0 ? 0u - (uint32_t)d : (uint32_t)d;
-    uint32_t q = fxl__udiv32(un, ud);
-    if ((n < 0) != (d < 0))
-        return q ? -(int32_t)(q - 1u) - 1 : 0;
-    return (int32_t)q;
-}
 #else
 typedef int fxl__divide_unused;   /* ISO C: a translation unit is not empty */
 #endif

@@ -1275,20 +1275,30 @@ static const fxl__kernel_fn fxl__kernels[FXL_FMT_COUNT][2][2][3] = {
 
 /* The edge (x0, y0) -> (x1, y1), y0 < y1, at the centre of row py, which lies in
  * [y0, y1): x = ceil(num / den) with num = (x0 - HI) dy + (yc - y0) dx, den = SI dy.
- * Writing x0 - HI = b SI + f (0 <= f < SI), num = b den + f dy + (yc - y0) dx, so
- * x = b + ceil(n' / den) with n' = f dy + (yc - y0) dx and the remainder is that of n'.
- * 0 <= yc - y0 < dy; when dy, |dx| < 2^15, |n'| < 2^8 2^15 + 2^30 < 2^31 (32-bit path),
- * otherwise |n'| < 2^30 + 2^44. The step SI dx / den always fits 32 bits (< 2^30). */
-/* log2 of the internal units per pixel (FXL__SI is a power of two) */
-#define FXL__LSI (FXL__SB == 0 ? 1 : FXL__SB)
-
-/* The edge (x0, y0) -> (x1, y1), y0 < y1, at the centre of row py, which lies in
- * [y0, y1): x = ceil(num / den) with num = (x0 - HI) dy + (yc - y0) dx, den = SI dy.
  * On 64-bit hosts num (< 2^45) is divided as it is. On 32-bit cores, writing
  * x0 - HI = b SI + f (0 <= f < SI), num = b den + f dy + (yc - y0) dx, so
  * x = b + ceil(n' / den) with n' = f dy + (yc - y0) dx and the remainder is that of n'.
  * 0 <= yc - y0 < dy; when dy, |dx| < 2^15, |n'| < 2^8 2^15 + 2^30 < 2^31 (32-bit path),
  * otherwise |n'| < 2^30 + 2^44. The step SI dx / den always fits 32 bits (< 2^30). */
+#if FXL__SMALL_DIV && !FXL__WIDE
+/* ceil(n / d) for 0 < d < 2^31 and |ceil(n / d)| < 2^31, and *err = ceil(n / d) d - n, in
+ * [0, d): from the quotient of |n| by d through the one 64-bit division loop (divide.c); the
+ * remainder |n| - q d is below d, so its low 32 bits are all of it. floor(n / d) is
+ * -ceil(-n / d), with remainder n - floor(n / d) d = that err. */
+static int32_t fxl__ceil_err(int64_t n, int32_t d, int32_t *err)
+{
+    const uint64_t un = n < 0 ? 0u - (uint64_t)n : (uint64_t)n;
+    uint32_t q = (uint32_t)FXL__UDIV64(un, (uint32_t)d);
+    uint32_t r = (uint32_t)un - q * (uint32_t)d;
+    if (n > 0 && r) {
+        q++;
+        r = (uint32_t)d - r;
+    }
+    *err = (int32_t)r;
+    return n > 0 ? (int32_t)q : -(int32_t)q;
+}
+#endif
+
 FXL__INLINE void fxl__edge_set(fxl__edge_t *e, int32_t x0, int32_t y0, int32_t x1, int32_t y1,
                               int py)
 {
@@ -1317,6 +1327,17 @@ FXL__INLINE void fxl__edge_set(fxl__edge_t *e, int32_t x0, int32_t y0, int32_t x
         }
         e->q = sq;
         e->r = (int32_t)rm;                    /* step - sq den, in [0, den) */
+        return;
+    }
+#elif FXL__SMALL_DIV
+    {
+        /* at -Os on cores without a divider: n' and the step each through fxl__ceil_err
+         * (the same quotients and remainders as below, with one division routine) */
+        const int32_t b = fxl__asr32(xh, FXL__LSI), f = xh - b * (int32_t)FXL__SI;
+        e->x = b + fxl__ceil_err((int64_t)yr * dx + f * dy, den, &e->err);   /* f dy < 2^30 */
+        e->den = den;
+        e->q = -fxl__ceil_err(-(int64_t)step, den, &e->r);
+        (void)sq;
         return;
     }
 #else

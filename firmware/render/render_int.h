@@ -49,9 +49,11 @@
 
 /* FXL__SDIV64, FXL__UDIV64, FXL__SDIV32, FXL__UDIV32: C's `/`, except in builds optimised
  * for size on 32-bit cores without a divide instruction (FXL__SMALL_DIV 1: the Cortex-M0),
- * where they call the short shift-subtract loops of divide.c instead of the toolchain's
- * division routines (about 1.8 KB of code there). The same quotients, more instructions: a
- * core with a divider (Cortex-M3, M4) keeps its own. */
+ * where they call the short shift-subtract loop of divide.c instead of the toolchain's
+ * division routines (about 1.8 KB of code there); the 32-bit ones widen their operands to
+ * it (one loop for all four: the loop's turns are the quotient's bits, so a 32-bit quotient
+ * costs no more turns, only wider ones). The same quotients, more instructions: a core with
+ * a divider (Cortex-M3, M4) keeps its own. */
 #ifndef FXL__SMALL_DIV
 #if !FXL__WIDE && defined(__OPTIMIZE_SIZE__) && !defined(__ARM_FEATURE_IDIV)
 #define FXL__SMALL_DIV 1
@@ -62,12 +64,10 @@
 #if FXL__SMALL_DIV
 uint64_t fxl__udiv64(uint64_t n, uint64_t d);
 int64_t fxl__sdiv64(int64_t n, int64_t d);
-uint32_t fxl__udiv32(uint32_t n, uint32_t d);
-int32_t fxl__sdiv32(int32_t n, int32_t d);
 #define FXL__UDIV64(n, d) fxl__udiv64((uint64_t)(n), (uint64_t)(d))
 #define FXL__SDIV64(n, d) fxl__sdiv64((int64_t)(n), (int64_t)(d))
-#define FXL__UDIV32(n, d) fxl__udiv32((uint32_t)(n), (uint32_t)(d))
-#define FXL__SDIV32(n, d) fxl__sdiv32((int32_t)(n), (int32_t)(d))
+#define FXL__UDIV32(n, d) ((uint32_t)fxl__udiv64((uint32_t)(n), (uint32_t)(d)))
+#define FXL__SDIV32(n, d) ((int32_t)fxl__sdiv64((int32_t)(n), (int32_t)(d)))
 #else
 #define FXL__UDIV64(n, d) ((uint64_t)(n) / (uint64_t)(d))
 #define FXL__SDIV64(n, d) ((int64_t)(n) / (int64_t)(d))

@@ -48,24 +48,24 @@ static void test_div32(void)
         int32_t sn, sd;
         if (!d)
             d = 1;
-        bad += fxl__udiv32(n, d) != n / d;
+        bad += FXL__UDIV32(n, d) != n / d;
         sn = (int32_t)(n >> 1) * ((rnd() & 1) ? -1 : 1);
         sd = (int32_t)(d >> 1);
         if (!sd)
             sd = 1;
         if (rnd() & 1)
             sd = -sd;
-        bad += fxl__sdiv32(sn, sd) != sn / sd;
+        bad += FXL__SDIV32(sn, sd) != sn / sd;
     }
     FXT_CHECK_EQ_I(bad, 0);
-    FXT_CHECK(fxl__udiv32(UINT32_MAX, UINT32_MAX) == 1);
-    FXT_CHECK(fxl__udiv32(UINT32_MAX, (uint32_t)1 << 31) == 1);
-    FXT_CHECK(fxl__udiv32(((uint32_t)1 << 31) + 5, ((uint32_t)1 << 31) + 1) == 1);
-    FXT_CHECK(fxl__udiv32(UINT32_MAX, 3) == UINT32_MAX / 3);
-    FXT_CHECK(fxl__sdiv32(INT32_MIN, 1) == INT32_MIN);
-    FXT_CHECK(fxl__sdiv32(INT32_MIN, 2) == INT32_MIN / 2);
-    FXT_CHECK(fxl__sdiv32(INT32_MAX, -1) == -INT32_MAX);
-    FXT_CHECK(fxl__sdiv32(-7, 2) == -3 && fxl__sdiv32(7, -2) == -3 && fxl__sdiv32(-1, 5) == 0);
+    FXT_CHECK(FXL__UDIV32(UINT32_MAX, UINT32_MAX) == 1);
+    FXT_CHECK(FXL__UDIV32(UINT32_MAX, (uint32_t)1 << 31) == 1);
+    FXT_CHECK(FXL__UDIV32(((uint32_t)1 << 31) + 5, ((uint32_t)1 << 31) + 1) == 1);
+    FXT_CHECK(FXL__UDIV32(UINT32_MAX, 3) == UINT32_MAX / 3);
+    FXT_CHECK(FXL__SDIV32(INT32_MIN, 1) == INT32_MIN);
+    FXT_CHECK(FXL__SDIV32(INT32_MIN, 2) == INT32_MIN / 2);
+    FXT_CHECK(FXL__SDIV32(INT32_MAX, -1) == -INT32_MAX);
+    FXT_CHECK(FXL__SDIV32(-7, 2) == -3 && FXL__SDIV32(7, -2) == -3 && FXL__SDIV32(-1, 5) == 0);
 }
 
 int main(void)
