@@ -1280,22 +1280,30 @@ static const fxl__kernel_fn fxl__kernels[FXL_FMT_COUNT][2][2][3] = {
  * x = b + ceil(n' / den) with n' = f dy + (yc - y0) dx and the remainder is that of n'.
  * 0 <= yc - y0 < dy; when dy, |dx| < 2^15, |n'| < 2^8 2^15 + 2^30 < 2^31 (32-bit path),
  * otherwise |n'| < 2^30 + 2^44. The step SI dx / den always fits 32 bits (< 2^30). */
+/* A 32 x 32-bit product widened to 64 bits, for the -Os set-ups below: without a long
+ * multiply (FXL_MUL64 0, the Cortex-M0) the core's limb product (q16_mul64), which the
+ * transform uses too, instead of libgcc's 64 x 64-bit __aeabi_lmul. The same value. */
+#if FXL_MUL64 || FXL__WIDE
+#define FXL__SMUL32(a, b) ((int64_t)(int32_t)(a) * (int32_t)(b))
+#else
+#define FXL__SMUL32(a, b) q16_mul64((int32_t)(a), (int32_t)(b))
+#endif
+
 #if FXL__SMALL_DIV && !FXL__WIDE
 /* ceil(n / d) for 0 < d < 2^31 and |ceil(n / d)| < 2^31, and *err = ceil(n / d) d - n, in
- * [0, d): from the quotient of |n| by d through the one 64-bit division loop (divide.c); the
- * remainder |n| - q d is below d, so its low 32 bits are all of it. floor(n / d) is
- * -ceil(-n / d), with remainder n - floor(n / d) d = that err. */
+ * [0, d): from C's quotient (truncated, through the one 64-bit division loop of divide.c)
+ * and its remainder n - q d, which lies in (-d, d), so its low 32 bits are all of it.
+ * floor(n / d) is -ceil(-n / d), with remainder n - floor(n / d) d = that err. */
 static int32_t fxl__ceil_err(int64_t n, int32_t d, int32_t *err)
 {
-    const uint64_t un = n < 0 ? 0u - (uint64_t)n : (uint64_t)n;
-    uint32_t q = (uint32_t)FXL__UDIV64(un, (uint32_t)d);
-    uint32_t r = (uint32_t)un - q * (uint32_t)d;
-    if (n > 0 && r) {
+    int32_t q = (int32_t)FXL__SDIV64(n, d);
+    int32_t r = fxl__s32((uint32_t)n - (uint32_t)q * (uint32_t)d);
+    if (r > 0) {
         q++;
-        r = (uint32_t)d - r;
+        r -= d;
     }
-    *err = (int32_t)r;
-    return n > 0 ? (int32_t)q : -(int32_t)q;
+    *err = -r;
+    return q;
 }
 #endif
 
@@ -1334,7 +1342,7 @@ FXL__INLINE void fxl__edge_set(fxl__edge_t *e, int32_t x0, int32_t y0, int32_t x
         /* at -Os on cores without a divider: n' and the step each through fxl__ceil_err
          * (the same quotients and remainders as below, with one division routine) */
         const int32_t b = fxl__asr32(xh, FXL__LSI), f = xh - b * (int32_t)FXL__SI;
-        e->x = b + fxl__ceil_err((int64_t)yr * dx + f * dy, den, &e->err);   /* f dy < 2^30 */
+        e->x = b + fxl__ceil_err(FXL__SMUL32(yr, dx) + f * dy, den, &e->err);   /* f dy < 2^30 */
         e->den = den;
         e->q = -fxl__ceil_err(-(int64_t)step, den, &e->r);
         (void)sq;
@@ -1994,6 +2002,102 @@ FXL__INLINE void fxl__raster_tri_body(fxl__region_t *rg, const fxl_tri_t *t, con
     rg->r->stats.pixels_written += sp.written;
     rg->r->stats.tris_drawn++;
 }
+
+/* Without any attribute plane (FXL__PLANES 0: no depth, flat colours, no textures, as in
+ * `make size`'s minimal) at -Os, the body above reduces to its edges and rows: every pixel
+ * of a triangle takes the material colour, perspective never applies and every covered pixel
+ * is written. This is that body without its arrays and planes: the same edges, rows, pixels
+ * and statistics. */
+#if !FXL__PLANES && defined(__OPTIMIZE_SIZE__) && !FXL_OVERDRAW_COUNT
+#define FXL__FLAT_OS 1
+#else
+#define FXL__FLAT_OS 0
+#endif
+#if FXL__FLAT_OS
+FXL__NOINLINE void fxl__edge_next(fxl__edge_t *e)
+{
+    fxl__edge_step(e);
+}
+static void fxl__edge_vv(fxl__edge_t *e, const fxl_vertex_t *a, const fxl_vertex_t *b, int py)
+{
+    fxl__edge_set(e, a->sx * (int32_t)FXL__K, a->sy * (int32_t)FXL__K, b->sx * (int32_t)FXL__K,
+                  b->sy * (int32_t)FXL__K, py);
+}
+FXL__INLINE void fxl__raster_flat(fxl__region_t *rg, const fxl_tri_t *t)
+{
+    const fxl_color_t c = rg->scene->objects[t->obj].material->color;
+    const unsigned cr = FXL_RED(c), cg = FXL_GREEN(c), cb = FXL_BLUE(c), fmt = rg->format;
+    const fxl_vertex_t *v0 = &rg->r->verts[t->v[0]], *v1 = &rg->r->verts[t->v[1]],
+                       *v2 = &rg->r->verts[t->v[2]];
+    const int32_t X0 = v0->sx * (int32_t)FXL__K, Y0 = v0->sy * (int32_t)FXL__K;
+    const int32_t X1 = v1->sx * (int32_t)FXL__K, Y1 = v1->sy * (int32_t)FXL__K;
+    const int32_t X2 = v2->sx * (int32_t)FXL__K, Y2 = v2->sy * (int32_t)FXL__K;
+    const int ys = t->y0 > rg->y0 ? t->y0 : rg->y0;
+    const int ye = t->y1 < rg->y1 ? t->y1 : rg->y1;
+    const int pybreak = (int)fxl__asr32(Y1 - (int32_t)FXL__HI + (int32_t)FXL__SI - 1, FXL__LSI);
+    fxl__edge_t el, er, *elong = &el, *eshort = &er;
+    uint32_t tested = 0;
+    int64_t cross;
+    int py = ys;
+    if (ys >= ye || t->x1 <= rg->x0 || t->x0 >= rg->x1)
+        return;
+    cross = FXL__SMUL32(X1 - X0, Y2 - Y0) - FXL__SMUL32(X2 - X0, Y1 - Y0);
+    if (cross == 0)
+        return;
+    if (cross < 0) {
+        elong = &er;
+        eshort = &el;
+    }
+    fxl__edge_vv(elong, v0, v2, ys);
+    if (ys < pybreak)
+        fxl__edge_vv(eshort, v0, v1, ys);
+    else
+        fxl__edge_vv(eshort, v1, v2, ys);
+    for (;;) {
+        int x = el.x > rg->x0 ? el.x : rg->x0;
+        const int xend = er.x < rg->x1 ? er.x : rg->x1;
+        if (x < xend) {
+            uint8_t *row;
+            tested += (uint32_t)(xend - x);
+            if (FXL__FMT_IS(fmt, FXL_FMT_MONO1, FXL_ENABLE_MONO1))
+                row = rg->color + (uint32_t)((py - rg->band_y0) >> 3) * rg->stride;
+            else
+                row = rg->color + (uint32_t)(py - rg->band_y0) * rg->stride;
+            switch (fmt) {
+#define FXL__FPUT(f) case f: for (; x < xend; x++) fxl__put(row, x, py, cr, cg, cb, f); break;
+#if FXL_ENABLE_RGB565
+            FXL__FPUT(FXL_FMT_RGB565_LE)
+            FXL__FPUT(FXL_FMT_RGB565_BE)
+#endif
+#if FXL_ENABLE_RGB888
+            FXL__FPUT(FXL_FMT_RGB888)
+#endif
+#if FXL_ENABLE_GRAY8
+            FXL__FPUT(FXL_FMT_GRAY8)
+#endif
+#if FXL_ENABLE_GRAY4
+            FXL__FPUT(FXL_FMT_GRAY4)
+#endif
+#if FXL_ENABLE_MONO1
+            FXL__FPUT(FXL_FMT_MONO1)
+#endif
+#undef FXL__FPUT
+            default: break;
+            }
+        }
+        if (++py >= ye)
+            break;
+        fxl__edge_next(elong);
+        if (py == pybreak)
+            fxl__edge_vv(eshort, v1, v2, py);
+        else
+            fxl__edge_next(eshort);
+    }
+    rg->r->stats.pixels_tested += tested;
+    rg->r->stats.pixels_written += tested;
+    rg->r->stats.tris_drawn++;
+}
+#endif
 
 /* ------------------------------------------------------------------ small triangles */
 /* Triangles whose vertex coordinates differ by less than 2^14 internal units in x and y (64 px
@@ -2832,6 +2936,8 @@ void fxl__raster_tri(fxl__region_t *rg, const fxl_tri_t *t)
                 fxl__raster_tri_n(rg, t);
         }
     }
+#elif FXL__FLAT_OS
+    fxl__raster_flat(rg, t);
 #else
     fxl__raster_tri_body(rg, t, 1, 1);
 #endif
