@@ -7,32 +7,34 @@
 #include "render_int.h"
 
 #if FXL__SMALL_DIV
-/* floor(n / d) for d > 0: the divisor is first shifted up to the dividend (by bytes, then by
- * bits; d 2^s <= n < d 2^(s+1), or d 2^s has its top bit set), then restoring division
- * produces the s + 1 quotient bits, one per turn: as many turns as the quotient has bits. */
+/* floor(n / d) for d > 0: the divisor is first shifted up to the dividend (d 2^s <= n <
+ * d 2^(s+1), or d 2^s has its top bit set), then restoring division produces the s + 1
+ * quotient bits, one per turn: as many turns as the quotient has bits (one when n < d, which
+ * gives 0). Written on 32-bit halves, which the Cortex-M0 keeps in registers: 100 bytes
+ * there, and fewer instructions a turn than the 64-bit form (190 bytes, whose byte steps
+ * before the bit steps paid less than the registers cost). */
 uint64_t fxl__udiv64(uint64_t n, uint64_t d)
 {
+    uint32_t nh = (uint32_t)(n >> 32), nl = (uint32_t)n, dh = (uint32_t)(d >> 32), dl = (uint32_t)d;
     uint64_t q = 0;
     int s = 0;
-    if (n < d)
-        return 0;
-    while (d < ((uint64_t)1 << 56) && (d << 8) <= n) {
-        d <<= 8;
-        s += 8;
-    }
-    while (d < ((uint64_t)1 << 63) && (d << 1) <= n) {
-        d <<= 1;
+    while (!(dh >> 31) &&   /* while 2 d <= n */
+           ((dh << 1 | dl >> 31) < nh || ((dh << 1 | dl >> 31) == nh && dl << 1 <= nl))) {
+        dh = dh << 1 | dl >> 31;
+        dl <<= 1;
         s++;
     }
     for (;;) {
-        q <<= 1;
-        if (n >= d) {
-            n -= d;
-            q |= 1u;
+        q += q;
+        if (nh > dh || (nh == dh && nl >= dl)) {   /* n >= d: subtract, with the borrow */
+            nh -= dh + (nl < dl);
+            nl -= dl;
+            q++;
         }
         if (s-- == 0)
             return q;
-        d >>= 1;
+        dl = dl >> 1 | dh << 31;
+        dh >>= 1;
     }
 }
 
