@@ -1,6 +1,10 @@
 /* Pixel formats: size queries, single-pixel access for tools and tests, and region clears. */
 #include "render_int.h"
 
+#if defined(__OPTIMIZE_SIZE__)
+const uint8_t fxl__bayer[16] = FXL__BAYER_INIT;   /* fxl__dither's one table (render_int.h) */
+#endif
+
 int fxl_format_enabled(fxl_format_t fmt)
 {
     switch (fmt) {

@@ -1805,7 +1805,7 @@ static void fxl__flush(fxl_renderer_t *r, const fxl__region_t *rg)
         px = rg->color + row * rg->stride + (uint32_t)rg->x0 / 2u;
         bytes = ((uint32_t)rect.w + 1u) / 2u * (uint32_t)rect.h;
     } else {
-        uint32_t bpp = fxl_row_bytes(1, (fxl_format_t)t->format);
+        uint32_t bpp = FXL__ROW_BYTES(1, t->format);
         px = rg->color + row * rg->stride + (uint32_t)rg->x0 * bpp;
         bytes = bpp * (uint32_t)rect.w * (uint32_t)rect.h;
     }
@@ -2057,7 +2057,7 @@ int fxl_render_frame(fxl_renderer_t *r, const fxl_scene_t *scene)
         rg.r = r;
         rg.color = tg->color;
         rg.depth = tg->depth;
-        rg.stride = fxl_row_bytes(tg->width, (fxl_format_t)tg->format);
+        rg.stride = FXL__ROW_BYTES(tg->width, tg->format);
         rg.band_y0 = by0;
         rg.width = tg->width;
         rg.format = tg->format;

@@ -95,6 +95,18 @@ int64_t fxl__sdiv64(int64_t n, int64_t d);
 #define FXL__NFMT (FXL_ENABLE_RGB565 + FXL_ENABLE_RGB888 + FXL_ENABLE_GRAY8 + FXL_ENABLE_GRAY4 + \
                    FXL_ENABLE_MONO1)
 #define FXL__FMT_IS(fmtv, f, en) ((en) && (FXL__NFMT == 1 || (fmtv) == (f)))
+/* fxl_row_bytes of the target's format (fmtv, one the renderer accepted), for the renderer's
+ * own strides: at -Os from the formats compiled in (a constant with one of them, and no call
+ * or case table), elsewhere the public function. */
+#if defined(__OPTIMIZE_SIZE__)
+#define FXL__ROW_BYTES(w, fmtv) \
+    (FXL__FMT_IS(fmtv, FXL_FMT_MONO1, FXL_ENABLE_MONO1) || \
+     FXL__FMT_IS(fmtv, FXL_FMT_GRAY8, FXL_ENABLE_GRAY8) ? (uint32_t)(w) : \
+     FXL__FMT_IS(fmtv, FXL_FMT_GRAY4, FXL_ENABLE_GRAY4) ? ((uint32_t)(w) + 1u) / 2u : \
+     FXL__FMT_IS(fmtv, FXL_FMT_RGB888, FXL_ENABLE_RGB888) ? 3u * (uint32_t)(w) : 2u * (uint32_t)(w))
+#else
+#define FXL__ROW_BYTES(w, fmtv) fxl_row_bytes((uint16_t)(w), (fxl_format_t)(fmtv))
+#endif
 /* Perspective correction only changes interpolated values: colours and texture coordinates. */
 #define FXL__PERSP (FXL_GOURAUD || FXL_TEXTURE)
 /* Some attribute can vary over a triangle (depth, colour or texture coordinates): without
@@ -166,11 +178,19 @@ void fxl__raster_tri(fxl__region_t *rg, const fxl_tri_t *t);
 
 /* format.c: clears the region to the clear colour and far depth. */
 void fxl__clear_region(fxl__region_t *rg, fxl_color_t c, int with_depth);
-/* MONO1 ordered-dither threshold at screen (x, y): lit when luma >= threshold. */
+/* MONO1 ordered-dither threshold at screen (x, y): lit when luma >= threshold. At -Os one
+ * table (format.c) for the span kernels and the clear; otherwise a copy in each file, whose
+ * known values the span loops' byte stores cannot change (no reload). */
+#define FXL__BAYER_INIT { 0, 8, 2, 10, 12, 4, 14, 6, 3, 11, 1, 9, 15, 7, 13, 5 }
+#if defined(__OPTIMIZE_SIZE__)
+extern const uint8_t fxl__bayer[16];
+#endif
 static inline unsigned fxl__dither(int x, int y)
 {
-    static const uint8_t bayer[16] = { 0, 8, 2, 10, 12, 4, 14, 6, 3, 11, 1, 9, 15, 7, 13, 5 };
-    return (unsigned)bayer[((y & 3) << 2) | (x & 3)] * 16u + 8u;
+#if !defined(__OPTIMIZE_SIZE__)
+    static const uint8_t fxl__bayer[16] = FXL__BAYER_INIT;
+#endif
+    return (unsigned)fxl__bayer[((y & 3) << 2) | (x & 3)] * 16u + 8u;
 }
 static inline unsigned fxl__luma(unsigned r, unsigned g, unsigned b)
 {
