@@ -2251,7 +2251,7 @@ typedef struct {
     fxl__region_t *rg;
     fxl__kernel_fn kern;
     fxl__edge_t el, er;              /* at row py (the rows step them) */
-    int32_t X1, Y1, X2, Y2;          /* the lower short edge, from row pybreak */
+    const fxl_vertex_t *v1, *v2;     /* the lower short edge, from row pybreak */
     int py, ye, pybreak, long_left;
     uint8_t depth_test, depth_write;
 #if FXL__COMPACT_KERNELS
@@ -2441,7 +2441,8 @@ FXL__INLINE void fxl__srows(fxl__srow_t *w, const int depth, const int vc, const
             if (py != w->pybreak)
                 fxl__edge_step(er);
             else
-                fxl__edge_set(er, w->X1, w->Y1, w->X2, w->Y2, py);
+                fxl__edge_set(er, w->v1->sx * (int32_t)FXL__K, w->v1->sy * (int32_t)FXL__K,
+                              w->v2->sx * (int32_t)FXL__K, w->v2->sy * (int32_t)FXL__K, py);
             /* the left edge steps by q or q + 1 pixels: acc gains st or st + gx */
             el->x += el->q;
             el->err -= el->r;
@@ -2459,7 +2460,8 @@ FXL__INLINE void fxl__srows(fxl__srow_t *w, const int depth, const int vc, const
             const int32_t x0 = el->x;
             uint64_t jump;
             fxl__edge_step(er);
-            fxl__edge_set(el, w->X1, w->Y1, w->X2, w->Y2, py);
+            fxl__edge_set(el, w->v1->sx * (int32_t)FXL__K, w->v1->sy * (int32_t)FXL__K,
+                          w->v2->sx * (int32_t)FXL__K, w->v2->sy * (int32_t)FXL__K, py);
             jump = (uint64_t)(int64_t)(el->x - x0);
 #define FXL__WST(k) (acc[k] += gy[k] + gx[k] * jump, st[k] = gy[k] + gx[k] * (uint64_t)(int64_t)el->q)
             FXL__WALL(FXL__WST);
@@ -2492,36 +2494,21 @@ FXL__SROWS(fxl__srows_nc, 0, 1, 0, 0)
 FXL__SROWS(fxl__srows_nce, 0, 1, 1, 0)
 #undef FXL__SROWS
 
-/* Returns 0 when the triangle is not one for this path (nothing done), 1 when it is drawn.
- * The caller has checked the row and column ranges against the region. */
-FXL__INLINE int fxl__raster_small(fxl__region_t *rg, const fxl_tri_t *t, const fxl_material_t *m,
-                                  const int depth_on)
+/* The small set-up after the perspective bound, exact or not: fxl__raster_small has two
+ * copies, with exact a constant in each (measured: 80 K fewer instructions in tris8000 than
+ * one copy that tests it). */
+FXL__INLINE int fxl__small_tail(fxl__region_t *rg, const fxl_tri_t *t, const fxl_material_t *m,
+                                const int depth_on, const fxl_vertex_t *v0, const fxl_vertex_t *v1,
+                                const fxl_vertex_t *v2, const int32_t X0, const int32_t Y0,
+                                const int32_t X1, const int32_t Y1, const int32_t X2,
+                                const int32_t Y2, int32_t dx1, int32_t dy1, int32_t dx2,
+                                int32_t dy2, int32_t cross, const int flat, const int uni,
+                                const int32_t q0, const int32_t q1, const int32_t q2, const int ys,
+                                const int exact)
 {
-    const fxl_vertex_t *v0 = &rg->r->verts[t->v[0]], *v1 = &rg->r->verts[t->v[1]],
-                       *v2 = &rg->r->verts[t->v[2]];
-    const int32_t X0 = v0->sx * (int32_t)FXL__K, Y0 = v0->sy * (int32_t)FXL__K;
-    const int32_t X1 = v1->sx * (int32_t)FXL__K, Y1 = v1->sy * (int32_t)FXL__K;
-    const int32_t X2 = v2->sx * (int32_t)FXL__K, Y2 = v2->sy * (int32_t)FXL__K;
-    int32_t dx1 = X1 - X0, dy1 = Y1 - Y0, dx2 = X2 - X0, dy2 = Y2 - Y0;
-    int32_t cross;
-    int exact = 0, use_depth = 0, flat = !FXL__SMOOTH(m), uni, vc = 0, inl = 0;
-    const int ys = t->y0 > rg->y0 ? t->y0 : rg->y0;
-    int32_t q1 = 1 << 28, q2 = 1 << 28, q0 = 1 << 28;
+    int use_depth = 0, vc = 0, inl = 0;
     fxl__srow_t w;
     fxl__edge_t *elong, *eshort;
-    /* |d| <= 2^14 for the four differences: products <= 2^28, the doubled area < 2^29 */
-    if (((uint32_t)(dx1 + FXL__SMALL_LIM) | (uint32_t)(dy1 + FXL__SMALL_LIM) |   /* d + 2^14 < 2^15 */
-         (uint32_t)(dx2 + FXL__SMALL_LIM) | (uint32_t)(dy2 + FXL__SMALL_LIM)) >= 2u * (uint32_t)FXL__SMALL_LIM)
-        return 0;
-    cross = dx1 * dy2 - dx2 * dy1;
-    if (cross == 0)
-        return 1;
-    /* one colour at the three vertices: constant colour planes, and a colour range of 0 in the
-     * perspective bound */
-    uni = flat || fxl__rgb_same(v0, v1, v2);
-    exact = fxl__small_persp(m, v0, v1, v2, flat, uni, &q0, &q1, &q2);
-    if (exact < 0)
-        return 0;   /* subdivision, or a w the general body handles */
 #if FXL_DEPTH_BITS
     use_depth = depth_on && rg->depth != NULL && (m->state.depth_test || m->state.depth_write);
 #else
@@ -2549,7 +2536,7 @@ FXL__INLINE int fxl__raster_small(fxl__region_t *rg, const fxl_tri_t *t, const f
     /* the general body's edges: the long one v0 -> v2, the short ones v0 -> v1, then v1 -> v2
      * from the first row whose centre is at or below v1 (row pybreak) */
     w.pybreak = (int)fxl__asr32(Y1 - (int32_t)FXL__HI + (int32_t)FXL__SI - 1, FXL__LSI);
-    w.X1 = X1; w.Y1 = Y1; w.X2 = X2; w.Y2 = Y2;
+    w.v1 = v1; w.v2 = v2;
     elong = w.long_left ? &w.el : &w.er;
     eshort = w.long_left ? &w.er : &w.el;
     fxl__edge_set(elong, X0, Y0, X2, Y2, ys);
@@ -2632,6 +2619,40 @@ FXL__INLINE int fxl__raster_small(fxl__region_t *rg, const fxl_tri_t *t, const f
 #endif
     (exact ? fxl__srows_nce : vc ? fxl__srows_nc : fxl__srows_n)(&w);
     return 1;
+}
+
+/* Returns 0 when the triangle is not one for this path (nothing done), 1 when it is drawn.
+ * The caller has checked the row and column ranges against the region. */
+FXL__INLINE int fxl__raster_small(fxl__region_t *rg, const fxl_tri_t *t, const fxl_material_t *m,
+                                  const int depth_on)
+{
+    const fxl_vertex_t *v0 = &rg->r->verts[t->v[0]], *v1 = &rg->r->verts[t->v[1]],
+                       *v2 = &rg->r->verts[t->v[2]];
+    const int32_t X0 = v0->sx * (int32_t)FXL__K, Y0 = v0->sy * (int32_t)FXL__K;
+    const int32_t X1 = v1->sx * (int32_t)FXL__K, Y1 = v1->sy * (int32_t)FXL__K;
+    const int32_t X2 = v2->sx * (int32_t)FXL__K, Y2 = v2->sy * (int32_t)FXL__K;
+    int32_t dx1 = X1 - X0, dy1 = Y1 - Y0, dx2 = X2 - X0, dy2 = Y2 - Y0;
+    int32_t cross;
+    int exact, flat = !FXL__SMOOTH(m), uni;
+    const int ys = t->y0 > rg->y0 ? t->y0 : rg->y0;
+    int32_t q1 = 1 << 28, q2 = 1 << 28, q0 = 1 << 28;
+    /* |d| <= 2^14 for the four differences: products <= 2^28, the doubled area < 2^29 */
+    if (((uint32_t)(dx1 + FXL__SMALL_LIM) | (uint32_t)(dy1 + FXL__SMALL_LIM) |   /* d + 2^14 < 2^15 */
+         (uint32_t)(dx2 + FXL__SMALL_LIM) | (uint32_t)(dy2 + FXL__SMALL_LIM)) >= 2u * (uint32_t)FXL__SMALL_LIM)
+        return 0;
+    cross = dx1 * dy2 - dx2 * dy1;
+    if (cross == 0)
+        return 1;
+    /* one colour at the three vertices: constant colour planes, and a colour range of 0 in the
+     * perspective bound */
+    uni = flat || fxl__rgb_same(v0, v1, v2);
+    exact = fxl__small_persp(m, v0, v1, v2, flat, uni, &q0, &q1, &q2);
+    if (exact < 0)
+        return 0;   /* subdivision, or a w the general body handles */
+#define FXL__TAIL(ex) fxl__small_tail(rg, t, m, depth_on, v0, v1, v2, X0, Y0, X1, Y1, X2, Y2, \
+                                      dx1, dy1, dx2, dy2, cross, flat, uni, q0, q1, q2, ys, ex)
+    return exact ? FXL__TAIL(1) : FXL__TAIL(0);
+#undef FXL__TAIL
 }
 
 #else
