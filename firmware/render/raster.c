@@ -1294,7 +1294,7 @@ static const fxl__kernel_fn fxl__kernels[FXL_FMT_COUNT][2][2][3] = {
  * [0, d): from C's quotient (truncated, through the one 64-bit division loop of divide.c)
  * and its remainder n - q d, which lies in (-d, d), so its low 32 bits are all of it.
  * floor(n / d) is -ceil(-n / d), with remainder n - floor(n / d) d = that err. */
-static int32_t fxl__ceil_err(int64_t n, int32_t d, int32_t *err)
+FXL__NOINLINE int32_t fxl__ceil_err(int64_t n, int32_t d, int32_t *err)
 {
     int32_t q = (int32_t)FXL__SDIV64(n, d);
     int32_t r = fxl__s32((uint32_t)n - (uint32_t)q * (uint32_t)d);
@@ -2049,10 +2049,7 @@ FXL__INLINE void fxl__raster_flat(fxl__region_t *rg, const fxl_tri_t *t)
         eshort = &el;
     }
     fxl__edge_vv(elong, v0, v2, ys);
-    if (ys < pybreak)
-        fxl__edge_vv(eshort, v0, v1, ys);
-    else
-        fxl__edge_vv(eshort, v1, v2, ys);
+    fxl__edge_vv(eshort, ys < pybreak ? v0 : v1, ys < pybreak ? v1 : v2, ys);
     for (;;) {
         int x = el.x > rg->x0 ? el.x : rg->x0;
         const int xend = er.x < rg->x1 ? er.x : rg->x1;
