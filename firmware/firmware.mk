@@ -225,13 +225,12 @@ size-report: $(SIZE_PROBES) $(SIZE_LIBS) fw-boards
 
 # The goals for Cortex-M0 at -Os, reported in `make test` and `make size`.
 TEST_TARGETS += test-fw-size
-# The GRAY4 RAM goal (<= 8 KB) and the typical code goal (<= 14 KB of renderer code) are met
-# and checked strictly; the minimal code goal (<= 6 KB) is not met yet: the suite prints it as
-# MISS without counting it, and fails when another goal is missed or a feature switch stops
-# removing its code. Drop a goal from --goals-advisory once it is met on main.
+# The GRAY4 RAM goal (<= 8 KB) and the minimal and typical code goals (<= 6 KB and <= 14 KB of
+# renderer code) are met and checked strictly: the suite fails when a goal is missed or a
+# feature switch stops removing its code. A goal not met yet would be named with
+# --goals-advisory (printed as MISS, not counted).
 test-fw-size: $(SIZE_PROBES) $(SIZE_LIBS)
-	@$(SUITE) test-fw-size -- $(PYTHON) tests/emu/size_report.py $(SIZE_ARGS) --check \
-	  --goals-advisory minimal_code
+	@$(SUITE) test-fw-size -- $(PYTHON) tests/emu/size_report.py $(SIZE_ARGS) --check
 
 # Board variants with a renderer configuration: m3-os-typical is Cortex-M3 -Os with the
 # typical switches (Gouraud, 16-bit depth, RGB565 only; no textures or lighting), for boards
