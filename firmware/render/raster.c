@@ -2260,6 +2260,23 @@ typedef struct {
     uint32_t a[A_COUNT], d[A_COUNT]; /* values of the constant attributes; steps per pixel */
 } fxl__srow_t;
 
+/* fxl__sat32 and fxl__edge_step as always-inline copies for the 64-bit small set-up: in its
+ * large function gcc's inlining limits left the shared ones out of line (a call per plane
+ * and per row; measured), and forcing the shared ones would change the other paths' code. */
+FXL__INLINE int32_t fxl__wsat32(int64_t v)
+{
+    return v > INT32_MAX ? INT32_MAX : v < INT32_MIN ? INT32_MIN : (int32_t)v;
+}
+FXL__INLINE void fxl__wedge_step(fxl__edge_t *e)
+{
+    e->x += e->q;
+    e->err -= e->r;
+    if (e->err < 0) {
+        e->x++;
+        e->err += e->den;
+    }
+}
+
 /* One attribute's plane as the general body builds it: gsx, gsy rounded half away from zero
  * (numerators below 2^45), the value at pixel centre (px, py) v0 + gsx (px SI + HI - X0) +
  * gsy (py SI + HI - Y0) with the rounding half, here at the row's left edge pixel (mx, my: its
@@ -2270,7 +2287,9 @@ FXL__INLINE void fxl__wplane(fxl__srow_t *w, const int k, int32_t a0, int32_t a1
 {
     const int64_t d1 = (int64_t)a1 - a0, d2 = (int64_t)a2 - a0;
     const uint64_t base = ((uint64_t)(int64_t)a0 << FXL__GF) + ((uint64_t)1 << (FXL__GF - 1));
-    if (d1 == 0 && d2 == 0) {
+    /* depth is nearly never constant: it takes the general case, which gives the same (zero
+     * numerators, a zero quotient since half < cross) */
+    if (k != A_Z && d1 == 0 && d2 == 0) {
         w->acc[k] = base;
         w->gx[k] = w->gy[k] = 0;
         w->d[k] = 0;
@@ -2284,14 +2303,16 @@ FXL__INLINE void fxl__wplane(fxl__srow_t *w, const int k, int32_t a0, int32_t a1
         /* the step (gsx SI + 2^(GF-1)) >> GF of the general body, saturated as there, without
          * the product: SI divides 2^(GF-1), and |gsx| (up to 2^61 for slivers with no pixel
          * centre) cannot overflow this way */
-        w->d[k] = (uint32_t)fxl__sat32(fxl__asr64(gsx + ((int64_t)1 << (FXL__GF - 1 - FXL__LSI)),
-                                                  FXL__GF - FXL__LSI));
+        const int64_t dk = fxl__asr64(gsx + ((int64_t)1 << (FXL__GF - 1 - FXL__LSI)), FXL__GF - FXL__LSI);
+        w->d[k] = (uint32_t)fxl__wsat32(dk);
     }
 }
 
 /* The three vertices have one colour: r, g, b (and clip after them, masked off) compared as
  * one 32-bit word each. */
 typedef char fxl__rgb_adjacent[offsetof(fxl_vertex_t, clip) == offsetof(fxl_vertex_t, r) + 3 ? 1 : -1];
+/* the exact colours below take FXL__C_BIAS as half a level of 8.16 */
+typedef char fxl__cbias_half[FXL__C_BIAS == (1L << 15) ? 1 : -1];
 FXL__INLINE int fxl__rgb_same(const fxl_vertex_t *v0, const fxl_vertex_t *v1,
                               const fxl_vertex_t *v2)
 {
@@ -2436,7 +2457,7 @@ FXL__INLINE void fxl__srows(fxl__srow_t *w, const int depth, const int vc, const
         /* the edges: the long one steps, the short one starts again at row pybreak */
         if (py != w->pybreak || w->long_left) {
             if (py != w->pybreak)
-                fxl__edge_step(er);
+                fxl__wedge_step(er);
             else
                 fxl__edge_set(er, w->v1->sx * (int32_t)FXL__K, w->v1->sy * (int32_t)FXL__K,
                               w->v2->sx * (int32_t)FXL__K, w->v2->sy * (int32_t)FXL__K, py);
@@ -2456,7 +2477,7 @@ FXL__INLINE void fxl__srows(fxl__srow_t *w, const int depth, const int vc, const
         } else {   /* the left edge starts again: acc moves by one row and the edge's jump */
             const int32_t x0 = el->x;
             uint64_t jump;
-            fxl__edge_step(er);
+            fxl__wedge_step(er);
             fxl__edge_set(el, w->v1->sx * (int32_t)FXL__K, w->v1->sy * (int32_t)FXL__K,
                           w->v2->sx * (int32_t)FXL__K, w->v2->sy * (int32_t)FXL__K, py);
             jump = (uint64_t)(int64_t)(el->x - x0);
@@ -2553,11 +2574,11 @@ FXL__INLINE int fxl__small_tail(fxl__region_t *rg, const fxl_tri_t *t, const fxl
         if (xs < xend)
             break;
         if (++w.py < w.ye) {
-            fxl__edge_step(elong);
+            fxl__wedge_step(elong);
             if (w.py == w.pybreak)
                 fxl__edge_set(eshort, X1, Y1, X2, Y2, w.py);
             else
-                fxl__edge_step(eshort);
+                fxl__wedge_step(eshort);
         }
     }
     w.depth_test = m->state.depth_test;
@@ -2586,7 +2607,9 @@ FXL__INLINE int fxl__small_tail(fxl__region_t *rg, const fxl_tri_t *t, const fxl
             w.d[A_R] = w.d[A_G] = w.d[A_B] = 0;
         } else {
             /* colours scaled by q when exact: c q >> 28 < 2^24 */
-#define FXL__WC(v, ch, q) (exact ? fxl__cq(((int32_t)(v)->ch << 16) + (int32_t)FXL__C_BIAS, q) : \
+            /* exact: fxl__cq's c q >> 28 for c = (L << 16) + FXL__C_BIAS = (2 L + 1) 2^15 and
+             * 0 < q <= 2^28, that is (2 L + 1) q >> 13, without forming c */
+#define FXL__WC(v, ch, q) (exact ? (int32_t)(((int64_t)(2 * (int32_t)(v)->ch + 1) * (q)) >> 13) : \
                                    ((int32_t)(v)->ch << 16) + (int32_t)FXL__C_BIAS)
             vc = 1;   /* a channel that does not vary gets zero gradients */
             fxl__wplane(&w, A_R, FXL__WC(v0, r, q0), FXL__WC(v1, r, q1), FXL__WC(v2, r, q2),
