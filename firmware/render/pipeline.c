@@ -75,7 +75,12 @@ static inline q16_t fxl__row(const q16_t *m, int r, q16_t x, q16_t y, q16_t z)
     return fxl__sat32(fxl__asr64(fxl__row30(m, r, x, y, z) + 8192, 14));
 }
 /* Q30 to Q24, saturated to |v| < 2^39 (the q16 range). */
-static inline int64_t fxl__q24(int64_t v30)
+#if defined(__GNUC__) && defined(__OPTIMIZE_SIZE__)
+__attribute__((noinline)) static   /* built for size: one copy */
+#else
+static inline
+#endif
+int64_t fxl__q24(int64_t v30)
 {
     int64_t v = fxl__asr64(v30 + 32, 6);
     return v > ((int64_t)1 << 39) ? ((int64_t)1 << 39) : v < -((int64_t)1 << 39) ? -((int64_t)1 << 39) : v;
@@ -248,7 +253,7 @@ typedef struct {
     const fxl_scene_t *scene;
     uint32_t vert_used, tri_used;
     int status;
-    int64_t gw, gh;            /* W + 2 G, H + 2 G */
+    int64_t gw, gh;            /* W + 2 G, H + 2 G (builds for speed) */
     int32_t bx0, by0, bx1, by1;   /* pixel bbox of the current object's triangles (bx0 > bx1: none) */
     uint16_t obj;
     uint8_t drop_neg, drop_pos;   /* the cull mode: drop triangles of negative / positive area */
@@ -281,13 +286,14 @@ typedef q16_t fxl__clip4_t[4];
  * 0..5: near, far, guard band left, right, bottom, top. */
 static int64_t fxl__plane_dist(const fxl__frame_t *f, int p, const q16_t *c)
 {
-    int64_t W = f->r->target.width, H = f->r->target.height;
 #if defined(__OPTIMIZE_SIZE__)
-    /* the same sums with one pair of products: w ws +- c[axis] s */
-    int64_t ws = p < 2 ? 1 : p < 4 ? f->gw : f->gh, s = p < 2 ? 1 : p < 4 ? W : H;
-    int64_t t = (int64_t)c[p < 2 ? 2 : p < 4 ? 0 : 1] * s;
-    return (int64_t)c[3] * ws + ((p & 1) ? -t : t);
+    /* the same sums with one pair of 32 x 32-bit products: w ws +- c[axis] s (ws = s + 2 G,
+     * the frame's gw or gh, for the guard planes) */
+    const int32_t s = p < 2 ? 1 : p < 4 ? f->r->target.width : f->r->target.height;
+    const int64_t t = FXL__MUL32(c[p < 2 ? 2 : p < 4 ? 0 : 1], s);
+    return FXL__MUL32(c[3], p < 2 ? 1 : s + 2 * FXL_GUARD_PX) + ((p & 1) ? -t : t);
 #else
+    int64_t W = f->r->target.width, H = f->r->target.height;
     switch (p) {
     case 0: return (int64_t)c[2] + c[3];                    /* near: z >= -w */
     case 1: return (int64_t)c[3] - c[2];                    /* far:  z <= w */
@@ -304,19 +310,37 @@ static int64_t fxl__plane_dist(const fxl__frame_t *f, int p, const q16_t *c)
 typedef char fxl__oc_check[FXL__OC_LEFT == 1 && FXL__OC_RIGHT == 2 && FXL__OC_BOTTOM == 4 &&
                            FXL__OC_TOP == 8 && FXL__OC_NEAR == 16 && FXL__OC_FAR == 32 ? 1 : -1];
 
-FXL__INLINE_WIDE uint8_t fxl__outcode(const fxl__frame_t *f, q16_t x, q16_t y, q16_t z, q16_t w)
+#if defined(__OPTIMIZE_SIZE__)
+/* The outcode of clip coordinates cc (x, y, z, w). Built for size: one loop over x, y, z
+ * (LEFT, RIGHT, BOTTOM, TOP, NEAR, FAR are bits 0..5) in 32 bits: a < -w exactly when
+ * a <= ~w (= -w - 1, which always fits); then the guard band from the clipper's plane
+ * distances: outside x = +-w, |x| W > w (W + 2 G) exactly when the left or the right guard
+ * plane's distance is negative (x >= 0: the right one; a negative left one then means w < 0,
+ * which makes the right one negative too), and likewise in y. */
+static uint8_t fxl__outcode_c(const fxl__frame_t *f, const q16_t *cc)
 {
     uint8_t c = 0;
-#if defined(__OPTIMIZE_SIZE__)
-    /* Built for size: one loop over x, y, z (LEFT, RIGHT, BOTTOM, TOP, NEAR, FAR are bits 0..5)
-     * in 32 bits: a < -w exactly when a <= ~w (= -w - 1, which always fits). */
-    const q16_t cc[4] = { x, y, z, w };
+    const q16_t w = cc[3];
     int p;
     for (p = 0; p < 3; p++) {
         if (cc[p] <= ~w) c |= (uint8_t)(FXL__OC_LEFT << 2 * p);
         if (cc[p] > w) c |= (uint8_t)(FXL__OC_RIGHT << 2 * p);
     }
+    for (p = 2; p < 6; p++)
+        if ((c & (3u << ((p - 2) & 2))) &&   /* LEFT | RIGHT, then BOTTOM | TOP */
+            fxl__plane_dist(f, p, cc) < 0)
+            c |= FXL__OC_GUARD;
+    return c;
+}
+static inline uint8_t fxl__outcode(const fxl__frame_t *f, q16_t x, q16_t y, q16_t z, q16_t w)
+{
+    const q16_t cc[4] = { x, y, z, w };
+    return fxl__outcode_c(f, cc);
+}
 #else
+FXL__INLINE_WIDE uint8_t fxl__outcode(const fxl__frame_t *f, q16_t x, q16_t y, q16_t z, q16_t w)
+{
+    uint8_t c = 0;
     int64_t nw = -(int64_t)w;
     if (x < nw) c |= FXL__OC_LEFT;
     if (x > w) c |= FXL__OC_RIGHT;
@@ -324,46 +348,38 @@ FXL__INLINE_WIDE uint8_t fxl__outcode(const fxl__frame_t *f, q16_t x, q16_t y, q
     if (y > w) c |= FXL__OC_TOP;
     if (z < nw) c |= FXL__OC_NEAR;
     if (z > w) c |= FXL__OC_FAR;
-#endif
     /* Guard band |x| W > w (W + 2 G): only possible outside x = +-w (w > 0 and |x| <= w give
      * |x| W <= w W; w < 0 always sets LEFT or RIGHT), so most vertices skip the products. */
-#if defined(__OPTIMIZE_SIZE__)
-    {
-        /* the clipper's plane distances: outside x = +-w, |x| W > w (W + 2 G) exactly when the
-         * left or the right guard plane's distance is negative (x >= 0: the right one; a
-         * negative left one then means w < 0, which makes the right one negative too) */
-        for (p = 2; p < 6; p++)
-            if ((c & (3u << ((p - 2) & 2))) &&   /* LEFT | RIGHT, then BOTTOM | TOP */
-                fxl__plane_dist(f, p, cc) < 0)
-                c |= FXL__OC_GUARD;
-    }
-#else
     if ((c & (FXL__OC_LEFT | FXL__OC_RIGHT)) &&
         (x < 0 ? -(int64_t)x : x) * f->r->target.width > (int64_t)w * f->gw)
         c |= FXL__OC_GUARD;
     if ((c & (FXL__OC_BOTTOM | FXL__OC_TOP)) &&
         (y < 0 ? -(int64_t)y : y) * f->r->target.height > (int64_t)w * f->gh)
         c |= FXL__OC_GUARD;
-#endif
     return c;
 }
+#endif
 
 #if defined(__OPTIMIZE_SIZE__)
-/* Screen position and depth of a vertex inside near, far and the guard band, from clip
- * x, y, w with 24 fraction bits (q[0..2]; |q| < 2^39: products with W S < 2^20 stay < 2^59),
- * the q16 clip z and the q16 w of the vertex (v->cw). Overwrites sx, sy, sz. Built for size,
+/* Screen position and depth of a vertex inside near, far and the guard band, from its q30
+ * clip x, y, w (o[0], o[1], o[3]) rounded to q24 by fxl__q24 (|q24| <= 2^39: products with
+ * W S < 2^20 stay < 2^59), the q16 clip z and the q16 w of the vertex (v->cw). Overwrites
+ * sx, sy, sz. Built for size,
  * x and y through one copy of the rounding and the clamp: y's quotient is subtracted, and
  * negating it is negating its numerator (the division truncates and the rounding offset
  * follows the numerator's sign, so both are odd in it): the same values as below. */
-static void fxl__project24(const fxl__frame_t *f, fxl_vertex_t *v, const int64_t *q, q16_t cz)
+static void fxl__project24(const fxl__frame_t *f, fxl_vertex_t *v, const int64_t *o, q16_t cz)
 {
-    int64_t w = q[2] > 0 ? q[2] : 1, w16 = v->cw > 0 ? v->cw : 1;
+    int64_t w = fxl__q24(o[3]), w16 = v->cw > 0 ? v->cw : 1;
     int32_t s[2];
     int64_t sz;
     int k;
+    if (w <= 0)
+        w = 1;
     for (k = 0; k < 2; k++) {
         int64_t ds = (int64_t)(k ? f->r->target.height : f->r->target.width) * FXL__S;
-        int64_t n = (k ? -q[1] : q[0]) * ds, hi = ds + (int64_t)FXL_GUARD_PX * FXL__S;
+        int64_t q = fxl__q24(o[k]);
+        int64_t n = (k ? -q : q) * ds, hi = ds + (int64_t)FXL_GUARD_PX * FXL__S;
         int64_t t = ds / 2 + FXL__SDIV64(n + (n >= 0 ? w : -w), 2 * w);
         s[k] = (int32_t)(t < -(int64_t)FXL_GUARD_PX * FXL__S ? -(int64_t)FXL_GUARD_PX * FXL__S : t > hi ? hi : t);
     }
@@ -422,8 +438,9 @@ FXL__INLINE_WIDE void fxl__project24(const fxl__frame_t *f, fxl_vertex_t *v, int
 static void fxl__project(const fxl__frame_t *f, fxl_vertex_t *v)
 {
 #if defined(__OPTIMIZE_SIZE__)
-    const int64_t q[3] = { (int64_t)v->sx * 256, (int64_t)v->sy * 256, (int64_t)v->cw * 256 };
-    fxl__project24(f, v, q, v->sz);
+    /* as q30 values, which fxl__q24 turns back into c 2^8 exactly (|c 2^8| <= 2^39) */
+    const int64_t o[4] = { (int64_t)v->sx * 16384, (int64_t)v->sy * 16384, 0, (int64_t)v->cw * 16384 };
+    fxl__project24(f, v, o, v->sz);
 #else
     fxl__project24(f, v, (int64_t)v->sx * 256, (int64_t)v->sy * 256, (int64_t)v->cw * 256, v->sz);
 #endif
@@ -493,7 +510,6 @@ FXL__INLINE_WIDE void fxl__project_in(fxl_vertex_t *v, int64_t x24, int64_t y24,
 /* Built for size, c holds o rounded to q16 (fxl__clip_p, shared with the clipper). */
 static void fxl__vertex_general(const fxl__frame_t *f, fxl_vertex_t *v, const int64_t *o, const q16_t *c)
 {
-    int k;
 #else
 static void fxl__vertex_general(const fxl__frame_t *f, fxl_vertex_t *v, const int64_t *o)
 {
@@ -503,13 +519,14 @@ static void fxl__vertex_general(const fxl__frame_t *f, fxl_vertex_t *v, const in
         c[k] = fxl__clip16(o[k]);
 #endif
     v->cw = c[3];
+#if defined(__OPTIMIZE_SIZE__)
+    v->clip = fxl__outcode_c(f, c);
+#else
     v->clip = fxl__outcode(f, c[0], c[1], c[2], c[3]);
+#endif
     if (!(v->clip & FXL__OC_CLIP)) {
 #if defined(__OPTIMIZE_SIZE__)
-        int64_t q[3];   /* x, y, w in q24, one copy of the saturation */
-        for (k = 0; k < 3; k++)
-            q[k] = fxl__q24(o[k == 2 ? 3 : k]);
-        fxl__project24(f, v, q, c[2]);
+        fxl__project24(f, v, o, c[2]);
 #else
         fxl__project24(f, v, fxl__q24(o[0]), fxl__q24(o[1]), fxl__q24(o[3]), c[2]);
 #endif
@@ -561,10 +578,10 @@ FXL__INLINE void fxl__xform(const fxl__xfm_t *xm, q16_vec3_t p, int64_t *o)
 #if defined(__OPTIMIZE_SIZE__)
 /* Built for size, one copy of the transform and the q16 rounding for the vertex loop and the
  * clipper: object point p's clip coordinates, q30 in o and q16 in c. */
-static void fxl__clip_p(const fxl__frame_t *f, q16_vec3_t p, int64_t *o, q16_t *c)
+static void fxl__clip_p(const fxl__frame_t *f, const q16_vec3_t *p, int64_t *o, q16_t *c)
 {
     int k;
-    fxl__xform(&f->xm, p, o);
+    fxl__xform(&f->xm, *p, o);
     for (k = 0; k < 4; k++)
         c[k] = fxl__clip16(o[k]);
 }
@@ -727,7 +744,11 @@ FXL__INLINE void fxl__emit_v(fxl__frame_t *f, const fxl_vertex_t *a, const fxl_v
 {
     fxl_renderer_t *r = f->r;
     int32_t ax = a->sx, ay = a->sy, bx = b->sx, by = b->sy, cx = c->sx, cy = c->sy;
+#if defined(__OPTIMIZE_SIZE__)   /* the same products, as 32 x 32 bits */
+    int64_t area = FXL__MUL32(bx - ax, cy - ay) - FXL__MUL32(cx - ax, by - ay);
+#else
     int64_t area = (int64_t)(bx - ax) * (cy - ay) - (int64_t)(cx - ax) * (by - ay);
+#endif
     uint32_t tmp, k, n;
     int32_t t32, xmin, xmax, y0, y1, x0, x1;
     fxl_tri_t *t;
@@ -817,7 +838,7 @@ static void fxl__clip_coords(const fxl__frame_t *f, uint32_t i, q16_t *c)
 #endif
 #if defined(__OPTIMIZE_SIZE__)
     (void)k;
-    fxl__clip_p(f, p, o, c);
+    fxl__clip_p(f, FXL_SKINNING ? &p : &f->o->mesh->positions[i], o, c);
 #else
     fxl__xform(&f->xm, p, o);
     for (k = 0; k < 4; k++)
@@ -1306,7 +1327,7 @@ static void fxl__do_object(fxl__frame_t *f, const q16_mat4_t *view, const q16_ma
 #endif
 #if defined(__OPTIMIZE_SIZE__)   /* xm is f->xm here */
         (void)xm;
-        fxl__clip_p(f, p, o4, c4);
+        fxl__clip_p(f, FXL_SKINNING || FXL_LIGHTING ? &p : &mesh->positions[i], o4, c4);
 #else
         fxl__xform(xm, p, o4);
 #endif
@@ -1452,6 +1473,10 @@ static void fxl__do_tris(fxl__frame_t *f, const fxl_object_t *o, uint32_t base)
 }
 
 /* ------------------------------------------------------------------ rectangles */
+/* One dirty rectangle and no change tracking: this frame's rectangle is one bounding box of
+ * every triangle binned, kept across the objects (fxl_render_frame). */
+#define FXL__ONE_RECT (FXL_DIRTY_MAX == 1 && !FXL_TRACK_OBJECTS)
+
 static int fxl__rect_empty(fxl_rect_t a) { return a.w <= 0 || a.h <= 0; }
 #if FXL_DIRTY_MAX > 1
 static fxl_rect_t fxl__rect_union(fxl_rect_t a, fxl_rect_t b)
@@ -1903,8 +1928,10 @@ int fxl_render_frame(fxl_renderer_t *r, const fxl_scene_t *scene)
     nbands = 1;   /* band_div and bucket_div are not used */
     f.per = 1;
 #endif
+#if !defined(__OPTIMIZE_SIZE__)   /* built for size, fxl__plane_dist forms them */
     f.gw = (int64_t)tg->width + 2 * (int64_t)FXL_GUARD_PX;
     f.gh = (int64_t)tg->height + 2 * (int64_t)FXL_GUARD_PX;
+#endif
     t0 = fxl__now(r);
 
     q16_mat4_mul(&vp, &scene->camera.proj, &scene->camera.view);
@@ -1931,11 +1958,19 @@ int fxl_render_frame(fxl_renderer_t *r, const fxl_scene_t *scene)
     gsig = fxl__sig_scene(scene);
 #endif
     r->dirty_count = 0;
+#if FXL__ONE_RECT   /* one box for the frame */
+    f.bx0 = f.by0 = INT32_MAX;
+    f.bx1 = f.by1 = INT32_MIN;
+#endif
     for (i = 0; i < scene->object_count; i++) {
         const fxl_object_t *o = &scene->objects[i];
         uint32_t base;
+#if FXL__ONE_RECT
+        uint32_t tris0;
+#else
         fxl_rect_t orect;   /* the object's pixels this frame */
         orect.x = orect.y = orect.w = orect.h = 0;   /* field by field: no call to memset */
+#endif
         do {
 #if FXL_TEXTURE
             if (o->material->texture && fxl__check_texture(o->material->texture) != FXL_OK) {
@@ -1962,6 +1997,12 @@ int fxl_render_frame(fxl_renderer_t *r, const fxl_scene_t *scene)
             if (f.vert_used == base)
                 break;   /* buffer full */
             fxl__lap(r, &t0, FXL_STAGE_TRANSFORM);
+#if FXL__ONE_RECT   /* the object has pixels when it binned a triangle */
+            tris0 = f.tri_used;
+            fxl__do_tris(&f, o, base);
+            if (f.tri_used != tris0 && (o->material->state.depth_test || o->material->state.depth_write))
+                need_depth = 1;
+#else
             f.bx0 = f.by0 = INT32_MAX;
             f.bx1 = f.by1 = INT32_MIN;
             fxl__do_tris(&f, o, base);
@@ -1971,6 +2012,7 @@ int fxl_render_frame(fxl_renderer_t *r, const fxl_scene_t *scene)
                 if (o->material->state.depth_test || o->material->state.depth_write)
                     need_depth = 1;
             }
+#endif
             fxl__lap(r, &t0, FXL_STAGE_SETUP);
         } while (0);
 #if FXL_TRACK_OBJECTS
@@ -1979,8 +2021,21 @@ int fxl_render_frame(fxl_renderer_t *r, const fxl_scene_t *scene)
             continue;
         }
 #endif
+#if !FXL__ONE_RECT
         fxl__rect_add(cur, &ncur, orect);   /* untracked: dirty this frame and the next */
+#endif
     }
+#if FXL__ONE_RECT
+    /* the union of the objects' rectangles (each the bounding box of its binned triangles,
+     * none empty): the bounding box of every triangle binned, stored field by field */
+    if (f.bx0 <= f.bx1) {
+        cur[0].x = (int16_t)f.bx0;
+        cur[0].y = (int16_t)f.by0;
+        cur[0].w = (int16_t)(f.bx1 - f.bx0);
+        cur[0].h = (int16_t)(f.by1 - f.by0);
+        ncur = 1;
+    }
+#endif
 #if FXL_DEPTH_BITS
     if (need_depth && !tg->depth && f.status == FXL_OK)
         f.status = FXL_ERR_NO_DEPTH;

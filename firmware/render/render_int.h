@@ -130,14 +130,21 @@ static inline int64_t fxl__asr64(int64_t v, unsigned s)
 {
     return v >> s;
 }
-static inline int32_t fxl__sat32(int64_t v)
-{
-    return v > INT32_MAX ? INT32_MAX : v < INT32_MIN ? INT32_MIN : (int32_t)v;
-}
 /* Two's-complement view of an unsigned accumulator. */
 static inline int32_t fxl__s32(uint32_t u)
 {
     return u > (uint32_t)INT32_MAX ? -(int32_t)(~u) - 1 : (int32_t)u;
+}
+static inline int32_t fxl__sat32(int64_t v)
+{
+#if defined(__OPTIMIZE_SIZE__)
+    /* Built for size: v fits exactly when its high word is its low word's sign (one
+     * comparison of 32-bit words instead of two 64-bit ones). */
+    const int32_t hi = (int32_t)fxl__asr64(v, 32), lo = fxl__s32((uint32_t)(uint64_t)v);
+    return hi == fxl__asr32(lo, 31) ? lo : hi < 0 ? INT32_MIN : INT32_MAX;
+#else
+    return v > INT32_MAX ? INT32_MAX : v < INT32_MIN ? INT32_MIN : (int32_t)v;
+#endif
 }
 /* ceil(n / d) for d > 0. */
 static inline int64_t fxl__ceil_div(int64_t n, int64_t d)
