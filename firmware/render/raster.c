@@ -2265,7 +2265,9 @@ typedef struct {
  * and per row; measured), and forcing the shared ones would change the other paths' code. */
 FXL__INLINE int32_t fxl__wsat32(int64_t v)
 {
-    return v > INT32_MAX ? INT32_MAX : v < INT32_MIN ? INT32_MIN : (int32_t)v;
+    if ((uint64_t)v + ((uint64_t)1 << 31) < ((uint64_t)1 << 32))   /* -2^31 <= v < 2^31: one test */
+        return (int32_t)v;
+    return v > 0 ? INT32_MAX : INT32_MIN;
 }
 FXL__INLINE void fxl__wedge_step(fxl__edge_t *e)
 {
@@ -2387,6 +2389,7 @@ FXL__INLINE void fxl__srows(fxl__srow_t *w, const int depth, const int vc, const
 #define FXL__WINIT(k) (acc[k] = w->acc[k], st[k] = gy[k] + gx[k] * (uint64_t)(int64_t)el->q)
     FXL__WALL(FXL__WINIT);
 #undef FXL__WINIT
+    rg->r->stats.tris_drawn++;   /* here, apart from the other two counts (gcc packed the three) */
     for (;;) {
         const int xl = el->x;
         const int xs = xl > rx0 ? xl : rx0, xend = er->x < rx1 ? er->x : rx1;
@@ -2489,7 +2492,6 @@ FXL__INLINE void fxl__srows(fxl__srow_t *w, const int depth, const int vc, const
 #undef FXL__WALL
     rg->r->stats.pixels_tested += tested;
     rg->r->stats.pixels_written += sp.written;
-    rg->r->stats.tris_drawn++;
 }
 
 #define FXL__SROWS(name, depth, vc, ex, inl) \
