@@ -257,6 +257,9 @@ typedef struct {
     int32_t bx0, by0, bx1, by1;   /* pixel bbox of the current object's triangles (bx0 > bx1: none) */
     uint16_t obj;
     uint8_t drop_neg, drop_pos;   /* the cull mode: drop triangles of negative / positive area */
+#if FXL__PLAIN
+    int64_t cull_x, cull_lim;     /* the same as one test: drop when (area ^ cull_x) > cull_lim */
+#endif
     const fxl_material_t *mat;
     fxl__udiv_t band_div;      /* y / band_rows */
     fxl__udiv_t bucket_div;    /* y / (band_rows * per): the bucket of a first row */
@@ -757,7 +760,11 @@ FXL__INLINE void fxl__emit_v(fxl__frame_t *f, const fxl_vertex_t *a, const fxl_v
         return;
     }
     /* area < 0: counter-clockwise in NDC (y up), clockwise on screen: front */
+#if FXL__PLAIN
+    if ((area ^ f->cull_x) > f->cull_lim) {
+#else
     if (area < 0 ? f->drop_neg : f->drop_pos) {
+#endif
         r->stats.tris_culled_backface++;
         return;
     }
@@ -807,7 +814,9 @@ FXL__INLINE void fxl__emit_v(fxl__frame_t *f, const fxl_vertex_t *a, const fxl_v
     *f->bt[k] = n;
     f->bt[k] = &t->next;
     f->tri_used = n + 1u;
+#if !FXL__PLAIN   /* 64-bit hosts at -O2: the count of records, set once after the objects */
     r->stats.tris_binned++;
+#endif
     if (x0 < f->bx0) f->bx0 = x0;
     if (y0 < f->by0) f->by0 = y0;
     if (x1 > f->bx1) f->bx1 = x1;
@@ -1425,11 +1434,73 @@ static void fxl__do_object(fxl__frame_t *f, const q16_mat4_t *view, const q16_ma
     r->stats.vertices_transformed += nv;
 }
 
+#if FXL__PLAIN
+/* The triangle loop of 64-bit hosts at -O2 from triangle t0 on, with no call in it (so that
+ * every register can serve the loop, none has to survive a call): returns the index of the
+ * first triangle that needs clipping (fxl__do_tris clips it and resumes), or the count. */
+#if defined(__GNUC__)
+__attribute__((noinline))
+#endif
+static uint32_t fxl__tris_run(fxl__frame_t *f, const fxl_object_t *o, uint32_t base, uint32_t t0)
+{
+    fxl_renderer_t *r = f->r;
+    const fxl_mesh_t *mesh = o->mesh;
+    const fxl_vertex_t *vb = r->verts + base;
+    const uint32_t nvc = mesh->vertex_count, ntri = mesh->tri_count;
+    const uint16_t *ix = mesh->indices + 3u * t0, *const end = mesh->indices + 3u * ntri;
+    for (; ix != end; ix += 3) {
+        uint32_t a = ix[0], b = ix[1], c = ix[2];
+        const fxl_vertex_t *va, *vv, *vc;
+        unsigned ca, cb, cc;
+        if (a >= nvc || b >= nvc || c >= nvc) {
+            f->status = FXL_ERR_MESH;
+            r->stats.tris_dropped++;
+            continue;
+        }
+        va = vb + a; vv = vb + b; vc = vb + c;
+        ca = va->clip; cb = vv->clip; cc = vc->clip;
+        if ((ca | cb | cc) != 0) {   /* else the common case: all inside the frustum */
+            if (ca & cb & cc & FXL__OC_FRUSTUM) {
+                r->stats.tris_culled_frustum++;
+                continue;
+            }
+            if ((ca | cb | cc) & FXL__OC_CLIP) {
+#if FXL_CLIP
+                return (uint32_t)(ix - mesh->indices) / 3u;
+#else
+                r->stats.tris_culled_frustum++;   /* would need clipping: not drawn */
+                continue;
+#endif
+            }
+        }
+        fxl__emit_v(f, va, vv, vc, a + base, b + base, c + base);
+    }
+    return ntri;
+}
+#endif
+
 #if defined(__GNUC__) && !defined(__OPTIMIZE_SIZE__)
 __attribute__((noinline))   /* out of fxl_render_frame: its registers for its own loop */
 #endif
 static void fxl__do_tris(fxl__frame_t *f, const fxl_object_t *o, uint32_t base)
 {
+#if FXL__PLAIN
+    const fxl_mesh_t *mesh = o->mesh;
+    uint32_t t = 0;
+    f->drop_neg = o->material->state.cull == FXL_CULL_FRONT;
+    f->drop_pos = o->material->state.cull == FXL_CULL_BACK;
+    /* back: area > 0; front: ~area > -1, that is area < 0; none: never (|area| < 2^45) */
+    f->cull_x = f->drop_neg ? -1 : 0;
+    f->cull_lim = f->drop_neg ? -1 : f->drop_pos ? 0 : INT64_MAX;
+    while ((t = fxl__tris_run(f, o, base, t)) < mesh->tri_count) {
+#if FXL_CLIP
+        const uint16_t *ix = mesh->indices + 3u * t;
+        f->r->stats.tris_clipped++;
+        fxl__clip_tri(f, ix[0] + base, ix[1] + base, ix[2] + base);
+#endif
+        t++;
+    }
+#else
     fxl_renderer_t *r = f->r;
     const fxl_mesh_t *mesh = o->mesh;
     const fxl_vertex_t *vb = r->verts + base;
@@ -1470,6 +1541,7 @@ static void fxl__do_tris(fxl__frame_t *f, const fxl_object_t *o, uint32_t base)
         fxl__emit(f, a + base, b + base, c + base);
 #endif
     }
+#endif
 }
 
 /* ------------------------------------------------------------------ rectangles */
@@ -2035,6 +2107,9 @@ int fxl_render_frame(fxl_renderer_t *r, const fxl_scene_t *scene)
         cur[0].h = (int16_t)(f.by1 - f.by0);
         ncur = 1;
     }
+#endif
+#if FXL__PLAIN
+    r->stats.tris_binned = f.tri_used;   /* every record is one binned triangle (fxl__emit_v) */
 #endif
 #if FXL_DEPTH_BITS
     if (need_depth && !tg->depth && f.status == FXL_OK)
