@@ -805,7 +805,9 @@ FXL__INLINE void fxl__emit_v(fxl__frame_t *f, const fxl_vertex_t *a, const fxl_v
     /* appended to its bucket (one store through the bucket's last link); the list's end is
      * set when the bands begin */
 #if FXL_BANDS
+#if !FXL__PLAIN   /* 64-bit hosts at -O2: the band walk reads y1 instead (fxl__band_walk) */
     t->band_last = (uint16_t)fxl__udiv(&f->band_div, (uint32_t)y1 - 1u);
+#endif
     k = fxl__udiv(&f->bucket_div, (uint32_t)y0);
 #else
     t->band_last = 0;   /* one band, one bucket */
@@ -1813,6 +1815,9 @@ FXL__INLINE uint32_t fxl__band_walk(const fxl__frame_t *f, fxl__region_t *rg, ui
     fxl_tri_t *tris = f->r->tris;
     uint32_t a = head, rest = FXL__NIL, *tail = &head;
     const uint32_t nb = b + 1u;
+#if FXL__PLAIN
+    const int32_t yend = (int32_t)nb * f->r->target.band_rows;   /* band b's end row */
+#endif
     if (!per1 && p != FXL__NIL && fxl__udiv(&f->band_div, (uint32_t)tris[p].y0) != nb) {
         rest = p;
         p = FXL__NIL;
@@ -1840,7 +1845,11 @@ FXL__INLINE uint32_t fxl__band_walk(const fxl__frame_t *f, fxl__region_t *rg, ui
 #endif
         {
             fxl_tri_t *t = &tris[a];
+#if FXL__PLAIN   /* band_last = floor((y1 - 1) / band_rows) > b exactly when y1 > yend */
+            if (t->y1 > yend) {   /* stays: linked before it is drawn, its next kept */
+#else
             if (t->band_last > b) {   /* stays: linked before it is drawn, its next kept */
+#endif
                 *tail = a;
                 tail = &t->next;
             }

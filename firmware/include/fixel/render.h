@@ -219,7 +219,8 @@ typedef struct {
     uint16_t obj;             /* object index in the scene */
     int16_t  y0, y1;          /* pixel rows [y0, y1) */
     int16_t  x0, x1;          /* pixel columns [x0, x1) */
-    uint16_t band_last;       /* last band index it touches */
+    uint16_t band_last;       /* last band index it touches (not set on 64-bit hosts at -O2,
+                               * whose band walk tests y1 instead) */
 } fxl_tri_t;
 
 #define FXL_CLIP_RESERVE_DEFAULT 256u
