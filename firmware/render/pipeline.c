@@ -743,7 +743,8 @@ static q16_t fxl__powi(q16_t b, unsigned e)
  * the bucket of its first band. a, b, c are vertices i0, i1, i2 of the buffer, projected:
  * |sx|, |sy| <= 2^21, so differences fit 32 bits and the doubled area 2^44. */
 FXL__INLINE void fxl__emit_v(fxl__frame_t *f, const fxl_vertex_t *a, const fxl_vertex_t *b,
-                             const fxl_vertex_t *c, uint32_t i0, uint32_t i1, uint32_t i2)
+                             const fxl_vertex_t *c, uint32_t i0, uint32_t i1, uint32_t i2,
+                             const int onebucket)
 {
     fxl_renderer_t *r = f->r;
     int32_t ax = a->sx, ay = a->sy, bx = b->sx, by = b->sy, cx = c->sx, cy = c->sy;
@@ -808,9 +809,10 @@ FXL__INLINE void fxl__emit_v(fxl__frame_t *f, const fxl_vertex_t *a, const fxl_v
 #if !FXL__PLAIN   /* 64-bit hosts at -O2: the band walk reads y1 instead (fxl__band_walk) */
     t->band_last = (uint16_t)fxl__udiv(&f->band_div, (uint32_t)y1 - 1u);
 #endif
-    k = fxl__udiv(&f->bucket_div, (uint32_t)y0);
+    k = onebucket ? 0u : fxl__udiv(&f->bucket_div, (uint32_t)y0);
 #else
     t->band_last = 0;   /* one band, one bucket */
+    (void)onebucket;
     k = 0;
 #endif
     *f->bt[k] = n;
@@ -830,7 +832,7 @@ FXL__INLINE void fxl__emit_v(fxl__frame_t *f, const fxl_vertex_t *a, const fxl_v
 static void fxl__emit(fxl__frame_t *f, uint32_t i0, uint32_t i1, uint32_t i2)
 {
     const fxl_vertex_t *v = f->r->verts;
-    fxl__emit_v(f, &v[i0], &v[i1], &v[i2], i0, i1, i2);
+    fxl__emit_v(f, &v[i0], &v[i1], &v[i2], i0, i1, i2, 0);
 }
 #endif
 
@@ -1440,10 +1442,8 @@ static void fxl__do_object(fxl__frame_t *f, const q16_mat4_t *view, const q16_ma
 /* The triangle loop of 64-bit hosts at -O2 from triangle t0 on, with no call in it (so that
  * every register can serve the loop, none has to survive a call): returns the index of the
  * first triangle that needs clipping (fxl__do_tris clips it and resumes), or the count. */
-#if defined(__GNUC__)
-__attribute__((noinline))
-#endif
-static uint32_t fxl__tris_run(fxl__frame_t *f, const fxl_object_t *o, uint32_t base, uint32_t t0)
+FXL__INLINE uint32_t fxl__tris_run(fxl__frame_t *f, const fxl_object_t *o, uint32_t base, uint32_t t0,
+                                   const int onebucket)
 {
     fxl_renderer_t *r = f->r;
     const fxl_mesh_t *mesh = o->mesh;
@@ -1475,9 +1475,26 @@ static uint32_t fxl__tris_run(fxl__frame_t *f, const fxl_object_t *o, uint32_t b
 #endif
             }
         }
-        fxl__emit_v(f, va, vv, vc, a + base, b + base, c + base);
+        fxl__emit_v(f, va, vv, vc, a + base, b + base, c + base, onebucket);
     }
     return ntri;
+}
+
+/* Its copies for one bucket (every frame of one band: no bucket product) and for several;
+ * functions of their own, so that each loop gets its own registers. */
+#if defined(__GNUC__)
+__attribute__((noinline))
+#endif
+static uint32_t fxl__tris_run1(fxl__frame_t *f, const fxl_object_t *o, uint32_t base, uint32_t t0)
+{
+    return fxl__tris_run(f, o, base, t0, 1);
+}
+#if defined(__GNUC__)
+__attribute__((noinline))
+#endif
+static uint32_t fxl__tris_runb(fxl__frame_t *f, const fxl_object_t *o, uint32_t base, uint32_t t0)
+{
+    return fxl__tris_run(f, o, base, t0, 0);
 }
 #endif
 
@@ -1489,12 +1506,17 @@ static void fxl__do_tris(fxl__frame_t *f, const fxl_object_t *o, uint32_t base)
 #if FXL__PLAIN
     const fxl_mesh_t *mesh = o->mesh;
     uint32_t t = 0;
+#if FXL_BANDS
+    const int one = f->bucket_div.m == 0u;   /* one bucket (fxl_render_frame sets m = 0) */
+#else
+    const int one = 1;
+#endif
     f->drop_neg = o->material->state.cull == FXL_CULL_FRONT;
     f->drop_pos = o->material->state.cull == FXL_CULL_BACK;
     /* back: area > 0; front: ~area > -1, that is area < 0; none: never (|area| < 2^45) */
     f->cull_x = f->drop_neg ? -1 : 0;
     f->cull_lim = f->drop_neg ? -1 : f->drop_pos ? 0 : INT64_MAX;
-    while ((t = fxl__tris_run(f, o, base, t)) < mesh->tri_count) {
+    while ((t = one ? fxl__tris_run1(f, o, base, t) : fxl__tris_runb(f, o, base, t)) < mesh->tri_count) {
 #if FXL_CLIP
         const uint16_t *ix = mesh->indices + 3u * t;
         f->r->stats.tris_clipped++;
@@ -1538,7 +1560,7 @@ static void fxl__do_tris(fxl__frame_t *f, const fxl_object_t *o, uint32_t base)
             }
         }
 #if FXL__FAST
-        fxl__emit_v(f, va, vv, vc, a + base, b + base, c + base);
+        fxl__emit_v(f, va, vv, vc, a + base, b + base, c + base, 0);
 #else
         fxl__emit(f, a + base, b + base, c + base);
 #endif
