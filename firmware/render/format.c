@@ -5,6 +5,15 @@
 const uint8_t fxl__bayer[16] = FXL__BAYER_INIT;   /* fxl__dither's one table (render_int.h) */
 #endif
 
+#if defined(__OPTIMIZE_SIZE__) && FXL_ENABLE_MONO1
+void fxl__mono_span(uint8_t *p, int x, int xend, int y, unsigned luma)
+{
+    const unsigned bit = 1u << (y & 7);
+    for (; x < xend; x++)
+        p[x] = luma >= fxl__dither(x, y) ? (uint8_t)(p[x] | bit) : (uint8_t)(p[x] & ~bit);
+}
+#endif
+
 int fxl_format_enabled(fxl_format_t fmt)
 {
     switch (fmt) {
@@ -265,6 +274,10 @@ void fxl__clear_region(fxl__region_t *rg, fxl_color_t c, int with_depth)
             if ((y & 7) != 0)
                 break;
             p = rg->color + (uint32_t)((y - rg->band_y0) >> 3) * rg->stride;
+#if defined(__OPTIMIZE_SIZE__)
+            for (x = 0; x < 8; x++)   /* the page row by row: every bit of it, as below */
+                fxl__mono_span(p, rg->x0, rg->x1, y + x, luma);
+#else
             for (x = rg->x0; x < rg->x1; x++) {
                 unsigned bits = 0, k;
                 for (k = 0; k < 8; k++)
@@ -272,6 +285,7 @@ void fxl__clear_region(fxl__region_t *rg, fxl_color_t c, int with_depth)
                         bits |= 1u << k;
                 p[x] = (uint8_t)bits;
             }
+#endif
             break;
         }
 #endif

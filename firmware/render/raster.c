@@ -2076,7 +2076,7 @@ FXL__INLINE void fxl__raster_flat(fxl__region_t *rg, const fxl_tri_t *t)
             FXL__FPUT(FXL_FMT_GRAY4)
 #endif
 #if FXL_ENABLE_MONO1
-            FXL__FPUT(FXL_FMT_MONO1)
+            case FXL_FMT_MONO1: fxl__mono_span(row, x, xend, py, fxl__luma(cr, cg, cb)); break;
 #endif
 #undef FXL__FPUT
             default: break;

@@ -203,5 +203,10 @@ static inline unsigned fxl__luma(unsigned r, unsigned g, unsigned b)
 {
     return (77u * r + 150u * g + 29u * b) >> 8;
 }
+#if defined(__OPTIMIZE_SIZE__) && FXL_ENABLE_MONO1
+/* format.c, at -Os: pixels [x, xend) of MONO1 row y, in its page p, lit where luma >= the
+ * dither threshold: the flat triangles' spans and the clear (row by row) share it. */
+void fxl__mono_span(uint8_t *p, int x, int xend, int y, unsigned luma);
+#endif
 
 #endif
