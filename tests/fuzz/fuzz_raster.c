@@ -73,8 +73,13 @@ static int one_case(rng_t *r)
     gu_target_t t;
     int w = rnd_range(r, 1, 300), h = rnd_range(r, 1, 200), fmt = rnd_range(r, 0, FXL_FMT_COUNT - 1);
     int rows = rnd_range(r, 1, h), i, o, nv, rc, fails = 0;
+    while (!fxl_format_enabled((fxl_format_t)fmt))   /* a build with formats compiled out */
+        fmt = (fmt + 1) % FXL_FMT_COUNT;
     if (fmt == FXL_FMT_MONO1 && rows % 8 && rows != h)
         rows = rows < 8 ? h : rows & ~7;
+#if !FXL_BANDS
+    rows = h;   /* one band is all such a build draws */
+#endif
     memset(&fs, 0, sizeof fs);
     nv = rnd_range(r, 3, FZ_MAXV);
     for (i = 0; i < nv; i++) {

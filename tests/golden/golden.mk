@@ -48,6 +48,11 @@ $(call rt_prog,test_render_noclip,tests/unit/test_render_flat.c,$(RT_MINFLAT_FLA
 # bit for bit.
 $(call rt_prog,test_render_min_flat_os,tests/unit/test_render_flat.c,$(RT_MINFLAT_FLAGS) -Os -DFXL__SMALL_DIV=1)
 $(call rt_prog,test_golden_os,tests/golden/test_golden.c,-Os -DFXL__SMALL_DIV=1)
+# The fuzz test on the code built for size too: the default switches, and the minimal ones
+# (flat MONO1 triangles drawn by the edges alone) with the formats and bands they leave out
+# skipped by the generator.
+$(call rt_prog,fuzz_raster_os,tests/fuzz/fuzz_raster.c,-Os -DFXL__SMALL_DIV=1)
+$(call rt_prog,fuzz_raster_min_os,tests/fuzz/fuzz_raster.c,$(RT_MINFLAT_FLAGS) -Os -DFXL__SMALL_DIV=1)
 
 TEST_TARGETS += test-render test-golden test-fuzz-raster
 test-render: $(BUILD)/o2/test_render $(BUILD)/san/test_render $(BUILD)/o2/test_render_d32 \
@@ -71,9 +76,12 @@ test-golden: $(BUILD)/o2/test_golden $(BUILD)/san/test_golden $(BUILD)/san/test_
 	@$(SUITE) test-golden.smalldiv -- $(BUILD)/san/test_golden_smalldiv tests/golden $(BUILD)/golden
 	@$(SUITE) test-golden.os -- $(BUILD)/san/test_golden_os tests/golden $(BUILD)/golden
 
-test-fuzz-raster: $(BUILD)/san/fuzz_raster $(BUILD)/san/fuzz_raster_sub0
+test-fuzz-raster: $(BUILD)/san/fuzz_raster $(BUILD)/san/fuzz_raster_sub0 $(BUILD)/san/fuzz_raster_os \
+                  $(BUILD)/san/fuzz_raster_min_os
 	@$(SUITE) test-fuzz-raster.san -- $(BUILD)/san/fuzz_raster 400
 	@$(SUITE) test-fuzz-raster.sub0-d32 -- $(BUILD)/san/fuzz_raster_sub0 300 7
+	@$(SUITE) test-fuzz-raster.os -- $(BUILD)/san/fuzz_raster_os 300 11
+	@$(SUITE) test-fuzz-raster.min-os -- $(BUILD)/san/fuzz_raster_min_os 400 13
 
 .PHONY: golden-record test-render test-golden test-fuzz-raster
 golden-record: $(BUILD)/o2/test_golden
