@@ -20,6 +20,15 @@ typedef char fxl__si_check[FXL__SI == (1L << FXL__SIB) ? 1 : -1];
 #else
 #define FXL__FAST 1
 #endif
+/* FXL__OWN_FN: built for size with Gouraud shading, the clipper (fxl__clip_tri) and the vertex
+ * loop (fxl__do_object) are functions of their own: with the colours' values live, inlined
+ * into the frame they spill more than a call costs (measured: typical 228 bytes smaller, full
+ * 440); flat-only (minimal) they stay inline, which is smaller there. */
+#if defined(__GNUC__) && defined(__OPTIMIZE_SIZE__) && FXL_GOURAUD
+#define FXL__OWN_FN __attribute__((noinline))
+#else
+#define FXL__OWN_FN
+#endif
 /* FXL__PLAIN: objects whose vertices need neither normals, skinning nor texture coordinates
  * take a vertex loop of their own (fxl__verts_plain), in builds for speed on 64-bit hosts. */
 #define FXL__PLAIN (FXL__FAST && FXL__WIDE)
@@ -917,6 +926,7 @@ static int fxl__intersect(fxl__frame_t *f, const fxl__pv_t *a, const fxl__pv_t *
 
 /* The triangle clipped against near, far and the four guard-band planes in turn (a plane no
  * vertex is outside leaves the polygon as it is), then drawn as a fan. */
+FXL__OWN_FN
 static void fxl__clip_tri(fxl__frame_t *f, uint32_t i0, uint32_t i1, uint32_t i2)
 {
     fxl_renderer_t *r = f->r;
@@ -1196,6 +1206,7 @@ static void fxl__specular(const fxl__frame_t *f, const q16_mat4_t *mv, const fxl
 #endif
 #endif
 
+FXL__OWN_FN
 static void fxl__do_object(fxl__frame_t *f, const q16_mat4_t *view, const q16_mat4_t *vp,
                            const fxl_object_t *o)
 {
