@@ -53,11 +53,15 @@ $(call rt_prog,test_golden_os,tests/golden/test_golden.c,-Os -DFXL__SMALL_DIV=1)
 # skipped by the generator.
 $(call rt_prog,fuzz_raster_os,tests/fuzz/fuzz_raster.c,-Os -DFXL__SMALL_DIV=1)
 $(call rt_prog,fuzz_raster_min_os,tests/fuzz/fuzz_raster.c,$(RT_MINFLAT_FLAGS) -Os -DFXL__SMALL_DIV=1)
+# make size's minimal build exactly: MONO1 the only format (the strides are constants then)
+$(call rt_prog,fuzz_raster_mono_os,tests/fuzz/fuzz_raster.c,$(RT_MINFLAT_FLAGS) -DFXL_ENABLE_RGB888=0 -Os -DFXL__SMALL_DIV=1)
+$(call rt_prog,test_render_mono_os,tests/unit/test_render_flat.c,$(RT_MINFLAT_FLAGS) -DFXL_ENABLE_RGB888=0 -Os -DFXL__SMALL_DIV=1)
 
 TEST_TARGETS += test-render test-golden test-fuzz-raster
 test-render: $(BUILD)/o2/test_render $(BUILD)/san/test_render $(BUILD)/o2/test_render_d32 \
              $(BUILD)/san/test_render_min $(BUILD)/san/test_render_flat $(BUILD)/san/test_render_min_flat $(BUILD)/san/test_render_noclip \
-             $(BUILD)/o2/test_render_smalldiv $(BUILD)/san/test_divide $(BUILD)/san/test_render_min_flat_os
+             $(BUILD)/o2/test_render_smalldiv $(BUILD)/san/test_divide $(BUILD)/san/test_render_min_flat_os \
+             $(BUILD)/san/test_render_mono_os
 	@$(SUITE) test-render.o2 -- $(BUILD)/o2/test_render
 	@$(SUITE) test-render.san -- $(BUILD)/san/test_render
 	@$(SUITE) test-render.d32-sub8 -- $(BUILD)/o2/test_render_d32
@@ -66,6 +70,7 @@ test-render: $(BUILD)/o2/test_render $(BUILD)/san/test_render $(BUILD)/o2/test_r
 	@$(SUITE) test-render.min-flat -- $(BUILD)/san/test_render_min_flat
 	@$(SUITE) test-render.noclip -- $(BUILD)/san/test_render_noclip
 	@$(SUITE) test-render.min-flat-os -- $(BUILD)/san/test_render_min_flat_os
+	@$(SUITE) test-render.mono-os -- $(BUILD)/san/test_render_mono_os
 	@$(SUITE) test-render.smalldiv -- $(BUILD)/o2/test_render_smalldiv
 	@$(SUITE) test-render.divide -- $(BUILD)/san/test_divide
 
@@ -77,11 +82,12 @@ test-golden: $(BUILD)/o2/test_golden $(BUILD)/san/test_golden $(BUILD)/san/test_
 	@$(SUITE) test-golden.os -- $(BUILD)/san/test_golden_os tests/golden $(BUILD)/golden
 
 test-fuzz-raster: $(BUILD)/san/fuzz_raster $(BUILD)/san/fuzz_raster_sub0 $(BUILD)/san/fuzz_raster_os \
-                  $(BUILD)/san/fuzz_raster_min_os
+                  $(BUILD)/san/fuzz_raster_min_os $(BUILD)/san/fuzz_raster_mono_os
 	@$(SUITE) test-fuzz-raster.san -- $(BUILD)/san/fuzz_raster 400
 	@$(SUITE) test-fuzz-raster.sub0-d32 -- $(BUILD)/san/fuzz_raster_sub0 300 7
 	@$(SUITE) test-fuzz-raster.os -- $(BUILD)/san/fuzz_raster_os 300 11
 	@$(SUITE) test-fuzz-raster.min-os -- $(BUILD)/san/fuzz_raster_min_os 400 13
+	@$(SUITE) test-fuzz-raster.mono-os -- $(BUILD)/san/fuzz_raster_mono_os 300 17
 
 .PHONY: golden-record test-render test-golden test-fuzz-raster
 golden-record: $(BUILD)/o2/test_golden
