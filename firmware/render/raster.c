@@ -2953,6 +2953,30 @@ FXL__BODY_CALL fxl__raster_tri_n(fxl__region_t *rg, const fxl_tri_t *t)
 }
 #endif
 
+#if FXL__SMALL
+/* The untextured triangles (-O2): on 64-bit hosts out of line, so that this function, which
+ * holds the small set-ups, is compiled the same whether textures are compiled in or not (the
+ * textured branch in the same function changed its register allocation: tris8000 +1.0 to
+ * +1.4% with textures compiled in but unused); the call is a tail jump. */
+#if FXL__WIDE && defined(__GNUC__)
+static __attribute__((noinline)) void
+#else
+FXL__INLINE void
+#endif
+fxl__raster_untex(fxl__region_t *rg, const fxl_tri_t *t, const fxl_material_t *m)
+{
+    if (t->y0 >= rg->y1 || t->y1 <= rg->y0 || t->x1 <= rg->x0 || t->x0 >= rg->x1)
+        return;
+    if (!FXL_DEPTH_BITS || (rg->depth && (m->state.depth_test || m->state.depth_write))) {
+        if (!fxl__raster_small_d(rg, t, m))
+            fxl__raster_tri_d(rg, t);
+    } else {
+        if (!fxl__raster_small_n(rg, t, m))
+            fxl__raster_tri_n(rg, t);
+    }
+}
+#endif
+
 void fxl__raster_tri(fxl__region_t *rg, const fxl_tri_t *t)
 {
 #if FXL__SMALL   /* -O2 */
@@ -2962,23 +2986,8 @@ void fxl__raster_tri(fxl__region_t *rg, const fxl_tri_t *t)
     const fxl_material_t *m = rg->scene->objects[t->obj].material;
     if (FXL_TEXTURE && m->texture)
         fxl__raster_tri_t(rg, t);
-    else {
-#if FXL__SMALL
-        if (t->y0 >= rg->y1 || t->y1 <= rg->y0 || t->x1 <= rg->x0 || t->x0 >= rg->x1)
-            return;
-#endif
-        if (!FXL_DEPTH_BITS || (rg->depth && (m->state.depth_test || m->state.depth_write))) {
-#if FXL__SMALL
-            if (!fxl__raster_small_d(rg, t, m))
-#endif
-                fxl__raster_tri_d(rg, t);
-        } else {
-#if FXL__SMALL
-            if (!fxl__raster_small_n(rg, t, m))
-#endif
-                fxl__raster_tri_n(rg, t);
-        }
-    }
+    else
+        fxl__raster_untex(rg, t, m);
 #elif FXL__FLAT_OS
     fxl__raster_flat(rg, t);
 #else
