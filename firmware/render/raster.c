@@ -40,9 +40,14 @@
 #if defined(__GNUC__)
 #define FXL__INLINE static inline __attribute__((always_inline))
 #define FXL__NOINLINE static __attribute__((noinline))
+/* FXL__OPAQUE: the value in a register as it is, for gcc's SLP vectorizer, which otherwise
+ * packs neighbouring 32-bit fields (an edge's x and err) into a vector register to store them
+ * together: more instructions for the few values of a small triangle (measured) */
+#define FXL__OPAQUE(v) __asm__("" : "+r"(v))
 #else
 #define FXL__INLINE static inline
 #define FXL__NOINLINE static
+#define FXL__OPAQUE(v) (void)0
 #endif
 
 
@@ -2271,12 +2276,14 @@ FXL__INLINE int32_t fxl__wsat32(int64_t v)
 }
 FXL__INLINE void fxl__wedge_step(fxl__edge_t *e)
 {
-    e->x += e->q;
-    e->err -= e->r;
-    if (e->err < 0) {
-        e->x++;
-        e->err += e->den;
+    int32_t x = e->x + e->q, err = e->err - e->r;
+    if (err < 0) {
+        x++;
+        err += e->den;
     }
+    FXL__OPAQUE(x);
+    e->x = x;
+    e->err = err;
 }
 
 /* One attribute's plane as the general body builds it: gsx, gsy rounded half away from zero
@@ -2459,24 +2466,28 @@ FXL__INLINE void fxl__srows(fxl__srow_t *w, const int depth, const int vc, const
 #endif
         /* the edges: the long one steps, the short one starts again at row pybreak */
         if (py != w->pybreak || w->long_left) {
+            int32_t x, err;   /* the left edge's, stored once (FXL__OPAQUE) */
             if (py != w->pybreak)
                 fxl__wedge_step(er);
             else
                 fxl__edge_set(er, w->v1->sx * (int32_t)FXL__K, w->v1->sy * (int32_t)FXL__K,
                               w->v2->sx * (int32_t)FXL__K, w->v2->sy * (int32_t)FXL__K, py);
             /* the left edge steps by q or q + 1 pixels: acc gains st or st + gx */
-            el->x += el->q;
-            el->err -= el->r;
+            x = el->x + el->q;
+            err = el->err - el->r;
 #define FXL__WST(k) (acc[k] += st[k])
             FXL__WALL(FXL__WST);
 #undef FXL__WST
-            if (el->err < 0) {
-                el->x++;
-                el->err += el->den;
+            if (err < 0) {
+                x++;
+                err += el->den;
 #define FXL__WST(k) (acc[k] += gx[k])
                 FXL__WALL(FXL__WST);
 #undef FXL__WST
             }
+            FXL__OPAQUE(x);
+            el->x = x;
+            el->err = err;
         } else {   /* the left edge starts again: acc moves by one row and the edge's jump */
             const int32_t x0 = el->x;
             uint64_t jump;
