@@ -790,7 +790,6 @@ FXL__INLINE void fxl__kernel565h(fxl__span_t *s, int x, int n, const int be, con
     const ptrdiff_t e = (ptrdiff_t)x + n;
     uint8_t *p = s->row + 2 * e;
     uint32_t c0 = s->a[A_R], c1 = s->a[A_G], c2 = s->a[A_B], q = s->a[A_Q];
-    uint32_t skipped = 0;
     ptrdiff_t i = -(ptrdiff_t)n;
 #if FXL_DEPTH_BITS
     uint32_t z = s->a[A_Z];
@@ -801,6 +800,7 @@ FXL__INLINE void fxl__kernel565h(fxl__span_t *s, int x, int n, const int be, con
     uint8_t *od = s->overdraw ? s->overdraw + e : NULL;
 #endif
     (void)depth;
+    s->written += (uint32_t)n;
     do {
         unsigned v565;
 #if FXL_DEPTH_BITS
@@ -808,7 +808,7 @@ FXL__INLINE void fxl__kernel565h(fxl__span_t *s, int x, int n, const int be, con
             const fxl__depth_t zz = FXL__ZSTORE(z);
             z += s->d[A_Z];
             if (dtest && zz >= dp[i]) {
-                skipped++;
+                s->written--;   /* in memory: one register fewer in the loop (rare) */
                 goto next;
             }
             if (dwrite)
@@ -833,7 +833,6 @@ FXL__INLINE void fxl__kernel565h(fxl__span_t *s, int x, int n, const int be, con
 #endif
         c0 += s->d[A_R]; c1 += s->d[A_G]; c2 += s->d[A_B]; q += s->d[A_Q];
     } while (++i < 0);
-    s->written += (uint32_t)n - skipped;
 }
 #endif
 
@@ -2206,16 +2205,22 @@ FXL__INLINE int fxl__small_persp(const fxl_material_t *m, const fxl_vertex_t *v0
     int32_t wmin = v0->cw, wmax = v0->cw, sr = 0, sg, sb;
     if (m->state.persp == FXL_PERSP_AFFINE || flat || (v0->cw == v1->cw && v0->cw == v2->cw))
         return 0;
+    if (uni && v0->cw > 0 && v1->cw > 0 && v2->cw > 0)
+        return 0;   /* one colour, w_min > 0: the bound below decides so, without w_min and w_max */
     if (v1->cw < wmin) wmin = v1->cw;
     if (v1->cw > wmax) wmax = v1->cw;
     if (v2->cw < wmin) wmin = v2->cw;
     if (v2->cw > wmax) wmax = v2->cw;
     if (!uni) {
+        /* 64-bit hosts: the bound grows with R, so red's range alone often decides it (the
+         * others are needed only when it does not, and only with w_min > 0, where R counts) */
         sr = fxl__span3(v0->r, v1->r, v2->r);
-        sg = fxl__span3(v0->g, v1->g, v2->g);
-        sb = fxl__span3(v0->b, v1->b, v2->b);
-        if (sg > sr) sr = sg;
-        if (sb > sr) sr = sb;
+        if (!FXL__WIDE || (wmin > 0 && !fxl__wbound(wmin, wmax, sr))) {
+            sg = fxl__span3(v0->g, v1->g, v2->g);
+            sb = fxl__span3(v0->b, v1->b, v2->b);
+            if (sg > sr) sr = sg;
+            if (sb > sr) sr = sb;
+        }
     }
     if (wmin > 0 && (uni || !fxl__wbound(wmin, wmax, sr)))
         return 0;
