@@ -600,41 +600,50 @@ static void fxl__clip_p(const fxl__frame_t *f, const q16_vec3_t *p, int64_t *o, 
 #endif
 
 #if FXL__PLAIN
-/* One vertex from its q30 clip coordinates o0..o3: the fast path when none saturates
- * (FXL__FAST30), else fxl__vertex_general. Screen position and depth and clip w; returns the
- * outcode, which the caller stores (beside the colour: one store). */
+/* One vertex from its q30 clip coordinates o0..o3 (|o| < 2^54: fxl__verts_plain_loop's terms
+ * are below 2^52, its translation 2^46): screen position and depth and clip w; returns the
+ * outcode, which the caller stores (beside the colour: one store).
+ *
+ * First the common case, tested on the 64-bit q16 roundings c = (o + 2^13) >> 14: inside
+ * the x, y, z = +-w box with FXL__IN_W <= cw < 2^30, that is c + cw read as uint64 in
+ * [0, 2 cw] for c = cx, cy, cz. Then |c| < 2^30, and c 2^14 <= o + 2^13 < (c + 1) 2^14 puts
+ * every o in [-2^44, 2^44): the fast path's range (FXL__FAST30), where these roundings are
+ * its int32 values and this is its box test, so fxl__project_in as there. Anything else
+ * (cw = 2^30 too) takes the fast path's other tests when no value saturates, else
+ * fxl__vertex_general: the same values as before for every vertex. */
 FXL__INLINE unsigned fxl__vertex_q30(const fxl__frame_t *f, fxl_vertex_t *v, int64_t o0, int64_t o1,
                                      int64_t o2, int64_t o3, const fxl__pconst_t *pc)
 {
+    const int64_t cx64 = fxl__asr64(o0 + 8192, 14), cy64 = fxl__asr64(o1 + 8192, 14);
+    const int64_t cz64 = fxl__asr64(o2 + 8192, 14), cw64 = fxl__asr64(o3 + 8192, 14);
+    const uint64_t w2 = 2u * (uint64_t)cw64;
+    if ((uint64_t)(cw64 - FXL__IN_W) < (uint64_t)(((int64_t)1 << 30) - FXL__IN_W) &&
+        (uint64_t)(cx64 + cw64) <= w2 && (uint64_t)(cy64 + cw64) <= w2 && (uint64_t)(cz64 + cw64) <= w2) {
+        v->cw = (int32_t)cw64;
+        fxl__project_in(v, fxl__asr64(o0 + 32, 6), fxl__asr64(o1 + 32, 6), fxl__asr64(o3 + 32, 6),
+                        (int32_t)cz64, (int32_t)cw64, pc);
+        return 0u;
+    }
     if ((((uint64_t)(o0 + FXL__FAST30) | (uint64_t)(o1 + FXL__FAST30) | (uint64_t)(o2 + FXL__FAST30) |
           (uint64_t)(o3 + FXL__FAST30)) >> 45) == 0) {
-        int32_t cx = (int32_t)fxl__asr64(o0 + 8192, 14), cy = (int32_t)fxl__asr64(o1 + 8192, 14);
-        int32_t cz = (int32_t)fxl__asr64(o2 + 8192, 14), cw = (int32_t)fxl__asr64(o3 + 8192, 14);
-        /* Inside the x, y, z = +-w box with w >= FXL__IN_W: for 2^10 <= cw <= 2^30 and
-         * |c| <= 2^30, c + cw read as uint32 is in [0, 2 cw] exactly when -cw <= c <= cw
-         * (a negative sum wraps above 2^31 >= 2 cw). */
-        const uint32_t uw = (uint32_t)cw, w2 = 2u * uw;
+        const int32_t cx = (int32_t)cx64, cy = (int32_t)cy64, cz = (int32_t)cz64, cw = (int32_t)cw64;
+        /* inside the box (cw within +-2^30 here, so -cw fits): outcode 0 without the
+         * guard-band test */
+        const int in = cx >= -cw && cx <= cw && cy >= -cw && cy <= cw && cz >= -cw && cz <= cw;
+        unsigned oc = in ? 0u : fxl__outcode(f, cx, cy, cz, cw);
         v->cw = cw;
-        if (cw >= FXL__IN_W && (uint32_t)cx + uw <= w2 && (uint32_t)cy + uw <= w2 &&
-            (uint32_t)cz + uw <= w2) {
+        if (in && cw >= FXL__IN_W) {
             fxl__project_in(v, fxl__asr64(o0 + 32, 6), fxl__asr64(o1 + 32, 6),
                             fxl__asr64(o3 + 32, 6), cz, cw, pc);
-            return 0u;
+        } else if (!(oc & FXL__OC_CLIP)) {
+            fxl__project_fast(v, fxl__asr64(o0 + 32, 6), fxl__asr64(o1 + 32, 6),
+                              fxl__asr64(o3 + 32, 6), cz, cw, pc);
         } else {
-            /* inside the box (cw within +-2^30 here, so -cw fits): outcode 0 without the
-             * guard-band test */
-            const int in = cx >= -cw && cx <= cw && cy >= -cw && cy <= cw && cz >= -cw && cz <= cw;
-            unsigned oc = in ? 0u : fxl__outcode(f, cx, cy, cz, cw);
-            if (!(oc & FXL__OC_CLIP)) {
-                fxl__project_fast(v, fxl__asr64(o0 + 32, 6), fxl__asr64(o1 + 32, 6),
-                                  fxl__asr64(o3 + 32, 6), cz, cw, pc);
-            } else {
-                v->sx = cx;   /* never drawn: keeps its clip coordinates for the clipper */
-                v->sy = cy;
-                v->sz = cz;
-            }
-            return oc;
+            v->sx = cx;   /* never drawn: keeps its clip coordinates for the clipper */
+            v->sy = cy;
+            v->sz = cz;
         }
+        return oc;
     } else {
         int64_t o[4];
         o[0] = o0; o[1] = o1; o[2] = o2; o[3] = o3;
@@ -644,20 +653,37 @@ FXL__INLINE unsigned fxl__vertex_q30(const fxl__frame_t *f, fxl_vertex_t *v, int
 }
 
 /* The loop of fxl__verts_plain, for per-vertex colours (percolor: colors) or one colour (c0).
- * Colour and outcode are stored last, side by side: on little-endian hosts with gcc or
- * clang as one word (r, g, b, clip at increasing addresses: a byte swap of c << 8). */
+ * The q24 matrix m is copied into locals first, its translation already times 2^6 (|t| <
+ * 2^40: < 2^46), so that no store into the vertex buffer can make the compiler reload it,
+ * and its linear part is multiplied as 64-bit values, with no sign extension per product:
+ * |m| < 2^31 (fxl__mm24) and |q16| <= 2^31 give fxl__row30_24's 32 x 32-bit products
+ * exactly (< 2^62). The colour is read after the vertex's stores (which could alias it),
+ * so it is not held in a register across them. Colour and outcode are stored last, side by
+ * side: on little-endian hosts with gcc or clang as one word (r, g, b, clip at increasing
+ * addresses: a byte swap of c << 8). */
 FXL__INLINE void fxl__verts_plain_loop(const fxl__frame_t *f, const int64_t *m, const q16_vec3_t *pos,
                                        const fxl_color_t *colors, fxl_color_t c0, fxl_vertex_t *v,
                                        uint32_t nv, const int percolor)
 {
     fxl__pconst_t pc;
+    int64_t a[12], t[4];
     uint32_t i;
+    int k;
     fxl__pconst(f, &pc);
+    for (k = 0; k < 12; k++)
+        a[k] = m[k];
+    for (k = 0; k < 4; k++)
+        t[k] = m[12 + k] * 64;
     for (i = 0; i < nv; i++, v++) {
-        q16_t x = pos[i].x, y = pos[i].y, z = pos[i].z;
-        fxl_color_t cc = percolor ? colors[i] : c0;
-        unsigned oc = fxl__vertex_q30(f, v, fxl__row30_24(m, 0, x, y, z), fxl__row30_24(m, 1, x, y, z),
-                                      fxl__row30_24(m, 2, x, y, z), fxl__row30_24(m, 3, x, y, z), &pc);
+        const int64_t x = pos[i].x, y = pos[i].y, z = pos[i].z;
+        fxl_color_t cc;
+        unsigned oc = fxl__vertex_q30(
+            f, v,
+            fxl__asr64(a[0] * x, 10) + fxl__asr64(a[4] * y, 10) + fxl__asr64(a[8] * z, 10) + t[0],
+            fxl__asr64(a[1] * x, 10) + fxl__asr64(a[5] * y, 10) + fxl__asr64(a[9] * z, 10) + t[1],
+            fxl__asr64(a[2] * x, 10) + fxl__asr64(a[6] * y, 10) + fxl__asr64(a[10] * z, 10) + t[2],
+            fxl__asr64(a[3] * x, 10) + fxl__asr64(a[7] * y, 10) + fxl__asr64(a[11] * z, 10) + t[3], &pc);
+        cc = percolor ? colors[i] : c0;
 #if defined(__GNUC__) && defined(__BYTE_ORDER__) && __BYTE_ORDER__ == __ORDER_LITTLE_ENDIAN__
         {
             uint32_t wd = __builtin_bswap32((uint32_t)cc << 8) | ((uint32_t)oc << 24);
@@ -672,6 +698,26 @@ FXL__INLINE void fxl__verts_plain_loop(const fxl__frame_t *f, const int64_t *m, 
     }
 }
 
+/* Its copies for per-vertex colours and for one colour: functions of their own, so that the
+ * loop keeps its pointers and constants in registers (inlined into fxl_render_frame, they
+ * were spilled to the stack). */
+#if defined(__GNUC__)
+__attribute__((noinline))
+#endif
+static void fxl__verts_plain_c(const fxl__frame_t *f, const int64_t *m, const q16_vec3_t *pos,
+                               const fxl_color_t *colors, fxl_vertex_t *v, uint32_t nv)
+{
+    fxl__verts_plain_loop(f, m, pos, colors, 0, v, nv, 1);
+}
+#if defined(__GNUC__)
+__attribute__((noinline))
+#endif
+static void fxl__verts_plain_1(const fxl__frame_t *f, const int64_t *m, const q16_vec3_t *pos,
+                               fxl_color_t c0, fxl_vertex_t *v, uint32_t nv)
+{
+    fxl__verts_plain_loop(f, m, pos, NULL, c0, v, nv, 0);
+}
+
 /* The vertex loop of an object that needs neither normals, skinning nor texture coordinates,
  * under the q24 transform (xm->hp): the general loop's values with its per-vertex tests and
  * most of its live state gone. */
@@ -679,9 +725,9 @@ FXL__INLINE void fxl__verts_plain(const fxl__frame_t *f, const int64_t *m, const
                                   const fxl_color_t *colors, fxl_color_t c0, fxl_vertex_t *v, uint32_t nv)
 {
     if (colors)
-        fxl__verts_plain_loop(f, m, pos, colors, c0, v, nv, 1);
+        fxl__verts_plain_c(f, m, pos, colors, v, nv);
     else
-        fxl__verts_plain_loop(f, m, pos, colors, c0, v, nv, 0);
+        fxl__verts_plain_1(f, m, pos, c0, v, nv);
 }
 #endif
 
@@ -809,9 +855,18 @@ FXL__INLINE void fxl__emit_v(fxl__frame_t *f, const fxl_vertex_t *a, const fxl_v
     }
     t = &r->tris[n];
     t->v[0] = i0; t->v[1] = i1; t->v[2] = i2;
+#if FXL__PLAIN && defined(__BYTE_ORDER__) && __BYTE_ORDER__ == __ORDER_LITTLE_ENDIAN__
+    {   /* the object and y0, y1 and x0 as two words (0 <= y0 < y1 <= H, 0 <= x0 < x1 <= W) */
+        const uint32_t w0 = (uint32_t)f->obj | (uint32_t)y0 << 16, w1 = (uint32_t)y1 | (uint32_t)x0 << 16;
+        memcpy(&t->obj, &w0, 4);
+        memcpy(&t->y1, &w1, 4);
+        t->x1 = (int16_t)x1;
+    }
+#else
     t->obj = f->obj;
     t->y0 = (int16_t)y0; t->y1 = (int16_t)y1;
     t->x0 = (int16_t)x0; t->x1 = (int16_t)x1;
+#endif
     /* appended to its bucket (one store through the bucket's last link); the list's end is
      * set when the bands begin */
 #if FXL_BANDS
@@ -1458,19 +1513,30 @@ FXL__INLINE uint32_t fxl__tris_run(fxl__frame_t *f, const fxl_object_t *o, uint3
 {
     fxl_renderer_t *r = f->r;
     const fxl_mesh_t *mesh = o->mesh;
-    const fxl_vertex_t *vb = r->verts + base;
+    const char *const vb = (const char *)(r->verts + base);
     const uint32_t nvc = mesh->vertex_count, ntri = mesh->tri_count;
     const uint16_t *ix = mesh->indices + 3u * t0, *const end = mesh->indices + 3u * ntri;
+    /* A vertex's address as one multiply by a stride the compiler cannot see, whatever
+     * sizeof(fxl_vertex_t): 28 bytes with textures compiled in were a shift, a subtraction
+     * and a scaled add per index (20 bytes, one scaled add), which made the loop cost more
+     * with textures compiled in but unused. */
+    size_t vs = sizeof(fxl_vertex_t);
+#if defined(__GNUC__)
+    __asm__("" : "+r"(vs));
+#endif
     for (; ix != end; ix += 3) {
         uint32_t a = ix[0], b = ix[1], c = ix[2];
         const fxl_vertex_t *va, *vv, *vc;
         unsigned ca, cb, cc;
-        if (a >= nvc || b >= nvc || c >= nvc) {
+        /* a | b | c is at least each of them: below nvc, all three are */
+        if ((a | b | c) >= nvc && (a >= nvc || b >= nvc || c >= nvc)) {
             f->status = FXL_ERR_MESH;
             r->stats.tris_dropped++;
             continue;
         }
-        va = vb + a; vv = vb + b; vc = vb + c;
+        va = (const fxl_vertex_t *)(const void *)(vb + a * vs);
+        vv = (const fxl_vertex_t *)(const void *)(vb + b * vs);
+        vc = (const fxl_vertex_t *)(const void *)(vb + c * vs);
         ca = va->clip; cb = vv->clip; cc = vc->clip;
         if ((ca | cb | cc) != 0) {   /* else the common case: all inside the frustum */
             if (ca & cb & cc & FXL__OC_FRUSTUM) {
