@@ -40,6 +40,15 @@ typedef char fxl__si_check[FXL__SI == (1L << FXL__SIB) ? 1 : -1];
 #define FXL__INLINE_WIDE static
 #endif
 
+/* FXL__OPAQUE: the value in a register as it is, where gcc would otherwise expand a product
+ * by the constant (a record's or vertex's size: 28 bytes with textures, a shift, a
+ * subtraction and a scaled add) instead of one multiply. */
+#if defined(__GNUC__)
+#define FXL__OPAQUE(v) __asm__("" : "+r"(v))
+#else
+#define FXL__OPAQUE(v) (void)0
+#endif
+
 /* The post-transform vertex: screen (or clip) x, y, z, clip w, colour and outcode, plus u, v
  * with textures (render.h): 20 bytes, 28 with FXL_TEXTURE. */
 typedef char fxl__vertex_size_check[sizeof(fxl_vertex_t) == 20u + (FXL_TEXTURE ? 8u : 0u) ? 1 : -1];
@@ -469,6 +478,9 @@ static void fxl__project(const fxl__frame_t *f, fxl_vertex_t *v)
 typedef struct {
     int64_t ws, hs;            /* W S, H S */
     int64_t lo, hx, hy;        /* the guard band's screen bounds, in subpixels */
+#if FXL__WIDE
+    int64_t zh;                /* Z_RANGE / 2 (a product by it, FXL__OPAQUE in the plain loop) */
+#endif
 } fxl__pconst_t;
 
 static void fxl__pconst(const fxl__frame_t *f, fxl__pconst_t *pc)
@@ -478,6 +490,9 @@ static void fxl__pconst(const fxl__frame_t *f, fxl__pconst_t *pc)
     pc->lo = -(int64_t)FXL_GUARD_PX * FXL__S;
     pc->hx = ((int64_t)f->r->target.width + FXL_GUARD_PX) * FXL__S;
     pc->hy = ((int64_t)f->r->target.height + FXL_GUARD_PX) * FXL__S;
+#if FXL__WIDE
+    pc->zh = FXL__Z_RANGE / 2;
+#endif
 }
 
 /* fxl__project24 for a vertex inside near, far and the guard band whose values did not
@@ -513,7 +528,11 @@ FXL__INLINE_WIDE void fxl__project_in(fxl_vertex_t *v, int64_t x24, int64_t y24,
     int64_t nx = x24 * pc->ws, ny = y24 * pc->hs;
     v->sx = (int32_t)(pc->ws / 2 + (nx >= 0 ? FXL__SDIV64(nx + w24, d) : -FXL__SDIV64(-nx + w24, d)));
     v->sy = (int32_t)(pc->hs / 2 - (ny >= 0 ? FXL__SDIV64(ny + w24, d) : -FXL__SDIV64(-ny + w24, d)));
+#if FXL__WIDE
+    v->sz = (int32_t)(FXL__Z_MIN + FXL__Z_RANGE / 2 + FXL__SDIV64((int64_t)cz * pc->zh, cw));
+#else
     v->sz = (int32_t)(FXL__Z_MIN + FXL__Z_RANGE / 2 + FXL__SDIV64(FXL__MUL32(cz, FXL__Z_RANGE / 2), cw));
+#endif
 }
 
 /* Any vertex, from its q30 clip coordinates o: outcode, clip w, and the screen position and
@@ -670,6 +689,7 @@ FXL__INLINE void fxl__verts_plain_loop(const fxl__frame_t *f, const int64_t *m, 
     uint32_t i;
     int k;
     fxl__pconst(f, &pc);
+    FXL__OPAQUE(pc.zh);   /* one multiply per depth, not a constant's shifts and subtraction */
     for (k = 0; k < 12; k++)
         a[k] = m[k];
     for (k = 0; k < 4; k++)
@@ -1521,9 +1541,7 @@ FXL__INLINE uint32_t fxl__tris_run(fxl__frame_t *f, const fxl_object_t *o, uint3
      * and a scaled add per index (20 bytes, one scaled add), which made the loop cost more
      * with textures compiled in but unused. */
     size_t vs = sizeof(fxl_vertex_t);
-#if defined(__GNUC__)
-    __asm__("" : "+r"(vs));
-#endif
+    FXL__OPAQUE(vs);
     for (; ix != end; ix += 3) {
         uint32_t a = ix[0], b = ix[1], c = ix[2];
         const fxl_vertex_t *va, *vv, *vc;
@@ -1916,17 +1934,22 @@ FXL__INLINE uint32_t fxl__band_walk(const fxl__frame_t *f, fxl__region_t *rg, ui
     const uint32_t nb = b + 1u;
 #if FXL__PLAIN
     const int32_t yend = (int32_t)nb * f->r->target.band_rows;   /* band b's end row */
+    size_t ts = sizeof(fxl_tri_t);   /* a record's address: one multiply (FXL__OPAQUE) */
+    FXL__OPAQUE(ts);
+#define FXL__TRI(i) ((fxl_tri_t *)(void *)((char *)tris + (size_t)(i) * ts))
+#else
+#define FXL__TRI(i) (&tris[i])
 #endif
-    if (!per1 && p != FXL__NIL && fxl__udiv(&f->band_div, (uint32_t)tris[p].y0) != nb) {
+    if (!per1 && p != FXL__NIL && fxl__udiv(&f->band_div, (uint32_t)FXL__TRI(p)->y0) != nb) {
         rest = p;
         p = FXL__NIL;
     }
     for (;;) {
         while (p < a) {   /* the joining triangles before a */
             *tail = p;
-            tail = &tris[p].next;
-            p = tris[p].next;
-            if (!per1 && p != FXL__NIL && fxl__udiv(&f->band_div, (uint32_t)tris[p].y0) != nb) {
+            tail = &FXL__TRI(p)->next;
+            p = *tail;
+            if (!per1 && p != FXL__NIL && fxl__udiv(&f->band_div, (uint32_t)FXL__TRI(p)->y0) != nb) {
                 rest = p;
                 p = FXL__NIL;
             }
@@ -1943,7 +1966,7 @@ FXL__INLINE uint32_t fxl__band_walk(const fxl__frame_t *f, fxl__region_t *rg, ui
             break;
 #endif
         {
-            fxl_tri_t *t = &tris[a];
+            fxl_tri_t *t = FXL__TRI(a);
 #if FXL__PLAIN   /* band_last = floor((y1 - 1) / band_rows) > b exactly when y1 > yend */
             if (t->y1 > yend) {   /* stays: linked before it is drawn, its next kept */
 #else
@@ -1957,6 +1980,7 @@ FXL__INLINE uint32_t fxl__band_walk(const fxl__frame_t *f, fxl__region_t *rg, ui
             a = t->next;   /* not changed by the drawing nor, yet, by the linking */
         }
     }
+#undef FXL__TRI
     *tail = FXL__NIL;
     *pend = rest;
     return head;
@@ -2325,8 +2349,18 @@ int fxl_render_frame(fxl_renderer_t *r, const fxl_scene_t *scene)
             } else
 #endif
             {
+#if FXL__PLAIN   /* a record's address: one multiply (FXL__OPAQUE) */
+                const fxl_tri_t *t;
+                size_t ts = sizeof(fxl_tri_t);
+                FXL__OPAQUE(ts);
+                for (ti = head; ti != FXL__NIL; ti = t->next) {
+                    t = (const fxl_tri_t *)(const void *)((const char *)r->tris + (size_t)ti * ts);
+                    fxl__raster_tri(&rg, t);
+                }
+#else
                 for (ti = head; ti != FXL__NIL; ti = r->tris[ti].next)
                     fxl__raster_tri(&rg, &r->tris[ti]);
+#endif
             }
             fxl__lap(r, &t0, FXL_STAGE_RASTER);
             fxl__flush(r, &rg);
