@@ -646,12 +646,11 @@ FXL__INLINE unsigned fxl__vertex_q30(const fxl__frame_t *f, fxl_vertex_t *v, int
     if ((((uint64_t)(o0 + FXL__FAST30) | (uint64_t)(o1 + FXL__FAST30) | (uint64_t)(o2 + FXL__FAST30) |
           (uint64_t)(o3 + FXL__FAST30)) >> 45) == 0) {
         const int32_t cx = (int32_t)cx64, cy = (int32_t)cy64, cz = (int32_t)cz64, cw = (int32_t)cw64;
-        /* inside the box (cw within +-2^30 here, so -cw fits): outcode 0 without the
-         * guard-band test */
-        const int in = cx >= -cw && cx <= cw && cy >= -cw && cy <= cw && cz >= -cw && cz <= cw;
-        unsigned oc = in ? 0u : fxl__outcode(f, cx, cy, cz, cw);
+        /* 0 exactly inside the box (the guard bit comes only with a LEFT, RIGHT, BOTTOM or
+         * TOP one) */
+        const unsigned oc = fxl__outcode(f, cx, cy, cz, cw);
         v->cw = cw;
-        if (in && cw >= FXL__IN_W) {
+        if (oc == 0u && cw >= FXL__IN_W) {
             fxl__project_in(v, fxl__asr64(o0 + 32, 6), fxl__asr64(o1 + 32, 6),
                             fxl__asr64(o3 + 32, 6), cz, cw, pc);
         } else if (!(oc & FXL__OC_CLIP)) {
@@ -1527,8 +1526,12 @@ static void fxl__do_object(fxl__frame_t *f, const q16_mat4_t *view, const q16_ma
 #if FXL__PLAIN
 /* The triangle loop of 64-bit hosts at -O2 from triangle t0 on, with no call in it (so that
  * every register can serve the loop, none has to survive a call): returns the index of the
- * first triangle that needs clipping (fxl__do_tris clips it and resumes), or the count. */
-FXL__INLINE uint32_t fxl__tris_run(fxl__frame_t *f, const fxl_object_t *o, uint32_t base, uint32_t t0,
+ * first triangle that needs clipping (fxl__do_tris clips it and resumes), or the count.
+ * f is restrict: the loop reaches the records, the vertices and the renderer's counters
+ * through pointers read from the frame, never the frame itself (its bucket links may point
+ * into f->bh, which the loop only writes through them and never reads through f), so gcc
+ * need not reload the frame's fields after each record's stores. */
+FXL__INLINE uint32_t fxl__tris_run(fxl__frame_t *restrict f, const fxl_object_t *o, uint32_t base, uint32_t t0,
                                    const int onebucket)
 {
     fxl_renderer_t *r = f->r;
@@ -1580,14 +1583,14 @@ FXL__INLINE uint32_t fxl__tris_run(fxl__frame_t *f, const fxl_object_t *o, uint3
 #if defined(__GNUC__)
 __attribute__((noinline))
 #endif
-static uint32_t fxl__tris_run1(fxl__frame_t *f, const fxl_object_t *o, uint32_t base, uint32_t t0)
+static uint32_t fxl__tris_run1(fxl__frame_t *restrict f, const fxl_object_t *o, uint32_t base, uint32_t t0)
 {
     return fxl__tris_run(f, o, base, t0, 1);
 }
 #if defined(__GNUC__)
 __attribute__((noinline))
 #endif
-static uint32_t fxl__tris_runb(fxl__frame_t *f, const fxl_object_t *o, uint32_t base, uint32_t t0)
+static uint32_t fxl__tris_runb(fxl__frame_t *restrict f, const fxl_object_t *o, uint32_t base, uint32_t t0)
 {
     return fxl__tris_run(f, o, base, t0, 0);
 }

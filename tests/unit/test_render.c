@@ -591,12 +591,90 @@ static void test_two_renderers(void)
     gu_close(&a); gu_close(&b); gu_close(&a1); gu_close(&b1);
 }
 
+/* The vertex loop of objects without normals, skinning or texture coordinates (64-bit hosts
+ * at -O2 have a loop of their own for them) against the general loop, which a lit material
+ * takes: the same screen positions, depths, clip w and outcodes for random points at every
+ * scale, in front of, around and behind the camera (on other builds both are the same loop). */
+static void test_plain_vertices_match_general(void)
+{
+#if FXL_LIGHTING
+    enum { N = 8192 };
+    static q16_vec3_t pos[N], nrm[N];
+    static fxl_color_t col[N];
+    static fxl_vertex_t plain[N];
+    static const uint16_t idx[3] = { 0, 1, 2 };
+    fxl_mesh_t mesh;
+    fxl_material_t mat;
+    fxl_object_t obj;
+    fxl_scene_t scene;
+    uint32_t seed = 12345u;
+    int pass, i, differ = 0, inside = 0;
+    scene_build(&sb, SCENE_CUBE, 320, 240, 0);
+    scene = sb.scene;
+    for (i = 0; i < N; i++) {
+        /* scale 2^(i % 16 - 4) units: from a quarter unit to 2^11 around the origin */
+        const int sh = 12 + (i % 16);
+        int k;
+        q16_t c[3];
+        for (k = 0; k < 3; k++) {
+            seed = seed * 1664525u + 1013904223u;
+            c[k] = (q16_t)((int32_t)(seed >> 1) >> (31 - sh)) - ((q16_t)1 << (sh - 1));
+        }
+        pos[i] = q16_vec3(c[0], c[1], c[2]);
+        nrm[i] = q16_vec3(0, 0, Q16_ONE);
+        col[i] = (fxl_color_t)(seed & 0xFFFFFFu);
+    }
+    memset(&mesh, 0, sizeof mesh);
+    mesh.positions = pos;
+    mesh.colors = col;
+    mesh.normals = nrm;
+    mesh.indices = idx;
+    mesh.vertex_count = N;
+    mesh.tri_count = 1;
+    fxl_mesh_compute_bounds(&mesh);
+    memset(&mat, 0, sizeof mat);
+    mat.color = 0x808080u;
+    mat.state.depth_test = mat.state.depth_write = 1;
+    memset(&obj, 0, sizeof obj);
+    obj.mesh = &mesh;
+    obj.material = &mat;
+    q16_mat4_identity(&obj.model);
+    scene.objects = &obj;
+    scene.object_count = 1;
+    for (pass = 0; pass < 2; pass++) {
+        gu_target_t t;
+        mat.state.shade = pass == 0 ? FXL_SHADE_GOURAUD : FXL_SHADE_LIT;
+        gu_open(&t, 320, 240, FXL_FMT_RGB888, 0, N + 256u, 16u);
+        FXT_CHECK_EQ_I(gu_render(&t, &scene), FXL_OK);
+        FXT_CHECK_EQ_I((int)t.r.stats.vertices_transformed, N);
+        for (i = 0; i < N; i++) {
+            const fxl_vertex_t *v = &t.verts[i];
+            if (pass == 0) {
+                plain[i] = *v;
+                inside += v->clip == 0;
+            } else if (v->sx != plain[i].sx || v->sy != plain[i].sy || v->sz != plain[i].sz ||
+                       v->cw != plain[i].cw || v->clip != plain[i].clip) {
+                if (differ++ < 4)
+                    printf("vertex %d: plain (%ld %ld %ld w %ld oc %u) general (%ld %ld %ld w %ld oc %u)\n", i,
+                           (long)plain[i].sx, (long)plain[i].sy, (long)plain[i].sz, (long)plain[i].cw,
+                           (unsigned)plain[i].clip, (long)v->sx, (long)v->sy, (long)v->sz, (long)v->cw,
+                           (unsigned)v->clip);
+            }
+        }
+        gu_close(&t);
+    }
+    FXT_CHECK_EQ_I(differ, 0);
+    FXT_CHECK_MSG(inside > N / 16 && inside < N - N / 16, "%d of %d vertices inside", inside, N);
+#endif
+}
+
 int main(void)
 {
     FXT_RUN(test_format_layouts);
     FXT_RUN(test_vertex_size);
     FXT_RUN(test_bad_arguments);
     FXT_RUN(test_vertex_positions);
+    FXT_RUN(test_plain_vertices_match_general);
     FXT_RUN(test_ref_cube);
     FXT_RUN(test_ref_spheres);
     FXT_RUN(test_ref_fans);
