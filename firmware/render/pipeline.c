@@ -50,8 +50,9 @@ typedef char fxl__si_check[FXL__SI == (1L << FXL__SIB) ? 1 : -1];
 #endif
 
 /* The post-transform vertex: screen (or clip) x, y, z, clip w, colour and outcode, plus u, v
- * with textures (render.h): 20 bytes, 28 with FXL_TEXTURE. */
-typedef char fxl__vertex_size_check[sizeof(fxl_vertex_t) == 20u + (FXL_TEXTURE ? 8u : 0u) ? 1 : -1];
+ * with textures (render.h): 20 bytes, 28 with FXL_TEXTURE, 32 padded (FXL_VERTEX_PAD). */
+typedef char fxl__vertex_size_check[sizeof(fxl_vertex_t) == 20u + (FXL_TEXTURE ? 8u : 0u) +
+                                    (FXL_VERTEX_PAD ? 4u : 0u) ? 1 : -1];
 
 /* ------------------------------------------------------------------ small math */
 /* a b for 32-bit a, b: the compiler's product where a 64-bit multiply is one instruction, the
@@ -1979,7 +1980,7 @@ FXL__INLINE uint32_t fxl__band_walk(const fxl__frame_t *f, fxl__region_t *rg, ui
                 tail = &t->next;
             }
             if (draw)
-                fxl__raster_tri(rg, t);
+                FXL__RASTER(rg, t);
             a = t->next;   /* not changed by the drawing nor, yet, by the linking */
         }
     }
@@ -2101,6 +2102,9 @@ int fxl_render_frame(fxl_renderer_t *r, const fxl_scene_t *scene)
     q16_mat4_t vp;
     uint32_t i, t0;
     int need_depth = 0, rc;
+#if FXL__TRI_FN
+    int textured = 0;   /* an object of the scene has a texture: FXL__RASTER's choice */
+#endif
     fxl_rect_t cur[FXL_DIRTY_MAX];
     uint8_t ncur = 0;
     uint32_t nbands, b;
@@ -2185,6 +2189,10 @@ int fxl_render_frame(fxl_renderer_t *r, const fxl_scene_t *scene)
                 r->stats.tris_dropped += o->mesh->tri_count;
                 break;
             }
+#if FXL__TRI_FN
+            if (o->material->texture)
+                textured = 1;
+#endif
 #endif
             if (o->mesh->tri_count == 0 || o->mesh->vertex_count == 0)
                 break;
@@ -2318,6 +2326,9 @@ int fxl_render_frame(fxl_renderer_t *r, const fxl_scene_t *scene)
         if (by1 > tg->height)
             by1 = tg->height;
         r->stats.bands++;
+#if FXL__TRI_FN
+        rg.tri = textured ? fxl__raster_tri : fxl__raster_tri_nt;
+#endif
         rg.scene = scene;
         rg.r = r;
         rg.color = tg->color;
@@ -2358,11 +2369,11 @@ int fxl_render_frame(fxl_renderer_t *r, const fxl_scene_t *scene)
                 FXL__OPAQUE(ts);
                 for (ti = head; ti != FXL__NIL; ti = t->next) {
                     t = (const fxl_tri_t *)(const void *)((const char *)r->tris + (size_t)ti * ts);
-                    fxl__raster_tri(&rg, t);
+                    FXL__RASTER(&rg, t);
                 }
 #else
                 for (ti = head; ti != FXL__NIL; ti = r->tris[ti].next)
-                    fxl__raster_tri(&rg, &r->tris[ti]);
+                    FXL__RASTER(&rg, &r->tris[ti]);
 #endif
             }
             fxl__lap(r, &t0, FXL_STAGE_RASTER);

@@ -2993,6 +2993,13 @@ fxl__raster_untex(fxl__region_t *rg, const fxl_tri_t *t, const fxl_material_t *m
 }
 #endif
 
+#if FXL__TRI_FN
+void fxl__raster_tri_nt(fxl__region_t *rg, const fxl_tri_t *t)
+{
+    fxl__raster_untex(rg, t, rg->scene->objects[t->obj].material);
+}
+#endif
+
 void fxl__raster_tri(fxl__region_t *rg, const fxl_tri_t *t)
 {
 #if FXL__SMALL   /* -O2 */

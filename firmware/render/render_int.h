@@ -166,9 +166,22 @@ static inline int fxl__bitlen64(uint64_t v)
     return n + (int)v;
 }
 
+/* FXL__TRI_FN: with textures compiled in (-O2) the frame chooses the triangle function once,
+ * in the region's tri: fxl__raster_tri_nt when no object of the scene has a texture, so that
+ * an untextured scene is drawn by the same code as in a build without textures, with no test
+ * per triangle. */
+#if FXL_TEXTURE && !defined(__OPTIMIZE_SIZE__)
+#define FXL__TRI_FN 1
+#else
+#define FXL__TRI_FN 0
+#endif
+
 /* A region of the current band being drawn: pixels [x0, x1) x [y0, y1), all within the
  * band, plus the band's buffers. */
-typedef struct {
+typedef struct fxl__region {
+#if FXL__TRI_FN
+    void (*tri)(struct fxl__region *rg, const fxl_tri_t *t);   /* FXL__RASTER's */
+#endif
     const fxl_scene_t *scene;
     fxl_renderer_t *r;
     uint8_t *color;
@@ -182,6 +195,13 @@ typedef struct {
 
 /* raster.c: draws one binned triangle clipped to the region. */
 void fxl__raster_tri(fxl__region_t *rg, const fxl_tri_t *t);
+#if FXL__TRI_FN
+/* the same for a triangle whose material has no texture */
+void fxl__raster_tri_nt(fxl__region_t *rg, const fxl_tri_t *t);
+#define FXL__RASTER(rg, t) ((rg)->tri((rg), (t)))
+#else
+#define FXL__RASTER(rg, t) fxl__raster_tri((rg), (t))
+#endif
 
 /* format.c: clears the region to the clear colour and far depth. */
 void fxl__clear_region(fxl__region_t *rg, fxl_color_t c, int with_depth);

@@ -490,7 +490,7 @@ static void test_stats(void)
 /* The post-transform vertex stays small: 20 bytes, plus u, v (8) when textures are in. */
 static void test_vertex_size(void)
 {
-    FXT_CHECK_EQ_I((int)sizeof(fxl_vertex_t), FXL_TEXTURE ? 28 : 20);
+    FXT_CHECK_EQ_I((int)sizeof(fxl_vertex_t), FXL_TEXTURE ? (FXL_VERTEX_PAD ? 32 : 28) : 20);
 }
 
 static void test_bad_arguments(void)

@@ -193,10 +193,22 @@ typedef struct {
 } fxl_scene_t;
 
 /* ------------------------------------------------------------------ caller work buffers */
+/* FXL_VERTEX_PAD: 1 pads the textured vertex below from 28 to 32 bytes. On by default where
+ * pointers are 64-bit (hosts), where the renderer indexes vertex arrays in its per-triangle
+ * loops and a power-of-two size saves an instruction per vertex fetched; off on 32-bit cores,
+ * where the 4 bytes per vertex are RAM. The values stored are the same either way. */
+#ifndef FXL_VERTEX_PAD
+#if FXL_TEXTURE && UINTPTR_MAX > 0xFFFFFFFFu
+#define FXL_VERTEX_PAD 1
+#else
+#define FXL_VERTEX_PAD 0
+#endif
+#endif
 /* One post-transform vertex. The caller provides an array: fxl_scene_vertex_count(scene)
  * entries for the mesh vertices plus a reserve for vertices made by clipping (each clipped
  * triangle needs at most 6; FXL_CLIP_RESERVE_DEFAULT is a reasonable start).
- * 20 bytes, 28 with FXL_TEXTURE (the check in pipeline.c keeps it so). A vertex inside the
+ * 20 bytes, 28 with FXL_TEXTURE (32 where pointers are 64-bit: FXL_VERTEX_PAD; the check in
+ * pipeline.c keeps these sizes). A vertex inside the
  * near and far planes and the guard band holds its screen position and depth in sx, sy, sz;
  * one outside (clip & FXL__OC_CLIP, render_int.h) is never drawn and holds its clip-space
  * x, y, z there instead. The clipper rebuilds the clip coordinates of the inside vertices of
@@ -210,6 +222,9 @@ typedef struct {
 #endif
     uint8_t r, g, b;          /* shaded colour, rounded to 0..255 */
     uint8_t clip;             /* outcode (internal) */
+#if FXL_VERTEX_PAD
+    uint32_t pad_;            /* unused: 32 bytes, so that an index scales by a shift */
+#endif
 } fxl_vertex_t;
 
 /* One binned triangle (internal layout; the caller only provides the array). */
