@@ -22,6 +22,12 @@
  * multiply per attribute). Subdivision mode does so every FXL_SUBDIV_SPAN pixels (segments
  * aligned to the row's on-screen start) and steps linearly between. Triangles whose three w
  * are equal take the affine path in every mode: it is then exact.
+ *
+ * PATHS. The general body (fxl__raster_tri_body) draws every triangle in every mode. At -O2,
+ * small untextured triangles take set-ups of their own with the same values bit for bit
+ * (fxl__raster_small, "small triangles" below): affine and exact ones on every core,
+ * subdivided ones on 64-bit hosts only (fxl__raster_untex_s; 32-bit cores leave those to the
+ * general body). -Os keeps the general body alone (or its flat copy, fxl__raster_flat).
  */
 #include <stddef.h>
 #include "render_int.h"
@@ -2102,8 +2108,8 @@ FXL__INLINE void fxl__raster_flat(fxl__region_t *rg, const fxl_tri_t *t)
 
 /* ------------------------------------------------------------------ small triangles */
 /* Triangles whose vertex coordinates differ by less than 2^14 internal units in x and y (64 px
- * at 8 subpixel bits), untextured and not subdivided, take a set-up of their own (-O2 only):
- * the general body's values, bit for bit, in straight-line code. The doubled area is below
+ * at 8 subpixel bits), untextured, take a set-up of their own (-O2 only; subdivided ones on
+ * 64-bit hosts only): the general body's values, bit for bit, in straight-line code. The doubled area is below
  * 2^29 and every edge fits the 32-bit DDA start; attribute differences are below 2^30, so a
  * gradient numerator is below 2^45 and always takes the single division; the plane of each
  * attribute is built once, without the arrays, loops and range checks of the general body.
@@ -2248,6 +2254,45 @@ FXL__INLINE int32_t fxl__cq(int32_t c, int32_t q)
 }
 
 #if FXL__WIDE
+/* The same bound for a material in subdivision mode (64-bit hosts): 2 when the triangle is to
+ * be subdivided, with q0..q2 as for the exact mode, 0 when affine is exact enough, -1 for a
+ * w <= 0 (the general body). */
+FXL__INLINE int fxl__small_persp_s(const fxl_material_t *m, const fxl_vertex_t *v0,
+                                   const fxl_vertex_t *v1, const fxl_vertex_t *v2, const int flat,
+                                   const int uni, int32_t *q0, int32_t *q1, int32_t *q2)
+{
+    int32_t wmin = v0->cw, wmax = v0->cw, sr = 0, sg, sb;
+    if (flat || (v0->cw == v1->cw && v0->cw == v2->cw))
+        return 0;
+    if (uni && v0->cw > 0 && v1->cw > 0 && v2->cw > 0)
+        return 0;   /* as in fxl__small_persp */
+    if (v1->cw < wmin) wmin = v1->cw;
+    if (v1->cw > wmax) wmax = v1->cw;
+    if (v2->cw < wmin) wmin = v2->cw;
+    if (v2->cw > wmax) wmax = v2->cw;
+    if (!uni) {   /* red's range first, as in fxl__small_persp */
+        sr = fxl__span3(v0->r, v1->r, v2->r);
+        if (wmin > 0 && !fxl__wbound(wmin, wmax, sr)) {
+            sg = fxl__span3(v0->g, v1->g, v2->g);
+            sb = fxl__span3(v0->b, v1->b, v2->b);
+            if (sg > sr) sr = sg;
+            if (sb > sr) sr = sb;
+        }
+    }
+    if (wmin > 0 && (uni || !fxl__wbound(wmin, wmax, sr)))
+        return 0;
+    if (wmin <= 0)
+        return -1;
+    (void)m;
+    if (v0->cw != wmin)
+        *q0 = fxl__qdiv(wmin, v0->cw);
+    if (v1->cw != wmin)
+        *q1 = fxl__qdiv(wmin, v1->cw);
+    if (v2->cw != wmin)
+        *q2 = fxl__qdiv(wmin, v2->cw);
+    return 2;
+}
+
 /* 64-bit hosts. The planes are built where the triangle's first non-empty row starts (a
  * triangle that covers no pixel centre builds none), attributes that do not vary over the
  * triangle get none, and the rows are walked by a copy of the row loop per combination of
@@ -2339,10 +2384,106 @@ FXL__INLINE int fxl__rgb_same(const fxl_vertex_t *v0, const fxl_vertex_t *v1,
     return (((c0 ^ c1) | (c0 ^ c2)) & mask) == 0;
 }
 
+/* Subdivision mode, one row of a small triangle: the general body's segments [xe + j L,
+ * xe + (j + 1) L) of the row (L = FXL_SUBDIV_SPAN, xe = max(xl, 0)), each with the colours
+ * divided by q at its first pixel and at its last one in the triangle, last = min(xe + (j + 1)
+ * L, xr - 1), clamped to the level range, stepped by their difference over last - first
+ * (truncated: the values stay between the ends), depth linear; the span [x, xend) drawn by
+ * the affine kernel segment by segment. sp->a holds the planes at xe (depth, colours, q), st
+ * their steps per pixel; the colour steps in sp->d are the segments' own afterwards. The
+ * values are those of the general body, bit for bit: the same operations on the same
+ * operands (|A q| < 2^31, 2^46 / q <= 2^32: products below 2^63; the clamped values and their
+ * differences fit 32 bits, so a 32-bit division gives the same quotient). */
+#if defined(__GNUC__)
+#define FXL__SLIKELY(c) __builtin_expect(!!(c), 1)
+#else
+#define FXL__SLIKELY(c) (c)
+#endif
+FXL__INLINE int32_t fxl__sdivq(uint32_t c, uint64_t inv)
+{
+    const int64_t v = fxl__asr64((int64_t)fxl__s32(c) * (int64_t)inv, 18);
+    const int64_t hi = (255L << 16) + FXL__C_BIAS;
+    if (FXL__SLIKELY((uint64_t)v <= (uint64_t)hi))   /* in range: one test */
+        return (int32_t)v;
+    return v < 0 ? 0 : (int32_t)hi;
+}
+FXL__INLINE uint64_t fxl__sinvq(uint32_t q)
+{
+    int32_t qq = fxl__s32(q);
+    qq = qq < (1 << 14) ? (1 << 14) : qq;
+    return ((uint64_t)1 << 46) / (uint64_t)qq;
+}
+/* One segment: z..q the planes at xe, o and o1 the offsets from xe of its first pixel and of
+ * its last one in the triangle (len = o1 - o), m that of x, where its n pixels start. */
+FXL__INLINE void fxl__sseg(fxl__span_t *sp, const fxl__srow_t *w, uint32_t z, uint32_t r,
+                           uint32_t g, uint32_t b, uint32_t q, uint32_t o, int len, uint32_t mx,
+                           int x, int n, int py, const int depth, const int inl)
+{
+    const uint32_t *const st = w->d;
+    const uint32_t m = mx - o;
+    const uint64_t ia = fxl__sinvq(q + o * st[A_Q]);
+    const int32_t ra = fxl__sdivq(r + o * st[A_R], ia), ga = fxl__sdivq(g + o * st[A_G], ia);
+    const int32_t ba = fxl__sdivq(b + o * st[A_B], ia);
+    if (len > 0) {
+        const uint32_t o1 = o + (uint32_t)len;
+        const uint64_t ib = fxl__sinvq(q + o1 * st[A_Q]);
+        const int32_t rb = fxl__sdivq(r + o1 * st[A_R], ib), gb = fxl__sdivq(g + o1 * st[A_G], ib);
+        const int32_t bb = fxl__sdivq(b + o1 * st[A_B], ib);
+        if (len == 1) {   /* the division by 1 (two pixels, the most common span after one) */
+            sp->d[A_R] = (uint32_t)(rb - ra);
+            sp->d[A_G] = (uint32_t)(gb - ga);
+            sp->d[A_B] = (uint32_t)(bb - ba);
+        } else {
+            sp->d[A_R] = (uint32_t)((rb - ra) / len);
+            sp->d[A_G] = (uint32_t)((gb - ga) / len);
+            sp->d[A_B] = (uint32_t)((bb - ba) / len);
+        }
+    } else
+        sp->d[A_R] = sp->d[A_G] = sp->d[A_B] = 0;
+    sp->a[A_R] = (uint32_t)ra + m * sp->d[A_R];
+    sp->a[A_G] = (uint32_t)ga + m * sp->d[A_G];
+    sp->a[A_B] = (uint32_t)ba + m * sp->d[A_B];
+    if (depth)
+        sp->a[A_Z] = z + mx * st[A_Z];
+#if FXL__INLINE_565
+    /* spans of at most FXL_SUBDIV_SPAN pixels: the 32-bit loop (the pairs' loop gives the
+     * same bits) */
+    if (inl == 1 && n == 1)   /* one pixel: the loop's, inline */
+        fxl__kernel565n(sp, x, 1, 1, 1);
+    else if (inl == 2 && n == 1)
+        fxl__kernel565n(sp, x, 1, 0, 1);
+    else if (inl == 1)
+        fxl__kernel565n(sp, x, n, 1, 1);
+    else if (inl == 2)
+        fxl__kernel565n(sp, x, n, 0, 1);
+    else
+#endif
+    w->kern(sp, x, py, n);
+    (void)inl;
+}
+FXL__INLINE void fxl__ssegs(fxl__span_t *sp, const fxl__srow_t *w, int xe, int x, int xend,
+                            int xr, int py, const int depth, const int inl)
+{
+    const uint32_t z = sp->a[A_Z], r = sp->a[A_R], g = sp->a[A_G], b = sp->a[A_B], q = sp->a[A_Q];
+    if (x == xe && xend - xe <= FXL_SUBDIV_SPAN) {   /* one segment from xe: nearly every row */
+        const int len = xr - 1 - xe < FXL_SUBDIV_SPAN ? xr - 1 - xe : FXL_SUBDIV_SPAN;
+        fxl__sseg(sp, w, z, r, g, b, q, 0, len, 0, x, xend - x, py, depth, inl);
+        return;
+    }
+    do {
+        const uint32_t o = (uint32_t)(x - xe) / FXL_SUBDIV_SPAN * FXL_SUBDIV_SPAN;   /* x >= xe */
+        const int seg0 = xe + (int)o, seg1 = seg0 + FXL_SUBDIV_SPAN;
+        const int last = seg1 < xr ? seg1 : xr - 1;
+        const int n = (seg1 < xend ? seg1 : xend) - x;
+        fxl__sseg(sp, w, z, r, g, b, q, o, last - seg0, (uint32_t)(x - xe), x, n, py, depth, inl);
+        x += n;
+    } while (x < xend);
+}
+
 /* The rows py..ye-1 of a small triangle from its first non-empty row. depth: the depth plane
- * is in use; vc: the colour planes; ex: q (the exact kernels); inl: the RGB565 kernel with
- * depth test and write inlined, 1 big-endian, 2 little-endian (3, 4: the exact ones), 0 the
- * kernel called. */
+ * is in use; vc: the colour planes; ex: q (1 the exact kernels, 2 subdivision: fxl__ssegs);
+ * inl: the RGB565 kernel with depth test and write inlined, 1 big-endian, 2 little-endian (3,
+ * 4: the exact ones), 0 the kernel called. */
 FXL__INLINE void fxl__srows(fxl__srow_t *w, const int depth, const int vc, const int ex,
                             const int inl)
 {
@@ -2414,7 +2555,7 @@ FXL__INLINE void fxl__srows(fxl__srow_t *w, const int depth, const int vc, const
 #define FXL__WA(k) (sp.a[k] = (uint32_t)(acc[k] >> FXL__GF))
                 FXL__WALL(FXL__WA);
 #undef FXL__WA
-                if (xs != xl) {
+                if (ex != 2 && xs != xl) {   /* subdivision: from xe (fxl__ssegs) */
                     const uint32_t off = (uint32_t)(xs - xl);
                     FXL__WALL(FXL__WOFF);
                 }
@@ -2423,7 +2564,7 @@ FXL__INLINE void fxl__srows(fxl__srow_t *w, const int depth, const int vc, const
 #define FXL__WA(k) (sp.a[k] = (uint32_t)((acc[k] + gx[k] * m0) >> FXL__GF))
                 FXL__WALL(FXL__WA);
 #undef FXL__WA
-                if (xs != 0) {
+                if (ex != 2 && xs != 0) {
                     const uint32_t off = (uint32_t)xs;
                     FXL__WALL(FXL__WOFF);
                 }
@@ -2439,6 +2580,9 @@ FXL__INLINE void fxl__srows(fxl__srow_t *w, const int depth, const int vc, const
             sp.overdraw = rg->r->overdraw ? rg->r->overdraw + (uint32_t)py * rg->width : NULL;
 #endif
             tested += (uint32_t)n;
+            if (ex == 2)
+                fxl__ssegs(&sp, w, xl > 0 ? xl : 0, xs, xend, er->x, py, depth, inl);
+            else
 #if FXL__INLINE_565
             if (inl == 1 && !vc)   /* one colour: the pairs would gain nothing */
                 fxl__kernel565n(&sp, xs, n, 1, 1);
@@ -2523,16 +2667,21 @@ FXL__SROWS(fxl__srows_dc1, 1, 1, 0, 1)
 FXL__SROWS(fxl__srows_dc2, 1, 1, 0, 2)
 FXL__SROWS(fxl__srows_dce3, 1, 1, 1, 3)
 FXL__SROWS(fxl__srows_dce4, 1, 1, 1, 4)
+FXL__SROWS(fxl__srows_dcs1, 1, 1, 2, 1)
+FXL__SROWS(fxl__srows_dcs2, 1, 1, 2, 2)
 #endif
+FXL__SROWS(fxl__srows_dcs, 1, 1, 2, 0)
 #endif
 FXL__SROWS(fxl__srows_n, 0, 0, 0, 0)
 FXL__SROWS(fxl__srows_nc, 0, 1, 0, 0)
 FXL__SROWS(fxl__srows_nce, 0, 1, 1, 0)
+FXL__SROWS(fxl__srows_ncs, 0, 1, 2, 0)
 #undef FXL__SROWS
 
-/* The small set-up after the perspective bound, exact or not: fxl__raster_small has two
- * copies, with exact a constant in each (measured: 80 K fewer instructions in tris8000 than
- * one copy that tests it). */
+/* The small set-up after the perspective bound: exact 0 affine, 1 exact, 2 subdivision (the
+ * planes of the exact mode, the affine kernel per segment); fxl__raster_small has a copy for
+ * each, with exact a constant in each (measured: 80 K fewer instructions in tris8000 than one
+ * copy that tests it). */
 FXL__INLINE int fxl__small_tail(fxl__region_t *rg, const fxl_tri_t *t, const fxl_material_t *m,
                                 const int depth_on, const fxl_vertex_t *v0, const fxl_vertex_t *v1,
                                 const fxl_vertex_t *v2, const int32_t X0, const int32_t Y0,
@@ -2553,11 +2702,11 @@ FXL__INLINE int fxl__small_tail(fxl__region_t *rg, const fxl_tri_t *t, const fxl
 #if FXL__INLINE_565
     inl = !use_depth || !m->state.depth_test || !m->state.depth_write ? 0 :
           rg->format == FXL_FMT_RGB565_BE ? 1 : rg->format == FXL_FMT_RGB565_LE ? 2 : 0;
-    if (inl && exact)
+    if (inl && exact == 1)
         inl += 2;
 #endif
     if (!inl) {
-        w.kern = FXL__KSELECT(&w, rg->format, exact, 0,
+        w.kern = FXL__KSELECT(&w, rg->format, exact == 1, 0,
                               !use_depth ? 0 : m->state.depth_test && m->state.depth_write ? 1 : 2);
         if (!w.kern)
             return 1;
@@ -2618,13 +2767,13 @@ FXL__INLINE int fxl__small_tail(fxl__region_t *rg, const fxl_tri_t *t, const fxl
             w.a[A_G] = ((uint32_t)FXL_GREEN(m->color) << 16) + (uint32_t)FXL__C_BIAS;
             w.a[A_B] = ((uint32_t)FXL_BLUE(m->color) << 16) + (uint32_t)FXL__C_BIAS;
             w.d[A_R] = w.d[A_G] = w.d[A_B] = 0;
-        } else if (uni) {   /* never exact (a colour range of 0): constant planes */
+        } else if (uni) {   /* never exact or subdivided (a colour range of 0): constant planes */
             w.a[A_R] = ((uint32_t)v0->r << 16) + (uint32_t)FXL__C_BIAS;
             w.a[A_G] = ((uint32_t)v0->g << 16) + (uint32_t)FXL__C_BIAS;
             w.a[A_B] = ((uint32_t)v0->b << 16) + (uint32_t)FXL__C_BIAS;
             w.d[A_R] = w.d[A_G] = w.d[A_B] = 0;
         } else {
-            /* colours scaled by q when exact: c q >> 28 < 2^24 */
+            /* colours scaled by q when exact or subdivided: c q >> 28 < 2^24 */
             /* exact: fxl__cq's c q >> 28 for c = (L << 16) + FXL__C_BIAS = (2 L + 1) 2^15 and
              * 0 < q <= 2^28, that is (2 L + 1) q >> 13, without forming c */
 #define FXL__WC(v, ch, q) (exact ? (int32_t)(((int64_t)(2 * (int32_t)(v)->ch + 1) * (q)) >> 13) : \
@@ -2640,6 +2789,20 @@ FXL__INLINE int fxl__small_tail(fxl__region_t *rg, const fxl_tri_t *t, const fxl
         }
         if (exact)
             fxl__wplane(&w, A_Q, q0, q1, q2, dx1, dy1, dx2, dy2, cross, half, mx, my);
+    }
+    if (exact == 2) {   /* colour planes (never uni), q */
+#if FXL_DEPTH_BITS
+        if (use_depth) {
+#if FXL__INLINE_565
+            if (inl)
+                (inl == 1 ? fxl__srows_dcs1 : fxl__srows_dcs2)(&w);
+            else
+#endif
+            fxl__srows_dcs(&w);
+        } else
+#endif
+        fxl__srows_ncs(&w);
+        return 1;
     }
 #if FXL_DEPTH_BITS
     if (use_depth) {
@@ -2660,9 +2823,11 @@ FXL__INLINE int fxl__small_tail(fxl__region_t *rg, const fxl_tri_t *t, const fxl
 }
 
 /* Returns 0 when the triangle is not one for this path (nothing done), 1 when it is drawn.
- * The caller has checked the row and column ranges against the region. */
-FXL__INLINE int fxl__raster_small(fxl__region_t *rg, const fxl_tri_t *t, const fxl_material_t *m,
-                                  const int depth_on)
+ * The caller has checked the row and column ranges against the region. sub: the material's
+ * mode is subdivision (fxl__raster_untex_s): the triangles to be subdivided take this path
+ * too; otherwise the general body takes them. */
+FXL__INLINE int fxl__raster_small_w(fxl__region_t *rg, const fxl_tri_t *t, const fxl_material_t *m,
+                                    const int depth_on, const int sub)
 {
     const fxl_vertex_t *v0 = &rg->r->verts[t->v[0]], *v1 = &rg->r->verts[t->v[1]],
                        *v2 = &rg->r->verts[t->v[2]];
@@ -2684,14 +2849,23 @@ FXL__INLINE int fxl__raster_small(fxl__region_t *rg, const fxl_tri_t *t, const f
     /* one colour at the three vertices: constant colour planes, and a colour range of 0 in the
      * perspective bound */
     uni = flat || fxl__rgb_same(v0, v1, v2);
-    exact = fxl__small_persp(m, v0, v1, v2, flat, uni, &q0, &q1, &q2);
+    exact = sub ? fxl__small_persp_s(m, v0, v1, v2, flat, uni, &q0, &q1, &q2) :
+                  fxl__small_persp(m, v0, v1, v2, flat, uni, &q0, &q1, &q2);
     if (exact < 0)
-        return 0;   /* subdivision, or a w the general body handles */
+        return 0;   /* subdivision unless sub, or a w the general body handles */
 #define FXL__TAIL(ex) fxl__small_tail(rg, t, m, depth_on, v0, v1, v2, X0, Y0, X1, Y1, X2, Y2, \
                                       dx1, dy1, dx2, dy2, cross, flat, uni, q0, q1, q2, ys, ex)
+    if (sub)   /* the mode is subdivision: never 1 */
+        return exact ? FXL__TAIL(2) : FXL__TAIL(0);
     return exact ? FXL__TAIL(1) : FXL__TAIL(0);
 #undef FXL__TAIL
 }
+FXL__INLINE int fxl__raster_small(fxl__region_t *rg, const fxl_tri_t *t, const fxl_material_t *m,
+                                  const int depth_on)
+{
+    return fxl__raster_small_w(rg, t, m, depth_on, 0);
+}
+
 
 #else
 /* Returns 0 when the triangle is not one for this path (nothing done), 1 when it is drawn.
@@ -2993,10 +3167,40 @@ fxl__raster_untex(fxl__region_t *rg, const fxl_tri_t *t, const fxl_material_t *m
 }
 #endif
 
+#if FXL__SMALL && FXL__WIDE
+/* Untextured triangles in subdivision mode on 64-bit hosts: the small ones, subdivided or not,
+ * take the small set-up, with depth as fxl__raster_untex chooses it (the set-up's own test
+ * is the same); the others fxl__raster_untex. Apart from it, which then compiles as before (a
+ * third set-up there changed the code of the other two: tris8000 exact +35 K instructions),
+ * and reached by a tail jump. A triangle whose rows or columns (t->y0..y1, x0..x1, clipped to
+ * the screen) span more than 2^14 / SI + 1, 2^15 / SI + 1 pixels has vertices 2^14 units
+ * apart or more: never a small one (the vertices are sorted by y, so dy2 = Y2 - Y0 >= 0; the
+ * columns bound any two of them); those go to fxl__raster_untex at once, without the small
+ * set-up's frame. */
+FXL__NOINLINE void fxl__raster_untex_s(fxl__region_t *rg, const fxl_tri_t *t, const fxl_material_t *m)
+{
+    if (t->y1 - t->y0 > (1 << (14 - FXL__LSI)) + 1 || t->x1 - t->x0 > (1 << (15 - FXL__LSI)) + 1) {
+        fxl__raster_untex(rg, t, m);
+        return;
+    }
+    if (t->y0 >= rg->y1 || t->y1 <= rg->y0 || t->x1 <= rg->x0 || t->x0 >= rg->x1)
+        return;
+    if (!fxl__raster_small_w(rg, t, m, 1, 1))
+        fxl__raster_untex(rg, t, m);
+}
+#endif
+
 #if FXL__TRI_FN
 void fxl__raster_tri_nt(fxl__region_t *rg, const fxl_tri_t *t)
 {
-    fxl__raster_untex(rg, t, rg->scene->objects[t->obj].material);
+    const fxl_material_t *m = rg->scene->objects[t->obj].material;
+#if FXL__WIDE
+    if (m->state.persp == FXL_PERSP_SUBDIV) {
+        fxl__raster_untex_s(rg, t, m);
+        return;
+    }
+#endif
+    fxl__raster_untex(rg, t, m);
 }
 #endif
 
@@ -3009,6 +3213,10 @@ void fxl__raster_tri(fxl__region_t *rg, const fxl_tri_t *t)
     const fxl_material_t *m = rg->scene->objects[t->obj].material;
     if (FXL_TEXTURE && m->texture)
         fxl__raster_tri_t(rg, t);
+#if FXL__WIDE
+    else if (m->state.persp == FXL_PERSP_SUBDIV)
+        fxl__raster_untex_s(rg, t, m);
+#endif
     else
         fxl__raster_untex(rg, t, m);
 #elif FXL__FLAT_OS
