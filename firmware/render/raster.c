@@ -243,7 +243,8 @@ FXL__INLINE void fxl__kernel565n(fxl__span_t *s, int x, int n, const int be, con
 {
     uint32_t c0 = s->a[A_R] << 8, c1 = s->a[A_G] << 8, c2 = s->a[A_B] << 8;
     const uint32_t d0 = s->d[A_R] << 8, d1 = s->d[A_G] << 8, d2 = s->d[A_B] << 8;
-    uint32_t skipped = 0;
+    uint32_t skipped = 0;   /* 64-bit hosts: n added to the record's count first, a reject
+                             * taking one off (a register fewer, nothing to fold in at the end) */
 #if FXL__INDEXED
     uint8_t *p = s->row + 2 * (x + n);
     ptrdiff_t i = -(ptrdiff_t)n;
@@ -266,13 +267,18 @@ FXL__INLINE void fxl__kernel565n(fxl__span_t *s, int x, int n, const int be, con
     uint8_t *od = s->overdraw ? s->overdraw + x + (FXL__INDEXED ? n : 0) : NULL;
 #endif
     (void)depth;
+    if (FXL__WIDE)
+        s->written += (uint32_t)n;
     do {
 #if FXL_DEPTH_BITS
         if (depth) {
             fxl__depth_t zz = FXL__ZSTORE(z);
             z += dz;
             if (dtest && zz >= FXL__PX(dp, i)) {
-                skipped++;
+                if (FXL__WIDE)
+                    s->written--;
+                else
+                    skipped++;
                 goto next;
             }
             if (dwrite)
@@ -304,7 +310,8 @@ FXL__INLINE void fxl__kernel565n(fxl__span_t *s, int x, int n, const int be, con
     } while (p != pend);
 #endif
 #undef FXL__PX
-    s->written += (uint32_t)n - skipped;
+    if (!FXL__WIDE)
+        s->written += (uint32_t)n - skipped;
 }
 
 
@@ -2508,9 +2515,15 @@ FXL__INLINE void fxl__srows(fxl__srow_t *w, const int depth, const int vc, const
     const uint64_t *const gx = w->gx, *const gy = w->gy;
     fxl__span_t sp;
     uint32_t tested = 0;
-    /* the constants, zero steps where the kernel can see them */
-    sp.a[A_U] = sp.a[A_V] = 0;
-    sp.d[A_U] = sp.d[A_V] = 0;
+    /* the constants, zero steps where the kernel can see them (the RGB565 kernels called
+     * with inl read neither u, v, the texture nor the depth flags) */
+    if (!inl) {
+        sp.a[A_U] = sp.a[A_V] = 0;
+        sp.d[A_U] = sp.d[A_V] = 0;
+        sp.tex = NULL;
+        sp.depth_test = w->depth_test;
+        sp.depth_write = w->depth_write;
+    }
     sp.a[A_Z] = w->a[A_Z];
     sp.d[A_Z] = depth ? w->d[A_Z] : 0u;
     if (vc) {
@@ -2525,9 +2538,6 @@ FXL__INLINE void fxl__srows(fxl__srow_t *w, const int depth, const int vc, const
     }
     sp.a[A_Q] = w->a[A_Q];
     sp.d[A_Q] = ex ? w->d[A_Q] : 0u;
-    sp.tex = NULL;
-    sp.depth_test = w->depth_test;
-    sp.depth_write = w->depth_write;
     sp.written = 0;
 #if FXL__COMPACT_KERNELS
     sp.kmode = w->kmode;
@@ -2538,8 +2548,15 @@ FXL__INLINE void fxl__srows(fxl__srow_t *w, const int depth, const int vc, const
         if (vc) { OP(A_R); OP(A_G); OP(A_B); } \
         if (ex) OP(A_Q); \
     } while (0)
-    /* st: what acc gains when the left edge steps by its quotient (st + gx for one more) */
-#define FXL__WINIT(k) (acc[k] = w->acc[k], st[k] = gy[k] + gx[k] * (uint64_t)(int64_t)el->q)
+    /* st: what acc gains when the left edge steps by its quotient (st + gx for one more);
+     * the products kept in scalar registers (FXL__OPAQUE): gcc's vectorizer formed them in
+     * SSE2, which has no 64-bit multiply (three 32-bit products and shifts per pair, more
+     * instructions than two scalar products) */
+#define FXL__WINIT(k) do { \
+        acc[k] = w->acc[k]; \
+        st[k] = gy[k] + gx[k] * (uint64_t)(int64_t)el->q; \
+        FXL__OPAQUE(st[k]); \
+    } while (0)
     FXL__WALL(FXL__WINIT);
 #undef FXL__WINIT
     rg->r->stats.tris_drawn++;   /* here, apart from the other two counts (gcc packed the three) */
@@ -2597,6 +2614,15 @@ FXL__INLINE void fxl__srows(fxl__srow_t *w, const int depth, const int vc, const
                 fxl__kernel565h(&sp, xs, 1, 1, 1);
             else if (inl == 4 && n == 1)
                 fxl__kernel565h(&sp, xs, 1, 0, 1);
+            else if (inl >= 3 && n == 2) {   /* two: the same, twice, values stepped between */
+                fxl__kernel565h(&sp, xs, 1, inl == 3, 1);
+                sp.a[A_Z] += sp.d[A_Z];
+                sp.a[A_R] += sp.d[A_R];
+                sp.a[A_G] += sp.d[A_G];
+                sp.a[A_B] += sp.d[A_B];
+                sp.a[A_Q] += sp.d[A_Q];
+                fxl__kernel565h(&sp, xs + 1, 1, inl == 3, 1);
+            }
 #endif
             else if (inl == 3)
                 fxl__kernel565p(&sp, xs, n, 1, 1);
@@ -2644,12 +2670,19 @@ FXL__INLINE void fxl__srows(fxl__srow_t *w, const int depth, const int vc, const
             fxl__edge_set(el, w->v1->sx * (int32_t)FXL__K, w->v1->sy * (int32_t)FXL__K,
                           w->v2->sx * (int32_t)FXL__K, w->v2->sy * (int32_t)FXL__K, py);
             jump = (uint64_t)(int64_t)(el->x - x0);
-#define FXL__WST(k) (acc[k] += gy[k] + gx[k] * jump, st[k] = gy[k] + gx[k] * (uint64_t)(int64_t)el->q)
+#define FXL__WST(k) do { \
+        uint64_t j_ = gy[k] + gx[k] * jump; \
+        FXL__OPAQUE(j_); \
+        acc[k] += j_; \
+        st[k] = gy[k] + gx[k] * (uint64_t)(int64_t)el->q; \
+        FXL__OPAQUE(st[k]); \
+    } while (0)
             FXL__WALL(FXL__WST);
 #undef FXL__WST
         }
     }
 #undef FXL__WALL
+    FXL__OPAQUE(tested);   /* two adds (gcc packed the pair into a vector register) */
     rg->r->stats.pixels_tested += tested;
     rg->r->stats.pixels_written += sp.written;
 }
