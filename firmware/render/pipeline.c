@@ -41,8 +41,8 @@ typedef char fxl__si_check[FXL__SI == (1L << FXL__SIB) ? 1 : -1];
 #endif
 
 /* FXL__OPAQUE: the value in a register as it is, where gcc would otherwise expand a product
- * by the constant (a record's or vertex's size: 28 bytes with textures, a shift, a
- * subtraction and a scaled add) instead of one multiply. */
+ * by the constant (a triangle record's 28 bytes: a shift, a subtraction and a scaled add)
+ * instead of one multiply. */
 #if defined(__GNUC__)
 #define FXL__OPAQUE(v) __asm__("" : "+r"(v))
 #else
@@ -694,11 +694,12 @@ FXL__INLINE void fxl__verts_plain_loop(const fxl__frame_t *f, const int64_t *m, 
         a[k] = m[k];
     for (k = 0; k < 4; k++)
         t[k] = m[12 + k] * 64;
-    for (i = 0; i < nv; i++, v++) {
+    for (i = 0; i < nv; i++) {
+        fxl_vertex_t *const vi = v + i;
         const int64_t x = pos[i].x, y = pos[i].y, z = pos[i].z;
         fxl_color_t cc;
         unsigned oc = fxl__vertex_q30(
-            f, v,
+            f, vi,
             fxl__asr64(a[0] * x, 10) + fxl__asr64(a[4] * y, 10) + fxl__asr64(a[8] * z, 10) + t[0],
             fxl__asr64(a[1] * x, 10) + fxl__asr64(a[5] * y, 10) + fxl__asr64(a[9] * z, 10) + t[1],
             fxl__asr64(a[2] * x, 10) + fxl__asr64(a[6] * y, 10) + fxl__asr64(a[10] * z, 10) + t[2],
@@ -707,13 +708,13 @@ FXL__INLINE void fxl__verts_plain_loop(const fxl__frame_t *f, const int64_t *m, 
 #if defined(__GNUC__) && defined(__BYTE_ORDER__) && __BYTE_ORDER__ == __ORDER_LITTLE_ENDIAN__
         {
             uint32_t wd = __builtin_bswap32((uint32_t)cc << 8) | ((uint32_t)oc << 24);
-            memcpy(&v->r, &wd, 4);
+            memcpy(&vi->r, &wd, 4);
         }
 #else
-        v->r = FXL_RED(cc);
-        v->g = FXL_GREEN(cc);
-        v->b = FXL_BLUE(cc);
-        v->clip = (uint8_t)oc;
+        vi->r = FXL_RED(cc);
+        vi->g = FXL_GREEN(cc);
+        vi->b = FXL_BLUE(cc);
+        vi->clip = (uint8_t)oc;
 #endif
     }
 }
@@ -816,10 +817,11 @@ static q16_t fxl__powi(q16_t b, unsigned e)
 /* ------------------------------------------------------------------ binning */
 /* Zero-area and backface culling, the triangle's row and column range, and its record in
  * the bucket of its first band. a, b, c are vertices i0, i1, i2 of the buffer, projected:
- * |sx|, |sy| <= 2^21, so differences fit 32 bits and the doubled area 2^44. */
+ * |sx|, |sy| <= 2^21, so differences fit 32 bits and the doubled area 2^44. room: the caller
+ * knows the record buffer has room (no test of the count). */
 FXL__INLINE void fxl__emit_v(fxl__frame_t *f, const fxl_vertex_t *a, const fxl_vertex_t *b,
                              const fxl_vertex_t *c, uint32_t i0, uint32_t i1, uint32_t i2,
-                             const int onebucket)
+                             const int onebucket, const int room)
 {
     fxl_renderer_t *r = f->r;
     int32_t ax = a->sx, ay = a->sy, bx = b->sx, by = b->sy, cx = c->sx, cy = c->sy;
@@ -868,7 +870,7 @@ FXL__INLINE void fxl__emit_v(fxl__frame_t *f, const fxl_vertex_t *a, const fxl_v
         return;
     }
     n = f->tri_used;
-    if (n >= r->tri_cap) {
+    if (!room && n >= r->tri_cap) {
         r->stats.tris_dropped++;
         f->status = FXL_ERR_TRIS_FULL;
         return;
@@ -916,7 +918,7 @@ FXL__INLINE void fxl__emit_v(fxl__frame_t *f, const fxl_vertex_t *a, const fxl_v
 static void fxl__emit(fxl__frame_t *f, uint32_t i0, uint32_t i1, uint32_t i2)
 {
     const fxl_vertex_t *v = f->r->verts;
-    fxl__emit_v(f, &v[i0], &v[i1], &v[i2], i0, i1, i2, 0);
+    fxl__emit_v(f, &v[i0], &v[i1], &v[i2], i0, i1, i2, 0, 0);
 }
 #endif
 
@@ -1533,19 +1535,13 @@ static void fxl__do_object(fxl__frame_t *f, const q16_mat4_t *view, const q16_ma
  * into f->bh, which the loop only writes through them and never reads through f), so gcc
  * need not reload the frame's fields after each record's stores. */
 FXL__INLINE uint32_t fxl__tris_run(fxl__frame_t *restrict f, const fxl_object_t *o, uint32_t base, uint32_t t0,
-                                   const int onebucket)
+                                   const int onebucket, const int room)
 {
     fxl_renderer_t *r = f->r;
     const fxl_mesh_t *mesh = o->mesh;
-    const char *const vb = (const char *)(r->verts + base);
+    const fxl_vertex_t *vb = r->verts + base;
     const uint32_t nvc = mesh->vertex_count, ntri = mesh->tri_count;
     const uint16_t *ix = mesh->indices + 3u * t0, *const end = mesh->indices + 3u * ntri;
-    /* A vertex's address as one multiply by a stride the compiler cannot see, whatever
-     * sizeof(fxl_vertex_t): 28 bytes with textures compiled in were a shift, a subtraction
-     * and a scaled add per index (20 bytes, one scaled add), which made the loop cost more
-     * with textures compiled in but unused. */
-    size_t vs = sizeof(fxl_vertex_t);
-    FXL__OPAQUE(vs);
     for (; ix != end; ix += 3) {
         uint32_t a = ix[0], b = ix[1], c = ix[2];
         const fxl_vertex_t *va, *vv, *vc;
@@ -1556,9 +1552,7 @@ FXL__INLINE uint32_t fxl__tris_run(fxl__frame_t *restrict f, const fxl_object_t 
             r->stats.tris_dropped++;
             continue;
         }
-        va = (const fxl_vertex_t *)(const void *)(vb + a * vs);
-        vv = (const fxl_vertex_t *)(const void *)(vb + b * vs);
-        vc = (const fxl_vertex_t *)(const void *)(vb + c * vs);
+        va = vb + a; vv = vb + b; vc = vb + c;
         ca = va->clip; cb = vv->clip; cc = vc->clip;
         if ((ca | cb | cc) != 0) {   /* else the common case: all inside the frustum */
             if (ca & cb & cc & FXL__OC_FRUSTUM) {
@@ -1574,26 +1568,42 @@ FXL__INLINE uint32_t fxl__tris_run(fxl__frame_t *restrict f, const fxl_object_t 
 #endif
             }
         }
-        fxl__emit_v(f, va, vv, vc, a + base, b + base, c + base, onebucket);
+        fxl__emit_v(f, va, vv, vc, a + base, b + base, c + base, onebucket, room);
     }
     return ntri;
 }
 
-/* Its copies for one bucket (every frame of one band: no bucket product) and for several;
- * functions of their own, so that each loop gets its own registers. */
+/* Its copies for one bucket (every frame of one band: no bucket product) and for several,
+ * each also with room (the records left, tri_cap - tri_used, are at least the triangles
+ * left, so no record needs the test of the count: fxl__emit_v's room); functions of their
+ * own, so that each loop gets its own registers. */
 #if defined(__GNUC__)
 __attribute__((noinline))
 #endif
 static uint32_t fxl__tris_run1(fxl__frame_t *restrict f, const fxl_object_t *o, uint32_t base, uint32_t t0)
 {
-    return fxl__tris_run(f, o, base, t0, 1);
+    return fxl__tris_run(f, o, base, t0, 1, 0);
+}
+#if defined(__GNUC__)
+__attribute__((noinline))
+#endif
+static uint32_t fxl__tris_run1r(fxl__frame_t *restrict f, const fxl_object_t *o, uint32_t base, uint32_t t0)
+{
+    return fxl__tris_run(f, o, base, t0, 1, 1);
 }
 #if defined(__GNUC__)
 __attribute__((noinline))
 #endif
 static uint32_t fxl__tris_runb(fxl__frame_t *restrict f, const fxl_object_t *o, uint32_t base, uint32_t t0)
 {
-    return fxl__tris_run(f, o, base, t0, 0);
+    return fxl__tris_run(f, o, base, t0, 0, 0);
+}
+#if defined(__GNUC__)
+__attribute__((noinline))
+#endif
+static uint32_t fxl__tris_runbr(fxl__frame_t *restrict f, const fxl_object_t *o, uint32_t base, uint32_t t0)
+{
+    return fxl__tris_run(f, o, base, t0, 0, 1);
 }
 #endif
 
@@ -1615,7 +1625,13 @@ static void fxl__do_tris(fxl__frame_t *f, const fxl_object_t *o, uint32_t base)
     /* back: area > 0; front: ~area > -1, that is area < 0; none: never (|area| < 2^45) */
     f->cull_x = f->drop_neg ? -1 : 0;
     f->cull_lim = f->drop_neg ? -1 : f->drop_pos ? 0 : INT64_MAX;
-    while ((t = one ? fxl__tris_run1(f, o, base, t) : fxl__tris_runb(f, o, base, t)) < mesh->tri_count) {
+    for (;;) {
+        /* room for every remaining triangle's record (tri_used <= tri_cap): no test per record */
+        const int room = mesh->tri_count - t <= f->r->tri_cap - f->tri_used;
+        t = one ? (room ? fxl__tris_run1r(f, o, base, t) : fxl__tris_run1(f, o, base, t))
+                : (room ? fxl__tris_runbr(f, o, base, t) : fxl__tris_runb(f, o, base, t));
+        if (t >= mesh->tri_count)
+            break;
 #if FXL_CLIP
         const uint16_t *ix = mesh->indices + 3u * t;
         f->r->stats.tris_clipped++;
@@ -1659,7 +1675,7 @@ static void fxl__do_tris(fxl__frame_t *f, const fxl_object_t *o, uint32_t base)
             }
         }
 #if FXL__FAST
-        fxl__emit_v(f, va, vv, vc, a + base, b + base, c + base, 0);
+        fxl__emit_v(f, va, vv, vc, a + base, b + base, c + base, 0, 0);
 #else
         fxl__emit(f, a + base, b + base, c + base);
 #endif
