@@ -487,7 +487,8 @@ static void test_stats(void)
     gu_close(&t);
 }
 
-/* The post-transform vertex stays small: 20 bytes, plus u, v (8) when textures are in. */
+/* The post-transform vertex stays small: 20 bytes, plus u, v (8) when textures are in (and 4
+ * bytes of padding where pointers are 64-bit: FXL_VERTEX_PAD). */
 static void test_vertex_size(void)
 {
     FXT_CHECK_EQ_I((int)sizeof(fxl_vertex_t), FXL_TEXTURE ? (FXL_VERTEX_PAD ? 32 : 28) : 20);
