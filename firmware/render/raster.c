@@ -1827,7 +1827,10 @@ FXL__INLINE void fxl__raster_tri_body(fxl__region_t *rg, const fxl_tri_t *t, con
                     gsy = fxl__grad(ny, cross);
                 }
             }
-            sp.d[k] = (uint32_t)fxl__sat32(fxl__asr64(gsx * FXL__SI + ((int64_t)1 << (FXL__GF - 1)), FXL__GF));
+            /* the step (gsx SI + 2^(GF-1)) >> GF, formed without the product: SI divides
+             * 2^(GF-1), and |gsx| (up to 2^61 for slivers with no pixel centre) would overflow it */
+            sp.d[k] = (uint32_t)fxl__sat32(fxl__asr64(gsx + ((int64_t)1 << (FXL__GF - 1 - FXL__LSI)),
+                                                      FXL__GF - FXL__LSI));
             /* the plane through vertex 0 at pixel centres: value(px, py) =
              * v0 + gsx (px SI + HI - X0) + gsy (py SI + HI - Y0), with the rounding half */
             pgx[k] = (uint64_t)gsx * (uint64_t)FXL__SI;
