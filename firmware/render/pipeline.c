@@ -40,15 +40,6 @@ typedef char fxl__si_check[FXL__SI == (1L << FXL__SIB) ? 1 : -1];
 #define FXL__INLINE_WIDE static
 #endif
 
-/* FXL__OPAQUE: the value in a register as it is, where gcc would otherwise expand a product
- * by the constant (a triangle record's 28 bytes: a shift, a subtraction and a scaled add)
- * instead of one multiply. */
-#if defined(__GNUC__)
-#define FXL__OPAQUE(v) __asm__("" : "+r"(v))
-#else
-#define FXL__OPAQUE(v) (void)0
-#endif
-
 /* The post-transform vertex: screen (or clip) x, y, z, clip w, colour and outcode, plus u, v
  * with textures (render.h): 20 bytes, 28 with FXL_TEXTURE, 32 padded (FXL_VERTEX_PAD). */
 typedef char fxl__vertex_size_check[sizeof(fxl_vertex_t) == 20u + (FXL_TEXTURE ? 8u : 0u) +

@@ -46,14 +46,9 @@
 #if defined(__GNUC__)
 #define FXL__INLINE static inline __attribute__((always_inline))
 #define FXL__NOINLINE static __attribute__((noinline))
-/* FXL__OPAQUE: the value in a register as it is, for gcc's SLP vectorizer, which otherwise
- * packs neighbouring 32-bit fields (an edge's x and err) into a vector register to store them
- * together: more instructions for the few values of a small triangle (measured) */
-#define FXL__OPAQUE(v) __asm__("" : "+r"(v))
 #else
 #define FXL__INLINE static inline
 #define FXL__NOINLINE static
-#define FXL__OPAQUE(v) (void)0
 #endif
 
 
@@ -344,14 +339,10 @@ FXL__INLINE uint64_t fxl__pair_step(uint32_t dhi, uint32_t dlo)
 {
     return ((uint64_t)dhi << 32) + (uint64_t)(int64_t)fxl__s32(dlo);
 }
-/* FXL__KEEP64: the value in a 64-bit register as it is (gcc otherwise forms its low word
- * by a 32-bit add of its own, which takes one more register in the loop). */
 #if defined(__GNUC__)
 #define FXL__UNLIKELY(c) __builtin_expect(!!(c), 0)
-#define FXL__KEEP64(v) __asm__("" : "+r"(v))
 #else
 #define FXL__UNLIKELY(c) (c)
-#define FXL__KEEP64(v) (void)0
 #endif
 #define FXL__RG565(rg) ((unsigned)((((rg) & UINT64_C(0xF8000000FC000000)) * UINT64_C(0x8000401)) >> 48))
 #if FXL_OVERDRAW_COUNT
@@ -412,7 +403,8 @@ FXL__INLINE void fxl__kernel565w(fxl__span_t *s, int x, int n, const int be, con
         }
         do {
             uint64_t zb1 = zb + dzb;
-            FXL__KEEP64(zb1);
+            FXL__OPAQUE(zb1);   /* a 64-bit add (gcc formed the low word by an add of its own:
+                                 * one more register in the loop) */
             FXL__PX565D(rg, zb, i);
             FXL__PX565D(rg + drg, zb1, i + 1);
             rg += drg2;
@@ -2341,7 +2333,7 @@ FXL__INLINE void fxl__wedge_step(fxl__edge_t *e)
         x++;
         err += e->den;
     }
-    FXL__OPAQUE(x);
+    FXL__OPAQUE(x);   /* two stores: gcc's SLP vectorizer packed x and err into a vector register */
     e->x = x;
     e->err = err;
 }

@@ -47,6 +47,17 @@
 #endif
 #endif
 
+/* FXL__OPAQUE(v): v stays in a register as it is, hidden from the optimiser, where gcc would
+ * otherwise rewrite its use into more instructions: a product by a constant expanded into
+ * shifts and adds, neighbouring 32-bit fields packed into a vector register to be stored
+ * together, a 64-bit value's low word formed by an add of its own. Each use says which, and
+ * was measured. */
+#if defined(__GNUC__)
+#define FXL__OPAQUE(v) __asm__("" : "+r"(v))
+#else
+#define FXL__OPAQUE(v) (void)0
+#endif
+
 /* FXL__SDIV64, FXL__UDIV64, FXL__SDIV32, FXL__UDIV32: C's `/`, except in builds optimised
  * for size on 32-bit cores without a divide instruction (FXL__SMALL_DIV 1: the Cortex-M0),
  * where they call the short shift-subtract loop of divide.c instead of the toolchain's
