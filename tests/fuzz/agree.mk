@@ -1,14 +1,32 @@
 # Every build draws the same pixels (tests/fuzz/agree_render.c): random ordinary scenes
-# rendered by the host builds (-O2 with the 64-bit small-triangle set-up, -Os with the short
-# divisions, the 32-bit cores' code paths built on the host at -O2 and -Os, FXL_MUL64=0, and
-# ASan + UBSan) and by the Cortex-M0 (-Os and -O2) and Cortex-M3 (-O2) builds under QEMU;
-# tests/fuzz/agree_check.py compares each build's per-case hashes with the host -O2 build's.
-# Within each build the banded frames must equal the full-height ones.
+# rendered by several builds of one configuration, whose per-case hashes
+# tests/fuzz/agree_check.py compares with the host -O2 build's. Within each build the banded
+# frames must equal the full-height ones.
+#   default configuration: host -O2 (the 64-bit small-triangle set-up and kernels), -Os with
+#     the short divisions (the general body, the compact kernel), the 32-bit cores' code paths
+#     built on the host (FXL__WIDE=0) at -O2 and -Os, FXL_MUL64=0, ASan + UBSan; Cortex-M0
+#     (-Os and -O2) and Cortex-M3 (-O2) under QEMU, on the first AGREE_ARM_CASES scenes
+#   d32: 32-bit depth; sp4: 4 subpixel bits; big: targets up to 320 x 240 (larger triangles
+#     in pixels: the small set-up's limit and the general body), each at -O2, -Os and
+#     FXL__WIDE=0
 AGREE_HOST_CASES ?= 20000
+AGREE_BIG_CASES  ?= 3000
 AGREE_ARM_CASES  ?= 2000
 AGREE_SRCS := tests/fuzz/agree_render.c $(RENDER_SRCS) $(CORE_SRCS)
 AGREE_HDRS := $(wildcard firmware/include/fixel/*.h firmware/render/*.h)
-AGREE_HOST := o2 os w0 w0os mul32 san
+AGREE_GROUPS := def d32 sp4 big
+AGREE_CFG_def :=
+AGREE_CFG_d32 := -DFXL_DEPTH_BITS=32
+AGREE_CFG_sp4 := -DFXL_SUBPIXEL_BITS=4
+AGREE_CFG_big := -DAG_MAXW=320 -DAG_MAXH=240
+AGREE_N_def := $(AGREE_HOST_CASES)
+AGREE_N_d32 := $(AGREE_HOST_CASES)
+AGREE_N_sp4 := $(AGREE_HOST_CASES)
+AGREE_N_big := $(AGREE_BIG_CASES)
+AGREE_BUILDS_def := o2 os w0 w0os mul32 san
+AGREE_BUILDS_d32 := o2 os w0
+AGREE_BUILDS_sp4 := o2 os w0
+AGREE_BUILDS_big := o2 os w0
 AGREE_FLAGS_o2    := $(CFLAGS_o2)
 AGREE_FLAGS_os    := $(CSTD) -Os -g -DFXL__SMALL_DIV=1
 AGREE_FLAGS_w0    := $(CFLAGS_o2) -DFXL__WIDE=0
@@ -16,12 +34,15 @@ AGREE_FLAGS_w0os  := $(CSTD) -Os -g -DFXL__WIDE=0 -DFXL__SMALL_DIV=1
 AGREE_FLAGS_mul32 := $(CFLAGS_o2) -DFXL_MUL64=0
 AGREE_FLAGS_san   := $(CFLAGS_san)
 
+# $(call agree_host_prog,GROUP,BUILD)
 define agree_host_prog
-$(BUILD)/agree/$(1)/agree_render: $(AGREE_SRCS) $(AGREE_HDRS)
+$(BUILD)/agree/$(1)-$(2)/agree_render: $(AGREE_SRCS) $(AGREE_HDRS)
 	@mkdir -p $$(@D)
-	$$(CC) $(AGREE_FLAGS_$(1)) $$(INCLUDES) $(AGREE_SRCS) $(if $(filter san,$(1)),$$(LDFLAGS_san)) -lm -o $$@
+	$$(CC) $(AGREE_FLAGS_$(2)) $(AGREE_CFG_$(1)) $$(INCLUDES) $(AGREE_SRCS) \
+	  $(if $(filter san,$(2)),$$(LDFLAGS_san)) -lm -o $$@
 endef
-$(foreach b,$(AGREE_HOST),$(eval $(call agree_host_prog,$(b))))
+$(foreach g,$(AGREE_GROUPS),$(foreach b,$(AGREE_BUILDS_$(g)),$(eval $(call agree_host_prog,$(g),$(b)))))
+AGREE_HOST_PROGS := $(foreach g,$(AGREE_GROUPS),$(foreach b,$(AGREE_BUILDS_$(g)),$(BUILD)/agree/$(g)-$(b)/agree_render))
 
 # Cortex-M: variant, QEMU cpu
 AGREE_ARM := m0-os m0-o2 m3-o2
@@ -44,16 +65,15 @@ $(foreach v,$(AGREE_ARM),$(eval $(call agree_arm_prog,$(v))))
 AGREE_OUT := $(BUILD)/agree/out
 .PHONY: test-agree
 TEST_TARGETS += test-agree
-test-agree: $(foreach b,$(AGREE_HOST),$(BUILD)/agree/$(b)/agree_render) \
-            $(foreach v,$(AGREE_ARM),$(BUILD)/arm/$(v)/agree/agree_render.elf)
+test-agree: $(AGREE_HOST_PROGS) $(foreach v,$(AGREE_ARM),$(BUILD)/arm/$(v)/agree/agree_render.elf)
 	@mkdir -p $(AGREE_OUT) && rm -f $(AGREE_OUT)/*.out
-	@$(foreach b,$(AGREE_HOST),$(SUITE) test-agree.$(b) -- sh -c \
-	  '$(BUILD)/agree/$(b)/agree_render $(AGREE_HOST_CASES) > $(AGREE_OUT)/$(b).out; rc=$$?; \
-	   grep -v "^c " $(AGREE_OUT)/$(b).out; exit $$rc';)
+	@$(foreach g,$(AGREE_GROUPS),$(foreach b,$(AGREE_BUILDS_$(g)),$(SUITE) test-agree.$(g)-$(b) -- sh -c \
+	  '$(BUILD)/agree/$(g)-$(b)/agree_render $(AGREE_N_$(g)) > $(AGREE_OUT)/$(g)-$(b).out; rc=$$?; \
+	   grep -v "^c " $(AGREE_OUT)/$(g)-$(b).out; exit $$rc';))
 	@$(foreach v,$(AGREE_ARM),$(SUITE) test-agree.$(v) -- sh -c \
 	  'nice $(PYTHON) tests/emu/run_semihosted.py --machine lm3s6965evb --cpu $(AGREE_QCPU_$(v)) \
 	   --timeout 600 --name test-agree.$(v) --out $(AGREE_OUT)/$(v).out \
 	   $(BUILD)/arm/$(v)/agree/agree_render.elf | grep -v "^c "';)
-	@$(SUITE) test-agree.check -- $(PYTHON) tests/fuzz/agree_check.py $(AGREE_OUT)/o2.out \
-	  $(foreach b,$(filter-out o2,$(AGREE_HOST)),$(AGREE_OUT)/$(b).out) \
-	  $(foreach v,$(AGREE_ARM),$(AGREE_OUT)/$(v).out)
+	@$(foreach g,$(AGREE_GROUPS),$(SUITE) test-agree.check-$(g) -- $(PYTHON) tests/fuzz/agree_check.py \
+	  $(AGREE_OUT)/$(g)-o2.out $(foreach b,$(filter-out o2,$(AGREE_BUILDS_$(g))),$(AGREE_OUT)/$(g)-$(b).out) \
+	  $(if $(filter def,$(g)),$(foreach v,$(AGREE_ARM),$(AGREE_OUT)/$(v).out));)

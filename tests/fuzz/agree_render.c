@@ -24,8 +24,12 @@
 #define AGREE_CASES 2000L
 #endif
 
-#define AG_MAXW 64
+#ifndef AG_MAXW
+#define AG_MAXW 64                 /* the largest target (a host build may ask for more) */
+#endif
+#ifndef AG_MAXH
 #define AG_MAXH 48
+#endif
 #define AG_MAXV 64                 /* vertices per mesh */
 #define AG_MAXT 96                 /* triangles per mesh */
 #define AG_OBJS 3
