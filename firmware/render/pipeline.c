@@ -1061,6 +1061,7 @@ static void fxl__clip_tri(fxl__frame_t *f, uint32_t i0, uint32_t i1, uint32_t i2
 
 /* ------------------------------------------------------------------ objects */
 #if FXL_CULL_OBJECTS
+static inline uint32_t fxl__abs32u(int32_t v) { return v < 0 ? 0u - (uint32_t)v : (uint32_t)v; }
 static int fxl__sphere_culled(const fxl__frame_t *f, const q16_mat4_t *vp, const fxl_object_t *o)
 {
     const q16_t *M = o->model.m;
@@ -1098,12 +1099,21 @@ static int fxl__sphere_culled(const fxl__frame_t *f, const q16_mat4_t *vp, const
         int64_t dist = fxl__asr64(a * cx, 17) + fxl__asr64(b * cy, 17) + fxl__asr64(cc * cz, 17) +
                        fxl__asr64(d, 1);
         uint64_t n2 = (uint64_t)(a * a) + (uint64_t)(b * b) + (uint64_t)(cc * cc);   /* < 2^64 */
-        uint64_t nrm = fxl__isqrt64(n2);                    /* Q15 of the halved plane */
+        uint64_t nrm = fxl__isqrt64(n2);                    /* |normal| of the halved plane, Q16 */
         uint64_t lim;
+        uint32_t err;
         if (nrm > ((uint64_t)1 << 36))
             nrm = (uint64_t)1 << 36;
-        lim = (rad >> 8) * (nrm >> 8);                      /* Q(16 + 15 - 16) = Q15 */
-        if (dist < 0 && (uint64_t)(-dist) > lim + 1)
+        /* the radius times |normal| (twice what the Q15 distance needs: a margin), exactly:
+         * a far plane of a large far / near ratio has a normal of a few Q16 units, which a
+         * product of truncated factors would make 0 (culling objects that reach into the
+         * frustum); both partial products < 2^61 */
+        lim = (rad >> 16) * nrm + (((rad & 0xFFFFu) * nrm) >> 16);
+        /* what rounding proj * view to q16 and halving it can move dist: each coefficient by
+         * at most 1 unit, so by (|cx| + |cy| + |cz|) / 2^17 and d's unit, plus the floors
+         * (each term floored on its own: 2 more) */
+        err = (fxl__abs32u(cx) >> 17) + (fxl__abs32u(cy) >> 17) + (fxl__abs32u(cz) >> 17) + 10;
+        if (dist < 0 && (uint64_t)(-dist) > lim + err)
             return 1;
     }
     return 0;

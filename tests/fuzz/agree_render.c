@@ -33,7 +33,11 @@
 #define AG_MAXV 64                 /* vertices per mesh */
 #define AG_MAXT 96                 /* triangles per mesh */
 #define AG_OBJS 3
+#ifdef AGREE_REF
+#define AG_VCAP (AG_OBJS * AG_MAXV + 6 * AG_TCAP)   /* no triangle dropped for lack of room */
+#else
 #define AG_VCAP (AG_OBJS * AG_MAXV + 96)
+#endif
 #define AG_TCAP (AG_OBJS * AG_MAXT + 32)
 #define AG_GUARD 16
 #define AG_FRAME_BYTES (AG_MAXW * AG_MAXH * 3)
@@ -182,6 +186,33 @@ static int render_pair(long c, int w, int h, fxl_format_t fmt, int rows, uint32_
     }
     return 0;
 }
+
+#ifdef AGREE_REF
+/* One frame at full height into g_frame (every pixel flushed: the first frame redraws all). */
+static int render_one(long c, int w, int h)
+{
+    fxl_target_t tg;
+    ag_view_t view;
+    int rc;
+    memset(g_frame, 0xC3, sizeof g_frame);
+    memset(&tg, 0, sizeof tg);
+    view.w = w; view.h = h; view.fmt = FXL_FMT_RGB888; view.bad = 0;
+    tg.width = (uint16_t)w; tg.height = (uint16_t)h; tg.format = (uint8_t)FXL_FMT_RGB888;
+    tg.band_rows = (uint16_t)h;
+    tg.color = g_color + AG_GUARD;
+    tg.depth = AG_DEPTH_BYTES ? (void *)(g_depth + AG_GUARD) : NULL;
+    tg.flush = ag_flush;
+    tg.flush_user = &view;
+    rc = fxl_renderer_init(&g_r, &tg, g_verts, AG_VCAP, g_tris, AG_TCAP);
+    if (rc == FXL_OK)
+        rc = fxl_render_frame(&g_r, &g_s.scene);
+    if (rc != FXL_OK || view.bad) {
+        printf("case %ld: status %d%s\n", c, rc, view.bad ? ", bad flush rectangle" : "");
+        return 1;
+    }
+    return 0;
+}
+#endif
 
 static q16_vec3_t rnd_unit(rng_t *r)
 {
@@ -372,6 +403,118 @@ static void build_case(rng_t *r, int *w, int *h, fxl_format_t *fmt, int *rows)
     g_s.scene.clear_color = rnd(r) & 0xFFFFFFu;
 }
 
+#ifdef AGREE_REF
+/* The same scenes against the double-precision reference (tests/ref, GL conventions):
+ * RGB888 at full height, every material perspective-exact and shaded as the reference can
+ * (an environment-mapped one Gouraud), all three objects. The golden images' criterion over
+ * all scenes together: at most 0.1% of the pixels covered in either image differ by more
+ * than 2 levels in a channel after the 1-pixel edge allowance. And no scene may have more
+ * than AGREE_REF_PX pixels plus AGREE_REF_PCT percent of its covered ones off: a texel flip
+ * on a one-pixel sliver has no neighbour to excuse it, and with 16-bit depth, surfaces
+ * closer than its resolution (far / near up to 400 here) fight, which is why that build
+ * gets a wider share. "all scenes" counts as one more case. */
+#ifndef AGREE_REF_PX
+#define AGREE_REF_PX 8
+#endif
+#ifndef AGREE_REF_PCT
+#define AGREE_REF_PCT 5
+#endif
+#include "gutil.h"
+#include "ref_fxl.h"
+
+static uint8_t g_ref[AG_MAXW * AG_MAXH * 3], g_rgb[AG_MAXW * AG_MAXH * 3];
+
+/* Texels of random noise turn a texture coordinate's last bits (a hundredth of a texel in
+ * the fixed-point perspective division) into tens of levels under bilinear filtering; the
+ * comparison takes gradients instead (neighbouring texels at most 1/width of the range
+ * apart; the wrap seams are edges, which the allowance takes). */
+static void smooth_textures(void)
+{
+    int o, x, y, i;
+    for (i = 0; i < 8; i++)
+        g_s.palette[i] = (fxl_color_t)((uint32_t)(i * 36) << 16 | (uint32_t)(255 - i * 30) << 8 | 128u);
+    for (o = 0; o < AG_OBJS; o++) {
+        fxl_texture_t *t = &g_s.tex[o];
+        uint8_t *b = (uint8_t *)g_s.texels[o];
+        int tw = t->width, th = t->height;
+        for (y = 0; y < th; y++)
+            for (x = 0; x < tw; x++) {
+                int fx = tw > 1 ? x * 255 / (tw - 1) : 128, fy = th > 1 ? y * 255 / (th - 1) : 128;
+                if (t->format == FXL_TEX_RGB565)
+                    g_s.texels[o][y * tw + x] = (uint16_t)((fx >> 3) << 11 | (fy >> 2) << 5 | 16);
+                else if (t->format == FXL_TEX_PAL8)
+                    b[y * tw + x] = (uint8_t)((x * 8 / tw) % t->palette_count);
+                else
+                    b[y * tw + x] = (uint8_t)((fx + fy) / 2);
+            }
+    }
+}
+
+int main(int argc, char **argv)
+{
+    long n = argc > 1 ? atol(argv[1]) : AGREE_CASES, c, fails = 0, drawn = 0;
+    uint64_t seed = argc > 2 ? (uint64_t)atoll(argv[2]) : 2026u;
+    long total_bad = 0, total_cov = 0;
+    for (c = 0; c < n; c++) {
+        rng_t r;
+        int w, h, rows, o, x, y, bad, cov;
+        fxl_format_t fmt;
+        uint32_t hh[2];
+        uint8_t clear[3];
+        ref_fxl_t rf;
+        r.s = seed * 6364136223846793005ull + (uint64_t)c * 1442695040888963407ull + 1;
+        build_case(&r, &w, &h, &fmt, &rows);
+        fmt = FXL_FMT_RGB888;
+        smooth_textures();
+        for (o = 0; o < AG_OBJS; o++) {
+            g_s.mat[o].state.persp = FXL_PERSP_EXACT;
+            if (g_s.mat[o].state.shade == FXL_SHADE_ENVMAP)
+                g_s.mat[o].state.shade = FXL_SHADE_GOURAUD;
+        }
+        g_s.scene.object_count = (uint16_t)AG_OBJS;
+        if (render_pair(c, w, h, fmt, h, hh)) {
+            fails++;
+            continue;
+        }
+        /* frame 1 again, alone: render_pair drew two (the second moved) */
+        if (render_one(c, w, h)) {
+            fails++;
+            continue;
+        }
+        for (y = 0; y < h; y++)
+            for (x = 0; x < w; x++) {
+                fxl_color_t px = fxl_get_pixel(g_frame, (uint16_t)w, fmt, x, y);
+                gu_color_bytes(px, &g_rgb[((size_t)y * (size_t)w + (size_t)x) * 3]);
+            }
+        if (ref_from_fxl(&rf, &g_s.scene)) {
+            printf("case %ld: reference scene out of memory\n", c);
+            return 2;
+        }
+        ref_render(&rf.scene, w, h, g_ref, NULL);
+        ref_fxl_free(&rf);
+        gu_color_bytes(g_s.scene.clear_color, clear);
+        bad = gu_count_bad(g_rgb, g_ref, w, h, 2);
+        cov = gu_count_covered(g_rgb, g_ref, w, h, clear);
+        total_bad += bad;
+        total_cov += cov;
+        if (cov)
+            drawn++;
+        if (bad * 100 > AGREE_REF_PX * 100 + AGREE_REF_PCT * cov) {
+            printf("case %ld: %d of %d covered pixels differ from the reference by more than 2 levels"
+                   " (w %d h %d)\n", c, bad, cov, w, h);
+            fails++;
+        }
+    }
+    if (total_bad * 1000 > total_cov) {
+        printf("all scenes: %ld of %ld covered pixels differ from the reference by more than 2 levels"
+               " (more than 0.1%%)\n", total_bad, total_cov);
+        fails++;
+    }
+    printf("agree-ref: %ld passed, %ld failed (%ld scenes drew; %ld of %ld covered pixels off by"
+           " more than 2 levels)\n", n + 1 - fails, fails, drawn, total_bad, total_cov);
+    return fails ? 1 : 0;
+}
+#else
 int main(int argc, char **argv)
 {
     long n = argc > 1 ? atol(argv[1]) : AGREE_CASES, c;
@@ -404,3 +547,4 @@ int main(int argc, char **argv)
     printf("digest %08lx\n", (unsigned long)digest);
     return fails ? 1 : 0;
 }
+#endif

@@ -178,6 +178,28 @@ static void test_object_behind(void)
     gu_close(&t);
 }
 
+/* An object whose centre lies beyond the far plane but which reaches well into the frustum,
+ * with a far / near ratio of 400 (the far plane's normal is then a few q16 units): it is
+ * drawn, never culled by its bounding sphere. */
+static void test_object_across_far(void)
+{
+    gu_target_t t;
+    fxl_format_t fmt = fxl_format_enabled(FXL_FMT_MONO1) ? FXL_FMT_MONO1 : FXL_FMT_RGB565_LE;
+    q16_mat4_t tr, sc;
+    make_flat(SCENE_CUBE, 128, 64, 1);
+    q16_mat4_identity(&sb.scene.camera.view);
+    q16_mat4_perspective(&sb.scene.camera.proj, Q16_DEG(60), Q16(2.0), Q16(0.0625), Q16(25.0));
+    q16_mat4_translate(&tr, 0, 0, Q16(-30.0));   /* the centre 5 beyond far */
+    q16_mat4_scale(&sc, Q16(18.0), Q16(18.0), Q16(18.0));   /* its front face at z = -12 */
+    q16_mat4_mul(&sb.objects[0].model, &tr, &sc);
+    sb.scene.object_count = 1;
+    FXT_CHECK_EQ_I(gu_open(&t, 128, 64, fmt, 0, scene_vert_cap(&sb), scene_tri_cap(&sb)), FXL_OK);
+    FXT_CHECK_EQ_I(gu_render(&t, &sb.scene), FXL_OK);
+    FXT_CHECK_EQ_I(t.r.stats.objects_culled, 0);
+    FXT_CHECK(t.r.stats.pixels_written > 0);
+    gu_close(&t);
+}
+
 #if FXL_ENABLE_RGB888
 /* Geometry through the near plane and far off screen: with the clipper the reference's image;
  * without it (FXL_CLIP 0) the triangles that need clipping are not drawn (here: all of them),
@@ -224,6 +246,7 @@ int main(void)
     FXT_RUN(test_shades_draw_flat);
     FXT_RUN(test_partial_redraw);
     FXT_RUN(test_object_behind);
+    FXT_RUN(test_object_across_far);
 #if FXL_ENABLE_MONO1
     FXT_RUN(test_mono1_draws);
 #endif
