@@ -79,17 +79,24 @@ test-agree: $(AGREE_HOST_PROGS) $(foreach v,$(AGREE_ARM),$(BUILD)/arm/$(v)/agree
 	  $(if $(filter def,$(g)),$(foreach v,$(AGREE_ARM),$(AGREE_OUT)/$(v).out));)
 
 # The same scenes against the double-precision reference (tests/ref): the golden images'
-# criterion over all scenes, a bound per scene (agree_render.c, AGREE_REF). 32-bit depth,
-# and the default 16-bit depth with a wider share per scene (its depth fights).
+# criterion over all scenes, a bound per scene (agree_render.c, AGREE_REF). 32-bit depth and
+# the default 16-bit depth (a wider share per scene: its depth fights), on the 64 x 48
+# targets and on targets up to 320 x 240.
 AGREE_REF_SRCS := $(AGREE_SRCS) tests/golden/gutil.c tests/ref/ref.c tests/ref/ref_fxl.c
+AGREE_REF_RUNS := d32 d16 big-d32 big-d16
 AGREE_REF_CFG_d32 := -DFXL_DEPTH_BITS=32
 AGREE_REF_CFG_d16 := -DAGREE_REF_PCT=25
-$(foreach d,d32 d16,$(eval \
+AGREE_REF_CFG_big-d32 := -DFXL_DEPTH_BITS=32 -DAG_MAXW=320 -DAG_MAXH=240
+AGREE_REF_CFG_big-d16 := -DAGREE_REF_PCT=25 -DAG_MAXW=320 -DAG_MAXH=240
+AGREE_REF_N_d32 := $(AGREE_HOST_CASES)
+AGREE_REF_N_d16 := $(AGREE_HOST_CASES)
+AGREE_REF_N_big-d32 := $(AGREE_BIG_CASES)
+AGREE_REF_N_big-d16 := $(AGREE_BIG_CASES)
+$(foreach d,$(AGREE_REF_RUNS),$(eval \
 $(BUILD)/agree/ref-$(d)/agree_ref: $(AGREE_REF_SRCS) $(AGREE_HDRS) tests/ref/ref.h tests/ref/ref_fxl.h tests/golden/gutil.h ; \
 	@mkdir -p $$(@D) && $$(CC) $$(CFLAGS_o2) -DAGREE_REF $(AGREE_REF_CFG_$(d)) $$(INCLUDES) -Itests/golden -Itests/ref \
 	  $(AGREE_REF_SRCS) -lm -o $$@))
 TEST_TARGETS += test-agree-ref
 .PHONY: test-agree-ref
-test-agree-ref: $(BUILD)/agree/ref-d32/agree_ref $(BUILD)/agree/ref-d16/agree_ref
-	@$(SUITE) test-agree-ref.d32 -- $(BUILD)/agree/ref-d32/agree_ref $(AGREE_HOST_CASES)
-	@$(SUITE) test-agree-ref.d16 -- $(BUILD)/agree/ref-d16/agree_ref $(AGREE_HOST_CASES)
+test-agree-ref: $(foreach d,$(AGREE_REF_RUNS),$(BUILD)/agree/ref-$(d)/agree_ref)
+	@$(foreach d,$(AGREE_REF_RUNS),$(SUITE) test-agree-ref.$(d) -- $(BUILD)/agree/ref-$(d)/agree_ref $(AGREE_REF_N_$(d));)

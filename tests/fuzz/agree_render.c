@@ -424,10 +424,11 @@ static void build_case(rng_t *r, int *w, int *h, fxl_format_t *fmt, int *rows)
 
 static uint8_t g_ref[AG_MAXW * AG_MAXH * 3], g_rgb[AG_MAXW * AG_MAXH * 3];
 
-/* Texels of random noise turn a texture coordinate's last bits (a hundredth of a texel in
- * the fixed-point perspective division) into tens of levels under bilinear filtering; the
- * comparison takes gradients instead (neighbouring texels at most 1/width of the range
- * apart; the wrap seams are edges, which the allowance takes). */
+/* Texels of random noise turn a texture coordinate's last bits into tens of levels: where a
+ * triangle is seen at a grazing angle its u changes by texels per pixel, so the 1/256 px
+ * snapping of its vertices moves u by a fiftieth of a texel, five levels for neighbours 255
+ * apart. The comparison takes gentle gradients instead (8 levels from one texel to the next;
+ * the wrap seams are edges, which the allowance takes). */
 static void smooth_textures(void)
 {
     int o, x, y, i;
@@ -439,7 +440,7 @@ static void smooth_textures(void)
         int tw = t->width, th = t->height;
         for (y = 0; y < th; y++)
             for (x = 0; x < tw; x++) {
-                int fx = tw > 1 ? x * 255 / (tw - 1) : 128, fy = th > 1 ? y * 255 / (th - 1) : 128;
+                int fx = 64 + 8 * x, fy = 64 + 8 * y;   /* 8 levels per texel, up to 184 */
                 if (t->format == FXL_TEX_RGB565)
                     g_s.texels[o][y * tw + x] = (uint16_t)((fx >> 3) << 11 | (fy >> 2) << 5 | 16);
                 else if (t->format == FXL_TEX_PAL8)
@@ -454,7 +455,7 @@ int main(int argc, char **argv)
 {
     long n = argc > 1 ? atol(argv[1]) : AGREE_CASES, c, fails = 0, drawn = 0;
     uint64_t seed = argc > 2 ? (uint64_t)atoll(argv[2]) : 2026u;
-    long total_bad = 0, total_cov = 0;
+    long total_bad = 0, total_cov = 0, compared = 0;
     for (c = 0; c < n; c++) {
         rng_t r;
         int w, h, rows, o, x, y, bad, cov;
@@ -465,6 +466,10 @@ int main(int argc, char **argv)
         r.s = seed * 6364136223846793005ull + (uint64_t)c * 1442695040888963407ull + 1;
         build_case(&r, &w, &h, &fmt, &rows);
         fmt = FXL_FMT_RGB888;
+        /* a nearly vertical edge through a one-pixel column has no neighbour to excuse a
+         * pixel centre it passes by 1/256 px: the allowance needs room on both sides */
+        if (w < 8 || h < 8)
+            continue;
         smooth_textures();
         for (o = 0; o < AG_OBJS; o++) {
             g_s.mat[o].state.persp = FXL_PERSP_EXACT;
@@ -472,6 +477,7 @@ int main(int argc, char **argv)
                 g_s.mat[o].state.shade = FXL_SHADE_GOURAUD;
         }
         g_s.scene.object_count = (uint16_t)AG_OBJS;
+        compared++;
         if (render_pair(c, w, h, fmt, h, hh)) {
             fails++;
             continue;
@@ -510,8 +516,9 @@ int main(int argc, char **argv)
                " (more than 0.1%%)\n", total_bad, total_cov);
         fails++;
     }
-    printf("agree-ref: %ld passed, %ld failed (%ld scenes drew; %ld of %ld covered pixels off by"
-           " more than 2 levels)\n", n + 1 - fails, fails, drawn, total_bad, total_cov);
+    printf("agree-ref: %ld passed, %ld failed (%ld scenes compared, %ld of them drew; %ld of %ld"
+           " covered pixels off by more than 2 levels)\n", compared + 1 - fails, fails, compared, drawn,
+           total_bad, total_cov);
     return fails ? 1 : 0;
 }
 #else
