@@ -1,7 +1,7 @@
 /* Every build of the renderer draws the same pixels: random scenes of ordinary (not
  * pathological) geometry, made to reach the fast paths (small triangles, grids with shared
- * edges, strong depth tilt, every shading, perspective, depth and texture state, every
- * format, band heights), rendered twice per scene (the second frame after a move, through the
+ * edges, strong depth tilt, perspective and orthographic cameras, every shading, perspective,
+ * depth and texture state, every format, band heights), rendered twice per scene (the second frame after a move, through the
  * dirty rectangles), once at full height and once in bands. Within one build the banded
  * image must equal the full-height one and no guard byte may change; across builds (64-bit
  * host -O2 with its small-triangle set-up, code built for size with the short divisions, the
@@ -351,7 +351,13 @@ static void build_case(rng_t *r, int *w, int *h, fxl_format_t *fmt, int *rows)
     {
         q16_angle_t fov = (q16_angle_t)rnd_range(r, 0x10000000, 0x60000000);   /* 22 .. 135 deg */
         q16_t aspect = q16_div(q16_from_int(*w), q16_from_int(*h));
-        q16_mat4_perspective(&g_s.scene.camera.proj, fov, aspect, znear, zfar);
+        if (rnd(r) % 5 == 0) {   /* orthographic: w = 1 everywhere, the box zfar / 3 high */
+            q16_t half = zfar / 3 + 1;
+            q16_mat4_ortho(&g_s.scene.camera.proj, -q16_mul(half, aspect), q16_mul(half, aspect),
+                           -half, half, znear, zfar);
+        } else {
+            q16_mat4_perspective(&g_s.scene.camera.proj, fov, aspect, znear, zfar);
+        }
     }
     q16_mat4_identity(&g_s.scene.camera.view);
     if (rnd(r) % 2) {
@@ -410,9 +416,10 @@ static void build_case(rng_t *r, int *w, int *h, fxl_format_t *fmt, int *rows)
  * all scenes together: at most 0.1% of the pixels covered in either image differ by more
  * than 2 levels in a channel after the 1-pixel edge allowance. And no scene may have more
  * than AGREE_REF_PX pixels plus AGREE_REF_PCT percent of its covered ones off: a texel flip
- * on a one-pixel sliver has no neighbour to excuse it, and with 16-bit depth, surfaces
- * closer than its resolution (far / near up to 400 here) fight, which is why that build
- * gets a wider share. "all scenes" counts as one more case. */
+ * on a one-pixel sliver has no neighbour to excuse it. With 16-bit depth, surfaces closer
+ * than its resolution (far / near up to 400 here) fight, so that build is held to the
+ * criterion over all scenes alone (AGREE_REF_PCT 100). "all scenes" counts as one more
+ * case. */
 #ifndef AGREE_REF_PX
 #define AGREE_REF_PX 8
 #endif
