@@ -1,19 +1,22 @@
 /* Every build of the renderer draws the same pixels: random scenes of ordinary (not
  * pathological) geometry, made to reach the fast paths (small triangles, grids with shared
- * edges, strong depth tilt, perspective and orthographic cameras, every shading, perspective,
- * depth and texture state, every format, band heights), rendered twice per scene (the second frame after a move, through the
- * dirty rectangles), once at full height and once in bands. Within one build the banded
- * image must equal the full-height one and no guard byte may change; across builds (64-bit
- * host -O2 with its small-triangle set-up, code built for size with the short divisions, the
- * 32-bit cores' code paths built on the host, Cortex-M0 and Cortex-M3 under QEMU) the printed
- * per-case hashes must be equal (tests/fuzz/agree_check.py compares them).
+ * edges, strong depth tilt, perspective and orthographic cameras, every shading,
+ * perspective, depth and texture state, every format, band heights), rendered twice per
+ * scene (the second frame after a move, through the dirty rectangles), once at full height
+ * and once in bands. Within one build the banded image must equal the full-height one and no
+ * guard byte may change; across builds (64-bit host -O2 with its small-triangle set-up, code
+ * built for size with the short divisions, the 32-bit cores' code paths built on the host,
+ * Cortex-M0 and Cortex-M3 under QEMU) the printed per-case hashes must be equal
+ * (tests/fuzz/agree_check.py compares them). Built with AGREE_REF, the program compares the
+ * same scenes with the double-precision reference instead (see there).
  *
  *   agree_render [CASES [SEED]]
  *
- * Prints "c INDEX HASH" per case (the two frames' FNV-1a hashes), the count line, then "digest
- * HASH" over all of them; exits 1 on a failure inside this build. Static buffers only, small enough for a 64 KB board. The generator
- * draws one random number per statement, so that the cases do not depend on the order in
- * which a compiler evaluates function arguments. */
+ * Prints "c INDEX HASH" per case (the two frames' FNV-1a hashes), the count line, then
+ * "digest HASH" over all of them; exits 1 on a failure inside this build. Static buffers
+ * only, small enough for a 64 KB board. The generator draws one random number per
+ * statement, so that the cases do not depend on the order in which a compiler evaluates
+ * function arguments. Mesh coordinates stay within the documented |position| < 16384. */
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -236,6 +239,13 @@ static fxl_color_t rnd_color(rng_t *r, int mode, int i)
     }
 }
 
+/* A walk of neighbours stays inside +-8192 units (the meshes' range is 16384). */
+static q16_t ag_clamp(q16_t v)
+{
+    const q16_t lim = (q16_t)8192 * 65536;
+    return v > lim ? lim : v < -lim ? -lim : v;
+}
+
 /* One mesh: clustered small triangles, or a tilted grid with shared edges. */
 static void build_mesh(rng_t *r, int o, q16_t spread)
 {
@@ -286,8 +296,9 @@ static void build_mesh(rng_t *r, int o, q16_t spread)
                 q16_t dx = rnd_range(r, -d, d);
                 q16_t dy = rnd_range(r, -d, d);
                 q16_t dz = rnd_range(r, -d, d);
-                g_s.pos[o][i] = q16_vec3(g_s.pos[o][i - 1].x + dx, g_s.pos[o][i - 1].y + dy,
-                                         g_s.pos[o][i - 1].z + dz);
+                g_s.pos[o][i] = q16_vec3(ag_clamp(g_s.pos[o][i - 1].x + dx),
+                                         ag_clamp(g_s.pos[o][i - 1].y + dy),
+                                         ag_clamp(g_s.pos[o][i - 1].z + dz));
             }
         }
     }
