@@ -128,12 +128,14 @@ static void ag_flush(void *user, const fxl_rect_t *rect, const uint8_t *px, uint
     }
 }
 
+#ifndef AGREE_REF
 static uint32_t fnv(uint32_t h, const uint8_t *p, uint32_t n)
 {
     while (n--)
         h = (h ^ *p++) * 16777619u;
     return h;
 }
+#endif
 
 static int guards_ok(uint32_t cbytes, uint32_t dbytes)
 {
@@ -145,33 +147,58 @@ static int guards_ok(uint32_t cbytes, uint32_t dbytes)
     return 1;
 }
 
-/* Renders the scene's two frames with rows per band; the frame hashes in out[0], out[1].
- * Returns 0, or 1 after printing what failed. */
-static int render_pair(long c, int w, int h, fxl_format_t fmt, int rows, uint32_t out[2])
+/* Clears the buffers (guard bytes around them, a marker in the frame copy) and starts a
+ * renderer on them with rows per band, flushing through view. Returns 0, or 1 after printing
+ * what failed. */
+static int ag_open(long c, int w, int h, fxl_format_t fmt, int rows, ag_view_t *view)
 {
     fxl_target_t tg;
-    ag_view_t view;
-    uint32_t cbytes = fxl_band_bytes((uint16_t)w, (uint16_t)rows, fmt);
-    uint32_t dbytes = fxl_depth_band_bytes((uint16_t)w, (uint16_t)rows);
-    uint32_t fbytes = fxl_band_bytes((uint16_t)w, (uint16_t)h, fmt);
-    q16_t saved = g_s.obj[0].model.m[12];
-    int f, rc;
+    int rc;
     memset(g_color, 0xA5, sizeof g_color);
     memset(g_depth, 0x5A, sizeof g_depth);
     memset(g_frame, 0xC3, sizeof g_frame);
     memset(&tg, 0, sizeof tg);
-    view.w = w; view.h = h; view.fmt = fmt; view.bad = 0;
+    view->w = w; view->h = h; view->fmt = fmt; view->bad = 0;
     tg.width = (uint16_t)w; tg.height = (uint16_t)h; tg.format = (uint8_t)fmt;
     tg.band_rows = (uint16_t)rows;
     tg.color = g_color + AG_GUARD;
-    tg.depth = dbytes ? (void *)(g_depth + AG_GUARD) : NULL;
+    tg.depth = fxl_depth_band_bytes((uint16_t)w, (uint16_t)rows) ? (void *)(g_depth + AG_GUARD) : NULL;
     tg.flush = ag_flush;
-    tg.flush_user = &view;
+    tg.flush_user = view;
     rc = fxl_renderer_init(&g_r, &tg, g_verts, AG_VCAP, g_tris, AG_TCAP);
     if (rc != FXL_OK) {
         printf("case %ld: init failed %d (w %d h %d fmt %d rows %d)\n", c, rc, w, h, (int)fmt, rows);
         return 1;
     }
+    return 0;
+}
+
+/* After rendering into ag_open's buffers: 0 when every flush was on screen and no guard
+ * byte changed, else 1 after printing which. */
+static int ag_check(long c, const ag_view_t *view, int rows)
+{
+    uint32_t cbytes = fxl_band_bytes((uint16_t)view->w, (uint16_t)rows, view->fmt);
+    uint32_t dbytes = fxl_depth_band_bytes((uint16_t)view->w, (uint16_t)rows);
+    if (view->bad || !guards_ok(cbytes, dbytes)) {
+        printf("case %ld: %s (w %d h %d fmt %d rows %d)\n", c,
+               view->bad ? "bad flush rectangle" : "guard bytes overwritten", view->w, view->h,
+               (int)view->fmt, rows);
+        return 1;
+    }
+    return 0;
+}
+
+#ifndef AGREE_REF
+/* Renders the scene's two frames with rows per band; the frame hashes in out[0], out[1].
+ * Returns 0, or 1 after printing what failed. */
+static int render_pair(long c, int w, int h, fxl_format_t fmt, int rows, uint32_t out[2])
+{
+    ag_view_t view;
+    uint32_t fbytes = fxl_band_bytes((uint16_t)w, (uint16_t)h, fmt);
+    q16_t saved = g_s.obj[0].model.m[12];
+    int f, rc;
+    if (ag_open(c, w, h, fmt, rows, &view))
+        return 1;
     for (f = 0; f < 2; f++) {
         rc = fxl_render_frame(&g_r, &g_s.scene);
         if (rc > 0 || rc < FXL_ERR_TEXTURE) {
@@ -182,38 +209,24 @@ static int render_pair(long c, int w, int h, fxl_format_t fmt, int rows, uint32_
         g_s.obj[0].model.m[12] += 3 << 12;   /* frame 2: object 0 moved */
     }
     g_s.obj[0].model.m[12] = saved;
-    if (view.bad || !guards_ok(cbytes, dbytes)) {
-        printf("case %ld: %s (w %d h %d fmt %d rows %d)\n", c,
-               view.bad ? "bad flush rectangle" : "guard bytes overwritten", w, h, (int)fmt, rows);
-        return 1;
-    }
-    return 0;
+    return ag_check(c, &view, rows);
 }
 
-#ifdef AGREE_REF
-/* One frame at full height into g_frame (every pixel flushed: the first frame redraws all). */
+#else
+/* One RGB888 frame at full height into g_frame (every pixel flushed: the first frame redraws
+ * all). Returns 0, or 1 after printing what failed. */
 static int render_one(long c, int w, int h)
 {
-    fxl_target_t tg;
     ag_view_t view;
     int rc;
-    memset(g_frame, 0xC3, sizeof g_frame);
-    memset(&tg, 0, sizeof tg);
-    view.w = w; view.h = h; view.fmt = FXL_FMT_RGB888; view.bad = 0;
-    tg.width = (uint16_t)w; tg.height = (uint16_t)h; tg.format = (uint8_t)FXL_FMT_RGB888;
-    tg.band_rows = (uint16_t)h;
-    tg.color = g_color + AG_GUARD;
-    tg.depth = AG_DEPTH_BYTES ? (void *)(g_depth + AG_GUARD) : NULL;
-    tg.flush = ag_flush;
-    tg.flush_user = &view;
-    rc = fxl_renderer_init(&g_r, &tg, g_verts, AG_VCAP, g_tris, AG_TCAP);
-    if (rc == FXL_OK)
-        rc = fxl_render_frame(&g_r, &g_s.scene);
-    if (rc != FXL_OK || view.bad) {
-        printf("case %ld: status %d%s\n", c, rc, view.bad ? ", bad flush rectangle" : "");
+    if (ag_open(c, w, h, FXL_FMT_RGB888, h, &view))
+        return 1;
+    rc = fxl_render_frame(&g_r, &g_s.scene);
+    if (rc != FXL_OK) {
+        printf("case %ld: status %d\n", c, rc);
         return 1;
     }
-    return 0;
+    return ag_check(c, &view, h);
 }
 #endif
 
@@ -478,7 +491,6 @@ int main(int argc, char **argv)
         rng_t r;
         int w, h, rows, o, x, y, bad, cov;
         fxl_format_t fmt;
-        uint32_t hh[2];
         uint8_t clear[3];
         ref_fxl_t rf;
         r.s = seed * 6364136223846793005ull + (uint64_t)c * 1442695040888963407ull + 1;
@@ -496,11 +508,6 @@ int main(int argc, char **argv)
         }
         g_s.scene.object_count = (uint16_t)AG_OBJS;
         compared++;
-        if (render_pair(c, w, h, fmt, h, hh)) {
-            fails++;
-            continue;
-        }
-        /* frame 1 again, alone: render_pair drew two (the second moved) */
         if (render_one(c, w, h)) {
             fails++;
             continue;
