@@ -6,7 +6,8 @@
 Each file is one build's output ("c INDEX HASH" per case). The first is the reference (the
 host -O2 build); every other build must have printed the same hash for each case it ran (a
 board runs fewer cases than the host: the first ones of the same sequence). A build that ran
-no case, or stopped early (fewer cases than its count line says), fails. Prints one line per
+no case, or printed fewer cases than its count line's scenes (it stopped early, or a scene
+failed inside it), fails. Prints one line per
 build and the suite line "agree-check: N passed, N failed".
 """
 from __future__ import annotations
@@ -16,14 +17,14 @@ import sys
 from pathlib import Path
 
 CASE = re.compile(r"^c (\d+) ([0-9a-f]+)\s*$", re.M)
-COUNT = re.compile(r"^agree-render: (\d+) passed, (\d+) failed", re.M)
+COUNT = re.compile(r"^agree-render: \d+ passed, \d+ failed \((\d+) scenes", re.M)
 
 
 def cases(path: Path) -> tuple[dict[int, str], int | None]:
     text = path.read_text(errors="replace") if path.exists() else ""
     got = {int(m.group(1)): m.group(2) for m in CASE.finditer(text)}
     m = COUNT.search(text)
-    total = int(m.group(1)) + int(m.group(2)) if m else None
+    total = int(m.group(1)) if m else None
     return got, total
 
 
@@ -40,8 +41,9 @@ def main(argv: list[str]) -> int:
         return 1
     for path in others:
         got, total = cases(path)
-        if not got or total is None:
-            print(f"not ok {path}: no cases or no count line (did it run to the end?)")
+        if not got or total is None or len(got) != total:
+            print(f"not ok {path}: {len(got)} cases printed, count line says {total}"
+                  " (did it run to the end?)")
             failed += 1
             continue
         missing = [c for c in got if c not in ref]

@@ -443,7 +443,7 @@ static void build_case(rng_t *r, int *w, int *h, fxl_format_t *fmt, int *rows)
  * on a one-pixel sliver has no neighbour to excuse it. With 16-bit depth, surfaces closer
  * than its resolution (far / near up to 400 here) fight, so that build is held to the
  * criterion over all scenes alone (AGREE_REF_PCT 100). "all scenes" counts as one more
- * case. */
+ * failed scene when it fails; the run is one test. */
 #ifndef AGREE_REF_PX
 #define AGREE_REF_PX 8
 #endif
@@ -541,9 +541,9 @@ int main(int argc, char **argv)
                " (more than 0.1%%)\n", total_bad, total_cov);
         fails++;
     }
-    printf("agree-ref: %ld passed, %ld failed (%ld scenes compared, %ld of them drew; %ld of %ld"
-           " covered pixels off by more than 2 levels)\n", compared + 1 - fails, fails, compared, drawn,
-           total_bad, total_cov);
+    printf("agree-ref: %d passed, %d failed (%ld scenes compared, %ld of them drew, %ld failed; %ld"
+           " of %ld covered pixels off by more than 2 levels)\n", fails ? 0 : 1, fails ? 1 : 0, compared,
+           drawn, fails, total_bad, total_cov);
     return fails ? 1 : 0;
 }
 #else
@@ -574,8 +574,9 @@ int main(int argc, char **argv)
         printf("c %ld %08lx%08lx\n", c, (unsigned long)full[0], (unsigned long)full[1]);
         digest = fnv(digest, (const uint8_t *)full, sizeof full);
     }
-    printf("agree-render: %ld passed, %ld failed (%ld cases drew pixels in their last frame)\n",
-           n - fails, fails, drawn);
+    /* one test per build: its scenes are the inputs (the suite line counts tests) */
+    printf("agree-render: %d passed, %d failed (%ld scenes, %ld of them failed, %ld drew pixels"
+           " in their last frame)\n", fails ? 0 : 1, fails ? 1 : 0, n, fails, drawn);
     printf("digest %08lx\n", (unsigned long)digest);
     return fails ? 1 : 0;
 }
