@@ -1579,33 +1579,20 @@ FXL__INLINE uint32_t fxl__tris_run(fxl__frame_t *restrict f, const fxl_object_t 
  * left, so no record needs the test of the count: fxl__emit_v's room); functions of their
  * own, so that each loop gets its own registers. */
 #if defined(__GNUC__)
-__attribute__((noinline))
+#define FXL__TRIS_NOINLINE __attribute__((noinline))
+#else
+#define FXL__TRIS_NOINLINE
 #endif
-static uint32_t fxl__tris_run1(fxl__frame_t *restrict f, const fxl_object_t *o, uint32_t base, uint32_t t0)
-{
-    return fxl__tris_run(f, o, base, t0, 1, 0);
-}
-#if defined(__GNUC__)
-__attribute__((noinline))
-#endif
-static uint32_t fxl__tris_run1r(fxl__frame_t *restrict f, const fxl_object_t *o, uint32_t base, uint32_t t0)
-{
-    return fxl__tris_run(f, o, base, t0, 1, 1);
-}
-#if defined(__GNUC__)
-__attribute__((noinline))
-#endif
-static uint32_t fxl__tris_runb(fxl__frame_t *restrict f, const fxl_object_t *o, uint32_t base, uint32_t t0)
-{
-    return fxl__tris_run(f, o, base, t0, 0, 0);
-}
-#if defined(__GNUC__)
-__attribute__((noinline))
-#endif
-static uint32_t fxl__tris_runbr(fxl__frame_t *restrict f, const fxl_object_t *o, uint32_t base, uint32_t t0)
-{
-    return fxl__tris_run(f, o, base, t0, 0, 1);
-}
+#define FXL__TRIS_RUN(name, one, room) \
+    FXL__TRIS_NOINLINE static uint32_t name(fxl__frame_t *restrict f, const fxl_object_t *o, \
+                                            uint32_t base, uint32_t t0) \
+    { return fxl__tris_run(f, o, base, t0, one, room); }
+FXL__TRIS_RUN(fxl__tris_run1, 1, 0)
+FXL__TRIS_RUN(fxl__tris_run1r, 1, 1)
+FXL__TRIS_RUN(fxl__tris_runb, 0, 0)
+FXL__TRIS_RUN(fxl__tris_runbr, 0, 1)
+#undef FXL__TRIS_RUN
+#undef FXL__TRIS_NOINLINE
 #endif
 
 #if defined(__GNUC__) && !defined(__OPTIMIZE_SIZE__)
