@@ -1072,6 +1072,7 @@ static int fxl__sphere_culled(const fxl__frame_t *f, const q16_mat4_t *vp, const
     uint64_t scale2 = 0;
     uint32_t scale;
     uint64_t rad;
+    uint32_t err;
     int c, p;
     (void)f;
     for (c = 0; c < 3; c++) {
@@ -1087,6 +1088,10 @@ static int fxl__sphere_culled(const fxl__frame_t *f, const q16_mat4_t *vp, const
     rad += 2;
     if (rad > ((uint64_t)1 << 40))
         rad = (uint64_t)1 << 40;
+    /* what rounding proj * view to q16 and halving it can move a plane's dist: each
+     * coefficient by at most 1 unit, so by (|cx| + |cy| + |cz|) / 2^17 and d's unit, plus the
+     * floors (each term floored on its own: 2 more); the same for the six planes */
+    err = (fxl__abs32u(cx) >> 17) + (fxl__abs32u(cy) >> 17) + (fxl__abs32u(cz) >> 17) + 10;
     /* Planes row3 +- row_i of VP in world space, (a, b, c, d) Q16, halved so that every
      * product below stays under 2^62. */
     for (p = 0; p < 6; p++) {
@@ -1101,7 +1106,6 @@ static int fxl__sphere_culled(const fxl__frame_t *f, const q16_mat4_t *vp, const
         uint64_t n2 = (uint64_t)(a * a) + (uint64_t)(b * b) + (uint64_t)(cc * cc);   /* < 2^64 */
         uint64_t nrm = fxl__isqrt64(n2);                    /* |normal| of the halved plane, Q16 */
         uint64_t lim;
-        uint32_t err;
         if (nrm > ((uint64_t)1 << 36))
             nrm = (uint64_t)1 << 36;
         /* the radius times |normal| (twice what the Q15 distance needs: a margin), exactly:
@@ -1109,10 +1113,6 @@ static int fxl__sphere_culled(const fxl__frame_t *f, const q16_mat4_t *vp, const
          * product of truncated factors would make 0 (culling objects that reach into the
          * frustum); both partial products < 2^61 */
         lim = (rad >> 16) * nrm + (((rad & 0xFFFFu) * nrm) >> 16);
-        /* what rounding proj * view to q16 and halving it can move dist: each coefficient by
-         * at most 1 unit, so by (|cx| + |cy| + |cz|) / 2^17 and d's unit, plus the floors
-         * (each term floored on its own: 2 more) */
-        err = (fxl__abs32u(cx) >> 17) + (fxl__abs32u(cy) >> 17) + (fxl__abs32u(cz) >> 17) + 10;
         if (dist < 0 && (uint64_t)(-dist) > lim + err)
             return 1;
     }
