@@ -210,7 +210,7 @@ q16_t q16_recip(q16_t a)
 }
 #endif
 
-uint32_t fxl__isqrt64(uint64_t n, uint64_t *rem)
+uint32_t q16_isqrt64(uint64_t n, uint64_t *rem)
 {
     uint64_t res = 0, bit = (uint64_t)1 << 62;
     while (bit > n)
@@ -224,7 +224,8 @@ uint32_t fxl__isqrt64(uint64_t n, uint64_t *rem)
         }
         bit >>= 2;
     }
-    *rem = n;
+    if (rem)
+        *rem = n;
     return (uint32_t)res;
 }
 
@@ -273,7 +274,7 @@ q16_t q16_rsqrt(q16_t a)
      * bits, and 1/sqrt(a) in raw units, 2^24 / sqrt(ua), is 2^(24 + e) / s to 2^-31. */
     b = 32 - fxl__clz32(ua);
     t = (64 - b) & ~1u;
-    s = fxl__isqrt64((uint64_t)ua << t, &rem);
+    s = q16_isqrt64((uint64_t)ua << t, &rem);
     q = fxl__udiv64_32(1u << (t / 2 - 8), 0, s, &rem32);   /* 2^(24 + t/2) / s */
     q += rem32 >= s - rem32;
     return (q16_t)q;

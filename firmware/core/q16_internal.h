@@ -98,9 +98,6 @@ static inline int64_t fxl__mul64(int32_t a, int32_t b)
  * 32-step shift-subtract loop unless hi == 0, so no 64-bit divide routine is needed. */
 uint32_t fxl__udiv64_32(uint32_t hi, uint32_t lo, uint32_t d, uint32_t *rem);
 
-/* floor(sqrt(n)), remainder n - r^2 in *rem. */
-uint32_t fxl__isqrt64(uint64_t n, uint64_t *rem);
-
 /* round(n / d), ties away from zero, saturated to the q16 range, for |d| < 2^32, d != 0.
  * Returns 1 when it saturated. */
 int fxl__div_round(int64_t n, int64_t d, q16_t *out);

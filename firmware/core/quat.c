@@ -148,7 +148,7 @@ static q16_t fxl__half_sqrt(q16_t v)
     uint32_t r;
     if (v <= 0)
         return 0;
-    r = fxl__isqrt64((uint64_t)(uint32_t)v << 14, &rem);
+    r = q16_isqrt64((uint64_t)(uint32_t)v << 14, &rem);
     return (q16_t)(r + (rem > r));
 }
 

@@ -40,7 +40,7 @@ q16_vec3_t q16_vec3_cross(q16_vec3_t a, q16_vec3_t b)
 static q16_t fxl__sqrt_q32(uint64_t s)
 {
     uint64_t rem;
-    uint32_t r = fxl__isqrt64(s, &rem);
+    uint32_t r = q16_isqrt64(s, &rem);
     uint64_t rr = (uint64_t)r + (rem > r);
     return rr > (uint64_t)INT32_MAX ? Q16_MAX : (q16_t)rr;
 }
@@ -76,7 +76,7 @@ static void fxl__normalize(const q16_t *in, q16_t *out, int n)
         u[i] = lz >= 2 ? u[i] << (lz - 2) : u[i] >> (2 - lz);
         s += fxl__umul64(u[i], u[i]);   /* < 4 * 2^60 */
     }
-    L = fxl__isqrt64(s, &rem);           /* in [2^29, 2^31) */
+    L = q16_isqrt64(s, &rem);            /* in [2^29, 2^31) */
     R = fxl__udiv64_32(1u << 28, 0, L, &rem32);   /* 2^60 / L, in (2^29, 2^31] */
     for (i = 0; i < n; i++) {
         /* u * R / 2^44 = u / L * 2^16, rounded. */

@@ -6,25 +6,9 @@
  *     u = 1/2 + rx / m,   v = 1/2 - ry / m
  * (v = 0 is the top texel row, so the map is stored as photographed: up is up). Since
  * rx^2 + ry^2 <= m^2 / 4, u and v lie in [0, 1]. */
+#include <stddef.h>
 #include "fixel/render.h"
 #include "fixel/ray.h"
-
-static uint64_t env_isqrt(uint64_t n)   /* floor(sqrt(n)) */
-{
-    uint64_t r = 0, bit = (uint64_t)1 << 62;
-    while (bit > n)
-        bit >>= 2;
-    while (bit) {
-        if (n >= r + bit) {
-            n -= r + bit;
-            r = (r >> 1) + bit;
-        } else {
-            r >>= 1;
-        }
-        bit >>= 2;
-    }
-    return r;
-}
 
 void fxl_envmap_sphere_uv(q16_vec3_t eye_pos, q16_vec3_t eye_normal, q16_t *u, q16_t *v)
 {
@@ -40,7 +24,7 @@ void fxl_envmap_sphere_uv(q16_vec3_t eye_pos, q16_vec3_t eye_normal, q16_t *u, q
     s2 = q16_mul64(r.x, r.x) + q16_mul64(r.y, r.y) + (int64_t)zp * zp;
     /* The square root of a Q32 value is Q16, so m = 2 sqrt(s2) is isqrt(4 s2) in Q16
      * (truncated: under one ulp). */
-    sq = env_isqrt((uint64_t)s2 * 4u);
+    sq = q16_isqrt64((uint64_t)s2 * 4u, NULL);
     m = (q16_t)sq;
     if (m == 0 || !q16_ratio64(r.x, m, &fu) || !q16_ratio64(r.y, m, &fv)) {
         /* r = (0, 0, -1): straight back, the rim of the map */

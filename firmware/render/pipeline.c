@@ -55,23 +55,6 @@ typedef char fxl__vertex_size_check[sizeof(fxl_vertex_t) == 20u + (FXL_TEXTURE ?
 #define FXL__MUL32(a, b) q16_mul64((int32_t)(a), (int32_t)(b))
 #endif
 
-static uint32_t fxl__isqrt64(uint64_t n)
-{
-    uint64_t r = 0, bit = (uint64_t)1 << 62;
-    while (bit > n)
-        bit >>= 2;
-    while (bit) {
-        if (n >= r + bit) {
-            n -= r + bit;
-            r = (r >> 1) + bit;
-        } else {
-            r >>= 1;
-        }
-        bit >>= 2;
-    }
-    return (uint32_t)r;
-}
-
 /* Row r of m applied to (x, y, z, 1) with 30 fraction bits. Products are Q32 < 2^62; they
  * are summed as Q30 (< 2^60 each), so the sum cannot overflow. */
 static inline int64_t fxl__row30(const q16_t *m, int r, q16_t x, q16_t y, q16_t z)
@@ -219,7 +202,7 @@ void fxl_mesh_compute_bounds(fxl_mesh_t *mesh)
             best = d2;
     }
     {
-        uint64_t rr = (uint64_t)fxl__isqrt64(best) * 2u + 2u;   /* round up */
+        uint64_t rr = (uint64_t)q16_isqrt64(best, NULL) * 2u + 2u;   /* round up */
         mesh->bound_radius = rr > (uint64_t)INT32_MAX ? INT32_MAX : (q16_t)rr;
     }
 }
@@ -1083,7 +1066,7 @@ static int fxl__sphere_culled(const fxl__frame_t *f, const q16_mat4_t *vp, const
         if (s > scale2)
             scale2 = s;
     }
-    scale = fxl__isqrt64(scale2);                           /* Q15 */
+    scale = q16_isqrt64(scale2, NULL);                      /* Q15 */
     rad = ((uint64_t)(uint32_t)mesh->bound_radius * scale) >> 15;   /* Q16, < 2^48 */
     rad += 2;
     if (rad > ((uint64_t)1 << 40))
@@ -1104,7 +1087,7 @@ static int fxl__sphere_culled(const fxl__frame_t *f, const q16_mat4_t *vp, const
         int64_t dist = fxl__asr64(a * cx, 17) + fxl__asr64(b * cy, 17) + fxl__asr64(cc * cz, 17) +
                        fxl__asr64(d, 1);
         uint64_t n2 = (uint64_t)(a * a) + (uint64_t)(b * b) + (uint64_t)(cc * cc);   /* < 2^64 */
-        uint64_t nrm = fxl__isqrt64(n2);                    /* |normal| of the halved plane, Q16 */
+        uint64_t nrm = q16_isqrt64(n2, NULL);               /* |normal| of the halved plane, Q16 */
         uint64_t lim;
         if (nrm > ((uint64_t)1 << 36))
             nrm = (uint64_t)1 << 36;
@@ -1199,7 +1182,7 @@ static void fxl__normal_fast(fxl__nrm_t *nt, const q16_t *a)
             if (e > lim || e < -lim)
                 return;
         }
-    s = (int64_t)fxl__isqrt64((uint64_t)s2);   /* Q16, >= 2^12 */
+    s = (int64_t)q16_isqrt64((uint64_t)s2, NULL);   /* Q16, >= 2^12 */
     s = FXL__SDIV64((int64_t)1 << 44, s);       /* 2^28 / s in Q16, < 2^32 */
     for (i = 0; i < 3; i++)
         for (j = 0; j < 3; j++)   /* row i, column j: A(i, j) = a[j * 4 + i]; < 2^56 */

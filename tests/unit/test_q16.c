@@ -244,6 +244,42 @@ static void test_sqrt_rsqrt(void)
     tq_row_check(rr);
 }
 
+/* floor(sqrt(n)) of a 64-bit integer: r^2 <= n <= r^2 + 2r (so n < (r + 1)^2) and the
+ * remainder n - r^2, checked in integers (r^2 < 2^64; (r + 1)^2 can overflow), on random
+ * values of every magnitude, the perfect squares and their neighbours, and the ends. */
+static void tq_isqrt_check(uint64_t n)
+{
+    uint64_t rem = ~(uint64_t)0, rr;
+    uint32_t r = q16_isqrt64(n, &rem);
+    rr = (uint64_t)r * r;
+    FXT_CHECK(rr <= n && n - rr <= 2u * (uint64_t)r);
+    FXT_CHECK(rem == n - rr);
+    FXT_CHECK(q16_isqrt64(n, NULL) == r);
+}
+
+static void test_isqrt64(void)
+{
+    static const uint64_t ends[] = { 0, 1, 2, 3, 4, 5, 8, 9, 15, 16, 17,
+                                     0xFFFFFFFFFFFFFFFFull, 0xFFFFFFFE00000001ull,
+                                     0xFFFFFFFE00000000ull, (uint64_t)1 << 62, ((uint64_t)1 << 62) - 1 };
+    long i;
+    unsigned k;
+    for (k = 0; k < sizeof ends / sizeof ends[0]; k++)
+        tq_isqrt_check(ends[k]);
+    FXT_CHECK_EQ_I((int64_t)q16_isqrt64(0xFFFFFFFFFFFFFFFFull, NULL), (int64_t)0xFFFFFFFFu);
+    FXT_CHECK_EQ_I((int64_t)q16_isqrt64(0xFFFFFFFE00000001ull, NULL), (int64_t)0xFFFFFFFFu);
+    FXT_CHECK_EQ_I((int64_t)q16_isqrt64(0xFFFFFFFE00000000ull, NULL), (int64_t)0xFFFFFFFEu);
+    for (i = 0; i < TQ_ITERS / 8; i++) {
+        uint64_t n = tq_next() >> (tq_u32() % 64u);
+        uint64_t q = (uint64_t)(uint32_t)(tq_next() >> (tq_u32() % 32u)), sq = q * q;
+        tq_isqrt_check(n);
+        tq_isqrt_check(sq);
+        tq_isqrt_check(sq - 1u);   /* q = 0: 2^64 - 1 */
+        tq_isqrt_check(sq + 1u);
+        tq_isqrt_check(sq + 2u * q);
+    }
+}
+
 static double tq_turn_rad(uint32_t a) { return (double)a * (2.0 * TQ_PI / 4294967296.0); }
 
 /* The bound of each table size (fixel_config.h); the default must meet the 2 ulp. */
@@ -366,6 +402,7 @@ int main(int argc, char **argv)
     FXT_RUN(test_mul);
     FXT_RUN(test_div_recip);
     FXT_RUN(test_sqrt_rsqrt);
+    FXT_RUN(test_isqrt64);
     FXT_RUN(test_sin_cos);
     FXT_RUN(test_atan2);
     FXT_RUN(test_angles);

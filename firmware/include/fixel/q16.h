@@ -63,6 +63,9 @@ q16_t q16_recip(q16_t a);
  * (at most 256.0, for a = 2^-16); a <= 0 gives Q16_MAX. */
 q16_t q16_sqrt(q16_t a);
 q16_t q16_rsqrt(q16_t a);
+/* floor(sqrt(n)) of an unsigned 64-bit integer, and the remainder n - r^2 in *rem unless
+ * rem is NULL. */
+uint32_t q16_isqrt64(uint64_t n, uint64_t *rem);
 
 /* Trig on binary angles, within 2 ulp of the exact value (FXL_TRIG_TABLE_BITS >= 7; the
  * default 8 is within 0.75 ulp). sin(-a) = -sin(a), sin(half turn - a) = sin(a) and
