@@ -234,9 +234,11 @@ static inline uint32_t fxl__udiv(const fxl__udiv_t *dv, uint32_t y)
 #define FXL__BUCKETS 1u
 #endif
 
-/* An object's vertex transform: proj * view * model in q24 (hp = 1, fxl__mvp24) or q16. */
+/* An object's vertex transform: proj * view * model in q24 (hp = 1, fxl__mvp24) or q16, and
+ * the shift of its q30 clip coordinates (fxl__clip_shift; 0 for nearly every object). */
 typedef struct {
     int hp;
+    unsigned sh;
     int64_t mvp24[16];
     q16_mat4_t mvp;
 } fxl__xfm_t;
@@ -579,6 +581,9 @@ FXL__INLINE void fxl__xform(const fxl__xfm_t *xm, q16_vec3_t p, int64_t *o)
             o[k] = fxl__row30(xm->mvp.m, k, p.x, p.y, p.z);
     }
 #endif
+    if (xm->sh)   /* one factor for the object: the same points (fxl__clip_shift) */
+        for (k = 0; k < 4; k++)
+            o[k] = fxl__asr64(o[k] + ((int64_t)1 << (xm->sh - 1)), xm->sh);
 }
 
 #if defined(__OPTIMIZE_SIZE__)
@@ -592,6 +597,65 @@ static void fxl__clip_p(const fxl__frame_t *f, const q16_vec3_t *p, int64_t *o, 
         c[k] = fxl__clip16(o[k]);
 }
 #endif
+
+/* The shift of an object's q30 clip coordinates: the least s such that every point of its
+ * bounding sphere has clip coordinates below 2^45 / 2^s in magnitude, so that none of its
+ * vertices saturates the q16 clip coordinates the clipper works on (nor the q24 input of the
+ * projection). A view-space coordinate below 16384 can still reach 2^45 in q30 after a
+ * projection that scales it by more than 2 (a field of view under 53 degrees, or a narrow
+ * target). Homogeneous coordinates divided by one factor for the whole object are the same
+ * points, clip the same (plane distances scale alike, so do the intersections' parameters)
+ * and keep the same perspective ratios; they only lose s bits, s small (3 for a scale of
+ * 8). The clip coordinates are linear in the position, so over the sphere's box (its
+ * corners clamped to the positions' range, |p| <= 16384, which holds every vertex) they are
+ * largest at one of its eight corners: those go through the object's own transform (sh
+ * still 0). The sphere is the mesh's (a skinned pose may leave it). */
+/* c + r (up) or c - r, clamped to the positions' range [-2^30, 2^30] (q16 16384), for r >= 0,
+ * with no overflow for any c: the room to the bound, 2^30 - c or c + 2^30, below 3 2^30 as
+ * unsigned when c is inside it. */
+static q16_t fxl__box_side(q16_t c, q16_t r, int up)
+{
+    const q16_t lim = (q16_t)1 << 30;
+    if (up)
+        return c >= lim || (uint32_t)r >= (uint32_t)lim - (uint32_t)c ? lim : c + r;
+    return c <= -lim || (uint32_t)r >= (uint32_t)c + (uint32_t)lim ? -lim : c - r;
+}
+
+#if defined(__GNUC__) && defined(__OPTIMIZE_SIZE__)
+__attribute__((noinline))
+#endif
+static unsigned fxl__clip_shift(const fxl__frame_t *f, const fxl__xfm_t *xm, const fxl_mesh_t *mesh)
+{
+    const q16_t rad = mesh->bound_radius > 0 ? mesh->bound_radius : 0;
+    const q16_vec3_t c = mesh->bound_center;
+    uint32_t hi = 0;   /* the high words of the magnitudes, ORed: their bit length */
+    unsigned s = 0, i;
+    int k;
+    for (i = 0; i < 8; i++) {
+        q16_vec3_t p;
+        int64_t o[4];
+#if defined(__OPTIMIZE_SIZE__)
+        q16_t c4[4];
+#endif
+        p.x = fxl__box_side(c.x, rad, i & 1);
+        p.y = fxl__box_side(c.y, rad, i & 2);
+        p.z = fxl__box_side(c.z, rad, i & 4);
+#if defined(__OPTIMIZE_SIZE__)
+        (void)xm;
+        fxl__clip_p(f, &p, o, c4);
+#else
+        (void)f;
+        fxl__xform(xm, p, o);
+#endif
+        for (k = 0; k < 4; k++)   /* floor(|o| / 2^32), or one less for a negative o */
+            hi |= (uint32_t)((uint64_t)o[k] >> 32) ^ (uint32_t)((uint64_t)(o[k] >> 63));
+    }
+    while (hi >= (1u << 12)) {   /* |o| < 2^44 + 2^32 after the shift: below 2^45 */
+        hi >>= 1;
+        s++;
+    }
+    return s;
+}
 
 #if FXL__PLAIN
 /* One vertex from its q30 clip coordinates o0..o3 (|o| < 2^54: fxl__verts_plain_loop's terms
@@ -1316,6 +1380,8 @@ static void fxl__do_object(fxl__frame_t *f, const q16_mat4_t *view, const q16_ma
 #if FXL__FAST
     q16_mat4_mul(&xl.mvp, vp, &o->model);
     xl.hp = fxl__mvp24(&f->scene->camera.proj, view, &o->model, xl.mvp24);
+    xl.sh = 0;
+    xl.sh = fxl__clip_shift(f, &xl, mesh);
     f->xm = xl;   /* for the clipper; the loop below reads the local copy */
     xm = &xl;
 #else
@@ -1324,6 +1390,8 @@ static void fxl__do_object(fxl__frame_t *f, const q16_mat4_t *view, const q16_ma
     if (!f->xm.hp)   /* the q16 composite where fxl__xform reads it */
         for (i = 0; i < 16; i++)
             f->xm.mvp24[i] = (int64_t)f->xm.mvp.m[i] * (i < 12 ? 1 : 256);
+    f->xm.sh = 0;
+    f->xm.sh = fxl__clip_shift(f, &f->xm, mesh);
     xm = &f->xm;  /* no copy: in builds for size, a call to memcpy */
 #endif
     f->o = o;
@@ -1380,7 +1448,7 @@ static void fxl__do_object(fxl__frame_t *f, const q16_mat4_t *view, const q16_ma
 #if FXL_TEXTURE
     if (!want_uv)
 #endif
-    if (xm->hp) {
+    if (xm->hp && !xm->sh) {
         fxl__verts_plain(f, xm->mvp24, mesh->positions, colors, mat->color, &r->verts[base], nv);
         f->vert_used += nv;
         r->stats.vertices_transformed += nv;

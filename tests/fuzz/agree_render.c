@@ -1,7 +1,8 @@
 /* Every build of the renderer draws the same pixels: random scenes of ordinary (not
  * pathological) geometry, made to reach the fast paths (small triangles, grids with shared
- * edges, strong depth tilt, perspective and orthographic cameras, every shading,
- * perspective, depth and texture state, every format, band heights), rendered twice per
+ * edges, strong depth tilt, perspective and orthographic cameras, models scaled uniformly
+ * (1/8 .. 8) or per axis with mirrors, every shading, perspective, depth and texture
+ * state, every format, band heights), rendered twice per
  * scene (the second frame after a move, through the dirty rectangles), once at full height
  * and once in bands. Within one build the banded image must equal the full-height one and no
  * guard byte may change; across builds (64-bit host -O2 with its small-triangle set-up, code
@@ -259,6 +260,42 @@ static q16_t ag_clamp(q16_t v)
     return v > lim ? lim : v < -lim ? -lim : v;
 }
 
+/* A scale factor about log-uniform in [2^-k, 2^k]: 2^-k grown by 1/8 up to 12 k times
+ * (1.125^6 is about 2). */
+static q16_t rnd_scale(rng_t *r, int k)
+{
+    q16_t v = Q16_ONE >> k;
+    int32_t steps = rnd_range(r, 0, 12 * k);
+    while (steps-- > 0)
+        v += v / 8;
+    return v;
+}
+
+/* The model's scale: none in half the cases, uniform (1/8 .. 8) in a quarter (the normals'
+ * fast path), per axis (1/4 .. 4, each axis mirrored one time in four) in the rest (the
+ * general normal matrix; a mirror turns the winding, so culling sees the other face). */
+static void rnd_model_scale(rng_t *r, q16_mat4_t *s)
+{
+    int kind = rnd_range(r, 0, 3);
+    q16_t x, y, z;
+    if (kind < 2) {
+        q16_mat4_identity(s);
+        return;
+    }
+    if (kind == 2) {
+        x = rnd_scale(r, 3);
+        q16_mat4_scale(s, x, x, x);
+        return;
+    }
+    x = rnd_scale(r, 2);
+    x = rnd(r) % 4 ? x : -x;
+    y = rnd_scale(r, 2);
+    y = rnd(r) % 4 ? y : -y;
+    z = rnd_scale(r, 2);
+    z = rnd(r) % 4 ? z : -z;
+    q16_mat4_scale(s, x, y, z);
+}
+
 /* One mesh: clustered small triangles, or a tilted grid with shared edges. */
 static void build_mesh(rng_t *r, int o, q16_t spread)
 {
@@ -397,7 +434,7 @@ static void build_case(rng_t *r, int *w, int *h, fxl_format_t *fmt, int *rows)
         q16_t spread = (q16_t)((int64_t)d * rnd_log(r, 1 << 12, 1 << 16) >> 16) + 1;   /* d / 16 .. d */
         q16_t tx, ty;
         q16_vec3_t axis;
-        q16_mat4_t rot, tr;
+        q16_mat4_t rot, tr, sc, rs;
         fxl_material_t *mt = &g_s.mat[o];
         if (d > (1 << 30) / 4)
             d = (1 << 30) / 4;
@@ -407,7 +444,9 @@ static void build_case(rng_t *r, int *w, int *h, fxl_format_t *fmt, int *rows)
         tx = rnd_range(r, -(d / 2), d / 2);
         ty = rnd_range(r, -(d / 2), d / 2);
         q16_mat4_translate(&tr, tx, ty, -d);
-        q16_mat4_mul(&g_s.obj[o].model, &tr, &rot);
+        rnd_model_scale(r, &sc);
+        q16_mat4_mul(&rs, &rot, &sc);
+        q16_mat4_mul(&g_s.obj[o].model, &tr, &rs);
         build_texture(r, o);
         mt->color = rnd(r) & 0xFFFFFFu;
         mt->specular = rnd(r) % 3 == 0 ? rnd(r) & 0xFFFFFFu : 0;
