@@ -659,7 +659,7 @@ static unsigned fxl__clip_shift(const fxl__frame_t *f, const fxl__xfm_t *xm, con
 
 #if FXL__PLAIN
 /* One vertex from its q30 clip coordinates o0..o3 (|o| < 2^54: fxl__verts_plain_loop's terms
- * are below 2^52, its translation 2^46): screen position and depth and clip w; returns the
+ * are below 2^52, its translation 2^51): screen position and depth and clip w; returns the
  * outcode, which the caller stores (beside the colour: one store).
  *
  * First the common case, tested on the 64-bit q16 roundings c = (o + 2^13) >> 14: inside
@@ -711,7 +711,7 @@ FXL__INLINE unsigned fxl__vertex_q30(const fxl__frame_t *f, fxl_vertex_t *v, int
 
 /* The loop of fxl__verts_plain, for per-vertex colours (percolor: colors) or one colour (c0).
  * The q24 matrix m is copied into locals first, its translation already times 2^6 (|t| <
- * 2^40: < 2^46), so that no store into the vertex buffer can make the compiler reload it,
+ * 2^45: < 2^51), so that no store into the vertex buffer can make the compiler reload it,
  * and its linear part is multiplied as 64-bit values, with no sign extension per product:
  * |m| < 2^31 (fxl__mm24) and |q16| <= 2^31 give fxl__row30_24's 32 x 32-bit products
  * exactly (< 2^62). The colour is read after the vertex's stores (which could alias it),
@@ -1109,24 +1109,28 @@ static void fxl__clip_tri(fxl__frame_t *f, uint32_t i0, uint32_t i1, uint32_t i2
 /* ------------------------------------------------------------------ objects */
 #if FXL_CULL_OBJECTS
 static inline uint32_t fxl__abs32u(int32_t v) { return v < 0 ? 0u - (uint32_t)v : (uint32_t)v; }
-static int fxl__sphere_culled(const fxl__frame_t *f, const q16_mat4_t *vp, const fxl_object_t *o)
+static int fxl__sphere_culled(const fxl__frame_t *f, const q16_mat4_t *view, const fxl_object_t *o)
 {
-    const q16_t *M = o->model.m;
+    const q16_t *P = f->scene->camera.proj.m;
     const fxl_mesh_t *mesh = o->mesh;
-    q16_t cx = fxl__row(M, 0, mesh->bound_center.x, mesh->bound_center.y, mesh->bound_center.z);
-    q16_t cy = fxl__row(M, 1, mesh->bound_center.x, mesh->bound_center.y, mesh->bound_center.z);
-    q16_t cz = fxl__row(M, 2, mesh->bound_center.x, mesh->bound_center.y, mesh->bound_center.z);
+    q16_mat4_t mv;
+    q16_t cx, cy, cz;
     uint64_t scale2 = 0;
-    uint32_t scale;
+    uint32_t scale, e;
     uint64_t rad;
-    uint32_t err;
     int c, p;
-    (void)f;
+    /* The test in view space: view * model rounded once to q16 (the camera's and the
+     * object's translations cancel there, however far both are from the world's origin),
+     * the frustum's planes from the projection alone, whose coefficients are exact. */
+    q16_mat4_mul(&mv, view, &o->model);
+    cx = fxl__row(mv.m, 0, mesh->bound_center.x, mesh->bound_center.y, mesh->bound_center.z);
+    cy = fxl__row(mv.m, 1, mesh->bound_center.x, mesh->bound_center.y, mesh->bound_center.z);
+    cz = fxl__row(mv.m, 2, mesh->bound_center.x, mesh->bound_center.y, mesh->bound_center.z);
     for (c = 0; c < 3; c++) {
         uint64_t s = 0;
         int k;
         for (k = 0; k < 3; k++)
-            s += (uint64_t)((int64_t)M[c * 4 + k] * M[c * 4 + k]) >> 2;
+            s += (uint64_t)((int64_t)mv.m[c * 4 + k] * mv.m[c * 4 + k]) >> 2;
         if (s > scale2)
             scale2 = s;
     }
@@ -1135,23 +1139,27 @@ static int fxl__sphere_culled(const fxl__frame_t *f, const q16_mat4_t *vp, const
     rad += 2;
     if (rad > ((uint64_t)1 << 40))
         rad = (uint64_t)1 << 40;
-    /* what rounding proj * view to q16 and halving it can move a plane's dist: each
-     * coefficient by at most 1 unit, so by (|cx| + |cy| + |cz|) / 2^17 and d's unit, plus the
-     * floors (each term floored on its own: 2 more); the same for the six planes */
-    err = (fxl__abs32u(cx) >> 17) + (fxl__abs32u(cy) >> 17) + (fxl__abs32u(cz) >> 17) + 10;
-    /* Planes row3 +- row_i of VP in world space, (a, b, c, d) Q16, halved so that every
+    /* what rounding view * model to q16 can move the centre by, in q16 units: each
+     * coefficient by half a unit (|c| / 2^17 for the three, a half for the translation),
+     * and the row's own rounding; the same for the three coordinates */
+    e = (fxl__abs32u(mesh->bound_center.x) >> 17) + (fxl__abs32u(mesh->bound_center.y) >> 17) +
+        (fxl__abs32u(mesh->bound_center.z) >> 17) + 3;
+    /* Planes row3 +- row_i of P in view space, (a, b, c, d) Q16, halved so that every
      * product below stays under 2^62. */
     for (p = 0; p < 6; p++) {
         int i = p >> 1, sgn = (p & 1) ? -1 : 1;
-        int64_t a = fxl__asr64((int64_t)vp->m[3] + sgn * (int64_t)vp->m[i], 1);
-        int64_t b = fxl__asr64((int64_t)vp->m[7] + sgn * (int64_t)vp->m[4 + i], 1);
-        int64_t cc = fxl__asr64((int64_t)vp->m[11] + sgn * (int64_t)vp->m[8 + i], 1);
-        int64_t d = fxl__asr64((int64_t)vp->m[15] + sgn * (int64_t)vp->m[12 + i], 1);
+        int64_t a = fxl__asr64((int64_t)P[3] + sgn * (int64_t)P[i], 1);
+        int64_t b = fxl__asr64((int64_t)P[7] + sgn * (int64_t)P[4 + i], 1);
+        int64_t cc = fxl__asr64((int64_t)P[11] + sgn * (int64_t)P[8 + i], 1);
+        int64_t d = fxl__asr64((int64_t)P[15] + sgn * (int64_t)P[12 + i], 1);
         /* dist in Q15 (of the halved plane): terms < 2^46 */
         int64_t dist = fxl__asr64(a * cx, 17) + fxl__asr64(b * cy, 17) + fxl__asr64(cc * cz, 17) +
                        fxl__asr64(d, 1);
         uint64_t n2 = (uint64_t)(a * a) + (uint64_t)(b * b) + (uint64_t)(cc * cc);   /* < 2^64 */
         uint64_t nrm = q16_isqrt64(n2, NULL);               /* |normal| of the halved plane, Q16 */
+        /* the centre's error times the plane's coefficients, in Q15, plus the floors */
+        const uint64_t err = ((uint64_t)((a < 0 ? -a : a) + (b < 0 ? -b : b) + (cc < 0 ? -cc : cc)) *
+                              e >> 17) + 4u;
         uint64_t lim;
         if (nrm > ((uint64_t)1 << 36))
             nrm = (uint64_t)1 << 36;
@@ -1169,7 +1177,9 @@ static int fxl__sphere_culled(const fxl__frame_t *f, const q16_mat4_t *vp, const
 
 /* out = a * b (column-major 4x4, a with 64-bit elements): each product shifted right by 2,
  * each sum rounded and shifted right by sh. Returns 0 when an element of the linear part or
- * w row reaches 2^31 or one of the translation 2^40. */
+ * w row reaches 2^31 or one of the translation 2^45 (2^21 units in q24: a camera far from
+ * the world's origin under a strong projection reaches 2^40; with proj * view's translation
+ * below 2^45, its product by the model's last row, below 2^17, stays under 2^62). */
 static int fxl__mm24(const int64_t *a, const q16_t *b, int64_t *out, unsigned sh)
 {
     int r, c, k;
@@ -1182,7 +1192,7 @@ static int fxl__mm24(const int64_t *a, const q16_t *b, int64_t *out, unsigned sh
             out[c * 4 + r] = fxl__asr64(sum + ((int64_t)1 << (sh - 1)), sh);
             if (c < 3 && (out[c * 4 + r] >= lim || out[c * 4 + r] <= -lim))
                 return 0;
-            if (c == 3 && (out[c * 4 + r] >= ((int64_t)1 << 40) || out[c * 4 + r] <= -((int64_t)1 << 40)))
+            if (c == 3 && (out[c * 4 + r] >= ((int64_t)1 << 45) || out[c * 4 + r] <= -((int64_t)1 << 45)))
                 return 0;
         }
     return 1;
@@ -1192,7 +1202,8 @@ static int fxl__mm24(const int64_t *a, const q16_t *b, int64_t *out, unsigned sh
  * which near a 5 cm near plane moves a vertex by ~0.1 px). out[c * 4 + r] as the q16
  * matrices. Returns 0 when an element of the linear part or w row reaches 128 (or the
  * model's last row is not affine enough for the bounds below): then the q16 product is used.
- * Bounds: q24 elements < 2^31 times q16 < 2^31 keep every product under 2^62. */
+ * Bounds: q24 elements < 2^31 times q16 < 2^31 keep every product under 2^62, and so does
+ * a translation below 2^45 times the model's last row (0 0 0 w, |w| <= 2). */
 static int fxl__mvp24(const q16_mat4_t *P, const q16_mat4_t *V, const q16_mat4_t *M, int64_t *out)
 {
     int64_t p[16], pv[16];
@@ -2253,7 +2264,7 @@ int fxl_render_frame(fxl_renderer_t *r, const fxl_scene_t *scene)
                 break;
 #if FXL_CULL_OBJECTS
             /* a skinned pose may leave the bind-pose bound */
-            if (!o->skin && fxl__sphere_culled(&f, &vp, o)) {
+            if (!o->skin && fxl__sphere_culled(&f, &scene->camera.view, o)) {
                 r->stats.objects_culled++;
                 break;
             }

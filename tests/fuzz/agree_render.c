@@ -1,10 +1,10 @@
 /* Every build of the renderer draws the same pixels: random scenes of ordinary (not
  * pathological) geometry, made to reach the fast paths (small triangles, grids with shared
- * edges, strong depth tilt, perspective and orthographic cameras, models scaled uniformly
- * (1/8 .. 8) or per axis with mirrors, every shading, perspective, depth and texture
- * state, every format, band heights), rendered twice per
- * scene (the second frame after a move, through the dirty rectangles), once at full height
- * and once in bands. Within one build the banded image must equal the full-height one and no
+ * edges, strong depth tilt, perspective and orthographic cameras, the world's origin up to
+ * AG_WORLD units from the camera, models scaled uniformly (1/8 .. 8) or per axis with
+ * mirrors, every shading, perspective, depth and texture state, every format, band
+ * heights), rendered twice per scene (the second frame after a move, through the dirty
+ * rectangles), once at full height and once in bands. Within one build the banded image must equal the full-height one and no
  * guard byte may change; across builds (64-bit host -O2 with its small-triangle set-up, code
  * built for size with the short divisions, the 32-bit cores' code paths built on the host,
  * Cortex-M0 and Cortex-M3 under QEMU) the printed per-case hashes must be equal
@@ -44,6 +44,9 @@
 #endif
 #define AG_TCAP (AG_OBJS * AG_MAXT + 32)
 #define AG_GUARD 16
+#ifndef AG_WORLD
+#define AG_WORLD 1000              /* the world's origin up to this far from the camera */
+#endif
 #define AG_FRAME_BYTES (AG_MAXW * AG_MAXH * 3)
 
 typedef struct { uint64_t s; } rng_t;
@@ -390,7 +393,7 @@ static void build_texture(rng_t *r, int o)
 static void build_case(rng_t *r, int *w, int *h, fxl_format_t *fmt, int *rows)
 {
     int o, f, i;
-    q16_t znear, zfar;
+    q16_t znear, zfar, wx = 0, wy = 0, wz = 0;
     memset(&g_s, 0, sizeof g_s);
     *w = rnd_range(r, 1, AG_MAXW);
     *h = rnd_range(r, 1, AG_MAXH);
@@ -428,6 +431,16 @@ static void build_case(rng_t *r, int *w, int *h, fxl_format_t *fmt, int *rows)
         q16_mat4_rotate_axis(&rot, axis, a);
         g_s.scene.camera.view = rot;
     }
+    /* In half the cases the world's origin away from the camera: the same scene in view space
+     * through translations of up to AG_WORLD units that cancel in view * model. */
+    if (rnd(r) % 2) {
+        q16_mat4_t tw, v = g_s.scene.camera.view;
+        wx = rnd_range(r, -AG_WORLD * 65536, AG_WORLD * 65536);
+        wy = rnd_range(r, -AG_WORLD * 65536, AG_WORLD * 65536);
+        wz = rnd_range(r, -AG_WORLD * 65536, AG_WORLD * 65536);
+        q16_mat4_translate(&tw, -wx, -wy, -wz);
+        q16_mat4_mul(&g_s.scene.camera.view, &v, &tw);
+    }
     for (o = 0; o < AG_OBJS; o++) {
         /* the object's distance: near to far, a few across the near or the far plane */
         q16_t d = rnd_log(r, znear / 2 + 1, zfar + zfar / 8);
@@ -443,7 +456,7 @@ static void build_case(rng_t *r, int *w, int *h, fxl_format_t *fmt, int *rows)
         q16_mat4_rotate_axis(&rot, axis, (q16_angle_t)rnd(r));
         tx = rnd_range(r, -(d / 2), d / 2);
         ty = rnd_range(r, -(d / 2), d / 2);
-        q16_mat4_translate(&tr, tx, ty, -d);
+        q16_mat4_translate(&tr, tx + wx, ty + wy, -d + wz);
         rnd_model_scale(r, &sc);
         q16_mat4_mul(&rs, &rot, &sc);
         q16_mat4_mul(&g_s.obj[o].model, &tr, &rs);
