@@ -598,6 +598,17 @@ static void fxl__clip_p(const fxl__frame_t *f, const q16_vec3_t *p, int64_t *o, 
 }
 #endif
 
+/* c + r (up) or c - r, clamped to the positions' range [-2^30, 2^30] (q16 16384), for r >= 0,
+ * with no overflow for any c: the room to the bound, 2^30 - c or c + 2^30, below 3 2^30 as
+ * unsigned when c is inside it. */
+static q16_t fxl__box_side(q16_t c, q16_t r, int up)
+{
+    const q16_t lim = (q16_t)1 << 30;
+    if (up)
+        return c >= lim || (uint32_t)r >= (uint32_t)lim - (uint32_t)c ? lim : c + r;
+    return c <= -lim || (uint32_t)r >= (uint32_t)c + (uint32_t)lim ? -lim : c - r;
+}
+
 /* The shift of an object's q30 clip coordinates: the least s such that every point of its
  * bounding sphere has clip coordinates below 2^45 / 2^s in magnitude, so that none of its
  * vertices saturates the q16 clip coordinates the clipper works on (nor the q24 input of the
@@ -610,17 +621,6 @@ static void fxl__clip_p(const fxl__frame_t *f, const q16_vec3_t *p, int64_t *o, 
  * corners clamped to the positions' range, |p| <= 16384, which holds every vertex) they are
  * largest at one of its eight corners: those go through the object's own transform (sh
  * still 0). The sphere is the mesh's (a skinned pose may leave it). */
-/* c + r (up) or c - r, clamped to the positions' range [-2^30, 2^30] (q16 16384), for r >= 0,
- * with no overflow for any c: the room to the bound, 2^30 - c or c + 2^30, below 3 2^30 as
- * unsigned when c is inside it. */
-static q16_t fxl__box_side(q16_t c, q16_t r, int up)
-{
-    const q16_t lim = (q16_t)1 << 30;
-    if (up)
-        return c >= lim || (uint32_t)r >= (uint32_t)lim - (uint32_t)c ? lim : c + r;
-    return c <= -lim || (uint32_t)r >= (uint32_t)c + (uint32_t)lim ? -lim : c - r;
-}
-
 #if defined(__GNUC__) && defined(__OPTIMIZE_SIZE__)
 __attribute__((noinline))
 #endif
