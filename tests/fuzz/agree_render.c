@@ -4,12 +4,13 @@
  * AG_WORLD units from the camera, models scaled uniformly (1/8 .. 8) or per axis with
  * mirrors, every shading, perspective, depth and texture state, every format, band
  * heights), rendered twice per scene (the second frame after a move, through the dirty
- * rectangles), once at full height and once in bands. Within one build the banded image must equal the full-height one and no
- * guard byte may change; across builds (64-bit host -O2 with its small-triangle set-up, code
- * built for size with the short divisions, the 32-bit cores' code paths built on the host,
- * Cortex-M0 and Cortex-M3 under QEMU) the printed per-case hashes must be equal
- * (tests/fuzz/agree_check.py compares them). Built with AGREE_REF, the program compares the
- * same scenes with the double-precision reference instead (see there).
+ * rectangles), once at full height and once in bands. Within one build the banded image
+ * must equal the full-height one and no guard byte may change; across builds (64-bit host
+ * -O2 with its small-triangle set-up, code built for size with the short divisions, the
+ * 32-bit cores' code paths built on the host, Cortex-M0 and Cortex-M3 under QEMU) the
+ * printed per-case hashes must be equal (tests/fuzz/agree_check.py compares them). Built
+ * with AGREE_REF, the program compares the same scenes with the double-precision reference
+ * instead (see there).
  *
  *   agree_render [CASES [SEED]]
  *
