@@ -234,7 +234,7 @@ static inline uint32_t fxl__udiv(const fxl__udiv_t *dv, uint32_t y)
 #define FXL__BUCKETS 1u
 #endif
 
-/* An object's vertex transform: proj * view * model in q24 (hp = 1, fxl__mvp24) or q16, and
+/* An object's vertex transform: proj * view * model in q24 (hp = 1) or q16 (fxl__composite), and
  * the shift of its q30 clip coordinates (fxl__clip_shift; 0 for nearly every object). */
 typedef struct {
     int hp;
@@ -548,7 +548,7 @@ static void fxl__vertex_general(const fxl__frame_t *f, fxl_vertex_t *v, const in
 /* Row r of a q24 matrix applied to (x, y, z, 1), with 30 fraction bits (terms < 2^52). */
 static inline int64_t fxl__row30_24(const int64_t *m, int r, q16_t x, q16_t y, q16_t z)
 {
-    /* the linear part is below 2^31 (fxl__mvp24): 32x32 products */
+    /* the linear part is below 2^31 (fxl__composite): 32x32 products */
     return fxl__asr64(FXL__MUL32(m[r], x), 10) + fxl__asr64(FXL__MUL32(m[4 + r], y), 10) +
            fxl__asr64(FXL__MUL32(m[8 + r], z), 10) + m[12 + r] * 64;
 }
@@ -1175,46 +1175,68 @@ static int fxl__sphere_culled(const fxl__frame_t *f, const q16_mat4_t *view, con
 }
 #endif
 
-/* out = a * b (column-major 4x4, a with 64-bit elements): each product shifted right by 2,
- * each sum rounded and shifted right by sh. Returns 0 when an element of the linear part or
- * w row reaches 2^31 or one of the translation 2^45 (2^21 units in q24: a camera far from
- * the world's origin under a strong projection reaches 2^40; with proj * view's translation
- * below 2^45, its product by the model's last row, below 2^17, stays under 2^62). */
-static int fxl__mm24(const int64_t *a, const q16_t *b, int64_t *out, unsigned sh)
+/* The limits of a q24 composite: elements of the linear part and w row below 2^31, of the
+ * translation below 2^45. */
+static int fxl__in24(int64_t v, int c)
+{
+    const int64_t lim = (int64_t)1 << (c < 3 ? 31 : 45);
+    return v < lim && v > -lim;
+}
+
+/* out = a * b (column-major 4x4, 64-bit elements: a's q16, b's below 2^45), each product
+ * shifted right by 2, each sum rounded and shifted right by sh. Returns 0 when a product
+ * could pass 2^62 (|a| below 2^17 takes any b, below 2^24 a b up to 2^38, else up to 2^31:
+ * two q16 matrices always pass) or an element of the result leaves fxl__in24's limits. */
+static int fxl__mm24(const int64_t *a, const int64_t *b, int64_t *out, unsigned sh)
 {
     int r, c, k;
-    const int64_t lim = (int64_t)1 << 31;
+    uint64_t m = 0, lim;
+    for (k = 0; k < 16; k++)
+        m |= (uint64_t)(a[k] < 0 ? -a[k] : a[k]);
+    lim = (m >> 17) == 0 ? (uint64_t)1 << 45 : (m >> 24) == 0 ? (uint64_t)1 << 38 : (uint64_t)1 << 31;
+    for (k = 0; k < 16; k++)
+        if ((uint64_t)(b[k] < 0 ? -b[k] : b[k]) > lim)
+            return 0;
     for (c = 0; c < 4; c++)
         for (r = 0; r < 4; r++) {
             int64_t sum = 0;
             for (k = 0; k < 4; k++)
                 sum += fxl__asr64(a[k * 4 + r] * b[c * 4 + k], 2);
             out[c * 4 + r] = fxl__asr64(sum + ((int64_t)1 << (sh - 1)), sh);
-            if (c < 3 && (out[c * 4 + r] >= lim || out[c * 4 + r] <= -lim))
-                return 0;
-            if (c == 3 && (out[c * 4 + r] >= ((int64_t)1 << 45) || out[c * 4 + r] <= -((int64_t)1 << 45)))
+            if (!fxl__in24(out[c * 4 + r], c))
                 return 0;
         }
     return 1;
 }
 
-/* proj * view * model with 24 fraction bits (the q16 product loses up to 2^-17 per element,
- * which near a 5 cm near plane moves a vertex by ~0.1 px). out[c * 4 + r] as the q16
- * matrices. Returns 0 when an element of the linear part or w row reaches 128 (or the
- * model's last row is not affine enough for the bounds below): then the q16 product is used.
- * Bounds: q24 elements < 2^31 times q16 < 2^31 keep every product under 2^62, and so does
- * a translation below 2^45 times the model's last row (0 0 0 w, |w| <= 2). */
-static int fxl__mvp24(const q16_mat4_t *P, const q16_mat4_t *V, const q16_mat4_t *M, int64_t *out)
+/* An object's composite proj * view * model (xm->hp, mvp24; mvp when not hp), formed as
+ * proj * (view * model): view * model is exact before its one rounding, so the camera's and
+ * the object's translations cancel there however far both are from the world's origin
+ * (rounding proj * view first, its linear part's error times the model's translation moved
+ * vertices by tenths of a pixel 12,000 units out, and its q16 translation saturated from
+ * 32,768 units over the projection's scale). In q24 (hp = 1; the q16 product loses up to
+ * 2^-17 per element, which near a 5 cm near plane moves a vertex by ~0.1 px): view * model
+ * (q16 products, Q30 sums to Q24), then proj times that (Q38 sums to Q24). Where an element
+ * leaves q24's limits (a linear part of 128 or more, a translation of 2^21 units), the q16
+ * products in the same order. */
+static void fxl__composite(const q16_mat4_t *P, const q16_mat4_t *V, const q16_mat4_t *M, fxl__xfm_t *xm)
 {
-    int64_t p[16], pv[16];
+    int64_t a[16], b[16], vm[16];
     int k;
+    for (k = 0; k < 16; k++) {
+        a[k] = V->m[k];
+        b[k] = M->m[k];
+    }
+    xm->hp = fxl__mm24(a, b, vm, 6);
     for (k = 0; k < 16; k++)
-        p[k] = P->m[k];
-    if (!fxl__mm24(p, V->m, pv, 6))   /* Q30 sums to Q24 */
-        return 0;
-    if (M->m[3] != 0 || M->m[7] != 0 || M->m[11] != 0 || M->m[15] > (2 << 16) || M->m[15] < -(2 << 16))
-        return 0;
-    return fxl__mm24(pv, M->m, out, 14);   /* Q38 sums (terms < 2^60) to Q24 */
+        a[k] = P->m[k];
+    if (xm->hp)
+        xm->hp = fxl__mm24(a, vm, xm->mvp24, 14);
+    if (!xm->hp) {
+        q16_mat4_t t;
+        q16_mat4_mul(&t, V, M);
+        q16_mat4_mul(&xm->mvp, P, &t);
+    }
 }
 
 #if FXL_LIGHTING
@@ -1343,8 +1365,7 @@ static void fxl__specular(const fxl__frame_t *f, const q16_mat4_t *mv, const fxl
 #endif
 
 FXL__OWN_FN
-static void fxl__do_object(fxl__frame_t *f, const q16_mat4_t *view, const q16_mat4_t *vp,
-                           const fxl_object_t *o)
+static void fxl__do_object(fxl__frame_t *f, const q16_mat4_t *view, const fxl_object_t *o)
 {
     fxl_renderer_t *r = f->r;
     const fxl_mesh_t *mesh = o->mesh;
@@ -1389,15 +1410,13 @@ static void fxl__do_object(fxl__frame_t *f, const q16_mat4_t *view, const q16_ma
         return;
     }
 #if FXL__FAST
-    q16_mat4_mul(&xl.mvp, vp, &o->model);
-    xl.hp = fxl__mvp24(&f->scene->camera.proj, view, &o->model, xl.mvp24);
+    fxl__composite(&f->scene->camera.proj, view, &o->model, &xl);
     xl.sh = 0;
     xl.sh = fxl__clip_shift(f, &xl, mesh);
     f->xm = xl;   /* for the clipper; the loop below reads the local copy */
     xm = &xl;
 #else
-    q16_mat4_mul(&f->xm.mvp, vp, &o->model);   /* f->xm: for the clipper */
-    f->xm.hp = fxl__mvp24(&f->scene->camera.proj, view, &o->model, f->xm.mvp24);
+    fxl__composite(&f->scene->camera.proj, view, &o->model, &f->xm);   /* f->xm: for the clipper */
     if (!f->xm.hp)   /* the q16 composite where fxl__xform reads it */
         for (i = 0; i < 16; i++)
             f->xm.mvp24[i] = (int64_t)f->xm.mvp.m[i] * (i < 12 ? 1 : 256);
@@ -2165,7 +2184,6 @@ int fxl_render_frame(fxl_renderer_t *r, const fxl_scene_t *scene)
 {
     fxl__frame_t f;
     const fxl_target_t *tg;
-    q16_mat4_t vp;
     uint32_t i, t0;
     int need_depth = 0, rc;
 #if FXL__TRI_FN
@@ -2211,7 +2229,6 @@ int fxl_render_frame(fxl_renderer_t *r, const fxl_scene_t *scene)
 #endif
     t0 = fxl__now(r);
 
-    q16_mat4_mul(&vp, &scene->camera.proj, &scene->camera.view);
 #if FXL_LIGHTING
     f.nlights = scene->light_count < FXL_MAX_LIGHTS ? scene->light_count : FXL_MAX_LIGHTS;
     for (i = 0; i < (uint32_t)f.nlights; i++) {
@@ -2274,7 +2291,7 @@ int fxl_render_frame(fxl_renderer_t *r, const fxl_scene_t *scene)
             f.obj = (uint16_t)i;
             f.mat = o->material;
             base = f.vert_used;
-            fxl__do_object(&f, &scene->camera.view, &vp, o);
+            fxl__do_object(&f, &scene->camera.view, o);
             if (f.vert_used == base)
                 break;   /* buffer full */
             fxl__lap(r, &t0, FXL_STAGE_TRANSFORM);

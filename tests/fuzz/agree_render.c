@@ -46,7 +46,7 @@
 #define AG_TCAP (AG_OBJS * AG_MAXT + 32)
 #define AG_GUARD 16
 #ifndef AG_WORLD
-#define AG_WORLD 1000              /* the world's origin up to this far from the camera */
+#define AG_WORLD 12000             /* the world's origin up to this far from the camera */
 #endif
 #define AG_FRAME_BYTES (AG_MAXW * AG_MAXH * 3)
 

@@ -201,35 +201,45 @@ static void test_object_across_far(void)
 }
 
 /* The camera far from the world's origin under a narrow projection draws what it draws at
- * the origin: the cube ten units in front of the camera, both 12,000 units from the origin,
- * against both at the origin. proj * view's translation, 5.7 times that (68,000 units), is
- * beyond the q16 range (object culling works in view space: view * model, whose
- * translations cancel, and the projection's own planes) and beyond what the q24 composite
- * took before (65,536 units, then the q16 one, which saturates). */
+ * the origin, pixel for pixel: the cube in front of the camera, both 12,000 units from the
+ * origin, against both at the origin. proj * view's translation, 5.7 times that (68,000
+ * units), is beyond the q16 range; view * model's translations cancel exactly, and the
+ * composite is formed as proj * (view * model). Twice: the unit cube 10 units out (the q24
+ * composite), and the cube scaled by 40, 400 units out (the same picture; the composite's
+ * linear part, 5.7 * 40, is beyond the q24 form's 128, so it takes the q16 one, which formed
+ * as (proj * view) * model saturated and drew nothing). */
 static void test_far_camera(void)
 {
-    int w = 128, h = 64, i, diff = 0;
+    int w = 128, h = 64, i, diff;
     fxl_format_t fmt = fxl_format_enabled(FXL_FMT_MONO1) ? FXL_FMT_MONO1 : FXL_FMT_RGB565_LE;
     uint8_t *a = malloc((size_t)w * h * 3), *b = malloc((size_t)w * h * 3);
     gu_target_t t;
-    int k;
-    for (k = 0; k < 2; k++) {
-        q16_t ox = k ? Q16(12000.0) : 0, oy = k ? Q16(3000.0) : 0;
-        make_flat(SCENE_CUBE, w, h, 1);
-        q16_mat4_translate(&sb.scene.camera.view, -ox, -oy, 0);
-        q16_mat4_perspective(&sb.scene.camera.proj, Q16_DEG(10), Q16(2.0), Q16(1.0), Q16(100.0));
-        q16_mat4_translate(&sb.objects[0].model, ox, oy, Q16(-10.0));
-        sb.scene.object_count = 1;
-        FXT_CHECK_EQ_I(gu_open(&t, w, h, fmt, 0, scene_vert_cap(&sb), scene_tri_cap(&sb)), FXL_OK);
-        FXT_CHECK_EQ_I(gu_render(&t, &sb.scene), FXL_OK);
-        FXT_CHECK_EQ_I(t.r.stats.objects_culled, 0);
-        FXT_CHECK(t.r.stats.pixels_written > (uint32_t)(w * h / 4));
-        gu_to_rgb(&t, k ? b : a);
-        gu_close(&t);
+    int k, big;
+    for (big = 0; big < 2; big++) {
+        for (k = 0; k < 2; k++) {
+            q16_t ox = k ? Q16(12000.0) : 0, oy = k ? Q16(3000.0) : 0;
+            q16_mat4_t tr, sc;
+            make_flat(SCENE_CUBE, w, h, 1);
+            q16_mat4_translate(&sb.scene.camera.view, -ox, -oy, 0);
+            q16_mat4_perspective(&sb.scene.camera.proj, Q16_DEG(10), Q16(2.0), Q16(1.0), Q16(1000.0));
+            q16_mat4_translate(&tr, ox, oy, big ? Q16(-400.0) : Q16(-10.0));
+            q16_mat4_scale(&sc, big ? Q16(40.0) : Q16(1.0), big ? Q16(40.0) : Q16(1.0),
+                           big ? Q16(40.0) : Q16(1.0));
+            q16_mat4_mul(&sb.objects[0].model, &tr, &sc);
+            sb.scene.object_count = 1;
+            FXT_CHECK_EQ_I(gu_open(&t, w, h, fmt, 0, scene_vert_cap(&sb), scene_tri_cap(&sb)), FXL_OK);
+            FXT_CHECK_EQ_I(gu_render(&t, &sb.scene), FXL_OK);
+            FXT_CHECK_EQ_I(t.r.stats.objects_culled, 0);
+            if (k == 0)
+                FXT_CHECK(t.r.stats.pixels_written > (uint32_t)(w * h / 4));
+            gu_to_rgb(&t, k ? b : a);
+            gu_close(&t);
+        }
+        diff = 0;
+        for (i = 0; i < w * h * 3; i += 3)
+            diff += a[i] != b[i] || a[i + 1] != b[i + 1] || a[i + 2] != b[i + 2];
+        FXT_CHECK_MSG(diff == 0, "cube scaled by %d: %d of %d pixels differ", big ? 40 : 1, diff, w * h);
     }
-    for (i = 0; i < w * h * 3; i += 3)
-        diff += a[i] != b[i] || a[i + 1] != b[i + 1] || a[i + 2] != b[i + 2];
-    FXT_CHECK_MSG(diff * 100 <= w * h, "%d of %d pixels differ", diff, w * h);
     free(a);
     free(b);
 }
