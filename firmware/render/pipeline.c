@@ -609,6 +609,39 @@ static q16_t fxl__box_side(q16_t c, q16_t r, int up)
     return c <= -lim || (uint32_t)r >= (uint32_t)c + (uint32_t)lim ? -lim : c - r;
 }
 
+#if FXL_SKINNING
+/* The box [lo, up] around the images of the eight corners of the bind pose's box (c, rad
+ * as fxl__clip_shift clamps them) under every bone matrix of skin (q16_mat4_transform_point,
+ * saturated as a skinned vertex is). A skinned position is its bind position through
+ * sum_k w_k B_k with the weights summing to one (fxl_skin_blend; fxl__check_scene has
+ * checked them), each entry rounded once: inside the hull of those images, but for the
+ * rounding, a fraction of a unit that the shift's margin (a factor of two) holds many times
+ * over. */
+static void fxl__skin_box(const fxl_skin_t *skin, q16_vec3_t c, q16_t rad, q16_vec3_t *lo,
+                          q16_vec3_t *up)
+{
+    unsigned j, i;
+    for (j = 0; j < skin->bone_count; j++)
+        for (i = 0; i < 8; i++) {
+            q16_vec3_t p;
+            p.x = fxl__box_side(c.x, rad, i & 1);
+            p.y = fxl__box_side(c.y, rad, i & 2);
+            p.z = fxl__box_side(c.z, rad, i & 4);
+            p = q16_mat4_transform_point(&skin->bones[j], p);
+            if (j == 0 && i == 0) {
+                *lo = p;
+                *up = p;
+            }
+            lo->x = p.x < lo->x ? p.x : lo->x;
+            lo->y = p.y < lo->y ? p.y : lo->y;
+            lo->z = p.z < lo->z ? p.z : lo->z;
+            up->x = p.x > up->x ? p.x : up->x;
+            up->y = p.y > up->y ? p.y : up->y;
+            up->z = p.z > up->z ? p.z : up->z;
+        }
+}
+#endif
+
 /* The shift of an object's q30 clip coordinates: the least s such that every point of its
  * bounding sphere has clip coordinates below 2^45 / 2^s in magnitude, so that none of its
  * vertices saturates the q16 clip coordinates the clipper works on (nor the q24 input of the
@@ -620,17 +653,25 @@ static q16_t fxl__box_side(q16_t c, q16_t r, int up)
  * 8). The clip coordinates are linear in the position, so over the sphere's box (its
  * corners clamped to the positions' range, |p| <= 16384, which holds every vertex) they are
  * largest at one of its eight corners: those go through the object's own transform (sh
- * still 0). The sphere is the mesh's (a skinned pose may leave it). */
+ * still 0). A skinned vertex is its bind position through a blend of the bone matrices with
+ * weights that sum to one, so it lies in the hull of the box's images under the bones:
+ * for a skinned object the box is the one around those images (fxl__skin_box). */
 #if defined(__GNUC__) && defined(__OPTIMIZE_SIZE__)
 __attribute__((noinline))
 #endif
-static unsigned fxl__clip_shift(const fxl__frame_t *f, const fxl__xfm_t *xm, const fxl_mesh_t *mesh)
+static unsigned fxl__clip_shift(const fxl__frame_t *f, const fxl__xfm_t *xm, const fxl_object_t *ob)
 {
+    const fxl_mesh_t *mesh = ob->mesh;
     const q16_t rad = mesh->bound_radius > 0 ? mesh->bound_radius : 0;
     const q16_vec3_t c = mesh->bound_center;
     uint32_t hi = 0;   /* the high words of the magnitudes, ORed: their bit length */
     unsigned s = 0, i;
     int k;
+#if FXL_SKINNING
+    q16_vec3_t lo = c, up = c;   /* set from the first image */
+    if (ob->skin)
+        fxl__skin_box(ob->skin, c, rad, &lo, &up);
+#endif
     for (i = 0; i < 8; i++) {
         q16_vec3_t p;
         int64_t o[4];
@@ -640,6 +681,13 @@ static unsigned fxl__clip_shift(const fxl__frame_t *f, const fxl__xfm_t *xm, con
         p.x = fxl__box_side(c.x, rad, i & 1);
         p.y = fxl__box_side(c.y, rad, i & 2);
         p.z = fxl__box_side(c.z, rad, i & 4);
+#if FXL_SKINNING
+        if (ob->skin) {
+            p.x = i & 1 ? up.x : lo.x;
+            p.y = i & 2 ? up.y : lo.y;
+            p.z = i & 4 ? up.z : lo.z;
+        }
+#endif
 #if defined(__OPTIMIZE_SIZE__)
         (void)xm;
         fxl__clip_p(f, &p, o, c4);
@@ -1412,7 +1460,7 @@ static void fxl__do_object(fxl__frame_t *f, const q16_mat4_t *view, const fxl_ob
 #if FXL__FAST
     fxl__composite(&f->scene->camera.proj, view, &o->model, &xl);
     xl.sh = 0;
-    xl.sh = fxl__clip_shift(f, &xl, mesh);
+    xl.sh = fxl__clip_shift(f, &xl, o);
     f->xm = xl;   /* for the clipper; the loop below reads the local copy */
     xm = &xl;
 #else
@@ -1421,7 +1469,7 @@ static void fxl__do_object(fxl__frame_t *f, const q16_mat4_t *view, const fxl_ob
         for (i = 0; i < 16; i++)
             f->xm.mvp24[i] = (int64_t)f->xm.mvp.m[i] * (i < 12 ? 1 : 256);
     f->xm.sh = 0;
-    f->xm.sh = fxl__clip_shift(f, &f->xm, mesh);
+    f->xm.sh = fxl__clip_shift(f, &f->xm, o);
     xm = &f->xm;  /* no copy: in builds for size, a call to memcpy */
 #endif
     f->o = o;
@@ -2156,8 +2204,9 @@ static int fxl__check_scene(const fxl_scene_t *s)
             return FXL_ERR_MESH;
 #if FXL_SKINNING
         if (o->skin && (!o->skin->weights || !o->skin->bones ||
-                        o->skin->vertex_count < o->mesh->vertex_count))
-            return FXL_ERR_MESH;
+                        o->skin->vertex_count < o->mesh->vertex_count ||
+                        fxl_skin_check(o->skin) != FXL_SKIN_OK))
+            return FXL_ERR_MESH;   /* a bone out of range, more than 4, weights above one */
 #else
         if (o->skin)
             return FXL_ERR_ARG;   /* skinning compiled out (FXL_SKINNING 0) */

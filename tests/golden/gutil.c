@@ -1,4 +1,5 @@
 #include "gutil.h"
+#include "ref_fxl.h"
 
 #include <stdio.h>
 #include <stdlib.h>
@@ -206,4 +207,49 @@ void gu_diff_image(const uint8_t *a, const uint8_t *b, int w, int h, uint8_t *ou
         out[3 * i + 1] = (uint8_t)(m ? 0 : a[3 * i + 1] / 4);
         out[3 * i + 2] = 0;
     }
+}
+
+const q16_vec3_t gu_wide_tri_pos[3] = { { Q16(-15528.0), Q16(-0.7), Q16(8.0) },
+                                        { Q16(12536.0), Q16(0.4), Q16(-8.0) },
+                                        { Q16(-25.0), Q16(-0.7), Q16(-28.0) } };
+
+void gu_tri_scene(gu_tri_scene_t *s, const q16_vec3_t pos[3])
+{
+    static const uint16_t idx[3] = { 0, 1, 2 };
+    memset(s, 0, sizeof *s);
+    s->mesh.positions = pos;
+    s->mesh.indices = idx;
+    s->mesh.vertex_count = 3;
+    s->mesh.tri_count = 1;
+    fxl_mesh_compute_bounds(&s->mesh);
+    s->mat.color = FXL_RGB(200, 120, 40);
+    s->mat.state.cull = FXL_CULL_NONE;
+    s->mat.state.shade = FXL_SHADE_FLAT;
+    s->obj.mesh = &s->mesh;
+    s->obj.material = &s->mat;
+    q16_mat4_identity(&s->obj.model);
+    s->scene.objects = &s->obj;
+    s->scene.object_count = 1;
+    q16_mat4_identity(&s->scene.camera.view);
+    q16_mat4_perspective(&s->scene.camera.proj, Q16_DEG(20), Q16(2.0), Q16(1.0), Q16(100.0));
+    s->scene.clear_color = FXL_RGB(0, 0, 64);
+}
+
+int gu_bad_vs_ref(const uint8_t *a, const fxl_scene_t *scene, int w, int h, int *covered)
+{
+    uint8_t *b = malloc((size_t)w * h * 3), clear[3];
+    ref_fxl_t rf;
+    int bad;
+    if (!b || ref_from_fxl(&rf, scene) != 0) {
+        free(b);
+        *covered = 0;
+        return w * h;
+    }
+    ref_render(&rf.scene, w, h, b, NULL);
+    ref_fxl_free(&rf);
+    gu_color_bytes(scene->clear_color, clear);
+    bad = gu_count_bad(a, b, w, h, 2);
+    *covered = gu_count_covered(a, b, w, h, clear);
+    free(b);
+    return bad;
 }

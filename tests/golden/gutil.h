@@ -48,4 +48,20 @@ int  gu_count_covered(const uint8_t *a, const uint8_t *b, int w, int h, const ui
 /* diff image: black where equal, red scaled by the difference otherwise. */
 void gu_diff_image(const uint8_t *a, const uint8_t *b, int w, int h, uint8_t *out);
 
+/* One flat triangle (no culling) in a scene of its own, identity model and view, a
+ * 20-degree field of view on a 2:1 target: with gu_wide_tri_pos, vertices 15,528 and 12,536
+ * units to the sides, clip x -44,000 and 35,500 (beyond the q16 range), the edge between
+ * them crossing the near plane. */
+typedef struct {
+    fxl_mesh_t mesh;
+    fxl_material_t mat;
+    fxl_object_t obj;
+    fxl_scene_t scene;
+} gu_tri_scene_t;
+extern const q16_vec3_t gu_wide_tri_pos[3];
+void gu_tri_scene(gu_tri_scene_t *s, const q16_vec3_t pos[3]);
+/* Pixels of the RGB888 image a (w x h) that are not the double reference's image of scene
+ * (gu_count_bad, tolerance 2); *covered: gu_count_covered against the clear colour. */
+int  gu_bad_vs_ref(const uint8_t *a, const fxl_scene_t *scene, int w, int h, int *covered);
+
 #endif

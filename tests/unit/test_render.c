@@ -669,6 +669,69 @@ static void test_plain_vertices_match_general(void)
 #endif
 }
 
+#if FXL_SKINNING && FXL_CLIP
+/* A skinned pose far outside the bind pose's sphere, with clip coordinates beyond the q16
+ * range: the triangle of test_clip_beyond_q16 (gu_tri_scene at gu_wide_tri_pos), its
+ * vertices 15,528 and 12,536 units to the sides put there by two bones from a bind pose 25
+ * units across. The
+ * clip-coordinate shift is found from the box around the bind box's images under the
+ * bones, so the image is the reference's (found from the bind pose's sphere, the shift was
+ * 0: the saturated clip coordinates moved the near-plane crossing across the screen).
+ * Then skins the renderer cannot use: a bone out of range, weights above one. */
+static void test_skin_beyond_bind(void)
+{
+    const int w = 128, h = 64;
+    uint8_t *a = malloc((size_t)w * h * 3);
+    q16_vec3_t bind[3];
+    q16_mat4_t bones[3];
+    fxl_skin_weights_t wt[3];
+    fxl_skin_t skin;
+    gu_tri_scene_t ts, baked;
+    gu_target_t t;
+    int i, bad, covered;
+    memset(wt, 0, sizeof wt);
+    for (i = 0; i < 3; i++) {
+        bind[i] = gu_wide_tri_pos[i];
+        bind[i].x = i < 2 ? 0 : gu_wide_tri_pos[i].x;
+        q16_mat4_translate(&bones[i], i < 2 ? gu_wide_tri_pos[i].x : 0, 0, 0);
+        wt[i].bone[0] = (uint8_t)i;
+        wt[i].count = 1;
+    }
+    skin.weights = wt;
+    skin.bones = bones;
+    skin.vertex_count = 3;
+    skin.bone_count = 3;
+    gu_tri_scene(&ts, bind);
+    ts.obj.skin = &skin;
+    FXT_CHECK(ts.mesh.bound_radius < Q16(30.0));
+    FXT_CHECK_EQ_I(gu_open(&t, w, h, FXL_FMT_RGB888, 0, 16, 16), FXL_OK);
+    FXT_CHECK_EQ_I(gu_render(&t, &ts.scene), FXL_OK);
+    FXT_CHECK_EQ_I(t.r.stats.tris_clipped, 1);
+    gu_to_rgb(&t, a);
+    /* the reference draws the pose: the same triangle at the skinned positions */
+    gu_tri_scene(&baked, gu_wide_tri_pos);
+    bad = gu_bad_vs_ref(a, &baked.scene, w, h, &covered);
+    FXT_CHECK_MSG(covered > w * h / 8, "%d pixels covered", covered);
+    FXT_CHECK_MSG(bad * 1000 <= covered, "%d of %d covered pixels not the reference's", bad, covered);
+    /* skins the renderer cannot use: an error before anything is drawn */
+    wt[1].bone[0] = 3;
+    FXT_CHECK_EQ_I(gu_render(&t, &ts.scene), FXL_ERR_MESH);
+    wt[1].bone[0] = 1;
+    wt[2].count = 4;
+    wt[2].w[0] = wt[2].w[1] = wt[2].w[2] = 30000;   /* four weights summing to 90,000 / 65,536 */
+    FXT_CHECK_EQ_I(gu_render(&t, &ts.scene), FXL_ERR_MESH);
+    wt[2].count = 5;
+    wt[2].w[0] = wt[2].w[1] = wt[2].w[2] = 0;
+    FXT_CHECK_EQ_I(gu_render(&t, &ts.scene), FXL_ERR_MESH);
+    wt[2].count = 1;
+    FXT_CHECK_EQ_I(gu_render(&t, &ts.scene), FXL_OK);
+    FXT_CHECK(t.r.stats.pixels_written > 0);
+    FXT_CHECK(gu_guards_ok(&t));
+    gu_close(&t);
+    free(a);
+}
+#endif
+
 int main(void)
 {
     FXT_RUN(test_format_layouts);
@@ -697,5 +760,8 @@ int main(void)
     FXT_RUN(test_stats);
     FXT_RUN(test_stage_clock);
     FXT_RUN(test_two_renderers);
+#if FXL_SKINNING && FXL_CLIP
+    FXT_RUN(test_skin_beyond_bind);
+#endif
     return fxt_done("render");
 }

@@ -290,54 +290,21 @@ static void test_clip_or_drop(void)
  * wrong. Drawn as the reference draws it. */
 static void test_clip_beyond_q16(void)
 {
-    static const q16_vec3_t pos[3] = { { Q16(-15528.0), Q16(-0.7), Q16(8.0) },
-                                       { Q16(12536.0), Q16(0.4), Q16(-8.0) },
-                                       { Q16(-25.0), Q16(-0.7), Q16(-28.0) } };
-    static const uint16_t idx[3] = { 0, 1, 2 };
     const int w = 128, h = 64;
-    uint8_t *a = malloc((size_t)w * h * 3), *b = malloc((size_t)w * h * 3), clear[3];
-    fxl_mesh_t mesh;
-    fxl_material_t mat;
-    fxl_object_t obj;
-    fxl_scene_t scene;
-    ref_fxl_t rf;
+    uint8_t *a = malloc((size_t)w * h * 3);
+    gu_tri_scene_t ts;
     gu_target_t t;
     int bad, covered;
-    memset(&mesh, 0, sizeof mesh);
-    mesh.positions = pos;
-    mesh.indices = idx;
-    mesh.vertex_count = 3;
-    mesh.tri_count = 1;
-    fxl_mesh_compute_bounds(&mesh);
-    memset(&mat, 0, sizeof mat);
-    mat.color = FXL_RGB(200, 120, 40);
-    mat.state.cull = FXL_CULL_NONE;
-    mat.state.shade = FXL_SHADE_FLAT;
-    memset(&obj, 0, sizeof obj);
-    obj.mesh = &mesh;
-    obj.material = &mat;
-    q16_mat4_identity(&obj.model);
-    memset(&scene, 0, sizeof scene);
-    scene.objects = &obj;
-    scene.object_count = 1;
-    q16_mat4_identity(&scene.camera.view);
-    q16_mat4_perspective(&scene.camera.proj, Q16_DEG(20), Q16(2.0), Q16(1.0), Q16(100.0));
-    scene.clear_color = FXL_RGB(0, 0, 64);
+    gu_tri_scene(&ts, gu_wide_tri_pos);
     FXT_CHECK_EQ_I(gu_open(&t, w, h, FXL_FMT_RGB888, 0, 16, 16), FXL_OK);
-    FXT_CHECK_EQ_I(gu_render(&t, &scene), FXL_OK);
+    FXT_CHECK_EQ_I(gu_render(&t, &ts.scene), FXL_OK);
     FXT_CHECK_EQ_I(t.r.stats.tris_clipped, 1);
     gu_to_rgb(&t, a);
     gu_close(&t);
-    FXT_CHECK_EQ_I(ref_from_fxl(&rf, &scene), 0);
-    ref_render(&rf.scene, w, h, b, NULL);
-    ref_fxl_free(&rf);
-    gu_color_bytes(scene.clear_color, clear);
-    bad = gu_count_bad(a, b, w, h, 2);
-    covered = gu_count_covered(a, b, w, h, clear);
+    bad = gu_bad_vs_ref(a, &ts.scene, w, h, &covered);
     FXT_CHECK_MSG(covered > w * h / 8, "%d pixels covered", covered);
     FXT_CHECK_MSG(bad * 1000 <= covered, "%d of %d covered pixels not the reference's", bad, covered);
     free(a);
-    free(b);
 }
 #endif
 

@@ -44,7 +44,7 @@
 #define FXL_ERR_NO_DEPTH    -4   /* depth buffer needed but NULL or compiled out */
 #define FXL_ERR_VERTS_FULL  -5   /* post-transform buffer too small: some triangles dropped */
 #define FXL_ERR_TRIS_FULL   -6   /* triangle buffer too small: some triangles dropped */
-#define FXL_ERR_MESH        -7   /* index out of range, or mesh without positions */
+#define FXL_ERR_MESH        -7   /* index out of range, mesh without positions, bad skin */
 #define FXL_ERR_TEXTURE     -8   /* texture size not a power of two, or > 1024, or no data */
 const char *fxl_status_str(int status);
 
