@@ -2,8 +2,9 @@
  * pathological) geometry, made to reach the fast paths (small triangles, grids with shared
  * edges, strong depth tilt, perspective and orthographic cameras, the world's origin up to
  * AG_WORLD units from the camera, models scaled uniformly (1/8 .. 8) or per axis with
- * mirrors, every shading, perspective, depth and texture state, every format, band
- * heights), rendered twice per scene (the second frame after a move, through the dirty
+ * mirrors, skinned poses far outside their bind pose's sphere (a quarter of the objects),
+ * every shading, perspective, depth and texture state, every format, band heights),
+ * rendered twice per scene (the second frame after a move, through the dirty
  * rectangles), once at full height and once in bands. Within one build the banded image
  * must equal the full-height one and no guard byte may change; across builds (64-bit host
  * -O2 with its small-triangle set-up, code built for size with the short divisions, the
@@ -38,6 +39,7 @@
 #define AG_MAXV 64                 /* vertices per mesh */
 #define AG_MAXT 96                 /* triangles per mesh */
 #define AG_OBJS 3
+#define AG_BONES 4                 /* bones per skinned object */
 #ifdef AGREE_REF
 #define AG_VCAP (AG_OBJS * AG_MAXV + 6 * AG_TCAP)   /* no triangle dropped for lack of room */
 #else
@@ -85,6 +87,11 @@ typedef struct {
     fxl_texture_t tex[AG_OBJS];
     uint16_t texels[AG_OBJS][16 * 16];
     fxl_color_t palette[8];
+#if FXL_SKINNING
+    q16_mat4_t bones[AG_OBJS][AG_BONES];
+    fxl_skin_weights_t wt[AG_OBJS][AG_MAXV];
+    fxl_skin_t skin[AG_OBJS];
+#endif
     fxl_scene_t scene;
 } ag_scene_t;
 
@@ -390,6 +397,58 @@ static void build_texture(rng_t *r, int o)
     t->texels = g_s.texels[o];
 }
 
+#if FXL_SKINNING
+/* Skins, drawn from a stream of their own (seeded from the case's, which is left as it was:
+ * the rest of every case is what it was without them). A quarter of the objects get 1 to
+ * AG_BONES bones, each a rotation and a translation of up to the bind pose's radius per
+ * axis, and each vertex 1 to 4 influences: the pose leaves the bind pose's sphere, which
+ * the renderer may not trust (object culling, the clip-coordinate shift). Only objects
+ * whose pose stays within the meshes' range: |centre| + 3 radii below 16384 units. */
+static void build_skins(const rng_t *r0)
+{
+    rng_t r;
+    int o, i, k;
+    r.s = r0->s ^ 0x9E3779B97F4A7C15ull;
+    for (o = 0; o < AG_OBJS; o++) {
+        fxl_skin_t *sk = &g_s.skin[o];
+        const fxl_mesh_t *m = &g_s.mesh[o];
+        const q16_t rad = m->bound_radius;
+        int64_t reach = (int64_t)3 * rad;
+        int nb;
+        reach += m->bound_center.x < 0 ? -(int64_t)m->bound_center.x : m->bound_center.x;
+        reach += m->bound_center.y < 0 ? -(int64_t)m->bound_center.y : m->bound_center.y;
+        reach += m->bound_center.z < 0 ? -(int64_t)m->bound_center.z : m->bound_center.z;
+        if (rnd(&r) % 4 || reach >= (int64_t)16383 * 65536)
+            continue;
+        nb = rnd_range(&r, 1, AG_BONES);
+        for (k = 0; k < nb; k++) {
+            q16_mat4_t rot, tr;
+            q16_vec3_t axis = rnd_unit(&r);
+            q16_angle_t a = (q16_angle_t)rnd(&r);
+            q16_t tx = rnd_range(&r, -rad, rad);
+            q16_t ty = rnd_range(&r, -rad, rad);
+            q16_t tz = rnd_range(&r, -rad, rad);
+            q16_mat4_rotate_axis(&rot, axis, a);
+            q16_mat4_translate(&tr, tx, ty, tz);
+            q16_mat4_mul(&g_s.bones[o][k], &tr, &rot);
+        }
+        for (i = 0; i < m->vertex_count; i++) {
+            fxl_skin_weights_t *w = &g_s.wt[o][i];
+            w->count = (uint8_t)rnd_range(&r, 1, 4);
+            for (k = 0; k < 4; k++)
+                w->bone[k] = (uint8_t)rnd_range(&r, 0, nb - 1);
+            for (k = 0; k < 3; k++)   /* bone[0] takes what the others leave: 1/4 at least */
+                w->w[k] = (uint16_t)(k + 1 < w->count ? rnd_range(&r, 0, 16384) : 0);
+        }
+        sk->weights = g_s.wt[o];
+        sk->bones = g_s.bones[o];
+        sk->vertex_count = m->vertex_count;
+        sk->bone_count = (uint8_t)nb;
+        g_s.obj[o].skin = sk;
+    }
+}
+#endif
+
 /* Builds case c; returns its target in w, h, fmt, rows. */
 static void build_case(rng_t *r, int *w, int *h, fxl_format_t *fmt, int *rows)
 {
@@ -474,6 +533,9 @@ static void build_case(rng_t *r, int *w, int *h, fxl_format_t *fmt, int *rows)
         g_s.obj[o].mesh = &g_s.mesh[o];
         g_s.obj[o].material = mt;
     }
+#if FXL_SKINNING
+    build_skins(r);
+#endif
     g_s.light[0].dir = rnd_unit(r);
     g_s.light[0].color = rnd(r) & 0xFFFFFFu;
     g_s.light[1].dir = rnd_unit(r);
@@ -508,6 +570,44 @@ static void build_case(rng_t *r, int *w, int *h, fxl_format_t *fmt, int *rows)
 
 static uint8_t g_ref[AG_MAXW * AG_MAXH * 3], g_rgb[AG_MAXW * AG_MAXH * 3];
 
+/* The reference of the current scene: skinned objects as meshes at their skinned positions
+ * and normals (fxl_skin_vertex_raw, the renderer's blend; the reference normalizes after
+ * its normal matrix as the renderer does). Returns ref_from_fxl's status. */
+static int ag_ref_scene(ref_fxl_t *rf)
+{
+#if FXL_SKINNING
+    static q16_vec3_t pos[AG_OBJS][AG_MAXV], nrm[AG_OBJS][AG_MAXV];
+    fxl_mesh_t baked[AG_OBJS];
+    const fxl_mesh_t *mesh[AG_OBJS];
+    const fxl_skin_t *skin[AG_OBJS];
+    int o, i, rc;
+    for (o = 0; o < AG_OBJS; o++) {
+        const fxl_skin_t *sk = g_s.obj[o].skin;
+        const fxl_mesh_t *m = g_s.obj[o].mesh;
+        mesh[o] = m;
+        skin[o] = sk;
+        if (!sk)
+            continue;
+        baked[o] = *m;
+        for (i = 0; i < m->vertex_count; i++)
+            pos[o][i] = fxl_skin_vertex_raw(sk->bones, &sk->weights[i], m->positions[i],
+                                            m->normals ? &m->normals[i] : NULL, &nrm[o][i]);
+        baked[o].positions = pos[o];
+        baked[o].normals = m->normals ? nrm[o] : NULL;
+        g_s.obj[o].mesh = &baked[o];
+        g_s.obj[o].skin = NULL;
+    }
+    rc = ref_from_fxl(rf, &g_s.scene);
+    for (o = 0; o < AG_OBJS; o++) {
+        g_s.obj[o].mesh = mesh[o];
+        g_s.obj[o].skin = skin[o];
+    }
+    return rc;
+#else
+    return ref_from_fxl(rf, &g_s.scene);
+#endif
+}
+
 /* Texels of random noise turn a texture coordinate's last bits into tens of levels: where a
  * triangle is seen at a grazing angle its u changes by texels per pixel, so the 1/256 px
  * snapping of its vertices moves u by a fiftieth of a texel, five levels for neighbours 255
@@ -539,7 +639,7 @@ int main(int argc, char **argv)
 {
     long n = argc > 1 ? atol(argv[1]) : AGREE_CASES, c, fails = 0, drawn = 0;
     uint64_t seed = argc > 2 ? (uint64_t)atoll(argv[2]) : 2026u;
-    long total_bad = 0, total_cov = 0, compared = 0;
+    long total_bad = 0, total_cov = 0, compared = 0, skinned = 0;
     for (c = 0; c < n; c++) {
         rng_t r;
         int w, h, rows, o, x, y, bad, cov;
@@ -561,6 +661,8 @@ int main(int argc, char **argv)
         }
         g_s.scene.object_count = (uint16_t)AG_OBJS;
         compared++;
+        for (o = 0; o < AG_OBJS; o++)
+            skinned += g_s.obj[o].skin != NULL;
         if (render_one(c, w, h)) {
             fails++;
             continue;
@@ -570,7 +672,7 @@ int main(int argc, char **argv)
                 fxl_color_t px = fxl_get_pixel(g_frame, (uint16_t)w, fmt, x, y);
                 gu_color_bytes(px, &g_rgb[((size_t)y * (size_t)w + (size_t)x) * 3]);
             }
-        if (ref_from_fxl(&rf, &g_s.scene)) {
+        if (ag_ref_scene(&rf)) {
             printf("case %ld: reference scene out of memory\n", c);
             return 2;
         }
@@ -595,8 +697,8 @@ int main(int argc, char **argv)
         fails++;
     }
     printf("agree-ref: %d passed, %d failed (%ld scenes compared, %ld of them drew, %ld failed; %ld"
-           " of %ld covered pixels off by more than 2 levels)\n", fails ? 0 : 1, fails ? 1 : 0, compared,
-           drawn, fails, total_bad, total_cov);
+           " of %ld covered pixels off by more than 2 levels; %ld skinned objects)\n", fails ? 0 : 1,
+           fails ? 1 : 0, compared, drawn, fails, total_bad, total_cov, skinned);
     return fails ? 1 : 0;
 }
 #else
