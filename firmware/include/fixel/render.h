@@ -85,10 +85,12 @@ typedef struct { q16_t u, v; } fxl_uv_t;                 /* texture coordinates,
 
 /* A triangle mesh, read only, may live in flash. Triangles are index triples (counter-
  * clockwise = front). colors, normals and uvs are optional (NULL). The bounding sphere is in
- * object space; fxl_mesh_compute_bounds() fills it (the renderer culls by it, and an object
- * whose sphere leaves the q16 range in clip space has its clip coordinates scaled down by it).
- * Ranges: |position| < 16384 and the object must stay within |view-space coordinate| < 16384
- * after its model and view matrices. */
+ * object space; fxl_mesh_compute_bounds() fills it, and it must cover every vertex: the
+ * renderer culls by it, and an object whose sphere leaves the q16 range in clip space has
+ * its clip coordinates scaled down by it (a mesh left with a zero sphere may be culled or
+ * clipped wrongly). A skinned object's pose may leave it: there the renderer does not cull
+ * and takes the sphere's images under the bones. Ranges: |position| < 16384 and the object
+ * must stay within |view-space coordinate| < 16384 after its model and view matrices. */
 typedef struct {
     const q16_vec3_t  *positions;
     const fxl_color_t *colors;    /* per vertex, for FXL_SHADE_GOURAUD and as lit base colour */
