@@ -1,5 +1,6 @@
 /* Robustness fuzz of the renderer: random meshes (degenerate, huge and extreme Q16.16
- * values, random indices), random matrices, targets, formats, band heights and states.
+ * values, random indices), random matrices, targets, formats, band heights and states,
+ * skins of random bones and weights, valid or not.
  * Every band buffer has guard bytes on both sides; flushed rectangles must lie on screen.
  * Nothing may be written outside the buffers (run under ASan and UBSan).
  *
@@ -41,6 +42,7 @@ static q16_t rnd_q16(rng_t *r)
 
 #define FZ_MAXV 48
 #define FZ_MAXT 64
+#define FZ_BONES 4
 
 typedef struct {
     q16_vec3_t pos[FZ_MAXV], nrm[FZ_MAXV];
@@ -53,6 +55,11 @@ typedef struct {
     fxl_light_t light[2];
     fxl_texture_t tex;
     uint16_t texels[16 * 8];
+#if FXL_SKINNING
+    q16_mat4_t bones[FZ_BONES];
+    fxl_skin_weights_t wt[FZ_MAXV];
+    fxl_skin_t skin;
+#endif
     fxl_scene_t scene;
 } fz_scene_t;
 
@@ -65,7 +72,7 @@ static void mat_rand(rng_t *r, q16_mat4_t *m, int sane)
             m->m[i] = sane ? rnd_range(r, -3 * 65536, 3 * 65536) : rnd_q16(r);
 }
 
-static long drew_cases, clipped_cases;
+static long drew_cases, clipped_cases, skin_drew, skin_refused;
 
 static int one_case(rng_t *r)
 {
@@ -73,6 +80,9 @@ static int one_case(rng_t *r)
     gu_target_t t;
     int w = rnd_range(r, 1, 300), h = rnd_range(r, 1, 200), fmt = rnd_range(r, 0, FXL_FMT_COUNT - 1);
     int rows = rnd_range(r, 1, h), i, o, nv, rc, fails = 0;
+#if FXL_SKINNING
+    int skinned = 0, fault;
+#endif
     while (!fxl_format_enabled((fxl_format_t)fmt))   /* a build with formats compiled out */
         fmt = (fmt + 1) % FXL_FMT_COUNT;
     if (fmt == FXL_FMT_MONO1 && rows % 8 && rows != h)
@@ -125,6 +135,37 @@ static int one_case(rng_t *r)
         fs.obj[o].material = &fs.mat[o];
         mat_rand(r, &fs.obj[o].model, rnd(r) % 3 != 0);
     }
+#if FXL_SKINNING
+    /* one skin shared by the objects that take it: bones of any values, valid weights, and in
+     * a quarter of the cases one fault (a bone out of range, more than four influences,
+     * weights summing above one, no bones, fewer weights than vertices): FXL_ERR_MESH */
+    for (i = 0; i < FZ_BONES; i++)
+        mat_rand(r, &fs.bones[i], rnd(r) % 3 != 0);
+    fs.skin.weights = fs.wt;
+    fs.skin.bones = fs.bones;
+    fs.skin.vertex_count = (uint16_t)nv;
+    fs.skin.bone_count = (uint8_t)rnd_range(r, 1, FZ_BONES);
+    for (i = 0; i < FZ_MAXV; i++) {
+        int k;
+        fs.wt[i].count = (uint8_t)(rnd(r) % 5);
+        for (k = 0; k < 4; k++)
+            fs.wt[i].bone[k] = (uint8_t)(rnd(r) % fs.skin.bone_count);
+        for (k = 0; k < 3; k++)
+            fs.wt[i].w[k] = (uint16_t)(rnd(r) % 16384);
+    }
+    if (rnd(r) % 4 == 0) {
+        fxl_skin_weights_t *bad = &fs.wt[rnd(r) % (uint32_t)nv];
+        switch (rnd(r) % 5) {
+        case 0: bad->bone[rnd(r) % 4] = (uint8_t)(fs.skin.bone_count + rnd(r) % 200); bad->count = 4; break;
+        case 1: bad->count = (uint8_t)(5 + rnd(r) % 250); break;
+        case 2: bad->w[0] = bad->w[1] = bad->w[2] = (uint16_t)(21846 + rnd(r) % 43690); break;
+        case 3: fs.skin.bone_count = 0; break;
+        default: fs.skin.vertex_count = (uint16_t)(rnd(r) % (uint32_t)nv); break;
+        }
+    }
+    for (o = 0; o < 3; o++)
+        fs.obj[o].skin = rnd(r) % 3 == 0 ? &fs.skin : NULL;
+#endif
     fs.light[0].dir = q16_vec3(rnd_q16(r), rnd_q16(r), rnd_q16(r));
     fs.light[0].color = rnd(r);
     fs.light[1].dir = q16_vec3(Q16(0.3), Q16(0.8), Q16(0.5));
@@ -144,6 +185,11 @@ static int one_case(rng_t *r)
         mat_rand(r, &fs.scene.camera.proj, 0);
         mat_rand(r, &fs.scene.camera.view, 0);
     }
+#if FXL_SKINNING
+    for (o = 0; o < fs.scene.object_count; o++)
+        skinned |= fs.obj[o].skin != NULL;
+    fault = fxl_skin_check(&fs.skin) != FXL_SKIN_OK || fs.skin.vertex_count < nv;
+#endif
     rc = gu_open(&t, w, h, (fxl_format_t)fmt, rows, (uint32_t)rnd_range(r, 4, 400), (uint32_t)rnd_range(r, 1, 300));
     if (rc != FXL_OK) {
         printf("init failed %d (w %d h %d fmt %d rows %d)\n", rc, w, h, fmt, rows);
@@ -166,6 +212,17 @@ static int one_case(rng_t *r)
         }
         if (t.r.stats.pixels_written)
             drew_cases++;
+#if FXL_SKINNING
+        if (skinned && fault) {   /* a skin the renderer cannot use: refused */
+            if (rc != FXL_ERR_MESH) {
+                printf("a faulty skin drawn: status %d\n", rc);
+                fails++;
+            }
+            skin_refused++;
+        } else if (skinned && t.r.stats.pixels_written) {
+            skin_drew++;
+        }
+#endif
         if (t.r.stats.tris_clipped)
             clipped_cases++;
         fs.obj[0].model.m[12] = fs.obj[0].model.m[12] / 2 + 65536;   /* frame 2: it moved */
@@ -199,8 +256,8 @@ int main(int argc, char **argv)
             fails++;
         }
     }
-    printf("fuzz_raster: %ld cases, %d failed; %ld frames drew pixels, %ld clipped\n", n, fails,
-           drew_cases, clipped_cases);
+    printf("fuzz_raster: %ld cases, %d failed; %ld frames drew pixels, %ld clipped; with a skin %ld"
+           " drew, %ld refused\n", n, fails, drew_cases, clipped_cases, skin_drew, skin_refused);
     printf("fuzz-raster: %d passed, %d failed\n", fails ? 0 : 1, fails ? 1 : 0);
     return fails ? 1 : 0;
 }
