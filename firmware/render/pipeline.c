@@ -9,9 +9,9 @@ typedef char fxl__si_check[FXL__SI == (1L << FXL__SIB) ? 1 : -1];
 /* Forced inlining for the vertex loop's helpers, except in builds for size (-Os), where
  * one shared copy is smaller. */
 #if defined(__GNUC__) && !defined(__OPTIMIZE_SIZE__)
-#define FXL__INLINE static inline __attribute__((always_inline))
+#define FXL__INLINE static inline __attribute__((always_inline)) FXL__MAYBE_UNUSED
 #else
-#define FXL__INLINE static inline
+#define FXL__INLINE static inline FXL__MAYBE_UNUSED
 #endif
 /* FXL__FAST: the vertex loop's fast path and the binning inlined into the triangle loop, in
  * builds for speed; builds for size (-Os) keep one general copy of each. */
@@ -63,7 +63,7 @@ static inline int64_t fxl__row30(const q16_t *m, int r, q16_t x, q16_t y, q16_t 
            fxl__asr64(FXL__MUL32(m[8 + r], z), 2) + (int64_t)m[12 + r] * 16384;
 }
 /* The same rounded once to q16, saturated. */
-static inline q16_t fxl__row(const q16_t *m, int r, q16_t x, q16_t y, q16_t z)
+static inline FXL__MAYBE_UNUSED q16_t fxl__row(const q16_t *m, int r, q16_t x, q16_t y, q16_t z)
 {
     return fxl__sat32(fxl__asr64(fxl__row30(m, r, x, y, z) + 8192, 14));
 }
@@ -222,7 +222,7 @@ static void fxl__udiv_init(fxl__udiv_t *dv, uint32_t d)
     dv->m = FXL__UDIV32((1u << dv->s) + d - 1u, d);
 }
 #endif
-static inline uint32_t fxl__udiv(const fxl__udiv_t *dv, uint32_t y)
+static inline FXL__MAYBE_UNUSED uint32_t fxl__udiv(const fxl__udiv_t *dv, uint32_t y)
 {
     return (y * dv->m) >> dv->s;
 }
@@ -546,7 +546,7 @@ static void fxl__vertex_general(const fxl__frame_t *f, fxl_vertex_t *v, const in
 }
 
 /* Row r of a q24 matrix applied to (x, y, z, 1), with 30 fraction bits (terms < 2^52). */
-static inline int64_t fxl__row30_24(const int64_t *m, int r, q16_t x, q16_t y, q16_t z)
+static inline FXL__MAYBE_UNUSED int64_t fxl__row30_24(const int64_t *m, int r, q16_t x, q16_t y, q16_t z)
 {
     /* the linear part is below 2^31 (fxl__composite): 32x32 products */
     return fxl__asr64(FXL__MUL32(m[r], x), 10) + fxl__asr64(FXL__MUL32(m[4 + r], y), 10) +

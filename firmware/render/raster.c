@@ -44,7 +44,7 @@
 #endif
 
 #if defined(__GNUC__)
-#define FXL__INLINE static inline __attribute__((always_inline))
+#define FXL__INLINE static inline __attribute__((always_inline)) FXL__MAYBE_UNUSED
 #define FXL__NOINLINE static __attribute__((noinline))
 #else
 #define FXL__INLINE static inline
@@ -990,7 +990,7 @@ FXL__INLINE void fxl__kernel(fxl__span_t *s, int x, int y, int n, const int fmt,
 #if FXL_DEPTH_BITS
     fxl__depth_t *drow = (fxl__depth_t *)s->drow;
 #endif
-    (void)u; (void)v; (void)du; (void)dv; (void)q; (void)dq; (void)tex; (void)depth;
+    (void)u; (void)v; (void)du; (void)dv; (void)q; (void)dq; (void)tex; (void)depth; (void)z;
     for (; x < end; x++) {
         unsigned r, g, b;
 #if FXL_DEPTH_BITS

@@ -52,6 +52,14 @@
  * shifts and adds, neighbouring 32-bit fields packed into a vector register to be stored
  * together, a 64-bit value's low word formed by an add of its own. Each use says which, and
  * was measured. */
+/* Helpers that some compile-time configurations do not call: clang, unlike gcc, warns of an
+ * unused static inline function in a source file (-Wunused-function). */
+#if defined(__GNUC__)
+#define FXL__MAYBE_UNUSED __attribute__((unused))
+#else
+#define FXL__MAYBE_UNUSED
+#endif
+
 #if defined(__GNUC__)
 #define FXL__OPAQUE(v) __asm__("" : "+r"(v))
 #else
