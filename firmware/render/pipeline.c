@@ -2247,11 +2247,11 @@ int fxl_render_frame(fxl_renderer_t *r, const fxl_scene_t *scene)
 
     if (!r || !scene)
         return FXL_ERR_ARG;
+    fxl__zero(&r->stats, sizeof r->stats);   /* a refused frame's stats say it drew nothing */
     rc = fxl__check_scene(scene);
     if (rc != FXL_OK)
         return rc;
     tg = &r->target;
-    fxl__zero(&r->stats, sizeof r->stats);
     /* every other field of f is set before it is read */
     f.r = r;
     f.scene = scene;

@@ -716,6 +716,17 @@ static void test_skin_beyond_bind(void)
     /* skins the renderer cannot use: an error before anything is drawn */
     wt[1].bone[0] = 3;
     FXT_CHECK_EQ_I(gu_render(&t, &ts.scene), FXL_ERR_MESH);
+    FXT_CHECK_EQ_I(t.r.stats.tris_clipped, 0);   /* the refused frame's stats, not the last one's */
+    FXT_CHECK_EQ_I(t.r.stats.objects_drawn, 0);
+    {
+        uint8_t *b = malloc((size_t)w * (size_t)h * 3u);
+        FXT_CHECK(b != NULL);
+        if (b) {
+            gu_to_rgb(&t, b);
+            FXT_CHECK_MSG(memcmp(a, b, (size_t)w * (size_t)h * 3u) == 0, "a refused frame drew");
+            free(b);
+        }
+    }
     wt[1].bone[0] = 1;
     wt[2].count = 4;
     wt[2].w[0] = wt[2].w[1] = wt[2].w[2] = 30000;   /* four weights summing to 90,000 / 65,536 */

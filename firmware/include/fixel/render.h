@@ -339,10 +339,12 @@ void fxl_renderer_set_clock(fxl_renderer_t *r, fxl_clock_fn clock, void *user);
  * model matrix, material, mesh or texture struct, camera, light or ambient is seen). */
 void fxl_renderer_invalidate(fxl_renderer_t *r);
 
-/* Renders one frame of scene into r's target. Returns FXL_OK, or an error: argument and
- * target errors draw nothing; FXL_ERR_VERTS_FULL / FXL_ERR_TRIS_FULL / FXL_ERR_MESH /
- * FXL_ERR_TEXTURE draw the frame without the affected triangles or objects and say so in
- * stats. */
+/* Renders one frame of scene into r's target. Returns FXL_OK, or an error. A scene that fails
+ * the check before drawing draws nothing, and its stats are zero: FXL_ERR_ARG (a NULL pointer,
+ * an out-of-range render state, a skin with skinning compiled out) and FXL_ERR_MESH for a mesh
+ * without positions or indices or a skin fxl_skin_check refuses. FXL_ERR_VERTS_FULL /
+ * FXL_ERR_TRIS_FULL / FXL_ERR_MESH (an index out of range) / FXL_ERR_TEXTURE draw the frame
+ * without the affected triangles or objects and say so in stats. */
 int fxl_render_frame(fxl_renderer_t *r, const fxl_scene_t *scene);
 
 /* Packs an 0xRRGGBB colour into the pixel at (x, y) of a band buffer (top row = band row 0).
