@@ -41,8 +41,7 @@ FUZZ_BOOT_SECONDS ?= 10
 $(BUILD)/fuzz/fuzz_boot: $(FUZZ_BOOT_SRCS) tests/unit/flash_ram.h $(wildcard firmware/include/fixel/*.h)
 	@mkdir -p $(@D)
 	@if command -v $(FUZZ_CC) >/dev/null; then \
-	  $(FUZZ_CC) -std=c99 -O1 -g -fsanitize=fuzzer,address,undefined -fno-sanitize-recover=all \
-	    $(INCLUDES) -Itests/unit $(FUZZ_BOOT_SRCS) -o $@; \
+	  $(FUZZ_CC) $(FUZZ_CFLAGS) $(INCLUDES) -Itests/unit $(FUZZ_BOOT_SRCS) -o $@; \
 	else echo "fuzz: $(FUZZ_CC) not found" >&2; fi
 TEST_TARGETS += test-fuzz-boot
 test-fuzz-boot: $(BUILD)/fuzz/fuzz_boot

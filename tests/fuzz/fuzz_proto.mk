@@ -1,6 +1,9 @@
 # libFuzzer on the device loop (frame decoder + every handler), under ASan and UBSan.
 # Bounded: 60 s with CI=true or FIXEL_REQUIRE_ALL=1, 10 s otherwise (FUZZ_PROTO_SECONDS overrides).
 FUZZ_CC ?= clang
+# the project's warning flags, as for every other build
+FUZZ_CFLAGS := -std=c99 -Wall -Wextra -Werror -pedantic -O1 -g -fsanitize=fuzzer,address,undefined \
+               -fno-sanitize-recover=all
 FUZZ_PROTO_SRCS := tests/fuzz/fuzz_proto.c $(APP_SRCS) $(PROTO_SRCS) $(RENDER_SRCS) $(CORE_SRCS)
 ifeq ($(filter true,$(CI))$(filter 1,$(FIXEL_REQUIRE_ALL)),)
 FUZZ_PROTO_SECONDS ?= 10
@@ -11,8 +14,7 @@ endif
 $(BUILD)/fuzz/fuzz_proto: $(FUZZ_PROTO_SRCS) $(wildcard firmware/include/fixel/*.h firmware/app/*.h)
 	@mkdir -p $(@D)
 	@if command -v $(FUZZ_CC) >/dev/null; then \
-	  $(FUZZ_CC) -std=c99 -O1 -g -fsanitize=fuzzer,address,undefined -fno-sanitize-recover=all \
-	    $(INCLUDES) $(FUZZ_PROTO_SRCS) -lm -o $@; \
+	  $(FUZZ_CC) $(FUZZ_CFLAGS) $(INCLUDES) $(FUZZ_PROTO_SRCS) -lm -o $@; \
 	else echo "fuzz: $(FUZZ_CC) not found" >&2; fi
 
 TEST_TARGETS += test-fuzz-proto

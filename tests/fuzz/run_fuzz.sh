@@ -1,9 +1,10 @@
 #!/usr/bin/env bash
-# run_fuzz.sh BINARY SEED_DIR SCRATCH_DIR SECONDS: one bounded libFuzzer run; new corpus entries
-# go to SCRATCH_DIR (under build/), the committed seeds are only read. Prints the suite line.
+# run_fuzz.sh BINARY SEED_DIR SCRATCH_DIR SECONDS [NAME]: one bounded libFuzzer run; new corpus
+# entries go to SCRATCH_DIR (under build/), the committed seeds are only read. Prints the suite
+# line, named NAME (default: the binary's name with '-' for '_').
 set -u
 bin=$1 seeds=$2 scratch=$3 secs=$4
-name=fuzz-proto
+name=${5:-$(basename "$bin" | tr _ -)}
 if [ ! -x "$bin" ]; then
   if [ "${FIXEL_REQUIRE_ALL:-}" = 1 ]; then echo "$name: 0 passed, 1 failed (no clang/libFuzzer)"; exit 1; fi
   echo "$name: 0 passed, 0 failed, 1 skipped (clang with libFuzzer not found)"; exit 0

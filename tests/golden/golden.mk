@@ -89,6 +89,18 @@ test-fuzz-raster: $(BUILD)/san/fuzz_raster $(BUILD)/san/fuzz_raster_sub0 $(BUILD
 	@$(SUITE) test-fuzz-raster.min-os -- $(BUILD)/san/fuzz_raster_min_os 400 13
 	@$(SUITE) test-fuzz-raster.mono-os -- $(BUILD)/san/fuzz_raster_mono_os 300 17
 
-.PHONY: golden-record test-render test-golden test-fuzz-raster
+# The same generator driven by libFuzzer's bytes (-DFXL_LIBFUZZER), bounded like test-fuzz-proto.
+$(BUILD)/fuzz/fuzz_raster: tests/fuzz/fuzz_raster.c $(RT_LIB) $(RT_HDRS)
+	@mkdir -p $(@D)
+	@if command -v $(FUZZ_CC) >/dev/null; then \
+	  $(FUZZ_CC) $(FUZZ_CFLAGS) -DFXL_LIBFUZZER $(RT_INC) tests/fuzz/fuzz_raster.c $(RT_LIB) -lm -o $@; \
+	else echo "fuzz: $(FUZZ_CC) not found" >&2; fi
+TEST_TARGETS += test-fuzz-raster-lf
+test-fuzz-raster-lf: $(BUILD)/fuzz/fuzz_raster
+	@mkdir -p $(BUILD)/fuzz/corpus_raster_seed
+	@$(SUITE) test-fuzz-raster-lf -- tests/fuzz/run_fuzz.sh $(BUILD)/fuzz/fuzz_raster \
+	  $(BUILD)/fuzz/corpus_raster_seed $(BUILD)/fuzz/corpus_raster $(FUZZ_PROTO_SECONDS) fuzz-raster-lf
+
+.PHONY: golden-record test-render test-golden test-fuzz-raster test-fuzz-raster-lf
 golden-record: $(BUILD)/o2/test_golden
 	$(BUILD)/o2/test_golden tests/golden $(BUILD)/golden --record
