@@ -39,10 +39,7 @@ test-boot-qemu: $(BOOT_QEMU_ELFS)
 FUZZ_BOOT_SRCS := tests/boot/fuzz_boot.c firmware/app/boot_proto.c firmware/app/boot.c firmware/app/boot_hash.c
 FUZZ_BOOT_SECONDS ?= 10
 $(BUILD)/fuzz/fuzz_boot: $(FUZZ_BOOT_SRCS) tests/unit/flash_ram.h $(wildcard firmware/include/fixel/*.h)
-	@mkdir -p $(@D)
-	@if command -v $(FUZZ_CC) >/dev/null; then \
-	  $(FUZZ_CC) $(FUZZ_CFLAGS) $(INCLUDES) -Itests/unit $(FUZZ_BOOT_SRCS) -o $@; \
-	else echo "fuzz: $(FUZZ_CC) not found" >&2; fi
+	$(call fuzz_link,$(INCLUDES) -Itests/unit $(FUZZ_BOOT_SRCS))
 TEST_TARGETS += test-fuzz-boot
 test-fuzz-boot: $(BUILD)/fuzz/fuzz_boot
 	@mkdir -p $(BUILD)/fuzz/corpus_boot_seed

@@ -91,10 +91,7 @@ test-fuzz-raster: $(BUILD)/san/fuzz_raster $(BUILD)/san/fuzz_raster_sub0 $(BUILD
 
 # The same generator driven by libFuzzer's bytes (-DFXL_LIBFUZZER), bounded like test-fuzz-proto.
 $(BUILD)/fuzz/fuzz_raster: tests/fuzz/fuzz_raster.c $(RT_LIB) $(RT_HDRS)
-	@mkdir -p $(@D)
-	@if command -v $(FUZZ_CC) >/dev/null; then \
-	  $(FUZZ_CC) $(FUZZ_CFLAGS) -DFXL_LIBFUZZER $(RT_INC) tests/fuzz/fuzz_raster.c $(RT_LIB) -lm -o $@; \
-	else echo "fuzz: $(FUZZ_CC) not found" >&2; fi
+	$(call fuzz_link,-DFXL_LIBFUZZER $(RT_INC) tests/fuzz/fuzz_raster.c $(RT_LIB) -lm)
 TEST_TARGETS += test-fuzz-raster-lf
 test-fuzz-raster-lf: $(BUILD)/fuzz/fuzz_raster
 	@mkdir -p $(BUILD)/fuzz/corpus_raster_seed
