@@ -5,6 +5,7 @@ sent half-way. Errors are `InputError`s that name the file and say what is wrong
 """
 from __future__ import annotations
 
+import codecs
 import io
 import os
 import re
@@ -290,6 +291,27 @@ _OBJ_REF = re.compile(rb"(?<![/\w-])(-?\d+)")
 _OBJ_BAD = re.compile(rb"[^\s\d/\-]")
 
 
+_OBJ_INDENT = re.compile(rb"^[ \t]+", re.M)
+
+
+def _obj_text(data: bytes) -> bytes:
+    """OBJ bytes as trimesh reads them right: UTF-8 without a byte order mark, no tabs, no
+    indentation. trimesh takes only lines that start exactly with "v " or "f ", so it skipped a
+    vertex written after a BOM, with a tab or indented, and every face after it then named the
+    wrong vertices; and it needs an optional package to read text that is not UTF-8."""
+    for bom, codec in ((codecs.BOM_UTF8, "utf-8"), (codecs.BOM_UTF16_LE, "utf-16-le"),
+                       (codecs.BOM_UTF16_BE, "utf-16-be")):
+        if data.startswith(bom):
+            data = data[len(bom):].decode(codec, errors="replace").encode("utf-8")
+            break
+    else:
+        try:
+            data.decode("utf-8")
+        except UnicodeDecodeError:  # names and comments in a legacy 8-bit encoding
+            data = data.decode("latin-1").encode("utf-8")
+    return _OBJ_INDENT.sub(b"", data.replace(b"\t", b" "))
+
+
 def _precheck_obj(data: bytes, name: str) -> None:
     """Face indices of an OBJ, checked here since trimesh reports them only as an IndexError."""
     faces = b"\n".join(_OBJ_F.findall(data))
@@ -447,6 +469,7 @@ def load_bytes(data: bytes, kind: str, name: str = "mesh", label: Optional[str] 
     if not data.strip():
         raise InputError(f"{name}: the file is empty")
     if kind == "obj":
+        data = _obj_text(data)
         _precheck_obj(data, name)
     elif kind == "stl":
         _precheck_stl(data, name)

@@ -231,3 +231,20 @@ def test_uvs_out_of_q16_range() -> None:
                        name="uv")
     with pytest.raises(InputError, match="uv: texture coordinates: .*Q16.16 range"):
         fm.prepare(m)
+
+
+@pytest.mark.parametrize("data", [
+    b"\xef\xbb\xbfv 0 0 0\nv 1 0 0\nv 0 1 0\nv 1 1 0\nf 1 2 3\nf 2 4 3\n",  # UTF-8 byte order mark
+    b"v 0 0 0\nv\t1 0 0\nv 0 1 0\nv 1 1 0\nf 1 2 3\nf\t2 4 3\n",  # tabs
+    b"v 0 0 0\n  v 1 0 0\nv 0 1 0\nv 1 1 0\nf 1 2 3\n  f 2 4 3\n",  # indented lines
+    "# caf\u00e9\nv 0 0 0\nv 1 0 0\nv 0 1 0\nv 1 1 0\nf 1 2 3\nf 2 4 3\n".encode("latin-1"),
+    "v 0 0 0\nv 1 0 0\nv 0 1 0\nv 1 1 0\nf 1 2 3\nf 2 4 3\n".encode("utf-16"),
+], ids=["bom", "tab", "indent", "latin1", "utf16"])
+def test_obj_text_variants_keep_every_vertex_and_face(tmp_path: Path, data: bytes) -> None:
+    """Each of these was read with a vertex or a face skipped, the faces after it naming the
+    wrong vertices, or refused for want of an optional package."""
+    p = tmp_path / "v.obj"
+    p.write_bytes(data)
+    m = fm.load(p)
+    assert m.positions.tolist() == [[0, 0, 0], [1, 0, 0], [0, 1, 0], [1, 1, 0]]
+    assert m.indices.tolist() == [[0, 1, 2], [1, 3, 2]]
