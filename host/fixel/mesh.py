@@ -175,6 +175,8 @@ def compute_normals(positions: np.ndarray, indices: np.ndarray) -> np.ndarray:
 
 def _normalize(v: np.ndarray) -> np.ndarray:
     v = np.asarray(v, dtype=np.float64)
+    big = np.abs(v).max(axis=1, initial=0.0)
+    v = v / np.where(big > 0, big, 1.0)[:, None]  # the norm of (1e200, 0, 0) is not inf
     ln = np.linalg.norm(v, axis=1)
     out = np.tile(np.array([0.0, 0.0, 1.0]), (len(v), 1))
     ok = ln > 1e-300
@@ -184,11 +186,14 @@ def _normalize(v: np.ndarray) -> np.ndarray:
 
 def auto_fit(mesh: Mesh, radius: float = 1.0) -> Fit:
     """Centre the bounding box on the origin and scale its largest half-extent to `radius`."""
-    lo = mesh.positions.min(axis=0)
-    hi = mesh.positions.max(axis=0)
-    centre = (lo + hi) / 2.0
-    half = float((hi - lo).max()) / 2.0
+    lo = mesh.positions.min(axis=0) / 2.0  # halved first: hi - lo overflows near 1e308
+    hi = mesh.positions.max(axis=0) / 2.0
+    centre = lo + hi
+    half = float((hi - lo).max())
     s = radius / half if half > 0 else 1.0
+    if not np.isfinite(s):
+        raise InputError(f"{_where(mesh.label)}the mesh is too small to fit: it spans "
+                         f"{2 * half:.3g} in file units")
     return Fit(tuple(float(c) for c in centre), float(s))
 
 
@@ -246,7 +251,8 @@ def quantize(mesh: Mesh, fit: Optional[Fit] = None) -> QuantizedMesh:
             f"{w}coordinates reach {np.abs(p).max():.6g} after fitting, beyond the +-{MAX_COORD:g} "
             f"Q16.16 can hold with headroom; let the tool fit the mesh (drop --no-fit) or scale it")
     computed = mesh.normals is None
-    normals = (compute_normals(mesh.positions, mesh.indices) if mesh.normals is None
+    # from the fitted positions: the file's own can overflow the cross product (beyond 1e154)
+    normals = (compute_normals(p, mesh.indices) if mesh.normals is None
                else _normalize(mesh.normals))
     colors = None
     if mesh.colors is not None:

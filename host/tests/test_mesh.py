@@ -248,3 +248,20 @@ def test_obj_text_variants_keep_every_vertex_and_face(tmp_path: Path, data: byte
     m = fm.load(p)
     assert m.positions.tolist() == [[0, 0, 0], [1, 0, 0], [0, 1, 0], [1, 1, 0]]
     assert m.indices.tolist() == [[0, 1, 2], [1, 3, 2]]
+
+
+@pytest.mark.parametrize("big", [1e200, 1e308])
+def test_huge_coordinates_fit(tmp_path: Path, big: float) -> None:
+    """Coordinates near the double limit: the extent overflowed and the mesh was fitted to
+    zero (1e308), or the normals' cross product overflowed (ValueError, not an InputError)."""
+    p = write_obj(tmp_path / "huge.obj", [(-big, -big, 0.0), (big, -big, 0.0), (-big, big, 0.0)],
+                  [(0, 1, 2)])
+    (q,) = fm.prepare(fm.load(p))
+    assert q.positions.tolist() == [[-65536, -65536, 0], [65536, -65536, 0], [-65536, 65536, 0]]
+    assert (q.normals == [0, 0, 65536]).all()
+
+
+def test_too_small_to_fit_refused() -> None:
+    m = fm.from_arrays([[0, 0, 0], [1e-310, 0, 0], [0, 1e-310, 0]], [0, 1, 2], name="tiny")
+    with pytest.raises(InputError, match="tiny: the mesh is too small to fit"):
+        fm.prepare(m)
