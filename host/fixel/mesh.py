@@ -320,7 +320,12 @@ def _obj_text(data: bytes) -> bytes:
 
 def _precheck_obj(data: bytes, name: str) -> None:
     """Face indices of an OBJ, checked here since trimesh reports them only as an IndexError."""
-    faces = b"\n".join(_OBJ_F.findall(data))
+    bodies = _OBJ_F.findall(data)
+    short = next((b for b in bodies if len(b.split()) < 3), None)
+    if short is not None:  # trimesh drops such a face without a word
+        raise InputError(f"{name}: face 'f {short.strip().decode(errors='replace')}' has fewer "
+                         f"than 3 vertices")
+    faces = b"\n".join(bodies)
     bad = _OBJ_BAD.search(faces)
     if bad:
         tok = faces[max(0, bad.start() - 8):bad.end() + 8].split()
@@ -390,7 +395,7 @@ def _precheck_ply(data: bytes, name: str) -> None:
     nl = data.find(b"\n", end)
     body = data[nl + 1:] if nl >= 0 else b""
     fmt = ""
-    elements: list = []  # (name, count, [(kind, count_type, item_type)])
+    elements: list = []  # (name, count, [(kind, count_type, item_type, property name)])
     for raw in data[:end].decode("ascii", errors="replace").splitlines():
         t = raw.split()
         if not t:
@@ -405,9 +410,9 @@ def _precheck_ply(data: bytes, name: str) -> None:
         elif t[0] == "property" and elements:
             props = elements[-1][2]
             if len(t) >= 5 and t[1] == "list":
-                props.append(("list", t[2], t[3]))
+                props.append(("list", t[2], t[3], t[4]))
             elif len(t) >= 3:
-                props.append(("scalar", t[1], t[1]))
+                props.append(("scalar", t[1], t[1], t[2]))
     if fmt == "ascii":
         rows = [ln for ln in body.splitlines() if ln.strip()]
         need = sum(e[1] for e in elements)
@@ -423,6 +428,7 @@ def _precheck_ply(data: bytes, name: str) -> None:
                     if not tok or len(tok) != int(float(tok[0])) + 1:
                         raise InputError(f"{name}: a {ename} row has the wrong number of entries: "
                                          f"{r.decode(errors='replace')!r} (truncated?)")
+                    _check_ply_polygon(name, ename, props[0], int(float(tok[0])))
             pos += count
         return
     order = "<" if fmt == "binary_little_endian" else ">" if fmt == "binary_big_endian" else None
@@ -435,11 +441,13 @@ def _precheck_ply(data: bytes, name: str) -> None:
                 off += count * struct.calcsize(order + "".join(_PLY_TYPES[p[1]] for p in props))
                 continue
             for _ in range(count):
-                for kind, ctype, itype in props:
+                for prop in props:
+                    kind, ctype, itype, _ = prop
                     if kind == "scalar":
                         off += struct.calcsize(_PLY_TYPES[ctype])
                     else:
                         c = struct.unpack_from(order + _PLY_TYPES[ctype], body, off)[0]
+                        _check_ply_polygon(name, ename, prop, c)
                         off += struct.calcsize(_PLY_TYPES[ctype]) + c * struct.calcsize(_PLY_TYPES[itype])
         except KeyError as e:
             raise InputError(f"{name}: unknown PLY property type {e}") from None
@@ -448,6 +456,12 @@ def _precheck_ply(data: bytes, name: str) -> None:
         if off > len(body):
             raise InputError(f"{name}: the data ends inside element {ename!r} "
                              f"({len(body)} bytes of data): truncated")
+
+
+def _check_ply_polygon(name: str, element: str, prop: tuple, count: int) -> None:
+    """A face with fewer than 3 vertices, which trimesh drops without a word."""
+    if element == "face" and prop[3] in ("vertex_indices", "vertex_index") and count < 3:
+        raise InputError(f"{name}: a face has {count} vertices; a face needs at least 3")
 
 
 def _detect_format(path: Path, fmt: Optional[str]) -> str:

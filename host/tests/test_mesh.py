@@ -265,3 +265,24 @@ def test_too_small_to_fit_refused() -> None:
     m = fm.from_arrays([[0, 0, 0], [1e-310, 0, 0], [0, 1e-310, 0]], [0, 1, 2], name="tiny")
     with pytest.raises(InputError, match="tiny: the mesh is too small to fit"):
         fm.prepare(m)
+
+
+def _ply_ascii_faces(faces: str) -> bytes:
+    return ("ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nproperty float y\n"
+            "property float z\nelement face 2\nproperty list uchar int vertex_indices\n"
+            f"end_header\n0 0 0\n1 0 0\n0 1 0\n{faces}").encode()
+
+
+@pytest.mark.parametrize("ext, data", [
+    ("obj", b"v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\nf 1 2\n"),
+    ("obj", b"v 0 0 0\nv 1 0 0\nv 0 1 0\nf -3 -2 -1\nf -1\n"),
+    ("ply", _ply_ascii_faces("3 0 1 2\n2 0 1\n")),
+    ("ply", _binary_ply(TETRA_V, [(0, 1, 2)]).replace(b"face 1", b"face 2")
+     + bytes([2]) + (0).to_bytes(4, "little") + (1).to_bytes(4, "little")),
+], ids=["obj", "obj-relative", "ply", "ply-binary"])
+def test_face_with_two_vertices_refused(tmp_path: Path, ext: str, data: bytes) -> None:
+    """trimesh dropped such a face and loaded the rest as if the file held no more."""
+    p = tmp_path / f"short.{ext}"
+    p.write_bytes(data)
+    with pytest.raises(InputError, match=r"short\.\w+: .*face.* (fewer than 3|needs at least 3)"):
+        fm.load(p)
