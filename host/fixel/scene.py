@@ -9,6 +9,7 @@ from __future__ import annotations
 import json
 import math
 import os
+import re
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any, Dict, List, Optional, Sequence, Tuple, Union
@@ -188,7 +189,10 @@ class _Node:
             lo_open: bool = False) -> float:
         if isinstance(self.v, bool) or not isinstance(self.v, (int, float)):
             raise self.err(f"expected a number, got {_tname(self.v)}")
-        x = float(self.v)
+        try:
+            x = float(self.v)
+        except OverflowError:  # an integer literal beyond the double range
+            x = math.inf
         if not math.isfinite(x):
             raise self.err("expected a finite number")
         if lo is not None and (x < lo or (lo_open and x == lo)):
@@ -228,11 +232,8 @@ class _Node:
     def color(self) -> int:
         if isinstance(self.v, str):
             s = self.v
-            if len(s) == 7 and s[0] == "#":
-                try:
-                    return int(s[1:], 16)
-                except ValueError:
-                    pass
+            if _HEX_COLOR.fullmatch(s):  # int(s, 16) alone took "#-00001" and "#12_345"
+                return int(s[1:], 16)
             raise self.err(f"expected a colour \"#rrggbb\" or [r, g, b] (0..255), got {s!r}")
         items = self.items()
         if len(items) != 3:
@@ -250,6 +251,9 @@ class _Node:
             raise self.err(f"expected a 4x4 matrix: 16 numbers (column-major) or 4 rows of 4, "
                            f"got {len(items)} entries")
         return mx.from_column_major([i.num() for i in items])
+
+
+_HEX_COLOR = re.compile(r"#[0-9a-fA-F]{6}")
 
 
 def _tname(v: Any) -> str:
@@ -275,6 +279,10 @@ def load(path: Union[str, os.PathLike]) -> Scene:
         data = json.loads(text)
     except json.JSONDecodeError as e:
         raise InputError(f"{p}: invalid JSON at line {e.lineno} column {e.colno}: {e.msg}") from None
+    except ValueError as e:  # an integer literal of more digits than Python converts
+        raise InputError(f"{p}: invalid JSON: {e}") from None
+    except RecursionError:
+        raise InputError(f"{p}: invalid JSON: nested too deeply") from None
     return parse(data, base=p.parent, file=str(p))
 
 
@@ -497,7 +505,10 @@ def _rotation(node: _Node) -> np.ndarray:
         axis = f["axis"].vec(3)
         if not any(axis):
             raise f["axis"].err("axis must not be zero")
-        return mx.rotate(f["angle"].num(), axis)
+        try:
+            return mx.rotate(f["angle"].num(), _unit(axis))
+        except ValueError as e:
+            raise f["axis"].err(str(e)) from None
     return mx.rotate_xyz(*node.vec(3))
 
 
@@ -560,17 +571,26 @@ def _projection(node: _Node) -> Projection:
     raise f["type"].err(f"expected perspective, orthographic or matrix, got {kind!r}")
 
 
+def _unit(v: Sequence[float]) -> np.ndarray:
+    """v scaled to length 1 (zero stays zero); scaled down first, since the norm of
+    (1e200, 1e200, 0) overflows and v / inf is zero."""
+    a = np.asarray(v, dtype=np.float64)
+    big = float(np.abs(a).max())
+    if big == 0:
+        return a
+    a = a / big
+    return a / float(np.linalg.norm(a))
+
+
 def _light(node: _Node) -> Light:
     f = node.obj(("direction", "color", "type"))
     if "type" in f and f["type"].text() != "directional":
         raise f["type"].err("only \"directional\" lights are supported")
     if "direction" not in f:
         raise node.err("a light needs \"direction\" (from the surface towards the light)")
-    d = np.asarray(f["direction"].vec(3))
-    n = float(np.linalg.norm(d))
-    if n == 0:
+    d = _unit(f["direction"].vec(3))
+    if not d.any():
         raise f["direction"].err("direction must not be zero")
-    d = d / n
     return Light((float(d[0]), float(d[1]), float(d[2])),
                  f["color"].color() if "color" in f else 0xFFFFFF)
 
@@ -586,11 +606,13 @@ def _check_q16(root: _Node, sc: Scene) -> None:
         mx.to_q16(sc.view)
     except ValueError as e:
         raise InputError(f"{root.file}: camera: view matrix: {e}") from None
-    if sc.projection.kind == "matrix":
-        try:
-            mx.to_q16(sc.projection.matrix(1, 1))
-        except ValueError as e:
-            raise InputError(f"{root.file}: projection: {e}") from None
+    # The display's aspect ratio is known here only if the scene states it; check_limits
+    # checks again with the device's.
+    w, h = (sc.width, sc.height) if sc.width and sc.height else (1, 1)
+    try:
+        mx.to_q16(sc.proj_matrix(w, h))
+    except ValueError as e:
+        raise InputError(f"{root.file}: projection: {e}") from None
 
 
 # ---------------------------------------------------------------------------------------------
@@ -618,6 +640,12 @@ def check_limits(sc: Scene, info: Any, where: str = "scene") -> None:
     """Refuse, before anything is sent, a scene the connected device cannot hold (HELLO_INFO)."""
     from fixel.errors import UsageError
 
+    w, h = getattr(info, "width", 0), getattr(info, "height", 0)
+    if w and h:
+        try:
+            mx.to_q16(sc.proj_matrix(w, h))
+        except ValueError as e:
+            raise InputError(f"{where}: projection for the device's {w}x{h} display: {e}") from None
     meshes = sc.device_meshes()
     objects = sc.device_objects()
     problems = []

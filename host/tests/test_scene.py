@@ -147,6 +147,11 @@ _DELETE = object()
     ("objects.0.translate", [1e9, 0, 0], r"objects\[0\]: model matrix: .*Q16\.16 range"),
     ("meshes.tri.positions", [[0, 0, 0], [float("nan"), 0, 0], [0, 1, 0]], r"meshes\.tri\.positions\[1\]\[0\]: expected a finite number"),
     ("objects", {}, r"objects: expected a list, got an object"),
+    ("clear", "#-00001", r"clear: expected a colour"),
+    ("ambient", "#12_345", r"ambient: expected a colour"),
+    ("objects.0.translate", [10**400, 0, 0], r"objects\[0\]\.translate\[0\]: expected a finite number"),
+    ("projection", {"type": "orthographic", "left": 0, "right": 1e-6}, r"s\.json: projection: .*Q16\.16 range"),
+    ("projection", {"type": "perspective", "fovy": 0.001}, r"s\.json: projection: .*Q16\.16 range"),
 ])
 def test_errors_name_the_json_path(path: str, value: Any, match: str) -> None:
     _err(_mod(path, value), match)
@@ -195,3 +200,38 @@ def test_split_mesh_gives_one_object_per_part(tmp_path: Path) -> None:
     objs = sc.device_objects()
     assert objs[0][1] == parts  # "t" is the last mesh uploaded
     assert [m for _, m in objs[1:]] == list(range(parts))
+
+
+def test_huge_direction_and_axis_are_normalized() -> None:
+    """The norm of (1e200, 1e200, 0) overflows: the light's direction became (0, 0, 0) and the
+    rotation axis a bare ValueError."""
+    doc = _mod("lights", [{"direction": [1e200, 1e200, 0]}])
+    doc["objects"][0]["rotate"] = {"axis": [0, 1e200, 0], "angle": 90}
+    sc = _parse(doc)
+    assert sc.lights[0].direction == pytest.approx((2 ** -0.5, 2 ** -0.5, 0.0))
+    assert np.allclose(sc.objects[0].model, mx.translate(0, 0, -1) @ mx.rotate(90, (0, 1, 0)))
+
+
+@pytest.mark.parametrize("text, match", [
+    ('{"version": 1' + "0" * 5000 + "}", r"invalid JSON: Exceeds the limit"),
+    ("[" * 100_000 + "]" * 100_000, r"invalid JSON: nested too deeply"),
+])
+def test_json_beyond_the_parser(tmp_path: Path, text: str, match: str) -> None:
+    """json.loads raised ValueError and RecursionError, not JSONDecodeError, for these."""
+    p = tmp_path / "big.json"
+    p.write_text(text)
+    with pytest.raises(InputError, match=r"big\.json: " + match):
+        fs.load(p)
+
+
+def test_projection_checked_for_the_device_display() -> None:
+    """Perspective without an aspect takes the device's: fovy 1 fits Q16.16 at 1:1 but not on a
+    8x4096 display. It failed in set_camera, after the meshes were uploaded."""
+    from types import SimpleNamespace
+
+    doc = _mod("projection", {"type": "perspective", "fovy": 1})
+    del doc["display"]
+    sc = _parse(doc)
+    fs.check_limits(sc, SimpleNamespace(width=128, height=64), "s.json")
+    with pytest.raises(InputError, match=r"s\.json: projection for the device's 8x4096 display"):
+        fs.check_limits(sc, SimpleNamespace(width=8, height=4096), "s.json")
