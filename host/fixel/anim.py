@@ -293,6 +293,13 @@ def load(path: Union[str, os.PathLike]) -> Rig:
     raise AnimError(f"{p}: not a rig file (.gltf, .glb or .json)")
 
 
+def _index(v: Any, what: str) -> int:
+    """An integer index from JSON; int() alone took 0.7 as bone 0."""
+    if isinstance(v, bool) or not isinstance(v, (int, float)) or v != int(v):
+        raise AnimError(f"{what}: expected an integer, got {v!r}")
+    return int(v)
+
+
 def from_json(data: Any, source: str = "anim.json") -> Rig:
     """The animation JSON format:
     {"mesh": {"positions": [[x,y,z],...], "indices": [[a,b,c],...]},
@@ -306,7 +313,8 @@ def from_json(data: Any, source: str = "anim.json") -> Rig:
         mesh = fmesh.from_arrays(m["positions"], m["indices"], normals=m.get("normals"),
                                  name=source)
         bones = data["bones"]
-        parents = [int(b.get("parent", -1)) for b in bones]
+        parents = [_index(b.get("parent", -1), f"{w}bones[{i}].parent")
+                   for i, b in enumerate(bones)]
         ibind = []
         for b in bones:
             if "bind" in b:
@@ -317,7 +325,10 @@ def from_json(data: Any, source: str = "anim.json") -> Rig:
                 mm[:3, 3] = -np.asarray(t, dtype=np.float64)
                 ibind.append(mm)
         sk = data["skin"]
-        joints = np.asarray(sk["joints"], dtype=np.int64).reshape(-1, 4)
+        joints = np.asarray(sk["joints"], dtype=np.float64).reshape(-1, 4)
+        if not np.all(np.isfinite(joints)) or np.any(joints != np.floor(joints)):
+            raise AnimError(f"{w}skin joints must be integer bone indices")
+        joints = joints.astype(np.int64)
         weights = np.asarray(sk["weights"], dtype=np.float64).reshape(-1, 4)
         anim = None
         if "animation" in data:
@@ -328,7 +339,7 @@ def from_json(data: Any, source: str = "anim.json") -> Rig:
             for i in range(len(bones)):
                 tracks[i].translations = np.asarray([rest[i]], dtype=np.float64)
             for tr in a["tracks"]:
-                i = int(tr["bone"])
+                i = _index(tr["bone"], f"{w}animation track bone")
                 if not 0 <= i < len(bones):
                     raise AnimError(f"{w}animation track for bone {i}: no such bone")
                 times, rots, poss = [], [], []
@@ -345,7 +356,7 @@ def from_json(data: Any, source: str = "anim.json") -> Rig:
             anim = Animation(tracks, dur)
     except AnimError:
         raise
-    except (KeyError, TypeError, ValueError, IndexError) as e:
+    except (KeyError, TypeError, ValueError, IndexError, AttributeError, OverflowError) as e:
         raise AnimError(f"{w}malformed animation JSON: {e!r}") from None
     rig = Rig(mesh, Skeleton(parents, np.asarray(ibind)), Skin(joints, weights), anim, source)
     return validate(rig)

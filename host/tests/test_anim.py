@@ -119,3 +119,24 @@ def test_cli_refuses_bad_rig_before_any_device(tmp_path: Path, capsys: pytest.Ca
     code = main(["stream", "--anim", str(bad), "--port", "socket://127.0.0.1:9", "--frames", "1"])
     assert code == 2
     assert "cycle in the bone hierarchy" in capsys.readouterr().err
+
+
+def _arm_with(change) -> dict:
+    doc = arm_json(3)
+    change(doc)
+    return doc
+
+
+@pytest.mark.parametrize("change, match", [
+    (lambda d: d["bones"][1].update(parent=0.7), r"bones\[1\]\.parent: expected an integer, got 0\.7"),
+    (lambda d: d["animation"]["tracks"][0].update(bone=1.5), r"track bone: expected an integer"),
+    (lambda d: d["skin"]["joints"][0].__setitem__(0, 0.9), r"skin joints must be integer"),
+    (lambda d: d["bones"].__setitem__(0, [1]), r"malformed animation JSON: AttributeError"),
+    (lambda d: d["animation"]["tracks"][0]["keys"][0].update(time=10**400),
+     r"malformed animation JSON: OverflowError"),
+], ids=["parent", "track-bone", "joint", "bone-not-object", "huge-int"])
+def test_json_rig_bad_values(tmp_path: Path, change, match: str) -> None:
+    """Fractional indices were truncated (0.7 became bone 0); a bone that is not an object and
+    an integer beyond the double range escaped as AttributeError and OverflowError."""
+    with pytest.raises(fa.AnimError, match=match):
+        fa.from_json(_arm_with(change), "arm.json")
