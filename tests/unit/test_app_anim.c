@@ -136,11 +136,11 @@ static frame_t *draw(void)
 #define NV ((SEGS + 1) * 2)
 #define NT (SEGS * 2)
 
-static size_t arm_blob(uint8_t *b)
+static size_t arm_blob(uint8_t *b, int extra)
 {
     size_t at = 8;
     int i;
-    proto_put16(b, NV);
+    proto_put16(b, (uint16_t)(NV + extra));
     proto_put16(b + 2, NT);
     proto_put16(b + 4, 0);
     proto_put16(b + 6, 0);
@@ -149,6 +149,10 @@ static size_t arm_blob(uint8_t *b)
         proto_put32(b + at, (uint32_t)x); proto_put32(b + at + 4, (uint32_t)-9830); proto_put32(b + at + 8, 0);
         proto_put32(b + at + 12, (uint32_t)x); proto_put32(b + at + 16, 9830); proto_put32(b + at + 20, 0);
         at += 24;
+    }
+    for (i = 0; i < extra; i++) {   /* vertices no triangle uses, at the origin */
+        memset(b + at, 0, 12);
+        at += 12;
     }
     for (i = 0; i < SEGS; i++) {
         int a = 2 * i;
@@ -264,7 +268,7 @@ static void scene_up(void)
     size_t n;
     setup(48);
     hello();
-    n = arm_blob(blob);
+    n = arm_blob(blob, 0);
     upload(0, blob, n);
     FXT_CHECK(acked(set_object(0, 0)));
     FXT_CHECK(acked(set_camera_ortho()));
@@ -379,9 +383,38 @@ static void test_bend_draw_and_pick(void)
     FXT_CHECK(app.objects[0].skin == NULL);
 }
 
+/* A skin is drawn only while it covers the object's current mesh: a mesh replaced by one with
+ * more vertices than the weights cover is drawn rigid (as PICK sees it), not a refused frame. */
+static void test_mesh_replaced(void)
+{
+    static const int8_t ok[2] = { -1, 0 };
+    static uint8_t blob[8 + 24 * (SEGS + 1) + 12 + 12 * SEGS];
+    int16_t obj;
+    uint32_t bg;
+    scene_up();
+    FXT_CHECK(acked(skeleton(0, 2, ok)));
+    FXT_CHECK(acked(weights_msg(0, 0, NV, -1, 0)));
+    FXT_CHECK(acked(bones_msg(90)));
+    FXT_CHECK(acked(draw()));
+    bg = pixel_at(0, 0);
+    FXT_CHECK(pixel_at(px(0), py(1.0)) != bg);   /* bent */
+    /* the same arm with one more vertex: the weights no longer cover the mesh */
+    upload(0, blob, arm_blob(blob, 1));
+    FXT_CHECK(acked(draw()));
+    FXT_CHECK(pixel_at(px(1.0), py(0)) != bg);   /* rigid: the bar is horizontal again */
+    FXT_CHECK(pixel_at(px(0), py(1.0)) == bg);
+    pick_msg((uint16_t)px(1.0), (uint16_t)py(0), &obj);
+    FXT_CHECK_EQ_I(obj, 0);
+    /* the last vertex's weights make it complete again */
+    FXT_CHECK(acked(weights_msg(0, NV, 1, -1, 0)));
+    FXT_CHECK(acked(draw()));
+    FXT_CHECK(pixel_at(px(0), py(1.0)) != bg);
+}
+
 int main(void)
 {
     FXT_RUN(test_errors);
     FXT_RUN(test_bend_draw_and_pick);
+    FXT_RUN(test_mesh_replaced);
     return fxt_done("app-anim");
 }
