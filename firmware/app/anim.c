@@ -40,11 +40,17 @@ proto_err_t fxl__anim_fail(fxl_app_anim_t *a, fxl_app_reply_t *reply, proto_err_
 }
 
 /* ---------------------------------------------------------------- slots */
-static fxl_app_skin_slot_t *find_slot(fxl_app_anim_t *a, uint16_t object_id)
+/* A slot holds a skeleton of the current scene: set since the last RESET or restart. */
+static int slot_live(const fxl_app_skin_slot_t *s, const fxl_app_t *app)
+{
+    return s->used && s->scene_gen == app->scene_gen;
+}
+
+static fxl_app_skin_slot_t *find_slot(fxl_app_anim_t *a, const fxl_app_t *app, uint16_t object_id)
 {
     unsigned i;
     for (i = 0; i < FXL_APP_ANIM_SKINS; i++)
-        if (a->slot[i].used && a->slot[i].object_id == object_id)
+        if (slot_live(&a->slot[i], app) && a->slot[i].object_id == object_id)
             return &a->slot[i];
     return NULL;
 }
@@ -69,7 +75,7 @@ const fxl_skin_t *fxl_app_anim_skin(const fxl_app_anim_t *anim, const fxl_app_t 
         return NULL;
     for (i = 0; i < FXL_APP_ANIM_SKINS; i++) {
         const fxl_app_skin_slot_t *s = &anim->slot[i];
-        if (s->used && s->object_id == object_id && s->weights_loaded >= mesh->vertex_count
+        if (slot_live(s, app) && s->object_id == object_id && s->weights_loaded >= mesh->vertex_count
             && mesh->vertex_count > 0)
             return &s->skin;
     }
@@ -136,18 +142,20 @@ static proto_err_t set_skeleton(fxl_app_anim_t *a, fxl_app_t *app, const uint8_t
         return fxl__anim_fail(a, reply, PROTO_E_ARG, "cycle in the bone hierarchy", 0, 0, NULL);
     if (st != FXL_SKIN_OK)
         return fxl__anim_fail(a, reply, PROTO_E_ARG, fxl_skin_status_str(st), 0, 0, NULL);
-    s = find_slot(a, obj);
+    s = find_slot(a, app, obj);
     if (!s)
         for (i = 0; i < FXL_APP_ANIM_SKINS && !s; i++)
-            if (!a->slot[i].used || !object_mesh(app, a->slot[i].object_id))
+            if (!slot_live(&a->slot[i], app) || !object_mesh(app, a->slot[i].object_id))
                 s = &a->slot[i];
     if (!s)
         return fxl__anim_fail(a, reply, PROTO_E_NO_MEMORY, "skinned objects at most ", 1,
                               FXL_APP_ANIM_SKINS, NULL);
-    if (s->used && s->object_id != obj && s->object_id < app->cfg.max_objects)
+    if (s->used && s->object_id != obj && s->object_id < app->cfg.max_objects &&
+        app->objects[s->object_id].skin == &s->skin)
         app->objects[s->object_id].skin = NULL;   /* slot taken over from a deleted object */
     memset(s, 0, sizeof *s);
     s->used = 1;
+    s->scene_gen = app->scene_gen;
     s->object_id = obj;
     s->bone_count = count;
     memcpy(s->parent, p + 4, count);
@@ -171,7 +179,7 @@ static proto_err_t bone_range(fxl_app_anim_t *a, fxl_app_t *app, const uint8_t *
     fxl_app_skin_slot_t *s;
     if (n < head || n != head + (size_t)count * per)
         return fxl__anim_fail(a, reply, PROTO_E_LENGTH, "payload length disagrees with the bone count", 0, 0, NULL);
-    s = find_slot(a, obj);
+    s = find_slot(a, app, obj);
     if (!s || !object_mesh(app, obj))
         return fxl__anim_fail(a, reply, PROTO_E_STATE, "no skeleton for object ", 1, obj, " (SET_SKELETON first)");
     if (count == 0 || (unsigned)first + count > s->bone_count)
@@ -276,7 +284,7 @@ static proto_err_t set_weights(fxl_app_anim_t *a, fxl_app_t *app, const uint8_t 
     per = fmt ? 12u : 8u;
     if (n != 8u + (size_t)count * per)
         return fxl__anim_fail(a, reply, PROTO_E_LENGTH, "payload length disagrees with the vertex count", 0, 0, NULL);
-    s = find_slot(a, obj);
+    s = find_slot(a, app, obj);
     mesh = object_mesh(app, obj);
     if (!s || !mesh)
         return fxl__anim_fail(a, reply, PROTO_E_STATE, "no skeleton for object ", 1, obj, " (SET_SKELETON first)");

@@ -122,6 +122,7 @@ void fxl__scene_reset(fxl_app_t *app)
     app->ambient = FXL_RGB(0, 0, 0);
     app->clear_color = FXL_RGB(0, 0, 0);
     memset(app->stats, 0, sizeof app->stats);
+    app->scene_gen++;
     for (i = 0; i < app->cfg.max_objects; i++)
         default_material(&app->objects[i].material);
     fxl_renderer_invalidate(&app->renderer);

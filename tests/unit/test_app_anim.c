@@ -411,10 +411,49 @@ static void test_mesh_replaced(void)
     FXT_CHECK(pixel_at(px(0), py(1.0)) != bg);
 }
 
+/* RESET (and a device restart) empties the scene, skeletons and weights included: a new
+ * object of the same id starts without them, in drawing and in picking alike. */
+static void test_reset_forgets_skins(void)
+{
+    static const int8_t ok[2] = { -1, 0 };
+    static uint8_t blob[8 + 24 * (SEGS + 1) + 12 * SEGS];
+    uint8_t zero[4] = { 0, 0, 0, 0 };
+    int16_t obj;
+    uint32_t bg;
+    int k;
+    for (k = 0; k < 2; k++) {
+        scene_up();
+        FXT_CHECK(acked(skeleton(0, 2, ok)));
+        FXT_CHECK(acked(weights_msg(0, 0, NV, -1, 0)));
+        FXT_CHECK(acked(bones_msg(90)));
+        FXT_CHECK(acked(draw()));
+        if (k == 0) {
+            FXT_CHECK(acked(xfer(PROTO_RESET, zero, 4)));
+        } else {
+            fxl_app_restart(&app, 99);
+            seq = 0;
+            hello();
+        }
+        upload(0, blob, arm_blob(blob, 0));
+        FXT_CHECK(acked(set_object(0, 0)));
+        FXT_CHECK(acked(set_camera_ortho()));
+        FXT_CHECK(acked(draw()));
+        bg = pixel_at(0, 0);
+        FXT_CHECK(pixel_at(px(1.0), py(0)) != bg);   /* drawn rigid */
+        pick_msg((uint16_t)px(0), (uint16_t)py(1.0), &obj);
+        FXT_CHECK_EQ_I(obj, -1);                      /* and picked rigid */
+        pick_msg((uint16_t)px(1.0), (uint16_t)py(0), &obj);
+        FXT_CHECK_EQ_I(obj, 0);
+        FXT_CHECK_EQ_I(err_of(weights_msg(0, 0, 4, -1, 0)), PROTO_E_STATE);   /* no skeleton */
+        FXT_CHECK(app.objects[0].skin == NULL);
+    }
+}
+
 int main(void)
 {
     FXT_RUN(test_errors);
     FXT_RUN(test_bend_draw_and_pick);
     FXT_RUN(test_mesh_replaced);
+    FXT_RUN(test_reset_forgets_skins);
     return fxt_done("app-anim");
 }

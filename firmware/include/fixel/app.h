@@ -148,6 +148,8 @@ typedef struct fxl_app {
     fxl_app_handler_t handlers[FXL_APP_MAX_HANDLERS];
     uint8_t handler_count;
     uint32_t features;
+    uint32_t scene_gen;         /* counts scene resets (RESET, restart): handlers' state of an
+                                   older scene is void */
     /* READBACK in progress: the flush callback copies rows of this rectangle */
     proto_readback_t rb;
     uint8_t *rb_out;

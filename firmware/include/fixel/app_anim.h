@@ -28,9 +28,9 @@
  *                      -> reply 0xD4: i16 object id (-1: nothing), u16 0, u32 triangle,
  *                      q16 b0, b1, b2, q16 t (world units from the near plane), q16 depth
  *                      (eye space), q16 point x, y, z: 40 bytes.
- * A skinned object's skeleton and weights live here, not in the mesh store; the skinned
- * positions are computed as the renderer transforms the mesh, into its post-transform
- * buffer. */
+ * A skinned object's skeleton and weights live here, not in the mesh store (RESET and a
+ * restart forget them with the rest of the scene); the skinned positions are computed as
+ * the renderer transforms the mesh, into its post-transform buffer. */
 #ifndef FIXEL_APP_ANIM_H
 #define FIXEL_APP_ANIM_H
 
@@ -64,6 +64,7 @@ typedef struct {
     uint8_t  bone_count;
     uint16_t object_id;
     uint16_t weights_loaded;   /* vertices 0 .. weights_loaded-1 hold checked weights */
+    uint32_t scene_gen;        /* the loop's scene_gen at SET_SKELETON: a reset voids the slot */
     int8_t   parent[FXL_SKIN_MAX_BONES];
     fxl_skeleton_t skel;
     q16_mat4_t inv_bind[FXL_SKIN_MAX_BONES];
