@@ -5,6 +5,7 @@
  * fixel-sim play FILE -o OUT.ppm: the same loop fed a recorded host->device stream (the scene
  * format is the wire format); the panel after the stream is written as a PPM. */
 #define _POSIX_C_SOURCE 200809L
+#include <errno.h>
 #include <signal.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -22,7 +23,7 @@
 typedef struct sim_opts {
     int use_pty;
     const char *tcp;
-    int width, height, band_rows;
+    uint32_t width, height, band_rows;
     int format;
     uint32_t rxbuf, rate, delay_us, flip_every, drop_every;
     uint32_t max_payload, mesh_bytes, reset_after;
@@ -85,6 +86,21 @@ static void usage(const char *cmd)
             "  SIGUSR1 resets the device (new session, empty scene); SIGTERM stops.\n");
 }
 
+/* A decimal number 0..UINT32_MAX, nothing else (no sign, no trailing characters). */
+static int parse_u32(const char *s, uint32_t *out)
+{
+    char *end;
+    unsigned long v;
+    if (*s < '0' || *s > '9')
+        return -1;
+    errno = 0;
+    v = strtoul(s, &end, 10);
+    if (*end != '\0' || errno == ERANGE || v > 0xFFFFFFFFul)
+        return -1;
+    *out = (uint32_t)v;
+    return 0;
+}
+
 static int parse(int argc, char **argv, sim_opts_t *o)
 {
     int i;
@@ -98,7 +114,6 @@ static int parse(int argc, char **argv, sim_opts_t *o)
     o->mesh_bytes = 262144;
     for (i = 1; i < argc; i++) {
         const char *a = argv[i], *v = i + 1 < argc ? argv[i + 1] : NULL;
-        long n = v ? strtol(v, NULL, 10) : 0;
         if (strcmp(a, "--pty") == 0) { o->use_pty = 1; continue; }
         if (strcmp(a, "-h") == 0 || strcmp(a, "--help") == 0) { usage(argv[0]); exit(0); }
         if (a[0] != '-') {
@@ -109,32 +124,48 @@ static int parse(int argc, char **argv, sim_opts_t *o)
         if (!v) { fprintf(stderr, "fixel-sim %s: %s needs a value\n", argv[0], a); return -1; }
         i++;
         if (strcmp(a, "--tcp") == 0) o->tcp = v;
-        else if (strcmp(a, "--width") == 0) o->width = (int)n;
-        else if (strcmp(a, "--height") == 0) o->height = (int)n;
-        else if (strcmp(a, "--band-rows") == 0) o->band_rows = (int)n;
         else if (strcmp(a, "--format") == 0) o->format = parse_format(v);
-        else if (strcmp(a, "--rxbuf") == 0) o->rxbuf = (uint32_t)n;
-        else if (strcmp(a, "--rate") == 0) o->rate = (uint32_t)n;
-        else if (strcmp(a, "--delay-us") == 0) o->delay_us = (uint32_t)n;
-        else if (strcmp(a, "--flip-every") == 0) o->flip_every = (uint32_t)n;
-        else if (strcmp(a, "--drop-every") == 0) o->drop_every = (uint32_t)n;
-        else if (strcmp(a, "--max-payload") == 0) o->max_payload = (uint32_t)n;
-        else if (strcmp(a, "--mesh-bytes") == 0) o->mesh_bytes = (uint32_t)n;
-        else if (strcmp(a, "--reset-after") == 0) o->reset_after = (uint32_t)n;
         else if (strcmp(a, "--record") == 0) o->record = v;
         else if (strcmp(a, "--flash") == 0) o->flash = v;
         else if (strcmp(a, "-o") == 0 || strcmp(a, "--out") == 0) o->out = v;
-        else { fprintf(stderr, "fixel-sim %s: unknown option %s\n", argv[0], a); usage(argv[0]); return -1; }
+        else {
+            uint32_t *n = strcmp(a, "--width") == 0 ? &o->width
+                        : strcmp(a, "--height") == 0 ? &o->height
+                        : strcmp(a, "--band-rows") == 0 ? &o->band_rows
+                        : strcmp(a, "--rxbuf") == 0 ? &o->rxbuf
+                        : strcmp(a, "--rate") == 0 ? &o->rate
+                        : strcmp(a, "--delay-us") == 0 ? &o->delay_us
+                        : strcmp(a, "--flip-every") == 0 ? &o->flip_every
+                        : strcmp(a, "--drop-every") == 0 ? &o->drop_every
+                        : strcmp(a, "--max-payload") == 0 ? &o->max_payload
+                        : strcmp(a, "--mesh-bytes") == 0 ? &o->mesh_bytes
+                        : strcmp(a, "--reset-after") == 0 ? &o->reset_after : NULL;
+            if (!n) { fprintf(stderr, "fixel-sim %s: unknown option %s\n", argv[0], a); usage(argv[0]); return -1; }
+            if (parse_u32(v, n) != 0) {
+                fprintf(stderr, "fixel-sim %s: bad value '%s' for %s\n", argv[0], v, a);
+                return -1;
+            }
+        }
     }
     if (o->format < 0) { fprintf(stderr, "fixel-sim: unknown --format\n"); return -1; }
     if (o->width < 1 || o->height < 1 || o->width > FXL_MAX_DIM || o->height > FXL_MAX_DIM) {
         fprintf(stderr, "fixel-sim: panel size out of range\n");
         return -1;
     }
+    if (o->max_payload < PROTO_DEFAULT_PAYLOAD || o->max_payload > PROTO_MAX_PAYLOAD) {
+        fprintf(stderr, "fixel-sim: --max-payload must be %u..%u\n", PROTO_DEFAULT_PAYLOAD, PROTO_MAX_PAYLOAD);
+        return -1;
+    }
+    if (o->rxbuf == 0) {
+        fprintf(stderr, "fixel-sim: --rxbuf must be at least 1\n");
+        return -1;
+    }
     if (o->band_rows < 1 || o->band_rows > o->height)
         o->band_rows = o->height;
     if (o->format == FXL_FMT_MONO1 && o->band_rows % 8 && o->band_rows != o->height)
         o->band_rows = (o->band_rows + 7) / 8 * 8;
+    if (o->band_rows > o->height)   /* MONO1 pages: rounded up past the panel, one band */
+        o->band_rows = o->height;
     return 0;
 }
 

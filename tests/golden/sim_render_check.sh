@@ -19,5 +19,15 @@ done
 "$sim" render --demo --width 0 -o "$out/x.ppm" 2>/dev/null; [ $? -eq 2 ] && ok bad_width_rejected || bad bad_width_rejected
 "$sim" render --demo -o /nonexistent/dir/x.ppm 2>/dev/null; [ $? -eq 1 ] && ok unwritable_output_fails || bad unwritable_output_fails
 "$sim" nosuchcommand 2>/dev/null; [ $? -eq 2 ] && ok unknown_command_rejected || bad unknown_command_rejected
+# render STREAM (play): the panel options of serve
+printf '\0' > "$out/empty.stream"
+if "$sim" render "$out/empty.stream" --format mono1 --width 16 --height 10 --band-rows 9 -o "$out/play_mono1.ppm" &&
+   [ "$(wc -c < "$out/play_mono1.ppm")" -eq $((16 * 10 * 3 + 13)) ]; then
+    ok play_mono1_band_rows_rounded; else bad play_mono1_band_rows_rounded; fi
+for opt in "--width 4294967297" "--width 16x" "--height -1" "--rxbuf -1" "--rxbuf 0" "--max-payload 65792" \
+           "--max-payload 70000" "--rate 1e3" "--mesh-bytes ''"; do
+    eval "\"\$sim\" render \"\$out/empty.stream\" $opt -o \"\$out/x.ppm\"" 2>/dev/null
+    [ $? -eq 2 ] && ok "play_rejects ${opt// /_}" || bad "play_rejects ${opt// /_}"
+done
 echo "sim-render: $pass passed, $fail failed"
 [ "$fail" -eq 0 ]
