@@ -315,6 +315,9 @@ static void test_errors(void)
         proto_put32(p + 8, (uint32_t)Q16(0.5));
         FXT_CHECK_EQ_I(err_of(xfer(PROTO_SET_BONES, p, 8 + 28)), PROTO_E_ARG);
         FXT_CHECK_EQ_I(err_of(xfer(PROTO_SET_BONES, p, 8 + 29)), PROTO_E_LENGTH);
+        /* components far from unit: their squares' sum is past int64 (0xA3A3A3A3 each) */
+        memset(p + 8, 0xA3, 16);
+        FXT_CHECK_EQ_I(err_of(xfer(PROTO_SET_BONES, p, 8 + 28)), PROTO_E_ARG);
         p[3] = 3;   /* bones past the count */
         FXT_CHECK_EQ_I(err_of(xfer(PROTO_SET_BONES, p, 8 + 3 * 28)), PROTO_E_RANGE);
     }
