@@ -287,13 +287,15 @@ int fxl_sim_serve_main(int argc, char **argv)
         char host[128];
         const char *colon = strrchr(o.tcp, ':');
         size_t hl = colon ? (size_t)(colon - o.tcp) : 0;
-        if (!colon || hl == 0 || hl >= sizeof host) {
-            fprintf(stderr, "fixel-sim serve: --tcp wants HOST:PORT\n");
+        uint32_t port = 0;
+        if (!colon || hl == 0 || hl >= sizeof host || parse_u32(colon + 1, &port) != 0 || port == 0 ||
+            port > 65535u) {
+            fprintf(stderr, "fixel-sim serve: --tcp wants HOST:PORT (port 1..65535)\n");
             return 2;
         }
         memcpy(host, o.tcp, hl);
         host[hl] = 0;
-        if (sim_link_open_tcp(&link, host, atoi(colon + 1)) != 0)
+        if (sim_link_open_tcp(&link, host, (int)port) != 0)
             return 3;
         snprintf(path, sizeof path, "socket://%s", o.tcp);
     }
