@@ -373,12 +373,17 @@ int fxl_sim_play_main(int argc, char **argv)
     f = fopen(o.input, "rb");
     if (!f) {
         perror(o.input);
-        return 2;
+        rc = 2;
+    } else {
+        while ((n = fread(buf, 1, sizeof buf, f)) > 0)
+            fxl_app_feed(&app, buf, n);
+        rc = ferror(f) ? 2 : 0;   /* a stream cut by a read error is not rendered */
+        if (rc)
+            perror(o.input);
+        fclose(f);
     }
-    while ((n = fread(buf, 1, sizeof buf, f)) > 0)
-        fxl_app_feed(&app, buf, n);
-    fclose(f);
-    rc = write_ppm(&panel, o.out) == 0 ? 0 : 4;
+    if (rc == 0)
+        rc = write_ppm(&panel, o.out) == 0 ? 0 : 4;
     if (app.stats[PROTO_STAT_ERRORS_SENT])
         fprintf(stderr, "fixel-sim play: %u request(s) of the stream failed (last: %s)\n",
                 (unsigned)app.stats[PROTO_STAT_ERRORS_SENT], app.last_error.msg);

@@ -29,6 +29,8 @@ for opt in "--width 4294967297" "--width 16x" "--height -1" "--rxbuf -1" "--rxbu
     eval "\"\$sim\" render \"\$out/empty.stream\" $opt -o \"\$out/x.ppm\"" 2>/dev/null
     [ $? -eq 2 ] && ok "play_rejects ${opt// /_}" || bad "play_rejects ${opt// /_}"
 done
+mkdir -p "$out/dir.stream"
+"$sim" render "$out/dir.stream" -o "$out/x.ppm" 2>/dev/null; [ $? -eq 2 ] && ok play_unreadable_stream_fails || bad play_unreadable_stream_fails
 # serve --tcp HOST:PORT: a port that is not 1..65535 is refused, not bound as another
 for port in abc 0 99999 80x; do
     timeout 5 "$sim" serve --tcp "127.0.0.1:$port" > /dev/null 2>&1
