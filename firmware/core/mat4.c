@@ -409,8 +409,9 @@ int q16_mat4_normal_matrix(q16_mat4_t *out, const q16_mat4_t *a)
     return 0;
 }
 
-/* sum of x_i * y_i for three q16 entries and exact minors */
-static fxl__w128 fxl__w_dot3(int32_t x0, int64_t y0, int32_t x1, int64_t y1, int32_t x2, int64_t y2)
+/* sum of x_i * y_i for three q16 entries (widened, so a negated -2^31 is defined) and
+ * exact minors */
+static fxl__w128 fxl__w_dot3(int64_t x0, int64_t y0, int64_t x1, int64_t y1, int64_t x2, int64_t y2)
 {
     return fxl__w_add(fxl__w_add(fxl__w_mul(x0, y0), fxl__w_mul(x1, y1)), fxl__w_mul(x2, y2));
 }
@@ -445,7 +446,10 @@ int q16_mat4_inverse(q16_mat4_t *out, const q16_mat4_t *a)
         q16_mat4_identity(out);
         return -1;
     }
-    /* n[r * 4 + col]: cofactor numerator of inverse element (r, col). */
+    /* n[r * 4 + col]: cofactor numerator of inverse element (r, col). The entries are
+     * widened before they are negated: -A() of an entry of -2^31 would overflow. */
+#undef A
+#define A(r_, c_) ((int64_t)E(a, r_, c_))
     n[0]  = fxl__w_dot3( A(1, 1), c[5], -A(1, 2), c[4],  A(1, 3), c[3]);
     n[1]  = fxl__w_dot3(-A(0, 1), c[5],  A(0, 2), c[4], -A(0, 3), c[3]);
     n[2]  = fxl__w_dot3( A(3, 1), s[5], -A(3, 2), s[4],  A(3, 3), s[3]);

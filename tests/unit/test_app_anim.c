@@ -452,11 +452,35 @@ static void test_reset_forgets_skins(void)
     }
 }
 
+/* A camera the loop accepts whose view-projection product saturates: the view's translation
+ * of -16000 scaled by a projection entry of 255 leaves -32768.0 (raw -2^31) in the product,
+ * which PICK inverts. The inverse negated that entry in 32 bits (signed overflow, undefined
+ * behaviour; the sanitizer build aborts here in the old code); it is defined now, and the
+ * camera looks far above the arm. */
+static void test_pick_saturated_camera(void)
+{
+    uint8_t p[PROTO_SET_CAMERA_BYTES];
+    proto_set_camera_t c;
+    q16_mat4_t v, pr;
+    int16_t obj;
+    scene_up();
+    q16_mat4_translate(&v, 0, -Q16(16000), 0);
+    q16_mat4_identity(&pr);
+    Q16_M(pr, 1, 1) = Q16(255);
+    memcpy(c.view, v.m, sizeof c.view);
+    memcpy(c.proj, pr.m, sizeof c.proj);
+    proto_encode_set_camera(&c, p, sizeof p);
+    FXT_CHECK(acked(xfer(PROTO_SET_CAMERA, p, sizeof p)));
+    FXT_CHECK(pick_msg(W / 2, H / 2, &obj) != NULL);
+    FXT_CHECK_EQ_I(obj, -1);
+}
+
 int main(void)
 {
     FXT_RUN(test_errors);
     FXT_RUN(test_bend_draw_and_pick);
     FXT_RUN(test_mesh_replaced);
     FXT_RUN(test_reset_forgets_skins);
+    FXT_RUN(test_pick_saturated_camera);
     return fxt_done("app-anim");
 }
