@@ -1,5 +1,6 @@
 /* libFuzzer harness: the whole device loop (frame receiver, decoder, sequence logic, every
- * message handler, rendering and readback) fed through a fake link.
+ * message handler, rendering and readback) fed through a fake link, with the animation and
+ * picking handler attached as the simulator attaches it (messages 0x50-0x5F, fixel/app_anim.h).
  *
  * Input: byte 0 selects the mode (bit 0) and the panel's pixel format (the rest, modulo 6).
  *   odd:  the rest is a raw byte stream for the loop (garbage, COBS, CRC failures).
@@ -8,14 +9,17 @@
  *         the fuzzer reaches the handlers without forging CRCs. flags: 1 wrong session,
  *         2 repeat the last seq, 4 skip a seq, 8 flip one bit of the encoded frame,
  *         16 send the payload as raw bytes instead, 32 a HELLO first.
- * Corpus seeds: tests/fuzz/corpus_proto/ (tests/fuzz/make_corpus.py writes them). */
+ * Corpus seeds: tests/fuzz/corpus_proto/ (tests/fuzz/make_corpus.py writes them; the skin
+ * seeds upload a mesh and an object before the animation messages, which need both). */
 #include <stdint.h>
 #include <string.h>
 
 #include "fixel/app.h"
+#include "fixel/app_anim.h"
 
 static uint8_t mem[1u << 21];
 static fxl_app_t app;
+static fxl_app_anim_t anim;
 static uint8_t sink_last;
 
 static size_t no_read(void *ctx, uint8_t *buf, size_t n) { (void)ctx; (void)buf; (void)n; return 0; }
@@ -53,6 +57,9 @@ static void setup(uint8_t fmt)
     cfg.tri_cap = 256;
     cfg.mesh_bytes = 8192;
     if (fxl_app_init(&app, &cfg, mem, sizeof mem) != FXL_OK)
+        __builtin_trap();
+    /* skinned animation and picking; attaching clears every slot, so inputs stay independent */
+    if (fxl_app_anim_attach(&anim, &app) != FXL_OK)
         __builtin_trap();
 }
 

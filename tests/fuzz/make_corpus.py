@@ -10,6 +10,10 @@ from pathlib import Path
 HERE = Path(__file__).resolve().parent
 sys.path.insert(0, str(HERE.parents[1] / "host"))
 from fixel import protocol as P  # noqa: E402
+from fixel import pick  # noqa: E402
+
+# animation messages (fixel/app_anim.h; host/fixel/anim.py packs them the same way, with numpy)
+SET_SKELETON, SET_BIND, SET_WEIGHTS, SET_BONES = 0x50, 0x51, 0x52, 0x53
 
 
 def rec(typ: int, payload: bytes, flags: int = 0) -> bytes:
@@ -59,6 +63,52 @@ def main() -> None:
     ]))
     (out / "faults").write_bytes(b"\x00" + rec(P.NOP, b"", 1) + rec(P.SET_MATRIX, bytes(68), 8)
                                  + rec(0, b"\x13\x00garbage\x00", 16) + rec(P.LAST_ERROR, b""))
+    # a skinned quad: mesh and object first (the animation messages need both), then a
+    # skeleton of two bones, bind matrices, weights in both formats, poses and skin matrices,
+    # a frame and picks; then the refusals: not unit, past the bones, past the vertices, a cycle,
+    # and a RESET that forgets the skeleton
+    quad = P.mesh_blob([[q(-1), q(-1), 0], [q(1), q(-1), 0], [q(1), q(1), 0], [q(-1), q(1), 0]],
+                       [[0, 1, 2], [0, 2, 3]], [0xFF0000, 0xFF00, 0xFF, 0xFFFFFF])
+    affine = [q(1), 0, 0, 0, q(1), 0, 0, 0, q(1), 0, 0, 0]          # upper 3x4, column-major
+    lifted = affine[:10] + [q(0.25), 0]
+    c45 = q(0.70710678)
+    poses = [[q(1), 0, 0, 0, 0, 0, 0], [c45, 0, 0, c45, q(0.5), 0, 0]]  # w x y z, translation
+    skel = struct.pack("<HBB2b", 0, 2, 0, -1, 0)
+
+    def bones(first: int, mode: int, rows: list) -> bytes:
+        return struct.pack("<HBBBBBB", 0, first, len(rows), mode, 0, 0, 0) + b"".join(
+            struct.pack(f"<{len(r)}i", *r) for r in rows)
+
+    def weights(fmt: int, first: int, rows: list) -> bytes:
+        return struct.pack("<HBBHH", 0, fmt, 0, first, len(rows)) + b"".join(
+            struct.pack("<4B", *b) + struct.pack("<4B" if fmt == 0 else "<4H", *w) for b, w in rows)
+
+    skin = b"".join([
+        rec(P.MESH_CREATE, P.MeshCreate(0, 1, 0, len(quad), P.crc32(quad)).pack(), 32),
+        rec(P.MESH_WRITE, P.MeshWrite(0, 0, quad).pack()),
+        rec(P.MESH_COMMIT, P.MeshId(0).pack()),
+        rec(P.SET_OBJECT, P.SetObject(0, 0, 1, 0xFFFFFF, 0, 8, 1, 0, 0, 1, 1).pack()),
+        rec(P.SET_CAMERA, P.SetCamera(ident, ident).pack()),
+        rec(SET_SKELETON, skel),
+        rec(SET_BIND, struct.pack("<HBB", 0, 0, 2) + struct.pack("<24i", *affine, *affine)),
+        rec(SET_WEIGHTS, weights(0, 0, [([0, 0, 0, 0], [255, 0, 0, 0]), ([0, 1, 0, 0], [128, 127, 0, 0])])),
+        rec(SET_WEIGHTS, weights(1, 2, [([1, 0, 0, 0], [65535, 0, 0, 0]), ([1, 0, 0, 0], [65535, 0, 0, 0])])),
+        rec(SET_BONES, bones(0, 0, poses)),
+        rec(P.DRAW_FRAME, P.U32(0).pack()),
+        rec(pick.PICK, pick.pack_request(20, 12)),
+        rec(pick.PICK, pick.pack_request(30, 6, 1)),
+        rec(SET_BONES, bones(1, 1, [lifted])),
+        rec(P.DRAW_FRAME, P.U32(0).pack()),
+        rec(pick.PICK, pick.pack_request(20, 12)),
+        rec(SET_BONES, bones(1, 0, [[q(0.5), 0, 0, 0, 0, 0, 0]])),
+        rec(SET_BONES, bones(1, 0, [poses[0], poses[1]])),
+        rec(SET_WEIGHTS, weights(0, 3, [([0, 0, 0, 0], [255, 0, 0, 0])] * 2)),
+        rec(SET_SKELETON, struct.pack("<HBB3b", 0, 3, 0, -1, 2, 1)),
+        rec(P.RESET, P.U32(0).pack()),
+        rec(SET_WEIGHTS, weights(0, 0, [([0, 0, 0, 0], [255, 0, 0, 0])])),
+    ])
+    (out / "skin").write_bytes(b"\x00" + skin)
+    (out / "skin_mono1").write_bytes(bytes([5 << 1]) + skin)
     stream = b"".join(P.Frame(P.NOP, b"", 0, s).encode() for s in range(3))
     (out / "raw_stream").write_bytes(b"\x01" + b"junk\x00" + stream + b"\x05\x01\x00")
     print(f"seeds written to {out}")
