@@ -12,7 +12,7 @@ import re
 import struct
 from dataclasses import dataclass, field, replace
 from pathlib import Path
-from typing import List, Optional, Sequence, Union
+from typing import Callable, List, Optional, Sequence, Union
 
 import numpy as np
 
@@ -421,14 +421,7 @@ def _precheck_ply(data: bytes, name: str) -> None:
                              f"{len(rows)}: truncated")
         pos = 0
         for ename, count, props in elements:
-            lists = [p for p in props if p[0] == "list"]
-            if lists and len(props) == 1:
-                for r in rows[pos:pos + count]:
-                    tok = r.split()
-                    if not tok or len(tok) != int(float(tok[0])) + 1:
-                        raise InputError(f"{name}: a {ename} row has the wrong number of entries: "
-                                         f"{r.decode(errors='replace')!r} (truncated?)")
-                    _check_ply_polygon(name, ename, props[0], int(float(tok[0])))
+            _check_ply_ascii_rows(name, ename, props, rows[pos:pos + count])
             pos += count
         return
     order = "<" if fmt == "binary_little_endian" else ">" if fmt == "binary_big_endian" else None
@@ -438,9 +431,13 @@ def _precheck_ply(data: bytes, name: str) -> None:
     for ename, count, props in elements:
         try:
             if all(p[0] == "scalar" for p in props):
-                off += count * struct.calcsize(order + "".join(_PLY_TYPES[p[1]] for p in props))
+                row = np.dtype([(p[3], order + _PLY_TYPES[p[1]]) for p in props])
+                if off + count * row.itemsize <= len(body):
+                    values = np.frombuffer(body, row, count, off)
+                    _check_ply_colours(name, ename, props, lambda k: values[props[k][3]])
+                off += count * row.itemsize
                 continue
-            for _ in range(count):
+            for i in range(count):
                 for prop in props:
                     kind, ctype, itype, _ = prop
                     if kind == "scalar":
@@ -448,7 +445,11 @@ def _precheck_ply(data: bytes, name: str) -> None:
                     else:
                         c = struct.unpack_from(order + _PLY_TYPES[ctype], body, off)[0]
                         _check_ply_polygon(name, ename, prop, c)
-                        off += struct.calcsize(_PLY_TYPES[ctype]) + c * struct.calcsize(_PLY_TYPES[itype])
+                        off += struct.calcsize(_PLY_TYPES[ctype])
+                        if _PLY_TYPES[itype] in "fd":
+                            items = struct.unpack_from(f"{order}{c}{_PLY_TYPES[itype]}", body, off)
+                            _check_ply_integers(name, prop, np.array(items), lambda _: f"{ename} {i}")
+                        off += c * struct.calcsize(_PLY_TYPES[itype])
         except KeyError as e:
             raise InputError(f"{name}: unknown PLY property type {e}") from None
         except struct.error:
@@ -456,6 +457,93 @@ def _precheck_ply(data: bytes, name: str) -> None:
         if off > len(body):
             raise InputError(f"{name}: the data ends inside element {ename!r} "
                              f"({len(body)} bytes of data): truncated")
+
+
+def _check_ply_ascii_rows(name: str, element: str, props: list, rows: list) -> None:
+    """The rows of one element of an ASCII PLY: a list has as many entries as its count says,
+    a value of an integer type is an integer of that type (trimesh truncated 1.5 to 1 and
+    wrapped 300 in a uchar to 44), and colours are in range."""
+    if len(props) == 1 and props[0][0] == "list":
+        prop = props[0]
+        split = [r.split() for r in rows]
+        counts = np.array([t[0] for t in split])
+        _check_ply_integers(name, ("scalar", prop[1], prop[1], "count"), counts,
+                            lambda r: f"{element} {r}")
+        for r, tok in zip(rows, split):
+            if len(tok) != int(float(tok[0])) + 1:
+                raise InputError(f"{name}: a {element} row has the wrong number of entries: "
+                                 f"{r.decode(errors='replace')!r} (truncated?)")
+            _check_ply_polygon(name, element, prop, len(tok) - 1)
+        ends = np.cumsum([len(t) - 1 for t in split])
+        items = np.array([x for t in split for x in t[1:]])
+        _check_ply_integers(name, prop, items,
+                            lambda k: f"{element} {int(np.searchsorted(ends, k, side='right'))}")
+        return
+    if any(p[0] == "list" for p in props):
+        return
+    tok = np.array(b" ".join(rows).split())
+    if tok.size != len(rows) * len(props):
+        return  # a row with too few or many values: trimesh says so
+    table = tok.reshape(len(rows), len(props))
+    for k, prop in enumerate(props):
+        _check_ply_integers(name, prop, table[:, k], lambda r: f"{element} {r}")
+    _check_ply_colours(name, element, props, lambda k: _ply_numbers(table[:, k]))
+
+
+def _check_ply_integers(name: str, prop: tuple, values: np.ndarray,
+                        where: Callable[[int], str]) -> None:
+    """Values of a property of an integer type must be integers in the type's range, and
+    vertex indices whole numbers whatever their type. where(i) names the row of values[i]."""
+    code = _PLY_TYPES.get(prop[2])
+    index_list = prop[0] == "list" and prop[3] in ("vertex_indices", "vertex_index")
+    if code is None or (code in "fd" and not index_list):
+        return
+    v = _ply_numbers(values)
+    lo, hi = (-np.inf, np.inf) if code in "fd" else (np.iinfo(code).min, np.iinfo(code).max)
+    bad = ~((v == np.floor(v)) & (v >= lo) & (v <= hi))
+    if bad.any():
+        i = int(np.argmax(bad))
+        t = values[i]
+        text = t.decode(errors="replace") if isinstance(t, bytes) else f"{float(t):g}"
+        want = "a whole number" if code in "fd" else f"an integer {lo}..{hi}"
+        raise InputError(f"{name}: {where(i)}: {prop[3]} {text!r} is not {want} ({prop[2]})")
+
+
+def _ply_numbers(values: np.ndarray) -> np.ndarray:
+    """ASCII tokens (or numbers) as float64; a token that is not a number becomes nan."""
+    try:
+        return values.astype(np.float64)
+    except ValueError:
+        out = []
+        for t in values.tolist():
+            try:
+                out.append(float(t))
+            except ValueError:
+                out.append(float("nan"))
+        return np.array(out)
+
+
+_PLY_COLOURS = ("red", "green", "blue", "alpha")
+
+
+def _check_ply_colours(name: str, element: str, props: list,
+                       column: Callable[[int], np.ndarray]) -> None:
+    """Vertex colours as trimesh would take them: an integer that is signed is used as it is,
+    so it must be 0..255 (300 wrapped to 44); a float is 0..1 (it was clipped). Unsigned
+    types are scaled from their own range (ushort 65535 is 255)."""
+    if element != "vertex":
+        return
+    for k, prop in enumerate(props):
+        code = _PLY_TYPES.get(prop[1])
+        if prop[3] not in _PLY_COLOURS or code is None or code in "BHI":
+            continue
+        v = np.asarray(column(k), dtype=np.float64)
+        top, kind = ((1.0, "float colours are 0..1") if code in "fd"
+                     else (255.0, "integer colours are 0..255"))
+        bad = ~((v >= 0) & (v <= top))
+        if bad.any():
+            i = int(np.argmax(bad))
+            raise InputError(f"{name}: vertex {i} has {prop[3]} {v[i]:g} ({prop[1]}): {kind}")
 
 
 def _check_ply_polygon(name: str, element: str, prop: tuple, count: int) -> None:

@@ -286,3 +286,57 @@ def test_face_with_two_vertices_refused(tmp_path: Path, ext: str, data: bytes) -
     p.write_bytes(data)
     with pytest.raises(InputError, match=r"short\.\w+: .*face.* (fewer than 3|needs at least 3)"):
         fm.load(p)
+
+
+def _ply_one_triangle(fmt: str, colour_type: str, colours: list, index_type: str,
+                      face: tuple) -> bytes:
+    import struct
+    head = (f"ply\nformat {fmt} 1.0\nelement vertex 3\nproperty float x\nproperty float y\n"
+            "property float z\n" + "".join(f"property {colour_type} {c}\n" for c in ("red", "green", "blue"))
+            + f"element face 1\nproperty list uchar {index_type} vertex_indices\nend_header\n")
+    verts = [(0, 0, 0), (1, 0, 0), (0, 1, 0)]
+    if fmt == "ascii":
+        rows = [" ".join(str(x) for x in v + c) for v, c in zip(verts, colours)]
+        return (head + "\n".join(rows) + "\n3 " + " ".join(str(i) for i in face) + "\n").encode()
+    code = {"int": "i", "uchar": "B", "float": "f"}
+    body = b"".join(struct.pack(f"<3f3{code[colour_type]}", *v, *c) for v, c in zip(verts, colours))
+    return head.encode() + body + struct.pack(f"<B3{code[index_type]}", 3, *face)
+
+
+GOOD_RGB = [(255, 0, 0), (0, 255, 0), (0, 0, 255)]
+
+
+@pytest.mark.parametrize("fmt, ctype, colours, itype, face, message", [
+    ("ascii", "int", [(300, 0, 0)] + GOOD_RGB[1:], "int", (0, 1, 2), r"vertex 0 has red 300 \(int\): integer colours are 0\.\.255"),
+    ("ascii", "int", [(0, -1, 0)] + GOOD_RGB[1:], "int", (0, 1, 2), r"vertex 0 has green -1"),
+    ("ascii", "uchar", [(300, 0, 0)] + GOOD_RGB[1:], "int", (0, 1, 2), r"vertex 0: red '300' is not an integer 0\.\.255 \(uchar\)"),
+    ("ascii", "float", [(2.0, 0, 0), (0, 1.0, 0), (0, 0, 0.5)], "int", (0, 1, 2), r"vertex 0 has red 2 \(float\): float colours are 0\.\.1"),
+    ("ascii", "uchar", GOOD_RGB, "int", (0, "1.5", 2), r"face 0: vertex_indices '1\.5' is not an integer"),
+    ("ascii", "uchar", GOOD_RGB, "float", (0, 1.5, 2), r"face 0: vertex_indices '1\.5' is not a whole number"),
+    ("binary_little_endian", "int", [(300, 0, 0)] + GOOD_RGB[1:], "int", (0, 1, 2), r"vertex 0 has red 300"),
+    ("binary_little_endian", "float", [(0, 0, 1.5)] + [(0, 1.0, 0), (0, 0, 1.0)], "int", (0, 1, 2), r"vertex 0 has blue 1\.5"),
+    ("binary_little_endian", "uchar", GOOD_RGB, "float", (0, 1.5, 2), r"face 0: vertex_indices '1\.5' is not a whole number"),
+], ids=["int-colour", "negative-colour", "uchar-colour", "float-colour", "int-index", "float-index",
+        "binary-int-colour", "binary-float-colour", "binary-float-index"])
+def test_ply_values_trimesh_would_change_refused(tmp_path: Path, fmt: str, ctype: str, colours: list,
+                                                 itype: str, face: tuple, message: str) -> None:
+    """trimesh wrapped integer colours (300 became 44, -1 255), clipped float colours to 0..1
+    and truncated face indices (1.5 became 1), all without a word."""
+    p = tmp_path / "v.ply"
+    p.write_bytes(_ply_one_triangle(fmt, ctype, colours, itype, face))
+    with pytest.raises(InputError, match=r"v\.ply: " + message):
+        fm.load(p)
+    # the same file with values in range loads
+    good = [(1.0, 0, 0), (0, 1.0, 0), (0, 0, 0.5)] if ctype == "float" else GOOD_RGB
+    p.write_bytes(_ply_one_triangle(fmt, ctype, good, itype, (0, 1, 2)))
+    m = fm.load(p)
+    assert m.indices.tolist() == [[0, 1, 2]]
+    assert m.colors[:, :3].tolist() == [[255, 0, 0], [0, 255, 0], [0, 0, 128 if ctype == "float" else 255]]
+
+
+def test_ply_ascii_count_not_a_number(tmp_path: Path) -> None:
+    """A face row starting with a word escaped as a bare ValueError (exit 4, not 2)."""
+    p = tmp_path / "w.ply"
+    p.write_bytes(_ply_ascii_faces("3 0 1 2\nx 0 1 2\n"))
+    with pytest.raises(InputError, match=r"w\.ply: face 1: count 'x' is not an integer"):
+        fm.load(p)
