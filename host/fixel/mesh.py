@@ -295,6 +295,11 @@ _OBJ_V = re.compile(rb"^[ \t]*v[ \t]", re.M)
 _OBJ_F = re.compile(rb"^[ \t]*f[ \t]+([^\r\n#]*)", re.M)
 _OBJ_REF = re.compile(rb"(?<![/\w-])(-?\d+)")
 _OBJ_BAD = re.compile(rb"[^\s\d/\-]")
+_OBJ_VT = re.compile(rb"^[ \t]*vt[ \t]", re.M)
+_OBJ_VN = re.compile(rb"^[ \t]*vn[ \t]", re.M)
+#: the texture coordinate and normal of a face entry v/vt/vn (either may be empty)
+_OBJ_SLOTS = re.compile(rb"(?<![/\w-])-?\d+/(-?\d*)(?:/(-?\d*))?")
+_OBJ_WHAT = ("texture coordinate", "vt"), ("normal", "vn")
 
 
 _OBJ_INDENT = re.compile(rb"^[ \t]+", re.M)
@@ -340,20 +345,34 @@ def _precheck_obj(data: bytes, name: str) -> None:
         i = int(refs.min()) if refs.min() < 1 else int(refs.max())
         raise InputError(f"{name}: a face refers to vertex {i}, but only {nverts} vertices are "
                          f"defined (OBJ indices start at 1)")
+    if b"/" not in faces:
+        return
+    slots = _OBJ_SLOTS.findall(faces)
+    for k, (what, key), pattern in zip((0, 1), _OBJ_WHAT, (_OBJ_VT, _OBJ_VN)):
+        refs = np.array([int(t[k]) for t in slots if t[k]], dtype=np.int64)
+        count = len(pattern.findall(data))
+        if refs.size and (refs.min() < 1 or refs.max() > count):
+            i = int(refs.min()) if refs.min() < 1 else int(refs.max())
+            raise InputError(f"{name}: a face refers to {what} {i}, but only {count} {what}s "
+                             f"('{key}' lines) are defined (OBJ indices start at 1)")
 
 
 def _precheck_obj_relative(data: bytes, name: str) -> None:
     """The slow path for files with negative (relative) indices: they count back from the
     vertices defined so far."""
-    nverts = 0
+    nverts, counts = 0, [0, 0]
     for line in data.splitlines():
         s = line.strip()
         if s.startswith(b"v ") or s.startswith(b"v\t"):
             nverts += 1
+        elif s[:3] in (b"vt ", b"vt\t", b"vn ", b"vn\t"):
+            counts[s[1:2] == b"n"] += 1
         elif s.startswith(b"f ") or s.startswith(b"f\t"):
             for tok in s.split(b"#")[0].split()[1:]:
+                parts = tok.split(b"/")
                 try:
-                    i = int(tok.split(b"/")[0])
+                    i = int(parts[0])
+                    slots = [int(r) if r else None for r in parts[1:3]]
                 except ValueError:
                     raise InputError(f"{name}: face entry {tok.decode(errors='replace')!r} is not "
                                      f"a vertex index") from None
@@ -362,6 +381,11 @@ def _precheck_obj_relative(data: bytes, name: str) -> None:
                     raise InputError(
                         f"{name}: a face refers to vertex {i}, but only {nverts} vertices are "
                         f"defined before it (OBJ indices start at 1)")
+                for r, n, (what, key) in zip(slots, counts, _OBJ_WHAT):
+                    if r is not None and not (0 < r <= n or -n <= r < 0):
+                        raise InputError(
+                            f"{name}: a face refers to {what} {r}, but only {n} {what}s "
+                            f"('{key}' lines) are defined before it (OBJ indices start at 1)")
 
 
 def _precheck_stl(data: bytes, name: str) -> None:

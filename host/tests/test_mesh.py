@@ -340,3 +340,22 @@ def test_ply_ascii_count_not_a_number(tmp_path: Path) -> None:
     p.write_bytes(_ply_ascii_faces("3 0 1 2\nx 0 1 2\n"))
     with pytest.raises(InputError, match=r"w\.ply: face 1: count 'x' is not an integer"):
         fm.load(p)
+
+
+@pytest.mark.parametrize("faces, message", [
+    ("vn 0 0 1\nf 1//1 2//1 3//5\n", r"normal 5, but only 1 normals \('vn' lines\) are defined"),
+    ("f 1//1 2//1 3//1\n", r"normal 1, but only 0 normals"),
+    ("vt 0 0\nf 1/1 2/1 3/2\n", r"texture coordinate 2, but only 1 texture coordinates \('vt'"),
+    ("vt 0 0\nvn 0 0 1\nf 1/1/1 2/0/1 3/1/1\n", r"texture coordinate 0, but only 1"),
+    ("vt 0 0\nvn 0 0 1\nf 1/1/1 2/1/1 3/1/2\n", r"normal 2, but only 1"),
+    ("vn 0 0 1\nf -3//-1 -2//-1 -1//-2\n", r"normal -2, but only 1 normals \('vn' lines\) are defined before it"),
+    ("vt 0 0\nf -3/1 -2/1 -1/3\n", r"texture coordinate 3, but only 1"),
+], ids=["vn", "no-vn", "vt", "vt-zero", "vt-vn", "relative-vn", "relative-vt"])
+def test_obj_normal_or_uv_out_of_range(tmp_path: Path, faces: str, message: str) -> None:
+    """trimesh dropped the file's normals or texture coordinates and the normals were computed
+    instead, without a word."""
+    p = tmp_path / "r.obj"
+    p.write_text("v 0 0 0\nv 1 0 0\nv 0 1 0\n" + faces)
+    with pytest.raises(InputError, match=r"r\.obj: a face refers to " + message):
+        fm.load(p)
+
