@@ -173,6 +173,18 @@ def compute_normals(positions: np.ndarray, indices: np.ndarray) -> np.ndarray:
     return _normalize(vn)
 
 
+def given_normals(normals: np.ndarray, positions: np.ndarray, indices: np.ndarray) -> np.ndarray:
+    """A mesh's own normals, normalized; a zero-length one (0, 0, 0) says nothing about the
+    surface, so that vertex gets the computed normal (area-weighted, as for a mesh without
+    normals) rather than an arbitrary direction."""
+    n = np.asarray(normals, dtype=np.float64)
+    zero = ~(n != 0).any(axis=1)
+    out = _normalize(n)
+    if zero.any():
+        out[zero] = compute_normals(positions, indices)[zero]
+    return out
+
+
 def _normalize(v: np.ndarray) -> np.ndarray:
     v = np.asarray(v, dtype=np.float64)
     big = np.abs(v).max(axis=1, initial=0.0)
@@ -253,7 +265,7 @@ def quantize(mesh: Mesh, fit: Optional[Fit] = None) -> QuantizedMesh:
     computed = mesh.normals is None
     # from the fitted positions: the file's own can overflow the cross product (beyond 1e154)
     normals = (compute_normals(p, mesh.indices) if mesh.normals is None
-               else _normalize(mesh.normals))
+               else given_normals(mesh.normals, p, mesh.indices))
     colors = None
     if mesh.colors is not None:
         c = np.asarray(mesh.colors)

@@ -359,3 +359,15 @@ def test_obj_normal_or_uv_out_of_range(tmp_path: Path, faces: str, message: str)
     with pytest.raises(InputError, match=r"r\.obj: a face refers to " + message):
         fm.load(p)
 
+
+
+def test_zero_length_normal_is_computed(tmp_path: Path) -> None:
+    """A normal (0, 0, 0), in a file or inline, became +z: here the triangle faces +x."""
+    p = tmp_path / "z.obj"
+    p.write_text("v 0 0 0\nv 0 1 0\nv 0 0 1\nvn 0 0 0\nvn 0 1 0\nf 1//1 2//2 3//1\n")
+    (q,) = fm.prepare(fm.load(p), fit=False)
+    assert q.normals.tolist() == [[65536, 0, 0], [0, 65536, 0], [65536, 0, 0]]
+    m = fm.from_arrays([[0, 0, 0], [0, 1, 0], [0, 0, 1]], [0, 1, 2],
+                       normals=[[0, 0, 0], [0, 2, 0], [0, 0, 0]], name="inline")
+    (q,) = fm.prepare(m)
+    assert q.normals.tolist() == [[65536, 0, 0], [0, 65536, 0], [65536, 0, 0]]
