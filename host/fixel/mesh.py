@@ -315,13 +315,17 @@ _OBJ_WHAT = ("texture coordinate", "vt"), ("normal", "vn")
 
 
 _OBJ_INDENT = re.compile(rb"^[ \t]+", re.M)
+#: a comment after the data of a v, vt, vn, vp, f, l or p line
+_OBJ_TRAILING = re.compile(rb"^((?:v|vt|vn|vp|f|l|p) [^#\n]*)#[^\n]*", re.M)
 
 
 def _obj_text(data: bytes) -> bytes:
-    """OBJ bytes as trimesh reads them right: UTF-8 without a byte order mark, no tabs, no
-    indentation. trimesh takes only lines that start exactly with "v " or "f ", so it skipped a
-    vertex written after a BOM, with a tab or indented, and every face after it then named the
-    wrong vertices; and it needs an optional package to read text that is not UTF-8."""
+    """OBJ bytes as trimesh reads them right: UTF-8 without a byte order mark, lines ending in
+    LF, no tabs, no indentation, no comment after a line's data. trimesh takes only lines that
+    start exactly with "v " or "f ", so it skipped a vertex written after a BOM, with a tab or
+    indented, and every face after it then named the wrong vertices; it refused CR-only line
+    ends and a trailing "# comment"; and it needs an optional package to read text that is not
+    UTF-8."""
     for bom, codec in ((codecs.BOM_UTF8, "utf-8"), (codecs.BOM_UTF16_LE, "utf-16-le"),
                        (codecs.BOM_UTF16_BE, "utf-16-be")):
         if data.startswith(bom):
@@ -332,7 +336,20 @@ def _obj_text(data: bytes) -> bytes:
             data.decode("utf-8")
         except UnicodeDecodeError:  # names and comments in a legacy 8-bit encoding
             data = data.decode("latin-1").encode("utf-8")
-    return _OBJ_INDENT.sub(b"", data.replace(b"\t", b" "))
+    data = data.replace(b"\r\n", b"\n").replace(b"\r", b"\n").replace(b"\t", b" ")
+    return _OBJ_TRAILING.sub(rb"\1", _OBJ_INDENT.sub(b"", data))
+
+
+def _stl_text(data: bytes) -> bytes:
+    """An ASCII STL as trimesh reads it: without a UTF-8 byte order mark (it took the BOM for
+    a binary header) and with LF line ends (it refused CR-only ones). A binary STL, whose
+    80-byte header may hold anything, is left as it is."""
+    if len(data) >= 84 and len(data) == 84 + 50 * struct.unpack_from("<I", data, 80)[0]:
+        return data
+    text = data[len(codecs.BOM_UTF8):] if data.startswith(codecs.BOM_UTF8) else data
+    if text.lstrip()[:5].lower() != b"solid":
+        return data
+    return text.replace(b"\r\n", b"\n").replace(b"\r", b"\n")
 
 
 def _precheck_obj(data: bytes, name: str) -> None:
@@ -415,6 +432,15 @@ def _precheck_stl(data: bytes, name: str) -> None:
     n = struct.unpack_from("<I", data, 80)[0]
     raise InputError(f"{name}: binary STL header says {n} triangles ({84 + 50 * n} bytes), "
                      f"but the file has {len(data)} bytes: truncated or corrupt")
+
+
+def _ply_text(data: bytes) -> bytes:
+    """An ASCII PLY with CR-only line ends, with LF ones: lines are split at LF (the file was
+    taken for an empty, truncated one). A binary body is never touched."""
+    end = data.find(b"end_header")
+    if end > 0 and b"\n" not in data[:end] and b"\rformat ascii " in data[:end]:
+        return data.replace(b"\r", b"\n")
+    return data
 
 
 _PLY_TYPES = {"char": "b", "int8": "b", "uchar": "B", "uint8": "B", "short": "h", "int16": "h",
@@ -616,8 +642,10 @@ def load_bytes(data: bytes, kind: str, name: str = "mesh", label: Optional[str] 
         data = _obj_text(data)
         _precheck_obj(data, name)
     elif kind == "stl":
+        data = _stl_text(data)
         _precheck_stl(data, name)
     elif kind == "ply":
+        data = _ply_text(data)
         _precheck_ply(data, name)
     try:
         loaded = trimesh.load(io.BytesIO(data), file_type=kind, process=False)

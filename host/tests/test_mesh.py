@@ -239,10 +239,14 @@ def test_uvs_out_of_q16_range() -> None:
     b"v 0 0 0\n  v 1 0 0\nv 0 1 0\nv 1 1 0\nf 1 2 3\n  f 2 4 3\n",  # indented lines
     "# caf\u00e9\nv 0 0 0\nv 1 0 0\nv 0 1 0\nv 1 1 0\nf 1 2 3\nf 2 4 3\n".encode("latin-1"),
     "v 0 0 0\nv 1 0 0\nv 0 1 0\nv 1 1 0\nf 1 2 3\nf 2 4 3\n".encode("utf-16"),
-], ids=["bom", "tab", "indent", "latin1", "utf16"])
+    b"v 0 0 0 # origin\nv 1 0 0\t# x\nv 0 1 0#y\nv 1 1 0\nf 1 2 3 # first\nf 2 4 3#\n",
+    b"v 0 0 0\rv 1 0 0\rv 0 1 0\rv 1 1 0\rf 1 2 3\rf 2 4 3\r",
+    b"v 0 0 0\rv 1 0 0\rv 0 1 0\rv 1 1 0\rf -4 -3 -2 # relative\rf 2 4 3\r",
+], ids=["bom", "tab", "indent", "latin1", "utf16", "comments", "cr", "cr-relative"])
 def test_obj_text_variants_keep_every_vertex_and_face(tmp_path: Path, data: bytes) -> None:
     """Each of these was read with a vertex or a face skipped, the faces after it naming the
-    wrong vertices, or refused for want of an optional package."""
+    wrong vertices, or refused for want of an optional package, or (a comment after a line's
+    data, CR-only line ends) refused as unparsable."""
     p = tmp_path / "v.obj"
     p.write_bytes(data)
     m = fm.load(p)
@@ -371,3 +375,23 @@ def test_zero_length_normal_is_computed(tmp_path: Path) -> None:
                        normals=[[0, 0, 0], [0, 2, 0], [0, 0, 0]], name="inline")
     (q,) = fm.prepare(m)
     assert q.normals.tolist() == [[65536, 0, 0], [0, 65536, 0], [65536, 0, 0]]
+
+
+_ASCII_STL = (b"solid t\nfacet normal 0 0 1\nouter loop\nvertex 0 0 0\nvertex 1 0 0\nvertex 0 1 0\n"
+              b"endloop\nendfacet\nendsolid t\n")
+
+
+@pytest.mark.parametrize("ext, data", [
+    ("stl", b"\xef\xbb\xbf" + _ASCII_STL),
+    ("stl", _ASCII_STL.replace(b"\n", b"\r")),
+    ("ply", _ply_ascii_faces("3 0 1 2\n3 0 2 1\n").replace(b"\n", b"\r")),
+], ids=["stl-bom", "stl-cr", "ply-cr"])
+def test_valid_text_variants_load(tmp_path: Path, ext: str, data: bytes) -> None:
+    """Refused with unclear messages: an ASCII STL after a UTF-8 byte order mark was taken for
+    a binary one of 1818521189 triangles; CR-only line ends gave "cannot parse" (STL) and
+    "the file has 0 rows: truncated" (PLY)."""
+    p = tmp_path / f"t.{ext}"
+    p.write_bytes(data)
+    m = fm.load(p)
+    assert m.positions.tolist() == [[0, 0, 0], [1, 0, 0], [0, 1, 0]]
+    assert m.indices.tolist()[0] == [0, 1, 2]
