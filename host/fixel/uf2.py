@@ -6,6 +6,7 @@ final magic 0x0AB16F30. All little-endian.
 """
 from __future__ import annotations
 
+import re
 import struct
 from dataclasses import dataclass, field
 from typing import Dict, Iterable, List, Optional, Tuple
@@ -56,6 +57,33 @@ def family_id(name_or_number: str) -> int:
     if not 0 <= v <= 0xFFFFFFFF:
         raise UsageError(f"UF2 family id {name_or_number} does not fit in 32 bits")
     return v
+
+
+_HEX_RECORD = re.compile(rb"\A:[0-9A-Fa-f]{10,}\r?\n")
+_SREC_RECORD = re.compile(rb"\AS[0-9][0-9A-Fa-f]{8,}\r?\n")
+
+
+def image_kind(data: bytes) -> Optional[str]:
+    """What a firmware file is when it is not a raw image (UF2, ELF, Intel HEX, S-record), or
+    None: such a file copied to flash as it is would be its text or its headers."""
+    if parse_block(data[:BLOCK_SIZE]) is not None:
+        return "a UF2 file"
+    if data[:4] == b"\x7fELF":
+        return "an ELF file"
+    if _HEX_RECORD.match(data):
+        return "an Intel HEX file"
+    if _SREC_RECORD.match(data):
+        return "a Motorola S-record file"
+    return None
+
+
+def require_raw(data: bytes, name: str) -> bytes:
+    """data, or InputError when it is a UF2, ELF, HEX or S-record file rather than raw bytes."""
+    kind = image_kind(data)
+    if kind is not None:
+        raise InputError(f"{name}: {kind}, not a raw firmware image; give the .bin (for example "
+                         f"from objcopy -O binary)")
+    return data
 
 
 def encode(data: bytes, base: int, family: Optional[int], payload_size: int = PAYLOAD_SIZE) -> bytes:
@@ -204,7 +232,7 @@ def convert_file(src: str, dst: str, family: str, base: Optional[int] = None) ->
         raise InputError(f"{src}: cannot read: {e.strerror or e}") from None
     if src.endswith(".uf2") or data[:4] == struct.pack("<I", MAGIC0):
         raise InputError(f"{src}: already a UF2 file; give the raw .bin image")
-    out = encode(data, base, fam)
+    out = encode(require_raw(data, src), base, fam)
     with open(dst, "wb") as fh:
         fh.write(out)
     return len(out) // BLOCK_SIZE, fam

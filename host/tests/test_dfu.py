@@ -2,6 +2,8 @@
 from __future__ import annotations
 
 import random
+from pathlib import Path
+from typing import List, Optional
 
 import pytest
 
@@ -163,3 +165,25 @@ def test_get_state_and_abort() -> None:
     assert d.get_state() == 5
     d.abort()  # an unfinished download is abandoned, back to dfuIDLE
     assert d.get_state() == DFU_IDLE and model.manifested == 0
+
+
+@pytest.mark.parametrize("data", [
+    b":10000000000102030405060708090A0B0C0D0E0F78\n:00000001FF\n",
+    b"\x7fELF\x01\x01\x01" + bytes(57),
+    None,  # a UF2 file
+], ids=["hex", "elf", "uf2"])
+@pytest.mark.parametrize("how", [["--dfu", "0483:df11"], ["--port", "socket://127.0.0.1:9"]])
+def test_cli_refuses_an_image_that_is_not_raw(tmp_path: Path, monkeypatch: pytest.MonkeyPatch,
+                                              data: Optional[bytes], how: List[str]) -> None:
+    """A HEX, ELF or UF2 file given to `fixel flash --dfu` or `--port` was flashed byte for
+    byte, its text or headers as the firmware."""
+    from fixel import flash, uf2
+    from fixel.cli import main
+
+    sent = []
+    monkeypatch.setattr(dfu, "flash", lambda vid, pid, image, **kw: sent.append(image) or 1)
+    monkeypatch.setattr(flash, "cli_flash", lambda args, image: sent.append(image) or 0)
+    fw = tmp_path / "fw.img"
+    fw.write_bytes(data if data is not None else uf2.encode(_img(300), 0x2000, None))
+    assert main(["-q", "flash", *how, str(fw)]) == 2
+    assert sent == []

@@ -144,3 +144,25 @@ def test_flash_uf2_to_volume(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) ->
     monkeypatch.setenv("FIXEL_UF2_ROOTS", str(tmp_path / "media"))
     assert main(["-q", "flash", "--uf2", str(tmp_path / "fw.bin")]) == 2
     assert main(["-q", "flash", "--uf2", "--volume", str(tmp_path), str(tmp_path / "fw.bin")]) == 3
+
+
+NOT_RAW = [
+    (b":020000040800F2\n:10000000000102030405060708090A0B0C0D0E0F78\n:00000001FF\n", "an Intel HEX file"),
+    (b"\x7fELF\x01\x01\x01" + bytes(57), "an ELF file"),
+    (b"S00600004844521B\r\nS1130000000102030405060708090A0B0C0D0E0F74\r\n", "a Motorola S-record file"),
+]
+
+
+@pytest.mark.parametrize("data, kind", NOT_RAW, ids=["hex", "elf", "srec"])
+def test_image_that_is_not_raw_refused(tmp_path: Path, data: bytes, kind: str) -> None:
+    """A HEX, ELF or S-record file was encoded as it is: its text or headers went to flash."""
+    from fixel.cli import main
+
+    src = tmp_path / "fw.img"
+    src.write_bytes(data)
+    with pytest.raises(InputError, match=f"fw.img: {kind}, not a raw firmware image"):
+        uf2.convert_file(str(src), str(tmp_path / "fw.uf2"), "rp2040")
+    assert not (tmp_path / "fw.uf2").exists()
+    vol = _volume(tmp_path / "media", "RPI-RP2", "RPI-RP2")
+    assert main(["-q", "flash", "--uf2", "--volume", str(vol), str(src)]) == 2
+    assert not (vol / "fixel.uf2").exists()

@@ -56,6 +56,10 @@ def cmd_flash(args: argparse.Namespace) -> int:
         if args.dfu or args.port:
             raise UsageError("--uf2 excludes --dfu and --port")
         return flash_uf2(args, image)
+    if uf2.image_kind(image) == "a UF2 file":
+        raise InputError(f"{args.image}: a UF2 file: copy it onto the bootloader drive with "
+                         f"--uf2, or give the raw .bin")
+    uf2.require_raw(image, args.image)
     if args.dfu:
         vid, pid = parse_vid_pid(args.dfu)
         if args.port:
@@ -79,7 +83,7 @@ def flash_uf2(args: argparse.Namespace, image: bytes) -> int:
             base = uf2.DEFAULT_BASE.get(args.family.strip().lower())
             if base is None:
                 raise UsageError(f"give --base for family {args.family}")
-        data = uf2.encode(image, base, fam)
+        data = uf2.encode(uf2.require_raw(image, args.image), base, fam)
     dst = uf2.deploy(data, args.volume)
     note(args, f"copied {len(data) // uf2.BLOCK_SIZE} UF2 blocks to {dst}")
     return 0
