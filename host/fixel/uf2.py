@@ -43,6 +43,12 @@ DEFAULT_BASE: Dict[str, int] = {
 
 _HEAD = struct.Struct("<8I")
 
+#: What the RP2040 boot ROM writes (datasheet, "UF2 Format Details"): every block inside one
+#: of these ranges, 256-byte payloads, and in flash at 256-byte aligned addresses. Other
+#: blocks are dropped, so the copy seems to succeed with part of the image missing.
+RP2040_RANGES = ((0x10000000, 0x11000000, "flash", 256), (0x20000000, 0x20042000, "RAM", 1),
+                 (0x15000000, 0x15004000, "XIP cache RAM", 1))
+
 
 def family_id(name_or_number: str) -> int:
     """A family by name (rp2040, samd21, samd51, nrf52840) or as a number (0x...)."""
@@ -97,6 +103,8 @@ def encode(data: bytes, base: int, family: Optional[int], payload_size: int = PA
     if not data:
         raise InputError("the firmware image is empty")
     count = (len(data) + payload_size - 1) // payload_size
+    if family == FAMILIES["rp2040"]:
+        _check_rp2040(base, count * payload_size, payload_size)
     flags = FLAG_FAMILY_ID if family is not None else 0
     out = bytearray()
     for n in range(count):
@@ -106,6 +114,18 @@ def encode(data: bytes, base: int, family: Optional[int], payload_size: int = PA
                           family if family is not None else 0)
         out += head + chunk.ljust(DATA_SIZE, b"\0") + struct.pack("<I", MAGIC_END)
     return bytes(out)
+
+
+def _check_rp2040(base: int, size: int, payload_size: int) -> None:
+    where = next((r for r in RP2040_RANGES if r[0] <= base < r[1]), None)
+    ranges = ", ".join(f"{r[2]} {r[0]:#010x}..{r[1]:#010x}" for r in RP2040_RANGES)
+    if where is None or base + size > where[1]:
+        raise UsageError(f"an RP2040 image of {size} bytes at {base:#010x} does not fit inside "
+                         f"one of {ranges}; the boot ROM drops blocks outside them")
+    if payload_size != 256 or base % where[3]:
+        raise UsageError(f"RP2040 UF2 blocks carry 256 bytes each, at 256-byte aligned addresses "
+                         f"in flash; {base:#010x} with {payload_size}-byte payloads would be "
+                         f"dropped by the boot ROM")
 
 
 @dataclass(frozen=True)

@@ -166,3 +166,18 @@ def test_image_that_is_not_raw_refused(tmp_path: Path, data: bytes, kind: str) -
     vol = _volume(tmp_path / "media", "RPI-RP2", "RPI-RP2")
     assert main(["-q", "flash", "--uf2", "--volume", str(vol), str(src)]) == 2
     assert not (vol / "fixel.uf2").exists()
+
+
+@pytest.mark.parametrize("base, size, payload, message", [
+    (0x10000004, 300, 256, "256-byte aligned"),
+    (0x10000000, 300, 128, "256-byte aligned"),
+    (0x10FFFF00, 512, 256, "does not fit"),
+    (0x08000000, 300, 256, "does not fit"),
+], ids=["unaligned", "payload", "past-flash", "not-rp2040-memory"])
+def test_rp2040_blocks_the_boot_rom_would_drop(base: int, size: int, payload: int, message: str) -> None:
+    """Such blocks were written; the RP2040 boot ROM ignores them, and the copy seemed fine."""
+    with pytest.raises(UsageError, match=message):
+        uf2.encode(_image(size), base, uf2.FAMILIES["rp2040"], payload)
+    # aligned, in flash or byte-aligned in RAM: accepted
+    assert len(uf2.encode(_image(size), 0x10FFFE00, uf2.FAMILIES["rp2040"])) == 2 * 512
+    assert len(uf2.encode(_image(size), 0x20000004, uf2.FAMILIES["rp2040"])) == 2 * 512
