@@ -191,22 +191,31 @@ def flash_image(link: BootLink, image: bytes, hash_name: str = "sha256",
     code, nxt = _result("IMAGE_BEGIN", link.request(IMAGE_BEGIN, begin))
     if code != ST_OK:
         raise BootError("IMAGE_BEGIN", code)
+    if nxt > len(image):
+        raise LinkIOError(f"IMAGE_BEGIN: the device resumes at offset {nxt}, past the end of the "
+                          f"{len(image)}-byte image")
     resumed = nxt
     bar = progress if isinstance(progress, _Monotonic) else _Monotonic(progress)
     bar.at(nxt)
     size = chunk or max(8, (link.max_payload - 4) // 8 * 8)
     off, sent, chunks = nxt, 0, 0
+    resynced = False
     while off < len(image):
         if stop_after is not None and off >= stop_after:
             raise LinkIOError(f"stopped at offset {off} as asked")
         piece = image[off:off + size]
         code, nxt = _result("IMAGE_WRITE", link.request(IMAGE_WRITE, struct.pack("<I", off) + piece))
-        if code == ST_EOFFSET and nxt <= len(image):
+        if code == ST_EOFFSET and nxt <= len(image) and nxt != off and not resynced:
             bar.at(nxt)
-            off = nxt  # resynchronise on the device's next offset
+            off = nxt  # resynchronise on the device's next offset, once
+            resynced = True
             continue
         if code != ST_OK:
             raise BootError(f"IMAGE_WRITE at {off}", code)
+        if nxt != off + len(piece):
+            raise LinkIOError(f"IMAGE_WRITE at {off}: the device took {len(piece)} bytes but "
+                              f"answered next offset {nxt}, not {off + len(piece)}")
+        resynced = False
         bar.at(nxt)
         sent += len(piece)
         chunks += 1

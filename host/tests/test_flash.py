@@ -275,3 +275,43 @@ def test_flash_over_a_noisy_link(sim_ready: None, flash_file: Path) -> None:
     finally:
         t.close()
         sim.stop()
+
+
+class ScriptedBoot:
+    """A bootloader that answers IMAGE_STATUS and IMAGE_BEGIN properly and every IMAGE_WRITE
+    with answer(offset, length) -> (status, next offset); at most 200 writes."""
+
+    max_payload = 1024
+
+    def __init__(self, answer, begin_next: int = 0) -> None:
+        self.answer, self.begin_next, self.writes = answer, begin_next, 0
+
+    def request(self, typ: int, payload: bytes = b"", **kw: object) -> bytes:
+        import struct
+
+        if typ == F.IMAGE_STATUS:
+            return struct.pack("<BBBB7I", 0, 0, 0, 0, 1, 1 << 20, 0, 0, 0, 0, 1024).ljust(96, b"\0")
+        if typ == F.IMAGE_BEGIN:
+            return struct.pack("<B3xI", F.ST_OK, self.begin_next)
+        assert typ == F.IMAGE_WRITE
+        self.writes += 1
+        assert self.writes <= 200, "the host keeps writing: it would never stop"
+        (off,) = struct.unpack_from("<I", payload)
+        code, nxt = self.answer(off, len(payload) - 4)
+        return struct.pack("<B3xI", code, nxt)
+
+
+@pytest.mark.parametrize("answer, begin_next, message", [
+    (lambda off, n: (F.ST_OK, off), 0, r"IMAGE_WRITE at 0: .* answered next offset 0, not 1016"),
+    (lambda off, n: (F.ST_OK, off + 2 * n), 0, r"answered next offset 2032, not 1016"),
+    (lambda off, n: (F.ST_EOFFSET, 1016 if off == 0 else 0), 0, r"IMAGE_WRITE at 1016: not the next offset"),
+    (lambda off, n: (F.ST_EOFFSET, off), 0, r"IMAGE_WRITE at 0: not the next offset"),
+    (lambda off, n: (F.ST_OK, off + n), 9000, r"IMAGE_BEGIN: the device resumes at offset 9000, past"),
+], ids=["no-progress", "skips-ahead", "offset-ping-pong", "offset-is-its-own", "resume-past-end"])
+def test_inconsistent_write_replies_end_the_upload(answer, begin_next: int, message: str) -> None:
+    """A device whose IMAGE_WRITE answers contradict themselves kept the host writing the
+    same chunk forever (no progress, or two offsets sent back and forth), or had it skip
+    data it never sent."""
+    link = ScriptedBoot(answer, begin_next)
+    with pytest.raises(F.FixelError, match=message):
+        F.flash_image(link, _image(5, 4000))  # type: ignore[arg-type]
