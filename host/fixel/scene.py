@@ -440,15 +440,19 @@ def _texture(name: str, node: _Node, base: Path) -> Texture:
         with Image.open(fp) as im:
             if im.format != "PNG":
                 raise f["file"].err(f"{rel} is {im.format}, not PNG")
+            # the size from the header, before the pixels are decoded
+            for dim, label in zip(im.size, ("width", "height")):
+                if dim < 1 or dim > 1024 or dim & (dim - 1):
+                    raise f["file"].err(f"{rel}: texture {label} {dim} must be a power of two, "
+                                        f"1..1024")
             rgb = np.asarray(im.convert("RGB"), dtype=np.uint8)
     except InputError:
         raise
-    except OSError as e:
+    except Image.DecompressionBombError as e:  # a header naming hundreds of millions of pixels
+        raise f["file"].err(f"{rel}: {e}") from None
+    except (OSError, SyntaxError, ValueError, EOFError) as e:  # Pillow's errors for broken files
         raise f["file"].err(f"cannot read PNG {rel}: {e}") from None
     h, w = rgb.shape[:2]
-    for dim, label in ((w, "width"), (h, "height")):
-        if dim < 1 or dim > 1024 or dim & (dim - 1):
-            raise f["file"].err(f"{rel}: texture {label} {dim} must be a power of two, 1..1024")
     return Texture(name, fp, w, h, rgb,
                    f["filter"].enum(FILTER) if "filter" in f else 0,
                    f["wrap"].enum(WRAP) if "wrap" in f else 0)

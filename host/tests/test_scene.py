@@ -3,6 +3,8 @@ from __future__ import annotations
 
 import copy
 import json
+import struct
+import zlib
 from pathlib import Path
 from typing import Any
 
@@ -169,8 +171,18 @@ def test_bad_texture(tmp_path: Path) -> None:
 
     Image.new("RGB", (6, 4)).save(tmp_path / "npot.png")
     (tmp_path / "junk.png").write_bytes(b"not a png")
+    # a header naming 20000 x 20000 pixels over a few bytes of data: Pillow's
+    # DecompressionBombError, which escaped as a traceback
+    ihdr = b"IHDR" + struct.pack(">IIBBBBB", 20000, 20000, 8, 2, 0, 0, 0)
+    idat = b"IDAT" + zlib.compress(bytes(60001))
+    (tmp_path / "bomb.png").write_bytes(b"\x89PNG\r\n\x1a\n" + b"".join(
+        struct.pack(">I", len(c) - 4) + c + struct.pack(">I", zlib.crc32(c))
+        for c in (ihdr, idat, b"IEND")))
+    Image.new("RGB", (1, 4096)).save(tmp_path / "tall.png")
     for name, match in (("npot.png", r"textures\.t\.file: npot\.png: texture width 6 must be a power of two"),
-                        ("junk.png", r"textures\.t\.file: cannot read PNG junk\.png")):
+                        ("junk.png", r"textures\.t\.file: cannot read PNG junk\.png"),
+                        ("bomb.png", r"textures\.t\.file: bomb\.png: .*decompression bomb"),
+                        ("tall.png", r"tall\.png: texture height 4096 must be a power of two, 1\.\.1024")):
         doc = _basic()
         doc["meshes"]["tetra"]["file"] = str(DATA / "tetra.obj")
         doc["textures"] = {"t": {"file": name}}
