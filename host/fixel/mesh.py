@@ -435,9 +435,16 @@ def _precheck_stl(data: bytes, name: str) -> None:
 
 
 def _ply_text(data: bytes) -> bytes:
-    """An ASCII PLY with CR-only line ends, with LF ones: lines are split at LF (the file was
-    taken for an empty, truncated one). A binary body is never touched."""
+    """A PLY as trimesh reads it: a header in UTF-8 (a comment or obj_info line in a legacy
+    8-bit encoding made it refuse the file) and, for ASCII, LF line ends (with CR-only ones the
+    file was taken for an empty, truncated one). A binary body is never touched."""
     end = data.find(b"end_header")
+    if end > 0:
+        try:
+            data[:end].decode("utf-8")
+        except UnicodeDecodeError:
+            head = data[:end].decode("latin-1").encode("utf-8")
+            data, end = head + data[end:], len(head)
     if end > 0 and b"\n" not in data[:end] and b"\rformat ascii " in data[:end]:
         return data.replace(b"\r", b"\n")
     return data

@@ -2,6 +2,7 @@
 from __future__ import annotations
 
 import math
+import struct
 from pathlib import Path
 
 import numpy as np
@@ -385,11 +386,18 @@ _ASCII_STL = (b"solid t\nfacet normal 0 0 1\nouter loop\nvertex 0 0 0\nvertex 1 
     ("stl", b"\xef\xbb\xbf" + _ASCII_STL),
     ("stl", _ASCII_STL.replace(b"\n", b"\r")),
     ("ply", _ply_ascii_faces("3 0 1 2\n3 0 2 1\n").replace(b"\n", b"\r")),
-], ids=["stl-bom", "stl-cr", "ply-cr"])
+    ("ply", _ply_ascii_faces("3 0 1 2\n3 0 2 1\n").replace(b"ascii 1.0\n",
+                                                           b"ascii 1.0\ncomment caf\xe9\n")),
+    ("ply", b"ply\nformat binary_little_endian 1.0\nobj_info \xa9 1999\nelement vertex 3\n"
+            b"property float x\nproperty float y\nproperty float z\nelement face 1\n"
+            b"property list uchar int vertex_indices\nend_header\n"
+            + struct.pack("<9f", 0, 0, 0, 1, 0, 0, 0, 1, 0) + struct.pack("<B3i", 3, 0, 1, 2)),
+], ids=["stl-bom", "stl-cr", "ply-cr", "ply-latin1-comment", "ply-binary-latin1-info"])
 def test_valid_text_variants_load(tmp_path: Path, ext: str, data: bytes) -> None:
     """Refused with unclear messages: an ASCII STL after a UTF-8 byte order mark was taken for
     a binary one of 1818521189 triangles; CR-only line ends gave "cannot parse" (STL) and
-    "the file has 0 rows: truncated" (PLY)."""
+    "the file has 0 rows: truncated" (PLY); a PLY header comment in Latin-1 "cannot parse as
+    PLY: UnicodeDecodeError"."""
     p = tmp_path / f"t.{ext}"
     p.write_bytes(data)
     m = fm.load(p)
