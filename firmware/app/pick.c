@@ -3,37 +3,47 @@
 #include "fixel/app_anim.h"
 #include "anim_int.h"
 
+static int drawn(const fxl_app_t *app, const fxl_app_object_t *o)
+{
+    return o->used && o->visible && o->mesh_id < app->cfg.max_meshes
+           && app->meshes[o->mesh_id].ready;
+}
+
 int fxl_app_pick(fxl_app_t *app, const fxl_app_anim_t *anim, int x, int y, uint32_t flags,
                  fxl_pick_hit_t *hit)
 {
     fxl_scene_t scene;
-    uint16_t ids[256];
     uint16_t i, count = 0;
     int st;
     if (!app || !hit)
         return FXL_ERR_ARG;
-    /* The same objects the loop draws: used, visible, with a committed mesh. The draw list
-     * is scratch between frames; ids maps its entries back to object ids. */
-    for (i = 0; i < app->cfg.max_objects && count < 256; i++) {
+    /* The same objects the loop draws: used, visible, with a committed mesh, all of them
+     * (max_objects entries). The draw list is scratch between frames. */
+    for (i = 0; i < app->cfg.max_objects; i++) {
         const fxl_app_object_t *o = &app->objects[i];
         fxl_object_t *d;
-        if (!o->used || !o->visible || o->mesh_id >= app->cfg.max_meshes
-            || !app->meshes[o->mesh_id].ready)
+        if (!drawn(app, o))
             continue;
         d = &app->draw_list[count];
         d->mesh = &app->meshes[o->mesh_id].mesh;
         d->model = o->model;
         d->material = &o->material;
         d->skin = fxl_app_anim_skin(anim, app, i);
-        ids[count++] = i;
+        count++;
     }
     memset(&scene, 0, sizeof scene);
     scene.objects = app->draw_list;
     scene.object_count = count;
     scene.camera = app->camera;
     st = fxl_pick(&scene, app->cfg.panel.width, app->cfg.panel.height, x, y, flags, hit);
-    if (st == FXL_OK && hit->object >= 0)
-        hit->object = ids[hit->object];
+    if (st == FXL_OK && hit->object >= 0) {
+        /* the entry's object id: the hit->object-th drawn object, in id order */
+        int32_t k = hit->object;
+        for (i = 0; i < app->cfg.max_objects; i++)
+            if (drawn(app, &app->objects[i]) && k-- == 0)
+                break;
+        hit->object = (int32_t)i;
+    }
     return st;
 }
 

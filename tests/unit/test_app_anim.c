@@ -18,6 +18,7 @@ static uint8_t mem[4u << 20];
 static fxl_app_anim_t anim;
 static uint32_t frame_fb[W * H];
 static int flushes;
+static uint16_t max_objects = 4;   /* for the next setup() */
 
 static void fb_flush(void *user, const fxl_rect_t *r, const uint8_t *px, uint32_t stride)
 {
@@ -48,7 +49,8 @@ static void setup(uint16_t band_rows)
     cfg.max_payload = 512;
     cfg.mesh_bytes = 16384;
     cfg.max_meshes = 4;
-    cfg.max_objects = 4;
+    cfg.max_objects = max_objects;
+    cfg.vert_cap = cfg.tri_cap = max_objects > 4 ? 8192 : 256;
     cfg.session_seed = 77;
     FXT_CHECK(fxl_app_mem_bytes(&cfg) <= sizeof mem);
     FXT_CHECK_EQ_I(fxl_app_init(&app, &cfg, mem, sizeof mem), FXL_OK);
@@ -475,6 +477,45 @@ static void test_pick_saturated_camera(void)
     FXT_CHECK_EQ_I(obj, -1);
 }
 
+/* PICK sees every object the loop draws, however many: the first 256 were the only ones
+ * looked at, so a pixel of object 290 answered "no object" behind 280 other drawn ones. */
+static void test_pick_past_256(void)
+{
+    static uint8_t blob[8 + 24 * (SEGS + 1) + 12 * SEGS];
+    uint8_t p[PROTO_SET_MATRIX_BYTES];
+    proto_set_matrix_t m;
+    int16_t obj;
+    uint16_t i;
+    uint32_t bg;
+    max_objects = 300;
+    setup(48);
+    max_objects = 4;
+    hello();
+    upload(0, blob, arm_blob(blob, 0));
+    FXT_CHECK(acked(set_camera_ortho()));
+    memset(&m, 0, sizeof m);
+    for (i = 0; i < 4; i++)
+        m.m[i * 5] = 65536;
+    for (i = 0; i < 280; i++) {       /* 280 arms one unit up */
+        FXT_CHECK(acked(set_object(i, 0)));
+        m.object_id = i;
+        m.m[13] = Q16(1);
+        proto_encode_set_matrix(&m, p, sizeof p);
+        FXT_CHECK(acked(xfer(PROTO_SET_MATRIX, p, sizeof p)));
+    }
+    FXT_CHECK(acked(set_object(290, 0))); /* and one at the origin */
+    FXT_CHECK(acked(draw()));
+    bg = pixel_at(0, 0);
+    FXT_CHECK(pixel_at(px(1.0), py(0)) != bg);
+    FXT_CHECK(pixel_at(px(1.0), py(1.0)) != bg);
+    FXT_CHECK(pick_msg((uint16_t)px(1.0), (uint16_t)py(0), &obj) != NULL);
+    FXT_CHECK_EQ_I(obj, 290);
+    FXT_CHECK(pick_msg((uint16_t)px(1.0), (uint16_t)py(1.0), &obj) != NULL);
+    FXT_CHECK(obj >= 0 && obj < 280);
+    FXT_CHECK(pick_msg((uint16_t)px(1.0), (uint16_t)py(-1.0), &obj) != NULL);
+    FXT_CHECK_EQ_I(obj, -1);
+}
+
 int main(void)
 {
     FXT_RUN(test_errors);
@@ -482,5 +523,6 @@ int main(void)
     FXT_RUN(test_mesh_replaced);
     FXT_RUN(test_reset_forgets_skins);
     FXT_RUN(test_pick_saturated_camera);
+    FXT_RUN(test_pick_past_256);
     return fxt_done("app-anim");
 }
