@@ -54,6 +54,15 @@ static void host_gone(sim_link_t *l)
     l->hup = 1;
 }
 
+/* A write to the recording failed (a full disk, an I/O error): it is closed and the error
+ * kept for the caller, which stops, since the file no longer holds what arrived. */
+static void record_failed(sim_link_t *l)
+{
+    l->record_err = errno ? errno : EIO;
+    fclose(l->record);
+    l->record = NULL;
+}
+
 /* Bytes of buf[0..n) arrive at the UART: faults, recording, the ring or an overrun. */
 static void arrive(sim_link_t *l, const uint8_t *buf, size_t n)
 {
@@ -117,8 +126,8 @@ uint32_t sim_link_pump(sim_link_t *l)
             break;
         }
     }
-    if (l->record && moved)
-        fflush(l->record);
+    if (l->record && moved && (fflush(l->record) != 0 || ferror(l->record)))
+        record_failed(l);
     return moved;
 }
 
@@ -271,7 +280,7 @@ void sim_link_close(sim_link_t *l)
     l->fd = l->listen_fd = -1;
     free(l->ring);
     l->ring = NULL;
-    if (l->record)
-        fclose(l->record);
+    if (l->record && fclose(l->record) != 0 && !l->record_err)
+        l->record_err = errno ? errno : EIO;
     l->record = NULL;
 }

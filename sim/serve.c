@@ -81,7 +81,8 @@ static void usage(const char *cmd)
             "  --flip-every N        flip one bit of every Nth byte received\n"
             "  --drop-every N        drop every Nth frame the device sends (lost ACKs)\n"
             "  --reset-after N       reset the device (new session) once, after N frames\n"
-            "  --record FILE         write every byte received to FILE\n"
+            "  --record FILE         write every byte received to FILE (a write error stops\n"
+            "                        serve with status 3)\n"
             "  --flash FILE          bootloader flash kept in FILE (IMAGE_* messages, REBOOT)\n"
             "  SIGUSR1 resets the device (new session, empty scene); SIGTERM stops.\n");
 }
@@ -245,19 +246,28 @@ static int make_app(const sim_opts_t *o, fxl_app_t *app, const hal_link_t *link,
     panel->height = o->height;
     panel->format = o->format;
     panel->fb = (uint32_t *)calloc((size_t)o->width * (size_t)o->height, sizeof(uint32_t));
-    if (!*mem || !panel->fb)
-        return -1;
+    if (!*mem || !panel->fb) {
+        fprintf(stderr, "fixel-sim: out of memory for a %ux%u panel and %zu bytes of device "
+                "memory\n", (unsigned)o->width, (unsigned)o->height, bytes);
+        goto fail;
+    }
     rc = fxl_app_init(app, &cfg, *mem, bytes);
     if (rc != FXL_OK) {
         fprintf(stderr, "fixel-sim: device loop init failed: %s\n", fxl_status_str(rc));
-        return -1;
+        goto fail;
     }
     /* skinned animation and picking: messages 0x50-0x5F */
     if (fxl_app_anim_attach(&g_anim, app) != FXL_OK) {
         fprintf(stderr, "fixel-sim: cannot add the animation handler\n");
-        return -1;
+        goto fail;
     }
     return 0;
+fail:
+    free(*mem);
+    free(panel->fb);
+    *mem = NULL;
+    panel->fb = NULL;
+    return -1;
 }
 
 int fxl_sim_serve_main(int argc, char **argv)
@@ -271,7 +281,7 @@ int fxl_sim_serve_main(int argc, char **argv)
     void *mem = NULL;
     char path[256];
     uint32_t frames = 0;
-    int reset_done = 0;
+    int reset_done = 0, rc = 0;
     if (parse(argc, argv, &o) != 0)
         return 2;
     if (!o.use_pty && !o.tcp) {
@@ -307,10 +317,14 @@ int fxl_sim_serve_main(int argc, char **argv)
         perror(o.record);
         return 2;
     }
-    if (sim_link_init(&link, o.rxbuf, &hal) != 0 || make_app(&o, &app, &hal, &panel, &mem, 0) != 0)
+    if (sim_link_init(&link, o.rxbuf, &hal) != 0 || make_app(&o, &app, &hal, &panel, &mem, 0) != 0) {
+        sim_link_close(&link);
         return 3;
-    if (o.flash && sim_boot_attach(&boot, &app, o.flash) != 0)
-        return 3;
+    }
+    if (o.flash && sim_boot_attach(&boot, &app, o.flash) != 0) {
+        rc = 3;
+        goto out;
+    }
     signal(SIGTERM, on_term);
     signal(SIGINT, on_term);
     signal(SIGUSR1, on_usr1);
@@ -328,17 +342,25 @@ int fxl_sim_serve_main(int argc, char **argv)
             fprintf(stderr, "fixel-sim: device reset, session %04x\n", fxl_app_session(&app));
         }
         moved = sim_link_pump(&link);
+        if (link.record_err) /* the recording would not hold the session: stop, as it asked */
+            break;
         handled = fxl_app_poll(&app);
         sim_boot_poll(&boot, &app);
         frames += (uint32_t)handled;
         if (!moved && !handled && link.count == 0)
             sim_link_wait(&link, 20);
     }
+out:
     sim_link_close(&link);
     sim_boot_close(&boot);
     free(mem);
     free(panel.fb);
-    return 0;
+    if (link.record_err) {
+        fprintf(stderr, "fixel-sim: --record %s: %s; the recording is incomplete\n", o.record,
+                strerror(link.record_err));
+        rc = 3;
+    }
+    return rc;
 }
 
 /* A link for play: input comes through fxl_app_feed, replies go nowhere. */

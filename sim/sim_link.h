@@ -28,6 +28,7 @@ typedef struct sim_link {
     uint32_t flip_every, drop_every, delay_us;
     uint32_t rx_total, tx_frames;
     FILE *record;
+    int record_err;         /* errno of a failed write to record (then closed), or 0 */
     int hup;                /* the host went away */
 } sim_link_t;
 

@@ -36,5 +36,15 @@ for port in abc 0 99999 80x; do
     timeout 5 "$sim" serve --tcp "127.0.0.1:$port" > /dev/null 2>&1
     [ $? -eq 2 ] && ok "serve_rejects_port_$port" || bad "serve_rejects_port_$port"
 done
+# serve --record FILE: a recording that cannot be written stops the simulator with status 3
+# and names the file (it served on, the recording silently short)
+"$sim" serve --pty --record /dev/full > "$out/record.out" 2> "$out/record.err" & pid=$!
+for _ in $(seq 50); do [ -s "$out/record.out" ] && break; sleep 0.1; done
+slave=$(head -n 1 "$out/record.out")
+[ -c "$slave" ] && printf 'abc\0' > "$slave"
+for _ in $(seq 50); do kill -0 "$pid" 2>/dev/null || break; sleep 0.1; done
+kill "$pid" 2>/dev/null; wait "$pid"; rc=$?
+[ "$rc" -eq 3 ] && grep -q -- "--record /dev/full: No space left" "$out/record.err" &&
+    ok serve_record_write_error_stops || bad serve_record_write_error_stops
 echo "sim-render: $pass passed, $fail failed"
 [ "$fail" -eq 0 ]
