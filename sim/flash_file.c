@@ -124,9 +124,19 @@ int sim_flash_file_open(sim_flash_file_t *f, hal_flash_t *hal, const char *path,
     hal->program = ff_program;
     hal->read = ff_read;
     {
+        /* a plain decimal count, or the tests that set it would pass without a cut */
         const char *cut = getenv("FIXEL_SIM_FLASH_CUT");
-        if (cut && *cut)
-            f->cut_after = strtol(cut, NULL, 10);
+        if (cut && *cut) {
+            char *end;
+            errno = 0;
+            f->cut_after = strtol(cut, &end, 10);
+            if (errno || *end || cut[0] < '0' || cut[0] > '9') {
+                fprintf(stderr, "fixel-sim: FIXEL_SIM_FLASH_CUT=%s is not an operation count\n", cut);
+                close(f->fd);
+                f->fd = -1;
+                return -1;
+            }
+        }
     }
     return 0;
 }

@@ -75,7 +75,8 @@ static void usage(const char *cmd)
             "  --band-rows N         rows rendered at once (default 16)\n"
             "  --max-payload N       largest frame payload, 256..4096 (default 1024)\n"
             "  --mesh-bytes N        mesh store (default 262144)\n"
-            "  --rxbuf N             receive buffer bytes = the credit window (default 4096)\n"
+            "  --rxbuf N             receive buffer bytes = the credit window, 1..16777216\n"
+            "                        (default 4096)\n"
             "  --rate N              link byte rate each way, bytes/s (0 = unthrottled; 921600 baud = 92160)\n"
             "  --delay-us N          processing delay per received frame (a slow device)\n"
             "  --flip-every N        flip one bit of every Nth byte received\n"
@@ -157,8 +158,8 @@ static int parse(int argc, char **argv, sim_opts_t *o)
         fprintf(stderr, "fixel-sim: --max-payload must be %u..%u\n", PROTO_DEFAULT_PAYLOAD, PROTO_MAX_PAYLOAD);
         return -1;
     }
-    if (o->rxbuf == 0) {
-        fprintf(stderr, "fixel-sim: --rxbuf must be at least 1\n");
+    if (o->rxbuf == 0 || o->rxbuf > (1u << 24)) {
+        fprintf(stderr, "fixel-sim: --rxbuf must be 1..16777216\n");
         return -1;
     }
     if (o->band_rows < 1 || o->band_rows > o->height)

@@ -468,7 +468,10 @@ int fxl_app_poll(fxl_app_t *app)
 {
     uint8_t chunk[128];
     int frames = 0;
-    uint32_t budget = app->cfg.link.rx_capacity + (uint32_t)app->rx.cap;
+    /* what the link and the frame buffer hold together, saturated (a link of almost 4 GiB
+     * would wrap the sum to a few bytes) */
+    uint32_t cap = (uint32_t)app->rx.cap, budget = app->cfg.link.rx_capacity;
+    budget = budget > UINT32_MAX - cap ? UINT32_MAX : budget + cap;
     if (app->cfg.link.lost) {
         uint32_t lost = app->cfg.link.lost(app->cfg.link.ctx);
         app->stats[PROTO_STAT_RX_OVERRUNS] += lost - app->lost_seen;

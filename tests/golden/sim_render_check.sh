@@ -24,7 +24,7 @@ printf '\0' > "$out/empty.stream"
 if "$sim" render "$out/empty.stream" --format mono1 --width 16 --height 10 --band-rows 9 -o "$out/play_mono1.ppm" &&
    [ "$(wc -c < "$out/play_mono1.ppm")" -eq $((16 * 10 * 3 + 13)) ]; then
     ok play_mono1_band_rows_rounded; else bad play_mono1_band_rows_rounded; fi
-for opt in "--width 4294967297" "--width 16x" "--height -1" "--rxbuf -1" "--rxbuf 0" "--max-payload 65792" \
+for opt in "--width 4294967297" "--width 16x" "--height -1" "--rxbuf -1" "--rxbuf 0" "--rxbuf 16777217" "--max-payload 65792" \
            "--max-payload 70000" "--rate 1e3" "--mesh-bytes ''"; do
     eval "\"\$sim\" render \"\$out/empty.stream\" $opt -o \"\$out/x.ppm\"" 2>/dev/null
     [ $? -eq 2 ] && ok "play_rejects ${opt// /_}" || bad "play_rejects ${opt// /_}"
@@ -46,5 +46,8 @@ for _ in $(seq 50); do kill -0 "$pid" 2>/dev/null || break; sleep 0.1; done
 kill "$pid" 2>/dev/null; wait "$pid"; rc=$?
 [ "$rc" -eq 3 ] && grep -q -- "--record /dev/full: No space left" "$out/record.err" &&
     ok serve_record_write_error_stops || bad serve_record_write_error_stops
+# the power-cut hook takes a plain count (3x was read as 3, junk as "never")
+FIXEL_SIM_FLASH_CUT=3x timeout 5 "$sim" serve --pty --flash "$out/cut.flash" > /dev/null 2> "$out/cut.err"
+[ $? -eq 3 ] && grep -q "FIXEL_SIM_FLASH_CUT=3x is not" "$out/cut.err" && ok flash_cut_checked || bad flash_cut_checked
 echo "sim-render: $pass passed, $fail failed"
 [ "$fail" -eq 0 ]
