@@ -291,6 +291,7 @@ static proto_err_t mesh_create(fxl_app_t *app, const uint8_t *p, size_t n, fxl_a
     proto_mesh_create_t c;
     fxl_app_mesh_t *m;
     uint32_t off;
+    uint8_t was_uploading;
     proto_err_t err;
     if (proto_decode_mesh_create(p, n, &c) != PROTO_OK)
         return fail(app, reply, PROTO_E_LENGTH, "MESH_CREATE payload must be 12 bytes", 0, NULL);
@@ -306,10 +307,16 @@ static proto_err_t mesh_create(fxl_app_t *app, const uint8_t *p, size_t n, fxl_a
     m = &app->meshes[c.mesh_id];
     if (m->uploading && m->up_size == c.size && m->up_crc == c.crc && m->up_kind == c.kind)
         return PROTO_OK; /* the same upload again: keep what arrived, resume from STATUS */
-    m->uploading = 0; /* a different upload replaces the open one */
-    if (!alloc_range(app, c.size, &off))
-        return fail(app, reply, PROTO_E_NO_MEMORY, "mesh store full: largest block ",
-                    fxl__scene_largest_gap(app), " bytes");
+    /* a different upload replaces the open one: its range is free for the new one, and
+     * back in use when the new one does not fit (a refused CREATE changes nothing) */
+    was_uploading = m->uploading;
+    m->uploading = 0;
+    if (!alloc_range(app, c.size, &off)) {
+        err = fail(app, reply, PROTO_E_NO_MEMORY, "mesh store full: largest block ",
+                   fxl__scene_largest_gap(app), " bytes");
+        m->uploading = was_uploading;
+        return err;
+    }
     m->uploading = 1;
     m->up_kind = c.kind;
     m->up_off = off;

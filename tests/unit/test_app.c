@@ -406,6 +406,30 @@ static void test_validation_keeps_state(void)
     FXT_CHECK(acked(draw()));
 }
 
+/* A MESH_CREATE refused for want of room leaves the open upload of its id as it was: the
+ * host resumes it from MESH_STATUS and commits it. */
+static void test_refused_create_keeps_upload(void)
+{
+    uint8_t blob[256];
+    size_t n;
+    proto_mesh_status_t st;
+    setup(8);
+    hello();
+    n = tri_blob(blob, 0, 0);
+    upload(0, blob, n);
+    FXT_CHECK(acked(create(1, (uint32_t)n, proto_crc32(0, blob, n))));
+    FXT_CHECK(acked(write_chunk(1, 0, blob, 20)));
+    FXT_CHECK_EQ_I(err_of(create(1, 4040, 0)), PROTO_E_NO_MEMORY); /* 128 of 4096 in use */
+    st = status(1);
+    FXT_CHECK_EQ_I(st.state, PROTO_MESH_UPLOADING);
+    FXT_CHECK_EQ_I(st.size, n);
+    FXT_CHECK_EQ_I(st.next_offset, 20);
+    FXT_CHECK_EQ_I(st.crc, proto_crc32(0, blob, n));
+    FXT_CHECK(acked(write_chunk(1, 20, blob + 20, (uint16_t)(n - 20))));
+    FXT_CHECK(acked(id_msg(PROTO_MESH_COMMIT, 1)));
+    FXT_CHECK(fxl_app_mesh(&app, 1) != NULL);
+}
+
 static void test_half_upload_never_renders(void)
 {
     uint8_t blob[256], a[W * H * 3], b[W * H * 3];
@@ -778,6 +802,7 @@ int main(void)
     FXT_RUN(test_hello);
     FXT_RUN(test_upload_duplicates_and_gaps);
     FXT_RUN(test_validation_keeps_state);
+    FXT_RUN(test_refused_create_keeps_upload);
     FXT_RUN(test_half_upload_never_renders);
     FXT_RUN(test_readback_matches_direct_render);
     FXT_RUN(test_readback_native_formats);
