@@ -221,6 +221,17 @@ static int quat_ok(q16_quat_t q)
     return l > one - one / 50 && l < one + one / 50;
 }
 
+static void read_pose(const uint8_t *q, fxl_pose_t *pose)
+{
+    pose->rot.w = (q16_t)proto_get32(q);
+    pose->rot.x = (q16_t)proto_get32(q + 4);
+    pose->rot.y = (q16_t)proto_get32(q + 8);
+    pose->rot.z = (q16_t)proto_get32(q + 12);
+    pose->pos.x = (q16_t)proto_get32(q + 16);
+    pose->pos.y = (q16_t)proto_get32(q + 20);
+    pose->pos.z = (q16_t)proto_get32(q + 24);
+}
+
 static proto_err_t set_bones(fxl_app_anim_t *a, fxl_app_t *app, const uint8_t *p, size_t n,
                              fxl_app_reply_t *reply)
 {
@@ -248,23 +259,18 @@ static proto_err_t set_bones(fxl_app_anim_t *a, fxl_app_t *app, const uint8_t *p
             read_affine(p + 48 * i, &s->bones[first + i]);
         return PROTO_OK;
     }
+    /* Check every pose before storing any, so a bad message changes nothing. */
     for (i = 0; i < count; i++) {
-        const uint8_t *q = p + 28 * i;
         fxl_pose_t pose;
-        pose.rot.w = (q16_t)proto_get32(q);
-        pose.rot.x = (q16_t)proto_get32(q + 4);
-        pose.rot.y = (q16_t)proto_get32(q + 8);
-        pose.rot.z = (q16_t)proto_get32(q + 12);
-        pose.pos.x = (q16_t)proto_get32(q + 16);
-        pose.pos.y = (q16_t)proto_get32(q + 20);
-        pose.pos.z = (q16_t)proto_get32(q + 24);
+        read_pose(p + 28 * i, &pose);
         if (!quat_ok(pose.rot))
             return fxl__anim_fail(a, reply, PROTO_E_ARG, "rotation is not a unit quaternion: bone ", 1, first + i, NULL);
         if (pose.pos.x <= -Q16(4096) || pose.pos.x >= Q16(4096) || pose.pos.y <= -Q16(4096)
             || pose.pos.y >= Q16(4096) || pose.pos.z <= -Q16(4096) || pose.pos.z >= Q16(4096))
             return fxl__anim_fail(a, reply, PROTO_E_ARG, "bone translation out of range: bone ", 1, first + i, NULL);
-        s->pose[first + i] = pose;
     }
+    for (i = 0; i < count; i++)
+        read_pose(p + 28 * i, &s->pose[first + i]);
     if (first + count == s->bone_count)
         fxl_skel_compose(&s->skel, s->pose, NULL, s->bones);
     return PROTO_OK;

@@ -330,6 +330,44 @@ static void test_errors(void)
     }
 }
 
+/* A SET_BONES refused at its second pose stores none of its poses: the message that then
+ * completes the skeleton composes it from the poses sent before. */
+static void test_refused_pose_changes_nothing(void)
+{
+    static const int8_t ok[2] = { -1, 0 };
+    uint8_t p[8 + 2 * 28];
+    q16_mat4_t id;
+    const fxl_app_skin_slot_t *s = NULL;
+    unsigned i;
+    scene_up();
+    FXT_CHECK(acked(skeleton(0, 2, ok)));
+    for (i = 0; i < FXL_APP_ANIM_SKINS; i++)
+        if (anim.slot[i].used && anim.slot[i].object_id == 0)
+            s = &anim.slot[i];
+    FXT_CHECK(s != NULL);
+    if (!s)
+        return;
+    memset(p, 0, sizeof p);
+    p[3] = 2;
+    proto_put32(p + 8, (uint32_t)Q16(0.6));        /* bone 0: a unit rotation about x, */
+    proto_put32(p + 12, (uint32_t)Q16(0.8));       /* moved by 1 along y */
+    proto_put32(p + 8 + 20, (uint32_t)Q16(1));
+    proto_put32(p + 8 + 28, (uint32_t)Q16(0.5));   /* bone 1: not unit */
+    FXT_CHECK_EQ_I(err_of(xfer(PROTO_SET_BONES, p, sizeof p)), PROTO_E_ARG);
+    FXT_CHECK_EQ_I(s->pose[0].rot.w, Q16_ONE);
+    FXT_CHECK_EQ_I(s->pose[0].rot.x, 0);
+    FXT_CHECK_EQ_I(s->pose[0].pos.y, 0);
+    /* bone 1 alone, the identity: the skeleton is composed, bone 0 as it was */
+    memset(p, 0, sizeof p);
+    p[2] = 1;
+    p[3] = 1;
+    proto_put32(p + 8, (uint32_t)Q16_ONE);
+    FXT_CHECK(acked(xfer(PROTO_SET_BONES, p, 8 + 28)));
+    q16_mat4_identity(&id);
+    FXT_CHECK(memcmp(s->bones[0].m, id.m, sizeof id.m) == 0);
+    FXT_CHECK(memcmp(s->bones[1].m, id.m, sizeof id.m) == 0);
+}
+
 static void test_bend_draw_and_pick(void)
 {
     static const int8_t ok[2] = { -1, 0 };
@@ -519,6 +557,7 @@ static void test_pick_past_256(void)
 int main(void)
 {
     FXT_RUN(test_errors);
+    FXT_RUN(test_refused_pose_changes_nothing);
     FXT_RUN(test_bend_draw_and_pick);
     FXT_RUN(test_mesh_replaced);
     FXT_RUN(test_reset_forgets_skins);
