@@ -16,6 +16,9 @@ void fxl__msg_u32(fxl__msg_t *m, uint32_t v);
 /* app_scene.c */
 void fxl__scene_reset(fxl_app_t *app);
 uint32_t fxl__scene_largest_gap(const fxl_app_t *app);
+/* Does DRAW_FRAME hand the object to the renderer? 1 yes; 0 no (unused, hidden, no committed
+ * triangle mesh); -1 no, left out for leaving the renderer's range. PICK asks the same. */
+int fxl__scene_drawn(const fxl_app_t *app, const fxl_app_object_t *o);
 proto_err_t fxl__scene_handle(fxl_app_t *app, const proto_header_t *h, const uint8_t *payload,
                               fxl_app_reply_t *reply);
 void fxl__readback_flush(void *user, const fxl_rect_t *rect, const uint8_t *pixels, uint32_t stride);

@@ -562,6 +562,14 @@ static proto_err_t set_state(fxl_app_t *app, const uint8_t *p, size_t n, fxl_app
 }
 
 /* ------------------------------------------------------------------ drawing */
+int fxl__scene_drawn(const fxl_app_t *app, const fxl_app_object_t *o)
+{
+    if (!o->used || !o->visible || o->mesh_id >= app->cfg.max_meshes ||
+        !app->meshes[o->mesh_id].ready || app->meshes[o->mesh_id].kind != PROTO_MESH_KIND_TRIS)
+        return 0;
+    return object_in_range(&app->meshes[o->mesh_id].mesh, &o->model, &app->camera.view) ? 1 : -1;
+}
+
 /* Returns the number of objects left out because they would leave the renderer's range. */
 static uint16_t build_scene(fxl_app_t *app, fxl_scene_t *scene, fxl_light_t *lights)
 {
@@ -569,17 +577,15 @@ static uint16_t build_scene(fxl_app_t *app, fxl_scene_t *scene, fxl_light_t *lig
     uint8_t nl = 0, k;
     for (i = 0; i < app->cfg.max_objects; i++) {
         fxl_app_object_t *o = &app->objects[i];
-        if (!o->used || !o->visible || !app->meshes[o->mesh_id].ready ||
-            app->meshes[o->mesh_id].kind != PROTO_MESH_KIND_TRIS)
+        int st = fxl__scene_drawn(app, o);
+        if (st <= 0) {
+            skipped = (uint16_t)(skipped + (st < 0));
             continue;
+        }
         /* a texture deleted or replaced by a mesh since SET_OBJECT: drawn untextured */
         o->material.texture = o->texture_id < app->cfg.max_meshes && app->meshes[o->texture_id].ready &&
                               app->meshes[o->texture_id].kind == PROTO_MESH_KIND_TEXTURE
                                   ? &app->meshes[o->texture_id].texture : NULL;
-        if (!object_in_range(&app->meshes[o->mesh_id].mesh, &o->model, &app->camera.view)) {
-            skipped++;
-            continue;
-        }
         app->draw_list[count].mesh = &app->meshes[o->mesh_id].mesh;
         app->draw_list[count].model = o->model;
         app->draw_list[count].material = &o->material;

@@ -2,11 +2,13 @@
 #include <string.h>
 #include "fixel/app_anim.h"
 #include "anim_int.h"
+#include "app_int.h"
 
+/* What DRAW_FRAME draws: an object it leaves out (a texture in its mesh slot, outside the
+ * renderer's range) has no pixel to be picked at. */
 static int drawn(const fxl_app_t *app, const fxl_app_object_t *o)
 {
-    return o->used && o->visible && o->mesh_id < app->cfg.max_meshes
-           && app->meshes[o->mesh_id].ready;
+    return fxl__scene_drawn(app, o) > 0;
 }
 
 int fxl_app_pick(fxl_app_t *app, const fxl_app_anim_t *anim, int x, int y, uint32_t flags,

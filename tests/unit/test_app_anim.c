@@ -554,6 +554,41 @@ static void test_pick_past_256(void)
     FXT_CHECK_EQ_I(obj, -1);
 }
 
+/* An object DRAW_FRAME leaves out for leaving the renderer's range (its view-space bound
+ * past 16384) is not drawn, so PICK must not answer with it either. */
+static void test_pick_skips_what_is_not_drawn(void)
+{
+    uint8_t blob[8 + 12 * 3 + 6], p[PROTO_SET_MATRIX_BYTES];
+    static const int32_t pos[9] = { -Q16(100), -Q16(100), 0, Q16(100), -Q16(100), 0, 0, Q16(100), 0 };
+    proto_set_matrix_t m;
+    int16_t obj;
+    int i;
+    setup(48);
+    hello();
+    proto_put16(blob, 3);
+    proto_put16(blob + 2, 1);
+    proto_put16(blob + 4, 0);
+    proto_put16(blob + 6, 0);
+    for (i = 0; i < 9; i++)
+        proto_put32(blob + 8 + 4 * i, (uint32_t)pos[i]);
+    proto_put16(blob + 44, 0);
+    proto_put16(blob + 46, 1);
+    proto_put16(blob + 48, 2);
+    upload(0, blob, 50);
+    FXT_CHECK(acked(set_object(0, 0)));
+    FXT_CHECK(acked(set_camera_ortho()));
+    FXT_CHECK(pick_msg(W / 2, H / 2, &obj) != NULL);
+    FXT_CHECK_EQ_I(obj, 0);
+    memset(&m, 0, sizeof m);
+    m.m[0] = m.m[5] = m.m[10] = Q16(255);   /* 25500 wide in view space: left out */
+    m.m[15] = Q16_ONE;
+    proto_encode_set_matrix(&m, p, sizeof p);
+    FXT_CHECK(acked(xfer(PROTO_SET_MATRIX, p, sizeof p)));
+    FXT_CHECK_EQ_I(err_of(draw()), PROTO_E_ARG);
+    FXT_CHECK(pick_msg(W / 2, H / 2, &obj) != NULL);
+    FXT_CHECK_EQ_I(obj, -1);
+}
+
 int main(void)
 {
     FXT_RUN(test_errors);
@@ -563,5 +598,6 @@ int main(void)
     FXT_RUN(test_reset_forgets_skins);
     FXT_RUN(test_pick_saturated_camera);
     FXT_RUN(test_pick_past_256);
+    FXT_RUN(test_pick_skips_what_is_not_drawn);
     return fxt_done("app-anim");
 }
