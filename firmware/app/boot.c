@@ -232,7 +232,7 @@ int fxl_boot_open(fxl_boot_t *b, const hal_flash_t *flash, uint32_t board_id)
     b->board_id = board_id;
     if (flash->prog_align == 0 || flash->prog_align > 8 ||
         (flash->prog_align & (flash->prog_align - 1)) != 0 || flash->page_size < 128 ||
-        flash->page_count < FIRST_SLOT_PAGE + 2)
+        flash->page_size % flash->prog_align != 0 || flash->page_count < FIRST_SLOT_PAGE + 2)
         return FXL_BOOT_ELAYOUT;
     b->mark_size = flash->prog_align;
     b->slot_pages = (flash->page_count - FIRST_SLOT_PAGE) / 2;

@@ -142,6 +142,12 @@ static void test_layout_rejects_small_flash(void)
     FXT_CHECK_EQ_I(fxl_boot_open(&b, &fl, BOARD), FXL_BOOT_ELAYOUT);
     flash_ram_init(&fr, &fl, 256, 35, 3);
     FXT_CHECK_EQ_I(fxl_boot_open(&b, &fl, BOARD), FXL_BOOT_ELAYOUT);
+    /* pages that are not whole programming units: a piece inside the image would be padded
+     * as if it were the image's end */
+    flash_ram_init(&fr, &fl, 260, 20, 8);
+    FXT_CHECK_EQ_I(fxl_boot_open(&b, &fl, BOARD), FXL_BOOT_ELAYOUT);
+    flash_ram_init(&fr, &fl, 264, 20, 8);
+    FXT_CHECK_EQ_I(fxl_boot_open(&b, &fl, BOARD), FXL_BOOT_OK);
 }
 
 static void test_fresh_then_two_updates(void)

@@ -48,7 +48,8 @@ typedef enum fxl_boot_status {
     FXL_BOOT_EVERIFY = 8,      /* the hash of what was written does not match */
     FXL_BOOT_ENOTVERIFIED = 9, /* commit of an image that was not verified */
     FXL_BOOT_EFLASH = 10,      /* the flash failed */
-    FXL_BOOT_ELAYOUT = 11,     /* the flash region is too small for the layout */
+    FXL_BOOT_ELAYOUT = 11,     /* the flash region is too small for the layout, or its pages
+                                * are not whole programming units */
     FXL_BOOT_EARG = 12         /* malformed request */
 } fxl_boot_status_t;
 
