@@ -10,7 +10,6 @@
 #include "fixel/app.h"
 #include "app_int.h"
 
-#define ALIGN8(n) (((n) + 7u) & ~(size_t)7u)
 
 /* ------------------------------------------------------------------ short messages */
 void fxl__msg_init(fxl__msg_t *m)
@@ -46,8 +45,13 @@ typedef struct layout {
 
 static int make_layout(const fxl_app_config_t *c, layout_t *l)
 {
-    size_t at = 0, wire;
+    /* in 64 bits: with a 32-bit size_t (the boards) a large vert_cap, tri_cap or mesh_bytes
+     * wrapped the sum to a small block; a layout past 4 GiB is refused on every build */
+    size_t *const field[11] = { &l->rx, &l->tx, &l->scratch, &l->meshes, &l->objects, &l->draw,
+                                &l->verts, &l->tris, &l->band, &l->depth, &l->arena };
+    uint64_t at = 0, wire, part[11];
     uint32_t band, depth;
+    int k;
     if (c->max_payload < PROTO_DEFAULT_PAYLOAD || c->max_payload > PROTO_MAX_PAYLOAD ||
         c->max_meshes == 0 || c->max_objects == 0 || c->max_vertices == 0 || c->vert_cap == 0 ||
         c->tri_cap == 0 || c->panel.width == 0 || c->panel.height == 0 || c->panel.band_rows == 0)
@@ -57,18 +61,25 @@ static int make_layout(const fxl_app_config_t *c, layout_t *l)
     if (band == 0)
         return 0;
     wire = PROTO_WIRE_BYTES(c->max_payload);
-    l->rx = at; at = ALIGN8(at + wire);
-    l->tx = at; at = ALIGN8(at + wire);
-    l->scratch = at; at = ALIGN8(at + c->max_payload);
-    l->meshes = at; at = ALIGN8(at + (size_t)c->max_meshes * sizeof(fxl_app_mesh_t));
-    l->objects = at; at = ALIGN8(at + (size_t)c->max_objects * sizeof(fxl_app_object_t));
-    l->draw = at; at = ALIGN8(at + (size_t)c->max_objects * sizeof(fxl_object_t));
-    l->verts = at; at = ALIGN8(at + (size_t)c->vert_cap * sizeof(fxl_vertex_t));
-    l->tris = at; at = ALIGN8(at + (size_t)c->tri_cap * sizeof(fxl_tri_t));
-    l->band = at; at = ALIGN8(at + band);
-    l->depth = at; at = ALIGN8(at + depth);
-    l->arena = at; at = ALIGN8(at + c->mesh_bytes);
-    l->total = at + 8u; /* room to align the caller's block */
+    part[0] = wire;
+    part[1] = wire;
+    part[2] = c->max_payload;
+    part[3] = (uint64_t)c->max_meshes * sizeof(fxl_app_mesh_t);
+    part[4] = (uint64_t)c->max_objects * sizeof(fxl_app_object_t);
+    part[5] = (uint64_t)c->max_objects * sizeof(fxl_object_t);
+    part[6] = (uint64_t)c->vert_cap * sizeof(fxl_vertex_t);
+    part[7] = (uint64_t)c->tri_cap * sizeof(fxl_tri_t);
+    part[8] = band;
+    part[9] = depth;
+    part[10] = c->mesh_bytes;
+    for (k = 0; k < 11; k++) {
+        *field[k] = (size_t)at;
+        at = (at + part[k] + 7u) & ~(uint64_t)7u; /* each part below 2^38: no wrap */
+    }
+    at += 8u; /* room to align the caller's block */
+    if (at > UINT32_MAX)
+        return 0;
+    l->total = (size_t)at;
     return 1;
 }
 

@@ -793,6 +793,22 @@ static void test_config_errors(void)
     cfg.panel.band_rows = 4;
     FXT_CHECK(fxl_app_mem_bytes(&cfg) > 0);
     FXT_CHECK_EQ_I(fxl_app_init(&app, &cfg, mem, 100), FXL_ERR_SIZE);
+    {
+        /* a layout past 4 GiB is refused on every build: with a 32-bit size_t (the boards)
+         * these sums wrapped to a small block that fxl_app_init then carved up */
+        fxl_app_config_t big = cfg;
+        big.vert_cap = 0xFFFFFFFFu;
+        FXT_CHECK_EQ_I(fxl_app_mem_bytes(&big), 0);
+        FXT_CHECK_EQ_I(fxl_app_init(&app, &big, mem, sizeof mem), FXL_ERR_ARG);
+        big = cfg;
+        big.tri_cap = 0x40000000u;
+        FXT_CHECK_EQ_I(fxl_app_mem_bytes(&big), 0);
+        big = cfg;
+        big.mesh_bytes = 0xFFFFFFF0u;
+        FXT_CHECK_EQ_I(fxl_app_mem_bytes(&big), 0);
+        big.mesh_bytes = 1u << 20;       /* large, but well inside */
+        FXT_CHECK(fxl_app_mem_bytes(&big) > (1u << 20));
+    }
     cfg.max_payload = 100;
     FXT_CHECK_EQ_I(fxl_app_init(&app, &cfg, mem, sizeof mem), FXL_ERR_ARG);
 }

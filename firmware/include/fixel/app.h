@@ -161,7 +161,8 @@ typedef struct fxl_app {
  * no panel (about 36 KB of memory with a 128x64 GRAY4 panel in 16-row bands). */
 void fxl_app_config_defaults(fxl_app_config_t *cfg);
 
-/* Bytes of memory fxl_app_init needs for cfg; 0 when cfg is invalid. */
+/* Bytes of memory fxl_app_init needs for cfg; 0 when cfg is invalid or would need more
+ * than 4 GiB (on every build, so a 32-bit board and the host agree). */
 size_t fxl_app_mem_bytes(const fxl_app_config_t *cfg);
 
 /* Sets up the loop in the caller's memory (any alignment; it is aligned inside).
