@@ -144,3 +144,15 @@ def test_recorded_stream_plays_back_to_the_same_frame(tmp_path: Path, sim: SimSe
                     "--width", "128", "--height", "64"], check=True, timeout=60,
                    capture_output=True)
     assert np.array_equal(read_ppm(str(tmp_path / "live.ppm")), read_ppm(str(tmp_path / "play.ppm")))
+
+
+@pytest.mark.parametrize("opts", [["--speed", "nan", "--spin"], ["--speed", "inf", "--spin"],
+                                  ["--anim-speed", "nan"], ["--rate", "nan"],
+                                  ["--seconds", "nan"]])
+def test_stream_refuses_nan(opts: list, capsys: pytest.CaptureFixture) -> None:
+    """float() takes 'nan': --speed nan made every model matrix NaN (ValueError, exit 4),
+    --rate nan streamed unthrottled and --seconds nan never stopped."""
+    code = main(["stream", str(DATA / "tetra.obj"), *opts, "--frames", "1",
+                 "--port", "socket://127.0.0.1:9"])
+    assert code == 2
+    assert f"argument {opts[0]}: {opts[1]}: give a finite number" in capsys.readouterr().err

@@ -3,10 +3,11 @@ from __future__ import annotations
 
 import argparse
 import json
+import math
 import sys
 import time
 from pathlib import Path
-from typing import Any, List, Optional
+from typing import Any, Callable, List, Optional
 
 import numpy as np
 
@@ -159,12 +160,26 @@ def cmd_render(args: argparse.Namespace) -> int:
 
 # ------------------------------------------------------------------------------ stream
 
+def number(finite: bool = False) -> Callable[[str], float]:
+    """argparse type: a float that is not NaN (nor infinite, with finite). float() alone takes
+    'nan', which every comparison of the stream loop reads as false."""
+    def parse(text: str) -> float:
+        try:
+            v = float(text)
+        except ValueError:
+            raise argparse.ArgumentTypeError(f"invalid number: {text!r}") from None
+        if math.isnan(v) or (finite and math.isinf(v)):
+            raise argparse.ArgumentTypeError(f"{text}: give a finite number")
+        return v
+    return parse
+
+
 def _stream_args(p: argparse.ArgumentParser) -> None:
     _mesh_args(p)
     p.add_argument("--spin", action="store_true", help="rotate the mesh about the y axis")
-    p.add_argument("--rate", type=float, default=60.0, help="target frames per second (default 60; 0: as fast as the link allows)")
-    p.add_argument("--speed", type=float, default=90.0, help="spin speed in degrees per second (default 90)")
-    p.add_argument("--seconds", type=float, default=None, help="stop after this long (default: until Ctrl-C)")
+    p.add_argument("--rate", type=number(), default=60.0, help="target frames per second (default 60; 0: as fast as the link allows)")
+    p.add_argument("--speed", type=number(finite=True), default=90.0, help="spin speed in degrees per second (default 90)")
+    p.add_argument("--seconds", type=number(), default=None, help="stop after this long (default: until Ctrl-C)")
     p.add_argument("--frames", type=int, default=None, help="stop after this many frames")
     p.add_argument("--no-draw", action="store_true", help="stream matrices only, without DRAW_FRAME")
     p.add_argument("--color", default="#ffc060", help="object colour (#rrggbb) when the mesh has none")
@@ -172,7 +187,8 @@ def _stream_args(p: argparse.ArgumentParser) -> None:
     p.add_argument("--anim", action="store_true",
                    help="MESH is a rig (glTF with a skin and an animation, or animation JSON): "
                         "play its animation with SET_BONES (fixel.cli.anim)")
-    p.add_argument("--anim-speed", type=float, default=1.0, help="animation time scale (default 1)")
+    p.add_argument("--anim-speed", type=number(finite=True), default=1.0,
+                   help="animation time scale (default 1)")
 
 
 def _parse_color(text: str) -> int:
