@@ -156,3 +156,12 @@ def test_stream_refuses_nan(opts: list, capsys: pytest.CaptureFixture) -> None:
                  "--port", "socket://127.0.0.1:9"])
     assert code == 2
     assert f"argument {opts[0]}: {opts[1]}: give a finite number" in capsys.readouterr().err
+
+
+@pytest.mark.parametrize("opts", [["--frames", "-3"], ["--seconds", "-1"]])
+def test_stream_refuses_negative_limits(opts: list, capsys: pytest.CaptureFixture) -> None:
+    """--frames -3 and --seconds -1 streamed nothing and reported success ('streamed 0
+    frames', exit 0)."""
+    code = main(["stream", str(DATA / "tetra.obj"), *opts, "--port", "socket://127.0.0.1:9"])
+    assert code == 2
+    assert f"argument {opts[0]}: {opts[1]}: must be >= 0" in capsys.readouterr().err

@@ -160,9 +160,9 @@ def cmd_render(args: argparse.Namespace) -> int:
 
 # ------------------------------------------------------------------------------ stream
 
-def number(finite: bool = False) -> Callable[[str], float]:
-    """argparse type: a float that is not NaN (nor infinite, with finite). float() alone takes
-    'nan', which every comparison of the stream loop reads as false."""
+def number(finite: bool = False, minimum: Optional[float] = None) -> Callable[[str], float]:
+    """argparse type: a float that is not NaN (nor infinite, with finite), >= minimum if given.
+    float() alone takes 'nan', which every comparison of the stream loop reads as false."""
     def parse(text: str) -> float:
         try:
             v = float(text)
@@ -170,8 +170,21 @@ def number(finite: bool = False) -> Callable[[str], float]:
             raise argparse.ArgumentTypeError(f"invalid number: {text!r}") from None
         if math.isnan(v) or (finite and math.isinf(v)):
             raise argparse.ArgumentTypeError(f"{text}: give a finite number")
+        if minimum is not None and v < minimum:
+            raise argparse.ArgumentTypeError(f"{text}: must be >= {minimum:g}")
         return v
     return parse
+
+
+def count(text: str) -> int:
+    """argparse type: a whole number >= 0."""
+    try:
+        v = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"invalid count: {text!r}") from None
+    if v < 0:
+        raise argparse.ArgumentTypeError(f"{text}: must be >= 0")
+    return v
 
 
 def _stream_args(p: argparse.ArgumentParser) -> None:
@@ -179,8 +192,8 @@ def _stream_args(p: argparse.ArgumentParser) -> None:
     p.add_argument("--spin", action="store_true", help="rotate the mesh about the y axis")
     p.add_argument("--rate", type=number(), default=60.0, help="target frames per second (default 60; 0: as fast as the link allows)")
     p.add_argument("--speed", type=number(finite=True), default=90.0, help="spin speed in degrees per second (default 90)")
-    p.add_argument("--seconds", type=number(), default=None, help="stop after this long (default: until Ctrl-C)")
-    p.add_argument("--frames", type=int, default=None, help="stop after this many frames")
+    p.add_argument("--seconds", type=number(minimum=0.0), default=None, help="stop after this long (default: until Ctrl-C)")
+    p.add_argument("--frames", type=count, default=None, help="stop after this many frames")
     p.add_argument("--no-draw", action="store_true", help="stream matrices only, without DRAW_FRAME")
     p.add_argument("--color", default="#ffc060", help="object colour (#rrggbb) when the mesh has none")
     p.add_argument("--sim", action="store_true", help="start a simulator instead of using a board")
