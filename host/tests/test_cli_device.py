@@ -165,3 +165,16 @@ def test_stream_refuses_negative_limits(opts: list, capsys: pytest.CaptureFixtur
     code = main(["stream", str(DATA / "tetra.obj"), *opts, "--port", "socket://127.0.0.1:9"])
     assert code == 2
     assert f"argument {opts[0]}: {opts[1]}: must be >= 0" in capsys.readouterr().err
+
+
+def test_failed_render_keeps_the_old_recording(tmp_path: Path, capsys: pytest.CaptureFixture) -> None:
+    """--record FILE was opened (truncated) before the device: a render that failed, here
+    because the scene does not fit the device, left FILE holding only the HELLO."""
+    rec = tmp_path / "scene.fxs"
+    rec.write_bytes(b"an older recording")
+    with SimServer(["--mesh-bytes", "100"]) as small:
+        assert main(["render", str(SCENE), "-o", str(tmp_path / "o.png"), "--record", str(rec),
+                     "--port", small.url]) == 2
+    assert "too large for this device" in capsys.readouterr().err
+    assert rec.read_bytes() == b"an older recording"
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["scene.fxs"]  # no temporary left

@@ -4,10 +4,11 @@ from __future__ import annotations
 import argparse
 import json
 import math
+import os
 import sys
 import time
 from pathlib import Path
-from typing import Any, Callable, List, Optional
+from typing import IO, Any, Callable, List, Optional
 
 import numpy as np
 
@@ -121,6 +122,41 @@ def send_scene(args: argparse.Namespace, dev: Any, sc: fscene.Scene, label: str)
         fscene.send(sc, dev, progress=bar.update)
 
 
+class Record:
+    """--record FILE: written to a new file beside FILE, renamed over it once the frame is
+    drawn, so a render that fails (no device, a scene too large for it) keeps an older
+    recording and leaves no partial one."""
+
+    def __init__(self, path: str) -> None:
+        if os.path.isdir(path):
+            raise UsageError(f"--record {path}: is a directory")
+        self.target = Path(path).resolve()  # through a symlink, as open() would write
+        for k in range(100):
+            self.tmp = self.target.with_name(f".{self.target.name}.{os.getpid()}.{k}.tmp")
+            try:
+                fd = os.open(self.tmp, os.O_WRONLY | os.O_CREAT | os.O_EXCL, 0o666)
+                break
+            except FileExistsError:
+                continue
+            except OSError as e:
+                raise UsageError(f"--record {path}: {e.strerror or e}") from None
+        else:
+            raise UsageError(f"--record {path}: cannot create a temporary file beside it")
+        self.file: IO[bytes] = os.fdopen(fd, "wb")
+
+    def write(self, data: bytes) -> None:
+        self.file.write(data)
+
+    def commit(self) -> None:
+        self.file.close()
+        os.replace(self.tmp, self.target)
+
+    def discard(self) -> None:
+        self.file.close()
+        if self.tmp.exists():
+            self.tmp.unlink()
+
+
 @command("render", help="stream a scene to the board or the simulator and capture the frame",
          args=_render_args, device=True)
 def cmd_render(args: argparse.Namespace) -> int:
@@ -138,21 +174,18 @@ def cmd_render(args: argparse.Namespace) -> int:
             note(args, f"  mesh {name}: {part.fit.describe()}")
         if part.normals_computed:
             note(args, f"  mesh {name}: normals computed (the mesh has none)")
-    record = None
-    if args.record:
-        try:
-            record = open(args.record, "wb")
-        except OSError as e:
-            raise UsageError(f"--record {args.record}: {e.strerror or e}") from None
+    record = Record(args.record) if args.record else None
     try:
         with connect(args, sim_url(sc) if args.sim else None,
                      on_send=record.write if record else None) as dev:
             send_scene(args, dev, sc, args.scene)
             dev.draw()
             image = dev.capture()
+        if record:
+            record.commit()
     finally:
         if record:
-            record.close()
+            record.discard()
     save_image(args.output, image)
     note(args, f"wrote {args.output} ({image.shape[1]}x{image.shape[0]})")
     return 0
