@@ -102,6 +102,24 @@ def test_uf2_info(tmp_path: Path, capsys: pytest.CaptureFixture) -> None:
     assert "0x00002000..0x00002300" in out and "1 repeated" in out
 
 
+def test_uf2_info_without_family(tmp_path: Path, capsys: pytest.CaptureFixture) -> None:
+    """--info without --family filtered by the conversion default, rp2040: a SAMD21 file was
+    'no UF2 blocks for this family' (exit 2), and a mixed file hid the other families."""
+    samd = uf2.encode(bytes(600), 0x2000, uf2.FAMILIES["samd21"])
+    rp = uf2.encode(bytes(256), 0x10000000, uf2.FAMILIES["rp2040"])
+    (tmp_path / "a.uf2").write_bytes(samd)
+    assert run_cli("uf2", "--info", str(tmp_path / "a.uf2")) == 0
+    assert "0x00002000..0x00002300  768 bytes" in capsys.readouterr().out
+    (tmp_path / "b.uf2").write_bytes(samd + rp)
+    assert run_cli("uf2", "--info", str(tmp_path / "b.uf2")) == 0
+    out = capsys.readouterr().out
+    assert "0x00002000..0x00002300" in out and "0x10000000..0x10000100" in out
+    assert "0 of other families" in out
+    assert run_cli("uf2", "--info", "--family", "rp2040", str(tmp_path / "b.uf2")) == 0
+    out = capsys.readouterr().out
+    assert "0x00002000" not in out and "3 of other families" in out
+
+
 @pytest.fixture
 def dfu_device(monkeypatch: pytest.MonkeyPatch) -> DfuModel:
     import fixel.usbutil

@@ -79,8 +79,9 @@ def cmd_convert(args: argparse.Namespace) -> int:
 
 def _uf2_args(p: argparse.ArgumentParser) -> None:
     p.add_argument("image", help="raw firmware image (.bin), or a .uf2 with --info")
-    p.add_argument("--family", default="rp2040",
-                   help=f"UF2 family: {', '.join(uf2.FAMILIES)} or a number (default rp2040)")
+    p.add_argument("--family", default=None,
+                   help=f"UF2 family: {', '.join(uf2.FAMILIES)} or a number (default rp2040; "
+                        "with --info, blocks of every family are described unless it is given)")
     p.add_argument("--base", type=lambda s: int(s, 0), default=None,
                    help="flash address of the image (default: the family's usual start, "
                         "rp2040 0x10000000)")
@@ -105,7 +106,7 @@ def cmd_uf2(args: argparse.Namespace) -> int:
         return 0
     if not args.output:
         raise UsageError("give -o FILE.uf2")
-    n, fam = uf2.convert_file(args.image, args.output, args.family, args.base)
+    n, fam = uf2.convert_file(args.image, args.output, args.family or "rp2040", args.base)
     note(args, f"wrote {args.output}: {n} blocks, family {fam:#010x}")
     return 0
 
