@@ -173,3 +173,27 @@ def test_check_command(tmp_path: Path, capsys: pytest.CaptureFixture) -> None:
     bad.write_text('{"meshes": {"m": {"file": "nope.obj"}}, "objects": []}')
     assert run_cli("check", str(bad)) == 2
     assert "meshes.m: mesh file nope.obj" in capsys.readouterr().err
+
+
+def test_output_path_checked_before_the_work(tmp_path: Path, capsys: pytest.CaptureFixture) -> None:
+    """convert and uf2 found an -o in a missing directory, and every command an -o naming a
+    directory, only when writing: an OSError after the work, exit 4 (an I/O error on the link)
+    instead of the usage error render gives for a missing directory."""
+    (tmp_path / "fw.bin").write_bytes(bytes(1000))
+    (tmp_path / "dir.h").mkdir()
+    (tmp_path / "dir.png").mkdir()
+    cases = [
+        (["convert", str(DATA / "tetra.obj"), "-o", str(tmp_path / "no" / "m.h")], "does not exist"),
+        (["convert", str(DATA / "tetra.obj"), "-o", str(tmp_path / "dir.h")], "is a directory"),
+        (["uf2", str(tmp_path / "fw.bin"), "-o", str(tmp_path / "no" / "fw.uf2")], "does not exist"),
+        (["uf2", str(tmp_path / "fw.bin"), "-o", str(tmp_path)], "is a directory"),
+        # no device is opened: the usage error comes first
+        (["capture", "-o", str(tmp_path / "dir.png"), "--port", "socket://127.0.0.1:9"],
+         "is a directory"),
+        (["capture", "-o", str(tmp_path / "x.png") + "/", "--port", "socket://127.0.0.1:9"],
+         "is a directory"),
+    ]
+    for argv, message in cases:
+        assert run_cli("-q", *argv) == 2, argv
+        assert message in capsys.readouterr().err, argv
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["dir.h", "dir.png", "fw.bin"]

@@ -16,7 +16,7 @@ from fixel import matrix as mx
 from fixel import ports
 from fixel import scene as fscene
 from fixel.cli import command, note
-from fixel.cli.files import _mesh_args, load_mesh
+from fixel.cli.files import _mesh_args, check_output_path, load_mesh
 from fixel.cli.progress import progress
 from fixel.errors import UsageError
 
@@ -38,9 +38,7 @@ def connect(args: argparse.Namespace, url: Optional[str] = None,
 def check_image_path(path: str) -> None:
     if Path(path).suffix.lower() not in IMAGE_TYPES:
         raise UsageError(f"-o {path}: write a .png or a .ppm file")
-    parent = Path(path).resolve().parent
-    if not parent.is_dir():
-        raise UsageError(f"-o {path}: directory {parent} does not exist")
+    check_output_path(path)
 
 
 def save_image(path: str, image: np.ndarray) -> None:

@@ -9,6 +9,17 @@ from fixel.cli import command, note
 from fixel.errors import InputError, UsageError
 
 
+def check_output_path(path: str) -> None:
+    """-o PATH must name a file in a directory that exists; checked before any work, so the
+    mistake is a usage error (exit 2) and not an OSError (exit 4) once the output is ready."""
+    target = Path(path)
+    if path.endswith(("/", "\\")) or target.is_dir():
+        raise UsageError(f"-o {path}: is a directory; name the file to write")
+    parent = target.resolve().parent
+    if not parent.is_dir():
+        raise UsageError(f"-o {path}: directory {parent} does not exist")
+
+
 def _ports_args(p: argparse.ArgumentParser) -> None:
     p.add_argument("--all", action="store_true", help="also ports without a USB id")
 
@@ -69,9 +80,10 @@ def cmd_convert(args: argparse.Namespace) -> int:
     """Quantize a mesh to Q16.16 and write it as a C header holding an fxl_mesh_t
     (firmware/include/fixel/render.h). Define FIXEL_MESH_IMPLEMENTATION in one C file before
     including it."""
-    parts = load_mesh(args)
     if not args.output.endswith(".h"):
         raise UsageError(f"-o {args.output}: the output is a C header; name it *.h")
+    check_output_path(args.output)
+    parts = load_mesh(args)
     ident = header.write(parts, args.output, args.name, source=Path(args.mesh).name)
     note(args, f"wrote {args.output}: {ident}_mesh{'es' if len(parts) > 1 else ''}")
     return 0
@@ -106,6 +118,7 @@ def cmd_uf2(args: argparse.Namespace) -> int:
         return 0
     if not args.output:
         raise UsageError("give -o FILE.uf2")
+    check_output_path(args.output)
     n, fam = uf2.convert_file(args.image, args.output, args.family or "rp2040", args.base)
     note(args, f"wrote {args.output}: {n} blocks, family {fam:#010x}")
     return 0
