@@ -197,3 +197,13 @@ def test_output_path_checked_before_the_work(tmp_path: Path, capsys: pytest.Capt
         assert run_cli("-q", *argv) == 2, argv
         assert message in capsys.readouterr().err, argv
     assert sorted(p.name for p in tmp_path.iterdir()) == ["dir.h", "dir.png", "fw.bin"]
+
+
+def test_timeout_help_says_what_it_bounds(capsys: pytest.CaptureFixture) -> None:
+    """--timeout was described as 'seconds to wait for each answer', but it bounds only the
+    HELLO exchange of the connection (fixel.cli.device.connect: connect_timeout, at least 0.5);
+    later answers are waited for by the link's retransmissions."""
+    assert run_cli("info", "--help") == 0
+    out = " ".join(capsys.readouterr().out.split())
+    assert "each answer" not in out
+    assert "to answer HELLO when connecting (default 2, at least 0.5)" in out

@@ -63,7 +63,9 @@ def add_device_options(p: argparse.ArgumentParser) -> None:
                    help="device: a serial port, socket://HOST:PORT, sim://, hid://VID:PID, "
                         "usb://VID:PID (default: $FIXEL_PORT, else detected by USB VID:PID)")
     g.add_argument("--timeout", type=float, default=2.0, metavar="S",
-                   help="seconds to wait for each answer (default 2)")
+                   help="seconds to wait for the device to answer HELLO when connecting "
+                        "(default 2, at least 0.5); later answers are waited for by the "
+                        "link's retransmissions, not by this")
 
 
 class _Parser(argparse.ArgumentParser):
