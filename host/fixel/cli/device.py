@@ -42,14 +42,23 @@ def check_image_path(path: str) -> None:
 
 
 def save_image(path: str, image: np.ndarray) -> None:
+    """Writes a new file beside PATH and renames it over PATH: a write that fails part way
+    (a full disk) leaves an older image whole, not truncated."""
     from fixel.api import write_ppm
 
-    if path.lower().endswith(".ppm"):
-        write_ppm(path, image)
-    else:
-        from PIL import Image
+    target = Path(path).resolve()
+    tmp = target.with_name(f".{target.name}.{os.getpid()}.tmp")
+    try:
+        if path.lower().endswith(".ppm"):
+            write_ppm(str(tmp), image)
+        else:
+            from PIL import Image
 
-        Image.fromarray(np.ascontiguousarray(image, dtype=np.uint8), "RGB").save(path)
+            Image.fromarray(np.ascontiguousarray(image, dtype=np.uint8), "RGB").save(tmp, format="PNG")
+        os.replace(tmp, target)
+    finally:
+        if tmp.exists():
+            tmp.unlink()
 
 
 # ------------------------------------------------------------------------------ info
