@@ -93,7 +93,10 @@ int fxl_sim_render_main(int argc, char **argv)
         return fxl_sim_play_main(argc, argv);
     for (i = 1; i < argc; i++) {
         const char *a = argv[i], *v = i + 1 < argc ? argv[i + 1] : NULL;
-        if (strcmp(a, "--demo") == 0) {
+        if (strcmp(a, "-h") == 0 || strcmp(a, "--help") == 0) {
+            usage();
+            return 0;   /* as play --help and serve --help */
+        } else if (strcmp(a, "--demo") == 0) {
             scene = SCENE_DEMO;
         } else if (strcmp(a, "--stats") == 0) {
             stats = 1;

@@ -18,6 +18,9 @@ done
 "$sim" render --scene nosuch -o "$out/x.ppm" 2>/dev/null; [ $? -eq 2 ] && ok unknown_scene_rejected || bad unknown_scene_rejected
 "$sim" render --demo --width 0 -o "$out/x.ppm" 2>/dev/null; [ $? -eq 2 ] && ok bad_width_rejected || bad bad_width_rejected
 "$sim" render --demo -o /nonexistent/dir/x.ppm 2>/dev/null; [ $? -eq 1 ] && ok unwritable_output_fails || bad unwritable_output_fails
+# render --help is a request, not a mistake (it was 'missing value or unknown option', status 2)
+"$sim" render --help 2> "$out/help.err"; [ $? -eq 0 ] && grep -q "^usage: fixel-sim render" "$out/help.err" &&
+    ! grep -q "unknown option" "$out/help.err" && ok render_help || bad render_help
 "$sim" nosuchcommand 2>/dev/null; [ $? -eq 2 ] && ok unknown_command_rejected || bad unknown_command_rejected
 # render STREAM (play): the panel options of serve
 printf '\0' > "$out/empty.stream"
