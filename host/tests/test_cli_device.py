@@ -210,3 +210,14 @@ def test_failed_image_write_keeps_the_old_image(tmp_path: Path, sim: SimServer, 
     assert "No space left on device" in capsys.readouterr().err
     assert out.read_bytes() == b"an older image"
     assert sorted(p.name for p in tmp_path.iterdir()) == [out.name]
+
+
+@pytest.mark.parametrize("value, message", [("nan", "give a finite number"),
+                                            ("inf", "give a finite number"),
+                                            ("-1", "must be >= 0")])
+def test_timeout_refuses_what_is_not_a_duration(value: str, message: str,
+                                                capsys: pytest.CaptureFixture) -> None:
+    """--timeout nan, inf or -1 became the 0.5 s floor (or waited forever) without a word."""
+    code = main(["info", "--timeout", value, "--port", "socket://127.0.0.1:9"])
+    assert code == 2
+    assert f"argument --timeout: {value}: {message}" in capsys.readouterr().err

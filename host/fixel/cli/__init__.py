@@ -22,6 +22,7 @@ from __future__ import annotations
 
 import argparse
 import importlib
+import math
 import sys
 from dataclasses import dataclass
 from typing import Callable, Dict, List, NoReturn, Optional, Sequence
@@ -57,12 +58,39 @@ def command(name: str, help: str, args: Optional[ArgsFn] = None, device: bool = 
     return deco
 
 
+def number(finite: bool = False, minimum: Optional[float] = None) -> Callable[[str], float]:
+    """argparse type: a float that is not NaN (nor infinite, with finite), >= minimum if given.
+    float() alone takes 'nan', which every comparison of the stream loop reads as false."""
+    def parse(text: str) -> float:
+        try:
+            v = float(text)
+        except ValueError:
+            raise argparse.ArgumentTypeError(f"invalid number: {text!r}") from None
+        if math.isnan(v) or (finite and math.isinf(v)):
+            raise argparse.ArgumentTypeError(f"{text}: give a finite number")
+        if minimum is not None and v < minimum:
+            raise argparse.ArgumentTypeError(f"{text}: must be >= {minimum:g}")
+        return v
+    return parse
+
+
+def count(text: str) -> int:
+    """argparse type: a whole number >= 0."""
+    try:
+        v = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"invalid count: {text!r}") from None
+    if v < 0:
+        raise argparse.ArgumentTypeError(f"{text}: must be >= 0")
+    return v
+
+
 def add_device_options(p: argparse.ArgumentParser) -> None:
     g = p.add_argument_group("device")
     g.add_argument("-p", "--port", metavar="URL",
                    help="device: a serial port, socket://HOST:PORT, sim://, hid://VID:PID, "
                         "usb://VID:PID (default: $FIXEL_PORT, else detected by USB VID:PID)")
-    g.add_argument("--timeout", type=float, default=2.0, metavar="S",
+    g.add_argument("--timeout", type=number(finite=True, minimum=0.0), default=2.0, metavar="S",
                    help="seconds to wait for the device to answer HELLO when connecting "
                         "(default 2, at least 0.5); later answers are waited for by the "
                         "link's retransmissions, not by this")

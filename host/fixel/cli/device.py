@@ -3,19 +3,18 @@ from __future__ import annotations
 
 import argparse
 import json
-import math
 import os
 import sys
 import time
 from pathlib import Path
-from typing import IO, Any, Callable, List, Optional
+from typing import IO, Any, List, Optional
 
 import numpy as np
 
 from fixel import matrix as mx
 from fixel import ports
 from fixel import scene as fscene
-from fixel.cli import command, note
+from fixel.cli import command, count, note, number
 from fixel.cli.files import _mesh_args, check_output_path, load_mesh
 from fixel.cli.progress import progress
 from fixel.errors import UsageError
@@ -199,33 +198,6 @@ def cmd_render(args: argparse.Namespace) -> int:
 
 
 # ------------------------------------------------------------------------------ stream
-
-def number(finite: bool = False, minimum: Optional[float] = None) -> Callable[[str], float]:
-    """argparse type: a float that is not NaN (nor infinite, with finite), >= minimum if given.
-    float() alone takes 'nan', which every comparison of the stream loop reads as false."""
-    def parse(text: str) -> float:
-        try:
-            v = float(text)
-        except ValueError:
-            raise argparse.ArgumentTypeError(f"invalid number: {text!r}") from None
-        if math.isnan(v) or (finite and math.isinf(v)):
-            raise argparse.ArgumentTypeError(f"{text}: give a finite number")
-        if minimum is not None and v < minimum:
-            raise argparse.ArgumentTypeError(f"{text}: must be >= {minimum:g}")
-        return v
-    return parse
-
-
-def count(text: str) -> int:
-    """argparse type: a whole number >= 0."""
-    try:
-        v = int(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"invalid count: {text!r}") from None
-    if v < 0:
-        raise argparse.ArgumentTypeError(f"{text}: must be >= 0")
-    return v
-
 
 def _stream_args(p: argparse.ArgumentParser) -> None:
     _mesh_args(p)
