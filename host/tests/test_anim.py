@@ -121,6 +121,20 @@ def test_cli_refuses_bad_rig_before_any_device(tmp_path: Path, capsys: pytest.Ca
     assert "cycle in the bone hierarchy" in capsys.readouterr().err
 
 
+@pytest.mark.parametrize("opts, named", [(["--spin"], "--spin does"),
+                                         (["--format", "obj", "--no-fit"], "--format, --no-fit do"),
+                                         (["--split"], "--split does")])
+def test_cli_refuses_mesh_options_with_anim(tmp_path: Path, opts: list, named: str,
+                                            capsys: pytest.CaptureFixture) -> None:
+    """--anim plays the rig as its file defines it; --spin, --format, --no-fit and --split were
+    taken and ignored without a word."""
+    rig = write_json(tmp_path / "arm.json", arm_json(3))
+    code = main(["stream", "--anim", str(rig), *opts, "--port", "socket://127.0.0.1:9",
+                 "--frames", "1"])
+    assert code == 2
+    assert f"{named} not apply" in capsys.readouterr().err
+
+
 def _arm_with(change) -> dict:
     doc = arm_json(3)
     change(doc)

@@ -53,6 +53,11 @@ def stream_anim(args: argparse.Namespace) -> int:
     the bone poses of its animation (looping) and DRAW_FRAME at --rate frames per second."""
     from fixel.cli.device import RateLine, _parse_color, connect
 
+    given = [opt for opt, on in (("--spin", args.spin), ("--format", args.format is not None),
+                                 ("--no-fit", args.no_fit), ("--split", args.split)) if on]
+    if given:
+        raise UsageError(f"--anim plays the rig as its file defines it: {', '.join(given)} "
+                         f"{'does' if len(given) == 1 else 'do'} not apply")
     rig = fanim.load(args.mesh)   # validated in full before the device is opened
     if rig.animation is None:
         raise UsageError(f"{args.mesh}: the rig has no animation to play")
