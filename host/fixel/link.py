@@ -101,6 +101,7 @@ class Link:
         self._last_ack = -1
         self._dup_acks = 0
         self._fast_for = -1
+        self._fetching = -1  # seq of the LAST_ERROR whose answer is awaited
 
     # ------------------------------------------------------------------ connection
     def connect(self) -> P.HelloInfo:
@@ -222,9 +223,19 @@ class Link:
             lost = self._device_errors - self._errors_seen
             self._errors_seen = self._device_errors
             self.send(P.LAST_ERROR, b"", reply=False)
-            frame = self._await_type(P.ERROR)
+            self._fetching = (self.next_seq - 1) & 0xFFFF
+            try:
+                frame = self._await_type(P.ERROR)
+            finally:
+                self._fetching = -1
             err = P.ErrorReply.unpack(frame.payload)
             self._raised[frame.seq] = None
+            if err.reserved & P.ERROR_FRAME:
+                # the device's last error since was about a frame as a whole (not one of ours):
+                # it replaced the report that was lost
+                raise DeviceError(err.code, err.req_type, frame.seq,
+                                  f"{lost} error report(s) lost on the way; the device's last error "
+                                  f"since is about a frame as a whole: {err.message}")
             raise DeviceError(err.code, err.req_type, frame.seq,
                               f"{err.message} ({lost} error report(s) lost on the way; this is the last)")
 
@@ -255,6 +266,12 @@ class Link:
             return  # before HELLO is answered, nothing else matters
         if f.session != self.session:
             raise DeviceReset(self.session, f.session)
+        if f.type == P.ERROR and f.seq == self._fetching:
+            # the answer to LAST_ERROR: the device's last error whatever it was about, a frame
+            # error (flagged, or E_SESSION) included
+            self._ack(f.ack)
+            self._replies[f.seq] = f
+            return
         if f.type == P.ERROR and f.payload[:1] == bytes([P.E_SESSION]):
             return  # a late answer to a frame of the session before this one: already handled
         self._ack(f.ack)

@@ -7,6 +7,7 @@ as often as it was asked for (nothing applied twice, nothing lost)."""
 from __future__ import annotations
 
 import struct
+import threading
 import time
 from pathlib import Path
 from typing import Dict, Iterator, List, Optional
@@ -373,5 +374,33 @@ def test_lost_error_report_is_still_raised(sim: Sim) -> None:
             dev.sync()
         assert err.value.code == P.E_NO_OBJECT and "lost" in str(err.value)
         assert dev.transport.dropped == 1  # type: ignore[attr-defined]
+        dev.link.send(P.NOP)
+        dev.sync()  # and nothing more is raised
+
+
+def test_lost_error_report_replaced_by_a_frame_error(sim: Sim) -> None:
+    """The device's last error can be about a frame that was not a request of this session (a
+    wrong version, an old session): it is flagged, and LAST_ERROR then answers with that one."""
+    with Device(DropFirstError(sim.path, exclusive=False)) as dev:
+        dev.upload_mesh(0, cube_blob())
+        dev.set_matrix(7, np.eye(4))  # E_NO_OBJECT, report lost
+        # then, before the host reads anything, a frame the device answers with E_VERSION
+        dev.transport.write(raw_frame(7, P.NOP, dev.link.session, 0, b""))
+        dev.link.send(P.NOP)
+        done: Dict[str, BaseException] = {}
+
+        def sync() -> None:
+            try:
+                dev.sync()
+            except BaseException as exc:  # noqa: BLE001 - handed to the test thread
+                done["error"] = exc
+
+        worker = threading.Thread(target=sync, daemon=True)
+        worker.start()
+        worker.join(20)
+        assert not worker.is_alive(), "sync() never returned: the LAST_ERROR answer was dropped"
+        err = done.get("error")
+        assert isinstance(err, DeviceError), err
+        assert err.code == P.E_VERSION and "lost" in str(err) and "frame as a whole" in str(err)
         dev.link.send(P.NOP)
         dev.sync()  # and nothing more is raised
