@@ -170,13 +170,7 @@ class Link:
         return self.wait_reply(seq, timeout)
 
     def wait_reply(self, seq: int, timeout: Optional[float] = None) -> P.Frame:
-        limit = None if timeout is None else time.monotonic() + timeout
-        while seq not in self._replies:
-            if seq in self._errors:
-                self._raise_errors()
-            if limit is not None and time.monotonic() > limit:
-                raise LinkTimeout(f"no reply to seq {seq} within {timeout:.1f} s")
-            self._pump(0.05)
+        self._await_answer(seq, timeout)
         self._raise_errors()
         return self._replies.pop(seq)
 
@@ -241,12 +235,34 @@ class Link:
 
     def _await_type(self, typ: int) -> P.Frame:
         seq = (self.next_seq - 1) & 0xFFFF
-        while seq not in self._replies and seq not in self._errors:
-            self._pump(0.05)
+        self._await_answer(seq, None)
         if seq in self._errors:
             err = self._errors.pop(seq)
             return P.Frame(P.ERROR, err.pack(), self.session, seq)
         return self._replies.pop(seq)
+
+    def _await_answer(self, seq: int, timeout: Optional[float]) -> None:
+        """Pumps until the answer to request seq (a reply or an ERROR) is in. The device sends
+        it as it applies the request, with an ack past seq, ahead of any later ACK; a request
+        acknowledged without it lost its answer on the way (or the device sent none). It is then
+        sent again: the device answers a duplicate of the request it answered last with that
+        answer again. After max_tries copies the link gives up."""
+        limit = None if timeout is None else time.monotonic() + timeout
+        request = self._unacked.get(seq)
+        copies, due = 0, 0.0
+        while seq not in self._replies and seq not in self._errors:
+            now = time.monotonic()
+            if limit is not None and now > limit:
+                raise LinkTimeout(f"no reply to seq {seq} within {timeout:.1f} s")
+            if request is not None and seq not in self._unacked and now >= due:
+                if copies >= self.max_tries:
+                    raise LinkIOError(f"{P.type_name(request.type)} (seq {seq}) was acknowledged but "
+                                      f"not answered, {copies} times: the device sends no reply to it")
+                copies += 1
+                due = now + self._rto() * min(8.0, 2.0 ** (copies - 1)) + request.work
+                self._write(request.wire)
+                self.stats.retransmits += 1
+            self._pump(0.05)
 
     def _pump(self, timeout: float, allow_reset: bool = True) -> None:
         data = self.transport.read(65536, max(0.0, timeout))

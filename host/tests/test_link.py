@@ -2,13 +2,17 @@
 errors surfaced with their code."""
 from __future__ import annotations
 
+import threading
 import time
+from typing import Callable, List
 
 import pytest
 
 from conftest import require
+from fakedevice import FakeDevice
 from fixel import protocol as P
-from fixel.errors import LinkTimeout
+from fixel.api import Device
+from fixel.errors import LinkIOError, LinkTimeout
 from fixel.link import DeviceError, Link
 from fixel.transport import Transport
 from fixel.transport.serial import SerialTransport
@@ -97,3 +101,71 @@ def test_payload_limit_is_checked_before_sending(sim: SimProcess) -> None:
     with pytest.raises(Exception, match="payload of 300 bytes"):
         link.send(P.MESH_WRITE, bytes(300))
     t.close()
+
+
+class DropReplies(SerialTransport):
+    """Loses the first n reply frames the device sends (HELLO_INFO excepted)."""
+
+    def __init__(self, path: str, n: int) -> None:
+        super().__init__(path, exclusive=False)
+        self.n, self._rest = n, b""
+
+    def read(self, n: int, timeout: float) -> bytes:
+        data = self._rest + super().read(n, timeout)
+        out = b""
+        while b"\x00" in data:
+            body, data = data.split(b"\x00", 1)
+            try:
+                f = P.decode_frame(body) if body else None
+            except P.ProtocolError:
+                f = None
+            if f is not None and f.type & P.REPLY and f.type != P.HELLO_INFO and self.n > 0:
+                self.n -= 1
+                continue
+            out += body + b"\x00"
+        self._rest = data
+        return out
+
+
+def test_reply_lost_before_a_later_ack(sim: SimProcess) -> None:
+    """The ACK of a later request covers a request whose reply was lost: the reply is asked for
+    again (the device answers the duplicate with it) instead of waited for until the timeout."""
+    t = DropReplies(sim.path, 1)
+    link = Link(t)
+    link.connect()
+    seq = link.next_seq
+    link.send(P.MESH_STATUS, P.MeshId(2).pack())
+    link.send(P.NOP)
+    reply = link.wait_reply(seq, timeout=10)
+    assert t.n == 0 and P.MeshStatus.unpack(reply.payload).mesh_id == 2
+    link.flush(timeout=5)
+    t.close()
+
+
+def run_bounded(fn: Callable[[], object], seconds: float) -> object:
+    """fn() in a thread: what it returned or raised; fails the test if it is still running."""
+    out: List[object] = []
+
+    def run() -> None:
+        try:
+            out.append(fn())
+        except BaseException as exc:  # noqa: BLE001 - handed to the test thread
+            out.append(exc)
+
+    worker = threading.Thread(target=run, daemon=True)
+    worker.start()
+    worker.join(seconds)
+    assert not worker.is_alive(), f"still waiting after {seconds} s"
+    return out[0]
+
+
+def test_request_acknowledged_without_its_reply() -> None:
+    """A device that answers STATS with a plain ACK: the host asks again a few times, then gives
+    up with a LinkIOError instead of waiting for ever."""
+    dev = FakeDevice()  # no answers: every request is ACKed
+    device = Device(dev)
+    device.link.max_tries = 3
+    result = run_bounded(device.stats, 20)
+    assert isinstance(result, LinkIOError) and "STATS" in str(result) and "not answered" in str(result)
+    stats = [f for f in dev.received if f.type == P.STATS]
+    assert len(stats) == 4  # the request and three copies

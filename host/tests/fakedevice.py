@@ -1,0 +1,73 @@
+"""A scripted device behind the Transport interface, for link and api tests that need answers
+the simulator never gives (limits it refuses, replies it would not send).
+
+It follows the device loop of PROTOCOL.md: HELLO is answered with HELLO_INFO; a request at the
+next sequence number is applied and answered (a reply from `answers`, else an ACK); a duplicate
+of the request answered last gets that answer again, any other one an ACK.
+"""
+from __future__ import annotations
+
+import time
+from typing import Callable, Dict, List, Optional, Union
+
+from fixel import protocol as P
+from fixel.transport import Transport
+
+Answer = Union[bytes, Callable[[P.Frame], Optional[bytes]]]
+
+
+def hello_info(**fields: int) -> P.HelloInfo:
+    base: Dict[str, int] = dict(pixel_format=2, max_payload=1024, rx_window=8192, width=32, height=16,
+                                mesh_memory=65536, max_meshes=8, max_objects=8, max_vertices=1000,
+                                band_rows=16, session=0x5A5A, max_lights=4, mesh_free=65536)
+    base.update(fields)
+    return P.HelloInfo(**base)  # type: ignore[arg-type]
+
+
+class FakeDevice(Transport):
+    """answers: request type -> reply payload, or a function of the request giving the payload
+    (None: a plain ACK). Every frame the host sent is kept in .received."""
+
+    def __init__(self, info: Optional[P.HelloInfo] = None, answers: Optional[Dict[int, Answer]] = None) -> None:
+        self.info = info or hello_info()
+        self.session = self.info.session
+        self.answers = answers or {}
+        self.received: List[P.Frame] = []
+        self.rx_next = 0
+        self._reader = P.FrameReader()
+        self._out = bytearray()
+        self._last: Optional[tuple] = None  # (seq, encoded answer)
+
+    def _frame(self, typ: int, payload: bytes, seq: int) -> bytes:
+        return P.Frame(typ, payload, self.session, seq, self.rx_next).encode()
+
+    def write(self, data: bytes) -> None:
+        for f in self._reader.feed(bytes(data)):
+            self.received.append(f)
+            if f.type == P.HELLO:
+                self._out += self._frame(P.HELLO_INFO, self.info.pack(), f.seq)
+            elif f.seq != self.rx_next:
+                if self._last is not None and self._last[0] == f.seq:
+                    self._out += self._last[1]
+                else:
+                    self._out += self._frame(P.ACK, b"\0\0", (self.rx_next - 1) & 0xFFFF)
+            else:
+                self.rx_next = (self.rx_next + 1) & 0xFFFF
+                answer = self.answers.get(f.type)
+                payload = answer(f) if callable(answer) else answer
+                if payload is None:
+                    self._out += self._frame(P.ACK, b"\0\0", f.seq)
+                else:
+                    self._last = (f.seq, self._frame(f.type | P.REPLY, payload, f.seq))
+                    self._out += self._last[1]
+
+    def read(self, n: int, timeout: float) -> bytes:
+        if not self._out:
+            time.sleep(min(timeout, 0.005))
+            return b""
+        data = bytes(self._out[:n])
+        del self._out[:n]
+        return data
+
+    def close(self) -> None:
+        pass
