@@ -160,6 +160,10 @@ class Link:
             self._pump(0.05)
             self._raise_errors()
         self.next_seq = (seq + 1) & 0xFFFF
+        # what is known of the previous use of this number, 65536 requests ago (a reply that
+        # came twice, an ERROR already raised), is not about this request
+        self._replies.pop(seq, None)
+        self._raised.pop(seq, None)
         now = time.monotonic()
         self._unacked[seq] = _Pending(seq, typ, wire, now, now + self._rto() + work, work)
         self._in_flight += len(wire)

@@ -404,3 +404,29 @@ def test_lost_error_report_replaced_by_a_frame_error(sim: Sim) -> None:
         assert err.code == P.E_VERSION and "lost" in str(err) and "frame as a whole" in str(err)
         dev.link.send(P.NOP)
         dev.sync()  # and nothing more is raised
+
+
+def test_sequence_number_reused_after_wraparound(sim: Sim) -> None:
+    """A reply that came twice (its request was sent again as the reply was on its way) and an
+    ERROR already raised are about the previous use of their sequence number, not about the
+    request that has it 65536 requests later."""
+    with sim.device() as dev:
+        dev.upload_mesh(1, cube_blob())
+        link = dev.link
+        first = link.next_seq
+        assert dev.mesh_status(0).state == P.MESH_NONE
+        # the same request again, as a retransmission that crossed the reply: answered again
+        dev.transport.write(b"\x00" + P.Frame(P.MESH_STATUS, P.MeshId(0).pack(), link.session, first).encode())
+        with pytest.raises(DeviceError):
+            dev.set_matrix(9, np.eye(4))  # no object 9: E_NO_OBJECT at seq first + 1
+            dev.sync()
+        while link.next_seq != first:
+            link.send(P.NOP)
+        dev.sync()
+        st = dev.mesh_status(1)  # at seq `first` again
+        assert (st.mesh_id, st.state) == (1, P.MESH_READY)
+        with pytest.raises(DeviceError) as err:
+            dev.set_matrix(9, np.eye(4))  # at seq first + 1 again
+            dev.sync()
+        assert err.value.code == P.E_NO_OBJECT and err.value.seq == (first + 1) & 0xFFFF
+        assert "lost" not in str(err.value)
