@@ -124,6 +124,9 @@ class Link:
         info = P.HelloInfo.unpack(frame.payload)
         if info.proto_version != P.VERSION:
             raise LinkIOError(f"device speaks protocol {info.proto_version}, this host {P.VERSION}")
+        if info.max_payload < P.DEFAULT_PAYLOAD:
+            raise LinkIOError(f"device announces a maximum payload of {info.max_payload} bytes; the "
+                              f"protocol's least is {P.DEFAULT_PAYLOAD}")
         self.info = info
         self.session = frame.session
         self.next_seq = frame.ack

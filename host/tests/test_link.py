@@ -9,7 +9,7 @@ from typing import Callable, List
 import pytest
 
 from conftest import require
-from fakedevice import FakeDevice
+from fakedevice import FakeDevice, hello_info
 from fixel import protocol as P
 from fixel.api import Device
 from fixel.errors import LinkIOError, LinkTimeout
@@ -169,3 +169,16 @@ def test_request_acknowledged_without_its_reply() -> None:
     assert isinstance(result, LinkIOError) and "STATS" in str(result) and "not answered" in str(result)
     stats = [f for f in dev.received if f.type == P.STATS]
     assert len(stats) == 4  # the request and three copies
+
+
+@pytest.mark.parametrize("max_payload", [0, 6, 12])
+def test_hello_info_payload_below_the_protocol_minimum(max_payload: int) -> None:
+    """HELLO_INFO.max_payload is at least 256. Below that, readback sent no READBACK and
+    returned a black image (0, 6) or failed with ZeroDivisionError (12)."""
+    dev = FakeDevice(hello_info(max_payload=max_payload))
+
+    def capture() -> object:
+        return Device(dev).capture()
+
+    result = run_bounded(capture, 10)
+    assert isinstance(result, LinkIOError) and f"maximum payload of {max_payload} bytes" in str(result)
