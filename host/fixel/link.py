@@ -1,7 +1,8 @@
 """The reliable link over a byte-stream transport (PROTOCOL.md, "Link").
 
 - connect(): HELLO, repeated until answered (a port opened late loses earlier bytes). The
-  answer gives the session, the next sequence number, the credit window and the limits.
+  answer gives the session, the next sequence number, the credit window and the limits; then
+  a NOP, whose ACK gives the device's error count so far.
 - send(): every request gets the next 16-bit sequence number (wrapping). At most
   `window` wire bytes are unacknowledged at once: the device's real receive buffer.
 - ACKs are cumulative. A request not acknowledged within the retransmission timeout is sent
@@ -142,6 +143,14 @@ class Link:
         self._raised.clear()
         self._errors_seen = 0
         self._device_errors = 0
+        # The error count in ACKs runs from the device's start, over earlier connections and
+        # other hosts: taken as it is, their errors looked like reports this link had lost. The
+        # count in the ACK of a NOP sent first is where this connection starts.
+        self.send(P.NOP)
+        while self._unacked:
+            self._pump(0.05)
+        self._errors.clear()
+        self._errors_seen = self._device_errors
         return info
 
     # ------------------------------------------------------------------ sending

@@ -430,3 +430,23 @@ def test_sequence_number_reused_after_wraparound(sim: Sim) -> None:
             dev.sync()
         assert err.value.code == P.E_NO_OBJECT and err.value.seq == (first + 1) & 0xFFFF
         assert "lost" not in str(err.value)
+
+
+def test_earlier_errors_are_not_a_new_connections(sim: Sim) -> None:
+    """The device's error count covers the whole session: a request refused for an earlier
+    host, or before HELLO was said again, is not an error report this connection lost."""
+    with sim.device() as dev:
+        dev.upload_mesh(0, cube_blob())
+        with pytest.raises(DeviceError):
+            dev.set_matrix(9, np.eye(4))  # no object 9
+            dev.sync()
+        dev.hello()
+        dev.link.send(P.NOP)
+        dev.sync()
+    with sim.device() as dev:  # the next host on the same board
+        dev.link.send(P.NOP)
+        dev.sync()
+        with pytest.raises(DeviceError) as err:  # and its own errors are still raised
+            dev.set_matrix(9, np.eye(4))
+            dev.sync()
+        assert err.value.code == P.E_NO_OBJECT and "lost" not in str(err.value)
