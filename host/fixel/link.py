@@ -296,6 +296,8 @@ class Link:
             return
         if not allow_reset or self.info is None:
             return  # before HELLO is answered, nothing else matters
+        if not (f.type & P.REPLY or f.type in (P.ACK, P.ERROR)):
+            return  # a request: this host's own frame echoed back (a loopback, a terminal echo)
         if f.session != self.session:
             raise DeviceReset(self.session, f.session)
         if f.type == P.ERROR and f.seq == self._fetching:

@@ -182,3 +182,48 @@ def test_hello_info_payload_below_the_protocol_minimum(max_payload: int) -> None
 
     result = run_bounded(capture, 10)
     assert isinstance(result, LinkIOError) and f"maximum payload of {max_payload} bytes" in str(result)
+
+
+class EchoLine(SerialTransport):
+    """A line that echoes back what the host sends (a bridge in loopback mode, a terminal's
+    echo) and can lose the next write."""
+
+    def __init__(self, path: str) -> None:
+        super().__init__(path, exclusive=False)
+        self.echo, self.lose_next = bytearray(), False
+
+    def write(self, data: bytes) -> None:
+        self.echo += data
+        if self.lose_next:
+            self.lose_next = False
+            return
+        super().write(data)
+
+    def read(self, n: int, timeout: float) -> bytes:
+        if self.echo:
+            data = bytes(self.echo)
+            self.echo.clear()
+            return data + super().read(n, 0)
+        return super().read(n, timeout)
+
+
+def test_echoed_requests_are_not_acknowledgements(sim: SimProcess) -> None:
+    """A request echoed back carries ack 0, which is ahead of every sequence number from 32768
+    on: it was taken for the ACK of everything sent, so a lost request was never sent again."""
+    t = EchoLine(sim.path)
+    dev = Device(t)
+    dev.link.max_tries = 5
+    while dev.link.next_seq < 33000:
+        dev.link.send(P.NOP)
+    dev.sync()
+    dev.upload_mesh(0, P.mesh_blob([[0, 0, 0], [65536, 0, 0], [0, 65536, 0]], [[0, 1, 2]]))
+    t.lose_next = True
+    dev.set_object(1, 0)  # lost on the way
+    dev.set_object(2, 0)
+    dev.sync()
+    result = run_bounded(dev.stats, 30)
+    assert isinstance(result, dict), result
+    assert result["rx_out_of_order"] >= 1 and dev.link.stats.retransmits >= 1
+    dev.set_matrix(1, [[1, 0, 0, 0], [0, 1, 0, 0], [0, 0, 1, 0], [0, 0, 0, 1]])
+    dev.sync()  # object 1 is bound: its SET_OBJECT was sent again
+    dev.close()
