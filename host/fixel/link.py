@@ -96,6 +96,7 @@ class Link:
         self._raised: "OrderedDict[int, None]" = OrderedDict()
         self._errors_seen = 0
         self._device_errors = 0
+        self._count: Optional[int] = None  # the device's 16-bit error count as last seen
         self._srtt: Optional[float] = None
         self._rttvar = 0.0
         self._hello_info: Optional[P.Frame] = None
@@ -143,6 +144,7 @@ class Link:
         self._raised.clear()
         self._errors_seen = 0
         self._device_errors = 0
+        self._count = None
         # The error count in ACKs runs from the device's start, over earlier connections and
         # other hosts: taken as it is, their errors looked like reports this link had lost. The
         # count in the ACK of a NOP sent first is where this connection starts.
@@ -313,7 +315,13 @@ class Link:
             self._dup_ack(f.ack)
             if len(f.payload) == 2:
                 (count,) = struct.unpack("<H", f.payload)
-                self._device_errors = max(self._device_errors, count)
+                # 16 bits that wrap after 65535 errors: what matters is how far it moved on
+                moved = (count - self._count) & 0xFFFF if self._count is not None else None
+                if moved is None:
+                    self._device_errors = self._count = count
+                elif moved < 0x8000:
+                    self._device_errors += moved
+                    self._count = count
         elif f.type == P.ERROR:
             err = P.ErrorReply.unpack(f.payload)
             # only errors about requests this link sent recently; others answer frames that

@@ -2,18 +2,21 @@
 the simulator never gives (limits it refuses, replies it would not send).
 
 It follows the device loop of PROTOCOL.md: HELLO is answered with HELLO_INFO; a request at the
-next sequence number is applied and answered (a reply from `answers`, else an ACK); a duplicate
-of the request answered last gets that answer again, any other one an ACK.
+next sequence number is applied and answered (a reply from `answers`, else an ACK, which
+carries .error_count); a duplicate of the request answered last gets that answer again, any
+other one an ACK.
 """
 from __future__ import annotations
 
+import struct
 import time
-from typing import Callable, Dict, List, Optional, Union
+from typing import Callable, Dict, List, Optional, Tuple, Union
 
 from fixel import protocol as P
 from fixel.transport import Transport
 
-Answer = Union[bytes, Callable[[P.Frame], Optional[bytes]]]
+Reply = Union[bytes, Tuple[int, bytes]]  # a payload (of type request | 0x80), or (type, payload)
+Answer = Union[Reply, Callable[[P.Frame], Optional[Reply]]]
 
 
 def hello_info(**fields: int) -> P.HelloInfo:
@@ -26,7 +29,7 @@ def hello_info(**fields: int) -> P.HelloInfo:
 
 class FakeDevice(Transport):
     """answers: request type -> reply payload, or a function of the request giving the payload
-    (None: a plain ACK). Every frame the host sent is kept in .received."""
+    or (type, payload) (None: a plain ACK). Every frame the host sent is kept in .received."""
 
     def __init__(self, info: Optional[P.HelloInfo] = None, answers: Optional[Dict[int, Answer]] = None) -> None:
         self.info = info or hello_info()
@@ -34,12 +37,16 @@ class FakeDevice(Transport):
         self.answers = answers or {}
         self.received: List[P.Frame] = []
         self.rx_next = 0
+        self.error_count = 0
         self._reader = P.FrameReader()
         self._out = bytearray()
         self._last: Optional[tuple] = None  # (seq, encoded answer)
 
     def _frame(self, typ: int, payload: bytes, seq: int) -> bytes:
         return P.Frame(typ, payload, self.session, seq, self.rx_next).encode()
+
+    def _ack(self) -> bytes:
+        return self._frame(P.ACK, struct.pack("<H", self.error_count & 0xFFFF), (self.rx_next - 1) & 0xFFFF)
 
     def write(self, data: bytes) -> None:
         for f in self._reader.feed(bytes(data)):
@@ -50,15 +57,16 @@ class FakeDevice(Transport):
                 if self._last is not None and self._last[0] == f.seq:
                     self._out += self._last[1]
                 else:
-                    self._out += self._frame(P.ACK, b"\0\0", (self.rx_next - 1) & 0xFFFF)
+                    self._out += self._ack()
             else:
                 self.rx_next = (self.rx_next + 1) & 0xFFFF
                 answer = self.answers.get(f.type)
                 payload = answer(f) if callable(answer) else answer
                 if payload is None:
-                    self._out += self._frame(P.ACK, b"\0\0", f.seq)
+                    self._out += self._ack()
                 else:
-                    self._last = (f.seq, self._frame(f.type | P.REPLY, payload, f.seq))
+                    typ, body = payload if isinstance(payload, tuple) else (f.type | P.REPLY, payload)
+                    self._last = (f.seq, self._frame(typ, body, f.seq))
                     self._out += self._last[1]
 
     def read(self, n: int, timeout: float) -> bytes:

@@ -227,3 +227,23 @@ def test_echoed_requests_are_not_acknowledgements(sim: SimProcess) -> None:
     dev.set_matrix(1, [[1, 0, 0, 0], [0, 1, 0, 0], [0, 0, 1, 0], [0, 0, 0, 1]])
     dev.sync()  # object 1 is bound: its SET_OBJECT was sent again
     dev.close()
+
+
+def test_error_count_wraps_around() -> None:
+    """The error count in ACKs is 16 bits: after 65535 errors it goes on from 0. A report lost
+    after that was no longer noticed (the highest count seen stayed 65535)."""
+    refused = P.ErrorReply(P.E_NO_OBJECT, P.SET_MATRIX, "unknown object id 9").pack()
+    dev = FakeDevice()
+
+    def refuse(f: P.Frame) -> None:
+        dev.error_count += 1  # refused, and its ERROR frame lost on the way
+        return None
+
+    dev.answers = {P.SET_MATRIX: refuse, P.LAST_ERROR: (P.ERROR, refused)}
+    dev.error_count = 65534
+    device = Device(dev)
+    for _ in range(3):  # 65535, 0, 1
+        with pytest.raises(DeviceError) as err:
+            device.set_matrix(9, [[1, 0, 0, 0], [0, 1, 0, 0], [0, 0, 1, 0], [0, 0, 0, 1]])
+            device.sync()
+        assert err.value.code == P.E_NO_OBJECT and "lost" in str(err.value)
