@@ -9,6 +9,7 @@ from __future__ import annotations
 import os
 from dataclasses import dataclass
 from typing import Dict, List, Mapping, Optional, Sequence, Tuple
+from urllib.parse import quote
 
 from fixel.errors import NoDeviceError, UsageError
 
@@ -113,6 +114,8 @@ def list_hid(ids: Optional[Dict[Tuple[int, int], str]] = None) -> List[Tuple[str
             continue
         for d in devs:
             serial = d.get("serial_number") or ""
-            url = f"hid://{vid:04x}:{pid:04x}" + (f"?serial={serial}" if serial else "")
+            # quoted: parse_qs reads '+' as a space and '&', '%', '#' as syntax
+            url = f"hid://{vid:04x}:{pid:04x}" + (f"?serial={quote(serial, safe='')}"
+                                                   if serial else "")
             out.append((url, f"{name} {d.get('product_string') or ''}".strip()))
     return out

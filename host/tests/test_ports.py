@@ -49,6 +49,16 @@ def test_hid_boards_listed(monkeypatch: pytest.MonkeyPatch, capsys: pytest.Captu
     monkeypatch.setattr(hid, "enumerate", lambda vid=0, pid=0: [
         {"serial_number": "F1", "product_string": "Fixel HID"}] if (vid, pid) == (0x1209, 1) else [])
     assert ports.list_hid() == [("hid://1209:0001?serial=F1", "Fixel Fixel HID")]
+    # a serial number with URL syntax in it comes back whole from the listed URL
+    from fixel.transport.hid import parse_url
+
+    for serial in ("A+B", "x&y=1", "50%", "s#1", "a b/c?"):
+        monkeypatch.setattr(hid, "enumerate", lambda vid=0, pid=0, s=serial: [
+            {"serial_number": s, "product_string": "Fixel HID"}] if (vid, pid) == (0x1209, 1) else [])
+        ((url, _),) = ports.list_hid()
+        assert parse_url(url)["serial"] == serial, url
+    monkeypatch.setattr(hid, "enumerate", lambda vid=0, pid=0: [
+        {"serial_number": "F1", "product_string": "Fixel HID"}] if (vid, pid) == (0x1209, 1) else [])
     monkeypatch.setattr(ports, "list_ports", lambda: [CP])
     assert main(["ports"]) == 0
     out = capsys.readouterr().out
