@@ -22,7 +22,7 @@ from dataclasses import dataclass
 from typing import Callable, Dict, List, Optional
 
 from . import protocol as P
-from .errors import FixelError, LinkIOError, LinkTimeout
+from .errors import FixelError, LinkIOError, LinkTimeout, UsageError
 from .transport import Transport
 
 
@@ -73,6 +73,10 @@ class Link:
                  hello_interval: float = 0.25, connect_timeout: float = 5.0,
                  min_rto: float = 0.25, initial_rto: float = 1.0, max_tries: int = 12,
                  on_send: Optional[Callable[[bytes], None]] = None) -> None:
+        if not P.DEFAULT_PAYLOAD <= max_payload <= P.MAX_PAYLOAD:
+            # every device takes DEFAULT_PAYLOAD; below it readback tiles of 12 bytes or less
+            # divided by zero or read nothing
+            raise UsageError(f"max_payload {max_payload}: give {P.DEFAULT_PAYLOAD}..{P.MAX_PAYLOAD}")
         self.transport = transport
         self.want_payload = max_payload
         self.hello_interval = hello_interval

@@ -12,7 +12,7 @@ from conftest import require
 from fakedevice import FakeDevice, hello_info
 from fixel import protocol as P
 from fixel.api import Device
-from fixel.errors import LinkIOError, LinkTimeout
+from fixel.errors import LinkIOError, LinkTimeout, UsageError
 from fixel.link import DeviceError, Link
 from fixel.transport import Transport
 from fixel.transport.serial import SerialTransport
@@ -91,6 +91,14 @@ def test_round_trip_measured_and_errors_carry_codes(sim: SimProcess) -> None:
     link.send(P.NOP)
     link.flush(timeout=5)
     t.close()
+
+
+@pytest.mark.parametrize("size", [0, 12, 255, 4097])
+def test_chosen_payload_limit_outside_the_protocol_refused(size: int) -> None:
+    """Device(max_payload=12) (or Link) took a limit below the protocol's 256 bytes, which
+    every device supports: readback then divided by zero or read nothing."""
+    with pytest.raises(UsageError, match=f"max_payload {size}: give 256..4096"):
+        Link(FakeDevice(hello_info()), max_payload=size)
 
 
 def test_payload_limit_is_checked_before_sending(sim: SimProcess) -> None:
