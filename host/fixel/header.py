@@ -128,8 +128,10 @@ def write(parts: Sequence[QuantizedMesh], path: str, name: Optional[str] = None,
     """Write the header; returns the C identifier used."""
     from pathlib import Path
 
+    from fixel.outfile import replace_with
+
     p = Path(path)
     ident = c_identifier(name or p.stem)
     text = render(parts, ident, source)
-    p.write_text(text)
+    replace_with(p, text.encode())
     return ident

@@ -12,6 +12,7 @@ from dataclasses import dataclass, field
 from typing import Dict, Iterable, List, Optional, Tuple
 
 from fixel.errors import InputError, UsageError
+from fixel.outfile import replace_with
 
 MAGIC0 = 0x0A324655
 MAGIC1 = 0x9E5D5157
@@ -253,8 +254,7 @@ def convert_file(src: str, dst: str, family: str, base: Optional[int] = None) ->
     if src.endswith(".uf2") or data[:4] == struct.pack("<I", MAGIC0):
         raise InputError(f"{src}: already a UF2 file; give the raw .bin image")
     out = encode(require_raw(data, src), base, fam)
-    with open(dst, "wb") as fh:
-        fh.write(out)
+    replace_with(dst, out)
     return len(out) // BLOCK_SIZE, fam
 
 

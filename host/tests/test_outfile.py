@@ -1,0 +1,59 @@
+"""Outputs written whole or not at all (fixel.outfile): fixel convert's header and fixel uf2's
+file replace an older one only once they are complete."""
+from __future__ import annotations
+
+import errno
+import os
+from pathlib import Path
+
+import pytest
+
+from fixel import outfile
+from fixel.cli import main
+
+DATA = Path(__file__).parent / "data"
+
+
+def _full_disk(monkeypatch: pytest.MonkeyPatch) -> None:
+    def fsync(fd: int) -> None:
+        raise OSError(errno.ENOSPC, "No space left on device")
+
+    monkeypatch.setattr(outfile.os, "fsync", fsync)
+
+
+def test_replace_with(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
+    out = tmp_path / "a.bin"
+    outfile.replace_with(out, b"new")
+    assert out.read_bytes() == b"new"
+    real = tmp_path / "real.bin"
+    real.write_bytes(b"old")
+    (tmp_path / "link.bin").symlink_to(real)
+    outfile.replace_with(tmp_path / "link.bin", b"through")
+    assert real.read_bytes() == b"through" and os.path.islink(tmp_path / "link.bin")
+    _full_disk(monkeypatch)
+    with pytest.raises(OSError, match="No space"):
+        outfile.replace_with(out, b"lost")
+    assert out.read_bytes() == b"new"
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["a.bin", "link.bin", "real.bin"]
+
+
+@pytest.mark.parametrize("command", ["convert", "uf2"])
+def test_failed_write_keeps_the_old_output(command: str, tmp_path: Path,
+                                           monkeypatch: pytest.MonkeyPatch,
+                                           capsys: pytest.CaptureFixture) -> None:
+    """fixel convert (header.write) and fixel uf2 (uf2.convert_file) wrote over -o in place:
+    a write failing part way left it cut short and the older file lost."""
+    if command == "convert":
+        src, out = str(DATA / "tetra.obj"), tmp_path / "tetra.h"
+    else:
+        (tmp_path / "fw.bin").write_bytes(bytes(range(256)) * 3)
+        src, out = str(tmp_path / "fw.bin"), tmp_path / "fw.uf2"
+    out.write_bytes(b"an older file")
+    _full_disk(monkeypatch)
+    assert main(["-q", command, src, "-o", str(out)]) == 4
+    assert "No space left on device" in capsys.readouterr().err
+    assert out.read_bytes() == b"an older file"
+    assert sorted(p.name for p in tmp_path.iterdir() if p.suffix != ".bin") == [out.name]
+    monkeypatch.undo()
+    assert main(["-q", command, src, "-o", str(out)]) == 0
+    assert out.read_bytes() != b"an older file"
