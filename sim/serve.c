@@ -198,7 +198,12 @@ static int write_ppm(const sim_panel_t *p, const char *path)
         uint8_t rgb[3] = {FXL_RED(p->fb[i]), FXL_GREEN(p->fb[i]), FXL_BLUE(p->fb[i])};
         fwrite(rgb, 1, 3, f);
     }
-    return fclose(f) == 0 ? 0 : -1;
+    /* an error part way stays set in the stream even when the final flush succeeds */
+    if (ferror(f) | (fclose(f) != 0)) {
+        fprintf(stderr, "fixel-sim: cannot write %s: %s\n", path, strerror(errno));
+        return -1;
+    }
+    return 0;
 }
 
 static uint16_t seed_now(void)

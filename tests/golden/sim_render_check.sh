@@ -32,6 +32,8 @@ for opt in "--width 4294967297" "--width 16x" "--height -1" "--rxbuf -1" "--rxbu
     eval "\"\$sim\" render \"\$out/empty.stream\" $opt -o \"\$out/x.ppm\"" 2>/dev/null
     [ $? -eq 2 ] && ok "play_rejects ${opt// /_}" || bad "play_rejects ${opt// /_}"
 done
+"$sim" render "$out/empty.stream" -o /dev/full 2> "$out/full.err"
+[ $? -eq 4 ] && grep -q "cannot write /dev/full" "$out/full.err" && ok play_write_error_named || bad play_write_error_named
 mkdir -p "$out/dir.stream"
 "$sim" render "$out/dir.stream" -o "$out/x.ppm" 2>/dev/null; [ $? -eq 2 ] && ok play_unreadable_stream_fails || bad play_unreadable_stream_fails
 # serve --tcp HOST:PORT: a port that is not 1..65535 is refused, not bound as another
