@@ -362,7 +362,7 @@ def from_json(data: Any, source: str = "anim.json") -> Rig:
     return validate(rig)
 
 
-_GLTF_COMPONENTS = {5120: "b", 5121: "B", 5122: "h", 5123: "H", 5125: "I", 5126: "f"}
+_GLTF_COMPONENTS = {5120: "i1", 5121: "u1", 5122: "<i2", 5123: "<u2", 5125: "<u4", 5126: "<f4"}
 _GLTF_SIZES = {"SCALAR": 1, "VEC2": 2, "VEC3": 3, "VEC4": 4, "MAT4": 16}
 
 
@@ -393,17 +393,19 @@ def _gltf_accessor(gltf: Any, buffers: List[bytes], index: int, path: Path) -> n
     fmt = _GLTF_COMPONENTS.get(acc.componentType)
     if fmt is None or acc.type not in _GLTF_SIZES:
         raise AnimError(f"{path}: accessor {index}: unsupported type {acc.type}/{acc.componentType}")
+    dt = np.dtype(fmt)
     n = _GLTF_SIZES[acc.type]
-    item = struct.calcsize("<" + fmt) * n
+    item = dt.itemsize * n
     stride = view.byteStride or item
     data = buffers[view.buffer]
     start = (view.byteOffset or 0) + (acc.byteOffset or 0)
     if start + stride * (acc.count - 1) + item > len(data):
         raise AnimError(f"{path}: accessor {index} runs past the end of its buffer")
-    rows = [struct.unpack_from("<" + fmt * n, data, start + stride * k) for k in range(acc.count)]
-    a = np.asarray(rows, dtype=np.float64).reshape(acc.count, n)
-    if acc.normalized and fmt in "BH":
-        a = a / (255.0 if fmt == "B" else 65535.0)
+    # a strided view of the buffer: one copy, no Python loop over the elements
+    a = np.ndarray((acc.count, n), dtype=dt, buffer=data, offset=start,
+                   strides=(stride, dt.itemsize)).astype(np.float64)
+    if acc.normalized and dt.kind == "u" and dt.itemsize < 4:
+        a = a / (255.0 if dt.itemsize == 1 else 65535.0)
     return a
 
 
