@@ -366,6 +366,16 @@ _GLTF_COMPONENTS = {5120: "i1", 5121: "u1", 5122: "<i2", 5123: "<u2", 5125: "<u4
 _GLTF_SIZES = {"SCALAR": 1, "VEC2": 2, "VEC3": 3, "VEC4": 4, "MAT4": 16}
 
 
+def _ref(items: Optional[Sequence[Any]], i: Any, what: str, kind: str, path: Path,
+         among: str = "the file") -> Any:
+    """items[i] for an index the file gives; out of range is an AnimError naming who refers to
+    it (a negative index took an item from the end, a missing one raised a TypeError)."""
+    seq = items or []
+    if isinstance(i, bool) or not isinstance(i, int) or not 0 <= i < len(seq):
+        raise AnimError(f"{path}: {what}: no {kind} {i!r} ({among} has {len(seq)})")
+    return seq[i]
+
+
 def _gltf_buffers(gltf: Any, path: Path) -> List[bytes]:
     out = []
     for i, b in enumerate(gltf.buffers):
@@ -385,11 +395,13 @@ def _gltf_buffers(gltf: Any, path: Path) -> List[bytes]:
     return out
 
 
-def _gltf_accessor(gltf: Any, buffers: List[bytes], index: int, path: Path) -> np.ndarray:
-    acc = gltf.accessors[index]
+def _gltf_accessor(gltf: Any, buffers: List[bytes], index: Any, path: Path,
+                   what: str) -> np.ndarray:
+    """The elements (count, components) of accessor `index`, which `what` refers to."""
+    acc = _ref(gltf.accessors, index, what, "accessor", path)
     if acc.bufferView is None:
         return np.zeros((acc.count, _GLTF_SIZES[acc.type]))
-    view = gltf.bufferViews[acc.bufferView]
+    view = _ref(gltf.bufferViews, acc.bufferView, f"accessor {index}", "bufferView", path)
     fmt = _GLTF_COMPONENTS.get(acc.componentType)
     if fmt is None or acc.type not in _GLTF_SIZES:
         raise AnimError(f"{path}: accessor {index}: unsupported type {acc.type}/{acc.componentType}")
@@ -397,7 +409,7 @@ def _gltf_accessor(gltf: Any, buffers: List[bytes], index: int, path: Path) -> n
     n = _GLTF_SIZES[acc.type]
     item = dt.itemsize * n
     stride = view.byteStride or item
-    data = buffers[view.buffer]
+    data = _ref(buffers, view.buffer, f"bufferView {acc.bufferView}", "buffer", path)
     start = (view.byteOffset or 0) + (acc.byteOffset or 0)
     if start + stride * (acc.count - 1) + item > len(data):
         raise AnimError(f"{path}: accessor {index} runs past the end of its buffer")
@@ -428,28 +440,37 @@ def load_gltf(path: Union[str, os.PathLike]) -> Rig:
     if node_i is None:
         raise AnimError(f"{path}: no skinned mesh (a node with both mesh and skin)")
     node = gltf.nodes[node_i]
-    skin = gltf.skins[node.skin]
-    joints_nodes = list(skin.joints)
-    prim = gltf.meshes[node.mesh].primitives[0]
+    skin = _ref(gltf.skins, node.skin, f"node {node_i}", "skin", path)
+    joints_nodes = list(skin.joints or [])
+    for j in joints_nodes:
+        _ref(gltf.nodes, j, f"skin {node.skin} joints", "node", path)
+    where = f"mesh {node.mesh} primitive 0"
+    prims = _ref(gltf.meshes, node.mesh, f"node {node_i}", "mesh", path).primitives
+    prim = _ref(prims, 0, f"mesh {node.mesh}", "primitive", path, "the mesh")
     attrs = prim.attributes
+    if attrs.POSITION is None:
+        raise AnimError(f"{path}: {where} has no POSITION")
     if attrs.JOINTS_0 is None or attrs.WEIGHTS_0 is None:
         raise AnimError(f"{path}: the skinned mesh has no JOINTS_0 / WEIGHTS_0")
-    acc = lambda i: _gltf_accessor(gltf, buffers, i, path)  # noqa: E731
-    pos = acc(attrs.POSITION)
-    nrm = acc(attrs.NORMAL) if attrs.NORMAL is not None else None
-    idx = acc(prim.indices).reshape(-1, 3) if prim.indices is not None else np.arange(len(pos)).reshape(-1, 3)
+    acc = lambda i, what: _gltf_accessor(gltf, buffers, i, path, what)  # noqa: E731
+    pos = acc(attrs.POSITION, f"{where} POSITION")
+    nrm = acc(attrs.NORMAL, f"{where} NORMAL") if attrs.NORMAL is not None else None
+    idx = (acc(prim.indices, f"{where} indices").reshape(-1, 3) if prim.indices is not None
+           else np.arange(len(pos)).reshape(-1, 3))
     mesh = fmesh.from_arrays(pos, idx, normals=nrm, name=str(path))
-    joints = acc(attrs.JOINTS_0).astype(np.int64)
-    weights = acc(attrs.WEIGHTS_0)
+    joints = acc(attrs.JOINTS_0, f"{where} JOINTS_0").astype(np.int64)
+    weights = acc(attrs.WEIGHTS_0, f"{where} WEIGHTS_0")
     n = len(joints_nodes)
     parent_of = {}
     for i, nd in enumerate(gltf.nodes):
         for c in nd.children or []:
+            _ref(gltf.nodes, c, f"node {i} children", "node", path)
             parent_of[c] = i
     parents = [joints_nodes.index(parent_of[j]) if parent_of.get(j) in joints_nodes else -1
                for j in joints_nodes]
     if skin.inverseBindMatrices is not None:
-        ib = acc(skin.inverseBindMatrices).reshape(-1, 4, 4).transpose(0, 2, 1)
+        ib = acc(skin.inverseBindMatrices, f"skin {node.skin} inverseBindMatrices")
+        ib = ib.reshape(-1, 4, 4).transpose(0, 2, 1)
     else:
         ib = np.tile(np.eye(4), (n, 1, 1))
     rest = []
@@ -471,17 +492,20 @@ def load_gltf(path: Union[str, os.PathLike]) -> Rig:
                   for i in range(n)]
         rot_keys: Dict[int, Tuple[np.ndarray, np.ndarray]] = {}
         pos_keys: Dict[int, Tuple[np.ndarray, np.ndarray]] = {}
-        for ch in a.channels:
+        for c, ch in enumerate(a.channels):
+            if ch.target.node is not None:  # without a node the channel is ignored (spec)
+                _ref(gltf.nodes, ch.target.node, f"animation 0 channel {c} target", "node", path)
             if ch.target.node not in joints_nodes or ch.target.path not in ("rotation", "translation"):
                 if ch.target.path == "scale" and ch.target.node in joints_nodes:
                     raise AnimError(f"{path}: animation scales joint node {ch.target.node}; "
                                     f"bones take rotation and translation only")
                 continue
-            s = a.samplers[ch.sampler]
+            s = _ref(a.samplers, ch.sampler, f"animation 0 channel {c}", "sampler", path,
+                     "the animation")
             if (s.interpolation or "LINEAR") not in ("LINEAR", "STEP"):
                 raise AnimError(f"{path}: sampler interpolation {s.interpolation} is not supported")
-            times = acc(s.input).reshape(-1)
-            vals = acc(s.output)
+            times = acc(s.input, f"animation 0 sampler {ch.sampler} input").reshape(-1)
+            vals = acc(s.output, f"animation 0 sampler {ch.sampler} output")
             b = joints_nodes.index(ch.target.node)
             if ch.target.path == "rotation":
                 rot_keys[b] = (times, vals[:, [3, 0, 1, 2]])

@@ -119,3 +119,41 @@ def write_gltf(path: Path, bones: int = 3, weights: Optional[np.ndarray] = None)
 def write_json(path: Path, data: Dict[str, Any]) -> Path:
     path.write_text(json.dumps(data))
     return path
+
+
+# ------------------------------------------------------------------ glTF documents to break
+
+def gltf_doc(path: Path, bones: int = 3) -> Dict[str, Any]:
+    """The JSON of write_gltf's arm, to change before write_doc: accessors 0..6 are POSITION,
+    indices, JOINTS_0, WEIGHTS_0, inverseBindMatrices, key times and rotations (x y z w)."""
+    return json.loads(write_gltf(path, bones).read_text())
+
+
+def buffer_bytes(doc: Dict[str, Any], i: int = 0) -> bytes:
+    return base64.b64decode(doc["buffers"][i]["uri"].split(",", 1)[1])
+
+
+def add_view(doc: Dict[str, Any], raw: bytes, **fields: Any) -> int:
+    """Appends raw (4-byte aligned) to buffer 0 and a bufferView over it; returns its index."""
+    data = buffer_bytes(doc)
+    data += b"\0" * (-len(data) % 4)
+    doc["bufferViews"].append({"buffer": 0, "byteOffset": len(data), "byteLength": len(raw), **fields})
+    data += raw
+    doc["buffers"][0].update(byteLength=len(data),
+                             uri="data:application/octet-stream;base64," + base64.b64encode(data).decode())
+    return len(doc["bufferViews"]) - 1
+
+
+def add_accessor(doc: Dict[str, Any], data: np.ndarray, ctype: int, typ: str, fmt: str,
+                 **fields: Any) -> int:
+    """data (count, components) stored tightly as fmt (a numpy dtype) in a new bufferView."""
+    arr = np.asarray(data)
+    view = add_view(doc, arr.astype(fmt).tobytes())
+    doc["accessors"].append({"bufferView": view, "componentType": ctype, "count": len(arr),
+                             "type": typ, **fields})
+    return len(doc["accessors"]) - 1
+
+
+def write_doc(path: Path, doc: Dict[str, Any]) -> Path:
+    path.write_text(json.dumps(doc))
+    return path

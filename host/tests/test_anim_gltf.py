@@ -1,0 +1,54 @@
+"""fixel.anim.load_gltf on malformed and unusual glTF files: every problem is an AnimError
+naming the file and the glTF object at fault, never a bare Python exception or wrong data.
+The files are write_gltf's arm (host/tests/animrig.py) with one thing changed."""
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Any, Callable, Dict
+
+import pytest
+
+from animrig import gltf_doc, write_doc
+from fixel import anim as fa
+
+Doc = Dict[str, Any]
+
+
+def _load(tmp_path: Path, change: Callable[[Doc], Any]) -> fa.Rig:
+    doc = gltf_doc(tmp_path / "arm.gltf")
+    change(doc)
+    return fa.load(write_doc(tmp_path / "bad.gltf", doc))
+
+
+def _prim(d: Doc) -> Doc:
+    return d["meshes"][0]["primitives"][0]
+
+
+@pytest.mark.parametrize("change, match", [
+    (lambda d: _prim(d)["attributes"].update(POSITION=99),
+     r"mesh 0 primitive 0 POSITION: no accessor 99 \(the file has 7\)"),
+    (lambda d: _prim(d)["attributes"].update(POSITION=-1), r"mesh 0 primitive 0 POSITION: no accessor -1"),
+    (lambda d: _prim(d)["attributes"].pop("POSITION"), r"mesh 0 primitive 0 has no POSITION"),
+    (lambda d: d["skins"][0].update(inverseBindMatrices=7), r"skin 0 inverseBindMatrices: no accessor 7"),
+    (lambda d: d["accessors"][0].update(bufferView=9), r"accessor 0: no bufferView 9"),
+    (lambda d: d["bufferViews"][0].update(buffer=1), r"bufferView 0: no buffer 1 \(the file has 1\)"),
+    (lambda d: d["nodes"][0].update(skin=1), r"node 0: no skin 1"),
+    (lambda d: d["nodes"][0].update(mesh=1), r"node 0: no mesh 1"),
+    (lambda d: d["meshes"][0].update(primitives=[]), r"mesh 0: no primitive 0 \(the mesh has 0\)"),
+    (lambda d: d["skins"][0].update(joints=[1, 2, 9]), r"skin 0 joints: no node 9 \(the file has 4\)"),
+    (lambda d: d["nodes"][1].update(children=[2, 9]), r"node 1 children: no node 9"),
+    (lambda d: d["animations"][0]["channels"][0]["target"].update(node=42),
+     r"animation 0 channel 0 target: no node 42"),
+    (lambda d: d["animations"][0]["channels"][1].update(sampler=1),
+     r"animation 0 channel 1: no sampler 1 \(the animation has 1\)"),
+    (lambda d: d["animations"][0]["samplers"][0].update(input=30),
+     r"animation 0 sampler 0 input: no accessor 30"),
+], ids=["accessor", "accessor-negative", "no-position", "inverse-bind", "bufferView", "buffer",
+        "skin", "mesh", "no-primitive", "joint", "child", "channel-node", "sampler", "sampler-input"])
+def test_gltf_reference_out_of_range(tmp_path: Path, change: Callable[[Doc], Any], match: str) -> None:
+    """An index to an object the file does not have escaped as an IndexError or a TypeError
+    (a missing POSITION), a negative one took an object from the end of the list, and a
+    child or channel node out of range was ignored."""
+    with pytest.raises(fa.AnimError, match=r"bad\.gltf: " + match):
+        _load(tmp_path, change)
+
