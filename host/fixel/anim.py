@@ -16,10 +16,12 @@ The wire messages (0x50-0x54) are described in firmware/include/fixel/app_anim.h
 from __future__ import annotations
 
 import base64
+import binascii
 import json
 import math
 import os
 import struct
+import urllib.parse
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any, Dict, Iterator, List, Optional, Sequence, Tuple, Union
@@ -376,6 +378,19 @@ def _ref(items: Optional[Sequence[Any]], i: Any, what: str, kind: str, path: Pat
     return seq[i]
 
 
+def _data_uri(uri: str, what: str, path: Path) -> bytes:
+    """The bytes of a data: URI (RFC 2397): base64 after ';base64,', else percent-encoded."""
+    head, comma, body = uri[len("data:"):].partition(",")
+    if not comma:
+        raise AnimError(f"{path}: {what}: a data: URI needs a ',' before its data")
+    if not head.lower().endswith(";base64"):
+        return urllib.parse.unquote_to_bytes(body)
+    try:  # validate: b64decode alone dropped what is not base64 and read the rest shifted
+        return base64.b64decode(body, validate=True)
+    except binascii.Error as e:
+        raise AnimError(f"{path}: {what}: the data: URI is not valid base64 ({e})") from None
+
+
 def _gltf_buffers(gltf: Any, path: Path) -> List[bytes]:
     out = []
     for i, b in enumerate(gltf.buffers):
@@ -386,10 +401,10 @@ def _gltf_buffers(gltf: Any, path: Path) -> List[bytes]:
                 raise AnimError(f"{path}: buffer {i} has no data")
             out.append(bytes(blob))
         elif uri.startswith("data:"):
-            out.append(base64.b64decode(uri.split(",", 1)[1]))
+            out.append(_data_uri(uri, f"buffer {i}", path))
         else:
-            try:
-                out.append((path.parent / uri).read_bytes())
+            try:  # a relative URI reference: 'arm%20data.bin' is the file 'arm data.bin'
+                out.append((path.parent / urllib.parse.unquote(uri)).read_bytes())
             except OSError as e:
                 raise AnimError(f"{path}: buffer {i} ({uri}): {e}") from None
     return out

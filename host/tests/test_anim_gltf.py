@@ -3,12 +3,15 @@ naming the file and the glTF object at fault, never a bare Python exception or w
 The files are write_gltf's arm (host/tests/animrig.py) with one thing changed."""
 from __future__ import annotations
 
+import base64
+import urllib.parse
 from pathlib import Path
 from typing import Any, Callable, Dict
 
+import numpy as np
 import pytest
 
-from animrig import gltf_doc, write_doc
+from animrig import buffer_bytes, gltf_doc, write_doc, write_gltf
 from fixel import anim as fa
 
 Doc = Dict[str, Any]
@@ -52,3 +55,41 @@ def test_gltf_reference_out_of_range(tmp_path: Path, change: Callable[[Doc], Any
     with pytest.raises(fa.AnimError, match=r"bad\.gltf: " + match):
         _load(tmp_path, change)
 
+
+
+def _reencode(d: Doc, encode: Callable[[bytes], str]) -> None:
+    d["buffers"][0]["uri"] = encode(buffer_bytes(d))
+
+
+@pytest.mark.parametrize("encode, match", [
+    (lambda b: "data:application/octet-stream;base64," + base64.urlsafe_b64encode(b).decode(),
+     r"buffer 0: the data: URI is not valid base64"),
+    (lambda b: "data:;base64," + base64.b64encode(b).decode()[:-3],
+     r"buffer 0: the data: URI is not valid base64"),
+    (lambda b: "data:application/octet-stream;base64" + base64.b64encode(b).decode(),
+     r"buffer 0: a data: URI needs a ','"),
+], ids=["urlsafe-alphabet", "cut-short", "no-comma"])
+def test_gltf_data_uri_not_base64(tmp_path: Path, encode: Callable[[bytes], str], match: str) -> None:
+    """b64decode without validation dropped the characters outside the alphabet ('-' and '_'
+    of the URL-safe one) and decoded the rest shifted; a cut-short string escaped as
+    binascii.Error and a URI without its ',' as an IndexError."""
+    with pytest.raises(fa.AnimError, match=r"bad\.gltf: " + match):
+        _load(tmp_path, lambda d: _reencode(d, encode))
+
+
+def test_gltf_buffer_uris_percent_encoded(tmp_path: Path) -> None:
+    """A data: URI without ';base64' holds percent-encoded bytes (RFC 2397) and a buffer file
+    is a URI reference ('arm%20data.bin' names 'arm data.bin'): the first was taken for base64
+    (binascii.Error or wrong bytes), the second was a missing file."""
+    want = fa.load(write_gltf(tmp_path / "arm.gltf"))
+    rig = _load(tmp_path, lambda d: _reencode(
+        d, lambda b: "data:application/octet-stream," + urllib.parse.quote_from_bytes(b)))
+    np.testing.assert_array_equal(rig.mesh.positions, want.mesh.positions)
+    np.testing.assert_array_equal(rig.skin.weights, want.skin.weights)
+
+    def external(d: Doc) -> None:
+        (tmp_path / "arm data.bin").write_bytes(buffer_bytes(d))
+        d["buffers"][0]["uri"] = "arm%20data.bin"
+
+    rig = _load(tmp_path, external)
+    np.testing.assert_array_equal(rig.skeleton.inverse_bind, want.skeleton.inverse_bind)
