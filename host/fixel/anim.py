@@ -410,26 +410,53 @@ def _gltf_buffers(gltf: Any, path: Path) -> List[bytes]:
     return out
 
 
+def _size(v: Any, what: str, path: Path, least: int = 0) -> int:
+    """A byte offset, length or count from the file: an integer >= least."""
+    if isinstance(v, bool) or not isinstance(v, int) or v < least:
+        raise AnimError(f"{path}: {what} is {v!r}; it must be an integer >= {least}")
+    return v
+
+
+def _gltf_span(gltf: Any, buffers: List[bytes], acc: Any, index: Any, item: int,
+               path: Path) -> Tuple[bytes, int, int]:
+    """(buffer, offset of the first element, stride) of an accessor whose elements are item
+    bytes, each within its bufferView and the view within its buffer (glTF 2.0, 3.6.2.4)."""
+    v = acc.bufferView
+    view = _ref(gltf.bufferViews, v, f"accessor {index}", "bufferView", path)
+    data = _ref(buffers, view.buffer, f"bufferView {v}", "buffer", path)
+    v_off = _size(view.byteOffset or 0, f"bufferView {v} byteOffset", path)
+    v_len = _size(view.byteLength, f"bufferView {v} byteLength", path)
+    if v_off + v_len > len(data):
+        raise AnimError(f"{path}: bufferView {v} (bytes {v_off}..{v_off + v_len}) runs past the "
+                        f"end of buffer {view.buffer} ({len(data)} bytes)")
+    stride = (item if view.byteStride is None
+              else _size(view.byteStride, f"bufferView {v} byteStride", path, least=1))
+    if stride < item:
+        raise AnimError(f"{path}: accessor {index}: bufferView {v} byteStride {stride} is less "
+                        f"than its {item}-byte elements (they would overlap)")
+    a_off = _size(acc.byteOffset or 0, f"accessor {index} byteOffset", path)
+    end = a_off + stride * (acc.count - 1) + item
+    if end > v_len:
+        raise AnimError(f"{path}: accessor {index} needs {end} bytes of bufferView {v}, "
+                        f"which has {v_len}")
+    return data, v_off + a_off, stride
+
+
 def _gltf_accessor(gltf: Any, buffers: List[bytes], index: Any, path: Path,
                    what: str) -> np.ndarray:
     """The elements (count, components) of accessor `index`, which `what` refers to."""
     acc = _ref(gltf.accessors, index, what, "accessor", path)
-    if acc.bufferView is None:
-        return np.zeros((acc.count, _GLTF_SIZES[acc.type]))
-    view = _ref(gltf.bufferViews, acc.bufferView, f"accessor {index}", "bufferView", path)
     fmt = _GLTF_COMPONENTS.get(acc.componentType)
     if fmt is None or acc.type not in _GLTF_SIZES:
         raise AnimError(f"{path}: accessor {index}: unsupported type {acc.type}/{acc.componentType}")
     dt = np.dtype(fmt)
     n = _GLTF_SIZES[acc.type]
-    item = dt.itemsize * n
-    stride = view.byteStride or item
-    data = _ref(buffers, view.buffer, f"bufferView {acc.bufferView}", "buffer", path)
-    start = (view.byteOffset or 0) + (acc.byteOffset or 0)
-    if start + stride * (acc.count - 1) + item > len(data):
-        raise AnimError(f"{path}: accessor {index} runs past the end of its buffer")
+    count = _size(acc.count, f"accessor {index} count", path, least=1)
+    if acc.bufferView is None:
+        return np.zeros((count, n))
+    data, start, stride = _gltf_span(gltf, buffers, acc, index, dt.itemsize * n, path)
     # a strided view of the buffer: one copy, no Python loop over the elements
-    a = np.ndarray((acc.count, n), dtype=dt, buffer=data, offset=start,
+    a = np.ndarray((count, n), dtype=dt, buffer=data, offset=start,
                    strides=(stride, dt.itemsize)).astype(np.float64)
     if acc.normalized and dt.kind == "u" and dt.itemsize < 4:
         a = a / (255.0 if dt.itemsize == 1 else 65535.0)

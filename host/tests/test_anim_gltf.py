@@ -93,3 +93,27 @@ def test_gltf_buffer_uris_percent_encoded(tmp_path: Path) -> None:
 
     rig = _load(tmp_path, external)
     np.testing.assert_array_equal(rig.skeleton.inverse_bind, want.skeleton.inverse_bind)
+
+
+@pytest.mark.parametrize("change, match", [
+    (lambda d: d["accessors"][1].update(count=-3), r"accessor 1 count is -3; it must be an integer >= 1"),
+    (lambda d: d["accessors"][2].update(count=0), r"accessor 2 count is 0"),
+    (lambda d: d["accessors"][3].update(byteOffset=-16), r"accessor 3 byteOffset is -16"),
+    (lambda d: d["bufferViews"][3].update(byteOffset=-16), r"bufferView 3 byteOffset is -16"),
+    (lambda d: d["bufferViews"][0].update(byteStride=-4), r"bufferView 0 byteStride is -4"),
+    (lambda d: d["bufferViews"][0].update(byteStride=4),
+     r"accessor 0: bufferView 0 byteStride 4 is less than its 12-byte elements"),
+    (lambda d: d["bufferViews"][3].update(byteLength=100),
+     r"accessor 3 needs 416 bytes of bufferView 3, which has 100"),
+    (lambda d: d["bufferViews"][6].update(byteLength=4000),
+     r"bufferView 6 \(bytes 1176..5176\) runs past the end of buffer 0 \(1208 bytes\)"),
+], ids=["count-negative", "count-zero", "offset-negative", "view-offset-negative",
+        "stride-negative", "stride-overlaps", "past-its-view", "view-past-buffer"])
+def test_gltf_accessor_layout(tmp_path: Path, change: Callable[[Doc], Any], match: str) -> None:
+    """A negative count or stride escaped as ValueError, a negative byteOffset read the bytes
+    before the view (or, with struct, counted from the buffer's end), a stride smaller than the
+    element read overlapping elements, and an accessor was only checked against its buffer, so
+    one longer than its bufferView read the next view's bytes: all without a word or with an
+    unrelated error."""
+    with pytest.raises(fa.AnimError, match=r"bad\.gltf: " + match):
+        _load(tmp_path, change)
