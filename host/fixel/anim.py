@@ -366,6 +366,23 @@ def from_json(data: Any, source: str = "anim.json") -> Rig:
 
 _GLTF_COMPONENTS = {5120: "i1", 5121: "u1", 5122: "<i2", 5123: "<u2", 5125: "<u4", 5126: "<f4"}
 _GLTF_SIZES = {"SCALAR": 1, "VEC2": 2, "VEC3": 3, "VEC4": 4, "MAT4": 16}
+# (componentType, normalized) -> the spec's name for what the elements hold
+_GLTF_EFFECTIVE = {(5120, False): "sint8", (5120, True): "snorm8", (5121, False): "uint8",
+                   (5121, True): "unorm8", (5122, False): "sint16", (5122, True): "snorm16",
+                   (5123, False): "uint16", (5123, True): "unorm16", (5125, False): "uint32",
+                   (5126, False): "float32"}
+# what each use of an accessor takes (glTF 2.0: 3.7.2.1, 3.7.2.2, 3.7.3, 3.11)
+_GLTF_KINDS: Dict[str, Tuple[str, Tuple[str, ...]]] = {
+    "POSITION": ("VEC3", ("float32",)),
+    "NORMAL": ("VEC3", ("float32",)),
+    "indices": ("SCALAR", ("uint8", "uint16", "uint32")),
+    "JOINTS_0": ("VEC4", ("uint8", "uint16")),
+    "WEIGHTS_0": ("VEC4", ("float32", "unorm8", "unorm16")),
+    "inverseBindMatrices": ("MAT4", ("float32",)),
+    "input": ("SCALAR", ("float32",)),
+    "rotation": ("VEC4", ("float32", "snorm8", "unorm8", "snorm16", "unorm16")),
+    "translation": ("VEC3", ("float32",)),
+}
 
 
 def _ref(items: Optional[Sequence[Any]], i: Any, what: str, kind: str, path: Path,
@@ -443,12 +460,17 @@ def _gltf_span(gltf: Any, buffers: List[bytes], acc: Any, index: Any, item: int,
 
 
 def _gltf_accessor(gltf: Any, buffers: List[bytes], index: Any, path: Path,
-                   what: str) -> np.ndarray:
-    """The elements (count, components) of accessor `index`, which `what` refers to."""
+                   what: str, kind: str) -> np.ndarray:
+    """The elements (count, components) of accessor `index`, which `what` refers to as a
+    `kind` of _GLTF_KINDS; another type or component type is an AnimError."""
     acc = _ref(gltf.accessors, index, what, "accessor", path)
-    fmt = _GLTF_COMPONENTS.get(acc.componentType)
-    if fmt is None or acc.type not in _GLTF_SIZES:
-        raise AnimError(f"{path}: accessor {index}: unsupported type {acc.type}/{acc.componentType}")
+    typ, allowed = _GLTF_KINDS[kind]
+    eff = _GLTF_EFFECTIVE.get((acc.componentType, bool(acc.normalized)))
+    if acc.type != typ or eff not in allowed:
+        got = eff or f"componentType {acc.componentType}{' normalized' if acc.normalized else ''}"
+        raise AnimError(f"{path}: {what} (accessor {index}) is {acc.type} of {got}; it must be "
+                        f"{typ} of {' or '.join(allowed)}")
+    fmt = _GLTF_COMPONENTS[acc.componentType]
     dt = np.dtype(fmt)
     n = _GLTF_SIZES[acc.type]
     count = _size(acc.count, f"accessor {index} count", path, least=1)
@@ -461,6 +483,20 @@ def _gltf_accessor(gltf: Any, buffers: List[bytes], index: Any, path: Path,
     if acc.normalized and dt.kind == "u" and dt.itemsize < 4:
         a = a / (255.0 if dt.itemsize == 1 else 65535.0)
     return a
+
+
+def _gltf_keys(acc: Any, sampler: Any, what: str, target: str,
+               path: Path) -> Tuple[np.ndarray, np.ndarray]:
+    """Key times (K,) and values (K, components) of a LINEAR or STEP sampler animating a
+    rotation or translation: as many values as times, the times finite and increasing."""
+    times = acc(sampler.input, f"{what} input", "input").reshape(-1)
+    vals = acc(sampler.output, f"{what} output", target)
+    if len(vals) != len(times):
+        raise AnimError(f"{path}: {what}: {len(times)} key times but {len(vals)} {target} "
+                        f"values (one per key)")
+    if not np.all(np.isfinite(times)) or np.any(np.diff(times) <= 0):
+        raise AnimError(f"{path}: {what} input: key times must be finite and increase strictly")
+    return times, vals
 
 
 def load_gltf(path: Union[str, os.PathLike]) -> Rig:
@@ -494,14 +530,16 @@ def load_gltf(path: Union[str, os.PathLike]) -> Rig:
         raise AnimError(f"{path}: {where} has no POSITION")
     if attrs.JOINTS_0 is None or attrs.WEIGHTS_0 is None:
         raise AnimError(f"{path}: the skinned mesh has no JOINTS_0 / WEIGHTS_0")
-    acc = lambda i, what: _gltf_accessor(gltf, buffers, i, path, what)  # noqa: E731
-    pos = acc(attrs.POSITION, f"{where} POSITION")
-    nrm = acc(attrs.NORMAL, f"{where} NORMAL") if attrs.NORMAL is not None else None
-    idx = (acc(prim.indices, f"{where} indices").reshape(-1, 3) if prim.indices is not None
+    def acc(i: Any, what: str, kind: str) -> np.ndarray:
+        return _gltf_accessor(gltf, buffers, i, path, what, kind)
+
+    pos = acc(attrs.POSITION, f"{where} POSITION", "POSITION")
+    nrm = acc(attrs.NORMAL, f"{where} NORMAL", "NORMAL") if attrs.NORMAL is not None else None
+    idx = (acc(prim.indices, f"{where} indices", "indices").reshape(-1, 3) if prim.indices is not None
            else np.arange(len(pos)).reshape(-1, 3))
     mesh = fmesh.from_arrays(pos, idx, normals=nrm, name=str(path))
-    joints = acc(attrs.JOINTS_0, f"{where} JOINTS_0").astype(np.int64)
-    weights = acc(attrs.WEIGHTS_0, f"{where} WEIGHTS_0")
+    joints = acc(attrs.JOINTS_0, f"{where} JOINTS_0", "JOINTS_0").astype(np.int64)
+    weights = acc(attrs.WEIGHTS_0, f"{where} WEIGHTS_0", "WEIGHTS_0")
     n = len(joints_nodes)
     parent_of = {}
     for i, nd in enumerate(gltf.nodes):
@@ -511,8 +549,11 @@ def load_gltf(path: Union[str, os.PathLike]) -> Rig:
     parents = [joints_nodes.index(parent_of[j]) if parent_of.get(j) in joints_nodes else -1
                for j in joints_nodes]
     if skin.inverseBindMatrices is not None:
-        ib = acc(skin.inverseBindMatrices, f"skin {node.skin} inverseBindMatrices")
-        ib = ib.reshape(-1, 4, 4).transpose(0, 2, 1)
+        what = f"skin {node.skin} inverseBindMatrices"
+        ib = acc(skin.inverseBindMatrices, what, "inverseBindMatrices")
+        if len(ib) < n:  # more is allowed: the first n are the joints'
+            raise AnimError(f"{path}: {what}: {len(ib)} matrices for {n} joints")
+        ib = ib[:n].reshape(-1, 4, 4).transpose(0, 2, 1)
     else:
         ib = np.tile(np.eye(4), (n, 1, 1))
     rest = []
@@ -546,8 +587,7 @@ def load_gltf(path: Union[str, os.PathLike]) -> Rig:
                      "the animation")
             if (s.interpolation or "LINEAR") not in ("LINEAR", "STEP"):
                 raise AnimError(f"{path}: sampler interpolation {s.interpolation} is not supported")
-            times = acc(s.input, f"animation 0 sampler {ch.sampler} input").reshape(-1)
-            vals = acc(s.output, f"animation 0 sampler {ch.sampler} output")
+            times, vals = _gltf_keys(acc, s, f"animation 0 sampler {ch.sampler}", ch.target.path, path)
             b = joints_nodes.index(ch.target.node)
             if ch.target.path == "rotation":
                 rot_keys[b] = (times, vals[:, [3, 0, 1, 2]])

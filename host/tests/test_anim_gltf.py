@@ -11,7 +11,7 @@ from typing import Any, Callable, Dict
 import numpy as np
 import pytest
 
-from animrig import buffer_bytes, gltf_doc, write_doc, write_gltf
+from animrig import add_accessor, buffer_bytes, gltf_doc, write_doc, write_gltf
 from fixel import anim as fa
 
 Doc = Dict[str, Any]
@@ -117,3 +117,51 @@ def test_gltf_accessor_layout(tmp_path: Path, change: Callable[[Doc], Any], matc
     unrelated error."""
     with pytest.raises(fa.AnimError, match=r"bad\.gltf: " + match):
         _load(tmp_path, change)
+
+
+def _sampler(d: Doc) -> Doc:
+    return d["animations"][0]["samplers"][0]
+
+
+def _times(d: Doc, times: list) -> None:
+    _sampler(d)["input"] = add_accessor(d, np.array(times), 5126, "SCALAR", "<f4",
+                                        min=[min(times)], max=[max(times)])
+
+
+@pytest.mark.parametrize("change, match", [
+    (lambda d: d["accessors"][6].update(type="VEC3", count=2),
+     r"animation 0 sampler 0 output \(accessor 6\) is VEC3 of float32; it must be VEC4 of float32 "
+     r"or snorm8"),
+    (lambda d: d["animations"][0]["channels"][0]["target"].update(path="translation"),
+     r"animation 0 sampler 0 output \(accessor 6\) is VEC4 of float32; it must be VEC3 of float32"),
+    (lambda d: d["accessors"][0].update(type="VEC4", count=19),
+     r"mesh 0 primitive 0 POSITION \(accessor 0\) is VEC4 of float32; it must be VEC3"),
+    (lambda d: d["accessors"][4].update(type="VEC4", count=12),
+     r"skin 0 inverseBindMatrices \(accessor 4\) is VEC4 of float32; it must be MAT4 of float32"),
+    (lambda d: _times(d, [0.0, 1.0, 2.0]),
+     r"animation 0 sampler 0: 3 key times but 2 rotation values \(one per key\)"),
+    (lambda d: _times(d, [2.0, 0.0]),
+     r"animation 0 sampler 0 input: key times must be finite and increase strictly"),
+], ids=["rotation-vec3", "translation-vec4", "position-vec4", "inverse-bind-vec4",
+        "times-more-than-values", "times-decreasing"])
+def test_gltf_accessor_kinds(tmp_path: Path, change: Callable[[Doc], Any], match: str) -> None:
+    """Accessors were read whatever their type: rotations as VEC3 escaped as IndexError, a
+    translation channel took VEC4 values, POSITION as VEC4 ended in 'cannot reshape', twelve
+    VEC4 were taken for three inverse bind matrices, a sampler with more times than values
+    escaped as IndexError, and decreasing times were sorted away from their values."""
+    with pytest.raises(fa.AnimError, match=r"bad\.gltf: " + match):
+        _load(tmp_path, change)
+
+
+def test_gltf_more_inverse_bind_matrices_than_joints(tmp_path: Path) -> None:
+    """The spec allows an inverseBindMatrices accessor with more elements than the skin has
+    joints (the first ones are the joints'); such a file was refused ('4 inverse bind matrices
+    for 3 bones')."""
+    def extra(d: Doc) -> None:
+        ib = np.tile(np.eye(4), (4, 1, 1))
+        ib[:, 3, :3] = [[0, 0, 0], [-1, 0, 0], [-2, 0, 0], [7, 7, 7]]  # column-major rows
+        d["skins"][0]["inverseBindMatrices"] = add_accessor(d, ib.reshape(4, 16), 5126, "MAT4", "<f4")
+
+    rig = _load(tmp_path, extra)
+    assert rig.skeleton.inverse_bind.shape == (3, 4, 4)
+    np.testing.assert_allclose(rig.skeleton.inverse_bind[2][:3, 3], [-2, 0, 0])
