@@ -528,6 +528,8 @@ def load_gltf(path: Union[str, os.PathLike]) -> Rig:
     attrs = prim.attributes
     if attrs.POSITION is None:
         raise AnimError(f"{path}: {where} has no POSITION")
+    if (4 if prim.mode is None else prim.mode) != 4:  # strips, fans, lines, points
+        raise AnimError(f"{path}: {where} has mode {prim.mode}; only triangle lists (4) are supported")
     if attrs.JOINTS_0 is None or attrs.WEIGHTS_0 is None:
         raise AnimError(f"{path}: the skinned mesh has no JOINTS_0 / WEIGHTS_0")
     def acc(i: Any, what: str, kind: str) -> np.ndarray:
@@ -535,9 +537,12 @@ def load_gltf(path: Union[str, os.PathLike]) -> Rig:
 
     pos = acc(attrs.POSITION, f"{where} POSITION", "POSITION")
     nrm = acc(attrs.NORMAL, f"{where} NORMAL", "NORMAL") if attrs.NORMAL is not None else None
-    idx = (acc(prim.indices, f"{where} indices", "indices").reshape(-1, 3) if prim.indices is not None
-           else np.arange(len(pos)).reshape(-1, 3))
-    mesh = fmesh.from_arrays(pos, idx, normals=nrm, name=str(path))
+    idx = (acc(prim.indices, f"{where} indices", "indices").reshape(-1) if prim.indices is not None
+           else np.arange(len(pos)))
+    if len(idx) % 3:
+        what = "indices" if prim.indices is not None else "vertices"
+        raise AnimError(f"{path}: {where}: {len(idx)} {what} is not a whole number of triangles")
+    mesh = fmesh.from_arrays(pos, idx.reshape(-1, 3), normals=nrm, name=str(path))
     joints = acc(attrs.JOINTS_0, f"{where} JOINTS_0", "JOINTS_0").astype(np.int64)
     weights = acc(attrs.WEIGHTS_0, f"{where} WEIGHTS_0", "WEIGHTS_0")
     n = len(joints_nodes)

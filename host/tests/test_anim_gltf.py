@@ -165,3 +165,17 @@ def test_gltf_more_inverse_bind_matrices_than_joints(tmp_path: Path) -> None:
     rig = _load(tmp_path, extra)
     assert rig.skeleton.inverse_bind.shape == (3, 4, 4)
     np.testing.assert_allclose(rig.skeleton.inverse_bind[2][:3, 3], [-2, 0, 0])
+
+
+@pytest.mark.parametrize("change, match", [
+    (lambda d: _prim(d).update(mode=5), r"mesh 0 primitive 0 has mode 5; only triangle lists \(4\)"),
+    (lambda d: _prim(d).update(mode=1), r"mesh 0 primitive 0 has mode 1"),
+    (lambda d: d["accessors"][1].update(count=71),
+     r"mesh 0 primitive 0: 71 indices is not a whole number of triangles"),
+    (lambda d: _prim(d).pop("indices"), r"mesh 0 primitive 0: 26 vertices is not a whole number"),
+], ids=["strip", "lines", "indices", "no-indices"])
+def test_gltf_primitive_not_triangle_list(tmp_path: Path, change: Callable[[Doc], Any], match: str) -> None:
+    """Triangle strips and lines were drawn as a triangle list (wrong triangles, no word); an
+    index or vertex count not a multiple of 3 escaped as ValueError ('cannot reshape')."""
+    with pytest.raises(fa.AnimError, match=r"bad\.gltf: " + match):
+        _load(tmp_path, change)
