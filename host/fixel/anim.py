@@ -480,8 +480,8 @@ def _gltf_accessor(gltf: Any, buffers: List[bytes], index: Any, path: Path,
     # a strided view of the buffer: one copy, no Python loop over the elements
     a = np.ndarray((count, n), dtype=dt, buffer=data, offset=start,
                    strides=(stride, dt.itemsize)).astype(np.float64)
-    if acc.normalized and dt.kind == "u" and dt.itemsize < 4:
-        a = a / (255.0 if dt.itemsize == 1 else 65535.0)
+    if acc.normalized:  # c / 255, c / 65535; signed c / 127, c / 32767 with -128, -32768 as -1
+        a = np.maximum(a / float(np.iinfo(dt).max), -1.0)
     return a
 
 

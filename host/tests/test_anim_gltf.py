@@ -4,6 +4,7 @@ The files are write_gltf's arm (host/tests/animrig.py) with one thing changed.""
 from __future__ import annotations
 
 import base64
+import math
 import urllib.parse
 from pathlib import Path
 from typing import Any, Callable, Dict
@@ -11,7 +12,7 @@ from typing import Any, Callable, Dict
 import numpy as np
 import pytest
 
-from animrig import add_accessor, buffer_bytes, gltf_doc, write_doc, write_gltf
+from animrig import BONE_LEN, add_accessor, buffer_bytes, gltf_doc, write_doc, write_gltf
 from fixel import anim as fa
 
 Doc = Dict[str, Any]
@@ -179,3 +180,25 @@ def test_gltf_primitive_not_triangle_list(tmp_path: Path, change: Callable[[Doc]
     index or vertex count not a multiple of 3 escaped as ValueError ('cannot reshape')."""
     with pytest.raises(fa.AnimError, match=r"bad\.gltf: " + match):
         _load(tmp_path, change)
+
+
+def test_gltf_normalized_signed_rotations(tmp_path: Path) -> None:
+    """Rotations stored as snorm16 (normalized SHORT, as quantizing exporters write them) were
+    read as raw integers: quaternions of length 32767, which slerp took for nearly equal ones
+    and blended linearly, so a key of the translation track between two rotation keys got
+    10.8 degrees of bone 1's half-turn instead of 11.25."""
+    def snorm(d: Doc) -> None:
+        q = np.array([[0, 0, 0, 1], [0, 0, math.sin(math.pi / 4), math.cos(math.pi / 4)]])
+        _sampler(d)["output"] = add_accessor(d, np.round(q * 32767), 5122, "VEC4", "<i2",
+                                             normalized=True)
+        t = add_accessor(d, np.array([0.0, 0.5, 2.0]), 5126, "SCALAR", "<f4", min=[0.0], max=[2.0])
+        v = add_accessor(d, np.tile([BONE_LEN, 0, 0], (3, 1)), 5126, "VEC3", "<f4")
+        d["animations"][0]["samplers"].append({"input": t, "output": v, "interpolation": "LINEAR"})
+        d["animations"][0]["channels"].append({"sampler": 1, "target": {"node": 2, "path": "translation"}})
+
+    rig = _load(tmp_path, snorm)
+    h = math.radians(22.5) / 2
+    np.testing.assert_allclose(rig.animation.sample(0.5)[1][:4], [math.cos(h), 0, 0, math.sin(h)],
+                               atol=1e-4)
+    np.testing.assert_allclose(rig.animation.sample(2.0, loop=False)[2][:4],
+                               [math.cos(math.pi / 4), 0, 0, math.sin(math.pi / 4)], atol=1e-4)
