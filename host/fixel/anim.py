@@ -488,7 +488,12 @@ def _gltf_accessor(gltf: Any, buffers: List[bytes], index: Any, path: Path,
 def _gltf_keys(acc: Any, sampler: Any, what: str, target: str,
                path: Path) -> Tuple[np.ndarray, np.ndarray]:
     """Key times (K,) and values (K, components) of a LINEAR or STEP sampler animating a
-    rotation or translation: as many values as times, the times finite and increasing."""
+    rotation or translation: as many values as times, the times finite and increasing.
+    STEP keys come back as LINEAR ones that hold each value until the next key."""
+    interpolation = sampler.interpolation or "LINEAR"
+    if interpolation not in ("LINEAR", "STEP"):
+        raise AnimError(f"{path}: {what}: interpolation {interpolation} is not supported "
+                        f"(LINEAR or STEP)")
     times = acc(sampler.input, f"{what} input", "input").reshape(-1)
     vals = acc(sampler.output, f"{what} output", target)
     if len(vals) != len(times):
@@ -496,7 +501,18 @@ def _gltf_keys(acc: Any, sampler: Any, what: str, target: str,
                         f"values (one per key)")
     if not np.all(np.isfinite(times)) or np.any(np.diff(times) <= 0):
         raise AnimError(f"{path}: {what} input: key times must be finite and increase strictly")
-    return times, vals
+    return _step_as_linear(times, vals) if interpolation == "STEP" else (times, vals)
+
+
+def _step_as_linear(times: np.ndarray, vals: np.ndarray) -> Tuple[np.ndarray, np.ndarray]:
+    """Keys t0 v0, t1 v1, ... held (STEP) as linear keys: t0 v0, t1 - e v0, t1 v1, ... with e
+    a millionth of the gap (at most 1 us), so the times still increase strictly."""
+    if len(times) < 2:
+        return times, vals
+    t = np.empty(2 * len(times) - 1)
+    t[0::2] = times
+    t[1::2] = times[1:] - np.minimum(np.diff(times) * 1e-6, 1e-6)
+    return t, np.repeat(vals, 2, axis=0)[:-1]
 
 
 def load_gltf(path: Union[str, os.PathLike]) -> Rig:
@@ -590,8 +606,6 @@ def load_gltf(path: Union[str, os.PathLike]) -> Rig:
                 continue
             s = _ref(a.samplers, ch.sampler, f"animation 0 channel {c}", "sampler", path,
                      "the animation")
-            if (s.interpolation or "LINEAR") not in ("LINEAR", "STEP"):
-                raise AnimError(f"{path}: sampler interpolation {s.interpolation} is not supported")
             times, vals = _gltf_keys(acc, s, f"animation 0 sampler {ch.sampler}", ch.target.path, path)
             b = joints_nodes.index(ch.target.node)
             if ch.target.path == "rotation":

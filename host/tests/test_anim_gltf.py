@@ -202,3 +202,20 @@ def test_gltf_normalized_signed_rotations(tmp_path: Path) -> None:
                                atol=1e-4)
     np.testing.assert_allclose(rig.animation.sample(2.0, loop=False)[2][:4],
                                [math.cos(math.pi / 4), 0, 0, math.sin(math.pi / 4)], atol=1e-4)
+
+
+def test_gltf_step_sampler_holds_its_keys(tmp_path: Path) -> None:
+    """A STEP sampler was accepted and then interpolated like a LINEAR one: halfway between
+    its keys bone 1 was turned 45 degrees, where STEP holds the first key (no turn) until the
+    second."""
+    rig = _load(tmp_path, lambda d: _sampler(d).update(interpolation="STEP"))
+    np.testing.assert_allclose(rig.animation.sample(1.0)[1][:4], [1, 0, 0, 0], atol=1e-9)
+    np.testing.assert_allclose(rig.animation.sample(1.999)[2][:4], [1, 0, 0, 0], atol=1e-9)
+    q90 = [math.cos(math.pi / 4), 0, 0, math.sin(math.pi / 4)]
+    np.testing.assert_allclose(rig.animation.sample(2.0, loop=False)[1][:4], q90, atol=1e-6)
+
+
+def test_gltf_cubic_spline_refused_naming_the_sampler(tmp_path: Path) -> None:
+    with pytest.raises(fa.AnimError, match=r"bad\.gltf: animation 0 sampler 0: interpolation "
+                                           r"CUBICSPLINE is not supported \(LINEAR or STEP\)"):
+        _load(tmp_path, lambda d: _sampler(d).update(interpolation="CUBICSPLINE"))
