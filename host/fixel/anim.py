@@ -434,29 +434,61 @@ def _size(v: Any, what: str, path: Path, least: int = 0) -> int:
     return v
 
 
-def _gltf_span(gltf: Any, buffers: List[bytes], acc: Any, index: Any, item: int,
-               path: Path) -> Tuple[bytes, int, int]:
-    """(buffer, offset of the first element, stride) of an accessor whose elements are item
-    bytes, each within its bufferView and the view within its buffer (glTF 2.0, 3.6.2.4)."""
-    v = acc.bufferView
-    view = _ref(gltf.bufferViews, v, f"accessor {index}", "bufferView", path)
+def _gltf_span(gltf: Any, buffers: List[bytes], src: Any, count: int, item: int, what: str,
+               path: Path, packed: bool = False) -> Tuple[bytes, int, int]:
+    """(buffer, offset of the first element, stride) of `count` elements of `item` bytes that
+    `src` (an accessor, or a sparse accessor's indices or values: packed, without a stride)
+    places in a bufferView, each within the view and the view within its buffer (3.6.2.4)."""
+    v = src.bufferView
+    view = _ref(gltf.bufferViews, v, what, "bufferView", path)
     data = _ref(buffers, view.buffer, f"bufferView {v}", "buffer", path)
     v_off = _size(view.byteOffset or 0, f"bufferView {v} byteOffset", path)
     v_len = _size(view.byteLength, f"bufferView {v} byteLength", path)
     if v_off + v_len > len(data):
         raise AnimError(f"{path}: bufferView {v} (bytes {v_off}..{v_off + v_len}) runs past the "
                         f"end of buffer {view.buffer} ({len(data)} bytes)")
+    if packed and view.byteStride is not None:
+        raise AnimError(f"{path}: {what}: bufferView {v} has a byteStride; these are packed")
     stride = (item if view.byteStride is None
               else _size(view.byteStride, f"bufferView {v} byteStride", path, least=1))
     if stride < item:
-        raise AnimError(f"{path}: accessor {index}: bufferView {v} byteStride {stride} is less "
+        raise AnimError(f"{path}: {what}: bufferView {v} byteStride {stride} is less "
                         f"than its {item}-byte elements (they would overlap)")
-    a_off = _size(acc.byteOffset or 0, f"accessor {index} byteOffset", path)
-    end = a_off + stride * (acc.count - 1) + item
+    a_off = _size(src.byteOffset or 0, f"{what} byteOffset", path)
+    end = a_off + stride * (count - 1) + item
     if end > v_len:
-        raise AnimError(f"{path}: accessor {index} needs {end} bytes of bufferView {v}, "
-                        f"which has {v_len}")
+        raise AnimError(f"{path}: {what} needs {end} bytes of bufferView {v}, which has {v_len}")
     return data, v_off + a_off, stride
+
+
+def _gltf_read(gltf: Any, buffers: List[bytes], src: Any, count: int, dt: np.dtype, n: int,
+               what: str, path: Path, packed: bool = False) -> np.ndarray:
+    """(count, n) elements of n components of dt from where src places them, as float64."""
+    data, start, stride = _gltf_span(gltf, buffers, src, count, dt.itemsize * n, what, path, packed)
+    # a strided view of the buffer: one copy, no Python loop over the elements
+    return np.ndarray((count, n), dtype=dt, buffer=data, offset=start,
+                      strides=(stride, dt.itemsize)).astype(np.float64)
+
+
+def _gltf_sparse(gltf: Any, buffers: List[bytes], sparse: Any, a: np.ndarray, dt: np.dtype,
+                 what: str, path: Path) -> np.ndarray:
+    """a with the elements a sparse accessor replaces (3.6.2.5): `count` strictly increasing
+    indices below len(a), and as many packed values of a's component type."""
+    k = _size(sparse.count, f"{what} count", path, least=1)
+    if k > len(a):
+        raise AnimError(f"{path}: {what} count {k} is more than the accessor's {len(a)}")
+    fmt = {5121: "u1", 5123: "<u2", 5125: "<u4"}.get(sparse.indices.componentType)
+    if fmt is None:
+        raise AnimError(f"{path}: {what} indices: componentType {sparse.indices.componentType} "
+                        f"(UNSIGNED_BYTE, UNSIGNED_SHORT or UNSIGNED_INT)")
+    idx = _gltf_read(gltf, buffers, sparse.indices, k, np.dtype(fmt), 1, f"{what} indices",
+                     path, packed=True)[:, 0].astype(np.int64)
+    if np.any(np.diff(idx) <= 0) or idx[-1] >= len(a):
+        raise AnimError(f"{path}: {what} indices must increase strictly and be below {len(a)}")
+    out = a.copy()
+    out[idx] = _gltf_read(gltf, buffers, sparse.values, k, dt, a.shape[1], f"{what} values",
+                          path, packed=True)
+    return out
 
 
 def _gltf_accessor(gltf: Any, buffers: List[bytes], index: Any, path: Path,
@@ -474,12 +506,10 @@ def _gltf_accessor(gltf: Any, buffers: List[bytes], index: Any, path: Path,
     dt = np.dtype(fmt)
     n = _GLTF_SIZES[acc.type]
     count = _size(acc.count, f"accessor {index} count", path, least=1)
-    if acc.bufferView is None:
-        return np.zeros((count, n))
-    data, start, stride = _gltf_span(gltf, buffers, acc, index, dt.itemsize * n, path)
-    # a strided view of the buffer: one copy, no Python loop over the elements
-    a = np.ndarray((count, n), dtype=dt, buffer=data, offset=start,
-                   strides=(stride, dt.itemsize)).astype(np.float64)
+    a = (np.zeros((count, n)) if acc.bufferView is None
+         else _gltf_read(gltf, buffers, acc, count, dt, n, f"accessor {index}", path))
+    if acc.sparse is not None:
+        a = _gltf_sparse(gltf, buffers, acc.sparse, a, dt, f"accessor {index} sparse", path)
     if acc.normalized:  # c / 255, c / 65535; signed c / 127, c / 32767 with -128, -32768 as -1
         a = np.maximum(a / float(np.iinfo(dt).max), -1.0)
     return a

@@ -12,7 +12,7 @@ from typing import Any, Callable, Dict
 import numpy as np
 import pytest
 
-from animrig import BONE_LEN, add_accessor, buffer_bytes, gltf_doc, write_doc, write_gltf
+from animrig import BONE_LEN, add_accessor, add_view, buffer_bytes, gltf_doc, write_doc, write_gltf
 from fixel import anim as fa
 
 Doc = Dict[str, Any]
@@ -219,3 +219,25 @@ def test_gltf_cubic_spline_refused_naming_the_sampler(tmp_path: Path) -> None:
     with pytest.raises(fa.AnimError, match=r"bad\.gltf: animation 0 sampler 0: interpolation "
                                            r"CUBICSPLINE is not supported \(LINEAR or STEP\)"):
         _load(tmp_path, lambda d: _sampler(d).update(interpolation="CUBICSPLINE"))
+
+
+def _sparse_positions(d: Doc, indices: list, values: np.ndarray) -> None:
+    i = add_view(d, np.asarray(indices, dtype="<u2").tobytes())
+    v = add_view(d, np.asarray(values, dtype="<f4").tobytes())
+    d["accessors"][0]["sparse"] = {"count": len(indices),
+                                   "indices": {"bufferView": i, "componentType": 5123},
+                                   "values": {"bufferView": v}}
+
+
+def test_gltf_sparse_accessor(tmp_path: Path) -> None:
+    """accessor.sparse was ignored: the vertices it moves kept the positions of the dense
+    data, without a word. Its values now replace them, and indices that do not increase
+    strictly are an AnimError."""
+    moved = np.array([[0.5, 0.3, 0.0], [2.5, -0.4, 0.1]])
+    rig = _load(tmp_path, lambda d: _sparse_positions(d, [3, 20], moved))
+    want = fa.load(write_gltf(tmp_path / "arm.gltf")).mesh.positions.copy()
+    want[[3, 20]] = moved
+    np.testing.assert_allclose(rig.mesh.positions, want, atol=1e-7)
+    with pytest.raises(fa.AnimError, match=r"bad\.gltf: accessor 0 sparse indices must increase "
+                                           r"strictly and be below 26"):
+        _load(tmp_path, lambda d: _sparse_positions(d, [20, 3], moved))
