@@ -566,8 +566,10 @@ def load_gltf(path: Union[str, os.PathLike]) -> Rig:
     node = gltf.nodes[node_i]
     skin = _ref(gltf.skins, node.skin, f"node {node_i}", "skin", path)
     joints_nodes = list(skin.joints or [])
-    for j in joints_nodes:
+    for k, j in enumerate(joints_nodes):
         _ref(gltf.nodes, j, f"skin {node.skin} joints", "node", path)
+        if j in joints_nodes[:k]:  # a second bone of the same node would never be animated
+            raise AnimError(f"{path}: skin {node.skin} joints: node {j} is listed twice")
     where = f"mesh {node.mesh} primitive 0"
     prims = _ref(gltf.meshes, node.mesh, f"node {node_i}", "mesh", path).primitives
     prim = _ref(prims, 0, f"mesh {node.mesh}", "primitive", path, "the mesh")

@@ -241,3 +241,10 @@ def test_gltf_sparse_accessor(tmp_path: Path) -> None:
     with pytest.raises(fa.AnimError, match=r"bad\.gltf: accessor 0 sparse indices must increase "
                                            r"strictly and be below 26"):
         _load(tmp_path, lambda d: _sparse_positions(d, [20, 3], moved))
+
+
+def test_gltf_joint_listed_twice(tmp_path: Path) -> None:
+    """A skin listing a node twice (the spec wants them unique) loaded as two bones, the second
+    given the first's parent and never animated (channels went to the first)."""
+    with pytest.raises(fa.AnimError, match=r"bad\.gltf: skin 0 joints: node 2 is listed twice"):
+        _load(tmp_path, lambda d: d["skins"][0].update(joints=[1, 2, 2]))
