@@ -545,6 +545,115 @@ def _step_as_linear(times: np.ndarray, vals: np.ndarray) -> Tuple[np.ndarray, np
     return t, np.repeat(vals, 2, axis=0)[:-1]
 
 
+def _quat_mul(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """a * b for quaternions w x y z (b applied first)."""
+    aw, ax, ay, az = a
+    bw, bx, by, bz = b
+    return np.array([aw * bw - ax * bx - ay * by - az * bz, aw * bx + ax * bw + ay * bz - az * by,
+                     aw * by - ax * bz + ay * bw + az * bx, aw * bz + ax * by - ay * bx + az * bw])
+
+
+def _quat_from_matrix(r: np.ndarray) -> np.ndarray:
+    """The unit quaternion w x y z of a rotation matrix (the largest of the four first)."""
+    t = np.trace(r)
+    cands = [1 + t, 1 + r[0, 0] - r[1, 1] - r[2, 2], 1 - r[0, 0] + r[1, 1] - r[2, 2],
+             1 - r[0, 0] - r[1, 1] + r[2, 2]]
+    k = int(np.argmax(cands))
+    h = math.sqrt(max(cands[k], 0.0)) * 2
+    if k == 0:
+        q = [h / 4, (r[2, 1] - r[1, 2]) / h, (r[0, 2] - r[2, 0]) / h, (r[1, 0] - r[0, 1]) / h]
+    elif k == 1:
+        q = [(r[2, 1] - r[1, 2]) / h, h / 4, (r[0, 1] + r[1, 0]) / h, (r[0, 2] + r[2, 0]) / h]
+    elif k == 2:
+        q = [(r[0, 2] - r[2, 0]) / h, (r[0, 1] + r[1, 0]) / h, h / 4, (r[1, 2] + r[2, 1]) / h]
+    else:
+        q = [(r[1, 0] - r[0, 1]) / h, (r[0, 2] + r[2, 0]) / h, (r[1, 2] + r[2, 1]) / h, h / 4]
+    return quat_normalize(np.asarray(q))
+
+
+def _node_transform(nd: Any, i: int, path: Path) -> Tuple[np.ndarray, float]:
+    """Node i's local transform as a pose (w x y z tx ty tz) and a uniform scale s: a point v
+    goes to R (s v) + t. A non-uniform scale, a shear or a mirror is an AnimError."""
+    if nd.matrix is not None:
+        m = np.asarray(nd.matrix, dtype=np.float64).reshape(4, 4).T   # column-major
+        a, det = m[:3, :3], float(np.linalg.det(m[:3, :3]))
+        sc = math.copysign(abs(det) ** (1 / 3), det) if det else 0.0
+        if (not np.all(np.isfinite(m)) or not np.allclose(m[3], [0, 0, 0, 1]) or sc <= 0
+                or not np.allclose((a / sc) @ (a / sc).T, np.eye(3), atol=1e-5)):
+            raise AnimError(f"{path}: node {i}: its matrix is not a rotation, a translation and "
+                            f"a uniform scale")
+        return np.concatenate([_quat_from_matrix(a / sc), m[:3, 3]]), sc
+    scale = np.asarray(nd.scale if nd.scale is not None else [1.0, 1.0, 1.0], dtype=np.float64)
+    if not (scale[0] > 0 and np.allclose(scale, scale[0], rtol=1e-6, atol=0)):
+        raise AnimError(f"{path}: node {i} is scaled {nd.scale}; only a uniform scale can be "
+                        f"taken into the bones")
+    r = nd.rotation or [0, 0, 0, 1]          # glTF: x y z w
+    t = nd.translation or [0, 0, 0]
+    return np.array([*quat_normalize(np.array([r[3], r[0], r[1], r[2]], dtype=np.float64)), *t],
+                    dtype=np.float64), float(scale[0])
+
+
+def _compose_similarity(a: Tuple[np.ndarray, float], b: Tuple[np.ndarray, float]
+                        ) -> Tuple[np.ndarray, float]:
+    """a * b of two (pose, uniform scale) transforms (b applied first)."""
+    (pa, sa), (pb, sb) = a, b
+    return (np.concatenate([_quat_mul(pa[:4], pb[:4]), quat_matrix(pa[:4]) @ (sa * pb[4:]) + pa[4:]]),
+            sa * sb)
+
+
+@dataclass
+class _Fold:
+    """What lies between a joint and its parent joint (or the scene's root) in the node tree:
+    the nodes that are not joints, as one transform F, and the scales above. glTF gives each
+    joint its global transform, parents included; with joint_scale s and parent_scale s_P
+    (the uniform scales accumulated above the joint and above its parent joint) the joint is
+    the rigid local pose (q_F q_L, R_F (s t_L) + s_P t_F) times s, and s goes into its inverse
+    bind matrix. Left-multiplying keys keeps slerp and lerp between them exact."""
+    parent: int
+    transform: Tuple[np.ndarray, float]
+    parent_scale: float
+    joint_scale: float
+
+    def pose(self, local: np.ndarray) -> np.ndarray:
+        f, _ = self.transform
+        return np.concatenate([_quat_mul(f[:4], local[:4]),
+                               quat_matrix(f[:4]) @ (self.joint_scale * local[4:])
+                               + self.parent_scale * f[4:]])
+
+
+def _gltf_folds(gltf: Any, joints_nodes: List[int], parent_of: Dict[int, int],
+                animated: Dict[int, int], path: Path) -> List[_Fold]:
+    """For each joint, its nearest joint ancestor and the static nodes between (see _Fold).
+    Such a node animated, or scaled other than uniformly, is an AnimError."""
+    index = {j: b for b, j in enumerate(joints_nodes)}
+    folds: List[Optional[_Fold]] = [None] * len(joints_nodes)
+
+    def fold(b: int) -> _Fold:
+        if folds[b] is not None:
+            return folds[b]  # type: ignore[return-value]
+        f: Tuple[np.ndarray, float] = (np.array([1.0, 0, 0, 0, 0, 0, 0]), 1.0)
+        node, seen = parent_of.get(joints_nodes[b]), 0
+        while node is not None and node not in index:
+            seen += 1
+            if seen > len(gltf.nodes):
+                raise AnimError(f"{path}: the node hierarchy has a cycle above joint node "
+                                f"{joints_nodes[b]}")
+            if node in animated:
+                raise AnimError(f"{path}: animation 0 channel {animated[node]} moves node {node}, "
+                                f"which is not a joint but lies above joint node {joints_nodes[b]}; "
+                                f"make it a joint of the skin")
+            f = _compose_similarity(_node_transform(gltf.nodes[node], node, path), f)
+            node = parent_of.get(node)
+        parent = index[node] if node is not None else -1
+        parent_scale = fold(parent).joint_scale if parent >= 0 else 1.0
+        folds[b] = _Fold(parent, f, parent_scale, parent_scale * f[1])
+        return folds[b]  # type: ignore[return-value]
+
+    for b in range(len(joints_nodes)):
+        fold(b)
+    return folds  # type: ignore[return-value]
+
+
 def load_gltf(path: Union[str, os.PathLike]) -> Rig:
     """The first skinned mesh of a glTF file, its skin and its first animation (rotation and
     translation channels of the joints; LINEAR or STEP). Joint scales must be one."""
@@ -599,8 +708,13 @@ def load_gltf(path: Union[str, os.PathLike]) -> Rig:
         for c in nd.children or []:
             _ref(gltf.nodes, c, f"node {i} children", "node", path)
             parent_of[c] = i
-    parents = [joints_nodes.index(parent_of[j]) if parent_of.get(j) in joints_nodes else -1
-               for j in joints_nodes]
+    animated = {}  # node -> the first channel of animation 0 that moves it
+    for c, ch in enumerate(gltf.animations[0].channels if gltf.animations else []):
+        if ch.target.node is not None:  # without a node the channel is ignored (spec)
+            _ref(gltf.nodes, ch.target.node, f"animation 0 channel {c} target", "node", path)
+            animated.setdefault(ch.target.node, c)
+    folds = _gltf_folds(gltf, joints_nodes, parent_of, animated, path)
+    parents = [f.parent for f in folds]
     if skin.inverseBindMatrices is not None:
         what = f"skin {node.skin} inverseBindMatrices"
         ib = acc(skin.inverseBindMatrices, what, "inverseBindMatrices")
@@ -611,15 +725,11 @@ def load_gltf(path: Union[str, os.PathLike]) -> Rig:
         ib = np.tile(np.eye(4), (n, 1, 1))
     rest = []
     for j in joints_nodes:
-        nd = gltf.nodes[j]
-        if nd.matrix is not None and not np.allclose(nd.matrix, np.eye(4).T.reshape(16)):
-            raise AnimError(f"{path}: joint node {j} uses a matrix; only rotation/translation are supported")
-        if nd.scale is not None and not np.allclose(nd.scale, 1.0, atol=1e-6):
-            raise AnimError(f"{path}: joint node {j} is scaled {nd.scale}; bones take rotation "
+        pose, sc = _node_transform(gltf.nodes[j], j, path)
+        if abs(sc - 1.0) > 1e-6:
+            raise AnimError(f"{path}: joint node {j} is scaled {sc:g}; bones take rotation "
                             f"and translation only")
-        r = nd.rotation or [0, 0, 0, 1]          # glTF: x y z w
-        t = nd.translation or [0, 0, 0]
-        rest.append([r[3], r[0], r[1], r[2], *t])
+        rest.append(pose)
     rest_a = np.asarray(rest, dtype=np.float64)
     anim = None
     if gltf.animations:
@@ -629,8 +739,6 @@ def load_gltf(path: Union[str, os.PathLike]) -> Rig:
         rot_keys: Dict[int, Tuple[np.ndarray, np.ndarray]] = {}
         pos_keys: Dict[int, Tuple[np.ndarray, np.ndarray]] = {}
         for c, ch in enumerate(a.channels):
-            if ch.target.node is not None:  # without a node the channel is ignored (spec)
-                _ref(gltf.nodes, ch.target.node, f"animation 0 channel {c} target", "node", path)
             if ch.target.node not in joints_nodes or ch.target.path not in ("rotation", "translation"):
                 if ch.target.path == "scale" and ch.target.node in joints_nodes:
                     raise AnimError(f"{path}: animation scales joint node {ch.target.node}; "
@@ -658,6 +766,15 @@ def load_gltf(path: Union[str, os.PathLike]) -> Rig:
             tracks[b] = Track(np.asarray(times), np.asarray(rots), np.asarray(poss))
         dur = max(float(t.times[-1]) for t in tracks)
         anim = Animation(tracks, dur)
+    # the nodes between joints (an armature above the root, say) into the joints' poses
+    for b, f in enumerate(folds):
+        rest_a[b] = f.pose(rest_a[b])
+        ib[b][:3] *= f.joint_scale
+        if anim is not None:
+            tr = anim.tracks[b]
+            keys = np.array([f.pose(np.concatenate([q, t]))
+                             for q, t in zip(tr.rotations, tr.translations)])
+            anim.tracks[b] = Track(tr.times, keys[:, :4], keys[:, 4:])
     names = [gltf.nodes[j].name or f"joint{j}" for j in joints_nodes]
     rig = Rig(mesh, Skeleton(parents, ib, names, rest_a), Skin(joints, weights), anim, str(path))
     return validate(rig)
