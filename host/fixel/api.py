@@ -266,6 +266,9 @@ class Device:
             start = status.next_offset  # resume
         else:
             self.link.send(P.MESH_CREATE, P.MeshCreate(mesh_id, result.kind, 0, result.size, result.crc).pack())
+            # a refused CREATE (its store full) is raised before any WRITE goes:
+            # each WRITE behind it would be refused too, and raised by the calls that follow
+            self.link.flush()
         result.resumed_from = start
         chunk = self.link.max_payload - 6
         offset = start

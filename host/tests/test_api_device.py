@@ -1,0 +1,47 @@
+"""fixel.api.Device against a scripted device (host/tests/fakedevice.py): refusals and answers
+the simulator gives only in rare states, or never."""
+from __future__ import annotations
+
+import struct
+from typing import List
+
+import pytest
+
+from fakedevice import FakeDevice, hello_info
+from fixel import protocol as P
+from fixel.api import Device
+from fixel.link import DeviceError
+
+
+class RefusingDevice(FakeDevice):
+    """Refuses the request types in `refuse` with ERROR `code`, counting them in its ACKs as
+    the device does; MESH_WRITE without an open upload is refused with E_STATE."""
+
+    def __init__(self, refuse: List[int], code: int = P.E_NO_MEMORY) -> None:
+        super().__init__(hello_info())
+        self.open = False
+        self.answers = {P.MESH_STATUS: lambda f: P.MeshStatus(struct.unpack("<H", f.payload)[0]).pack(),
+                        P.MESH_CREATE: lambda f: self._create(f, refuse, code),
+                        P.MESH_WRITE: lambda f: None if self.open else self._error(f, P.E_STATE),
+                        P.STATS: struct.pack("<HH", 0, 0)}
+
+    def _error(self, f: P.Frame, code: int) -> tuple:
+        self.error_count += 1
+        return (P.ERROR, P.ErrorReply(code, f.type, "refused").pack())
+
+    def _create(self, f: P.Frame, refuse: List[int], code: int) -> object:
+        self.open = f.type not in refuse
+        return None if self.open else self._error(f, code)
+
+
+def test_refused_upload_leaves_no_stale_errors() -> None:
+    """A MESH_CREATE the device refuses (its store is full): the upload raises that refusal,
+    and the calls after it work. The MESH_WRITEs were sent behind the CREATE without waiting,
+    each refused in turn, and the next calls raised those, one each."""
+    fake = RefusingDevice([P.MESH_CREATE])
+    dev = Device(fake)
+    with pytest.raises(DeviceError) as err:
+        dev.upload_mesh(0, bytes(5000))
+    assert err.value.code == P.E_NO_MEMORY and err.value.req_type == P.MESH_CREATE
+    assert dev.stats() == {}
+    dev.sync()
