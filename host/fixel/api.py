@@ -231,7 +231,10 @@ class Device:
             frame = self.link.send(typ, payload, reply=True, work=work)
             assert frame is not None
             return frame
-        return self._resilient(run)
+        frame = self._resilient(run)
+        if frame.type != typ | P.REPLY:
+            raise VerifyError(f"{P.type_name(typ)} was answered with {P.type_name(frame.type)}")
+        return frame
 
     def sync(self) -> None:
         """Waits until the device has applied everything sent so far."""

@@ -10,6 +10,7 @@ import pytest
 from fakedevice import FakeDevice, hello_info
 from fixel import protocol as P
 from fixel.api import Device
+from fixel.errors import VerifyError
 from fixel.link import DeviceError
 
 
@@ -45,3 +46,12 @@ def test_refused_upload_leaves_no_stale_errors() -> None:
     assert err.value.code == P.E_NO_MEMORY and err.value.req_type == P.MESH_CREATE
     assert dev.stats() == {}
     dev.sync()
+
+
+def test_reply_of_another_type_refused() -> None:
+    """STATS answered with a MESH_STATUS reply of a size STATS replies can have: it was taken
+    for the counters."""
+    fake = FakeDevice(answers={P.STATS: (P.MESH_STATUS | P.REPLY, struct.pack("<HH5I", 5, 0, 1, 2, 3, 4, 5))})
+    dev = Device(fake)
+    with pytest.raises(VerifyError, match="STATS was answered with MESH_STATUS_REPLY"):
+        dev.stats()
