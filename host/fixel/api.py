@@ -242,7 +242,10 @@ class Device:
 
     # ------------------------------------------------------------------ meshes
     def mesh_status(self, mesh_id: int) -> P.MeshStatus:
-        return P.MeshStatus.unpack(self._query(P.MESH_STATUS, P.MeshId(mesh_id).pack()).payload)
+        status = P.MeshStatus.unpack(self._query(P.MESH_STATUS, P.MeshId(mesh_id).pack()).payload)
+        if status.mesh_id != mesh_id:
+            raise VerifyError(f"MESH_STATUS answered for mesh {status.mesh_id}, asked for mesh {mesh_id}")
+        return status
 
     def upload_mesh(self, mesh_id: int, mesh: Any, progress: Optional[ProgressFn] = None,
                     kind: int = P.MESH_KIND_TRIS) -> MeshUpload:

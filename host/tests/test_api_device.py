@@ -55,3 +55,13 @@ def test_reply_of_another_type_refused() -> None:
     dev = Device(fake)
     with pytest.raises(VerifyError, match="STATS was answered with MESH_STATUS_REPLY"):
         dev.stats()
+
+
+def test_mesh_status_of_another_mesh_refused() -> None:
+    """MESH_STATUS of mesh 1 answered with mesh 3's status: it was returned as mesh 1's, and an
+    upload of mesh 1 resumed from mesh 3's offset."""
+    other = P.MeshStatus(3, P.MESH_READY, P.MESH_KIND_TRIS, 100, 100, 0x1234, 100).pack()
+    dev = Device(FakeDevice(answers={P.MESH_STATUS: other}))
+    with pytest.raises(VerifyError, match="mesh 3.*mesh 1"):
+        dev.mesh_status(1)
+
