@@ -105,6 +105,15 @@ def _matrix_q16(m: Union[Matrix, Sequence[int]], q16: bool = False) -> List[int]
     return [P.q16(float(v)) for v in arr.T.reshape(16)]
 
 
+def _decode(typ: int, unpack: Callable[[bytes], T], payload: bytes) -> T:
+    """A reply's payload decoded; one that does not decode is a VerifyError, as a reply that
+    decodes but does not answer the request."""
+    try:
+        return unpack(payload)
+    except P.ProtocolError as e:
+        raise VerifyError(f"{P.type_name(typ)} answered with a reply that does not decode: {e}") from None
+
+
 def _rgb(c: Union[int, Sequence[int]]) -> int:
     if isinstance(c, int):
         return c & 0xFFFFFF
@@ -242,7 +251,8 @@ class Device:
 
     # ------------------------------------------------------------------ meshes
     def mesh_status(self, mesh_id: int) -> P.MeshStatus:
-        status = P.MeshStatus.unpack(self._query(P.MESH_STATUS, P.MeshId(mesh_id).pack()).payload)
+        status = _decode(P.MESH_STATUS, P.MeshStatus.unpack,
+                         self._query(P.MESH_STATUS, P.MeshId(mesh_id).pack()).payload)
         if status.mesh_id != mesh_id:
             raise VerifyError(f"MESH_STATUS answered for mesh {status.mesh_id}, asked for mesh {mesh_id}")
         return status
@@ -423,7 +433,7 @@ class Device:
                 tx, tw = gx * uc, min(cols_u * uc, w - gx * uc)
                 req = P.Readback(x + tx, y + ty, tw, th, pix).pack()
                 frame = self._query(P.READBACK, req, work=self._frame_work())
-                head = P.Readback.unpack(frame.payload[:12])
+                head = _decode(P.READBACK, P.Readback.unpack, frame.payload[:12])
                 tgw, tgh = -(-tw // uc), -(-th // ur)
                 if ((head.x, head.y, head.w, head.h, head.format) != (x + tx, y + ty, tw, th, pix)
                         or len(frame.payload) != 12 + tgw * tgh * bpu):
@@ -443,7 +453,7 @@ class Device:
     def stats(self) -> Dict[str, int]:
         """STATS: per-stage counters since boot or reset (PROTOCOL.md lists them); times are in
         ticks of info.clock_hz."""
-        return P.unpack_stats(self._query(P.STATS).payload)
+        return _decode(P.STATS, P.unpack_stats, self._query(P.STATS).payload)
 
 
 def write_ppm(path: str, image: np.ndarray) -> None:

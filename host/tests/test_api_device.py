@@ -65,3 +65,14 @@ def test_mesh_status_of_another_mesh_refused() -> None:
     with pytest.raises(VerifyError, match="mesh 3.*mesh 1"):
         dev.mesh_status(1)
 
+
+@pytest.mark.parametrize("typ,payload", [(P.READBACK, bytes(5)), (P.MESH_STATUS, bytes(23)),
+                                         (P.STATS, struct.pack("<HH", 3, 0) + bytes(4))])
+def test_reply_that_does_not_decode(typ: int, payload: bytes) -> None:
+    """A reply too short for its header (READBACK under 12 bytes) or of the wrong size was a
+    bare ProtocolError (exit 4: 'ProtocolError: Readback: 5 bytes, expected 12'), while the
+    READBACK size check beside it was a VerifyError (exit 5)."""
+    dev = Device(FakeDevice(answers={typ: payload}))
+    call = {P.READBACK: dev.capture, P.MESH_STATUS: lambda: dev.mesh_status(0), P.STATS: dev.stats}[typ]
+    with pytest.raises(VerifyError, match=P.type_name(typ)):
+        call()
