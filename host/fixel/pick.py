@@ -9,7 +9,7 @@ import struct
 from dataclasses import dataclass
 from typing import Any, Optional, Tuple
 
-from fixel.errors import UsageError
+from fixel.errors import UsageError, VerifyError
 
 PICK = 0x54
 PICK_REPLY = PICK | 0x80
@@ -47,7 +47,8 @@ def pack_request(x: int, y: int, flags: int = 0) -> bytes:
 
 def unpack_reply(payload: bytes) -> PickHit:
     if len(payload) != REPLY.size:
-        raise ValueError(f"PICK reply of {len(payload)} bytes, expected {REPLY.size}")
+        # the device's answer, not the caller's argument: as fixel.api's replies that do not decode
+        raise VerifyError(f"PICK reply of {len(payload)} bytes, expected {REPLY.size}")
     obj, _, tri, b0, b1, b2, t, depth, px, py, pz = REPLY.unpack(payload)
     if obj < 0:
         return PickHit(None)

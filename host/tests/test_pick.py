@@ -7,7 +7,7 @@ from dataclasses import dataclass
 import pytest
 
 from fixel import pick as fp
-from fixel.errors import UsageError
+from fixel.errors import UsageError, VerifyError
 
 
 @dataclass
@@ -49,5 +49,11 @@ def test_hit_and_miss() -> None:
 def test_bad_input() -> None:
     with pytest.raises(UsageError, match="outside the 64x48 panel"):
         fp.pick(_FakeDevice(_reply(0)), 64, 0)
-    with pytest.raises(ValueError, match="39 bytes"):
-        fp.unpack_reply(_reply(0)[:39])
+
+
+def test_reply_of_the_wrong_size() -> None:
+    """A PICK reply of 39 or 41 bytes was a plain ValueError (exit 4, 'ValueError: PICK reply
+    of 39 bytes'); the other replies that do not decode are VerifyErrors (exit 5)."""
+    for reply in (_reply(0)[:39], _reply(0) + b"\0"):
+        with pytest.raises(VerifyError, match=f"{len(reply)} bytes"):
+            fp.pick(_FakeDevice(reply), 1, 1)
