@@ -681,7 +681,11 @@ def check_limits(sc: Scene, info: Any, where: str = "scene") -> None:
 def send(sc: Scene, dev: Any, progress: Optional[Any] = None) -> None:
     """Reset the device's scene, then upload meshes and the textures objects use (ids after the
     meshes', Scene.device_textures), and set objects (bound to their textures), camera, lights
-    and state. `progress(n)` is called with the bytes of blob data sent since the last call."""
+    and state. `progress(n)` is called with the bytes of blob data sent since the last call.
+    A scene the device cannot hold (check_limits) is refused before anything is sent."""
+    info = getattr(dev, "info", None)
+    if info is not None:
+        check_limits(sc, info, str(sc.path) if sc.path else "scene")
     dev.reset()
 
     def stepper() -> Any:
