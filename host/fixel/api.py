@@ -26,7 +26,7 @@ from typing import Any, Callable, Dict, List, Literal, Optional, Sequence, Tuple
 import numpy as np
 
 from . import protocol as P
-from .errors import LinkIOError, VerifyError
+from .errors import LinkIOError, UsageError, VerifyError
 from .link import DeviceError, DeviceReset, Link
 from .transport import Transport, open_transport
 
@@ -199,6 +199,15 @@ class Device:
     def height(self) -> int:
         return self.info.height
 
+    def _id(self, what: str, value: int, limit: int, wire: int = 0xFFFF) -> int:
+        """An id checked before it goes out: a whole number below the device's limit
+        (HELLO_INFO; 0 states none) that fits its field. Past the field it was a bare
+        struct.error; past the limit the device refused it, pipelined requests a few calls on."""
+        top = min(limit, wire + 1) if limit else wire + 1
+        if isinstance(value, bool) or not isinstance(value, (int, np.integer)) or not 0 <= value < top:
+            raise UsageError(f"{what} {value!r} is out of range: this device takes 0..{top - 1}")
+        return int(value)
+
     def _resilient(self, fn: Callable[[], T], attempts: int = 3) -> T:
         for attempt in range(attempts):
             try:
@@ -251,6 +260,7 @@ class Device:
 
     # ------------------------------------------------------------------ meshes
     def mesh_status(self, mesh_id: int) -> P.MeshStatus:
+        mesh_id = self._id("mesh id", mesh_id, self.info.max_meshes)
         status = _decode(P.MESH_STATUS, P.MeshStatus.unpack,
                          self._query(P.MESH_STATUS, P.MeshId(mesh_id).pack()).payload)
         if status.mesh_id != mesh_id:
@@ -261,6 +271,8 @@ class Device:
                     kind: int = P.MESH_KIND_TRIS) -> MeshUpload:
         """Uploads a mesh (a QuantizedMesh or a kind-1 blob) in chunks and commits it. An upload
         that was interrupted (host or device gone) resumes where MESH_STATUS says."""
+        mesh_id = self._id("texture id" if kind == P.MESH_KIND_TEXTURE else "mesh id", mesh_id,
+                           self.info.max_meshes)
         blob = mesh if isinstance(mesh, (bytes, bytearray)) else blob_from_mesh(mesh)
         blob = bytes(blob)
         if len(blob) > self.info.mesh_memory:
@@ -304,6 +316,7 @@ class Device:
         """Uploads an RGB image ((h, w, 3) uint8 array, or a PIL image) as an RGB565 texture.
         Textures share the id space of meshes (texture_id < info.max_meshes); sides are powers
         of two up to 1024. Objects use it through set_object(..., texture=texture_id)."""
+        texture_id = self._id("texture id", texture_id, self.info.max_meshes)
         arr = np.asarray(image.convert("RGB") if hasattr(image, "convert") else image, dtype=np.uint8)
         if arr.ndim != 3 or arr.shape[2] != 3:
             raise ValueError(f"a texture is an (h, w, 3) RGB image, got shape {arr.shape}")
@@ -314,6 +327,7 @@ class Device:
         return self.upload_mesh(texture_id, blob, progress, kind=P.MESH_KIND_TEXTURE)
 
     def delete_mesh(self, mesh_id: int) -> None:
+        mesh_id = self._id("mesh id", mesh_id, self.info.max_meshes)
         self._command(P.MESH_DELETE, P.MeshId(mesh_id).pack(), wait=True)
         self._meshes.pop(mesh_id, None)
 
@@ -325,6 +339,10 @@ class Device:
         """Binds object_id to a committed mesh with a material (render.h fxl_material_t:
         shade 0 flat, 1 gouraud, 2 lit; cull 0 none, 1 back, 2 front; texture: the id of an
         uploaded texture, which modulates the colour through the mesh's uvs)."""
+        object_id = self._id("object id", object_id, self.info.max_objects)
+        mesh_id = self._id("mesh id", mesh_id, self.info.max_meshes)
+        if texture is not None:  # 0xFFFF is the wire's "no texture"
+            texture = self._id("texture id", texture, self.info.max_meshes, P.NO_TEXTURE - 1)
         payload = P.SetObject(object_id, mesh_id, P.OBJ_VISIBLE if visible else 0, _rgb(color), _rgb(specular),
                               shininess, shade, cull, persp, int(depth_test), int(depth_write),
                               P.NO_TEXTURE if texture is None else texture).pack()
@@ -334,6 +352,7 @@ class Device:
     def set_matrix(self, object_id: int, model: Union[Matrix, Sequence[int]], *, q16: bool = False) -> None:
         """Sets an object's model matrix: a 4x4 float array (row-major as numpy writes it), or with
         q16=True 16 Q16.16 integers column-major. Pipelined: returns before the device applies it."""
+        object_id = self._id("object id", object_id, self.info.max_objects)
         payload = P.SetMatrix(object_id, 0, _matrix_q16(model, q16)).pack()
         self._command(P.SET_MATRIX, payload)
         self._matrices[object_id] = payload
@@ -346,6 +365,7 @@ class Device:
     def set_light(self, index: int, direction: Optional[Sequence[float]] = (0.0, 0.0, 1.0),
                   color: Union[int, Sequence[int]] = 0xFFFFFF) -> None:
         """A directional light (direction towards the light, normalised here); None turns it off."""
+        index = self._id("light index", index, self.info.max_lights, 0xFF)
         if direction is None:
             payload = P.SetLight(index, P.LIGHT_OFF, 0, [0, 0, 0], 0).pack()
         else:

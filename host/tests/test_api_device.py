@@ -3,14 +3,15 @@ the simulator gives only in rare states, or never."""
 from __future__ import annotations
 
 import struct
-from typing import List
+from typing import Callable, List
 
+import numpy as np
 import pytest
 
 from fakedevice import FakeDevice, hello_info
 from fixel import protocol as P
 from fixel.api import Device
-from fixel.errors import VerifyError
+from fixel.errors import UsageError, VerifyError
 from fixel.link import DeviceError
 
 
@@ -76,3 +77,23 @@ def test_reply_that_does_not_decode(typ: int, payload: bytes) -> None:
     call = {P.READBACK: dev.capture, P.MESH_STATUS: lambda: dev.mesh_status(0), P.STATS: dev.stats}[typ]
     with pytest.raises(VerifyError, match=P.type_name(typ)):
         call()
+
+
+@pytest.mark.parametrize("call", [
+    lambda d: d.set_object(8, 0), lambda d: d.set_object(70000, 0), lambda d: d.set_object(-1, 0),
+    lambda d: d.set_object(0, 8), lambda d: d.set_object(0, 0, texture=8),
+    lambda d: d.set_object(0, 0, texture=0xFFFF), lambda d: d.set_matrix(8, np.eye(4)),
+    lambda d: d.set_matrix(1.0, np.eye(4)), lambda d: d.set_light(4), lambda d: d.set_light(300),
+    lambda d: d.upload_mesh(8, bytes(8)), lambda d: d.upload_mesh(70000, bytes(8)),
+    lambda d: d.upload_texture(8, np.zeros((4, 4, 3), np.uint8)), lambda d: d.mesh_status(-1),
+    lambda d: d.delete_mesh(1 << 16)])
+def test_ids_out_of_range_refused(call: Callable[[Device], None]) -> None:
+    """Ids past the device's limits (HELLO_INFO: 8 meshes, 8 objects, 4 lights here) went out
+    and were refused by the device, pipelined ones a few calls later; past their field (u16,
+    u8) they escaped as a bare struct.error ('ushort format requires 0 <= number <= 65535')."""
+    fake = FakeDevice(hello_info(max_meshes=8, max_objects=8, max_lights=4))
+    dev = Device(fake)
+    with pytest.raises(UsageError, match="out of range"):
+        call(dev)
+        dev.sync()
+    assert [f.type for f in fake.received] == [P.HELLO, P.NOP]

@@ -145,7 +145,8 @@ def test_validation_errors_reach_the_caller(sim: Sim, reference: np.ndarray) -> 
     with sim.device() as dev:
         build_scene(dev)
         with pytest.raises(DeviceError) as err:
-            dev.set_matrix(99, np.eye(4))
+            # past the device's 64 objects: sent as it is, since the API refuses it first
+            dev.link.send(P.SET_MATRIX, P.SetMatrix(99, 0, [0] * 16).pack())
             dev.sync()
         assert err.value.code == P.E_RANGE and "object id" in str(err.value)
         with pytest.raises(DeviceError) as err:

@@ -241,7 +241,7 @@ def test_error_count_wraps_around() -> None:
     """The error count in ACKs is 16 bits: after 65535 errors it goes on from 0. A report lost
     after that was no longer noticed (the highest count seen stayed 65535)."""
     refused = P.ErrorReply(P.E_NO_OBJECT, P.SET_MATRIX, "unknown object id 9").pack()
-    dev = FakeDevice()
+    dev = FakeDevice(hello_info(max_objects=16))  # object 9 is in range, but not bound
 
     def refuse(f: P.Frame) -> None:
         dev.error_count += 1  # refused, and its ERROR frame lost on the way
