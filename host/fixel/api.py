@@ -115,9 +115,17 @@ def _decode(typ: int, unpack: Callable[[bytes], T], payload: bytes) -> T:
 
 
 def _rgb(c: Union[int, Sequence[int]]) -> int:
-    if isinstance(c, int):
-        return c & 0xFFFFFF
-    r, g, b = (int(v) for v in c[:3])
+    """0xRRGGBB, or (r, g, b) of 0..255 (more items, as an alpha, are ignored). Out of range
+    is refused: masked or shifted into the next channel, it was another colour."""
+    if isinstance(c, (int, np.integer)) and not isinstance(c, bool):
+        if not 0 <= c <= 0xFFFFFF:
+            raise UsageError(f"colour {c!r} is not 0xRRGGBB")
+        return int(c)
+    parts = list(c)[:3]
+    if len(parts) != 3 or not all(isinstance(v, (int, float, np.integer, np.floating)) and 0 <= v <= 255
+                                  and v == int(v) for v in parts):
+        raise UsageError(f"colour {c!r} is not (r, g, b) of whole numbers 0..255")
+    r, g, b = (int(v) for v in parts)
     return (r << 16) | (g << 8) | b
 
 

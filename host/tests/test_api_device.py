@@ -97,3 +97,28 @@ def test_ids_out_of_range_refused(call: Callable[[Device], None]) -> None:
         call(dev)
         dev.sync()
     assert [f.type for f in fake.received] == [P.HELLO, P.NOP]
+
+
+@pytest.mark.parametrize("call", [
+    lambda d: d.set_object(0, 0, color=(300, 0, 0)), lambda d: d.set_object(0, 0, color=-1),
+    lambda d: d.set_object(0, 0, color=0x1000000), lambda d: d.set_object(0, 0, specular=(0, 0, 256)),
+    lambda d: d.set_object(0, 0, color=(0.5, 0.5, 0.5)), lambda d: d.set_object(0, 0, color=(1, 2)),
+    lambda d: d.set_light(0, (0, 0, 1), color=(-1, 0, 0)), lambda d: d.set_state(clear_color=(256, 0, 0)),
+    lambda d: d.set_state(ambient=0x1FFFFFF)])
+def test_colours_out_of_range_refused(call: Callable[[Device], None]) -> None:
+    """A colour component past 255 was shifted into the next channel ((300, 0, 0) went out as
+    0x012C0000), an integer past 0xFFFFFF or below 0 was masked (-1 was white), fractions were
+    cut to 0."""
+    fake = FakeDevice()
+    dev = Device(fake)
+    with pytest.raises(UsageError, match="colour"):
+        call(dev)
+    assert [f.type for f in fake.received] == [P.HELLO, P.NOP]
+
+
+def test_colour_as_numpy_integer() -> None:
+    """np.int64(0xFF8000) (a colour taken from an array) failed with a bare IndexError."""
+    fake = FakeDevice()
+    Device(fake).set_object(0, 0, color=np.int64(0xFF8000), specular=np.array([1, 2, 3], np.uint8))
+    obj = P.SetObject.unpack(fake.received[-1].payload)
+    assert (obj.color, obj.specular) == (0xFF8000, 0x010203)
