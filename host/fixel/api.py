@@ -325,9 +325,18 @@ class Device:
         Textures share the id space of meshes (texture_id < info.max_meshes); sides are powers
         of two up to 1024. Objects use it through set_object(..., texture=texture_id)."""
         texture_id = self._id("texture id", texture_id, self.info.max_meshes)
-        arr = np.asarray(image.convert("RGB") if hasattr(image, "convert") else image, dtype=np.uint8)
-        if arr.ndim != 3 or arr.shape[2] != 3:
-            raise ValueError(f"a texture is an (h, w, 3) RGB image, got shape {arr.shape}")
+        raw = np.asarray(image.convert("RGB") if hasattr(image, "convert") else image)
+        if raw.ndim != 3 or raw.shape[2] != 3:
+            raise ValueError(f"a texture is an (h, w, 3) RGB image, got shape {raw.shape}")
+        # cast as it is, floats in 0..1 were cut to 0 (black) and 300 wrapped to 44
+        if raw.dtype != np.uint8 and not (raw.dtype.kind in "iu" and (raw.size == 0 or (
+                int(raw.min()) >= 0 and int(raw.max()) <= 255))):
+            raise UsageError(f"a texture's values are whole numbers 0..255 (uint8), got {raw.dtype}"
+                             + (f" from {raw.min()} to {raw.max()}" if raw.size and raw.dtype.kind in "iuf" else ""))
+        for side, label in zip(raw.shape[1::-1], ("width", "height")):
+            if not 1 <= side <= 1024 or side & (side - 1):
+                raise UsageError(f"texture {label} {side} must be a power of two, 1..1024")
+        arr = raw.astype(np.uint8)
         r, g, b = (arr[..., i].astype(np.uint16) for i in range(3))
         texels = ((r >> 3) << 11) | ((g >> 2) << 5) | (b >> 3)
         blob = P.texture_blob(arr.shape[1], arr.shape[0], P.TEX_RGB565, texels.astype("<u2").tobytes(),

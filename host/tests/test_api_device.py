@@ -122,3 +122,27 @@ def test_colour_as_numpy_integer() -> None:
     Device(fake).set_object(0, 0, color=np.int64(0xFF8000), specular=np.array([1, 2, 3], np.uint8))
     obj = P.SetObject.unpack(fake.received[-1].payload)
     assert (obj.color, obj.specular) == (0xFF8000, 0x010203)
+
+
+@pytest.mark.parametrize("image,match", [
+    (np.full((4, 4, 3), 0.5), "float64"), (np.full((4, 4, 3), 300, np.uint16), "0..255"),
+    (np.full((4, 4, 3), -1, np.int16), "0..255"), (np.zeros((4, 6, 3), np.uint8), "width 6"),
+    (np.zeros((2048, 1, 3), np.uint8), "height 2048")])
+def test_texture_images_checked(image: np.ndarray, match: str) -> None:
+    """A float image (0..1) was cut to 0, a black texture; uint16 values past 255 wrapped (300
+    to 44); a side that is not a power of two up to 1024 was a bare ProtocolError (exit 4)."""
+    fake = FakeDevice()
+    dev = Device(fake)
+    with pytest.raises(UsageError, match=match):
+        dev.upload_texture(0, image)
+    assert [f.type for f in fake.received] == [P.HELLO, P.NOP]
+
+
+def test_texture_of_small_integers_taken() -> None:
+    """An int64 image of values 0..255 (numpy's default integer) is the same texture as uint8."""
+    fake = FakeDevice(answers={P.MESH_STATUS: P.MeshStatus().pack()})
+    img = np.arange(48, dtype=np.int64).reshape(4, 4, 3) * 5
+    up = Device(fake).upload_texture(0, img)
+    blob = P.texture_blob(4, 4, P.TEX_RGB565, b"".join(
+        struct.pack("<H", ((r >> 3) << 11) | ((g >> 2) << 5) | (b >> 3)) for r, g, b in img.reshape(-1, 3)))
+    assert up.crc == P.crc32(blob)
