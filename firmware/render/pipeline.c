@@ -1972,6 +1972,7 @@ static fxl__sig_t fxl__sig_object(fxl__sig_t h, const fxl_object_t *o)
     fxl__sig_vec3(&h, m->bound_center);
     fxl__sig_u32(&h, (uint32_t)m->bound_radius);
     fxl__sig_q16s(&h, o->model.m, 16);
+    fxl__sig_ptr(&h, o->skin);   /* skinned to rigid: redrawn, though the rest is the same */
     fxl__sig_ptr(&h, mt);
     fxl__sig_u32(&h, mt->color);
     fxl__sig_u32(&h, mt->specular);

@@ -670,6 +670,50 @@ static void test_plain_vertices_match_general(void)
 }
 
 #if FXL_SKINNING && FXL_CLIP
+/* Change tracking and skins: an object skinned in one frame and rigid in the next (its skin
+ * dropped, mesh, model and material the same) kept the skinned pixels, since a skinned
+ * object's signature left the skin out and a rigid one is redrawn only when it changes. */
+static void test_skin_dropped_is_redrawn(void)
+{
+    const int w = 128, h = 64;
+    q16_vec3_t bind[3];
+    q16_mat4_t bones[3];
+    fxl_skin_weights_t wt[3];
+    fxl_skin_t skin;
+    gu_tri_scene_t ts;
+    gu_target_t t, full;
+    uint32_t bytes = fxl_band_bytes((uint16_t)w, (uint16_t)h, FXL_FMT_RGB888);
+    int i;
+    memset(wt, 0, sizeof wt);
+    for (i = 0; i < 3; i++) {
+        bind[i] = gu_wide_tri_pos[i];
+        bind[i].x = i < 2 ? 0 : gu_wide_tri_pos[i].x;
+        q16_mat4_translate(&bones[i], i < 2 ? gu_wide_tri_pos[i].x : 0, 0, 0);
+        wt[i].bone[0] = (uint8_t)i;
+        wt[i].count = 1;
+    }
+    skin.weights = wt;
+    skin.bones = bones;
+    skin.vertex_count = 3;
+    skin.bone_count = 3;
+    gu_tri_scene(&ts, bind);
+    ts.obj.skin = &skin;
+    FXT_CHECK_EQ_I(gu_open(&t, w, h, FXL_FMT_RGB888, 0, 16, 16), FXL_OK);
+    FXT_CHECK_EQ_I(gu_render(&t, &ts.scene), FXL_OK);
+    ts.obj.skin = NULL;   /* the same object, rigid now: at its bind positions */
+    FXT_CHECK_EQ_I(gu_render(&t, &ts.scene), FXL_OK);
+    FXT_CHECK_EQ_I(gu_open(&full, w, h, FXL_FMT_RGB888, 0, 16, 16), FXL_OK);
+    FXT_CHECK_EQ_I(gu_render(&full, &ts.scene), FXL_OK);
+    FXT_CHECK_MSG(memcmp(t.frame, full.frame, bytes) == 0, "the skinned pixels stayed");
+    /* and skinned again */
+    ts.obj.skin = &skin;
+    FXT_CHECK_EQ_I(gu_render(&t, &ts.scene), FXL_OK);
+    FXT_CHECK_EQ_I(gu_render(&full, &ts.scene), FXL_OK);
+    FXT_CHECK(memcmp(t.frame, full.frame, bytes) == 0);
+    gu_close(&full);
+    gu_close(&t);
+}
+
 /* A skinned pose far outside the bind pose's sphere, with clip coordinates beyond the q16
  * range: the triangle of test_clip_beyond_q16 (gu_tri_scene at gu_wide_tri_pos), its
  * vertices 15,528 and 12,536 units to the sides put there by two bones from a bind pose 25
@@ -773,6 +817,7 @@ int main(void)
     FXT_RUN(test_two_renderers);
 #if FXL_SKINNING && FXL_CLIP
     FXT_RUN(test_skin_beyond_bind);
+    FXT_RUN(test_skin_dropped_is_redrawn);
 #endif
     return fxt_done("render");
 }

@@ -215,7 +215,7 @@
 
 /* FXL_TRACK_OBJECTS: objects whose state the renderer remembers from frame to frame (0..255,
  * default 8). An object among the first FXL_TRACK_OBJECTS of the scene whose mesh, model
- * matrix and material are unchanged (and camera, lights and ambient too) makes no region
+ * matrix, material and skin are unchanged (and camera, lights and ambient too) makes no region
  * dirty: only the regions of objects that moved, changed, appeared or vanished are cleared,
  * redrawn and flushed. Objects past that count, and skinned objects, are dirty every frame.
  * 16 bytes of fxl_renderer_t per tracked object; 0 turns the tracking off. */
