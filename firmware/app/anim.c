@@ -40,10 +40,13 @@ proto_err_t fxl__anim_fail(fxl_app_anim_t *a, fxl_app_reply_t *reply, proto_err_
 }
 
 /* ---------------------------------------------------------------- slots */
-/* A slot holds a skeleton of the current scene: set since the last RESET or restart. */
+/* A slot holds a skeleton of the current scene (set since the last RESET or restart) for
+ * its object as long as that object is bound to the mesh it was set for: weights are per
+ * vertex of one mesh, and SET_OBJECT onto another mesh would have drawn them on it. */
 static int slot_live(const fxl_app_skin_slot_t *s, const fxl_app_t *app)
 {
-    return s->used && s->scene_gen == app->scene_gen;
+    return s->used && s->scene_gen == app->scene_gen && s->object_id < app->cfg.max_objects &&
+           app->objects[s->object_id].mesh_id == s->mesh_id;
 }
 
 static fxl_app_skin_slot_t *find_slot(fxl_app_anim_t *a, const fxl_app_t *app, uint16_t object_id)
@@ -90,8 +93,10 @@ static void update_object(fxl_app_anim_t *a, fxl_app_t *app, fxl_app_skin_slot_t
     s->skin.bones = s->bones;
     s->skin.bone_count = s->bone_count;
     s->skin.vertex_count = s->weights_loaded;
-    if (s->object_id < app->cfg.max_objects)
+    if (s->object_id < app->cfg.max_objects) {
         app->objects[s->object_id].skin = mesh ? fxl_app_anim_skin(a, app, s->object_id) : NULL;
+        app->objects[s->object_id].skin_mesh = s->mesh_id;
+    }
 }
 
 static void read_affine(const uint8_t *p, q16_mat4_t *m)
@@ -153,10 +158,14 @@ static proto_err_t set_skeleton(fxl_app_anim_t *a, fxl_app_t *app, const uint8_t
     if (s->used && s->object_id != obj && s->object_id < app->cfg.max_objects &&
         app->objects[s->object_id].skin == &s->skin)
         app->objects[s->object_id].skin = NULL;   /* slot taken over from a deleted object */
+    for (i = 0; i < FXL_APP_ANIM_SKINS; i++)   /* one skeleton per object: this one */
+        if (&a->slot[i] != s && a->slot[i].used && a->slot[i].object_id == obj)
+            a->slot[i].used = 0;
     memset(s, 0, sizeof *s);
     s->used = 1;
     s->scene_gen = app->scene_gen;
     s->object_id = obj;
+    s->mesh_id = app->objects[obj].mesh_id;
     s->bone_count = count;
     memcpy(s->parent, p + 4, count);
     (void)fxl_skel_init(&s->skel, s->parent, count, s->inv_bind);

@@ -589,10 +589,12 @@ static uint16_t build_scene(fxl_app_t *app, fxl_scene_t *scene, fxl_light_t *lig
         app->draw_list[count].mesh = &app->meshes[o->mesh_id].mesh;
         app->draw_list[count].model = o->model;
         app->draw_list[count].material = &o->material;
-        /* a skin covers the mesh its weights were loaded for: after the mesh was replaced by
-         * one with more vertices the object is drawn rigid (as fxl_app_anim_skin says) */
+        /* a skin covers the mesh its weights were loaded for: bound to another mesh, or
+         * after its mesh was replaced by one with more vertices, the object is drawn rigid
+         * (as fxl_app_anim_skin says) */
         app->draw_list[count].skin =
-            o->skin && o->skin->vertex_count >= app->meshes[o->mesh_id].mesh.vertex_count ? o->skin : NULL;
+            o->skin && o->skin_mesh == o->mesh_id &&
+            o->skin->vertex_count >= app->meshes[o->mesh_id].mesh.vertex_count ? o->skin : NULL;
         count++;
     }
     for (k = 0; k < FXL_MAX_LIGHTS; k++)

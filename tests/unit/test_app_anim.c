@@ -454,6 +454,47 @@ static void test_mesh_replaced(void)
     FXT_CHECK(pixel_at(px(0), py(1.0)) != bg);
 }
 
+/* Weights are per vertex of one mesh: SET_OBJECT onto another mesh (the same arm under
+ * another id here, so the old weights cover it) drew and picked it bent with them. It is now
+ * rigid there, SET_WEIGHTS wants a new SET_SKELETON, and bound back it bends again. */
+static void test_other_mesh_is_rigid(void)
+{
+    static const int8_t ok[2] = { -1, 0 };
+    static uint8_t blob[8 + 24 * (SEGS + 1) + 12 * SEGS];
+    int16_t obj;
+    uint32_t bg;
+    scene_up();
+    upload(1, blob, arm_blob(blob, 0));
+    FXT_CHECK(acked(skeleton(0, 2, ok)));
+    FXT_CHECK(acked(weights_msg(0, 0, NV, -1, 0)));
+    FXT_CHECK(acked(bones_msg(90)));
+    FXT_CHECK(acked(draw()));
+    bg = pixel_at(0, 0);
+    FXT_CHECK(pixel_at(px(0), py(1.0)) != bg);   /* bent */
+    FXT_CHECK(acked(set_object(0, 1)));
+    FXT_CHECK(acked(draw()));
+    FXT_CHECK(pixel_at(px(1.0), py(0)) != bg);   /* rigid on mesh 1 */
+    FXT_CHECK(pixel_at(px(0), py(1.0)) == bg);
+    pick_msg((uint16_t)px(1.0), (uint16_t)py(0), &obj);
+    FXT_CHECK_EQ_I(obj, 0);
+    pick_msg((uint16_t)px(0), (uint16_t)py(1.0), &obj);
+    FXT_CHECK_EQ_I(obj, -1);
+    FXT_CHECK(err_text_has(weights_msg(0, 0, NV, -1, 0), "SET_SKELETON"));
+    FXT_CHECK(acked(set_object(0, 0)));          /* back on the mesh it was set for */
+    FXT_CHECK(acked(draw()));
+    FXT_CHECK(pixel_at(px(0), py(1.0)) != bg);
+    pick_msg((uint16_t)px(0), (uint16_t)py(1.0), &obj);
+    FXT_CHECK_EQ_I(obj, 0);
+    /* a new skeleton on mesh 1 replaces the one of mesh 0 */
+    FXT_CHECK(acked(set_object(0, 1)));
+    FXT_CHECK(acked(skeleton(0, 2, ok)));
+    FXT_CHECK(acked(set_object(0, 0)));
+    FXT_CHECK(acked(draw()));
+    FXT_CHECK(pixel_at(px(1.0), py(0)) != bg);   /* rigid: mesh 0's skin is gone */
+    pick_msg((uint16_t)px(1.0), (uint16_t)py(0), &obj);
+    FXT_CHECK_EQ_I(obj, 0);
+}
+
 /* RESET (and a device restart) empties the scene, skeletons and weights included: a new
  * object of the same id starts without them, in drawing and in picking alike. */
 static void test_reset_forgets_skins(void)
@@ -595,6 +636,7 @@ int main(void)
     FXT_RUN(test_refused_pose_changes_nothing);
     FXT_RUN(test_bend_draw_and_pick);
     FXT_RUN(test_mesh_replaced);
+    FXT_RUN(test_other_mesh_is_rigid);
     FXT_RUN(test_reset_forgets_skins);
     FXT_RUN(test_pick_saturated_camera);
     FXT_RUN(test_pick_past_256);

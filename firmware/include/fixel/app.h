@@ -97,6 +97,7 @@ typedef struct fxl_app_object {
     uint8_t visible;
     uint16_t mesh_id;
     uint16_t texture_id;        /* PROTO_NO_TEXTURE, or a committed texture's id */
+    uint16_t skin_mesh;         /* the mesh `skin` was set for: drawn with it only on that mesh */
     q16_mat4_t model;
     fxl_material_t material;
     const fxl_skin_t *skin;     /* set by the animation handler (app_anim.h) while complete */

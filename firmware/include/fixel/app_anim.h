@@ -30,7 +30,10 @@
  *                      (eye space), q16 point x, y, z: 40 bytes.
  * A skinned object's skeleton and weights live here, not in the mesh store (RESET and a
  * restart forget them with the rest of the scene); the skinned positions are computed as
- * the renderer transforms the mesh, into its post-transform buffer. */
+ * the renderer transforms the mesh, into its post-transform buffer. They belong to the mesh
+ * the object had at SET_SKELETON: SET_OBJECT onto another mesh draws and picks it rigid (and
+ * SET_WEIGHTS wants a new SET_SKELETON) until it is bound to that mesh again; a new
+ * SET_SKELETON replaces the object's skeleton whatever mesh it was for. */
 #ifndef FIXEL_APP_ANIM_H
 #define FIXEL_APP_ANIM_H
 
@@ -64,6 +67,8 @@ typedef struct {
     uint8_t  bone_count;
     uint16_t object_id;
     uint16_t weights_loaded;   /* vertices 0 .. weights_loaded-1 hold checked weights */
+    uint16_t mesh_id;          /* the object's mesh at SET_SKELETON: the slot holds the skin of
+                                * the object with that mesh (bound to another, it is rigid) */
     uint32_t scene_gen;        /* the loop's scene_gen at SET_SKELETON: a reset voids the slot */
     int8_t   parent[FXL_SKIN_MAX_BONES];
     fxl_skeleton_t skel;
