@@ -91,18 +91,46 @@ Matrix = Union[np.ndarray, Sequence[Sequence[float]]]
 ProgressFn = Callable[[int, int], None]
 
 
-def _matrix_q16(m: Union[Matrix, Sequence[int]], q16: bool = False) -> List[int]:
-    if q16:
-        vals = [int(v) for v in np.asarray(m, dtype=np.int64).reshape(-1)]
-        if len(vals) != 16:
-            raise ValueError("a q16 matrix is 16 integers, column-major")
-        return vals
-    arr = np.asarray(m, dtype=np.float64)
+def _q16_raw(what: str, m: Union[Matrix, Sequence[int]]) -> List[int]:
+    """16 Q16.16 integers as given (q16=True), each a whole number that fits the wire's int32.
+    Cast to int64 as they were, fractions were cut off and values past int32 were a bare
+    struct.error."""
+    vals: List[Any] = list(np.asarray(m, dtype=object).reshape(-1))
+    if len(vals) != 16:
+        raise UsageError(f"{what}: a q16 matrix is 16 integers, column-major, got {len(vals)}")
+    for i, v in enumerate(vals):
+        if not _whole(v) or not -(1 << 31) <= int(v) < (1 << 31):
+            raise UsageError(f"{what}: q16 entry {i} {v!r} is not an integer of the int32 range")
+    return [int(v) for v in vals]
+
+
+def _whole(v: Any) -> bool:
+    """An integer (numpy's too), or a float of a whole value; not a bool."""
+    if isinstance(v, (int, np.integer)):
+        return not isinstance(v, bool)
+    return isinstance(v, (float, np.floating)) and bool(np.isfinite(v)) and float(v).is_integer()
+
+
+def _q16_float(what: str, x: float) -> int:
+    """x in Q16.16, or a UsageError: NaN, inf and |x| >= 32768 have no Q16.16 value."""
+    if not abs(x) < 32768.0:
+        raise UsageError(f"{what}: {x!r} is not a finite number inside Q16.16 (|x| < 32768)")
+    try:
+        return P.q16(x)
+    except P.ProtocolError:  # just below 32768.0, rounded up to it
+        raise UsageError(f"{what}: {x!r} is outside the Q16.16 range (|x| < 32768)") from None
+
+
+def _matrix_q16(m: Union[Matrix, Sequence[int]], q16: bool = False, what: str = "matrix") -> List[int]:
+    try:
+        if q16:
+            return _q16_raw(what, m)
+        arr = np.asarray(m, dtype=np.float64)
+    except (TypeError, ValueError) as e:  # ragged or not numbers
+        raise UsageError(f"{what}: not a matrix of numbers ({e})") from None
     if arr.shape != (4, 4):
-        raise ValueError(f"expected a 4x4 matrix, got shape {arr.shape}")
-    if not np.all(np.isfinite(arr)):
-        raise ValueError("matrix has non-finite values")
-    return [P.q16(float(v)) for v in arr.T.reshape(16)]
+        raise UsageError(f"{what}: expected a 4x4 matrix, got shape {arr.shape}")
+    return [_q16_float(what, float(v)) for v in arr.T.reshape(16)]
 
 
 def _decode(typ: int, unpack: Callable[[bytes], T], payload: bytes) -> T:
@@ -370,12 +398,13 @@ class Device:
         """Sets an object's model matrix: a 4x4 float array (row-major as numpy writes it), or with
         q16=True 16 Q16.16 integers column-major. Pipelined: returns before the device applies it."""
         object_id = self._id("object id", object_id, self.info.max_objects)
-        payload = P.SetMatrix(object_id, 0, _matrix_q16(model, q16)).pack()
+        payload = P.SetMatrix(object_id, 0, _matrix_q16(model, q16, "model matrix")).pack()
         self._command(P.SET_MATRIX, payload)
         self._matrices[object_id] = payload
 
     def set_camera(self, view: Matrix, proj: Matrix, *, q16: bool = False) -> None:
-        payload = P.SetCamera(_matrix_q16(view, q16), _matrix_q16(proj, q16)).pack()
+        payload = P.SetCamera(_matrix_q16(view, q16, "view matrix"),
+                               _matrix_q16(proj, q16, "projection")).pack()
         self._command(P.SET_CAMERA, payload)
         self._camera = payload
 

@@ -9,6 +9,7 @@ from conftest import require
 from fixel import matrix as Mx
 from fixel import protocol as P
 from fixel.api import Device, _matrix_q16, blob_from_mesh
+from fixel.errors import UsageError
 from fixel.mesh import Mesh, quantize
 from fixel.transport.sim import sim_binary
 
@@ -18,9 +19,9 @@ def test_matrix_is_column_major_q16() -> None:
     q = _matrix_q16(m)
     assert q[12:15] == [P.q16(1.5), P.q16(-2.0), P.q16(0.25)] and q[0] == 65536 and q[15] == 65536
     assert _matrix_q16(list(range(16)), q16=True) == list(range(16))
-    with pytest.raises(ValueError):
+    with pytest.raises(UsageError):
         _matrix_q16(np.full((4, 4), np.nan))
-    with pytest.raises(ValueError):
+    with pytest.raises(UsageError):
         _matrix_q16(np.eye(3))
 
 

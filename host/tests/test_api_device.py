@@ -146,3 +146,38 @@ def test_texture_of_small_integers_taken() -> None:
     blob = P.texture_blob(4, 4, P.TEX_RGB565, b"".join(
         struct.pack("<H", ((r >> 3) << 11) | ((g >> 2) << 5) | (b >> 3)) for r, g, b in img.reshape(-1, 3)))
     assert up.crc == P.crc32(blob)
+
+
+ZERO15 = [0] * 15
+
+
+@pytest.mark.parametrize("call,match", [
+    (lambda d: d.set_matrix(0, [65536.5] + ZERO15, q16=True), "q16 entry 0"),
+    (lambda d: d.set_matrix(0, [1 << 31] + ZERO15, q16=True), "q16 entry 0"),
+    (lambda d: d.set_matrix(0, ZERO15 + [-(1 << 31) - 1], q16=True), "q16 entry 15"),
+    (lambda d: d.set_matrix(0, [1 << 70] + ZERO15, q16=True), "q16 entry 0"),
+    (lambda d: d.set_matrix(0, [float("nan")] + ZERO15, q16=True), "q16 entry 0"),
+    (lambda d: d.set_matrix(0, list(range(12)), q16=True), "16 integers"),
+    (lambda d: d.set_matrix(0, np.full((4, 4), np.inf)), "finite"),
+    (lambda d: d.set_matrix(0, np.diag([1.0, 1, 1, 40000])), "40000"),
+    (lambda d: d.set_matrix(0, np.eye(3)), "4x4"),
+    (lambda d: d.set_matrix(0, [["a"] * 4] * 4), "numbers"),
+    (lambda d: d.set_camera(np.eye(4), np.full((4, 4), np.nan)), "projection")])
+def test_matrix_values_checked(call: Callable[[Device], None], match: str) -> None:
+    """q16=True cast the values to int64: 65536.5 went out as 65536, a value past int32 was a
+    bare struct.error, past int64 an OverflowError. A float matrix with NaN, inf or a value
+    outside Q16.16 (40000) was a ValueError or ProtocolError (exit 4), as was a wrong shape."""
+    fake = FakeDevice()
+    with pytest.raises(UsageError, match=match):
+        call(Device(fake))
+    assert [f.type for f in fake.received] == [P.HELLO, P.NOP]
+
+
+def test_q16_matrix_of_whole_numbers_taken() -> None:
+    """Q16.16 integers as an int64 or uint32 array, or as floats of whole values, go out as they are."""
+    fake = FakeDevice()
+    dev = Device(fake)
+    eye = (np.eye(4) * 65536).T.reshape(16)
+    for m in (eye, eye.astype(np.int64), eye.astype(np.uint32).reshape(4, 4)):
+        dev.set_matrix(0, m, q16=True)
+        assert P.SetMatrix.unpack(fake.received[-1].payload).m == [int(v) for v in eye]
