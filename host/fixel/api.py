@@ -133,6 +133,37 @@ def _matrix_q16(m: Union[Matrix, Sequence[int]], q16: bool = False, what: str = 
     return [_q16_float(what, float(v)) for v in arr.T.reshape(16)]
 
 
+# The device's ranges for matrices (PROTOCOL.md "Ranges"; firmware/app/app_scene.c LIM_LINEAR,
+# LIM_RANGE, affine_ok, proj_ok), which HELLO_INFO does not carry. Past them the device answers
+# E_ARG, for pipelined SET_MATRIX a few calls later.
+LIM_LINEAR = 1 << 24  # 256.0: the 3x3 part of model and view matrices, every projection entry
+LIM_RANGE = 1 << 30   # 16384.0: the translation of model and view matrices
+
+
+def _entry(what: str, m: List[int], r: int, c: int, rule: str) -> UsageError:
+    return UsageError(f"{what}: entry [{r}][{c}] = {m[c * 4 + r] / 65536:g} is out of range: {rule}")
+
+
+def _check_affine(what: str, m: List[int]) -> List[int]:
+    """m (column-major q16) as the device takes a model or view matrix: last row 0 0 0 1, the
+    3x3 part below 256.0 and the translation below 16384.0 in magnitude."""
+    for c in range(4):
+        for r in range(3):
+            lim, part = (LIM_RANGE, "the translation") if c == 3 else (LIM_LINEAR, "the 3x3 part")
+            if abs(m[c * 4 + r]) >= lim:
+                raise _entry(what, m, r, c, f"the device takes {part} below {lim / 65536:g}")
+        if m[c * 4 + 3] != (65536 if c == 3 else 0):
+            raise _entry(what, m, 3, c, "the device takes affine matrices only (last row 0 0 0 1)")
+    return m
+
+
+def _check_projection(m: List[int]) -> List[int]:
+    for i, v in enumerate(m):
+        if abs(v) >= LIM_LINEAR:
+            raise _entry("projection", m, i % 4, i // 4, "the device takes every entry below 256")
+    return m
+
+
 def _decode(typ: int, unpack: Callable[[bytes], T], payload: bytes) -> T:
     """A reply's payload decoded; one that does not decode is a VerifyError, as a reply that
     decodes but does not answer the request."""
@@ -398,13 +429,14 @@ class Device:
         """Sets an object's model matrix: a 4x4 float array (row-major as numpy writes it), or with
         q16=True 16 Q16.16 integers column-major. Pipelined: returns before the device applies it."""
         object_id = self._id("object id", object_id, self.info.max_objects)
-        payload = P.SetMatrix(object_id, 0, _matrix_q16(model, q16, "model matrix")).pack()
+        m = _check_affine("model matrix", _matrix_q16(model, q16, "model matrix"))
+        payload = P.SetMatrix(object_id, 0, m).pack()
         self._command(P.SET_MATRIX, payload)
         self._matrices[object_id] = payload
 
     def set_camera(self, view: Matrix, proj: Matrix, *, q16: bool = False) -> None:
-        payload = P.SetCamera(_matrix_q16(view, q16, "view matrix"),
-                               _matrix_q16(proj, q16, "projection")).pack()
+        payload = P.SetCamera(_check_affine("view matrix", _matrix_q16(view, q16, "view matrix")),
+                               _check_projection(_matrix_q16(proj, q16, "projection"))).pack()
         self._command(P.SET_CAMERA, payload)
         self._camera = payload
 

@@ -2,6 +2,8 @@
 against the simulator (gray panel readback, rectangles, errors for bad arguments)."""
 from __future__ import annotations
 
+from typing import Callable, Iterator, List
+
 import numpy as np
 import pytest
 
@@ -10,6 +12,7 @@ from fixel import matrix as Mx
 from fixel import protocol as P
 from fixel.api import Device, _matrix_q16, blob_from_mesh
 from fixel.errors import UsageError
+from fixel.link import DeviceError
 from fixel.mesh import Mesh, quantize
 from fixel.transport.sim import sim_binary
 
@@ -59,3 +62,59 @@ def test_device_gray_panel_and_rectangles() -> None:
         dev.reset()
         assert dev.mesh_status(1).state == P.MESH_NONE
         assert dev.stats()["frames"] == 0
+
+
+TRIANGLE = Mesh(positions=np.array([[-1, -1, 0], [1, -1, 0], [0, 1, 0.0]]), indices=np.array([[0, 1, 2]]))
+EYE_Q16 = [65536 if i % 5 == 0 else 0 for i in range(16)]
+LIM_LINEAR, LIM_RANGE = 1 << 24, 1 << 30  # 256.0 and 16384.0 (PROTOCOL.md Ranges)
+
+
+@pytest.fixture(scope="module")
+def sim_dev() -> Iterator[Device]:
+    """The simulator with mesh 0 (a triangle) bound to object 0."""
+    require(sim_binary().exists(), f"simulator not built: {sim_binary()}")
+    with Device.connect("sim://?width=32&height=16") as dev:
+        dev.upload_mesh(0, quantize(TRIANGLE))
+        dev.set_object(0, 0)
+        dev.sync()
+        yield dev
+
+
+def refused_by_both(dev: Device, call: Callable[[], None], typ: int, payload: bytes) -> None:
+    """call is a UsageError, and the request it would have sent is E_ARG from the device."""
+    with pytest.raises(UsageError):
+        call()
+    with pytest.raises(DeviceError) as err:
+        dev.link.send(typ, payload)
+        dev.link.flush()
+    assert err.value.code == P.E_ARG and err.value.req_type == typ
+
+
+def _eye_with(i: int, v: int) -> List[int]:
+    m = list(EYE_Q16)
+    m[i] = v
+    return m
+
+
+MATRIX_CASES = [(0, LIM_LINEAR - 1, True), (0, LIM_LINEAR, False), (5, -LIM_LINEAR, False),
+                (9, -(1 << 31), False), (12, LIM_RANGE - 1, True), (14, -LIM_RANGE, False),
+                (13, LIM_RANGE, False), (3, 1, False), (11, -65536, False), (15, 65535, False)]
+
+
+@pytest.mark.parametrize("which", ["model", "view", "proj"])
+@pytest.mark.parametrize("i,v,ok", MATRIX_CASES)
+def test_matrix_ranges_are_the_devices(sim_dev: Device, which: str, i: int, v: int, ok: bool) -> None:
+    """What the host refuses in a model, view or projection matrix is what the device refuses
+    (E_ARG), at the same limits; the entries just inside them pass both."""
+    m = _eye_with(i, v)
+    if which == "proj":  # every entry below 256.0, the last row too
+        ok = abs(v) < LIM_LINEAR
+    calls = {"model": (lambda: sim_dev.set_matrix(0, m, q16=True), P.SET_MATRIX, P.SetMatrix(0, 0, m)),
+             "view": (lambda: sim_dev.set_camera(m, EYE_Q16, q16=True), P.SET_CAMERA, P.SetCamera(m, EYE_Q16)),
+             "proj": (lambda: sim_dev.set_camera(EYE_Q16, m, q16=True), P.SET_CAMERA, P.SetCamera(EYE_Q16, m))}
+    call, typ, msg = calls[which]
+    if ok:
+        call()
+        sim_dev.sync()
+    else:
+        refused_by_both(sim_dev, call, typ, msg.pack())

@@ -9,6 +9,7 @@ import numpy as np
 import pytest
 
 from fakedevice import FakeDevice, hello_info
+from fixel import matrix as Mx
 from fixel import protocol as P
 from fixel.api import Device
 from fixel.errors import UsageError, VerifyError
@@ -149,6 +150,7 @@ def test_texture_of_small_integers_taken() -> None:
 
 
 ZERO15 = [0] * 15
+EYE_Q16 = [65536 if i % 5 == 0 else 0 for i in range(16)]
 
 
 @pytest.mark.parametrize("call,match", [
@@ -181,3 +183,22 @@ def test_q16_matrix_of_whole_numbers_taken() -> None:
     for m in (eye, eye.astype(np.int64), eye.astype(np.uint32).reshape(4, 4)):
         dev.set_matrix(0, m, q16=True)
         assert P.SetMatrix.unpack(fake.received[-1].payload).m == [int(v) for v in eye]
+
+
+@pytest.mark.parametrize("call,match", [
+    (lambda d: d.set_matrix(0, Mx.scale(256, 1, 1)), r"model matrix: entry \[0\]\[0\] = 256 .*3x3 part below 256"),
+    (lambda d: d.set_matrix(0, Mx.rotate(30, (0, 0, 1)) * 300), r"model matrix: entry \[0\]\[0\]"),
+    (lambda d: d.set_matrix(0, Mx.translate(0, 0, -16384)), r"entry \[2\]\[3\] = -16384 .*translation below 16384"),
+    (lambda d: d.set_matrix(0, Mx.perspective(60, 1, 0.1, 100)), r"entry \[3\]\[2\] = -1 .*affine"),
+    (lambda d: d.set_camera(Mx.scale(1, 1, 2) * 2, Mx.identity()), r"view matrix: entry \[3\]\[3\] = 2 .*affine"),
+    (lambda d: d.set_camera(Mx.translate(20000, 0, 0), Mx.identity()), r"view matrix: entry \[0\]\[3\]"),
+    (lambda d: d.set_camera(Mx.identity(), Mx.perspective(0.2, 1, 0.1, 100)), r"projection: entry \[0\]\[0\] = 572"),
+    (lambda d: d.set_camera(EYE_Q16, [0] * 15 + [-(1 << 31)], q16=True), r"projection: entry \[3\]\[3\]")])
+def test_matrices_the_device_refuses_checked(call: Callable[[Device], None], match: str) -> None:
+    """Matrices the device refuses (PROTOCOL.md Ranges: model and view affine, 3x3 part below
+    256, translation below 16384, projection entries below 256) went out and came back as
+    E_ARG, a pipelined SET_MATRIX a few calls later."""
+    fake = FakeDevice()
+    with pytest.raises(UsageError, match=match):
+        call(Device(fake))
+    assert [f.type for f in fake.received] == [P.HELLO, P.NOP]
