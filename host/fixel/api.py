@@ -188,6 +188,19 @@ def _rgb(c: Union[int, Sequence[int]]) -> int:
     return (r << 16) | (g << 8) | b
 
 
+def _direction(d: Any) -> List[int]:
+    """A light direction as 3 q16 of unit length. It is scaled down by its largest component
+    first: the norm of (1e200, 0, 0) overflows, that of (1e-320, 0, 0) is 0."""
+    try:
+        a = np.asarray(d, dtype=np.float64)
+    except (TypeError, ValueError):
+        a = np.zeros(0)
+    if a.shape != (3,) or not np.all(np.isfinite(a)) or not a.any():
+        raise UsageError(f"light direction {d!r} is not 3 finite numbers, not all zero")
+    a = a / float(np.abs(a).max())
+    return [P.q16(float(v)) for v in a / float(np.linalg.norm(a))]
+
+
 def blob_from_mesh(mesh: Any) -> bytes:
     """A kind-1 blob from a fixel.mesh.QuantizedMesh (positions/normals q16, uint16 indices,
     optional RGBA colours and q16 uvs)."""
@@ -447,11 +460,7 @@ class Device:
         if direction is None:
             payload = P.SetLight(index, P.LIGHT_OFF, 0, [0, 0, 0], 0).pack()
         else:
-            d = np.asarray(direction, dtype=np.float64)
-            n = float(np.linalg.norm(d))
-            if not np.isfinite(n) or n == 0:
-                raise ValueError("light direction must be a finite non-zero vector")
-            payload = P.SetLight(index, P.LIGHT_DIRECTIONAL, 0, [P.q16(float(v)) for v in d / n], _rgb(color)).pack()
+            payload = P.SetLight(index, P.LIGHT_DIRECTIONAL, 0, _direction(direction), _rgb(color)).pack()
         self._command(P.SET_LIGHT, payload)
         self._lights[index] = payload
 

@@ -202,3 +202,24 @@ def test_matrices_the_device_refuses_checked(call: Callable[[Device], None], mat
     with pytest.raises(UsageError, match=match):
         call(Device(fake))
     assert [f.type for f in fake.received] == [P.HELLO, P.NOP]
+
+
+@pytest.mark.parametrize("direction", [(1, 0), (0, 0, 1, 0), (0, 0, 0), (0, float("nan"), 1),
+                                       (0, float("inf"), 0), ("x", 0, 0), 1.0])
+def test_light_direction_checked(direction: object) -> None:
+    """A direction of the wrong length was a bare struct.error, a scalar a TypeError, zero,
+    NaN and inf a ValueError (exit 4)."""
+    fake = FakeDevice()
+    with pytest.raises(UsageError, match="light direction"):
+        Device(fake).set_light(0, direction)  # type: ignore[arg-type]
+    assert [f.type for f in fake.received] == [P.HELLO, P.NOP]
+
+
+@pytest.mark.parametrize("direction,sent", [((1e200, 0, 0), [65536, 0, 0]), ((0, -1e-320, 0), [0, -65536, 0]),
+                                            ((1e300, 1e300, 0), [46341, 46341, 0]), ((0, 0, 2), [0, 0, 65536])])
+def test_light_direction_of_any_length_normalized(direction: tuple, sent: List[int]) -> None:
+    """A huge direction was refused ('must be a finite non-zero vector'): its norm overflowed to
+    inf; a tiny one too, its norm 0."""
+    fake = FakeDevice()
+    Device(fake).set_light(0, direction)
+    assert P.SetLight.unpack(fake.received[-1].payload).dir == sent
