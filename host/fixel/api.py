@@ -188,6 +188,21 @@ def _rgb(c: Union[int, Sequence[int]]) -> int:
     return (r << 16) | (g << 8) | b
 
 
+def _field(what: str, value: Any, top: int, takes: str) -> int:
+    """A material field as the device takes it (app_scene.c set_object: shade, cull and persp
+    up to FXL_SHADE_LIT, FXL_CULL_FRONT, FXL_PERSP_AFFINE of render.h; shininess a u8). Past
+    its u8 it was a bare struct.error; past top the device refused it, a few calls later."""
+    if isinstance(value, bool) or not isinstance(value, (int, np.integer)) or not 0 <= value <= top:
+        raise UsageError(f"{what} {value!r} is out of range: the device takes {takes}")
+    return int(value)
+
+
+def _flag(what: str, value: Any) -> int:
+    if isinstance(value, (bool, np.bool_)):
+        return int(value)
+    return _field(what, value, 1, "True or False (1 or 0)")
+
+
 def _direction(d: Any) -> List[int]:
     """A light direction as 3 q16 of unit length. It is scaled down by its largest component
     first: the norm of (1e200, 0, 0) overflows, that of (1e-320, 0, 0) is 0."""
@@ -433,7 +448,11 @@ class Device:
         if texture is not None:  # 0xFFFF is the wire's "no texture"
             texture = self._id("texture id", texture, self.info.max_meshes, P.NO_TEXTURE - 1)
         payload = P.SetObject(object_id, mesh_id, P.OBJ_VISIBLE if visible else 0, _rgb(color), _rgb(specular),
-                              shininess, shade, cull, persp, int(depth_test), int(depth_write),
+                              _field("shininess", shininess, 255, "0..255"),
+                              _field("shade", shade, 2, "0 flat, 1 gouraud, 2 lit"),
+                              _field("cull", cull, 2, "0 none, 1 back, 2 front"),
+                              _field("persp", persp, 2, "0 exact, 1 subdiv, 2 affine"),
+                              _flag("depth_test", depth_test), _flag("depth_write", depth_write),
                               P.NO_TEXTURE if texture is None else texture).pack()
         self._command(P.SET_OBJECT, payload)
         self._objects[object_id] = payload

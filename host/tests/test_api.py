@@ -118,3 +118,18 @@ def test_matrix_ranges_are_the_devices(sim_dev: Device, which: str, i: int, v: i
         sim_dev.sync()
     else:
         refused_by_both(sim_dev, call, typ, msg.pack())
+
+
+@pytest.mark.parametrize("field,value,ok", [
+    ("shade", 2, True), ("shade", 3, False), ("cull", 2, True), ("cull", 3, False),
+    ("persp", 2, True), ("persp", 3, False), ("shininess", 255, True),
+    ("depth_test", 1, True), ("depth_test", 2, False), ("depth_write", 2, False)])
+def test_material_ranges_are_the_devices(sim_dev: Device, field: str, value: int, ok: bool) -> None:
+    """A material field the host refuses is E_ARG from the device; the largest it takes passes both."""
+    def call() -> None:
+        sim_dev.set_object(0, 0, **{field: value})  # type: ignore[arg-type]
+    if ok:
+        call()
+        sim_dev.sync()
+    else:
+        refused_by_both(sim_dev, call, P.SET_OBJECT, P.SetObject(0, 0, **{field: value}).pack())

@@ -223,3 +223,18 @@ def test_light_direction_of_any_length_normalized(direction: tuple, sent: List[i
     fake = FakeDevice()
     Device(fake).set_light(0, direction)
     assert P.SetLight.unpack(fake.received[-1].payload).dir == sent
+
+
+@pytest.mark.parametrize("field,value,match", [
+    ("shininess", 256, "0..255"), ("shininess", -1, "0..255"), ("shininess", 16.5, "0..255"),
+    ("shade", 3, "2 lit"), ("shade", 300, "2 lit"), ("cull", 3, "2 front"), ("cull", -1, "2 front"),
+    ("persp", 3, "2 affine"), ("persp", 256, "2 affine"), ("depth_test", 2, "True or False"),
+    ("depth_write", -1, "True or False")])
+def test_material_fields_checked(field: str, value: object, match: str) -> None:
+    """shininess, shade, cull and persp past their u8 field were a bare struct.error; shade,
+    cull or persp 3 (outside render.h's enums as the device takes them) and depth_test 2 went
+    out and were refused by the device (E_ARG) a few calls later; shininess 16.5 was cut to 16."""
+    fake = FakeDevice()
+    with pytest.raises(UsageError, match=f"{field} .*{match}"):
+        Device(fake).set_object(0, 0, **{field: value})  # type: ignore[arg-type]
+    assert [f.type for f in fake.received] == [P.HELLO, P.NOP]
