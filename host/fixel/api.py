@@ -414,7 +414,7 @@ class Device:
         texture_id = self._id("texture id", texture_id, self.info.max_meshes)
         raw = np.asarray(image.convert("RGB") if hasattr(image, "convert") else image)
         if raw.ndim != 3 or raw.shape[2] != 3:
-            raise ValueError(f"a texture is an (h, w, 3) RGB image, got shape {raw.shape}")
+            raise UsageError(f"a texture is an (h, w, 3) RGB image, got shape {raw.shape}")
         # cast as it is, floats in 0..1 were cut to 0 (black) and 300 wrapped to 44
         if raw.dtype != np.uint8 and not (raw.dtype.kind in "iu" and (raw.size == 0 or (
                 int(raw.min()) >= 0 and int(raw.max()) <= 255))):
@@ -533,8 +533,10 @@ class Device:
         on the device)."""
         w = self.info.width - x if w is None else w
         h = self.info.height - y if h is None else h
-        if w <= 0 or h <= 0 or x < 0 or y < 0 or x + w > self.info.width or y + h > self.info.height:
-            raise ValueError(f"rectangle {x},{y} {w}x{h} is outside the {self.info.width}x{self.info.height} panel")
+        if (not all(isinstance(v, (int, np.integer)) and not isinstance(v, bool) for v in (x, y, w, h))
+                or w <= 0 or h <= 0 or x < 0 or y < 0 or x + w > self.info.width or y + h > self.info.height):
+            raise UsageError(f"rectangle {x},{y} {w}x{h} is not whole pixels inside the "
+                             f"{self.info.width}x{self.info.height} panel")
         if not native:
             grid = self._read_grid(x, y, w, h, P.PIX_RGB888, _UNITS[FMT_RGB888])
             return grid.reshape(h, w, 3)

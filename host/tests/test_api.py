@@ -55,7 +55,7 @@ def test_device_gray_panel_and_rectangles() -> None:
         assert np.array_equal(img[..., 0], img[..., 1]) and np.array_equal(img[..., 1], img[..., 2])
         luma = (77 * 200 + 150 * 100 + 29 * 50) // 256
         assert abs(int(img[15, 20, 0]) - luma) <= 1 and img[0, 0, 0] == 0
-        with pytest.raises(ValueError):
+        with pytest.raises(UsageError):
             dev.readback(30, 0, 20, 5)
         stats = dev.stats()
         assert stats["frames"] == 1 and stats["tris_in"] == 1

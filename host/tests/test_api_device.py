@@ -238,3 +238,19 @@ def test_material_fields_checked(field: str, value: object, match: str) -> None:
     with pytest.raises(UsageError, match=f"{field} .*{match}"):
         Device(fake).set_object(0, 0, **{field: value})  # type: ignore[arg-type]
     assert [f.type for f in fake.received] == [P.HELLO, P.NOP]
+
+
+@pytest.mark.parametrize("call,match", [
+    (lambda d: d.readback(30, 0, 4, 4), "rectangle 30,0 4x4"), (lambda d: d.readback(0, 0, 0, 4), "rectangle"),
+    (lambda d: d.readback(-1, 0, 4, 4), "rectangle"), (lambda d: d.readback(0, 12, 4, 5), "rectangle"),
+    (lambda d: d.readback(0.5, 0, 4, 4), "rectangle"),
+    (lambda d: d.upload_texture(0, np.zeros((4, 4), np.uint8)), r"\(h, w, 3\)"),
+    (lambda d: d.upload_texture(0, np.zeros((4, 4, 4), np.uint8)), r"\(h, w, 3\)")])
+def test_readback_and_texture_shapes_are_usage_errors(call: Callable[[Device], None], match: str) -> None:
+    """A rectangle outside the panel (32x16 here) and a texture that is not (h, w, 3) were a
+    ValueError, exit 4 in the CLI; a rectangle at x 0.5 went out as x 0, and its reply was a
+    VerifyError (exit 5)."""
+    fake = FakeDevice()
+    with pytest.raises(UsageError, match=match):
+        call(Device(fake))
+    assert [f.type for f in fake.received] == [P.HELLO, P.NOP]
