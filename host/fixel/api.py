@@ -371,8 +371,10 @@ class Device:
         blob = mesh if isinstance(mesh, (bytes, bytearray)) else blob_from_mesh(mesh)
         blob = bytes(blob)
         if len(blob) > self.info.mesh_memory:
-            raise LinkIOError(f"mesh of {len(blob)} bytes exceeds the device's mesh memory "
-                              f"({self.info.mesh_memory} bytes)")
+            raise UsageError(f"mesh of {len(blob)} bytes exceeds the device's mesh memory "
+                             f"({self.info.mesh_memory} bytes)")
+        if kind == P.MESH_KIND_TRIS:
+            self._check_vertex_count(blob)
         result = MeshUpload(mesh_id, len(blob), P.crc32(blob), kind=kind)
 
         def run() -> MeshUpload:
@@ -380,6 +382,13 @@ class Device:
         self._resilient(run)
         self._meshes[mesh_id] = (blob, kind)
         return result
+
+    def _check_vertex_count(self, blob: bytes) -> None:
+        """The device takes max_vertices (HELLO_INFO) a mesh, and checks it at MESH_COMMIT:
+        after the whole upload."""
+        count = struct.unpack_from("<H", blob)[0] if len(blob) >= 2 else 0
+        if self.info.max_vertices and count > self.info.max_vertices:
+            raise UsageError(f"mesh of {count} vertices: this device takes {self.info.max_vertices} a mesh")
 
     def _upload(self, mesh_id: int, blob: bytes, progress: Optional[ProgressFn], result: MeshUpload) -> MeshUpload:
         status = self.mesh_status(mesh_id) if self.link.info else None

@@ -14,6 +14,7 @@ from fixel import protocol as P
 from fixel.api import Device
 from fixel.errors import UsageError, VerifyError
 from fixel.link import DeviceError
+from fixel.mesh import Mesh, quantize
 
 
 class RefusingDevice(FakeDevice):
@@ -254,3 +255,29 @@ def test_readback_and_texture_shapes_are_usage_errors(call: Callable[[Device], N
     with pytest.raises(UsageError, match=match):
         call(Device(fake))
     assert [f.type for f in fake.received] == [P.HELLO, P.NOP]
+
+
+def _status_of_nothing(f: P.Frame) -> bytes:
+    return P.MeshStatus(struct.unpack("<H", f.payload)[0]).pack()
+
+
+def test_mesh_over_the_device_memory_is_a_usage_error() -> None:
+    """A mesh larger than the device's mesh memory was a LinkIOError (exit 4), as if the link
+    had failed."""
+    fake = FakeDevice(hello_info(mesh_memory=1000))
+    with pytest.raises(UsageError, match="2000 bytes exceeds the device's mesh memory"):
+        Device(fake).upload_mesh(0, bytes(2000))
+    assert [f.type for f in fake.received] == [P.HELLO, P.NOP]
+
+
+def test_mesh_vertex_count_checked() -> None:
+    """A mesh of more vertices than HELLO_INFO's max_vertices was uploaded in full and only
+    refused by the device at MESH_COMMIT. One of max_vertices is taken."""
+    four = Mesh(positions=np.array([[0, 0, 0], [1, 0, 0], [0, 1, 0], [1, 1, 0.0]]), indices=np.array([[0, 1, 2]]))
+    fake = FakeDevice(hello_info(max_vertices=3), answers={P.MESH_STATUS: _status_of_nothing})
+    dev = Device(fake)
+    with pytest.raises(UsageError, match="mesh of 4 vertices: this device takes 3"):
+        dev.upload_mesh(0, quantize(four))
+    assert [f.type for f in fake.received] == [P.HELLO, P.NOP]
+    dev.upload_mesh(0, P.mesh_blob([[0, 0, 0]] * 3, [[0, 1, 2]]))
+    assert fake.received[-1].type == P.MESH_COMMIT
