@@ -189,9 +189,10 @@ def _rgb(c: Union[int, Sequence[int]]) -> int:
 
 
 def _field(what: str, value: Any, top: int, takes: str) -> int:
-    """A material field as the device takes it (app_scene.c set_object: shade, cull and persp
-    up to FXL_SHADE_LIT, FXL_CULL_FRONT, FXL_PERSP_AFFINE of render.h; shininess a u8). Past
-    its u8 it was a bare struct.error; past top the device refused it, a few calls later."""
+    """A u8 field as the device takes it: a material's (app_scene.c set_object: shade, cull and
+    persp up to FXL_SHADE_LIT, FXL_CULL_FRONT, FXL_PERSP_AFFINE of render.h) or a texture's
+    (parse_texture: filter, wrap). Past its u8 it was a bare struct.error; past top the device
+    refused it, a few calls later or after the whole upload."""
     if isinstance(value, bool) or not isinstance(value, (int, np.integer)) or not 0 <= value <= top:
         raise UsageError(f"{what} {value!r} is out of range: the device takes {takes}")
     return int(value)
@@ -435,8 +436,10 @@ class Device:
         arr = raw.astype(np.uint8)
         r, g, b = (arr[..., i].astype(np.uint16) for i in range(3))
         texels = ((r >> 3) << 11) | ((g >> 2) << 5) | (b >> 3)
+        # render.h fxl_texture_t; the device checks them at MESH_COMMIT, after the whole upload
         blob = P.texture_blob(arr.shape[1], arr.shape[0], P.TEX_RGB565, texels.astype("<u2").tobytes(),
-                              filter=filter, wrap=wrap)
+                              filter=_field("filter", filter, 1, "0 nearest, 1 bilinear"),
+                              wrap=_field("wrap", wrap, 1, "0 repeat, 1 clamp"))
         return self.upload_mesh(texture_id, blob, progress, kind=P.MESH_KIND_TEXTURE)
 
     def delete_mesh(self, mesh_id: int) -> None:

@@ -10,7 +10,7 @@ import pytest
 from conftest import require
 from fixel import matrix as Mx
 from fixel import protocol as P
-from fixel.api import Device, _matrix_q16, blob_from_mesh
+from fixel.api import Device, MeshUpload, _matrix_q16, blob_from_mesh
 from fixel.errors import UsageError
 from fixel.link import DeviceError
 from fixel.mesh import Mesh, quantize
@@ -133,3 +133,19 @@ def test_material_ranges_are_the_devices(sim_dev: Device, field: str, value: int
         sim_dev.sync()
     else:
         refused_by_both(sim_dev, call, P.SET_OBJECT, P.SetObject(0, 0, **{field: value}).pack())
+
+
+@pytest.mark.parametrize("option,value,ok", [("filter", 1, True), ("filter", 2, False),
+                                             ("wrap", 1, True), ("wrap", 2, False)])
+def test_texture_options_are_the_devices(sim_dev: Device, option: str, value: int, ok: bool) -> None:
+    """A texture filter or wrap the host refuses is refused by the device at MESH_COMMIT (E_MESH)."""
+    image = np.zeros((4, 4, 3), np.uint8)
+    if ok:
+        sim_dev.upload_texture(1, image, **{option: value})  # type: ignore[arg-type]
+        return
+    with pytest.raises(UsageError):
+        sim_dev.upload_texture(1, image, **{option: value})  # type: ignore[arg-type]
+    blob = P.texture_blob(4, 4, P.TEX_RGB565, bytes(32), **{option: value})  # type: ignore[arg-type]
+    with pytest.raises(DeviceError) as err:
+        sim_dev._upload(1, blob, None, MeshUpload(1, len(blob), P.crc32(blob), kind=P.MESH_KIND_TEXTURE))
+    assert err.value.code == P.E_MESH and err.value.req_type == P.MESH_COMMIT

@@ -281,3 +281,13 @@ def test_mesh_vertex_count_checked() -> None:
     assert [f.type for f in fake.received] == [P.HELLO, P.NOP]
     dev.upload_mesh(0, P.mesh_blob([[0, 0, 0]] * 3, [[0, 1, 2]]))
     assert fake.received[-1].type == P.MESH_COMMIT
+
+
+@pytest.mark.parametrize("option,value", [("filter", 2), ("wrap", 2), ("filter", 256), ("wrap", -1)])
+def test_texture_filter_and_wrap_checked(option: str, value: int) -> None:
+    """filter or wrap 2 (render.h: filter 0 nearest, 1 bilinear; wrap 0 repeat, 1 clamp) was
+    uploaded in full and refused at MESH_COMMIT; past the u8 field it was a bare struct.error."""
+    fake = FakeDevice(answers={P.MESH_STATUS: _status_of_nothing})
+    with pytest.raises(UsageError, match=f"{option} {value} is out of range"):
+        Device(fake).upload_texture(0, np.zeros((4, 4, 3), np.uint8), **{option: value})  # type: ignore[arg-type]
+    assert [f.type for f in fake.received] == [P.HELLO, P.NOP]
