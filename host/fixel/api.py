@@ -304,6 +304,13 @@ class Device:
             raise UsageError(f"{what} {value!r} is out of range: this device takes 0..{top - 1}")
         return int(value)
 
+    def _needs(self, feature: int, name: str, what: str) -> None:
+        """A feature the device announces it lacks (HELLO_INFO features; app_scene.c set_object
+        refuses a depth test without a depth buffer, a texture with FXL_TEXTURE 0): asked for,
+        the device refused it (E_ARG), a few calls later."""
+        if not self.info.features & feature:
+            raise UsageError(f"{what}: this device has no {name} (HELLO_INFO features 0x{self.info.features:X})")
+
     def _resilient(self, fn: Callable[[], T], attempts: int = 3) -> T:
         for attempt in range(attempts):
             try:
@@ -459,6 +466,9 @@ class Device:
         mesh_id = self._id("mesh id", mesh_id, self.info.max_meshes)
         if texture is not None:  # 0xFFFF is the wire's "no texture"
             texture = self._id("texture id", texture, self.info.max_meshes, P.NO_TEXTURE - 1)
+            self._needs(P.FEAT_TEXTURE, "texture support", "texture")
+        if depth_test or depth_write:
+            self._needs(P.FEAT_DEPTH, "depth buffer", "depth_test and depth_write (pass False)")
         payload = P.SetObject(object_id, mesh_id, P.OBJ_VISIBLE if visible else 0, _rgb(color), _rgb(specular),
                               _field("shininess", shininess, 255, "0..255"),
                               _field("shade", shade, 2, "0 flat, 1 gouraud, 2 lit"),

@@ -22,7 +22,8 @@ Answer = Union[Reply, Callable[[P.Frame], Optional[Reply]]]
 def hello_info(**fields: int) -> P.HelloInfo:
     base: Dict[str, int] = dict(pixel_format=2, max_payload=1024, rx_window=8192, width=32, height=16,
                                 mesh_memory=65536, max_meshes=8, max_objects=8, max_vertices=1000,
-                                band_rows=16, session=0x5A5A, max_lights=4, mesh_free=65536)
+                                band_rows=16, session=0x5A5A, max_lights=4, mesh_free=65536,
+                                features=P.FEAT_DEPTH | P.FEAT_LIGHTING | P.FEAT_TEXTURE | P.FEAT_BANDS)
     base.update(fields)
     return P.HelloInfo(**base)  # type: ignore[arg-type]
 

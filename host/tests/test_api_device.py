@@ -291,3 +291,19 @@ def test_texture_filter_and_wrap_checked(option: str, value: int) -> None:
     with pytest.raises(UsageError, match=f"{option} {value} is out of range"):
         Device(fake).upload_texture(0, np.zeros((4, 4, 3), np.uint8), **{option: value})  # type: ignore[arg-type]
     assert [f.type for f in fake.received] == [P.HELLO, P.NOP]
+
+
+@pytest.mark.parametrize("features,kwargs,match", [
+    (P.FEAT_TEXTURE, {}, "depth_test and depth_write .*no depth buffer"),
+    (P.FEAT_TEXTURE, {"depth_test": False}, "no depth buffer"),
+    (P.FEAT_DEPTH, {"texture": 1}, "texture: this device has no texture support")])
+def test_features_the_device_lacks_refused(features: int, kwargs: dict, match: str) -> None:
+    """A depth test or write on a device without a depth buffer (FXL_DEPTH_BITS 0, HELLO_INFO
+    features bit 0 clear), or a texture on one without texturing (bit 2), went out and was
+    refused by the device (E_ARG) a few calls later."""
+    fake = FakeDevice(hello_info(features=features))
+    dev = Device(fake)
+    with pytest.raises(UsageError, match=match):
+        dev.set_object(0, 0, **kwargs)
+    assert [f.type for f in fake.received] == [P.HELLO, P.NOP]
+    dev.set_object(0, 0, depth_test=False, depth_write=False)
