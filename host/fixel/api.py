@@ -14,8 +14,10 @@
 Every call is one or a few protocol requests (PROTOCOL.md). A device reset in the middle is
 survived: the link says HELLO again, the scene this Device had set up (meshes, objects,
 matrices, camera, lights, state) is sent again, and the interrupted call resumes; an upload
-resumes from MESH_STATUS. Errors: DeviceError (the device rejected a request: code and
-message), LinkTimeout / LinkIOError (exit code 4), NoDeviceError (3), VerifyError (5).
+resumes from MESH_STATUS. Errors: UsageError (exit code 2: an argument the device would
+refuse, by HELLO_INFO's limits or PROTOCOL.md's ranges, raised before anything is sent),
+DeviceError (the device rejected a request: code and message), LinkTimeout / LinkIOError (4),
+NoDeviceError (3), VerifyError (5).
 """
 from __future__ import annotations
 
