@@ -166,6 +166,15 @@ def _check_projection(m: List[int]) -> List[int]:
     return m
 
 
+def device_matrix(what: str, m: Union[Matrix, Sequence[int]],
+                  kind: Literal["affine", "projection"] = "affine") -> List[int]:
+    """m (a 4x4 float array) as the device takes it for SET_MATRIX and SET_CAMERA (affine: a
+    model or view matrix), in Q16.16 column-major; a UsageError naming `what` otherwise. What
+    Device.set_matrix and set_camera check, for checking a whole scene before it is sent."""
+    q = _matrix_q16(m, False, what)
+    return _check_projection(q) if kind == "projection" else _check_affine(what, q)
+
+
 def _decode(typ: int, unpack: Callable[[bytes], T], payload: bytes) -> T:
     """A reply's payload decoded; one that does not decode is a VerifyError, as a reply that
     decodes but does not answer the request."""

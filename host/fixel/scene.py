@@ -644,12 +644,24 @@ def check_limits(sc: Scene, info: Any, where: str = "scene") -> None:
     """Refuse, before anything is sent, a scene the connected device cannot hold (HELLO_INFO)."""
     from fixel.errors import UsageError
 
+    from fixel.api import device_matrix
+
     w, h = getattr(info, "width", 0), getattr(info, "height", 0)
     if w and h:
         try:
             mx.to_q16(sc.proj_matrix(w, h))
-        except ValueError as e:
+            device_matrix("projection", sc.proj_matrix(w, h), "projection")
+        except (ValueError, UsageError) as e:
             raise InputError(f"{where}: projection for the device's {w}x{h} display: {e}") from None
+    # what SET_MATRIX and SET_CAMERA take (the device's ranges), checked here: refused by
+    # set_matrix, the scene was left half sent (reset, meshes uploaded, some objects set)
+    try:
+        device_matrix("camera: view matrix", sc.view)
+        for i, (o, _) in enumerate(sc.device_objects()):
+            device_matrix(f"objects[{i}] ({o.name}): model matrix" if getattr(o, "name", None)
+                          else f"objects[{i}]: model matrix", o.model)
+    except UsageError as e:
+        raise InputError(f"{where}: {e}") from None
     meshes = sc.device_meshes()
     objects = sc.device_objects()
     problems = []
@@ -660,6 +672,11 @@ def check_limits(sc: Scene, info: Any, where: str = "scene") -> None:
     features = getattr(info, "features", None)
     if textures and features is not None and not features & (1 << 2):
         problems.append("the scene has textures, the device has no texture support")
+    if features is not None and not features & 1:
+        deep = [i for i, (o, _) in enumerate(objects) if o.state.depth_test or o.state.depth_write]
+        if deep:
+            problems.append(f"object(s) {', '.join(map(str, deep[:8]))} use the depth buffer, the "
+                            f"device has none (give them \"depth_test\": false, \"depth_write\": false)")
     if getattr(info, "max_objects", 0) and len(objects) > info.max_objects:
         problems.append(f"{len(objects)} objects, the device holds {info.max_objects}")
     if len(sc.lights) > getattr(info, "max_lights", len(sc.lights)):
