@@ -57,3 +57,49 @@ def test_readback_and_framebuffer_equal_simulator() -> None:
     assert np.array_equal(r, got[:, :, 0] >> 3)
     assert np.array_equal(g, got[:, :, 1] >> 2)
     assert np.array_equal(b, got[:, :, 2] >> 3)
+
+
+def test_bytes_past_the_window_do_not_wedge_the_link() -> None:
+    """A host that sends more than the credit window (a retransmission while the device is
+    still busy with the first copy, PROTOCOL.md Timeouts) fills the ring. The receive
+    interrupt is masked then, and the byte left in the UART must still be taken once the ring
+    has room: QEMU holds back everything after it until it is read, so a byte never taken
+    stops the link for good. Pipelined full redraws keep the device busy while a burst of
+    three windows arrives; the STATS at its end must be answered."""
+    require_tool("qemu-system-arm")
+    require(ELF.exists(), f"{ELF} not built (make fw needs arm-none-eabi-gcc)")
+    import struct
+    import time
+
+    from fixel import protocol as P
+    from fixel.api import Device
+    from qemu import Board
+    from scenes import stream_test_scene
+
+    with Board(str(ELF), machine="mps2-an385") as board:
+        with Device.connect(board.url, connect_timeout=20) as dev:
+            stream_test_scene(dev, W / H)
+            link = dev.link
+            seq = link.next_seq
+            burst = b""
+            while len(burst) < 3 * link.window:
+                for typ, payload in ((P.SET_STATE, P.pack_state([(3, 1)])),
+                                     (P.DRAW_FRAME, struct.pack("<I", 0))):
+                    burst += b"\x00" + P.Frame(typ, payload, link.session, seq).encode()
+                    seq = (seq + 1) & 0xFFFF
+            stats_seq = seq
+            burst += b"\x00" + P.Frame(P.STATS, b"", link.session, stats_seq).encode()
+            dev.transport.write(burst)
+            reader = P.FrameReader()
+            deadline = time.monotonic() + 30.0
+            answered = False
+            while not answered and time.monotonic() < deadline:
+                for f in reader.feed(dev.transport.read(65536, 0.25)):
+                    answered = answered or (f.type == (P.STATS | P.REPLY) and f.seq == stats_seq)
+            stats = None
+            if answered:
+                link.next_seq = (stats_seq + 1) & 0xFFFF
+                stats = dev.stats()
+    assert answered, (f"no STATS reply within 30 s after a burst of {len(burst)} bytes: "
+                      "the link is stuck")
+    assert stats is not None

@@ -19,7 +19,10 @@ typedef void (*board_vector_t)(void);
 
 /* NVIC: enable external interrupt n (0..31). */
 #define NVIC_ISER0 BOARD_REG32(0xE000E100u)
+#define NVIC_ISPR0 BOARD_REG32(0xE000E200u)
 static inline void board_irq_enable(unsigned n) { NVIC_ISER0 = 1u << n; }
+/* Sets external interrupt n (0..31) pending: its handler runs as if the device had asked. */
+static inline void board_irq_pend(unsigned n) { NVIC_ISPR0 = 1u << n; }
 static inline void board_irq_on(void) { __asm__ volatile("cpsie i" ::: "memory"); }
 
 /* Starts SysTick on the core clock, free running over 24 bits with its interrupt counting

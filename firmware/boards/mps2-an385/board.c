@@ -57,8 +57,12 @@ static size_t link_read(void *ctx, uint8_t *buf, size_t n)
 {
     (void)ctx;
     size_t k = board_ring_read(&uart_rx, buf, n);
-    if (!board_ring_full(&uart_rx))
+    if (!(UART_CTRL & UART_CTRL_RXIRQ) && !board_ring_full(&uart_rx)) {
         UART_CTRL = UART_CTRL_TXEN | UART_CTRL_RXEN | UART_CTRL_RXIRQ;
+        /* The RX interrupt is an event of the byte's arrival, not a level: the byte the
+         * handler left in the UART raises none when it is unmasked. Run the handler. */
+        board_irq_pend(UART0_RX_IRQ);
+    }
     return k;
 }
 
