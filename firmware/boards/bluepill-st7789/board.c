@@ -94,8 +94,16 @@ static board_ring_t uart_rx;
 void USART1_IRQHandler(void)
 {
     uint32_t sr = USART1_SR;
-    if (!(sr & USART_SR_RXNE))
+    if (!(sr & USART_SR_RXNE)) {
+        /* An overrun while the last good byte was being read leaves ORE set with nothing to
+         * read (RM0008, USART overrun error). ORE raises this interrupt as long as it is set
+         * and only SR then DR read clears it. */
+        if (sr & USART_SR_ORE) {
+            uart_rx.lost++;
+            (void)USART1_DR;
+        }
         return;
+    }
     if (board_ring_full(&uart_rx)) {
         USART1_CR1 &= ~USART_CR1_RXNEIE;       /* leave the byte: the next read takes it */
         return;
