@@ -17,6 +17,11 @@ typedef struct board_ring {
     volatile uint32_t lost;      /* bytes the UART reported lost (overrun) */
 } board_ring_t;
 
+/* The indices are volatile, the bytes are not: without a barrier the compiler may move a
+ * byte's store after the head that publishes it, or a byte's load after the tail that gives
+ * its slot back. One core, so no DMB: the interrupt sees the program order. */
+#define BOARD_RING_BARRIER() __asm__ volatile("" ::: "memory")
+
 static inline int board_ring_full(const board_ring_t *r)
 {
     return r->head - r->tail >= BOARD_RING_BYTES;
@@ -25,6 +30,7 @@ static inline int board_ring_full(const board_ring_t *r)
 static inline void board_ring_put(board_ring_t *r, uint8_t b)
 {
     r->buf[r->head & (BOARD_RING_BYTES - 1u)] = b;
+    BOARD_RING_BARRIER();
     r->head = r->head + 1u;
 }
 
@@ -36,6 +42,7 @@ static inline size_t board_ring_read(board_ring_t *r, uint8_t *out, size_t n)
         out[k++] = r->buf[tail & (BOARD_RING_BYTES - 1u)];
         tail++;
     }
+    BOARD_RING_BARRIER();
     r->tail = tail;
     return k;
 }
