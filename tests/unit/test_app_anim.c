@@ -426,21 +426,30 @@ static void test_bend_draw_and_pick(void)
     FXT_CHECK(app.objects[0].skin == NULL);
 }
 
-/* A skin is drawn only while it covers the object's current mesh: a mesh replaced by one with
- * more vertices than the weights cover is drawn rigid (as PICK sees it), not a refused frame. */
-static void test_mesh_replaced(void)
+/* The arm of scene_up skinned and bent 90 degrees at its joint, drawn; returns the
+ * background colour. */
+static uint32_t bent_arm(void)
 {
     static const int8_t ok[2] = { -1, 0 };
-    static uint8_t blob[8 + 24 * (SEGS + 1) + 12 + 12 * SEGS];
-    int16_t obj;
     uint32_t bg;
-    scene_up();
     FXT_CHECK(acked(skeleton(0, 2, ok)));
     FXT_CHECK(acked(weights_msg(0, 0, NV, -1, 0)));
     FXT_CHECK(acked(bones_msg(90)));
     FXT_CHECK(acked(draw()));
     bg = pixel_at(0, 0);
     FXT_CHECK(pixel_at(px(0), py(1.0)) != bg);   /* bent */
+    return bg;
+}
+
+/* A skin is drawn only while it covers the object's current mesh: a mesh replaced by one with
+ * more vertices than the weights cover is drawn rigid (as PICK sees it), not a refused frame. */
+static void test_mesh_replaced(void)
+{
+    static uint8_t blob[8 + 24 * (SEGS + 1) + 12 + 12 * SEGS];
+    int16_t obj;
+    uint32_t bg;
+    scene_up();
+    bg = bent_arm();
     /* the same arm with one more vertex: the weights no longer cover the mesh */
     upload(0, blob, arm_blob(blob, 1));
     FXT_CHECK(acked(draw()));
@@ -465,12 +474,7 @@ static void test_other_mesh_is_rigid(void)
     uint32_t bg;
     scene_up();
     upload(1, blob, arm_blob(blob, 0));
-    FXT_CHECK(acked(skeleton(0, 2, ok)));
-    FXT_CHECK(acked(weights_msg(0, 0, NV, -1, 0)));
-    FXT_CHECK(acked(bones_msg(90)));
-    FXT_CHECK(acked(draw()));
-    bg = pixel_at(0, 0);
-    FXT_CHECK(pixel_at(px(0), py(1.0)) != bg);   /* bent */
+    bg = bent_arm();
     FXT_CHECK(acked(set_object(0, 1)));
     FXT_CHECK(acked(draw()));
     FXT_CHECK(pixel_at(px(1.0), py(0)) != bg);   /* rigid on mesh 1 */

@@ -670,6 +670,26 @@ static void test_plain_vertices_match_general(void)
 }
 
 #if FXL_SKINNING && FXL_CLIP
+/* The wide triangle of test_clip_beyond_q16 as a skin: bind positions with the first two
+ * vertices at x 0, one bone per vertex moving them out to gu_wide_tri_pos. */
+static void wide_skin(q16_vec3_t bind[3], q16_mat4_t bones[3], fxl_skin_weights_t wt[3],
+                      fxl_skin_t *skin)
+{
+    int i;
+    memset(wt, 0, 3 * sizeof *wt);
+    for (i = 0; i < 3; i++) {
+        bind[i] = gu_wide_tri_pos[i];
+        bind[i].x = i < 2 ? 0 : gu_wide_tri_pos[i].x;
+        q16_mat4_translate(&bones[i], i < 2 ? gu_wide_tri_pos[i].x : 0, 0, 0);
+        wt[i].bone[0] = (uint8_t)i;
+        wt[i].count = 1;
+    }
+    skin->weights = wt;
+    skin->bones = bones;
+    skin->vertex_count = 3;
+    skin->bone_count = 3;
+}
+
 /* Change tracking and skins: an object skinned in one frame and rigid in the next (its skin
  * dropped, mesh, model and material the same) kept the skinned pixels, since a skinned
  * object's signature left the skin out and a rigid one is redrawn only when it changes. */
@@ -683,19 +703,7 @@ static void test_skin_dropped_is_redrawn(void)
     gu_tri_scene_t ts;
     gu_target_t t, full;
     uint32_t bytes = fxl_band_bytes((uint16_t)w, (uint16_t)h, FXL_FMT_RGB888);
-    int i;
-    memset(wt, 0, sizeof wt);
-    for (i = 0; i < 3; i++) {
-        bind[i] = gu_wide_tri_pos[i];
-        bind[i].x = i < 2 ? 0 : gu_wide_tri_pos[i].x;
-        q16_mat4_translate(&bones[i], i < 2 ? gu_wide_tri_pos[i].x : 0, 0, 0);
-        wt[i].bone[0] = (uint8_t)i;
-        wt[i].count = 1;
-    }
-    skin.weights = wt;
-    skin.bones = bones;
-    skin.vertex_count = 3;
-    skin.bone_count = 3;
+    wide_skin(bind, bones, wt, &skin);
     gu_tri_scene(&ts, bind);
     ts.obj.skin = &skin;
     FXT_CHECK_EQ_I(gu_open(&t, w, h, FXL_FMT_RGB888, 0, 16, 16), FXL_OK);
@@ -732,19 +740,8 @@ static void test_skin_beyond_bind(void)
     fxl_skin_t skin;
     gu_tri_scene_t ts, baked;
     gu_target_t t;
-    int i, bad, covered;
-    memset(wt, 0, sizeof wt);
-    for (i = 0; i < 3; i++) {
-        bind[i] = gu_wide_tri_pos[i];
-        bind[i].x = i < 2 ? 0 : gu_wide_tri_pos[i].x;
-        q16_mat4_translate(&bones[i], i < 2 ? gu_wide_tri_pos[i].x : 0, 0, 0);
-        wt[i].bone[0] = (uint8_t)i;
-        wt[i].count = 1;
-    }
-    skin.weights = wt;
-    skin.bones = bones;
-    skin.vertex_count = 3;
-    skin.bone_count = 3;
+    int bad, covered;
+    wide_skin(bind, bones, wt, &skin);
     gu_tri_scene(&ts, bind);
     ts.obj.skin = &skin;
     FXT_CHECK(ts.mesh.bound_radius < Q16(30.0));
