@@ -30,6 +30,7 @@ import numpy as np
 from . import protocol as P
 from .errors import LinkIOError, UsageError, VerifyError
 from .link import DeviceError, DeviceReset, Link
+from .matrix import unit
 from .transport import Transport, open_transport
 
 __all__ = ["Device", "DeviceError", "DeviceReset", "MeshUpload", "NativeImage", "PIXEL_FORMATS"]
@@ -216,16 +217,15 @@ def _flag(what: str, value: Any) -> int:
 
 
 def _direction(d: Any) -> List[int]:
-    """A light direction as 3 q16 of unit length. It is scaled down by its largest component
-    first: the norm of (1e200, 0, 0) overflows, that of (1e-320, 0, 0) is 0."""
+    """A light direction as 3 q16 of unit length (fixel.matrix.unit: scaled down first, so
+    (1e200, 0, 0) and (1e-320, 0, 0) are normalized too)."""
     try:
         a = np.asarray(d, dtype=np.float64)
     except (TypeError, ValueError):
         a = np.zeros(0)
     if a.shape != (3,) or not np.all(np.isfinite(a)) or not a.any():
         raise UsageError(f"light direction {d!r} is not 3 finite numbers, not all zero")
-    a = a / float(np.abs(a).max())
-    return [P.q16(float(v)) for v in a / float(np.linalg.norm(a))]
+    return [P.q16(float(v)) for v in unit(a)]
 
 
 def blob_from_mesh(mesh: Any) -> bytes:

@@ -27,6 +27,17 @@ def q16(value: float) -> int:
     return r
 
 
+def unit(v: Sequence[float]) -> np.ndarray:
+    """v scaled to length 1 (zero stays zero); scaled down first, since the norm of
+    (1e200, 1e200, 0) overflows and v / inf is zero, and that of (1e-320, 0, 0) is 0."""
+    a = np.asarray(v, dtype=np.float64)
+    big = float(np.abs(a).max())
+    if big == 0:
+        return a
+    a = a / big
+    return a / float(np.linalg.norm(a))
+
+
 def q16_array(values: np.ndarray) -> np.ndarray:
     """Vectorised q16(): float array -> int32 array, rejecting non-finite or out-of-range values."""
     a = np.asarray(values, dtype=np.float64)

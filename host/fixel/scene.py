@@ -510,7 +510,7 @@ def _rotation(node: _Node) -> np.ndarray:
         if not any(axis):
             raise f["axis"].err("axis must not be zero")
         try:
-            return mx.rotate(f["angle"].num(), _unit(axis))
+            return mx.rotate(f["angle"].num(), mx.unit(axis))
         except ValueError as e:
             raise f["axis"].err(str(e)) from None
     return mx.rotate_xyz(*node.vec(3))
@@ -575,24 +575,13 @@ def _projection(node: _Node) -> Projection:
     raise f["type"].err(f"expected perspective, orthographic or matrix, got {kind!r}")
 
 
-def _unit(v: Sequence[float]) -> np.ndarray:
-    """v scaled to length 1 (zero stays zero); scaled down first, since the norm of
-    (1e200, 1e200, 0) overflows and v / inf is zero."""
-    a = np.asarray(v, dtype=np.float64)
-    big = float(np.abs(a).max())
-    if big == 0:
-        return a
-    a = a / big
-    return a / float(np.linalg.norm(a))
-
-
 def _light(node: _Node) -> Light:
     f = node.obj(("direction", "color", "type"))
     if "type" in f and f["type"].text() != "directional":
         raise f["type"].err("only \"directional\" lights are supported")
     if "direction" not in f:
         raise node.err("a light needs \"direction\" (from the surface towards the light)")
-    d = _unit(f["direction"].vec(3))
+    d = mx.unit(f["direction"].vec(3))
     if not d.any():
         raise f["direction"].err("direction must not be zero")
     return Light((float(d[0]), float(d[1]), float(d[2])),
