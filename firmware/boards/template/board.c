@@ -12,10 +12,14 @@
  *          data may be asynchronous (DMA) if the bus calls hal_bus_ready() when done.
  *   panel  a driver from firmware/drivers/ (ssd0323, ssd1306, st7789, ili9341) bound to the
  *          bus, and the panel's size, format and band height.
+ * main() ends in board_run_app (../common/board_app.c), as every port's does: it starts the
+ * device loop, answers FAULT_RECORD with the last HardFault (PROTOCOL.md) and says so over
+ * the link when the loop does not fit its memory.
  * The lm3s6965evb and mps2-an385 folders are complete examples that run under QEMU. */
 #include <stddef.h>
 #include <stdint.h>
 
+#include "board_app.h"
 #include "board_cfg.h"
 #include "cortexm.h"
 #include "fixel/app.h"
@@ -85,10 +89,8 @@ int main(void)
     board_app_limits(&cfg);               /* PORT: in board_cfg.h */
     cfg.panel.flush = panel_flush;
     cfg.session_seed = (uint16_t)board_cycles();
-    if (fxl_app_init(&app, &cfg, app_mem, sizeof app_mem) != FXL_OK) {
-        for (;;) {
-        }
-    }
-    for (;;)
-        fxl_app_poll(&app);
+
+    /* Starts the device loop and adds FAULT_RECORD (the last HardFault, ../common); never
+     * returns. */
+    board_run_app(&app, &cfg, app_mem, sizeof app_mem);
 }
