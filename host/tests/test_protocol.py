@@ -38,7 +38,8 @@ def test_vectors_cover_every_message() -> None:
     types = {v["type"] for v in load_vectors() if v["expect"] == "ok"}
     for t in (P.HELLO, P.HELLO_INFO, P.ACK, P.ERROR, P.MESH_CREATE, P.MESH_WRITE, P.MESH_STATUS,
               P.MESH_COMMIT, P.SET_OBJECT, P.SET_MATRIX, P.SET_CAMERA, P.SET_LIGHT, P.SET_STATE,
-              P.DRAW_FRAME, P.READBACK, P.STATS, P.RESET):
+              P.DRAW_FRAME, P.READBACK, P.STATS, P.RESET, P.FAULT_RECORD,
+              P.FAULT_RECORD | P.REPLY):
         assert t in types, P.type_name(t)
 
 
@@ -53,7 +54,12 @@ def test_message_payloads_decode() -> None:
     assert P.unpack_state(by_name["set_state.bin"]) == [(1, 0x102030), (2, 0x404040)]
     hi = P.HelloInfo.unpack(by_name["hello_info.bin"])
     assert (hi.width, hi.height, hi.rx_window, hi.session) == (160, 120, 4096, 0x1234)
-    for name, cls in (("set_matrix.bin", P.SetMatrix), ("set_camera.bin", P.SetCamera)):
+    assert P.U32.unpack(by_name["fault_record.bin"]) == P.U32(P.FAULT_CLEAR)
+    fr = P.FaultRecord.unpack(by_name["fault_record_reply.bin"])
+    assert (fr.count, fr.pc, fr.lr, fr.xpsr) == (2, 0x12A4, 0xF31, 0x61000000)
+    assert (fr.cfsr, fr.hfsr) == (0x00010000, 0x40000000)
+    for name, cls in (("set_matrix.bin", P.SetMatrix), ("set_camera.bin", P.SetCamera),
+                      ("fault_record_reply.bin", P.FaultRecord)):
         with pytest.raises(P.ProtocolError):
             cls.unpack(by_name[name][:-1])
 

@@ -55,6 +55,26 @@ static size_t unhex(const char *hex, uint8_t *out)
     return n;
 }
 
+/* FAULT_RECORD's reply (PROTOCOL.md; firmware/boards/common/board_app.c writes it): count,
+ * pc, lr, xpsr, cfsr, hfsr, u32 each. A count of 0 comes with every other field 0. */
+static int fault_reply_roundtrip(const uint8_t *p, size_t n)
+{
+    uint8_t out[24];
+    uint32_t w[6], rest = 0;
+    size_t i;
+    if (n != sizeof out)
+        return 0;
+    for (i = 0; i < 6; i++) {
+        w[i] = proto_get32(p + 4 * i);
+        rest |= i ? w[i] : 0;
+    }
+    if (w[0] == 0 && rest != 0)
+        return 0;
+    for (i = 0; i < 6; i++)
+        proto_put32(out + 4 * i, w[i]);
+    return memcmp(out, p, n) == 0;
+}
+
 /* Decode + re-encode a payload by type; returns 1 when the bytes come back identical. */
 static int payload_roundtrip(uint8_t type, const uint8_t *p, size_t n)
 {
@@ -81,6 +101,8 @@ static int payload_roundtrip(uint8_t type, const uint8_t *p, size_t n)
     }
     case PROTO_DRAW_FRAME: case PROTO_RESET: { uint32_t v; if (proto_decode_u32(p, n, &v)) return 0; m = proto_encode_u32(v, out, sizeof out); break; }
     case PROTO_READBACK: { proto_readback_t v; if (proto_decode_readback(p, n, &v)) return 0; m = proto_encode_readback(&v, out, sizeof out); break; }
+    case PROTO_FAULT_RECORD: { uint32_t v; if (proto_decode_u32(p, n, &v) || (v & ~1u)) return 0; m = proto_encode_u32(v, out, sizeof out); break; }
+    case PROTO_FAULT_RECORD | PROTO_REPLY: return fault_reply_roundtrip(p, n);
     case PROTO_ACK: return n == PROTO_ACK_BYTES;
     case PROTO_NOP: case PROTO_STATS: return n == 0;
     default: return 0;

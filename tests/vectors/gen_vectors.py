@@ -2,7 +2,7 @@
 """Writes the shared protocol test vectors: one .bin per frame (the wire bytes, with the 0x00
 delimiter) and vectors.json describing each (header fields, payload hex, expected decode result).
 
-The C test (tests/unit/test_proto_vectors.c) and the Python test (host/tests/test_protocol_vectors.py)
+The C test (tests/unit/test_proto_vectors.c) and the Python test (host/tests/test_protocol.py)
 both decode every .bin, compare with the description, and re-encode the valid ones byte for byte.
 Run it again only when the protocol changes; the files are committed.
 """
@@ -58,6 +58,12 @@ def valid() -> list[tuple[str, P.Frame]]:
         ("readback_native", P.Frame(P.READBACK, P.Readback(3, 5, 11, 13, P.PIX_NATIVE).pack(), 0x1234, 4)),
         ("stats", P.Frame(P.STATS, b"", 0x1234, 5)),
         ("reset", P.Frame(P.RESET, P.U32(0).pack(), 0x1234, 6)),
+        # a board's last HardFault: an undefined instruction on a Cortex-M3 (CFSR UNDEFINSTR,
+        # HFSR FORCED), read and cleared
+        ("fault_record", P.Frame(P.FAULT_RECORD, P.U32(P.FAULT_CLEAR).pack(), 0x1234, 7)),
+        ("fault_record_reply", P.Frame(P.FAULT_RECORD | P.REPLY,
+                                       P.FaultRecord(2, 0x000012A4, 0x00000F31, 0x61000000,
+                                                     0x00010000, 0x40000000).pack(), 0x1234, 7, 8)),
     ]
 
 
