@@ -49,11 +49,12 @@ int dcs_init(dcs_panel_t *p, hal_bus_t *bus, const dcs_config_t *cfg, uint8_t *t
 int dcs_command(dcs_panel_t *p, uint8_t cmd, const uint8_t *params, uint32_t n)
 {
     int rc = hal_bus_cmd(p->bus, &cmd, 1);
-    p->bytes_sent += 1u + n;
     if (rc == HAL_BUS_OK && n > 0) {
         rc = hal_bus_data(p->bus, params, n, 0);
         hal_bus_wait(p->bus); /* params may live on the caller's stack */
     }
+    if (rc == HAL_BUS_OK)
+        p->bytes_sent += 1u + n;
     return rc;
 }
 
@@ -128,14 +129,10 @@ int dcs_flush_start(dcs_panel_t *p, const fxl_rect_t *rect, const uint8_t *pixel
         return flush_failed(p, rc, 0);
     if ((rc = hal_bus_cmd(bus, &ramwr, 1)) != HAL_BUS_OK)
         return flush_failed(p, rc, 0);
-    p->bytes_sent += 11u + row_bytes * h;
-    p->flushes++;
-
     if (p->cfg.format == FXL_FMT_RGB565_BE) {
         /* hal_bus_data_rows completes the flush on an error itself */
         if ((rc = hal_bus_data_rows(bus, pixels, row_bytes, h, stride)) != HAL_BUS_OK)
             return flush_failed(p, rc, 1);
-        return HAL_BUS_OK;
     } else {
         /* Little-endian band: swap bytes into one half of the scratch while the bus sends
          * the other half. */
@@ -160,8 +157,12 @@ int dcs_flush_start(dcs_panel_t *p, const fxl_rect_t *rect, const uint8_t *pixel
                 k++;
             }
         }
-        return HAL_BUS_OK;
     }
+    /* Counted once every transfer of the flush was accepted: a flush cut short counts in
+     * errors alone. */
+    p->bytes_sent += 11u + row_bytes * h;
+    p->flushes++;
+    return HAL_BUS_OK;
 }
 
 void dcs_flush(void *user, const fxl_rect_t *rect, const uint8_t *pixels, uint32_t stride)

@@ -400,7 +400,7 @@ static void test_dcs_flush_bus_error_completes(void)
     st7789_t lcd;
     st7789_config_t cfg;
     fxl_rect_t r = {10, 20, 6, 3};
-    uint32_t le, async, k, failed;
+    uint32_t le, async, k, failed, sent0;
     for (le = 0; le < 2; le++)
         for (async = 0; async < 2; async++) {
             failed = 0;
@@ -419,11 +419,17 @@ static void test_dcs_flush_bus_error_completes(void)
                     cfg.scratch_bytes = sizeof scratch; /* 8-byte pieces: a 12-byte row is two */
                 }
                 FXT_CHECK_EQ_I(st7789_init(&lcd, &fb.f.bus, &cfg), HAL_BUS_OK);
+                sent0 = lcd.bytes_sent;
                 fake_bus_reset_counts(&fb.f);
                 fb.ops = 0;
                 fb.fail_at = k;
                 rc = dcs_flush_start(&lcd, &r, band, 240u * 2u); /* stride > row: one transfer a row */
                 hal_bus_wait(&fb.f.bus);
+                /* only a flush that went out whole counts as sent */
+                FXT_CHECK_MSG(lcd.flushes == (rc == HAL_BUS_OK) &&
+                              lcd.bytes_sent == sent0 + (rc == HAL_BUS_OK ? 11u + 6u * 2u * 3u : 0u),
+                              "le %u async %u, op %u fails: rc %d, flushes %u, bytes_sent +%u", le,
+                              async, k, rc, (unsigned)lcd.flushes, (unsigned)(lcd.bytes_sent - sent0));
                 FXT_CHECK_MSG(fb.f.done_calls == 1, "le %u async %u, op %u fails: on_done %u times",
                               le, async, k, fb.f.done_calls);
                 FXT_CHECK_MSG(fb.f.bus.busy == 0, "le %u async %u, op %u fails: bus left busy",
@@ -448,6 +454,15 @@ static void test_dcs_flush_bus_error_completes(void)
             /* CASET, 4, RASET, 4, RAMWR, then 3 rows (BE) or 3 x 2 pieces (LE) */
             FXT_CHECK_EQ_I(failed, le ? 11u : 8u);
         }
+    /* A command the bus refused is not counted as sent: SWRESET fails, init stops there. */
+    dcs_model_init(&m, 240, 320);
+    fake_bus_init(&fb.f, &m, dcs_model_cmd, dcs_model_data, dcs_model_delay, 0);
+    hal_bus_init(&fb.f.bus, &failing_ops, &fb);
+    fb.ops = 0;
+    fb.fail_at = 0;
+    st7789_config_240x240(&cfg);
+    FXT_CHECK_EQ_I(st7789_init(&lcd, &fb.f.bus, &cfg), HAL_BUS_EIO);
+    FXT_CHECK_EQ_I(lcd.bytes_sent, 0);
 }
 
 /* ------------------------------------------------------------------ SSD1306 */

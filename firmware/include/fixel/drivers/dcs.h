@@ -56,8 +56,9 @@ typedef struct dcs_panel {
     hal_bus_t *bus;
     dcs_config_t cfg;
     uint8_t param[8];               /* window parameters, kept until sent */
-    uint32_t bytes_sent;            /* command + parameter + pixel bytes, since init */
-    uint32_t flushes;
+    uint32_t bytes_sent;            /* command + parameter + pixel bytes since init, of the
+                                       commands and flushes the bus took whole */
+    uint32_t flushes;               /* flushes sent whole (not rejected or cut short) */
     uint32_t rejected;              /* flushes dropped: bad rectangle or format */
     uint32_t errors;                /* flushes cut short by a bus error */
 } dcs_panel_t;
