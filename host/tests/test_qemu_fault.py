@@ -59,6 +59,7 @@ def test_fault_is_reported_after_the_reset(which: str, capsys: pytest.CaptureFix
         with Device.connect(board.url, connect_timeout=20) as dev:
             assert dev.link.info.features & FEAT_FAULT
             rec = fault_record(dev)
+            long = dev.link.send(FAULT_RECORD, struct.pack("<I", FAULT_LONG), reply=True)
             api = dev.fault_record()  # fixel.api, as the raw frames read it
         # the CLI on the same board (a second connection: the record is still there)
         port = ["--port", board.url, "--timeout", "20"]
@@ -70,6 +71,8 @@ def test_fault_is_reported_after_the_reset(which: str, capsys: pytest.CaptureFix
             after: Optional[dict[str, int]] = fault_record(dev)
             api_after = dev.fault_record()
     assert rec["count"] == 1, rec
+    # one fault, then a start in normal mode whose first frame ended the streak
+    assert long is not None and struct.unpack("<8I", long.payload)[6:] == (0, 0)
     assert start <= rec["pc"] < start + size, (f"pc {rec['pc']:#x} is not in fault_probe_fault "
                                                f"({start:#x}..{start + size:#x})")
     assert rec["xpsr"] & 0x1FF == 0, "the fault was taken in thread mode"
@@ -90,3 +93,40 @@ def test_fault_is_reported_after_the_reset(which: str, capsys: pytest.CaptureFix
     assert f"  xpsr       0x{rec['xpsr']:08X}" in info_out
     cfsr_line = f"  cfsr       0x{rec['cfsr']:08X} " + ("UNDEFINSTR" if which == "m3" else "(no bit set")
     assert cfsr_line in info_out, info_out
+
+
+LOOP_BUILDS = {
+    "m3": (BUILD / "arm" / "m3-os" / "emu" / "fault_loop_probe.elf", None),
+    "m0": (BUILD / "arm" / "m0-os" / "emu" / "fault_loop_probe.elf", "cortex-m0"),
+}
+SAFE_AFTER = 3  # BOARD_FAULT_SAFE_AFTER, firmware/boards/common/cortexm.h
+FAULT_LONG = 2  # FAULT_RECORD flags bit 1: also streak and mode
+
+
+@pytest.mark.parametrize("which", ["m3", "m0"])
+def test_board_faulting_on_every_start_stays_up_in_safe_mode(which: str) -> None:
+    """tests/emu/fault_loop_probe.c faults in the panel bring-up on every start. After
+    SAFE_AFTER faults in a row the board starts without it (safe mode) and answers HELLO,
+    FAULT_RECORD and the scene messages instead of resetting for ever."""
+    require_tool("qemu-system-arm")
+    elf, cpu = LOOP_BUILDS[which]
+    require(elf.exists(), f"{elf} not built (make {elf.relative_to(REPO)})")
+    from fixel.api import Device
+    from qemu import Board
+    start, size = symbol(str(elf), "fault_loop_probe_fault")
+    with Board(str(elf), machine="lm3s6965evb", cpu=cpu) as board:
+        with Device.connect(board.url, connect_timeout=20) as dev:
+            short = fault_record(dev)
+            reply = dev.link.send(FAULT_RECORD, struct.pack("<I", FAULT_LONG), reply=True)
+            assert reply is not None and len(reply.payload) == 32
+            words = struct.unpack("<8I", reply.payload)
+            dev.draw()  # the device loop runs; the panel is left out
+            dev.link.send(FAULT_RECORD, struct.pack("<I", 1), reply=True)
+            cleared = struct.unpack("<8I", dev.link.send(
+                FAULT_RECORD, struct.pack("<I", FAULT_LONG), reply=True).payload)
+    assert short["count"] == SAFE_AFTER, short
+    assert start <= short["pc"] < start + size
+    assert words[:6] == tuple(short.values())
+    assert words[6:] == (SAFE_AFTER, 1), "streak, mode bit 0 (safe)"
+    # cleared: the record is gone, safe mode lasts until the next reset
+    assert cleared == (0, 0, 0, 0, 0, 0, 0, 1)

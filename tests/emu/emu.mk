@@ -121,3 +121,18 @@ $(call fxl_arm_objs,$(1),tests/emu/fault_probe.c): ARM_EXTRA_CFLAGS += -I$(BOARD
 HOST_TEST_DEPS += $(BUILD)/arm/$(1)/emu/fault_probe.elf
 endef
 $(foreach v,m3-os m0-os,$(eval $(call fault_probe_elf,$(v))))
+
+# The same firmware made to fault on every start, in its panel bring-up
+# (tests/emu/fault_loop_probe.c): after a few faults in a row it starts in safe mode.
+FAULT_LOOP_PROBE_SRCS := firmware/boards/lm3s6965evb/board.c $(BOARD_COMMON)/board_app.c \
+                         tests/emu/fault_loop_probe.c $(BOARD_COMMON_SRCS)
+define fault_loop_probe_elf
+$(BUILD)/arm/$(1)/emu/fault_loop_probe.elf: $(call fxl_arm_objs,$(1),$(FAULT_LOOP_PROBE_SRCS)) \
+    $(call fxl_arm_libs,$(1),app proto render drivers core) $(LM3S_LD)
+	@mkdir -p $$(@D)
+	$$(ARM_CC) $$(ARM_VFLAGS_$(1)) -nostartfiles -L$(BOARD_COMMON) -T$(LM3S_LD) $(ARM_LDFLAGS) \
+	  -Wl,--wrap=ssd0323_init $$(filter %.o,$$^) -Wl,--start-group $$(filter %.a,$$^) \
+	  -lc -lgcc -Wl,--end-group -o $$@
+HOST_TEST_DEPS += $(BUILD)/arm/$(1)/emu/fault_loop_probe.elf
+endef
+$(foreach v,m3-os m0-os,$(eval $(call fault_loop_probe_elf,$(v))))

@@ -3,6 +3,9 @@
 #include "cortexm.h"
 
 #define FAULT_REPLY_BYTES 24u
+#define FAULT_REPLY_LONG_BYTES 32u
+#define FAULT_FLAG_CLEAR 1u
+#define FAULT_FLAG_LONG  2u       /* also streak and mode (bit 0: safe mode) */
 
 static void put_u32(uint8_t *p, uint32_t v)
 {
@@ -12,8 +15,8 @@ static void put_u32(uint8_t *p, uint32_t v)
     p[3] = (uint8_t)(v >> 24);
 }
 
-/* FAULT_RECORD (PROTOCOL.md): flags u32 (bit 0: clear the record once read) -> count, pc,
- * lr, xpsr, cfsr, hfsr, u32 each. */
+/* FAULT_RECORD (PROTOCOL.md): flags u32 (bit 0: clear the record once read; bit 1: the
+ * long reply) -> count, pc, lr, xpsr, cfsr, hfsr, and with bit 1 streak and mode, u32 each. */
 static proto_err_t fault_request(void *user, struct fxl_app *app, const proto_header_t *h,
                                  const uint8_t *payload, fxl_app_reply_t *reply)
 {
@@ -25,25 +28,46 @@ static proto_err_t fault_request(void *user, struct fxl_app *app, const proto_he
         return PROTO_E_LENGTH;
     uint32_t flags = (uint32_t)payload[0] | (uint32_t)payload[1] << 8 |
                      (uint32_t)payload[2] << 16 | (uint32_t)payload[3] << 24;
-    if (flags & ~1u) {
-        reply->msg = "FAULT_RECORD flags: bit 0 only";
+    if (flags & ~(FAULT_FLAG_CLEAR | FAULT_FLAG_LONG)) {
+        reply->msg = "FAULT_RECORD flags: bits 0 and 1 only";
         return PROTO_E_ARG;
     }
-    if (reply->cap < FAULT_REPLY_BYTES)
+    size_t len = (flags & FAULT_FLAG_LONG) ? FAULT_REPLY_LONG_BYTES : FAULT_REPLY_BYTES;
+    if (reply->cap < len)
         return PROTO_E_NO_MEMORY;
     board_fault_t f;
     board_fault_get(&f);
-    const uint32_t words[6] = {f.count, f.pc, f.lr, f.xpsr, f.cfsr, f.hfsr};
-    for (unsigned i = 0; i < 6u; i++)
+    const uint32_t words[8] = {f.count, f.pc, f.lr, f.xpsr, f.cfsr, f.hfsr, f.streak,
+                               (uint32_t)(board_fault_safe_mode() != 0)};
+    for (unsigned i = 0; 4u * i < len; i++)
         put_u32(reply->payload + 4u * i, words[i]);
-    reply->len = FAULT_REPLY_BYTES;
-    if (flags & 1u)
+    reply->len = len;
+    if (flags & FAULT_FLAG_CLEAR)
         board_fault_clear();
     return PROTO_OK;
 }
 
-void board_run_app(fxl_app_t *app, const fxl_app_config_t *cfg, uint8_t *mem, size_t mem_bytes)
+/* Safe mode's panel: nothing reaches it (its bring-up was skipped). */
+static void safe_flush(void *user, const fxl_rect_t *rect, const uint8_t *pixels, uint32_t stride)
 {
+    (void)user;
+    (void)rect;
+    (void)pixels;
+    (void)stride;
+}
+
+void board_run_app(fxl_app_t *app, const fxl_app_config_t *board_cfg, uint8_t *mem,
+                   size_t mem_bytes)
+{
+    fxl_app_config_t safe_cfg;
+    const fxl_app_config_t *cfg = board_cfg;
+    int safe = board_fault_safe_mode();
+    if (safe) {
+        safe_cfg = *board_cfg;
+        safe_cfg.panel.flush = safe_flush;
+        safe_cfg.panel.flush_user = NULL;
+        cfg = &safe_cfg;
+    }
     size_t need = fxl_app_mem_bytes(cfg);
     if (need == 0 || need > mem_bytes || fxl_app_init(app, cfg, mem, mem_bytes) != FXL_OK) {
         /* Say why to whoever talks to the board, each time it sends something. */
@@ -56,6 +80,13 @@ void board_run_app(fxl_app_t *app, const fxl_app_config_t *cfg, uint8_t *mem, si
     }
     fxl_app_add_handler(app, PROTO_BOARD_FIRST, PROTO_BOARD_LAST, fault_request, NULL,
                         PROTO_FEAT_FAULT);
+    /* The first frame handled in normal mode ends a streak of fault resets: a host can read
+     * the record now. */
+    if (!safe) {
+        while (fxl_app_poll(app) == 0) {
+        }
+        board_fault_streak_end();
+    }
     for (;;)
         fxl_app_poll(app);
 }

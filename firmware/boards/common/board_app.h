@@ -12,7 +12,9 @@
  * device loop does not fit (fxl_app_mem_bytes is 0 or over mem_bytes, or fxl_app_init fails)
  * it answers each byte the link receives with "fixel: device loop does not fit\r\n" instead,
  * so that whoever talks to the board is told why. It adds FAULT_RECORD (0x60, PROTOCOL.md:
- * the last HardFault, cortexm.h board_fault_t) to the loop's messages. Never returns. */
+ * the last HardFault, cortexm.h board_fault_t) to the loop's messages. In safe mode
+ * (board_fault_safe_mode: faults in a row) the loop runs with the panel flush left out;
+ * otherwise the first frame it handles ends the streak of fault resets. Never returns. */
 void board_run_app(fxl_app_t *app, const fxl_app_config_t *cfg, uint8_t *mem, size_t mem_bytes);
 
 #endif

@@ -36,7 +36,7 @@ uint32_t board_cycles(void);
 void board_semihost_write(const char *buf, uint32_t len);   /* to the host's stdout */
 void board_semihost_exit(int code);                          /* SYS_EXIT_EXTENDED */
 
-/* The last HardFault, kept across a reset (not a power cycle) in the top 32 bytes of RAM,
+/* The last HardFault, kept across a reset (not a power cycle) in the top 48 bytes of RAM,
  * which sections.ld leaves out of the stack and startup.c does not clear. The HardFault
  * handler (startup.c) records it from the exception's stack frame and then calls
  * board_fault_stop(); board_app.c answers FAULT_RECORD (PROTOCOL.md) with it, so a board
@@ -45,10 +45,24 @@ typedef struct board_fault {
     uint32_t count;             /* faults since power-up or the last clear; 0: none */
     uint32_t pc, lr, xpsr;      /* of the faulting code, from the exception stack frame */
     uint32_t cfsr, hfsr;        /* SCB fault status on ARMv7-M; 0 on ARMv6-M (none there) */
+    uint32_t streak;            /* faults in a row: resets by a fault with no host frame
+                                   handled in between (board_fault_streak_end) */
 } board_fault_t;
 /* Copies the record to *out (all 0 when none is kept) and returns its count. */
 uint32_t board_fault_get(board_fault_t *out);
 void board_fault_clear(void);
+
+/* Safe mode: a board that faulted BOARD_FAULT_SAFE_AFTER times in a row starts without the
+ * work that may fault again. board_fault_safe_mode() says so for this start (latched at
+ * reset by board_fault_start, from startup.c); a port then skips its panel bring-up, and
+ * board_run_app runs the device loop with the panel flush left out, so that the host can
+ * read the record. A start in normal mode that handles a host's frame ends the streak
+ * (board_fault_streak_end, called by board_run_app); clearing the record ends safe mode at
+ * the next reset. */
+#define BOARD_FAULT_SAFE_AFTER 3u
+void board_fault_start(void);
+int board_fault_safe_mode(void);
+void board_fault_streak_end(void);
 /* What a HardFault ends with once it is recorded; never returns. The default (weak) resets
  * the system (AIRCR.SYSRESETREQ); the semihosted test runtime (syscalls_test.c) ends the
  * QEMU run with status 99 instead, so a crash is never a pass. */

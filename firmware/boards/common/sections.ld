@@ -37,10 +37,10 @@ SECTIONS
     . = ALIGN(8);
     end = .;          /* newlib's heap starts here (tests only; firmware does not allocate) */
     __heap_start = .;
-    /* The last fault (startup.c, board_fault_t): the top 32 bytes of RAM, above the stack
+    /* The last fault (startup.c, board_fault_t): the top 48 bytes of RAM, above the stack
      * and in no output section, so neither startup.c nor a loader (QEMU -kernel zeroes
      * .bss on every reset) clears it. It survives a reset, not a power cycle. */
-    __fault_record = ORIGIN(RAM) + LENGTH(RAM) - 32;
+    __fault_record = ORIGIN(RAM) + LENGTH(RAM) - 48;
     __stack_top = __fault_record;
     __heap_limit = __stack_top - BOARD_STACK_SIZE;
     ASSERT(__heap_start <= __heap_limit, "RAM overflow: data + bss + stack do not fit")

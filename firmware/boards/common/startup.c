@@ -52,6 +52,7 @@ void Reset_Handler(void)
         *dst++ = *src++;
     for (dst = __bss_start__; dst < __bss_end__; dst++)
         *dst = 0;
+    board_fault_start();
     static char name[] = "fixel";
     static char *argv[] = {name, 0};
     int code = main(1, argv);
@@ -72,12 +73,13 @@ void Default_Handler(void)
 }
 
 /* ------------------------------------------------------------------ the fault record */
-/* Eight words at the top of RAM (sections.ld): magic, count, pc, lr, xpsr, cfsr, hfsr and a
- * check word. RAM holds anything after power-up: a record counts only with its magic and
- * check word right. */
+/* Twelve words at the top of RAM (sections.ld): magic, count, pc, lr, xpsr, cfsr, hfsr,
+ * streak, three zero words and a check word. RAM holds anything after power-up: a record
+ * counts only with its magic and check word right. */
 extern uint32_t __fault_record[];
 #define FAULT_MAGIC 0xFA17C0DEu
-#define FAULT_WORDS 8u
+#define FAULT_WORDS 12u
+#define FAULT_STREAK 7u
 #define SCB_AIRCR BOARD_REG32(0xE000ED0Cu)
 #define SCB_CFSR  BOARD_REG32(0xE000ED28u)
 #define SCB_HFSR  BOARD_REG32(0xE000ED2Cu)
@@ -105,7 +107,31 @@ uint32_t board_fault_get(board_fault_t *out)
     out->xpsr = ok ? r[4] : 0;
     out->cfsr = ok ? r[5] : 0;
     out->hfsr = ok ? r[6] : 0;
+    out->streak = ok ? r[FAULT_STREAK] : 0;
     return out->count;
+}
+
+/* Latched at reset (board_fault_start), so that clearing the record does not end it. */
+static uint8_t fault_safe;
+
+void board_fault_start(void)
+{
+    const volatile uint32_t *r = __fault_record;
+    fault_safe = (uint8_t)(fault_valid(r) && r[FAULT_STREAK] >= BOARD_FAULT_SAFE_AFTER);
+}
+
+int board_fault_safe_mode(void)
+{
+    return fault_safe;
+}
+
+void board_fault_streak_end(void)
+{
+    volatile uint32_t *r = __fault_record;
+    if (!fault_valid(r) || r[FAULT_STREAK] == 0)
+        return;
+    r[FAULT_STREAK] = 0;
+    r[FAULT_WORDS - 1u] = fault_check(r);
 }
 
 void board_fault_clear(void)
@@ -120,7 +146,9 @@ void board_fault_save(const uint32_t *frame);
 void board_fault_save(const uint32_t *frame)
 {
     volatile uint32_t *r = __fault_record;
-    uint32_t count = fault_valid(r) ? r[1] + 1u : 1u;
+    int valid = fault_valid(r);
+    uint32_t count = valid ? r[1] + 1u : 1u;
+    uint32_t streak = valid ? r[FAULT_STREAK] + 1u : 1u;
     r[0] = FAULT_MAGIC;
     r[1] = count;
     r[2] = frame[6];
@@ -133,6 +161,9 @@ void board_fault_save(const uint32_t *frame)
     r[5] = 0;
     r[6] = 0;
 #endif
+    r[FAULT_STREAK] = streak;
+    for (uint32_t i = FAULT_STREAK + 1u; i + 1u < FAULT_WORDS; i++)
+        r[i] = 0;
     r[FAULT_WORDS - 1u] = fault_check(r);
     board_fault_stop();
     for (;;) {

@@ -159,8 +159,10 @@ int main(void)
 {
     board_systick_start();
     uart_init();
-    ssi_init();
-    ssd0323_init(&oled, &oled_bus);
+    if (!board_fault_safe_mode()) {       /* faults in a row: no panel (cortexm.h) */
+        ssi_init();
+        ssd0323_init(&oled, &oled_bus);
+    }
     board_irq_on();
 
     fxl_app_config_t cfg;

@@ -78,6 +78,9 @@ int main(void)
 {
     board_systick_start();
     hal_bus_init(&panel_bus, &bus_ops, &panel_bus);   /* PORT: clocks, pins, UART, SPI first */
+    if (!board_fault_safe_mode()) {
+        /* PORT: the panel driver's init (st7789_init, ...): skipped after faults in a row */
+    }
 
     fxl_app_config_t cfg;
     fxl_app_config_defaults(&cfg);
