@@ -478,10 +478,14 @@ def _precheck_ply(data: bytes, name: str) -> None:
                 raise InputError(f"{name}: bad PLY element line {raw!r}") from None
         elif t[0] == "property" and elements:
             props = elements[-1][2]
-            if len(t) >= 5 and t[1] == "list":
-                props.append(("list", t[2], t[3], t[4]))
-            elif len(t) >= 3:
-                props.append(("scalar", t[1], t[1], t[2]))
+            prop = (("list", t[2], t[3], t[4]) if len(t) >= 5 and t[1] == "list"
+                    else ("scalar", t[1], t[1], t[2]) if len(t) >= 3 else None)
+            if prop is None:
+                continue
+            if any(q[3] == prop[3] for q in props):  # numpy refused the row dtype: ValueError
+                raise InputError(f"{name}: element {elements[-1][0]!r} declares property "
+                                 f"{prop[3]!r} twice")
+            props.append(prop)
     if fmt == "ascii":
         rows = [ln for ln in body.splitlines() if ln.strip()]
         need = sum(e[1] for e in elements)

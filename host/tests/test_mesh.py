@@ -403,3 +403,18 @@ def test_valid_text_variants_load(tmp_path: Path, ext: str, data: bytes) -> None
     m = fm.load(p)
     assert m.positions.tolist() == [[0, 0, 0], [1, 0, 0], [0, 1, 0]]
     assert m.indices.tolist()[0] == [0, 1, 2]
+
+
+@pytest.mark.parametrize("fmt", ["binary_little_endian", "ascii"])
+def test_ply_repeated_property_refused(tmp_path: Path, fmt: str) -> None:
+    """A binary PLY whose vertex element named a property twice ended in "ValueError: field
+    'x' occurs more than once" (exit code 4, an I/O error) instead of naming the file."""
+    head = (f"ply\nformat {fmt} 1.0\nelement vertex 3\nproperty float x\nproperty float y\n"
+            "property float x\nelement face 1\nproperty list uchar int vertex_indices\n"
+            "end_header\n").encode()
+    body = (struct.pack("<9f", 0, 0, 0, 1, 0, 0, 0, 1, 0) + struct.pack("<B3i", 3, 0, 1, 2)
+            if fmt != "ascii" else b"0 0 0\n1 0 0\n0 1 0\n3 0 1 2\n")
+    p = tmp_path / "dup.ply"
+    p.write_bytes(head + body)
+    with pytest.raises(InputError, match=r"dup\.ply: element 'vertex' declares property 'x' twice"):
+        fm.load(p)
