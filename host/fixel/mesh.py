@@ -312,6 +312,8 @@ _OBJ_VN = re.compile(rb"^[ \t]*vn[ \t]", re.M)
 #: the texture coordinate and normal of a face entry v/vt/vn (either may be empty)
 _OBJ_SLOTS = re.compile(rb"(?<![/\w-])-?\d+/(-?\d*)(?:/(-?\d*))?")
 _OBJ_WHAT = ("texture coordinate", "vt"), ("normal", "vn")
+#: a v or vn line with fewer than the 3 numbers x y z (after _obj_text)
+_OBJ_SHORT_V = re.compile(rb"^vn?(?: +[^ \n]+){0,2} *$", re.M)
 
 
 _OBJ_INDENT = re.compile(rb"^[ \t]+", re.M)
@@ -353,7 +355,13 @@ def _stl_text(data: bytes) -> bytes:
 
 
 def _precheck_obj(data: bytes, name: str) -> None:
-    """Face indices of an OBJ, checked here since trimesh reports them only as an IndexError."""
+    """Face indices of an OBJ, checked here since trimesh reports them only as an IndexError,
+    and vertices and normals with fewer than 3 numbers."""
+    short_v = _OBJ_SHORT_V.search(data)
+    if short_v is not None:  # trimesh read the numbers of all lines as one list, in threes
+        line = data.count(b"\n", 0, short_v.start()) + 1
+        raise InputError(f"{name}: line {line}: '{short_v.group(0).decode(errors='replace')}' "
+                         f"has fewer than 3 numbers (x y z)")
     bodies = _OBJ_F.findall(data)
     short = next((b for b in bodies if len(b.split()) < 3), None)
     if short is not None:  # trimesh drops such a face without a word

@@ -418,3 +418,18 @@ def test_ply_repeated_property_refused(tmp_path: Path, fmt: str) -> None:
     p.write_bytes(head + body)
     with pytest.raises(InputError, match=r"dup\.ply: element 'vertex' declares property 'x' twice"):
         fm.load(p)
+
+
+@pytest.mark.parametrize("text, line, entry", [
+    (b"v 0 0 0\nv 1 0\nv 0 1 0 0\nv 0 0 1\nf 1 2 3\nf 1 2 4\n", 2, "v 1 0"),
+    (b"v 0 0 0\r\nv 1 0 0\r\nv 0 1 0\r\nvn 0 1\r\nvn 0 0 1\r\nf 1//1 2//2 3//2\r\n", 4, "vn 0 1"),
+])
+def test_obj_vertex_with_two_numbers_refused(tmp_path: Path, text: bytes, line: int,
+                                             entry: str) -> None:
+    """trimesh read the numbers of every v line as one list cut in threes: 'v 1 0' followed
+    by 'v 0 1 0 0' loaded without a word, the third vertex (1, 0, 0) taken from the second
+    line's data."""
+    p = tmp_path / "short.obj"
+    p.write_bytes(text)
+    with pytest.raises(InputError, match=rf"short\.obj: line {line}: '{entry}' has fewer than 3"):
+        fm.load(p)
