@@ -481,9 +481,13 @@ def _precheck_ply(data: bytes, name: str) -> None:
             fmt = t[1]
         elif t[0] == "element" and len(t) == 3:
             try:
-                elements.append((t[1], int(t[2]), []))
+                count = int(t[2])
             except ValueError:
-                raise InputError(f"{name}: bad PLY element line {raw!r}") from None
+                count = -1
+            if count < 0:  # a binary one reached np.frombuffer, which raised ValueError
+                raise InputError(f"{name}: bad PLY element line {raw!r}: the count must be a "
+                                 f"whole number >= 0")
+            elements.append((t[1], count, []))
         elif t[0] == "property" and elements:
             props = elements[-1][2]
             prop = (("list", t[2], t[3], t[4]) if len(t) >= 5 and t[1] == "list"

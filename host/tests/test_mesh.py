@@ -433,3 +433,18 @@ def test_obj_vertex_with_two_numbers_refused(tmp_path: Path, text: bytes, line: 
     p.write_bytes(text)
     with pytest.raises(InputError, match=rf"short\.obj: line {line}: '{entry}' has fewer than 3"):
         fm.load(p)
+
+
+@pytest.mark.parametrize("fmt", ["binary_little_endian", "ascii"])
+def test_ply_negative_element_count_refused(tmp_path: Path, fmt: str) -> None:
+    """'element vertex -3' in a binary PLY ended in "ValueError: buffer size must be a
+    multiple of element size" (exit code 4); in an ASCII one, "3 vertices but no triangles"."""
+    head = (f"ply\nformat {fmt} 1.0\nelement vertex -3\nproperty float x\nproperty float y\n"
+            "property float z\nelement face 1\nproperty list uchar int vertex_indices\n"
+            "end_header\n").encode()
+    body = (struct.pack("<9f", 0, 0, 0, 1, 0, 0, 0, 1, 0) + struct.pack("<B3i", 3, 0, 1, 2)
+            if fmt != "ascii" else b"0 0 0\n1 0 0\n0 1 0\n3 0 1 2\n")
+    p = tmp_path / "neg.ply"
+    p.write_bytes(head + body)
+    with pytest.raises(InputError, match=r"neg\.ply: bad PLY element line 'element vertex -3'"):
+        fm.load(p)
