@@ -425,6 +425,11 @@ def _precheck_obj_relative(data: bytes, name: str) -> None:
                             f"('{key}' lines) are defined before it (OBJ indices start at 1)")
 
 
+#: an ASCII STL vertex or facet normal line without exactly 3 numbers (after _stl_text)
+_STL_BAD_VERTEX = re.compile(rb"^[ \t]*(?:vertex|facet[ \t]+normal)"
+                             rb"(?![ \t]+[^\s]+[ \t]+[^\s]+[ \t]+[^\s]+[ \t]*$)[^\n]*", re.M)
+
+
 def _precheck_stl(data: bytes, name: str) -> None:
     if len(data) >= 84:
         n = struct.unpack_from("<I", data, 80)[0]
@@ -434,6 +439,11 @@ def _precheck_stl(data: bytes, name: str) -> None:
     if head[:5].lower() == b"solid" and b"facet" in data[:4096]:
         if b"endsolid" not in data[-256:]:
             raise InputError(f"{name}: ASCII STL without 'endsolid': the file is truncated")
+        bad = _STL_BAD_VERTEX.search(data)
+        if bad is not None:  # trimesh read every vertex's numbers as one list, in threes
+            line = data.count(b"\n", 0, bad.start()) + 1
+            raise InputError(f"{name}: line {line}: '{bad.group(0).strip().decode(errors='replace')}'"
+                             f" does not have the 3 numbers x y z")
         return
     if len(data) < 84:
         raise InputError(f"{name}: {len(data)} bytes is too short for an STL file (truncated?)")

@@ -448,3 +448,14 @@ def test_ply_negative_element_count_refused(tmp_path: Path, fmt: str) -> None:
     p.write_bytes(head + body)
     with pytest.raises(InputError, match=r"neg\.ply: bad PLY element line 'element vertex -3'"):
         fm.load(p)
+
+
+def test_ascii_stl_vertex_without_three_numbers_refused(tmp_path: Path) -> None:
+    """trimesh read the numbers of every vertex line as one list cut in threes: 'vertex 1 0'
+    then 'vertex 0 1 0 0' loaded without a word as the triangle (0, 0, 0), (1, 0, 0),
+    (1, 0, 0): the third vertex shifted by one number."""
+    p = tmp_path / "shift.stl"
+    p.write_bytes(b"solid t\nfacet normal 0 0 1\n outer loop\n  vertex 0 0 0\n  vertex 1 0\n"
+                  b"  vertex 0 1 0 0\n endloop\nendfacet\nendsolid t\n")
+    with pytest.raises(InputError, match=r"shift\.stl: line 5: 'vertex 1 0' does not have the 3"):
+        fm.load(p)
