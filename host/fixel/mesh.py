@@ -576,10 +576,13 @@ def _check_ply_ascii_rows(name: str, element: str, props: list, rows: list) -> N
         return
     if any(p[0] == "list" for p in props):
         return
-    tok = np.array(b" ".join(rows).split())
-    if tok.size != len(rows) * len(props):
-        return  # a row with too few or many values: trimesh says so
-    table = tok.reshape(len(rows), len(props))
+    split = [r.split() for r in rows]
+    # a row of 5 values and one of 7 among rows of 6: trimesh dropped the colours unsaid
+    bad = next((k for k, t in enumerate(split) if len(t) != len(props)), None)
+    if bad is not None:
+        raise InputError(f"{name}: {element} {bad} has {len(split[bad])} values, the header "
+                         f"declares {len(props)}: {rows[bad].decode(errors='replace')!r}")
+    table = np.array(split).reshape(len(rows), len(props))
     for k, prop in enumerate(props):
         _check_ply_integers(name, prop, table[:, k], lambda r: f"{element} {r}")
     _check_ply_colours(name, element, props, lambda k: _ply_numbers(table[:, k]))

@@ -459,3 +459,15 @@ def test_ascii_stl_vertex_without_three_numbers_refused(tmp_path: Path) -> None:
                   b"  vertex 0 1 0 0\n endloop\nendfacet\nendsolid t\n")
     with pytest.raises(InputError, match=r"shift\.stl: line 5: 'vertex 1 0' does not have the 3"):
         fm.load(p)
+
+
+def test_ascii_ply_row_with_wrong_value_count_refused(tmp_path: Path) -> None:
+    """Vertex rows of 5, 7 and 6 values for 6 properties (x y z red green blue) loaded
+    without a word and without the colours: trimesh dropped them."""
+    p = tmp_path / "rows.ply"
+    p.write_bytes(b"ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nproperty float y\n"
+                  b"property float z\nproperty uchar red\nproperty uchar green\nproperty uchar blue\n"
+                  b"element face 1\nproperty list uchar int vertex_indices\nend_header\n"
+                  b"0 0 0 255 0\n1 0 0 0 255 0 0\n0 1 0 0 0 255\n3 0 1 2\n")
+    with pytest.raises(InputError, match=r"rows\.ply: vertex 0 has 5 values, the header declares 6"):
+        fm.load(p)
