@@ -157,6 +157,24 @@ def parse_block(raw: bytes) -> Optional[Block]:
                  fam if flags & FLAG_FAMILY_ID else None)
 
 
+#: Image.missing lists at most this many block numbers; Image.missing_count counts them all.
+MISSING_LISTED = 1024
+
+
+def _gaps(count: int, nums: set, limit: int) -> List[int]:
+    """The first `limit` numbers of range(count) that are not in nums, without building the
+    range: a block that says it is one of 4294967295 made set(range(count)) take minutes and
+    gigabytes."""
+    out: List[int] = []
+    expect = 0
+    for n in sorted(nums) + [count]:
+        out += range(expect, min(n, expect + limit - len(out)))
+        if len(out) >= limit:
+            break
+        expect = n + 1
+    return out
+
+
 @dataclass
 class Image:
     """What a UF2 file writes to flash: contiguous segments, with a report of what was skipped."""
@@ -166,7 +184,8 @@ class Image:
     duplicates: int = 0
     foreign: int = 0
     invalid: int = 0
-    missing: List[int] = field(default_factory=list)
+    missing: List[int] = field(default_factory=list)  # the first MISSING_LISTED numbers
+    missing_count: int = 0  # every missing block number (a count can say 4294967295)
 
     @property
     def base(self) -> int:
@@ -219,10 +238,11 @@ def decode(data: bytes, family: Optional[int] = None, strict: bool = False) -> I
         raise InputError("no UF2 blocks for this family" if family is not None
                          else "no valid UF2 blocks found")
     for count, nums in seen_numbers.items():
-        img.missing += sorted(set(range(count)) - nums)
-    if strict and img.missing:
-        raise InputError(f"UF2 blocks missing: numbers {img.missing[:8]}"
-                         f"{' ...' if len(img.missing) > 8 else ''}")
+        img.missing += _gaps(count, nums, MISSING_LISTED - len(img.missing))
+        img.missing_count += count - len(nums)
+    if strict and img.missing_count:
+        raise InputError(f"UF2 blocks missing: {img.missing_count}, numbers {img.missing[:8]}"
+                         f"{' ...' if img.missing_count > 8 else ''}")
     segs: List[Tuple[int, bytearray]] = []
     last_end = None
     for addr in sorted(by_addr):

@@ -102,6 +102,14 @@ def test_uf2_info(tmp_path: Path, capsys: pytest.CaptureFixture) -> None:
     assert "0x00002000..0x00002300" in out and "1 repeated" in out
 
 
+def test_uf2_info_counts_missing_blocks(tmp_path: Path, capsys: pytest.CaptureFixture) -> None:
+    block = bytearray(uf2.encode(bytes(256), 0x2000, uf2.FAMILIES["samd21"]))
+    block[24:28] = (0xFFFFFFFF).to_bytes(4, "little")  # "block 0 of 4294967295"
+    (tmp_path / "a.uf2").write_bytes(bytes(block))
+    assert run_cli("uf2", "--info", str(tmp_path / "a.uf2")) == 0
+    assert "4294967294 missing" in capsys.readouterr().out
+
+
 def test_uf2_info_without_family(tmp_path: Path, capsys: pytest.CaptureFixture) -> None:
     """--info without --family filtered by the conversion default, rp2040: a SAMD21 file was
     'no UF2 blocks for this family' (exit 2), and a mixed file hid the other families."""

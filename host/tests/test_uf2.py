@@ -181,3 +181,19 @@ def test_rp2040_blocks_the_boot_rom_would_drop(base: int, size: int, payload: in
     # aligned, in flash or byte-aligned in RAM: accepted
     assert len(uf2.encode(_image(size), 0x10FFFE00, uf2.FAMILIES["rp2040"])) == 2 * 512
     assert len(uf2.encode(_image(size), 0x20000004, uf2.FAMILIES["rp2040"])) == 2 * 512
+
+
+def test_huge_block_count_reported_without_listing_it() -> None:
+    """A block that says it is one of 4294967295 (a corrupt or hostile file) made decode build
+    set(range(count)): minutes and hundreds of gigabytes for `fixel uf2 --info`. The missing
+    numbers are counted, and only the first MISSING_LISTED listed (4M here keeps the old
+    code's failure short)."""
+    block = bytearray(uf2.encode(_image(256), 0x10000000, uf2.FAMILIES["rp2040"]))
+    struct.pack_into("<I", block, 24, 1 << 22)
+    img = uf2.decode(bytes(block))
+    assert img.missing_count == (1 << 22) - 1
+    assert img.missing == list(range(1, uf2.MISSING_LISTED + 1))
+    with pytest.raises(InputError, match=r"missing: 4194303, numbers \[1, 2, 3, 4, 5, 6, 7, 8\] \.\.\."):
+        uf2.decode(bytes(block), strict=True)
+    struct.pack_into("<I", block, 24, 0xFFFFFFFF)
+    assert uf2.decode(bytes(block)).missing_count == 0xFFFFFFFE

@@ -114,7 +114,7 @@ def cmd_uf2(args: argparse.Namespace) -> int:
         for addr, seg in img.segments:
             print(f"{addr:#010x}..{addr + len(seg):#010x}  {len(seg)} bytes")
         print(f"{img.blocks} blocks, {img.duplicates} repeated, {img.foreign} of other families, "
-              f"{img.invalid} invalid, {len(img.missing)} missing")
+              f"{img.invalid} invalid, {img.missing_count} missing")
         return 0
     if not args.output:
         raise UsageError("give -o FILE.uf2")
