@@ -902,12 +902,40 @@ class Device:
         """FAULT_RECORD: the board's last HardFault (count 0: none since power-up or the last
         clear); clear=True clears the record once read. fixel.fault names CFSR's and HFSR's
         bits. Boards announce it (HELLO_INFO features bit 6); the simulator does not, and
-        would answer E_TYPE."""
+        would answer E_TYPE.
+
+        clear=True reads the record first, then clears it (two requests; none to clear when
+        the count is 0). One request that read and cleared lost the record when a device reset
+        took its reply: sent again after the reset, it read the emptied record. Now, after a
+        reset, a record found empty is the one this call cleared, and the one read before is
+        returned; a record found again (the clear not applied, or a newer fault since) is
+        cleared and returned. A LinkIOError (a timeout, too many resets) while the clear is
+        not confirmed names the record read, which the device may have cleared."""
         if not self.info.features & P.FEAT_FAULT:
             raise UsageError(f"fault_record: this device has no fault record (HELLO_INFO features "
                              f"0x{self.info.features:X}, bit 6 clear): boards keep one, the simulator does not")
-        flags = P.FAULT_CLEAR if _flag("clear", clear) else 0
-        frame = self._query(P.FAULT_RECORD, P.U32(flags).pack())
+        if not _flag("clear", clear):
+            return self._resilient(lambda: self._fault_ask(0))
+        read: Optional[P.FaultRecord] = None  # read by this call, its clear not confirmed
+
+        def run() -> P.FaultRecord:
+            nonlocal read
+            rec = self._fault_ask(0)
+            if not rec.count:
+                return rec if read is None else read  # cleared by this call, its reply lost
+            read = rec
+            return self._fault_ask(P.FAULT_CLEAR)
+        try:
+            return self._resilient(run)
+        except LinkIOError as e:
+            if read is None:
+                raise
+            from .fault import describe  # fixel.fault imports fixel.protocol only
+            raise LinkIOError(f"{e}; the fault record read before it, which the device may have "
+                              f"cleared: {'; '.join(' '.join(line.split()) for line in describe(read))}") from e
+
+    def _fault_ask(self, flags: int) -> P.FaultRecord:
+        frame = self._ask(P.FAULT_RECORD, P.U32(flags).pack())
         return _decode(P.FAULT_RECORD, P.FaultRecord.unpack, frame.payload)
 
 

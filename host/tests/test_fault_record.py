@@ -4,19 +4,20 @@ names of CFSR's and HFSR's bits (fixel.fault), Device.fault_record against a scr
 has no fault record. test_qemu_fault.py reads a real record from the firmware under QEMU."""
 from __future__ import annotations
 
+import dataclasses
 import json
 import struct
 from typing import Callable, Iterator, List
 
 import pytest
 
-from fakedevice import FakeDevice, hello_info
+from fakedevice import FakeDevice, ResettingDevice, hello_info
 from fixel import fault as F
 from fixel import protocol as P
 from fixel import transport
 from fixel.api import Device
 from fixel.cli import main
-from fixel.errors import UsageError, VerifyError
+from fixel.errors import LinkIOError, UsageError, VerifyError
 
 # what the lm3s6965evb firmware built with tests/emu/fault_probe.c records on the Cortex-M3
 # (an undefined instruction in thread mode, escalated to HardFault): the shape of a real record
@@ -115,7 +116,7 @@ def test_device_reads_and_clears_the_record() -> None:
     assert rec == P.FaultRecord(*M3_RECORD)
     assert dev.fault_record(clear=True) == rec
     assert dev.fault_record() == P.FaultRecord()
-    assert board.flags == [0, P.FAULT_CLEAR, 0]
+    assert board.flags == [0, 0, P.FAULT_CLEAR, 0]  # clear=True reads first
 
 
 def test_device_without_the_feature_refused() -> None:
@@ -174,7 +175,7 @@ def test_cli_fault(board: Callable[..., FaultyBoard], capsys: pytest.CaptureFixt
     assert "cleared" in out.err
     assert main(["fault", "--port", "fake://"]) == 0
     assert "none since power-up" in capsys.readouterr().out
-    assert fake.flags == [0, 1, 0]
+    assert fake.flags == [0, 0, 1, 0]
 
 
 def test_cli_fault_without_the_feature(board: Callable[..., FaultyBoard],
@@ -225,3 +226,79 @@ def test_simulator_has_no_fault_record(capsys: pytest.CaptureFixture) -> None:
         assert "no fault record" in capsys.readouterr().err
         assert main(["info", "--port", sim.url]) == 0
         assert "fault" not in capsys.readouterr().out
+
+
+# ------------------------------------------------------------------------------ across a reset
+
+class ClearThenResetBoard(ResettingDevice):
+    """A board with a fault record that survives its resets (the top of RAM, startup.c). It
+    applies a FAULT_RECORD with the clear flag, then resets before the reply goes out (a
+    watchdog, a power dip): the host's retransmission meets the new session."""
+
+    def __init__(self, record: tuple = M3_RECORD, resets: int = 1) -> None:
+        super().__init__(lambda f, applied: False)
+        self.info = dataclasses.replace(self.info, features=WITH_FAULT)
+        self.record = record
+        self.resets = resets
+        self.flags: List[int] = []
+        self.answers[P.FAULT_RECORD] = self._fault
+
+    def _fault(self, f: P.Frame) -> bytes:
+        (flags,) = struct.unpack("<I", f.payload)
+        self.flags.append(flags)
+        reply = struct.pack("<6I", *self.record)
+        if flags & 1:
+            self.record = (0,) * 6
+        return reply
+
+    def write(self, data: bytes) -> None:
+        for f in P.FrameReader().feed(bytes(data)):
+            if (self.resets and f.type == P.FAULT_RECORD and f.session == self.session
+                    and f.seq == self.rx_next and f.payload == struct.pack("<I", P.FAULT_CLEAR)):
+                self.received.append(f)
+                self._fault(f)  # applied: cleared, and the reply never leaves
+                self.resets -= 1
+                self.restart()
+            else:
+                super().write(f.encode())
+
+
+def test_clear_whose_reply_a_reset_took_still_returns_the_record() -> None:
+    """The clear applied, its reply lost to a device reset: the call, run again once the
+    scene is restored, read the record the clear had emptied (count 0), and the fault was
+    never seen. The record is read first, then cleared; after a reset, a record found empty
+    was cleared by this call, and the one read is returned."""
+    board = ClearThenResetBoard()
+    dev = Device(board)
+    rec = dev.fault_record(clear=True)
+    assert rec == P.FaultRecord(*M3_RECORD)
+    assert dev.resets_seen == 1
+    assert dev.fault_record() == P.FaultRecord()
+
+
+def test_clear_across_a_reset_of_a_new_fault_returns_the_new_one() -> None:
+    """The clear applied, then the board faulted again (count 1, another pc) and reset: the
+    record the caller gets is the newest, and it is the one cleared."""
+    board = ClearThenResetBoard()
+    newer = (1, 0x0000_0500, 0x0000_0501, 0x6100_0000, 0x0200_0000, 0x4000_0000)
+    orig_restart = board.restart
+
+    def restart_with_fault() -> None:
+        orig_restart()
+        board.record = newer
+    board.restart = restart_with_fault  # type: ignore[method-assign]
+    dev = Device(board)
+    assert dev.fault_record(clear=True) == P.FaultRecord(*newer)
+    assert dev.fault_record() == P.FaultRecord()
+
+
+def test_clear_unconfirmed_at_a_timeout_names_the_record() -> None:
+    """The clear applied, and the board answers no more: the LinkTimeout names the record
+    read, which the caller would otherwise never see."""
+    board = ClearThenResetBoard()
+    dev = Device(board)
+    dev.link.max_tries, dev.link.min_rto, dev.link.initial_rto = 2, 0.01, 0.02
+    board.restart = lambda: setattr(board, "write", lambda data: None)  # type: ignore[method-assign]
+    with pytest.raises(LinkIOError, match="the fault record read before it, which the device may "
+                                          "have cleared: fault 1 since .* pc 0x00000428"):
+        dev.fault_record(clear=True)
