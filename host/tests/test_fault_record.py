@@ -302,3 +302,29 @@ def test_clear_unconfirmed_at_a_timeout_names_the_record() -> None:
     with pytest.raises(LinkIOError, match="the fault record read before it, which the device may "
                                           "have cleared: fault 1 since .* pc 0x00000428"):
         dev.fault_record(clear=True)
+
+
+@pytest.mark.parametrize("answer,why", [
+    ("refuse", "FAULT_RECORD refused"),
+    (bytes(20), "does not decode"),
+])
+def test_cli_info_when_the_fault_record_fails(board: Callable[..., FaultyBoard],
+                                              capsys: pytest.CaptureFixture, answer: object,
+                                              why: str) -> None:
+    """A board that announces bit 6 but refuses FAULT_RECORD (or answers it wrongly): info
+    failed as a whole, printing nothing of what HELLO had said. It prints that, and says the
+    fault record is unavailable and why."""
+    fake = board()
+
+    def refuse(f: P.Frame) -> tuple:
+        fake.error_count += 1
+        return (P.ERROR, P.ErrorReply(P.E_ARG, f.type, "FAULT_RECORD refused").pack())
+    fake.answers = {P.FAULT_RECORD: refuse if answer == "refuse" else answer}  # type: ignore[dict-item]
+    assert main(["info", "--port", "fake://"]) == 0
+    out = capsys.readouterr().out
+    assert "features     depth, lighting, texture, bands, fault" in out
+    assert out.splitlines()[-1].startswith("fault        unavailable: ") and why in out.splitlines()[-1]
+    assert main(["info", "--json", "--port", "fake://"]) == 0
+    info = json.loads(capsys.readouterr().out)
+    assert info["width"] == 32 and why in info["fault_unavailable"]
+    assert "fault" not in info

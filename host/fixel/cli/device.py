@@ -20,7 +20,7 @@ from fixel import scene as fscene
 from fixel.cli import command, count, note, number
 from fixel.cli.files import _mesh_args, check_output_path, load_mesh
 from fixel.cli.progress import progress
-from fixel.errors import UsageError
+from fixel.errors import FixelError, UsageError
 from fixel.outfile import Replacing, replace_with
 
 PIXEL_FORMATS = ["RGB565_LE", "RGB565_BE", "RGB888", "GRAY8", "GRAY4", "MONO1"]
@@ -89,10 +89,18 @@ def describe_info(info: Any) -> List[str]:
 def cmd_info(args: argparse.Namespace) -> int:
     """Connect and print the board's HELLO_INFO: display, pixel format, memory, limits,
     features and firmware version; and, on a board with a fault record (feature "fault")
-    whose count is not 0, its last HardFault as `fixel fault` shows it."""
+    whose count is not 0, its last HardFault as `fixel fault` shows it. A FAULT_RECORD that
+    fails (refused, a reply that does not decode, no answer) is said to be unavailable, and
+    why, after the rest (--json: "fault_unavailable")."""
+    rec: Optional[P.FaultRecord] = None
+    unavailable = ""
     with connect(args) as dev:
         info = dev.info
-        rec = dev.fault_record() if info.features & P.FEAT_FAULT else None
+        if info.features & P.FEAT_FAULT:
+            try:
+                rec = dev.fault_record()
+            except FixelError as e:  # DeviceError, VerifyError, LinkIOError
+                unavailable = str(e) or type(e).__name__
     if rec is not None and not rec.count:
         rec = None
     if args.json:
@@ -101,9 +109,12 @@ def cmd_info(args: argparse.Namespace) -> int:
         out: Dict[str, Any] = asdict(info)
         if rec is not None:
             out["fault"] = ffault.to_json(rec)
+        if unavailable:
+            out["fault_unavailable"] = unavailable
         print(json.dumps(out, indent=2))
     else:
-        print("\n".join(describe_info(info) + (ffault.describe(rec) if rec is not None else [])))
+        lines = describe_info(info) + (ffault.describe(rec) if rec is not None else [])
+        print("\n".join(lines + ([f"fault        unavailable: {unavailable}"] if unavailable else [])))
     return 0
 
 
