@@ -21,6 +21,7 @@ import binascii
 import json
 import math
 import os
+import re
 import struct
 import urllib.parse
 from dataclasses import dataclass, field
@@ -835,6 +836,26 @@ def _gltf_mesh(gltf: Any, acc: _Read, m: Any, node_i: int, path: Path
             np.concatenate([p.weights for p in parts]))
 
 
+def _gltf_version(v: Any, what: str, path: Path) -> Tuple[int, int]:
+    """MAJOR.MINOR of an asset version (glTF 2.0 3.2: the pattern ^[0-9]+\\.[0-9]+$)."""
+    if not isinstance(v, str) or not re.fullmatch(r"[0-9]+\.[0-9]+", v):
+        raise AnimError(f"{path}: asset.{what} {v!r} is not MAJOR.MINOR (glTF 2.0 writes \"2.0\")")
+    major, minor = v.split(".")
+    return int(major), int(minor)
+
+
+def _gltf_check_version(asset: Any, path: Path) -> None:
+    """A file this loader can read: asset.minVersion (when given) at most 2.0, else an
+    asset.version of major 2 (a later 2.x is meant to load in a 2.0 reader). Unchecked, a
+    glTF 1.0 or 3.x file was read as 2.0."""
+    version, least = getattr(asset, "version", None), getattr(asset, "minVersion", None)
+    if _gltf_version(version, "version", path)[0] != 2 and least is None:
+        raise AnimError(f"{path}: the file is glTF {version} (asset.version); this loader reads glTF 2.x")
+    if least is not None and _gltf_version(least, "minVersion", path) > (2, 0):
+        raise AnimError(f"{path}: the file requires glTF {least} (asset.minVersion); this loader "
+                        f"reads glTF 2.0")
+
+
 def load_gltf(path: Union[str, os.PathLike]) -> Rig:
     """The first skinned mesh of a glTF file (all its primitives, as one mesh), its skin and its
     first animation (rotation and translation channels of the joints; LINEAR or STEP). Joint
@@ -850,6 +871,7 @@ def load_gltf(path: Union[str, os.PathLike]) -> Rig:
         raise AnimError(f"{path}: cannot read glTF: {e}") from None
     if gltf is None:
         raise AnimError(f"{path}: cannot read glTF")
+    _gltf_check_version(gltf.asset, path)
     required = list(gltf.extensionsRequired or [])
     if required:  # compressed or quantized data, say: without the extension it reads as zeros
         raise AnimError(f"{path}: the file requires the glTF extension"

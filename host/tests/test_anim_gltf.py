@@ -547,3 +547,27 @@ def test_gltf_morph_targets_in_use_refused(tmp_path: Path) -> None:
                                            r"target weights of node 0"):
         _load(tmp_path, animated)
     assert _load(tmp_path, _morph_target).mesh.vertex_count == 26
+
+
+@pytest.mark.parametrize("asset, match", [
+    ({"version": "3.0"}, r"bad\.gltf: the file is glTF 3\.0 \(asset\.version\); this loader reads glTF 2\.x"),
+    ({"version": "1.0"}, r"bad\.gltf: the file is glTF 1\.0 \(asset\.version\); this loader reads glTF 2\.x"),
+    ({"version": "3.1", "minVersion": "3.0"},
+     r"bad\.gltf: the file requires glTF 3\.0 \(asset\.minVersion\); this loader reads glTF 2\.0"),
+    ({"version": "2.1", "minVersion": "2.1"},
+     r"bad\.gltf: the file requires glTF 2\.1 \(asset\.minVersion\); this loader reads glTF 2\.0"),
+    ({"version": "two"}, r"bad\.gltf: asset\.version 'two' is not MAJOR\.MINOR"),
+    ({"version": 2}, r"bad\.gltf: asset\.version '?2'? is not MAJOR\.MINOR"),
+    ({"version": "2.0", "minVersion": "2"}, r"bad\.gltf: asset\.minVersion '2' is not MAJOR\.MINOR"),
+], ids=["major-3", "major-1", "min-3.0", "min-2.1", "version-word", "version-number", "min-no-minor"])
+def test_gltf_version_not_read_refused(tmp_path: Path, asset: Doc, match: str) -> None:
+    """asset.version and asset.minVersion were not looked at: a file of another major version
+    (or requiring a newer 2.x) was read as glTF 2.0, its data taken as if laid out the same."""
+    with pytest.raises(fa.AnimError, match=match):
+        _load(tmp_path, lambda d: d.update(asset=asset))
+
+
+@pytest.mark.parametrize("asset", [{"version": "2.0"}, {"version": "2.1"}, {"version": "2.7", "minVersion": "2.0"}])
+def test_gltf_later_2x_versions_load(tmp_path: Path, asset: Doc) -> None:
+    """A later 2.x is meant to be read by a 2.0 loader, unless its minVersion asks for more."""
+    assert _load(tmp_path, lambda d: d.update(asset=asset)).mesh.vertex_count == 26
