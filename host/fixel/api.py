@@ -28,7 +28,10 @@ device lacks), with its matrix and rig; and an object whose texture is gone (dra
 untextured) is sent again without it, and that is named too; so are the weights of vertices
 a rig's mesh no longer has (replaced by a smaller one: the device keeps them, and skins a
 larger mesh put there again; SET_WEIGHTS takes the mesh's vertices only), the rest of the rig
-being sent again. A reset while that scene is being
+being sent again. A Device keeps a rig from its SET_SKELETON on: the SET_BIND, SET_WEIGHTS and
+SET_BONES sent for an object whose skeleton it did not send (another Device sent it, an
+earlier run) are not kept, and the restoring names that object's rig as not sent again.
+A reset while that scene is being
 sent again starts the sending again; a third reset in one call is a LinkIOError (something
 keeps resetting the device).
 A reset also takes the requests of earlier calls the device had not acknowledged yet (the
@@ -49,7 +52,7 @@ from __future__ import annotations
 
 import struct
 from dataclasses import dataclass, replace
-from typing import Any, Callable, Dict, List, Literal, Optional, Sequence, Tuple, TypeVar, Union, overload
+from typing import Any, Callable, Dict, List, Literal, Optional, Sequence, Set, Tuple, TypeVar, Union, overload
 
 import numpy as np
 
@@ -312,6 +315,7 @@ class Device:
         self._state: Dict[int, int] = {}
         self._rigs: Dict[int, Rig] = {}  # by object: fixel.anim's skeleton, binds, weights, pose
         self._slots: List[Optional[int]] = []  # the device's skin slots by index: whose skeleton
+        self._foreign: Set[int] = set()  # objects posed (SET_BIND/WEIGHTS/BONES) with no rig kept
         # a reset seen and the scene not sent again in full yet; what resets took of earlier
         # calls and the restoring owes: a DRAW_FRAME, requests the scene does not hold
         self._unrestored = False
@@ -536,6 +540,12 @@ class Device:
         slot a later SET_SKELETON takes over is the same rig's as without the reset."""
         order = [o for o in self._slots if o is not None and o in self._rigs]
         self._slots = []
+        for obj in sorted(o for o in self._foreign if o in self._objects and o not in self._rigs):
+            self._lost_parts.append(f"the rig of object {obj} was not sent again: its SET_SKELETON was "
+                                    f"not sent through this Device, which keeps no rig for it (a rig the "
+                                    f"device held for it is gone: the object is drawn rigid); send the "
+                                    f"rig again (fixel.anim.upload)")
+        self._foreign.clear()
         for obj in order + [o for o in self._rigs if o not in order]:
             rig = self._rigs[obj]
             bound = self._objects.get(obj)
@@ -601,8 +611,11 @@ class Device:
             self._rigs.pop(obj, None)
             if bound is not None:
                 self._rigs[obj] = Rig(P.SetObject.unpack(bound).mesh_id, bytes(payload))
+                self._foreign.discard(obj)
         elif obj in self._rigs:
             self._rigs[obj].take(typ, bytes(payload))
+        else:  # a skeleton sent another way (another Device), or one the device refuses
+            self._foreign.add(obj)
 
     def _command(self, typ: int, payload: bytes, *, work: float = 0.0, wait: bool = False) -> None:
         def run() -> None:
@@ -830,6 +843,7 @@ class Device:
         self._state.clear()
         self._rigs.clear()
         self._slots.clear()
+        self._foreign.clear()
 
     # ------------------------------------------------------------------ reading back
     @overload

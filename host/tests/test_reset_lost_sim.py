@@ -130,3 +130,43 @@ def test_rig_whose_skin_slot_was_taken_over(sim: SimServer) -> None:
         sim.reset_device()
         dev.draw()
         assert dev.resets_seen == 1 and np.array_equal(dev.capture(), before)
+
+
+def test_rig_whose_skeleton_another_device_sent(sim: SimServer) -> None:
+    """A rig set up through one Device (another program, an earlier run), then the scene
+    sent again through a second one that poses it (SET_BONES) without sending the skeleton:
+    the device draws it skinned, but the second Device keeps no rig to send again. After a
+    reset it was drawn rigid, and nothing said. Now the rig messages sent for an object
+    whose SET_SKELETON this Device did not send are named after the restoring."""
+    rig = fa.from_json(arm_json(3))
+    arm = fmesh.quantize(rig.mesh, fmesh.IDENTITY_FIT)
+    bent = rig.animation.sample(0.0).copy()
+    bent[1][:4] = fa.quat_axis_angle((0, 0, 1), 90)
+
+    def scene(dev: Device) -> None:
+        dev.upload_mesh(0, arm)
+        dev.set_object(0, 0, color=0xFFFFFF, cull=0)
+        dev.set_matrix(0, mx.translate(-0.9, -0.5, 0) @ mx.scale(0.4, 0.4, 0.4))
+        dev.set_camera(mx.identity(), mx.ortho(-1, 1, -0.75, 0.75, -1, 1))
+        dev.set_state(clear_color=0x101010, full_redraw=True)
+
+    with Device.connect(sim.url) as first:
+        scene(first)
+        fa.upload(first, 0, rig)
+        fa.send_pose(first, 0, rig.animation.sample(0.0), wait=True)
+    with Device.connect(sim.url) as dev:
+        scene(dev)
+        fa.send_pose(dev, 0, bent, wait=True)
+        dev.draw()
+        before = dev.capture()
+        sim.reset_device()
+        with pytest.raises(LinkIOError, match=r"after a device reset: the rig of object 0 was not sent "
+                                              r"again: its SET_SKELETON was not sent through this Device"):
+            dev.draw()
+        assert dev.resets_seen == 1
+        dev.draw()
+        assert not np.array_equal(dev.capture(), before)  # drawn rigid, as said
+        fa.upload(dev, 0, rig)
+        fa.send_pose(dev, 0, bent, wait=True)
+        dev.draw()
+        assert np.array_equal(dev.capture(), before)
