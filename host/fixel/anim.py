@@ -623,6 +623,8 @@ def _quat_from_matrix(r: np.ndarray) -> np.ndarray:
 def _node_transform(nd: Any, i: int, path: Path) -> Tuple[np.ndarray, float]:
     """Node i's local transform as a pose (w x y z tx ty tz) and a uniform scale s: a point v
     goes to R (s v) + t. A non-uniform scale, a shear or a mirror is an AnimError."""
+    for name, n in (("matrix", 16), ("rotation", 4), ("translation", 3), ("scale", 3)):
+        _node_numbers(getattr(nd, name), n, f"node {i} {name}", path)
     if nd.matrix is not None:
         m = np.asarray(nd.matrix, dtype=np.float64).reshape(4, 4).T   # column-major
         a, det = m[:3, :3], float(np.linalg.det(m[:3, :3]))
@@ -643,6 +645,14 @@ def _node_transform(nd: Any, i: int, path: Path) -> Tuple[np.ndarray, float]:
         raise AnimError(f"{path}: node {i}: its rotation, translation or scale is not finite")
     return np.array([*quat_normalize(np.array([r[3], r[0], r[1], r[2]], dtype=np.float64)), *t],
                     dtype=np.float64), float(scale[0])
+
+
+def _node_numbers(v: Any, n: int, what: str, path: Path) -> None:
+    """A node's matrix, rotation, translation or scale: absent, or n numbers. Another length
+    escaped as a bare ValueError or IndexError (a rotation of 2 numbers: its w)."""
+    if v is not None and (not isinstance(v, (list, tuple)) or len(v) != n
+                          or not all(isinstance(x, (int, float)) and not isinstance(x, bool) for x in v)):
+        raise AnimError(f"{path}: {what} is {v!r}; it must be {n} numbers")
 
 
 def _compose_similarity(a: Tuple[np.ndarray, float], b: Tuple[np.ndarray, float]

@@ -571,3 +571,16 @@ def test_gltf_version_not_read_refused(tmp_path: Path, asset: Doc, match: str) -
 def test_gltf_later_2x_versions_load(tmp_path: Path, asset: Doc) -> None:
     """A later 2.x is meant to be read by a 2.0 loader, unless its minVersion asks for more."""
     assert _load(tmp_path, lambda d: d.update(asset=asset)).mesh.vertex_count == 26
+
+
+@pytest.mark.parametrize("prop, value", [
+    ("translation", [1.0, 2.0]), ("rotation", [0.0, 0.0, 1.0]), ("matrix", [1.0, 0.0]),
+    ("scale", [1.0, 1.0]), ("translation", [1.0, 2.0, 3.0, 4.0]),
+])
+def test_gltf_node_transform_of_the_wrong_length(tmp_path: Path, prop: str, value: list) -> None:
+    """A joint node's translation, rotation, matrix or scale of the wrong length escaped as a
+    bare ValueError or IndexError (`fixel stream --anim`: exit 4, an I/O error), or was cut
+    to the numbers it needed."""
+    with pytest.raises(fa.AnimError, match=rf"bad\.gltf: node 2 {prop} is .*; it must be "
+                                           rf"{ {'matrix': 16, 'rotation': 4}.get(prop, 3)} numbers"):
+        _load(tmp_path, lambda d: d["nodes"][2].update({prop: value}))
