@@ -866,6 +866,19 @@ def _gltf_check_version(asset: Any, path: Path) -> None:
                         f"reads glTF 2.0")
 
 
+def _gltf_check_required(gltf: Any, path: Path) -> None:
+    """The properties the spec requires of what is read, there: a channel's target (of
+    animation 0), a sparse accessor's indices and values. Without them they escaped as an
+    AttributeError of None."""
+    for c, ch in enumerate(gltf.animations[0].channels or [] if gltf.animations else []):
+        if ch.target is None:
+            raise AnimError(f"{path}: animation 0 channel {c} has no target")
+    for i, a in enumerate(gltf.accessors or []):
+        for part in ("indices", "values"):
+            if a.sparse is not None and getattr(a.sparse, part) is None:
+                raise AnimError(f"{path}: accessor {i} sparse has no {part}")
+
+
 def load_gltf(path: Union[str, os.PathLike]) -> Rig:
     """The first skinned mesh of a glTF file (all its primitives, as one mesh), its skin and its
     first animation (rotation and translation channels of the joints; LINEAR or STEP). Joint
@@ -887,6 +900,7 @@ def load_gltf(path: Union[str, os.PathLike]) -> Rig:
         raise AnimError(f"{path}: the file requires the glTF extension"
                         f"{'s' if len(required) > 1 else ''} {', '.join(map(str, required))}, "
                         f"which this loader does not read; export it without them")
+    _gltf_check_required(gltf, path)
     buffers = _gltf_buffers(gltf, path)
     node_i = next((i for i, nd in enumerate(gltf.nodes) if nd.skin is not None and nd.mesh is not None), None)
     if node_i is None:
@@ -894,6 +908,8 @@ def load_gltf(path: Union[str, os.PathLike]) -> Rig:
     node = gltf.nodes[node_i]
     skin = _ref(gltf.skins, node.skin, f"node {node_i}", "skin", path)
     joints_nodes = list(skin.joints or [])
+    if not joints_nodes:  # the spec's minItems 1; none escaped as a ValueError of max()
+        raise AnimError(f"{path}: skin {node.skin} has no joints")
     for k, j in enumerate(joints_nodes):
         _ref(gltf.nodes, j, f"skin {node.skin} joints", "node", path)
         if j in joints_nodes[:k]:  # a second bone of the same node would never be animated

@@ -584,3 +584,20 @@ def test_gltf_node_transform_of_the_wrong_length(tmp_path: Path, prop: str, valu
     with pytest.raises(fa.AnimError, match=rf"bad\.gltf: node 2 {prop} is .*; it must be "
                                            rf"{ {'matrix': 16, 'rotation': 4}.get(prop, 3)} numbers"):
         _load(tmp_path, lambda d: d["nodes"][2].update({prop: value}))
+
+
+@pytest.mark.parametrize("change, match", [
+    (lambda d: d["animations"][0]["channels"][0].pop("target"), r"animation 0 channel 0 has no target"),
+    (lambda d: d["accessors"][0].update(sparse={"count": 1, "values": {"bufferView": 0}}),
+     r"accessor 0 sparse has no indices"),
+    (lambda d: d["accessors"][0].update(sparse={"count": 1, "indices": {"bufferView": 0, "componentType": 5123}}),
+     r"accessor 0 sparse has no values"),
+    (lambda d: d["skins"][0].update(joints=[]), r"skin 0 has no joints"),
+    (lambda d: d["skins"][0].pop("joints"), r"skin 0 has no joints"),
+], ids=["channel-target", "sparse-indices", "sparse-values", "joints-empty", "joints-missing"])
+def test_gltf_required_property_missing(tmp_path: Path, change: Callable[[Doc], Any], match: str) -> None:
+    """A property the spec requires, missing: a channel without its target and a sparse
+    accessor without indices or values escaped as an AttributeError of None, a skin without
+    joints as a ValueError of max() (`fixel stream --anim`: exit 4, as an I/O error)."""
+    with pytest.raises(fa.AnimError, match=r"bad\.gltf: " + match):
+        _load(tmp_path, change)
