@@ -339,6 +339,15 @@ def _index(v: Any, what: str) -> int:
     return int(v)
 
 
+def _numbers(v: Any, n: int, what: str) -> np.ndarray:
+    """n numbers from JSON. numpy alone broadcast a translation of one number to all three
+    axes, and a pose translation of one failed later, in the player, as a bare ValueError."""
+    if (not isinstance(v, list) or len(v) != n
+            or not all(isinstance(x, (int, float)) and not isinstance(x, bool) for x in v)):
+        raise AnimError(f"{what}: expected {n} numbers, got {v!r}")
+    return np.asarray(v, dtype=np.float64)
+
+
 def from_json(data: Any, source: str = "anim.json") -> Rig:
     """The animation JSON format:
     {"mesh": {"positions": [[x,y,z],...], "indices": [[a,b,c],...]},
@@ -356,13 +365,12 @@ def from_json(data: Any, source: str = "anim.json") -> Rig:
         parents = [_index(b.get("parent", -1), f"{w}bones[{i}].parent")
                    for i, b in enumerate(bones)]
         ibind = []
-        for b in bones:
+        for i, b in enumerate(bones):
             if "bind" in b:
-                ibind.append(np.asarray(b["bind"], dtype=np.float64).reshape(4, 4).T)
+                ibind.append(_numbers(b["bind"], 16, f"{w}bones[{i}].bind").reshape(4, 4).T)
             else:
-                t = b.get("bind_translate", [0, 0, 0])
                 mm = np.eye(4)
-                mm[:3, 3] = -np.asarray(t, dtype=np.float64)
+                mm[:3, 3] = -_numbers(b.get("bind_translate", [0, 0, 0]), 3, f"{w}bones[{i}].bind_translate")
                 ibind.append(mm)
         sk = data["skin"]
         joints = np.asarray(sk["joints"], dtype=np.float64).reshape(-1, 4)
@@ -375,7 +383,8 @@ def from_json(data: Any, source: str = "anim.json") -> Rig:
             a = data["animation"]
             tracks = [Track(np.zeros(1), np.array([[1.0, 0, 0, 0]]), np.zeros((1, 3)))
                       for _ in bones]
-            rest = [b.get("translate", [0, 0, 0]) for b in bones]
+            rest = [_numbers(b.get("translate", [0, 0, 0]), 3, f"{w}bones[{i}].translate")
+                    for i, b in enumerate(bones)]
             for i in range(len(bones)):
                 tracks[i].translations = np.asarray([rest[i]], dtype=np.float64)
             for tr in a["tracks"]:
@@ -383,14 +392,16 @@ def from_json(data: Any, source: str = "anim.json") -> Rig:
                 if not 0 <= i < len(bones):
                     raise AnimError(f"{w}animation track for bone {i}: no such bone")
                 times, rots, poss = [], [], []
-                for k in tr["keys"]:
+                for j, k in enumerate(tr["keys"]):
+                    key = f"{w}animation track for bone {i} key {j}"
                     times.append(float(k["time"]))
                     if "quat" in k:
-                        rots.append(np.asarray(k["quat"], dtype=np.float64))
+                        rots.append(_numbers(k["quat"], 4, f"{key} quat"))
                     else:
-                        r = k.get("rotate", [0, 0, 1, 0])
+                        r = _numbers(k.get("rotate", [0, 0, 1, 0]), 4, f"{key} rotate")
                         rots.append(quat_axis_angle(r[:3], float(r[3])))
-                    poss.append(np.asarray(k.get("translate", rest[i]), dtype=np.float64))
+                    poss.append(_numbers(k["translate"], 3, f"{key} translate") if "translate" in k
+                                else rest[i])
                 tracks[i] = Track(np.asarray(times), np.asarray(rots), np.asarray(poss))
             dur = float(a.get("duration", max(float(t.times[-1]) for t in tracks)))
             anim = Animation(tracks, dur)

@@ -6,6 +6,7 @@ from __future__ import annotations
 import math
 import struct
 from pathlib import Path
+from typing import Any, Callable, Dict
 
 import numpy as np
 import pytest
@@ -167,3 +168,33 @@ def test_json_rig_bad_values(tmp_path: Path, change, match: str) -> None:
 
 def test_json_rig_pose_translation_below_the_device_limit_loads() -> None:
     fa.from_json(_arm_with(lambda d: d["bones"][1].update(translate=[4095.99, 0, -4095.99])), "arm.json")
+
+
+@pytest.mark.parametrize("change, match", [
+    (lambda d: d["bones"][0].update(translate=[1.0]), r"bones\[0\]\.translate: expected 3 numbers, got \[1\.0\]"),
+    (lambda d: d["bones"][1].update(bind_translate=[1.0]),
+     r"bones\[1\]\.bind_translate: expected 3 numbers, got \[1\.0\]"),
+    (lambda d: d["bones"][0].update(bind=[1.0] * 12), r"bones\[0\]\.bind: expected 16 numbers"),
+    (lambda d: d["animation"]["tracks"][0]["keys"][0].update(rotate=[0, 0, 1]),
+     r"animation track for bone 1 key 0 rotate: expected 4 numbers, got \[0, 0, 1\]"),
+    (lambda d: d["animation"]["tracks"][0]["keys"][0].update(translate=[1, 2, 3, 4]),
+     r"animation track for bone 1 key 0 translate: expected 3 numbers"),
+    (lambda d: d["animation"]["tracks"][0]["keys"][0].update(quat=[1, 0, 0, True]),
+     r"animation track for bone 1 key 0 quat: expected 4 numbers"),
+], ids=["translate", "bind-translate", "bind", "rotate", "key-translate", "quat-bool"])
+def test_json_rig_vectors_of_the_wrong_length(change: Callable[[Dict[str, Any]], Any], match: str) -> None:
+    """A bone translate of one number loaded, and failed in the player (a bare ValueError of
+    Animation.sample, once the device was open); a bind_translate of one number was taken
+    for all three axes, a pose translate of 4 was kept whole."""
+    d = arm_json(3)
+    change(d)
+    with pytest.raises(fa.AnimError, match=r"x\.json: " + match):
+        fa.from_json(d, "x.json")
+
+
+def test_cli_json_rig_translate_of_one_number(tmp_path: Path, capsys: pytest.CaptureFixture) -> None:
+    d = arm_json(3)
+    d["bones"][0]["translate"] = [1.0]
+    bad = write_json(tmp_path / "bad.json", d)
+    assert main(["stream", "--anim", str(bad), "--port", "socket://127.0.0.1:9", "--frames", "1"]) == 2
+    assert "bad.json: bones[0].translate: expected 3 numbers" in capsys.readouterr().err
