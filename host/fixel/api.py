@@ -916,7 +916,10 @@ class Device:
         """FAULT_RECORD: the board's last HardFault (count 0: none since power-up or the last
         clear); clear=True clears the record once read. fixel.fault names CFSR's and HFSR's
         bits. Boards announce it (HELLO_INFO features bit 6); the simulator does not, and
-        would answer E_TYPE.
+        would answer E_TYPE. A board that also announces bit 7 (FEAT_FAULT_LONG) is asked for
+        the long reply: the record's streak (faults in a row) and mode (safe_mode: the board
+        started without its panel) are set; they are None from a board without bit 7, which
+        would refuse the long request.
 
         clear=True reads the record first, then clears it (two requests; none to clear when
         the count is 0). One request that read and cleared lost the record when a device reset
@@ -949,8 +952,9 @@ class Device:
                               f"cleared: {'; '.join(' '.join(line.split()) for line in describe(read))}") from e
 
     def _fault_ask(self, flags: int) -> P.FaultRecord:
-        frame = self._ask(P.FAULT_RECORD, P.U32(flags).pack())
-        return _decode(P.FAULT_RECORD, P.FaultRecord.unpack, frame.payload)
+        long = bool(self.info.features & P.FEAT_FAULT_LONG)
+        frame = self._ask(P.FAULT_RECORD, P.U32(flags | (P.FAULT_LONG if long else 0)).pack())
+        return _decode(P.FAULT_RECORD, lambda p: P.FaultRecord.unpack(p, long), frame.payload)
 
 
 def ppm_bytes(image: np.ndarray) -> bytes:

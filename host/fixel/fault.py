@@ -40,23 +40,41 @@ def _register(value: int, names: List[str]) -> str:
     return f"0x{value:08X} " + (" ".join(names) if names else "(no bit set: ARMv6-M records 0)")
 
 
+SAFE_MODE_LINE = ("  mode       SAFE MODE: the board faulted on every start and now starts without its "
+                  "panel (nothing is shown) until it resets; clear the record for a normal start")
+
+
 def describe(rec: FaultRecord) -> List[str]:
     """Lines for `fixel info` and `fixel fault`: the count, pc, lr and xpsr in hex, CFSR and
-    HFSR with their bits by name."""
+    HFSR with their bits by name; from a long reply also the streak and the mode, safe mode
+    said in capitals (it can outlast a clear of the record, until the next reset)."""
     if not rec.count:
-        return ["fault        none since power-up or the last clear"]
-    return [
-        f"fault        {rec.count} since power-up or the last clear; the last:",
-        f"  pc         0x{rec.pc:08X}",
-        f"  lr         0x{rec.lr:08X}",
-        f"  xpsr       0x{rec.xpsr:08X}",
-        f"  cfsr       {_register(rec.cfsr, cfsr_names(rec.cfsr))}",
-        f"  hfsr       {_register(rec.hfsr, hfsr_names(rec.hfsr))}",
-    ]
+        lines = ["fault        none since power-up or the last clear"]
+    else:
+        lines = [
+            f"fault        {rec.count} since power-up or the last clear; the last:",
+            f"  pc         0x{rec.pc:08X}",
+            f"  lr         0x{rec.lr:08X}",
+            f"  xpsr       0x{rec.xpsr:08X}",
+            f"  cfsr       {_register(rec.cfsr, cfsr_names(rec.cfsr))}",
+            f"  hfsr       {_register(rec.hfsr, hfsr_names(rec.hfsr))}",
+        ]
+    if rec.streak is not None:
+        lines.append(f"  streak     {rec.streak} in a row (a start that served a host ends it)")
+    if rec.mode is not None:
+        lines.append(SAFE_MODE_LINE if rec.safe_mode else "  mode       normal")
+    return lines
 
 
 def to_json(rec: FaultRecord) -> Dict[str, Any]:
-    """The record's fields as numbers, with the set bits of CFSR and HFSR by name."""
-    return {"count": rec.count, "pc": rec.pc, "lr": rec.lr, "xpsr": rec.xpsr,
-            "cfsr": rec.cfsr, "cfsr_bits": cfsr_names(rec.cfsr),
-            "hfsr": rec.hfsr, "hfsr_bits": hfsr_names(rec.hfsr)}
+    """The record's fields as numbers, with the set bits of CFSR and HFSR by name; from a long
+    reply also streak, mode and safe_mode (absent from a short one)."""
+    out: Dict[str, Any] = {"count": rec.count, "pc": rec.pc, "lr": rec.lr, "xpsr": rec.xpsr,
+                           "cfsr": rec.cfsr, "cfsr_bits": cfsr_names(rec.cfsr),
+                           "hfsr": rec.hfsr, "hfsr_bits": hfsr_names(rec.hfsr)}
+    if rec.streak is not None:
+        out["streak"] = rec.streak
+    if rec.mode is not None:
+        out["mode"] = rec.mode
+        out["safe_mode"] = bool(rec.safe_mode)
+    return out

@@ -77,10 +77,15 @@ ERROR_NAMES: Dict[int, str] = {
 
 ERROR_FRAME = 1  # ERROR flag: about a frame as a whole, not a request of this session
 # HELLO_INFO features, bit i named FEATURE_NAMES[i] (proto.h PROTO_FEAT_*)
-FEATURE_NAMES: Tuple[str, ...] = ("depth", "lighting", "texture", "bands", "boot", "anim", "fault")
-FEAT_DEPTH, FEAT_LIGHTING, FEAT_TEXTURE, FEAT_BANDS, FEAT_BOOT, FEAT_ANIM, FEAT_FAULT = (
-    1 << i for i in range(len(FEATURE_NAMES)))
+FEATURE_NAMES: Tuple[str, ...] = ("depth", "lighting", "texture", "bands", "boot", "anim", "fault",
+                                  "fault_streak")
+(FEAT_DEPTH, FEAT_LIGHTING, FEAT_TEXTURE, FEAT_BANDS, FEAT_BOOT, FEAT_ANIM, FEAT_FAULT,
+ FEAT_FAULT_LONG) = (1 << i for i in range(len(FEATURE_NAMES)))
 FAULT_CLEAR = 1  # FAULT_RECORD flags bit 0: clear the record once read
+# FAULT_RECORD flags bit 1: the long reply, with streak and mode. Only to a board announcing
+# FEAT_FAULT_LONG: firmware before it refuses the bit (E_ARG).
+FAULT_LONG = 2
+FAULT_MODE_SAFE = 1  # FaultRecord.mode bit 0: the board runs in safe mode
 
 MESH_KIND_TRIS = 1
 MESH_KIND_TEXTURE = 2
@@ -445,10 +450,15 @@ class Readback(Message):
 @dataclass
 class FaultRecord(Message):
     """FAULT_RECORD's reply: the board's last HardFault (PROTOCOL.md "Fault record"). count is
-    the number of faults since power-up or the last clear (0: none, every other field 0); pc,
-    lr and xpsr come from the exception stack frame; cfsr and hfsr are the ARMv7-M fault status
-    registers, 0 on ARMv6-M, which has neither (fixel.fault names their bits)."""
+    the number of faults since power-up or the last clear (0: none, pc to hfsr 0); pc, lr and
+    xpsr come from the exception stack frame; cfsr and hfsr are the ARMv7-M fault status
+    registers, 0 on ARMv6-M, which has neither (fixel.fault names their bits).
+
+    The long reply (flags bit 1, boards with FEAT_FAULT_LONG) adds streak, the faults in a
+    row, and mode (bit 0, FAULT_MODE_SAFE: the board started in safe mode, without its panel);
+    both are None in a short reply, which packs as 24 bytes again."""
     FORMAT: ClassVar[str] = "<6I"
+    LONG_FORMAT: ClassVar[str] = "<8I"
     TYPE: ClassVar[int] = FAULT_RECORD | REPLY
     count: int = 0
     pc: int = 0
@@ -456,6 +466,31 @@ class FaultRecord(Message):
     xpsr: int = 0
     cfsr: int = 0
     hfsr: int = 0
+    streak: Optional[int] = None
+    mode: Optional[int] = None
+
+    @property
+    def safe_mode(self) -> Optional[bool]:
+        """True while the board runs in safe mode; None when the reply did not say (short)."""
+        return None if self.mode is None else bool(self.mode & FAULT_MODE_SAFE)
+
+    def pack(self) -> bytes:
+        words = [self.count, self.pc, self.lr, self.xpsr, self.cfsr, self.hfsr]
+        if self.streak is None and self.mode is None:
+            return struct.pack(self.FORMAT, *words)
+        return struct.pack(self.LONG_FORMAT, *words, self.streak or 0, self.mode or 0)
+
+    @classmethod
+    def unpack(cls, payload: bytes, long: Optional[bool] = None) -> "FaultRecord":
+        """24 bytes (short) or 32 (long); long=False or True accepts only that one."""
+        sizes = {False: struct.calcsize(cls.FORMAT), True: struct.calcsize(cls.LONG_FORMAT)}
+        want = list(sizes.values()) if long is None else [sizes[long]]
+        if len(payload) not in want:
+            raise ProtocolError(E_LENGTH, f"{cls.__name__}: {len(payload)} bytes, expected "
+                                          f"{' or '.join(map(str, want))}")
+        if len(payload) == sizes[False]:
+            return cls(*struct.unpack(cls.FORMAT, payload))
+        return cls(*struct.unpack(cls.LONG_FORMAT, payload))
 
 
 def pack_state(pairs: Sequence[Tuple[int, int]]) -> bytes:

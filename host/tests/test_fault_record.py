@@ -27,20 +27,29 @@ WITH_FAULT = P.FEAT_DEPTH | P.FEAT_LIGHTING | P.FEAT_TEXTURE | P.FEAT_BANDS | P.
 
 class FaultyBoard(FakeDevice):
     """A board with a fault record (features bit 6): FAULT_RECORD answers `record` and, with
-    flags bit 0, clears it afterwards, as board_app.c fault_request does."""
+    flags bit 0, clears it afterwards, as board_app.c fault_request does. With features bit 7
+    flags bit 1 adds streak and mode (a clear ends the streak, safe mode stays); without it
+    the bit is refused with E_ARG, as the firmware before bit 7 did."""
 
-    def __init__(self, record: tuple = M3_RECORD, features: int = WITH_FAULT) -> None:
+    def __init__(self, record: tuple = M3_RECORD, features: int = WITH_FAULT, streak: int = 0,
+                 mode: int = 0) -> None:
         super().__init__(hello_info(features=features))
-        self.record = record
+        self.record, self.streak, self.mode = record, streak, mode
         self.flags: List[int] = []
         self.answers = {P.FAULT_RECORD: self._fault}
 
-    def _fault(self, f: P.Frame) -> bytes:
+    def _fault(self, f: P.Frame) -> object:
         (flags,) = struct.unpack("<I", f.payload)
         self.flags.append(flags)
+        known = P.FAULT_CLEAR | (P.FAULT_LONG if self.info.features & P.FEAT_FAULT_LONG else 0)
+        if flags & ~known:
+            self.error_count += 1
+            return (P.ERROR, P.ErrorReply(P.E_ARG, f.type, "FAULT_RECORD flags: bit 0 only").pack())
         reply = struct.pack("<6I", *self.record)
+        if flags & P.FAULT_LONG:
+            reply += struct.pack("<2I", self.streak, self.mode)
         if flags & 1:
-            self.record = (0,) * 6
+            self.record, self.streak = (0,) * 6, 0
         return reply
 
 
@@ -217,7 +226,7 @@ def test_simulator_has_no_fault_record(capsys: pytest.CaptureFixture) -> None:
 
     with SimServer(["--width", "32", "--height", "16"]) as sim:
         with Device.connect(sim.url) as dev:
-            assert not dev.info.features & P.FEAT_FAULT
+            assert not dev.info.features & (P.FEAT_FAULT | P.FEAT_FAULT_LONG)
             with pytest.raises(UsageError, match="no fault record"):
                 dev.fault_record()
             dev.sync()  # nothing was sent that the simulator refuses
@@ -328,3 +337,115 @@ def test_cli_info_when_the_fault_record_fails(board: Callable[..., FaultyBoard],
     info = json.loads(capsys.readouterr().out)
     assert info["width"] == 32 and why in info["fault_unavailable"]
     assert "fault" not in info
+
+
+# ------------------------------------------------------------------------------ streak, safe mode
+
+WITH_LONG = WITH_FAULT | P.FEAT_FAULT_LONG
+SAFE_RECORD = (3,) + M3_RECORD[1:]  # tests/emu/fault_loop_probe.c: 3 faults in a row
+
+
+def test_feature_bit_7_is_the_long_fault_record() -> None:
+    assert P.FEAT_FAULT_LONG == 1 << 7 and P.FEATURE_NAMES[7] == "fault_streak"
+    assert (P.FAULT_LONG, P.FAULT_MODE_SAFE) == (2, 1)
+
+
+def test_long_reply_decodes_and_packs() -> None:
+    words = SAFE_RECORD + (3, 1)
+    rec = P.FaultRecord.unpack(struct.pack("<8I", *words))
+    assert (rec.streak, rec.mode, rec.safe_mode) == (3, 1, True)
+    assert rec.pack() == struct.pack("<8I", *words)
+    short = P.FaultRecord.unpack(struct.pack("<6I", *SAFE_RECORD))
+    assert (short.streak, short.mode, short.safe_mode) == (None, None, None)
+    assert len(short.pack()) == 24
+    with pytest.raises(P.ProtocolError, match="expected 32"):
+        P.FaultRecord.unpack(bytes(24), long=True)
+    with pytest.raises(P.ProtocolError, match="expected 24"):
+        P.FaultRecord.unpack(bytes(32), long=False)
+
+
+def test_device_asks_the_long_reply_of_a_board_announcing_bit_7() -> None:
+    """A board in safe mode (3 faults in a row): the host asked only for the short reply and
+    could not tell. With bit 7 it asks for the long one, and the record says so."""
+    board = FaultyBoard(SAFE_RECORD, WITH_LONG, streak=3, mode=P.FAULT_MODE_SAFE)
+    dev = Device(board)
+    rec = dev.fault_record()
+    assert rec == P.FaultRecord(*SAFE_RECORD, streak=3, mode=1) and rec.safe_mode is True
+    assert dev.fault_record(clear=True) == rec
+    after = dev.fault_record()  # cleared: safe mode lasts until the next reset
+    assert (after.count, after.streak, after.safe_mode) == (0, 0, True)
+    assert board.flags == [P.FAULT_LONG, P.FAULT_LONG, P.FAULT_LONG | P.FAULT_CLEAR, P.FAULT_LONG]
+    assert board.error_count == 0
+
+
+def test_device_never_sends_bit_1_to_a_board_without_bit_7() -> None:
+    """Firmware before bit 7 refuses flags bit 1 with E_ARG: it is asked the short reply."""
+    board = FaultyBoard(features=WITH_FAULT, streak=3, mode=1)
+    dev = Device(board)
+    rec = dev.fault_record()
+    assert (rec.streak, rec.mode, rec.safe_mode) == (None, None, None)
+    dev.fault_record(clear=True)
+    assert board.flags == [0, 0, P.FAULT_CLEAR] and board.error_count == 0
+
+
+def test_short_reply_to_the_long_request_refused() -> None:
+    board = FaultyBoard(features=WITH_LONG)
+    board.answers = {P.FAULT_RECORD: struct.pack("<6I", *M3_RECORD)}  # type: ignore[dict-item]
+    with pytest.raises(VerifyError, match="does not decode.*expected 32"):
+        Device(board).fault_record()
+
+
+def test_describe_streak_and_mode() -> None:
+    safe = F.describe(P.FaultRecord(*SAFE_RECORD, streak=3, mode=1))
+    assert safe[:6] == F.describe(P.FaultRecord(*SAFE_RECORD))
+    assert safe[6] == "  streak     3 in a row (a start that served a host ends it)"
+    assert safe[7].startswith("  mode       SAFE MODE: ") and "without its panel" in safe[7]
+    assert F.describe(P.FaultRecord(*M3_RECORD, streak=0, mode=0))[6:] == [
+        "  streak     0 in a row (a start that served a host ends it)", "  mode       normal"]
+    cleared = F.describe(P.FaultRecord(streak=0, mode=1))
+    assert cleared[0] == "fault        none since power-up or the last clear"
+    assert cleared[2].startswith("  mode       SAFE MODE: ")
+    js = F.to_json(P.FaultRecord(*SAFE_RECORD, streak=3, mode=1))
+    assert (js["streak"], js["mode"], js["safe_mode"]) == (3, 1, True)
+    assert not {"streak", "mode", "safe_mode"} & set(F.to_json(P.FaultRecord(*M3_RECORD)))
+
+
+def test_cli_fault_says_safe_mode(board: Callable[..., FaultyBoard],
+                                  capsys: pytest.CaptureFixture) -> None:
+    fake = board(SAFE_RECORD, WITH_LONG, 3, 1)
+    assert main(["fault", "--port", "fake://"]) == 0
+    out = capsys.readouterr().out.splitlines()
+    assert out == F.describe(P.FaultRecord(*SAFE_RECORD, streak=3, mode=1))
+    assert any(line.startswith("  mode       SAFE MODE") for line in out)
+    assert main(["fault", "--json", "--clear", "--port", "fake://"]) == 0
+    res = capsys.readouterr()
+    js = json.loads(res.out)
+    assert (js["count"], js["streak"], js["mode"], js["safe_mode"]) == (3, 3, 1, True)
+    assert "cleared; the board stays in safe mode until it resets" in res.err
+    assert fake.flags == [2, 2, 3]
+
+
+def test_cli_info_says_safe_mode_even_with_the_record_cleared(
+        board: Callable[..., FaultyBoard], capsys: pytest.CaptureFixture) -> None:
+    """count 0 hid the record from `fixel info`; in safe mode the record shows anyway."""
+    board((0,) * 6, WITH_LONG, 0, 1)
+    assert main(["info", "--port", "fake://"]) == 0
+    out = capsys.readouterr().out
+    assert "features     depth, lighting, texture, bands, fault, fault_streak" in out
+    assert out.splitlines()[-3:] == F.describe(P.FaultRecord(streak=0, mode=1))
+    assert main(["info", "--json", "--port", "fake://"]) == 0
+    info = json.loads(capsys.readouterr().out)
+    assert info["safe_mode"] is True and info["fault"]["safe_mode"] is True
+
+
+@pytest.mark.parametrize("features,safe", [(WITH_LONG, False), (WITH_FAULT, None)])
+def test_cli_info_json_safe_mode_key(board: Callable[..., FaultyBoard],
+                                     capsys: pytest.CaptureFixture, features: int,
+                                     safe: object) -> None:
+    """A normal start: info as before, with "safe_mode": false; no bit 7: no key."""
+    board((0,) * 6, features)
+    assert main(["info", "--port", "fake://"]) == 0
+    assert "fault " not in capsys.readouterr().out
+    assert main(["info", "--json", "--port", "fake://"]) == 0
+    info = json.loads(capsys.readouterr().out)
+    assert "fault" not in info and info.get("safe_mode", None) is safe

@@ -24,6 +24,7 @@ BUILDS = {
 }
 FAULT_RECORD = 0x60
 FEAT_FAULT = 1 << 6
+FEAT_FAULT_LONG = 1 << 7  # FAULT_RECORD flags bit 1 understood
 CFSR_UNDEFINSTR = 1 << 16
 HFSR_FORCED = 1 << 30
 
@@ -58,6 +59,7 @@ def test_fault_is_reported_after_the_reset(which: str, capsys: pytest.CaptureFix
     with Board(str(elf), machine="lm3s6965evb", cpu=cpu) as board:
         with Device.connect(board.url, connect_timeout=20) as dev:
             assert dev.link.info.features & FEAT_FAULT
+            assert dev.link.info.features & FEAT_FAULT_LONG
             rec = fault_record(dev)
             long = dev.link.send(FAULT_RECORD, struct.pack("<I", FAULT_LONG), reply=True)
             api = dev.fault_record()  # fixel.api, as the raw frames read it
@@ -83,8 +85,11 @@ def test_fault_is_reported_after_the_reset(which: str, capsys: pytest.CaptureFix
         assert rec["cfsr"] == 0 and rec["hfsr"] == 0, "ARMv6-M has no fault status registers"
     assert after == {"count": 0, "pc": 0, "lr": 0, "xpsr": 0, "cfsr": 0, "hfsr": 0}
     # the API's record, the CLI's and the raw frames' agree, the bits decoded by name
-    assert api == P.FaultRecord(**rec) and api_after == P.FaultRecord()
+    assert api == P.FaultRecord(**rec, streak=0, mode=0) and api.safe_mode is False
+    assert api_after == P.FaultRecord(streak=0, mode=0)
     assert {k: cli[k] for k in rec} == rec
+    assert (cli["streak"], cli["safe_mode"]) == (0, False)
+    assert "  mode       normal" in info_out
     bits = (["UNDEFINSTR"], ["FORCED"]) if which == "m3" else ([], [])
     assert (cli["cfsr_bits"], cli["hfsr_bits"]) == bits
     assert any(line.startswith("features") and "fault" in line for line in info_out.splitlines())
@@ -104,18 +109,27 @@ FAULT_LONG = 2  # FAULT_RECORD flags bit 1: also streak and mode
 
 
 @pytest.mark.parametrize("which", ["m3", "m0"])
-def test_board_faulting_on_every_start_stays_up_in_safe_mode(which: str) -> None:
+def test_board_faulting_on_every_start_stays_up_in_safe_mode(
+        which: str, capsys: pytest.CaptureFixture) -> None:
     """tests/emu/fault_loop_probe.c faults in the panel bring-up on every start. After
     SAFE_AFTER faults in a row the board starts without it (safe mode) and answers HELLO,
-    FAULT_RECORD and the scene messages instead of resetting for ever."""
+    FAULT_RECORD and the scene messages instead of resetting for ever. Device.fault_record,
+    `fixel fault` and `fixel info` say the board is in safe mode (HELLO_INFO feature bit 7:
+    the long reply asked for), before and after the record is cleared."""
     require_tool("qemu-system-arm")
     elf, cpu = LOOP_BUILDS[which]
     require(elf.exists(), f"{elf} not built (make {elf.relative_to(REPO)})")
     from fixel.api import Device
+    from fixel.cli import main
     from qemu import Board
     start, size = symbol(str(elf), "fault_loop_probe_fault")
+    port = ["--timeout", "20", "--port"]
     with Board(str(elf), machine="lm3s6965evb", cpu=cpu) as board:
+        assert main(["fault", "--json", *port, board.url]) == 0
+        cli = json.loads(capsys.readouterr().out)
         with Device.connect(board.url, connect_timeout=20) as dev:
+            assert dev.info.features & FEAT_FAULT_LONG
+            api = dev.fault_record()
             short = fault_record(dev)
             reply = dev.link.send(FAULT_RECORD, struct.pack("<I", FAULT_LONG), reply=True)
             assert reply is not None and len(reply.payload) == 32
@@ -124,9 +138,19 @@ def test_board_faulting_on_every_start_stays_up_in_safe_mode(which: str) -> None
             dev.link.send(FAULT_RECORD, struct.pack("<I", 1), reply=True)
             cleared = struct.unpack("<8I", dev.link.send(
                 FAULT_RECORD, struct.pack("<I", FAULT_LONG), reply=True).payload)
+            api_cleared = dev.fault_record()
+        assert main(["info", *port, board.url]) == 0
+        info_out = capsys.readouterr().out
     assert short["count"] == SAFE_AFTER, short
     assert start <= short["pc"] < start + size
     assert words[:6] == tuple(short.values())
     assert words[6:] == (SAFE_AFTER, 1), "streak, mode bit 0 (safe)"
     # cleared: the record is gone, safe mode lasts until the next reset
     assert cleared == (0, 0, 0, 0, 0, 0, 0, 1)
+    # the host library reads the same and says it
+    assert (api.count, api.pc, api.streak, api.mode, api.safe_mode) == (
+        SAFE_AFTER, short["pc"], SAFE_AFTER, 1, True)
+    assert (cli["count"], cli["streak"], cli["safe_mode"]) == (SAFE_AFTER, SAFE_AFTER, True)
+    assert (api_cleared.count, api_cleared.streak, api_cleared.safe_mode) == (0, 0, True)
+    assert "fault_streak" in info_out
+    assert any(line.startswith("  mode       SAFE MODE") for line in info_out.splitlines()), info_out

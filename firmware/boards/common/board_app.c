@@ -78,8 +78,9 @@ void board_run_app(fxl_app_t *app, const fxl_app_config_t *board_cfg, uint8_t *m
                 cfg->link.write(cfg->link.ctx, (const uint8_t *)msg, sizeof msg - 1);
         }
     }
+    /* FEAT_FAULT_LONG: a host may set flags bit 1; firmware before it refused it (E_ARG). */
     fxl_app_add_handler(app, PROTO_BOARD_FIRST, PROTO_BOARD_LAST, fault_request, NULL,
-                        PROTO_FEAT_FAULT);
+                        PROTO_FEAT_FAULT | PROTO_FEAT_FAULT_LONG);
     /* The first frame handled in normal mode ends a streak of fault resets: a host can read
      * the record now. */
     if (!safe) {

@@ -196,6 +196,7 @@ typedef struct proto_hello {        /* HELLO */
 #define PROTO_FEAT_BOOT       (1u << 4)   /* bootloader messages 0x40-0x4F handled */
 #define PROTO_FEAT_ANIM       (1u << 5)   /* messages 0x50-0x5F handled */
 #define PROTO_FEAT_FAULT      (1u << 6)   /* FAULT_RECORD (0x60) handled: a board's last fault */
+#define PROTO_FEAT_FAULT_LONG (1u << 7)   /* FAULT_RECORD flags bit 1: streak and safe mode */
 
 typedef struct proto_hello_info {   /* HELLO_INFO; header.session = session, header.ack = next seq */
     uint8_t proto_version;

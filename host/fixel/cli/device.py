@@ -89,9 +89,10 @@ def describe_info(info: Any) -> List[str]:
 def cmd_info(args: argparse.Namespace) -> int:
     """Connect and print the board's HELLO_INFO: display, pixel format, memory, limits,
     features and firmware version; and, on a board with a fault record (feature "fault")
-    whose count is not 0, its last HardFault as `fixel fault` shows it. A FAULT_RECORD that
-    fails (refused, a reply that does not decode, no answer) is said to be unavailable, and
-    why, after the rest (--json: "fault_unavailable")."""
+    whose count is not 0 or that runs in safe mode, the record as `fixel fault` shows it.
+    A board with feature "fault_streak" says whether it runs in safe mode (--json:
+    "safe_mode"). A FAULT_RECORD that fails (refused, a reply that does not decode, no
+    answer) is said to be unavailable, and why, after the rest (--json: "fault_unavailable")."""
     rec: Optional[P.FaultRecord] = None
     unavailable = ""
     with connect(args) as dev:
@@ -101,12 +102,15 @@ def cmd_info(args: argparse.Namespace) -> int:
                 rec = dev.fault_record()
             except FixelError as e:  # DeviceError, VerifyError, LinkIOError
                 unavailable = str(e) or type(e).__name__
-    if rec is not None and not rec.count:
+    safe = rec.safe_mode if rec is not None else None
+    if rec is not None and not rec.count and not safe:
         rec = None
     if args.json:
         from dataclasses import asdict
 
         out: Dict[str, Any] = asdict(info)
+        if safe is not None:
+            out["safe_mode"] = safe
         if rec is not None:
             out["fault"] = ffault.to_json(rec)
         if unavailable:
@@ -124,13 +128,16 @@ def _fault_args(p: argparse.ArgumentParser) -> None:
     _json_arg(p)
 
 
-@command("fault", help="the board's last HardFault (FAULT_RECORD): pc, lr, xpsr, CFSR, HFSR",
+@command("fault", help="the board's last HardFault (FAULT_RECORD): pc, lr, xpsr, CFSR, HFSR; "
+                        "faults in a row and safe mode",
          args=_fault_args, device=True)
 def cmd_fault(args: argparse.Namespace) -> int:
     """FAULT_RECORD: how many HardFaults the board took since power-up or the last clear, and
     for the last one pc, lr and xpsr from its exception frame, and CFSR and HFSR (ARMv7-M;
     0 on ARMv6-M) with their bits by name. The board resets itself after a fault; this says
-    why it did. A device without the record (the simulator) is a usage error (exit 2)."""
+    why it did. A board with feature "fault_streak" also gives the faults in a row and
+    whether it started in safe mode (without its panel, after faulting on every start).
+    A device without the record (the simulator) is a usage error (exit 2)."""
     with connect(args) as dev:
         rec = dev.fault_record(clear=args.clear)
     if args.json:
@@ -138,7 +145,8 @@ def cmd_fault(args: argparse.Namespace) -> int:
     else:
         print("\n".join(ffault.describe(rec)))
     if args.clear and rec.count:
-        note(args, "fault record cleared")
+        note(args, "fault record cleared" + ("; the board stays in safe mode until it resets"
+                                             if rec.safe_mode else ""))
     return 0
 
 
