@@ -348,6 +348,17 @@ def _numbers(v: Any, n: int, what: str) -> np.ndarray:
     return np.asarray(v, dtype=np.float64)
 
 
+def _duration(v: Any, what: str) -> float:
+    """An animation's length in seconds: finite and above 0. Animation.sample loops only over
+    a duration above 0, so 0, a negative one or NaN played the keys once and then held the
+    last pose, and inf never looped: none of them is a loop length."""
+    if (isinstance(v, bool) or not isinstance(v, (int, float))
+            or not math.isfinite(float(v)) or float(v) <= 0):
+        raise AnimError(f"{what}: expected a number of seconds above 0 (the loop's length), "
+                        f"got {v!r}")
+    return float(v)
+
+
 def from_json(data: Any, source: str = "anim.json") -> Rig:
     """The animation JSON format:
     {"mesh": {"positions": [[x,y,z],...], "indices": [[a,b,c],...]},
@@ -355,7 +366,8 @@ def from_json(data: Any, source: str = "anim.json") -> Rig:
      "skin": {"joints": [[j0..j3],...], "weights": [[w0..w3],...]},
      "animation": {"duration": s, "tracks": [{"bone": i, "keys": [{"time": t,
          "rotate": [ax, ay, az, degrees] | "quat": [w,x,y,z], "translate": [x,y,z]}]}]}}
-    Key times are seconds from the animation's start: >= 0, increasing strictly per track."""
+    Key times are seconds from the animation's start: >= 0, increasing strictly per track.
+    duration (default: the last key time) is the loop's length: finite and above 0."""
     w = _where(source)
     try:
         m = data["mesh"]
@@ -403,7 +415,10 @@ def from_json(data: Any, source: str = "anim.json") -> Rig:
                     poss.append(_numbers(k["translate"], 3, f"{key} translate") if "translate" in k
                                 else rest[i])
                 tracks[i] = Track(np.asarray(times), np.asarray(rots), np.asarray(poss))
-            dur = float(a.get("duration", max(float(t.times[-1]) for t in tracks)))
+            if "duration" in a:
+                dur = _duration(a["duration"], f"{w}animation duration")
+            else:
+                dur = max(float(t.times[-1]) for t in tracks)
             anim = Animation(tracks, dur)
     except AnimError:
         raise

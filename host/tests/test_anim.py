@@ -198,3 +198,26 @@ def test_cli_json_rig_translate_of_one_number(tmp_path: Path, capsys: pytest.Cap
     bad = write_json(tmp_path / "bad.json", d)
     assert main(["stream", "--anim", str(bad), "--port", "socket://127.0.0.1:9", "--frames", "1"]) == 2
     assert "bad.json: bones[0].translate: expected 3 numbers" in capsys.readouterr().err
+
+
+@pytest.mark.parametrize("duration", [0, 0.0, -2.0, math.nan, math.inf, -math.inf, True, "2"],
+                         ids=["zero", "zero-float", "negative", "nan", "inf", "minus-inf", "bool",
+                              "string"])
+def test_json_rig_duration_not_a_loop_length_refused(duration: Any) -> None:
+    """Animation.sample loops only over a duration above 0: 0, a negative one or NaN loaded,
+    and the arm played its keys once and then stood still; inf never looped."""
+    with pytest.raises(fa.AnimError, match=r"arm\.json: animation duration: expected a number "
+                                           r"of seconds above 0 \(the loop's length\), got "):
+        fa.from_json(_arm_with(lambda d: d["animation"].update(duration=duration)), "arm.json")
+
+
+def test_json_rig_duration_loads_and_defaults_to_the_last_key(tmp_path: Path) -> None:
+    assert fa.from_json(_arm_with(lambda d: d["animation"].update(duration=2.5)),
+                        "arm.json").animation.duration == 2.5
+    rig = fa.from_json(_arm_with(lambda d: d["animation"].pop("duration")), "arm.json")
+    assert rig.animation.duration == 2.0
+    bad = tmp_path / "nan.json"
+    bad.write_text(write_json(tmp_path / "ok.json", arm_json(3)).read_text()
+                   .replace('"duration": 2.0', '"duration": NaN'))
+    with pytest.raises(fa.AnimError, match=r"nan\.json: animation duration: .* got nan"):
+        fa.load(bad)
