@@ -366,8 +366,9 @@ def from_json(data: Any, source: str = "anim.json") -> Rig:
      "skin": {"joints": [[j0..j3],...], "weights": [[w0..w3],...]},
      "animation": {"duration": s, "tracks": [{"bone": i, "keys": [{"time": t,
          "rotate": [ax, ay, az, degrees] | "quat": [w,x,y,z], "translate": [x,y,z]}]}]}}
-    Key times are seconds from the animation's start: >= 0, increasing strictly per track.
-    duration (default: the last key time) is the loop's length: finite and above 0."""
+    Key times are seconds from the animation's start: >= 0, increasing strictly per track;
+    a bone has at most one track. duration (default: the last key time) is the loop's
+    length: finite and above 0."""
     w = _where(source)
     try:
         m = data["mesh"]
@@ -399,10 +400,15 @@ def from_json(data: Any, source: str = "anim.json") -> Rig:
                     for i, b in enumerate(bones)]
             for i in range(len(bones)):
                 tracks[i].translations = np.asarray([rest[i]], dtype=np.float64)
-            for tr in a["tracks"]:
+            seen: Dict[int, int] = {}  # bone -> its track's position in "tracks"
+            for n_tr, tr in enumerate(a["tracks"]):
                 i = _index(tr["bone"], f"{w}animation track bone")
                 if not 0 <= i < len(bones):
                     raise AnimError(f"{w}animation track for bone {i}: no such bone")
+                if i in seen:  # the later one replaced the first, and nothing said so
+                    raise AnimError(f"{w}animation tracks {seen[i]} and {n_tr} both animate "
+                                    f"bone {i}; a bone takes one track")
+                seen[i] = n_tr
                 times, rots, poss = [], [], []
                 for j, k in enumerate(tr["keys"]):
                     key = f"{w}animation track for bone {i} key {j}"

@@ -221,3 +221,13 @@ def test_json_rig_duration_loads_and_defaults_to_the_last_key(tmp_path: Path) ->
                    .replace('"duration": 2.0', '"duration": NaN'))
     with pytest.raises(fa.AnimError, match=r"nan\.json: animation duration: .* got nan"):
         fa.load(bad)
+
+
+def test_json_rig_two_tracks_for_one_bone_refused() -> None:
+    """The later track replaced the first without a word (glTF loading refuses two channels
+    on one target)."""
+    def twice(d: Dict[str, Any]) -> None:
+        d["animation"]["tracks"].append({"bone": 1, "keys": [{"time": 0, "rotate": [1, 0, 0, 45]}]})
+    with pytest.raises(fa.AnimError, match=r"arm\.json: animation tracks 0 and 2 both animate "
+                                           r"bone 1; a bone takes one track"):
+        fa.from_json(_arm_with(twice), "arm.json")
