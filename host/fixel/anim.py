@@ -348,6 +348,24 @@ def _numbers(v: Any, n: int, what: str) -> np.ndarray:
     return np.asarray(v, dtype=np.float64)
 
 
+def _has_bool(v: Any) -> bool:
+    return isinstance(v, bool) or (isinstance(v, list) and any(_has_bool(x) for x in v))
+
+
+def _array(v: Any, what: str, expected: str) -> np.ndarray:
+    """Nested JSON lists as float64; numpy alone took true as 1 (joint index 1, weight 1)."""
+    if _has_bool(v):
+        raise AnimError(f"{what}: expected {expected}, got a boolean")
+    return np.asarray(v, dtype=np.float64)
+
+
+def _time(v: Any, what: str) -> float:
+    """A key time from JSON; float() alone took true as 1 s and the string "1" as well."""
+    if isinstance(v, bool) or not isinstance(v, (int, float)):
+        raise AnimError(f"{what}: expected a number of seconds, got {v!r}")
+    return float(v)
+
+
 def _duration(v: Any, what: str) -> float:
     """An animation's length in seconds: finite and above 0. Animation.sample loops only over
     a duration above 0, so 0, a negative one or NaN played the keys once and then held the
@@ -386,11 +404,11 @@ def from_json(data: Any, source: str = "anim.json") -> Rig:
                 mm[:3, 3] = -_numbers(b.get("bind_translate", [0, 0, 0]), 3, f"{w}bones[{i}].bind_translate")
                 ibind.append(mm)
         sk = data["skin"]
-        joints = np.asarray(sk["joints"], dtype=np.float64).reshape(-1, 4)
+        joints = _array(sk["joints"], f"{w}skin joints", "integer bone indices").reshape(-1, 4)
         if not np.all(np.isfinite(joints)) or np.any(joints != np.floor(joints)):
             raise AnimError(f"{w}skin joints must be integer bone indices")
         joints = joints.astype(np.int64)
-        weights = np.asarray(sk["weights"], dtype=np.float64).reshape(-1, 4)
+        weights = _array(sk["weights"], f"{w}skin weights", "numbers").reshape(-1, 4)
         anim = None
         if "animation" in data:
             a = data["animation"]
@@ -412,7 +430,7 @@ def from_json(data: Any, source: str = "anim.json") -> Rig:
                 times, rots, poss = [], [], []
                 for j, k in enumerate(tr["keys"]):
                     key = f"{w}animation track for bone {i} key {j}"
-                    times.append(float(k["time"]))
+                    times.append(_time(k["time"], f"{key} time"))
                     if "quat" in k:
                         rots.append(_numbers(k["quat"], 4, f"{key} quat"))
                     else:

@@ -231,3 +231,21 @@ def test_json_rig_two_tracks_for_one_bone_refused() -> None:
     with pytest.raises(fa.AnimError, match=r"arm\.json: animation tracks 0 and 2 both animate "
                                            r"bone 1; a bone takes one track"):
         fa.from_json(_arm_with(twice), "arm.json")
+
+
+@pytest.mark.parametrize("change, match", [
+    (lambda d: d["skin"]["joints"][0].__setitem__(0, True),
+     r"skin joints: expected integer bone indices, got a boolean"),
+    (lambda d: d["skin"]["joints"][3].__setitem__(1, False),
+     r"skin joints: expected integer bone indices, got a boolean"),
+    (lambda d: d["skin"]["weights"][0].__setitem__(0, True), r"skin weights: expected numbers, got a boolean"),
+    (lambda d: d["animation"]["tracks"][0]["keys"][1].update(time=True),
+     r"animation track for bone 1 key 1 time: expected a number of seconds, got True"),
+    (lambda d: d["animation"]["tracks"][0]["keys"][1].update(time="1"),
+     r"animation track for bone 1 key 1 time: expected a number of seconds, got '1'"),
+], ids=["joint-true", "joint-false", "weight-true", "time-true", "time-string"])
+def test_json_rig_booleans_refused(change: Callable[[Dict[str, Any]], Any], match: str) -> None:
+    """true was taken as joint index 1 (false as 0), as a weight of 1 and as a key time of
+    1 s; a key time "1" as 1 s."""
+    with pytest.raises(fa.AnimError, match=r"arm\.json: " + match):
+        fa.from_json(_arm_with(change), "arm.json")
