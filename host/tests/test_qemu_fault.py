@@ -1,7 +1,7 @@
 """A board without a debugger tells the next host that it faulted. The lm3s6965evb firmware
 built with tests/emu/fault_probe.c executes an undefined instruction at its first start; the
 HardFault handler (firmware/boards/common/startup.c) records pc, lr, xpsr (and on the
-Cortex-M3 CFSR and HFSR) in the top 32 bytes of RAM and resets the board, which then runs
+Cortex-M3 CFSR and HFSR) in the top 48 bytes of RAM and resets the board, which then runs
 the device loop. The host connects afterwards and reads the record with FAULT_RECORD (0x60,
 PROTOCOL.md), on the M3 build and on the M0 build with -cpu cortex-m0: with raw frames, with
 Device.fault_record, and with `fixel info` and `fixel fault --json --clear`."""
