@@ -1,9 +1,9 @@
 """USB DFU 1.1 download (and upload for verification) through pyusb.
 
 The host drives the device's state machine with class requests on endpoint 0:
-DNLOAD each block, then poll GETSTATUS, sleeping the device's bwPollTimeout between polls,
-until dfuDNLOAD-IDLE (next block) or dfuERROR (CLRSTATUS and fail). A zero-length DNLOAD ends
-the download and starts manifestation.
+DNLOAD each block, then poll GETSTATUS, sleeping the device's bwPollTimeout between polls
+(never past the step's deadline, 10 s by default), until dfuDNLOAD-IDLE (next block) or
+dfuERROR (CLRSTATUS and fail). A zero-length DNLOAD ends the download and starts manifestation.
 """
 from __future__ import annotations
 
@@ -213,7 +213,10 @@ class DfuDevice:
 
     def wait(self, until: tuple, what: str, deadline_s: float,
              sleep: Callable[[float], None] = time.sleep) -> Status:
-        """Poll GETSTATUS, sleeping bwPollTimeout each time, until a state in `until`."""
+        """Poll GETSTATUS until a state in `until`, sleeping the device's bwPollTimeout between
+        polls, but never past deadline_s: the field reaches 0xFFFFFF ms (4.6 hours), so a device
+        asking for more than the time left is polled again at the deadline, and one still busy
+        then fails. A slow erase that asks for several shorter waits within it goes on."""
         end = time.monotonic() + deadline_s
         while True:
             st = self.get_status()
@@ -223,9 +226,11 @@ class DfuDevice:
                 return st
             if st.state not in (DNLOAD_SYNC, DNBUSY, MANIFEST_SYNC, MANIFEST):
                 raise DfuError(f"unexpected {st} {what}")
-            if time.monotonic() > end:
-                raise LinkTimeout(f"the device stayed in {state_name(st.state)} {what}")
-            sleep(st.poll_ms / 1000.0)
+            left = end - time.monotonic()
+            if left <= 0:
+                raise LinkTimeout(f"the device stayed in {state_name(st.state)} {what} for "
+                                  f"{deadline_s:g} s (it asked to wait {st.poll_ms} ms more)")
+            sleep(min(st.poll_ms / 1000.0, left))
 
     def download(self, image: bytes, progress: Optional[Callable[[int], None]] = None,
                  block_timeout_s: float = 10.0, sleep: Callable[[float], None] = time.sleep) -> int:

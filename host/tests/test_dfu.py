@@ -9,7 +9,7 @@ import pytest
 
 from fakeusb import DFU_ERROR, DFU_IDLE, ERR_VERIFY, DfuModel, FakeBackend, dfu_backend
 from fixel import dfu
-from fixel.errors import EXIT_IO, EXIT_NO_DEVICE, EXIT_VERIFY, NoDeviceError
+from fixel.errors import EXIT_IO, EXIT_NO_DEVICE, EXIT_VERIFY, LinkTimeout, NoDeviceError
 
 
 def _img(n: int, seed: int = 5) -> bytes:
@@ -187,3 +187,59 @@ def test_cli_refuses_an_image_that_is_not_raw(tmp_path: Path, monkeypatch: pytes
     fw.write_bytes(data if data is not None else uf2.encode(_img(300), 0x2000, None))
     assert main(["-q", "flash", *how, str(fw)]) == 2
     assert sent == []
+
+
+class _Scripted(dfu.DfuDevice):
+    """Answers GETSTATUS from a list of (state, bwPollTimeout ms), the last one repeated."""
+
+    def __init__(self, answers: List[tuple]) -> None:
+        super().__init__(dev=None)
+        self.answers = answers
+        self.polls = 0
+
+    def get_status(self) -> dfu.Status:
+        state, poll_ms = self.answers[min(self.polls, len(self.answers) - 1)]
+        self.polls += 1
+        return dfu.Status(0, poll_ms, state, 0)
+
+
+class _Clock:
+    """Stands in for the time module in fixel.dfu: sleeping advances monotonic() at once."""
+
+    def __init__(self, monkeypatch: pytest.MonkeyPatch) -> None:
+        self.now = 0.0
+        self.slept: List[float] = []
+        monkeypatch.setattr(dfu, "time", self)
+
+    def monotonic(self) -> float:
+        return self.now
+
+    def sleep(self, s: float) -> None:
+        self.slept.append(s)
+        self.now += s
+
+
+def test_huge_poll_timeout_is_cut_to_the_deadline(monkeypatch: pytest.MonkeyPatch) -> None:
+    """A device reporting bwPollTimeout 0xFFFFFF ms in dfuDNBUSY made the host sleep 4.6 hours
+    before it looked at its deadline: the sleep is now bounded by the time left."""
+    clock = _Clock(monkeypatch)
+    d = _Scripted([(dfu.DNBUSY, 0xFFFFFF)])
+    with pytest.raises(LinkTimeout, match=r"stayed in dfuDNBUSY after block 0 for 10 s"):
+        d.wait((dfu.DNLOAD_IDLE,), "after block 0", 10.0, clock.sleep)
+    assert max(clock.slept) <= 10.0 and clock.now <= 10.0
+    assert d.polls == 2  # polled again at the deadline before failing
+
+
+def test_device_done_by_the_deadline_despite_a_huge_poll_timeout(monkeypatch: pytest.MonkeyPatch) -> None:
+    clock = _Clock(monkeypatch)
+    d = _Scripted([(dfu.DNBUSY, 0xFFFFFF), (dfu.DNLOAD_IDLE, 0)])
+    st = d.wait((dfu.DNLOAD_IDLE,), "after block 0", 10.0, clock.sleep)
+    assert st.state == dfu.DNLOAD_IDLE and clock.slept == [10.0]
+
+
+def test_slow_erase_polls_again_within_the_deadline(monkeypatch: pytest.MonkeyPatch) -> None:
+    """Several waits of bwPollTimeout each, all within the deadline, are slept in full."""
+    clock = _Clock(monkeypatch)
+    d = _Scripted([(dfu.DNBUSY, 3000)] * 3 + [(dfu.DNLOAD_IDLE, 0)])
+    st = d.wait((dfu.DNLOAD_IDLE,), "after block 0", 10.0, clock.sleep)
+    assert st.state == dfu.DNLOAD_IDLE and clock.slept == [3.0, 3.0, 3.0]
