@@ -21,6 +21,9 @@ from fixel import mesh as fmesh
 from fixel.errors import InputError
 
 SCHEMA_VERSION = 1
+# Largest display width or height: FXL_MAX_DIM of firmware/include/fixel/fixel_config.h, as the
+# simulator and the boards are built (test_scene.py checks the two agree).
+MAX_DIM = 2048
 
 SHADE = {"flat": 0, "gouraud": 1, "lit": 2}
 CULL = {"none": 0, "back": 1, "front": 2}
@@ -296,8 +299,8 @@ def parse(data: Any, base: Union[str, os.PathLike] = ".", file: str = "scene") -
     width = height = None
     if "display" in top:
         d = top["display"].obj(("width", "height"))
-        width = d["width"].integer(1, 4096) if "width" in d else None
-        height = d["height"].integer(1, 4096) if "height" in d else None
+        width = d["width"].integer(1, MAX_DIM) if "width" in d else None
+        height = d["height"].integer(1, MAX_DIM) if "height" in d else None
     defaults = _state(top["state"], State()) if "state" in top else State()
     textures = {}
     if "textures" in top:

@@ -3,6 +3,7 @@ from __future__ import annotations
 
 import copy
 import json
+import re
 import struct
 import zlib
 from pathlib import Path
@@ -234,6 +235,19 @@ def test_json_beyond_the_parser(tmp_path: Path, text: str, match: str) -> None:
     p.write_text(text)
     with pytest.raises(InputError, match=r"big\.json: " + match):
         fs.load(p)
+
+
+def test_display_size_limit_is_the_renderers() -> None:
+    """display.width/height went up to 4096: `fixel check` said ok, and `fixel render --sim`
+    then failed (exit 3) in the simulator, built with FXL_MAX_DIM 2048."""
+    doc = _basic()
+    doc["display"] = {"width": 2049, "height": 64}
+    _err(doc, r"s\.json: display\.width: must be <= 2048")
+    doc["display"] = {"width": 2048, "height": 2048}
+    assert (_parse(doc).width, _parse(doc).height) == (2048, 2048)
+    cfg = (Path(__file__).resolve().parents[2] / "firmware/include/fixel/fixel_config.h").read_text()
+    m = re.search(r"^#define FXL_MAX_DIM (\d+)$", cfg, re.M)
+    assert m and int(m.group(1)) == fs.MAX_DIM
 
 
 def test_projection_checked_for_the_device_display() -> None:
