@@ -4,13 +4,31 @@ an older file as it was and no partial one.
 
 A target that exists and is not a regular file (a terminal, a pipe, /dev/null, /dev/stdout)
 is written in place: there is no older file to keep, and a rename would replace the device
-node itself (as root, in /dev) or fail."""
+node itself (as root, in /dev) or fail.
+
+Every failure is an OutputError naming the file asked for (not the temporary beside it):
+"cannot write fw.uf2: No space left on device"."""
 from __future__ import annotations
 
+import errno
 import os
 import stat
 from pathlib import Path
 from typing import IO, Optional, Union
+
+
+class OutputError(OSError):
+    """A write to an output file failed; str() names the file and the reason."""
+
+    def __str__(self) -> str:
+        return f"cannot write {self.filename}: {self.strerror}"
+
+
+def named(path: Union[str, Path], e: OSError) -> OutputError:
+    """e as an OutputError about path (an OutputError already is one)."""
+    if isinstance(e, OutputError):
+        return e
+    return OutputError(e.errno, e.strerror or str(e), str(path))
 
 
 def _in_place(path: Union[str, Path]) -> bool:
@@ -29,6 +47,13 @@ class Replacing:
 
     def __init__(self, path: Union[str, Path]) -> None:
         self.tmp: Optional[Path] = None
+        self.name = str(path)
+        try:
+            self._open(path)
+        except OSError as e:
+            raise named(path, e) from None
+
+    def _open(self, path: Union[str, Path]) -> None:
         if _in_place(path):
             self.target = Path(path)
             self.file: IO[bytes] = open(path, "wb")
@@ -43,10 +68,13 @@ class Replacing:
             self.tmp = tmp
             self.file = os.fdopen(fd, "wb")
             return
-        raise FileExistsError(f"{path}: cannot create a temporary file beside it")
+        raise OutputError(errno.EEXIST, "cannot create a temporary file beside it", str(path))
 
     def write(self, data: bytes) -> None:
-        self.file.write(data)
+        try:
+            self.file.write(data)
+        except OSError as e:
+            raise named(self.name, e) from None
 
     def commit(self) -> None:
         """Flushes the bytes to the disk and renames the new file over the target."""
@@ -58,6 +86,8 @@ class Replacing:
             if self.tmp is not None:
                 os.replace(self.tmp, self.target)
                 self.tmp = None
+        except OSError as e:
+            raise named(self.name, e) from None
         finally:
             self.discard()
 

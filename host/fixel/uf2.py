@@ -12,7 +12,7 @@ from dataclasses import dataclass, field
 from typing import Dict, Iterable, List, Optional, Tuple
 
 from fixel.errors import InputError, UsageError
-from fixel.outfile import replace_with
+from fixel.outfile import named, replace_with
 
 MAGIC0 = 0x0A324655
 MAGIC1 = 0x9E5D5157
@@ -209,6 +209,8 @@ def decode(data: bytes, family: Optional[int] = None, strict: bool = False) -> I
     skipped, and invalid 512-byte blocks are counted and skipped. With strict, a missing
     block number in the family's sequence is an error."""
     if len(data) % BLOCK_SIZE:
+        if parse_block(data[:BLOCK_SIZE]) is None:
+            raise InputError(f"not a UF2 file: its first {BLOCK_SIZE} bytes are not a UF2 block")
         raise InputError(f"UF2 data is {len(data)} bytes, not a whole number of {BLOCK_SIZE}-byte "
                          f"blocks (truncated?)")
     img = Image()
@@ -234,9 +236,12 @@ def decode(data: bytes, family: Optional[int] = None, strict: bool = False) -> I
             img.duplicates += 1
             continue
         by_addr[b.address] = b.payload
+    if not by_addr and not img.foreign:
+        raise InputError(f"not a UF2 file: none of its {img.invalid} {BLOCK_SIZE}-byte blocks "
+                         f"is a UF2 block" if data else "not a UF2 file: it is empty")
     if not by_addr:
         raise InputError("no UF2 blocks for this family" if family is not None
-                         else "no valid UF2 blocks found")
+                         else "no UF2 blocks for the main flash")
     for count, nums in seen_numbers.items():
         img.missing += _gaps(count, nums, MISSING_LISTED - len(img.missing))
         img.missing_count += count - len(nums)
@@ -370,8 +375,11 @@ def deploy(uf2_data: bytes, volume: Optional[str] = None, name: str = "fixel.uf2
     if len(uf2_data) % BLOCK_SIZE or parse_block(uf2_data[:BLOCK_SIZE]) is None:
         raise InputError("not UF2 data")
     dst = os.path.join(volume, name)
-    with open(dst, "wb") as fh:
-        fh.write(uf2_data)
-        fh.flush()
-        os.fsync(fh.fileno())
+    try:
+        with open(dst, "wb") as fh:
+            fh.write(uf2_data)
+            fh.flush()
+            os.fsync(fh.fileno())
+    except OSError as e:
+        raise named(dst, e) from None
     return dst

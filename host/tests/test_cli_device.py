@@ -203,6 +203,21 @@ def test_failed_image_write_keeps_the_old_image(tmp_path: Path, sim: SimServer, 
     assert sorted(p.name for p in tmp_path.iterdir()) == [out.name]
 
 
+def test_write_errors_name_the_file(tmp_path: Path, sim: SimServer,
+                                    capsys: pytest.CaptureFixture) -> None:
+    """An image or recording that could not be written said only '[Errno 28] No space left
+    on device' (exit 4), not which file."""
+    full = tmp_path / "full.png"
+    full.symlink_to("/dev/full")  # -o wants a .png or .ppm name
+    assert main(["-q", "capture", "-o", str(full), "--port", sim.url]) == 4
+    assert f"fixel: error: cannot write {full}: No space left on device" in capsys.readouterr().err
+    assert main(["-q", "render", str(SCENE), "-o", str(full), "--port", sim.url]) == 4
+    assert f"fixel: error: cannot write {full}: No space left on device" in capsys.readouterr().err
+    assert main(["-q", "render", str(SCENE), "-o", str(tmp_path / "o.png"), "--record", "/dev/full",
+                 "--port", sim.url]) == 4
+    assert "fixel: error: cannot write /dev/full: No space left on device" in capsys.readouterr().err
+
+
 @pytest.mark.parametrize("value, message", [("nan", "give a finite number"),
                                             ("inf", "give a finite number"),
                                             ("-1", "must be >= 0")])

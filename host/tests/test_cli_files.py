@@ -128,6 +128,39 @@ def test_uf2_info_without_family(tmp_path: Path, capsys: pytest.CaptureFixture) 
     assert "0x00002000" not in out and "3 of other families" in out
 
 
+@pytest.mark.parametrize("size", [1024, 1000, 0])
+def test_uf2_info_on_a_file_that_is_not_uf2(size: int, tmp_path: Path,
+                                           capsys: pytest.CaptureFixture) -> None:
+    """--info on a raw image said 'no valid UF2 blocks found' (or that its size was not a whole
+    number of blocks), naming neither the file nor that it is not UF2 at all."""
+    src = tmp_path / "fw.bin"
+    src.write_bytes((bytes(range(256)) * 4)[:size])
+    assert run_cli("uf2", "--info", str(src)) == 2
+    assert f"fixel: error: {src}: not a UF2 file" in capsys.readouterr().err
+
+
+@pytest.mark.parametrize("command", ["convert", "uf2"])
+def test_write_error_names_the_file(command: str, tmp_path: Path,
+                                    capsys: pytest.CaptureFixture) -> None:
+    """-o /dev/full said only '[Errno 28] No space left on device' (exit 4), not which file."""
+    if command == "convert":
+        src, out = str(DATA / "tetra.obj"), tmp_path / "full.h"
+        out.symlink_to("/dev/full")  # convert wants a *.h name
+    else:
+        (tmp_path / "fw.bin").write_bytes(bytes(range(256)) * 3)
+        src, out = str(tmp_path / "fw.bin"), Path("/dev/full")
+    assert run_cli("-q", command, src, "-o", str(out)) == 4
+    assert f"fixel: error: cannot write {out}: No space left on device" in capsys.readouterr().err
+
+
+def test_uf2_deploy_write_error_names_the_file(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
+    (tmp_path / "INFO_UF2.TXT").write_text("UF2 Bootloader v1.0\n")
+    (tmp_path / "fixel.uf2").symlink_to("/dev/full")
+    data = uf2.encode(bytes(256), 0x10000000, uf2.FAMILIES["rp2040"])
+    with pytest.raises(OSError, match=f"cannot write {tmp_path / 'fixel.uf2'}: No space left"):
+        uf2.deploy(data, str(tmp_path))
+
+
 @pytest.fixture
 def dfu_device(monkeypatch: pytest.MonkeyPatch) -> DfuModel:
     import fixel.usbutil

@@ -110,7 +110,10 @@ def cmd_uf2(args: argparse.Namespace) -> int:
         except OSError as e:
             raise InputError(f"{args.image}: cannot read: {e.strerror}") from None
         fam = uf2.family_id(args.family) if args.family else None
-        img = uf2.decode(data, fam)
+        try:
+            img = uf2.decode(data, fam)
+        except InputError as e:
+            raise InputError(f"{args.image}: {e}") from None
         for addr, seg in img.segments:
             print(f"{addr:#010x}..{addr + len(seg):#010x}  {len(seg)} bytes")
         print(f"{img.blocks} blocks, {img.duplicates} repeated, {img.foreign} of other families, "
