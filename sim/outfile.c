@@ -1,5 +1,5 @@
 /* Output files written through a temporary beside the target (outfile.h). */
-#define _XOPEN_SOURCE 700 /* realpath */
+#define _XOPEN_SOURCE 700 /* realpath, readlink, lstat, fchmod */
 #include "outfile.h"
 
 #include <errno.h>
@@ -8,6 +8,52 @@
 #include <string.h>
 #include <sys/stat.h>
 #include <unistd.h>
+
+/* path with its symlinks followed as fopen would, also when the last one dangles (realpath
+ * fails then): a malloc'd string, or NULL with errno set. */
+static char *follow(const char *path)
+{
+    struct stat st;
+    char *cur = malloc(strlen(path) + 1u), *link = NULL, *next;
+    const char *slash;
+    ssize_t n;
+    size_t dir_len;
+    int hops;
+    if (!cur) {
+        errno = ENOMEM;
+        return NULL;
+    }
+    strcpy(cur, path);
+    for (hops = 0; hops < 40; hops++) {
+        if (lstat(cur, &st) != 0 || !S_ISLNK(st.st_mode))
+            return cur;
+        link = malloc(4096u);
+        if (!link)
+            break;
+        n = readlink(cur, link, 4095u);
+        if (n < 0) {
+            free(link);
+            free(cur);
+            return NULL;
+        }
+        link[n] = '\0';
+        slash = strrchr(cur, '/');
+        dir_len = link[0] != '/' && slash ? (size_t)(slash - cur) + 1u : 0u;
+        next = malloc(dir_len + (size_t)n + 1u);
+        if (!next)
+            break;
+        memcpy(next, cur, dir_len);
+        strcpy(next + dir_len, link);
+        free(link);
+        link = NULL;
+        free(cur);
+        cur = next;
+    }
+    free(link);
+    free(cur);
+    errno = hops < 40 ? ENOMEM : ELOOP;
+    return NULL;
+}
 
 static void forget(sim_out_t *o)
 {
@@ -23,17 +69,19 @@ int sim_out_open(sim_out_t *o, const char *path)
     char *real = NULL;
     const char *target = path, *slash;
     size_t dir_len, cap;
-    int k, fd = -1, e;
+    int k, fd = -1, e, exists;
     memset(o, 0, sizeof *o);
-    if (stat(path, &st) == 0) {
-        if (!S_ISREG(st.st_mode)) {
-            o->f = fopen(path, "wb");
-            return o->f ? 0 : -1;
-        }
-        real = realpath(path, NULL);
-        if (real)
-            target = real;
+    exists = stat(path, &st) == 0;
+    if (!exists && errno != ENOENT)
+        return -1; /* a symlink loop, a directory not searchable: fopen would fail too */
+    if (exists && !S_ISREG(st.st_mode)) {
+        o->f = fopen(path, "wb");
+        return o->f ? 0 : -1;
     }
+    /* a dangling symlink: its target is created and the link kept, as fopen would */
+    real = exists ? realpath(path, NULL) : follow(path);
+    if (real)
+        target = real;
     slash = strrchr(target, '/');
     dir_len = slash ? (size_t)(slash - target) + 1u : 0u;
     cap = strlen(target) + 48u;
@@ -53,6 +101,10 @@ int sim_out_open(sim_out_t *o, const char *path)
         if (fd < 0 && errno != EEXIST)
             break;
     }
+    /* the file replaced keeps its rwx bits (set-id bits dropped, as a write would clear
+     * them); a file system without modes refuses, and the bytes go all the same */
+    if (fd >= 0 && exists)
+        (void)fchmod(fd, st.st_mode & 0777);
     free(real);
     if (fd < 0) {
         e = errno;

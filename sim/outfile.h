@@ -10,7 +10,8 @@
  *
  * A target that exists and is not a regular file (a device such as /dev/null or /dev/stdout,
  * a FIFO) is written as it is: there is nothing to replace. A symlink is followed, as fopen
- * would follow it. */
+ * would follow it, also a dangling one (its target is created, the link kept). A file replaced
+ * keeps its rwx permission bits (set-id bits are dropped). */
 #ifndef SIM_OUTFILE_H
 #define SIM_OUTFILE_H
 

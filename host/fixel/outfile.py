@@ -6,6 +6,10 @@ A target that exists and is not a regular file (a terminal, a pipe, /dev/null, /
 is written in place: there is no older file to keep, and a rename would replace the device
 node itself (as root, in /dev) or fail.
 
+A file replaced keeps its permission bits (rwx for user, group and others; set-id bits are
+dropped, as a write by anyone but root would clear them). A symlink is followed to its target,
+also a dangling one: the target is created and the link kept (as sim/outfile.c does).
+
 Every failure is an OutputError naming the file asked for (not the temporary beside it):
 "cannot write fw.uf2: No space left on device"."""
 from __future__ import annotations
@@ -31,13 +35,12 @@ def named(path: Union[str, Path], e: OSError) -> OutputError:
     return OutputError(e.errno, e.strerror or str(e), str(path))
 
 
-def _in_place(path: Union[str, Path]) -> bool:
-    """True when path (followed through symlinks) exists and is not a regular file."""
+def _existing(path: Union[str, Path]) -> Optional[os.stat_result]:
+    """The status of path followed through symlinks, or None when nothing is there."""
     try:
-        st = os.stat(path)
+        return os.stat(path)
     except FileNotFoundError:
-        return False
-    return not stat.S_ISREG(st.st_mode)
+        return None
 
 
 class Replacing:
@@ -54,7 +57,8 @@ class Replacing:
             raise named(path, e) from None
 
     def _open(self, path: Union[str, Path]) -> None:
-        if _in_place(path):
+        st = _existing(path)
+        if st is not None and not stat.S_ISREG(st.st_mode):
             self.target = Path(path)
             self.file: IO[bytes] = open(path, "wb")
             return
@@ -67,6 +71,11 @@ class Replacing:
                 continue
             self.tmp = tmp
             self.file = os.fdopen(fd, "wb")
+            if st is not None:
+                try:
+                    os.fchmod(fd, stat.S_IMODE(st.st_mode) & 0o777)
+                except OSError:  # a file system without modes (FAT): the bytes still go
+                    pass
             return
         raise OutputError(errno.EEXIST, "cannot create a temporary file beside it", str(path))
 

@@ -93,3 +93,33 @@ def test_replacing_discard_keeps_the_target(tmp_path: Path) -> None:
     r.write(b"whole")
     r.commit()
     assert out.read_bytes() == b"whole" and sorted(p.name for p in tmp_path.iterdir()) == ["rec.bin"]
+
+
+def test_replaced_file_keeps_its_mode(tmp_path: Path) -> None:
+    """The rename put a new file with the default mode (0666 less the umask) in place of the
+    old one: a 0600 private file became world-readable, a 0755 script lost its x bits."""
+    for mode in (0o600, 0o755, 0o640):
+        out = tmp_path / f"f{mode:o}"
+        out.write_bytes(b"old")
+        os.chmod(out, mode)
+        outfile.replace_with(out, b"new")
+        assert out.read_bytes() == b"new" and (out.stat().st_mode & 0o7777) == mode
+    os.chmod(out, 0o2755)  # set-id bits are not carried over
+    outfile.replace_with(out, b"newer")
+    assert (out.stat().st_mode & 0o7777) == 0o755
+
+
+def test_dangling_symlink_is_written_through(tmp_path: Path) -> None:
+    """A symlink to a file not there yet: its target is created and the link kept, as
+    open(path, 'wb') would do, and as fixel-sim's outputs (sim/outfile.c) do."""
+    link = tmp_path / "link.bin"
+    link.symlink_to("sub/real.bin")
+    (tmp_path / "sub").mkdir()
+    outfile.replace_with(link, b"through")
+    assert os.path.islink(link) and (tmp_path / "sub" / "real.bin").read_bytes() == b"through"
+    assert sorted(p.name for p in (tmp_path / "sub").iterdir()) == ["real.bin"]
+    loop = tmp_path / "loop.bin"
+    loop.symlink_to("loop.bin")  # refused, as by open() and fixel-sim
+    with pytest.raises(OSError, match=f"cannot write {loop}: Too many levels of symbolic links"):
+        outfile.replace_with(loop, b"lost")
+    assert os.path.islink(loop)

@@ -40,6 +40,20 @@ ln -s r.ppm "$out/keep/link.ppm"
 "$sim" render --demo --width 160 --height 120 -o "$out/keep/link.ppm" && [ -L "$out/keep/link.ppm" ] &&
     cmp -s "$out/keep/r.ppm" tests/golden/demo_rgb888.ppm && no_tmp &&
     ok render_replaces_through_symlink || bad render_replaces_through_symlink
+# ... also a dangling one: its target is created and the link kept, as the host tool does (the
+# link itself was replaced by the file)
+ln -s new.ppm "$out/keep/dangling.ppm"
+"$sim" render --demo --width 160 --height 120 -o "$out/keep/dangling.ppm" && [ -L "$out/keep/dangling.ppm" ] &&
+    cmp -s "$out/keep/new.ppm" tests/golden/demo_rgb888.ppm && no_tmp &&
+    ok render_writes_through_dangling_symlink || bad render_writes_through_dangling_symlink
+# a symlink loop is refused, as fopen and the host tool refuse it (the link was replaced)
+ln -s loop.ppm "$out/keep/loop.ppm"
+"$sim" render --demo -o "$out/keep/loop.ppm" 2>/dev/null; rc=$?
+[ $rc -eq 4 ] && [ -L "$out/keep/loop.ppm" ] && no_tmp && ok render_refuses_symlink_loop || bad render_refuses_symlink_loop
+# a file replaced keeps its permission bits (it got 0666 less the umask)
+chmod 600 "$out/keep/r.ppm"
+"$sim" render --demo --width 160 --height 120 -o "$out/keep/r.ppm" && [ "$(stat -c %a "$out/keep/r.ppm")" = 600 ] &&
+    ok render_keeps_file_mode || bad render_keeps_file_mode
 # render --help is a request, not a mistake (it was 'missing value or unknown option', status 2)
 "$sim" render --help 2> "$out/help.err"; [ $? -eq 0 ] && grep -q "^usage: fixel-sim render" "$out/help.err" &&
     ! grep -q "unknown option" "$out/help.err" && ok render_help || bad render_help
