@@ -60,6 +60,7 @@ from . import protocol as P
 from .errors import LinkIOError, UsageError, VerifyError
 from .link import DeviceError, DeviceReset, Link, RequestsLost, _names
 from .matrix import unit
+from .outfile import replace_with
 from .rigstate import RIG_TYPES, SET_SKELETON, Rig, object_of, skeleton_bones
 from .transport import Transport, open_transport
 
@@ -964,8 +965,9 @@ def ppm_bytes(image: np.ndarray) -> bytes:
 
 
 def write_ppm(path: str, image: np.ndarray) -> None:
-    with open(path, "wb") as f:
-        f.write(ppm_bytes(image))
+    """Writes image to path as a PPM, whole or not at all (fixel.outfile): a failed write
+    leaves an older file as it was and is an OutputError naming path."""
+    replace_with(path, ppm_bytes(image))
 
 
 def read_ppm(path: str) -> np.ndarray:

@@ -171,3 +171,23 @@ def test_hello_waits_for_the_pipelined_requests() -> None:
             assert dev.link.session == session and dev.resets_seen == 0
         lit = np.nonzero(dev.capture().sum(axis=2))[1]
         assert lit.size and lit.mean() > 16 + 3  # moved right by the last matrix
+
+
+def test_write_ppm_is_whole_or_nothing_and_names_the_file(tmp_path, monkeypatch):
+    import os
+    from fixel.api import read_ppm, write_ppm
+    from fixel.outfile import OutputError
+    img = np.arange(2 * 3 * 3, dtype=np.uint8).reshape(2, 3, 3)
+    target = tmp_path / "frame.ppm"
+    target.write_bytes(b"older")
+
+    def full_disk(fd: int) -> None:
+        raise OSError(28, "No space left on device")
+    with monkeypatch.context() as m:
+        m.setattr(os, "fsync", full_disk)
+        with pytest.raises(OutputError, match="frame.ppm"):
+            write_ppm(str(target), img)
+    assert target.read_bytes() == b"older"
+    assert [p.name for p in tmp_path.iterdir()] == ["frame.ppm"]
+    write_ppm(str(target), img)
+    assert (read_ppm(str(target)) == img).all()
