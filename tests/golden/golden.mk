@@ -10,11 +10,15 @@ RT_LIB   := tests/golden/gutil.c tests/ref/ref.c tests/ref/ref_fxl.c tests/scene
 RT_HDRS  := $(wildcard firmware/include/fixel/*.h firmware/render/*.h tests/ref/*.h \
             tests/scenes/*.h tests/golden/*.h tests/harness/fxt.h)
 
+# The sanitizer build also traps a double converted to an int out of its range (the
+# reference rasterizer's and the tests' casts; -fsanitize=undefined leaves that check out).
+RT_SAN_EXTRA := -fsanitize=float-cast-overflow
+
 # $(call rt_prog,NAME,MAIN_SOURCES,EXTRA_FLAGS)
 define rt_prog_cfg
 $(BUILD)/$(3)/$(1): $(2) $(RT_LIB) $(RT_HDRS)
 	@mkdir -p $$(@D)
-	$$(CC) $$(CFLAGS_$(3)) $(RT_INC) $(4) $(2) $(RT_LIB) $$(LDFLAGS_$(3)) -lm -o $$@
+	$$(CC) $$(CFLAGS_$(3)) $(if $(filter san,$(3)),$(RT_SAN_EXTRA)) $(RT_INC) $(4) $(2) $(RT_LIB) $$(LDFLAGS_$(3)) -lm -o $$@
 endef
 rt_prog = $(foreach c,$(TEST_CONFIGS),$(eval $(call rt_prog_cfg,$(1),$(2),$(c),$(3))))
 

@@ -109,6 +109,15 @@ static int top_left(double ax, double ay, double bx, double by)
     return (dy == 0 && dx > 0) || dy < 0;
 }
 
+/* v (an integer-valued double) clamped to [lo, hi] before the cast: a triangle whose box
+ * lies 2^31 px or more off the window (a vertex close to w = 0) would otherwise cast an
+ * out-of-range double, which is undefined. A box clamped to an end is empty there (x0 = w
+ * or x1 = -1), as it was; NaN gives lo. */
+static int pixel_bound(double v, int lo, int hi)
+{
+    return !(v > lo) ? lo : v >= hi ? hi : (int)v;
+}
+
 static void raster(ref_fb_t *fb, const ref_object_t *o, const rv_t *v0, const rv_t *v1,
                    const rv_t *v2)
 {
@@ -146,8 +155,8 @@ static void raster(ref_fb_t *fb, const ref_object_t *o, const rv_t *v0, const rv
     {
         double mnx = fmin(sx[0], fmin(sx[1], sx[2])), mxx = fmax(sx[0], fmax(sx[1], sx[2]));
         double mny = fmin(sy[0], fmin(sy[1], sy[2])), mxy = fmax(sy[0], fmax(sy[1], sy[2]));
-        x0 = (int)fmax(0, floor(mnx) - 1); x1 = (int)fmin(fb->w - 1, ceil(mxx) + 1);
-        y0 = (int)fmax(0, floor(mny) - 1); y1 = (int)fmin(fb->h - 1, ceil(mxy) + 1);
+        x0 = pixel_bound(floor(mnx) - 1, 0, fb->w); x1 = pixel_bound(ceil(mxx) + 1, -1, fb->w - 1);
+        y0 = pixel_bound(floor(mny) - 1, 0, fb->h); y1 = pixel_bound(ceil(mxy) + 1, -1, fb->h - 1);
     }
     for (py = y0; py <= y1; py++)
         for (px = x0; px <= x1; px++) {

@@ -116,6 +116,43 @@ static void test_ref_far_geometry(void)
     check_far_tris(1024, 768);
 }
 
+/* The reference's pixel box of a triangle 2^31 px or more off the window (x 10^9 times w in
+ * clip space: 8 10^9 px at 16 px) is clamped before its cast to int: the window stays clear
+ * and the render returns at once (the san build traps an out-of-range cast). */
+static void test_ref_box_past_int_range(void)
+{
+    static const double pos[4][9] = {
+        { 1e9, 0, 0, 2e9, 0, 0, 1e9, 0.5, 0 },      /* right of the window */
+        { -2e9, 0, 0, -1e9, 0, 0, -1e9, 0.5, 0 },   /* left */
+        { 0, -1e9, 0, 0.5, -1e9, 0, 0, -2e9, 0 },   /* below */
+        { 0, 1e9, 0, 0.5, 2e9, 0, 0, 1e9, 0 },      /* above */
+    };
+    static const int idx[3] = { 0, 1, 2 };
+    uint8_t rgb[16 * 4 * 3], cov[16 * 4];
+    int k, i;
+    for (k = 0; k < 4; k++) {
+        ref_object_t o;
+        ref_scene_t s;
+        memset(&o, 0, sizeof o);
+        memset(&s, 0, sizeof s);
+        o.nverts = 3;
+        o.ntris = 1;
+        o.pos = pos[k];
+        o.idx = idx;
+        for (i = 0; i < 4; i++) {
+            o.model[i * 5] = 1;
+            s.view[i * 5] = 1;
+            s.proj[i * 5] = 1;
+        }
+        o.color[0] = 255;
+        s.objs = &o;
+        s.nobjs = 1;
+        ref_render(&s, 16, 4, rgb, cov);
+        for (i = 0; i < 16 * 4; i++)
+            FXT_CHECK_MSG(cov[i] == 0 && rgb[3 * i] == 0, "case %d: pixel %d drawn", k, i);
+    }
+}
+
 /* The reference must be able to tell a wrong image: a mirrored render fails the metric. */
 static void test_metric_detects_flip(void)
 {
@@ -907,6 +944,7 @@ int main(void)
     FXT_RUN(test_ref_big12);
     FXT_RUN(test_ref_demo);
     FXT_RUN(test_ref_far_geometry);
+    FXT_RUN(test_ref_box_past_int_range);
     FXT_RUN(test_metric_detects_flip);
     FXT_RUN(test_ref_small_targets);
     FXT_RUN(test_metric_detects_dropped_triangle);
