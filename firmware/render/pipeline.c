@@ -358,6 +358,23 @@ FXL__INLINE_WIDE uint8_t fxl__outcode(const fxl__frame_t *f, q16_t x, q16_t y, q
 }
 #endif
 
+#if FXL__PDIV
+/* The projection's roundings through the divisor's reciprocal (divide.c), the same values as
+ * C's `/` below: |n| + w < 2^60 and d = 2 w <= 2^40 (x, y: |q24| <= 2^39, W S <= 2^20);
+ * |cz| (Z_RANGE / 2) < 2^60 and 1 <= cw < 2^31 (depth). */
+static int64_t fxl__pround(int64_t n, int64_t w, const fxl__prcp_t *r)
+{
+    return n >= 0 ? (int64_t)fxl__prcp_div((uint64_t)(n + w), r)
+                  : -(int64_t)fxl__prcp_div((uint64_t)(-n + w), r);
+}
+static int64_t fxl__pdepth(int64_t m, q16_t cw)
+{
+    fxl__prcp_t r;
+    fxl__prcp_init(&r, (uint64_t)cw);
+    return m >= 0 ? (int64_t)fxl__prcp_div((uint64_t)m, &r) : -(int64_t)fxl__prcp_div((uint64_t)-m, &r);
+}
+#endif
+
 #if defined(__OPTIMIZE_SIZE__)
 /* Screen position and depth of a vertex inside near, far and the guard band, from its q30
  * clip x, y, w (o[0], o[1], o[3]) rounded to q24 by fxl__q24 (|q24| <= 2^39: products with
@@ -407,7 +424,12 @@ FXL__INLINE_WIDE void fxl__project24(const fxl__frame_t *f, fxl_vertex_t *v, int
     int64_t nx = x24 * (W * FXL__S), ny = y24 * (H * FXL__S);
     int64_t sx, sy, sz;
     int64_t d = 2 * w;
-#if FXL__SMALL_DIV   /* the same roundings (half away from zero), one division each */
+#if FXL__PDIV
+    fxl__prcp_t rd;
+    fxl__prcp_init(&rd, (uint64_t)d);
+    sx = (W * FXL__S) / 2 + fxl__pround(nx, w, &rd);
+    sy = (H * FXL__S) / 2 - fxl__pround(ny, w, &rd);
+#elif FXL__SMALL_DIV   /* the same roundings (half away from zero), one division each */
     sx = (W * FXL__S) / 2 + FXL__SDIV64(nx + (nx >= 0 ? w : -w), d);
     sy = (H * FXL__S) / 2 - FXL__SDIV64(ny + (ny >= 0 ? w : -w), d);
 #else
@@ -418,7 +440,11 @@ FXL__INLINE_WIDE void fxl__project24(const fxl__frame_t *f, fxl_vertex_t *v, int
     sy = sy < lo ? lo : sy > hy ? hy : sy;
     /* z_ndc = z / w in [-1, 1]: Z = Z_MIN + (z_ndc + 1) / 2 * Z_RANGE. z * Z_RANGE < 2^61. */
 #if FXL_DEPTH_BITS
+#if FXL__PDIV
+    sz = FXL__Z_MIN + FXL__Z_RANGE / 2 + fxl__pdepth((int64_t)cz * (FXL__Z_RANGE / 2), (q16_t)w16);
+#else
     sz = FXL__Z_MIN + FXL__Z_RANGE / 2 + FXL__SDIV64((int64_t)cz * (FXL__Z_RANGE / 2), w16);
+#endif
     sz = sz < FXL__Z_MIN ? FXL__Z_MIN : sz > FXL__Z_MIN + FXL__Z_RANGE ? FXL__Z_MIN + FXL__Z_RANGE : sz;
 #else   /* no depth buffer: screen depth is never read */
     (void)cz;
@@ -481,14 +507,25 @@ FXL__INLINE_WIDE void fxl__project_fast(fxl_vertex_t *v, int64_t x24, int64_t y2
 {
     int64_t w = w24 > 0 ? w24 : 1, d = 2 * w;
     int64_t nx = x24 * pc->ws, ny = y24 * pc->hs, sx, sy;
+#if FXL__PDIV
+    fxl__prcp_t rd;
+    fxl__prcp_init(&rd, (uint64_t)d);
+    sx = pc->ws / 2 + fxl__pround(nx, w, &rd);
+    sy = pc->hs / 2 - fxl__pround(ny, w, &rd);
+#else
     sx = pc->ws / 2 + (nx >= 0 ? FXL__SDIV64(nx + w, d) : -FXL__SDIV64(-nx + w, d));
     sy = pc->hs / 2 - (ny >= 0 ? FXL__SDIV64(ny + w, d) : -FXL__SDIV64(-ny + w, d));
+#endif
     sx = sx < pc->lo ? pc->lo : sx > pc->hx ? pc->hx : sx;
     sy = sy < pc->lo ? pc->lo : sy > pc->hy ? pc->hy : sy;
     v->sx = (int32_t)sx;
     v->sy = (int32_t)sy;
+#if FXL__PDIV
+    v->sz = (int32_t)(FXL__Z_MIN + FXL__Z_RANGE / 2 + fxl__pdepth(FXL__MUL32(cz, FXL__Z_RANGE / 2), cw > 0 ? cw : 1));
+#else
     v->sz = (int32_t)(FXL__Z_MIN + FXL__Z_RANGE / 2 +
                       FXL__SDIV64(FXL__MUL32(cz, FXL__Z_RANGE / 2), cw > 0 ? cw : 1));
+#endif
 }
 
 /* fxl__project_fast for a vertex inside the x, y, z = +-w box whose q16 w is at least 2^10
@@ -503,9 +540,18 @@ FXL__INLINE_WIDE void fxl__project_in(fxl_vertex_t *v, int64_t x24, int64_t y24,
 {
     int64_t d = 2 * w24;
     int64_t nx = x24 * pc->ws, ny = y24 * pc->hs;
+#if FXL__PDIV
+    fxl__prcp_t rd;
+    fxl__prcp_init(&rd, (uint64_t)d);
+    v->sx = (int32_t)(pc->ws / 2 + fxl__pround(nx, w24, &rd));
+    v->sy = (int32_t)(pc->hs / 2 - fxl__pround(ny, w24, &rd));
+#else
     v->sx = (int32_t)(pc->ws / 2 + (nx >= 0 ? FXL__SDIV64(nx + w24, d) : -FXL__SDIV64(-nx + w24, d)));
     v->sy = (int32_t)(pc->hs / 2 - (ny >= 0 ? FXL__SDIV64(ny + w24, d) : -FXL__SDIV64(-ny + w24, d)));
-#if FXL__WIDE
+#endif
+#if FXL__PDIV
+    v->sz = (int32_t)(FXL__Z_MIN + FXL__Z_RANGE / 2 + fxl__pdepth(FXL__MUL32(cz, FXL__Z_RANGE / 2), cw));
+#elif FXL__WIDE
     v->sz = (int32_t)(FXL__Z_MIN + FXL__Z_RANGE / 2 + FXL__SDIV64((int64_t)cz * pc->zh, cw));
 #else
     v->sz = (int32_t)(FXL__Z_MIN + FXL__Z_RANGE / 2 + FXL__SDIV64(FXL__MUL32(cz, FXL__Z_RANGE / 2), cw));

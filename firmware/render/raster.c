@@ -522,10 +522,11 @@ FXL__INLINE uint64_t fxl__recip46(uint32_t q)
 #else
 #define FXL__RTAB 0
 #endif
-#if FXL__RTAB
+#if FXL__RTAB || FXL__PDIV
 /* fxl__rtab[j] = round(2^46 / (2^30 + (j + 1/2) 2^22)): 2^46 / D for D in [2^30, 2^31) by the
- * 8 bits below its leading one, within 2^-9, in (2^15, 2^16). 512 bytes of flash. */
-static const uint16_t fxl__rtab[256] = {
+ * 8 bits below its leading one, within 2^-9, in (2^15, 2^16). 512 bytes of flash, shared with
+ * the projection's reciprocal (divide.c: fxl__prcp_init). */
+const uint16_t fxl__rtab[256] = {
     65408, 65154, 64902, 64652, 64404, 64158, 63913, 63671, 63430, 63191, 62954, 62719,
     62485, 62253, 62023, 61795, 61568, 61343, 61119, 60897, 60677, 60458, 60241, 60026,
     59812, 59599, 59388, 59179, 58971, 58764, 58559, 58356, 58153, 57952, 57753, 57555,
@@ -549,6 +550,8 @@ static const uint16_t fxl__rtab[256] = {
     33791, 33723, 33655, 33588, 33521, 33454, 33387, 33321, 33255, 33189, 33124, 33059,
     32994, 32929, 32864, 32800,
 };
+#endif
+#if FXL__RTAB
 
 /* floor(2^46 / q) for 2^15 <= q < 2^30, bit for bit the quotient of the division, without one.
  * b = bitlen(q) (16..30), D = q 2^(31-b) in [2^30, 2^31), T = fxl__rtab[...] ~ 2^46 / D. One

@@ -94,6 +94,33 @@ int64_t fxl__sdiv64(int64_t n, int64_t d);
 #define FXL__SDIV32(n, d) ((int32_t)(n) / (int32_t)(d))
 #endif
 
+/* FXL__PDIV: the projection's 64-bit divisions (screen x, y by 2 w, depth by w) through a
+ * reciprocal of the divisor (divide.c), in builds for speed on 32-bit cores without a divide
+ * instruction, where C's `/` is the toolchain's 64-bit division (libgcc's __divdi3, about
+ * 300 Cortex-M0 instructions each, three per vertex). The same quotients. fxl__rtab
+ * (raster.c) is its first step. A core with a divider keeps `/` (on the Cortex-M3 libgcc's
+ * division uses it: lit1000's transform stage measured 506,117 -> 643,901 instructions with
+ * the reciprocal). */
+#ifndef FXL__PDIV
+#if !FXL__WIDE && !defined(__OPTIMIZE_SIZE__) && !defined(__ARM_FEATURE_IDIV)
+#define FXL__PDIV 1
+#else
+#define FXL__PDIV 0
+#endif
+#endif
+#if FXL__PDIV
+typedef struct {
+    uint64_t d;      /* the divisor, 1 <= d < 2^61 */
+    uint32_t y;      /* 2^62 / D within 2, D = d's leading 32 bits (truncated) */
+    unsigned b;      /* bitlen(d) */
+} fxl__prcp_t;
+void fxl__prcp_init(fxl__prcp_t *r, uint64_t d);
+uint64_t fxl__prcp_div(uint64_t n, const fxl__prcp_t *r);   /* floor(n / d), n < 2^61 */
+#endif
+#if FXL__PDIV || (!FXL__WIDE && !defined(__OPTIMIZE_SIZE__))
+extern const uint16_t fxl__rtab[256];
+#endif
+
 /* Outcode bits of a clip-space vertex. */
 #define FXL__OC_LEFT   0x01u  /* x < -w */
 #define FXL__OC_RIGHT  0x02u  /* x >  w */

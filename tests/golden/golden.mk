@@ -42,7 +42,7 @@ RT_MINFLAT_FLAGS := $(RT_FLAT_FLAGS) -DFXL_DEPTH_BITS=0 -DFXL_TEXTURE=0 -DFXL_BA
 # for bit and the reference comparisons.
 $(call rt_prog,test_golden_smalldiv,tests/golden/test_golden.c,-DFXL__SMALL_DIV=1 -DFXL__COMPACT_KERNELS=1)
 $(call rt_prog,test_render_smalldiv,tests/unit/test_render.c,-DFXL_OVERDRAW_COUNT=1 -DFXL__SMALL_DIV=1 -DFXL__COMPACT_KERNELS=1)
-$(call rt_prog,test_divide,tests/unit/test_divide.c,-DFXL__SMALL_DIV=1)
+$(call rt_prog,test_divide,tests/unit/test_divide.c,-DFXL__SMALL_DIV=1 -DFXL__PDIV=1)
 $(call rt_prog,test_render_flat,tests/unit/test_render_flat.c,$(RT_FLAT_FLAGS))
 $(call rt_prog,test_render_min_flat,tests/unit/test_render_flat.c,$(RT_MINFLAT_FLAGS))
 $(call rt_prog,test_render_noclip,tests/unit/test_render_flat.c,$(RT_MINFLAT_FLAGS) -DFXL_CLIP=0)
