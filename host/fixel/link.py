@@ -24,7 +24,10 @@
 - A device frame whose ack lies past every request sent is dropped and counted in
   stats.bad_frames: it completes nothing, and what it would acknowledge is sent again.
 - A frame from another session means the device was reset: DeviceReset is raised, and the
-  caller says HELLO again (connect()) and resumes.
+  caller says HELLO again (connect()) and resumes. It names, once, the refusals not raised yet
+  (.refused: their DeviceErrors, ERROR in hand; .unreported: how many more the error count
+  showed whose ERROR was lost, which the reset took the last error of): after connect() they
+  are not raised (a new session's count starts again).
 - A request belongs to the connection it was sent on. connect() does not send again what the
   previous one left unacknowledged (after a reset it would land in an empty scene; after a
   reconnect the device may have applied it already): each such request fails. DeviceReset
@@ -80,11 +83,24 @@ def _names(requests: List[Tuple[int, int]]) -> str:
 
 class DeviceReset(LinkIOError):
     """The device answered from a new session: it was reset, and its scene is gone. .lost:
-    (seq, type) of the requests still unacknowledged, which the reset took with it."""
+    (seq, type) of the requests still unacknowledged, which the reset took with it.
+    .refused: a DeviceError for each request refused before the reset whose report had not
+    been raised yet; .unreported: how many more the device counted as refused whose ERROR
+    was lost (the reset took its last error with it, so they cannot be named)."""
 
-    def __init__(self, old: int, new: int, lost: Optional[List[Tuple[int, int]]] = None) -> None:
+    def __init__(self, old: int, new: int, lost: Optional[List[Tuple[int, int]]] = None,
+                 refused: Optional[List["DeviceError"]] = None, unreported: int = 0) -> None:
         self.lost = list(lost or [])
+        self.refused = list(refused or [])
+        self.unreported = unreported
         tail = f"; not acknowledged, so lost with it: {_names(self.lost)}" if self.lost else ""
+        if self.refused:
+            tail += "; refused before it: " + "; ".join(
+                f"{P.type_name(e.req_type)} (seq {e.seq}): {e.device_message} "
+                f"[{P.ERROR_NAMES.get(e.code, f'error {e.code}')}]" for e in self.refused)
+        if unreported:
+            tail += (f"; {unreported} more refused before it, the report lost on the way "
+                     f"(the device's last error is gone with the reset)")
         super().__init__(f"device reset: session {old:04x} is now {new:04x}{tail}")
         self.old_session = old
         self.new_session = new
@@ -172,6 +188,7 @@ class Link:
         # timed out, whose answer may still come; any answer stands for them all
         self._fetches: "OrderedDict[int, None]" = OrderedDict()
         self._in_fetch = False  # a LAST_ERROR being sent or awaited (send() checks errors too)
+        self._connecting = False  # connect() sending its NOP: no error is raised (or fetched)
         # requests of earlier connections that connect() did not send again (seq, type): not
         # reported yet; all of them (for wait_reply); and those DeviceReset already named
         self._lost: List[Tuple[int, int]] = []
@@ -217,17 +234,18 @@ class Link:
         old_replies = dict(self._replies)
         # the same session (no reset): refusals of requests sent before, not raised yet (an
         # ERROR in hand, a report lost, or one still on the way and only counted by the ACK of
-        # the NOP below) are still raised once, by the calls after connect()
+        # the NOP below) are still raised once, by the calls after connect(); or named by the
+        # DeviceReset met at its NOP
         same = frame.session == old_session and self._count is not None
-        held = dict(self._errors) if same else {}
-        self._lost, self._reset_named = [], set()
+        # kept for the calls after connect(), as a DeviceError is: failed there, not here
+        self._lost, self._reset_named = lost, set()
         self._unacked.clear()
         self._acked.clear()
         self._in_flight = 0
         self._replies.clear()
-        self._errors.clear()
         self._fetches.clear()
         if not same:
+            self._errors.clear()
             self._raised.clear()
             self._errors_seen = 0
             self._device_errors = 0
@@ -236,19 +254,15 @@ class Link:
         # The error count in ACKs runs from the device's start, over earlier connections and
         # other hosts: taken as it is, their errors looked like reports this link had lost. The
         # count in the ACK of a NOP sent first is where a new session's connection starts.
-        self._in_fetch = True  # nothing is raised (or fetched) from within connect()
+        self._connecting = True  # nothing is raised (or fetched) from within connect()
         try:
             self.send(P.NOP)
             while self._unacked:
                 self._pump(0.05)
         finally:
-            self._in_fetch = False
-            # kept for the calls after connect(), as a DeviceError is: failed there, not here
-            self._lost = lost + self._lost
+            self._connecting = False
             self._dropped.update(dropped)
             self._old_replies.update(old_replies)
-            held.update(self._errors)
-            self._errors = held
         if not same:
             self._errors.clear()
             self._errors_seen = self._device_errors
@@ -352,6 +366,8 @@ class Link:
     def _raise_errors(self, limit: Optional[float] = None) -> None:
         """Raises the first error not raised yet. Fetching a lost report (LAST_ERROR) keeps to
         the caller's deadline (limit, a time.monotonic() value; None: max_tries bounds it)."""
+        if self._connecting:
+            return
         if self._lost:
             lost, self._lost = self._lost, []
             raise RequestsLost(lost)
@@ -364,6 +380,20 @@ class Link:
             # the device counted errors whose ERROR frames never arrived: ask for the last one
             self._raise_lost_report(limit)
             self._raise_errors(limit)  # none lost after all: ERRORs that came in meanwhile
+
+    def _take_refusals(self) -> Tuple[List[DeviceError], int]:
+        """The refusals not raised yet, for a DeviceReset to name (and so counted as raised):
+        the ERRORs in hand, and how many more the error count shows whose ERROR was lost."""
+        held = sum(1 for seq in self._errors if self._count is not None and P.seq_before(seq, self._count_ack))
+        unreported = max(0, self._device_errors - self._errors_seen - held)
+        self._errors_seen += unreported
+        refused = []
+        for seq, err in self._errors.items():
+            self._acked.pop(seq, None)
+            self._mark_raised(seq)
+            refused.append(DeviceError(err.code, err.req_type, seq, err.message))
+        self._errors.clear()
+        return refused, unreported
 
     def _raise_lost_report(self, limit: Optional[float]) -> None:
         """Fetches the device's last error (LAST_ERROR) and raises it for the reports lost. The
@@ -462,7 +492,8 @@ class Link:
         if f.session != self.session:
             lost = [(pend.seq, pend.type) for pend in self._unacked.values()]
             self._reset_named.update(seq for seq, _ in lost)
-            raise DeviceReset(self.session, f.session, lost)
+            refused, unreported = self._take_refusals()
+            raise DeviceReset(self.session, f.session, lost, refused, unreported)
         if P.seq_before(self.next_seq, f.ack):
             # it acknowledges requests never sent (noise that decoded, another host's traffic):
             # nothing in it can be trusted, like a frame that fails its CRC

@@ -10,7 +10,7 @@ from typing import Callable, List
 import pytest
 
 from conftest import require
-from fakedevice import FakeDevice, hello_info
+from fakedevice import FakeDevice, ResettingDevice, hello_info
 from fixel import protocol as P
 from fixel.api import Device
 from fixel.errors import LinkIOError, LinkTimeout, UsageError
@@ -759,3 +759,43 @@ def test_flush_learns_the_error_count_of_what_it_waited_for(sim: SimProcess) -> 
     assert err.value.code == P.E_NO_OBJECT and "lost" in str(err.value)
     link.flush(timeout=5)
     t.close()
+
+
+def reset_on(typ: int, refuse_told: bool) -> ResettingDevice:
+    """Refuses every SET_MATRIX (told: with an ERROR frame; else only the count in an ACK tells,
+    its ERROR lost), and resets at the first request of type typ."""
+    dev = ResettingDevice(lambda f, applied: f.type == typ)
+    refused = P.ErrorReply(P.E_NO_OBJECT, P.SET_MATRIX, "unknown object id 9").pack()
+
+    def refuse(f: P.Frame) -> object:
+        dev.error_count += 1
+        return (P.ERROR, refused) if refuse_told else None
+
+    dev.answers.update({P.SET_MATRIX: refuse, P.LAST_ERROR: (P.ERROR, refused)})
+    return dev
+
+
+@pytest.mark.parametrize("told", [True, False])
+def test_refusal_not_raised_before_a_reset_is_named_by_it(told: bool) -> None:
+    """A request refused before a device reset, its report not raised yet when the reset was
+    met (its ERROR in hand, or only counted by an ACK): the reset took it with it, and the
+    caller never learnt that request had failed."""
+    dev = reset_on(P.SET_STATE, told)
+    link = Link(dev)
+    link.connect()
+    refused = link.next_seq
+    link.send(P.SET_MATRIX, bytes(68))
+    link.send(P.SET_STATE, P.pack_state([(1, 0)]))  # the device resets here
+    with pytest.raises(DeviceReset) as err:
+        link.flush(timeout=2)
+    assert err.value.lost == [(refused + 1, P.SET_STATE)]
+    if told:
+        assert [(e.seq, e.req_type, e.code) for e in err.value.refused] == [(refused, P.SET_MATRIX, P.E_NO_OBJECT)]
+        assert err.value.unreported == 0 and "refused before it: SET_MATRIX (seq" in str(err.value)
+    else:
+        assert err.value.refused == [] and err.value.unreported == 1
+        assert "1 more refused before it" in str(err.value)
+    link.connect()
+    link.send(P.NOP)
+    link.flush(timeout=2)  # named once: not raised again
+

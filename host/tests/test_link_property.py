@@ -104,6 +104,10 @@ class Run:
             for seq, typ in exc.lost:
                 if typ not in LINK_OWN:
                     self.settle(self.find(seq, typ), "lost")
+            for err in exc.refused:
+                self.on_error(err)
+            if exc.unreported:
+                self.lost_reports[self.resets] = self.lost_reports.get(self.resets, 0) + exc.unreported
             self.resets += 1
             self.reconnect(reset=True)
         elif isinstance(exc, RequestsLost):
@@ -275,8 +279,9 @@ def check(run: Run) -> None:
     done = [r for r in run.reqs.values() if r.outcome is None]
     # a refusal not raised on its own was raised as a lost report: they add up, between two
     # device resets; a request named lost that the device refused may be counted there too.
-    # A reset starts the device's error count and last error again: a refusal acknowledged
-    # before it and not raised by then is not raised at all (the scene it was about is gone)
+    # A reset starts the device's error count and last error again: DeviceReset names the
+    # refusals not raised by then (.refused, .unreported), but one whose ERROR and count were
+    # still on the way when the device reset is not raised at all
     for era in range(run.resets + 1):
         bad = [r for r in run.reqs.values() if r.bad and r.after_reset == era]
         unreported = [r for r in bad if r.outcome is None]
