@@ -83,7 +83,8 @@ def _names(requests: List[Tuple[int, int]]) -> str:
 
 class DeviceReset(LinkIOError):
     """The device answered from a new session: it was reset, and its scene is gone. .lost:
-    (seq, type) of the requests still unacknowledged, which the reset took with it.
+    (seq, type) of the caller's requests still unacknowledged, which the reset took with it
+    (never the link's own NOP or LAST_ERROR).
     .refused: a DeviceError for each request refused before the reset whose report had not
     been raised yet; .unreported: how many more the device counted as refused whose ERROR
     was lost (the reset took its last error with it, so they cannot be named)."""
@@ -108,7 +109,8 @@ class DeviceReset(LinkIOError):
 
 class RequestsLost(LinkIOError):
     """Requests sent before connect() that were never acknowledged: not sent again, so the
-    device may have applied none, some or all of them. .requests: (seq, type)."""
+    device may have applied none, some or all of them. .requests: (seq, type), the caller's
+    only (never the link's own NOP or LAST_ERROR)."""
 
     def __init__(self, requests: List[Tuple[int, int]]) -> None:
         super().__init__(f"{len(requests)} request(s) sent before connect() were never acknowledged "
@@ -126,6 +128,7 @@ class _Pending:
     deadline: float
     work: float
     tries: int = 1
+    own: bool = False  # the link's own (connect()'s and flush()'s NOP, LAST_ERROR): never named lost
 
 
 @dataclass
@@ -229,7 +232,7 @@ class Link:
         # the largest frame must fit the window, or nothing could ever be sent
         while self.max_payload > P.DEFAULT_PAYLOAD and P.wire_bytes(self.max_payload) + 1 > self.window:
             self.max_payload //= 2
-        dropped = [(pend.seq, pend.type) for pend in self._unacked.values()]
+        dropped = [(pend.seq, pend.type) for pend in self._unacked.values() if not pend.own]
         lost = self._lost + [d for d in dropped if d[0] not in self._reset_named]
         old_replies = dict(self._replies)
         # the same session (no reset): refusals of requests sent before, not raised yet (an
@@ -256,7 +259,7 @@ class Link:
         # count in the ACK of a NOP sent first is where a new session's connection starts.
         self._connecting = True  # nothing is raised (or fetched) from within connect()
         try:
-            self.send(P.NOP)
+            self._send(P.NOP, own=True)
             while self._unacked:
                 self._pump(0.05)
         finally:
@@ -277,6 +280,12 @@ class Link:
         timeout bounds the call (None: the retransmissions, max_tries, do), including the fetch
         of an error report that was lost on the way (LAST_ERROR); so does flush()'s and
         wait_reply()'s."""
+        return self._send(typ, payload, reply=reply, work=work, timeout=timeout)
+
+    def _send(self, typ: int, payload: bytes = b"", *, reply: bool = False, work: float = 0.0,
+              timeout: Optional[float] = None, own: bool = False) -> Optional[P.Frame]:
+        """send(); own: a request of the link's own, which DeviceReset and RequestsLost never
+        name (the caller did not send it)."""
         if self.info is None:
             raise LinkIOError("link not connected: call connect() first")
         if len(payload) > self.max_payload:
@@ -302,7 +311,7 @@ class Link:
         self._old_replies.pop(seq, None)
         self._acked.pop(seq, None)
         now = time.monotonic()
-        self._unacked[seq] = _Pending(seq, typ, wire, now, now + self._rto() + work, work)
+        self._unacked[seq] = _Pending(seq, typ, wire, now, now + self._rto() + work, work, own=own)
         self._in_flight += len(wire)
         self._write(wire)
         self.stats.frames_sent += 1
@@ -338,7 +347,7 @@ class Link:
             self._raise_errors(limit)
             if asked or self._count is None or self._count_ack == self.next_seq:
                 return
-            self.send(P.NOP, timeout=_remaining(limit))
+            self._send(P.NOP, timeout=_remaining(limit), own=True)
             asked = True
 
     @property
@@ -405,7 +414,7 @@ class Link:
         if frame is None:
             self._in_fetch = True
             try:
-                self.send(P.LAST_ERROR, b"", reply=False, timeout=_remaining(limit))
+                self._send(P.LAST_ERROR, b"", timeout=_remaining(limit), own=True)
                 seq = (self.next_seq - 1) & 0xFFFF
                 self._fetches[seq] = None
                 self._await_answer(seq, limit)
@@ -490,8 +499,8 @@ class Link:
         if not (f.type & P.REPLY or f.type in (P.ACK, P.ERROR)):
             return  # a request: this host's own frame echoed back (a loopback, a terminal echo)
         if f.session != self.session:
-            lost = [(pend.seq, pend.type) for pend in self._unacked.values()]
-            self._reset_named.update(seq for seq, _ in lost)
+            self._reset_named.update(self._unacked)
+            lost = [(pend.seq, pend.type) for pend in self._unacked.values() if not pend.own]
             refused, unreported = self._take_refusals()
             raise DeviceReset(self.session, f.session, lost, refused, unreported)
         if P.seq_before(self.next_seq, f.ack):

@@ -799,3 +799,33 @@ def test_refusal_not_raised_before_a_reset_is_named_by_it(told: bool) -> None:
     link.send(P.NOP)
     link.flush(timeout=2)  # named once: not raised again
 
+
+
+def test_device_reset_names_only_the_callers_requests() -> None:
+    """DeviceReset.lost named the LAST_ERROR the link had sent itself for a lost report (and
+    so did RequestsLost the NOP of flush() or connect()): fixel.api took it for a request of
+    its caller that the restored scene lacks, and raised a LinkIOError asking to send it
+    again."""
+    dev = reset_on(P.LAST_ERROR, refuse_told=False)
+    link = Link(dev)
+    link.connect()
+    link.send(P.SET_MATRIX, bytes(68))  # refused, only the count tells: flush() fetches it
+    with pytest.raises(DeviceReset) as err:
+        link.flush(timeout=2)
+    assert err.value.lost == [] and err.value.unreported == 1
+
+
+def test_requests_lost_names_only_the_callers_requests() -> None:
+    """The NOP flush() sends for an ACK whose error count covers everything, lost with the
+    line, was named by RequestsLost after connect()."""
+    dev = FakeDevice(answers={P.STATS: struct.pack("<HH", 0, 0)})
+    t = Unplugged(dev)
+    link = Link(t, max_tries=2, min_rto=0.05, initial_rto=0.1)
+    link.connect()
+    assert link.send(P.STATS, reply=True, timeout=2) is not None  # acknowledged by its reply
+    t.cut = True
+    with pytest.raises(LinkTimeout):
+        link.flush()  # its NOP is lost
+    t.cut = False
+    link.connect()
+    link.flush(timeout=2)  # nothing of the caller's was lost

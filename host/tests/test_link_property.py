@@ -48,7 +48,6 @@ from test_e2e import cube_blob
 W, H = 32, 16
 RUN_SECONDS = 60.0  # a run that takes longer hangs
 
-LINK_OWN = (P.NOP, P.LAST_ERROR)  # the link's own requests (connect(), flush(), lost reports)
 Key = Tuple[int, int]  # (connection number, seq): seqs repeat after a reset or a reconnect
 
 
@@ -101,9 +100,8 @@ class Run:
     def on_error(self, exc: BaseException) -> None:
         self.events.append(f"{type(exc).__name__}: {exc}")
         if isinstance(exc, DeviceReset):
-            for seq, typ in exc.lost:
-                if typ not in LINK_OWN:
-                    self.settle(self.find(seq, typ), "lost")
+            for seq, typ in exc.lost:  # the caller's only: never the link's NOP or LAST_ERROR
+                self.settle(self.find(seq, typ), "lost")
             for err in exc.refused:
                 self.on_error(err)
             if exc.unreported:
@@ -112,8 +110,6 @@ class Run:
             self.reconnect(reset=True)
         elif isinstance(exc, RequestsLost):
             for seq, typ in exc.requests:
-                if typ in LINK_OWN:
-                    continue
                 self.settle(self.find(seq, typ, before=True), "lost")
         elif isinstance(exc, DeviceError):
             m = re.search(r"\((\d+) error report\(s\) lost on the way", str(exc))
