@@ -3,7 +3,9 @@
 - connect(): HELLO, repeated until answered (a port opened late loses earlier bytes). The
   answer gives the session, the next sequence number, the credit window and the limits; then
   a NOP, whose ACK gives the device's error count so far. It opens the link again after a
-  LinkTimeout too: nothing of the previous connection is sent again while HELLO is awaited.
+  LinkTimeout too: nothing of the previous connection is sent again while HELLO is awaited,
+  but the answers of the same session that come meanwhile are taken in (a reply stays for
+  wait_reply(), an ACK keeps what it covers from being counted lost).
 - send(): every request gets the next 16-bit sequence number (wrapping). At most
   `window` wire bytes are unacknowledged at once: the device's real receive buffer.
 - ACKs are cumulative. A request not acknowledged within the retransmission timeout is sent
@@ -494,11 +496,13 @@ class Link:
         if f.type == P.HELLO_INFO:
             self._hello_info = f
             return
-        if not allow_reset or self.info is None:
-            return  # before HELLO is answered, nothing else matters
+        if self.info is None:
+            return  # before the first HELLO is answered, nothing else matters
         if not (f.type & P.REPLY or f.type in (P.ACK, P.ERROR)):
             return  # a request: this host's own frame echoed back (a loopback, a terminal echo)
         if f.session != self.session:
+            if not allow_reset:
+                return  # connect() awaits HELLO_INFO, which tells it of a reset
             self._reset_named.update(self._unacked)
             lost = [(pend.seq, pend.type) for pend in self._unacked.values() if not pend.own]
             refused, unreported = self._take_refusals()
@@ -518,7 +522,8 @@ class Link:
             return  # a late answer to a frame of the session before this one: already handled
         self._ack(f.ack)
         if f.type == P.ACK:
-            self._dup_ack(f.ack)
+            if allow_reset:  # while HELLO is awaited nothing is sent again
+                self._dup_ack(f.ack)
             if len(f.payload) == 2:
                 (count,) = struct.unpack("<H", f.payload)
                 # 16 bits that wrap after 65535 errors: what matters is how far it moved on

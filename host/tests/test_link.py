@@ -829,3 +829,56 @@ def test_requests_lost_names_only_the_callers_requests() -> None:
     t.cut = False
     link.connect()
     link.flush(timeout=2)  # nothing of the caller's was lost
+
+
+class HoldRepliesUntilHello(Transport):
+    """In front of a FakeDevice: holds back the reply frames (HELLO_INFO excepted) until the
+    host says HELLO, then hands them out just before the HELLO_INFO, as a slow line does."""
+
+    def __init__(self, dev: FakeDevice) -> None:
+        self.dev, self.holding, self.held = dev, False, bytearray()
+        self._reader, self._out = P.FrameReader(), bytearray()
+
+    def write(self, data: bytes) -> None:
+        if self.holding and any(f.type == P.HELLO for f in P.FrameReader().feed(bytes(data))):
+            self.holding = False
+            self._out += self.held
+            self.held.clear()
+        self.dev.write(data)
+
+    def read(self, n: int, timeout: float) -> bytes:
+        for f in self._reader.feed(self.dev.read(n, timeout)):
+            if self.holding and f.type & P.REPLY and f.type != P.HELLO_INFO:
+                self.held += f.encode()
+            else:
+                self._out += f.encode()
+        data = bytes(self._out)
+        self._out.clear()
+        return data
+
+    def close(self) -> None:
+        pass
+
+
+@pytest.mark.parametrize("acked", [True, False])
+def test_reply_that_comes_while_hello_is_awaited_is_kept(acked: bool) -> None:
+    """A reply that came in while connect() awaited HELLO_INFO was dropped: wait_reply() of
+    its request then raised UsageError (acked: a later ACK had covered it) or RequestsLost
+    (its reply was its acknowledgement), though its answer had come."""
+    dev = FakeDevice(answers={P.STATS: struct.pack("<HH", 0, 0)})
+    t = HoldRepliesUntilHello(dev)
+    link = Link(t)
+    link.connect()
+    t.holding = True
+    seq = link.next_seq
+    link.send(P.STATS)
+    if acked:
+        link.send(P.NOP)
+        link.flush(timeout=2)
+    link.connect()
+    assert not t.held
+    result = run_bounded(lambda: link.wait_reply(seq, timeout=2), 5)
+    assert isinstance(result, P.Frame) and result.type == P.STATS | P.REPLY, result
+    link.send(P.NOP)
+    link.flush(timeout=2)
+    assert [f.type for f in dev.received].count(P.STATS) == 1
