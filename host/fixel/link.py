@@ -430,6 +430,7 @@ class Link:
         self._reported_to = self._count_ack
         for seq in self._fetches:  # answered, or to be dropped when their answer comes
             self._replies.pop(seq, None)
+            self._acked.pop(seq, None)  # not the caller's: wait_reply() of it is a mistake
             self._raised[seq] = None
         self._fetches.clear()
         if lost <= 0:

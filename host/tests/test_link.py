@@ -882,3 +882,24 @@ def test_reply_that_comes_while_hello_is_awaited_is_kept(acked: bool) -> None:
     link.send(P.NOP)
     link.flush(timeout=2)
     assert [f.type for f in dev.received].count(P.STATS) == 1
+
+
+def test_waiting_for_the_links_own_error_fetch_fails_at_once() -> None:
+    """The LAST_ERROR the link sent for a lost report stayed among the acknowledged requests:
+    wait_reply() of its number (taken from next_seq before a send() that raised the report
+    instead) sent it again and again, then raised 'acknowledged but not answered'."""
+    refused = P.ErrorReply(P.E_NO_OBJECT, P.SET_MATRIX, "unknown object id 9").pack()
+    dev = refusing_device()
+    dev.answers[P.LAST_ERROR] = (P.ERROR, refused)
+    link = Link(dev, min_rto=0.05, initial_rto=0.1, max_tries=3)
+    link.connect()
+    link.send(P.SET_MATRIX, bytes(68))  # refused, its ERROR lost: only the count tells
+    link.send(P.NOP)
+    while link.in_flight:
+        link._pump(0.05)  # noqa: SLF001 - only takes the ACKs in
+    seq = link.next_seq
+    with pytest.raises(DeviceError, match="lost on the way"):
+        link.send(P.STATS, reply=True, timeout=2)  # the fetch takes seq
+    result = run_bounded(lambda: link.wait_reply(seq, timeout=5), 5)
+    assert isinstance(result, UsageError) and f"seq {seq}" in str(result), result
+    assert [f.type for f in dev.received].count(P.LAST_ERROR) == 1
