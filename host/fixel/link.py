@@ -11,7 +11,11 @@
 - ACKs are cumulative. A request not acknowledged within the retransmission timeout is sent
   again, with every later one (go-back-N). The timeout adapts to the measured round trip
   (SRTT + 4 RTTVAR, as TCP) plus the work a request asks for (drawing, reading back), so a
-  slow device is waited for rather than flooded.
+  slow device is waited for rather than flooded. After max_tries copies the call gives up
+  with LinkTimeout; the requests stay unacknowledged, and the next call that waits on the
+  link (send() with a full window, flush(), wait_reply()) sends them again at once, for
+  max_tries more: a device that came back (a cable put back, a long stall over) takes them
+  all, nothing lost. connect() instead drops them (RequestsLost, below).
 - The device answers a duplicate without applying it again, and a copy of the request it
   answered last with that answer again: wait_reply() of a request acknowledged without its
   reply sends it again (one of the last 64 acknowledged). For a number no request awaits an
@@ -130,6 +134,7 @@ class _Pending:
     deadline: float
     work: float
     tries: int = 1
+    given_up: int = 0  # tries when a LinkTimeout last gave up on it: the next call tries again
     own: bool = False  # the link's own (connect()'s and flush()'s NOP, LAST_ERROR): never named lost
 
 
@@ -587,11 +592,16 @@ class Link:
         now = time.monotonic()
         if now < first.deadline and not force:
             return
-        if first.tries >= self.max_tries:
+        tries = first.tries - first.given_up
+        if tries >= self.max_tries:
+            # the next call starts again, at once: the device may be back (a cable put back, a
+            # long stall over), and then nothing was lost
+            for pend in self._unacked.values():
+                pend.given_up, pend.deadline = pend.tries, now
             raise LinkTimeout(f"{P.type_name(first.type)} (seq {first.seq}) not acknowledged after "
-                              f"{first.tries} tries: the device stopped answering")
+                              f"{tries} tries: the device stopped answering")
         # go-back-N: the device dropped everything after the lost frame
-        backoff = min(8.0, 2.0 ** (first.tries - 1))
+        backoff = min(8.0, 2.0 ** (tries - 1))
         for pend in self._unacked.values():
             pend.tries += 1
             pend.sent = now

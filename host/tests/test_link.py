@@ -903,3 +903,30 @@ def test_waiting_for_the_links_own_error_fetch_fails_at_once() -> None:
     result = run_bounded(lambda: link.wait_reply(seq, timeout=5), 5)
     assert isinstance(result, UsageError) and f"seq {seq}" in str(result), result
     assert [f.type for f in dev.received].count(P.LAST_ERROR) == 1
+
+
+def test_calls_after_a_timeout_try_again() -> None:
+    """After a LinkTimeout (max_tries sent, no answer) every later call raised the same
+    LinkTimeout at once, sending nothing, even with the device back: Device.hello(), which
+    flushes first, could never open the link again, and only Link.connect() could (naming
+    the requests it then dropped lost, though the device could still have taken them). The
+    next call now sends them again, max_tries more times."""
+    dev = Deaf()
+    device = Device(dev)
+    link = device.link
+    link.max_tries, link.min_rto = 2, 0.05
+    dev.deaf = True
+    link.send(P.SET_STATE, P.pack_state([(1, 0)]))
+    for _ in range(2):  # the device still away: each call tries again, and times out again
+        with pytest.raises(LinkTimeout, match="not acknowledged after"):
+            link.flush()
+    dev.deaf = False
+    link.flush(timeout=5)  # nothing lost: acknowledged once the device is back
+    assert [f.type for f in dev.received].count(P.SET_STATE) == 1
+    dev.deaf = True
+    link.send(P.NOP)
+    with pytest.raises(LinkTimeout):
+        device.sync()
+    dev.deaf = False
+    assert device.hello().session == dev.session
+    device.sync()
