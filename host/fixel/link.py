@@ -39,8 +39,10 @@
   reconnect the device may have applied it already): each such request fails. DeviceReset
   names the ones lost with the old session (.lost); any others make the next send(), flush()
   or wait_reply() raise RequestsLost once, naming them, and wait_reply() of one of them
-  raises it too. A reply that came in before connect() is still handed out by wait_reply(),
-  until a request of the new connection takes its sequence number.
+  raises it too. An ERROR of one that comes late (connect() had begun) takes its place in
+  RequestsLost if that was not raised yet, and is not raised once it was. A reply that came
+  in before connect() is still handed out by wait_reply(), until a request of the new
+  connection takes its sequence number.
 - A refusal of a request sent before connect() that was not raised yet (its ERROR in hand,
   lost, or still on the way) is raised by the calls after it, once, when the session is the
   same (no reset): the error count goes on over the connections of one session. A request
@@ -249,6 +251,7 @@ class Link:
         same = frame.session == old_session and self._count is not None
         # kept for the calls after connect(), as a DeviceError is: failed there, not here
         self._lost, self._reset_named = lost, set()
+        self._dropped.update(dropped)  # for an ERROR of one that comes at the NOP below
         self._unacked.clear()
         self._acked.clear()
         self._in_flight = 0
@@ -265,13 +268,15 @@ class Link:
         # other hosts: taken as it is, their errors looked like reports this link had lost. The
         # count in the ACK of a NOP sent first is where a new session's connection starts.
         self._connecting = True  # nothing is raised (or fetched) from within connect()
+        nop = self.next_seq
         try:
             self._send(P.NOP, own=True)
             while self._unacked:
                 self._pump(0.05)
         finally:
             self._connecting = False
-            self._dropped.update(dropped)
+            # the one whose number the NOP took: wait_reply() of it still raises RequestsLost
+            self._dropped.update((seq, typ) for seq, typ in dropped if seq == nop)
             self._old_replies.update(old_replies)
         if not same:
             self._errors.clear()
@@ -548,9 +553,24 @@ class Link:
             if (not (err.reserved & P.ERROR_FRAME) and f.seq not in self._raised
                     and 0 < ((self.next_seq - f.seq) & 0xFFFF) <= 16384
                     and not (self._reported_to is not None and P.seq_before(f.seq, self._reported_to))):
-                self._errors.setdefault(f.seq, err)
+                if self._ended_lost(f.seq):
+                    self._mark_raised(f.seq)  # counted by the device, and told of already
+                else:
+                    self._errors.setdefault(f.seq, err)
         elif f.type & P.REPLY:
             self._replies[f.seq] = f
+
+    def _ended_lost(self, seq: int) -> bool:
+        """A request connect() dropped whose ERROR came in late: True when RequestsLost named it
+        already; one still to be named is named no more, its refusal raised instead."""
+        if seq not in self._dropped:
+            return False
+        named = [req for req in self._lost if req[0] == seq]
+        if not named:
+            return True
+        self._lost.remove(named[0])
+        del self._dropped[seq]
+        return False
 
     def _ack(self, ack: int) -> None:
         now = time.monotonic()

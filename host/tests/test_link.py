@@ -930,3 +930,74 @@ def test_calls_after_a_timeout_try_again() -> None:
     dev.deaf = False
     assert device.hello().session == dev.session
     device.sync()
+
+
+class HoldErrors(Transport):
+    """In front of a FakeDevice: while holding, ERROR frames are held back; release() hands
+    them out with the next read."""
+
+    def __init__(self, dev: FakeDevice) -> None:
+        self.dev, self.holding, self.held = dev, False, bytearray()
+        self.release_on = -1  # release at the write of a frame of this type
+        self._reader, self._out = P.FrameReader(), bytearray()
+
+    def write(self, data: bytes) -> None:
+        if any(f.type == self.release_on for f in P.FrameReader().feed(bytes(data))):
+            self.release()
+        self.dev.write(data)
+
+    def release(self) -> None:
+        self.holding = False
+        self._out += self.held
+        self.held.clear()
+
+    def read(self, n: int, timeout: float) -> bytes:
+        for f in self._reader.feed(self.dev.read(n, timeout)):
+            if self.holding and f.type == P.ERROR:
+                self.held += f.encode()
+            else:
+                self._out += f.encode()
+        data = bytes(self._out)
+        self._out.clear()
+        return data
+
+    def close(self) -> None:
+        pass
+
+
+@pytest.mark.parametrize("late", ["before-the-report", "after-the-report"])
+def test_error_of_a_request_connect_dropped_ends_it_once(late: str) -> None:
+    """A request connect() dropped unacknowledged (named by RequestsLost) whose ERROR came in
+    after that, late on the line: it was raised as a DeviceError as well, so one request
+    ended twice (lost, then refused). Its refusal now stands in for the lost report when it
+    comes before the report is raised; after, it is not raised again."""
+    refused = P.ErrorReply(P.E_NO_OBJECT, P.SET_MATRIX, "unknown object id 9").pack()
+    dev = FakeDevice()
+
+    def refuse(f: P.Frame) -> object:
+        dev.error_count += 1
+        return (P.ERROR, refused)
+
+    dev.answers = {P.SET_MATRIX: refuse, P.LAST_ERROR: (P.ERROR, refused)}
+    t = HoldErrors(dev)
+    link = Link(t)
+    link.connect()
+    t.holding = True
+    seq = link.next_seq
+    link.send(P.SET_MATRIX, bytes(68))  # refused; its ERROR late
+    if late == "before-the-report":
+        t.release_on = P.NOP  # during connect()'s NOP
+        link.connect()
+        with pytest.raises(DeviceError) as err:
+            link.flush(timeout=2)
+        assert err.value.seq == seq
+    else:
+        link.connect()
+        with pytest.raises(RequestsLost) as lost:
+            link.flush(timeout=2)
+        assert lost.value.requests == [(seq, P.SET_MATRIX)]
+        t.release()
+    link.send(P.NOP)
+    link.flush(timeout=2)  # ended once
+    link.send(P.NOP)
+    link.flush(timeout=2)
