@@ -54,7 +54,7 @@ import struct
 import time
 from collections import OrderedDict
 from dataclasses import dataclass
-from typing import Callable, Dict, List, Optional, Set, Tuple
+from typing import Callable, Dict, List, Optional, Tuple
 
 from . import protocol as P
 from .errors import FixelError, LinkIOError, LinkTimeout, UsageError
@@ -138,6 +138,7 @@ class _Pending:
     tries: int = 1
     given_up: int = 0  # tries when a LinkTimeout last gave up on it: the next call tries again
     own: bool = False  # the link's own (connect()'s and flush()'s NOP, LAST_ERROR): never named lost
+    named: bool = False  # named by a DeviceReset already: connect() does not name it again
 
 
 @dataclass
@@ -179,6 +180,7 @@ class Link:
         # device answers a copy of the request it answered last with that answer again
         self._acked: "OrderedDict[int, _Pending]" = OrderedDict()
         self._in_flight = 0
+        # replies not taken yet, kept over connect() until a request takes their number again
         self._replies: Dict[int, P.Frame] = {}
         self._errors: Dict[int, P.ErrorReply] = {}
         # seqs whose ERROR was raised (recent ones only: a re-sent ERROR is not raised twice)
@@ -202,11 +204,9 @@ class Link:
         self._in_fetch = False  # a LAST_ERROR being sent or awaited (send() checks errors too)
         self._connecting = False  # connect() sending its NOP: no error is raised (or fetched)
         # requests of earlier connections that connect() did not send again (seq, type): not
-        # reported yet; all of them (for wait_reply); and those DeviceReset already named
+        # reported yet; and all of them (for wait_reply)
         self._lost: List[Tuple[int, int]] = []
         self._dropped: Dict[int, int] = {}
-        self._reset_named: Set[int] = set()
-        self._old_replies: Dict[int, P.Frame] = {}  # replies of earlier connections not taken yet
 
     # ------------------------------------------------------------------ connection
     def connect(self) -> P.HelloInfo:
@@ -242,20 +242,21 @@ class Link:
         while self.max_payload > P.DEFAULT_PAYLOAD and P.wire_bytes(self.max_payload) + 1 > self.window:
             self.max_payload //= 2
         dropped = [(pend.seq, pend.type) for pend in self._unacked.values() if not pend.own]
-        lost = self._lost + [d for d in dropped if d[0] not in self._reset_named]
-        old_replies = dict(self._replies)
+        lost = self._lost + [(pend.seq, pend.type) for pend in self._unacked.values()
+                             if not pend.own and not pend.named]
         # the same session (no reset): refusals of requests sent before, not raised yet (an
         # ERROR in hand, a report lost, or one still on the way and only counted by the ACK of
         # the NOP below) are still raised once, by the calls after connect(); or named by the
         # DeviceReset met at its NOP
         same = frame.session == old_session and self._count is not None
         # kept for the calls after connect(), as a DeviceError is: failed there, not here
-        self._lost, self._reset_named = lost, set()
+        self._lost = lost
         self._dropped.update(dropped)  # for an ERROR of one that comes at the NOP below
         self._unacked.clear()
         self._acked.clear()
         self._in_flight = 0
-        self._replies.clear()
+        for seq in self._fetches:  # the link's own: no caller waits for their answers
+            self._replies.pop(seq, None)
         self._fetches.clear()
         if not same:
             self._errors.clear()
@@ -277,7 +278,6 @@ class Link:
             self._connecting = False
             # the one whose number the NOP took: wait_reply() of it still raises RequestsLost
             self._dropped.update((seq, typ) for seq, typ in dropped if seq == nop)
-            self._old_replies.update(old_replies)
         if not same:
             self._errors.clear()
             self._errors_seen = self._device_errors
@@ -320,7 +320,6 @@ class Link:
         self._raised.pop(seq, None)
         self._fetches.pop(seq, None)
         self._dropped.pop(seq, None)
-        self._old_replies.pop(seq, None)
         self._acked.pop(seq, None)
         now = time.monotonic()
         self._unacked[seq] = _Pending(seq, typ, wire, now, now + self._rto() + work, work, own=own)
@@ -333,9 +332,6 @@ class Link:
 
     def wait_reply(self, seq: int, timeout: Optional[float] = None) -> P.Frame:
         limit = _deadline(timeout)
-        if seq in self._old_replies:  # answered before connect()
-            self._raise_errors(limit)
-            return self._old_replies.pop(seq)
         if seq in self._dropped:
             raise RequestsLost([(seq, self._dropped.pop(seq))])
         self._await_answer(seq, limit)
@@ -514,7 +510,8 @@ class Link:
         if f.session != self.session:
             if not allow_reset:
                 return  # connect() awaits HELLO_INFO, which tells it of a reset
-            self._reset_named.update(self._unacked)
+            for pend in self._unacked.values():
+                pend.named = True
             lost = [(pend.seq, pend.type) for pend in self._unacked.values() if not pend.own]
             refused, unreported = self._take_refusals()
             raise DeviceReset(self.session, f.session, lost, refused, unreported)
