@@ -42,3 +42,46 @@ def test_readme_installs_what_ci_installs() -> None:
 def test_readme_starts_with_the_two_commands() -> None:
     first = _code_blocks(_read("README.md"), "sh")[0]
     assert [ln.split("#")[0].strip() for ln in first.strip().splitlines()] == ["make demo", "make test"]
+
+
+def _cli_options() -> dict:
+    """Each fixel command and the option strings its parser takes."""
+    import argparse
+
+    from fixel.cli import build_parser
+
+    sub = next(a for a in build_parser()._actions if isinstance(a, argparse._SubParsersAction))
+    return {name: {s for act in p._actions for s in act.option_strings}
+            for name, p in sub.choices.items()}
+
+
+def _command_rows() -> List[str]:
+    """The first cell of each row of host/README.md's Commands table."""
+    text = _read("host/README.md").split("## Commands", 1)[1].split("\n### ", 1)[0]
+    return [m.group(1) for m in re.finditer(r"^\| `(fixel [^`]*)` \|", text, re.M)]
+
+
+def test_host_readme_lists_every_command_with_real_options() -> None:
+    cli = _cli_options()
+    rows = _command_rows()
+    documented = {r.split()[1] for r in rows}
+    assert documented == set(cli), (f"host/README.md Commands: missing {sorted(set(cli) - documented)}, "
+                                    f"not commands {sorted(documented - set(cli))}")
+    for r in rows:
+        opts = set(re.findall(r"(?<![\w-])(--?[a-z][\w-]*)", r))
+        unknown = opts - cli[r.split()[1]]
+        assert not unknown, f"host/README.md: `{r}`: fixel {r.split()[1]} has no {sorted(unknown)}"
+
+
+def test_readme_names_every_command() -> None:
+    line = re.search(r"its CLI: (.*?)\(Fixel bootloader", _read("README.md"), re.S)
+    assert line, "README.md: the host tool's command list is gone"
+    named = set(re.findall(r"`([a-z0-9]+)`", line.group(1)))
+    assert named == set(_cli_options()), f"README.md names {sorted(named)}"
+
+
+def test_adding_a_command_example_does_not_replace_one() -> None:
+    block = _read("host/README.md").split("## Adding a command", 1)[1]
+    name = re.search(r'@command\("([^"]+)"', block)
+    assert name and name.group(1) not in _cli_options(), \
+        "the example registers an existing command's name: copied, it would replace that command"

@@ -4,12 +4,11 @@ and fixel.dfu.
 Commands live in a table. To add one, write a function in one of COMMAND_MODULES (or a new
 module listed there) and register it:
 
-    def _pick_args(p: argparse.ArgumentParser) -> None:
-        p.add_argument("x", type=int)
-        p.add_argument("y", type=int)
+    def _ping_args(p: argparse.ArgumentParser) -> None:
+        p.add_argument("--count", type=int, default=10)
 
-    @command("pick", help="which object is under pixel X, Y", args=_pick_args, device=True)
-    def cmd_pick(args: argparse.Namespace) -> int:
+    @command("ping", help="time round trips to the board", args=_ping_args, device=True)
+    def cmd_ping(args: argparse.Namespace) -> int:
         with connect(args) as dev:      # fixel.cli.device.connect: --port, FIXEL_PORT, VID:PID
             ...
         return 0
