@@ -85,3 +85,44 @@ def test_adding_a_command_example_does_not_replace_one() -> None:
     name = re.search(r'@command\("([^"]+)"', block)
     assert name and name.group(1) not in _cli_options(), \
         "the example registers an existing command's name: copied, it would replace that command"
+
+
+def test_scene_md_error_examples_are_what_load_says(tmp_path: Path, monkeypatch) -> None:
+    """Each message SCENE.md shows is, word for word, what fixel.scene.load raises."""
+    import json
+
+    import pytest
+
+    from fixel import scene
+    from fixel.errors import InputError
+
+    shown = _code_blocks(_read("host/SCENE.md"))[0].strip().splitlines()
+    tri = {"positions": [[0, 0, 0], [1, 0, 0], [0, 1, 0]], "indices": [[0, 1, 2]]}
+    bad_tri = dict(tri, indices=[[0, 1, 3]])
+    obj = "".join(f"v {i} 0 0\n" for i in range(17)) + "v nan 0 1\n" \
+        + "".join(f"f {i} {i + 1} 18\n" for i in range(1, 17))
+    (tmp_path / "teapot.obj").write_text(obj)
+    cases = [
+        {"meshes": {"t": tri}, "objects": [{"mesh": "t"}, {"mesh": "t", "rotate": [1, 2]}]},
+        {"meshes": {"tri": bad_tri}, "objects": [{"mesh": "tri"}]},
+        {"meshes": {"teapot": {"file": "teapot.obj"}}, "objects": [{"mesh": "teapot"}]},
+    ]
+    monkeypatch.chdir(tmp_path)
+    said = []
+    for doc in cases:
+        Path("scene.json").write_text(json.dumps(doc))
+        with pytest.raises(InputError) as e:
+            scene.load("scene.json")
+        said.append(str(e.value))
+    assert said == shown
+
+
+def test_anim_md_json_example_loads() -> None:
+    import json
+
+    from fixel import anim
+
+    blocks = _code_blocks(_read("host/ANIM.md"), "json")
+    assert blocks, "host/ANIM.md: the animation JSON example is gone"
+    rig = anim.from_json(json.loads(blocks[0]), "arm.json")
+    assert len(rig.skeleton.parents) == 2
