@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import re
 import shlex
+import sys
 from pathlib import Path
 from typing import List, Set
 
@@ -126,3 +127,23 @@ def test_anim_md_json_example_loads() -> None:
     assert blocks, "host/ANIM.md: the animation JSON example is gone"
     rig = anim.from_json(json.loads(blocks[0]), "arm.json")
     assert len(rig.skeleton.parents) == 2
+
+
+def test_bench_readme_names_the_default_configuration(monkeypatch) -> None:
+    """The build directories tests/bench/README.md runs are those run_bench.py builds for
+    fixel_config.h's defaults, and its key to the name says the same numbers."""
+    import importlib.util
+
+    spec = importlib.util.spec_from_file_location("run_bench", REPO / "tests/bench/run_bench.py")
+    assert spec and spec.loader
+    rb = importlib.util.module_from_spec(spec)
+    monkeypatch.setitem(sys.modules, "run_bench", rb)  # its dataclasses look their module up
+    spec.loader.exec_module(rb)
+    default = rb.cfg_name(rb.DEFAULT_KNOBS)
+    for rel in ("tests/bench/README.md", "tests/bench/render_bench.c"):
+        dirs = re.findall(r"build/bench/(?:host|arm/\w+)/([\w-]+)/", _read(rel))
+        assert dirs and set(dirs) == {default}, f"{rel} runs {sorted(set(dirs))}, not {default}"
+    short = {"FXL_SUBPIXEL_BITS": "sp", "FXL_DEPTH_BITS": "d", "FXL_TRIG_TABLE_BITS": "t",
+             "FXL_RECIP_METHOD": "r"}
+    for knob, v in rb.DEFAULT_KNOBS.items():
+        assert f"`{short[knob]}{v}` = `{knob}={v}`" in _read("tests/bench/README.md"), knob

@@ -2,7 +2,7 @@
  * time. The timed call is fxl_render_frame() (the float baseline: fxf_render_frame()):
  *
  *   valgrind --tool=callgrind --toggle-collect=fxl_render_frame \
- *       build/bench/host/default/render_bench --scene large12 --size 320x240
+ *       build/bench/host/d16-r0-sp8-t8/render_bench --scene large12 --size 320x240
  *
  * Frames before the measured one (--warm N, and frame 0 of --move) run too; the counts are
  * zeroed (CALLGRIND_ZERO_STATS) just before the measured frame, so callgrind's total is that
