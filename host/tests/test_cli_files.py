@@ -248,3 +248,22 @@ def test_timeout_help_says_what_it_bounds(capsys: pytest.CaptureFixture) -> None
     out = " ".join(capsys.readouterr().out.split())
     assert "each answer" not in out
     assert "to answer HELLO when connecting (default 2, at least 0.5)" in out
+
+
+def test_check_anim_takes_a_rig(tmp_path: Path, capsys: pytest.CaptureFixture) -> None:
+    """`fixel check --anim` validates a rig as `stream --anim` does."""
+    import json
+
+    rig = {"mesh": {"positions": [[0, 0, 0], [1, 0, 0], [0, 1, 0]], "indices": [[0, 1, 2]]},
+           "bones": [{"parent": -1, "bind_translate": [0, 0, 0], "translate": [0, 0, 0]}],
+           "skin": {"joints": [[0, 0, 0, 0]] * 3, "weights": [[1, 0, 0, 0]] * 3},
+           "animation": {"tracks": [{"bone": 0, "keys": [{"time": 0, "rotate": [0, 0, 1, 0]},
+                                                         {"time": 1, "rotate": [0, 0, 1, 30]}]}]}}
+    f = tmp_path / "arm.json"
+    f.write_text(json.dumps(rig))
+    assert run_cli("check", "--anim", str(f)) == 0
+    assert "ok: 3 vertices, 1 bones, 1 s of animation" in capsys.readouterr().out
+    rig["skin"]["weights"][1] = [0.5, 0, 0, 0]
+    f.write_text(json.dumps(rig))
+    assert run_cli("check", "--anim", str(f)) == 2
+    assert "vertex 1: skin weights sum to 0.5" in capsys.readouterr().err

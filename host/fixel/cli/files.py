@@ -128,16 +128,34 @@ def cmd_uf2(args: argparse.Namespace) -> int:
 
 
 def _check_args(p: argparse.ArgumentParser) -> None:
-    p.add_argument("file", help="a scene (.json) or a mesh (OBJ, STL, PLY)")
+    p.add_argument("file", help="a scene (.json), a mesh (OBJ, STL, PLY), or with --anim a rig "
+                                "(glTF or animation JSON)")
     p.add_argument("--split", action="store_true", help="meshes: accept one that needs splitting")
+    p.add_argument("--anim", action="store_true",
+                   help="FILE is a rig, as for `fixel stream --anim` (host/ANIM.md)")
 
 
-@command("check", help="validate a scene or mesh file without a device", args=_check_args)
+def _check_rig(path: str) -> int:
+    """What `stream --anim` checks before it opens a device."""
+    from fixel import anim as fanim
+
+    rig = fanim.load(path)
+    if rig.animation is None:
+        raise UsageError(f"{path}: the rig has no animation to play")
+    mesh.quantize(rig.mesh, mesh.IDENTITY_FIT)
+    print(f"{path}: ok: {rig.mesh.vertex_count} vertices, {rig.skeleton.bone_count} bones, "
+          f"{rig.animation.duration:.3g} s of animation")
+    return 0
+
+
+@command("check", help="validate a scene, mesh or rig file without a device", args=_check_args)
 def cmd_check(args: argparse.Namespace) -> int:
-    """Read and validate FILE exactly as render, stream and convert would (exit 2 with the
-    reason when it is not usable), and summarize it."""
+    """Read and validate FILE exactly as render, stream (--anim: stream --anim) and convert
+    would (exit 2 with the reason when it is not usable), and summarize it."""
     from fixel import scene as fscene
 
+    if args.anim:
+        return _check_rig(args.file)
     if args.file.lower().endswith(".json"):
         sc = fscene.load(args.file)
         what = "mesh and texture data" if sc.device_textures() else "mesh data"
