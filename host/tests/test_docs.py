@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import re
 import shlex
+import subprocess
 import sys
 from pathlib import Path
 from typing import List, Set
@@ -147,3 +148,29 @@ def test_bench_readme_names_the_default_configuration(monkeypatch) -> None:
              "FXL_RECIP_METHOD": "r"}
     for knob, v in rb.DEFAULT_KNOBS.items():
         assert f"`{short[knob]}{v}` = `{knob}={v}`" in _read("tests/bench/README.md"), knob
+
+
+def test_host_readme_replay_command_renders_the_recorded_frame(tmp_path: Path) -> None:
+    """The `fixel-sim play` command host/README.md gives for a `--record` stream, with the
+    simulator's panel filled in, draws the frame `fixel render --sim` captured."""
+    import numpy as np
+    from PIL import Image
+
+    from conftest import BUILD, require
+    from fixel.cli import main
+
+    sim = BUILD / "o2" / "fixel-sim"
+    require(sim.exists(), f"{sim} not built (make build/o2/fixel-sim)")
+    row = next(r for r in _read("host/README.md").splitlines() if r.startswith("| `fixel render "))
+    play = re.search(r"`fixel-sim (play [^`]*)`", row)
+    assert play, "host/README.md: the render row gives no fixel-sim play command"
+    panel = {"S.fxs": str(tmp_path / "s.fxs"), "out.ppm": str(tmp_path / "play.ppm"),
+             "W": "128", "H": "64", "F": "rgb565"}
+    scene_file = str(REPO / "host/tests/data/scene_basic.json")
+    assert main(["-q", "render", scene_file, "--sim", "-o", str(tmp_path / "r.png"),
+                 "--record", panel["S.fxs"]]) == 0
+    argv = [str(sim)] + [panel.get(w, w) for w in play.group(1).split()]
+    subprocess.run(argv, check=True, timeout=60)
+    want = np.asarray(Image.open(tmp_path / "r.png").convert("RGB"))
+    got = np.asarray(Image.open(tmp_path / "play.ppm").convert("RGB"))
+    assert got.shape == want.shape and (got == want).all()

@@ -158,8 +158,9 @@ def _render_args(p: argparse.ArgumentParser) -> None:
     p.add_argument("--sim", action="store_true",
                    help="start a simulator with the scene's display size instead of using a board")
     p.add_argument("--record", metavar="FILE",
-                   help="also write every byte sent to the device: `fixel-sim play FILE -o out.ppm` "
-                        "renders the same frame again")
+                   help="also write every byte sent to the device: `fixel-sim play FILE -o out.ppm "
+                        "--width W --height H --format F` renders the same frame again given the "
+                        "device's panel size and format (`fixel info`)")
 
 
 def sim_url(sc: fscene.Scene) -> str:
