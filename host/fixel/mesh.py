@@ -12,7 +12,7 @@ import re
 import struct
 from dataclasses import dataclass, field, replace
 from pathlib import Path
-from typing import Callable, List, Optional, Sequence, Union
+from typing import Any, Callable, List, Optional, Sequence, Union
 
 import numpy as np
 
@@ -731,34 +731,124 @@ def load_bytes(data: bytes, kind: str, name: str = "mesh", label: Optional[str] 
 def from_arrays(positions: Sequence, indices: Sequence, *, normals: Optional[Sequence] = None,
                 colors: Optional[Sequence] = None, uvs: Optional[Sequence] = None,
                 name: str = "mesh") -> Mesh:
-    """A Mesh from plain lists (scene files, scripts); flat index lists are grouped in threes."""
-    try:
-        p = np.asarray(positions, dtype=np.float64).reshape(-1, 3)
-        t = np.asarray(indices, dtype=np.float64)
-        if t.size % 3:
-            raise InputError(f"{name}: {t.size} indices is not a whole number of triangles")
-        t = t.reshape(-1, 3)
-        if t.size and (not np.isfinite(t).all() or not np.all(t == np.floor(t))):
-            raise InputError(f"{name}: indices must be integers")
-        ti = t.astype(np.int64)
-        n = None if normals is None else np.asarray(normals, dtype=np.float64).reshape(-1, 3)
-        c = None if colors is None else _colors(colors, name)
-        u = None if uvs is None else np.asarray(uvs, dtype=np.float64).reshape(-1, 2)
-    except (ValueError, TypeError) as e:
-        raise InputError(f"{name}: {e}") from None
-    m = Mesh(positions=p, indices=ti, normals=n, colors=c, uvs=u, name=name)
+    """A Mesh from plain lists or numpy arrays (scene files, scripts): one row per vertex or
+    triangle, or a flat list grouped by the row width. Every entry must be a number (an
+    integer for indices and colours): numpy alone took true as 1 and the string "2" as 2, so
+    a boolean, a string, null or a row of the wrong length is an InputError naming the field
+    and the entry."""
+    p = _table(positions, name, "positions", (3,), "[x, y, z]", "vertices")
+    t = _table(indices, name, "indices", (3,), "[a, b, c]", "triangles", integer=True)
+    n = None if normals is None else _table(normals, name, "normals", (3,), "[x, y, z]", "vertices")
+    c = None if colors is None else _colors(colors, name)
+    u = None if uvs is None else _table(uvs, name, "uvs", (2,), "[u, v]", "vertices")
+    huge = np.abs(t) >= 2.0 ** 62  # beyond int64: the cast would wrap it into the vertex range
+    if huge.any():
+        tri = int(np.argmax(huge.any(axis=1)))
+        raise InputError(f"{_where(name)}triangle {tri} refers to vertex {float(t[huge][0]):g}, but "
+                         f"there are only {len(p)} vertices")
+    m = Mesh(positions=p, indices=t.astype(np.int64), normals=n, colors=c, uvs=u, name=name)
     validate(m)
     return m
 
 
+def _scalar_problem(x: Any) -> Optional[str]:
+    """None for a number (a Python or numpy int or float); else what x is, for a message."""
+    if type(x) in (int, float):
+        return None
+    if isinstance(x, (bool, np.bool_)):
+        return f"a boolean ({str(bool(x)).lower()})"
+    if isinstance(x, (int, float, np.integer, np.floating)):
+        return None
+    if x is None:
+        return "null"
+    if isinstance(x, (str, bytes)):
+        return f"a string ({x!r})"
+    if isinstance(x, (list, tuple, np.ndarray)):
+        return "a list"
+    return type(x).__name__
+
+
+def _row_items(row: Any) -> Optional[list]:
+    """A row's entries as a list, or None if the row is not a list (a number, a string...)."""
+    if isinstance(row, np.ndarray):
+        return row.tolist() if row.ndim == 1 else None
+    if isinstance(row, (list, tuple)):
+        return list(row)
+    return None
+
+
+def _table(v: Any, name: str, what: str, widths: Sequence[int], shape: str, rows_of: str,
+           integer: bool = False) -> np.ndarray:
+    """Rows of numbers as float64 (rows, width): a list of rows of one of `widths`, or a flat
+    list of numbers grouped by widths[0]. Anything else is an InputError naming the entry."""
+    w = _where(name)
+    kind = "an integer" if integer else "a number"
+    if isinstance(v, np.ndarray) and v.dtype.kind != "O":
+        if v.dtype.kind not in "iuf":
+            got = {"b": "booleans", "U": "strings", "S": "strings"}.get(v.dtype.kind, v.dtype.name)
+            raise InputError(f"{w}{what}: expected numbers, got an array of {got}")
+        a = _whole(v.astype(np.float64), w, what, integer)
+        if a.ndim == 1 and a.size % widths[0] == 0:
+            a = a.reshape(-1, widths[0])
+        if a.ndim != 2 or a.shape[1] not in widths:
+            raise InputError(f"{w}{what}: expected one {shape} per row, got shape {v.shape}")
+        return a
+    items = _row_items(v)
+    if items is None:
+        raise InputError(f"{w}{what}: expected a list, got {_scalar_problem(v) or 'a number'}")
+    rows = [_row_items(r) for r in items]
+    if all(r is None for r in rows):  # flat: every entry a number
+        for i, x in enumerate(items):
+            bad = _scalar_problem(x)
+            if bad:
+                raise InputError(f"{w}{what}[{i}]: expected {kind}, got {bad}")
+        if len(items) % widths[0]:
+            raise InputError(f"{w}{len(items)} {what} is not a whole number of {rows_of}")
+        return _whole(_floats(items, w, what), w, what, integer).reshape(-1, widths[0])
+    width = None
+    for i, r in enumerate(rows):
+        if r is None:
+            raise InputError(f"{w}{what}[{i}]: expected {shape}, got "
+                             f"{_scalar_problem(items[i]) or 'a number'}")
+        if len(r) not in widths or (width is not None and len(r) != width):
+            raise InputError(f"{w}{what}[{i}]: expected {shape}, got {len(r)} entries")
+        width = len(r)
+        for j, x in enumerate(r):
+            bad = _scalar_problem(x)
+            if bad:
+                raise InputError(f"{w}{what}[{i}][{j}]: expected {kind}, got {bad}")
+    a = _floats(rows, w, what).reshape(len(rows), width or widths[0])
+    return _whole(a, w, what, integer)
+
+
+def _floats(rows: list, w: str, what: str) -> np.ndarray:
+    try:
+        return np.asarray(rows, dtype=np.float64)
+    except OverflowError:  # an integer beyond the double range
+        raise InputError(f"{w}{what}: a number is too large (beyond the double range)") from None
+
+
+def _whole(a: np.ndarray, w: str, what: str, integer: bool) -> np.ndarray:
+    """a itself; for integer fields, an InputError naming the first entry that is not a whole
+    number (1.5 was refused, but only as "indices must be integers")."""
+    if integer:
+        bad = ~(np.isfinite(a) & (a == np.floor(a)))
+        if bad.any():
+            at = tuple(int(k) for k in np.argwhere(bad)[0])
+            raise InputError(f"{w}{what}{''.join(f'[{k}]' for k in at)}: expected an integer, "
+                             f"got {float(a[at]):g}")
+    return a
+
+
 def _colors(colors: Sequence, name: str) -> np.ndarray:
-    a = np.asarray(colors, dtype=np.float64)
-    if a.ndim == 1 and a.size % 3 == 0:
-        a = a.reshape(-1, 3)  # a flat list is RGB; RGBA must be nested
-    if a.ndim != 2 or a.shape[1] not in (3, 4):
-        raise InputError(f"{name}: colours must be [r, g, b] or [r, g, b, a] per vertex")
-    if not np.isfinite(a).all() or a.min() < 0 or a.max() > 255:
-        raise InputError(f"{name}: colour components must be 0..255")
+    """Per-vertex [r, g, b] or [r, g, b, a], integers 0..255; a flat list is RGB."""
+    a = _table(colors, name, "colours", (3, 4), "[r, g, b] or [r, g, b, a]", "vertices",
+               integer=True)
+    bad = (a < 0) | (a > 255)
+    if bad.any():
+        i, j = (int(k) for k in np.argwhere(bad)[0])
+        raise InputError(f"{_where(name)}colours[{i}][{j}]: colour components must be 0..255, "
+                         f"got {float(a[i, j]):g}")
     if a.shape[1] == 3:
         a = np.concatenate([a, np.full((len(a), 1), 255.0)], axis=1)
     return a.astype(np.uint8)

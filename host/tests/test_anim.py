@@ -243,9 +243,11 @@ def test_json_rig_two_tracks_for_one_bone_refused() -> None:
      r"animation track for bone 1 key 1 time: expected a number of seconds, got True"),
     (lambda d: d["animation"]["tracks"][0]["keys"][1].update(time="1"),
      r"animation track for bone 1 key 1 time: expected a number of seconds, got '1'"),
-], ids=["joint-true", "joint-false", "weight-true", "time-true", "time-string"])
+    (lambda d: d["mesh"]["indices"][0].__setitem__(1, True),
+     r"indices\[0\]\[1\]: expected an integer, got a boolean \(true\)"),
+], ids=["joint-true", "joint-false", "weight-true", "time-true", "time-string", "mesh-index-true"])
 def test_json_rig_booleans_refused(change: Callable[[Dict[str, Any]], Any], match: str) -> None:
-    """true was taken as joint index 1 (false as 0), as a weight of 1 and as a key time of
-    1 s; a key time "1" as 1 s."""
+    """true was taken as joint index 1 (false as 0), as a weight of 1, as a key time of 1 s
+    and as mesh vertex 1; a key time "1" as 1 s."""
     with pytest.raises(fa.AnimError, match=r"arm\.json: " + match):
         fa.from_json(_arm_with(change), "arm.json")

@@ -471,3 +471,43 @@ def test_ascii_ply_row_with_wrong_value_count_refused(tmp_path: Path) -> None:
                   b"0 0 0 255 0\n1 0 0 0 255 0 0\n0 1 0 0 0 255\n3 0 1 2\n")
     with pytest.raises(InputError, match=r"rows\.ply: vertex 0 has 5 values, the header declares 6"):
         fm.load(p)
+
+
+_TRI = [[0, 0, 0], [1, 0, 0], [0, 1, 0]]
+
+
+@pytest.mark.parametrize("kwargs, message", [
+    # true was taken as vertex 1, false as 0, the string "2" as 2
+    ({"indices": [0, True, 2]}, r"t: indices\[1\]: expected an integer, got a boolean \(true\)"),
+    ({"indices": [[0, 1, False]]}, r"t: indices\[0\]\[2\]: expected an integer, got a boolean"),
+    ({"indices": [0, 1, "2"]}, r"t: indices\[2\]: expected an integer, got a string \('2'\)"),
+    ({"indices": [0, 1, None]}, r"t: indices\[2\]: expected an integer, got null"),
+    ({"indices": [0, 1, 1.5]}, r"t: indices\[2\]: expected an integer, got 1\.5"),
+    ({"indices": [[0, 1, [2]]]}, r"t: indices\[0\]\[2\]: expected an integer, got a list"),
+    ({"indices": [[0, 1], [2]]}, r"t: indices\[0\]: expected \[a, b, c\], got 2 entries"),
+    ({"indices": [0, 1, 2 ** 70]}, r"t: triangle 0 refers to vertex 1\.18059e\+21, but there"),
+    ({"indices": np.array([[False, True, True]])}, r"t: indices: expected numbers, got an array of booleans"),
+    ({"positions": [[0, 0, True], [1, 0, 0], [0, 1, 0]]},
+     r"t: positions\[0\]\[2\]: expected a number, got a boolean \(true\)"),
+    ({"positions": [[0, 0, "0"], [1, 0, 0], [0, 1, 0]]}, r"t: positions\[0\]\[2\]: expected a number, got a string"),
+    # one row of 9 numbers was read as three vertices
+    ({"positions": [[0, 0, 0, 1, 0, 0, 0, 1, 0]]}, r"t: positions\[0\]: expected \[x, y, z\], got 9 entries"),
+    ({"positions": np.array(_TRI, dtype=bool)}, r"t: positions: expected numbers, got an array of booleans"),
+    ({"normals": [[0, 0, 1], [0, 0, 1], [0, 0, True]]}, r"t: normals\[2\]\[2\]: expected a number, got a boolean"),
+    ({"uvs": [[0, 0], [1, "0"], [0, 1]]}, r"t: uvs\[1\]\[1\]: expected a number, got a string"),
+    ({"colors": [[255, 0, 0], [0, 255, 0], [0, 0, True]]}, r"t: colours\[2\]\[2\]: expected an integer, got a boolean"),
+    # 127.5 was truncated to 127
+    ({"colors": [[255, 0, 0], [0, 255, 0], [0, 0, 127.5]]}, r"t: colours\[2\]\[2\]: expected an integer, got 127\.5"),
+    ({"colors": [[255, 0, 0], [0, 255, 0], [0, 0, 256]]}, r"t: colours\[2\]\[2\]: colour components must be 0\.\.255"),
+])
+def test_from_arrays_refuses_what_is_not_a_number(kwargs: dict, message: str) -> None:
+    args = {"positions": _TRI, "indices": [0, 1, 2], **kwargs}
+    with pytest.raises(InputError, match=message):
+        fm.from_arrays(args.pop("positions"), args.pop("indices"), name="t", **args)
+
+
+def test_from_arrays_takes_numpy_and_flat_lists() -> None:
+    m = fm.from_arrays(np.array(_TRI, dtype=np.float32), np.array([0, 1, 2], dtype=np.uint16),
+                       colors=[255, 0, 0, 0, 255, 0, 0, 0, 255], uvs=[(0, 0), (1, 0), (0, 1)])
+    assert m.indices.tolist() == [[0, 1, 2]] and m.positions.dtype == np.float64
+    assert m.colors is not None and m.colors[2].tolist() == [0, 0, 255, 255]
