@@ -377,6 +377,19 @@ def _duration(v: Any, what: str) -> float:
     return float(v)
 
 
+def _keys_within(tracks: List[Track], seen: Dict[int, int], duration: float, w: str) -> None:
+    """Animation.sample loops over [0, duration): a key after the duration was never played
+    (the loop started again before it), so it is an AnimError naming the track and the key."""
+    for bone, n_tr in sorted(seen.items(), key=lambda kv: kv[1]):
+        late = np.nonzero(tracks[bone].times > duration)[0]
+        if len(late):
+            j = int(late[0])
+            raise AnimError(f"{w}animation track {n_tr} (bone {bone}) key {j}: time "
+                            f"{float(tracks[bone].times[j]):g} s is after the duration "
+                            f"{duration:g} s, so the loop would never reach it; make the "
+                            f"duration at least the last key time")
+
+
 def from_json(data: Any, source: str = "anim.json") -> Rig:
     """The animation JSON format:
     {"mesh": {"positions": [[x,y,z],...], "indices": [[a,b,c],...]},
@@ -386,7 +399,7 @@ def from_json(data: Any, source: str = "anim.json") -> Rig:
          "rotate": [ax, ay, az, degrees] | "quat": [w,x,y,z], "translate": [x,y,z]}]}]}}
     Key times are seconds from the animation's start: >= 0, increasing strictly per track;
     a bone has at most one track. duration (default: the last key time) is the loop's
-    length: finite and above 0."""
+    length: finite, above 0 and at least every key time."""
     w = _where(source)
     try:
         m = data["mesh"]
@@ -441,6 +454,7 @@ def from_json(data: Any, source: str = "anim.json") -> Rig:
                 tracks[i] = Track(np.asarray(times), np.asarray(rots), np.asarray(poss))
             if "duration" in a:
                 dur = _duration(a["duration"], f"{w}animation duration")
+                _keys_within(tracks, seen, dur, w)
             else:
                 dur = max(float(t.times[-1]) for t in tracks)
             anim = Animation(tracks, dur)

@@ -223,6 +223,19 @@ def test_json_rig_duration_loads_and_defaults_to_the_last_key(tmp_path: Path) ->
         fa.load(bad)
 
 
+def test_json_rig_key_after_duration_refused() -> None:
+    """A duration of 1.5 s with keys at 0, 1 and 2 s loaded, and the loop started again
+    before the key at 2 s, which was never played."""
+    def shorter(d: Dict[str, Any]) -> None:
+        d["animation"]["duration"] = 1.5
+    with pytest.raises(fa.AnimError, match=r"arm\.json: animation track 0 \(bone 1\) key 2: "
+                                           r"time 2 s is after the duration 1\.5 s"):
+        fa.from_json(_arm_with(shorter), "arm.json")
+    # a key at the duration itself ends the loop (the default duration is the last key time)
+    rig = fa.from_json(_arm_with(lambda d: d["animation"].update(duration=2)), "arm.json")
+    assert rig.animation is not None and rig.animation.duration == 2.0
+
+
 def test_json_rig_two_tracks_for_one_bone_refused() -> None:
     """The later track replaced the first without a word (glTF loading refuses two channels
     on one target)."""
