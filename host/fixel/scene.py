@@ -178,10 +178,17 @@ class _Node:
     def obj(self, allowed: Sequence[str]) -> Dict[str, "_Node"]:
         if not isinstance(self.v, dict):
             raise self.err(f"expected an object, got {_tname(self.v)}")
+        self.once()
         unknown = [k for k in self.v if k not in allowed]
         if unknown:
             raise self.err(f"unknown key {unknown[0]!r} (allowed: {', '.join(allowed)})")
         return {k: self.child(k) for k in self.v}
+
+    def once(self) -> None:
+        """Refuse a key the file gives twice in one object (see _JSONObject)."""
+        twice = getattr(self.v, "twice", ())
+        if twice:
+            raise self.err(f"key {twice[0]!r} is given twice; JSON keeps only the last one")
 
     def items(self) -> List["_Node"]:
         if not isinstance(self.v, list):
@@ -259,6 +266,21 @@ class _Node:
 _HEX_COLOR = re.compile(r"#[0-9a-fA-F]{6}")
 
 
+class _JSONObject(dict):
+    """A JSON object as read from a file, with the keys it gave more than once: json.loads
+    keeps the last value of a repeated key without a word, so a second "translate" replaced
+    the first and a second mesh of one name the first mesh."""
+    twice: Tuple[str, ...] = ()
+
+
+def _json_object(pairs: List[Tuple[str, Any]]) -> _JSONObject:
+    d = _JSONObject(pairs)
+    if len(d) != len(pairs):
+        keys = [k for k, _ in pairs]
+        d.twice = tuple(dict.fromkeys(k for i, k in enumerate(keys) if k in keys[:i]))
+    return d
+
+
 def _tname(v: Any) -> str:
     return {dict: "an object", list: "a list", str: "a string", bool: "a boolean",
             type(None): "null", int: "a number", float: "a number"}.get(type(v), type(v).__name__)
@@ -279,7 +301,7 @@ def load(path: Union[str, os.PathLike]) -> Scene:
     except UnicodeDecodeError:
         raise InputError(f"{p}: not UTF-8 text") from None
     try:
-        data = json.loads(text)
+        data = json.loads(text, object_pairs_hook=_json_object)
     except json.JSONDecodeError as e:
         raise InputError(f"{p}: invalid JSON at line {e.lineno} column {e.colno}: {e.msg}") from None
     except ValueError as e:  # an integer literal of more digits than Python converts
@@ -331,6 +353,7 @@ def parse(data: Any, base: Union[str, os.PathLike] = ".", file: str = "scene") -
 def _named(node: _Node) -> List[Tuple[str, _Node]]:
     if not isinstance(node.v, dict):
         raise node.err(f"expected an object of named entries, got {_tname(node.v)}")
+    node.once()
     for k in node.v:
         if not k or not isinstance(k, str):
             raise node.err("names must be non-empty strings")

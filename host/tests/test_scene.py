@@ -198,6 +198,35 @@ def test_bad_json_file(tmp_path: Path) -> None:
         fs.load(p)
 
 
+@pytest.mark.parametrize("text, match", [
+    ('"objects": [{"mesh": "tri", "translate": [1, 0, 0], "translate": [0, 0, 0]}]',
+     r"objects\[0\]: key 'translate' is given twice"),
+    ('"objects": [{"mesh": "tri", "rotate": {"axis": [0, 1, 0], "angle": 90, "angle": 0}}]',
+     r"objects\[0\]\.rotate: key 'angle' is given twice"),
+    ('"objects": [{"mesh": "tri"}], "meshes": {"tri": {"file": "tetra.obj"}}',
+     r"\(top level\): key 'meshes' is given twice"),
+])
+def test_repeated_json_key_refused(tmp_path: Path, text: str, match: str) -> None:
+    """json.loads kept the last value of a repeated key without a word: the object was drawn
+    untranslated, unrotated, or with another mesh."""
+    (tmp_path / "tetra.obj").write_bytes((DATA / "tetra.obj").read_bytes())
+    p = tmp_path / "twice.json"
+    p.write_text('{"meshes": {"tri": {"positions": [[0, 0, 0], [1, 0, 0], [0, 1, 0]], '
+                 '"indices": [0, 1, 2]}}, ' + text + "}")
+    with pytest.raises(InputError, match=r"twice\.json: " + match):
+        fs.load(p)
+
+
+def test_repeated_mesh_name_refused(tmp_path: Path) -> None:
+    p = tmp_path / "twice.json"
+    p.write_text('{"meshes": {"m": {"positions": [[0, 0, 0], [1, 0, 0], [0, 1, 0]], "indices": '
+                 '[0, 1, 2]}, "m": {"file": "%s"}}, "objects": [{"mesh": "m"}]}'
+                 % (DATA / "tetra.obj").as_posix())
+    with pytest.raises(InputError, match=r"twice\.json: meshes: key 'm' is given twice"):
+        fs.load(p)
+    assert fs.load(DATA / "scene_basic.json").objects[0].name == "back"
+
+
 def test_split_mesh_gives_one_object_per_part(tmp_path: Path) -> None:
     from meshgen import write_big_obj
 
