@@ -228,7 +228,12 @@ def _rgb(c: Union[int, Sequence[int]]) -> int:
         if not 0 <= c <= 0xFFFFFF:
             raise UsageError(f"colour {c!r} is not 0xRRGGBB")
         return int(c)
-    parts = list(c)[:3]
+    if isinstance(c, bool):
+        raise UsageError(f"colour {c!r} is not 0xRRGGBB or (r, g, b)")
+    try:
+        parts = list(c)[:3]
+    except TypeError:  # 0.5, None, np.True_: neither a number nor a sequence
+        raise UsageError(f"colour {c!r} is not 0xRRGGBB or (r, g, b)") from None
     if len(parts) != 3 or not all(isinstance(v, (int, float, np.integer, np.floating)) and 0 <= v <= 255
                                   and v == int(v) for v in parts):
         raise UsageError(f"colour {c!r} is not (r, g, b) of whole numbers 0..255")

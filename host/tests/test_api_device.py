@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import struct
 from pathlib import Path
-from typing import Callable, List, Optional
+from typing import Any, Callable, List, Optional
 
 import numpy as np
 import pytest
@@ -456,6 +456,19 @@ def test_colours_out_of_range_refused(call: Callable[[Device], None]) -> None:
     dev = Device(fake)
     with pytest.raises(UsageError, match="colour"):
         call(dev)
+    assert [f.type for f in fake.received] == [P.HELLO, P.NOP]
+
+
+@pytest.mark.parametrize("colour", [True, np.True_, 0.5, None])
+def test_colours_neither_number_nor_sequence_refused(colour: Any) -> None:
+    """A bool, a float or None as a colour escaped from set_object and set_light as a bare
+    TypeError ('bool' object is not iterable) instead of a UsageError naming the colour."""
+    fake = FakeDevice()
+    dev = Device(fake)
+    with pytest.raises(UsageError, match="colour"):
+        dev.set_object(0, 0, color=colour)
+    with pytest.raises(UsageError, match="colour"):
+        dev.set_light(0, color=colour)
     assert [f.type for f in fake.received] == [P.HELLO, P.NOP]
 
 
