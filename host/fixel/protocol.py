@@ -8,8 +8,8 @@ from __future__ import annotations
 
 import struct
 import zlib
-from dataclasses import dataclass, field, fields
-from typing import ClassVar, Dict, List, Optional, Sequence, Tuple, Type, TypeVar
+from dataclasses import Field, dataclass, field, fields
+from typing import Any, ClassVar, Dict, List, Optional, Sequence, Tuple, Type, TypeVar
 
 VERSION = 1
 HEADER = struct.Struct("<BBHHHH")
@@ -250,10 +250,12 @@ class Message:
 
     FORMAT: ClassVar[str] = ""
     TYPE: ClassVar[int] = -1
+    # set by @dataclass on each subclass; declared so that fields() takes a Message
+    __dataclass_fields__: ClassVar[Dict[str, Field[Any]]]
 
     def pack(self) -> bytes:
         values: List[int] = []
-        for f in fields(self):  # type: ignore[arg-type]
+        for f in fields(self):
             v = getattr(self, f.name)
             if isinstance(v, (list, tuple)):
                 values.extend(int(x) for x in v)
@@ -267,18 +269,18 @@ class Message:
         if len(payload) != st.size:
             raise ProtocolError(E_LENGTH, f"{cls.__name__}: {len(payload)} bytes, expected {st.size}")
         values = list(st.unpack(payload))
-        kwargs: Dict[str, object] = {}
-        for f in fields(cls):  # type: ignore[arg-type]
-            default = f.default_factory() if callable(f.default_factory) else None  # type: ignore[misc]
+        kwargs: Dict[str, Any] = {}
+        for f in fields(cls):
+            default = f.default_factory() if callable(f.default_factory) else None
             if isinstance(default, list):
                 n = len(default)
                 kwargs[f.name], values = values[:n], values[n:]
             else:
                 kwargs[f.name], values = values[0], values[1:]
-        return cls(**kwargs)  # type: ignore[arg-type]
+        return cls(**kwargs)
 
 
-def _zeros(n: int) -> "field":  # type: ignore[valid-type]
+def _zeros(n: int) -> List[int]:
     return field(default_factory=lambda: [0] * n)
 
 
