@@ -42,10 +42,12 @@ class PortInfo:
         return f"{self.vid:04x}:{self.pid:04x}" if self.vid is not None and self.pid is not None else "-"
 
     def kind(self, fixel_ids: Dict[Tuple[int, int], str]) -> str:
+        if self.vid is None or self.pid is None:  # not a USB port: no id to look up
+            return ""
         key = (self.vid, self.pid)
         if key in fixel_ids:
-            return fixel_ids[key]  # type: ignore[index]
-        return BRIDGE_IDS.get(key, "")  # type: ignore[arg-type]
+            return fixel_ids[key]
+        return BRIDGE_IDS.get(key, "")
 
 
 def fixel_ids(env: Optional[Mapping[str, str]] = None) -> Dict[Tuple[int, int], str]:
