@@ -9,7 +9,7 @@ from __future__ import annotations
 import re
 import struct
 from dataclasses import dataclass, field
-from typing import Dict, Iterable, List, Optional, Tuple
+from typing import Dict, Iterable, List, Optional, Set, Tuple
 
 from fixel.errors import InputError, UsageError
 from fixel.outfile import named, replace_with
@@ -161,7 +161,7 @@ def parse_block(raw: bytes) -> Optional[Block]:
 MISSING_LISTED = 1024
 
 
-def _gaps(count: int, nums: set, limit: int) -> List[int]:
+def _gaps(count: int, nums: Set[int], limit: int) -> List[int]:
     """The first `limit` numbers of range(count) that are not in nums, without building the
     range: a block that says it is one of 4294967295 made set(range(count)) take minutes and
     gigabytes."""
@@ -215,7 +215,7 @@ def decode(data: bytes, family: Optional[int] = None, strict: bool = False) -> I
                          f"blocks (truncated?)")
     img = Image()
     by_addr: Dict[int, bytes] = {}
-    seen_numbers: Dict[int, set] = {}
+    seen_numbers: Dict[int, Set[int]] = {}
     for off in range(0, len(data), BLOCK_SIZE):
         b = parse_block(data[off:off + BLOCK_SIZE])
         if b is None:
