@@ -10,7 +10,7 @@ from __future__ import annotations
 import struct
 import time
 from dataclasses import dataclass
-from typing import Any, Callable, Optional
+from typing import Any, Callable, Optional, Tuple
 
 from fixel.errors import LinkIOError, LinkTimeout, NoDeviceError, VerifyError
 from fixel.usbutil import explain, find_device, require_pyusb
@@ -211,7 +211,7 @@ class DfuDevice:
         raise cls(f"the device reported {status_name(st.status)} {what}; its error state was "
                   f"cleared (CLRSTATUS) and nothing further was sent")
 
-    def wait(self, until: tuple, what: str, deadline_s: float,
+    def wait(self, until: Tuple[int, ...], what: str, deadline_s: float,
              sleep: Callable[[float], None] = time.sleep) -> Status:
         """Poll GETSTATUS until a state in `until`, sleeping the device's bwPollTimeout between
         polls, but never past deadline_s: the field reaches 0xFFFFFF ms (4.6 hours), so a device
