@@ -11,7 +11,7 @@ get the data (const, so it can live in flash), stb style:
 from __future__ import annotations
 
 import re
-from typing import List, Optional, Sequence
+from typing import List, Optional, Sequence, Tuple
 
 
 from fixel.mesh import QuantizedMesh
@@ -33,7 +33,7 @@ def _isqrt(n: int) -> int:
     return math.isqrt(n)
 
 
-def bounds(q: QuantizedMesh) -> tuple:
+def bounds(q: QuantizedMesh) -> Tuple[Tuple[int, ...], int]:
     """Bounding sphere exactly as fxl_mesh_compute_bounds (firmware/render/pipeline.c) computes
     it: the box centre (sum / 2 truncated toward zero, as C division), and a radius rounded up
     from the largest squared distance, each square shifted right by 2 before summing."""
