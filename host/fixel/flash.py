@@ -23,6 +23,7 @@ cached reply for a duplicate), one at a time.
 """
 from __future__ import annotations
 
+import argparse
 import hashlib
 import struct
 import zlib
@@ -330,7 +331,7 @@ def first_hello(link: BootLink, resets: int = 2) -> P.HelloInfo:
     raise AssertionError("unreachable")
 
 
-def cli_flash(args: object, image: bytes) -> int:
+def cli_flash(args: argparse.Namespace, image: bytes) -> int:
     """`fixel flash IMAGE --port URL [--hash crc32|sha256] [--no-reboot]`."""
     from .cli import note
     from .cli.progress import progress as bar_for
