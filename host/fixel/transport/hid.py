@@ -9,7 +9,7 @@ URLs: hid://VID:PID (hex), hid://VID:PID?serial=SN, hid:///dev/hidraw3 (a hidapi
 """
 from __future__ import annotations
 
-from typing import Any, Callable, Optional
+from typing import Any, Callable, Dict, List, Optional
 from urllib.parse import parse_qs, urlsplit
 
 from ..errors import LinkIOError, NoDeviceError, UsageError
@@ -29,7 +29,7 @@ DATA_BYTES = REPORT_BYTES - 1
 REPORT_ID = 0
 
 
-def encode_reports(data: bytes) -> list:
+def encode_reports(data: bytes) -> List[bytes]:
     """Stream bytes as 65-byte hidapi writes (report id, length, data, padding)."""
     out = []
     for off in range(0, len(data), DATA_BYTES):
@@ -48,7 +48,7 @@ def decode_report(report: bytes) -> bytes:
     return bytes(report[1:1 + n])
 
 
-def parse_url(url: str) -> dict:
+def parse_url(url: str) -> Dict[str, Any]:
     """hid://1209:0001?serial=X -> {"vid", "pid", "serial"}; hid:///dev/hidraw0 -> {"path"}."""
     u = urlsplit(url)
     if u.scheme != "hid":

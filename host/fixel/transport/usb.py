@@ -6,7 +6,7 @@ The system libusb is used when pyusb finds it, else the one libusb-package ships
 """
 from __future__ import annotations
 
-from typing import Any, Optional
+from typing import Any, Dict, Optional
 from urllib.parse import parse_qs, urlsplit
 
 from ..errors import LinkIOError, NoDeviceError, UsageError
@@ -21,7 +21,7 @@ if HAVE_PYUSB:
 BULK = 0x02
 
 
-def parse_url(url: str) -> dict:
+def parse_url(url: str) -> Dict[str, Any]:
     u = urlsplit(url)
     if u.scheme != "usb" or not u.netloc:
         raise UsageError(f"expected usb://VID:PID[?interface=N&in=0x81&out=0x01], got {url!r}")
@@ -57,7 +57,7 @@ class UsbTransport(PacketTransport):
             self._dev = None
             raise NoDeviceError(f"cannot use USB device {url}: {explain(exc)}") from None
 
-    def _setup(self, o: dict) -> None:
+    def _setup(self, o: Dict[str, Any]) -> None:
         dev = self._device()
         try:
             cfg = dev.get_active_configuration()
