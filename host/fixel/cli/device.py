@@ -14,6 +14,7 @@ import numpy as np
 
 from fixel import fault as ffault
 from fixel import matrix as mx
+from fixel import mesh as fmesh
 from fixel import ports
 from fixel import protocol as P
 from fixel import scene as fscene
@@ -215,7 +216,7 @@ def cmd_render(args: argparse.Namespace) -> int:
     note(args, f"{args.scene}: {sc.summary()}")
     for name, entry in sc.meshes.items():
         part = entry.parts[0]
-        if part.fit != fscene.fmesh.IDENTITY_FIT:
+        if part.fit != fmesh.IDENTITY_FIT:
             note(args, f"  mesh {name}: {part.fit.describe()}")
         if part.normals_computed:
             note(args, f"  mesh {name}: normals computed (the mesh has none)")

@@ -3,6 +3,7 @@ from __future__ import annotations
 
 import argparse
 from pathlib import Path
+from typing import List
 
 from fixel import header, mesh, ports, uf2
 from fixel.cli import command, note
@@ -58,7 +59,7 @@ def _mesh_args(p: argparse.ArgumentParser) -> None:
                    help="split a mesh over 65535 vertices or triangles into parts instead of refusing it")
 
 
-def load_mesh(args: argparse.Namespace) -> list:
+def load_mesh(args: argparse.Namespace) -> List[mesh.QuantizedMesh]:
     """Read, validate, fit and quantize the mesh argument; reports what was done."""
     m = mesh.load(args.mesh, args.format)
     parts = mesh.prepare(m, fit=not args.no_fit, allow_split=args.split)
