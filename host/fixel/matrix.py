@@ -7,13 +7,16 @@ camera looks down -z, OpenGL clip space. Matrices here are numpy (4, 4) arrays i
 from __future__ import annotations
 
 import math
-from typing import Iterable, List, Sequence
+from typing import Iterable, List, Sequence, Union
 
 import numpy as np
 
 Q16_ONE = 65536
 Q16_MAX = 2**31 - 1
 Q16_MIN = -(2**31)
+
+#: A 3- or 4-vector as callers have it: a list or tuple of numbers, or a numpy array.
+Vector = Union[Sequence[float], np.ndarray]
 
 
 def q16(value: float) -> int:
@@ -27,7 +30,7 @@ def q16(value: float) -> int:
     return r
 
 
-def unit(v: Sequence[float]) -> np.ndarray:
+def unit(v: Vector) -> np.ndarray:
     """v scaled to length 1 (zero stays zero); scaled down first, since the norm of
     (1e200, 1e200, 0) overflows and v / inf is zero, and that of (1e-320, 0, 0) is 0."""
     a = np.asarray(v, dtype=np.float64)
@@ -83,7 +86,7 @@ def scale(x: float, y: float, z: float) -> np.ndarray:
     return np.diag([x, y, z, 1.0])
 
 
-def rotate(angle_deg: float, axis: Sequence[float]) -> np.ndarray:
+def rotate(angle_deg: float, axis: Vector) -> np.ndarray:
     """Rotation by angle_deg degrees about axis, counter-clockwise looking down the axis (GL)."""
     a = np.asarray(axis, dtype=np.float64)
     n = float(np.linalg.norm(a))
