@@ -32,7 +32,7 @@ import numpy as np
 
 from fixel import mesh as fmesh
 from fixel.errors import InputError
-from fixel.matrix import Q16_ONE, q16_array
+from fixel.matrix import Q16_ONE, Vector, q16_array
 from fixel.rigstate import SET_BIND, SET_BONES, SET_SKELETON, SET_WEIGHTS  # noqa: F401  (0x50-0x53)
 
 PICK = 0x54
@@ -180,7 +180,7 @@ def quat_slerp(a: np.ndarray, b: np.ndarray, t: float) -> np.ndarray:
     return (math.sin((1 - t) * th) * a + math.sin(t * th) * b) / s
 
 
-def quat_matrix(q: Sequence[float]) -> np.ndarray:
+def quat_matrix(q: Vector) -> np.ndarray:
     w, x, y, z = quat_normalize(np.asarray(q, dtype=np.float64))
     return np.array([
         [1 - 2 * (y * y + z * z), 2 * (x * y - w * z), 2 * (x * z + w * y)],
@@ -188,14 +188,14 @@ def quat_matrix(q: Sequence[float]) -> np.ndarray:
         [2 * (x * z - w * y), 2 * (y * z + w * x), 1 - 2 * (x * x + y * y)]])
 
 
-def quat_axis_angle(axis: Sequence[float], degrees: float) -> np.ndarray:
+def quat_axis_angle(axis: Vector, degrees: float) -> np.ndarray:
     a = np.asarray(axis, dtype=np.float64)
     a = a / np.linalg.norm(a)
     h = math.radians(degrees) / 2
     return np.array([math.cos(h), *(a * math.sin(h))])
 
 
-def pose_matrix(pose: Sequence[float]) -> np.ndarray:
+def pose_matrix(pose: Vector) -> np.ndarray:
     m = np.eye(4)
     m[:3, :3] = quat_matrix(pose[:4])
     m[:3, 3] = pose[4:7]
@@ -316,7 +316,7 @@ def validate(rig: Rig) -> Rig:
 
 # --------------------------------------------------------------------------------- loading
 
-def load(path: Union[str, os.PathLike]) -> Rig:
+def load(path: Union[str, os.PathLike[str]]) -> Rig:
     """A rig from a .gltf / .glb file or an animation JSON file (host/ANIM.md)."""
     p = Path(path)
     if not p.exists():
@@ -588,7 +588,7 @@ def _gltf_sparse(gltf: Any, buffers: List[bytes], sparse: Any, a: np.ndarray, dt
     if fmt is None:
         raise AnimError(f"{path}: {what} indices: componentType {sparse.indices.componentType} "
                         f"(UNSIGNED_BYTE, UNSIGNED_SHORT or UNSIGNED_INT)")
-    idx = _gltf_read(gltf, buffers, sparse.indices, k, np.dtype(fmt), 1, f"{what} indices",
+    idx: np.ndarray = _gltf_read(gltf, buffers, sparse.indices, k, np.dtype(fmt), 1, f"{what} indices",
                      path, packed=True)[:, 0].astype(np.int64)
     if np.any(np.diff(idx) <= 0) or idx[-1] >= len(a):
         raise AnimError(f"{path}: {what} indices must increase strictly and be below {len(a)}")
@@ -610,7 +610,7 @@ def _gltf_accessor(gltf: Any, buffers: List[bytes], index: Any, path: Path,
         raise AnimError(f"{path}: {what} (accessor {index}) is {acc.type} of {got}; it must be "
                         f"{typ} of {' or '.join(allowed)}")
     fmt = _GLTF_COMPONENTS[acc.componentType]
-    dt = np.dtype(fmt)
+    dt: np.dtype[Any] = np.dtype(fmt)
     n = _GLTF_SIZES[acc.type]
     count = _size(acc.count, f"accessor {index} count", path, least=1)
     a = (np.zeros((count, n)) if acc.bufferView is None
@@ -943,7 +943,7 @@ def _gltf_check_required(gltf: Any, path: Path) -> None:
                 raise AnimError(f"{path}: accessor {i} sparse has no {part}")
 
 
-def load_gltf(path: Union[str, os.PathLike]) -> Rig:
+def load_gltf(path: Union[str, os.PathLike[str]]) -> Rig:
     """The first skinned mesh of a glTF file (all its primitives, as one mesh), its skin and its
     first animation (rotation and translation channels of the joints; LINEAR or STEP). Joint
     scales must be one."""
@@ -990,7 +990,7 @@ def load_gltf(path: Union[str, os.PathLike]) -> Rig:
         for c in nd.children or []:
             _ref(gltf.nodes, c, f"node {i} children", "node", path)
             parent_of[c] = i
-    animated = {}  # node -> the first channel of animation 0 that moves it
+    animated: Dict[int, int] = {}  # node -> the first channel of animation 0 that moves it
     targets: Dict[Tuple[int, str], int] = {}  # (node, path) -> its channel
     for c, ch in enumerate(gltf.animations[0].channels if gltf.animations else []):
         if ch.target.node is not None:  # without a node the channel is ignored (spec)
@@ -1045,17 +1045,17 @@ def load_gltf(path: Union[str, os.PathLike]) -> Rig:
             else:
                 pos_keys[b] = (times, vals)
         for b in range(n):
-            times = sorted(set(rot_keys.get(b, (np.zeros(0),))[0].tolist())
-                           | set(pos_keys.get(b, (np.zeros(0),))[0].tolist()))
-            if not times:
+            key_times = sorted(set(rot_keys.get(b, (np.zeros(0),))[0].tolist())
+                               | set(pos_keys.get(b, (np.zeros(0),))[0].tolist()))
+            if not key_times:
                 continue
             tr_r = Track(*rot_keys[b], np.zeros((len(rot_keys[b][0]), 3))) if b in rot_keys else None
             tr_p = Track(pos_keys[b][0], np.tile([1.0, 0, 0, 0], (len(pos_keys[b][0]), 1)), pos_keys[b][1]) if b in pos_keys else None
             rots, poss = [], []
-            for t in times:
+            for t in key_times:
                 rots.append(_sample_track(tr_r, t)[:4] if tr_r else rest_a[b, :4])
                 poss.append(_sample_track(tr_p, t)[4:] if tr_p else rest_a[b, 4:])
-            tracks[b] = Track(np.asarray(times), np.asarray(rots), np.asarray(poss))
+            tracks[b] = Track(np.asarray(key_times), np.asarray(rots), np.asarray(poss))
         dur = max(float(t.times[-1]) for t in tracks)
         anim = Animation(tracks, dur)
     # the nodes between joints (an armature above the root, say) into the joints' poses
