@@ -12,9 +12,10 @@ import re
 import struct
 from dataclasses import dataclass, field, replace
 from pathlib import Path
-from typing import Any, Callable, List, Optional, Sequence, Union
+from typing import Any, Callable, List, Optional, Sequence, Tuple, Union
 
 import numpy as np
+import numpy.typing as npt
 
 from fixel.errors import InputError
 from fixel.matrix import Q16_ONE, q16_array
@@ -58,7 +59,7 @@ class Mesh:
 class Fit:
     """The affine map applied before quantization: q = (p - centre) * scale."""
 
-    centre: tuple = (0.0, 0.0, 0.0)
+    centre: Tuple[float, ...] = (0.0, 0.0, 0.0)
     scale: float = 1.0
 
     def apply(self, positions: np.ndarray) -> np.ndarray:
@@ -102,13 +103,13 @@ class QuantizedMesh:
     def triangle_count(self) -> int:
         return int(self.indices.shape[0])
 
-    def bounds(self) -> tuple:
+    def bounds(self) -> Tuple[np.ndarray, np.ndarray]:
         """(min, max) of the quantized positions, as Q16.16 int arrays."""
         return self.positions.min(axis=0), self.positions.max(axis=0)
 
     def bounding_radius(self) -> int:
         """Radius in Q16.16 of a sphere at the origin that holds every vertex (rounded up)."""
-        p = self.positions.astype(np.float64)
+        p: np.ndarray = self.positions.astype(np.float64)
         return int(np.ceil(np.sqrt((p * p).sum(axis=1).max()))) if len(p) else 0
 
 
@@ -235,9 +236,10 @@ def split(mesh: Mesh, max_vertices: int = MAX_VERTICES,
             lo = hi
         end = lo
         used = np.unique(tris[start:end])
-        lut = np.full(mesh.vertex_count, -1, dtype=np.int64)
+        lut: np.ndarray = np.full(mesh.vertex_count, -1, dtype=np.int64)
         lut[used] = np.arange(len(used))
-        sub = lambda a: None if a is None else np.asarray(a)[used]  # noqa: E731
+        sub: Callable[[Optional[np.ndarray]], Optional[np.ndarray]] = (
+            lambda a: None if a is None else np.asarray(a)[used])
         parts.append(Mesh(
             positions=mesh.positions[used], indices=lut[tris[start:end]],
             normals=sub(mesh.normals), colors=sub(mesh.colors), uvs=sub(mesh.uvs),
@@ -473,6 +475,9 @@ _PLY_TYPES = {"char": "b", "int8": "b", "uchar": "B", "uint8": "B", "short": "h"
               "float": "f", "float32": "f", "double": "d", "float64": "d"}
 
 
+_PlyProp = Tuple[str, str, str, str]  # a PLY property: (kind, count_type, item_type, name)
+
+
 def _precheck_ply(data: bytes, name: str) -> None:
     """Check that a PLY body holds every element its header declares (trimesh reads short files
     without complaint and silently drops what is missing)."""
@@ -482,7 +487,7 @@ def _precheck_ply(data: bytes, name: str) -> None:
     nl = data.find(b"\n", end)
     body = data[nl + 1:] if nl >= 0 else b""
     fmt = ""
-    elements: list = []  # (name, count, [(kind, count_type, item_type, property name)])
+    elements: List[Tuple[str, int, List[_PlyProp]]] = []  # (name, count, [property])
     for raw in data[:end].decode("ascii", errors="replace").splitlines():
         t = raw.split()
         if not t:
@@ -526,7 +531,7 @@ def _precheck_ply(data: bytes, name: str) -> None:
     for ename, count, props in elements:
         try:
             if all(p[0] == "scalar" for p in props):
-                row = np.dtype([(p[3], order + _PLY_TYPES[p[1]]) for p in props])
+                row: np.dtype[Any] = np.dtype([(p[3], order + _PLY_TYPES[p[1]]) for p in props])
                 if off + count * row.itemsize <= len(body):
                     values = np.frombuffer(body, row, count, off)
                     _check_ply_colours(name, ename, props, lambda k: values[props[k][3]])
@@ -554,7 +559,7 @@ def _precheck_ply(data: bytes, name: str) -> None:
                              f"({len(body)} bytes of data): truncated")
 
 
-def _check_ply_ascii_rows(name: str, element: str, props: list, rows: list) -> None:
+def _check_ply_ascii_rows(name: str, element: str, props: List[_PlyProp], rows: List[bytes]) -> None:
     """The rows of one element of an ASCII PLY: a list has as many entries as its count says,
     a value of an integer type is an integer of that type (trimesh truncated 1.5 to 1 and
     wrapped 300 in a uchar to 44), and colours are in range."""
@@ -588,7 +593,7 @@ def _check_ply_ascii_rows(name: str, element: str, props: list, rows: list) -> N
     _check_ply_colours(name, element, props, lambda k: _ply_numbers(table[:, k]))
 
 
-def _check_ply_integers(name: str, prop: tuple, values: np.ndarray,
+def _check_ply_integers(name: str, prop: _PlyProp, values: np.ndarray,
                         where: Callable[[int], str]) -> None:
     """Values of a property of an integer type must be integers in the type's range, and
     vertex indices whole numbers whatever their type. where(i) names the row of values[i]."""
@@ -624,7 +629,7 @@ def _ply_numbers(values: np.ndarray) -> np.ndarray:
 _PLY_COLOURS = ("red", "green", "blue", "alpha")
 
 
-def _check_ply_colours(name: str, element: str, props: list,
+def _check_ply_colours(name: str, element: str, props: List[_PlyProp],
                        column: Callable[[int], np.ndarray]) -> None:
     """Vertex colours as trimesh would take them: an integer that is signed is used as it is,
     so it must be 0..255 (300 wrapped to 44); a float is 0..1 (it was clipped). Unsigned
@@ -644,7 +649,7 @@ def _check_ply_colours(name: str, element: str, props: list,
             raise InputError(f"{name}: vertex {i} has {prop[3]} {v[i]:g} ({prop[1]}): {kind}")
 
 
-def _check_ply_polygon(name: str, element: str, prop: tuple, count: int) -> None:
+def _check_ply_polygon(name: str, element: str, prop: _PlyProp, count: int) -> None:
     """A face with fewer than 3 vertices, which trimesh drops without a word."""
     if element == "face" and prop[3] in ("vertex_indices", "vertex_index") and count < 3:
         raise InputError(f"{name}: a face has {count} vertices; a face needs at least 3")
@@ -657,7 +662,7 @@ def _detect_format(path: Path, fmt: Optional[str]) -> str:
     return f
 
 
-def load(path: Union[str, os.PathLike], fmt: Optional[str] = None) -> Mesh:
+def load(path: Union[str, os.PathLike[str]], fmt: Optional[str] = None) -> Mesh:
     """Read a mesh file into a validated Mesh. Raises InputError naming the file."""
     p = Path(path)
     name = str(p)
@@ -686,8 +691,8 @@ def load_bytes(data: bytes, kind: str, name: str = "mesh", label: Optional[str] 
     try:
         loaded = trimesh.load(io.BytesIO(data), file_type=kind, process=False)
         # A file with several objects loads as a Scene: take its meshes with their transforms.
-        geoms = list(loaded.dump()) if isinstance(loaded, trimesh.Scene) else [loaded]
-        geoms = [g for g in geoms if isinstance(g, trimesh.Trimesh)]
+        found = list(loaded.dump()) if isinstance(loaded, trimesh.Scene) else [loaded]
+        geoms = [g for g in found if isinstance(g, trimesh.Trimesh)]
     except InputError:
         raise
     except IndexError as e:
@@ -695,8 +700,9 @@ def load_bytes(data: bytes, kind: str, name: str = "mesh", label: Optional[str] 
     except Exception as e:  # trimesh raises many types on malformed input
         raise InputError(f"{name}: cannot parse as {kind.upper()}: {type(e).__name__}: {e}"
                          f" (truncated or corrupt?)") from None
-    if not geoms and len(getattr(loaded, "vertices", ())) > 0:
-        raise InputError(f"{name}: {len(loaded.vertices)} vertices but no triangles")
+    loose = len(getattr(loaded, "vertices", ()))  # a point cloud: vertices, no faces
+    if not geoms and loose > 0:
+        raise InputError(f"{name}: {loose} vertices but no triangles")
     if not geoms or sum(len(g.vertices) for g in geoms) == 0:
         raise InputError(f"{name}: no vertices found (empty, truncated or not a {kind.upper()} file)")
     pos_l, face_l, nrm_l, col_l, uv_l = [], [], [], [], []
@@ -720,7 +726,8 @@ def load_bytes(data: bytes, kind: str, name: str = "mesh", label: Optional[str] 
     faces = np.concatenate(face_l)
     if faces.size == 0:
         raise InputError(f"{name}: {len(positions)} vertices but no triangles")
-    both = lambda items: np.concatenate(items) if all(i is not None for i in items) else None  # noqa: E731
+    both: Callable[[List[Optional[np.ndarray]]], Optional[np.ndarray]] = (
+        lambda items: np.concatenate(items) if all(i is not None for i in items) else None)
     normals, colors, uvs = both(nrm_l), both(col_l), both(uv_l)
     mesh = Mesh(positions=positions, indices=faces, normals=normals, colors=colors, uvs=uvs,
                 name=label or name, source=name)
@@ -728,8 +735,9 @@ def load_bytes(data: bytes, kind: str, name: str = "mesh", label: Optional[str] 
     return mesh
 
 
-def from_arrays(positions: Sequence, indices: Sequence, *, normals: Optional[Sequence] = None,
-                colors: Optional[Sequence] = None, uvs: Optional[Sequence] = None,
+def from_arrays(positions: npt.ArrayLike, indices: npt.ArrayLike, *,
+                normals: Optional[npt.ArrayLike] = None, colors: Optional[npt.ArrayLike] = None,
+                uvs: Optional[npt.ArrayLike] = None,
                 name: str = "mesh") -> Mesh:
     """A Mesh from plain lists or numpy arrays (scene files, scripts): one row per vertex or
     triangle, or a flat list grouped by the row width. Every entry must be a number (an
@@ -840,7 +848,7 @@ def _whole(a: np.ndarray, w: str, what: str, integer: bool) -> np.ndarray:
     return a
 
 
-def _colors(colors: Sequence, name: str) -> np.ndarray:
+def _colors(colors: npt.ArrayLike, name: str) -> np.ndarray:
     """Per-vertex [r, g, b] or [r, g, b, a], integers 0..255; a flat list is RGB."""
     a = _table(colors, name, "colours", (3, 4), "[r, g, b] or [r, g, b, a]", "vertices",
                integer=True)
