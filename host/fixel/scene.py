@@ -292,7 +292,7 @@ TOP_KEYS = ("version", "display", "meshes", "textures", "objects", "camera", "pr
             "lights", "ambient", "clear", "state")
 
 
-def load(path: Union[str, os.PathLike]) -> Scene:
+def load(path: Union[str, os.PathLike[str]]) -> Scene:
     p = Path(path)
     try:
         text = p.read_text(encoding="utf-8")
@@ -311,7 +311,7 @@ def load(path: Union[str, os.PathLike]) -> Scene:
     return parse(data, base=p.parent, file=str(p))
 
 
-def parse(data: Any, base: Union[str, os.PathLike] = ".", file: str = "scene") -> Scene:
+def parse(data: Any, base: Union[str, os.PathLike[str]] = ".", file: str = "scene") -> Scene:
     """Validate a decoded scene document. Relative file paths are relative to base."""
     root = _Node(data, "", file)
     top = root.obj(TOP_KEYS)
