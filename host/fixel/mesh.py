@@ -776,7 +776,7 @@ def _scalar_problem(x: Any) -> Optional[str]:
     return type(x).__name__
 
 
-def _row_items(row: Any) -> Optional[list]:
+def _row_items(row: Any) -> Optional[List[Any]]:
     """A row's entries as a list, or None if the row is not a list (a number, a string...)."""
     if isinstance(row, np.ndarray):
         return row.tolist() if row.ndim == 1 else None
@@ -829,7 +829,7 @@ def _table(v: Any, name: str, what: str, widths: Sequence[int], shape: str, rows
     return _whole(a, w, what, integer)
 
 
-def _floats(rows: list, w: str, what: str) -> np.ndarray:
+def _floats(rows: List[Any], w: str, what: str) -> np.ndarray:
     try:
         return np.asarray(rows, dtype=np.float64)
     except OverflowError:  # an integer beyond the double range

@@ -266,7 +266,7 @@ class _Node:
 _HEX_COLOR = re.compile(r"#[0-9a-fA-F]{6}")
 
 
-class _JSONObject(dict):
+class _JSONObject(Dict[str, Any]):
     """A JSON object as read from a file, with the keys it gave more than once: json.loads
     keeps the last value of a repeated key without a word, so a second "translate" replaced
     the first and a second mesh of one name the first mesh."""
