@@ -348,14 +348,29 @@ def _numbers(v: Any, n: int, what: str) -> np.ndarray:
     return np.asarray(v, dtype=np.float64)
 
 
-def _has_bool(v: Any) -> bool:
-    return isinstance(v, bool) or (isinstance(v, list) and any(_has_bool(x) for x in v))
+def _not_a_number(v: Any) -> Optional[Tuple[str, str]]:
+    """(where, what) of the first entry of nested JSON lists that is not a number, as
+    ("[0][1]", "a string ('0')"); None if all are. A loop, not recursion: a list nested a few
+    hundred deep raised a bare RecursionError."""
+    stack: List[Tuple[str, Any]] = [("", v)]
+    while stack:
+        at, x = stack.pop()
+        if isinstance(x, list):
+            stack.extend((f"{at}[{i}]", y) for i, y in reversed(list(enumerate(x))))
+        elif isinstance(x, bool):
+            return at, f"a boolean ({str(x).lower()})"
+        elif not isinstance(x, (int, float)):
+            return at, ("null" if x is None else f"a string ({x!r})" if isinstance(x, str)
+                        else "an object" if isinstance(x, dict) else type(x).__name__)
+    return None
 
 
 def _array(v: Any, what: str, expected: str) -> np.ndarray:
-    """Nested JSON lists as float64; numpy alone took true as 1 (joint index 1, weight 1)."""
-    if _has_bool(v):
-        raise AnimError(f"{what}: expected {expected}, got a boolean")
+    """Nested JSON lists as float64; numpy alone took true as 1 (joint index 1, weight 1)
+    and the string "0" as 0."""
+    bad = _not_a_number(v)
+    if bad is not None:
+        raise AnimError(f"{what}: expected {expected}, got {bad[1]} at {bad[0] or 'the top'}")
     return np.asarray(v, dtype=np.float64)
 
 

@@ -264,3 +264,31 @@ def test_json_rig_booleans_refused(change: Callable[[Dict[str, Any]], Any], matc
     and as mesh vertex 1; a key time "1" as 1 s."""
     with pytest.raises(fa.AnimError, match=r"arm\.json: " + match):
         fa.from_json(_arm_with(change), "arm.json")
+
+
+@pytest.mark.parametrize("change, match", [
+    (lambda d: d["skin"]["joints"][0].__setitem__(0, "0"),
+     r"skin joints: expected integer bone indices, got a string \('0'\) at \[0\]\[0\]"),
+    (lambda d: d["skin"]["joints"][2].__setitem__(3, "1"),
+     r"skin joints: expected integer bone indices, got a string \('1'\) at \[2\]\[3\]"),
+    (lambda d: d["skin"]["weights"][1].__setitem__(1, "0.25"),
+     r"skin weights: expected numbers, got a string \('0\.25'\) at \[1\]\[1\]"),
+    (lambda d: d["skin"]["weights"][0].__setitem__(2, None),
+     r"skin weights: expected numbers, got null at \[0\]\[2\]"),
+    (lambda d: d["skin"]["joints"][0].__setitem__(1, {"bone": 1}),
+     r"skin joints: expected integer bone indices, got an object at \[0\]\[1\]"),
+], ids=["joint-string", "joint-string-later", "weight-string", "weight-null", "joint-object"])
+def test_json_rig_skin_strings_refused(change: Callable[[Dict[str, Any]], Any], match: str) -> None:
+    """numpy took the string "0" as joint 0 and "0.25" as a weight of 0.25 (host/ANIM.md says
+    strings are refused); null became a weight of NaN."""
+    with pytest.raises(fa.AnimError, match=r"arm\.json: " + match):
+        fa.from_json(_arm_with(change), "arm.json")
+
+
+def test_json_rig_deep_skin_list_is_an_anim_error() -> None:
+    """Joints nested a few hundred lists deep raised a bare RecursionError."""
+    deep: Any = 0
+    for _ in range(5000):
+        deep = [deep]
+    with pytest.raises(fa.AnimError, match=r"arm\.json: "):
+        fa.from_json(_arm_with(lambda d: d["skin"].update(joints=deep)), "arm.json")
