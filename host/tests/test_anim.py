@@ -292,3 +292,33 @@ def test_json_rig_deep_skin_list_is_an_anim_error() -> None:
         deep = [deep]
     with pytest.raises(fa.AnimError, match=r"arm\.json: "):
         fa.from_json(_arm_with(lambda d: d["skin"].update(joints=deep)), "arm.json")
+
+
+@pytest.mark.parametrize("old, new, match", [
+    ('"translate": [1.0, 0, 0]', '"translate": [1.0, 0, 0], "translate": [0, 0, 0]',
+     r"bones\[1\]: key 'translate' is given twice; JSON keeps only the last one"),
+    ('"time": 1,', '"time": 1, "time": 0.5,',
+     r"animation\.tracks\[0\]\.keys\[1\]: key 'time' is given twice"),
+    ('"skin": {', '"skin": {"joints": [[0, 0, 0, 0]], ',
+     r"skin: key 'joints' is given twice"),
+    ('{"mesh": ', '{"bones": [], "mesh": ', r"\(top level\): key 'bones' is given twice"),
+], ids=["bone-translate", "key-time", "skin-joints", "top-level"])
+def test_json_rig_repeated_key_refused(tmp_path: Path, old: str, new: str, match: str) -> None:
+    """json.loads kept the last of a repeated key: a bone's second "translate" replaced the
+    first without a word (fixel.scene.load refuses them, and now rigs too)."""
+    text = write_json(tmp_path / "ok.json", arm_json(3)).read_text()
+    assert old in text
+    p = tmp_path / "twice.json"
+    p.write_text(text.replace(old, new, 1))
+    with pytest.raises(fa.AnimError, match=r"twice\.json: " + match):
+        fa.load(p)
+
+
+@pytest.mark.parametrize("depth", [2000, 100_000])
+def test_json_rig_nested_too_deeply(tmp_path: Path, depth: int) -> None:
+    """json.loads raised a bare RecursionError, not an AnimError, for a file nested this deep
+    (fixel.scene.load says "nested too deeply")."""
+    p = tmp_path / "deep.json"
+    p.write_text('{"mesh": ' + "[" * depth + "]" * depth + "}")
+    with pytest.raises(fa.AnimError, match=r"deep\.json: invalid JSON: nested too deeply"):
+        fa.load(p)
