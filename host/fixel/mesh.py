@@ -7,6 +7,7 @@ from __future__ import annotations
 
 import codecs
 import io
+import math
 import os
 import re
 import struct
@@ -364,6 +365,7 @@ def _precheck_obj(data: bytes, name: str) -> None:
         line = data.count(b"\n", 0, short_v.start()) + 1
         raise InputError(f"{name}: line {line}: '{short_v.group(0).decode(errors='replace')}' "
                          f"has fewer than 3 numbers (x y z)")
+    _precheck_obj_finite(data, name)
     bodies = _OBJ_F.findall(data)
     short = next((b for b in bodies if len(b.split()) < 3), None)
     if short is not None:  # trimesh drops such a face without a word
@@ -394,6 +396,32 @@ def _precheck_obj(data: bytes, name: str) -> None:
             i = int(refs.min()) if refs.min() < 1 else int(refs.max())
             raise InputError(f"{name}: a face refers to {what} {i}, but only {count} {what}s "
                              f"('{key}' lines) are defined (OBJ indices start at 1)")
+
+
+#: a v line (after _obj_text) that may hold a number without a finite double value: nan, inf,
+#: an exponent of 3 digits or 300 digits in a row (1e400 and 1000...0 read as inf)
+_OBJ_V_ODD = re.compile(rb"^v [^\n]*(?:[nN][aA][nN]|[iI][nN][fF]|[eE]\+?\d{3}|\d{300})[^\n]*", re.M)
+
+
+def _precheck_obj_finite(data: bytes, name: str) -> None:
+    """A vertex with a non-finite coordinate, named by its line and its number in the file
+    (from 1, as faces refer to it). Checked here since trimesh drops the vertices no face
+    uses and numbers the rest anew: validate() named another vertex, and a NaN one that no
+    face used loaded without a word."""
+    bad = []
+    for m in _OBJ_V_ODD.finditer(data):
+        try:
+            xyz = tuple(float(t) for t in m.group(0).split()[1:4])
+        except ValueError:  # not a number at all: trimesh says so
+            continue
+        if not all(map(math.isfinite, xyz)):
+            bad.append((m.start(), xyz))
+    if bad:
+        at, xyz = bad[0]
+        line = data.count(b"\n", 0, at) + 1
+        vertex = len(_OBJ_V.findall(data, 0, at)) + 1
+        raise InputError(f"{name}: line {line}: vertex {vertex} has a non-finite coordinate "
+                         f"{xyz} ({len(bad)} such vertices)")
 
 
 def _precheck_obj_relative(data: bytes, name: str) -> None:

@@ -98,8 +98,36 @@ def test_quantize_rounding() -> None:
 def test_nan_refused(tmp_path: Path) -> None:
     p = tmp_path / "nan.obj"
     p.write_text("v 0 0 0\nv nan 0 0\nv 0 1 0\nf 1 2 3\n")
-    with pytest.raises(InputError, match=r"nan\.obj: vertex 1 has a non-finite coordinate"):
+    with pytest.raises(InputError, match=r"nan\.obj: line 2: vertex 2 has a non-finite "
+                                         r"coordinate \(nan, 0\.0, 0\.0\) \(1 such vertices\)$"):
         fm.load(p)
+
+
+@pytest.mark.parametrize("text, match", [
+    # trimesh dropped the unused first vertex and called the NaN one vertex 2
+    ("v 9 9 9\nv 0 0 0\nv 1 0 0\nv nan 1 0\nf 2 3 4\n",
+     r"line 4: vertex 4 has a non-finite coordinate \(nan, 1\.0, 0\.0\) \(1 such vertices\)$"),
+    # no face uses the NaN (or inf) vertex: it loaded without a word
+    ("v 0 0 0\nv 1 0 0\nv 0 1 0\nv nan 1 0\nf 1 2 3\n", r"line 4: vertex 4 has a non-finite"),
+    ("# c\r\nv 0 0 0\r\nv 1 0 0\r\nv 0 1 0\r\nvt 0 0\r\nv 1 1 -inf\r\nv 2 2 1e400\r\nf 1 2 3\r\n",
+     r"line 6: vertex 4 has a non-finite coordinate \(1\.0, 1\.0, -inf\) \(2 such vertices\)$"),
+    # a second object's vertex: OBJ numbers vertices through the whole file
+    ("o a\nv 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\no b\nv 5 5 5\nv 0 0 0\nv 1 0 0\nv NaN 1 0\nf 5 6 7\n",
+     r"line 10: vertex 7 has a non-finite coordinate"),
+], ids=["renumbered", "unused", "unused-crlf-inf", "second-object"])
+def test_obj_non_finite_vertex_named_as_in_the_file(tmp_path: Path, text: str, match: str) -> None:
+    """trimesh drops the vertices no face uses and numbers the rest anew, so the message named
+    another vertex than the file's, and a NaN vertex no face used was accepted."""
+    p = tmp_path / "v.obj"
+    p.write_bytes(text.encode())
+    with pytest.raises(InputError, match=r"v\.obj: " + match):
+        fm.load(p)
+
+
+def test_obj_large_finite_coordinates_still_load(tmp_path: Path) -> None:
+    p = tmp_path / "big.obj"
+    p.write_text("v 1e-400 0 0\nv 1.5e+300 0 0\nv 0 1E100 0\nv 0 0 " + "1" * 300 + "\nf 1 2 3\n")
+    assert fm.load(p).vertex_count == 3
 
 
 def test_inf_in_ply_refused(tmp_path: Path) -> None:
