@@ -512,6 +512,10 @@ def _object(i: int, node: _Node, meshes: Dict[str, MeshEntry], textures: Dict[st
         else:
             s = [1.0, 1.0, 1.0]
         model = mx.translate(*t) @ r @ mx.scale(*s)
+    singular = _singular(model, 3, "the model matrix")
+    if singular:
+        field_ = f["matrix"] if "matrix" in f else f["scale"] if "scale" in f else node
+        raise field_.err(f"{singular}: the object would be drawn flat or not at all")
     tex = None
     if "texture" in f:
         tex = f["texture"].text()
@@ -548,7 +552,11 @@ def _camera(node: _Node) -> np.ndarray:
         for k in ("eye", "target", "up"):
             if k in f:
                 raise f[k].err("give either \"view\" or eye/target/up, not both")
-        return f["view"].matrix()
+        view = f["view"].matrix()
+        singular = _singular(view, 3, "the view matrix")
+        if singular:
+            raise f["view"].err(f"{singular}: the scene would be drawn flat or not at all")
+        return view
     if "eye" not in f:
         raise node.err("a camera needs \"view\" (4x4) or \"eye\" (with \"target\", \"up\")")
     eye = f["eye"].vec(3)
@@ -632,6 +640,52 @@ def _check_q16(root: _Node, sc: Scene) -> None:
         mx.to_q16(sc.proj_matrix(w, h))
     except ValueError as e:
         raise InputError(f"{root.file}: projection: {e}") from None
+    singular = _projection_singular(sc.projection, w, h)
+    if singular:
+        raise InputError(f"{root.file}: projection: {singular}")
+
+
+# Q16.16 rounds what is below half its step (2^-17, about 7.6e-6) to 0: a scale of 1e-30, or an
+# orthographic left and right of -1e30 and 1e30, gave a matrix of zeros, and the object (or
+# the whole frame) was not drawn, without a word.
+
+def _det(a: List[List[int]]) -> int:
+    """The exact determinant of a small square matrix of integers (cofactors along row 0)."""
+    if len(a) == 1:
+        return a[0][0]
+    return sum((-1) ** c * a[0][c] * _det([row[:c] + row[c + 1:] for row in a[1:]])
+               for c in range(len(a)) if a[0][c])
+
+
+def _singular(m: np.ndarray, n: int, what: str, fields: Sequence[str] = ()) -> Optional[str]:
+    """Why the top-left n x n part of m is singular as the device gets it (Q16.16, determinant
+    0 exactly), naming the first entry rounding set to 0 and the fields of its row (fields[r]);
+    None if it is not, or if m has no Q16.16 value (_check_q16 says so)."""
+    try:
+        q = mx.to_q16(m)
+    except ValueError:
+        return None
+    a = [[q[c * 4 + r] for c in range(n)] for r in range(n)]
+    if _det(a):
+        return None
+    lost = [(r, c) for r in range(n) for c in range(n) if a[r][c] == 0 and m[r, c] != 0]
+    if not lost:
+        return f"{what} is singular (its {n}x{n} part has determinant 0)"
+    r, c = lost[0]
+    src = f" (from {fields[r]})" if r < len(fields) and fields[r] else ""
+    return (f"{what} rounds to a singular one in Q16.16: entry [{r}][{c}] = {m[r, c]:g}{src} "
+            f"becomes 0 (magnitudes below 7.6e-06 round to 0)")
+
+
+#: the fields each row of a projection matrix comes from, for messages
+_PROJECTION_FIELDS = {"orthographic": ("left, right", "bottom, top", "near, far"),
+                      "perspective": ("fovy, aspect", "fovy", "near, far")}
+
+
+def _projection_singular(p: Projection, width: int, height: int) -> Optional[str]:
+    singular = _singular(p.matrix(width, height), 4, "the projection matrix",
+                         _PROJECTION_FIELDS.get(p.kind, ()))
+    return f"{singular}: the frame would be drawn flat or not at all" if singular else None
 
 
 # ---------------------------------------------------------------------------------------------
@@ -751,6 +805,9 @@ def check_limits(sc: Scene, info: Any, where: str = "scene") -> None:
             device_matrix("projection", sc.proj_matrix(w, h), "projection")
         except (ValueError, UsageError) as e:
             raise InputError(f"{where}: projection for the device's {w}x{h} display: {e}") from None
+        singular = _projection_singular(sc.projection, w, h)
+        if singular:
+            raise InputError(f"{where}: projection for the device's {w}x{h} display: {singular}")
     # what SET_MATRIX and SET_CAMERA take (the device's ranges), checked here: refused by
     # set_matrix, the scene was left half sent (reset, meshes uploaded, some objects set)
     try:

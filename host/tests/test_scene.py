@@ -290,3 +290,64 @@ def test_projection_checked_for_the_device_display() -> None:
     fs.check_limits(sc, SimpleNamespace(width=128, height=64), "s.json")
     with pytest.raises(InputError, match=r"s\.json: projection for the device's 8x4096 display"):
         fs.check_limits(sc, SimpleNamespace(width=8, height=4096), "s.json")
+
+
+_TRI = {"positions": [[0, 0, 0], [1, 0, 0], [0, 1, 0]], "indices": [[0, 1, 2]]}
+_SMALL = r"becomes 0 \(magnitudes below 7\.6e-06 round to 0\)"
+
+
+@pytest.mark.parametrize("doc, match", [
+    ({"objects": [{"mesh": "t", "scale": 1e-30}]},
+     r"objects\[0\]\.scale: the model matrix rounds to a singular one in Q16\.16: entry \[0\]\[0\] "
+     r"= 1e-30 " + _SMALL + r": the object would be drawn flat or not at all"),
+    ({"objects": [{"mesh": "t"}, {"mesh": "t", "translate": [1, 0, 0], "scale": [1, 1e-6, 1]}]},
+     r"objects\[1\]\.scale: the model matrix rounds to a singular one in Q16\.16: entry \[1\]\[1\] "
+     r"= 1e-06 "),
+    ({"objects": [{"mesh": "t", "matrix": [1e-9, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1]}]},
+     r"objects\[0\]\.matrix: the model matrix rounds to a singular one in Q16\.16: entry \[0\]\[0\] "
+     r"= 1e-09 "),
+    ({"objects": [{"mesh": "t", "matrix": [1, 0, 0, 0, 0, 0, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1]}]},
+     r"objects\[0\]\.matrix: the model matrix is singular \(its 3x3 part has determinant 0\): the "
+     r"object would be drawn flat or not at all"),
+    ({"objects": [{"mesh": "t"}], "camera": {"view": [1e-7, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0,
+                                                      0, 0, -3, 1]}},
+     r"camera\.view: the view matrix rounds to a singular one in Q16\.16: entry \[0\]\[0\] = 1e-07 "),
+    ({"objects": [{"mesh": "t"}], "projection": {"type": "orthographic", "left": -1e30,
+                                                 "right": 1e30}},
+     r"projection: the projection matrix rounds to a singular one in Q16\.16: entry \[0\]\[0\] = "
+     r"1e-30 \(from left, right\) " + _SMALL + r": the frame would be drawn flat or not at all"),
+    ({"objects": [{"mesh": "t"}], "projection": {"type": "orthographic", "near": -1e30, "far": 1e30}},
+     r"projection: .* entry \[2\]\[2\] = -1e-30 \(from near, far\) becomes 0"),
+    ({"objects": [{"mesh": "t"}], "projection": {"fovy": 179.99999}},
+     r"projection: .* entry \[0\]\[0\] = 8\.72665e-08 \(from fovy, aspect\) becomes 0"),
+    ({"objects": [{"mesh": "t"}], "projection": {"near": 1e-30, "far": 1}},
+     r"projection: .* entry \[2\]\[3\] = -2e-30 \(from near, far\) becomes 0"),
+], ids=["scale", "scale-axis", "matrix", "matrix-flat", "view", "ortho-left-right",
+        "ortho-near-far", "fovy", "near"])
+def test_matrix_singular_in_q16_refused(doc: dict, match: str) -> None:
+    """A tiny but valid value quantized to a Q16.16 matrix of zeros (or a singular one): the
+    object, or the whole frame, was not drawn, and nothing said why."""
+    with pytest.raises(InputError, match=r"^s\.json: " + match):
+        _parse({"meshes": {"t": _TRI}, **doc})
+
+
+def test_matrix_small_but_not_singular_in_q16_loads() -> None:
+    """Entries that keep at least one Q16.16 step still load: a scale of 1e-5 is 1/65536."""
+    sc = _parse({"meshes": {"t": _TRI}, "objects": [{"mesh": "t", "scale": 1e-5},
+                                                   {"mesh": "t", "scale": [1, 0.001, 1]}],
+                 "projection": {"type": "orthographic", "left": -1e4, "right": 1e4}})
+    assert mx.to_q16(sc.objects[0].model)[0] == 1
+
+
+def test_projection_singular_for_the_device_display() -> None:
+    """Perspective without an aspect takes the device's: fovy 179.99 keeps its x scale at 1:1
+    but rounds it to 0 on a 2048x1 display."""
+    from types import SimpleNamespace
+
+    sc = _parse({"meshes": {"t": _TRI}, "objects": [{"mesh": "t"}],
+                 "projection": {"fovy": 179.99}})
+    fs.check_limits(sc, SimpleNamespace(width=128, height=64), "s.json")
+    with pytest.raises(InputError, match=r"s\.json: projection for the device's 2048x1 display: "
+                                         r"the projection matrix rounds to a singular one in "
+                                         r"Q16\.16: entry \[0\]\[0\] = "):
+        fs.check_limits(sc, SimpleNamespace(width=2048, height=1), "s.json")
