@@ -659,8 +659,9 @@ def _det(a: List[List[int]]) -> int:
 
 def _singular(m: np.ndarray, n: int, what: str, fields: Sequence[str] = ()) -> Optional[str]:
     """Why the top-left n x n part of m is singular as the device gets it (Q16.16, determinant
-    0 exactly), naming the first entry rounding set to 0 and the fields of its row (fields[r]);
-    None if it is not, or if m has no Q16.16 value (_check_q16 says so)."""
+    0 exactly) because rounding set entries to 0, naming the first of them and the fields of its
+    row (fields[r]); None if it is not singular, if it was singular as given (no entry lost:
+    a flattening matrix is meant), or if m has no Q16.16 value (_check_q16 says so)."""
     try:
         q = mx.to_q16(m)
     except ValueError:
@@ -669,8 +670,8 @@ def _singular(m: np.ndarray, n: int, what: str, fields: Sequence[str] = ()) -> O
     if _det(a):
         return None
     lost = [(r, c) for r in range(n) for c in range(n) if a[r][c] == 0 and m[r, c] != 0]
-    if not lost:
-        return f"{what} is singular (its {n}x{n} part has determinant 0)"
+    if not lost:  # singular as given: meant (a planar shadow, an object flattened on purpose)
+        return None
     r, c = lost[0]
     src = f" (from {fields[r]})" if r < len(fields) and fields[r] else ""
     return (f"{what} rounds to a singular one in Q16.16: entry [{r}][{c}] = {m[r, c]:g}{src} "

@@ -306,9 +306,6 @@ _SMALL = r"becomes 0 \(magnitudes below 7\.6e-06 round to 0\)"
     ({"objects": [{"mesh": "t", "matrix": [1e-9, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1]}]},
      r"objects\[0\]\.matrix: the model matrix rounds to a singular one in Q16\.16: entry \[0\]\[0\] "
      r"= 1e-09 "),
-    ({"objects": [{"mesh": "t", "matrix": [1, 0, 0, 0, 0, 0, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1]}]},
-     r"objects\[0\]\.matrix: the model matrix is singular \(its 3x3 part has determinant 0\): the "
-     r"object would be drawn flat or not at all"),
     ({"objects": [{"mesh": "t"}], "camera": {"view": [1e-7, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0,
                                                       0, 0, -3, 1]}},
      r"camera\.view: the view matrix rounds to a singular one in Q16\.16: entry \[0\]\[0\] = 1e-07 "),
@@ -322,7 +319,7 @@ _SMALL = r"becomes 0 \(magnitudes below 7\.6e-06 round to 0\)"
      r"projection: .* entry \[0\]\[0\] = 8\.72665e-08 \(from fovy, aspect\) becomes 0"),
     ({"objects": [{"mesh": "t"}], "projection": {"near": 1e-30, "far": 1}},
      r"projection: .* entry \[2\]\[3\] = -2e-30 \(from near, far\) becomes 0"),
-], ids=["scale", "scale-axis", "matrix", "matrix-flat", "view", "ortho-left-right",
+], ids=["scale", "scale-axis", "matrix", "view", "ortho-left-right",
         "ortho-near-far", "fovy", "near"])
 def test_matrix_singular_in_q16_refused(doc: dict, match: str) -> None:
     """A tiny but valid value quantized to a Q16.16 matrix of zeros (or a singular one): the
@@ -337,6 +334,14 @@ def test_matrix_small_but_not_singular_in_q16_loads() -> None:
                                                    {"mesh": "t", "scale": [1, 0.001, 1]}],
                  "projection": {"type": "orthographic", "left": -1e4, "right": 1e4}})
     assert mx.to_q16(sc.objects[0].model)[0] == 1
+
+
+def test_matrix_singular_as_given_loads() -> None:
+    """A matrix singular as written (no entry lost to rounding) is meant: a planar shadow, an
+    object flattened on purpose. It loads and is sent as given."""
+    flat = [1, 0, 0, 0, 0, 0, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1]  # y squashed to 0
+    sc = _parse({"meshes": {"t": _TRI}, "objects": [{"mesh": "t", "matrix": flat}]})
+    assert mx.to_q16(sc.objects[0].model)[5] == 0
 
 
 def test_projection_singular_for_the_device_display() -> None:
