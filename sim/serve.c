@@ -68,25 +68,53 @@ static int parse_format(const char *s)
     return -1;
 }
 
+/* Options of serve alone: the live link (its faults, rate and credit window), the recording
+ * of it, the flash file and the resets. play feeds a recorded stream to the loop with no link,
+ * so it refuses them rather than ignore them (play --drop-every 3 injected no fault). */
+static int serve_only(const char *a)
+{
+    static const char *const names[] = { "--pty", "--tcp", "--rxbuf", "--rate", "--delay-us",
+                                         "--flip-every", "--drop-every", "--reset-after",
+                                         "--record", "--flash" };
+    size_t i;
+    for (i = 0; i < sizeof names / sizeof names[0]; i++)
+        if (strcmp(a, names[i]) == 0)
+            return 1;
+    return 0;
+}
+
+/* cmd is "serve", "play", or "render" for render STREAM (which is play) */
 static void usage(const char *cmd)
 {
-    if (strcmp(cmd, "play") == 0) {
+    int play = strcmp(cmd, "serve") != 0;
+    if (play)
         fprintf(stderr,
-                "usage: fixel-sim play STREAM [-o OUT.ppm] [panel options]   (also: render STREAM)\n"
+                "usage: fixel-sim play STREAM [-o OUT.ppm] [options]   (also: render STREAM)\n"
                 "  Runs a recorded host->device byte stream through the device loop and writes\n"
-                "  the panel (what the last DRAW_FRAME flushed) as a binary PPM.\n");
-    } else {
+                "  the panel (what the last DRAW_FRAME flushed) as a binary PPM.\n"
+                "  -o FILE, --out FILE   the image (default out.ppm)\n");
+    else
         fprintf(stderr,
                 "usage: fixel-sim serve (--pty | --tcp HOST:PORT) [options]\n"
                 "  --pty                 serve on a new pty; its path is the first line printed\n"
                 "  --tcp HOST:PORT       serve on TCP (one host at a time)\n");
-    }
     fprintf(stderr,
             "  --width N --height N  panel size (default 160 x 120)\n"
             "  --format F            rgb565 rgb565be rgb888 gray8 gray4 mono1 (default rgb565)\n"
             "  --band-rows N         rows rendered at once (default 16)\n"
             "  --max-payload N       largest frame payload, 256..4096 (default 1024)\n"
-            "  --mesh-bytes N        mesh store (default 262144)\n"
+            "  --mesh-bytes N        mesh store (default 262144)\n");
+    if (play) {
+        fprintf(stderr,
+                "  serve's link options (receive buffer, byte rate, faults, resets, recording,\n"
+                "  flash) are refused: a recorded stream has no link.\n"
+                "Exit status: 0 ok, 2 a bad argument or an unreadable STREAM, 3 the device loop\n"
+                "  could not be set up (memory), 4 OUT.ppm could not be written: it goes to a\n"
+                "  temporary file beside it, renamed over it once complete, so an older file keeps\n"
+                "  what it held.\n");
+        return;
+    }
+    fprintf(stderr,
             "  --rxbuf N             receive buffer bytes = the credit window, 1..16777216\n"
             "                        (default 4096)\n"
             "  --rate N              link byte rate each way, bytes/s (0 = unthrottled; 921600 baud = 92160)\n"
@@ -99,10 +127,10 @@ static void usage(const char *cmd)
             "                        error stops serve with status 4 and FILE keeps what it held)\n"
             "  --flash FILE          bootloader flash kept in FILE (IMAGE_* messages, REBOOT)\n"
             "  SIGUSR1 resets the device (new session, empty scene); SIGTERM stops.\n"
-            "Exit status: 0 ok, 2 a bad argument or an unreadable STREAM, 3 the board could not be\n"
-            "  set up (pty, TCP, flash file, memory), 4 an output (-o image, --record stream)\n"
-            "  could not be written: it goes to a temporary file beside the target, renamed over\n"
-            "  it once complete, so an older file keeps what it held.\n");
+            "Exit status: 0 ok, 2 a bad argument, 3 the board could not be set up (pty, TCP,\n"
+            "  flash file, memory), 4 the --record stream could not be written: it goes to a\n"
+            "  temporary file beside FILE, renamed over it once complete, so an older file keeps\n"
+            "  what it held.\n");
 }
 
 /* A decimal number 0..UINT32_MAX, nothing else (no sign, no trailing characters). */
@@ -122,7 +150,7 @@ static int parse_u32(const char *s, uint32_t *out)
 
 static int parse(int argc, char **argv, sim_opts_t *o)
 {
-    int i;
+    int i, play = strcmp(argv[0], "serve") != 0;
     memset(o, 0, sizeof *o);
     o->width = 160;
     o->height = 120;
@@ -133,8 +161,13 @@ static int parse(int argc, char **argv, sim_opts_t *o)
     o->mesh_bytes = 262144;
     for (i = 1; i < argc; i++) {
         const char *a = argv[i], *v = i + 1 < argc ? argv[i + 1] : NULL;
-        if (strcmp(a, "--pty") == 0) { o->use_pty = 1; continue; }
         if (strcmp(a, "-h") == 0 || strcmp(a, "--help") == 0) { usage(argv[0]); exit(0); }
+        if (play && serve_only(a)) {
+            fprintf(stderr, "fixel-sim %s: %s is a serve option: a recorded stream has no link "
+                    "(see fixel-sim serve --help)\n", argv[0], a);
+            return -1;
+        }
+        if (strcmp(a, "--pty") == 0) { o->use_pty = 1; continue; }
         if (a[0] != '-') {
             if (o->input) { fprintf(stderr, "fixel-sim %s: unexpected %s\n", argv[0], a); return -1; }
             o->input = a;

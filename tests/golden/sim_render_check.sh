@@ -62,11 +62,30 @@ chmod 600 "$out/keep/r.ppm"
 if "$sim" render "$out/empty.stream" --format mono1 --width 16 --height 10 --band-rows 9 -o "$out/play_mono1.ppm" &&
    [ "$(wc -c < "$out/play_mono1.ppm")" -eq $((16 * 10 * 3 + 13)) ]; then
     ok play_mono1_band_rows_rounded; else bad play_mono1_band_rows_rounded; fi
-for opt in "--width 4294967297" "--width 16x" "--height -1" "--rxbuf -1" "--rxbuf 0" "--rxbuf 16777217" "--max-payload 65792" \
-           "--max-payload 70000" "--rate 1e3" "--mesh-bytes ''"; do
+for opt in "--width 4294967297" "--width 16x" "--height -1" "--max-payload 65792" \
+           "--max-payload 70000" "--mesh-bytes ''"; do
     eval "\"\$sim\" render \"\$out/empty.stream\" $opt -o \"\$out/x.ppm\"" 2>/dev/null
     [ $? -eq 2 ] && ok "play_rejects ${opt// /_}" || bad "play_rejects ${opt// /_}"
 done
+for opt in "--rxbuf -1" "--rxbuf 0" "--rxbuf 16777217" "--rate 1e3"; do
+    eval "timeout 5 \"\$sim\" serve --pty $opt" > /dev/null 2>&1
+    [ $? -eq 2 ] && ok "serve_rejects ${opt// /_}" || bad "serve_rejects ${opt// /_}"
+done
+# play (and render STREAM) refuses serve's link options, which it ignored: play --drop-every 3
+# injected no fault; its help lists only what it uses
+for opt in --pty "--tcp 127.0.0.1:1" "--rxbuf 8192" "--rate 1000" "--delay-us 5" "--flip-every 3" \
+           "--drop-every 3" "--reset-after 2" "--record $out/p.fxs" "--flash $out/p.flash"; do
+    for cmd in play render; do
+        "$sim" $cmd "$out/empty.stream" $opt -o "$out/x.ppm" 2> "$out/so.err"; rc=$?
+        [ $rc -eq 2 ] && grep -q -- "^fixel-sim $cmd: ${opt%% *} is a serve option" "$out/so.err" &&
+            ok "${cmd}_refuses ${opt%% *}" || bad "${cmd}_refuses ${opt%% *}"
+    done
+done
+"$sim" play --help 2> "$out/help.err"
+"$sim" render "$out/empty.stream" --help 2> "$out/help2.err"
+[ $? -eq 0 ] && grep -q "^usage: fixel-sim play STREAM" "$out/help.err" && cmp -s "$out/help.err" "$out/help2.err" &&
+    ! grep -qE -- "--(pty|tcp|rxbuf|rate|delay-us|flip-every|drop-every|reset-after|record|flash)|SIGUSR1" "$out/help.err" &&
+    ok play_help_lists_play_options || bad play_help_lists_play_options
 "$sim" render "$out/empty.stream" -o /dev/full 2> "$out/full.err"
 [ $? -eq 4 ] && grep -q "cannot write /dev/full" "$out/full.err" && ok play_write_error_named || bad play_write_error_named
 mkdir -p "$out/dir.stream"
