@@ -1,6 +1,7 @@
 /* fixel-sim render --demo | --scene NAME [-o out.ppm] [--width W] [--height H]
  *                  [--format rgb565le|rgb565be|rgb888|gray8|gray4|mono1] [--bands N]
  *                  [--frame N] [--persp exact|subdiv|affine] [--stats]
+ * fixel-sim render STREAM ...: fixel-sim play (serve.c)
  *
  * Draws through the renderer's band buffers and flush callback, exactly as a board does,
  * into a frame image; gray and mono formats are expanded to RGB for the PPM. */
@@ -58,7 +59,10 @@ static int usage(void)
             "usage: fixel-sim render (--demo | --scene NAME) [-o out.ppm] [--width W] [--height H]\n"
             "         [--format rgb565le|rgb565be|rgb888|gray8|gray4|mono1] [--bands N] [--frame N]\n"
             "         [--persp exact|subdiv|affine] [--stats]\n"
-            "  The image goes to a temporary file beside out.ppm, renamed over it once complete.\n"
+            "       fixel-sim render STREAM [-o out.ppm] [panel options]\n"
+            "         a recorded host->device stream, as fixel-sim play STREAM (see play --help)\n"
+            "  -o FILE, --output FILE  the image (default out.ppm): it goes to a temporary file\n"
+            "  beside FILE, renamed over it once complete.\n"
             "  Exit status: 0 ok, 1 the frame could not be rendered, 2 a bad argument, 4 out.ppm\n"
             "  could not be written (an older file keeps what it held).\n"
             "scenes:");

@@ -92,7 +92,7 @@ static void usage(const char *cmd)
                 "usage: fixel-sim play STREAM [-o OUT.ppm] [options]   (also: render STREAM)\n"
                 "  Runs a recorded host->device byte stream through the device loop and writes\n"
                 "  the panel (what the last DRAW_FRAME flushed) as a binary PPM.\n"
-                "  -o FILE, --out FILE   the image (default out.ppm)\n");
+                "  -o FILE, --out FILE   the image (default out.ppm); also --output FILE, as render\n");
     else
         fprintf(stderr,
                 "usage: fixel-sim serve (--pty | --tcp HOST:PORT) [options]\n"
@@ -167,8 +167,18 @@ static int parse(int argc, char **argv, sim_opts_t *o)
                     "(see fixel-sim serve --help)\n", argv[0], a);
             return -1;
         }
+        if (!play && (strcmp(a, "-o") == 0 || strcmp(a, "--out") == 0 || strcmp(a, "--output") == 0)) {
+            fprintf(stderr, "fixel-sim serve: %s is a play option: the host reads serve's panel "
+                    "(fixel capture)\n", a);
+            return -1;
+        }
         if (strcmp(a, "--pty") == 0) { o->use_pty = 1; continue; }
         if (a[0] != '-') {
+            if (!play) {
+                fprintf(stderr, "fixel-sim serve: unexpected %s (a recorded stream is rendered by "
+                        "fixel-sim play STREAM)\n", a);
+                return -1;
+            }
             if (o->input) { fprintf(stderr, "fixel-sim %s: unexpected %s\n", argv[0], a); return -1; }
             o->input = a;
             continue;
@@ -179,7 +189,7 @@ static int parse(int argc, char **argv, sim_opts_t *o)
         else if (strcmp(a, "--format") == 0) o->format = parse_format(v);
         else if (strcmp(a, "--record") == 0) o->record = v;
         else if (strcmp(a, "--flash") == 0) o->flash = v;
-        else if (strcmp(a, "-o") == 0 || strcmp(a, "--out") == 0) o->out = v;
+        else if (strcmp(a, "-o") == 0 || strcmp(a, "--out") == 0 || strcmp(a, "--output") == 0) o->out = v;
         else {
             uint32_t *n = strcmp(a, "--width") == 0 ? &o->width
                         : strcmp(a, "--height") == 0 ? &o->height

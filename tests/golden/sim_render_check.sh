@@ -57,6 +57,36 @@ chmod 600 "$out/keep/r.ppm"
 # render --help is a request, not a mistake (it was 'missing value or unknown option', status 2)
 "$sim" render --help 2> "$out/help.err"; [ $? -eq 0 ] && grep -q "^usage: fixel-sim render" "$out/help.err" &&
     ! grep -q "unknown option" "$out/help.err" && ok render_help || bad render_help
+# Each subcommand's --help prints exactly the options it parses: every option its help shows is
+# parsed, and every option in sim/*.c that it parses is in its help (play's help listed serve's
+# options, serve parsed play's -o and STREAM and ignored them, render hid --output). Parsed means
+# not refused as unknown or as another subcommand's: "OPT 1" with no scene, STREAM or link goes
+# no further than the argument checks (timeout: should serve start after all).
+help_opts() { grep -oE -- '(^|[][ ,(|])(-o\b|--[a-z][a-z0-9-]*)' "$1" | sed 's/^[^-]*//' | grep -vx -- --help | sort -u; }
+src_opts=$(grep -ohE -- '"(-o|--[a-z][a-z0-9-]*)"' sim/*.c | tr -d '"' | grep -vx -- --help | sort -u)
+parses() { timeout 5 "$sim" "$1" "$2" 1 2>&1 > /dev/null |
+    grep -qE -- "unknown option '?$2'?|$2: missing value or unknown option|$2 is a (serve|play) option" && return 1
+    return 0; }
+for cmd in render serve play; do
+    "$sim" $cmd --help 2> "$out/help_$cmd.txt"; help_opts "$out/help_$cmd.txt" > "$out/help_$cmd.opts"
+    drift=""
+    for o in $( (cat "$out/help_$cmd.opts"; echo "$src_opts") | sort -u); do
+        shown=0; grep -qx -- "$o" "$out/help_$cmd.opts" && shown=1
+        parsed=0; parses $cmd "$o" && parsed=1
+        [ $shown -eq $parsed ] || drift="$drift $o(help $shown, parsed $parsed)"
+    done
+    [ -s "$out/help_$cmd.opts" ] && [ -z "$drift" ] && ok "${cmd}_help_matches_parser" ||
+        { bad "${cmd}_help_matches_parser"; echo "#$drift"; }
+done
+# serve refuses a STREAM, which it ignored (it served on)
+timeout 5 "$sim" serve --pty "$out/empty.stream" > /dev/null 2> "$out/serve_stream.err"
+[ $? -eq 2 ] && grep -q "unexpected $out/empty.stream" "$out/serve_stream.err" && ok serve_refuses_stream || bad serve_refuses_stream
+# render STREAM takes render's --output too (it was an unknown option of play)
+"$sim" render "$out/empty.stream" --width 8 --height 8 --output "$out/o8.ppm" 2>/dev/null && [ "$(wc -c < "$out/o8.ppm")" -eq $((8 * 8 * 3 + 11)) ] &&
+    ok render_stream_output_option || bad render_stream_output_option
+# render's help shows its STREAM form, as fixel-sim --help does
+grep -q "^usage: fixel-sim render (--demo" "$out/help_render.txt" && grep -q "fixel-sim render STREAM" "$out/help_render.txt" &&
+    ok render_help_shows_stream_form || bad render_help_shows_stream_form
 "$sim" nosuchcommand 2>/dev/null; [ $? -eq 2 ] && ok unknown_command_rejected || bad unknown_command_rejected
 # render STREAM (play): the panel options of serve
 if "$sim" render "$out/empty.stream" --format mono1 --width 16 --height 10 --band-rows 9 -o "$out/play_mono1.ppm" &&
