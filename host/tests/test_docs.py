@@ -1,5 +1,6 @@
 """The documentation a new user reads first states what the code does: the install line of
-README.md, the commands of host/README.md, the examples of host/SCENE.md and host/ANIM.md."""
+README.md, the commands of host/README.md, the examples of host/SCENE.md and host/ANIM.md,
+the porting steps of firmware/boards/template."""
 from __future__ import annotations
 
 import re
@@ -174,3 +175,18 @@ def test_host_readme_replay_command_renders_the_recorded_frame(tmp_path: Path) -
     want = np.asarray(Image.open(tmp_path / "r.png").convert("RGB"))
     got = np.asarray(Image.open(tmp_path / "play.ppm").convert("RGB"))
     assert got.shape == want.shape and (got == want).all()
+
+
+def test_template_readme_names_what_a_port_changes() -> None:
+    """Each macro of the template's board_cfg.h and each variable of its board.mk is a line a
+    port changes: the porting steps name them all (BOARD_NAME was left out, so a copied port
+    still reported itself as "template")."""
+    base = "firmware/boards/template/"
+    steps = _read(base + "README.md")
+    macros = re.findall(r"^#define (BOARD_\w+)[ (]", _read(base + "board_cfg.h"), re.M)  # not the guard
+    variables = [v.replace("_template", "_<board>")
+                 for v in re.findall(r"^(FXL_\w+?)\s*[:+]?=", _read(base + "board.mk"), re.M)]
+    assert macros and variables
+    missing = [name for name in macros + variables
+               if not re.search(r"(?<!\w)" + re.escape(name) + r"(?!\w)", steps)]
+    assert not missing, f"{base}README.md: the porting steps do not name {missing}"
