@@ -148,6 +148,31 @@ static int parse_u32(const char *s, uint32_t *out)
     return 0;
 }
 
+/* The option's field, or NULL when A is not a number option (str_field: a text option) */
+static uint32_t *num_field(sim_opts_t *o, const char *a)
+{
+    return strcmp(a, "--width") == 0 ? &o->width
+         : strcmp(a, "--height") == 0 ? &o->height
+         : strcmp(a, "--band-rows") == 0 ? &o->band_rows
+         : strcmp(a, "--rxbuf") == 0 ? &o->rxbuf
+         : strcmp(a, "--rate") == 0 ? &o->rate
+         : strcmp(a, "--delay-us") == 0 ? &o->delay_us
+         : strcmp(a, "--flip-every") == 0 ? &o->flip_every
+         : strcmp(a, "--drop-every") == 0 ? &o->drop_every
+         : strcmp(a, "--max-payload") == 0 ? &o->max_payload
+         : strcmp(a, "--mesh-bytes") == 0 ? &o->mesh_bytes
+         : strcmp(a, "--reset-after") == 0 ? &o->reset_after : NULL;
+}
+
+static const char **str_field(sim_opts_t *o, const char *a)
+{
+    return strcmp(a, "--tcp") == 0 ? &o->tcp
+         : strcmp(a, "--record") == 0 ? &o->record
+         : strcmp(a, "--flash") == 0 ? &o->flash
+         : strcmp(a, "-o") == 0 || strcmp(a, "--out") == 0 || strcmp(a, "--output") == 0 ? &o->out
+         : NULL;
+}
+
 static int parse(int argc, char **argv, sim_opts_t *o)
 {
     int i, play = strcmp(argv[0], "serve") != 0;
@@ -183,27 +208,22 @@ static int parse(int argc, char **argv, sim_opts_t *o)
             o->input = a;
             continue;
         }
-        if (!v) { fprintf(stderr, "fixel-sim %s: %s needs a value\n", argv[0], a); return -1; }
-        i++;
-        if (strcmp(a, "--tcp") == 0) o->tcp = v;
-        else if (strcmp(a, "--format") == 0) o->format = parse_format(v);
-        else if (strcmp(a, "--record") == 0) o->record = v;
-        else if (strcmp(a, "--flash") == 0) o->flash = v;
-        else if (strcmp(a, "-o") == 0 || strcmp(a, "--out") == 0 || strcmp(a, "--output") == 0) o->out = v;
-        else {
-            uint32_t *n = strcmp(a, "--width") == 0 ? &o->width
-                        : strcmp(a, "--height") == 0 ? &o->height
-                        : strcmp(a, "--band-rows") == 0 ? &o->band_rows
-                        : strcmp(a, "--rxbuf") == 0 ? &o->rxbuf
-                        : strcmp(a, "--rate") == 0 ? &o->rate
-                        : strcmp(a, "--delay-us") == 0 ? &o->delay_us
-                        : strcmp(a, "--flip-every") == 0 ? &o->flip_every
-                        : strcmp(a, "--drop-every") == 0 ? &o->drop_every
-                        : strcmp(a, "--max-payload") == 0 ? &o->max_payload
-                        : strcmp(a, "--mesh-bytes") == 0 ? &o->mesh_bytes
-                        : strcmp(a, "--reset-after") == 0 ? &o->reset_after : NULL;
-            if (!n) { fprintf(stderr, "fixel-sim %s: unknown option %s\n", argv[0], a); usage(argv[0]); return -1; }
-            if (parse_u32(v, n) != 0) {
+        {
+            uint32_t *n = num_field(o, a);
+            const char **str = str_field(o, a);
+            if (!n && !str && strcmp(a, "--format") != 0) {
+                /* before the value: a last unknown word was "needs a value" */
+                fprintf(stderr, "fixel-sim %s: unknown option %s\n", argv[0], a);
+                usage(argv[0]);
+                return -1;
+            }
+            if (!v) { fprintf(stderr, "fixel-sim %s: %s needs a value\n", argv[0], a); return -1; }
+            i++;
+            if (str)
+                *str = v;
+            else if (!n)
+                o->format = parse_format(v);
+            else if (parse_u32(v, n) != 0) {
                 fprintf(stderr, "fixel-sim %s: bad value '%s' for %s\n", argv[0], v, a);
                 return -1;
             }

@@ -78,6 +78,12 @@ for cmd in render serve play; do
     [ -s "$out/help_$cmd.opts" ] && [ -z "$drift" ] && ok "${cmd}_help_matches_parser" ||
         { bad "${cmd}_help_matches_parser"; echo "#$drift"; }
 done
+# an unknown option is named as one, also as the last argument (it was "--bogus needs a value")
+for args in "play $out/empty.stream" "serve --pty"; do
+    timeout 5 "$sim" $args --bogus > /dev/null 2> "$out/bogus.err"; rc=$?
+    [ $rc -eq 2 ] && grep -q "^fixel-sim ${args%% *}: unknown option --bogus" "$out/bogus.err" &&
+        ok "${args%% *}_unknown_last_option" || bad "${args%% *}_unknown_last_option"
+done
 # serve refuses a STREAM, which it ignored (it served on)
 timeout 5 "$sim" serve --pty "$out/empty.stream" > /dev/null 2> "$out/serve_stream.err"
 [ $? -eq 2 ] && grep -q "unexpected $out/empty.stream" "$out/serve_stream.err" && ok serve_refuses_stream || bad serve_refuses_stream
