@@ -103,7 +103,7 @@ static void usage(const char *cmd)
             "  --format F            rgb565 rgb565be rgb888 gray8 gray4 mono1 (default rgb565)\n"
             "  --band-rows N         rows rendered at once (default 16)\n"
             "  --max-payload N       largest frame payload, 256..4096 (default 1024)\n"
-            "  --mesh-bytes N        mesh store (default 262144)\n");
+            "  --mesh-bytes N        mesh store, 0..1073741824 (default 262144)\n");
     if (play) {
         fprintf(stderr,
                 "  serve's link options (receive buffer, byte rate, faults, resets, recording,\n"
@@ -236,6 +236,12 @@ static int parse(int argc, char **argv, sim_opts_t *o)
     }
     if (o->max_payload < PROTO_DEFAULT_PAYLOAD || o->max_payload > PROTO_MAX_PAYLOAD) {
         fprintf(stderr, "fixel-sim: --max-payload must be %u..%u\n", PROTO_DEFAULT_PAYLOAD, PROTO_MAX_PAYLOAD);
+        return -1;
+    }
+    if (o->mesh_bytes > (1u << 30)) {
+        /* with the rest of the device memory, a larger store passes the 4 GiB the loop's
+         * layout allows: it was "invalid configuration (max payload?)", status 3 */
+        fprintf(stderr, "fixel-sim: --mesh-bytes must be 0..1073741824\n");
         return -1;
     }
     if (o->rxbuf == 0 || o->rxbuf > (1u << 24)) {

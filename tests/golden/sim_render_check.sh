@@ -99,7 +99,7 @@ if "$sim" render "$out/empty.stream" --format mono1 --width 16 --height 10 --ban
    [ "$(wc -c < "$out/play_mono1.ppm")" -eq $((16 * 10 * 3 + 13)) ]; then
     ok play_mono1_band_rows_rounded; else bad play_mono1_band_rows_rounded; fi
 for opt in "--width 4294967297" "--width 16x" "--height -1" "--max-payload 65792" \
-           "--max-payload 70000" "--mesh-bytes ''"; do
+           "--max-payload 70000" "--mesh-bytes ''" "--mesh-bytes 4294967295" "--mesh-bytes 1073741825"; do
     eval "\"\$sim\" render \"\$out/empty.stream\" $opt -o \"\$out/x.ppm\"" 2>/dev/null
     [ $? -eq 2 ] && ok "play_rejects ${opt// /_}" || bad "play_rejects ${opt// /_}"
 done
