@@ -229,6 +229,10 @@ static int parse(int argc, char **argv, sim_opts_t *o)
             }
         }
     }
+    if (o->use_pty && o->tcp) {   /* the pty was served and --tcp ignored */
+        fprintf(stderr, "fixel-sim serve: --pty or --tcp, not both\n");
+        return -1;
+    }
     if (o->format < 0) { fprintf(stderr, "fixel-sim: unknown --format\n"); return -1; }
     if (o->width < 1 || o->height < 1 || o->width > FXL_MAX_DIM || o->height > FXL_MAX_DIM) {
         fprintf(stderr, "fixel-sim: panel size out of range\n");

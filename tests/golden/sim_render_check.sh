@@ -131,6 +131,9 @@ for port in abc 0 99999 80x; do
     timeout 5 "$sim" serve --tcp "127.0.0.1:$port" > /dev/null 2>&1
     [ $? -eq 2 ] && ok "serve_rejects_port_$port" || bad "serve_rejects_port_$port"
 done
+# serve on a pty or on TCP: both at once is refused (it served the pty and ignored --tcp)
+timeout 5 "$sim" serve --pty --tcp 127.0.0.1:1 > /dev/null 2> "$out/both.err"
+[ $? -eq 2 ] && grep -q -- "--pty or --tcp, not both" "$out/both.err" && ok serve_pty_and_tcp_refused || bad serve_pty_and_tcp_refused
 # serve --record FILE: a recording that cannot be written stops the simulator with status 4
 # and names the file (it served on, the recording silently short)
 # The waits are bounds, not delays (each loop ends as soon as its condition holds): 20 s, for
