@@ -75,11 +75,16 @@ static int usage(void)
     return 2;
 }
 
+/* A decimal number lo..hi (lo >= 0), digits only, as serve and play read theirs: strtol
+ * alone let " 16" and "+16" through */
 static int parse_int(const char *s, int lo, int hi, int *out)
 {
     char *end;
-    long v = strtol(s, &end, 10);
-    if (*s == '\0' || *end != '\0' || v < lo || v > hi)
+    long v;
+    if (*s < '0' || *s > '9')
+        return -1;
+    v = strtol(s, &end, 10);
+    if (*end != '\0' || v < lo || v > hi)
         return -1;
     *out = (int)v;
     return 0;

@@ -17,6 +17,10 @@ for f in rgb565le rgb565be rgb888 gray8 gray4 mono1; do
 done
 "$sim" render --scene nosuch -o "$out/x.ppm" 2>/dev/null; [ $? -eq 2 ] && ok unknown_scene_rejected || bad unknown_scene_rejected
 "$sim" render --demo --width 0 -o "$out/x.ppm" 2>/dev/null; [ $? -eq 2 ] && ok bad_width_rejected || bad bad_width_rejected
+# numbers are digits only, as serve and play read them (" 16" and "+16" were 16)
+for v in 0 " 16" "+16" "16 " "" 99999999999999999999; do
+    "$sim" render --demo --width "$v" -o "$out/x.ppm" 2>/dev/null; [ $? -eq 2 ] && ok "render_rejects_width_'$v'" || bad "render_rejects_width_'$v'"
+done
 # an output that cannot be written is status 4 from every subcommand (render said 1, play 4,
 # serve --record 3)
 "$sim" render --demo -o /nonexistent/dir/x.ppm 2>/dev/null; [ $? -eq 4 ] && ok unwritable_output_fails || bad unwritable_output_fails
