@@ -1,6 +1,7 @@
 /* PORT: the board's flash and RAM. The template links the whole device loop with the default
- * configuration (every format, textures, lighting, the bootloader), about 65 KB at -Os on a
- * Cortex-M0: a part with 64 KB of flash needs a smaller fixel_config.h (see `make size`). */
+ * configuration (every format, textures, lighting; no bootloader), about 39 KB of text at -Os
+ * on a Cortex-M0 (arm-none-eabi-size build/arm/m0-os/boards/template.elf): a part with 32 KB
+ * of flash needs a smaller fixel_config.h (see `make size`). */
 MEMORY
 {
     FLASH (rx)  : ORIGIN = 0x08000000, LENGTH = 128K
