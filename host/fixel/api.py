@@ -369,9 +369,7 @@ class Device:
         """Says HELLO again (info refreshed). A device that answers from a new session was
         reset: its scene is sent again, as after a reset met by any call (restore=False: a
         LinkIOError). It went on as if the scene were still there, the device's empty.
-        Requests sent before are acknowledged first (sync()): a new connection drops those
-        in flight, and the next call raised RequestsLost naming them, the device not reset
-        and every one of them applied."""
+        Requests sent before are acknowledged first (sync())."""
         old, restores = self.link.session, self._restores
 
         def run() -> P.HelloInfo:

@@ -15,7 +15,7 @@
   with LinkTimeout; the requests stay unacknowledged, and the next call that waits on the
   link (send() with a full window, flush(), wait_reply()) sends them again at once, for
   max_tries more: a device that came back (a cable put back, a long stall over) takes them
-  all, nothing lost. connect() instead drops them (RequestsLost, below).
+  all, nothing lost. So does connect() in the same session (below).
 - The device answers a duplicate without applying it again, and a copy of the request it
   answered last with that answer again: wait_reply() of a request acknowledged without its
   reply sends it again (one of the last 64 acknowledged). For a number no request awaits an
@@ -34,9 +34,16 @@
   (.refused: their DeviceErrors, ERROR in hand; .unreported: how many more the error count
   showed whose ERROR was lost, which the reset took the last error of): after connect() they
   are not raised (a new session's count starts again).
-- A request belongs to the connection it was sent on. connect() does not send again what the
-  previous one left unacknowledged (after a reset it would land in an empty scene; after a
-  reconnect the device may have applied it already): each such request fails. DeviceReset
+- connect() in the same session (no reset), the device expecting a number not past those
+  sent, keeps the requests still unacknowledged with their numbers and sends them again at
+  once: the device applies each number once, so none is lost or applied twice. A number sent
+  is never given to another request in one session: HELLO may overtake requests on the line
+  (a link that reorders frames), and the device would apply the old copy in place of the new
+  request, its answer taken for the new one's (PROTOCOL.md, Link).
+- Otherwise a request belongs to the connection it was sent on: connect() does not send again
+  what the previous one left unacknowledged (after a reset it would land in an empty scene;
+  a device that expects past what was sent took those numbers from another host), and the
+  numbers start where the device says. Each such request fails. DeviceReset
   names the ones lost with the old session (.lost); any others make the next send(), flush()
   or wait_reply() raise RequestsLost once, naming them, and wait_reply() of one of them
   raises it too. An ERROR of one that comes late (connect() had begun) takes its place in
@@ -46,7 +53,8 @@
 - A refusal of a request sent before connect() that was not raised yet (its ERROR in hand,
   lost, or still on the way) is raised by the calls after it, once, when the session is the
   same (no reset): the error count goes on over the connections of one session. A request
-  named lost that the device did get and refused may so be raised as a lost report too.
+  named lost (the device moved on by another host) that the device did get and refused may
+  so be raised as a lost report too.
 """
 from __future__ import annotations
 
@@ -234,13 +242,15 @@ class Link:
             raise LinkIOError(f"device announces a maximum payload of {info.max_payload} bytes; the "
                               f"protocol's least is {P.DEFAULT_PAYLOAD}")
         self.info = info
-        self.session = frame.session
-        self.next_seq = frame.ack
         self.window = info.rx_window
         self.max_payload = min(info.max_payload, self.want_payload)
         # the largest frame must fit the window, or nothing could ever be sent
         while self.max_payload > P.DEFAULT_PAYLOAD and P.wire_bytes(self.max_payload) + 1 > self.window:
             self.max_payload //= 2
+        if frame.session == old_session and not P.seq_before(self.next_seq, frame.ack):
+            return self._resume(frame.ack)
+        self.session = frame.session
+        self.next_seq = frame.ack
         dropped = [(pend.seq, pend.type) for pend in self._unacked.values() if not pend.own]
         lost = self._lost + [(pend.seq, pend.type) for pend in self._unacked.values()
                              if not pend.own and not pend.named]
@@ -282,6 +292,28 @@ class Link:
             self._errors.clear()
             self._errors_seen = self._device_errors
         return info
+
+    def _resume(self, ack: int) -> P.HelloInfo:
+        """connect() in the same session, the device expecting no number past those sent: the
+        requests still unacknowledged keep their numbers and are sent again at once (a copy of
+        one sent before HELLO may still be on the way, HELLO having overtaken it: a new request
+        under its number would be taken for a duplicate, or the old one applied in its place).
+        The device applies each number once, so nothing is applied twice and nothing is lost;
+        the error count goes on. Then a NOP, as after any HELLO."""
+        assert self.info is not None
+        self._ack(ack)
+        now = time.monotonic()
+        for pend in self._unacked.values():  # max_tries more, from now
+            pend.given_up, pend.deadline = pend.tries, now
+        self._connecting = True
+        try:
+            self._retransmit_due(force=True)
+            self._send(P.NOP, own=True)
+            while self._unacked:
+                self._pump(0.05)
+        finally:
+            self._connecting = False
+        return self.info
 
     # ------------------------------------------------------------------ sending
     def send(self, typ: int, payload: bytes = b"", *, reply: bool = False, work: float = 0.0,

@@ -388,7 +388,10 @@ def test_restoring_cut_short_by_a_timeout_is_done_by_the_next_call(hello: bool) 
         dev.hello()
     dev.draw()
     types = [f.type for f in fake.applied]
-    assert types.count(P.MESH_COMMIT) == 1 and P.SET_OBJECT in types and P.SET_MATRIX in types
+    # the COMMIT that timed out is sent again by the connection that resumes the restoring,
+    # which then uploads the mesh in full again
+    assert types.count(P.MESH_COMMIT) in (1, 2) and P.SET_OBJECT in types and P.SET_MATRIX in types
+    assert len(types) - types[::-1].index(P.MESH_COMMIT) - 1 < types.index(P.SET_OBJECT)
     assert types.index(P.SET_OBJECT) < types.index(P.DRAW_FRAME)
 
 

@@ -95,9 +95,8 @@ def test_connect_after_a_timeout() -> None:
     with pytest.raises(LinkTimeout, match="not acknowledged after 2 tries"):
         link.flush()
     dev.deaf = False
-    with pytest.raises(RequestsLost):  # dropped by connect(), and said so
-        link.connect()
-        link.flush()
+    link.connect()  # the same session: the NOP that timed out is sent again
+    link.flush()
     link.send(P.NOP)
     link.flush()
 
@@ -400,8 +399,9 @@ class Unplugged(Transport):
         pass
 
 
-def cut_then_reconnect() -> "tuple[Link, FakeDevice, List[int]]":
-    """Two requests sent while the line is cut, then connect() again: what became of them."""
+def cut_then_reconnect(moved_on: int = 0) -> "tuple[Link, FakeDevice, List[int]]":
+    """Two requests sent while the line is cut, then connect() again: what became of them.
+    moved_on: numbers the device took from another host meanwhile (it expects past ours)."""
     dev = FakeDevice(answers={P.MESH_STATUS: bytes(24)})
     t = Unplugged(dev)
     link = Link(t)
@@ -411,14 +411,26 @@ def cut_then_reconnect() -> "tuple[Link, FakeDevice, List[int]]":
     link.send(P.SET_STATE, P.pack_state([(1, 0)]))
     link.send(P.MESH_STATUS, P.MeshId(0).pack())
     t.cut = False
+    dev.rx_next = (dev.rx_next + moved_on) & 0xFFFF
     link.connect()
     return link, dev, seqs
 
 
+def test_connect_in_the_same_session_sends_again_what_was_unacknowledged() -> None:
+    """The device expects the first number left unacknowledged: connect() sends those requests
+    again, with their numbers, and nothing is lost."""
+    link, dev, seqs = cut_then_reconnect()
+    link.flush(timeout=2)
+    assert [f.type for f in dev.received].count(P.SET_STATE) == 1
+    reply = run_bounded(lambda: link.wait_reply(seqs[1], timeout=2), 5)
+    assert isinstance(reply, P.Frame) and reply.type == P.MESH_STATUS | P.REPLY, reply
+    assert link.next_seq == (seqs[1] + 2) & 0xFFFF  # the NOP of connect() after them
+
+
 def test_connect_fails_the_requests_it_does_not_send_again() -> None:
     """connect() dropped the requests still unacknowledged without a word: flush() returned as
-    if the device had applied them."""
-    link, dev, seqs = cut_then_reconnect()
+    if the device had applied them. (The device expects past them: another host moved it on.)"""
+    link, dev, seqs = cut_then_reconnect(moved_on=5)
     with pytest.raises(RequestsLost) as err:
         link.flush(timeout=2)
     assert err.value.requests == [(seqs[0], P.SET_STATE), (seqs[1], P.MESH_STATUS)]
@@ -431,7 +443,7 @@ def test_connect_fails_the_requests_it_does_not_send_again() -> None:
 def test_waiting_for_a_reply_dropped_by_connect_fails() -> None:
     """wait_reply() of a request connect() dropped waited for an answer that would never come
     (for ever without a timeout), or took the answer of the request that reused its number."""
-    link, dev, seqs = cut_then_reconnect()
+    link, dev, seqs = cut_then_reconnect(moved_on=5)
     result = run_bounded(lambda: link.wait_reply(seqs[1]), 5)
     assert isinstance(result, RequestsLost), result
     assert "MESH_STATUS (seq" in str(result)
@@ -985,6 +997,7 @@ def test_error_of_a_request_connect_dropped_ends_it_once(late: str) -> None:
     t.holding = True
     seq = link.next_seq
     link.send(P.SET_MATRIX, bytes(68))  # refused; its ERROR late
+    dev.rx_next = (dev.rx_next + 3) & 0xFFFF  # moved on by another host: connect() drops it
     if late == "before-the-report":
         t.release_on = P.NOP  # during connect()'s NOP
         link.connect()
@@ -1001,3 +1014,57 @@ def test_error_of_a_request_connect_dropped_ends_it_once(late: str) -> None:
     link.flush(timeout=2)  # ended once
     link.send(P.NOP)
     link.flush(timeout=2)
+
+
+class HelloOvertakes(Transport):
+    """In front of a FakeDevice: while holding, the requests written are held back on the
+    line; a HELLO overtakes them, and they arrive just before the next frame after it, as a
+    line that reorders frames (fixel.transport.fault) can deliver them."""
+
+    def __init__(self, dev: FakeDevice) -> None:
+        self.dev, self.holding, self.release = dev, False, False
+        self.held: List[bytes] = []
+
+    def write(self, data: bytes) -> None:
+        frames = P.FrameReader().feed(bytes(data))
+        if self.holding and any(f.type == P.HELLO for f in frames):
+            self.holding, self.release = False, True
+        elif self.holding:
+            self.held.append(bytes(data))
+            return
+        elif self.release:
+            self.release = False
+            for old in self.held:
+                self.dev.write(old)
+            self.held.clear()
+        self.dev.write(data)
+
+    def read(self, n: int, timeout: float) -> bytes:
+        return self.dev.read(n, timeout)
+
+    def close(self) -> None:
+        pass
+
+
+def test_connect_never_reuses_a_number_whose_old_copy_may_still_arrive() -> None:
+    """HELLO overtook two requests in flight; HELLO_INFO named the first of them as the next
+    expected, and connect() gave that number and the next to new requests while the device
+    applied the old copies: its sequence ran ahead of the host's, every ACK then acknowledged
+    more than was sent (dropped as bad), and the link timed out for good; a new request under
+    an old number was taken for a duplicate, or answered with the old one's answer."""
+    dev = FakeDevice(answers={P.STATS: struct.pack("<HH", 0, 0)})
+    t = HelloOvertakes(dev)
+    link = Link(t, min_rto=0.05, initial_rto=0.1, max_tries=3, connect_timeout=2.0)
+    link.connect()
+    t.holding = True
+    first = link.next_seq
+    link.send(P.SET_STATE, P.pack_state([(1, 0)]))
+    link.send(P.SET_STATE, P.pack_state([(1, 1)]))
+
+    result = run_bounded(link.connect, 10)
+    assert isinstance(result, P.HelloInfo), result
+    assert dev.rx_next == link.next_seq, "the device's sequence ran ahead of the host's"
+    link.flush(timeout=2)  # nothing lost: both were sent again under their own numbers
+    reply = run_bounded(lambda: link.send(P.STATS, reply=True, timeout=2), 10)
+    assert isinstance(reply, P.Frame) and reply.type == P.STATS | P.REPLY, reply
+    assert {f.seq for f in dev.received if f.type == P.SET_STATE} == {first, first + 1}
