@@ -40,7 +40,10 @@ the scene are in the scene sent again; a lost DRAW_FRAME is drawn again once the
 back (one frame, of the scene as it then stands, however many draws were lost); any other
 lost request (one the restored scene does not hold: a message of a handler this Device does
 not know) is a LinkIOError naming it, raised by the call that met the reset before it does
-anything else. hello() that finds the device reset (a new session) does the same. A restoring cut short by another error (a LinkTimeout: the
+anything else. So is a request of an earlier call refused before the reset whose refusal was
+not raised yet (DeviceReset.refused, .unreported): the first such refusal as a DeviceError
+(its code, type and seq; the other losses named in it), refusals whose report was lost as a
+LinkIOError. hello() that finds the device reset (a new session) does the same. A restoring cut short by another error (a LinkTimeout: the
 device stopped answering) is done again, first, by the next call.
 Device() says HELLO again when the device resets before the connection is open (at most
 twice).
@@ -328,6 +331,7 @@ class Device:
         self._redraw = False
         self._unkept: List[Tuple[int, int]] = []
         self._lost_parts: List[str] = []  # what the restoring could not send again, named
+        self._refused: List[DeviceError] = []  # refusals a reset named, raised after the restoring
         self._restores = 0
         self.info = self._first_hello()
 
@@ -440,13 +444,18 @@ class Device:
                     if self._redraw:
                         self.link.send(P.DRAW_FRAME, P.U32(0).pack(), work=self._frame_work())
                         self._redraw = False
-                    if self._unkept or self._lost_parts:
+                    if self._unkept or self._lost_parts or self._refused:
                         raise self._lost_error()
                     start = self.link.next_seq
                 return fn()
             except DeviceReset as e:
                 # fn()'s own requests are left to it: it runs again
                 self._owe([r for r in e.lost if start is None or P.seq_before(r[0], start)])
+                self._refused += e.refused
+                if e.unreported:
+                    self._lost_parts.append(f"{e.unreported} request(s) sent earlier were refused before "
+                                            f"it, the report lost on the way (the device's last error "
+                                            f"went with the reset)")
                 seen += 1
                 self.resets_seen += 1
                 if seen > resets:
@@ -456,14 +465,24 @@ class Device:
                                       f"[{e}]") from e
                 self._unrestored = True
 
-    def _lost_error(self) -> LinkIOError:
-        """What the restoring could not send again, named (and forgotten: said once)."""
+    def _lost_error(self) -> Union[DeviceError, LinkIOError]:
+        """What the restoring could not send again, and the refusals the reset named, once: the
+        first refusal as a DeviceError (its code, type and seq), the rest named in it; without
+        one a LinkIOError."""
         parts: List[str] = []
+        refused, self._refused = self._refused, []
+        parts += [f"{P.type_name(e.req_type)} (seq {e.seq}) was refused before it too: {e.device_message} "
+                  f"[{P.ERROR_NAMES.get(e.code, f'error {e.code}')}]" for e in refused[1:]]
         if self._unkept:
             parts.append(f"{_names(self._unkept)}, sent earlier, never acknowledged; the scene was "
                          f"sent again, these are not part of it: send them again")
         parts += self._lost_parts
         self._unkept, self._lost_parts = [], []
+        if refused:
+            first = refused[0]
+            return DeviceError(first.code, first.req_type, first.seq,
+                               "; ".join([f"{first.device_message} (refused before a device reset; the "
+                                          f"scene was sent again)"] + parts))
         return LinkIOError("after a device reset: " + "; and ".join(parts))
 
     def _owe(self, lost: List[Tuple[int, int]]) -> None:

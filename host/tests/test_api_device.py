@@ -664,3 +664,47 @@ def test_features_the_device_lacks_refused(features: int, kwargs: dict, match: s
         dev.set_object(0, 0, **kwargs)
     assert [f.type for f in fake.received] == [P.HELLO, P.NOP]
     dev.set_object(0, 0, depth_test=False, depth_write=False)
+
+
+@pytest.mark.parametrize("told", [True, False])
+def test_refusal_named_by_a_reset_is_raised_after_the_restoring(told: bool) -> None:
+    """A pipelined request refused just before a device reset (its ERROR in hand, or only
+    counted by an ACK): DeviceReset named it (.refused, .unreported), Device dropped that and
+    the caller never learnt the request had failed."""
+    fired, refused = [False], [False]
+    # the ERROR lost: the next call fetches the report (LAST_ERROR), and the device resets there
+    at = P.DRAW_FRAME if told else P.LAST_ERROR
+
+    def reset(f: P.Frame, applied: List[P.Frame]) -> bool:
+        hit = f.type == at and not fired[0]
+        fired[0] |= hit
+        return hit
+    fake = ResettingDevice(reset)
+    err = P.ErrorReply(P.E_NO_OBJECT, P.SET_MATRIX, "unknown object id 2").pack()
+
+    def refuse_once(f: P.Frame) -> object:
+        if refused[0]:
+            return None
+        refused[0] = True
+        fake.error_count += 1
+        return (P.ERROR, err) if told else None
+
+    fake.answers[P.SET_MATRIX] = refuse_once
+    dev = Device(fake)
+    seq = dev.link.next_seq
+    dev.set_matrix(2, np.eye(4))  # pipelined: refused
+    if not told:
+        dev.link.send(P.NOP)  # its ACK counts the refusal
+        while dev.link.in_flight:
+            dev.link._pump(0.05)  # noqa: SLF001 - only takes the ACKs in
+    expected = DeviceError if told else LinkIOError
+    with pytest.raises(expected) as raised:
+        dev.draw()  # the device resets here
+    assert dev.resets_seen == 1
+    if told:
+        assert (raised.value.seq, raised.value.req_type, raised.value.code) == (seq, P.SET_MATRIX, P.E_NO_OBJECT)
+        assert "refused before a device reset" in str(raised.value)
+    else:
+        assert "1 request(s) sent earlier were refused before it" in str(raised.value)
+    assert P.SET_MATRIX in [f.type for f in fake.applied]  # the scene was sent again
+    dev.draw()  # said once
