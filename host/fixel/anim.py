@@ -398,6 +398,25 @@ def _array(v: Any, what: str, expected: str) -> np.ndarray:
     return np.asarray(v, dtype=np.float64)
 
 
+def _skin_rows(v: Any, what: str, expected: str) -> np.ndarray:
+    """A skin list (joints or weights) as (vertices, 4) float64: one row of four numbers per
+    vertex (host/ANIM.md). reshape(-1, 4) alone merged rows of another width (two rows of
+    two became one row of four, the vertices after it shifted) and read a flat list as rows."""
+    a = _array(v, what, expected)
+    if not isinstance(v, list):
+        raise AnimError(f"{what}: expected a list of rows of 4 {expected}, one per vertex, "
+                        f"got a number")
+    for i, r in enumerate(v):
+        if not isinstance(r, list):
+            raise AnimError(f"{what}[{i}]: expected a row of 4 {expected} (one per vertex), "
+                            f"got a number")
+        if len(r) != 4 or any(isinstance(x, list) for x in r):
+            got = f"{len(r)} entries" if len(r) != 4 else "a list among them"
+            raise AnimError(f"{what}[{i}]: expected a row of 4 {expected} (one per vertex), "
+                            f"got {got}")
+    return a.reshape(-1, 4)
+
+
 def _time(v: Any, what: str) -> float:
     """A key time from JSON; float() alone took true as 1 s and the string "1" as well."""
     if isinstance(v, bool) or not isinstance(v, (int, float)):
@@ -456,11 +475,11 @@ def from_json(data: Any, source: str = "anim.json") -> Rig:
                 mm[:3, 3] = -_numbers(b.get("bind_translate", [0, 0, 0]), 3, f"{w}bones[{i}].bind_translate")
                 ibind.append(mm)
         sk = data["skin"]
-        joints = _array(sk["joints"], f"{w}skin joints", "integer bone indices").reshape(-1, 4)
+        joints = _skin_rows(sk["joints"], f"{w}skin joints", "integer bone indices")
         if not np.all(np.isfinite(joints)) or np.any(joints != np.floor(joints)):
             raise AnimError(f"{w}skin joints must be integer bone indices")
         joints = joints.astype(np.int64)
-        weights = _array(sk["weights"], f"{w}skin weights", "numbers").reshape(-1, 4)
+        weights = _skin_rows(sk["weights"], f"{w}skin weights", "numbers")
         anim = None
         if "animation" in data:
             a = data["animation"]

@@ -285,6 +285,28 @@ def test_json_rig_skin_strings_refused(change: Callable[[Dict[str, Any]], Any], 
         fa.from_json(_arm_with(change), "arm.json")
 
 
+def _pairs(rows: Any) -> Any:
+    return [r[k:k + 2] for r in rows for k in (0, 2)]
+
+
+@pytest.mark.parametrize("change, match", [
+    (lambda d: d["skin"].update(joints=_pairs(d["skin"]["joints"])),
+     r"skin joints\[0\]: expected a row of 4 integer bone indices \(one per vertex\), got 2 entries"),
+    (lambda d: d["skin"].update(weights=[a + b for a, b in zip(d["skin"]["weights"][::2],
+                                                                 d["skin"]["weights"][1::2])]),
+     r"skin weights\[0\]: expected a row of 4 numbers \(one per vertex\), got 8 entries"),
+    (lambda d: d["skin"].update(joints=[x for r in d["skin"]["joints"] for x in r]),
+     r"skin joints\[0\]: expected a row of 4 integer bone indices \(one per vertex\), got a number"),
+    (lambda d: d["skin"].update(weights=[[[x] for x in r] for r in d["skin"]["weights"]]),
+     r"skin weights\[0\]: expected a row of 4 numbers \(one per vertex\), got a list among them"),
+], ids=["joints-rows-of-2", "weights-rows-of-8", "joints-flat", "weights-nested"])
+def test_json_rig_skin_rows_of_four(change: Callable[[Dict[str, Any]], Any], match: str) -> None:
+    """reshape(-1, 4) merged two rows of 2 into one row of 4 (and split rows of 8), read a
+    flat list as rows and dropped a level of nesting, so each of these loaded without a word."""
+    with pytest.raises(fa.AnimError, match=r"arm\.json: " + match):
+        fa.from_json(_arm_with(change), "arm.json")
+
+
 def test_json_rig_deep_skin_list_is_an_anim_error() -> None:
     """Joints nested a few hundred lists deep raised a bare RecursionError."""
     deep: Any = 0
