@@ -18,7 +18,6 @@ from __future__ import annotations
 
 import base64
 import binascii
-import json
 import math
 import os
 import re
@@ -30,8 +29,8 @@ from typing import Any, Callable, Dict, Iterator, List, Optional, Sequence, Tupl
 
 import numpy as np
 
+from fixel import jsonfile
 from fixel import mesh as fmesh
-from fixel import scene as fscene
 from fixel.errors import InputError
 from fixel.matrix import Q16_ONE, Vector, q16_array
 from fixel.rigstate import SET_BIND, SET_BONES, SET_SKELETON, SET_WEIGHTS  # noqa: F401  (0x50-0x53)
@@ -326,34 +325,14 @@ def load(path: Union[str, os.PathLike[str]]) -> Rig:
         return load_gltf(p)
     if p.suffix.lower() == ".json":
         try:
-            data = json.loads(p.read_text(), object_pairs_hook=fscene._json_object)
-        except RecursionError:
-            raise AnimError(f"{p}: invalid JSON: nested too deeply") from None
+            data = jsonfile.loads(p.read_text(), str(p), AnimError)
         except (OSError, ValueError) as e:
             raise AnimError(f"{p}: {e}") from None
-        _refuse_repeated_keys(data, str(p))
+        # a key given twice (json.loads kept the last: a bone's second "translate" replaced
+        # the first) is refused with its JSON path, as in fixel.scene.load
+        jsonfile.refuse_repeated_keys(data, str(p), AnimError)
         return from_json(data, str(p))
     raise AnimError(f"{p}: not a rig file (.gltf, .glb or .json)")
-
-
-def _refuse_repeated_keys(data: Any, source: str) -> None:
-    """A key given twice in one JSON object is an AnimError with its JSON path, as in
-    fixel.scene.load: json.loads kept the last value without a word (a second "translate" of
-    a bone replaced the first). A loop, not recursion, for deeply nested files."""
-    stack: List[Tuple[str, Any]] = [("", data)]
-    while stack:
-        at, v = stack.pop()
-        twice = getattr(v, "twice", ())
-        if twice:
-            raise AnimError(f"{source}: {at or '(top level)'}: key {twice[0]!r} is given twice; "
-                            f"JSON keeps only the last one")
-        if isinstance(v, dict):
-            children = [(f"{at}.{k}" if at else k, x) for k, x in v.items()]
-        elif isinstance(v, list):
-            children = [(f"{at}[{i}]", x) for i, x in enumerate(v)]
-        else:
-            continue
-        stack.extend(reversed([(w, x) for w, x in children if isinstance(x, (dict, list))]))
 
 
 def _index(v: Any, what: str) -> int:

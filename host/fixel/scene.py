@@ -16,6 +16,7 @@ from typing import Any, Callable, Dict, List, Optional, Sequence, Tuple, Union
 
 import numpy as np
 
+from fixel import jsonfile
 from fixel import matrix as mx
 from fixel import mesh as fmesh
 from fixel.errors import InputError
@@ -185,10 +186,10 @@ class _Node:
         return {k: self.child(k) for k in self.v}
 
     def once(self) -> None:
-        """Refuse a key the file gives twice in one object (see _JSONObject)."""
-        twice = getattr(self.v, "twice", ())
-        if twice:
-            raise self.err(f"key {twice[0]!r} is given twice; JSON keeps only the last one")
+        """Refuse a key the file gives twice in one object (see fixel.jsonfile)."""
+        key = jsonfile.repeated(self.v)
+        if key is not None:
+            raise self.err(jsonfile.twice_message(key))
 
     def items(self) -> List["_Node"]:
         if not isinstance(self.v, list):
@@ -266,21 +267,6 @@ class _Node:
 _HEX_COLOR = re.compile(r"#[0-9a-fA-F]{6}")
 
 
-class _JSONObject(Dict[str, Any]):
-    """A JSON object as read from a file, with the keys it gave more than once: json.loads
-    keeps the last value of a repeated key without a word, so a second "translate" replaced
-    the first and a second mesh of one name the first mesh."""
-    twice: Tuple[str, ...] = ()
-
-
-def _json_object(pairs: List[Tuple[str, Any]]) -> _JSONObject:
-    d = _JSONObject(pairs)
-    if len(d) != len(pairs):
-        keys = [k for k, _ in pairs]
-        d.twice = tuple(dict.fromkeys(k for i, k in enumerate(keys) if k in keys[:i]))
-    return d
-
-
 def _tname(v: Any) -> str:
     return {dict: "an object", list: "a list", str: "a string", bool: "a boolean",
             type(None): "null", int: "a number", float: "a number"}.get(type(v), type(v).__name__)
@@ -301,13 +287,11 @@ def load(path: Union[str, os.PathLike[str]]) -> Scene:
     except UnicodeDecodeError:
         raise InputError(f"{p}: not UTF-8 text") from None
     try:
-        data = json.loads(text, object_pairs_hook=_json_object)
+        data = jsonfile.loads(text, str(p))
     except json.JSONDecodeError as e:
         raise InputError(f"{p}: invalid JSON at line {e.lineno} column {e.colno}: {e.msg}") from None
     except ValueError as e:  # an integer literal of more digits than Python converts
         raise InputError(f"{p}: invalid JSON: {e}") from None
-    except RecursionError:
-        raise InputError(f"{p}: invalid JSON: nested too deeply") from None
     return parse(data, base=p.parent, file=str(p))
 
 
