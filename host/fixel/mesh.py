@@ -309,7 +309,6 @@ def prepare(mesh: Mesh, *, fit: Union[Fit, bool] = True, allow_split: bool = Fal
 _OBJ_V = re.compile(rb"^[ \t]*v[ \t]", re.M)
 _OBJ_F = re.compile(rb"^[ \t]*f[ \t]+([^\r\n#]*)", re.M)
 _OBJ_REF = re.compile(rb"(?<![/\w-])(-?\d+)")
-_OBJ_BAD = re.compile(rb"[^\s\d/\-]")
 _OBJ_VT = re.compile(rb"^[ \t]*vt[ \t]", re.M)
 _OBJ_VN = re.compile(rb"^[ \t]*vn[ \t]", re.M)
 #: the texture coordinate and normal of a face entry v/vt/vn (either may be empty)
@@ -317,7 +316,21 @@ _OBJ_SLOTS = re.compile(rb"(?<![/\w-])-?\d+/(-?\d*)(?:/(-?\d*))?")
 _OBJ_WHAT = ("texture coordinate", "vt"), ("normal", "vn")
 #: a v or vn line with fewer than the 3 numbers x y z (after _obj_text)
 _OBJ_SHORT_V = re.compile(rb"^vn?(?: +[^ \n]+){0,2} *$", re.M)
-
+#: a number of a v, vt or vn line as trimesh reads it (nan and inf are checked apart)
+_OBJ_NUMBER = (rb"[-+]?(?:(?:\d+(?:\.\d*)?|\.\d+)(?:[eE][-+]?\d+)?"
+               rb"|[nN][aA][nN]|[iI][nN][fF](?:[iI][nN][iI][tT][yY])?)")
+#: a face entry: v, v/vt, v//vn or v/vt/vn (trimesh also reads an empty slot at the end)
+_OBJ_ENTRY = rb"-?\d+(?:/(?:-?\d+)?(?:/(?:-?\d+)?)?)?"
+#: a v, vt or vn line, or an f line, with an entry that is not one (after _obj_text)
+_OBJ_BAD_NUMBERS = re.compile(rb"^(?:v|vt|vn) (?! *" + _OBJ_NUMBER + rb"(?: +" + _OBJ_NUMBER
+                              + rb")* *$)", re.M)
+_OBJ_BAD_ENTRIES = re.compile(rb"^f (?! *" + _OBJ_ENTRY + rb"(?: +" + _OBJ_ENTRY + rb")* *$)",
+                              re.M)
+_OBJ_NUMBER_RE = re.compile(_OBJ_NUMBER)
+_OBJ_ENTRY_RE = re.compile(_OBJ_ENTRY)
+#: what a face entry's slots refer to: (kind, plural, the lines that define them)
+_OBJ_SLOT_NAMES = (("vertex", "vertices", ""), ("texture coordinate", "texture coordinates", " ('vt' lines)"),
+                   ("normal", "normals", " ('vn' lines)"))
 
 _OBJ_INDENT = re.compile(rb"^[ \t]+", re.M)
 #: a comment after the data of a v, vt, vn, vp, f, l or p line
@@ -358,44 +371,89 @@ def _stl_text(data: bytes) -> bytes:
 
 
 def _precheck_obj(data: bytes, name: str) -> None:
-    """Face indices of an OBJ, checked here since trimesh reports them only as an IndexError,
-    and vertices and normals with fewer than 3 numbers."""
+    """The v, vt, vn and f lines of an OBJ, checked here since trimesh reports a word among
+    the numbers only as "cannot parse as OBJ: ValueError", a face index out of range as an
+    IndexError or not at all, and drops a face of fewer than 3 vertices: each problem is named
+    by its line and its entry. A fast pass finds whether there is one; _precheck_obj_lines
+    then names it (and checks the negative, relative indices, which count back from the
+    lines before them)."""
     short_v = _OBJ_SHORT_V.search(data)
     if short_v is not None:  # trimesh read the numbers of all lines as one list, in threes
         line = data.count(b"\n", 0, short_v.start()) + 1
         raise InputError(f"{name}: line {line}: '{short_v.group(0).decode(errors='replace')}' "
                          f"has fewer than 3 numbers (x y z)")
     _precheck_obj_finite(data, name)
+    if not _obj_lines_ok(data):
+        _precheck_obj_lines(data, name)
+
+
+def _obj_lines_ok(data: bytes) -> bool:
+    """True if every v, vt and vn entry is a number and every face has 3 or more entries of
+    positive indices within the counts of the file; False if _precheck_obj_lines must look."""
+    if _OBJ_BAD_NUMBERS.search(data) or _OBJ_BAD_ENTRIES.search(data):
+        return False
     bodies = _OBJ_F.findall(data)
-    short = next((b for b in bodies if len(b.split()) < 3), None)
-    if short is not None:  # trimesh drops such a face without a word
-        raise InputError(f"{name}: face 'f {short.strip().decode(errors='replace')}' has fewer "
-                         f"than 3 vertices")
+    if any(len(b.split()) < 3 for b in bodies):
+        return False
     faces = b"\n".join(bodies)
-    bad = _OBJ_BAD.search(faces)
-    if bad:
-        tok = faces[max(0, bad.start() - 8):bad.end() + 8].split()
-        raise InputError(f"{name}: face entry {b' '.join(tok).decode(errors='replace')!r} is not "
-                         f"a vertex index")
     if b"-" in faces:
-        _precheck_obj_relative(data, name)
-        return
-    nverts = len(_OBJ_V.findall(data))
+        return False
     refs = np.array([int(r) for r in _OBJ_REF.findall(faces)], dtype=np.int64)
-    if refs.size and (refs.min() < 1 or refs.max() > nverts):
-        i = int(refs.min()) if refs.min() < 1 else int(refs.max())
-        raise InputError(f"{name}: a face refers to vertex {i}, but only {nverts} vertices are "
-                         f"defined (OBJ indices start at 1)")
+    if refs.size and (refs.min() < 1 or refs.max() > len(_OBJ_V.findall(data))):
+        return False
     if b"/" not in faces:
-        return
+        return True
     slots = _OBJ_SLOTS.findall(faces)
-    for k, (what, key), pattern in zip((0, 1), _OBJ_WHAT, (_OBJ_VT, _OBJ_VN)):
+    for k, pattern in zip((0, 1), (_OBJ_VT, _OBJ_VN)):
         refs = np.array([int(t[k]) for t in slots if t[k]], dtype=np.int64)
-        count = len(pattern.findall(data))
-        if refs.size and (refs.min() < 1 or refs.max() > count):
-            i = int(refs.min()) if refs.min() < 1 else int(refs.max())
-            raise InputError(f"{name}: a face refers to {what} {i}, but only {count} {what}s "
-                             f"('{key}' lines) are defined (OBJ indices start at 1)")
+        if refs.size and (refs.min() < 1 or refs.max() > len(pattern.findall(data))):
+            return False
+    return True
+
+
+def _precheck_obj_lines(data: bytes, name: str) -> None:
+    """The first v, vt, vn or f line with a problem, named by its line and its entry. A
+    positive index counts from the first line of its kind in the file (trimesh reads them
+    all before the faces); a negative one back from the lines before the face."""
+    totals = [len(p.findall(data)) for p in (_OBJ_V, _OBJ_VT, _OBJ_VN)]
+    seen = [0, 0, 0]
+    kinds = {b"v": 0, b"vt": 1, b"vn": 2}
+    for n, line in enumerate(data.split(b"\n"), 1):
+        head, _, rest = line.partition(b" ")
+        text = line.decode(errors="replace")
+        if head in kinds:
+            seen[kinds[head]] += 1
+            tok = next((t for t in rest.split() if not _OBJ_NUMBER_RE.fullmatch(t)), None)
+            if tok is not None:
+                raise InputError(f"{name}: line {n}: '{text}': {tok.decode(errors='replace')!r} "
+                                 f"is not a number")
+        elif head == b"f":
+            entries = rest.split()
+            if len(entries) < 3:  # trimesh drops such a face without a word
+                raise InputError(f"{name}: line {n}: face '{text}' has fewer than 3 vertices")
+            for tok in entries:
+                _check_obj_entry(tok, totals, seen, f"{name}: line {n}: face entry")
+
+
+def _check_obj_entry(tok: bytes, totals: List[int], seen: List[int], where: str) -> None:
+    """One face entry: its form (v, v/vt, v//vn, v/vt/vn) and each index it gives."""
+    entry = tok.decode(errors="replace")
+    if not _OBJ_ENTRY_RE.fullmatch(tok):
+        raise InputError(f"{where} {entry!r} is not a vertex index (v, v/vt, v//vn or v/vt/vn)")
+    for k, part in enumerate(tok.split(b"/")):
+        if not part:
+            continue
+        i = int(part)
+        what, plural, lines = _OBJ_SLOT_NAMES[k]
+        if i == 0:
+            raise InputError(f"{where} {entry!r} refers to {what} 0, but OBJ indices start at 1 "
+                             f"(or count back from -1, the last one before the face)")
+        if i > totals[k]:
+            raise InputError(f"{where} {entry!r} refers to {what} {i}, but only {totals[k]} "
+                             f"{plural}{lines} are defined (OBJ indices start at 1)")
+        if -i > seen[k]:
+            raise InputError(f"{where} {entry!r} refers to {what} {i}, but only {seen[k]} "
+                             f"{plural}{lines} are defined before it (OBJ indices start at 1)")
 
 
 #: a v line (after _obj_text) that may hold a number without a finite double value: nan, inf,
@@ -422,37 +480,6 @@ def _precheck_obj_finite(data: bytes, name: str) -> None:
         vertex = len(_OBJ_V.findall(data, 0, at)) + 1
         raise InputError(f"{name}: line {line}: vertex {vertex} has a non-finite coordinate "
                          f"{xyz} ({len(bad)} such vertices)")
-
-
-def _precheck_obj_relative(data: bytes, name: str) -> None:
-    """The slow path for files with negative (relative) indices: they count back from the
-    vertices defined so far."""
-    nverts, counts = 0, [0, 0]
-    for line in data.splitlines():
-        s = line.strip()
-        if s.startswith(b"v ") or s.startswith(b"v\t"):
-            nverts += 1
-        elif s[:3] in (b"vt ", b"vt\t", b"vn ", b"vn\t"):
-            counts[s[1:2] == b"n"] += 1
-        elif s.startswith(b"f ") or s.startswith(b"f\t"):
-            for tok in s.split(b"#")[0].split()[1:]:
-                parts = tok.split(b"/")
-                try:
-                    i = int(parts[0])
-                    slots = [int(r) if r else None for r in parts[1:3]]
-                except ValueError:
-                    raise InputError(f"{name}: face entry {tok.decode(errors='replace')!r} is not "
-                                     f"a vertex index") from None
-                idx = i - 1 if i > 0 else nverts + i
-                if i == 0 or idx < 0 or idx >= nverts:
-                    raise InputError(
-                        f"{name}: a face refers to vertex {i}, but only {nverts} vertices are "
-                        f"defined before it (OBJ indices start at 1)")
-                for r, n, (what, key) in zip(slots, counts, _OBJ_WHAT):
-                    if r is not None and not (0 < r <= n or -n <= r < 0):
-                        raise InputError(
-                            f"{name}: a face refers to {what} {r}, but only {n} {what}s "
-                            f"('{key}' lines) are defined before it (OBJ indices start at 1)")
 
 
 #: an ASCII STL vertex or facet normal line without exactly 3 numbers (after _stl_text)

@@ -140,7 +140,8 @@ def test_inf_in_ply_refused(tmp_path: Path) -> None:
 def test_obj_index_out_of_range(tmp_path: Path, face: str) -> None:
     p = tmp_path / "oor.obj"
     p.write_text(f"v 0 0 0\nv 1 0 0\nv 0 1 0\nf {face}\n")
-    with pytest.raises(InputError, match=r"oor\.obj: a face refers to vertex -?\d+, but only 3"):
+    with pytest.raises(InputError, match=r"oor\.obj: line 4: face entry '-?\d+' refers to vertex "
+                                         r"-?\d+, but (only 3|OBJ indices start at 1)"):
         fm.load(p)
 
 
@@ -379,7 +380,7 @@ def test_ply_ascii_count_not_a_number(tmp_path: Path) -> None:
     ("vn 0 0 1\nf 1//1 2//1 3//5\n", r"normal 5, but only 1 normals \('vn' lines\) are defined"),
     ("f 1//1 2//1 3//1\n", r"normal 1, but only 0 normals"),
     ("vt 0 0\nf 1/1 2/1 3/2\n", r"texture coordinate 2, but only 1 texture coordinates \('vt'"),
-    ("vt 0 0\nvn 0 0 1\nf 1/1/1 2/0/1 3/1/1\n", r"texture coordinate 0, but only 1"),
+    ("vt 0 0\nvn 0 0 1\nf 1/1/1 2/0/1 3/1/1\n", r"texture coordinate 0, but OBJ indices start at 1"),
     ("vt 0 0\nvn 0 0 1\nf 1/1/1 2/1/1 3/1/2\n", r"normal 2, but only 1"),
     ("vn 0 0 1\nf -3//-1 -2//-1 -1//-2\n", r"normal -2, but only 1 normals \('vn' lines\) are defined before it"),
     ("vt 0 0\nf -3/1 -2/1 -1/3\n", r"texture coordinate 3, but only 1"),
@@ -389,7 +390,7 @@ def test_obj_normal_or_uv_out_of_range(tmp_path: Path, faces: str, message: str)
     instead, without a word."""
     p = tmp_path / "r.obj"
     p.write_text("v 0 0 0\nv 1 0 0\nv 0 1 0\n" + faces)
-    with pytest.raises(InputError, match=r"r\.obj: a face refers to " + message):
+    with pytest.raises(InputError, match=r"r\.obj: line \d+: face entry '[^']+' refers to " + message):
         fm.load(p)
 
 
@@ -539,3 +540,46 @@ def test_from_arrays_takes_numpy_and_flat_lists() -> None:
                        colors=[255, 0, 0, 0, 255, 0, 0, 0, 255], uvs=[(0, 0), (1, 0), (0, 1)])
     assert m.indices.tolist() == [[0, 1, 2]] and m.positions.dtype == np.float64
     assert m.colors is not None and m.colors[2].tolist() == [0, 0, 255, 255]
+
+
+_OBJ_TRI = "v 0 0 0\nv 1 0 0\nv 0 1 0\n"
+
+
+@pytest.mark.parametrize("text, match", [
+    ("v x 1 0\n" + _OBJ_TRI + "f 2 3 4\n", r"line 1: 'v x 1 0': 'x' is not a number$"),
+    (_OBJ_TRI + "v 1 1 0 x\nf 1 2 4\n", r"line 4: 'v 1 1 0 x': 'x' is not a number$"),
+    (_OBJ_TRI + "v 1.5e 1 0\nf 1 2 4\n", r"line 4: 'v 1\.5e 1 0': '1\.5e' is not a number$"),
+    (_OBJ_TRI + "vt 0 0\nvt a 0\nf 1/1 2/1 3/2\n", r"line 5: 'vt a 0': 'a' is not a number$"),
+    (_OBJ_TRI + "vn x 0 1\nf 1//1 2//1 3//1\n", r"line 4: 'vn x 0 1': 'x' is not a number$"),
+    (_OBJ_TRI + "f 1 2 3\nf 1 2 x\n", r"line 5: face entry 'x' is not a vertex index"),
+    (_OBJ_TRI + "f 1/a 2 3\n", r"line 4: face entry '1/a' is not a vertex index"),
+    (_OBJ_TRI + "f 1//2/3 2 3\n", r"line 4: face entry '1//2/3' is not a vertex index"),
+    (_OBJ_TRI + "vn 0 0 1\nf 1//1 2/-/1 3//1\n", r"line 5: face entry '2/-/1' is not a vertex index"),
+    (_OBJ_TRI + "f 1 2 3\nf 0 1 2\n", r"line 5: face entry '0' refers to vertex 0, but OBJ indices "
+                                  r"start at 1"),
+    (_OBJ_TRI + "f 1 2 3\nf 1 2 4\n", r"line 5: face entry '4' refers to vertex 4, but only 3 "
+                                  r"vertices are defined \(OBJ indices start at 1\)$"),
+    (_OBJ_TRI + "vt 0 0\nf 1/1 2/1 3/0\n", r"line 5: face entry '3/0' refers to texture coordinate 0"),
+    (_OBJ_TRI + "vn 0 0 1\nf 1//1 2//1 3//2\n", r"line 5: face entry '3//2' refers to normal 2, but "
+                                             r"only 1 normals \('vn' lines\) are defined"),
+], ids=["v-word", "v-fourth", "v-exponent", "vt-word", "vn-word", "f-word", "f-slot-word",
+        "f-slots", "f-minus", "f-zero", "f-beyond", "vt-zero", "vn-beyond"])
+def test_obj_bad_entry_named_by_line(tmp_path: Path, text: str, match: str) -> None:
+    """A word among the numbers of a v, vt or vn line gave trimesh's "cannot parse as OBJ:
+    ValueError: string or file could not be read to its end" without a line; a bad face entry
+    or index was named without its line."""
+    p = tmp_path / "bad.obj"
+    p.write_text(text)
+    with pytest.raises(InputError, match=r"bad\.obj: " + match):
+        fm.load(p)
+
+
+@pytest.mark.parametrize("text", [
+    _OBJ_TRI + "v +1.5E+00 -.5 1.\nf 1 2 3\nf 1 3 4\n",
+    "f 1 2 3\n" + _OBJ_TRI,  # a face before its vertices: trimesh reads the vertices first
+    _OBJ_TRI + "vt 0 0\nvt 1 0\nvn 0 0 1\nf 1/1/1 2/2/1 3/-1/-1\n",
+], ids=["numbers", "forward", "slots"])
+def test_obj_good_entries_load(tmp_path: Path, text: str) -> None:
+    p = tmp_path / "ok.obj"
+    p.write_text(text)
+    assert fm.load(p).triangle_count >= 1
