@@ -326,6 +326,8 @@ _OBJ_BAD_NUMBERS = re.compile(rb"^(?:v|vt|vn) (?! *" + _OBJ_NUMBER + rb"(?: +" +
                               + rb")* *$)", re.M)
 _OBJ_BAD_ENTRIES = re.compile(rb"^f (?! *" + _OBJ_ENTRY + rb"(?: +" + _OBJ_ENTRY + rb")* *$)",
                               re.M)
+#: an f line with a negative (relative) index
+_OBJ_F_RELATIVE = re.compile(rb"^f [^\n]*-", re.M)
 _OBJ_NUMBER_RE = re.compile(_OBJ_NUMBER)
 _OBJ_ENTRY_RE = re.compile(_OBJ_ENTRY)
 #: what a face entry's slots refer to: (kind, plural, the lines that define them)
@@ -433,6 +435,27 @@ def _precheck_obj_lines(data: bytes, name: str) -> None:
                 raise InputError(f"{name}: line {n}: face '{text}' has fewer than 3 vertices")
             for tok in entries:
                 _check_obj_entry(tok, totals, seen, f"{name}: line {n}: face entry")
+
+
+def _obj_absolute(data: bytes) -> bytes:
+    """OBJ bytes (checked by _precheck_obj) with each negative face index written as the
+    positive one it means. A negative index counts back from the lines before its face, but
+    trimesh counts it back from the end of the file: a face -3 -2 -1 followed by another v
+    line was drawn with the wrong vertices (and so were vt and vn references)."""
+    if not _OBJ_F_RELATIVE.search(data):
+        return data
+    kinds = {b"v": 0, b"vt": 1, b"vn": 2}
+    seen = [0, 0, 0]
+    lines = data.split(b"\n")
+    for n, line in enumerate(lines):
+        head, _, rest = line.partition(b" ")
+        if head in kinds:
+            seen[kinds[head]] += 1
+        elif head == b"f" and b"-" in rest:
+            lines[n] = b" ".join([b"f"] + [b"/".join(
+                str(seen[k] + int(part) + 1).encode() if part.startswith(b"-") else part
+                for k, part in enumerate(tok.split(b"/"))) for tok in rest.split()])
+    return b"\n".join(lines)
 
 
 def _check_obj_entry(tok: bytes, totals: List[int], seen: List[int], where: str) -> None:
@@ -737,6 +760,7 @@ def load_bytes(data: bytes, kind: str, name: str = "mesh", label: Optional[str] 
     if kind == "obj":
         data = _obj_text(data)
         _precheck_obj(data, name)
+        data = _obj_absolute(data)
     elif kind == "stl":
         data = _stl_text(data)
         _precheck_stl(data, name)

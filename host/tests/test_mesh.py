@@ -583,3 +583,28 @@ def test_obj_good_entries_load(tmp_path: Path, text: str) -> None:
     p = tmp_path / "ok.obj"
     p.write_text(text)
     assert fm.load(p).triangle_count >= 1
+
+
+@pytest.mark.parametrize("text", [
+    _OBJ_TRI + "f -3 -2 -1\nv 1 1 0\nf 2 4 3\n",
+    _OBJ_TRI + "f -3 -2 -1\nv 1 1 0\nv 5 5 0\nv 5 6 0\nf -3 -2 -1\n",
+    "v 9 9 9\n" + _OBJ_TRI + "f -3 -2 -1\no second\nv 1 1 0\nf -3 -1 -2\n",
+], ids=["then-absolute", "twice", "objects"])
+def test_obj_relative_indices_count_back_from_the_face(tmp_path: Path, text: str) -> None:
+    """trimesh counted a negative index back from the end of the file, not from the face: a
+    face -3 -2 -1 followed by more v lines was drawn with the wrong vertices."""
+    p = tmp_path / "rel.obj"
+    p.write_text(text)
+    m = fm.load(p)
+    np.testing.assert_array_equal(m.positions[m.indices[0]], [[0, 0, 0], [1, 0, 0], [0, 1, 0]])
+
+
+def test_obj_relative_uv_and_normal_count_back_from_the_face(tmp_path: Path) -> None:
+    p = tmp_path / "rel.obj"
+    p.write_text(_OBJ_TRI + "vt 0 0\nvt 1 0\nvt 0 1\nvn 0 0 1\n"
+                 "f 1/-3/-1 2/-2/-1 3/-1/-1\nvt 7 7\nvn 1 0 0\n")
+    m = fm.load(p)
+    assert m.uvs is not None and m.normals is not None
+    order = [m.positions.tolist().index(v) for v in ([0, 0, 0], [1, 0, 0], [0, 1, 0])]
+    np.testing.assert_array_equal(m.uvs[order], [[0, 0], [1, 0], [0, 1]])
+    np.testing.assert_array_equal(m.normals[order], [[0, 0, 1]] * 3)
