@@ -326,6 +326,8 @@ _OBJ_BAD_NUMBERS = re.compile(rb"^(?:v|vt|vn) (?! *" + _OBJ_NUMBER + rb"(?: +" +
                               + rb")* *$)", re.M)
 _OBJ_BAD_ENTRIES = re.compile(rb"^f (?! *" + _OBJ_ENTRY + rb"(?: +" + _OBJ_ENTRY + rb")* *$)",
                               re.M)
+#: a face index of 19 digits or more, which int64 may not hold
+_OBJ_LONG_INDEX = re.compile(rb"\d{19}")
 #: an f line with a negative (relative) index
 _OBJ_F_RELATIVE = re.compile(rb"^f [^\n]*-", re.M)
 _OBJ_NUMBER_RE = re.compile(_OBJ_NUMBER)
@@ -398,7 +400,7 @@ def _obj_lines_ok(data: bytes) -> bool:
     if any(len(b.split()) < 3 for b in bodies):
         return False
     faces = b"\n".join(bodies)
-    if b"-" in faces:
+    if b"-" in faces or _OBJ_LONG_INDEX.search(faces):  # past int64: Python ints look there
         return False
     refs = np.array([int(r) for r in _OBJ_REF.findall(faces)], dtype=np.int64)
     if refs.size and (refs.min() < 1 or refs.max() > len(_OBJ_V.findall(data))):

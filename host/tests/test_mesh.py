@@ -608,3 +608,16 @@ def test_obj_relative_uv_and_normal_count_back_from_the_face(tmp_path: Path) -> 
     order = [m.positions.tolist().index(v) for v in ([0, 0, 0], [1, 0, 0], [0, 1, 0])]
     np.testing.assert_array_equal(m.uvs[order], [[0, 0], [1, 0], [0, 1]])
     np.testing.assert_array_equal(m.normals[order], [[0, 0, 1]] * 3)
+
+
+@pytest.mark.parametrize("face, entry, what", [
+    ("1 2 99999999999999999999", "99999999999999999999", "vertex"),
+    ("1/1 2/1 3/99999999999999999999", "3/99999999999999999999", "texture coordinate"),
+])
+def test_obj_index_beyond_int64_refused(tmp_path: Path, face: str, entry: str, what: str) -> None:
+    """An index of 20 digits escaped as a bare OverflowError (int64) from the OBJ check."""
+    p = tmp_path / "big.obj"
+    p.write_text(_OBJ_TRI + "vt 0 0\nf " + face + "\n")
+    with pytest.raises(InputError, match=rf"big\.obj: line 5: face entry '{entry}' refers to "
+                                         rf"{what} 99999999999999999999, but only [13] "):
+        fm.load(p)
