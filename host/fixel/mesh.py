@@ -13,7 +13,7 @@ import re
 import struct
 from dataclasses import dataclass, field, replace
 from pathlib import Path
-from typing import Any, Callable, List, Optional, Sequence, Tuple, Union
+from typing import Any, Callable, List, Optional, Sequence, Set, Tuple, Union
 
 import numpy as np
 import numpy.typing as npt
@@ -412,7 +412,21 @@ def _obj_lines_ok(data: bytes) -> bool:
         refs = np.array([int(t[k]) for t in slots if t[k]], dtype=np.int64)
         if refs.size and (refs.min() < 1 or refs.max() > len(pattern.findall(data))):
             return False
-    return True
+    return len(_obj_forms(faces, slots)) == 1
+
+
+def _obj_forms(faces: bytes, slots: List[Tuple[bytes, bytes]]) -> Set[Tuple[bool, bool]]:
+    """The forms of the face entries of the file's f line bodies (their _OBJ_SLOTS): whether
+    each gives a texture coordinate and a normal."""
+    forms = {(bool(vt), bool(vn)) for vt, vn in slots}
+    if len(slots) < len(_OBJ_REF.findall(faces)):  # some entries are a vertex index alone
+        forms.add((False, False))
+    return forms
+
+
+def _obj_form(tok: bytes) -> Tuple[bool, bool]:
+    parts = tok.split(b"/") + [b"", b""]
+    return bool(parts[1]), bool(parts[2])
 
 
 def _precheck_obj_lines(data: bytes, name: str) -> None:
@@ -437,6 +451,12 @@ def _precheck_obj_lines(data: bytes, name: str) -> None:
                 raise InputError(f"{name}: line {n}: face '{text}' has fewer than 3 vertices")
             for tok in entries:
                 _check_obj_entry(tok, totals, seen, f"{name}: line {n}: face entry")
+            other = next((t for t in entries[1:] if _obj_form(t) != _obj_form(entries[0])), None)
+            if other is not None:  # trimesh read the numbers in the first entry's form
+                raise InputError(f"{name}: line {n}: face entries "
+                                 f"{entries[0].decode(errors='replace')!r} and "
+                                 f"{other.decode(errors='replace')!r} differ in form (v, v/vt, "
+                                 f"v//vn or v/vt/vn); a face gives the same for each vertex")
 
 
 def _obj_absolute(data: bytes) -> bytes:

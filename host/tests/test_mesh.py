@@ -621,3 +621,20 @@ def test_obj_index_beyond_int64_refused(tmp_path: Path, face: str, entry: str, w
     with pytest.raises(InputError, match=rf"big\.obj: line 5: face entry '{entry}' refers to "
                                          rf"{what} 99999999999999999999, but only [13] "):
         fm.load(p)
+
+
+@pytest.mark.parametrize("face, first, other", [
+    ("1//1 2//1 3", "1//1", "3"),
+    ("1/1 2 3", "1/1", "2"),
+    ("1/1/1 2/1/1 3//1", "1/1/1", "3//1"),
+    ("1 2/1 3/1", "1", "2/1"),
+], ids=["vn-then-v", "vt-then-v", "vt-vn-then-vn", "v-then-vt"])
+def test_obj_face_of_mixed_entry_forms_refused(tmp_path: Path, face: str, first: str,
+                                                other: str) -> None:
+    """trimesh read the numbers of such a face in its first entry's form: f 1//1 2//1 3 was
+    drawn as the triangle of vertices 1, 1 and 2."""
+    p = tmp_path / "mix.obj"
+    p.write_text(_OBJ_TRI + "vt 0 0\nvn 0 0 1\nf " + face + "\n")
+    with pytest.raises(InputError, match=rf"mix\.obj: line 6: face entries '{first}' and "
+                                         rf"'{other}' differ in form"):
+        fm.load(p)
