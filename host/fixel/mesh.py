@@ -480,6 +480,31 @@ def _obj_absolute(data: bytes) -> bytes:
     return b"\n".join(lines)
 
 
+def _obj_uniform(data: bytes) -> bytes:
+    """OBJ bytes (checked by _precheck_obj) whose faces give their entries in one form: the
+    texture coordinates or normals that only some faces give are left out of every face, as
+    trimesh leaves them out of such a file when it reads faces one by one. But when the f lines
+    have the same count of numbers it reads them all in the first one's form, so a hexagon
+    f 1 2 3 4 5 6 followed by f 1/1 2/2 3/1 drew the triangle 1, 1, 2."""
+    faces = b"\n".join(_OBJ_F.findall(data))
+    if b"/" not in faces:
+        return data
+    forms = _obj_forms(faces, _OBJ_SLOTS.findall(faces))
+    if len(forms) == 1:
+        return data
+    vt, vn = all(f[0] for f in forms), all(f[1] for f in forms)
+
+    def entry(tok: bytes) -> bytes:
+        parts = tok.split(b"/") + [b"", b""]
+        return parts[0] + (b"/" + parts[1] if vt else b"") + (b"//" + parts[2] if vn else b"")
+
+    lines = data.split(b"\n")
+    for n, line in enumerate(lines):
+        if line.startswith(b"f "):
+            lines[n] = b" ".join([b"f"] + [entry(t) for t in line[2:].split()])
+    return b"\n".join(lines)
+
+
 def _check_obj_entry(tok: bytes, totals: List[int], seen: List[int], where: str) -> None:
     """One face entry: its form (v, v/vt, v//vn, v/vt/vn) and each index it gives."""
     entry = tok.decode(errors="replace")
@@ -782,7 +807,7 @@ def load_bytes(data: bytes, kind: str, name: str = "mesh", label: Optional[str] 
     if kind == "obj":
         data = _obj_text(data)
         _precheck_obj(data, name)
-        data = _obj_absolute(data)
+        data = _obj_uniform(_obj_absolute(data))
     elif kind == "stl":
         data = _stl_text(data)
         _precheck_stl(data, name)

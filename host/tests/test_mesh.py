@@ -638,3 +638,30 @@ def test_obj_face_of_mixed_entry_forms_refused(tmp_path: Path, face: str, first:
     with pytest.raises(InputError, match=rf"mix\.obj: line 6: face entries '{first}' and "
                                          rf"'{other}' differ in form"):
         fm.load(p)
+
+
+_OBJ_CURVE = "".join(f"v {i} {i * i} 0\n" for i in range(8)) + "vt 0 0\nvt 1 1\nvn 0 0 1\n"
+
+
+@pytest.mark.parametrize("faces, uvs, normals", [
+    ("f 3 4 5 6 7 8\nf 1/1 2/2 3/1\n", False, False),
+    ("f 1/1 2/2 3/1\nf 4//1 5//1 6//1\n", False, False),
+    ("f 1/1/1 2/2/1 3/1/1\nf 4/1 5/2 6/1\n", True, False),
+    ("f 1/1/1 2/2/1 3/1/1\nf 4//1 5//1 6//1\n", False, True),
+], ids=["v-then-vt", "vt-then-vn", "vt-vn-then-vt", "vt-vn-then-vn"])
+def test_obj_faces_of_different_forms_load_right(tmp_path: Path, faces: str, uvs: bool,
+                                                 normals: bool) -> None:
+    """trimesh read every f line in the first one's form when they have the same count of
+    numbers: f 3 4 5 6 7 8 then f 1/1 2/2 3/1 read the second as a hexagon of vertices 1, 1,
+    2, 2, 3, 1, and the normal indices of one line were taken as the texture coordinates of
+    another. What only some faces give is not read."""
+    p = tmp_path / "forms.obj"
+    p.write_text(_OBJ_CURVE + faces)
+    m = fm.load(p)
+    tris = [tuple(map(tuple, m.positions[t].tolist())) for t in m.indices]
+    assert ((0, 0, 0), (1, 1, 0), (2, 4, 0)) in tris
+    assert all(len(set(t)) == 3 for t in tris)
+    assert (m.uvs is not None) == uvs
+    if normals:
+        assert m.normals is not None
+        np.testing.assert_allclose(m.normals, [[0, 0, 1]] * len(m.normals))
