@@ -427,6 +427,41 @@ def _keys_within(tracks: List[Track], seen: Dict[int, int], duration: float, w: 
                             f"duration at least the last key time")
 
 
+_JSON_KEYS = {"": ("mesh", "bones", "skin", "animation"), "mesh": ("positions", "indices", "normals"),
+              "bone": ("parent", "bind", "bind_translate", "translate"), "skin": ("joints", "weights"),
+              "animation": ("duration", "tracks"), "track": ("bone", "keys"),
+              "key": ("time", "rotate", "quat", "translate")}
+
+
+def _check_keys(data: Any, w: str) -> None:
+    """Every object of an animation JSON file holds only the keys its part takes: a key
+    misspelled (a bone's "tranlsate") or one the format does not have (a bone's "rotate") was
+    ignored without a word. What is not an object is left to from_json, which names it."""
+    def objects(v: Any, at: str, kind: str) -> List[Tuple[Dict[str, Any], str, str]]:
+        return [(v, at, kind)] if isinstance(v, dict) else []
+
+    todo = objects(data, "", "")
+    top = data if isinstance(data, dict) else {}
+    todo += objects(top.get("mesh"), "mesh", "mesh") + objects(top.get("skin"), "skin", "skin")
+    todo += objects(top.get("animation"), "animation", "animation")
+    bones = top.get("bones")
+    for i, b in enumerate(bones if isinstance(bones, list) else []):
+        todo += objects(b, f"bones[{i}]", "bone")
+    anim = top.get("animation")
+    tracks = anim.get("tracks") if isinstance(anim, dict) else None
+    for n, tr in enumerate(tracks if isinstance(tracks, list) else []):
+        todo += objects(tr, f"animation.tracks[{n}]", "track")
+        keys = tr.get("keys") if isinstance(tr, dict) else None
+        for j, k in enumerate(keys if isinstance(keys, list) else []):
+            todo += objects(k, f"animation.tracks[{n}].keys[{j}]", "key")
+    for obj, at, kind in todo:
+        allowed = _JSON_KEYS[kind]
+        unknown = [k for k in obj if k not in allowed]
+        if unknown:
+            raise AnimError(f"{w}{at or '(top level)'}: unknown key {unknown[0]!r} "
+                            f"(allowed: {', '.join(allowed)})")
+
+
 def from_json(data: Any, source: str = "anim.json") -> Rig:
     """The animation JSON format:
     {"mesh": {"positions": [[x,y,z],...], "indices": [[a,b,c],...]},
@@ -438,6 +473,7 @@ def from_json(data: Any, source: str = "anim.json") -> Rig:
     a bone has at most one track. duration (default: the last key time) is the loop's
     length: finite, above 0 and at least every key time."""
     w = _where(source)
+    _check_keys(data, w)
     try:
         m = data["mesh"]
         mesh = fmesh.from_arrays(m["positions"], m["indices"], normals=m.get("normals"),

@@ -307,6 +307,27 @@ def test_json_rig_skin_rows_of_four(change: Callable[[Dict[str, Any]], Any], mat
         fa.from_json(_arm_with(change), "arm.json")
 
 
+@pytest.mark.parametrize("change, match", [
+    (lambda d: d["bones"][1].update(tranlsate=[5, 0, 0]),
+     r"bones\[1\]: unknown key 'tranlsate' \(allowed: parent, bind, bind_translate, translate\)"),
+    (lambda d: d["bones"][0].update(rotate=[0, 0, 1, 90]), r"bones\[0\]: unknown key 'rotate'"),
+    (lambda d: d["animation"]["tracks"][1]["keys"][2].update(rotation=[0, 0, 1, 45]),
+     r"animation\.tracks\[1\]\.keys\[2\]: unknown key 'rotation' \(allowed: time, rotate, "
+     r"quat, translate\)"),
+    (lambda d: d["animation"]["tracks"][0].update(loop=False),
+     r"animation\.tracks\[0\]: unknown key 'loop'"),
+    (lambda d: d["animation"].update(durration=5), r"animation: unknown key 'durration'"),
+    (lambda d: d["skin"].update(weight=[]), r"skin: unknown key 'weight'"),
+    (lambda d: d["mesh"].update(colors=[[255, 0, 0]] * 26), r"mesh: unknown key 'colors'"),
+    (lambda d: d.update(animations=[]), r"\(top level\): unknown key 'animations'"),
+], ids=["bone-typo", "bone-rotate", "key-typo", "track", "animation", "skin", "mesh", "top"])
+def test_json_rig_unknown_key_refused(change: Callable[[Dict[str, Any]], Any], match: str) -> None:
+    """A key the format does not have was ignored without a word: a bone's misspelled
+    "tranlsate" left it at its default, a key's "rotation" left it unrotated."""
+    with pytest.raises(fa.AnimError, match=r"arm\.json: " + match):
+        fa.from_json(_arm_with(change), "arm.json")
+
+
 def test_json_rig_deep_skin_list_is_an_anim_error() -> None:
     """Joints nested a few hundred lists deep raised a bare RecursionError."""
     deep: Any = 0
