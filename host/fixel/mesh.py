@@ -480,6 +480,22 @@ def _obj_absolute(data: bytes) -> bytes:
     return b"\n".join(lines)
 
 
+def _obj_rows(data: bytes) -> bytes:
+    """OBJ bytes (checked by _precheck_obj) whose v lines give one count of numbers, and so
+    their vt and vn lines: a line is cut to the fewest numbers a line of its kind gives, as
+    trimesh cuts them when it reads the lines one by one. But when the numbers of all the
+    lines of a kind are a whole number of the first line's count, it reads them in rows of
+    that count: v lines of 6, 5 and 7 numbers (x y z, then colours) made 3 vertices of 6, and
+    the third vertex took the second's colour as its position."""
+    for kind in (b"v", b"vt", b"vn"):
+        pattern = re.compile(rb"^" + kind + rb" ([^\n]*)", re.M)
+        counts = {len(body.split()) for body in pattern.findall(data)}
+        if len(counts) > 1:
+            keep = min(counts)
+            data = pattern.sub(lambda m: kind + b" " + b" ".join(m.group(1).split()[:keep]), data)
+    return data
+
+
 def _obj_uniform(data: bytes) -> bytes:
     """OBJ bytes (checked by _precheck_obj) whose faces give their entries in one form: the
     texture coordinates or normals that only some faces give are left out of every face, as
@@ -807,7 +823,7 @@ def load_bytes(data: bytes, kind: str, name: str = "mesh", label: Optional[str] 
     if kind == "obj":
         data = _obj_text(data)
         _precheck_obj(data, name)
-        data = _obj_uniform(_obj_absolute(data))
+        data = _obj_rows(_obj_uniform(_obj_absolute(data)))
     elif kind == "stl":
         data = _stl_text(data)
         _precheck_stl(data, name)

@@ -665,3 +665,21 @@ def test_obj_faces_of_different_forms_load_right(tmp_path: Path, faces: str, uvs
     if normals:
         assert m.normals is not None
         np.testing.assert_allclose(m.normals, [[0, 0, 1]] * len(m.normals))
+
+
+@pytest.mark.parametrize("text", [
+    "v 0 0 0 1 0 0\nv 1 0 0 0 1\nv 0 1 0 0 0 1 1\nf 1 2 3\n",
+    "v 0 0 0 1\nv 1 0 0\nv 0 1 0 1 1\nf 1 2 3\n",
+    "v 0 0 0\nv 1 0 0\nv 0 1 0\nvt 0 0 0\nvt 1 0\nvt 0 1 0 0\nf 1/1 2/2 3/3\n",
+], ids=["v-colours", "v-w", "vt"])
+def test_obj_lines_of_different_counts_load_right(tmp_path: Path, text: str) -> None:
+    """trimesh read the numbers of all v (or vt) lines in rows of the first line's count when
+    they came to a whole number of rows: v lines of 6, 5 and 7 numbers loaded the third vertex
+    at (1, 0, 0), taken from the second line's colour."""
+    p = tmp_path / "rows.obj"
+    p.write_text(text)
+    m = fm.load(p)
+    np.testing.assert_array_equal(m.positions[m.indices[0]], [[0, 0, 0], [1, 0, 0], [0, 1, 0]])
+    if m.uvs is not None:
+        np.testing.assert_array_equal(m.uvs[m.indices[0]], [[0, 0], [1, 0], [0, 1]])
+    assert ("vt" in text) == (m.uvs is not None)
