@@ -359,7 +359,28 @@ def _obj_text(data: bytes) -> bytes:
         except UnicodeDecodeError:  # names and comments in a legacy 8-bit encoding
             data = data.decode("latin-1").encode("utf-8")
     data = data.replace(b"\r\n", b"\n").replace(b"\r", b"\n").replace(b"\t", b" ")
-    return _OBJ_TRAILING.sub(rb"\1", _OBJ_INDENT.sub(b"", data))
+    return _OBJ_TRAILING.sub(rb"\1", _OBJ_INDENT.sub(b"", _obj_joined(data)))
+
+
+def _obj_joined(data: bytes) -> bytes:
+    """OBJ bytes with each line that ends in a backslash joined to the next, as trimesh
+    joins them (OBJ's line continuation), and an empty line after the joined one for each
+    line joined, so that the lines after keep their numbers in messages. The checks read
+    line by line, and refused the backslash of 'v 1 2 \\' and 'f 1 2 \\'."""
+    if b"\\\n" not in data:
+        return data
+    out: List[bytes] = []
+    joined = 0
+    for line in data.split(b"\n"):
+        if out and out[-1].endswith(b"\\"):
+            out[-1] = out[-1][:-1] + line
+            joined += 1
+            continue
+        out.extend([b""] * joined)
+        joined = 0
+        out.append(line)
+    out.extend([b""] * joined)
+    return b"\n".join(out)
 
 
 def _stl_text(data: bytes) -> bytes:

@@ -683,3 +683,19 @@ def test_obj_lines_of_different_counts_load_right(tmp_path: Path, text: str) -> 
     if m.uvs is not None:
         np.testing.assert_array_equal(m.uvs[m.indices[0]], [[0, 0], [1, 0], [0, 1]])
     assert ("vt" in text) == (m.uvs is not None)
+
+
+def test_obj_line_continuation_is_read(tmp_path: Path) -> None:
+    """A line that ends in a backslash goes on in the next (OBJ's line continuation, which
+    trimesh reads): the checks read the lines apart and refused the backslash as a word."""
+    p = tmp_path / "cont.obj"
+    p.write_text("v 0 0 0\nv 1 0 \\\n0\nv 0 1 0\nf 1 \\\n 2 \\\n3\n")
+    m = fm.load(p)
+    np.testing.assert_array_equal(m.positions[m.indices[0]], [[0, 0, 0], [1, 0, 0], [0, 1, 0]])
+
+
+def test_obj_line_after_a_continuation_keeps_its_number(tmp_path: Path) -> None:
+    p = tmp_path / "cont.obj"
+    p.write_text("v 0 0 0\nv 1 0 \\\n0\nv 0 1 0\nf 1 2 \\\n3\nf 1 2 x\n")
+    with pytest.raises(InputError, match=r"cont\.obj: line 7: face entry 'x' is not a vertex index"):
+        fm.load(p)
