@@ -396,6 +396,20 @@ def _skin_rows(v: Any, what: str, expected: str) -> np.ndarray:
     return a.reshape(-1, 4)
 
 
+def _joint_indices(joints: np.ndarray, weights: np.ndarray, bone_count: int, w: str) -> np.ndarray:
+    """Whole-number joints as int64. One beyond int64 (1e20) became -2**63 in the cast, and
+    check_skin named that number, not the file's: here it is named as given, if its weight
+    is not zero; with a zero weight it is unused, as any index is (pack_weights sends 0)."""
+    huge = np.abs(joints) >= 2.0 ** 62
+    if huge.any() and joints.shape == weights.shape:
+        used = np.argwhere(huge & (weights != 0))
+        if len(used):
+            v, k = (int(x) for x in used[0])
+            raise AnimError(f"{w}vertex {v}: bone index {float(joints[v, k]):g} out of range "
+                            f"(the skeleton has {bone_count} bones)")
+    return np.where(huge, 0, joints).astype(np.int64)
+
+
 def _time(v: Any, what: str) -> float:
     """A key time from JSON; float() alone took true as 1 s and the string "1" as well."""
     if isinstance(v, bool) or not isinstance(v, (int, float)):
@@ -493,8 +507,8 @@ def from_json(data: Any, source: str = "anim.json") -> Rig:
         joints = _skin_rows(sk["joints"], f"{w}skin joints", "integer bone indices")
         if not np.all(np.isfinite(joints)) or np.any(joints != np.floor(joints)):
             raise AnimError(f"{w}skin joints must be integer bone indices")
-        joints = joints.astype(np.int64)
         weights = _skin_rows(sk["weights"], f"{w}skin weights", "numbers")
+        joints = _joint_indices(joints, weights, len(bones), w)
         anim = None
         if "animation" in data:
             a = data["animation"]

@@ -4,6 +4,7 @@ before it opens any device."""
 from __future__ import annotations
 
 import math
+import re
 import struct
 from pathlib import Path
 from typing import Any, Callable, Dict
@@ -365,3 +366,21 @@ def test_json_rig_nested_too_deeply(tmp_path: Path, depth: int) -> None:
     p.write_text('{"mesh": ' + "[" * depth + "]" * depth + "}")
     with pytest.raises(fa.AnimError, match=r"deep\.json: invalid JSON: nested too deeply"):
         fa.load(p)
+
+
+@pytest.mark.parametrize("joint, named", [(1e20, "1e+20"), (-(2.0 ** 64), "-1.84467e+19")])
+def test_json_rig_huge_joint_named_as_given(joint: float, named: str) -> None:
+    """A joint index beyond int64 was named as -9223372036854775808, the cast's result, not
+    the file's number."""
+    def change(d: Dict[str, Any]) -> None:
+        d["skin"]["joints"][0] = [joint, 0, 0, 0]
+    with pytest.raises(fa.AnimError, match=rf"arm\.json: vertex 0: bone index {re.escape(named)} "
+                                           r"out of range \(the skeleton has 3 bones\)"):
+        fa.from_json(_arm_with(change), "arm.json")
+
+
+def test_json_rig_huge_joint_of_zero_weight_loads() -> None:
+    def change(d: Dict[str, Any]) -> None:
+        d["skin"]["joints"][0] = [0, 1e20, 0, 0]
+    rig = fa.from_json(_arm_with(change), "arm.json")
+    assert rig.skin.joints[0].tolist() == [0, 0, 0, 0]
