@@ -165,11 +165,18 @@ static size_t link_read(void *ctx, uint8_t *buf, size_t n)
     int frame_end = 0;
     if (l->count == 0)
         sim_link_pump(l);
-    while (got < n && l->count) {
+    while (got < n && l->count && !(l->frames_capped && l->frames_left == 0)) {
         uint8_t b = l->ring[l->head];
         l->head = (l->head + 1u) % l->cap;
         l->count--;
         buf[got++] = b;
+        if (b != 0) {
+            l->in_frame = 1;
+        } else if (l->in_frame) {
+            l->in_frame = 0;
+            if (l->frames_capped)
+                l->frames_left--;
+        }
         if (b == 0 && l->delay_us) {
             frame_end = 1;
             break; /* a slow device: one frame at a time, then the delay */

@@ -448,6 +448,10 @@ int fxl_sim_serve_main(int argc, char **argv)
             fxl_app_restart(&app, (uint16_t)(fxl_app_session(&app) + seed_now()));
             fprintf(stderr, "fixel-sim: device reset, session %04x\n", fxl_app_session(&app));
         }
+        /* a poll reads on through what comes in meanwhile (a host's next request, sent as soon
+         * as the answer to the Nth frame arrived): capped, the reset comes after exactly N */
+        link.frames_capped = o.reset_after && !reset_done;
+        link.frames_left = link.frames_capped ? o.reset_after - frames : 0;
         moved = sim_link_pump(&link);
         if (link.record_err) /* the recording would not hold the session: stop, as it asked */
             break;

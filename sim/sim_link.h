@@ -27,6 +27,12 @@ typedef struct sim_link {
     double tx_t;            /* when the transmit wire is free again (rate set) */
     uint32_t flip_every, drop_every, delay_us;
     uint32_t rx_total, tx_frames;
+    /* While frames_capped, read hands over at most frames_left more frames (bytes ended by a
+     * 0x00), then nothing until the cap is set again: serve's --reset-after N resets after
+     * exactly N frames, not after whatever else came in while the device read on. */
+    int frames_capped;
+    uint32_t frames_left;
+    int in_frame;           /* a byte other than 0x00 handed over since the last 0x00 */
     FILE *record;           /* the caller's: every byte received is written here, or NULL */
     int record_err;         /* errno of a failed write to record (then no longer used), or 0 */
     int hup;                /* the host went away */

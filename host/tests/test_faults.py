@@ -294,6 +294,33 @@ def test_device_reset_while_connecting(reference: np.ndarray) -> None:
         s.stop()
 
 
+def test_reset_after_n_frames_comes_after_exactly_n() -> None:
+    """--reset-after 1 with more frames in: the simulator read on through what came in while it
+    polled and reset after all of them, so the NOP a host sends as soon as HELLO_INFO arrives
+    was often applied before the reset (test_device_reset_while_connecting saw no reset, under
+    load). Three HELLOs in one write: only the first is answered from the first session."""
+    s = Sim(**{"reset-after": "1"})
+    try:
+        t = SerialTransport(s.path, exclusive=False)
+        hello = b"\x00" + P.Frame(P.HELLO, P.Hello(0, P.DEFAULT_PAYLOAD).pack()).encode()
+        reader = P.FrameReader()
+        t.write(hello * 3)
+        sessions: List[int] = []
+        end = time.monotonic() + 5.0
+        asked = False
+        while time.monotonic() < end and len(set(sessions)) < 2:
+            sessions += [f.session for f in reader.feed(t.read(4096, 0.05)) if f.type == P.HELLO_INFO]
+            if sessions and not asked:
+                time.sleep(0.3)  # the reset is done by now: the next HELLO is answered after it
+                t.write(hello)
+                asked = True
+        t.close()
+        assert len(set(sessions)) == 2, sessions
+        assert sessions.count(sessions[0]) == 1, sessions
+    finally:
+        s.stop()
+
+
 def test_simulator_wire_faults(reference: np.ndarray) -> None:
     s = Sim(**{"flip-every": "700", "drop-every": "9"})
     try:
