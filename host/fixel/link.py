@@ -2,7 +2,11 @@
 
 - connect(): HELLO, repeated until answered (a port opened late loses earlier bytes). The
   answer gives the session, the next sequence number, the credit window and the limits; then
-  a NOP, whose ACK gives the device's error count so far. It opens the link again after a
+  a NOP, whose ACK gives the device's error count so far. Each HELLO carries a number of its
+  own in seq, which the device echoes in HELLO_INFO: an answer to a HELLO of an earlier
+  connect() that comes late (a slow device, a line that delays) is dropped, as it may tell of
+  a session gone since; one to an earlier HELLO of the same connect() is taken (a device that
+  takes longer than hello_interval to answer answers each HELLO after the next is sent). It opens the link again after a
   LinkTimeout too: nothing of the previous connection is sent again while HELLO is awaited,
   but the answers of the same session that come meanwhile are taken in (a reply stays for
   wait_reply(), an ACK keeps what it covers from being counted lost).
@@ -203,6 +207,9 @@ class Link:
         self._srtt: Optional[float] = None
         self._rttvar = 0.0
         self._hello_info: Optional[P.Frame] = None
+        # HELLO's seq: the next one's, and the first of the last connect()'s; HELLO_INFO echoes it
+        self._hello_seq = 0
+        self._hello_from = 0
         self._last_ack = -1
         self._dup_acks = 0
         self._fast_for = -1
@@ -219,10 +226,12 @@ class Link:
     # ------------------------------------------------------------------ connection
     def connect(self) -> P.HelloInfo:
         """Says HELLO until the device answers; resets the window to the device's state."""
-        hello = P.Frame(P.HELLO, P.Hello(0, self.want_payload).pack()).encode()
         deadline = time.monotonic() + self.connect_timeout
         self._hello_info = None
+        self._hello_from = self._hello_seq
         while True:
+            hello = P.Frame(P.HELLO, P.Hello(0, self.want_payload).pack(), 0, self._hello_seq).encode()
+            self._hello_seq = (self._hello_seq + 1) & 0xFFFF
             self._write(b"\x00" + hello)
             self.stats.hellos += 1
             until = min(deadline, time.monotonic() + self.hello_interval)
@@ -533,7 +542,8 @@ class Link:
 
     def _on_frame(self, f: P.Frame, allow_reset: bool) -> None:
         if f.type == P.HELLO_INFO:
-            self._hello_info = f
+            if ((f.seq - self._hello_from) & 0xFFFF) < ((self._hello_seq - self._hello_from) & 0xFFFF):
+                self._hello_info = f  # it answers a HELLO of this connect(), not an earlier one
             return
         if self.info is None:
             return  # before the first HELLO is answered, nothing else matters

@@ -101,6 +101,51 @@ def test_connect_after_a_timeout() -> None:
     link.flush()
 
 
+class LateHelloInfo(Transport):
+    """In front of a FakeDevice: each HELLO_INFO comes only once the next HELLO is written (a
+    device slower to answer than the HELLO interval, or a line that delays)."""
+
+    def __init__(self, dev: FakeDevice) -> None:
+        self.dev, self.held, self._out, self._reader = dev, bytearray(), bytearray(), P.FrameReader()
+
+    def write(self, data: bytes) -> None:
+        if any(f.type == P.HELLO for f in P.FrameReader().feed(bytes(data))):
+            self._out += self.held
+            self.held.clear()
+        self.dev.write(data)
+
+    def read(self, n: int, timeout: float) -> bytes:
+        for f in self._reader.feed(self.dev.read(n, timeout)):
+            (self.held if f.type == P.HELLO_INFO else self._out).extend(f.encode())
+        data = bytes(self._out)
+        self._out.clear()
+        return data
+
+    def close(self) -> None:
+        pass
+
+
+def test_late_hello_info_of_an_earlier_connect_is_not_taken() -> None:
+    """Every HELLO went out with seq 0 and any HELLO_INFO was taken: the answer to the second
+    HELLO of the first connect(), late, answered the next connect() after a device reset,
+    which then resumed the old session and raised DeviceReset at its NOP. HELLOs are now
+    numbered, HELLO_INFO echoes the number, and only an answer to this connect()'s HELLOs is
+    taken (the late answer to its own first HELLO included, or a slow device never connects)."""
+    dev = ResettingDevice(lambda f, applied: False)
+    t = LateHelloInfo(dev)
+    link = Link(t, hello_interval=0.2)
+    link.connect()  # HELLO 0 answered once HELLO 1 went out
+    old = link.session
+    dev.restart()
+    info = run_bounded(link.connect, 5)  # HELLO 1's answer, from the old session, comes first
+    assert isinstance(info, P.HelloInfo), info
+    assert info.session == link.session == dev.session != old
+    seqs = [f.seq for f in dev.received if f.type == P.HELLO]
+    assert seqs == list(range(len(seqs))) and len(seqs) >= 4, seqs
+    link.send(P.NOP)
+    link.flush(timeout=2)
+
+
 def test_round_trip_measured_and_errors_carry_codes(sim: SimProcess) -> None:
     t = SerialTransport(sim.path, exclusive=False)
     link = Link(t)

@@ -285,6 +285,9 @@ static void test_hello(void)
     FXT_CHECK_EQ_I(f->h.ack, 0);
     FXT_CHECK_EQ_I(info.mesh_memory, 4096);
     FXT_CHECK_EQ_I(info.mesh_free, 4096);
+    /* HELLO's seq is echoed unchanged (fixel.link numbers its HELLOs by it), nothing moved */
+    f = xfer_raw(PROTO_HELLO, 0xBEEF, 0x1234, p, sizeof p);
+    FXT_CHECK(f && f->h.type == PROTO_HELLO_INFO && f->h.seq == 0xBEEF && f->h.ack == 0);
     /* a short HELLO is an error, not a crash */
     f = xfer_raw(PROTO_HELLO, 0, 0, p, 3);
     FXT_CHECK_EQ_I(err_of(f), PROTO_E_LENGTH);
