@@ -382,13 +382,15 @@ class Device:
             self.link.flush()
             info = self.link.connect()
             if self.link.session != old:
-                # a reset as one met mid-call: what it took is what connect() dropped
+                # a reset as one met mid-call: what it took is what connect() dropped, and the
+                # refusals not raised yet that connect() kept
+                refused, unreported = self.link.take_reset_refusals()
                 lost: List[Tuple[int, int]] = []
                 try:
                     self.link.flush()
                 except RequestsLost as e:
                     lost = e.requests
-                raise DeviceReset(old, self.link.session, lost)
+                raise DeviceReset(old, self.link.session, lost, refused, unreported)
             return info
         self.info = self._resilient(run)
         return self.info
@@ -451,11 +453,7 @@ class Device:
             except DeviceReset as e:
                 # fn()'s own requests are left to it: it runs again
                 self._owe([r for r in e.lost if start is None or P.seq_before(r[0], start)])
-                self._refused += e.refused
-                if e.unreported:
-                    self._lost_parts.append(f"{e.unreported} request(s) sent earlier were refused before "
-                                            f"it, the report lost on the way (the device's last error "
-                                            f"went with the reset)")
+                self._note_refusals(e.refused, e.unreported)
                 seen += 1
                 self.resets_seen += 1
                 if seen > resets:
@@ -485,6 +483,14 @@ class Device:
                                           f"scene was sent again)"] + parts))
         return LinkIOError("after a device reset: " + "; and ".join(parts))
 
+    def _note_refusals(self, refused: List[DeviceError], unreported: int) -> None:
+        """Refusals a reset named, raised once the scene is restored (_lost_error)."""
+        self._refused += refused
+        if unreported:
+            self._lost_parts.append(f"{unreported} request(s) sent earlier were refused before "
+                                    f"it, the report lost on the way (the device's last error "
+                                    f"went with the reset)")
+
     def _owe(self, lost: List[Tuple[int, int]]) -> None:
         """Notes what the restoring owes for requests of earlier calls that were lost."""
         for seq, typ in lost:
@@ -495,6 +501,8 @@ class Device:
 
     def _after_reset(self) -> None:
         self.info = self.link.connect()
+        # one more reset found by connect() itself: its refusals too, not raised mid-restoring
+        self._note_refusals(*self.link.take_reset_refusals())
         self._restores += 1
         try:
             self.link.flush()

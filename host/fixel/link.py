@@ -38,6 +38,11 @@
   (.refused: their DeviceErrors, ERROR in hand; .unreported: how many more the error count
   showed whose ERROR was lost, which the reset took the last error of): after connect() they
   are not raised (a new session's count starts again).
+- A reset connect() finds itself (HELLO_INFO from a new session, no DeviceReset raised before)
+  does not raise: connect() keeps those refusals, for take_reset_refusals() (fixel.api names
+  them with the reset, as DeviceReset does); not taken, the next send(), flush() or
+  wait_reply() raises them, once: the first as a DeviceError naming the others, or a
+  LinkIOError when the error count alone showed them.
 - connect() in the same session (no reset), the device expecting a number not past those
   sent, keeps the requests still unacknowledged with their numbers and sends them again at
   once: the device applies each number once, so none is lost or applied twice. A number sent
@@ -222,6 +227,9 @@ class Link:
         # reported yet; and all of them (for wait_reply)
         self._lost: List[Tuple[int, int]] = []
         self._dropped: Dict[int, int] = {}
+        # refusals of the session before a reset connect() found itself: take_reset_refusals()
+        self._reset_refused: List[DeviceError] = []
+        self._reset_unreported = 0
 
     # ------------------------------------------------------------------ connection
     def connect(self) -> P.HelloInfo:
@@ -277,6 +285,11 @@ class Link:
         for seq in self._fetches:  # the link's own: no caller waits for their answers
             self._replies.pop(seq, None)
         self._fetches.clear()
+        if not same and old_session is not None and frame.session != old_session:
+            # a reset no frame told of: its refusals not raised yet are kept, not cleared
+            refused, unreported = self._take_refusals()
+            self._reset_refused += refused
+            self._reset_unreported += unreported
         if not same:
             self._errors.clear()
             self._raised.clear()
@@ -399,6 +412,29 @@ class Link:
             self._send(P.NOP, timeout=_remaining(limit), own=True)
             asked = True
 
+    def take_reset_refusals(self) -> Tuple[List[DeviceError], int]:
+        """The refusals of requests sent before a device reset that connect() found itself (a
+        new session in HELLO_INFO, no DeviceReset raised), not raised yet: a DeviceError for
+        each whose ERROR was in hand, and how many more the error count showed whose ERROR was
+        lost (as DeviceReset's .refused and .unreported). Once: taken, no call raises them."""
+        refused, unreported = self._reset_refused, self._reset_unreported
+        self._reset_refused, self._reset_unreported = [], 0
+        return refused, unreported
+
+    def _raise_reset_refusals(self) -> None:
+        refused, unreported = self.take_reset_refusals()
+        more = (f"; {unreported} more refused, the report lost on the way (the device's last "
+                f"error went with the reset)") if unreported else ""
+        if not refused:
+            raise LinkIOError(f"{unreported} request(s) sent before a device reset were refused, the "
+                              f"report lost on the way (the device's last error went with the reset)")
+        first = refused[0]
+        others = "".join(f"; {P.type_name(e.req_type)} (seq {e.seq}) was refused before it too: "
+                         f"{e.device_message} [{P.ERROR_NAMES.get(e.code, f'error {e.code}')}]"
+                         for e in refused[1:])
+        raise DeviceError(first.code, first.req_type, first.seq,
+                          f"{first.device_message} (refused before a device reset){others}{more}")
+
     @property
     def in_flight(self) -> int:
         return self._in_flight
@@ -429,6 +465,8 @@ class Link:
         if self._lost:
             lost, self._lost = self._lost, []
             raise RequestsLost(lost)
+        if self._reset_refused or self._reset_unreported:
+            self._raise_reset_refusals()
         for seq, err in list(self._errors.items()):
             del self._errors[seq]
             self._acked.pop(seq, None)

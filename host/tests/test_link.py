@@ -1113,3 +1113,65 @@ def test_connect_never_reuses_a_number_whose_old_copy_may_still_arrive() -> None
     reply = run_bounded(lambda: link.send(P.STATS, reply=True, timeout=2), 10)
     assert isinstance(reply, P.Frame) and reply.type == P.STATS | P.REPLY, reply
     assert {f.seq for f in dev.received if f.type == P.SET_STATE} == {first, first + 1}
+
+
+@pytest.mark.parametrize("told", [True, False])
+def test_refusal_before_a_reset_connect_found_is_kept(told: bool) -> None:
+    """A refusal not raised yet (its ERROR in hand, or only counted by an ACK) when the device
+    was reset and connect() learnt of it from HELLO_INFO (no frame had raised DeviceReset):
+    connect() cleared it with the old session's errors, and flush() passed as if the request
+    had been applied. It is now kept: the next call raises it, or take_reset_refusals() hands
+    it over, once."""
+    dev = ResettingDevice(lambda f, applied: False)
+    err = P.ErrorReply(P.E_NO_OBJECT, P.SET_MATRIX, "unknown object id 9").pack()
+
+    def refuse(f: P.Frame) -> object:
+        dev.error_count += 1
+        return (P.ERROR, err) if told else None
+
+    dev.answers[P.SET_MATRIX] = refuse
+    link = Link(dev)
+    link.connect()
+    seq = link.next_seq
+    link.send(P.SET_MATRIX, bytes(68))
+    link.send(P.NOP)  # its ACK counts the refusal
+    while link.in_flight:
+        link._pump(0.05)  # noqa: SLF001 - only takes the answers in
+    dev.restart()
+    dev.error_count = 0
+    link.connect()
+    if told:
+        with pytest.raises(DeviceError) as raised:
+            link.flush(timeout=2)
+        assert (raised.value.seq, raised.value.code) == (seq, P.E_NO_OBJECT)
+        assert "refused before a device reset" in str(raised.value)
+    else:
+        with pytest.raises(LinkIOError, match="1 request.s. sent before a device reset were refused"):
+            link.flush(timeout=2)
+    link.flush(timeout=2)  # raised once
+    assert link.take_reset_refusals() == ([], 0)
+
+
+def test_refusal_before_a_reset_connect_found_is_handed_over() -> None:
+    """take_reset_refusals() hands connect()'s kept refusals over once; then no call raises them."""
+    dev = ResettingDevice(lambda f, applied: False)
+    err = P.ErrorReply(P.E_NO_OBJECT, P.SET_MATRIX, "unknown object id 9").pack()
+
+    def refuse(f: P.Frame) -> object:
+        dev.error_count += 1
+        return (P.ERROR, err)
+
+    dev.answers[P.SET_MATRIX] = refuse
+    link = Link(dev)
+    link.connect()
+    link.send(P.SET_MATRIX, bytes(68))
+    link.send(P.SET_MATRIX, bytes(68))
+    link.send(P.NOP)
+    while link.in_flight:
+        link._pump(0.05)  # noqa: SLF001 - only takes the answers in
+    dev.restart()
+    link.connect()
+    refused, unreported = link.take_reset_refusals()
+    assert [e.code for e in refused] == [P.E_NO_OBJECT] * 2 and unreported == 0
+    link.send(P.NOP)
+    link.flush(timeout=2)
