@@ -1,5 +1,5 @@
-# Project-wide checks: the layer table of ARCHITECTURE.md, the firmware source rules, and the
-# firmware sources under clang's warnings.
+# Project-wide checks: the layer table of ARCHITECTURE.md, the firmware source rules, the
+# firmware sources under clang's warnings, and the C sources under clang's static analyzer.
 TEST_TARGETS += test-layers
 test-layers:
 	@$(SUITE) test-layers -- $(PYTHON) tests/harness/layers.py
@@ -8,3 +8,10 @@ test-layers:
 TEST_TARGETS += test-clang-warnings
 test-clang-warnings:
 	@$(SUITE) test-clang-warnings -- tests/harness/clang_warnings.sh
+
+# clang --analyze over the C sources of the host builds and firmware/boards/common; fails on a
+# finding that tests/harness/analyze_known.txt does not list (about 2 CPU minutes: 1 minute
+# on two idle cores).
+TEST_TARGETS += test-analyze
+test-analyze:
+	@$(SUITE) test-analyze -- tests/harness/analyze.sh

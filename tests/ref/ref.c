@@ -150,7 +150,6 @@ static void raster(ref_fb_t *fb, const ref_object_t *o, const rv_t *v0, const rv
         t = sz[1]; sz[1] = sz[2]; sz[2] = t;
         t = iw[1]; iw[1] = iw[2]; iw[2] = t;
         tv = v[1]; v[1] = v[2]; v[2] = tv;
-        area = -area;
     }
     {
         double mnx = fmin(sx[0], fmin(sx[1], sx[2])), mxx = fmax(sx[0], fmax(sx[1], sx[2]));
