@@ -37,7 +37,9 @@
   caller says HELLO again (connect()) and resumes. It names, once, the refusals not raised yet
   (.refused: their DeviceErrors, ERROR in hand; .unreported: how many more the error count
   showed whose ERROR was lost, which the reset took the last error of): after connect() they
-  are not raised (a new session's count starts again).
+  are not raised (a new session's count starts again). The frames that came after it in the
+  same read are kept, and handled in order by the next call that reads (connect()'s first):
+  a late answer of the old session is taken as one before the reset would be.
 - A reset connect() finds itself (HELLO_INFO from a new session, no DeviceReset raised before)
   does not raise: connect() keeps those refusals, for take_reset_refusals() (fixel.api names
   them with the reset, as DeviceReset does); not taken, the next send(), flush() or
@@ -69,9 +71,9 @@ from __future__ import annotations
 
 import struct
 import time
-from collections import OrderedDict
+from collections import OrderedDict, deque
 from dataclasses import dataclass
-from typing import Callable, Dict, List, Optional, Tuple
+from typing import Callable, Deque, Dict, List, Optional, Tuple
 
 from . import protocol as P
 from .errors import FixelError, LinkIOError, LinkTimeout, UsageError
@@ -186,6 +188,9 @@ class Link:
         self.max_tries = max_tries
         self.on_send = on_send
         self.reader = P.FrameReader()
+        # frames read but not handled yet: those after one that raised DeviceReset in the same
+        # read, handled (in order) by the next pump before anything more is read
+        self._inbox: Deque[P.Frame] = deque()
         self.info: Optional[P.HelloInfo] = None
         self.session = 0
         self.next_seq = 0
@@ -565,13 +570,18 @@ class Link:
             self._pump(0.05)
 
     def _pump(self, timeout: float, allow_reset: bool = True) -> None:
-        data = self.transport.read(65536, max(0.0, timeout))
-        if data:
-            before = self.reader.bad_frames
-            for frame in self.reader.feed(data):
-                self.stats.frames_received += 1
-                self._on_frame(frame, allow_reset)
-            self.stats.bad_frames += self.reader.bad_frames - before
+        if not self._inbox:
+            data = self.transport.read(65536, max(0.0, timeout))
+            if data:
+                before = self.reader.bad_frames
+                frames = self.reader.feed(data)
+                self.stats.frames_received += len(frames)
+                self.stats.bad_frames += self.reader.bad_frames - before
+                self._inbox.extend(frames)
+        while self._inbox:
+            # a frame that raises DeviceReset leaves the rest for the next pump: they may be
+            # the new session's, or late answers of the old one, and none may be lost
+            self._on_frame(self._inbox.popleft(), allow_reset)
         if allow_reset:
             # not while connect() awaits HELLO_INFO: what the previous connection left
             # unacknowledged is dropped, not sent again (and one past max_tries raised

@@ -1175,3 +1175,38 @@ def test_refusal_before_a_reset_connect_found_is_handed_over() -> None:
     assert [e.code for e in refused] == [P.E_NO_OBJECT] * 2 and unreported == 0
     link.send(P.NOP)
     link.flush(timeout=2)
+
+
+def test_frames_read_with_the_one_that_reveals_a_reset_are_kept() -> None:
+    """One read brought a frame of the new session (an E_SESSION refusal), then a late reply of
+    the old one (a line that reorders frames), another frame of the new session and a bad
+    frame: the DeviceReset raised at the first dropped the rest of the read, so the reply was
+    lost (wait_reply() raised RequestsLost) and the bad frame went uncounted. They are kept
+    and handled, in order, by the next pump."""
+    dev = ResettingDevice(lambda f, applied: False)
+    dev.answers[P.STATS] = struct.pack("<HH", 0, 0)
+    link = Link(dev)
+    link.connect()
+    for _ in range(3):
+        link.send(P.NOP)
+    link.flush(timeout=2)
+    stats_seq = link.next_seq
+    link.send(P.STATS)
+    reply = bytes(dev._out)  # noqa: SLF001 - held back, to come after the reset's first frame
+    dev._out.clear()  # noqa: SLF001
+    dev.restart()
+    link.send(P.SET_STATE, P.pack_state([(1, 0)]))
+    link.send(P.SET_STATE, P.pack_state([(1, 1)]))
+    first, second = (f.encode() for f in P.FrameReader().feed(bytes(dev._out)))  # noqa: SLF001
+    dev._out[:] = first + reply + second + b"\x01\x02\x00"  # noqa: SLF001 - all in one read
+    received = link.stats.frames_received
+
+    with pytest.raises(DeviceReset) as raised:
+        link.flush(timeout=2)
+    assert raised.value.new_session == dev.session
+    link.connect()
+    answer = link.wait_reply(stats_seq, timeout=2)
+    assert (answer.type, answer.seq) == (P.STATS | P.REPLY, stats_seq)
+    assert link.stats.bad_frames == 1
+    assert link.stats.frames_received >= received + 3
+    link.flush(timeout=2)
