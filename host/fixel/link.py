@@ -39,7 +39,10 @@
   showed whose ERROR was lost, which the reset took the last error of): after connect() they
   are not raised (a new session's count starts again). The frames that came after it in the
   same read are kept, and handled in order by the next call that reads (connect()'s first):
-  a late answer of the old session is taken as one before the reset would be.
+  a late answer of the old session is taken as one before the reset would be. Once connect()
+  has said HELLO to the new session, a late frame of the old one (a line that delays or
+  reorders) is ignored and counted in stats.stale, not taken for another reset; but an
+  E_SESSION refusal from it says the device is in that session again: DeviceReset.
 - A reset connect() finds itself (HELLO_INFO from a new session, no DeviceReset raised before)
   does not raise: connect() keeps those refusals, for take_reset_refusals() (fixel.api names
   them with the reset, as DeviceReset does); not taken, the next send(), flush() or
@@ -81,6 +84,7 @@ from .transport import Transport
 
 
 _ACKED_KEPT = 64  # acknowledged requests that wait_reply() can still ask again
+_SESSIONS_LEFT = 8  # sessions connect() left whose late frames are ignored
 
 
 def _deadline(timeout: Optional[float]) -> Optional[float]:
@@ -168,6 +172,7 @@ class LinkStats:
     frames_received: int = 0
     bad_frames: int = 0
     hellos: int = 0
+    stale: int = 0  # frames of a session connect() left, come late: ignored
 
 
 class Link:
@@ -220,6 +225,9 @@ class Link:
         # HELLO's seq: the next one's, and the first of the last connect()'s; HELLO_INFO echoes it
         self._hello_seq = 0
         self._hello_from = 0
+        # the sessions connect() left for a new one (the latest few): a late frame of one is
+        # ignored, not taken for another reset
+        self._left: "OrderedDict[int, None]" = OrderedDict()
         self._last_ack = -1
         self._dup_acks = 0
         self._fast_for = -1
@@ -271,6 +279,11 @@ class Link:
             self.max_payload //= 2
         if frame.session == old_session and not P.seq_before(self.next_seq, frame.ack):
             return self._resume(frame.ack)
+        if old_session is not None and frame.session != old_session:
+            self._left[old_session] = None
+            while len(self._left) > _SESSIONS_LEFT:
+                self._left.popitem(last=False)
+        self._left.pop(frame.session, None)
         self.session = frame.session
         self.next_seq = frame.ack
         dropped = [(pend.seq, pend.type) for pend in self._unacked.values() if not pend.own]
@@ -597,6 +610,13 @@ class Link:
             return  # before the first HELLO is answered, nothing else matters
         if not (f.type & P.REPLY or f.type in (P.ACK, P.ERROR)):
             return  # a request: this host's own frame echoed back (a loopback, a terminal echo)
+        if f.session != self.session and f.session in self._left and not (
+                f.type == P.ERROR and f.payload[:1] == bytes([P.E_SESSION])):
+            # a late answer of a session connect() left (a line that delays or reorders): not
+            # another reset. An E_SESSION refusal is the device's answer now: it is back in that
+            # session (a board whose session after a power-on repeats), a reset indeed
+            self.stats.stale += 1
+            return
         if f.session != self.session:
             if not allow_reset:
                 return  # connect() awaits HELLO_INFO, which tells it of a reset

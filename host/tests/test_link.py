@@ -1210,3 +1210,53 @@ def test_frames_read_with_the_one_that_reveals_a_reset_are_kept() -> None:
     assert link.stats.bad_frames == 1
     assert link.stats.frames_received >= received + 3
     link.flush(timeout=2)
+
+
+@pytest.mark.parametrize("told", [True, False])
+def test_late_frame_of_the_session_left_is_no_reset(told: bool) -> None:
+    """After connect() had gone over to the new session (told by a DeviceReset, or finding it
+    itself), a late ACK of the old session raised DeviceReset with the sessions swapped ("session
+    5b5b is now 5a5a"), a reset that never happened, and the reply read with it was lost. It is
+    now ignored and counted as stale."""
+    dev = ResettingDevice(lambda f, applied: False)
+    dev.answers[P.STATS] = struct.pack("<HH", 0, 0)
+    link = Link(dev)
+    link.connect()
+    old = link.session
+    link.send(P.NOP)
+    late = bytes(dev._out)  # noqa: SLF001 - its ACK, held back on the line
+    dev._out.clear()  # noqa: SLF001
+    dev.restart()
+    if told:
+        link.send(P.SET_STATE, P.pack_state([(1, 0)]))
+        with pytest.raises(DeviceReset):
+            link.flush(timeout=2)
+    link.connect()
+    assert link.session == dev.session != old
+    if not told:
+        with pytest.raises(RequestsLost):  # the NOP, left unacknowledged by the reset
+            link.flush(timeout=2)
+    seq = link.next_seq
+    link.send(P.STATS)
+    dev._out[:] = late + bytes(dev._out)  # noqa: SLF001 - the late ACK, then the reply, in one read
+    answer = run_bounded(lambda: link.wait_reply(seq, timeout=2), 10)
+    assert isinstance(answer, P.Frame) and answer.type == P.STATS | P.REPLY, answer
+    assert link.stats.stale == 1 and link.session == dev.session
+    link.flush(timeout=2)
+
+
+def test_refusal_from_a_session_left_is_a_reset() -> None:
+    """A board whose session after a power-on repeats may come back in a session the link left:
+    its E_SESSION refusal is a reset, not a late frame."""
+    dev = ResettingDevice(lambda f, applied: False)
+    link = Link(dev)
+    link.connect()
+    first = dev.info
+    dev.restart()
+    link.connect()
+    dev.info, dev.session, dev.rx_next = first, first.session, 0
+    link.send(P.NOP)
+    with pytest.raises(DeviceReset) as raised:
+        link.flush(timeout=2)
+    assert (raised.value.old_session, raised.value.new_session) == (dev.session + 0x101, first.session)
+    assert link.stats.stale == 0
