@@ -172,6 +172,7 @@ int fxl_app_init(fxl_app_t *app, const fxl_app_config_t *cfg, void *mem, size_t 
 #if FXL_TEXTURE
     app->features |= PROTO_FEAT_TEXTURE;
 #endif
+    app->session = cfg->session_prev; /* the restart picks one that differs from it */
     fxl_app_restart(app, cfg->session_seed);
     return FXL_OK;
 }
@@ -214,6 +215,18 @@ int fxl_app_add_handler(fxl_app_t *app, uint8_t first, uint8_t last, fxl_app_han
 }
 
 uint16_t fxl_app_session(const fxl_app_t *app) { return app->session; }
+
+uint32_t fxl_app_session_mix(uint32_t h, uint32_t v)
+{
+    /* murmur3's finalizer over h ^ v, h rotated first so that mix(a, b) != mix(b, a) */
+    h = (h << 13 | h >> 19) ^ v;
+    h ^= h >> 16;
+    h *= 0x85EBCA6Bu;
+    h ^= h >> 13;
+    h *= 0xC2B2AE35u;
+    h ^= h >> 16;
+    return h;
+}
 const uint32_t *fxl_app_stats(const fxl_app_t *app) { return app->stats; }
 
 /* ------------------------------------------------------------------ sending */

@@ -4,7 +4,8 @@ HardFault handler (firmware/boards/common/startup.c) records pc, lr, xpsr (and o
 Cortex-M3 CFSR and HFSR) in the top 48 bytes of RAM and resets the board, which then runs
 the device loop. The host connects afterwards and reads the record with FAULT_RECORD (0x60,
 PROTOCOL.md), on the M3 build and on the M0 build with -cpu cortex-m0: with raw frames, with
-Device.fault_record, and with `fixel info` and `fixel fault --json --clear`."""
+Device.fault_record, and with `fixel info` and `fixel fault --json --clear`. The boot record
+kept below it makes every reset start a new session, on the lm3s6965evb and the mps2-an385."""
 from __future__ import annotations
 
 import json
@@ -154,3 +155,36 @@ def test_board_faulting_on_every_start_stays_up_in_safe_mode(
     assert (api_cleared.count, api_cleared.streak, api_cleared.safe_mode) == (0, 0, True)
     assert "fault_streak" in info_out
     assert any(line.startswith("  mode       SAFE MODE") for line in info_out.splitlines()), info_out
+
+
+RESET_BUILDS = {
+    "lm3s-m3": (BUILD / "arm" / "m3-os" / "boards" / "lm3s6965evb.elf", "lm3s6965evb", None),
+    "lm3s-m0": (BUILD / "arm" / "m0-os" / "boards" / "lm3s6965evb.elf", "lm3s6965evb",
+                "cortex-m0"),
+    "mps2": (BUILD / "arm" / "m3-o2" / "boards" / "mps2-an385.elf", "mps2-an385", None),
+}
+RESETS = 4
+
+
+@pytest.mark.parametrize("which", sorted(RESET_BUILDS))
+def test_every_reset_starts_a_new_session(which: str) -> None:
+    """A reset (QMP system_reset: the core and the devices start again, RAM is kept) must
+    show as a new session, or the host would take the empty scene for the one it sent. With
+    -icount every start runs the same instructions, so the cycle count the session was seeded
+    with is the same each time: only the boot record kept below the fault record (the boot
+    count, the session before) tells the starts apart."""
+    require_tool("qemu-system-arm")
+    elf, machine, cpu = RESET_BUILDS[which]
+    require(elf.exists(), f"{elf} not built (make fw-boards)")
+    from fixel.api import Device
+    from qemu import Board
+    sessions = []
+    with Board(str(elf), machine=machine, cpu=cpu, icount=True) as board:
+        for _ in range(RESETS + 1):
+            with Device.connect(board.url, connect_timeout=20) as dev:
+                sessions.append(dev.link.info.session)
+            board.qmp("system_reset")
+    text = [f"{s:04x}" for s in sessions]
+    assert all(sessions), text
+    assert all(a != b for a, b in zip(sessions, sessions[1:])), f"a reset kept its session: {text}"
+    assert len(set(sessions)) == len(sessions), f"a session came back: {text}"

@@ -1,6 +1,7 @@
 /* The device loop against a fake link: HELLO, uploads with duplicates and gaps, atomic commit,
  * validation of every request kind (error code, and the state unchanged), sequence wraparound,
  * sessions, readback against a direct render, added handlers. */
+#include <stdlib.h>
 #include <string.h>
 
 #include "fxt.h"
@@ -51,6 +52,29 @@ static void setup_panel(uint16_t band_rows, fxl_format_t format, fxl_flush_fn fl
     FXT_CHECK_EQ_I(fxl_app_init(&app, &cfg, mem, sizeof mem), FXL_OK);
     out_len = 0;
     seq = 0;
+}
+
+/* A start of the device loop (setup's configuration) with this seed, after session prev. */
+static uint16_t start_session(uint16_t seed, uint16_t prev)
+{
+    fxl_app_config_t cfg;
+    fxl_app_config_defaults(&cfg);
+    cfg.link.read = fake_read;
+    cfg.link.write = fake_write;
+    cfg.panel.width = W;
+    cfg.panel.height = H;
+    cfg.panel.format = (uint8_t)FXL_FMT_RGB565_LE;
+    cfg.panel.band_rows = 8;
+    cfg.panel.flush = fb_flush;
+    cfg.max_payload = 512;
+    cfg.mesh_bytes = 4096;
+    cfg.max_meshes = 4;
+    cfg.max_objects = 4;
+    cfg.session_seed = seed;
+    cfg.session_prev = prev;
+    if (fxl_app_init(&app, &cfg, mem, sizeof mem) != FXL_OK)
+        return 0;
+    return fxl_app_session(&app);
 }
 
 static void setup(uint16_t band_rows)
@@ -1104,6 +1128,89 @@ static void test_config_errors(void)
     FXT_CHECK_EQ_I(fxl_app_init(&app, &cfg, mem, sizeof mem), FXL_ERR_ARG);
 }
 
+/* A board's start after a reset names the session before it: whatever its seed (a board
+ * with no entropy has the same one at every start), the new session differs from it. */
+static void test_start_differs_from_the_session_before(void)
+{
+    static const uint16_t prevs[] = {1, 0x1234, 0xFFFF};
+    uint32_t seed, i, same = 0, zero = 0;
+    for (i = 0; i < sizeof prevs / sizeof prevs[0]; i++)
+        for (seed = 0; seed <= 0xFFFFu; seed++) {
+            uint16_t s = start_session((uint16_t)seed, prevs[i]);
+            same += s == prevs[i];
+            zero += s == 0;
+        }
+    FXT_CHECK_EQ_I(same, 0);
+    FXT_CHECK_EQ_I(zero, 0);
+    /* a start that knows no session before: a seed gives its own session, as it did */
+    FXT_CHECK_EQ_I(start_session(77, 0), start_session(77, 0));
+}
+
+static int popcount32(uint32_t v)
+{
+    int n = 0;
+    for (; v; v &= v - 1u)
+        n++;
+    return n;
+}
+
+static int cmp_u32(const void *a, const void *b)
+{
+    uint32_t x = *(const uint32_t *)a, y = *(const uint32_t *)b;
+    return x < y ? -1 : x > y;
+}
+
+/* fxl_app_session_mix: what a board folds its boot counter and entropy through. */
+static void test_session_mix(void)
+{
+    static uint32_t out[65536];
+    static uint8_t seen[65536];
+    uint32_t i, b, distinct = 0, dup = 0, low_flips[16] = {0};
+    uint32_t lcg = 12345u;
+    /* one to one in v for a fixed h: consecutive boot counts never give the same hash */
+    for (i = 0; i < 65536u; i++)
+        out[i] = fxl_app_session_mix(0x5EED0001u, i);
+    qsort(out, 65536, sizeof out[0], cmp_u32);
+    for (i = 1; i < 65536u; i++)
+        dup += out[i] == out[i - 1];
+    FXT_CHECK_EQ_I(dup, 0);
+    /* their low 16 bits (the seed) spread like random ones: about 65536 (1 - 1/e) values */
+    for (i = 0; i < 65536u; i++) {
+        uint16_t lo = (uint16_t)fxl_app_session_mix(0x5EED0001u, i);
+        distinct += !seen[lo];
+        seen[lo] = 1;
+    }
+    FXT_CHECK_MSG(distinct > 40500u && distinct < 42400u, "%u distinct seeds", (unsigned)distinct);
+    /* avalanche: one input bit (of h or of v) flips about half the output bits, and each
+     * low bit about half the time */
+    for (b = 0; b < 64u; b++) {
+        uint32_t flips = 0;
+        for (i = 0; i < 1000u; i++) {
+            uint32_t h, v, d;
+            lcg = lcg * 1664525u + 1013904223u;
+            h = lcg;
+            lcg = lcg * 1664525u + 1013904223u;
+            v = lcg;
+            d = fxl_app_session_mix(h, v) ^
+                (b < 32u ? fxl_app_session_mix(h ^ (1u << b), v)
+                         : fxl_app_session_mix(h, v ^ (1u << (b - 32u))));
+            flips += (uint32_t)popcount32(d);
+            {
+                uint32_t k;
+                for (k = 0; k < 16u; k++)
+                    low_flips[k] += (d >> k) & 1u;
+            }
+        }
+        FXT_CHECK_MSG(flips > 14000u && flips < 18000u, "input bit %u: %u flips in 1000",
+                      (unsigned)b, (unsigned)flips);
+    }
+    for (b = 0; b < 16u; b++)
+        FXT_CHECK_MSG(low_flips[b] > 28000u && low_flips[b] < 36000u, "output bit %u: %u",
+                      (unsigned)b, (unsigned)low_flips[b]);
+    /* the order of what is mixed in counts */
+    FXT_CHECK(fxl_app_session_mix(1, 2) != fxl_app_session_mix(2, 1));
+}
+
 int main(void)
 {
     FXT_RUN(test_hello);
@@ -1116,6 +1223,8 @@ int main(void)
     FXT_RUN(test_readback_matches_direct_render);
     FXT_RUN(test_readback_native_formats);
     FXT_RUN(test_sessions_and_wraparound);
+    FXT_RUN(test_start_differs_from_the_session_before);
+    FXT_RUN(test_session_mix);
     FXT_RUN(test_over_negotiated_payload_is_sequenced);
     FXT_RUN(test_bad_hello_keeps_count_and_cache);
     FXT_RUN(test_frame_error_keeps_pending_ack);

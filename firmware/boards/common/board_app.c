@@ -56,17 +56,31 @@ static void safe_flush(void *user, const fxl_rect_t *rect, const uint8_t *pixels
     (void)stride;
 }
 
+/* The port's seed (a cycle count after its bring-up), the boot record's count and entropy
+ * and the cycle count now, mixed: a start after a reset differs in its count, a start after
+ * a power-up in whatever the entropy holds. */
+static uint16_t session_seed(uint16_t port_seed, const board_boot_t *b)
+{
+    uint32_t h = fxl_app_session_mix(0x9E3779B9u, b->boots);
+    h = fxl_app_session_mix(h, b->entropy);
+    h = fxl_app_session_mix(h, port_seed);
+    h = fxl_app_session_mix(h, board_cycles());
+    return (uint16_t)(h ^ h >> 16);
+}
+
 void board_run_app(fxl_app_t *app, const fxl_app_config_t *board_cfg, uint8_t *mem,
                    size_t mem_bytes)
 {
-    fxl_app_config_t safe_cfg;
-    const fxl_app_config_t *cfg = board_cfg;
+    fxl_app_config_t run_cfg = *board_cfg;
+    const fxl_app_config_t *cfg = &run_cfg;
+    board_boot_t boot;
     int safe = board_fault_safe_mode();
+    board_boot_get(&boot);
+    run_cfg.session_seed = session_seed(board_cfg->session_seed, &boot);
+    run_cfg.session_prev = boot.session;       /* the new session differs from it */
     if (safe) {
-        safe_cfg = *board_cfg;
-        safe_cfg.panel.flush = safe_flush;
-        safe_cfg.panel.flush_user = NULL;
-        cfg = &safe_cfg;
+        run_cfg.panel.flush = safe_flush;
+        run_cfg.panel.flush_user = NULL;
     }
     size_t need = fxl_app_mem_bytes(cfg);
     if (need == 0 || need > mem_bytes || fxl_app_init(app, cfg, mem, mem_bytes) != FXL_OK) {
@@ -78,6 +92,7 @@ void board_run_app(fxl_app_t *app, const fxl_app_config_t *board_cfg, uint8_t *m
                 cfg->link.write(cfg->link.ctx, (const uint8_t *)msg, sizeof msg - 1);
         }
     }
+    board_boot_session_set(fxl_app_session(app));
     /* FEAT_FAULT_LONG: a host may set flags bit 1; firmware before it refused it (E_ARG). */
     fxl_app_add_handler(app, PROTO_BOARD_FIRST, PROTO_BOARD_LAST, fault_request, NULL,
                         PROTO_FEAT_FAULT | PROTO_FEAT_FAULT_LONG);

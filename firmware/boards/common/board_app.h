@@ -14,7 +14,9 @@
  * so that whoever talks to the board is told why. It adds FAULT_RECORD (0x60, PROTOCOL.md:
  * the last HardFault, cortexm.h board_fault_t) to the loop's messages. In safe mode
  * (board_fault_safe_mode: faults in a row) the loop runs with the panel flush left out;
- * otherwise the first frame it handles ends the streak of fault resets. Never returns. */
+ * otherwise the first frame it handles ends the streak of fault resets. The session comes
+ * from cfg's session_seed mixed with the boot record (cortexm.h board_boot_t) and differs
+ * from the session recorded before a reset; the new one is recorded. Never returns. */
 void board_run_app(fxl_app_t *app, const fxl_app_config_t *cfg, uint8_t *mem, size_t mem_bytes);
 
 #endif

@@ -68,6 +68,21 @@ void board_fault_streak_end(void);
  * QEMU run with status 99 instead, so a crash is never a pass. */
 void board_fault_stop(void);
 
+/* The boot record, kept like the fault record across a reset (not a power cycle) in the 16
+ * bytes below it: how many starts since it was lost, and the device loop's session of the
+ * last start. board_run_app mixes boots and entropy into the session seed and makes the new
+ * session differ from the recorded one, so a host always sees a reset (PROTOCOL.md). After
+ * a power cycle (the record lost: boots 1, session 0) only the entropy tells two starts
+ * apart: SysTick and the records and RAM as found at reset (startup.c). */
+typedef struct board_boot {
+    uint32_t boots;             /* starts since the record was lost; 1: the first */
+    uint32_t entropy;           /* read at reset, before anything is written */
+    uint16_t session;           /* the last start's session; 0: not known */
+} board_boot_t;
+void board_boot_start(uint32_t systick);    /* startup.c, at reset */
+void board_boot_get(board_boot_t *out);
+void board_boot_session_set(uint16_t session);
+
 /* startup.c calls main() once .data and .bss are set up, then board_main_returned(status)
  * (weak; the semihosted test runtime exits QEMU with the status). */
 void board_main_returned(int code);

@@ -39,9 +39,12 @@ SECTIONS
     __heap_start = .;
     /* The last fault (startup.c, board_fault_t): the top 48 bytes of RAM, above the stack
      * and in no output section, so neither startup.c nor a loader (QEMU -kernel zeroes
-     * .bss on every reset) clears it. It survives a reset, not a power cycle. */
+     * .bss on every reset) clears it. It survives a reset, not a power cycle. Below it the
+     * boot record (startup.c, board_boot_t: the boot count and the last session), 16 bytes
+     * kept the same way. */
     __fault_record = ORIGIN(RAM) + LENGTH(RAM) - 48;
-    __stack_top = __fault_record;
+    __boot_record = __fault_record - 16;
+    __stack_top = __boot_record;
     __heap_limit = __stack_top - BOARD_STACK_SIZE;
     ASSERT(__heap_start <= __heap_limit, "RAM overflow: data + bss + stack do not fit")
 }

@@ -47,12 +47,14 @@ const board_vector_t board_vectors[16 + 8] = {
 
 void Reset_Handler(void)
 {
+    uint32_t systick = SYST_CVR;        /* first: what a warm reset left in it */
     uint32_t *src = __data_load, *dst = __data_start;
     while (dst < __data_end)
         *dst++ = *src++;
     for (dst = __bss_start__; dst < __bss_end__; dst++)
         *dst = 0;
     board_fault_start();
+    board_boot_start(systick);
     static char name[] = "fixel";
     static char *argv[] = {name, 0};
     int code = main(1, argv);
@@ -139,6 +141,63 @@ void board_fault_clear(void)
     volatile uint32_t *r = __fault_record;
     for (uint32_t i = 0; i < FAULT_WORDS; i++)
         r[i] = 0;
+}
+
+/* ------------------------------------------------------------------ the boot record */
+/* Four words right below the fault record (sections.ld): magic, boots, session, check. Kept
+ * like the fault record (a reset, not a power cycle), and as after power-up it counts only
+ * with its magic and check word right. */
+extern uint32_t __boot_record[];
+extern uint32_t __heap_limit[];
+#define BOOT_MAGIC 0xB0071E55u
+#define BOOT_WORDS 4u
+#define BOOT_RAM_WORDS 64u              /* RAM read at reset: the far end of the stack */
+
+static uint32_t boot_check(const volatile uint32_t *r)
+{
+    uint32_t c = 0xB007u;
+    for (uint32_t i = 0; i + 1u < BOOT_WORDS; i++)
+        c = (c << 5 | c >> 27) ^ r[i];
+    return c;
+}
+
+static uint32_t boot_fold(uint32_t e, const volatile uint32_t *w, uint32_t n)
+{
+    for (uint32_t i = 0; i < n; i++)
+        e = (e << 5 | e >> 27) ^ w[i];
+    return e;
+}
+
+static board_boot_t boot;
+
+void board_boot_start(uint32_t systick)
+{
+    volatile uint32_t *r = __boot_record;
+    int valid = r[0] == BOOT_MAGIC && r[BOOT_WORDS - 1u] == boot_check(r);
+    /* After a power-up these words hold what the cells came up as, which differs in part
+     * from one power-up to the next; after a reset, what the last start left. */
+    uint32_t e = boot_fold(systick, r, BOOT_WORDS);
+    e = boot_fold(e, __fault_record, FAULT_WORDS);
+    e = boot_fold(e, __heap_limit, BOOT_RAM_WORDS);
+    boot.boots = valid ? r[1] + 1u : 1u;
+    boot.session = valid ? (uint16_t)r[2] : 0u;
+    boot.entropy = e;
+    r[0] = BOOT_MAGIC;
+    r[1] = boot.boots;
+    r[2] = boot.session;
+    r[BOOT_WORDS - 1u] = boot_check(r);
+}
+
+void board_boot_get(board_boot_t *out)
+{
+    *out = boot;
+}
+
+void board_boot_session_set(uint16_t session)
+{
+    volatile uint32_t *r = __boot_record;
+    r[2] = session;
+    r[BOOT_WORDS - 1u] = boot_check(r);
 }
 
 /* Called by HardFault_Handler with the exception's stack frame: r0 r1 r2 r3 r12 lr pc xpsr. */

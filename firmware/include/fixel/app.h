@@ -11,6 +11,7 @@
  *   cfg.panel.width = 128; cfg.panel.height = 64; cfg.panel.format = FXL_FMT_GRAY4;
  *   cfg.panel.band_rows = 16; cfg.panel.flush = my_flush; cfg.panel.flush_user = &oled;
  *   cfg.session_seed = board_entropy();           // any value that differs between boots
+ *   cfg.session_prev = last_session;              // optional: kept across a reset in RAM
  *   if (fxl_app_init(&app, &cfg, mem, sizeof mem) != FXL_OK) halt();
  *   fxl_app_add_handler(&app, PROTO_BOOT_FIRST, PROTO_BOOT_LAST, boot_handler, &boot,
  *                       PROTO_FEAT_BOOT);        // optional extra message ranges
@@ -60,6 +61,8 @@ typedef struct fxl_app_config {
     uint32_t tri_cap;           /* binned triangles per frame */
     uint32_t mesh_bytes;        /* mesh store */
     uint16_t session_seed;      /* differs between boots (entropy, a counter in flash, time) */
+    uint16_t session_prev;      /* the session before this start, 0: unknown; the new one
+                                   differs from it (a board keeps it in RAM across a reset) */
     uint8_t replay;             /* 1: accept frames of any session (playing a recorded stream) */
 } fxl_app_config_t;
 
@@ -191,6 +194,11 @@ int fxl_app_add_handler(fxl_app_t *app, uint8_t first, uint8_t last, fxl_app_han
 void fxl_app_restart(fxl_app_t *app, uint16_t session_seed);
 
 uint16_t fxl_app_session(const fxl_app_t *app);
+/* Mixes a 32-bit value v into the hash h and returns the new hash, for a board's session
+ * seed: every bit of h and v reaches every bit of the result (a boot counter that steps by
+ * one, or a cycle count that differs in its low bits only, changes about half the bits), so
+ * that the seed's 16 low bits are as random as the entropy mixed in. */
+uint32_t fxl_app_session_mix(uint32_t h, uint32_t v);
 /* STATS counters (PROTO_STAT_*), for boards and tests. */
 const uint32_t *fxl_app_stats(const fxl_app_t *app);
 /* The committed mesh with this id, or NULL. */
