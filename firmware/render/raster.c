@@ -2205,10 +2205,26 @@ FXL__INLINE int32_t fxl__qdiv(int32_t wmin, int32_t w)
 #endif
 }
 
+/* q = w_min / w in Q28 at each vertex whose w is not w_min (0 < w_min) */
+FXL__INLINE void fxl__small_q(const fxl_vertex_t *v0, const fxl_vertex_t *v1, const fxl_vertex_t *v2,
+                              int32_t *q0, int32_t *q1, int32_t *q2)
+{
+    int32_t wmin = v0->cw;
+    if (v1->cw < wmin) wmin = v1->cw;
+    if (v2->cw < wmin) wmin = v2->cw;
+    if (v0->cw != wmin)
+        *q0 = fxl__qdiv(wmin, v0->cw);
+    if (v1->cw != wmin)
+        *q1 = fxl__qdiv(wmin, v1->cw);
+    if (v2->cw != wmin)
+        *q2 = fxl__qdiv(wmin, v2->cw);
+}
+
 /* The small set-ups' perspective bound (the general body's, textures aside): -1 when the
  * triangle is for the general body (subdivision, or a w <= 0), 1 when it is drawn exact, with
  * q = w_min / w in Q28 (1 at the vertex of least w) in q0..q2, 0 when affine is exact enough
- * (q stays 1). uni: one colour at the three vertices, so a colour range of 0. */
+ * (q stays 1; with q0 NULL q is left to the caller). uni: one colour at the three vertices,
+ * so a colour range of 0. */
 FXL__INLINE int fxl__small_persp(const fxl_material_t *m, const fxl_vertex_t *v0,
                                  const fxl_vertex_t *v1, const fxl_vertex_t *v2, const int flat,
                                  const int uni, int32_t *q0, int32_t *q1, int32_t *q2)
@@ -2237,12 +2253,8 @@ FXL__INLINE int fxl__small_persp(const fxl_material_t *m, const fxl_vertex_t *v0
         return 0;
     if (m->state.persp != FXL_PERSP_EXACT || wmin <= 0)
         return -1;
-    if (v0->cw != wmin)
-        *q0 = fxl__qdiv(wmin, v0->cw);
-    if (v1->cw != wmin)
-        *q1 = fxl__qdiv(wmin, v1->cw);
-    if (v2->cw != wmin)
-        *q2 = fxl__qdiv(wmin, v2->cw);
+    if (q0)   /* else the caller forms them later (fxl__small_q) */
+        fxl__small_q(v0, v1, v2, q0, q1, q2);
     return 1;
 }
 
@@ -2931,7 +2943,7 @@ FXL__INLINE int fxl__raster_small(fxl__region_t *rg, const fxl_tri_t *t, const f
     cross = dx1 * dy2 - dx2 * dy1;
     if (cross == 0)
         return 1;
-    exact = fxl__small_persp(m, v0, v1, v2, flat, 0, &q0, &q1, &q2);
+    exact = fxl__small_persp(m, v0, v1, v2, flat, 0, NULL, NULL, NULL);
     if (exact < 0)
         return 0;   /* subdivision, or a w the general body handles */
 #if FXL_DEPTH_BITS
@@ -2939,68 +2951,10 @@ FXL__INLINE int fxl__raster_small(fxl__region_t *rg, const fxl_tri_t *t, const f
 #else
     (void)depth_on;
 #endif
-    /* levels 0..255: 8.16 plus the bias */
-    if (flat) {
-        c0[0] = ((int32_t)FXL_RED(m->color) << 16) + (int32_t)FXL__C_BIAS;
-        c0[1] = ((int32_t)FXL_GREEN(m->color) << 16) + (int32_t)FXL__C_BIAS;
-        c0[2] = ((int32_t)FXL_BLUE(m->color) << 16) + (int32_t)FXL__C_BIAS;
-    } else {
-        c0[0] = ((int32_t)v0->r << 16) + (int32_t)FXL__C_BIAS;
-        c0[1] = ((int32_t)v0->g << 16) + (int32_t)FXL__C_BIAS;
-        c0[2] = ((int32_t)v0->b << 16) + (int32_t)FXL__C_BIAS;
-        c1[0] = ((int32_t)v1->r << 16) + (int32_t)FXL__C_BIAS;
-        c1[1] = ((int32_t)v1->g << 16) + (int32_t)FXL__C_BIAS;
-        c1[2] = ((int32_t)v1->b << 16) + (int32_t)FXL__C_BIAS;
-        c2[0] = ((int32_t)v2->r << 16) + (int32_t)FXL__C_BIAS;
-        c2[1] = ((int32_t)v2->g << 16) + (int32_t)FXL__C_BIAS;
-        c2[2] = ((int32_t)v2->b << 16) + (int32_t)FXL__C_BIAS;
-        if (exact) {   /* colours scaled by q: c q >> 28 < 2^24 */
-            int k;
-            for (k = 0; k < 3; k++) {
-                c0[k] = fxl__cq(c0[k], q0);
-                c1[k] = fxl__cq(c1[k], q1);
-                c2[k] = fxl__cq(c2[k], q2);
-            }
-        }
-    }
     long_left = cross > 0;
     if (cross < 0) {   /* the general body's sign: differences times sgn, the area positive */
         cross = -cross;
         dx1 = -dx1; dy1 = -dy1; dx2 = -dx2; dy2 = -dy2;
-    }
-    /* Planes of the attributes in use: depth when tested or written, colour unless flat (a
-     * flat colour is constant: flat is never exact), q when exact. */
-    {
-        const uint64_t half = (uint64_t)(cross / 2);
-        const int32_t ex1 = dx1, ey1 = dy1, ex2 = dx2, ey2 = dy2;
-        fxl__rcp_t rcp = { 0, 0, 0 };
-        if (use_depth || !flat)
-            fxl__rcp_init(&rcp, (uint32_t)cross);
-        sp.d[A_U] = sp.d[A_V] = sp.d[A_Q] = 0;
-        sp.a[A_U] = sp.a[A_V] = 0;
-        sp.a[A_Q] = (uint32_t)q0;
-        sp.a[A_Z] = (uint32_t)v0->sz;
-        sp.d[A_Z] = 0;
-        if (use_depth)
-            sp.d[A_Z] = fxl__splane(&pz, v0->sz, v1->sz, v2->sz, ex1, ey1, ex2, ey2, &rcp, half);
-        else
-            pz.c = pz.gx = pz.gy = pz.sx = pz.sy = pz.acc = pz.st = 0;
-        if (!flat) {
-            sp.d[A_R] = fxl__splane(&pr, c0[0], c1[0], c2[0], ex1, ey1, ex2, ey2, &rcp, half);
-            sp.d[A_G] = fxl__splane(&pg, c0[1], c1[1], c2[1], ex1, ey1, ex2, ey2, &rcp, half);
-            sp.d[A_B] = fxl__splane(&pb, c0[2], c1[2], c2[2], ex1, ey1, ex2, ey2, &rcp, half);
-        } else {
-            pr.c = pr.gx = pr.gy = pr.sx = pr.sy = pr.acc = pr.st = 0;
-            pg = pb = pr;
-            sp.d[A_R] = sp.d[A_G] = sp.d[A_B] = 0;
-            sp.a[A_R] = (uint32_t)c0[0];
-            sp.a[A_G] = (uint32_t)c0[1];
-            sp.a[A_B] = (uint32_t)c0[2];
-        }
-        if (exact)
-            sp.d[A_Q] = fxl__splane(&pq, q0, q1, q2, ex1, ey1, ex2, ey2, &rcp, half);
-        else
-            pq.c = pq.gx = pq.gy = pq.sx = pq.sy = pq.acc = pq.st = 0;
     }
     sp.tex = NULL;
     kern = FXL__KSELECT(&sp, rg->format, exact, 0,
@@ -3033,14 +2987,103 @@ FXL__INLINE int fxl__raster_small(fxl__region_t *rg, const fxl_tri_t *t, const f
         const uint32_t stride = rg->stride;
         uint8_t *const color = rg->color;
         const int band_y0 = rg->band_y0;
-        /* row pointers of row py, stepped from row to row (MONO1: its page, from py) */
-        uint8_t *crow = mono ? color : color + (uint32_t)(ys - band_y0) * stride;
-        const uint32_t cstep = mono ? 0u : stride;
+        uint8_t *crow;
+        uint32_t cstep;
 #if FXL_DEPTH_BITS
-        fxl__depth_t *drow = use_depth ? (fxl__depth_t *)rg->depth + (uint32_t)(ys - band_y0) * rg->width : NULL;
+        fxl__depth_t *drow;
         const uint32_t width = rg->width;
 #endif
         int restart = 1;   /* the left edge (re)starts at this row: acc from the products */
+        int py0;
+        /* The edges alone down to the first row with a pixel in the region, py0: the planes
+         * only from there, and none for a triangle without one (a band often meets a
+         * triangle in rows of no pixel: the same set-up once per band). Its left edge then
+         * starts there (restart): acc from the products, the same values (modulo 2^64) as the
+         * steps from row ys would give. */
+        for (py = ys; ; py++) {
+            if (py >= ye) {
+                rg->r->stats.tris_drawn++;
+                return 1;
+            }
+            if (py > ys) {
+                if (py == pybreak && long_left)
+                    fxl__edge_set(&er, X1, Y1, X2, Y2, py);
+                else
+                    fxl__edge_step(&er);
+                if (py == pybreak && !long_left)
+                    fxl__edge_set(&el, X1, Y1, X2, Y2, py);
+                else
+                    fxl__edge_step(&el);
+            }
+            if ((el.x > rx0 ? el.x : rx0) < (er.x < rx1 ? er.x : rx1))
+                break;
+        }
+        py0 = py;
+        /* levels 0..255: 8.16 plus the bias */
+        if (flat) {
+            c0[0] = ((int32_t)FXL_RED(m->color) << 16) + (int32_t)FXL__C_BIAS;
+            c0[1] = ((int32_t)FXL_GREEN(m->color) << 16) + (int32_t)FXL__C_BIAS;
+            c0[2] = ((int32_t)FXL_BLUE(m->color) << 16) + (int32_t)FXL__C_BIAS;
+        } else {
+            c0[0] = ((int32_t)v0->r << 16) + (int32_t)FXL__C_BIAS;
+            c0[1] = ((int32_t)v0->g << 16) + (int32_t)FXL__C_BIAS;
+            c0[2] = ((int32_t)v0->b << 16) + (int32_t)FXL__C_BIAS;
+            c1[0] = ((int32_t)v1->r << 16) + (int32_t)FXL__C_BIAS;
+            c1[1] = ((int32_t)v1->g << 16) + (int32_t)FXL__C_BIAS;
+            c1[2] = ((int32_t)v1->b << 16) + (int32_t)FXL__C_BIAS;
+            c2[0] = ((int32_t)v2->r << 16) + (int32_t)FXL__C_BIAS;
+            c2[1] = ((int32_t)v2->g << 16) + (int32_t)FXL__C_BIAS;
+            c2[2] = ((int32_t)v2->b << 16) + (int32_t)FXL__C_BIAS;
+            if (exact) {   /* colours scaled by q: c q >> 28 < 2^24 */
+                int k;
+                fxl__small_q(v0, v1, v2, &q0, &q1, &q2);
+                for (k = 0; k < 3; k++) {
+                    c0[k] = fxl__cq(c0[k], q0);
+                    c1[k] = fxl__cq(c1[k], q1);
+                    c2[k] = fxl__cq(c2[k], q2);
+                }
+            }
+        }
+        /* Planes of the attributes in use: depth when tested or written, colour unless flat (a
+         * flat colour is constant: flat is never exact), q when exact. */
+        {
+            const uint64_t half = (uint64_t)(cross / 2);
+            const int32_t ex1 = dx1, ey1 = dy1, ex2 = dx2, ey2 = dy2;
+            fxl__rcp_t rcp = { 0, 0, 0 };
+            if (use_depth || !flat)
+                fxl__rcp_init(&rcp, (uint32_t)cross);
+            sp.d[A_U] = sp.d[A_V] = sp.d[A_Q] = 0;
+            sp.a[A_U] = sp.a[A_V] = 0;
+            sp.a[A_Q] = (uint32_t)q0;
+            sp.a[A_Z] = (uint32_t)v0->sz;
+            sp.d[A_Z] = 0;
+            if (use_depth)
+                sp.d[A_Z] = fxl__splane(&pz, v0->sz, v1->sz, v2->sz, ex1, ey1, ex2, ey2, &rcp, half);
+            else
+                pz.c = pz.gx = pz.gy = pz.sx = pz.sy = pz.acc = pz.st = 0;
+            if (!flat) {
+                sp.d[A_R] = fxl__splane(&pr, c0[0], c1[0], c2[0], ex1, ey1, ex2, ey2, &rcp, half);
+                sp.d[A_G] = fxl__splane(&pg, c0[1], c1[1], c2[1], ex1, ey1, ex2, ey2, &rcp, half);
+                sp.d[A_B] = fxl__splane(&pb, c0[2], c1[2], c2[2], ex1, ey1, ex2, ey2, &rcp, half);
+            } else {
+                pr.c = pr.gx = pr.gy = pr.sx = pr.sy = pr.acc = pr.st = 0;
+                pg = pb = pr;
+                sp.d[A_R] = sp.d[A_G] = sp.d[A_B] = 0;
+                sp.a[A_R] = (uint32_t)c0[0];
+                sp.a[A_G] = (uint32_t)c0[1];
+                sp.a[A_B] = (uint32_t)c0[2];
+            }
+            if (exact)
+                sp.d[A_Q] = fxl__splane(&pq, q0, q1, q2, ex1, ey1, ex2, ey2, &rcp, half);
+            else
+                pq.c = pq.gx = pq.gy = pq.sx = pq.sy = pq.acc = pq.st = 0;
+        }
+        /* row pointers of row py, stepped from row to row (MONO1: its page, from py) */
+        crow = mono ? color : color + (uint32_t)(py0 - band_y0) * stride;
+        cstep = mono ? 0u : stride;
+#if FXL_DEPTH_BITS
+        drow = use_depth ? (fxl__depth_t *)rg->depth + (uint32_t)(py0 - band_y0) * rg->width : NULL;
+#endif
 /* OP(k, plane) for each plane in use */
 #define FXL__SALL(OP) do { \
         if (use_depth) OP(A_Z, pz); \
@@ -3049,9 +3092,9 @@ FXL__INLINE int fxl__raster_small(fxl__region_t *rg, const fxl_tri_t *t, const f
     } while (0)
 #define FXL__SACC(k, p) ((p).acc += (p).st)
 #define FXL__SACC1(k, p) ((p).acc += (p).gx)
-        for (py = ys; py < ye; py++) {
+        for (; py < ye; py++) {
             int xl, xr, xs, xend, n;
-            if (py > ys) {
+            if (py > py0) {
                 crow += cstep;
 #if FXL_DEPTH_BITS
                 if (drow)

@@ -57,3 +57,10 @@ TEST_TARGETS += test-bench
 test-bench: $(VENV_STAMP) $(BUILD)/o2/render_bench $(BUILD)/san/render_bench
 	@$(SUITE) test-bench.o2 -- $(VPY) tests/bench/smoke.py $(BUILD)/o2/render_bench
 	@$(SUITE) test-bench.san -- $(VPY) tests/bench/smoke.py $(BUILD)/san/render_bench
+
+# Issue 6: drawing in 8-row bands costs at most 15 % more than one band (Cortex-M0 -O2 tris8000
+# 320x240, counted under unicorn; tests/bench/band_cost.py builds the benchmark's M0 image).
+.PHONY: test-band-cost
+TEST_TARGETS += test-band-cost
+test-band-cost: $(VENV_STAMP)
+	@$(SUITE) test-band-cost -- $(VPY) tests/bench/band_cost.py
