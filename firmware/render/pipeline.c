@@ -1203,26 +1203,28 @@ static void fxl__clip_tri(fxl__frame_t *f, uint32_t i0, uint32_t i1, uint32_t i2
 /* ------------------------------------------------------------------ objects */
 #if FXL_CULL_OBJECTS
 static inline uint32_t fxl__abs32u(int32_t v) { return v < 0 ? 0u - (uint32_t)v : (uint32_t)v; }
-static int fxl__sphere_culled(const fxl__frame_t *f, const q16_t *mv, const fxl_object_t *o)
+static int fxl__sphere_culled(const fxl__frame_t *f, const q16_mat4_t *view, const fxl_object_t *o)
 {
     const q16_t *P = f->scene->camera.proj.m;
     const fxl_mesh_t *mesh = o->mesh;
+    q16_mat4_t mv;
     q16_t cx, cy, cz;
     uint64_t scale2 = 0;
     uint32_t scale, e;
     uint64_t rad;
     int c, p;
-    /* The test in view space: view * model rounded once to q16 (mv: the camera's and the
+    /* The test in view space: view * model rounded once to q16 (the camera's and the
      * object's translations cancel there, however far both are from the world's origin),
      * the frustum's planes from the projection alone, whose coefficients are exact. */
-    cx = fxl__row(mv, 0, mesh->bound_center.x, mesh->bound_center.y, mesh->bound_center.z);
-    cy = fxl__row(mv, 1, mesh->bound_center.x, mesh->bound_center.y, mesh->bound_center.z);
-    cz = fxl__row(mv, 2, mesh->bound_center.x, mesh->bound_center.y, mesh->bound_center.z);
+    q16_mat4_mul(&mv, view, &o->model);
+    cx = fxl__row(mv.m, 0, mesh->bound_center.x, mesh->bound_center.y, mesh->bound_center.z);
+    cy = fxl__row(mv.m, 1, mesh->bound_center.x, mesh->bound_center.y, mesh->bound_center.z);
+    cz = fxl__row(mv.m, 2, mesh->bound_center.x, mesh->bound_center.y, mesh->bound_center.z);
     for (c = 0; c < 3; c++) {
         uint64_t s = 0;
         int k;
         for (k = 0; k < 3; k++)
-            s += (uint64_t)((int64_t)mv[c * 4 + k] * mv[c * 4 + k]) >> 2;
+            s += (uint64_t)((int64_t)mv.m[c * 4 + k] * mv.m[c * 4 + k]) >> 2;
         if (s > scale2)
             scale2 = s;
     }
@@ -1417,7 +1419,7 @@ FXL__INLINE q16_vec3_t fxl__eye_normal(const fxl__nrm_t *nt, q16_vec3_t n)
  * to the 8.8 colour (lr, lg, lb): per light that reaches the vertex (n.l > 0), (n.h)^shininess
  * (or (r.e)^shininess, FXL_SPECULAR_PHONG) times the light and the specular colour. Out of
  * the vertex loop: a material without specular never comes here. */
-static void fxl__specular(const fxl__frame_t *f, const q16_t *mv, const fxl_material_t *mat,
+static void fxl__specular(const fxl__frame_t *f, const q16_mat4_t *mv, const fxl_material_t *mat,
                           q16_vec3_t p, q16_vec3_t n, int64_t *l)
 {
     int64_t sa[3] = { 0, 0, 0 };
@@ -1429,9 +1431,9 @@ static void fxl__specular(const fxl__frame_t *f, const q16_t *mv, const fxl_mate
         if (fxl__dot_unit(n, f->light_dir[k]) <= 0)
             continue;
         if (!have_eye) {
-            q16_t px = fxl__row(mv, 0, p.x, p.y, p.z);
-            q16_t py = fxl__row(mv, 1, p.x, p.y, p.z);
-            q16_t pz = fxl__row(mv, 2, p.x, p.y, p.z);
+            q16_t px = fxl__row(mv->m, 0, p.x, p.y, p.z);
+            q16_t py = fxl__row(mv->m, 1, p.x, p.y, p.z);
+            q16_t pz = fxl__row(mv->m, 2, p.x, p.y, p.z);
             eye = fxl__normalize64(-(int64_t)px, -(int64_t)py, -(int64_t)pz);
             have_eye = 1;
         }
@@ -1457,8 +1459,7 @@ static void fxl__specular(const fxl__frame_t *f, const q16_t *mv, const fxl_mate
 #endif
 
 FXL__OWN_FN
-static void fxl__do_object(fxl__frame_t *f, const q16_mat4_t *view, const q16_t *mv,
-                           const fxl_object_t *o)
+static void fxl__do_object(fxl__frame_t *f, const q16_mat4_t *view, const fxl_object_t *o)
 {
     fxl_renderer_t *r = f->r;
     const fxl_mesh_t *mesh = o->mesh;
@@ -1478,6 +1479,7 @@ static void fxl__do_object(fxl__frame_t *f, const q16_mat4_t *view, const q16_t 
     const fxl_uv_t *uvs = mesh->uvs;
 #endif
 #if FXL_LIGHTING
+    q16_mat4_t mv;
     fxl__nrm_t nt;
     const int lit = shade == FXL_SHADE_LIT && normals;
 #if FXL_SPECULAR
@@ -1522,10 +1524,12 @@ static void fxl__do_object(fxl__frame_t *f, const q16_mat4_t *view, const q16_t 
     nt.fast = 0;
     if ((shade == FXL_SHADE_LIT || shade == FXL_SHADE_ENVMAP) && normals) {
         /* Normal matrix up to a positive scale: the cofactor matrix of the upper 3x3 of
-         * view * model (mv, = det * inverse transpose), sign-corrected, exact in Q32. */
-        const q16_t *a = mv;
+         * view * model (= det * inverse transpose), sign-corrected, exact in Q32. */
+        const q16_t *a;
         int64_t det, big = 0, cof[9];
         int cof_shift = 0;
+        q16_mat4_mul(&mv, view, &o->model);
+        a = mv.m;
 #define A_(rr, cc) ((int64_t)a[(cc) * 4 + (rr)])
         for (i = 0; i < 9; i++) {
             int rr = (int)i / 3, cc = (int)i % 3;
@@ -1554,7 +1558,7 @@ static void fxl__do_object(fxl__frame_t *f, const q16_mat4_t *view, const q16_t 
             fxl__normal_fast(&nt, a);
     }
 #else
-    (void)mv;
+    (void)view;
     (void)normals;
 #endif
     base = f->base;
@@ -1645,8 +1649,8 @@ static void fxl__do_object(fxl__frame_t *f, const q16_mat4_t *view, const q16_t 
 #if FXL_LIGHTING
             if (envmap) {
                 /* sphere map: texture coordinates from the eye-space reflection vector */
-                q16_vec3_t ep = q16_vec3(fxl__row(mv, 0, p.x, p.y, p.z), fxl__row(mv, 1, p.x, p.y, p.z),
-                                         fxl__row(mv, 2, p.x, p.y, p.z));
+                q16_vec3_t ep = q16_vec3(fxl__row(mv.m, 0, p.x, p.y, p.z), fxl__row(mv.m, 1, p.x, p.y, p.z),
+                                         fxl__row(mv.m, 2, p.x, p.y, p.z));
                 fxl_envmap_sphere_uv(ep, fxl__eye_normal(&nt, n_in), &v->u, &v->v);
             }
 #endif
@@ -1674,7 +1678,7 @@ static void fxl__do_object(fxl__frame_t *f, const q16_mat4_t *view, const q16_t 
             l[2] = FXL__MUL32(cb, l[2]) >> 16;
 #if FXL_SPECULAR
             if (spec)
-                fxl__specular(f, mv, mat, p, n, l);
+                fxl__specular(f, &mv, mat, p, n, l);
 #endif
             cr = (q16_t)(l[0] > 0xFF00 ? 0xFF00 : l[0]);
             cg = (q16_t)(l[1] > 0xFF00 ? 0xFF00 : l[1]);
@@ -2350,7 +2354,6 @@ int fxl_render_frame(fxl_renderer_t *r, const fxl_scene_t *scene)
 #endif
     for (i = 0; i < scene->object_count; i++) {
         const fxl_object_t *o = &scene->objects[i];
-        q16_mat4_t mv;   /* view * model in q16: the sphere test's and the normal matrix's */
         uint32_t base;
 #if FXL__ONE_RECT
         uint32_t tris0;
@@ -2372,12 +2375,9 @@ int fxl_render_frame(fxl_renderer_t *r, const fxl_scene_t *scene)
 #endif
             if (o->mesh->tri_count == 0 || o->mesh->vertex_count == 0)
                 break;
-#if FXL_CULL_OBJECTS || FXL_LIGHTING
-            q16_mat4_mul(&mv, &scene->camera.view, &o->model);
-#endif
 #if FXL_CULL_OBJECTS
             /* a skinned pose may leave the bind-pose bound */
-            if (!o->skin && fxl__sphere_culled(&f, mv.m, o)) {
+            if (!o->skin && fxl__sphere_culled(&f, &scene->camera.view, o)) {
                 r->stats.objects_culled++;
                 break;
             }
@@ -2387,7 +2387,7 @@ int fxl_render_frame(fxl_renderer_t *r, const fxl_scene_t *scene)
             f.obj = (uint16_t)i;
             f.mat = o->material;
             base = f.vert_used;
-            fxl__do_object(&f, &scene->camera.view, mv.m, o);
+            fxl__do_object(&f, &scene->camera.view, o);
             if (f.vert_used == base)
                 break;   /* buffer full */
             fxl__lap(r, &t0, FXL_STAGE_TRANSFORM);
