@@ -30,7 +30,6 @@ from __future__ import annotations
 import os
 import random
 import re
-import threading
 from dataclasses import dataclass, field
 from typing import Callable, Dict, List, Optional, Set, Tuple
 
@@ -44,6 +43,7 @@ from fixel.transport.fault import Faults, FaultTransport
 from fixel.transport.serial import SerialTransport
 from fixel.transport.sim import SimProcess, sim_binary
 from test_e2e import cube_blob
+from test_link import run_bounded
 
 W, H = 32, 16
 RUN_SECONDS = 60.0  # a run that takes longer hangs
@@ -339,22 +339,11 @@ def run_seed(seed: int, steps: int = 120) -> Run:
 
 
 def bounded(seed: int) -> Run:
-    out: List[object] = []
-
-    def target() -> None:
-        try:
-            out.append(run_seed(seed))
-        except BaseException as exc:  # noqa: BLE001 - handed to the test thread
-            out.append(exc)
-
-    worker = threading.Thread(target=target, daemon=True)
-    worker.start()
-    worker.join(RUN_SECONDS)
-    assert not worker.is_alive(), f"seed {seed}: still running after {RUN_SECONDS} s"
-    if isinstance(out[0], BaseException):
-        raise out[0]
-    assert isinstance(out[0], Run)
-    return out[0]
+    out = run_bounded(lambda: run_seed(seed), RUN_SECONDS)
+    if isinstance(out, BaseException):
+        raise out
+    assert isinstance(out, Run)
+    return out
 
 
 SEED0 = int(os.environ.get("FIXEL_LINK_SEED0", "1"))
