@@ -88,24 +88,15 @@ static unsigned fxl__pblen64(uint64_t x)   /* x > 0 */
     return h ? 32u + fxl__pblen32(h) : fxl__pblen32((uint32_t)x);
 }
 
-/* a b, 32 x 32 -> 64 bits: four 16 x 16-bit products where a 64-bit multiply is a library
- * call (the Cortex-M0, FXL_MUL64 0). Out of line: inlined, the Cortex-M0 lit1000 transform
- * stage measured 2,009,197 instructions instead of 1,926,285 (spills). */
+/* a b, 32 x 32 -> 64 bits (fxl__mulu32x32, render_int.h), out of line here: inlined, the
+ * Cortex-M0 lit1000 transform stage measured 2,009,197 instructions instead of 1,926,285
+ * (spills). */
 #if defined(__GNUC__)
 __attribute__((noinline))
 #endif
 static uint64_t fxl__pmulu(uint32_t a, uint32_t b)
 {
-#if FXL_MUL64 && !defined(__ARM_ARCH_6M__)
-    return (uint64_t)a * b;
-#else
-    uint32_t al = a & 0xFFFFu, ah = a >> 16, bl = b & 0xFFFFu, bh = b >> 16;
-    uint32_t ll = al * bl, lh = al * bh, hl = ah * bl, hh = ah * bh;
-    uint32_t mid = lh + hl, midc = mid < lh;
-    uint32_t lo = ll + (mid << 16);
-    uint32_t hi = hh + (mid >> 16) + (midc << 16) + (lo < ll);
-    return ((uint64_t)hi << 32) | lo;
-#endif
+    return fxl__mulu32x32(a, b);
 }
 
 void fxl__prcp_init(fxl__prcp_t *r, uint64_t d)

@@ -1438,26 +1438,11 @@ static int64_t fxl__grad(int64_t num, int64_t den)
 #endif
 
 #if FXL__RCP
-/* 32x32 -> 64 product. The Cortex-M0 has no long multiply: four 16x16 products there. */
-static uint64_t fxl__mulu32(uint32_t a, uint32_t b)
-{
-#if FXL_MUL64 && !defined(__ARM_ARCH_6M__)
-    return (uint64_t)a * b;
-#else
-    uint32_t al = a & 0xFFFFu, ah = a >> 16, bl = b & 0xFFFFu, bh = b >> 16;
-    uint32_t ll = al * bl, lh = al * bh, hl = ah * bl, hh = ah * bh;
-    uint32_t mid = lh + hl, midc = mid < lh;
-    uint32_t lo = ll + (mid << 16);
-    uint32_t hi = hh + (mid >> 16) + (midc << 16) + (lo < ll);
-    return ((uint64_t)hi << 32) | lo;
-#endif
-}
-
 /* a b for |a|, |b| < 2^31 through the unsigned product */
 static int64_t fxl__muls32(int32_t a, int32_t b)
 {
     uint32_t ua = a < 0 ? 0u - (uint32_t)a : (uint32_t)a, ub = b < 0 ? 0u - (uint32_t)b : (uint32_t)b;
-    int64_t p = (int64_t)fxl__mulu32(ua, ub);   /* < 2^62 */
+    int64_t p = (int64_t)fxl__mulu32x32(ua, ub);   /* < 2^62 */
     return (a < 0) != (b < 0) ? -p : p;
 }
 
@@ -1530,7 +1515,7 @@ static void fxl__rcp_init(fxl__rcp_t *r, uint32_t c)
 /* (u1 : u0) / d for u1 < d: the quotient digit, the remainder in *rem. */
 static uint32_t fxl__div21(uint32_t u1, uint32_t u0, const fxl__rcp_t *r, uint32_t *rem)
 {
-    uint64_t p = fxl__mulu32(r->v, u1) + (((uint64_t)u1 << 32) | u0);   /* modulo 2^64 */
+    uint64_t p = fxl__mulu32x32(r->v, u1) + (((uint64_t)u1 << 32) | u0);   /* modulo 2^64 */
     uint32_t q1 = (uint32_t)(p >> 32) + 1u, q0 = (uint32_t)p;
     uint32_t rr = u0 - q1 * r->d;
     if (rr > q0) {

@@ -192,6 +192,22 @@ static inline int32_t fxl__sat32(int64_t v)
     return v > INT32_MAX ? INT32_MAX : v < INT32_MIN ? INT32_MIN : (int32_t)v;
 #endif
 }
+/* a b, 32 x 32 -> 64 bits (the raster's reciprocals, the projection's divisions). The
+ * Cortex-M0 has no long multiply, and a 64-bit one is a library call there (FXL_MUL64 0):
+ * four 16 x 16-bit products instead. */
+static inline uint64_t fxl__mulu32x32(uint32_t a, uint32_t b)
+{
+#if FXL_MUL64 && !defined(__ARM_ARCH_6M__)
+    return (uint64_t)a * b;
+#else
+    uint32_t al = a & 0xFFFFu, ah = a >> 16, bl = b & 0xFFFFu, bh = b >> 16;
+    uint32_t ll = al * bl, lh = al * bh, hl = ah * bl, hh = ah * bh;
+    uint32_t mid = lh + hl, midc = mid < lh;
+    uint32_t lo = ll + (mid << 16);
+    uint32_t hi = hh + (mid >> 16) + (midc << 16) + (lo < ll);
+    return ((uint64_t)hi << 32) | lo;
+#endif
+}
 /* ceil(n / d) for d > 0. */
 static inline int64_t fxl__ceil_div(int64_t n, int64_t d)
 {
