@@ -87,9 +87,11 @@ include $(wildcard host/*.mk)
 demo: $(DEMO_TARGETS)
 
 # Every suite runs even when an earlier one fails; the summary then decides.
+# Suites run FIXEL_JOBS at a time (default: one per core), each one's output kept together.
+FIXEL_JOBS ?= $(shell nproc 2>/dev/null || echo 2)
 test: $(VENV_STAMP)
 	@rm -rf $(BUILD)/logs && mkdir -p $(BUILD)/logs
-	@$(MAKE) --no-print-directory -k $(TEST_TARGETS) || true
+	@$(MAKE) --no-print-directory -k -j$(FIXEL_JOBS) --output-sync=target $(TEST_TARGETS) || true
 	@$(VPY) tests/harness/summary.py $(BUILD)/logs $(TEST_TARGETS)
 
 bench: $(VENV_STAMP) $(BENCH_TARGETS)
