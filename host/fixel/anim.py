@@ -476,6 +476,13 @@ def _check_keys(data: Any, w: str) -> None:
                             f"(allowed: {', '.join(allowed)})")
 
 
+def _one_of(obj: Dict[str, Any], first: str, second: str, what: str, takes: str) -> None:
+    """Two keys of which an object takes one (a bone's "bind" or "bind_translate", a key's
+    "quat" or "rotate"): with both, one was used and the other ignored without a word."""
+    if first in obj and second in obj:
+        raise AnimError(f"{what}: both {first!r} and {second!r} are given; {takes}")
+
+
 def from_json(data: Any, source: str = "anim.json") -> Rig:
     """The animation JSON format:
     {"mesh": {"positions": [[x,y,z],...], "indices": [[a,b,c],...]},
@@ -484,7 +491,8 @@ def from_json(data: Any, source: str = "anim.json") -> Rig:
      "animation": {"duration": s, "tracks": [{"bone": i, "keys": [{"time": t,
          "rotate": [ax, ay, az, degrees] | "quat": [w,x,y,z], "translate": [x,y,z]}]}]}}
     Key times are seconds from the animation's start: >= 0, increasing strictly per track;
-    a bone has at most one track. duration (default: the last key time) is the loop's
+    a bone has at most one track; a bone takes "bind" or "bind_translate", a key "quat" or
+    "rotate", not both. duration (default: the last key time) is the loop's
     length: finite, above 0 and at least every key time."""
     w = _where(source)
     _check_keys(data, w)
@@ -497,6 +505,8 @@ def from_json(data: Any, source: str = "anim.json") -> Rig:
                    for i, b in enumerate(bones)]
         ibind = []
         for i, b in enumerate(bones):
+            _one_of(b, "bind", "bind_translate", f"{w}bones[{i}]",
+                    "a bone takes one (the inverse bind matrix, or its translation)")
             if "bind" in b:
                 ibind.append(_numbers(b["bind"], 16, f"{w}bones[{i}].bind").reshape(4, 4).T)
             else:
@@ -531,6 +541,8 @@ def from_json(data: Any, source: str = "anim.json") -> Rig:
                 for j, k in enumerate(tr["keys"]):
                     key = f"{w}animation track for bone {i} key {j}"
                     times.append(_time(k["time"], f"{key} time"))
+                    _one_of(k, "quat", "rotate", key,
+                            "a key takes one rotation (a quaternion, or axis and degrees)")
                     if "quat" in k:
                         rots.append(_numbers(k["quat"], 4, f"{key} quat"))
                     else:

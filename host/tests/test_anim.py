@@ -175,12 +175,14 @@ def test_json_rig_pose_translation_below_the_device_limit_loads() -> None:
     (lambda d: d["bones"][0].update(translate=[1.0]), r"bones\[0\]\.translate: expected 3 numbers, got \[1\.0\]"),
     (lambda d: d["bones"][1].update(bind_translate=[1.0]),
      r"bones\[1\]\.bind_translate: expected 3 numbers, got \[1\.0\]"),
-    (lambda d: d["bones"][0].update(bind=[1.0] * 12), r"bones\[0\]\.bind: expected 16 numbers"),
+    (lambda d: d["bones"][0].update(bind=[1.0] * 12) or d["bones"][0].pop("bind_translate"),
+     r"bones\[0\]\.bind: expected 16 numbers"),
     (lambda d: d["animation"]["tracks"][0]["keys"][0].update(rotate=[0, 0, 1]),
      r"animation track for bone 1 key 0 rotate: expected 4 numbers, got \[0, 0, 1\]"),
     (lambda d: d["animation"]["tracks"][0]["keys"][0].update(translate=[1, 2, 3, 4]),
      r"animation track for bone 1 key 0 translate: expected 3 numbers"),
-    (lambda d: d["animation"]["tracks"][0]["keys"][0].update(quat=[1, 0, 0, True]),
+    (lambda d: d["animation"]["tracks"][0]["keys"][0].update(quat=[1, 0, 0, True])
+     or d["animation"]["tracks"][0]["keys"][0].pop("rotate"),
      r"animation track for bone 1 key 0 quat: expected 4 numbers"),
 ], ids=["translate", "bind-translate", "bind", "rotate", "key-translate", "quat-bool"])
 def test_json_rig_vectors_of_the_wrong_length(change: Callable[[Dict[str, Any]], Any], match: str) -> None:
@@ -191,6 +193,33 @@ def test_json_rig_vectors_of_the_wrong_length(change: Callable[[Dict[str, Any]],
     change(d)
     with pytest.raises(fa.AnimError, match=r"x\.json: " + match):
         fa.from_json(d, "x.json")
+
+
+@pytest.mark.parametrize("change, match", [
+    (lambda d: d["bones"][1].update(bind=[1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0, -5, 0, 0, 1]),
+     r"bones\[1\]: both 'bind' and 'bind_translate' are given; a bone takes one"),
+    (lambda d: d["animation"]["tracks"][1]["keys"][2].update(quat=[0, 0, 0, 1]),
+     r"animation track for bone 2 key 2: both 'quat' and 'rotate' are given; a key takes one "
+     r"rotation"),
+], ids=["bind", "rotation"])
+def test_json_rig_both_of_a_pair_refused(change: Callable[[Dict[str, Any]], Any], match: str) -> None:
+    """A bone with both "bind" and "bind_translate" took "bind" and ignored the other; a key
+    with both "quat" and "rotate" took "quat": the file said two things and one was dropped."""
+    with pytest.raises(fa.AnimError, match=r"arm\.json: " + match):
+        fa.from_json(_arm_with(change), "arm.json")
+
+
+def test_json_rig_bind_and_quat_alone_load() -> None:
+    def change(d: Dict[str, Any]) -> None:
+        del d["bones"][1]["bind_translate"]
+        d["bones"][1]["bind"] = [1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0, -1, 0, 0, 1]
+        key = d["animation"]["tracks"][1]["keys"][1]
+        del key["rotate"]
+        key["quat"] = [math.cos(math.radians(15)), 0, 0, math.sin(math.radians(15))]
+    rig = fa.from_json(_arm_with(change), "arm.json")
+    ref = fa.from_json(arm_json(3), "arm.json")
+    np.testing.assert_allclose(rig.skeleton.inverse_bind, ref.skeleton.inverse_bind)
+    np.testing.assert_allclose(rig.animation.sample(1.0), ref.animation.sample(1.0), atol=1e-12)
 
 
 def test_cli_json_rig_translate_of_one_number(tmp_path: Path, capsys: pytest.CaptureFixture) -> None:

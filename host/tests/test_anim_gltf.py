@@ -498,6 +498,7 @@ def test_inverse_bind_matrix_not_affine(tmp_path: Path) -> None:
                                            r"row is \(0\.5, 0, 0, 1\), not \(0, 0, 0, 1\)"):
         _load(tmp_path, lambda d: _inverse_bind(d, lambda ib: ib.__setitem__((1, 3, 0), 0.5)))
     data = arm_json()
+    del data["bones"][2]["bind_translate"]  # a bone takes bind or bind_translate
     data["bones"][2]["bind"] = [1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0, -2, 0, 0, 2]  # column-major
     with pytest.raises(fa.AnimError, match=r"arm\.json: bone 2: the inverse bind matrix's last "
                                            r"row is \(0, 0, 0, 2\)"):
