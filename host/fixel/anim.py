@@ -537,6 +537,10 @@ def from_json(data: Any, source: str = "anim.json") -> Rig:
                     raise AnimError(f"{w}animation tracks {seen[i]} and {n_tr} both animate "
                                     f"bone {i}; a bone takes one track")
                 seen[i] = n_tr
+                if not tr["keys"]:  # the default duration (the last key time) raised IndexError
+                    raise AnimError(f"{w}animation track {n_tr} (bone {i}) has no keys; a track "
+                                    f"takes one key or more (a bone without a track keeps its "
+                                    f"rest pose)")
                 times, rots, poss = [], [], []
                 for j, k in enumerate(tr["keys"]):
                     key = f"{w}animation track for bone {i} key {j}"

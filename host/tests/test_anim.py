@@ -209,6 +209,19 @@ def test_json_rig_both_of_a_pair_refused(change: Callable[[Dict[str, Any]], Any]
         fa.from_json(_arm_with(change), "arm.json")
 
 
+@pytest.mark.parametrize("duration", [None, 2.0])
+def test_json_rig_track_without_keys_refused(duration: Any) -> None:
+    """A track with "keys": [] raised "malformed animation JSON: IndexError" (the default
+    duration is the last key time), or with a duration got as far as validate."""
+    def change(d: Dict[str, Any]) -> None:
+        d["animation"]["tracks"][1]["keys"] = []
+        if duration is None:
+            del d["animation"]["duration"]
+    with pytest.raises(fa.AnimError, match=r"^arm\.json: animation track 1 \(bone 2\) has no "
+                                           r"keys; a track takes one key or more"):
+        fa.from_json(_arm_with(change), "arm.json")
+
+
 def test_json_rig_bind_and_quat_alone_load() -> None:
     def change(d: Dict[str, Any]) -> None:
         del d["bones"][1]["bind_translate"]
