@@ -316,6 +316,8 @@ _OBJ_SLOTS = re.compile(rb"(?<![/\w-])-?\d+/(-?\d*)(?:/(-?\d*))?")
 _OBJ_WHAT = ("texture coordinate", "vt"), ("normal", "vn")
 #: a v or vn line with fewer than the 3 numbers x y z (after _obj_text)
 _OBJ_SHORT_V = re.compile(rb"^vn?(?: +[^ \n]+){0,2} *$", re.M)
+#: a vt line with fewer than the 2 numbers u v (after _obj_text)
+_OBJ_SHORT_VT = re.compile(rb"^vt(?: +[^ \n]+)? *$", re.M)
 #: a number of a v, vt or vn line as trimesh reads it (nan and inf are checked apart)
 _OBJ_NUMBER = (rb"[-+]?(?:(?:\d+(?:\.\d*)?|\.\d+)(?:[eE][-+]?\d+)?"
                rb"|[nN][aA][nN]|[iI][nN][fF](?:[iI][nN][iI][tT][yY])?)")
@@ -402,11 +404,15 @@ def _precheck_obj(data: bytes, name: str) -> None:
     by its line and its entry. A fast pass finds whether there is one; _precheck_obj_lines
     then names it (and checks the negative, relative indices, which count back from the
     lines before them)."""
-    short_v = _OBJ_SHORT_V.search(data)
-    if short_v is not None:  # trimesh read the numbers of all lines as one list, in threes
-        line = data.count(b"\n", 0, short_v.start()) + 1
-        raise InputError(f"{name}: line {line}: '{short_v.group(0).decode(errors='replace')}' "
-                         f"has fewer than 3 numbers (x y z)")
+    shorts = [(m.start(), m.group(0), need) for m, need in
+              ((_OBJ_SHORT_V.search(data), "3 numbers (x y z)"),
+               (_OBJ_SHORT_VT.search(data), "2 numbers (u v)")) if m is not None]
+    if shorts:  # trimesh read the numbers of all lines as one list, in threes (in twos for
+        # vt; a vt of one number gave uvs of one column, refused as a bare shape)
+        at, text, need = min(shorts)
+        line = data.count(b"\n", 0, at) + 1
+        raise InputError(f"{name}: line {line}: '{text.decode(errors='replace')}' has fewer "
+                         f"than {need}")
     _precheck_obj_finite(data, name)
     if not _obj_lines_ok(data):
         _precheck_obj_lines(data, name)

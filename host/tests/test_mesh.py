@@ -464,6 +464,25 @@ def test_obj_vertex_with_two_numbers_refused(tmp_path: Path, text: bytes, line: 
         fm.load(p)
 
 
+@pytest.mark.parametrize("text, line, entry", [
+    (b"v 0 0 0\nv 1 0 0\nv 0 1 0\nvt 0.5\nvt 0 0\nvt 1 0\nf 1/1 2/2 3/3\n", 4, "vt 0.5"),
+    (b"v 0 0 0\nv 1 0 0\nv 0 1 0\nvt 0\nvt 1\nvt 0.5\nf 1/1 2/2 3/3\n", 4, "vt 0"),
+    (b"v 0 0 0\r\nv 1 0 0\r\n\tvt 0 0\r\nv 0 1 0\r\nvt 1\r\nf 1/1 2/1 3/1\r\n", 5, "vt 1"),
+    (b"v 0 0 0\nv 1 0 0\nv 0 1 0\nvt\nvt 0 0\nvt 1 0\nf 1/1 2/2 3/3\n", 4, "vt"),
+], ids=["one-of-three", "all-one", "crlf-tab", "none"])
+def test_obj_uv_with_one_number_refused(tmp_path: Path, text: bytes, line: int,
+                                        entry: str) -> None:
+    """A vt line of one number ended in "uvs must have one entry per vertex (3), got shape
+    (3, 1)" (trimesh cut every vt line to one column), naming neither the line nor the
+    entry; a bare 'vt' was skipped, and the faces' texture coordinates were then named out
+    of range."""
+    p = tmp_path / "short.obj"
+    p.write_bytes(text)
+    with pytest.raises(InputError, match=rf"short\.obj: line {line}: '{entry}' has fewer than "
+                                         r"2 numbers \(u v\)$"):
+        fm.load(p)
+
+
 @pytest.mark.parametrize("fmt", ["binary_little_endian", "ascii"])
 def test_ply_negative_element_count_refused(tmp_path: Path, fmt: str) -> None:
     """'element vertex -3' in a binary PLY ended in "ValueError: buffer size must be a
