@@ -360,12 +360,44 @@ def _not_a_number(v: Any) -> Optional[Tuple[str, str]]:
         at, x = stack.pop()
         if isinstance(x, list):
             stack.extend((f"{at}[{i}]", y) for i, y in reversed(list(enumerate(x))))
-        elif isinstance(x, bool):
-            return at, f"a boolean ({str(x).lower()})"
-        elif not isinstance(x, (int, float)):
-            return at, ("null" if x is None else f"a string ({x!r})" if isinstance(x, str)
-                        else "an object" if isinstance(x, dict) else type(x).__name__)
+        elif isinstance(x, bool) or not isinstance(x, (int, float)):
+            return at, _json_kind(x)
     return None
+
+
+def _json_kind(v: Any) -> str:
+    """What a JSON value is, for a message: "a string ('0')", "a list", "null"."""
+    if isinstance(v, bool):
+        return f"a boolean ({str(v).lower()})"
+    if isinstance(v, (int, float)):
+        return "a number"
+    return ("null" if v is None else f"a string ({v!r})" if isinstance(v, str)
+            else "an object" if isinstance(v, dict) else "a list" if isinstance(v, list)
+            else type(v).__name__)
+
+
+def _part(v: Any, at: str, w: str) -> Dict[str, Any]:
+    """An object of the file at JSON path `at`; a list or a number there escaped as
+    "malformed animation JSON: TypeError('list indices must be integers ...')"."""
+    if not isinstance(v, dict):
+        raise AnimError(f"{w}{at}: expected an object, got {_json_kind(v)}")
+    return v
+
+
+def _member(obj: Dict[str, Any], key: str, at: str, w: str) -> Any:
+    """A key the format requires (host/ANIM.md); missing, it was "malformed animation JSON:
+    KeyError('joints')", which named neither the object nor the file's word for it."""
+    if key not in obj:
+        raise AnimError(f"{w}{at}: missing key {key!r}")
+    return obj[key]
+
+
+def _entries(v: Any, at: str, w: str) -> List[Any]:
+    """A JSON list at path `at`: a dict there was iterated over its keys (an empty one read as
+    no tracks without a word), a number raised a bare TypeError."""
+    if not isinstance(v, list):
+        raise AnimError(f"{w}{at}: expected a list, got {_json_kind(v)}")
+    return v
 
 
 def _array(v: Any, what: str, expected: str) -> np.ndarray:
@@ -497,10 +529,12 @@ def from_json(data: Any, source: str = "anim.json") -> Rig:
     w = _where(source)
     _check_keys(data, w)
     try:
-        m = data["mesh"]
-        mesh = fmesh.from_arrays(m["positions"], m["indices"], normals=m.get("normals"),
-                                 name=source)
-        bones = data["bones"]
+        top = _part(data, "(top level)", w)
+        m = _part(_member(top, "mesh", "(top level)", w), "mesh", w)
+        mesh = fmesh.from_arrays(_member(m, "positions", "mesh", w), _member(m, "indices", "mesh", w),
+                                 normals=m.get("normals"), name=source)
+        bones = [_part(b, f"bones[{i}]", w)
+                 for i, b in enumerate(_entries(_member(top, "bones", "(top level)", w), "bones", w))]
         parents = [_index(b.get("parent", -1), f"{w}bones[{i}].parent")
                    for i, b in enumerate(bones)]
         ibind = []
@@ -513,15 +547,15 @@ def from_json(data: Any, source: str = "anim.json") -> Rig:
                 mm = np.eye(4)
                 mm[:3, 3] = -_numbers(b.get("bind_translate", [0, 0, 0]), 3, f"{w}bones[{i}].bind_translate")
                 ibind.append(mm)
-        sk = data["skin"]
-        joints = _skin_rows(sk["joints"], f"{w}skin joints", "integer bone indices")
+        sk = _part(_member(top, "skin", "(top level)", w), "skin", w)
+        joints = _skin_rows(_member(sk, "joints", "skin", w), f"{w}skin joints", "integer bone indices")
         if not np.all(np.isfinite(joints)) or np.any(joints != np.floor(joints)):
             raise AnimError(f"{w}skin joints must be integer bone indices")
-        weights = _skin_rows(sk["weights"], f"{w}skin weights", "numbers")
+        weights = _skin_rows(_member(sk, "weights", "skin", w), f"{w}skin weights", "numbers")
         joints = _joint_indices(joints, weights, len(bones), w)
         anim = None
-        if "animation" in data:
-            a = data["animation"]
+        if "animation" in top:
+            a = _part(top["animation"], "animation", w)
             tracks = [Track(np.zeros(1), np.array([[1.0, 0, 0, 0]]), np.zeros((1, 3)))
                       for _ in bones]
             rest = [_numbers(b.get("translate", [0, 0, 0]), 3, f"{w}bones[{i}].translate")
@@ -529,22 +563,27 @@ def from_json(data: Any, source: str = "anim.json") -> Rig:
             for i in range(len(bones)):
                 tracks[i].translations = np.asarray([rest[i]], dtype=np.float64)
             seen: Dict[int, int] = {}  # bone -> its track's position in "tracks"
-            for n_tr, tr in enumerate(a["tracks"]):
-                i = _index(tr["bone"], f"{w}animation track bone")
+            for n_tr, tr in enumerate(_entries(_member(a, "tracks", "animation", w),
+                                               "animation.tracks", w)):
+                at = f"animation.tracks[{n_tr}]"
+                tr = _part(tr, at, w)
+                i = _index(_member(tr, "bone", at, w), f"{w}animation track bone")
                 if not 0 <= i < len(bones):
                     raise AnimError(f"{w}animation track for bone {i}: no such bone")
                 if i in seen:  # the later one replaced the first, and nothing said so
                     raise AnimError(f"{w}animation tracks {seen[i]} and {n_tr} both animate "
                                     f"bone {i}; a bone takes one track")
                 seen[i] = n_tr
-                if not tr["keys"]:  # the default duration (the last key time) raised IndexError
+                keys = _entries(_member(tr, "keys", at, w), f"{at}.keys", w)
+                if not keys:  # the default duration (the last key time) raised IndexError
                     raise AnimError(f"{w}animation track {n_tr} (bone {i}) has no keys; a track "
                                     f"takes one key or more (a bone without a track keeps its "
                                     f"rest pose)")
                 times, rots, poss = [], [], []
-                for j, k in enumerate(tr["keys"]):
+                for j, k in enumerate(keys):
                     key = f"{w}animation track for bone {i} key {j}"
-                    times.append(_time(k["time"], f"{key} time"))
+                    k = _part(k, f"{at}.keys[{j}]", w)
+                    times.append(_time(_member(k, "time", f"{at}.keys[{j}]", w), f"{key} time"))
                     _one_of(k, "quat", "rotate", key,
                             "a key takes one rotation (a quaternion, or axis and degrees)")
                     if "quat" in k:

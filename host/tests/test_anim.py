@@ -147,7 +147,7 @@ def _arm_with(change) -> dict:
     (lambda d: d["bones"][1].update(parent=0.7), r"bones\[1\]\.parent: expected an integer, got 0\.7"),
     (lambda d: d["animation"]["tracks"][0].update(bone=1.5), r"track bone: expected an integer"),
     (lambda d: d["skin"]["joints"][0].__setitem__(0, 0.9), r"skin joints must be integer"),
-    (lambda d: d["bones"].__setitem__(0, [1]), r"malformed animation JSON: AttributeError"),
+    (lambda d: d["bones"].__setitem__(0, [1]), r"bones\[0\]: expected an object, got a list"),
     (lambda d: d["animation"]["tracks"][0]["keys"][0].update(time=10**400),
      r"malformed animation JSON: OverflowError"),
     (lambda d: d["animation"]["tracks"][1]["keys"][0].update(time=-1),
@@ -165,6 +165,39 @@ def test_json_rig_bad_values(tmp_path: Path, change, match: str) -> None:
     of 4096 or more, which the device's SET_BONES refuses, loaded and failed only on the device."""
     with pytest.raises(fa.AnimError, match=match):
         fa.from_json(_arm_with(change), "arm.json")
+
+
+@pytest.mark.parametrize("change, match", [
+    (lambda d: d.pop("mesh"), r"\(top level\): missing key 'mesh'"),
+    (lambda d: d.pop("skin"), r"\(top level\): missing key 'skin'"),
+    (lambda d: d["skin"].pop("weights"), r"skin: missing key 'weights'"),
+    (lambda d: d["mesh"].pop("indices"), r"mesh: missing key 'indices'"),
+    (lambda d: d["animation"].pop("tracks"), r"animation: missing key 'tracks'"),
+    (lambda d: d["animation"]["tracks"][1].pop("keys"),
+     r"animation\.tracks\[1\]: missing key 'keys'"),
+    (lambda d: d["animation"]["tracks"][0]["keys"][2].pop("time"),
+     r"animation\.tracks\[0\]\.keys\[2\]: missing key 'time'"),
+    (lambda d: d.update(skin=[]), r"skin: expected an object, got a list"),
+    (lambda d: d.update(animation=None), r"animation: expected an object, got null"),
+    (lambda d: d.update(bones=3), r"bones: expected a list, got a number"),
+    (lambda d: d["animation"].update(tracks={}), r"animation\.tracks: expected a list, got an object"),
+    (lambda d: d["animation"]["tracks"][0].update(keys={"time": 0}),
+     r"animation\.tracks\[0\]\.keys: expected a list, got an object"),
+    (lambda d: d["animation"]["tracks"][1]["keys"].__setitem__(1, [1, [0, 0, 1, 30]]),
+     r"animation\.tracks\[1\]\.keys\[1\]: expected an object, got a list"),
+], ids=["mesh", "skin", "weights", "indices", "tracks", "keys", "time", "skin-list",
+        "animation-null", "bones-number", "tracks-object", "keys-object", "key-list"])
+def test_json_rig_structure_named_by_path(change: Callable[[Dict[str, Any]], Any], match: str) -> None:
+    """A key the format requires, missing, was "malformed animation JSON: KeyError('weights')";
+    an object where a list belongs (or the other way round) a bare TypeError of Python's
+    indexing; and "tracks": {} loaded as no tracks at all, without a word."""
+    with pytest.raises(fa.AnimError, match=r"^arm\.json: " + match + "$"):
+        fa.from_json(_arm_with(change), "arm.json")
+
+
+def test_json_rig_top_level_not_an_object() -> None:
+    with pytest.raises(fa.AnimError, match=r"^arm\.json: \(top level\): expected an object, got a list$"):
+        fa.from_json([], "arm.json")
 
 
 def test_json_rig_pose_translation_below_the_device_limit_loads() -> None:
