@@ -335,11 +335,25 @@ def load(path: Union[str, os.PathLike[str]]) -> Rig:
     raise AnimError(f"{p}: not a rig file (.gltf, .glb or .json)")
 
 
+_TOO_LARGE = "a number is too large (beyond the double range)"
+
+
 def _index(v: Any, what: str) -> int:
-    """An integer index from JSON; int() alone took 0.7 as bone 0."""
-    if isinstance(v, bool) or not isinstance(v, (int, float)) or v != int(v):
+    """An integer index from JSON; int() alone took 0.7 as bone 0, and NaN or Infinity (which
+    Python's json reads) escaped as a ValueError or OverflowError of int()."""
+    if (isinstance(v, bool) or not isinstance(v, (int, float))
+            or (isinstance(v, float) and not math.isfinite(v)) or v != int(v)):
         raise AnimError(f"{what}: expected an integer, got {v!r}")
     return int(v)
+
+
+def _double(v: Union[int, float], what: str) -> float:
+    """A JSON number as a double: an integer beyond its range (10**400, which Python's json
+    reads exactly) escaped as "malformed animation JSON: OverflowError"."""
+    try:
+        return float(v)
+    except OverflowError:
+        raise AnimError(f"{what}: {_TOO_LARGE}") from None
 
 
 def _numbers(v: Any, n: int, what: str) -> np.ndarray:
@@ -348,7 +362,7 @@ def _numbers(v: Any, n: int, what: str) -> np.ndarray:
     if (not isinstance(v, list) or len(v) != n
             or not all(isinstance(x, (int, float)) and not isinstance(x, bool) for x in v)):
         raise AnimError(f"{what}: expected {n} numbers, got {v!r}")
-    return np.asarray(v, dtype=np.float64)
+    return np.asarray([_double(x, what) for x in v], dtype=np.float64)
 
 
 def _not_a_number(v: Any) -> Optional[Tuple[str, str]]:
@@ -406,7 +420,10 @@ def _array(v: Any, what: str, expected: str) -> np.ndarray:
     bad = _not_a_number(v)
     if bad is not None:
         raise AnimError(f"{what}: expected {expected}, got {bad[1]} at {bad[0] or 'the top'}")
-    return np.asarray(v, dtype=np.float64)
+    try:
+        return np.asarray(v, dtype=np.float64)
+    except OverflowError:
+        raise AnimError(f"{what}: {_TOO_LARGE}") from None
 
 
 def _skin_rows(v: Any, what: str, expected: str) -> np.ndarray:
@@ -446,18 +463,18 @@ def _time(v: Any, what: str) -> float:
     """A key time from JSON; float() alone took true as 1 s and the string "1" as well."""
     if isinstance(v, bool) or not isinstance(v, (int, float)):
         raise AnimError(f"{what}: expected a number of seconds, got {v!r}")
-    return float(v)
+    return _double(v, what)
 
 
 def _duration(v: Any, what: str) -> float:
     """An animation's length in seconds: finite and above 0. Animation.sample loops only over
     a duration above 0, so 0, a negative one or NaN played the keys once and then held the
     last pose, and inf never looped: none of them is a loop length."""
-    if (isinstance(v, bool) or not isinstance(v, (int, float))
-            or not math.isfinite(float(v)) or float(v) <= 0):
+    d = _double(v, what) if isinstance(v, (int, float)) and not isinstance(v, bool) else None
+    if d is None or not math.isfinite(d) or d <= 0:
         raise AnimError(f"{what}: expected a number of seconds above 0 (the loop's length), "
                         f"got {v!r}")
-    return float(v)
+    return d
 
 
 def _keys_within(tracks: List[Track], seen: Dict[int, int], duration: float, w: str) -> None:

@@ -149,7 +149,7 @@ def _arm_with(change) -> dict:
     (lambda d: d["skin"]["joints"][0].__setitem__(0, 0.9), r"skin joints must be integer"),
     (lambda d: d["bones"].__setitem__(0, [1]), r"bones\[0\]: expected an object, got a list"),
     (lambda d: d["animation"]["tracks"][0]["keys"][0].update(time=10**400),
-     r"malformed animation JSON: OverflowError"),
+     r"animation track for bone 1 key 0 time: a number is too large \(beyond the double range\)"),
     (lambda d: d["animation"]["tracks"][1]["keys"][0].update(time=-1),
      r"arm\.json: bone 2: key time -1 is negative; key times are seconds from the "
      r"animation's start, >= 0"),
@@ -193,6 +193,35 @@ def test_json_rig_structure_named_by_path(change: Callable[[Dict[str, Any]], Any
     indexing; and "tracks": {} loaded as no tracks at all, without a word."""
     with pytest.raises(fa.AnimError, match=r"^arm\.json: " + match + "$"):
         fa.from_json(_arm_with(change), "arm.json")
+
+
+@pytest.mark.parametrize("change, match", [
+    (lambda d: d["bones"][1].update(translate=[10**400, 0, 0]), r"bones\[1\]\.translate"),
+    (lambda d: d["bones"][2].update(bind_translate=[0, -10**400, 0]), r"bones\[2\]\.bind_translate"),
+    (lambda d: d["animation"]["tracks"][1]["keys"][1].update(rotate=[0, 0, 1, 10**400]),
+     r"animation track for bone 2 key 1 rotate"),
+    (lambda d: d["skin"]["weights"].__setitem__(3, [10**400, 0, 0, 0]), r"skin weights"),
+    (lambda d: d["skin"]["joints"].__setitem__(3, [10**400, 0, 0, 0]), r"skin joints"),
+    (lambda d: d["animation"].update(duration=10**400), r"animation duration"),
+], ids=["translate", "bind-translate", "rotate", "weights", "joints", "duration"])
+def test_json_rig_integer_beyond_the_double_range_named(change: Callable[[Dict[str, Any]], Any],
+                                                         match: str) -> None:
+    """Python's json reads 10**400 as an exact integer; converting it to a double escaped as
+    "malformed animation JSON: OverflowError('int too large to convert to float')"."""
+    with pytest.raises(fa.AnimError, match=r"^arm\.json: " + match + r": a number is too large "
+                                           r"\(beyond the double range\)$"):
+        fa.from_json(_arm_with(change), "arm.json")
+
+
+@pytest.mark.parametrize("value", [math.inf, -math.inf, math.nan])
+def test_json_rig_index_not_finite_named(value: float) -> None:
+    """A parent of NaN or Infinity (both read by Python's json) escaped as a ValueError or
+    OverflowError of int()."""
+    with pytest.raises(fa.AnimError, match=r"^arm\.json: bones\[1\]\.parent: expected an "
+                                           r"integer, got -?(inf|nan)$"):
+        fa.from_json(_arm_with(lambda d: d["bones"][1].update(parent=value)), "arm.json")
+    with pytest.raises(fa.AnimError, match=r"^arm\.json: animation track bone: expected an integer"):
+        fa.from_json(_arm_with(lambda d: d["animation"]["tracks"][0].update(bone=value)), "arm.json")
 
 
 def test_json_rig_top_level_not_an_object() -> None:
