@@ -681,6 +681,11 @@ def _precheck_ply(data: bytes, name: str) -> None:
                 raise InputError(f"{name}: element {elements[-1][0]!r} declares property "
                                  f"{prop[3]!r} twice")
             props.append(prop)
+    for ename, count, props in elements:  # without one, trimesh raised a bare KeyError: 'z'
+        missing = [a for a in "xyz" if not any(q[0] == "scalar" and q[3] == a for q in props)]
+        if ename == "vertex" and count and missing:
+            raise InputError(f"{name}: element 'vertex' has no property {missing[0]!r}; a "
+                             f"vertex needs the numbers x, y and z")
     if fmt == "ascii":
         rows = [ln for ln in body.splitlines() if ln.strip()]
         need = sum(e[1] for e in elements)

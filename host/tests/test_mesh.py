@@ -435,6 +435,26 @@ def test_valid_text_variants_load(tmp_path: Path, ext: str, data: bytes) -> None
 
 
 @pytest.mark.parametrize("fmt", ["binary_little_endian", "ascii"])
+@pytest.mark.parametrize("props, missing", [("xy", "z"), ("xzw", "y")])
+def test_ply_vertex_without_a_coordinate_refused(tmp_path: Path, fmt: str, props: str,
+                                                  missing: str) -> None:
+    """A PLY whose vertex element declared no z (a 2D file, say) ended in "cannot parse as
+    PLY: KeyError: 'z'", which named no element and no property."""
+    head = (f"ply\nformat {fmt} 1.0\nelement vertex 3\n"
+            + "".join(f"property float {a}\n" for a in props)
+            + "element face 1\nproperty list uchar int vertex_indices\nend_header\n").encode()
+    n = len(props)
+    body = (struct.pack(f"<{3 * n}f", *range(3 * n)) + struct.pack("<B3i", 3, 0, 1, 2)
+            if fmt != "ascii" else ("".join(f"{' '.join(['1'] * n)}\n" for _ in range(3))
+                                    + "3 0 1 2\n").encode())
+    p = tmp_path / "flat.ply"
+    p.write_bytes(head + body)
+    with pytest.raises(InputError, match=rf"flat\.ply: element 'vertex' has no property "
+                                         rf"'{missing}'; a vertex needs the numbers x, y and z"):
+        fm.load(p)
+
+
+@pytest.mark.parametrize("fmt", ["binary_little_endian", "ascii"])
 def test_ply_repeated_property_refused(tmp_path: Path, fmt: str) -> None:
     """A binary PLY whose vertex element named a property twice ended in "ValueError: field
     'x' occurs more than once" (exit code 4, an I/O error) instead of naming the file."""
