@@ -61,11 +61,13 @@ static int usage(void)
             "         [--persp exact|subdiv|affine] [--stats]\n"
             "       fixel-sim render STREAM [-o out.ppm] [panel options]\n"
             "         a recorded host->device stream, as fixel-sim play STREAM (see play --help)\n"
+            "  --bands N  rows rendered at once, 0..%d (default 0: the whole frame in one band,\n"
+            "  as a number past the height; the same in serve and play)\n"
             "  -o FILE, --output FILE  the image (default out.ppm): it goes to a temporary file\n"
             "  beside FILE, renamed over it once complete.\n"
             "  Exit status: 0 ok, 1 the frame could not be rendered, 2 a bad argument, 4 out.ppm\n"
             "  could not be written (an older file keeps what it held).\n"
-            "scenes:");
+            "scenes:", FXL_MAX_DIM);
     {
         int i;
         for (i = 0; i < SCENE_COUNT; i++)
@@ -129,7 +131,9 @@ int fxl_sim_render_main(int argc, char **argv)
         } else if (strcmp(a, "--width") == 0 || strcmp(a, "--height") == 0 ||
                    strcmp(a, "--bands") == 0 || strcmp(a, "--frame") == 0) {
             int n;
-            if (parse_int(v, a[2] == 'f' ? 0 : 1, a[2] == 'f' ? 100000 : FXL_MAX_DIM, &n) != 0) {
+            /* --frame and --bands may be 0 (--bands 0: the whole frame, as --band-rows 0) */
+            int lo = a[2] == 'f' || a[2] == 'b' ? 0 : 1;
+            if (parse_int(v, lo, a[2] == 'f' ? 100000 : FXL_MAX_DIM, &n) != 0) {
                 fprintf(stderr, "fixel-sim render: bad value '%s' for %s\n", v, a);
                 return 2;
             }

@@ -101,7 +101,8 @@ static void usage(const char *cmd)
     fprintf(stderr,
             "  --width N --height N  panel size (default 160 x 120)\n"
             "  --format F            rgb565 rgb565be rgb888 gray8 gray4 mono1 (default rgb565)\n"
-            "  --band-rows N         rows rendered at once (default 16)\n"
+            "  --band-rows N         rows rendered at once (default 16; 0 or N past the height:\n"
+            "                        the whole panel in one band, the same in render)\n"
             "  --max-payload N       largest frame payload, 256..4096 (default 1024)\n"
             "  --mesh-bytes N        mesh store, 0..1073741824 (default 262144)\n");
     if (play) {

@@ -10,6 +10,10 @@ if "$sim" render --demo --width 160 --height 120 -o "$out/demo160.ppm" && cmp -s
     ok demo_equals_golden; else bad demo_equals_golden; fi
 if "$sim" render --demo --width 160 --height 120 --bands 7 -o "$out/demo160b.ppm" && cmp -s "$out/demo160b.ppm" tests/golden/demo_rgb888.ppm; then
     ok demo_banded_equals_golden; else bad demo_banded_equals_golden; fi
+# --bands 0 is the whole frame in one band, as serve's and play's --band-rows 0 (render refused
+# it: "bad value '0' for --bands", status 2)
+if "$sim" render --demo --width 160 --height 120 --bands 0 -o "$out/demo160b0.ppm" && cmp -s "$out/demo160b0.ppm" tests/golden/demo_rgb888.ppm; then
+    ok render_bands_0_whole_frame; else bad render_bands_0_whole_frame; fi
 for f in rgb565le rgb565be rgb888 gray8 gray4 mono1; do
     if "$sim" render --scene cube --format $f --width 128 --height 64 --bands 16 -o "$out/cube_$f.ppm" &&
        [ "$(head -c 2 "$out/cube_$f.ppm")" = "P6" ] && [ "$(wc -c < "$out/cube_$f.ppm")" -eq $((128 * 64 * 3 + 14)) ]; then
@@ -102,6 +106,10 @@ grep -q "^usage: fixel-sim render (--demo" "$out/help_render.txt" && grep -q "fi
 if "$sim" render "$out/empty.stream" --format mono1 --width 16 --height 10 --band-rows 9 -o "$out/play_mono1.ppm" &&
    [ "$(wc -c < "$out/play_mono1.ppm")" -eq $((16 * 10 * 3 + 13)) ]; then
     ok play_mono1_band_rows_rounded; else bad play_mono1_band_rows_rounded; fi
+for br in 0 10; do
+    "$sim" play "$out/empty.stream" --width 16 --height 10 --band-rows $br -o "$out/play_br$br.ppm" 2>/dev/null
+done
+cmp -s "$out/play_br0.ppm" "$out/play_br10.ppm" && ok play_band_rows_0_whole_panel || bad play_band_rows_0_whole_panel
 for opt in "--width 4294967297" "--width 16x" "--height -1" "--max-payload 65792" \
            "--max-payload 70000" "--mesh-bytes ''" "--mesh-bytes 4294967295" "--mesh-bytes 1073741825"; do
     eval "\"\$sim\" render \"\$out/empty.stream\" $opt -o \"\$out/x.ppm\"" 2>/dev/null
