@@ -28,7 +28,9 @@ static int usage(FILE *f)
     fprintf(f, "exit status: 0 ok, 1 the frame could not be rendered, 2 a bad argument or input,\n"
                "  3 the board could not be set up (pty, TCP, flash file, memory), 4 an output file\n"
                "  (-o, --record) could not be written; outputs go to a temporary file beside the\n"
-               "  target, renamed over it once complete, so an older file keeps what it held\n");
+               "  target, renamed over it once complete, so an older file keeps what it held\n"
+               "an option's value never starts with '-' (-o --width is refused, not a file named\n"
+               "  --width): give such a file as ./-NAME\n");
     return f == stdout ? 0 : 2;
 }
 

@@ -92,6 +92,19 @@ static int parse_int(const char *s, int lo, int hi, int *out)
     return 0;
 }
 
+/* The options that take a number, and those that take a word (a name or a file) */
+static int number_opt(const char *a)
+{
+    return strcmp(a, "--width") == 0 || strcmp(a, "--height") == 0 || strcmp(a, "--bands") == 0 ||
+           strcmp(a, "--frame") == 0;
+}
+
+static int text_opt(const char *a)
+{
+    return strcmp(a, "--scene") == 0 || strcmp(a, "-o") == 0 || strcmp(a, "--output") == 0 ||
+           strcmp(a, "--format") == 0 || strcmp(a, "--persp") == 0;
+}
+
 int fxl_sim_render_main(int argc, char **argv)
 {
     static scene_buf_t sb;
@@ -118,6 +131,8 @@ int fxl_sim_render_main(int argc, char **argv)
         } else if (!v) {
             fprintf(stderr, "fixel-sim render: %s: missing value or unknown option\n", a);
             return usage();
+        } else if ((number_opt(a) || text_opt(a)) && fxl_sim_dash_value("render", a, v, number_opt(a))) {
+            return 2;
         } else if (strcmp(a, "--scene") == 0) {
             scene = scene_find(v);
             if (scene < 0) {
@@ -128,8 +143,7 @@ int fxl_sim_render_main(int argc, char **argv)
         } else if (strcmp(a, "-o") == 0 || strcmp(a, "--output") == 0) {
             out = v;
             i++;
-        } else if (strcmp(a, "--width") == 0 || strcmp(a, "--height") == 0 ||
-                   strcmp(a, "--bands") == 0 || strcmp(a, "--frame") == 0) {
+        } else if (number_opt(a)) {
             int n;
             /* --frame and --bands may be 0 (--bands 0: the whole frame, as --band-rows 0) */
             int lo = a[2] == 'f' || a[2] == 'b' ? 0 : 1;

@@ -134,6 +134,18 @@ static void usage(const char *cmd)
             "  what it held.\n");
 }
 
+int fxl_sim_dash_value(const char *cmd, const char *opt, const char *v, int numeric)
+{
+    if (v[0] != '-' || (numeric && v[1] >= '0' && v[1] <= '9'))
+        return 0;
+    if (numeric)
+        fprintf(stderr, "fixel-sim %s: %s needs a number, and '%s' is an option\n", cmd, opt, v);
+    else
+        fprintf(stderr, "fixel-sim %s: %s needs a value, and '%s' is an option (a file whose "
+                "name starts with '-': ./%s)\n", cmd, opt, v, v);
+    return 1;
+}
+
 /* A decimal number 0..UINT32_MAX, nothing else (no sign, no trailing characters). */
 static int parse_u32(const char *s, uint32_t *out)
 {
@@ -219,6 +231,8 @@ static int parse(int argc, char **argv, sim_opts_t *o)
                 return -1;
             }
             if (!v) { fprintf(stderr, "fixel-sim %s: %s needs a value\n", argv[0], a); return -1; }
+            if (fxl_sim_dash_value(argv[0], a, v, n != NULL))
+                return -1;
             i++;
             if (str)
                 *str = v;

@@ -8,4 +8,10 @@
 int fxl_sim_serve_main(int argc, char **argv);
 int fxl_sim_play_main(int argc, char **argv);
 
+/* 1 (after a message naming OPT) when V, the word after OPT, starts with '-': the value was
+ * left out and V is the next option (render -o --width 64 wrote a file named "--width"). No
+ * option takes a negative number, so for a number option (NUMERIC) "-1" is left to its parser's
+ * "bad value"; a file whose name starts with '-' is given as ./-NAME. 0 when V may be a value. */
+int fxl_sim_dash_value(const char *cmd, const char *opt, const char *v, int numeric);
+
 #endif

@@ -92,6 +92,25 @@ for args in "play $out/empty.stream" "serve --pty"; do
     [ $rc -eq 2 ] && grep -q "^fixel-sim ${args%% *}: unknown option --bogus" "$out/bogus.err" &&
         ok "${args%% *}_unknown_last_option" || bad "${args%% *}_unknown_last_option"
 done
+# an option's value that starts with '-' is the next option, the value left out: refused by
+# name, nothing written (render -o --width 64 wrote a file named "--width"; serve --record
+# --flash F served on, recording into "--flash")
+sim_abs=$(cd "$(dirname "$sim")" && pwd)/$(basename "$sim")
+rm -rf "$out/dash"; mkdir -p "$out/dash"
+# each case: the option whose value is left out, then the command line
+for c in "-o render --demo -o --width 64" "--output render --demo --output -x" \
+         "--scene render --demo --scene --demo" "-o play $out/empty.stream -o --width 16" \
+         "--out render $out/empty.stream --out --height 8" "--record serve --pty --record --flash f.flash" \
+         "--tcp serve --tcp --pty" "--width render --demo --width --height 8"; do
+    opt=${c%% *}; args=${c#* }; cmd=${args%% *}
+    ( cd "$out/dash" && timeout 5 "$sim_abs" $args > /dev/null 2> ../dash.err ); rc=$?
+    [ $rc -eq 2 ] && [ -z "$(ls -A "$out/dash")" ] && grep -q -- "^fixel-sim $cmd: $opt needs a [a-z]*, and '-" "$out/dash.err" &&
+        ok "dash_value_refused ${args// /_}" || { bad "dash_value_refused ${args// /_}"; cat "$out/dash.err"; }
+    rm -rf "$out/dash"; mkdir -p "$out/dash"
+done
+# ... while a file whose name starts with '-' goes as ./-NAME
+( cd "$out/dash" && "$sim_abs" render --demo --width 8 --height 8 -o ./-x.ppm ) && [ -s "$out/dash/-x.ppm" ] &&
+    ok dash_file_as_dot_slash || bad dash_file_as_dot_slash
 # serve refuses a STREAM, which it ignored (it served on)
 timeout 5 "$sim" serve --pty "$out/empty.stream" > /dev/null 2> "$out/serve_stream.err"
 [ $? -eq 2 ] && grep -q "unexpected $out/empty.stream" "$out/serve_stream.err" && ok serve_refuses_stream || bad serve_refuses_stream
