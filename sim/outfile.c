@@ -9,6 +9,11 @@
 #include <sys/stat.h>
 #include <unistd.h>
 
+/* A symlink's target with its NUL fits in PATH_MAX (4096 on Linux): readlink fills a buffer that
+ * size, and one that comes back full was cut (a longer target, on a file system that keeps one),
+ * so the path would be another file's: refused with ENAMETOOLONG, as open() refuses such paths. */
+#define LINK_MAX_BYTES 4096u
+
 /* path with its symlinks followed as fopen would, also when the last one dangles (realpath
  * fails then): a malloc'd string, or NULL with errno set. */
 static char *follow(const char *path)
@@ -27,11 +32,13 @@ static char *follow(const char *path)
     for (hops = 0; hops < 40; hops++) {
         if (lstat(cur, &st) != 0 || !S_ISLNK(st.st_mode))
             return cur;
-        link = malloc(4096u);
+        link = malloc(LINK_MAX_BYTES);
         if (!link)
             break;
-        n = readlink(cur, link, 4095u);
-        if (n < 0) {
+        n = readlink(cur, link, LINK_MAX_BYTES);
+        if (n < 0 || (size_t)n >= LINK_MAX_BYTES) {
+            if (n >= 0)
+                errno = ENAMETOOLONG;
             free(link);
             free(cur);
             return NULL;
@@ -67,7 +74,7 @@ int sim_out_open(sim_out_t *o, const char *path)
 {
     struct stat st;
     char *real = NULL;
-    const char *target = path, *slash;
+    const char *target, *slash;
     size_t dir_len, cap;
     int k, fd = -1, e, exists;
     memset(o, 0, sizeof *o);
@@ -80,8 +87,9 @@ int sim_out_open(sim_out_t *o, const char *path)
     }
     /* a dangling symlink: its target is created and the link kept, as fopen would */
     real = exists ? realpath(path, NULL) : follow(path);
-    if (real)
-        target = real;
+    if (!real)   /* a link not followed: the temporary would have replaced the link itself */
+        return -1;
+    target = real;
     slash = strrchr(target, '/');
     dir_len = slash ? (size_t)(slash - target) + 1u : 0u;
     cap = strlen(target) + 48u;

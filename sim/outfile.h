@@ -10,7 +10,9 @@
  *
  * A target that exists and is not a regular file (a device such as /dev/null or /dev/stdout,
  * a FIFO) is written as it is: there is nothing to replace. A symlink is followed, as fopen
- * would follow it, also a dangling one (its target is created, the link kept). A file replaced
+ * would follow it, also a dangling one (its target is created, the link kept); one whose target
+ * does not fit in PATH_MAX (4096 bytes with its NUL) is refused with ENAMETOOLONG, as is a path
+ * whose symlinks cannot be followed: the link is never replaced by a file. A file replaced
  * keeps its rwx permission bits (set-id bits are dropped). */
 #ifndef SIM_OUTFILE_H
 #define SIM_OUTFILE_H

@@ -21,3 +21,11 @@ test-sim-render: $(BUILD)/o2/fixel-sim $(BUILD)/san/fixel-sim
 	@mkdir -p $(BUILD)/sim
 	@$(SUITE) test-sim-render.o2 -- tests/golden/sim_render_check.sh $(BUILD)/o2/fixel-sim $(BUILD)/sim
 	@$(SUITE) test-sim-render.san -- tests/golden/sim_render_check.sh $(BUILD)/san/fixel-sim $(BUILD)/sim
+
+# sim/outfile.c's symlink following, readlink replaced for one link (targets Linux cannot keep)
+$(eval $(call fxl_prog,test_sim_outfile,tests/unit/test_sim_outfile.c))
+TEST_TARGETS += test-sim-outfile
+.PHONY: test-sim-outfile
+test-sim-outfile: $(BUILD)/o2/test_sim_outfile $(BUILD)/san/test_sim_outfile
+	@$(SUITE) test-sim-outfile.o2 -- $(BUILD)/o2/test_sim_outfile
+	@$(SUITE) test-sim-outfile.san -- $(BUILD)/san/test_sim_outfile
