@@ -8,7 +8,9 @@ node itself (as root, in /dev) or fail.
 
 A file replaced keeps its permission bits (rwx for user, group and others; set-id bits are
 dropped, as a write by anyone but root would clear them). A symlink is followed to its target,
-also a dangling one: the target is created and the link kept (as sim/outfile.c does).
+also a dangling one: the target is created and the link kept (as sim/outfile.c does). A link
+whose target does not fit in PATH_MAX (4096 bytes with its NUL) is refused, "File name too
+long", as fixel-sim refuses it: os.readlink would return it cut there, another file's path.
 
 Every failure is an OutputError naming the file asked for (not the temporary beside it):
 "cannot write fw.uf2: No space left on device"."""
@@ -43,6 +45,27 @@ def _existing(path: Union[str, Path]) -> Optional[os.stat_result]:
         return None
 
 
+# Linux's PATH_MAX: a symlink's target and its NUL fit in it; os.readlink reads this many bytes
+# at most and returns a longer target (on a file system that keeps one) cut, with no error
+_PATH_MAX = 4096
+
+
+def _check_links(path: Union[str, Path]) -> None:
+    """Raises ENAMETOOLONG when a symlink that open(path) would follow (path, and the links it
+    leads to) has a target os.readlink cannot return whole."""
+    p = Path(path)
+    for _ in range(40):  # a loop is os.stat's ELOOP, in _existing
+        try:
+            if not stat.S_ISLNK(os.lstat(p).st_mode):
+                return
+        except OSError:  # nothing there, or not reachable: the open reports it
+            return
+        target = os.readlink(p)
+        if len(os.fsencode(target)) >= _PATH_MAX:
+            raise OSError(errno.ENAMETOOLONG, os.strerror(errno.ENAMETOOLONG), str(path))
+        p = p.parent / target
+
+
 class Replacing:
     """A file opened for writing that takes the place of path only at commit(). discard()
     (or a failed commit) removes the new file and leaves path as it was. A symlink at path is
@@ -62,6 +85,7 @@ class Replacing:
             self.target = Path(path)
             self.file: IO[bytes] = open(path, "wb")
             return
+        _check_links(path)
         self.target = Path(path).resolve()
         for k in range(100):
             tmp = self.target.with_name(f".{self.target.name}.{os.getpid()}.{k}.tmp")

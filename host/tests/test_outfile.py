@@ -123,3 +123,28 @@ def test_dangling_symlink_is_written_through(tmp_path: Path) -> None:
     with pytest.raises(OSError, match=f"cannot write {loop}: Too many levels of symbolic links"):
         outfile.replace_with(loop, b"lost")
     assert os.path.islink(loop)
+
+
+def test_cut_symlink_target_refused(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
+    """A symlink target of 4096 bytes or more comes back from os.readlink cut at 4096 (CPython
+    reads into a PATH_MAX buffer; Linux keeps no such target, other file systems may): refused
+    as fixel-sim refuses it (tests/unit/test_sim_outfile.c), never written as the cut path.
+    Here the cut path leads on through l2xy to abc.bin, which was written."""
+    real_readlink = os.readlink
+    long_target = "./" * 2046 + "l2xy" + "-not-this.bin"
+
+    def readlink(p: "os.PathLike[str] | str") -> str:
+        t = real_readlink(p)
+        return long_target[:4096] if t == "marker" else t
+
+    monkeypatch.setattr(os, "readlink", readlink)
+    monkeypatch.chdir(tmp_path)
+    Path("long.bin").symlink_to("marker")
+    Path("l2xy").symlink_to(tmp_path / "abc.bin")
+    with pytest.raises(OSError, match="cannot write long.bin: File name too long"):
+        outfile.replace_with("long.bin", b"lost")
+    assert not (tmp_path / "abc.bin").exists() and os.path.islink("long.bin")
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["l2xy", "long.bin"]
+    long_target = "./" * 1990 + "l2xy"  # long, but read whole: followed
+    outfile.replace_with("long.bin", b"kept")
+    assert (tmp_path / "abc.bin").read_bytes() == b"kept"
