@@ -58,6 +58,7 @@ static int usage(void)
     fprintf(stderr,
             "usage: fixel-sim render (--demo | --scene NAME) [-o out.ppm] [--width W] [--height H]\n"
             "         [--format rgb565le|rgb565be|rgb888|gray8|gray4|mono1] [--bands N] [--frame N]\n"
+            "         (rgb565 is rgb565le, as in serve and play)\n"
             "         [--persp exact|subdiv|affine] [--stats]\n"
             "       fixel-sim render STREAM [-o out.ppm] [panel options]\n"
             "         a recorded host->device stream, as fixel-sim play STREAM (see play --help)\n"
@@ -154,10 +155,8 @@ int fxl_sim_render_main(int argc, char **argv)
             if (a[2] == 'w') w = n; else if (a[2] == 'h') h = n; else if (a[2] == 'b') bands = n; else frame = n;
             i++;
         } else if (strcmp(a, "--format") == 0) {
-            int k;
-            for (k = 0; k < FXL_FMT_COUNT && strcmp(v, fmt_names[k]) != 0; k++)
-                ;
-            if (k == FXL_FMT_COUNT || !fxl_format_enabled((fxl_format_t)k)) {
+            int k = fxl_sim_parse_format(v);
+            if (k < 0) {
                 fprintf(stderr, "fixel-sim render: unknown or disabled format '%s'\n", v);
                 return 2;
             }

@@ -56,15 +56,15 @@ static void on_signal(int sig, void (*fn)(int), int flags)
     sigaction(sig, &sa, NULL);
 }
 
-static int parse_format(const char *s)
+int fxl_sim_parse_format(const char *s)
 {
     static const char *names[] = {"rgb565", "rgb565be", "rgb888", "gray8", "gray4", "mono1"};
     int i;
     if (strcmp(s, "rgb565le") == 0)
-        return FXL_FMT_RGB565_LE;
+        return fxl_format_enabled(FXL_FMT_RGB565_LE) ? FXL_FMT_RGB565_LE : -1;
     for (i = 0; i < FXL_FMT_COUNT; i++)
         if (strcmp(s, names[i]) == 0)
-            return i;
+            return fxl_format_enabled((fxl_format_t)i) ? i : -1;
     return -1;
 }
 
@@ -234,11 +234,16 @@ static int parse(int argc, char **argv, sim_opts_t *o)
             if (fxl_sim_dash_value(argv[0], a, v, n != NULL))
                 return -1;
             i++;
-            if (str)
+            if (str) {
                 *str = v;
-            else if (!n)
-                o->format = parse_format(v);
-            else if (parse_u32(v, n) != 0) {
+            } else if (!n) {
+                o->format = fxl_sim_parse_format(v);
+                if (o->format < 0) {   /* it was "fixel-sim: unknown --format", naming no value */
+                    fprintf(stderr, "fixel-sim %s: unknown or disabled format '%s' (rgb565 "
+                            "rgb565be rgb888 gray8 gray4 mono1)\n", argv[0], v);
+                    return -1;
+                }
+            } else if (parse_u32(v, n) != 0) {
                 fprintf(stderr, "fixel-sim %s: bad value '%s' for %s\n", argv[0], v, a);
                 return -1;
             }
@@ -248,7 +253,6 @@ static int parse(int argc, char **argv, sim_opts_t *o)
         fprintf(stderr, "fixel-sim serve: --pty or --tcp, not both\n");
         return -1;
     }
-    if (o->format < 0) { fprintf(stderr, "fixel-sim: unknown --format\n"); return -1; }
     if (o->width < 1 || o->height < 1 || o->width > FXL_MAX_DIM || o->height > FXL_MAX_DIM) {
         fprintf(stderr, "fixel-sim: panel size out of range\n");
         return -1;

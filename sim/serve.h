@@ -14,4 +14,8 @@ int fxl_sim_play_main(int argc, char **argv);
  * "bad value"; a file whose name starts with '-' is given as ./-NAME. 0 when V may be a value. */
 int fxl_sim_dash_value(const char *cmd, const char *opt, const char *v, int numeric);
 
+/* The fxl_format_t of a --format name (rgb565 or rgb565le, rgb565be, rgb888, gray8, gray4,
+ * mono1), or -1 when unknown or compiled out; render, serve and play take the same names. */
+int fxl_sim_parse_format(const char *s);
+
 #endif

@@ -111,6 +111,15 @@ done
 # ... while a file whose name starts with '-' goes as ./-NAME
 ( cd "$out/dash" && "$sim_abs" render --demo --width 8 --height 8 -o ./-x.ppm ) && [ -s "$out/dash/-x.ppm" ] &&
     ok dash_file_as_dot_slash || bad dash_file_as_dot_slash
+# render, serve and play take the same format names, and an unknown one is named (render
+# refused rgb565, serve's and play's name for rgb565le; play said "fixel-sim: unknown --format")
+"$sim" render --scene cube --format rgb565 --width 128 --height 64 -o "$out/f565.ppm" 2>/dev/null &&
+    cmp -s "$out/f565.ppm" "$out/cube_rgb565le.ppm" && ok render_format_rgb565 || bad render_format_rgb565
+for cmd in "render --demo" "play $out/empty.stream" "serve --pty"; do
+    timeout 5 "$sim" $cmd --format rgb656 -o "$out/x.ppm" > /dev/null 2> "$out/fmt.err"; rc=$?
+    [ $rc -eq 2 ] && grep -q "^fixel-sim ${cmd%% *}: unknown or disabled format 'rgb656'" "$out/fmt.err" &&
+        ok "${cmd%% *}_names_unknown_format" || bad "${cmd%% *}_names_unknown_format"
+done
 # serve refuses a STREAM, which it ignored (it served on)
 timeout 5 "$sim" serve --pty "$out/empty.stream" > /dev/null 2> "$out/serve_stream.err"
 [ $? -eq 2 ] && grep -q "unexpected $out/empty.stream" "$out/serve_stream.err" && ok serve_refuses_stream || bad serve_refuses_stream
