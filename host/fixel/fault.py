@@ -43,6 +43,9 @@ def _register(value: int, names: List[str]) -> str:
 SAFE_MODE_LINE = ("  mode       SAFE MODE: the board faulted on every start and now starts without its "
                   "panel (nothing is shown) until it resets; clear the record for a normal start")
 
+PANEL_FAILED_LINE = ("  panel      FAILED: the panel did not initialise and is left out (nothing is "
+                     "shown) until the board resets")
+
 
 def describe(rec: FaultRecord) -> List[str]:
     """Lines for `fixel info` and `fixel fault`: the count, pc, lr and xpsr in hex, CFSR and
@@ -63,12 +66,14 @@ def describe(rec: FaultRecord) -> List[str]:
         lines.append(f"  streak     {rec.streak} in a row (a start that served a host ends it)")
     if rec.mode is not None:
         lines.append(SAFE_MODE_LINE if rec.safe_mode else "  mode       normal")
+        if rec.panel_failed:
+            lines.append(PANEL_FAILED_LINE)
     return lines
 
 
 def to_json(rec: FaultRecord) -> Dict[str, Any]:
     """The record's fields as numbers, with the set bits of CFSR and HFSR by name; from a long
-    reply also streak, mode and safe_mode (absent from a short one)."""
+    reply also streak, mode, safe_mode and panel_failed (absent from a short one)."""
     out: Dict[str, Any] = {"count": rec.count, "pc": rec.pc, "lr": rec.lr, "xpsr": rec.xpsr,
                            "cfsr": rec.cfsr, "cfsr_bits": cfsr_names(rec.cfsr),
                            "hfsr": rec.hfsr, "hfsr_bits": hfsr_names(rec.hfsr)}
@@ -77,4 +82,5 @@ def to_json(rec: FaultRecord) -> Dict[str, Any]:
     if rec.mode is not None:
         out["mode"] = rec.mode
         out["safe_mode"] = bool(rec.safe_mode)
+        out["panel_failed"] = bool(rec.panel_failed)
     return out

@@ -86,6 +86,7 @@ FAULT_CLEAR = 1  # FAULT_RECORD flags bit 0: clear the record once read
 # FEAT_FAULT_LONG: firmware before it refuses the bit (E_ARG).
 FAULT_LONG = 2
 FAULT_MODE_SAFE = 1  # FaultRecord.mode bit 0: the board runs in safe mode
+FAULT_MODE_PANEL = 2  # FaultRecord.mode bit 1: the panel failed its bring-up, left out
 
 MESH_KIND_TRIS = 1
 MESH_KIND_TEXTURE = 2
@@ -457,8 +458,9 @@ class FaultRecord(Message):
     registers, 0 on ARMv6-M, which has neither (fixel.fault names their bits).
 
     The long reply (flags bit 1, boards with FEAT_FAULT_LONG) adds streak, the faults in a
-    row, and mode (bit 0, FAULT_MODE_SAFE: the board started in safe mode, without its panel);
-    both are None in a short reply, which packs as 24 bytes again."""
+    row, and mode (bit 0, FAULT_MODE_SAFE: the board started in safe mode, without its panel;
+    bit 1, FAULT_MODE_PANEL: its panel failed to initialise and is not driven); both are None
+    in a short reply, which packs as 24 bytes again."""
     FORMAT: ClassVar[str] = "<6I"
     LONG_FORMAT: ClassVar[str] = "<8I"
     TYPE: ClassVar[int] = FAULT_RECORD | REPLY
@@ -475,6 +477,12 @@ class FaultRecord(Message):
     def safe_mode(self) -> Optional[bool]:
         """True while the board runs in safe mode; None when the reply did not say (short)."""
         return None if self.mode is None else bool(self.mode & FAULT_MODE_SAFE)
+
+    @property
+    def panel_failed(self) -> Optional[bool]:
+        """True when the panel failed its bring-up at this start and is left out; None when
+        the reply did not say (short)."""
+        return None if self.mode is None else bool(self.mode & FAULT_MODE_PANEL)
 
     def pack(self) -> bytes:
         words = [self.count, self.pc, self.lr, self.xpsr, self.cfsr, self.hfsr]

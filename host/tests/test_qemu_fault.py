@@ -4,7 +4,8 @@ HardFault handler (firmware/boards/common/startup.c) records pc, lr, xpsr (and o
 Cortex-M3 CFSR and HFSR) in the top 48 bytes of RAM and resets the board, which then runs
 the device loop. The host connects afterwards and reads the record with FAULT_RECORD (0x60,
 PROTOCOL.md), on the M3 build and on the M0 build with -cpu cortex-m0: with raw frames, with
-Device.fault_record, and with `fixel info` and `fixel fault --json --clear`. The boot record
+Device.fault_record, and with `fixel info` and `fixel fault --json --clear`. A panel whose
+init fails is left out and reported in the record's mode. The boot record
 kept below it makes every reset start a new session, on the lm3s6965evb and the mps2-an385."""
 from __future__ import annotations
 
@@ -155,6 +156,50 @@ def test_board_faulting_on_every_start_stays_up_in_safe_mode(
     assert (api_cleared.count, api_cleared.streak, api_cleared.safe_mode) == (0, 0, True)
     assert "fault_streak" in info_out
     assert any(line.startswith("  mode       SAFE MODE") for line in info_out.splitlines()), info_out
+
+
+PANEL_FAIL_BUILDS = {
+    "m3": (BUILD / "arm" / "m3-os" / "emu" / "panel_fail_probe.elf", None),
+    "m0": (BUILD / "arm" / "m0-os" / "emu" / "panel_fail_probe.elf", "cortex-m0"),
+}
+MODE_PANEL = 2  # FAULT_RECORD mode bit 1: the panel failed its bring-up
+
+
+@pytest.mark.parametrize("which", ["m3", "m0"])
+def test_panel_that_fails_init_is_reported_and_not_driven(
+        which: str, tmp_path, capsys: pytest.CaptureFixture) -> None:
+    """tests/emu/panel_fail_probe.c: ssd0323_init clears the OLED and then returns a bus
+    error. The board must not draw on a panel it could not bring up (the OLED stays black
+    after a scene is streamed) and must say why: FAULT_RECORD's long reply sets mode bit 1
+    (no fault, not safe mode), which Device.fault_record, `fixel fault` and `fixel info`
+    show."""
+    require_tool("qemu-system-arm")
+    elf, cpu = PANEL_FAIL_BUILDS[which]
+    require(elf.exists(), f"{elf} not built (make {elf.relative_to(REPO)})")
+    from fixel.api import Device
+    from fixel.cli import main
+    from qemu import Board, read_ppm
+    from scenes import stream_test_scene
+    port = ["--timeout", "20", "--port"]
+    with Board(str(elf), machine="lm3s6965evb", cpu=cpu) as board:
+        with Device.connect(board.url, connect_timeout=20) as dev:
+            reply = dev.link.send(FAULT_RECORD, struct.pack("<I", FAULT_LONG), reply=True)
+            assert reply is not None and len(reply.payload) == 32
+            words = struct.unpack("<8I", reply.payload)
+            stream_test_scene(dev, dev.width / dev.height)  # the device loop still runs
+            shot = tmp_path / "panel.ppm"
+            board.screendump(str(shot))
+            api = dev.fault_record()
+        assert main(["fault", "--json", *port, board.url]) == 0
+        cli = json.loads(capsys.readouterr().out)
+        assert main(["info", *port, board.url]) == 0
+        info_out = capsys.readouterr().out
+    assert words == (0, 0, 0, 0, 0, 0, 0, MODE_PANEL), "no fault; mode: panel failed, not safe"
+    _, _, px = read_ppm(str(shot))
+    assert not any(px), "the board drew on a panel whose init failed"
+    assert (api.count, api.mode, api.safe_mode, api.panel_failed) == (0, MODE_PANEL, False, True)
+    assert (cli["count"], cli["safe_mode"], cli["panel_failed"]) == (0, False, True)
+    assert any(line.startswith("  panel      FAILED") for line in info_out.splitlines()), info_out
 
 
 RESET_BUILDS = {

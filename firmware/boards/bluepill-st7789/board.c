@@ -222,7 +222,7 @@ int main(void)
     st7789_config_240x240(&lcd_cfg);
     lcd_cfg.format = FXL_FMT_RGB565_BE;        /* straight from the band, no conversion */
     if (!board_fault_safe_mode())             /* faults in a row: no panel (cortexm.h) */
-        st7789_init(&lcd, &lcd_bus, &lcd_cfg);
+        board_panel_init_result(st7789_init(&lcd, &lcd_bus, &lcd_cfg));
     board_irq_on();
 
     fxl_app_config_t cfg;

@@ -5,7 +5,16 @@
 #define FAULT_REPLY_BYTES 24u
 #define FAULT_REPLY_LONG_BYTES 32u
 #define FAULT_FLAG_CLEAR 1u
-#define FAULT_FLAG_LONG  2u       /* also streak and mode (bit 0: safe mode) */
+#define FAULT_FLAG_LONG  2u       /* also streak and mode */
+#define FAULT_MODE_SAFE  1u       /* mode bit 0: safe mode */
+#define FAULT_MODE_PANEL 2u       /* mode bit 1: the panel failed its bring-up */
+
+static uint8_t panel_failed;      /* this start's panel init returned an error */
+
+void board_panel_init_result(int rc)
+{
+    panel_failed = rc != 0;
+}
 
 static void put_u32(uint8_t *p, uint32_t v)
 {
@@ -16,7 +25,8 @@ static void put_u32(uint8_t *p, uint32_t v)
 }
 
 /* FAULT_RECORD (PROTOCOL.md): flags u32 (bit 0: clear the record once read; bit 1: the
- * long reply) -> count, pc, lr, xpsr, cfsr, hfsr, and with bit 1 streak and mode, u32 each. */
+ * long reply) -> count, pc, lr, xpsr, cfsr, hfsr, and with bit 1 streak and mode (bit 0 safe
+ * mode, bit 1 panel failed), u32 each. */
 static proto_err_t fault_request(void *user, struct fxl_app *app, const proto_header_t *h,
                                  const uint8_t *payload, fxl_app_reply_t *reply)
 {
@@ -37,8 +47,9 @@ static proto_err_t fault_request(void *user, struct fxl_app *app, const proto_he
         return PROTO_E_NO_MEMORY;
     board_fault_t f;
     board_fault_get(&f);
-    const uint32_t words[8] = {f.count, f.pc, f.lr, f.xpsr, f.cfsr, f.hfsr, f.streak,
-                               (uint32_t)(board_fault_safe_mode() != 0)};
+    uint32_t mode = (board_fault_safe_mode() ? FAULT_MODE_SAFE : 0u) |
+                    (panel_failed ? FAULT_MODE_PANEL : 0u);
+    const uint32_t words[8] = {f.count, f.pc, f.lr, f.xpsr, f.cfsr, f.hfsr, f.streak, mode};
     for (unsigned i = 0; 4u * i < len; i++)
         put_u32(reply->payload + 4u * i, words[i]);
     reply->len = len;
@@ -47,7 +58,7 @@ static proto_err_t fault_request(void *user, struct fxl_app *app, const proto_he
     return PROTO_OK;
 }
 
-/* Safe mode's panel: nothing reaches it (its bring-up was skipped). */
+/* Safe mode's panel, and a panel that failed its bring-up: nothing reaches it. */
 static void safe_flush(void *user, const fxl_rect_t *rect, const uint8_t *pixels, uint32_t stride)
 {
     (void)user;
@@ -78,7 +89,7 @@ void board_run_app(fxl_app_t *app, const fxl_app_config_t *board_cfg, uint8_t *m
     board_boot_get(&boot);
     run_cfg.session_seed = session_seed(board_cfg->session_seed, &boot);
     run_cfg.session_prev = boot.session;       /* the new session differs from it */
-    if (safe) {
+    if (safe || panel_failed) {
         run_cfg.panel.flush = safe_flush;
         run_cfg.panel.flush_user = NULL;
     }

@@ -19,4 +19,10 @@
  * from the session recorded before a reset; the new one is recorded. Never returns. */
 void board_run_app(fxl_app_t *app, const fxl_app_config_t *cfg, uint8_t *mem, size_t mem_bytes);
 
+/* A port hands its panel driver's init result (st7789_init, ssd0323_init: HAL_BUS_OK or an
+ * error) to this before board_run_app. After an error the panel is not driven: board_run_app
+ * runs the device loop with the panel flush left out, as in safe mode, and FAULT_RECORD's
+ * long reply sets mode bit 1 (PROTOCOL.md), so a host is told why the panel stays dark. */
+void board_panel_init_result(int rc);
+
 #endif

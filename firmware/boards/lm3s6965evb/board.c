@@ -161,7 +161,7 @@ int main(void)
     uart_init();
     if (!board_fault_safe_mode()) {       /* faults in a row: no panel (cortexm.h) */
         ssi_init();
-        ssd0323_init(&oled, &oled_bus);
+        board_panel_init_result(ssd0323_init(&oled, &oled_bus));
     }
     board_irq_on();
 

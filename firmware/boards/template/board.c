@@ -79,7 +79,9 @@ int main(void)
     board_systick_start();
     hal_bus_init(&panel_bus, &bus_ops, &panel_bus);   /* PORT: clocks, pins, UART, SPI first */
     if (!board_fault_safe_mode()) {
-        /* PORT: the panel driver's init (st7789_init, ...): skipped after faults in a row */
+        /* PORT: the panel driver's init, skipped after faults in a row; its result tells
+         * board_run_app whether the panel may be driven:
+         * board_panel_init_result(st7789_init(&lcd, &panel_bus, &lcd_cfg)); */
     }
 
     fxl_app_config_t cfg;

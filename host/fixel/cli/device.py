@@ -90,7 +90,8 @@ def describe_info(info: Any) -> List[str]:
 def cmd_info(args: argparse.Namespace) -> int:
     """Connect and print the board's HELLO_INFO: display, pixel format, memory, limits,
     features and firmware version; and, on a board with a fault record (feature "fault")
-    whose count is not 0 or that runs in safe mode, the record as `fixel fault` shows it.
+    whose count is not 0, that runs in safe mode or whose panel failed to initialise, the
+    record as `fixel fault` shows it.
     A board with feature "fault_streak" says whether it runs in safe mode (--json:
     "safe_mode"). A FAULT_RECORD that fails (refused, a reply that does not decode, no
     answer) is said to be unavailable, and why, after the rest (--json: "fault_unavailable")."""
@@ -104,7 +105,7 @@ def cmd_info(args: argparse.Namespace) -> int:
             except FixelError as e:  # DeviceError, VerifyError, LinkIOError
                 unavailable = str(e) or type(e).__name__
     safe = rec.safe_mode if rec is not None else None
-    if rec is not None and not rec.count and not safe:
+    if rec is not None and not rec.count and not rec.mode:
         rec = None
     if args.json:
         from dataclasses import asdict
