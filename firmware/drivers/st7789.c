@@ -58,7 +58,8 @@ void st7789_config_rotate(st7789_config_t *cfg, uint8_t quarter_turns)
 int st7789_init(st7789_t *lcd, hal_bus_t *bus, const st7789_config_t *cfg)
 {
     /* {cmd, n, params..., delay ms}; SLPOUT needs 120 ms before the next SLPIN and 5 ms
-     * before any command, SWRESET 120 ms (datasheet 9.1.2 and 9.1.11). */
+     * before any command, SWRESET 120 ms before SLPOUT (ST7789V datasheet 9.1.2 SWRESET
+     * (01h) and 9.1.12 SLPOUT (11h); 9.1.11 is SLPIN (10h)). */
     uint8_t seq[] = {
         DCS_SWRESET, 0, 150,
         DCS_SLPOUT, 0, 120,
