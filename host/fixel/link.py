@@ -34,7 +34,9 @@
 - A device frame whose ack lies past every request sent is dropped and counted in
   stats.bad_frames: it completes nothing, and what it would acknowledge is sent again.
 - A frame from another session means the device was reset: DeviceReset is raised, and the
-  caller says HELLO again (connect()) and resumes. It names, once, the refusals not raised yet
+  caller says HELLO again (connect()) and resumes; until then each send(), flush() and
+  wait_reply() raises it again at once (.again), naming nothing, sending and reading nothing
+  (a reply in hand is still handed out). It names, once, the refusals not raised yet
   (.refused: their DeviceErrors, ERROR in hand; .unreported: how many more the error count
   showed whose ERROR was lost, which the reset took the last error of): after connect() they
   are not raised (a new session's count starts again). The frames that came after it in the
@@ -118,10 +120,17 @@ class DeviceReset(LinkIOError):
     (never the link's own NOP or LAST_ERROR).
     .refused: a DeviceError for each request refused before the reset whose report had not
     been raised yet; .unreported: how many more the device counted as refused whose ERROR
-    was lost (the reset took its last error with it, so they cannot be named)."""
+    was lost (the reset took its last error with it, so they cannot be named).
+
+    Until connect() says HELLO to the new session, every send(), flush() and wait_reply()
+    raises it again at once, sending and reading nothing, with .again set and nothing named
+    (.lost, .refused and .unreported were told the first time); wait_reply() of a request
+    whose reply came in before the reset still returns it."""
 
     def __init__(self, old: int, new: int, lost: Optional[List[Tuple[int, int]]] = None,
-                 refused: Optional[List["DeviceError"]] = None, unreported: int = 0) -> None:
+                 refused: Optional[List["DeviceError"]] = None, unreported: int = 0,
+                 again: bool = False) -> None:
+        self.again = again
         self.lost = list(lost or [])
         self.refused = list(refused or [])
         self.unreported = unreported
@@ -133,6 +142,8 @@ class DeviceReset(LinkIOError):
         if unreported:
             tail += (f"; {unreported} more refused before it, the report lost on the way "
                      f"(the device's last error is gone with the reset)")
+        if again:
+            tail += "; reported already: call connect() to go on in the new session"
         super().__init__(f"device reset: session {old:04x} is now {new:04x}{tail}")
         self.old_session = old
         self.new_session = new
@@ -243,11 +254,14 @@ class Link:
         # refusals of the session before a reset connect() found itself: take_reset_refusals()
         self._reset_refused: List[DeviceError] = []
         self._reset_unreported = 0
+        # (old, new) session of a DeviceReset raised, until connect(): raised again at once
+        self._reset_seen: Optional[Tuple[int, int]] = None
 
     # ------------------------------------------------------------------ connection
     def connect(self) -> P.HelloInfo:
         """Says HELLO until the device answers; resets the window to the device's state."""
         deadline = time.monotonic() + self.connect_timeout
+        self._reset_seen = None
         self._hello_info = None
         self._hello_from = self._hello_seq
         while True:
@@ -372,6 +386,7 @@ class Link:
         name (the caller did not send it)."""
         if self.info is None:
             raise LinkIOError("link not connected: call connect() first")
+        self._raise_reset_seen()
         if len(payload) > self.max_payload:
             raise LinkIOError(f"{P.type_name(typ)} payload of {len(payload)} bytes > {self.max_payload}")
         limit = _deadline(timeout)
@@ -404,6 +419,10 @@ class Link:
 
     def wait_reply(self, seq: int, timeout: Optional[float] = None) -> P.Frame:
         limit = _deadline(timeout)
+        if self._reset_seen is not None and seq in self._replies:
+            self._acked.pop(seq, None)
+            return self._replies.pop(seq)  # it came in before the reset: still the caller's
+        self._raise_reset_seen()
         if seq in self._dropped:
             raise RequestsLost([(seq, self._dropped.pop(seq))])
         self._await_answer(seq, limit)
@@ -417,6 +436,7 @@ class Link:
         was lost shows only there: if the last acknowledgement was a reply or an ERROR, a NOP
         is sent for its ACK."""
         limit = _deadline(timeout)
+        self._raise_reset_seen()
         asked = False
         while True:
             while self._unacked:
@@ -452,6 +472,11 @@ class Link:
                          for e in refused[1:])
         raise DeviceError(first.code, first.req_type, first.seq,
                           f"{first.device_message} (refused before a device reset){others}{more}")
+
+    def _raise_reset_seen(self) -> None:
+        """A DeviceReset raised before and no connect() since: raised again, naming nothing."""
+        if self._reset_seen is not None:
+            raise DeviceReset(*self._reset_seen, again=True)
 
     @property
     def in_flight(self) -> int:
@@ -624,6 +649,7 @@ class Link:
                 pend.named = True
             lost = [(pend.seq, pend.type) for pend in self._unacked.values() if not pend.own]
             refused, unreported = self._take_refusals()
+            self._reset_seen = (self.session, f.session)
             raise DeviceReset(self.session, f.session, lost, refused, unreported)
         if P.seq_before(self.next_seq, f.ack):
             # it acknowledges requests never sent (noise that decoded, another host's traffic):

@@ -521,6 +521,42 @@ def test_device_reset_names_the_requests_it_took() -> None:
     assert link.wait_reply(answered, timeout=1).type == P.MESH_STATUS | P.REPLY
 
 
+def test_calls_after_a_reset_before_connect_raise_it_again_naming_nothing() -> None:
+    """A caller that caught DeviceReset and called flush() again, not connect(), got one more
+    full DeviceReset per frame of the new session on the line, each naming the same requests
+    lost again, and the requests sent again drew more E_SESSION refusals, without end. Until
+    connect() each call now raises it again at once (.again), naming nothing and sending
+    nothing; a reply in hand from before the reset is still handed out."""
+    dev = ResettingDevice(lambda f, applied: f.type == P.SET_STATE)
+    dev.answers[P.STATS] = struct.pack("<HH", 0, 0)
+    link = Link(dev, min_rto=0.05, initial_rto=0.1)
+    link.connect()
+    answered = link.next_seq
+    link.send(P.STATS)
+    link.flush(timeout=2)  # answered, the reply not taken yet
+    lost = link.next_seq
+    link.send(P.SET_STATE, P.pack_state([(1, 0)]))  # the device resets here
+    for _ in range(4):
+        link.send(P.NOP)  # each refused with E_SESSION: frames of the new session
+    with pytest.raises(DeviceReset) as first:
+        link.flush(timeout=2)
+    assert first.value.lost[0] == (lost, P.SET_STATE)
+    written = len(dev.received)
+    for call in (lambda: link.flush(timeout=2), lambda: link.send(P.NOP),
+                 lambda: link.wait_reply(lost, timeout=2), lambda: link.flush(timeout=2)):
+        result = run_bounded(call, 5)
+        assert isinstance(result, DeviceReset), result
+        assert result.lost == [] and result.refused == [] and result.unreported == 0, str(result)
+        assert len(dev.received) == written  # nothing sent again meanwhile
+        assert (result.old_session, result.new_session) == (first.value.old_session, dev.session)
+        assert "call connect()" in str(result) and result.again and not first.value.again
+    assert link.wait_reply(answered, timeout=1).type == P.STATS | P.REPLY
+    link.connect()
+    assert link.session == dev.session
+    link.send(P.NOP)
+    link.flush(timeout=2)  # named once, by the first: no RequestsLost after connect()
+
+
 class LoseFirstReply(Transport):
     """In front of a FakeDevice: the first reply frame of type `typ` is lost on the way back."""
 
