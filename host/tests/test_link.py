@@ -20,23 +20,35 @@ from fixel.transport.serial import SerialTransport
 from fixel.transport.sim import SimProcess, sim_binary
 
 
-class DropFirstWrites(Transport):
-    """Loses the first n writes, like a port that was opened late or a board still booting."""
+class Between(Transport):
+    """In front of another transport (a FakeDevice, a serial port): hands every read, write
+    and close through; a subclass changes only what it needs to."""
 
-    def __init__(self, inner: Transport, n: int) -> None:
-        self.inner, self.n, self.lost = inner, n, 0
+    def __init__(self, inner: Transport) -> None:
+        self.inner = inner
 
     def read(self, n: int, timeout: float) -> bytes:
         return self.inner.read(n, timeout)
 
     def write(self, data: bytes) -> None:
-        if self.lost < self.n:
-            self.lost += 1
-            return
         self.inner.write(data)
 
     def close(self) -> None:
         self.inner.close()
+
+
+class DropFirstWrites(Between):
+    """Loses the first n writes, like a port that was opened late or a board still booting."""
+
+    def __init__(self, inner: Transport, n: int) -> None:
+        super().__init__(inner)
+        self.n, self.lost = n, 0
+
+    def write(self, data: bytes) -> None:
+        if self.lost < self.n:
+            self.lost += 1
+            return
+        super().write(data)
 
 
 @pytest.fixture
@@ -374,23 +386,18 @@ def test_ack_ahead_of_what_was_sent_completes_nothing() -> None:
     assert dev.rx_next == link.next_seq and link.stats.bad_frames == 1
 
 
-class LoseType(Transport):
+class LoseType(Between):
     """In front of a FakeDevice: every request of type `typ` is lost on the way."""
 
     def __init__(self, dev: FakeDevice, typ: int) -> None:
-        self.dev, self.typ, self.lost = dev, typ, 0
+        super().__init__(dev)
+        self.typ, self.lost = typ, 0
 
     def write(self, data: bytes) -> None:
         if any(f.type == self.typ for f in P.FrameReader().feed(bytes(data))):
             self.lost += 1
             return
-        self.dev.write(data)
-
-    def read(self, n: int, timeout: float) -> bytes:
-        return self.dev.read(n, timeout)
-
-    def close(self) -> None:
-        pass
+        super().write(data)
 
 
 def refusing_device() -> FakeDevice:
@@ -427,21 +434,16 @@ def test_lost_error_fetch_keeps_the_callers_deadline(call: str) -> None:
     assert time.monotonic() - t0 < 1.5 and t.lost >= 1
 
 
-class Unplugged(Transport):
+class Unplugged(Between):
     """In front of a FakeDevice: while `cut`, every write is lost (a cable pulled out)."""
 
     def __init__(self, dev: FakeDevice) -> None:
-        self.dev, self.cut = dev, False
+        super().__init__(dev)
+        self.cut = False
 
     def write(self, data: bytes) -> None:
         if not self.cut:
-            self.dev.write(data)
-
-    def read(self, n: int, timeout: float) -> bytes:
-        return self.dev.read(n, timeout)
-
-    def close(self) -> None:
-        pass
+            super().write(data)
 
 
 def cut_then_reconnect(moved_on: int = 0) -> "tuple[Link, FakeDevice, List[int]]":
@@ -557,27 +559,22 @@ def test_calls_after_a_reset_before_connect_raise_it_again_naming_nothing() -> N
     link.flush(timeout=2)  # named once, by the first: no RequestsLost after connect()
 
 
-class LoseFirstReply(Transport):
+class LoseFirstReply(Between):
     """In front of a FakeDevice: the first reply frame of type `typ` is lost on the way back."""
 
     def __init__(self, dev: FakeDevice, typ: int) -> None:
-        self.dev, self.typ, self.lost = dev, typ, 0
+        super().__init__(dev)
+        self.typ, self.lost = typ, 0
         self._reader = P.FrameReader()
-
-    def write(self, data: bytes) -> None:
-        self.dev.write(data)
 
     def read(self, n: int, timeout: float) -> bytes:
         out = b""
-        for f in self._reader.feed(self.dev.read(n, timeout)):
+        for f in self._reader.feed(super().read(n, timeout)):
             if f.type == self.typ and not self.lost:
                 self.lost = 1
                 continue
             out += f.encode()
         return out
-
-    def close(self) -> None:
-        pass
 
 
 def test_reply_lost_and_acknowledged_before_the_wait() -> None:
@@ -1097,13 +1094,14 @@ def test_error_of_a_request_connect_dropped_ends_it_once(late: str) -> None:
     link.flush(timeout=2)
 
 
-class HelloOvertakes(Transport):
+class HelloOvertakes(Between):
     """In front of a FakeDevice: while holding, the requests written are held back on the
     line; a HELLO overtakes them, and they arrive just before the next frame after it, as a
     line that reorders frames (fixel.transport.fault) can deliver them."""
 
     def __init__(self, dev: FakeDevice) -> None:
-        self.dev, self.holding, self.release = dev, False, False
+        super().__init__(dev)
+        self.holding, self.release = False, False
         self.held: List[bytes] = []
 
     def write(self, data: bytes) -> None:
@@ -1116,15 +1114,9 @@ class HelloOvertakes(Transport):
         elif self.release:
             self.release = False
             for old in self.held:
-                self.dev.write(old)
+                super().write(old)
             self.held.clear()
-        self.dev.write(data)
-
-    def read(self, n: int, timeout: float) -> bytes:
-        return self.dev.read(n, timeout)
-
-    def close(self) -> None:
-        pass
+        super().write(data)
 
 
 def test_connect_never_reuses_a_number_whose_old_copy_may_still_arrive() -> None:
