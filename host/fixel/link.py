@@ -375,7 +375,8 @@ class Link:
         """Sends one request. Blocks while the credit window is full. With reply=True waits for
         the answer (a reply frame) and returns it; otherwise returns once it is queued.
         work: seconds of device work this request asks for, added to its timeout.
-        timeout bounds the call (None: the retransmissions, max_tries, do), including the fetch
+        timeout bounds the call (None: the retransmissions, max_tries, do), including the wait
+        for room in a full window (a LinkTimeout then: the request was not sent) and the fetch
         of an error report that was lost on the way (LAST_ERROR); so does flush()'s and
         wait_reply()'s."""
         return self._send(typ, payload, reply=reply, work=work, timeout=timeout)
@@ -396,6 +397,11 @@ class Link:
         if len(wire) > self.window:
             raise LinkIOError(f"frame of {len(wire)} bytes cannot fit the device window of {self.window}")
         while self._in_flight + len(wire) > self.window:
+            if limit is not None and time.monotonic() > limit:
+                # not sent, so nothing is lost: the caller may send it again
+                raise LinkTimeout(f"{P.type_name(typ)} not sent: the device's window of {self.window} "
+                                  f"bytes stayed full for {timeout:.1f} s ({self._in_flight} bytes "
+                                  f"unacknowledged)")
             self._pump(0.05)
             self._raise_errors(limit)
         self.next_seq = (seq + 1) & 0xFFFF

@@ -113,6 +113,29 @@ def test_connect_after_a_timeout() -> None:
     link.flush()
 
 
+def test_send_with_a_full_window_keeps_its_timeout() -> None:
+    """send(timeout=0.5) waiting for room in a full window took no notice of its timeout: with
+    the device silent it waited for every retransmission of the first request (about 18 s
+    here), then raised that request's LinkTimeout. It now gives up in time, without sending."""
+    dev = Deaf()
+    link = Link(dev, max_tries=12, initial_rto=1.0)
+    link.connect()
+    dev.deaf = True
+    while link.window - link.in_flight >= 2 * P.wire_bytes(200):
+        link.send(P.SET_STATE, bytes(200))
+    over = bytes(link.window - link.in_flight)  # framed, more than the room left
+    assert len(over) <= link.max_payload
+    seq, sent = link.next_seq, link.stats.frames_sent
+    t0 = time.monotonic()
+    result = run_bounded(lambda: link.send(P.SET_STATE, over, timeout=0.5), 10)
+    assert isinstance(result, LinkTimeout) and "window" in str(result), result
+    assert time.monotonic() - t0 < 2.0
+    assert link.next_seq == seq and link.stats.frames_sent == sent  # not sent: nothing lost
+    dev.deaf = False
+    link.flush(timeout=10)  # the device back: the requests queued before are all taken
+    assert dev.rx_next == link.next_seq
+
+
 class LateHelloInfo(Transport):
     """In front of a FakeDevice: each HELLO_INFO comes only once the next HELLO is written (a
     device slower to answer than the HELLO interval, or a line that delays)."""
