@@ -62,7 +62,7 @@
   numbers start where the device says. Each such request fails. DeviceReset
   names the ones lost with the old session (.lost); any others make the next send(), flush()
   or wait_reply() raise RequestsLost once, naming them, and wait_reply() of one of them
-  raises it too. An ERROR of one that comes late (connect() had begun) takes its place in
+  raises it too, naming that one (which the next call's RequestsLost then leaves out). An ERROR of one that comes late (connect() had begun) takes its place in
   RequestsLost if that was not raised yet, and is not raised once it was. A reply that came
   in before connect() is still handed out by wait_reply(), until a request of the new
   connection takes its sequence number.
@@ -430,7 +430,10 @@ class Link:
             return self._replies.pop(seq)  # it came in before the reset: still the caller's
         self._raise_reset_seen()
         if seq in self._dropped:
-            raise RequestsLost([(seq, self._dropped.pop(seq))])
+            # named here, so not again by the next call's RequestsLost; kept in _dropped, so a
+            # late ERROR of it is not raised as well (_ended_lost)
+            self._lost = [req for req in self._lost if req[0] != seq]
+            raise RequestsLost([(seq, self._dropped[seq])])
         self._await_answer(seq, limit)
         self._acked.pop(seq, None)  # answered: a second wait for it is a mistake, not a loss
         self._raise_errors(limit)

@@ -519,6 +519,25 @@ def test_waiting_for_a_reply_dropped_by_connect_fails() -> None:
     assert "MESH_STATUS (seq" in str(result)
 
 
+def test_request_named_lost_by_wait_reply_is_not_named_again() -> None:
+    """wait_reply() of a request connect() dropped raised RequestsLost naming it, then the next
+    flush() named it again with the others: a caller sending lost requests again sent it
+    twice. And a late ERROR of it was raised too, so it ended twice (lost, then refused)."""
+    link, dev, seqs = cut_then_reconnect(moved_on=5)
+    with pytest.raises(RequestsLost) as waited:
+        link.wait_reply(seqs[1], timeout=2)
+    assert waited.value.requests == [(seqs[1], P.MESH_STATUS)]
+    with pytest.raises(RequestsLost) as flushed:
+        link.flush(timeout=2)
+    assert flushed.value.requests == [(seqs[0], P.SET_STATE)]
+    late = P.ErrorReply(P.E_NO_MESH, P.MESH_STATUS, "late").pack()
+    dev._out += dev._frame(P.ERROR, late, seqs[1])  # noqa: SLF001 - a late ERROR of it
+    link.send(P.NOP)
+    link.flush(timeout=2)  # each named once: nothing more
+    with pytest.raises(RequestsLost):  # asked for again, it is still lost
+        link.wait_reply(seqs[1], timeout=2)
+
+
 def test_device_reset_names_the_requests_it_took() -> None:
     """A reset names the unacknowledged requests it lost (DeviceReset.lost); connect() after it
     does not report them a second time, and a reply taken in before it is still handed out."""
