@@ -51,6 +51,10 @@ class DfuError(LinkIOError):
     """The device refused or failed a step; the message names its status and state."""
 
 
+class DfuStatusError(DfuError):
+    """The device answered GETSTATUS with dfuERROR: it is there and says the step failed."""
+
+
 class DfuVerifyError(VerifyError):
     """The device reported a verify failure, or the image read back differs."""
 
@@ -207,7 +211,7 @@ class DfuDevice:
             self.clear_status()
         except DfuError:
             pass
-        cls = DfuVerifyError if st.status in (ERR_VERIFY, ERR_CHECK_ERASED) else DfuError
+        cls = DfuVerifyError if st.status in (ERR_VERIFY, ERR_CHECK_ERASED) else DfuStatusError
         raise cls(f"the device reported {status_name(st.status)} {what}; its error state was "
                   f"cleared (CLRSTATUS) and nothing further was sent")
 
@@ -251,6 +255,8 @@ class DfuDevice:
         tolerant = bool(self.functional.attributes & ATTR_MANIFEST_TOLERANT)
         try:
             self.wait((DFU_IDLE, MANIFEST_WAIT_RESET), "during manifestation", block_timeout_s, sleep)
+        except DfuStatusError:
+            raise  # it answered: manifestation failed, whatever its attributes
         except DfuError:
             if tolerant:
                 raise

@@ -163,6 +163,7 @@ class DfuModel(FakeDevice):
     fail_block: Optional[int] = None  # block whose programming fails with fail_status
     fail_status: int = ERR_WRITE
     corrupt_upload: bool = False
+    manifest_fail_status: Optional[int] = None  # manifestation ends in dfuERROR with it
     state: int = DFU_IDLE
     status: int = OK
     memory: bytearray = field(default_factory=bytearray)
@@ -274,6 +275,8 @@ class DfuModel(FakeDevice):
         elif self.state == MANIFEST:
             self.manifested += 1
             self.state = DFU_IDLE if self.attributes & 0x04 else MANIFEST_WAIT_RESET
+            if self.manifest_fail_status is not None:
+                self.state, self.status = DFU_ERROR, self.manifest_fail_status
         r = bytes([self.status, poll & 0xFF, (poll >> 8) & 0xFF, poll >> 16, self.state, 0])
         return r
 

@@ -86,6 +86,19 @@ def test_not_manifestation_tolerant() -> None:
     assert "UPLOAD" not in model.log
 
 
+@pytest.mark.parametrize("tolerant", [True, False], ids=["tolerant", "not-tolerant"])
+def test_manifestation_failure_is_reported(tolerant: bool) -> None:
+    """A device that is not manifestation tolerant and ended manifestation in dfuERROR
+    (errFIRMWARE: the image it received is unusable) was taken for one that reset and
+    vanished, as such devices may: the download was reported as a success."""
+    model = DfuModel(transfer_size=64, poll_ms=1, attributes=0x07 if tolerant else 0x01,
+                     manifest_fail_status=10)
+    with pytest.raises(dfu.DfuError, match="errFIRMWARE during manifestation") as ei:
+        dfu.flash(0x0483, 0xDF11, _img(300), backend=dfu_backend(model))
+    assert ei.value.exit_code == EXIT_IO
+    assert model.state == DFU_IDLE and model.log[-1] == "CLRSTATUS"
+
+
 def test_no_device() -> None:
     with pytest.raises(NoDeviceError, match="no USB device 1234:5678") as ei:
         dfu.flash(0x1234, 0x5678, b"x", backend=FakeBackend([DfuModel()]))
