@@ -263,6 +263,19 @@ def decode(data: bytes, family: Optional[int] = None, strict: bool = False) -> I
     return img
 
 
+def check_whole(data: bytes) -> None:
+    """InputError unless data is UF2 that a bootloader can write in full: whole blocks and,
+    for each family in it, every block of its sequence, none disagreeing with another. A
+    bootloader writes the blocks that arrive, so a file cut short leaves part of an image."""
+    named = sorted({b.family for b in blocks(data) if b is not None and b.family is not None})
+    families: List[Optional[int]] = list(named) or [None]
+    for fam in families:
+        try:
+            decode(data, fam, strict=True)
+        except InputError as e:
+            raise InputError(f"{e} (family {fam:#010x})" if fam is not None else str(e)) from None
+
+
 def convert_file(src: str, dst: str, family: str, base: Optional[int] = None) -> Tuple[int, int]:
     """`fixel uf2`: returns (blocks written, family id)."""
     fam = family_id(family)
@@ -356,7 +369,8 @@ def find_volumes(roots: Optional[Iterable[str]] = None) -> List[Volume]:
 
 def deploy(uf2_data: bytes, volume: Optional[str] = None, name: str = "fixel.uf2") -> str:
     """Copy UF2 data onto a bootloader volume (the one found, or `volume`); returns the path.
-    The board flashes and usually resets as the file is closed."""
+    The board flashes and usually resets as the file is closed. Data with blocks missing or
+    disagreeing (check_whole) is refused before anything is copied."""
     import os
 
     from fixel.errors import NoDeviceError
@@ -372,8 +386,7 @@ def deploy(uf2_data: bytes, volume: Optional[str] = None, name: str = "fixel.uf2
         volume = vols[0].path
     if not os.path.isfile(os.path.join(volume, "INFO_UF2.TXT")):
         raise NoDeviceError(f"{volume} is not a UF2 bootloader volume (no INFO_UF2.TXT)")
-    if len(uf2_data) % BLOCK_SIZE or parse_block(uf2_data[:BLOCK_SIZE]) is None:
-        raise InputError("not UF2 data")
+    check_whole(uf2_data)
     dst = os.path.join(volume, name)
     try:
         with open(dst, "wb") as fh:

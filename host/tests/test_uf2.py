@@ -3,6 +3,7 @@ from __future__ import annotations
 
 import os
 import random
+import re
 import struct
 from pathlib import Path
 
@@ -144,6 +145,36 @@ def test_flash_uf2_to_volume(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) ->
     monkeypatch.setenv("FIXEL_UF2_ROOTS", str(tmp_path / "media"))
     assert main(["-q", "flash", "--uf2", str(tmp_path / "fw.bin")]) == 2
     assert main(["-q", "flash", "--uf2", "--volume", str(tmp_path), str(tmp_path / "fw.bin")]) == 3
+
+
+def test_flash_uf2_refuses_a_file_the_bootloader_would_write_in_part(
+        tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    """A .uf2 with blocks missing (a download cut short, a damaged block) or blocks that
+    disagree was copied as it is: the bootloader wrote what arrived, the image was left
+    incomplete, and `fixel flash --uf2` said it copied the file."""
+    from fixel.cli import main
+
+    vol = _volume(tmp_path / "media", "RPI-RP2", "RPI-RP2")
+    rp, samd = uf2.FAMILIES["rp2040"], uf2.FAMILIES["samd21"]
+    good = uf2.encode(_image(2048, seed=3), 0x10000000, rp)
+    damaged = bytearray(good)
+    damaged[512 * 5] ^= 0xFF  # block 5's magic
+    other = uf2.encode(_image(256, seed=4), 0x10000000, rp)
+    for name, data, why in [("cut.uf2", good[:512 * 6], r"missing: 2, numbers \[6, 7\]"),
+                            ("holed.uf2", good[:512 * 3] + good[512 * 4:], r"numbers \[3\]"),
+                            ("damaged.uf2", bytes(damaged), r"numbers \[5\]"),
+                            ("disagree.uf2", good + other, "disagree")]:
+        (tmp_path / name).write_bytes(data)
+        assert main(["-q", "flash", "--volume", str(vol), str(tmp_path / name)]) == 2, name
+        err = capsys.readouterr().err
+        assert name in err and re.search(why, err), err
+        assert not (vol / "fixel.uf2").exists()
+    # whole files are copied: one family, or several at the same address (one per chip)
+    both = good + uf2.encode(_image(1000, seed=5), 0x10000000, samd)
+    for data in (good, both):
+        (tmp_path / "ok.uf2").write_bytes(data)
+        assert main(["-q", "flash", "--volume", str(vol), str(tmp_path / "ok.uf2")]) == 0
+        assert (vol / "fixel.uf2").read_bytes() == data
 
 
 NOT_RAW = [

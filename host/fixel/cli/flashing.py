@@ -75,6 +75,10 @@ def cmd_flash(args: argparse.Namespace) -> int:
 def flash_uf2(args: argparse.Namespace, image: bytes) -> int:
     """Copy a UF2 file (or a .bin converted on the way) onto the bootloader's drive."""
     if uf2.parse_block(image[:uf2.BLOCK_SIZE]) is not None:
+        try:
+            uf2.check_whole(image)
+        except InputError as e:
+            raise InputError(f"{args.image}: {e}; nothing was copied") from None
         data = image
     else:
         fam = uf2.family_id(args.family)
