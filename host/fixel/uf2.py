@@ -66,6 +66,7 @@ def family_id(name_or_number: str) -> int:
     return v
 
 
+_MAGICS = struct.pack("<II", MAGIC0, MAGIC1)
 _HEX_RECORD = re.compile(rb"\A:[0-9A-Fa-f]{10,}\r?\n")
 _SREC_RECORD = re.compile(rb"\AS[0-9][0-9A-Fa-f]{8,}\r?\n")
 
@@ -73,8 +74,8 @@ _SREC_RECORD = re.compile(rb"\AS[0-9][0-9A-Fa-f]{8,}\r?\n")
 def image_kind(data: bytes) -> Optional[str]:
     """What a firmware file is when it is not a raw image (UF2, ELF, Intel HEX, S-record), or
     None: such a file copied to flash as it is would be its text or its headers."""
-    if parse_block(data[:BLOCK_SIZE]) is not None:
-        return "a UF2 file"
+    if data[:8] == _MAGICS:
+        return "a UF2 file"  # also cut short or with a damaged first block: never raw code
     if data[:4] == b"\x7fELF":
         return "an ELF file"
     if _HEX_RECORD.match(data):
@@ -209,7 +210,7 @@ def decode(data: bytes, family: Optional[int] = None, strict: bool = False) -> I
     skipped, and invalid 512-byte blocks are counted and skipped. With strict, a missing
     block number in the family's sequence is an error."""
     if len(data) % BLOCK_SIZE:
-        if parse_block(data[:BLOCK_SIZE]) is None:
+        if parse_block(data[:BLOCK_SIZE]) is None and data[:8] != _MAGICS:
             raise InputError(f"not a UF2 file: its first {BLOCK_SIZE} bytes are not a UF2 block")
         raise InputError(f"UF2 data is {len(data)} bytes, not a whole number of {BLOCK_SIZE}-byte "
                          f"blocks (truncated?)")

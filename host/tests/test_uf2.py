@@ -177,6 +177,29 @@ def test_flash_uf2_refuses_a_file_the_bootloader_would_write_in_part(
         assert (vol / "fixel.uf2").read_bytes() == data
 
 
+def test_damaged_uf2_is_not_taken_for_a_raw_image(tmp_path: Path) -> None:
+    """A .uf2 cut inside its first block, or whose first block is damaged, was not recognised
+    as UF2: `fixel flash --uf2` wrapped its bytes in new UF2 blocks as a raw image and copied
+    that, and `fixel flash --port` / `--dfu` would have written it to flash as it is."""
+    from fixel.cli import main
+
+    vol = _volume(tmp_path / "media", "RPI-RP2", "RPI-RP2")
+    good = uf2.encode(_image(2048, seed=3), 0x10000000, uf2.FAMILIES["rp2040"])
+    end_magic = bytearray(good)
+    end_magic[508] ^= 0x01  # block 0's final magic
+    big_payload = bytearray(good)
+    struct.pack_into("<I", big_payload, 16, 1000)  # block 0's payload size past 476
+    for name, data in [("cut.uf2", good[:300]), ("end.uf2", bytes(end_magic)),
+                       ("size.uf2", bytes(big_payload))]:
+        assert uf2.image_kind(data) == "a UF2 file", name
+        with pytest.raises(InputError, match="a UF2 file, not a raw firmware image"):
+            uf2.require_raw(data, name)
+        (tmp_path / name).write_bytes(data)
+        assert main(["-q", "flash", "--volume", str(vol), str(tmp_path / name)]) == 2, name
+        assert not (vol / "fixel.uf2").exists()
+        assert main(["-q", "flash", "--dfu", "0483:df11", str(tmp_path / name)]) == 2, name
+
+
 NOT_RAW = [
     (b":020000040800F2\n:10000000000102030405060708090A0B0C0D0E0F78\n:00000001FF\n", "an Intel HEX file"),
     (b"\x7fELF\x01\x01\x01" + bytes(57), "an ELF file"),

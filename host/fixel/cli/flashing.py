@@ -74,7 +74,7 @@ def cmd_flash(args: argparse.Namespace) -> int:
 
 def flash_uf2(args: argparse.Namespace, image: bytes) -> int:
     """Copy a UF2 file (or a .bin converted on the way) onto the bootloader's drive."""
-    if uf2.parse_block(image[:uf2.BLOCK_SIZE]) is not None:
+    if uf2.image_kind(image) == "a UF2 file":
         try:
             uf2.check_whole(image)
         except InputError as e:
