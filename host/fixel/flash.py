@@ -10,6 +10,9 @@ power cut, a lost link) resumes where flash holds complete pages (IMAGE_BEGIN of
 image returns that offset). The device then hashes what it wrote (IMAGE_VERIFY, SHA-256 by
 default, or CRC-32); only a verified image can be committed, and the old image stays
 bootable until the commit. A mismatch raises VerifyError (exit code 5).
+An IMAGE_WRITE answered "not the next offset" resumes at the offset the device names, never
+twice in a row, and going back at most once per upload: a device that goes back again without
+a reset loses what it is sent, and the upload ends with a LinkIOError (exit code 4).
 flash_resuming (what `fixel flash` uses) carries on after a device reset: HELLO again and
 resume. It takes 3 resets in one call, those while saying HELLO again included; a fourth is a
 LinkIOError (exit code 4) naming how many there were and the request the last one interrupted.
@@ -236,14 +239,21 @@ def _flash(link: BootLink, image: bytes, stage: _Stage, hash_name: str = "sha256
     bar.at(nxt)
     size = chunk or max(8, (link.max_payload - 4) // 8 * 8)
     off, sent, chunks = nxt, 0, 0
-    resynced = False
+    resynced, went_back = False, False
     while off < len(image):
         if stop_after is not None and off >= stop_after:
             raise LinkIOError(f"stopped at offset {off} as asked")
         piece = image[off:off + size]
         stage.at(f"IMAGE_WRITE at offset {off}")
         code, nxt = _result("IMAGE_WRITE", link.request(IMAGE_WRITE, struct.pack("<I", off) + piece))
+        if code == ST_EOFFSET and nxt < off and went_back:
+            # without a reset the device only goes back when it loses what it was sent: going
+            # on would erase and write the same pages again, round after round
+            raise LinkIOError(f"IMAGE_WRITE at {off}: the device went back to offset {nxt} a "
+                              f"second time in this upload without a reset; it loses what it "
+                              f"is sent")
         if code == ST_EOFFSET and nxt <= len(image) and nxt != off and not resynced:
+            went_back |= nxt < off
             bar.at(nxt)
             off = nxt  # resynchronise on the device's next offset, once
             resynced = True

@@ -336,11 +336,15 @@ class ScriptedBoot:
     (lambda off, n: (F.ST_EOFFSET, 1016 if off == 0 else 0), 0, r"IMAGE_WRITE at 1016: not the next offset"),
     (lambda off, n: (F.ST_EOFFSET, off), 0, r"IMAGE_WRITE at 0: not the next offset"),
     (lambda off, n: (F.ST_OK, off + n), 9000, r"IMAGE_BEGIN: the device resumes at offset 9000, past"),
-], ids=["no-progress", "skips-ahead", "offset-ping-pong", "offset-is-its-own", "resume-past-end"])
+    (lambda off, n: (F.ST_EOFFSET, 0) if off == 1016 else (F.ST_OK, off + n), 0,
+     r"IMAGE_WRITE at 1016: the device went back to offset 0 a second time"),
+], ids=["no-progress", "skips-ahead", "offset-ping-pong", "offset-is-its-own", "resume-past-end",
+        "keeps-going-back"])
 def test_inconsistent_write_replies_end_the_upload(answer, begin_next: int, message: str) -> None:
     """A device whose IMAGE_WRITE answers contradict themselves kept the host writing the
-    same chunk forever (no progress, or two offsets sent back and forth), or had it skip
-    data it never sent."""
+    same chunk forever (no progress, or two offsets sent back and forth, or taking a chunk
+    and then asking for the one before it again: each round erased and wrote the same flash
+    pages again), or had it skip data it never sent."""
     link = ScriptedBoot(answer, begin_next)
     with pytest.raises(F.FixelError, match=message):
         F.flash_image(link, _image(5, 4000))  # type: ignore[arg-type]
