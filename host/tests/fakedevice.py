@@ -26,7 +26,7 @@ def hello_info(**fields: int) -> P.HelloInfo:
                                 band_rows=16, session=0x5A5A, max_lights=4, mesh_free=65536,
                                 features=P.FEAT_DEPTH | P.FEAT_LIGHTING | P.FEAT_TEXTURE | P.FEAT_BANDS)
     base.update(fields)
-    return P.HelloInfo(**base)  # type: ignore[arg-type]
+    return P.HelloInfo(**base)
 
 
 class FakeDevice(Transport):
@@ -42,7 +42,7 @@ class FakeDevice(Transport):
         self.error_count = 0
         self._reader = P.FrameReader()
         self._out = bytearray()
-        self._last: Optional[tuple] = None  # (seq, encoded answer)
+        self._last: Optional[Tuple[int, bytes]] = None  # (seq, encoded answer)
 
     def _frame(self, typ: int, payload: bytes, seq: int) -> bytes:
         return P.Frame(typ, payload, self.session, seq, self.rx_next).encode()

@@ -3,7 +3,7 @@ from __future__ import annotations
 
 import struct
 from pathlib import Path
-from typing import Iterable, Sequence, Tuple
+from typing import Iterable, List, Sequence, Tuple
 
 Vec = Tuple[float, float, float]
 
@@ -43,10 +43,10 @@ def write_ply_ascii(path: Path, verts: Sequence[Sequence[float]], faces: Sequenc
     return path
 
 
-def grid(n: int) -> Tuple[list, list]:
+def grid(n: int) -> Tuple[List[Tuple[float, float, float]], List[Tuple[int, int, int]]]:
     """An n x n vertex grid in the z=0 plane, two CCW triangles per cell."""
     verts = [(x / (n - 1), y / (n - 1), 0.0) for y in range(n) for x in range(n)]
-    faces = []
+    faces: List[Tuple[int, int, int]] = []
     for y in range(n - 1):
         for x in range(n - 1):
             a = y * n + x

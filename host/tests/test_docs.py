@@ -8,7 +8,9 @@ import shlex
 import subprocess
 import sys
 from pathlib import Path
-from typing import List, Set
+from typing import Dict, List, Set
+
+import pytest
 
 REPO = Path(__file__).resolve().parents[2]
 
@@ -47,7 +49,7 @@ def test_readme_starts_with_the_two_commands() -> None:
     assert [ln.split("#")[0].strip() for ln in first.strip().splitlines()] == ["make demo", "make test"]
 
 
-def _cli_options() -> dict:
+def _cli_options() -> Dict[str, Set[str]]:
     """Each fixel command and the option strings its parser takes."""
     import argparse
 
@@ -90,7 +92,7 @@ def test_adding_a_command_example_does_not_replace_one() -> None:
         "the example registers an existing command's name: copied, it would replace that command"
 
 
-def test_scene_md_error_examples_are_what_load_says(tmp_path: Path, monkeypatch) -> None:
+def test_scene_md_error_examples_are_what_load_says(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
     """Each message SCENE.md shows is, word for word, what fixel.scene.load raises."""
     import json
 
@@ -131,7 +133,7 @@ def test_anim_md_json_example_loads() -> None:
     assert len(rig.skeleton.parents) == 2
 
 
-def test_bench_readme_names_the_default_configuration(monkeypatch) -> None:
+def test_bench_readme_names_the_default_configuration(monkeypatch: pytest.MonkeyPatch) -> None:
     """The build directories tests/bench/README.md runs are those run_bench.py builds for
     fixel_config.h's defaults, and its key to the name says the same numbers."""
     import importlib.util

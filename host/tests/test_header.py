@@ -3,6 +3,7 @@ from __future__ import annotations
 
 import subprocess
 from pathlib import Path
+from typing import List
 
 import numpy as np
 import pytest
@@ -40,7 +41,7 @@ int main(void) {
 """
 
 
-def _compile_run(tmp: Path, hdr: str, defines: list) -> str:
+def _compile_run(tmp: Path, hdr: str, defines: List[str]) -> str:
     cc = require_tool("cc")
     (tmp / "mesh.h").write_text(hdr)
     (tmp / "dump.c").write_text(DUMP_C)
@@ -51,7 +52,7 @@ def _compile_run(tmp: Path, hdr: str, defines: list) -> str:
     return subprocess.run([str(exe)], capture_output=True, text=True, timeout=10, check=True).stdout
 
 
-def _expect(q: fm.QuantizedMesh) -> list:
+def _expect(q: fm.QuantizedMesh) -> List[str]:
     lines = [f"{q.vertex_count} {q.triangle_count}"]
     cols = q.colors if q.colors is not None else np.zeros((q.vertex_count, 4), dtype=np.uint8)
     for p, n, c in zip(q.positions.tolist(), q.normals.tolist(), cols.tolist()):

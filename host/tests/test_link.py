@@ -5,12 +5,12 @@ from __future__ import annotations
 import struct
 import threading
 import time
-from typing import Callable, List
+from typing import Callable, Iterator, List, Optional
 
 import pytest
 
 from conftest import require
-from fakedevice import FakeDevice, ResettingDevice, hello_info
+from fakedevice import FakeDevice, Reply, ResettingDevice, hello_info
 from fixel import protocol as P
 from fixel.api import Device
 from fixel.errors import LinkIOError, LinkTimeout, UsageError
@@ -52,7 +52,7 @@ class DropFirstWrites(Between):
 
 
 @pytest.fixture
-def sim() -> SimProcess:
+def sim() -> Iterator[SimProcess]:
     require(sim_binary().exists(), f"simulator not built: {sim_binary()}")
     s = SimProcess({"width": "32", "height": "16"})
     yield s
@@ -792,13 +792,13 @@ class OneFrameAtATime(FakeDevice):
         super().__init__()
         self.told = told
 
-        def refuse(f: P.Frame) -> object:
+        def refuse(f: P.Frame) -> Optional[Reply]:
             self.error_count += 1
             if f.seq in self.told:
                 return (P.ERROR, P.ErrorReply(P.E_NO_OBJECT, P.SET_MATRIX, f"told {f.seq}").pack())
             return None
 
-        def last_error(f: P.Frame) -> object:
+        def last_error(f: P.Frame) -> Optional[Reply]:
             return (P.ERROR, P.ErrorReply(P.E_NO_OBJECT, P.SET_MATRIX, "the last").pack())
 
         self.answers = {P.SET_MATRIX: refuse, P.LAST_ERROR: last_error}
@@ -899,7 +899,7 @@ def reset_on(typ: int, refuse_told: bool) -> ResettingDevice:
     dev = ResettingDevice(lambda f, applied: f.type == typ)
     refused = P.ErrorReply(P.E_NO_OBJECT, P.SET_MATRIX, "unknown object id 9").pack()
 
-    def refuse(f: P.Frame) -> object:
+    def refuse(f: P.Frame) -> Optional[Reply]:
         dev.error_count += 1
         return (P.ERROR, refused) if refuse_told else None
 
@@ -1106,7 +1106,7 @@ def test_error_of_a_request_connect_dropped_ends_it_once(late: str) -> None:
     refused = P.ErrorReply(P.E_NO_OBJECT, P.SET_MATRIX, "unknown object id 9").pack()
     dev = FakeDevice()
 
-    def refuse(f: P.Frame) -> object:
+    def refuse(f: P.Frame) -> Optional[Reply]:
         dev.error_count += 1
         return (P.ERROR, refused)
 
@@ -1195,7 +1195,7 @@ def test_refusal_before_a_reset_connect_found_is_kept(told: bool) -> None:
     dev = ResettingDevice(lambda f, applied: False)
     err = P.ErrorReply(P.E_NO_OBJECT, P.SET_MATRIX, "unknown object id 9").pack()
 
-    def refuse(f: P.Frame) -> object:
+    def refuse(f: P.Frame) -> Optional[Reply]:
         dev.error_count += 1
         return (P.ERROR, err) if told else None
 
@@ -1227,7 +1227,7 @@ def test_refusal_before_a_reset_connect_found_is_handed_over() -> None:
     dev = ResettingDevice(lambda f, applied: False)
     err = P.ErrorReply(P.E_NO_OBJECT, P.SET_MATRIX, "unknown object id 9").pack()
 
-    def refuse(f: P.Frame) -> object:
+    def refuse(f: P.Frame) -> Optional[Reply]:
         dev.error_count += 1
         return (P.ERROR, err)
 

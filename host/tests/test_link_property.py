@@ -206,6 +206,7 @@ class Run:
         self.waiting.remove(req.key)
         assert frame.type == req.type | P.REPLY and frame.seq == req.key[1], (req, frame)
         if req.type == P.MESH_STATUS:
+            assert req.expect is not None
             assert P.MeshStatus.unpack(frame.payload).mesh_id == req.expect[0], (req, frame)
         elif req.type == P.READBACK:
             head = P.Readback.unpack(frame.payload[:12])

@@ -5,6 +5,7 @@ from __future__ import annotations
 import errno
 import os
 from pathlib import Path
+from typing import List
 
 import pytest
 
@@ -18,7 +19,7 @@ def _full_disk(monkeypatch: pytest.MonkeyPatch) -> None:
     def fsync(fd: int) -> None:
         raise OSError(errno.ENOSPC, "No space left on device")
 
-    monkeypatch.setattr(outfile.os, "fsync", fsync)
+    monkeypatch.setattr(os, "fsync", fsync)  # the os module fixel.outfile calls
 
 
 def test_replace_with(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
@@ -65,7 +66,7 @@ def test_device_files_are_written_in_place(tmp_path: Path) -> None:
     as root, the device node itself), and no reader of the FIFO saw the bytes."""
     fifo = tmp_path / "out.fifo"
     os.mkfifo(fifo)
-    got: list = []
+    got: List[bytes] = []
     import threading
 
     def reader() -> None:

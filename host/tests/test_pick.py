@@ -3,6 +3,7 @@ from __future__ import annotations
 
 import struct
 from dataclasses import dataclass
+from typing import List, Tuple
 
 import pytest
 
@@ -20,7 +21,7 @@ class _FakeDevice:
 
     def __init__(self, reply: bytes) -> None:
         self.reply = reply
-        self.sent = []
+        self.sent: List[Tuple[int, bytes]] = []
 
     def _query(self, typ: int, payload: bytes) -> _Frame:
         self.sent.append((typ, payload))
@@ -28,7 +29,8 @@ class _FakeDevice:
 
 
 def _reply(obj: int, tri: int = 0) -> bytes:
-    q = lambda v: int(round(v * 65536))  # noqa: E731
+    def q(v: float) -> int:
+        return int(round(v * 65536))
     return struct.pack("<hHIiiiiiiii", obj, 0, tri, q(0.25), q(0.25), q(0.5), q(3.0), q(2.5),
                        q(1.0), q(-2.0), q(0.5))
 

@@ -5,6 +5,7 @@ import json
 import random
 import struct
 from pathlib import Path
+from typing import Any, Dict, List
 
 import pytest
 
@@ -14,12 +15,12 @@ VECTORS = Path(__file__).resolve().parents[2] / "tests" / "vectors"
 EXPECT = {"frame": P.E_FRAME, "version": P.E_VERSION, "length": P.E_LENGTH}
 
 
-def load_vectors() -> list[dict]:
+def load_vectors() -> List[Dict[str, Any]]:
     return json.loads((VECTORS / "vectors.json").read_text())
 
 
 @pytest.mark.parametrize("vec", load_vectors(), ids=lambda v: v["file"])
-def test_shared_vector(vec: dict) -> None:
+def test_shared_vector(vec: Dict[str, Any]) -> None:
     wire = (VECTORS / vec["file"]).read_bytes()
     assert wire.endswith(b"\x00") and wire.count(0) == 1
     if vec["expect"] != "ok":

@@ -110,6 +110,7 @@ def _arm() -> fa.Rig:
 
 
 def _pose(rng: random.Random, rig: fa.Rig) -> np.ndarray:
+    assert rig.animation is not None
     pose = rig.animation.sample(rng.uniform(0, 2)).copy()
     pose[rng.randrange(1, 3)][:4] = fa.quat_axis_angle((0, 0, 1), rng.uniform(-90, 90))
     return pose

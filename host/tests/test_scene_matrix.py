@@ -1,13 +1,15 @@
 """Matrix helpers used by scenes: GL conventions checked on hand-computed values."""
 from __future__ import annotations
 
+from typing import Tuple
+
 import numpy as np
 import pytest
 
 from fixel import matrix as mx
 
 
-def _apply(m: np.ndarray, p: tuple) -> np.ndarray:
+def _apply(m: np.ndarray, p: Tuple[float, float, float]) -> np.ndarray:
     v = m @ np.array([*p, 1.0])
     return v[:3] / v[3]
 
