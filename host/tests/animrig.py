@@ -14,7 +14,8 @@ import numpy as np
 BONE_LEN = 1.0
 
 
-def arm_arrays(bones: int = 3, segs_per_bone: int = 4) -> Tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+def arm_arrays(bones: int = 3,
+               segs_per_bone: int = 4) -> Tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
     """Positions (x from 0 to bones, y +-0.1), triangles, joints and weights (a blend of the two
     nearest bones around each joint)."""
     n = bones * segs_per_bone

@@ -9,7 +9,7 @@ import array
 import errno
 import time
 from dataclasses import dataclass, field
-from typing import Any, Dict, List, Optional
+from typing import TYPE_CHECKING, Any, Dict, Iterator, List, Optional
 
 import usb.backend
 import usb.core
@@ -20,6 +20,10 @@ class Desc:
 
     def __init__(self, **kw: Any) -> None:
         self.__dict__.update(kw)
+
+    if TYPE_CHECKING:  # any field name: the type check does not know pyusb's descriptors
+        def __getattr__(self, name: str) -> Any: ...
+        def __setattr__(self, name: str, value: Any) -> None: ...
 
 
 def stall() -> usb.core.USBError:
@@ -57,62 +61,63 @@ class FakeDevice:
         raise stall()
 
 
-class FakeBackend(usb.backend.IBackend):
+class FakeBackend(usb.backend.IBackend):  # type: ignore[misc]  # pyusb has no types
     def __init__(self, devices: List[FakeDevice]) -> None:
         self.devices = devices
         self.claimed: List[int] = []
         self.configured: Optional[int] = None
 
-    def enumerate_devices(self):  # type: ignore[override]
+    def enumerate_devices(self) -> Iterator[FakeDevice]:
         return iter(self.devices)
 
-    def get_device_descriptor(self, dev):  # type: ignore[override]
+    def get_device_descriptor(self, dev: FakeDevice) -> Desc:
         return dev.device_descriptor()
 
-    def get_configuration_descriptor(self, dev, config):  # type: ignore[override]
+    def get_configuration_descriptor(self, dev: FakeDevice, config: int) -> Desc:
         if config != 0:
             raise IndexError("config")
         return dev.config_descriptor()
 
-    def get_interface_descriptor(self, dev, intf, alt, config):  # type: ignore[override]
+    def get_interface_descriptor(self, dev: FakeDevice, intf: int, alt: int, config: int) -> Desc:
         for d in dev.interfaces:
             if d.bInterfaceNumber == intf and d.bAlternateSetting == alt:
                 return d
         raise IndexError("interface")
 
-    def get_endpoint_descriptor(self, dev, ep, intf, alt, config):  # type: ignore[override]
+    def get_endpoint_descriptor(self, dev: FakeDevice, ep: int, intf: int, alt: int, config: int) -> Desc:
         eps = dev.endpoints.get(intf, [])
         if ep >= len(eps):
             raise IndexError("endpoint")
         return eps[ep]
 
-    def open_device(self, dev):  # type: ignore[override]
+    def open_device(self, dev: FakeDevice) -> FakeDevice:
         return dev
 
-    def close_device(self, dev_handle):  # type: ignore[override]
+    def close_device(self, dev_handle: FakeDevice) -> None:
         close = getattr(dev_handle, "close", None)
         if close is not None:
             close()
 
-    def set_configuration(self, dev_handle, config_value):  # type: ignore[override]
+    def set_configuration(self, dev_handle: FakeDevice, config_value: int) -> None:
         self.configured = config_value
 
-    def get_configuration(self, dev_handle):  # type: ignore[override]
+    def get_configuration(self, dev_handle: FakeDevice) -> int:
         return 1
 
-    def set_interface_altsetting(self, dev_handle, intf, altsetting):  # type: ignore[override]
+    def set_interface_altsetting(self, dev_handle: FakeDevice, intf: int, altsetting: int) -> None:
         pass
 
-    def claim_interface(self, dev_handle, intf):  # type: ignore[override]
+    def claim_interface(self, dev_handle: FakeDevice, intf: int) -> None:
         self.claimed.append(intf)
 
-    def release_interface(self, dev_handle, intf):  # type: ignore[override]
+    def release_interface(self, dev_handle: FakeDevice, intf: int) -> None:
         pass
 
-    def is_kernel_driver_active(self, dev_handle, intf):  # type: ignore[override]
+    def is_kernel_driver_active(self, dev_handle: FakeDevice, intf: int) -> bool:
         return False
 
-    def ctrl_transfer(self, dev_handle, bmRequestType, bRequest, wValue, wIndex, data, timeout):  # type: ignore[override]
+    def ctrl_transfer(self, dev_handle: FakeDevice, bmRequestType: int, bRequest: int, wValue: int,
+                      wIndex: int, data: array.array[int], timeout: int) -> int:
         if bmRequestType & 0x80:
             r = dev_handle.ctrl(bmRequestType, bRequest, wValue, wIndex, b"", len(data))
             r = bytes(r)[:len(data)]
@@ -122,19 +127,21 @@ class FakeBackend(usb.backend.IBackend):
         dev_handle.ctrl(bmRequestType, bRequest, wValue, wIndex, bytes(data), len(data))
         return len(data)
 
-    def bulk_write(self, dev_handle, ep, intf, data, timeout):  # type: ignore[override]
+    def bulk_write(self, dev_handle: FakeDevice, ep: int, intf: int, data: array.array[int],
+                   timeout: int) -> int:
         return dev_handle.bulk_write(ep, bytes(data), timeout)
 
-    def bulk_read(self, dev_handle, ep, intf, buff, timeout):  # type: ignore[override]
+    def bulk_read(self, dev_handle: FakeDevice, ep: int, intf: int, buff: array.array[int],
+                  timeout: int) -> int:
         r = dev_handle.bulk_read(ep, len(buff), timeout)
         for i, b in enumerate(r):
             buff[i] = b
         return len(r)
 
-    def clear_halt(self, dev_handle, ep):  # type: ignore[override]
+    def clear_halt(self, dev_handle: FakeDevice, ep: int) -> None:
         pass
 
-    def reset_device(self, dev_handle):  # type: ignore[override]
+    def reset_device(self, dev_handle: FakeDevice) -> None:
         reset = getattr(dev_handle, "usb_reset", None)
         if reset is not None:
             reset()
@@ -297,5 +304,5 @@ def dfu_backend(model: DfuModel) -> FakeBackend:
     return FakeBackend([model])
 
 
-def as_array(data: bytes) -> array.array:
+def as_array(data: bytes) -> array.array[int]:
     return array.array("B", data)

@@ -2,7 +2,8 @@
 against the simulator (gray panel readback, rectangles, errors for bad arguments)."""
 from __future__ import annotations
 
-from typing import Callable, Iterator, List
+from pathlib import Path
+from typing import Callable, Dict, Iterator, List, Tuple, Union
 
 import numpy as np
 import pytest
@@ -109,9 +110,13 @@ def test_matrix_ranges_are_the_devices(sim_dev: Device, which: str, i: int, v: i
     m = _eye_with(i, v)
     if which == "proj":  # every entry below 256.0, the last row too
         ok = abs(v) < LIM_LINEAR
-    calls = {"model": (lambda: sim_dev.set_matrix(0, m, q16=True), P.SET_MATRIX, P.SetMatrix(0, 0, m)),
-             "view": (lambda: sim_dev.set_camera(m, EYE_Q16, q16=True), P.SET_CAMERA, P.SetCamera(m, EYE_Q16)),
-             "proj": (lambda: sim_dev.set_camera(EYE_Q16, m, q16=True), P.SET_CAMERA, P.SetCamera(EYE_Q16, m))}
+    # set_camera(q16=True) takes 16 integers as set_matrix does; its annotation says matrices only
+    calls: Dict[str, Tuple[Callable[[], None], int, Union[P.SetMatrix, P.SetCamera]]] = {
+        "model": (lambda: sim_dev.set_matrix(0, m, q16=True), P.SET_MATRIX, P.SetMatrix(0, 0, m)),
+        "view": (lambda: sim_dev.set_camera(m, EYE_Q16, q16=True),  # type: ignore[arg-type]
+                 P.SET_CAMERA, P.SetCamera(m, EYE_Q16)),
+        "proj": (lambda: sim_dev.set_camera(EYE_Q16, m, q16=True),  # type: ignore[arg-type]
+                 P.SET_CAMERA, P.SetCamera(EYE_Q16, m))}
     call, typ, msg = calls[which]
     if ok:
         call()
@@ -173,7 +178,8 @@ def test_hello_waits_for_the_pipelined_requests() -> None:
         assert lit.size and lit.mean() > 16 + 3  # moved right by the last matrix
 
 
-def test_write_ppm_is_whole_or_nothing_and_names_the_file(tmp_path, monkeypatch):
+def test_write_ppm_is_whole_or_nothing_and_names_the_file(tmp_path: Path,
+                                                          monkeypatch: pytest.MonkeyPatch) -> None:
     import os
     from fixel.api import read_ppm, write_ppm
     from fixel.outfile import OutputError

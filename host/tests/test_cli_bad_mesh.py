@@ -6,7 +6,7 @@ import json
 import socket
 import threading
 from pathlib import Path
-from typing import Iterator, List
+from typing import Dict, Iterator, List, Tuple
 
 import pytest
 
@@ -62,7 +62,7 @@ def board() -> Iterator[Listener]:
     b.close()
 
 
-def _bad_files(tmp: Path) -> dict:
+def _bad_files(tmp: Path) -> Dict[str, Tuple[Path, str]]:
     files = {}
     p = tmp / "nan.obj"
     p.write_text("v 0 0 0\nv 0 nan 0\nv 0 1 0\nf 1 2 3\n")

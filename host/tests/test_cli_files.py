@@ -5,6 +5,7 @@ import random
 import subprocess
 import sys
 from pathlib import Path
+from typing import Any, Callable, Dict
 
 import pytest
 
@@ -56,7 +57,7 @@ def test_convert_split_and_no_fit(tmp_path: Path, capsys: pytest.CaptureFixture)
     assert "{ 65536, 0, 0 }" in (tmp_path / "t.h").read_text()
 
 
-BAD = {
+BAD: Dict[str, Callable[[Path], object]] = {
     "nan.obj": lambda p: p.write_text("v 0 0 0\nv nan 0 0\nv 0 1 0\nf 1 2 3\n"),
     "oor.obj": lambda p: p.write_text("v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 9\n"),
     "empty.stl": lambda p: p.write_bytes(b""),
@@ -254,7 +255,7 @@ def test_check_anim_takes_a_rig(tmp_path: Path, capsys: pytest.CaptureFixture) -
     """`fixel check --anim` validates a rig as `stream --anim` does."""
     import json
 
-    rig = {"mesh": {"positions": [[0, 0, 0], [1, 0, 0], [0, 1, 0]], "indices": [[0, 1, 2]]},
+    rig: Dict[str, Any] = {"mesh": {"positions": [[0, 0, 0], [1, 0, 0], [0, 1, 0]], "indices": [[0, 1, 2]]},
            "bones": [{"parent": -1, "bind_translate": [0, 0, 0], "translate": [0, 0, 0]}],
            "skin": {"joints": [[0, 0, 0, 0]] * 3, "weights": [[1, 0, 0, 0]] * 3},
            "animation": {"tracks": [{"bone": 0, "keys": [{"time": 0, "rotate": [0, 0, 1, 0]},

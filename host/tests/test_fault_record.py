@@ -7,11 +7,11 @@ from __future__ import annotations
 import dataclasses
 import json
 import struct
-from typing import Callable, Iterator, List
+from typing import Callable, Iterator, List, Optional, Tuple
 
 import pytest
 
-from fakedevice import FakeDevice, ResettingDevice, hello_info
+from fakedevice import FakeDevice, Reply, ResettingDevice, hello_info
 from fixel import fault as F
 from fixel import protocol as P
 from fixel import transport
@@ -31,14 +31,14 @@ class FaultyBoard(FakeDevice):
     flags bit 1 adds streak and mode (a clear ends the streak, safe mode stays); without it
     the bit is refused with E_ARG, as the firmware before bit 7 did."""
 
-    def __init__(self, record: tuple = M3_RECORD, features: int = WITH_FAULT, streak: int = 0,
+    def __init__(self, record: Tuple[int, ...] = M3_RECORD, features: int = WITH_FAULT, streak: int = 0,
                  mode: int = 0) -> None:
         super().__init__(hello_info(features=features))
         self.record, self.streak, self.mode = record, streak, mode
         self.flags: List[int] = []
         self.answers = {P.FAULT_RECORD: self._fault}
 
-    def _fault(self, f: P.Frame) -> object:
+    def _fault(self, f: P.Frame) -> Optional[Reply]:
         (flags,) = struct.unpack("<I", f.payload)
         self.flags.append(flags)
         known = P.FAULT_CLEAR | (P.FAULT_LONG if self.info.features & P.FEAT_FAULT_LONG else 0)
@@ -209,7 +209,7 @@ def test_cli_info_shows_a_recorded_fault(board: Callable[..., FaultyBoard],
 
 @pytest.mark.parametrize("features,record", [(WITH_FAULT, (0,) * 6), (P.FEAT_DEPTH, M3_RECORD)])
 def test_cli_info_without_a_fault(board: Callable[..., FaultyBoard], capsys: pytest.CaptureFixture,
-                                  features: int, record: tuple) -> None:
+                                  features: int, record: Tuple[int, ...]) -> None:
     """count 0, or no feature bit 6 (and then no FAULT_RECORD asked): info as before."""
     fake = board(record, features)
     assert main(["info", "--port", "fake://"]) == 0
@@ -244,7 +244,7 @@ class ClearThenResetBoard(ResettingDevice):
     applies a FAULT_RECORD with the clear flag, then resets before the reply goes out (a
     watchdog, a power dip): the host's retransmission meets the new session."""
 
-    def __init__(self, record: tuple = M3_RECORD, resets: int = 1) -> None:
+    def __init__(self, record: Tuple[int, ...] = M3_RECORD, resets: int = 1) -> None:
         super().__init__(lambda f, applied: False)
         self.info = dataclasses.replace(self.info, features=WITH_FAULT)
         self.record = record
@@ -325,7 +325,7 @@ def test_cli_info_when_the_fault_record_fails(board: Callable[..., FaultyBoard],
     fault record is unavailable and why."""
     fake = board()
 
-    def refuse(f: P.Frame) -> tuple:
+    def refuse(f: P.Frame) -> Tuple[int, bytes]:
         fake.error_count += 1
         return (P.ERROR, P.ErrorReply(P.E_ARG, f.type, "FAULT_RECORD refused").pack())
     fake.answers = {P.FAULT_RECORD: refuse if answer == "refuse" else answer}  # type: ignore[dict-item]
@@ -390,7 +390,7 @@ def test_device_never_sends_bit_1_to_a_board_without_bit_7() -> None:
 
 def test_short_reply_to_the_long_request_refused() -> None:
     board = FaultyBoard(features=WITH_LONG)
-    board.answers = {P.FAULT_RECORD: struct.pack("<6I", *M3_RECORD)}  # type: ignore[dict-item]
+    board.answers = {P.FAULT_RECORD: struct.pack("<6I", *M3_RECORD)}
     with pytest.raises(VerifyError, match="does not decode.*expected 32"):
         Device(board).fault_record()
 

@@ -10,7 +10,7 @@ import random
 import signal
 import struct
 from pathlib import Path
-from typing import Callable, List, Optional
+from typing import Callable, Dict, List, Optional, Tuple
 
 import pytest
 
@@ -18,7 +18,7 @@ from conftest import require
 from fakedevice import ResettingDevice
 from fixel import flash as F
 from fixel import protocol as P
-from fixel.errors import EXIT_VERIFY, LinkIOError
+from fixel.errors import EXIT_VERIFY, FixelError, LinkIOError
 from fixel.link import DeviceReset
 from fixel.transport.serial import SerialTransport
 from fixel.transport.sim import SimProcess, sim_binary
@@ -77,7 +77,7 @@ def test_fresh_flash_then_update_survives_restart(sim_ready: None, flash_file: P
         st = F.status(board.link)
         assert not st.has_active and not st.has_session
         assert st.page_size == 1024 and st.slot_size >= len(b)
-        seen = []
+        seen: List[int] = []
         res = F.flash_image(board.link, a, progress=seen.append)
         assert res.resumed_from == 0 and sum(seen) == len(a)
         assert res.status.active_is(a) and res.status.active_seq == 1
@@ -124,7 +124,7 @@ def test_power_loss_during_upload_keeps_old_image_and_resumes(sim_ready: None, f
             st = F.status(board.link)
             assert st.active_is(old), f"after {kills} power cuts the old image must boot"
 
-            def killer(n: int, _state: dict = {"done": 0}) -> None:
+            def killer(n: int, _state: Dict[str, int] = {"done": 0}) -> None:
                 _state["done"] += n
                 if how == "kill" and _state["done"] >= where:
                     board.kill()
@@ -312,7 +312,7 @@ class ScriptedBoot:
 
     max_payload = 1024
 
-    def __init__(self, answer, begin_next: int = 0) -> None:
+    def __init__(self, answer: Callable[[int, int], Tuple[int, int]], begin_next: int = 0) -> None:
         self.answer, self.begin_next, self.writes = answer, begin_next, 0
 
     def request(self, typ: int, payload: bytes = b"", **kw: object) -> bytes:
@@ -340,13 +340,14 @@ class ScriptedBoot:
      r"IMAGE_WRITE at 1016: the device went back to offset 0 a second time"),
 ], ids=["no-progress", "skips-ahead", "offset-ping-pong", "offset-is-its-own", "resume-past-end",
         "keeps-going-back"])
-def test_inconsistent_write_replies_end_the_upload(answer, begin_next: int, message: str) -> None:
+def test_inconsistent_write_replies_end_the_upload(answer: Callable[[int, int], Tuple[int, int]],
+                                                   begin_next: int, message: str) -> None:
     """A device whose IMAGE_WRITE answers contradict themselves kept the host writing the
     same chunk forever (no progress, or two offsets sent back and forth, or taking a chunk
     and then asking for the one before it again: each round erased and wrote the same flash
     pages again), or had it skip data it never sent."""
     link = ScriptedBoot(answer, begin_next)
-    with pytest.raises(F.FixelError, match=message):
+    with pytest.raises(FixelError, match=message):
         F.flash_image(link, _image(5, 4000))  # type: ignore[arg-type]
 
 

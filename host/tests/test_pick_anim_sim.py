@@ -7,7 +7,7 @@ from __future__ import annotations
 import json
 import struct
 from pathlib import Path
-from typing import Iterator
+from typing import Iterator, Optional, Tuple
 
 import numpy as np
 import pytest
@@ -20,6 +20,7 @@ from fixel import pick as fp
 from fixel.api import Device
 from fixel.cli import main
 from fixel.link import DeviceError
+from fixel.rigstate import SET_BIND, SET_BONES, SET_SKELETON, SET_WEIGHTS
 from simserver import SimServer
 
 W, H = 128, 96
@@ -43,7 +44,7 @@ def _scene(dev: Device, rig: fa.Rig) -> None:
     dev.sync()
 
 
-def _px(x: float, y: float) -> tuple:
+def _px(x: float, y: float) -> Tuple[int, int]:
     return int(16 + x * 24), int(48 - y * 24)
 
 
@@ -53,6 +54,7 @@ def test_bend_draw_and_pick(sim: SimServer, tmp_path: Path) -> None:
         assert dev.info.features & (1 << 5), "the simulator announces the animation messages"
         _scene(dev, rig)
         fa.upload(dev, 0, rig)
+        assert rig.animation is not None
         rest = rig.animation.sample(0.0)
         fa.send_pose(dev, 0, rest, wait=True)
         dev.draw()
@@ -90,15 +92,15 @@ def _pending(dev: Device, rig: fa.Rig, bent: np.ndarray) -> None:
     composition) and a skin matrix (mode 1, drawn at once)."""
     bind = rig.skeleton.inverse_bind[1:2].copy()
     bind[0][1, 3] -= 0.3
-    dev._command(fa.SET_BIND, fa.pack_bind(0, 1, bind), wait=True)
+    dev._command(SET_BIND, fa.pack_bind(0, 1, bind), wait=True)
     pose = bent[0:1].copy()
     pose[0][:4] = fa.quat_axis_angle((0, 0, 1), -20)
-    dev._command(fa.SET_BONES, fa.pack_poses(0, 0, pose), wait=True)
+    dev._command(SET_BONES, fa.pack_poses(0, 0, pose), wait=True)
     skin = mx.translate(0.0, -0.5, 0.0) @ fa.compose(rig.skeleton, bent)[2]
-    dev._command(fa.SET_BONES, fa.pack_matrices(0, 2, skin[None]), wait=True)
+    dev._command(SET_BONES, fa.pack_matrices(0, 2, skin[None]), wait=True)
 
 
-def _frame(dev: Device, x: int, y: int) -> "tuple[np.ndarray, tuple]":
+def _frame(dev: Device, x: int, y: int) -> Tuple[np.ndarray, Tuple[Optional[int], int]]:
     dev.draw()
     hit = fp.pick(dev, x, y)
     return dev.capture(), (hit.object_id, hit.triangle)
@@ -117,6 +119,7 @@ def test_rig_drawn_skinned_after_a_device_reset(sim: SimServer, tmp_path: Path, 
     with Device.connect(sim.url) as dev:
         _scene(dev, rig)
         fa.upload(dev, 0, rig)
+        assert rig.animation is not None
         bent = rig.animation.sample(0.0).copy()
         bent[1][:4] = fa.quat_axis_angle((0, 0, 1), 90)
         fa.send_pose(dev, 0, bent, wait=True)
@@ -125,7 +128,7 @@ def test_rig_drawn_skinned_after_a_device_reset(sim: SimServer, tmp_path: Path, 
         before = _frame(dev, bx, by)
         assert before[0][by, bx].sum() > 600 and before[1][0] == 0, "bent up from (1, 0)"
         compose = fa.pack_poses(0, 2, bent[2:3])  # the last bone: composes
-        dev._command(fa.SET_BONES, compose, wait=True)
+        dev._command(SET_BONES, compose, wait=True)
         composed = _frame(dev, bx, by)
         fa.upload(dev, 0, rig)  # as before the first frame: a new skeleton starts afresh
         fa.send_pose(dev, 0, bent, wait=True)
@@ -136,7 +139,7 @@ def test_rig_drawn_skinned_after_a_device_reset(sim: SimServer, tmp_path: Path, 
         assert dev.resets_seen == 1
         assert after[0][_px(2.5, 0)[1], _px(2.5, 0)[0]].sum() == 0, "drawn straight: the rig was lost"
         assert np.array_equal(after[0], before[0]) and after[1] == before[1]
-        dev._command(fa.SET_BONES, compose, wait=True)
+        dev._command(SET_BONES, compose, wait=True)
         again = _frame(dev, bx, by)
         assert np.array_equal(again[0], composed[0]) and again[1] == composed[1]
         assert pending == (not np.array_equal(composed[0], before[0]))
@@ -147,19 +150,19 @@ def test_device_error_replies(sim: SimServer, tmp_path: Path) -> None:
     with Device.connect(sim.url) as dev:
         _scene(dev, rig)
         with pytest.raises(DeviceError, match="cycle in the bone hierarchy") as e:
-            dev._command(fa.SET_SKELETON, fa.pack_skeleton(0, [-1, 2, 1]), wait=True)
+            dev._command(SET_SKELETON, fa.pack_skeleton(0, [-1, 2, 1]), wait=True)
         assert e.value.code == 15
-        dev._command(fa.SET_SKELETON, fa.pack_skeleton(0, [-1, 0, 1]), wait=True)
+        dev._command(SET_SKELETON, fa.pack_skeleton(0, [-1, 0, 1]), wait=True)
         wq = fa.quantize_weights(rig.skin.weights)
         wq[3] = [200, 0, 0, 0]          # sums to 200 / 255
         with pytest.raises(DeviceError, match="do not sum to one: vertex 3"):
-            dev._command(fa.SET_WEIGHTS, fa.pack_weights(0, 0, rig.skin.joints[:8], wq[:8]), wait=True)
+            dev._command(SET_WEIGHTS, fa.pack_weights(0, 0, rig.skin.joints[:8], wq[:8]), wait=True)
         j = rig.skin.joints[:8].copy()
         j[5] = [7, 0, 0, 0]
         wq = fa.quantize_weights(rig.skin.weights)
         wq[5] = [255, 0, 0, 0]
         with pytest.raises(DeviceError, match="bone index out of range: vertex 5"):
-            dev._command(fa.SET_WEIGHTS, fa.pack_weights(0, 0, j, wq[:8]), wait=True)
+            dev._command(SET_WEIGHTS, fa.pack_weights(0, 0, j, wq[:8]), wait=True)
         with pytest.raises(DeviceError, match="pixel outside the panel"):
             dev._query(fp.PICK, struct.pack("<HHI", W, 0, 0))
 

@@ -89,6 +89,7 @@ def test_rig_weights_past_a_smaller_mesh(sim: SimServer) -> None:
         dev.upload_mesh(0, fmesh.quantize(rig.mesh, fmesh.IDENTITY_FIT))
         dev.set_matrix(0, mx.translate(-0.9, 0, 0) @ mx.scale(0.5, 0.5, 0.5))
         fa.upload(dev, 0, rig)
+        assert rig.animation is not None
         bent = rig.animation.sample(0.0).copy()
         bent[0][:4] = fa.quat_axis_angle((0, 0, 1), 40)
         fa.send_pose(dev, 0, bent, wait=True)
@@ -111,6 +112,7 @@ def test_rig_whose_skin_slot_was_taken_over(sim: SimServer) -> None:
     the device took, and forgets that rig as the device did."""
     rig = fa.from_json(arm_json(3))
     arm = fmesh.quantize(rig.mesh, fmesh.IDENTITY_FIT)
+    assert rig.animation is not None
     bent = rig.animation.sample(0.0).copy()
     bent[1][:4] = fa.quat_axis_angle((0, 0, 1), 90)
     with Device.connect(sim.url) as dev:
@@ -140,6 +142,7 @@ def test_rig_whose_skeleton_another_device_sent(sim: SimServer) -> None:
     whose SET_SKELETON this Device did not send are named after the restoring."""
     rig = fa.from_json(arm_json(3))
     arm = fmesh.quantize(rig.mesh, fmesh.IDENTITY_FIT)
+    assert rig.animation is not None
     bent = rig.animation.sample(0.0).copy()
     bent[1][:4] = fa.quat_axis_angle((0, 0, 1), 90)
 
@@ -153,6 +156,7 @@ def test_rig_whose_skeleton_another_device_sent(sim: SimServer) -> None:
     with Device.connect(sim.url) as first:
         scene(first)
         fa.upload(first, 0, rig)
+        assert rig.animation is not None
         fa.send_pose(first, 0, rig.animation.sample(0.0), wait=True)
     with Device.connect(sim.url) as dev:
         scene(dev)

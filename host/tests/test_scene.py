@@ -7,19 +7,20 @@ import re
 import struct
 import zlib
 from pathlib import Path
-from typing import Any
+from typing import Any, Dict
 
 import numpy as np
 import pytest
 
 from fixel import matrix as mx
+from fixel import mesh as fmesh
 from fixel import scene as fs
 from fixel.errors import InputError
 
 DATA = Path(__file__).parent / "data"
 
 
-def _basic() -> dict:
+def _basic() -> Dict[str, Any]:
     return json.loads((DATA / "scene_basic.json").read_text())
 
 
@@ -32,7 +33,7 @@ def test_basic_scene() -> None:
     assert list(sc.meshes) == ["tri", "tetra"]
     assert sc.width == 128 and sc.height == 64
     tri = sc.meshes["tri"].parts[0]
-    assert tri.fit == fs.fmesh.IDENTITY_FIT  # inline meshes keep their units
+    assert tri.fit == fmesh.IDENTITY_FIT  # inline meshes keep their units
     assert tri.positions[0].tolist() == [mx.q16(-0.8), mx.q16(-0.6), 0]
     assert tri.colors is not None and tri.colors[:, :3].tolist() == [[255, 0, 0], [0, 255, 0], [0, 0, 255]]
     tetra = sc.meshes["tetra"].parts[0]
@@ -101,7 +102,7 @@ def _err(doc: Any, match: str) -> None:
         _parse(doc)
 
 
-def _mod(path: str, value: Any) -> dict:
+def _mod(path: str, value: Any) -> Dict[str, Any]:
     """A copy of the basic scene with the entry at a dotted path (list indices as numbers) set."""
     doc = copy.deepcopy(_basic())
     keys = path.split(".")
@@ -231,7 +232,7 @@ def test_split_mesh_gives_one_object_per_part(tmp_path: Path) -> None:
     from meshgen import write_big_obj
 
     write_big_obj(tmp_path / "big.obj", 70_000)
-    doc = {"meshes": {"big": {"file": "big.obj"}, "t": {"file": str(DATA / "tetra.obj")}},
+    doc: Dict[str, Any] = {"meshes": {"big": {"file": "big.obj"}, "t": {"file": str(DATA / "tetra.obj")}},
            "objects": [{"mesh": "t"}, {"mesh": "big"}]}
     with pytest.raises(InputError, match=r"meshes\.big: .*--split"):
         fs.parse(doc, base=tmp_path, file="s.json")
@@ -321,7 +322,7 @@ _SMALL = r"becomes 0 \(magnitudes below 7\.6e-06 round to 0\)"
      r"projection: .* entry \[2\]\[3\] = -2e-30 \(from near, far\) becomes 0"),
 ], ids=["scale", "scale-axis", "matrix", "view", "ortho-left-right",
         "ortho-near-far", "fovy", "near"])
-def test_matrix_singular_in_q16_refused(doc: dict, match: str) -> None:
+def test_matrix_singular_in_q16_refused(doc: Dict[str, Any], match: str) -> None:
     """A tiny but valid value quantized to a Q16.16 matrix of zeros (or a singular one): the
     object, or the whole frame, was not drawn, and nothing said why."""
     with pytest.raises(InputError, match=r"^s\.json: " + match):

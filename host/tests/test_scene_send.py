@@ -6,12 +6,13 @@ import dataclasses
 import json
 import struct
 from pathlib import Path
+from typing import Any, Dict, List, Optional
 
 import numpy as np
 import pytest
 
 from conftest import require
-from fakedevice import FakeDevice, hello_info
+from fakedevice import FakeDevice, Reply, hello_info
 from fixel import protocol as P
 from fixel import scene as fs
 from fixel.api import Device, blob_from_mesh
@@ -27,7 +28,7 @@ def test_scene_too_large_sends_nothing() -> None:
     device's scene and uploaded the first mesh before the second was refused, leaving a
     half-sent scene; only the CLI checked the limits first."""
     sc = fs.parse(json.loads((DATA / "scene_basic.json").read_text()), base=DATA, file="s.json")
-    def status(f: P.Frame) -> object:
+    def status(f: P.Frame) -> Optional[Reply]:
         (mesh_id,) = struct.unpack("<H", f.payload)
         if mesh_id >= 1:  # as the device: ids are 0..max_meshes - 1
             return (P.ERROR, P.ErrorReply(P.E_RANGE, f.type, "mesh id out of range").pack())
@@ -58,7 +59,8 @@ def _basic(change: object = None) -> fs.Scene:
     (None, {"features": P.FEAT_LIGHTING | P.FEAT_TEXTURE},
      r"objects\[0\] \(back\), objects\[1\] \(object1\) use the depth buffer, the device has none"),
 ])
-def test_scene_the_device_would_refuse_sends_nothing(change: object, info: dict, match: str) -> None:
+def test_scene_the_device_would_refuse_sends_nothing(change: object, info: Dict[str, int],
+                                                     match: str) -> None:
     """A model matrix outside the device's ranges, or depth on a device without a depth
     buffer, was refused by set_matrix / set_object (or by the device) after send() had reset
     the device's scene and uploaded the meshes: half a scene was left on it."""
@@ -93,7 +95,7 @@ def test_depth_error_names_the_scene_objects_behind_split_meshes() -> None:
         fs.check_limits(sc, hello_info(features=P.FEAT_LIGHTING), "s.json")
 
 
-def _grid(n: int, z: float) -> dict:
+def _grid(n: int, z: float) -> Dict[str, Any]:
     pos = [[x / n - 0.5, y / n - 0.5, z] for y in range(n) for x in range(n)]
     return {"positions": pos, "indices": [[y * n + x, y * n + x + 1, (y + 1) * n + x + 1]
                                           for y in range(n - 1) for x in range(n - 1)]}
@@ -109,7 +111,7 @@ def test_progress_after_a_device_reset_never_goes_back(reset_after: int) -> None
     require(sim_binary().exists(), f"simulator not built: {sim_binary()}")
     sc = fs.parse({"meshes": {"a": _grid(20, 0.0), "b": _grid(40, 0.1)},
                    "objects": [{"mesh": "a"}, {"mesh": "b"}]})
-    calls: list = []
+    calls: List[int] = []
     with Device.connect(f"sim://?width=64&height=48&reset-after={reset_after}") as dev:
         fs.send(sc, dev, progress=calls.append)
         assert dev.resets_seen == 1
