@@ -7,7 +7,7 @@ import math
 import re
 import struct
 from pathlib import Path
-from typing import Any, Callable, Dict
+from typing import Any, Callable, Dict, List, Tuple
 
 import numpy as np
 import pytest
@@ -33,6 +33,7 @@ def test_gltf_rig_loads(tmp_path: Path) -> None:
 
 def test_skinned_positions_follow_the_bones(tmp_path: Path) -> None:
     rig = fa.load(write_gltf(tmp_path / "arm.gltf"))
+    assert rig.animation is not None
     poses = rig.animation.sample(2.0 - 1e-9, loop=False)        # 90 degrees at each joint
     out = fa.skin_positions(rig, fa.compose(rig.skeleton, poses))
     # the tip vertex (x = 3, y = -0.1), (1, -0.1) from bone 2's joint: joint 1 at (1, 0),
@@ -47,6 +48,7 @@ def test_skinned_positions_follow_the_bones(tmp_path: Path) -> None:
 def test_json_rig_and_loop_time(tmp_path: Path) -> None:
     rig = fa.load(write_json(tmp_path / "arm.json", arm_json(4)))
     assert rig.skeleton.parents == [-1, 0, 1, 2]
+    assert rig.animation is not None
     a = rig.animation.sample(0.5)
     b = rig.animation.sample(0.5 + 2.0 * 1000)   # a thousand loops later: the same pose
     np.testing.assert_allclose(a, b, atol=1e-9)
@@ -126,7 +128,7 @@ def test_cli_refuses_bad_rig_before_any_device(tmp_path: Path, capsys: pytest.Ca
 @pytest.mark.parametrize("opts, named", [(["--spin"], "--spin does"),
                                          (["--format", "obj", "--no-fit"], "--format, --no-fit do"),
                                          (["--split"], "--split does")])
-def test_cli_refuses_mesh_options_with_anim(tmp_path: Path, opts: list, named: str,
+def test_cli_refuses_mesh_options_with_anim(tmp_path: Path, opts: List[str], named: str,
                                             capsys: pytest.CaptureFixture) -> None:
     """--anim plays the rig as its file defines it; --spin, --format, --no-fit and --split were
     taken and ignored without a word."""
@@ -137,7 +139,7 @@ def test_cli_refuses_mesh_options_with_anim(tmp_path: Path, opts: list, named: s
     assert f"{named} not apply" in capsys.readouterr().err
 
 
-def _arm_with(change) -> dict:
+def _arm_with(change: Callable[[Dict[str, Any]], object]) -> Dict[str, Any]:
     doc = arm_json(3)
     change(doc)
     return doc
@@ -158,7 +160,7 @@ def _arm_with(change) -> dict:
      r"below 4096 \(SET_BONES\)"),
 ], ids=["parent", "track-bone", "joint", "bone-not-object", "huge-int", "time-negative",
         "pose-translation"])
-def test_json_rig_bad_values(tmp_path: Path, change, match: str) -> None:
+def test_json_rig_bad_values(tmp_path: Path, change: Callable[[Dict[str, Any]], object], match: str) -> None:
     """Fractional indices were truncated (0.7 became bone 0); a bone that is not an object and
     an integer beyond the double range escaped as AttributeError and OverflowError; a negative
     key time (before the animation's start, which glTF refuses too) loaded; a bone translation
@@ -317,10 +319,10 @@ def test_json_rig_duration_not_a_loop_length_refused(duration: Any) -> None:
 
 
 def test_json_rig_duration_loads_and_defaults_to_the_last_key(tmp_path: Path) -> None:
-    assert fa.from_json(_arm_with(lambda d: d["animation"].update(duration=2.5)),
-                        "arm.json").animation.duration == 2.5
+    anim = fa.from_json(_arm_with(lambda d: d["animation"].update(duration=2.5)), "arm.json").animation
+    assert anim is not None and anim.duration == 2.5
     rig = fa.from_json(_arm_with(lambda d: d["animation"].pop("duration")), "arm.json")
-    assert rig.animation.duration == 2.0
+    assert rig.animation is not None and rig.animation.duration == 2.0
     bad = tmp_path / "nan.json"
     bad.write_text(write_json(tmp_path / "ok.json", arm_json(3)).read_text()
                    .replace('"duration": 2.0', '"duration": NaN'))

@@ -7,7 +7,7 @@ import base64
 import math
 import urllib.parse
 from pathlib import Path
-from typing import Any, Callable, Dict
+from typing import Any, Callable, Dict, List, Tuple
 
 import numpy as np
 import pytest
@@ -149,7 +149,7 @@ def _sampler(d: Doc) -> Doc:
     return d["animations"][0]["samplers"][0]
 
 
-def _times(d: Doc, times: list) -> None:
+def _times(d: Doc, times: List[float]) -> None:
     _sampler(d)["input"] = add_accessor(d, np.array(times), 5126, "SCALAR", "<f4",
                                         min=[min(times)], max=[max(times)])
 
@@ -226,6 +226,7 @@ def test_gltf_normalized_signed_rotations(tmp_path: Path) -> None:
 
     rig = _load(tmp_path, snorm)
     h = math.radians(22.5) / 2
+    assert rig.animation is not None
     np.testing.assert_allclose(rig.animation.sample(0.5)[1][:4], [math.cos(h), 0, 0, math.sin(h)],
                                atol=1e-4)
     np.testing.assert_allclose(rig.animation.sample(2.0, loop=False)[2][:4],
@@ -237,6 +238,7 @@ def test_gltf_step_sampler_holds_its_keys(tmp_path: Path) -> None:
     its keys bone 1 was turned 45 degrees, where STEP holds the first key (no turn) until the
     second."""
     rig = _load(tmp_path, lambda d: _sampler(d).update(interpolation="STEP"))
+    assert rig.animation is not None
     np.testing.assert_allclose(rig.animation.sample(1.0)[1][:4], [1, 0, 0, 0], atol=1e-9)
     np.testing.assert_allclose(rig.animation.sample(1.999)[2][:4], [1, 0, 0, 0], atol=1e-9)
     q90 = [math.cos(math.pi / 4), 0, 0, math.sin(math.pi / 4)]
@@ -249,7 +251,7 @@ def test_gltf_cubic_spline_refused_naming_the_sampler(tmp_path: Path) -> None:
         _load(tmp_path, lambda d: _sampler(d).update(interpolation="CUBICSPLINE"))
 
 
-def _sparse_positions(d: Doc, indices: list, values: np.ndarray) -> None:
+def _sparse_positions(d: Doc, indices: List[int], values: np.ndarray) -> None:
     i = add_view(d, np.asarray(indices, dtype="<u2").tobytes())
     v = add_view(d, np.asarray(values, dtype="<f4").tobytes())
     d["accessors"][0]["sparse"] = {"count": len(indices),
@@ -278,7 +280,7 @@ def test_gltf_joint_listed_twice(tmp_path: Path) -> None:
         _load(tmp_path, lambda d: d["skins"][0].update(joints=[1, 2, 2]))
 
 
-def _add_primitive(d: Doc, shift: tuple = (0.0, 0.0, 1.0), skin: bool = True,
+def _add_primitive(d: Doc, shift: Tuple[float, float, float] = (0.0, 0.0, 1.0), skin: bool = True,
                    normals: bool = False) -> Doc:
     """A second primitive in the skinned mesh: the arm again, moved by shift, with its own
     accessors (its indices count from its own first vertex, as glTF has them)."""
@@ -307,6 +309,7 @@ def test_gltf_all_primitives_of_the_mesh_load(tmp_path: Path) -> None:
     np.testing.assert_allclose(rig.mesh.positions[v:], one.mesh.positions + [0, 0, 1], atol=1e-6)
     np.testing.assert_array_equal(rig.mesh.indices[t:], one.mesh.indices + v)
     np.testing.assert_array_equal(rig.skin.joints[v:], one.skin.joints)
+    assert rig.animation is not None
     poses = rig.animation.sample(1.3)
     got = fa.skin_positions(rig, fa.compose(rig.skeleton, poses))
     want = fa.skin_positions(one, fa.compose(one.skeleton, poses))
@@ -319,6 +322,7 @@ def test_gltf_primitive_normals_where_another_has_none(tmp_path: Path) -> None:
     would get alone), the other keeps the file's."""
     rig = _load(tmp_path, lambda d: _add_primitive(d, normals=True))
     v = rig.mesh.vertex_count // 2
+    assert rig.mesh.normals is not None
     np.testing.assert_allclose(rig.mesh.normals[v:], np.tile([0, 0, 1.0], (v, 1)))
     alone = fmesh.compute_normals(rig.mesh.positions[:v], rig.mesh.indices[:rig.mesh.triangle_count // 2])
     np.testing.assert_allclose(rig.mesh.normals[:v], alone)
@@ -360,13 +364,19 @@ def test_gltf_two_channels_on_one_target(tmp_path: Path) -> None:
 
 def _positions(d: Doc, k: int, change: Callable[[np.ndarray], Any]) -> None:
     """Primitive k's POSITION replaced by the arm's, changed."""
-    pos = arm_arrays()[0].astype(np.float64)
+    pos: np.ndarray = arm_arrays()[0].astype(np.float64)
     change(pos)
     d["meshes"][0]["primitives"][k]["attributes"]["POSITION"] = add_accessor(d, pos, 5126, "VEC3", "<f4")
 
 
-def _indices(d: Doc, k: int, idx: list) -> None:
+def _indices(d: Doc, k: int, idx: List[int]) -> None:
     d["meshes"][0]["primitives"][k]["indices"] = add_accessor(d, np.array(idx), 5123, "SCALAR", "<u2")
+
+
+def _with_primitive(d: Doc) -> Doc:
+    """d with a second primitive added."""
+    _add_primitive(d)
+    return d
 
 
 def _normals(d: Doc, k: int, n: np.ndarray) -> None:
@@ -376,14 +386,14 @@ def _normals(d: Doc, k: int, n: np.ndarray) -> None:
 @pytest.mark.parametrize("change, match", [
     (lambda d: _positions(d, 0, lambda p: p.__setitem__((3, 0), np.nan)),
      r"mesh 0 primitive 0 POSITION \(accessor 7\): vertex 3 is \(nan, 0\.1, 0\), not finite"),
-    (lambda d: (_add_primitive(d), _positions(d, 1, lambda p: p.__setitem__((5, 2), np.inf))),
+    (lambda d: _positions(_with_primitive(d), 1, lambda p: p.__setitem__((5, 2), np.inf)),
      r"mesh 0 primitive 1 POSITION \(accessor 11\): vertex 5 is \(.*, inf\), not finite"),
     (lambda d: _positions(d, 0, lambda p: p.__setitem__((4, 1), 20000.0)),
      r"mesh 0 primitive 0 POSITION \(accessor 7\): vertex 4 is \(0\.5, 20000, 0\), beyond the "
      r"\+-16384 a device mesh holds"),
     (lambda d: _indices(d, 0, [0, 1, 2, 3, 40, 2]),
      r"mesh 0 primitive 0 indices \(accessor 7\): element 4 is vertex 40, but POSITION has 26"),
-    (lambda d: (_add_primitive(d), _indices(d, 1, [0, 1, 26])),
+    (lambda d: _indices(_with_primitive(d), 1, [0, 1, 26]),
      r"mesh 0 primitive 1 indices \(accessor 11\): element 2 is vertex 26, but POSITION has 26"),
     (lambda d: _normals(d, 0, np.tile([0, 0, 1.0], (5, 1))),
      r"mesh 0 primitive 0 NORMAL \(accessor 7\) has 5 elements, POSITION has 26"),
@@ -449,7 +459,7 @@ def _inverse_bind(d: Doc, change: Callable[[np.ndarray], Any]) -> None:
                                                         5126, "MAT4", "<f4")
 
 
-def _translation_keys(d: Doc, values: list) -> None:
+def _translation_keys(d: Doc, values: List[List[float]]) -> None:
     t = add_accessor(d, np.array([0.0, 1.0]), 5126, "SCALAR", "<f4", min=[0.0], max=[1.0])
     v = add_accessor(d, np.array(values), 5126, "VEC3", "<f4")
     d["animations"][0]["samplers"].append({"input": t, "output": v})
@@ -578,7 +588,7 @@ def test_gltf_later_2x_versions_load(tmp_path: Path, asset: Doc) -> None:
     ("translation", [1.0, 2.0]), ("rotation", [0.0, 0.0, 1.0]), ("matrix", [1.0, 0.0]),
     ("scale", [1.0, 1.0]), ("translation", [1.0, 2.0, 3.0, 4.0]),
 ])
-def test_gltf_node_transform_of_the_wrong_length(tmp_path: Path, prop: str, value: list) -> None:
+def test_gltf_node_transform_of_the_wrong_length(tmp_path: Path, prop: str, value: List[float]) -> None:
     """A joint node's translation, rotation, matrix or scale of the wrong length escaped as a
     bare ValueError or IndexError (`fixel stream --anim`: exit 4, an I/O error), or was cut
     to the numbers it needed."""

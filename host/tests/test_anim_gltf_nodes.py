@@ -95,6 +95,7 @@ def test_nodes_that_are_not_joints_are_taken_into_the_bones(tmp_path: Path, arma
         got = fa.skin_positions(rig, fa.compose(rig.skeleton, rig.animation.sample(t, loop=False)))
         assert np.allclose(got, want, atol=1e-5), (t, np.abs(got - want).max())
     # at rest the skin is the mesh
+    assert rig.skeleton.rest is not None
     rest = fa.skin_positions(rig, fa.compose(rig.skeleton, rig.skeleton.rest))
     assert np.allclose(rest, rig.mesh.positions, atol=1e-5)
 

@@ -3,7 +3,7 @@ from __future__ import annotations
 
 import json
 from pathlib import Path
-from typing import Iterator
+from typing import Iterator, List
 
 import numpy as np
 import pytest
@@ -42,7 +42,7 @@ def test_render_png_and_ppm_agree_with_the_library(tmp_path: Path, sim: SimServe
         lib = dev.capture()
     assert np.array_equal(lib, png)
     # not a blank frame: the clear colour (0x102030 in RGB565) in the corner, geometry inside
-    corner = png[0, 0].astype(int)
+    corner: np.ndarray = png[0, 0].astype(int)
     assert abs(corner[0] - 0x10) <= 8 and abs(corner[1] - 0x20) <= 4 and abs(corner[2] - 0x30) <= 8
     assert (np.abs(png.astype(int) - corner).sum(axis=2) > 30).sum() > 100
 
@@ -149,7 +149,7 @@ def test_recorded_stream_plays_back_to_the_same_frame(tmp_path: Path, sim: SimSe
 @pytest.mark.parametrize("opts", [["--speed", "nan", "--spin"], ["--speed", "inf", "--spin"],
                                   ["--anim-speed", "nan"], ["--rate", "nan"],
                                   ["--seconds", "nan"]])
-def test_stream_refuses_nan(opts: list, capsys: pytest.CaptureFixture) -> None:
+def test_stream_refuses_nan(opts: List[str], capsys: pytest.CaptureFixture) -> None:
     """float() takes 'nan': --speed nan made every model matrix NaN (ValueError, exit 4),
     --rate nan streamed unthrottled and --seconds nan never stopped."""
     code = main(["stream", str(DATA / "tetra.obj"), *opts, "--frames", "1",
@@ -159,7 +159,7 @@ def test_stream_refuses_nan(opts: list, capsys: pytest.CaptureFixture) -> None:
 
 
 @pytest.mark.parametrize("opts", [["--frames", "-3"], ["--seconds", "-1"]])
-def test_stream_refuses_negative_limits(opts: list, capsys: pytest.CaptureFixture) -> None:
+def test_stream_refuses_negative_limits(opts: List[str], capsys: pytest.CaptureFixture) -> None:
     """--frames -3 and --seconds -1 streamed nothing and reported success ('streamed 0
     frames', exit 0)."""
     code = main(["stream", str(DATA / "tetra.obj"), *opts, "--port", "socket://127.0.0.1:9"])
@@ -188,15 +188,14 @@ def test_failed_image_write_keeps_the_old_image(tmp_path: Path, sim: SimServer, 
     (here a full disk once the bytes are written) left OUTPUT truncated and the older image
     lost."""
     import errno
-
-    import fixel.outfile
+    import os
 
     def full_disk(fd: int) -> None:  # the bytes written, then not flushed to the disk
         raise OSError(errno.ENOSPC, "No space left on device")
 
     out = tmp_path / f"frame{suffix}"
     out.write_bytes(b"an older image")
-    monkeypatch.setattr(fixel.outfile.os, "fsync", full_disk)
+    monkeypatch.setattr(os, "fsync", full_disk)  # the os module fixel.outfile calls
     assert main(["-q", "capture", "-o", str(out), "--port", sim.url]) == 4
     assert "No space left on device" in capsys.readouterr().err
     assert out.read_bytes() == b"an older image"
@@ -245,7 +244,7 @@ def test_stream_upload_progress_after_a_device_reset_never_goes_back(
     faces = [(y * n + x, y * n + x + 1, (y + 1) * n + x + 1)
              for y in range(n - 1) for x in range(n - 1)]
     mesh = write_obj(tmp_path / "grid.obj", verts, faces)
-    updates: list = []
+    updates: List[int] = []
     monkeypatch.setattr(cli_progress.Progress, "update", lambda self, k: updates.append(k))
     url = f"sim://?width=64&height=48&reset-after={reset_after}"
     assert main(["-q", "stream", str(mesh), "--frames", "2", "--port", url]) == 0

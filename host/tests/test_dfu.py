@@ -3,13 +3,14 @@ from __future__ import annotations
 
 import random
 from pathlib import Path
-from typing import List, Optional
+from typing import List, Optional, Tuple
 
 import pytest
 
 from fakeusb import DFU_ERROR, DFU_IDLE, ERR_VERIFY, DfuModel, FakeBackend, dfu_backend
 from fixel import dfu
 from fixel.errors import EXIT_IO, EXIT_NO_DEVICE, EXIT_VERIFY, LinkTimeout, NoDeviceError
+from fixel.usbutil import find_device
 
 
 def _img(n: int, seed: int = 5) -> bytes:
@@ -157,21 +158,21 @@ def test_device_that_does_not_come_back() -> None:
     model.usb_reset = lambda: None  # type: ignore[method-assign]  # stays in the application
     with pytest.raises(NoDeviceError, match="did not come back in DFU mode"):
         dfu.detach(0x0483, 0xDF11, dfu.DfuDevice.open(
-            dfu.find_device(0x0483, 0xDF11, dfu_backend(model))), dfu_backend(model), wait_s=0.3)
+            find_device(0x0483, 0xDF11, dfu_backend(model))), dfu_backend(model), wait_s=0.3)
     assert "DNLOAD" not in model.log
 
 
 def test_to_idle_refuses_application_mode() -> None:
     model = DfuModel()
     model.state = 0  # appIDLE reported by a DFU-mode interface: something is wrong
-    d = dfu.DfuDevice.open(dfu.find_device(0x0483, 0xDF11, dfu_backend(model)))
+    d = dfu.DfuDevice.open(find_device(0x0483, 0xDF11, dfu_backend(model)))
     with pytest.raises(dfu.DfuError, match="appIDLE"):
         d.to_idle()
 
 
 def test_get_state_and_abort() -> None:
     model = DfuModel(transfer_size=64, poll_ms=1)
-    d = dfu.DfuDevice.open(dfu.find_device(0x0483, 0xDF11, dfu_backend(model)))
+    d = dfu.DfuDevice.open(find_device(0x0483, 0xDF11, dfu_backend(model)))
     assert d.get_state() == DFU_IDLE
     d.dnload(0, b"x" * 10)
     d.wait((5,), "after block 0", 2.0)  # dfuDNLOAD-IDLE
@@ -193,9 +194,18 @@ def test_cli_refuses_an_image_that_is_not_raw(tmp_path: Path, monkeypatch: pytes
     from fixel import flash, uf2
     from fixel.cli import main
 
-    sent = []
-    monkeypatch.setattr(dfu, "flash", lambda vid, pid, image, **kw: sent.append(image) or 1)
-    monkeypatch.setattr(flash, "cli_flash", lambda args, image: sent.append(image) or 0)
+    sent: List[bytes] = []
+
+    def dfu_flash(vid: int, pid: int, image: bytes, **kw: object) -> int:
+        sent.append(image)
+        return 1
+
+    def cli_flash(args: object, image: bytes) -> int:
+        sent.append(image)
+        return 0
+
+    monkeypatch.setattr(dfu, "flash", dfu_flash)
+    monkeypatch.setattr(flash, "cli_flash", cli_flash)
     fw = tmp_path / "fw.img"
     fw.write_bytes(data if data is not None else uf2.encode(_img(300), 0x2000, None))
     assert main(["-q", "flash", *how, str(fw)]) == 2
@@ -205,7 +215,7 @@ def test_cli_refuses_an_image_that_is_not_raw(tmp_path: Path, monkeypatch: pytes
 class _Scripted(dfu.DfuDevice):
     """Answers GETSTATUS from a list of (state, bwPollTimeout ms), the last one repeated."""
 
-    def __init__(self, answers: List[tuple]) -> None:
+    def __init__(self, answers: List[Tuple[int, int]]) -> None:
         super().__init__(dev=None)
         self.answers = answers
         self.polls = 0

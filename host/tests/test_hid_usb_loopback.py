@@ -3,13 +3,14 @@ from __future__ import annotations
 
 import random
 import time
-from typing import Iterator
+from typing import Any, Dict, Iterator, List, Tuple
 
 import pytest
 import usb.core
 
 from fakeusb import FakeBackend
 from fixel.errors import LinkIOError, NoDeviceError, UsageError
+from fixel.transport import Transport
 from fixel.transport import hid as thid
 from fixel.transport import usb as tusb
 from usbbridge import BulkBridge, EchoServer, FakeHid
@@ -22,7 +23,7 @@ def echo() -> Iterator[EchoServer]:
     e.close()
 
 
-def _read_exactly(t, n: int, timeout: float = 5.0) -> bytes:
+def _read_exactly(t: Transport, n: int, timeout: float = 5.0) -> bytes:
     out = bytearray()
     end = time.monotonic() + timeout
     while len(out) < n and time.monotonic() < end:
@@ -44,7 +45,7 @@ def test_report_codec() -> None:
     ("hid://1209:00a1?serial=X9", {"vid": 0x1209, "pid": 0xA1, "serial": "X9"}),
     ("hid:///dev/hidraw3", {"path": "/dev/hidraw3"}),
 ])
-def test_hid_urls(url: str, expect: dict) -> None:
+def test_hid_urls(url: str, expect: Dict[str, Any]) -> None:
     assert thid.parse_url(url) == expect
 
 
@@ -159,7 +160,7 @@ def test_hid_bad_report_is_counted_and_skipped() -> None:
         def open(self, *a: object) -> None:
             pass
 
-        def read(self, n: int, timeout_ms: int) -> list:
+        def read(self, n: int, timeout_ms: int) -> List[int]:
             assert timeout_ms > 0
             return reports.pop(0) if reports else []
 
@@ -175,7 +176,7 @@ class StuckBulk(BulkBridge):
     """A bulk device whose OUT endpoint reports 0 bytes written: it takes nothing. After
     `limit` calls it fails, so a host that keeps asking ends instead of spinning for ever."""
 
-    def __init__(self, addr: tuple, limit: int = 1000) -> None:
+    def __init__(self, addr: Tuple[str, int], limit: int = 1000) -> None:
         super().__init__(addr)
         self.writes, self.limit = 0, limit
 

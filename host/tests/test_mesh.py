@@ -4,6 +4,7 @@ from __future__ import annotations
 import math
 import struct
 from pathlib import Path
+from typing import Any, Dict, Sequence, Tuple
 
 import numpy as np
 import pytest
@@ -232,7 +233,7 @@ def test_split_preserves_geometry() -> None:
     assert flat == tris
 
 
-def _binary_ply(verts, faces) -> bytes:
+def _binary_ply(verts: Sequence[Sequence[float]], faces: Sequence[Sequence[int]]) -> bytes:
     import struct
     head = ("ply\nformat binary_little_endian 1.0\n"
             f"element vertex {len(verts)}\nproperty float x\nproperty float y\nproperty float z\n"
@@ -322,8 +323,8 @@ def test_face_with_two_vertices_refused(tmp_path: Path, ext: str, data: bytes) -
         fm.load(p)
 
 
-def _ply_one_triangle(fmt: str, colour_type: str, colours: list, index_type: str,
-                      face: tuple) -> bytes:
+def _ply_one_triangle(fmt: str, colour_type: str, colours: Sequence[Tuple[float, ...]], index_type: str,
+                      face: Tuple[float, ...]) -> bytes:
     import struct
     head = (f"ply\nformat {fmt} 1.0\nelement vertex 3\nproperty float x\nproperty float y\n"
             "property float z\n" + "".join(f"property {colour_type} {c}\n" for c in ("red", "green", "blue"))
@@ -352,8 +353,9 @@ GOOD_RGB = [(255, 0, 0), (0, 255, 0), (0, 0, 255)]
     ("binary_little_endian", "uchar", GOOD_RGB, "float", (0, 1.5, 2), r"face 0: vertex_indices '1\.5' is not a whole number"),
 ], ids=["int-colour", "negative-colour", "uchar-colour", "float-colour", "int-index", "float-index",
         "binary-int-colour", "binary-float-colour", "binary-float-index"])
-def test_ply_values_trimesh_would_change_refused(tmp_path: Path, fmt: str, ctype: str, colours: list,
-                                                 itype: str, face: tuple, message: str) -> None:
+def test_ply_values_trimesh_would_change_refused(tmp_path: Path, fmt: str, ctype: str,
+                                                 colours: Sequence[Tuple[float, ...]], itype: str,
+                                                 face: Tuple[float, ...], message: str) -> None:
     """trimesh wrapped integer colours (300 became 44, -1 255), clipped float colours to 0..1
     and truncated face indices (1.5 became 1), all without a word."""
     p = tmp_path / "v.ply"
@@ -365,6 +367,7 @@ def test_ply_values_trimesh_would_change_refused(tmp_path: Path, fmt: str, ctype
     p.write_bytes(_ply_one_triangle(fmt, ctype, good, itype, (0, 1, 2)))
     m = fm.load(p)
     assert m.indices.tolist() == [[0, 1, 2]]
+    assert m.colors is not None
     assert m.colors[:, :3].tolist() == [[255, 0, 0], [0, 255, 0], [0, 0, 128 if ctype == "float" else 255]]
 
 
@@ -568,7 +571,7 @@ _TRI = [[0, 0, 0], [1, 0, 0], [0, 1, 0]]
     ({"colors": [[255, 0, 0], [0, 255, 0], [0, 0, 127.5]]}, r"t: colours\[2\]\[2\]: expected an integer, got 127\.5"),
     ({"colors": [[255, 0, 0], [0, 255, 0], [0, 0, 256]]}, r"t: colours\[2\]\[2\]: colour components must be 0\.\.255"),
 ])
-def test_from_arrays_refuses_what_is_not_a_number(kwargs: dict, message: str) -> None:
+def test_from_arrays_refuses_what_is_not_a_number(kwargs: Dict[str, Any], message: str) -> None:
     args = {"positions": _TRI, "indices": [0, 1, 2], **kwargs}
     with pytest.raises(InputError, match=message):
         fm.from_arrays(args.pop("positions"), args.pop("indices"), name="t", **args)

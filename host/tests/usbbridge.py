@@ -8,7 +8,7 @@ from __future__ import annotations
 import select
 import socket
 import threading
-from typing import List, Optional
+from typing import List, Optional, Tuple
 
 import usb.core
 
@@ -18,7 +18,7 @@ REPORT = 64
 
 
 class _Sock:
-    def __init__(self, addr: tuple) -> None:
+    def __init__(self, addr: Tuple[str, int]) -> None:
         self.s = socket.create_connection(addr, timeout=5)
         self.s.setsockopt(socket.IPPROTO_TCP, socket.TCP_NODELAY, 1)
 
@@ -38,7 +38,7 @@ class _Sock:
 class FakeHid:
     """hidapi's `hid.device` API, checking what a real device would insist on."""
 
-    def __init__(self, addr: tuple, vid: int = 0x1209, pid: int = 0x0001) -> None:
+    def __init__(self, addr: Tuple[str, int], vid: int = 0x1209, pid: int = 0x0001) -> None:
         self.addr, self.vid, self.pid = addr, vid, pid
         self.sock: Optional[_Sock] = None
         self.writes = 0
@@ -63,7 +63,7 @@ class FakeHid:
         self.writes += 1
         return len(data)
 
-    def read(self, max_length: int, timeout_ms: int = 0) -> list:
+    def read(self, max_length: int, timeout_ms: int = 0) -> List[int]:
         assert self.sock is not None
         assert timeout_ms > 0, "a read without a timeout blocks forever"
         assert max_length == REPORT
@@ -84,7 +84,7 @@ class BulkBridge(FakeDevice):
 
     vid, pid = 0x1209, 0x0001
 
-    def __init__(self, addr: tuple, packet: int = 64) -> None:
+    def __init__(self, addr: Tuple[str, int], packet: int = 64) -> None:
         self.addr = addr
         self.packet = packet
         self.sock: Optional[_Sock] = None
@@ -92,9 +92,12 @@ class BulkBridge(FakeDevice):
                                 bAlternateSetting=0, bNumEndpoints=2, bInterfaceClass=0xFF,
                                 bInterfaceSubClass=0, bInterfaceProtocol=0, iInterface=0,
                                 extra_descriptors=[])]
-        ep = lambda a: Desc(bLength=7, bDescriptorType=5, bEndpointAddress=a, bmAttributes=2,  # noqa: E731
-                            wMaxPacketSize=packet, bInterval=0, bRefresh=0, bSynchAddress=0,
-                            extra_descriptors=[])
+
+        def ep(a: int) -> Desc:
+            return Desc(bLength=7, bDescriptorType=5, bEndpointAddress=a, bmAttributes=2,
+                        wMaxPacketSize=packet, bInterval=0, bRefresh=0, bSynchAddress=0,
+                        extra_descriptors=[])
+
         self.endpoints = {0: [ep(0x01), ep(0x81)]}
         self.read_sizes: List[int] = []
 
