@@ -4,13 +4,13 @@ from __future__ import annotations
 
 import struct
 from pathlib import Path
-from typing import Any, Callable, List, Optional
+from typing import Any, Callable, Dict, List, Optional, Tuple
 
 import numpy as np
 import pytest
 
 from animrig import arm_json, write_json
-from fakedevice import FakeDevice, ResettingDevice, hello_info
+from fakedevice import FakeDevice, Reply, ResettingDevice, hello_info
 from fixel import anim as fa
 from fixel import matrix as Mx
 from fixel import protocol as P
@@ -18,6 +18,7 @@ from fixel.api import Device
 from fixel.errors import LinkIOError, LinkTimeout, UsageError, VerifyError
 from fixel.link import DeviceError, DeviceReset
 from fixel.mesh import Mesh, quantize
+from fixel.rigstate import SET_BIND, SET_BONES, SET_SKELETON, SET_WEIGHTS
 
 
 class RefusingDevice(FakeDevice):
@@ -32,11 +33,11 @@ class RefusingDevice(FakeDevice):
                         P.MESH_WRITE: lambda f: None if self.open else self._error(f, P.E_STATE),
                         P.STATS: struct.pack("<HH", 0, 0)}
 
-    def _error(self, f: P.Frame, code: int) -> tuple:
+    def _error(self, f: P.Frame, code: int) -> Tuple[int, bytes]:
         self.error_count += 1
         return (P.ERROR, P.ErrorReply(code, f.type, "refused").pack())
 
-    def _create(self, f: P.Frame, refuse: List[int], code: int) -> object:
+    def _create(self, f: P.Frame, refuse: List[int], code: int) -> Optional[Reply]:
         self.open = f.type not in refuse
         return None if self.open else self._error(f, code)
 
@@ -68,14 +69,14 @@ class StoreDevice(FakeDevice):
                         P.MESH_COMMIT: lambda f: None if self.next == self.size else self._error(f, P.E_STATE),
                         P.STATS: struct.pack("<HH", 0, 0)}
 
-    def _error(self, f: P.Frame, code: int) -> tuple:
+    def _error(self, f: P.Frame, code: int) -> Tuple[int, bytes]:
         self.error_count += 1
         return (P.ERROR, P.ErrorReply(code, f.type, "refused").pack())
 
     def _create(self, f: P.Frame) -> None:
         self.next, self.size = 0, P.MeshCreate.unpack(f.payload).size
 
-    def _write(self, f: P.Frame) -> object:
+    def _write(self, f: P.Frame) -> Optional[Reply]:
         w = P.MeshWrite.unpack(f.payload)
         if w.offset != self.next or w.offset == self.lose:
             self.lose = -1
@@ -213,10 +214,10 @@ def test_pipelined_request_the_scene_does_not_hold_is_named() -> None:
     dev.draw()
 
 
-RIG = (fa.SET_SKELETON, fa.SET_BIND, fa.SET_WEIGHTS, fa.SET_BONES)
+RIG = (SET_SKELETON, SET_BIND, SET_WEIGHTS, SET_BONES)
 
 
-def _rigged(tmp_path: Path, typ: int) -> "tuple[List[bool], ResettingDevice, Device, fa.Rig]":
+def _rigged(tmp_path: Path, typ: int) -> Tuple[List[bool], ResettingDevice, Device, fa.Rig]:
     """Mesh 0 and object 2 bound to it, the arm rig of animrig uploaded onto object 2 and
     posed, on a ResettingDevice armed to reset at the next request of type typ."""
     rig = fa.load(write_json(tmp_path / "arm.json", arm_json(3)))
@@ -225,6 +226,7 @@ def _rigged(tmp_path: Path, typ: int) -> "tuple[List[bool], ResettingDevice, Dev
     dev.upload_mesh(0, quantize(rig.mesh))  # the weights' vertices: the restoring sends as many
     dev.set_object(2, 0)
     fa.upload(dev, 2, rig)
+    assert rig.animation is not None
     fa.send_pose(dev, 2, rig.animation.sample(0.0), wait=True)
     armed[0] = True
     return armed, fake, dev, rig
@@ -241,6 +243,7 @@ def test_rig_sent_again_after_the_object_it_belongs_to(tmp_path: Path) -> None:
     were sent, with the last pose, before the frame the reset took is drawn."""
     _, fake, dev, rig = _rigged(tmp_path, P.DRAW_FRAME)
     first = list(fake.applied)
+    assert rig.animation is not None
     bent = rig.animation.sample(0.0).copy()
     bent[1][:4] = fa.quat_axis_angle((0, 0, 1), 90)
     fa.send_pose(dev, 2, bent, wait=True)
@@ -250,26 +253,27 @@ def test_rig_sent_again_after_the_object_it_belongs_to(tmp_path: Path) -> None:
     again = fake.applied
     types = [f.type for f in again]
     rig_at = [i for i, t in enumerate(types) if t in RIG]
-    assert types[rig_at[0]] == fa.SET_SKELETON
+    assert types[rig_at[0]] == SET_SKELETON
     assert min(rig_at) > max(types.index(P.MESH_COMMIT), types.index(P.SET_OBJECT))
     assert types.index(P.DRAW_FRAME) > max(rig_at)
-    for typ in (fa.SET_SKELETON, fa.SET_BIND, fa.SET_WEIGHTS):
+    for typ in (SET_SKELETON, SET_BIND, SET_WEIGHTS):
         assert _sent(again, typ) == _sent(first, typ)
-    assert _sent(again, fa.SET_BONES) == _sent(sent, fa.SET_BONES)  # the last pose only
-    assert types.index(fa.SET_WEIGHTS) > types.index(fa.SET_BIND)
+    assert _sent(again, SET_BONES) == _sent(sent, SET_BONES)  # the last pose only
+    assert types.index(SET_WEIGHTS) > types.index(SET_BIND)
 
 
 def test_pipelined_pose_taken_by_a_reset_is_sent_again(tmp_path: Path) -> None:
     """send_pose() (pipelined) taken by a reset: the next call raised a LinkIOError naming
     the SET_BONES, and the rig was gone. Now the rig is sent again with that pose."""
-    _, fake, dev, rig = _rigged(tmp_path, fa.SET_BONES)
+    _, fake, dev, rig = _rigged(tmp_path, SET_BONES)
+    assert rig.animation is not None
     bent = rig.animation.sample(0.0).copy()
     bent[2][:4] = fa.quat_axis_angle((0, 0, 1), 45)
     fa.send_pose(dev, 2, bent)
     dev.sync()
     assert dev.resets_seen == 1
-    assert _sent(fake.applied, fa.SET_BONES) == [fa.pack_poses(2, 0, bent)]
-    assert len(_sent(fake.applied, fa.SET_SKELETON)) == 1
+    assert _sent(fake.applied, SET_BONES) == [fa.pack_poses(2, 0, bent)]
+    assert len(_sent(fake.applied, SET_SKELETON)) == 1
 
 
 def test_rig_of_an_object_bound_elsewhere_is_named(tmp_path: Path) -> None:
@@ -478,7 +482,9 @@ def test_colours_neither_number_nor_sequence_refused(colour: Any) -> None:
 def test_colour_as_numpy_integer() -> None:
     """np.int64(0xFF8000) (a colour taken from an array) failed with a bare IndexError."""
     fake = FakeDevice()
-    Device(fake).set_object(0, 0, color=np.int64(0xFF8000), specular=np.array([1, 2, 3], np.uint8))
+    # a numpy integer, which set_object takes though its annotation says int
+    Device(fake).set_object(0, 0, color=np.int64(0xFF8000),  # type: ignore[arg-type]
+                            specular=np.array([1, 2, 3], np.uint8))
     obj = P.SetObject.unpack(fake.received[-1].payload)
     assert (obj.color, obj.specular) == (0xFF8000, 0x010203)
 
@@ -575,7 +581,8 @@ def test_light_direction_checked(direction: object) -> None:
 
 @pytest.mark.parametrize("direction,sent", [((1e200, 0, 0), [65536, 0, 0]), ((0, -1e-320, 0), [0, -65536, 0]),
                                             ((1e300, 1e300, 0), [46341, 46341, 0]), ((0, 0, 2), [0, 0, 65536])])
-def test_light_direction_of_any_length_normalized(direction: tuple, sent: List[int]) -> None:
+def test_light_direction_of_any_length_normalized(direction: Tuple[float, float, float],
+                                                  sent: List[int]) -> None:
     """A huge direction was refused ('must be a finite non-zero vector'): its norm overflowed to
     inf; a tiny one too, its norm 0."""
     fake = FakeDevice()
@@ -654,7 +661,7 @@ def test_texture_filter_and_wrap_checked(option: str, value: int) -> None:
     (P.FEAT_TEXTURE, {}, "depth_test and depth_write .*no depth buffer"),
     (P.FEAT_TEXTURE, {"depth_test": False}, "no depth buffer"),
     (P.FEAT_DEPTH, {"texture": 1}, "texture: this device has no texture support")])
-def test_features_the_device_lacks_refused(features: int, kwargs: dict, match: str) -> None:
+def test_features_the_device_lacks_refused(features: int, kwargs: Dict[str, Any], match: str) -> None:
     """A depth test or write on a device without a depth buffer (FXL_DEPTH_BITS 0, HELLO_INFO
     features bit 0 clear), or a texture on one without texturing (bit 2), went out and was
     refused by the device (E_ARG) a few calls later."""
@@ -682,7 +689,7 @@ def test_refusal_named_by_a_reset_is_raised_after_the_restoring(told: bool) -> N
     fake = ResettingDevice(reset)
     err = P.ErrorReply(P.E_NO_OBJECT, P.SET_MATRIX, "unknown object id 2").pack()
 
-    def refuse_once(f: P.Frame) -> object:
+    def refuse_once(f: P.Frame) -> Optional[Reply]:
         if refused[0]:
             return None
         refused[0] = True

@@ -8,10 +8,15 @@ from __future__ import annotations
 
 import struct
 import sys
+from typing import TYPE_CHECKING
 
 import pytest
 
 from conftest import BUILD, REPO, require
+
+if TYPE_CHECKING:
+    from ucount import CortexM
+    from unicorn.unicorn_py3 import Uc
 
 sys.path.insert(0, str(REPO / "tests" / "emu"))
 
@@ -30,7 +35,7 @@ class Usart:
         self.sr, self.data, self.cr1 = sr, data, RXNEIE
         self.sr_read = False
 
-    def read(self, uc, offset: int, size: int, _user) -> int:
+    def read(self, uc: Uc, offset: int, size: int, _user: object) -> int:
         if offset == SR:
             self.sr_read = True
             return self.sr | 0xC0          # TXE, TC
@@ -44,7 +49,7 @@ class Usart:
             return self.cr1
         return 0
 
-    def write(self, uc, offset: int, size: int, value: int, _user) -> None:
+    def write(self, uc: Uc, offset: int, size: int, value: int, _user: object) -> None:
         if offset == CR1:
             self.cr1 = value
 
@@ -52,7 +57,7 @@ class Usart:
         return bool(self.cr1 & RXNEIE) and bool(self.sr & (RXNE | ORE))
 
 
-def _emu(usart: Usart):
+def _emu(usart: Usart) -> CortexM:
     require(ELF.exists(), f"{ELF} not built (make fw needs arm-none-eabi-gcc)")
     from ucount import CortexM
     emu = CortexM(str(ELF), cpu="m3", flash=(0x08000000, 0x10000), ram=(0x20000000, 0x5000))
@@ -60,7 +65,7 @@ def _emu(usart: Usart):
     return emu
 
 
-def _ring(emu) -> tuple[int, int, int]:
+def _ring(emu: CortexM) -> tuple[int, int, int]:
     base = emu.address("uart_rx") + RING_BYTES
     head, tail, lost = struct.unpack("<3I", bytes(emu.uc.mem_read(base, 12)))
     return head, tail, lost

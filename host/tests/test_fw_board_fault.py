@@ -22,7 +22,7 @@ def registered_boards() -> list[tuple[str, str]]:
         for line in mk.read_text().splitlines():
             m = re.match(r"\s*FXL_BOARDS\s*\+=\s*(.*)", line)
             if m:
-                found += [tuple(e.split("@", 1)) for e in m.group(1).split()]  # type: ignore[misc]
+                found += [tuple(e.split("@", 1)) for e in m.group(1).split()]
     return found
 
 

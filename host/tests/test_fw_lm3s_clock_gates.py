@@ -15,10 +15,14 @@ from __future__ import annotations
 import sys
 from dataclasses import dataclass
 from pathlib import Path
+from typing import TYPE_CHECKING, Callable
 
 import pytest
 
 from conftest import BUILD, REPO, require
+
+if TYPE_CHECKING:
+    from unicorn.unicorn_py3 import Uc
 
 sys.path.insert(0, str(REPO / "tests" / "emu"))
 
@@ -58,8 +62,8 @@ class Peripherals:
         self.log: list[Access] = []
         self.stop = None
 
-    def read(self, base: int):
-        def hook(uc, offset: int, size: int, _user) -> int:
+    def read(self, base: int) -> Callable[[Uc, int, int, object], int]:
+        def hook(uc: Uc, offset: int, size: int, _user: object) -> int:
             addr = base + offset
             value = {SSI_SR: 0x6, UART_FR: 0x10, SYST_CVR: 0x00FFFF00}.get(
                 addr, self.regs.get(addr, 0))
@@ -67,8 +71,8 @@ class Peripherals:
             return value
         return hook
 
-    def write(self, base: int):
-        def hook(uc, offset: int, size: int, value: int, _user) -> None:
+    def write(self, base: int) -> Callable[[Uc, int, int, int, object], None]:
+        def hook(uc: Uc, offset: int, size: int, value: int, _user: object) -> None:
             addr = base + offset
             self.regs[addr] = value
             self.log.append(Access(addr, True, value))

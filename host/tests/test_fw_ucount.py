@@ -2,15 +2,19 @@
 from __future__ import annotations
 
 import sys
+from typing import TYPE_CHECKING
 
 import pytest
 
 from conftest import BUILD, REPO, require
 
+if TYPE_CHECKING:
+    from ucount import CortexM
+
 sys.path.insert(0, str(REPO / "tests" / "emu"))
 
 
-def _emu(cpu: str, elf: str):
+def _emu(cpu: str, elf: str) -> CortexM:
     path = BUILD / elf
     require(path.exists(), f"{path} not built (make needs arm-none-eabi-gcc)")
     from ucount import CortexM

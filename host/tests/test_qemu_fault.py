@@ -12,11 +12,14 @@ from __future__ import annotations
 import json
 import struct
 import sys
-from typing import Optional
+from typing import TYPE_CHECKING, Dict, Optional
 
 import pytest
 
 from conftest import BUILD, REPO, require, require_tool
+
+if TYPE_CHECKING:
+    from fixel.api import Device
 
 sys.path.insert(0, str(REPO / "tests" / "emu"))
 
@@ -41,7 +44,7 @@ def symbol(elf: str, name: str) -> tuple[int, int]:
     raise KeyError(name)
 
 
-def fault_record(dev, clear: bool = False) -> dict[str, int]:
+def fault_record(dev: Device, clear: bool = False) -> Dict[str, int]:
     reply = dev.link.send(FAULT_RECORD, struct.pack("<I", 1 if clear else 0), reply=True)
     assert reply is not None and reply.type == FAULT_RECORD | 0x80
     names = ("count", "pc", "lr", "xpsr", "cfsr", "hfsr")
@@ -60,6 +63,7 @@ def test_fault_is_reported_after_the_reset(which: str, capsys: pytest.CaptureFix
     start, size = symbol(str(elf), "fault_probe_fault")
     with Board(str(elf), machine="lm3s6965evb", cpu=cpu) as board:
         with Device.connect(board.url, connect_timeout=20) as dev:
+            assert dev.link.info is not None
             assert dev.link.info.features & FEAT_FAULT
             assert dev.link.info.features & FEAT_FAULT_LONG
             rec = fault_record(dev)
@@ -138,8 +142,9 @@ def test_board_faulting_on_every_start_stays_up_in_safe_mode(
             words = struct.unpack("<8I", reply.payload)
             dev.draw()  # the device loop runs; the panel is left out
             dev.link.send(FAULT_RECORD, struct.pack("<I", 1), reply=True)
-            cleared = struct.unpack("<8I", dev.link.send(
-                FAULT_RECORD, struct.pack("<I", FAULT_LONG), reply=True).payload)
+            reply = dev.link.send(FAULT_RECORD, struct.pack("<I", FAULT_LONG), reply=True)
+            assert reply is not None
+            cleared = struct.unpack("<8I", reply.payload)
             api_cleared = dev.fault_record()
         assert main(["info", *port, board.url]) == 0
         info_out = capsys.readouterr().out
@@ -227,6 +232,7 @@ def test_every_reset_starts_a_new_session(which: str) -> None:
     with Board(str(elf), machine=machine, cpu=cpu, icount=True) as board:
         for _ in range(RESETS + 1):
             with Device.connect(board.url, connect_timeout=20) as dev:
+                assert dev.link.info is not None
                 sessions.append(dev.link.info.session)
             board.qmp("system_reset")
     text = [f"{s:04x}" for s in sessions]

@@ -9,12 +9,15 @@ import os
 import subprocess
 import sys
 from pathlib import Path
-from typing import Iterator, Tuple
+from typing import TYPE_CHECKING, Any, Dict, Iterator, Tuple
 
 import numpy as np
 import pytest
 
 from conftest import BUILD, REPO, require, require_tool
+
+if TYPE_CHECKING:
+    from qemu import Board
 
 sys.path.insert(0, str(REPO / "tests" / "emu"))
 
@@ -31,7 +34,7 @@ W, H = 128, 64
 QUIET_RTO = 10.0
 
 
-def _board(which: str, icount: bool = False):
+def _board(which: str, icount: bool = False) -> Board:
     require_tool("qemu-system-arm")
     elf, cpu = BUILDS[which]
     require(elf.exists(), f"{elf} not built (make fw needs arm-none-eabi-gcc)")
@@ -56,7 +59,7 @@ def panel_levels(ppm: Path) -> np.ndarray:
 
 def rgb_levels(rgb: np.ndarray) -> np.ndarray:
     """READBACK of a GRAY4 panel: r = g = b = n * 17."""
-    a = rgb.astype(np.int32)
+    a: np.ndarray = rgb.astype(np.int32)
     assert np.all(a[:, :, 0] == a[:, :, 1]) and np.all(a[:, :, 1] == a[:, :, 2])
     assert np.all(a[:, :, 0] % 17 == 0)
     return a[:, :, 0] // 17
@@ -74,7 +77,7 @@ def sim_levels() -> np.ndarray:
 
 
 def _run_scene(which: str, tmp_path: Path, icount: bool = False,
-               readback: bool = True) -> Tuple[np.ndarray, np.ndarray, dict, str]:
+               readback: bool = True) -> Tuple[np.ndarray, np.ndarray, Dict[str, Any], str]:
     from fixel.api import Device
     from scenes import stream_test_scene
     with _board(which, icount=icount) as board:
