@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
-# mypy_check.sh VPY: the type check of host/fixel and of the host/tests modules listed in
-# [tool.mypy] (host/pyproject.toml), as one suite of `make test`: "types: 1 passed, 0 failed" or
+# mypy_check.sh VPY: the type check of host/fixel and host/tests ([tool.mypy] in
+# host/pyproject.toml), as one suite of `make test`: "types: 1 passed, 0 failed" or
 # a failure with mypy's report. Without mypy in the venv (installed by `make venv` from
 # host[test]) the check is a skip, or a failure under FIXEL_REQUIRE_ALL=1.
 set -u
