@@ -296,6 +296,7 @@ def test_json_rig_bind_and_quat_alone_load() -> None:
     rig = fa.from_json(_arm_with(change), "arm.json")
     ref = fa.from_json(arm_json(3), "arm.json")
     np.testing.assert_allclose(rig.skeleton.inverse_bind, ref.skeleton.inverse_bind)
+    assert rig.animation is not None and ref.animation is not None
     np.testing.assert_allclose(rig.animation.sample(1.0), ref.animation.sample(1.0), atol=1e-12)
 
 

@@ -12,6 +12,7 @@ from __future__ import annotations
 import json
 import struct
 import sys
+from pathlib import Path
 from typing import TYPE_CHECKING, Dict, Optional
 
 import pytest
@@ -172,7 +173,7 @@ MODE_PANEL = 2  # FAULT_RECORD mode bit 1: the panel failed its bring-up
 
 @pytest.mark.parametrize("which", ["m3", "m0"])
 def test_panel_that_fails_init_is_reported_and_not_driven(
-        which: str, tmp_path, capsys: pytest.CaptureFixture) -> None:
+        which: str, tmp_path: Path, capsys: pytest.CaptureFixture) -> None:
     """tests/emu/panel_fail_probe.c: ssd0323_init clears the OLED and then returns a bus
     error. The board must not draw on a panel it could not bring up (the OLED stays black
     after a scene is streamed) and must say why: FAULT_RECORD's long reply sets mode bit 1
