@@ -189,7 +189,14 @@ def quat_matrix(q: Vector) -> np.ndarray:
 
 
 def quat_axis_angle(axis: Vector, degrees: float) -> np.ndarray:
+    """The unit quaternion of a turn of `degrees` about `axis` (any length). ValueError for
+    an axis of (0, 0, 0), which has no direction, or numbers that are not finite: numpy's
+    division by the zero norm gave a NaN quaternion and a RuntimeWarning."""
     a = np.asarray(axis, dtype=np.float64)
+    big = float(np.abs(a).max()) if a.size else 0.0
+    if not (np.all(np.isfinite(a)) and math.isfinite(degrees)) or big == 0:
+        raise ValueError(f"no rotation about the axis {tuple(a.tolist())} by {degrees} degrees")
+    a = a / big  # the norm of (1e300, 1e300, 0) is inf, and the axis became (0, 0, 0)
     a = a / np.linalg.norm(a)
     h = math.radians(degrees) / 2
     return np.array([math.cos(h), *(a * math.sin(h))])
@@ -264,6 +271,14 @@ def _check_wire(values: np.ndarray, what: str) -> None:
                         f"Q16.16 holds") from None
 
 
+# a rotation key of a length below this is taken for zero: its direction is noise
+QUAT_LEAST = 1e-6
+
+
+def _wxyz(q: np.ndarray) -> str:
+    return "w x y z " + " ".join(f"{float(x):.6g}" for x in q)
+
+
 def _check_tracks(anim: Animation, n: int, source: str) -> None:
     w = _where(source)
     if len(anim.tracks) != n:
@@ -285,8 +300,11 @@ def _check_tracks(anim: Animation, n: int, source: str) -> None:
                             f"{float(np.abs(tr.translations).max()):.6g}; the device takes bone "
                             f"translations below {POSE_TRANSLATION_LIMIT} (SET_BONES)")
         norms = np.linalg.norm(tr.rotations, axis=1)
-        if not np.all(np.isfinite(norms)) or np.any(norms < 1e-6):
-            raise AnimError(f"{w}bone {i}: a rotation key is zero or not finite")
+        bad = ~np.isfinite(norms) | (norms < QUAT_LEAST)
+        if bad.any():
+            k = int(np.argmax(bad))
+            raise AnimError(f"{w}bone {i}: rotation key {k} ({_wxyz(tr.rotations[k])}) is zero or "
+                            f"not finite; a rotation is a quaternion of length 1")
         tr.rotations = tr.rotations / norms[:, None]
 
 
@@ -466,6 +484,27 @@ def _time(v: Any, what: str) -> float:
     return _double(v, what)
 
 
+def _key_rotation(k: Dict[str, Any], key: str) -> np.ndarray:
+    """A key's "quat" (w x y z) or "rotate" (axis and degrees, default none) as a quaternion.
+    A zero or non-finite one was refused only in validate, as "bone N: a rotation key is zero
+    or not finite", naming neither key nor field (an axis of (0, 0, 0) with a RuntimeWarning
+    of numpy's division first)."""
+    if "quat" in k:
+        q = _numbers(k["quat"], 4, f"{key} quat")
+        big = float(np.abs(q).max())
+        if not math.isfinite(big) or not np.linalg.norm(q / (big or 1.0)) * big >= QUAT_LEAST:
+            raise AnimError(f"{key} quat: ({_wxyz(q)}) is zero or not finite; a rotation is a "
+                            f"quaternion w x y z of length 1")
+        return quat_normalize(q / big)  # the norm of (1e300, 1e300, 0, 0) is inf
+    r = _numbers(k.get("rotate", [0, 0, 1, 0]), 4, f"{key} rotate")
+    if not np.all(np.isfinite(r)):
+        raise AnimError(f"{key} rotate: ({', '.join(f'{x:.6g}' for x in r)}) is not finite")
+    if not np.any(r[:3]):
+        raise AnimError(f"{key} rotate: the axis (0, 0, 0) has no direction; \"rotate\" is an "
+                        f"axis x y z of any length and the degrees about it")
+    return quat_axis_angle(r[:3], float(r[3]))
+
+
 def _duration(v: Any, what: str) -> float:
     """An animation's length in seconds: finite and above 0. Animation.sample loops only over
     a duration above 0, so 0, a negative one or NaN played the keys once and then held the
@@ -603,11 +642,7 @@ def from_json(data: Any, source: str = "anim.json") -> Rig:
                     times.append(_time(_member(k, "time", f"{at}.keys[{j}]", w), f"{key} time"))
                     _one_of(k, "quat", "rotate", key,
                             "a key takes one rotation (a quaternion, or axis and degrees)")
-                    if "quat" in k:
-                        rots.append(_numbers(k["quat"], 4, f"{key} quat"))
-                    else:
-                        r = _numbers(k.get("rotate", [0, 0, 1, 0]), 4, f"{key} rotate")
-                        rots.append(quat_axis_angle(r[:3], float(r[3])))
+                    rots.append(_key_rotation(k, key))
                     poss.append(_numbers(k["translate"], 3, f"{key} translate") if "translate" in k
                                 else rest[i])
                 tracks[i] = Track(np.asarray(times), np.asarray(rots), np.asarray(poss))
@@ -798,6 +833,12 @@ def _gltf_keys(acc: Any, sampler: Any, what: str, target: str,
     if not np.all(np.isfinite(vals)):
         k = int(np.argmax(~np.isfinite(vals).all(axis=1)))
         raise AnimError(f"{path}: {what} output: {target} value {k} is not finite")
+    zero = np.linalg.norm(vals, axis=1) < QUAT_LEAST if target == "rotation" else np.zeros(0)
+    if zero.any():  # refused in validate as "a rotation key is zero", naming no sampler
+        k = int(np.argmax(zero))
+        raise AnimError(f"{path}: {what} output: rotation value {k} (x y z w "
+                        f"{' '.join(f'{x:.6g}' for x in vals[k])}) is zero; a rotation is a "
+                        f"quaternion of length 1")
     if not np.all(np.isfinite(times)) or np.any(np.diff(times) <= 0):
         raise AnimError(f"{path}: {what} input: key times must be finite and increase strictly")
     if len(times) and times[0] < 0:  # glTF 2.0 3.11: sampler input times are >= 0

@@ -6,6 +6,7 @@ from __future__ import annotations
 import math
 import re
 import struct
+import warnings
 from pathlib import Path
 from typing import Any, Callable, Dict, List
 
@@ -491,3 +492,38 @@ def test_json_rig_huge_joint_of_zero_weight_loads() -> None:
         d["skin"]["joints"][0] = [0, 1e20, 0, 0]
     rig = fa.from_json(_arm_with(change), "arm.json")
     assert rig.skin.joints[0].tolist() == [0, 0, 0, 0]
+
+
+def _key(d: Dict[str, Any], rotation: Dict[str, Any]) -> None:
+    key = d["animation"]["tracks"][1]["keys"][1]
+    key.pop("rotate")
+    key.update(rotation)
+
+
+@pytest.mark.parametrize("rotation, match", [
+    ({"rotate": [0, 0, 0, 30]}, r"key 1 rotate: the axis \(0, 0, 0\) has no direction"),
+    ({"rotate": [0, 0, 0, 0]}, r"key 1 rotate: the axis \(0, 0, 0\) has no direction"),
+    ({"rotate": [math.nan, 0, 1, 30]}, r"key 1 rotate: \(nan, 0, 1, 30\) is not finite"),
+    ({"rotate": [0, 0, 1, math.inf]}, r"key 1 rotate: \(0, 0, 1, inf\) is not finite"),
+    ({"quat": [0, 0, 0, 0]}, r"key 1 quat: \(w x y z 0 0 0 0\) is zero or not finite"),
+    ({"quat": [1, math.nan, 0, 0]}, r"key 1 quat: \(w x y z 1 nan 0 0\) is zero or not finite"),
+], ids=["axis-zero", "axis-zero-no-turn", "axis-nan", "degrees-inf", "quat-zero", "quat-nan"])
+def test_json_rig_rotation_key_not_a_rotation_named(rotation: Dict[str, Any], match: str) -> None:
+    """A rotate axis of (0, 0, 0) raised numpy's RuntimeWarning of a division by zero, and such
+    a key (or a zero or NaN quaternion) was then refused as "bone 2: a rotation key is zero or
+    not finite", naming the bone but not the key or its field."""
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        with pytest.raises(fa.AnimError, match=r"^arm\.json: animation track for bone 2 " + match):
+            fa.from_json(_arm_with(lambda d: _key(d, rotation)), "arm.json")
+
+
+def test_json_rig_rotation_of_huge_numbers_keeps_its_direction() -> None:
+    """The norm of an axis (1e300, 1e300, 0) or a quaternion of such numbers is inf: the axis
+    became (0, 0, 0) and the key no turn at all, without a word."""
+    h = math.radians(30) / 2
+    for rotation, want in (({"rotate": [1e300, 0, 1e300, 30]},
+                            [math.cos(h), math.sin(h) / math.sqrt(2), 0, math.sin(h) / math.sqrt(2)]),
+                           ({"quat": [1e300, 0, 0, 1e300]}, [1 / math.sqrt(2), 0, 0, 1 / math.sqrt(2)])):
+        rig = fa.from_json(_arm_with(lambda d: _key(d, rotation)), "arm.json")
+        np.testing.assert_allclose(rig.animation.tracks[2].rotations[1], want, atol=1e-12)

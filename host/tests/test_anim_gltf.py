@@ -182,6 +182,18 @@ def test_gltf_accessor_kinds(tmp_path: Path, change: Callable[[Doc], Any], match
         _load(tmp_path, change)
 
 
+def test_gltf_zero_rotation_key_named_by_its_sampler(tmp_path: Path) -> None:
+    """A rotation key (0, 0, 0, 0) was refused as "bone 1: a rotation key is zero or not
+    finite": neither the sampler nor the key was named."""
+    def zero(d: Doc) -> None:
+        q = np.array([[0, 0, 0, 1], [0, 0, 0, 0]])
+        _sampler(d)["output"] = add_accessor(d, q, 5126, "VEC4", "<f4")
+
+    with pytest.raises(fa.AnimError, match=r"bad\.gltf: animation 0 sampler 0 output: rotation "
+                                           r"value 1 \(x y z w 0 0 0 0\) is zero"):
+        _load(tmp_path, zero)
+
+
 def test_gltf_more_inverse_bind_matrices_than_joints(tmp_path: Path) -> None:
     """The spec allows an inverseBindMatrices accessor with more elements than the skin has
     joints (the first ones are the joints'); such a file was refused ('4 inverse bind matrices
