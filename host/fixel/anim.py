@@ -74,7 +74,7 @@ class Track:
 @dataclass
 class Animation:
     tracks: List[Track]       # one per bone
-    duration: float
+    duration: float           # the loop's length in seconds; 0: a still pose (every key at 0)
 
     def sample(self, t: float, loop: bool = True) -> np.ndarray:
         """Local poses (n, 7) at time t: slerp between keys, lerp of translations."""
@@ -505,14 +505,17 @@ def _key_rotation(k: Dict[str, Any], key: str) -> np.ndarray:
     return quat_axis_angle(r[:3], float(r[3]))
 
 
-def _duration(v: Any, what: str) -> float:
-    """An animation's length in seconds: finite and above 0. Animation.sample loops only over
-    a duration above 0, so 0, a negative one or NaN played the keys once and then held the
-    last pose, and inf never looped: none of them is a loop length."""
+def _duration(v: Any, what: str, still: bool) -> float:
+    """An animation's length in seconds: finite and above 0, or 0 for a still pose (`still`:
+    every key at time 0, which is also the duration such keys get by default). Animation.sample
+    loops only over a duration above 0, so 0 with later keys, a negative one or NaN played the
+    keys once and then held the last pose, and inf never looped: none of them is a loop length."""
     d = _double(v, what) if isinstance(v, (int, float)) and not isinstance(v, bool) else None
+    if d == 0 and still:
+        return 0.0
     if d is None or not math.isfinite(d) or d <= 0:
         raise AnimError(f"{what}: expected a number of seconds above 0 (the loop's length), "
-                        f"got {v!r}")
+                        f"got {v!r}{'; 0 is a still pose, for keys at time 0 only' if d == 0 else ''}")
     return d
 
 
@@ -581,7 +584,8 @@ def from_json(data: Any, source: str = "anim.json") -> Rig:
     Key times are seconds from the animation's start: >= 0, increasing strictly per track;
     a bone has at most one track; a bone takes "bind" or "bind_translate", a key "quat" or
     "rotate", not both. duration (default: the last key time) is the loop's
-    length: finite, above 0 and at least every key time."""
+    length: finite, above 0 and at least every key time, or 0 if every key is at time 0 (a
+    still pose, as no tracks at all are)."""
     w = _where(source)
     _check_keys(data, w)
     try:
@@ -646,11 +650,12 @@ def from_json(data: Any, source: str = "anim.json") -> Rig:
                     poss.append(_numbers(k["translate"], 3, f"{key} translate") if "translate" in k
                                 else rest[i])
                 tracks[i] = Track(np.asarray(times), np.asarray(rots), np.asarray(poss))
+            last = max(float(t.times[-1]) for t in tracks)
             if "duration" in a:
-                dur = _duration(a["duration"], f"{w}animation duration")
+                dur = _duration(a["duration"], f"{w}animation duration", still=last == 0)
                 _keys_within(tracks, seen, dur, w)
             else:
-                dur = max(float(t.times[-1]) for t in tracks)
+                dur = last
             anim = Animation(tracks, dur)
     except AnimError:
         raise

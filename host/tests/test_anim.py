@@ -332,6 +332,43 @@ def test_json_rig_duration_loads_and_defaults_to_the_last_key(tmp_path: Path) ->
         fa.load(bad)
 
 
+def _still(d: Dict[str, Any], keys: str, duration: Any) -> None:
+    a = d["animation"]
+    if keys == "none":
+        a["tracks"] = []
+    else:
+        for tr in a["tracks"]:
+            tr["keys"] = [{**tr["keys"][1], "time": 0}]
+    if duration is None:
+        a.pop("duration")
+    else:
+        a["duration"] = duration
+
+
+@pytest.mark.parametrize("keys", ["at-0", "none"])
+def test_json_rig_still_pose_with_or_without_duration_0(keys: str) -> None:
+    """Keys at time 0 only (or "tracks": []) loaded without a duration as a still pose of
+    duration 0, but the same file with its duration written out, "duration": 0, was refused
+    ("expected a number of seconds above 0"): both are a still pose."""
+    rigs = [fa.from_json(_arm_with(lambda d: _still(d, keys, duration)), "arm.json")
+            for duration in (None, 0, 0.0)]
+    for rig in rigs:
+        assert rig.animation is not None and rig.animation.duration == 0
+        np.testing.assert_allclose(rig.animation.sample(0.0), rig.animation.sample(1.7), atol=0)
+        np.testing.assert_allclose(rig.animation.sample(3.0), rigs[0].animation.sample(3.0), atol=0)
+    turned = 30 if keys == "at-0" else 0
+    h = math.radians(turned) / 2
+    np.testing.assert_allclose(rigs[1].animation.sample(5.0)[1][:4],
+                               [math.cos(h), 0, 0, math.sin(h)], atol=1e-12)
+
+
+def test_json_rig_duration_0_with_later_keys_refused() -> None:
+    with pytest.raises(fa.AnimError, match=r"^arm\.json: animation duration: expected a number "
+                                           r"of seconds above 0 \(the loop's length\), got 0; 0 "
+                                           r"is a still pose, for keys at time 0 only$"):
+        fa.from_json(_arm_with(lambda d: d["animation"].update(duration=0)), "arm.json")
+
+
 def test_json_rig_key_after_duration_refused() -> None:
     """A duration of 1.5 s with keys at 0, 1 and 2 s loaded, and the loop started again
     before the key at 2 s, which was never played."""

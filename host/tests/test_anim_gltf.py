@@ -194,6 +194,19 @@ def test_gltf_zero_rotation_key_named_by_its_sampler(tmp_path: Path) -> None:
         _load(tmp_path, zero)
 
 
+def test_gltf_keys_at_0_only_are_a_still_pose(tmp_path: Path) -> None:
+    """One key at time 0 per channel: a still pose of duration 0, as in a JSON rig."""
+    def one_key(d: Doc) -> None:
+        _times(d, [0.0])
+        q = [[0, 0, math.sin(math.pi / 8), math.cos(math.pi / 8)]]
+        _sampler(d)["output"] = add_accessor(d, np.array(q), 5126, "VEC4", "<f4")
+
+    rig = _load(tmp_path, one_key)
+    assert rig.animation is not None and rig.animation.duration == 0
+    np.testing.assert_allclose(rig.animation.sample(1.3)[1][:4],
+                               [math.cos(math.pi / 8), 0, 0, math.sin(math.pi / 8)], atol=1e-6)
+
+
 def test_gltf_more_inverse_bind_matrices_than_joints(tmp_path: Path) -> None:
     """The spec allows an inverseBindMatrices accessor with more elements than the skin has
     joints (the first ones are the joints'); such a file was refused ('4 inverse bind matrices
