@@ -98,6 +98,60 @@ def _where(source: str) -> str:
     return f"{source}: " if source else ""
 
 
+class _Text(str):
+    """Text of _show's output, not a value of the file."""
+
+
+SHOW_LIMIT = 60  # characters of a value from the file that a message shows
+
+
+def _show(v: Any, limit: int = SHOW_LIMIT) -> str:
+    """A value from the file for a message, as repr() writes it, but an integer of more than
+    16 digits as 1e+400 (a parent of 10**400, which JSON allows, was printed with all its 401
+    digits; beyond 4300 digits str() raises) and the whole cut to `limit` characters."""
+    out: List[str] = []
+    size = 0
+    stack: List[Any] = [v]
+    while stack and size <= limit:
+        x = stack.pop()
+        if isinstance(x, _Text):
+            text = str(x)
+        elif isinstance(x, (list, tuple, dict)):
+            items = list(x.items()) if isinstance(x, dict) else x
+            n = min(len(items), limit)  # each item takes a character at least
+            stack.append(_Text("}" if isinstance(x, dict) else "]" if isinstance(x, list) else ")"))
+            if n < len(items):
+                stack.append(_Text(", ..."))
+            for i in range(n - 1, -1, -1):
+                stack.append(items[i][1] if isinstance(x, dict) else items[i])
+                if isinstance(x, dict):
+                    stack.append(_Text(f"{_show(items[i][0], limit)}: "))
+                if i:
+                    stack.append(_Text(", "))
+            text = "{" if isinstance(x, dict) else "[" if isinstance(x, list) else "("
+        elif isinstance(x, (int, np.integer)) and not isinstance(x, bool) and abs(int(x)) >= 10 ** 16:
+            text = _big_int(int(x))
+        elif isinstance(x, (int, float, np.integer, np.floating)):
+            text = str(x)
+        else:
+            text = repr(x)
+        out.append(text)
+        size += len(text)
+    shown = "".join(out)
+    return shown if len(shown) <= limit and not stack else shown[:limit] + "..."
+
+
+def _big_int(x: int) -> str:
+    """A large integer as 1e+400, without str(x) (all its digits)."""
+    e = int(math.log10(abs(x)))
+    m = abs(x) / 10 ** e
+    if m >= 10:
+        e, m = e + 1, m / 10
+    elif m < 1:
+        e, m = e - 1, m * 10
+    return f"{'-' if x < 0 else ''}{m:.6g}e+{e}"
+
+
 # --------------------------------------------------------------------------------- checks
 
 def check_hierarchy(parents: Sequence[int], source: str = "") -> None:
@@ -110,7 +164,7 @@ def check_hierarchy(parents: Sequence[int], source: str = "") -> None:
         raise AnimError(f"{w}{n} bones, but a device skeleton holds at most {MAX_BONES}")
     for i, p in enumerate(parents):
         if not isinstance(p, (int, np.integer)) or p < -1 or p >= n:
-            raise AnimError(f"{w}bone {i}: parent index {p} out of range (-1 for a root, or 0..{n - 1})")
+            raise AnimError(f"{w}bone {i}: parent index {_show(p)} out of range (-1 for a root, or 0..{n - 1})")
     for i in range(n):
         seen = [i]
         b = parents[i]
@@ -361,7 +415,7 @@ def _index(v: Any, what: str) -> int:
     Python's json reads) escaped as a ValueError or OverflowError of int()."""
     if (isinstance(v, bool) or not isinstance(v, (int, float))
             or (isinstance(v, float) and not math.isfinite(v)) or v != int(v)):
-        raise AnimError(f"{what}: expected an integer, got {v!r}")
+        raise AnimError(f"{what}: expected an integer, got {_show(v)}")
     return int(v)
 
 
@@ -379,7 +433,7 @@ def _numbers(v: Any, n: int, what: str) -> np.ndarray:
     axes, and a pose translation of one failed later, in the player, as a bare ValueError."""
     if (not isinstance(v, list) or len(v) != n
             or not all(isinstance(x, (int, float)) and not isinstance(x, bool) for x in v)):
-        raise AnimError(f"{what}: expected {n} numbers, got {v!r}")
+        raise AnimError(f"{what}: expected {n} numbers, got {_show(v)}")
     return np.asarray([_double(x, what) for x in v], dtype=np.float64)
 
 
@@ -403,7 +457,7 @@ def _json_kind(v: Any) -> str:
         return f"a boolean ({str(v).lower()})"
     if isinstance(v, (int, float)):
         return "a number"
-    return ("null" if v is None else f"a string ({v!r})" if isinstance(v, str)
+    return ("null" if v is None else f"a string ({_show(v)})" if isinstance(v, str)
             else "an object" if isinstance(v, dict) else "a list" if isinstance(v, list)
             else type(v).__name__)
 
@@ -480,7 +534,7 @@ def _joint_indices(joints: np.ndarray, weights: np.ndarray, bone_count: int, w: 
 def _time(v: Any, what: str) -> float:
     """A key time from JSON; float() alone took true as 1 s and the string "1" as well."""
     if isinstance(v, bool) or not isinstance(v, (int, float)):
-        raise AnimError(f"{what}: expected a number of seconds, got {v!r}")
+        raise AnimError(f"{what}: expected a number of seconds, got {_show(v)}")
     return _double(v, what)
 
 
@@ -515,7 +569,7 @@ def _duration(v: Any, what: str, still: bool) -> float:
         return 0.0
     if d is None or not math.isfinite(d) or d <= 0:
         raise AnimError(f"{what}: expected a number of seconds above 0 (the loop's length), "
-                        f"got {v!r}{'; 0 is a still pose, for keys at time 0 only' if d == 0 else ''}")
+                        f"got {_show(v)}{'; 0 is a still pose, for keys at time 0 only' if d == 0 else ''}")
     return d
 
 
@@ -629,7 +683,7 @@ def from_json(data: Any, source: str = "anim.json") -> Rig:
                 tr = _part(tr, at, w)
                 i = _index(_member(tr, "bone", at, w), f"{w}animation track bone")
                 if not 0 <= i < len(bones):
-                    raise AnimError(f"{w}animation track for bone {i}: no such bone")
+                    raise AnimError(f"{w}animation track for bone {_show(i)}: no such bone")
                 if i in seen:  # the later one replaced the first, and nothing said so
                     raise AnimError(f"{w}animation tracks {seen[i]} and {n_tr} both animate "
                                     f"bone {i}; a bone takes one track")
@@ -694,7 +748,7 @@ def _ref(items: Optional[Sequence[Any]], i: Any, what: str, kind: str, path: Pat
     it (a negative index took an item from the end, a missing one raised a TypeError)."""
     seq = items or []
     if isinstance(i, bool) or not isinstance(i, int) or not 0 <= i < len(seq):
-        raise AnimError(f"{path}: {what}: no {kind} {i!r} ({among} has {len(seq)})")
+        raise AnimError(f"{path}: {what}: no {kind} {_show(i)} ({among} has {len(seq)})")
     return seq[i]
 
 
@@ -736,7 +790,7 @@ def _gltf_buffers(gltf: Any, path: Path) -> List[bytes]:
 def _size(v: Any, what: str, path: Path, least: int = 0) -> int:
     """A byte offset, length or count from the file: an integer >= least."""
     if isinstance(v, bool) or not isinstance(v, int) or v < least:
-        raise AnimError(f"{path}: {what} is {v!r}; it must be an integer >= {least}")
+        raise AnimError(f"{path}: {what} is {_show(v)}; it must be an integer >= {least}")
     return v
 
 
@@ -921,7 +975,7 @@ def _node_numbers(v: Any, n: int, what: str, path: Path) -> None:
     escaped as a bare ValueError or IndexError (a rotation of 2 numbers: its w)."""
     if v is not None and (not isinstance(v, (list, tuple)) or len(v) != n
                           or not all(isinstance(x, (int, float)) and not isinstance(x, bool) for x in v)):
-        raise AnimError(f"{path}: {what} is {v!r}; it must be {n} numbers")
+        raise AnimError(f"{path}: {what} is {_show(v)}; it must be {n} numbers")
 
 
 def _compose_similarity(a: Tuple[np.ndarray, float], b: Tuple[np.ndarray, float]
@@ -1118,7 +1172,7 @@ def _gltf_mesh(gltf: Any, acc: _Read, m: Any, node_i: int, path: Path
 def _gltf_version(v: Any, what: str, path: Path) -> Tuple[int, int]:
     """MAJOR.MINOR of an asset version (glTF 2.0 3.2: the pattern ^[0-9]+\\.[0-9]+$)."""
     if not isinstance(v, str) or not re.fullmatch(r"[0-9]+\.[0-9]+", v):
-        raise AnimError(f"{path}: asset.{what} {v!r} is not MAJOR.MINOR (glTF 2.0 writes \"2.0\")")
+        raise AnimError(f"{path}: asset.{what} {_show(v)} is not MAJOR.MINOR (glTF 2.0 writes \"2.0\")")
     major, minor = v.split(".")
     return int(major), int(minor)
 

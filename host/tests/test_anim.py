@@ -564,3 +564,29 @@ def test_json_rig_rotation_of_huge_numbers_keeps_its_direction() -> None:
                            ({"quat": [1e300, 0, 0, 1e300]}, [1 / math.sqrt(2), 0, 0, 1 / math.sqrt(2)])):
         rig = fa.from_json(_arm_with(lambda d: _key(d, rotation)), "arm.json")
         np.testing.assert_allclose(rig.animation.tracks[2].rotations[1], want, atol=1e-12)
+
+
+@pytest.mark.parametrize("change, match", [
+    (lambda d: d["bones"][1].update(parent=10**400),
+     r"bone 1: parent index 1e\+400 out of range \(-1 for a root, or 0\.\.2\)"),
+    (lambda d: d["bones"][2].update(parent=-10**30), r"bone 2: parent index -1e\+30 out of range \(-1 for a root, or 0\.\.2\)"),
+    (lambda d: d["animation"]["tracks"][0].update(bone=10**400),
+     r"animation track for bone 1e\+400: no such bone"),
+    (lambda d: d["bones"][0].update(translate=[10**400]),
+     r"bones\[0\]\.translate: expected 3 numbers, got \[1e\+400\]"),
+    (lambda d: d["bones"][0].update(translate=list(range(500))),
+     r"bones\[0\]\.translate: expected 3 numbers, got \[0, 1, 2, .{40,50}\.\.\."),
+    (lambda d: d["animation"]["tracks"][0]["keys"][0].update(time="9" * 500),
+     r"animation track for bone 1 key 0 time: expected a number of seconds, got '9{59}\.\.\."),
+    (lambda d: d["bones"][1].update(parent=[10**5000]), r"bones\[1\]\.parent: expected an integer, "
+     r"got \[1e\+5000\]"),
+], ids=["parent", "parent-negative", "track-bone", "translate", "long-list", "long-string",
+        "beyond-str"])
+def test_json_rig_long_values_shortened_in_messages(change: Callable[[Dict[str, Any]], Any],
+                                                   match: str) -> None:
+    """A parent of 10**400 (JSON allows it, Python's json reads it exactly) was refused with
+    all its 401 digits in the message, and so were long lists and strings; an integer of more
+    than 4300 digits, which str() refuses, escaped as "malformed animation JSON: ValueError"."""
+    with pytest.raises(fa.AnimError, match=r"^arm\.json: " + match + r"$") as e:
+        fa.from_json(_arm_with(change), "arm.json")
+    assert len(str(e.value)) < 160

@@ -60,6 +60,19 @@ def test_gltf_reference_out_of_range(tmp_path: Path, change: Callable[[Doc], Any
 
 
 
+@pytest.mark.parametrize("change, match", [
+    (lambda d: _prim(d)["attributes"].update(POSITION=10**400),
+     r"mesh 0 primitive 0 POSITION: no accessor 1e\+400 \(the file has 7\)$"),
+    (lambda d: d["accessors"][3].update(byteOffset=-10**400),
+     r"accessor 3 byteOffset is -1e\+400; it must be an integer >= 0$"),
+], ids=["accessor", "byte-offset"])
+def test_gltf_long_numbers_shortened_in_messages(tmp_path: Path, change: Callable[[Doc], Any],
+                                                 match: str) -> None:
+    """An index or offset of 10**400 (JSON allows it) was printed with all its 401 digits."""
+    with pytest.raises(fa.AnimError, match=r"bad\.gltf: " + match):
+        _load(tmp_path, change)
+
+
 def _reencode(d: Doc, encode: Callable[[bytes], str]) -> None:
     d["buffers"][0]["uri"] = encode(buffer_bytes(d))
 
