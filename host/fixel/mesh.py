@@ -595,9 +595,54 @@ def _precheck_obj_finite(data: bytes, name: str) -> None:
                          f"{xyz} ({len(bad)} such vertices)")
 
 
-#: an ASCII STL vertex or facet normal line without exactly 3 numbers (after _stl_text)
+#: an ASCII STL vertex or facet normal line without exactly 3 entries (after _stl_text)
 _STL_BAD_VERTEX = re.compile(rb"^[ \t]*(?:vertex|facet[ \t]+normal)"
                              rb"(?![ \t]+[^\s]+[ \t]+[^\s]+[ \t]+[^\s]+[ \t]*$)[^\n]*", re.M)
+#: such a line with a character no number has: a fast look for a word among the numbers
+_STL_ODD = re.compile(rb"^[ \t]*(?:vertex|facet[ \t]+normal)[ \t][^\n]*[^-+.0-9eEnNaAiIfFtTyY \t\n]",
+                      re.M)
+#: such a line with an entry that is not a number
+_STL_BAD_NUMBER = re.compile(rb"^[ \t]*(?:vertex|facet[ \t]+normal)(?![ \t]+" + _OBJ_NUMBER
+                             + rb"[ \t]+" + _OBJ_NUMBER + rb"[ \t]+" + _OBJ_NUMBER
+                             + rb"[ \t]*$)[^\n]*", re.M)
+_STL_NUMBER_RE = re.compile(_OBJ_NUMBER)
+#: the first letter of each facet, vertex and endfacet line of an ASCII STL
+_STL_KEYWORD = re.compile(rb"^[ \t]*(f|v|e)(?:acet|ertex|ndfacet)\b", re.M)
+#: facets of 3 vertices each (endfacet optional: trimesh reads only the vertex lines)
+_STL_FACETS = re.compile(rb"(?:fvvve*)*")
+
+
+def _precheck_stl_ascii(data: bytes, name: str) -> None:
+    """The vertex and facet normal lines of an ASCII STL, and its facets of 3 vertices each,
+    named by line: trimesh reads the numbers of all vertex lines as one list cut in threes, so a
+    word among them, or a facet of 2 or 4 vertices, failed as "cannot parse as STL: ValueError"
+    with no line, or (a facet of 2 and one of 4) loaded with the triangles shifted."""
+    bad = _STL_BAD_VERTEX.search(data)
+    if bad is None and _STL_ODD.search(data):
+        bad = _STL_BAD_NUMBER.search(data)
+    if bad is not None:
+        line = data.count(b"\n", 0, bad.start()) + 1
+        text = bad.group(0).strip().decode(errors="replace")
+        words = bad.group(0).split()[2 if text[:5].lower() == "facet" else 1:]
+        word = next((t for t in words if not _STL_NUMBER_RE.fullmatch(t)), None)
+        if len(words) == 3 and word is not None:
+            raise InputError(f"{name}: line {line}: '{text}': "
+                             f"{word.decode(errors='replace')!r} is not a number")
+        raise InputError(f"{name}: line {line}: '{text}' does not have the 3 numbers x y z")
+    shape = b"".join(_STL_KEYWORD.findall(data))
+    pos = _STL_FACETS.match(shape).end()  # type: ignore[union-attr]  # (...)* always matches
+    if pos == len(shape):
+        return
+    facet = shape.rfind(b"f", 0, pos + 1)  # the facet of the line at pos, if it is in one
+    inside = facet >= 0 and b"e" not in shape[facet:pos]
+    mark = facet if inside else pos
+    at = [m.start() for m in _STL_KEYWORD.finditer(data)][mark]
+    line = data.count(b"\n", 0, at) + 1
+    if not inside:
+        raise InputError(f"{name}: line {line}: a vertex line outside a facet")
+    count = len(shape) - facet - 1 - len(shape[facet + 1:].lstrip(b"v"))
+    raise InputError(f"{name}: line {line}: a facet of {count} vertices; an STL facet is a "
+                     f"triangle of 3 vertex lines")
 
 
 def _precheck_stl(data: bytes, name: str) -> None:
@@ -609,11 +654,7 @@ def _precheck_stl(data: bytes, name: str) -> None:
     if head[:5].lower() == b"solid" and b"facet" in data[:4096]:
         if b"endsolid" not in data[-256:]:
             raise InputError(f"{name}: ASCII STL without 'endsolid': the file is truncated")
-        bad = _STL_BAD_VERTEX.search(data)
-        if bad is not None:  # trimesh read every vertex's numbers as one list, in threes
-            line = data.count(b"\n", 0, bad.start()) + 1
-            raise InputError(f"{name}: line {line}: '{bad.group(0).strip().decode(errors='replace')}'"
-                             f" does not have the 3 numbers x y z")
+        _precheck_stl_ascii(data, name)
         return
     if len(data) < 84:
         raise InputError(f"{name}: {len(data)} bytes is too short for an STL file (truncated?)")

@@ -2,6 +2,7 @@
 from __future__ import annotations
 
 import math
+import re
 import struct
 from pathlib import Path
 from typing import Any, Dict, Sequence, Tuple
@@ -530,6 +531,44 @@ def test_ascii_stl_vertex_without_three_numbers_refused(tmp_path: Path) -> None:
                   b"  vertex 0 1 0 0\n endloop\nendfacet\nendsolid t\n")
     with pytest.raises(InputError, match=r"shift\.stl: line 5: 'vertex 1 0' does not have the 3"):
         fm.load(p)
+
+
+_FACET = b"facet normal 0 0 1\n outer loop\n%s endloop\nendfacet\n"
+_V3 = b"  vertex 0 0 0\n  vertex 1 0 0\n  vertex 0 1 0\n"
+
+
+@pytest.mark.parametrize("body, match", [
+    (_FACET % b"  vertex 0 0 0\n  vertex 1 0 x\n  vertex 0 1 0\n",
+     r"line 5: 'vertex 1 0 x': 'x' is not a number"),
+    (_FACET % _V3 + _FACET.replace(b"normal 0 0 1", b"normal 0 z 1") % _V3,
+     r"line 9: 'facet normal 0 z 1': 'z' is not a number"),
+    (_FACET % _V3 + _FACET % b"  vertex 0 0 0\n  vertex 1 0 0\n",
+     r"line 9: a facet of 2 vertices; an STL facet is a triangle of 3 vertex lines"),
+    (_FACET % b"  vertex 0 0 0\n  vertex 1 0 0\n" + _FACET % (_V3 + b"  vertex 1 1 0\n"),
+     r"line 2: a facet of 2 vertices; an STL facet is a triangle of 3 vertex lines"),
+    (_FACET % (_V3 + b"  vertex 1 1 0\n"), r"line 2: a facet of 4 vertices; an STL facet is a "
+                                             r"triangle of 3 vertex lines"),
+    (_FACET % _V3 + b"vertex 5 5 5\n" + _FACET % _V3, r"line 9: a vertex line outside a facet"),
+], ids=["word", "word-in-normal", "two-vertices", "two-then-four", "four-vertices", "stray-vertex"])
+def test_ascii_stl_facet_problems_named_by_line(tmp_path: Path, body: bytes, match: str) -> None:
+    """A word among the numbers and a facet of 2 or 4 vertices failed as trimesh's "cannot
+    parse as STL: ValueError: ..." without a line (trimesh reads every vertex line's numbers
+    as one list, cut in threes); a facet of 2 before one of 4 loaded without a word, its
+    triangles shifted by a vertex; a word in a facet normal dropped every normal unsaid."""
+    p = tmp_path / "f.stl"
+    p.write_bytes(b"solid t\n" + body + b"endsolid t\n")
+    with pytest.raises(InputError, match=r"^" + re.escape(str(p)) + r": " + match + r"$"):
+        fm.load(p)
+
+
+def test_ascii_stl_numbers_of_every_form_load(tmp_path: Path) -> None:
+    p = tmp_path / "ok.stl"
+    p.write_bytes(b"solid t\n" + _FACET % b"  vertex 0 0 0\n  vertex 1.5E+00 -0 .5\n"
+                  b"  vertex +0 1e-3 0\n" + _FACET % _V3 + b"endsolid t\nsolid u\n"
+                  + _FACET % _V3 + b"endsolid u\n")
+    m = fm.load(p)
+    assert m.triangle_count == 3
+    np.testing.assert_allclose(m.positions[1], [1.5, 0, 0.5])
 
 
 def test_ascii_ply_row_with_wrong_value_count_refused(tmp_path: Path) -> None:
