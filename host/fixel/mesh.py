@@ -13,7 +13,7 @@ import re
 import struct
 from dataclasses import dataclass, field, replace
 from pathlib import Path
-from typing import Any, Callable, List, Optional, Sequence, Set, Tuple, Union
+from typing import Any, Callable, Dict, List, Optional, Sequence, Set, Tuple, Union
 
 import numpy as np
 import numpy.typing as npt
@@ -569,30 +569,39 @@ def _check_obj_entry(tok: bytes, totals: List[int], seen: List[int], where: str)
                              f"{plural}{lines} are defined before it (OBJ indices start at 1)")
 
 
-#: a v line (after _obj_text) that may hold a number without a finite double value: nan, inf,
-#: an exponent of 3 digits or 300 digits in a row (1e400 and 1000...0 read as inf)
-_OBJ_V_ODD = re.compile(rb"^v [^\n]*(?:[nN][aA][nN]|[iI][nN][fF]|[eE]\+?\d{3}|\d{300})[^\n]*", re.M)
+#: a v, vt or vn line (after _obj_text) that may hold a number without a finite double value:
+#: nan, inf, an exponent of 3 digits or 300 digits in a row (1e400 and 1000...0 read as inf)
+_OBJ_V_ODD = re.compile(rb"^(vt|vn|v) [^\n]*(?:[nN][aA][nN]|[iI][nN][fF]|[eE]\+?\d{3}|\d{300})[^\n]*",
+                        re.M)
+#: what a v, vt or vn line defines, its plural, and what its numbers are
+_OBJ_FINITE_NAMES = {b"v": ("vertex", "vertices", "coordinate"),
+                     b"vt": ("texture coordinate", "texture coordinates", "component"),
+                     b"vn": ("normal", "normals", "component")}
+_OBJ_KIND_LINE = {b"v": _OBJ_V, b"vt": _OBJ_VT, b"vn": _OBJ_VN}
 
 
 def _precheck_obj_finite(data: bytes, name: str) -> None:
-    """A vertex with a non-finite coordinate, named by its line and its number in the file
-    (from 1, as faces refer to it). Checked here since trimesh drops the vertices no face
-    uses and numbers the rest anew: validate() named another vertex, and a NaN one that no
-    face used loaded without a word."""
-    bad = []
+    """A vertex, normal or texture coordinate with a non-finite number, named by its line and
+    its number in the file (from 1, as faces refer to it). Checked here since trimesh drops the
+    vertices no face uses and numbers the rest anew: validate() named another vertex ("normals
+    of vertex 0 are not finite" for a NaN on the file's second vn line), and a NaN vertex that
+    no face used loaded without a word."""
+    bad: Dict[bytes, List[Tuple[int, Tuple[float, ...]]]] = {}
     for m in _OBJ_V_ODD.finditer(data):
         try:
             xyz = tuple(float(t) for t in m.group(0).split()[1:4])
-        except ValueError:  # not a number at all: trimesh says so
+        except ValueError:  # not a number at all: _precheck_obj_lines says so
             continue
         if not all(map(math.isfinite, xyz)):
-            bad.append((m.start(), xyz))
+            bad.setdefault(m.group(1), []).append((m.start(), xyz))
     if bad:
-        at, xyz = bad[0]
+        kind, found = min(bad.items(), key=lambda kv: kv[1][0][0])
+        at, xyz = found[0]
+        what, plural, numbers = _OBJ_FINITE_NAMES[kind]
         line = data.count(b"\n", 0, at) + 1
-        vertex = len(_OBJ_V.findall(data, 0, at)) + 1
-        raise InputError(f"{name}: line {line}: vertex {vertex} has a non-finite coordinate "
-                         f"{xyz} ({len(bad)} such vertices)")
+        number = len(_OBJ_KIND_LINE[kind].findall(data, 0, at)) + 1
+        raise InputError(f"{name}: line {line}: {what} {number} has a non-finite {numbers} "
+                         f"{xyz} ({len(found)} such {plural})")
 
 
 #: an ASCII STL vertex or facet normal line without exactly 3 entries (after _stl_text)
