@@ -742,6 +742,11 @@ _GLTF_KINDS: Dict[str, Tuple[str, Tuple[str, ...]]] = {
 }
 
 
+# elements of an accessor without a bufferView (zeros, or sparse), which take memory the file
+# does not hold: 2**20 MAT4 are 128 MiB as float64, far more than a device takes of anything
+GLTF_MAX_ZEROS = 1 << 20
+
+
 def _ref(items: Optional[Sequence[Any]], i: Any, what: str, kind: str, path: Path,
          among: str = "the file") -> Any:
     """items[i] for an index the file gives; out of range is an AnimError naming who refers to
@@ -866,6 +871,10 @@ def _gltf_accessor(gltf: Any, buffers: List[bytes], index: Any, path: Path,
     dt: np.dtype[Any] = np.dtype(fmt)
     n = _GLTF_SIZES[acc.type]
     count = _size(acc.count, f"accessor {index} count", path, least=1)
+    if acc.bufferView is None and count > GLTF_MAX_ZEROS:  # np.zeros raised a bare MemoryError
+        raise AnimError(f"{path}: {what} (accessor {index}): count {_show(count)} without a "
+                        f"bufferView (elements of zeros, or sparse); this loader takes up to "
+                        f"{GLTF_MAX_ZEROS} such elements")
     a = (np.zeros((count, n)) if acc.bufferView is None
          else _gltf_read(gltf, buffers, acc, count, dt, n, f"accessor {index}", path))
     if acc.sparse is not None:

@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import base64
 import math
+import re
 import urllib.parse
 from pathlib import Path
 from typing import Any, Callable, Dict, List, Tuple
@@ -218,6 +219,36 @@ def test_gltf_keys_at_0_only_are_a_still_pose(tmp_path: Path) -> None:
     assert rig.animation is not None and rig.animation.duration == 0
     np.testing.assert_allclose(rig.animation.sample(1.3)[1][:4],
                                [math.cos(math.pi / 8), 0, 0, math.sin(math.pi / 8)], atol=1e-6)
+
+
+@pytest.mark.parametrize("accessor, count", [(0, 10**10), (5, 10**12), (4, 2**20 + 1)],
+                         ids=["positions", "times", "matrices"])
+def test_gltf_huge_count_without_a_buffer_view_refused(tmp_path: Path, accessor: int,
+                                                       count: int) -> None:
+    """An accessor without a bufferView is all zeros (or sparse), so its count is bounded by
+    no buffer: a count of 10**10 raised a bare MemoryError from numpy (224 GiB of zeros)."""
+    def huge(d: Doc) -> None:
+        d["accessors"][accessor].pop("bufferView")
+        d["accessors"][accessor]["count"] = count
+
+    with pytest.raises(fa.AnimError, match=r"bad\.gltf: .*\(accessor %d\): count %s without a "
+                       r"bufferView \(elements of zeros, or sparse\); this loader takes up to "
+                       r"1048576 such elements$" % (accessor, re.escape(fa._show(count)))):
+        _load(tmp_path, huge)
+
+
+def test_gltf_count_without_a_buffer_view_at_the_limit_reads_zeros(tmp_path: Path) -> None:
+    def zeros(d: Doc) -> None:
+        _sampler(d)["input"] = add_accessor(d, np.array([0.0, 1.0]), 5126, "SCALAR", "<f4")
+        ib = np.tile(np.eye(4), (2**20, 1, 1))
+        d["accessors"][4] = {"componentType": 5126, "count": 2**20, "type": "MAT4",
+                             "sparse": {"count": 3, "indices": {"bufferView": add_view(
+                                 d, np.arange(3, dtype="<u1").tobytes()), "componentType": 5121},
+                                 "values": {"bufferView": add_view(
+                                     d, ib[:3].transpose(0, 2, 1).astype("<f4").tobytes())}}}
+
+    rig = _load(tmp_path, zeros)
+    np.testing.assert_allclose(rig.skeleton.inverse_bind, np.tile(np.eye(4), (3, 1, 1)))
 
 
 def test_gltf_more_inverse_bind_matrices_than_joints(tmp_path: Path) -> None:
