@@ -1199,12 +1199,15 @@ def _gltf_check_version(asset: Any, path: Path) -> None:
 
 
 def _gltf_check_required(gltf: Any, path: Path) -> None:
-    """The properties the spec requires of what is read, there: a channel's target (of
-    animation 0), a sparse accessor's indices and values. Without them they escaped as an
-    AttributeError of None."""
+    """The properties the spec requires of what is read, there: a channel's target and its
+    path (of animation 0), a sparse accessor's indices and values. Without them they
+    escaped as an AttributeError of None, or (a path) the channel was skipped unsaid."""
     for c, ch in enumerate(gltf.animations[0].channels or [] if gltf.animations else []):
         if ch.target is None:
             raise AnimError(f"{path}: animation 0 channel {c} has no target")
+        if ch.target.path is None:  # the channel was skipped: its bone stood still
+            raise AnimError(f"{path}: animation 0 channel {c} target: no path; it must be "
+                            f"\"rotation\", \"translation\", \"scale\" or \"weights\"")
     for i, a in enumerate(gltf.accessors or []):
         for part in ("indices", "values"):
             if a.sparse is not None and getattr(a.sparse, part) is None:

@@ -674,7 +674,11 @@ def test_gltf_node_transform_of_the_wrong_length(tmp_path: Path, prop: str, valu
      r"accessor 0 sparse has no values"),
     (lambda d: d["skins"][0].update(joints=[]), r"skin 0 has no joints"),
     (lambda d: d["skins"][0].pop("joints"), r"skin 0 has no joints"),
-], ids=["channel-target", "sparse-indices", "sparse-values", "joints-empty", "joints-missing"])
+    (lambda d: d["animations"][0]["channels"][1]["target"].pop("path"),
+     r"animation 0 channel 1 target: no path; it must be \"rotation\", \"translation\", "
+     r"\"scale\" or \"weights\""),
+], ids=["channel-target", "sparse-indices", "sparse-values", "joints-empty", "joints-missing",
+        "channel-path"])
 def test_gltf_required_property_missing(tmp_path: Path, change: Callable[[Doc], Any], match: str) -> None:
     """A property the spec requires, missing: a channel without its target and a sparse
     accessor without indices or values escaped as an AttributeError of None, a skin without
