@@ -959,9 +959,11 @@ def _node_transform(nd: Any, i: int, path: Path) -> Tuple[np.ndarray, float]:
         _node_numbers(getattr(nd, name), n, f"node {i} {name}", path)
     if nd.matrix is not None:
         m = np.asarray(nd.matrix, dtype=np.float64).reshape(4, 4).T   # column-major
+        if not np.all(np.isfinite(m)):  # det of NaN raised numpy's RuntimeWarning
+            raise AnimError(f"{path}: node {i}: its matrix is not finite")
         a, det = m[:3, :3], float(np.linalg.det(m[:3, :3]))
         sc = math.copysign(abs(det) ** (1 / 3), det) if det else 0.0
-        if (not np.all(np.isfinite(m)) or not np.allclose(m[3], [0, 0, 0, 1]) or sc <= 0
+        if (not np.allclose(m[3], [0, 0, 0, 1]) or sc <= 0
                 or not np.allclose((a / sc) @ (a / sc).T, np.eye(3), atol=1e-5)):
             raise AnimError(f"{path}: node {i}: its matrix is not a rotation, a translation and "
                             f"a uniform scale")
@@ -975,6 +977,9 @@ def _node_transform(nd: Any, i: int, path: Path) -> Tuple[np.ndarray, float]:
     if not (np.all(np.isfinite(np.asarray(r, dtype=np.float64)))
             and np.all(np.isfinite(np.asarray(t, dtype=np.float64))) and np.all(np.isfinite(scale))):
         raise AnimError(f"{path}: node {i}: its rotation, translation or scale is not finite")
+    if not np.any(np.asarray(r, dtype=np.float64)):  # normalized, NaN and a RuntimeWarning
+        raise AnimError(f"{path}: node {i}: its rotation (x y z w 0 0 0 0) is zero; a rotation "
+                        f"is a quaternion of length 1")
     return np.array([*quat_normalize(np.array([r[3], r[0], r[1], r[2]], dtype=np.float64)), *t],
                     dtype=np.float64), float(scale[0])
 

@@ -7,6 +7,7 @@ import base64
 import math
 import re
 import urllib.parse
+import warnings
 from pathlib import Path
 from typing import Any, Callable, Dict, List, Tuple
 
@@ -554,6 +555,25 @@ def test_gltf_numbers_the_device_cannot_take(tmp_path: Path, change: Callable[[D
     opened ('cannot quantize non-finite values', exit code 4). Refused at load, named."""
     with pytest.raises(fa.AnimError, match=r"bad\.gltf: " + match):
         _load(tmp_path, change)
+
+
+@pytest.mark.parametrize("change, match", [
+    (lambda d: d["nodes"][2].update(rotation=[0, 0, 0, 0]),
+     r"node 2: its rotation \(x y z w 0 0 0 0\) is zero; a rotation is a quaternion of length 1"),
+    (lambda d: d["nodes"][2].update(rotation=[0, 0, 0, 0]) or d["animations"][0]["channels"].pop(0),
+     r"node 2: its rotation \(x y z w 0 0 0 0\) is zero; a rotation is a quaternion of length 1"),
+    (lambda d: d["nodes"][3].update(matrix=[math.nan] * 16), r"node 3: its matrix is not finite"),
+], ids=["animated-joint", "joint-at-rest", "matrix-nan"])
+def test_gltf_node_rotation_zero_or_matrix_nan_refused(tmp_path: Path, change: Callable[[Doc], Any],
+                                                       match: str) -> None:
+    """A joint's rotation (0, 0, 0, 0) was normalized with numpy's RuntimeWarning into a NaN
+    rest pose: with the joint animated the file loaded, its Skeleton.rest NaN; at rest it was
+    refused as "bone 1: rotation key 0 ... is zero", a key the file does not have. A NaN
+    matrix warned in numpy's determinant before it was refused."""
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        with pytest.raises(fa.AnimError, match=r"bad\.gltf: " + match + "$"):
+            _load(tmp_path, change)
 
 
 def test_cli_json_rig_translation_beyond_q16(tmp_path: Path, capsys: pytest.CaptureFixture) -> None:
