@@ -810,7 +810,7 @@ def _gltf_span(gltf: Any, buffers: List[bytes], src: Any, count: int, item: int,
     v_off = _size(view.byteOffset or 0, f"bufferView {v} byteOffset", path)
     v_len = _size(view.byteLength, f"bufferView {v} byteLength", path)
     if v_off + v_len > len(data):
-        raise AnimError(f"{path}: bufferView {v} (bytes {v_off}..{v_off + v_len}) runs past the "
+        raise AnimError(f"{path}: bufferView {v} (bytes {_show(v_off)}..{_show(v_off + v_len)}) runs past the "
                         f"end of buffer {view.buffer} ({len(data)} bytes)")
     if packed and view.byteStride is not None:
         raise AnimError(f"{path}: {what}: bufferView {v} has a byteStride; these are packed")
@@ -822,7 +822,7 @@ def _gltf_span(gltf: Any, buffers: List[bytes], src: Any, count: int, item: int,
     a_off = _size(src.byteOffset or 0, f"{what} byteOffset", path)
     end = a_off + stride * (count - 1) + item
     if end > v_len:
-        raise AnimError(f"{path}: {what} needs {end} bytes of bufferView {v}, which has {v_len}")
+        raise AnimError(f"{path}: {what} needs {_show(end)} bytes of bufferView {v}, which has {v_len}")
     return data, v_off + a_off, stride
 
 
@@ -841,7 +841,7 @@ def _gltf_sparse(gltf: Any, buffers: List[bytes], sparse: Any, a: np.ndarray, dt
     indices below len(a), and as many packed values of a's component type."""
     k = _size(sparse.count, f"{what} count", path, least=1)
     if k > len(a):
-        raise AnimError(f"{path}: {what} count {k} is more than the accessor's {len(a)}")
+        raise AnimError(f"{path}: {what} count {_show(k)} is more than the accessor's {len(a)}")
     fmt = {5121: "u1", 5123: "<u2", 5125: "<u4"}.get(sparse.indices.componentType)
     if fmt is None:
         raise AnimError(f"{path}: {what} indices: componentType {sparse.indices.componentType} "

@@ -67,10 +67,20 @@ def test_gltf_reference_out_of_range(tmp_path: Path, change: Callable[[Doc], Any
      r"mesh 0 primitive 0 POSITION: no accessor 1e\+400 \(the file has 7\)$"),
     (lambda d: d["accessors"][3].update(byteOffset=-10**400),
      r"accessor 3 byteOffset is -1e\+400; it must be an integer >= 0$"),
-], ids=["accessor", "byte-offset"])
+    (lambda d: d["bufferViews"][0].update(byteLength=10**400),
+     r"bufferView 0 \(bytes 0\.\.1e\+400\) runs past the end of buffer 0 \(1208 bytes\)$"),
+    (lambda d: d["accessors"][0].update(count=10**400),
+     r"accessor 0 needs 1\.2e\+401 bytes of bufferView 0, which has 312$"),
+    (lambda d: d["bufferViews"][0].update(byteStride=10**30),
+     r"accessor 0 needs 2\.5e\+31 bytes of bufferView 0, which has 312$"),
+    (lambda d: d["accessors"][0].update(sparse={"count": 10**400, "values": {"bufferView": 0},
+                                                "indices": {"bufferView": 1, "componentType": 5123}}),
+     r"accessor 0 sparse count 1e\+400 is more than the accessor's 26$"),
+], ids=["accessor", "byte-offset", "view-length", "count", "stride", "sparse-count"])
 def test_gltf_long_numbers_shortened_in_messages(tmp_path: Path, change: Callable[[Doc], Any],
                                                  match: str) -> None:
-    """An index or offset of 10**400 (JSON allows it) was printed with all its 401 digits."""
+    """An index, offset, length, count or stride of 10**400 or 10**30 (JSON allows them) was
+    printed with all its digits, or the bytes it needed were."""
     with pytest.raises(fa.AnimError, match=r"bad\.gltf: " + match):
         _load(tmp_path, change)
 
