@@ -1219,6 +1219,18 @@ def _gltf_check_required(gltf: Any, path: Path) -> None:
                 raise AnimError(f"{path}: accessor {i} sparse has no {part}")
 
 
+def _gltf_check_acyclic(joints_nodes: List[int], parent_of: Dict[int, int], nodes: int,
+                        path: Path) -> None:
+    """No joint lies on or below a cycle of the node hierarchy (glTF's nodes form trees): a
+    cycle through joints sent _gltf_folds into endless recursion (a bare RecursionError)."""
+    for j in joints_nodes:
+        node, steps = j, 0
+        while node in parent_of:
+            node, steps = parent_of[node], steps + 1
+            if steps > nodes:
+                raise AnimError(f"{path}: the node hierarchy has a cycle above joint node {j}")
+
+
 def load_gltf(path: Union[str, os.PathLike[str]]) -> Rig:
     """The first skinned mesh of a glTF file (all its primitives, as one mesh), its skin and its
     first animation (rotation and translation channels of the joints; LINEAR or STEP). Joint
@@ -1261,11 +1273,15 @@ def load_gltf(path: Union[str, os.PathLike[str]]) -> Rig:
     mesh, joints, weights = _gltf_mesh(gltf, acc, node.mesh, node_i, path)
     _gltf_no_morphing(gltf, node_i, path)
     n = len(joints_nodes)
+    if n > MAX_BONES:  # before _gltf_folds, whose recursion a chain of ~1000 joints overflowed
+        raise AnimError(f"{path}: skin {node.skin}: {n} joints, but a device skeleton holds at "
+                        f"most {MAX_BONES} bones")
     parent_of = {}
     for i, nd in enumerate(gltf.nodes):
         for c in nd.children or []:
             _ref(gltf.nodes, c, f"node {i} children", "node", path)
             parent_of[c] = i
+    _gltf_check_acyclic(joints_nodes, parent_of, len(gltf.nodes), path)
     animated: Dict[int, int] = {}  # node -> the first channel of animation 0 that moves it
     targets: Dict[Tuple[int, str], int] = {}  # (node, path) -> its channel
     for c, ch in enumerate(gltf.animations[0].channels if gltf.animations else []):

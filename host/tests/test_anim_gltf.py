@@ -586,6 +586,32 @@ def test_gltf_node_rotation_zero_or_matrix_nan_refused(tmp_path: Path, change: C
             _load(tmp_path, change)
 
 
+def _chain(d: Doc, count: int) -> None:
+    """count more joints, each a child of the one before, below the arm's last bone (node 3),
+    listed in the skin leaf first."""
+    first = len(d["nodes"])
+    d["nodes"][3]["children"] = [first]
+    d["nodes"] += [{"translation": [0.01, 0, 0], "children": [first + k + 1]} for k in range(count - 1)]
+    d["nodes"].append({"translation": [0.01, 0, 0]})
+    d["skins"][0]["joints"] += list(range(first + count - 1, first - 1, -1))
+
+
+@pytest.mark.parametrize("change, match", [
+    (lambda d: d["nodes"][3].update(children=[1]),
+     r"the node hierarchy has a cycle above joint node 1$"),
+    (lambda d: d["nodes"][3].update(children=[4]) or d["nodes"].append({"children": [1]}),
+     r"the node hierarchy has a cycle above joint node 1$"),
+    (lambda d: _chain(d, 1200), r"skin 0: 1203 joints, but a device skeleton holds at most 32 bones$"),
+], ids=["joints", "through-a-node", "chain"])
+def test_gltf_joint_cycle_or_long_chain_refused(tmp_path: Path, change: Callable[[Doc], Any],
+                                                match: str) -> None:
+    """A cycle of the node tree through the joints (node 3, the last bone, a parent of the
+    first), and a chain of 1200 joints listed leaf first, raised a bare RecursionError from the
+    walk that takes the nodes between joints into the bones."""
+    with pytest.raises(fa.AnimError, match=r"bad\.gltf: " + match):
+        _load(tmp_path, change)
+
+
 def test_cli_json_rig_translation_beyond_q16(tmp_path: Path, capsys: pytest.CaptureFixture) -> None:
     """An animation JSON key translation of 1e6: the CLI connected first and failed when it
     sent the pose; now it exits with 2 before opening any device."""
