@@ -1276,10 +1276,13 @@ def load_gltf(path: Union[str, os.PathLike[str]]) -> Rig:
     if n > MAX_BONES:  # before _gltf_folds, whose recursion a chain of ~1000 joints overflowed
         raise AnimError(f"{path}: skin {node.skin}: {n} joints, but a device skeleton holds at "
                         f"most {MAX_BONES} bones")
-    parent_of = {}
+    parent_of: Dict[int, int] = {}  # node -> the node that lists it among its children
     for i, nd in enumerate(gltf.nodes):
         for c in nd.children or []:
             _ref(gltf.nodes, c, f"node {i} children", "node", path)
+            if parent_of.get(c, i) != i:  # the last one was taken: a joint lost its parent joint
+                raise AnimError(f"{path}: node {c} is a child of nodes {parent_of[c]} and {i}; a "
+                                f"node has one parent (glTF's nodes form trees)")
             parent_of[c] = i
     _gltf_check_acyclic(joints_nodes, parent_of, len(gltf.nodes), path)
     animated: Dict[int, int] = {}  # node -> the first channel of animation 0 that moves it

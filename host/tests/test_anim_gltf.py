@@ -586,6 +586,15 @@ def test_gltf_node_rotation_zero_or_matrix_nan_refused(tmp_path: Path, change: C
             _load(tmp_path, change)
 
 
+def test_gltf_node_with_two_parents_refused(tmp_path: Path) -> None:
+    """A node listed among the children of two nodes took the last one as its parent: the
+    arm's last bone, also a child of a node after the bones, loaded as a root (parents
+    [-1, 0, -1]) without a word."""
+    with pytest.raises(fa.AnimError, match=r"bad\.gltf: node 3 is a child of nodes 2 and 4; a node "
+                                           r"has one parent \(glTF's nodes form trees\)$"):
+        _load(tmp_path, lambda d: d["nodes"].append({"children": [3]}))
+
+
 def _chain(d: Doc, count: int) -> None:
     """count more joints, each a child of the one before, below the arm's last bone (node 3),
     listed in the skin leaf first."""
