@@ -352,13 +352,20 @@ def test_json_rig_still_pose_with_or_without_duration_0(keys: str) -> None:
     ("expected a number of seconds above 0"): both are a still pose."""
     rigs = [fa.from_json(_arm_with(lambda d: _still(d, keys, duration)), "arm.json")
             for duration in (None, 0, 0.0)]
-    for rig in rigs:
-        assert rig.animation is not None and rig.animation.duration == 0
-        np.testing.assert_allclose(rig.animation.sample(0.0), rig.animation.sample(1.7), atol=0)
-        np.testing.assert_allclose(rig.animation.sample(3.0), rigs[0].animation.sample(3.0), atol=0)
+    anims = [rig.animation for rig in rigs]
+    for anim in anims:
+        assert anim is not None and anim.duration == 0
+    first = anims[0]
+    assert first is not None
+    for anim in anims:
+        assert anim is not None
+        np.testing.assert_allclose(anim.sample(0.0), anim.sample(1.7), atol=0)
+        np.testing.assert_allclose(anim.sample(3.0), first.sample(3.0), atol=0)
     turned = 30 if keys == "at-0" else 0
     h = math.radians(turned) / 2
-    np.testing.assert_allclose(rigs[1].animation.sample(5.0)[1][:4],
+    second = anims[1]
+    assert second is not None
+    np.testing.assert_allclose(second.sample(5.0)[1][:4],
                                [math.cos(h), 0, 0, math.sin(h)], atol=1e-12)
 
 
@@ -563,6 +570,7 @@ def test_json_rig_rotation_of_huge_numbers_keeps_its_direction() -> None:
                             [math.cos(h), math.sin(h) / math.sqrt(2), 0, math.sin(h) / math.sqrt(2)]),
                            ({"quat": [1e300, 0, 0, 1e300]}, [1 / math.sqrt(2), 0, 0, 1 / math.sqrt(2)])):
         rig = fa.from_json(_arm_with(lambda d: _key(d, rotation)), "arm.json")
+        assert rig.animation is not None
         np.testing.assert_allclose(rig.animation.tracks[2].rotations[1], want, atol=1e-12)
 
 

@@ -126,21 +126,21 @@ def test_obj_non_finite_vertex_named_as_in_the_file(tmp_path: Path, text: str, m
         fm.load(p)
 
 
-_TRI = "v 0 0 0\nv 1 0 0\nv 0 1 0\n"
+_OBJ_VERTS = "v 0 0 0\nv 1 0 0\nv 0 1 0\n"
 
 
 @pytest.mark.parametrize("text, match", [
     # the face's first vertex takes the third vn line: "normals of vertex 0 are not finite"
-    (_TRI + "vn 0 0 1\nvn 0 0 1\nvn nan 0 1\nf 1//3 2//2 3//1\n",
+    (_OBJ_VERTS + "vn 0 0 1\nvn 0 0 1\nvn nan 0 1\nf 1//3 2//2 3//1\n",
      r"line 6: normal 3 has a non-finite component \(nan, 0\.0, 1\.0\) \(1 such normals\)$"),
-    (_TRI + "vt 0 0\nvt inf 0\nvt 0 1\nf 1/3 2/2 3/1\n",
+    (_OBJ_VERTS + "vt 0 0\nvt inf 0\nvt 0 1\nf 1/3 2/2 3/1\n",
      r"line 5: texture coordinate 2 has a non-finite component \(inf, 0\.0\) \(1 such texture "
      r"coordinates\)$"),
     # no face uses the NaN normal: it loaded without a word
-    (_TRI + "vn 0 0 1\nvn 0 0 1\nvn 0 0 1\nvn 0 -1e400 1\nvn 0 NaN 1\nf 1//1 2//2 3//3\n",
+    (_OBJ_VERTS + "vn 0 0 1\nvn 0 0 1\nvn 0 0 1\nvn 0 -1e400 1\nvn 0 NaN 1\nf 1//1 2//2 3//3\n",
      r"line 7: normal 4 has a non-finite component \(0\.0, -inf, 1\.0\) \(2 such normals\)$"),
     # the first in the file, whatever its kind
-    (_TRI + "vt 0 nan\nvn 0 0 1\nv nan 0 0\nf 1/1/1 2/1/1 3/1/1\n",
+    (_OBJ_VERTS + "vt 0 nan\nvn 0 0 1\nv nan 0 0\nf 1/1/1 2/1/1 3/1/1\n",
      r"line 4: texture coordinate 1 has a non-finite component"),
 ], ids=["normal", "uv", "unused-normal", "first-of-kinds"])
 def test_obj_non_finite_normal_or_uv_named_by_its_line(tmp_path: Path, text: str, match: str) -> None:
