@@ -136,6 +136,12 @@ static void usage(const char *cmd)
 
 int fxl_sim_dash_value(const char *cmd, const char *opt, const char *v, int numeric)
 {
+    /* -o '' was opened as a file named "" (ENOENT: "cannot write : No such file or
+     * directory", status 4, as if the disk had failed); a number option's parser names it */
+    if (v[0] == '\0' && !numeric) {
+        fprintf(stderr, "fixel-sim %s: %s needs a value, not an empty word\n", cmd, opt);
+        return 1;
+    }
     if (v[0] != '-' || (numeric && v[1] >= '0' && v[1] <= '9'))
         return 0;
     if (numeric)

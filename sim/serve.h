@@ -11,7 +11,9 @@ int fxl_sim_play_main(int argc, char **argv);
 /* 1 (after a message naming OPT) when V, the word after OPT, starts with '-': the value was
  * left out and V is the next option (render -o --width 64 wrote a file named "--width"). No
  * option takes a negative number, so for a number option (NUMERIC) "-1" is left to its parser's
- * "bad value"; a file whose name starts with '-' is given as ./-NAME. 0 when V may be a value. */
+ * "bad value"; a file whose name starts with '-' is given as ./-NAME. An empty V is refused too
+ * for a word option (-o '', --record '', --flash '', --tcp ''): no file or name is empty.
+ * 0 when V may be a value. */
 int fxl_sim_dash_value(const char *cmd, const char *opt, const char *v, int numeric);
 
 /* The fxl_format_t of a --format name (rgb565 or rgb565le, rgb565be, rgb888, gray8, gray4,

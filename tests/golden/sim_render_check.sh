@@ -108,6 +108,17 @@ for c in "-o render --demo -o --width 64" "--output render --demo --output -x" \
         ok "dash_value_refused ${args// /_}" || { bad "dash_value_refused ${args// /_}"; cat "$out/dash.err"; }
     rm -rf "$out/dash"; mkdir -p "$out/dash"
 done
+# an empty value is refused by name as a bad argument, status 2, nothing written (-o '' was
+# "cannot write : No such file or directory", status 4, as if the disk had failed)
+for c in "-o render --demo -o ''" "--output render --demo --output ''" "-o play $out/empty.stream -o ''" \
+         "--out render $out/empty.stream --out ''" "--record serve --pty --record ''" \
+         "--flash serve --pty --flash ''" "--tcp serve --tcp ''"; do
+    opt=${c%% *}; args=${c#* }; cmd=${args%% *}
+    ( cd "$out/dash" && eval "timeout 5 \"\$sim_abs\" $args" > /dev/null 2> ../dash.err ); rc=$?
+    [ $rc -eq 2 ] && [ -z "$(ls -A "$out/dash")" ] && grep -q -- "^fixel-sim $cmd: $opt needs a value, not an empty word" "$out/dash.err" &&
+        ok "empty_value_refused ${args// /_}" || { bad "empty_value_refused ${args// /_}"; cat "$out/dash.err"; }
+    rm -rf "$out/dash"; mkdir -p "$out/dash"
+done
 # ... while a file whose name starts with '-' goes as ./-NAME
 ( cd "$out/dash" && "$sim_abs" render --demo --width 8 --height 8 -o ./-x.ppm ) && [ -s "$out/dash/-x.ppm" ] &&
     ok dash_file_as_dot_slash || bad dash_file_as_dot_slash
