@@ -5,6 +5,7 @@
  * fixel-sim play FILE -o OUT.ppm: the same loop fed a recorded host->device stream (the scene
  * format is the wire format); the panel after the stream is written as a PPM. */
 #define _POSIX_C_SOURCE 200809L
+#include <arpa/inet.h>
 #include <errno.h>
 #include <signal.h>
 #include <stdio.h>
@@ -97,7 +98,8 @@ static void usage(const char *cmd)
         fprintf(stderr,
                 "usage: fixel-sim serve (--pty | --tcp HOST:PORT) [options]\n"
                 "  --pty                 serve on a new pty; its path is the first line printed\n"
-                "  --tcp HOST:PORT       serve on TCP (one host at a time)\n");
+                "  --tcp HOST:PORT       serve on TCP (one host at a time); HOST an IPv4 address\n"
+                "                        (127.0.0.1, or 0.0.0.0 for every interface), PORT 1..65535\n");
     fprintf(stderr,
             "  --width N --height N  panel size (default 160 x 120)\n"
             "  --format F            rgb565 rgb565be rgb888 gray8 gray4 mono1 (default rgb565)\n"
@@ -164,6 +166,33 @@ static int parse_u32(const char *s, uint32_t *out)
     if (*end != '\0' || errno == ERANGE || v > 0xFFFFFFFFul)
         return -1;
     *out = (uint32_t)v;
+    return 0;
+}
+
+/* --tcp HOST:PORT into host (an IPv4 address, as the TCP link binds) and port 1..65535; -1
+ * after a message naming the value. A malformed address is a bad argument, status 2: it was
+ * "bad address", status 3, as if the board could not be set up. */
+static int parse_tcp(const char *spec, char *host, size_t host_cap, uint32_t *port)
+{
+    const char *colon = strrchr(spec, ':'), *why = NULL;
+    size_t hl = colon ? (size_t)(colon - spec) : 0;
+    struct in_addr a;
+    if (!colon || hl == 0)
+        why = "wants HOST:PORT, e.g. 127.0.0.1:5555";
+    else if (parse_u32(colon + 1, port) != 0 || *port == 0 || *port > 65535u)
+        why = "the port is not 1..65535";
+    else if (hl >= host_cap)
+        why = "HOST is not an IPv4 address such as 127.0.0.1";
+    if (!why) {
+        memcpy(host, spec, hl);
+        host[hl] = '\0';
+        if (inet_pton(AF_INET, host, &a) != 1)
+            why = "HOST is not an IPv4 address such as 127.0.0.1";
+    }
+    if (why) {
+        fprintf(stderr, "fixel-sim serve: bad value '%s' for --tcp: %s\n", spec, why);
+        return -1;
+    }
     return 0;
 }
 
@@ -416,17 +445,10 @@ int fxl_sim_serve_main(int argc, char **argv)
         if (sim_link_open_pty(&link, path, sizeof path) != 0)
             return 3;
     } else {
-        char host[128];
-        const char *colon = strrchr(o.tcp, ':');
-        size_t hl = colon ? (size_t)(colon - o.tcp) : 0;
+        char host[INET_ADDRSTRLEN];
         uint32_t port = 0;
-        if (!colon || hl == 0 || hl >= sizeof host || parse_u32(colon + 1, &port) != 0 || port == 0 ||
-            port > 65535u) {
-            fprintf(stderr, "fixel-sim serve: --tcp wants HOST:PORT (port 1..65535)\n");
+        if (parse_tcp(o.tcp, host, sizeof host, &port) != 0)
             return 2;
-        }
-        memcpy(host, o.tcp, hl);
-        host[hl] = 0;
         if (sim_link_open_tcp(&link, host, (int)port) != 0)
             return 3;
         snprintf(path, sizeof path, "socket://%s", o.tcp);

@@ -182,6 +182,14 @@ for port in abc 0 99999 80x; do
     timeout 5 "$sim" serve --tcp "127.0.0.1:$port" > /dev/null 2>&1
     [ $? -eq 2 ] && ok "serve_rejects_port_$port" || bad "serve_rejects_port_$port"
 done
+# ... and any malformed HOST:PORT is a bad argument (status 2) named with its value: an address
+# that was not IPv4 was "fixel-sim: bad address 256.1.1.1", status 3 (the board not set up)
+for spec in 256.1.1.1:80 localhost:80 1.2.3:80 127.0.0.1 127.0.0.1: :80 127.0.0.1:65536 127.0.0.1:0 \
+            127.0.0.1:http "$(printf '%0200d' 1):80"; do
+    timeout 5 "$sim" serve --tcp "$spec" > /dev/null 2> "$out/tcp.err"; rc=$?
+    [ $rc -eq 2 ] && grep -qF -- "fixel-sim serve: bad value '$spec' for --tcp" "$out/tcp.err" &&
+        ok "serve_rejects_tcp_${spec:0:24}" || { bad "serve_rejects_tcp_${spec:0:24}"; cat "$out/tcp.err"; }
+done
 # serve on a pty or on TCP: both at once is refused (it served the pty and ignored --tcp)
 timeout 5 "$sim" serve --pty --tcp 127.0.0.1:1 > /dev/null 2> "$out/both.err"
 [ $? -eq 2 ] && grep -q -- "--pty or --tcp, not both" "$out/both.err" && ok serve_pty_and_tcp_refused || bad serve_pty_and_tcp_refused
