@@ -552,24 +552,27 @@ int fxl_sim_play_main(int argc, char **argv)
         usage("play");
         return 2;
     }
+    /* the stream first: a missing one was reported only after the device memory (up to a GiB
+     * of mesh store) had been allocated, and as perror's bare "FILE: reason" */
+    f = fopen(o.input, "rb");
+    if (!f) {
+        fprintf(stderr, "fixel-sim %s: cannot read %s: %s\n", argv[0], o.input, strerror(errno));
+        return 2;
+    }
     memset(&hal, 0, sizeof hal);
     hal.read = null_read;
     hal.write = null_write;
     hal.rx_capacity = o.rxbuf;
-    if (make_app(&o, &app, &hal, &panel, &mem, 1) != 0)
-        return 3;
-    f = fopen(o.input, "rb");
-    if (!f) {
-        perror(o.input);
-        rc = 2;
-    } else {
-        while ((n = fread(buf, 1, sizeof buf, f)) > 0)
-            fxl_app_feed(&app, buf, n);
-        rc = ferror(f) ? 2 : 0;   /* a stream cut by a read error is not rendered */
-        if (rc)
-            perror(o.input);
+    if (make_app(&o, &app, &hal, &panel, &mem, 1) != 0) {
         fclose(f);
+        return 3;
     }
+    while ((n = fread(buf, 1, sizeof buf, f)) > 0)
+        fxl_app_feed(&app, buf, n);
+    rc = ferror(f) ? 2 : 0;   /* a stream cut by a read error is not rendered */
+    if (rc)
+        fprintf(stderr, "fixel-sim %s: cannot read %s: %s\n", argv[0], o.input, strerror(errno));
+    fclose(f);
     if (rc == 0)
         rc = write_ppm(&panel, o.out) == 0 ? 0 : 4;
     if (app.stats[PROTO_STAT_ERRORS_SENT])

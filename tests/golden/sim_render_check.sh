@@ -176,7 +176,22 @@ done
 "$sim" render "$out/empty.stream" -o /dev/full 2> "$out/full.err"
 [ $? -eq 4 ] && grep -q "cannot write /dev/full" "$out/full.err" && ok play_write_error_named || bad play_write_error_named
 mkdir -p "$out/dir.stream"
-"$sim" render "$out/dir.stream" -o "$out/x.ppm" 2>/dev/null; [ $? -eq 2 ] && ok play_unreadable_stream_fails || bad play_unreadable_stream_fails
+"$sim" render "$out/dir.stream" -o "$out/x.ppm" 2> "$out/dir.err"; [ $? -eq 2 ] &&
+    grep -q "^fixel-sim render: cannot read $out/dir.stream: Is a directory" "$out/dir.err" &&
+    ok play_unreadable_stream_fails || bad play_unreadable_stream_fails
+# a missing stream is named with the command (it was perror's bare "FILE: No such file ..."),
+# before the device memory is allocated: under a 512 MB address-space limit a 1 GiB mesh store
+# was "out of memory", status 3 (only where the binary runs under such a limit: not a
+# sanitizer build, which reserves its shadow memory up front)
+rm -f "$out/missing.stream"
+"$sim" play "$out/missing.stream" -o "$out/x.ppm" 2> "$out/missing.err"; rc=$?
+[ $rc -eq 2 ] && grep -q "^fixel-sim play: cannot read $out/missing.stream: No such file or directory" "$out/missing.err" &&
+    ok play_missing_stream_named || { bad play_missing_stream_named; cat "$out/missing.err"; }
+if ( ulimit -v 524288; "$sim" --help ) > /dev/null 2>&1; then
+    ( ulimit -v 524288; "$sim" play "$out/missing.stream" --mesh-bytes 1073741824 -o "$out/x.ppm" ) 2> "$out/missing.err"; rc=$?
+    [ $rc -eq 2 ] && grep -q "^fixel-sim play: cannot read" "$out/missing.err" &&
+        ok play_opens_stream_before_memory || { bad play_opens_stream_before_memory; cat "$out/missing.err"; }
+fi
 # serve --tcp HOST:PORT: a port that is not 1..65535 is refused, not bound as another
 for port in abc 0 99999 80x; do
     timeout 5 "$sim" serve --tcp "127.0.0.1:$port" > /dev/null 2>&1
