@@ -9,8 +9,9 @@ node itself (as root, in /dev) or fail.
 A file replaced keeps its permission bits (rwx for user, group and others; set-id bits are
 dropped, as a write by anyone but root would clear them). A symlink is followed to its target,
 also a dangling one: the target is created and the link kept (as sim/outfile.c does). A link
-whose target does not fit in PATH_MAX (4096 bytes with its NUL) is refused, "File name too
-long", as fixel-sim refuses it: os.readlink would return it cut there, another file's path.
+whose target does not fit in PATH_MAX (4096 bytes with its NUL), the last name's or a
+directory's along the path, is refused, "File name too long", as the kernel and fixel-sim refuse
+it: os.readlink would return it cut there, another file's path.
 
 Every failure is an OutputError naming the file asked for (not the temporary beside it):
 "cannot write fw.uf2: No space left on device"."""
@@ -20,7 +21,7 @@ import errno
 import os
 import stat
 from pathlib import Path
-from typing import IO, Optional, Union
+from typing import IO, List, Optional, Union
 
 
 class OutputError(OSError):
@@ -51,19 +52,38 @@ _PATH_MAX = 4096
 
 
 def _check_links(path: Union[str, Path]) -> None:
-    """Raises ENAMETOOLONG when a symlink that open(path) would follow (path, and the links it
-    leads to) has a target os.readlink cannot return whole."""
-    p = Path(path)
-    for _ in range(40):  # a loop is os.stat's ELOOP, in _existing
+    """Raises ENAMETOOLONG when a symlink that Path.resolve() would follow has a target
+    os.readlink cannot return whole: a directory's part way along path as well as the last
+    name's and those it leads to, since resolve() follows a cut directory link to another
+    directory. The walk is os.path.realpath's, name by name; the kernel refuses such a link
+    itself, so a plain open() never follows one."""
+    base = os.getcwd() if not os.path.isabs(path) else "/"
+    pending = _parts(os.fspath(path))
+    hops = 0
+    while pending and hops <= 40:  # a link loop is os.stat's ELOOP, in _existing
+        name = pending.pop(0)
+        if name == "..":
+            base = os.path.dirname(base)
+            continue
+        cur = os.path.join(base, name)
         try:
-            if not stat.S_ISLNK(os.lstat(p).st_mode):
-                return
+            if not stat.S_ISLNK(os.lstat(cur).st_mode):
+                base = cur
+                continue
         except OSError:  # nothing there, or not reachable: the open reports it
             return
-        target = os.readlink(p)
+        target = os.readlink(cur)
         if len(os.fsencode(target)) >= _PATH_MAX:
             raise OSError(errno.ENAMETOOLONG, os.strerror(errno.ENAMETOOLONG), str(path))
-        p = p.parent / target
+        hops += 1
+        if os.path.isabs(target):
+            base = "/"
+        pending = _parts(target) + pending
+
+
+def _parts(path: str) -> List[str]:
+    """The names along path, without the empty and "." ones."""
+    return [n for n in path.split("/") if n not in ("", ".")]
 
 
 class Replacing:

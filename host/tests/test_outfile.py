@@ -149,3 +149,36 @@ def test_cut_symlink_target_refused(tmp_path: Path, monkeypatch: pytest.MonkeyPa
     long_target = "./" * 1990 + "l2xy"  # long, but read whole: followed
     outfile.replace_with("long.bin", b"kept")
     assert (tmp_path / "abc.bin").read_bytes() == b"kept"
+
+
+def test_cut_directory_symlink_target_refused(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
+    """A directory symlink part way along the path with a target of 4096 bytes or more: only
+    the links of the last name were checked, and Path.resolve() followed the cut target of
+    sub/ to another directory (odir/), where the file was written. Refused as the kernel
+    refuses such a link for open() and fixel-sim's outputs; a long target read whole, and a
+    chain of directory links, are followed."""
+    real_readlink = os.readlink
+    long_target = "./" * 2046 + "odir" + "-not-this"
+
+    def readlink(p: "os.PathLike[str] | str") -> str:
+        t = real_readlink(p)
+        return long_target[:4096] if t == "marker" else t
+
+    monkeypatch.setattr(os, "readlink", readlink)
+    monkeypatch.chdir(tmp_path)
+    (tmp_path / "odir").mkdir()
+    Path("sub").symlink_to("marker")
+    for path in ("sub/x.bin", str(tmp_path / "sub" / "x.bin"), "odir/../sub/x.bin"):
+        with pytest.raises(OSError, match=f"cannot write {path}: File name too long"):
+            outfile.replace_with(path, b"lost")
+        assert sorted(p.name for p in (tmp_path / "odir").iterdir()) == []
+    Path("hop").symlink_to("sub")  # reached through another directory link: refused too
+    with pytest.raises(OSError, match="File name too long"):
+        outfile.replace_with("hop/x.bin", b"lost")
+    os.remove("sub")
+    Path("sub").symlink_to("./" * 1990 + "odir")  # long, but read whole: followed
+    (tmp_path / "d").mkdir()
+    Path("d/up").symlink_to("../hop")
+    outfile.replace_with("d/up/x.bin", b"kept")
+    assert (tmp_path / "odir" / "x.bin").read_bytes() == b"kept"
+    assert sorted(p.name for p in (tmp_path / "odir").iterdir()) == ["x.bin"]
