@@ -40,8 +40,13 @@ void sim_boot_poll(sim_boot_t *sb, fxl_app_t *app)
     }
     if (fxl_app_session(app) != sb->session) {
         /* A reset (REBOOT, or one the simulator injected): what the bootloader knows is
-         * read again from flash, as after power on; the host sees a new session. */
-        (void)fxl_boot_open(&sb->boot, &sb->flash, SIM_BOARD_ID);
+         * read again from flash, as after power on; the host sees a new session. When that
+         * read fails the bootloader knows no image and refuses uploads (IMAGE_STATUS flag
+         * FXL_BOOT_F_FAULT) until a later reset reads the flash. */
+        int rc = fxl_boot_open(&sb->boot, &sb->flash, SIM_BOARD_ID);
+        if (rc != FXL_BOOT_OK)
+            fprintf(stderr, "fixel-sim: bootloader cannot read the flash after a reset (status %d); "
+                    "uploads are refused until the next reset reads it\n", rc);
         sb->session = fxl_app_session(app);
     }
 }

@@ -164,12 +164,23 @@ static int hash_region(const fxl_boot_t *b, uint32_t addr, uint32_t size, uint8_
     return FXL_BOOT_OK;
 }
 
-static int image_checks(const fxl_boot_t *b, uint32_t slot, const fxl_boot_image_t *img)
+/* *match gets 1 when the slot holds img; a read that fails is FXL_BOOT_EFLASH, not a
+ * mismatch. */
+static int image_matches(const fxl_boot_t *b, uint32_t slot, const fxl_boot_image_t *img,
+                         int *match)
 {
     uint8_t h[FXL_BOOT_HASH_MAX];
+    *match = 0;
     if (hash_region(b, slot_addr(b, slot), img->size, img->hash_type, h) != FXL_BOOT_OK)
-        return 0;
-    return memcmp(h, img->hash, fxl_boot_hash_len(img->hash_type)) == 0;
+        return FXL_BOOT_EFLASH;
+    *match = memcmp(h, img->hash, fxl_boot_hash_len(img->hash_type)) == 0;
+    return FXL_BOOT_OK;
+}
+
+static int image_checks(const fxl_boot_t *b, uint32_t slot, const fxl_boot_image_t *img)
+{
+    int match;
+    return image_matches(b, slot, img, &match) == FXL_BOOT_OK && match;
 }
 
 static int image_fits(const fxl_boot_t *b, const fxl_boot_image_t *img)
@@ -220,11 +231,21 @@ static void load_session(fxl_boot_t *b)
     b->have_session = 1;
 }
 
+/* fxl_boot_open failed: what flash holds is unknown, so no slot is known to be free of the
+ * bootable image, and fxl_boot_begin refuses with rc until an open succeeds. */
+static int open_failed(fxl_boot_t *b, int rc)
+{
+    b->have_active = 0;
+    b->have_session = 0;
+    b->fault = (uint8_t)rc;
+    return rc;
+}
+
 int fxl_boot_open(fxl_boot_t *b, const hal_flash_t *flash, uint32_t board_id)
 {
     uint8_t raw[REC_BYTES];
     rec_t rec[2];
-    int valid[2], order[2], k;
+    int valid[2], order[2], k, match;
     uint32_t p;
 
     memset(b, 0, sizeof *b);
@@ -233,16 +254,16 @@ int fxl_boot_open(fxl_boot_t *b, const hal_flash_t *flash, uint32_t board_id)
     if (flash->prog_align == 0 || flash->prog_align > 8 ||
         (flash->prog_align & (flash->prog_align - 1)) != 0 || flash->page_size < 128 ||
         flash->page_size % flash->prog_align != 0 || flash->page_count < FIRST_SLOT_PAGE + 2)
-        return FXL_BOOT_ELAYOUT;
+        return open_failed(b, FXL_BOOT_ELAYOUT);
     b->mark_size = flash->prog_align;
     b->slot_pages = (flash->page_count - FIRST_SLOT_PAGE) / 2;
     /* The session page must hold one mark per slot page plus the verified mark. */
     if (MARKS_AT + (b->slot_pages + 1) * b->mark_size > flash->page_size)
-        return FXL_BOOT_ELAYOUT;
+        return open_failed(b, FXL_BOOT_ELAYOUT);
 
     for (p = 0; p < 2; p++) {
         if (fl_read(b, (PAGE_COMMIT0 + p) * flash->page_size, raw, REC_BYTES) != FXL_BOOT_OK)
-            return FXL_BOOT_EFLASH;
+            return open_failed(b, FXL_BOOT_EFLASH);
         valid[p] = rec_decode(raw, REC_MAGIC_COMMIT, &rec[p]) && image_fits(b, &rec[p].img);
     }
     order[0] = (valid[1] && (!valid[0] || seq_newer(rec[1].seq, rec[0].seq))) ? 1 : 0;
@@ -251,8 +272,14 @@ int fxl_boot_open(fxl_boot_t *b, const hal_flash_t *flash, uint32_t board_id)
         const rec_t *r = &rec[order[k]];
         if (!valid[order[k]])
             continue;
-        if (FXL_BOOT_CHECK_AT_OPEN && !image_checks(b, r->slot, &r->img))
-            continue;
+        /* A read that fails is not a hash that does not match: falling back to the older
+         * record would send the next upload into the newer image's slot. */
+        if (FXL_BOOT_CHECK_AT_OPEN) {
+            if (image_matches(b, r->slot, &r->img, &match) != FXL_BOOT_OK)
+                return open_failed(b, FXL_BOOT_EFLASH);
+            if (!match)
+                continue;
+        }
         b->have_active = 1;
         b->active_slot = r->slot;
         b->active_seq = r->seq;
@@ -271,6 +298,8 @@ int fxl_boot_begin(fxl_boot_t *b, const fxl_boot_image_t *img, uint32_t *next)
     int rc;
 
     *next = 0;
+    if (b->fault != FXL_BOOT_OK)
+        return b->fault;
     if (fxl_boot_hash_len(img->hash_type) == 0)
         return FXL_BOOT_EHASHTYPE;
     if (img->board_id != b->board_id)
@@ -410,6 +439,7 @@ void fxl_boot_info(const fxl_boot_t *b, fxl_boot_info_t *out)
 {
     memset(out, 0, sizeof *out);
     out->board_id = b->board_id;
+    out->fault = b->fault;
     out->slot_size = slot_size(b);
     out->have_active = b->have_active;
     out->active_slot = b->active_slot;

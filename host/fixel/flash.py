@@ -54,7 +54,8 @@ STATUS_NAMES = {
 }
 ST_OK, ST_EOFFSET, ST_EVERIFY = 0, 2, 8
 
-F_ACTIVE, F_SESSION, F_VERIFIED = 1, 2, 4
+F_ACTIVE, F_SESSION, F_VERIFIED, F_FAULT = 1, 2, 4, 8
+ST_EFLASH = 10
 
 ProgressFn = Callable[[int], None]
 
@@ -95,6 +96,7 @@ class BootStatus:
     page_size: int
     active_hash: bytes
     session_hash: bytes
+    fault: bool = False     # flash could not be read at the last reset: uploads are refused
 
     @classmethod
     def unpack(cls, p: bytes) -> "BootStatus":
@@ -106,7 +108,7 @@ class BootStatus:
         shl = 32 if sht == HASH_SHA256 else 4
         return cls(bool(flags & F_ACTIVE), bool(flags & F_SESSION), bool(flags & F_VERIFIED),
                    slot, aht, sht, board, slot_size, seq, asize, nxt, ssize, page,
-                   bytes(p[32:32 + ahl]), bytes(p[64:64 + shl]))
+                   bytes(p[32:32 + ahl]), bytes(p[64:64 + shl]), bool(flags & F_FAULT))
 
     def active_is(self, image: bytes) -> bool:
         """True when the bootable image is exactly this one."""
@@ -223,6 +225,9 @@ def _flash(link: BootLink, image: bytes, stage: _Stage, hash_name: str = "sha256
         # a reset after the IMAGE_COMMIT, which took: uploading it again would overwrite the
         # slot that holds the old image with a second copy
         return _done(link, stage, FlashResult(len(image), len(image), 0, 0, st), reboot)
+    if st.fault:
+        raise BootError("the device could not read its flash at its last reset and refuses "
+                        "uploads until a reset reads it", ST_EFLASH)
     board = st.board_id if board_id is None else board_id
     if len(image) > st.slot_size:
         raise UsageError(f"image of {len(image)} bytes does not fit a {st.slot_size}-byte slot")

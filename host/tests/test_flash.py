@@ -163,6 +163,42 @@ def test_power_loss_during_upload_keeps_old_image_and_resumes(sim_ready: None, f
         board.close()
 
 
+def _reboot(board: Board) -> None:
+    board.link.request(F.REBOOT, struct.pack("<I", 0), want_reply=False)
+    board.link.hello()
+
+
+def test_flash_unreadable_at_a_reset_refuses_uploads(sim_ready: None, flash_file: Path) -> None:
+    """The flash file cannot be read when the simulator re-reads it at a REBOOT: the failure
+    was ignored, the device reported no bootable image and took the next upload into slot A,
+    which holds the bootable image. Now IMAGE_STATUS says so (fault), IMAGE_BEGIN is refused,
+    nothing is written, and a later reset that reads the flash finds the image again."""
+    a, b = _image(11, 5_000), _image(12, 6_000)
+    board = Board(flash_file)
+    try:
+        F.flash_image(board.link, a)
+        saved = flash_file.read_bytes()
+        os.truncate(flash_file, 0)  # every read now fails
+        _reboot(board)
+        st = F.status(board.link)
+        assert st.fault and not st.has_active
+        with pytest.raises(F.BootError, match="could not read its flash") as err:
+            F.flash_image(board.link, b)
+        assert err.value.status == F.ST_EFLASH
+        begin = struct.pack("<IIB3x", len(b), st.board_id, F.HASH_CRC32) + F.image_hash(b, F.HASH_CRC32)
+        code, _ = F._result("BEGIN", board.link.request(F.IMAGE_BEGIN, begin))
+        assert code == F.ST_EFLASH
+        assert flash_file.stat().st_size == 0, "the device wrote to a flash it could not read"
+        with open(flash_file, "r+b") as f:  # the same file the simulator has open
+            f.write(saved)
+        _reboot(board)
+        st = F.status(board.link)
+        assert not st.fault and st.active_is(a) and st.active_slot == 0
+        assert F.flash_image(board.link, b).status.active_slot == 1
+    finally:
+        board.close()
+
+
 def test_device_rejects_image_whose_hash_does_not_match(sim_ready: None, flash_file: Path) -> None:
     good, bad = _image(5, 9_000), _image(6, 9_000)
     board = Board(flash_file)

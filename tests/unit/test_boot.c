@@ -230,6 +230,47 @@ static void test_bad_requests(void)
     FXT_CHECK(active_is(&b, &ia, a));
 }
 
+/* A read that fails at a reset: the state must not offer a slot for the next upload, since
+ * either slot may hold the bootable image. The newest image is in slot B here, the older in
+ * slot A; a failed hash read of B fell back to A (or to no image), so an upload went into B. */
+static void test_read_failure_at_open_refuses_uploads(void)
+{
+    fxl_boot_image_t ia, ic;
+    fxl_boot_t b;
+    fxl_boot_info_t info;
+    uint32_t next = 99;
+    long cut, writes;
+
+    flash_ram_init(&fr, &fl, 256, 35, 4);
+    FXT_CHECK_EQ_I(fxl_boot_open(&b, &fl, BOARD), FXL_BOOT_OK);
+    make_image(a, 3000, 21, FXL_BOOT_HASH_SHA256, &ia);
+    make_image(c, 2000, 22, FXL_BOOT_HASH_CRC32, &ic);
+    FXT_CHECK_EQ_I(full_update(&b, a, &ia, 256), FXL_BOOT_OK);
+    FXT_CHECK_EQ_I(full_update(&b, c, &ic, 256), FXL_BOOT_OK);
+    FXT_CHECK_EQ_I(b.active_slot, 1);
+    writes = fr.erases + fr.programs;
+
+    /* operation 0 and 1 read the commit records, 2 is the first read of slot B's image */
+    for (cut = 0; cut <= 2; cut++) {
+        flash_ram_power_on(&fr);
+        fr.cut_at = cut;
+        FXT_CHECK_MSG(fxl_boot_open(&b, &fl, BOARD) == FXL_BOOT_EFLASH, "read %ld failed unseen", cut);
+        flash_ram_power_on(&fr); /* the flash reads again, but nothing was read at the reset */
+        FXT_CHECK_EQ_I(b.have_active, 0);
+        fxl_boot_info(&b, &info);
+        FXT_CHECK_EQ_I(info.have_active, 0);
+        FXT_CHECK_EQ_I(fxl_boot_begin(&b, &ia, &next), FXL_BOOT_EFLASH);
+        FXT_CHECK_EQ_I(next, 0);
+        FXT_CHECK_EQ_I(fxl_boot_write(&b, 0, a, 256, &next), FXL_BOOT_ENOSESSION);
+    }
+    FXT_CHECK_EQ_I(fr.erases + fr.programs, writes); /* nothing was erased or programmed */
+    flash_ram_power_on(&fr);
+    FXT_CHECK_EQ_I(fxl_boot_open(&b, &fl, BOARD), FXL_BOOT_OK);
+    FXT_CHECK(active_is(&b, &ic, c));
+    FXT_CHECK_EQ_I(fxl_boot_begin(&b, &ia, &next), FXL_BOOT_OK); /* into slot A */
+    FXT_CHECK_EQ_I(b.session_slot, 0);
+}
+
 static void test_wrong_hash_is_never_bootable(void)
 {
     fxl_boot_image_t ia, ic;
@@ -393,6 +434,7 @@ int main(void)
     FXT_RUN(test_layout_rejects_small_flash);
     FXT_RUN(test_fresh_then_two_updates);
     FXT_RUN(test_bad_requests);
+    FXT_RUN(test_read_failure_at_open_refuses_uploads);
     FXT_RUN(test_wrong_hash_is_never_bootable);
     FXT_RUN(test_corrupt_active_falls_back);
     FXT_RUN(test_resume_after_reset);

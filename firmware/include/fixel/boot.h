@@ -83,6 +83,8 @@ typedef struct fxl_boot {
     uint8_t session_verified;
     uint32_t next;              /* next offset the upload expects */
     fxl_boot_image_t session;
+    /* FXL_BOOT_OK, or what the last fxl_boot_open failed with: fxl_boot_begin refuses */
+    uint8_t fault;
 } fxl_boot_t;
 
 /* Everything IMAGE_STATUS reports. */
@@ -97,11 +99,15 @@ typedef struct fxl_boot_info {
     uint8_t session_verified;
     uint32_t next;               /* next offset to send (resume from here) */
     fxl_boot_image_t session;
+    uint8_t fault;               /* the last fxl_boot_open failed (FXL_BOOT_EFLASH ...) */
 } fxl_boot_info_t;
 
 /* Read the layout and the commit records from flash (what a reset does). The bootable
  * image is chosen here: the newest valid record whose image hash matches.
- * Returns FXL_BOOT_OK, FXL_BOOT_ELAYOUT or FXL_BOOT_EFLASH. */
+ * Returns FXL_BOOT_OK, FXL_BOOT_ELAYOUT or FXL_BOOT_EFLASH (a read failed, also one while
+ * hashing a candidate image). On a failure nothing is known of what flash holds: the state
+ * reports no image and fxl_boot_begin refuses with that status (so no upload can go into a
+ * slot that holds the bootable image) until an fxl_boot_open succeeds. */
 int fxl_boot_open(fxl_boot_t *b, const hal_flash_t *flash, uint32_t board_id);
 
 /* Bytes of hash for a hash type, 0 when unknown. */

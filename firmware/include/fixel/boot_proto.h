@@ -46,6 +46,8 @@
 #define FXL_BOOT_F_ACTIVE   0x01u  /* a bootable image exists */
 #define FXL_BOOT_F_SESSION  0x02u  /* an upload is in progress */
 #define FXL_BOOT_F_VERIFIED 0x04u  /* ... and it has been verified */
+#define FXL_BOOT_F_FAULT    0x08u  /* flash could not be read at the last reset: no image is
+                                    * known and IMAGE_BEGIN is refused (FXL_BOOT_EFLASH) */
 
 typedef struct fxl_boot_proto {
     fxl_boot_t *boot;
