@@ -368,10 +368,48 @@ def find_volumes(roots: Optional[Iterable[str]] = None) -> List[Volume]:
     return found
 
 
-def deploy(uf2_data: bytes, volume: Optional[str] = None, name: str = "fixel.uf2") -> str:
+#: How long deploy waits for the volume to go away after a flush or close that failed.
+SETTLE_SECONDS = 3.0
+
+
+def _volume_gone(volume: str, dev: int) -> bool:
+    """True when the volume is no longer mounted: its directory is gone or on another device
+    (the mount point left behind), or INFO_UF2.TXT cannot be reached."""
+    import os
+
+    try:
+        if os.stat(volume).st_dev != dev:
+            return True
+        os.stat(os.path.join(volume, "INFO_UF2.TXT"))
+    except OSError:
+        return True
+    return False
+
+
+def _rebooted(volume: str, dev: int, settle: float) -> bool:
+    """Waits up to settle seconds for the volume to disappear."""
+    import time
+
+    deadline = time.monotonic() + settle
+    while True:
+        if _volume_gone(volume, dev):
+            return True
+        if time.monotonic() >= deadline:
+            return False
+        time.sleep(0.05)
+
+
+def deploy(uf2_data: bytes, volume: Optional[str] = None, name: str = "fixel.uf2",
+           settle: Optional[float] = None) -> str:
     """Copy UF2 data onto a bootloader volume (the one found, or `volume`); returns the path.
     The board flashes and usually resets as the file is closed. Data with blocks missing or
-    disagreeing (check_whole) is refused before anything is copied."""
+    disagreeing (check_whole) is refused before anything is copied.
+
+    A board resets once it has every block, often before the host's flush and close are
+    through, which then fail. So an error while the data is handed over (open, write) is a
+    failure; an error after every byte was handed over (fsync, close) is taken for the reset
+    when the volume disappears within `settle` seconds (None: SETTLE_SECONDS), and is a
+    failure when it stays."""
     import os
 
     from fixel.errors import NoDeviceError
@@ -390,10 +428,26 @@ def deploy(uf2_data: bytes, volume: Optional[str] = None, name: str = "fixel.uf2
     check_whole(uf2_data)
     dst = os.path.join(volume, name)
     try:
-        with open(dst, "wb") as fh:
-            fh.write(uf2_data)
-            fh.flush()
-            os.fsync(fh.fileno())
+        dev = os.stat(volume).st_dev
+        fd = os.open(dst, os.O_WRONLY | os.O_CREAT | os.O_TRUNC, 0o644)
     except OSError as e:
         raise named(dst, e) from None
+    try:
+        view = memoryview(uf2_data)
+        while view:
+            view = view[os.write(fd, view):]
+    except OSError as e:
+        try:
+            os.close(fd)
+        except OSError:
+            pass
+        raise named(dst, e) from None
+    try:
+        try:
+            os.fsync(fd)
+        finally:
+            os.close(fd)
+    except OSError as e:
+        if not _rebooted(volume, dev, SETTLE_SECONDS if settle is None else settle):
+            raise named(dst, e) from None
     return dst

@@ -5,7 +5,7 @@ import random
 import subprocess
 import sys
 from pathlib import Path
-from typing import Any, Callable, Dict
+from typing import Any, Callable, Dict, List
 
 import pytest
 
@@ -160,6 +160,54 @@ def test_uf2_deploy_write_error_names_the_file(tmp_path: Path, monkeypatch: pyte
     data = uf2.encode(bytes(256), 0x10000000, uf2.FAMILIES["rp2040"])
     with pytest.raises(OSError, match=f"cannot write {tmp_path / 'fixel.uf2'}: No space left"):
         uf2.deploy(data, str(tmp_path))
+
+
+def _uf2_volume(root: Path) -> Path:
+    vol = root / "RPI-RP2"
+    vol.mkdir()
+    (vol / "INFO_UF2.TXT").write_text("UF2 Bootloader v3.0\nModel: Raspberry Pi RP2\n")
+    return vol
+
+
+def test_uf2_deploy_board_resetting_at_the_flush_is_a_success(
+        tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
+    """The board resets once it has the last block, and the drive goes with it: fsync got
+    EIO and deploy reported an I/O error (exit 4) for a copy that worked."""
+    import errno
+    import os
+    import shutil
+
+    vol = _uf2_volume(tmp_path)
+    data = uf2.encode(bytes(range(256)) * 4, 0x10000000, uf2.FAMILIES["rp2040"])
+    written: List[int] = []
+
+    def reset_at_fsync(fd: int) -> None:
+        written.append(os.fstat(fd).st_size)
+        shutil.rmtree(vol)  # unmounted as the board resets
+        raise OSError(errno.EIO, "Input/output error")
+
+    monkeypatch.setattr(os, "fsync", reset_at_fsync)
+    monkeypatch.setattr(uf2, "SETTLE_SECONDS", 0.5, raising=False)
+    assert uf2.deploy(data, str(vol)) == str(vol / "fixel.uf2")
+    assert written == [len(data)]
+
+
+def test_uf2_deploy_flush_error_with_the_volume_still_there_fails(
+        tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
+    """The same error while the drive stays mounted is a real failure, naming the file."""
+    import errno
+    import os
+
+    vol = _uf2_volume(tmp_path)
+    data = uf2.encode(bytes(256), 0x10000000, uf2.FAMILIES["rp2040"])
+
+    def fails(fd: int) -> None:
+        raise OSError(errno.EIO, "Input/output error")
+
+    monkeypatch.setattr(os, "fsync", fails)
+    monkeypatch.setattr(uf2, "SETTLE_SECONDS", 0.2, raising=False)
+    with pytest.raises(OSError, match=f"cannot write {vol / 'fixel.uf2'}: Input/output error"):
+        uf2.deploy(data, str(vol))
 
 
 @pytest.fixture
