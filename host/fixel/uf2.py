@@ -264,6 +264,18 @@ def decode(data: bytes, family: Optional[int] = None, strict: bool = False) -> I
     return img
 
 
+def main_families(data: bytes) -> List[int]:
+    """The family ids of the file's main-flash blocks, in order: each is an image of its own."""
+    return sorted({b.family for b in blocks(data) if b is not None and b.family is not None
+                   and not b.flags & (FLAG_NOT_MAIN_FLASH | FLAG_FILE_CONTAINER)})
+
+
+def family_name(fam: int) -> str:
+    """'0x68ed2b88 (samd21)', or the number alone for a family not in FAMILIES."""
+    name = next((k for k, v in FAMILIES.items() if v == fam), None)
+    return f"{fam:#010x} ({name})" if name else f"{fam:#010x}"
+
+
 def check_whole(data: bytes) -> None:
     """InputError unless data is UF2 that a bootloader can write in full: whole blocks and,
     for each family in it, every block of its sequence, none disagreeing with another. A

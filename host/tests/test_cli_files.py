@@ -113,7 +113,8 @@ def test_uf2_info_counts_missing_blocks(tmp_path: Path, capsys: pytest.CaptureFi
 
 def test_uf2_info_without_family(tmp_path: Path, capsys: pytest.CaptureFixture) -> None:
     """--info without --family filtered by the conversion default, rp2040: a SAMD21 file was
-    'no UF2 blocks for this family' (exit 2), and a mixed file hid the other families."""
+    'no UF2 blocks for this family' (exit 2), and a mixed file hid the other families. Each
+    family in the file is listed on its own, in the order of its id."""
     samd = uf2.encode(bytes(600), 0x2000, uf2.FAMILIES["samd21"])
     rp = uf2.encode(bytes(256), 0x10000000, uf2.FAMILIES["rp2040"])
     (tmp_path / "a.uf2").write_bytes(samd)
@@ -122,11 +123,33 @@ def test_uf2_info_without_family(tmp_path: Path, capsys: pytest.CaptureFixture) 
     (tmp_path / "b.uf2").write_bytes(samd + rp)
     assert run_cli("uf2", "--info", str(tmp_path / "b.uf2")) == 0
     out = capsys.readouterr().out
-    assert "0x00002000..0x00002300" in out and "0x10000000..0x10000100" in out
-    assert "0 of other families" in out
+    assert out == ("family 0x68ed2b88 (samd21)\n"
+                   "  0x00002000..0x00002300  768 bytes\n"
+                   "  3 blocks, 0 repeated, 1 of other families, 0 invalid, 0 missing\n"
+                   "family 0xe48bff56 (rp2040)\n"
+                   "  0x10000000..0x10000100  256 bytes\n"
+                   "  1 blocks, 0 repeated, 3 of other families, 0 invalid, 0 missing\n")
     assert run_cli("uf2", "--info", "--family", "rp2040", str(tmp_path / "b.uf2")) == 0
     out = capsys.readouterr().out
     assert "0x00002000" not in out and "3 of other families" in out
+
+
+def test_uf2_info_lists_families_at_one_address_each(tmp_path: Path,
+                                                      capsys: pytest.CaptureFixture) -> None:
+    """Without --family every family was merged into one listing, so a file with images for
+    two families at the same address failed: 'UF2 blocks disagree about the data at
+    0x00002000' (exit 2). Each family is an image of its own and is now listed as one."""
+    samd21 = uf2.encode(bytes(300), 0x2000, uf2.FAMILIES["samd21"])
+    samd51 = uf2.encode(bytes([1]) * 512, 0x2000, uf2.FAMILIES["samd51"])
+    (tmp_path / "a.uf2").write_bytes(samd21 + samd51)
+    assert run_cli("uf2", "--info", str(tmp_path / "a.uf2")) == 0
+    out = capsys.readouterr().out
+    assert out == ("family 0x55114460 (samd51)\n"
+                   "  0x00002000..0x00002200  512 bytes\n"
+                   "  2 blocks, 0 repeated, 2 of other families, 0 invalid, 0 missing\n"
+                   "family 0x68ed2b88 (samd21)\n"
+                   "  0x00002000..0x00002200  512 bytes\n"
+                   "  2 blocks, 0 repeated, 2 of other families, 0 invalid, 0 missing\n")
 
 
 @pytest.mark.parametrize("size", [1024, 1000, 0])

@@ -3,7 +3,7 @@ from __future__ import annotations
 
 import argparse
 from pathlib import Path
-from typing import List
+from typing import List, Optional
 
 from fixel import header, mesh, ports, uf2
 from fixel.cli import command, note
@@ -94,12 +94,25 @@ def _uf2_args(p: argparse.ArgumentParser) -> None:
     p.add_argument("image", help="raw firmware image (.bin), or a .uf2 with --info")
     p.add_argument("--family", default=None,
                    help=f"UF2 family: {', '.join(uf2.FAMILIES)} or a number (default rp2040; "
-                        "with --info, blocks of every family are described unless it is given)")
+                        "with --info, each family in the file is described unless it is given)")
     p.add_argument("--base", type=lambda s: int(s, 0), default=None,
                    help="flash address of the image (default: the family's usual start, "
                         "rp2040 0x10000000)")
     p.add_argument("-o", "--output", help="UF2 file to write")
     p.add_argument("--info", action="store_true", help="describe a UF2 file instead")
+
+
+def _uf2_listing(name: str, data: bytes, fam: Optional[int], indent: str) -> None:
+    """The segments of one family's image (fam None: every block) and what was skipped."""
+    try:
+        img = uf2.decode(data, fam)
+    except InputError as e:
+        where = f" (family {uf2.family_name(fam)})" if fam is not None and indent else ""
+        raise InputError(f"{name}: {e}{where}") from None
+    for addr, seg in img.segments:
+        print(f"{indent}{addr:#010x}..{addr + len(seg):#010x}  {len(seg)} bytes")
+    print(f"{indent}{img.blocks} blocks, {img.duplicates} repeated, {img.foreign} of other "
+          f"families, {img.invalid} invalid, {img.missing_count} missing")
 
 
 @command("uf2", help="convert a firmware image to UF2 (256-byte payloads)", args=_uf2_args)
@@ -110,15 +123,15 @@ def cmd_uf2(args: argparse.Namespace) -> int:
             data = Path(args.image).read_bytes()
         except OSError as e:
             raise InputError(f"{args.image}: cannot read: {e.strerror}") from None
-        fam = uf2.family_id(args.family) if args.family else None
-        try:
-            img = uf2.decode(data, fam)
-        except InputError as e:
-            raise InputError(f"{args.image}: {e}") from None
-        for addr, seg in img.segments:
-            print(f"{addr:#010x}..{addr + len(seg):#010x}  {len(seg)} bytes")
-        print(f"{img.blocks} blocks, {img.duplicates} repeated, {img.foreign} of other families, "
-              f"{img.invalid} invalid, {img.missing_count} missing")
+        if args.family:
+            _uf2_listing(args.image, data, uf2.family_id(args.family), "")
+            return 0
+        fams = uf2.main_families(data)
+        if not fams:
+            _uf2_listing(args.image, data, None, "")
+        for fam in fams:  # each family is an image of its own; their addresses may coincide
+            print(f"family {uf2.family_name(fam)}")
+            _uf2_listing(args.image, data, fam, "  ")
         return 0
     if not args.output:
         raise UsageError("give -o FILE.uf2")
