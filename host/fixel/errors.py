@@ -2,7 +2,8 @@
 
 Exit codes (also in host/README.md):
     0  ok
-    2  usage: a bad argument, or an input file (mesh, scene, image) that fails validation
+    2  usage: a bad argument, or an input file (mesh, scene, image) that fails validation,
+       on the host or on the device (fixel.flash.BootError for the image)
     3  no device: nothing found to connect to, or the transport's library is missing
     4  I/O error or timeout on the link
     5  verification failed: the device or a file did not hold what was written

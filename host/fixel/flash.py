@@ -9,7 +9,9 @@ device answers every chunk with the next offset it expects, so an interrupted up
 power cut, a lost link) resumes where flash holds complete pages (IMAGE_BEGIN of the same
 image returns that offset). The device then hashes what it wrote (IMAGE_VERIFY, SHA-256 by
 default, or CRC-32); only a verified image can be committed, and the old image stays
-bootable until the commit. A mismatch raises VerifyError (exit code 5).
+bootable until the commit. A mismatch raises VerifyError (exit code 5). A refused request
+raises BootError: exit code 2 when the device refuses the image or the hash chosen (too large,
+built for another board, unknown hash type), 4 for every other status.
 An IMAGE_WRITE answered "not the next offset" resumes at the offset the device names, never
 twice in a row, and going back at most once per upload: a device that goes back again without
 a reset loses what it is sent, and the upload ends with a LinkIOError (exit code 4).
@@ -34,7 +36,7 @@ from dataclasses import dataclass
 from typing import Callable, Optional
 
 from . import protocol as P
-from .errors import FixelError, LinkIOError, UsageError, VerifyError
+from .errors import EXIT_IO, EXIT_USAGE, FixelError, LinkIOError, UsageError, VerifyError
 from .link import DeviceReset, Link
 from .transport import Transport
 
@@ -60,12 +62,18 @@ ST_EFLASH = 10
 ProgressFn = Callable[[int], None]
 
 
+#: Refusals of the image or of an option the user chose (exit code 2, as the host's own check
+#: of the image's size); every other refusal is the device's or the link's (exit code 4).
+ST_BAD_INPUT = frozenset({3, 4, 5})  # image too large, built for another board, hash type
+
+
 class BootError(FixelError):
     """The bootloader refused a request; .status is its fxl_boot_status_t."""
 
     def __init__(self, what: str, status: int) -> None:
         super().__init__(f"{what}: {STATUS_NAMES.get(status, f'status {status}')}")
         self.status = status
+        self.exit_code = EXIT_USAGE if status in ST_BAD_INPUT else EXIT_IO
 
 
 def image_hash(image: bytes, hash_type: int) -> bytes:

@@ -199,6 +199,24 @@ def test_flash_unreadable_at_a_reset_refuses_uploads(sim_ready: None, flash_file
         board.close()
 
 
+def test_image_for_another_board_is_bad_input(sim_ready: None, flash_file: Path) -> None:
+    """IMAGE_BEGIN refused with "image built for another board" exited 4 (I/O), where the
+    host's own refusal of an image too large for the slot exits 2: both are bad input."""
+    from fixel.errors import EXIT_IO, EXIT_USAGE, exit_code_for
+
+    board = Board(flash_file)
+    try:
+        with pytest.raises(F.BootError, match="image built for another board") as err:
+            F.flash_image(board.link, _image(13, 3_000), board_id=0x12345678)
+        assert exit_code_for(err.value) == EXIT_USAGE
+        assert not F.status(board.link).has_session
+    finally:
+        board.close()
+    assert exit_code_for(F.BootError("IMAGE_BEGIN", 3)) == EXIT_USAGE  # image too large
+    assert exit_code_for(F.BootError("IMAGE_WRITE at 0", 6)) == EXIT_IO  # misaligned write
+    assert exit_code_for(F.BootError("IMAGE_BEGIN", F.ST_EFLASH)) == EXIT_IO
+
+
 def test_device_rejects_image_whose_hash_does_not_match(sim_ready: None, flash_file: Path) -> None:
     good, bad = _image(5, 9_000), _image(6, 9_000)
     board = Board(flash_file)
