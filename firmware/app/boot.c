@@ -20,6 +20,11 @@
 #define FXL_BOOT_CHECK_AT_OPEN 1
 #endif
 
+/* boot.h states the size of fxl_boot_t: keep it true when a field is added (C99 has no
+ * _Static_assert; a negative array size stops the build). */
+typedef char fxl__boot_size_is_documented[sizeof(fxl_boot_t) == 120u + sizeof(const hal_flash_t *)
+                                          ? 1 : -1];
+
 typedef struct rec {
     uint32_t magic;
     uint32_t seq;

@@ -25,8 +25,9 @@
  *     A session whose slot is the bootable one is ignored, so a cut before the session
  *     page is cleared is harmless.
  *
- * Memory: fxl_boot_t is the caller's (about 150 bytes); nothing allocates. Hashing reads
- * flash through a 64-byte stack buffer.
+ * Memory: fxl_boot_t is the caller's, 120 bytes plus a pointer (124 on a 32-bit MCU, 128 on
+ * a 64-bit host; boot.c checks it at compile time); nothing allocates. Hashing reads flash
+ * through a 64-byte stack buffer.
  */
 #ifndef FIXEL_BOOT_H
 #define FIXEL_BOOT_H
