@@ -182,12 +182,6 @@ static int image_matches(const fxl_boot_t *b, uint32_t slot, const fxl_boot_imag
     return FXL_BOOT_OK;
 }
 
-static int image_checks(const fxl_boot_t *b, uint32_t slot, const fxl_boot_image_t *img)
-{
-    int match;
-    return image_matches(b, slot, img, &match) == FXL_BOOT_OK && match;
-}
-
 static int image_fits(const fxl_boot_t *b, const fxl_boot_image_t *img)
 {
     return img->size > 0 && img->size <= slot_size(b) && img->board_id == b->board_id;
@@ -387,12 +381,16 @@ int fxl_boot_write(fxl_boot_t *b, uint32_t offset, const uint8_t *data, uint32_t
 
 int fxl_boot_verify(fxl_boot_t *b)
 {
-    int rc;
+    int rc, match;
     if (!b->have_session)
         return FXL_BOOT_ENOSESSION;
     if (b->next != b->session.size)
         return FXL_BOOT_EINCOMPLETE;
-    if (!image_checks(b, b->session_slot, &b->session)) {
+    /* A read that fails says nothing of what was written: keep the session, so that the
+     * host can ask again (or resume after a reset) without sending the image again. */
+    if (image_matches(b, b->session_slot, &b->session, &match) != FXL_BOOT_OK)
+        return FXL_BOOT_EFLASH;
+    if (!match) {
         /* What is in flash is wrong: drop the session, so a new upload starts at 0. */
         b->have_session = 0;
         b->session_verified = 0;

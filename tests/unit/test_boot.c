@@ -271,6 +271,67 @@ static void test_read_failure_at_open_refuses_uploads(void)
     FXT_CHECK_EQ_I(b.session_slot, 0);
 }
 
+/* A flash whose reads fail for a while and then work again (a marginal supply, a bus
+ * glitch): fail_reads counts down the reads to fail, after skip_reads good ones. Erase and
+ * program go straight to the RAM flash. */
+static hal_flash_t flaky;
+static long skip_reads, fail_reads;
+
+static int flaky_read(void *ctx, uint32_t addr, uint8_t *out, uint32_t len)
+{
+    if (skip_reads > 0)
+        skip_reads--;
+    else if (fail_reads > 0) {
+        fail_reads--;
+        return HAL_FLASH_EIO;
+    }
+    return fl.read(ctx, addr, out, len);
+}
+
+static void flaky_init(void)
+{
+    flaky = fl;
+    flaky.read = flaky_read;
+    skip_reads = 0;
+    fail_reads = 0;
+}
+
+/* A read that fails while verifying is not a hash that does not match: the session stays,
+ * so the host can ask again, and after a reset the upload resumes at its end. */
+static void test_read_failure_at_verify_keeps_session(void)
+{
+    fxl_boot_image_t ia;
+    fxl_boot_t b;
+    uint32_t next;
+    long writes;
+
+    flash_ram_init(&fr, &fl, 256, 35, 4);
+    flaky_init();
+    FXT_CHECK_EQ_I(fxl_boot_open(&b, &flaky, BOARD), FXL_BOOT_OK);
+    make_image(a, 3000, 31, FXL_BOOT_HASH_SHA256, &ia);
+    FXT_CHECK_EQ_I(fxl_boot_begin(&b, &ia, &next), FXL_BOOT_OK);
+    FXT_CHECK_EQ_I(upload_from(&b, a, ia.size, 0, 256), FXL_BOOT_OK);
+    writes = fr.erases + fr.programs;
+
+    skip_reads = 5; /* the hash fails part way through the image */
+    fail_reads = 1;
+    FXT_CHECK_EQ_I(fxl_boot_verify(&b), FXL_BOOT_EFLASH);
+    FXT_CHECK_EQ_I(b.have_session, 1);
+    FXT_CHECK_EQ_I(b.session_verified, 0);
+    FXT_CHECK_EQ_I(b.next, ia.size);
+    FXT_CHECK_EQ_I(fr.erases + fr.programs, writes); /* the session page was not erased */
+
+    fail_reads = 1; /* and once at the first read */
+    FXT_CHECK_EQ_I(fxl_boot_verify(&b), FXL_BOOT_EFLASH);
+    FXT_CHECK_EQ_I(fxl_boot_open(&b, &flaky, BOARD), FXL_BOOT_OK); /* reset */
+    FXT_CHECK_EQ_I(b.have_session, 1);
+    FXT_CHECK_EQ_I(fxl_boot_begin(&b, &ia, &next), FXL_BOOT_OK);
+    FXT_CHECK_EQ_I(next, ia.size);
+    FXT_CHECK_EQ_I(fxl_boot_verify(&b), FXL_BOOT_OK);
+    FXT_CHECK_EQ_I(fxl_boot_commit(&b), FXL_BOOT_OK);
+    FXT_CHECK(active_is(&b, &ia, a));
+}
+
 static void test_wrong_hash_is_never_bootable(void)
 {
     fxl_boot_image_t ia, ic;
@@ -435,6 +496,7 @@ int main(void)
     FXT_RUN(test_fresh_then_two_updates);
     FXT_RUN(test_bad_requests);
     FXT_RUN(test_read_failure_at_open_refuses_uploads);
+    FXT_RUN(test_read_failure_at_verify_keeps_session);
     FXT_RUN(test_wrong_hash_is_never_bootable);
     FXT_RUN(test_corrupt_active_falls_back);
     FXT_RUN(test_resume_after_reset);

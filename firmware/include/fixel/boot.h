@@ -125,7 +125,9 @@ int fxl_boot_write(fxl_boot_t *b, uint32_t offset, const uint8_t *data, uint32_t
                    uint32_t *next);
 
 /* IMAGE_VERIFY: hash the written image; on a match it is marked verified, on a mismatch
- * the session is dropped so the next IMAGE_BEGIN starts from 0. */
+ * the session is dropped so the next IMAGE_BEGIN starts from 0 (FXL_BOOT_EVERIFY). A read
+ * that fails while hashing is FXL_BOOT_EFLASH and keeps the session: IMAGE_VERIFY may be
+ * asked again, and after a reset IMAGE_BEGIN of the same image resumes at its end. */
 int fxl_boot_verify(fxl_boot_t *b);
 
 /* IMAGE_COMMIT: make the verified upload the bootable image. */
