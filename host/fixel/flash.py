@@ -11,7 +11,8 @@ image returns that offset). The device then hashes what it wrote (IMAGE_VERIFY, 
 default, or CRC-32); only a verified image can be committed, and the old image stays
 bootable until the commit. A mismatch raises VerifyError (exit code 5). A refused request
 raises BootError: exit code 2 when the device refuses the image or the hash chosen (too large,
-built for another board, unknown hash type), 4 for every other status.
+built for another board, unknown hash type), 4 for every other status. An IMAGE_STATUS that
+names a hash type this host does not know is a ProtocolError (exit code 4), not a guess.
 An IMAGE_WRITE answered "not the next offset" resumes at the offset the device names, never
 twice in a row, and going back at most once per upload: a device that goes back again without
 a reset loses what it is sent, and the upload ends with a LinkIOError (exit code 4).
@@ -45,6 +46,7 @@ IMAGE_VERIFY, IMAGE_COMMIT, REBOOT = 0x43, 0x44, 0x45
 
 HASH_CRC32, HASH_SHA256 = 1, 2
 HASH_NAMES = {"crc32": HASH_CRC32, "sha256": HASH_SHA256}
+HASH_LENGTHS = {HASH_CRC32: 4, HASH_SHA256: 32}  # fxl_boot_hash_len
 
 # fxl_boot_status_t
 STATUS_NAMES = {
@@ -112,8 +114,8 @@ class BootStatus:
             raise P.ProtocolError(P.E_LENGTH, f"IMAGE_STATUS reply of {len(p)} bytes, expected 96")
         flags, slot, aht, sht = p[0], p[1], p[2], p[3]
         board, slot_size, seq, asize, nxt, ssize, page = struct.unpack_from("<7I", p, 4)
-        ahl = 32 if aht == HASH_SHA256 else 4
-        shl = 32 if sht == HASH_SHA256 else 4
+        ahl = _hash_len("bootable image", aht, bool(flags & F_ACTIVE))
+        shl = _hash_len("upload in progress", sht, bool(flags & F_SESSION))
         return cls(bool(flags & F_ACTIVE), bool(flags & F_SESSION), bool(flags & F_VERIFIED),
                    slot, aht, sht, board, slot_size, seq, asize, nxt, ssize, page,
                    bytes(p[32:32 + ahl]), bytes(p[64:64 + shl]), bool(flags & F_FAULT))
@@ -122,6 +124,20 @@ class BootStatus:
         """True when the bootable image is exactly this one."""
         return (self.has_active and self.active_size == len(image)
                 and self.active_hash == image_hash(image, self.active_hash_type))
+
+
+def _hash_len(what: str, hash_type: int, present: bool) -> int:
+    """Bytes of an IMAGE_STATUS hash field; an image that is not there has hash type 0 and no
+    hash. A hash type this host does not know is refused: its length is unknown, so the hash
+    read would be wrong and the image taken for another."""
+    if hash_type in HASH_LENGTHS:
+        return HASH_LENGTHS[hash_type]
+    if hash_type == 0 and not present:
+        return 0
+    known = ", ".join(f"{v} {k}" for k, v in HASH_NAMES.items())
+    raise P.ProtocolError(P.E_ARG, f"IMAGE_STATUS: the {what} has hash type {hash_type}, which "
+                                   f"this host does not know ({known}); a newer bootloader "
+                                   f"needs a newer fixel")
 
 
 class BootLink:

@@ -513,3 +513,23 @@ def test_reset_at_reboot_is_the_reboot() -> None:
     res = F.flash_resuming(F.BootLink(fake), image, reboot=True)
     assert res.status.active_is(image) and fake.commits == 1
     assert sum(1 for f in fake.received if f.type == F.REBOOT) == 1
+
+
+def _status_reply(flags: int, active_type: int, session_type: int) -> bytes:
+    head = struct.pack("<BBBB7I", flags, 0, active_type, session_type, 1, 1 << 20, 3, 100, 100,
+                       100, 1024)
+    return head + bytes(range(32)) + bytes(range(64, 96))
+
+
+def test_status_with_an_unknown_hash_type_is_refused() -> None:
+    """IMAGE_STATUS with a hash type this host does not know was read as a 4-byte hash (the
+    image then taken for another, or image_hash's "unknown hash type" as bad input, exit 2)."""
+    for flags, aht, sht in [(F.F_ACTIVE, 3, 0), (F.F_SESSION, 0, 7), (0, 9, 0)]:
+        with pytest.raises(P.ProtocolError, match=r"hash type [379], which this host does not "
+                                                  r"know \(1 crc32, 2 sha256\)") as e:
+            F.BootStatus.unpack(_status_reply(flags, aht, sht))
+        assert e.value.code == P.E_ARG
+    st = F.BootStatus.unpack(_status_reply(F.F_ACTIVE | F.F_SESSION, F.HASH_SHA256, F.HASH_CRC32))
+    assert st.active_hash == bytes(range(32)) and st.session_hash == bytes(range(64, 68))
+    none = F.BootStatus.unpack(_status_reply(0, 0, 0))  # no image, no upload: no hash
+    assert not none.has_active and none.active_hash == b"" and none.session_hash == b""
