@@ -279,9 +279,10 @@ def family_name(fam: int) -> str:
 def check_whole(data: bytes) -> None:
     """InputError unless data is UF2 that a bootloader can write in full: whole blocks and,
     for each family in it, every block of its sequence, none disagreeing with another. A
-    bootloader writes the blocks that arrive, so a file cut short leaves part of an image."""
-    named = sorted({b.family for b in blocks(data) if b is not None and b.family is not None})
-    families: List[Optional[int]] = list(named) or [None]
+    bootloader writes the blocks that arrive, so a file cut short leaves part of an image.
+    Only main-flash blocks' families count: a family that only names non-flash or
+    file-container blocks has no image to check (decode skips those blocks)."""
+    families: List[Optional[int]] = list(main_families(data)) or [None]
     for fam in families:
         try:
             decode(data, fam, strict=True)

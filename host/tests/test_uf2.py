@@ -251,3 +251,35 @@ def test_huge_block_count_reported_without_listing_it() -> None:
         uf2.decode(bytes(block), strict=True)
     struct.pack_into("<I", block, 24, 0xFFFFFFFF)
     assert uf2.decode(bytes(block)).missing_count == 0xFFFFFFFE
+
+
+def _flagged(block: bytes, flags: int, family: int) -> bytes:
+    """block with its flags word and family id replaced."""
+    out = bytearray(block)
+    struct.pack_into("<I", out, 8, flags)
+    struct.pack_into("<I", out, 28, family)
+    return bytes(out)
+
+
+def test_family_only_in_non_flash_blocks_does_not_refuse_the_file(tmp_path: Path) -> None:
+    """check_whole took family ids also from not-main-flash and file-container blocks: a
+    family only there made decode raise "no UF2 blocks for this family", so `fixel flash`
+    refused a whole file (exit 2) that a bootloader writes in full."""
+    from fixel.cli import main
+
+    rp, samd = uf2.FAMILIES["rp2040"], uf2.FAMILIES["samd21"]
+    good = uf2.encode(_image(1024, seed=6), 0x10000000, rp)
+    extra = uf2.encode(_image(300, seed=8), 0, None)
+    for flags in (uf2.FLAG_NOT_MAIN_FLASH, uf2.FLAG_FILE_CONTAINER):
+        data = good + b"".join(_flagged(extra[i:i + 512], flags | uf2.FLAG_FAMILY_ID, samd)
+                               for i in range(0, len(extra), 512))
+        assert uf2.main_families(data) == [rp]
+        uf2.check_whole(data)
+        vol = _volume(tmp_path / f"media{flags}", "RPI-RP2", "RPI-RP2")
+        (tmp_path / "fw.uf2").write_bytes(data)
+        assert main(["-q", "flash", "--volume", str(vol), str(tmp_path / "fw.uf2")]) == 0
+        assert (vol / "fixel.uf2").read_bytes() == data
+    # a file of nothing but such blocks still has no image for the main flash
+    only = _flagged(extra[:512], uf2.FLAG_FILE_CONTAINER | uf2.FLAG_FAMILY_ID, samd)
+    with pytest.raises(InputError, match="no UF2 blocks for the main flash"):
+        uf2.check_whole(only)
