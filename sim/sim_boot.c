@@ -47,6 +47,9 @@ void sim_boot_poll(sim_boot_t *sb, fxl_app_t *app)
         if (rc != FXL_BOOT_OK)
             fprintf(stderr, "fixel-sim: bootloader cannot read the flash after a reset (status %d); "
                     "uploads are refused until the next reset reads it\n", rc);
+        else if (sb->boot.session_lost)
+            fprintf(stderr, "fixel-sim: bootloader cannot read the upload in progress after a "
+                    "reset; the next upload starts from 0 (IMAGE_STATUS flag 0x10)\n");
         sb->session = fxl_app_session(app);
     }
 }

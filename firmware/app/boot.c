@@ -193,6 +193,8 @@ static int seq_newer(uint32_t a, uint32_t b)
     return a != b && (uint32_t)(a - b) < 0x80000000u;
 }
 
+/* A read that fails here loses the upload in progress, never the bootable image: the next
+ * IMAGE_BEGIN starts at 0 in the slot that is not bootable. session_lost reports it. */
 static void load_session(fxl_boot_t *b)
 {
     uint8_t raw[REC_BYTES];
@@ -203,8 +205,10 @@ static void load_session(fxl_boot_t *b)
     b->have_session = 0;
     b->session_verified = 0;
     b->next = 0;
-    if (fl_read(b, PAGE_SESSION * b->flash->page_size, raw, REC_BYTES) != FXL_BOOT_OK)
+    if (fl_read(b, PAGE_SESSION * b->flash->page_size, raw, REC_BYTES) != FXL_BOOT_OK) {
+        b->session_lost = 1;
         return;
+    }
     if (!rec_decode(raw, REC_MAGIC_SESSION, &r) || !image_fits(b, &r.img))
         return;
     /* A session for the bootable slot is left over from a commit: it is finished. */
@@ -215,15 +219,19 @@ static void load_session(fxl_boot_t *b)
     pages = (r.img.size + b->flash->page_size - 1) / b->flash->page_size;
     b->next = r.img.size;
     for (i = 0; i < pages; i++) {
-        if (mark_read(b, i, &set) != FXL_BOOT_OK)
+        if (mark_read(b, i, &set) != FXL_BOOT_OK) {
+            b->session_lost = 1;
             return;
+        }
         if (!set) {
             b->next = i * b->flash->page_size;
             break;
         }
     }
-    if (mark_read(b, b->slot_pages, &set) != FXL_BOOT_OK)
+    if (mark_read(b, b->slot_pages, &set) != FXL_BOOT_OK) {
+        b->session_lost = 1;
         return;
+    }
     b->session_verified = (uint8_t)(set && b->next == r.img.size);
     b->session = r.img;
     b->session_slot = r.slot;
@@ -450,6 +458,7 @@ void fxl_boot_info(const fxl_boot_t *b, fxl_boot_info_t *out)
     if (b->have_active)
         out->active = b->active;
     out->have_session = b->have_session;
+    out->session_lost = b->session_lost;
     out->session_verified = b->session_verified;
     out->next = b->have_session ? b->next : 0;
     if (b->have_session)

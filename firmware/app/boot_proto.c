@@ -13,7 +13,8 @@ size_t fxl_boot_encode_status(const fxl_boot_t *b, uint8_t *out, size_t cap)
     out[0] = (uint8_t)((info.have_active ? FXL_BOOT_F_ACTIVE : 0u) |
                        (info.have_session ? FXL_BOOT_F_SESSION : 0u) |
                        (info.session_verified ? FXL_BOOT_F_VERIFIED : 0u) |
-                       (info.fault ? FXL_BOOT_F_FAULT : 0u));
+                       (info.fault ? FXL_BOOT_F_FAULT : 0u) |
+                       (info.session_lost ? FXL_BOOT_F_SESSION_LOST : 0u));
     out[1] = info.active_slot;
     out[2] = info.active.hash_type;
     out[3] = info.session.hash_type;

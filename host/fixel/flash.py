@@ -21,6 +21,8 @@ resume. It takes 3 resets in one call, those while saying HELLO again included; 
 LinkIOError (exit code 4) naming how many there were and the request the last one interrupted.
 A reset after IMAGE_COMMIT does not upload the image again once the device reports it
 bootable, and a reset at REBOOT (its ACK lost on the way) is taken as that reboot.
+A device whose last reset could not read the upload in progress (IMAGE_STATUS flag 0x10)
+takes the upload from 0; `fixel flash` says so once it is committed.
 first_hello (`fixel flash` connects with it) says HELLO again when the device resets before
 the connection is open, at most twice.
 
@@ -58,7 +60,7 @@ STATUS_NAMES = {
 }
 ST_OK, ST_EOFFSET, ST_EVERIFY = 0, 2, 8
 
-F_ACTIVE, F_SESSION, F_VERIFIED, F_FAULT = 1, 2, 4, 8
+F_ACTIVE, F_SESSION, F_VERIFIED, F_FAULT, F_SESSION_LOST = 1, 2, 4, 8, 16
 ST_EFLASH = 10
 
 ProgressFn = Callable[[int], None]
@@ -107,6 +109,7 @@ class BootStatus:
     active_hash: bytes
     session_hash: bytes
     fault: bool = False     # flash could not be read at the last reset: uploads are refused
+    session_lost: bool = False  # the upload in progress could not be read at the last reset
 
     @classmethod
     def unpack(cls, p: bytes) -> "BootStatus":
@@ -118,7 +121,8 @@ class BootStatus:
         shl = _hash_len("upload in progress", sht, bool(flags & F_SESSION))
         return cls(bool(flags & F_ACTIVE), bool(flags & F_SESSION), bool(flags & F_VERIFIED),
                    slot, aht, sht, board, slot_size, seq, asize, nxt, ssize, page,
-                   bytes(p[32:32 + ahl]), bytes(p[64:64 + shl]), bool(flags & F_FAULT))
+                   bytes(p[32:32 + ahl]), bytes(p[64:64 + shl]), bool(flags & F_FAULT),
+                   bool(flags & F_SESSION_LOST))
 
     def active_is(self, image: bytes) -> bool:
         """True when the bootable image is exactly this one."""
@@ -389,7 +393,17 @@ def cli_flash(args: argparse.Namespace, image: bytes) -> int:
         with bar_for(args, len(image), "flash") as bar:
             res = flash_resuming(link, image, hash_name=hash_name, progress=bar.update,
                                  reboot=not getattr(args, "no_reboot", False))
-    how = f"resumed at {res.resumed_from}" if res.resumed_from else "fresh upload"
-    note(args, f"flashed {res.size} bytes ({how}), {hash_name} verified on the device, "
-               f"committed as image {res.status.active_seq} in slot {'AB'[res.status.active_slot]}")
+    note(args, summary(res, hash_name))
     return 0
+
+
+def summary(res: FlashResult, hash_name: str) -> str:
+    """What `fixel flash` says once the image is committed."""
+    how = f"resumed at {res.resumed_from}" if res.resumed_from else "fresh upload"
+    text = (f"flashed {res.size} bytes ({how}), {hash_name} verified on the device, "
+            f"committed as image {res.status.active_seq} in slot {'AB'[res.status.active_slot]}")
+    if res.status.session_lost:
+        text += ("; the device could not read its upload in progress at its last reset, so "
+                 "this one started again from 0 (a flash read failed: if it happens again, "
+                 "check the board's supply and flash)")
+    return text

@@ -533,3 +533,18 @@ def test_status_with_an_unknown_hash_type_is_refused() -> None:
     assert st.active_hash == bytes(range(32)) and st.session_hash == bytes(range(64, 68))
     none = F.BootStatus.unpack(_status_reply(0, 0, 0))  # no image, no upload: no hash
     assert not none.has_active and none.active_hash == b"" and none.session_hash == b""
+
+
+def test_upload_lost_at_a_reset_is_reported() -> None:
+    """A device whose read of the upload in progress failed at its last reset reported no
+    upload at all, and `fixel flash` said "fresh upload" as if nothing had been lost; IMAGE_STATUS
+    flag 0x10 now says so, and so does the summary."""
+    st = F.BootStatus.unpack(_status_reply(F.F_ACTIVE | F.F_SESSION_LOST, F.HASH_CRC32, 0))
+    assert st.session_lost and st.has_active and not st.has_session and not st.fault
+    res = F.FlashResult(100, 0, 100, 1, st)
+    text = F.summary(res, "sha256")
+    assert text.startswith("flashed 100 bytes (fresh upload)")
+    assert "could not read its upload in progress at its last reset" in text
+    clean = F.BootStatus.unpack(_status_reply(F.F_ACTIVE, F.HASH_CRC32, 0))
+    assert not clean.session_lost
+    assert "could not read" not in F.summary(F.FlashResult(100, 0, 100, 1, clean), "sha256")

@@ -332,6 +332,59 @@ static void test_read_failure_at_verify_keeps_session(void)
     FXT_CHECK(active_is(&b, &ia, a));
 }
 
+/* A read of the session page that fails at a reset loses the upload in progress (it starts
+ * again from 0), never the bootable image, and says so rather than reporting no upload. */
+static void test_read_failure_of_the_session_is_reported(void)
+{
+    fxl_boot_image_t ia, ic;
+    fxl_boot_t b;
+    fxl_boot_info_t info;
+    uint32_t next, addr, size;
+    long cut;
+
+    flash_ram_init(&fr, &fl, 256, 35, 4);
+    FXT_CHECK_EQ_I(fxl_boot_open(&b, &fl, BOARD), FXL_BOOT_OK);
+    make_image(a, 1000, 41, FXL_BOOT_HASH_CRC32, &ia);
+    make_image(c, 3000, 42, FXL_BOOT_HASH_CRC32, &ic);
+    FXT_CHECK_EQ_I(full_update(&b, a, &ia, 256), FXL_BOOT_OK);
+    FXT_CHECK_EQ_I(fxl_boot_begin(&b, &ic, &next), FXL_BOOT_OK);
+    FXT_CHECK_EQ_I(fxl_boot_write(&b, 0, c, 1100, &next), FXL_BOOT_OK);
+    FXT_CHECK_EQ_I(b.session_lost, 0);
+
+    /* reads 0, 1: commit records; 2 .. 17: the bootable image (1000 bytes in 64s); 18: the
+     * session header, 19 .. 23 its page marks (1100 bytes: four set), 24 the verified mark */
+    for (cut = 18; cut <= 24; cut++) {
+        flash_ram_power_on(&fr);
+        fr.cut_at = cut;
+        FXT_CHECK_EQ_I(fxl_boot_open(&b, &fl, BOARD), FXL_BOOT_OK);
+        flash_ram_power_on(&fr);
+        FXT_CHECK(active_is(&b, &ia, a));
+        FXT_CHECK_MSG(b.have_session == 0 && b.session_lost == 1, "cut %ld: session %d lost %d",
+                      cut, b.have_session, b.session_lost);
+        fxl_boot_info(&b, &info);
+        FXT_CHECK_EQ_I(info.session_lost, 1);
+        FXT_CHECK_EQ_I(info.have_active, 1);
+        FXT_CHECK_EQ_I(fxl_boot_active_region(&b, &addr, &size), 1);
+    }
+    /* the next reset that reads it finds the upload again */
+    FXT_CHECK_EQ_I(fxl_boot_open(&b, &fl, BOARD), FXL_BOOT_OK);
+    FXT_CHECK_EQ_I(b.session_lost, 0);
+    FXT_CHECK_EQ_I(b.have_session, 1);
+    FXT_CHECK_EQ_I(b.next, 1024);
+    /* lost or not, an upload is taken, into the slot that is not bootable */
+    flash_ram_power_on(&fr);
+    fr.cut_at = 18;
+    FXT_CHECK_EQ_I(fxl_boot_open(&b, &fl, BOARD), FXL_BOOT_OK);
+    flash_ram_power_on(&fr);
+    FXT_CHECK_EQ_I(fxl_boot_begin(&b, &ic, &next), FXL_BOOT_OK);
+    FXT_CHECK_EQ_I(next, 0);
+    FXT_CHECK_EQ_I(b.session_slot, 1 - b.active_slot);
+    FXT_CHECK_EQ_I(upload_from(&b, c, ic.size, 0, 256), FXL_BOOT_OK);
+    FXT_CHECK_EQ_I(fxl_boot_verify(&b), FXL_BOOT_OK);
+    FXT_CHECK_EQ_I(fxl_boot_commit(&b), FXL_BOOT_OK);
+    FXT_CHECK(active_is(&b, &ic, c));
+}
+
 static void test_wrong_hash_is_never_bootable(void)
 {
     fxl_boot_image_t ia, ic;
@@ -497,6 +550,7 @@ int main(void)
     FXT_RUN(test_bad_requests);
     FXT_RUN(test_read_failure_at_open_refuses_uploads);
     FXT_RUN(test_read_failure_at_verify_keeps_session);
+    FXT_RUN(test_read_failure_of_the_session_is_reported);
     FXT_RUN(test_wrong_hash_is_never_bootable);
     FXT_RUN(test_corrupt_active_falls_back);
     FXT_RUN(test_resume_after_reset);

@@ -193,10 +193,46 @@ static void test_reserved_bytes_must_be_zero(void)
     }
 }
 
+/* IMAGE_STATUS after a reset whose read of the session page failed: no upload, and the flag
+ * that says one may have been lost (it used to look like a flash with no upload at all). */
+static void test_status_reports_a_session_it_could_not_read(void)
+{
+    static flash_ram_t fr;
+    static uint8_t img[1000];
+    hal_flash_t fl;
+    fxl_boot_t b;
+    fxl_boot_proto_t bp = {&b, 0};
+    fxl_app_reply_t r;
+    uint8_t p[16];
+    memset(img, 0x5A, sizeof img);
+    flash_ram_init(&fr, &fl, 256, 35, 4);
+    FXT_CHECK_EQ_I(fxl_boot_open(&b, &fl, BOARD), FXL_BOOT_OK);
+    begin_payload(p, sizeof img, fxl_boot_crc32(0, img, sizeof img));
+    FXT_CHECK_EQ_I(call(&bp, PROTO_IMAGE_BEGIN, p, 16, &r), PROTO_OK);
+    FXT_CHECK_EQ_I(reply_buf[0], FXL_BOOT_OK);
+    FXT_CHECK_EQ_I(call(&bp, PROTO_IMAGE_STATUS, NULL, 0, &r), PROTO_OK);
+    FXT_CHECK_EQ_I(reply_buf[0], FXL_BOOT_F_SESSION);
+
+    flash_ram_power_on(&fr);
+    fr.cut_at = 2; /* reads 0 and 1 are the commit records (none), 2 the session header */
+    FXT_CHECK_EQ_I(fxl_boot_open(&b, &fl, BOARD), FXL_BOOT_OK);
+    flash_ram_power_on(&fr);
+    FXT_CHECK_EQ_I(call(&bp, PROTO_IMAGE_STATUS, NULL, 0, &r), PROTO_OK);
+    FXT_CHECK_EQ_I(reply_buf[0], FXL_BOOT_F_SESSION_LOST);
+    FXT_CHECK_EQ_I(call(&bp, PROTO_IMAGE_BEGIN, p, 16, &r), PROTO_OK); /* taken, from 0 */
+    FXT_CHECK_EQ_I(reply_buf[0], FXL_BOOT_OK);
+    FXT_CHECK_EQ_I(proto_get32(reply_buf + 4), 0);
+
+    FXT_CHECK_EQ_I(fxl_boot_open(&b, &fl, BOARD), FXL_BOOT_OK); /* a reset that reads it */
+    FXT_CHECK_EQ_I(call(&bp, PROTO_IMAGE_STATUS, NULL, 0, &r), PROTO_OK);
+    FXT_CHECK_EQ_I(reply_buf[0], FXL_BOOT_F_SESSION);
+}
+
 int main(void)
 {
     FXT_RUN(test_messages_over_ram_flash);
     FXT_RUN(test_file_flash_keeps_nor_rules_and_state);
     FXT_RUN(test_reserved_bytes_must_be_zero);
+    FXT_RUN(test_status_reports_a_session_it_could_not_read);
     return fxt_done("boot-proto");
 }

@@ -82,6 +82,7 @@ typedef struct fxl_boot {
     uint8_t have_session;
     uint8_t session_slot;
     uint8_t session_verified;
+    uint8_t session_lost;       /* the last fxl_boot_open could not read the session page */
     uint32_t next;              /* next offset the upload expects */
     fxl_boot_image_t session;
     /* FXL_BOOT_OK, or what the last fxl_boot_open failed with: fxl_boot_begin refuses */
@@ -98,6 +99,8 @@ typedef struct fxl_boot_info {
     fxl_boot_image_t active;
     uint8_t have_session;        /* an upload is in progress */
     uint8_t session_verified;
+    uint8_t session_lost;        /* the last fxl_boot_open could not read the upload in
+                                  * progress: IMAGE_BEGIN starts again from 0 */
     uint32_t next;               /* next offset to send (resume from here) */
     fxl_boot_image_t session;
     uint8_t fault;               /* the last fxl_boot_open failed (FXL_BOOT_EFLASH ...) */
@@ -108,7 +111,10 @@ typedef struct fxl_boot_info {
  * Returns FXL_BOOT_OK, FXL_BOOT_ELAYOUT or FXL_BOOT_EFLASH (a read failed, also one while
  * hashing a candidate image). On a failure nothing is known of what flash holds: the state
  * reports no image and fxl_boot_begin refuses with that status (so no upload can go into a
- * slot that holds the bootable image) until an fxl_boot_open succeeds. */
+ * slot that holds the bootable image) until an fxl_boot_open succeeds. A read of the upload
+ * session that fails is not such a failure: the bootable image is known and uploads go into
+ * the other slot, so the open succeeds with no session and session_lost set (the upload in
+ * progress, if there was one, starts again from 0; IMAGE_STATUS says so). */
 int fxl_boot_open(fxl_boot_t *b, const hal_flash_t *flash, uint32_t board_id);
 
 /* Bytes of hash for a hash type, 0 when unknown. */

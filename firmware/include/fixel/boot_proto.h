@@ -48,6 +48,9 @@
 #define FXL_BOOT_F_VERIFIED 0x04u  /* ... and it has been verified */
 #define FXL_BOOT_F_FAULT    0x08u  /* flash could not be read at the last reset: no image is
                                     * known and IMAGE_BEGIN is refused (FXL_BOOT_EFLASH) */
+#define FXL_BOOT_F_SESSION_LOST 0x10u /* the upload in progress could not be read at the last
+                                       * reset: the bootable image is known, IMAGE_BEGIN
+                                       * starts again from 0 */
 
 typedef struct fxl_boot_proto {
     fxl_boot_t *boot;
