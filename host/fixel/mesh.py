@@ -604,19 +604,20 @@ def _precheck_obj_finite(data: bytes, name: str) -> None:
                          f"{xyz} ({len(found)} such {plural})")
 
 
-#: an ASCII STL vertex or facet normal line without exactly 3 entries (after _stl_text)
+#: an ASCII STL vertex or facet normal line without exactly 3 entries (after _stl_text). The
+#: keywords of ASCII STL are matched in any case, as trimesh reads them (exporters write FACET)
 _STL_BAD_VERTEX = re.compile(rb"^[ \t]*(?:vertex|facet[ \t]+normal)"
-                             rb"(?![ \t]+[^\s]+[ \t]+[^\s]+[ \t]+[^\s]+[ \t]*$)[^\n]*", re.M)
+                             rb"(?![ \t]+[^\s]+[ \t]+[^\s]+[ \t]+[^\s]+[ \t]*$)[^\n]*", re.M | re.I)
 #: such a line with a character no number has: a fast look for a word among the numbers
 _STL_ODD = re.compile(rb"^[ \t]*(?:vertex|facet[ \t]+normal)[ \t][^\n]*[^-+.0-9eEnNaAiIfFtTyY \t\n]",
-                      re.M)
+                      re.M | re.I)
 #: such a line with an entry that is not a number
 _STL_BAD_NUMBER = re.compile(rb"^[ \t]*(?:vertex|facet[ \t]+normal)(?![ \t]+" + _OBJ_NUMBER
                              + rb"[ \t]+" + _OBJ_NUMBER + rb"[ \t]+" + _OBJ_NUMBER
-                             + rb"[ \t]*$)[^\n]*", re.M)
+                             + rb"[ \t]*$)[^\n]*", re.M | re.I)
 _STL_NUMBER_RE = re.compile(_OBJ_NUMBER)
 #: the first letter of each facet, vertex and endfacet line of an ASCII STL
-_STL_KEYWORD = re.compile(rb"^[ \t]*(f|v|e)(?:acet|ertex|ndfacet)\b", re.M)
+_STL_KEYWORD = re.compile(rb"^[ \t]*(f|v|e)(?:acet|ertex|ndfacet)\b", re.M | re.I)
 #: facets of 3 vertices each (endfacet optional: trimesh reads only the vertex lines)
 _STL_FACETS = re.compile(rb"(?:fvvve*)*")
 
@@ -638,7 +639,7 @@ def _precheck_stl_ascii(data: bytes, name: str) -> None:
             raise InputError(f"{name}: line {line}: '{text}': "
                              f"{word.decode(errors='replace')!r} is not a number")
         raise InputError(f"{name}: line {line}: '{text}' does not have the 3 numbers x y z")
-    shape = b"".join(_STL_KEYWORD.findall(data))
+    shape = b"".join(_STL_KEYWORD.findall(data)).lower()
     pos = _STL_FACETS.match(shape).end()  # type: ignore[union-attr]  # (...)* always matches
     if pos == len(shape):
         return
@@ -660,8 +661,8 @@ def _precheck_stl(data: bytes, name: str) -> None:
         if len(data) == 84 + 50 * n:
             return
     head = data[:512].lstrip()
-    if head[:5].lower() == b"solid" and b"facet" in data[:4096]:
-        if b"endsolid" not in data[-256:]:
+    if head[:5].lower() == b"solid" and b"facet" in data[:4096].lower():
+        if b"endsolid" not in data[-256:].lower():
             raise InputError(f"{name}: ASCII STL without 'endsolid': the file is truncated")
         _precheck_stl_ascii(data, name)
         return

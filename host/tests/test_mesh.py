@@ -588,6 +588,37 @@ def test_ascii_stl_facet_problems_named_by_line(tmp_path: Path, body: bytes, mat
         fm.load(p)
 
 
+_CAPS_STL = (b"SOLID PART\nFACET NORMAL 0 0 1\n OUTER LOOP\n  VERTEX 0 0 0\n  VERTEX 1 0 0\n"
+             b"  VERTEX 0 1 0\n ENDLOOP\nENDFACET\nENDSOLID PART\n")
+
+
+def test_ascii_stl_in_capitals_loads(tmp_path: Path) -> None:
+    """An ASCII STL written in capitals (SOLID, FACET, ENDSOLID, as some exporters write it)
+    was taken for a binary STL and refused as "binary STL header says 807415840 triangles",
+    though trimesh reads the keywords in any case."""
+    p = tmp_path / "caps.stl"
+    p.write_bytes(_CAPS_STL)
+    m = fm.load(p)
+    assert m.positions.tolist() == [[0, 0, 0], [1, 0, 0], [0, 1, 0]]
+    assert m.indices.tolist() == [[0, 1, 2]]
+
+
+@pytest.mark.parametrize("data, match", [
+    (_CAPS_STL.replace(b"VERTEX 1 0 0", b"VERTEX 1 0 X"), r"line 5: 'VERTEX 1 0 X': 'X' is not a "
+                                                          r"number"),
+    (_CAPS_STL.replace(b"  VERTEX 0 1 0\n", b""), r"line 2: a facet of 2 vertices; an STL "
+                                                   r"facet is a triangle of 3 vertex lines"),
+    (_CAPS_STL.replace(b"ENDSOLID PART\n", b""), r"ASCII STL without 'endsolid': the file is "
+                                                  r"truncated"),
+], ids=["word", "two-vertices", "no-endsolid"])
+def test_ascii_stl_in_capitals_checked(tmp_path: Path, data: bytes, match: str) -> None:
+    """The checks of an ASCII STL apply to one in capitals too."""
+    p = tmp_path / "caps.stl"
+    p.write_bytes(data)
+    with pytest.raises(InputError, match=r"^" + re.escape(str(p)) + r": " + match + r"$"):
+        fm.load(p)
+
+
 def test_ascii_stl_numbers_of_every_form_load(tmp_path: Path) -> None:
     p = tmp_path / "ok.stl"
     p.write_bytes(b"solid t\n" + _FACET % b"  vertex 0 0 0\n  vertex 1.5E+00 -0 .5\n"
