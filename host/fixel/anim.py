@@ -18,10 +18,13 @@ from __future__ import annotations
 
 import base64
 import binascii
+import dataclasses
+import json
 import math
 import os
 import re
 import struct
+import typing
 import urllib.parse
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -1231,6 +1234,60 @@ def _gltf_check_acyclic(joints_nodes: List[int], parent_of: Dict[int, int], node
                 raise AnimError(f"{path}: the node hierarchy has a cycle above joint node {j}")
 
 
+def _gltf_json(path: Path) -> Any:
+    """The JSON of a .gltf file or of a GLB's JSON chunk, or None where it cannot be read
+    (pygltflib then says why)."""
+    try:
+        data = path.read_bytes()
+    except OSError:
+        return None
+    if data[:4] == b"glTF":  # 12-byte header, then the JSON chunk: length, type, data
+        if len(data) < 20 or data[16:20] != b"JSON":
+            return None
+        data = data[20:20 + struct.unpack_from("<I", data, 12)[0]]
+    try:
+        return json.loads(data)
+    except (ValueError, RecursionError):
+        return None
+
+
+def _gltf_check_types(v: Any, hint: Any, at: str, path: Path) -> None:
+    """The value at JSON path `at` against the type pygltflib reads it as (`hint`, from its
+    dataclasses), before pygltflib converts it: a failed conversion named no field ("cannot
+    read glTF: int too large to convert to float" for a translation of 10**400, "invalid
+    literal for int()" for "joints": "abc"), and int() took a count of 1.5 as 1. Strings,
+    booleans, extensions and extras are not looked at."""
+    if typing.get_origin(hint) is Union:  # Optional[X]
+        if v is None:
+            return
+        hint = next(a for a in typing.get_args(hint) if a is not type(None))
+    where = at or "(top level)"
+    if hint is int:
+        if (isinstance(v, bool) or not isinstance(v, (int, float))
+                or (isinstance(v, float) and not (math.isfinite(v) and v == int(v)))):
+            got = _show(v) if isinstance(v, float) else _json_kind(v)
+            raise AnimError(f"{path}: {where}: expected an integer, got {got}")
+    elif hint is float:
+        if isinstance(v, bool) or not isinstance(v, (int, float)):
+            raise AnimError(f"{path}: {where}: expected a number, got {_json_kind(v)}")
+        try:
+            float(v)
+        except OverflowError:  # an integer beyond the double range
+            raise AnimError(f"{path}: {where}: {_TOO_LARGE}: {_show(v)}") from None
+    elif typing.get_origin(hint) is list:
+        if not isinstance(v, list):
+            raise AnimError(f"{path}: {where}: expected a list, got {_json_kind(v)}")
+        for i, x in enumerate(v):
+            _gltf_check_types(x, typing.get_args(hint)[0], f"{at}[{i}]", path)
+    elif dataclasses.is_dataclass(hint):
+        if not isinstance(v, dict):
+            raise AnimError(f"{path}: {where}: expected an object, got {_json_kind(v)}")
+        fields = typing.get_type_hints(hint)
+        for key, x in v.items():
+            if key in fields and key not in ("extensions", "extras"):
+                _gltf_check_types(x, fields[key], f"{at}.{key}" if at else key, path)
+
+
 def load_gltf(path: Union[str, os.PathLike[str]]) -> Rig:
     """The first skinned mesh of a glTF file (all its primitives, as one mesh), its skin and its
     first animation (rotation and translation channels of the joints; LINEAR or STEP). Joint
@@ -1240,6 +1297,9 @@ def load_gltf(path: Union[str, os.PathLike[str]]) -> Rig:
     except ImportError:  # pragma: no cover - in the test dependencies
         raise AnimError("pygltflib is needed to read glTF files (pip install pygltflib)") from None
     path = Path(path)
+    doc = _gltf_json(path)
+    if doc is not None:
+        _gltf_check_types(doc, pygltflib.GLTF2, "", path)
     try:
         gltf = pygltflib.GLTF2().load(str(path))
     except Exception as e:  # pygltflib raises many kinds on a bad file

@@ -750,3 +750,38 @@ def test_gltf_required_property_missing(tmp_path: Path, change: Callable[[Doc], 
     joints as a ValueError of max() (`fixel stream --anim`: exit 4, as an I/O error)."""
     with pytest.raises(fa.AnimError, match=r"bad\.gltf: " + match):
         _load(tmp_path, change)
+
+
+@pytest.mark.parametrize("change, match", [
+    (lambda d: d["nodes"][2].update(translation=[10**400, 0, 0]),
+     r"nodes\[2\]\.translation\[0\]: a number is too large \(beyond the double range\): 1e\+400"),
+    (lambda d: d["skins"][0].update(joints="abc"),
+     r"skins\[0\]\.joints: expected a list, got a string \('abc'\)"),
+    (lambda d: d["skins"][0].update(joints=[1, "2", 3]),
+     r"skins\[0\]\.joints\[1\]: expected an integer, got a string \('2'\)"),
+    (lambda d: d["accessors"][0].update(count=1.5), r"accessors\[0\]\.count: expected an integer, got 1\.5"),
+    (lambda d: d["animations"][0]["channels"][0]["target"].update(node=[2]),
+     r"animations\[0\]\.channels\[0\]\.target\.node: expected an integer, got a list"),
+    (lambda d: d["nodes"][2].update(rotation=[0, 0, "1", 0]),
+     r"nodes\[2\]\.rotation\[2\]: expected a number, got a string \('1'\)"),
+    (lambda d: d["nodes"].__setitem__(1, 5), r"nodes\[1\]: expected an object, got a number"),
+], ids=["translation-beyond-double", "joints-string", "joint-string", "count-fraction",
+        "channel-node-list", "rotation-string", "node-number"])
+def test_gltf_value_of_the_wrong_type_named(tmp_path: Path, change: Callable[[Doc], Any],
+                                            match: str) -> None:
+    """A value pygltflib could not convert failed naming no field ("cannot read glTF: int too
+    large to convert to float", "invalid literal for int() with base 10: 'abc'"), and an
+    accessor count of 1.5 was read as 1 (then refused as "JOINTS_0 ... has 26 elements,
+    POSITION has 1")."""
+    with pytest.raises(fa.AnimError, match=r"bad\.gltf: " + match + r"$"):
+        _load(tmp_path, change)
+
+
+def test_glb_value_of_the_wrong_type_named(tmp_path: Path) -> None:
+    """The same check reads the JSON chunk of a GLB file."""
+    doc = _glb_doc(tmp_path)
+    data = buffer_bytes(gltf_doc(tmp_path / "arm.gltf"))
+    doc["nodes"][2]["translation"] = [0, 10**400, 0]
+    with pytest.raises(fa.AnimError, match=r"bad\.glb: nodes\[2\]\.translation\[1\]: a number is "
+                                           r"too large \(beyond the double range\): 1e\+400$"):
+        fa.load(write_glb(tmp_path / "bad.glb", doc, data))
