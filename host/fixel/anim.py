@@ -1209,7 +1209,13 @@ def _gltf_check_version(asset: Any, path: Path) -> None:
 def _gltf_check_required(gltf: Any, path: Path) -> None:
     """The properties the spec requires of what is read, there: a channel's target and its
     path (of animation 0), a sparse accessor's indices and values. Without them they
-    escaped as an AttributeError of None, or (a path) the channel was skipped unsaid."""
+    escaped as an AttributeError of None, or (a path) the channel was skipped unsaid. An
+    animation without channels (the spec's minItems 1) loaded as a still pose at rest."""
+    if gltf.animations and not gltf.animations[0].channels:
+        name = gltf.animations[0].name
+        raise AnimError(f"{path}: animation 0{f' ({_show(name)})' if name else ''} has no "
+                        f"channels; a glTF animation animates one target or more (leave the "
+                        f"animation out for a rig at rest)")
     for c, ch in enumerate(gltf.animations[0].channels or [] if gltf.animations else []):
         if ch.target is None:
             raise AnimError(f"{path}: animation 0 channel {c} has no target")

@@ -785,3 +785,22 @@ def test_glb_value_of_the_wrong_type_named(tmp_path: Path) -> None:
     with pytest.raises(fa.AnimError, match=r"bad\.glb: nodes\[2\]\.translation\[1\]: a number is "
                                            r"too large \(beyond the double range\): 1e\+400$"):
         fa.load(write_glb(tmp_path / "bad.glb", doc, data))
+
+
+@pytest.mark.parametrize("change, match", [
+    (lambda d: d["animations"][0].update(channels=[]), r"animation 0 has no channels"),
+    (lambda d: d["animations"][0].pop("channels"), r"animation 0 has no channels"),
+    (lambda d: d["animations"][0].update(channels=[], name="Walk"), r"animation 0 \('Walk'\) has no channels"),
+], ids=["empty", "missing", "named"])
+def test_gltf_animation_without_channels_refused(tmp_path: Path, change: Callable[[Doc], Any],
+                                                 match: str) -> None:
+    """An animation with no channels (the spec requires one at least) loaded as a still pose
+    at rest, as if the animation had been read."""
+    with pytest.raises(fa.AnimError, match=r"bad\.gltf: " + match + r"; a glTF animation "
+                                           r"animates one target or more"):
+        _load(tmp_path, change)
+
+
+def test_gltf_without_animations_loads_at_rest(tmp_path: Path) -> None:
+    rig = _load(tmp_path, lambda d: d.pop("animations"))
+    assert rig.animation is None
