@@ -79,6 +79,10 @@ class Animation:
     tracks: List[Track]       # one per bone
     duration: float           # the loop's length in seconds; 0: a still pose (every key at 0)
 
+    def describe(self) -> str:
+        """What the animation is, for a summary line: "2 s of animation" or "a still pose"."""
+        return "a still pose" if self.duration == 0 else f"{self.duration:.3g} s of animation"
+
     def sample(self, t: float, loop: bool = True) -> np.ndarray:
         """Local poses (n, 7) at time t: slerp between keys, lerp of translations."""
         if loop and self.duration > 0:

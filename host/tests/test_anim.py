@@ -598,3 +598,14 @@ def test_json_rig_long_values_shortened_in_messages(change: Callable[[Dict[str, 
     with pytest.raises(fa.AnimError, match=r"^arm\.json: " + match + r"$") as e:
         fa.from_json(_arm_with(change), "arm.json")
     assert len(str(e.value)) < 160
+
+
+def test_cli_stream_says_a_still_pose_is_one(tmp_path: Path, capsys: pytest.CaptureFixture) -> None:
+    """`stream --anim` summarized a rig whose keys are all at time 0 as "0 s of animation"."""
+    doc = arm_json(3)
+    doc["animation"] = {"tracks": []}
+    rig = write_json(tmp_path / "still.json", doc)
+    main(["stream", "--anim", str(rig), "--port", "socket://127.0.0.1:9", "--frames", "1"])
+    err = capsys.readouterr().err
+    assert "still.json: 26 vertices, 3 bones, a still pose\n" in err
+    assert "0 s of animation" not in err

@@ -339,3 +339,20 @@ def test_check_anim_takes_a_rig(tmp_path: Path, capsys: pytest.CaptureFixture) -
     f.write_text(json.dumps(rig))
     assert run_cli("check", "--anim", str(f)) == 2
     assert "vertex 1: skin weights sum to 0.5" in capsys.readouterr().err
+
+
+def test_check_anim_says_a_still_pose_is_one(tmp_path: Path, capsys: pytest.CaptureFixture) -> None:
+    """A rig whose keys are all at time 0 (or without tracks) was summarized as "0 s of
+    animation"."""
+    import json
+
+    from animrig import arm_json
+
+    rig = arm_json(3)
+    rig["animation"] = {"tracks": []}
+    f = tmp_path / "still.json"
+    f.write_text(json.dumps(rig))
+    assert run_cli("check", "--anim", str(f)) == 0
+    out = capsys.readouterr().out
+    assert out.rstrip().endswith("ok: 26 vertices, 3 bones, a still pose")
+    assert "0 s of animation" not in out

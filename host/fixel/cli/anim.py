@@ -70,7 +70,7 @@ def stream_anim(args: argparse.Namespace) -> int:
     lo, hi = rig.mesh.positions.min(axis=0), rig.mesh.positions.max(axis=0)
     centre, radius = (lo + hi) / 2, float(np.linalg.norm(hi - lo)) / 2 or 1.0
     note(args, f"{args.mesh}: {rig.mesh.vertex_count} vertices, {rig.skeleton.bone_count} bones, "
-               f"{rig.animation.duration:.3g} s of animation")
+               f"{rig.animation.describe()}")
     with connect(args, "sim://" if args.sim else None) as dev:
         info = dev.info
         if not info.features & (1 << 5):

@@ -158,7 +158,7 @@ def _check_rig(path: str) -> int:
         raise UsageError(f"{path}: the rig has no animation to play")
     mesh.quantize(rig.mesh, mesh.IDENTITY_FIT)
     print(f"{path}: ok: {rig.mesh.vertex_count} vertices, {rig.skeleton.bone_count} bones, "
-          f"{rig.animation.duration:.3g} s of animation")
+          f"{rig.animation.describe()}")
     return 0
 
 
