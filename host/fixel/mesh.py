@@ -387,13 +387,21 @@ def _obj_joined(data: bytes) -> bytes:
 
 def _stl_text(data: bytes) -> bytes:
     """An ASCII STL as trimesh reads it: without a UTF-8 byte order mark (it took the BOM for
-    a binary header) and with LF line ends (it refused CR-only ones). A binary STL, whose
-    80-byte header may hold anything, is left as it is."""
+    a binary header), with LF line ends (it refused CR-only ones) and in UTF-8 (a solid name
+    in a legacy 8-bit encoding, as Windows exporters write it, failed as "cannot parse as STL:
+    ModuleNotFoundError": trimesh needs an optional package to read such text). A binary STL,
+    whose 80-byte header may hold anything, is left as it is."""
     if len(data) >= 84 and len(data) == 84 + 50 * struct.unpack_from("<I", data, 80)[0]:
         return data
     text = data[len(codecs.BOM_UTF8):] if data.startswith(codecs.BOM_UTF8) else data
     if text.lstrip()[:5].lower() != b"solid":
         return data
+    try:
+        text.decode("utf-8")
+    except UnicodeDecodeError:  # only names hold such bytes: the numbers are ASCII
+        if b"\0" in text:  # a cut binary STL whose header starts with "solid": left as it is
+            return data
+        text = text.decode("latin-1").encode("utf-8")
     return text.replace(b"\r\n", b"\n").replace(b"\r", b"\n")
 
 

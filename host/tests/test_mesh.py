@@ -452,12 +452,15 @@ _ASCII_STL = (b"solid t\nfacet normal 0 0 1\nouter loop\nvertex 0 0 0\nvertex 1 
             b"property float x\nproperty float y\nproperty float z\nelement face 1\n"
             b"property list uchar int vertex_indices\nend_header\n"
             + struct.pack("<9f", 0, 0, 0, 1, 0, 0, 0, 1, 0) + struct.pack("<B3i", 3, 0, 1, 2)),
-], ids=["stl-bom", "stl-cr", "ply-cr", "ply-latin1-comment", "ply-binary-latin1-info"])
+    ("stl", _ASCII_STL.replace(b"solid t", b"solid caf\xe9 \x93q\x94").replace(b"\n", b"\r\n")),
+], ids=["stl-bom", "stl-cr", "ply-cr", "ply-latin1-comment", "ply-binary-latin1-info",
+        "stl-cp1252-name"])
 def test_valid_text_variants_load(tmp_path: Path, ext: str, data: bytes) -> None:
     """Refused with unclear messages: an ASCII STL after a UTF-8 byte order mark was taken for
     a binary one of 1818521189 triangles; CR-only line ends gave "cannot parse" (STL) and
     "the file has 0 rows: truncated" (PLY); a PLY header comment in Latin-1 "cannot parse as
-    PLY: UnicodeDecodeError"."""
+    PLY: UnicodeDecodeError"; an ASCII STL whose solid name is in Windows-1252 "cannot parse
+    as STL: ModuleNotFoundError: No module named 'charset_normalizer'"."""
     p = tmp_path / f"t.{ext}"
     p.write_bytes(data)
     m = fm.load(p)
@@ -546,6 +549,17 @@ def test_ply_negative_element_count_refused(tmp_path: Path, fmt: str) -> None:
     p = tmp_path / "neg.ply"
     p.write_bytes(head + body)
     with pytest.raises(InputError, match=r"neg\.ply: bad PLY element line 'element vertex -3'"):
+        fm.load(p)
+
+
+def test_cut_binary_stl_with_a_solid_header_keeps_its_sizes(tmp_path: Path) -> None:
+    """A binary STL whose header starts with "solid" and whose data is not UTF-8 is not read
+    as Latin-1 text: the sizes in the message are the file's own."""
+    tri = struct.pack("<12fH", 0, 0, 1, 0, 0, 0, 1.5, 0, 0, 0, 1.5, 0, 0)
+    p = tmp_path / "cut.stl"
+    p.write_bytes(b"solid exported".ljust(80, b" ") + struct.pack("<I", 2) + tri)
+    with pytest.raises(InputError, match=r"cut\.stl: binary STL header says 2 triangles \(184 "
+                                         r"bytes\), but the file has 134 bytes"):
         fm.load(p)
 
 
