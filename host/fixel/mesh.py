@@ -684,7 +684,10 @@ def _precheck_stl(data: bytes, name: str) -> None:
 def _ply_text(data: bytes) -> bytes:
     """A PLY as trimesh reads it: a header in UTF-8 (a comment or obj_info line in a legacy
     8-bit encoding made it refuse the file) and, for ASCII, LF line ends (with CR-only ones the
-    file was taken for an empty, truncated one). A binary body is never touched."""
+    file was taken for an empty, truncated one), without a UTF-8 byte order mark before "ply"
+    (refused as "not a PLY file"). A binary body is never touched."""
+    if data.startswith(codecs.BOM_UTF8 + b"ply"):
+        data = data[len(codecs.BOM_UTF8):]
     end = data.find(b"end_header")
     if end > 0:
         try:

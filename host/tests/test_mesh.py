@@ -453,14 +453,20 @@ _ASCII_STL = (b"solid t\nfacet normal 0 0 1\nouter loop\nvertex 0 0 0\nvertex 1 
             b"property list uchar int vertex_indices\nend_header\n"
             + struct.pack("<9f", 0, 0, 0, 1, 0, 0, 0, 1, 0) + struct.pack("<B3i", 3, 0, 1, 2)),
     ("stl", _ASCII_STL.replace(b"solid t", b"solid caf\xe9 \x93q\x94").replace(b"\n", b"\r\n")),
+    ("ply", b"\xef\xbb\xbf" + _ply_ascii_faces("3 0 1 2\n3 0 2 1\n").replace(b"\n", b"\r\n")),
+    ("ply", b"\xef\xbb\xbfply\nformat binary_little_endian 1.0\nelement vertex 3\n"
+            b"property float x\nproperty float y\nproperty float z\nelement face 1\n"
+            b"property list uchar int vertex_indices\nend_header\n"
+            + struct.pack("<9f", 0, 0, 0, 1, 0, 0, 0, 1, 0) + struct.pack("<B3i", 3, 0, 1, 2)),
 ], ids=["stl-bom", "stl-cr", "ply-cr", "ply-latin1-comment", "ply-binary-latin1-info",
-        "stl-cp1252-name"])
+        "stl-cp1252-name", "ply-bom-crlf", "ply-binary-bom"])
 def test_valid_text_variants_load(tmp_path: Path, ext: str, data: bytes) -> None:
     """Refused with unclear messages: an ASCII STL after a UTF-8 byte order mark was taken for
     a binary one of 1818521189 triangles; CR-only line ends gave "cannot parse" (STL) and
     "the file has 0 rows: truncated" (PLY); a PLY header comment in Latin-1 "cannot parse as
     PLY: UnicodeDecodeError"; an ASCII STL whose solid name is in Windows-1252 "cannot parse
-    as STL: ModuleNotFoundError: No module named 'charset_normalizer'"."""
+    as STL: ModuleNotFoundError: No module named 'charset_normalizer'"; a PLY after a UTF-8
+    byte order mark "not a PLY file, or its header is cut short"."""
     p = tmp_path / f"t.{ext}"
     p.write_bytes(data)
     m = fm.load(p)
