@@ -626,6 +626,8 @@ _STL_BAD_NUMBER = re.compile(rb"^[ \t]*(?:vertex|facet[ \t]+normal)(?![ \t]+" + 
 _STL_NUMBER_RE = re.compile(_OBJ_NUMBER)
 #: the first letter of each facet, vertex and endfacet line of an ASCII STL
 _STL_KEYWORD = re.compile(rb"^[ \t]*(f|v|e)(?:acet|ertex|ndfacet)\b", re.M | re.I)
+#: a facet line (a solid name may hold the word "facet")
+_STL_FACET_LINE = re.compile(rb"^[ \t]*facet\b", re.M | re.I)
 #: facets of 3 vertices each (endfacet optional: trimesh reads only the vertex lines)
 _STL_FACETS = re.compile(rb"(?:fvvve*)*")
 
@@ -669,9 +671,12 @@ def _precheck_stl(data: bytes, name: str) -> None:
         if len(data) == 84 + 50 * n:
             return
     head = data[:512].lstrip()
-    if head[:5].lower() == b"solid" and b"facet" in data[:4096].lower():
+    # text without a NUL byte is ASCII too, even with no facet: a binary STL always holds NULs
+    if head[:5].lower() == b"solid" and (b"facet" in data[:4096].lower() or b"\0" not in data):
         if b"endsolid" not in data[-256:].lower():
             raise InputError(f"{name}: ASCII STL without 'endsolid': the file is truncated")
+        if not _STL_FACET_LINE.search(data):  # once taken for a cut binary STL
+            raise InputError(f"{name}: ASCII STL without facets: the file has no triangles")
         _precheck_stl_ascii(data, name)
         return
     if len(data) < 84:

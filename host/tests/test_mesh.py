@@ -569,6 +569,26 @@ def test_cut_binary_stl_with_a_solid_header_keeps_its_sizes(tmp_path: Path) -> N
         fm.load(p)
 
 
+@pytest.mark.parametrize("data, match", [
+    (b"solid empty\nendsolid empty\n", r"ASCII STL without facets: the file has no triangles"),
+    (b"solid exported by a tool with a long name, and no facets at all\r\n"
+     b"endsolid exported by a tool with a long name\r\n",
+     r"ASCII STL without facets: the file has no triangles"),
+    (b"solid part_0001 written by the exporter of a modelling program\n"
+     b"endsolid part_0001 written by the exporter of a modelling program\n",
+     r"ASCII STL without facets: the file has no triangles"),
+    (b"solid cut right after its first line\n", r"ASCII STL without 'endsolid': the file is truncated"),
+], ids=["short", "name-with-facet", "long", "cut"])
+def test_ascii_stl_without_facets_refused_as_ascii(tmp_path: Path, data: bytes, match: str) -> None:
+    """An ASCII STL without a facet was taken for a binary one ("27 bytes is too short for an
+    STL file", from 84 bytes on "binary STL header says 1920409649 triangles"), or with the
+    word in its name, "no vertices found"."""
+    p = tmp_path / "none.stl"
+    p.write_bytes(data)
+    with pytest.raises(InputError, match=r"^" + re.escape(str(p)) + r": " + match + r"$"):
+        fm.load(p)
+
+
 def test_ascii_stl_vertex_without_three_numbers_refused(tmp_path: Path) -> None:
     """trimesh read the numbers of every vertex line as one list cut in threes: 'vertex 1 0'
     then 'vertex 0 1 0 0' loaded without a word as the triangle (0, 0, 0), (1, 0, 0),
