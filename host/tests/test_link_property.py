@@ -36,6 +36,7 @@ from typing import Callable, Dict, List, Optional, Set, Tuple
 import pytest
 
 from conftest import require
+from fakedevice import ResettingDevice
 from fixel import protocol as P
 from fixel.api import Device
 from fixel.link import DeviceError, DeviceReset, Link, RequestsLost
@@ -137,6 +138,16 @@ class Run:
             return
         if reset or self.link.session != old:
             self.resets += 0 if reset else 1
+            # the refusals of the session before that connect() kept (a reset it found itself,
+            # or ERRORs that came after a DeviceReset): named here, as DeviceReset names them and
+            # fixel.api does; not taken, the next call raised them, a LinkIOError when only the
+            # error count showed them
+            refused, unreported = self.link.take_reset_refusals()
+            for err in refused:
+                self.on_error(err)
+            if unreported:
+                era = self.resets - 1
+                self.lost_reports[era] = self.lost_reports.get(era, 0) + unreported
             self.restore()
         # replies of the connection before: wait_reply() hands them out until a request of
         # this one takes their number, so they are taken now
@@ -357,3 +368,28 @@ def test_every_request_ends_once(seed: int) -> None:
     run = bounded(seed)
     assert run.link.stats.retransmits > 0  # the faults did bite
     assert any(r.outcome == "refused" for r in run.reqs.values()) or run.lost_reports
+
+
+def test_a_reset_reconnect_found_names_its_refusals() -> None:
+    """A reset that connect() found itself (HELLO_INFO from a new session, no frame of it seen
+    before) while a refusal was only counted (its ERROR lost): connect() keeps it for
+    take_reset_refusals(), and Run.reconnect() did not take it, so the next send() raised it
+    as a LinkIOError that escaped the run (seed 3, now and then, on a loaded machine)."""
+    fake = ResettingDevice(lambda f, applied: False)
+
+    def refuse(f: P.Frame) -> None:
+        fake.error_count += 1  # counted in the ACK; no ERROR frame
+        return None
+
+    fake.answers[P.SET_MATRIX] = refuse
+    dev = Device(fake)
+    run = Run(random.Random(0), dev, dev.link)
+    assert run.send(P.SET_MATRIX, P.SetMatrix(5, 0, identity(1)).pack(), bad=True)
+    run.reconnect()  # the same session: its ACK, with the count, is taken in, nothing raised
+    fake.restart()
+    fake.error_count = 0
+    run.reconnect()  # finds the reset: the refusal is one of the old session's
+    assert run.resets == 1 and run.lost_reports == {0: 1}, run.events
+    assert [r.outcome for r in run.reqs.values() if r.key[0] == run.epoch] == [None] * 4
+    run.call(run.link.flush)
+    assert run.lost_reports == {0: 1}, run.events
