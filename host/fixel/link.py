@@ -23,7 +23,8 @@
 - The device answers a duplicate without applying it again, and a copy of the request it
   answered last with that answer again: wait_reply() of a request acknowledged without its
   reply sends it again (one of the last 64 acknowledged). For a number no request awaits an
-  answer for (never sent, or its answer taken already) it raises UsageError at once.
+  answer for (never sent, or its answer taken already) it raises UsageError at once; a copy
+  of a reply that comes after wait_reply() took the answer is dropped, not kept for another.
 - An error whose ERROR frame was lost shows in the error count of ACKs: the next send(),
   flush() or wait_reply() fetches it (LAST_ERROR) and raises it as a DeviceError. flush()
   sends a NOP when no ACK has counted the errors of every request sent (the last ones were
@@ -220,6 +221,9 @@ class Link:
         self._in_flight = 0
         # replies not taken yet, kept over connect() until a request takes their number again
         self._replies: Dict[int, P.Frame] = {}
+        # seqs whose reply wait_reply() handed out (recent ones only): a copy that comes later
+        # (a copy of the request, sent again, crossed the answer) is dropped, not kept
+        self._taken: "OrderedDict[int, None]" = OrderedDict()
         self._errors: Dict[int, P.ErrorReply] = {}
         # seqs whose ERROR was raised (recent ones only: a re-sent ERROR is not raised twice)
         self._raised: "OrderedDict[int, None]" = OrderedDict()
@@ -410,6 +414,7 @@ class Link:
         # what is known of the previous use of this number, 65536 requests ago (a reply that
         # came twice, an ERROR already raised), is not about this request
         self._replies.pop(seq, None)
+        self._taken.pop(seq, None)
         self._raised.pop(seq, None)
         self._fetches.pop(seq, None)
         self._dropped.pop(seq, None)
@@ -426,8 +431,7 @@ class Link:
     def wait_reply(self, seq: int, timeout: Optional[float] = None) -> P.Frame:
         limit = _deadline(timeout)
         if self._reset_seen is not None and seq in self._replies:
-            self._acked.pop(seq, None)
-            return self._replies.pop(seq)  # it came in before the reset: still the caller's
+            return self._take_reply(seq)  # it came in before the reset: still the caller's
         self._raise_reset_seen()
         if seq in self._dropped:
             # named here, so not again by the next call's RequestsLost; kept in _dropped, so a
@@ -437,6 +441,15 @@ class Link:
         self._await_answer(seq, limit)
         self._acked.pop(seq, None)  # answered: a second wait for it is a mistake, not a loss
         self._raise_errors(limit)
+        return self._take_reply(seq)
+
+    def _take_reply(self, seq: int) -> P.Frame:
+        """Hands out the reply to seq, once: a copy that comes later is not kept for a second
+        wait_reply(), which raises UsageError."""
+        self._acked.pop(seq, None)
+        self._taken[seq] = None
+        while len(self._taken) > 1024:
+            self._taken.popitem(last=False)
         return self._replies.pop(seq)
 
     def flush(self, timeout: Optional[float] = None) -> None:
@@ -699,7 +712,7 @@ class Link:
                     self._mark_raised(f.seq)  # counted by the device, and told of already
                 else:
                     self._errors.setdefault(f.seq, err)
-        elif f.type & P.REPLY:
+        elif f.type & P.REPLY and f.seq not in self._taken:
             self._replies[f.seq] = f
 
     def _ended_lost(self, seq: int) -> bool:

@@ -648,6 +648,24 @@ def test_waiting_for_a_reply_nobody_asked_for_fails_at_once() -> None:
         assert isinstance(result, UsageError) and f"seq {ask}" in str(result), result
 
 
+def test_copy_of_a_reply_taken_already_is_not_kept() -> None:
+    """A copy of a reply that came after wait_reply() had taken the answer (a copy of the
+    request, sent again, crossed it) was kept: a second wait_reply() of that number returned
+    the copy instead of raising UsageError, and the copy stayed until the number was reused."""
+    dev = FakeDevice(answers={P.STATS: struct.pack("<HH", 0, 0)})
+    link = Link(dev)
+    link.connect()
+    seq = link.next_seq
+    assert link.send(P.STATS, reply=True, timeout=2) is not None
+    # the device answers a copy of the request it answered last with that answer again
+    dev.write(b"\x00" + P.Frame(P.STATS, b"", link.session, seq).encode())
+    link.send(P.NOP)
+    link.flush(timeout=2)  # the copy of the reply is read in with the NOP's ACK
+    assert not dev._out
+    result = run_bounded(lambda: link.wait_reply(seq), 5)
+    assert isinstance(result, UsageError) and f"seq {seq}" in str(result), result
+
+
 class HoldFetchAnswer(Transport):
     """In front of a FakeDevice: holds back every answer to the first LAST_ERROR (its copies
     too) until release(); with release_with_next, they come just before the answer to the next
