@@ -291,6 +291,10 @@ class Link:
                               f"protocol's least is {P.DEFAULT_PAYLOAD}")
         self.info = info
         self.window = info.rx_window
+        # ACKs that did not move, and the gap retransmitted fast, were about the numbers of the
+        # connection before: after a reset the numbers start again, and a gap at the same one
+        # would be waited for until the timeout
+        self._last_ack, self._dup_acks, self._fast_for = -1, 0, -1
         self.max_payload = min(info.max_payload, self.want_payload)
         # the largest frame must fit the window, or nothing could ever be sent
         while self.max_payload > P.DEFAULT_PAYLOAD and P.wire_bytes(self.max_payload) + 1 > self.window:

@@ -1348,3 +1348,35 @@ def test_refusal_from_a_session_left_is_a_reset() -> None:
         link.flush(timeout=2)
     assert (raised.value.old_session, raised.value.new_session) == (dev.session + 0x101, first.session)
     assert link.stats.stale == 0
+
+
+class LoseNext(Between):
+    """Loses the next frame of type `typ` the host writes, each time .armed is set."""
+
+    def __init__(self, inner: Transport, typ: int) -> None:
+        super().__init__(inner)
+        self.typ, self.armed = typ, False
+
+    def write(self, data: bytes) -> None:
+        if self.armed and any(f.type == self.typ for f in P.FrameReader().feed(data)):
+            self.armed = False
+            return
+        super().write(data)
+
+
+def test_fast_retransmit_after_a_reset_connect_found() -> None:
+    """A frame lost after a reset at the same number as one lost before it: the device's
+    repeated ACKs asked for it at once, but the link remembered the fast retransmit it had
+    made for that number in the old session (connect() kept it) and waited for the timeout."""
+    dev = ResettingDevice(lambda f, applied: False)
+    t = LoseNext(dev, P.SET_OBJECT)
+    link = Link(t, min_rto=5.0, initial_rto=5.0)  # a retransmission by timeout: too late
+    for _ in range(2):  # the old session, then the new one (numbers from 0 again)
+        link.connect()  # the NOP takes seq 0
+        t.armed = True
+        link.send(P.SET_OBJECT, P.SetObject(0, 0).pack())  # seq 1, lost
+        for _ in range(2):  # each answered with an ACK that does not move
+            link.send(P.NOP)
+        link.flush(timeout=2)
+        assert not t.armed
+        dev.restart()  # found by the next connect() itself
