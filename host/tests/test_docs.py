@@ -192,3 +192,34 @@ def test_template_readme_names_what_a_port_changes() -> None:
     missing = [name for name in macros + variables
                if not re.search(r"(?<!\w)" + re.escape(name) + r"(?!\w)", steps)]
     assert not missing, f"{base}README.md: the porting steps do not name {missing}"
+
+
+def _summary_last_line(logdir: Path, suites: Dict[str, str]) -> str:
+    """The closing line tests/harness/summary.py prints for suites whose logs end in the
+    given counts (each suite exited 0)."""
+    for name, counts in suites.items():
+        (logdir / f"{name}.log").write_text(f"=== suite {name}\n{counts}\n")
+        (logdir / f"{name}.rc").write_text("0\n")
+    out = subprocess.run([sys.executable, str(REPO / "tests/harness/summary.py"), str(logdir),
+                          *suites], capture_output=True, text=True, timeout=60).stdout
+    return out.strip().splitlines()[-1]
+
+
+def test_readme_make_test_closing_line_is_what_summary_prints(tmp_path: Path) -> None:
+    """README.md's `make test` line quotes the summary's closing line, N for each number and
+    [...] around a part that only some runs print; it matches what summary.py prints with and
+    without skipped tests (the skipped count was left out, so a run with a skipped test ended
+    otherwise than README.md says)."""
+    first = _code_blocks(_read("README.md"), "sh")[0]
+    line = next(ln for ln in first.splitlines() if ln.startswith("make test"))
+    quoted = re.search(r'ends with "([^"]+)"', line)
+    assert quoted, f"README.md: `{line}` quotes no closing line"
+    pattern = re.escape(quoted.group(1)).replace("N", r"\d+").replace(r"\[", "(?:").replace(r"\]", ")?")
+    runs = {"all passed": {"unit": "12 passed, 0 failed"},
+            "one skipped": {"unit": "12 passed, 0 failed", "host": "7 passed, 2 skipped in 0.5s"}}
+    for what, suites in runs.items():
+        run_dir = tmp_path / what.replace(" ", "_")
+        run_dir.mkdir()
+        last = _summary_last_line(run_dir, suites)
+        assert re.fullmatch(pattern, last), \
+            f'README.md says `make test` ends with "{quoted.group(1)}"; with {what} it ends "{last}"'
