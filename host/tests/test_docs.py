@@ -223,3 +223,25 @@ def test_readme_make_test_closing_line_is_what_summary_prints(tmp_path: Path) ->
         last = _summary_last_line(run_dir, suites)
         assert re.fullmatch(pattern, last), \
             f'README.md says `make test` ends with "{quoted.group(1)}"; with {what} it ends "{last}"'
+
+
+def test_bluepill_readme_flash_figure_is_the_build() -> None:
+    """The Blue Pill README's "about N KB of the 64 KB flash" is its ELF's flash (text, exidx
+    and data, as `make size` counts it) rounded to KiB (it said 31 with the build at 29.7)."""
+    import importlib.util
+
+    from conftest import BUILD, require, require_tool
+
+    elf = BUILD / "arm/m3-os-typical/boards/bluepill-st7789.elf"
+    require(elf.exists(), f"{elf} not built (make fw-boards)")
+    size_tool = require_tool("arm-none-eabi-size")
+    spec = importlib.util.spec_from_file_location("size_report", REPO / "tests/emu/size_report.py")
+    assert spec and spec.loader
+    sr = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(sr)
+    secs = sr.section_sizes(size_tool, elf)
+    flash = sum(secs.get(s, 0) for s in sr.FLASH_SECTIONS)
+    said = re.search(r"about\s+(\d+) KB of the 64 KB flash", _read("firmware/boards/bluepill-st7789/README.md"))
+    assert said, "firmware/boards/bluepill-st7789/README.md: the flash figure is gone"
+    assert int(said.group(1)) == round(flash / 1024), \
+        f"bluepill-st7789 README says about {said.group(1)} KB of flash; the build takes {flash} bytes"
