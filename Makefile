@@ -1,6 +1,6 @@
 # Fixel: one target per thing people do.
 #   make demo    build the simulator and render the demo scene (PPM + PNG)
-#   make test    every test; ends with "N passed, N failed"
+#   make test    every test; ends with "N passed, N failed[, N skipped]"
 #   make bench   benchmarks; figures go to tests/bench/results.json and RESULTS.md
 #   make fw      cross-compile the firmware for Cortex-M
 #   make size    flash and RAM of the firmware configurations

@@ -205,15 +205,24 @@ def _summary_last_line(logdir: Path, suites: Dict[str, str]) -> str:
     return out.strip().splitlines()[-1]
 
 
-def test_readme_make_test_closing_line_is_what_summary_prints(tmp_path: Path) -> None:
-    """README.md's `make test` line quotes the summary's closing line, N for each number and
-    [...] around a part that only some runs print; it matches what summary.py prints with and
-    without skipped tests (the skipped count was left out, so a run with a skipped test ended
-    otherwise than README.md says)."""
+def _make_test_lines() -> Dict[str, str]:
+    """Where a user reads what `make test` ends with: README.md's first commands and the
+    Makefile's header, which `make help` (the default goal) prints."""
     first = _code_blocks(_read("README.md"), "sh")[0]
-    line = next(ln for ln in first.splitlines() if ln.startswith("make test"))
+    makefile = [ln for ln in _read("Makefile").splitlines() if ln.startswith("#")]
+    return {"README.md": next(ln for ln in first.splitlines() if ln.startswith("make test")),
+            "Makefile (make help)": next(ln for ln in makefile if re.match(r"#\s+make test\s", ln))}
+
+
+@pytest.mark.parametrize("where", ["README.md", "Makefile (make help)"])
+def test_make_test_closing_line_is_what_summary_prints(tmp_path: Path, where: str) -> None:
+    """The `make test` line quotes the summary's closing line, N for each number and [...]
+    around a part that only some runs print; it matches what summary.py prints with and
+    without skipped tests (the skipped count was left out, so a run with a skipped test ended
+    otherwise than the line says)."""
+    line = _make_test_lines()[where]
     quoted = re.search(r'ends with "([^"]+)"', line)
-    assert quoted, f"README.md: `{line}` quotes no closing line"
+    assert quoted, f"{where}: `{line}` quotes no closing line"
     pattern = re.escape(quoted.group(1)).replace("N", r"\d+").replace(r"\[", "(?:").replace(r"\]", ")?")
     runs = {"all passed": {"unit": "12 passed, 0 failed"},
             "one skipped": {"unit": "12 passed, 0 failed", "host": "7 passed, 2 skipped in 0.5s"}}
@@ -222,7 +231,8 @@ def test_readme_make_test_closing_line_is_what_summary_prints(tmp_path: Path) ->
         run_dir.mkdir()
         last = _summary_last_line(run_dir, suites)
         assert re.fullmatch(pattern, last), \
-            f'README.md says `make test` ends with "{quoted.group(1)}"; with {what} it ends "{last}"'
+            f'{where} says `make test` ends with "{quoted.group(1)}"; with {what} it ends "{last}"'
+
 
 
 def test_bluepill_readme_flash_figure_is_the_build() -> None:
