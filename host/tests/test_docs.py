@@ -255,3 +255,28 @@ def test_bluepill_readme_flash_figure_is_the_build() -> None:
     assert said, "firmware/boards/bluepill-st7789/README.md: the flash figure is gone"
     assert int(said.group(1)) == round(flash / 1024), \
         f"bluepill-st7789 README says about {said.group(1)} KB of flash; the build takes {flash} bytes"
+
+
+def test_adding_a_command_example_runs_as_a_module_of_its_own(
+        tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
+    """The example of host/README.md "Adding a command", saved as a new module and listed in
+    COMMAND_MODULES, adds its command with its options (without its imports it stopped at
+    NameError: argparse, then command and connect)."""
+    import argparse
+
+    import fixel.cli as cli
+
+    block = _code_blocks(_read("host/README.md").split("## Adding a command", 1)[1], "python")[0]
+    (tmp_path / "readme_ping_cmd.py").write_text(block)
+    monkeypatch.syspath_prepend(str(tmp_path))
+    monkeypatch.setattr(cli, "COMMANDS", dict(cli.COMMANDS))
+    monkeypatch.setattr(cli, "COMMAND_MODULES", cli.COMMAND_MODULES + ["readme_ping_cmd"])
+    try:
+        parser = cli.build_parser()
+    finally:
+        sys.modules.pop("readme_ping_cmd", None)
+    sub = next(a for a in parser._actions if isinstance(a, argparse._SubParsersAction))
+    name = re.search(r'@command\("([^"]+)"', block)
+    assert name and name.group(1) in sub.choices
+    opts = {s for act in sub.choices[name.group(1)]._actions for s in act.option_strings}
+    assert {"--count", "--port", "--timeout"} <= opts
