@@ -500,6 +500,10 @@ def _object(i: int, node: _Node, meshes: Dict[str, MeshEntry], textures: Dict[st
     if singular:
         field_ = f["matrix"] if "matrix" in f else f["scale"] if "scale" in f else node
         raise field_.err(f"{singular}: the object would be drawn flat or not at all")
+    lost = _shape_lost(model, "the model matrix")
+    if lost:
+        field_ = f["matrix"] if "matrix" in f else f["scale"] if "scale" in f else node
+        raise field_.err(f"{lost}: the object would be drawn distorted")
     tex = None
     if "texture" in f:
         tex = f["texture"].text()
@@ -540,6 +544,9 @@ def _camera(node: _Node) -> np.ndarray:
         singular = _singular(view, 3, "the view matrix")
         if singular:
             raise f["view"].err(f"{singular}: the scene would be drawn flat or not at all")
+        lost = _shape_lost(view, "the view matrix")
+        if lost:
+            raise f["view"].err(f"{lost}: the scene would be drawn distorted")
         return view
     if "eye" not in f:
         raise node.err("a camera needs \"view\" (4x4) or \"eye\" (with \"target\", \"up\")")
@@ -660,6 +667,42 @@ def _singular(m: np.ndarray, n: int, what: str, fields: Sequence[str] = ()) -> O
     src = f" (from {fields[r]})" if r < len(fields) and fields[r] else ""
     return (f"{what} rounds to a singular one in Q16.16: entry [{r}][{c}] = {m[r, c]:g}{src} "
             f"becomes 0 (magnitudes below 7.6e-06 round to 0)")
+
+
+# Past singularity, a matrix whose 3x3 part is only a few Q16.16 steps wide also changes its
+# shape when rounded: a cube rotated 20 degrees and scaled by 2e-5 (1.3 steps) was drawn as a
+# squashed box turned the wrong way, without a word. A uniform scale lost to rounding only
+# changes the size, so the shape is compared up to one: the rounded part may differ from the
+# given one times the best uniform factor by at most 1/64 of its largest entry.
+SHAPE_TOLERANCE = 1.0 / 64
+
+
+def _distorted(exact: np.ndarray, rounded: np.ndarray, what: str) -> Optional[str]:
+    """Why rounded (the 3x3 part as the device gets it, in units of 1.0) is not exact (3x3) up
+    to a uniform scale, within SHAPE_TOLERANCE of its largest entry; None if it is, or if
+    either is all zeros (_singular speaks of those)."""
+    big = float(np.abs(rounded).max())
+    norm = float((exact * exact).sum())
+    if big == 0 or norm == 0:
+        return None
+    factor = float((rounded * exact).sum()) / norm
+    err = np.abs(rounded - factor * exact)
+    r, c = (int(i) for i in np.unravel_index(int(np.argmax(err)), err.shape))
+    if err[r, c] <= SHAPE_TOLERANCE * big:
+        return None
+    return (f"{what} loses its shape in Q16.16: entry [{r}][{c}] = {exact[r, c]:g} becomes "
+            f"{rounded[r, c]:g}, its largest entry being {big:g} (a Q16.16 step is 1.5e-05; "
+            f"scale the mesh's positions instead)")
+
+
+def _shape_lost(m: np.ndarray, what: str) -> Optional[str]:
+    """_distorted for the 3x3 part of m as to_q16 rounds it; None if m has no Q16.16 value."""
+    try:
+        q = mx.to_q16(m)
+    except ValueError:
+        return None
+    rounded = np.asarray(q, dtype=np.float64).reshape(4, 4).T[:3, :3] / mx.Q16_ONE
+    return _distorted(np.asarray(m, dtype=np.float64)[:3, :3], rounded, what)
 
 
 #: the fields each row of a projection matrix comes from, for messages

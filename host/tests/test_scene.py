@@ -357,3 +357,32 @@ def test_projection_singular_for_the_device_display() -> None:
                                          r"the projection matrix rounds to a singular one in "
                                          r"Q16\.16: entry \[0\]\[0\] = "):
         fs.check_limits(sc, SimpleNamespace(width=2048, height=1), "s.json")
+
+
+@pytest.mark.parametrize("doc, match", [
+    ({"objects": [{"mesh": "t", "rotate": [20, 30, 0], "scale": 2e-5}]},
+     r"objects\[0\]\.scale: the model matrix loses its shape in Q16\.16: entry \[0\]\[2\] = "
+     r"9\.39693e-06 becomes 1\.52588e-05, .*: the object would be drawn distorted"),
+    ({"objects": [{"mesh": "t", "matrix": [3e-5, 1e-5, 0, 0, -1e-5, 3e-5, 0, 0, 0, 0, 1e-4, 0,
+                                           0, 0, 0, 1]}]},
+     r"objects\[0\]\.matrix: the model matrix loses its shape in Q16\.16: entry \[\d\]\[\d\]"),
+    ({"objects": [{"mesh": "t"}], "camera": {"view": [3e-5, 1e-5, 0, 0, -1e-5, 3e-5, 0, 0,
+                                                      0, 0, 1e-4, 0, 0, 0, -3, 1]}},
+     r"camera\.view: the view matrix loses its shape in Q16\.16: .*: the scene would be drawn "
+     r"distorted"),
+], ids=["rotated-scale", "matrix", "view"])
+def test_matrix_distorted_in_q16_refused(doc: Dict[str, Any], match: str) -> None:
+    """A 3x3 part a few Q16.16 steps wide kept a non-zero determinant but lost its shape: a
+    rotated cube scaled by 2e-5 (1.3 steps) was drawn as a squashed box turned the wrong way,
+    and nothing said why."""
+    with pytest.raises(InputError, match=r"^s\.json: " + match):
+        _parse({"meshes": {"t": _TRI}, **doc})
+
+
+def test_matrix_small_with_its_shape_loads() -> None:
+    """What keeps its shape within 1/64 loads: a uniform or axis scale (only the size
+    rounds), a rotated scale of 1e-3, a rotation whose cosine is 6e-17."""
+    sc = _parse({"meshes": {"t": _TRI}, "objects": [
+        {"mesh": "t", "scale": 1e-5}, {"mesh": "t", "scale": [2e-5, 1, 3e-5]},
+        {"mesh": "t", "rotate": [20, 30, 0], "scale": 1e-3}, {"mesh": "t", "rotate": [90, 0, 0]}]})
+    assert len(sc.objects) == 4
