@@ -624,6 +624,12 @@ def _check_q16(root: _Node, sc: Scene) -> None:
         mx.to_q16(sc.view)
     except ValueError as e:
         raise InputError(f"{root.file}: camera: view matrix: {e}") from None
+    view_q = mx.to_q16(sc.view)
+    for i, o in enumerate(sc.objects):
+        lost = _view_model_lost(mx.to_q16(o.model), view_q) if o.visible else None
+        if lost:
+            raise InputError(f"{root.file}: objects[{i}] ({o.name}): {lost}: the object would be "
+                             f"drawn distorted (its lighting and culling use this product)")
     # The display's aspect ratio is known here only if the scene states it; check_limits
     # checks again with the device's.
     w, h = (sc.width, sc.height) if sc.width and sc.height else (1, 1)
@@ -703,6 +709,29 @@ def _shape_lost(m: np.ndarray, what: str) -> Optional[str]:
         return None
     rounded = np.asarray(q, dtype=np.float64).reshape(4, 4).T[:3, :3] / mx.Q16_ONE
     return _distorted(np.asarray(m, dtype=np.float64)[:3, :3], rounded, what)
+
+
+def _round16(v: int) -> int:
+    """v / 65536 rounded to nearest, ties away from zero, as q16_round64_sat."""
+    return (v + (0x7FFF if v < 0 else 0x8000)) >> 16
+
+
+def _view_model_lost(model: Sequence[int], view: Sequence[int]) -> Optional[str]:
+    """Whether view * model's 3x3 part (column-major Q16.16, as sent) as the renderer forms it
+    for lighting and culling (firmware/core/mat4.c q16_mat4_mul: each entry's exact sum rounded
+    once, to nearest) is singular or has lost its shape where the exact product of the two
+    has not: each fine alone (a view scaled by 1e-3, a model by 1e-2), their product can be a
+    few Q16.16 steps wide."""
+    rounded = [[_round16(sum(view[j * 4 + r] * model[c * 4 + j] for j in range(4)))
+                for c in range(3)] for r in range(3)]
+    exact = (np.asarray(view, dtype=np.float64).reshape(4, 4).T
+             @ np.asarray(model, dtype=np.float64).reshape(4, 4).T)[:3, :3] / 2.0**32
+    what = "view * model, as the device rounds it to Q16.16,"
+    if _det(rounded) == 0:
+        if abs(float(np.linalg.det(exact))) > 0:
+            return f"{what} is singular (magnitudes below 7.6e-06 round to 0)"
+        return None
+    return _distorted(exact, np.asarray(rounded, dtype=np.float64) / mx.Q16_ONE, what)
 
 
 #: the fields each row of a projection matrix comes from, for messages

@@ -386,3 +386,21 @@ def test_matrix_small_with_its_shape_loads() -> None:
         {"mesh": "t", "scale": 1e-5}, {"mesh": "t", "scale": [2e-5, 1, 3e-5]},
         {"mesh": "t", "rotate": [20, 30, 0], "scale": 1e-3}, {"mesh": "t", "rotate": [90, 0, 0]}]})
     assert len(sc.objects) == 4
+
+
+@pytest.mark.parametrize("model, match", [
+    ({"rotate": [20, 30, 0], "scale": 0.01}, r"loses its shape in Q16\.16: entry"),
+    ({"scale": [0.004, 0.004, 1]}, r"is singular"),
+], ids=["distorted", "singular"])
+def test_view_times_model_lost_in_q16_refused(model: Dict[str, Any], match: str) -> None:
+    """A view scaled by 1e-3 and a model by 1e-2 each keep their shape, but the device forms
+    view * model in Q16.16 for lighting and culling, 6.5 steps wide: the lit object came out
+    shaded as another shape, and nothing said why."""
+    view = [1e-3, 0, 0, 0, 0, 1e-3, 0, 0, 0, 0, 1e-3, 0, 0, 0, -3e-3, 1]
+    obj: Dict[str, Any] = {"mesh": "t", "name": "tiny", **model}
+    doc = {"meshes": {"t": _TRI}, "objects": [obj], "camera": {"view": view}}
+    with pytest.raises(InputError, match=r"^s\.json: objects\[0\] \(tiny\): view \* model, as "
+                                         r"the device rounds it to Q16\.16, " + match):
+        _parse(doc)
+    obj["visible"] = False  # the device does not draw it
+    _parse(doc)
