@@ -124,7 +124,11 @@ def look_at(eye: Sequence[float], target: Sequence[float], up: Sequence[float]) 
     if fn == 0.0:
         raise ValueError("camera eye and target are the same point")
     f /= fn
-    u = np.asarray(up, dtype=np.float64)
+    # up normalized first: the test below is on the sine of its angle to f, so a short up
+    # (0, 1e-13, 0) is not taken for a parallel one
+    u = unit(up)
+    if not u.any():
+        raise ValueError("camera up vector is zero")
     s = np.cross(f, u)
     sn = float(np.linalg.norm(s))
     if sn < 1e-12:

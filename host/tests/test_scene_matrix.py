@@ -60,3 +60,12 @@ def test_q16_quantization() -> None:
     with pytest.raises(ValueError, match="non-finite"):
         mx.q16(float("nan"))
     assert np.allclose(mx.from_column_major(np.arange(16.0)), np.arange(16.0).reshape(4, 4).T)
+
+
+def test_look_at_takes_a_short_up_and_names_a_zero_one() -> None:
+    """A short up vector was refused as parallel to the view direction, and a zero one was
+    called parallel too."""
+    assert np.allclose(mx.look_at((5, 0, 0), (0, 0, 0), (0, 1e-13, 0)),
+                       mx.look_at((5, 0, 0), (0, 0, 0), (0, 1, 0)))
+    with pytest.raises(ValueError, match="camera up vector is zero"):
+        mx.look_at((0, 0, 3), (0, 0, 0), (0, 0, 0))
