@@ -125,6 +125,9 @@ class NativeImage:
 
 T = TypeVar("T")
 Matrix = Union[np.ndarray, Sequence[Sequence[float]]]
+# What _rgb takes: 0xRRGGBB as an int or a numpy integer (a colour read from an array), or
+# (r, g, b) as a sequence or an array.
+Colour = Union[int, "np.integer[Any]", Sequence[int], np.ndarray]
 ProgressFn = Callable[[int, int], None]
 
 
@@ -224,7 +227,7 @@ def _decode(typ: int, unpack: Callable[[bytes], T], payload: bytes) -> T:
         raise VerifyError(f"{P.type_name(typ)} answered with a reply that does not decode: {e}") from None
 
 
-def _rgb(c: Union[int, Sequence[int]]) -> int:
+def _rgb(c: Colour) -> int:
     """0xRRGGBB, or (r, g, b) of 0..255 (more items, as an alpha, are ignored). Out of range
     is refused: masked or shifted into the next channel, it was another colour."""
     if isinstance(c, (int, np.integer)) and not isinstance(c, bool):
@@ -791,7 +794,7 @@ class Device:
 
     # ------------------------------------------------------------------ scene
     def set_object(self, object_id: int, mesh_id: int, *, visible: bool = True,
-                   color: Union[int, Sequence[int]] = 0xFFFFFF, specular: Union[int, Sequence[int]] = 0,
+                   color: Colour = 0xFFFFFF, specular: Colour = 0,
                    shininess: int = 16, shade: int = 0, cull: int = 1, persp: int = 0,
                    depth_test: bool = True, depth_write: bool = True, texture: Optional[int] = None) -> None:
         """Binds object_id to a committed mesh with a material (render.h fxl_material_t:
@@ -823,7 +826,8 @@ class Device:
         self._command(P.SET_MATRIX, payload)
         self._matrices[object_id] = payload
 
-    def set_camera(self, view: Matrix, proj: Matrix, *, q16: bool = False) -> None:
+    def set_camera(self, view: Union[Matrix, Sequence[int]], proj: Union[Matrix, Sequence[int]], *,
+                   q16: bool = False) -> None:
         payload = P.SetCamera(_check_affine("view matrix", _matrix_q16(view, q16, "view matrix")),
                                _check_projection(_matrix_q16(proj, q16, "projection"))).pack()
         self._command(P.SET_CAMERA, payload)

@@ -110,12 +110,11 @@ def test_matrix_ranges_are_the_devices(sim_dev: Device, which: str, i: int, v: i
     m = _eye_with(i, v)
     if which == "proj":  # every entry below 256.0, the last row too
         ok = abs(v) < LIM_LINEAR
-    # set_camera(q16=True) takes 16 integers as set_matrix does; its annotation says matrices only
     calls: Dict[str, Tuple[Callable[[], None], int, Union[P.SetMatrix, P.SetCamera]]] = {
         "model": (lambda: sim_dev.set_matrix(0, m, q16=True), P.SET_MATRIX, P.SetMatrix(0, 0, m)),
-        "view": (lambda: sim_dev.set_camera(m, EYE_Q16, q16=True),  # type: ignore[arg-type]
+        "view": (lambda: sim_dev.set_camera(m, EYE_Q16, q16=True),
                  P.SET_CAMERA, P.SetCamera(m, EYE_Q16)),
-        "proj": (lambda: sim_dev.set_camera(EYE_Q16, m, q16=True),  # type: ignore[arg-type]
+        "proj": (lambda: sim_dev.set_camera(EYE_Q16, m, q16=True),
                  P.SET_CAMERA, P.SetCamera(EYE_Q16, m))}
     call, typ, msg = calls[which]
     if ok:

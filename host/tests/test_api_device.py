@@ -482,8 +482,7 @@ def test_colours_neither_number_nor_sequence_refused(colour: Any) -> None:
 def test_colour_as_numpy_integer() -> None:
     """np.int64(0xFF8000) (a colour taken from an array) failed with a bare IndexError."""
     fake = FakeDevice()
-    # a numpy integer, which set_object takes though its annotation says int
-    Device(fake).set_object(0, 0, color=np.int64(0xFF8000),  # type: ignore[arg-type]
+    Device(fake).set_object(0, 0, color=np.int64(0xFF8000),
                             specular=np.array([1, 2, 3], np.uint8))
     obj = P.SetObject.unpack(fake.received[-1].payload)
     assert (obj.color, obj.specular) == (0xFF8000, 0x010203)
