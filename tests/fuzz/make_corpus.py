@@ -91,11 +91,11 @@ def main() -> None:
     poses = [[q(1), 0, 0, 0, 0, 0, 0], [c45, 0, 0, c45, q(0.5), 0, 0]]  # w x y z, translation
     skel = struct.pack("<HBB2b", 0, 2, 0, -1, 0)
 
-    def bones(first: int, mode: int, rows: list) -> bytes:
+    def bones(first: int, mode: int, rows: list[list[int]]) -> bytes:
         return struct.pack("<HBBBBBB", 0, first, len(rows), mode, 0, 0, 0) + b"".join(
             struct.pack(f"<{len(r)}i", *r) for r in rows)
 
-    def weights(fmt: int, first: int, rows: list) -> bytes:
+    def weights(fmt: int, first: int, rows: list[tuple[list[int], list[int]]]) -> bytes:
         return struct.pack("<HBBHH", 0, fmt, 0, first, len(rows)) + b"".join(
             struct.pack("<4B", *b) + struct.pack("<4B" if fmt == 0 else "<4H", *w) for b, w in rows)
 
