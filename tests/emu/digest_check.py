@@ -61,8 +61,8 @@ def main() -> int:
                 print(f"ok {name} on {cpu}: digest {want} equals the host's")
                 passed += 1
             else:
-                got = got_m.group(1) if got_m else "none (run failed?)"
-                print(f"not ok {name} on {cpu}: digest {got}, host {want}")
+                shown = got_m.group(1) if got_m else "none (run failed?)"
+                print(f"not ok {name} on {cpu}: digest {shown}, host {want}")
                 failed += 1
     print(f"digest-check: {passed} passed, {failed} failed")
     return 1 if failed else 0

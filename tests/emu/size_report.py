@@ -28,6 +28,7 @@ import re
 import subprocess
 import sys
 from pathlib import Path
+from typing import Any
 
 GOALS = {
     "minimal_code": 6 * 1024,      # renderer code, minimal configuration
@@ -165,7 +166,7 @@ def main() -> int:
         if unknown:
             ap.error(f"unknown goal(s) {', '.join(sorted(unknown))}; goals: {', '.join(GOALS)}")
     arm = Path(args.build) / "arm"
-    doc: dict = {"cpu": "cortex-m0", "opt": "-Os", "configs": {}, "features": {}, "boards": {}}
+    doc: dict[str, Any] = {"cpu": "cortex-m0", "opt": "-Os", "configs": {}, "features": {}, "boards": {}}
 
     print("Renderer configurations, Cortex-M0 -Os, --gc-sections. Renderer code = what "
           "fxl_renderer_init and")
