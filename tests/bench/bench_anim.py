@@ -58,8 +58,8 @@ def callgrind(host: str, fn: str, mode: str, a: int, n: int) -> tuple[int, str]:
         return int(m.group(1)), r.stdout.strip()
 
 
-def host_rows(host: str) -> dict[str, float]:
-    out = {}
+def host_rows(host: str) -> dict[str, float | str]:
+    out: dict[str, float | str] = {}
     for name, fn, mode, a, n, _ in ROWS:
         full, res_full = callgrind(host, fn, mode, a, n)
         base, _ = callgrind(host, fn, mode, a, 0)
@@ -68,14 +68,14 @@ def host_rows(host: str) -> dict[str, float]:
     return out
 
 
-def arm_rows(elf: str, cpu: str) -> dict[str, float]:
+def arm_rows(elf: str, cpu: str) -> dict[str, float | str]:
     from ucount import CortexM
 
     emu = CortexM(elf, cpu=cpu)
     setup, _ = emu.call("bench_anim_setup", limit=200_000_000)
     if setup != 3 * N_SKIN:
         raise AssertionError(f"{elf}: setup loaded {setup} weight sets, expected {3 * N_SKIN}")
-    out = {}
+    out: dict[str, float | str] = {}
     for name, fn, _mode, a, n, _ in ROWS:
         r, full = emu.call(fn, a, n, limit=500_000_000)
         _, base = emu.call(fn, a, 0, limit=500_000_000)
@@ -94,7 +94,7 @@ def main() -> int:
     ap.add_argument("--variant", nargs=3, action="append", default=[], metavar=("NAME", "ELF", "FLAGS"))
     args = ap.parse_args()
 
-    results: dict[str, dict] = {"host": host_rows(args.host)}
+    results: dict[str, dict[str, float | str]] = {"host": host_rows(args.host)}
     for name, elf, _flags in args.variant:
         results[name] = arm_rows(elf, name.split("-")[0])
     # the same scene and data everywhere: the results must agree
