@@ -19,10 +19,10 @@ import json
 import sys
 import time
 from pathlib import Path
-from typing import Any, Optional
+from typing import Any, Optional, Sequence
 
 
-def default_dir(meta: dict) -> str:
+def default_dir(meta: dict[str, Any]) -> str:
     """The build folder of the default configuration, named as run_bench.py names it."""
     k = meta.get("default_knobs", {})
     return (f"d{k.get('FXL_DEPTH_BITS', 16)}-r{k.get('FXL_RECIP_METHOD', 0)}"
@@ -101,7 +101,7 @@ def dominates(q: tuple[float, ...], p: tuple[float, ...], tie: float = COST_TIE)
     return cost_le and err_le and (cost_lt or err_lt)
 
 
-def pareto(points: list[tuple[float, ...]], tie: float = COST_TIE) -> list[int]:
+def pareto(points: Sequence[tuple[float, ...]], tie: float = COST_TIE) -> list[int]:
     """Indices of the points no other point dominates."""
     return [i for i, p in enumerate(points)
             if not any(dominates(q, p, tie) for j, q in enumerate(points) if j != i)]
@@ -150,7 +150,7 @@ class Report:
             self.h(f"- The default host program as one compiler command (run_bench.py builds the same objects "
                    f"once per configuration and links them): `{m['build_host_default']}`; the Cortex-M0 image: "
                    f"`{m.get('build_m0_default', '')}`.")
-        if (self.render or {}).get("cpu_seconds"):
+        if self.render and self.render.get("cpu_seconds"):
             self.h(f"- This run of `run_bench.py` took {self.render.get('seconds')} s wall and "
                    f"{self.render.get('cpu_seconds')} s of CPU (all processes; load average at the end "
                    f"{', '.join(f'{x:.1f}' for x in self.render.get('load_average', []))}).")

@@ -35,7 +35,7 @@ import tempfile
 import time
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any, Optional
+from typing import Any, Callable, Optional
 
 import numpy as np
 
@@ -72,6 +72,8 @@ def config_defaults(names: tuple[str, ...]) -> dict[str, int]:
 
 DEFAULT_KNOBS = config_defaults(("FXL_SUBPIXEL_BITS", "FXL_DEPTH_BITS", "FXL_TRIG_TABLE_BITS",
                                  "FXL_RECIP_METHOD"))
+# A build configuration: the knobs of fixel_config.h, (name, value) sorted by name (hashable).
+Knobs = tuple[tuple[str, int], ...]
 PERSP = ["exact", "subdiv", "affine"]
 PERSP_LABEL = {"exact": "exact", "subdiv": "span-16", "affine": "affine"}
 FMT = {"rgb565le": 0, "rgb565": 1, "rgb888": 2}
@@ -88,7 +90,7 @@ def log(msg: str) -> None:
     print(f"[bench {time.strftime('%H:%M:%S')}] {msg}", flush=True)
 
 
-def sh(cmd: list[str], **kw: Any) -> subprocess.CompletedProcess:
+def sh(cmd: list[str], **kw: Any) -> subprocess.CompletedProcess[str]:
     return subprocess.run(cmd, cwd=ROOT, capture_output=True, text=True, **kw)
 
 
@@ -260,7 +262,7 @@ class Run:
     scene: str
     w: int = 320
     h: int = 240
-    knobs: tuple = tuple(sorted(DEFAULT_KNOBS.items()))
+    knobs: Knobs = tuple(sorted(DEFAULT_KNOBS.items()))
     fmt: str = "rgb565"
     band: int = 0
     persp: Optional[str] = None
@@ -320,7 +322,7 @@ class Run:
 SCENES: list[str] = []
 
 
-def knobs_t(**over: int) -> tuple:
+def knobs_t(**over: int) -> Knobs:
     k = dict(DEFAULT_KNOBS)
     k.update(over)
     return tuple(sorted(k.items()))
@@ -541,8 +543,8 @@ def read_ppm(path: Path) -> np.ndarray:
 
 
 def image_error(ours: np.ndarray, ref: np.ndarray, clear: Optional[np.ndarray] = None) -> dict[str, float]:
-    a = ours.astype(np.int32)
-    b = ref.astype(np.int32)
+    a: np.ndarray = ours.astype(np.int32)
+    b: np.ndarray = ref.astype(np.int32)
     diff = np.abs(a - b).max(axis=2)
     bg = b[0, 0] if clear is None else clear
     covered = (np.abs(b - bg).max(axis=2) > 0) | (np.abs(a - bg).max(axis=2) > 0)
@@ -569,7 +571,8 @@ class Reference:
     the default build: the reference does not depend on the renderer's knobs)."""
 
     def __init__(self) -> None:
-        self.cache: dict[tuple, tuple[np.ndarray, np.ndarray]] = {}
+        self.cache: dict[tuple[str, int, int, Optional[str], Optional[str], Optional[int], Optional[int]],
+                         tuple[np.ndarray, np.ndarray]] = {}
 
     def image(self, run: Run) -> tuple[np.ndarray, np.ndarray]:
         key = (run.scene, run.w, run.h, run.cull, run.shade, run.depth, run.texture)
@@ -649,7 +652,7 @@ class Suite:
             log(s)
             self.res["notes"].append(s)
 
-    def par(self, fn: Any, items: list) -> list:
+    def par(self, fn: Any, items: list[Any]) -> list[Any]:
         """fn over items on the pool; a failing item gives None and a note."""
         def safe(x: Any) -> Any:
             try:
@@ -702,13 +705,13 @@ class Suite:
         pts.append((knobs_t(FXL_RECIP_METHOD=1), "exact"))
         default = (knobs_t(), "exact")
 
-        def one_knob(pt: tuple) -> bool:
+        def one_knob(pt: tuple[Knobs, str]) -> bool:
             k, p = dict(pt[0]), pt[1]
             diff = sum(1 for kk in DEFAULT_KNOBS if k[kk] != DEFAULT_KNOBS[kk]) + (p != "exact")
             return diff <= 1
         runs = [(pt, Run(s, knobs=pt[0], persp=pt[1])) for pt in pts for s in scenes]
 
-        def one(item: tuple) -> dict[str, Any]:
+        def one(item: tuple[tuple[Knobs, str], Run]) -> dict[str, Any]:
             pt, run = item
             cg = callgrind(run)
             row = {"knobs": dict(pt[0]), "persp": PERSP_LABEL[pt[1]], "scene": run.scene,
@@ -984,15 +987,20 @@ def main() -> int:
         table_scenes = [x for x in ("cube", "big12", "large12", "lit1000") if x in SCENES]
     parts = a.only.split(",") if a.only else ["scenes", "grid", "float", "features", "dirty", "bands",
                                               "fps", "goal1000", "same"]
-    steps = [("scenes", lambda: (s.scene_table(table_scenes), s.goals())),
-             ("grid", lambda: s.grid(grid_scenes, [x for x in grid_scenes if x != "tris8000"])),
-             ("float", lambda: s.float_vs_fixed([x for x in ("large12", "lit1000", "move") if x in SCENES])),
-             ("features", s.features),
-             ("dirty", s.dirty),
-             ("bands", lambda: s.bands(["large12", "tris8000"])),
-             ("fps", lambda: s.fps(table_scenes)),
-             ("goal1000", s.goal_1000),
-             ("same", s.check_same_image)]
+
+    def scenes_part() -> None:
+        s.scene_table(table_scenes)
+        s.goals()
+    steps: list[tuple[str, Callable[[], object]]] = [
+        ("scenes", scenes_part),
+        ("grid", lambda: s.grid(grid_scenes, [x for x in grid_scenes if x != "tris8000"])),
+        ("float", lambda: s.float_vs_fixed([x for x in ("large12", "lit1000", "move") if x in SCENES])),
+        ("features", s.features),
+        ("dirty", s.dirty),
+        ("bands", lambda: s.bands(["large12", "tris8000"])),
+        ("fps", lambda: s.fps(table_scenes)),
+        ("goal1000", s.goal_1000),
+        ("same", s.check_same_image)]
     for name, fn in steps:
         if name not in parts:
             continue

@@ -14,6 +14,7 @@ import subprocess
 import sys
 import tempfile
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 
@@ -79,7 +80,7 @@ def program(exe: str) -> None:
                     check(e["psnr_db"] > 25, f"{s}: float baseline against the reference {e}")
 
 
-def run_json(exe: str, args: list[str], what: str) -> dict | None:
+def run_json(exe: str, args: list[str], what: str) -> dict[str, Any] | None:
     """Runs render_bench with args; its last output line (JSON), or None after a failed check."""
     r = subprocess.run([exe] + args, capture_output=True, text=True)
     check(r.returncode == 0, f"{what}: render_bench exit {r.returncode} {r.stderr[-300:]}")
