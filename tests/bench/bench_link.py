@@ -13,6 +13,7 @@ Writes tests/bench/link_results.json and prints a table.
 """
 from __future__ import annotations
 
+import argparse
 import json
 import platform
 import sys
@@ -86,6 +87,10 @@ def bench_mode(rate: int) -> Dict[str, float]:
 
 
 def main() -> int:
+    ap = argparse.ArgumentParser(description=(__doc__ or "").split("\n\n")[0].replace("\n", " "))
+    ap.add_argument("--out", type=Path, default=HERE / "link_results.json",
+                    help="results file (default: tests/bench/link_results.json)")
+    a = ap.parse_args()
     if not sim_binary().exists():
         print(f"bench-link: simulator not built ({sim_binary()})")
         return 1
@@ -97,7 +102,7 @@ def main() -> int:
     }
     out = {"method": __doc__.strip().splitlines()[0], "machine": platform.platform(),
            "results": results, "goals": goals}
-    (HERE / "link_results.json").write_text(json.dumps(out, indent=2) + "\n")
+    a.out.write_text(json.dumps(out, indent=2) + "\n")
     print(f"{'mode':<14}{'upload B/s':>14}{'% of raw':>10}{'matrices/s':>12}{'payload':>9}{'window':>8}{'retx':>6}{'overruns':>9}")
     for mode, r in results.items():
         share = f"{100 * r['upload_share_of_raw']:.1f}" if r["rate_bytes_per_s"] else "-"
@@ -105,7 +110,7 @@ def main() -> int:
               f"{r['max_payload']:>9.0f}{r['window_bytes']:>8.0f}{r['retransmits']:>6.0f}{r['device_overruns']:>9.0f}")
     for goal, ok in goals.items():
         print(f"  goal {goal}: {'met' if ok else 'NOT met'}")
-    print(f"results written to {HERE / 'link_results.json'}")
+    print(f"results written to {a.out}")
     return 0
 
 

@@ -19,7 +19,7 @@ import json
 import sys
 import time
 from pathlib import Path
-from typing import Any, Optional, Sequence
+from typing import Any, Dict, Optional, Sequence, Tuple
 
 
 def default_dir(meta: dict[str, Any]) -> str:
@@ -106,6 +106,15 @@ def pareto(points: Sequence[tuple[float, ...]], tie: float = COST_TIE) -> list[i
     return [i for i, p in enumerate(points)
             if not any(dominates(q, p, tie) for j, q in enumerate(points) if j != i)]
 
+
+
+def link_goal_cells(goal: str, slow: Dict[str, Any]) -> Tuple[str, str]:
+    """The goal and result cells of one link goal of bench_link.py, from its 921600-baud row."""
+    if goal.startswith("upload") and "upload_share_of_raw" in slow:
+        return ">= 90% of the raw byte rate", f"{100 * float(slow['upload_share_of_raw']):.1f}%"
+    if goal.startswith("matrix") and "matrix_updates_per_s" in slow:
+        return ">= 500 matrix updates/s", f"{float(slow['matrix_updates_per_s']):,.0f}/s"
+    return "", ""
 
 class Report:
     def __init__(self, d: Path) -> None:
@@ -685,8 +694,10 @@ class Report:
                        num(v.get("retransmits"), 0), num(v.get("device_overruns"), 0)]
                       for k, v in d["results"].items()]))
         self.h("")
+        slow = d["results"].get("921600 baud") or {}
         for k, v in (d.get("goals") or {}).items():
-            self.headline.append([f"link: {k}", "", "", pf(bool(v))])
+            goal, measured = link_goal_cells(k, slow)
+            self.headline.append([f"link: {k}", goal, measured, pf(bool(v))])
 
     def anim_part(self) -> None:
         d = self.anim
