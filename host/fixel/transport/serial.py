@@ -13,12 +13,16 @@ try:
 except ImportError:  # pragma: no cover - pyserial is a dependency
     _pyserial = None  # type: ignore[assignment]
 
+#: The rate of the boards' UART links (the Blue Pill's USART1 behind a USB-serial bridge).
+#: USB CDC ports, ptys and socket:// ignore it.
+DEFAULT_BAUD = 115200
+
 
 class SerialTransport(Transport):
     IS_AVAILABLE = _pyserial is not None
     UNAVAILABLE_REASON = "pyserial is not installed (pip install pyserial)"
 
-    def __init__(self, url: str, baudrate: int = 921600, exclusive: bool = True) -> None:
+    def __init__(self, url: str, baudrate: int = DEFAULT_BAUD, exclusive: bool = True) -> None:
         if _pyserial is None:
             raise NoDeviceError(self.UNAVAILABLE_REASON)
         self.url = url
