@@ -4,12 +4,15 @@ from __future__ import annotations
 import os
 import re
 import termios
+import threading
+import time
 import tty
 from pathlib import Path
-from typing import Iterator, Tuple
+from typing import Iterator, List, Tuple
 
 import pytest
 
+from fixel.errors import LinkIOError
 from fixel.transport.serial import SerialTransport
 
 REPO = Path(__file__).resolve().parents[2]
@@ -44,5 +47,31 @@ def test_tty_opens_at_the_boards_uart_rate(pty_pair: Tuple[int, str]) -> None:
         speed = getattr(termios, f"B{baud}")
         attrs = termios.tcgetattr(t._port_or_raise().fileno())
         assert (attrs[4], attrs[5]) == (speed, speed)
+    finally:
+        t.close()
+
+
+def test_write_to_a_device_that_takes_nothing_times_out(pty_pair: Tuple[int, str]) -> None:
+    """A device that stops reading (hung firmware, a stopped simulator) left write() blocked
+    for ever once the tty's buffer was full: pyserial's write has no timeout by default."""
+    _, path = pty_pair
+    t = SerialTransport(path, exclusive=False)
+    errors: List[BaseException] = []
+
+    def write() -> None:
+        try:
+            t.write(bytes(1 << 20))
+        except BaseException as e:  # noqa: B036 - handed to the test thread
+            errors.append(e)
+
+    th = threading.Thread(target=write, daemon=True)
+    start = time.monotonic()
+    th.start()
+    th.join(15.0)  # the transport gives up after 5 s without progress
+    try:
+        assert not th.is_alive(), "write() still blocked"
+        assert len(errors) == 1 and isinstance(errors[0], LinkIOError), errors
+        assert path in str(errors[0]) and "took no more data" in str(errors[0])
+        assert time.monotonic() - start < 15.0
     finally:
         t.close()

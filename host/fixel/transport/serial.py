@@ -21,12 +21,18 @@ DEFAULT_BAUD = 115200
 class SerialTransport(Transport):
     IS_AVAILABLE = _pyserial is not None
     UNAVAILABLE_REASON = "pyserial is not installed (pip install pyserial)"
+    #: Seconds one write() may wait for the device to take its bytes. The link never has more
+    #: in flight than the device's receive buffer (under 0.5 s of bytes at 115200 baud), so a
+    #: write that waits this long is a device that stopped reading: without a bound, pyserial
+    #: blocks for ever once the tty's buffer is full.
+    WRITE_TIMEOUT = 5.0
 
     def __init__(self, url: str, baudrate: int = DEFAULT_BAUD, exclusive: bool = True) -> None:
         if _pyserial is None:
             raise NoDeviceError(self.UNAVAILABLE_REASON)
         self.url = url
-        kwargs: dict[str, Any] = {"baudrate": baudrate, "timeout": 0}
+        kwargs: dict[str, Any] = {"baudrate": baudrate, "timeout": 0,
+                                  "write_timeout": self.WRITE_TIMEOUT}
         if "://" not in url:
             kwargs["exclusive"] = exclusive
         try:
@@ -63,6 +69,10 @@ class SerialTransport(Transport):
         port = self._port_or_raise()
         try:
             port.write(data)
+        except _pyserial.SerialTimeoutException:
+            raise LinkIOError(f"{self.url}: write timed out: the device took no more data within "
+                              f"{self.WRITE_TIMEOUT:.0f} s (is it hung, or not reading its "
+                              f"port?)") from None
         except (OSError, _pyserial.SerialException) as exc:
             raise LinkIOError(f"{self.url}: write failed: {exc}") from exc
 
