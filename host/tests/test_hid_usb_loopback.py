@@ -220,3 +220,34 @@ def test_hid_write_without_progress_fails() -> None:
         t.write(bytes(100))
     assert Dev.writes == 1
     t.close()
+
+
+OTHER_HID_SCRIPT = r"""
+import sys, types
+other = types.ModuleType("hid")  # PyPI "hid" (ctypes): hid.Device and hid.enumerate, no hid.device
+other.Device = object
+other.enumerate = lambda vid=0, pid=0: []
+sys.modules["hid"] = other
+from fixel.errors import NoDeviceError
+from fixel.transport import open_transport, hid
+print("available", hid.HidTransport.IS_AVAILABLE)
+try:
+    open_transport("hid://1209:0001")
+except NoDeviceError as e:
+    print("refused:", e)
+"""
+
+
+def test_other_hid_module_is_refused_clearly() -> None:
+    """PyPI's "hid" package installs a module named hid too, without hidapi's hid.device: the
+    transport took it for hidapi and opening a device raised a bare AttributeError."""
+    import subprocess
+    import sys
+
+    r = subprocess.run([sys.executable, "-c", OTHER_HID_SCRIPT], capture_output=True, text=True,
+                       timeout=60)
+    assert r.returncode == 0, r.stderr
+    lines = r.stdout.splitlines()
+    assert lines[0] == "available False"
+    assert lines[1].startswith("refused: hid://1209:0001: ") and "not hidapi's" in lines[1]
+    assert "pip install 'fixel[hid]'" in lines[1]

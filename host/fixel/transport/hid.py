@@ -22,7 +22,14 @@ except ImportError as _e:  # pragma: no cover - depends on the environment
     _hid = None
     _WHY = f"hidapi is not installed ({_e}); pip install 'fixel[hid]'"
 else:
-    _WHY = ""
+    if callable(getattr(_hid, "device", None)):
+        _WHY = ""
+    else:
+        # PyPI's "hid" package (ctypes, hid.Device) installs a module of the same name
+        _WHY = (f"the module 'hid' found ({getattr(_hid, '__file__', None) or 'built in'}) is "
+                f"not hidapi's: it has no hid.device; pip uninstall hid, then pip install "
+                f"'fixel[hid]'")
+        _hid = None
 
 REPORT_BYTES = 64
 DATA_BYTES = REPORT_BYTES - 1
