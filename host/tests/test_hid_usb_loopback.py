@@ -251,3 +251,46 @@ def test_other_hid_module_is_refused_clearly() -> None:
     assert lines[0] == "available False"
     assert lines[1].startswith("refused: hid://1209:0001: ") and "not hidapi's" in lines[1]
     assert "pip install 'fixel[hid]'" in lines[1]
+
+
+class KernelDriverBackend(FakeBackend):
+    """A backend whose interface 0 is bound to a kernel driver, as cdc_acm or usbhid would be."""
+
+    def __init__(self, devices: List[Any], attach_fails: bool = False) -> None:
+        super().__init__(devices)
+        self.bound = True
+        self.attach_fails = attach_fails
+        self.calls: List[str] = []
+
+    def is_kernel_driver_active(self, dev_handle: Any, intf: int) -> bool:
+        return self.bound
+
+    def detach_kernel_driver(self, dev_handle: Any, intf: int) -> None:
+        self.calls.append(f"detach {intf}")
+        self.bound = False
+
+    def attach_kernel_driver(self, dev_handle: Any, intf: int) -> None:
+        self.calls.append(f"attach {intf}")
+        if self.attach_fails:
+            raise usb.core.USBError("No such device", error_code=-4, errno=19)
+        self.bound = True
+
+    def release_interface(self, dev_handle: Any, intf: int) -> None:
+        self.calls.append(f"release {intf}")
+
+
+def test_usb_close_gives_the_interface_back_to_its_kernel_driver(echo: EchoServer) -> None:
+    """The kernel driver detached to claim the interface stayed detached after close: the
+    device's tty or hidraw node was gone until it was plugged in again."""
+    be = KernelDriverBackend([BulkBridge(echo.addr)])
+    t = tusb.UsbTransport("usb://1209:0001", backend=be)
+    assert be.calls == ["detach 0"] and not be.bound
+    t.close()
+    assert be.calls == ["detach 0", "release 0", "attach 0"] and be.bound
+    t.close()
+    assert be.calls == ["detach 0", "release 0", "attach 0"]
+    # unplugged before close: the attach fails and close still ends quietly
+    be = KernelDriverBackend([BulkBridge(echo.addr)], attach_fails=True)
+    t = tusb.UsbTransport("usb://1209:0001", backend=be)
+    t.close()
+    assert be.calls == ["detach 0", "release 0", "attach 0"]

@@ -51,6 +51,7 @@ class UsbTransport(PacketTransport):
         o = parse_url(url)
         self._dev: Optional[Any] = find_device(o["vid"], o["pid"], backend)
         self._buf = bytearray()
+        self._detached = False  # a kernel driver was detached to claim the interface
         try:
             self._setup(o)
         except usb.core.USBError as exc:
@@ -81,6 +82,7 @@ class UsbTransport(PacketTransport):
             try:
                 if dev.is_kernel_driver_active(self.interface):
                     dev.detach_kernel_driver(self.interface)
+                    self._detached = True
             except (NotImplementedError, usb.core.USBError):
                 pass
             usb.util.claim_interface(dev, self.interface)
@@ -119,7 +121,16 @@ class UsbTransport(PacketTransport):
         self._buf += bytes(got)
 
     def _release(self, dev: Any) -> None:
-        usb.util.dispose_resources(dev)
+        try:
+            if self._detached:
+                # hand the interface back to the kernel driver detached at open (a CDC tty, a
+                # hidraw node), which would otherwise stay gone until the board is replugged
+                usb.util.release_interface(dev, self.interface)
+                dev.attach_kernel_driver(self.interface)
+        except (NotImplementedError, usb.core.USBError):
+            pass  # unplugged, or the driver is gone: nothing to give back
+        finally:
+            usb.util.dispose_resources(dev)
 
 
 def _open(url: str) -> Transport:
