@@ -294,3 +294,27 @@ def test_usb_close_gives_the_interface_back_to_its_kernel_driver(echo: EchoServe
     t = tusb.UsbTransport("usb://1209:0001", backend=be)
     t.close()
     assert be.calls == ["detach 0", "release 0", "attach 0"]
+
+
+@pytest.mark.parametrize("path", [
+    r"\\?\HID#VID_1209&PID_0001#7&2a3b4c5d&0&0000#{4d1e55b2-f16f-11cf-88cb-001111000030}",
+    "DevSrvsID:4294969121",  # macOS
+    "IOService:/AppleACPIPlatformExpert/PCI0@0/XHC1@14/Fixel@14100000",  # older macOS hidapi
+    "0001:0005:00",  # hidapi's libusb backend
+    "/dev/hidraw3",
+])
+def test_hid_paths_of_every_platform(path: str, echo: EchoServer) -> None:
+    """Only Linux's /dev/hidrawN survived the URL: a Windows path was cut at its '?' and '#',
+    and a macOS one was read as a bad VID:PID."""
+    url = "hid://" + path  # hid:///dev/hidraw3 for the Linux one
+    assert thid.parse_url(url) == {"path": path}
+    opened: List[bytes] = []
+
+    class PathHid(FakeHid):
+        def open_path(self, p: bytes) -> None:
+            opened.append(p)
+            super().open_path(p)
+
+    t = thid.HidTransport(url, device_factory=lambda: PathHid(echo.addr))
+    t.close()
+    assert opened == [path.encode()]

@@ -1,14 +1,17 @@
-"""USB HID transport through hidapi: the byte stream in 64-byte reports.
+r"""USB HID transport through hidapi: the byte stream in 64-byte reports.
 
 Each report carries one length byte and up to 63 bytes of stream data:
     report id 0 | length n (1..63) | n data bytes | zero padding to 64
 so a write is 65 bytes (hidapi takes the report id first) and a read returns the 64-byte
 report without its id. Reads always pass a timeout: hidapi's timeout 0 would block forever.
 
-URLs: hid://VID:PID (hex), hid://VID:PID?serial=SN, hid:///dev/hidraw3 (a hidapi path).
+URLs: hid://VID:PID (hex), hid://VID:PID?serial=SN, or hid:// and a hidapi path as
+hid.enumerate() gives it: hid:///dev/hidraw3, hid://DevSrvsID:4294969121,
+hid://\\?\HID#VID_1209&PID_0001#...
 """
 from __future__ import annotations
 
+import re
 from typing import Any, Callable, Dict, List, Optional
 from urllib.parse import parse_qs, urlsplit
 
@@ -55,19 +58,27 @@ def decode_report(report: bytes) -> bytes:
     return bytes(report[1:1 + n])
 
 
+#: What a VID:PID looks like, bad digits included (refused with a message): one colon between
+#: two short words. hidapi's paths are longer or have more colons, slashes or backslashes.
+_VID_PID_LIKE = re.compile(r"[^:/\\?#]{1,4}:[^:/\\?#]{1,4}")
+
+
 def parse_url(url: str) -> Dict[str, Any]:
-    """hid://1209:0001?serial=X -> {"vid", "pid", "serial"}; hid:///dev/hidraw0 -> {"path"}."""
-    u = urlsplit(url)
-    if u.scheme != "hid":
+    r"""hid://1209:0001?serial=X -> {"vid", "pid", "serial"}; anything else after hid:// is a
+    hidapi path, taken as it is: hid:///dev/hidraw0 (Linux), hid://DevSrvsID:4294969121 (macOS),
+    hid://\\?\HID#VID_1209&PID_0001#... (Windows, whose '?' and '#' are not URL syntax)."""
+    scheme, sep, rest = url.partition("://")
+    if scheme.lower() != "hid" or not sep:
         raise UsageError(f"not a hid:// URL: {url!r}")
-    q = {k: v[-1] for k, v in parse_qs(u.query).items()}
-    if u.netloc:
+    u = urlsplit(url)
+    if _VID_PID_LIKE.fullmatch(u.netloc) and u.path in ("", "/"):
         from ..usbutil import parse_vid_pid
 
+        q = {k: v[-1] for k, v in parse_qs(u.query).items()}
         vid, pid = parse_vid_pid(u.netloc)
         return {"vid": vid, "pid": pid, "serial": q.get("serial")}
-    if u.path:
-        return {"path": u.path}
+    if rest:
+        return {"path": rest}
     raise UsageError(f"hid URL needs VID:PID or a path: {url!r}")
 
 
