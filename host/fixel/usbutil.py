@@ -83,3 +83,10 @@ def explain(e: BaseException) -> str:
     if code == errno.ETIMEDOUT:
         return f"{e}: timed out"
     return str(e)
+
+
+def explain_unsupported(e: NotImplementedError) -> str:
+    """What pyusb's NotImplementedError (LIBUSB_ERROR_NOT_SUPPORTED) means when libusb opens a
+    device: on Windows, a device without a libusb-capable driver."""
+    return (f"libusb cannot open it on this system ({e}); on Windows, give the device the "
+            f"WinUSB driver (for example with Zadig)")

@@ -318,3 +318,21 @@ def test_hid_paths_of_every_platform(path: str, echo: EchoServer) -> None:
     t = thid.HidTransport(url, device_factory=lambda: PathHid(echo.addr))
     t.close()
     assert opened == [path.encode()]
+
+
+class NoWinUsbBackend(FakeBackend):
+    """libusb on Windows for a device without the WinUSB driver: opening it is
+    LIBUSB_ERROR_NOT_SUPPORTED, which pyusb raises as NotImplementedError."""
+
+    def open_device(self, dev: Any) -> Any:
+        raise NotImplementedError("Operation not supported or unimplemented on this platform")
+
+
+def test_usb_device_libusb_cannot_open_is_named(echo: EchoServer) -> None:
+    """pyusb raises NotImplementedError, not USBError, when libusb cannot open the device (no
+    WinUSB driver on Windows): it escaped as a bare traceback."""
+    with pytest.raises(NoDeviceError) as ei:
+        tusb.UsbTransport("usb://1209:0001", backend=NoWinUsbBackend([BulkBridge(echo.addr)]))
+    msg = str(ei.value)
+    assert msg.startswith("cannot use USB device usb://1209:0001: ") and "WinUSB" in msg
+    assert ei.value.exit_code == 3

@@ -10,7 +10,7 @@ from typing import Any, Dict, Optional
 from urllib.parse import parse_qs, urlsplit
 
 from ..errors import LinkIOError, NoDeviceError, UsageError
-from ..usbutil import HAVE_PYUSB, explain, find_device, parse_vid_pid
+from ..usbutil import HAVE_PYUSB, explain, explain_unsupported, find_device, parse_vid_pid
 from . import Transport, register
 from .packet import PacketTransport
 
@@ -57,6 +57,10 @@ class UsbTransport(PacketTransport):
         except usb.core.USBError as exc:
             self._dev = None
             raise NoDeviceError(f"cannot use USB device {url}: {explain(exc)}") from None
+        except NotImplementedError as exc:  # pyusb's LIBUSB_ERROR_NOT_SUPPORTED
+            self._dev = None
+            raise NoDeviceError(f"cannot use USB device {url}: "
+                                f"{explain_unsupported(exc)}") from None
 
     def _setup(self, o: Dict[str, Any]) -> None:
         dev = self._device()
