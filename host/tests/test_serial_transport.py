@@ -1,6 +1,7 @@
 """The serial transport on a pty: what it sets up on the tty, and how it fails."""
 from __future__ import annotations
 
+import errno
 import os
 import re
 import termios
@@ -11,8 +12,9 @@ from pathlib import Path
 from typing import Iterator, List, Tuple
 
 import pytest
+import serial
 
-from fixel.errors import LinkIOError
+from fixel.errors import LinkIOError, NoDeviceError
 from fixel.transport.serial import SerialTransport
 
 REPO = Path(__file__).resolve().parents[2]
@@ -75,3 +77,29 @@ def test_write_to_a_device_that_takes_nothing_times_out(pty_pair: Tuple[int, str
         assert time.monotonic() - start < 15.0
     finally:
         t.close()
+
+
+def test_busy_and_forbidden_ports_say_what_to_do(pty_pair: Tuple[int, str],
+                                                 monkeypatch: pytest.MonkeyPatch) -> None:
+    """A port another program holds said "[Errno 11] Could not exclusively lock port ...:
+    Resource temporarily unavailable", and one the user may not open said only "Permission
+    denied": neither said what to do."""
+    _, path = pty_pair
+    first = SerialTransport(path)
+    try:
+        with pytest.raises(NoDeviceError) as ei:
+            SerialTransport(path)
+        assert str(ei.value).startswith(f"cannot open {path}: ")
+        assert "another program has the port open" in str(ei.value)
+    finally:
+        first.close()
+    SerialTransport(path).close()  # free again once the first one closed
+
+    def forbidden(url: str, **kw: object) -> None:
+        raise serial.SerialException(errno.EACCES, f"could not open port {url}: [Errno 13] "
+                                                   f"Permission denied: {url!r}")
+
+    monkeypatch.setattr(serial, "serial_for_url", forbidden)
+    with pytest.raises(NoDeviceError, match="dialout group") as ei:
+        SerialTransport("/dev/ttyUSB0")
+    assert "/dev/ttyUSB0" in str(ei.value) and ei.value.exit_code == 3

@@ -1,6 +1,7 @@
 """Serial transport through pyserial's serial_for_url: ttys, ptys, socket://, rfc2217://, loop://."""
 from __future__ import annotations
 
+import errno
 import select
 import time
 from typing import Any, Optional
@@ -16,6 +17,18 @@ except ImportError:  # pragma: no cover - pyserial is a dependency
 #: The rate of the boards' UART links (the Blue Pill's USART1 behind a USB-serial bridge).
 #: USB CDC ports, ptys and socket:// ignore it.
 DEFAULT_BAUD = 115200
+
+
+def _open_hint(exc: BaseException) -> str:
+    """What to do about the errors of opening a port that users meet most."""
+    code = getattr(exc, "errno", None)
+    if code in (errno.EAGAIN, errno.EWOULDBLOCK, errno.EBUSY):  # EAGAIN: the exclusive flock
+        return ("; another program has the port open (a serial monitor, ModemManager, another "
+                "fixel): close it")
+    if code == errno.EACCES:
+        return ("; permission denied: on Linux add your user to the dialout group (uucp on "
+                "Arch) and log in again")
+    return ""
 
 
 class SerialTransport(Transport):
@@ -38,7 +51,7 @@ class SerialTransport(Transport):
         try:
             self._port: Optional[Any] = _pyserial.serial_for_url(url, **kwargs)
         except (OSError, ValueError, _pyserial.SerialException) as exc:
-            raise NoDeviceError(f"cannot open {url}: {exc}") from exc
+            raise NoDeviceError(f"cannot open {url}: {exc}{_open_hint(exc)}") from exc
 
     def _port_or_raise(self) -> Any:
         if self._port is None:
