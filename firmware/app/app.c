@@ -326,9 +326,12 @@ static void handle_hello(fxl_app_t *app, const proto_header_t *h, const uint8_t 
         send_error_counted(app, h->seq, h->type, PROTO_E_LENGTH, "HELLO payload must be 8 bytes", 0);
         return;
     }
+    /* min(host's wish, device's limit), and never below 256: a wish under 256 (a host with
+     * small buffers) gets 256, not the device's whole limit */
     app->max_payload = app->cfg.max_payload;
-    if (hello.max_payload >= PROTO_DEFAULT_PAYLOAD && hello.max_payload < app->max_payload)
-        app->max_payload = hello.max_payload;
+    if (hello.max_payload < app->max_payload)
+        app->max_payload = hello.max_payload > PROTO_DEFAULT_PAYLOAD ? hello.max_payload
+                                                                     : PROTO_DEFAULT_PAYLOAD;
     memset(&info, 0, sizeof info);
     info.proto_version = PROTO_VERSION;
     info.pixel_format = app->cfg.panel.format;

@@ -317,6 +317,34 @@ static void test_hello(void)
     FXT_CHECK_EQ_I(err_of(f), PROTO_E_LENGTH);
 }
 
+/* HELLO negotiates min(host's wish, device's limit), at least 256: a wish below 256 gets 256
+ * (and a 300-byte request is then over it), not the device's whole limit. */
+static void test_hello_small_wish(void)
+{
+    static uint8_t big[300];
+    uint8_t p[PROTO_HELLO_BYTES];
+    proto_hello_t h;
+    proto_hello_info_t info;
+    frame_t *f;
+    uint16_t wish[3] = {0, 100, 255};
+    int i;
+    for (i = 0; i < 3; i++) {
+        setup(8);
+        h.host_features = 0;
+        h.max_payload = wish[i];
+        h.reserved = 0;
+        proto_encode_hello(&h, p, sizeof p);
+        f = xfer_raw(PROTO_HELLO, 0, 0, p, sizeof p);
+        FXT_CHECK(f && f->h.type == PROTO_HELLO_INFO);
+        if (!f)
+            return;
+        FXT_CHECK_EQ_I(proto_decode_hello_info(f->payload, f->h.length, &info), PROTO_OK);
+        FXT_CHECK_EQ_I(info.max_payload, PROTO_DEFAULT_PAYLOAD);
+        memset(big, 0x5A, sizeof big);
+        FXT_CHECK_EQ_I(err_of(xfer(PROTO_MESH_WRITE, big, sizeof big)), PROTO_E_TOO_LARGE);
+    }
+}
+
 static void test_upload_duplicates_and_gaps(void)
 {
     uint8_t blob[256];
@@ -1214,6 +1242,7 @@ static void test_session_mix(void)
 int main(void)
 {
     FXT_RUN(test_hello);
+    FXT_RUN(test_hello_small_wish);
     FXT_RUN(test_upload_duplicates_and_gaps);
     FXT_RUN(test_validation_keeps_state);
     FXT_RUN(test_reserved_fields_refused);

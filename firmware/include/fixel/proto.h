@@ -201,7 +201,7 @@ typedef struct proto_hello {        /* HELLO */
 typedef struct proto_hello_info {   /* HELLO_INFO; header.session = session, header.ack = next seq */
     uint8_t proto_version;
     uint8_t pixel_format;           /* render.h pixel format code */
-    uint16_t max_payload;           /* negotiated: min(host's wish, device's limit) */
+    uint16_t max_payload;           /* negotiated: min(host's wish, device's limit), >= 256 */
     uint32_t rx_window;             /* credits: wire bytes the device buffers unacknowledged */
     uint16_t width, height;
     uint32_t mesh_memory;           /* bytes of mesh store in total */
