@@ -379,6 +379,10 @@ static void dispatch(fxl_app_t *app, const proto_header_t *h, const uint8_t *pay
     if (h->type == PROTO_NOP) {
         err = h->length == 0 ? PROTO_OK : PROTO_E_LENGTH;
         reply.msg = "NOP has no payload";
+    } else if (h->type == PROTO_LAST_ERROR && h->length != 0) {
+        /* refused like NOP's and STATS': a later version may give LAST_ERROR an argument */
+        err = PROTO_E_LENGTH;
+        reply.msg = "LAST_ERROR has no payload";
     } else if (h->type == PROTO_LAST_ERROR) {
         uint8_t pay[PROTO_ERROR_MIN_BYTES + PROTO_MAX_MSG];
         size_t n = proto_encode_error(&app->last_error, pay, sizeof pay);

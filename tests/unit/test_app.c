@@ -405,6 +405,7 @@ static void test_validation_keeps_state(void)
     uint8_t blob[256], p[8];
     size_t n;
     frame_t *f;
+    uint16_t before;
     setup(8);
     hello();
     n = tri_blob(blob, 0, 0);
@@ -458,6 +459,16 @@ static void test_validation_keeps_state(void)
     /* LAST_ERROR repeats the last one */
     f = xfer(PROTO_LAST_ERROR, p, 0);
     FXT_CHECK_EQ_I(err_of(f), PROTO_E_MESH);
+    /* it has no payload: one with a payload is refused (E_LENGTH, counted) like NOP's, and
+     * is then the last error itself */
+    before = app.error_count;
+    f = xfer(PROTO_LAST_ERROR, p, 3);
+    FXT_CHECK_EQ_I(err_of(f), PROTO_E_LENGTH);
+    FXT_CHECK(f && f->payload[1] == PROTO_LAST_ERROR && (proto_get16(f->payload + 2) & PROTO_ERROR_FRAME) == 0);
+    FXT_CHECK_EQ_I(app.error_count, (uint16_t)(before + 1));
+    f = xfer(PROTO_LAST_ERROR, p, 0);
+    FXT_CHECK_EQ_I(err_of(f), PROTO_E_LENGTH);
+    FXT_CHECK(f && f->payload[1] == PROTO_LAST_ERROR);
     FXT_CHECK(acked(draw()));
 }
 
