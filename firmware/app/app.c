@@ -407,6 +407,21 @@ static void dispatch(fxl_app_t *app, const proto_header_t *h, const uint8_t *pay
         app->ack_pending = 1;
 }
 
+/* Replay: the recording went on across a reset of the device it was made on (a request of
+ * a session not seen before), and the host started again from the new session's first
+ * sequence number. Done as that reset did it, but for what HELLO negotiated since. */
+static void replay_reset(fxl_app_t *app)
+{
+    app->replay_prev = app->replay_session;
+    app->rx_started = 0;
+    app->error_count = 0;
+    app->ack_pending = 0;
+    app->reply_valid = 0;
+    app->unacked_bytes = 0;
+    memset(&app->last_error, 0, sizeof app->last_error);
+    fxl__scene_reset(app);
+}
+
 static void handle_frame(fxl_app_t *app, uint8_t *buf, size_t len, size_t wire_len)
 {
     proto_header_t h;
@@ -432,8 +447,19 @@ static void handle_frame(fxl_app_t *app, uint8_t *buf, size_t len, size_t wire_l
         return;
     }
     if (app->cfg.replay) {
-        if (!app->rx_started)
+        if (app->rx_started && h.session != app->replay_session) {
+            if (h.session == app->replay_prev) {
+                /* late on the line after the reset: the device refused it (E_SESSION) */
+                send_error_counted(app, h.seq, h.type, PROTO_E_SESSION,
+                                   "session changed (device reset): send HELLO", 0);
+                return;
+            }
+            replay_reset(app);
+        }
+        if (!app->rx_started) {
             app->rx_next = h.seq;
+            app->replay_session = h.session;
+        }
         app->rx_started = 1;
     } else if (h.session != app->session) {
         /* a request from before a device reset: never applied */

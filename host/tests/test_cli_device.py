@@ -146,6 +146,25 @@ def test_recorded_stream_plays_back_to_the_same_frame(tmp_path: Path, sim: SimSe
     assert np.array_equal(read_ppm(str(tmp_path / "live.ppm")), read_ppm(str(tmp_path / "play.ppm")))
 
 
+def test_recording_across_a_device_reset_plays_back_to_the_same_frame(tmp_path: Path) -> None:
+    """The simulator resets after 8 frames, in the middle of the scene: the host sends it
+    again in the new session, numbered from 0. `fixel-sim play` took those requests for
+    duplicates of the session before and rendered another frame ("3 request(s) of the stream
+    failed"); it now replays the reset as the device had it."""
+    import subprocess
+
+    from fixel.transport.sim import sim_binary
+
+    rec = tmp_path / "scene.fxs"
+    assert main(["-q", "render", str(SCENE), "--record", str(rec), "-o", str(tmp_path / "live.ppm"),
+                 "--port", "sim://?width=128&height=64&reset-after=8"]) == 0
+    run = subprocess.run([str(sim_binary()), "play", str(rec), "-o", str(tmp_path / "play.ppm"),
+                          "--width", "128", "--height", "64"], check=True, timeout=60,
+                         capture_output=True, text=True)
+    assert "failed" not in run.stderr
+    assert np.array_equal(read_ppm(str(tmp_path / "live.ppm")), read_ppm(str(tmp_path / "play.ppm")))
+
+
 @pytest.mark.parametrize("opts", [["--speed", "nan", "--spin"], ["--speed", "inf", "--spin"],
                                   ["--anim-speed", "nan"], ["--rate", "nan"],
                                   ["--seconds", "nan"]])

@@ -1167,6 +1167,79 @@ static void test_config_errors(void)
     FXT_CHECK_EQ_I(fxl_app_init(&app, &cfg, mem, sizeof mem), FXL_ERR_ARG);
 }
 
+static void clear_rgb(uint16_t s, uint16_t session, uint32_t rgb)
+{
+    uint8_t kv[PROTO_STATE_KV_BYTES];
+    proto_put16(kv, PROTO_STATE_CLEAR_RGB);
+    proto_put16(kv + 2, 0);
+    proto_put32(kv + 4, rgb);
+    xfer_raw(PROTO_SET_STATE, s, session, kv, sizeof kv);
+}
+
+/* A recording (fixel-sim serve --record) goes on across a reset of the device: the host says
+ * HELLO to the new session and numbers its requests again from HELLO_INFO's ack (0). Replayed,
+ * the new session's requests are applied from its first one on an emptied scene, as the
+ * live device did, and a late request of the session before is refused as it was. */
+static void test_replay_across_a_reset(void)
+{
+    uint8_t blob[256], z[4] = {0, 0, 0, 0};
+    size_t n;
+    fxl_app_config_t cfg;
+    fxl_app_config_defaults(&cfg);
+    cfg.link.read = fake_read;
+    cfg.link.write = fake_write;
+    cfg.link.rx_capacity = 2048;
+    cfg.panel.width = W;
+    cfg.panel.height = H;
+    cfg.panel.format = (uint8_t)FXL_FMT_RGB565_LE;
+    cfg.panel.band_rows = 8;
+    cfg.panel.flush = fb_flush;
+    cfg.max_payload = 512;
+    cfg.mesh_bytes = 4096;
+    cfg.replay = 1;
+    FXT_CHECK_EQ_I(fxl_app_init(&app, &cfg, mem, sizeof mem), FXL_OK);
+    out_len = 0;
+    hello();
+    seq = 5;   /* any first number: the recording may start in the middle of a session */
+    n = tri_blob(blob, 0, 0);
+    clear_rgb(seq++, 0x1111, 0xFF0000);
+    xfer_raw(PROTO_DRAW_FRAME, seq++, 0x1111, z, 4);
+    FXT_CHECK_EQ_I(frame_fb[0], 0xF800);
+    /* a mesh of session 0x1111, uploaded with its session's numbers */
+    {
+        uint8_t p[PROTO_MESH_CREATE_BYTES], w[6 + 64];
+        proto_mesh_create_t c;
+        proto_mesh_write_t wr;
+        c.mesh_id = 0;
+        c.kind = PROTO_MESH_KIND_TRIS;
+        c.flags = 0;
+        c.size = (uint32_t)n;
+        c.crc = proto_crc32(0, blob, n);
+        proto_encode_mesh_create(&c, p, sizeof p);
+        xfer_raw(PROTO_MESH_CREATE, seq++, 0x1111, p, sizeof p);
+        wr.mesh_id = 0;
+        wr.offset = 0;
+        wr.data = blob;
+        wr.len = (uint16_t)n;
+        xfer_raw(PROTO_MESH_WRITE, seq++, 0x1111, w, proto_encode_mesh_write(&wr, w, sizeof w));
+        proto_put16(p, 0);
+        xfer_raw(PROTO_MESH_COMMIT, seq++, 0x1111, p, 2);
+    }
+    FXT_CHECK(fxl_app_mesh(&app, 0) != NULL);
+    /* the device was reset: session 0x2222 from seq 0 */
+    hello();
+    clear_rgb(0, 0x2222, 0x00FF00);
+    FXT_CHECK(fxl_app_mesh(&app, 0) == NULL);   /* the reset emptied the scene */
+    xfer_raw(PROTO_DRAW_FRAME, 1, 0x2222, z, 4);
+    FXT_CHECK_EQ_I(frame_fb[0], 0x07E0);
+    /* a request of the session before, late: refused live (E_SESSION), so not applied */
+    clear_rgb(2, 0x1111, 0xFF0000);
+    FXT_CHECK(nframes == 1 && err_of(&frames[0]) == PROTO_E_SESSION);
+    xfer_raw(PROTO_DRAW_FRAME, 2, 0x2222, z, 4);
+    FXT_CHECK_EQ_I(frame_fb[0], 0x07E0);
+    FXT_CHECK_EQ_I(app.clear_color, 0x00FF00);
+}
+
 /* A board's start after a reset names the session before it: whatever its seed (a board
  * with no entropy has the same one at every start), the new session differs from it. */
 static void test_start_differs_from_the_session_before(void)
@@ -1271,5 +1344,6 @@ int main(void)
     FXT_RUN(test_textures);
     FXT_RUN(test_handlers);
     FXT_RUN(test_config_errors);
+    FXT_RUN(test_replay_across_a_reset);
     return fxt_done("app");
 }

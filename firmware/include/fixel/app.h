@@ -63,7 +63,8 @@ typedef struct fxl_app_config {
     uint16_t session_seed;      /* differs between boots (entropy, a counter in flash, time) */
     uint16_t session_prev;      /* the session before this start, 0: unknown; the new one
                                    differs from it (a board keeps it in RAM across a reset) */
-    uint8_t replay;             /* 1: accept frames of any session (playing a recorded stream) */
+    uint8_t replay;             /* 1: playing a recorded stream: frames of any session; a new
+                                   one is a reset of the device it was recorded on */
 } fxl_app_config_t;
 
 /* Handler of an extra message range (fxl_app_add_handler). The request is h + payload.
@@ -118,6 +119,8 @@ typedef struct fxl_app {
     uint16_t session;
     uint16_t rx_next;           /* next sequence number expected */
     uint8_t rx_started;         /* replay: the first sequenced frame sets rx_next */
+    uint16_t replay_session;    /* replay: the session of the requests applied now, and the */
+    uint16_t replay_prev;       /* one before it (a recording spans the device's resets) */
     uint16_t max_payload;       /* negotiated by HELLO */
     uint16_t error_count;       /* ERROR replies sent, carried in every ACK */
     uint8_t ack_pending;
