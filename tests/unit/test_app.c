@@ -398,6 +398,18 @@ static void test_upload_duplicates_and_gaps(void)
     FXT_CHECK_EQ_I(status(2).next_offset, 8);
     FXT_CHECK(acked(create(2, (uint32_t)n, 999)));
     FXT_CHECK_EQ_I(status(2).next_offset, 0);
+    /* MESH_DELETE drops an upload left open, and its room in the store with it */
+    FXT_CHECK(acked(create(3, 3000, 1)));
+    FXT_CHECK_EQ_I(err_of(create(0, 3000, 2)), PROTO_E_NO_MEMORY);
+    FXT_CHECK(acked(id_msg(PROTO_MESH_DELETE, 3)));
+    FXT_CHECK_EQ_I(status(3).state, PROTO_MESH_NONE);
+    FXT_CHECK(acked(create(0, 3000, 2)));
+    /* a frame of a device-to-host type at the expected seq is no request: dropped unanswered,
+     * its seq not taken */
+    FXT_CHECK(xfer_raw(PROTO_ACK, seq, fxl_app_session(&app), NULL, 0) == NULL);
+    FXT_CHECK(xfer_raw(PROTO_ERROR, seq, fxl_app_session(&app), NULL, 0) == NULL);
+    FXT_CHECK(xfer_raw(PROTO_MESH_STATUS | PROTO_REPLY, seq, fxl_app_session(&app), NULL, 0) == NULL);
+    FXT_CHECK(acked(xfer(PROTO_NOP, NULL, 0)));
 }
 
 static void test_validation_keeps_state(void)
