@@ -119,11 +119,15 @@ def trs(translation: Sequence[float] = (0, 0, 0), rotation: Sequence[float] = (0
 def look_at(eye: Sequence[float], target: Sequence[float], up: Sequence[float]) -> np.ndarray:
     """View matrix as gluLookAt."""
     e = np.asarray(eye, dtype=np.float64)
-    f = np.asarray(target, dtype=np.float64) - e
-    fn = float(np.linalg.norm(f))
-    if fn == 0.0:
+    with np.errstate(over="ignore"):
+        f = np.asarray(target, dtype=np.float64) - e
+    if not np.all(np.isfinite(f)):
+        raise ValueError("camera eye and target are too far apart (beyond the double range)")
+    # unit(): scaled down first, so an eye at 1e300 is not taken for one on the target (the
+    # norm overflowed and f / inf was 0, then called parallel to up)
+    f = unit(f)
+    if not f.any():
         raise ValueError("camera eye and target are the same point")
-    f /= fn
     # up normalized first: the test below is on the sine of its angle to f, so a short up
     # (0, 1e-13, 0) is not taken for a parallel one
     u = unit(up)

@@ -554,9 +554,17 @@ def _camera(node: _Node) -> np.ndarray:
     target = f["target"].vec(3) if "target" in f else [0.0, 0.0, 0.0]
     up = f["up"].vec(3) if "up" in f else [0.0, 1.0, 0.0]
     try:
-        return mx.look_at(eye, target, up)
+        view = mx.look_at(eye, target, up)
     except ValueError as e:
         raise node.err(str(e)) from None
+    bad = _outside_q16(view)
+    if bad:
+        raise node.err(f"eye {_vec_text(eye)}, target {_vec_text(target)}: the view matrix: {bad}")
+    return view
+
+
+def _vec_text(v: Sequence[float]) -> str:
+    return "[" + ", ".join(f"{x:g}" for x in v) + "]"
 
 
 def _projection(node: _Node) -> Projection:
@@ -616,14 +624,12 @@ def _light(node: _Node) -> Light:
 def _check_q16(root: _Node, sc: Scene) -> None:
     """Every matrix must be representable in Q16.16 before the scene is accepted."""
     for i, o in enumerate(sc.objects):
-        try:
-            mx.to_q16(o.model)
-        except ValueError as e:
-            raise InputError(f"{root.file}: objects[{i}]: model matrix: {e}") from None
-    try:
-        mx.to_q16(sc.view)
-    except ValueError as e:
-        raise InputError(f"{root.file}: camera: view matrix: {e}") from None
+        bad = _outside_q16(o.model)
+        if bad:
+            raise InputError(f"{root.file}: objects[{i}]: model matrix: {bad}")
+    bad = _outside_q16(sc.view)
+    if bad:
+        raise InputError(f"{root.file}: camera: view matrix: {bad}")
     view_q = mx.to_q16(sc.view)
     for i, o in enumerate(sc.objects):
         lost = _view_model_lost(mx.to_q16(o.model), view_q) if o.visible else None
@@ -633,13 +639,70 @@ def _check_q16(root: _Node, sc: Scene) -> None:
     # The display's aspect ratio is known here only if the scene states it; check_limits
     # checks again with the device's.
     w, h = (sc.width, sc.height) if sc.width and sc.height else (1, 1)
-    try:
-        mx.to_q16(sc.proj_matrix(w, h))
-    except ValueError as e:
-        raise InputError(f"{root.file}: projection: {e}") from None
+    problem = _projection_range(sc.projection, w, h)
+    if problem:
+        raise InputError(f"{root.file}: projection: {problem}")
     singular = _projection_singular(sc.projection, w, h)
     if singular:
         raise InputError(f"{root.file}: projection: {singular}")
+
+
+def _outside_q16(m: np.ndarray) -> Optional[str]:
+    """Which entry of m has no Q16.16 value (not finite, or |x| past about 32768), and why;
+    None if every entry has one."""
+    for c in range(4):
+        for r in range(4):
+            why = _no_q16(float(m[r, c]))
+            if why:
+                return f"entry [{r}][{c}] = {float(m[r, c]):g} {why}"
+    return None
+
+
+def _no_q16(v: float) -> Optional[str]:
+    """Why v has no Q16.16 value; None if it has one."""
+    if not math.isfinite(v):
+        return "is not finite"
+    try:
+        mx.q16(v)
+    except ValueError:
+        return "is outside the Q16.16 range (about +-32768)"
+    return None
+
+
+#: the entries of a perspective or orthographic matrix that are never 0, and the fields each
+#: comes from (gluPerspective, glOrtho)
+_PROJECTION_ENTRIES = {
+    "perspective": (((0, 0), ("fovy", "aspect")), ((1, 1), ("fovy",)),
+                    ((2, 2), ("near", "far")), ((2, 3), ("near", "far"))),
+    "orthographic": (((0, 0), ("left", "right")), ((1, 1), ("bottom", "top")),
+                     ((2, 2), ("near", "far"))),
+}
+
+
+def _projection_range(p: Projection, width: int, height: int) -> Optional[str]:
+    """Why the projection has no Q16.16 matrix, naming the fields (and their values) of the
+    first entry that is not finite, is past the Q16.16 range, or came out 0 where it cannot
+    be (the double range overflowed or underflowed: near and far of -1e308 and 1e308);
+    None if it has one. far 1e308 gave "cannot quantize non-finite values", naming nothing."""
+    m = p.matrix(width, height)
+    if p.kind == "matrix":
+        bad = _outside_q16(m)
+        return f"matrix: {bad}" if bad else None
+    for (r, c), names in _PROJECTION_ENTRIES[p.kind]:
+        v = float(m[r, c])
+        why = "comes out 0 (the numbers overflow or underflow a double)" if v == 0 else _no_q16(v)
+        if why is None:
+            continue
+        values = ", ".join(f"{n} {_field_value(p, n, width, height)}" for n in names)
+        entry = f"entry [{r}][{c}]" + (f" = {v:g}" if v else "")
+        return f"{values}: the projection matrix: {entry} {why}"
+    return None
+
+
+def _field_value(p: Projection, name: str, width: int, height: int) -> str:
+    if name == "aspect" and p.aspect is None:
+        return f"{width / float(height):g} (the display's)"
+    return f"{getattr(p, name):g}"
 
 
 # Q16.16 rounds what is below half its step (2^-17, about 7.6e-6) to 0: a scale of 1e-30, or an
@@ -857,10 +920,12 @@ def check_limits(sc: Scene, info: Any, where: str = "scene") -> None:
 
     w, h = getattr(info, "width", 0), getattr(info, "height", 0)
     if w and h:
+        problem = _projection_range(sc.projection, w, h)
+        if problem:
+            raise InputError(f"{where}: projection for the device's {w}x{h} display: {problem}")
         try:
-            mx.to_q16(sc.proj_matrix(w, h))
             device_matrix("projection", sc.proj_matrix(w, h), "projection")
-        except (ValueError, UsageError) as e:
+        except UsageError as e:
             raise InputError(f"{where}: projection for the device's {w}x{h} display: {e}") from None
         singular = _projection_singular(sc.projection, w, h)
         if singular:

@@ -404,3 +404,58 @@ def test_view_times_model_lost_in_q16_refused(model: Dict[str, Any], match: str)
         _parse(doc)
     obj["visible"] = False  # the device does not draw it
     _parse(doc)
+
+
+_NO_Q16 = r"is outside the Q16\.16 range \(about \+-32768\)"
+
+
+@pytest.mark.parametrize("doc, match", [
+    ({"projection": {"far": 1e308}},
+     r"projection: near 0\.1, far 1e\+308: the projection matrix: entry \[2\]\[3\] = -inf is not "
+     r"finite"),
+    ({"projection": {"aspect": 1e-300}},
+     r"projection: fovy 60, aspect 1e-300: the projection matrix: entry \[0\]\[0\] = 1\.73205e\+300 "
+     + _NO_Q16),
+    ({"projection": {"fovy": 1e-300}},
+     r"projection: fovy 1e-300, aspect 1 \(the display's\): the projection matrix: entry \[0\]\[0\]"),
+    ({"projection": {"near": 1e-300, "far": 1e-299}},
+     r"projection: near 1e-300, far 1e-299: the projection matrix: entry \[2\]\[3\] comes out 0 "
+     r"\(the numbers overflow or underflow a double\)"),
+    ({"projection": {"type": "orthographic", "left": -1e-300, "right": 1e-300}},
+     r"projection: left -1e-300, right 1e-300: the projection matrix: entry \[0\]\[0\] = 1e\+300 "),
+    ({"projection": {"type": "orthographic", "bottom": 0, "top": 1e-10}},
+     r"projection: bottom 0, top 1e-10: the projection matrix: entry \[1\]\[1\] = 2e\+10 "),
+    ({"projection": {"type": "orthographic", "near": -1e308, "far": 1e308}},
+     r"projection: near -1e\+308, far 1e\+308: the projection matrix: entry \[2\]\[2\] comes out 0"),
+    ({"projection": {"matrix": [1e300] + [0] * 15}},
+     r"projection: matrix: entry \[0\]\[0\] = 1e\+300 " + _NO_Q16),
+    ({"camera": {"eye": [40000, 0, 3]}},
+     r"camera: eye \[40000, 0, 3\], target \[0, 0, 0\]: the view matrix: entry \[2\]\[3\] = -40000 "
+     + _NO_Q16),
+    ({"camera": {"eye": [1e300, 0, 0]}},
+     r"camera: eye \[1e\+300, 0, 0\], target \[0, 0, 0\]: the view matrix: entry \[2\]\[3\] = "
+     r"-1e\+300 "),
+    ({"camera": {"eye": [1e308, 0, 0], "target": [-1e308, 0, 0]}},
+     r"camera: camera eye and target are too far apart"),
+    ({"camera": {"view": [1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0, 5e4, 0, 0, 1]}},
+     r"camera: view matrix: entry \[0\]\[3\] = 50000 " + _NO_Q16),
+], ids=["far", "aspect", "fovy", "near-underflow", "ortho-left-right", "ortho-bottom-top",
+        "ortho-near-far", "matrix", "eye", "eye-huge", "eye-target-apart", "view"])
+def test_projection_and_camera_outside_q16_name_their_fields(doc: Dict[str, Any], match: str) -> None:
+    """far 1e308 said "projection: cannot quantize non-finite values" and aspect 1e-300 "values
+    outside the Q16.16 range", naming no field; an eye at 1e300 was called "up vector parallel
+    to the view direction", and an orthographic near, far of -1e308, 1e308 (a depth row of
+    zeros, as a double overflowed) loaded."""
+    with pytest.raises(InputError, match=r"^s\.json: " + match):
+        _parse({"meshes": {"t": _TRI}, "objects": [{"mesh": "t"}], **doc})
+
+
+def test_projection_outside_q16_for_the_device_display_names_the_aspect() -> None:
+    from types import SimpleNamespace
+
+    sc = _parse({"meshes": {"t": _TRI}, "objects": [{"mesh": "t"}], "projection": {"fovy": 0.01}})
+    with pytest.raises(InputError, match=r"s\.json: projection for the device's 1x2048 display: "
+                                         r"fovy 0\.01, aspect 0\.000488281 \(the display's\): the "
+                                         r"projection matrix: entry \[0\]\[0\] = 2\.34684e\+07 "
+                                         + _NO_Q16):
+        fs.check_limits(sc, SimpleNamespace(width=1, height=2048), "s.json")
