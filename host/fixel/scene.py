@@ -802,10 +802,28 @@ _PROJECTION_FIELDS = {"orthographic": ("left, right", "bottom, top", "near, far"
                       "perspective": ("fovy, aspect", "fovy", "near, far")}
 
 
+#: the rows of a projection matrix without which nothing is drawn, as the device gets it
+_PROJECTION_ROWS = ((0, "x"), (1, "y"), (3, "w, the last"))
+
+
 def _projection_singular(p: Projection, width: int, height: int) -> Optional[str]:
-    singular = _singular(p.matrix(width, height), 4, "the projection matrix",
-                         _PROJECTION_FIELDS.get(p.kind, ()))
-    return f"{singular}: the frame would be drawn flat or not at all" if singular else None
+    """Why the projection draws nothing or a flat frame: singular by Q16.16 rounding
+    (_singular), or, singular as given, with its x, y or last row all zeros. A projection of
+    zeros loaded as "singular as given, meant" and drew nothing: every clip x, y (or w) is 0.
+    A zero z row alone still draws (every depth the same)."""
+    m = p.matrix(width, height)
+    singular = _singular(m, 4, "the projection matrix", _PROJECTION_FIELDS.get(p.kind, ()))
+    if singular:
+        return f"{singular}: the frame would be drawn flat or not at all"
+    try:
+        q = mx.to_q16(m)
+    except ValueError:
+        return None
+    for r, name in _PROJECTION_ROWS:
+        if not any(q[c * 4 + r] for c in range(4)):
+            return (f"the projection matrix's {name} row is all zeros in Q16.16: nothing would "
+                    f"be drawn")
+    return None
 
 
 # ---------------------------------------------------------------------------------------------

@@ -459,3 +459,29 @@ def test_projection_outside_q16_for_the_device_display_names_the_aspect() -> Non
                                          r"projection matrix: entry \[0\]\[0\] = 2\.34684e\+07 "
                                          + _NO_Q16):
         fs.check_limits(sc, SimpleNamespace(width=1, height=2048), "s.json")
+
+
+_NOTHING = r" row is all zeros in Q16\.16: nothing would be drawn$"
+
+
+@pytest.mark.parametrize("matrix, match", [
+    ([0] * 16, r"the projection matrix's x" + _NOTHING),
+    ([[1, 0, 0, 0], [0, 1, 0, 0], [0, 0, 1, 0], [0, 0, 0, 0]], r"the projection matrix's w, the last" + _NOTHING),
+    ([[1, 0, 0, 0], [0, 0, 0, 0], [0, 0, 1, 0], [0, 0, 0, 1]], r"the projection matrix's y" + _NOTHING),
+    ([[1, 0, 0, 0], [0, 1, 0, 0], [0, 0, 1, 0], [0, 0, 1e-6, 0]],
+     r"the projection matrix rounds to a singular one in Q16\.16: entry \[3\]\[2\] = 1e-06 "),
+], ids=["zeros", "last-row", "y-row", "last-row-rounded"])
+def test_projection_that_draws_nothing_refused(matrix: Any, match: str) -> None:
+    """An all-zero "matrix" projection loaded as singular as given (meant) and drew nothing:
+    with a zero x, y or last row, every clip x, y or w is 0."""
+    with pytest.raises(InputError, match=r"^s\.json: projection: " + match):
+        _parse({"meshes": {"t": _TRI}, "objects": [{"mesh": "t"}],
+                "projection": {"type": "matrix", "matrix": matrix}})
+
+
+def test_projection_with_a_zero_depth_row_loads() -> None:
+    """A zero z row still draws (every depth the same): singular as given, meant."""
+    flat = [[1, 0, 0, 0], [0, 1, 0, 0], [0, 0, 0, 0], [0, 0, 0, 1]]
+    sc = _parse({"meshes": {"t": _TRI}, "objects": [{"mesh": "t"}],
+                 "projection": {"type": "matrix", "matrix": flat}})
+    assert sc.projection.m is not None and not sc.projection.m[2].any()
