@@ -213,6 +213,21 @@ def device_matrix(what: str, m: Union[Matrix, Sequence[int]],
     return _check_projection(q) if kind == "projection" else _check_affine(what, q)
 
 
+def _as_rounded(what: str, m: Union[Matrix, Sequence[int]], q: List[int], q16: bool,
+                kind: str = "affine") -> List[int]:
+    """q (m in Q16.16), unless rounding m made it singular or distorted it, as the scene loader
+    refuses (fixel.scene.rounding_problem): then a UsageError. With q16=True the caller gives
+    the exact values and they are sent as they are."""
+    if not q16:
+        from fixel.scene import rounding_problem
+
+        problem = rounding_problem(np.asarray(m, dtype=np.float64), what, kind)
+        if problem:
+            raise UsageError(f"{problem}; to send it as it rounds, give fixel.matrix.to_q16(m) "
+                             f"with q16=True")
+    return q
+
+
 def _vertex_count(blob: bytes) -> int:
     """The vertex count of a kind-1 blob (its header's first u16)."""
     return struct.unpack_from("<H", blob)[0] if len(blob) >= 2 else 0
@@ -819,17 +834,27 @@ class Device:
 
     def set_matrix(self, object_id: int, model: Union[Matrix, Sequence[int]], *, q16: bool = False) -> None:
         """Sets an object's model matrix: a 4x4 float array (row-major as numpy writes it), or with
-        q16=True 16 Q16.16 integers column-major. Pipelined: returns before the device applies it."""
+        q16=True 16 Q16.16 integers column-major. Pipelined: returns before the device applies it.
+        A float matrix that Q16.16 rounding makes singular or distorts (as the scene loader
+        refuses: a scale of 1e-6 on one axis, a rotation scaled by 2e-5) is a UsageError;
+        one singular as given (a planar shadow) is sent. With q16=True the values are sent
+        as they are."""
         object_id = self._id("object id", object_id, self.info.max_objects)
-        m = _check_affine("model matrix", _matrix_q16(model, q16, "model matrix"))
+        m = _check_affine("model matrix", _as_rounded("model matrix", model,
+                                                      _matrix_q16(model, q16, "model matrix"), q16))
         payload = P.SetMatrix(object_id, 0, m).pack()
         self._command(P.SET_MATRIX, payload)
         self._matrices[object_id] = payload
 
     def set_camera(self, view: Union[Matrix, Sequence[int]], proj: Union[Matrix, Sequence[int]], *,
                    q16: bool = False) -> None:
-        payload = P.SetCamera(_check_affine("view matrix", _matrix_q16(view, q16, "view matrix")),
-                               _check_projection(_matrix_q16(proj, q16, "projection"))).pack()
+        """Sets the view and projection matrices (4x4 float arrays, or with q16=True 16 Q16.16
+        integers each, column-major). As set_matrix, float matrices that Q16.16 rounding makes
+        singular or distorts are a UsageError, and so is a projection whose x, y or last row
+        rounds to zeros (nothing would be drawn); with q16=True they are sent as they are."""
+        v = _as_rounded("view matrix", view, _matrix_q16(view, q16, "view matrix"), q16)
+        p = _as_rounded("projection", proj, _matrix_q16(proj, q16, "projection"), q16, "projection")
+        payload = P.SetCamera(_check_affine("view matrix", v), _check_projection(p)).pack()
         self._command(P.SET_CAMERA, payload)
         self._camera = payload
 

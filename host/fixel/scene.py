@@ -811,8 +811,12 @@ def _projection_singular(p: Projection, width: int, height: int) -> Optional[str
     (_singular), or, singular as given, with its x, y or last row all zeros. A projection of
     zeros loaded as "singular as given, meant" and drew nothing: every clip x, y (or w) is 0.
     A zero z row alone still draws (every depth the same)."""
-    m = p.matrix(width, height)
-    singular = _singular(m, 4, "the projection matrix", _PROJECTION_FIELDS.get(p.kind, ()))
+    return _projection_lost(p.matrix(width, height), "the projection matrix",
+                            _PROJECTION_FIELDS.get(p.kind, ()))
+
+
+def _projection_lost(m: np.ndarray, what: str, fields: Sequence[str] = ()) -> Optional[str]:
+    singular = _singular(m, 4, what, fields)
     if singular:
         return f"{singular}: the frame would be drawn flat or not at all"
     try:
@@ -821,9 +825,23 @@ def _projection_singular(p: Projection, width: int, height: int) -> Optional[str
         return None
     for r, name in _PROJECTION_ROWS:
         if not any(q[c * 4 + r] for c in range(4)):
-            return (f"the projection matrix's {name} row is all zeros in Q16.16: nothing would "
-                    f"be drawn")
+            return f"{what}'s {name} row is all zeros in Q16.16: nothing would be drawn"
     return None
+
+
+def rounding_problem(m: np.ndarray, what: str, kind: str = "affine") -> Optional[str]:
+    """What the loader refuses in a matrix as Q16.16 rounds it, for fixel.api.Device's
+    set_matrix and set_camera: a model or view matrix (affine) made singular or distorted by
+    rounding, a projection made singular or with a zero x, y or last row; None if it draws
+    as given. A matrix singular as given (a planar shadow) passes."""
+    m = np.asarray(m, dtype=np.float64)
+    if kind == "projection":
+        return _projection_lost(m, what)
+    singular = _singular(m, 3, what)
+    if singular:
+        return f"{singular}: it would be drawn flat or not at all"
+    lost = _shape_lost(m, what)
+    return f"{lost}: it would be drawn distorted" if lost else None
 
 
 # ---------------------------------------------------------------------------------------------

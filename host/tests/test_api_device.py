@@ -714,3 +714,47 @@ def test_refusal_named_by_a_reset_is_raised_after_the_restoring(told: bool) -> N
         assert "1 request(s) sent earlier were refused before it" in str(raised.value)
     assert P.SET_MATRIX in [f.type for f in fake.applied]  # the scene was sent again
     dev.draw()  # said once
+
+
+_AS_RAW = r"; to send it as it rounds, give fixel\.matrix\.to_q16\(m\) with q16=True$"
+
+
+@pytest.mark.parametrize("call,match", [
+    (lambda d: d.set_matrix(0, Mx.scale(1, 1e-6, 1)),
+     r"^model matrix rounds to a singular one in Q16\.16: entry \[1\]\[1\] = 1e-06 becomes 0 .*: it "
+     r"would be drawn flat or not at all" + _AS_RAW),
+    (lambda d: d.set_matrix(0, Mx.rotate_xyz(20, 30, 0) @ Mx.scale(2e-5, 2e-5, 2e-5)),
+     r"^model matrix loses its shape in Q16\.16: entry \[0\]\[2\] = 9\.39693e-06 becomes .*: it "
+     r"would be drawn distorted" + _AS_RAW),
+    (lambda d: d.set_camera(Mx.scale(1e-7, 1, 1), Mx.identity()),
+     r"^view matrix rounds to a singular one in Q16\.16: entry \[0\]\[0\] = 1e-07 "),
+    (lambda d: d.set_camera(Mx.identity(), Mx.ortho(-1e30, 1e30, -1, 1, -1, 1)),
+     r"^projection rounds to a singular one in Q16\.16: entry \[0\]\[0\] = 1e-30 .*: the frame "
+     r"would be drawn flat or not at all" + _AS_RAW),
+    (lambda d: d.set_camera(Mx.identity(), np.zeros((4, 4))),
+     r"^projection's x row is all zeros in Q16\.16: nothing would be drawn" + _AS_RAW),
+    (lambda d: d.set_camera(Mx.identity(), np.diag([1.0, 1, 1, 0])),
+     r"^projection's w, the last row is all zeros in Q16\.16"),
+], ids=["model-singular", "model-distorted", "view-singular", "projection-singular",
+        "projection-zeros", "projection-no-w"])
+def test_matrices_rounding_breaks_refused(call: Callable[[Device], None], match: str) -> None:
+    """set_matrix and set_camera sent what the scene loader refuses: a scale of 1e-6 rounded to
+    a singular model matrix, a rotated scale of 2e-5 to a distorted one, a projection of zeros
+    drew nothing, all without a word."""
+    fake = FakeDevice()
+    with pytest.raises(UsageError, match=match):
+        call(Device(fake))
+    assert [f.type for f in fake.received] == [P.HELLO, P.NOP]
+
+
+def test_matrices_meant_as_they_are_sent() -> None:
+    """A model matrix singular as given (a planar shadow) is sent; with q16=True the values go
+    out as they are, even where rounding made them singular or a projection draws nothing."""
+    fake = FakeDevice()
+    dev = Device(fake)
+    dev.set_matrix(0, np.diag([1.0, 0, 1, 1]))
+    tiny = Mx.to_q16(Mx.scale(1, 1e-6, 1))
+    dev.set_matrix(0, tiny, q16=True)
+    assert P.SetMatrix.unpack(fake.received[-1].payload).m == tiny
+    dev.set_camera(EYE_Q16, [0] * 16, q16=True)
+    assert [f.type for f in fake.received][-3:] == [P.SET_MATRIX, P.SET_MATRIX, P.SET_CAMERA]
