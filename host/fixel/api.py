@@ -859,7 +859,7 @@ class Device:
         self._camera = payload
 
     def set_light(self, index: int, direction: Optional[Sequence[float]] = (0.0, 0.0, 1.0),
-                  color: Union[int, Sequence[int]] = 0xFFFFFF) -> None:
+                  color: Colour = 0xFFFFFF) -> None:
         """A directional light (direction towards the light, normalised here); None turns it off."""
         index = self._id("light index", index, self.info.max_lights, 0xFF)
         if direction is None:
@@ -869,8 +869,8 @@ class Device:
         self._command(P.SET_LIGHT, payload)
         self._lights[index] = payload
 
-    def set_state(self, *, clear_color: Optional[Union[int, Sequence[int]]] = None,
-                  ambient: Optional[Union[int, Sequence[int]]] = None, full_redraw: bool = False) -> None:
+    def set_state(self, *, clear_color: Optional[Colour] = None,
+                  ambient: Optional[Colour] = None, full_redraw: bool = False) -> None:
         pairs: List[Tuple[int, int]] = []
         if clear_color is not None:
             pairs.append((P.STATE_CLEAR_RGB, _rgb(clear_color)))
