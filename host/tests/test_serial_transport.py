@@ -14,7 +14,8 @@ from typing import Iterator, List, Tuple
 import pytest
 import serial
 
-from fixel.errors import LinkIOError, NoDeviceError
+from fixel.errors import LinkIOError, NoDeviceError, UsageError
+from fixel.transport import open_transport
 from fixel.transport.serial import SerialTransport
 
 REPO = Path(__file__).resolve().parents[2]
@@ -51,6 +52,33 @@ def test_tty_opens_at_the_boards_uart_rate(pty_pair: Tuple[int, str]) -> None:
         assert (attrs[4], attrs[5]) == (speed, speed)
     finally:
         t.close()
+
+
+def test_tty_rate_is_chosen_in_the_url(pty_pair: Tuple[int, str]) -> None:
+    """Ttys always opened at 115200: a bridge or board running at another rate could not be
+    used at all. /dev/ttyUSB0?baud=921600 now chooses the rate."""
+    _, path = pty_pair
+    t = open_transport(f"{path}?baud=921600")
+    try:
+        attrs = termios.tcgetattr(t._port_or_raise().fileno())  # type: ignore[attr-defined]
+        assert (attrs[4], attrs[5]) == (termios.B921600, termios.B921600)
+    finally:
+        t.close()
+
+
+@pytest.mark.parametrize("query,words", [
+    ("baud=fast", "baud must be a positive whole number"),
+    ("baud=0", "baud must be a positive whole number"),
+    ("baud=-9600", "baud must be a positive whole number"),
+    ("baud=", "baud must be a positive whole number"),
+    ("speed=9600", "unknown option 'speed'"),
+])
+def test_bad_rate_in_the_url_is_a_usage_error(pty_pair: Tuple[int, str], query: str,
+                                              words: str) -> None:
+    _, path = pty_pair
+    with pytest.raises(UsageError, match=words) as ei:
+        SerialTransport(f"{path}?{query}", exclusive=False)
+    assert path in str(ei.value) and ei.value.exit_code == 2
 
 
 def test_write_to_a_device_that_takes_nothing_times_out(pty_pair: Tuple[int, str]) -> None:

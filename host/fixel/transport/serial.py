@@ -1,12 +1,16 @@
-"""Serial transport through pyserial's serial_for_url: ttys, ptys, socket://, rfc2217://, loop://."""
+"""Serial transport through pyserial's serial_for_url: ttys, ptys, socket://, rfc2217://, loop://.
+
+A tty is named by its path, with the rate as an option: /dev/ttyUSB0?baud=921600, COM3?baud=9600.
+"""
 from __future__ import annotations
 
 import errno
 import select
 import time
-from typing import Any, Optional
+from typing import Any, Optional, Tuple
+from urllib.parse import parse_qs
 
-from ..errors import LinkIOError, NoDeviceError
+from ..errors import LinkIOError, NoDeviceError, UsageError
 from . import Transport, register
 
 try:
@@ -17,6 +21,25 @@ except ImportError:  # pragma: no cover - pyserial is a dependency
 #: The rate of the boards' UART links (the Blue Pill's USART1 behind a USB-serial bridge).
 #: USB CDC ports, ptys and socket:// ignore it.
 DEFAULT_BAUD = 115200
+
+
+def split_baud(url: str) -> Tuple[str, Optional[int]]:
+    """'/dev/ttyUSB0?baud=921600' -> ('/dev/ttyUSB0', 921600); a path without options -> (path,
+    None). Only a tty path takes options (pyserial's URLs have their own); UsageError for an
+    unknown option or a rate that is not a positive whole number."""
+    if "://" in url or "?" not in url:
+        return url, None
+    path, query = url.split("?", 1)
+    q = parse_qs(query, keep_blank_values=True)
+    unknown = set(q) - {"baud"}
+    if unknown:
+        raise UsageError(f"{url}: unknown option {sorted(unknown)[0]!r} (a serial port takes "
+                         f"only ?baud=N)")
+    text = q.get("baud", [""])[-1]
+    if not text.isdigit() or int(text) <= 0:
+        raise UsageError(f"{url}: baud must be a positive whole number of bits per second, like "
+                         f"?baud=921600, got {text!r}")
+    return path, int(text)
 
 
 def _open_hint(exc: BaseException) -> str:
@@ -41,15 +64,17 @@ class SerialTransport(Transport):
     WRITE_TIMEOUT = 5.0
 
     def __init__(self, url: str, baudrate: int = DEFAULT_BAUD, exclusive: bool = True) -> None:
+        """url may carry the rate (/dev/ttyUSB0?baud=921600), which then wins over baudrate."""
         if _pyserial is None:
             raise NoDeviceError(self.UNAVAILABLE_REASON)
         self.url = url
-        kwargs: dict[str, Any] = {"baudrate": baudrate, "timeout": 0,
+        path, baud = split_baud(url)
+        kwargs: dict[str, Any] = {"baudrate": baud or baudrate, "timeout": 0,
                                   "write_timeout": self.WRITE_TIMEOUT}
-        if "://" not in url:
+        if "://" not in path:
             kwargs["exclusive"] = exclusive
         try:
-            self._port: Optional[Any] = _pyserial.serial_for_url(url, **kwargs)
+            self._port: Optional[Any] = _pyserial.serial_for_url(path, **kwargs)
         except (OSError, ValueError, _pyserial.SerialException) as exc:
             raise NoDeviceError(f"cannot open {url}: {exc}{_open_hint(exc)}") from exc
 
