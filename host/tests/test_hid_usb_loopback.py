@@ -336,3 +336,44 @@ def test_usb_device_libusb_cannot_open_is_named(echo: EchoServer) -> None:
     msg = str(ei.value)
     assert msg.startswith("cannot use USB device usb://1209:0001: ") and "WinUSB" in msg
     assert ei.value.exit_code == 3
+
+
+class PacketBulk(BulkBridge):
+    """Bulk IN as libusb delivers it: a transfer ends on a short packet or when its buffer is
+    full, else it waits out its timeout and returns what came (pyusb hands back a partial
+    transfer). The device sends no zero-length packet after a full one."""
+
+    def __init__(self, addr: Tuple[str, int], packets: List[bytes]) -> None:
+        super().__init__(addr)
+        self.packets = packets
+
+    def bulk_read(self, ep: int, size: int, timeout: int) -> bytes:
+        got = bytearray()
+        while len(got) < size:
+            if not self.packets:
+                time.sleep(timeout / 1000.0)
+                if got:
+                    return bytes(got)
+                raise usb.core.USBTimeoutError("Operation timed out", error_code=-7, errno=110)
+            pkt = self.packets.pop(0)
+            got += pkt
+            if len(pkt) < self.packet:
+                break
+        return bytes(got)
+
+
+def test_usb_frame_ending_on_a_packet_boundary_is_read_at_once(echo: EchoServer) -> None:
+    """Reads asked for as many packets as the link's 64 KiB read: a frame whose delimiter was
+    the last byte of a full packet, without a zero-length packet after it, arrived only once
+    the read's whole timeout had passed."""
+    frame = bytes(range(1, 128)) + b"\x00"  # a COBS frame of exactly two 64-byte packets
+    dev = PacketBulk(echo.addr, [frame[:64], frame[64:]])
+    t = tusb.UsbTransport("usb://1209:0001", backend=FakeBackend([dev]))
+    start = time.monotonic()
+    got = b""
+    while not got.endswith(b"\x00") and time.monotonic() - start < 10:
+        got += t.read(65536, 2.0)
+    took = time.monotonic() - start
+    t.close()
+    assert got == frame
+    assert took < 1.0, f"the frame took {took:.2f} s"

@@ -114,10 +114,12 @@ class UsbTransport(PacketTransport):
             view = view[n:]
 
     def _fill(self, dev: Any, n: int, timeout: float) -> None:
-        # Whole packets only: a read shorter than wMaxPacketSize overflows on a full packet.
-        size = max(self.packet, (n + self.packet - 1) // self.packet * self.packet)
+        # One packet per transfer. A shorter read overflows on a full packet; a longer one ends
+        # only on a short packet, so a frame whose last byte fills a packet, from a device that
+        # sends no zero-length packet after it, waited out the whole timeout before the link saw
+        # its delimiter. The cost is one transfer per wMaxPacketSize bytes read.
         try:
-            got = dev.read(self.ep_in, size, max(1, int(round(timeout * 1000))))
+            got = dev.read(self.ep_in, self.packet, max(1, int(round(timeout * 1000))))
         except usb.core.USBTimeoutError:
             return
         except usb.core.USBError as exc:
