@@ -377,3 +377,40 @@ def test_usb_frame_ending_on_a_packet_boundary_is_read_at_once(echo: EchoServer)
     t.close()
     assert got == frame
     assert took < 1.0, f"the frame took {took:.2f} s"
+
+
+class BusyBackend(FakeBackend):
+    """claim_interface fails as when another program holds the interface; records handles
+    opened and closed."""
+
+    def __init__(self, devices: List[Any]) -> None:
+        super().__init__(devices)
+        self.opened = self.closed = 0
+
+    def open_device(self, dev: Any) -> Any:
+        self.opened += 1
+        return dev
+
+    def close_device(self, dev_handle: Any) -> None:
+        self.closed += 1
+
+    def claim_interface(self, dev_handle: Any, intf: int) -> None:
+        raise usb.core.USBError("Resource busy", error_code=-6, errno=16)
+
+
+def test_usb_setup_failure_closes_the_device_handle(echo: EchoServer) -> None:
+    """When claiming the interface failed, the device handle opened for it stayed open (no
+    usb.util.dispose_resources) until the garbage collector found the device."""
+    be = BusyBackend([BulkBridge(echo.addr)])
+    with pytest.raises(NoDeviceError, match="resource busy") as ei:
+        tusb.UsbTransport("usb://1209:0001", backend=be)
+    assert ei.value.exit_code == 3
+    assert be.opened == 1 and be.closed == 1
+    # an interface without bulk endpoints: the handle opened to read the configuration too
+    dev = BulkBridge(echo.addr)
+    dev.endpoints = {0: dev.endpoints[0][:1]}
+    dev.interfaces[0].bNumEndpoints = 1
+    be = BusyBackend([dev])
+    with pytest.raises(NoDeviceError, match="no interface with bulk IN and OUT"):
+        tusb.UsbTransport("usb://1209:0001", backend=be)
+    assert be.opened == be.closed

@@ -53,14 +53,26 @@ class UsbTransport(PacketTransport):
         self._buf = bytearray()
         self._detached = False  # a kernel driver was detached to claim the interface
         try:
-            self._setup(o)
+            self._setup_or_dispose(o)
         except usb.core.USBError as exc:
-            self._dev = None
             raise NoDeviceError(f"cannot use USB device {url}: {explain(exc)}") from None
         except NotImplementedError as exc:  # pyusb's LIBUSB_ERROR_NOT_SUPPORTED
-            self._dev = None
             raise NoDeviceError(f"cannot use USB device {url}: "
                                 f"{explain_unsupported(exc)}") from None
+
+    def _setup_or_dispose(self, o: Dict[str, Any]) -> None:
+        """_setup, or on any failure give the device back: a kernel driver detached is attached
+        again and the open handle is closed, instead of staying open until the garbage
+        collector finds it (the device stays busy for other programs until then)."""
+        try:
+            self._setup(o)
+        except BaseException:
+            dev, self._dev = self._dev, None
+            try:
+                self._release(dev)
+            except (NotImplementedError, usb.core.USBError):
+                pass  # the first error is the one to report
+            raise
 
     def _setup(self, o: Dict[str, Any]) -> None:
         dev = self._device()
