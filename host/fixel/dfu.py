@@ -13,7 +13,7 @@ from dataclasses import dataclass
 from typing import Any, Callable, Optional, Tuple
 
 from fixel.errors import LinkIOError, LinkTimeout, NoDeviceError, VerifyError
-from fixel.usbutil import explain, find_device, require_pyusb
+from fixel.usbutil import explain, explain_unsupported, find_device, require_pyusb
 
 # Requests (DFU 1.1, table 3.2)
 DETACH, DNLOAD, UPLOAD, GETSTATUS, CLRSTATUS, GETSTATE, ABORT = range(7)
@@ -93,6 +93,28 @@ def parse_functional(extra: bytes) -> Optional[Functional]:
     return None
 
 
+def _why(e: BaseException) -> str:
+    """A failure to open, configure or claim in words: pyusb raises NotImplementedError
+    (LIBUSB_ERROR_NOT_SUPPORTED) where libusb cannot use the device at all (Windows without
+    WinUSB), USBError otherwise."""
+    return explain_unsupported(e) if isinstance(e, NotImplementedError) else explain(e)
+
+
+def _claim(dev: Any, interface: int, alt: int) -> None:
+    """Claim the DFU interface (and select its alternate setting) now, so a device libusb cannot
+    use fails here as NoDeviceError rather than at the first request as a DFU error."""
+    import usb.util
+
+    try:
+        usb.util.claim_interface(dev, interface)
+        if alt:
+            dev.set_interface_altsetting(interface, alt)
+    except Exception as e:
+        usb.util.dispose_resources(dev)
+        raise NoDeviceError(f"cannot use the USB device's DFU interface {interface}: "
+                            f"{_why(e)}") from None
+
+
 class DfuDevice:
     """One DFU interface of a pyusb device, with its requests as methods."""
 
@@ -116,15 +138,14 @@ class DfuDevice:
                 dev.set_configuration()
                 cfg = dev.get_active_configuration()
             except Exception as e:
-                raise NoDeviceError(f"cannot configure the USB device: {explain(e)}") from None
+                raise NoDeviceError(f"cannot configure the USB device: {_why(e)}") from None
         for intf in cfg:
             if intf.bInterfaceClass == DFU_CLASS and intf.bInterfaceSubClass == DFU_SUBCLASS:
                 if alt is not None and intf.bAlternateSetting != alt:
                     continue
                 func = parse_functional(bytes(intf.extra_descriptors)) or Functional()
                 d = cls(dev, intf.bInterfaceNumber, func, runtime=intf.bInterfaceProtocol == 1)
-                if intf.bAlternateSetting:
-                    dev.set_interface_altsetting(intf.bInterfaceNumber, intf.bAlternateSetting)
+                _claim(dev, intf.bInterfaceNumber, intf.bAlternateSetting)
                 return d
         raise NoDeviceError("the USB device has no DFU interface (class 0xFE, subclass 1)")
 

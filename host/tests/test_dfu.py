@@ -7,7 +7,7 @@ from typing import List, Optional, Tuple
 
 import pytest
 
-from fakeusb import DFU_ERROR, DFU_IDLE, ERR_VERIFY, DfuModel, FakeBackend, dfu_backend
+from fakeusb import DFU_ERROR, DFU_IDLE, ERR_VERIFY, DfuModel, FakeBackend, FakeDevice, dfu_backend
 from fixel import dfu
 from fixel.errors import EXIT_IO, EXIT_NO_DEVICE, EXIT_VERIFY, LinkTimeout, NoDeviceError
 from fixel.usbutil import find_device
@@ -111,6 +111,35 @@ def test_device_without_dfu_interface() -> None:
     model.interfaces[0].bInterfaceClass = 0xFF
     with pytest.raises(NoDeviceError, match="no DFU interface"):
         dfu.flash(0x0483, 0xDF11, b"x", backend=dfu_backend(model))
+
+
+class NoWinUsbBackend(FakeBackend):
+    """libusb on Windows for a device without the WinUSB driver: LIBUSB_ERROR_NOT_SUPPORTED,
+    which pyusb raises as NotImplementedError, when opening the device (claim=False) or, on a
+    composite device, when claiming its interface (claim=True)."""
+
+    def __init__(self, devices: List[DfuModel], claim: bool) -> None:
+        super().__init__(list(devices))
+        self.claim = claim
+
+    def open_device(self, dev: FakeDevice) -> FakeDevice:
+        if not self.claim:
+            raise NotImplementedError("Operation not supported or unimplemented on this platform")
+        return dev
+
+    def claim_interface(self, dev_handle: FakeDevice, intf: int) -> None:
+        raise NotImplementedError("Operation not supported or unimplemented on this platform")
+
+
+@pytest.mark.parametrize("claim", [False, True])
+def test_device_libusb_cannot_use_names_the_driver(claim: bool) -> None:
+    """libusb without WinUSB (NotImplementedError from pyusb) was reported as "cannot configure
+    the USB device: Operation not supported", or, failing at the interface, as a DFU request
+    failure (exit code 4); neither said which driver to install."""
+    with pytest.raises(NoDeviceError) as ei:
+        dfu.flash(0x0483, 0xDF11, _img(100), backend=NoWinUsbBackend([DfuModel()], claim))
+    assert "WinUSB" in str(ei.value) and "Zadig" in str(ei.value)
+    assert ei.value.exit_code == EXIT_NO_DEVICE
 
 
 def test_backend_falls_back_to_libusb_package(monkeypatch: pytest.MonkeyPatch) -> None:
