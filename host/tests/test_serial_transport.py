@@ -15,7 +15,7 @@ import pytest
 import serial
 
 from fixel.errors import LinkIOError, NoDeviceError, UsageError
-from fixel.transport import open_transport
+from fixel.transport import open_transport, schemes
 from fixel.transport.serial import SerialTransport
 
 REPO = Path(__file__).resolve().parents[2]
@@ -131,3 +131,30 @@ def test_busy_and_forbidden_ports_say_what_to_do(pty_pair: Tuple[int, str],
     with pytest.raises(NoDeviceError, match="dialout group") as ei:
         SerialTransport("/dev/ttyUSB0")
     assert "/dev/ttyUSB0" in str(ei.value) and ei.value.exit_code == 3
+
+
+def test_registered_serial_schemes_open(pty_pair: Tuple[int, str], tmp_path: Path) -> None:
+    """`serial` was registered as a scheme although pyserial refuses serial://... ("protocol
+    'serial' not known"), and spy://loop:// failed as "No such file or directory: 'loop://'":
+    what is registered now opens, and the rest says what to write instead."""
+    master, path = pty_pair
+    assert "serial" not in schemes()
+    with pytest.raises(UsageError, match="named by its path alone") as ei:
+        open_transport(f"serial://{path}")
+    assert ei.value.exit_code == 2
+    with pytest.raises(UsageError, match="spy:// wraps a serial port's path"):
+        open_transport("spy://loop://")
+    dump = tmp_path / "dump.txt"
+    t = open_transport(f"spy://{path}?file={dump}")
+    try:
+        t.write(b"hi")
+        assert os.read(master, 2) == b"hi"
+    finally:
+        t.close()
+    assert "TX" in dump.read_text()
+    t = open_transport("loop://")
+    try:
+        t.write(b"ok")
+        assert t.read(2, 1.0) == b"ok"
+    finally:
+        t.close()

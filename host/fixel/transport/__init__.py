@@ -48,7 +48,8 @@ _REGISTRY: Dict[str, Opener] = {}
 
 
 def register(scheme: str, opener: Opener) -> None:
-    """Makes open_transport() hand URLs of this scheme ("sim", "hid") to opener."""
+    """Makes open_transport() hand URLs of this scheme ("sim", "hid") to opener; scheme ""
+    takes a device path (no "://") and the URLs of schemes nobody registered."""
     _REGISTRY[scheme] = opener
 
 
@@ -62,14 +63,14 @@ def open_transport(url: str) -> Transport:
     scheme = url.split("://", 1)[0] if "://" in url else ""
     opener: Optional[Opener] = _REGISTRY.get(scheme)
     if opener is None:
-        opener = _REGISTRY.get("serial")
+        opener = _REGISTRY.get("")
     if opener is None:  # pragma: no cover - serial registers itself below
         raise NoDeviceError(f"no transport for {url!r}")
     return opener(url)
 
 
 def _register_builtin() -> None:
-    from . import serial as _serial  # noqa: F401  (registers "serial", "socket", ...)
+    from . import serial as _serial  # noqa: F401  (registers "", "socket", "loop", ...)
     from . import sim as _sim  # noqa: F401  (registers "sim")
     from . import hid as _hid  # noqa: F401  (registers "hid"; import-guarded inside)
     from . import usb as _usb  # noqa: F401  (registers "usb"; import-guarded inside)

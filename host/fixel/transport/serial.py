@@ -1,6 +1,9 @@
-"""Serial transport through pyserial's serial_for_url: ttys, ptys, socket://, rfc2217://, loop://.
+"""Serial transport through pyserial's serial_for_url: ttys, ptys, socket://, rfc2217://, loop://,
+spy://.
 
 A tty is named by its path, with the rate as an option: /dev/ttyUSB0?baud=921600, COM3?baud=9600.
+There is no serial:// (pyserial knows none). spy:// dumps the traffic of a tty named by its
+path (spy:///dev/ttyUSB0?file=dump.txt); it cannot wrap another URL such as loop://.
 """
 from __future__ import annotations
 
@@ -42,6 +45,16 @@ def split_baud(url: str) -> Tuple[str, Optional[int]]:
     return path, int(text)
 
 
+def _check_scheme(url: str) -> None:
+    """UsageError for the URLs pyserial refuses with words that do not say what to write."""
+    if url.startswith("serial://"):
+        raise UsageError(f"{url}: a serial port is named by its path alone, without serial:// "
+                         f"(/dev/ttyUSB0, COM3, /dev/ttyUSB0?baud=921600)")
+    if url.startswith("spy://") and "://" in url[len("spy://"):]:
+        raise UsageError(f"{url}: spy:// wraps a serial port's path "
+                         f"(spy:///dev/ttyUSB0?file=dump.txt), not another URL")
+
+
 def _open_hint(exc: BaseException) -> str:
     """What to do about the errors of opening a port that users meet most."""
     code = getattr(exc, "errno", None)
@@ -68,6 +81,7 @@ class SerialTransport(Transport):
         if _pyserial is None:
             raise NoDeviceError(self.UNAVAILABLE_REASON)
         self.url = url
+        _check_scheme(url)
         path, baud = split_baud(url)
         kwargs: dict[str, Any] = {"baudrate": baud or baudrate, "timeout": 0,
                                   "write_timeout": self.WRITE_TIMEOUT}
@@ -126,5 +140,6 @@ def _open(url: str) -> Transport:
     return SerialTransport(url)
 
 
-for _scheme in ("serial", "socket", "rfc2217", "loop", "spy"):
+register("", _open)  # a device path, and any scheme nobody registered
+for _scheme in ("socket", "rfc2217", "loop", "spy"):
     register(_scheme, _open)
