@@ -87,8 +87,8 @@ def count(text: str) -> int:
 def add_device_options(p: argparse.ArgumentParser) -> None:
     g = p.add_argument_group("device")
     g.add_argument("-p", "--port", metavar="URL",
-                   help="device: a serial port, socket://HOST:PORT, sim://, hid://VID:PID, "
-                        "usb://VID:PID (default: $FIXEL_PORT, else detected by USB VID:PID)")
+                   help="device: a serial port (PATH?baud=N, default 115200), socket://HOST:PORT, sim://, "
+                        "hid://VID:PID, usb://VID:PID (default: $FIXEL_PORT, else detected by USB VID:PID)")
     g.add_argument("--timeout", type=number(finite=True, minimum=0.0), default=2.0, metavar="S",
                    help="seconds to wait for the device to answer HELLO when connecting "
                         "(default 2, at least 0.5); later answers are waited for by the "
