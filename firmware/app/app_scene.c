@@ -33,7 +33,7 @@ static proto_err_t fail(fxl_app_t *app, fxl_app_reply_t *reply, proto_err_t code
 /* The renderer's stated ranges (render.h): positions and view-space coordinates below 16384.
  * The loop enforces them on what the host sends, so no request can drive the renderer out of
  * its range: matrices are affine with a 3x3 part below 256.0 and a translation below 16384.0
- * (projections: every entry below 256.0 in magnitude, except the last row's w terms), light
+ * (projections: all 16 entries below 256.0 in magnitude, PROTOCOL.md "Ranges"), light
  * directions are at most unit length per component, and DRAW_FRAME checks each object's
  * bounding sphere in view space. */
 #define LIM_LINEAR ((int32_t)1 << 24)   /* 256.0 */
