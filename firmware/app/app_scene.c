@@ -14,6 +14,7 @@
 #define MESH_HAS_COLORS   1u
 #define MESH_HAS_NORMALS  2u
 #define MESH_HAS_UVS      4u
+#define TEX_HEADER_BYTES  12u
 
 static proto_err_t fail(fxl_app_t *app, fxl_app_reply_t *reply, proto_err_t code, const char *a,
                         uint32_t n, const char *b)
@@ -253,7 +254,6 @@ static proto_err_t parse_mesh(fxl_app_t *app, const uint8_t *blob, uint32_t size
 }
 
 /* Checks a kind-2 blob (a texture, layout in PROTOCOL.md) and builds the renderer's view. */
-#define TEX_HEADER_BYTES 12u
 static proto_err_t parse_texture(fxl_app_t *app, const uint8_t *blob, uint32_t size, fxl_texture_t *t,
                                  fxl_app_reply_t *reply)
 {
@@ -311,6 +311,10 @@ static proto_err_t mesh_create(fxl_app_t *app, const uint8_t *p, size_t n, fxl_a
         return fail(app, reply, PROTO_E_ARG, "MESH_CREATE flags must be 0", 0, NULL);
     if (c.size < MESH_HEADER_BYTES)
         return fail(app, reply, PROTO_E_ARG, "mesh size below the header size", 0, NULL);
+    /* refused here, not at COMMIT after the whole upload */
+    if (c.kind == PROTO_MESH_KIND_TEXTURE && c.size < TEX_HEADER_BYTES)
+        return fail(app, reply, PROTO_E_ARG, "texture size below the header size ",
+                    TEX_HEADER_BYTES, "");
     if (c.size > app->cfg.mesh_bytes)
         return fail(app, reply, PROTO_E_NO_MEMORY, "mesh larger than the store of ",
                     app->cfg.mesh_bytes, " bytes");

@@ -1020,6 +1020,28 @@ static void test_textures(void)
     upload_kind(2, PROTO_MESH_KIND_TEXTURE, tex, sizeof tex, PROTO_E_MESH);
     proto_put16(tex + 10, 0);
     FXT_CHECK_EQ_I(status(2).state, PROTO_MESH_NONE);
+    /* a texture below its 12-byte header is refused at CREATE (E_ARG), no upload opened;
+     * 12 is taken */
+    {
+        uint8_t p[PROTO_MESH_CREATE_BYTES];
+        proto_mesh_create_t c;
+        uint32_t size;
+        memset(&c, 0, sizeof c);
+        c.mesh_id = 2;
+        c.kind = PROTO_MESH_KIND_TEXTURE;
+        for (size = 8; size <= 12; size++) {
+            c.size = size;
+            proto_encode_mesh_create(&c, p, sizeof p);
+            if (size < 12) {
+                FXT_CHECK(refused_arg(xfer(PROTO_MESH_CREATE, p, sizeof p), "texture size"));
+                FXT_CHECK_EQ_I(status(2).state, PROTO_MESH_NONE);
+            } else {
+                FXT_CHECK(acked(xfer(PROTO_MESH_CREATE, p, sizeof p)));
+                FXT_CHECK_EQ_I(status(2).state, PROTO_MESH_UPLOADING);
+            }
+        }
+        FXT_CHECK(acked(id_msg(PROTO_MESH_DELETE, 2)));
+    }
     /* a mesh header's reserved 0 u16 (bytes 6-7) */
     proto_put16(mesh + 6, 1);
     upload_kind(3, PROTO_MESH_KIND_TRIS, mesh, n, PROTO_E_MESH);
