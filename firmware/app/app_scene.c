@@ -655,23 +655,36 @@ static void add_stats(fxl_app_t *app, const fxl_stats_t *s)
     t[PROTO_STAT_T_FLUSH] += s->time[FXL_STAGE_FLUSH];
 }
 
-int fxl_app_draw(fxl_app_t *app)
+/* Renders the scene; *skipped gets the number of objects left out of range. */
+static int draw_scene(fxl_app_t *app, uint16_t *skipped)
 {
     fxl_scene_t scene;
     fxl_light_t lights[FXL_MAX_LIGHTS];
     int rc;
-    uint16_t skipped = build_scene(app, &scene, lights);
+    *skipped = build_scene(app, &scene, lights);
     rc = fxl_render_frame(&app->renderer, &scene);
     add_stats(app, &app->renderer.stats);
+    return rc;
+}
+
+int fxl_app_draw(fxl_app_t *app)
+{
+    uint16_t skipped;
+    int rc = draw_scene(app, &skipped);
     return rc == FXL_OK && skipped ? FXL_ERR_ARG : rc;
 }
 
-static proto_err_t render_status(fxl_app_t *app, int rc, fxl_app_reply_t *reply)
+/* The answer to a frame drawn with status rc and `skipped` objects left out of range. Full
+ * buffers win the code (E_NO_MEMORY) and the message then names the objects left out too. */
+static proto_err_t render_status(fxl_app_t *app, int rc, uint16_t skipped, fxl_app_reply_t *reply)
 {
-    if (rc == FXL_OK)
+    if (rc == FXL_OK && skipped == 0)
         return PROTO_OK;
-    if (rc == FXL_ERR_ARG)
+    if (rc == FXL_OK)
         return fail(app, reply, PROTO_E_ARG, "frame drawn without objects outside the range 16384", 0, NULL);
+    if ((rc == FXL_ERR_VERTS_FULL || rc == FXL_ERR_TRIS_FULL) && skipped)
+        return fail(app, reply, PROTO_E_NO_MEMORY, "drawn without ", skipped,
+                    " objects out of range, triangles: buffer full");
     if (rc == FXL_ERR_VERTS_FULL || rc == FXL_ERR_TRIS_FULL)
         return fail(app, reply, PROTO_E_NO_MEMORY, "frame drawn without some triangles: ",
                     (uint32_t)-rc, " (buffer full)");
@@ -681,11 +694,14 @@ static proto_err_t render_status(fxl_app_t *app, int rc, fxl_app_reply_t *reply)
 static proto_err_t draw_frame(fxl_app_t *app, const uint8_t *p, size_t n, fxl_app_reply_t *reply)
 {
     uint32_t flags;
+    uint16_t skipped;
+    int rc;
     if (proto_decode_u32(p, n, &flags) != PROTO_OK)
         return fail(app, reply, PROTO_E_LENGTH, "DRAW_FRAME payload must be 4 bytes", 0, NULL);
     if (flags != 0)
         return fail(app, reply, PROTO_E_ARG, "DRAW_FRAME flags must be 0", 0, NULL);
-    return render_status(app, fxl_app_draw(app), reply);
+    rc = draw_scene(app, &skipped);
+    return render_status(app, rc, skipped, reply);
 }
 
 /* Bytes of a w x h rectangle in READBACK format `format` on a panel of format `panel`: RGB888
@@ -789,7 +805,7 @@ static proto_err_t readback(fxl_app_t *app, const uint8_t *p, size_t n, fxl_app_
     fxl_renderer_invalidate(&app->rb_renderer);
     rc = fxl_render_frame(&app->rb_renderer, &scene);
     if (rc != FXL_OK && rc != FXL_ERR_VERTS_FULL && rc != FXL_ERR_TRIS_FULL)
-        return render_status(app, rc, reply);
+        return render_status(app, rc, 0, reply);
     proto_encode_readback(&rb, reply->payload, reply->cap);
     reply->len = PROTO_READBACK_BYTES + bytes;
     return PROTO_OK;

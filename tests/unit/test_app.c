@@ -30,10 +30,14 @@ static void fb_flush(void *user, const fxl_rect_t *r, const uint8_t *px, uint32_
     flushes++;
 }
 
+static uint32_t setup_vert_cap;   /* 0: the default */
+
 static void setup_panel(uint16_t band_rows, fxl_format_t format, fxl_flush_fn flush)
 {
     fxl_app_config_t cfg;
     fxl_app_config_defaults(&cfg);
+    if (setup_vert_cap)
+        cfg.vert_cap = setup_vert_cap;
     cfg.link.read = fake_read;
     cfg.link.write = fake_write;
     cfg.link.lost = fake_lost_fn;
@@ -647,6 +651,48 @@ static void test_refusals_that_change_state(void)
     FXT_CHECK_EQ_I(err_of(xfer(PROTO_DRAW_FRAME, p, 4)), PROTO_E_ARG);
     FXT_CHECK_EQ_I(flushes, before);
     FXT_CHECK_EQ_I(app.stats[PROTO_STAT_FRAMES], frames0 + 1);
+}
+
+/* Is f an ERROR whose message contains `what`? */
+static int err_says(const frame_t *f, const char *what)
+{
+    char msg[PROTO_MAX_MSG + 1];
+    size_t n;
+    if (!f || f->h.type != PROTO_ERROR || f->h.length < PROTO_ERROR_MIN_BYTES)
+        return 0;
+    n = f->h.length - PROTO_ERROR_MIN_BYTES;
+    memcpy(msg, f->payload + PROTO_ERROR_MIN_BYTES, n);
+    msg[n] = 0;
+    return strstr(msg, what) != NULL;
+}
+
+/* A DRAW_FRAME that both leaves an object out of range and fills the vertex buffer answers
+ * E_NO_MEMORY with a message naming both (PROTOCOL.md "Ranges"). */
+static void test_draw_names_both_omissions(void)
+{
+    uint8_t blob[256];
+    size_t n;
+    frame_t *f;
+    setup_vert_cap = 3;   /* one triangle's vertices: a second object fills the buffer */
+    setup(8);
+    setup_vert_cap = 0;
+    hello();
+    n = tri_blob(blob, 0, 0);
+    upload(0, blob, n);
+    FXT_CHECK(acked(set_object(0, 0)));
+    FXT_CHECK(acked(draw()));
+    FXT_CHECK(acked(set_object(1, 0)));
+    f = draw();
+    FXT_CHECK_EQ_I(err_of(f), PROTO_E_NO_MEMORY);
+    FXT_CHECK(err_says(f, "buffer full"));
+    FXT_CHECK(!err_says(f, "objects"));
+    /* object 2 out of range as well: the answer says both */
+    FXT_CHECK(acked(set_object(2, 0)));
+    FXT_CHECK(acked(set_matrix(2, (int32_t)16383 << 16)));
+    f = draw();
+    FXT_CHECK_EQ_I(err_of(f), PROTO_E_NO_MEMORY);
+    FXT_CHECK(err_says(f, "without 1 objects out of range"));
+    FXT_CHECK(err_says(f, "buffer full"));
 }
 
 /* A MESH_CREATE refused for want of room leaves the open upload of its id as it was: the
@@ -1366,6 +1412,7 @@ int main(void)
     FXT_RUN(test_reserved_fields_refused);
     FXT_RUN(test_refusals_that_change_state);
     FXT_RUN(test_refused_create_keeps_upload);
+    FXT_RUN(test_draw_names_both_omissions);
     FXT_RUN(test_half_upload_never_renders);
     FXT_RUN(test_readback_matches_direct_render);
     FXT_RUN(test_readback_native_formats);
