@@ -34,8 +34,10 @@ static proto_err_t fault_request(void *user, struct fxl_app *app, const proto_he
     (void)app;
     if (h->type != PROTO_FAULT_RECORD)
         return PROTO_E_TYPE;
-    if (h->length != 4u)
+    if (h->length != 4u) {
+        reply->msg = "FAULT_RECORD payload must be 4 bytes";
         return PROTO_E_LENGTH;
+    }
     uint32_t flags = (uint32_t)payload[0] | (uint32_t)payload[1] << 8 |
                      (uint32_t)payload[2] << 16 | (uint32_t)payload[3] << 24;
     if (flags & ~(FAULT_FLAG_CLEAR | FAULT_FLAG_LONG)) {
@@ -43,8 +45,11 @@ static proto_err_t fault_request(void *user, struct fxl_app *app, const proto_he
         return PROTO_E_ARG;
     }
     size_t len = (flags & FAULT_FLAG_LONG) ? FAULT_REPLY_LONG_BYTES : FAULT_REPLY_BYTES;
-    if (reply->cap < len)
+    if (reply->cap < len) {
+        reply->msg = (flags & FAULT_FLAG_LONG) ? "FAULT_RECORD long reply needs 32 bytes of payload"
+                                               : "FAULT_RECORD reply needs 24 bytes of payload";
         return PROTO_E_NO_MEMORY;
+    }
     board_fault_t f;
     board_fault_get(&f);
     uint32_t mode = (board_fault_safe_mode() ? FAULT_MODE_SAFE : 0u) |
