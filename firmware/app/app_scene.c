@@ -64,35 +64,28 @@ static int proj_ok(const int32_t *m)
     return 1;
 }
 
-/* Is the object's bounding sphere, after model and view, inside |coordinate| < 16384? In 64 bits:
- * each factor is below 2^24 (linear) or 2^30 (translation), so no product or sum overflows. */
+/* Is the object's bounding sphere, after model and view, inside |coordinate| < 16384? view *
+ * model is the renderer's own product (q16_mat4_mul, each entry rounded once to nearest, as
+ * pipeline.c forms it), so the limits hold for the matrix the vertices go through; an entry
+ * that saturates is past the limits and refused. The sphere in 64 bits: each entry is below
+ * 2^24 (linear) or 2^30 (translation) once checked, so no product or sum overflows. */
 static int object_in_range(const fxl_mesh_t *mesh, const q16_mat4_t *model, const q16_mat4_t *view)
 {
-    int64_t mv[12], c[3], rad;
+    q16_mat4_t mv;
+    int64_t c[3], rad;
     int r, k;
-    for (r = 0; r < 3; r++) {
-        for (k = 0; k < 4; k++) {
-            int64_t acc = 0;
-            int j;
-            for (j = 0; j < 3; j++)
-                acc += (int64_t)view->m[j * 4 + r] * model->m[k * 4 + j];
-            acc /= 65536;
-            if (k == 3)
-                acc += view->m[12 + r];
-            mv[k * 3 + r] = acc;
-        }
-    }
-    for (k = 0; k < 12; k++)
-        if ((k < 9 && (mv[k] >= LIM_LINEAR || mv[k] <= -LIM_LINEAR)) ||
-            (k >= 9 && (mv[k] >= LIM_RANGE || mv[k] <= -LIM_RANGE)))
-            return 0;
+    q16_mat4_mul(&mv, view, model);
+    for (k = 0; k < 4; k++)
+        for (r = 0; r < 3; r++)
+            if (iabs32(mv.m[k * 4 + r]) >= (k < 3 ? LIM_LINEAR : LIM_RANGE))
+                return 0;
     rad = 0;
     for (r = 0; r < 3; r++) {
         int64_t row = 0;
-        c[r] = ((int64_t)mv[r] * mesh->bound_center.x + (int64_t)mv[3 + r] * mesh->bound_center.y +
-                (int64_t)mv[6 + r] * mesh->bound_center.z) / 65536 + mv[9 + r];
+        c[r] = ((int64_t)mv.m[r] * mesh->bound_center.x + (int64_t)mv.m[4 + r] * mesh->bound_center.y +
+                (int64_t)mv.m[8 + r] * mesh->bound_center.z) / 65536 + mv.m[12 + r];
         for (k = 0; k < 3; k++)
-            row += mv[k * 3 + r] < 0 ? -mv[k * 3 + r] : mv[k * 3 + r];
+            row += iabs32(mv.m[k * 4 + r]);
         if (row > rad)
             rad = row;
     }

@@ -879,12 +879,13 @@ def _trunc16(v: int) -> int:
 
 def _view_model(model: Sequence[int], view: Sequence[int]) -> List[int]:
     """The 3x4 top of view * model (column-major Q16.16, as sent), each column's 3 entries in
-    turn, each product sum truncated once, as the device computes it."""
+    turn, as the device checks it: the renderer's own product (q16_mat4_mul), each entry's
+    exact sum of four products rounded once to nearest and saturated to 32 bits."""
     mv = [0] * 12
     for r in range(3):
         for k in range(4):
-            acc = _trunc16(sum(view[j * 4 + r] * model[k * 4 + j] for j in range(3)))
-            mv[k * 3 + r] = acc + view[12 + r] if k == 3 else acc
+            acc = _round16(sum(view[j * 4 + r] * model[k * 4 + j] for j in range(4)))
+            mv[k * 3 + r] = min(max(acc, -(1 << 31)), (1 << 31) - 1)
     return mv
 
 

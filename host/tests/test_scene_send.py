@@ -167,7 +167,8 @@ def test_objects_outside_the_renderer_range_refused_as_the_device_does(sign: int
     scene was sent in full, and its draw answered E_ARG with no word of which object. Now
     check_limits refuses it naming the object, by the device's own integer arithmetic: at
     the edge, found to the Q16.16 unit, the simulator draws what the host takes and refuses
-    what it refuses, on either side of the camera (C's division truncates toward zero)."""
+    what it refuses, on either side of the camera (the product of view and model is rounded
+    to nearest, the sphere's centre truncated toward zero, as the device computes them)."""
     require(sim_binary().exists(), f"simulator not built: {sim_binary()}")
     sc = _far_scene(sign)
     with Device.connect("sim://?width=64&height=48") as dev:
@@ -186,6 +187,59 @@ def test_objects_outside_the_renderer_range_refused_as_the_device_does(sign: int
         fs.check_limits(hidden, dev.info)
         dev.set_object(0, 0, visible=False)
         assert _device_draws(dev, hidden)
+
+
+def _scaled_scene(view_scale: int) -> fs.Scene:
+    """A triangle of radius about 1.1 at the view origin under a view of scale
+    view_scale / 65536 (not a whole number: each product of view and model has a fraction)."""
+    v = view_scale / 65536
+    return fs.parse({"meshes": {"m": {"positions": [[-1, -1, 0], [1, -1, 0], [0, 1, 0]],
+                                      "indices": [[0, 1, 2]]}},
+                     "objects": [{"name": "far", "mesh": "m"}],
+                     "camera": {"view": [[v, 0, 0, 0], [0, v, 0, 0], [0, 0, v, 0], [0, 0, 0, 1]]}})
+
+
+def _model(sc: fs.Scene, scale: int, t: int = 0) -> fs.Scene:
+    """sc with its object scaled by scale / 65536 and moved along x by t / 65536."""
+    o = sc.objects[0]
+    m = np.diag([scale / 65536] * 3 + [1.0])
+    m[0, 3] = t / 65536
+    return dataclasses.replace(sc, objects=[dataclasses.replace(o, model=m)])
+
+
+def test_view_times_model_rounded_as_the_renderer_at_the_limits() -> None:
+    """DRAW_FRAME's range check (app_scene.c object_in_range) truncated view * model while the
+    renderer rounds it (q16_mat4_mul): a 3x3 entry of 255.99999 went through as 255.99998 and
+    reached the renderer as 256.0. Both now round, the host as the device: at 256.0 the entry
+    one unit past the edge is refused by both, and at 16384.0, found to the Q16.16 unit, the
+    simulator draws what the host takes and refuses what it refuses."""
+    require(sim_binary().exists(), f"simulator not built: {sim_binary()}")
+    sc = _scaled_scene(131073)
+    with Device.connect("sim://?width=64&height=48") as dev:
+        fs.send(sc, dev)
+        # 131073 * 8388544 / 65536 = 16777215.999: rounded 256.0, truncated a unit below
+        for scale in (8388542, 8388543, 8388544, 8388545):
+            moved = _model(sc, scale)
+            assert _host_takes_product(moved, dev.info) == _device_draws(dev, moved) == (scale < 8388544), scale
+        sc = _scaled_scene(65537)
+        fs.send(sc, dev)
+        lo, hi = 0, 16383 << 16
+        while hi - lo > 1:
+            mid = (lo + hi) // 2
+            lo, hi = (mid, hi) if _host_takes_product(_model(sc, 65536, mid), dev.info) else (lo, mid)
+        assert 16380 < lo / 65536 < 16384
+        for t in range(lo - 3, lo + 4):
+            moved = _model(sc, 65536, t)
+            assert _host_takes_product(moved, dev.info) == _device_draws(dev, moved) == (t <= lo), t
+
+
+def _host_takes_product(sc: fs.Scene, info: P.HelloInfo) -> bool:
+    try:
+        fs.check_limits(sc, info)
+        return True
+    except UsageError as e:
+        assert "objects[0] (far, mesh 'm'): " in str(e) and "renderer's range" in str(e)
+        return False
 
 
 def test_view_times_model_outside_the_range_refused() -> None:

@@ -695,6 +695,68 @@ static void test_draw_names_both_omissions(void)
     FXT_CHECK(err_says(f, "buffer full"));
 }
 
+/* DRAW_FRAME with view = diag(sv) (translation 0) and model = diag(sm) translated by tm
+ * along x: does it draw the object (ACK) or leave it out (E_ARG)? */
+static int draws_with(int32_t sv, int32_t sm, int32_t tm)
+{
+    uint8_t p[PROTO_SET_CAMERA_BYTES > PROTO_SET_MATRIX_BYTES ? PROTO_SET_CAMERA_BYTES
+                                                              : PROTO_SET_MATRIX_BYTES];
+    proto_set_camera_t c;
+    proto_set_matrix_t m;
+    frame_t *f;
+    int i;
+    memset(&c, 0, sizeof c);
+    memset(&m, 0, sizeof m);
+    for (i = 0; i < 3; i++) {
+        c.view[i * 5] = sv;
+        c.proj[i * 5] = 65536;
+        m.m[i * 5] = sm;
+    }
+    c.view[15] = c.proj[15] = m.m[15] = 65536;
+    m.m[12] = tm;
+    proto_encode_set_camera(&c, p, sizeof p);
+    FXT_CHECK(acked(xfer(PROTO_SET_CAMERA, p, PROTO_SET_CAMERA_BYTES)));
+    proto_encode_set_matrix(&m, p, sizeof p);
+    FXT_CHECK(acked(xfer(PROTO_SET_MATRIX, p, PROTO_SET_MATRIX_BYTES)));
+    f = draw();
+    FXT_CHECK(acked(f) || err_of(f) == PROTO_E_ARG);
+    return acked(f);
+}
+
+/* DRAW_FRAME's range check takes view * model as the renderer forms it (q16_mat4_mul, rounded
+ * to nearest), not truncated: at the limits 256.0 and 16384.0 a product that truncates to just
+ * below and rounds to the limit itself is left out, one a unit below is drawn. host/fixel/
+ * scene.py _view_model computes the same (host/tests/test_scene_send.py). */
+static void test_range_uses_the_renderers_product(void)
+{
+    /* a mesh of one point (radius 0, centre 0): its reach is view * model's translation */
+    static const uint16_t idx[3] = {0, 1, 2};
+    uint8_t blob[8 + 36 + 6], tri[256];
+    size_t n;
+    memset(blob, 0, sizeof blob);
+    proto_put16(blob, 3);
+    proto_put16(blob + 2, 1);
+    proto_put16(blob + 44, idx[0]);
+    proto_put16(blob + 46, idx[1]);
+    proto_put16(blob + 48, idx[2]);
+    setup(8);
+    hello();
+    n = tri_blob(tri, 0, 0);
+    upload(0, tri, n);
+    upload(1, blob, sizeof blob);
+    FXT_CHECK(acked(set_object(0, 0)));
+    /* 3x3: 131073 * 8388544 / 65536 = 16777215.999 units, rounded 256.0 (truncated one
+     * unit below); 131073 * 8388543 rounds to two units below */
+    FXT_CHECK(draws_with(131073, 8388543, 0));
+    FXT_CHECK(!draws_with(131073, 8388544, 0));
+    /* the sphere's reach: 65537 * 1073725438 / 65536 = 1073741821.75 units, rounded 16384.0
+     * less 2 units, plus the point's radius of 2 units (fxl_mesh_compute_bounds rounds up):
+     * 16384.0 (truncated one unit below); a unit of translation less is drawn */
+    FXT_CHECK(acked(set_object(0, 1)));
+    FXT_CHECK(draws_with(65537, 65536, 1073725437));
+    FXT_CHECK(!draws_with(65537, 65536, 1073725438));
+}
+
 /* A MESH_CREATE refused for want of room leaves the open upload of its id as it was: the
  * host resumes it from MESH_STATUS and commits it. */
 static void test_refused_create_keeps_upload(void)
@@ -1413,6 +1475,7 @@ int main(void)
     FXT_RUN(test_refusals_that_change_state);
     FXT_RUN(test_refused_create_keeps_upload);
     FXT_RUN(test_draw_names_both_omissions);
+    FXT_RUN(test_range_uses_the_renderers_product);
     FXT_RUN(test_half_upload_never_renders);
     FXT_RUN(test_readback_matches_direct_render);
     FXT_RUN(test_readback_native_formats);
