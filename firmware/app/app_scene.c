@@ -677,7 +677,8 @@ static proto_err_t render_status(fxl_app_t *app, int rc, uint16_t skipped, fxl_a
         return fail(app, reply, PROTO_E_ARG, "frame drawn without objects outside the range 16384", 0, NULL);
     if ((rc == FXL_ERR_VERTS_FULL || rc == FXL_ERR_TRIS_FULL) && skipped)
         return fail(app, reply, PROTO_E_NO_MEMORY, "drawn without ", skipped,
-                    " objects out of range, triangles: buffer full");
+                    skipped == 1 ? " object out of range, triangles: buffer full"
+                                 : " objects out of range, triangles: buffer full");
     if (rc == FXL_ERR_VERTS_FULL || rc == FXL_ERR_TRIS_FULL)
         return fail(app, reply, PROTO_E_NO_MEMORY, "frame drawn without some triangles: ",
                     (uint32_t)-rc, " (buffer full)");

@@ -691,7 +691,7 @@ static void test_draw_names_both_omissions(void)
     FXT_CHECK(acked(set_matrix(2, (int32_t)16383 << 16)));
     f = draw();
     FXT_CHECK_EQ_I(err_of(f), PROTO_E_NO_MEMORY);
-    FXT_CHECK(err_says(f, "without 1 objects out of range"));
+    FXT_CHECK(err_says(f, "without 1 object out of range"));
     FXT_CHECK(err_says(f, "buffer full"));
 }
 
