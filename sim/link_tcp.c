@@ -11,6 +11,15 @@
 
 #include "sim_link.h"
 
+/* Closes the listening socket (an open that fails leaves nothing open); the caller exits with
+ * status 3. */
+static int tcp_fail(sim_link_t *l)
+{
+    close(l->listen_fd);
+    l->listen_fd = -1;
+    return -1;
+}
+
 int sim_link_open_tcp(sim_link_t *l, const char *host, int port)
 {
     struct sockaddr_in a;
@@ -25,11 +34,11 @@ int sim_link_open_tcp(sim_link_t *l, const char *host, int port)
     a.sin_port = htons((uint16_t)port);
     if (inet_pton(AF_INET, host, &a.sin_addr) != 1) {
         fprintf(stderr, "fixel-sim: bad address %s\n", host);
-        return -1;
+        return tcp_fail(l);
     }
     if (bind(l->listen_fd, (struct sockaddr *)&a, sizeof a) != 0 || listen(l->listen_fd, 1) != 0) {
         perror("fixel-sim: tcp");
-        return -1;
+        return tcp_fail(l);
     }
     return 0;
 }

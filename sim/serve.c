@@ -442,15 +442,19 @@ int fxl_sim_serve_main(int argc, char **argv)
     memset(&link, 0, sizeof link);
     link.fd = link.listen_fd = -1;
     if (o.use_pty) {
-        if (sim_link_open_pty(&link, path, sizeof path) != 0)
+        if (sim_link_open_pty(&link, path, sizeof path) != 0) {
+            sim_link_close(&link);   /* a no-op: a failed open has closed what it opened */
             return 3;
+        }
     } else {
         char host[INET_ADDRSTRLEN];
         uint32_t port = 0;
         if (parse_tcp(o.tcp, host, sizeof host, &port) != 0)
             return 2;
-        if (sim_link_open_tcp(&link, host, (int)port) != 0)
+        if (sim_link_open_tcp(&link, host, (int)port) != 0) {
+            sim_link_close(&link);
             return 3;
+        }
         snprintf(path, sizeof path, "socket://%s", o.tcp);
     }
     link.rate = o.rate;

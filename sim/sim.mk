@@ -29,3 +29,11 @@ TEST_TARGETS += test-sim-outfile
 test-sim-outfile: $(BUILD)/o2/test_sim_outfile $(BUILD)/san/test_sim_outfile
 	@$(SUITE) test-sim-outfile.o2 -- $(BUILD)/o2/test_sim_outfile
 	@$(SUITE) test-sim-outfile.san -- $(BUILD)/san/test_sim_outfile
+
+# sim/link_tcp.c's error paths close the socket they opened
+$(eval $(call fxl_prog,test_sim_link,tests/unit/test_sim_link.c))
+TEST_TARGETS += test-sim-link
+.PHONY: test-sim-link
+test-sim-link: $(BUILD)/o2/test_sim_link $(BUILD)/san/test_sim_link
+	@$(SUITE) test-sim-link.o2 -- $(BUILD)/o2/test_sim_link
+	@$(SUITE) test-sim-link.san -- $(BUILD)/san/test_sim_link

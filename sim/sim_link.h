@@ -38,10 +38,12 @@ typedef struct sim_link {
     int hup;                /* the host went away */
 } sim_link_t;
 
-/* Opens a pty in raw mode (cfmakeraw); *path gets the slave's name. 0 or -1. */
+/* Opens a pty in raw mode (cfmakeraw); *path gets the slave's name. 0, or -1 after a message,
+ * with nothing left open (fd -1). */
 int sim_link_open_pty(sim_link_t *l, char *path, size_t path_cap);
 /* Listens on host:port (one host at a time; a new one is accepted after the old leaves).
- * Prints nothing. 0 or -1. */
+ * 0, or -1 after a message (a bad address, a port in use), with nothing left open (listen_fd
+ * and fd -1). */
 int sim_link_open_tcp(sim_link_t *l, const char *host, int port);
 /* Sets up the ring and the hal. rx_capacity > 0. */
 int sim_link_init(sim_link_t *l, uint32_t rx_capacity, hal_link_t *hal);

@@ -246,6 +246,18 @@ kill "$pid" 2>/dev/null; wait "$pid"; rc=$?
 printf 'abc\0' > "$out/keep/abc.fxs"
 [ "$rc" -eq 0 ] && cmp -s "$out/keep/s.fxs" "$out/keep/abc.fxs" && no_tmp &&
     ok serve_record_replaced_when_serve_stops || bad serve_record_replaced_when_serve_stops
+# serve --tcp on a port another serve listens on: status 3, named, and nothing left behind
+# (the failed open kept its socket; tests/unit/test_sim_link.c counts the descriptors)
+tcp_port=$((20000 + $$ % 20000))
+serve_bg "$sim" serve --tcp "127.0.0.1:$tcp_port"
+if [ "$slave" = "socket://127.0.0.1:$tcp_port" ]; then
+    timeout 5 "$sim" serve --tcp "127.0.0.1:$tcp_port" > /dev/null 2> "$out/inuse.err"; rc=$?
+    [ $rc -eq 3 ] && grep -q "fixel-sim: tcp: Address already in use" "$out/inuse.err" &&
+        ok serve_tcp_port_in_use_fails || { bad serve_tcp_port_in_use_fails; cat "$out/inuse.err"; }
+else
+    echo "# skip serve_tcp_port_in_use_fails: port $tcp_port not free"
+fi
+kill "$pid" 2>/dev/null; wait "$pid" 2>/dev/null
 # SIGUSR1 resets the device each time it comes (signal() installed the handler for one
 # delivery, and the second SIGUSR1 killed the simulator)
 serve_bg "$sim" serve --pty
