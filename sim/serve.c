@@ -114,7 +114,8 @@ static void usage(const char *cmd)
                 "Exit status: 0 ok, 2 a bad argument or an unreadable STREAM, 3 the device loop\n"
                 "  could not be set up (memory), 4 OUT.ppm could not be written: it goes to a\n"
                 "  temporary file beside it, renamed over it once complete, so an older file keeps\n"
-                "  what it held.\n");
+                "  what it held. On stderr, a count of the stream's failed requests (if any) comes\n"
+                "  first; the reason for status 2 or 4 is the last line.\n");
         return;
     }
     fprintf(stderr,
@@ -547,7 +548,7 @@ int fxl_sim_play_main(int argc, char **argv)
     uint8_t buf[4096];
     size_t n;
     FILE *f;
-    int rc;
+    int rc, read_err;
     if (parse(argc, argv, &o) != 0)
         return 2;
     if (!o.out)
@@ -573,15 +574,19 @@ int fxl_sim_play_main(int argc, char **argv)
     }
     while ((n = fread(buf, 1, sizeof buf, f)) > 0)
         fxl_app_feed(&app, buf, n);
-    rc = ferror(f) ? 2 : 0;   /* a stream cut by a read error is not rendered */
-    if (rc)
-        fprintf(stderr, "fixel-sim %s: cannot read %s: %s\n", argv[0], o.input, strerror(errno));
+    read_err = ferror(f) ? errno : 0;
     fclose(f);
-    if (rc == 0)
-        rc = write_ppm(&panel, o.out) == 0 ? 0 : 4;
+    /* what the stream did first, then the reason for the status last: the count came after
+     * "cannot write", as if the failed requests were why OUT.ppm was not written */
     if (app.stats[PROTO_STAT_ERRORS_SENT])
-        fprintf(stderr, "fixel-sim play: %u request(s) of the stream failed (last: %s)\n",
+        fprintf(stderr, "fixel-sim %s: %u request(s) of the stream failed (last: %s)\n", argv[0],
                 (unsigned)app.stats[PROTO_STAT_ERRORS_SENT], app.last_error.msg);
+    if (read_err) {   /* a stream cut by a read error is not rendered */
+        fprintf(stderr, "fixel-sim %s: cannot read %s: %s\n", argv[0], o.input, strerror(read_err));
+        rc = 2;
+    } else {
+        rc = write_ppm(&panel, o.out) == 0 ? 0 : 4;
+    }
     free(mem);
     free(panel.fb);
     return rc;

@@ -175,6 +175,16 @@ done
     ok play_help_lists_play_options || bad play_help_lists_play_options
 "$sim" render "$out/empty.stream" -o /dev/full 2> "$out/full.err"
 [ $? -eq 4 ] && grep -q "cannot write /dev/full" "$out/full.err" && ok play_write_error_named || bad play_write_error_named
+# a stream with a failed request (a frame longer than the receive buffer): the count comes
+# first and the write error, the reason for status 4, last (the count came after it)
+{ head -c 10000 /dev/zero | tr '\0' '\1'; printf '\0'; } > "$out/oversize.stream"
+"$sim" play "$out/oversize.stream" -o /dev/full 2> "$out/full.err"; rc=$?
+[ $rc -eq 4 ] && head -n 1 "$out/full.err" | grep -q "^fixel-sim play: 1 request(s) of the stream failed (last: frame longer" &&
+    tail -n 1 "$out/full.err" | grep -q "cannot write /dev/full" && [ "$(wc -l < "$out/full.err")" -eq 2 ] &&
+    ok play_write_error_last || { bad play_write_error_last; cat "$out/full.err"; }
+"$sim" play "$out/oversize.stream" -o "$out/x.ppm" 2> "$out/full.err"; rc=$?
+[ $rc -eq 0 ] && grep -q "1 request(s) of the stream failed" "$out/full.err" && [ "$(wc -l < "$out/full.err")" -eq 1 ] &&
+    ok play_failed_requests_counted || { bad play_failed_requests_counted; cat "$out/full.err"; }
 mkdir -p "$out/dir.stream"
 "$sim" render "$out/dir.stream" -o "$out/x.ppm" 2> "$out/dir.err"; [ $? -eq 2 ] &&
     grep -q "^fixel-sim render: cannot read $out/dir.stream: Is a directory" "$out/dir.err" &&
