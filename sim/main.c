@@ -16,7 +16,7 @@ typedef struct {
 static const fxl_sim_cmd_t commands[] = {
     { "render", fxl_sim_render_main, "render the demo or a scene to a PPM (--demo, --scene NAME), or a recorded stream: render FILE" },
     { "serve",  fxl_sim_serve_main,  "be a board: serve the protocol on a pty (--pty) or TCP (--tcp HOST:PORT)" },
-    { "play",   fxl_sim_play_main,   "render a recorded host->device stream: play FILE -o out.ppm" },
+    { "play",   fxl_sim_play_main,   "render a recorded host->device stream: play FILE -o out.ppm (FILE - for stdin)" },
 };
 
 static int usage(FILE *f)

@@ -61,7 +61,8 @@ static int usage(void)
             "         (rgb565 is rgb565le, as in serve and play)\n"
             "         [--persp exact|subdiv|affine] [--stats]\n"
             "       fixel-sim render STREAM [-o out.ppm] [panel options]\n"
-            "         a recorded host->device stream, as fixel-sim play STREAM (see play --help)\n"
+            "         a recorded host->device stream, as fixel-sim play STREAM (see play --help;\n"
+            "         STREAM - is standard input)\n"
             "  --bands N  rows rendered at once, 0..%d (default 0: the whole frame in one band,\n"
             "  as a number past the height; the same in serve and play)\n"
             "  -o FILE, --output FILE  the image (default out.ppm): it goes to a temporary file\n"
@@ -118,7 +119,8 @@ int fxl_sim_render_main(int argc, char **argv)
     fxl_vertex_t *verts;
     fxl_tri_t *tris;
     uint8_t *color, *depth, *rgb;
-    if (argc > 1 && argv[1][0] != '-') /* render FILE: a recorded protocol stream (serve.c) */
+    /* render FILE: a recorded protocol stream (serve.c); render -: one on stdin */
+    if (argc > 1 && (argv[1][0] != '-' || strcmp(argv[1], "-") == 0))
         return fxl_sim_play_main(argc, argv);
     for (i = 1; i < argc; i++) {
         const char *a = argv[i], *v = i + 1 < argc ? argv[i + 1] : NULL;

@@ -3,7 +3,7 @@
  * what the flush callback sends, as a real display would).
  *
  * fixel-sim play FILE -o OUT.ppm: the same loop fed a recorded host->device stream (the scene
- * format is the wire format); the panel after the stream is written as a PPM. */
+ * format is the wire format; FILE - is stdin); the panel after the stream is written as a PPM. */
 #define _POSIX_C_SOURCE 200809L
 #include <arpa/inet.h>
 #include <errno.h>
@@ -92,7 +92,8 @@ static void usage(const char *cmd)
         fprintf(stderr,
                 "usage: fixel-sim play STREAM [-o OUT.ppm] [options]   (also: render STREAM)\n"
                 "  Runs a recorded host->device byte stream through the device loop and writes\n"
-                "  the panel (what the last DRAW_FRAME flushed) as a binary PPM.\n"
+                "  the panel (what the last DRAW_FRAME flushed) as a binary PPM. STREAM - reads\n"
+                "  standard input, read once front to back (a pipe will do); a file named - is ./-\n"
                 "  -o FILE, --out FILE   the image (default out.ppm); also --output FILE, as render\n");
     else
         fprintf(stderr,
@@ -247,7 +248,7 @@ static int parse(int argc, char **argv, sim_opts_t *o)
             return -1;
         }
         if (strcmp(a, "--pty") == 0) { o->use_pty = 1; continue; }
-        if (a[0] != '-') {
+        if (a[0] != '-' || a[1] == '\0') {   /* "-": the stream on stdin */
             if (!play) {
                 fprintf(stderr, "fixel-sim serve: unexpected %s (a recorded stream is rendered by "
                         "fixel-sim play STREAM)\n", a);
@@ -548,7 +549,8 @@ int fxl_sim_play_main(int argc, char **argv)
     uint8_t buf[4096];
     size_t n;
     FILE *f;
-    int rc, read_err;
+    const char *name;
+    int rc, read_err, from_stdin;
     if (parse(argc, argv, &o) != 0)
         return 2;
     if (!o.out)
@@ -558,10 +560,14 @@ int fxl_sim_play_main(int argc, char **argv)
         return 2;
     }
     /* the stream first: a missing one was reported only after the device memory (up to a GiB
-     * of mesh store) had been allocated, and as perror's bare "FILE: reason" */
-    f = fopen(o.input, "rb");
+     * of mesh store) had been allocated, and as perror's bare "FILE: reason". "-" is stdin
+     * (it was refused as an unknown option): the stream is read once, front to back, so a
+     * pipe serves as well as a file. */
+    from_stdin = strcmp(o.input, "-") == 0;
+    name = from_stdin ? "standard input" : o.input;
+    f = from_stdin ? stdin : fopen(o.input, "rb");
     if (!f) {
-        fprintf(stderr, "fixel-sim %s: cannot read %s: %s\n", argv[0], o.input, strerror(errno));
+        fprintf(stderr, "fixel-sim %s: cannot read %s: %s\n", argv[0], name, strerror(errno));
         return 2;
     }
     memset(&hal, 0, sizeof hal);
@@ -569,20 +575,22 @@ int fxl_sim_play_main(int argc, char **argv)
     hal.write = null_write;
     hal.rx_capacity = o.rxbuf;
     if (make_app(&o, &app, &hal, &panel, &mem, 1) != 0) {
-        fclose(f);
+        if (!from_stdin)
+            fclose(f);
         return 3;
     }
     while ((n = fread(buf, 1, sizeof buf, f)) > 0)
         fxl_app_feed(&app, buf, n);
     read_err = ferror(f) ? errno : 0;
-    fclose(f);
+    if (!from_stdin)
+        fclose(f);
     /* what the stream did first, then the reason for the status last: the count came after
      * "cannot write", as if the failed requests were why OUT.ppm was not written */
     if (app.stats[PROTO_STAT_ERRORS_SENT])
         fprintf(stderr, "fixel-sim %s: %u request(s) of the stream failed (last: %s)\n", argv[0],
                 (unsigned)app.stats[PROTO_STAT_ERRORS_SENT], app.last_error.msg);
     if (read_err) {   /* a stream cut by a read error is not rendered */
-        fprintf(stderr, "fixel-sim %s: cannot read %s: %s\n", argv[0], o.input, strerror(read_err));
+        fprintf(stderr, "fixel-sim %s: cannot read %s: %s\n", argv[0], name, strerror(read_err));
         rc = 2;
     } else {
         rc = write_ppm(&panel, o.out) == 0 ? 0 : 4;

@@ -185,6 +185,20 @@ done
 "$sim" play "$out/oversize.stream" -o "$out/x.ppm" 2> "$out/full.err"; rc=$?
 [ $rc -eq 0 ] && grep -q "1 request(s) of the stream failed" "$out/full.err" && [ "$(wc -l < "$out/full.err")" -eq 1 ] &&
     ok play_failed_requests_counted || { bad play_failed_requests_counted; cat "$out/full.err"; }
+# STREAM - is standard input, through a pipe too (it was "unknown option -"): the same image
+# and the same count of failed requests as the file gives
+"$sim" play "$out/oversize.stream" --width 16 --height 8 -o "$out/file.ppm" 2> /dev/null
+for cmd in play render; do
+    rm -f "$out/pipe.ppm"
+    cat "$out/oversize.stream" | "$sim" $cmd - --width 16 --height 8 -o "$out/pipe.ppm" 2> "$out/pipe.err"; rc=$?
+    [ $rc -eq 0 ] && cmp -s "$out/pipe.ppm" "$out/file.ppm" && grep -q "^fixel-sim $cmd: 1 request(s) of the stream failed" "$out/pipe.err" &&
+        ok "${cmd}_stream_from_stdin_pipe" || { bad "${cmd}_stream_from_stdin_pipe"; cat "$out/pipe.err"; }
+done
+"$sim" play - -o "$out/x.ppm" < "$out" 2> "$out/pipe.err"; rc=$?
+[ $rc -eq 2 ] && grep -q "^fixel-sim play: cannot read standard input: Is a directory" "$out/pipe.err" &&
+    ok play_stdin_read_error_named || { bad play_stdin_read_error_named; cat "$out/pipe.err"; }
+timeout 5 "$sim" serve --pty - > /dev/null 2> "$out/pipe.err"
+[ $? -eq 2 ] && grep -q "unexpected -" "$out/pipe.err" && ok serve_refuses_stdin_stream || bad serve_refuses_stdin_stream
 mkdir -p "$out/dir.stream"
 "$sim" render "$out/dir.stream" -o "$out/x.ppm" 2> "$out/dir.err"; [ $? -eq 2 ] &&
     grep -q "^fixel-sim render: cannot read $out/dir.stream: Is a directory" "$out/dir.err" &&
