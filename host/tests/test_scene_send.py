@@ -220,26 +220,17 @@ def test_view_times_model_rounded_as_the_renderer_at_the_limits() -> None:
         # 131073 * 8388544 / 65536 = 16777215.999: rounded 256.0, truncated a unit below
         for scale in (8388542, 8388543, 8388544, 8388545):
             moved = _model(sc, scale)
-            assert _host_takes_product(moved, dev.info) == _device_draws(dev, moved) == (scale < 8388544), scale
+            assert _host_takes(moved, dev.info) == _device_draws(dev, moved) == (scale < 8388544), scale
         sc = _scaled_scene(65537)
         fs.send(sc, dev)
         lo, hi = 0, 16383 << 16
         while hi - lo > 1:
             mid = (lo + hi) // 2
-            lo, hi = (mid, hi) if _host_takes_product(_model(sc, 65536, mid), dev.info) else (lo, mid)
+            lo, hi = (mid, hi) if _host_takes(_model(sc, 65536, mid), dev.info) else (lo, mid)
         assert 16380 < lo / 65536 < 16384
         for t in range(lo - 3, lo + 4):
             moved = _model(sc, 65536, t)
-            assert _host_takes_product(moved, dev.info) == _device_draws(dev, moved) == (t <= lo), t
-
-
-def _host_takes_product(sc: fs.Scene, info: P.HelloInfo) -> bool:
-    try:
-        fs.check_limits(sc, info)
-        return True
-    except UsageError as e:
-        assert "objects[0] (far, mesh 'm'): " in str(e) and "renderer's range" in str(e)
-        return False
+            assert _host_takes(moved, dev.info) == _device_draws(dev, moved) == (t <= lo), t
 
 
 def test_view_times_model_outside_the_range_refused() -> None:

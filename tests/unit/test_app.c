@@ -488,17 +488,23 @@ static void test_validation_keeps_state(void)
     FXT_CHECK(acked(draw()));
 }
 
-/* Is f an ERROR E_ARG whose message contains `what`? */
-static int refused_arg(const frame_t *f, const char *what)
+/* Is f an ERROR whose message contains `what`? */
+static int err_says(const frame_t *f, const char *what)
 {
     char msg[PROTO_MAX_MSG + 1];
     size_t n;
-    if (err_of(f) != PROTO_E_ARG || f->h.length < PROTO_ERROR_MIN_BYTES)
+    if (!f || f->h.type != PROTO_ERROR || f->h.length < PROTO_ERROR_MIN_BYTES)
         return 0;
     n = f->h.length - PROTO_ERROR_MIN_BYTES;
     memcpy(msg, f->payload + PROTO_ERROR_MIN_BYTES, n);
     msg[n] = 0;
     return strstr(msg, what) != NULL;
+}
+
+/* Is f an ERROR E_ARG whose message contains `what`? */
+static int refused_arg(const frame_t *f, const char *what)
+{
+    return err_of(f) == PROTO_E_ARG && err_says(f, what);
 }
 
 /* Reserved fields (PROTOCOL.md: "0" in the message table) are refused unless 0, with E_ARG
@@ -651,19 +657,6 @@ static void test_refusals_that_change_state(void)
     FXT_CHECK_EQ_I(err_of(xfer(PROTO_DRAW_FRAME, p, 4)), PROTO_E_ARG);
     FXT_CHECK_EQ_I(flushes, before);
     FXT_CHECK_EQ_I(app.stats[PROTO_STAT_FRAMES], frames0 + 1);
-}
-
-/* Is f an ERROR whose message contains `what`? */
-static int err_says(const frame_t *f, const char *what)
-{
-    char msg[PROTO_MAX_MSG + 1];
-    size_t n;
-    if (!f || f->h.type != PROTO_ERROR || f->h.length < PROTO_ERROR_MIN_BYTES)
-        return 0;
-    n = f->h.length - PROTO_ERROR_MIN_BYTES;
-    memcpy(msg, f->payload + PROTO_ERROR_MIN_BYTES, n);
-    msg[n] = 0;
-    return strstr(msg, what) != NULL;
 }
 
 /* A DRAW_FRAME that both leaves an object out of range and fills the vertex buffer answers
