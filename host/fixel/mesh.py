@@ -343,6 +343,18 @@ _OBJ_INDENT = re.compile(rb"^[ \t]+", re.M)
 _OBJ_TRAILING = re.compile(rb"^((?:v|vt|vn|vp|f|l|p) [^#\n]*)#[^\n]*", re.M)
 
 
+_UTF16_BOMS = ((codecs.BOM_UTF16_LE, "utf-16-le"), (codecs.BOM_UTF16_BE, "utf-16-be"))
+
+
+def _utf16_text(data: bytes) -> Optional[bytes]:
+    """Text after a UTF-16 byte order mark (as Windows editors save it) in UTF-8, without the
+    mark; None if data does not start with one."""
+    for bom, codec in _UTF16_BOMS:
+        if data.startswith(bom):
+            return data[len(bom):].decode(codec, errors="replace").encode("utf-8")
+    return None
+
+
 def _obj_text(data: bytes) -> bytes:
     """OBJ bytes as trimesh reads them right: UTF-8 without a byte order mark, lines ending in
     LF, no tabs, no indentation, no comment after a line's data. trimesh takes only lines that
@@ -350,11 +362,11 @@ def _obj_text(data: bytes) -> bytes:
     indented, and every face after it then named the wrong vertices; it refused CR-only line
     ends and a trailing "# comment"; and it needs an optional package to read text that is not
     UTF-8."""
-    for bom, codec in ((codecs.BOM_UTF8, "utf-8"), (codecs.BOM_UTF16_LE, "utf-16-le"),
-                       (codecs.BOM_UTF16_BE, "utf-16-be")):
-        if data.startswith(bom):
-            data = data[len(bom):].decode(codec, errors="replace").encode("utf-8")
-            break
+    text = _utf16_text(data)
+    if text is not None:
+        data = text
+    elif data.startswith(codecs.BOM_UTF8):
+        data = data[len(codecs.BOM_UTF8):].decode("utf-8", errors="replace").encode("utf-8")
     else:
         try:
             data.decode("utf-8")
@@ -389,11 +401,14 @@ def _stl_text(data: bytes) -> bytes:
     """An ASCII STL as trimesh reads it: without a UTF-8 byte order mark (it took the BOM for
     a binary header), with LF line ends (it refused CR-only ones) and in UTF-8 (a solid name
     in a legacy 8-bit encoding, as Windows exporters write it, failed as "cannot parse as STL:
-    ModuleNotFoundError": trimesh needs an optional package to read such text). A binary STL,
-    whose 80-byte header may hold anything, is left as it is."""
+    ModuleNotFoundError": trimesh needs an optional package to read such text), or in UTF-16
+    after a byte order mark (taken for a binary STL of 7471205 triangles). A binary STL, whose
+    80-byte header may hold anything, is left as it is."""
     if len(data) >= 84 and len(data) == 84 + 50 * struct.unpack_from("<I", data, 80)[0]:
         return data
-    text = data[len(codecs.BOM_UTF8):] if data.startswith(codecs.BOM_UTF8) else data
+    utf16 = _utf16_text(data)
+    text = (utf16 if utf16 is not None else
+            data[len(codecs.BOM_UTF8):] if data.startswith(codecs.BOM_UTF8) else data)
     if text.lstrip()[:5].lower() != b"solid":
         return data
     try:
@@ -690,7 +705,11 @@ def _ply_text(data: bytes) -> bytes:
     """A PLY as trimesh reads it: a header in UTF-8 (a comment or obj_info line in a legacy
     8-bit encoding made it refuse the file) and, for ASCII, LF line ends (with CR-only ones the
     file was taken for an empty, truncated one), without a UTF-8 byte order mark before "ply"
-    (refused as "not a PLY file"). A binary body is never touched."""
+    (refused as "not a PLY file"); an ASCII PLY in UTF-16 after a byte order mark is read
+    as UTF-8 (it was "not a PLY file" too). A binary body is never touched."""
+    utf16 = _utf16_text(data)
+    if utf16 is not None and b"format ascii " in utf16[:utf16.find(b"end_header")]:
+        data = utf16
     if data.startswith(codecs.BOM_UTF8 + b"ply"):
         data = data[len(codecs.BOM_UTF8):]
     end = data.find(b"end_header")
@@ -717,6 +736,9 @@ def _precheck_ply(data: bytes, name: str) -> None:
     """Check that a PLY body holds every element its header declares (trimesh reads short files
     without complaint and silently drops what is missing)."""
     end = data.find(b"end_header")
+    if _utf16_text(data[:8]) == b"ply":  # a binary one: _ply_text took an ASCII one
+        raise InputError(f"{name}: a PLY header in UTF-16: the header of a binary PLY must be "
+                         f"ASCII text")
     if not data.startswith(b"ply") or end < 0:
         raise InputError(f"{name}: not a PLY file, or its header is cut short (no end_header)")
     nl = data.find(b"\n", end)

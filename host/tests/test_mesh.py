@@ -878,3 +878,30 @@ def test_obj_line_after_a_continuation_keeps_its_number(tmp_path: Path) -> None:
     p.write_text("v 0 0 0\nv 1 0 \\\n0\nv 0 1 0\nf 1 2 \\\n3\nf 1 2 x\n")
     with pytest.raises(InputError, match=r"cont\.obj: line 7: face entry 'x' is not a vertex index"):
         fm.load(p)
+
+
+@pytest.mark.parametrize("ext, data", [
+    ("stl", _ASCII_STL.decode().encode("utf-16")),
+    ("stl", b"\xfe\xff" + _ASCII_STL.replace(b"\n", b"\r\n").decode().encode("utf-16-be")),
+    ("ply", _ply_ascii_faces("3 0 1 2\n3 0 2 1\n").decode().encode("utf-16")),
+    ("ply", b"\xfe\xff" + _ply_ascii_faces("3 0 1 2\n3 0 2 1\n").replace(b"\n", b"\r\n").decode()
+     .encode("utf-16-be")),
+], ids=["stl-le", "stl-be-crlf", "ply-le", "ply-be-crlf"])
+def test_utf16_text_with_a_byte_order_mark_loads(tmp_path: Path, ext: str, data: bytes) -> None:
+    """An ASCII STL in UTF-16 (as a Windows editor saves it) was refused as "binary STL header
+    says 7471205 triangles", an ASCII PLY as "not a PLY file"; OBJ already read UTF-16."""
+    p = tmp_path / f"t.{ext}"
+    p.write_bytes(data)
+    m = fm.load(p)
+    assert m.positions.tolist() == [[0, 0, 0], [1, 0, 0], [0, 1, 0]]
+    assert m.indices.tolist()[0] == [0, 1, 2]
+
+
+def test_binary_ply_with_a_utf16_header_refused_clearly(tmp_path: Path) -> None:
+    head = (b"ply\nformat binary_little_endian 1.0\nelement vertex 3\nproperty float x\n"
+            b"property float y\nproperty float z\nend_header\n").decode().encode("utf-16")
+    p = tmp_path / "t.ply"
+    p.write_bytes(head + struct.pack("<9f", 0, 0, 0, 1, 0, 0, 0, 1, 0))
+    with pytest.raises(InputError, match=r"t\.ply: a PLY header in UTF-16: the header of a "
+                                         r"binary PLY must be ASCII"):
+        fm.load(p)
