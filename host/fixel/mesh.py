@@ -799,6 +799,7 @@ def _precheck_ply(data: bytes, name: str) -> None:
                     _check_ply_colours(name, ename, props, lambda k: values[props[k][3]])
                 off += count * row.itemsize
                 continue
+            last: Dict[str, int] = {}  # the count of each list in the row before
             for i in range(count):
                 for prop in props:
                     kind, ctype, itype, _ = prop
@@ -808,6 +809,9 @@ def _precheck_ply(data: bytes, name: str) -> None:
                         c = struct.unpack_from(order + _PLY_TYPES[ctype], body, off)[0]
                         _check_ply_polygon(name, ename, prop, c)
                         off += struct.calcsize(_PLY_TYPES[ctype])
+                        _check_ply_list_fits(name, f"{ename} {i}", prop, c, last.get(prop[3], 3),
+                                             len(body) - off)
+                        last[prop[3]] = c
                         if _PLY_TYPES[itype] in "fd":
                             items = struct.unpack_from(f"{order}{c}{_PLY_TYPES[itype]}", body, off)
                             _check_ply_integers(name, prop, np.array(items), lambda _: f"{ename} {i}")
@@ -819,6 +823,21 @@ def _precheck_ply(data: bytes, name: str) -> None:
         if off > len(body):
             raise InputError(f"{name}: the data ends inside element {ename!r} "
                              f"({len(body)} bytes of data): truncated")
+
+
+def _check_ply_list_fits(name: str, row: str, prop: _PlyProp, count: int, usual: int,
+                         left: int) -> None:
+    """A list count of a binary PLY row that cannot be one: negative, or needing more bytes
+    than remain while a list of the row before's count (`usual`) would fit. That file is not
+    short but corrupt, and was reported as truncated. A list that the end of the data cuts at
+    its usual count is left for the caller's "truncated"."""
+    size = struct.calcsize(_PLY_TYPES[prop[2]])
+    if count < 0:
+        raise InputError(f"{name}: {row}: {prop[3]} count {count} is negative (a corrupt count)")
+    if count * size > left and usual * size <= left:
+        raise InputError(f"{name}: {row}: {prop[3]} count {count} does not fit the data: it "
+                         f"needs {count * size} bytes of {prop[2]}, {left} remain (a corrupt "
+                         f"count, not a short file)")
 
 
 def _check_ply_ascii_rows(name: str, element: str, props: List[_PlyProp], rows: List[bytes]) -> None:

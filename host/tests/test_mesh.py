@@ -905,3 +905,34 @@ def test_binary_ply_with_a_utf16_header_refused_clearly(tmp_path: Path) -> None:
     with pytest.raises(InputError, match=r"t\.ply: a PLY header in UTF-16: the header of a "
                                          r"binary PLY must be ASCII"):
         fm.load(p)
+
+
+def _corrupt_count(at: int, count: int) -> bytes:
+    """The tetrahedron as a binary PLY whose face `at` has list count `count` (a signed char)."""
+    data = bytearray(_binary_ply(TETRA_V, TETRA_F).replace(b"list uchar", b"list char"))
+    data[len(data) - (len(TETRA_F) - at) * 13] = count & 0xFF
+    return bytes(data)
+
+
+@pytest.mark.parametrize("at, count, match", [
+    (1, 100, r"face 1: vertex_indices count 100 does not fit the data: it needs 400 bytes of "
+             r"int, 38 remain \(a corrupt count, not a short file\)"),
+    (3, 4, r"face 3: vertex_indices count 4 does not fit the data: it needs 16 bytes of int, "
+           r"12 remain"),
+])
+def test_binary_ply_corrupt_list_count_named(tmp_path: Path, at: int, count: int,
+                                             match: str) -> None:
+    """A list count that needs more bytes than the file holds, in a file of the right size,
+    was reported as "the data ends inside element 'face' ...: truncated"."""
+    p = tmp_path / "bad.ply"
+    p.write_bytes(_corrupt_count(at, count))
+    with pytest.raises(InputError, match=r"bad\.ply: " + match):
+        fm.load(p)
+
+
+def test_binary_ply_negative_list_count_named(tmp_path: Path) -> None:
+    p = tmp_path / "bad.ply"
+    p.write_bytes(_corrupt_count(2, -100).replace(b"vertex_indices", b"texcoord"))
+    with pytest.raises(InputError, match=r"bad\.ply: face 2: texcoord count -100 is negative "
+                                         r"\(a corrupt count\)"):
+        fm.load(p)
