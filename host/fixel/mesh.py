@@ -850,9 +850,9 @@ def _check_ply_ascii_rows(name: str, element: str, props: List[_PlyProp], rows: 
         counts = np.array([t[0] for t in split])
         _check_ply_integers(name, ("scalar", prop[1], prop[1], "count"), counts,
                             lambda r: f"{element} {r}")
-        for r, tok in zip(rows, split):
-            if len(tok) != int(float(tok[0])) + 1:
-                raise InputError(f"{name}: a {element} row has the wrong number of entries: "
+        for k, (r, tok) in enumerate(zip(rows, split)):
+            if len(tok) != int(float(tok[0])) + 1:  # named as "edge 3", not "a edge row"
+                raise InputError(f"{name}: {element} {k} has the wrong number of entries: "
                                  f"{r.decode(errors='replace')!r} (truncated?)")
             _check_ply_polygon(name, element, prop, len(tok) - 1)
         ends = np.cumsum([len(t) - 1 for t in split])
@@ -986,7 +986,9 @@ def load_bytes(data: bytes, kind: str, name: str = "mesh", label: Optional[str] 
     if not geoms and loose > 0:
         raise InputError(f"{name}: {loose} vertices but no triangles")
     if not geoms or sum(len(g.vertices) for g in geoms) == 0:
-        raise InputError(f"{name}: no vertices found (empty, truncated or not a {kind.upper()} file)")
+        article = "a" if kind == "ply" else "an"  # an OBJ, an STL (said "ess")
+        raise InputError(f"{name}: no vertices found (empty, truncated or not {article} "
+                         f"{kind.upper()} file)")
     pos_l, face_l, nrm_l, col_l, uv_l = [], [], [], [], []
     base = 0
     for g in geoms:

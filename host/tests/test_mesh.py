@@ -936,3 +936,31 @@ def test_binary_ply_negative_list_count_named(tmp_path: Path) -> None:
     with pytest.raises(InputError, match=r"bad\.ply: face 2: texcoord count -100 is negative "
                                          r"\(a corrupt count\)"):
         fm.load(p)
+
+
+@pytest.mark.parametrize("ext, data, article", [
+    ("obj", b"# no data\no empty\n", "an OBJ"),
+    ("stl", bytes(84), "an STL"),
+    ("ply", b"ply\nformat ascii 1.0\nelement vertex 0\nproperty float x\nproperty float y\n"
+            b"property float z\nend_header\n", "a PLY"),
+], ids=["obj", "stl", "ply"])
+def test_no_vertices_message_names_the_format(tmp_path: Path, ext: str, data: bytes,
+                                              article: str) -> None:
+    """The message said "not a OBJ file" and "not a STL file"."""
+    p = tmp_path / f"t.{ext}"
+    p.write_bytes(data)
+    with pytest.raises(InputError, match=rf"t\.{ext}: no vertices found \(empty, truncated or "
+                                         rf"not {article} file\)$"):
+        fm.load(p)
+
+
+def test_ply_ascii_list_row_of_wrong_length_named_by_its_row(tmp_path: Path) -> None:
+    """Said "a edge row has the wrong number of entries" (and "a face row"), without the row."""
+    data = _ply_ascii_faces("3 0 1 2\n3 0 2 1\n") + b"2 0 1\n2 1\n"
+    data = data.replace(b"end_header", b"element edge 2\nproperty list uchar int vertex_pair\n"
+                                       b"end_header")
+    p = tmp_path / "t.ply"
+    p.write_bytes(data)
+    with pytest.raises(InputError, match=r"t\.ply: edge 1 has the wrong number of entries: "
+                                         r"'2 1' \(truncated\?\)"):
+        fm.load(p)
