@@ -32,6 +32,10 @@ PERSP = {"exact": 0, "subdiv": 1, "affine": 2}
 FILTER = {"nearest": 0, "bilinear": 1}
 WRAP = {"repeat": 0, "clamp": 1}
 
+Vec3 = Tuple[float, float, float]
+#: (eye, target, up) of the camera a scene without "camera" gets
+DEFAULT_CAMERA: Tuple[Vec3, Vec3, Vec3] = ((0.0, 0.0, 3.0), (0.0, 0.0, 0.0), (0.0, 1.0, 0.0))
+
 
 @dataclass
 class State:
@@ -117,6 +121,8 @@ class Scene:
     ambient: int = 0x202020
     width: Optional[int] = None  # the panel the scene was made for, if stated
     height: Optional[int] = None
+    #: (eye, target, up) when `view` came from a look-at camera, to name them in messages
+    look_at: Optional[Tuple[Vec3, Vec3, Vec3]] = None
 
     def proj_matrix(self, width: int, height: int) -> np.ndarray:
         return self.projection.matrix(width, height)
@@ -322,14 +328,15 @@ def parse(data: Any, base: Union[str, os.PathLike[str]] = ".", file: str = "scen
     if "objects" not in top:
         raise root.err("a scene needs \"objects\"")
     objects = [_object(i, n, meshes, textures, defaults) for i, n in enumerate(top["objects"].items())]
-    view = _camera(top["camera"]) if "camera" in top else mx.look_at((0, 0, 3), (0, 0, 0), (0, 1, 0))
+    view, look_at = (_camera(top["camera"]) if "camera" in top
+                     else (mx.look_at(*DEFAULT_CAMERA), DEFAULT_CAMERA))
     proj = _projection(top["projection"]) if "projection" in top else Projection("perspective")
     lights = [_light(n) for n in top["lights"].items()] if "lights" in top else []
     clear = top["clear"].color() if "clear" in top else 0x000000
     ambient = top["ambient"].color() if "ambient" in top else 0x202020
     sc = Scene(path=Path(file) if file else None, meshes=meshes, objects=objects, view=view,
                projection=proj, lights=lights, textures=textures, clear=clear, ambient=ambient,
-               width=width, height=height)
+               width=width, height=height, look_at=look_at)
     _check_q16(root, sc)
     return sc
 
@@ -534,7 +541,8 @@ def _rotation(node: _Node) -> np.ndarray:
     return mx.rotate_xyz(*node.vec(3))
 
 
-def _camera(node: _Node) -> np.ndarray:
+def _camera(node: _Node) -> Tuple[np.ndarray, Optional[Tuple[Vec3, Vec3, Vec3]]]:
+    """The view matrix, and (eye, target, up) if it came from them."""
     f = node.obj(("view", "eye", "target", "up"))
     if "view" in f:
         for k in ("eye", "target", "up"):
@@ -547,20 +555,38 @@ def _camera(node: _Node) -> np.ndarray:
         lost = _shape_lost(view, "the view matrix")
         if lost:
             raise f["view"].err(f"{lost}: the scene would be drawn distorted")
-        return view
+        return view, None
     if "eye" not in f:
         raise node.err("a camera needs \"view\" (4x4) or \"eye\" (with \"target\", \"up\")")
     eye = f["eye"].vec(3)
     target = f["target"].vec(3) if "target" in f else [0.0, 0.0, 0.0]
     up = f["up"].vec(3) if "up" in f else [0.0, 1.0, 0.0]
+    return _look_at_camera(node, eye, target, up)
+
+
+def _look_at_camera(node: _Node, eye: List[float], target: List[float],
+                    up: List[float]) -> Tuple[np.ndarray, Tuple[Vec3, Vec3, Vec3]]:
+    look = ((eye[0], eye[1], eye[2]), (target[0], target[1], target[2]), (up[0], up[1], up[2]))
     try:
-        view = mx.look_at(eye, target, up)
+        view = mx.look_at(*look)
     except ValueError as e:
         raise node.err(str(e)) from None
     bad = _outside_q16(view)
     if bad:
-        raise node.err(f"eye {_vec_text(eye)}, target {_vec_text(target)}: the view matrix: {bad}")
-    return view
+        raise node.err(f"{_eye_text(look)}: the view matrix: {bad}")
+    return view, look
+
+
+def _eye_text(look: Tuple[Vec3, Vec3, Vec3]) -> str:
+    return f"eye {_vec_text(look[0])}, target {_vec_text(look[1])}"
+
+
+def _view_what(sc: Scene) -> str:
+    """How messages name the scene's view matrix: by the camera's eye and target when it
+    came from them (and still is what they give)."""
+    if sc.look_at is not None and np.array_equal(mx.look_at(*sc.look_at), sc.view):
+        return f"camera: {_eye_text(sc.look_at)}: the view matrix"
+    return "camera: view matrix"
 
 
 def _vec_text(v: Sequence[float]) -> str:
@@ -970,7 +996,7 @@ def check_limits(sc: Scene, info: Any, where: str = "scene") -> None:
     # what SET_MATRIX and SET_CAMERA take (the device's ranges), checked here: refused by
     # set_matrix, the scene was left half sent (reset, meshes uploaded, some objects set)
     try:
-        device_matrix("camera: view matrix", sc.view)
+        device_matrix(_view_what(sc), sc.view)
         # per scene object (objects[i] of the JSON): a split mesh's parts share its matrix
         for i, o in enumerate(sc.objects):
             device_matrix(f"objects[{i}] ({o.name}): model matrix" if o.name

@@ -13,6 +13,7 @@ import pytest
 
 from conftest import require
 from fakedevice import FakeDevice, Reply, hello_info
+from fixel import matrix as mx
 from fixel import protocol as P
 from fixel import scene as fs
 from fixel.api import Device, blob_from_mesh
@@ -81,6 +82,21 @@ def test_matrix_error_names_the_scene_object_behind_split_meshes() -> None:
     assert len(sc.device_objects()) == 3
     with pytest.raises(InputError, match=r"s\.json: objects\[1\] \(object1\): model matrix: "):
         fs.check_limits(sc, hello_info(), "s.json")
+
+
+def test_camera_past_the_device_range_names_its_eye_and_target() -> None:
+    """An eye 20000 from the target fits Q16.16 and loads, but the device takes a view
+    translation below 16384 only: the refusal said "camera: view matrix: entry [2][3]", a
+    matrix the scene file does not have. It names the eye and target now, as the load check
+    does; a scene whose view was given as a matrix (or replaced since) still names the matrix."""
+    sc = _basic(lambda d: d.update(camera={"eye": [0, 0, 20000], "target": [0, 0, 0]}))
+    with pytest.raises(InputError, match=r"^s\.json: camera: eye \[0, 0, 20000\], target "
+                                         r"\[0, 0, 0\]: the view matrix: entry \[2\]\[3\] = "
+                                         r"-20000 is out of range: .*translation below 16384$"):
+        fs.check_limits(sc, hello_info(), "s.json")
+    moved = dataclasses.replace(sc, view=mx.translate(0, 0, -17000))
+    with pytest.raises(InputError, match=r"^s\.json: camera: view matrix: entry \[2\]\[3\] = -17000 "):
+        fs.check_limits(moved, hello_info(), "s.json")
 
 
 def test_depth_error_names_the_scene_objects_behind_split_meshes() -> None:
