@@ -160,9 +160,18 @@ def perspective(fovy_deg: float, aspect: float, near: float, far: float) -> np.n
     m[0, 0] = f / aspect
     m[1, 1] = f
     m[2, 2] = (far + near) / (near - far)
-    m[2, 3] = 2.0 * far * near / (near - far)
+    m[2, 3] = _depth_offset(near, far)
     m[3, 2] = -1.0
     return m
+
+
+def _depth_offset(near: float, far: float) -> float:
+    """gluPerspective's 2 * far * near / (near - far). Its product overflows for a far near
+    1e308 (-inf) although the value is about -2 * near: there it is 2 * near / (near / far - 1),
+    which has no product to overflow. Only there: the two forms differ in the last bit, and a
+    value on a Q16.16 half step (near 133 / 2^17, far 3 * near) rounds to another integer."""
+    v = 2.0 * far * near / (near - far)
+    return v if math.isfinite(v) else 2.0 * near / (near / far - 1.0)
 
 
 def ortho(left: float, right: float, bottom: float, top: float, near: float, far: float) -> np.ndarray:

@@ -410,9 +410,9 @@ _NO_Q16 = r"is outside the Q16\.16 range \(about \+-32768\)"
 
 
 @pytest.mark.parametrize("doc, match", [
-    ({"projection": {"far": 1e308}},
-     r"projection: near 0\.1, far 1e\+308: the projection matrix: entry \[2\]\[3\] = -inf is not "
-     r"finite"),
+    ({"projection": {"fovy": 1e-310}},
+     r"projection: fovy 1e-310, aspect 1 \(the display's\): the projection matrix: entry \[0\]\[0\] = "
+     r"inf is not finite"),
     ({"projection": {"aspect": 1e-300}},
      r"projection: fovy 60, aspect 1e-300: the projection matrix: entry \[0\]\[0\] = 1\.73205e\+300 "
      + _NO_Q16),
@@ -439,7 +439,7 @@ _NO_Q16 = r"is outside the Q16\.16 range \(about \+-32768\)"
      r"camera: camera eye and target are too far apart"),
     ({"camera": {"view": [1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0, 5e4, 0, 0, 1]}},
      r"camera: view matrix: entry \[0\]\[3\] = 50000 " + _NO_Q16),
-], ids=["far", "aspect", "fovy", "near-underflow", "ortho-left-right", "ortho-bottom-top",
+], ids=["fovy-tiny", "aspect", "fovy", "near-underflow", "ortho-left-right", "ortho-bottom-top",
         "ortho-near-far", "matrix", "eye", "eye-huge", "eye-target-apart", "view"])
 def test_projection_and_camera_outside_q16_name_their_fields(doc: Dict[str, Any], match: str) -> None:
     """far 1e308 said "projection: cannot quantize non-finite values" and aspect 1e-300 "values
@@ -448,6 +448,13 @@ def test_projection_and_camera_outside_q16_name_their_fields(doc: Dict[str, Any]
     zeros, as a double overflowed) loaded."""
     with pytest.raises(InputError, match=r"^s\.json: " + match):
         _parse({"meshes": {"t": _TRI}, "objects": [{"mesh": "t"}], **doc})
+
+
+def test_perspective_far_near_the_double_range_loads() -> None:
+    """far 1e308 was refused: "entry [2][3] = -inf is not finite", as its 2 far near
+    overflowed, though the entry is about -2 near (-0.2)."""
+    sc = _parse({"meshes": {"t": _TRI}, "objects": [{"mesh": "t"}], "projection": {"far": 1e308}})
+    assert mx.to_q16(sc.proj_matrix(128, 64))[14] == mx.q16(-0.2)
 
 
 def test_projection_outside_q16_for_the_device_display_names_the_aspect() -> None:

@@ -22,6 +22,26 @@ def test_perspective_by_hand() -> None:
     assert np.allclose(_apply(m, (0, 0, -3))[2], 1.0)  # far plane -> +1
 
 
+@pytest.mark.parametrize("near, far", [(0.1, 1e308), (1.0, 1e308), (1e-3, 1.7976931348623157e308)])
+def test_perspective_with_a_far_near_the_double_range(near: float, far: float) -> None:
+    """m[2][3] = 2 far near / (near - far) overflowed to -inf for a far near 1e308, although
+    its value is about -2 near."""
+    m = mx.perspective(60.0, 1.0, near, far)
+    assert m[2, 3] == pytest.approx(-2.0 * near, rel=1e-12) and m[2, 2] == pytest.approx(-1.0)
+
+
+def test_perspective_depth_offset_keeps_the_gl_formula_bits() -> None:
+    """Wherever 2 far near / (near - far) is finite it is what the matrix holds, bit for bit:
+    a stable form throughout moved values on a Q16.16 half step (near 133 / 2^17, far 3 near
+    rounded to -199 steps instead of -200)."""
+    rng = np.random.default_rng(7)
+    pairs = [tuple(sorted(p)) for p in 10.0 ** rng.uniform(-3.0, 6.0, (20000, 2))]
+    pairs += [(m / 131072, k * m / 131072) for m in range(131, 1200, 2) for k in (3, 5, 6, 7)]
+    for near, far in pairs:
+        if near < far:
+            assert mx.perspective(50.0, 1.5, near, far)[2, 3] == 2.0 * far * near / (near - far)
+
+
 def test_ortho_corners() -> None:
     m = mx.ortho(-4, 2, -1, 3, 1, 5)
     assert np.allclose(_apply(m, (-4, -1, -1)), (-1, -1, -1))
