@@ -146,6 +146,31 @@ def test_recorded_stream_plays_back_to_the_same_frame(tmp_path: Path, sim: SimSe
     assert np.array_equal(read_ppm(str(tmp_path / "live.ppm")), read_ppm(str(tmp_path / "play.ppm")))
 
 
+def test_record_to_stdout_pipes_into_play(tmp_path: Path, sim: SimServer) -> None:
+    """`fixel render ... --record - | fixel-sim play -`: --record - wrote a file named "-" in
+    the current directory, and play, reading an empty standard input, drew a blank frame.
+    "-" is now standard output, and the frame played is the frame captured."""
+    import subprocess
+    import sys
+
+    from fixel.transport.sim import sim_binary
+
+    render = subprocess.Popen([sys.executable, "-m", "fixel", "render", str(SCENE), "--record", "-",
+                               "-o", str(tmp_path / "live.ppm"), "--port", sim.url],
+                              cwd=tmp_path, stdout=subprocess.PIPE, stderr=subprocess.PIPE)
+    assert render.stdout is not None
+    play = subprocess.run([str(sim_binary()), "play", "-", "-o", str(tmp_path / "play.ppm"),
+                           "--width", "128", "--height", "64"], stdin=render.stdout,
+                          timeout=60, capture_output=True, text=True)
+    render.stdout.close()
+    _, err = render.communicate(timeout=60)
+    assert render.returncode == 0, err
+    assert play.returncode == 0 and "failed" not in play.stderr, play.stderr
+    assert b"wrote" in err  # render's notes stay on stderr, out of the stream
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["live.ppm", "play.ppm"]
+    assert np.array_equal(read_ppm(str(tmp_path / "live.ppm")), read_ppm(str(tmp_path / "play.ppm")))
+
+
 def test_recording_across_a_device_reset_plays_back_to_the_same_frame(tmp_path: Path) -> None:
     """The simulator resets after 8 frames, in the middle of the scene: the host sends it
     again in the new session, numbered from 0. `fixel-sim play` took those requests for

@@ -8,7 +8,7 @@ import os
 import sys
 import time
 from pathlib import Path
-from typing import Any, Dict, List, Optional
+from typing import IO, Any, Dict, List, Optional, Union
 
 import numpy as np
 
@@ -22,7 +22,7 @@ from fixel.cli import command, count, note, number
 from fixel.cli.files import _mesh_args, check_output_path, load_mesh
 from fixel.cli.progress import progress
 from fixel.errors import FixelError, UsageError
-from fixel.outfile import Replacing, replace_with
+from fixel.outfile import Replacing, named, replace_with
 
 PIXEL_FORMATS = ["RGB565_LE", "RGB565_BE", "RGB888", "GRAY8", "GRAY4", "MONO1"]
 FEATURES = list(P.FEATURE_NAMES)
@@ -162,7 +162,8 @@ def _render_args(p: argparse.ArgumentParser) -> None:
     p.add_argument("--record", metavar="FILE",
                    help="also write every byte sent to the device: `fixel-sim play FILE -o out.ppm "
                         "--width W --height H --format F` renders the same frame again given the "
-                        "device's panel size and format (`fixel info`)")
+                        "device's panel size and format (`fixel info`); FILE - is standard output, "
+                        "for `fixel-sim play -` at the other end of a pipe")
 
 
 def sim_url(sc: fscene.Scene) -> str:
@@ -181,12 +182,42 @@ def send_scene(args: argparse.Namespace, dev: Any, sc: fscene.Scene, label: str)
         fscene.send(sc, dev, progress=bar.update)
 
 
+class _Stdout:
+    """--record -: the bytes go to standard output as they are sent, flushed at once, so a
+    reader at the other end of a pipe (`fixel-sim play -`) has each request when the device
+    does. Nothing else of render's goes to stdout: notes, progress and errors are on stderr."""
+
+    NAME = "standard output"
+
+    def __init__(self) -> None:
+        self.file: IO[bytes] = sys.stdout.buffer
+
+    def write(self, data: bytes) -> None:
+        try:
+            self.file.write(data)
+            self.file.flush()
+        except OSError as e:  # the reader went away (EPIPE), or a full disk behind `>`
+            raise named(self.NAME, e) from None
+
+    def commit(self) -> None:
+        self.write(b"")
+
+    def discard(self) -> None:
+        pass
+
+
 class Record:
     """--record FILE: written to a new file beside FILE, renamed over it once the frame is
     drawn (fixel.outfile), so a render that fails (no device, a scene too large for it) keeps
-    an older recording and leaves no partial one."""
+    an older recording and leaves no partial one. FILE "-" is standard output, and a FILE
+    that is not a regular file (a pipe, a FIFO, /dev/stdout) is written in place, as the
+    bytes are sent: a reader gets what was sent before a failure."""
 
     def __init__(self, path: str) -> None:
+        self.out: Union[Replacing, _Stdout]
+        if path == "-":
+            self.out = _Stdout()
+            return
         if os.path.isdir(path):
             raise UsageError(f"--record {path}: is a directory")
         try:
