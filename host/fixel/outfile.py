@@ -4,7 +4,9 @@ an older file as it was and no partial one.
 
 A target that exists and is not a regular file (a terminal, a pipe, /dev/null, /dev/stdout)
 is written in place: there is no older file to keep, and a rename would replace the device
-node itself (as root, in /dev) or fail.
+node itself (as root, in /dev) or fail. So is a path to an open descriptor (/dev/stdout,
+/dev/fd/N, /proc/self/fd/N) that leads to a regular file, as after `>> log`: the name stands
+for the descriptor, and a rename would replace the whole log instead of appending to it.
 
 A file replaced keeps its permission bits (rwx for user, group and others; set-id bits are
 dropped, as a write by anyone but root would clear them). A symlink is followed to its target,
@@ -19,9 +21,10 @@ from __future__ import annotations
 
 import errno
 import os
+import re
 import stat
 from pathlib import Path
-from typing import IO, List, Optional, Union
+from typing import IO, List, Optional, Tuple, Union
 
 
 class OutputError(OSError):
@@ -51,12 +54,17 @@ def _existing(path: Union[str, Path]) -> Optional[os.stat_result]:
 _PATH_MAX = 4096
 
 
-def _check_links(path: Union[str, Path]) -> None:
+# a process's open descriptors, as /dev/stdout, /dev/fd/N and /proc/self/fd/N lead to them
+_FD_DIR = re.compile(r"/proc/([0-9]+)(?:/task/[0-9]+)?/fd")
+
+
+def _check_links(path: Union[str, Path]) -> Optional[Tuple[int, int]]:
     """Raises ENAMETOOLONG when a symlink that Path.resolve() would follow has a target
     os.readlink cannot return whole: a directory's part way along path as well as the last
     name's and those it leads to, since resolve() follows a cut directory link to another
     directory. The walk is os.path.realpath's, name by name; the kernel refuses such a link
-    itself, so a plain open() never follows one."""
+    itself, so a plain open() never follows one. A walk that reaches an open descriptor's
+    link (/dev/stdout's /proc/PID/fd/1) stops there and returns (PID, descriptor)."""
     base = os.getcwd() if not os.path.isabs(path) else "/"
     pending = _parts(os.fspath(path))
     hops = 0
@@ -71,7 +79,10 @@ def _check_links(path: Union[str, Path]) -> None:
                 base = cur
                 continue
         except OSError:  # nothing there, or not reachable: the open reports it
-            return
+            return None
+        fd_dir = _FD_DIR.fullmatch(base)
+        if fd_dir is not None and name.isdigit():
+            return int(fd_dir.group(1)), int(name)
         target = os.readlink(cur)
         if len(os.fsencode(target)) >= _PATH_MAX:
             raise OSError(errno.ENAMETOOLONG, os.strerror(errno.ENAMETOOLONG), str(path))
@@ -79,6 +90,7 @@ def _check_links(path: Union[str, Path]) -> None:
         if os.path.isabs(target):
             base = "/"
         pending = _parts(target) + pending
+    return None
 
 
 def _parts(path: str) -> List[str]:
@@ -105,7 +117,10 @@ class Replacing:
             self.target = Path(path)
             self.file: IO[bytes] = open(path, "wb")
             return
-        _check_links(path)
+        descriptor = _check_links(path)
+        if descriptor is not None:
+            self._open_descriptor(path, *descriptor)
+            return
         self.target = Path(path).resolve()
         for k in range(100):
             tmp = self.target.with_name(f".{self.target.name}.{os.getpid()}.{k}.tmp")
@@ -122,6 +137,17 @@ class Replacing:
                     pass
             return
         raise OutputError(errno.EEXIST, "cannot create a temporary file beside it", str(path))
+
+    def _open_descriptor(self, path: Union[str, Path], pid: int, fd: int) -> None:
+        """A path to an open descriptor (/dev/stdout redirected to a file) names the
+        descriptor, not the file: written in place. One of this process's is written
+        through a copy of it, so `>> log` appends and `1<>file` keeps its offset, as a
+        write to the descriptor itself would."""
+        self.target = Path(path)
+        if pid == os.getpid():
+            self.file = os.fdopen(os.dup(fd), "wb")
+        else:
+            self.file = open(path, "wb")
 
     def write(self, data: bytes) -> None:
         try:

@@ -182,3 +182,20 @@ def test_cut_directory_symlink_target_refused(tmp_path: Path, monkeypatch: pytes
     outfile.replace_with("d/up/x.bin", b"kept")
     assert (tmp_path / "odir" / "x.bin").read_bytes() == b"kept"
     assert sorted(p.name for p in (tmp_path / "odir").iterdir()) == ["x.bin"]
+
+
+@pytest.mark.parametrize("name", ["/dev/stdout", "/dev/fd/1", "/proc/self/fd/1"])
+def test_descriptor_path_to_a_file_is_written_in_place(name: str, tmp_path: Path) -> None:
+    """`fixel render ... --record /dev/stdout >> log`: /dev/stdout led to the regular file log,
+    so a new file was renamed over it and the log's earlier lines were lost. A path to an open
+    descriptor is now written through the descriptor: the bytes are appended."""
+    import subprocess
+    import sys
+
+    log = tmp_path / "log"
+    log.write_bytes(b"earlier\n")
+    code = f"from fixel import outfile; outfile.replace_with({name!r}, b'recorded\\n')"
+    with open(log, "ab") as out:
+        subprocess.run([sys.executable, "-c", code], stdout=out, check=True, timeout=60)
+    assert log.read_bytes() == b"earlier\nrecorded\n"
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["log"]
