@@ -94,6 +94,7 @@ static void usage(const char *cmd)
                 "  Runs a recorded host->device byte stream through the device loop and writes\n"
                 "  the panel (what the last DRAW_FRAME flushed) as a binary PPM. STREAM - reads\n"
                 "  standard input, read once front to back (a pipe will do); a file named - is ./-\n"
+                "  An empty STREAM is an error (status 2), not a blank frame.\n"
                 "  -o FILE, --out FILE   the image (default out.ppm); also --output FILE, as render\n");
     else
         fprintf(stderr,
@@ -547,7 +548,7 @@ int fxl_sim_play_main(int argc, char **argv)
     sim_panel_t panel;
     void *mem = NULL;
     uint8_t buf[4096];
-    size_t n;
+    size_t n, total;
     FILE *f;
     const char *name;
     int rc, read_err, from_stdin;
@@ -579,8 +580,11 @@ int fxl_sim_play_main(int argc, char **argv)
             fclose(f);
         return 3;
     }
-    while ((n = fread(buf, 1, sizeof buf, f)) > 0)
+    total = 0;
+    while ((n = fread(buf, 1, sizeof buf, f)) > 0) {
         fxl_app_feed(&app, buf, n);
+        total += n;
+    }
     read_err = ferror(f) ? errno : 0;
     if (!from_stdin)
         fclose(f);
@@ -591,6 +595,9 @@ int fxl_sim_play_main(int argc, char **argv)
                 (unsigned)app.stats[PROTO_STAT_ERRORS_SENT], app.last_error.msg);
     if (read_err) {   /* a stream cut by a read error is not rendered */
         fprintf(stderr, "fixel-sim %s: cannot read %s: %s\n", argv[0], name, strerror(read_err));
+        rc = 2;
+    } else if (total == 0) {   /* an empty stream was played as a blank frame, status 0 */
+        fprintf(stderr, "fixel-sim %s: %s is empty: no stream to play\n", argv[0], name);
         rc = 2;
     } else {
         rc = write_ppm(&panel, o.out) == 0 ? 0 : 4;

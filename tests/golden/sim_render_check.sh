@@ -197,6 +197,18 @@ done
 "$sim" play - -o "$out/x.ppm" < "$out" 2> "$out/pipe.err"; rc=$?
 [ $rc -eq 2 ] && grep -q "^fixel-sim play: cannot read standard input: Is a directory" "$out/pipe.err" &&
     ok play_stdin_read_error_named || { bad play_stdin_read_error_named; cat "$out/pipe.err"; }
+# an empty stream was played as a blank frame with status 0 (a pipeline whose recorder wrote
+# nothing looked like it worked): it is refused, status 2, from a pipe and from a file
+for cmd in play render; do
+    : > "$out/zero.stream"
+    rm -f "$out/empty.ppm"
+    printf '' | "$sim" $cmd - -o "$out/empty.ppm" 2> "$out/pipe.err"; rc=$?
+    "$sim" $cmd "$out/zero.stream" -o "$out/empty.ppm" 2>> "$out/pipe.err"; rc2=$?
+    [ $rc -eq 2 ] && [ $rc2 -eq 2 ] && [ ! -e "$out/empty.ppm" ] &&
+        grep -q "^fixel-sim $cmd: standard input is empty: no stream to play" "$out/pipe.err" &&
+        grep -q "^fixel-sim $cmd: .*zero.stream is empty: no stream to play" "$out/pipe.err" &&
+        ok "${cmd}_empty_stream_refused" || { bad "${cmd}_empty_stream_refused"; cat "$out/pipe.err"; }
+done
 timeout 5 "$sim" serve --pty - > /dev/null 2> "$out/pipe.err"
 [ $? -eq 2 ] && grep -q "unexpected -" "$out/pipe.err" && ok serve_refuses_stdin_stream || bad serve_refuses_stdin_stream
 mkdir -p "$out/dir.stream"
