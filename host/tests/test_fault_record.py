@@ -6,7 +6,9 @@ from __future__ import annotations
 
 import dataclasses
 import json
+import re
 import struct
+from pathlib import Path
 from typing import Callable, Iterator, List, Optional, Tuple
 
 import pytest
@@ -29,7 +31,9 @@ class FaultyBoard(FakeDevice):
     """A board with a fault record (features bit 6): FAULT_RECORD answers `record` and, with
     flags bit 0, clears it afterwards, as board_app.c fault_request does. With features bit 7
     flags bit 1 adds streak and mode (a clear ends the streak, safe mode stays); without it
-    the bit is refused with E_ARG, as the firmware before bit 7 did."""
+    the bit is refused with E_ARG, as the firmware before bit 1 did. A reserved bit is refused
+    in the firmware's words: "bits 0 and 1 only" with bit 7, "bit 0 only" (the firmware
+    before bit 1) without."""
 
     def __init__(self, record: Tuple[int, ...] = M3_RECORD, features: int = WITH_FAULT, streak: int = 0,
                  mode: int = 0) -> None:
@@ -44,7 +48,8 @@ class FaultyBoard(FakeDevice):
         known = P.FAULT_CLEAR | (P.FAULT_LONG if self.info.features & P.FEAT_FAULT_LONG else 0)
         if flags & ~known:
             self.error_count += 1
-            return (P.ERROR, P.ErrorReply(P.E_ARG, f.type, "FAULT_RECORD flags: bit 0 only").pack())
+            only = "bits 0 and 1" if known & P.FAULT_LONG else "bit 0"
+            return (P.ERROR, P.ErrorReply(P.E_ARG, f.type, f"FAULT_RECORD flags: {only} only").pack())
         reply = struct.pack("<6I", *self.record)
         if flags & P.FAULT_LONG:
             reply += struct.pack("<2I", self.streak, self.mode)
@@ -386,6 +391,19 @@ def test_device_never_sends_bit_1_to_a_board_without_bit_7() -> None:
     assert (rec.streak, rec.mode, rec.safe_mode) == (None, None, None)
     dev.fault_record(clear=True)
     assert board.flags == [0, 0, P.FAULT_CLEAR] and board.error_count == 0
+
+
+def test_reserved_flags_refused_in_the_firmware_words() -> None:
+    """The fake board refuses a reserved flags bit with the message board_app.c
+    fault_request gives (read from it, so the two cannot drift apart)."""
+    source = (Path(__file__).resolve().parents[2] / "firmware" / "boards" / "common"
+              / "board_app.c").read_text()
+    said = re.findall(r'"(FAULT_RECORD flags: [^"]*)"', source)
+    assert len(said) == 1, said
+    answer = FaultyBoard(features=WITH_LONG)._fault(P.Frame(P.FAULT_RECORD, struct.pack("<I", 4)))
+    assert isinstance(answer, tuple) and answer[0] == P.ERROR
+    err = P.ErrorReply.unpack(answer[1])
+    assert (err.code, err.message) == (P.E_ARG, said[0])
 
 
 def test_short_reply_to_the_long_request_refused() -> None:
