@@ -108,7 +108,7 @@ class Run:
             if exc.unreported:
                 self.lost_reports[self.resets] = self.lost_reports.get(self.resets, 0) + exc.unreported
             self.resets += 1
-            self.reconnect(reset=True)
+            self.reconnect(reset=exc.new_session)
         elif isinstance(exc, RequestsLost):
             for seq, typ in exc.requests:
                 self.settle(self.find(seq, typ, before=True), "lost")
@@ -127,17 +127,20 @@ class Run:
         else:
             raise exc
 
-    def reconnect(self, reset: bool = False) -> None:
-        """connect(); after a device reset (raised, or met by this connect()), the scene again."""
+    def reconnect(self, reset: Optional[int] = None) -> None:
+        """connect(); after a device reset (raised, or met by this connect()), the scene again.
+        reset: the session a DeviceReset named (counted by on_error): a connect() that finds
+        another one met a second reset, counted here. The link keeps the session before the
+        reset until connect(), so comparing with it would take that reset for a new one."""
         self.epoch += 1
-        old = self.link.session
+        old = self.link.session if reset is None else reset
         try:
             self.link.connect()
         except (DeviceReset, RequestsLost, DeviceError) as exc:
             self.on_error(exc)
             return
-        if reset or self.link.session != old:
-            self.resets += 0 if reset else 1
+        if reset is not None or self.link.session != old:
+            self.resets += 1 if self.link.session != old else 0
             # the refusals of the session before that connect() kept (a reset it found itself,
             # or ERRORs that came after a DeviceReset): named here, as DeviceReset names them and
             # fixel.api does; not taken, the next call raised them, a LinkIOError when only the
@@ -393,3 +396,28 @@ def test_a_reset_reconnect_found_names_its_refusals() -> None:
     assert [r.outcome for r in run.reqs.values() if r.key[0] == run.epoch] == [None] * 4
     run.call(run.link.flush)
     assert run.lost_reports == {0: 1}, run.events
+
+
+def test_a_reset_reconnect_found_after_a_device_reset_is_counted() -> None:
+    """A DeviceReset, and the device reset again before the connect() that follows it said
+    HELLO: connect() finds a second new session. Run.reconnect() after a DeviceReset counted
+    nothing for it, so the refusals and DRAW_FRAMEs after it were booked to the reset before."""
+    fake = ResettingDevice(lambda f, applied: False)
+    dev = Device(fake)
+    run = Run(random.Random(0), dev, dev.link)
+    real_connect = dev.link.connect
+
+    def connect_after_another_reset() -> P.HelloInfo:
+        dev.link.connect = real_connect  # type: ignore[method-assign]
+        fake.restart()  # the second reset, before HELLO is answered
+        return real_connect()
+
+    fake.restart()
+    dev.link.connect = connect_after_another_reset  # type: ignore[method-assign]
+    assert run.send(P.SET_MATRIX, P.SetMatrix(0, 0, identity(1)).pack())
+    run.call(run.link.flush)  # E_SESSION from the new session: DeviceReset, then reconnect()
+    assert dev.link.connect == real_connect, run.events  # the second reset was met
+    assert run.events and run.events[0].startswith("DeviceReset"), run.events
+    assert run.resets == 2, run.events
+    assert run.link.session == fake.session
+    assert [r.outcome for r in run.reqs.values() if r.key[0] == run.epoch] == [None] * 4
