@@ -171,6 +171,42 @@ def test_record_to_stdout_pipes_into_play(tmp_path: Path, sim: SimServer) -> Non
     assert np.array_equal(read_ppm(str(tmp_path / "live.ppm")), read_ppm(str(tmp_path / "play.ppm")))
 
 
+def test_record_to_a_terminal_refused(tmp_path: Path, sim: SimServer) -> None:
+    """`--record -` with standard output a terminal wrote the binary frames to the screen.
+    It is a usage error (exit 2), said on stderr before the device is opened: nothing
+    reaches the terminal and no image is written."""
+    import os
+    import pty
+    import select
+    import subprocess
+    import sys
+
+    master, slave = pty.openpty()
+    try:
+        try:
+            render = subprocess.run([sys.executable, "-m", "fixel", "render", str(SCENE), "--record",
+                                     "-", "-o", str(tmp_path / "live.ppm"), "--port", sim.url],
+                                    cwd=tmp_path, stdout=slave, stderr=subprocess.PIPE, text=True,
+                                    timeout=60)
+        finally:
+            os.close(slave)
+        shown = b""
+        while select.select([master], [], [], 0.2)[0]:
+            try:
+                chunk = os.read(master, 65536)
+            except OSError:  # EIO: the terminal's other side is closed and nothing is left
+                break
+            if not chunk:
+                break
+            shown += chunk
+    finally:
+        os.close(master)
+    assert render.returncode == 2, render.stderr
+    assert "--record -: standard output is a terminal" in render.stderr
+    assert shown == b""
+    assert list(tmp_path.iterdir()) == []
+
+
 def test_recording_across_a_device_reset_plays_back_to_the_same_frame(tmp_path: Path) -> None:
     """The simulator resets after 8 frames, in the middle of the scene: the host sends it
     again in the new session, numbered from 0. `fixel-sim play` took those requests for

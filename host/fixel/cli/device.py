@@ -211,11 +211,17 @@ class Record:
     drawn (fixel.outfile), so a render that fails (no device, a scene too large for it) keeps
     an older recording and leaves no partial one. FILE "-" is standard output, and a FILE
     that is not a regular file (a pipe, a FIFO, /dev/stdout) is written in place, as the
-    bytes are sent: a reader gets what was sent before a failure."""
+    bytes are sent: a reader gets what was sent before a failure. "-" with standard output
+    a terminal is a usage error, as gzip refuses it: the frames are binary and would garble
+    the screen (a FILE such as /dev/tty is taken as asked)."""
 
     def __init__(self, path: str) -> None:
         self.out: Union[Replacing, _Stdout]
         if path == "-":
+            if sys.stdout is not None and sys.stdout.isatty():
+                raise UsageError("--record -: standard output is a terminal, and the recording is "
+                                 "binary: redirect it to a file or a pipe (`| fixel-sim play -`), "
+                                 "or give --record a file name")
             self.out = _Stdout()
             return
         if os.path.isdir(path):
