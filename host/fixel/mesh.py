@@ -807,7 +807,7 @@ def _precheck_ply(data: bytes, name: str) -> None:
                         off += struct.calcsize(_PLY_TYPES[ctype])
                     else:
                         c = struct.unpack_from(order + _PLY_TYPES[ctype], body, off)[0]
-                        _check_ply_polygon(name, ename, prop, c)
+                        _check_ply_polygon(name, ename, i, prop, c)
                         off += struct.calcsize(_PLY_TYPES[ctype])
                         _check_ply_list_fits(name, f"{ename} {i}", prop, c, last.get(prop[3], 3),
                                              len(body) - off)
@@ -854,7 +854,7 @@ def _check_ply_ascii_rows(name: str, element: str, props: List[_PlyProp], rows: 
             if len(tok) != int(float(tok[0])) + 1:  # named as "edge 3", not "a edge row"
                 raise InputError(f"{name}: {element} {k} has the wrong number of entries: "
                                  f"{r.decode(errors='replace')!r} (truncated?)")
-            _check_ply_polygon(name, element, prop, len(tok) - 1)
+            _check_ply_polygon(name, element, k, prop, len(tok) - 1)
         ends = np.cumsum([len(t) - 1 for t in split])
         items = np.array([x for t in split for x in t[1:]])
         _check_ply_integers(name, prop, items,
@@ -930,10 +930,11 @@ def _check_ply_colours(name: str, element: str, props: List[_PlyProp],
             raise InputError(f"{name}: vertex {i} has {prop[3]} {v[i]:g} ({prop[1]}): {kind}")
 
 
-def _check_ply_polygon(name: str, element: str, prop: _PlyProp, count: int) -> None:
-    """A face with fewer than 3 vertices, which trimesh drops without a word."""
+def _check_ply_polygon(name: str, element: str, row: int, prop: _PlyProp, count: int) -> None:
+    """A face with fewer than 3 vertices, which trimesh drops without a word; named by its
+    row in the element, from 0, as the other PLY messages name it."""
     if element == "face" and prop[3] in ("vertex_indices", "vertex_index") and count < 3:
-        raise InputError(f"{name}: a face has {count} vertices; a face needs at least 3")
+        raise InputError(f"{name}: face {row} has {count} vertices; a face needs at least 3")
 
 
 def _detect_format(path: Path, fmt: Optional[str]) -> str:

@@ -964,3 +964,27 @@ def test_ply_ascii_list_row_of_wrong_length_named_by_its_row(tmp_path: Path) -> 
     with pytest.raises(InputError, match=r"t\.ply: edge 1 has the wrong number of entries: "
                                          r"'2 1' \(truncated\?\)"):
         fm.load(p)
+
+
+def _ply_faces_with_a_short_one(fmt: str) -> bytes:
+    """Four faces of the tetrahedron, the fourth (face 3) of 2 vertices."""
+    faces = [list(f) for f in TETRA_F[:3]] + [[0, 1]]
+    if fmt == "ascii":
+        head = ("ply\nformat ascii 1.0\nelement vertex 4\nproperty float x\nproperty float y\n"
+                "property float z\nelement face 4\nproperty list uchar int vertex_indices\n"
+                "end_header\n")
+        rows = [" ".join(str(x) for x in v) for v in TETRA_V]
+        rows += [" ".join(str(x) for x in [len(f)] + f) for f in faces]
+        return (head + "\n".join(rows) + "\n").encode()
+    data = _binary_ply(TETRA_V, TETRA_F[:3]).replace(b"face 3", b"face 4")
+    return data + struct.pack("<B2i", 2, 0, 1)
+
+
+@pytest.mark.parametrize("fmt", ["ascii", "binary"])
+def test_ply_face_of_two_vertices_named_by_its_row(tmp_path: Path, fmt: str) -> None:
+    """Said "a face has 2 vertices" without saying which face."""
+    p = tmp_path / "s.ply"
+    p.write_bytes(_ply_faces_with_a_short_one(fmt))
+    with pytest.raises(InputError, match=r"s\.ply: face 3 has 2 vertices; a face needs at "
+                                         r"least 3$"):
+        fm.load(p)
