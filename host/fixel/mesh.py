@@ -571,6 +571,95 @@ def _obj_uniform(data: bytes) -> bytes:
     return b"\n".join(lines)
 
 
+#: an f line of more than 3 entries (after _obj_text)
+_OBJ_POLYGON = re.compile(rb"^f(?: +[^ \n]+){4,} *$", re.M)
+#: the numbers of a v line (after _obj_text)
+_OBJ_V_BODY = re.compile(rb"^v ([^\n]*)", re.M)
+
+
+def _obj_polygons(data: bytes, name: str) -> bytes:
+    """OBJ bytes (checked, with positive indices) whose faces that are not convex are written as
+    the triangles of an ear clipping, one f line each on the line of the face. trimesh splits
+    a face of n vertices into the fan (1, 2, 3), (1, 3, 4)...: right for a convex face, but in
+    a concave one the fan can leave the face, so a dart-shaped quad drew a triangle outside
+    it and one turned away. A face is read in the plane of its mean (Newell) normal, so a
+    face that is not quite planar is split as it looks along that normal; a face of no area
+    (its vertices in a line) is left to the fan, as a triangle of no area is kept. A concave
+    face that crosses itself cannot be split and is refused."""
+    if not _OBJ_POLYGON.search(data):
+        return data
+    verts = np.array([b.split()[:3] for b in _OBJ_V_BODY.findall(data)]
+                     ).astype(np.float64)
+    lines = data.split(b"\n")
+    by_size: Dict[int, List[Tuple[int, List[bytes]]]] = {}
+    for n, line in enumerate(lines):
+        if line.startswith(b"f "):
+            entries = line.split()[1:]
+            if len(entries) > 3:
+                by_size.setdefault(len(entries), []).append((n, entries))
+    for size, faces in by_size.items():
+        refs = _OBJ_REF.findall(b" ".join(b" ".join(e) for _, e in faces))  # the v of each entry
+        idx = np.array(refs).astype(np.int64).reshape(len(faces), size) - 1
+        for j in np.flatnonzero(_concave(verts[idx])):
+            n, entries = faces[int(j)]
+            tris = _ear_clip(verts[idx[j]])
+            if tris is None:
+                raise InputError(f"{name}: line {n + 1}: face '{lines[n].decode(errors='replace')}'"
+                                 f" crosses itself; it cannot be split into triangles")
+            lines[n] = b"\n".join(b"f " + b" ".join(entries[k] for k in t) for t in tris)
+    return b"\n".join(lines)
+
+
+def _concave(p: np.ndarray) -> np.ndarray:
+    """For polygons p (m x k x 3), whether each turns the other way at some vertex, seen along
+    its Newell normal (twice its area vector); a polygon of no area is not."""
+    nrm = np.cross(p, np.roll(p, -1, axis=1)).sum(axis=1)
+    edge = np.roll(p, -1, axis=1) - p
+    turn = np.einsum("mkc,mc->mk", np.cross(edge, np.roll(edge, -1, axis=1)), nrm)
+    scale = (edge * edge).sum(axis=2).max(axis=1) * np.linalg.norm(nrm, axis=1)
+    return np.asarray((turn < -1e-12 * scale[:, None]).any(axis=1))
+
+
+def _ear_clip(p: np.ndarray) -> Optional[List[Tuple[int, int, int]]]:
+    """The triangles of the polygon p (k x 3) in its own winding, by ear clipping in the plane
+    of its Newell normal; None if there is no ear to cut (the polygon crosses itself)."""
+    nrm = np.cross(p, np.roll(p, -1, axis=0)).sum(axis=0)
+    nrm /= np.linalg.norm(nrm)
+    u = np.cross(nrm, [1.0, 0.0, 0.0] if abs(nrm[0]) < 0.9 else [0.0, 1.0, 0.0])
+    u /= np.linalg.norm(u)
+    q = np.stack([p @ u, p @ np.cross(nrm, u)], axis=1)  # counter-clockwise in (u, v)
+    q = q - q.mean(axis=0)
+    eps = 1e-12 * float((q * q).sum(axis=1).max())
+
+    def turn(a: int, b: int, c: int) -> float:
+        d, e = q[b] - q[a], q[c] - q[b]
+        return float(d[0] * e[1] - d[1] * e[0])
+
+    left = list(range(len(q)))
+    out: List[Tuple[int, int, int]] = []
+    while len(left) > 3:
+        for j in range(len(left)):
+            a, b, c = left[j - 1], left[j], left[(j + 1) % len(left)]
+            if turn(a, b, c) > eps and not any(
+                    _inside(q[m], q[a], q[b], q[c], eps) for m in left if m not in (a, b, c)):
+                out.append((a, b, c))
+                del left[j]
+                break
+        else:
+            return None
+    if turn(left[0], left[1], left[2]) <= eps:
+        return None
+    out.append((left[0], left[1], left[2]))
+    return out
+
+
+def _inside(m: np.ndarray, a: np.ndarray, b: np.ndarray, c: np.ndarray, eps: float) -> bool:
+    """Whether the point m is in the counter-clockwise triangle a, b, c or on its edges."""
+    def side(s: np.ndarray, t: np.ndarray) -> float:
+        return float((t[0] - s[0]) * (m[1] - s[1]) - (t[1] - s[1]) * (m[0] - s[0]))
+    return side(a, b) >= -eps and side(b, c) >= -eps and side(c, a) >= -eps
+
+
 def _check_obj_entry(tok: bytes, totals: List[int], seen: List[int], where: str) -> None:
     """One face entry: its form (v, v/vt, v//vn, v/vt/vn) and each index it gives."""
     entry = tok.decode(errors="replace")
@@ -964,7 +1053,7 @@ def load_bytes(data: bytes, kind: str, name: str = "mesh", label: Optional[str] 
     if kind == "obj":
         data = _obj_text(data)
         _precheck_obj(data, name)
-        data = _obj_rows(_obj_uniform(_obj_absolute(data)))
+        data = _obj_polygons(_obj_rows(_obj_uniform(_obj_absolute(data))), name)
     elif kind == "stl":
         data = _stl_text(data)
         _precheck_stl(data, name)

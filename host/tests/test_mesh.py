@@ -988,3 +988,64 @@ def test_ply_face_of_two_vertices_named_by_its_row(tmp_path: Path, fmt: str) -> 
     with pytest.raises(InputError, match=r"s\.ply: face 3 has 2 vertices; a face needs at "
                                          r"least 3$"):
         fm.load(p)
+
+
+def _signed_areas(m: fm.Mesh) -> np.ndarray:
+    """The area of each triangle of a mesh in the z = 0 plane, positive if counter-clockwise."""
+    a, b, c = (m.positions[m.indices[:, k], :2] for k in range(3))
+    d, e = b - a, c - a
+    return np.asarray((d[:, 0] * e[:, 1] - d[:, 1] * e[:, 0]) / 2)
+
+
+def _shoelace(points: Sequence[Tuple[float, float]]) -> float:
+    return sum(x0 * y1 - x1 * y0 for (x0, y0), (x1, y1)
+               in zip(points, list(points[1:]) + [points[0]])) / 2
+
+
+DART = [(2.0, 0.0), (0.5, 0.5), (0.0, 2.0), (0.0, 0.0)]  # the notch at the second vertex
+ELL = [(2.0, 0.0), (2.0, 1.0), (1.0, 1.0), (1.0, 2.0), (0.0, 2.0), (0.0, 0.0)]
+
+
+@pytest.mark.parametrize("outline", [DART, ELL], ids=["dart", "ell"])
+def test_obj_concave_face_split_inside_it(tmp_path: Path, outline: Sequence[Tuple[float, float]]) -> None:
+    """trimesh split every face as a fan from its first vertex: in these the fan leaves the
+    face, and the dart drew a triangle turned away and one over its notch."""
+    p = tmp_path / "c.obj"
+    p.write_text("".join(f"v {x} {y} 0\n" for x, y in outline)
+                 + "f " + " ".join(str(k + 1) for k in range(len(outline))) + "\n")
+    m = fm.load(p)
+    areas = _signed_areas(m)
+    assert m.triangle_count == len(outline) - 2
+    assert (areas > 0).all()
+    assert areas.sum() == pytest.approx(_shoelace(outline))
+
+
+def test_obj_concave_face_keeps_its_texture_coordinates(tmp_path: Path) -> None:
+    p = tmp_path / "c.obj"
+    p.write_text("".join(f"v {x} {y} 0\nvt {x / 2} {y / 2}\n" for x, y in DART)
+                 + "vn 0 0 1\nf 1/1/1 2/2/1 3/3/1 4/4/1\n")
+    m = fm.load(p)
+    assert (_signed_areas(m) > 0).all()
+    assert m.uvs is not None
+    assert np.allclose(m.uvs, m.positions[:, :2] / 2)
+
+
+def test_obj_concave_face_that_crosses_itself_refused(tmp_path: Path) -> None:
+    p = tmp_path / "x.obj"
+    p.write_text("v 0 0 0\nv 2 2 0\nv 2 0 0\nv 0 1 0\nf 1 2 3\nf 1 2 3 4\n")
+    with pytest.raises(InputError, match=r"x\.obj: line 6: face 'f 1 2 3 4' crosses itself; it "
+                                         r"cannot be split into triangles"):
+        fm.load(p)
+
+
+@pytest.mark.parametrize("text, want", [
+    ("v 0 0 0\nv 1 0 0\nv 1 1 1\nv 0 1 0\nf 1 2 3 4\n", [[0, 1, 2], [2, 3, 0]]),  # not planar
+    ("v 0 0 0\nv 1 0 0\nv 2 0 0\nv 3 0 0\nf 1 2 3 4\n", [[0, 1, 2], [2, 3, 0]]),  # no area
+    ("v 0 0 0\nv 1 0 0\nv 1.5 1 0\nv 0.5 1.5 0\nv -0.5 1 0\nf 1 2 3 4 5\n",
+     [[0, 1, 2], [0, 2, 3], [0, 3, 4]]),
+], ids=["non-planar-quad", "no-area", "convex-pentagon"])
+def test_obj_convex_faces_split_as_a_fan(tmp_path: Path, text: str, want: Any) -> None:
+    """A convex face (or one of no area) is split as trimesh splits it, as before."""
+    p = tmp_path / "f.obj"
+    p.write_text(text)
+    assert fm.load(p).indices.tolist() == want
