@@ -42,6 +42,12 @@ static proto_err_t fail(fxl_app_t *app, fxl_app_reply_t *reply, proto_err_t code
 
 static int32_t iabs32(int32_t v) { return v < 0 ? (v == INT32_MIN ? INT32_MAX : -v) : v; }
 
+/* v / 2^s rounded toward minus infinity (an arithmetic shift, as pipeline.c's fxl__asr64). */
+static int64_t floor_shift(int64_t v, unsigned s)
+{
+    return v < 0 ? ~(int64_t)((uint64_t)~v >> s) : (int64_t)((uint64_t)v >> s);
+}
+
 static int affine_ok(const int32_t *m)
 {
     int c, r;
@@ -67,8 +73,13 @@ static int proj_ok(const int32_t *m)
 /* Is the object's bounding sphere, after model and view, inside |coordinate| < 16384? view *
  * model is the renderer's own product (q16_mat4_mul, each entry rounded once to nearest, as
  * pipeline.c forms it), so the limits hold for the matrix the vertices go through; an entry
- * that saturates is past the limits and refused. The sphere in 64 bits: each entry is below
- * 2^24 (linear) or 2^30 (translation) once checked, so no product or sum overflows. */
+ * that saturates is past the limits and refused. The centre goes through that matrix as a
+ * vertex does (pipeline.c fxl__row: each product floored to Q30, the sum rounded to nearest),
+ * and the radius is rounded up, with 12 Q32 units for those floors: a vertex v of the sphere
+ * then lands within rad of the centre, |v| <= |c| + rad, so what passes is drawn in range
+ * (truncating both let a vertex land up to 2 units past what was checked). The sphere in 64
+ * bits: each entry is below 2^24 (linear) or 2^30 (translation) once checked, so no product
+ * or sum overflows. */
 static int object_in_range(const fxl_mesh_t *mesh, const q16_mat4_t *model, const q16_mat4_t *view)
 {
     q16_mat4_t mv;
@@ -81,15 +92,17 @@ static int object_in_range(const fxl_mesh_t *mesh, const q16_mat4_t *model, cons
                 return 0;
     rad = 0;
     for (r = 0; r < 3; r++) {
-        int64_t row = 0;
-        c[r] = ((int64_t)mv.m[r] * mesh->bound_center.x + (int64_t)mv.m[4 + r] * mesh->bound_center.y +
-                (int64_t)mv.m[8 + r] * mesh->bound_center.z) / 65536 + mv.m[12 + r];
+        int64_t row = 0, s;
+        s = floor_shift((int64_t)mv.m[r] * mesh->bound_center.x, 2) +
+            floor_shift((int64_t)mv.m[4 + r] * mesh->bound_center.y, 2) +
+            floor_shift((int64_t)mv.m[8 + r] * mesh->bound_center.z, 2) + (int64_t)mv.m[12 + r] * 16384;
+        c[r] = floor_shift(s + 8192, 14);
         for (k = 0; k < 3; k++)
             row += iabs32(mv.m[k * 4 + r]);
         if (row > rad)
             rad = row;
     }
-    rad = rad * mesh->bound_radius / 65536;
+    rad = (rad * mesh->bound_radius + 12 + 65535) / 65536;
     for (r = 0; r < 3; r++)
         if ((c[r] < 0 ? -c[r] : c[r]) + rad >= LIM_RANGE)
             return 0;

@@ -898,9 +898,11 @@ def blob_sizes(sc: Scene) -> List[int]:
 # translation and the sphere's reach along each view axis).
 
 
-def _trunc16(v: int) -> int:
-    """v / 65536 rounded toward zero, as C's integer division."""
-    return v // 65536 if v >= 0 else -(-v // 65536)
+def _view_coordinate(mv: Sequence[int], r: int, p: Sequence[int]) -> int:
+    """View coordinate r of object point p under mv (_view_model), as the renderer transforms
+    a vertex (pipeline.c fxl__row): each product floored to Q30, the sum rounded to nearest."""
+    s = sum((mv[k * 3 + r] * p[k]) >> 2 for k in range(3)) + mv[9 + r] * 16384
+    return (s + 8192) >> 14
 
 
 def _view_model(model: Sequence[int], view: Sequence[int]) -> List[int]:
@@ -919,13 +921,14 @@ def view_reach(centre: Sequence[int], radius: int, model: Sequence[int], view: S
     """How far (Q16.16) the bounding sphere (centre, radius: fxl_mesh_compute_bounds, as
     fixel.header.bounds gives them) of a mesh under model and view (column-major Q16.16, as
     sent) reaches along a view axis: the centre's largest view coordinate plus the radius
-    scaled by view * model's largest row, as the device computes it (object_in_range). The
-    device draws the object when this is below 16384.0 (2^30) and view * model is inside
-    its own ranges (_view_model_problem)."""
+    scaled by view * model's largest row, as the device computes it (object_in_range): the
+    centre as the renderer transforms a vertex, the radius rounded up (12 Q32 units more for
+    the renderer's floors), so that no vertex of the sphere lands farther out. The device
+    draws the object when this is below 16384.0 (2^30) and view * model is inside its own
+    ranges (_view_model_problem)."""
     mv = _view_model(model, view)
-    rad = max(sum(abs(mv[k * 3 + r]) for k in range(3)) for r in range(3)) * radius // 65536
-    return max(abs(_trunc16(mv[r] * centre[0] + mv[3 + r] * centre[1] + mv[6 + r] * centre[2]) + mv[9 + r])
-               for r in range(3)) + rad
+    rad = (max(sum(abs(mv[k * 3 + r]) for k in range(3)) for r in range(3)) * radius + 12 + 65535) // 65536
+    return max(abs(_view_coordinate(mv, r, centre)) for r in range(3)) + rad
 
 
 def _view_model_problem(model: Sequence[int], view: Sequence[int]) -> Optional[str]:

@@ -183,8 +183,8 @@ def test_objects_outside_the_renderer_range_refused_as_the_device_does(sign: int
     scene was sent in full, and its draw answered E_ARG with no word of which object. Now
     check_limits refuses it naming the object, by the device's own integer arithmetic: at
     the edge, found to the Q16.16 unit, the simulator draws what the host takes and refuses
-    what it refuses, on either side of the camera (the product of view and model is rounded
-    to nearest, the sphere's centre truncated toward zero, as the device computes them)."""
+    what it refuses, on either side of the camera (the product of view and model and the
+    sphere's centre are rounded to nearest, its radius up, as the device computes them)."""
     require(sim_binary().exists(), f"simulator not built: {sim_binary()}")
     sc = _far_scene(sign)
     with Device.connect("sim://?width=64&height=48") as dev:
@@ -247,6 +247,37 @@ def test_view_times_model_rounded_as_the_renderer_at_the_limits() -> None:
         for t in range(lo - 3, lo + 4):
             moved = _model(sc, 65536, t)
             assert _host_takes(moved, dev.info) == _device_draws(dev, moved) == (t <= lo), t
+
+
+def _renderer_view_x(scale: int, t: int, x: int) -> int:
+    """The view x of object point (x, 0, 0) under model diag(scale / 65536) moved by t / 65536
+    along x (view the identity), as the renderer transforms a vertex (pipeline.c fxl__row:
+    each product floored to Q30, the sum rounded to nearest)."""
+    return (((scale * x) >> 2) + t * 16384 + 8192) >> 14
+
+
+def test_sphere_centre_and_radius_rounded_what_passes_is_drawn_in_range() -> None:
+    """DRAW_FRAME's range check (app_scene.c object_in_range) and the host's (view_reach)
+    truncated the sphere's centre and scaled radius toward zero while the renderer rounds
+    each vertex: a sphere checked at 16384.0 less a unit had a vertex drawn at 16384.0 and
+    one more unit. Both now take the centre as the renderer takes a vertex and round the
+    radius up: at the edge, found to the Q16.16 unit, the simulator draws what the host
+    takes and refuses what it refuses, and every vertex of what they draw lands below
+    16384.0."""
+    require(sim_binary().exists(), f"simulator not built: {sim_binary()}")
+    a, d, scale = -509161, 808571, 24601  # points a, a + d, a + 2d along x: radius d + 1
+    xs = (a, a + 2 * d, a + d)
+    sc = fs.parse({"meshes": {"m": {"positions": [[x / 65536, 0, 0] for x in xs], "indices": [[0, 1, 2]]}},
+                   "objects": [{"name": "far", "mesh": "m"}],
+                   "camera": {"view": np.eye(4).tolist()}})
+    edge = 1073325907  # the farthest translation drawn
+    with Device.connect("sim://?width=64&height=48") as dev:
+        fs.send(sc, dev)
+        for t in range(edge - 2, edge + 3):
+            far = max(abs(_renderer_view_x(scale, t, x)) for x in xs)
+            assert far == (1 << 30) + t - edge - 1, t  # from 16384.0 less a unit to plus one
+            moved = _model(sc, scale, t)
+            assert _host_takes(moved, dev.info) == _device_draws(dev, moved) == (t <= edge) == (far < 1 << 30), t
 
 
 def test_view_times_model_outside_the_range_refused() -> None:

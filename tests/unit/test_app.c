@@ -742,12 +742,71 @@ static void test_range_uses_the_renderers_product(void)
      * unit below); 131073 * 8388543 rounds to two units below */
     FXT_CHECK(draws_with(131073, 8388543, 0));
     FXT_CHECK(!draws_with(131073, 8388544, 0));
-    /* the sphere's reach: 65537 * 1073725438 / 65536 = 1073741821.75 units, rounded 16384.0
-     * less 2 units, plus the point's radius of 2 units (fxl_mesh_compute_bounds rounds up):
-     * 16384.0 (truncated one unit below); a unit of translation less is drawn */
+    /* the sphere's reach: 65537 * 1073725437 / 65536 = 1073741820.75 units, rounded 16384.0
+     * less 3 units, plus the point's radius of 2 units (fxl_mesh_compute_bounds rounds up)
+     * scaled by 65537 / 65536 and rounded up, 3 units: 16384.0; a unit of translation less
+     * is drawn */
     FXT_CHECK(acked(set_object(0, 1)));
-    FXT_CHECK(draws_with(65537, 65536, 1073725437));
-    FXT_CHECK(!draws_with(65537, 65536, 1073725438));
+    FXT_CHECK(draws_with(65537, 65536, 1073725436));
+    FXT_CHECK(!draws_with(65537, 65536, 1073725437));
+}
+
+/* x / 2^s rounded toward minus infinity. */
+static int64_t floor_shift_t(int64_t v, unsigned s)
+{
+    return v < 0 ? ~(int64_t)((uint64_t)~v >> s) : (int64_t)((uint64_t)v >> s);
+}
+
+/* The view x of object point (x, 0, 0) under model diag(sm) moved by tm along x (view the
+ * identity), as the renderer transforms a vertex (pipeline.c fxl__row). */
+static int64_t renderer_view_x(int32_t sm, int32_t tm, int32_t x)
+{
+    q16_mat4_t v, m, mv;
+    q16_mat4_identity(&v);
+    q16_mat4_identity(&m);
+    m.m[0] = m.m[5] = m.m[10] = sm;
+    m.m[12] = tm;
+    q16_mat4_mul(&mv, &v, &m);
+    return floor_shift_t(floor_shift_t((int64_t)mv.m[0] * x, 2) + (int64_t)mv.m[12] * 16384 + 8192, 14);
+}
+
+/* DRAW_FRAME's range check truncated the sphere's centre and its scaled radius toward zero
+ * while the renderer rounds each vertex: a sphere checked at 16384.0 less a unit had a vertex
+ * drawn at 16384.0 and one more unit. Now the centre goes through view * model as a vertex
+ * does and the radius is rounded up (host/fixel/scene.py view_reach the same,
+ * host/tests/test_scene_send.py): at the edge, what passes is drawn below 16384.0. */
+static void test_range_what_passes_is_drawn_in_range(void)
+{
+    /* three points along x, A, A + D, A + 2D: centre A + D, radius D + 1 */
+    enum { A = -509161, D = 808571 };
+    static const int32_t xs[3] = {A, A + 2 * D, A + D};
+    const int32_t sm = 24601, edge = 1073325907;   /* the farthest translation drawn */
+    uint8_t blob[8 + 36 + 6];
+    int32_t tm;
+    int i;
+    memset(blob, 0, sizeof blob);
+    proto_put16(blob, 3);
+    proto_put16(blob + 2, 1);
+    for (i = 0; i < 3; i++)
+        proto_put32(blob + 8 + 12 * i, (uint32_t)xs[i]);
+    proto_put16(blob + 46, 1);
+    proto_put16(blob + 48, 2);
+    setup(8);
+    hello();
+    upload(0, blob, sizeof blob);
+    FXT_CHECK(acked(set_object(0, 0)));
+    for (tm = edge - 2; tm <= edge + 2; tm++) {
+        int64_t far = 0;
+        for (i = 0; i < 3; i++) {
+            int64_t x = renderer_view_x(sm, tm, xs[i]);
+            if ((x < 0 ? -x : x) > far)
+                far = x < 0 ? -x : x;
+        }
+        /* the vertex at A + 2D lands at 16384.0 less 1, 0 and plus 1 unit for edge .. edge + 2 */
+        FXT_CHECK_EQ_I(far, ((int64_t)1 << 30) + (tm - edge) - 1);
+        FXT_CHECK_EQ_I(draws_with(65536, sm, tm), tm <= edge);
+        FXT_CHECK_EQ_I(draws_with(65536, sm, tm), far < ((int64_t)1 << 30));
+    }
 }
 
 /* A MESH_CREATE refused for want of room leaves the open upload of its id as it was: the
@@ -1469,6 +1528,7 @@ int main(void)
     FXT_RUN(test_refused_create_keeps_upload);
     FXT_RUN(test_draw_names_both_omissions);
     FXT_RUN(test_range_uses_the_renderers_product);
+    FXT_RUN(test_range_what_passes_is_drawn_in_range);
     FXT_RUN(test_half_upload_never_renders);
     FXT_RUN(test_readback_matches_direct_render);
     FXT_RUN(test_readback_native_formats);
