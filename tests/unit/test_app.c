@@ -32,25 +32,34 @@ static void fb_flush(void *user, const fxl_rect_t *r, const uint8_t *px, uint32_
 
 static uint32_t setup_vert_cap;   /* 0: the default */
 
+/* The tests' device: the fake link, a W x H RGB565 panel in 8-row bands, small stores. */
+static void base_config(fxl_app_config_t *cfg)
+{
+    fxl_app_config_defaults(cfg);
+    cfg->link.read = fake_read;
+    cfg->link.write = fake_write;
+    cfg->panel.width = W;
+    cfg->panel.height = H;
+    cfg->panel.format = (uint8_t)FXL_FMT_RGB565_LE;
+    cfg->panel.band_rows = 8;
+    cfg->panel.flush = fb_flush;
+    cfg->max_payload = 512;
+    cfg->mesh_bytes = 4096;
+    cfg->max_meshes = 4;
+    cfg->max_objects = 4;
+}
+
 static void setup_panel(uint16_t band_rows, fxl_format_t format, fxl_flush_fn flush)
 {
     fxl_app_config_t cfg;
-    fxl_app_config_defaults(&cfg);
+    base_config(&cfg);
     if (setup_vert_cap)
         cfg.vert_cap = setup_vert_cap;
-    cfg.link.read = fake_read;
-    cfg.link.write = fake_write;
     cfg.link.lost = fake_lost_fn;
     cfg.link.rx_capacity = 2048;
-    cfg.panel.width = W;
-    cfg.panel.height = H;
     cfg.panel.format = (uint8_t)format;
     cfg.panel.band_rows = band_rows;
     cfg.panel.flush = flush;
-    cfg.max_payload = 512;
-    cfg.mesh_bytes = 4096;
-    cfg.max_meshes = 4;
-    cfg.max_objects = 4;
     cfg.session_seed = 77;
     FXT_CHECK(fxl_app_mem_bytes(&cfg) <= sizeof mem);
     FXT_CHECK_EQ_I(fxl_app_init(&app, &cfg, mem, sizeof mem), FXL_OK);
@@ -62,18 +71,7 @@ static void setup_panel(uint16_t band_rows, fxl_format_t format, fxl_flush_fn fl
 static uint16_t start_session(uint16_t seed, uint16_t prev)
 {
     fxl_app_config_t cfg;
-    fxl_app_config_defaults(&cfg);
-    cfg.link.read = fake_read;
-    cfg.link.write = fake_write;
-    cfg.panel.width = W;
-    cfg.panel.height = H;
-    cfg.panel.format = (uint8_t)FXL_FMT_RGB565_LE;
-    cfg.panel.band_rows = 8;
-    cfg.panel.flush = fb_flush;
-    cfg.max_payload = 512;
-    cfg.mesh_bytes = 4096;
-    cfg.max_meshes = 4;
-    cfg.max_objects = 4;
+    base_config(&cfg);
     cfg.session_seed = seed;
     cfg.session_prev = prev;
     if (fxl_app_init(&app, &cfg, mem, sizeof mem) != FXL_OK)
@@ -1379,17 +1377,8 @@ static void test_replay_across_a_reset(void)
     uint8_t blob[256], z[4] = {0, 0, 0, 0};
     size_t n;
     fxl_app_config_t cfg;
-    fxl_app_config_defaults(&cfg);
-    cfg.link.read = fake_read;
-    cfg.link.write = fake_write;
+    base_config(&cfg);
     cfg.link.rx_capacity = 2048;
-    cfg.panel.width = W;
-    cfg.panel.height = H;
-    cfg.panel.format = (uint8_t)FXL_FMT_RGB565_LE;
-    cfg.panel.band_rows = 8;
-    cfg.panel.flush = fb_flush;
-    cfg.max_payload = 512;
-    cfg.mesh_bytes = 4096;
     cfg.replay = 1;
     FXT_CHECK_EQ_I(fxl_app_init(&app, &cfg, mem, sizeof mem), FXL_OK);
     out_len = 0;
