@@ -49,10 +49,6 @@ static void panel_flush(void *user, const fxl_rect_t *rect, const uint8_t *px, u
         memcpy(p->frame + (uint32_t)(rect->y + y) * fstride + x0, px + (uint32_t)y * stride, n);
 }
 
-static const char *const fmt_names[FXL_FMT_COUNT] = {
-    "rgb565le", "rgb565be", "rgb888", "gray8", "gray4", "mono1"
-};
-
 static int usage(void)
 {
     fprintf(stderr,
@@ -231,7 +227,7 @@ int fxl_sim_render_main(int argc, char **argv)
     }
     if (stats) {
         const fxl_stats_t *s = &r.stats;
-        printf("scene %s %dx%d %s bands of %d rows\n", scene_name(scene), w, h, fmt_names[fmt], bands);
+        printf("scene %s %dx%d %s bands of %d rows\n", scene_name(scene), w, h, fxl_sim_format_names[fmt], bands);
         printf("objects drawn %u culled %u; vertices %u; triangles in %u, backface %u, zero-area %u, "
                "frustum %u, clipped %u, binned %u, dropped %u\n",
                s->objects_drawn, s->objects_culled, s->vertices_transformed, s->tris_in,

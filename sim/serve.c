@@ -57,14 +57,17 @@ static void on_signal(int sig, void (*fn)(int), int flags)
     sigaction(sig, &sa, NULL);
 }
 
+const char *const fxl_sim_format_names[FXL_FMT_COUNT] = {
+    "rgb565le", "rgb565be", "rgb888", "gray8", "gray4", "mono1"
+};
+
 int fxl_sim_parse_format(const char *s)
 {
-    static const char *names[] = {"rgb565", "rgb565be", "rgb888", "gray8", "gray4", "mono1"};
     int i;
-    if (strcmp(s, "rgb565le") == 0)
-        return fxl_format_enabled(FXL_FMT_RGB565_LE) ? FXL_FMT_RGB565_LE : -1;
+    if (strcmp(s, "rgb565") == 0)   /* serve's and play's default name for rgb565le */
+        s = "rgb565le";
     for (i = 0; i < FXL_FMT_COUNT; i++)
-        if (strcmp(s, names[i]) == 0)
+        if (strcmp(s, fxl_sim_format_names[i]) == 0)
             return fxl_format_enabled((fxl_format_t)i) ? i : -1;
     return -1;
 }
@@ -445,19 +448,15 @@ int fxl_sim_serve_main(int argc, char **argv)
     memset(&link, 0, sizeof link);
     link.fd = link.listen_fd = -1;
     if (o.use_pty) {
-        if (sim_link_open_pty(&link, path, sizeof path) != 0) {
-            sim_link_close(&link);   /* a no-op: a failed open has closed what it opened */
-            return 3;
-        }
+        if (sim_link_open_pty(&link, path, sizeof path) != 0)
+            return 3;   /* a failed open has closed what it opened, as the TCP one does */
     } else {
         char host[INET_ADDRSTRLEN];
         uint32_t port = 0;
         if (parse_tcp(o.tcp, host, sizeof host, &port) != 0)
             return 2;
-        if (sim_link_open_tcp(&link, host, (int)port) != 0) {
-            sim_link_close(&link);
+        if (sim_link_open_tcp(&link, host, (int)port) != 0)
             return 3;
-        }
         snprintf(path, sizeof path, "socket://%s", o.tcp);
     }
     link.rate = o.rate;

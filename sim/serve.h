@@ -4,6 +4,8 @@
 #ifndef FXL_SIM_SERVE_H
 #define FXL_SIM_SERVE_H
 
+#include "fixel/render.h"
+
 /* argv[0] is the subcommand name. Return the process exit code. */
 int fxl_sim_serve_main(int argc, char **argv);
 int fxl_sim_play_main(int argc, char **argv);
@@ -18,6 +20,8 @@ int fxl_sim_dash_value(const char *cmd, const char *opt, const char *v, int nume
 
 /* The fxl_format_t of a --format name (rgb565 or rgb565le, rgb565be, rgb888, gray8, gray4,
  * mono1), or -1 when unknown or compiled out; render, serve and play take the same names. */
+/* Pixel format names by fxl_format_t ("rgb565" is taken for rgb565le too). */
+extern const char *const fxl_sim_format_names[FXL_FMT_COUNT];
 int fxl_sim_parse_format(const char *s);
 
 #endif
