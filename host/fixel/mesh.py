@@ -727,7 +727,6 @@ _STL_ODD = re.compile(rb"^[ \t]*(?:vertex|facet[ \t]+normal)[ \t][^\n]*[^-+.0-9e
 _STL_BAD_NUMBER = re.compile(rb"^[ \t]*(?:vertex|facet[ \t]+normal)(?![ \t]+" + _OBJ_NUMBER
                              + rb"[ \t]+" + _OBJ_NUMBER + rb"[ \t]+" + _OBJ_NUMBER
                              + rb"[ \t]*$)[^\n]*", re.M | re.I)
-_STL_NUMBER_RE = re.compile(_OBJ_NUMBER)
 #: the first letter of each facet, vertex and endfacet line of an ASCII STL
 _STL_KEYWORD = re.compile(rb"^[ \t]*(f|v|e)(?:acet|ertex|ndfacet)\b", re.M | re.I)
 #: a facet line (a solid name may hold the word "facet")
@@ -748,7 +747,7 @@ def _precheck_stl_ascii(data: bytes, name: str) -> None:
         line = data.count(b"\n", 0, bad.start()) + 1
         text = bad.group(0).strip().decode(errors="replace")
         words = bad.group(0).split()[2 if text[:5].lower() == "facet" else 1:]
-        word = next((t for t in words if not _STL_NUMBER_RE.fullmatch(t)), None)
+        word = next((t for t in words if not _OBJ_NUMBER_RE.fullmatch(t)), None)
         if len(words) == 3 and word is not None:
             raise InputError(f"{name}: line {line}: '{text}': "
                              f"{word.decode(errors='replace')!r} is not a number")
