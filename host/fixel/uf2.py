@@ -210,7 +210,7 @@ def decode(data: bytes, family: Optional[int] = None, strict: bool = False) -> I
     skipped, and invalid 512-byte blocks are counted and skipped. With strict, a missing
     block number in the family's sequence is an error."""
     if len(data) % BLOCK_SIZE:
-        if parse_block(data[:BLOCK_SIZE]) is None and data[:8] != _MAGICS:
+        if data[:8] != _MAGICS:  # a valid first block starts with them
             raise InputError(f"not a UF2 file: its first {BLOCK_SIZE} bytes are not a UF2 block")
         raise InputError(f"UF2 data is {len(data)} bytes, not a whole number of {BLOCK_SIZE}-byte "
                          f"blocks (truncated?)")
