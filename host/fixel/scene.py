@@ -503,13 +503,12 @@ def _object(i: int, node: _Node, meshes: Dict[str, MeshEntry], textures: Dict[st
         else:
             s = [1.0, 1.0, 1.0]
         model = mx.translate(*t) @ r @ mx.scale(*s)
+    field_ = f["matrix"] if "matrix" in f else f["scale"] if "scale" in f else node
     singular = _singular(model, 3, "the model matrix")
     if singular:
-        field_ = f["matrix"] if "matrix" in f else f["scale"] if "scale" in f else node
         raise field_.err(f"{singular}: the object would be drawn flat or not at all")
     lost = _shape_lost(model, "the model matrix")
     if lost:
-        field_ = f["matrix"] if "matrix" in f else f["scale"] if "scale" in f else node
         raise field_.err(f"{lost}: the object would be drawn distorted")
     tex = None
     if "texture" in f:
