@@ -1,5 +1,5 @@
 /* fixel-sim render --demo | --scene NAME [-o out.ppm] [--width W] [--height H]
- *                  [--format rgb565le|rgb565be|rgb888|gray8|gray4|mono1] [--bands N]
+ *                  [--format rgb565le|rgb565be|rgb888|gray8|gray4|mono1] [--bands N | --band-rows N]
  *                  [--frame N] [--persp exact|subdiv|affine] [--stats]
  * fixel-sim render STREAM ...: fixel-sim play (serve.c)
  *
@@ -59,8 +59,8 @@ static int usage(void)
             "       fixel-sim render STREAM [-o out.ppm] [panel options]\n"
             "         a recorded host->device stream, as fixel-sim play STREAM (see play --help;\n"
             "         STREAM - is standard input)\n"
-            "  --bands N  rows rendered at once, 0..%d (default 0: the whole frame in one band,\n"
-            "  as a number past the height; the same in serve and play)\n"
+            "  --bands N, --band-rows N  rows rendered at once, 0..%d (default 0: the whole frame\n"
+            "  in one band, as a number past the height); serve and play take both spellings too\n"
             "  -o FILE, --output FILE  the image (default out.ppm): it goes to a temporary file\n"
             "  beside FILE, renamed over it once complete.\n"
             "  Exit status: 0 ok, 1 the frame could not be rendered, 2 a bad argument, 4 out.ppm\n"
@@ -94,7 +94,7 @@ static int parse_int(const char *s, int lo, int hi, int *out)
 static int number_opt(const char *a)
 {
     return strcmp(a, "--width") == 0 || strcmp(a, "--height") == 0 || strcmp(a, "--bands") == 0 ||
-           strcmp(a, "--frame") == 0;
+           strcmp(a, "--band-rows") == 0 || strcmp(a, "--frame") == 0;
 }
 
 static int text_opt(const char *a)
@@ -144,7 +144,8 @@ int fxl_sim_render_main(int argc, char **argv)
             i++;
         } else if (number_opt(a)) {
             int n;
-            /* --frame and --bands may be 0 (--bands 0: the whole frame, as --band-rows 0) */
+            /* --frame and --bands (--band-rows, serve's and play's spelling) may be 0: the
+             * whole frame in one band */
             int lo = a[2] == 'f' || a[2] == 'b' ? 0 : 1;
             if (parse_int(v, lo, a[2] == 'f' ? 100000 : FXL_MAX_DIM, &n) != 0) {
                 fprintf(stderr, "fixel-sim render: bad value '%s' for %s\n", v, a);

@@ -108,8 +108,9 @@ static void usage(const char *cmd)
     fprintf(stderr,
             "  --width N --height N  panel size (default 160 x 120)\n"
             "  --format F            rgb565 rgb565be rgb888 gray8 gray4 mono1 (default rgb565)\n"
-            "  --band-rows N         rows rendered at once (default 16; 0 or N past the height:\n"
-            "                        the whole panel in one band, the same in render)\n"
+            "  --band-rows N, --bands N  rows rendered at once (default 16; 0 or N past the\n"
+            "                        height: the whole panel in one band; render takes both\n"
+            "                        spellings too)\n"
             "  --max-payload N       largest frame payload, 256..4096 (default 1024)\n"
             "  --mesh-bytes N        mesh store, 0..1073741824 (default 262144)\n");
     if (play) {
@@ -207,7 +208,7 @@ static uint32_t *num_field(sim_opts_t *o, const char *a)
 {
     return strcmp(a, "--width") == 0 ? &o->width
          : strcmp(a, "--height") == 0 ? &o->height
-         : strcmp(a, "--band-rows") == 0 ? &o->band_rows
+         : strcmp(a, "--band-rows") == 0 || strcmp(a, "--bands") == 0 ? &o->band_rows  /* render's */
          : strcmp(a, "--rxbuf") == 0 ? &o->rxbuf
          : strcmp(a, "--rate") == 0 ? &o->rate
          : strcmp(a, "--delay-us") == 0 ? &o->delay_us

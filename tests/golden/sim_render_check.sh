@@ -14,6 +14,31 @@ if "$sim" render --demo --width 160 --height 120 --bands 7 -o "$out/demo160b.ppm
 # it: "bad value '0' for --bands", status 2)
 if "$sim" render --demo --width 160 --height 120 --bands 0 -o "$out/demo160b0.ppm" && cmp -s "$out/demo160b0.ppm" tests/golden/demo_rgb888.ppm; then
     ok render_bands_0_whole_frame; else bad render_bands_0_whole_frame; fi
+# --bands and --band-rows are one option in every subcommand (render took only --bands, serve
+# and play only --band-rows: "unknown option"), with the same checks under either name
+for br in 7 0; do
+    "$sim" render --demo --width 160 --height 120 --band-rows $br -o "$out/demo160br.ppm" &&
+        cmp -s "$out/demo160br.ppm" tests/golden/demo_rgb888.ppm && ok "render_band_rows_$br" || bad "render_band_rows_$br"
+done
+for v in 2049 x -1; do
+    for opt in --bands --band-rows; do
+        "$sim" render --demo $opt $v -o "$out/x.ppm" 2> "$out/br.err"; rc=$?
+        [ $rc -eq 2 ] && grep -q -- "^fixel-sim render: bad value '$v' for $opt" "$out/br.err" &&
+            ok "render_rejects_${opt}_$v" || { bad "render_rejects_${opt}_$v"; cat "$out/br.err"; }
+    done
+done
+printf '\0' > "$out/nul.stream"
+for opt in --band-rows --bands; do
+    rm -f "$out/play$opt.ppm"
+    "$sim" play "$out/nul.stream" --format mono1 --width 16 --height 10 $opt 9 -o "$out/play$opt.ppm" &&
+        [ "$(wc -c < "$out/play$opt.ppm")" -eq $((16 * 10 * 3 + 13)) ] && ok "play_takes_$opt" || bad "play_takes_$opt"
+    for cmd in "play $out/nul.stream" "serve --pty"; do
+        timeout 5 "$sim" $cmd $opt 16x > /dev/null 2> "$out/br.err"; rc=$?
+        [ $rc -eq 2 ] && grep -q -- "^fixel-sim ${cmd%% *}: bad value '16x' for $opt" "$out/br.err" &&
+            ok "${cmd%% *}_checks_$opt" || { bad "${cmd%% *}_checks_$opt"; cat "$out/br.err"; }
+    done
+done
+cmp -s "$out/play--bands.ppm" "$out/play--band-rows.ppm" && ok play_bands_same_as_band_rows || bad play_bands_same_as_band_rows
 for f in rgb565le rgb565be rgb888 gray8 gray4 mono1; do
     if "$sim" render --scene cube --format $f --width 128 --height 64 --bands 16 -o "$out/cube_$f.ppm" &&
        [ "$(head -c 2 "$out/cube_$f.ppm")" = "P6" ] && [ "$(wc -c < "$out/cube_$f.ppm")" -eq $((128 * 64 * 3 + 14)) ]; then
