@@ -30,7 +30,8 @@ static int usage(FILE *f)
                "  (-o, --record) could not be written; outputs go to a temporary file beside the\n"
                "  target, renamed over it once complete, so an older file keeps what it held\n"
                "an option's value never starts with '-' (-o --width is refused, not a file named\n"
-               "  --width): give such a file as ./-NAME; nor is it empty (-o '' is refused)\n");
+               "  --width): give such a file as ./-NAME; nor is it empty (-o '' is refused);\n"
+               "  -o - is standard output (render, play; refused when it is a terminal)\n");
     return f == stdout ? 0 : 2;
 }
 

@@ -78,6 +78,10 @@ int sim_out_open(sim_out_t *o, const char *path)
     size_t dir_len, cap;
     int k, fd = -1, e, exists;
     memset(o, 0, sizeof *o);
+    if (strcmp(path, "-") == 0) {
+        o->f = stdout;
+        return 0;
+    }
     exists = stat(path, &st) == 0;
     if (!exists && errno != ENOENT)
         return -1; /* a symlink loop, a directory not searchable: fopen would fail too */
@@ -140,7 +144,7 @@ int sim_out_commit(sim_out_t *o)
         e = errno ? errno : EIO;
     if (!e && o->tmp && fsync(fileno(o->f)) != 0)
         e = errno;
-    if (fclose(o->f) != 0 && !e)
+    if (o->f != stdout && fclose(o->f) != 0 && !e)   /* stdout: flushed, left open */
         e = errno ? errno : EIO;
     if (!e && o->tmp && rename(o->tmp, o->target) != 0)
         e = errno;
@@ -156,7 +160,7 @@ int sim_out_commit(sim_out_t *o)
 
 void sim_out_discard(sim_out_t *o)
 {
-    if (o->f)
+    if (o->f && o->f != stdout)
         fclose(o->f);
     if (o->tmp)
         remove(o->tmp);

@@ -13,7 +13,11 @@
  * would follow it, also a dangling one (its target is created, the link kept); one whose target
  * does not fit in PATH_MAX (4096 bytes with its NUL) is refused with ENAMETOOLONG, as is a path
  * whose symlinks cannot be followed: the link is never replaced by a file. A file replaced
- * keeps its rwx permission bits (set-id bits are dropped). */
+ * keeps its rwx permission bits (set-id bits are dropped).
+ *
+ * The path "-" is standard output, written in place: commit flushes it and reports a write
+ * error (a full disk behind a redirection, a closed pipe) but does not close it; discard
+ * leaves what was already written. Refusing a terminal is the caller's (fxl_sim_stdout_ok). */
 #ifndef SIM_OUTFILE_H
 #define SIM_OUTFILE_H
 

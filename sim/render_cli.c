@@ -62,7 +62,8 @@ static int usage(void)
             "  --bands N, --band-rows N  rows rendered at once, 0..%d (default 0: the whole frame\n"
             "  in one band, as a number past the height); serve and play take both spellings too\n"
             "  -o FILE, --output FILE  the image (default out.ppm): it goes to a temporary file\n"
-            "  beside FILE, renamed over it once complete.\n"
+            "  beside FILE, renamed over it once complete. FILE - is standard output (refused\n"
+            "  when a terminal); --stats then goes to stderr, so that stdout holds the image alone.\n"
             "  Exit status: 0 ok, 1 the frame could not be rendered, 2 a bad argument, 4 out.ppm\n"
             "  could not be written (an older file keeps what it held).\n"
             "scenes:", FXL_MAX_DIM);
@@ -176,6 +177,8 @@ int fxl_sim_render_main(int argc, char **argv)
     }
     if (scene < 0)
         return usage();
+    if (!fxl_sim_stdout_ok("render", out))
+        return 2;
     if (bands == 0 || bands > h)
         bands = h;
     if (fmt == FXL_FMT_MONO1 && bands % 8 && bands != h)
@@ -222,19 +225,20 @@ int fxl_sim_render_main(int argc, char **argv)
             rgb[((size_t)y * (size_t)w + (size_t)x) * 3u + 2u] = FXL_BLUE(c);
         }
     if (fxl_sim_write_ppm(out, rgb, w, h) != 0) {
-        fprintf(stderr, "fixel-sim render: cannot write %s: %s\n", out, strerror(errno));
+        fprintf(stderr, "fixel-sim render: cannot write %s: %s\n", fxl_sim_out_name(out), strerror(errno));
         status = 4;
         goto done;
     }
     if (stats) {
         const fxl_stats_t *s = &r.stats;
-        printf("scene %s %dx%d %s bands of %d rows\n", scene_name(scene), w, h, fxl_sim_format_names[fmt], bands);
-        printf("objects drawn %u culled %u; vertices %u; triangles in %u, backface %u, zero-area %u, "
+        FILE *sf = strcmp(out, "-") == 0 ? stderr : stdout;   /* stdout holds the image */
+        fprintf(sf, "scene %s %dx%d %s bands of %d rows\n", scene_name(scene), w, h, fxl_sim_format_names[fmt], bands);
+        fprintf(sf, "objects drawn %u culled %u; vertices %u; triangles in %u, backface %u, zero-area %u, "
                "frustum %u, clipped %u, binned %u, dropped %u\n",
                s->objects_drawn, s->objects_culled, s->vertices_transformed, s->tris_in,
                s->tris_culled_backface, s->tris_culled_zero_area, s->tris_culled_frustum,
                s->tris_clipped, s->tris_binned, s->tris_dropped);
-        printf("pixels tested %u written %u cleared %u; flushed %u bytes in %u calls\n",
+        fprintf(sf, "pixels tested %u written %u cleared %u; flushed %u bytes in %u calls\n",
                s->pixels_tested, s->pixels_written, s->pixels_cleared, s->bytes_flushed, s->flush_calls);
     }
 done:

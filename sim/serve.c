@@ -98,7 +98,8 @@ static void usage(const char *cmd)
                 "  the panel (what the last DRAW_FRAME flushed) as a binary PPM. STREAM - reads\n"
                 "  standard input, read once front to back (a pipe will do); a file named - is ./-\n"
                 "  An empty STREAM is an error (status 2), not a blank frame.\n"
-                "  -o FILE, --out FILE   the image (default out.ppm); also --output FILE, as render\n");
+                "  -o FILE, --out FILE   the image (default out.ppm); also --output FILE, as render;\n"
+                "                        FILE - is standard output (refused when a terminal)\n");
     else
         fprintf(stderr,
                 "usage: fixel-sim serve (--pty | --tcp HOST:PORT) [options]\n"
@@ -153,12 +154,29 @@ int fxl_sim_dash_value(const char *cmd, const char *opt, const char *v, int nume
     }
     if (v[0] != '-' || (numeric && v[1] >= '0' && v[1] <= '9'))
         return 0;
+    if (strcmp(v, "-") == 0 && (strcmp(opt, "-o") == 0 || strcmp(opt, "--output") == 0 ||
+                                strcmp(opt, "--out") == 0))
+        return 0;   /* the image on standard output */
     if (numeric)
         fprintf(stderr, "fixel-sim %s: %s needs a number, and '%s' is an option\n", cmd, opt, v);
     else
         fprintf(stderr, "fixel-sim %s: %s needs a value, and '%s' is an option (a file whose "
                 "name starts with '-': ./%s)\n", cmd, opt, v, v);
     return 1;
+}
+
+int fxl_sim_stdout_ok(const char *cmd, const char *out)
+{
+    if (strcmp(out, "-") != 0 || !isatty(STDOUT_FILENO))
+        return 1;
+    fprintf(stderr, "fixel-sim %s: -o -: standard output is a terminal, and the image is binary: "
+            "redirect it to a file or a pipe, or give -o a file name\n", cmd);
+    return 0;
+}
+
+const char *fxl_sim_out_name(const char *out)
+{
+    return strcmp(out, "-") == 0 ? "standard output" : out;
 }
 
 /* A decimal number 0..UINT32_MAX, nothing else (no sign, no trailing characters). */
@@ -352,7 +370,7 @@ static int write_ppm(const sim_panel_t *p, const char *path)
     }
     rc = fxl_sim_write_ppm(path, rgb, p->width, p->height);
     if (rc != 0)
-        fprintf(stderr, "fixel-sim: cannot write %s: %s\n", path, strerror(errno));
+        fprintf(stderr, "fixel-sim: cannot write %s: %s\n", fxl_sim_out_name(path), strerror(errno));
     free(rgb);
     return rc;
 }
@@ -560,6 +578,8 @@ int fxl_sim_play_main(int argc, char **argv)
         usage("play");
         return 2;
     }
+    if (!fxl_sim_stdout_ok(argv[0], o.out))
+        return 2;
     /* the stream first: a missing one was reported only after the device memory (up to a GiB
      * of mesh store) had been allocated, and as perror's bare "FILE: reason". "-" is stdin
      * (it was refused as an unknown option): the stream is read once, front to back, so a

@@ -15,8 +15,17 @@ int fxl_sim_play_main(int argc, char **argv);
  * option takes a negative number, so for a number option (NUMERIC) "-1" is left to its parser's
  * "bad value"; a file whose name starts with '-' is given as ./-NAME. An empty V is refused too
  * for a word option (-o '', --record '', --flash '', --tcp ''): no file or name is empty.
+ * Exactly "-" is a value of the image options (-o, --output, --out): standard output.
  * 0 when V may be a value. */
 int fxl_sim_dash_value(const char *cmd, const char *opt, const char *v, int numeric);
+
+/* 1 when the image may go to OUT: a file, or "-" (standard output) when that is not a
+ * terminal; 0 after a message (status 2: the image is binary and would garble the screen, as
+ * gzip and fixel render --record - refuse it). */
+int fxl_sim_stdout_ok(const char *cmd, const char *out);
+
+/* OUT as a message names it: "standard output" for "-" */
+const char *fxl_sim_out_name(const char *out);
 
 /* The fxl_format_t of a --format name (rgb565 or rgb565le, rgb565be, rgb888, gray8, gray4,
  * mono1), or -1 when unknown or compiled out; render, serve and play take the same names. */

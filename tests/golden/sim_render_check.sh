@@ -144,6 +144,32 @@ for c in "-o render --demo -o ''" "--output render --demo --output ''" "-o play 
         ok "empty_value_refused ${args// /_}" || { bad "empty_value_refused ${args// /_}"; cat "$out/dash.err"; }
     rm -rf "$out/dash"; mkdir -p "$out/dash"
 done
+# -o - is standard output (it was refused as an option): the image alone goes there, render's
+# --stats to stderr, from render and play (render STREAM) alike
+"$sim" render --demo --width 160 --height 120 --stats -o - > "$out/stdout.ppm" 2> "$out/stdout.err" &&
+    cmp -s "$out/stdout.ppm" tests/golden/demo_rgb888.ppm && grep -q "^scene demo 160x120" "$out/stdout.err" &&
+    ok render_output_to_stdout || { bad render_output_to_stdout; cat "$out/stdout.err"; }
+for opt in -o --out --output; do
+    rm -f "$out/stdout.ppm"
+    "$sim" render "$out/empty.stream" --width 16 --height 8 $opt - 2> /dev/null | cat > "$out/stdout.ppm" &&
+        "$sim" play "$out/empty.stream" --width 16 --height 8 -o "$out/file8.ppm" &&
+        cmp -s "$out/stdout.ppm" "$out/file8.ppm" && ok "play_output_to_stdout_$opt" || bad "play_output_to_stdout_$opt"
+done
+# ... a write error there is status 4, named, and a terminal is refused before anything is
+# drawn or read, status 2, as fixel render --record - refuses it
+for cmd in "render --demo" "play $out/empty.stream"; do
+    "$sim" $cmd -o - > /dev/full 2> "$out/stdout.err"; rc=$?
+    [ $rc -eq 4 ] && grep -q "cannot write standard output: No space left on device" "$out/stdout.err" &&
+        ok "${cmd%% *}_stdout_write_error" || { bad "${cmd%% *}_stdout_write_error"; cat "$out/stdout.err"; }
+    command -v script > /dev/null || { echo "# skip ${cmd%% *}_stdout_terminal_refused: no script(1)"; continue; }
+    script -qec "$sim $cmd -o -" /dev/null > "$out/tty.out" 2>&1; rc=$?
+    [ $rc -eq 2 ] && grep -q "^fixel-sim ${cmd%% *}: -o -: standard output is a terminal" "$out/tty.out" &&
+        [ "$(grep -c . "$out/tty.out")" -eq 1 ] &&
+        ok "${cmd%% *}_stdout_terminal_refused" || { bad "${cmd%% *}_stdout_terminal_refused"; cat "$out/tty.out"; }
+done
+# only the image takes "-": serve's recording shares stdout with the pty's path
+timeout 5 "$sim" serve --pty --record - > /dev/null 2> "$out/stdout.err"; rc=$?
+[ $rc -eq 2 ] && grep -q -- "--record needs a value" "$out/stdout.err" && ok serve_record_dash_refused || bad serve_record_dash_refused
 # ... while a file whose name starts with '-' goes as ./-NAME
 ( cd "$out/dash" && "$sim_abs" render --demo --width 8 --height 8 -o ./-x.ppm ) && [ -s "$out/dash/-x.ppm" ] &&
     ok dash_file_as_dot_slash || bad dash_file_as_dot_slash
