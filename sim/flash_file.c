@@ -16,8 +16,11 @@ static int io_all(int fd, uint8_t *buf, uint32_t n, off_t at, int write_it)
         ssize_t k = write_it ? pwrite(fd, buf, n, at) : pread(fd, buf, n, at);
         if (k < 0 && errno == EINTR)
             continue;
-        if (k <= 0)
+        if (k <= 0) {
+            if (k == 0)
+                errno = EIO;   /* nothing moved, and no error said why */
             return -1;
+        }
         buf += k;
         n -= (uint32_t)k;
         at += k;
@@ -86,8 +89,13 @@ int sim_flash_file_open(sim_flash_file_t *f, hal_flash_t *hal, const char *path,
 {
     struct stat st;
     uint64_t size = (uint64_t)page_size * page_count;
+    int created = 0;
     memset(f, 0, sizeof *f);
-    f->fd = open(path, O_RDWR | O_CREAT, 0644);
+    f->fd = open(path, O_RDWR);
+    if (f->fd < 0 && errno == ENOENT) {
+        f->fd = open(path, O_RDWR | O_CREAT | O_EXCL, 0644);
+        created = f->fd >= 0;
+    }
     if (f->fd < 0) {
         fprintf(stderr, "fixel-sim: cannot open flash file %s: %s\n", path, strerror(errno));
         return -1;
@@ -104,7 +112,14 @@ int sim_flash_file_open(sim_flash_file_t *f, hal_flash_t *hal, const char *path,
         for (at = 0; at < size; at += sizeof ff)
             if (io_all(f->fd, ff, (uint32_t)(size - at < sizeof ff ? size - at : sizeof ff),
                        (off_t)at, 1) != 0) {
-                fprintf(stderr, "fixel-sim: cannot write %s\n", path);
+                /* a full disk or a size limit part way: the file is taken back to what it
+                 * was (none, or empty), or the next start would refuse it for its size */
+                int e = errno ? errno : EIO;
+                fprintf(stderr, "fixel-sim: cannot write flash file %s: %s\n", path, strerror(e));
+                if (created)
+                    (void)unlink(path);
+                else
+                    (void)ftruncate(f->fd, 0);
                 close(f->fd);
                 return -1;
             }

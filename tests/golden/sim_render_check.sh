@@ -358,5 +358,22 @@ kill "$pid" 2>/dev/null; wait "$pid"; rc=$?
 # the power-cut hook takes a plain count (3x was read as 3, junk as "never")
 FIXEL_SIM_FLASH_CUT=3x timeout 5 "$sim" serve --pty --flash "$out/cut.flash" > /dev/null 2> "$out/cut.err"
 [ $? -eq 3 ] && grep -q "FIXEL_SIM_FLASH_CUT=3x is not" "$out/cut.err" && ok flash_cut_checked || bad flash_cut_checked
+# a flash file whose first write fails part way (a full disk, here a 1 KB size limit) is taken
+# back to what it was, none or empty, and the reason named: a 1 KB stub was left, and every
+# later start refused it ("flash file ... is 1024 bytes, expected 125952")
+rm -f "$out/keep/new.flash"; : > "$out/keep/empty.flash"
+for fl in new empty; do
+    ( limited "$sim" serve --pty --flash "$out/keep/$fl.flash" ) > /dev/null 2> "$out/flash.err"; rc=$?
+    left=absent; [ -e "$out/keep/$fl.flash" ] && left=$(wc -c < "$out/keep/$fl.flash")
+    want=absent; [ $fl = empty ] && want=0
+    [ $rc -eq 3 ] && [ "$left" = "$want" ] &&
+        grep -q "cannot write flash file $out/keep/$fl.flash: File too large" "$out/flash.err" &&
+        ok "flash_${fl}_failed_create_undone" || { bad "flash_${fl}_failed_create_undone"; echo "# left $left"; cat "$out/flash.err"; }
+done
+serve_bg "$sim" serve --pty --flash "$out/keep/empty.flash"
+started=0; [ -c "$slave" ] && started=1
+kill "$pid" 2>/dev/null; wait "$pid"
+[ $started -eq 1 ] && [ "$(wc -c < "$out/keep/empty.flash")" -eq $((1024 * 123)) ] &&
+    ok flash_created_after_failed_create || { bad flash_created_after_failed_create; cat "$out/record.err"; }
 echo "sim-render: $pass passed, $fail failed"
 [ "$fail" -eq 0 ]
