@@ -65,7 +65,8 @@ static int usage(void)
             "  beside FILE, renamed over it once complete. FILE - is standard output (refused\n"
             "  when a terminal); --stats then goes to stderr, so that stdout holds the image alone.\n"
             "  Exit status: 0 ok, 1 the frame could not be rendered, 2 a bad argument, 4 out.ppm\n"
-            "  could not be written (an older file keeps what it held).\n"
+            "  could not be written (an older file keeps what it held), or --stats could not be\n"
+            "  written to standard output.\n"
             "scenes:", FXL_MAX_DIM);
     {
         int i;
@@ -240,6 +241,12 @@ int fxl_sim_render_main(int argc, char **argv)
                s->tris_clipped, s->tris_binned, s->tris_dropped);
         fprintf(sf, "pixels tested %u written %u cleared %u; flushed %u bytes in %u calls\n",
                s->pixels_tested, s->pixels_written, s->pixels_cleared, s->bytes_flushed, s->flush_calls);
+        /* --stats > stats.txt on a full disk: status 0 and an empty stats.txt */
+        if (sf == stdout && (fflush(stdout) != 0 || ferror(stdout))) {
+            fprintf(stderr, "fixel-sim render: cannot write --stats to standard output: %s\n",
+                    strerror(errno ? errno : EIO));
+            status = 4;
+        }
     }
 done:
     free(panel.frame); free(color); free(depth); free(verts); free(tris); free(rgb);

@@ -155,6 +155,11 @@ for opt in -o --out --output; do
         "$sim" play "$out/empty.stream" --width 16 --height 8 -o "$out/file8.ppm" &&
         cmp -s "$out/stdout.ppm" "$out/file8.ppm" && ok "play_output_to_stdout_$opt" || bad "play_output_to_stdout_$opt"
 done
+# --stats that cannot be written to standard output is status 4, named (it was status 0, and
+# stats.txt of --stats > stats.txt empty on a full disk)
+"$sim" render --demo --stats -o "$out/stats.ppm" > /dev/full 2> "$out/stats.err"; rc=$?
+[ $rc -eq 4 ] && grep -q "cannot write --stats to standard output: No space left on device" "$out/stats.err" &&
+    ok render_stats_write_error || { bad render_stats_write_error; cat "$out/stats.err"; }
 # ... a write error there is status 4, named, and a terminal is refused before anything is
 # drawn or read, status 2, as fixel render --record - refuses it
 for cmd in "render --demo" "play $out/empty.stream"; do
