@@ -789,15 +789,22 @@ def _precheck_stl(data: bytes, name: str) -> None:
                      f"but the file has {len(data)} bytes: truncated or corrupt")
 
 
-def _ply_text(data: bytes) -> bytes:
+def _ply_text(data: bytes, name: str) -> bytes:
     """A PLY as trimesh reads it: a header in UTF-8 (a comment or obj_info line in a legacy
     8-bit encoding made it refuse the file) and, for ASCII, LF line ends (with CR-only ones the
     file was taken for an empty, truncated one), without a UTF-8 byte order mark before "ply"
     (refused as "not a PLY file"); an ASCII PLY in UTF-16 after a byte order mark is read
-    as UTF-8 (it was "not a PLY file" too). A binary body is never touched."""
+    as UTF-8 (it was "not a PLY file" too). A binary body is never touched. A UTF-16 header
+    without end_header is refused as cut short: its format was looked for in all but the last
+    character of the text, and a header cut after "format ascii " was called binary."""
     utf16 = _utf16_text(data)
-    if utf16 is not None and b"format ascii " in utf16[:utf16.find(b"end_header")]:
-        data = utf16
+    if utf16 is not None and utf16.startswith(b"ply"):
+        end = utf16.find(b"end_header")
+        if end < 0:
+            raise InputError(f"{name}: a PLY header in UTF-16 without end_header: the header "
+                             f"is cut short")
+        if b"format ascii " in utf16[:end]:
+            data = utf16
     if data.startswith(codecs.BOM_UTF8 + b"ply"):
         data = data[len(codecs.BOM_UTF8):]
     end = data.find(b"end_header")
@@ -1057,7 +1064,7 @@ def load_bytes(data: bytes, kind: str, name: str = "mesh", label: Optional[str] 
         data = _stl_text(data)
         _precheck_stl(data, name)
     elif kind == "ply":
-        data = _ply_text(data)
+        data = _ply_text(data, name)
         _precheck_ply(data, name)
     try:
         loaded = trimesh.load(io.BytesIO(data), file_type=kind, process=False)

@@ -1049,3 +1049,15 @@ def test_obj_convex_faces_split_as_a_fan(tmp_path: Path, text: str, want: Any) -
     p = tmp_path / "f.obj"
     p.write_text(text)
     assert fm.load(p).indices.tolist() == want
+
+
+@pytest.mark.parametrize("cut", ["ply\nformat ascii ", "ply\nformat ascii 1.0\nelement vertex 3\n"])
+def test_utf16_ply_without_end_header_refused_clearly(tmp_path: Path, cut: str) -> None:
+    """The format of a UTF-16 header without end_header was looked for in all but its last
+    character (find gave -1): a header cut after "format ascii " was refused as "a PLY header in
+    UTF-16: the header of a binary PLY must be ASCII"."""
+    p = tmp_path / "t.ply"
+    p.write_bytes(cut.encode("utf-16"))
+    with pytest.raises(InputError, match=r"t\.ply: a PLY header in UTF-16 without end_header: "
+                                         r"the header is cut short$"):
+        fm.load(p)
