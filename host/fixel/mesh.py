@@ -938,24 +938,18 @@ def _check_ply_list_fits(name: str, row: str, prop: _PlyProp, count: int, usual:
 def _check_ply_ascii_rows(name: str, element: str, props: List[_PlyProp], rows: List[bytes]) -> None:
     """The rows of one element of an ASCII PLY: a list has as many entries as its count says,
     a value of an integer type is an integer of that type (trimesh truncated 1.5 to 1 and
-    wrapped 300 in a uchar to 44), and colours are in range."""
-    if len(props) == 1 and props[0][0] == "list":
-        prop = props[0]
-        split = [r.split() for r in rows]
-        counts = np.array([t[0] for t in split])
-        _check_ply_integers(name, ("scalar", prop[1], prop[1], "count"), counts,
-                            lambda r: f"{element} {r}")
-        for k, (r, tok) in enumerate(zip(rows, split)):
-            if len(tok) != int(float(tok[0])) + 1:  # named as "edge 3", not "a edge row"
-                raise InputError(f"{name}: {element} {k} has the wrong number of entries: "
-                                 f"{r.decode(errors='replace')!r} (truncated?)")
-            _check_ply_polygon(name, element, k, prop, len(tok) - 1)
-        ends = np.cumsum([len(t) - 1 for t in split])
-        items = np.array([x for t in split for x in t[1:]])
-        _check_ply_integers(name, prop, items,
-                            lambda k: f"{element} {int(np.searchsorted(ends, k, side='right'))}")
-        return
+    wrapped 300 in a uchar to 44), and colours are in range. A row with lists is read in the
+    header's order of properties, each list by its count, so a face's vertex list is checked
+    with a colour after it or a texcoord list beside it (such rows were not checked at all)."""
     if any(p[0] == "list" for p in props):
+        split = [r.split() for r in rows]
+        spans = _ply_ascii_spans(name, element, props, rows, split)
+        for j, prop in enumerate(props):
+            ends = np.cumsum([s[j][1] - s[j][0] - (prop[0] == "list") for s in spans])
+            values = np.array([x for t, s in zip(split, spans)
+                               for x in t[s[j][0] + (prop[0] == "list"):s[j][1]]])
+            if values.size:  # ends maps an entry to its row
+                _check_ply_integers(name, prop, values, _ply_row_of(element, ends))
         return
     split = [r.split() for r in rows]
     # a row of 5 values and one of 7 among rows of 6: trimesh dropped the colours unsaid
@@ -967,6 +961,60 @@ def _check_ply_ascii_rows(name: str, element: str, props: List[_PlyProp], rows: 
     for k, prop in enumerate(props):
         _check_ply_integers(name, prop, table[:, k], lambda r: f"{element} {r}")
     _check_ply_colours(name, element, props, lambda k: _ply_numbers(table[:, k]))
+
+
+def _ply_ascii_spans(name: str, element: str, props: List[_PlyProp], rows: List[bytes],
+                     split: List[List[bytes]]) -> List[List[Tuple[int, int]]]:
+    """Where each property of each ASCII row lies among its tokens, (start, end): a scalar is
+    one token, a list its count and the entries the count gives. A row that ends inside its
+    properties or goes on past them is refused, named by its row, and so is a count that is
+    not a whole number of its type, or a face of fewer than 3 vertices."""
+    out: List[List[Tuple[int, int]]] = []
+    for k, tok in enumerate(split):
+        spans: List[Tuple[int, int]] = []
+        pos = 0
+        for prop in props:
+            if pos >= len(tok):
+                break
+            if prop[0] == "scalar":
+                spans.append((pos, pos + 1))
+                pos += 1
+                continue
+            c = _ply_ascii_count(name, f"{element} {k}", prop, tok[pos])
+            _check_ply_polygon(name, element, k, prop, c)
+            spans.append((pos, pos + 1 + c))
+            pos += 1 + c
+        if len(spans) < len(props) or pos != len(tok):  # named as "edge 3", not "a edge row"
+            raise InputError(f"{name}: {element} {k} has the wrong number of entries: "
+                             f"{rows[k].decode(errors='replace')!r} (truncated?)")
+        out.append(spans)
+    return out
+
+
+def _ply_row_of(element: str, ends: np.ndarray) -> Callable[[int], str]:
+    """Names the row of entry k of a column whose rows end (cumulatively) at `ends`."""
+    return lambda k: f"{element} {int(np.searchsorted(ends, k, side='right'))}"
+
+
+#: the largest value of each integer type of a list count
+_PLY_COUNT_MAX = {t: int(np.iinfo(c).max) for t, c in _PLY_TYPES.items() if c not in "fd"}
+
+
+def _ply_ascii_count(name: str, row: str, prop: _PlyProp, tok: bytes) -> int:
+    """The count of an ASCII list: a whole number >= 0 in the range of its type."""
+    try:
+        c = int(tok)
+    except ValueError:
+        c = -1
+    if 0 <= c <= _PLY_COUNT_MAX.get(prop[1], c):
+        return c
+    _check_ply_integers(name, ("scalar", prop[1], prop[1], "count"), np.array([tok]),
+                        lambda _: row)
+    v = float(_ply_numbers(np.array([tok]))[0])
+    if not (v >= 0 and v == math.floor(v)):  # a float count ("3.0"): no type range said so
+        raise InputError(f"{name}: {row}: {prop[3]} count {tok.decode(errors='replace')!r} is "
+                         f"not a whole number >= 0 ({prop[1]})")
+    return int(v)
 
 
 def _check_ply_integers(name: str, prop: _PlyProp, values: np.ndarray,

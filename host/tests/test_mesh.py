@@ -1061,3 +1061,44 @@ def test_utf16_ply_without_end_header_refused_clearly(tmp_path: Path, cut: str) 
     with pytest.raises(InputError, match=r"t\.ply: a PLY header in UTF-16 without end_header: "
                                          r"the header is cut short$"):
         fm.load(p)
+
+
+def _ply_ascii_face_props(extra: str, rows: str) -> bytes:
+    """The triangle and a second face, in an ASCII PLY whose face element declares `extra`
+    (property lines) after its vertex list."""
+    return ("ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nproperty float y\n"
+            "property float z\nelement face 2\nproperty list uchar int vertex_indices\n"
+            f"{extra}end_header\n0 0 0\n1 0 0\n0 1 0\n{rows}").encode()
+
+
+@pytest.mark.parametrize("extra, rows, message", [
+    ("property uchar red\n", "3 0 1 2 7\n3 0 2 1 300\n", r"face 1: red '300' is not an integer 0\.\.255"),
+    ("property uchar red\n", "3 0 1 2 7\n2 0 1 9\n", r"face 1 has 2 vertices; a face needs at least 3$"),
+    ("property uchar red\n", "3 0 1 2 7\n3 0 1.5 2 9\n", r"face 1: vertex_indices '1\.5' is not an integer"),
+    ("property uchar red\n", "3 0 1 2 7\n3 0 2 1\n", r"face 1 has the wrong number of entries: '3 0 2 1'"),
+    ("property list uchar float texcoord\n", "3 0 1 2 6 0 0 1 0 0 1\n3 0 2 1.5 6 0 0 0 1 1 0\n",
+     r"face 1: vertex_indices '1\.5' is not an integer"),
+    ("property list uchar float texcoord\n", "3 0 1 2 6 0 0 1 0 0 1\n3 0 2 1 6 0 0 0 1 1\n",
+     r"face 1 has the wrong number of entries"),
+    ("property list uchar float texcoord\nproperty list float int ids\n",
+     "3 0 1 2 0 1 7\n3 0 2 1 0 1.5 7 8\n", r"face 1: ids count '1\.5' is not a whole number >= 0 \(float\)"),
+], ids=["colour", "short-face", "index", "row-short", "texcoord-index", "texcoord-short", "float-count"])
+def test_ascii_ply_face_with_more_properties_checked(tmp_path: Path, extra: str, rows: str,
+                                                     message: str) -> None:
+    """The checks of ASCII face rows were skipped when the face element had a property besides
+    its vertex list: a uchar colour of 300, a face of 2 vertices and an index of 1.5 loaded
+    (as 44, dropped, as 1) without a word."""
+    p = tmp_path / "f.ply"
+    p.write_bytes(_ply_ascii_face_props(extra, rows))
+    with pytest.raises(InputError, match=r"f\.ply: " + message):
+        fm.load(p)
+
+
+def test_ascii_ply_face_with_texcoords_loads(tmp_path: Path) -> None:
+    p = tmp_path / "t.ply"
+    p.write_bytes(_ply_ascii_face_props("property uchar red\nproperty list uchar float texcoord\n",
+                                        "3 0 1 2 7 6 0 0 1 0 0 1\n3 0 2 1 9 6 0 0 0 1 1 0\n"))
+    m = fm.load(p)
+    assert m.triangle_count == 2
+    assert m.uvs is not None
+    assert np.allclose(m.uvs, m.positions[:, :2])
