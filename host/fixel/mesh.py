@@ -827,19 +827,16 @@ _PLY_TYPES = {"char": "b", "int8": "b", "uchar": "B", "uint8": "B", "short": "h"
 _PlyProp = Tuple[str, str, str, str]  # a PLY property: (kind, count_type, item_type, name)
 
 
-def _precheck_ply(data: bytes, name: str) -> None:
-    """Check that a PLY body holds every element its header declares (trimesh reads short files
-    without complaint and silently drops what is missing)."""
+_PlyElement = Tuple[str, int, List[_PlyProp]]  # (name, count, [property])
+
+
+def _ply_header(data: bytes, name: str) -> Tuple[str, List[_PlyElement], bytes]:
+    """The format, the elements and the body of a PLY that has an end_header line."""
     end = data.find(b"end_header")
-    if _utf16_text(data[:8]) == b"ply":  # a binary one: _ply_text took an ASCII one
-        raise InputError(f"{name}: a PLY header in UTF-16: the header of a binary PLY must be "
-                         f"ASCII text")
-    if not data.startswith(b"ply") or end < 0:
-        raise InputError(f"{name}: not a PLY file, or its header is cut short (no end_header)")
     nl = data.find(b"\n", end)
     body = data[nl + 1:] if nl >= 0 else b""
     fmt = ""
-    elements: List[Tuple[str, int, List[_PlyProp]]] = []  # (name, count, [property])
+    elements: List[_PlyElement] = []
     for raw in data[:end].decode("ascii", errors="replace").splitlines():
         t = raw.split()
         if not t:
@@ -865,6 +862,19 @@ def _precheck_ply(data: bytes, name: str) -> None:
                 raise InputError(f"{name}: element {elements[-1][0]!r} declares property "
                                  f"{prop[3]!r} twice")
             props.append(prop)
+    return fmt, elements, body
+
+
+def _precheck_ply(data: bytes, name: str) -> None:
+    """Check that a PLY body holds every element its header declares (trimesh reads short files
+    without complaint and silently drops what is missing)."""
+    end = data.find(b"end_header")
+    if _utf16_text(data[:8]) == b"ply":  # a binary one: _ply_text took an ASCII one
+        raise InputError(f"{name}: a PLY header in UTF-16: the header of a binary PLY must be "
+                         f"ASCII text")
+    if not data.startswith(b"ply") or end < 0:
+        raise InputError(f"{name}: not a PLY file, or its header is cut short (no end_header)")
+    fmt, elements, body = _ply_header(data, name)
     for ename, count, props in elements:  # without one, trimesh raised a bare KeyError: 'z'
         missing = [a for a in "xyz" if not any(q[0] == "scalar" and q[3] == a for q in props)]
         if ename == "vertex" and count and missing:
@@ -1080,6 +1090,245 @@ def _check_ply_polygon(name: str, element: str, row: int, prop: _PlyProp, count:
         raise InputError(f"{name}: face {row} has {count} vertices; a face needs at least 3")
 
 
+#: the names trimesh takes for the vertex list of a face, in the order it looks for them
+_PLY_INDEX_NAMES = ("vertex_index", "vertex_indices")
+#: a face corner list: (row of the face element, its 3 corners in the face's vertex list)
+_PlyCorners = List[Tuple[int, Tuple[int, int, int]]]
+
+
+def _ply_polygons(data: bytes, name: str) -> bytes:
+    """PLY bytes (checked by _precheck_ply) whose faces that are not convex are written as
+    the triangles of an ear clipping, as _obj_polygons does for OBJ: trimesh split a face of 4
+    or more vertices as a fan, which in a concave face leaves it. The face element is then
+    written as triangles in the order trimesh gives them (triangles, the first and then the
+    second half of each quad, the fans of larger faces), the triangles of a clipped face
+    where a triangle of its row would be; each triangle row keeps its face's other
+    properties, and a list of k entries per vertex (texcoord) gives its corners' entries. A
+    concave face that crosses itself is refused, named by its row."""
+    fmt, elements, body = _ply_header(data, name)
+    names = [e[0] for e in elements]
+    if "face" not in names or "vertex" not in names or len(set(names)) < len(names):
+        return data
+    fprops = elements[names.index("face")][2]
+    j = next((k for k, p in enumerate(fprops) if p[0] == "list" and p[3] in _PLY_INDEX_NAMES),
+             None)
+    if j is None:
+        return data
+    read = _ply_ascii_faces if fmt == "ascii" else _ply_binary_faces
+    got = read(name, fmt, elements, body, j)
+    if got is None:
+        return data
+    verts, idx, rewrite = got
+    polys = [k for k, ix in enumerate(idx) if len(ix) > 3]
+    if not polys or any(min(idx[k]) < 0 or max(idx[k]) >= len(verts) for k in polys):
+        return data  # validate() names an index out of range
+    clipped = _ply_clip(name, verts, idx, polys)
+    if not clipped:
+        return data
+    tri: _PlyCorners = []
+    halves: Tuple[_PlyCorners, _PlyCorners] = ([], [])
+    fans: _PlyCorners = []
+    for k, ix in enumerate(idx):
+        if len(ix) == 3:
+            tri.append((k, (0, 1, 2)))
+        elif k in clipped:
+            tri.extend((k, t) for t in clipped[k])
+        elif len(ix) == 4:
+            halves[0].append((k, (0, 1, 2)))
+            halves[1].append((k, (2, 3, 0)))
+        else:
+            fans.extend((k, (0, m, m + 1)) for m in range(1, len(ix) - 1))
+    out = tri + halves[0] + halves[1] + fans
+    head = data[:len(data) - len(body)]
+    head = re.sub(rb"^([ \t]*element[ \t]+face[ \t]+)\d+",
+                  lambda m: m.group(1) + str(len(out)).encode(), head, count=1, flags=re.M)
+    return head + rewrite(out)
+
+
+def _ply_clip(name: str, verts: np.ndarray, idx: List[List[int]],
+              polys: List[int]) -> Dict[int, List[Tuple[int, int, int]]]:
+    """The ear clipping of each concave face among the rows `polys`, by row; the first face
+    that crosses itself is refused."""
+    by_size: Dict[int, List[int]] = {}
+    for k in polys:
+        by_size.setdefault(len(idx[k]), []).append(k)
+    concave: List[int] = []
+    for rows in by_size.values():
+        ix = np.array([idx[k] for k in rows], dtype=np.int64)
+        concave.extend(rows[int(r)] for r in np.flatnonzero(_concave(verts[ix])))
+    clipped: Dict[int, List[Tuple[int, int, int]]] = {}
+    for k in sorted(concave):
+        tris = _ear_clip(verts[np.array(idx[k], dtype=np.int64)])
+        if tris is None:
+            raise InputError(f"{name}: face {k} (vertices {' '.join(map(str, idx[k]))}) "
+                             f"crosses itself; it cannot be split into triangles")
+        clipped[k] = tris
+    return clipped
+
+
+def _ply_corner_items(count: int, n: int, corners: Tuple[int, int, int]) -> Optional[List[int]]:
+    """The entries of a list of `count` entries that the 3 corners of a face of n vertices
+    take: k entries each when count is k per vertex; None for a list of some other count."""
+    if count == 0 or count % n:
+        return None
+    k = count // n
+    return [c * k + i for c in corners for i in range(k)]
+
+
+_PlyFaces = Tuple[np.ndarray, List[List[int]], Callable[[_PlyCorners], bytes]]
+
+
+def _ply_ascii_faces(name: str, fmt: str, elements: List[_PlyElement], body: bytes,
+                     j: int) -> Optional[_PlyFaces]:
+    """The positions, the vertex lists of the faces, and a writer of the body with the face
+    element as the given triangles, of an ASCII PLY."""
+    rows = [ln for ln in body.splitlines() if ln.strip()]
+    first = {}
+    pos = 0
+    for ename, count, props in elements:
+        first[ename] = (pos, count, props)
+        pos += count
+    fs, fcount, fprops = first["face"]
+    frows = rows[fs:fs + fcount]
+    split = [r.split() for r in frows]
+    spans = _ply_ascii_spans(name, "face", fprops, frows, split)
+    idx = [[int(float(x)) for x in t[s[j][0] + 1:s[j][1]]] for t, s in zip(split, spans)]
+    if all(len(ix) == 3 for ix in idx):
+        return None
+    vs, vcount, vprops = first["vertex"]
+    vsplit = [r.split() for r in rows[vs:vs + vcount]]
+    cols = [next(k for k, p in enumerate(vprops) if p[0] == "scalar" and p[3] == a) for a in "xyz"]
+    if any(p[0] == "list" for p in vprops):
+        vspans = _ply_ascii_spans(name, "vertex", vprops, rows[vs:vs + vcount], vsplit)
+        verts = np.array([[t[s[c][0]] for c in cols] for t, s in zip(vsplit, vspans)])
+    else:
+        verts = np.array(vsplit)[:, cols] if vsplit else np.zeros((0, 3))
+    verts = _ply_numbers(verts.reshape(-1)).reshape(-1, 3)  # a word is nan: not concave
+
+    def row(k: int, corners: Tuple[int, int, int]) -> bytes:
+        t, out = split[k], []
+        for m, (a, b) in enumerate(spans[k]):
+            pick = (list(corners) if m == j else None if fprops[m][0] == "scalar"
+                    else _ply_corner_items(b - a - 1, len(idx[k]), corners))
+            out.extend(t[a:b] if pick is None else [str(len(pick)).encode()]
+                       + [t[a + 1 + i] for i in pick])
+        return b" ".join(out)
+
+    def rewrite(tris: _PlyCorners) -> bytes:
+        return b"\n".join(rows[:fs] + [row(k, c) for k, c in tris] + rows[fs + fcount:]) + b"\n"
+
+    return verts, idx, rewrite
+
+
+def _ply_binary_faces(name: str, fmt: str, elements: List[_PlyElement], body: bytes,
+                      j: int) -> Optional[_PlyFaces]:
+    """As _ply_ascii_faces, for a binary PLY; None if its vertex element holds a list."""
+    order = "<" if fmt == "binary_little_endian" else ">"
+    starts: Dict[str, int] = {}
+    spans: List[List[Tuple[int, int]]] = []
+    fast: Optional[np.ndarray] = None  # the face element, if its rows have one layout
+    off = 0
+    for ename, count, props in elements:
+        starts[ename] = off
+        if all(p[0] == "scalar" for p in props):
+            off += count * struct.calcsize(order + "".join(_PLY_TYPES[p[1]] for p in props))
+            continue
+        if ename == "vertex":
+            return None
+        same = _ply_binary_uniform(body, order, props, count, off)
+        if same is not None:
+            fast = same if ename == "face" else fast
+            off += same.nbytes
+        else:
+            rows, off = _ply_binary_rows(body, order, props, count, off)
+            spans = rows if ename == "face" else spans
+    fcount, fprops = next((c, p) for e, c, p in elements if e == "face")
+    vcount, vprops = next((c, p) for e, c, p in elements if e == "vertex")
+    vrow: np.dtype[Any] = np.dtype([(p[3], order + _PLY_TYPES[p[1]]) for p in vprops])
+    vdata = np.frombuffer(body, vrow, vcount, starts["vertex"])
+    verts = np.stack([vdata[a].astype(np.float64) for a in "xyz"], axis=1)
+    if fast is not None:  # no mixed sizes: only a concave face needs the rows one by one
+        ix = np.asarray(fast[fprops[j][3]], dtype=np.int64)
+        if (ix.shape[1] == 3 or ix.min() < 0 or ix.max() >= len(verts)
+                or not _concave(verts[ix]).any()):
+            return None
+        spans = _ply_binary_rows(body, order, fprops, fcount, starts["face"])[0]
+    csize, isize = (struct.calcsize(order + _PLY_TYPES[t]) for t in fprops[j][1:3])
+    counts = [(b - a - csize) // isize for a, b in (s[j] for s in spans)]
+    if all(c == 3 for c in counts):
+        return None
+    idx = [[int(v) for v in struct.unpack_from(f"{order}{c}{_PLY_TYPES[fprops[j][2]]}", body,
+                                               s[j][0] + csize)] for c, s in zip(counts, spans)]
+
+    def row(k: int, corners: Tuple[int, int, int]) -> bytes:
+        out = []
+        for m, (a, b) in enumerate(spans[k]):
+            prop = fprops[m]
+            if prop[0] == "scalar":
+                out.append(body[a:b])
+                continue
+            cs, its = (struct.calcsize(order + _PLY_TYPES[t]) for t in prop[1:3])
+            pick = list(corners) if m == j else _ply_corner_items((b - a - cs) // its,
+                                                                  len(idx[k]), corners)
+            if pick is None:
+                out.append(body[a:b])
+                continue
+            out.append(struct.pack(order + _PLY_TYPES[prop[1]], len(pick)))
+            out.extend(body[a + cs + i * its:a + cs + (i + 1) * its] for i in pick)
+        return b"".join(out)
+
+    def rewrite(tris: _PlyCorners) -> bytes:
+        fs = starts["face"]
+        end = spans[-1][-1][1] if spans else fs
+        return body[:fs] + b"".join(row(k, c) for k, c in tris) + body[end:]
+
+    return verts, idx, rewrite
+
+
+def _ply_binary_uniform(body: bytes, order: str, props: List[_PlyProp], count: int,
+                        off: int) -> Optional[np.ndarray]:
+    """The rows of a binary element with lists from `off` as one numpy array, when every row
+    has the list counts of the first (a list's count is the field "<name> count"); None if
+    they differ, or there are no rows."""
+    if count == 0:
+        return None
+    first = _ply_binary_rows(body, order, props, 1, off)[0][0]
+    fields: List[Any] = []
+    lists: List[Tuple[str, int]] = []
+    for (kind, ctype, itype, pname), (a, b) in zip(props, first):
+        if kind == "scalar":
+            fields.append((pname, order + _PLY_TYPES[ctype]))
+            continue
+        n = (b - a - struct.calcsize(_PLY_TYPES[ctype])) // struct.calcsize(_PLY_TYPES[itype])
+        fields += [(f"{pname} count", order + _PLY_TYPES[ctype]),
+                   (pname, order + _PLY_TYPES[itype], (n,))]
+        lists.append((pname, n))
+    row: np.dtype[Any] = np.dtype(fields)
+    if off + count * row.itemsize > len(body):
+        return None
+    rows = np.frombuffer(body, row, count, off)
+    return rows if all((rows[f"{p} count"] == n).all() for p, n in lists) else None
+
+
+def _ply_binary_rows(body: bytes, order: str, props: List[_PlyProp], count: int,
+                     off: int) -> Tuple[List[List[Tuple[int, int]]], int]:
+    """The byte span of each property of each row of a binary element from `off` (checked by
+    _precheck_ply to fit the body), and where the element ends."""
+    rows: List[List[Tuple[int, int]]] = []
+    for _ in range(count):
+        spans = []
+        for kind, ctype, itype, _name in props:
+            size = struct.calcsize(order + _PLY_TYPES[ctype])
+            n = 0
+            if kind == "list":
+                n = int(struct.unpack_from(order + _PLY_TYPES[ctype], body, off)[0])
+            end = off + size + n * struct.calcsize(order + _PLY_TYPES[itype])
+            spans.append((off, end))
+            off = end
+        rows.append(spans)
+    return rows, off
+
+
 def _detect_format(path: Path, fmt: Optional[str]) -> str:
     f = (fmt or path.suffix.lstrip(".")).lower()
     if f not in FORMATS:
@@ -1114,6 +1363,7 @@ def load_bytes(data: bytes, kind: str, name: str = "mesh", label: Optional[str] 
     elif kind == "ply":
         data = _ply_text(data, name)
         _precheck_ply(data, name)
+        data = _ply_polygons(data, name)
     try:
         loaded = trimesh.load(io.BytesIO(data), file_type=kind, process=False)
         # A file with several objects loads as a Scene: take its meshes with their transforms.

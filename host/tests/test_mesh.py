@@ -1102,3 +1102,82 @@ def test_ascii_ply_face_with_texcoords_loads(tmp_path: Path) -> None:
     assert m.triangle_count == 2
     assert m.uvs is not None
     assert np.allclose(m.uvs, m.positions[:, :2])
+
+
+def _ply_polygon_file(fmt: str, outline: Sequence[Tuple[float, float]],
+                      faces: Sequence[Sequence[int]], texcoord: bool = False) -> bytes:
+    """A PLY of the points of `outline` (z = 0) and `faces`; with texcoord, each face corner
+    has the texture coordinate (x / 2, y / 2) of its vertex in a face list."""
+    import struct
+    head = (f"ply\nformat {fmt} 1.0\nelement vertex {len(outline)}\nproperty float x\n"
+            f"property float y\nproperty float z\nelement face {len(faces)}\n"
+            "property list uchar int vertex_indices\nproperty uchar red\n"
+            + ("property list uchar float texcoord\n" if texcoord else "") + "end_header\n")
+    uv = [[c / 2 for k in f for c in outline[k]] for f in faces]
+    if fmt == "ascii":
+        rows = [f"{x} {y} 0" for x, y in outline]
+        rows += [" ".join(str(v) for v in [len(f), *f, 7] + ([len(t), *t] if texcoord else []))
+                 for f, t in zip(faces, uv)]
+        return (head + "\n".join(rows) + "\n").encode()
+    body = b"".join(struct.pack("<3f", x, y, 0) for x, y in outline)
+    for f, t in zip(faces, uv):
+        body += struct.pack(f"<B{len(f)}iB", len(f), *f, 7)
+        body += struct.pack(f"<B{len(t)}f", len(t), *t) if texcoord else b""
+    return head.encode() + body
+
+
+PLY_FORMATS = ["ascii", "binary_little_endian"]
+
+
+@pytest.mark.parametrize("fmt", PLY_FORMATS)
+@pytest.mark.parametrize("outline", [DART, ELL], ids=["dart", "ell"])
+def test_ply_concave_face_split_inside_it(tmp_path: Path, fmt: str,
+                                          outline: Sequence[Tuple[float, float]]) -> None:
+    """trimesh split every PLY face of 4 or more vertices as a fan: the dart drew a triangle
+    turned away and one over its notch, as an OBJ did before its faces were ear-clipped."""
+    p = tmp_path / "c.ply"
+    p.write_bytes(_ply_polygon_file(fmt, outline, [list(range(len(outline)))]))
+    m = fm.load(p)
+    areas = _signed_areas(m)
+    assert m.triangle_count == len(outline) - 2
+    assert (areas > 0).all()
+    assert areas.sum() == pytest.approx(_shoelace(outline))
+
+
+@pytest.mark.parametrize("fmt", PLY_FORMATS)
+def test_ply_concave_face_keeps_its_texture_coordinates(tmp_path: Path, fmt: str) -> None:
+    p = tmp_path / "c.ply"
+    p.write_bytes(_ply_polygon_file(fmt, DART, [[0, 1, 2, 3]], texcoord=True))
+    m = fm.load(p)
+    assert (_signed_areas(m) > 0).all()
+    assert m.uvs is not None
+    assert np.allclose(m.uvs, m.positions[:, :2] / 2)
+
+
+@pytest.mark.parametrize("fmt", PLY_FORMATS)
+def test_ply_concave_face_that_crosses_itself_refused(tmp_path: Path, fmt: str) -> None:
+    p = tmp_path / "x.ply"
+    p.write_bytes(_ply_polygon_file(fmt, [(0, 0), (2, 2), (2, 0), (0, 1)],
+                                    [[0, 2, 1, 3], [0, 1, 2], [0, 1, 2, 3]]))
+    with pytest.raises(InputError, match=r"x\.ply: face 2 \(vertices 0 1 2 3\) crosses itself; "
+                                         r"it cannot be split into triangles"):
+        fm.load(p)
+
+
+SQUARE = [(0.0, 0.0), (1.0, 0.0), (1.0, 1.0), (0.0, 1.0)]
+
+
+@pytest.mark.parametrize("fmt", PLY_FORMATS)
+def test_ply_convex_faces_keep_their_triangles_beside_a_concave_one(tmp_path: Path,
+                                                                    fmt: str) -> None:
+    """Convex quads are split as trimesh splits them, (0, 1, 2) and (2, 3, 0), when a
+    concave face in the same file is clipped."""
+    outline = SQUARE + [(x + 2, y) for x, y in DART]
+    p = tmp_path / "q.ply"
+    p.write_bytes(_ply_polygon_file(fmt, outline, [[0, 1, 2, 3], [4, 5, 6, 7]]))
+    tris = fm.load(p).indices.tolist()
+    assert [0, 1, 2] in tris and [2, 3, 0] in tris
+    assert len(tris) == 4 and (_signed_areas(fm.load(p)) > 0).all()
+    # without the concave face, trimesh's own split of the quad, as before
+    p.write_bytes(_ply_polygon_file(fmt, SQUARE, [[0, 1, 2, 3], [0, 1, 2, 3]]))
+    assert fm.load(p).indices.tolist() == [[0, 1, 2], [0, 1, 2], [2, 3, 0], [2, 3, 0]]
