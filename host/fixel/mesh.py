@@ -1104,7 +1104,9 @@ def _ply_polygons(data: bytes, name: str) -> bytes:
     second half of each quad, the fans of larger faces), the triangles of a clipped face
     where a triangle of its row would be; each triangle row keeps its face's other
     properties, and a list of k entries per vertex (texcoord) gives its corners' entries. A
-    concave face that crosses itself is refused, named by its row."""
+    concave face that crosses itself is refused, named by its row. The faces of a binary PLY
+    of faces of different sizes (triangles and quads) are written as triangles too: trimesh
+    refused such a file as "PLY is unexpected length"."""
     fmt, elements, body = _ply_header(data, name)
     names = [e[0] for e in elements]
     if "face" not in names or "vertex" not in names or len(set(names)) < len(names):
@@ -1123,7 +1125,8 @@ def _ply_polygons(data: bytes, name: str) -> bytes:
     if not polys or any(min(idx[k]) < 0 or max(idx[k]) >= len(verts) for k in polys):
         return data  # validate() names an index out of range
     clipped = _ply_clip(name, verts, idx, polys)
-    if not clipped:
+    # trimesh reads every row of a binary element with the first row's list counts
+    if not clipped and (fmt == "ascii" or len({len(ix) for ix in idx}) == 1):
         return data
     tri: _PlyCorners = []
     halves: Tuple[_PlyCorners, _PlyCorners] = ([], [])

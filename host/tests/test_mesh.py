@@ -1181,3 +1181,19 @@ def test_ply_convex_faces_keep_their_triangles_beside_a_concave_one(tmp_path: Pa
     # without the concave face, trimesh's own split of the quad, as before
     p.write_bytes(_ply_polygon_file(fmt, SQUARE, [[0, 1, 2, 3], [0, 1, 2, 3]]))
     assert fm.load(p).indices.tolist() == [[0, 1, 2], [0, 1, 2], [2, 3, 0], [2, 3, 0]]
+
+
+def test_binary_ply_of_triangles_and_quads_loads(tmp_path: Path) -> None:
+    """trimesh read every row of a binary face element with the first row's list count, and
+    refused a file of triangles and quads as "cannot parse as PLY: ValueError: PLY is
+    unexpected length"; the ASCII file loaded."""
+    outline = SQUARE + [(2.0, 0.0)]
+    faces = [[0, 1, 2, 3], [1, 4, 2], [0, 1, 2, 3]]
+    p = tmp_path / "m.ply"
+    p.write_bytes(_ply_polygon_file("binary_little_endian", outline, faces, texcoord=True))
+    got = fm.load(p)
+    p.write_bytes(_ply_polygon_file("ascii", outline, faces))
+    want = fm.load(p)
+    assert got.positions[got.indices].tolist() == want.positions[want.indices].tolist()
+    assert got.triangle_count == 5 and got.uvs is not None
+    assert np.allclose(got.uvs, got.positions[:, :2] / 2)
