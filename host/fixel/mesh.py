@@ -1106,7 +1106,8 @@ def _ply_polygons(data: bytes, name: str) -> bytes:
     properties, and a list of k entries per vertex (texcoord) gives its corners' entries. A
     concave face that crosses itself is refused, named by its row. The faces of a binary PLY
     of faces of different sizes (triangles and quads) are written as triangles too: trimesh
-    refused such a file as "PLY is unexpected length"."""
+    refused such a file as "PLY is unexpected length", and so are those of an ASCII one with
+    a texcoord list, which failed as "setting an array element with a sequence"."""
     fmt, elements, body = _ply_header(data, name)
     names = [e[0] for e in elements]
     if "face" not in names or "vertex" not in names or len(set(names)) < len(names):
@@ -1125,8 +1126,11 @@ def _ply_polygons(data: bytes, name: str) -> bytes:
     if not polys or any(min(idx[k]) < 0 or max(idx[k]) >= len(verts) for k in polys):
         return data  # validate() names an index out of range
     clipped = _ply_clip(name, verts, idx, polys)
-    # trimesh reads every row of a binary element with the first row's list counts
-    if not clipped and (fmt == "ascii" or len({len(ix) for ix in idx}) == 1):
+    # trimesh reads every row of a binary element with the first row's list counts, and
+    # could not place texcoord lists of different lengths
+    other = any(p[0] == "list" for k, p in enumerate(fprops) if k != j)
+    mixed = len({len(ix) for ix in idx}) > 1 and (fmt != "ascii" or other)
+    if not clipped and not mixed:
         return data
     tri: _PlyCorners = []
     halves: Tuple[_PlyCorners, _PlyCorners] = ([], [])

@@ -1197,3 +1197,15 @@ def test_binary_ply_of_triangles_and_quads_loads(tmp_path: Path) -> None:
     assert got.positions[got.indices].tolist() == want.positions[want.indices].tolist()
     assert got.triangle_count == 5 and got.uvs is not None
     assert np.allclose(got.uvs, got.positions[:, :2] / 2)
+
+
+def test_ascii_ply_of_triangles_and_quads_with_texcoords_loads(tmp_path: Path) -> None:
+    """Refused as "cannot parse as PLY: ValueError: setting an array element with a sequence":
+    trimesh could not place texcoord lists of different lengths."""
+    p = tmp_path / "m.ply"
+    p.write_bytes(_ply_polygon_file("ascii", SQUARE + [(2.0, 0.0)], [[0, 1, 2, 3], [1, 4, 2]],
+                                    texcoord=True))
+    m = fm.load(p)
+    assert m.triangle_count == 3 and (_signed_areas(m) > 0).all()
+    assert m.uvs is not None
+    assert np.allclose(m.uvs, m.positions[:, :2] / 2)
