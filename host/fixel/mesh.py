@@ -851,6 +851,8 @@ def _ply_header(data: bytes, name: str) -> Tuple[str, List[_PlyElement], bytes]:
             if count < 0:  # a binary one reached np.frombuffer, which raised ValueError
                 raise InputError(f"{name}: bad PLY element line {raw!r}: the count must be a "
                                  f"whole number >= 0")
+            if any(e[0] == t[1] for e in elements):  # trimesh kept one, read as the first
+                raise InputError(f"{name}: the PLY header declares element {t[1]!r} twice")
             elements.append((t[1], count, []))
         elif t[0] == "property" and elements:
             props = elements[-1][2]

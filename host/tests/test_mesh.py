@@ -1209,3 +1209,18 @@ def test_ascii_ply_of_triangles_and_quads_with_texcoords_loads(tmp_path: Path) -
     assert m.triangle_count == 3 and (_signed_areas(m) > 0).all()
     assert m.uvs is not None
     assert np.allclose(m.uvs, m.positions[:, :2] / 2)
+
+
+@pytest.mark.parametrize("fmt", PLY_FORMATS)
+def test_ply_element_declared_twice_refused(tmp_path: Path, fmt: str) -> None:
+    """trimesh kept one element of a name declared twice and read only the rows of the
+    first: a second face element of one more triangle loaded as if it were not there."""
+    data = _ply_polygon_file(fmt, SQUARE, [[0, 1, 2], [0, 2, 3]])
+    head, _, body = data.partition(b"end_header\n")
+    extra = (b"3 0 2 3 7\n" if fmt == "ascii" else bytes([3]) + struct.pack("<3i", 0, 2, 3) + bytes([7]))
+    data = (head + b"element face 1\nproperty list uchar int vertex_indices\nproperty uchar red\n"
+            b"end_header\n" + body + extra)
+    p = tmp_path / "d.ply"
+    p.write_bytes(data)
+    with pytest.raises(InputError, match=r"d\.ply: the PLY header declares element 'face' twice$"):
+        fm.load(p)
