@@ -815,8 +815,23 @@ def _ply_text(data: bytes, name: str) -> bytes:
             head = data[:end].decode("latin-1").encode("utf-8")
             data, end = head + data[end:], len(head)
     if end > 0 and b"\n" not in data[:end] and b"\rformat ascii " in data[:end]:
-        return data.replace(b"\r", b"\n")
-    return data
+        data = data.replace(b"\r", b"\n")
+    return _ply_without_blank_rows(data)
+
+
+def _ply_without_blank_rows(data: bytes) -> bytes:
+    """An ASCII PLY without the blank lines of its body: trimesh took each for a row of no
+    values, so one among the vertices failed as "cannot parse as PLY: ValueError: setting an
+    array element with a sequence" and one before the faces as an UnboundLocalError. The
+    checks already count rows without them."""
+    end = data.find(b"end_header")
+    nl = data.find(b"\n", end)
+    if end < 0 or nl < 0 or b"format ascii " not in data[:end]:
+        return data
+    rows = data[nl + 1:].splitlines()
+    if all(r.strip() for r in rows):
+        return data
+    return data[:nl + 1] + b"".join(r + b"\n" for r in rows if r.strip())
 
 
 _PLY_TYPES = {"char": "b", "int8": "b", "uchar": "B", "uint8": "B", "short": "h", "int16": "h",

@@ -1224,3 +1224,19 @@ def test_ply_element_declared_twice_refused(tmp_path: Path, fmt: str) -> None:
     p.write_bytes(data)
     with pytest.raises(InputError, match=r"d\.ply: the PLY header declares element 'face' twice$"):
         fm.load(p)
+
+
+@pytest.mark.parametrize("rows", ["\n0 0 0\n1 0 0\n0 1 0\n3 0 1 2\n",
+                                  "0 0 0\n1 0 0\n0 1 0\n\n \n3 0 1 2\n"],
+                         ids=["before-vertices", "before-faces"])
+def test_ascii_ply_with_blank_lines_in_its_body_loads(tmp_path: Path, rows: str) -> None:
+    """trimesh took a blank line for a row of no values: such a file failed as "cannot parse
+    as PLY: ValueError: setting an array element with a sequence" (before the vertices) or
+    "UnboundLocalError" (before the faces)."""
+    p = tmp_path / "b.ply"
+    p.write_bytes(("ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nproperty float y\n"
+                   "property float z\nelement face 1\nproperty list uchar int vertex_indices\n"
+                   "end_header\n" + rows).encode())
+    m = fm.load(p)
+    assert m.indices.tolist() == [[0, 1, 2]]
+    assert m.positions.tolist() == [[0, 0, 0], [1, 0, 0], [0, 1, 0]]
