@@ -911,6 +911,12 @@ def _precheck_ply(data: bytes, name: str) -> None:
     order = "<" if fmt == "binary_little_endian" else ">" if fmt == "binary_big_endian" else None
     if order is None:
         raise InputError(f"{name}: unknown PLY format {fmt!r}")
+    for ename, _, props in elements:  # trimesh wrote the count into a dtype: SyntaxError
+        bad = next((p for p in props if p[0] == "list" and _PLY_TYPES.get(p[1]) in ("f", "d")),
+                   None)
+        if bad is not None:
+            raise InputError(f"{name}: element {ename!r}: list {bad[3]!r} has a count of type "
+                             f"{bad[1]}; a binary PLY list count must be of an integer type")
     off = 0
     for ename, count, props in elements:
         try:

@@ -1240,3 +1240,17 @@ def test_ascii_ply_with_blank_lines_in_its_body_loads(tmp_path: Path, rows: str)
     m = fm.load(p)
     assert m.indices.tolist() == [[0, 1, 2]]
     assert m.positions.tolist() == [[0, 0, 0], [1, 0, 0], [0, 1, 0]]
+
+
+@pytest.mark.parametrize("count", [3.0, 3.5])
+def test_binary_ply_float_list_count_refused(tmp_path: Path, count: float) -> None:
+    """A binary list count of type float failed as "cannot parse as PLY: SyntaxError: '(' was
+    never closed" (3.0), or said it "needs 14.0 bytes of int" (3.5)."""
+    data = _binary_ply(TETRA_V, [(0, 1, 2)]).replace(b"list uchar", b"list float")
+    data = data[:-13] + struct.pack("<f3i", count, 0, 1, 2)
+    p = tmp_path / "f.ply"
+    p.write_bytes(data)
+    with pytest.raises(InputError, match=r"f\.ply: element 'face': list 'vertex_indices' has a "
+                                         r"count of type float; a binary PLY list count must be "
+                                         r"of an integer type$"):
+        fm.load(p)
