@@ -1119,6 +1119,21 @@ _PLY_INDEX_NAMES = ("vertex_index", "vertex_indices")
 _PlyCorners = List[Tuple[int, Tuple[int, int, int]]]
 
 
+#: an element line of a PLY header declaring edges
+_PLY_EDGE = re.compile(rb"^([ \t]*element[ \t]+)edge(?=[ \t])", re.M)
+
+
+def _ply_without_edges(data: bytes) -> bytes:
+    """PLY bytes (checked) whose edge element trimesh does not read: it turned vertex1 and
+    vertex2 into a path, which needs scipy, so a file with such an element failed as "cannot
+    parse as PLY: ModuleNotFoundError: No module named 'scipy'". The renderer draws faces
+    only; the element is renamed, and its rows are skipped as any other element's."""
+    end = data.find(b"end_header")
+    if not _PLY_EDGE.search(data, 0, end):
+        return data
+    return _PLY_EDGE.sub(rb"\1fixel_unread_edge", data[:end]) + data[end:]
+
+
 def _ply_polygons(data: bytes, name: str) -> bytes:
     """PLY bytes (checked by _precheck_ply) whose faces that are not convex are written as
     the triangles of an ear clipping, as _obj_polygons does for OBJ: trimesh split a face of 4
@@ -1393,7 +1408,7 @@ def load_bytes(data: bytes, kind: str, name: str = "mesh", label: Optional[str] 
     elif kind == "ply":
         data = _ply_text(data, name)
         _precheck_ply(data, name)
-        data = _ply_polygons(data, name)
+        data = _ply_polygons(_ply_without_edges(data), name)
     try:
         loaded = trimesh.load(io.BytesIO(data), file_type=kind, process=False)
         # A file with several objects loads as a Scene: take its meshes with their transforms.

@@ -1254,3 +1254,18 @@ def test_binary_ply_float_list_count_refused(tmp_path: Path, count: float) -> No
                                          r"count of type float; a binary PLY list count must be "
                                          r"of an integer type$"):
         fm.load(p)
+
+
+@pytest.mark.parametrize("fmt", PLY_FORMATS)
+def test_ply_with_an_edge_element_loads(tmp_path: Path, fmt: str) -> None:
+    """The edge element of the PLY format's own example (int vertex1, int vertex2) failed as
+    "cannot parse as PLY: ModuleNotFoundError: No module named 'scipy'": trimesh made a path
+    of it. The renderer draws faces; the edges are not read."""
+    data = _ply_polygon_file(fmt, SQUARE, [[0, 1, 2], [0, 2, 3]])
+    head, _, body = data.partition(b"end_header\n")
+    edges = (b"0 1 9\n1 2 9\n" if fmt == "ascii"
+             else struct.pack("<iiB", 0, 1, 9) + struct.pack("<iiB", 1, 2, 9))
+    p = tmp_path / "e.ply"
+    p.write_bytes(head + b"element edge 2\nproperty int vertex1\nproperty int vertex2\n"
+                  b"property uchar red\nend_header\n" + body + edges)
+    assert fm.load(p).indices.tolist() == [[0, 1, 2], [0, 2, 3]]
