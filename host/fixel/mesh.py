@@ -839,6 +839,9 @@ _PLY_TYPES = {"char": "b", "int8": "b", "uchar": "B", "uint8": "B", "short": "h"
               "float": "f", "float32": "f", "double": "d", "float64": "d"}
 
 
+#: types trimesh reads beyond those of the PLY format (and _PLY_TYPES); not checked here
+_PLY_WIDE = ("int64", "uint64", "float16")
+
 _PlyProp = Tuple[str, str, str, str]  # a PLY property: (kind, count_type, item_type, name)
 
 
@@ -875,6 +878,10 @@ def _ply_header(data: bytes, name: str) -> Tuple[str, List[_PlyElement], bytes]:
                     else ("scalar", t[1], t[1], t[2]) if len(t) >= 3 else None)
             if prop is None:
                 continue
+            typ = next((u for u in prop[1:3] if u not in _PLY_TYPES and u not in _PLY_WIDE), None)
+            if typ is not None:  # trimesh raised a bare KeyError: 'half' on an ASCII one
+                raise InputError(f"{name}: unknown PLY property type {typ!r} (element "
+                                 f"{elements[-1][0]!r}, property {prop[3]!r})")
             if any(q[3] == prop[3] for q in props):  # numpy refused the row dtype: ValueError
                 raise InputError(f"{name}: element {elements[-1][0]!r} declares property "
                                  f"{prop[3]!r} twice")

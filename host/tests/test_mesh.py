@@ -1269,3 +1269,15 @@ def test_ply_with_an_edge_element_loads(tmp_path: Path, fmt: str) -> None:
     p.write_bytes(head + b"element edge 2\nproperty int vertex1\nproperty int vertex2\n"
                   b"property uchar red\nend_header\n" + body + edges)
     assert fm.load(p).indices.tolist() == [[0, 1, 2], [0, 2, 3]]
+
+
+@pytest.mark.parametrize("fmt", PLY_FORMATS)
+def test_ply_unknown_property_type_named(tmp_path: Path, fmt: str) -> None:
+    """An ASCII PLY with a property of a type trimesh does not know failed as "cannot parse as
+    PLY: KeyError: 'half'"; a binary one named the type but not the property."""
+    data = _ply_polygon_file(fmt, SQUARE, [[0, 1, 2]]).replace(b"uchar red", b"half red")
+    p = tmp_path / "u.ply"
+    p.write_bytes(data)
+    with pytest.raises(InputError, match=r"u\.ply: unknown PLY property type 'half' \(element "
+                                         r"'face', property 'red'\)$"):
+        fm.load(p)
