@@ -861,7 +861,10 @@ def _ply_header(data: bytes, name: str) -> Tuple[str, List[_PlyElement], bytes]:
             continue
         if t[0] == "format" and len(t) > 1:
             fmt = t[1]
-        elif t[0] == "element" and len(t) == 3:
+        elif t[0] == "element":
+            if len(t) != 3:  # skipped, its properties were taken for the element before
+                raise InputError(f"{name}: bad PLY element line {raw!r}: expected 'element "
+                                 f"<name> <count>'")
             try:
                 count = int(t[2])
             except ValueError:

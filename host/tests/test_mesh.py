@@ -1281,3 +1281,15 @@ def test_ply_unknown_property_type_named(tmp_path: Path, fmt: str) -> None:
     with pytest.raises(InputError, match=r"u\.ply: unknown PLY property type 'half' \(element "
                                          r"'face', property 'red'\)$"):
         fm.load(p)
+
+
+@pytest.mark.parametrize("line", ["element face 1 x", "element face"])
+def test_ply_element_line_of_wrong_length_refused(tmp_path: Path, line: str) -> None:
+    """Such a line was skipped and its properties taken for the vertex element's: the file
+    was refused as "vertex 0 has the wrong number of entries", naming a good row."""
+    data = _ply_polygon_file("ascii", SQUARE, [[0, 1, 2]]).replace(b"element face 1", line.encode())
+    p = tmp_path / "e.ply"
+    p.write_bytes(data)
+    with pytest.raises(InputError, match=rf"e\.ply: bad PLY element line '{line}': expected "
+                                         rf"'element <name> <count>'$"):
+        fm.load(p)
