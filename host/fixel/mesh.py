@@ -961,6 +961,9 @@ def _precheck_ply(data: bytes, name: str) -> None:
         if off > len(body):
             raise InputError(f"{name}: the data ends inside element {ename!r} "
                              f"({len(body)} bytes of data): truncated")
+    if off < len(body):  # trimesh: "PLY is unexpected length!"
+        raise InputError(f"{name}: {len(body) - off} bytes after the {off} bytes of data the "
+                         f"header declares: an element count is wrong or the file is corrupt")
 
 
 def _check_ply_list_fits(name: str, row: str, prop: _PlyProp, count: int, usual: int,

@@ -1293,3 +1293,16 @@ def test_ply_element_line_of_wrong_length_refused(tmp_path: Path, line: str) -> 
     with pytest.raises(InputError, match=rf"e\.ply: bad PLY element line '{line}': expected "
                                          rf"'element <name> <count>'$"):
         fm.load(p)
+
+
+@pytest.mark.parametrize("extra", [b"\n", bytes(13)])
+def test_binary_ply_with_bytes_after_its_data_refused_clearly(tmp_path: Path, extra: bytes) -> None:
+    """Refused as "cannot parse as PLY: ValueError: PLY is unexpected length! (truncated or
+    corrupt?)", which is not truncated and did not say by how much."""
+    p = tmp_path / "x.ply"
+    data = _binary_ply(TETRA_V, TETRA_F)
+    p.write_bytes(data + extra)
+    with pytest.raises(InputError, match=rf"x\.ply: {len(extra)} bytes after the 100 bytes of "
+                                         rf"data the header declares: an element count is wrong "
+                                         rf"or the file is corrupt$"):
+        fm.load(p)
