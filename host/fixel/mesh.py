@@ -1066,9 +1066,12 @@ def _ply_ascii_count(name: str, row: str, prop: _PlyProp, tok: bytes) -> int:
 def _check_ply_integers(name: str, prop: _PlyProp, values: np.ndarray,
                         where: Callable[[int], str]) -> None:
     """Values of a property of an integer type must be integers in the type's range, and
-    vertex indices whole numbers whatever their type. where(i) names the row of values[i]."""
+    vertex indices whole numbers whatever their type; ASCII values of a float type must be
+    numbers. where(i) names the row of values[i]."""
     code = _PLY_TYPES.get(prop[2])
     index_list = prop[0] == "list" and prop[3] in ("vertex_indices", "vertex_index")
+    if code is not None and code in "fd" and not index_list and values.dtype.kind == "S":
+        _check_ply_ascii_floats(name, prop, values, where)
     if code is None or (code in "fd" and not index_list):
         return
     v = _ply_numbers(values)
@@ -1080,6 +1083,18 @@ def _check_ply_integers(name: str, prop: _PlyProp, values: np.ndarray,
         text = t.decode(errors="replace") if isinstance(t, bytes) else f"{float(t):g}"
         want = "a whole number" if code in "fd" else f"an integer {lo}..{hi}"
         raise InputError(f"{name}: {where(i)}: {prop[3]} {text!r} is not {want} ({prop[2]})")
+
+
+def _check_ply_ascii_floats(name: str, prop: _PlyProp, values: np.ndarray,
+                            where: Callable[[int], str]) -> None:
+    """ASCII tokens of a float property must be numbers (nan and inf are, validate() refuses
+    them where they matter): trimesh failed on a word as "cannot parse as PLY: ValueError:
+    string or file could not be read to its end due to unmatched data"."""
+    for i in np.flatnonzero(np.isnan(_ply_numbers(values))):
+        t = values[i]
+        if not _OBJ_NUMBER_RE.fullmatch(t):
+            raise InputError(f"{name}: {where(int(i))}: {prop[3]} {t.decode(errors='replace')!r} "
+                             f"is not a number")
 
 
 def _ply_numbers(values: np.ndarray) -> np.ndarray:

@@ -1306,3 +1306,20 @@ def test_binary_ply_with_bytes_after_its_data_refused_clearly(tmp_path: Path, ex
                                          rf"data the header declares: an element count is wrong "
                                          rf"or the file is corrupt$"):
         fm.load(p)
+
+
+@pytest.mark.parametrize("extra, rows, message", [
+    ("", "0 0 0\n1 0 0\n0 abc 0\n3 0 1 2 7\n", r"vertex 2: y 'abc' is not a number$"),
+    ("property list uchar float texcoord\n", "0 0 0\n1 0 0\n0 1 0\n3 0 1 2 7 6 0 0 1 0 0 x\n",
+     r"face 0: texcoord 'x' is not a number$"),
+], ids=["vertex", "texcoord"])
+def test_ascii_ply_word_among_numbers_named(tmp_path: Path, extra: str, rows: str,
+                                            message: str) -> None:
+    """A word where an ASCII PLY gives a float failed as "cannot parse as PLY: ValueError:
+    string or file could not be read to its end due to unmatched data", naming no row."""
+    p = tmp_path / "w.ply"
+    p.write_bytes(("ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nproperty float y\n"
+                   "property float z\nelement face 1\nproperty list uchar int vertex_indices\n"
+                   f"property uchar red\n{extra}end_header\n{rows}").encode())
+    with pytest.raises(InputError, match=r"w\.ply: " + message):
+        fm.load(p)
