@@ -799,7 +799,7 @@ def _ply_text(data: bytes, name: str) -> bytes:
     character of the text, and a header cut after "format ascii " was called binary."""
     utf16 = _utf16_text(data)
     if utf16 is not None and utf16.startswith(b"ply"):
-        end = utf16.find(b"end_header")
+        end = _ply_end(utf16)
         if end < 0:
             raise InputError(f"{name}: a PLY header in UTF-16 without end_header: the header "
                              f"is cut short")
@@ -807,7 +807,7 @@ def _ply_text(data: bytes, name: str) -> bytes:
             data = utf16
     if data.startswith(codecs.BOM_UTF8 + b"ply"):
         data = data[len(codecs.BOM_UTF8):]
-    end = data.find(b"end_header")
+    end = _ply_end(data)
     if end > 0:
         try:
             data[:end].decode("utf-8")
@@ -816,7 +816,24 @@ def _ply_text(data: bytes, name: str) -> bytes:
             data, end = head + data[end:], len(head)
     if end > 0 and b"\n" not in data[:end] and b"\rformat ascii " in data[:end]:
         data = data.replace(b"\r", b"\n")
+        end = _ply_end(data)
+    if end > 0 and _PLY_END_IN_COMMENT.search(data, 0, end):
+        data = _PLY_END_IN_COMMENT.sub(b"", data[:end]) + data[end:]
     return _ply_without_blank_rows(data)
+
+
+#: the end_header line of a PLY header (not a comment that names it, nor my_end_header)
+_PLY_END = re.compile(rb"(?:^|(?<=\r))[ \t]*end_header(?!\S)", re.M)  # CR-only lines too
+#: a comment or obj_info line with the word end_header, where trimesh ends the header
+_PLY_END_IN_COMMENT = re.compile(rb"^[ \t]*(?:comment|obj_info)(?!\S)[^\n]*(?<!\S)end_header"
+                                 rb"(?!\S)[^\n]*\n", re.M)
+
+
+def _ply_end(data: bytes) -> int:
+    """Where the end_header line of a PLY starts, or -1. The checks looked for the text
+    anywhere, so a comment "made by my_end_header" ended the header for them."""
+    m = _PLY_END.search(data)
+    return m.start() if m else -1
 
 
 def _ply_without_blank_rows(data: bytes) -> bytes:
@@ -824,7 +841,7 @@ def _ply_without_blank_rows(data: bytes) -> bytes:
     values, so one among the vertices failed as "cannot parse as PLY: ValueError: setting an
     array element with a sequence" and one before the faces as an UnboundLocalError. The
     checks already count rows without them."""
-    end = data.find(b"end_header")
+    end = _ply_end(data)
     nl = data.find(b"\n", end)
     if end < 0 or nl < 0 or b"format ascii " not in data[:end]:
         return data
@@ -850,7 +867,7 @@ _PlyElement = Tuple[str, int, List[_PlyProp]]  # (name, count, [property])
 
 def _ply_header(data: bytes, name: str) -> Tuple[str, List[_PlyElement], bytes]:
     """The format, the elements and the body of a PLY that has an end_header line."""
-    end = data.find(b"end_header")
+    end = _ply_end(data)
     nl = data.find(b"\n", end)
     body = data[nl + 1:] if nl >= 0 else b""
     fmt = ""
@@ -895,7 +912,7 @@ def _ply_header(data: bytes, name: str) -> Tuple[str, List[_PlyElement], bytes]:
 def _precheck_ply(data: bytes, name: str) -> None:
     """Check that a PLY body holds every element its header declares (trimesh reads short files
     without complaint and silently drops what is missing)."""
-    end = data.find(b"end_header")
+    end = _ply_end(data)
     if _utf16_text(data[:8]) == b"ply":  # a binary one: _ply_text took an ASCII one
         raise InputError(f"{name}: a PLY header in UTF-16: the header of a binary PLY must be "
                          f"ASCII text")
@@ -1156,7 +1173,7 @@ def _ply_without_edges(data: bytes) -> bytes:
     vertex2 into a path, which needs scipy, so a file with such an element failed as "cannot
     parse as PLY: ModuleNotFoundError: No module named 'scipy'". The renderer draws faces
     only; the element is renamed, and its rows are skipped as any other element's."""
-    end = data.find(b"end_header")
+    end = _ply_end(data)
     if not _PLY_EDGE.search(data, 0, end):
         return data
     return _PLY_EDGE.sub(rb"\1fixel_unread_edge", data[:end]) + data[end:]

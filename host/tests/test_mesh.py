@@ -1323,3 +1323,17 @@ def test_ascii_ply_word_among_numbers_named(tmp_path: Path, extra: str, rows: st
                    f"property uchar red\n{extra}end_header\n{rows}").encode())
     with pytest.raises(InputError, match=r"w\.ply: " + message):
         fm.load(p)
+
+
+@pytest.mark.parametrize("fmt", PLY_FORMATS)
+@pytest.mark.parametrize("comment", ["comment made by my_end_header 2.1",
+                                     "comment end_header follows the faces",
+                                     "obj_info end_header"], ids=["inside-a-word", "word", "obj-info"])
+def test_ply_comment_naming_end_header_loads(tmp_path: Path, fmt: str, comment: str) -> None:
+    """The checks took the header to end at the text end_header anywhere, and trimesh at a
+    line with the word: such a comment among the elements made the rest of the header rows
+    of data ("vertex 1 has 5 values, the header declares 3: 'property list ...'")."""
+    data = _ply_polygon_file(fmt, SQUARE, [[0, 1, 2], [0, 2, 3]])
+    p = tmp_path / "c.ply"
+    p.write_bytes(data.replace(b"element face", comment.encode() + b"\nelement face"))
+    assert fm.load(p).indices.tolist() == [[0, 1, 2], [0, 2, 3]]
