@@ -217,11 +217,12 @@ def _as_rounded(what: str, m: Union[Matrix, Sequence[int]], q: List[int], q16: b
                 kind: str = "affine") -> List[int]:
     """q (m in Q16.16), unless rounding m made it singular or distorted it, as the scene loader
     refuses (fixel.scene.rounding_problem): then a UsageError. With q16=True the caller gives
-    the exact values and they are sent as they are."""
+    the exact values and they are sent as they are. q is what the checks look at: _q16_float
+    rounds as fixel.matrix.to_q16 (the same double operations), so m is not rounded again."""
     if not q16:
         from fixel.scene import rounding_problem
 
-        problem = rounding_problem(np.asarray(m, dtype=np.float64), what, kind)
+        problem = rounding_problem(np.asarray(m, dtype=np.float64), what, kind, q)
         if problem:
             raise UsageError(f"{problem}; to send it as it rounds, give fixel.matrix.to_q16(m) "
                              f"with q16=True")

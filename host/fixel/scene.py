@@ -735,21 +735,44 @@ def _field_value(p: Projection, name: str, width: int, height: int) -> str:
 # the whole frame) was not drawn, without a word.
 
 def _det(a: List[List[int]]) -> int:
-    """The exact determinant of a small square matrix of integers (cofactors along row 0)."""
+    """The exact determinant of a small square matrix of integers: written out for 3x3 and
+    4x4 (by the 2x2 minors of the top and bottom rows), which fixel.api.Device checks on every
+    set_matrix and set_camera; cofactors along row 0 otherwise."""
+    if len(a) == 3:
+        (a0, a1, a2), (b0, b1, b2), (c0, c1, c2) = a
+        return a0 * (b1 * c2 - b2 * c1) - a1 * (b0 * c2 - b2 * c0) + a2 * (b0 * c1 - b1 * c0)
+    if len(a) == 4:
+        (a0, a1, a2, a3), (b0, b1, b2, b3), (c0, c1, c2, c3), (d0, d1, d2, d3) = a
+        return ((a0 * b1 - a1 * b0) * (c2 * d3 - c3 * d2) - (a0 * b2 - a2 * b0) * (c1 * d3 - c3 * d1)
+                + (a0 * b3 - a3 * b0) * (c1 * d2 - c2 * d1) + (a1 * b2 - a2 * b1) * (c0 * d3 - c3 * d0)
+                - (a1 * b3 - a3 * b1) * (c0 * d2 - c2 * d0) + (a2 * b3 - a3 * b2) * (c0 * d1 - c1 * d0))
     if len(a) == 1:
         return a[0][0]
     return sum((-1) ** c * a[0][c] * _det([row[:c] + row[c + 1:] for row in a[1:]])
                for c in range(len(a)) if a[0][c])
 
 
-def _singular(m: np.ndarray, n: int, what: str, fields: Sequence[str] = ()) -> Optional[str]:
+def _rounded(m: np.ndarray, q: Optional[Sequence[int]]) -> Optional[Sequence[int]]:
+    """q, m as to_q16 rounds it (column-major), when the caller has it already (fixel.api
+    rounds each matrix once, with the same arithmetic); else to_q16(m), None if m has no
+    Q16.16 value (_check_q16 says so)."""
+    if q is not None:
+        return q
+    try:
+        return mx.to_q16(m)
+    except ValueError:
+        return None
+
+
+def _singular(m: np.ndarray, n: int, what: str, fields: Sequence[str] = (),
+              q: Optional[Sequence[int]] = None) -> Optional[str]:
     """Why the top-left n x n part of m is singular as the device gets it (Q16.16, determinant
     0 exactly) because rounding set entries to 0, naming the first of them and the fields of its
     row (fields[r]); None if it is not singular, if it was singular as given (no entry lost:
-    a flattening matrix is meant), or if m has no Q16.16 value (_check_q16 says so)."""
-    try:
-        q = mx.to_q16(m)
-    except ValueError:
+    a flattening matrix is meant), or if m has no Q16.16 value (_check_q16 says so). q: m
+    rounded already (_rounded)."""
+    q = _rounded(m, q)
+    if q is None:
         return None
     a = [[q[c * 4 + r] for c in range(n)] for r in range(n)]
     if _det(a):
@@ -789,11 +812,23 @@ def _distorted(exact: np.ndarray, rounded: np.ndarray, what: str) -> Optional[st
             f"scale the mesh's positions instead)")
 
 
-def _shape_lost(m: np.ndarray, what: str) -> Optional[str]:
-    """_distorted for the 3x3 part of m as to_q16 rounds it; None if m has no Q16.16 value."""
-    try:
-        q = mx.to_q16(m)
-    except ValueError:
+# Rounding moves each entry by at most half a step h (2^-17), so the rounded 3x3 part differs
+# from the given one times the best uniform factor by at most 4 h an entry (h itself, plus the
+# factor's share: |<D, E>| / |E|^2 * |E_rc| <= |D| <= 3 h). Below SHAPE_TOLERANCE of the
+# largest entry whenever that is at least 256 h (128 steps); from 1024 steps on there is room
+# for the floating-point error of _distorted's sums many times over, and it is not computed.
+_SHAPE_KEPT = 1024
+
+
+def _shape_lost(m: np.ndarray, what: str, q: Optional[Sequence[int]] = None) -> Optional[str]:
+    """_distorted for the 3x3 part of m as to_q16 rounds it; None if m has no Q16.16 value,
+    or if its largest entry is _SHAPE_KEPT steps or more (no rounding distorts it). q: m
+    rounded already (_rounded)."""
+    q = _rounded(m, q)
+    if q is None:
+        return None
+    if max(abs(q[0]), abs(q[1]), abs(q[2]), abs(q[4]), abs(q[5]), abs(q[6]),
+           abs(q[8]), abs(q[9]), abs(q[10])) >= _SHAPE_KEPT:
         return None
     rounded = np.asarray(q, dtype=np.float64).reshape(4, 4).T[:3, :3] / mx.Q16_ONE
     return _distorted(np.asarray(m, dtype=np.float64)[:3, :3], rounded, what)
@@ -840,32 +875,35 @@ def _projection_singular(p: Projection, width: int, height: int) -> Optional[str
                             _PROJECTION_FIELDS.get(p.kind, ()))
 
 
-def _projection_lost(m: np.ndarray, what: str, fields: Sequence[str] = ()) -> Optional[str]:
-    singular = _singular(m, 4, what, fields)
+def _projection_lost(m: np.ndarray, what: str, fields: Sequence[str] = (),
+                     q: Optional[Sequence[int]] = None) -> Optional[str]:
+    q = _rounded(m, q)
+    if q is None:
+        return None
+    singular = _singular(m, 4, what, fields, q)
     if singular:
         return f"{singular}: the frame would be drawn flat or not at all"
-    try:
-        q = mx.to_q16(m)
-    except ValueError:
-        return None
     for r, name in _PROJECTION_ROWS:
         if not any(q[c * 4 + r] for c in range(4)):
             return f"{what}'s {name} row is all zeros in Q16.16: nothing would be drawn"
     return None
 
 
-def rounding_problem(m: np.ndarray, what: str, kind: str = "affine") -> Optional[str]:
+def rounding_problem(m: np.ndarray, what: str, kind: str = "affine",
+                     q: Optional[Sequence[int]] = None) -> Optional[str]:
     """What the loader refuses in a matrix as Q16.16 rounds it, for fixel.api.Device's
     set_matrix and set_camera: a model or view matrix (affine) made singular or distorted by
     rounding, a projection made singular or with a zero x, y or last row; None if it draws
-    as given. A matrix singular as given (a planar shadow) passes."""
+    as given. A matrix singular as given (a planar shadow) passes. q: m as to_q16 rounds it,
+    when the caller has rounded it already (the same integers: not rounded again)."""
     m = np.asarray(m, dtype=np.float64)
     if kind == "projection":
-        return _projection_lost(m, what)
-    singular = _singular(m, 3, what)
+        return _projection_lost(m, what, (), q)
+    q = _rounded(m, q)
+    singular = _singular(m, 3, what, (), q)
     if singular:
         return f"{singular}: it would be drawn flat or not at all"
-    lost = _shape_lost(m, what)
+    lost = _shape_lost(m, what, q)
     return f"{lost}: it would be drawn distorted" if lost else None
 
 
