@@ -3,7 +3,8 @@ spy://.
 
 A tty is named by its path, with the rate as an option: /dev/ttyUSB0?baud=921600, COM3?baud=9600.
 There is no serial:// (pyserial knows none). spy:// dumps the traffic of a tty named by its
-path (spy:///dev/ttyUSB0?file=dump.txt); it cannot wrap another URL such as loop://.
+path (spy:///dev/ttyUSB0?file=dump.txt), at the rate of ?baud=N as the path alone; it cannot
+wrap another URL such as loop://.
 """
 from __future__ import annotations
 
@@ -28,8 +29,11 @@ DEFAULT_BAUD = 115200
 
 def split_baud(url: str) -> Tuple[str, Optional[int]]:
     """'/dev/ttyUSB0?baud=921600' -> ('/dev/ttyUSB0', 921600); a path without options -> (path,
-    None). Only a tty path takes options (pyserial's URLs have their own); UsageError for an
-    unknown option or a rate that is not a positive whole number."""
+    None). Only a tty path takes options (pyserial's URLs have their own), and spy://, which
+    wraps one: its baud is taken out and the rest (file, color, raw, all) left for pyserial.
+    UsageError for an unknown option or a rate that is not a positive whole number."""
+    if url.startswith("spy://"):
+        return _split_spy_baud(url)
     if "://" in url or "?" not in url:
         return url, None
     path, query = url.split("?", 1)
@@ -38,11 +42,29 @@ def split_baud(url: str) -> Tuple[str, Optional[int]]:
     if unknown:
         raise UsageError(f"{url}: unknown option {sorted(unknown)[0]!r} (a serial port takes "
                          f"only ?baud=N)")
-    text = q.get("baud", [""])[-1]
+    return path, _baud(url, q.get("baud", [""])[-1])
+
+
+def _baud(url: str, text: str) -> int:
     if not text.isdigit() or int(text) <= 0:
         raise UsageError(f"{url}: baud must be a positive whole number of bits per second, like "
                          f"?baud=921600, got {text!r}")
-    return path, int(text)
+    return int(text)
+
+
+def _split_spy_baud(url: str) -> Tuple[str, Optional[int]]:
+    """spy:///dev/ttyUSB0?baud=921600&file=dump.txt -> ('spy:///dev/ttyUSB0?file=dump.txt',
+    921600). pyserial's spy:// knows no baud: it opened nothing, "unknown option: 'baud'".
+    The other options are passed on as they were written."""
+    if "?" not in url:
+        return url, None
+    head, query = url.split("?", 1)
+    parts = [p for p in query.split("&") if p]
+    bauds = [p.partition("=")[2] for p in parts if p.partition("=")[0] == "baud"]
+    if not bauds:
+        return url, None
+    rest = [p for p in parts if p.partition("=")[0] != "baud"]
+    return head + ("?" + "&".join(rest) if rest else ""), _baud(url, bauds[-1])
 
 
 def _check_scheme(url: str) -> None:
