@@ -839,13 +839,16 @@ class Device:
         A float matrix that Q16.16 rounding makes singular or distorts (as the scene loader
         refuses: a scale of 1e-6 on one axis, a rotation scaled by 2e-5) is a UsageError;
         one singular as given (a planar shadow) is sent. With q16=True the values are sent
-        as they are."""
+        as they are. The matrix of an object this Device did not set up (set_object) is not
+        sent again after a device reset: the device refuses it, the object not being there
+        (and set up later, the object starts from the identity)."""
         object_id = self._id("object id", object_id, self.info.max_objects)
         m = _check_affine("model matrix", _as_rounded("model matrix", model,
                                                       _matrix_q16(model, q16, "model matrix"), q16))
         payload = P.SetMatrix(object_id, 0, m).pack()
         self._command(P.SET_MATRIX, payload)
-        self._matrices[object_id] = payload
+        if object_id in self._objects:
+            self._matrices[object_id] = payload
 
     def set_camera(self, view: Union[Matrix, Sequence[int]], proj: Union[Matrix, Sequence[int]], *,
                    q16: bool = False) -> None:

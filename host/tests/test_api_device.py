@@ -697,6 +697,8 @@ def test_refusal_named_by_a_reset_is_raised_after_the_restoring(told: bool) -> N
 
     fake.answers[P.SET_MATRIX] = refuse_once
     dev = Device(fake)
+    dev.set_light(0, (0.0, 0.0, 1.0))  # a scene to send again
+    dev.sync()
     seq = dev.link.next_seq
     dev.set_matrix(2, np.eye(4))  # pipelined: refused
     if not told:
@@ -712,7 +714,8 @@ def test_refusal_named_by_a_reset_is_raised_after_the_restoring(told: bool) -> N
         assert "refused before a device reset" in str(raised.value)
     else:
         assert "1 request(s) sent earlier were refused before it" in str(raised.value)
-    assert P.SET_MATRIX in [f.type for f in fake.applied]  # the scene was sent again
+    # the scene was sent again (the refused matrix, of an object not set up, is not part of it)
+    assert [f.type for f in fake.applied if f.type in (P.SET_LIGHT, P.SET_MATRIX)] == [P.SET_LIGHT]
     dev.draw()  # said once
 
 

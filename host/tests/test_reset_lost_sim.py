@@ -15,6 +15,7 @@ from fixel import mesh as fmesh
 from fixel import protocol as P
 from fixel.api import Device
 from fixel.errors import LinkIOError
+from fixel.link import DeviceError
 from simserver import SimServer
 
 W, H = 64, 48
@@ -173,4 +174,27 @@ def test_rig_whose_skeleton_another_device_sent(sim: SimServer) -> None:
         fa.upload(dev, 0, rig)
         fa.send_pose(dev, 0, bent, wait=True)
         dev.draw()
+        assert np.array_equal(dev.capture(), before)
+
+
+@pytest.mark.parametrize("set_up_after", [False, True])
+def test_matrix_of_an_object_not_set_up_is_not_sent_again(sim: SimServer, set_up_after: bool) -> None:
+    """set_matrix for an object this Device had not set up (the device refuses it: unknown
+    object, raised by the next call) was kept and sent again by every restoring: refused
+    again, the call that met the reset raised that DeviceError, its work not done. Set up
+    afterwards, the object is drawn with the identity the device gives it, and the restoring
+    sent it the refused matrix: another frame after the reset. Now such a matrix is not
+    kept: the frame is the one before the reset."""
+    with Device.connect(sim.url) as dev:
+        two_objects(dev)
+        dev.set_matrix(2, mx.translate(-1.0, 0.0, 0.5))  # in front of object 0
+        with pytest.raises(DeviceError, match="unknown object id 2"):
+            dev.sync()
+        if set_up_after:
+            dev.set_object(2, 1, color=0x2040FF, cull=0)
+        dev.draw()
+        before = dev.capture()
+        sim.reset_device()
+        dev.draw()
+        assert dev.resets_seen == 1
         assert np.array_equal(dev.capture(), before)
