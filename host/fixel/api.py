@@ -293,7 +293,10 @@ def _direction(d: Any) -> List[int]:
 
 def blob_from_mesh(mesh: Any) -> bytes:
     """A kind-1 blob from a fixel.mesh.QuantizedMesh (positions/normals q16, uint16 indices,
-    optional RGBA colours and q16 uvs)."""
+    optional RGBA colours and q16 uvs). Anything else is a UsageError: a fixel.mesh.Mesh (its
+    float positions cast to integers, it went out as a mesh of zeros and was drawn as nothing)
+    and what has no positions (a file name: AttributeError)."""
+    _check_quantized(mesh)
     positions = np.asarray(mesh.positions, dtype=np.int64).tolist()
     indices = np.asarray(mesh.indices, dtype=np.int64).tolist()
     normals = getattr(mesh, "normals", None)
@@ -306,6 +309,17 @@ def blob_from_mesh(mesh: Any) -> bytes:
     return P.mesh_blob(positions, indices, packed_colors,
                        None if normals is None else np.asarray(normals, dtype=np.int64).tolist(),
                        None if uvs is None else np.asarray(uvs, dtype=np.int64).tolist())
+
+
+def _check_quantized(mesh: Any) -> None:
+    if getattr(mesh, "positions", None) is None or getattr(mesh, "indices", None) is None:
+        raise UsageError(f"a mesh is a fixel.mesh.QuantizedMesh or a kind-1 blob (bytes), "
+                         f"got {type(mesh).__name__} {mesh!r:.60}")
+    for name in ("positions", "normals", "uvs", "indices"):
+        values = getattr(mesh, name, None)
+        if values is not None and np.asarray(values).dtype.kind not in "iu":
+            raise UsageError(f"the mesh's {name} are {np.asarray(values).dtype}, not Q16.16 integers: "
+                             f"give fixel.mesh.quantize(mesh)")
 
 
 @dataclass

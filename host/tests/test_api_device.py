@@ -761,3 +761,18 @@ def test_matrices_meant_as_they_are_sent() -> None:
     assert P.SetMatrix.unpack(fake.received[-1].payload).m == tiny
     dev.set_camera(EYE_Q16, [0] * 16, q16=True)
     assert [f.type for f in fake.received][-3:] == [P.SET_MATRIX, P.SET_MATRIX, P.SET_CAMERA]
+
+
+@pytest.mark.parametrize("mesh,match", [
+    (Mesh(positions=np.array([[0, 0, 0], [0.5, 0, 0], [0, 0.7, 0]]), indices=np.array([[0, 1, 2]])),
+     r"^the mesh's positions are float64, not Q16\.16 integers: give fixel\.mesh\.quantize\(mesh\)$"),
+    ("cube.obj", r"^a mesh is a fixel\.mesh\.QuantizedMesh or a kind-1 blob \(bytes\), got str 'cube\.obj'$"),
+    (None, r"^a mesh is a fixel\.mesh\.QuantizedMesh .*got NoneType None$")])
+def test_upload_of_what_is_not_a_quantized_mesh_refused(mesh: Any, match: str) -> None:
+    """A fixel.mesh.Mesh (float positions, not quantized) was uploaded with its positions cast
+    to integers: 0.5 and 0.7 went out as 0 Q16.16 units, a mesh of zeros the device drew as
+    nothing, without a word. A file name was a bare AttributeError."""
+    fake = FakeDevice(answers={P.MESH_STATUS: _status_of_nothing})
+    with pytest.raises(UsageError, match=match):
+        Device(fake).upload_mesh(0, mesh)
+    assert [f.type for f in fake.received] == [P.HELLO, P.NOP]
