@@ -322,6 +322,11 @@ def _check_quantized(mesh: Any) -> None:
                              f"give fixel.mesh.quantize(mesh)")
 
 
+# the bytes of a blob's header by kind, the least MESH_CREATE takes (app_scene.c mesh_create:
+# MESH_HEADER_BYTES, TEX_HEADER_BYTES); another kind it refuses
+_MESH_HEADERS = {P.MESH_KIND_TRIS: 8, P.MESH_KIND_TEXTURE: 12}
+
+
 @dataclass
 class MeshUpload:
     mesh_id: int
@@ -720,11 +725,20 @@ class Device:
     def upload_mesh(self, mesh_id: int, mesh: Any, progress: Optional[ProgressFn] = None,
                     kind: int = P.MESH_KIND_TRIS) -> MeshUpload:
         """Uploads a mesh (a QuantizedMesh or a kind-1 blob) in chunks and commits it. An upload
-        that was interrupted (host or device gone) resumes where MESH_STATUS says."""
+        that was interrupted (host or device gone) resumes where MESH_STATUS says. kind is
+        P.MESH_KIND_TRIS, or P.MESH_KIND_TEXTURE for a kind-2 blob (upload_texture)."""
+        if (isinstance(kind, bool) or not isinstance(kind, (int, np.integer))
+                or int(kind) not in _MESH_HEADERS):
+            raise UsageError(f"mesh kind {kind!r} is out of range: the device takes "
+                             f"{P.MESH_KIND_TRIS} (triangles) or {P.MESH_KIND_TEXTURE} (a texture)")
+        kind = int(kind)
         mesh_id = self._id("texture id" if kind == P.MESH_KIND_TEXTURE else "mesh id", mesh_id,
                            self.info.max_meshes)
         blob = mesh if isinstance(mesh, (bytes, bytearray)) else blob_from_mesh(mesh)
         blob = bytes(blob)
+        if len(blob) < _MESH_HEADERS[kind]:
+            raise UsageError(f"a blob of {len(blob)} bytes is shorter than its header: the device "
+                             f"takes one of {_MESH_HEADERS[kind]} bytes or more for this kind")
         if len(blob) > self.info.mesh_memory:
             raise UsageError(f"mesh of {len(blob)} bytes exceeds the device's mesh memory "
                              f"({self.info.mesh_memory} bytes)")

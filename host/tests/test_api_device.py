@@ -776,3 +776,21 @@ def test_upload_of_what_is_not_a_quantized_mesh_refused(mesh: Any, match: str) -
     with pytest.raises(UsageError, match=match):
         Device(fake).upload_mesh(0, mesh)
     assert [f.type for f in fake.received] == [P.HELLO, P.NOP]
+
+
+@pytest.mark.parametrize("kwargs,match", [
+    ({"kind": 3}, r"^mesh kind 3 is out of range: the device takes 1 \(triangles\) or 2 \(a texture\)$"),
+    ({"kind": 257}, r"^mesh kind 257 is out of range"),
+    ({"kind": True}, r"^mesh kind True is out of range"), ({"kind": [1]}, r"^mesh kind \[1\] is out"),
+    ({"mesh": bytes(7)}, r"^a blob of 7 bytes is shorter than its header: the device takes one of 8 bytes"),
+    ({"mesh": bytes(11), "kind": P.MESH_KIND_TEXTURE}, r"^a blob of 11 bytes .* one of 12 bytes"),
+    ({"mesh": b""}, r"^a blob of 0 bytes")])
+def test_mesh_create_fields_checked(kwargs: Dict[str, Any], match: str) -> None:
+    """MESH_CREATE went out with a kind the device does not know (refused: unknown mesh kind;
+    past the u8 field a bare struct.error), or a size below the blob's header (refused: mesh
+    size below the header size)."""
+    fake = FakeDevice(answers={P.MESH_STATUS: _status_of_nothing})
+    args: Dict[str, Any] = {"mesh": bytes(64), **kwargs}
+    with pytest.raises(UsageError, match=match):
+        Device(fake).upload_mesh(0, **args)
+    assert [f.type for f in fake.received] == [P.HELLO, P.NOP]
