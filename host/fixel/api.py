@@ -954,8 +954,12 @@ class Device:
         on the device)."""
         w = self.info.width - x if w is None else w
         h = self.info.height - y if h is None else h
-        if (not all(isinstance(v, (int, np.integer)) and not isinstance(v, bool) for v in (x, y, w, h))
-                or w <= 0 or h <= 0 or x < 0 or y < 0 or x + w > self.info.width or y + h > self.info.height):
+        if not all(isinstance(v, (int, np.integer)) and not isinstance(v, bool) for v in (x, y, w, h)):
+            raise UsageError(f"rectangle {x},{y} {w}x{h} is not whole pixels inside the "
+                             f"{self.info.width}x{self.info.height} panel")
+        # Python ints: numpy's small ones wrapped (uint8 250 + 10 is 4) past the check below
+        x, y, w, h = int(x), int(y), int(w), int(h)
+        if w <= 0 or h <= 0 or x < 0 or y < 0 or x + w > self.info.width or y + h > self.info.height:
             raise UsageError(f"rectangle {x},{y} {w}x{h} is not whole pixels inside the "
                              f"{self.info.width}x{self.info.height} panel")
         if not native:

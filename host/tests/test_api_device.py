@@ -608,6 +608,9 @@ def test_material_fields_checked(field: str, value: object, match: str) -> None:
     (lambda d: d.readback(30, 0, 4, 4), "rectangle 30,0 4x4"), (lambda d: d.readback(0, 0, 0, 4), "rectangle"),
     (lambda d: d.readback(-1, 0, 4, 4), "rectangle"), (lambda d: d.readback(0, 12, 4, 5), "rectangle"),
     (lambda d: d.readback(0.5, 0, 4, 4), "rectangle"),
+    # uint8 250 + 10 wrapped to 4, inside the panel: an OverflowError after a RuntimeWarning
+    (lambda d: d.readback(np.uint8(250), 0, np.uint8(10), 4), "rectangle 250,0 10x4 is not whole pixels"),
+    (lambda d: d.readback(np.int8(-100), 0, np.int8(-100), 4), "rectangle -100,0 -100x4"),
     (lambda d: d.upload_texture(0, np.zeros((4, 4), np.uint8)), r"\(h, w, 3\)"),
     (lambda d: d.upload_texture(0, np.zeros((4, 4, 4), np.uint8)), r"\(h, w, 3\)")])
 def test_readback_and_texture_shapes_are_usage_errors(call: Callable[[Device], None], match: str) -> None:
