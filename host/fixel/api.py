@@ -849,15 +849,18 @@ class Device:
         if texture is not None:  # 0xFFFF is the wire's "no texture"
             texture = self._id("texture id", texture, self.info.max_meshes, P.NO_TEXTURE - 1)
             self._needs(P.FEAT_TEXTURE, "texture support", "texture")
-        if depth_test or depth_write:
+        # checked first: visible="no" was a visible object, and a depth_test that is an array
+        # a bare ValueError (its truth value ambiguous)
+        shown, test, write = (_flag(k, v) for k, v in (
+            ("visible", visible), ("depth_test", depth_test), ("depth_write", depth_write)))
+        if test or write:
             self._needs(P.FEAT_DEPTH, "depth buffer", "depth_test and depth_write (pass False)")
-        payload = P.SetObject(object_id, mesh_id, P.OBJ_VISIBLE if visible else 0, _rgb(color), _rgb(specular),
+        payload = P.SetObject(object_id, mesh_id, P.OBJ_VISIBLE if shown else 0, _rgb(color), _rgb(specular),
                               _field("shininess", shininess, 255, "0..255"),
                               _field("shade", shade, 2, "0 flat, 1 gouraud, 2 lit"),
                               _field("cull", cull, 2, "0 none, 1 back, 2 front"),
                               _field("persp", persp, 2, "0 exact, 1 subdiv, 2 affine"),
-                              _flag("depth_test", depth_test), _flag("depth_write", depth_write),
-                              P.NO_TEXTURE if texture is None else texture).pack()
+                              test, write, P.NO_TEXTURE if texture is None else texture).pack()
         self._command(P.SET_OBJECT, payload)
         self._objects[object_id] = payload
 

@@ -593,7 +593,10 @@ def test_light_direction_of_any_length_normalized(direction: Tuple[float, float,
     ("shininess", 256, "0..255"), ("shininess", -1, "0..255"), ("shininess", 16.5, "0..255"),
     ("shade", 3, "2 lit"), ("shade", 300, "2 lit"), ("cull", 3, "2 front"), ("cull", -1, "2 front"),
     ("persp", 3, "2 affine"), ("persp", 256, "2 affine"), ("depth_test", 2, "True or False"),
-    ("depth_write", -1, "True or False")])
+    ("depth_write", -1, "True or False"),
+    # visible="no" went out as a visible object; an array depth flag was a bare ValueError
+    ("visible", "no", "True or False"), ("visible", 2, "True or False"),
+    ("depth_test", np.array([1, 0]), "True or False"), ("depth_write", [1], "True or False")])
 def test_material_fields_checked(field: str, value: object, match: str) -> None:
     """shininess, shade, cull and persp past their u8 field were a bare struct.error; shade,
     cull or persp 3 (outside render.h's enums as the device takes them) and depth_test 2 went
