@@ -2317,15 +2317,9 @@ typedef struct {
     uint32_t a[A_COUNT], d[A_COUNT]; /* values of the constant attributes; steps per pixel */
 } fxl__srow_t;
 
-/* fxl__sat32 and fxl__edge_step as always-inline copies for the 64-bit small set-up: in its
- * large function gcc's inlining limits left the shared ones out of line (a call per plane
- * and per row; measured), and forcing the shared ones would change the other paths' code. */
-FXL__INLINE int32_t fxl__wsat32(int64_t v)
-{
-    if ((uint64_t)v + ((uint64_t)1 << 31) < ((uint64_t)1 << 32))   /* -2^31 <= v < 2^31: one test */
-        return (int32_t)v;
-    return v > 0 ? INT32_MAX : INT32_MIN;
-}
+/* fxl__edge_step as an always-inline copy for the 64-bit small set-up: in its large function
+ * gcc's inlining limits left the shared one out of line (a call per row; measured), and
+ * forcing the shared one would change the other paths' code. */
 FXL__INLINE void fxl__wedge_step(fxl__edge_t *e)
 {
     int32_t x = e->x + e->q, err = e->err - e->r;
@@ -2341,32 +2335,29 @@ FXL__INLINE void fxl__wedge_step(fxl__edge_t *e)
 /* One attribute's plane as the general body builds it: gsx, gsy rounded half away from zero
  * (numerators below 2^45), the value at pixel centre (px, py) v0 + gsx (px SI + HI - X0) +
  * gsy (py SI + HI - Y0) with the rounding half, here at the row's left edge pixel (mx, my: its
- * offsets from vertex 0). A constant attribute has zero gradients there (half < the area). */
+ * offsets from vertex 0). An attribute that does not vary takes the same formulas, with no
+ * test of its own: zero numerators give zero gradients (half < the area) and acc = base.
+ * The step per pixel is the general body's (gsx SI + 2^(GF-1)) >> GF, without the product
+ * (SI divides 2^(GF-1), and |gsx|, up to 2^61 for slivers with no pixel centre, cannot
+ * overflow this way) and without its saturation to 32 bits, which cannot act on a pixel:
+ * the step is only ever multiplied by the distance between two pixel centres of one row that
+ * lie in the triangle (the span's pixels, the row's first pixel on screen, the segment ends
+ * of the subdivision mode; a one-pixel row adds it after its pixel), where the plane's values
+ * lie between its vertex values, so |step| <= their range + 1 < 2^31 (depth below 2^30,
+ * colours below 2^24, q at most 2^28): saturated or not, the same bits. */
 FXL__INLINE void fxl__wplane(fxl__srow_t *w, const int k, int32_t a0, int32_t a1, int32_t a2,
                              int64_t dx1, int64_t dy1, int64_t dx2, int64_t dy2, int64_t cross,
                              int64_t half, uint64_t mx, uint64_t my)
 {
     const int64_t d1 = (int64_t)a1 - a0, d2 = (int64_t)a2 - a0;
     const uint64_t base = ((uint64_t)(int64_t)a0 << FXL__GF) + ((uint64_t)1 << (FXL__GF - 1));
-    /* depth is nearly never constant: it takes the general case, which gives the same (zero
-     * numerators, a zero quotient since half < cross) */
-    if (k != A_Z && d1 == 0 && d2 == 0) {
-        w->acc[k] = base;
-        w->gx[k] = w->gy[k] = 0;
-        w->d[k] = 0;
-    } else {
-        const int64_t nx = d1 * dy2 - d2 * dy1, ny = d2 * dx1 - d1 * dx2;   /* < 2^45 */
-        const int64_t gsx = (nx * ((int64_t)1 << FXL__GF) + (nx >= 0 ? half : -half)) / cross;
-        const int64_t gsy = (ny * ((int64_t)1 << FXL__GF) + (ny >= 0 ? half : -half)) / cross;
-        w->gx[k] = (uint64_t)gsx * (uint64_t)FXL__SI;
-        w->gy[k] = (uint64_t)gsy * (uint64_t)FXL__SI;
-        w->acc[k] = base + (uint64_t)gsx * mx + (uint64_t)gsy * my;
-        /* the step (gsx SI + 2^(GF-1)) >> GF of the general body, saturated as there, without
-         * the product: SI divides 2^(GF-1), and |gsx| (up to 2^61 for slivers with no pixel
-         * centre) cannot overflow this way */
-        const int64_t dk = fxl__asr64(gsx + ((int64_t)1 << (FXL__GF - 1 - FXL__LSI)), FXL__GF - FXL__LSI);
-        w->d[k] = (uint32_t)fxl__wsat32(dk);
-    }
+    const int64_t nx = d1 * dy2 - d2 * dy1, ny = d2 * dx1 - d1 * dx2;   /* < 2^45 */
+    const int64_t gsx = (nx * ((int64_t)1 << FXL__GF) + (nx >= 0 ? half : -half)) / cross;
+    const int64_t gsy = (ny * ((int64_t)1 << FXL__GF) + (ny >= 0 ? half : -half)) / cross;
+    w->gx[k] = (uint64_t)gsx * (uint64_t)FXL__SI;
+    w->gy[k] = (uint64_t)gsy * (uint64_t)FXL__SI;
+    w->acc[k] = base + (uint64_t)gsx * mx + (uint64_t)gsy * my;
+    w->d[k] = (uint32_t)fxl__asr64(gsx + ((int64_t)1 << (FXL__GF - 1 - FXL__LSI)), FXL__GF - FXL__LSI);
 }
 
 /* The three vertices have one colour: r, g, b (and clip after them, masked off) compared as
