@@ -37,6 +37,13 @@ static inline int64_t fxl__shl64(int64_t v, unsigned s)
     return fxl__s64((uint64_t)v << s);
 }
 
+/* -v, with -Q16_MIN saturated to Q16_MAX as q16_abs does: the one negation that would
+ * overflow. */
+static inline q16_t fxl__neg_sat(q16_t v)
+{
+    return v == Q16_MIN ? Q16_MAX : -v;
+}
+
 /* |v| as unsigned; exact for INT32_MIN / INT64_MIN. */
 static inline uint32_t fxl__uabs32(int32_t v)
 {

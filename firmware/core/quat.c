@@ -49,7 +49,7 @@ q16_quat_t q16_quat_mul(q16_quat_t a, q16_quat_t b)
 
 q16_quat_t q16_quat_conjugate(q16_quat_t q)
 {
-    return fxl__quat(q.w, -q.x, -q.y, -q.z);
+    return fxl__quat(q.w, fxl__neg_sat(q.x), fxl__neg_sat(q.y), fxl__neg_sat(q.z));
 }
 
 q16_quat_t q16_quat_normalize(q16_quat_t q)

@@ -10,7 +10,10 @@ q16_vec3_t q16_vec3(q16_t x, q16_t y, q16_t z)
 }
 q16_vec3_t q16_vec3_add(q16_vec3_t a, q16_vec3_t b) { return q16_vec3(a.x + b.x, a.y + b.y, a.z + b.z); }
 q16_vec3_t q16_vec3_sub(q16_vec3_t a, q16_vec3_t b) { return q16_vec3(a.x - b.x, a.y - b.y, a.z - b.z); }
-q16_vec3_t q16_vec3_neg(q16_vec3_t a) { return q16_vec3(-a.x, -a.y, -a.z); }
+q16_vec3_t q16_vec3_neg(q16_vec3_t a)
+{
+    return q16_vec3(fxl__neg_sat(a.x), fxl__neg_sat(a.y), fxl__neg_sat(a.z));
+}
 
 q16_vec3_t q16_vec3_scale(q16_vec3_t a, q16_t s)
 {

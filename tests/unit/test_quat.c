@@ -125,6 +125,12 @@ static void test_mul_conjugate(void)
         q16_quat_t q = tq_rand_quat(ax, &ang), p = q16_quat_mul(q, q16_quat_conjugate(q));
         FXT_CHECK(abs(p.w - Q16_ONE) <= 2 && abs(p.x) <= 1 && abs(p.y) <= 1 && abs(p.z) <= 1);
     }
+    {   /* -(-32768) does not fit: it saturates (as q16_abs), it must not overflow */
+        q16_quat_t q, c;
+        q.w = Q16_MIN; q.x = Q16_MIN; q.y = Q16_MAX; q.z = -1;
+        c = q16_quat_conjugate(q);
+        FXT_CHECK(c.w == Q16_MIN && c.x == Q16_MAX && c.y == -Q16_MAX && c.z == 1);
+    }
     tq_row_check(r);
 }
 

@@ -226,6 +226,10 @@ static void test_linear(void)
             FXT_CHECK(r4.w == tq_round_shift((int64_t)a4.w * s, 16));
         }
     }
+    {   /* -(-32768) does not fit: it saturates (as q16_abs), it must not overflow */
+        q16_vec3_t r = q16_vec3_neg(q16_vec3(Q16_MIN, Q16_MAX, -1));
+        FXT_CHECK(r.x == Q16_MAX && r.y == -Q16_MAX && r.z == 1);
+    }
 }
 
 int main(int argc, char **argv)

@@ -9,7 +9,7 @@ typedef struct { q16_t w, x, y, z; } q16_quat_t;
 q16_quat_t q16_quat_identity(void);
 q16_quat_t q16_quat_from_axis_angle(q16_vec3_t axis, q16_angle_t a);
 q16_quat_t q16_quat_mul(q16_quat_t a, q16_quat_t b);    /* a then... : a * b, b acts first */
-q16_quat_t q16_quat_conjugate(q16_quat_t q);
+q16_quat_t q16_quat_conjugate(q16_quat_t q);                /* -(-32768) saturates to Q16_MAX */
 q16_quat_t q16_quat_normalize(q16_quat_t q);                /* zero gives identity */
 /* q must be unit; v within +-8192 (2 (u x v) must fit). Saturates beyond that. */
 q16_vec3_t q16_quat_rotate(q16_quat_t q, q16_vec3_t v);

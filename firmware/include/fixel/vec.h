@@ -11,7 +11,7 @@ q16_vec3_t q16_vec3(q16_t x, q16_t y, q16_t z);
 q16_vec3_t q16_vec3_add(q16_vec3_t a, q16_vec3_t b);
 q16_vec3_t q16_vec3_sub(q16_vec3_t a, q16_vec3_t b);
 q16_vec3_t q16_vec3_scale(q16_vec3_t a, q16_t s);
-q16_vec3_t q16_vec3_neg(q16_vec3_t a);
+q16_vec3_t q16_vec3_neg(q16_vec3_t a);                  /* -(-32768) saturates to Q16_MAX */
 q16_t      q16_vec3_dot(q16_vec3_t a, q16_vec3_t b);   /* saturates */
 q16_vec3_t q16_vec3_cross(q16_vec3_t a, q16_vec3_t b);
 q16_t      q16_vec3_length(q16_vec3_t a);              /* exact for any input, saturates */
