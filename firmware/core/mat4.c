@@ -168,7 +168,9 @@ int q16_mat4_perspective(q16_mat4_t *out, q16_angle_t fovy, q16_t aspect, q16_t 
      * and far of any size in range give no intermediate overflow. */
     bad |= fxl__div_round(fxl__shl64(fa + n, 16), n - fa, &a22);
     bad |= fxl__div_round(fxl__shl64(fxl__mul64(znear, zfar), 1), n - fa, &a23);
-    if (bad || f == Q16_MAX)
+    /* f or f / aspect rounded to zero (fovy within ~2^-16 rad of a half turn, or a huge
+     * aspect) would flatten every point onto one line or point: not a projection. */
+    if (bad || f == Q16_MAX || sx == 0)
         return -1;
     out->m[0] = sx;
     out->m[5] = f;

@@ -328,6 +328,13 @@ static void test_projections(void)
     FXT_CHECK(q16_mat4_perspective(&m, Q16_DEG(60), Q16_ONE, 0, Q16(10)) == -1);
     FXT_CHECK(q16_mat4_perspective(&m, Q16_DEG(60), Q16_ONE, Q16(10), Q16(10)) == -1);
     FXT_CHECK(q16_mat4_perspective(&m, Q16_DEG(60), 1, Q16(1), Q16(10)) == -1);   /* m00 too big */
+    /* cot(fovy / 2) (/ aspect) rounding to 0 would flatten the scene: refused, not built */
+    FXT_CHECK(q16_mat4_perspective(&m, Q16_TURN_HALF - 1, Q16_ONE, Q16(1), Q16(10)) == -1 &&
+              tm_is_identity(&m));
+    FXT_CHECK(q16_mat4_perspective(&m, Q16_DEG(170), Q16(30000), Q16(1), Q16(10)) == -1 &&
+              tm_is_identity(&m));
+    FXT_CHECK(q16_mat4_perspective(&m, Q16_DEG(179.99), Q16_ONE, Q16(1), Q16(10)) == 0 &&
+              m.m[0] > 0 && m.m[5] > 0);
     FXT_CHECK(q16_mat4_ortho(&m, Q16(1), Q16(1), 0, Q16(1), 0, Q16(1)) == -1 && tm_is_identity(&m));
     FXT_CHECK(q16_mat4_ortho(&m, 0, Q16(1), 0, Q16(1), Q16(2), Q16(1)) == -1);
     tq_row_check(rp);

@@ -35,7 +35,8 @@ int  q16_mat4_look_at(q16_mat4_t *out, q16_vec3_t eye, q16_vec3_t target, q16_ve
 /* Projection as gluPerspective / glOrtho: GL clip space, near maps to z_ndc = -1 and far to +1.
  * Return 0, or -1 (out = identity) on invalid arguments (perspective: fovy not in (0, half
  * turn), aspect <= 0, near <= 0, far <= near; ortho: zero or negative extents) or when an
- * element does not fit q16. Every element is computed from the raw arguments in 64 bits and
+ * element does not fit q16 (perspective: also when cot(fovy / 2) / aspect rounds to 0,
+ * which a fovy within ~2^-16 rad of the half turn does). Every element is computed from the raw arguments in 64 bits and
  * rounded once, so any near:far ratio that fits q16 (1:10^5 and beyond) builds. */
 int  q16_mat4_perspective(q16_mat4_t *out, q16_angle_t fovy, q16_t aspect, q16_t znear, q16_t zfar);
 int  q16_mat4_ortho(q16_mat4_t *out, q16_t left, q16_t right, q16_t bottom, q16_t top,
