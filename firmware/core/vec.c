@@ -1,4 +1,5 @@
-/* vec3 and vec4. Dot products and lengths use exact 64-bit products and round once. */
+/* vec3 and vec4. Dot products and lengths use exact 64-bit products and round once; the
+ * component-wise operations saturate like the q16 _sat forms. */
 #include "fixel/vec.h"
 #include "q16_internal.h"
 
@@ -8,8 +9,14 @@ q16_vec3_t q16_vec3(q16_t x, q16_t y, q16_t z)
     v.x = x; v.y = y; v.z = z;
     return v;
 }
-q16_vec3_t q16_vec3_add(q16_vec3_t a, q16_vec3_t b) { return q16_vec3(a.x + b.x, a.y + b.y, a.z + b.z); }
-q16_vec3_t q16_vec3_sub(q16_vec3_t a, q16_vec3_t b) { return q16_vec3(a.x - b.x, a.y - b.y, a.z - b.z); }
+q16_vec3_t q16_vec3_add(q16_vec3_t a, q16_vec3_t b)
+{
+    return q16_vec3(q16_add_sat(a.x, b.x), q16_add_sat(a.y, b.y), q16_add_sat(a.z, b.z));
+}
+q16_vec3_t q16_vec3_sub(q16_vec3_t a, q16_vec3_t b)
+{
+    return q16_vec3(q16_sub_sat(a.x, b.x), q16_sub_sat(a.y, b.y), q16_sub_sat(a.z, b.z));
+}
 q16_vec3_t q16_vec3_neg(q16_vec3_t a)
 {
     return q16_vec3(fxl__neg_sat(a.x), fxl__neg_sat(a.y), fxl__neg_sat(a.z));
@@ -17,7 +24,7 @@ q16_vec3_t q16_vec3_neg(q16_vec3_t a)
 
 q16_vec3_t q16_vec3_scale(q16_vec3_t a, q16_t s)
 {
-    return q16_vec3(q16_mul(a.x, s), q16_mul(a.y, s), q16_mul(a.z, s));
+    return q16_vec3(q16_mul_sat(a.x, s), q16_mul_sat(a.y, s), q16_mul_sat(a.z, s));
 }
 
 q16_t q16_vec3_dot(q16_vec3_t a, q16_vec3_t b)
@@ -128,15 +135,18 @@ q16_vec4_t q16_vec4(q16_t x, q16_t y, q16_t z, q16_t w)
 }
 q16_vec4_t q16_vec4_add(q16_vec4_t a, q16_vec4_t b)
 {
-    return q16_vec4(a.x + b.x, a.y + b.y, a.z + b.z, a.w + b.w);
+    return q16_vec4(q16_add_sat(a.x, b.x), q16_add_sat(a.y, b.y), q16_add_sat(a.z, b.z),
+                    q16_add_sat(a.w, b.w));
 }
 q16_vec4_t q16_vec4_sub(q16_vec4_t a, q16_vec4_t b)
 {
-    return q16_vec4(a.x - b.x, a.y - b.y, a.z - b.z, a.w - b.w);
+    return q16_vec4(q16_sub_sat(a.x, b.x), q16_sub_sat(a.y, b.y), q16_sub_sat(a.z, b.z),
+                    q16_sub_sat(a.w, b.w));
 }
 q16_vec4_t q16_vec4_scale(q16_vec4_t a, q16_t s)
 {
-    return q16_vec4(q16_mul(a.x, s), q16_mul(a.y, s), q16_mul(a.z, s), q16_mul(a.w, s));
+    return q16_vec4(q16_mul_sat(a.x, s), q16_mul_sat(a.y, s), q16_mul_sat(a.z, s),
+                    q16_mul_sat(a.w, s));
 }
 
 q16_t q16_vec4_dot(q16_vec4_t a, q16_vec4_t b)

@@ -230,6 +230,26 @@ static void test_linear(void)
         q16_vec3_t r = q16_vec3_neg(q16_vec3(Q16_MIN, Q16_MAX, -1));
         FXT_CHECK(r.x == Q16_MAX && r.y == -Q16_MAX && r.z == 1);
     }
+    {   /* results beyond the q16 range saturate per component; in range they are exact */
+        q16_vec3_t a = q16_vec3(Q16_MAX, Q16_MIN, Q16(20000)), b = q16_vec3(1, -1, Q16(-20000)), r;
+        q16_vec4_t a4 = q16_vec4(Q16_MAX, Q16_MIN, Q16(20000), 5), r4;
+        r = q16_vec3_add(a, b);
+        FXT_CHECK(r.x == Q16_MAX && r.y == Q16_MIN && r.z == 0);
+        r = q16_vec3_sub(a, b);
+        FXT_CHECK(r.x == Q16_MAX - 1 && r.y == Q16_MIN + 1 && r.z == Q16_MAX);
+        r = q16_vec3_sub(b, a);
+        FXT_CHECK(r.x == -Q16_MAX + 1 && r.y == Q16_MAX && r.z == Q16_MIN);
+        r = q16_vec3_scale(a, Q16(2));
+        FXT_CHECK(r.x == Q16_MAX && r.y == Q16_MIN && r.z == Q16_MAX);
+        r = q16_vec3_scale(a, Q16(-1.5));
+        FXT_CHECK(r.x == Q16_MIN && r.y == Q16_MAX && r.z == Q16(-30000));
+        r4 = q16_vec4_add(a4, q16_vec4(1, -1, Q16(20000), -5));
+        FXT_CHECK(r4.x == Q16_MAX && r4.y == Q16_MIN && r4.z == Q16_MAX && r4.w == 0);
+        r4 = q16_vec4_sub(a4, q16_vec4(-1, 1, Q16(-20000), 5));
+        FXT_CHECK(r4.x == Q16_MAX && r4.y == Q16_MIN && r4.z == Q16_MAX && r4.w == 0);
+        r4 = q16_vec4_scale(a4, Q16(2));
+        FXT_CHECK(r4.x == Q16_MAX && r4.y == Q16_MIN && r4.z == Q16_MAX && r4.w == 10);
+    }
 }
 
 int main(int argc, char **argv)

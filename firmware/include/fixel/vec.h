@@ -1,4 +1,6 @@
-/* vec3 and vec4 of Q16.16. Dot products accumulate exact 64-bit products and round once. */
+/* vec3 and vec4 of Q16.16. Dot products accumulate exact 64-bit products and round once.
+ * add, sub, neg and scale work per component and saturate to [Q16_MIN, Q16_MAX] (scale
+ * rounds as q16_mul); they never wrap, whatever the input. */
 #ifndef FIXEL_VEC_H
 #define FIXEL_VEC_H
 
