@@ -69,6 +69,22 @@ static q16_t ray_round16(int64_t v)   /* Q32 -> Q16, nearest, ties away, saturat
     return ray_sat(v < 0 ? -(int64_t)m : (int64_t)m);
 }
 
+static int64_t ray_round64(int64_t v)   /* Q32 -> Q16, nearest, ties away, not saturated */
+{
+    uint64_t m = (ray_uabs(v) + 0x8000u) >> 16;
+    return v < 0 ? -(int64_t)m : (int64_t)m;
+}
+
+/* o - round(s u / 2^16) for |s| < 2^33 (Q16) and |u| <= 2^17: s splits into two halves
+ * that fit the 32x32 product, as q16_mul64 needs. Saturated, which only shortens the
+ * component: a distance from it is never longer than the true one. */
+static q16_t ray_perp(q16_t o, int64_t s, q16_t u)
+{
+    int32_t hi = (int32_t)(s / 65536), lo = (int32_t)(s - (int64_t)hi * 65536);
+    int64_t p = RAY_MUL(hi, u) * 65536 + RAY_MUL(lo, u);   /* s u, Q32, < 2^50 */
+    return ray_sat((int64_t)o - ray_round64(p));
+}
+
 static q16_t ray_comp(q16_vec3_t v, unsigned k)
 {
     return k == 0 ? v.x : k == 1 ? v.y : v.z;
@@ -121,7 +137,8 @@ int q16_ray_sphere(const q16_ray_t *r, q16_vec3_t c, q16_t radius, q16_t *t_near
 {
     const q16_t lim = Q16(16384);
     q16_vec3_t oc, u, perp;
-    q16_t len, s, dist, margin, inf, reach, tn;
+    q16_t len, dist, margin, inf, reach, tn;
+    int64_t s;
     if (radius < 0 || !ray_in_range(r->o, lim) || !ray_in_range(c, lim))
         return 0;
     oc = q16_vec3_sub(c, r->o);
@@ -129,10 +146,12 @@ int q16_ray_sphere(const q16_ray_t *r, q16_vec3_t c, q16_t radius, q16_t *t_near
     if (len == 0)
         return 0;
     u = q16_vec3_normalize(r->d);            /* within 2 ulp of unit */
-    s = q16_vec3_dot(u, oc);                 /* distance of the closest point along u */
-    perp.x = q16_sub(oc.x, q16_mul(s, u.x));
-    perp.y = q16_sub(oc.y, q16_mul(s, u.y));
-    perp.z = q16_sub(oc.z, q16_mul(s, u.z));
+    /* Distance of the closest point along u, unsaturated: |oc| reaches 32768 sqrt 3, and
+     * a saturated s would put the closest point short of the centre and reject a hit. */
+    s = ray_round64(ray_dot64(u, oc));
+    perp.x = ray_perp(oc.x, s, u.x);
+    perp.y = ray_perp(oc.y, s, u.y);
+    perp.z = ray_perp(oc.z, s, u.z);
     dist = q16_vec3_length(perp);
     /* Rounding of u (2 ulp per component, relative 2^-15) moves s and perp by at most
      * about 6 |oc| 2^-16 plus a few ulp: a margin of |oc|_inf / 2^12 + 8 ulp covers it. */
@@ -141,12 +160,12 @@ int q16_ray_sphere(const q16_ray_t *r, q16_vec3_t c, q16_t radius, q16_t *t_near
     reach = q16_add_sat(radius, margin);
     if (dist > reach)
         return 0;
-    if (q16_add_sat(s, reach) < 0)
+    if (s + reach < 0)
         return 0;   /* wholly behind the origin */
     if (t_near) {
         /* Entry along u is at least s - radius - margin; in units of d divide by |d|. */
-        q16_t e = q16_sub_sat(s, reach);
-        if (e <= 0 || !ray_div_q16((int64_t)e * 65536, (int64_t)len * 65536, &tn))
+        int64_t e = s - reach;
+        if (e <= 0 || !ray_div_q16(e * 65536, (int64_t)len * 65536, &tn))
             tn = e <= 0 ? 0 : Q16_MAX;
         *t_near = tn;
     }

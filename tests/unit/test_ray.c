@@ -144,6 +144,21 @@ static void test_sphere_conservative(void)
     printf("  sphere: %d misses rejected, %d misses let through (conservative margin)\n",
            rejected, accepted_miss);
     FXT_CHECK(rejected > 10 * accepted_miss);
+    {   /* origin and centre in range but 51962 apart along the diagonal: the distance along
+         * the ray does not fit q16, and the ray still goes through the centre */
+        q16_ray_t r;
+        q16_t tn = -1;
+        r.o = qv(-15000, -15000, -15000);
+        r.d = qv(1, 1, 1);
+        FXT_CHECK(q16_ray_sphere(&r, qv(15000, 15000, 15000), to_q16(1), &tn) == 1);
+        FXT_CHECK(tn == Q16_MAX || from_q16(tn) <= 30000 - 1 / sqrt(3.0));
+        r.d = qv(-1, -1, -1);   /* behind the origin */
+        FXT_CHECK(q16_ray_sphere(&r, qv(15000, 15000, 15000), to_q16(1), &tn) == 0);
+        /* the closest point is 40000 off the ray on x: a certain miss, and no overflow */
+        r.o = qv(-15000, 15000, 15000);
+        r.d = qv(1, 1, 1);
+        FXT_CHECK(q16_ray_sphere(&r, qv(15000, -15000, -15000), to_q16(1), &tn) == 0);
+    }
 }
 
 static void test_triangle_basic(void)
