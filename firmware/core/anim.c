@@ -1,5 +1,6 @@
 /* Keyframe sampling (see anim.h). */
 #include "fixel/anim.h"
+#include "q16_internal.h"
 
 void fxl_track_sample(const fxl_track_t *track, q16_t time, fxl_interp_t mode, fxl_pose_t *out)
 {
@@ -36,8 +37,10 @@ void fxl_track_sample(const fxl_track_t *track, q16_t time, fxl_interp_t mode, f
         out->pos = k[lo].pos;
         return;
     }
-    /* The fraction is in [0, 1): the span is positive and at most 2^31 - 1 ulp. */
-    f = q16_div(q16_sub_sat(time, k[lo].time), q16_sub_sat(k[hi].time, k[lo].time));
+    /* The fraction is in [0, 1]. Both differences are formed in 64 bits: keys at -20000 and
+     * 20000 s are 40000 s apart, more than q16 holds, and a saturated span skews f. */
+    fxl__div_round(fxl__shl64((int64_t)time - k[lo].time, 16),
+                   (int64_t)k[hi].time - k[lo].time, &f);   /* 0 < span < 2^32 */
     out->rot = mode == FXL_INTERP_SLERP ? q16_quat_slerp(k[lo].rot, k[hi].rot, f)
                                         : q16_quat_nlerp(k[lo].rot, k[hi].rot, f);
     out->pos = q16_vec3_lerp(k[lo].pos, k[hi].pos, f);

@@ -305,6 +305,14 @@ static void test_sample_keys(void)
     FXT_CHECK_EQ_I(p.rot.w, Q16_ONE);
     fxl_track_sample(&tr, Q16(10), FXL_INTERP_NLERP, &p);
     FXT_CHECK_EQ_I(p.pos.y, Q16(4));
+    /* two keys 40000 s apart (more than q16 holds): halfway between them is halfway */
+    keys[0].time = Q16(-20000); keys[1].time = Q16(20000); tr.count = 2;
+    fxl_track_sample(&tr, 0, FXL_INTERP_NLERP, &p);
+    FXT_CHECK_EQ_I(p.pos.x, Q16(1));
+    fxl_track_sample(&tr, Q16(10000), FXL_INTERP_SLERP, &p);
+    FXT_CHECK_EQ_I(p.pos.x, Q16(1.5));
+    FXT_CHECK(abs(p.rot.w - to_q16(cos(PI / 4 * 0.75))) <= 4);
+    tr.count = 3; keys[0].time = 0; keys[1].time = Q16(1);
     keys[2].time = Q16(1);   /* not increasing */
     FXT_CHECK(fxl_track_check(&tr) == FXL_SKIN_ERR_ARG);
 }
