@@ -90,6 +90,7 @@ q16_quat_t q16_quat_slerp(q16_quat_t a, q16_quat_t b, q16_t t)
 {
     q16_t d = fxl__qdot(a, b), s, wa, wb, sa, sb;
     q16_angle_t th;
+    int64_t pt;
     if (d < 0) {
         b = fxl__quat(-b.w, -b.x, -b.y, -b.z);
         d = -d;
@@ -102,8 +103,11 @@ q16_quat_t q16_quat_slerp(q16_quat_t a, q16_quat_t b, q16_t t)
         d = Q16_ONE;
     s = q16_sqrt(Q16_ONE - q16_mul(d, d));                     /* sin(theta) */
     th = q16_angle_from_rad(q16_atan2(s, d));                  /* theta <= quarter turn */
-    sa = q16_sin((q16_angle_t)(fxl__umul64(th, (uint32_t)(Q16_ONE - t)) >> 16));
-    sb = q16_sin((q16_angle_t)(fxl__umul64(th, (uint32_t)t) >> 16));
+    /* theta t and theta (1 - t) = theta + (-theta t), each floored, as signed binary angles:
+     * a t outside [0, 1] extrapolates along the same arc (sin of a negative angle). */
+    pt = fxl__mul64((int32_t)th, t);
+    sa = q16_sin((q16_angle_t)(uint64_t)((int64_t)th + fxl__asr64(-pt, 16)));
+    sb = q16_sin((q16_angle_t)(uint64_t)fxl__asr64(pt, 16));
     wa = q16_div(sa, s);
     wb = q16_div(sb, s);
     {

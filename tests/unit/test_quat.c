@@ -286,6 +286,35 @@ static void test_interp(void)
         FXT_CHECK(tqd_err(s, tqd_of(b)) <= 2 || tqd_err(s, tqd_of(q16_quat_conjugate(q16_quat_conjugate(b)))) <= 2 ||
                   (abs(s.w + b.w) <= 2 && abs(s.x + b.x) <= 2 && abs(s.y + b.y) <= 2 && abs(s.z + b.z) <= 2));
     }
+    {   /* t outside [0, 1] extrapolates along the arc at the same angular speed */
+        static const double ts[] = { -1.0, -0.5, -0.125, 1.125, 1.5, 2.0 };
+        int k, j;
+        for (k = 0; k < 200; k++) {
+            double ax[3], ang, dot, th;
+            q16_quat_t a = tq_rand_quat(ax, &ang), b = tq_rand_quat(ax, &ang);
+            tqd da = tqd_of(a), db = tqd_of(b), ds;
+            double la = sqrt(da.w * da.w + da.x * da.x + da.y * da.y + da.z * da.z);
+            double lb = sqrt(db.w * db.w + db.x * db.x + db.y * db.y + db.z * db.z);
+            da.w /= la; da.x /= la; da.y /= la; da.z /= la;
+            db.w /= lb; db.x /= lb; db.y /= lb; db.z /= lb;
+            dot = da.w * db.w + da.x * db.x + da.y * db.y + da.z * db.z;
+            if (dot < 0) {
+                db.w = -db.w; db.x = -db.x; db.y = -db.y; db.z = -db.z;
+                dot = -dot;
+            }
+            if (dot > 0.999 || dot < 0.001)
+                continue;
+            th = acos(dot);
+            for (j = 0; j < 6; j++) {
+                q16_t qt = (q16_t)(ts[j] * 65536);
+                double wa = sin((1 - ts[j]) * th) / sin(th), wb = sin(ts[j] * th) / sin(th);
+                q16_quat_t s = q16_quat_slerp(a, b, qt);
+                ds.w = wa * da.w + wb * db.w; ds.x = wa * da.x + wb * db.x;
+                ds.y = wa * da.y + wb * db.y; ds.z = wa * da.z + wb * db.z;
+                FXT_CHECK_MSG(tqd_err(s, ds) <= 8, "slerp t = %g: %g ulp", ts[j], tqd_err(s, ds));
+            }
+        }
+    }
     tq_row_check(rs);
     tq_row_check(rl);
 }
