@@ -29,28 +29,34 @@ void hal_bus_ready(hal_bus_t *bus)
     }
 }
 
-void hal_bus_wait(hal_bus_t *bus)
+int hal_bus_wait(hal_bus_t *bus)
 {
     while (bus->busy) {
-        if (bus->ops->idle)
-            bus->ops->idle(bus->ctx);
+        if (bus->ops->idle && bus->ops->idle(bus->ctx)) {
+            /* The bus gave up and stopped the transfer, so no hal_bus_ready will come for
+             * it: complete it here (busy cleared, on_done if it ended a flush). */
+            hal_bus_ready(bus);
+            return HAL_BUS_ETIMEDOUT;
+        }
     }
+    return HAL_BUS_OK;
 }
 
 int hal_bus_cmd(hal_bus_t *bus, const uint8_t *bytes, uint32_t n)
 {
-    hal_bus_wait(bus);
-    return bus->ops->cmd(bus->ctx, bytes, n);
+    int rc = hal_bus_wait(bus);
+    return rc != HAL_BUS_OK ? rc : bus->ops->cmd(bus->ctx, bytes, n);
 }
 
 int hal_bus_data(hal_bus_t *bus, const uint8_t *bytes, uint32_t n, int last)
 {
-    int rc;
-    hal_bus_wait(bus);
-    if (n == 0) {
+    int rc = hal_bus_wait(bus);
+    if (rc != HAL_BUS_OK || n == 0) {
+        /* Nothing to send, or the previous transfer timed out and this one is not started:
+         * a flush that ends here completes now. */
         if (last && bus->on_done)
             bus->on_done(bus->on_done_user);
-        return HAL_BUS_OK;
+        return rc;
     }
     bus->notify = (uint8_t)(last != 0);
     bus->busy = 1;

@@ -51,7 +51,8 @@ int dcs_command(dcs_panel_t *p, uint8_t cmd, const uint8_t *params, uint32_t n)
     int rc = hal_bus_cmd(p->bus, &cmd, 1);
     if (rc == HAL_BUS_OK && n > 0) {
         rc = hal_bus_data(p->bus, params, n, 0);
-        hal_bus_wait(p->bus); /* params may live on the caller's stack */
+        if (rc == HAL_BUS_OK)
+            rc = hal_bus_wait(p->bus); /* params may live on the caller's stack */
     }
     if (rc == HAL_BUS_OK)
         p->bytes_sent += 1u + n;
@@ -168,6 +169,9 @@ int dcs_flush_start(dcs_panel_t *p, const fxl_rect_t *rect, const uint8_t *pixel
 void dcs_flush(void *user, const fxl_rect_t *rect, const uint8_t *pixels, uint32_t stride)
 {
     dcs_panel_t *p = (dcs_panel_t *)user;
-    (void)dcs_flush_start(p, rect, pixels, stride);
-    hal_bus_wait(p->bus);
+    /* A failed flush_start counted itself and left the bus idle; a last transfer that then
+     * times out is an error too. */
+    if (dcs_flush_start(p, rect, pixels, stride) == HAL_BUS_OK &&
+        hal_bus_wait(p->bus) != HAL_BUS_OK)
+        p->errors++;
 }

@@ -85,7 +85,7 @@ int ssd0323_flush_start(ssd0323_t *oled, const fxl_rect_t *rect, const uint8_t *
         oled->rejected++;
         return hal_bus_data(bus, NULL, 0, 1);
     }
-    hal_bus_wait(bus);
+    /* cmd() is blocking, so cmd[] is free; hal_bus_cmd waits for the previous flush. */
     oled->cmd[0] = 0x15;
     oled->cmd[1] = (uint8_t)c0;
     oled->cmd[2] = (uint8_t)c1;
@@ -111,6 +111,7 @@ int ssd0323_flush_start(ssd0323_t *oled, const fxl_rect_t *rect, const uint8_t *
 void ssd0323_flush(void *user, const fxl_rect_t *rect, const uint8_t *pixels, uint32_t stride)
 {
     ssd0323_t *oled = (ssd0323_t *)user;
-    (void)ssd0323_flush_start(oled, rect, pixels, stride);
-    hal_bus_wait(oled->bus);
+    if (ssd0323_flush_start(oled, rect, pixels, stride) == HAL_BUS_OK &&
+        hal_bus_wait(oled->bus) != HAL_BUS_OK)
+        oled->errors++;   /* the last transfer timed out */
 }

@@ -106,8 +106,8 @@ int ssd1306_flush_start(ssd1306_t *oled, const fxl_rect_t *rect, const uint8_t *
     oled->flushes++;
     col = oled->col_offset + (uint32_t)x0;   /* the glass starts at column col_offset */
     for (p = p0; p < p1; p++) {
-        /* hal_bus_cmd waits for the previous page's data, so cmd[] can be reused. */
-        hal_bus_wait(bus);
+        /* cmd() is blocking, so cmd[] is free again; hal_bus_cmd waits for the previous
+         * page's data (a timeout there ends the flush like a bus error). */
         oled->cmd[0] = (uint8_t)(0xB0u + (uint32_t)p);
         oled->cmd[1] = (uint8_t)(col & 15u);
         oled->cmd[2] = (uint8_t)(0x10u | (col >> 4));
@@ -125,6 +125,7 @@ int ssd1306_flush_start(ssd1306_t *oled, const fxl_rect_t *rect, const uint8_t *
 void ssd1306_flush(void *user, const fxl_rect_t *rect, const uint8_t *pixels, uint32_t stride)
 {
     ssd1306_t *oled = (ssd1306_t *)user;
-    (void)ssd1306_flush_start(oled, rect, pixels, stride);
-    hal_bus_wait(oled->bus);
+    if (ssd1306_flush_start(oled, rect, pixels, stride) == HAL_BUS_OK &&
+        hal_bus_wait(oled->bus) != HAL_BUS_OK)
+        oled->errors++;   /* the last page timed out */
 }

@@ -1,7 +1,10 @@
 /* A hal_bus for tests: forwards command and data bytes to a controller model and counts
  * them. In async mode a data transfer completes only when the driver waits (the bus's idle
  * hook), and its bytes reach the model only then, the way a DMA engine reads the buffer
- * later: a driver that reuses a buffer too early shows up as a wrong panel image. */
+ * later: a driver that reuses a buffer too early shows up as a wrong panel image.
+ * A stuck bus (stuck != 0) never completes a data transfer, like a DMA whose completion
+ * interrupt does not come; its idle hook gives up after give_up_after calls (0: never).
+ * stuck_from (from 1, 0: off) sets stuck when that data transfer starts. */
 #ifndef FAKE_BUS_H
 #define FAKE_BUS_H
 
@@ -22,6 +25,8 @@ typedef struct fake_bus {
     uint32_t pending_n;
     uint32_t cmd_bytes, data_bytes, data_calls, delays_ms, done_calls;
     uint32_t calls, fail_at;   /* cmd and data calls; the one numbered fail_at (from 1) fails */
+    int stuck;
+    uint32_t stuck_from, give_up_after, idle_calls, gave_up;
 } fake_bus_t;
 
 /* The call numbered fail_at fails (nothing reaches the model), as a bus error would. */
@@ -60,19 +65,30 @@ static int fake_bus_data(void *ctx, const uint8_t *b, uint32_t n)
     fake_bus_t *f = (fake_bus_t *)ctx;
     if (fake_bus_fails(f))
         return HAL_BUS_EIO;
-    f->data_calls++;
+    if (++f->data_calls == f->stuck_from)
+        f->stuck = 1;
     f->pending = b;
     f->pending_n = n;
-    if (!f->async)
+    if (!f->async && !f->stuck)
         fake_bus_complete(f);
     return HAL_BUS_OK;
 }
 
-static void fake_bus_idle(void *ctx)
+static int fake_bus_idle(void *ctx)
 {
     fake_bus_t *f = (fake_bus_t *)ctx;
+    if (f->stuck) {
+        if (f->give_up_after == 0 || ++f->idle_calls < f->give_up_after)
+            return 0;
+        f->idle_calls = 0;     /* stop the transfer: its bytes never arrive */
+        f->pending = NULL;
+        f->pending_n = 0;
+        f->gave_up++;
+        return 1;
+    }
     if (f->pending_n)
         fake_bus_complete(f);
+    return 0;
 }
 
 static void fake_bus_delay(void *ctx, uint32_t ms)

@@ -879,6 +879,161 @@ static void ssd0323_error_case(int async)
 static void test_ssd0323_bus_error_ends_flush(void) { ssd0323_error_case(0); }
 static void test_ssd0323_bus_error_ends_flush_async(void) { ssd0323_error_case(1); }
 
+/* ------------------------------------------------------------------ stuck transfers */
+
+/* A data transfer whose completion never comes (a DMA channel set up wrong, a panel gone from a
+ * bus with flow control) used to hang the device in hal_bus_wait for ever. The bus's idle hook
+ * gives up (here after 5 calls): the wait ends with HAL_BUS_ETIMEDOUT, the transfer is
+ * completed in the bus's place (busy cleared, on_done once for a flush it ended), nothing more
+ * is sent, and once the wire works again so do the next transfers. */
+static void test_bus_wait_gives_up_on_a_stuck_transfer(void)
+{
+    static dcs_model_t m;
+    static const uint8_t px[8] = {1, 2, 3, 4, 5, 6, 7, 8}, nop = 0x00;
+    fake_bus_t bus;
+    dcs_model_init(&m, 240, 320);
+    fake_bus_init(&bus, &m, dcs_model_cmd, dcs_model_data, dcs_model_delay, 0);
+    bus.stuck = 1;
+    bus.give_up_after = 5;
+    /* the flush's last transfer is stuck: the next command's wait gives up and completes it */
+    FXT_CHECK_EQ_I(hal_bus_data(&bus.bus, px, 4, 1), HAL_BUS_OK);
+    FXT_CHECK_EQ_I(bus.bus.busy, 1);
+    FXT_CHECK_EQ_I(bus.done_calls, 0);
+    FXT_CHECK_EQ_I(hal_bus_cmd(&bus.bus, &nop, 1), HAL_BUS_ETIMEDOUT);
+    FXT_CHECK_EQ_I(bus.gave_up, 1);
+    FXT_CHECK_EQ_I(bus.bus.busy, 0);
+    FXT_CHECK_EQ_I(bus.done_calls, 1);
+    FXT_CHECK_EQ_I(bus.cmd_bytes + bus.data_bytes, 0);   /* the command was not sent */
+    /* a middle transfer is stuck: the last one is not started, the flush completes once */
+    fake_bus_reset_counts(&bus);
+    FXT_CHECK_EQ_I(hal_bus_data(&bus.bus, px, 4, 0), HAL_BUS_OK);
+    FXT_CHECK_EQ_I(hal_bus_data(&bus.bus, px + 4, 4, 1), HAL_BUS_ETIMEDOUT);
+    FXT_CHECK_EQ_I(bus.done_calls, 1);
+    FXT_CHECK_EQ_I(bus.data_calls, 1);
+    FXT_CHECK_EQ_I(bus.bus.busy, 0);
+    /* rows a stride apart: row 0 is stuck, row 1 is not started, the flush completes once */
+    fake_bus_reset_counts(&bus);
+    FXT_CHECK_EQ_I(hal_bus_data_rows(&bus.bus, band, 4, 3, 64), HAL_BUS_ETIMEDOUT);
+    FXT_CHECK_EQ_I(bus.done_calls, 1);
+    FXT_CHECK_EQ_I(bus.data_calls, 1);
+    FXT_CHECK_EQ_I(bus.gave_up, 3);
+    /* the wire works again: the next transfers go out and complete as before */
+    bus.stuck = 0;
+    fake_bus_reset_counts(&bus);
+    FXT_CHECK_EQ_I(hal_bus_cmd(&bus.bus, &nop, 1), HAL_BUS_OK);
+    FXT_CHECK_EQ_I(hal_bus_data_rows(&bus.bus, band, 4, 3, 64), HAL_BUS_OK);
+    FXT_CHECK_EQ_I(bus.done_calls, 1);
+    FXT_CHECK_EQ_I(bus.cmd_bytes + bus.data_bytes, 1u + 3u * 4u);
+    FXT_CHECK_EQ_I(bus.gave_up, 3);
+}
+
+/* Every driver passes the timeout on from each place it waits: its init sequence returns
+ * HAL_BUS_ETIMEDOUT (the board then reports the panel as failed, FAULT_RECORD mode bit 1),
+ * and a flush ends, counted in errors, completed once, with the bus free for the next one. */
+static void test_drivers_report_a_stuck_bus(void)
+{
+    static dcs_model_t dm;
+    static ssd1306_model_t sm;
+    static ssd0323_model_t gm;
+    static uint8_t scratch[16];
+    fake_bus_t bus;
+    st7789_t lcd;
+    st7789_config_t cfg;
+    ssd1306_t s1306;
+    ssd1306_config_t scfg;
+    ssd0323_t s0323;
+    fxl_rect_t r = {10, 20, 6, 3}, pages = {0, 16, 128, 16}, gr = {8, 10, 8, 3};
+    uint32_t le;
+
+    for (le = 0; le < 2; le++) {
+        dcs_model_init(&dm, 240, 320);
+        fake_bus_init(&bus, &dm, dcs_model_cmd, dcs_model_data, dcs_model_delay, 1);
+        bus.give_up_after = 5;
+        st7789_config_240x240(&cfg);
+        if (le) {
+            cfg.format = FXL_FMT_RGB565_LE;
+            cfg.scratch = scratch;
+            cfg.scratch_bytes = sizeof scratch;
+        }
+        bus.stuck = 1;   /* COLMOD's parameter never completes */
+        FXT_CHECK_EQ_I(st7789_init(&lcd, &bus.bus, &cfg), HAL_BUS_ETIMEDOUT);
+        FXT_CHECK_EQ_I(bus.bus.busy, 0);
+        bus.stuck = 0;
+        FXT_CHECK_EQ_I(st7789_init(&lcd, &bus.bus, &cfg), HAL_BUS_OK);
+        bus.stuck = 1;   /* CASET's parameter never completes */
+        fake_bus_reset_counts(&bus);
+        FXT_CHECK_EQ_I(dcs_flush_start(&lcd, &r, band, 240u * 2u), HAL_BUS_ETIMEDOUT);
+        FXT_CHECK_EQ_I(bus.done_calls, 1);
+        FXT_CHECK_EQ_I(lcd.errors, 1);
+        fake_bus_reset_counts(&bus);   /* through the fxl_flush_fn */
+        st7789_flush(&lcd, &r, band, 240u * 2u);
+        FXT_CHECK_EQ_I(bus.done_calls, 1);
+        FXT_CHECK_EQ_I(lcd.errors, 2);
+        FXT_CHECK_EQ_I(bus.bus.busy, 0);
+        /* only the last transfer is stuck: st7789_flush's own wait gives up, counted */
+        bus.stuck = 0;
+        fake_bus_reset_counts(&bus);
+        bus.stuck_from = le ? 2u + 6u : 2u + 3u;   /* CASET and RASET parameters, then rows */
+        st7789_flush(&lcd, &r, band, 240u * 2u);
+        FXT_CHECK_MSG(bus.done_calls == 1 && lcd.errors == 3 && bus.data_calls == bus.stuck_from,
+                      "le %u: on_done %u, errors %u, %u transfers", le, bus.done_calls,
+                      (unsigned)lcd.errors, bus.data_calls);
+        bus.stuck = 0;
+        bus.stuck_from = 0;
+        fake_bus_reset_counts(&bus);
+        st7789_flush(&lcd, &r, band, 240u * 2u);
+        FXT_CHECK_EQ_I(bus.done_calls, 1);
+        FXT_CHECK_EQ_I(lcd.errors, 3);
+        FXT_CHECK_MSG(dm.errors == 0, "model: %s", dm.last_error);
+    }
+
+    ssd1306_model_init(&sm);
+    ssd1306_config_128x64(&scfg);
+    fake_bus_init(&bus, &sm, ssd1306_model_cmd, ssd1306_model_data, NULL, 1);
+    bus.give_up_after = 5;
+    FXT_CHECK_EQ_I(ssd1306_init(&s1306, &bus.bus, &scfg), HAL_BUS_OK);
+    bus.stuck = 1;   /* page 2's data never completes: page 3's command times out */
+    fake_bus_reset_counts(&bus);
+    FXT_CHECK_EQ_I(ssd1306_flush_start(&s1306, &pages, band, 128), HAL_BUS_ETIMEDOUT);
+    FXT_CHECK_EQ_I(bus.done_calls, 1);
+    FXT_CHECK_EQ_I(bus.data_calls, 1);
+    FXT_CHECK_EQ_I(s1306.errors, 1);
+    fake_bus_reset_counts(&bus);
+    ssd1306_flush(&s1306, &pages, band, 128);
+    FXT_CHECK_EQ_I(bus.done_calls, 1);
+    FXT_CHECK_EQ_I(s1306.errors, 2);
+    bus.stuck = 0;
+    fake_bus_reset_counts(&bus);
+    ssd1306_flush(&s1306, &pages, band, 128);
+    FXT_CHECK_EQ_I(bus.done_calls, 1);
+    FXT_CHECK_EQ_I(bus.data_bytes, 2u * 128u);
+    FXT_CHECK_EQ_I(s1306.errors, 2);
+
+    ssd0323_model_init(&gm);
+    fake_bus_init(&bus, &gm, ssd0323_model_cmd, ssd0323_model_data, ssd0323_model_delay, 1);
+    bus.give_up_after = 5;
+    bus.stuck = 1;   /* the RAM clear's first row never completes */
+    FXT_CHECK_EQ_I(ssd0323_init(&s0323, &bus.bus), HAL_BUS_ETIMEDOUT);
+    FXT_CHECK_EQ_I(bus.data_calls, 1);
+    bus.stuck = 0;
+    FXT_CHECK_EQ_I(ssd0323_init(&s0323, &bus.bus), HAL_BUS_OK);
+    bus.stuck = 1;   /* rows a stride apart: row 0 never completes */
+    fake_bus_reset_counts(&bus);
+    FXT_CHECK_EQ_I(ssd0323_flush_start(&s0323, &gr, band + 4, 64), HAL_BUS_ETIMEDOUT);
+    FXT_CHECK_EQ_I(bus.done_calls, 1);
+    FXT_CHECK_EQ_I(s0323.errors, 1);
+    fake_bus_reset_counts(&bus);
+    ssd0323_flush(&s0323, &gr, band + 4, 64);
+    FXT_CHECK_EQ_I(bus.done_calls, 1);
+    FXT_CHECK_EQ_I(s0323.errors, 2);
+    bus.stuck = 0;
+    fake_bus_reset_counts(&bus);
+    ssd0323_flush(&s0323, &gr, band + 4, 64);
+    FXT_CHECK_EQ_I(bus.done_calls, 1);
+    FXT_CHECK_EQ_I(bus.cmd_bytes + bus.data_bytes, 6u + 3u * 4u);
+    FXT_CHECK_EQ_I(s0323.errors, 2);
+}
+
 int main(void)
 {
     FXT_RUN(test_st7789_init_sequence);
@@ -903,5 +1058,7 @@ int main(void)
     FXT_RUN(test_ssd0323_frame_and_dirty_rects_async);
     FXT_RUN(test_ssd0323_bus_error_ends_flush);
     FXT_RUN(test_ssd0323_bus_error_ends_flush_async);
+    FXT_RUN(test_bus_wait_gives_up_on_a_stuck_transfer);
+    FXT_RUN(test_drivers_report_a_stuck_bus);
     return fxt_done("drivers");
 }

@@ -9,7 +9,8 @@
  *          is the protocol's credit window.
  *   clock  a free-running 32-bit tick counter and its rate (SysTick: board_cycles()).
  *   bus    command and data bytes to the panel controller (SPI with D/C#, I2C, parallel);
- *          data may be asynchronous (DMA) if the bus calls hal_bus_ready() when done.
+ *          data may be asynchronous (DMA) if the bus calls hal_bus_ready() when done; an
+ *          idle hook that gives up after a deadline bounds the wait for it (hal_bus.h).
  *   panel  a driver from firmware/drivers/ (ssd0323, ssd1306, st7789, ili9341) bound to the
  *          bus, and the panel's size, format and band height.
  * main() ends in board_run_app (../common/board_app.c), as every port's does: it starts the

@@ -13,6 +13,15 @@
  * Drivers call the wrappers below, never the ops directly: they keep the busy flag and the
  * completion notice ("flush ready") in one place.
  *
+ * A completion that never comes (a DMA channel set up wrong, a bus error that stops the
+ * engine, a panel unplugged from a bus with flow control) would leave hal_bus_wait spinning
+ * for ever. The contract has no clock, so the bound is the bus's: its idle hook returns
+ * non-zero to give up (after a deadline on its own clock, or a count of its calls). The bus
+ * has then stopped the transfer and calls no hal_bus_ready for it; hal_bus_wait completes
+ * it in its place (busy cleared, on_done once if it ended a flush) and returns
+ * HAL_BUS_ETIMEDOUT, which the wrappers and drivers pass on like a bus error. With no idle
+ * hook, or one that always returns 0, the wait has no bound.
+ *
  * A bus implementation fills in hal_bus_ops_t and calls hal_bus_init(); see
  * firmware/hal/README.md for a template.
  */
@@ -23,6 +32,7 @@
 
 #define HAL_BUS_OK      0
 #define HAL_BUS_EIO    (-2)
+#define HAL_BUS_ETIMEDOUT (-3)  /* a transfer did not complete: the idle hook gave up */
 
 typedef struct hal_bus_ops {
     /* Send n command bytes (D/C# low). Blocking. */
@@ -32,8 +42,10 @@ typedef struct hal_bus_ops {
     /* Sleep for ms milliseconds (reset and init sequences). NULL: no delay (simulators). */
     void (*delay_ms)(void *ctx, uint32_t ms);
     /* Called while a driver waits for a transfer to finish: service a polled DMA, or WFI.
-     * NULL: busy-wait on the flag that the completion interrupt clears. */
-    void (*idle)(void *ctx);
+     * Returns 0 to keep waiting; non-zero gives the transfer up, after the bus has stopped it
+     * (no hal_bus_ready follows for it). NULL: busy-wait on the flag that the completion
+     * interrupt clears, with no bound. */
+    int (*idle)(void *ctx);
 } hal_bus_ops_t;
 
 typedef struct hal_bus {
@@ -54,12 +66,15 @@ void hal_bus_set_done(hal_bus_t *bus, void (*on_done)(void *user), void *user);
 /* For bus implementations: the data transfer in flight has completed. Interrupt-safe. */
 void hal_bus_ready(hal_bus_t *bus);
 
-/* For drivers: wait until no data transfer is in flight. */
-void hal_bus_wait(hal_bus_t *bus);
-/* Send command bytes (waits for data in flight first). */
+/* For drivers: wait until no data transfer is in flight. HAL_BUS_OK, or HAL_BUS_ETIMEDOUT
+ * when the idle hook gave the transfer up (it is completed all the same: see above). */
+int hal_bus_wait(hal_bus_t *bus);
+/* Send command bytes (waits for data in flight first; a timed-out wait sends nothing). */
 int hal_bus_cmd(hal_bus_t *bus, const uint8_t *bytes, uint32_t n);
 /* Start a data transfer (waits for the previous one). last != 0: this transfer ends a flush,
- * so on_done is called when it completes. n == 0 with last completes the flush at once. */
+ * so on_done is called when it completes. n == 0 with last completes the flush at once. A
+ * timed-out wait for the previous transfer sends nothing and returns HAL_BUS_ETIMEDOUT; with
+ * last it completes the flush at once too. */
 int hal_bus_data(hal_bus_t *bus, const uint8_t *bytes, uint32_t n, int last);
 /* The pixels of a flush, h rows of row_bytes each, stride bytes apart: one transfer when they
  * are contiguous (stride == row_bytes or h == 1), else one a row; the final one is last.

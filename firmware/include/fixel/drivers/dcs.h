@@ -60,7 +60,7 @@ typedef struct dcs_panel {
                                        commands and flushes the bus took whole */
     uint32_t flushes;               /* flushes sent whole (not rejected or cut short) */
     uint32_t rejected;              /* flushes dropped: bad rectangle or format */
-    uint32_t errors;                /* flushes cut short by a bus error */
+    uint32_t errors;                /* flushes cut short by a bus error or a timeout */
 } dcs_panel_t;
 
 /* Scratch needed to convert FXL_FMT_RGB565_LE rows of this width (two row halves). */
@@ -75,10 +75,12 @@ uint32_t dcs_scratch_bytes(uint16_t width);
 int dcs_flush_start(dcs_panel_t *p, const fxl_rect_t *rect, const uint8_t *pixels, uint32_t stride);
 
 /* fxl_flush_fn: user is a dcs_panel_t (or st7789_t / ili9341_t). Waits for the last
- * transfer, since the renderer reuses its band as soon as flush returns. */
+ * transfer, since the renderer reuses its band as soon as flush returns; a last transfer
+ * the bus gave up (HAL_BUS_ETIMEDOUT, hal_bus.h) counts in errors too. */
 void dcs_flush(void *user, const fxl_rect_t *rect, const uint8_t *pixels, uint32_t stride);
 
-/* Sends one command with parameters (for init sequences). */
+/* Sends one command with parameters (for init sequences), and waits for the parameters:
+ * HAL_BUS_OK, or the bus's error (HAL_BUS_EIO, HAL_BUS_ETIMEDOUT). */
 int dcs_command(dcs_panel_t *p, uint8_t cmd, const uint8_t *params, uint32_t n);
 
 /* Runs a table of {cmd, nparams, params..., delay_ms} entries ending with cmd 0 and

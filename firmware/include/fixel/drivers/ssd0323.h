@@ -23,18 +23,21 @@ typedef struct ssd0323 {
     uint32_t bytes_sent;
     uint32_t flushes;
     uint32_t rejected;
-    uint32_t errors;          /* flushes cut short by a bus error */
+    uint32_t errors;          /* flushes cut short by a bus error or a timeout */
 } ssd0323_t;
 
 /* Display off, remap, start line, offset, normal mode, multiplex, phase, row period, clock,
  * VCOMH, precharge, contrast, then clears the RAM (width x 80 rows: the controller has 80)
- * and turns the display on. */
+ * and turns the display on. Returns HAL_BUS_OK or the bus's error (HAL_BUS_EIO,
+ * HAL_BUS_ETIMEDOUT). */
 int ssd0323_init(ssd0323_t *oled, hal_bus_t *bus);
 
 /* fxl_flush_fn: user is an ssd0323_t. pixels points at the byte that holds pixel rect.x
  * of the rectangle's first row; stride is the band's row_bytes.
  * A bus error stops the flush at the transfer that failed: ssd0323_flush_start returns it,
- * both count it in errors, and the flush completes (on_done) all the same. */
+ * both count it in errors, and the flush completes (on_done) all the same. A transfer
+ * the bus gave up (HAL_BUS_ETIMEDOUT, hal_bus.h) is such an error, also the last one, which
+ * the flush function waits for. */
 void ssd0323_flush(void *user, const fxl_rect_t *rect, const uint8_t *pixels, uint32_t stride);
 int ssd0323_flush_start(ssd0323_t *oled, const fxl_rect_t *rect, const uint8_t *pixels,
                         uint32_t stride);

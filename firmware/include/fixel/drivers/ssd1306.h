@@ -68,19 +68,22 @@ typedef struct ssd1306 {
     uint32_t bytes_sent;
     uint32_t flushes;
     uint32_t rejected;        /* rectangles not on page boundaries, or NULL pixels */
-    uint32_t errors;          /* flushes cut short by a bus error (an I2C NACK) */
+    uint32_t errors;          /* flushes cut short by a bus error (an I2C NACK) or a timeout */
 } ssd1306_t;
 
 /* Display off, clock, multiplex, offset, start line, charge pump, page addressing, segment
  * and COM remap (as the common modules are wired), COM pins, contrast, precharge, VCOMH
  * (DBh 20h, 0.77 VCC: the datasheet's reset value), display on.
- * Returns HAL_BUS_OK, or HAL_BUS_EIO for a config outside the limits above or a bus error. */
+ * Returns HAL_BUS_OK, HAL_BUS_EIO for a config outside the limits above or a bus error, or
+ * HAL_BUS_ETIMEDOUT when the bus gave up waiting for a transfer. */
 int ssd1306_init(ssd1306_t *oled, hal_bus_t *bus, const ssd1306_config_t *cfg);
 
 /* fxl_flush_fn: user is an ssd1306_t. pixels points at byte [page(rect.y) * ... + rect.x]
  * of the MONO1 band; stride is the band's row_bytes (its width).
  * A bus error stops the flush at the transfer that failed: ssd1306_flush_start returns it,
- * both count it in errors, and the flush completes (on_done) all the same. */
+ * both count it in errors, and the flush completes (on_done) all the same. A transfer
+ * the bus gave up (HAL_BUS_ETIMEDOUT, hal_bus.h) is such an error, also the last one, which
+ * the flush function waits for. */
 void ssd1306_flush(void *user, const fxl_rect_t *rect, const uint8_t *pixels, uint32_t stride);
 int ssd1306_flush_start(ssd1306_t *oled, const fxl_rect_t *rect, const uint8_t *pixels,
                         uint32_t stride);

@@ -40,7 +40,8 @@ void st7789_config_rotate(st7789_config_t *cfg, uint8_t quarter_turns);
 
 /* Resets and configures the controller, then turns the display on. The delays (SWRESET
  * 150 ms, SLPOUT 120 ms, DISPON 20 ms) go through the bus's delay hook.
- * Returns HAL_BUS_OK, or HAL_BUS_EIO for a bad config or a bus failure. */
+ * Returns HAL_BUS_OK, HAL_BUS_EIO for a bad config or a bus failure, or HAL_BUS_ETIMEDOUT
+ * when the bus gave up waiting for a transfer. */
 int st7789_init(st7789_t *lcd, hal_bus_t *bus, const st7789_config_t *cfg);
 
 /* fxl_flush_fn */
