@@ -2,6 +2,7 @@
 from __future__ import annotations
 
 import json
+import time
 from pathlib import Path
 from typing import Iterator, List
 
@@ -11,6 +12,7 @@ import pytest
 from fixel import scene as fs
 from fixel.api import Device, read_ppm
 from fixel.cli import main
+from animrig import arm_json, write_json
 from simserver import SimServer
 
 DATA = Path(__file__).parent / "data"
@@ -331,3 +333,18 @@ def test_stream_upload_progress_after_a_device_reset_never_goes_back(
     assert all(k > 0 for k in updates), updates
     parts = prepare(load(str(mesh)))
     assert sum(updates) == sum(fs.blob_size(q) for q in parts)
+
+
+@pytest.mark.parametrize("rate", ["0.2", "1e-300"])
+@pytest.mark.parametrize("anim", [False, True])
+def test_stream_slow_rate_stops_at_seconds(rate: str, anim: bool, tmp_path: Path, sim: SimServer,
+                                           capsys: pytest.CaptureFixture) -> None:
+    """The wait for the next frame ignored --seconds: --rate 0.2 --seconds 1 streamed for 5 s,
+    and --rate 1e-300 failed with 'OverflowError: timestamp out of range' (exit 4)."""
+    what = (["--anim", str(write_json(tmp_path / "arm.json", arm_json(3)))] if anim
+            else [str(DATA / "tetra.obj")])
+    t = time.monotonic()
+    code = main(["-q", "stream", *what, "--rate", rate, "--seconds", "1", "--port", sim.url])
+    took = time.monotonic() - t
+    assert code == 0, capsys.readouterr().err
+    assert took < 3.5

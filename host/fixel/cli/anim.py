@@ -51,7 +51,7 @@ def cmd_pick(args: argparse.Namespace) -> int:
 def stream_anim(args: argparse.Namespace) -> int:
     """`fixel stream --anim RIG`: upload the rig's mesh, skeleton and weights once, then send
     the bone poses of its animation (looping) and DRAW_FRAME at --rate frames per second."""
-    from fixel.cli.device import RateLine, _parse_color, connect
+    from fixel.cli.device import RateLine, _parse_color, connect, wait_for_frame
 
     given = [opt for opt, on in (("--spin", args.spin), ("--format", args.format is not None),
                                  ("--no-fit", args.no_fit), ("--split", args.split)) if on]
@@ -109,10 +109,7 @@ def stream_anim(args: argparse.Namespace) -> int:
                     dev.draw(wait=False)
                 frames += 1
                 line.update(frames, frames * rig.skeleton.bone_count, dev.link.stats.bytes_sent - bytes0)
-                if period:
-                    delay = t0 + frames * period - time.monotonic()
-                    if delay > 0:
-                        time.sleep(delay)
+                wait_for_frame(t0, frames, period, args.seconds)
         except KeyboardInterrupt:
             pass
         dev.sync()

@@ -339,6 +339,23 @@ class RateLine:
             sys.stderr.write("\n")
 
 
+def wait_for_frame(t0: float, frame: int, period: float, seconds: Optional[float]) -> None:
+    """Sleeps until frame number `frame` is due, at t0 + frame * period (period 0: at once),
+    or until --seconds ends the run, if that comes first: a rate below one frame in the run
+    (--rate 0.2 --seconds 1) stops on time. The sleep goes in steps of at most a minute, as
+    time.sleep overflows the platform's time_t for the wait of a tiny rate (--rate 1e-300)."""
+    if not period:
+        return
+    due = t0 + frame * period
+    if seconds is not None:
+        due = min(due, t0 + seconds)
+    while True:
+        delay = due - time.monotonic()
+        if delay <= 0:
+            return
+        time.sleep(min(delay, 60.0))
+
+
 @command("stream", help="upload a mesh once, then stream matrices at a target rate (--spin)",
          args=_stream_args, device=True)
 def cmd_stream(args: argparse.Namespace) -> int:
@@ -400,10 +417,7 @@ def cmd_stream(args: argparse.Namespace) -> int:
                     dev.draw(wait=False)
                 frames += 1
                 line.update(frames, matrices, dev.link.stats.bytes_sent - bytes0)
-                if period:
-                    delay = t0 + frames * period - time.monotonic()
-                    if delay > 0:
-                        time.sleep(delay)
+                wait_for_frame(t0, frames, period, args.seconds)
         except KeyboardInterrupt:
             pass
         dev.sync()
