@@ -348,3 +348,19 @@ def test_stream_slow_rate_stops_at_seconds(rate: str, anim: bool, tmp_path: Path
     took = time.monotonic() - t
     assert code == 0, capsys.readouterr().err
     assert took < 3.5
+
+
+def test_stream_spin_at_the_largest_speed(sim: SimServer, capsys: pytest.CaptureFixture) -> None:
+    """--speed 1.7e308 is finite, but the angle speed * t overflowed to inf after 1 s of the
+    run and the rotation failed with 'ValueError: math domain error' (exit 4)."""
+    code = main(["-q", "stream", str(DATA / "tetra.obj"), "--spin", "--speed", "1.7e308",
+                 "--rate", "50", "--seconds", "1.4", "--port", sim.url])
+    assert code == 0, capsys.readouterr().err
+
+
+def test_spin_angle_is_taken_modulo_360() -> None:
+    from fixel.cli.device import spin_angle
+
+    assert spin_angle(90.0, 1.5) == 135.0
+    assert spin_angle(-90.0, 1.0) == 270.0
+    assert 0.0 <= spin_angle(1.7e308, 1e6) < 360.0

@@ -7,6 +7,7 @@ import json
 import os
 import sys
 import time
+from fractions import Fraction
 from pathlib import Path
 from typing import IO, Any, Dict, List, Optional, Union
 
@@ -339,6 +340,13 @@ class RateLine:
             sys.stderr.write("\n")
 
 
+def spin_angle(speed: float, t: float) -> float:
+    """speed * t degrees, taken modulo 360 exactly (as fractions): the product of a large
+    finite --speed and the run time overflows to inf (--speed 1e308 after 1.8 s), and a
+    rotation by inf is not a number."""
+    return float(Fraction(speed) * Fraction(t) % 360)
+
+
 def wait_for_frame(t0: float, frame: int, period: float, seconds: Optional[float]) -> None:
     """Sleeps until frame number `frame` is due, at t0 + frame * period (period 0: at once),
     or until --seconds ends the run, if that comes first: a rate below one frame in the run
@@ -408,7 +416,7 @@ def cmd_stream(args: argparse.Namespace) -> int:
                     break
                 if args.frames is not None and frames >= args.frames:
                     break
-                angle = args.speed * now if args.spin else 0.0
+                angle = spin_angle(args.speed, now) if args.spin else 0.0
                 model = mx.rotate(angle, (0, 1, 0)) @ mx.rotate(15.0, (1, 0, 0))
                 for k in range(len(parts)):
                     dev.set_matrix(k, model)
