@@ -2,17 +2,21 @@
 from __future__ import annotations
 
 import json
+import struct
 import time
 from pathlib import Path
-from typing import Iterator, List
+from typing import Callable, Dict, Iterator, List
 
 import numpy as np
 import pytest
 
+from fixel import protocol as P
 from fixel import scene as fs
+from fixel import transport
 from fixel.api import Device, read_ppm
 from fixel.cli import main
 from animrig import arm_json, write_json
+from fakedevice import Answer, FakeDevice
 from simserver import SimServer
 
 DATA = Path(__file__).parent / "data"
@@ -364,3 +368,23 @@ def test_spin_angle_is_taken_modulo_360() -> None:
     assert spin_angle(90.0, 1.5) == 135.0
     assert spin_angle(-90.0, 1.0) == 270.0
     assert 0.0 <= spin_angle(1.7e308, 1e6) < 360.0
+
+
+@pytest.fixture
+def fake_board(monkeypatch: pytest.MonkeyPatch) -> Callable[[Dict[int, Answer]], None]:
+    """fake://: `--port fake://` opens a FakeDevice with the answers given."""
+    def use(answers: Dict[int, Answer]) -> None:
+        monkeypatch.setitem(transport._REGISTRY, "fake", lambda url: FakeDevice(answers=answers))
+    return use
+
+
+def test_stats_of_a_device_with_no_counters(fake_board: Callable[[Dict[int, Answer]], None],
+                                            capsys: pytest.CaptureFixture) -> None:
+    """A STATS reply of 0 counters failed as 'ValueError: max() arg is an empty sequence'
+    (exit 4)."""
+    fake_board({P.STATS: struct.pack("<HH", 0, 0)})
+    assert main(["stats", "--port", "fake://"]) == 0
+    out = capsys.readouterr()
+    assert out.out == "" and "the device reports no counters" in out.err
+    assert main(["stats", "--json", "--port", "fake://"]) == 0
+    assert json.loads(capsys.readouterr().out) == {"clock_hz": 0}

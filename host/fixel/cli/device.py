@@ -483,6 +483,9 @@ def cmd_stats(args: argparse.Namespace) -> int:
     if args.json:
         print(json.dumps({"clock_hz": hz, **stats}, indent=2))
         return 0
+    if not stats:  # a STATS reply of 0 counters: nothing to line up (max() of none fails)
+        note(args, "the device reports no counters")
+        return 0
     frames = stats.get("frames", 0)
     width = max(len(k) for k in stats)
     for k, v in stats.items():
