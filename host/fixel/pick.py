@@ -9,7 +9,9 @@ import struct
 from dataclasses import dataclass
 from typing import Any, Optional, Tuple
 
+from fixel import protocol as P
 from fixel.errors import UsageError, VerifyError
+from fixel.link import DeviceError
 
 PICK = 0x54
 PICK_REPLY = PICK | 0x80
@@ -61,5 +63,12 @@ def pick(dev: Any, x: int, y: int, *, no_sphere: bool = False) -> PickHit:
     w, h = getattr(dev, "width", None), getattr(dev, "height", None)
     if w is not None and h is not None and not (0 <= x < w and 0 <= y < h):
         raise UsageError(f"pixel ({x}, {y}) is outside the {w}x{h} panel")
-    frame = dev._query(PICK, pack_request(x, y, NO_SPHERE if no_sphere else 0))
+    try:
+        frame = dev._query(PICK, pack_request(x, y, NO_SPHERE if no_sphere else 0))
+    except DeviceError as e:
+        if e.code != P.E_TYPE:
+            raise
+        # firmware from before PICK: no HELLO_INFO feature bit tells, so its E_TYPE does; a
+        # usage error (exit 2), as fixel fault on a device without the record
+        raise UsageError("this device does not know PICK (0x54): its firmware has no picking") from None
     return unpack_reply(bytes(frame.payload))

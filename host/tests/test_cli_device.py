@@ -388,3 +388,19 @@ def test_stats_of_a_device_with_no_counters(fake_board: Callable[[Dict[int, Answ
     assert out.out == "" and "the device reports no counters" in out.err
     assert main(["stats", "--json", "--port", "fake://"]) == 0
     assert json.loads(capsys.readouterr().out) == {"clock_hz": 0}
+
+
+def test_pick_on_a_device_without_pick(fake_board: Callable[[Dict[int, Answer]], None],
+                                       capsys: pytest.CaptureFixture) -> None:
+    """Firmware without PICK answers it E_TYPE: that was 'device rejected 0x54 (seq 1):
+    unknown type' (exit 4, an I/O error); it is a usage error, as fault without the record."""
+    fake_board({0x54: lambda f: (P.ERROR, P.ErrorReply(P.E_TYPE, f.type, "unknown type").pack())})
+    assert main(["pick", "1", "1", "--port", "fake://"]) == 2
+    assert "this device does not know PICK" in capsys.readouterr().err
+
+
+def test_pick_other_refusals_stay_device_errors(fake_board: Callable[[Dict[int, Answer]], None],
+                                                capsys: pytest.CaptureFixture) -> None:
+    fake_board({0x54: lambda f: (P.ERROR, P.ErrorReply(P.E_LENGTH, f.type, "bad length").pack())})
+    assert main(["pick", "1", "1", "--port", "fake://"]) == 4
+    assert "bad length" in capsys.readouterr().err
