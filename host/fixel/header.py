@@ -14,6 +14,7 @@ import re
 from typing import List, Optional, Sequence, Tuple
 
 
+from fixel.errors import UsageError
 from fixel.mesh import QuantizedMesh
 
 _IDENT = re.compile(r"[^A-Za-z0-9_]")
@@ -25,6 +26,22 @@ def c_identifier(text: str) -> str:
     if s[0].isdigit():
         s = "m_" + s
     return s.lower()
+
+
+#: The Fixel library's own C namespaces (firmware/include: fxl_ renderer and API, FXL_ its
+#: macros, q16_ math). A mesh named into them can clash with a declaration there: --name
+#: fxl_app made `fxl_app_mesh`, app.h's function, and the firmware failed to compile.
+RESERVED_PREFIXES = ("fxl_", "q16_")
+
+
+def check_identifier(ident: str) -> None:
+    """UsageError when the names made from ident (ident_mesh, IDENT_MESH_COUNT) fall in a
+    namespace of the library's."""
+    for prefix in RESERVED_PREFIXES:
+        if (ident + "_").startswith(prefix):
+            raise UsageError(f"C name {ident}_mesh: names starting {prefix} belong to the Fixel "
+                             f"library (firmware/include/fixel) and may clash with it; give "
+                             f"another --name")
 
 
 def _isqrt(n: int) -> int:
@@ -132,6 +149,7 @@ def write(parts: Sequence[QuantizedMesh], path: str, name: Optional[str] = None,
 
     p = Path(path)
     ident = c_identifier(name or p.stem)
+    check_identifier(ident)
     text = render(parts, ident, source)
     replace_with(p, text.encode())
     return ident

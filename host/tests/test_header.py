@@ -161,3 +161,32 @@ def test_split_header(tmp_path: Path) -> None:
 @pytest.mark.parametrize("text,ident", [("mesh", "mesh"), ("My-Mesh.v2", "my_mesh_v2"), ("3d", "m_3d"), ("", "mesh")])
 def test_identifiers(text: str, ident: str) -> None:
     assert header.c_identifier(text) == ident
+
+
+@pytest.mark.parametrize("name", ["fxl_app", "fxl", "FXL_Scene", "q16_table", "fxl-app"])
+def test_names_in_the_library_namespaces_refused(name: str, tmp_path: Path,
+                                                 capsys: pytest.CaptureFixture) -> None:
+    """--name fxl_app wrote `extern const fxl_mesh_t fxl_app_mesh;`, which app.h declares as
+    a function: the firmware failed to compile ('redeclared as different kind of symbol')."""
+    from fixel.cli import main
+
+    out = tmp_path / "m.h"
+    assert main(["convert", str(write_obj(tmp_path / "t.obj", TETRA_V, TETRA_F)), "-o", str(out),
+                 "--name", name]) == 2
+    assert "belong to the Fixel library" in capsys.readouterr().err
+    assert not out.exists()
+    assert main(["-q", "convert", str(tmp_path / "t.obj"), "-o", str(tmp_path / f"{name}.h")]) == 2
+
+
+def test_header_compiles_beside_the_library_headers(tmp_path: Path) -> None:
+    cc = require_tool("cc")
+    from fixel.cli import main
+
+    assert main(["-q", "convert", str(write_obj(tmp_path / "t.obj", TETRA_V, TETRA_F)),
+                 "-o", str(tmp_path / "app.h"), "--name", "app"]) == 0
+    (tmp_path / "use.c").write_text('#include "fixel/fixel.h"\n#include "fixel/app.h"\n'
+                                    '#define FIXEL_MESH_IMPLEMENTATION\n#include "app.h"\n'
+                                    'const fxl_mesh_t *use(void) { return &app_mesh; }\n')
+    r = subprocess.run([cc, *CFLAGS, f"-I{tmp_path}", "-c", str(tmp_path / "use.c"),
+                        "-o", str(tmp_path / "use.o")], capture_output=True, text=True, timeout=60)
+    assert r.returncode == 0, r.stderr

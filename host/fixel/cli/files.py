@@ -73,7 +73,8 @@ def load_mesh(args: argparse.Namespace) -> List[mesh.QuantizedMesh]:
 def _convert_args(p: argparse.ArgumentParser) -> None:
     _mesh_args(p)
     p.add_argument("-o", "--output", required=True, help="C header to write (mesh.h)")
-    p.add_argument("--name", help="C identifier prefix (default: from the output file name)")
+    p.add_argument("--name", help="C identifier prefix (default: from the output file name); "
+                                  "not one starting fxl_ or q16_, the library's own")
 
 
 @command("convert", help="write a mesh as a C header (fxl_mesh_t) for firmware", args=_convert_args)
@@ -84,6 +85,7 @@ def cmd_convert(args: argparse.Namespace) -> int:
     if not args.output.endswith(".h"):
         raise UsageError(f"-o {args.output}: the output is a C header; name it *.h")
     check_output_path(args.output)
+    header.check_identifier(header.c_identifier(args.name or Path(args.output).stem))
     parts = load_mesh(args)
     ident = header.write(parts, args.output, args.name, source=Path(args.mesh).name)
     note(args, f"wrote {args.output}: {ident}_mesh{'es' if len(parts) > 1 else ''}")
