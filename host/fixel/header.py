@@ -11,6 +11,7 @@ get the data (const, so it can live in flash), stb style:
 from __future__ import annotations
 
 import re
+import unicodedata
 from typing import List, Optional, Sequence, Tuple
 
 
@@ -20,9 +21,18 @@ from fixel.mesh import QuantizedMesh
 _IDENT = re.compile(r"[^A-Za-z0-9_]")
 
 
+def _ascii(text: str) -> str:
+    """text in ASCII: accents dropped (é -> e), other letters and digits beyond ASCII as their
+    code point (я -> u044f), any other character '_'. Names in other scripts would otherwise
+    all become 'mesh', with one include guard: of two such headers the second was dropped."""
+    plain = "".join(c for c in unicodedata.normalize("NFKD", text) if not unicodedata.combining(c))
+    return "".join(c if c.isascii() else f"u{ord(c):04x}" if c.isalnum() else "_" for c in plain)
+
+
 def c_identifier(text: str) -> str:
-    """A C identifier from a file stem or name: invalid characters become '_'."""
-    s = _IDENT.sub("_", text).strip("_") or "mesh"
+    """A C identifier from a file stem or name: non-ASCII characters as _ascii gives them,
+    then every character a C identifier cannot hold becomes '_'."""
+    s = _IDENT.sub("_", _ascii(text)).strip("_") or "mesh"
     if s[0].isdigit():
         s = "m_" + s
     return s.lower()

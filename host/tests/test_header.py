@@ -158,7 +158,9 @@ def test_split_header(tmp_path: Path) -> None:
     assert pos == len(out)
 
 
-@pytest.mark.parametrize("text,ident", [("mesh", "mesh"), ("My-Mesh.v2", "my_mesh_v2"), ("3d", "m_3d"), ("", "mesh")])
+@pytest.mark.parametrize("text,ident", [("mesh", "mesh"), ("My-Mesh.v2", "my_mesh_v2"), ("3d", "m_3d"), ("", "mesh"),
+                                        ("é", "e"), ("ü-mesh", "u_mesh"), ("куб", "u043au0443u0431"),
+                                        ("a\u2013b", "a_b")])
 def test_identifiers(text: str, ident: str) -> None:
     assert header.c_identifier(text) == ident
 
@@ -190,3 +192,21 @@ def test_header_compiles_beside_the_library_headers(tmp_path: Path) -> None:
     r = subprocess.run([cc, *CFLAGS, f"-I{tmp_path}", "-c", str(tmp_path / "use.c"),
                         "-o", str(tmp_path / "use.o")], capture_output=True, text=True, timeout=60)
     assert r.returncode == 0, r.stderr
+
+
+def test_headers_named_in_other_scripts_stay_apart(tmp_path: Path) -> None:
+    """Every name without ASCII letters became 'mesh': сфера.h and куб.h both declared
+    mesh_mesh under one include guard, so a file including both got only the first."""
+    cc = require_tool("cc")
+    from fixel.cli import main
+
+    obj = write_obj(tmp_path / "t.obj", TETRA_V, TETRA_F)
+    for name in ("сфера", "куб"):
+        assert main(["-q", "convert", str(obj), "-o", str(tmp_path / f"{name}.h")]) == 0
+    a, b = header.c_identifier("сфера"), header.c_identifier("куб")
+    (tmp_path / "use.c").write_text(
+        '#define FIXEL_MESH_IMPLEMENTATION\n#include "сфера.h"\n#include "куб.h"\n'
+        f"const fxl_mesh_t *const both[2] = {{ &{a}_mesh, &{b}_mesh }};\n")
+    r = subprocess.run([cc, *CFLAGS, f"-I{tmp_path}", "-c", str(tmp_path / "use.c"),
+                        "-o", str(tmp_path / "use.o")], capture_output=True, text=True, timeout=60)
+    assert a != b and r.returncode == 0, r.stderr
