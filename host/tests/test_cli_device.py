@@ -17,6 +17,7 @@ from fixel.api import Device, read_ppm
 from fixel.cli import main
 from animrig import arm_json, write_json
 from fakedevice import Answer, FakeDevice
+from meshgen import grid, write_obj
 from simserver import SimServer
 
 DATA = Path(__file__).parent / "data"
@@ -404,3 +405,16 @@ def test_pick_other_refusals_stay_device_errors(fake_board: Callable[[Dict[int, 
     fake_board({0x54: lambda f: (P.ERROR, P.ErrorReply(P.E_LENGTH, f.type, "bad length").pack())})
     assert main(["pick", "1", "1", "--port", "fake://"]) == 4
     assert "bad length" in capsys.readouterr().err
+
+
+def test_stream_too_large_leaves_the_scene_alone(tmp_path: Path, capsys: pytest.CaptureFixture) -> None:
+    """A mesh over the device's mesh memory was refused only after the RESET: the scene the
+    device showed was cleared by a stream that then sent nothing."""
+    big = write_obj(tmp_path / "g.obj", *grid(12))
+    with SimServer(["--width", "64", "--height", "32", "--mesh-bytes", "1000"]) as s:
+        assert main(["-q", "render", str(SCENE), "-o", str(tmp_path / "before.ppm"),
+                     "--port", s.url]) == 0
+        assert main(["-q", "stream", str(big), "--frames", "1", "--port", s.url]) == 2
+        assert "bytes of mesh memory" in capsys.readouterr().err
+        assert main(["-q", "capture", "-o", str(tmp_path / "after.ppm"), "--port", s.url]) == 0
+    assert np.array_equal(read_ppm(str(tmp_path / "after.ppm")), read_ppm(str(tmp_path / "before.ppm")))

@@ -384,12 +384,12 @@ def cmd_stream(args: argparse.Namespace) -> int:
             raise UsageError(f"{args.mesh}: {len(parts)} meshes of up to "
                              f"{max(p.vertex_count for p in parts)} vertices do not fit this device "
                              f"({info.max_meshes} meshes, {info.max_vertices} vertices each)")
-        lit = bool(info.features & 2)
-        dev.reset()
         total = sum(fscene.blob_size(p) for p in parts)
-        if total > info.mesh_memory:
+        if total > info.mesh_memory:  # checked before the RESET, which clears the device's scene
             raise UsageError(f"{args.mesh}: {total} bytes of mesh data, the device has "
                              f"{info.mesh_memory} bytes of mesh memory")
+        lit = bool(info.features & 2)
+        dev.reset()
         with progress(args, total, "upload") as bar:
             for k, q in enumerate(parts):
                 dev.upload_mesh(k, q, progress=fscene.stepper(bar.update))
