@@ -407,14 +407,17 @@ def test_pick_other_refusals_stay_device_errors(fake_board: Callable[[Dict[int, 
     assert "bad length" in capsys.readouterr().err
 
 
-def test_stream_too_large_leaves_the_scene_alone(tmp_path: Path, capsys: pytest.CaptureFixture) -> None:
-    """A mesh over the device's mesh memory was refused only after the RESET: the scene the
-    device showed was cleared by a stream that then sent nothing."""
-    big = write_obj(tmp_path / "g.obj", *grid(12))
-    with SimServer(["--width", "64", "--height", "32", "--mesh-bytes", "1000"]) as s:
+@pytest.mark.parametrize("anim", [False, True])
+def test_stream_too_large_leaves_the_scene_alone(anim: bool, tmp_path: Path,
+                                                 capsys: pytest.CaptureFixture) -> None:
+    """A mesh (or a rig's mesh) over the device's mesh memory was refused only after the
+    RESET: the scene the device showed was cleared by a stream that then sent nothing."""
+    big = (["--anim", str(write_json(tmp_path / "arm.json", arm_json(3)))] if anim
+           else [str(write_obj(tmp_path / "g.obj", *grid(12)))])
+    with SimServer(["--width", "64", "--height", "32", "--mesh-bytes", "600"]) as s:
         assert main(["-q", "render", str(SCENE), "-o", str(tmp_path / "before.ppm"),
                      "--port", s.url]) == 0
-        assert main(["-q", "stream", str(big), "--frames", "1", "--port", s.url]) == 2
-        assert "bytes of mesh memory" in capsys.readouterr().err
+        assert main(["-q", "stream", *big, "--frames", "1", "--port", s.url]) == 2
+        assert "mesh memory" in capsys.readouterr().err
         assert main(["-q", "capture", "-o", str(tmp_path / "after.ppm"), "--port", s.url]) == 0
     assert np.array_equal(read_ppm(str(tmp_path / "after.ppm")), read_ppm(str(tmp_path / "before.ppm")))

@@ -75,6 +75,11 @@ def stream_anim(args: argparse.Namespace) -> int:
         info = dev.info
         if not info.features & (1 << 5):
             raise UsageError("this device does not handle animation messages (feature 'anim')")
+        size = fscene.blob_size(q)  # checked before the RESET, which clears the device's scene
+        if size > info.mesh_memory or q.vertex_count > info.max_vertices > 0:
+            raise UsageError(f"{args.mesh}: the rig's mesh of {q.vertex_count} vertices, {size} "
+                             f"bytes, does not fit this device ({info.max_vertices} vertices, "
+                             f"{info.mesh_memory} bytes of mesh memory)")
         dev.reset()
         dev.upload_mesh(0, q)
         lit = bool(info.features & 2)
