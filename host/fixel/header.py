@@ -38,6 +38,14 @@ def c_identifier(text: str) -> str:
     return s.lower()
 
 
+def given_identifier(name: str) -> str:
+    """--name as a C identifier. A name with no letter or digit to keep is a usage error: it
+    became 'mesh' without a word, and --name '' the output file's name."""
+    if not _IDENT.sub("_", _ascii(name)).strip("_"):
+        raise UsageError(f"--name {name!r}: no letter or digit to make a C name of")
+    return c_identifier(name)
+
+
 #: The Fixel library's own C namespaces (firmware/include: fxl_ renderer and API, FXL_ its
 #: macros, q16_ math). A mesh named into them can clash with a declaration there: --name
 #: fxl_app made `fxl_app_mesh`, app.h's function, and the firmware failed to compile.

@@ -210,3 +210,16 @@ def test_headers_named_in_other_scripts_stay_apart(tmp_path: Path) -> None:
     r = subprocess.run([cc, *CFLAGS, f"-I{tmp_path}", "-c", str(tmp_path / "use.c"),
                         "-o", str(tmp_path / "use.o")], capture_output=True, text=True, timeout=60)
     assert a != b and r.returncode == 0, r.stderr
+
+
+@pytest.mark.parametrize("name", ["", " ", "...", "***"])
+def test_name_without_a_letter_refused(name: str, tmp_path: Path, capsys: pytest.CaptureFixture) -> None:
+    """--name '' took the output file's name and --name ' ' or '...' became 'mesh', without
+    a word about the name given."""
+    from fixel.cli import main
+
+    out = tmp_path / "m.h"
+    assert main(["convert", str(write_obj(tmp_path / "t.obj", TETRA_V, TETRA_F)), "-o", str(out),
+                 f"--name={name}"]) == 2
+    assert "no letter or digit" in capsys.readouterr().err
+    assert not out.exists()

@@ -85,7 +85,8 @@ def cmd_convert(args: argparse.Namespace) -> int:
     if not args.output.endswith(".h"):
         raise UsageError(f"-o {args.output}: the output is a C header; name it *.h")
     check_output_path(args.output)
-    header.check_identifier(header.c_identifier(args.name or Path(args.output).stem))
+    header.check_identifier(header.given_identifier(args.name) if args.name is not None
+                            else header.c_identifier(Path(args.output).stem))
     parts = load_mesh(args)
     ident = header.write(parts, args.output, args.name, source=Path(args.mesh).name)
     note(args, f"wrote {args.output}: {ident}_mesh{'es' if len(parts) > 1 else ''}")
