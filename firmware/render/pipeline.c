@@ -254,6 +254,12 @@ typedef struct {
     uint8_t drop_neg, drop_pos;   /* the cull mode: drop triangles of negative / positive area */
 #if FXL__PLAIN
     int64_t cull_x, cull_lim;     /* the same as one test: drop when (area ^ cull_x) > cull_lim */
+    /* set per object by fxl__do_tris for the triangle loop, which reads them here (memory
+     * operands) instead of through r, so that r needs no register there */
+    int32_t tw, th;               /* the target's width and height */
+    uint32_t obj32;               /* obj, as the record's first word takes it */
+    fxl_tri_t *tnext;             /* the next record, &r->tris[tri_used] */
+    const fxl_vertex_t *verts;    /* r->verts */
 #endif
     const fxl_material_t *mat;
     fxl__udiv_t band_div;      /* y / band_rows */
@@ -484,6 +490,10 @@ typedef struct {
 #if FXL__WIDE
     int64_t zh;                /* Z_RANGE / 2 (a product by it, FXL__OPAQUE in the plain loop) */
 #endif
+#if FXL__PLAIN
+    int64_t ws2, hs2;          /* W S / 2, H S / 2 */
+    int64_t tw, th, gw, gh;    /* W, H and W + 2 G, H + 2 G: the guard-band test */
+#endif
 } fxl__pconst_t;
 
 static void fxl__pconst(const fxl__frame_t *f, fxl__pconst_t *pc)
@@ -495,6 +505,14 @@ static void fxl__pconst(const fxl__frame_t *f, fxl__pconst_t *pc)
     pc->hy = ((int64_t)f->r->target.height + FXL_GUARD_PX) * FXL__S;
 #if FXL__WIDE
     pc->zh = FXL__Z_RANGE / 2;
+#endif
+#if FXL__PLAIN
+    pc->ws2 = pc->ws / 2;
+    pc->hs2 = pc->hs / 2;
+    pc->tw = f->r->target.width;
+    pc->th = f->r->target.height;
+    pc->gw = f->gw;
+    pc->gh = f->gh;
 #endif
 }
 
@@ -545,6 +563,9 @@ FXL__INLINE_WIDE void fxl__project_in(fxl_vertex_t *v, int64_t x24, int64_t y24,
     fxl__prcp_init(&rd, (uint64_t)d);
     v->sx = (int32_t)(pc->ws / 2 + fxl__pround(nx, w24, &rd));
     v->sy = (int32_t)(pc->hs / 2 - fxl__pround(ny, w24, &rd));
+#elif FXL__PLAIN   /* the halves from the frame's constants */
+    v->sx = (int32_t)(pc->ws2 + (nx >= 0 ? FXL__SDIV64(nx + w24, d) : -FXL__SDIV64(-nx + w24, d)));
+    v->sy = (int32_t)(pc->hs2 - (ny >= 0 ? FXL__SDIV64(ny + w24, d) : -FXL__SDIV64(-ny + w24, d)));
 #else
     v->sx = (int32_t)(pc->ws / 2 + (nx >= 0 ? FXL__SDIV64(nx + w24, d) : -FXL__SDIV64(-nx + w24, d)));
     v->sy = (int32_t)(pc->hs / 2 - (ny >= 0 ? FXL__SDIV64(ny + w24, d) : -FXL__SDIV64(-ny + w24, d)));
@@ -557,6 +578,25 @@ FXL__INLINE_WIDE void fxl__project_in(fxl_vertex_t *v, int64_t x24, int64_t y24,
     v->sz = (int32_t)(FXL__Z_MIN + FXL__Z_RANGE / 2 + FXL__SDIV64(FXL__MUL32(cz, FXL__Z_RANGE / 2), cw));
 #endif
 }
+
+#if FXL__PLAIN
+/* fxl__project_fast for a vertex inside near, far and the guard band whose q16 w is in
+ * [FXL__IN_W, 2^30): then w24 > 0 (fxl__project_in) and cw > 0, so the same values without
+ * the tests of w. */
+FXL__INLINE void fxl__project_guard(fxl_vertex_t *v, int64_t x24, int64_t y24, int64_t w24,
+                                    q16_t cz, q16_t cw, const fxl__pconst_t *pc)
+{
+    int64_t d = 2 * w24;
+    int64_t nx = x24 * pc->ws, ny = y24 * pc->hs, sx, sy;
+    sx = pc->ws2 + (nx >= 0 ? FXL__SDIV64(nx + w24, d) : -FXL__SDIV64(-nx + w24, d));
+    sy = pc->hs2 - (ny >= 0 ? FXL__SDIV64(ny + w24, d) : -FXL__SDIV64(-ny + w24, d));
+    sx = sx < pc->lo ? pc->lo : sx > pc->hx ? pc->hx : sx;
+    sy = sy < pc->lo ? pc->lo : sy > pc->hy ? pc->hy : sy;
+    v->sx = (int32_t)sx;
+    v->sy = (int32_t)sy;
+    v->sz = (int32_t)(FXL__Z_MIN + FXL__Z_RANGE / 2 + FXL__SDIV64((int64_t)cz * pc->zh, cw));
+}
+#endif
 
 /* Any vertex, from its q30 clip coordinates o: outcode, clip w, and the screen position and
  * depth, or (outside near, far or the guard band) its q16 clip x, y, z. */
@@ -752,6 +792,21 @@ static unsigned fxl__clip_shift(const fxl__frame_t *f, const fxl__xfm_t *xm, con
 }
 
 #if FXL__PLAIN
+/* fxl__outcode of q16 clip coordinates held as 64-bit values (within int32), with the
+ * guard band's constants from pc: the same bits, without the sign extensions and the loads
+ * through the frame (fxl__vertex_q30's last fast case: w below FXL__IN_W or 2^30). */
+FXL__INLINE unsigned fxl__outcode64(int64_t x, int64_t y, int64_t z, int64_t w, const fxl__pconst_t *pc)
+{
+    const int64_t nw = -w;
+    unsigned c = (unsigned)(x < nw) | (unsigned)(x > w) << 1 | (unsigned)(y < nw) << 2 |
+                 (unsigned)(y > w) << 3 | (unsigned)(z < nw) << 4 | (unsigned)(z > w) << 5;
+    if ((c & (FXL__OC_LEFT | FXL__OC_RIGHT)) && (x < 0 ? -x : x) * pc->tw > w * pc->gw)
+        c |= FXL__OC_GUARD;
+    if ((c & (FXL__OC_BOTTOM | FXL__OC_TOP)) && (y < 0 ? -y : y) * pc->th > w * pc->gh)
+        c |= FXL__OC_GUARD;
+    return c;
+}
+
 /* One vertex from its q30 clip coordinates o0..o3 (|o| < 2^54: fxl__verts_plain_loop's terms
  * are below 2^52, its translation 2^51): screen position and depth and clip w; returns the
  * outcode, which the caller stores (beside the colour: one store).
@@ -760,9 +815,12 @@ static unsigned fxl__clip_shift(const fxl__frame_t *f, const fxl__xfm_t *xm, con
  * the x, y, z = +-w box with FXL__IN_W <= cw < 2^30, that is c + cw read as uint64 in
  * [0, 2 cw] for c = cx, cy, cz. Then |c| < 2^30, and c 2^14 <= o + 2^13 < (c + 1) 2^14 puts
  * every o in [-2^44, 2^44): the fast path's range (FXL__FAST30), where these roundings are
- * its int32 values and this is its box test, so fxl__project_in as there. Anything else
- * (cw = 2^30 too) takes the fast path's other tests when no value saturates, else
- * fxl__vertex_general: the same values as before for every vertex. */
+ * its int32 values and this is its box test, so fxl__project_in as there. Next, in that
+ * range with FXL__IN_W <= cw < 2^30 but outside the box (a vertex beyond the screen's edge,
+ * in the guard band or past it): the outcode from the same sums, c + cw read as uint64
+ * above 2 cw outside a plane pair and its sign telling which, and fxl__project_guard.
+ * Anything else (cw = 2^30 too) takes the fast path's other tests when no value saturates,
+ * else fxl__vertex_general: the same values as before for every vertex. */
 FXL__INLINE unsigned fxl__vertex_q30(const fxl__frame_t *f, fxl_vertex_t *v, int64_t o0, int64_t o1,
                                      int64_t o2, int64_t o3, const fxl__pconst_t *pc)
 {
@@ -777,11 +835,41 @@ FXL__INLINE unsigned fxl__vertex_q30(const fxl__frame_t *f, fxl_vertex_t *v, int
         return 0u;
     }
     if ((((uint64_t)(o0 + FXL__FAST30) | (uint64_t)(o1 + FXL__FAST30) | (uint64_t)(o2 + FXL__FAST30) |
+          (uint64_t)(o3 + FXL__FAST30)) >> 45) == 0 &&
+        (uint64_t)(cw64 - FXL__IN_W) < (uint64_t)(((int64_t)1 << 30) - FXL__IN_W)) {
+        /* outside the box, FXL__IN_W <= cw < 2^30 (w > 0): c < -w exactly when c + cw is
+         * negative, c > w when it exceeds 2 cw, either when c + cw read as uint64 exceeds
+         * 2 cw; the guard band as fxl__outcode tests it: the same bits */
+        const uint64_t ux = (uint64_t)(cx64 + cw64), uy = (uint64_t)(cy64 + cw64), uz = (uint64_t)(cz64 + cw64);
+        unsigned oc = 0u;
+        if (ux > w2)
+            oc = (int64_t)ux < 0 ? FXL__OC_LEFT : FXL__OC_RIGHT;
+        if (uy > w2)
+            oc |= (int64_t)uy < 0 ? FXL__OC_BOTTOM : FXL__OC_TOP;
+        if (uz > w2)
+            oc |= (int64_t)uz < 0 ? FXL__OC_NEAR : FXL__OC_FAR;
+        if ((oc & (FXL__OC_LEFT | FXL__OC_RIGHT)) && (cx64 < 0 ? -cx64 : cx64) * pc->tw > cw64 * pc->gw)
+            oc |= FXL__OC_GUARD;
+        if ((oc & (FXL__OC_BOTTOM | FXL__OC_TOP)) && (cy64 < 0 ? -cy64 : cy64) * pc->th > cw64 * pc->gh)
+            oc |= FXL__OC_GUARD;
+        v->cw = (int32_t)cw64;
+        if (!(oc & FXL__OC_CLIP)) {
+            /* fxl__project_fast, whose tests of w cannot act: w24 > 0 (fxl__project_in) */
+            fxl__project_guard(v, fxl__asr64(o0 + 32, 6), fxl__asr64(o1 + 32, 6), fxl__asr64(o3 + 32, 6),
+                               (int32_t)cz64, (int32_t)cw64, pc);
+        } else {
+            v->sx = (int32_t)cx64;   /* never drawn: keeps its clip coordinates for the clipper */
+            v->sy = (int32_t)cy64;
+            v->sz = (int32_t)cz64;
+        }
+        return oc;
+    }
+    if ((((uint64_t)(o0 + FXL__FAST30) | (uint64_t)(o1 + FXL__FAST30) | (uint64_t)(o2 + FXL__FAST30) |
           (uint64_t)(o3 + FXL__FAST30)) >> 45) == 0) {
         const int32_t cx = (int32_t)cx64, cy = (int32_t)cy64, cz = (int32_t)cz64, cw = (int32_t)cw64;
         /* 0 exactly inside the box (the guard bit comes only with a LEFT, RIGHT, BOTTOM or
          * TOP one) */
-        const unsigned oc = fxl__outcode(f, cx, cy, cz, cw);
+        const unsigned oc = fxl__outcode64(cx64, cy64, cz64, cw64, pc);
         v->cw = cw;
         if (oc == 0u && cw >= FXL__IN_W) {
             fxl__project_in(v, fxl__asr64(o0 + 32, 6), fxl__asr64(o1 + 32, 6),
@@ -804,12 +892,15 @@ FXL__INLINE unsigned fxl__vertex_q30(const fxl__frame_t *f, fxl_vertex_t *v, int
 }
 
 /* The loop of fxl__verts_plain, for per-vertex colours (percolor: colors) or one colour (c0).
- * The q24 matrix m is copied into locals first, its translation already times 2^6 (|t| <
- * 2^45: < 2^51), so that no store into the vertex buffer can make the compiler reload it,
- * and its linear part is multiplied as 64-bit values, with no sign extension per product:
- * |m| < 2^31 (fxl__mm24) and |q16| <= 2^31 give fxl__row30_24's 32 x 32-bit products
- * exactly (< 2^62). The colour is read after the vertex's stores (which could alias it),
- * so it is not held in a register across them. Colour and outcode are stored last, side by
+ * The q24 matrix's linear part is multiplied as 64-bit values, with no sign extension per
+ * product: |m| < 2^31 (fxl__mm24) and |q16| <= 2^31 give fxl__row30_24's 32 x 32-bit
+ * products exactly (< 2^62). It is read from m in the loop and the translation, already
+ * times 2^6 (|t| < 2^45: < 2^51), from a local copy through a pointer the compiler cannot
+ * see through (FXL__OPAQUE): both as memory operands of the products and sums, which cost
+ * no instruction of their own, instead of values held in registers (copied into locals,
+ * gcc spilled them to the stack and reloaded each by an instruction of its own). The
+ * colour is read after the vertex's stores (which could alias it), so it is not held in a
+ * register across them. Colour and outcode are stored last, side by
  * side: on little-endian hosts with gcc or clang as one word (r, g, b, clip at increasing
  * addresses: a byte swap of c << 8). */
 FXL__INLINE void fxl__verts_plain_loop(const fxl__frame_t *f, const int64_t *m, const q16_vec3_t *pos,
@@ -817,25 +908,25 @@ FXL__INLINE void fxl__verts_plain_loop(const fxl__frame_t *f, const int64_t *m, 
                                        uint32_t nv, const int percolor)
 {
     fxl__pconst_t pc;
-    int64_t a[12], t[4];
+    int64_t t[4];
+    const int64_t *tp = t;
     uint32_t i;
     int k;
     fxl__pconst(f, &pc);
     FXL__OPAQUE(pc.zh);   /* one multiply per depth, not a constant's shifts and subtraction */
-    for (k = 0; k < 12; k++)
-        a[k] = m[k];
     for (k = 0; k < 4; k++)
         t[k] = m[12 + k] * 64;
+    FXL__OPAQUE(tp);
     for (i = 0; i < nv; i++) {
         fxl_vertex_t *const vi = v + i;
         const int64_t x = pos[i].x, y = pos[i].y, z = pos[i].z;
         fxl_color_t cc;
         unsigned oc = fxl__vertex_q30(
             f, vi,
-            fxl__asr64(a[0] * x, 10) + fxl__asr64(a[4] * y, 10) + fxl__asr64(a[8] * z, 10) + t[0],
-            fxl__asr64(a[1] * x, 10) + fxl__asr64(a[5] * y, 10) + fxl__asr64(a[9] * z, 10) + t[1],
-            fxl__asr64(a[2] * x, 10) + fxl__asr64(a[6] * y, 10) + fxl__asr64(a[10] * z, 10) + t[2],
-            fxl__asr64(a[3] * x, 10) + fxl__asr64(a[7] * y, 10) + fxl__asr64(a[11] * z, 10) + t[3], &pc);
+            fxl__asr64(m[0] * x, 10) + fxl__asr64(m[4] * y, 10) + fxl__asr64(m[8] * z, 10) + tp[0],
+            fxl__asr64(m[1] * x, 10) + fxl__asr64(m[5] * y, 10) + fxl__asr64(m[9] * z, 10) + tp[1],
+            fxl__asr64(m[2] * x, 10) + fxl__asr64(m[6] * y, 10) + fxl__asr64(m[10] * z, 10) + tp[2],
+            fxl__asr64(m[3] * x, 10) + fxl__asr64(m[7] * y, 10) + fxl__asr64(m[11] * z, 10) + tp[3], &pc);
         cc = percolor ? colors[i] : c0;
 #if defined(__GNUC__) && defined(__BYTE_ORDER__) && __BYTE_ORDER__ == __ORDER_LITTLE_ENDIAN__
         {
@@ -978,6 +1069,25 @@ FXL__INLINE void fxl__emit_v(fxl__frame_t *f, const fxl_vertex_t *a, const fxl_v
         r->stats.tris_culled_backface++;
         return;
     }
+#if FXL__PLAIN
+    xmin = ax < bx ? ax : bx;   /* before the sort here: fewer values live across it */
+    xmax = ax < bx ? bx : ax;
+    if (cx < xmin) xmin = cx;
+    if (cx > xmax) xmax = cx;
+    /* vertices by screen y (a stable sorting network on (y, vertex)); their indices from
+     * the addresses afterwards (a, b, c are vertices i0, i1, i2 of the buffer), so that the
+     * indices need no registers until the record is written */
+    {
+        const fxl_vertex_t *tv;
+        (void)tmp;   /* i0, i1, i2 are not read before they are set below */
+        if (by < ay) { t32 = ay; ay = by; by = t32; tv = a; a = b; b = tv; }
+        if (cy < by) { t32 = by; by = cy; cy = t32; tv = b; b = c; c = tv; }
+        if (by < ay) { t32 = ay; ay = by; by = t32; tv = a; a = b; b = tv; }
+        i0 = (uint32_t)(a - f->verts);
+        i1 = (uint32_t)(b - f->verts);
+        i2 = (uint32_t)(c - f->verts);
+    }
+#else
     /* vertices by screen y (a stable sorting network on (y, index)) */
     if (by < ay) { t32 = ay; ay = by; by = t32; tmp = i0; i0 = i1; i1 = tmp; }
     if (cy < by) { t32 = by; by = cy; cy = t32; tmp = i1; i1 = i2; i2 = tmp; }
@@ -986,6 +1096,7 @@ FXL__INLINE void fxl__emit_v(fxl__frame_t *f, const fxl_vertex_t *a, const fxl_v
     xmax = ax < bx ? bx : ax;
     if (cx < xmin) xmin = cx;
     if (cx > xmax) xmax = cx;
+#endif
     /* Rows whose centre is in [ymin, ymax), columns whose centre is in [xmin, xmax), in
      * internal units (|value| < 2^23, so 32 bits): ceil((t - HI) / SI) with SI = 2^SIB is
      * (t - HI + SI - 1) >> SIB = (t + HI - 1) >> SIB. */
@@ -995,8 +1106,13 @@ FXL__INLINE void fxl__emit_v(fxl__frame_t *f, const fxl_vertex_t *a, const fxl_v
     x1 = fxl__asr32(xmax * FXL__K + (int32_t)FXL__HI - 1, FXL__SIB);
     if (y0 < 0) y0 = 0;
     if (x0 < 0) x0 = 0;
+#if FXL__PLAIN
+    if (y1 > f->th) y1 = f->th;
+    if (x1 > f->tw) x1 = f->tw;
+#else
     if (y1 > r->target.height) y1 = r->target.height;
     if (x1 > r->target.width) x1 = r->target.width;
+#endif
     if (y0 >= y1 || x0 >= x1) {
         r->stats.tris_culled_zero_area++;
         return;
@@ -1007,11 +1123,16 @@ FXL__INLINE void fxl__emit_v(fxl__frame_t *f, const fxl_vertex_t *a, const fxl_v
         f->status = FXL_ERR_TRIS_FULL;
         return;
     }
+#if FXL__PLAIN
+    t = f->tnext;
+    f->tnext = t + 1;
+#else
     t = &r->tris[n];
+#endif
     t->v[0] = i0; t->v[1] = i1; t->v[2] = i2;
 #if FXL__PLAIN && defined(__BYTE_ORDER__) && __BYTE_ORDER__ == __ORDER_LITTLE_ENDIAN__
     {   /* the object and y0, y1 and x0 as two words (0 <= y0 < y1 <= H, 0 <= x0 < x1 <= W) */
-        const uint32_t w0 = (uint32_t)f->obj | (uint32_t)y0 << 16, w1 = (uint32_t)y1 | (uint32_t)x0 << 16;
+        const uint32_t w0 = f->obj32 | (uint32_t)y0 << 16, w1 = (uint32_t)y1 | (uint32_t)x0 << 16;
         memcpy(&t->obj, &w0, 4);
         memcpy(&t->y1, &w1, 4);
         t->x1 = (int16_t)x1;
@@ -1788,6 +1909,11 @@ static void fxl__do_tris(fxl__frame_t *f, const fxl_object_t *o, uint32_t base)
     /* back: area > 0; front: ~area > -1, that is area < 0; none: never (|area| < 2^45) */
     f->cull_x = f->drop_neg ? -1 : 0;
     f->cull_lim = f->drop_neg ? -1 : f->drop_pos ? 0 : INT64_MAX;
+    f->tw = f->r->target.width;   /* the triangle loop's copies (fxl__frame_t) */
+    f->th = f->r->target.height;
+    f->obj32 = f->obj;
+    f->tnext = &f->r->tris[f->tri_used];
+    f->verts = f->r->verts;
     for (;;) {
         /* room for every remaining triangle's record (tri_used <= tri_cap): no test per record */
         const int room = mesh->tri_count - t <= f->r->tri_cap - f->tri_used;
