@@ -169,9 +169,14 @@ int dcs_flush_start(dcs_panel_t *p, const fxl_rect_t *rect, const uint8_t *pixel
 void dcs_flush(void *user, const fxl_rect_t *rect, const uint8_t *pixels, uint32_t stride)
 {
     dcs_panel_t *p = (dcs_panel_t *)user;
-    /* A failed flush_start counted itself and left the bus idle; a last transfer that then
-     * times out is an error too. */
+    uint32_t bytes0 = p->bytes_sent, flushes0 = p->flushes;
+    /* A failed flush_start counted itself and left the bus idle. A last transfer that then
+     * times out cut the flush short after all: it counts in errors alone, so the counts
+     * flush_start made for it are taken back. */
     if (dcs_flush_start(p, rect, pixels, stride) == HAL_BUS_OK &&
-        hal_bus_wait(p->bus) != HAL_BUS_OK)
+        hal_bus_wait(p->bus) != HAL_BUS_OK) {
+        p->bytes_sent = bytes0;
+        p->flushes = flushes0;
         p->errors++;
+    }
 }

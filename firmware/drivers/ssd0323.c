@@ -92,7 +92,6 @@ int ssd0323_flush_start(ssd0323_t *oled, const fxl_rect_t *rect, const uint8_t *
     oled->cmd[3] = 0x75;
     oled->cmd[4] = (uint8_t)y0;
     oled->cmd[5] = (uint8_t)(y1 - 1);
-    oled->flushes++;
     /* A bus error ends the flush, counted and completed (on_done) as any other: a port that
      * waits for on_done must not wait forever. hal_bus_data_rows completes its own. */
     if ((rc = hal_bus_cmd(bus, oled->cmd, 6)) != HAL_BUS_OK) {
@@ -104,14 +103,21 @@ int ssd0323_flush_start(ssd0323_t *oled, const fxl_rect_t *rect, const uint8_t *
         oled->errors++;
         return rc;
     }
+    /* Counted once the bus took every transfer: a flush cut short counts in errors alone. */
     oled->bytes_sent += 6u + n * h;
+    oled->flushes++;
     return HAL_BUS_OK;
 }
 
 void ssd0323_flush(void *user, const fxl_rect_t *rect, const uint8_t *pixels, uint32_t stride)
 {
     ssd0323_t *oled = (ssd0323_t *)user;
+    uint32_t bytes0 = oled->bytes_sent, flushes0 = oled->flushes;
+    /* The last transfer timed out: the flush was cut short after all, an error alone. */
     if (ssd0323_flush_start(oled, rect, pixels, stride) == HAL_BUS_OK &&
-        hal_bus_wait(oled->bus) != HAL_BUS_OK)
-        oled->errors++;   /* the last transfer timed out */
+        hal_bus_wait(oled->bus) != HAL_BUS_OK) {
+        oled->bytes_sent = bytes0;
+        oled->flushes = flushes0;
+        oled->errors++;
+    }
 }

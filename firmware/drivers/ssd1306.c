@@ -83,7 +83,7 @@ int ssd1306_flush_start(ssd1306_t *oled, const fxl_rect_t *rect, const uint8_t *
     hal_bus_t *bus = oled->bus;
     int32_t x0 = rect->x, x1 = (int32_t)rect->x + rect->w;
     int32_t p0, p1, p;
-    uint32_t col;
+    uint32_t col, sent = 0;
     int rc;
 
     if (pixels == NULL || rect->y < 0 || rect->y % 8 != 0 || rect->h <= 0 ||
@@ -103,7 +103,6 @@ int ssd1306_flush_start(ssd1306_t *oled, const fxl_rect_t *rect, const uint8_t *
         p1 = oled->height / 8;
     if (x1 <= x0 || p1 <= p0)
         return hal_bus_data(bus, NULL, 0, 1);
-    oled->flushes++;
     col = oled->col_offset + (uint32_t)x0;   /* the glass starts at column col_offset */
     for (p = p0; p < p1; p++) {
         /* cmd() is blocking, so cmd[] is free again; hal_bus_cmd waits for the previous
@@ -117,15 +116,23 @@ int ssd1306_flush_start(ssd1306_t *oled, const fxl_rect_t *rect, const uint8_t *
                           p + 1 == p1);
         if (rc != HAL_BUS_OK)
             return ssd1306_abort(oled, rc, p + 1 == p1);
-        oled->bytes_sent += 3u + (uint32_t)(x1 - x0);
+        sent += 3u + (uint32_t)(x1 - x0);
     }
+    /* Counted once the bus took every page: a flush cut short counts in errors alone. */
+    oled->bytes_sent += sent;
+    oled->flushes++;
     return HAL_BUS_OK;
 }
 
 void ssd1306_flush(void *user, const fxl_rect_t *rect, const uint8_t *pixels, uint32_t stride)
 {
     ssd1306_t *oled = (ssd1306_t *)user;
+    uint32_t bytes0 = oled->bytes_sent, flushes0 = oled->flushes;
+    /* The last page timed out: the flush was cut short after all, an error alone. */
     if (ssd1306_flush_start(oled, rect, pixels, stride) == HAL_BUS_OK &&
-        hal_bus_wait(oled->bus) != HAL_BUS_OK)
-        oled->errors++;   /* the last page timed out */
+        hal_bus_wait(oled->bus) != HAL_BUS_OK) {
+        oled->bytes_sent = bytes0;
+        oled->flushes = flushes0;
+        oled->errors++;
+    }
 }

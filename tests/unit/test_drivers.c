@@ -1034,6 +1034,97 @@ static void test_drivers_report_a_stuck_bus(void)
     FXT_CHECK_EQ_I(s0323.errors, 2);
 }
 
+/* A flush cut short counts once, in errors: not also in flushes and bytes_sent as if the
+ * bus had taken it. Each driver's flush, through its fxl_flush_fn, with its last transfer
+ * given up by the bus (the flush function's own wait times out) and with a bus error in
+ * its first transfer; then a good flush counts in flushes and bytes_sent alone. */
+static void test_a_flush_cut_short_counts_once(void)
+{
+    static dcs_model_t dm;
+    static ssd1306_model_t sm;
+    static ssd0323_model_t gm;
+    fake_bus_t bus;
+    st7789_t lcd;
+    st7789_config_t cfg;
+    ssd1306_t s1306;
+    ssd1306_config_t scfg;
+    ssd0323_t s0323;
+    fxl_rect_t r = {10, 20, 6, 3}, pages = {0, 16, 128, 16}, gr = {8, 10, 8, 3};
+    uint32_t mode, b0;
+
+    for (mode = 0; mode < 2; mode++) {   /* 0: the last transfer times out, 1: EIO */
+        dcs_model_init(&dm, 240, 320);
+        fake_bus_init(&bus, &dm, dcs_model_cmd, dcs_model_data, dcs_model_delay, 1);
+        bus.give_up_after = 5;
+        st7789_config_240x240(&cfg);
+        FXT_CHECK_EQ_I(st7789_init(&lcd, &bus.bus, &cfg), HAL_BUS_OK);
+        b0 = lcd.bytes_sent;
+        fake_bus_reset_counts(&bus);
+        bus.calls = 0;
+        if (mode)
+            bus.fail_at = 1;
+        else
+            bus.stuck_from = 2u + 3u;   /* CASET and RASET parameters, then the 3 rows */
+        st7789_flush(&lcd, &r, band, 240u * 2u);
+        FXT_CHECK_MSG(lcd.errors == 1 && lcd.flushes == 0 && lcd.bytes_sent == b0,
+                      "st7789 %s: errors %u, flushes %u, bytes_sent +%u",
+                      mode ? "EIO" : "timeout", (unsigned)lcd.errors, (unsigned)lcd.flushes,
+                      (unsigned)(lcd.bytes_sent - b0));
+        bus.stuck = 0;
+        bus.stuck_from = bus.fail_at = 0;
+        st7789_flush(&lcd, &r, band, 240u * 2u);
+        FXT_CHECK_EQ_I(lcd.errors, 1);
+        FXT_CHECK_EQ_I(lcd.flushes, 1);
+        FXT_CHECK_EQ_I(lcd.bytes_sent - b0, 11u + 6u * 2u * 3u);
+
+        ssd1306_model_init(&sm);
+        ssd1306_config_128x64(&scfg);
+        fake_bus_init(&bus, &sm, ssd1306_model_cmd, ssd1306_model_data, NULL, 1);
+        bus.give_up_after = 5;
+        FXT_CHECK_EQ_I(ssd1306_init(&s1306, &bus.bus, &scfg), HAL_BUS_OK);
+        b0 = s1306.bytes_sent;
+        bus.calls = 0;
+        if (mode)
+            bus.fail_at = 3;            /* page 3's command: page 2 was sent */
+        else
+            bus.stuck_from = 2;         /* page 3's data, the last */
+        ssd1306_flush(&s1306, &pages, band, 128);
+        FXT_CHECK_MSG(s1306.errors == 1 && s1306.flushes == 0 && s1306.bytes_sent == b0,
+                      "ssd1306 %s: errors %u, flushes %u, bytes_sent +%u",
+                      mode ? "EIO" : "timeout", (unsigned)s1306.errors,
+                      (unsigned)s1306.flushes, (unsigned)(s1306.bytes_sent - b0));
+        bus.stuck = 0;
+        bus.stuck_from = bus.fail_at = 0;
+        ssd1306_flush(&s1306, &pages, band, 128);
+        FXT_CHECK_EQ_I(s1306.errors, 1);
+        FXT_CHECK_EQ_I(s1306.flushes, 1);
+        FXT_CHECK_EQ_I(s1306.bytes_sent - b0, 2u * (3u + 128u));
+
+        ssd0323_model_init(&gm);
+        fake_bus_init(&bus, &gm, ssd0323_model_cmd, ssd0323_model_data, ssd0323_model_delay, 1);
+        bus.give_up_after = 5;
+        FXT_CHECK_EQ_I(ssd0323_init(&s0323, &bus.bus), HAL_BUS_OK);
+        b0 = s0323.bytes_sent;
+        bus.calls = 0;
+        fake_bus_reset_counts(&bus);
+        if (mode)
+            bus.fail_at = 1;            /* the window command */
+        else
+            bus.stuck_from = 3;         /* rows a stride apart: the third, the last */
+        ssd0323_flush(&s0323, &gr, band + 4, 64);
+        FXT_CHECK_MSG(s0323.errors == 1 && s0323.flushes == 0 && s0323.bytes_sent == b0,
+                      "ssd0323 %s: errors %u, flushes %u, bytes_sent +%u",
+                      mode ? "EIO" : "timeout", (unsigned)s0323.errors,
+                      (unsigned)s0323.flushes, (unsigned)(s0323.bytes_sent - b0));
+        bus.stuck = 0;
+        bus.stuck_from = bus.fail_at = 0;
+        ssd0323_flush(&s0323, &gr, band + 4, 64);
+        FXT_CHECK_EQ_I(s0323.errors, 1);
+        FXT_CHECK_EQ_I(s0323.flushes, 1);
+        FXT_CHECK_EQ_I(s0323.bytes_sent - b0, 6u + 3u * 4u);
+    }
+}
+
 int main(void)
 {
     FXT_RUN(test_st7789_init_sequence);
@@ -1060,5 +1151,6 @@ int main(void)
     FXT_RUN(test_ssd0323_bus_error_ends_flush_async);
     FXT_RUN(test_bus_wait_gives_up_on_a_stuck_transfer);
     FXT_RUN(test_drivers_report_a_stuck_bus);
+    FXT_RUN(test_a_flush_cut_short_counts_once);
     return fxt_done("drivers");
 }

@@ -60,7 +60,9 @@ typedef struct dcs_panel {
                                        commands and flushes the bus took whole */
     uint32_t flushes;               /* flushes sent whole (not rejected or cut short) */
     uint32_t rejected;              /* flushes dropped: bad rectangle or format */
-    uint32_t errors;                /* flushes cut short by a bus error or a timeout */
+    uint32_t errors;                /* flushes cut short by a bus error or a timeout (these
+                                       count here alone, also a last transfer that timed
+                                       out in dcs_flush) */
 } dcs_panel_t;
 
 /* Scratch needed to convert FXL_FMT_RGB565_LE rows of this width (two row halves). */

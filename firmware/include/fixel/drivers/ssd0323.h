@@ -20,10 +20,11 @@ typedef struct ssd0323 {
     hal_bus_t *bus;
     uint16_t width, height;   /* 128 x 64 */
     uint8_t cmd[6];
-    uint32_t bytes_sent;
-    uint32_t flushes;
+    uint32_t bytes_sent;      /* init, then the command and pixel bytes of whole flushes */
+    uint32_t flushes;         /* flushes the bus took whole (not rejected or cut short) */
     uint32_t rejected;
-    uint32_t errors;          /* flushes cut short by a bus error or a timeout */
+    uint32_t errors;          /* flushes cut short by a bus error or a timeout (these count
+                                 here alone, also a last transfer that timed out) */
 } ssd0323_t;
 
 /* Display off, remap, start line, offset, normal mode, multiplex, phase, row period, clock,

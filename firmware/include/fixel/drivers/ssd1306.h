@@ -65,10 +65,11 @@ typedef struct ssd1306 {
     uint16_t width, height;   /* the glass */
     uint8_t col_offset;
     uint8_t cmd[3];
-    uint32_t bytes_sent;
-    uint32_t flushes;
+    uint32_t bytes_sent;      /* init, then the command and pixel bytes of whole flushes */
+    uint32_t flushes;         /* flushes the bus took whole (not rejected or cut short) */
     uint32_t rejected;        /* rectangles not on page boundaries, or NULL pixels */
-    uint32_t errors;          /* flushes cut short by a bus error (an I2C NACK) or a timeout */
+    uint32_t errors;          /* flushes cut short by a bus error (an I2C NACK) or a timeout
+                                 (these count here alone, also a last page that timed out) */
 } ssd1306_t;
 
 /* Display off, clock, multiplex, offset, start line, charge pump, page addressing, segment
