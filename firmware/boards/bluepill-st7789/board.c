@@ -142,15 +142,34 @@ static uint32_t link_lost(void *ctx)
 /* ------------------------------------------------------------------ SPI1 bus */
 static hal_bus_t lcd_bus;
 
-static void spi_send(const uint8_t *bytes, uint32_t n)
+/* A status bit that never comes (SPI1's clock gated off, the peripheral wedged) must not
+ * hang the device, so each wait for one is bounded. At SCK = 72 MHz / 2 a byte is 8 SCK, 16
+ * core cycles, and no wait is longer than that: TXE comes within one byte of the previous
+ * write, BSY clears within two (the shift register and DR). A poll takes at least one cycle,
+ * so SPI_SPIN_MAX polls are at least 64 byte times, a margin of 32 over the longest wait.
+ * Giving up costs one bound, about 1024 * 6 cycles (85 us), not one a byte: the send stops at
+ * the first wait that fails, so the longest transfer (a 240 x 4 band, 1920 bytes, 0.43 ms)
+ * ends early instead of hanging. The bus then returns HAL_BUS_EIO and the driver counts the
+ * flush in its errors (or the init fails: board_panel_init_result). */
+#define SPI_BYTE_CYCLES 16u
+#define SPI_SPIN_MAX (64u * SPI_BYTE_CYCLES)
+
+static int spi_wait(uint32_t bit, uint32_t want)
+{
+    for (uint32_t spin = SPI_SPIN_MAX; (SPI1_SR & bit) != want; )
+        if (--spin == 0)
+            return HAL_BUS_EIO;
+    return HAL_BUS_OK;
+}
+
+static int spi_send(const uint8_t *bytes, uint32_t n)
 {
     for (uint32_t i = 0; i < n; i++) {
-        while (!(SPI1_SR & SPI_SR_TXE)) {
-        }
+        if (spi_wait(SPI_SR_TXE, SPI_SR_TXE) != HAL_BUS_OK)
+            return HAL_BUS_EIO;
         SPI1_DR = bytes[i];
     }
-    while (SPI1_SR & SPI_SR_BSY) {             /* last bit out before D/C# changes */
-    }
+    return spi_wait(SPI_SR_BSY, 0);            /* last bit out before D/C# changes */
 }
 
 static int bus_cmd(void *ctx, const uint8_t *bytes, uint32_t n)
@@ -158,19 +177,20 @@ static int bus_cmd(void *ctx, const uint8_t *bytes, uint32_t n)
     (void)ctx;
     PIN_CLR(PIN_CS);
     PIN_CLR(PIN_DC);
-    spi_send(bytes, n);
+    int rc = spi_send(bytes, n);
     PIN_SET(PIN_CS);
-    return HAL_BUS_OK;
+    return rc;
 }
 
 static int bus_data(void *ctx, const uint8_t *bytes, uint32_t n)
 {
     PIN_CLR(PIN_CS);
     PIN_SET(PIN_DC);
-    spi_send(bytes, n);
+    int rc = spi_send(bytes, n);
     PIN_SET(PIN_CS);
-    hal_bus_ready((hal_bus_t *)ctx);           /* polled: done when it returns */
-    return HAL_BUS_OK;
+    if (rc == HAL_BUS_OK)
+        hal_bus_ready((hal_bus_t *)ctx);       /* polled: done when it returns */
+    return rc;                                 /* an error: hal_bus_data completes it */
 }
 
 static void bus_delay_ms(void *ctx, uint32_t ms)

@@ -96,32 +96,53 @@ static void uart_init(void)
 /* ------------------------------------------------------------------ SSI0 bus to the OLED */
 static hal_bus_t oled_bus;
 
-static void ssi_send(const uint8_t *bytes, uint32_t n)
+/* A status bit that never comes (SSI0's clock gated off, the PL022 wedged or disabled) must
+ * not hang the device, so each wait for one is bounded. SSI0 runs at 12.5 MHz / CPSR 2 =
+ * 6.25 MHz, so a byte is 8 bit clocks, 16 core cycles; with one byte in flight TNF is set
+ * at once and RNE comes within one byte time. A poll takes at least one cycle, so
+ * SSI_SPIN_MAX polls are at least 64 byte times, a margin of 64 over the longest wait.
+ * Giving up costs one bound, about 1024 * 6 cycles (0.5 ms), not one a byte: the send stops
+ * at the first wait that fails, so the longest transfer (the 64-byte rows of a band, or
+ * the RAM clear at init) ends early instead of hanging. The bus then returns HAL_BUS_EIO and
+ * the driver counts the flush in its errors (or the init fails: board_panel_init_result). */
+#define SSI_BYTE_CYCLES 16u
+#define SSI_SPIN_MAX (64u * SSI_BYTE_CYCLES)
+
+static int ssi_wait(uint32_t bit)
+{
+    for (uint32_t spin = SSI_SPIN_MAX; !(SSI_SR & bit); )
+        if (--spin == 0)
+            return HAL_BUS_EIO;
+    return HAL_BUS_OK;
+}
+
+static int ssi_send(const uint8_t *bytes, uint32_t n)
 {
     for (uint32_t i = 0; i < n; i++) {
-        while (!(SSI_SR & SSI_SR_TNF)) {
-        }
+        if (ssi_wait(SSI_SR_TNF) != HAL_BUS_OK)
+            return HAL_BUS_EIO;
         SSI_DR = bytes[i];
-        while (!(SSI_SR & SSI_SR_RNE)) {
-        }
+        if (ssi_wait(SSI_SR_RNE) != HAL_BUS_OK)
+            return HAL_BUS_EIO;
         (void)SSI_DR;                      /* drain RX: the PL022 stalls when it is full */
     }
+    return HAL_BUS_OK;
 }
 
 static int bus_cmd(void *ctx, const uint8_t *bytes, uint32_t n)
 {
     (void)ctx;
     GPIOC_PC7 = 0;                         /* D/C# low: command */
-    ssi_send(bytes, n);
-    return HAL_BUS_OK;
+    return ssi_send(bytes, n);
 }
 
 static int bus_data(void *ctx, const uint8_t *bytes, uint32_t n)
 {
     GPIOC_PC7 = 0x80u;                     /* D/C# high: data */
-    ssi_send(bytes, n);
-    hal_bus_ready((hal_bus_t *)ctx);       /* synchronous: the buffer is free again */
-    return HAL_BUS_OK;
+    int rc = ssi_send(bytes, n);
+    if (rc == HAL_BUS_OK)
+        hal_bus_ready((hal_bus_t *)ctx);   /* synchronous: the buffer is free again */
+    return rc;                             /* an error: hal_bus_data completes it */
 }
 
 static const hal_bus_ops_t ssi_bus_ops = {bus_cmd, bus_data, NULL, NULL};
