@@ -189,6 +189,7 @@ void fxl_app_restart(fxl_app_t *app, uint16_t session_seed)
     app->reply_valid = 0;
     app->unacked_bytes = 0;
     app->lost_seen = app->cfg.link.lost ? app->cfg.link.lost(app->cfg.link.ctx) : 0u;
+    app->panel_errors_seen = app->cfg.panel.errors ? *app->cfg.panel.errors : 0u;
     memset(&app->last_error, 0, sizeof app->last_error);
     proto_rx_reset(&app->rx);
     fxl__scene_reset(app);

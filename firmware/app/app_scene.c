@@ -659,6 +659,12 @@ static void add_stats(fxl_app_t *app, const fxl_stats_t *s)
     t[PROTO_STAT_T_SETUP] += s->time[FXL_STAGE_SETUP];
     t[PROTO_STAT_T_RASTER] += s->time[FXL_STAGE_RASTER];
     t[PROTO_STAT_T_FLUSH] += s->time[FXL_STAGE_FLUSH];
+    /* The frame's flushes are over: take the ones the driver counted as failed. */
+    if (app->cfg.panel.errors) {
+        uint32_t e = *app->cfg.panel.errors;
+        t[PROTO_STAT_PANEL_ERRORS] += e - app->panel_errors_seen;
+        app->panel_errors_seen = e;
+    }
 }
 
 /* Renders the scene; *skipped gets the number of objects left out of range. */

@@ -104,6 +104,7 @@ STAT_NAMES: List[str] = [
     "tris_dropped", "tris_drawn", "pixels_written", "bytes_flushed", "t_transform", "t_setup",
     "t_raster", "t_flush", "rx_bytes", "rx_frames", "rx_bad_frames", "rx_oversize",
     "rx_duplicates", "rx_out_of_order", "errors_sent", "tx_bytes", "rx_overruns",
+    "panel_errors",
 ]
 
 

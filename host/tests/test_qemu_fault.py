@@ -208,6 +208,44 @@ def test_panel_that_fails_init_is_reported_and_not_driven(
     assert any(line.startswith("  panel      FAILED") for line in info_out.splitlines()), info_out
 
 
+PANEL_STUCK_BUILDS = {
+    "m3": (BUILD / "arm" / "m3-os" / "emu" / "panel_stuck_probe.elf", None),
+    "m0": (BUILD / "arm" / "m0-os" / "emu" / "panel_stuck_probe.elf", "cortex-m0"),
+}
+
+
+@pytest.mark.parametrize("which", ["m3", "m0"])
+def test_panel_whose_bus_wedges_is_reported_in_stats(
+        which: str, capsys: pytest.CaptureFixture) -> None:
+    """tests/emu/panel_stuck_probe.c: the OLED comes up, then SSI0 stops shifting bytes. Each
+    flush then fails in the board's bounded send loop (HAL_BUS_EIO) instead of hanging the
+    board, the driver counts it in its errors, and the host reads them as STATS
+    panel_errors, through Device.stats and `fixel stats`. FAULT_RECORD's mode stays 0: the
+    bring-up went well."""
+    require_tool("qemu-system-arm")
+    elf, cpu = PANEL_STUCK_BUILDS[which]
+    require(elf.exists(), f"{elf} not built (make {elf.relative_to(REPO)})")
+    from fixel.api import Device
+    from fixel.cli import main
+    from qemu import Board
+    from scenes import stream_test_scene
+    with Board(str(elf), machine="lm3s6965evb", cpu=cpu) as board:
+        with Device.connect(board.url, connect_timeout=20) as dev:
+            stream_test_scene(dev, dev.width / dev.height)
+            stats = dev.stats()
+            reply = dev.link.send(FAULT_RECORD, struct.pack("<I", FAULT_LONG), reply=True)
+            assert reply is not None
+            words = struct.unpack("<8I", reply.payload)
+        assert main(["stats", "--json", "--timeout", "20", "--port", board.url]) == 0
+        cli = json.loads(capsys.readouterr().out)
+    assert stats["frames"] >= 1, stats
+    assert "panel_errors" in stats, f"STATS does not report the failed flushes: {stats}"
+    # every flush of every frame failed: at least one a band
+    assert stats["panel_errors"] >= stats["frames"], stats
+    assert cli["panel_errors"] >= stats["panel_errors"], cli
+    assert words[7] == 0, f"mode {words[7]}: the panel's bring-up succeeded"
+
+
 RESET_BUILDS = {
     "lm3s-m3": (BUILD / "arm" / "m3-os" / "boards" / "lm3s6965evb.elf", "lm3s6965evb", None),
     "lm3s-m0": (BUILD / "arm" / "m0-os" / "boards" / "lm3s6965evb.elf", "lm3s6965evb",

@@ -151,3 +151,18 @@ $(BUILD)/arm/$(1)/emu/panel_fail_probe.elf: $(call fxl_arm_objs,$(1),$(PANEL_FAI
 HOST_TEST_DEPS += $(BUILD)/arm/$(1)/emu/panel_fail_probe.elf
 endef
 $(foreach v,m3-os m0-os,$(eval $(call panel_fail_probe_elf,$(v))))
+
+# The same firmware with a panel whose bus wedges after its bring-up
+# (tests/emu/panel_stuck_probe.c): every flush fails, STATS panel_errors counts them.
+PANEL_STUCK_PROBE_SRCS := firmware/boards/lm3s6965evb/board.c $(BOARD_COMMON)/board_app.c \
+                          tests/emu/panel_stuck_probe.c $(BOARD_COMMON_SRCS)
+define panel_stuck_probe_elf
+$(BUILD)/arm/$(1)/emu/panel_stuck_probe.elf: $(call fxl_arm_objs,$(1),$(PANEL_STUCK_PROBE_SRCS)) \
+    $(call fxl_arm_libs,$(1),app proto render drivers core) $(LM3S_LD)
+	@mkdir -p $$(@D)
+	$$(ARM_CC) $$(ARM_VFLAGS_$(1)) -nostartfiles -L$(BOARD_COMMON) -T$(LM3S_LD) $(ARM_LDFLAGS) \
+	  -Wl,--wrap=ssd0323_init $$(filter %.o,$$^) -Wl,--start-group $$(filter %.a,$$^) \
+	  -lc -lgcc -Wl,--end-group -o $$@
+HOST_TEST_DEPS += $(BUILD)/arm/$(1)/emu/panel_stuck_probe.elf
+endef
+$(foreach v,m3-os m0-os,$(eval $(call panel_stuck_probe_elf,$(v))))

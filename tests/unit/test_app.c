@@ -657,6 +657,64 @@ static void test_refusals_that_change_state(void)
     FXT_CHECK_EQ_I(app.stats[PROTO_STAT_FRAMES], frames0 + 1);
 }
 
+/* A panel whose flushes fail while the device runs: the driver counts them in its errors
+ * (flush has no return value), and STATS reports them as panel_errors, the last counter;
+ * RESET starts it from 0 again like the others. */
+static volatile uint32_t panel_errs;
+
+static void failing_flush(void *user, const fxl_rect_t *r, const uint8_t *px, uint32_t stride)
+{
+    (void)user;
+    (void)r;
+    (void)px;
+    (void)stride;
+    panel_errs++;
+}
+
+static uint32_t stats_counter(uint32_t i, uint32_t *count)
+{
+    frame_t *f = xfer(PROTO_STATS, NULL, 0);
+    FXT_CHECK(f && f->h.type == (PROTO_STATS | PROTO_REPLY));
+    if (!f)
+        return 0;
+    *count = proto_get16(f->payload);
+    FXT_CHECK_EQ_I(f->h.length, 4u + 4u * *count);
+    return i < *count ? proto_get32(f->payload + 4 + 4 * i) : 0xFFFFFFFFu;
+}
+
+static void test_stats_report_panel_errors(void)
+{
+    fxl_app_config_t cfg;
+    uint8_t blob[256], p[4] = {0, 0, 0, 0};
+    uint32_t count, failed;
+    size_t n;
+    base_config(&cfg);
+    cfg.panel.flush = failing_flush;
+    cfg.panel.errors = &panel_errs;
+    panel_errs = 3;                    /* errors before the loop started are not its own */
+    FXT_CHECK_EQ_I(fxl_app_init(&app, &cfg, mem, sizeof mem), FXL_OK);
+    out_len = 0;
+    seq = 0;
+    hello();
+    n = tri_blob(blob, 0, 0);
+    upload(0, blob, n);
+    FXT_CHECK(acked(set_object(0, 0)));
+    FXT_CHECK(acked(draw()));
+    failed = panel_errs - 3u;
+    FXT_CHECK(failed > 0);
+    FXT_CHECK_EQ_I(stats_counter(PROTO_STAT_PANEL_ERRORS, &count), failed);
+    FXT_CHECK_EQ_I(count, PROTO_STAT_COUNT);
+    FXT_CHECK_EQ_I(count, 27);         /* appended after rx_overruns (PROTOCOL.md) */
+    FXT_CHECK_EQ_I(fxl_app_stats(&app)[PROTO_STAT_PANEL_ERRORS], failed);
+    FXT_CHECK(acked(xfer(PROTO_RESET, p, 4)));
+    FXT_CHECK_EQ_I(stats_counter(PROTO_STAT_PANEL_ERRORS, &count), 0);
+    upload(0, blob, n);
+    FXT_CHECK(acked(set_object(0, 0)));
+    FXT_CHECK(acked(draw()));
+    FXT_CHECK(panel_errs - 3u > failed);
+    FXT_CHECK_EQ_I(stats_counter(PROTO_STAT_PANEL_ERRORS, &count), panel_errs - 3u - failed);
+}
+
 /* A DRAW_FRAME that both leaves an object out of range and fills the vertex buffer answers
  * E_NO_MEMORY with a message naming both (PROTOCOL.md "Ranges"). */
 static void test_draw_names_both_omissions(void)
@@ -1531,5 +1589,6 @@ int main(void)
     FXT_RUN(test_handlers);
     FXT_RUN(test_config_errors);
     FXT_RUN(test_replay_across_a_reset);
+    FXT_RUN(test_stats_report_panel_errors);
     return fxt_done("app");
 }

@@ -256,6 +256,7 @@ int main(void)
     board_app_limits(&cfg);
     cfg.panel.flush = st7789_flush;
     cfg.panel.flush_user = &lcd;
+    cfg.panel.errors = &lcd.errors;            /* STATS panel_errors */
     cfg.session_seed = (uint16_t)board_cycles();
 
     board_run_app(&app, &cfg, app_mem, sizeof app_mem);

@@ -197,6 +197,7 @@ int main(void)
     board_app_limits(&cfg);
     cfg.panel.flush = ssd0323_flush;
     cfg.panel.flush_user = &oled;
+    cfg.panel.errors = &oled.errors;       /* STATS panel_errors */
     cfg.session_seed = (uint16_t)(board_cycles() ^ 0x5A17u);
 
     board_run_app(&app, &cfg, app_mem, sizeof app_mem);

@@ -94,6 +94,8 @@ int main(void)
     cfg.clock.hz = 16000000u;             /* PORT: core clock */
     board_app_limits(&cfg);               /* PORT: in board_cfg.h */
     cfg.panel.flush = panel_flush;
+    /* PORT: the driver's count of failed flushes, so the host sees them (STATS panel_errors):
+     * cfg.panel.errors = &lcd.errors; */
     cfg.session_seed = (uint16_t)board_cycles();
 
     /* Starts the device loop and adds FAULT_RECORD (the last HardFault, ../common); never

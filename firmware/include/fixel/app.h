@@ -47,6 +47,10 @@ typedef struct fxl_app_panel {
     uint16_t band_rows;         /* rows rendered at once (height for a full framebuffer) */
     fxl_flush_fn flush;         /* receives each dirty rectangle of each band (render.h) */
     void *flush_user;
+    /* The driver's count of flushes a bus error or timeout cut short (the errors field of
+     * dcs_panel_t / st7789_t, ssd1306_t, ssd0323_t): flush has no return value, so this is
+     * how a failing panel reaches the host (STATS panel_errors). NULL: none. */
+    const volatile uint32_t *errors;
 } fxl_app_panel_t;
 
 typedef struct fxl_app_config {
@@ -129,6 +133,7 @@ typedef struct fxl_app {
     size_t reply_len;
     uint32_t unacked_bytes;     /* wire bytes processed since the last ACK */
     uint32_t lost_seen;
+    uint32_t panel_errors_seen; /* *cfg.panel.errors when STATS last took it */
     proto_rx_t rx;
     uint8_t *tx;                /* PROTO_WIRE_BYTES(max_payload) */
     size_t tx_cap;

@@ -353,6 +353,8 @@ enum proto_stat {
     PROTO_STAT_ERRORS_SENT,
     PROTO_STAT_TX_BYTES,
     PROTO_STAT_RX_OVERRUNS,         /*   bytes the link hal lost (hal_link_t.lost) */
+    PROTO_STAT_PANEL_ERRORS,        /* flushes the panel driver counted as cut short by a bus
+                                       error or timeout (fxl_app_panel_t.errors) */
     PROTO_STAT_COUNT
 };
 
