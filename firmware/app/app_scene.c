@@ -639,9 +639,16 @@ static uint16_t build_scene(fxl_app_t *app, fxl_scene_t *scene, fxl_light_t *lig
     return skipped;
 }
 
+/* add_stats indexes the stage times' low and high words by FXL_STAGE_* */
+typedef char fxl__stat_times_in_stage_order[
+    FXL_STAGE_TRANSFORM == 0 && PROTO_STAT_T_FLUSH - PROTO_STAT_T_TRANSFORM == FXL_STAGE_FLUSH &&
+    PROTO_STAT_T_FLUSH_HI - PROTO_STAT_T_TRANSFORM_HI == FXL_STAGE_FLUSH &&
+    FXL_STAGE_COUNT == 4 ? 1 : -1];
+
 static void add_stats(fxl_app_t *app, const fxl_stats_t *s)
 {
     uint32_t *t = app->stats;
+    int k;
     t[PROTO_STAT_FRAMES]++;
     t[PROTO_STAT_OBJECTS_DRAWN] += s->objects_drawn;
     t[PROTO_STAT_OBJECTS_CULLED] += s->objects_culled;
@@ -655,10 +662,13 @@ static void add_stats(fxl_app_t *app, const fxl_stats_t *s)
     t[PROTO_STAT_TRIS_DRAWN] += s->tris_drawn;
     t[PROTO_STAT_PIXELS_WRITTEN] += s->pixels_written;
     t[PROTO_STAT_BYTES_FLUSHED] += s->bytes_flushed;
-    t[PROTO_STAT_T_TRANSFORM] += s->time[FXL_STAGE_TRANSFORM];
-    t[PROTO_STAT_T_SETUP] += s->time[FXL_STAGE_SETUP];
-    t[PROTO_STAT_T_RASTER] += s->time[FXL_STAGE_RASTER];
-    t[PROTO_STAT_T_FLUSH] += s->time[FXL_STAGE_FLUSH];
+    /* stage times are 64-bit totals, low word + high word: in u32 72 MHz ticks wrap after 60 s */
+    for (k = 0; k < FXL_STAGE_COUNT; k++) {
+        uint32_t *lo = &t[PROTO_STAT_T_TRANSFORM + k];
+        *lo += s->time[k];
+        if (*lo < s->time[k])
+            t[PROTO_STAT_T_TRANSFORM_HI + k]++;
+    }
     /* The frame's flushes are over: take the ones the driver counted as failed. */
     if (app->cfg.panel.errors) {
         uint32_t e = *app->cfg.panel.errors;

@@ -704,7 +704,7 @@ static void test_stats_report_panel_errors(void)
     FXT_CHECK(failed > 0);
     FXT_CHECK_EQ_I(stats_counter(PROTO_STAT_PANEL_ERRORS, &count), failed);
     FXT_CHECK_EQ_I(count, PROTO_STAT_COUNT);
-    FXT_CHECK_EQ_I(count, 27);         /* appended after rx_overruns (PROTOCOL.md) */
+    FXT_CHECK_EQ_I(PROTO_STAT_PANEL_ERRORS, 26);   /* appended after rx_overruns (PROTOCOL.md) */
     FXT_CHECK_EQ_I(fxl_app_stats(&app)[PROTO_STAT_PANEL_ERRORS], failed);
     FXT_CHECK(acked(xfer(PROTO_RESET, p, 4)));
     FXT_CHECK_EQ_I(stats_counter(PROTO_STAT_PANEL_ERRORS, &count), 0);
@@ -713,6 +713,54 @@ static void test_stats_report_panel_errors(void)
     FXT_CHECK(acked(draw()));
     FXT_CHECK(panel_errs - 3u > failed);
     FXT_CHECK_EQ_I(stats_counter(PROTO_STAT_PANEL_ERRORS, &count), panel_errs - 3u - failed);
+}
+
+/* A clock that runs 2^28 ticks between two reads: each frame's stage times are a few 2^28,
+ * and their totals pass 2^32 within a few dozen frames (60 s of a 72 MHz board). */
+static uint32_t fast_ticks;
+static uint32_t fast_clock(void *ctx) { (void)ctx; return fast_ticks += 1u << 28; }
+
+/* STATS keeps the stage times as 64-bit totals: the old counters where they were, the high
+ * words appended (PROTOCOL.md "STATS"), their sum the sum of the frames' times. */
+static void test_stats_times_pass_2_32(void)
+{
+    fxl_app_config_t cfg;
+    uint8_t blob[256];
+    uint64_t want[FXL_STAGE_COUNT] = {0, 0, 0, 0};
+    size_t n;
+    frame_t *f;
+    int i, k;
+    base_config(&cfg);
+    cfg.clock.ticks = fast_clock;
+    cfg.clock.hz = 72000000u;
+    FXT_CHECK_EQ_I(fxl_app_init(&app, &cfg, mem, sizeof mem), FXL_OK);
+    out_len = 0;
+    seq = 0;
+    hello();
+    n = tri_blob(blob, 0, 0);
+    upload(0, blob, n);
+    FXT_CHECK(acked(set_object(0, 0)));
+    for (i = 0; i < 40; i++) {
+        FXT_CHECK(acked(set_matrix(0, (int32_t)(i % 2) << 12)));   /* a change to draw */
+        FXT_CHECK(acked(draw()));
+        for (k = 0; k < FXL_STAGE_COUNT; k++)
+            want[k] += app.renderer.stats.time[k];
+    }
+    f = xfer(PROTO_STATS, NULL, 0);
+    FXT_CHECK(f && f->h.type == (PROTO_STATS | PROTO_REPLY));
+    if (!f)
+        return;
+    FXT_CHECK_EQ_I(f->h.length, 4u + 4u * PROTO_STAT_COUNT);
+    FXT_CHECK_EQ_I(proto_get16(f->payload), PROTO_STAT_COUNT);
+    FXT_CHECK_EQ_I(PROTO_STAT_T_TRANSFORM, 13);   /* where hosts of every version read them */
+    FXT_CHECK_EQ_I(PROTO_STAT_RX_OVERRUNS, 25);
+    FXT_CHECK_EQ_I(proto_get32(f->payload + 4 + 4 * PROTO_STAT_FRAMES), 40);
+    for (k = 0; k < FXL_STAGE_COUNT; k++) {
+        uint32_t lo = proto_get32(f->payload + 4 + 4 * (PROTO_STAT_T_TRANSFORM + k));
+        uint32_t hi = proto_get32(f->payload + 4 + 4 * (PROTO_STAT_T_TRANSFORM_HI + k));
+        FXT_CHECK(want[k] > 0xFFFFFFFFu);
+        FXT_CHECK(((uint64_t)hi << 32 | lo) == want[k]);
+    }
 }
 
 /* A DRAW_FRAME that both leaves an object out of range and fills the vertex buffer answers
@@ -1574,6 +1622,7 @@ int main(void)
     FXT_RUN(test_refusals_that_change_state);
     FXT_RUN(test_refused_create_keeps_upload);
     FXT_RUN(test_draw_names_both_omissions);
+    FXT_RUN(test_stats_times_pass_2_32);
     FXT_RUN(test_range_uses_the_renderers_product);
     FXT_RUN(test_range_what_passes_is_drawn_in_range);
     FXT_RUN(test_half_upload_never_renders);

@@ -325,7 +325,9 @@ typedef struct proto_readback {     /* request, and header of the reply (pixels 
 } proto_readback_t;
 
 /* STATS reply: u16 count, u16 0, then count u32 in this order (new counters only ever appended).
- * Counters are totals since boot or RESET; times are in HELLO_INFO.clock_hz ticks. */
+ * Counters are totals since boot or RESET, free-running modulo 2^32; times are in
+ * HELLO_INFO.clock_hz ticks and 64-bit: PROTO_STAT_T_*_HI are their high words (a u32 of
+ * 72 MHz ticks wraps after 60 s). PROTOCOL.md "STATS" gives each counter's width. */
 enum proto_stat {
     PROTO_STAT_FRAMES = 0,          /* DRAW_FRAMEs rendered */
     PROTO_STAT_OBJECTS_DRAWN,       /* the renderer's fxl_stats_t, summed over frames: */
@@ -355,6 +357,10 @@ enum proto_stat {
     PROTO_STAT_RX_OVERRUNS,         /*   bytes the link hal lost (hal_link_t.lost) */
     PROTO_STAT_PANEL_ERRORS,        /* flushes the panel driver counted as cut short by a bus
                                        error or timeout (fxl_app_panel_t.errors) */
+    PROTO_STAT_T_TRANSFORM_HI,      /* high words of the stage times, in FXL_STAGE_* order */
+    PROTO_STAT_T_SETUP_HI,
+    PROTO_STAT_T_RASTER_HI,
+    PROTO_STAT_T_FLUSH_HI,
     PROTO_STAT_COUNT
 };
 
