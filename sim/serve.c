@@ -29,7 +29,7 @@ typedef struct sim_opts {
     uint32_t width, height, band_rows;
     int format;
     uint32_t rxbuf, rate, delay_us, flip_every, drop_every;
-    uint32_t max_payload, mesh_bytes, reset_after;
+    uint32_t max_payload, mesh_bytes, reset_after, clock_step;
     const char *record;
     const char *flash;
     const char *out;
@@ -79,7 +79,7 @@ static int serve_only(const char *a)
 {
     static const char *const names[] = { "--pty", "--tcp", "--rxbuf", "--rate", "--delay-us",
                                          "--flip-every", "--drop-every", "--reset-after",
-                                         "--record", "--flash" };
+                                         "--record", "--flash", "--clock-step" };
     size_t i;
     for (i = 0; i < sizeof names / sizeof names[0]; i++)
         if (strcmp(a, names[i]) == 0)
@@ -137,6 +137,8 @@ static void usage(const char *cmd)
             "                        beside it, renamed over FILE when serve stops (a write\n"
             "                        error stops serve with status 4 and FILE keeps what it held)\n"
             "  --flash FILE          bootloader flash kept in FILE (IMAGE_* messages, REBOOT)\n"
+            "  --clock-step N        the stage clock advances N ticks at each read instead of\n"
+            "                        following time (0: real time, 1 MHz): STATS times by count\n"
             "  SIGUSR1 resets the device (new session, empty scene); SIGTERM stops.\n"
             "Exit status: 0 ok, 2 a bad argument, 3 the board could not be set up (pty, TCP,\n"
             "  flash file, memory), 4 the --record stream could not be written: it goes to a\n"
@@ -234,7 +236,8 @@ static uint32_t *num_field(sim_opts_t *o, const char *a)
          : strcmp(a, "--drop-every") == 0 ? &o->drop_every
          : strcmp(a, "--max-payload") == 0 ? &o->max_payload
          : strcmp(a, "--mesh-bytes") == 0 ? &o->mesh_bytes
-         : strcmp(a, "--reset-after") == 0 ? &o->reset_after : NULL;
+         : strcmp(a, "--reset-after") == 0 ? &o->reset_after
+         : strcmp(a, "--clock-step") == 0 ? &o->clock_step : NULL;
 }
 
 static const char **str_field(sim_opts_t *o, const char *a)
@@ -394,7 +397,10 @@ static int make_app(const sim_opts_t *o, fxl_app_t *app, const hal_link_t *link,
     int rc;
     fxl_app_config_defaults(&cfg);
     cfg.link = *link;
-    sim_clock_init(&cfg.clock);
+    if (o->clock_step)
+        sim_clock_init_step(&cfg.clock, o->clock_step);
+    else
+        sim_clock_init(&cfg.clock);
     cfg.panel.width = (uint16_t)o->width;
     cfg.panel.height = (uint16_t)o->height;
     cfg.panel.format = (uint8_t)o->format;

@@ -1006,9 +1006,10 @@ class Device:
         from PIL import Image
         Image.fromarray(self.capture(), "RGB").save(path)
 
-    def stats(self) -> Dict[str, int]:
+    def stats(self) -> P.Stats:
         """STATS: per-stage counters since boot or reset (PROTOCOL.md lists them); times are in
-        ticks of info.clock_hz."""
+        ticks of info.clock_hz, 64-bit where the device sends their high words (.bits(name)).
+        Counters wrap: take differences of two replies with fixel.protocol.stats_delta."""
         return _decode(P.STATS, P.unpack_stats, self._query(P.STATS).payload)
 
     def fault_record(self, clear: bool = False) -> P.FaultRecord:

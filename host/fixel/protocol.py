@@ -9,7 +9,8 @@ from __future__ import annotations
 import struct
 import zlib
 from dataclasses import Field, dataclass, field, fields
-from typing import Any, ClassVar, Dict, List, Optional, Sequence, Tuple, Type, TypeVar
+from typing import (Any, ClassVar, Dict, FrozenSet, Iterable, List, Mapping, Optional, Sequence, Tuple,
+                    Type, TypeVar)
 
 VERSION = 1
 HEADER = struct.Struct("<BBHHHH")
@@ -105,7 +106,10 @@ STAT_NAMES: List[str] = [
     "t_raster", "t_flush", "rx_bytes", "rx_frames", "rx_bad_frames", "rx_oversize",
     "rx_duplicates", "rx_out_of_order", "errors_sent", "tx_bytes", "rx_overruns",
     "panel_errors",
+    "t_transform_hi", "t_setup_hi", "t_raster_hi", "t_flush_hi",
 ]
+# High words of the 64-bit counters: the high word's name -> the counter whose low word it extends.
+STAT_HIGH_WORDS: Dict[str, str] = {f"{t}_hi": t for t in ("t_transform", "t_setup", "t_raster", "t_flush")}
 
 
 class ProtocolError(ValueError):
@@ -516,16 +520,49 @@ def unpack_state(payload: bytes) -> List[Tuple[int, int]]:
     return [(k, v) for k, _, v in struct.iter_unpack("<HHI", payload)]
 
 
-def unpack_stats(payload: bytes) -> Dict[str, int]:
+class Stats(Dict[str, int]):
+    """A STATS reply: counter name -> total since boot or RESET, in the device's order. Each
+    total runs modulo 2 ** bits(name): 64 for a stage time whose high word the reply carried
+    (unpack_stats joins the two words under the time's name), 32 for every other counter, and
+    for the times of a device without high words (PROTOCOL.md "STATS")."""
+
+    def __init__(self, values: Optional[Mapping[str, int]] = None, wide: Iterable[str] = ()) -> None:
+        super().__init__(values or {})
+        self.wide: FrozenSet[str] = frozenset(wide)
+
+    def bits(self, name: str) -> int:
+        return 64 if name in self.wide else 32
+
+
+def unpack_stats(payload: bytes) -> Stats:
     if len(payload) < 4:
         raise ProtocolError(E_LENGTH, "STATS reply too short")
     count, _ = struct.unpack_from("<HH", payload)
     if len(payload) != 4 + 4 * count:
         raise ProtocolError(E_LENGTH, f"STATS reply of {len(payload)} bytes for {count} counters")
     values = struct.unpack_from(f"<{count}I", payload, 4)
+    words = {STAT_NAMES[i] if i < len(STAT_NAMES) else f"stat_{i}": v for i, v in enumerate(values)}
     out: Dict[str, int] = {}
-    for i, v in enumerate(values):
-        out[STAT_NAMES[i] if i < len(STAT_NAMES) else f"stat_{i}"] = v
+    wide: List[str] = []
+    for name, v in words.items():
+        low = STAT_HIGH_WORDS.get(name)
+        if low is None:
+            out[name] = v
+        elif low in out:  # the high word follows its low word: one 64-bit total
+            out[low] |= v << 32
+            wide.append(low)
+    return Stats(out, wide)
+
+
+def stats_delta(earlier: Stats, later: Stats) -> Dict[str, int]:
+    """later - earlier for each counter of both replies, modulo the counter's width: right
+    across a wrap (a u32 of 72 MHz ticks wraps every 60 s) while no counter wrapped twice in
+    between and no RESET or reboot came between the two."""
+    out: Dict[str, int] = {}
+    for name, v in later.items():
+        if name in earlier:
+            bits = min(earlier.bits(name), later.bits(name))
+            out[name] = (v - earlier[name]) % (1 << bits)
     return out
 
 

@@ -16,7 +16,7 @@ from fixel import transport
 from fixel.api import Device, read_ppm
 from fixel.cli import main
 from animrig import arm_json, write_json
-from fakedevice import Answer, FakeDevice
+from fakedevice import Answer, FakeDevice, hello_info
 from meshgen import grid, write_obj
 from simserver import SimServer
 
@@ -421,3 +421,46 @@ def test_stream_too_large_leaves_the_scene_alone(anim: bool, tmp_path: Path,
         assert "mesh memory" in capsys.readouterr().err
         assert main(["-q", "capture", "-o", str(tmp_path / "after.ppm"), "--port", s.url]) == 0
     assert np.array_equal(read_ppm(str(tmp_path / "after.ppm")), read_ppm(str(tmp_path / "before.ppm")))
+
+
+def test_stats_times_past_2_32_ticks(tmp_path: Path, capsys: pytest.CaptureFixture) -> None:
+    """A clock of 2^28 ticks a read (--clock-step) passes 2^32 ticks of stage time in a few
+    frames, as a 72 MHz board does in 60 s: `fixel stats` showed the totals modulo 2^32, and
+    its ms columns with them; the device's high words now make them whole."""
+    stages = ("t_transform", "t_setup", "t_raster", "t_flush")
+    with SimServer(["--width", "128", "--height", "64", "--clock-step", str(1 << 28)]) as s:
+        assert main(["-q", "render", str(SCENE), "-o", str(tmp_path / "r.png"), "--port", s.url]) == 0
+        with Device.connect(s.url) as dev:
+            prev = dev.stats()
+            want = {k: prev[k] for k in stages}  # the render's frame: below 2^32 each
+            for _ in range(24):
+                dev.set_state(full_redraw=True)
+                dev.draw()
+                now = dev.stats()
+                for k in stages:  # a frame's time is below 2^32: its low word's difference
+                    want[k] += (now[k] - prev[k]) % (1 << 32)
+                prev = now
+        capsys.readouterr()
+        assert main(["stats", "--json", "--port", s.url]) == 0
+        got = json.loads(capsys.readouterr().out)
+        assert all(want[k] >= 1 << 32 for k in stages), want
+        assert {k: got[k] for k in stages} == want
+        assert main(["stats", "--port", s.url]) == 0
+        out = capsys.readouterr().out
+    line = next(ln for ln in out.splitlines() if ln.startswith("t_transform "))
+    assert str(want["t_transform"]) in line and f"{want['t_transform'] / 1000:.3f} ms" in line
+    assert "modulo" not in out
+
+
+def test_stats_of_a_device_without_high_words(monkeypatch: pytest.MonkeyPatch,
+                                              capsys: pytest.CaptureFixture) -> None:
+    """A device of 26 counters sends its stage times as u32 totals: `fixel stats` says they are
+    modulo 2^32 ticks (at 72 MHz, 59.652 s) instead of showing them as the whole time."""
+    words = [0] * 26
+    words[0], words[P.STAT_NAMES.index("t_raster")] = 2, 7200000
+    monkeypatch.setitem(transport._REGISTRY, "fake", lambda url: FakeDevice(
+        info=hello_info(clock_hz=72000000), answers={P.STATS: struct.pack("<HH26I", 26, 0, *words)}))
+    assert main(["stats", "--port", "fake://"]) == 0
+    out = capsys.readouterr().out
+    line = next(ln for ln in out.splitlines() if ln.startswith("t_raster "))
+    assert "(100.000 ms, 50.000 ms/frame; modulo 2^32 ticks = 59.652 s)" in line

@@ -122,3 +122,46 @@ def test_q16_and_seq() -> None:
     assert struct.calcsize(P.HelloInfo.FORMAT) == 44
     assert struct.calcsize(P.SetObject.FORMAT) == 24
     assert struct.calcsize(P.SetLight.FORMAT) == 20
+
+
+def _stats_reply(words: List[int]) -> bytes:
+    return struct.pack(f"<HH{len(words)}I", len(words), 0, *words)
+
+
+def test_stats_of_a_device_without_high_words_are_32_bit() -> None:
+    """A device of 26 counters: the stage times are its u32 totals, modulo 2^32 ticks."""
+    words = list(range(100, 126))
+    stats = P.unpack_stats(_stats_reply(words))
+    assert list(stats) == P.STAT_NAMES[:26]
+    assert stats["t_transform"] == 113 and stats["rx_overruns"] == 125
+    assert stats.bits("t_transform") == 32 and stats.bits("frames") == 32
+
+
+def test_stats_high_words_join_their_times() -> None:
+    """The four high words appended after panel_errors make the stage times 64-bit totals under their own names;
+    a counter past the ones known keeps its stat_N name."""
+    words = [0] * 27 + [1, 2, 3, 0xFFFFFFFF, 7]
+    words[P.STAT_NAMES.index("t_transform")] = 5
+    words[P.STAT_NAMES.index("t_flush")] = 0xFFFFFFFF
+    stats = P.unpack_stats(_stats_reply(words))
+    assert stats["t_transform"] == (1 << 32) + 5
+    assert stats["t_setup"] == 2 << 32 and stats["t_raster"] == 3 << 32
+    assert stats["t_flush"] == (1 << 64) - 1
+    assert "t_transform_hi" not in stats and stats["stat_31"] == 7
+    assert {n for n in stats if stats.bits(n) == 64} == {"t_transform", "t_setup", "t_raster", "t_flush"}
+
+
+def test_stats_delta_across_a_wrap() -> None:
+    """Differences of two replies are modulo each counter's width: a u32 counter that wrapped
+    (pixels_written, an old device's time) and a 64-bit time across its low word's wrap."""
+    old = [0] * 27
+    old[P.STAT_NAMES.index("pixels_written")] = 0xFFFFFF00
+    old[P.STAT_NAMES.index("t_raster")] = 0xFFFFFFF0
+    new = list(old)
+    new[P.STAT_NAMES.index("pixels_written")] = 0x100
+    new[P.STAT_NAMES.index("t_raster")] = 0x10
+    narrow = P.stats_delta(P.unpack_stats(_stats_reply(old)), P.unpack_stats(_stats_reply(new)))
+    assert narrow["pixels_written"] == 0x200 and narrow["t_raster"] == 0x20 and narrow["frames"] == 0
+    wide = P.stats_delta(P.unpack_stats(_stats_reply(old + [0, 0, 4, 0])),
+                         P.unpack_stats(_stats_reply(new + [0, 0, 7, 0])))
+    assert wide["t_raster"] == (1 << 33) + 0x20 and wide["pixels_written"] == 0x200

@@ -54,12 +54,14 @@ def run_board(elf: Path, machine: str, cpu: str | None) -> dict[str, Any]:
             if dev.link.stats.retransmits:
                 raise SystemExit(f"{elf}: the host sent {dev.link.stats.retransmits} frame(s) again "
                                  f"while stages were timed; the figures would count their bytes")
+    from fixel.protocol import stats_delta
     per_tick = 1e9 / hz
+    run = stats_delta(first, last)  # the counters wrap (PROTOCOL.md "STATS")
     out = {"clock_hz": hz, "instructions_per_tick": per_tick, "width": w, "height": h,
            "first_frame": {s: round(first[s] * per_tick) for s in STAGES},
-           "per_frame": {s: round((last[s] - first[s]) * per_tick / FRAMES) for s in STAGES},
-           "pixels_written_per_frame": (last["pixels_written"] - first["pixels_written"]) // FRAMES,
-           "bytes_flushed_per_frame": (last["bytes_flushed"] - first["bytes_flushed"]) // FRAMES}
+           "per_frame": {s: round(run[s] * per_tick / FRAMES) for s in STAGES},
+           "pixels_written_per_frame": run["pixels_written"] // FRAMES,
+           "bytes_flushed_per_frame": run["bytes_flushed"] // FRAMES}
     return out
 
 

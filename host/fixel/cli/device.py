@@ -491,9 +491,18 @@ def cmd_stats(args: argparse.Namespace) -> int:
     for k, v in stats.items():
         extra = ""
         if k in STAGES and hz:
-            ms = v * 1000.0 / hz
-            extra = f"  ({ms:.3f} ms" + (f", {ms / frames:.3f} ms/frame)" if frames else ")")
+            extra = "  (" + _stage_time(v, hz, frames, stats.bits(k)) + ")"
         print(f"{k:<{width}}  {v:>12}{extra}")
     return 0
+
+
+def _stage_time(ticks: int, hz: int, frames: int, bits: int) -> str:
+    """A stage's total as ms (and per frame); a 32-bit total (a device that sends no high
+    words) is modulo 2^32 ticks, which the line says with the time that is at this clock."""
+    ms = ticks * 1000.0 / hz
+    text = f"{ms:.3f} ms" + (f", {ms / frames:.3f} ms/frame" if frames else "")
+    if bits == 32:
+        text += f"; modulo 2^32 ticks = {(1 << 32) / hz:.3f} s"
+    return text
 
 
