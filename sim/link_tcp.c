@@ -24,7 +24,7 @@ int sim_link_open_tcp(sim_link_t *l, const char *host, int port)
 {
     struct sockaddr_in a;
     int one = 1;
-    l->fd = -1;
+    l->fd = l->waiting_fd = -1;
     l->listen_fd = socket(AF_INET, SOCK_STREAM, 0);
     if (l->listen_fd < 0)
         return -1;

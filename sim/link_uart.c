@@ -27,22 +27,45 @@ static void sleep_us(uint32_t us)
     nanosleep(&ts, NULL);
 }
 
-/* TCP: take a waiting host when there is none. */
+/* TCP: the device has one UART, so one host at a time. A host that connects while another is
+ * served waits in waiting_fd: the other may be leaving (its close not read yet), and then the
+ * new one is served with its HELLO. If the other stays, the new one is closed after
+ * SIM_LINK_BUSY_S: its host tool sees the connection reset at once instead of a HELLO that goes
+ * unanswered for its whole timeout. */
 static void accept_host(sim_link_t *l)
 {
-    if (l->fd >= 0 || l->listen_fd < 0)
+    struct pollfd p;
+    if (l->listen_fd < 0)
         return;
-    {
-        struct pollfd p;
-        p.fd = l->listen_fd;
-        p.events = POLLIN;
-        if (poll(&p, 1, 0) <= 0)
-            return;
+    if (l->fd < 0 && l->waiting_fd >= 0) {
+        l->fd = l->waiting_fd;
+        l->waiting_fd = -1;
+        l->hup = 0;
+        return;
     }
-    l->fd = accept(l->listen_fd, NULL, NULL);
-    if (l->fd >= 0)
-        sim_link_tcp_setup(l->fd);
-    l->hup = 0;
+    if (l->waiting_fd >= 0 && sim_now() - l->waiting_t >= SIM_LINK_BUSY_S) {
+        close(l->waiting_fd);
+        l->waiting_fd = -1;
+    }
+    p.fd = l->listen_fd;
+    p.events = POLLIN;
+    if (poll(&p, 1, 0) <= 0)
+        return;
+    if (l->fd < 0) {
+        l->fd = accept(l->listen_fd, NULL, NULL);
+        if (l->fd >= 0)
+            sim_link_tcp_setup(l->fd);
+        l->hup = 0;
+    } else if (l->waiting_fd < 0) {
+        l->waiting_fd = accept(l->listen_fd, NULL, NULL);
+        if (l->waiting_fd >= 0)
+            sim_link_tcp_setup(l->waiting_fd);
+        l->waiting_t = sim_now();
+    } else {
+        int fd = accept(l->listen_fd, NULL, NULL);   /* a third: the second already waits */
+        if (fd >= 0)
+            close(fd);
+    }
 }
 
 static void host_gone(sim_link_t *l)
@@ -281,6 +304,8 @@ void sim_link_close(sim_link_t *l)
 {
     if (l->fd >= 0)
         close(l->fd);
+    if (l->listen_fd >= 0 && l->waiting_fd >= 0)
+        close(l->waiting_fd);
     if (l->listen_fd >= 0)
         close(l->listen_fd);
     l->fd = l->listen_fd = -1;

@@ -18,6 +18,8 @@
 typedef struct sim_link {
     int fd;                 /* pty master or connected socket; -1 when no host */
     int listen_fd;          /* TCP: listening socket, else -1 */
+    int waiting_fd;         /* TCP: a second host, held while the first may be leaving, else -1 */
+    double waiting_t;       /* when it came */
     uint8_t *ring;
     uint32_t cap, head, count;
     uint32_t lost;
@@ -41,9 +43,11 @@ typedef struct sim_link {
 /* Opens a pty in raw mode (cfmakeraw); *path gets the slave's name. 0, or -1 after a message,
  * with nothing left open (fd -1). */
 int sim_link_open_pty(sim_link_t *l, char *path, size_t path_cap);
-/* Listens on host:port (one host at a time; a new one is accepted after the old leaves).
+/* Listens on host:port (one host at a time; a new one is accepted after the old leaves, and
+ * one that comes while a host stays connected is closed after SIM_LINK_BUSY_S seconds).
  * 0, or -1 after a message (a bad address, a port in use), with nothing left open (listen_fd
  * and fd -1). */
+#define SIM_LINK_BUSY_S 0.3
 int sim_link_open_tcp(sim_link_t *l, const char *host, int port);
 /* Sets up the ring and the hal. rx_capacity > 0. */
 int sim_link_init(sim_link_t *l, uint32_t rx_capacity, hal_link_t *hal);

@@ -464,3 +464,19 @@ def test_stats_of_a_device_without_high_words(monkeypatch: pytest.MonkeyPatch,
     out = capsys.readouterr().out
     line = next(ln for ln in out.splitlines() if ln.startswith("t_raster "))
     assert "(100.000 ms, 50.000 ms/frame; modulo 2^32 ticks = 59.652 s)" in line
+
+
+def test_second_host_is_refused_while_one_is_served(tmp_path: Path, sim: SimServer,
+                                                    capsys: pytest.CaptureFixture) -> None:
+    """fixel-sim serve --tcp serves one host at a time: a second one was left unanswered, and
+    `fixel capture` failed after 2 s with "no HELLO answer: is a Fixel device on this port?".
+    The simulator now closes it, the first host is served on, and a host after it is served."""
+    with Device.connect(sim.url) as dev:
+        capsys.readouterr()
+        t0 = time.monotonic()
+        assert main(["capture", "-o", str(tmp_path / "c.png"), "--port", sim.url]) != 0
+        took = time.monotonic() - t0
+        err = capsys.readouterr().err
+        assert "no HELLO answer" not in err and took < 1.5, (took, err)
+        assert dev.stats()["errors_sent"] == 0  # the first host's link goes on
+    assert main(["-q", "capture", "-o", str(tmp_path / "c.png"), "--port", sim.url]) == 0
