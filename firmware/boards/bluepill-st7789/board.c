@@ -15,6 +15,7 @@
 #include "fixel/drivers/st7789.h"
 #include "fixel/hal_bus.h"
 #include "uart_ring.h"
+#include "uart_tx.h"
 
 #define CPU_HZ 72000000u
 
@@ -122,15 +123,19 @@ static size_t link_read(void *ctx, uint8_t *buf, size_t n)
     return k;
 }
 
+/* A stuck USART1 drops the frame instead of hanging the loop (uart_tx.h). TXE comes within
+ * one character time (6250 cycles at 115200 baud and 72 MHz) of the last write; a wait gives
+ * up after a longest frame's time, PROTO_WIRE_BYTES(256) = 273 characters (about 24 ms, 1.7 M
+ * polls), and a stalled link waits 4 characters for its first byte. */
+board_uart_tx_t board_uart_tx;
+#define UART_FRAME_SPIN BOARD_UART_FRAME_SPIN(CPU_HZ, 115200u, BOARD_MAX_PAYLOAD)
+#define UART_STALL_SPIN BOARD_UART_SPIN(CPU_HZ, 115200u, BOARD_UART_STALL_CHARS)
+
 static size_t link_write(void *ctx, const uint8_t *buf, size_t n)
 {
     (void)ctx;
-    for (size_t i = 0; i < n; i++) {
-        while (!(USART1_SR & USART_SR_TXE)) {
-        }
-        USART1_DR = buf[i];
-    }
-    return n;
+    return board_uart_send(&board_uart_tx, &USART1_SR, USART_SR_TXE, USART_SR_TXE, &USART1_DR,
+                           buf, n, UART_FRAME_SPIN, UART_STALL_SPIN);
 }
 
 static uint32_t link_lost(void *ctx)

@@ -5,6 +5,8 @@
 
 #include "fixel/app.h"
 
+#define BOARD_MAX_PAYLOAD 256u          /* also bounds the UART send waits (uart_tx.h) */
+
 #define BOARD_NAME "bluepill-st7789"
 #define BOARD_APP_MEM_BYTES (13u * 1024u)
 
@@ -14,7 +16,7 @@ static inline void board_app_limits(fxl_app_config_t *cfg)
     cfg->panel.height = 240;
     cfg->panel.format = FXL_FMT_RGB565_BE;
     cfg->panel.band_rows = 4;
-    cfg->max_payload = 256;
+    cfg->max_payload = BOARD_MAX_PAYLOAD;
     cfg->max_meshes = 2;
     cfg->max_objects = 4;
     cfg->max_vertices = 64;

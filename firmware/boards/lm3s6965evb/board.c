@@ -15,6 +15,7 @@
 #include "fixel/hal_bus.h"
 #include "fixel/drivers/ssd0323.h"
 #include "uart_ring.h"
+#include "uart_tx.h"
 
 /* ------------------------------------------------------------------ clock gates */
 /* Enables the clocks of the modules in rcgc1 and rcgc2 and waits until they may be used. The
@@ -61,15 +62,20 @@ static size_t link_read(void *ctx, uint8_t *buf, size_t n)
     return k;
 }
 
+/* A stuck UART0 drops the frame instead of hanging the loop (uart_tx.h). With the FIFO full,
+ * TXFF clears within one character time (1080 cycles at 115200 baud and 12.5 MHz); a wait
+ * gives up after a longest frame's time, PROTO_WIRE_BYTES(1024) = 1044 characters (about
+ * 90 ms, 1.1 M polls), and a stalled link waits 4 characters for its first byte. */
+board_uart_tx_t board_uart_tx;
+#define UART_BAUD 115200u
+#define UART_FRAME_SPIN BOARD_UART_FRAME_SPIN(LM3S_CPU_HZ, UART_BAUD, BOARD_MAX_PAYLOAD)
+#define UART_STALL_SPIN BOARD_UART_SPIN(LM3S_CPU_HZ, UART_BAUD, BOARD_UART_STALL_CHARS)
+
 static size_t link_write(void *ctx, const uint8_t *buf, size_t n)
 {
     (void)ctx;
-    for (size_t i = 0; i < n; i++) {
-        while (UART_FR & UART_FR_TXFF) {
-        }
-        UART_DR = buf[i];
-    }
-    return n;
+    return board_uart_send(&board_uart_tx, &UART_FR, UART_FR_TXFF, 0u, &UART_DR, buf, n,
+                           UART_FRAME_SPIN, UART_STALL_SPIN);
 }
 
 static uint32_t link_lost(void *ctx)

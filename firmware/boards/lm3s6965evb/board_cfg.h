@@ -5,6 +5,8 @@
 
 #include "fixel/app.h"
 
+#define BOARD_MAX_PAYLOAD 1024u          /* also bounds the UART send waits (uart_tx.h) */
+
 #define BOARD_NAME "lm3s6965evb"
 #define BOARD_APP_MEM_BYTES (54u * 1024u)
 
@@ -14,7 +16,7 @@ static inline void board_app_limits(fxl_app_config_t *cfg)
     cfg->panel.height = 64;
     cfg->panel.format = FXL_FMT_GRAY4;
     cfg->panel.band_rows = 8;
-    cfg->max_payload = 1024;
+    cfg->max_payload = BOARD_MAX_PAYLOAD;
     cfg->max_meshes = 4;
     cfg->max_objects = 8;
     cfg->max_vertices = 384;

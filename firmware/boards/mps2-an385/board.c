@@ -13,6 +13,7 @@
 #include "board_cfg.h"
 #include "fixel/app.h"
 #include "uart_ring.h"
+#include "uart_tx.h"
 
 #define AN385_CPU_HZ 25000000u
 
@@ -66,15 +67,23 @@ static size_t link_read(void *ctx, uint8_t *buf, size_t n)
     return k;
 }
 
+/* A stuck UART0 drops the frame instead of hanging the loop (uart_tx.h). The CMSDK UART
+ * holds one byte: at BAUDDIV 16 (1.5625 Mbaud at 25 MHz) TXFULL clears within one character
+ * time, 160 cycles. Under QEMU it stays set while the host does not read (back-pressure). A
+ * wait gives up after a longest frame's time, PROTO_WIRE_BYTES(4096) = 4128 characters
+ * (0.66 M polls: 26 ms at 25 MHz, longer under QEMU, where a poll is an emulated register
+ * read), and a stalled link waits 4 characters for its first byte. */
+board_uart_tx_t board_uart_tx;
+#define UART_DIV 16u
+#define UART_BAUD (AN385_CPU_HZ / UART_DIV)
+#define UART_FRAME_SPIN BOARD_UART_FRAME_SPIN(AN385_CPU_HZ, UART_BAUD, BOARD_MAX_PAYLOAD)
+#define UART_STALL_SPIN BOARD_UART_SPIN(AN385_CPU_HZ, UART_BAUD, BOARD_UART_STALL_CHARS)
+
 static size_t link_write(void *ctx, const uint8_t *buf, size_t n)
 {
     (void)ctx;
-    for (size_t i = 0; i < n; i++) {
-        while (UART_STATE & UART_STATE_TXFULL) {
-        }
-        UART_DATA = buf[i];
-    }
-    return n;
+    return board_uart_send(&board_uart_tx, &UART_STATE, UART_STATE_TXFULL, 0u, &UART_DATA,
+                           buf, n, UART_FRAME_SPIN, UART_STALL_SPIN);
 }
 
 static uint32_t link_lost(void *ctx)
@@ -85,7 +94,7 @@ static uint32_t link_lost(void *ctx)
 
 static void uart_init(void)
 {
-    UART_BAUDDIV = 16;
+    UART_BAUDDIV = UART_DIV;
     UART_CTRL = UART_CTRL_TXEN | UART_CTRL_RXEN | UART_CTRL_RXIRQ;
     board_irq_enable(UART0_RX_IRQ);
 }

@@ -5,6 +5,8 @@
 
 #include "fixel/app.h"
 
+#define BOARD_MAX_PAYLOAD 4096u          /* also bounds the UART send waits (uart_tx.h) */
+
 #define BOARD_NAME "mps2-an385"
 #define BOARD_APP_MEM_BYTES (2560u * 1024u)
 
@@ -14,7 +16,7 @@ static inline void board_app_limits(fxl_app_config_t *cfg)
     cfg->panel.height = 240;
     cfg->panel.format = FXL_FMT_RGB565_LE;
     cfg->panel.band_rows = 16;
-    cfg->max_payload = 4096;
+    cfg->max_payload = BOARD_MAX_PAYLOAD;
     cfg->max_meshes = 16;
     cfg->max_objects = 32;
     cfg->max_vertices = 8192;

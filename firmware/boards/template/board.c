@@ -36,7 +36,7 @@ static size_t link_read(void *ctx, uint8_t *buf, size_t n)
 static size_t link_write(void *ctx, const uint8_t *buf, size_t n)
 {
     (void)ctx; (void)buf;
-    return n;          /* PORT: send each byte (wait for the TX FIFO) */
+    return n;          /* PORT: send each byte, bounded: board_uart_send (../common/uart_tx.h) */
 }
 
 /* ------------------------------------------------------------------ panel bus (PORT) */
