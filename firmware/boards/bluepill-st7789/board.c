@@ -2,7 +2,8 @@
  * vendor SDK. It cannot run under QEMU (no STM32F103 machine with this wiring), so it is
  * built and size-checked in CI; everything above this hal is the code that runs on the
  * emulated boards. Wiring and flashing: README.md.
- *   clock  HSE 8 MHz -> PLL x9 = 72 MHz, SysTick counts core cycles
+ *   clock  HSE 8 MHz -> PLL x9 = 72 MHz, SysTick counts core cycles; without a working
+ *          crystal HSI/2 -> PLL x16 = 64 MHz (board_clock_hsi)
  *   link   USART1 (PA9 TX, PA10 RX), 115200 8N1, RX interrupt into a ring buffer
  *   panel  SPI1 (PA5 SCK, PA7 MOSI) mode 3 at 36 MHz, D/C# PA3, RES PA2, CS PA4 */
 #include <stddef.h>
@@ -17,7 +18,11 @@
 #include "uart_ring.h"
 #include "uart_tx.h"
 
-#define CPU_HZ 72000000u
+#define CPU_HZ 72000000u                   /* the most: HSE and PLL; the clock in use is board_cpu_hz */
+#define HSE_PLL_HZ CPU_HZ
+#define HSI_PLL_HZ 64000000u
+#define HSI_HZ     8000000u
+#define UART_BAUD  115200u
 
 #define RCC_BASE   0x40021000u
 #define RCC_CR     BOARD_REG32(RCC_BASE + 0x00u)
@@ -67,19 +72,63 @@ const board_vector_t bluepill_ext_vectors[USART1_IRQ + 1u - 8u] = {
 };
 
 /* ------------------------------------------------------------------ clock */
+#define RCC_CR_HSEON  (1u << 16)
+#define RCC_CR_HSERDY (1u << 17)
+#define RCC_CR_PLLON  (1u << 24)
+#define RCC_CR_PLLRDY (1u << 25)
+#define RCC_CFGR_SW_MASK  0x3u
+#define RCC_CFGR_SW_PLL   0x2u
+#define RCC_CFGR_SWS_MASK 0xCu
+#define RCC_CFGR_SWS_PLL  0x8u
+#define RCC_CFGR_PLL_HSE_X9  ((7u << 18) | (1u << 16))   /* PLLMUL x9, PLLSRC HSE */
+#define RCC_CFGR_PLL_HSI_X16 (14u << 18)                 /* PLLMUL x16, PLLSRC HSI/2 */
+#define RCC_CFGR_PPRE1_DIV2  (4u << 8)                   /* APB1 at most 36 MHz */
+#define FLASH_ACR_72MHZ 0x12u                             /* prefetch, two wait states */
+
+/* The core clock in use, and whether the internal oscillator drives it: a board whose 8 MHz
+ * crystal is missing or dead runs on HSI, through the PLL (64 MHz, the most HSI/2 gives) or,
+ * should not even the PLL lock, on its 8 MHz. The UART baud rate, the delays and the device
+ * loop's clock rate follow board_cpu_hz. Read them with a debugger: no protocol field
+ * carries them. */
+uint32_t board_cpu_hz = HSI_HZ;
+uint8_t board_clock_hsi;
+
+/* The waits below run on HSI (8 MHz, the reset clock), counted in polls of at least one
+ * cycle. A crystal starts in about 2 ms (STM32F103x8 data sheet, tSU(HSE)): HSE_SPIN_MAX
+ * waits at least 50 ms for it, and a board without one starts about 0.3 s late, on HSI. The
+ * PLL locks within 200 us (tLOCK): PLL_SPIN_MAX is at least 1 ms. The switch to the PLL takes
+ * a few cycles of each clock. */
+#define HSE_SPIN_MAX (HSI_HZ / 20u)
+#define PLL_SPIN_MAX (HSI_HZ / 1000u)
+#define SW_SPIN_MAX 1024u
+
+static int rcc_wait(const volatile uint32_t *reg, uint32_t mask, uint32_t want, uint32_t spin)
+{
+    while ((*reg & mask) != want)
+        if (--spin == 0)
+            return 0;
+    return 1;
+}
+
 static void clock_init(void)
 {
-    RCC_CR |= 1u << 16;                        /* HSEON */
-    while (!(RCC_CR & (1u << 17))) {           /* HSERDY */
+    RCC_CR |= RCC_CR_HSEON;
+    int hse = rcc_wait(&RCC_CR, RCC_CR_HSERDY, RCC_CR_HSERDY, HSE_SPIN_MAX);
+    if (!hse)
+        RCC_CR &= ~RCC_CR_HSEON;                /* no crystal: stay on HSI */
+    FLASH_ACR = FLASH_ACR_72MHZ;                /* before the clock rises; right at any clock */
+    RCC_CFGR = (hse ? RCC_CFGR_PLL_HSE_X9 : RCC_CFGR_PLL_HSI_X16) | RCC_CFGR_PPRE1_DIV2;
+    RCC_CR |= RCC_CR_PLLON;
+    if (rcc_wait(&RCC_CR, RCC_CR_PLLRDY, RCC_CR_PLLRDY, PLL_SPIN_MAX)) {
+        RCC_CFGR |= RCC_CFGR_SW_PLL;
+        if (rcc_wait(&RCC_CFGR, RCC_CFGR_SWS_MASK, RCC_CFGR_SWS_PLL, SW_SPIN_MAX))
+            board_cpu_hz = hse ? HSE_PLL_HZ : HSI_PLL_HZ;
+        else
+            RCC_CFGR &= ~RCC_CFGR_SW_MASK;      /* back to HSI */
     }
-    FLASH_ACR = 0x12u;                         /* prefetch, two wait states for 72 MHz */
-    RCC_CFGR = (7u << 18) | (1u << 16) | (4u << 8);   /* PLL x9 from HSE, APB1 = HCLK/2 */
-    RCC_CR |= 1u << 24;                        /* PLLON */
-    while (!(RCC_CR & (1u << 25))) {           /* PLLRDY */
-    }
-    RCC_CFGR |= 2u;                            /* SYSCLK = PLL */
-    while ((RCC_CFGR & 0xCu) != 0x8u) {
-    }
+    if (board_cpu_hz == HSI_HZ)
+        RCC_CR &= ~(RCC_CR_PLLON | RCC_CR_HSEON);
+    board_clock_hsi = board_cpu_hz != HSE_PLL_HZ;
     RCC_APB2ENR |= (1u << 2) | (1u << 12) | (1u << 14);   /* GPIOA, SPI1, USART1 */
 }
 
@@ -126,10 +175,11 @@ static size_t link_read(void *ctx, uint8_t *buf, size_t n)
 /* A stuck USART1 drops the frame instead of hanging the loop (uart_tx.h). TXE comes within
  * one character time (6250 cycles at 115200 baud and 72 MHz) of the last write; a wait gives
  * up after a longest frame's time, PROTO_WIRE_BYTES(256) = 273 characters (about 24 ms, 1.7 M
- * polls), and a stalled link waits 4 characters for its first byte. */
+ * polls), and a stalled link waits 4 characters for its first byte. On HSI the core is
+ * slower and the same polls last longer. */
 board_uart_tx_t board_uart_tx;
-#define UART_FRAME_SPIN BOARD_UART_FRAME_SPIN(CPU_HZ, 115200u, BOARD_MAX_PAYLOAD)
-#define UART_STALL_SPIN BOARD_UART_SPIN(CPU_HZ, 115200u, BOARD_UART_STALL_CHARS)
+#define UART_FRAME_SPIN BOARD_UART_FRAME_SPIN(CPU_HZ, UART_BAUD, BOARD_MAX_PAYLOAD)
+#define UART_STALL_SPIN BOARD_UART_SPIN(CPU_HZ, UART_BAUD, BOARD_UART_STALL_CHARS)
 
 static size_t link_write(void *ctx, const uint8_t *buf, size_t n)
 {
@@ -202,7 +252,7 @@ static void bus_delay_ms(void *ctx, uint32_t ms)
 {
     (void)ctx;
     uint32_t start = board_cycles();
-    while (board_cycles() - start < ms * (CPU_HZ / 1000u)) {
+    while (board_cycles() - start < ms * (board_cpu_hz / 1000u)) {
     }
 }
 
@@ -219,7 +269,8 @@ static void gpio_spi_uart_init(void)
     PIN_SET(PIN_DC);
     SPI1_CR1 = (1u << 9) | (1u << 8) | (1u << 2) | (0u << 3) | (1u << 1) | (1u << 0); /* SSM SSI MSTR f/2 CPOL CPHA */
     SPI1_CR1 |= 1u << 6;                       /* SPE */
-    USART1_BRR = CPU_HZ / 115200u;             /* 625: 115200 baud */
+    /* USART1 runs on APB2 = HCLK: 625 at 72 MHz, 556 at 64, 69 at 8 (115200 baud) */
+    USART1_BRR = (board_cpu_hz + UART_BAUD / 2u) / UART_BAUD;
     USART1_CR1 = USART_CR1_UE | USART_CR1_TE | USART_CR1_RE | USART_CR1_RXNEIE;
     BOARD_REG32(0xE000E100u + 4u * (USART1_IRQ / 32u)) = 1u << (USART1_IRQ % 32u);
     hal_bus_init(&lcd_bus, &spi_bus_ops, &lcd_bus);
@@ -257,7 +308,7 @@ int main(void)
     cfg.link.lost = link_lost;
     cfg.link.rx_capacity = BOARD_RING_BYTES;
     cfg.clock.ticks = clock_ticks;
-    cfg.clock.hz = CPU_HZ;
+    cfg.clock.hz = board_cpu_hz;
     board_app_limits(&cfg);
     cfg.panel.flush = st7789_flush;
     cfg.panel.flush_user = &lcd;
