@@ -9,6 +9,7 @@ wrap another URL such as loop://.
 from __future__ import annotations
 
 import errno
+import re
 import select
 import time
 from typing import Any, Optional, Tuple
@@ -89,6 +90,28 @@ def _open_hint(exc: BaseException) -> str:
     return ""
 
 
+#: A socket:// peer that reset or aborted the connection, or that a write found gone.
+_PEER_GONE = (errno.ECONNRESET, errno.ECONNABORTED, errno.EPIPE)
+
+
+def _cause(exc: BaseException) -> str:
+    """The error without pyserial's own "read failed: " or "write failed: ": its socket and tty
+    reads and writes wrap the OSError in those words, which ours would say a second time."""
+    ctx = exc.__context__
+    if isinstance(ctx, OSError) and str(exc).endswith(str(ctx)):
+        return str(ctx)
+    return re.sub(r"^(read|write) failed: ", "", str(exc))
+
+
+def _peer_closed(exc: BaseException) -> bool:
+    """The other end of a socket:// closed the connection (pyserial: "socket disconnected")
+    or reset it."""
+    if _cause(exc) == "socket disconnected":
+        return True
+    codes = {getattr(e, "errno", None) for e in (exc, exc.__context__)}
+    return any(code in _PEER_GONE for code in codes)
+
+
 class SerialTransport(Transport):
     IS_AVAILABLE = _pyserial is not None
     UNAVAILABLE_REASON = "pyserial is not installed (pip install pyserial)"
@@ -103,6 +126,7 @@ class SerialTransport(Transport):
         if _pyserial is None:
             raise NoDeviceError(self.UNAVAILABLE_REASON)
         self.url = url
+        self._answered = False  # a byte came: the other end is a device that answers
         _check_scheme(url)
         path, baud = split_baud(url)
         kwargs: dict[str, Any] = {"baudrate": baud or baudrate, "timeout": 0,
@@ -113,6 +137,20 @@ class SerialTransport(Transport):
             self._port: Optional[Any] = _pyserial.serial_for_url(path, **kwargs)
         except (OSError, ValueError, _pyserial.SerialException) as exc:
             raise NoDeviceError(f"cannot open {url}: {exc}{_open_hint(exc)}") from exc
+
+    def _failed(self, what: str, exc: BaseException) -> LinkIOError:
+        """LinkIOError for a read or write that failed, saying "read failed" once, and why a
+        socket:// whose other end closed did so."""
+        cause = _cause(exc)
+        if not (self.url.startswith("socket://") and _peer_closed(exc)):
+            return LinkIOError(f"{self.url}: {what} failed: {cause}")
+        why = "" if cause == "socket disconnected" else f" ({cause})"
+        if self._answered:
+            return LinkIOError(f"{self.url}: {what} failed: the other end closed the "
+                               f"connection{why}")
+        return LinkIOError(f"{self.url}: {what} failed: the other end closed the connection "
+                           f"before answering{why}; a fixel-sim serves one host at a time: is "
+                           f"another host connected?")
 
     def _port_or_raise(self) -> Any:
         if self._port is None:
@@ -128,6 +166,7 @@ class SerialTransport(Transport):
             while True:
                 data = bytes(port.read(n))
                 if data:
+                    self._answered = True
                     return data
                 left = deadline - time.monotonic()
                 if left <= 0:
@@ -137,7 +176,7 @@ class SerialTransport(Transport):
                 except (AttributeError, NotImplementedError, ValueError):
                     time.sleep(min(left, 0.001))
         except (OSError, _pyserial.SerialException) as exc:
-            raise LinkIOError(f"{self.url}: read failed: {exc}") from exc
+            raise self._failed("read", exc) from exc
 
     def write(self, data: bytes) -> None:
         port = self._port_or_raise()
@@ -148,7 +187,7 @@ class SerialTransport(Transport):
                               f"{self.WRITE_TIMEOUT:.0f} s (is it hung, or not reading its "
                               f"port?)") from None
         except (OSError, _pyserial.SerialException) as exc:
-            raise LinkIOError(f"{self.url}: write failed: {exc}") from exc
+            raise self._failed("write", exc) from exc
 
     def close(self) -> None:
         if self._port is not None:
