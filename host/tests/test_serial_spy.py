@@ -9,9 +9,9 @@ from typing import Iterator, Tuple
 
 import pytest
 
-from fixel.errors import UsageError
+from fixel.errors import NoDeviceError, UsageError
 from fixel.transport import open_transport
-from fixel.transport.serial import split_baud
+from fixel.transport.serial import SerialTransport, split_baud
 
 
 @pytest.fixture
@@ -40,6 +40,27 @@ def test_spy_takes_the_rate_and_keeps_its_dump(pty_pair: Tuple[int, str], tmp_pa
     finally:
         t.close()
     assert "TX" in dump.read_text()
+
+
+def test_spy_opens_its_tty_exclusively(pty_pair: Tuple[int, str]) -> None:
+    """spy:// opened its tty without the flock the transport takes on a tty named by its path,
+    so a second fixel (or one through spy:// beside a plain one) split the port's data."""
+    _, path = pty_pair
+    first = open_transport(f"spy://{path}")
+    try:
+        assert first._port_or_raise().exclusive  # type: ignore[attr-defined]
+        for url in (f"spy://{path}", path):
+            with pytest.raises(NoDeviceError, match="another program has the port open") as ei:
+                open_transport(url).close()
+            assert ei.value.exit_code == 3
+    finally:
+        first.close()
+    open_transport(path).close()  # free again once the first one closed
+    second = SerialTransport(f"spy://{path}", exclusive=False)
+    try:
+        assert not second._port_or_raise().exclusive
+    finally:
+        second.close()
 
 
 def test_spy_options_pass_through_as_written() -> None:

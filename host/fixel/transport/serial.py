@@ -131,7 +131,7 @@ class SerialTransport(Transport):
         path, baud = split_baud(url)
         kwargs: dict[str, Any] = {"baudrate": baud or baudrate, "timeout": 0,
                                   "write_timeout": self.WRITE_TIMEOUT}
-        if "://" not in path:
+        if "://" not in path or path.startswith("spy://"):  # a tty, or spy:// wrapping one
             kwargs["exclusive"] = exclusive
         try:
             self._port: Optional[Any] = _pyserial.serial_for_url(path, **kwargs)
