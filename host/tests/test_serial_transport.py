@@ -4,6 +4,7 @@ from __future__ import annotations
 import errno
 import os
 import re
+import socket
 import termios
 import threading
 import time
@@ -131,6 +132,26 @@ def test_busy_and_forbidden_ports_say_what_to_do(pty_pair: Tuple[int, str],
     with pytest.raises(NoDeviceError, match="dialout group") as ei:
         SerialTransport("/dev/ttyUSB0")
     assert "/dev/ttyUSB0" in str(ei.value) and ei.value.exit_code == 3
+
+
+def test_open_errors_name_the_port_and_the_errno_once(tmp_path: Path) -> None:
+    """A missing tty said "cannot open /dev/x: [Errno 2] could not open port /dev/x: [Errno 2]
+    No such file or directory: '/dev/x'", and a socket:// nobody listens on "cannot open
+    socket://...: Could not open port socket://...: [Errno 111] Connection refused"."""
+    missing = str(tmp_path / "ttyUSB9")
+    with pytest.raises(NoDeviceError) as ei:
+        SerialTransport(missing)
+    assert str(ei.value) == f"cannot open {missing}: [Errno 2] No such file or directory: " \
+                            f"{missing!r}"
+    assert ei.value.exit_code == 3
+    s = socket.socket()
+    s.bind(("127.0.0.1", 0))
+    url = "socket://127.0.0.1:%d" % s.getsockname()[1]
+    s.close()  # bound, not listening: nobody takes the connection
+    with pytest.raises(NoDeviceError) as ei:
+        SerialTransport(url)
+    assert str(ei.value) == f"cannot open {url}: [Errno {errno.ECONNREFUSED}] Connection refused"
+    assert ei.value.exit_code == 3
 
 
 def test_registered_serial_schemes_open(pty_pair: Tuple[int, str], tmp_path: Path) -> None:

@@ -78,6 +78,18 @@ def _check_scheme(url: str) -> None:
                          f"(spy:///dev/ttyUSB0?file=dump.txt), not another URL")
 
 
+def _open_cause(exc: BaseException) -> str:
+    """The error of opening without pyserial's "[Errno 2] could not open port /dev/x: " (or
+    socket://'s "Could not open port ...: "), which named the port and the errno a second time
+    before the OSError itself."""
+    ctx = exc.__context__
+    text = str(exc)
+    if (isinstance(ctx, OSError) and text.endswith(": " + str(ctx))
+            and re.match(r"(\[Errno -?\d+\] )?could not open port ", text, re.IGNORECASE)):
+        return str(ctx)
+    return text
+
+
 def _open_hint(exc: BaseException) -> str:
     """What to do about the errors of opening a port that users meet most."""
     code = getattr(exc, "errno", None)
@@ -136,7 +148,7 @@ class SerialTransport(Transport):
         try:
             self._port: Optional[Any] = _pyserial.serial_for_url(path, **kwargs)
         except (OSError, ValueError, _pyserial.SerialException) as exc:
-            raise NoDeviceError(f"cannot open {url}: {exc}{_open_hint(exc)}") from exc
+            raise NoDeviceError(f"cannot open {url}: {_open_cause(exc)}{_open_hint(exc)}") from exc
 
     def _failed(self, what: str, exc: BaseException) -> LinkIOError:
         """LinkIOError for a read or write that failed, saying "read failed" once, and why a
