@@ -154,6 +154,31 @@ def test_open_errors_name_the_port_and_the_errno_once(tmp_path: Path) -> None:
     assert ei.value.exit_code == 3
 
 
+def test_a_tty_whose_device_went_away_says_so() -> None:
+    """A write to a tty whose device was unplugged (here: whose pty master closed) said only
+    "write failed: [Errno 5] Input/output error"."""
+    master, slave = os.openpty()
+    tty.setraw(slave)
+    path = os.ttyname(slave)
+    os.close(slave)
+    t = SerialTransport(path)
+    os.close(master)
+    try:
+        with pytest.raises(LinkIOError) as ei:
+            t.write(b"\x00hello")
+        text = str(ei.value)
+        assert text.startswith(f"{path}: write failed: ") and text.count("failed") == 1, text
+        assert "the device went away (unplugged or reset?)" in text and ei.value.exit_code == 4
+        with pytest.raises(LinkIOError) as ei:
+            for _ in range(20):
+                t.read(64, 0.05)
+        text = str(ei.value)
+        assert text.startswith(f"{path}: read failed: ") and text.count("failed") == 1, text
+        assert "disconnected" in text or "went away" in text
+    finally:
+        t.close()
+
+
 def test_registered_serial_schemes_open(pty_pair: Tuple[int, str], tmp_path: Path) -> None:
     """`serial` was registered as a scheme although pyserial refuses serial://... ("protocol
     'serial' not known"), and spy://loop:// failed as "No such file or directory: 'loop://'":

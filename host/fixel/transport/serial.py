@@ -124,6 +124,16 @@ def _peer_closed(exc: BaseException) -> bool:
     return any(code in _PEER_GONE for code in codes)
 
 
+#: A tty whose device is gone: a USB-serial bridge or CDC board unplugged or reset, the other
+#: end of a pty closed.
+_GONE = (errno.EIO, errno.ENODEV, errno.ENXIO)
+
+
+def _device_gone(exc: BaseException) -> bool:
+    codes = {getattr(e, "errno", None) for e in (exc, exc.__context__)}
+    return any(code in _GONE for code in codes)
+
+
 class SerialTransport(Transport):
     IS_AVAILABLE = _pyserial is not None
     UNAVAILABLE_REASON = "pyserial is not installed (pip install pyserial)"
@@ -155,7 +165,8 @@ class SerialTransport(Transport):
         socket:// whose other end closed did so."""
         cause = _cause(exc)
         if not (self.url.startswith("socket://") and _peer_closed(exc)):
-            return LinkIOError(f"{self.url}: {what} failed: {cause}")
+            gone = ": the device went away (unplugged or reset?)" if _device_gone(exc) else ""
+            return LinkIOError(f"{self.url}: {what} failed: {cause}{gone}")
         why = "" if cause == "socket disconnected" else f" ({cause})"
         if self._answered:
             return LinkIOError(f"{self.url}: {what} failed: the other end closed the "
