@@ -3,7 +3,7 @@ from __future__ import annotations
 
 import random
 import time
-from typing import Any, Dict, Iterator, List, Tuple
+from typing import Any, Dict, Iterator, List, Optional, Tuple
 
 import pytest
 import usb.core
@@ -219,6 +219,51 @@ def test_hid_write_without_progress_fails() -> None:
     with pytest.raises(LinkIOError, match="HID write made no progress: the device took 0 of 65 bytes"):
         t.write(bytes(100))
     assert Dev.writes == 1
+    t.close()
+
+
+class UnpluggedHid:
+    """hidapi's device after an unplug: read raises "read error", write returns -1, and only
+    error() (hid_error) says why; `why` None is a binding without error()."""
+
+    def __init__(self, why: Optional[str]) -> None:
+        self.why = why
+
+    def open(self, *a: object) -> None:
+        pass
+
+    def read(self, n: int, timeout_ms: int) -> List[int]:
+        raise OSError("read error")
+
+    def write(self, data: bytes) -> int:
+        return -1
+
+    def error(self) -> str:
+        if self.why is None:
+            raise AttributeError("error")
+        return self.why
+
+    def close(self) -> None:
+        pass
+
+
+@pytest.mark.parametrize("why,words", [
+    ("hid_read_timeout: unexpected poll error (device disconnected)",
+     "hid_read_timeout: unexpected poll error (device disconnected)"),
+    (None, "hidapi gives no reason (device gone?)"),
+    ("Success", "hidapi gives no reason (device gone?)"),
+])
+def test_hid_unplugged_mid_read_says_why(why: Optional[str], words: str) -> None:
+    """A HID device unplugged mid-read failed as "HID read failed: read error", the binding's
+    only words, and a write as "HID write failed (device gone?)": hidapi's own reason
+    (hid_error) was never asked for."""
+    t = thid.HidTransport("hid://1209:0001", device_factory=lambda: UnpluggedHid(why))
+    with pytest.raises(LinkIOError) as ei:
+        t.read(64, 0.01)
+    assert str(ei.value) == f"hid://1209:0001: HID read failed: {words}"
+    with pytest.raises(LinkIOError) as ei:
+        t.write(b"x")
+    assert str(ei.value) == f"hid://1209:0001: HID write failed: {words}"
     t.close()
 
 

@@ -82,6 +82,21 @@ def parse_url(url: str) -> Dict[str, Any]:
     raise UsageError(f"hid URL needs VID:PID or a path: {url!r}")
 
 
+def _reason(dev: Any, exc: Optional[BaseException] = None) -> str:
+    """Why a read or write failed, in hidapi's words (hid_error, e.g. "hid_read_timeout:
+    unexpected poll error (device disconnected)"): the binding's read raises only "read error"
+    and its write returns -1, which say nothing of the cause."""
+    try:
+        text = dev.error()
+    except (AttributeError, OSError, ValueError):
+        text = None
+    if isinstance(text, str) and text.strip() and text.strip().lower() != "success":
+        return text.strip()
+    if exc is not None and str(exc) not in ("", "read error", "write error"):
+        return str(exc)
+    return "hidapi gives no reason (device gone?)"
+
+
 class HidTransport(PacketTransport):
     IS_AVAILABLE = _hid is not None
     UNAVAILABLE_REASON = _WHY
@@ -113,9 +128,9 @@ class HidTransport(PacketTransport):
             try:
                 n = dev.write(rep)
             except (OSError, IOError, ValueError) as exc:
-                raise LinkIOError(f"{self.url}: HID write failed: {exc}") from None
+                raise LinkIOError(f"{self.url}: HID write failed: {_reason(dev, exc)}") from None
             if n is not None and n < 0:
-                raise LinkIOError(f"{self.url}: HID write failed (device gone?)")
+                raise LinkIOError(f"{self.url}: HID write failed: {_reason(dev)}")
             if n == 0:
                 # nothing of the report went out: its bytes would be missing from the stream
                 raise LinkIOError(f"{self.url}: HID write made no progress: the device took 0 of "
@@ -127,7 +142,7 @@ class HidTransport(PacketTransport):
         try:
             rep = dev.read(REPORT_BYTES, ms)
         except (OSError, IOError, ValueError) as exc:
-            raise LinkIOError(f"{self.url}: HID read failed: {exc}") from None
+            raise LinkIOError(f"{self.url}: HID read failed: {_reason(dev, exc)}") from None
         if rep:
             try:
                 self._buf += decode_report(bytes(rep))
