@@ -198,6 +198,34 @@ def test_usb_write_without_progress_fails(echo: EchoServer) -> None:
     t.close()
 
 
+class TimingOutBulk(BulkBridge):
+    """A bulk device that takes one 64-byte packet and then stops reading its OUT endpoint."""
+
+    took = False
+
+    def bulk_write(self, ep: int, data: bytes, timeout: int) -> int:
+        if self.took:
+            raise usb.core.USBTimeoutError("Operation timed out", error_code=-7, errno=110)
+        self.took = True
+        return min(64, len(data))
+
+
+def test_usb_write_timeout_says_how_long_and_how_much(echo: EchoServer) -> None:
+    """A bulk write the device stopped taking said only "USB write timed out": not after how
+    long, how much had gone, or what to look at."""
+    t = tusb.UsbTransport("usb://1209:0001", backend=FakeBackend([TimingOutBulk(echo.addr)]),
+                          timeout_ms=1500)
+    try:
+        with pytest.raises(LinkIOError) as ei:
+            t.write(bytes(100))
+    finally:
+        t.close()
+    assert str(ei.value) == ("usb://1209:0001: USB write timed out: the device took no more data "
+                             "within 1.5 s (64 of 100 bytes sent; is it hung, or not reading its "
+                             "endpoint?)")
+    assert ei.value.exit_code == 4
+
+
 def test_hid_write_without_progress_fails() -> None:
     """A report write answered with 0 bytes written was taken as sent: the report's stream
     bytes were missing and nothing said so."""

@@ -115,7 +115,10 @@ class UsbTransport(PacketTransport):
             try:
                 n = dev.write(self.ep_out, view, self.timeout_ms)
             except usb.core.USBTimeoutError:
-                raise LinkIOError(f"{self.url}: USB write timed out") from None
+                raise LinkIOError(f"{self.url}: USB write timed out: the device took no more data "
+                                  f"within {self.timeout_ms / 1000:g} s ({len(data) - len(view)} "
+                                  f"of {len(data)} bytes sent; is it hung, or not reading its "
+                                  f"endpoint?)") from None
             except usb.core.USBError as exc:
                 raise LinkIOError(f"{self.url}: USB write failed: {explain(exc)}") from None
             if n <= 0:
