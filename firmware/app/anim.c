@@ -222,8 +222,9 @@ static proto_err_t set_bind(fxl_app_anim_t *a, fxl_app_t *app, const uint8_t *p,
 
 static int quat_ok(q16_quat_t q)
 {
-    /* unit within 1 %: the host sends normalized rotations. Components of 2.0 or more are
-     * refused first, so the sum of squares stays far inside int64. */
+    /* unit within 1 %: the host sends normalized rotations, and fxl_pose_to_mat4 normalizes
+     * what is further off than rounding. Components of 2.0 or more are refused first, so the
+     * sum of squares stays far inside int64. */
     int64_t l, one = (int64_t)65536 * 65536;
     if (q.w <= -Q16(2) || q.w >= Q16(2) || q.x <= -Q16(2) || q.x >= Q16(2) ||
         q.y <= -Q16(2) || q.y >= Q16(2) || q.z <= -Q16(2) || q.z >= Q16(2))

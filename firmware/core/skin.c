@@ -216,9 +216,35 @@ int fxl_skel_init(fxl_skeleton_t *s, const int8_t *parent, uint8_t count,
     return FXL_SKIN_OK;
 }
 
+/* q16_quat_to_mat4 is exact only for unit quaternions: q of length 1 + e gives a matrix
+ * scaled by about 1 + 2e. Poses arrive nearly unit (SET_BONES accepts |q|^2 within 2 %,
+ * tracks hand their first and last keys on as stored), so a rotation that is further from
+ * unit than rounding explains is normalized here, the one place every pose passes.
+ *
+ * The bound: a unit r rounded per component to Q16.16 is q_i = 2^16 r_i + e_i in raw units,
+ * |e_i| <= 1/2, so sum q_i^2 - 2^32 = 2^17 sum r_i e_i + sum e_i^2, where
+ * |sum r_i e_i| <= (1/2) sum |r_i| <= (1/2) 2 = 1 (sum |r_i| <= sqrt(4) by Cauchy-Schwarz)
+ * and 0 <= sum e_i^2 <= 1: the difference lies in [-2^17, 2^17 + 1]. Inside it q is left
+ * bit for bit as it is (normalizing again would move about 1 % of such rotations by an ulp);
+ * outside it, q16_quat_normalize. Components of 2 or more are not unit and are normalized
+ * without squaring them, so the sum of squares stays below 2^36. Per bone: four products
+ * and a compare. */
+static q16_quat_t pose_rot_unit(q16_quat_t q)
+{
+    int64_t d;
+    if (q.w <= -Q16(2) || q.w >= Q16(2) || q.x <= -Q16(2) || q.x >= Q16(2) ||
+        q.y <= -Q16(2) || q.y >= Q16(2) || q.z <= -Q16(2) || q.z >= Q16(2))
+        return q16_quat_normalize(q);
+    d = SKIN_MUL(q.w, q.w) + SKIN_MUL(q.x, q.x) + SKIN_MUL(q.y, q.y) + SKIN_MUL(q.z, q.z)
+        - ((int64_t)1 << 32);
+    if (d < -((int64_t)1 << 17) || d > ((int64_t)1 << 17) + 1)
+        return q16_quat_normalize(q);
+    return q;
+}
+
 void fxl_pose_to_mat4(q16_mat4_t *out, const fxl_pose_t *pose)
 {
-    q16_quat_to_mat4(out, pose->rot);
+    q16_quat_to_mat4(out, pose_rot_unit(pose->rot));
     out->m[12] = pose->pos.x;
     out->m[13] = pose->pos.y;
     out->m[14] = pose->pos.z;

@@ -430,6 +430,38 @@ static void test_refused_pose_changes_nothing(void)
     FXT_CHECK(memcmp(s->bones[1].m, id.m, sizeof id.m) == 0);
 }
 
+/* SET_BONES takes rotations up to 1 % off unit length. Bone 1 is turned by 0.99 (0.6, 0, 0,
+ * 0.8) here: its skin matrix was that rotation scaled by 0.98; now its columns are unit. */
+static void test_pose_near_unit_turns(void)
+{
+    static const int8_t ok[2] = { -1, 0 };
+    uint8_t p[8 + 2 * 28];
+    const fxl_app_skin_slot_t *s = NULL;
+    unsigned i, c;
+    scene_up();
+    FXT_CHECK(acked(skeleton(0, 2, ok)));
+    for (i = 0; i < FXL_APP_ANIM_SKINS; i++)
+        if (anim.slot[i].used && anim.slot[i].object_id == 0)
+            s = &anim.slot[i];
+    FXT_CHECK(s != NULL);
+    if (!s)
+        return;
+    memset(p, 0, sizeof p);
+    p[3] = 2;
+    proto_put32(p + 8, (uint32_t)Q16_ONE);
+    proto_put32(p + 8 + 28, (uint32_t)Q16(0.99 * 0.6));
+    proto_put32(p + 8 + 28 + 12, (uint32_t)Q16(0.99 * 0.8));
+    proto_put32(p + 8 + 28 + 16, (uint32_t)Q16(1));
+    FXT_CHECK(acked(xfer(PROTO_SET_BONES, p, sizeof p)));
+    for (c = 0; c < 3; c++) {
+        const q16_t *m = s->bones[1].m + 4 * c;
+        int64_t l = (int64_t)m[0] * m[0] + (int64_t)m[1] * m[1] + (int64_t)m[2] * m[2];
+        /* |column|^2 within 8 ulp of one (it was 0.98^2) */
+        FXT_CHECK(l > ((int64_t)1 << 32) - ((int64_t)1 << 20) && l < ((int64_t)1 << 32) + ((int64_t)1 << 20));
+    }
+    FXT_CHECK_EQ_I(s->bones[1].m[12], Q16(1));
+}
+
 static void test_bend_draw_and_pick(void)
 {
     static const int8_t ok[2] = { -1, 0 };
@@ -701,6 +733,7 @@ int main(void)
     FXT_RUN(test_errors);
     FXT_RUN(test_reserved_bytes_refused);
     FXT_RUN(test_refused_pose_changes_nothing);
+    FXT_RUN(test_pose_near_unit_turns);
     FXT_RUN(test_bend_draw_and_pick);
     FXT_RUN(test_mesh_replaced);
     FXT_RUN(test_other_mesh_is_rigid);

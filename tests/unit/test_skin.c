@@ -317,6 +317,76 @@ static void test_sample_keys(void)
     FXT_CHECK(fxl_track_check(&tr) == FXL_SKIN_ERR_ARG);
 }
 
+/* Length of column c of the 3x3 part, in units of 1. */
+static double col_len(const q16_mat4_t *m, int c)
+{
+    double x = from_q16(m->m[4 * c]), y = from_q16(m->m[4 * c + 1]), z = from_q16(m->m[4 * c + 2]);
+    return sqrt(x * x + y * y + z * z);
+}
+
+/* A key quaternion 0.99 times a unit one (SET_BONES accepts 1 % off): the bone matrix is a
+ * rotation all the same, the matrix of the normalized key, not one scaled by 0.98. Keys that
+ * are unit within their rounding keep their bits. */
+static void test_pose_not_unit(void)
+{
+    static const int8_t parent[2] = { -1, 0 };
+    fxl_skeleton_t sk;
+    fxl_key_t keys[2];
+    fxl_track_t tr[2];
+    fxl_pose_t pose[2];
+    q16_mat4_t skin[2], expect;
+    q16_quat_t unit;
+    double l = sqrt(0.36 + 0.25 + 0.09 + 0.16);
+    unsigned i, c, trial;
+    unit.w = to_q16(0.6 / l); unit.x = to_q16(0.5 / l); unit.y = to_q16(-0.3 / l); unit.z = to_q16(0.4 / l);
+    FXT_CHECK_EQ_I(fxl_skel_init(&sk, parent, 2, NULL), FXL_SKIN_OK);
+    keys[0].time = 0;
+    keys[0].rot.w = to_q16(0.99 * 0.6 / l); keys[0].rot.x = to_q16(0.99 * 0.5 / l);
+    keys[0].rot.y = to_q16(0.99 * -0.3 / l); keys[0].rot.z = to_q16(0.99 * 0.4 / l);
+    keys[0].pos = q16_vec3(Q16(1), Q16(2), -Q16(3));
+    keys[1] = keys[0];
+    keys[1].time = Q16(1);
+    tr[0].keys = keys; tr[0].count = 1;   /* a static pose */
+    tr[1].keys = keys; tr[1].count = 2;   /* sampled past its last key */
+    fxl_track_sample(&tr[0], Q16(0.5), FXL_INTERP_SLERP, &pose[0]);
+    fxl_track_sample(&tr[1], Q16(5), FXL_INTERP_NLERP, &pose[1]);
+    FXT_CHECK_EQ_I(pose[1].rot.w, keys[0].rot.w);   /* handed on as stored */
+    fxl_skel_compose(&sk, pose, NULL, skin);
+    for (i = 0; i < 2; i++)
+        for (c = 0; c < 3; c++)
+            FXT_CHECK(fabs(col_len(&skin[i], c) - 1) <= 4.0 / 65536);
+    q16_quat_to_mat4(&expect, q16_quat_normalize(keys[0].rot));
+    expect.m[12] = keys[0].pos.x; expect.m[13] = keys[0].pos.y; expect.m[14] = keys[0].pos.z;
+    for (c = 0; c < 16; c++)
+        FXT_CHECK_EQ_I(skin[0].m[c], expect.m[c]);
+    /* correctly rounded unit quaternions (and the one above) give q16_quat_to_mat4's bits */
+    srand(7);
+    for (trial = 0; trial < 20000; trial++) {
+        double q[4], n = 0;
+        q16_mat4_t a;
+        for (c = 0; c < 4; c++) {
+            q[c] = (double)rand() / RAND_MAX * 2 - 1;
+            n += q[c] * q[c];
+        }
+        if (n < 1e-6)
+            continue;
+        n = sqrt(n);
+        if (trial == 0) {
+            pose[0].rot = unit;
+        } else {
+            pose[0].rot.w = to_q16(q[0] / n); pose[0].rot.x = to_q16(q[1] / n);
+            pose[0].rot.y = to_q16(q[2] / n); pose[0].rot.z = to_q16(q[3] / n);
+        }
+        fxl_pose_to_mat4(&a, &pose[0]);
+        q16_quat_to_mat4(&expect, pose[0].rot);
+        expect.m[12] = pose[0].pos.x; expect.m[13] = pose[0].pos.y; expect.m[14] = pose[0].pos.z;
+        if (memcmp(&a, &expect, sizeof a) != 0) {
+            FXT_CHECK(memcmp(&a, &expect, sizeof a) == 0);
+            break;
+        }
+    }
+}
+
 static void test_weights_load(void)
 {
     fxl_skin_weights_t w;
@@ -460,6 +530,7 @@ int main(void)
     FXT_RUN(test_hierarchy_errors);
     FXT_RUN(test_skin_blend_paths);
     FXT_RUN(test_sample_keys);
+    FXT_RUN(test_pose_not_unit);
     FXT_RUN(test_arm_bend);
     FXT_RUN(test_loop_no_drift);
     return fxt_done("skin");

@@ -23,7 +23,10 @@
  *                      are loaded, the object is drawn skinned.
  *   0x53 SET_BONES     u16 object, u8 first, u8 count, u8 mode, u8 0, u8 0, u8 0, then
  *                      mode 0: count x (quat w x y z, translation x y z: 7 q16) local poses;
- *                      composed root to leaf when the message holds the last bone;
+ *                      composed root to leaf when the message holds the last bone. Each
+ *                      rotation must be unit within 1 % (|q|^2 within 2 %); one further from
+ *                      unit than Q16.16 rounding explains is normalized as it is composed
+ *                      (fxl_pose_to_mat4), so the bone turns and does not scale;
  *                      mode 1: count x 12 q16: skin matrices as SET_BIND, used as given.
  *   0x54 PICK          u16 x, u16 y, u32 flags (0, or 1 = no bounding-sphere rejection)
  *                      -> reply 0xD4: i16 object id (-1: nothing), u16 0, u32 triangle,

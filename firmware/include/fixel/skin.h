@@ -112,7 +112,9 @@ typedef struct {
 int fxl_skel_init(fxl_skeleton_t *s, const int8_t *parent, uint8_t count,
                   const q16_mat4_t *inv_bind);
 
-/* Local pose to matrix: T(pos) R(rot). */
+/* Local pose to matrix: T(pos) R(rot). A rot further from unit length than rounding each
+ * component of a unit quaternion to Q16.16 explains (|rot|^2 outside 1 - 2^-15 .. 1 + 2^-15
+ * + 2^-32) is normalized first; any other rot is used exactly as given. */
 void fxl_pose_to_mat4(q16_mat4_t *out, const fxl_pose_t *pose);
 
 /* One frame: world[i] = world[parent[i]] * local_i (root to leaf), and
