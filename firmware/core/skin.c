@@ -94,11 +94,20 @@ int fxl_skin_load_u16(fxl_skin_weights_t *out, const uint8_t bone[4], const uint
     return skin_load(out, bone, ww, 65535u, bone_count);
 }
 
+/* Only the count slots in use are read (count 0 is one slot): a weight left in a slot past
+ * count would otherwise come off bone[0]'s implied weight while its own bone is not blended,
+ * and the weights in use would not sum to one. */
 uint32_t fxl_skin_weight(const fxl_skin_weights_t *w, unsigned k)
 {
-    if (k == 0)
-        return 65536u - w->w[0] - w->w[1] - w->w[2];
-    return k < 4 ? w->w[k - 1] : 0u;
+    unsigned n = w->count ? w->count : 1u, j;
+    uint32_t rest = 0;
+    if (k >= n || k >= 4)
+        return 0u;
+    if (k)
+        return w->w[k - 1];
+    for (j = 1; j < n && j < 4; j++)
+        rest += w->w[j - 1];
+    return 65536u - rest;
 }
 
 static q16_t skin_round(int64_t v)   /* Q32 -> Q16, nearest, ties away from zero, saturated */
@@ -116,8 +125,11 @@ void fxl_skin_blend(q16_mat4_t *out, const q16_mat4_t *bones, const fxl_skin_wei
     int32_t wk[4];
     const q16_t *m[4];
     unsigned n = w->count ? w->count : 1, k, e;
-    for (k = 0; k < n; k++) {
-        wk[k] = (int32_t)fxl_skin_weight(w, k);
+    wk[0] = 65536;
+    m[0] = bones[w->bone[0]].m;
+    for (k = 1; k < n; k++) {   /* as fxl_skin_weight: the slots in use only */
+        wk[k] = w->w[k - 1];
+        wk[0] -= wk[k];
         m[k] = bones[w->bone[k]].m;
     }
     for (e = 0; e < 16; e++) {
@@ -162,7 +174,7 @@ q16_vec3_t fxl_skin_vertex(const q16_mat4_t *bones, const fxl_skin_weights_t *w,
 
 int fxl_skin_check(const fxl_skin_t *skin)
 {
-    uint32_t i;
+    uint32_t i, sum;
     unsigned k;
     if (!skin || !skin->weights || !skin->bones || skin->bone_count == 0)
         return FXL_SKIN_ERR_ARG;
@@ -170,7 +182,9 @@ int fxl_skin_check(const fxl_skin_t *skin)
         const fxl_skin_weights_t *w = &skin->weights[i];
         if (w->count > 4)
             return FXL_SKIN_ERR_ARG;
-        if ((uint32_t)w->w[0] + w->w[1] + w->w[2] > 65536u)
+        for (k = 1, sum = 0; k < w->count; k++)   /* the slots blended (fxl_skin_weight) */
+            sum += w->w[k - 1];
+        if (sum > 65536u)
             return FXL_SKIN_ERR_WEIGHTS;
         for (k = 0; k < (w->count ? w->count : 1u); k++)
             if (w->bone[k] >= skin->bone_count)

@@ -509,6 +509,31 @@ static void test_skin_blend_paths(void)
     FXT_CHECK_EQ_I(r1.y, r2.y);
     FXT_CHECK_EQ_I(r1.z, r2.z);
     FXT_CHECK(abs(q16_vec3_length(nn) - Q16_ONE) <= 2);
+    /* A weight left in a slot past count (here 30000 in slot 2 of a two-slot entry) is not
+     * read: it came off bone[0]'s weight while bone[2] was not blended, and the vertex went
+     * to 0.54 of its place. The bones agree, so the blend is the bone matrix itself. */
+    {
+        fxl_skin_weights_t two;
+        fxl_skin_t sk;
+        memset(&two, 0, sizeof two);
+        two.bone[0] = 0; two.bone[1] = 1; two.bone[2] = 2;
+        two.w[0] = 16384; two.w[1] = 30000;
+        two.count = 2;
+        FXT_CHECK_EQ_I(fxl_skin_weight(&two, 0), 65536 - 16384);
+        FXT_CHECK_EQ_I(fxl_skin_weight(&two, 2), 0);
+        fxl_skin_blend(&b, bones, &two);
+        for (i = 0; i < 16; i++)
+            FXT_CHECK_EQ_I(b.m[i], bones[0].m[i]);
+        r1 = fxl_skin_vertex(bones, &two, p, NULL, NULL);
+        r2 = q16_mat4_transform_point(&bones[0], p);
+        FXT_CHECK_EQ_I(r1.x, r2.x);
+        FXT_CHECK_EQ_I(r1.y, r2.y);
+        FXT_CHECK_EQ_I(r1.z, r2.z);
+        sk.weights = &two; sk.bones = bones; sk.vertex_count = 1; sk.bone_count = 2;
+        FXT_CHECK_EQ_I(fxl_skin_check(&sk), FXL_SKIN_OK);   /* bone[2] is not in use */
+        two.w[0] = 40000; two.count = 4; two.w[2] = 1;   /* in use: 70001 > one */
+        FXT_CHECK_EQ_I(fxl_skin_check(&sk), FXL_SKIN_ERR_WEIGHTS);
+    }
     /* fxl_skin_check catches a bone index beyond the skin's matrices */
     {
         fxl_skin_weights_t ws[2];

@@ -48,7 +48,8 @@ const char *fxl_skin_status_str(int status);
 
 /* Normalized influences of one vertex: bone[0] carries the largest weight, which is not
  * stored but implied, 65536 - w[0] - w[1] - w[2], so the sum is one by construction.
- * Unused slots have weight 0 (and bone 0). count is 1..4, the slots in use. */
+ * Unused slots have weight 0 (and bone 0). count is 1..4, the slots in use (0 counts as 1):
+ * the weights and bones of the slots past it are never read. */
 typedef struct {
     uint8_t  bone[FXL_SKIN_INFLUENCES];
     uint16_t w[FXL_SKIN_INFLUENCES - 1];   /* Q0.16 weights of bone[1..3], each <= 0.5 */
@@ -65,7 +66,8 @@ int fxl_skin_load_u8(fxl_skin_weights_t *out, const uint8_t bone[4], const uint8
                      uint8_t bone_count);
 int fxl_skin_load_u16(fxl_skin_weights_t *out, const uint8_t bone[4], const uint16_t w[4],
                       uint8_t bone_count);
-/* The Q0.16 weight of slot k (0..3) as stored, bone[0]'s implied weight included. */
+/* The Q0.16 weight of slot k (0..3) as stored, bone[0]'s implied weight included; 0 for a
+ * slot past count. */
 uint32_t fxl_skin_weight(const fxl_skin_weights_t *w, unsigned k);
 
 /* Blended matrix sum_i w_i M_i: each entry is one sum of exact 64-bit products, rounded
@@ -89,8 +91,9 @@ typedef struct {
     uint8_t                   bone_count;
 } fxl_skin_t;
 
-/* Checks that every weights entry names bones < bone_count. Returns FXL_SKIN_OK or
- * FXL_SKIN_ERR_BONE / FXL_SKIN_ERR_ARG. */
+/* Checks that every weights entry names bones < bone_count in the slots in use and that
+ * their stored weights leave bone[0] a weight of 0 or more. Returns FXL_SKIN_OK or
+ * FXL_SKIN_ERR_BONE / FXL_SKIN_ERR_WEIGHTS / FXL_SKIN_ERR_ARG. */
 int fxl_skin_check(const fxl_skin_t *skin);
 
 /* ---------------------------------------------------------------- bone hierarchy */
