@@ -280,3 +280,22 @@ def test_adding_a_command_example_runs_as_a_module_of_its_own(
     assert name and name.group(1) in sub.choices
     opts = {s for act in sub.choices[name.group(1)]._actions for s in act.option_strings}
     assert {"--count", "--port", "--timeout"} <= opts
+
+
+def test_flash_help_names_every_way_the_readme_shows() -> None:
+    """Each way of flashing host/README.md's Commands table gives by an option (`--dfu`,
+    `--uf2`) is named by `fixel --help`'s line for flash and by `fixel flash --help` (both
+    spoke of the bootloader and DFU alone, and said an image without --dfu went to --port)."""
+    import argparse
+
+    from fixel.cli import build_parser
+
+    ways = {m.group(0) for r in _command_rows() if r.startswith("fixel flash")
+            for m in re.finditer(r"--(?:dfu|uf2)\b", r)}
+    assert ways == {"--dfu", "--uf2"}, f"host/README.md's flash rows give {sorted(ways)}"
+    sub = next(a for a in build_parser()._actions if isinstance(a, argparse._SubParsersAction))
+    summary = next(str(a.help) for a in sub._choices_actions if a.dest == "flash")
+    description = " ".join(str(sub.choices["flash"].description).split())
+    for way in sorted(ways):
+        assert way in summary, f"fixel --help: flash: {summary!r} does not name {way}"
+        assert way in description, f"fixel flash --help does not name {way}: {description!r}"

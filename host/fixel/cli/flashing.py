@@ -1,4 +1,5 @@
-"""`fixel flash`: over USB DFU 1.1 (--dfu VID:PID), or over the Fixel protocol's bootloader."""
+"""`fixel flash`: over USB DFU 1.1 (--dfu VID:PID), onto a UF2 bootloader drive (--uf2), or over
+the Fixel protocol's bootloader."""
 from __future__ import annotations
 
 import argparse
@@ -13,7 +14,7 @@ from fixel.usbutil import parse_vid_pid
 
 
 def _flash_args(p: argparse.ArgumentParser) -> None:
-    p.add_argument("image", help="firmware image (.bin)")
+    p.add_argument("image", help="firmware image (.bin; with --uf2 also a .uf2 file)")
     p.add_argument("--dfu", metavar="VID:PID", help="flash a USB DFU 1.1 device (hex ids)")
     p.add_argument("--no-verify", action="store_true",
                    help="skip reading the image back (DFU devices that can upload)")
@@ -44,13 +45,16 @@ def read_image(path: str) -> bytes:
     return data
 
 
-@command("flash", help="flash firmware over the Fixel bootloader, or USB DFU with --dfu",
+@command("flash", help="flash firmware over the Fixel bootloader, USB DFU (--dfu) or a UF2 "
+                       "drive (--uf2)",
          args=_flash_args, device=True)
 def cmd_flash(args: argparse.Namespace) -> int:
     """Flash IMAGE. With --dfu VID:PID, through USB DFU 1.1 (pyusb and libusb; a device still
     running its application is sent DETACH and reset into its bootloader; the image is read
-    back when the device supports upload). Otherwise through the Fixel protocol's
-    bootloader on --port, verified by hash on the device."""
+    back when the device supports upload). With --uf2, copied onto the mounted UF2
+    bootloader drive (a .bin converted with --family and --base; a .uf2 checked whole).
+    Otherwise through the Fixel protocol's bootloader on --port, verified by hash on the
+    device."""
     image = read_image(args.image)
     if args.uf2 or args.volume:
         if args.dfu or args.port:
