@@ -299,3 +299,32 @@ def test_flash_help_names_every_way_the_readme_shows() -> None:
     for way in sorted(ways):
         assert way in summary, f"fixel --help: flash: {summary!r} does not name {way}"
         assert way in description, f"fixel flash --help does not name {way}: {description!r}"
+
+
+def test_sim_readme_commands_run(tmp_path: Path) -> None:
+    """The commands sim/README.md shows run as shown with the tools the top README's install
+    line gives: its first block, and each pipeline of `fixel-sim` into another program (its
+    `-o -` example piped into ImageMagick's convert, which that line does not install)."""
+    import gzip
+    import os
+
+    from conftest import BUILD, require
+
+    sim_dir = BUILD / "o2"
+    require((sim_dir / "fixel-sim").exists(), f"{sim_dir / 'fixel-sim'} not built (make build/o2/fixel-sim)")
+    text = _read("sim/README.md")
+    block = re.search(r"\n\n((?:    .*\n)+)", text)
+    assert block, "sim/README.md: the first commands are gone"
+    shown = [ln.strip() for ln in block.group(1).splitlines() if not ln.strip().startswith("make ")]
+    pipes = re.findall(r"`(fixel-sim [^`|]+\|[^`]+)`", text)
+    assert shown and pipes, "sim/README.md: no command or pipeline found"
+    env = dict(os.environ, PATH=f"{sim_dir}{os.pathsep}{os.environ['PATH']}")
+    for cmd in shown + pipes:
+        cmd = cmd.replace("build/o2/", f"{sim_dir}/")
+        run = subprocess.run(["bash", "-o", "pipefail", "-c", cmd], cwd=tmp_path, env=env,
+                             capture_output=True, text=True, timeout=120)
+        assert run.returncode == 0, f"sim/README.md: `{cmd}` failed ({run.returncode}): {run.stderr}"
+    written = {p.name: p.read_bytes() for p in tmp_path.iterdir()}
+    images = [gzip.decompress(b) if n.endswith(".gz") else b for n, b in written.items()]
+    assert len(images) == len(shown + pipes) and all(i.startswith(b"P6\n") for i in images), \
+        f"sim/README.md's commands wrote {sorted(written)}"
