@@ -1,6 +1,6 @@
 """The documentation a new user reads first states what the code does: the install line of
-README.md, the commands of host/README.md, the examples of host/SCENE.md and host/ANIM.md,
-the porting steps of firmware/boards/template."""
+README.md, the commands of host/README.md and sim/README.md, the examples of host/SCENE.md and
+host/ANIM.md, the porting steps of firmware/boards/template, and the files the documents name."""
 from __future__ import annotations
 
 import re
@@ -328,3 +328,36 @@ def test_sim_readme_commands_run(tmp_path: Path) -> None:
     images = [gzip.decompress(b) if n.endswith(".gz") else b for n, b in written.items()]
     assert len(images) == len(shown + pipes) and all(i.startswith(b"P6\n") for i in images), \
         f"sim/README.md's commands wrote {sorted(written)}"
+
+
+_DOCS = ["README.md", "host/README.md", "host/SCENE.md", "host/ANIM.md", "sim/README.md",
+         "firmware/proto/PROTOCOL.md"]
+
+
+def _doc_files() -> List[str]:
+    globbed = [str(p.relative_to(REPO)) for pattern in ("firmware/**/README.md", "tests/**/README.md")
+               for p in sorted(REPO.glob(pattern))]
+    return _DOCS + [g for g in globbed if not g.startswith("build/")]
+
+
+def _mentioned_paths(text: str) -> Set[str]:
+    """Relative link targets, paths in backticks and paths under the tree's top folders."""
+    links = {m.group(1) for m in re.finditer(r"\]\(([^)#\s]+)(?:#[^)]*)?\)", text)
+             if "://" not in m.group(1) and not m.group(1).startswith("mailto:")}
+    ticked = {m.group(1) for m in re.finditer(r"`([\w.-]+(?:/[\w.-]*)+)`", text)
+              if re.search(r"\.\w+$|/$", m.group(1))}
+    bare = {m.group(1).rstrip(".") for m in
+            re.finditer(r"(?<![\w./-])((?:firmware|host|sim|tests|\.ci)/[\w./*<>-]*[\w/*>])", text)}
+    return {p for p in links | ticked | bare if not p.startswith(("build/", ".venv/", "/"))}
+
+
+@pytest.mark.parametrize("doc", _doc_files())
+def test_docs_name_files_that_exist(doc: str) -> None:
+    """Every relative link of the documentation, and every file or folder it names by its path
+    (from the top of the tree, from its own folder, or, in host/, from host/), exists."""
+    base = (REPO / doc).parent
+    roots = [REPO, base] + ([REPO / "host"] if doc.startswith("host/") else [])
+    missing = sorted(p for p in _mentioned_paths(_read(doc)) if "<" not in p
+                     and not any(any(root.glob(p)) if "*" in p else (root / p).exists()
+                                 for root in roots))
+    assert not missing, f"{doc} names files that do not exist: {missing}"
