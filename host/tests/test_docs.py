@@ -361,3 +361,17 @@ def test_docs_name_files_that_exist(doc: str) -> None:
                      and not any(any(root.glob(p)) if "*" in p else (root / p).exists()
                                  for root in roots))
     assert not missing, f"{doc} names files that do not exist: {missing}"
+
+
+def test_simulator_output_rules_are_stated_once() -> None:
+    """fixel-sim's output files and exit status are described in sim/README.md alone, and
+    PROTOCOL.md's "The simulator as a board", which describes serve's link, points there (it
+    restated the temporary files, the exit status and play's refusals, and named neither
+    --clock-step nor where the rest is)."""
+    section = _read("firmware/proto/PROTOCOL.md").split("## The simulator as a board", 1)[1]
+    section = section.split("\n## ", 1)[0]
+    assert "](../../sim/README.md)" in section, "PROTOCOL.md's simulator section does not link sim/README.md"
+    assert "](../firmware/proto/PROTOCOL.md)" in _read("sim/README.md")
+    for fact in ("temporary file", "status 4", "status 2"):
+        assert fact in _read("sim/README.md"), f"sim/README.md no longer says {fact!r}"
+        assert fact not in section, f"PROTOCOL.md's simulator section restates {fact!r}"
