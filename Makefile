@@ -1,10 +1,11 @@
 # Fixel: one target per thing people do.
-#   make demo    build the simulator and render the demo scene (PPM + PNG)
-#   make test    every test; ends with "N passed, N failed[, N skipped]"
-#   make bench   benchmarks; figures go to tests/bench/results.json and RESULTS.md
-#   make fw      cross-compile the firmware for Cortex-M
-#   make size    flash and RAM of the firmware configurations
-#   make clean   remove build/
+#   make demo           build the simulator and render the demo scene (PPM + PNG)
+#   make test           every test; ends with "N passed, N failed[, N skipped]"
+#   make bench          benchmarks; figures go to tests/bench/results.json and RESULTS.md
+#   make fw             cross-compile the firmware for Cortex-M
+#   make size           flash and RAM of the firmware configurations
+#   make golden-record  record the golden images again (after a deliberate change)
+#   make clean          remove build/
 #
 # Each part of the tree adds its own rules in a fragment (firmware/*/*.mk, sim/sim.mk, ...):
 # a fragment appends its test targets to TEST_TARGETS, its benchmarks to BENCH_TARGETS and so on.
@@ -68,7 +69,7 @@ $(VENV_STAMP): host/pyproject.toml
 venv: $(VENV_STAMP)
 
 help:
-	@sed -n '2,8p' Makefile | sed 's/^# *//'
+	@sed -n 's/^#   make /make /p' Makefile
 
 # Sources of each library, for every fragment to link against.
 CORE_SRCS   := $(wildcard firmware/core/*.c)

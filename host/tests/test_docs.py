@@ -375,3 +375,18 @@ def test_simulator_output_rules_are_stated_once() -> None:
     for fact in ("temporary file", "status 4", "status 2"):
         assert fact in _read("sim/README.md"), f"sim/README.md no longer says {fact!r}"
         assert fact not in section, f"PROTOCOL.md's simulator section restates {fact!r}"
+
+
+def test_make_help_lists_the_readme_targets() -> None:
+    """`make help` (the default goal) prints the targets README.md shows: its first commands and
+    its table of other targets (it left out `make golden-record`)."""
+    readme = _read("README.md")
+    first = _code_blocks(readme, "sh")[0]
+    shown = re.findall(r"^make ([\w-]+)", first, re.M)
+    table = readme.split("## Other targets", 1)[1].split("\n## ", 1)[0]
+    shown += re.findall(r"^\| `make ([\w-]+)` \|", table, re.M)
+    out = subprocess.run(["make", "--no-print-directory", "-C", str(REPO), "help"],
+                         capture_output=True, text=True, timeout=60, check=True).stdout
+    listed = re.findall(r"^make ([\w-]+)\s", out, re.M)
+    assert sorted(listed) == sorted(shown), \
+        f"make help lists {listed}; README.md shows {shown}"
