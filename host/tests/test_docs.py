@@ -390,3 +390,38 @@ def test_make_help_lists_the_readme_targets() -> None:
     listed = re.findall(r"^make ([\w-]+)\s", out, re.M)
     assert sorted(listed) == sorted(shown), \
         f"make help lists {listed}; README.md shows {shown}"
+
+
+def test_host_readme_first_examples_run(tmp_path: Path) -> None:
+    """host/README.md's first shell commands and its first Python example run as shown
+    against the simulator (the example's teapot.obj read as host/tests/data/tetra.obj), and
+    the example's comments say what it prints."""
+    import os
+
+    from conftest import BUILD, require
+
+    sim = BUILD / "o2" / "fixel-sim"
+    require(sim.exists(), f"{sim} not built (make build/o2/fixel-sim)")
+    text = _read("host/README.md")
+    shell = [ln.split("#")[0].strip() for ln in _code_blocks(text, "sh")[0].strip().splitlines()]
+    assert shell[0] == "make venv build/o2/fixel-sim", shell[0]
+    argv = shlex.split(shell[1])
+    assert argv[0] == ".venv/bin/fixel"
+    env = dict(os.environ, FIXEL_SIM=str(sim))
+    out = tmp_path / Path(argv[argv.index("-o") + 1]).name
+    argv = [sys.executable, "-m", "fixel"] + [str(REPO / a) if a.startswith("host/") else a
+                                              for a in argv[1:]]
+    argv[argv.index("-o") + 1] = str(out)
+    subprocess.run(argv, check=True, env=env, timeout=120, capture_output=True)
+    assert out.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+
+    example = _code_blocks(text, "python")[0]
+    example = example.replace('"teapot.obj"', repr(str(REPO / "host/tests/data/tetra.obj")))
+    example += "\nassert rgb.shape == (64, 128, 3) and str(rgb.dtype) == 'uint8'\n" \
+               "assert (raw.to_rgb() == rgb).all()\n"
+    run = subprocess.run([sys.executable, "-c", example], cwd=REPO, env=env, timeout=120,
+                         capture_output=True, text=True)
+    assert run.returncode == 0, f"host/README.md's Python example failed: {run.stderr}"
+    lines = run.stdout.splitlines()
+    assert lines[0].startswith("centred on (") and ", scaled by " in lines[0], lines
+    assert lines[1] == "GRAY4 4096", lines
