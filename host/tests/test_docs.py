@@ -425,3 +425,14 @@ def test_host_readme_first_examples_run(tmp_path: Path) -> None:
     lines = run.stdout.splitlines()
     assert lines[0].startswith("centred on (") and ", scaled by " in lines[0], lines
     assert lines[1] == "GRAY4 4096", lines
+
+
+def test_template_readme_names_the_shared_code_the_port_uses() -> None:
+    """Each shared file (`../common/...`) the template's board.c names is named by the
+    porting steps too (the bounded UART send, `../common/uart_tx.h`, was not: a port that
+    followed the steps wrote a link_write that a stuck UART hangs)."""
+    base = "firmware/boards/template/"
+    named = set(re.findall(r"\.\./common/[\w.]+", _read(base + "board.c")))
+    assert named, f"{base}board.c names no shared file"
+    missing = sorted(n for n in named if f"`{n}`" not in _read(base + "README.md"))
+    assert not missing, f"{base}README.md does not name {missing}"
