@@ -124,7 +124,9 @@ void fxl_skin_blend(q16_mat4_t *out, const q16_mat4_t *bones, const fxl_skin_wei
      * the largest |M| entry times 2^16: no wrap. */
     int32_t wk[4];
     const q16_t *m[4];
-    unsigned n = w->count ? w->count : 1, k, e;
+    /* the slots in use, as fxl_skin_weight reads them: a count past the four slots
+     * (fxl_skin_check refuses it) reads the four and no further */
+    unsigned n = w->count == 0 ? 1u : w->count > 4 ? 4u : w->count, k, e;
     wk[0] = 65536;
     m[0] = bones[w->bone[0]].m;
     for (k = 1; k < n; k++) {   /* as fxl_skin_weight: the slots in use only */

@@ -7,6 +7,7 @@
  * 1/16 px. The double side uses the same quantized inputs (key quaternions, weights), so
  * what is measured is the arithmetic of composing, blending and transforming. */
 #include <math.h>
+#include <string.h>
 #include "fxt.h"
 #include "fixel/anim.h"
 
@@ -487,6 +488,30 @@ static void test_hierarchy_errors(void)
     }
 }
 
+/* A count past the four slots (which fxl_skin_check refuses) blends the four slots and
+ * reads nothing past them: the ASan build would report a read past the weights. */
+static void test_blend_count_past_the_slots(void)
+{
+    q16_mat4_t bones[4], a, b;
+    fxl_skin_weights_t w;
+    unsigned i, e;
+    for (i = 0; i < 4; i++) {
+        q16_mat4_identity(&bones[i]);
+        bones[i].m[12] = Q16(1) * (q16_t)(i + 1);
+    }
+    memset(&w, 0, sizeof w);
+    for (i = 0; i < 4; i++)
+        w.bone[i] = (uint8_t)i;
+    w.w[0] = 16384; w.w[1] = 8192; w.w[2] = 4096;
+    w.count = 4;
+    fxl_skin_blend(&a, bones, &w);
+    w.count = 200;
+    fxl_skin_blend(&b, bones, &w);
+    for (e = 0; e < 16; e++)
+        FXT_CHECK_EQ_I(a.m[e], b.m[e]);
+    FXT_CHECK_EQ_I(fxl_skin_weight(&w, 3), 4096);
+}
+
 static void test_skin_blend_paths(void)
 {
     /* identical bone matrices: the blend is the matrix itself; one-bone path skips blending */
@@ -554,6 +579,7 @@ int main(void)
     FXT_RUN(test_weights_load);
     FXT_RUN(test_hierarchy_errors);
     FXT_RUN(test_skin_blend_paths);
+    FXT_RUN(test_blend_count_past_the_slots);
     FXT_RUN(test_sample_keys);
     FXT_RUN(test_pose_not_unit);
     FXT_RUN(test_arm_bend);
