@@ -35,8 +35,9 @@ def pty_pair() -> Iterator[Tuple[int, str]]:
 
 def _board_baud(board: str) -> int:
     text = (REPO / "firmware" / "boards" / board / "board.c").read_text(encoding="utf-8")
-    m = re.search(r"_BRR\s*=\s*CPU_HZ\s*/\s*(\d+)u", text)
+    m = re.search(r"#define UART_BAUD\s+(\d+)u", text)
     assert m, f"no USART baud rate found in {board}/board.c"
+    assert re.search(r"_BRR\s*=.*/\s*UART_BAUD;", text), f"{board}/board.c: the BRR is not set from UART_BAUD"
     return int(m.group(1))
 
 
