@@ -79,7 +79,9 @@ def explain(e: BaseException) -> str:
     if code == errno.EBUSY:
         return f"{e}: resource busy; another program or a kernel driver holds the interface"
     if code in (errno.ENODEV, errno.ENOENT):
-        return f"{e}: the device went away (unplugged or reset)"
+        # libusb's own text for LIBUSB_ERROR_NO_DEVICE already guesses the cause; say it once
+        said = str(e).replace(" (it may have been disconnected)", "")
+        return f"{said}: the device went away (unplugged or reset)"
     if code == errno.ETIMEDOUT:
         return f"{e}: timed out"
     return str(e)

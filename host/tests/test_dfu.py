@@ -173,6 +173,16 @@ def test_usb_errors_explained(code: int, words: str) -> None:
     assert words in explain(usb.core.USBError("x", errno=code))
 
 
+def test_unplugged_usb_device_gives_the_cause_once() -> None:
+    """libusb's LIBUSB_ERROR_NO_DEVICE text already says "it may have been disconnected"."""
+    import usb.core
+
+    from fixel.usbutil import explain
+
+    err = usb.core.USBError("No such device (it may have been disconnected)", -4, 19)
+    assert explain(err) == "[Errno 19] No such device: the device went away (unplugged or reset)"
+
+
 def test_runtime_device_is_detached_first() -> None:
     """A device running its application: DETACH, USB reset, then the download in DFU mode."""
     model = DfuModel(transfer_size=64, poll_ms=1, runtime=True)
