@@ -466,6 +466,32 @@ def test_stats_of_a_device_without_high_words(monkeypatch: pytest.MonkeyPatch,
     assert "(100.000 ms, 50.000 ms/frame; modulo 2^32 ticks = 59.652 s)" in line
 
 
+@pytest.mark.parametrize("panel_errors", [0, 3])
+def test_info_shows_panel_errors_when_not_0(monkeypatch: pytest.MonkeyPatch,
+                                            capsys: pytest.CaptureFixture, panel_errors: int) -> None:
+    """STATS' panel_errors (flushes the panel's driver could not complete) was only in `fixel
+    stats`, while `fixel info` showed a panel that failed at start (FAULT_RECORD)."""
+    words = [0] * 27
+    words[P.STAT_NAMES.index("panel_errors")] = panel_errors
+    monkeypatch.setitem(transport._REGISTRY, "fake", lambda url: FakeDevice(
+        answers={P.STATS: struct.pack("<HH27I", 27, 0, *words)}))
+    assert main(["info", "--port", "fake://"]) == 0
+    lines = [ln for ln in capsys.readouterr().out.splitlines() if ln.startswith("panel errors")]
+    assert lines == ([f"panel errors {panel_errors} flushes the panel's driver could not complete "
+                      f"(fixel stats: panel_errors)"] if panel_errors else [])
+    assert main(["info", "--json", "--port", "fake://"]) == 0
+    assert json.loads(capsys.readouterr().out).get("panel_errors") == (panel_errors or None)
+
+
+def test_info_without_stats_still_answers(monkeypatch: pytest.MonkeyPatch,
+                                          capsys: pytest.CaptureFixture) -> None:
+    """A STATS that fails (here an ACK in its place) leaves panel errors out of `fixel info`."""
+    monkeypatch.setitem(transport._REGISTRY, "fake", lambda url: FakeDevice())
+    assert main(["info", "--port", "fake://"]) == 0
+    out = capsys.readouterr().out
+    assert out.startswith("display      32x16") and "panel errors" not in out
+
+
 def test_second_host_is_refused_while_one_is_served(tmp_path: Path, sim: SimServer,
                                                     capsys: pytest.CaptureFixture) -> None:
     """fixel-sim serve --tcp serves one host at a time: a second one was left unanswered, and

@@ -95,7 +95,9 @@ def cmd_info(args: argparse.Namespace) -> int:
     record as `fixel fault` shows it.
     A board with feature "fault_streak" says whether it runs in safe mode (--json:
     "safe_mode"). A FAULT_RECORD that fails (refused, a reply that does not decode, no
-    answer) is said to be unavailable, and why, after the rest (--json: "fault_unavailable")."""
+    answer) is said to be unavailable, and why, after the rest (--json: "fault_unavailable").
+    STATS' panel_errors, when not 0, says the panel failed while the board ran (--json:
+    "panel_errors"); a STATS that fails leaves it out, as does firmware before that counter."""
     rec: Optional[P.FaultRecord] = None
     unavailable = ""
     with connect(args) as dev:
@@ -105,6 +107,7 @@ def cmd_info(args: argparse.Namespace) -> int:
                 rec = dev.fault_record()
             except FixelError as e:  # DeviceError, VerifyError, LinkIOError
                 unavailable = str(e) or type(e).__name__
+        panel_errors = _panel_errors(dev)
     safe = rec.safe_mode if rec is not None else None
     if rec is not None and not rec.count and not rec.mode:
         rec = None
@@ -118,11 +121,25 @@ def cmd_info(args: argparse.Namespace) -> int:
             out["fault"] = ffault.to_json(rec)
         if unavailable:
             out["fault_unavailable"] = unavailable
+        if panel_errors:
+            out["panel_errors"] = panel_errors
         print(json.dumps(out, indent=2))
     else:
         lines = describe_info(info) + (ffault.describe(rec) if rec is not None else [])
+        if panel_errors:
+            lines.append(f"panel errors {panel_errors} flushes the panel's driver could not "
+                         f"complete (fixel stats: panel_errors)")
         print("\n".join(lines + ([f"fault        unavailable: {unavailable}"] if unavailable else [])))
     return 0
+
+
+def _panel_errors(dev: Any) -> int:
+    """STATS' panel_errors: one request more than HELLO; 0 when the STATS fails or the
+    firmware predates the counter, since the rest of `info` does not depend on it."""
+    try:
+        return int(dev.stats().get("panel_errors", 0))
+    except FixelError:  # DeviceError, VerifyError, LinkIOError
+        return 0
 
 
 def _fault_args(p: argparse.ArgumentParser) -> None:
