@@ -388,7 +388,7 @@ def test_stats_of_a_device_with_no_counters(fake_board: Callable[[Dict[int, Answ
     out = capsys.readouterr()
     assert out.out == "" and "the device reports no counters" in out.err
     assert main(["stats", "--json", "--port", "fake://"]) == 0
-    assert json.loads(capsys.readouterr().out) == {"clock_hz": 0}
+    assert json.loads(capsys.readouterr().out) == {"clock_hz": 0, "bits": {}}
 
 
 def test_pick_on_a_device_without_pick(fake_board: Callable[[Dict[int, Answer]], None],
@@ -490,6 +490,28 @@ def test_info_without_stats_still_answers(monkeypatch: pytest.MonkeyPatch,
     assert main(["info", "--port", "fake://"]) == 0
     out = capsys.readouterr().out
     assert out.startswith("display      32x16") and "panel errors" not in out
+
+
+@pytest.mark.parametrize("count", [26, 31])
+def test_stats_json_says_which_counters_are_64_bit(monkeypatch: pytest.MonkeyPatch,
+                                                   capsys: pytest.CaptureFixture, count: int) -> None:
+    """--json gave the totals but not their widths (Stats.bits): a script could not tell a
+    stage time that wraps at 2^32 from one with its high word. "bits" now says, and every
+    other key but clock_hz is still a counter with a number."""
+    words = list(range(1, count + 1))
+    monkeypatch.setitem(transport._REGISTRY, "fake", lambda url: FakeDevice(
+        answers={P.STATS: struct.pack(f"<HH{count}I", count, 0, *words)}))
+    assert main(["stats", "--json", "--port", "fake://"]) == 0
+    got = json.loads(capsys.readouterr().out)
+    bits = got.pop("bits")
+    counters = {k: v for k, v in got.items() if k != "clock_hz"}
+    assert all(isinstance(v, int) for v in counters.values()) and set(bits) == set(counters)
+    wide = {"t_transform", "t_setup", "t_raster", "t_flush"} if count == 31 else set()
+    assert {k for k, b in bits.items() if b == 64} == wide
+    assert all(b == 32 for k, b in bits.items() if k not in wide)
+    if wide:
+        i = P.STAT_NAMES.index("t_raster")
+        assert counters["t_raster"] == words[i] | words[P.STAT_NAMES.index("t_raster_hi")] << 32
 
 
 def test_second_host_is_refused_while_one_is_served(tmp_path: Path, sim: SimServer,

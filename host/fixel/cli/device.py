@@ -493,12 +493,15 @@ STAGES = ("t_transform", "t_setup", "t_raster", "t_flush")
 @command("stats", help="per-stage counters and times of the board", args=_json_arg, device=True)
 def cmd_stats(args: argparse.Namespace) -> int:
     """STATS: totals since boot or RESET: objects and triangles per culling reason, pixels,
-    bytes flushed, link counters, and stage times in the board's clock."""
+    bytes flushed, link counters, and stage times in the board's clock. --json adds "bits":
+    each counter's width (32, or 64 for a stage time with its high word), the modulo of the
+    difference of two replies; the counters stay plain numbers beside clock_hz."""
     with connect(args) as dev:
         stats = dev.stats()
         hz = dev.info.clock_hz
     if args.json:
-        print(json.dumps({"clock_hz": hz, **stats}, indent=2))
+        bits = {k: stats.bits(k) for k in stats}
+        print(json.dumps({"clock_hz": hz, **stats, "bits": bits}, indent=2))
         return 0
     if not stats:  # a STATS reply of 0 counters: nothing to line up (max() of none fails)
         note(args, "the device reports no counters")
