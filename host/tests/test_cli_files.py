@@ -46,6 +46,16 @@ def test_console_script_entry_point(tmp_path: Path) -> None:
     assert "extern const fxl_mesh_t m_mesh;" in (tmp_path / "m.h").read_text()
 
 
+def test_convert_note_of_one_triangle(tmp_path: Path, capsys: pytest.CaptureFixture) -> None:
+    """The note of convert (and check's summary) said "3 vertices, 1 triangles"."""
+    tri = tmp_path / "tri.obj"
+    tri.write_text("v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n")
+    assert run_cli("convert", str(tri), "-o", str(tmp_path / "tri.h")) == 0
+    assert f"{tri}: 3 vertices, 1 triangle; normals computed" in capsys.readouterr().err
+    assert run_cli("check", str(tri)) == 0
+    assert f"{tri}: ok: 3 vertices, 1 triangle; " in capsys.readouterr().out
+
+
 def test_convert_split_and_no_fit(tmp_path: Path, capsys: pytest.CaptureFixture) -> None:
     big = write_big_obj(tmp_path / "big.obj", 70_000)
     assert run_cli("convert", str(big), "-o", str(tmp_path / "big.h")) == 2
@@ -334,7 +344,7 @@ def test_check_anim_takes_a_rig(tmp_path: Path, capsys: pytest.CaptureFixture) -
     f = tmp_path / "arm.json"
     f.write_text(json.dumps(rig))
     assert run_cli("check", "--anim", str(f)) == 0
-    assert "ok: 3 vertices, 1 bones, 1 s of animation" in capsys.readouterr().out
+    assert "ok: 3 vertices, 1 bone, 1 s of animation" in capsys.readouterr().out
     rig["skin"]["weights"][1] = [0.5, 0, 0, 0]
     f.write_text(json.dumps(rig))
     assert run_cli("check", "--anim", str(f)) == 2

@@ -59,11 +59,16 @@ def _mesh_args(p: argparse.ArgumentParser) -> None:
                    help="split a mesh over 65535 vertices or triangles into parts instead of refusing it")
 
 
+def _counted(n: int, one: str, many: str) -> str:
+    return f"{n} {one if n == 1 else many}"
+
+
 def load_mesh(args: argparse.Namespace) -> List[mesh.QuantizedMesh]:
     """Read, validate, fit and quantize the mesh argument; reports what was done."""
     m = mesh.load(args.mesh, args.format)
     parts = mesh.prepare(m, fit=not args.no_fit, allow_split=args.split)
-    note(args, f"{args.mesh}: {m.vertex_count} vertices, {m.triangle_count} triangles"
+    note(args, f"{args.mesh}: {_counted(m.vertex_count, 'vertex', 'vertices')}, "
+               f"{_counted(m.triangle_count, 'triangle', 'triangles')}"
                f"{f' in {len(parts)} parts' if len(parts) > 1 else ''}; "
                f"normals {'computed' if parts[0].normals_computed else 'from the file'}")
     note(args, f"{args.mesh}: {parts[0].fit.describe()}")
@@ -160,7 +165,8 @@ def _check_rig(path: str) -> int:
     if rig.animation is None:
         raise UsageError(f"{path}: the rig has no animation to play")
     mesh.quantize(rig.mesh, mesh.IDENTITY_FIT)
-    print(f"{path}: ok: {rig.mesh.vertex_count} vertices, {rig.skeleton.bone_count} bones, "
+    print(f"{path}: ok: {_counted(rig.mesh.vertex_count, 'vertex', 'vertices')}, "
+          f"{_counted(rig.skeleton.bone_count, 'bone', 'bones')}, "
           f"{rig.animation.describe()}")
     return 0
 
@@ -180,6 +186,7 @@ def cmd_check(args: argparse.Namespace) -> int:
         return 0
     m = mesh.load(args.file)
     parts = mesh.prepare(m, allow_split=args.split)
-    print(f"{args.file}: ok: {m.vertex_count} vertices, {m.triangle_count} triangles"
+    print(f"{args.file}: ok: {_counted(m.vertex_count, 'vertex', 'vertices')}, "
+          f"{_counted(m.triangle_count, 'triangle', 'triangles')}"
           f"{f' in {len(parts)} parts' if len(parts) > 1 else ''}; {parts[0].fit.describe()}")
     return 0
