@@ -60,7 +60,8 @@ static int usage(void)
             "         a recorded host->device stream, as fixel-sim play STREAM (see play --help;\n"
             "         STREAM - is standard input)\n"
             "  --bands N, --band-rows N  rows rendered at once, 0..%d (default 0: the whole frame\n"
-            "  in one band, as a number past the height); serve and play take both spellings too\n"
+            "  in one band, as a number past the height); serve and play take both spellings and\n"
+            "  the same range\n"
             "  -o FILE, --output FILE  the image (default out.ppm): it goes to a temporary file\n"
             "  beside FILE, renamed over it once complete. FILE - is standard output (refused\n"
             "  when a terminal); --stats then goes to stderr, so that stdout holds the image alone.\n"
@@ -150,7 +151,11 @@ int fxl_sim_render_main(int argc, char **argv)
              * whole frame in one band */
             int lo = a[2] == 'f' || a[2] == 'b' ? 0 : 1;
             if (parse_int(v, lo, a[2] == 'f' ? 100000 : FXL_MAX_DIM, &n) != 0) {
-                fprintf(stderr, "fixel-sim render: bad value '%s' for %s\n", v, a);
+                if (a[2] == 'b')   /* the range serve and play take too */
+                    fprintf(stderr, "fixel-sim render: bad value '%s' for %s (rows 0..%d)\n", v, a,
+                            (int)FXL_MAX_DIM);
+                else
+                    fprintf(stderr, "fixel-sim render: bad value '%s' for %s\n", v, a);
                 return 2;
             }
             if (a[2] == 'w') w = n; else if (a[2] == 'h') h = n; else if (a[2] == 'b') bands = n; else frame = n;

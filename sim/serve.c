@@ -109,11 +109,11 @@ static void usage(const char *cmd)
     fprintf(stderr,
             "  --width N --height N  panel size (default 160 x 120)\n"
             "  --format F            rgb565 rgb565be rgb888 gray8 gray4 mono1 (default rgb565)\n"
-            "  --band-rows N, --bands N  rows rendered at once (default 16; 0 or N past the\n"
-            "                        height: the whole panel in one band; render takes both\n"
-            "                        spellings too)\n"
+            "  --band-rows N, --bands N  rows rendered at once, 0..%d (default 16; 0 or N past\n"
+            "                        the height: the whole panel in one band; render takes both\n"
+            "                        spellings and the same range)\n"
             "  --max-payload N       largest frame payload, 256..4096 (default 1024)\n"
-            "  --mesh-bytes N        mesh store, 0..1073741824 (default 262144)\n");
+            "  --mesh-bytes N        mesh store, 0..1073741824 (default 262144)\n", (int)FXL_MAX_DIM);
     if (play) {
         fprintf(stderr,
                 "  serve's link options (receive buffer, byte rate, faults, resets, recording,\n"
@@ -306,8 +306,13 @@ static int parse(int argc, char **argv, sim_opts_t *o)
                             "rgb565be rgb888 gray8 gray4 mono1)\n", argv[0], v);
                     return -1;
                 }
-            } else if (parse_u32(v, n) != 0) {
-                fprintf(stderr, "fixel-sim %s: bad value '%s' for %s\n", argv[0], v, a);
+            } else if (parse_u32(v, n) != 0 || (n == &o->band_rows && *n > FXL_MAX_DIM)) {
+                /* bands: 0..FXL_MAX_DIM, as render takes them (it was any 32-bit count here) */
+                if (n == &o->band_rows)
+                    fprintf(stderr, "fixel-sim %s: bad value '%s' for %s (rows 0..%d)\n", argv[0], v, a,
+                            (int)FXL_MAX_DIM);
+                else
+                    fprintf(stderr, "fixel-sim %s: bad value '%s' for %s\n", argv[0], v, a);
                 return -1;
             }
         }

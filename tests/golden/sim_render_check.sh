@@ -32,12 +32,25 @@ for opt in --band-rows --bands; do
     rm -f "$out/play$opt.ppm"
     "$sim" play "$out/nul.stream" --format mono1 --width 16 --height 10 $opt 9 -o "$out/play$opt.ppm" &&
         [ "$(wc -c < "$out/play$opt.ppm")" -eq $((16 * 10 * 3 + 13)) ] && ok "play_takes_$opt" || bad "play_takes_$opt"
-    for cmd in "play $out/nul.stream" "serve --pty"; do
-        timeout 5 "$sim" $cmd $opt 16x > /dev/null 2> "$out/br.err"; rc=$?
-        [ $rc -eq 2 ] && grep -q -- "^fixel-sim ${cmd%% *}: bad value '16x' for $opt" "$out/br.err" &&
-            ok "${cmd%% *}_checks_$opt" || { bad "${cmd%% *}_checks_$opt"; cat "$out/br.err"; }
+    # bands past FXL_MAX_DIM (2048) are refused as render refuses them (serve and play took
+    # any 32-bit count: --band-rows 4294967295 was the whole panel)
+    for v in 16x 2049 4294967295; do
+        for cmd in "play $out/nul.stream" "serve --pty"; do
+            timeout 5 "$sim" $cmd $opt $v > /dev/null 2> "$out/br.err"; rc=$?
+            [ $rc -eq 2 ] && grep -q -- "^fixel-sim ${cmd%% *}: bad value '$v' for $opt" "$out/br.err" &&
+                ok "${cmd%% *}_checks_${opt}_$v" || { bad "${cmd%% *}_checks_${opt}_$v"; cat "$out/br.err"; }
+        done
     done
+    "$sim" play "$out/nul.stream" --format mono1 --width 16 --height 10 $opt 2048 -o "$out/play2048.ppm" &&
+        cmp -s "$out/play2048.ppm" "$out/play$opt.ppm" && ok "play_${opt}_2048_whole_panel" || bad "play_${opt}_2048_whole_panel"
 done
+for v in 2049 x; do
+    "$sim" render --demo --bands $v -o "$out/x.ppm" 2> "$out/br.err"
+    grep -q -- "^fixel-sim render: bad value '$v' for --bands (rows 0..2048)$" "$out/br.err" &&
+        ok "render_says_band_range_$v" || { bad "render_says_band_range_$v"; cat "$out/br.err"; }
+done
+"$sim" render --demo --width 160 --height 120 --bands 2048 -o "$out/demo160b2048.ppm" &&
+    cmp -s "$out/demo160b2048.ppm" tests/golden/demo_rgb888.ppm && ok render_bands_2048_whole_frame || bad render_bands_2048_whole_frame
 cmp -s "$out/play--bands.ppm" "$out/play--band-rows.ppm" && ok play_bands_same_as_band_rows || bad play_bands_same_as_band_rows
 for f in rgb565le rgb565be rgb888 gray8 gray4 mono1; do
     if "$sim" render --scene cube --format $f --width 128 --height 64 --bands 16 -o "$out/cube_$f.ppm" &&
