@@ -1190,7 +1190,9 @@ def _ply_polygons(data: bytes, name: str) -> bytes:
     concave face that crosses itself is refused, named by its row. The faces of a binary PLY
     of faces of different sizes (triangles and quads) are written as triangles too: trimesh
     refused such a file as "PLY is unexpected length", and so are those of an ASCII one with
-    a texcoord list, which failed as "setting an array element with a sequence"."""
+    a texcoord list, which failed as "setting an array element with a sequence". A binary
+    vertex element that holds a list is read for its positions as an ASCII one is (its
+    faces were left to trimesh's fan)."""
     fmt, elements, body = _ply_header(data, name)
     names = [e[0] for e in elements]
     if "face" not in names or "vertex" not in names or len(set(names)) < len(names):
@@ -1266,6 +1268,7 @@ def _ply_corner_items(count: int, n: int, corners: Tuple[int, int, int]) -> Opti
 
 
 _PlyFaces = Tuple[np.ndarray, List[List[int]], Callable[[_PlyCorners], bytes]]
+_PlyRewrite = Tuple[List[List[int]], Callable[[_PlyCorners], bytes]]
 
 
 def _ply_ascii_faces(name: str, fmt: str, elements: List[_PlyElement], body: bytes,
@@ -1312,37 +1315,57 @@ def _ply_ascii_faces(name: str, fmt: str, elements: List[_PlyElement], body: byt
 
 def _ply_binary_faces(name: str, fmt: str, elements: List[_PlyElement], body: bytes,
                       j: int) -> Optional[_PlyFaces]:
-    """As _ply_ascii_faces, for a binary PLY; None if its vertex element holds a list."""
+    """As _ply_ascii_faces, for a binary PLY."""
     order = "<" if fmt == "binary_little_endian" else ">"
     starts: Dict[str, int] = {}
-    spans: List[List[Tuple[int, int]]] = []
-    fast: Optional[np.ndarray] = None  # the face element, if its rows have one layout
+    spans: Dict[str, List[List[Tuple[int, int]]]] = {}  # an element's rows one by one
+    fast: Dict[str, np.ndarray] = {}  # an element with lists whose rows have one layout
     off = 0
     for ename, count, props in elements:
         starts[ename] = off
         if all(p[0] == "scalar" for p in props):
             off += count * struct.calcsize(order + "".join(_PLY_TYPES[p[1]] for p in props))
             continue
-        if ename == "vertex":
-            return None
         same = _ply_binary_uniform(body, order, props, count, off)
         if same is not None:
-            fast = same if ename == "face" else fast
+            fast[ename] = same
             off += same.nbytes
         else:
-            rows, off = _ply_binary_rows(body, order, props, count, off)
-            spans = rows if ename == "face" else spans
+            spans[ename], off = _ply_binary_rows(body, order, props, count, off)
     fcount, fprops = next((c, p) for e, c, p in elements if e == "face")
-    vcount, vprops = next((c, p) for e, c, p in elements if e == "vertex")
-    vrow: np.dtype[Any] = np.dtype([(p[3], order + _PLY_TYPES[p[1]]) for p in vprops])
-    vdata = np.frombuffer(body, vrow, vcount, starts["vertex"])
-    verts = np.stack([vdata[a].astype(np.float64) for a in "xyz"], axis=1)
-    if fast is not None:  # no mixed sizes: only a concave face needs the rows one by one
-        ix = np.asarray(fast[fprops[j][3]], dtype=np.int64)
+    verts = _ply_binary_positions(body, order, elements, starts["vertex"],
+                                  fast.get("vertex"), spans.get("vertex", []))
+    fspans = spans.get("face", [])
+    ffast = fast.get("face")
+    if ffast is not None:  # no mixed sizes: only a concave face needs the rows one by one
+        ix = np.asarray(ffast[fprops[j][3]], dtype=np.int64)
         if (ix.shape[1] == 3 or ix.min() < 0 or ix.max() >= len(verts)
                 or not _concave(verts[ix]).any()):
             return None
-        spans = _ply_binary_rows(body, order, fprops, fcount, starts["face"])[0]
+        fspans = _ply_binary_rows(body, order, fprops, fcount, starts["face"])[0]
+    got = _ply_binary_rewrite(body, order, fprops, j, starts["face"], fspans)
+    return None if got is None else (verts, got[0], got[1])
+
+
+def _ply_binary_positions(body: bytes, order: str, elements: List[_PlyElement], off: int,
+                          fast: Optional[np.ndarray], rows: List[List[Tuple[int, int]]]) -> np.ndarray:
+    """x, y, z of each vertex of a binary PLY whose vertex element starts at `off`: read as
+    one array, or row by row from their spans (`rows`) when a list in it varies in length."""
+    vcount, vprops = next((c, p) for e, c, p in elements if e == "vertex")
+    if all(p[0] == "scalar" for p in vprops):
+        vrow: np.dtype[Any] = np.dtype([(p[3], order + _PLY_TYPES[p[1]]) for p in vprops])
+        fast = np.frombuffer(body, vrow, vcount, off)
+    if fast is not None:
+        return np.stack([fast[a].astype(np.float64) for a in "xyz"], axis=1)
+    cols = [next(k for k, p in enumerate(vprops) if p[0] == "scalar" and p[3] == a) for a in "xyz"]
+    return np.array([[struct.unpack_from(order + _PLY_TYPES[vprops[c][1]], body, r[c][0])[0]
+                      for c in cols] for r in rows], dtype=np.float64).reshape(-1, 3)
+
+
+def _ply_binary_rewrite(body: bytes, order: str, fprops: List[_PlyProp], j: int, fs: int,
+                        spans: List[List[Tuple[int, int]]]) -> Optional[_PlyRewrite]:
+    """The vertex lists of a binary PLY's faces (the rows `spans` from `fs`) and a writer of
+    the body with the face element as the given triangles; None if all are triangles."""
     csize, isize = (struct.calcsize(order + _PLY_TYPES[t]) for t in fprops[j][1:3])
     counts = [(b - a - csize) // isize for a, b in (s[j] for s in spans)]
     if all(c == 3 for c in counts):
@@ -1368,11 +1391,10 @@ def _ply_binary_faces(name: str, fmt: str, elements: List[_PlyElement], body: by
         return b"".join(out)
 
     def rewrite(tris: _PlyCorners) -> bytes:
-        fs = starts["face"]
         end = spans[-1][-1][1] if spans else fs
         return body[:fs] + b"".join(row(k, c) for k, c in tris) + body[end:]
 
-    return verts, idx, rewrite
+    return idx, rewrite
 
 
 def _ply_binary_uniform(body: bytes, order: str, props: List[_PlyProp], count: int,

@@ -1105,21 +1105,29 @@ def test_ascii_ply_face_with_texcoords_loads(tmp_path: Path) -> None:
 
 
 def _ply_polygon_file(fmt: str, outline: Sequence[Tuple[float, float]],
-                      faces: Sequence[Sequence[int]], texcoord: bool = False) -> bytes:
+                      faces: Sequence[Sequence[int]], texcoord: bool = False,
+                      vertex_list: bool = False) -> bytes:
     """A PLY of the points of `outline` (z = 0) and `faces`; with texcoord, each face corner
-    has the texture coordinate (x / 2, y / 2) of its vertex in a face list."""
+    has the texture coordinate (x / 2, y / 2) of its vertex in a face list; with vertex_list,
+    each vertex has a list of 2 floats after its position."""
     import struct
+    extra = [1.0, 2.0] if vertex_list else []
     head = (f"ply\nformat {fmt} 1.0\nelement vertex {len(outline)}\nproperty float x\n"
-            f"property float y\nproperty float z\nelement face {len(faces)}\n"
+            f"property float y\nproperty float z\n"
+            + ("property list uchar float extra\n" if vertex_list else "")
+            + f"element face {len(faces)}\n"
             "property list uchar int vertex_indices\nproperty uchar red\n"
             + ("property list uchar float texcoord\n" if texcoord else "") + "end_header\n")
     uv = [[c / 2 for k in f for c in outline[k]] for f in faces]
     if fmt == "ascii":
-        rows = [f"{x} {y} 0" for x, y in outline]
+        rows = [" ".join(str(v) for v in [x, y, 0] + ([len(extra), *extra] if extra else []))
+                for x, y in outline]
         rows += [" ".join(str(v) for v in [len(f), *f, 7] + ([len(t), *t] if texcoord else []))
                  for f, t in zip(faces, uv)]
         return (head + "\n".join(rows) + "\n").encode()
-    body = b"".join(struct.pack("<3f", x, y, 0) for x, y in outline)
+    body = b"".join(struct.pack("<3f", x, y, 0)
+                    + (struct.pack(f"<B{len(extra)}f", len(extra), *extra) if extra else b"")
+                    for x, y in outline)
     for f, t in zip(faces, uv):
         body += struct.pack(f"<B{len(f)}iB", len(f), *f, 7)
         body += struct.pack(f"<B{len(t)}f", len(t), *t) if texcoord else b""
@@ -1142,6 +1150,20 @@ def test_ply_concave_face_split_inside_it(tmp_path: Path, fmt: str,
     assert m.triangle_count == len(outline) - 2
     assert (areas > 0).all()
     assert areas.sum() == pytest.approx(_shoelace(outline))
+
+
+@pytest.mark.parametrize("fmt", PLY_FORMATS)
+def test_ply_concave_face_split_inside_it_beside_a_vertex_list(tmp_path: Path, fmt: str) -> None:
+    """A binary PLY whose vertex element holds a list kept trimesh's fan for its concave
+    faces (a triangle turned away over the dart's notch); the ASCII file was ear-clipped."""
+    p = tmp_path / "v.ply"
+    p.write_bytes(_ply_polygon_file(fmt, DART, [[0, 1, 2, 3], [3, 0, 2]], texcoord=True,
+                                    vertex_list=True))
+    m = fm.load(p)
+    areas = _signed_areas(m)
+    assert m.triangle_count == 3 and (areas > 0).all()
+    assert areas.sum() == pytest.approx(_shoelace(DART) + 2)
+    assert m.uvs is not None and np.allclose(m.uvs, m.positions[:, :2] / 2)
 
 
 @pytest.mark.parametrize("fmt", PLY_FORMATS)
