@@ -3,7 +3,9 @@ from __future__ import annotations
 
 import os
 import shutil
+import tty
 from pathlib import Path
+from typing import Iterator, Tuple
 
 import pytest
 
@@ -30,3 +32,15 @@ def require_tool(name: str) -> str:
 @pytest.fixture
 def repo() -> Path:
     return REPO
+
+
+@pytest.fixture
+def pty_pair() -> Iterator[Tuple[int, str]]:
+    """A raw pty: the master's descriptor and the slave's path (nobody reads the master
+    unless the test does)."""
+    master, slave = os.openpty()
+    tty.setraw(slave)
+    path = os.ttyname(slave)
+    os.close(slave)
+    yield master, path
+    os.close(master)

@@ -3,26 +3,14 @@ from __future__ import annotations
 
 import os
 import termios
-import tty
 from pathlib import Path
-from typing import Iterator, Tuple
+from typing import Tuple
 
 import pytest
 
 from fixel.errors import NoDeviceError, UsageError
 from fixel.transport import open_transport
 from fixel.transport.serial import SerialTransport, split_baud
-
-
-@pytest.fixture
-def pty_pair() -> Iterator[Tuple[int, str]]:
-    """A raw pty: the master's descriptor and the slave's path."""
-    master, slave = os.openpty()
-    tty.setraw(slave)
-    path = os.ttyname(slave)
-    os.close(slave)
-    yield master, path
-    os.close(master)
 
 
 def test_spy_takes_the_rate_and_keeps_its_dump(pty_pair: Tuple[int, str], tmp_path: Path) -> None:

@@ -10,7 +10,7 @@ import threading
 import time
 import tty
 from pathlib import Path
-from typing import Iterator, List, Tuple
+from typing import List, Tuple
 
 import pytest
 import serial
@@ -20,17 +20,6 @@ from fixel.transport import open_transport, schemes
 from fixel.transport.serial import SerialTransport
 
 REPO = Path(__file__).resolve().parents[2]
-
-
-@pytest.fixture
-def pty_pair() -> Iterator[Tuple[int, str]]:
-    """A raw pty: the master's descriptor and the slave's path (nobody reads the master)."""
-    master, slave = os.openpty()
-    tty.setraw(slave)
-    path = os.ttyname(slave)
-    os.close(slave)
-    yield master, path
-    os.close(master)
 
 
 def _board_baud(board: str) -> int:
