@@ -657,6 +657,21 @@ static void test_refusals_that_change_state(void)
     FXT_CHECK_EQ_I(app.stats[PROTO_STAT_FRAMES], frames0 + 1);
 }
 
+/* The app started from cfg, its host said HELLO, and object 0 draws one triangle whose mesh
+ * blob (the returned size) is in blob. */
+static size_t start_one_triangle(const fxl_app_config_t *cfg, uint8_t *blob)
+{
+    size_t n;
+    FXT_CHECK_EQ_I(fxl_app_init(&app, cfg, mem, sizeof mem), FXL_OK);
+    out_len = 0;
+    seq = 0;
+    hello();
+    n = tri_blob(blob, 0, 0);
+    upload(0, blob, n);
+    FXT_CHECK(acked(set_object(0, 0)));
+    return n;
+}
+
 /* A panel whose flushes fail while the device runs: the driver counts them in its errors
  * (flush has no return value), and STATS reports them as panel_errors, the last counter;
  * RESET starts it from 0 again like the others. */
@@ -692,13 +707,7 @@ static void test_stats_report_panel_errors(void)
     cfg.panel.flush = failing_flush;
     cfg.panel.errors = &panel_errs;
     panel_errs = 3;                    /* errors before the loop started are not its own */
-    FXT_CHECK_EQ_I(fxl_app_init(&app, &cfg, mem, sizeof mem), FXL_OK);
-    out_len = 0;
-    seq = 0;
-    hello();
-    n = tri_blob(blob, 0, 0);
-    upload(0, blob, n);
-    FXT_CHECK(acked(set_object(0, 0)));
+    n = start_one_triangle(&cfg, blob);
     FXT_CHECK(acked(draw()));
     failed = panel_errs - 3u;
     FXT_CHECK(failed > 0);
@@ -727,19 +736,12 @@ static void test_stats_times_pass_2_32(void)
     fxl_app_config_t cfg;
     uint8_t blob[256];
     uint64_t want[FXL_STAGE_COUNT] = {0, 0, 0, 0};
-    size_t n;
     frame_t *f;
     int i, k;
     base_config(&cfg);
     cfg.clock.ticks = fast_clock;
     cfg.clock.hz = 72000000u;
-    FXT_CHECK_EQ_I(fxl_app_init(&app, &cfg, mem, sizeof mem), FXL_OK);
-    out_len = 0;
-    seq = 0;
-    hello();
-    n = tri_blob(blob, 0, 0);
-    upload(0, blob, n);
-    FXT_CHECK(acked(set_object(0, 0)));
+    (void)start_one_triangle(&cfg, blob);
     for (i = 0; i < 40; i++) {
         FXT_CHECK(acked(set_matrix(0, (int32_t)(i % 2) << 12)));   /* a change to draw */
         FXT_CHECK(acked(draw()));
